@@ -1,0 +1,1 @@
+mdq_c_test(test_refine test_refine.c)

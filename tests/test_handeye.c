@@ -1,0 +1,607 @@
+/* test_handeye.c - the accumulator, the solve, Algorithm 1 and the dual-arm relations. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <cmocka.h>
+
+#include <math.h>
+#include <string.h>
+
+#include "mdq.h"
+
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+
+/* ------------------------------------------------------------ fixtures -- */
+
+static uint64_t rng_state = 88172645463325252ull;
+static double urand(void) /* [0, 1) */
+{
+    rng_state ^= rng_state << 13;
+    rng_state ^= rng_state >> 7;
+    rng_state ^= rng_state << 17;
+    return (double)(rng_state >> 11) / 9007199254740992.0;
+}
+static double srand1(void) { return 2.0 * urand() - 1.0; }
+static double gauss(void)
+{
+    double u = urand() + 1e-300, v = urand();
+    return sqrt(-2.0 * log(u)) * cos(2.0 * M_PI * v);
+}
+
+static void rand_axis(double a[3])
+{
+    double n;
+    do {
+        a[0] = srand1(); a[1] = srand1(); a[2] = srand1();
+        n = sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+    } while (n < 0.1 || n > 1.0);
+    a[0] /= n; a[1] /= n; a[2] /= n;
+}
+
+static void pose(const double axis[3], double angle, const double t[3], double x[8])
+{
+    double q[4];
+    assert_int_equal(mdq_q_from_axis_angle(axis, angle, q), MDQ_OK);
+    assert_int_equal(mdq_dq_from_qt(q, t, x), MDQ_OK);
+}
+
+static void rand_pose(double max_angle, double max_t, double x[8])
+{
+    double a[3], t[3] = {max_t * srand1(), max_t * srand1(), max_t * srand1()};
+    rand_axis(a);
+    pose(a, max_angle * urand(), t, x);
+}
+
+static void mul(const double a[8], const double b[8], double c[8])
+{
+    assert_int_equal(mdq_dq_mul(a, b, c), MDQ_OK);
+}
+static void inv(const double a[8], double c[8]) { assert_int_equal(mdq_dq_inv(a, c), MDQ_OK); }
+
+/* Camera side from the robot side through the true X, Y (chains in mdq.h). */
+static void camera_of(mdq_setup setup, const double X[8], const double Y[8],
+                      const double E[8], double C[8])
+{
+    double xi[8], t[8], ei[8];
+    inv(X, xi);
+    if (setup == MDQ_EYE_TO_HAND) {          /* C = X^-1 E Y */
+        mul(xi, E, t);
+        mul(t, Y, C);
+    } else {                                 /* C = X^-1 E^-1 Y */
+        inv(E, ei);
+        mul(xi, ei, t);
+        mul(t, Y, C);
+    }
+}
+
+/* Rotation (rad) and translation error between two poses. */
+static void pose_error(const double a[8], const double b[8], double *rot, double *trans)
+{
+    double ai[8], d[8], ta[3], tb[3];
+    inv(a, ai);
+    mul(ai, b, d);
+    assert_int_equal(mdq_dq_rotation_angle(d, rot), MDQ_OK);
+    mdq_dq_translation(a, ta);
+    mdq_dq_translation(b, tb);
+    *trans = sqrt((ta[0] - tb[0]) * (ta[0] - tb[0]) + (ta[1] - tb[1]) * (ta[1] - tb[1]) +
+                  (ta[2] - tb[2]) * (ta[2] - tb[2]));
+}
+
+static void scale_translation(double x[8], double s)
+{
+    for (int i = 4; i < 8; i++) x[i] *= s;
+}
+
+static void flip(double x[8])
+{
+    for (int i = 0; i < 8; i++) x[i] = -x[i];
+}
+
+/* ------------------------------------------- O(1) state vs explicit sums -- */
+
+/* K11 from the paper's relative motions over all pairs i < j, and the full 8x8 from the
+   explicit absolute-pair rows (M_i - M_j), against the accumulated normal matrix. */
+static void check_against_explicit(mdq_setup setup)
+{
+    enum { N = 12 };
+    double X[8], Y[8], E[N][8], C[N][8], M[N][64], xs[8];
+    rand_pose(M_PI, 800.0, X);
+    rand_pose(M_PI, 800.0, Y);
+    mdq_he_state st;
+    assert_int_equal(mdq_he_init(&st, setup), MDQ_OK);
+    for (int i = 0; i < N; i++) {
+        rand_pose(2.5, 1500.0, E[i]);
+        camera_of(setup, X, Y, E[i], C[i]);
+        if (i % 3 == 1) flip(C[i]);          /* the accumulator must fix signs */
+        if (i % 4 == 2) flip(E[i]);
+        assert_int_equal(mdq_he_add_sample(&st, E[i], C[i]), MDQ_OK);
+        assert_int_equal(mdq_he_sample_matrix(setup, E[i], C[i], M[i]), MDQ_OK);
+    }
+    assert_int_equal(st.n_pending, 0);
+    /* explicit sign consistency from the truth: M_i x = +y */
+    memcpy(xs, X, sizeof xs);
+    double y0[8];
+    for (int r = 0; r < 8; r++) {
+        y0[r] = 0.0;
+        for (int k = 0; k < 8; k++) y0[r] += M[0][8 * r + k] * xs[k];
+    }
+    for (int i = 1; i < N; i++) {
+        double dot = 0.0;
+        for (int r = 0; r < 4; r++) {
+            double yr = 0.0;
+            for (int k = 0; k < 8; k++) yr += M[i][8 * r + k] * xs[k];
+            dot += yr * y0[r];
+        }
+        if (dot < 0.0)
+            for (int k = 0; k < 64; k++) M[i][k] = -M[i][k];
+    }
+    double ref[64] = {0}, k11[16] = {0};
+    for (int i = 0; i < N; i++)
+        for (int j = i + 1; j < N; j++) {
+            double D[64], A[8], B[8], Q[64];
+            for (int k = 0; k < 64; k++) D[k] = M[i][k] - M[j][k];
+            for (int r = 0; r < 8; r++)
+                for (int c = 0; c < 8; c++)
+                    for (int k = 0; k < 8; k++) ref[8 * r + c] += D[8 * k + r] * D[8 * k + c];
+            assert_int_equal(mdq_he_motion_from_samples(setup, E[i], C[i], E[j], C[j], A, B),
+                             MDQ_OK);
+            if (A[0] * B[0] < 0.0) flip(B);
+            assert_int_equal(mdq_he_motion_matrix(A, B, Q), MDQ_OK);
+            for (int r = 0; r < 4; r++)
+                for (int c = 0; c < 4; c++)
+                    for (int k = 0; k < 4; k++) k11[4 * r + c] += Q[8 * k + r] * Q[8 * k + c];
+            /* Q_AB x = 0 for the truth: the paper's equation itself */
+            for (int r = 0; r < 8; r++) {
+                double s = 0.0;
+                for (int k = 0; k < 8; k++) s += Q[8 * r + k] * xs[k];
+                assert_true(fabs(s) < 1e-9 * (1.0 + fabs(xs[4]) + fabs(xs[5])));
+            }
+        }
+    double ntn[64], big = 0.0;
+    int64_t nb;
+    assert_int_equal(mdq_he_normal(&st, ntn, &nb), MDQ_OK);
+    assert_int_equal(nb, N * (N - 1) / 2);
+    for (int k = 0; k < 64; k++) big = fmax(big, fabs(ref[k]));
+    for (int k = 0; k < 64; k++) assert_true(fabs(ntn[k] - ref[k]) <= 1e-12 * big);
+    double big11 = 0.0;
+    for (int k = 0; k < 16; k++) big11 = fmax(big11, fabs(k11[k]));
+    for (int r = 0; r < 4; r++)
+        for (int c = 0; c < 4; c++)
+            assert_true(fabs(ntn[8 * (r + 4) + c + 4] - k11[4 * r + c]) <= 1e-12 * big11);
+    /* the identity: T11'T11 = N^2 I - S^T S */
+    double S[16] = {0};
+    for (int i = 0; i < N; i++)
+        for (int r = 0; r < 4; r++)
+            for (int c = 0; c < 4; c++) S[4 * r + c] += M[i][8 * r + c];
+    for (int r = 0; r < 4; r++)
+        for (int c = 0; c < 4; c++) {
+            double v = (r == c ? (double)N * N : 0.0);
+            for (int k = 0; k < 4; k++) v -= S[4 * k + r] * S[4 * k + c];
+            assert_true(fabs(ntn[8 * (r + 4) + c + 4] - v) <= 1e-11 * N * N);
+        }
+}
+
+static void test_accumulator_matches_explicit_eye_to_hand(void **s)
+{
+    (void)s;
+    check_against_explicit(MDQ_EYE_TO_HAND);
+}
+static void test_accumulator_matches_explicit_eye_in_hand(void **s)
+{
+    (void)s;
+    check_against_explicit(MDQ_EYE_IN_HAND);
+}
+
+/* The paper's stacked relative-motion system solved by SVD gives the same X. */
+static void test_stacked_svd_agrees(void **s)
+{
+    (void)s;
+    enum { N = 8, ROWS = 4 * (N - 1) };
+    double X[8], Y[8], E[N][8], C[N][8], T11[ROWS * 4], work[ROWS * 4], sv[4], V[16];
+    rand_pose(M_PI, 300.0, X);
+    rand_pose(M_PI, 300.0, Y);
+    mdq_he_state st;
+    mdq_he_init(&st, MDQ_EYE_TO_HAND);
+    for (int i = 0; i < N; i++) {
+        rand_pose(3.0, 1000.0, E[i]);
+        camera_of(MDQ_EYE_TO_HAND, X, Y, E[i], C[i]);
+        assert_int_equal(mdq_he_add_sample(&st, E[i], C[i]), MDQ_OK);
+    }
+    for (int i = 0; i + 1 < N; i++) {   /* consecutive motions, as a user would stack them */
+        double A[8], B[8], Q[64];
+        mdq_he_motion_from_samples(MDQ_EYE_TO_HAND, E[i], C[i], E[i + 1], C[i + 1], A, B);
+        if (A[0] * B[0] < 0.0) flip(B);
+        mdq_he_motion_matrix(A, B, Q);
+        for (int r = 0; r < 4; r++)
+            for (int c = 0; c < 4; c++) T11[4 * (4 * i + r) + c] = Q[8 * r + c];
+    }
+    assert_int_equal(mdq_svd(T11, ROWS, 4, sv, V, work), MDQ_OK);
+    mdq_he_result res;
+    assert_int_equal(mdq_he_solve(&st, NULL, &res), MDQ_OK);
+    double dot = 0.0;
+    for (int i = 0; i < 4; i++) dot += V[4 * i + 3] * res.dq[i];
+    assert_true(fabs(fabs(dot) - 1.0) < 1e-12);
+    assert_true(sv[3] < 1e-12 * sv[0]);
+}
+
+/* --------------------------------------------------- noise-free recovery -- */
+
+static void recover(mdq_setup setup, int n, double spread, double max_t, int near_pi,
+                    double unit, int use_motions)
+{
+    double X[8], Y[8], E0[8];
+    rand_pose(M_PI, max_t, X);
+    rand_pose(M_PI, max_t, Y);
+    scale_translation(X, unit);
+    scale_translation(Y, unit);
+    rand_pose(M_PI, max_t * unit, E0);
+    mdq_he_state st;
+    mdq_he_init(&st, setup);
+    double Ep[8] = {0}, Cp[8] = {0};
+    for (int i = 0; i < n; i++) {
+        double E[8], C[8], d[8], a[3], t[3];
+        rand_axis(a);
+        for (int k = 0; k < 3; k++) t[k] = max_t * unit * srand1();
+        /* near_pi: every station ~180 degrees (+- 0.5 deg) away from the first one */
+        double ang = near_pi && i > 0 ? M_PI - 0.0087 * urand() : spread * urand();
+        pose(a, ang, t, d);
+        mul(E0, d, E);
+        camera_of(setup, X, Y, E, C);
+        if (i % 2) flip(C);
+        if (use_motions) {
+            if (i > 0) {
+                double A[8], B[8];
+                assert_int_equal(mdq_he_motion_from_samples(setup, Ep, Cp, E, C, A, B), MDQ_OK);
+                if (i % 3 == 0) flip(A);
+                assert_int_equal(mdq_he_add_motion(&st, A, B), MDQ_OK);
+            }
+            memcpy(Ep, E, sizeof Ep);
+            memcpy(Cp, C, sizeof Cp);
+        } else {
+            assert_int_equal(mdq_he_add_sample(&st, E, C), MDQ_OK);
+        }
+    }
+    mdq_he_result res;
+    mdq_status status = mdq_he_solve(&st, NULL, &res);
+    assert_int_equal(status, MDQ_OK);
+    double er, et;
+    pose_error(X, res.dq, &er, &et);
+    assert_true(er < 1e-9);
+    assert_true(et < 1e-6 * unit);
+    assert_true(mdq_dq_check_unit(res.dq) == MDQ_OK);
+    assert_true(res.dq[0] >= 0.0);
+    assert_true(res.residual_rotation < 1e-6);
+    assert_true(res.condition >= 1.0 && isfinite(res.condition));
+}
+
+static void test_exact_eye_to_hand(void **s)
+{
+    (void)s;
+    for (int k = 0; k < 20; k++) recover(MDQ_EYE_TO_HAND, 3 + k, 2.0, 2000.0, 0, 1.0, 0);
+}
+static void test_exact_eye_in_hand(void **s)
+{
+    (void)s;
+    for (int k = 0; k < 20; k++) recover(MDQ_EYE_IN_HAND, 3 + k, 2.0, 2000.0, 0, 1.0, 0);
+}
+static void test_exact_metres(void **s)
+{
+    (void)s;
+    for (int k = 0; k < 10; k++) {
+        recover(MDQ_EYE_TO_HAND, 10, 2.0, 2000.0, 0, 1e-3, 0);
+        recover(MDQ_EYE_IN_HAND, 10, 2.0, 2000.0, 0, 1e-3, 0);
+    }
+}
+static void test_exact_near_180(void **s)
+{
+    (void)s;
+    for (int k = 0; k < 20; k++) {
+        recover(MDQ_EYE_TO_HAND, 6 + k % 5, 0.0, 1000.0, 1, 1.0, 0);
+        recover(MDQ_EYE_IN_HAND, 6 + k % 5, 0.0, 1000.0, 1, 1.0, 0);
+    }
+}
+static void test_exact_full_range(void **s)
+{
+    (void)s;   /* relative rotations anywhere in [0, 180] degrees */
+    for (int k = 0; k < 20; k++) recover(k % 2 ? MDQ_EYE_IN_HAND : MDQ_EYE_TO_HAND,
+                                         8, M_PI, 2000.0, 0, 1.0, 0);
+}
+static void test_exact_motions(void **s)
+{
+    (void)s;
+    for (int k = 0; k < 10; k++) {
+        recover(MDQ_EYE_TO_HAND, 8, 2.5, 1000.0, 0, 1.0, 1);
+        recover(MDQ_EYE_IN_HAND, 8, 2.5, 1000.0, 0, 1.0, 1);
+    }
+}
+static void test_exact_many_samples(void **s)
+{
+    (void)s;   /* the Welford state stays exact over many samples */
+    recover(MDQ_EYE_TO_HAND, 20000, 2.0, 2000.0, 0, 1.0, 0);
+}
+
+/* A station exactly 180 degrees from the only accepted one is held, then resolved. */
+static void test_pending_exact_half_turn(void **s)
+{
+    (void)s;
+    double X[8], Y[8], E[8], C[8], a[3] = {0, 0, 1}, b[3] = {1, 0, 0}, c[3] = {0, 1, 1};
+    double t0[3] = {0, 0, 0}, t1[3] = {100, -50, 20}, t2[3] = {-30, 80, 10};
+    rand_pose(M_PI, 500.0, X);
+    rand_pose(M_PI, 500.0, Y);
+    mdq_he_state st;
+    mdq_he_init(&st, MDQ_EYE_TO_HAND);
+    pose(a, 0.0, t0, E);
+    camera_of(MDQ_EYE_TO_HAND, X, Y, E, C);
+    assert_int_equal(mdq_he_add_sample(&st, E, C), MDQ_OK);
+    pose(a, M_PI, t1, E);          /* exactly 180 degrees away: sign undecidable */
+    camera_of(MDQ_EYE_TO_HAND, X, Y, E, C);
+    flip(C);
+    assert_int_equal(mdq_he_add_sample(&st, E, C), MDQ_OK);
+    assert_int_equal(st.side.n, 1);       /* undecidable against main: its own group */
+    assert_int_equal(st.main.n, 1);
+    pose(c, 2.0, t2, E);          /* decisive against both groups */
+    camera_of(MDQ_EYE_TO_HAND, X, Y, E, C);
+    assert_int_equal(mdq_he_add_sample(&st, E, C), MDQ_OK);
+    assert_int_equal(st.side.n, 0);       /* the new sample tied both groups: merged */
+    assert_int_equal(st.main.n, 3);
+    pose(b, 1.0, t1, E);
+    camera_of(MDQ_EYE_TO_HAND, X, Y, E, C);
+    assert_int_equal(mdq_he_add_sample(&st, E, C), MDQ_OK);
+    mdq_he_result res;
+    assert_int_equal(mdq_he_solve(&st, NULL, &res), MDQ_OK);
+    double er, et;
+    pose_error(X, res.dq, &er, &et);
+    assert_true(er < 1e-9 && et < 1e-6);
+}
+
+/* Motions at exactly 180 degrees are held and decided at solve time. */
+static void test_pending_motion_half_turns(void **s)
+{
+    (void)s;
+    double X[8], Y[8], E0[8], C0[8];
+    rand_pose(M_PI, 500.0, X);
+    rand_pose(M_PI, 500.0, Y);
+    rand_pose(M_PI, 500.0, E0);
+    camera_of(MDQ_EYE_IN_HAND, X, Y, E0, C0);
+    mdq_he_state st;
+    mdq_he_init(&st, MDQ_EYE_IN_HAND);
+    for (int i = 0; i < 5; i++) {
+        double a[3], t[3] = {100.0 * i, 20, -40}, d[8], E[8], C[8], A[8], B[8];
+        rand_axis(a);
+        pose(a, i < 3 ? M_PI : 1.0 + 0.3 * i, t, d);
+        mul(E0, d, E);
+        camera_of(MDQ_EYE_IN_HAND, X, Y, E, C);
+        mdq_he_motion_from_samples(MDQ_EYE_IN_HAND, E0, C0, E, C, A, B);
+        if (i == 1) flip(B);
+        assert_int_equal(mdq_he_add_motion(&st, A, B), MDQ_OK);
+    }
+    assert_int_equal(st.n_pending, 3);
+    mdq_he_result res;
+    assert_int_equal(mdq_he_solve(&st, NULL, &res), MDQ_OK);
+    assert_int_equal(res.n_pending, 3);
+    assert_int_equal(res.n_motions, 5);
+    double er, et;
+    pose_error(X, res.dq, &er, &et);
+    assert_true(er < 1e-9 && et < 1e-6);
+}
+
+static void test_pending_buffer_full(void **s)
+{
+    (void)s;
+    double a[3] = {0, 0, 1}, b[3] = {1, 0, 0}, t[3] = {0, 0, 0}, E[8], C[8];
+    mdq_he_state st;
+    mdq_he_init(&st, MDQ_EYE_TO_HAND);
+    pose(a, 0.0, t, E);
+    assert_int_equal(mdq_he_add_sample(&st, E, E), MDQ_OK);   /* main */
+    pose(a, M_PI, t, E);
+    assert_int_equal(mdq_he_add_sample(&st, E, E), MDQ_OK);   /* side */
+    assert_int_equal(st.side.n, 1);
+    pose(b, M_PI, t, E);          /* 180 degrees from both groups: held */
+    memcpy(C, E, sizeof C);
+    for (int i = 0; i < MDQ_HE_PENDING_MAX; i++)
+        assert_int_equal(mdq_he_add_sample(&st, E, C), MDQ_OK);
+    assert_int_equal(st.n_pending, MDQ_HE_PENDING_MAX);
+    mdq_he_state before = st;
+    assert_int_equal(mdq_he_add_sample(&st, E, C), MDQ_E_SIGN_AMBIGUOUS);
+    assert_memory_equal(&before, &st, sizeof st);
+}
+
+/* ------------------------------------------------- errors and degeneracy -- */
+
+static void test_degenerate_parallel_axes(void **s)
+{
+    (void)s;
+    double X[8], Y[8], ax[3] = {0.3, -0.2, 0.9};
+    rand_pose(M_PI, 500.0, X);
+    rand_pose(M_PI, 500.0, Y);
+    for (int setup = 0; setup < 2; setup++) {
+        mdq_he_state st;
+        mdq_he_init(&st, (mdq_setup)setup);
+        for (int i = 0; i < 10; i++) {
+            double E[8], C[8], t[3] = {100.0 * srand1(), 100.0 * srand1(), 100.0 * srand1()};
+            pose(ax, 0.2 * i, t, E);
+            camera_of((mdq_setup)setup, X, Y, E, C);
+            assert_int_equal(mdq_he_add_sample(&st, E, C), MDQ_OK);
+        }
+        mdq_he_result res;
+        assert_int_equal(mdq_he_solve(&st, NULL, &res), MDQ_E_DEGENERATE);
+    }
+}
+
+static void test_degenerate_no_rotation(void **s)
+{
+    (void)s;
+    double a[3] = {1, 0, 0};
+    mdq_he_state st;
+    mdq_he_init(&st, MDQ_EYE_TO_HAND);
+    for (int i = 0; i < 6; i++) {
+        double E[8], t[3] = {10.0 * i, 5.0 * i * i, -3.0 * i};
+        pose(a, 0.4, t, E);
+        assert_int_equal(mdq_he_add_sample(&st, E, E), MDQ_OK);
+    }
+    mdq_he_result res;
+    assert_int_equal(mdq_he_solve(&st, NULL, &res), MDQ_E_DEGENERATE);
+}
+
+static void test_too_few(void **s)
+{
+    (void)s;
+    double E[8], C[8];
+    mdq_he_state st;
+    mdq_he_result res;
+    mdq_he_init(&st, MDQ_EYE_TO_HAND);
+    assert_int_equal(mdq_he_solve(&st, NULL, &res), MDQ_E_TOO_FEW);
+    for (int i = 0; i < 2; i++) {
+        rand_pose(2.0, 100.0, E);
+        rand_pose(2.0, 100.0, C);
+        mdq_he_add_sample(&st, E, C);
+        assert_int_equal(mdq_he_solve(&st, NULL, &res), MDQ_E_TOO_FEW);
+    }
+}
+
+static void test_invalid_inputs_leave_state(void **s)
+{
+    (void)s;
+    double E[8], C[8], bad[8];
+    mdq_he_state st;
+    mdq_he_init(&st, MDQ_EYE_TO_HAND);
+    rand_pose(2.0, 100.0, E);
+    rand_pose(2.0, 100.0, C);
+    assert_int_equal(mdq_he_add_sample(&st, E, C), MDQ_OK);
+    mdq_he_state before = st;
+    memcpy(bad, E, sizeof bad);
+    bad[2] = NAN;
+    assert_int_equal(mdq_he_add_sample(&st, bad, C), MDQ_E_NONFINITE);
+    bad[2] = INFINITY;
+    assert_int_equal(mdq_he_add_sample(&st, C, bad), MDQ_E_NONFINITE);
+    memset(bad, 0, sizeof bad);
+    assert_int_equal(mdq_he_add_sample(&st, bad, C), MDQ_E_NOT_UNIT);
+    memcpy(bad, E, sizeof bad);
+    for (int i = 0; i < 4; i++) bad[i] *= 1.1;
+    assert_int_equal(mdq_he_add_sample(&st, bad, C), MDQ_E_NOT_UNIT);
+    assert_int_equal(mdq_he_add_motion(&st, bad, C), MDQ_E_NOT_UNIT);
+    assert_int_equal(mdq_he_add_sample(NULL, E, C), MDQ_E_NULL);
+    assert_int_equal(mdq_he_add_sample(&st, NULL, C), MDQ_E_NULL);
+    assert_memory_equal(&before, &st, sizeof st);
+    assert_int_equal(mdq_he_init(&st, (mdq_setup)7), MDQ_E_RANGE);
+    mdq_he_options opt = {-1, 1e-12};
+    mdq_he_result res;
+    assert_int_equal(mdq_he_solve(&before, &opt, &res), MDQ_E_RANGE);
+    assert_int_equal(mdq_he_solve(&before, NULL, NULL), MDQ_E_NULL);
+}
+
+/* ------------------------------------------------------- Algorithm 1 ---- */
+
+/* With noise, the iterations never increase the weighted objective they minimise and
+   the estimate is close to the truth; with max_iterations = 0 it is the two-stage answer. */
+static void test_algorithm1_noisy(void **s)
+{
+    (void)s;
+    double er_sum[2] = {0, 0}, et_sum[2] = {0, 0};
+    for (int trial = 0; trial < 30; trial++) {
+        double X[8], Y[8];
+        rand_pose(M_PI, 400.0, X);
+        rand_pose(M_PI, 200.0, Y);
+        mdq_he_state st;
+        mdq_he_init(&st, MDQ_EYE_TO_HAND);
+        for (int i = 0; i < 20; i++) {
+            double E[8], C[8], n[8], a[3], t[3];
+            rand_pose(1.5, 600.0, E);
+            camera_of(MDQ_EYE_TO_HAND, X, Y, E, C);
+            rand_axis(a);
+            for (int k = 0; k < 3; k++) t[k] = 0.5 * gauss();
+            pose(a, 0.002 * gauss(), t, n);
+            double Cn[8];
+            mul(C, n, Cn);
+            assert_int_equal(mdq_he_add_sample(&st, E, Cn), MDQ_OK);
+        }
+        mdq_he_options iter = {20, 1e-12};
+        mdq_he_result r0, r1;
+        assert_int_equal(mdq_he_solve(&st, NULL, &r0), MDQ_OK);   /* default: two-stage */
+        assert_int_equal(mdq_he_solve(&st, &iter, &r1), MDQ_OK);
+        assert_int_equal(r0.iterations, 0);
+        assert_true(r1.iterations <= 20);
+        double er, et;
+        pose_error(X, r0.dq, &er, &et);
+        er_sum[0] += er * er; et_sum[0] += et * et;
+        pose_error(X, r1.dq, &er, &et);
+        er_sum[1] += er * er; et_sum[1] += et * et;
+        assert_true(er < 0.01 && et < 10.0);
+        /* never a worse fit in both row families at once */
+        assert_true(r1.residual_rotation <= r0.residual_rotation * (1 + 1e-9) ||
+                    r1.residual_translation <= r0.residual_translation * (1 + 1e-9));
+    }
+    print_message("rms rotation error two-stage %.3g rad, algorithm 1 %.3g rad\n",
+                  sqrt(er_sum[0] / 30), sqrt(er_sum[1] / 30));
+    print_message("rms translation error two-stage %.3g mm, algorithm 1 %.3g mm\n",
+                  sqrt(et_sum[0] / 30), sqrt(et_sum[1] / 30));
+    /* joint use of translation rows must not make the estimate worse on average */
+    assert_true(sqrt(et_sum[1]) <= 1.05 * sqrt(et_sum[0]));
+}
+
+/* ------------------------------------------------------------- dual arm -- */
+
+static void test_dual_arm_relations(void **s)
+{
+    (void)s;
+    double Tca1[8], Tca2[8], Te1[8], Te2[8], got[8], M1[16], M2[16], Me[16], out[16];
+    rand_pose(M_PI, 1000.0, Tca1);  /* T_robot_ca1 */
+    rand_pose(M_PI, 1000.0, Tca2);  /* T_robot_ca2 */
+    rand_pose(M_PI, 1000.0, Te1);
+    rand_pose(M_PI, 1000.0, Te2);
+    /* eq. (1) against 4x4 matrices: T_ca1_ca2 = T_robot_ca1^-1 T_robot_ca2 */
+    assert_int_equal(mdq_he_cam_to_cam(Tca1, Tca2, got), MDQ_OK);
+    mdq_dq_to_matrix4(Tca1, M1);
+    mdq_dq_to_matrix4(Tca2, M2);
+    mdq_dq_to_matrix4(got, out);
+    /* check T_robot_ca1 * got == T_robot_ca2 */
+    for (int r = 0; r < 4; r++)
+        for (int c = 0; c < 4; c++) {
+            double v = 0.0;
+            for (int k = 0; k < 4; k++) v += M1[4 * r + k] * out[4 * k + c];
+            assert_true(fabs(v - M2[4 * r + c]) < 1e-9 * (c == 3 ? 1000.0 : 1.0));
+        }
+    /* eqs. (15), (16): T_e2_ca1 with T_robot_e2 * T_e2_ca1 == T_robot_ca1 */
+    assert_int_equal(mdq_he_cam_to_flange(Te2, Tca1, got), MDQ_OK);
+    mdq_dq_to_matrix4(Te2, Me);
+    mdq_dq_to_matrix4(got, out);
+    for (int r = 0; r < 4; r++)
+        for (int c = 0; c < 4; c++) {
+            double v = 0.0;
+            for (int k = 0; k < 4; k++) v += Me[4 * r + k] * out[4 * k + c];
+            assert_true(fabs(v - M1[4 * r + c]) < 1e-9 * (c == 3 ? 1000.0 : 1.0));
+        }
+    assert_int_equal(mdq_he_cam_to_flange(Te1, Tca2, got), MDQ_OK);
+    assert_true(got[0] >= 0.0);
+    double bad[8] = {0};
+    assert_int_equal(mdq_he_cam_to_cam(bad, Tca2, got), MDQ_E_NOT_UNIT);
+    assert_int_equal(mdq_he_cam_to_flange(NULL, Tca2, got), MDQ_E_NULL);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_accumulator_matches_explicit_eye_to_hand),
+        cmocka_unit_test(test_accumulator_matches_explicit_eye_in_hand),
+        cmocka_unit_test(test_stacked_svd_agrees),
+        cmocka_unit_test(test_exact_eye_to_hand),
+        cmocka_unit_test(test_exact_eye_in_hand),
+        cmocka_unit_test(test_exact_metres),
+        cmocka_unit_test(test_exact_near_180),
+        cmocka_unit_test(test_exact_full_range),
+        cmocka_unit_test(test_exact_motions),
+        cmocka_unit_test(test_exact_many_samples),
+        cmocka_unit_test(test_pending_exact_half_turn),
+        cmocka_unit_test(test_pending_motion_half_turns),
+        cmocka_unit_test(test_pending_buffer_full),
+        cmocka_unit_test(test_degenerate_parallel_axes),
+        cmocka_unit_test(test_degenerate_no_rotation),
+        cmocka_unit_test(test_too_few),
+        cmocka_unit_test(test_invalid_inputs_leave_state),
+        cmocka_unit_test(test_algorithm1_noisy),
+        cmocka_unit_test(test_dual_arm_relations),
+    };
+    return cmocka_run_group_tests_name("handeye", tests, NULL, NULL);
+}

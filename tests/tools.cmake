@@ -1,0 +1,26 @@
+# Tests of the command-line tools and their common code (tools/).
+
+# Exact synthetic input for mdq-calibrate (independent of libmdq: its own maths).
+add_executable(gen_pairs gen_pairs.c)
+set_target_properties(gen_pairs PROPERTIES C_STANDARD 99)
+target_compile_options(gen_pairs PRIVATE -pedantic -Wall -Wextra -Werror)
+target_link_libraries(gen_pairs PRIVATE m)
+
+mdq_c_test(test_csv test_csv.c)
+target_link_libraries(test_csv PRIVATE mdqtool)
+set_target_properties(test_csv PROPERTIES C_STANDARD 99)
+
+find_program(MDQ_PYTHON3 python3 REQUIRED)
+add_test(NAME test_cli
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.sh
+                 $<TARGET_FILE:mdq-calibrate> $<TARGET_FILE:gen_pairs>)
+
+# libmdq against OpenCV's calibrateHandEye on the shipped JHU example.
+add_executable(test_jhu_opencv test_jhu_opencv.cpp)
+target_link_libraries(test_jhu_opencv PRIVATE mdqtool mdq ${OpenCV_LIBS} Eigen3::Eigen)
+add_test(NAME test_jhu_opencv
+         COMMAND test_jhu_opencv ${CMAKE_SOURCE_DIR}/examples/jhu_pairs.csv)
+
+# The README demo must keep working.
+add_test(NAME demo_jhu
+         COMMAND mdq-calibrate --units m --input ${CMAKE_SOURCE_DIR}/examples/jhu_pairs.csv)

@@ -1,0 +1,12 @@
+set(MDQ_TOOL_WARNINGS -pedantic -Wall -Wextra -Werror)
+
+add_library(mdqtool STATIC common/csv.c common/json.c)
+target_include_directories(mdqtool PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common)
+target_link_libraries(mdqtool PUBLIC mdq)
+target_compile_options(mdqtool PRIVATE ${MDQ_TOOL_WARNINGS})
+set_target_properties(mdqtool PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+
+add_executable(mdq-calibrate mdq-calibrate.c)
+target_link_libraries(mdq-calibrate PRIVATE mdqtool mdq)
+target_compile_options(mdq-calibrate PRIVATE ${MDQ_TOOL_WARNINGS})
+set_target_properties(mdq-calibrate PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
