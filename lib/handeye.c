@@ -4,8 +4,12 @@
 #include <math.h>
 #include <string.h>
 
-/* Evidence below which a sign is not trusted: (cos(174deg/2))^2 ~ 0.0027. */
-#define SIGN_MIN 0.0025
+/* Evidence below which a sign is not trusted from scalar parts alone: sum of cos^2 of half
+   the relative angles; 0.1 = one pair within ~143 degrees, safe under degrees of noise. */
+#define SIGN_MIN 0.1
+/* |(M q).y| (samples) or |(A q).(q B)| (motions) above which the provisional rotation
+   decides a sign; exact data gives 1, the wrong sign -1. */
+#define SIGN_PROV 0.5
 /* Degeneracy: l1 <= DEGEN_REL * l3, or l1 <= DEGEN_GAP * l0 (see mdq_he_solve). */
 #define DEGEN_REL 1e-12
 #define DEGEN_GAP 25.0
@@ -234,6 +238,47 @@ static void drop_pending(mdq_he_state *st, int k)
     st->n_pending--;
 }
 
+/* The rotation the decided data already fixes: the smallest eigenvector of its T11'T11,
+   when well posed (the solve's own degeneracy test). 1 if q was set. */
+static int provisional_q(const mdq_he_state *st, double q[4])
+{
+    double n[64], k11[16], l[4], v[16];
+    if (st->n_motions + (st->main.n > 0 ? st->main.n - 1 : 0) < 2) return 0;
+    mdq_he_normal(st, n, NULL);
+    for (int r = 0; r < 4; r++)
+        for (int k = 0; k < 4; k++) k11[4 * r + k] = n[8 * (r + 4) + k + 4];
+    if (mdq_eig_sym(k11, 4, l, v) != MDQ_OK) return 0;
+    double l0 = l[0] > 0.0 ? l[0] : 0.0;
+    if (!(l[3] > 0.0) || l[1] <= DEGEN_REL * l[3] || l[1] <= DEGEN_GAP * l0) return 0;
+    for (int i = 0; i < 4; i++) q[i] = v[4 * i];
+    return 1;
+}
+
+/* (M q) . (Mbar q) / |Mbar q| for a sample matrix real block m: ~ +-1 for exact data. */
+static double sample_vote(const mdq_he_group *g, const double m[16], const double q[4])
+{
+    double y0[4], y1[4], dot = 0.0, nn = 0.0;
+    for (int r = 0; r < 4; r++) {
+        y0[r] = y1[r] = 0.0;
+        for (int j = 0; j < 4; j++) {
+            y0[r] += m[4 * r + j] * q[j];
+            y1[r] += g->mean[4 * r + j] * q[j];
+        }
+        dot += y0[r] * y1[r];
+        nn += y1[r] * y1[r];
+    }
+    return nn > 0.0 ? dot / sqrt(nn) : 0.0;
+}
+
+/* (A q) . (q B) for unit quaternions: +1 for the true sign of exact data, -1 otherwise. */
+static double motion_vote(const double a[8], const double b[8], const double q[4])
+{
+    double aq[4], qb[4];
+    mdq_q_mul(a, q, aq);
+    mdq_q_mul(q, b, qb);
+    return aq[0] * qb[0] + aq[1] * qb[1] + aq[2] * qb[2] + aq[3] * qb[3];
+}
+
 /* Place one (cleaned) sample's M = [m | md] into main or side; 0 if undecidable. */
 static int place(mdq_he_state *st, const double m[32])
 {
@@ -253,6 +298,14 @@ static int place(mdq_he_state *st, const double m[32])
         }
         return 1;
     }
+    double q[4];
+    if (provisional_q(st, q)) {   /* the decided data already fixes the rotation */
+        double v = sample_vote(&st->main, m, q);
+        if (fabs(v) >= SIGN_PROV) {
+            add_to(&st->main, m, v > 0.0 ? 1.0 : -1.0);
+            return 1;
+        }
+    }
     if (ds || st->side.n == 0) {
         add_to(&st->side, m, es < 0.0 ? -1.0 : 1.0);
         return 1;
@@ -265,14 +318,24 @@ static void sample_m(mdq_setup setup, const double e[8], const double c[8], doub
     sample_blocks(setup, e, c, m, m + 16);
 }
 
-/* Re-try held samples after the groups grew. */
+/* Re-try held inputs after the decided data grew. */
 static void retry_pending(mdq_he_state *st)
 {
     for (int k = 0; k < st->n_pending; k++) {
-        double m[32];
-        if (st->pending[k].is_motion) continue;
-        sample_m(st->setup, st->pending[k].a, st->pending[k].b, m);
-        if (place(st, m)) {
+        double m[32], q[4], *a = st->pending[k].a, *b = st->pending[k].b;
+        int placed = 0;
+        if (st->pending[k].is_motion) {
+            double v = provisional_q(st, q) ? motion_vote(a, b, q) : 0.0;
+            if (fabs(v) >= SIGN_PROV) {
+                if (v < 0.0) neg8(b, b);
+                accumulate_motion(st, a, b);
+                placed = 1;
+            }
+        } else {
+            sample_m(st->setup, a, b, m);
+            placed = place(st, m);
+        }
+        if (placed) {
             drop_pending(st, k);
             k = -1;               /* start over: the evidence changed */
         }
@@ -300,10 +363,15 @@ mdq_status mdq_he_add_motion(mdq_he_state *st, const double A[8], const double B
     if (!st || !A || !B) return MDQ_E_NULL;
     if ((s = clean(A, a)) != MDQ_OK || (s = clean(B, b)) != MDQ_OK) return s;
     double ev = a[0] * b[0];    /* exact data: A.w = +-B.w (same rotation angle) */
-    if (fabs(ev) < SIGN_MIN)
-        return hold(st, 1, a, b) ? MDQ_OK : MDQ_E_SIGN_AMBIGUOUS;
+    double q[4];
+    if (fabs(ev) < SIGN_MIN) {  /* near a half turn: ask the rotation decided so far */
+        ev = provisional_q(st, q) ? motion_vote(a, b, q) : 0.0;
+        if (fabs(ev) < SIGN_PROV)
+            return hold(st, 1, a, b) ? MDQ_OK : MDQ_E_SIGN_AMBIGUOUS;
+    }
     if (ev < 0.0) neg8(b, b);
     accumulate_motion(st, a, b);
+    retry_pending(st);
     return MDQ_OK;
 }
 

@@ -88,7 +88,8 @@ mdq_status mdq_q_rotate(const double q[4], const double v[3], double dest[3]);
 mdq_status mdq_q_from_matrix(const double R[9], double q[4]);
 /* Rotation matrix of a unit quaternion (norm checked, then normalised). */
 mdq_status mdq_q_to_matrix(const double q[4], double R[9]);
-/* q = exp(angle/2 * axis); axis need not be unit (non-zero). */
+/* q = exp(angle/2 * axis) exactly (so w < 0 when |angle| > pi); axis need not be unit but
+   must be non-zero (MDQ_E_RANGE). */
 mdq_status mdq_q_from_axis_angle(const double axis[3], double angle, double q[4]);
 /* Rotation angle in [0, pi] and unit axis (axis = {1,0,0} when angle < MDQ_EPS). */
 mdq_status mdq_q_axis_angle(const double q[4], double axis[3], double *angle);
@@ -163,21 +164,22 @@ mdq_status mdq_fs100_from_dq(const double x[8], mdq_fs100_pose *dest);
    ORDER: eigenvalues w[0] <= w[1] <= ... <= w[n-1] (ASCENDING, like Eigen's
    SelfAdjointEigenSolver). V (n x n, row-major) holds the eigenvector of w[k] in COLUMN k
    (V[i*n + k]), orthonormal, each with its largest-magnitude component positive.
-   A is not modified; w and V must not alias A. */
+   A is not modified; w and V must not alias A (MDQ_E_RANGE if they do). */
 mdq_status mdq_eig_sym(const double *A, int n, double *w, double *V);
 
 /* Thin SVD A = U diag(s) V^T of an m x n matrix (row-major, m >= 1, 1 <= n <= MDQ_EIG_MAX)
    by one-sided Jacobi on a copy. ORDER: s[0] >= s[1] >= ... >= s[n-1] >= 0 (DESCENDING,
    like Eigen's JacobiSVD). V (n x n, row-major): right singular vector of s[k] in COLUMN k,
    largest-magnitude component positive. work: caller scratch of m*n doubles (must not
-   alias A). U is not returned (the hand-eye method needs only V). */
+   alias A: MDQ_E_RANGE). U is not returned (the hand-eye method needs only V). */
 mdq_status mdq_svd(const double *A, int m, int n, double *s, double *V, double *work);
 
 /* ------------------------------------------------------------- hand-eye ---- */
 
 typedef enum { MDQ_EYE_TO_HAND = 0, MDQ_EYE_IN_HAND = 1 } mdq_setup;
 
-/* "eye-to-hand" / "eye-in-hand" <-> enum. Parse returns MDQ_E_RANGE on anything else. */
+/* "eye-to-hand" / "eye-in-hand" <-> enum (name: "unknown" for an invalid value). Parse
+   needs an exact match and returns MDQ_E_RANGE on anything else. */
 const char *mdq_setup_name(mdq_setup s);
 mdq_status mdq_setup_parse(const char *name, mdq_setup *dest);
 
@@ -342,7 +344,8 @@ mdq_status mdq_he_cam_to_flange(const double q_robot_e[8], const double q_robot_
  *   2. LM on all samples, variances from a robust scale (MAD: median |r|^2 / 2.366, the
  *      median of chi-square with 3 dof);
  *   3. repeat up to max_reweights times: flag as outliers the samples with
- *      |r_rot| > k sigma_r or |r_trans| > k sigma_t (k = outlier_threshold, per-axis sigmas;
+ *      |r_rot| > k sqrt(3) sigma_r or |r_trans| > k sqrt(3) sigma_t (per-axis sigmas,
+ *      sqrt(3) sigma = RMS magnitude of a 3-vector residual; k = outlier_threshold;
  *      the first pass uses the MAD scale over all samples, later ones the inlier estimate),
  *      re-estimate the two variances from the inliers, sigma^2 = sum |r|^2 / (3 n_in - 6),
  *      and re-solve; stop when the inlier set and both variances are stable (1e-3).
@@ -408,7 +411,9 @@ typedef struct {
     int max_iterations;       /* LM iterations per (re-)solve (default 50, >= 1) */
     int max_reweights;        /* variance / outlier rounds after the first solve
                                  (default 10, >= 0) */
-    double outlier_threshold; /* k in per-axis sigmas (default 5.0; 0 = keep every sample) */
+    double outlier_threshold; /* k in RMS residual magnitudes, sqrt(3) sigma (default 4.0,
+                                 i.e. chi-square(3) > 48: ~1e-10 false alarms per sample;
+                                 0 = keep every sample) */
     double tolerance;         /* stop LM when the relative cost decrease < this (1e-12) */
 } mdq_refine_options;
 

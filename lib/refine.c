@@ -499,7 +499,7 @@ mdq_status mdq_refine_options_default(mdq_refine_options *opt)
     if (!opt) return MDQ_E_NULL;
     opt->max_iterations = 50;
     opt->max_reweights = 10;
-    opt->outlier_threshold = 5.0;
+    opt->outlier_threshold = 4.0;
     opt->tolerance = 1e-12;
     return MDQ_OK;
 }
@@ -534,6 +534,7 @@ static int flag(const mdq_refine_buffer *b, mdq_refine_detail *det, double k, do
 {
     int changed = 0;
     int32_t in = 0;
+    k *= sqrt(3.0);                             /* k in RMS magnitudes: sqrt(3) sigma */
     for (int32_t i = 0; i < b->n; i++) {
         int o = det[i].rotation_rad * det[i].rotation_rad > k * k * vr ||
                 det[i].translation * det[i].translation > k * k * vt;

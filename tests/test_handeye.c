@@ -356,35 +356,43 @@ static void test_pending_exact_half_turn(void **s)
     assert_true(er < 1e-9 && et < 1e-6);
 }
 
-/* Motions at exactly 180 degrees are held and decided at solve time. */
+/* Motions at exactly 180 degrees are held until the decided motions fix the rotation
+   (then their sign is voted by it), or decided at solve time by fit. */
 static void test_pending_motion_half_turns(void **s)
 {
     (void)s;
-    double X[8], Y[8], E0[8], C0[8];
-    rand_pose(M_PI, 500.0, X);
-    rand_pose(M_PI, 500.0, Y);
-    rand_pose(M_PI, 500.0, E0);
-    camera_of(MDQ_EYE_IN_HAND, X, Y, E0, C0);
-    mdq_he_state st;
-    mdq_he_init(&st, MDQ_EYE_IN_HAND);
-    for (int i = 0; i < 5; i++) {
-        double a[3], t[3] = {100.0 * i, 20, -40}, d[8], E[8], C[8], A[8], B[8];
-        rand_axis(a);
-        pose(a, i < 3 ? M_PI : 1.0 + 0.3 * i, t, d);
-        mul(E0, d, E);
-        camera_of(MDQ_EYE_IN_HAND, X, Y, E, C);
-        mdq_he_motion_from_samples(MDQ_EYE_IN_HAND, E0, C0, E, C, A, B);
-        if (i == 1) flip(B);
-        assert_int_equal(mdq_he_add_motion(&st, A, B), MDQ_OK);
+    for (int late = 0; late < 2; late++) {
+        double X[8], Y[8], E0[8], C0[8];
+        rand_pose(M_PI, 500.0, X);
+        rand_pose(M_PI, 500.0, Y);
+        rand_pose(M_PI, 500.0, E0);
+        camera_of(MDQ_EYE_IN_HAND, X, Y, E0, C0);
+        mdq_he_state st;
+        mdq_he_init(&st, MDQ_EYE_IN_HAND);
+        /* late = 0: two ordinary motions last, so the held ones are voted on add;
+           late = 1: only one ordinary motion, so they are decided at solve time */
+        int n = late ? 4 : 5;
+        for (int i = 0; i < n; i++) {
+            double a[3], t[3] = {100.0 * i, 20, -40}, d[8], E[8], C[8], A[8], B[8];
+            rand_axis(a);
+            pose(a, i < 3 ? M_PI : 1.0 + 0.3 * i, t, d);
+            mul(E0, d, E);
+            camera_of(MDQ_EYE_IN_HAND, X, Y, E, C);
+            mdq_he_motion_from_samples(MDQ_EYE_IN_HAND, E0, C0, E, C, A, B);
+            if (i == 1) flip(B);
+            assert_int_equal(mdq_he_add_motion(&st, A, B), MDQ_OK);
+            if (i == 2) assert_int_equal(st.n_pending, 3);
+        }
+        assert_int_equal(st.n_pending, late ? 3 : 0);
+        assert_int_equal(st.n_motions, late ? 1 : 5);
+        mdq_he_result res;
+        assert_int_equal(mdq_he_solve(&st, NULL, &res), MDQ_OK);
+        assert_int_equal(res.n_pending, late ? 3 : 0);
+        assert_int_equal(res.n_motions, n);
+        double er, et;
+        pose_error(X, res.dq, &er, &et);
+        assert_true(er < 1e-9 && et < 1e-6);
     }
-    assert_int_equal(st.n_pending, 3);
-    mdq_he_result res;
-    assert_int_equal(mdq_he_solve(&st, NULL, &res), MDQ_OK);
-    assert_int_equal(res.n_pending, 3);
-    assert_int_equal(res.n_motions, 5);
-    double er, et;
-    pose_error(X, res.dq, &er, &et);
-    assert_true(er < 1e-9 && et < 1e-6);
 }
 
 static void test_pending_buffer_full(void **s)
@@ -541,6 +549,47 @@ static void test_algorithm1_noisy(void **s)
     assert_true(sqrt(et_sum[1]) <= 1.05 * sqrt(et_sum[0]));
 }
 
+/* Noisy stations over the full rotation range (many pairs near 180 degrees, where OpenCV
+   4.6's Tsai and Daniilidis fail): absolute samples and all-pairs motions both stay close. */
+static void test_noisy_full_range(void **s)
+{
+    (void)s;
+    enum { N = 25 };
+    for (int trial = 0; trial < 10; trial++) {
+        double X[8], Y[8], E[N][8], C[N][8];
+        rand_pose(M_PI, 500.0, X);
+        rand_pose(M_PI, 300.0, Y);
+        mdq_he_state abs_st, mot_st;
+        mdq_he_init(&abs_st, MDQ_EYE_TO_HAND);
+        mdq_he_init(&mot_st, MDQ_EYE_TO_HAND);
+        for (int i = 0; i < N; i++) {
+            double n[8], a[3], t[3], Ct[8];
+            rand_pose(M_PI, 800.0, E[i]);
+            camera_of(MDQ_EYE_TO_HAND, X, Y, E[i], Ct);
+            rand_axis(a);
+            for (int k = 0; k < 3; k++) t[k] = 2.0 * gauss();
+            pose(a, 0.05 * gauss(), t, n);     /* ~3 degrees, like the real jhu tags */
+            mul(Ct, n, C[i]);
+            if (i % 2) flip(C[i]);
+            assert_int_equal(mdq_he_add_sample(&abs_st, E[i], C[i]), MDQ_OK);
+        }
+        for (int i = 0; i < N; i++)
+            for (int j = i + 1; j < N; j++) {
+                double A[8], B[8];
+                mdq_he_motion_from_samples(MDQ_EYE_TO_HAND, E[i], C[i], E[j], C[j], A, B);
+                assert_int_equal(mdq_he_add_motion(&mot_st, A, B), MDQ_OK);
+            }
+        mdq_he_result ra, rm;
+        assert_int_equal(mdq_he_solve(&abs_st, NULL, &ra), MDQ_OK);
+        assert_int_equal(mdq_he_solve(&mot_st, NULL, &rm), MDQ_OK);
+        double er, et;
+        pose_error(X, ra.dq, &er, &et);
+        assert_true(er < 0.04 && et < 30.0);
+        pose_error(X, rm.dq, &er, &et);
+        assert_true(er < 0.04 && et < 30.0);
+    }
+}
+
 /* ------------------------------------------------------------- dual arm -- */
 
 static void test_dual_arm_relations(void **s)
@@ -601,6 +650,7 @@ int main(void)
         cmocka_unit_test(test_too_few),
         cmocka_unit_test(test_invalid_inputs_leave_state),
         cmocka_unit_test(test_algorithm1_noisy),
+        cmocka_unit_test(test_noisy_full_range),
         cmocka_unit_test(test_dual_arm_relations),
     };
     return cmocka_run_group_tests_name("handeye", tests, NULL, NULL);

@@ -6,8 +6,9 @@
 //    "gripper2base" = T_ee_base (the INVERSE robot pose), "target2cam" = T_cam_tag, and
 //    the output "cam2gripper" is then T_base_cam.
 // 2. JHU pairs: the AX = XB residual over all pairs i < j (A = E_i E_j^-1, B = C_i C_j^-1,
-//    rotation angle and translation norm of (A X)^-1 (X B)), RMS. Ours must not be worse
-//    than Park's in rotation and within 5 % in translation. Tsai, Daniilidis: printed only.
+//    rotation angle and translation norm of (A X)^-1 (X B)), RMS. The O(1) absolute path
+//    must not be worse than Park's in rotation and within 0.1 % in translation; the paper's
+//    all-pairs motion rows must be no worse in both. Tsai, Daniilidis: printed only.
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -56,9 +57,13 @@ static double rot_angle(const Pose &T)
 }
 
 // X = T_robot_cam through libmdq, the same calls as mdq-calibrate.
-static bool solve_mdq(const std::vector<Pose> &E, const std::vector<Pose> &C, Pose &X)
+// pairs = true: instead, every pair i < j as a motion (mdq_he_add_motion), the paper's
+// relative-motion rows exactly; its real rows equal the absolute path's.
+static bool solve_mdq(const std::vector<Pose> &E, const std::vector<Pose> &C, Pose &X,
+                      bool pairs = false)
 {
     mdq_he_state st;
+    std::vector<std::vector<double>> es, cs;
     mdq_he_init(&st, MDQ_EYE_TO_HAND);
     for (size_t i = 0; i < E.size(); i++) {
         double e[8], c[8];
@@ -68,8 +73,18 @@ static bool solve_mdq(const std::vector<Pose> &E, const std::vector<Pose> &C, Po
             double qv[4] = {q.w(), q.x(), q.y(), q.z()}, t[3] = {T(0, 3), T(1, 3), T(2, 3)};
             if (mdq_dq_from_qt(qv, t, k == 0 ? e : c) != MDQ_OK) return false;
         }
-        if (mdq_he_add_sample(&st, e, c) != MDQ_OK) return false;
+        es.emplace_back(e, e + 8);
+        cs.emplace_back(c, c + 8);
+        if (!pairs && mdq_he_add_sample(&st, e, c) != MDQ_OK) return false;
     }
+    for (size_t i = 0; pairs && i < es.size(); i++)
+        for (size_t j = i + 1; j < es.size(); j++) {
+            double A[8], B[8];
+            if (mdq_he_motion_from_samples(MDQ_EYE_TO_HAND, es[i].data(), cs[i].data(),
+                                           es[j].data(), cs[j].data(), A, B) != MDQ_OK ||
+                mdq_he_add_motion(&st, A, B) != MDQ_OK)
+                return false;
+        }
     mdq_he_result res;
     mdq_status s = mdq_he_solve(&st, nullptr, &res);
     if (s != MDQ_OK) {
@@ -212,12 +227,17 @@ int main(int argc, char **argv)
     } others[] = {{"park", cv::CALIB_HAND_EYE_PARK},
                   {"tsai", cv::CALIB_HAND_EYE_TSAI},
                   {"daniilidis", cv::CALIB_HAND_EYE_DANIILIDIS}};
-    Rms r_ours = residual(E, C, ours), r_park{};
+    Pose ours_pairs;
+    CHECK(solve_mdq(E, C, ours_pairs, true), "libmdq all-pairs motion solve failed");
+    Rms r_ours = residual(E, C, ours), r_pairs = residual(E, C, ours_pairs), r_park{};
     std::printf("JHU, %zu pairs, AX-XB over all %zu pairs i<j, RMS:\n", E.size(),
                 E.size() * (E.size() - 1) / 2);
     std::printf("  %-10s rotation %.6f deg (%.9f rad, mean %.3f deg), translation %.4f mm\n",
                 "mdq", r_ours.rot_rad * 180 / M_PI, r_ours.rot_rad,
                 r_ours.rot_mean_rad * 180 / M_PI, r_ours.trans_mm);
+    std::printf("  %-10s rotation %.6f deg (%.9f rad, mean %.3f deg), translation %.4f mm\n",
+                "mdq-pairs", r_pairs.rot_rad * 180 / M_PI, r_pairs.rot_rad,
+                r_pairs.rot_mean_rad * 180 / M_PI, r_pairs.trans_mm);
     for (const auto &o : others) {
         Pose X = solve_opencv(E, C, o.method);
         Rms r = residual(E, C, X);
@@ -231,8 +251,16 @@ int main(int argc, char **argv)
     }
     CHECK(r_ours.rot_rad <= r_park.rot_rad * (1 + 1e-9), "rotation RMS %.9g > Park %.9g",
           r_ours.rot_rad, r_park.rot_rad);
-    CHECK(r_ours.trans_mm <= r_park.trans_mm * 1.05, "translation RMS %.6g > 1.05 * Park %.6g",
+    // The O(1) absolute path's dual rows carry the pair's unit factors (mdq.h), which on
+    // these noisy tags costs 0.02 % of translation RMS against Park: bound it at 0.1 %.
+    CHECK(r_ours.trans_mm <= r_park.trans_mm * 1.001, "translation RMS %.6g > 1.001 * Park %.6g",
           r_ours.trans_mm, r_park.trans_mm);
+    // The paper's own rows over all pairs (motions near 180 degrees included: the sign
+    // failure of OpenCV 4.6's Tsai and Daniilidis) are no worse than Park in both.
+    CHECK(r_pairs.rot_rad <= r_park.rot_rad * (1 + 1e-9), "pairs rotation RMS %.9g > Park %.9g",
+          r_pairs.rot_rad, r_park.rot_rad);
+    CHECK(r_pairs.trans_mm <= r_park.trans_mm * (1 + 1e-9),
+          "pairs translation RMS %.9g > Park %.9g", r_pairs.trans_mm, r_park.trans_mm);
     std::printf("%s\n", failures ? "FAILED" : "all checks passed");
     return failures ? 1 : 0;
 }

@@ -1,0 +1,620 @@
+/*
+ * mdq-fs100 - FS100 (DX200, YRC1000) bridge: reads the Cartesian base-frame position of
+ * each control group and the controller status over HSES (UDP) and publishes
+ * mdq.fs100_pose_t on LCM, stamped on receipt.
+ *
+ *   mdq-fs100 --controller HOST[:PORT] [--rate HZ] [--groups 1,2] [--publish-url URL]
+ *             [--channel NAME] [--timeout-ms MS] [--retries N] [--stats S]
+ *
+ * Behaviour (issue 6):
+ *  - every cycle (1/rate): one status read (0x72), then one position read (0x75,
+ *    instance 100 + group) per group; each position reply that validates is published
+ *    with running = status bit (1 / 0), or -1 when this cycle's status read failed.
+ *    The status is controller-wide (a job is running), not per group. frame is the
+ *    reply's data type, passed through (16 = base for instances 101..); a pulse reply is
+ *    rejected as malformed. utime is the PC's wall clock when the reply arrived.
+ *  - a request that times out or gets a malformed answer is retried (--retries, default
+ *    2) with a fresh request id and a doubled timeout; a wrong request id, a late reply,
+ *    a non-zero status or a malformed packet is counted, never published.
+ *  - after LOST_AFTER silent requests in a row the controller is "lost": logged once,
+ *    then probed with back-off (250 ms doubling to 2 s) until it answers ("back" logged).
+ *  - never exits on a controller or network error; SIGINT / SIGTERM end it with exit 0.
+ *  - a one-line summary of the counters goes to stderr every --stats seconds (default
+ *    10, 0 = only at exit) and at exit.
+ * Exit codes: 0 on a signal, 2 on a usage error, 1 when LCM cannot be created.
+ */
+#include <errno.h>
+#include <fcntl.h>
+#include <netdb.h>
+#include <poll.h>
+#include <signal.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/socket.h>
+#include <sys/types.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <lcm/lcm.h>
+#include <mdq_fs100_pose_t.h>
+
+#include "hses.h"
+
+#define LOST_AFTER 3             /* silent requests in a row before "controller lost" */
+#define PROBE_MIN_MS 250
+#define PROBE_MAX_MS 2000
+#define TIMEOUT_MAX_MS 2000
+
+typedef struct {
+    const char *host_port;
+    char host[256];
+    char port[16];
+    double rate_hz;
+    int groups[MDQ_HSES_MAX_GROUP];
+    int n_groups;
+    const char *url;
+    const char *channel;
+    int timeout_ms;
+    int retries;
+    double stats_s;
+} options;
+
+typedef struct {
+    unsigned long requests, replies, published, publish_errors;
+    unsigned long timeouts, io_errors, bad_request_id, late, bad_status, malformed;
+    unsigned long status_ok, lost_events;
+} counters;
+
+typedef struct {
+    options opt;
+    int sock;
+    lcm_t *lcm;
+    uint8_t next_id;
+    counters c;
+    int silent;                 /* consecutive requests with no answer at all */
+    int lost;                   /* 1 while the controller is considered lost */
+    double lost_since;
+    int probe_ms;
+    int resolve_logged;
+    uint16_t last_added[2];     /* last logged added status: [0] status, [1] position */
+    uint8_t last_status[2];
+} bridge;
+
+/* ------------------------------------------------------------ signals ---- */
+
+static volatile sig_atomic_t g_stop = 0;
+static int g_wake[2] = { -1, -1 };  /* self-pipe: the handler wakes any poll() */
+
+static void on_signal(int sig)
+{
+    int saved = errno;
+    ssize_t n;
+    (void)sig;
+    g_stop = 1;
+    if (g_wake[1] >= 0) n = write(g_wake[1], "x", 1);
+    (void)n;
+    errno = saved;
+}
+
+static int install_signals(void)
+{
+    struct sigaction sa;
+    int i;
+    if (pipe(g_wake) != 0) return -1;
+    for (i = 0; i < 2; ++i) {
+        int fl = fcntl(g_wake[i], F_GETFL);
+        if (fl < 0 || fcntl(g_wake[i], F_SETFL, fl | O_NONBLOCK) != 0) return -1;
+        if (fcntl(g_wake[i], F_SETFD, FD_CLOEXEC) != 0) return -1;
+    }
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = 0;
+    if (sigaction(SIGINT, &sa, NULL) != 0 || sigaction(SIGTERM, &sa, NULL) != 0) return -1;
+    sa.sa_handler = SIG_IGN;
+    if (sigaction(SIGPIPE, &sa, NULL) != 0) return -1;
+    return 0;
+}
+
+/* -------------------------------------------------------------- clock ---- */
+
+static double mono_s(void)
+{
+    struct timespec ts;
+    if (clock_gettime(CLOCK_MONOTONIC, &ts) != 0) return 0.0;
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static int64_t wall_utime(void)
+{
+    struct timespec ts;
+    if (clock_gettime(CLOCK_REALTIME, &ts) != 0) return 0;
+    return (int64_t)ts.tv_sec * 1000000 + (int64_t)(ts.tv_nsec / 1000);
+}
+
+/* Sleep up to ms, woken early by a signal. Returns 0, or -1 when stopping. */
+static int nap_ms(int ms)
+{
+    struct pollfd p;
+    if (g_stop) return -1;
+    if (ms <= 0) return 0;
+    p.fd = g_wake[0];
+    p.events = POLLIN;
+    p.revents = 0;
+    if (poll(&p, 1, ms) < 0 && errno != EINTR) return 0;
+    return g_stop ? -1 : 0;
+}
+
+/* ------------------------------------------------------------ options ---- */
+
+static void usage(FILE *f)
+{
+    fprintf(f,
+            "usage: mdq-fs100 --controller HOST[:PORT] [--rate HZ] [--groups 1,2]\n"
+            "                 [--publish-url URL] [--channel NAME] [--timeout-ms MS]\n"
+            "                 [--retries N] [--stats SECONDS]\n"
+            "Reads a Yaskawa FS100 over HSES (UDP, default port %d) and publishes\n"
+            "mdq.fs100_pose_t (base frame, um / 0.0001 deg) on LCM. Defaults: rate 10 Hz,\n"
+            "groups 1, channel FS100_POSE, LCM default URL, timeout 100 ms, 2 retries,\n"
+            "stats every 10 s. Runs until SIGINT / SIGTERM, then exits 0.\n",
+            MDQ_HSES_PORT);
+}
+
+static int parse_double(const char *s, double lo, double hi, double *dest)
+{
+    char *end = NULL;
+    double v;
+    if (!s || !*s) return -1;
+    errno = 0;
+    v = strtod(s, &end);
+    if (errno != 0 || !end || *end != '\0' || !(v >= lo && v <= hi)) return -1;
+    *dest = v;
+    return 0;
+}
+
+static int parse_int(const char *s, long lo, long hi, int *dest)
+{
+    char *end = NULL;
+    long v;
+    if (!s || !*s) return -1;
+    errno = 0;
+    v = strtol(s, &end, 10);
+    if (errno != 0 || !end || *end != '\0' || v < lo || v > hi) return -1;
+    *dest = (int)v;
+    return 0;
+}
+
+/* "host", "host:port", "[v6]", "[v6]:port"; a bare v6 literal (2+ colons) has no port. */
+static int parse_controller(const char *s, char *host, size_t hcap, char *port, size_t pcap)
+{
+    const char *colon, *hs = s, *he;
+    int p;
+    size_t n;
+    if (!s || !*s) return -1;
+    snprintf(port, pcap, "%d", MDQ_HSES_PORT);
+    if (s[0] == '[') {
+        hs = s + 1;
+        he = strchr(hs, ']');
+        if (!he) return -1;
+        if (he[1] == ':') {
+            if (parse_int(he + 2, 1, 65535, &p) != 0) return -1;
+            snprintf(port, pcap, "%d", p);
+        } else if (he[1] != '\0') {
+            return -1;
+        }
+    } else {
+        colon = strchr(s, ':');
+        if (colon && strchr(colon + 1, ':')) {
+            he = s + strlen(s);             /* bare IPv6 literal */
+        } else if (colon) {
+            he = colon;
+            if (parse_int(colon + 1, 1, 65535, &p) != 0) return -1;
+            snprintf(port, pcap, "%d", p);
+        } else {
+            he = s + strlen(s);
+        }
+    }
+    n = (size_t)(he - hs);
+    if (n == 0 || n >= hcap) return -1;
+    memcpy(host, hs, n);
+    host[n] = '\0';
+    return 0;
+}
+
+static int parse_groups(const char *s, int *groups, int *n_groups)
+{
+    int n = 0, g, i;
+    char buf[64], *tok, *save = NULL;
+    if (!s || strlen(s) >= sizeof buf) return -1;
+    strcpy(buf, s);
+    for (tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
+        if (parse_int(tok, 1, MDQ_HSES_MAX_GROUP, &g) != 0) return -1;
+        for (i = 0; i < n; ++i)
+            if (groups[i] == g) return -1;
+        if (n >= MDQ_HSES_MAX_GROUP) return -1;
+        groups[n++] = g;
+    }
+    if (n == 0) return -1;
+    *n_groups = n;
+    return 0;
+}
+
+static int parse_args(int argc, char **argv, options *o)
+{
+    int i;
+    memset(o, 0, sizeof *o);
+    o->rate_hz = 10.0;
+    o->groups[0] = 1;
+    o->n_groups = 1;
+    o->url = NULL;
+    o->channel = "FS100_POSE";
+    o->timeout_ms = 100;
+    o->retries = 2;
+    o->stats_s = 10.0;
+    for (i = 1; i < argc; i += 2) {           /* every option takes one value */
+        const char *a = argv[i];
+        const char *v = (i + 1 < argc) ? argv[i + 1] : NULL;
+        if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
+            usage(stdout);
+            exit(0);
+        }
+        if (!v) {
+            fprintf(stderr, "mdq-fs100: %s needs a value (or is unknown)\n", a);
+            return -1;
+        }
+        if (strcmp(a, "--controller") == 0) {
+            o->host_port = v;
+            if (parse_controller(v, o->host, sizeof o->host, o->port, sizeof o->port) != 0) {
+                fprintf(stderr, "mdq-fs100: bad --controller '%s' (HOST[:PORT])\n", v);
+                return -1;
+            }
+        } else if (strcmp(a, "--rate") == 0) {
+            if (parse_double(v, 0.01, 1000.0, &o->rate_hz) != 0) {
+                fprintf(stderr, "mdq-fs100: --rate must be in [0.01, 1000] Hz\n");
+                return -1;
+            }
+        } else if (strcmp(a, "--groups") == 0) {
+            if (parse_groups(v, o->groups, &o->n_groups) != 0) {
+                fprintf(stderr, "mdq-fs100: --groups wants distinct numbers 1..%d, e.g. 1,2\n",
+                        MDQ_HSES_MAX_GROUP);
+                return -1;
+            }
+        } else if (strcmp(a, "--publish-url") == 0) {
+            o->url = v;
+        } else if (strcmp(a, "--channel") == 0) {
+            if (!*v) return -1;
+            o->channel = v;
+        } else if (strcmp(a, "--timeout-ms") == 0) {
+            if (parse_int(v, 1, TIMEOUT_MAX_MS, &o->timeout_ms) != 0) {
+                fprintf(stderr, "mdq-fs100: --timeout-ms must be in [1, %d]\n", TIMEOUT_MAX_MS);
+                return -1;
+            }
+        } else if (strcmp(a, "--retries") == 0) {
+            if (parse_int(v, 0, 10, &o->retries) != 0) {
+                fprintf(stderr, "mdq-fs100: --retries must be in [0, 10]\n");
+                return -1;
+            }
+        } else if (strcmp(a, "--stats") == 0) {
+            if (parse_double(v, 0.0, 86400.0, &o->stats_s) != 0) {
+                fprintf(stderr, "mdq-fs100: --stats must be in [0, 86400] s\n");
+                return -1;
+            }
+        } else {
+            fprintf(stderr, "mdq-fs100: unknown option %s\n", a);
+            return -1;
+        }
+    }
+    if (!o->host_port) {
+        fprintf(stderr, "mdq-fs100: --controller is required\n");
+        return -1;
+    }
+    return 0;
+}
+
+/* ------------------------------------------------------------ network ---- */
+
+/* Resolve and connect a UDP socket to the controller (connected: the kernel drops
+   datagrams from any other source, and ICMP unreachable shows up as ECONNREFUSED).
+   Returns 0 or -1 (logged once until it succeeds). */
+static int open_socket(bridge *b)
+{
+    struct addrinfo hints, *res = NULL, *ai;
+    int rc, fd = -1;
+    memset(&hints, 0, sizeof hints);
+    hints.ai_family = AF_UNSPEC;
+    hints.ai_socktype = SOCK_DGRAM;
+    hints.ai_protocol = IPPROTO_UDP;
+    rc = getaddrinfo(b->opt.host, b->opt.port, &hints, &res);
+    if (rc != 0) {
+        if (!b->resolve_logged)
+            fprintf(stderr, "mdq-fs100: cannot resolve %s: %s (retrying)\n", b->opt.host,
+                    gai_strerror(rc));
+        b->resolve_logged = 1;
+        return -1;
+    }
+    for (ai = res; ai; ai = ai->ai_next) {
+        fd = socket(ai->ai_family, ai->ai_socktype, ai->ai_protocol);
+        if (fd < 0) continue;
+        if (connect(fd, ai->ai_addr, ai->ai_addrlen) == 0) break;
+        close(fd);
+        fd = -1;
+    }
+    freeaddrinfo(res);
+    if (fd < 0) {
+        if (!b->resolve_logged)
+            fprintf(stderr, "mdq-fs100: cannot open UDP to %s:%s: %s (retrying)\n", b->opt.host,
+                    b->opt.port, strerror(errno));
+        b->resolve_logged = 1;
+        return -1;
+    }
+    (void)fcntl(fd, F_SETFD, FD_CLOEXEC);
+    if (b->resolve_logged)
+        fprintf(stderr, "mdq-fs100: controller address %s:%s resolved\n", b->opt.host,
+                b->opt.port);
+    b->resolve_logged = 0;
+    b->sock = fd;
+    return 0;
+}
+
+enum { KIND_STATUS = 0, KIND_POSITION = 1 };
+enum { TX_OK, TX_STATUS, TX_BAD, TX_SILENT, TX_STOP };
+
+/* One attempt: send the request, wait up to timeout_ms for its reply. Replies with another
+   request id (late or foreign) are counted and skipped. TX_OK: *pos or *st filled, *utime
+   stamped on receipt. TX_STATUS: the controller answered a non-zero status. TX_BAD:
+   malformed. TX_SILENT: timeout or socket error. */
+static int attempt(bridge *b, int kind, int group, int timeout_ms, mdq_hses_position *pos,
+                   mdq_hses_robot_status *st, int64_t *utime, mdq_hses_reply *rep)
+{
+    uint8_t req[MDQ_HSES_HEADER_SIZE], buf[MDQ_HSES_MAX_PACKET + 64];
+    size_t len = 0;
+    uint8_t id = b->next_id++;
+    mdq_hses_status s;
+    double deadline;
+    if (kind == KIND_POSITION)
+        s = mdq_hses_encode_position_read(id, group, req, sizeof req, &len);
+    else
+        s = mdq_hses_encode_status_read(id, req, sizeof req, &len);
+    if (s != MDQ_HSES_OK) return TX_BAD;     /* cannot happen: groups are validated */
+    ++b->c.requests;
+    if (send(b->sock, req, len, 0) < 0) {
+        ++b->c.io_errors;
+        return TX_SILENT;
+    }
+    deadline = mono_s() + 1e-3 * timeout_ms;
+    for (;;) {
+        struct pollfd p[2];
+        int wait_ms = (int)((deadline - mono_s()) * 1000.0 + 0.999);
+        ssize_t n;
+        int64_t t;
+        if (g_stop) return TX_STOP;
+        if (wait_ms <= 0) {
+            ++b->c.timeouts;
+            return TX_SILENT;
+        }
+        p[0].fd = b->sock;
+        p[0].events = POLLIN;
+        p[1].fd = g_wake[0];
+        p[1].events = POLLIN;
+        p[0].revents = p[1].revents = 0;
+        if (poll(p, 2, wait_ms) < 0) {
+            if (errno == EINTR) continue;
+            ++b->c.io_errors;
+            return TX_SILENT;
+        }
+        if (p[1].revents) return TX_STOP;
+        if (!(p[0].revents & (POLLIN | POLLERR))) continue;
+        n = recv(b->sock, buf, sizeof buf, 0);
+        t = wall_utime();
+        if (n < 0) {
+            if (errno == EINTR || errno == EAGAIN) continue;
+            ++b->c.io_errors;                /* e.g. ECONNREFUSED: nobody on the port */
+            return TX_SILENT;
+        }
+        if (kind == KIND_POSITION)
+            s = mdq_hses_parse_position(buf, (size_t)n, id, pos, rep);
+        else
+            s = mdq_hses_parse_status(buf, (size_t)n, id, st, rep);
+        if (s == MDQ_HSES_E_REQUEST_ID) {
+            uint8_t behind = (uint8_t)(id - rep->request_id);
+            if (behind >= 1 && behind <= 32)
+                ++b->c.late;                 /* an answer to an earlier, timed-out request */
+            else
+                ++b->c.bad_request_id;
+            b->silent = 0;                   /* something HSES-shaped is there */
+            continue;
+        }
+        if (s == MDQ_HSES_OK) {
+            ++b->c.replies;
+            *utime = t;
+            return TX_OK;
+        }
+        if (s == MDQ_HSES_E_STATUS) {
+            ++b->c.bad_status;
+            return TX_STATUS;
+        }
+        ++b->c.malformed;
+        return TX_BAD;
+    }
+}
+
+static void note_status_error(bridge *b, int kind, int group, const mdq_hses_reply *rep)
+{
+    if (rep->status == b->last_status[kind] && rep->added_status == b->last_added[kind]) return;
+    b->last_status[kind] = rep->status;
+    b->last_added[kind] = rep->added_status;
+    if (kind == KIND_POSITION)
+        fprintf(stderr,
+                "mdq-fs100: position read of R%d refused: status 0x%02x added status 0x%04x\n",
+                group, rep->status, rep->added_status);
+    else
+        fprintf(stderr, "mdq-fs100: status read refused: status 0x%02x added status 0x%04x\n",
+                rep->status, rep->added_status);
+}
+
+static void went_silent(bridge *b)
+{
+    if (++b->silent < LOST_AFTER || b->lost) return;
+    b->lost = 1;
+    b->lost_since = mono_s();
+    b->probe_ms = PROBE_MIN_MS;
+    ++b->c.lost_events;
+    fprintf(stderr, "mdq-fs100: controller %s:%s lost (no answer to %d requests); retrying\n",
+            b->opt.host, b->opt.port, b->silent);
+}
+
+static void answered(bridge *b)
+{
+    b->silent = 0;
+    if (!b->lost) return;
+    b->lost = 0;
+    fprintf(stderr, "mdq-fs100: controller %s:%s back after %.1f s\n", b->opt.host, b->opt.port,
+            mono_s() - b->lost_since);
+}
+
+/* A request with retries (only one attempt while lost). Returns TX_OK, TX_STATUS,
+   TX_BAD, TX_SILENT or TX_STOP. */
+static int transact(bridge *b, int kind, int group, mdq_hses_position *pos,
+                    mdq_hses_robot_status *st, int64_t *utime)
+{
+    int tries = b->lost ? 1 : 1 + b->opt.retries;
+    int timeout = b->opt.timeout_ms, i, r = TX_SILENT, any_answer = 0;
+    mdq_hses_reply rep;
+    memset(&rep, 0, sizeof rep);
+    for (i = 0; i < tries; ++i) {
+        r = attempt(b, kind, group, timeout, pos, st, utime, &rep);
+        if (r == TX_STOP) return r;
+        if (r != TX_SILENT) any_answer = 1;
+        if (r == TX_OK || r == TX_STATUS) break;
+        timeout = timeout * 2 > TIMEOUT_MAX_MS ? TIMEOUT_MAX_MS : timeout * 2;
+    }
+    if (any_answer)
+        answered(b);
+    else
+        went_silent(b);
+    if (r == TX_STATUS) note_status_error(b, kind, group, &rep);
+    return r;
+}
+
+/* -------------------------------------------------------------- cycle ---- */
+
+static void publish(bridge *b, int group, const mdq_hses_position *p, int64_t utime,
+                    int running)
+{
+    mdq_fs100_pose_t m;
+    memset(&m, 0, sizeof m);
+    m.utime = utime;
+    m.group = (int16_t)group;
+    m.frame = p->frame;
+    m.form = p->form;
+    m.tool = p->tool;
+    m.user_frame = p->user_frame;
+    m.x_um = p->x_um;
+    m.y_um = p->y_um;
+    m.z_um = p->z_um;
+    m.rx_e4deg = p->rx_e4deg;
+    m.ry_e4deg = p->ry_e4deg;
+    m.rz_e4deg = p->rz_e4deg;
+    m.running = (int8_t)running;
+    if (mdq_fs100_pose_t_publish(b->lcm, b->opt.channel, &m) == 0)
+        ++b->c.published;
+    else
+        ++b->c.publish_errors;
+}
+
+static void print_stats(const bridge *b, const char *when)
+{
+    const counters *c = &b->c;
+    fprintf(stderr,
+            "mdq-fs100: %s requests=%lu replies=%lu published=%lu timeouts=%lu io_errors=%lu "
+            "bad_request_id=%lu late=%lu bad_status=%lu malformed=%lu publish_errors=%lu "
+            "lost=%lu state=%s\n",
+            when, c->requests, c->replies, c->published, c->timeouts, c->io_errors,
+            c->bad_request_id, c->late, c->bad_status, c->malformed, c->publish_errors,
+            c->lost_events, b->lost ? "lost" : "ok");
+}
+
+/* One normal cycle: status, then every group. Returns -1 when stopping. */
+static int cycle(bridge *b)
+{
+    mdq_hses_robot_status st;
+    mdq_hses_position pos;
+    int64_t t = 0;
+    int running = -1, i, r;
+    memset(&st, 0, sizeof st);
+    r = transact(b, KIND_STATUS, 0, NULL, &st, &t);
+    if (r == TX_STOP) return -1;
+    if (r == TX_OK) {
+        running = st.running ? 1 : 0;
+        ++b->c.status_ok;
+    }
+    for (i = 0; i < b->opt.n_groups && !b->lost; ++i) {
+        r = transact(b, KIND_POSITION, b->opt.groups[i], &pos, NULL, &t);
+        if (r == TX_STOP) return -1;
+        if (r == TX_OK) publish(b, b->opt.groups[i], &pos, t, running);
+    }
+    return 0;
+}
+
+int main(int argc, char **argv)
+{
+    bridge b;
+    double period, next, last_stats;
+    memset(&b, 0, sizeof b);
+    b.sock = -1;
+    if (parse_args(argc, argv, &b.opt) != 0) {
+        usage(stderr);
+        return 2;
+    }
+    if (install_signals() != 0) {
+        fprintf(stderr, "mdq-fs100: cannot install signal handlers: %s\n", strerror(errno));
+        return 1;
+    }
+    b.lcm = lcm_create(b.opt.url);
+    if (!b.lcm) {
+        fprintf(stderr, "mdq-fs100: cannot create LCM for '%s'\n",
+                b.opt.url ? b.opt.url : "(default)");
+        return 1;
+    }
+    b.next_id = (uint8_t)(time(NULL) & 0xFF);
+    period = 1.0 / b.opt.rate_hz;
+    fprintf(stderr, "mdq-fs100: reading %s:%s at %.3g Hz, %d group(s), publishing on %s\n",
+            b.opt.host, b.opt.port, b.opt.rate_hz, b.opt.n_groups, b.opt.channel);
+    next = mono_s();
+    last_stats = next;
+    while (!g_stop) {
+        double now;
+        if (b.sock < 0 && open_socket(&b) != 0) {
+            if (nap_ms(PROBE_MAX_MS) != 0) break;
+            continue;
+        }
+        if (b.lost) {
+            /* one probe, then back off */
+            mdq_hses_robot_status st;
+            int64_t t;
+            int r = transact(&b, KIND_STATUS, 0, NULL, &st, &t);
+            if (r == TX_STOP) break;
+            if (b.lost) {
+                if (nap_ms(b.probe_ms) != 0) break;
+                b.probe_ms = b.probe_ms * 2 > PROBE_MAX_MS ? PROBE_MAX_MS : b.probe_ms * 2;
+                next = mono_s();
+                continue;
+            }
+        }
+        if (cycle(&b) != 0) break;
+        now = mono_s();
+        if (b.opt.stats_s > 0 && now - last_stats >= b.opt.stats_s) {
+            print_stats(&b, "stats");
+            last_stats = now;
+        }
+        next += period;
+        if (next < now) next = now;          /* overrun: do not try to catch up */
+        if (nap_ms((int)((next - now) * 1000.0)) != 0) break;
+    }
+    print_stats(&b, "exit");
+    if (b.sock >= 0) close(b.sock);
+    lcm_destroy(b.lcm);
+    return 0;
+}
