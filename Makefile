@@ -1,6 +1,7 @@
 # mdq top-level targets. Everything builds with CMake into build/, programs in build/bin/.
 #   make          build everything
-#   make demo     calibrate the shipped real example (42 jhu pairs) and print X
+#   make demo     replay the shipped dual-arm log through mdqd, print both cameras' X vs truth
+#   make demo-csv mdq-calibrate on the shipped real example (42 jhu pairs)
 #   make test     every test (ctest), then the unit tests again under ASan + UBSan
 #   make bench    benchmarks (bench/)
 #   make -C lib   the core alone with nothing but cc
@@ -16,6 +17,9 @@ deps:
 	@scripts/install-deps
 
 demo: all
+	@scripts/demo.sh $(BUILD)
+
+demo-csv: all
 	$(BUILD)/bin/mdq-calibrate --units m --input examples/jhu_pairs.csv
 
 test: all
@@ -32,4 +36,6 @@ clean:
 	rm -rf $(BUILD) $(ASAN_BUILD)
 	$(MAKE) -C lib clean
 
-.PHONY: all deps demo test test-sanitize clean
+-include bench/bench.mk
+
+.PHONY: all deps demo demo-csv test test-sanitize clean

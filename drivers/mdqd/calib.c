@@ -1,0 +1,309 @@
+/* calib.c - per-(camera, group) calibrations: accept, journal, solve, publish (mdqd.h). */
+#include "mdqd.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <mdq_calibration_t.h>
+#include <mdq_sample_t.h>
+#include <mdq_status_t.h>
+
+#include "json.h"
+
+static const double identity_dq[8] = {1, 0, 0, 0, 0, 0, 0, 0};
+
+int mdqd_init(mdqd *d, const mdqd_config *cfg, lcm_t *pub, char *err, size_t errlen)
+{
+    d->cfg = *cfg;
+    d->pub = pub;
+    d->clock_offset_us = cfg->clock_offset_us;
+    d->clock_valid = !cfg->clock_auto;
+    if (cfg->ncameras < 1) {
+        snprintf(err, errlen, "no camera configured (use --camera NAME:GROUP:SETUP or --config)");
+        return -1;
+    }
+    for (int i = 0; i < cfg->ncameras; i++) {
+        const mdqd_camera_cfg *cc = &cfg->cameras[i];
+        for (int k = 0; k < d->ncalib; k++)
+            if (strcmp(d->cameras[d->calib[k].camera].name, cc->name) == 0 &&
+                d->calib[k].group == cc->group) {
+                snprintf(err, errlen, "camera %s, group %d configured twice", cc->name,
+                         cc->group);
+                return -1;
+            }
+        int cam = mdqd_find_camera(d, cc->name);
+        if (cam < 0) {
+            cam = d->ncameras++;
+            mdqd_camera *c = &d->cameras[cam];
+            snprintf(c->name, sizeof c->name, "%s", cc->name);
+            if (cc->intrinsics[0] || cc->board[0]) {
+                if (!cc->intrinsics[0] || !cc->board[0]) {
+                    snprintf(err, errlen, "camera %s: give both intrinsics and board", cc->name);
+                    return -1;
+                }
+                if (mdq_board_intrinsics_load(cc->intrinsics, &c->K, err, errlen) != MDQ_BOARD_OK ||
+                    mdq_board_load(cc->board, &c->board, err, errlen) != MDQ_BOARD_OK)
+                    return -1;
+                c->has_board = 1;
+            }
+        }
+        mdqd_calib *k = &d->calib[d->ncalib++];
+        k->camera = cam;
+        k->group = cc->group;
+        k->setup = cc->setup;
+        k->last_status = MDQ_E_TOO_FEW;
+        k->last_utime = INT64_MIN;
+        if (mdq_he_init(&k->st, cc->setup) != MDQ_OK) {
+            snprintf(err, errlen, "camera %s: bad setup", cc->name);
+            return -1;
+        }
+        d->group_used[cc->group] = 1;
+    }
+    return 0;
+}
+
+void mdqd_fini(mdqd *d)
+{
+    mdqd_journal_close(d);
+}
+
+/* ---------------------------------------------------------- publish ---- */
+
+static void publish_one(mdqd *d, int64_t utime, const char *camera, int group,
+                        const char *setup, const char *status, int64_t samples,
+                        const double dq[8], double res_rot, double res_trans)
+{
+    if (!d->pub) return;
+    mdq_calibration_t m;
+    m.utime = utime;
+    m.camera = (char *)camera;
+    m.group = (int16_t)group;
+    m.setup = (char *)setup;
+    m.status = (char *)status;
+    m.samples = samples > INT32_MAX ? INT32_MAX : (int32_t)samples;
+    memcpy(m.dq, dq, sizeof m.dq);
+    /* no refined estimator (mdq_refine_*) in libmdq yet: sigmas unknown */
+    m.sigma_rotation_rad = -1;
+    m.sigma_translation_mm = -1;
+    m.residual_rotation_rad = res_rot;
+    m.residual_translation_mm = res_trans;
+    mdq_calibration_t_publish(d->pub, d->cfg.ch_calibration, &m);
+}
+
+static void publish_calib(mdqd *d, int k, int64_t utime)
+{
+    const mdqd_calib *c = &d->calib[k];
+    publish_one(d, utime, d->cameras[c->camera].name, c->group, mdq_setup_name(c->setup),
+                mdq_status_name(c->last_status), c->samples,
+                c->have_ok ? c->res.dq : identity_dq,
+                c->have_ok ? c->res.residual_rotation : -1,
+                c->have_ok ? c->res.residual_translation : -1);
+}
+
+/* Dual-arm relations (mdq.h): eq. (1) camera-to-camera for every pair of calibrated
+   eye-to-hand cameras, published as camera "ca_1->ca_2" (= q_ca1_ca2, pose of ca_2 in ca_1),
+   group 0, setup "camera-to-camera"; eqs. (15), (16) for every calibrated eye-to-hand camera
+   and every OTHER group with a latest pose, camera "e2->ca_1" (= q_e2_ca1, pose of ca_1 in
+   the flange of group 2), group = that group, setup "camera-to-flange". */
+static void publish_derived(mdqd *d, int64_t utime)
+{
+    if (!d->pub) return;
+    char name[2 * MDQD_NAME_LEN + 8];
+    for (int a = 0; a < d->ncalib; a++) {
+        const mdqd_calib *ca = &d->calib[a];
+        if (!ca->have_ok || ca->setup != MDQ_EYE_TO_HAND) continue;
+        for (int b = a + 1; b < d->ncalib; b++) {
+            const mdqd_calib *cb = &d->calib[b];
+            if (!cb->have_ok || cb->setup != MDQ_EYE_TO_HAND || cb->camera == ca->camera)
+                continue;
+            double q[8];
+            if (mdq_he_cam_to_cam(ca->res.dq, cb->res.dq, q) != MDQ_OK) continue;
+            snprintf(name, sizeof name, "%s->%s", d->cameras[ca->camera].name,
+                     d->cameras[cb->camera].name);
+            publish_one(d, utime, name, 0, "camera-to-camera", "ok",
+                        ca->samples < cb->samples ? ca->samples : cb->samples, q, -1, -1);
+        }
+        for (int g = 1; g <= MDQD_MAX_GROUPS; g++) {
+            if (g == ca->group || !d->group_used[g] || !d->robot[g].have_latest) continue;
+            double q[8];
+            if (mdq_he_cam_to_flange(d->robot[g].latest, ca->res.dq, q) != MDQ_OK) continue;
+            snprintf(name, sizeof name, "e%d->%s", g, d->cameras[ca->camera].name);
+            publish_one(d, utime, name, g, "camera-to-flange", "ok", ca->samples, q, -1, -1);
+        }
+    }
+}
+
+/* ----------------------------------------------------------- accept ---- */
+
+int mdqd_accept(mdqd *d, int k, int64_t utime, int64_t image_utime, const double robot[8],
+                const double target[8], int images, int from_journal)
+{
+    mdqd_calib *c = &d->calib[k];
+    if (utime <= c->last_utime) { /* already in (journal replay then the same stream) */
+        if (!from_journal) mdqd_reject(d, MDQD_R_DUPLICATE);
+        return -1;
+    }
+    int64_t t0 = mdqd_mono_ns();
+    if (!from_journal && d->journal) {
+        mdq_sample_t s;
+        s.utime = utime;
+        s.image_utime = image_utime;
+        s.camera = d->cameras[c->camera].name;
+        s.group = (int16_t)c->group;
+        s.setup = (char *)mdq_setup_name(c->setup);
+        memcpy(s.robot_dq, robot, sizeof s.robot_dq);
+        memcpy(s.target_dq, target, sizeof s.target_dq);
+        s.images = images;
+        unsigned char buf[512];
+        int n = mdq_sample_t_encoded_size(&s);
+        if (n > (int)sizeof buf || mdq_sample_t_encode(buf, 0, n, &s) < 0 ||
+            mdqd_journal_append(d, buf, n, utime) != 0) {
+            mdqd_reject(d, MDQD_R_JOURNAL);
+            return -1;
+        }
+    }
+    mdq_status s = mdq_he_add_sample(&c->st, robot, target);
+    if (s != MDQ_OK) {
+        if (!from_journal) mdqd_reject(d, MDQD_R_SAMPLE);
+        return -1;
+    }
+    c->samples++;
+    c->last_utime = utime;
+    if (from_journal) d->journal_samples++;
+    else d->accepted++;
+    mdq_he_result res;
+    s = mdq_he_solve(&c->st, NULL, &res);
+    c->last_status = s;
+    if (s == MDQ_OK) {
+        c->res = res;
+        c->have_ok = 1;
+    }
+    if (!from_journal) {
+        publish_calib(d, k, utime);
+        publish_derived(d, utime);
+        if (d->nlat < MDQD_LATENCIES) d->lat_ns[d->nlat++] = mdqd_mono_ns() - t0;
+    }
+    return 0;
+}
+
+/* ----------------------------------------------------------- status ---- */
+
+void mdqd_publish_status(mdqd *d, int64_t now_us)
+{
+    if (!d->pub) return;
+    mdq_status_t m;
+    char *names[MDQD_R_COUNT];
+    int64_t counts[MDQD_R_COUNT];
+    for (int i = 0; i < MDQD_R_COUNT; i++) {
+        names[i] = (char *)mdqd_reason_name((mdqd_reason)i);
+        counts[i] = d->reasons[i];
+    }
+    m.utime = now_us;
+    m.received = d->received;
+    m.accepted = d->accepted;
+    m.rejected = d->rejected;
+    m.decode_errors = d->decode_errors;
+    m.nreasons = MDQD_R_COUNT;
+    m.reasons = names;
+    m.reason_counts = counts;
+    m.journal_samples = d->journal_samples;
+    m.clock_offset_valid = (int8_t)d->clock_valid;
+    m.clock_offset_us = d->clock_offset_us;
+    m.ncalibrations = d->ncalib;
+    mdq_status_t_publish(d->pub, d->cfg.ch_status, &m);
+    publish_derived(d, now_us);
+}
+
+/* ----------------------------------------------------------- result ---- */
+
+static void write_pose(FILE *f, const double dq[8], const char *indent)
+{
+    double t[3], T[16];
+    mdq_dq_translation(dq, t);
+    mdq_dq_to_matrix4(dq, T);
+    fprintf(f, "%s\"dual_quaternion\": ", indent);
+    mdq_json_array(f, dq, 8);
+    fprintf(f, ",\n%s\"rotation_quaternion\": ", indent);
+    mdq_json_array(f, dq, 4);
+    fprintf(f, ",\n%s\"translation_mm\": ", indent);
+    mdq_json_array(f, t, 3);
+    fprintf(f, ",\n%s\"matrix\": [", indent);
+    for (int r = 0; r < 4; r++) {
+        mdq_json_array(f, T + 4 * r, 4);
+        if (r < 3) fputs(", ", f);
+    }
+    fputs("]", f);
+}
+
+int mdqd_write_result(const mdqd *d, FILE *f)
+{
+    fputs("[\n", f);
+    for (int k = 0; k < d->ncalib; k++) {
+        const mdqd_calib *c = &d->calib[k];
+        int ok = c->have_ok && c->last_status == MDQ_OK;
+        fputs("  {\n    \"camera\": ", f);
+        mdq_json_string(f, d->cameras[c->camera].name);
+        fprintf(f, ",\n    \"group\": %d,\n    \"setup\": ", c->group);
+        mdq_json_string(f, mdq_setup_name(c->setup));
+        fprintf(f, ",\n    \"method\": \"mdq\",\n    \"pairing\": \"%s\",\n    \"samples\": %lld,"
+                   "\n    \"status\": ",
+                d->cfg.pairing == MDQD_PAIR_SETTLE ? "settle" : "interpolate",
+                (long long)c->samples);
+        mdq_json_string(f, ok ? "ok" : mdq_status_name(c->last_status));
+        fprintf(f, ",\n    \"clock_offset_us\": %lld,\n    \"clock_offset_estimated\": %s",
+                (long long)d->clock_offset_us,
+                (d->cfg.clock_auto && d->clock_valid) ? "true" : "false");
+        if (ok) {
+            fputs(",\n", f);
+            write_pose(f, c->res.dq, "    ");
+            fputs(",\n    \"residual\": ", f);
+            mdq_json_number(f, c->res.residual);
+            fputs(",\n    \"residual_rotation_rad\": ", f);
+            mdq_json_number(f, c->res.residual_rotation);
+            fputs(",\n    \"residual_translation_mm\": ", f);
+            mdq_json_number(f, c->res.residual_translation);
+            fputs(",\n    \"condition\": ", f);
+            mdq_json_number(f, c->res.condition);
+            fputs(",\n    \"eigenvalues\": ", f);
+            mdq_json_array(f, c->res.eigenvalues, 4);
+            fprintf(f, ",\n    \"iterations\": %d", c->res.iterations);
+            /* dual-arm: eq. (1) to the other calibrated eye-to-hand cameras, eqs. (15)/(16) */
+            if (c->setup == MDQ_EYE_TO_HAND) {
+                fputs(",\n    \"camera_to_camera\": [", f);
+                int first = 1;
+                for (int b = 0; b < d->ncalib; b++) {
+                    const mdqd_calib *cb = &d->calib[b];
+                    double q[8];
+                    if (b == k || !cb->have_ok || cb->setup != MDQ_EYE_TO_HAND ||
+                        cb->camera == c->camera ||
+                        mdq_he_cam_to_cam(c->res.dq, cb->res.dq, q) != MDQ_OK)
+                        continue;
+                    fputs(first ? "\n      {\"to\": " : ",\n      {\"to\": ", f);
+                    first = 0;
+                    mdq_json_string(f, d->cameras[cb->camera].name);
+                    fputs(",\n       ", f);
+                    write_pose(f, q, "");
+                    fputs("}", f);
+                }
+                fputs(first ? "]" : "\n    ]", f);
+                fputs(",\n    \"flange_to_camera\": [", f);
+                first = 1;
+                for (int g = 1; g <= MDQD_MAX_GROUPS; g++) {
+                    double q[8];
+                    if (g == c->group || !d->group_used[g] || !d->robot[g].have_latest ||
+                        mdq_he_cam_to_flange(d->robot[g].latest, c->res.dq, q) != MDQ_OK)
+                        continue;
+                    fprintf(f, "%s      {\"group\": %d,\n       ", first ? "\n" : ",\n", g);
+                    first = 0;
+                    write_pose(f, q, "");
+                    fputs("}", f);
+                }
+                fputs(first ? "]" : "\n    ]", f);
+            }
+        }
+        fputs(k + 1 < d->ncalib ? "\n  },\n" : "\n  }\n", f);
+    }
+    fputs("]\n", f);
+    return ferror(f) ? -1 : 0;
+}

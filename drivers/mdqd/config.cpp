@@ -1,0 +1,241 @@
+// config.cpp - mdqd's config file (OpenCV FileStorage YAML) and --camera specs (mdqd.h).
+extern "C" {
+#include "mdqd.h"
+}
+
+#include <opencv2/core.hpp>
+
+#include <cctype>
+#include <cmath>
+#include <cstdarg>
+#include <cstdio>
+#include <cstring>
+#include <string>
+
+namespace {
+
+int fail(char *err, size_t n, const char *fmt, ...)
+{
+    if (err && n) {
+        va_list ap;
+        va_start(ap, fmt);
+        std::vsnprintf(err, n, fmt, ap);
+        va_end(ap);
+        for (char *p = err; *p; p++) // one line: OpenCV messages carry newlines
+            if (*p == '\n' || *p == '\r') *p = ' ';
+    }
+    return -1;
+}
+
+bool good_name(const std::string &s)
+{
+    if (s.empty() || s.size() >= MDQD_NAME_LEN) return false;
+    for (unsigned char ch : s)
+        if (!(std::isalnum(ch) || ch == '_' || ch == '-' || ch == '.')) return false;
+    return true;
+}
+
+bool get_string(const cv::FileNode &n, std::string *s)
+{
+    if (n.empty()) return true;
+    if (!n.isString()) return false;
+    *s = static_cast<std::string>(n);
+    return true;
+}
+
+bool get_real(const cv::FileNode &n, double *v, double lo, double hi)
+{
+    if (n.empty()) return true;
+    if (!(n.isInt() || n.isReal())) return false;
+    double d = static_cast<double>(n);
+    if (!std::isfinite(d) || d < lo || d > hi) return false;
+    *v = d;
+    return true;
+}
+
+std::string resolve(const std::string &base_dir, const std::string &p)
+{
+    if (p.empty() || p[0] == '/') return p;
+    return base_dir + p;
+}
+
+} // namespace
+
+extern "C" void mdqd_config_default(mdqd_config *c)
+{
+    std::memset(c, 0, sizeof *c);
+    std::snprintf(c->ch_pose, sizeof c->ch_pose, "FS100_POSE");
+    std::snprintf(c->ch_detections, sizeof c->ch_detections, "MDQ_TAG_DETECTIONS");
+    std::snprintf(c->ch_target, sizeof c->ch_target, "MDQ_TARGET_POSE");
+    std::snprintf(c->ch_calibration, sizeof c->ch_calibration, "MDQ_CALIBRATION");
+    std::snprintf(c->ch_status, sizeof c->ch_status, "MDQ_STATUS");
+    c->pairing = MDQD_PAIR_SETTLE;
+    c->settle_window_us = 200000;
+    c->settle_mm = 0.1;
+    c->settle_deg = 0.01;
+    c->settle_images = 5;
+    c->max_gap_us = 50000;
+    c->reorder_window_us = 500000;
+    c->max_hamming = 1;
+    c->min_decision_margin = 20;
+    c->max_rms_px = 2.0;
+    c->max_ambiguity = 0.6;
+    c->clock_auto = 0;
+    c->clock_offset_us = 0;
+    c->max_clock_offset_us = 1000000;
+    c->journal_fsync = 1;
+    c->status_period_us = 1000000;
+}
+
+static int add_camera(mdqd_config *c, const std::string &name, double group,
+                      const std::string &setup, const std::string &intr,
+                      const std::string &board, char *err, size_t n)
+{
+    if (c->ncameras >= MDQD_MAX_CALIB)
+        return fail(err, n, "more than %d cameras", MDQD_MAX_CALIB);
+    if (!good_name(name))
+        return fail(err, n, "camera name '%s': 1..%d characters of [A-Za-z0-9_.-]",
+                    name.c_str(), MDQD_NAME_LEN - 1);
+    if (!(group >= 1 && group <= MDQD_MAX_GROUPS && group == std::floor(group)))
+        return fail(err, n, "camera %s: group must be 1..%d", name.c_str(), MDQD_MAX_GROUPS);
+    mdqd_camera_cfg *cc = &c->cameras[c->ncameras];
+    std::memset(cc, 0, sizeof *cc);
+    if (mdq_setup_parse(setup.c_str(), &cc->setup) != MDQ_OK)
+        return fail(err, n, "camera %s: setup must be eye-to-hand or eye-in-hand", name.c_str());
+    if (intr.size() >= MDQD_PATH_LEN || board.size() >= MDQD_PATH_LEN)
+        return fail(err, n, "camera %s: path too long", name.c_str());
+    std::snprintf(cc->name, sizeof cc->name, "%s", name.c_str());
+    cc->group = static_cast<int>(group);
+    std::snprintf(cc->intrinsics, sizeof cc->intrinsics, "%s", intr.c_str());
+    std::snprintf(cc->board, sizeof cc->board, "%s", board.c_str());
+    c->ncameras++;
+    return 0;
+}
+
+extern "C" int mdqd_config_add_camera(mdqd_config *c, const char *spec, char *err, size_t n)
+{
+    std::string s(spec ? spec : "");
+    size_t a = s.find(':'), b = a == std::string::npos ? a : s.find(':', a + 1);
+    if (a == std::string::npos || b == std::string::npos)
+        return fail(err, n, "--camera %s: expected NAME:GROUP:SETUP", s.c_str());
+    std::string g = s.substr(a + 1, b - a - 1);
+    char *end = nullptr;
+    double group = std::strtod(g.c_str(), &end);
+    if (g.empty() || !end || *end) group = -1;
+    return add_camera(c, s.substr(0, a), group, s.substr(b + 1), "", "", err, n);
+}
+
+#define STR_KEY(node, key, dest)                                                         \
+    do {                                                                                 \
+        std::string v_;                                                                  \
+        if (!get_string((node)[key], &v_) || v_.size() >= sizeof(dest))                  \
+            return fail(err, n, "%s: %s must be a string (< %zu chars)", path, key,      \
+                        sizeof(dest));                                                   \
+        if (!(node)[key].empty()) std::snprintf(dest, sizeof(dest), "%s", v_.c_str());   \
+    } while (0)
+
+extern "C" int mdqd_config_load(const char *path, mdqd_config *c, char *err, size_t n)
+{
+    try {
+        std::FILE *probe = std::fopen(path, "r"); // before OpenCV, which logs to stderr
+        if (!probe) return fail(err, n, "%s: cannot open config file", path);
+        std::fclose(probe);
+        cv::FileStorage fs(path, cv::FileStorage::READ);
+        if (!fs.isOpened()) return fail(err, n, "%s: cannot open config file", path);
+        std::string base(path);
+        size_t slash = base.rfind('/');
+        base = slash == std::string::npos ? std::string() : base.substr(0, slash + 1);
+        cv::FileNode r = fs.root();
+        STR_KEY(r, "lcm_url", c->lcm_url);
+        STR_KEY(r, "publish_url", c->publish_url);
+        cv::FileNode ch = r["channels"];
+        if (!ch.empty()) {
+            STR_KEY(ch, "fs100_pose", c->ch_pose);
+            STR_KEY(ch, "tag_detections", c->ch_detections);
+            STR_KEY(ch, "target_pose", c->ch_target);
+            STR_KEY(ch, "calibration", c->ch_calibration);
+            STR_KEY(ch, "status", c->ch_status);
+        }
+        std::string pairing;
+        if (!get_string(r["pairing"], &pairing))
+            return fail(err, n, "%s: pairing must be settle or interpolate", path);
+        if (pairing == "interpolate") c->pairing = MDQD_PAIR_INTERPOLATE;
+        else if (pairing.empty() || pairing == "settle") c->pairing = MDQD_PAIR_SETTLE;
+        else return fail(err, n, "%s: pairing must be settle or interpolate", path);
+        double v;
+        struct {
+            const char *key;
+            double lo, hi, scale;
+            int64_t *i64;
+            double *dbl;
+            int *i32;
+        } nums[] = {
+            {"settle_window_ms", 1, 10000, 1000, &c->settle_window_us, nullptr, nullptr},
+            {"settle_translation_mm", 0, 100, 1, nullptr, &c->settle_mm, nullptr},
+            {"settle_rotation_deg", 0, 10, 1, nullptr, &c->settle_deg, nullptr},
+            {"settle_images", 1, 1000, 1, nullptr, nullptr, &c->settle_images},
+            {"max_gap_ms", 1, 10000, 1000, &c->max_gap_us, nullptr, nullptr},
+            {"reorder_window_ms", 0, 60000, 1000, &c->reorder_window_us, nullptr, nullptr},
+            {"max_hamming", 0, 10, 1, nullptr, nullptr, &c->max_hamming},
+            {"min_decision_margin", 0, 1e6, 1, nullptr, &c->min_decision_margin, nullptr},
+            {"max_reprojection_px", 0, 1e6, 1, nullptr, &c->max_rms_px, nullptr},
+            {"max_ambiguity", 0, 1, 1, nullptr, &c->max_ambiguity, nullptr},
+            {"max_clock_offset_ms", 0, 60000, 1000, &c->max_clock_offset_us, nullptr, nullptr},
+            {"journal_fsync", 0, 1, 1, nullptr, nullptr, &c->journal_fsync},
+            {"status_period_ms", 10, 3600000, 1000, &c->status_period_us, nullptr, nullptr},
+        };
+        for (auto &e : nums) {
+            if (r[e.key].empty()) continue;
+            v = 0;
+            if (!get_real(r[e.key], &v, e.lo, e.hi))
+                return fail(err, n, "%s: %s must be a number in [%g, %g]", path, e.key, e.lo,
+                            e.hi);
+            if (e.i64) *e.i64 = static_cast<int64_t>(std::llround(v * e.scale));
+            if (e.dbl) *e.dbl = v;
+            if (e.i32) *e.i32 = static_cast<int>(v);
+        }
+        cv::FileNode co = r["clock_offset"];
+        if (!co.empty()) {
+            if (co.isString() && static_cast<std::string>(co) == "auto") {
+                c->clock_auto = 1;
+            } else if (get_real(co, &v, -3.6e9, 3.6e9)) {
+                c->clock_auto = 0;
+                c->clock_offset_us = static_cast<int64_t>(std::llround(v));
+            } else {
+                return fail(err, n, "%s: clock_offset must be auto or microseconds", path);
+            }
+        }
+        std::string journal;
+        if (!get_string(r["journal"], &journal) || journal.size() >= MDQD_PATH_LEN)
+            return fail(err, n, "%s: journal must be a directory path", path);
+        if (!journal.empty())
+            std::snprintf(c->journal_dir, sizeof c->journal_dir, "%s",
+                          resolve(base, journal).c_str());
+        cv::FileNode cams = r["cameras"];
+        if (!cams.empty()) {
+            if (!cams.isSeq()) return fail(err, n, "%s: cameras must be a list", path);
+            for (cv::FileNodeIterator it = cams.begin(); it != cams.end(); ++it) {
+                cv::FileNode cn = *it;
+                std::string name, setup = "eye-to-hand", intr, board;
+                double group = -1;
+                if (!cn.isMap() || !get_string(cn["name"], &name) ||
+                    !get_string(cn["setup"], &setup) || !get_string(cn["intrinsics"], &intr) ||
+                    !get_string(cn["board"], &board) || !get_real(cn["group"], &group, 1, 1e9))
+                    return fail(err, n, "%s: each camera needs name, group, setup, "
+                                        "intrinsics, board", path);
+                if (add_camera(c, name, group, setup, resolve(base, intr), resolve(base, board),
+                               err, n) != 0)
+                    return -1;
+            }
+        }
+        const char *chans[5] = {c->ch_pose, c->ch_detections, c->ch_target, c->ch_calibration,
+                                c->ch_status};
+        for (const char *chn : chans)
+            if (!good_name(chn)) return fail(err, n, "%s: bad channel name '%s'", path, chn);
+        return 0;
+    } catch (const cv::Exception &e) {
+        return fail(err, n, "%s: not valid YAML (%s)", path, e.msg.c_str());
+    } catch (...) {
+        return fail(err, n, "%s: not valid YAML", path);
+    }
+}

@@ -1,0 +1,255 @@
+/* ingest.c - LCM handlers: wire check, lcm-gen decode, validation, counters (mdqd.h). */
+#define _POSIX_C_SOURCE 200809L
+#include "mdqd.h"
+
+#include <math.h>
+#include <stddef.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include <mdq_fs100_pose_t.h>
+#include <mdq_tag_detections_t.h>
+#include <mdq_target_pose_t.h>
+
+static const char *const reason_names[MDQD_R_COUNT] = {
+    "decode", "nonfinite", "range", "unknown_camera", "unknown_group", "frame",
+    "not_unit", "family", "no_board", "no_tags", "board_pose", "too_late", "duplicate",
+    "queue_full", "no_robot", "gap", "moving", "station_done", "sample", "journal",
+    "no_clock"};
+
+const char *mdqd_reason_name(mdqd_reason r)
+{
+    return (r >= 0 && r < MDQD_R_COUNT) ? reason_names[r] : "unknown";
+}
+
+void mdqd_reject(mdqd *d, mdqd_reason r)
+{
+    if (r < 0 || r >= MDQD_R_COUNT) r = MDQD_R_RANGE;
+    d->reasons[r]++;
+    if (r == MDQD_R_DECODE) d->decode_errors++;
+    else d->rejected++;
+}
+
+int64_t mdqd_wall_us(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_REALTIME, &ts);
+    return (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
+}
+
+int64_t mdqd_mono_ns(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
+}
+
+int mdqd_find_camera(const mdqd *d, const char *name)
+{
+    for (int i = 0; i < d->ncameras; i++)
+        if (strcmp(d->cameras[i].name, name) == 0) return i;
+    return -1;
+}
+
+/* A utime we are willing to reason about: after 1970 + 1 s, before year ~2255. */
+static int sane_utime(int64_t t)
+{
+    return t > 1000000 && t < (int64_t)9000000000000000LL;
+}
+
+/* ------------------------------------------------------------ robot ---- */
+
+void mdqd_on_pose(mdqd *d, const void *data, int len)
+{
+    d->received++;
+    mdq_fs100_pose_t m;
+    if (mdqd_wire_fs100_pose(data, len) != 0 || mdq_fs100_pose_t_decode(data, 0, len, &m) < 0) {
+        mdqd_reject(d, MDQD_R_DECODE);
+        return;
+    }
+    if (m.group < 1 || m.group > MDQD_MAX_GROUPS || !d->group_used[m.group]) {
+        mdqd_reject(d, MDQD_R_UNKNOWN_GROUP);
+        return;
+    }
+    if (m.frame != 16) {
+        mdqd_reject(d, MDQD_R_FRAME);
+        return;
+    }
+    const int32_t lim_um = 10000000, lim_e4 = 3600000; /* 10 m, 360 degrees */
+    if (!sane_utime(m.utime) || abs(m.x_um) > lim_um || abs(m.y_um) > lim_um ||
+        abs(m.z_um) > lim_um || abs(m.rx_e4deg) > lim_e4 || abs(m.ry_e4deg) > lim_e4 ||
+        abs(m.rz_e4deg) > lim_e4 || m.running < -1 || m.running > 1) {
+        mdqd_reject(d, MDQD_R_RANGE);
+        return;
+    }
+    if (m.utime < d->robot[m.group].newest - d->cfg.reorder_window_us) {
+        mdqd_reject(d, MDQD_R_TOO_LATE);
+        return;
+    }
+    mdq_fs100_pose fp = {m.x_um, m.y_um, m.z_um, m.rx_e4deg, m.ry_e4deg, m.rz_e4deg};
+    mdqd_robot_pose p;
+    p.t = m.utime;
+    p.running = m.running;
+    if (mdq_fs100_to_dq(&fp, p.dq) != MDQ_OK) {
+        mdqd_reject(d, MDQD_R_RANGE);
+        return;
+    }
+    mdqd_robot_insert(d, m.group, &p);
+    if (d->nqueue) mdqd_process_ready(d);
+}
+
+/* ------------------------------------------------------- detections ---- */
+
+/* one scratch image: too big for the stack of a handler called from LCM */
+static mdqd_image *scratch(mdqd *d)
+{
+    memset(&d->scratch, 0, offsetof(mdqd_image, tags));
+    return &d->scratch;
+}
+
+void mdqd_on_detections(mdqd *d, const void *data, int len)
+{
+    d->received++;
+    mdq_tag_detections_t m;
+    if (mdqd_wire_tag_detections(data, len, MDQD_MAX_DETECTIONS) != 0 ||
+        mdq_tag_detections_t_decode(data, 0, len, &m) < 0) {
+        mdqd_reject(d, MDQD_R_DECODE);
+        return;
+    }
+    mdqd_reason why = MDQD_R_COUNT;
+    int cam = mdqd_find_camera(d, m.camera);
+    if (cam < 0) why = MDQD_R_UNKNOWN_CAMERA;
+    else if (!sane_utime(m.utime)) why = MDQD_R_RANGE;
+    else if (!d->cameras[cam].has_board) why = MDQD_R_NO_BOARD;
+    else if (strcmp(m.family, d->cameras[cam].board.family) != 0) why = MDQD_R_FAMILY;
+    if (why != MDQD_R_COUNT) {
+        mdq_tag_detections_t_decode_cleanup(&m);
+        mdqd_reject(d, why);
+        return;
+    }
+    const mdqd_camera *c = &d->cameras[cam];
+    mdqd_image *im = scratch(d);
+    im->camera = cam;
+    im->image_utime = m.utime;
+    im->t_robot = m.utime + d->clock_offset_us;
+    double wlim = 2.0 * c->K.width + 1000, hlim = 2.0 * c->K.height + 1000;
+    int nonfinite = 0;
+    for (int i = 0; i < m.ndetections; i++) {
+        const mdq_tag_detection_t *t = &m.detections[i];
+        int ok = isfinite(t->decision_margin) && isfinite(t->center[0]) && isfinite(t->center[1]);
+        for (int j = 0; j < 4 && ok; j++)
+            ok = isfinite(t->corners[j][0]) && isfinite(t->corners[j][1]) &&
+                 fabs(t->corners[j][0]) < wlim && fabs(t->corners[j][1]) < hlim;
+        if (!ok) {
+            nonfinite = 1;
+            break;
+        }
+        double obj[4][3];
+        if (t->hamming < 0 || t->hamming > d->cfg.max_hamming ||
+            t->decision_margin < d->cfg.min_decision_margin ||
+            mdq_board_tag_corners(&c->board, t->id, obj) != MDQ_BOARD_OK ||
+            im->ntags == MDQD_MAX_QUEUED_TAGS) {
+            d->tags_dropped++;
+            continue;
+        }
+        mdq_board_tag_obs *o = &im->tags[im->ntags++];
+        o->id = t->id;
+        memcpy(o->corners, t->corners, sizeof o->corners);
+    }
+    mdq_tag_detections_t_decode_cleanup(&m);
+    if (nonfinite) {
+        mdqd_reject(d, MDQD_R_NONFINITE);
+        return;
+    }
+    if (im->ntags == 0) {
+        mdqd_reject(d, MDQD_R_NO_TAGS);
+        return;
+    }
+    mdqd_queue_image(d, im);
+}
+
+/* ------------------------------------------------------ target pose ---- */
+
+void mdqd_on_target(mdqd *d, const void *data, int len)
+{
+    d->received++;
+    mdq_target_pose_t m;
+    if (mdqd_wire_target_pose(data, len) != 0 || mdq_target_pose_t_decode(data, 0, len, &m) < 0) {
+        mdqd_reject(d, MDQD_R_DECODE);
+        return;
+    }
+    int cam = mdqd_find_camera(d, m.camera);
+    mdqd_reason why = MDQD_R_COUNT;
+    double v[8] = {m.position_mm[0], m.position_mm[1], m.position_mm[2], m.orientation[0],
+                   m.orientation[1], m.orientation[2], m.orientation[3], m.reprojection_px};
+    if (cam < 0) why = MDQD_R_UNKNOWN_CAMERA;
+    else {
+        for (int i = 0; i < 8 && why == MDQD_R_COUNT; i++)
+            if (!isfinite(v[i])) why = MDQD_R_NONFINITE;
+    }
+    if (why == MDQD_R_COUNT && (!sane_utime(m.utime) || fabs(v[0]) > 1e5 || fabs(v[1]) > 1e5 ||
+                                fabs(v[2]) > 1e5))
+        why = MDQD_R_RANGE;
+    if (why == MDQD_R_COUNT && m.reprojection_px >= 0 && m.reprojection_px > d->cfg.max_rms_px)
+        why = MDQD_R_BOARD_POSE;
+    mdqd_image *im = scratch(d);
+    if (why == MDQD_R_COUNT) {
+        mdq_status s = mdq_dq_from_qt(m.orientation, m.position_mm, im->target);
+        if (s == MDQ_E_NOT_UNIT) why = MDQD_R_NOT_UNIT;
+        else if (s != MDQ_OK) why = MDQD_R_RANGE;
+    }
+    mdq_target_pose_t_decode_cleanup(&m);
+    if (why != MDQD_R_COUNT) {
+        mdqd_reject(d, why);
+        return;
+    }
+    im->camera = cam;
+    im->image_utime = m.utime;
+    im->t_robot = m.utime + d->clock_offset_us;
+    im->has_pose = 1;
+    im->ntags = 0;
+    mdqd_queue_image(d, im);
+}
+
+/* ------------------------------------------------------ subscribing ---- */
+
+static void h_pose(const lcm_recv_buf_t *rb, const char *ch, void *u)
+{
+    (void)ch;
+    mdqd_on_pose((mdqd *)u, rb->data, (int)rb->data_size);
+}
+static void h_det(const lcm_recv_buf_t *rb, const char *ch, void *u)
+{
+    (void)ch;
+    mdqd_on_detections((mdqd *)u, rb->data, (int)rb->data_size);
+}
+static void h_target(const lcm_recv_buf_t *rb, const char *ch, void *u)
+{
+    (void)ch;
+    mdqd_on_target((mdqd *)u, rb->data, (int)rb->data_size);
+}
+
+/* LCM channel names are regular expressions: subscribe to the literal name only. */
+static int literal(const char *ch, char *out, size_t n)
+{
+    size_t j = 0;
+    for (const char *p = ch; *p; p++) {
+        if (j + 3 >= n) return -1;
+        if (strchr(".[]{}()\\*+?^$|", *p)) out[j++] = '\\';
+        out[j++] = *p;
+    }
+    out[j] = 0;
+    return 0;
+}
+
+int mdqd_subscribe(mdqd *d, lcm_t *in)
+{
+    char re[3 * MDQD_NAME_LEN];
+    const char *chs[3] = {d->cfg.ch_pose, d->cfg.ch_detections, d->cfg.ch_target};
+    lcm_msg_handler_t hs[3] = {h_pose, h_det, h_target};
+    for (int i = 0; i < 3; i++) {
+        if (literal(chs[i], re, sizeof re) != 0 || !lcm_subscribe(in, re, hs[i], d)) return -1;
+    }
+    return 0;
+}

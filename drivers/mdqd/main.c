@@ -1,0 +1,294 @@
+/* main.c - mdqd: options, config, the LCM loop, result file (see mdqd.h, issue 4). */
+#define _POSIX_C_SOURCE 200809L
+#include "mdqd.h"
+
+#include <signal.h>
+#include <stdlib.h>
+#include <string.h>
+
+static const char usage[] =
+    "usage: mdqd [options]\n"
+    "  --lcm-url URL         listen here (default: LCM's default, udpm ttl=0);\n"
+    "                        file:///path.lcmlog?speed=0 replays a log and exits at its end\n"
+    "  --publish-url URL     publish here (default: the --lcm-url; none for file://)\n"
+    "  --config FILE         cameras, boards, intrinsics, pairing (examples/mdqd.yaml)\n"
+    "  --camera NAME:GROUP:SETUP  add a camera (repeatable), e.g. ca_1:1:eye-to-hand\n"
+    "  --journal DIR         journal accepted samples to DIR/mdqd-journal.lcmlog, replay on start\n"
+    "  --result FILE         write the final estimates as JSON at exit\n"
+    "  --pairing settle|interpolate   (default settle)\n"
+    "  --clock-offset auto|US         robot time = camera time + US (default 0)\n"
+    "  --channel KIND=NAME   KIND: pose, detections, target, calibration, status\n"
+    "  --no-fsync            flush the journal but do not fsync each record\n"
+    "  --quiet               no summary on stderr\n";
+
+static volatile sig_atomic_t stop_flag = 0;
+
+static void on_signal(int sig)
+{
+    (void)sig;
+    stop_flag = 1;
+}
+
+static int copy_arg(char *dst, size_t n, const char *src, const char *what)
+{
+    if (strlen(src) >= n) {
+        fprintf(stderr, "mdqd: %s too long\n", what);
+        return -1;
+    }
+    memcpy(dst, src, strlen(src) + 1);
+    return 0;
+}
+
+typedef struct {
+    const char *config;
+    const char *cameras[MDQD_MAX_CALIB];
+    int ncameras;
+    const char *lcm_url, *publish_url, *journal, *result, *pairing, *clock;
+    const char *channels[16];
+    int nchannels;
+    int no_fsync, quiet;
+} args;
+
+static int parse(int argc, char **argv, args *a)
+{
+    memset(a, 0, sizeof *a);
+    for (int i = 1; i < argc; i++) {
+        const char *o = argv[i];
+        const char **dst = NULL;
+        if (!strcmp(o, "--help") || !strcmp(o, "-h")) {
+            fputs(usage, stdout);
+            return 1;
+        } else if (!strcmp(o, "--version")) {
+            printf("mdqd %s\n", MDQ_VERSION);
+            return 1;
+        } else if (!strcmp(o, "--no-fsync")) {
+            a->no_fsync = 1;
+            continue;
+        } else if (!strcmp(o, "--quiet")) {
+            a->quiet = 1;
+            continue;
+        }
+        if (i + 1 >= argc) {
+            fprintf(stderr, "mdqd: %s needs a value (see --help)\n", o);
+            return -1;
+        }
+        const char *v = argv[++i];
+        if (!strcmp(o, "--lcm-url")) dst = &a->lcm_url;
+        else if (!strcmp(o, "--publish-url")) dst = &a->publish_url;
+        else if (!strcmp(o, "--config")) dst = &a->config;
+        else if (!strcmp(o, "--journal")) dst = &a->journal;
+        else if (!strcmp(o, "--result")) dst = &a->result;
+        else if (!strcmp(o, "--pairing")) dst = &a->pairing;
+        else if (!strcmp(o, "--clock-offset")) dst = &a->clock;
+        else if (!strcmp(o, "--camera")) {
+            if (a->ncameras == MDQD_MAX_CALIB) {
+                fprintf(stderr, "mdqd: more than %d --camera\n", MDQD_MAX_CALIB);
+                return -1;
+            }
+            a->cameras[a->ncameras++] = v;
+            continue;
+        } else if (!strcmp(o, "--channel")) {
+            if (a->nchannels == 16) {
+                fprintf(stderr, "mdqd: too many --channel\n");
+                return -1;
+            }
+            a->channels[a->nchannels++] = v;
+            continue;
+        } else {
+            fprintf(stderr, "mdqd: unknown option %s (see --help)\n", o);
+            return -1;
+        }
+        *dst = v;
+    }
+    return 0;
+}
+
+static int apply(const args *a, mdqd_config *c)
+{
+    char err[512];
+    mdqd_config_default(c);
+    if (a->config && mdqd_config_load(a->config, c, err, sizeof err) != 0) {
+        fprintf(stderr, "mdqd: %s\n", err);
+        return -1;
+    }
+    for (int i = 0; i < a->ncameras; i++)
+        if (mdqd_config_add_camera(c, a->cameras[i], err, sizeof err) != 0) {
+            fprintf(stderr, "mdqd: %s\n", err);
+            return -1;
+        }
+    if (a->lcm_url && copy_arg(c->lcm_url, sizeof c->lcm_url, a->lcm_url, "--lcm-url")) return -1;
+    if (a->publish_url &&
+        copy_arg(c->publish_url, sizeof c->publish_url, a->publish_url, "--publish-url"))
+        return -1;
+    if (a->journal && copy_arg(c->journal_dir, sizeof c->journal_dir, a->journal, "--journal"))
+        return -1;
+    if (a->result && copy_arg(c->result, sizeof c->result, a->result, "--result")) return -1;
+    if (a->pairing) {
+        if (!strcmp(a->pairing, "settle")) c->pairing = MDQD_PAIR_SETTLE;
+        else if (!strcmp(a->pairing, "interpolate")) c->pairing = MDQD_PAIR_INTERPOLATE;
+        else {
+            fprintf(stderr, "mdqd: --pairing must be settle or interpolate\n");
+            return -1;
+        }
+    }
+    if (a->clock) {
+        char *end;
+        if (!strcmp(a->clock, "auto")) c->clock_auto = 1;
+        else {
+            long long v = strtoll(a->clock, &end, 10);
+            if (!*a->clock || *end || v < -3600000000LL || v > 3600000000LL) {
+                fprintf(stderr, "mdqd: --clock-offset must be auto or microseconds\n");
+                return -1;
+            }
+            c->clock_auto = 0;
+            c->clock_offset_us = v;
+        }
+    }
+    for (int i = 0; i < a->nchannels; i++) {
+        const char *s = a->channels[i], *eq = strchr(s, '=');
+        char *dst = NULL;
+        size_t kl = eq ? (size_t)(eq - s) : 0;
+        if (eq && kl == 4 && !strncmp(s, "pose", 4)) dst = c->ch_pose;
+        else if (eq && kl == 10 && !strncmp(s, "detections", 10)) dst = c->ch_detections;
+        else if (eq && kl == 6 && !strncmp(s, "target", 6)) dst = c->ch_target;
+        else if (eq && kl == 11 && !strncmp(s, "calibration", 11)) dst = c->ch_calibration;
+        else if (eq && kl == 6 && !strncmp(s, "status", 6)) dst = c->ch_status;
+        if (!dst || !eq[1] || copy_arg(dst, MDQD_NAME_LEN, eq + 1, "channel name")) {
+            fprintf(stderr, "mdqd: --channel %s: expected KIND=NAME\n", s);
+            return -1;
+        }
+    }
+    if (a->no_fsync) c->journal_fsync = 0;
+    return 0;
+}
+
+static void summary(const mdqd *d)
+{
+    fprintf(stderr, "mdqd: %lld messages, %lld samples accepted (%lld from the journal), "
+                    "%lld rejected, %lld decode errors",
+            (long long)d->received, (long long)d->accepted, (long long)d->journal_samples,
+            (long long)d->rejected, (long long)d->decode_errors);
+    int any = 0;
+    for (int i = 0; i < MDQD_R_COUNT; i++)
+        if (d->reasons[i] && i != MDQD_R_DECODE) {
+            fprintf(stderr, "%s%s %lld", any ? ", " : " (", mdqd_reason_name((mdqd_reason)i),
+                    (long long)d->reasons[i]);
+            any = 1;
+        }
+    fprintf(stderr, "%s; clock offset %lld us%s\n", any ? ")" : "",
+            (long long)d->clock_offset_us,
+            d->cfg.clock_auto ? (d->clock_valid ? " (estimated)" : " (not estimated)") : "");
+}
+
+int main(int argc, char **argv)
+{
+    args a;
+    int rc = parse(argc, argv, &a);
+    if (rc) return rc > 0 ? 0 : 2;
+    mdqd *d = calloc(1, sizeof *d);
+    if (!d) {
+        fprintf(stderr, "mdqd: out of memory\n");
+        return 1;
+    }
+    mdqd_config cfg;
+    if (apply(&a, &cfg) != 0) return 2;
+    d->quiet = a.quiet;
+
+    const char *url = cfg.lcm_url[0] ? cfg.lcm_url : NULL;
+    int is_file = url && !strncmp(url, "file://", 7);
+    if (is_file) { /* LCM prints its own error for a missing log: say it once, here */
+        char path[MDQD_URL_LEN];
+        const char *p = url + 7, *q = strchr(p, '?');
+        size_t n = q ? (size_t)(q - p) : strlen(p);
+        memcpy(path, p, n);
+        path[n] = 0;
+        FILE *probe = fopen(path, "rb");
+        if (!probe) {
+            fprintf(stderr, "mdqd: %s: cannot open log\n", path);
+            return 2;
+        }
+        fclose(probe);
+    }
+    lcm_t *in = lcm_create(url);
+    if (!in) {
+        fprintf(stderr, "mdqd: cannot open LCM %s\n", url ? url : "(default)");
+        return 1;
+    }
+    lcm_t *pub = NULL, *own_pub = NULL;
+    if (cfg.publish_url[0] && !(url && !strcmp(cfg.publish_url, url) && !is_file)) {
+        pub = own_pub = lcm_create(cfg.publish_url);
+        if (!pub) {
+            fprintf(stderr, "mdqd: cannot open LCM %s for publishing\n", cfg.publish_url);
+            return 1;
+        }
+    } else if (!is_file) {
+        pub = in;
+    }
+    char err[MDQD_PATH_LEN + 256];
+    if (mdqd_init(d, &cfg, pub, err, sizeof err) != 0) {
+        fprintf(stderr, "mdqd: %s\n", err);
+        return 2;
+    }
+    if (cfg.journal_dir[0] && mdqd_journal_open(d, cfg.journal_dir, err, sizeof err) != 0) {
+        fprintf(stderr, "mdqd: %s\n", err);
+        return 1;
+    }
+    if (mdqd_subscribe(d, in) != 0) {
+        fprintf(stderr, "mdqd: cannot subscribe\n");
+        return 1;
+    }
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+    signal(SIGPIPE, SIG_IGN);
+
+    int64_t next_status = mdqd_wall_us();
+    int failed = 0;
+    while (!stop_flag) {
+        int r = lcm_handle_timeout(in, is_file ? 1000 : 100);
+        if (r < 0) {
+            if (stop_flag) break; /* interrupted by SIGINT / SIGTERM */
+            if (!is_file) {
+                fprintf(stderr, "mdqd: LCM receive failed\n");
+                failed = 1;
+            }
+            break; /* file: end of the log */
+        }
+        int64_t now = mdqd_wall_us();
+        if (now >= next_status) {
+            mdqd_publish_status(d, now);
+            next_status = now + cfg.status_period_us;
+        }
+    }
+    mdqd_flush(d);
+    mdqd_publish_status(d, mdqd_wall_us());
+    if (!a.quiet) summary(d);
+
+    int exit_code = failed;
+    if (cfg.result[0]) {
+        FILE *f = fopen(cfg.result, "w");
+        if (!f || mdqd_write_result(d, f) != 0 || fclose(f) != 0) {
+            fprintf(stderr, "mdqd: %s: cannot write result\n", cfg.result);
+            exit_code = 1;
+        }
+    }
+    if (is_file && exit_code == 0) {
+        for (int k = 0; k < d->ncalib; k++) {
+            const mdqd_calib *c = &d->calib[k];
+            if (!(c->have_ok && c->last_status == MDQ_OK)) {
+                fprintf(stderr, "mdqd: camera %s group %d not calibrated: %s (%lld samples)\n",
+                        d->cameras[c->camera].name, c->group, mdq_status_name(c->last_status),
+                        (long long)c->samples);
+                exit_code = 3;
+                break;
+            }
+        }
+    }
+    mdqd_fini(d);
+    if (own_pub) lcm_destroy(own_pub);
+    lcm_destroy(in);
+    free(d);
+    return exit_code;
+}

@@ -1,0 +1,269 @@
+/*
+ * mdqd.h - the calibration daemon's core (internal to drivers/mdqd, C99).
+ *
+ * Data flow: LCM handler (ingest.c: wire check, lcm-gen decode, validation, counters)
+ *   -> robot ring per group / image queue (pairing.c: settle or interpolate, clock offset)
+ *   -> accept: journal (journal.c, LCM event log, flushed BEFORE use)
+ *   -> libmdq accumulator + solve per (camera, group) (calib.c) -> calibration_t published.
+ *
+ * Times: every pairing decision uses the utimes INSIDE the messages, robot clock:
+ *   t_robot = image utime + clock_offset_us.
+ * Units: poses are unit dual quaternions in MILLIMETRES (libmdq convention, mdq.h).
+ * Memory: one mdqd struct holds every buffer (fixed sizes below); nothing grows with the
+ *   stream. Bounds are the security model's (issue 7): counts, string lengths, queue sizes.
+ * Paths: only from the command line / config file, never from a message.
+ */
+#ifndef MDQD_H
+#define MDQD_H
+
+#include <stdint.h>
+#include <stdio.h>
+
+#include <lcm/lcm.h>
+#include <lcm/eventlog.h>
+
+#include "mdq.h"
+#include "board.h"
+
+#define MDQD_NAME_LEN        64     /* camera names, channel names (incl. NUL) */
+#define MDQD_PATH_LEN        1024
+#define MDQD_URL_LEN         512
+#define MDQD_MAX_CALIB       16     /* (camera, group) calibrations */
+#define MDQD_MAX_GROUPS      8      /* control groups 1..8 */
+#define MDQD_MAX_DETECTIONS  1024   /* tag detections in one message (more: rejected) */
+#define MDQD_MAX_QUEUED_TAGS 256    /* usable tags kept per queued image */
+#define MDQD_QUEUE           64     /* images waiting for their robot poses */
+#define MDQD_RING            4096   /* robot poses kept per group (41 s at 100 Hz) */
+#define MDQD_OFFSET_HIST     8192   /* samples per stream kept for the clock-offset estimate */
+#define MDQD_LATENCIES       65536  /* accepted-sample -> published latencies kept (bench) */
+#define MDQD_STRING_MAX      256    /* longest string accepted in a message (incl. NUL) */
+
+/* ------------------------------------------------------------ reasons ---- */
+/* Why a message or an observation was dropped. Names are the MDQ_STATUS reasons. */
+typedef enum {
+    MDQD_R_DECODE = 0,     /* fingerprint, truncated, bad string or count (decode_errors) */
+    MDQD_R_NONFINITE,      /* NaN / Inf in a field */
+    MDQD_R_RANGE,          /* a value outside its sane range (utime <= 0, |x| > 10 m, ...) */
+    MDQD_R_UNKNOWN_CAMERA, /* camera not configured */
+    MDQD_R_UNKNOWN_GROUP,  /* group not used by any configured calibration */
+    MDQD_R_FRAME,          /* fs100 frame != 16 (base) */
+    MDQD_R_NOT_UNIT,       /* target_pose_t quaternion not unit */
+    MDQD_R_FAMILY,         /* tag family differs from the camera's board */
+    MDQD_R_NO_BOARD,       /* detections for a camera without intrinsics/board */
+    MDQD_R_NO_TAGS,        /* no usable tag (quality, not on the board) */
+    MDQD_R_BOARD_POSE,     /* PnP failed, ambiguous single tag, reprojection too high */
+    MDQD_R_TOO_LATE,       /* older than the reorder window */
+    MDQD_R_DUPLICATE,      /* robot pose with a utime already held; journaled sample */
+    MDQD_R_QUEUE_FULL,     /* image queue full */
+    MDQD_R_NO_ROBOT,       /* no robot poses bracketing the image */
+    MDQD_R_GAP,            /* bracketing robot poses too far apart */
+    MDQD_R_MOVING,         /* settle: robot moving at the image */
+    MDQD_R_STATION_DONE,   /* settle: this station already gave its sample */
+    MDQD_R_SAMPLE,         /* libmdq refused the sample (mdq_he_add_sample) */
+    MDQD_R_JOURNAL,        /* the journal write failed: sample not used */
+    MDQD_R_NO_CLOCK,       /* interpolate with clock_offset auto: offset not estimated yet */
+    MDQD_R_COUNT
+} mdqd_reason;
+
+const char *mdqd_reason_name(mdqd_reason r);
+
+/* ------------------------------------------------------------- config ---- */
+typedef enum { MDQD_PAIR_SETTLE = 0, MDQD_PAIR_INTERPOLATE = 1 } mdqd_pairing;
+
+typedef struct {
+    char name[MDQD_NAME_LEN];
+    int group;                          /* 1..MDQD_MAX_GROUPS */
+    mdq_setup setup;
+    char intrinsics[MDQD_PATH_LEN];     /* "" = none (target_pose_t only) */
+    char board[MDQD_PATH_LEN];
+} mdqd_camera_cfg;
+
+typedef struct {
+    char lcm_url[MDQD_URL_LEN];         /* "" = LCM's default */
+    char publish_url[MDQD_URL_LEN];     /* "" = same as lcm_url (none for file:// input) */
+    char ch_pose[MDQD_NAME_LEN], ch_detections[MDQD_NAME_LEN], ch_target[MDQD_NAME_LEN];
+    char ch_calibration[MDQD_NAME_LEN], ch_status[MDQD_NAME_LEN];
+    int ncameras;
+    mdqd_camera_cfg cameras[MDQD_MAX_CALIB];
+    mdqd_pairing pairing;
+    int64_t settle_window_us;           /* 200000 */
+    double settle_mm, settle_deg;       /* 0.1 mm, 0.01 deg */
+    int settle_images;                  /* images averaged per station (5) */
+    int64_t max_gap_us;                 /* bracketing robot poses at most this apart (50 ms) */
+    int64_t reorder_window_us;          /* late / out-of-order tolerance (500 ms) */
+    int max_hamming;                    /* 1 */
+    double min_decision_margin;         /* 20 */
+    double max_rms_px;                  /* 2.0 */
+    double max_ambiguity;               /* 0.6 */
+    int clock_auto;                     /* 1: estimate the offset from the streams */
+    int64_t clock_offset_us;            /* fixed offset (or the start value in auto) */
+    int64_t max_clock_offset_us;        /* auto search range +- (1 s) */
+    char journal_dir[MDQD_PATH_LEN];    /* "" = no journal */
+    int journal_fsync;                  /* 1: fsync after every record (default) */
+    char result[MDQD_PATH_LEN];
+    int64_t status_period_us;           /* 1 s */
+} mdqd_config;
+
+void mdqd_config_default(mdqd_config *c);
+/* OpenCV FileStorage YAML (config.cpp); see examples/mdqd.yaml for the keys. Relative
+   intrinsics / board paths are resolved against the config file's directory.
+   0 on success, -1 with a one-line reason in err. */
+int mdqd_config_load(const char *path, mdqd_config *c, char *err, size_t errlen);
+/* "NAME:GROUP:SETUP" -> appended camera. 0 / -1 with reason. */
+int mdqd_config_add_camera(mdqd_config *c, const char *spec, char *err, size_t errlen);
+
+/* --------------------------------------------------------------- state ---- */
+typedef struct {
+    int64_t t;                          /* robot utime */
+    double dq[8];                       /* T_robot_ee, mm */
+    int8_t running;
+} mdqd_robot_pose;
+
+typedef struct {
+    int n;
+    mdqd_robot_pose p[MDQD_RING];       /* sorted by t, oldest first */
+    int64_t newest;                     /* largest t ever inserted (0 = none) */
+    int have_latest;
+    double latest[8];                   /* the most recent pose (for eqs. 15, 16) */
+} mdqd_robot_ring;
+
+typedef struct {
+    char name[MDQD_NAME_LEN];
+    int has_board;
+    mdq_board board;
+    mdq_intrinsics K;
+} mdqd_camera;
+
+typedef struct {
+    int camera;                         /* index into mdqd.cameras */
+    int group;
+    mdq_setup setup;
+    mdq_he_state st;
+    int64_t samples;
+    int64_t last_utime;                 /* newest sample utime used (journal dedupe) */
+    int have_ok;
+    mdq_status last_status;
+    mdq_he_result res;                  /* the last successful solve */
+    /* settle station */
+    int station;                        /* 0 none, 1 collecting, 2 done */
+    double station_robot[8];
+    int64_t station_t, station_img_utime;
+    int nimg;
+    double sum_q[4], sum_t[3], first_q[4];
+} mdqd_calib;
+
+typedef struct {
+    int camera;
+    int64_t t_robot, image_utime;
+    int has_pose;                       /* 1: target pose known (target_pose_t or computed) */
+    int pose_failed;
+    double target[8];                   /* T_cam_target, mm */
+    int ntags;
+    mdq_board_tag_obs tags[MDQD_MAX_QUEUED_TAGS];
+} mdqd_image;
+
+typedef struct {
+    int n, head;
+    int64_t t[MDQD_OFFSET_HIST];
+    double q[MDQD_OFFSET_HIST][4];
+} mdqd_qhist;
+
+typedef struct mdqd {
+    mdqd_config cfg;
+    lcm_t *pub;                         /* nullable: nothing published */
+    int ncameras, ncalib;
+    mdqd_camera cameras[MDQD_MAX_CALIB];
+    mdqd_calib calib[MDQD_MAX_CALIB];
+    mdqd_robot_ring robot[MDQD_MAX_GROUPS + 1];   /* index = group */
+    int group_used[MDQD_MAX_GROUPS + 1];
+    int nqueue;
+    mdqd_image queue[MDQD_QUEUE];       /* sorted by t_robot */
+    mdqd_image scratch;                 /* the message being ingested */
+    int64_t newest_any;                 /* newest robot-clock time of any stream */
+    /* counters */
+    int64_t received, accepted, rejected, decode_errors, tags_dropped, journal_samples;
+    int64_t reasons[MDQD_R_COUNT];
+    /* clock offset */
+    int64_t clock_offset_us;
+    int clock_valid;
+    double clock_corr;
+    int64_t images_since_estimate;
+    int clock_stable;                   /* consecutive estimates within 1 ms of each other */
+    mdqd_qhist hist_robot[MDQD_MAX_GROUPS + 1], hist_cam[MDQD_MAX_CALIB];
+    /* journal */
+    lcm_eventlog_t *journal;
+    char journal_path[MDQD_PATH_LEN];
+    /* latency of accepted sample -> published estimate, ns */
+    int64_t nlat;
+    int64_t lat_ns[MDQD_LATENCIES];
+    int quiet;
+} mdqd;
+
+/* Sets up cameras (loads intrinsics / boards) and calibrations; pub may be NULL.
+   d must be zeroed (calloc). 0 / -1 with reason. */
+int mdqd_init(mdqd *d, const mdqd_config *cfg, lcm_t *pub, char *err, size_t errlen);
+void mdqd_fini(mdqd *d);
+/* Subscribes the raw handlers to cfg's channels on `in`. */
+int mdqd_subscribe(mdqd *d, lcm_t *in);
+
+/* Raw message entry points (what the LCM handlers call; tests call them directly). */
+void mdqd_on_pose(mdqd *d, const void *data, int len);
+void mdqd_on_detections(mdqd *d, const void *data, int len);
+void mdqd_on_target(mdqd *d, const void *data, int len);
+
+/* Process every queued image now (end of a log, shutdown). */
+void mdqd_flush(mdqd *d);
+/* Publish MDQ_STATUS and the dual-arm relations; now = wall clock us. */
+void mdqd_publish_status(mdqd *d, int64_t now_us);
+/* Write --result: a JSON array with one object per calibration. 0 / -1. */
+int mdqd_write_result(const mdqd *d, FILE *f);
+
+/* internal, across files */
+void mdqd_reject(mdqd *d, mdqd_reason r);
+void mdqd_robot_insert(mdqd *d, int group, const mdqd_robot_pose *p);
+void mdqd_queue_image(mdqd *d, mdqd_image *img); /* img: caller scratch, may be modified */
+void mdqd_process_ready(mdqd *d);
+/* Accept one sample into calibration k: dedupe, journal, add, solve, publish. 0 / -1. */
+int mdqd_accept(mdqd *d, int k, int64_t utime, int64_t image_utime, const double robot[8],
+                const double target[8], int images, int from_journal);
+int mdqd_find_camera(const mdqd *d, const char *name);
+
+/* journal.c: open DIR/mdqd-journal.lcmlog (mode 0600, created if missing), replay every
+   complete record into the calibrations, cut off a torn tail, reopen for append. */
+int mdqd_journal_open(mdqd *d, const char *dir, char *err, size_t errlen);
+int mdqd_journal_append(mdqd *d, const void *buf, int len, int64_t utime);
+void mdqd_journal_close(mdqd *d);
+
+/* pairing.c */
+/* Pose of group at time t by interpolation between its bracketing poses (translation
+   linear, rotation slerp). 0 ok, MDQD_R_NO_ROBOT, MDQD_R_GAP. */
+int mdqd_robot_at(const mdqd_robot_ring *r, int64_t t, int64_t max_gap_us, double dq[8]);
+/* Settle test at t: 0 still (pose at t in dq), MDQD_R_MOVING, MDQD_R_NO_ROBOT, MDQD_R_GAP. */
+int mdqd_robot_still(const mdqd_robot_ring *r, int64_t t, const mdqd_config *cfg, double dq[8]);
+
+/* Constant clock offset between two orientation streams by correlating their angular-speed
+   profiles: robot time = camera time + offset. Streams need not be at the same rate; times
+   in us, strictly increasing; q {w,x,y,z}. Searches |offset| <= max_offset_us on a grid of
+   step_us (e.g. 5000), refined to sub-step by a parabola. corr (nullable) receives the
+   normalised correlation at the peak. 0 ok, -1 too little data or motion. */
+int mdqd_estimate_clock_offset(const int64_t *t_robot, const double (*q_robot)[4], int nr,
+                               const int64_t *t_cam, const double (*q_cam)[4], int nc,
+                               int64_t max_offset_us, int64_t step_us, int64_t *offset_us,
+                               double *corr);
+
+/* Slerp-interpolated unit dual quaternion between a (u = 0) and b (u = 1): rotation slerp,
+   translation linear. */
+void mdqd_dq_interp(const double a[8], const double b[8], double u, double dest[8]);
+
+/* wire.c: structural checks of raw LCM buffers before the lcm-gen decode (bounded string
+   lengths with a terminating NUL, bounded counts, exact size). 0 ok, -1 bad. */
+int mdqd_wire_fs100_pose(const void *buf, int len);
+int mdqd_wire_tag_detections(const void *buf, int len, int max_detections);
+int mdqd_wire_target_pose(const void *buf, int len);
+int mdqd_wire_calibration(const void *buf, int len);
+int mdqd_wire_sample(const void *buf, int len);
+
+int64_t mdqd_wall_us(void);
+int64_t mdqd_mono_ns(void);
+
+#endif /* MDQD_H */

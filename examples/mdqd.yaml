@@ -1,0 +1,51 @@
+%YAML:1.0
+---
+# mdqd configuration (OpenCV FileStorage YAML: keep comments on their own lines).
+# Every key is optional except cameras. Relative paths are resolved against this file's
+# directory. Paths never come from messages.
+#
+# lcm_url: default LCM's default, udpm://239.255.76.67:7667?ttl=0 (this host only)
+# publish_url: default the lcm_url
+channels:
+  fs100_pose: FS100_POSE
+  tag_detections: MDQ_TAG_DETECTIONS
+  target_pose: MDQ_TARGET_POSE
+  calibration: MDQ_CALIBRATION
+  status: MDQ_STATUS
+# settle | interpolate
+pairing: settle
+# settle: the robot is still when it moved less than these over the window ...
+settle_window_ms: 200
+settle_translation_mm: 0.1
+settle_rotation_deg: 0.01
+# ... and then this many images are averaged into the station's one sample
+settle_images: 5
+# bracketing robot poses at most this far apart (interpolate, settle)
+max_gap_ms: 50
+# late / out-of-order messages are tolerated within this window
+reorder_window_ms: 500
+# tag detections with more corrected bits or a lower margin are dropped
+max_hamming: 1
+min_decision_margin: 20
+# board poses with a larger RMS reprojection error are refused
+max_reprojection_px: 2.0
+# single tag: refuse when rms_best / rms_second of the two IPPE solutions exceeds this
+max_ambiguity: 0.6
+# auto (estimated by correlating angular speeds) or microseconds;
+# robot time = camera time + offset
+clock_offset: auto
+max_clock_offset_ms: 1000
+# journal: /var/lib/mdqd
+journal_fsync: 1
+cameras:
+  # group: the arm carrying this camera's board (eye-to-hand) or the camera (eye-in-hand)
+  - name: ca_1
+    group: 1
+    setup: eye-to-hand
+    intrinsics: sim_camera.yaml
+    board: sim_board.yaml
+  - name: ca_2
+    group: 2
+    setup: eye-to-hand
+    intrinsics: sim_camera.yaml
+    board: sim_board.yaml

@@ -1,0 +1,27 @@
+# Tests of mdqd, mdq-sim, mdq-emit (issue 4).
+mdq_c_test(test_mdqd test_mdqd.c)
+target_link_libraries(test_mdqd PRIVATE mdqd_core)
+set_target_properties(test_mdqd PROPERTIES C_STANDARD 99 LINKER_LANGUAGE CXX)
+
+# Clock offset on the real ETH Zurich streams: residual with the estimate < without.
+add_executable(test_clock_offset_ethz test_clock_offset_ethz.c)
+target_link_libraries(test_clock_offset_ethz PRIVATE mdqd_core)
+set_target_properties(test_clock_offset_ethz PROPERTIES C_STANDARD 99 LINKER_LANGUAGE CXX)
+set(MDQ_ETHZ_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data/ethz_robot_arm_real CACHE PATH "ethz_robot_arm_real data (copied into the repo with its LICENSE)")
+add_test(NAME test_clock_offset_ethz COMMAND test_clock_offset_ethz ${MDQ_ETHZ_DIR})
+
+# Replay a simulated log through mdqd (file://), check against truth, read it back with mdq-emit.
+add_test(NAME test_mdqd_replay
+         COMMAND sh ${CMAKE_SOURCE_DIR}/tests/test_mdqd_replay.sh ${CMAKE_BINARY_DIR}/bin
+                 ${CMAKE_SOURCE_DIR}/examples)
+# SIGKILL mid-stream, restart on the journal: the same final estimate as a clean run.
+add_test(NAME test_mdqd_journal
+         COMMAND sh ${CMAKE_SOURCE_DIR}/tests/test_mdqd_journal.sh ${CMAKE_BINARY_DIR}/bin
+                 ${CMAKE_SOURCE_DIR}/examples)
+# Separate processes over real udpm:// inside a network namespace made by the test.
+add_test(NAME test_mdqd_udpm
+         COMMAND sh ${CMAKE_SOURCE_DIR}/tests/test_mdqd_udpm.sh ${CMAKE_BINARY_DIR}/bin
+                 ${CMAKE_SOURCE_DIR}/examples)
+# The demo must keep working.
+add_test(NAME demo_mdqd COMMAND sh ${CMAKE_SOURCE_DIR}/scripts/demo.sh ${CMAKE_BINARY_DIR}
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})

@@ -1,0 +1,409 @@
+/* test_mdqd.c - mdqd's core on memq:// (in-process LCM): validation, pairing, calibration,
+ * journal replay, clock offset. */
+#define _POSIX_C_SOURCE 200809L
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <cmocka.h>
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <mdq_calibration_t.h>
+#include <mdq_fs100_pose_t.h>
+#include <mdq_status_t.h>
+#include <mdq_tag_detections_t.h>
+#include <mdq_target_pose_t.h>
+
+#include "mdqd.h"
+
+#define PI 3.14159265358979323846
+static const int64_t T0 = 1700000000000000LL;
+
+typedef struct {
+    lcm_t *lcm;
+    mdqd *d;
+    int ncalib_msgs, nstatus;
+    mdq_calibration_t last;   /* strings not valid after the handler: see last_status */
+    char last_camera[64], last_status[64];
+} fixture;
+
+static void on_calib(const lcm_recv_buf_t *rb, const char *ch, const mdq_calibration_t *m, void *u)
+{
+    (void)rb;
+    (void)ch;
+    fixture *f = u;
+    if (strchr(m->camera, '>')) return; /* derived relations */
+    f->ncalib_msgs++;
+    f->last = *m;
+    snprintf(f->last_camera, sizeof f->last_camera, "%s", m->camera);
+    snprintf(f->last_status, sizeof f->last_status, "%s", m->status);
+}
+
+static void on_status(const lcm_recv_buf_t *rb, const char *ch, const mdq_status_t *m, void *u)
+{
+    (void)rb;
+    (void)ch;
+    (void)m;
+    ((fixture *)u)->nstatus++;
+}
+
+static fixture *make(const char *cameras[], int n, int pairing)
+{
+    fixture *f = calloc(1, sizeof *f);
+    f->lcm = lcm_create("memq://");
+    assert_non_null(f->lcm);
+    f->d = calloc(1, sizeof *f->d);
+    mdqd_config c;
+    mdqd_config_default(&c);
+    c.pairing = pairing;
+    char err[256];
+    for (int i = 0; i < n; i++) assert_int_equal(mdqd_config_add_camera(&c, cameras[i], err, sizeof err), 0);
+    assert_int_equal(mdqd_init(f->d, &c, f->lcm, err, sizeof err), 0);
+    f->d->quiet = 1;
+    assert_int_equal(mdqd_subscribe(f->d, f->lcm), 0);
+    mdq_calibration_t_subscribe(f->lcm, "MDQ_CALIBRATION", on_calib, f);
+    mdq_status_t_subscribe(f->lcm, "MDQ_STATUS", on_status, f);
+    return f;
+}
+
+static void destroy(fixture *f)
+{
+    mdqd_fini(f->d);
+    lcm_destroy(f->lcm);
+    free(f->d);
+    free(f);
+}
+
+static void pump(fixture *f)
+{
+    while (lcm_handle_timeout(f->lcm, 0) > 0) {
+    }
+}
+
+static void send_pose(fixture *f, int64_t t, int group, const double ee[8], int frame)
+{
+    mdq_fs100_pose p;
+    assert_int_equal(mdq_fs100_from_dq(ee, &p), MDQ_OK);
+    mdq_fs100_pose_t m;
+    memset(&m, 0, sizeof m);
+    m.utime = t;
+    m.group = (int16_t)group;
+    m.frame = frame;
+    m.x_um = p.x_um;
+    m.y_um = p.y_um;
+    m.z_um = p.z_um;
+    m.rx_e4deg = p.rx_e4deg;
+    m.ry_e4deg = p.ry_e4deg;
+    m.rz_e4deg = p.rz_e4deg;
+    m.running = -1;
+    mdq_fs100_pose_t_publish(f->lcm, "FS100_POSE", &m);
+}
+
+static void send_target(fixture *f, int64_t t, const char *cam, const double T[8])
+{
+    mdq_target_pose_t m;
+    m.utime = t;
+    m.camera = (char *)cam;
+    mdq_dq_translation(T, m.position_mm);
+    memcpy(m.orientation, T, 4 * sizeof(double));
+    m.reprojection_px = 0.1;
+    mdq_target_pose_t_publish(f->lcm, "MDQ_TARGET_POSE", &m);
+}
+
+static double urand(unsigned *s)
+{
+    *s = *s * 1103515245u + 12345u;
+    return ((*s >> 8) & 0xFFFFFF) / 16777216.0;
+}
+
+static void random_pose(unsigned *s, double rot, double trans, double x[8])
+{
+    double ax[3] = {urand(s) - 0.5, urand(s) - 0.5, urand(s) - 0.5}, q[4];
+    double t[3] = {(urand(s) - 0.5) * trans, (urand(s) - 0.5) * trans, (urand(s) - 0.5) * trans};
+    mdq_q_from_axis_angle(ax, (urand(s) - 0.5) * 2 * rot, q);
+    mdq_dq_from_qt(q, t, x);
+}
+
+/* Eye-to-hand scene: stations held 0.6 s, 100 Hz robot, 30 Hz target poses. */
+static void run_scene(fixture *f, const double X[8], const double Y[8], int stations,
+                      int64_t cam_offset, unsigned seed)
+{
+    unsigned s = seed;
+    double Yinv[8];
+    mdq_dq_conj(Y, Yinv);
+    int64_t t = T0;
+    for (int k = 0; k < stations; k++) {
+        double ee[8], base[8] = {1, 0, 0, 0, 0, 0, 0, 0}, off[8], Xinv[8], tmp[8], Tct[8];
+        random_pose(&s, 1.0, 300, off);
+        double tr[3] = {600, 0, 400};
+        mdq_dq_from_qt(base, tr, base);
+        mdq_dq_mul(base, off, ee);
+        /* T_cam_target = X^-1 ee Y */
+        mdq_dq_conj(X, Xinv);
+        mdq_dq_mul(Xinv, ee, tmp);
+        mdq_dq_mul(tmp, Y, Tct);
+        int64_t end = t + 600000;
+        int64_t tc = t + 1000;
+        for (int64_t tt = t; tt < end; tt += 10000) {
+            send_pose(f, tt, 1, ee, 16);
+            while (tc <= tt) {
+                send_target(f, tc - cam_offset, "ca_1", Tct);
+                tc += 33333;
+            }
+            pump(f);
+        }
+        t = end;
+    }
+    mdqd_flush(f->d);
+    pump(f);
+}
+
+static void scene_xy(double X[8], double Y[8])
+{
+    double ax[3] = {0.2, -0.5, 0.8}, ay[3] = {1, 0.3, 0}, q[4];
+    double tx[3] = {1200, -300, 500}, ty[3] = {10, -20, 80};
+    mdq_q_from_axis_angle(ax, 2.0, q);
+    mdq_dq_from_qt(q, tx, X);
+    mdq_q_from_axis_angle(ay, 0.4, q);
+    mdq_dq_from_qt(q, ty, Y);
+    mdq_dq_canonical(X, X);
+}
+
+static double trans_err(const double a[8], const double b[8])
+{
+    double ta[3], tb[3];
+    mdq_dq_translation(a, ta);
+    mdq_dq_translation(b, tb);
+    return sqrt((ta[0] - tb[0]) * (ta[0] - tb[0]) + (ta[1] - tb[1]) * (ta[1] - tb[1]) +
+                (ta[2] - tb[2]) * (ta[2] - tb[2]));
+}
+
+static void test_settle_calibrates(void **state)
+{
+    (void)state;
+    const char *cams[] = {"ca_1:1:eye-to-hand"};
+    fixture *f = make(cams, 1, MDQD_PAIR_SETTLE);
+    double X[8], Y[8];
+    scene_xy(X, Y);
+    run_scene(f, X, Y, 10, 0, 7);
+    assert_int_equal(f->d->calib[0].samples, 10); /* one per station */
+    assert_int_equal(f->ncalib_msgs, 10);         /* published after every accepted sample */
+    assert_string_equal(f->last_status, "ok");
+    assert_true(trans_err(f->last.dq, X) < 0.05);
+    assert_true(f->last.sigma_rotation_rad == -1);
+    mdqd_publish_status(f->d, mdqd_wall_us());
+    pump(f);
+    assert_true(f->nstatus >= 1);
+    destroy(f);
+}
+
+static void test_interpolate_with_offset(void **state)
+{
+    (void)state;
+    const char *cams[] = {"ca_1:1:eye-to-hand"};
+    fixture *f = make(cams, 1, MDQD_PAIR_INTERPOLATE);
+    f->d->clock_offset_us = 40000; /* known offset: camera stamps 40 ms early */
+    double X[8], Y[8];
+    scene_xy(X, Y);
+    run_scene(f, X, Y, 6, 40000, 9);
+    assert_true(f->d->calib[0].samples > 50);
+    assert_string_equal(f->last_status, "ok");
+    assert_true(trans_err(f->last.dq, X) < 0.05);
+    destroy(f);
+}
+
+static void test_bad_messages_counted(void **state)
+{
+    (void)state;
+    const char *cams[] = {"ca_1:1:eye-to-hand"};
+    fixture *f = make(cams, 1, MDQD_PAIR_SETTLE);
+    double ee[8] = {1, 0, 0, 0, 0, 0, 0, 0};
+    /* wrong fingerprint / garbage / truncated */
+    unsigned char junk[63];
+    memset(junk, 0xAB, sizeof junk);
+    lcm_publish(f->lcm, "FS100_POSE", junk, sizeof junk);
+    lcm_publish(f->lcm, "MDQ_TAG_DETECTIONS", junk, 5);
+    lcm_publish(f->lcm, "MDQ_TARGET_POSE", junk, 0);
+    /* valid pose truncated by one byte */
+    mdq_fs100_pose_t m;
+    memset(&m, 0, sizeof m);
+    m.utime = T0;
+    m.group = 1;
+    m.frame = 16;
+    unsigned char buf[256];
+    int n = mdq_fs100_pose_t_encode(buf, 0, sizeof buf, &m);
+    assert_true(n > 0);
+    lcm_publish(f->lcm, "FS100_POSE", buf, n - 1);
+    pump(f);
+    assert_int_equal(f->d->decode_errors, 4);
+    /* absurd count: a detections message claiming 2^30 detections */
+    mdq_tag_detections_t td;
+    memset(&td, 0, sizeof td);
+    td.utime = T0;
+    td.camera = "ca_1";
+    td.family = "tag36h11";
+    n = mdq_tag_detections_t_encode(buf, 0, sizeof buf, &td);
+    assert_true(n > 4);
+    buf[n - 4] = 0x40; /* ndetections is the last field */
+    lcm_publish(f->lcm, "MDQ_TAG_DETECTIONS", buf, n);
+    /* a string without its NUL */
+    n = mdq_tag_detections_t_encode(buf, 0, sizeof buf, &td);
+    buf[8 + 8 + 4 + 4] = 'x'; /* camera "ca_1\0" -> "ca_1x" */
+    lcm_publish(f->lcm, "MDQ_TAG_DETECTIONS", buf, n);
+    pump(f);
+    assert_int_equal(f->d->decode_errors, 6);
+    /* semantic rejections */
+    send_pose(f, T0, 3, ee, 16); /* unknown group */
+    send_pose(f, T0, 1, ee, 17); /* frame != 16 */
+    double T[8] = {1, 0, 0, 0, 0, 0, 0, 0};
+    send_target(f, T0, "nobody", T);
+    mdq_target_pose_t tp;
+    memset(&tp, 0, sizeof tp);
+    tp.utime = T0;
+    tp.camera = "ca_1";
+    tp.orientation[0] = NAN;
+    mdq_target_pose_t_publish(f->lcm, "MDQ_TARGET_POSE", &tp);
+    tp.orientation[0] = 0.5; /* not unit */
+    mdq_target_pose_t_publish(f->lcm, "MDQ_TARGET_POSE", &tp);
+    td.camera = "ca_1";
+    mdq_tag_detections_t_publish(f->lcm, "MDQ_TAG_DETECTIONS", &td); /* no board for ca_1 */
+    pump(f);
+    assert_int_equal(f->d->reasons[MDQD_R_UNKNOWN_GROUP], 1);
+    assert_int_equal(f->d->reasons[MDQD_R_FRAME], 1);
+    assert_int_equal(f->d->reasons[MDQD_R_UNKNOWN_CAMERA], 1);
+    assert_int_equal(f->d->reasons[MDQD_R_NONFINITE], 1);
+    assert_int_equal(f->d->reasons[MDQD_R_NOT_UNIT], 1);
+    assert_int_equal(f->d->reasons[MDQD_R_NO_BOARD], 1);
+    assert_int_equal(f->d->received, 12);
+    /* and it still calibrates afterwards */
+    double X[8], Y[8];
+    scene_xy(X, Y);
+    run_scene(f, X, Y, 8, 0, 3);
+    assert_string_equal(f->last_status, "ok");
+    destroy(f);
+}
+
+static void test_wire_fuzz(void **state)
+{
+    (void)state;
+    /* random bytes and every truncation of valid messages never crash and are refused */
+    mdq_tag_detection_t det[3];
+    memset(det, 0, sizeof det);
+    mdq_tag_detections_t td = {T0, "ca_1", "tag36h11", 3, det};
+    unsigned char buf[1024], tmp[1024];
+    int n = mdq_tag_detections_t_encode(buf, 0, sizeof buf, &td);
+    assert_int_equal(mdqd_wire_tag_detections(buf, n, MDQD_MAX_DETECTIONS), 0);
+    for (int k = 0; k < n; k++) assert_int_equal(mdqd_wire_tag_detections(buf, k, 1024), -1);
+    unsigned s = 1;
+    for (int it = 0; it < 20000; it++) {
+        memcpy(tmp, buf, (size_t)n);
+        int flips = 1 + (int)(urand(&s) * 4);
+        for (int j = 0; j < flips; j++) tmp[(int)(urand(&s) * n)] = (unsigned char)(urand(&s) * 256);
+        if (mdqd_wire_tag_detections(tmp, n, MDQD_MAX_DETECTIONS) == 0) {
+            mdq_tag_detections_t m;
+            if (mdq_tag_detections_t_decode(tmp, 0, n, &m) >= 0) {
+                assert_true(strlen(m.camera) < MDQD_STRING_MAX);
+                mdq_tag_detections_t_decode_cleanup(&m);
+            }
+        }
+    }
+}
+
+static void test_journal_replay(void **state)
+{
+    (void)state;
+    char dir[] = "/tmp/mdqd_test_XXXXXX";
+    assert_non_null(mkdtemp(dir));
+    double X[8], Y[8];
+    scene_xy(X, Y);
+    const char *cams[] = {"ca_1:1:eye-to-hand"};
+    char err[512];
+    fixture *f = make(cams, 1, MDQD_PAIR_SETTLE);
+    assert_int_equal(mdqd_journal_open(f->d, dir, err, sizeof err), 0);
+    run_scene(f, X, Y, 7, 0, 11);
+    double first[8];
+    memcpy(first, f->d->calib[0].res.dq, sizeof first);
+    assert_int_equal(f->d->calib[0].samples, 7);
+    char path[600];
+    snprintf(path, sizeof path, "%s/mdqd-journal.lcmlog", dir);
+    struct stat st;
+    assert_int_equal(stat(path, &st), 0);
+    assert_int_equal(st.st_mode & 0777, 0600);
+    destroy(f);
+    /* a torn tail (crash mid-record) is cut, every complete record replayed */
+    FILE *j = fopen(path, "ab");
+    fwrite("\xED\xA1\xDA\x01garbage", 1, 11, j);
+    fclose(j);
+    f = make(cams, 1, MDQD_PAIR_SETTLE);
+    assert_int_equal(mdqd_journal_open(f->d, dir, err, sizeof err), 0);
+    assert_int_equal(f->d->journal_samples, 7);
+    assert_memory_equal(f->d->calib[0].res.dq, first, sizeof first);
+    /* the same stream again: every station is already journaled */
+    run_scene(f, X, Y, 7, 0, 11);
+    assert_int_equal(f->d->calib[0].samples, 7);
+    assert_int_equal(f->d->reasons[MDQD_R_DUPLICATE], 7);
+    assert_memory_equal(f->d->calib[0].res.dq, first, sizeof first);
+    destroy(f);
+    unlink(path);
+    rmdir(dir);
+}
+
+static void test_clock_offset_synthetic(void **state)
+{
+    (void)state;
+    /* two orientation streams with a varying angular speed, camera 37.5 ms early */
+    enum { NR = 3000, NC = 1800 };
+    static int64_t tr[NR], tc[NC];
+    static double qr[NR][4], qc[NC][4];
+    double ax[3] = {0.3, 1, 0.2};
+    for (int i = 0; i < NR; i++) {
+        tr[i] = T0 + i * 20000;
+        double s = i * 0.02, ang = sin(s) + 0.5 * sin(2.7 * s) + 0.3 * s;
+        mdq_q_from_axis_angle(ax, ang, qr[i]);
+    }
+    for (int i = 0; i < NC; i++) {
+        tc[i] = T0 + i * 33333;
+        double s = (tc[i] - T0 + 37500) * 1e-6, ang = sin(s) + 0.5 * sin(2.7 * s) + 0.3 * s;
+        mdq_q_from_axis_angle(ax, ang, qc[i]);
+    }
+    int64_t off;
+    double corr;
+    assert_int_equal(mdqd_estimate_clock_offset(tr, (const double(*)[4])qr, NR, tc,
+                                                (const double(*)[4])qc, NC, 500000, 5000, &off,
+                                                &corr),
+                     0);
+    assert_true(llabs(off - 37500) < 3000);
+    assert_true(corr > 0.9);
+}
+
+static void test_config_errors(void **state)
+{
+    (void)state;
+    mdqd_config c;
+    mdqd_config_default(&c);
+    char err[256];
+    assert_int_equal(mdqd_config_add_camera(&c, "ca_1:9:eye-to-hand", err, sizeof err), -1);
+    assert_int_equal(mdqd_config_add_camera(&c, "ca_1:1:sideways", err, sizeof err), -1);
+    assert_int_equal(mdqd_config_add_camera(&c, "bad name:1:eye-to-hand", err, sizeof err), -1);
+    assert_int_equal(mdqd_config_add_camera(&c, "ca_1", err, sizeof err), -1);
+    assert_int_equal(mdqd_config_load("/nonexistent.yaml", &c, err, sizeof err), -1);
+    assert_null(strchr(err, '\n'));
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_settle_calibrates),
+        cmocka_unit_test(test_interpolate_with_offset),
+        cmocka_unit_test(test_bad_messages_counted),
+        cmocka_unit_test(test_wire_fuzz),
+        cmocka_unit_test(test_journal_replay),
+        cmocka_unit_test(test_clock_offset_synthetic),
+        cmocka_unit_test(test_config_errors),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}

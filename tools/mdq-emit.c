@@ -1,0 +1,264 @@
+/*
+ * mdq-emit - print the final camera-to-robot dual quaternions published by mdqd.
+ *
+ * Reads MDQ_CALIBRATION (calibration_t) from a live LCM URL or a log file and keeps the
+ * newest message per (camera, group). At the end (end of the log; --timeout seconds
+ * without a message, --count messages or Ctrl-C when live) it prints every calibration
+ * and the camera-to-camera transform q_ca1_ca2 (paper eq. 1, recomputed from the final
+ * eye-to-hand estimates; pose of the second camera in the first) as text, --json or --yaml.
+ * Relations mdqd published itself ("a->b" names, see drivers/mdqd/calib.c) are listed too.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include <math.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include <lcm/lcm.h>
+
+#include <mdq_calibration_t.h>
+
+#include "json.h"
+#include "mdq.h"
+#include "mdqd.h"
+
+#define MAX_ENTRIES 64
+
+typedef struct {
+    char camera[MDQD_STRING_MAX], setup[MDQD_STRING_MAX], status[MDQD_STRING_MAX];
+    int group, samples;
+    int64_t utime;
+    double dq[8], sigma_rot, sigma_trans, res_rot, res_trans;
+} entry;
+
+static entry entries[MAX_ENTRIES];
+static int nentries, nbad, nmsgs;
+static volatile sig_atomic_t stop_flag;
+static time_t last_msg;
+
+static void on_signal(int s)
+{
+    (void)s;
+    stop_flag = 1;
+}
+
+static void handler(const lcm_recv_buf_t *rb, const char *ch, void *u)
+{
+    (void)ch;
+    (void)u;
+    mdq_calibration_t m;
+    nmsgs++;
+    last_msg = time(NULL);
+    if (mdqd_wire_calibration(rb->data, (int)rb->data_size) != 0 ||
+        mdq_calibration_t_decode(rb->data, 0, (int)rb->data_size, &m) < 0) {
+        nbad++;
+        return;
+    }
+    int ok = mdq_json_all_finite(m.dq, 8) && mdq_dq_check_unit(m.dq) == MDQ_OK;
+    if (ok) {
+        int i;
+        for (i = 0; i < nentries; i++)
+            if (entries[i].group == m.group && !strcmp(entries[i].camera, m.camera)) break;
+        if (i == nentries && nentries < MAX_ENTRIES) nentries++;
+        if (i < nentries && (entries[i].utime <= m.utime || entries[i].camera[0] == 0)) {
+            entry *e = &entries[i];
+            snprintf(e->camera, sizeof e->camera, "%s", m.camera);
+            snprintf(e->setup, sizeof e->setup, "%s", m.setup);
+            snprintf(e->status, sizeof e->status, "%s", m.status);
+            e->group = m.group;
+            e->samples = m.samples;
+            e->utime = m.utime;
+            memcpy(e->dq, m.dq, sizeof e->dq);
+            e->sigma_rot = m.sigma_rotation_rad;
+            e->sigma_trans = m.sigma_translation_mm;
+            e->res_rot = m.residual_rotation_rad;
+            e->res_trans = m.residual_translation_mm;
+        }
+    } else {
+        nbad++;
+    }
+    mdq_calibration_t_decode_cleanup(&m);
+}
+
+static int is_camera(const entry *e)
+{
+    return !strcmp(e->setup, "eye-to-hand") || !strcmp(e->setup, "eye-in-hand");
+}
+
+typedef enum { TEXT, JSON, YAML } format;
+
+static void print_entry(FILE *f, format fmt, const entry *e, const double dq[8], const char *name,
+                        int last)
+{
+    double t[3], c[8];
+    mdq_dq_canonical(dq, c);
+    mdq_dq_translation(c, t);
+    if (fmt == TEXT) {
+        fprintf(f, "%s (group %d, %s): %s, %d samples\n", name, e ? e->group : 0,
+                e ? e->setup : "camera-to-camera", e ? e->status : "ok", e ? e->samples : 0);
+        fprintf(f, "  dual quaternion [w x y z | w' x' y' z']: %.9f %.9f %.9f %.9f | %.6f %.6f %.6f %.6f\n",
+                c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7]);
+        fprintf(f, "  translation mm: %.3f %.3f %.3f\n", t[0], t[1], t[2]);
+        if (e && e->res_rot >= 0)
+            fprintf(f, "  residual: %.3g rad, %.3g mm\n", e->res_rot, e->res_trans);
+        return;
+    }
+    if (fmt == JSON) {
+        fputs("    {\"camera\": ", f);
+        mdq_json_string(f, name);
+        fprintf(f, ", \"group\": %d, \"setup\": ", e ? e->group : 0);
+        mdq_json_string(f, e ? e->setup : "camera-to-camera");
+        fputs(", \"status\": ", f);
+        mdq_json_string(f, e ? e->status : "ok");
+        fprintf(f, ", \"samples\": %d,\n     \"dual_quaternion\": ", e ? e->samples : 0);
+        mdq_json_array(f, c, 8);
+        fputs(", \"rotation_quaternion\": ", f);
+        mdq_json_array(f, c, 4);
+        fputs(", \"translation_mm\": ", f);
+        mdq_json_array(f, t, 3);
+        if (e && e->res_rot >= 0) {
+            fputs(",\n     \"residual_rotation_rad\": ", f);
+            mdq_json_number(f, e->res_rot);
+            fputs(", \"residual_translation_mm\": ", f);
+            mdq_json_number(f, e->res_trans);
+        }
+        if (e && e->sigma_rot >= 0) {
+            fputs(", \"sigma_rotation_rad\": ", f);
+            mdq_json_number(f, e->sigma_rot);
+            fputs(", \"sigma_translation_mm\": ", f);
+            mdq_json_number(f, e->sigma_trans);
+        }
+        fputs(last ? "}\n" : "},\n", f);
+        return;
+    }
+    fprintf(f, "  - camera: \"%s\"\n    group: %d\n    setup: %s\n    status: %s\n    samples: %d\n",
+            name, e ? e->group : 0, e ? e->setup : "camera-to-camera", e ? e->status : "ok",
+            e ? e->samples : 0);
+    fprintf(f, "    dual_quaternion: [%.17g, %.17g, %.17g, %.17g, %.17g, %.17g, %.17g, %.17g]\n",
+            c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7]);
+    fprintf(f, "    translation_mm: [%.17g, %.17g, %.17g]\n", t[0], t[1], t[2]);
+    if (e && e->res_rot >= 0)
+        fprintf(f, "    residual_rotation_rad: %.17g\n    residual_translation_mm: %.17g\n",
+                e->res_rot, e->res_trans);
+}
+
+static const char usage[] =
+    "usage: mdq-emit [--lcm-url URL | LOGFILE] [--channel NAME] [--json | --yaml]\n"
+    "                [--timeout S] [--count N]\n"
+    "  LOGFILE: an LCM log (read to its end). Live: stop after S seconds without a message\n"
+    "  (default 10), after N messages, or on Ctrl-C.\n";
+
+int main(int argc, char **argv)
+{
+    const char *url = NULL, *logfile = NULL, *channel = "MDQ_CALIBRATION";
+    format fmt = TEXT;
+    double timeout = 10;
+    long count = 0;
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
+            fputs(usage, stdout);
+            return 0;
+        } else if (!strcmp(a, "--json")) fmt = JSON;
+        else if (!strcmp(a, "--yaml")) fmt = YAML;
+        else if (a[0] == '-' && i + 1 >= argc) {
+            fprintf(stderr, "mdq-emit: %s needs a value (see --help)\n", a);
+            return 2;
+        } else if (!strcmp(a, "--lcm-url")) url = argv[++i];
+        else if (!strcmp(a, "--channel")) channel = argv[++i];
+        else if (!strcmp(a, "--timeout")) {
+            char *e;
+            timeout = strtod(argv[++i], &e);
+            if (*e || !(timeout > 0) || timeout > 1e6) {
+                fprintf(stderr, "mdq-emit: --timeout must be seconds > 0\n");
+                return 2;
+            }
+        } else if (!strcmp(a, "--count")) {
+            char *e;
+            count = strtol(argv[++i], &e, 10);
+            if (*e || count < 1) {
+                fprintf(stderr, "mdq-emit: --count must be >= 1\n");
+                return 2;
+            }
+        } else if (a[0] == '-') {
+            fprintf(stderr, "mdq-emit: unknown option %s (see --help)\n", a);
+            return 2;
+        } else logfile = a;
+    }
+    char buf[MDQD_PATH_LEN + 32];
+    if (logfile) {
+        FILE *f = fopen(logfile, "rb");
+        if (!f) {
+            fprintf(stderr, "mdq-emit: %s: cannot open log\n", logfile);
+            return 2;
+        }
+        fclose(f);
+        if (strlen(logfile) > MDQD_PATH_LEN || strchr(logfile, '?')) {
+            fprintf(stderr, "mdq-emit: %s: unusable log path\n", logfile);
+            return 2;
+        }
+        snprintf(buf, sizeof buf, "file://%s?speed=0", logfile);
+        url = buf;
+    }
+    int is_file = url && !strncmp(url, "file://", 7);
+    lcm_t *lcm = lcm_create(url);
+    if (!lcm) {
+        fprintf(stderr, "mdq-emit: cannot open LCM %s\n", url ? url : "(default)");
+        return 2;
+    }
+    lcm_subscribe(lcm, channel, handler, NULL);
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+    last_msg = time(NULL);
+    while (!stop_flag) {
+        int r = lcm_handle_timeout(lcm, is_file ? 1000 : 100);
+        if (r < 0) break;
+        if (count && nmsgs >= count) break;
+        if (!is_file && difftime(time(NULL), last_msg) >= timeout) break;
+    }
+    lcm_destroy(lcm);
+
+    int ncal = 0;
+    for (int i = 0; i < nentries; i++) ncal += is_camera(&entries[i]);
+    if (ncal == 0) {
+        fprintf(stderr, "mdq-emit: no calibration received on %s (%d messages, %d bad)\n",
+                channel, nmsgs, nbad);
+        return 1;
+    }
+    /* eq. (1) from the final eye-to-hand estimates (first pair of distinct cameras) */
+    double c2c[8];
+    char c2c_name[2 * MDQD_STRING_MAX + 4] = "";
+    for (int a = 0; a < nentries && !c2c_name[0]; a++)
+        for (int b = a + 1; b < nentries && !c2c_name[0]; b++) {
+            const entry *ea = &entries[a], *eb = &entries[b];
+            if (!strcmp(ea->setup, "eye-to-hand") && !strcmp(eb->setup, "eye-to-hand") &&
+                !strcmp(ea->status, "ok") && !strcmp(eb->status, "ok") &&
+                strcmp(ea->camera, eb->camera) &&
+                mdq_he_cam_to_cam(ea->dq, eb->dq, c2c) == MDQ_OK)
+                snprintf(c2c_name, sizeof c2c_name, "%s->%s", ea->camera, eb->camera);
+        }
+    if (fmt == JSON) fputs("{\n  \"calibrations\": [\n", stdout);
+    if (fmt == YAML) fputs("calibrations:\n", stdout);
+    int k = 0;
+    for (int i = 0; i < nentries; i++)
+        if (is_camera(&entries[i]))
+            print_entry(stdout, fmt, &entries[i], entries[i].dq, entries[i].camera, ++k == ncal);
+    if (fmt == JSON) fputs("  ],\n  \"relations\": [\n", stdout);
+    if (fmt == YAML) fputs("relations:\n", stdout);
+    if (fmt == TEXT) fputs("\n", stdout);
+    int nrel = 0, printed = 0;
+    for (int i = 0; i < nentries; i++) nrel += !is_camera(&entries[i]) && strcmp(entries[i].camera, c2c_name);
+    if (c2c_name[0]) print_entry(stdout, fmt, NULL, c2c, c2c_name, nrel == 0);
+    for (int i = 0; i < nentries; i++)
+        if (!is_camera(&entries[i]) && strcmp(entries[i].camera, c2c_name))
+            print_entry(stdout, fmt, &entries[i], entries[i].dq, entries[i].camera,
+                        ++printed == nrel);
+    if (fmt == JSON) fputs("  ]\n}\n", stdout);
+    if (nbad) fprintf(stderr, "mdq-emit: %d bad messages dropped\n", nbad);
+    return 0;
+}

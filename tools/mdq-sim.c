@@ -1,0 +1,493 @@
+/*
+ * mdq-sim - simulate the paper's dual-arm SDA5F calibration run and write an LCM log.
+ *
+ * Two arms (FS100 control groups 1 and 2) share one base frame. Camera ca_k is fixed near
+ * the base (eye-to-hand) and watches the board on arm k's flange. Each arm visits
+ * --stations stations: it moves for --move-s (smooth start and stop) and stands still for
+ * --stop-s. FS100_POSE messages at 100 Hz per group (stamped on receipt, with jitter;
+ * quantised to um / 0.0001 deg by mdq_fs100_from_dq); MDQ_TAG_DETECTIONS at 30 Hz per camera:
+ * every tag corner of the board rendered through the camera's pinhole + distortion model
+ * (mdq_board_project) with Gaussian pixel noise. The robot's reported pose differs from the
+ * true flange pose by a small per-station error (kinematic repeatability). The camera clock
+ * is offset: camera utime = true time - clock offset (robot time = camera time + offset), and
+ * detections arrive --latency-us after exposure, so the log is out of order across streams.
+ *
+ * Output: the log (events sorted by arrival) and a truth JSON beside it (--truth).
+ * Units: mm and the conventions of lib/mdq.h; T_robot_cam is X of each camera.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <lcm/eventlog.h>
+
+#include <mdq_fs100_pose_t.h>
+#include <mdq_tag_detections_t.h>
+
+#include "board.h"
+#include "json.h"
+#include "mdq.h"
+
+#define PI 3.14159265358979323846
+#define DEG (PI / 180.0)
+#define MAX_STATIONS 200
+
+typedef struct {
+    const char *out, *truth, *board, *intrinsics;
+    uint64_t seed;
+    int stations, running;
+    double stop_s, move_s, pixel_noise, robot_err_mm, robot_err_deg, jitter_us;
+    long long clock_offset_us, latency_us;
+    double robot_hz, camera_hz;
+} options;
+
+/* ------------------------------------------------------------ random ---- */
+static uint64_t rng_state;
+static double urand(void) /* [0, 1) splitmix64 */
+{
+    uint64_t z = (rng_state += 0x9E3779B97F4A7C15ULL);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+    z ^= z >> 31;
+    return (double)(z >> 11) / 9007199254740992.0;
+}
+static double nrand(void)
+{
+    double u = urand(), v = urand();
+    if (u < 1e-300) u = 1e-300;
+    return sqrt(-2 * log(u)) * cos(2 * PI * v);
+}
+static double srand1(double a) { return (2 * urand() - 1) * a; }
+
+/* ---------------------------------------------------------- geometry ---- */
+static void pose(const double axis[3], double angle, double tx, double ty, double tz, double x[8])
+{
+    double q[4], t[3] = {tx, ty, tz};
+    mdq_q_from_axis_angle(axis, angle, q);
+    mdq_dq_from_qt(q, t, x);
+}
+
+/* camera at C looking at P (z forward, x right, y down: image convention), mm */
+static void look_at(const double C[3], const double P[3], double x[8])
+{
+    double z[3] = {P[0] - C[0], P[1] - C[1], P[2] - C[2]};
+    double n = sqrt(z[0] * z[0] + z[1] * z[1] + z[2] * z[2]);
+    for (int i = 0; i < 3; i++) z[i] /= n;
+    double up[3] = {0, 0, 1};
+    /* x = z cross up (right), y = z cross x (down) */
+    double xv[3] = {z[1] * up[2] - z[2] * up[1], z[2] * up[0] - z[0] * up[2], z[0] * up[1] - z[1] * up[0]};
+    n = sqrt(xv[0] * xv[0] + xv[1] * xv[1] + xv[2] * xv[2]);
+    for (int i = 0; i < 3; i++) xv[i] /= n;
+    double yv[3] = {z[1] * xv[2] - z[2] * xv[1], z[2] * xv[0] - z[0] * xv[2], z[0] * xv[1] - z[1] * xv[0]};
+    double R[9] = {xv[0], yv[0], z[0], xv[1], yv[1], z[1], xv[2], yv[2], z[2]};
+    mdq_dq_from_rt(R, C, x);
+}
+
+static void small_error(double mm, double deg, double e[8])
+{
+    double ax[3] = {nrand(), nrand(), nrand()};
+    if (ax[0] == 0 && ax[1] == 0 && ax[2] == 0) ax[0] = 1;
+    pose(ax, nrand() * deg * DEG, nrand() * mm, nrand() * mm, nrand() * mm, e);
+}
+
+/* ---------------------------------------------------------- the scene ---- */
+typedef struct {
+    double X[8];                  /* T_robot_cam */
+    double Y[8];                  /* T_ee_board */
+    double station_ee[MAX_STATIONS][8];   /* true T_robot_ee at each stop */
+    double station_err[MAX_STATIONS][8];  /* reported = true * err */
+    double home_ee[8];
+} arm;
+
+static mdq_board board;
+static mdq_intrinsics K;
+
+static void make_arm(int k, const options *o, arm *a)
+{
+    /* SDA5F: base at the origin, z up, arms reaching forward (+x), arm 1 on +y.
+       Cameras near the base, in front of the torso, looking at their arm's workspace. */
+    double side = k == 1 ? 1.0 : -1.0;
+    double C[3] = {150, side * 450, 250}, P[3] = {750, side * 250, 550};
+    look_at(C, P, a->X);
+    double ay[3] = {0.3, -0.2, 1.0};
+    pose(ay, (k == 1 ? 25 : -35) * DEG, 20 * side, -35, 95, a->Y);
+    double W = board.cols * board.tag_size * (1 + board.tag_spacing) * 1000 -
+               board.tag_spacing * board.tag_size * 1000;
+    double Hh = board.rows * board.tag_size * (1 + board.tag_spacing) * 1000 -
+                board.tag_spacing * board.tag_size * 1000;
+    double Yinv[8];
+    mdq_dq_conj(a->Y, Yinv);
+    for (int s = 0; s <= o->stations; s++) {
+        /* board pose in the camera: centre 600..900 mm ahead, +-80 mm aside, facing the
+           camera within 35 degrees, rolled up to +-90 degrees */
+        double tilt_ax[3] = {srand1(1), srand1(1), 0};
+        if (fabs(tilt_ax[0]) + fabs(tilt_ax[1]) < 1e-3) tilt_ax[0] = 1;
+        double qt[4], qr[4], q[4], zax[3] = {0, 0, 1};
+        mdq_q_from_axis_angle(tilt_ax, (10 + urand() * 25) * DEG, qt);
+        mdq_q_from_axis_angle(zax, srand1(90) * DEG, qr);
+        mdq_q_mul(qt, qr, q);
+        double pc[3] = {srand1(80), srand1(60), 600 + urand() * 300};
+        double cb[3] = {W / 2, Hh / 2, 0}, rc[3];
+        mdq_q_rotate(q, cb, rc);
+        double t[3] = {pc[0] - rc[0], pc[1] - rc[1], pc[2] - rc[2]};
+        double T_cam_board[8], tmp[8];
+        mdq_dq_from_qt(q, t, T_cam_board);
+        /* T_robot_ee = X * T_cam_board * Y^-1 */
+        mdq_dq_mul(a->X, T_cam_board, tmp);
+        mdq_dq_mul(tmp, Yinv, s == 0 ? a->home_ee : a->station_ee[s - 1]);
+        small_error(o->robot_err_mm, o->robot_err_deg, a->station_err[s == 0 ? 0 : s - 1]);
+    }
+    /* home has no separate error slot: reuse station 0's for the approach */
+}
+
+/* True and reported flange pose of an arm at time t (s since start), and whether moving. */
+static void arm_at(const arm *a, const options *o, double t, double true_ee[8],
+                   double reported[8], int *moving)
+{
+    double period = o->move_s + o->stop_s;
+    int i = (int)floor(t / period);
+    double in = t - i * period;
+    const double *from, *to, *ef, *et;
+    if (i >= o->stations) { /* parked at the last station */
+        memcpy(true_ee, a->station_ee[o->stations - 1], 8 * sizeof(double));
+        mdq_dq_mul(true_ee, a->station_err[o->stations - 1], reported);
+        *moving = 0;
+        return;
+    }
+    from = i == 0 ? a->home_ee : a->station_ee[i - 1];
+    ef = i == 0 ? a->station_err[0] : a->station_err[i - 1];
+    to = a->station_ee[i];
+    et = a->station_err[i];
+    if (in >= o->move_s) {
+        memcpy(true_ee, to, 8 * sizeof(double));
+        mdq_dq_mul(true_ee, et, reported);
+        *moving = 0;
+        return;
+    }
+    double u = in / o->move_s;
+    u = u * u * (3 - 2 * u);
+    /* interpolate rotation (slerp) and translation (linear) */
+    double qa[4] = {from[0], from[1], from[2], from[3]}, qb[4] = {to[0], to[1], to[2], to[3]};
+    double ta[3], tb[3], tt[3], q[4], e[8];
+    mdq_dq_translation(from, ta);
+    mdq_dq_translation(to, tb);
+    double c = qa[0] * qb[0] + qa[1] * qb[1] + qa[2] * qb[2] + qa[3] * qb[3];
+    if (c < 0) {
+        for (int k = 0; k < 4; k++) qb[k] = -qb[k];
+        c = -c;
+    }
+    double th = acos(c > 1 ? 1 : c), wa = 1 - u, wb = u;
+    if (th > 1e-9) {
+        wa = sin((1 - u) * th) / sin(th);
+        wb = sin(u * th) / sin(th);
+    }
+    for (int k = 0; k < 4; k++) q[k] = wa * qa[k] + wb * qb[k];
+    for (int k = 0; k < 3; k++) tt[k] = (1 - u) * ta[k] + u * tb[k];
+    mdq_q_normalize(q, q);
+    mdq_dq_from_qt(q, tt, true_ee);
+    /* error blends from the old station's to the new one's */
+    for (int k = 0; k < 8; k++) e[k] = (1 - u) * ef[k] + u * et[k];
+    mdq_dq_normalize(e, e);
+    mdq_dq_mul(true_ee, e, reported);
+    *moving = 1;
+}
+
+/* ------------------------------------------------------------- events ---- */
+typedef struct {
+    int64_t t;       /* arrival (log timestamp) */
+    int64_t seq;
+    const char *channel;
+    int len;
+    unsigned char *data;
+} event;
+
+static event *events;
+static size_t nevents, capevents;
+
+static int add_event(int64_t t, const char *ch, unsigned char *data, int len)
+{
+    if (nevents == capevents) {
+        size_t nc = capevents ? 2 * capevents : 4096;
+        event *ne = realloc(events, nc * sizeof *ne);
+        if (!ne) return -1;
+        events = ne;
+        capevents = nc;
+    }
+    events[nevents].t = t;
+    events[nevents].seq = (int64_t)nevents;
+    events[nevents].channel = ch;
+    events[nevents].len = len;
+    events[nevents].data = data;
+    nevents++;
+    return 0;
+}
+
+static int cmp_event(const void *a, const void *b)
+{
+    const event *x = a, *y = b;
+    if (x->t != y->t) return x->t < y->t ? -1 : 1;
+    return x->seq < y->seq ? -1 : (x->seq > y->seq);
+}
+
+static int emit_robot(int64_t t_recv, int group, const double reported[8], int running, int with_running)
+{
+    mdq_fs100_pose p;
+    if (mdq_fs100_from_dq(reported, &p) != MDQ_OK) return -1;
+    mdq_fs100_pose_t m;
+    memset(&m, 0, sizeof m);
+    m.utime = t_recv;
+    m.group = (int16_t)group;
+    m.frame = 16;
+    m.x_um = p.x_um;
+    m.y_um = p.y_um;
+    m.z_um = p.z_um;
+    m.rx_e4deg = p.rx_e4deg;
+    m.ry_e4deg = p.ry_e4deg;
+    m.rz_e4deg = p.rz_e4deg;
+    m.running = (int8_t)(with_running ? running : -1);
+    int n = mdq_fs100_pose_t_encoded_size(&m);
+    unsigned char *buf = malloc((size_t)n);
+    if (!buf || mdq_fs100_pose_t_encode(buf, 0, n, &m) < 0) return -1;
+    return add_event(t_recv, "FS100_POSE", buf, n);
+}
+
+static int emit_detections(int64_t t_arrive, int64_t cam_utime, const char *camera,
+                           const double T_cam_board[8], double noise)
+{
+    int ntags = mdq_board_ntags(&board);
+    mdq_tag_detection_t *det = calloc((size_t)ntags, sizeof *det);
+    if (!det) return -1;
+    double q[4], t[3];
+    mdq_dq_rotation(T_cam_board, q);
+    mdq_dq_translation(T_cam_board, t);
+    double t_m[3] = {t[0] / 1000, t[1] / 1000, t[2] / 1000};
+    int nd = 0;
+    for (int i = 0; i < ntags; i++) {
+        double obj[5][3], px[5][2], z[5];
+        mdq_board_tag_corners(&board, board.first_id + i, obj);
+        for (int k = 0; k < 3; k++)
+            obj[4][k] = (obj[0][k] + obj[2][k]) / 2;
+        if (mdq_board_project(&K, q, t_m, (const double(*)[3])obj, 5, px, z) != MDQ_BOARD_OK)
+            continue;
+        int ok = 1;
+        for (int k = 0; k < 5; k++)
+            ok = ok && z[k] > 0 && px[k][0] > 5 && px[k][0] < K.width - 5 && px[k][1] > 5 &&
+                 px[k][1] < K.height - 5;
+        if (!ok) continue;
+        mdq_tag_detection_t *d = &det[nd++];
+        d->id = board.first_id + i;
+        d->hamming = 0;
+        d->decision_margin = (float)(80 + 10 * nrand());
+        for (int k = 0; k < 4; k++) {
+            d->corners[k][0] = px[k][0] + noise * nrand();
+            d->corners[k][1] = px[k][1] + noise * nrand();
+        }
+        d->center[0] = px[4][0];
+        d->center[1] = px[4][1];
+    }
+    mdq_tag_detections_t m;
+    m.utime = cam_utime;
+    m.camera = (char *)camera;
+    m.family = board.family;
+    m.ndetections = nd;
+    m.detections = det;
+    int n = mdq_tag_detections_t_encoded_size(&m);
+    unsigned char *buf = malloc((size_t)n);
+    int rc = (!buf || mdq_tag_detections_t_encode(buf, 0, n, &m) < 0) ? -1 : 0;
+    free(det);
+    if (rc) return -1;
+    if (nd == 0) {
+        free(buf);
+        return 0;
+    }
+    return add_event(t_arrive, "MDQ_TAG_DETECTIONS", buf, n);
+}
+
+/* ------------------------------------------------------------- truth ---- */
+static void write_dq(FILE *f, const char *key, const double x[8])
+{
+    double t[3];
+    mdq_dq_translation(x, t);
+    fprintf(f, "\"%s\": {\"dual_quaternion\": ", key);
+    mdq_json_array(f, x, 8);
+    fputs(", \"rotation_quaternion\": ", f);
+    mdq_json_array(f, x, 4);
+    fputs(", \"translation_mm\": ", f);
+    mdq_json_array(f, t, 3);
+    fputs("}", f);
+}
+
+static int write_truth(const options *o, const arm arms[2], int64_t t0)
+{
+    FILE *f = fopen(o->truth, "w");
+    if (!f) return -1;
+    double X[2][8], c2c[8];
+    for (int k = 0; k < 2; k++) mdq_dq_canonical(arms[k].X, X[k]);
+    mdq_he_cam_to_cam(X[0], X[1], c2c);
+    fprintf(f, "{\n  \"generator\": \"mdq-sim %s\",\n  \"seed\": %llu,\n  \"start_utime\": %lld,\n",
+            MDQ_VERSION, (unsigned long long)o->seed, (long long)t0);
+    fprintf(f, "  \"clock_offset_us\": %lld,\n  \"latency_us\": %lld,\n  \"stations\": %d,\n",
+            o->clock_offset_us, o->latency_us, o->stations);
+    fprintf(f, "  \"pixel_noise_px\": %g,\n  \"robot_error_mm\": %g,\n  \"robot_error_deg\": %g,\n",
+            o->pixel_noise, o->robot_err_mm, o->robot_err_deg);
+    fputs("  \"cameras\": [\n", f);
+    for (int k = 0; k < 2; k++) {
+        double Y[8];
+        mdq_dq_canonical(arms[k].Y, Y);
+        fprintf(f, "    {\"camera\": \"ca_%d\", \"group\": %d, \"setup\": \"eye-to-hand\",\n     ",
+                k + 1, k + 1);
+        write_dq(f, "T_robot_cam", X[k]);
+        fputs(",\n     ", f);
+        write_dq(f, "T_ee_target", Y);
+        fputs(k == 0 ? "},\n" : "}\n", f);
+    }
+    fputs("  ],\n  ", f);
+    write_dq(f, "T_ca_1_ca_2", c2c);
+    fputs("\n}\n", f);
+    return fclose(f) == 0 ? 0 : -1;
+}
+
+/* ------------------------------------------------------------- main ---- */
+static const char usage[] =
+    "usage: mdq-sim --out LOG --truth JSON --board YAML --intrinsics YAML [options]\n"
+    "  --seed N (1)  --stations N (12)  --stop-s S (1.2)  --move-s S (0.8)\n"
+    "  --pixel-noise PX (0.2)  --robot-error-mm MM (0.02)  --robot-error-deg D (0.002)\n"
+    "  --clock-offset-us US (20000: robot time = camera time + US)  --latency-us US (30000)\n"
+    "  --jitter-us US (500)  --running (fill fs100_pose_t.running; default -1 unknown)\n";
+
+static int num(const char *s, double *v)
+{
+    char *e;
+    *v = strtod(s, &e);
+    return (*s && !*e && isfinite(*v)) ? 0 : -1;
+}
+
+int main(int argc, char **argv)
+{
+    options o = {NULL, NULL, NULL, NULL, 1, 12, 0, 1.2, 0.8, 0.2, 0.02, 0.002, 500,
+                 20000, 30000, 100, 30};
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        double v = 0;
+        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
+            fputs(usage, stdout);
+            return 0;
+        }
+        if (!strcmp(a, "--running")) {
+            o.running = 1;
+            continue;
+        }
+        if (i + 1 >= argc) {
+            fprintf(stderr, "mdq-sim: %s needs a value (see --help)\n", a);
+            return 2;
+        }
+        const char *s = argv[++i];
+        if (!strcmp(a, "--out")) o.out = s;
+        else if (!strcmp(a, "--truth")) o.truth = s;
+        else if (!strcmp(a, "--board")) o.board = s;
+        else if (!strcmp(a, "--intrinsics")) o.intrinsics = s;
+        else if (num(s, &v) != 0) {
+            fprintf(stderr, "mdq-sim: %s %s: not a number\n", a, s);
+            return 2;
+        } else if (!strcmp(a, "--seed") && v >= 0) o.seed = (uint64_t)v;
+        else if (!strcmp(a, "--stations") && v >= 3 && v <= MAX_STATIONS) o.stations = (int)v;
+        else if (!strcmp(a, "--stop-s") && v > 0 && v <= 60) o.stop_s = v;
+        else if (!strcmp(a, "--move-s") && v > 0 && v <= 60) o.move_s = v;
+        else if (!strcmp(a, "--pixel-noise") && v >= 0 && v <= 10) o.pixel_noise = v;
+        else if (!strcmp(a, "--robot-error-mm") && v >= 0 && v <= 10) o.robot_err_mm = v;
+        else if (!strcmp(a, "--robot-error-deg") && v >= 0 && v <= 1) o.robot_err_deg = v;
+        else if (!strcmp(a, "--clock-offset-us") && fabs(v) <= 1e7) o.clock_offset_us = (long long)v;
+        else if (!strcmp(a, "--latency-us") && v >= 0 && v <= 1e6) o.latency_us = (long long)v;
+        else if (!strcmp(a, "--jitter-us") && v >= 0 && v <= 5000) o.jitter_us = v;
+        else {
+            fprintf(stderr, "mdq-sim: %s %s: unknown option or out of range (see --help)\n", a, s);
+            return 2;
+        }
+    }
+    if (!o.out || !o.truth || !o.board || !o.intrinsics) {
+        fprintf(stderr, "mdq-sim: --out, --truth, --board and --intrinsics are required\n");
+        return 2;
+    }
+    char err[512];
+    if (mdq_board_load(o.board, &board, err, sizeof err) != MDQ_BOARD_OK ||
+        mdq_board_intrinsics_load(o.intrinsics, &K, err, sizeof err) != MDQ_BOARD_OK) {
+        fprintf(stderr, "mdq-sim: %s\n", err);
+        return 2;
+    }
+    rng_state = o.seed * 0x2545F4914F6CDD1DULL + 1;
+    static arm arms[2];
+    make_arm(1, &o, &arms[0]);
+    make_arm(2, &o, &arms[1]);
+
+    const int64_t t0 = 1700000000000000LL; /* fixed epoch: the log is reproducible */
+    double duration = o.stations * (o.move_s + o.stop_s) + 0.5;
+    int64_t robot_dt = (int64_t)llround(1e6 / o.robot_hz);
+    int64_t cam_dt = (int64_t)llround(1e6 / o.camera_hz);
+    for (int64_t k = 0; k * robot_dt <= (int64_t)(duration * 1e6); k++) {
+        for (int g = 1; g <= 2; g++) {
+            double tt = (double)(k * robot_dt) / 1e6, te[8], rep[8];
+            int moving;
+            arm_at(&arms[g - 1], &o, tt, te, rep, &moving);
+            int64_t recv = t0 + k * robot_dt + (int64_t)llround(urand() * o.jitter_us) + g;
+            if (emit_robot(recv, g, rep, moving, o.running) != 0) {
+                fprintf(stderr, "mdq-sim: robot pose out of FS100 range\n");
+                return 1;
+            }
+        }
+    }
+    for (int k = 0; k * cam_dt <= (int64_t)(duration * 1e6); k++) {
+        for (int c = 0; c < 2; c++) {
+            int64_t expo = k * cam_dt + 7000 * c + 3000; /* the cameras are not in phase */
+            double tt = (double)expo / 1e6, te[8], rep[8], Yinv[8], Xinv[8], tmp[8], Tcb[8];
+            int moving;
+            arm_at(&arms[c], &o, tt, te, rep, &moving);
+            /* T_cam_board = X^-1 * T_robot_ee(true) * Y */
+            mdq_dq_conj(arms[c].X, Xinv);
+            mdq_dq_mul(Xinv, te, tmp);
+            mdq_dq_mul(tmp, arms[c].Y, Tcb);
+            (void)Yinv;
+            char name[8];
+            snprintf(name, sizeof name, "ca_%d", c + 1);
+            static char names[2][8];
+            memcpy(names[c], name, sizeof name);
+            int64_t cam_utime = t0 + expo - o.clock_offset_us;
+            int64_t arrive = t0 + expo + o.latency_us + (int64_t)llround(urand() * 5000);
+            if (emit_detections(arrive, cam_utime, names[c], Tcb, o.pixel_noise) != 0) {
+                fprintf(stderr, "mdq-sim: out of memory\n");
+                return 1;
+            }
+        }
+    }
+    qsort(events, nevents, sizeof *events, cmp_event);
+    lcm_eventlog_t *log = lcm_eventlog_create(o.out, "w");
+    if (!log) {
+        fprintf(stderr, "mdq-sim: %s: cannot write\n", o.out);
+        return 1;
+    }
+    for (size_t i = 0; i < nevents; i++) {
+        lcm_eventlog_event_t ev;
+        memset(&ev, 0, sizeof ev);
+        ev.timestamp = events[i].t;
+        ev.channellen = (int32_t)strlen(events[i].channel);
+        ev.channel = (char *)events[i].channel;
+        ev.datalen = events[i].len;
+        ev.data = events[i].data;
+        if (lcm_eventlog_write_event(log, &ev) != 0) {
+            fprintf(stderr, "mdq-sim: %s: write failed\n", o.out);
+            return 1;
+        }
+        free(events[i].data);
+    }
+    lcm_eventlog_destroy(log);
+    free(events);
+    if (write_truth(&o, arms, t0) != 0) {
+        fprintf(stderr, "mdq-sim: %s: cannot write truth\n", o.truth);
+        return 1;
+    }
+    fprintf(stderr, "mdq-sim: %zu messages, %.1f s, %d stations per arm -> %s, %s\n", nevents,
+            duration, o.stations, o.out, o.truth);
+    return 0;
+}
