@@ -6,7 +6,8 @@
  * 1. messages/s through the daemon's handlers (wire check, decode, validation, pairing, PnP
  *    when a decision needs it, accumulate, solve, publish on memq://), log held in memory;
  *    once for the whole log and once for its FS100_POSE messages alone;
- * 2. the same through LCM's file:// provider (what `mdqd --lcm-url file://...` does);
+ * 2. the same from the log file: through mdqd's in-process replay (what `mdqd --lcm-url
+ *    file://...` does) and, for comparison, through LCM's own file:// provider;
  * 3. latency from an accepted sample to its published estimate (journal write, accumulate,
  *    solve, publish): p50 / p99, with the journal fsync'd per record and without.
  */
@@ -168,7 +169,30 @@ int main(int argc, char **argv)
             while (lcm_handle_timeout(pub, 0) > 0) {
             }
         }
-        printf("ingest (LCM file:// provider, whole log): %.0f messages/s\n", total / secs(ns));
+        printf("ingest (LCM's own file:// provider, whole log, for comparison): %.0f messages/s\n",
+               total / secs(ns));
+    }
+    /* what `mdqd --lcm-url file://LOG` does: the log read in-process (mdqd_replay_log) */
+    {
+        int64_t total = 0, ns = 0;
+        char err[512];
+        for (int r = 0; r < repeats; r++) {
+            mdqd *d = fresh(&c, pub);
+            int64_t t0 = mdqd_mono_ns();
+            if (mdqd_replay_log(d, argv[1], 0.0, NULL, NULL, NULL, err, sizeof err) != 0) {
+                fprintf(stderr, "bench_ingest: %s\n", err);
+                return 1;
+            }
+            mdqd_flush(d);
+            ns += mdqd_mono_ns() - t0;
+            total += d->received;
+            mdqd_fini(d);
+            free(d);
+            while (lcm_handle_timeout(pub, 0) > 0) {
+            }
+        }
+        printf("ingest (mdqd file:// replay: log read in-process, whole log): %.0f messages/s\n",
+               total / secs(ns));
     }
     latency(&c, pub, 1);
     latency(&c, pub, 0);

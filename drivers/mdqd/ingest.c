@@ -8,6 +8,10 @@
 #include <string.h>
 #include <time.h>
 
+#include <lcm/eventlog.h>
+#include <stdint.h>
+#include <stdio.h>
+
 #include <mdq_fs100_pose_t.h>
 #include <mdq_tag_detections_t.h>
 #include <mdq_target_pose_t.h>
@@ -214,20 +218,49 @@ void mdqd_on_target(mdqd *d, const void *data, int len)
 
 /* ------------------------------------------------------ subscribing ---- */
 
-static void h_pose(const lcm_recv_buf_t *rb, const char *ch, void *u)
+int mdqd_dispatch(mdqd *d, const char *channel, const void *data, int len)
 {
-    (void)ch;
-    mdqd_on_pose((mdqd *)u, rb->data, (int)rb->data_size);
+    if (!strcmp(channel, d->cfg.ch_pose)) mdqd_on_pose(d, data, len);
+    else if (!strcmp(channel, d->cfg.ch_detections)) mdqd_on_detections(d, data, len);
+    else if (!strcmp(channel, d->cfg.ch_target)) mdqd_on_target(d, data, len);
+    else return 0;
+    return 1;
 }
-static void h_det(const lcm_recv_buf_t *rb, const char *ch, void *u)
+
+static void h_any(const lcm_recv_buf_t *rb, const char *ch, void *u)
 {
-    (void)ch;
-    mdqd_on_detections((mdqd *)u, rb->data, (int)rb->data_size);
+    mdqd_dispatch((mdqd *)u, ch, rb->data, (int)rb->data_size);
 }
-static void h_target(const lcm_recv_buf_t *rb, const char *ch, void *u)
+
+int mdqd_replay_log(mdqd *d, const char *path, double speed, volatile sig_atomic_t *stop,
+                    void (*on_tick)(mdqd *d), int64_t *events, char *err, size_t errlen)
 {
-    (void)ch;
-    mdqd_on_target((mdqd *)u, rb->data, (int)rb->data_size);
+    lcm_eventlog_t *log = lcm_eventlog_create(path, "r");
+    if (!log) {
+        snprintf(err, errlen, "%s: cannot open log", path);
+        return -1;
+    }
+    int64_t n = 0, log0 = 0, wall0 = mdqd_mono_ns();
+    lcm_eventlog_event_t *ev;
+    while (!(stop && *stop) && (ev = lcm_eventlog_read_next_event(log)) != NULL) {
+        if (speed > 0.0) { /* wait until this event's time, scaled */
+            if (n == 0) log0 = ev->timestamp;
+            int64_t due = wall0 + (int64_t)((double)(ev->timestamp - log0) * 1000.0 / speed);
+            for (int64_t now; !(stop && *stop) && (now = mdqd_mono_ns()) < due;) {
+                int64_t wait = due - now < 10000000 ? due - now : 10000000;
+                struct timespec ts = {0, (long)wait};
+                nanosleep(&ts, NULL);
+                if (on_tick) on_tick(d);
+            }
+        }
+        if (ev->datalen <= INT32_MAX)
+            mdqd_dispatch(d, ev->channel, ev->data, (int)ev->datalen);
+        lcm_eventlog_free_event(ev);
+        if (++n % 1000 == 0 && on_tick) on_tick(d);
+    }
+    lcm_eventlog_destroy(log);
+    if (events) *events = n;
+    return 0;
 }
 
 /* LCM channel names are regular expressions: subscribe to the literal name only. */
@@ -247,9 +280,8 @@ int mdqd_subscribe(mdqd *d, lcm_t *in)
 {
     char re[3 * MDQD_NAME_LEN];
     const char *chs[3] = {d->cfg.ch_pose, d->cfg.ch_detections, d->cfg.ch_target};
-    lcm_msg_handler_t hs[3] = {h_pose, h_det, h_target};
     for (int i = 0; i < 3; i++) {
-        if (literal(chs[i], re, sizeof re) != 0 || !lcm_subscribe(in, re, hs[i], d)) return -1;
+        if (literal(chs[i], re, sizeof re) != 0 || !lcm_subscribe(in, re, h_any, d)) return -1;
     }
     return 0;
 }

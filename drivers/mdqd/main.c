@@ -9,7 +9,8 @@
 static const char usage[] =
     "usage: mdqd [options]\n"
     "  --lcm-url URL         listen here (default: LCM's default, udpm ttl=0);\n"
-    "                        file:///path.lcmlog?speed=0 replays a log and exits at its end\n"
+    "                        file:///path.lcmlog replays a log as fast as it can (speed=S\n"
+    "                        paces it at S x its own time) and exits at its end\n"
     "  --publish-url URL     publish here (default: the --lcm-url; none for file://)\n"
     "  --config FILE         cameras, boards, intrinsics, pairing (examples/mdqd.yaml)\n"
     "  --camera NAME:GROUP:SETUP  add a camera (repeatable), e.g. ca_1:1:eye-to-hand\n"
@@ -180,6 +181,18 @@ static void summary(const mdqd *d)
             d->cfg.clock_auto ? (d->clock_valid ? " (estimated)" : " (not estimated)") : "");
 }
 
+static int64_t next_status, status_period_us;
+
+/* MDQ_STATUS once per status period of wall-clock time. */
+static void status_tick(mdqd *d)
+{
+    int64_t now = mdqd_wall_us();
+    if (now >= next_status) {
+        mdqd_publish_status(d, now);
+        next_status = now + status_period_us;
+    }
+}
+
 int main(int argc, char **argv)
 {
     args a;
@@ -193,24 +206,30 @@ int main(int argc, char **argv)
     mdqd_config cfg;
     if (apply(&a, &cfg) != 0) return 2;
     d->quiet = a.quiet;
+    status_period_us = cfg.status_period_us;
 
     const char *url = cfg.lcm_url[0] ? cfg.lcm_url : NULL;
     int is_file = url && !strncmp(url, "file://", 7);
-    if (is_file) { /* LCM prints its own error for a missing log: say it once, here */
-        char path[MDQD_URL_LEN];
+    char path[MDQD_URL_LEN] = "";
+    double speed = 0.0;
+    if (is_file) { /* replayed in-process, as fast as it can (mdqd_replay_log) */
         const char *p = url + 7, *q = strchr(p, '?');
         size_t n = q ? (size_t)(q - p) : strlen(p);
         memcpy(path, p, n);
         path[n] = 0;
-        FILE *probe = fopen(path, "rb");
-        if (!probe) {
-            fprintf(stderr, "mdqd: %s: cannot open log\n", path);
+        const char *sp = q ? strstr(q, "speed=") : NULL;
+        speed = sp ? strtod(sp + 6, NULL) : 0.0;
+        if (!(speed >= 0.0 && speed <= 1e6)) {
+            fprintf(stderr, "mdqd: %s: bad speed\n", url);
             return 2;
         }
-        fclose(probe);
+        if (q && strstr(q, "mode=") && !strstr(q, "mode=r")) {
+            fprintf(stderr, "mdqd: %s: an input log is read (mode=r)\n", url);
+            return 2;
+        }
     }
-    lcm_t *in = lcm_create(url);
-    if (!in) {
+    lcm_t *in = is_file ? NULL : lcm_create(url);
+    if (!is_file && !in) {
         fprintf(stderr, "mdqd: cannot open LCM %s\n", url ? url : "(default)");
         return 1;
     }
@@ -233,7 +252,7 @@ int main(int argc, char **argv)
         fprintf(stderr, "mdqd: %s\n", err);
         return 1;
     }
-    if (mdqd_subscribe(d, in) != 0) {
+    if (in && mdqd_subscribe(d, in) != 0) {
         fprintf(stderr, "mdqd: cannot subscribe\n");
         return 1;
     }
@@ -244,22 +263,23 @@ int main(int argc, char **argv)
     sigaction(SIGTERM, &sa, NULL);
     signal(SIGPIPE, SIG_IGN);
 
-    int64_t next_status = mdqd_wall_us();
     int failed = 0;
-    while (!stop_flag) {
-        int r = lcm_handle_timeout(in, is_file ? 1000 : 100);
-        if (r < 0) {
-            if (stop_flag) break; /* interrupted by SIGINT / SIGTERM */
-            if (!is_file) {
+    if (is_file) {
+        next_status = mdqd_wall_us();
+        if (mdqd_replay_log(d, path, speed, &stop_flag, status_tick, NULL, err, sizeof err) != 0) {
+            fprintf(stderr, "mdqd: %s\n", err);
+            return 2;
+        }
+    } else {
+        next_status = mdqd_wall_us();
+        while (!stop_flag) {
+            if (lcm_handle_timeout(in, 100) < 0) {
+                if (stop_flag) break; /* interrupted by SIGINT / SIGTERM */
                 fprintf(stderr, "mdqd: LCM receive failed\n");
                 failed = 1;
+                break;
             }
-            break; /* file: end of the log */
-        }
-        int64_t now = mdqd_wall_us();
-        if (now >= next_status) {
-            mdqd_publish_status(d, now);
-            next_status = now + cfg.status_period_us;
+            status_tick(d);
         }
     }
     mdqd_flush(d);
@@ -288,7 +308,7 @@ int main(int argc, char **argv)
     }
     mdqd_fini(d);
     if (own_pub) lcm_destroy(own_pub);
-    lcm_destroy(in);
+    if (in) lcm_destroy(in);
     free(d);
     return exit_code;
 }

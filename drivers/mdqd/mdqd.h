@@ -20,6 +20,7 @@
 #include <stdio.h>
 
 #include <lcm/lcm.h>
+#include <signal.h>
 #include <lcm/eventlog.h>
 
 #include "mdq.h"
@@ -205,6 +206,19 @@ int mdqd_init(mdqd *d, const mdqd_config *cfg, lcm_t *pub, char *err, size_t err
 void mdqd_fini(mdqd *d);
 /* Subscribes the raw handlers to cfg's channels on `in`. */
 int mdqd_subscribe(mdqd *d, lcm_t *in);
+
+/* One raw message by channel name (exact match against cfg's channels): what both the LCM
+   subscription and the log replay call. 1 handled, 0 not one of ours (ignored). */
+int mdqd_dispatch(mdqd *d, const char *channel, const void *data, int len);
+/* Replay an LCM event log (the path of a file:// URL): every event through mdqd_dispatch,
+   in log order, without LCM's file provider (its reader thread and per-message wake-up cost
+   more than the handlers). speed 0: as fast as it can; speed s > 0: paced at s times the
+   log's own timestamps (as the URL's speed=s asks). *stop is polled between events;
+   on_tick(d) (nullable) runs about every 1000 events, and while paced before each event.
+   Events seen in *events (nullable). 0 at the end of the log, -1 when it cannot be opened
+   (reason in err). */
+int mdqd_replay_log(mdqd *d, const char *path, double speed, volatile sig_atomic_t *stop,
+                    void (*on_tick)(mdqd *d), int64_t *events, char *err, size_t errlen);
 
 /* Raw message entry points (what the LCM handlers call; tests call them directly). */
 void mdqd_on_pose(mdqd *d, const void *data, int len);

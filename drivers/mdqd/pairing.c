@@ -157,22 +157,27 @@ static void push_hist(mdqd_qhist *h, int64_t t, const double q[4])
     memcpy(h->q[j], q, 4 * sizeof(double));
 }
 
-/* Board pose of a queued image (lazily: only when a decision needs it). 0 ok, -1 failed. */
+/* Board pose of an image through the camera's board and intrinsics; refine = 0 gives the
+   closed-form IPPE pose only. 0 ok, -1 failed. */
+static int board_pose(const mdqd *d, const mdqd_image *im, int refine, double target[8])
+{
+    const mdqd_camera *c = &d->cameras[im->camera];
+    mdq_board_pose_options opt = {d->cfg.max_ambiguity, d->cfg.max_rms_px, !refine};
+    mdq_board_pose p;
+    if (!c->has_board ||
+        mdq_board_estimate_pose(&c->board, &c->K, im->tags, im->ntags, &opt, &p, NULL, 0) !=
+            MDQ_BOARD_OK)
+        return -1;
+    double t_mm[3] = {p.t[0] * 1000.0, p.t[1] * 1000.0, p.t[2] * 1000.0};
+    return mdq_dq_from_qt(p.q, t_mm, target) == MDQ_OK ? 0 : -1;
+}
+
+/* Refined board pose of a queued image (lazily: only when a decision needs it). */
 static int ensure_pose(mdqd *d, mdqd_image *im)
 {
     if (im->has_pose) return 0;
     if (im->pose_failed) return -1;
-    const mdqd_camera *c = &d->cameras[im->camera];
-    mdq_board_pose_options opt = {d->cfg.max_ambiguity, d->cfg.max_rms_px};
-    mdq_board_pose p;
-    if (!c->has_board ||
-        mdq_board_estimate_pose(&c->board, &c->K, im->tags, im->ntags, &opt, &p, NULL, 0) !=
-            MDQ_BOARD_OK) {
-        im->pose_failed = 1;
-        return -1;
-    }
-    double t_mm[3] = {p.t[0] * 1000.0, p.t[1] * 1000.0, p.t[2] * 1000.0};
-    if (mdq_dq_from_qt(p.q, t_mm, im->target) != MDQ_OK) {
+    if (board_pose(d, im, 1, im->target) != 0) {
         im->pose_failed = 1;
         return -1;
     }
@@ -187,9 +192,10 @@ void mdqd_queue_image(mdqd *d, mdqd_image *img)
     if (d->cfg.clock_auto && d->clock_stable < 5) {
         /* every image's orientation feeds the estimate (camera clock) until it is locked:
            five consecutive estimates within 1 ms (then no PnP for images nobody needs) */
-        mdqd_image *tmp = img; /* pose cached in the caller's scratch */
-        if (ensure_pose(d, tmp) == 0) {
-            push_hist(&d->hist_cam[img->camera], img->image_utime, img->target);
+        /* angular speed needs only the rotation: the closed-form pose, not the refined one */
+        double rough[8];
+        if (board_pose(d, img, 0, rough) == 0) {
+            push_hist(&d->hist_cam[img->camera], img->image_utime, rough);
             if (++d->images_since_estimate >= 30) maybe_estimate_offset(d);
         }
     }

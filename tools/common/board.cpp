@@ -319,6 +319,7 @@ void mdq_board_pose_options_default(mdq_board_pose_options *opt)
     if (!opt) return;
     opt->max_ambiguity = 0.6;
     opt->max_rms_px = 2.0;
+    opt->skip_refine = 0;
 }
 
 mdq_board_status mdq_board_estimate_pose(const mdq_board *board, const mdq_intrinsics *K,
@@ -375,7 +376,8 @@ mdq_board_status mdq_board_estimate_pose(const mdq_board *board, const mdq_intri
                                            cv::noArray(), errs);
             if (nsol < 1)
                 return fail(MDQ_BOARD_E_PNP, err, errlen, "IPPE-square found no solution");
-            for (int k = 0; k < nsol; k++) cv::solvePnPRefineLM(sq, img, Km, D, rv[k], tv[k]);
+            for (int k = 0; k < nsol && !opt.skip_refine; k++)
+                cv::solvePnPRefineLM(sq, img, Km, D, rv[k], tv[k]);
             double e[2] = {rms_of(sq, img, rv[0], tv[0], Km, D),
                            nsol > 1 ? rms_of(sq, img, rv[1], tv[1], Km, D) : HUGE_VAL};
             int best = (nsol > 1 && e[1] < e[0]) ? 1 : 0, other = nsol > 1 ? 1 - best : best;
@@ -402,7 +404,7 @@ mdq_board_status mdq_board_estimate_pose(const mdq_board *board, const mdq_intri
         } else {
             if (!cv::solvePnP(obj, img, Km, D, rvec, tvec, false, cv::SOLVEPNP_IPPE))
                 return fail(MDQ_BOARD_E_PNP, err, errlen, "solvePnP (IPPE) failed");
-            cv::solvePnPRefineLM(obj, img, Km, D, rvec, tvec);
+            if (!opt.skip_refine) cv::solvePnPRefineLM(obj, img, Km, D, rvec, tvec);
             if (!finite_pose(rvec, tvec))
                 return fail(MDQ_BOARD_E_PNP, err, errlen, "board pose not finite or behind");
             rvec_to_q(rvec, p.q);

@@ -98,6 +98,9 @@ typedef struct {
 typedef struct {
     double max_ambiguity;   /* single tag: refuse when rms_best / rms_second > this (0.6) */
     double max_rms_px;      /* refuse when the RMS reprojection error exceeds this (2.0) */
+    int skip_refine;        /* 1: the closed-form IPPE pose without solvePnPRefineLM, ~3x
+                               faster, for uses that need only a rough pose (mdqd's clock
+                               offset track); 0 (default) refines */
 } mdq_board_pose_options;
 
 typedef struct {
