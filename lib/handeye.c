@@ -12,7 +12,7 @@
 #define SIGN_PROV 0.5
 /* Degeneracy: l1 <= DEGEN_REL * l3, or l1 <= DEGEN_GAP * l0 (see mdq_he_solve). */
 #define DEGEN_REL 1e-12
-#define DEGEN_GAP 25.0
+#define DEGEN_GAP 4.0
 
 /* ------------------------------------------------------------ 4x4 blocks -- */
 

@@ -307,7 +307,7 @@ typedef struct {
         row families weigh alike, until the residual stops improving (options).
    The side group and pending inputs are sign-resolved (see mdq_he_state) and included.
    Errors: MDQ_E_TOO_FEW (fewer than 3 samples / 2 motions' worth of rows),
-   MDQ_E_DEGENERATE (l1 <= 1e-12 l3, or l1 <= 25 l0: rotation axes do not span two
+   MDQ_E_DEGENERATE (l1 <= 1e-12 l3, or l1 <= 4 l0: rotation axes do not span two
    directions, X is not observable). `opt` may be NULL (defaults). st is not modified. */
 mdq_status mdq_he_solve(const mdq_he_state *st, const mdq_he_options *opt,
                         mdq_he_result *res);
@@ -360,12 +360,14 @@ mdq_status mdq_he_cam_to_flange(const double q_robot_e[8], const double q_robot_
  * is ~ w_i - w_j, so the robot-frame 3x3 scatter S = (1/n) sum (w_i - wbar)(w_i - wbar)^T
  * (the all-pairs scatter over n^2, in O(n)) has eigenvalues s0 <= s1 <= s2 whose square
  * roots are the RMS rotation about its principal axes (rotation_spread_rad).
- *   DEGENERATE: mdq_he_solve reports MDQ_E_DEGENERATE, or s1 <= 1e-12 s2 (the axes span
- *               < 2 directions). mdq_refine_solve then returns MDQ_E_DEGENERATE and fills
+ *   DEGENERATE: s1 <= 1e-12 s2 (the axes span < 2 directions), or mdq_he_solve
+ *               reports MDQ_E_DEGENERATE and the two-stage start fails. mdq_refine_solve then returns MDQ_E_DEGENERATE and fills
  *               only the observability fields.
  *   WEAK:       every relative rotation is under MDQ_REFINE_WEAK_ANGLE (10 deg), or
- *               sqrt(s1) < MDQ_REFINE_WEAK_SPREAD (axes nearly parallel). The full result
- *               is given, status MDQ_OK, flagged.
+ *               sqrt(s1) < MDQ_REFINE_WEAK_SPREAD (axes nearly parallel), or
+ *               mdq_he_solve's gap test reports MDQ_E_DEGENERATE while s1 > 0 (small,
+ *               noisy rotations: the start is then the paper's two-stage estimate without
+ *               that test). The full result is given, status MDQ_OK, flagged.
  *   suggested_axis: unit robot-frame axis to rotate the flange about (eigenvector of s0,
  *   the least-excited direction) when not OBSERVABLE, else {0,0,0}.
  *   max_relative_rotation_rad is exact (all pairs) for n <= MDQ_REFINE_EXACT_PAIRS, else

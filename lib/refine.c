@@ -350,10 +350,9 @@ static void variances(const mdq_refine_buffer *b, const mdq_refine_detail *det, 
 
 /* --------------------------------------------------------- observability -- */
 
-static double half_turn_angle(const double *p, const double *q) /* angle between rotations */
+static double qdot(const double *p, const double *q) /* |p.q| = cos(angle between / 2) */
 {
-    double d = fabs(p[0] * q[0] + p[1] * q[1] + p[2] * q[2] + p[3] * q[3]);
-    return 2.0 * acos(d > 1.0 ? 1.0 : d);
+    return fabs(p[0] * q[0] + p[1] * q[1] + p[2] * q[2] + p[3] * q[3]);
 }
 
 /* Robot-frame rotation of sample i, R_robot_ee. */
@@ -395,13 +394,13 @@ static mdq_status observe(const mdq_refine_buffer *b, mdq_refine_result *res, do
     double e[3], U[9];
     if ((s = mdq_eig_sym(S, 3, e, U)) != MDQ_OK) return s;
     for (int k = 0; k < 3; k++) res->rotation_spread_rad[k] = sqrt(fmax(e[k], 0.0));
-    double mx = 0.0, qa[4], qb[4];
+    double mn = 1.0, qa[4], qb[4];               /* smallest |q_i . q_j|: largest angle */
     if (n <= MDQ_REFINE_EXACT_PAIRS) {
         for (int32_t i = 0; i < n; i++) {
             robot_q(b, i, qa);
             for (int32_t j = i + 1; j < n; j++) {
                 robot_q(b, j, qb);
-                mx = fmax(mx, half_turn_angle(qa, qb));
+                mn = fmin(mn, qdot(qa, qb));
             }
         }
     } else {                                    /* two sweeps: a lower bound within 2x */
@@ -409,15 +408,16 @@ static mdq_status observe(const mdq_refine_buffer *b, mdq_refine_result *res, do
         robot_q(b, 0, qa);
         for (int32_t j = 1; j < n; j++) {
             robot_q(b, j, qb);
-            double a = half_turn_angle(qa, qb);
-            if (a > mx) { mx = a; far = j; }
+            double d = qdot(qa, qb);
+            if (d < mn) { mn = d; far = j; }
         }
         robot_q(b, far, qa);
         for (int32_t j = 0; j < n; j++) {
             robot_q(b, j, qb);
-            mx = fmax(mx, half_turn_angle(qa, qb));
+            mn = fmin(mn, qdot(qa, qb));
         }
     }
+    double mx = 2.0 * acos(mn > 1.0 ? 1.0 : mn);   /* angle = 2 acos |q_i . q_j| */
     res->max_relative_rotation_rad = mx;
     res->observability = MDQ_REFINE_OBSERVABLE;
     res->message = "observable";
@@ -529,6 +529,36 @@ static mdq_status start_y(const mdq_refine_buffer *b, const rt *X, rt *Y)
     return MDQ_OK;
 }
 
+/* Two-stage start without the gap test (paper steps 1, 2 on the accumulated normal matrix):
+   q = eigenvector of the smallest eigenvalue of K11 = T11'T11,
+   q' = - sum_{k>=1} v_k (v_k' C^T q) / l_k with C = T21'T11 (q . q' = 0). */
+static mdq_status start_two_stage(const mdq_he_state *st, double x[8])
+{
+    double n[64], k11[16], c[16], l[4], v[16], g[4], y[8];
+    mdq_status s = mdq_he_normal(st, n, NULL);
+    if (s != MDQ_OK) return s;
+    for (int r = 0; r < 4; r++)
+        for (int k = 0; k < 4; k++) {
+            k11[4 * r + k] = n[8 * (r + 4) + k + 4];
+            c[4 * r + k] = n[8 * r + k + 4];
+        }
+    if ((s = mdq_eig_sym(k11, 4, l, v)) != MDQ_OK) return s;
+    for (int i = 0; i < 4; i++) y[i] = v[4 * i];
+    for (int i = 0; i < 4; i++) {
+        g[i] = 0.0;
+        for (int j = 0; j < 4; j++) g[i] += c[4 * j + i] * y[j];
+        y[4 + i] = 0.0;
+    }
+    for (int k = 1; k < 4; k++) {
+        if (!(l[k] > 0.0)) return MDQ_E_DEGENERATE;
+        double p = 0.0;
+        for (int j = 0; j < 4; j++) p += v[4 * j + k] * g[j];
+        for (int i = 0; i < 4; i++) y[4 + i] -= v[4 * i + k] * p / l[k];
+    }
+    if ((s = mdq_dq_normalize(y, y)) != MDQ_OK) return s;
+    return mdq_dq_canonical(y, x);
+}
+
 static int flag(const mdq_refine_buffer *b, mdq_refine_detail *det, double k, double vr,
                 double vt)
 {
@@ -579,6 +609,16 @@ mdq_status mdq_refine_solve(const mdq_refine_buffer *buf, const mdq_refine_optio
         if (s != MDQ_OK) return s;
     }
     s = mdq_he_solve(&st, NULL, &hr);
+    if (s == MDQ_E_DEGENERATE && res->rotation_spread_rad[1] > 0.0 &&
+        start_two_stage(&st, hr.dq) == MDQ_OK) {
+        /* noisy, small motion: the closed form's gap test fails but the robot rotations span
+           two axes, so start from the unchecked two-stage estimate and flag the data weak */
+        s = MDQ_OK;
+        res->observability = MDQ_REFINE_WEAK;
+        res->message = "weak: the closed form finds X barely observable (small, noisy "
+                       "rotations); rotate further, e.g. about suggested_axis";
+        memcpy(res->suggested_axis, axis, sizeof axis);
+    }
     if (s == MDQ_E_DEGENERATE) {
         res->observability = MDQ_REFINE_DEGENERATE;
         res->message = "degenerate: rotation axes do not make X observable; rotate about "

@@ -139,6 +139,7 @@ static int parse7(const char *s, double v[7])
 int main(int argc, char **argv)
 {
     int eye_in_hand = 0, n = 12, euler = 0, degenerate = 0, stamp = 0;
+    double max_angle = 0; /* --max-angle DEG: every station within DEG/2 of the first */
     double scale = 1.0; /* mm -> output unit */
     double X7[7] = {0.3, -0.5, 0.7, 0.2, 120.5, -340.25, 987.125};
     double Y7[7] = {-0.1, 0.8, 0.3, -0.4, -55.0, 210.75, 44.5};
@@ -149,6 +150,7 @@ int main(int argc, char **argv)
         else if (!strcmp(a, "--stamp")) stamp = 1;
         else if (v && !strcmp(a, "--setup")) eye_in_hand = !strcmp(argv[++i], "eye-in-hand");
         else if (v && !strcmp(a, "--n")) n = atoi(argv[++i]);
+        else if (v && !strcmp(a, "--max-angle")) max_angle = atof(argv[++i]);
         else if (v && !strcmp(a, "--seed")) rng_state ^= strtoull(argv[++i], NULL, 10);
         else if (v && !strcmp(a, "--units")) scale = strcmp(argv[++i], "m") ? 1.0 : 1e-3;
         else if (v && !strcmp(a, "--X") && !parse7(argv[++i], X7)) continue;
@@ -176,6 +178,18 @@ int main(int argc, char **argv)
         if (degenerate) {
             double h = PI * (2 * uniform01() - 1) / 2; /* half of an angle in (-pi, pi) */
             q[0] = cos(h); q[1] = 0; q[2] = 0; q[3] = sin(h);
+        } else if (max_angle > 0 && i > 0) {
+            /* the first station times a rotation of up to max_angle/2 about a random axis:
+               every relative rotation is then under max_angle */
+            double ax[4], h = max_angle / 2 * uniform01() * PI / 360, r[4];
+            random_quat(ax);
+            double an = sqrt(ax[1] * ax[1] + ax[2] * ax[2] + ax[3] * ax[3]);
+            r[0] = cos(h);
+            for (int k = 1; k < 4; k++) r[k] = sin(h) * ax[k] / an;
+            q[0] = q0[0] * r[0] - q0[1] * r[1] - q0[2] * r[2] - q0[3] * r[3];
+            q[1] = q0[0] * r[1] + q0[1] * r[0] + q0[2] * r[3] - q0[3] * r[2];
+            q[2] = q0[0] * r[2] - q0[1] * r[3] + q0[2] * r[0] + q0[3] * r[1];
+            q[3] = q0[0] * r[3] + q0[1] * r[2] - q0[2] * r[1] + q0[3] * r[0];
         } else if (i == 1 || i == 2) {
             /* first station times a rotation of 179.9 / 179.999 degrees about a random axis */
             double ax[4], h = (i == 1 ? 179.9 : 179.999) * PI / 360, r[4];

@@ -25,7 +25,17 @@ def nums(key, n):
 for key in ("residual", "condition", "residual_rotation_rad", "residual_translation_mm"):
     assert isinstance(doc[key], (int, float)) and math.isfinite(doc[key]), key
 assert isinstance(doc["iterations"], int)
-assert doc["setup"] == setup and doc["method"] == "mdq" and doc["status"] == "ok"
+method = sys.argv[6] if len(sys.argv) > 6 else "refined"
+assert doc["setup"] == setup and doc["method"] == method and doc["status"] == "ok", \
+    (doc["setup"], doc["method"], doc["status"])
+if method == "refined":   # exact data: tiny sigmas, one detail per row, no outlier
+    for key in ("sigma_rotation_rad", "sigma_translation_mm"):
+        assert isinstance(doc[key], (int, float)) and 0 <= doc[key] < 1e-6, (key, doc[key])
+    det = doc["samples_detail"]
+    assert len(det) == samples and not any(d["outlier"] for d in det), "samples_detail"
+    assert doc["outliers"] == 0 and doc["observability"] == "observable"
+else:
+    assert "sigma_rotation_rad" not in doc and "samples_detail" not in doc
 assert doc["units_in"] == units and doc["samples"] == samples, (doc["units_in"], doc["samples"])
 nums("eigenvalues", 4)
 dq, q, t = nums("dual_quaternion", 8), nums("rotation_quaternion", 4), nums("translation_mm", 3)
@@ -62,14 +72,18 @@ print("rotation error %.2e rad, translation error %.2e mm" % (ang, dt))
 EOF
 
 # run_ok NAME TRUTH SETUP UNITS SAMPLES CAL-ARGS... (input on stdin of the call, from $IN)
+# The expected "method" is refined (the default) unless the arguments say --method mdq.
 run_ok() {
     name=$1 truth=$2 setup=$3 units=$4 samples=$5
     shift 5
+    method=refined
+    case " $* " in *" --method mdq "*) method=mdq ;; esac
     "$CAL" "$@" > "$T/out.json" 2> "$T/err.txt" < "$IN"
     rc=$?
     if [ $rc -ne 0 ]; then fail "$name" "exit $rc: $(cat "$T/err.txt")"; return; fi
     if [ -s "$T/err.txt" ]; then fail "$name" "stderr not empty: $(cat "$T/err.txt")"; return; fi
-    if msg=$(python3 "$T/check.py" "$T/out.json" "$truth" "$setup" "$units" "$samples" 2>&1)
+    if msg=$(python3 "$T/check.py" "$T/out.json" "$truth" "$setup" "$units" "$samples" \
+                 $method 2>&1)
     then pass "$name ($msg)"
     else fail "$name" "$msg"
     fi
@@ -108,6 +122,10 @@ for setup in eye-to-hand eye-in-hand; do
     "$GEN" --setup $setup --n 20 --seed 3 --X "$X2" --Y "$Y2" --units m --euler > "$T/euler_m.csv"
     IN=/dev/null
     run_ok "$setup mm --input" "$X1" $setup mm 12 --setup $setup --input "$T/mm.csv"
+    run_ok "$setup mm --method mdq" "$X1" $setup mm 12 --setup $setup --method mdq \
+        --input "$T/mm.csv"
+    run_ok "$setup mm --method mdq --iterations 20" "$X1" $setup mm 12 --setup $setup \
+        --method mdq --iterations 20 --input "$T/mm.csv"
     IN=$T/m.csv
     run_ok "$setup m stdin" "$X1" $setup m 12 --setup=$setup --units m
     IN=$T/euler.csv
@@ -133,12 +151,55 @@ fi
 IN=$T/crlf.csv
 run_ok "CRLF + comments" "$X2" eye-in-hand mm 9 --setup eye-in-hand
 
-# streaming: 200 000 rows through a pipe
-if "$GEN" --n 200000 --seed 5 --units m | "$CAL" --units m > "$T/big.json" 2> "$T/err.txt" &&
-   msg=$(python3 "$T/check.py" "$T/big.json" "$X1" eye-to-hand m 200000 2>&1)
-then pass "200000 rows via stdin ($msg)"
-else fail "200000 rows via stdin" "$(cat "$T/err.txt") $msg"
+# streaming: 200 000 rows through a pipe with the O(1) closed form, in a few MB
+if "$GEN" --n 200000 --seed 5 --units m |
+   /usr/bin/time -f "%M" -o "$T/rss.txt" "$CAL" --units m --method mdq > "$T/big.json" \
+       2> "$T/err.txt" &&
+   msg=$(python3 "$T/check.py" "$T/big.json" "$X1" eye-to-hand m 200000 mdq 2>&1) &&
+   [ "$(cat "$T/rss.txt")" -lt 8000 ]
+then pass "200000 rows via stdin, --method mdq, max RSS $(cat "$T/rss.txt") kB ($msg)"
+else fail "200000 rows via stdin" "$(cat "$T/err.txt") $msg RSS $(cat "$T/rss.txt" 2>/dev/null) kB"
 fi
+
+# ---- the refined method: a gross outlier is flagged and X stays exact; weak motion is
+# flagged but given; past --max-samples it stops with a reason
+"$GEN" --n 14 --seed 11 > "$T/outlier.csv"
+# line 7 = the 5th data row: swap its camera quaternion's x and y (a wrong rotation)
+awk -F, -v OFS=, 'NR == 7 { t = $12; $12 = $15; $15 = t } 1' "$T/outlier.csv" > "$T/outlier2.csv"
+"$CAL" --input "$T/outlier2.csv" > "$T/out.json" 2> "$T/err.txt"
+if [ $? -eq 0 ] && msg=$(python3 - "$T/out.json" "$X1" <<'PY' 2>&1
+import json, math, sys
+d = json.load(open(sys.argv[1])); truth = [float(v) for v in sys.argv[2].split(",")]
+flagged = [x["line"] for x in d["samples_detail"] if x["outlier"]]
+assert flagged == [7], "flagged lines %s" % flagged
+assert d["outliers"] == 1 and d["status"] == "ok"
+dt = math.sqrt(sum((a - b) ** 2 for a, b in zip(d["translation_mm"], truth[4:])))
+assert dt < 1e-6, "translation error %.3g mm" % dt
+print("line 7 flagged, translation error %.2e mm" % dt)
+PY
+)
+then pass "refined: outlier flagged ($msg)"
+else fail "refined: outlier flagged" "$msg $(cat "$T/err.txt")"
+fi
+"$GEN" --n 10 --seed 12 --max-angle 6 > "$T/weak.csv"
+"$CAL" --input "$T/weak.csv" > "$T/out.json" 2> "$T/err.txt"
+if [ $? -eq 0 ] && msg=$(python3 - "$T/out.json" <<'PY' 2>&1
+import json, sys
+d = json.load(open(sys.argv[1]))
+assert d["status"] == "weak" and d["observability"] == "weak", (d["status"], d["observability"])
+ax = d["suggested_axis"]
+assert abs(sum(a * a for a in ax) - 1) < 1e-9, ax
+print("status weak, suggested axis %s" % ["%.3f" % a for a in ax])
+PY
+)
+then pass "refined: weak motion flagged ($msg)"
+else fail "refined: weak motion flagged" "$msg $(cat "$T/err.txt")"
+fi
+"$GEN" --n 40 --seed 13 > "$T/forty.csv"
+run_bad "refined: over --max-samples" 1 "mdq-calibrate: $T/forty.csv:35: more than 32 samples" \
+    --max-samples 32 --input "$T/forty.csv"
+run_bad "--max-samples bogus" 2 "mdq-calibrate: bad --max-samples" --max-samples 2
+run_bad "--iterations bogus" 2 "mdq-calibrate: bad --iterations" --iterations -1
 
 # --help
 if "$CAL" --help > "$T/out.txt" 2> "$T/err.txt" && grep -q "^usage: mdq-calibrate" "$T/out.txt" &&

@@ -3,14 +3,18 @@
  *
  * Each row is one station: T_robot_ee (robot_x..z + robot_qw..qz, or the FS100 angles
  * robot_rx_deg..rz_deg with R = Rz*Ry*Rx) and T_cam_target (cam_x..z + cam_qw..qz).
- * Rows stream into one mdq_he_state; X is T_robot_cam (eye-to-hand) or T_ee_cam
- * (eye-in-hand), see mdq.h. Output lengths are always millimetres.
+ * Rows stream into one mdq_he_state (the O(1) closed form, --method mdq) and, for the
+ * default --method refined, also into a sample buffer for the maximum-likelihood
+ * refinement (mdq_refine_*: sigmas, per-sample residuals, outliers, observability).
+ * X is T_robot_cam (eye-to-hand) or T_ee_cam (eye-in-hand), see mdq.h. Output lengths
+ * are always millimetres.
  * Exit: 0 ok, 1 bad data or solve failure (one line on stderr, nothing on stdout),
  * 2 usage error.
  */
 #include <errno.h>
 #include <stdarg.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "csv.h"
@@ -23,7 +27,11 @@ static void usage(FILE *f)
 {
     fputs("usage: " PROG " [options]\n"
           "  --setup eye-to-hand|eye-in-hand  X = T_robot_cam | T_ee_cam (default eye-to-hand)\n"
-          "  --method mdq                     solver (only mdq for now)\n"
+          "  --method refined|mdq             refined: maximum likelihood with sigmas, outliers\n"
+          "                                   and observability (default); mdq: the paper's\n"
+          "                                   closed form, O(1) memory\n"
+          "  --iterations N                   mdq: Algorithm 1 iteration cap (default 0)\n"
+          "  --max-samples N                  refined: sample buffer capacity (default 100000)\n"
           "  --input FILE                     CSV of paired poses (default stdin)\n"
           "  --output FILE                    JSON result (default stdout)\n"
           "  --units mm|m                     input translations (default mm; output is mm)\n"
@@ -58,6 +66,9 @@ static int usage_error(const char *fmt, const char *arg)
 
 typedef struct {
     mdq_setup setup;
+    int refined;                  /* --method refined (default) or mdq */
+    int iterations;               /* --iterations: Algorithm 1 cap for mdq */
+    long max_samples;             /* --max-samples: refined buffer capacity */
     const char *input, *output;   /* NULL = stdin / stdout */
     const char *units;            /* "mm" or "m" */
     double scale;                 /* input length unit -> mm */
@@ -67,6 +78,9 @@ typedef struct {
 static int parse_args(int argc, char **argv, options *o)
 {
     o->setup = MDQ_EYE_TO_HAND;
+    o->refined = 1;
+    o->iterations = 0;
+    o->max_samples = 100000;
     o->input = o->output = NULL;
     o->units = "mm";
     o->scale = 1.0;
@@ -76,8 +90,9 @@ static int parse_args(int argc, char **argv, options *o)
             usage(stdout);
             return 1;
         }
-        static const char *const with_value[] = {"--setup", "--method", "--input", "--output",
-                                                 "--units"};
+        static const char *const with_value[] = {"--setup",  "--method",     "--input",
+                                                 "--output", "--units",      "--iterations",
+                                                 "--max-samples"};
         const char *name = NULL;
         for (size_t k = 0; k < sizeof with_value / sizeof *with_value; k++) {
             size_t n = strlen(with_value[k]);
@@ -94,8 +109,19 @@ static int parse_args(int argc, char **argv, options *o)
             if (mdq_setup_parse(val, &o->setup) != MDQ_OK)
                 return usage_error("unknown --setup '%s' (eye-to-hand or eye-in-hand)", val);
         } else if (strcmp(name, "--method") == 0) {
-            if (strcmp(val, "mdq") != 0)
-                return usage_error("unknown --method '%s' (only 'mdq' is available)", val);
+            if (strcmp(val, "mdq") == 0) o->refined = 0;
+            else if (strcmp(val, "refined") == 0) o->refined = 1;
+            else return usage_error("unknown --method '%s' (refined or mdq)", val);
+        } else if (strcmp(name, "--iterations") == 0 || strcmp(name, "--max-samples") == 0) {
+            char *end;
+            errno = 0;
+            long v = strtol(val, &end, 10);
+            int its = strcmp(name, "--iterations") == 0;
+            if (errno || end == val || *end || v < (its ? 0 : 3) || v > (its ? 1000 : 100000000))
+                return usage_error(its ? "bad --iterations '%s' (0 to 1000)"
+                                       : "bad --max-samples '%s' (3 to 100000000)", val);
+            if (its) o->iterations = (int)v;
+            else o->max_samples = v;
         } else if (strcmp(name, "--units") == 0) {
             if (strcmp(val, "mm") == 0) o->scale = 1.0;
             else if (strcmp(val, "m") == 0) o->scale = 1000.0;
@@ -196,20 +222,82 @@ static const char *read_row(mdq_csv_reader *r, const columns *c, double scale,
     return NULL;
 }
 
-static void write_result(FILE *f, const options *o, long samples, const mdq_he_result *res,
-                         const double t_mm[3], const double T[16])
+/* The refined method's sample store: caller-owned (here heap) storage for mdq_refine_*,
+   grown by doubling up to --max-samples, with each sample's CSV line. */
+typedef struct {
+    mdq_refine_buffer buf;
+    mdq_refine_sample *storage;
+    long *lines;
+    long cap;
+} store;
+
+static int store_add(store *st, const options *o, const double E[8], const double C[8],
+                     long line, char *why, size_t n)
 {
+    if (st->buf.n == st->cap) {
+        if (st->cap >= o->max_samples) {
+            snprintf(why, n, "more than %ld samples for --method refined (raise --max-samples "
+                     "or use --method mdq, whose memory does not grow)", o->max_samples);
+            return -1;
+        }
+        long cap = st->cap ? 2 * st->cap : 1024;
+        if (cap > o->max_samples) cap = o->max_samples;
+        mdq_refine_sample *s = realloc(st->storage, (size_t)cap * sizeof *s);
+        long *l = s ? realloc(st->lines, (size_t)cap * sizeof *l) : NULL;
+        if (!s || !l) {
+            if (s) st->storage = s;
+            snprintf(why, n, "out of memory for %ld samples", cap);
+            return -1;
+        }
+        int32_t kept = st->buf.n;
+        st->storage = s;
+        st->lines = l;
+        st->cap = cap;
+        /* rebind the view over the moved storage; the stored samples are unchanged */
+        mdq_refine_init(&st->buf, o->setup, s, (int32_t)cap);
+        st->buf.n = kept;
+    }
+    mdq_status ms = mdq_refine_add(&st->buf, E, C);
+    if (ms != MDQ_OK) {
+        snprintf(why, n, "sample rejected: %s", mdq_status_str(ms));
+        return -1;
+    }
+    st->lines[st->buf.n - 1] = line;
+    return 0;
+}
+
+static void key(FILE *f, const char *name)
+{
+    fputs(",\n  ", f);
+    mdq_json_string(f, name);
+    fputs(": ", f);
+}
+
+/* res: the closed form's result, NULL when it judged the data degenerate (refined went on:
+   residual and condition are then null); eig: its eigenvalues either way. */
+static void write_result(FILE *f, const options *o, long samples, const mdq_he_result *res,
+                         const double eig[4], const mdq_refine_result *rr,
+                         const mdq_refine_detail *detail, const long *lines, const double X[8])
+{
+    double t_mm[3], T[16];
+    mdq_dq_translation(X, t_mm);
+    mdq_dq_to_matrix4(X, T);
     fputs("{\n  \"setup\": ", f);
     mdq_json_string(f, mdq_setup_name(o->setup));
-    fputs(",\n  \"method\": \"mdq\",\n  \"units_in\": ", f);
+    key(f, "method");
+    mdq_json_string(f, rr ? "refined" : "mdq");
+    key(f, "units_in");
     mdq_json_string(f, o->units);
-    fprintf(f, ",\n  \"samples\": %ld,\n  \"status\": ", samples);
-    mdq_json_string(f, mdq_status_name(MDQ_OK));
-    fputs(",\n  \"dual_quaternion\": ", f);
-    mdq_json_array(f, res->dq, 8);
-    fputs(",\n  \"rotation_quaternion\": ", f);
-    mdq_json_array(f, res->dq, 4);
-    fputs(",\n  \"translation_mm\": ", f);
+    key(f, "samples");
+    fprintf(f, "%ld", samples);
+    key(f, "status");
+    mdq_json_string(f, rr && rr->observability == MDQ_REFINE_WEAK ? "weak"
+                                                                   : mdq_status_name(MDQ_OK));
+    key(f, "dual_quaternion");
+    mdq_json_array(f, X, 8);
+    key(f, "rotation_quaternion");
+    mdq_json_array(f, X, 4);
+    key(f, "translation_mm");
     mdq_json_array(f, t_mm, 3);
     fputs(",\n  \"matrix\": [\n", f);
     for (int r = 0; r < 4; r++) {
@@ -217,18 +305,57 @@ static void write_result(FILE *f, const options *o, long samples, const mdq_he_r
         mdq_json_array(f, T + 4 * r, 4);
         fputs(r < 3 ? ",\n" : "\n", f);
     }
-    fputs("  ],\n  \"residual\": ", f);
-    mdq_json_number(f, res->residual);
-    fputs(",\n  \"residual_rotation_rad\": ", f);
-    mdq_json_number(f, res->residual_rotation);
-    fputs(",\n  \"residual_translation_mm\": ", f);
-    mdq_json_number(f, res->residual_translation);
-    fputs(",\n  \"condition\": ", f);
-    mdq_json_number(f, res->condition);
-    fputs(",\n  \"eigenvalues\": ", f);
-    mdq_json_array(f, res->eigenvalues, 4);
-    fprintf(f, ",\n  \"iterations\": %d\n}\n", res->iterations);
+    fputs("  ]", f);
+    key(f, "residual");                  /* the closed form's |Q_AB x| RMS */
+    if (res) mdq_json_number(f, res->residual);
+    else fputs("null", f);
+    key(f, "residual_rotation_rad");     /* refined: RMS absolute-pose residual, inliers */
+    mdq_json_number(f, rr ? rr->rms_rotation_rad : res->residual_rotation);
+    key(f, "residual_translation_mm");
+    mdq_json_number(f, rr ? rr->rms_translation : res->residual_translation);
+    key(f, "condition");
+    if (res) mdq_json_number(f, res->condition);
+    else fputs("null", f);
+    key(f, "eigenvalues");
+    mdq_json_array(f, eig, 4);
+    key(f, "iterations");
+    fprintf(f, "%d", rr ? rr->iterations : res->iterations);
+    if (rr) {
+        static const char *const obs[] = {"observable", "weak", "degenerate"};
+        key(f, "sigma_rotation_rad");
+        mdq_json_number(f, rr->sigma_rotation_rad);
+        key(f, "sigma_translation_mm");
+        mdq_json_number(f, rr->sigma_translation);
+        key(f, "noise_rotation_rad");
+        mdq_json_number(f, rr->noise_rotation_rad);
+        key(f, "noise_translation_mm");
+        mdq_json_number(f, rr->noise_translation);
+        key(f, "outliers");
+        fprintf(f, "%d", (int)rr->n_outliers);
+        key(f, "observability");
+        mdq_json_string(f, obs[rr->observability]);
+        key(f, "observability_message");
+        mdq_json_string(f, rr->message);
+        key(f, "suggested_axis");
+        mdq_json_array(f, rr->suggested_axis, 3);
+        key(f, "max_relative_rotation_rad");
+        mdq_json_number(f, rr->max_relative_rotation_rad);
+        key(f, "closed_form_dual_quaternion");
+        mdq_json_array(f, rr->X_closed_form, 8);
+        fputs(",\n  \"samples_detail\": [", f);
+        for (int32_t i = 0; i < rr->n_samples; i++) {
+            fprintf(f, "%s\n    {\"line\": %ld, \"rotation_rad\": ", i ? "," : "", lines[i]);
+            mdq_json_number(f, detail[i].rotation_rad);
+            fputs(", \"translation_mm\": ", f);
+            mdq_json_number(f, detail[i].translation);
+            fprintf(f, ", \"outlier\": %s}", detail[i].outlier ? "true" : "false");
+        }
+        fputs("\n  ]", f);
+    }
+    fputs("\n}\n", f);
 }
+
+static int finite_all(const double *v, int n) { return mdq_json_all_finite(v, n); }
 
 int main(int argc, char **argv)
 {
@@ -243,6 +370,7 @@ int main(int argc, char **argv)
     mdq_csv_reader r;
     mdq_he_state st;
     mdq_he_result res;
+    store sto = {{MDQ_EYE_TO_HAND, NULL, 0, 0}, NULL, NULL, 0};
     columns c;
     char why[256];
     const char *err = NULL;
@@ -266,42 +394,95 @@ int main(int argc, char **argv)
             err = why;
             break;
         }
+        if (o.refined &&
+            store_add(&sto, &o, T_robot_ee, T_cam_target, err_line, why, sizeof why) != 0) {
+            err = why;
+            break;
+        }
         samples++;
     }
+    int code = 0;
+    mdq_refine_detail *detail = NULL;
+    mdq_refine_result rr;
     if (err) {
-        fail(file, err_line, "%s", err);
-        mdq_csv_close(&r);
-        if (in != stdin) fclose(in);
-        return 1;
+        code = fail(file, err_line, "%s", err);
+        goto done;
     }
+    mdq_he_options opt;
+    mdq_he_options_default(&opt);
+    opt.max_iterations = o.iterations;
+    mdq_status s = mdq_he_solve(&st, &opt, &res);
+    if (s == MDQ_E_TOO_FEW) {
+        code = fail(file, 0, "too few samples: %ld rows, at least 3 are needed", samples);
+        goto done;
+    }
+    /* refined judges observability itself (it may still start from the two-stage answer
+       and flag the data weak); the closed form alone stops here */
+    if (s == MDQ_E_DEGENERATE && !o.refined) {
+        code = fail(file, 0, "degenerate motion (%s): %s", mdq_status_name(s), mdq_status_str(s));
+        goto done;
+    }
+    if (s != MDQ_OK && s != MDQ_E_DEGENERATE) {
+        code = fail(file, 0, "solve failed (%s): %s", mdq_status_name(s), mdq_status_str(s));
+        goto done;
+    }
+    int cf_ok = s == MDQ_OK;   /* else residual and condition are written as null */
+    const double *X = res.dq;
+    if (o.refined) {
+        detail = malloc((size_t)(sto.buf.n > 0 ? sto.buf.n : 1) * sizeof *detail);
+        if (!detail) {
+            code = fail(file, 0, "out of memory");
+            goto done;
+        }
+        s = mdq_refine_solve(&sto.buf, NULL, &rr, detail);
+        if (s == MDQ_E_DEGENERATE) {
+            code = fail(file, 0, "degenerate motion (%s): %s; rotate about robot axis "
+                        "[%.3f %.3f %.3f]", mdq_status_name(s), rr.message,
+                        rr.suggested_axis[0], rr.suggested_axis[1], rr.suggested_axis[2]);
+            goto done;
+        }
+        if (s != MDQ_OK) {
+            code = fail(file, 0, "refinement failed (%s): %s", mdq_status_name(s),
+                        mdq_status_str(s));
+            goto done;
+        }
+        X = rr.X;
+        if (!finite_all(&rr.sigma_rotation_rad, 1) || !finite_all(&rr.sigma_translation, 1) ||
+            !finite_all(&rr.rms_rotation_rad, 1) || !finite_all(&rr.rms_translation, 1)) {
+            code = fail(file, 0, "refinement produced a non-finite value");
+            goto done;
+        }
+    }
+    double T[16];
+    if ((s = mdq_dq_to_matrix4(X, T)) != MDQ_OK) {
+        code = fail(file, 0, "result conversion failed: %s", mdq_status_str(s));
+        goto done;
+    }
+    if (!finite_all(X, 8) || !finite_all(T, 16) || !finite_all(res.eigenvalues, 4) ||
+        (cf_ok && (!finite_all(&res.residual, 1) || !finite_all(&res.condition, 1) ||
+                   !finite_all(&res.residual_rotation, 1) ||
+                   !finite_all(&res.residual_translation, 1)))) {
+        code = fail(file, 0, "solve produced a non-finite value");
+        goto done;
+    }
+    {
+        const char *outname = o.output ? o.output : "<stdout>";
+        FILE *out = o.output ? fopen(o.output, "w") : stdout;
+        if (!out) {
+            code = fail(outname, 0, "cannot open for writing: %s", strerror(errno));
+            goto done;
+        }
+        write_result(out, &o, samples, cf_ok ? &res : NULL, res.eigenvalues,
+                     o.refined ? &rr : NULL, detail, sto.lines, X);
+        int bad = ferror(out);
+        if ((out == stdout ? fflush(out) : fclose(out)) != 0) bad = 1;
+        if (bad) code = fail(outname, 0, "write error");
+    }
+done:
     mdq_csv_close(&r);
     if (in != stdin) fclose(in);
-
-    mdq_status s = mdq_he_solve(&st, NULL, &res);
-    if (s == MDQ_E_TOO_FEW)
-        return fail(file, 0, "too few samples: %ld rows, at least 3 are needed", samples);
-    if (s == MDQ_E_DEGENERATE)
-        return fail(file, 0, "degenerate motion (%s): %s", mdq_status_name(s), mdq_status_str(s));
-    if (s != MDQ_OK)
-        return fail(file, 0, "solve failed (%s): %s", mdq_status_name(s), mdq_status_str(s));
-
-    double t_mm[3], T[16];
-    if ((s = mdq_dq_translation(res.dq, t_mm)) != MDQ_OK ||
-        (s = mdq_dq_to_matrix4(res.dq, T)) != MDQ_OK)
-        return fail(file, 0, "result conversion failed: %s", mdq_status_str(s));
-    if (!mdq_json_all_finite(res.dq, 8) || !mdq_json_all_finite(T, 16) ||
-        !mdq_json_all_finite(&res.residual, 1) || !mdq_json_all_finite(&res.condition, 1) ||
-        !mdq_json_all_finite(&res.residual_rotation, 1) ||
-        !mdq_json_all_finite(&res.residual_translation, 1) ||
-        !mdq_json_all_finite(res.eigenvalues, 4))
-        return fail(file, 0, "solve produced a non-finite value");
-
-    const char *outname = o.output ? o.output : "<stdout>";
-    FILE *out = o.output ? fopen(o.output, "w") : stdout;
-    if (!out) return fail(outname, 0, "cannot open for writing: %s", strerror(errno));
-    write_result(out, &o, samples, &res, t_mm, T);
-    int bad = ferror(out);
-    if ((out == stdout ? fflush(out) : fclose(out)) != 0) bad = 1;
-    if (bad) return fail(outname, 0, "write error");
-    return 0;
+    free(detail);
+    free(sto.storage);
+    free(sto.lines);
+    return code;
 }

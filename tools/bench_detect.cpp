@@ -1,0 +1,316 @@
+// bench_detect - accuracy and timing of the vision front end on rendered images.
+//
+// Renders a board (default examples/board_6x6.yaml: 6x6 tag36h11, 40 mm) through a
+// 1280x720, f = 900 px camera with mild distortion at distances 0.3..2 m and tilts up to
+// 60 deg, then measures against the truth, on the same images:
+//   plain    AprilTag corners (OpenCV pixel convention) straight into the board PnP with
+//            the distortion coefficients (board.h),
+//   refined  the mdq-detect pipeline: edge-refined, undistorted corners, same PnP,
+// and the detection time with quad_decimate 1 and 2. Output: Markdown tables on stdout.
+//
+// usage: bench_detect [--board FILE] [--n N per distance] [--decimate D] [--seed S]
+//                     [--timing-only] [--no-timing]
+#include "board.h"
+#include "tagdetect.h"
+#include "tagrender.h"
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <random>
+#include <string>
+#include <vector>
+
+namespace {
+
+void q_from_R(const cv::Matx33d &R, double q[4])
+{
+    cv::Vec3d r;
+    cv::Rodrigues(R, r);
+    double a = cv::norm(r);
+    cv::Vec3d ax = a > 1e-15 ? r / a : cv::Vec3d(1, 0, 0);
+    q[0] = std::cos(a / 2);
+    for (int i = 0; i < 3; i++) q[i + 1] = ax[i] * std::sin(a / 2);
+}
+
+cv::Matx33d R_from_q(const double q[4])
+{
+    double w = q[0], x = q[1], y = q[2], z = q[3];
+    return cv::Matx33d(1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y),
+                       2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x),
+                       2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y));
+}
+
+struct Truth {
+    double q[4], t[3];
+};
+
+// Board centre at depth d on a random ray within the central part of the view, tilted by
+// `tilt` about a random in-plane axis, rolled randomly by up to 30 deg.
+Truth random_pose(const mdq_board &b, const mdq_intrinsics &K, double d, double tilt,
+                  std::mt19937_64 &rng)
+{
+    std::uniform_real_distribution<double> U(-1, 1);
+    double az = M_PI * U(rng), roll = M_PI / 6 * U(rng);
+    cv::Vec3d axis(std::cos(az), std::sin(az), 0);
+    cv::Matx33d Rt, Rr;
+    cv::Rodrigues(axis * tilt, Rt);
+    cv::Rodrigues(cv::Vec3d(0, 0, roll), Rr);
+    cv::Matx33d R = Rt * Rr;
+    double p = b.tag_size * (1 + b.tag_spacing);
+    cv::Vec3d cb((b.cols - 1) * p / 2 + b.tag_size / 2, (b.rows - 1) * p / 2 + b.tag_size / 2, 0);
+    double u = K.K[2] + 0.15 * K.width * U(rng), v = K.K[5] + 0.15 * K.height * U(rng);
+    cv::Vec3d C((u - K.K[2]) / K.K[0] * d, (v - K.K[5]) / K.K[4] * d, d);
+    cv::Vec3d t = C - R * cb;
+    Truth T;
+    q_from_R(R, T.q);
+    for (int i = 0; i < 3; i++) T.t[i] = t[i];
+    return T;
+}
+
+void pose_error(const Truth &T, const mdq_board_pose &P, double *t_mm, double *r_deg)
+{
+    double dt = 0;
+    for (int i = 0; i < 3; i++) dt += (P.t[i] - T.t[i]) * (P.t[i] - T.t[i]);
+    *t_mm = std::sqrt(dt) * 1000;
+    cv::Matx33d D = R_from_q(P.q).t() * R_from_q(T.q);
+    double c = std::max(-1.0, std::min(1.0, (cv::trace(D) - 1) / 2));
+    *r_deg = std::acos(c) * 180 / M_PI;
+}
+
+struct Stats {
+    std::vector<double> v;
+    double median() const
+    {
+        if (v.empty()) return NAN;
+        std::vector<double> s = v;
+        std::sort(s.begin(), s.end());
+        return s[s.size() / 2];
+    }
+    double rms() const
+    {
+        if (v.empty()) return NAN;
+        double s = 0;
+        for (double x : v) s += x * x;
+        return std::sqrt(s / v.size());
+    }
+    double p90() const
+    {
+        if (v.empty()) return NAN;
+        std::vector<double> s = v;
+        std::sort(s.begin(), s.end());
+        return s[std::min(s.size() - 1, static_cast<size_t>(0.9 * s.size()))];
+    }
+};
+
+}  // namespace
+
+int main(int argc, char **argv)
+{
+    std::string board_path = std::string(MDQ_SOURCE_DIR) + "/examples/board_6x6.yaml";
+    int n = 10;
+    float decimate = 2;
+    unsigned seed = 7;
+    bool timing = true, accuracy = true, verbose = false;
+    for (int i = 1; i < argc; i++) {
+        std::string a = argv[i];
+        if (a == "--board" && i + 1 < argc) board_path = argv[++i];
+        else if (a == "--n" && i + 1 < argc) n = std::atoi(argv[++i]);
+        else if (a == "--decimate" && i + 1 < argc) decimate = std::atof(argv[++i]);
+        else if (a == "--seed" && i + 1 < argc) seed = std::atoi(argv[++i]);
+        else if (a == "--timing-only") accuracy = false;
+        else if (a == "--no-timing") timing = false;
+        else if (a == "--verbose") verbose = true;
+        else {
+            std::fprintf(stderr, "usage: bench_detect [--board FILE] [--n N] [--decimate D] "
+                                 "[--seed S] [--timing-only] [--no-timing]\n");
+            return 2;
+        }
+    }
+    char err[256];
+    mdq_board board;
+    if (mdq_board_load(board_path.c_str(), &board, err, sizeof err) != MDQ_BOARD_OK) {
+        std::fprintf(stderr, "bench_detect: %s\n", err);
+        return 1;
+    }
+    mdq_intrinsics K;
+    std::memset(&K, 0, sizeof K);
+    const double Km[9] = {900, 0, 639.5, 0, 900, 359.5, 0, 0, 1};
+    std::memcpy(K.K, Km, sizeof Km);
+    const double dist[5] = {-0.08, 0.05, 0.0005, -0.0003, 0.0};
+    std::memcpy(K.dist, dist, sizeof dist);
+    K.ndist = 5;
+    K.width = 1280;
+    K.height = 720;
+
+    mdq::BoardPattern pat;
+    std::string e;
+    if (!pat.init(board, &e)) {
+        std::fprintf(stderr, "bench_detect: %s\n", e.c_str());
+        return 1;
+    }
+    mdq::CameraRenderOptions ro;
+    const double dists[] = {0.3, 0.4, 0.5, 0.75, 1.0, 1.25, 1.5, 2.0};
+    std::mt19937_64 rng(seed);
+
+    std::printf("board %dx%d %s, tag %.0f mm, spacing %.2f; camera 1280x720 f=900, "
+                "dist k1 k2 p1 p2 = %.3g %.3g %.3g %.3g; render %dx%d supersampling, blur "
+                "%.2g px, noise %.2g grey levels; %d poses per distance, tilt uniform in "
+                "[0, 60] deg, quad_decimate %.0f\n\n",
+                board.cols, board.rows, board.family, board.tag_size * 1000, board.tag_spacing,
+                dist[0], dist[1], dist[2], dist[3], ro.supersample, ro.supersample,
+                ro.blur_sigma_px, ro.noise_sigma, n, decimate);
+
+    if (accuracy) {
+        mdq::DetectOptions dopt;
+        dopt.quad_decimate = decimate;
+        dopt.nthreads = 2;
+        mdq::TagDetector det;
+        if (!det.init(board.family, dopt, &e)) return 1;
+        std::printf("| distance m | tags (median) | raw t mm med | raw rot deg med | plain t mm med / p90 | plain rot deg med / "
+                    "p90 | refined t mm med / p90 | refined rot deg med / p90 | corner err px "
+                    "plain / refined (RMS) | refined tags %% |\n");
+        std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
+        for (double d : dists) {
+            Stats pt, pr, rt, rr, ntag, cp, cr, wt, wr;
+            double nref = 0, nall = 0;
+            std::uniform_real_distribution<double> Ut(0, 60 * M_PI / 180);
+            for (int k = 0; k < n; k++) {
+                double tilt = Ut(rng);
+                Truth T = random_pose(board, K, d, tilt, rng);
+                ro.seed = rng();
+                cv::Mat img = mdq::render_camera_image(pat, K, T.q, T.t, ro);
+                std::vector<mdq::TagObs> obs = det.detect(img, K);
+                if (obs.empty()) continue;
+                std::vector<mdq::TagObs> ref = obs;
+                for (auto &o : ref) {
+                    nall++;
+                    if (det.refine(img, K, &o)) nref++;
+                }
+                // corner errors against the truth (distorted pixels)
+                double se_p = 0, se_r = 0, worst = 0;
+                int nc = 0, worst_id = -1;
+                for (size_t i = 0; i < obs.size(); i++) {
+                    double obj[4][3], px[4][2];
+                    if (mdq_board_tag_corners(&board, obs[i].id, obj) != MDQ_BOARD_OK) continue;
+                    mdq_board_project(&K, T.q, T.t, obj, 4, px, nullptr);
+                    for (int j = 0; j < 4; j++) {
+                        se_p += std::pow(obs[i].corners[j][0] - px[j][0], 2) +
+                                std::pow(obs[i].corners[j][1] - px[j][1], 2);
+                        se_r += std::pow(ref[i].corners[j][0] - px[j][0], 2) +
+                                std::pow(ref[i].corners[j][1] - px[j][1], 2);
+                        nc++;
+                        double ej = std::hypot(obs[i].corners[j][0] - px[j][0],
+                                               obs[i].corners[j][1] - px[j][1]);
+                        if (ej > worst) {
+                            worst = ej;
+                            worst_id = obs[i].id;
+                        }
+                    }
+                }
+                if (nc) {
+                    cp.v.push_back(std::sqrt(se_p / nc));
+                    cr.v.push_back(std::sqrt(se_r / nc));
+                }
+                // raw: AprilTag's corners without the half-pixel convention fix
+                std::vector<mdq::TagObs> raw = obs;
+                for (auto &o : raw)
+                    for (int j = 0; j < 4; j++) {
+                        o.corners[j][0] += 0.5;
+                        o.corners[j][1] += 0.5;
+                    }
+                mdq_board_pose P0, P1, P2;
+                if (mdq::board_pose(board, K, raw, false, false, nullptr, &P0, nullptr, err, sizeof err) ==
+                    MDQ_BOARD_OK) {
+                    double a, b;
+                    pose_error(T, P0, &a, &b);
+                    wt.v.push_back(a);
+                    wr.v.push_back(b);
+                }
+                double e_plain = NAN, e_ref = NAN;
+                if (mdq::board_pose(board, K, obs, false, false, nullptr, &P1, nullptr, err, sizeof err) ==
+                    MDQ_BOARD_OK) {
+                    double a, b;
+                    pose_error(T, P1, &a, &b);
+                    pt.v.push_back(a);
+                    pr.v.push_back(b);
+                    e_plain = a;
+                }
+                if (mdq::board_pose(board, K, ref, true, true, nullptr, &P2, nullptr, err, sizeof err) ==
+                    MDQ_BOARD_OK) {
+                    double a, b;
+                    pose_error(T, P2, &a, &b);
+                    rt.v.push_back(a);
+                    rr.v.push_back(b);
+                    e_ref = a;
+                }
+                ntag.v.push_back(static_cast<double>(obs.size()));
+                if (verbose && worst > 3) {
+                    char name[64];
+                    std::snprintf(name, sizeof name, "/tmp/bench_bad_%.2f_%d.png", d, k);
+                    cv::imwrite(name, img);
+                    for (auto &o : obs) {
+                        double obj[4][3], px[4][2];
+                        if (mdq_board_tag_corners(&board, o.id, obj) != MDQ_BOARD_OK) continue;
+                        mdq_board_project(&K, T.q, T.t, obj, 4, px, nullptr);
+                        for (int j = 0; j < 4; j++)
+                            if (std::hypot(o.corners[j][0] - px[j][0], o.corners[j][1] - px[j][1]) > 3)
+                                std::fprintf(stderr, "  id %d corner %d det (%.1f %.1f) true (%.1f %.1f) ham %d margin %.0f\n",
+                                             o.id, j, o.corners[j][0], o.corners[j][1], px[j][0], px[j][1], o.hamming, o.decision_margin);
+                    }
+                }
+                if (verbose)
+                    std::fprintf(stderr, "d %.2f tilt %.1f tags %zu worst corner %.2f px (id %d)"
+                                 " plain %.3f mm refined %.3f mm\n", d, tilt * 180 / M_PI,
+                                 obs.size(), worst, worst_id, e_plain, e_ref);
+            }
+            std::printf("| %.2f | %.0f | %.3f | %.4f | %.3f / %.3f | %.4f / %.4f | %.3f / %.3f | %.4f / %.4f "
+                        "| %.3f / %.3f | %.0f |\n",
+                        d, ntag.median(), wt.median(), wr.median(), pt.median(), pt.p90(), pr.median(), pr.p90(),
+                        rt.median(), rt.p90(), rr.median(), rr.p90(), cp.rms(), cr.rms(),
+                        nall > 0 ? 100 * nref / nall : 0.0);
+            std::fflush(stdout);
+        }
+        std::printf("\n");
+    }
+
+    if (timing) {
+        std::printf("| quad_decimate | distance m | detect ms (median, 1 thread) | tags found "
+                    "(median) | refine+pose ms (median) |\n|---|---|---|---|---|\n");
+        for (float dec : {1.0f, 2.0f}) {
+            mdq::DetectOptions dopt;
+            dopt.quad_decimate = dec;
+            dopt.nthreads = 1;
+            mdq::TagDetector det;
+            if (!det.init(board.family, dopt, &e)) return 1;
+            std::mt19937_64 trng(seed + 1);
+            for (double d : {0.5, 1.0, 2.0}) {
+                Stats ms, tags, post;
+                for (int k = 0; k < std::max(3, n / 2); k++) {
+                    Truth T = random_pose(board, K, d, 30 * M_PI / 180, trng);
+                    cv::Mat img = mdq::render_camera_image(pat, K, T.q, T.t, ro);
+                    auto t0 = std::chrono::steady_clock::now();
+                    std::vector<mdq::TagObs> obs = det.detect(img, K);
+                    auto t1 = std::chrono::steady_clock::now();
+                    for (auto &o : obs) det.refine(img, K, &o);
+                    mdq_board_pose P;
+                    mdq::board_pose(board, K, obs, true, true, nullptr, &P, nullptr, err, sizeof err);
+                    auto t2 = std::chrono::steady_clock::now();
+                    ms.v.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+                    post.v.push_back(std::chrono::duration<double, std::milli>(t2 - t1).count());
+                    tags.v.push_back(static_cast<double>(obs.size()));
+                }
+                std::printf("| %.0f | %.1f | %.1f | %.0f | %.1f |\n", dec, d, ms.median(),
+                            tags.median(), post.median());
+                std::fflush(stdout);
+            }
+        }
+    }
+    return 0;
+}

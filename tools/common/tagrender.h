@@ -1,0 +1,118 @@
+/*
+ * tagrender.h - AprilTag board patterns from the family's own bits: the printable board
+ *               (mdq-board) and synthetic camera images of it (tests, bench_detect).
+ *               C++17 on OpenCV and libapriltag; the board model is board.h's.
+ *
+ * TAG CELLS: a family's tag is total_width x total_width cells; the black square the
+ * detector finds (board.h's tagSize) is the central width_at_border x width_at_border
+ * cells, so one cell is tagSize / width_at_border metres. Cell (cx, cy), cx right, cy
+ * down, counted from the top-left of the total_width grid, is
+ *     white  when code bit i is 1 for the i with (bit_x[i], bit_y[i]) =
+ *            (cx - b, cy - b), b = (total_width - width_at_border) / 2 (MSB first: bit i
+ *            is (code >> (nbits - 1 - i)) & 1),
+ *     white  on the ring just outside the black square (reversed_border families: the
+ *            outermost ring of the black square itself),
+ *     black  otherwise inside the total_width grid,
+ * exactly as apriltag_to_image() draws it (a test checks the two agree). Outside every
+ * tag's grid the board is white paper. Tags are upright (the family's canonical
+ * orientation), tag (row, col) has id firstId + row*tagCols + col (board.h's layout).
+ *
+ * UNITS: board-plane points in metres in the board frame of board.h (origin at the
+ * top-left outer corner of tag firstId's black square, x right, y down).
+ *
+ * PIXELS: OpenCV's convention everywhere: pixel (u, v) is centred on integer (u, v) and
+ * covers [u - 1/2, u + 1/2] x [v - 1/2, v + 1/2].
+ *
+ * Errors: functions return false and fill *err with a one-line reason. No global state.
+ */
+#ifndef MDQ_TAGRENDER_H
+#define MDQ_TAGRENDER_H
+
+#include "board.h"
+
+#include <opencv2/core.hpp>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+struct apriltag_family;
+
+namespace mdq {
+
+/* Creates the libapriltag family called `name` (tag36h11, tag25h9, tag16h5, tagCircle21h7,
+   tagCircle49h12, tagCustom48h12, tagStandard41h12, tagStandard52h13); NULL when unknown.
+   Free with family_destroy (same name). The caller owns the family. */
+apriltag_family *family_create(const std::string &name);
+void family_destroy(const std::string &name, apriltag_family *fam);
+/* The cells of code `id` of fam (TAG CELLS above): total_width^2 values, row-major, 1 white,
+   0 black. false when id >= ncodes. */
+bool tag_cells(const apriltag_family *fam, int id, std::vector<uint8_t> *out);
+/* Comma-separated list of the names family_create knows. */
+const char *family_names();
+
+/* One board's cell pattern, sampled at board-plane points. */
+class BoardPattern {
+public:
+    /* Fails (false, *err) when the family is unknown, an id is past the family's ncodes, or
+       neighbouring tags' cell grids would overlap (tagSpacing too small for the family). */
+    bool init(const mdq_board &board, std::string *err);
+
+    /* Reflectance at board point (x, y) m: 0 black, 1 white (paper). Points outside the
+       paper (see paper_min/paper_max) return `outside`. */
+    double sample(double x, double y, double outside) const;
+    /* Cell value of tag `k` (0..ntags-1, row-major) at cell (cx, cy): 0 black, 1 white. */
+    int cell(int k, int cx, int cy) const;
+
+    const mdq_board &board() const { return board_; }
+    int total_width() const { return total_; }
+    int width_at_border() const { return wab_; }
+    double cell_m() const { return cell_; }
+    /* Paper rectangle (m, board frame): the tags plus `margin` on every side; margin is
+       the larger of the gap between tags and two cells beyond the tag grid's edge. */
+    double paper_min[2] = {0, 0}, paper_max[2] = {0, 0};
+
+private:
+    mdq_board board_{};
+    int total_ = 0, wab_ = 0;
+    double cell_ = 0, pitch_ = 0;
+    std::vector<uint8_t> cells_;     /* ntags * total * total, 1 = white */
+};
+
+/* Printable board: paper_min..paper_max at `dpi`, each pixel the board value at its
+   centre (binary: black 0, white 255). The tag edges fall within half a pixel of their
+   true place; *origin_px receives the pixel coordinates of the board origin. */
+cv::Mat render_board_image(const BoardPattern &pat, double dpi, cv::Point2d *origin_px);
+
+/* PNG bytes of img with a pHYs chunk saying `dpi`, so printers keep the scale. */
+bool encode_png_with_dpi(const cv::Mat &img, double dpi, std::vector<uint8_t> *png,
+                         std::string *err);
+
+/* Vector PDF of the board (one page, the paper rectangle exactly, one filled rectangle per
+   run of black cells, so the print is exact at any printer resolution), hand-written. */
+bool write_board_pdf(const BoardPattern &pat, const std::string &path, std::string *err);
+
+/* Synthetic camera image of the board. */
+struct CameraRenderOptions {
+    int supersample = 4;        /* ss x ss point samples per pixel (box filter) */
+    double blur_sigma_px = 0.7; /* Gaussian optics blur after sampling; 0 = none */
+    double noise_sigma = 1.5;   /* Gaussian sensor noise, grey levels (0..255); 0 = none */
+    double black = 30, white = 220, background = 110;  /* grey levels */
+    uint64_t seed = 1;          /* noise seed */
+};
+
+/* Renders T_cam_board (q {w,x,y,z}, t m) through K (with its distortion) by inverse
+   mapping every sample through the camera model onto the board plane. Returns an 8-bit
+   grey image of K.width x K.height. */
+cv::Mat render_camera_image(const BoardPattern &pat, const mdq_intrinsics &K,
+                            const double q_cam_board[4], const double t_cam_board[3],
+                            const CameraRenderOptions &opt);
+
+/* Normalised camera coordinates (x, y) whose distorted projection is the pixel (u, v)
+   (OpenCV model of K, up to 14 coefficients not supported: k1 k2 p1 p2 k3 k4 k5 k6 only).
+   Iterates to 1e-12 or 50 steps. */
+void undistort_exact(const mdq_intrinsics &K, double u, double v, double *x, double *y);
+
+}  // namespace mdq
+
+#endif /* MDQ_TAGRENDER_H */
