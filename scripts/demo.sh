@@ -36,6 +36,9 @@ for t in truth["cameras"]:
     print("   translation %s mm; error vs truth %.3f mm, %.4f deg; clock offset %d us%s"
           % (" ".join("%.2f" % v for v in r["translation_mm"]), dt, da, r["clock_offset_us"],
              " (estimated)" if r.get("clock_offset_estimated") else ""))
+    if "sigma_translation_mm" in r:
+        print("   %s estimate, its own error bars: sigma %.3f mm, %.4f deg"
+              % (r["method"], r["sigma_translation_mm"], math.degrees(r["sigma_rotation_rad"])))
 c = next((r for r in res if r["camera"] == "ca_1"), None)
 cc = c and next((x for x in c.get("camera_to_camera", []) if x["to"] == "ca_2"), None)
 if cc:

@@ -194,7 +194,9 @@ static void test_settle_calibrates(void **state)
     assert_int_equal(f->ncalib_msgs, 10);         /* published after every accepted sample */
     assert_string_equal(f->last_status, "ok");
     assert_true(trans_err(f->last.dq, X) < 0.05);
-    assert_true(f->last.sigma_rotation_rad == -1);
+    /* the refined estimate's error bars are published with it */
+    assert_true(f->last.sigma_rotation_rad > 0 && f->last.sigma_rotation_rad < 0.01);
+    assert_true(f->last.sigma_translation_mm > 0 && f->last.sigma_translation_mm < 1.0);
     mdqd_publish_status(f->d, mdqd_wall_us());
     pump(f);
     assert_true(f->nstatus >= 1);

@@ -72,7 +72,8 @@ void mdqd_fini(mdqd *d)
 
 static void publish_one(mdqd *d, int64_t utime, const char *camera, int group,
                         const char *setup, const char *status, int64_t samples,
-                        const double dq[8], double res_rot, double res_trans)
+                        const double dq[8], double res_rot, double res_trans,
+                        double sig_rot, double sig_trans)
 {
     if (!d->pub) return;
     mdq_calibration_t m;
@@ -83,9 +84,8 @@ static void publish_one(mdqd *d, int64_t utime, const char *camera, int group,
     m.status = (char *)status;
     m.samples = samples > INT32_MAX ? INT32_MAX : (int32_t)samples;
     memcpy(m.dq, dq, sizeof m.dq);
-    /* no refined estimator (mdq_refine_*) in libmdq yet: sigmas unknown */
-    m.sigma_rotation_rad = -1;
-    m.sigma_translation_mm = -1;
+    m.sigma_rotation_rad = sig_rot;     /* -1: unknown (no refined estimate) */
+    m.sigma_translation_mm = sig_trans;
     m.residual_rotation_rad = res_rot;
     m.residual_translation_mm = res_trans;
     mdq_calibration_t_publish(d->pub, d->cfg.ch_calibration, &m);
@@ -98,7 +98,9 @@ static void publish_calib(mdqd *d, int k, int64_t utime)
                 mdq_status_name(c->last_status), c->samples,
                 c->have_ok ? c->res.dq : identity_dq,
                 c->have_ok ? c->res.residual_rotation : -1,
-                c->have_ok ? c->res.residual_translation : -1);
+                c->have_ok ? c->res.residual_translation : -1,
+                c->have_refined ? c->rres.sigma_rotation_rad : -1,
+                c->have_refined ? c->rres.sigma_translation : -1);
 }
 
 /* Dual-arm relations (mdq.h): eq. (1) camera-to-camera for every pair of calibrated
@@ -122,14 +124,16 @@ static void publish_derived(mdqd *d, int64_t utime)
             snprintf(name, sizeof name, "%s->%s", d->cameras[ca->camera].name,
                      d->cameras[cb->camera].name);
             publish_one(d, utime, name, 0, "camera-to-camera", "ok",
-                        ca->samples < cb->samples ? ca->samples : cb->samples, q, -1, -1);
+                        ca->samples < cb->samples ? ca->samples : cb->samples, q, -1, -1, -1,
+                        -1);
         }
         for (int g = 1; g <= MDQD_MAX_GROUPS; g++) {
             if (g == ca->group || !d->group_used[g] || !d->robot[g].have_latest) continue;
             double q[8];
             if (mdq_he_cam_to_flange(d->robot[g].latest, ca->res.dq, q) != MDQ_OK) continue;
             snprintf(name, sizeof name, "e%d->%s", g, d->cameras[ca->camera].name);
-            publish_one(d, utime, name, g, "camera-to-flange", "ok", ca->samples, q, -1, -1);
+            publish_one(d, utime, name, g, "camera-to-flange", "ok", ca->samples, q, -1, -1, -1,
+                        -1);
         }
     }
 }
@@ -168,6 +172,12 @@ int mdqd_accept(mdqd *d, int k, int64_t utime, int64_t image_utime, const double
         if (!from_journal) mdqd_reject(d, MDQD_R_SAMPLE);
         return -1;
     }
+    if (c->rbuf.samples == NULL) /* bind the calibration's refined-sample store */
+        mdq_refine_init(&c->rbuf, c->setup, d->refine_store[k], MDQD_REFINE_CAP);
+    /* past MDQD_REFINE_CAP the refined estimate stops (MDQ_E_FULL, nothing stored): the
+       closed form keeps every sample and becomes the estimate again, sigmas -1 */
+    if (mdq_refine_add(&c->rbuf, robot, target) == MDQ_OK) c->refine_dirty = 1;
+    else c->have_refined = c->refine_dirty = 0;
     c->samples++;
     c->last_utime = utime;
     if (from_journal) d->journal_samples++;
@@ -179,12 +189,29 @@ int mdqd_accept(mdqd *d, int k, int64_t utime, int64_t image_utime, const double
         c->res = res;
         c->have_ok = 1;
     }
+    if (!from_journal) mdqd_refine(d, k); /* journal replay: refined once, at the end */
     if (!from_journal) {
         publish_calib(d, k, utime);
         publish_derived(d, utime);
         if (d->nlat < MDQD_LATENCIES) d->lat_ns[d->nlat++] = mdqd_mono_ns() - t0;
     }
     return 0;
+}
+
+/* The refined estimate replaces the closed form's X when it succeeds (mdq.h, refine). */
+void mdqd_refine(mdqd *d, int k)
+{
+    mdqd_calib *c = &d->calib[k];
+    if (!c->refine_dirty || !c->have_ok) return;
+    c->refine_dirty = 0;
+    mdq_refine_result r;
+    if (mdq_refine_solve(&c->rbuf, NULL, &r, d->refine_detail) != MDQ_OK) {
+        c->have_refined = 0;
+        return;
+    }
+    c->rres = r;
+    c->have_refined = 1;
+    memcpy(c->res.dq, r.X, sizeof r.X);
 }
 
 /* ----------------------------------------------------------- status ---- */
@@ -246,8 +273,9 @@ int mdqd_write_result(const mdqd *d, FILE *f)
         mdq_json_string(f, d->cameras[c->camera].name);
         fprintf(f, ",\n    \"group\": %d,\n    \"setup\": ", c->group);
         mdq_json_string(f, mdq_setup_name(c->setup));
-        fprintf(f, ",\n    \"method\": \"mdq\",\n    \"pairing\": \"%s\",\n    \"samples\": %lld,"
+        fprintf(f, ",\n    \"method\": \"%s\",\n    \"pairing\": \"%s\",\n    \"samples\": %lld,"
                    "\n    \"status\": ",
+                c->have_refined ? "refined" : "mdq",
                 d->cfg.pairing == MDQD_PAIR_SETTLE ? "settle" : "interpolate",
                 (long long)c->samples);
         mdq_json_string(f, ok ? "ok" : mdq_status_name(c->last_status));
@@ -268,6 +296,15 @@ int mdqd_write_result(const mdqd *d, FILE *f)
             fputs(",\n    \"eigenvalues\": ", f);
             mdq_json_array(f, c->res.eigenvalues, 4);
             fprintf(f, ",\n    \"iterations\": %d", c->res.iterations);
+            if (c->have_refined) { /* the refined estimate's error bars (mdq-calibrate's) */
+                fputs(",\n    \"sigma_rotation_rad\": ", f);
+                mdq_json_number(f, c->rres.sigma_rotation_rad);
+                fputs(",\n    \"sigma_translation_mm\": ", f);
+                mdq_json_number(f, c->rres.sigma_translation);
+                fprintf(f, ",\n    \"outliers\": %d", (int)c->rres.n_outliers);
+                fputs(",\n    \"closed_form_dual_quaternion\": ", f);
+                mdq_json_array(f, c->rres.X_closed_form, 8);
+            }
             /* dual-arm: eq. (1) to the other calibrated eye-to-hand cameras, eqs. (15)/(16) */
             if (c->setup == MDQ_EYE_TO_HAND) {
                 fputs(",\n    \"camera_to_camera\": [", f);

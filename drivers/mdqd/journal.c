@@ -21,25 +21,67 @@
 #define JOURNAL_CHANNEL "MDQ_SAMPLE"
 #define JOURNAL_NAME "mdqd-journal.lcmlog"
 
+#define JOURNAL_SYNC 0xEDA1DA01u   /* LCM event log sync word */
+#define JOURNAL_MAX_DATA 4096       /* an mdq_sample_t is ~250 bytes */
+
+static int read_be(FILE *f, int n, uint64_t *v)
+{
+    *v = 0;
+    for (int i = 0; i < n; i++) {
+        int ch = getc(f);
+        if (ch == EOF) return -1;
+        *v = (*v << 8) | (unsigned)ch;
+    }
+    return 0;
+}
+
+/* The next record of the LCM event log format (sync word, event number, timestamp, channel
+   length, data length, channel, data; big-endian), read with bounds: lcm_eventlog's own
+   reader callocs whatever length a corrupt file claims (up to 2 GB; found by
+   fuzz_mdqd_journal). Like it, scans forward to the next sync word; a sync word followed by
+   impossible lengths is not a record. 1 = record (channel NUL-terminated), 0 = end of file
+   or a record cut by the end of the file. */
+static int read_record(FILE *f, char chan[MDQD_NAME_LEN], unsigned char *data, int *datalen)
+{
+    for (;;) {
+        uint32_t sync = 0;
+        int ch;
+        while ((ch = getc(f)) != EOF && (sync = (sync << 8) | (unsigned)ch) != JOURNAL_SYNC) {
+        }
+        if (ch == EOF) return 0;
+        long after_sync = ftell(f);
+        uint64_t num, ts, cl, dl;
+        if (read_be(f, 8, &num) || read_be(f, 8, &ts) || read_be(f, 4, &cl) ||
+            read_be(f, 4, &dl))
+            return 0;
+        if (cl >= 1 && cl < MDQD_NAME_LEN && dl <= JOURNAL_MAX_DATA) {
+            if (fread(chan, 1, (size_t)cl, f) != (size_t)cl) return 0;
+            chan[cl] = 0;
+            if (fread(data, 1, (size_t)dl, f) != (size_t)dl) return 0;
+            *datalen = (int)dl;
+            return 1;
+        }
+        if (after_sync < 0 || fseek(f, after_sync, SEEK_SET) != 0) return 0;
+    }
+}
+
 static int replay(mdqd *d, char *err, size_t errlen, long *good_end)
 {
-    lcm_eventlog_t *log = lcm_eventlog_create(d->journal_path, "r");
+    FILE *log = fopen(d->journal_path, "rb");
     if (!log) {
         snprintf(err, errlen, "%s: cannot read journal: %s", d->journal_path, strerror(errno));
         return -1;
     }
     *good_end = 0;
     int skipped = 0;
-    for (;;) {
-        lcm_eventlog_event_t *ev = lcm_eventlog_read_next_event(log);
-        if (!ev) break;
-        long end = ftell(log->f);
+    unsigned char data[JOURNAL_MAX_DATA];
+    char chan[MDQD_NAME_LEN];
+    int datalen;
+    while (read_record(log, chan, data, &datalen) == 1) {
+        long end = ftell(log);
         mdq_sample_t s;
-        int ok = ev->channellen == (int)strlen(JOURNAL_CHANNEL) &&
-                 strcmp(ev->channel, JOURNAL_CHANNEL) == 0 &&
-                 mdqd_wire_sample(ev->data, ev->datalen) == 0 &&
-                 mdq_sample_t_decode(ev->data, 0, ev->datalen, &s) >= 0;
-        lcm_eventlog_free_event(ev);
+        int ok = strcmp(chan, JOURNAL_CHANNEL) == 0 && mdqd_wire_sample(data, datalen) == 0 &&
+                 mdq_sample_t_decode(data, 0, datalen, &s) >= 0;
         if (!ok) {
             skipped++;
             *good_end = end;
@@ -59,7 +101,7 @@ static int replay(mdqd *d, char *err, size_t errlen, long *good_end)
         mdq_sample_t_decode_cleanup(&s);
         *good_end = end;
     }
-    lcm_eventlog_destroy(log);
+    fclose(log);
     if (skipped && !d->quiet)
         fprintf(stderr, "mdqd: journal: %d records not for a configured calibration, skipped\n",
                 skipped);
@@ -111,6 +153,7 @@ int mdqd_journal_open(mdqd *d, const char *dir, char *err, size_t errlen)
                  strerror(errno));
         return -1;
     }
+    for (int k = 0; k < d->ncalib; k++) mdqd_refine(d, k); /* the replayed samples, once */
     return 0;
 }
 

@@ -38,6 +38,8 @@
 #define MDQD_OFFSET_HIST     8192   /* samples per stream kept for the clock-offset estimate */
 #define MDQD_LATENCIES       65536  /* accepted-sample -> published latencies kept (bench) */
 #define MDQD_STRING_MAX      256    /* longest string accepted in a message (incl. NUL) */
+#define MDQD_REFINE_CAP      2048   /* samples per calibration kept for the refined estimate
+                                       (mdq_refine_*); past it: closed form only, sigmas -1 */
 
 /* ------------------------------------------------------------ reasons ---- */
 /* Why a message or an observation was dropped. Names are the MDQ_STATUS reasons. */
@@ -63,6 +65,7 @@ typedef enum {
     MDQD_R_SAMPLE,         /* libmdq refused the sample (mdq_he_add_sample) */
     MDQD_R_JOURNAL,        /* the journal write failed: sample not used */
     MDQD_R_NO_CLOCK,       /* interpolate with clock_offset auto: offset not estimated yet */
+    MDQD_R_RATE,           /* over the channel's rate limit (cfg.max_rate_hz, live input only) */
     MDQD_R_COUNT
 } mdqd_reason;
 
@@ -103,6 +106,7 @@ typedef struct {
     int journal_fsync;                  /* 1: fsync after every record (default) */
     char result[MDQD_PATH_LEN];
     int64_t status_period_us;           /* 1 s */
+    double max_rate_hz;                 /* live input, per channel, burst of 1 s (2000); 0 = off */
 } mdqd_config;
 
 void mdqd_config_default(mdqd_config *c);
@@ -144,7 +148,11 @@ typedef struct {
     int64_t last_utime;                 /* newest sample utime used (journal dedupe) */
     int have_ok;
     mdq_status last_status;
-    mdq_he_result res;                  /* the last successful solve */
+    mdq_he_result res;                  /* the last successful solve; res.dq is the refined
+                                           X when have_refined, else the closed form's */
+    mdq_refine_buffer rbuf;             /* view over mdqd.refine_store[this calibration] */
+    int have_refined, refine_dirty;     /* refined result valid / samples added since */
+    mdq_refine_result rres;             /* the last refined result (when have_refined) */
     /* settle station */
     int station;                        /* 0 none, 1 collecting, 2 done */
     double station_robot[8];
@@ -175,6 +183,8 @@ typedef struct mdqd {
     int ncameras, ncalib;
     mdqd_camera cameras[MDQD_MAX_CALIB];
     mdqd_calib calib[MDQD_MAX_CALIB];
+    mdq_refine_sample refine_store[MDQD_MAX_CALIB][MDQD_REFINE_CAP];
+    mdq_refine_detail refine_detail[MDQD_REFINE_CAP];   /* scratch of mdq_refine_solve */
     mdqd_robot_ring robot[MDQD_MAX_GROUPS + 1];   /* index = group */
     int group_used[MDQD_MAX_GROUPS + 1];
     int nqueue;
@@ -198,6 +208,9 @@ typedef struct mdqd {
     int64_t nlat;
     int64_t lat_ns[MDQD_LATENCIES];
     int quiet;
+    /* rate limit per input channel (pose, detections, target): token buckets, wall clock */
+    double rate_tokens[3];
+    int64_t rate_last_ns[3];
 } mdqd;
 
 /* Sets up cameras (loads intrinsics / boards) and calibrations; pub may be NULL.
@@ -225,8 +238,12 @@ void mdqd_on_pose(mdqd *d, const void *data, int len);
 void mdqd_on_detections(mdqd *d, const void *data, int len);
 void mdqd_on_target(mdqd *d, const void *data, int len);
 
-/* Process every queued image now (end of a log, shutdown). */
+/* Process every queued image now (end of a log, shutdown), and bring every refined estimate
+   up to date (samples replayed from the journal are refined once, here or on the next
+   accepted sample). */
 void mdqd_flush(mdqd *d);
+/* Refine calibration k's estimate if samples were added since the last refinement. */
+void mdqd_refine(mdqd *d, int k);
 /* Publish MDQ_STATUS and the dual-arm relations; now = wall clock us. */
 void mdqd_publish_status(mdqd *d, int64_t now_us);
 /* Write --result: a JSON array with one object per calibration. 0 / -1. */
@@ -276,6 +293,16 @@ int mdqd_wire_tag_detections(const void *buf, int len, int max_detections);
 int mdqd_wire_target_pose(const void *buf, int len);
 int mdqd_wire_calibration(const void *buf, int len);
 int mdqd_wire_sample(const void *buf, int len);
+
+/* security.c (docs/security.md). LCM has no authentication: an input or publish URL that
+   reaches beyond this host (udpm with ttl > 0, tcpq to a non-loopback host) is refused
+   unless allow_network (--allow-ttl), and then warned about on stderr. NULL / "" is the
+   default, MDQD_DEFAULT_URL. 0 ok, -1 with a one-line reason in err. */
+#define MDQD_DEFAULT_URL "udpm://239.255.76.67:7667?ttl=0"
+int mdqd_check_url(const char *url, int allow_network, char *err, size_t errlen);
+/* Token bucket of input channel ch (0 pose, 1 detections, 2 target) at now_ns: 0 take one
+   message, -1 over cfg.max_rate_hz (counted as MDQD_R_RATE by the caller). */
+int mdqd_rate_take(mdqd *d, int ch, int64_t now_ns);
 
 int64_t mdqd_wall_us(void);
 int64_t mdqd_mono_ns(void);

@@ -353,6 +353,7 @@ void mdqd_flush(mdqd *d)
     for (int k = 0; k < d->ncalib; k++) {
         commit_station(d, k);
         d->calib[k].station = 0;
+        mdqd_refine(d, k);
     }
 }
 
