@@ -65,7 +65,6 @@ typedef enum {
     MDQD_R_SAMPLE,         /* libmdq refused the sample (mdq_he_add_sample) */
     MDQD_R_JOURNAL,        /* the journal write failed: sample not used */
     MDQD_R_NO_CLOCK,       /* interpolate with clock_offset auto: offset not estimated yet */
-    MDQD_R_RATE,           /* over the channel's rate limit (cfg.max_rate_hz, live input only) */
     MDQD_R_COUNT
 } mdqd_reason;
 
@@ -106,7 +105,6 @@ typedef struct {
     int journal_fsync;                  /* 1: fsync after every record (default) */
     char result[MDQD_PATH_LEN];
     int64_t status_period_us;           /* 1 s */
-    double max_rate_hz;                 /* live input, per channel, burst of 1 s (2000); 0 = off */
 } mdqd_config;
 
 void mdqd_config_default(mdqd_config *c);
@@ -208,9 +206,6 @@ typedef struct mdqd {
     int64_t nlat;
     int64_t lat_ns[MDQD_LATENCIES];
     int quiet;
-    /* rate limit per input channel (pose, detections, target): token buckets, wall clock */
-    double rate_tokens[3];
-    int64_t rate_last_ns[3];
 } mdqd;
 
 /* Sets up cameras (loads intrinsics / boards) and calibrations; pub may be NULL.
@@ -294,15 +289,6 @@ int mdqd_wire_target_pose(const void *buf, int len);
 int mdqd_wire_calibration(const void *buf, int len);
 int mdqd_wire_sample(const void *buf, int len);
 
-/* security.c (docs/security.md). LCM has no authentication: an input or publish URL that
-   reaches beyond this host (udpm with ttl > 0, tcpq to a non-loopback host) is refused
-   unless allow_network (--allow-ttl), and then warned about on stderr. NULL / "" is the
-   default, MDQD_DEFAULT_URL. 0 ok, -1 with a one-line reason in err. */
-#define MDQD_DEFAULT_URL "udpm://239.255.76.67:7667?ttl=0"
-int mdqd_check_url(const char *url, int allow_network, char *err, size_t errlen);
-/* Token bucket of input channel ch (0 pose, 1 detections, 2 target) at now_ns: 0 take one
-   message, -1 over cfg.max_rate_hz (counted as MDQD_R_RATE by the caller). */
-int mdqd_rate_take(mdqd *d, int ch, int64_t now_ns);
 
 int64_t mdqd_wall_us(void);
 int64_t mdqd_mono_ns(void);
