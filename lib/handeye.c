@@ -16,16 +16,6 @@
 
 /* ------------------------------------------------------------ 4x4 blocks -- */
 
-static void mul4(const double *a, const double *b, double *c) /* c = a b */
-{
-    for (int r = 0; r < 4; r++)
-        for (int k = 0; k < 4; k++) {
-            double s = 0.0;
-            for (int j = 0; j < 4; j++) s += a[4 * r + j] * b[4 * j + k];
-            c[4 * r + k] = s;
-        }
-}
-
 static void tmul4(const double *a, const double *b, double *c) /* c = a^T b */
 {
     for (int r = 0; r < 4; r++)
@@ -36,13 +26,48 @@ static void tmul4(const double *a, const double *b, double *c) /* c = a^T b */
         }
 }
 
+static void gram4(const double *a, double *c) /* c = a^T a, symmetric: upper half mirrored */
+{
+    for (int r = 0; r < 4; r++)
+        for (int k = r; k < 4; k++) {
+            double v = a[r] * a[k] + a[4 + r] * a[4 + k] + a[8 + r] * a[8 + k] +
+                       a[12 + r] * a[12 + k];
+            c[4 * r + k] = c[4 * k + r] = v;
+        }
+}
+
+/* m = H+(a) H-(b), the 4x4 of v -> a v b, from the 16 products a_k b_l (each entry is a
+   signed sum of four of them: 16 multiplications instead of a 64-term matrix product). */
+static void lr4(const double a[4], const double b[4], double m[16])
+{
+    double p[16];
+    for (int k = 0; k < 4; k++)
+        for (int l = 0; l < 4; l++) p[4 * k + l] = a[k] * b[l];
+    m[0] = p[0] - p[5] - p[10] - p[15];
+    m[1] = -p[1] - p[4] + p[11] - p[14];
+    m[2] = -p[2] - p[7] - p[8] + p[13];
+    m[3] = -p[3] + p[6] - p[9] - p[12];
+    m[4] = p[1] + p[4] + p[11] - p[14];
+    m[5] = p[0] - p[5] + p[10] + p[15];
+    m[6] = p[3] - p[6] - p[9] - p[12];
+    m[7] = -p[2] - p[7] + p[8] - p[13];
+    m[8] = p[2] - p[7] + p[8] + p[13];
+    m[9] = -p[3] - p[6] - p[9] + p[12];
+    m[10] = p[0] + p[5] - p[10] + p[15];
+    m[11] = p[1] - p[4] - p[11] - p[14];
+    m[12] = p[3] + p[6] - p[9] + p[12];
+    m[13] = p[2] - p[7] - p[8] - p[13];
+    m[14] = -p[1] + p[4] - p[11] - p[14];
+    m[15] = p[0] + p[5] + p[10] - p[15];
+}
+
 /* Add s * [[X0'X0 + X1'X1, X1'X0], [X0'X1, X0'X0]] to the 8x8 n, the normal matrix of
    the 8x8 block-lower matrix [[X0, 0], [X1, X0]]. */
 static void add_ntn(double n[64], const double x0[16], const double x1[16], double s)
 {
     double a[16], b[16], c[16];
-    tmul4(x0, x0, a);
-    tmul4(x1, x1, b);
+    gram4(x0, a);
+    gram4(x1, b);
     tmul4(x1, x0, c);
     for (int r = 0; r < 4; r++)
         for (int k = 0; k < 4; k++) {
@@ -73,14 +98,10 @@ static mdq_status clean(const double in[8], double out[8])
    m = H+(Pa) H-(Pb),  md = H+(Da) H-(Pb) + H+(Pa) H-(Db). */
 static void lr_blocks(const double a[8], const double b[8], double m[16], double md[16])
 {
-    double ap[16], ad[16], bp[16], bd[16], t[16];
-    mdq_q_hamiplus4(a, ap);
-    mdq_q_hamiplus4(a + 4, ad);
-    mdq_q_haminus4(b, bp);
-    mdq_q_haminus4(b + 4, bd);
-    mul4(ap, bp, m);
-    mul4(ad, bp, md);
-    mul4(ap, bd, t);
+    double t[16];
+    lr4(a, b, m);
+    lr4(a + 4, b, md);
+    lr4(a, b + 4, t);
     for (int i = 0; i < 16; i++) md[i] += t[i];
 }
 

@@ -9,72 +9,9 @@
 
 #include "mdq.h"
 
-#ifndef M_PI
-#define M_PI 3.14159265358979323846
-#endif
+#include "synth.h"
 
 /* ------------------------------------------------------------ fixtures -- */
-
-static uint64_t rng_state = 88172645463325252ull;
-static double urand(void) /* [0, 1) */
-{
-    rng_state ^= rng_state << 13;
-    rng_state ^= rng_state >> 7;
-    rng_state ^= rng_state << 17;
-    return (double)(rng_state >> 11) / 9007199254740992.0;
-}
-static double srand1(void) { return 2.0 * urand() - 1.0; }
-static double gauss(void)
-{
-    double u = urand() + 1e-300, v = urand();
-    return sqrt(-2.0 * log(u)) * cos(2.0 * M_PI * v);
-}
-
-static void rand_axis(double a[3])
-{
-    double n;
-    do {
-        a[0] = srand1(); a[1] = srand1(); a[2] = srand1();
-        n = sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
-    } while (n < 0.1 || n > 1.0);
-    a[0] /= n; a[1] /= n; a[2] /= n;
-}
-
-static void pose(const double axis[3], double angle, const double t[3], double x[8])
-{
-    double q[4];
-    assert_int_equal(mdq_q_from_axis_angle(axis, angle, q), MDQ_OK);
-    assert_int_equal(mdq_dq_from_qt(q, t, x), MDQ_OK);
-}
-
-static void rand_pose(double max_angle, double max_t, double x[8])
-{
-    double a[3], t[3] = {max_t * srand1(), max_t * srand1(), max_t * srand1()};
-    rand_axis(a);
-    pose(a, max_angle * urand(), t, x);
-}
-
-static void mul(const double a[8], const double b[8], double c[8])
-{
-    assert_int_equal(mdq_dq_mul(a, b, c), MDQ_OK);
-}
-static void inv(const double a[8], double c[8]) { assert_int_equal(mdq_dq_inv(a, c), MDQ_OK); }
-
-/* Camera side from the robot side through the true X, Y (chains in mdq.h). */
-static void camera_of(mdq_setup setup, const double X[8], const double Y[8],
-                      const double E[8], double C[8])
-{
-    double xi[8], t[8], ei[8];
-    inv(X, xi);
-    if (setup == MDQ_EYE_TO_HAND) {          /* C = X^-1 E Y */
-        mul(xi, E, t);
-        mul(t, Y, C);
-    } else {                                 /* C = X^-1 E^-1 Y */
-        inv(E, ei);
-        mul(xi, ei, t);
-        mul(t, Y, C);
-    }
-}
 
 /* Rotation (rad) and translation error between two poses. */
 static void pose_error(const double a[8], const double b[8], double *rot, double *trans)
@@ -118,6 +55,18 @@ static void check_against_explicit(mdq_setup setup)
         if (i % 4 == 2) flip(E[i]);
         assert_int_equal(mdq_he_add_sample(&st, E[i], C[i]), MDQ_OK);
         assert_int_equal(mdq_he_sample_matrix(setup, E[i], C[i], M[i]), MDQ_OK);
+        /* independently: M_i = H+8(e*) H-8(c) (eye-to-hand) or H+8(e) H-8(c), from dq.c */
+        double el[8], hp[64], hm[64];
+        if (setup == MDQ_EYE_TO_HAND) mdq_dq_conj(E[i], el);
+        else memcpy(el, E[i], sizeof el);
+        mdq_dq_hamiplus8(el, hp);
+        mdq_dq_haminus8(C[i], hm);
+        for (int r = 0; r < 8; r++)
+            for (int c = 0; c < 8; c++) {
+                double v = 0.0;
+                for (int k = 0; k < 8; k++) v += hp[8 * r + k] * hm[8 * k + c];
+                assert_true(fabs(v - M[i][8 * r + c]) < 1e-9 * (1.0 + fabs(v)));
+            }
     }
     assert_int_equal(st.n_pending, 0);
     /* explicit sign consistency from the truth: M_i x = +y */

@@ -11,74 +11,11 @@
 
 #include "mdq.h"
 
-#ifndef M_PI
-#define M_PI 3.14159265358979323846
-#endif
-
-/* ------------------------------------------------------------ fixtures -- */
-
 #ifndef TEST_SEED
 #define TEST_SEED 0x2545F4914F6CDD1Dull
 #endif
-static uint64_t rng_state = TEST_SEED;
-static double urand(void) /* [0, 1) */
-{
-    rng_state ^= rng_state << 13;
-    rng_state ^= rng_state >> 7;
-    rng_state ^= rng_state << 17;
-    return (double)(rng_state >> 11) / 9007199254740992.0;
-}
-static double srand1(void) { return 2.0 * urand() - 1.0; }
-static double gauss(void)
-{
-    double u = urand() + 1e-300, v = urand();
-    return sqrt(-2.0 * log(u)) * cos(2.0 * M_PI * v);
-}
-
-static void rand_axis(double a[3])
-{
-    double n;
-    do {
-        a[0] = srand1(); a[1] = srand1(); a[2] = srand1();
-        n = sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
-    } while (n < 0.1 || n > 1.0);
-    a[0] /= n; a[1] /= n; a[2] /= n;
-}
-
-static void pose(const double axis[3], double angle, const double t[3], double x[8])
-{
-    double q[4];
-    assert_int_equal(mdq_q_from_axis_angle(axis, angle, q), MDQ_OK);
-    assert_int_equal(mdq_dq_from_qt(q, t, x), MDQ_OK);
-}
-
-static void rand_pose(double max_angle, double max_t, double x[8])
-{
-    double a[3], t[3] = {max_t * srand1(), max_t * srand1(), max_t * srand1()};
-    rand_axis(a);
-    pose(a, max_angle * urand(), t, x);
-}
-
-static void mul(const double a[8], const double b[8], double c[8])
-{
-    assert_int_equal(mdq_dq_mul(a, b, c), MDQ_OK);
-}
-static void inv(const double a[8], double c[8]) { assert_int_equal(mdq_dq_inv(a, c), MDQ_OK); }
-
-/* Camera side through the true X, Y: eye-to-hand C = X^-1 E Y, eye-in-hand C = X^-1 E^-1 Y. */
-static void camera_of(mdq_setup setup, const double X[8], const double Y[8],
-                      const double E[8], double C[8])
-{
-    double xi[8], t[8], ei[8];
-    inv(X, xi);
-    if (setup == MDQ_EYE_TO_HAND) {
-        mul(xi, E, t);
-    } else {
-        inv(E, ei);
-        mul(xi, ei, t);
-    }
-    mul(t, Y, C);
-}
+#define SYNTH_SEED TEST_SEED
+#include "synth.h"
 
 /* C <- C (Exp(n_r), 0), then t <- t + n_t: per-axis Gaussian noise sr (rad), st (unit). */
 static void add_noise(double C[8], double sr, double st)
@@ -168,6 +105,7 @@ static mdq_status solve(const scene *sc, double E[][8], double C[][8], const int
                         mdq_refine_result *res)
 {
     mdq_refine_buffer buf;
+    memset(&buf, 0, sizeof buf); /* padding too: compared bytewise below */
     assert_int_equal(mdq_refine_init(&buf, sc->setup, storage, CAP), MDQ_OK);
     for (int i = 0; i < sc->n; i++)
         if (!skip || !skip[i]) assert_int_equal(mdq_refine_add(&buf, E[i], C[i]), MDQ_OK);
@@ -307,6 +245,7 @@ static void outliers(mdq_setup setup, double unit)
     assert_true(et <= 1.5 * et0 + 1e-9 * unit);
     /* without rejection the same data is far worse */
     mdq_refine_buffer buf;
+    memset(&buf, 0, sizeof buf); /* padding too: compared bytewise below */
     mdq_refine_options opt;
     mdq_refine_options_default(&opt);
     opt.outlier_threshold = 0.0;
@@ -335,6 +274,7 @@ static mdq_status stations(mdq_setup setup, int n, const double (*axes)[3], int 
 {
     double X[8], Y[8], E0[8];
     mdq_refine_buffer buf;
+    memset(&buf, 0, sizeof buf); /* padding too: compared bytewise below */
     rand_pose(M_PI, 300.0, X);
     rand_pose(M_PI, 300.0, Y);
     double z[3] = {0, 0, 0}, id[8];
@@ -414,7 +354,9 @@ static void test_capacity(void **s)
 {
     (void)s;
     mdq_refine_sample st4[4];
+    memset(st4, 0, sizeof st4); /* compared bytewise below (valgrind: no uninitialised bytes) */
     mdq_refine_buffer buf;
+    memset(&buf, 0, sizeof buf); /* padding too: compared bytewise below */
     double X[8], Y[8], E[8], C[8];
     rand_pose(M_PI, 300.0, X);
     rand_pose(M_PI, 300.0, Y);
@@ -428,7 +370,8 @@ static void test_capacity(void **s)
     }
     memset(&st4[3], 0xab, sizeof st4[3]);              /* guard element past capacity */
     mdq_refine_sample copy[4];
-    mdq_refine_buffer bcopy = buf;
+    mdq_refine_buffer bcopy;
+    memcpy(&bcopy, &buf, sizeof bcopy); /* with the padding: compared bytewise below */
     memcpy(copy, st4, sizeof copy);
     rand_pose(2.0, 800.0, E);
     camera_of(MDQ_EYE_TO_HAND, X, Y, E, C);
@@ -449,7 +392,9 @@ static void test_bad_inputs(void **s)
 {
     (void)s;
     mdq_refine_sample st4[4];
+    memset(st4, 0, sizeof st4); /* compared bytewise below (valgrind: no uninitialised bytes) */
     mdq_refine_buffer buf;
+    memset(&buf, 0, sizeof buf); /* padding too: compared bytewise below */
     double E[8], C[8], bad[8];
     mdq_refine_result res;
     assert_int_equal(mdq_refine_init(NULL, MDQ_EYE_TO_HAND, st4, 4), MDQ_E_NULL);
@@ -462,7 +407,8 @@ static void test_bad_inputs(void **s)
     assert_int_equal(mdq_refine_add(&buf, E, C), MDQ_OK);
     mdq_refine_sample copy[4];
     memcpy(copy, st4, sizeof copy);
-    mdq_refine_buffer bcopy = buf;
+    mdq_refine_buffer bcopy;
+    memcpy(&bcopy, &buf, sizeof bcopy); /* with the padding: compared bytewise below */
     assert_int_equal(mdq_refine_add(NULL, E, C), MDQ_E_NULL);
     assert_int_equal(mdq_refine_add(&buf, NULL, C), MDQ_E_NULL);
     assert_int_equal(mdq_refine_add(&buf, E, NULL), MDQ_E_NULL);
@@ -511,6 +457,7 @@ static void test_many_samples(void **s)
     (void)s;
     double X[8], Y[8], E[8], C[8], er, et;
     mdq_refine_buffer buf;
+    memset(&buf, 0, sizeof buf); /* padding too: compared bytewise below */
     mdq_refine_result res;
     rand_pose(M_PI, 300.0, X);
     rand_pose(M_PI, 300.0, Y);

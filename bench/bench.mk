@@ -1,0 +1,21 @@
+# `make bench`: included from the top-level Makefile (which defines BUILD and `all`).
+# Runs bench/bench.cpp (mdq vs OpenCV calibrateHandEye vs an Eigen LM maximum-likelihood
+# reference), writes docs/benchmarks.md and draws docs/bench/*.png with gnuplot.
+# About 6-8 minutes on 2 cores. `make bench BENCH_FLAGS=--quick` for a fast smoke run.
+BENCH_OUT   ?= docs
+BENCH_WORK  ?= $(BUILD)/bench
+BENCH_FLAGS ?=
+
+bench: all bench-deps
+	@mkdir -p $(BENCH_WORK) $(BENCH_OUT)/bench
+	$(BUILD)/bin/mdq-bench $(BENCH_FLAGS) --out $(BENCH_OUT) --work $(BENCH_WORK) \
+		--jhu examples/jhu_pairs.csv --calibrate $(BUILD)/bin/mdq-calibrate
+	@if command -v gnuplot >/dev/null 2>&1; then \
+		for f in $(BENCH_WORK)/*.gp; do gnuplot "$$f" || exit 1; done; \
+		echo "bench: plots in $(BENCH_OUT)/bench/"; \
+	else echo "bench: gnuplot not found, no PNGs (scripts/install-bench-deps)"; fi
+
+bench-deps:
+	@scripts/install-bench-deps
+
+.PHONY: bench bench-deps
