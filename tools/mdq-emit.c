@@ -103,6 +103,9 @@ static void print_entry(FILE *f, format fmt, const entry *e, const double dq[8],
         fprintf(f, "  translation mm: %.3f %.3f %.3f\n", t[0], t[1], t[2]);
         if (e && e->res_rot >= 0)
             fprintf(f, "  residual: %.3g rad, %.3g mm\n", e->res_rot, e->res_trans);
+        if (e && e->sigma_rot >= 0)
+            fprintf(f, "  sigma: %.3g rad (%.3g deg), %.3g mm\n", e->sigma_rot,
+                    e->sigma_rot * 57.29577951308232, e->sigma_trans);
         return;
     }
     if (fmt == JSON) {
@@ -142,6 +145,9 @@ static void print_entry(FILE *f, format fmt, const entry *e, const double dq[8],
     if (e && e->res_rot >= 0)
         fprintf(f, "    residual_rotation_rad: %.17g\n    residual_translation_mm: %.17g\n",
                 e->res_rot, e->res_trans);
+    if (e && e->sigma_rot >= 0)
+        fprintf(f, "    sigma_rotation_rad: %.17g\n    sigma_translation_mm: %.17g\n",
+                e->sigma_rot, e->sigma_trans);
 }
 
 static const char usage[] =
