@@ -499,7 +499,9 @@ int main(int argc, char **argv)
             for (size_t i = w; i < grid.size(); i += 2) {
                 Point &p = grid[i];
                 Rng rng(1000003ull * (i + 1));
-                for (int t = 0; t < trials; t++) {
+                // small N: more trials, so every point's RMS rests on >= 500 station errors
+                int nt = p.n >= 20 ? trials : trials * 20 / p.n;
+                for (int t = 0; t < nt; t++) {
                     Data d = gen(rng, (mdq_setup)p.setup, p.n, spreads[p.spread], noise_r[p.noise],
                                  noise_t[p.noise], p.unit ? 1000.0 : 1.0);
                     double er[M_COUNT], et[M_COUNT];
@@ -877,7 +879,7 @@ int main(int argc, char **argv)
     }
 
     md << "## Full grid\n\nEvery grid point: RMS rotation error (mrad) / translation error (mm) over " << trials
-       << " trials. `best CV` = the best OpenCV method per column; ratios are refined / ML reference.\n\n"
+       << " trials for N >= 20, " << trials * 2 << " for N = 10 and " << trials * 4 << " for N = 5. `best CV` = the best OpenCV method per column; ratios are refined / ML reference.\n\n"
           "| setup | unit | noise | spread | N | paper | alg1 | refined | ML ref | best CV | ratio rot | ratio t |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const Point &p : grid) {
         double br = 1e300, bt = 1e300;

@@ -222,13 +222,17 @@ mdq_status mdq_he_sample_matrix(mdq_setup setup, const double T_robot_ee[8],
  *     S = sum of the real blocks, the closed form of the all-pairs T11'T11.
  * Signs. q and -q are one rotation, but M_i must be sign-consistent. A sample joins a group
  * with the sign that makes trace(M_i^T S) >= 0, S over the group; for exact data that trace
- * is 4 s_i sum_j cos^2(theta_ij/2), a sum of squares, so it is decisive unless the sample is
- * ~180 degrees from EVERY sample in the group (evidence < 0.0025). Samples undecidable
- * against `main` form the `side` group (consistent among themselves); a later sample
- * decisive for both groups fixes their relative sign and merges them. A motion's sign is
- * chosen so that A.w * B.w >= 0. What stays undecidable is held in `pending`, and at solve
- * time each remaining choice (side group, pending input) takes the sign whose merged system
- * fits best (smaller l0 / l3 of T11'T11): the true sign fits exactly, the other does not.
+ * is 4 s_i sum_j cos^2(theta_ij/2), a sum of squares, trusted when it is >= 0.1 * 4 (one
+ * earlier sample within ~143 degrees is enough, with margin for degrees of noise). Below
+ * that, if the decided data already fix the rotation (the solve's own tests pass), the
+ * provisional rotation q votes: sign of (M_i q).(Mbar q), trusted when |.| >= 0.5 (exact
+ * data give +-1). Samples still undecidable against `main` form the `side` group
+ * (consistent among themselves); a later sample decisive for both groups fixes their
+ * relative sign and merges them. A motion's sign is chosen so that A.w * B.w >= 0 when
+ * |A.w B.w| >= 0.1, else by the vote (A q).(q B). What stays undecidable is held in
+ * `pending` (re-tried after every accepted input), and at solve time each remaining choice
+ * (side group, pending input) takes the sign whose merged system fits best (smaller l0 / l3
+ * of T11'T11): the true sign fits exactly, the other does not.
  * Fields are readable but should only be changed through mdq_he_* functions. */
 typedef struct {
     int64_t n;                /* samples in the group */
@@ -274,10 +278,11 @@ typedef struct {
     double tolerance;     /* stop when the relative residual decrease is below (1e-12) */
 } mdq_he_options;
 /* Why Algorithm 1 is off by default: it lowers the weighted algebraic residual, and on
-   synthetic data with noise it lowered the true error (tests/test_handeye.c prints both),
-   but on the 42 real jhu pairs it raised the geometric AX-XB residuals (rotation 5.750 ->
-   5.841 deg RMS, translation 76.29 -> 77.58 mm), where the two-stage answer is no worse than
-   OpenCV's Park method. The maximum-likelihood refinement is the accurate path. */
+   synthetic data with noise it lowered the true error several-fold (docs/benchmarks.md;
+   tests/test_handeye.c prints both), but on the 42 real jhu pairs it raised the geometric
+   AX-XB residuals (rotation 5.750 -> 5.841 deg RMS, translation 76.29 -> 77.58 mm), where the
+   two-stage answer is no worse than OpenCV's Park method in rotation. The maximum-likelihood
+   refinement (mdq_refine_*) is the accurate path. */
 
 /* Defaults as stated in mdq_he_options. */
 mdq_status mdq_he_options_default(mdq_he_options *opt);
