@@ -4,6 +4,7 @@
 #   make demo-csv mdq-calibrate on the shipped real example (42 jhu pairs)
 #   make test     every test (ctest), then the unit tests again under ASan + UBSan
 #   make bench    benchmarks (bench/)
+#   make fuzz / make lint / make valgrind   the hardening checks alone (also in make test)
 #   make -C lib   the core alone with nothing but cc
 BUILD ?= build
 ASAN_BUILD ?= build-asan
@@ -37,5 +38,6 @@ clean:
 	$(MAKE) -C lib clean
 
 -include bench/bench.mk
+-include fuzz/fuzz.mk
 
 .PHONY: all deps demo demo-csv test test-sanitize clean

@@ -10,6 +10,9 @@ bench: all bench-deps
 	@mkdir -p $(BENCH_WORK) $(BENCH_OUT)/bench
 	$(BUILD)/bin/mdq-bench $(BENCH_FLAGS) --out $(BENCH_OUT) --work $(BENCH_WORK) \
 		--jhu examples/jhu_pairs.csv --calibrate $(BUILD)/bin/mdq-calibrate
+	@{ echo "# mdqd ingest and latency (build/bin/bench_ingest), $$(date -u '+%Y-%m-%d %H:%M UTC'), $$(nproc) CPUs"; \
+	  $(BUILD)/bin/bench_ingest examples/demo.lcmlog examples/mdqd.yaml 10; } > $(BENCH_OUT)/bench-mdqd.txt
+	@cat $(BENCH_OUT)/bench-mdqd.txt
 	@if command -v gnuplot >/dev/null 2>&1; then \
 		for f in $(BENCH_WORK)/*.gp; do gnuplot "$$f" || exit 1; done; \
 		echo "bench: plots in $(BENCH_OUT)/bench/"; \

@@ -4,7 +4,9 @@ find_package(OpenCV REQUIRED COMPONENTS core calib3d)
 # tools/common/board.{h,cpp}: board model, intrinsics, board pose (mdq_board_*), C-callable;
 # shared by mdqd, mdq-sim and the image detector.
 if(NOT TARGET mdqboard)
-  add_library(mdqboard STATIC ${CMAKE_SOURCE_DIR}/tools/common/board.cpp)
+  add_library(mdqboard STATIC ${CMAKE_SOURCE_DIR}/tools/common/board.cpp
+                               ${CMAKE_SOURCE_DIR}/tools/common/miniyaml.c)
+  set_target_properties(mdqboard PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
   target_include_directories(mdqboard PUBLIC ${CMAKE_SOURCE_DIR}/tools/common ${OpenCV_INCLUDE_DIRS})
   target_link_libraries(mdqboard PUBLIC ${OpenCV_LIBS})
   target_compile_options(mdqboard PRIVATE -Wall -Wextra -Werror)
@@ -13,7 +15,7 @@ endif()
 set(MDQD_DIR ${CMAKE_SOURCE_DIR}/drivers/mdqd)
 add_library(mdqd_core STATIC
   ${MDQD_DIR}/ingest.c ${MDQD_DIR}/pairing.c ${MDQD_DIR}/calib.c ${MDQD_DIR}/journal.c
-  ${MDQD_DIR}/wire.c ${MDQD_DIR}/config.cpp)
+  ${MDQD_DIR}/wire.c ${MDQD_DIR}/security.c ${MDQD_DIR}/config.cpp)
 target_include_directories(mdqd_core PUBLIC ${MDQD_DIR})
 target_link_libraries(mdqd_core PUBLIC mdqlcm mdqboard mdqtool mdq m)
 set_target_properties(mdqd_core PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)

@@ -29,6 +29,8 @@ typedef struct {
     int ncalib_msgs, nstatus;
     mdq_calibration_t last;   /* strings not valid after the handler: see last_status */
     char last_camera[64], last_status[64];
+    mdq_calibration_t_subscription_t *sub_calib; /* unsubscribed in destroy (valgrind) */
+    mdq_status_t_subscription_t *sub_status;
 } fixture;
 
 static void on_calib(const lcm_recv_buf_t *rb, const char *ch, const mdq_calibration_t *m, void *u)
@@ -65,14 +67,16 @@ static fixture *make(const char *cameras[], int n, int pairing)
     assert_int_equal(mdqd_init(f->d, &c, f->lcm, err, sizeof err), 0);
     f->d->quiet = 1;
     assert_int_equal(mdqd_subscribe(f->d, f->lcm), 0);
-    mdq_calibration_t_subscribe(f->lcm, "MDQ_CALIBRATION", on_calib, f);
-    mdq_status_t_subscribe(f->lcm, "MDQ_STATUS", on_status, f);
+    f->sub_calib = mdq_calibration_t_subscribe(f->lcm, "MDQ_CALIBRATION", on_calib, f);
+    f->sub_status = mdq_status_t_subscribe(f->lcm, "MDQ_STATUS", on_status, f);
     return f;
 }
 
 static void destroy(fixture *f)
 {
     mdqd_fini(f->d);
+    mdq_calibration_t_unsubscribe(f->lcm, f->sub_calib);
+    mdq_status_t_unsubscribe(f->lcm, f->sub_status);
     lcm_destroy(f->lcm);
     free(f->d);
     free(f);
@@ -200,6 +204,37 @@ static void test_settle_calibrates(void **state)
     mdqd_publish_status(f->d, mdqd_wall_us());
     pump(f);
     assert_true(f->nstatus >= 1);
+    destroy(f);
+}
+
+/* One image sent twice (as a vision system may send tag_detections_t and target_pose_t
+   of the same image) is one observation: the copy is counted as a duplicate. */
+static void test_same_image_twice(void **state)
+{
+    (void)state;
+    const char *cams[] = {"ca_1:1:eye-to-hand"};
+    fixture *f = make(cams, 1, MDQD_PAIR_SETTLE);
+    double X[8], Y[8], Xinv[8], tmp[8], Tct[8], ee[8] = {1, 0, 0, 0, 0, 0, 0, 0};
+    double tr[3] = {600, 0, 400};
+    scene_xy(X, Y);
+    mdq_dq_from_qt(ee, tr, ee);
+    mdq_dq_conj(X, Xinv);
+    mdq_dq_mul(Xinv, ee, tmp);
+    mdq_dq_mul(tmp, Y, Tct);
+    int sent = 0;
+    for (int64_t tt = T0; tt < T0 + 600000; tt += 10000) {
+        send_pose(f, tt, 1, ee, 16);
+        if (tt > T0 + 250000 && (tt - T0) % 40000 == 0) {
+            send_target(f, tt - 5000, "ca_1", Tct);
+            send_target(f, tt - 5000, "ca_1", Tct);
+            sent++;
+        }
+        pump(f);
+    }
+    mdqd_flush(f->d);
+    pump(f);
+    assert_true(sent >= 5);
+    assert_int_equal(f->d->reasons[MDQD_R_DUPLICATE], sent);
     destroy(f);
 }
 
@@ -400,6 +435,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_settle_calibrates),
+        cmocka_unit_test(test_same_image_twice),
         cmocka_unit_test(test_interpolate_with_offset),
         cmocka_unit_test(test_bad_messages_counted),
         cmocka_unit_test(test_wire_fuzz),

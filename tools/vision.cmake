@@ -6,7 +6,9 @@ find_package(apriltag REQUIRED)
 # tools/common/board.cpp (owned by mdqd, issue 4): same definition and guard as
 # drivers/mdqd.cmake, which the glob includes after this file.
 if(NOT TARGET mdqboard)
-  add_library(mdqboard STATIC ${CMAKE_SOURCE_DIR}/tools/common/board.cpp)
+  add_library(mdqboard STATIC ${CMAKE_SOURCE_DIR}/tools/common/board.cpp
+                               ${CMAKE_SOURCE_DIR}/tools/common/miniyaml.c)
+  set_target_properties(mdqboard PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
   target_include_directories(mdqboard PUBLIC ${CMAKE_SOURCE_DIR}/tools/common ${OpenCV_INCLUDE_DIRS})
   target_link_libraries(mdqboard PUBLIC ${OpenCV_LIBS})
   target_compile_options(mdqboard PRIVATE -Wall -Wextra -Werror)

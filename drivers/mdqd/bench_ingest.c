@@ -115,8 +115,12 @@ int main(int argc, char **argv)
     while ((ev = lcm_eventlog_read_next_event(log)) != NULL) {
         if (nmsgs == cap) {
             cap = cap ? 2 * cap : 8192;
-            msgs = realloc(msgs, (size_t)cap * sizeof *msgs);
-            if (!msgs) return 1;
+            msg *grown = realloc(msgs, (size_t)cap * sizeof *msgs);
+            if (!grown) {
+                free(msgs);
+                return 1;
+            }
+            msgs = grown;
         }
         msg *m = &msgs[nmsgs++];
         m->kind = !strcmp(ev->channel, c.ch_pose) ? 0 : !strcmp(ev->channel, c.ch_detections) ? 1

@@ -85,6 +85,7 @@ extern "C" void mdqd_config_default(mdqd_config *c)
     c->max_clock_offset_us = 1000000;
     c->journal_fsync = 1;
     c->status_period_us = 1000000;
+    c->max_rate_hz = 2000; // per input channel: 8 groups at 100 Hz, 16 cameras at 30 Hz fit
 }
 
 static int add_camera(mdqd_config *c, const std::string &name, double group,
@@ -183,6 +184,7 @@ extern "C" int mdqd_config_load(const char *path, mdqd_config *c, char *err, siz
             {"max_clock_offset_ms", 0, 60000, 1000, &c->max_clock_offset_us, nullptr, nullptr},
             {"journal_fsync", 0, 1, 1, nullptr, nullptr, &c->journal_fsync},
             {"status_period_ms", 10, 3600000, 1000, &c->status_period_us, nullptr, nullptr},
+            {"max_rate_hz", 0, 1e6, 1, nullptr, &c->max_rate_hz, nullptr},
         };
         for (auto &e : nums) {
             if (r[e.key].empty()) continue;

@@ -20,7 +20,7 @@ static const char *const reason_names[MDQD_R_COUNT] = {
     "decode", "nonfinite", "range", "unknown_camera", "unknown_group", "frame",
     "not_unit", "family", "no_board", "no_tags", "board_pose", "too_late", "duplicate",
     "queue_full", "no_robot", "gap", "moving", "station_done", "sample", "journal",
-    "no_clock"};
+    "no_clock", "rate"};
 
 const char *mdqd_reason_name(mdqd_reason r)
 {
@@ -62,6 +62,13 @@ static int sane_utime(int64_t t)
     return t > 1000000 && t < (int64_t)9000000000000000LL;
 }
 
+/* |v| <= lim without abs(): abs(INT32_MIN) overflows (undefined; in practice it stays
+   negative, so -2147 m passed the 10 m check: found by test_badinput). */
+static int within(int32_t v, int32_t lim)
+{
+    return v >= -lim && v <= lim;
+}
+
 /* ------------------------------------------------------------ robot ---- */
 
 void mdqd_on_pose(mdqd *d, const void *data, int len)
@@ -81,9 +88,9 @@ void mdqd_on_pose(mdqd *d, const void *data, int len)
         return;
     }
     const int32_t lim_um = 10000000, lim_e4 = 3600000; /* 10 m, 360 degrees */
-    if (!sane_utime(m.utime) || abs(m.x_um) > lim_um || abs(m.y_um) > lim_um ||
-        abs(m.z_um) > lim_um || abs(m.rx_e4deg) > lim_e4 || abs(m.ry_e4deg) > lim_e4 ||
-        abs(m.rz_e4deg) > lim_e4 || m.running < -1 || m.running > 1) {
+    if (!sane_utime(m.utime) || !within(m.x_um, lim_um) || !within(m.y_um, lim_um) ||
+        !within(m.z_um, lim_um) || !within(m.rx_e4deg, lim_e4) || !within(m.ry_e4deg, lim_e4) ||
+        !within(m.rz_e4deg, lim_e4) || m.running < -1 || m.running > 1) {
         mdqd_reject(d, MDQD_R_RANGE);
         return;
     }
@@ -227,38 +234,66 @@ int mdqd_dispatch(mdqd *d, const char *channel, const void *data, int len)
     return 1;
 }
 
+int mdqd_rate_take(mdqd *d, int ch, int64_t now_ns)
+{
+    double rate = d->cfg.max_rate_hz;
+    if (!(rate > 0) || ch < 0 || ch > 2) return 0;
+    if (d->rate_last_ns[ch] == 0 || now_ns < d->rate_last_ns[ch]) { /* first, or clock reset */
+        d->rate_tokens[ch] = rate;
+    } else {
+        d->rate_tokens[ch] += (double)(now_ns - d->rate_last_ns[ch]) * 1e-9 * rate;
+        if (d->rate_tokens[ch] > rate) d->rate_tokens[ch] = rate; /* burst: 1 s worth */
+    }
+    d->rate_last_ns[ch] = now_ns;
+    if (d->rate_tokens[ch] < 1.0) return -1;
+    d->rate_tokens[ch] -= 1.0;
+    return 0;
+}
+
+/* Live LCM input: rate-limited per channel (a flood is counted and dropped before any
+   decoding), then dispatched. Logs replayed in-process (mdqd_replay_log) are not limited. */
 static void h_any(const lcm_recv_buf_t *rb, const char *ch, void *u)
 {
-    mdqd_dispatch((mdqd *)u, ch, rb->data, (int)rb->data_size);
+    mdqd *d = (mdqd *)u;
+    int k = !strcmp(ch, d->cfg.ch_pose) ? 0 : !strcmp(ch, d->cfg.ch_detections) ? 1 : 2;
+    if (mdqd_rate_take(d, k, mdqd_mono_ns()) != 0) {
+        d->received++;
+        mdqd_reject(d, MDQD_R_RATE);
+        return;
+    }
+    mdqd_dispatch(d, ch, rb->data, (int)rb->data_size);
 }
 
 int mdqd_replay_log(mdqd *d, const char *path, double speed, volatile sig_atomic_t *stop,
                     void (*on_tick)(mdqd *d), int64_t *events, char *err, size_t errlen)
 {
-    lcm_eventlog_t *log = lcm_eventlog_create(path, "r");
-    if (!log) {
+    FILE *log = fopen(path, "rb");
+    unsigned char *data = malloc(MDQD_MAX_MESSAGE);
+    if (!log || !data) {
         snprintf(err, errlen, "%s: cannot open log", path);
+        if (log) fclose(log);
+        free(data);
         return -1;
     }
-    int64_t n = 0, log0 = 0, wall0 = mdqd_mono_ns();
-    lcm_eventlog_event_t *ev;
-    while (!(stop && *stop) && (ev = lcm_eventlog_read_next_event(log)) != NULL) {
+    int64_t n = 0, log0 = 0, wall0 = mdqd_mono_ns(), ts;
+    char chan[MDQD_NAME_LEN];
+    int len;
+    while (!(stop && *stop) && mdqd_log_read(log, chan, data, MDQD_MAX_MESSAGE, &len, &ts) == 1) {
         if (speed > 0.0) { /* wait until this event's time, scaled */
-            if (n == 0) log0 = ev->timestamp;
-            int64_t due = wall0 + (int64_t)((double)(ev->timestamp - log0) * 1000.0 / speed);
+            if (n == 0) log0 = ts;
+            int64_t due = wall0 + (int64_t)((double)(ts - log0) * 1000.0 / speed);
             for (int64_t now; !(stop && *stop) && (now = mdqd_mono_ns()) < due;) {
                 int64_t wait = due - now < 10000000 ? due - now : 10000000;
-                struct timespec ts = {0, (long)wait};
-                nanosleep(&ts, NULL);
+                struct timespec tw = {0, (long)wait};
+                nanosleep(&tw, NULL);
                 if (on_tick) on_tick(d);
             }
         }
-        if (ev->datalen <= INT32_MAX)
-            mdqd_dispatch(d, ev->channel, ev->data, (int)ev->datalen);
-        lcm_eventlog_free_event(ev);
+        mdqd_dispatch(d, chan, data, len);
         if (++n % 1000 == 0 && on_tick) on_tick(d);
     }
-    lcm_eventlog_destroy(log);
+    fclose(log);
+    free(data);
     if (events) *events = n;
     return 0;
 }

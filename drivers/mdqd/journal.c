@@ -35,13 +35,8 @@ static int read_be(FILE *f, int n, uint64_t *v)
     return 0;
 }
 
-/* The next record of the LCM event log format (sync word, event number, timestamp, channel
-   length, data length, channel, data; big-endian), read with bounds: lcm_eventlog's own
-   reader callocs whatever length a corrupt file claims (up to 2 GB; found by
-   fuzz_mdqd_journal). Like it, scans forward to the next sync word; a sync word followed by
-   impossible lengths is not a record. 1 = record (channel NUL-terminated), 0 = end of file
-   or a record cut by the end of the file. */
-static int read_record(FILE *f, char chan[MDQD_NAME_LEN], unsigned char *data, int *datalen)
+int mdqd_log_read(FILE *f, char chan[MDQD_NAME_LEN], unsigned char *data, int cap,
+                  int *datalen, int64_t *timestamp)
 {
     for (;;) {
         uint32_t sync = 0;
@@ -54,11 +49,12 @@ static int read_record(FILE *f, char chan[MDQD_NAME_LEN], unsigned char *data, i
         if (read_be(f, 8, &num) || read_be(f, 8, &ts) || read_be(f, 4, &cl) ||
             read_be(f, 4, &dl))
             return 0;
-        if (cl >= 1 && cl < MDQD_NAME_LEN && dl <= JOURNAL_MAX_DATA) {
+        if (cl >= 1 && cl < MDQD_NAME_LEN && dl <= (uint64_t)cap) {
             if (fread(chan, 1, (size_t)cl, f) != (size_t)cl) return 0;
             chan[cl] = 0;
             if (fread(data, 1, (size_t)dl, f) != (size_t)dl) return 0;
             *datalen = (int)dl;
+            if (timestamp) *timestamp = (int64_t)ts;
             return 1;
         }
         if (after_sync < 0 || fseek(f, after_sync, SEEK_SET) != 0) return 0;
@@ -77,7 +73,7 @@ static int replay(mdqd *d, char *err, size_t errlen, long *good_end)
     unsigned char data[JOURNAL_MAX_DATA];
     char chan[MDQD_NAME_LEN];
     int datalen;
-    while (read_record(log, chan, data, &datalen) == 1) {
+    while (mdqd_log_read(log, chan, data, JOURNAL_MAX_DATA, &datalen, NULL) == 1) {
         long end = ftell(log);
         mdq_sample_t s;
         int ok = strcmp(chan, JOURNAL_CHANNEL) == 0 && mdqd_wire_sample(data, datalen) == 0 &&

@@ -8,7 +8,7 @@
 
 static const char usage[] =
     "usage: mdqd [options]\n"
-    "  --lcm-url URL         listen here (default: LCM's default, udpm ttl=0);\n"
+    "  --lcm-url URL         listen here (default " MDQD_DEFAULT_URL ", this host only);\n"
     "                        file:///path.lcmlog replays a log as fast as it can (speed=S\n"
     "                        paces it at S x its own time) and exits at its end\n"
     "  --publish-url URL     publish here (default: the --lcm-url; none for file://)\n"
@@ -20,7 +20,9 @@ static const char usage[] =
     "  --clock-offset auto|US         robot time = camera time + US (default 0)\n"
     "  --channel KIND=NAME   KIND: pose, detections, target, calibration, status\n"
     "  --no-fsync            flush the journal but do not fsync each record\n"
-    "  --quiet               no summary on stderr\n";
+    "  --quiet               no summary on stderr\n"
+    "  --allow-ttl           accept a udpm ttl > 0 / non-loopback tcpq URL (LCM has no\n"
+    "                        authentication: docs/security.md); warns on stderr\n";
 
 static volatile sig_atomic_t stop_flag = 0;
 
@@ -47,7 +49,7 @@ typedef struct {
     const char *lcm_url, *publish_url, *journal, *result, *pairing, *clock;
     const char *channels[16];
     int nchannels;
-    int no_fsync, quiet;
+    int no_fsync, quiet, allow_ttl;
 } args;
 
 static int parse(int argc, char **argv, args *a)
@@ -67,6 +69,9 @@ static int parse(int argc, char **argv, args *a)
             continue;
         } else if (!strcmp(o, "--quiet")) {
             a->quiet = 1;
+            continue;
+        } else if (!strcmp(o, "--allow-ttl")) {
+            a->allow_ttl = 1;
             continue;
         }
         if (i + 1 >= argc) {
@@ -198,15 +203,23 @@ int main(int argc, char **argv)
     args a;
     int rc = parse(argc, argv, &a);
     if (rc) return rc > 0 ? 0 : 2;
-    mdqd *d = calloc(1, sizeof *d);
-    if (!d) {
-        fprintf(stderr, "mdqd: out of memory\n");
-        return 1;
-    }
+    /* the daemon's whole state (fixed size, mdqd.h), zeroed; static: no leak on any exit */
+    static mdqd daemon_state;
+    mdqd *d = &daemon_state;
     mdqd_config cfg;
     if (apply(&a, &cfg) != 0) return 2;
     d->quiet = a.quiet;
     status_period_us = cfg.status_period_us;
+    /* security model (docs/security.md): this host only unless --allow-ttl */
+    if (!cfg.lcm_url[0]) snprintf(cfg.lcm_url, sizeof cfg.lcm_url, "%s", MDQD_DEFAULT_URL);
+    {
+        char uerr[MDQD_URL_LEN + 160];
+        if (mdqd_check_url(cfg.lcm_url, a.allow_ttl, uerr, sizeof uerr) != 0 ||
+            mdqd_check_url(cfg.publish_url, a.allow_ttl, uerr, sizeof uerr) != 0) {
+            fprintf(stderr, "mdqd: %s\n", uerr);
+            return 2;
+        }
+    }
 
     const char *url = cfg.lcm_url[0] ? cfg.lcm_url : NULL;
     int is_file = url && !strncmp(url, "file://", 7);
@@ -309,6 +322,5 @@ int main(int argc, char **argv)
     mdqd_fini(d);
     if (own_pub) lcm_destroy(own_pub);
     if (in) lcm_destroy(in);
-    free(d);
     return exit_code;
 }

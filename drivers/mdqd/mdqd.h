@@ -56,7 +56,8 @@ typedef enum {
     MDQD_R_NO_TAGS,        /* no usable tag (quality, not on the board) */
     MDQD_R_BOARD_POSE,     /* PnP failed, ambiguous single tag, reprojection too high */
     MDQD_R_TOO_LATE,       /* older than the reorder window */
-    MDQD_R_DUPLICATE,      /* robot pose with a utime already held; journaled sample */
+    MDQD_R_DUPLICATE,      /* robot pose with a utime already held; journaled sample; a
+                              second observation of one image (detections + target pose) */
     MDQD_R_QUEUE_FULL,     /* image queue full */
     MDQD_R_NO_ROBOT,       /* no robot poses bracketing the image */
     MDQD_R_GAP,            /* bracketing robot poses too far apart */
@@ -65,6 +66,7 @@ typedef enum {
     MDQD_R_SAMPLE,         /* libmdq refused the sample (mdq_he_add_sample) */
     MDQD_R_JOURNAL,        /* the journal write failed: sample not used */
     MDQD_R_NO_CLOCK,       /* interpolate with clock_offset auto: offset not estimated yet */
+    MDQD_R_RATE,           /* over the channel's rate limit (cfg.max_rate_hz, live input only) */
     MDQD_R_COUNT
 } mdqd_reason;
 
@@ -105,6 +107,7 @@ typedef struct {
     int journal_fsync;                  /* 1: fsync after every record (default) */
     char result[MDQD_PATH_LEN];
     int64_t status_period_us;           /* 1 s */
+    double max_rate_hz;                 /* live input, per channel, burst of 1 s (2000); 0 = off */
 } mdqd_config;
 
 void mdqd_config_default(mdqd_config *c);
@@ -130,11 +133,17 @@ typedef struct {
     double latest[8];                   /* the most recent pose (for eqs. 15, 16) */
 } mdqd_robot_ring;
 
+#define MDQD_SEEN_IMAGES 32   /* recent image times kept per camera (duplicate check) */
+
 typedef struct {
     char name[MDQD_NAME_LEN];
     int has_board;
     mdq_board board;
     mdq_intrinsics K;
+    /* one observation per image: a vision system may send the same image as both
+       tag_detections_t and target_pose_t (mdq-detect does); the second is a duplicate */
+    int64_t seen_utime[MDQD_SEEN_IMAGES];
+    int nseen;
 } mdqd_camera;
 
 typedef struct {
@@ -206,6 +215,9 @@ typedef struct mdqd {
     int64_t nlat;
     int64_t lat_ns[MDQD_LATENCIES];
     int quiet;
+    /* rate limit per input channel (pose, detections, target): token buckets, wall clock */
+    double rate_tokens[3];
+    int64_t rate_last_ns[3];
 } mdqd;
 
 /* Sets up cameras (loads intrinsics / boards) and calibrations; pub may be NULL.
@@ -219,8 +231,8 @@ int mdqd_subscribe(mdqd *d, lcm_t *in);
    subscription and the log replay call. 1 handled, 0 not one of ours (ignored). */
 int mdqd_dispatch(mdqd *d, const char *channel, const void *data, int len);
 /* Replay an LCM event log (the path of a file:// URL): every event through mdqd_dispatch,
-   in log order, without LCM's file provider (its reader thread and per-message wake-up cost
-   more than the handlers). speed 0: as fast as it can; speed s > 0: paced at s times the
+   in log order, read with mdqd_log_read (bounded) rather than LCM's file provider (whose
+   reader thread and per-message wake-up cost more than the handlers). speed 0: as fast as it can; speed s > 0: paced at s times the
    log's own timestamps (as the URL's speed=s asks). *stop is polled between events;
    on_tick(d) (nullable) runs about every 1000 events, and while paced before each event.
    Events seen in *events (nullable). 0 at the end of the log, -1 when it cannot be opened
@@ -258,6 +270,16 @@ int mdqd_find_camera(const mdqd *d, const char *name);
    complete record into the calibrations, cut off a torn tail, reopen for append. */
 int mdqd_journal_open(mdqd *d, const char *dir, char *err, size_t errlen);
 int mdqd_journal_append(mdqd *d, const void *buf, int len, int64_t utime);
+/* The next record of an LCM event log (sync word, event number, timestamp, channel length,
+   data length, channel, data; big-endian), read with bounds: LCM's own reader allocates
+   whatever length a corrupt file claims (up to 2 GB; found by fuzz_mdqd_journal). Scans
+   forward to the next sync word like LCM's; a sync word followed by impossible lengths
+   (channel >= MDQD_NAME_LEN, data > cap) is not a record. 1 = record (channel
+   NUL-terminated, data[0..*datalen), *timestamp in us when non-NULL), 0 = end of file or a
+   record cut by it. Used for the journal and for file:// input. */
+int mdqd_log_read(FILE *f, char chan[MDQD_NAME_LEN], unsigned char *data, int cap,
+                  int *datalen, int64_t *timestamp);
+#define MDQD_MAX_MESSAGE (1 << 20)   /* largest input message read from a log (bytes) */
 void mdqd_journal_close(mdqd *d);
 
 /* pairing.c */
@@ -289,6 +311,15 @@ int mdqd_wire_target_pose(const void *buf, int len);
 int mdqd_wire_calibration(const void *buf, int len);
 int mdqd_wire_sample(const void *buf, int len);
 
+/* security.c (docs/security.md). LCM has no authentication: an input or publish URL that
+   reaches beyond this host (udpm with ttl > 0, tcpq to a non-loopback host) is refused
+   unless allow_network (--allow-ttl), and then warned about on stderr. NULL / "" is the
+   default, MDQD_DEFAULT_URL. 0 ok, -1 with a one-line reason in err. */
+#define MDQD_DEFAULT_URL "udpm://239.255.76.67:7667?ttl=0"
+int mdqd_check_url(const char *url, int allow_network, char *err, size_t errlen);
+/* Token bucket of input channel ch (0 pose, 1 detections, 2 target) at now_ns: 0 take one
+   message, -1 over cfg.max_rate_hz (counted as MDQD_R_RATE by the caller). */
+int mdqd_rate_take(mdqd *d, int ch, int64_t now_ns);
 
 int64_t mdqd_wall_us(void);
 int64_t mdqd_mono_ns(void);

@@ -187,8 +187,23 @@ static int ensure_pose(mdqd *d, mdqd_image *im)
 
 static void maybe_estimate_offset(mdqd *d);
 
+/* 1 if camera c already had an image at utime (recently), else remembers it. */
+static int seen_before(mdqd_camera *c, int64_t utime)
+{
+    int n = c->nseen < MDQD_SEEN_IMAGES ? c->nseen : MDQD_SEEN_IMAGES;
+    for (int i = 0; i < n; i++)
+        if (c->seen_utime[i] == utime) return 1;
+    c->seen_utime[c->nseen++ % MDQD_SEEN_IMAGES] = utime;
+    if (c->nseen >= 2 * MDQD_SEEN_IMAGES) c->nseen -= MDQD_SEEN_IMAGES; /* no overflow */
+    return 0;
+}
+
 void mdqd_queue_image(mdqd *d, mdqd_image *img)
 {
+    if (seen_before(&d->cameras[img->camera], img->image_utime)) {
+        mdqd_reject(d, MDQD_R_DUPLICATE);
+        return;
+    }
     if (d->cfg.clock_auto && d->clock_stable < 5) {
         /* every image's orientation feeds the estimate (camera clock) until it is locked:
            five consecutive estimates within 1 ms (then no PnP for images nobody needs) */

@@ -1,5 +1,6 @@
 // board.cpp - board model, intrinsics and board pose on OpenCV; the contract is in board.h.
 #include "board.h"
+#include "miniyaml.h"
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
@@ -8,6 +9,7 @@
 #include <cstdarg>
 #include <cstdio>
 #include <cstring>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -20,40 +22,89 @@ mdq_board_status fail(mdq_board_status s, char *err, size_t errlen, const char *
         va_start(ap, fmt);
         std::vsnprintf(err, errlen, fmt, ap);
         va_end(ap);
-        for (char *p = err; *p; p++) // one line: OpenCV messages carry newlines
+        for (char *p = err; *p; p++) // one line: OpenCV messages and file text may carry newlines
             if (*p == '\n' || *p == '\r') *p = ' ';
     }
     return s;
 }
 
-bool readable(const char *path) // before OpenCV, which logs its own errors to stderr
+// Board and intrinsics files are read with miniyaml.c (bounded, non-recursive), not with
+// cv::FileStorage: OpenCV 4.6's YAML reader loops forever or allocates gigabytes on some
+// malformed files (found by fuzz_board_yaml / fuzz_intrinsics_yaml).
+enum class read_status { ok, io, parse };
+
+// The file into *text: io when it cannot be opened, parse when > 1 MiB or it holds a NUL.
+read_status read_text(const char *path, std::string *text, const char **why)
 {
-    std::FILE *f = std::fopen(path, "r");
-    if (!f) return false;
+    std::FILE *f = std::fopen(path, "rb");
+    if (!f) return read_status::io;
+    text->clear();
+    char buf[4096];
+    bool big = false, io = false;
+    for (;;) { // every pass reads >= 1 byte or ends
+        size_t n = std::fread(buf, 1, sizeof buf, f);
+        if (n == 0) {
+            io = std::ferror(f) != 0;
+            break;
+        }
+        if (text->size() + n > MDQ_YAML_MAX_BYTES) {
+            big = true;
+            break;
+        }
+        text->append(buf, n);
+    }
     std::fclose(f);
-    return true;
+    if (io) return read_status::io;
+    if (big) {
+        *why = "larger than 1 MiB";
+        return read_status::parse;
+    }
+    if (std::memchr(text->data(), 0, text->size())) {
+        *why = "holds a NUL byte";
+        return read_status::parse;
+    }
+    return read_status::ok;
 }
 
-bool read_int(const cv::FileNode &n, int *v)
+// Read and parse `path` into *doc; on failure the status and the reason in err.
+mdq_board_status load_doc(const char *path, const char *what, mdq_yaml_doc *doc, char *err,
+                          size_t errlen)
 {
-    if (n.empty() || !(n.isInt() || n.isReal())) return false;
-    double d = static_cast<double>(n);
+    std::string text;
+    const char *why = "";
+    read_status r = read_text(path, &text, &why);
+    if (r == read_status::io)
+        return fail(MDQ_BOARD_E_IO, err, errlen, "%s: cannot open %s file", path, what);
+    if (r == read_status::parse)
+        return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: not a %s file (%s)", path, what, why);
+    char yerr[256];
+    if (mdq_yaml_parse(text.data(), text.size(), doc, yerr, sizeof yerr) != 0)
+        return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: not a valid %s file: %s", path, what,
+                    yerr);
+    return MDQ_BOARD_OK;
+}
+
+bool read_int(const mdq_yaml_entry *n, int *v)
+{
+    if (!n || n->kind != MDQ_YAML_SCALAR || n->quoted || !n->is_number) return false;
+    double d = n->number;
     if (!std::isfinite(d) || d != std::floor(d) || std::fabs(d) > 1e9) return false;
     *v = static_cast<int>(d);
     return true;
 }
 
-bool read_real(const cv::FileNode &n, double *v)
+bool read_real(const mdq_yaml_entry *n, double *v)
 {
-    if (n.empty() || !(n.isInt() || n.isReal())) return false;
-    *v = static_cast<double>(n);
+    if (!n || n->kind != MDQ_YAML_SCALAR || n->quoted || !n->is_number) return false;
+    *v = n->number;
     return std::isfinite(*v);
 }
 
-bool read_string(const cv::FileNode &n, std::string *s)
+// A string as OpenCV sees one: quoted, or a plain scalar that is not a number.
+bool read_string(const mdq_yaml_entry *n, std::string *s)
 {
-    if (n.empty() || !n.isString()) return false;
-    *s = static_cast<std::string>(n);
+    if (!n || n->kind != MDQ_YAML_SCALAR || (!n->quoted && n->is_number)) return false;
+    *s = n->text;
     return true;
 }
 
@@ -157,48 +208,47 @@ mdq_board_status mdq_board_load(const char *path, mdq_board *board, char *err, s
 {
     if (!path || !board) return fail(MDQ_BOARD_E_ARG, err, errlen, "board: NULL argument");
     try {
-        if (!readable(path))
-            return fail(MDQ_BOARD_E_IO, err, errlen, "%s: cannot open board file", path);
-        cv::FileStorage fs(path, cv::FileStorage::READ);
-        if (!fs.isOpened())
-            return fail(MDQ_BOARD_E_IO, err, errlen, "%s: cannot open board file", path);
-        cv::FileNode root = fs.root();
+        std::unique_ptr<mdq_yaml_doc> doc(new mdq_yaml_doc);
+        mdq_board_status st = load_doc(path, "board", doc.get(), err, errlen);
+        if (st != MDQ_BOARD_OK) return st;
+        const mdq_yaml_doc *root = doc.get();
         std::string type;
-        if (!read_string(root["target_type"], &type) || type != "aprilgrid")
+        if (!read_string(mdq_yaml_get(root, "target_type"), &type) || type != "aprilgrid")
             return fail(MDQ_BOARD_E_PARSE, err, errlen,
                         "%s: target_type must be aprilgrid", path);
         mdq_board b;
         std::memset(&b, 0, sizeof b);
-        if (!read_int(root["tagCols"], &b.cols) || b.cols < 1 || b.cols > MDQ_BOARD_MAX_SIDE)
+        if (!read_int(mdq_yaml_get(root, "tagCols"), &b.cols) || b.cols < 1 ||
+            b.cols > MDQ_BOARD_MAX_SIDE)
             return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: tagCols missing or not in 1..%d",
                         path, MDQ_BOARD_MAX_SIDE);
-        if (!read_int(root["tagRows"], &b.rows) || b.rows < 1 || b.rows > MDQ_BOARD_MAX_SIDE)
+        if (!read_int(mdq_yaml_get(root, "tagRows"), &b.rows) || b.rows < 1 ||
+            b.rows > MDQ_BOARD_MAX_SIDE)
             return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: tagRows missing or not in 1..%d",
                         path, MDQ_BOARD_MAX_SIDE);
-        if (!read_real(root["tagSize"], &b.tag_size) || !(b.tag_size > 0) || b.tag_size > 10)
+        if (!read_real(mdq_yaml_get(root, "tagSize"), &b.tag_size) || !(b.tag_size > 0) ||
+            b.tag_size > 10)
             return fail(MDQ_BOARD_E_PARSE, err, errlen,
                         "%s: tagSize missing or not in (0, 10] m", path);
-        if (!read_real(root["tagSpacing"], &b.tag_spacing) || b.tag_spacing < 0 ||
+        if (!read_real(mdq_yaml_get(root, "tagSpacing"), &b.tag_spacing) || b.tag_spacing < 0 ||
             b.tag_spacing > 10)
             return fail(MDQ_BOARD_E_PARSE, err, errlen,
                         "%s: tagSpacing missing or not in [0, 10]", path);
         b.first_id = 0;
-        if (!root["firstId"].empty() &&
-            (!read_int(root["firstId"], &b.first_id) || b.first_id < 0 || b.first_id > 1000000))
+        const mdq_yaml_entry *first = mdq_yaml_get(root, "firstId");
+        if (first && (!read_int(first, &b.first_id) || b.first_id < 0 || b.first_id > 1000000))
             return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: firstId not an id >= 0", path);
         std::string fam = "tag36h11";
-        if (!root["family"].empty() && !read_string(root["family"], &fam))
+        const mdq_yaml_entry *family = mdq_yaml_get(root, "family");
+        if (family && !read_string(family, &fam))
             return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: family not a string", path);
         if (fam.empty() || fam.size() >= MDQ_BOARD_FAMILY_LEN)
             return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: family name length", path);
         std::snprintf(b.family, sizeof b.family, "%s", fam.c_str());
         *board = b;
         return MDQ_BOARD_OK;
-    } catch (const cv::Exception &e) {
-        return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: not valid YAML (%s)", path,
-                    e.msg.c_str());
-    } catch (...) {
-        return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: not valid YAML", path);
+    } catch (...) { // std::bad_alloc
+        return fail(MDQ_BOARD_E_IO, err, errlen, "%s: out of memory reading the board", path);
     }
 }
 
@@ -207,20 +257,18 @@ mdq_board_status mdq_board_intrinsics_load(const char *path, mdq_intrinsics *K, 
 {
     if (!path || !K) return fail(MDQ_BOARD_E_ARG, err, errlen, "intrinsics: NULL argument");
     try {
-        if (!readable(path))
-            return fail(MDQ_BOARD_E_IO, err, errlen, "%s: cannot open intrinsics file", path);
-        cv::FileStorage fs(path, cv::FileStorage::READ);
-        if (!fs.isOpened())
-            return fail(MDQ_BOARD_E_IO, err, errlen, "%s: cannot open intrinsics file", path);
+        std::unique_ptr<mdq_yaml_doc> doc(new mdq_yaml_doc);
+        mdq_board_status st = load_doc(path, "intrinsics", doc.get(), err, errlen);
+        if (st != MDQ_BOARD_OK) return st;
+        const mdq_yaml_doc *root = doc.get();
         mdq_intrinsics k;
         std::memset(&k, 0, sizeof k);
-        cv::Mat M, D;
-        fs["camera_matrix"] >> M;
-        if (M.rows != 3 || M.cols != 3 || M.channels() != 1)
+        const mdq_yaml_entry *M = mdq_yaml_get(root, "camera_matrix");
+        if (!M || M->kind != MDQ_YAML_MATRIX || M->rows != 3 || M->cols != 3 || M->count != 9)
             return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: camera_matrix must be 3x3", path);
-        M.convertTo(M, CV_64F);
+        const double *mv = mdq_yaml_values(root, M);
         for (int i = 0; i < 9; i++) {
-            k.K[i] = M.at<double>(i / 3, i % 3);
+            k.K[i] = mv[i];
             if (!std::isfinite(k.K[i]))
                 return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: camera_matrix not finite", path);
         }
@@ -228,38 +276,42 @@ mdq_board_status mdq_board_intrinsics_load(const char *path, mdq_intrinsics *K, 
             k.K[8] != 1)
             return fail(MDQ_BOARD_E_PARSE, err, errlen,
                         "%s: camera_matrix is not [fx s cx; 0 fy cy; 0 0 1] with f > 0", path);
-        if (!fs["distortion_coefficients"].empty()) {
-            fs["distortion_coefficients"] >> D;
-            if (!D.empty()) {
-                if (D.channels() != 1 || (D.rows != 1 && D.cols != 1))
+        const mdq_yaml_entry *D = mdq_yaml_get(root, "distortion_coefficients");
+        if (D) {
+            if (D->kind != MDQ_YAML_MATRIX || D->rows > 14 || D->cols > 14 ||
+                D->rows * D->cols > 14 || D->count != D->rows * D->cols)
+                return fail(MDQ_BOARD_E_PARSE, err, errlen,
+                            "%s: distortion_coefficients must have 4, 5, 8, 12 or 14 values",
+                            path);
+            int n = D->count;
+            if (n > 0) {
+                if (D->rows != 1 && D->cols != 1)
                     return fail(MDQ_BOARD_E_PARSE, err, errlen,
                                 "%s: distortion_coefficients must be a vector", path);
-                D.convertTo(D, CV_64F);
-                int n = static_cast<int>(D.total());
                 if (n != 4 && n != 5 && n != 8 && n != 12 && n != 14)
                     return fail(MDQ_BOARD_E_PARSE, err, errlen,
                                 "%s: distortion_coefficients must have 4, 5, 8, 12 or 14 values",
                                 path);
+                const double *dv = mdq_yaml_values(root, D);
                 k.ndist = n;
                 for (int i = 0; i < n; i++) {
-                    k.dist[i] = D.at<double>(i);
+                    k.dist[i] = dv[i];
                     if (!std::isfinite(k.dist[i]))
                         return fail(MDQ_BOARD_E_PARSE, err, errlen,
                                     "%s: distortion_coefficients not finite", path);
                 }
             }
         }
-        if (!read_int(fs["image_width"], &k.width) || k.width <= 0 || k.width > 100000 ||
-            !read_int(fs["image_height"], &k.height) || k.height <= 0 || k.height > 100000)
+        if (!read_int(mdq_yaml_get(root, "image_width"), &k.width) || k.width <= 0 ||
+            k.width > 100000 || !read_int(mdq_yaml_get(root, "image_height"), &k.height) ||
+            k.height <= 0 || k.height > 100000)
             return fail(MDQ_BOARD_E_PARSE, err, errlen,
                         "%s: image_width / image_height missing or not positive", path);
         *K = k;
         return MDQ_BOARD_OK;
-    } catch (const cv::Exception &e) {
-        return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: not valid YAML (%s)", path,
-                    e.msg.c_str());
-    } catch (...) {
-        return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: not valid YAML", path);
+    } catch (...) { // std::bad_alloc
+        return fail(MDQ_BOARD_E_IO, err, errlen, "%s: out of memory reading the intrinsics",
+                    path);
     }
 }
 

@@ -29,6 +29,8 @@
  * INTRINSICS YAML: OpenCV FileStorage as calibrateCamera samples write it:
  *     camera_matrix (3x3), distortion_coefficients (1xN or Nx1, N in {0,4,5,8,12,14}),
  *     image_width, image_height (ints > 0).
+ Both files are read with miniyaml.h (a bounded parser of the flat subset above: top-level
+ * scalars and !!opencv-matrix nodes), not cv::FileStorage; anything outside it is E_PARSE.
  *
  * Poses: T_cam_board as q {w,x,y,z} (w >= 0) and t in METRES (board units).
  * Errors: every function returns an mdq_board_status and, when err != NULL, writes a

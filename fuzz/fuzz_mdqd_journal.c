@@ -1,0 +1,36 @@
+/* fuzz_mdqd_journal.c - the journal replay (mdqd_journal_open: LCM event log reader, wire
+   check, decode, mdqd_accept, torn-tail cut) on any file content, in a private directory. */
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "fuzz_common.h"
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
+{
+    static char dir[256], path[512];
+    static mdqd *d;
+    if (!dir[0]) {
+        const char *t = getenv("TMPDIR");
+        snprintf(dir, sizeof dir, "%s/mdq-fuzz-journal-%ld", t ? t : "/tmp", (long)getpid());
+        mkdir(dir, 0700);
+        snprintf(path, sizeof path, "%s/mdqd-journal.lcmlog", dir);
+        d = fuzz_daemon(MDQD_PAIR_SETTLE, 0);
+    }
+    if (size > 1 << 16) return 0;
+    FILE *f = fopen(path, "wb");
+    if (!f || (size && fwrite(data, 1, size, f) != size) || fclose(f) != 0) abort();
+    /* a fresh daemon state for each journal (the calibrations only; cheap) */
+    for (int k = 0; k < d->ncalib; k++) {
+        mdq_he_init(&d->calib[k].st, d->calib[k].setup);
+        d->calib[k].samples = 0;
+        d->calib[k].last_utime = INT64_MIN;
+        d->calib[k].have_ok = 0;
+    }
+    char err[1024];
+    if (mdqd_journal_open(d, dir, err, sizeof err) == 0) {
+        struct stat st;
+        if (stat(path, &st) != 0 || (st.st_mode & 0777) != 0600) abort();
+        mdqd_journal_close(d);
+    }
+    return 0;
+}

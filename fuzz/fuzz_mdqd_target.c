@@ -1,0 +1,16 @@
+/* fuzz_mdqd_target.c - MDQ_TARGET_POSE handler (mdqd_on_target) on raw bytes. */
+#include "fuzz_common.h"
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
+{
+    static mdqd *settle, *interp;
+    if (!settle) {
+        settle = fuzz_daemon(MDQD_PAIR_SETTLE, 1);
+        interp = fuzz_daemon(MDQD_PAIR_INTERPOLATE, 0);
+    }
+    if (size > 1 << 20) return 0;
+    mdqd_on_target(settle, data, (int)size);
+    mdqd_on_target(interp, data, (int)size);
+    if (interp->nqueue > MDQD_QUEUE / 2) mdqd_flush(interp);
+    return 0;
+}

@@ -1,0 +1,78 @@
+#!/bin/sh
+# The bad-input catalogue (docs/bad-inputs.md) for the command-line programs: each bad file
+# exits with its documented code and ONE line on stderr, and prints nothing on stdout.
+#   usage: test_badinput_cli.sh BIN_DIR EXAMPLES_DIR
+set -eu
+BIN=$(cd "$1" && pwd); EX=$(cd "$2" && pwd); T=$(mktemp -d); trap 'rm -rf "$T"' EXIT
+H="robot_x,robot_y,robot_z,robot_qw,robot_qx,robot_qy,robot_qz,cam_x,cam_y,cam_z,cam_qw,cam_qx,cam_qy,cam_qz"
+G1="600,0,400,1,0,0,0,10,20,500,1,0,0,0"
+G2="610,5,420,0.9950042,0.0998334,0,0,12,25,480,0.9950042,0,0.0998334,0"
+G3="590,-5,380,0.9950042,0,0,0.0998334,8,15,520,0.9800666,0.1986693,0,0"
+fails=0
+# expect NAME EXIT PATTERN CMD...: exit code, one stderr line matching PATTERN, empty stdout
+expect() {
+    name=$1 want=$2 pat=$3; shift 3
+    set +e; "$@" > "$T/out" 2> "$T/err"; rc=$?; set -e
+    lines=$(wc -l < "$T/err")
+    if [ "$rc" != "$want" ] || [ "$lines" != 1 ] || [ -s "$T/out" ] || ! grep -qE "$pat" "$T/err"; then
+        echo "FAIL $name: exit $rc (want $want), $lines stderr lines, stdout $(wc -c < "$T/out") bytes:"
+        cat "$T/err"; fails=$((fails + 1))
+    else
+        echo "ok   $name: $(cat "$T/err")"
+    fi
+}
+csv() { printf '%s\n' "$@" > "$T/in.csv"; }
+cal() { expect "$1" 1 "$2" "$BIN/mdq-calibrate" --input "$T/in.csv"; }
+
+: > "$T/in.csv";                     cal csv_empty "empty file"
+printf '\n# only a comment\n\n' > "$T/in.csv"; cal csv_blank_comment "empty file"
+csv "$H";                            cal csv_header_only "too few samples"
+csv "$H" "$G1" "$G2" "600,0,400,1,0";  cal csv_truncated_row ":4: .*fields"
+printf '%s\n%s\n%s' "$H" "$G1" "610,5,420,0.99" > "$T/in.csv"; cal csv_truncated_no_newline ":3: .*fields"
+csv "$H" "$G1" "$G2" "nan,0,400,1,0,0,0,10,20,500,1,0,0,0"; cal csv_nan ":4: .*not finite"
+csv "$H" "$G1" "inf,0,400,1,0,0,0,10,20,500,1,0,0,0";       cal csv_inf ":3: .*not finite"
+csv "$H" "$G1" "1e400,0,400,1,0,0,0,10,20,500,1,0,0,0";     cal csv_overflow ":3: .*overflows"
+csv "$H" "$G1" "$G2" "$G3" "1e300,0,400,1,0,0,0,10,20,500,1,0,0,0"; cal csv_huge ":5: sample rejected: .*NaN or Inf"
+csv "$H" "$G1" "600,0,400,0.5,0,0,0,10,20,500,1,0,0,0";     cal csv_not_unit ":3: robot pose: .*unit"
+csv "$H" "$G1" "600,0,400,0,0,0,0,10,20,500,1,0,0,0";       cal csv_zero_quaternion ":3: robot pose: .*"
+# a denormal is a number, not a parse error: the same outcome as the exact 0 it stands for
+csv "$H" "$G1" "$G2" "$G3"
+set +e; "$BIN/mdq-calibrate" --input "$T/in.csv" > "$T/zero.out" 2>&1; rc0=$?; set -e
+csv "$H" "$G1" "$G2" "590,-5,380,0.9950042,0,0,0.0998334,8,15,520,0.9800666,0.1986693,1e-310,4.9e-324"
+set +e; "$BIN/mdq-calibrate" --input "$T/in.csv" > "$T/denormal.out" 2>&1; rc1=$?; set -e
+if [ "$rc0" = "$rc1" ] && cmp -s "$T/zero.out" "$T/denormal.out"; then
+    echo "ok   csv_denormal: parsed as numbers, the same outcome as with 0 (exit $rc1)"
+else echo "FAIL csv_denormal: differs from the same rows with 0"; fails=$((fails + 1)); fi
+csv "$H" "$G1" "600,0,400,1,0,0,0,10,20,500,0.7,0,0,0";     cal csv_cam_not_unit ":3: camera pose: .*unit"
+csv "$H" "$G1" "$G1" "$G1" "$G1" "$G1";                     cal csv_duplicated_rows "degenerate"
+csv "$H" "$G1" "600,0,400,1,0,0,0,10,20,500,1,0,0,0x";      cal csv_trailing_text ":3: .*not a number"
+head -c 3000 /dev/urandom > "$T/in.csv" 2>/dev/null || true
+printf '\001\002\377' >> "$T/in.csv"
+set +e; "$BIN/mdq-calibrate" --input "$T/in.csv" > "$T/out" 2> "$T/err"; rc=$?; set -e
+if [ "$rc" = 1 ] && [ "$(wc -l < "$T/err")" = 1 ] && [ ! -s "$T/out" ]; then echo "ok   csv_binary_garbage: exit 1, one line"
+else echo "FAIL csv_binary_garbage: exit $rc"; cat "$T/err"; fails=$((fails + 1)); fi
+
+# mdqd: bad files it is given (config, intrinsics, board), a log that is empty or cut
+: > "$T/empty.yaml"
+expect mdqd_config_empty 2 "empty.yaml" "$BIN/mdqd" --config "$T/empty.yaml" --lcm-url memq://
+printf '%%YAML:1.0\n---\ncameras:\n  - name: ca_1\n    group: 1\n    intrinsics: %s\n    board: %s\n' \
+    "$T/empty.yaml" "$EX/sim_board.yaml" > "$T/cfg1.yaml"
+expect mdqd_intrinsics_empty 2 "empty.yaml" "$BIN/mdqd" --config "$T/cfg1.yaml" --lcm-url memq://
+head -c 60 "$EX/sim_board.yaml" > "$T/board_cut.yaml"
+printf '%%YAML:1.0\n---\ncameras:\n  - name: ca_1\n    group: 1\n    intrinsics: %s\n    board: %s\n' \
+    "$EX/sim_camera.yaml" "$T/board_cut.yaml" > "$T/cfg2.yaml"
+expect mdqd_board_truncated 2 "board_cut.yaml" "$BIN/mdqd" --config "$T/cfg2.yaml" --lcm-url memq://
+sed 's/rows: 1$/rows: 99999999/' "$EX/sim_camera.yaml" > "$T/cam_huge.yaml"
+printf '%%YAML:1.0\n---\ncameras:\n  - name: ca_1\n    group: 1\n    intrinsics: %s\n    board: %s\n' \
+    "$T/cam_huge.yaml" "$EX/sim_board.yaml" > "$T/cfg3.yaml"
+expect mdqd_intrinsics_huge_matrix 2 "distortion_coefficients" "$BIN/mdqd" --config "$T/cfg3.yaml" --lcm-url memq://
+: > "$T/empty.lcmlog"
+expect mdqd_log_empty 3 "not calibrated" "$BIN/mdqd" --camera ca_1:1:eye-to-hand --quiet \
+    --lcm-url "file://$T/empty.lcmlog"
+"$BIN/mdq-sim" --out "$T/sim.lcmlog" --truth "$T/truth.json" --board "$EX/sim_board.yaml" \
+    --intrinsics "$EX/sim_camera.yaml" --seed 4 --stations 4 2>/dev/null
+head -c 3001 "$T/sim.lcmlog" > "$T/cut.lcmlog"
+expect mdqd_log_truncated 3 "not calibrated" "$BIN/mdqd" --config "$EX/mdqd.yaml" --quiet \
+    --lcm-url "file://$T/cut.lcmlog"
+[ "$fails" = 0 ] || { echo "test_badinput_cli: $fails failed"; exit 1; }
+echo "test_badinput_cli: ok"
