@@ -1,16 +1,7 @@
 # mdqd: the LCM calibration daemon (issue 4). Paths relative to CMAKE_SOURCE_DIR.
 find_package(OpenCV REQUIRED COMPONENTS core calib3d)
 
-# tools/common/board.{h,cpp}: board model, intrinsics, board pose (mdq_board_*), C-callable;
-# shared by mdqd, mdq-sim and the image detector.
-if(NOT TARGET mdqboard)
-  add_library(mdqboard STATIC ${CMAKE_SOURCE_DIR}/tools/common/board.cpp
-                               ${CMAKE_SOURCE_DIR}/tools/common/miniyaml.c)
-  set_target_properties(mdqboard PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
-  target_include_directories(mdqboard PUBLIC ${CMAKE_SOURCE_DIR}/tools/common ${OpenCV_INCLUDE_DIRS})
-  target_link_libraries(mdqboard PUBLIC ${OpenCV_LIBS})
-  target_compile_options(mdqboard PRIVATE -Wall -Wextra -Werror)
-endif()
+# mdqboard (tools/common/board.cpp + miniyaml.c) is defined in tools/CMakeLists.txt.
 
 set(MDQD_DIR ${CMAKE_SOURCE_DIR}/drivers/mdqd)
 add_library(mdqd_core STATIC

@@ -3,16 +3,7 @@
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio calib3d)
 find_package(apriltag REQUIRED)
 
-# tools/common/board.cpp (owned by mdqd, issue 4): same definition and guard as
-# drivers/mdqd.cmake, which the glob includes after this file.
-if(NOT TARGET mdqboard)
-  add_library(mdqboard STATIC ${CMAKE_SOURCE_DIR}/tools/common/board.cpp
-                               ${CMAKE_SOURCE_DIR}/tools/common/miniyaml.c)
-  set_target_properties(mdqboard PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
-  target_include_directories(mdqboard PUBLIC ${CMAKE_SOURCE_DIR}/tools/common ${OpenCV_INCLUDE_DIRS})
-  target_link_libraries(mdqboard PUBLIC ${OpenCV_LIBS})
-  target_compile_options(mdqboard PRIVATE -Wall -Wextra -Werror)
-endif()
+# mdqboard (tools/common/board.cpp + miniyaml.c) is defined in tools/CMakeLists.txt.
 
 set(MDQ_VISION_WARNINGS -Wall -Wextra -Werror)
 
