@@ -20,7 +20,8 @@ add_custom_command(
   DEPENDS ${lcm_files}
   COMMENT "lcm-gen -c lcmtypes/*.lcm"
   VERBATIM)
-add_library(mdqlcm STATIC ${gen_srcs})
-target_include_directories(mdqlcm PUBLIC ${gen_dir} ${LCM_INCLUDE_DIR})
-target_link_libraries(mdqlcm PUBLIC ${LCM_LIBRARY})
+# plus fs100_msg.c: the one mapping of libmdq's FS100 conversion onto fs100_pose_t
+add_library(mdqlcm STATIC ${gen_srcs} ${CMAKE_CURRENT_SOURCE_DIR}/fs100_msg.c)
+target_include_directories(mdqlcm PUBLIC ${gen_dir} ${LCM_INCLUDE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(mdqlcm PUBLIC ${LCM_LIBRARY} mdq)
 set_target_properties(mdqlcm PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -125,6 +125,20 @@ static void random_quat(double q[4]) /* uniform on SO(3) (Shoemake) */
     q[3] = b * cos(u3);
 }
 
+/* q = q0 * (a rotation of deg degrees about a random axis) */
+static void turn(const double q0[4], double deg, double q[4])
+{
+    double ax[4], h = deg * PI / 360, r[4];
+    random_quat(ax);
+    double an = sqrt(ax[1] * ax[1] + ax[2] * ax[2] + ax[3] * ax[3]);
+    r[0] = cos(h);
+    for (int k = 1; k < 4; k++) r[k] = sin(h) * ax[k] / an;
+    q[0] = q0[0] * r[0] - q0[1] * r[1] - q0[2] * r[2] - q0[3] * r[3];
+    q[1] = q0[0] * r[1] + q0[1] * r[0] + q0[2] * r[3] - q0[3] * r[2];
+    q[2] = q0[0] * r[2] - q0[1] * r[3] + q0[2] * r[0] + q0[3] * r[1];
+    q[3] = q0[0] * r[3] + q0[1] * r[2] - q0[2] * r[1] + q0[3] * r[0];
+}
+
 static int parse7(const char *s, double v[7])
 {
     char *end;
@@ -179,28 +193,11 @@ int main(int argc, char **argv)
             double h = PI * (2 * uniform01() - 1) / 2; /* half of an angle in (-pi, pi) */
             q[0] = cos(h); q[1] = 0; q[2] = 0; q[3] = sin(h);
         } else if (max_angle > 0 && i > 0) {
-            /* the first station times a rotation of up to max_angle/2 about a random axis:
-               every relative rotation is then under max_angle */
-            double ax[4], h = max_angle / 2 * uniform01() * PI / 360, r[4];
-            random_quat(ax);
-            double an = sqrt(ax[1] * ax[1] + ax[2] * ax[2] + ax[3] * ax[3]);
-            r[0] = cos(h);
-            for (int k = 1; k < 4; k++) r[k] = sin(h) * ax[k] / an;
-            q[0] = q0[0] * r[0] - q0[1] * r[1] - q0[2] * r[2] - q0[3] * r[3];
-            q[1] = q0[0] * r[1] + q0[1] * r[0] + q0[2] * r[3] - q0[3] * r[2];
-            q[2] = q0[0] * r[2] - q0[1] * r[3] + q0[2] * r[0] + q0[3] * r[1];
-            q[3] = q0[0] * r[3] + q0[1] * r[2] - q0[2] * r[1] + q0[3] * r[0];
+            /* the first station turned by up to max_angle/2: every relative rotation is then
+               under max_angle */
+            turn(q0, max_angle / 2 * uniform01(), q);
         } else if (i == 1 || i == 2) {
-            /* first station times a rotation of 179.9 / 179.999 degrees about a random axis */
-            double ax[4], h = (i == 1 ? 179.9 : 179.999) * PI / 360, r[4];
-            random_quat(ax);
-            double an = sqrt(ax[1] * ax[1] + ax[2] * ax[2] + ax[3] * ax[3]);
-            r[0] = cos(h);
-            for (int k = 1; k < 4; k++) r[k] = sin(h) * ax[k] / an;
-            q[0] = q0[0] * r[0] - q0[1] * r[1] - q0[2] * r[2] - q0[3] * r[3];
-            q[1] = q0[0] * r[1] + q0[1] * r[0] + q0[2] * r[3] - q0[3] * r[2];
-            q[2] = q0[0] * r[2] - q0[1] * r[3] + q0[2] * r[0] + q0[3] * r[1];
-            q[3] = q0[0] * r[3] + q0[1] * r[2] - q0[2] * r[1] + q0[3] * r[0];
+            turn(q0, i == 1 ? 179.9 : 179.999, q); /* ~180 degrees from the first station */
         } else {
             random_quat(q);
         }

@@ -20,6 +20,7 @@
  */
 #include "mdq.h"
 #include "mdq_fs100_pose_t.h"
+#include "fs100_msg.h"
 #include "mdq_tag_detections_t.h"
 
 #include <lcm/eventlog.h>
@@ -163,23 +164,11 @@ static int merge(int K, const char *det_path, int group, const char *out)
     for (int64_t t = T0_US; t <= t_end; t += ROBOT_DT_US) {
         double dq[8];
         robot_at(t, dq);
-        mdq_fs100_pose p;
-        if (mdq_fs100_from_dq(dq, &p) != MDQ_OK) {
+        mdq_fs100_pose_t m;
+        if (mdq_fs100_msg_from_dq(dq, t, group, 16, -1, &m) != MDQ_OK) {
             fprintf(stderr, "make_station_log: robot pose out of FS100 range\n");
             return 1;
         }
-        mdq_fs100_pose_t m;
-        memset(&m, 0, sizeof m);
-        m.utime = t;
-        m.group = (int16_t)group;
-        m.frame = 16;
-        m.x_um = p.x_um;
-        m.y_um = p.y_um;
-        m.z_um = p.z_um;
-        m.rx_e4deg = p.rx_e4deg;
-        m.ry_e4deg = p.ry_e4deg;
-        m.rz_e4deg = p.rz_e4deg;
-        m.running = -1;
         int n = mdq_fs100_pose_t_encoded_size(&m);
         void *buf = malloc((size_t)n);
         if (!buf || mdq_fs100_pose_t_encode(buf, 0, n, &m) < 0 ||

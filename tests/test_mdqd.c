@@ -14,6 +14,7 @@
 
 #include <mdq_calibration_t.h>
 #include <mdq_fs100_pose_t.h>
+#include "fs100_msg.h"
 #include <mdq_status_t.h>
 #include <mdq_tag_detections_t.h>
 #include <mdq_target_pose_t.h>
@@ -90,20 +91,8 @@ static void pump(fixture *f)
 
 static void send_pose(fixture *f, int64_t t, int group, const double ee[8], int frame)
 {
-    mdq_fs100_pose p;
-    assert_int_equal(mdq_fs100_from_dq(ee, &p), MDQ_OK);
     mdq_fs100_pose_t m;
-    memset(&m, 0, sizeof m);
-    m.utime = t;
-    m.group = (int16_t)group;
-    m.frame = frame;
-    m.x_um = p.x_um;
-    m.y_um = p.y_um;
-    m.z_um = p.z_um;
-    m.rx_e4deg = p.rx_e4deg;
-    m.ry_e4deg = p.ry_e4deg;
-    m.rz_e4deg = p.rz_e4deg;
-    m.running = -1;
+    assert_int_equal(mdq_fs100_msg_from_dq(ee, t, group, frame, -1, &m), MDQ_OK);
     mdq_fs100_pose_t_publish(f->lcm, "FS100_POSE", &m);
 }
 

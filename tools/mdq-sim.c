@@ -25,6 +25,7 @@
 #include <lcm/eventlog.h>
 
 #include <mdq_fs100_pose_t.h>
+#include "fs100_msg.h"
 #include <mdq_tag_detections_t.h>
 
 #include "board.h"
@@ -234,20 +235,10 @@ static int cmp_event(const void *a, const void *b)
 
 static int emit_robot(int64_t t_recv, int group, const double reported[8], int running, int with_running)
 {
-    mdq_fs100_pose p;
-    if (mdq_fs100_from_dq(reported, &p) != MDQ_OK) return -1;
     mdq_fs100_pose_t m;
-    memset(&m, 0, sizeof m);
-    m.utime = t_recv;
-    m.group = (int16_t)group;
-    m.frame = 16;
-    m.x_um = p.x_um;
-    m.y_um = p.y_um;
-    m.z_um = p.z_um;
-    m.rx_e4deg = p.rx_e4deg;
-    m.ry_e4deg = p.ry_e4deg;
-    m.rz_e4deg = p.rz_e4deg;
-    m.running = (int8_t)(with_running ? running : -1);
+    if (mdq_fs100_msg_from_dq(reported, t_recv, group, 16, with_running ? running : -1, &m) !=
+        MDQ_OK)
+        return -1;
     int n = mdq_fs100_pose_t_encoded_size(&m);
     unsigned char *buf = malloc((size_t)n);
     if (!buf || mdq_fs100_pose_t_encode(buf, 0, n, &m) < 0) return -1;
