@@ -270,7 +270,7 @@ int mdqd_replay_log(mdqd *d, const char *path, double speed, volatile sig_atomic
     FILE *log = fopen(path, "rb");
     unsigned char *data = malloc(MDQD_MAX_MESSAGE);
     if (!log || !data) {
-        snprintf(err, errlen, "%s: cannot open log", path);
+        snprintf(err, errlen, "%s: %s", path, log ? "out of memory" : "cannot open log");
         if (log) fclose(log);
         free(data);
         return -1;

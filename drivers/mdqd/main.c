@@ -221,8 +221,8 @@ int main(int argc, char **argv)
         }
     }
 
-    const char *url = cfg.lcm_url[0] ? cfg.lcm_url : NULL;
-    int is_file = url && !strncmp(url, "file://", 7);
+    const char *url = cfg.lcm_url; /* never empty: the default was filled in above */
+    int is_file = !strncmp(url, "file://", 7);
     char path[MDQD_URL_LEN] = "";
     double speed = 0.0;
     if (is_file) { /* replayed in-process, as fast as it can (mdqd_replay_log) */
@@ -243,11 +243,11 @@ int main(int argc, char **argv)
     }
     lcm_t *in = is_file ? NULL : lcm_create(url);
     if (!is_file && !in) {
-        fprintf(stderr, "mdqd: cannot open LCM %s\n", url ? url : "(default)");
+        fprintf(stderr, "mdqd: cannot open LCM %s\n", url);
         return 1;
     }
     lcm_t *pub = NULL, *own_pub = NULL;
-    if (cfg.publish_url[0] && !(url && !strcmp(cfg.publish_url, url) && !is_file)) {
+    if (cfg.publish_url[0] && !(!strcmp(cfg.publish_url, url) && !is_file)) {
         pub = own_pub = lcm_create(cfg.publish_url);
         if (!pub) {
             fprintf(stderr, "mdqd: cannot open LCM %s for publishing\n", cfg.publish_url);
@@ -277,14 +277,13 @@ int main(int argc, char **argv)
     signal(SIGPIPE, SIG_IGN);
 
     int failed = 0;
+    next_status = mdqd_wall_us();
     if (is_file) {
-        next_status = mdqd_wall_us();
         if (mdqd_replay_log(d, path, speed, &stop_flag, status_tick, NULL, err, sizeof err) != 0) {
             fprintf(stderr, "mdqd: %s\n", err);
             return 2;
         }
     } else {
-        next_status = mdqd_wall_us();
         while (!stop_flag) {
             if (lcm_handle_timeout(in, 100) < 0) {
                 if (stop_flag) break; /* interrupted by SIGINT / SIGTERM */
