@@ -604,7 +604,7 @@ int main(int argc, char **argv)
     fprintf(stderr, "opencv protocol done at %.1f s\n", now_s() - t_start);
 
     // ------------------------------------------------------------ speed --
-    struct Speed { int n; double cf_total, ref_total, ref_solve, cv[5], ml; };
+    struct Speed { int n; double cf_total, ref_total, ref_solve, diag, cv[5], ml; };
     std::vector<Speed> speed;
     double ns_add_he, ns_add_ref, us_solve_cf, us_solve_paper;
     {
@@ -651,6 +651,8 @@ int main(int argc, char **argv)
                 mdq_refine_solve(&b, nullptr, &res, g_detail.data());
             });
             s.ref_solve = time_per([&] { mdq_refine_solve(&b, nullptr, &res, g_detail.data()); });
+            mdq_diagnosis dg;
+            s.diag = time_per([&] { mdq_he_diagnose(&b, &dg); });
             CvIn in = cv_inputs(dn);
             for (int k = 0; k < 5; k++) s.cv[k] = time_per([&] { run_cv(in, k); });
             s.ml = time_per([&] { run_ml(dn, in); }, 0.2, 1);
@@ -778,6 +780,8 @@ int main(int argc, char **argv)
     if (s20 && s100) {
         md << fmt("| <= 1 ms refined solve at N = 100 | %.3f ms (solve), %.3f ms (adds + solve) | %s |\n",
                   s100->ref_solve * 1e3, s100->ref_total * 1e3, yes(s100->ref_total <= 1e-3));
+        md << fmt("| convention check (`mdq_he_diagnose`) <= 3x the refined solve at N = 100 | %.3f ms = %.2fx the refined solve | %s |\n",
+                  s100->diag * 1e3, s100->diag / s100->ref_solve, yes(s100->diag <= 3 * s100->ref_solve));
         md << fmt("| closed form >= 100x faster than OpenCV Park at N = 20 | %.1fx (N adds + solve vs one calibrateHandEye call) | %s |\n",
                   s20->cv[1] / s20->cf_total, yes(s20->cv[1] / s20->cf_total >= 100));
         md << fmt("| refined >= 10x faster than OpenCV Park at N = 20 | %.1fx (N adds + solve) | %s |\n",
@@ -831,10 +835,10 @@ int main(int argc, char **argv)
               sizeof(mdq_he_state), sizeof(mdq_refine_sample), sizeof(mdq_refine_buffer), sizeof(mdq_refine_detail))
        << "Same inputs for every method (eye-to-hand, noise 0.005 rad / 0.5 mm, spread 1 rad). mdq times include "
           "adding the N samples; OpenCV times are one `calibrateHandEye` call on prepared `cv::Mat` vectors.\n\n"
-          "| N | mdq closed form (us) | mdq refined (ms) | refined solve only (ms) | Tsai (us) | Park (us) | Horaud (us) | Andreff (us) | Daniilidis (us) | ML ref (ms) |\n|---|---|---|---|---|---|---|---|---|---|\n";
+          "| N | mdq closed form (us) | mdq refined (ms) | refined solve only (ms) | convention check (ms) | Tsai (us) | Park (us) | Horaud (us) | Andreff (us) | Daniilidis (us) | ML ref (ms) |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const Speed &s : speed)
-        md << fmt("| %d | %.2f | %.3f | %.3f | %.1f | %.1f | %.1f | %.1f | %.1f | %.2f |\n", s.n, s.cf_total * 1e6,
-                  s.ref_total * 1e3, s.ref_solve * 1e3, s.cv[0] * 1e6, s.cv[1] * 1e6, s.cv[2] * 1e6, s.cv[3] * 1e6,
+        md << fmt("| %d | %.2f | %.3f | %.3f | %.3f | %.1f | %.1f | %.1f | %.1f | %.1f | %.2f |\n", s.n, s.cf_total * 1e6,
+                  s.ref_total * 1e3, s.ref_solve * 1e3, s.diag * 1e3, s.cv[0] * 1e6, s.cv[1] * 1e6, s.cv[2] * 1e6, s.cv[3] * 1e6,
                   s.cv[4] * 1e6, s.ml * 1e3);
     md << "\nSpeed-up of mdq over each OpenCV method (OpenCV time / mdq time):\n\n"
           "| N | mdq | Tsai | Park | Horaud | Andreff | Daniilidis |\n|---|---|---|---|---|---|---|\n";

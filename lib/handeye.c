@@ -13,6 +13,14 @@
 /* Degeneracy: l1 <= DEGEN_REL * l3, or l1 <= DEGEN_GAP * l0 (see mdq_he_solve). */
 #define DEGEN_REL 1e-12
 #define DEGEN_GAP 4.0
+/* The provisional rotation votes only when l1 >= PROV_GAP * l0 (its error is then about
+   sqrt(l0 / l1) <~ 0.1 rad, far from flipping a vote of +-1 below SIGN_PROV; with the
+   solve's DEGEN_GAP, small noisy motions voted half turns wrongly). */
+#ifndef PROV_GAP
+#define PROV_GAP 100.0
+#endif
+/* Rotation scatter (rad^2) below which the robot counts as not rotating at all. */
+#define NO_ROTATION (MDQ_EPS * MDQ_EPS)
 
 /* ------------------------------------------------------------ 4x4 blocks -- */
 
@@ -32,7 +40,8 @@ static void gram4(const double *a, double *c) /* c = a^T a, symmetric: upper hal
         for (int k = r; k < 4; k++) {
             double v = a[r] * a[k] + a[4 + r] * a[4 + k] + a[8 + r] * a[8 + k] +
                        a[12 + r] * a[12 + k];
-            c[4 * r + k] = c[4 * k + r] = v;
+            c[4 * r + k] = v;   /* two statements: for r == k one would write the same */
+            c[4 * k + r] = v;   /* element twice unsequenced (undefined; GCC -O1 drops it) */
         }
 }
 
@@ -201,7 +210,58 @@ mdq_status mdq_he_init(mdq_he_state *st, mdq_setup setup)
     if (setup != MDQ_EYE_TO_HAND && setup != MDQ_EYE_IN_HAND) return MDQ_E_RANGE;
     memset(st, 0, sizeof *st);
     st->setup = setup;
+    st->motion.far_dot = st->motion.min_dot = st->motion.min_w = 1.0;
     return MDQ_OK;
+}
+
+static double dot4(const double *a, const double *b)
+{
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3];
+}
+
+/* Motion statistics of an accepted sample: its robot rotation relative to the first one,
+   r = ref* e (sign-invariant terms only; small spreads keep their precision). */
+static void stats_sample(mdq_he_motion_stats *o, const double e[8], const double c[8])
+{
+    double r[4], *qq = o->qq;
+    if (o->n_samples == 0) memcpy(o->ref, e, sizeof o->ref);
+    const double *f = o->ref;
+    r[0] = f[0] * e[0] + f[1] * e[1] + f[2] * e[2] + f[3] * e[3];
+    r[1] = f[0] * e[1] - f[1] * e[0] - f[2] * e[3] + f[3] * e[2];
+    r[2] = f[0] * e[2] + f[1] * e[3] - f[2] * e[0] - f[3] * e[1];
+    r[3] = f[0] * e[3] - f[1] * e[2] + f[2] * e[1] - f[3] * e[0];
+    qq[0] += r[0] * r[0];     /* upper half of sum r r^T */
+    qq[1] += r[0] * r[1];
+    qq[2] += r[0] * r[2];
+    qq[3] += r[0] * r[3];
+    qq[5] += r[1] * r[1];
+    qq[6] += r[1] * r[2];
+    qq[7] += r[1] * r[3];
+    qq[10] += r[2] * r[2];
+    qq[11] += r[2] * r[3];
+    qq[15] += r[3] * r[3];
+    if (o->n_samples == 0) {
+        memcpy(o->far, r, sizeof o->far);
+    } else {                  /* |r.(1,0,0,0)| = |e.ref|, |r.far| = |e.(ref far)| */
+        double d0 = fabs(r[0]), d1 = fabs(dot4(r, o->far)), d = d0 < d1 ? d0 : d1;
+        if (d < o->min_dot) o->min_dot = d;
+        if (d0 < o->far_dot) {
+            o->far_dot = d0;
+            memcpy(o->far, r, sizeof o->far);
+        }
+    }
+    o->n_samples++;
+    o->t2 += 4.0 * (dot4(e + 4, e + 4) + dot4(c + 4, c + 4));   /* |t|^2 = 4 |D|^2 */
+}
+
+/* Motion statistics of an accepted motion: the robot motion a's rotation. */
+static void stats_motion(mdq_he_motion_stats *o, const double a[8], const double b[8])
+{
+    for (int r = 0; r < 3; r++)
+        for (int k = 0; k < 3; k++) o->vv[3 * r + k] += a[1 + r] * a[1 + k];
+    if (fabs(a[0]) < o->min_w) o->min_w = fabs(a[0]);
+    o->n_motions++;
+    o->t2 += 4.0 * (dot4(a + 4, a + 4) + dot4(b + 4, b + 4));
 }
 
 /* Chan/Welford merge of n2 samples with mean m2 (32) and scatter s2 (64, NULL = 0) into g,
@@ -270,7 +330,7 @@ static int provisional_q(const mdq_he_state *st, double q[4])
         for (int k = 0; k < 4; k++) k11[4 * r + k] = n[8 * (r + 4) + k + 4];
     if (mdq_eig_sym(k11, 4, l, v) != MDQ_OK) return 0;
     double l0 = l[0] > 0.0 ? l[0] : 0.0;
-    if (!(l[3] > 0.0) || l[1] <= DEGEN_REL * l[3] || l[1] <= DEGEN_GAP * l0) return 0;
+    if (!(l[3] > 0.0) || l[1] <= DEGEN_REL * l[3] || l[1] <= PROV_GAP * l0) return 0;
     for (int i = 0; i < 4; i++) q[i] = v[4 * i];
     return 1;
 }
@@ -371,8 +431,12 @@ mdq_status mdq_he_add_sample(mdq_he_state *st, const double T_robot_ee[8],
     if (!st || !T_robot_ee || !T_cam_target) return MDQ_E_NULL;
     if ((s = clean(T_robot_ee, e)) != MDQ_OK || (s = clean(T_cam_target, c)) != MDQ_OK) return s;
     sample_m(st->setup, e, c, m);
-    if (!place(st, m))
-        return hold(st, 0, e, c) ? MDQ_OK : MDQ_E_SIGN_AMBIGUOUS;
+    if (!place(st, m)) {
+        if (!hold(st, 0, e, c)) return MDQ_E_SIGN_AMBIGUOUS;
+        stats_sample(&st->motion, e, c);
+        return MDQ_OK;
+    }
+    stats_sample(&st->motion, e, c);
     retry_pending(st);
     return MDQ_OK;
 }
@@ -387,11 +451,15 @@ mdq_status mdq_he_add_motion(mdq_he_state *st, const double A[8], const double B
     double q[4];
     if (fabs(ev) < SIGN_MIN) {  /* near a half turn: ask the rotation decided so far */
         ev = provisional_q(st, q) ? motion_vote(a, b, q) : 0.0;
-        if (fabs(ev) < SIGN_PROV)
-            return hold(st, 1, a, b) ? MDQ_OK : MDQ_E_SIGN_AMBIGUOUS;
+        if (fabs(ev) < SIGN_PROV) {
+            if (!hold(st, 1, a, b)) return MDQ_E_SIGN_AMBIGUOUS;
+            stats_motion(&st->motion, a, b);
+            return MDQ_OK;
+        }
     }
     if (ev < 0.0) neg8(b, b);
     accumulate_motion(st, a, b);
+    stats_motion(&st->motion, a, b);
     retry_pending(st);
     return MDQ_OK;
 }
@@ -523,54 +591,241 @@ static mdq_status gn_step(const blocks *b, double w2, const double x[8], double 
     return mdq_dq_normalize(y, out);
 }
 
-/* l0 / l3 of the decided T11'T11: 0 for a sign-consistent exact system. */
-static double fit(const mdq_he_state *st)
+/* ------------------------------------------------ solve-time sign choice -- */
+
+/* The undecided inputs are "items": item 0 the side group when it is non-empty, then each
+   pending input in order. Bit k of a mask flips item k (side: -mean; sample: -M; motion:
+   -B). The normal matrix of a choice is built from sums, without copying the state: with
+   the shift c = Mbar_main and nu_g = the signed mean of group g (main, side, each pending
+   sample), the all-pairs scatter is
+       sum_g W_g + sum_g n_g D(nu_g - c) - n D(nubar - c),   D(d) = ntn of [[d0, 0], [d1, d0]],
+   times n (Chan's merge, the same matrix the accumulator would hold after merging). */
+static int item_bit(const mdq_he_state *st, unsigned mask, int k) /* pending k flipped? */
 {
-    double n[64], k11[16], l[4], v[16];
-    mdq_he_normal(st, n, NULL);
-    for (int r = 0; r < 4; r++)
-        for (int k = 0; k < 4; k++) k11[4 * r + k] = n[8 * (r + 4) + k + 4];
-    if (mdq_eig_sym(k11, 4, l, v) != MDQ_OK || !(l[3] > 0.0)) return HUGE_VAL;
-    return l[0] / l[3];
+    return (int)((mask >> (k + (st->side.n > 0 ? 1 : 0))) & 1u);
 }
 
-/* Decide every remaining sign by fit: the side group, then each pending input. */
-static void resolve_all(mdq_he_state *st)
+static int64_t choice_normal(const mdq_he_state *st, unsigned mask, double N[64])
 {
-    mdq_he_state plus, minus;
-    if (st->side.n > 0) {
-        plus = minus = *st;
-        merge(&plus.main, st->side.n, st->side.mean, st->side.scatter, 1.0);
-        merge(&minus.main, st->side.n, st->side.mean, st->side.scatter, -1.0);
-        *st = fit(&minus) < fit(&plus) ? minus : plus;
-        memset(&st->side, 0, sizeof st->side);
+    const mdq_he_group *mg = &st->main, *sg = &st->side;
+    double ss = sg->n > 0 && (mask & 1u) ? -1.0 : 1.0;
+    double sum[32] = {0}, d[32], w[64];
+    int64_t ns = mg->n + sg->n, nm = st->n_motions;
+    memcpy(N, st->motion_ntn, sizeof w);
+    for (int i = 0; i < 64; i++) w[i] = mg->scatter[i] + sg->scatter[i];
+    if (sg->n > 0) {
+        for (int i = 0; i < 32; i++) d[i] = ss * sg->mean[i] - mg->mean[i];
+        add_ntn(w, d, d + 16, (double)sg->n);
+        for (int i = 0; i < 32; i++) sum[i] += (double)sg->n * d[i];
     }
-    int held = st->n_pending;
-    st->n_pending = 0;
-    for (int k = 0; k < held; k++) {
-        double *a = st->pending[k].a, *b = st->pending[k].b, nb[8], m[32];
-        plus = minus = *st;
+    for (int k = 0; k < st->n_pending; k++) {
+        const double *a = st->pending[k].a, *b = st->pending[k].b;
+        double sgn = item_bit(st, mask, k) ? -1.0 : 1.0, m[32], q11[16], q21[16], nb8[8];
         if (st->pending[k].is_motion) {
-            neg8(b, nb);
-            accumulate_motion(&plus, a, b);
-            accumulate_motion(&minus, a, nb);
+            for (int i = 0; i < 8; i++) nb8[i] = sgn * b[i];
+            motion_blocks(a, nb8, q11, q21);
+            add_ntn(N, q11, q21, 1.0);
+            nm++;
         } else {
             sample_m(st->setup, a, b, m);
-            add_to(&plus.main, m, 1.0);
-            add_to(&minus.main, m, -1.0);
+            for (int i = 0; i < 32; i++) d[i] = sgn * m[i] - mg->mean[i];
+            add_ntn(w, d, d + 16, 1.0);
+            for (int i = 0; i < 32; i++) sum[i] += d[i];
+            ns++;
         }
-        *st = fit(&minus) < fit(&plus) ? minus : plus;
+    }
+    if (ns > 0) {
+        for (int i = 0; i < 32; i++) d[i] = sum[i] / (double)ns;
+        add_ntn(w, d, d + 16, -(double)ns);
+        for (int i = 0; i < 64; i++) N[i] += (double)ns * w[i];
+    }
+    return nm + ns * (ns - 1) / 2;
+}
+
+/* Misfit of a choice: the two-stage solution's rotation rows plus its translation rows over
+   L2 (a sign-independent squared length: the mean |t|^2 of the input poses), per block. */
+static double misfit(const double N[64], int64_t nb, double L2)
+{
+    blocks b;
+    double x[8], l[4], re, du;
+    split(N, &b);
+    if (nb < 1 || two_stage(&b, x, l) != MDQ_OK) return HUGE_VAL;
+    row_norms(&b, x, &re, &du);
+    double f = (re + du / L2) / (double)nb;
+    return isfinite(f) ? f : HUGE_VAL;
+}
+
+#define RATIO_CAP 1e12   /* sign_fit_ratio is reported up to this */
+
+/* Every combination of the undecided signs, scored by misfit: the best and the runner-up
+   masks and runner-up / best. */
+static void choose_signs(const mdq_he_state *st, unsigned *best, unsigned *second,
+                         double *ratio)
+{
+    const mdq_he_motion_stats *o = &st->motion;
+    int items = st->n_pending + (st->side.n > 0 ? 1 : 0);
+    double n_poses = 2.0 * (double)(o->n_samples + o->n_motions);
+    double L2 = n_poses > 0.0 ? o->t2 / n_poses : 0.0;
+    if (!(L2 > 0.0) || !isfinite(L2)) L2 = 1.0;
+    double N[64];
+    double f1 = misfit(N, choice_normal(st, 0u, N), L2);
+    double f2 = misfit(N, choice_normal(st, 1u, N), L2);
+    *best = 0u;
+    *second = 1u;
+    if (f2 < f1) {
+        double t = f1; f1 = f2; f2 = t;
+        *best = 1u;
+        *second = 0u;
+    }
+    for (unsigned mask = 2u; mask < (1u << items); mask++) {
+        double f = misfit(N, choice_normal(st, mask, N), L2);
+        if (f < f1) {
+            f2 = f1;
+            *second = *best;
+            f1 = f;
+            *best = mask;
+        } else if (f < f2) {
+            f2 = f;
+            *second = mask;
+        }
+    }
+    if (!(f1 < HUGE_VAL))
+        *ratio = 1.0;
+    else if (!(f1 > 0.0))
+        *ratio = f2 > 0.0 ? RATIO_CAP : 1.0;
+    else
+        *ratio = fmin(f2 / f1, RATIO_CAP);
+}
+
+/* ------------------------------------------------------ observability -- */
+
+/* Eigenvalues of a symmetric 3x3, ascending (closed form, trigonometric). */
+static void eig3_values(const double A[9], double e[3])
+{
+    double p1 = A[1] * A[1] + A[2] * A[2] + A[5] * A[5];
+    double q = (A[0] + A[4] + A[8]) / 3.0;
+    double a = A[0] - q, b = A[4] - q, c = A[8] - q;
+    double p = sqrt((a * a + b * b + c * c + 2.0 * p1) / 6.0);
+    if (!(p > 0.0)) {
+        e[0] = e[1] = e[2] = q;
+        return;
+    }
+    double r = (a * (b * c - A[5] * A[5]) - A[1] * (A[1] * c - A[5] * A[2]) +
+                A[2] * (A[1] * A[5] - b * A[2])) / (2.0 * p * p * p);
+    double phi = acos(r < -1.0 ? -1.0 : (r > 1.0 ? 1.0 : r)) / 3.0;
+    e[2] = q + 2.0 * p * cos(phi);
+    e[0] = q + 2.0 * p * cos(phi + 2.0943951023931957);   /* + 2 pi / 3 */
+    e[1] = 3.0 * q - e[0] - e[2];
+    if (e[1] < e[0]) { double t = e[0]; e[0] = e[1]; e[1] = t; }
+    if (e[2] < e[1]) { double t = e[1]; e[1] = e[2]; e[2] = t; }
+    if (e[1] < 0.01 * e[2]) {
+        /* acos near +-1 leaves the two small ones only ~sqrt(eps) p accurate (both 0 for
+           rotations about one axis); with the isolated e2 accurate, take them from
+           e0 + e1 = trace - e2 and e0 e1 = det / e2 (clamped >= 0): e1 <= trace - e2. */
+        double sum = 3.0 * q - e[2];
+        double det = A[0] * (A[4] * A[8] - A[5] * A[5]) - A[1] * (A[1] * A[8] - A[5] * A[2]) +
+                     A[2] * (A[1] * A[5] - A[4] * A[2]);
+        double prod = det > 0.0 ? det / e[2] : 0.0, disc = 0.25 * sum * sum - prod;
+        e[1] = 0.5 * sum + (disc > 0.0 ? sqrt(disc) : 0.0);
+        e[0] = sum - e[1];
     }
 }
 
-static mdq_status solve_core(const mdq_he_state *st, const mdq_he_options *opt,
-                             mdq_he_result *res)
+/* The refinement's motion checks from the O(1) statistics (mdq.h, mdq_he_result). S is the
+   3x3 robot-frame rotation scatter: for samples 4 P^T (sum r r^T) P, the columns of P the
+   robot-frame tangent directions at the chordal mean (in the first sample's frame, where
+   r lives); for motions 2 sum v v^T; over the number of inputs. */
+static void observe(const mdq_he_state *st, mdq_he_result *res, double S[9])
 {
-    double n[64], x[8], l[4];
-    int64_t nb;
+    const mdq_he_motion_stats *o = &st->motion;
+    double e[3], mx = 0.0;
+    int64_t cnt = o->n_samples + o->n_motions;
+    memset(S, 0, 9 * sizeof *S);
+    if (o->n_samples > 0) {
+        double Q[16], rm[4], P[12], QP[12], u[3][3];
+        const double *f = o->ref;
+        for (int r = 0; r < 4; r++)         /* qq holds the upper triangle */
+            for (int k = 0; k < 4; k++)
+                Q[4 * r + k] = r <= k ? o->qq[4 * r + k] : o->qq[4 * k + r];
+        /* chordal mean rm: two power steps from the first sample (r = 1), staying in the
+           span of the samples */
+        for (int r = 0; r < 4; r++)
+            rm[r] = Q[4 * r] * Q[0] + Q[4 * r + 1] * Q[4] + Q[4 * r + 2] * Q[8] +
+                    Q[4 * r + 3] * Q[12];
+        double nn = 1.0 / sqrt(dot4(rm, rm));
+        for (int r = 0; r < 4; r++) rm[r] *= nn;
+        /* robot axis e_k in the first sample's frame: u_k = R_ref^T e_k = row k of R_ref */
+        u[0][0] = 1.0 - 2.0 * (f[2] * f[2] + f[3] * f[3]);
+        u[0][1] = 2.0 * (f[1] * f[2] - f[0] * f[3]);
+        u[0][2] = 2.0 * (f[1] * f[3] + f[0] * f[2]);
+        u[1][0] = 2.0 * (f[1] * f[2] + f[0] * f[3]);
+        u[1][1] = 1.0 - 2.0 * (f[1] * f[1] + f[3] * f[3]);
+        u[1][2] = 2.0 * (f[2] * f[3] - f[0] * f[1]);
+        u[2][0] = 2.0 * (f[1] * f[3] - f[0] * f[2]);
+        u[2][1] = 2.0 * (f[2] * f[3] + f[0] * f[1]);
+        u[2][2] = 1.0 - 2.0 * (f[1] * f[1] + f[2] * f[2]);
+        for (int k = 0; k < 3; k++) {          /* column k of P: u_k * rm (u_k pure) */
+            const double *v = u[k];
+            P[k] = -v[0] * rm[1] - v[1] * rm[2] - v[2] * rm[3];
+            P[3 + k] = v[0] * rm[0] + v[1] * rm[3] - v[2] * rm[2];
+            P[6 + k] = -v[0] * rm[3] + v[1] * rm[0] + v[2] * rm[1];
+            P[9 + k] = v[0] * rm[2] - v[1] * rm[1] + v[2] * rm[0];
+        }
+        for (int r = 0; r < 4; r++)
+            for (int k = 0; k < 3; k++)
+                QP[3 * r + k] = Q[4 * r] * P[k] + Q[4 * r + 1] * P[3 + k] +
+                                Q[4 * r + 2] * P[6 + k] + Q[4 * r + 3] * P[9 + k];
+        for (int r = 0; r < 3; r++)
+            for (int k = r; k < 3; k++) {
+                S[3 * r + k] = 4.0 * (P[r] * QP[k] + P[3 + r] * QP[3 + k] +
+                                      P[6 + r] * QP[6 + k] + P[9 + r] * QP[9 + k]);
+                S[3 * k + r] = S[3 * r + k];   /* separate: r == k is one element */
+            }
+        mx = 2.0 * acos(o->min_dot < 1.0 ? o->min_dot : 1.0);
+    }
+    if (o->n_motions > 0) {
+        for (int i = 0; i < 9; i++) S[i] += 2.0 * o->vv[i];
+        double m = 2.0 * acos(o->min_w < 1.0 ? o->min_w : 1.0);
+        if (m > mx) mx = m;
+    }
+    double inv_cnt = cnt > 0 ? 1.0 / (double)cnt : 1.0;
+    for (int i = 0; i < 9; i++) S[i] *= inv_cnt;
+    eig3_values(S, e);
+    for (int k = 0; k < 3; k++) res->rotation_spread_rad[k] = e[k] > 0.0 ? sqrt(e[k]) : 0.0;
+    res->max_relative_rotation_rad = mx;
+    res->observability = MDQ_REFINE_OBSERVABLE;
+    res->message = "observable";
+    if (!(e[2] > NO_ROTATION) || e[1] <= DEGEN_REL * e[2]) {
+        res->observability = MDQ_REFINE_DEGENERATE;
+        res->message = e[2] > NO_ROTATION
+            ? "degenerate: every rotation is about one axis; rotate about suggested_axis"
+            : "degenerate: the robot never rotates; rotate about two different axes";
+    } else if (mx < MDQ_REFINE_WEAK_ANGLE) {
+        res->observability = MDQ_REFINE_WEAK;
+        res->message = "weak: every relative rotation is under 10 degrees; rotate further, "
+                       "e.g. about suggested_axis";
+    } else if (res->rotation_spread_rad[1] < MDQ_REFINE_WEAK_SPREAD) {
+        res->observability = MDQ_REFINE_WEAK;
+        res->message = "weak: rotation axes are nearly parallel; rotate about suggested_axis";
+    }
+}
+
+/* suggested_axis = the least-excited direction of S (only computed when needed). */
+static void suggest(const double S[9], mdq_he_result *res)
+{
+    double e[3], U[9];
+    if (mdq_eig_sym(S, 3, e, U) != MDQ_OK) return;
+    for (int k = 0; k < 3; k++) res->suggested_axis[k] = U[3 * k];
+}
+
+/* ----------------------------------------------------------------- solve -- */
+
+/* The solve on one normal matrix N over nb blocks (fills dq and the fit fields). */
+static mdq_status solve_normal(const double n[64], int64_t nb, const mdq_he_options *opt,
+                               mdq_he_result *res)
+{
+    double x[8], l[4];
     blocks b;
-    mdq_he_normal(st, n, &nb);
-    if (st->n_motions + (st->main.n > 0 ? st->main.n - 1 : 0) < 2) return MDQ_E_TOO_FEW;
     for (int i = 0; i < 64; i++)
         if (!isfinite(n[i])) return MDQ_E_NONFINITE;
     split(n, &b);
@@ -617,6 +872,8 @@ mdq_status mdq_he_solve(const mdq_he_state *st, const mdq_he_options *opt,
                         mdq_he_result *res)
 {
     mdq_he_options def;
+    double n[64], S[9];
+    int64_t nb;
     if (!st || !res) return MDQ_E_NULL;
     if (!opt) {
         mdq_he_options_default(&def);
@@ -625,16 +882,55 @@ mdq_status mdq_he_solve(const mdq_he_state *st, const mdq_he_options *opt,
     if (opt->max_iterations < 0 || !(opt->tolerance >= 0.0)) return MDQ_E_RANGE;
     memset(res, 0, sizeof *res);
     int undecided = (int)st->side.n + st->n_pending;
-    mdq_he_state full;
-    if (undecided > 0) {      /* decide the remaining signs on a copy: st stays const */
-        full = *st;
-        resolve_all(&full);
-        st = &full;
+    int64_t n_abs = st->main.n + st->side.n, n_mot = st->n_motions;
+    for (int k = 0; k < st->n_pending; k++) {
+        if (st->pending[k].is_motion)
+            n_mot++;
+        else
+            n_abs++;
     }
-    mdq_status s = solve_core(st, opt, res);
-    res->n_samples = st->main.n;
-    res->n_motions = st->n_motions;
+    res->n_samples = n_abs;
+    res->n_motions = n_mot;
     res->n_pending = undecided;
+    observe(st, res, S);
+    mdq_status s = MDQ_OK;
+    if (n_mot + (n_abs > 0 ? n_abs - 1 : 0) < 2) {
+        s = MDQ_E_TOO_FEW;
+        res->observability = MDQ_REFINE_DEGENERATE;
+        res->message = "too few samples: at least 3 samples (or 2 motions) are needed";
+    } else if (res->observability == MDQ_REFINE_DEGENERATE) {
+        s = MDQ_E_DEGENERATE;
+    } else if (undecided == 0) {
+        mdq_he_normal(st, n, &nb);
+        s = solve_normal(n, nb, opt, res);
+    } else {                  /* choose the remaining signs by the fit of all 8 rows */
+        unsigned best, second;
+        double ratio;
+        choose_signs(st, &best, &second, &ratio);
+        nb = choice_normal(st, best, n);
+        s = solve_normal(n, nb, opt, res);
+        res->sign_fit_ratio = ratio;
+        if (s == MDQ_OK && ratio < MDQ_HE_AMBIGUOUS_RATIO) {
+            mdq_he_result alt;
+            blocks b;
+            double l[4];
+            res->ambiguous = 1;
+            nb = choice_normal(st, second, n);
+            if (solve_normal(n, nb, opt, &alt) == MDQ_OK) {
+                memcpy(res->dq_alternative, alt.dq, sizeof alt.dq);
+            } else {          /* the runner-up fails the gap test: its unchecked estimate */
+                split(n, &b);
+                if (two_stage(&b, alt.dq, l) == MDQ_OK)
+                    mdq_dq_canonical(alt.dq, res->dq_alternative);
+            }
+        }
+    }
+    if (s == MDQ_E_DEGENERATE && res->observability != MDQ_REFINE_DEGENERATE) {
+        res->observability = MDQ_REFINE_DEGENERATE;   /* the solve's own gap test */
+        res->message = "degenerate: rotation axes do not make X observable; rotate about "
+                       "suggested_axis";
+    }
+    if (res->observability != MDQ_REFINE_OBSERVABLE) suggest(S, res);
     return s;
 }
 

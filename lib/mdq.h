@@ -224,21 +224,43 @@ mdq_status mdq_he_sample_matrix(mdq_setup setup, const double T_robot_ee[8],
  * with the sign that makes trace(M_i^T S) >= 0, S over the group; for exact data that trace
  * is 4 s_i sum_j cos^2(theta_ij/2), a sum of squares, trusted when it is >= 0.1 * 4 (one
  * earlier sample within ~143 degrees is enough, with margin for degrees of noise). Below
- * that, if the decided data already fix the rotation (the solve's own tests pass), the
- * provisional rotation q votes: sign of (M_i q).(Mbar q), trusted when |.| >= 0.5 (exact
- * data give +-1). Samples still undecidable against `main` form the `side` group
+ * that, if the decided data already fix the rotation well (eigenvalues of their T11'T11
+ * l1 > 1e-12 l3 and l1 >= 100 l0, so the provisional rotation q is within ~sqrt(l0/l1)
+ * <~ 0.1 rad; a looser test let small noisy motions vote half turns wrongly), q votes:
+ * sign of (M_i q).(Mbar q), trusted when |.| >= 0.5 (exact data give +-1). Samples still
+ * undecidable against `main` form the `side` group
  * (consistent among themselves); a later sample decisive for both groups fixes their
  * relative sign and merges them. A motion's sign is chosen so that A.w * B.w >= 0 when
  * |A.w B.w| >= 0.1, else by the vote (A q).(q B). What stays undecidable is held in
- * `pending` (re-tried after every accepted input), and at solve time each remaining choice
- * (side group, pending input) takes the sign whose merged system fits best (smaller l0 / l3
- * of T11'T11): the true sign fits exactly, the other does not.
+ * `pending` (re-tried after every accepted input). At solve time the remaining choices
+ * (the side group as one block, each pending input: at most 1 + MDQ_HE_PENDING_MAX = 9
+ * binary choices, 512 combinations) are all scored by the fit of the whole 8-row system
+ * (see MDQ_HE_AMBIGUOUS_RATIO) and the best is solved; the rotation rows alone cannot
+ * decide: with every relative rotation a half turn several choices fit them exactly.
  * Fields are readable but should only be changed through mdq_he_* functions. */
 typedef struct {
     int64_t n;                /* samples in the group */
     double mean[32];          /* Mbar: real block (4x4) then dual block (4x4), row-major */
     double scatter[64];       /* sum_i (M_i - Mbar)^T (M_i - Mbar), 8x8 row-major */
 } mdq_he_group;
+
+/* Sign-invariant motion statistics of every accepted input (decided, side and pending),
+ * for the observability checks of mdq_he_solve (see mdq_he_result); O(1) per input. A
+ * sample's robot rotation q (of T_robot_ee) enters as r = ref* q, relative to the first
+ * sample's, so that small spreads keep their precision. */
+typedef struct {
+    int64_t n_samples;        /* absolute samples counted */
+    double qq[16];            /* sum of r r^T (upper triangle used), 4x4 row-major */
+    double ref[4];            /* the first sample's robot rotation */
+    double far[4];            /* r of the sample farthest from ref when it arrived */
+    double far_dot;           /* |far.w| = |ref . q_far| */
+    double min_dot;           /* smallest |q_i . q_j| over the pairs compared: each sample
+                                 against ref and against `far` as it was when it arrived */
+    int64_t n_motions;        /* motions counted */
+    double vv[9];             /* sum of v v^T, v = vector part of the robot motion A's rotation */
+    double min_w;             /* smallest |A.w| */
+    double t2;                /* sum of |t|^2 over both poses of every input (length scale) */
+} mdq_he_motion_stats;
 
 typedef struct {
     mdq_setup setup;
@@ -251,6 +273,7 @@ typedef struct {
         int is_motion;        /* 1: a = A, b = B; 0: a = T_robot_ee, b = T_cam_target */
         double a[8], b[8];
     } pending[MDQ_HE_PENDING_MAX];
+    mdq_he_motion_stats motion;   /* observability statistics (all inputs) */
 } mdq_he_state;
 
 /* Empty accumulator for a setup. */
@@ -287,6 +310,33 @@ typedef struct {
 /* Defaults as stated in mdq_he_options. */
 mdq_status mdq_he_options_default(mdq_he_options *opt);
 
+/* Observability of X from the robot's rotations; used by the closed form (mdq_he_result)
+   and the refinement (mdq_refine_result) with the same rules (see mdq_refine_solve). */
+typedef enum {
+    MDQ_REFINE_OBSERVABLE = 0,
+    MDQ_REFINE_WEAK = 1,        /* result given, but poorly conditioned: see message */
+    MDQ_REFINE_DEGENERATE = 2   /* X not observable: no result */
+} mdq_refine_observability;
+
+/* Sign choices at solve time (issue 10): a near-180-degree input whose sign the accumulator
+   could not decide is chosen at solve time by the fit of the WHOLE 8-row system, every
+   combination of the undecided choices compared. The misfit of a combination is
+       (|T11 q|^2 + |T21 q + T11 q'|^2 / L^2) / blocks
+   at its two-stage solution x = (q, q'): the rotation rows plus the translation rows over
+   L^2, the mean |t|^2 of all input poses (robot and camera), a sign-independent length
+   scale (a rotation error of 1 rad weighs like a translation error of L). The best
+   combination is solved; sign_fit_ratio = misfit(runner-up) / misfit(best). When it is
+   below this constant the data cannot tell the two apart: res.ambiguous = 1.
+   Why 20 (measured with the generator of tests/test_halfturn.c): exact half-turn sets give
+   1e12 (the cap). With 3 stations 0.02-0.1 rad off the half turns, noise up to 0.01 rad
+   and no translation between the stations, a wrong choice sometimes fits better than the
+   true one by chance (such a fit has only ~6 residual degrees of freedom): in 200000
+   trials the wrong choice won with a ratio above 8 / 16 / 20 / 32 / 64 in 22 / 4 / 2 / 2 /
+   0 of them. 20 keeps that near 1e-5 while flagging ~0.2 % of the N = 3 trials whose
+   stations are +-500 mm apart (~2 % at +-100 mm, ~38 % at 0 mm, where doubt is right).
+   With N = 4 no wrong choice reached a ratio of 3.3 in 100000 trials. */
+#define MDQ_HE_AMBIGUOUS_RATIO 20.0
+
 typedef struct {
     double dq[8];                /* X as a unit dual quaternion (P.w >= 0), caller's unit */
     double residual;             /* sqrt(x' N x / blocks): RMS of |Q_AB x| over the rows.
@@ -301,6 +351,45 @@ typedef struct {
     int64_t n_samples, n_motions, n_blocks;
     int n_pending;               /* side-group samples and pending inputs whose sign was
                                     decided at solve time (all are included) */
+    /* sign choices made at solve time (MDQ_HE_AMBIGUOUS_RATIO) */
+    double sign_fit_ratio;       /* misfit of the runner-up choice / the chosen one's, in
+                                    [1, 1e12] (1e12 also when the best fits exactly);
+                                    0 when no sign was left to choose at solve time */
+    int ambiguous;               /* 1: the runner-up fits within MDQ_HE_AMBIGUOUS_RATIO: X may
+                                    be dq_alternative instead (typically a half turn away) */
+    double dq_alternative[8];    /* the runner-up's X when ambiguous, else all zero */
+    /* Motion checks, O(1) from mdq_he_motion_stats over every input (decided, side and
+       pending), with the refinement's rules and messages (mdq_refine_solve):
+         DEGENERATE  s2 <= 1e-24 (the robot never rotates) or s1 <= 1e-12 s2 (every
+                     rotation about one axis): mdq_he_solve returns MDQ_E_DEGENERATE; also
+                     when the solve's own gap test fails ("rotation axes do not make X
+                     observable"), and on MDQ_E_TOO_FEW (message "too few samples: ...");
+         WEAK        max_relative_rotation_rad < MDQ_REFINE_WEAK_ANGLE, or
+                     sqrt(s1) < MDQ_REFINE_WEAK_SPREAD: the result is given, MDQ_OK;
+         OBSERVABLE  otherwise, message "observable".
+       s0 <= s1 <= s2 are the eigenvalues of the 3x3 robot-frame rotation scatter S: for
+       samples 4 P^T (sum r r^T) P, P = the tangent basis e_k * rm at the chordal mean rm
+       (two power steps from the first sample: exact to first order for small spreads,
+       where it equals the refinement's S; for wide spreads it saturates, each s_k <= 2),
+       for motions 2 sum v v^T (v = vector part of A's rotation, in A's frame: the robot
+       base for eye-to-hand, the flange for eye-in-hand), summed and divided by the number
+       of inputs. */
+    mdq_refine_observability observability;
+    double max_relative_rotation_rad; /* the largest relative robot rotation FOUND: over
+                                    motions, the largest rotation angle of A (exact); over
+                                    samples, the largest among the pairs (sample i, first
+                                    sample) and (sample i, the sample farthest from the
+                                    first when i arrived) - exact for N <= 3, otherwise a
+                                    lower bound of the largest pairwise rotation, at
+                                    least half of it */
+    double rotation_spread_rad[3];    /* sqrt(s0), sqrt(s1), sqrt(s2): RMS robot rotation
+                                    about the principal axes, ascending */
+    double suggested_axis[3];    /* unit robot-frame axis of least excitation (eigenvector
+                                    of s0) to rotate the flange about when not OBSERVABLE,
+                                    else {0,0,0} */
+    const char *message;         /* one English sentence (static string; the refinement's
+                                    wording where the condition is the same), never NULL
+                                    after a solve that got past argument checks */
 } mdq_he_result;
 
 /* Solve (paper Section 2 and Algorithm 1):
@@ -310,10 +399,16 @@ typedef struct {
      3. Algorithm 1: Gauss-Newton steps on the unit dual quaternion minimising
         |T11 q|^2 + w^2 |T21 q + T11 q'|^2, w^2 fixed from the step-2 residuals so both
         row families weigh alike, until the residual stops improving (options).
-   The side group and pending inputs are sign-resolved (see mdq_he_state) and included.
+   The side group and pending inputs are sign-resolved (see mdq_he_state and
+   MDQ_HE_AMBIGUOUS_RATIO) and included; when the runner-up combination fits almost as well,
+   res.ambiguous = 1 and res.dq_alternative holds its X (the status stays MDQ_OK: the
+   caller must not use dq as is). Cost: O(1); with k undecided choices 2^k two-stage fits
+   (k <= 9; ~1-2 us each, so 8 choices ~10 us, 512 ~1 ms).
    Errors: MDQ_E_TOO_FEW (fewer than 3 samples / 2 motions' worth of rows),
-   MDQ_E_DEGENERATE (l1 <= 1e-12 l3, or l1 <= 4 l0: rotation axes do not span two
-   directions, X is not observable). `opt` may be NULL (defaults). st is not modified. */
+   MDQ_E_DEGENERATE (the robot rotations span < 2 axes, see observability; or l1 <= 1e-12
+   l3, or l1 <= 4 l0: X is not observable). The observability fields and message are
+   filled on MDQ_OK, MDQ_E_TOO_FEW and MDQ_E_DEGENERATE. Weak data: MDQ_OK with
+   res->observability == MDQ_REFINE_WEAK. `opt` may be NULL (defaults). st is not modified. */
 mdq_status mdq_he_solve(const mdq_he_state *st, const mdq_he_options *opt,
                         mdq_he_result *res);
 
@@ -346,20 +441,80 @@ mdq_status mdq_he_cam_to_flange(const double q_robot_e[8], const double q_robot_
  *   1. start: X from the O(1) closed form (mdq_he_solve with default options on all
  *      samples), Y = chordal (quaternion-eigenvector) mean of the per-sample Y_i = A_i X C_i
  *      (A_i = E_i^-1 eye-to-hand, E_i eye-in-hand) with the mean translation;
- *   2. LM on all samples, variances from a robust scale (MAD: median |r|^2 / 2.366, the
- *      median of chi-square with 3 dof);
- *   3. repeat up to max_reweights times: flag as outliers the samples with
- *      |r_rot| > k sqrt(3) sigma_r or |r_trans| > k sqrt(3) sigma_t (per-axis sigmas,
- *      sqrt(3) sigma = RMS magnitude of a 3-vector residual; k = outlier_threshold;
- *      the first pass uses the MAD scale over all samples, later ones the inlier estimate),
- *      re-estimate the two variances from the inliers, sigma^2 = sum |r|^2 / (3 n_in - 6),
- *      and re-solve; stop when the inlier set and both variances are stable (1e-3).
- * Uncertainty. cov = (J^T W J)^-1 at the optimum with W from the estimated variances; its
- * 6x6 X block is over (phi_x, rho_x). sigma_rotation_rad = sqrt(trace(cov_phi)),
- * sigma_translation = sqrt(trace(cov_rho)): the expected RMS magnitude of the error of X's
- * rotation (rad) and translation (caller's unit). Estimated noise is floored at
- * MDQ_REFINE_NOISE_FLOOR (rad; for translations times the RMS |t| of the data), so exact
- * data gives tiny but finite sigmas and flags no outliers.
+ *   2. LM on all samples, per-axis variances from the robust scale of the starting residuals
+ *      (MAD: median |r|^2 / 2.366, the median of chi-square with 3 dof);
+ *   3. rounds (at most max_reweights after the first solve), each at the current solution:
+ *      - standardised residuals z_i = 3 |r_i|^2 / (3 -+ h_i) per family, h_i the sample's
+ *        leverage (trace of its 3x3 block of the hat matrix W^1/2 J (J^T W J)^-1 J^T W^1/2;
+ *        "-" for an inlier, whose residual the fit partly absorbs, "+" for a left-out one):
+ *        each z_i has mean 3 v and is ~ v chi-square(3). A residual the fit absorbs whole
+ *        (3 - h_i < 0.03, e.g. translations at n = 3) tests nothing and is skipped;
+ *      - robust scale v_rob = median z / 2.366 over ALL samples, recomputed every round at
+ *        the current solution, and a sample is an outlier when z_rot > 3 k^2 v_rob,rot or
+ *        z_trans > 3 k^2 v_rob,trans (k = outlier_threshold). So an outlier inflates neither
+ *        the scale that tests the others nor, once out, the variances; a flagged sample
+ *        comes back when it fits again. A new set is kept only if it holds >= 3 samples and
+ *        more than half of them;
+ *      - in the first round, when n < 40 (an outlier drags every residual, and the scale,
+ *        with it) or when that round flags anything: first 3 rounds of a Cauchy M-estimate
+ *        over every sample (cost c2 log(1 + w |r|^2 / c2) per family and sample, c2 =
+ *        3 x 2.385^2, 95 % efficiency per axis; robust scale re-estimated at each
+ *        solution), then the flagging above, from a fit the outliers do not dominate;
+ *      - when the set is unchanged, the variances become their joint maximum-likelihood
+ *        values over the inliers, v = sum |r|^2 / (3 n_in) (the weights of the ML estimate
+ *        of X, Y), and the rounds stop when the set and both variances are stable (1e-3).
+ *   outlier_threshold = 0: no flagging and no M-estimate: the plain joint maximum-likelihood
+ *   fit of X, Y and both variances over every sample (tests/test_sigma.c checks it).
+ * Error bars (issue 10). With the fit's weights w_f = 1/v_f, A = (J^T W J)^-1 and I_f the
+ * part of J^T W J from family f's rows (f = rotation, translation), over the inliers:
+ *   - unbiased variances (variance component estimation, exact for the linearised model
+ *     also when w_f != 1/v_f): v_rot, v_trans solve
+ *       E sum |r_f|^2 = v_f (3 n_in - 2 h_f) + sum_g v_g (w_g / w_f) tr(A I_g A I_f),
+ *     h_f = tr(A I_f), h_rot + h_trans = 12. They are noise_rotation_rad^2 and
+ *     noise_translation^2 (floored as below);
+ *   - degrees of freedom dof_f = 3 n_in - h_f with h_f at the weights 1/v_f: the family's
+ *     residuals minus its share of the 12 parameters (dof_rotation + dof_translation =
+ *     6 n_in - 12). The rotation residuals depend on 6 parameters, the translation ones on
+ *     all 12, and with lever arms of ~500 mm the translation rows also fix most of the
+ *     rotations: typically dof_translation ~ 0.4 at n = 3, 3.2 at n = 4, 6.2 at n = 5
+ *     (3 n - 6 would say 3, 6, 9);
+ *   - sigma_valid = 1 iff n_in >= MDQ_REFINE_SIGMA_MIN_SAMPLES and both dof_f >=
+ *     MDQ_REFINE_SIGMA_MIN_DOF. With 3 samples the 9 translation residuals are fewer than
+ *     the 12 parameters: how many of them the fit absorbs depends on the estimated variance
+ *     ratio itself, which then rests on < 1 dof. Below 3 dof the t factor below exceeds 3
+ *     and the variance estimate is too unstable to carry an error bar;
+ *   - cov_X = the X block of A (sum_f w_f^2 v'_f J_f^T J_f) A (the covariance of the fit
+ *     with its weights), v'_f = v_f dof_f / (dof_f - 2): a sigma built from a variance
+ *     estimated with nu dof gives err / sigma ~ Student t(nu), E[(err / sigma)^2] =
+ *     nu / (nu - 2); the factor brings RMS(err / sigma) to ~1 at small n. Its 6x6 X block is
+ *     over (phi_x, rho_x); sigma_rotation_rad = sqrt(trace(cov_phi)), sigma_translation =
+ *     sqrt(trace(cov_rho)): the expected RMS magnitude of the error of X's rotation (rad)
+ *     and translation (caller's unit). Measured (tests/test_sigma.c: noise 0.001-0.02 rad
+ *     with 100 mm per rad, 300 trials per N and setup): RMS(err / sigma) 0.94-1.09 for
+ *     N = 4..10 in both families and setups;
+ *   - sigma_valid = 0: sigma_* and cov_X are NaN, the status stays MDQ_OK (X, Y are the
+ *     estimate), stations_needed = the smallest k >= 1 with n_in + k >= 4 and
+ *     min(dof_f) + 3 k >= MDQ_REFINE_SIGMA_MIN_DOF (each sample brings 3 residuals per
+ *     family; a lower bound: "add at least k").
+ * Estimated noise is floored at MDQ_REFINE_NOISE_FLOOR (rad; for translations times the
+ * RMS |t| of the data), so exact data gives tiny but finite sigmas and flags no outliers.
+ * Sign ambiguity (issue 10). When mdq_he_solve reports its sign choice ambiguous
+ * (mdq_he_result.ambiguous; sign_fit_ratio is passed through either way), steps 2-3 (and
+ * the error bars) also run from its runner-up dq_alternative. Both fits are costed over
+ * the inliers of the one kept, with its unbiased variances: C = sum w_rot |r_rot|^2 +
+ * w_trans |r_trans|^2, a chi-square. X, Y = the fit of lower C; X_alternative,
+ * Y_alternative = the other; alternative_cost_gap = C_other - C >= 0 (0 when, after the
+ * runner-up won and was refitted, the costing over its inliers still prefers the first:
+ * neither is clearly better). ambiguous = 1 iff
+ * the two X are distinct (more than MDQ_REFINE_DISTINCT_ROT rad or MDQ_REFINE_DISTINCT_REL
+ * x RMS |t_C| apart; both starts reaching one minimum is no ambiguity) and either
+ * sigma_valid = 0 (the noise is not known well enough to call the other worse) or
+ * alternative_cost_gap < MDQ_REFINE_AMBIGUOUS_DCOST. Why 16: if the other were the truth
+ * and the two fits' predictions differ by d noise units, the gap is ~ N(-d^2, 4 d^2)
+ * (linearised), so P(gap >= 16) <= P(Z >= sqrt(16)) = 3e-5 for every d: a gap of 16 rejects
+ * the other choice at 4 sigma. Without an ambiguous closed form: ambiguous = 0 and the
+ * *_alternative fields are zero. (If the runner-up cannot be refined, ambiguous = 1 and
+ * X_alternative = the closed form's dq_alternative.)
  * Observability (always computed, also on MDQ_E_DEGENERATE). w_i = log(R_robot_ee,i R_m^T)
  * with R_m the chordal mean of the robot rotations; the relative rotation of samples i, j
  * is ~ w_i - w_j, so the robot-frame 3x3 scatter S = (1/n) sum (w_i - wbar)(w_i - wbar)^T
@@ -383,6 +538,12 @@ mdq_status mdq_he_cam_to_flange(const double q_robot_e[8], const double q_robot_
 #define MDQ_REFINE_WEAK_ANGLE  0.17453292519943295   /* 10 degrees, rad */
 #define MDQ_REFINE_WEAK_SPREAD 0.035                  /* ~2 degrees RMS, rad */
 #define MDQ_REFINE_EXACT_PAIRS 2048
+#define MDQ_REFINE_SIGMA_MIN_DOF     3.0   /* both families' dof at least this ... */
+#define MDQ_REFINE_SIGMA_MIN_SAMPLES 4     /* ... and this many inliers: sigma_valid */
+#define MDQ_REFINE_AMBIGUOUS_DCOST   16.0  /* chi-square cost gap: the other is "clearly
+                                              worse" (4 sigma, see Sign ambiguity) */
+#define MDQ_REFINE_DISTINCT_ROT      1e-4  /* rad: two refined X farther apart are distinct */
+#define MDQ_REFINE_DISTINCT_REL      1e-4  /* times RMS |t_C|: the same for translations */
 
 /* One stored sample. Filled by mdq_refine_add; fields are readable, do not change them. */
 typedef struct {
@@ -416,22 +577,21 @@ mdq_status mdq_refine_add(mdq_refine_buffer *buf, const double T_robot_ee[8],
 
 typedef struct {
     int max_iterations;       /* LM iterations per (re-)solve (default 50, >= 1) */
-    int max_reweights;        /* variance / outlier rounds after the first solve
-                                 (default 10, >= 0) */
-    double outlier_threshold; /* k in RMS residual magnitudes, sqrt(3) sigma (default 4.0,
-                                 i.e. chi-square(3) > 48: ~1e-10 false alarms per sample;
-                                 0 = keep every sample) */
+    int max_reweights;        /* rounds (outliers, M-estimate, variances) after the first
+                                 solve (default 10, >= 0) */
+    double outlier_threshold; /* k: a sample is an outlier when a standardised residual
+                                 exceeds k RMS magnitudes of the robust scale, z > 3 k^2
+                                 v_rob (default 4.0, i.e. chi-square(3) > 48: ~1e-10 false
+                                 alarms per sample with a known scale; measured on clean
+                                 data with the estimated one: <= 1 in 300 solves at
+                                 N = 4..10, none from N = 10 up). 0 = keep every sample:
+                                 the plain maximum likelihood over all of them. The tools'
+                                 --outlier-threshold K sets it to K */
     double tolerance;         /* stop LM when the relative cost decrease < this (1e-12) */
 } mdq_refine_options;
 
 /* Defaults as stated in mdq_refine_options. */
 mdq_status mdq_refine_options_default(mdq_refine_options *opt);
-
-typedef enum {
-    MDQ_REFINE_OBSERVABLE = 0,
-    MDQ_REFINE_WEAK = 1,        /* result given, but poorly conditioned: see message */
-    MDQ_REFINE_DEGENERATE = 2   /* X not observable: no result */
-} mdq_refine_observability;
 
 typedef struct {
     double X[8];                  /* T_robot_cam (eye-to-hand) / T_ee_cam, P.w >= 0 */
@@ -440,19 +600,34 @@ typedef struct {
     double sigma_translation;     /* expected RMS translation error of X (caller's unit;
                                      the tools report it as sigma_translation_mm) */
     double cov_X[36];             /* 6x6 covariance of (phi_x, rho_x), row-major */
-    double noise_rotation_rad;    /* estimated per-axis rotation noise of one sample */
-    double noise_translation;     /* estimated per-axis translation noise (caller's unit) */
+    double noise_rotation_rad;    /* estimated per-axis rotation noise of one sample: the
+                                     unbiased estimate (see Error bars), dof_rotation dof */
+    double noise_translation;     /* the same for translations (caller's unit); from
+                                     dof_translation dof, so rough when that is small */
     double rms_rotation_rad;      /* RMS |r_rot| over the inliers */
     double rms_translation;       /* RMS |r_trans| over the inliers */
     double X_closed_form[8];      /* the starting point (mdq_he_solve), P.w >= 0 */
     int32_t n_samples, n_inliers, n_outliers;
     int iterations;               /* LM iterations, all rounds */
-    int reweights;                /* variance / outlier rounds performed */
+    int reweights;                /* rounds performed (outliers, M-estimate, variances) */
     mdq_refine_observability observability;
     double rotation_spread_rad[3]; /* sqrt of s0 <= s1 <= s2 (see above) */
     double max_relative_rotation_rad;
     double suggested_axis[3];     /* robot frame, unit; {0,0,0} when OBSERVABLE */
     const char *message;          /* short English diagnosis, static string, never NULL */
+    /* error bars (issue 10, rules under "Error bars" above) */
+    int sigma_valid;              /* 1: sigma_*, cov_X are valid error bars; 0: they are
+                                     NaN (too few samples or dof), X, Y still the estimate */
+    int stations_needed;          /* sigma_valid = 0: add at least this many samples; else 0 */
+    double dof_rotation;          /* residual dof of each family: 3 n_in minus its share of */
+    double dof_translation;       /* the 12 parameters (trace of its hat-matrix block) */
+    /* sign choice (issue 10, rules under "Sign ambiguity" above) */
+    int ambiguous;                /* 1: X_alternative fits not clearly worse than X */
+    double X_alternative[8];      /* the other refined X when the closed form was
+                                     ambiguous, else zero */
+    double sign_fit_ratio;        /* mdq_he_result.sign_fit_ratio, passed through */
+    double Y_alternative[8];      /* the other refined Y (zero when X_alternative is) */
+    double alternative_cost_gap;  /* chi-square cost of the other fit minus X's, >= 0 */
 } mdq_refine_result;
 
 /* Per-sample output, one per stored sample in buffer order. */
@@ -468,10 +643,135 @@ typedef struct {
    Errors: MDQ_E_NULL; MDQ_E_RANGE (bad options); MDQ_E_TOO_FEW (n < 3);
    MDQ_E_DEGENERATE (observability fields of res are valid, the rest unspecified);
    MDQ_E_SIGN_AMBIGUOUS / MDQ_E_NONFINITE from the closed-form start. Weak data: MDQ_OK
-   with res->observability == MDQ_REFINE_WEAK. Cost O(n) per LM iteration (plus
-   O(n^2) quaternion dots for the exact max_relative_rotation_rad when n <= 2048). */
+   with res->observability == MDQ_REFINE_WEAK. No error bar (sigma_valid = 0) and an
+   ambiguous sign (ambiguous = 1) are MDQ_OK too: the caller reports them. Cost O(n) per
+   LM iteration (plus O(n^2) quaternion dots for the exact max_relative_rotation_rad when
+   n <= 2048); the ambiguous case runs steps 2-3 twice (three times when the runner-up
+   wins). Stack: the closed-form accumulator (sizeof(mdq_he_state)) plus mdq_he_solve's,
+   then at most ~6 KB for the refinement itself. */
 mdq_status mdq_refine_solve(const mdq_refine_buffer *buf, const mdq_refine_options *opt,
                             mdq_refine_result *res, mdq_refine_detail *detail);
+
+/* ---- diagnose ---- */
+/* Convention and unit checks (issue 10): do the samples fit the convention they were given
+ * in, or does an alternative explain them far better? The given convention is the buffer's
+ * setup with its poses as stored (E_i = T_robot_ee,i, C_i = T_cam_target,i); the others:
+ *   MDQ_DIAG_INVERT_ROBOT  E_i -> E_i^-1. Identical to the OTHER SETUP (eye-to-hand
+ *                          E_i Y = X C_i is eye-in-hand's E_i^-1 X C_i = Y, same X and Y):
+ *                          no data can tell "wrong --setup" from "robot poses inverted".
+ *   MDQ_DIAG_INVERT_CAM    C_i -> C_i^-1 (camera-in-target given for target-in-camera).
+ *   MDQ_DIAG_INVERT_BOTH   both.
+ * Two classes. Inverting both sides turns E Y = X C into E X' = Y' C, the same chain with
+ * X' = Y and Y' = X (likewise for eye-in-hand), so GIVEN and INVERT_BOTH fit the data
+ * equally well, and so do INVERT_ROBOT and INVERT_CAM: exact data cannot tell the two
+ * members of a class apart, only which class fits. The class test is the verdict; within
+ * a class only the noise hints at the member: a pose's rotation noise leaks into the
+ * translation of its inverse (|t| x angle), so the member that keeps the poses as they
+ * were measured fits the translations better. That hint assumes the camera measures the
+ * target in its own frame (PnP-like) and the robot reports the flange in its base; it is
+ * reported (member_ratio, swap_ratio) but never sets `inconsistent`.
+ * Scale: s such that the robot translations times s match the camera's (1000 when the
+ * robot poses are in metres and the camera's in millimetres, 1/1000 the other way round).
+ *
+ * Method, per convention (the transformed samples computed on the fly, nothing copied):
+ *   1. R_X from the closed form (mdq_he_init / add_sample / solve on the transformed
+ *      samples; when its gap test fails, the smallest eigenvector of T11'T11 instead);
+ *   2. up to MDQ_DIAG_GN_ITERATIONS Gauss-Newton steps on (R_X, t_X, t_Y, s) over the
+ *      translation rows r_i = R_A' (R_X t_C' + t_X) + s t_A' - t_Y (the chain Y = A' X C',
+ *      A' = E^-1 eye-to-hand, E eye-in-hand, then inverted or not): the translations fix
+ *      R_X far better than the closed form when the rotations are small or noisy. Run
+ *      from the closed form and from the rotation that best maps the centred camera
+ *      translations onto the robot's (Horn's method, right for small robot rotations);
+ *      the better least-squares fit with s > 0 is kept (s < 0 is a mirror image);
+ *   3. R_Y = chordal mean of R_A' R_X R_C';
+ *   4. residuals per sample: |r_rot| = angle of R_Y^T R_A' R_X R_C', |r_trans| = |r_i| (in
+ *      the camera's length unit, like the refinement's); medians over the samples (over a
+ *      stride of MDQ_DIAG_MEDIAN_MAX of them when n is larger);
+ *   5. when n >= MDQ_DIAG_TRIM_MIN_SAMPLES and some sample lies beyond MDQ_DIAG_INLIER_K
+ *      medians in either family, 1-4 again on the other samples (medians still over all).
+ * Misfit of convention c = max(median |r_rot| / best median |r_rot| over the four,
+ * median |r_trans| / best median |r_trans|) (medians floored at MDQ_DIAG_NOISE_FLOOR):
+ * 1 for the best-fitting convention, large for one that does not fit. |r_trans| is taken
+ * at s = 1 or at scale_snapped, whichever fits better, so a unit mistake does not hide
+ * the convention.
+ * Verdict (n >= MDQ_DIAG_MIN_SAMPLES), a residual ratio of robust (median) scales:
+ *   fit_ratio = min(misfit GIVEN, INVERT_BOTH) / min(misfit INVERT_ROBOT, INVERT_CAM);
+ *   inconsistent = fit_ratio > MDQ_DIAG_RATIO, or scale_snapped != 1 and
+ *   scale_fit_ratio > MDQ_DIAG_RATIO.
+ * Measured (tests/test_diagnose.c prints them): correct data gives fit_ratio 0.027 (jhu,
+ * 42 real pairs), 0.020 (ETH, 85 real stations) and below 1 over the synthetic grid with
+ * N >= 5 (noise 0.001-0.02 rad, 100 mm/rad, motions 0.1-2 rad, 20 % outliers: ~0.3 at
+ * worst, 0 of ~50 000 trials above 1); a wrong setup or an inverted side gives 37 (jhu)
+ * and 49 (ETH), >= 32 on synthetic data with N >= 10 (also with 6-degree motions and
+ * 20 % outliers; misses only at N = 5-6). Scale: scale_fit_ratio 1 for correct data (s
+ * stays within 0.95-1.1, nothing snaps), 45-53 on the real sets, >= 55 synthetic.
+ * Cost: 0.7-1.5x one mdq_refine_solve on the same samples (O(n) per convention).
+ * Memory: fixed, on the stack: ~6.5 KB of its own (one mdq_he_state, shared with the
+ * median buffers) plus mdq_he_solve's. */
+typedef enum {
+    MDQ_DIAG_GIVEN = 0,
+    MDQ_DIAG_INVERT_ROBOT = 1,   /* = the other setup */
+    MDQ_DIAG_INVERT_CAM = 2,
+    MDQ_DIAG_INVERT_BOTH = 3,    /* = the other setup with the camera poses inverted */
+    MDQ_DIAG_COUNT
+} mdq_diag_convention;
+
+#define MDQ_DIAG_RATIO        10.0  /* fit_ratio / scale_fit_ratio above this: inconsistent */
+#define MDQ_DIAG_MIN_SAMPLES  5     /* fewer: no verdict (inconsistent stays 0); at N = 4
+                                       the 10 translation parameters leave 2 residuals and
+                                       one outlier can make a wrong convention fit best */
+#define MDQ_DIAG_SNAP_TOL     0.1   /* the scale snaps to a common factor within 10 % */
+#define MDQ_DIAG_NOISE_FLOOR  1e-9  /* median floor (rad; translations times RMS |t_cam|) */
+#define MDQ_DIAG_MEDIAN_MAX   192   /* medians over at most this many samples (a stride) */
+#define MDQ_DIAG_GN_ITERATIONS 4    /* Gauss-Newton steps per fit (step 2) */
+#define MDQ_DIAG_INLIER_K     3.0   /* refit without samples beyond this many medians */
+#define MDQ_DIAG_TRIM_MIN_SAMPLES 10 /* refit (step 5) only from this many samples */
+#define MDQ_DIAG_HINT_RATIO   2.0   /* member_ratio / swap_ratio above this: a hint */
+#define MDQ_DIAG_HINT_MIN_SAMPLES 10 /* hints only from this many samples */
+
+typedef struct {
+    /* per convention, indexed by mdq_diag_convention */
+    double misfit[MDQ_DIAG_COUNT];              /* as above, >= 1; HUGE_VAL if unsolvable */
+    double misfit_rotation_rad[MDQ_DIAG_COUNT]; /* median |r_rot| (rad) */
+    double misfit_translation[MDQ_DIAG_COUNT];  /* median |r_trans| (camera's unit) */
+    /* the verdict */
+    double fit_ratio;          /* the class ratio above: < 1 the given class fits better
+                                  (correct data: ~0.02-0.3); > MDQ_DIAG_RATIO the other
+                                  class fits that many times better */
+    int inconsistent;          /* 1: fit_ratio > MDQ_DIAG_RATIO, or scale_snapped != 1 and
+                                  scale_fit_ratio > MDQ_DIAG_RATIO (n >= MIN_SAMPLES) */
+    mdq_diag_convention best;  /* GIVEN unless fit_ratio > MDQ_DIAG_RATIO; then the better
+                                  of INVERT_ROBOT (= other setup) and INVERT_CAM */
+    double member_ratio;       /* fit_ratio > MDQ_DIAG_RATIO: misfit of the other member
+                                  of best's class / misfit[best] (>= 1), else 1 */
+    int best_clear;            /* 1: best is GIVEN, or member_ratio > MDQ_DIAG_HINT_RATIO
+                                  with n >= MDQ_DIAG_HINT_MIN_SAMPLES; 0: INVERT_ROBOT and
+                                  INVERT_CAM are equally likely (name both fixes) */
+    double swap_ratio;         /* misfit[GIVEN] / misfit[INVERT_BOTH]: > 1 both-inverted
+                                  poses fit the translations better (hint only) */
+    int swap_suspected;        /* 1: not wrong, n >= MDQ_DIAG_HINT_MIN_SAMPLES and
+                                  swap_ratio > MDQ_DIAG_HINT_RATIO: the robot and camera
+                                  poses may both be inverted, X and Y then trade places
+                                  (X would be T_ee_target / T_robot_target): check */
+    /* units, for best */
+    double scale;              /* least-squares s (1 for consistent units) */
+    double scale_snapped;      /* s rounded to a common factor (1000, 1/1000, 25.4, 1/25.4,
+                                  100, 1/100, 10, 1/10) within MDQ_DIAG_SNAP_TOL, else 1 */
+    double scale_fit_ratio;    /* median |r_trans| at s = 1 / at s = scale_snapped (1 when
+                                  nothing snapped) */
+    double rms_robot_translation;   /* RMS |t| of T_robot_ee (caller's unit) */
+    double rms_camera_translation;  /* RMS |t| of T_cam_target (caller's unit) */
+} mdq_diagnosis;
+
+/* "given", "invert-robot", "invert-cam", "invert-both" ("unknown" otherwise). */
+const char *mdq_diag_convention_name(mdq_diag_convention c);
+
+/* Diagnose the samples of buf (its setup is the given convention). Errors: MDQ_E_NULL;
+   MDQ_E_RANGE (bad setup); MDQ_E_TOO_FEW (n < 3). With n < MDQ_DIAG_MIN_SAMPLES the
+   fields are filled but inconsistent is 0. When the given convention cannot be fitted at
+   all (e.g. no rotation), MDQ_OK with every misfit HUGE_VAL, ratios 1, inconsistent 0.
+   The buffer is not modified. */
+mdq_status mdq_he_diagnose(const mdq_refine_buffer *buf, mdq_diagnosis *out);
 
 #ifdef __cplusplus
 }

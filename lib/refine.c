@@ -213,30 +213,44 @@ static void residual(const mdq_refine_sample *s, const rt *X, const rt *Y, doubl
 
 typedef struct {
     double wr, wt;      /* 1 / per-axis variances */
+    double c2;          /* > 0: Cauchy cost c2 log(1 + s / c2) of each s = w |r|^2 */
 } weights;
 
-/* One pass: cost = sum_in wr |r_rot|^2 + wt |r_trans|^2; with H, g: J^T W J and J^T W r. */
+/* One pass: cost = sum_in wr |r_rot|^2 + wt |r_trans|^2 (w.c2 > 0: each of these terms
+   s through the Cauchy rho(s) = c2 log(1 + s / c2), rows reweighted by rho'(s) =
+   1 / (1 + s / c2), the IRLS linearisation); with H, g: J^T W J and J^T W r; with Hr
+   (needs H) also the rotation rows' part of J^T W J (upper triangle only). */
 static double evaluate(const mdq_refine_buffer *b, const rt *X, const rt *Y,
-                       const mdq_refine_detail *det, weights w, double *H, double *g)
+                       const mdq_refine_detail *det, weights w, double *H, double *g,
+                       double *Hr)
 {
     double cost = 0.0, r[6], J[6 * NP];
     if (H) {
         memset(H, 0, NP * NP * sizeof *H);
         memset(g, 0, NP * sizeof *g);
     }
+    if (Hr) memset(Hr, 0, NP * NP * sizeof *Hr);
     for (int32_t i = 0; i < b->n; i++) {
         if (det[i].outlier) continue;
         residual(&b->samples[i], X, Y, r, H ? J : NULL);
-        double rr = dot3(r, r), tt = dot3(r + 3, r + 3);
-        cost += w.wr * rr + w.wt * tt;
+        double sr = w.wr * dot3(r, r), st = w.wt * dot3(r + 3, r + 3), wr = w.wr, wt = w.wt;
+        if (w.c2 > 0.0) {
+            cost += w.c2 * (log1p(sr / w.c2) + log1p(st / w.c2));
+            wr /= 1.0 + sr / w.c2;
+            wt /= 1.0 + st / w.c2;
+        } else {
+            cost += sr + st;
+        }
         if (!H) continue;
         for (int k = 0; k < 6; k++) {
-            double wk = k < 3 ? w.wr : w.wt, *jk = J + NP * k;
+            double wk = k < 3 ? wr : wt, *jk = J + NP * k;
             for (int p = 0; p < NP; p++) {
                 if (jk[p] == 0.0) continue;
                 double a = wk * jk[p];
                 g[p] += a * r[k];
                 for (int q = p; q < NP; q++) H[NP * p + q] += a * jk[q];
+                if (Hr && k < 3)
+                    for (int q = p; q < NP; q++) Hr[NP * p + q] += a * jk[q];
             }
         }
     }
@@ -246,12 +260,13 @@ static double evaluate(const mdq_refine_buffer *b, const rt *X, const rt *Y,
     return cost;
 }
 
-/* Levenberg-Marquardt: (H + lambda diag H) delta = -g, accept when the cost drops. */
+/* Levenberg-Marquardt: (H + lambda diag H) delta = -g, accept when the cost drops; Hout
+   receives J^T W J at the returned X, Y. */
 static int lm(const mdq_refine_buffer *b, rt *X, rt *Y, const mdq_refine_detail *det,
-              weights w, int max_it, double tol)
+              weights w, int max_it, double tol, double Hout[NP * NP])
 {
-    double H[NP * NP], g[NP], Ht[NP * NP], gt[NP], A[NP * NP], d[NP];
-    double f = evaluate(b, X, Y, det, w, H, g), lambda = 1e-6;
+    double H[NP * NP], g[NP], gt[NP], A[NP * NP], d[NP];
+    double f = evaluate(b, X, Y, det, w, H, g, NULL), lambda = 1e-6;
     int it = 0;
     while (it < max_it && f > 0.0) {
         memcpy(A, H, sizeof A);
@@ -263,17 +278,20 @@ static int lm(const mdq_refine_buffer *b, rt *X, rt *Y, const mdq_refine_detail 
         }
         for (int p = 0; p < NP; p++) d[p] = -g[p];
         chol_solve(A, NP, d);
+        double pred = 0.0;                      /* -g.d: twice the model's decrease at most */
+        for (int p = 0; p < NP; p++) pred -= g[p] * d[p];
+        if (!(pred > tol * f)) break;           /* at the minimum: nothing left to gain */
         rt Xn = *X, Yn = *Y;
         retract(&Xn, d, d + 3);
         retract(&Yn, d + 6, d + 9);
-        double fn = evaluate(b, &Xn, &Yn, det, w, Ht, gt);
+        double fn = evaluate(b, &Xn, &Yn, det, w, A, gt, NULL);   /* A is free again */
         it++;
         if (fn < f) {
             double gain = (f - fn) / f;
             *X = Xn;
             *Y = Yn;
             f = fn;
-            memcpy(H, Ht, sizeof H);
+            memcpy(H, A, sizeof H);
             memcpy(g, gt, sizeof g);
             lambda = fmax(lambda * 0.1, 1e-12);
             if (gain < tol) break;
@@ -282,30 +300,63 @@ static int lm(const mdq_refine_buffer *b, rt *X, rt *Y, const mdq_refine_detail 
             if (lambda > 1e12) break;
         }
     }
+    memcpy(Hout, H, sizeof H);                 /* J^T W J at the returned X, Y */
     return it;
 }
 
 /* ------------------------------------------------------------ statistics -- */
 
-/* k-th smallest (0-based) of the n non-negative magnitudes det[i].rotation_rad (which = 0)
-   or det[i].translation (which = 1), by bisection on their ordered bit patterns: no
-   scratch memory, 64 passes. */
+#define LEV_EPS    0.03   /* 3 - h_i below this: the residual is all fitted, tests nothing */
+#define CAUCHY_C2  17.06  /* 3 c^2, c = 2.385: Cauchy at 95 % efficiency per axis */
+#define CAUCHY_ROUNDS 3   /* re-scaled M-estimate rounds (few samples, or outliers seen) */
+#define CAUCHY_N   40     /* fewer samples: always start with the M-estimate */
+#define CAUCHY_TOL 1e-6   /* its LM stops at this relative decrease (a start, not the fit) */
+
+/* Number of entries of field `which` (0: rotation_rad, 1: translation) that are >= 0. */
+static int32_t n_valid(const mdq_refine_detail *det, int32_t n, int which)
+{
+    int32_t m = 0;
+    for (int32_t i = 0; i < n; i++)
+        m += (which ? det[i].translation : det[i].rotation_rad) >= 0.0;
+    return m;
+}
+
+/* k-th smallest (0-based) of the entries >= 0 of field `which` (k < their number), by
+   bisection on their ordered bit patterns (negative entries have the sign bit set and never
+   count); a pass that leaves exactly k or k + 1 entries at or below the split ends it with
+   the nearest entry. No scratch memory, at most 64 passes. */
 static double kth(const mdq_refine_detail *det, int32_t n, int which, int32_t k)
 {
     uint64_t lo = 0, hi = 0x7ff0000000000000ull;
     while (lo < hi) {
-        uint64_t mid = lo + (hi - lo) / 2;
+        uint64_t mid = lo + (hi - lo) / 2, below = 0, above = UINT64_MAX;
         int32_t c = 0;
         for (int32_t i = 0; i < n; i++) {
             uint64_t u;
             memcpy(&u, which ? &det[i].translation : &det[i].rotation_rad, sizeof u);
-            c += u <= mid;
+            if (u <= mid) {
+                c++;
+                if (u > below) below = u;
+            } else if (u < above) {
+                above = u;
+            }
         }
+        if (c == k + 1) { lo = below; break; }
+        if (c == k) { lo = above; break; }
         if (c > k) hi = mid; else lo = mid + 1;
     }
     double out;
     memcpy(&out, &lo, sizeof out);
     return out;
+}
+
+/* Median of the entries >= 0 of field `which` (mean of the two middle ones), NaN if none. */
+static double median(const mdq_refine_detail *det, int32_t n, int which)
+{
+    int32_t m = n_valid(det, n, which);
+    if (m == 0) return NAN;
+    double lo = kth(det, n, which, (m - 1) / 2);
+    return m % 2 ? lo : 0.5 * (lo + kth(det, n, which, m / 2));
 }
 
 /* Residual magnitudes of every sample into det (outlier flags untouched). */
@@ -320,32 +371,53 @@ static void all_residuals(const mdq_refine_buffer *b, const rt *X, const rt *Y,
     }
 }
 
-/* Per-axis variances: robust = median |r|^2 / chi2_3 median over all samples;
-   otherwise sum_in |r|^2 / (3 n_in - 6). Floored. */
-static void variances(const mdq_refine_buffer *b, const mdq_refine_detail *det, int robust,
-                      double floor_t, double *vr, double *vt)
+typedef struct {
+    double ssr, sst;   /* sums over the inliers of |r_rot|^2, |r_trans|^2 */
+    double rvr, rvt;   /* robust per-axis variances, median z / chi2_3 median (NaN: none
+                          testable, or not asked for) */
+    int32_t n_in;
+} fitstat;
+
+/* Statistics at (X, Y) under weights w, L = J^T W J there over the inliers of det
+   (factored in place: L L^T). Per sample and family the leverage
+   h = w_f sum over its 3 rows of |L^-1 j|^2, the trace of the
+   sample's block of the hat matrix W^1/2 J (J^T W J)^-1 J^T W^1/2 (summed over the
+   inliers: the family's share of the 12 parameters). A fitted inlier's |r|^2 has mean
+   v (3 - h), a left-out sample's v (3 + h), so z = 3 |r|^2 / (3 -+ h) has mean 3 v and is
+   ~ v chi2(3) for every sample: the fields of det receive z (-1 when 3 - h < LEV_EPS, a
+   residual that is all fitted). Returns 0 when J^T W J is not positive definite. */
+static int stats(const mdq_refine_buffer *b, const rt *X, const rt *Y, mdq_refine_detail *det,
+                 weights w, int robust, double L[NP * NP], fitstat *fs)
 {
-    double fr = MDQ_REFINE_NOISE_FLOOR * MDQ_REFINE_NOISE_FLOOR, ft = floor_t * floor_t;
-    if (robust) {
-        double mr = kth(det, b->n, 0, (b->n - 1) / 2);    /* median of |r|: |r|^2 is */
-        double mt = kth(det, b->n, 1, (b->n - 1) / 2);    /* monotone in it */
-        *vr = mr * mr / CHI2_3_MEDIAN;
-        *vt = mt * mt / CHI2_3_MEDIAN;
-    } else {
-        double sr = 0.0, st = 0.0;
-        int32_t m = 0;
-        for (int32_t i = 0; i < b->n; i++)
-            if (!det[i].outlier) {
-                sr += det[i].rotation_rad * det[i].rotation_rad;
-                st += det[i].translation * det[i].translation;
-                m++;
+    double r[6], J[6 * NP], u[NP];
+    if (!chol(L, NP)) return 0;
+    memset(fs, 0, sizeof *fs);
+    for (int32_t i = 0; i < b->n; i++) {
+        double h[2] = {0.0, 0.0};
+        residual(&b->samples[i], X, Y, r, J);
+        for (int k = 0; k < 6; k++) {             /* u = L^-1 j_k, forward substitution */
+            const double *j = J + NP * k;
+            for (int p = 0; p < NP; p++) {
+                double a = j[p];
+                for (int q = 0; q < p; q++) a -= L[NP * p + q] * u[q];
+                u[p] = a / L[NP * p + p];
+                h[k >= 3] += u[p] * u[p];
             }
-        double dof = 3.0 * m - 6.0;
-        *vr = sr / dof;
-        *vt = st / dof;
+        }
+        h[0] *= w.wr;
+        h[1] *= w.wt;
+        double rr = dot3(r, r), tt = dot3(r + 3, r + 3), sg = det[i].outlier ? 1.0 : -1.0;
+        if (!det[i].outlier) {
+            fs->ssr += rr;
+            fs->sst += tt;
+            fs->n_in++;
+        }
+        det[i].rotation_rad = 3.0 + sg * h[0] > LEV_EPS ? 3.0 * rr / (3.0 + sg * h[0]) : -1.0;
+        det[i].translation = 3.0 + sg * h[1] > LEV_EPS ? 3.0 * tt / (3.0 + sg * h[1]) : -1.0;
     }
-    *vr = fmax(*vr, fr);
-    *vt = fmax(*vt, ft);
+    fs->rvr = robust ? median(det, b->n, 0) / CHI2_3_MEDIAN : NAN;
+    fs->rvt = robust ? median(det, b->n, 1) / CHI2_3_MEDIAN : NAN;
+    return 1;
 }
 
 /* --------------------------------------------------------- observability -- */
@@ -361,6 +433,9 @@ static void robot_q(const mdq_refine_buffer *b, int32_t i, double q[4])
     memcpy(q, b->samples[i].T_robot_ee, 4 * sizeof *q);
 }
 
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
 static mdq_status observe(const mdq_refine_buffer *b, mdq_refine_result *res, double axis[3])
 {
     double M[16] = {0}, l[4], V[16], qm[4], Rm[9], S[9] = {0}, wbar[3] = {0};
@@ -532,6 +607,9 @@ static mdq_status start_y(const mdq_refine_buffer *b, const rt *X, rt *Y)
 /* Two-stage start without the gap test (paper steps 1, 2 on the accumulated normal matrix):
    q = eigenvector of the smallest eigenvalue of K11 = T11'T11,
    q' = - sum_{k>=1} v_k (v_k' C^T q) / l_k with C = T21'T11 (q . q' = 0). */
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
 static mdq_status start_two_stage(const mdq_he_state *st, double x[8])
 {
     double n[64], k11[16], c[16], l[4], v[16], g[4], y[8];
@@ -559,25 +637,241 @@ static mdq_status start_two_stage(const mdq_he_state *st, double x[8])
     return mdq_dq_canonical(y, x);
 }
 
-static int flag(const mdq_refine_buffer *b, mdq_refine_detail *det, double k, double vr,
-                double vt)
+
+/* Flag the samples whose z (see stats) exceeds 3 k^2 times the robust variance in either
+   family: k in RMS magnitudes of a 3-vector residual. A new set is kept only if at least
+   max(3, n/2 + 1) samples stay in (more outliers than inliers is not a fit). Returns 1 when
+   the set changed; then vr, vt = mean z / 3 over the new inliers (when any is testable). */
+static int flag(const mdq_refine_buffer *b, mdq_refine_detail *det, double k,
+                const fitstat *fs, double *vr, double *vt)
 {
+    double tr = 3.0 * k * k * fs->rvr, tt = 3.0 * k * k * fs->rvt, sr = 0.0, st = 0.0;
+    int32_t in = 0, mr = 0, mt = 0;
     int changed = 0;
-    int32_t in = 0;
-    k *= sqrt(3.0);                             /* k in RMS magnitudes: sqrt(3) sigma */
+    for (int32_t i = 0; i < b->n; i++)
+        in += !(det[i].rotation_rad > tr || det[i].translation > tt);
+    if (in < 3 || in <= b->n / 2) return 0;
     for (int32_t i = 0; i < b->n; i++) {
-        int o = det[i].rotation_rad * det[i].rotation_rad > k * k * vr ||
-                det[i].translation * det[i].translation > k * k * vt;
-        in += !o;
-    }
-    if (in < 3) return 0;                       /* never reject down to an unsolvable set */
-    for (int32_t i = 0; i < b->n; i++) {
-        int o = det[i].rotation_rad * det[i].rotation_rad > k * k * vr ||
-                det[i].translation * det[i].translation > k * k * vt;
+        int o = det[i].rotation_rad > tr || det[i].translation > tt;
         changed |= o != det[i].outlier;
         det[i].outlier = o;
+        if (o) continue;
+        if (det[i].rotation_rad >= 0.0) { sr += det[i].rotation_rad; mr++; }
+        if (det[i].translation >= 0.0) { st += det[i].translation; mt++; }
     }
+    if (changed && mr) *vr = sr / (3.0 * mr);
+    if (changed && mt) *vt = st / (3.0 * mt);
     return changed;
+}
+
+typedef struct {
+    rt X, Y;
+    double vr, vt;      /* per-axis variances of the fit's weights: the joint ML values over
+                           the final inliers (floored) */
+    fitstat fs;         /* at X, Y */
+    int iterations, reweights;
+} fit;
+
+/* Steps 2-3 of mdq_refine_solve from the start x0: LM, then rounds of (M-estimate, robust
+   flagging, ML variances) until the inlier set and both variances are stable. det receives
+   the inlier set (and z scores, not magnitudes). */
+static mdq_status refine_from(const mdq_refine_buffer *b, const mdq_refine_options *opt,
+                              const double x0[8], double floor_t, mdq_refine_detail *det,
+                              fit *f)
+{
+    double fr = MDQ_REFINE_NOISE_FLOOR * MDQ_REFINE_NOISE_FLOOR, ft = floor_t * floor_t;
+    double L[NP * NP];
+    mdq_status s;
+    memset(f, 0, sizeof *f);
+    dq_to_rt(x0, &f->X);
+    if ((s = start_y(b, &f->X, &f->Y)) != MDQ_OK) return s;
+    for (int32_t i = 0; i < b->n; i++) det[i].outlier = 0;
+    all_residuals(b, &f->X, &f->Y, det);       /* start: MAD scale of the raw residuals */
+    double mr = median(det, b->n, 0), mt = median(det, b->n, 1);
+    f->vr = fmax(mr * mr / CHI2_3_MEDIAN, fr);
+    f->vt = fmax(mt * mt / CHI2_3_MEDIAN, ft);
+    for (int round = 0;; round++) {
+        weights w = {1.0 / f->vr, 1.0 / f->vt, 0.0};
+        f->iterations += lm(b, &f->X, &f->Y, det, w, opt->max_iterations, opt->tolerance, L);
+        int robust = round < opt->max_reweights && opt->outlier_threshold > 0.0;
+        if (!stats(b, &f->X, &f->Y, det, w, robust, L, &f->fs)) return MDQ_E_DEGENERATE;
+        double vr = f->vr, vt = f->vt;
+        if (robust && round == 0 && !isnan(f->fs.rvr) && !isnan(f->fs.rvt) &&
+            (b->n < CAUCHY_N || flag(b, det, opt->outlier_threshold, &f->fs, &vr, &vt))) {
+            /* few samples (an outlier drags every residual, and the scale, with it) or
+               outliers in the first fit: an M-estimate (Cauchy) over every sample with the
+               robust scale, re-scaled at each solution, before flagging */
+            for (int32_t i = 0; i < b->n; i++) det[i].outlier = 0;
+            for (int k = 0; k < CAUCHY_ROUNDS; k++) {
+                weights wc = {1.0 / fmax(f->fs.rvr, fr), 1.0 / fmax(f->fs.rvt, ft), CAUCHY_C2};
+                f->iterations += lm(b, &f->X, &f->Y, det, wc, opt->max_iterations,
+                                    fmax(opt->tolerance, CAUCHY_TOL), L);
+                if (!stats(b, &f->X, &f->Y, det, wc, 1, L, &f->fs)) return MDQ_E_DEGENERATE;
+                f->reweights++;
+            }
+        }
+        if (robust && flag(b, det, opt->outlier_threshold, &f->fs, &vr, &vt)) {
+            f->vr = fmax(vr, fr);                /* the set changed: solve it again */
+            f->vt = fmax(vt, ft);
+            f->reweights++;
+            continue;
+        }
+        /* joint maximum likelihood of X, Y and the two variances: v = sum |r|^2 / (3 n_in) */
+        vr = fmax(f->fs.ssr / (3.0 * f->fs.n_in), fr);
+        vt = fmax(f->fs.sst / (3.0 * f->fs.n_in), ft);
+        int stable = fabs(vr / f->vr - 1.0) < 1e-3 && fabs(vt / f->vt - 1.0) < 1e-3;
+        f->vr = vr;
+        f->vt = vt;
+        if (stable || round >= opt->max_reweights) break;
+        f->reweights++;
+    }
+    return MDQ_OK;
+}
+
+/* Error bars of the fit f (weights w = 1/f->vr, 1/f->vt over the inliers of det) into res:
+   noise_*, dof_*, sigma_valid, cov_X, sigma_*, stations_needed (rules in mdq.h). Out of
+   line: its three 12x12 matrices are off the stack during the LM. */
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
+static mdq_status error_bars(const mdq_refine_buffer *b, const fit *f,
+                             const mdq_refine_detail *det, double floor_t,
+                             mdq_refine_result *res)
+{
+    double Hr[NP * NP], L[NP * NP], P[NP * NP], g[NP], v[NP], e[NP];
+    weights w = {1.0 / f->vr, 1.0 / f->vt, 0.0};
+    double m = 3.0 * f->fs.n_in, ssr = f->fs.ssr, sst = f->fs.sst;
+    evaluate(b, &f->X, &f->Y, det, w, L, g, Hr);      /* L = J^T W J, Hr = its rotation part */
+    for (int p = 0; p < NP; p++)
+        for (int q = 0; q < p; q++) Hr[NP * p + q] = Hr[NP * q + p];
+    if (!chol(L, NP)) return MDQ_E_DEGENERATE;
+    /* P = A Hr, A = (J^T W J)^-1: tr P = h_r, the rotation rows' share of the parameters
+       (h_t = 12 - h_r), and the unbiased variances of the fit with weights w solve
+       E sum |r_f|^2 = v_f (m - 2 h_f) + sum_g v_g (w_g / w_f) tr(A I_g A I_f), I_g the
+       family's part of J^T W J (the cross terms vanish when w = 1/v) */
+    for (int c = 0; c < NP; c++) {
+        for (int r = 0; r < NP; r++) v[r] = Hr[NP * r + c];
+        chol_solve(L, NP, v);
+        for (int r = 0; r < NP; r++) P[NP * r + c] = v[r];
+    }
+    double hr = 0.0, trr = 0.0;
+    for (int p = 0; p < NP; p++) {
+        hr += P[NP * p + p];
+        for (int q = 0; q < NP; q++) trr += P[NP * p + q] * P[NP * q + p];
+    }
+    double ht = NP - hr, trt = hr - trr, ttt = NP - 2.0 * hr + trr;
+    double a11 = m - 2.0 * hr + trr, a12 = (w.wt / w.wr) * trt;
+    double a21 = (w.wr / w.wt) * trt, a22 = m - 2.0 * ht + ttt, dt = a11 * a22 - a12 * a21;
+    double vr = dt > 0.0 ? (a22 * ssr - a12 * sst) / dt : ssr / fmax(m - hr, 1.0);
+    double vt = dt > 0.0 ? (a11 * sst - a21 * ssr) / dt : sst / fmax(m - ht, 1.0);
+    vr = fmax(vr, MDQ_REFINE_NOISE_FLOOR * MDQ_REFINE_NOISE_FLOOR);
+    vt = fmax(vt, floor_t * floor_t);
+    res->noise_rotation_rad = sqrt(vr);
+    res->noise_translation = sqrt(vt);
+    /* dof at the weights 1/v: J^T W' J = s_t H + (s_r - s_t) Hr with s_f = 1/(v_f w_f) */
+    double sr = 1.0 / (vr * w.wr), st = 1.0 / (vt * w.wt), hr1 = 0.0;
+    for (int p = 0; p < NP; p++)
+        for (int q = 0; q <= p; q++) {
+            double h = 0.0;
+            for (int k = 0; k <= q; k++) h += L[NP * p + k] * L[NP * q + k];
+            P[NP * p + q] = st * h + (sr - st) * Hr[NP * p + q];
+            P[NP * q + p] = P[NP * p + q];   /* separate: p == q is one element */
+        }
+    if (!chol(P, NP)) return MDQ_E_DEGENERATE;
+    for (int c = 0; c < NP; c++) {
+        for (int r = 0; r < NP; r++) v[r] = Hr[NP * r + c];
+        chol_solve(P, NP, v);
+        hr1 += sr * v[c];
+    }
+    double nur = m - hr1, nut = m - (NP - hr1);
+    res->dof_rotation = nur;
+    res->dof_translation = nut;
+    res->sigma_valid = f->fs.n_in >= MDQ_REFINE_SIGMA_MIN_SAMPLES &&
+                       nur >= MDQ_REFINE_SIGMA_MIN_DOF && nut >= MDQ_REFINE_SIGMA_MIN_DOF;
+    if (!res->sigma_valid) {
+        for (int i = 0; i < 36; i++) res->cov_X[i] = NAN;
+        res->sigma_rotation_rad = res->sigma_translation = NAN;
+        double need = MDQ_REFINE_SIGMA_MIN_DOF - fmin(nur, nut);   /* 3 dof per sample */
+        int k = (int)ceil(need / 3.0 - 1e-9);
+        if (k < MDQ_REFINE_SIGMA_MIN_SAMPLES - f->fs.n_in)
+            k = MDQ_REFINE_SIGMA_MIN_SAMPLES - f->fs.n_in;
+        res->stations_needed = k < 1 ? 1 : k;
+        return MDQ_OK;
+    }
+    /* cov = A (sum_g w_g^2 v'_g J_g^T J_g) A = ar A + (ar - at) A Hr A, v'_g = v_g nu/(nu-2) */
+    double ar = w.wr * vr * nur / (nur - 2.0), at = w.wt * vt * nut / (nut - 2.0);
+    for (int c = 0; c < 6; c++) {
+        memset(e, 0, sizeof e);
+        e[c] = 1.0;
+        chol_solve(L, NP, e);                   /* column c of A */
+        for (int r = 0; r < NP; r++) {
+            v[r] = 0.0;
+            for (int k = 0; k < NP; k++) v[r] += Hr[NP * r + k] * e[k];
+        }
+        chol_solve(L, NP, v);                   /* column c of A Hr A */
+        for (int r = 0; r < 6; r++) res->cov_X[6 * r + c] = at * e[r] + (ar - at) * v[r];
+    }
+    res->sigma_rotation_rad = sqrt(res->cov_X[0] + res->cov_X[7] + res->cov_X[14]);
+    res->sigma_translation = sqrt(res->cov_X[21] + res->cov_X[28] + res->cov_X[35]);
+    if (!isfinite(res->sigma_rotation_rad) || !isfinite(res->sigma_translation))
+        return MDQ_E_NONFINITE;
+    return MDQ_OK;
+}
+
+/* Rotation angle and translation distance between two poses. */
+static void rt_diff(const rt *a, const rt *b, double *rot, double *trans)
+{
+    double D[9], w[3], d[3];
+    mtm3(a->R, b->R, D);
+    so3_log(D, w);
+    for (int k = 0; k < 3; k++) d[k] = a->t[k] - b->t[k];
+    *rot = sqrt(dot3(w, w));
+    *trans = sqrt(dot3(d, d));
+}
+
+/* Step 1 of mdq_refine_solve: the closed form on every sample (mdq_he_solve) into
+   res->X_closed_form and res->sign_fit_ratio, its runner-up sign choice into alt when it
+   reports ambiguous (*amb = 1). When only its gap test fails while the robot rotations span
+   two axes, the unchecked two-stage estimate (weak data). Out of line so that its
+   accumulator is off the stack during the LM. */
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
+static mdq_status closed_form(const mdq_refine_buffer *buf, mdq_refine_result *res,
+                              const double axis[3], double alt[8], int *amb)
+{
+    mdq_he_state st;
+    mdq_he_result hr;
+    mdq_status s;
+    mdq_he_init(&st, buf->setup);
+    for (int32_t i = 0; i < buf->n; i++) {
+        s = mdq_he_add_sample(&st, buf->samples[i].T_robot_ee, buf->samples[i].T_cam_target);
+        if (s != MDQ_OK) return s;
+    }
+    s = mdq_he_solve(&st, NULL, &hr);
+    if (s == MDQ_E_DEGENERATE && res->rotation_spread_rad[1] > 0.0 &&
+        start_two_stage(&st, hr.dq) == MDQ_OK) {
+        /* noisy, small motion: the closed form's gap test fails but the robot rotations span
+           two axes, so start from the unchecked two-stage estimate and flag the data weak */
+        s = MDQ_OK;
+        hr.ambiguous = 0;
+        res->observability = MDQ_REFINE_WEAK;
+        res->message = "weak: the closed form finds X barely observable (small, noisy "
+                       "rotations); rotate further, e.g. about suggested_axis";
+        memcpy(res->suggested_axis, axis, 3 * sizeof *axis);
+    }
+    if (s == MDQ_E_DEGENERATE) {
+        res->observability = MDQ_REFINE_DEGENERATE;
+        res->message = "degenerate: rotation axes do not make X observable; rotate about "
+                       "suggested_axis";
+        memcpy(res->suggested_axis, axis, 3 * sizeof *axis);
+    }
+    if (s != MDQ_OK) return s;
+    memcpy(res->X_closed_form, hr.dq, sizeof hr.dq);
+    res->sign_fit_ratio = hr.sign_fit_ratio;
+    *amb = hr.ambiguous != 0;
+    memcpy(alt, hr.dq_alternative, sizeof hr.dq_alternative);
+    return MDQ_OK;
 }
 
 mdq_status mdq_refine_solve(const mdq_refine_buffer *buf, const mdq_refine_options *opt,
@@ -601,84 +895,56 @@ mdq_status mdq_refine_solve(const mdq_refine_buffer *buf, const mdq_refine_optio
     if (res->observability == MDQ_REFINE_DEGENERATE) return MDQ_E_DEGENERATE;
 
     /* 1. closed-form start */
-    mdq_he_state st;
-    mdq_he_result hr;
-    mdq_he_init(&st, buf->setup);
-    for (int32_t i = 0; i < buf->n; i++) {
-        s = mdq_he_add_sample(&st, buf->samples[i].T_robot_ee, buf->samples[i].T_cam_target);
-        if (s != MDQ_OK) return s;
-    }
-    s = mdq_he_solve(&st, NULL, &hr);
-    if (s == MDQ_E_DEGENERATE && res->rotation_spread_rad[1] > 0.0 &&
-        start_two_stage(&st, hr.dq) == MDQ_OK) {
-        /* noisy, small motion: the closed form's gap test fails but the robot rotations span
-           two axes, so start from the unchecked two-stage estimate and flag the data weak */
-        s = MDQ_OK;
-        res->observability = MDQ_REFINE_WEAK;
-        res->message = "weak: the closed form finds X barely observable (small, noisy "
-                       "rotations); rotate further, e.g. about suggested_axis";
-        memcpy(res->suggested_axis, axis, sizeof axis);
-    }
-    if (s == MDQ_E_DEGENERATE) {
-        res->observability = MDQ_REFINE_DEGENERATE;
-        res->message = "degenerate: rotation axes do not make X observable; rotate about "
-                       "suggested_axis";
-        memcpy(res->suggested_axis, axis, sizeof axis);
-        return s;
-    }
-    if (s != MDQ_OK) return s;
-    memcpy(res->X_closed_form, hr.dq, sizeof hr.dq);
-    rt X, Y;
-    dq_to_rt(hr.dq, &X);
-    if ((s = start_y(buf, &X, &Y)) != MDQ_OK) return s;
+    double x_alt[8];
+    int amb = 0;
+    if ((s = closed_form(buf, res, axis, x_alt, &amb)) != MDQ_OK) return s;
 
     double scale = 0.0;                         /* RMS |t_C| for the translation floor */
     for (int32_t i = 0; i < buf->n; i++) scale += dot3(buf->samples[i].t_c, buf->samples[i].t_c);
     scale = sqrt(scale / buf->n);
-    double floor_t = MDQ_REFINE_NOISE_FLOOR * (scale > 0.0 ? scale : 1.0);
+    if (!(scale > 0.0)) scale = 1.0;
+    double floor_t = MDQ_REFINE_NOISE_FLOOR * scale;
 
-    /* 2. LM on every sample, robust (MAD) variances at the start */
-    for (int32_t i = 0; i < buf->n; i++) detail[i].outlier = 0;
-    all_residuals(buf, &X, &Y, detail);
-    double vr, vt;
-    variances(buf, detail, 1, floor_t, &vr, &vt);
-    weights w = {1.0 / vr, 1.0 / vt};
-    res->iterations = lm(buf, &X, &Y, detail, w, opt->max_iterations, opt->tolerance);
-    all_residuals(buf, &X, &Y, detail);
-    variances(buf, detail, opt->outlier_threshold > 0.0, floor_t, &vr, &vt);
-
-    /* 3. flag outliers, re-estimate the two variances, re-solve, until stable */
-    for (int k = 0; k < opt->max_reweights; k++) {
-        int changed = 0;
-        if (opt->outlier_threshold > 0.0)
-            changed = flag(buf, detail, opt->outlier_threshold, vr, vt);
-        double vr0, vt0;
-        variances(buf, detail, 0, floor_t, &vr0, &vt0);   /* from the inliers */
-        w.wr = 1.0 / vr0;
-        w.wt = 1.0 / vt0;
-        res->iterations += lm(buf, &X, &Y, detail, w, opt->max_iterations, opt->tolerance);
-        res->reweights++;
-        all_residuals(buf, &X, &Y, detail);
-        variances(buf, detail, 0, floor_t, &vr, &vt);
-        if (!changed && fabs(vr / vr0 - 1.0) < 1e-3 && fabs(vt / vt0 - 1.0) < 1e-3) break;
+    /* 2, 3. refine from the closed form, with its error bars. When its sign choice was
+       ambiguous, also from the runner-up: keep the lower cost, both costs measured over
+       the kept fit's inliers with its unbiased variances; ambiguous when the two refined
+       X are distinct and the other's cost is less than MDQ_REFINE_AMBIGUOUS_DCOST higher */
+    fit f, alt;
+    int have_alt = 0;
+    if (amb) have_alt = refine_from(buf, opt, x_alt, floor_t, detail, &alt) == MDQ_OK;
+    if ((s = refine_from(buf, opt, res->X_closed_form, floor_t, detail, &f)) != MDQ_OK)
+        return s;
+    if ((s = error_bars(buf, &f, detail, floor_t, res)) != MDQ_OK) return s;
+    if (have_alt) {
+        double dr, dt, cf, ca;
+        for (int k = 0;; k++) {
+            weights w = {1.0 / (res->noise_rotation_rad * res->noise_rotation_rad),
+                         1.0 / (res->noise_translation * res->noise_translation), 0.0};
+            cf = evaluate(buf, &f.X, &f.Y, detail, w, NULL, NULL, NULL);
+            ca = evaluate(buf, &alt.X, &alt.Y, detail, w, NULL, NULL, NULL);
+            if (ca >= cf || k > 0) break;
+            alt = f;                            /* the runner-up wins: redo it for its set */
+            if ((s = refine_from(buf, opt, x_alt, floor_t, detail, &f)) != MDQ_OK ||
+                (s = error_bars(buf, &f, detail, floor_t, res)) != MDQ_OK)
+                return s;
+        }
+        /* ca < cf still: the two costings disagree, neither is clearly better (gap 0) */
+        rt_diff(&f.X, &alt.X, &dr, &dt);
+        res->alternative_cost_gap = fmax(ca - cf, 0.0);
+        res->ambiguous = (dr > MDQ_REFINE_DISTINCT_ROT || dt > MDQ_REFINE_DISTINCT_REL * scale) &&
+                         (!res->sigma_valid ||
+                          res->alternative_cost_gap < MDQ_REFINE_AMBIGUOUS_DCOST);
+        if ((s = rt_to_dq(&alt.X, res->X_alternative)) != MDQ_OK ||
+            (s = rt_to_dq(&alt.Y, res->Y_alternative)) != MDQ_OK)
+            return s;
+    } else if (amb) {                           /* the runner-up could not be refined */
+        res->ambiguous = 1;
+        memcpy(res->X_alternative, x_alt, sizeof x_alt);
     }
+    res->iterations = f.iterations;
+    res->reweights = f.reweights;
 
-    /* covariance (J^T W J)^-1 at the optimum, X block; W from the final variances */
-    double H[NP * NP], g[NP];
-    w.wr = 1.0 / vr;
-    w.wt = 1.0 / vt;
-    evaluate(buf, &X, &Y, detail, w, H, g);
-    if (!chol(H, NP)) return MDQ_E_DEGENERATE;
-    for (int c = 0; c < 6; c++) {
-        double e[NP] = {0};
-        e[c] = 1.0;
-        chol_solve(H, NP, e);
-        for (int r = 0; r < 6; r++) res->cov_X[6 * r + c] = e[r];
-    }
-    res->sigma_rotation_rad = sqrt(res->cov_X[0] + res->cov_X[7] + res->cov_X[14]);
-    res->sigma_translation = sqrt(res->cov_X[21] + res->cov_X[28] + res->cov_X[35]);
-    res->noise_rotation_rad = sqrt(vr);
-    res->noise_translation = sqrt(vt);
+    all_residuals(buf, &f.X, &f.Y, detail);
     double sr = 0.0, stt = 0.0;
     for (int32_t i = 0; i < buf->n; i++) {
         if (detail[i].outlier) {
@@ -691,9 +957,6 @@ mdq_status mdq_refine_solve(const mdq_refine_buffer *buf, const mdq_refine_optio
     }
     res->rms_rotation_rad = sqrt(sr / res->n_inliers);
     res->rms_translation = sqrt(stt / res->n_inliers);
-    if ((s = rt_to_dq(&X, res->X)) != MDQ_OK) return s;
-    if ((s = rt_to_dq(&Y, res->Y)) != MDQ_OK) return s;
-    if (!isfinite(res->sigma_rotation_rad) || !isfinite(res->sigma_translation))
-        return MDQ_E_NONFINITE;
-    return MDQ_OK;
+    if ((s = rt_to_dq(&f.X, res->X)) != MDQ_OK) return s;
+    return rt_to_dq(&f.Y, res->Y);
 }

@@ -25,18 +25,21 @@ def angle_deg(q, r):
 print("sim truth: clock offset %d us (robot = camera + offset)" % truth["clock_offset_us"])
 for t in truth["cameras"]:
     r = next((r for r in res if r["camera"] == t["camera"] and r["group"] == t["group"]), None)
-    if r is None or r["status"] != "ok":
-        print("%s: NOT CALIBRATED (%s)" % (t["camera"], r and r["status"])); sys.exit(1)
+    if r is None or r["status"] not in ("ok", "weak"):
+        print("%s: NOT CALIBRATED (%s: %s)" % (t["camera"], r and r["status"], r and r["message"]))
+        sys.exit(1)
     X = t["T_robot_cam"]
     dt = math.dist(r["translation_mm"], X["translation_mm"])
     da = angle_deg(r["rotation_quaternion"], X["rotation_quaternion"])
-    print("%s (group %d, %s, %d station samples): T_robot_cam dual quaternion [w x y z | w' x' y' z']"
-          % (r["camera"], r["group"], r["setup"], r["samples"]))
+    print("%s (group %d, %s, %d station samples): %s, %s dual quaternion [w x y z | w' x' y' z']"
+          % (r["camera"], r["group"], r["setup"], r["samples"], r["status"], r["transform"]))
+    if r["status"] != "ok":
+        print("   " + r["message"])
     print("   " + " ".join("%.6f" % v for v in r["dual_quaternion"]))
     print("   translation %s mm; error vs truth %.3f mm, %.4f deg; clock offset %d us%s"
           % (" ".join("%.2f" % v for v in r["translation_mm"]), dt, da, r["clock_offset_us"],
              " (estimated)" if r.get("clock_offset_estimated") else ""))
-    if "sigma_translation_mm" in r:
+    if r.get("sigma_translation_mm") is not None:
         print("   %s estimate, its own error bars: sigma %.3f mm, %.4f deg"
               % (r["method"], r["sigma_translation_mm"], math.degrees(r["sigma_rotation_rad"])))
 c = next((r for r in res if r["camera"] == "ca_1"), None)

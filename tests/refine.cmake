@@ -1,1 +1,2 @@
 mdq_c_test(test_refine test_refine.c)
+mdq_c_test(test_sigma test_sigma.c)

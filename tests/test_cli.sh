@@ -35,7 +35,7 @@ if method == "refined":   # exact data: tiny sigmas, one detail per row, no outl
     assert len(det) == samples and not any(d["outlier"] for d in det), "samples_detail"
     assert doc["outliers"] == 0 and doc["observability"] == "observable"
 else:
-    assert "sigma_rotation_rad" not in doc and "samples_detail" not in doc
+    assert doc.get("sigma_rotation_rad") is None and "samples_detail" not in doc
 assert doc["units_in"] == units and doc["samples"] == samples, (doc["units_in"], doc["samples"])
 nums("eigenvalues", 4)
 dq, q, t = nums("dual_quaternion", 8), nums("rotation_quaternion", 4), nums("translation_mm", 3)

@@ -5,6 +5,8 @@
 #include <cmocka.h>
 
 #include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "mdq.h"
@@ -384,6 +386,44 @@ static void test_degenerate_parallel_axes(void **s)
         }
         mdq_he_result res;
         assert_int_equal(mdq_he_solve(&st, NULL, &res), MDQ_E_DEGENERATE);
+        assert_int_equal(res.observability, MDQ_REFINE_DEGENERATE);
+        assert_non_null(res.message);
+        double an = sqrt(ax[0] * ax[0] + ax[1] * ax[1] + ax[2] * ax[2]);
+        double c = (res.suggested_axis[0] * ax[0] + res.suggested_axis[1] * ax[1] +
+                    res.suggested_axis[2] * ax[2]) / an;
+        assert_true(fabs(c) < 1e-6);          /* any direction but the one used */
+        assert_true(fabs(sqrt(res.suggested_axis[0] * res.suggested_axis[0] +
+                              res.suggested_axis[1] * res.suggested_axis[1] +
+                              res.suggested_axis[2] * res.suggested_axis[2]) - 1.0) < 1e-9);
+    }
+}
+
+/* The robot turns about one axis exactly, the camera poses are noisy: the closed form's own
+   gap test may pass on the noise, but the robot's rotations make X unobservable. */
+static void test_degenerate_noisy_camera(void **s)
+{
+    (void)s;
+    double X[8], Y[8], ax[3] = {-0.5, 0.2, 0.4};
+    rand_pose(M_PI, 500.0, X);
+    rand_pose(M_PI, 500.0, Y);
+    for (int setup = 0; setup < 2; setup++) {
+        mdq_he_state st;
+        mdq_he_init(&st, (mdq_setup)setup);
+        for (int i = 0; i < 10; i++) {
+            double E[8], C[8], n[8], Cn[8], w[3] = {gauss(), gauss(), gauss()};
+            double t[3] = {100.0 * srand1(), 100.0 * srand1(), 100.0 * srand1()};
+            double tn[3] = {0.5 * gauss(), 0.5 * gauss(), 0.5 * gauss()};
+            pose(ax, 0.3 * i, t, E);
+            camera_of((mdq_setup)setup, X, Y, E, C);
+            pose(w, 0.005, tn, n);
+            mul(C, n, Cn);
+            assert_int_equal(mdq_he_add_sample(&st, E, Cn), MDQ_OK);
+        }
+        mdq_he_result res;
+        assert_int_equal(mdq_he_solve(&st, NULL, &res), MDQ_E_DEGENERATE);
+        assert_int_equal(res.observability, MDQ_REFINE_DEGENERATE);
+        assert_string_equal(res.message, "degenerate: every rotation is about one axis; "
+                                         "rotate about suggested_axis");
     }
 }
 
@@ -400,6 +440,9 @@ static void test_degenerate_no_rotation(void **s)
     }
     mdq_he_result res;
     assert_int_equal(mdq_he_solve(&st, NULL, &res), MDQ_E_DEGENERATE);
+    assert_int_equal(res.observability, MDQ_REFINE_DEGENERATE);
+    assert_string_equal(res.message, "degenerate: the robot never rotates; rotate about two "
+                                     "different axes");
 }
 
 static void test_too_few(void **s)
@@ -539,6 +582,222 @@ static void test_noisy_full_range(void **s)
     }
 }
 
+/* ------------------------------------------------ motion checks (weak) -- */
+
+/* Camera noise in the camera pose's own frame: sr rad per axis, st per axis. */
+static void camera_noise(double C[8], double sr, double st)
+{
+    double w[3] = {gauss(), gauss(), gauss()}, t[3] = {st * gauss(), st * gauss(), st * gauss()};
+    double n[8], out[8];
+    pose(w, sr * sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]), t, n);
+    mul(C, n, out);
+    memcpy(C, out, sizeof out);
+}
+
+static double norm3(const double v[3])
+{
+    return sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+}
+
+/* 3-degree motions with noise: the closed form used to say "ok" (condition ~1.1) with an
+   error of several degrees and tens of mm; now weak, with the un-excited axis suggested.
+   The robot rotates about axes in its x-y plane only, so the axis to add is z. Samples and
+   motions (A = the robot motion) both. */
+static void test_weak_small_motions(void **s)
+{
+    (void)s;
+    for (int use_motions = 0; use_motions < 2; use_motions++)
+        for (int trial = 0; trial < 10; trial++) {
+            double X[8], Y[8], R0[8], Ep[8] = {0}, Cp[8] = {0};
+            rand_pose(M_PI, 500.0, X);
+            rand_pose(M_PI, 300.0, Y);
+            rand_pose(M_PI, 0.0, R0);
+            mdq_he_state st;
+            mdq_he_init(&st, MDQ_EYE_TO_HAND);
+            for (int i = 0; i < 12; i++) {
+                double phi = 2.0 * M_PI * urand(), w[3] = {cos(phi), sin(phi), 0.05 * gauss()};
+                double q[4], qe[4], t[3] = {300 * srand1(), 300 * srand1(), 300 * srand1()};
+                double E[8], C[8];
+                assert_int_equal(mdq_q_from_axis_angle(w, 0.026 * srand1() + 1e-9, q), MDQ_OK);
+                mdq_q_mul(q, R0, qe);    /* Exp(w) R0: robot-frame rotations, +-1.5 deg */
+                mdq_dq_from_qt(qe, t, E);
+                camera_of(MDQ_EYE_TO_HAND, X, Y, E, C);
+                camera_noise(C, 0.002, 0.2);
+                if (use_motions) {
+                    if (i > 0) {
+                        double A[8], B[8];
+                        mdq_he_motion_from_samples(MDQ_EYE_TO_HAND, Ep, Cp, E, C, A, B);
+                        assert_int_equal(mdq_he_add_motion(&st, A, B), MDQ_OK);
+                    }
+                    memcpy(Ep, E, sizeof Ep);
+                    memcpy(Cp, C, sizeof Cp);
+                } else {
+                    assert_int_equal(mdq_he_add_sample(&st, E, C), MDQ_OK);
+                }
+            }
+            mdq_he_result res;
+            mdq_status status = mdq_he_solve(&st, NULL, &res);
+            assert_true(status == MDQ_OK || status == MDQ_E_DEGENERATE);
+            if (status == MDQ_E_DEGENERATE) {
+                assert_int_equal(res.observability, MDQ_REFINE_DEGENERATE);
+            } else {
+                assert_int_equal(res.observability, MDQ_REFINE_WEAK);
+                assert_string_equal(res.message, "weak: every relative rotation is under 10 "
+                                                 "degrees; rotate further, e.g. about "
+                                                 "suggested_axis");
+            }
+            assert_true(res.max_relative_rotation_rad > 0.0 &&
+                        res.max_relative_rotation_rad < MDQ_REFINE_WEAK_ANGLE);
+            assert_true(fabs(norm3(res.suggested_axis) - 1.0) < 1e-9);
+            assert_true(fabs(res.suggested_axis[2]) > 0.9);   /* the un-excited z */
+            assert_true(res.rotation_spread_rad[0] <= res.rotation_spread_rad[1] &&
+                        res.rotation_spread_rad[1] <= res.rotation_spread_rad[2]);
+            assert_true(res.rotation_spread_rad[0] < 0.5 * res.rotation_spread_rad[1]);
+            if (trial == 0) {
+                double er = 0.0, et = 0.0;
+                if (status == MDQ_OK) pose_error(X, res.dq, &er, &et);
+                print_message("3-degree %s: %s, %s, condition %.3g, error %.3g rad %.3g mm, "
+                              "axis %.2f %.2f %.2f\n", use_motions ? "motions" : "samples",
+                              mdq_status_name(status), res.message, res.condition, er, et,
+                              res.suggested_axis[0], res.suggested_axis[1],
+                              res.suggested_axis[2]);
+            }
+        }
+}
+
+/* Large rotations about nearly one axis (0.6 deg wobble): weak, "nearly parallel", and the
+   suggested axis is perpendicular to the one the robot used. */
+static void test_weak_parallel_axes(void **s)
+{
+    (void)s;
+    double X[8], Y[8], R0[8], ax[3] = {0.3, -0.2, 0.9};
+    double an = norm3(ax);
+    rand_pose(M_PI, 500.0, X);
+    rand_pose(M_PI, 300.0, Y);
+    rand_pose(M_PI, 0.0, R0);
+    mdq_he_state st;
+    mdq_he_init(&st, MDQ_EYE_TO_HAND);
+    for (int i = 0; i < 10; i++) {
+        double w[3] = {gauss(), gauss(), gauss()}, q[4], q1[4], q2[4], E[8], C[8];
+        double t[3] = {300 * srand1(), 300 * srand1(), 300 * srand1()};
+        mdq_q_from_axis_angle(ax, 1.6 * srand1(), q);
+        mdq_q_from_axis_angle(w, 0.01, q1);
+        mdq_q_mul(q1, q, q2);
+        mdq_q_mul(q2, R0, q);
+        mdq_dq_from_qt(q, t, E);
+        camera_of(MDQ_EYE_TO_HAND, X, Y, E, C);
+        assert_int_equal(mdq_he_add_sample(&st, E, C), MDQ_OK);
+    }
+    mdq_he_result res;
+    assert_int_equal(mdq_he_solve(&st, NULL, &res), MDQ_OK);
+    assert_int_equal(res.observability, MDQ_REFINE_WEAK);
+    assert_string_equal(res.message,
+                        "weak: rotation axes are nearly parallel; rotate about suggested_axis");
+    assert_true(res.max_relative_rotation_rad > 1.0);
+    assert_true(res.rotation_spread_rad[1] < MDQ_REFINE_WEAK_SPREAD);
+    assert_true(fabs(norm3(res.suggested_axis) - 1.0) < 1e-9);
+    double c = (res.suggested_axis[0] * ax[0] + res.suggested_axis[1] * ax[1] +
+                res.suggested_axis[2] * ax[2]) / an;
+    assert_true(fabs(c) < 0.1);
+}
+
+/* Well-spread stations: observable, no axis suggested; the spreads and the largest relative
+   rotation agree with the refinement's exact ones (the closed form's max is a lower bound
+   within 2x, its spreads equal the refinement's to first order for small spreads). */
+static void test_observable_good_data(void **s)
+{
+    (void)s;
+    enum { N = 15 };
+    static mdq_refine_sample store[N];
+    mdq_refine_detail det[N];
+    for (int spread = 0; spread < 2; spread++) {
+        double X[8], Y[8], R0[8];
+        rand_pose(M_PI, 500.0, X);
+        rand_pose(M_PI, 300.0, Y);
+        rand_pose(M_PI, 0.0, R0);
+        mdq_he_state st;
+        mdq_refine_buffer buf;
+        mdq_he_init(&st, MDQ_EYE_IN_HAND);
+        mdq_refine_init(&buf, MDQ_EYE_IN_HAND, store, N);
+        for (int i = 0; i < N; i++) {
+            double E[8], C[8], w[3], q[4], qe[4], t[3] = {400 * srand1(), 400 * srand1(),
+                                                           400 * srand1()};
+            rand_axis(w);
+            mdq_q_from_axis_angle(w, (spread ? 0.35 : M_PI) * urand() + 1e-9, q);
+            mdq_q_mul(q, R0, qe);
+            mdq_dq_from_qt(qe, t, E);
+            camera_of(MDQ_EYE_IN_HAND, X, Y, E, C);
+            camera_noise(C, 0.001, 0.1);
+            assert_int_equal(mdq_he_add_sample(&st, E, C), MDQ_OK);
+            assert_int_equal(mdq_refine_add(&buf, E, C), MDQ_OK);
+        }
+        mdq_he_result res;
+        mdq_refine_result rr;
+        assert_int_equal(mdq_he_solve(&st, NULL, &res), MDQ_OK);
+        assert_int_equal(mdq_refine_solve(&buf, NULL, &rr, det), MDQ_OK);
+        assert_int_equal(res.observability, MDQ_REFINE_OBSERVABLE);
+        assert_int_equal(rr.observability, MDQ_REFINE_OBSERVABLE);
+        assert_string_equal(res.message, "observable");
+        assert_true(res.suggested_axis[0] == 0.0 && res.suggested_axis[1] == 0.0 &&
+                    res.suggested_axis[2] == 0.0);
+        assert_true(res.max_relative_rotation_rad <= rr.max_relative_rotation_rad + 1e-9);
+        assert_true(res.max_relative_rotation_rad >= 0.5 * rr.max_relative_rotation_rad);
+        for (int k = 0; k < 3; k++)
+            if (spread)   /* up to 20 degrees: first-order agreement */
+                assert_true(fabs(res.rotation_spread_rad[k] - rr.rotation_spread_rad[k]) <
+                            0.05 * rr.rotation_spread_rad[k]);
+        print_message("%s: spread %.3f %.3f %.3f (refine %.3f %.3f %.3f), max rotation %.3f "
+                      "(refine %.3f)\n", spread ? "20 deg" : "full range",
+                      res.rotation_spread_rad[0], res.rotation_spread_rad[1],
+                      res.rotation_spread_rad[2], rr.rotation_spread_rad[0],
+                      rr.rotation_spread_rad[1], rr.rotation_spread_rad[2],
+                      res.max_relative_rotation_rad, rr.max_relative_rotation_rad);
+    }
+}
+
+/* The 42 real pairs shipped in examples/jhu_pairs.csv (eye-to-hand, metres -> mm). */
+static void test_observable_jhu(void **s)
+{
+    (void)s;
+    FILE *f = fopen(MDQ_SOURCE_DIR "/examples/jhu_pairs.csv", "r");
+    assert_non_null(f);
+    char line[1024];
+    int n = 0;
+    mdq_he_state st;
+    mdq_he_init(&st, MDQ_EYE_TO_HAND);
+    while (fgets(line, sizeof line, f)) {
+        if (line[0] == '#' || line[0] == 'i') continue;   /* comments, header */
+        double v[15];
+        char *p = line;
+        for (int k = 0; k < 15; k++) {
+            char *end;
+            v[k] = strtod(p, &end);
+            assert_true(end != p);
+            p = *end == ',' ? end + 1 : end;
+        }
+        double qr[4] = {v[4], v[5], v[6], v[7]}, tr[3] = {1e3 * v[1], 1e3 * v[2], 1e3 * v[3]};
+        double qc[4] = {v[11], v[12], v[13], v[14]};
+        double tc[3] = {1e3 * v[8], 1e3 * v[9], 1e3 * v[10]}, E[8], C[8];
+        assert_int_equal(mdq_dq_from_qt(qr, tr, E), MDQ_OK);
+        assert_int_equal(mdq_dq_from_qt(qc, tc, C), MDQ_OK);
+        assert_int_equal(mdq_he_add_sample(&st, E, C), MDQ_OK);
+        n++;
+    }
+    fclose(f);
+    assert_int_equal(n, 42);
+    mdq_he_result res;
+    assert_int_equal(mdq_he_solve(&st, NULL, &res), MDQ_OK);
+    assert_int_equal(res.observability, MDQ_REFINE_OBSERVABLE);
+    assert_string_equal(res.message, "observable");
+    assert_true(res.max_relative_rotation_rad > 3.0);   /* a pair ~179 degrees apart */
+    assert_true(res.rotation_spread_rad[1] > MDQ_REFINE_WEAK_SPREAD);
+    assert_int_equal(res.ambiguous, 0);
+    print_message("jhu: %s, max relative rotation %.3f rad, spread %.3f %.3f %.3f, "
+                  "condition %.3g\n", res.message, res.max_relative_rotation_rad,
+                  res.rotation_spread_rad[0], res.rotation_spread_rad[1],
+                  res.rotation_spread_rad[2], res.condition);
+}
+
 /* ------------------------------------------------------------- dual arm -- */
 
 static void test_dual_arm_relations(void **s)
@@ -595,11 +854,16 @@ int main(void)
         cmocka_unit_test(test_pending_motion_half_turns),
         cmocka_unit_test(test_pending_buffer_full),
         cmocka_unit_test(test_degenerate_parallel_axes),
+        cmocka_unit_test(test_degenerate_noisy_camera),
         cmocka_unit_test(test_degenerate_no_rotation),
         cmocka_unit_test(test_too_few),
         cmocka_unit_test(test_invalid_inputs_leave_state),
         cmocka_unit_test(test_algorithm1_noisy),
         cmocka_unit_test(test_noisy_full_range),
+        cmocka_unit_test(test_weak_small_motions),
+        cmocka_unit_test(test_weak_parallel_axes),
+        cmocka_unit_test(test_observable_good_data),
+        cmocka_unit_test(test_observable_jhu),
         cmocka_unit_test(test_dual_arm_relations),
     };
     return cmocka_run_group_tests_name("handeye", tests, NULL, NULL);

@@ -131,7 +131,14 @@ static void exact(mdq_setup setup, int n, double spread, int near_pi, double uni
     assert_int_equal(res.n_inliers, n);
     assert_true(res.X[0] >= 0.0 && res.Y[0] >= 0.0);
     assert_int_equal(mdq_dq_check_unit(res.X), MDQ_OK);
-    assert_true(res.sigma_rotation_rad < 1e-8 && res.sigma_translation < 1e-5 * unit);
+    if (n >= MDQ_REFINE_SIGMA_MIN_SAMPLES) {
+        assert_int_equal(res.sigma_valid, 1);
+        assert_true(res.sigma_rotation_rad < 1e-8 && res.sigma_translation < 1e-5 * unit);
+    } else {                    /* 3 samples: X exact, but no error bar (test_sigma.c) */
+        assert_int_equal(res.sigma_valid, 0);
+        assert_true(isnan(res.sigma_rotation_rad) && isnan(res.sigma_translation));
+        assert_true(res.stations_needed >= 1);
+    }
     assert_true(res.observability != MDQ_REFINE_DEGENERATE);
     if (n >= 10) assert_int_equal(res.observability, MDQ_REFINE_OBSERVABLE);
     for (int i = 0; i < n; i++) assert_int_equal(detail[i].outlier, 0);
@@ -140,12 +147,12 @@ static void exact(mdq_setup setup, int n, double spread, int near_pi, double uni
 static void test_exact_eye_to_hand(void **s)
 {
     (void)s;
-    for (int k = 0; k < 20; k++) exact(MDQ_EYE_TO_HAND, 3 + 2 * k, 2.0, 0, 1.0);
+    for (int k = 0; k < 20; k++) exact(MDQ_EYE_TO_HAND, k < 4 ? 3 + k : 3 + 2 * k, 2.0, 0, 1.0);
 }
 static void test_exact_eye_in_hand(void **s)
 {
     (void)s;
-    for (int k = 0; k < 20; k++) exact(MDQ_EYE_IN_HAND, 3 + 2 * k, 2.0, 0, 1.0);
+    for (int k = 0; k < 20; k++) exact(MDQ_EYE_IN_HAND, k < 4 ? 3 + k : 3 + 2 * k, 2.0, 0, 1.0);
 }
 static void test_exact_metres(void **s)
 {

@@ -73,6 +73,9 @@ static void rate_limit_flood(void **state)
     mdqd *d = calloc(1, sizeof *d);
     mdqd_config c;
     mdqd_config_default(&c);
+    /* a low limit, so the flood outruns it even under valgrind on a loaded machine (6000
+       messages would have to take 60 s to stay under 100 Hz) */
+    c.max_rate_hz = 100;
     char err[256];
     assert_int_equal(mdqd_config_add_camera(&c, "ca_1:1:eye-to-hand", err, sizeof err), 0);
     assert_int_equal(mdqd_init(d, &c, lcm, err, sizeof err), 0);
@@ -94,7 +97,7 @@ static void rate_limit_flood(void **state)
     assert_int_equal(d->received, 6000);
     int64_t passed = d->received - d->reasons[MDQD_R_RATE];
     assert_true(d->reasons[MDQD_R_RATE] > 0);
-    assert_true(passed <= 2000 + (int64_t)(secs * 2000) + 1);
+    assert_true(passed <= 100 + (int64_t)(secs * 100) + 1);   /* burst of 1 s, then 100 Hz */
     assert_string_equal(mdqd_reason_name(MDQD_R_RATE), "rate");
     mdqd_fini(d);
     free(d);

@@ -24,3 +24,10 @@ add_test(NAME test_jhu_opencv
 # The README demo must keep working.
 add_test(NAME demo_jhu
          COMMAND mdq-calibrate --units m --input ${CMAKE_SOURCE_DIR}/examples/jhu_pairs.csv)
+
+# Issue 10: statuses, exit codes, convention / unit diagnosis, outliers, mdqd / mdq-emit
+# honesty, on the shipped jhu pairs, the real ETH streams and synthetic data.
+add_test(NAME test_trust_cli
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_trust_cli.sh
+                 $<TARGET_FILE:mdq-calibrate> $<TARGET_FILE:mdqd> $<TARGET_FILE:mdq-emit>
+                 $<TARGET_FILE:mdq-sim> ${CMAKE_SOURCE_DIR})

@@ -1,6 +1,6 @@
 set(MDQ_TOOL_WARNINGS -pedantic -Wall -Wextra -Werror)
 
-add_library(mdqtool STATIC common/csv.c common/json.c)
+add_library(mdqtool STATIC common/csv.c common/json.c common/judge.c)
 target_include_directories(mdqtool PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common)
 target_link_libraries(mdqtool PUBLIC mdq)
 target_compile_options(mdqtool PRIVATE ${MDQ_TOOL_WARNINGS})

@@ -7,9 +7,11 @@
  * default --method refined, also into a sample buffer for the maximum-likelihood
  * refinement (mdq_refine_*: sigmas, per-sample residuals, outliers, observability).
  * X is T_robot_cam (eye-to-hand) or T_ee_cam (eye-in-hand), see mdq.h. Output lengths
- * are always millimetres.
- * Exit: 0 ok, 1 bad data or solve failure (one line on stderr, nothing on stdout),
- * 2 usage error.
+ * are always millimetres. The result is judged (tools/common/judge.h, shared with mdqd):
+ * status ok / weak / ambiguous / inconsistent, a message and a convention diagnosis.
+ * Exit: 0 ok or weak; 1 bad data or no solution (one line on stderr, nothing on stdout);
+ * 2 usage error; 3 a result that must not be used as is (ambiguous, inconsistent: the JSON
+ * is still written, and its message on stderr).
  */
 #include <errno.h>
 #include <stdarg.h>
@@ -19,6 +21,7 @@
 
 #include "csv.h"
 #include "json.h"
+#include "judge.h"
 #include "mdq.h"
 
 #define PROG "mdq-calibrate"
@@ -70,9 +73,18 @@ typedef struct {
     int iterations;               /* --iterations: Algorithm 1 cap for mdq */
     long max_samples;             /* --max-samples: refined buffer capacity */
     const char *input, *output;   /* NULL = stdin / stdout */
-    const char *units;            /* "mm" or "m" */
-    double scale;                 /* input length unit -> mm */
+    const char *robot_units, *cam_units; /* "mm" or "m" */
+    double robot_scale, cam_scale;/* input length unit -> mm */
+    int invert_robot, invert_cam; /* --invert-robot, --invert-cam */
+    int outliers;                 /* --outliers auto (1) | off (0) */
+    double outlier_threshold;     /* --outlier-threshold */
 } options;
+
+/* "mm" -> 1, "m" -> 1000; 0 for anything else. */
+static double unit_scale(const char *v)
+{
+    return strcmp(v, "mm") == 0 ? 1.0 : strcmp(v, "m") == 0 ? 1000.0 : 0.0;
+}
 
 /* 0 = run, 1 = help printed (exit 0), 2 = usage error printed. */
 static int parse_args(int argc, char **argv, options *o)
@@ -82,17 +94,25 @@ static int parse_args(int argc, char **argv, options *o)
     o->iterations = 0;
     o->max_samples = 100000;
     o->input = o->output = NULL;
-    o->units = "mm";
-    o->scale = 1.0;
+    o->robot_units = o->cam_units = "mm";
+    o->robot_scale = o->cam_scale = 1.0;
+    o->invert_robot = o->invert_cam = 0;
+    o->outliers = 1;
+    o->outlier_threshold = 4.0;
     for (int i = 1; i < argc; i++) {
         const char *arg = argv[i], *val = NULL;
         if (strcmp(arg, "--help") == 0 || strcmp(arg, "-h") == 0) {
             usage(stdout);
             return 1;
         }
-        static const char *const with_value[] = {"--setup",  "--method",     "--input",
-                                                 "--output", "--units",      "--iterations",
-                                                 "--max-samples"};
+        if (strcmp(arg, "--invert-robot") == 0 || strcmp(arg, "--invert-cam") == 0) {
+            *(arg[9] == 'r' ? &o->invert_robot : &o->invert_cam) = 1;
+            continue;
+        }
+        static const char *const with_value[] = {
+            "--setup", "--method", "--input", "--output", "--units", "--iterations",
+            "--max-samples", "--robot-units", "--cam-units", "--outliers",
+            "--outlier-threshold"};
         const char *name = NULL;
         for (size_t k = 0; k < sizeof with_value / sizeof *with_value; k++) {
             size_t n = strlen(with_value[k]);
@@ -122,11 +142,28 @@ static int parse_args(int argc, char **argv, options *o)
                                        : "bad --max-samples '%s' (3 to 100000000)", val);
             if (its) o->iterations = (int)v;
             else o->max_samples = v;
-        } else if (strcmp(name, "--units") == 0) {
-            if (strcmp(val, "mm") == 0) o->scale = 1.0;
-            else if (strcmp(val, "m") == 0) o->scale = 1000.0;
-            else return usage_error("unknown --units '%s' (mm or m)", val);
-            o->units = strcmp(val, "m") == 0 ? "m" : "mm";
+        } else if (strcmp(name, "--units") == 0 || strcmp(name, "--robot-units") == 0 ||
+                   strcmp(name, "--cam-units") == 0) {
+            double k = unit_scale(val);
+            if (k == 0.0) {
+                fprintf(stderr, PROG ": unknown %s '%s' (mm or m) (see " PROG " --help)\n",
+                        name, val);
+                return 2;
+            }
+            const char *u = k == 1.0 ? "mm" : "m";
+            if (name[2] != 'c') { o->robot_scale = k; o->robot_units = u; }
+            if (name[2] != 'r') { o->cam_scale = k; o->cam_units = u; }
+        } else if (strcmp(name, "--outliers") == 0) {
+            if (strcmp(val, "auto") == 0) o->outliers = 1;
+            else if (strcmp(val, "off") == 0) o->outliers = 0;
+            else return usage_error("unknown --outliers '%s' (auto or off)", val);
+        } else if (strcmp(name, "--outlier-threshold") == 0) {
+            char *end;
+            errno = 0;
+            double v = strtod(val, &end);
+            if (errno || end == val || *end || !(v >= 1.0 && v <= 1000.0))
+                return usage_error("bad --outlier-threshold '%s' (1 to 1000 robust sigmas)", val);
+            o->outlier_threshold = v;
         } else if (strcmp(name, "--input") == 0) {
             o->input = strcmp(val, "-") == 0 ? NULL : val;
         } else {
@@ -186,7 +223,7 @@ static const char *find_columns(const mdq_csv_reader *r, columns *c, char *why, 
 }
 
 /* Parses the current row into T_robot_ee and T_cam_target (mm); NULL or the reason. */
-static const char *read_row(mdq_csv_reader *r, const columns *c, double scale,
+static const char *read_row(mdq_csv_reader *r, const columns *c, const options *o,
                             double T_robot_ee[8], double T_cam_target[8], char *why, size_t n)
 {
     double rt[3], rq[4], re[3], ct[3], cq[4];
@@ -203,8 +240,8 @@ static const char *read_row(mdq_csv_reader *r, const columns *c, double scale,
     if (bad) return mdq_csv_error(r);
 
     for (int k = 0; k < 3; k++) {
-        rt[k] *= scale;
-        ct[k] *= scale;
+        rt[k] *= o->robot_scale;
+        ct[k] *= o->cam_scale;
     }
     mdq_status s;
     if (c->use_euler && (s = mdq_fs100_euler_deg_to_q(re[0], re[1], re[2], rq)) != MDQ_OK) {
@@ -219,6 +256,8 @@ static const char *read_row(mdq_csv_reader *r, const columns *c, double scale,
         snprintf(why, n, "camera pose: %s", mdq_status_str(s));
         return why;
     }
+    if (o->invert_robot) mdq_dq_conj(T_robot_ee, T_robot_ee);   /* T_ee_robot -> T_robot_ee */
+    if (o->invert_cam) mdq_dq_conj(T_cam_target, T_cam_target); /* T_target_cam -> T_cam_target */
     return NULL;
 }
 
@@ -266,96 +305,10 @@ static int store_add(store *st, const options *o, const double E[8], const doubl
     return 0;
 }
 
-static void key(FILE *f, const char *name)
-{
-    fputs(",\n  ", f);
-    mdq_json_string(f, name);
-    fputs(": ", f);
-}
 
-/* res: the closed form's result, NULL when it judged the data degenerate (refined went on:
-   residual and condition are then null); eig: its eigenvalues either way. */
-static void write_result(FILE *f, const options *o, long samples, const mdq_he_result *res,
-                         const double eig[4], const mdq_refine_result *rr,
-                         const mdq_refine_detail *detail, const long *lines, const double X[8])
-{
-    double t_mm[3], T[16];
-    mdq_dq_translation(X, t_mm);
-    mdq_dq_to_matrix4(X, T);
-    fputs("{\n  \"setup\": ", f);
-    mdq_json_string(f, mdq_setup_name(o->setup));
-    key(f, "method");
-    mdq_json_string(f, rr ? "refined" : "mdq");
-    key(f, "units_in");
-    mdq_json_string(f, o->units);
-    key(f, "samples");
-    fprintf(f, "%ld", samples);
-    key(f, "status");
-    mdq_json_string(f, rr && rr->observability == MDQ_REFINE_WEAK ? "weak"
-                                                                   : mdq_status_name(MDQ_OK));
-    key(f, "dual_quaternion");
-    mdq_json_array(f, X, 8);
-    key(f, "rotation_quaternion");
-    mdq_json_array(f, X, 4);
-    key(f, "translation_mm");
-    mdq_json_array(f, t_mm, 3);
-    fputs(",\n  \"matrix\": [\n", f);
-    for (int r = 0; r < 4; r++) {
-        fputs("    ", f);
-        mdq_json_array(f, T + 4 * r, 4);
-        fputs(r < 3 ? ",\n" : "\n", f);
-    }
-    fputs("  ]", f);
-    key(f, "residual");                  /* the closed form's |Q_AB x| RMS */
-    if (res) mdq_json_number(f, res->residual);
-    else fputs("null", f);
-    key(f, "residual_rotation_rad");     /* refined: RMS absolute-pose residual, inliers */
-    mdq_json_number(f, rr ? rr->rms_rotation_rad : res->residual_rotation);
-    key(f, "residual_translation_mm");
-    mdq_json_number(f, rr ? rr->rms_translation : res->residual_translation);
-    key(f, "condition");
-    if (res) mdq_json_number(f, res->condition);
-    else fputs("null", f);
-    key(f, "eigenvalues");
-    mdq_json_array(f, eig, 4);
-    key(f, "iterations");
-    fprintf(f, "%d", rr ? rr->iterations : res->iterations);
-    if (rr) {
-        static const char *const obs[] = {"observable", "weak", "degenerate"};
-        key(f, "sigma_rotation_rad");
-        mdq_json_number(f, rr->sigma_rotation_rad);
-        key(f, "sigma_translation_mm");
-        mdq_json_number(f, rr->sigma_translation);
-        key(f, "noise_rotation_rad");
-        mdq_json_number(f, rr->noise_rotation_rad);
-        key(f, "noise_translation_mm");
-        mdq_json_number(f, rr->noise_translation);
-        key(f, "outliers");
-        fprintf(f, "%d", (int)rr->n_outliers);
-        key(f, "observability");
-        mdq_json_string(f, obs[rr->observability]);
-        key(f, "observability_message");
-        mdq_json_string(f, rr->message);
-        key(f, "suggested_axis");
-        mdq_json_array(f, rr->suggested_axis, 3);
-        key(f, "max_relative_rotation_rad");
-        mdq_json_number(f, rr->max_relative_rotation_rad);
-        key(f, "closed_form_dual_quaternion");
-        mdq_json_array(f, rr->X_closed_form, 8);
-        fputs(",\n  \"samples_detail\": [", f);
-        for (int32_t i = 0; i < rr->n_samples; i++) {
-            fprintf(f, "%s\n    {\"line\": %ld, \"rotation_rad\": ", i ? "," : "", lines[i]);
-            mdq_json_number(f, detail[i].rotation_rad);
-            fputs(", \"translation_mm\": ", f);
-            mdq_json_number(f, detail[i].translation);
-            fprintf(f, ", \"outlier\": %s}", detail[i].outlier ? "true" : "false");
-        }
-        fputs("\n  ]", f);
-    }
-    fputs("\n}\n", f);
-}
-
-static int finite_all(const double *v, int n) { return mdq_json_all_finite(v, n); }
+/* --method mdq keeps its memory flat: the convention diagnosis sees the first DIAG_CAP
+   samples only. */
+#define DIAG_CAP 2048
 
 int main(int argc, char **argv)
 {
@@ -369,7 +322,6 @@ int main(int argc, char **argv)
 
     mdq_csv_reader r;
     mdq_he_state st;
-    mdq_he_result res;
     store sto = {{MDQ_EYE_TO_HAND, NULL, 0, 0}, NULL, NULL, 0};
     columns c;
     char why[256];
@@ -386,7 +338,7 @@ int main(int argc, char **argv)
         if (got == 0) break;
         err_line = mdq_csv_line(&r);
         if (got < 0) err = mdq_csv_error(&r);
-        else err = read_row(&r, &c, o.scale, T_robot_ee, T_cam_target, why, sizeof why);
+        else err = read_row(&r, &c, &o, T_robot_ee, T_cam_target, why, sizeof why);
         if (err) break;
         mdq_status s = mdq_he_add_sample(&st, T_robot_ee, T_cam_target);
         if (s != MDQ_OK) {
@@ -394,7 +346,7 @@ int main(int argc, char **argv)
             err = why;
             break;
         }
-        if (o.refined &&
+        if ((o.refined || samples < DIAG_CAP) &&
             store_add(&sto, &o, T_robot_ee, T_cam_target, err_line, why, sizeof why) != 0) {
             err = why;
             break;
@@ -403,66 +355,32 @@ int main(int argc, char **argv)
     }
     int code = 0;
     mdq_refine_detail *detail = NULL;
-    mdq_refine_result rr;
+    mdq_judgement *j = NULL;
     if (err) {
         code = fail(file, err_line, "%s", err);
         goto done;
     }
-    mdq_he_options opt;
-    mdq_he_options_default(&opt);
-    opt.max_iterations = o.iterations;
-    mdq_status s = mdq_he_solve(&st, &opt, &res);
-    if (s == MDQ_E_TOO_FEW) {
-        code = fail(file, 0, "too few samples: %ld rows, at least 3 are needed", samples);
+    detail = malloc((size_t)(sto.buf.n > 0 ? sto.buf.n : 1) * sizeof *detail);
+    j = malloc(sizeof *j);
+    if (!detail || !j) {
+        code = fail(file, 0, "out of memory");
         goto done;
     }
-    /* refined judges observability itself (it may still start from the two-stage answer
-       and flag the data weak); the closed form alone stops here */
-    if (s == MDQ_E_DEGENERATE && !o.refined) {
-        code = fail(file, 0, "degenerate motion (%s): %s", mdq_status_name(s), mdq_status_str(s));
-        goto done;
-    }
-    if (s != MDQ_OK && s != MDQ_E_DEGENERATE) {
-        code = fail(file, 0, "solve failed (%s): %s", mdq_status_name(s), mdq_status_str(s));
-        goto done;
-    }
-    int cf_ok = s == MDQ_OK;   /* else residual and condition are written as null */
-    const double *X = res.dq;
-    if (o.refined) {
-        detail = malloc((size_t)(sto.buf.n > 0 ? sto.buf.n : 1) * sizeof *detail);
-        if (!detail) {
-            code = fail(file, 0, "out of memory");
-            goto done;
-        }
-        s = mdq_refine_solve(&sto.buf, NULL, &rr, detail);
-        if (s == MDQ_E_DEGENERATE) {
-            code = fail(file, 0, "degenerate motion (%s): %s; rotate about robot axis "
-                        "[%.3f %.3f %.3f]", mdq_status_name(s), rr.message,
-                        rr.suggested_axis[0], rr.suggested_axis[1], rr.suggested_axis[2]);
-            goto done;
-        }
-        if (s != MDQ_OK) {
-            code = fail(file, 0, "refinement failed (%s): %s", mdq_status_name(s),
-                        mdq_status_str(s));
-            goto done;
-        }
-        X = rr.X;
-        if (!finite_all(&rr.sigma_rotation_rad, 1) || !finite_all(&rr.sigma_translation, 1) ||
-            !finite_all(&rr.rms_rotation_rad, 1) || !finite_all(&rr.rms_translation, 1)) {
-            code = fail(file, 0, "refinement produced a non-finite value");
-            goto done;
-        }
-    }
-    double T[16];
-    if ((s = mdq_dq_to_matrix4(X, T)) != MDQ_OK) {
-        code = fail(file, 0, "result conversion failed: %s", mdq_status_str(s));
-        goto done;
-    }
-    if (!finite_all(X, 8) || !finite_all(T, 16) || !finite_all(res.eigenvalues, 4) ||
-        (cf_ok && (!finite_all(&res.residual, 1) || !finite_all(&res.condition, 1) ||
-                   !finite_all(&res.residual_rotation, 1) ||
-                   !finite_all(&res.residual_translation, 1)))) {
-        code = fail(file, 0, "solve produced a non-finite value");
+    mdq_judge_options jo;
+    mdq_judge_options_default(&jo);
+    jo.setup = o.setup;
+    jo.refined = o.refined;
+    jo.iterations = o.iterations;
+    jo.outliers = o.outliers;
+    jo.outlier_threshold = o.outlier_threshold;
+    jo.robot_units = o.robot_units;
+    jo.cam_units = o.cam_units;
+    jo.invert_robot = o.invert_robot;
+    jo.invert_cam = o.invert_cam;
+    mdq_judge_run(&jo, &st, sto.buf.samples ? &sto.buf : NULL, detail, j);
+    code = mdq_judge_exit_code(j->status);
+    if (code == 1) {   /* no solution: one line, no JSON */
+        code = fail(file, 0, "%s", j->message);
         goto done;
     }
     {
@@ -472,15 +390,31 @@ int main(int argc, char **argv)
             code = fail(outname, 0, "cannot open for writing: %s", strerror(errno));
             goto done;
         }
-        write_result(out, &o, samples, cf_ok ? &res : NULL, res.eigenvalues,
-                     o.refined ? &rr : NULL, detail, sto.lines, X);
+        fputs("{\n", out);
+        mdq_judge_write_fields(out, "  ", &jo, j, detail, sto.lines, NULL);
+        fputs("\n}\n", out);
         int bad = ferror(out);
         if ((out == stdout ? fflush(out) : fclose(out)) != 0) bad = 1;
-        if (bad) code = fail(outname, 0, "write error");
+        if (bad) {
+            code = fail(outname, 0, "write error");
+            goto done;
+        }
     }
+    if (j->have_refined && j->rr.n_outliers > 0) {
+        fprintf(stderr, PROG ": %s: rejected %d of %d stations as outliers (line%s",
+                file, (int)j->rr.n_outliers, (int)j->rr.n_samples,
+                j->rr.n_outliers > 1 ? "s" : "");
+        for (int32_t i = 0, k = 0; i < j->rr.n_samples; i++)
+            if (detail[i].outlier) fprintf(stderr, "%s%ld", k++ ? ", " : " ", sto.lines[i]);
+        fputs("); --outliers off keeps them\n", stderr);
+    }
+    if (j->status != MDQ_JUDGE_OK)
+        fprintf(stderr, PROG ": %s: %s: %s\n", file, mdq_judge_status_name(j->status),
+                j->message);
 done:
     mdq_csv_close(&r);
     if (in != stdin) fclose(in);
+    free(j);
     free(detail);
     free(sto.storage);
     free(sto.lines);

@@ -7,6 +7,9 @@
  * and the camera-to-camera transform q_ca1_ca2 (paper eq. 1, recomputed from the final
  * eye-to-hand estimates; pose of the second camera in the first) as text, --json or --yaml.
  * Relations mdqd published itself ("a->b" names, see drivers/mdqd/calib.c) are listed too.
+ * Every entry names its transform (T_robot_cam / T_ee_cam, T_a_b for relations). A
+ * calibration whose status is not ok or weak carries no transform: null in JSON / YAML,
+ * "no estimate" in text. Exit 1 when no camera has a usable estimate.
  */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
@@ -31,7 +34,10 @@ typedef struct {
     int group, samples;
     int64_t utime;
     double dq[8], sigma_rot, sigma_trans, res_rot, res_trans;
+    int usable;           /* status ok / weak with a unit dq: the transform may be used */
 } entry;
+
+static int usable_status(const char *s) { return !strcmp(s, "ok") || !strcmp(s, "weak"); }
 
 static entry entries[MAX_ENTRIES];
 static int nentries, nbad, nmsgs;
@@ -56,7 +62,10 @@ static void handler(const lcm_recv_buf_t *rb, const char *ch, void *u)
         nbad++;
         return;
     }
-    int ok = mdq_json_all_finite(m.dq, 8) && mdq_dq_check_unit(m.dq) == MDQ_OK;
+    /* a usable status must come with a pose; any other status carries none (mdqd sends
+       zeros) and its dq is ignored */
+    int has_pose = mdq_json_all_finite(m.dq, 8) && mdq_dq_check_unit(m.dq) == MDQ_OK;
+    int ok = !usable_status(m.status) || has_pose;
     if (ok) {
         int i;
         for (i = 0; i < nentries; i++)
@@ -71,6 +80,7 @@ static void handler(const lcm_recv_buf_t *rb, const char *ch, void *u)
             e->samples = m.samples;
             e->utime = m.utime;
             memcpy(e->dq, m.dq, sizeof e->dq);
+            e->usable = usable_status(m.status) && has_pose;
             e->sigma_rot = m.sigma_rotation_rad;
             e->sigma_trans = m.sigma_translation_mm;
             e->res_rot = m.residual_rotation_rad;
@@ -89,23 +99,54 @@ static int is_camera(const entry *e)
 
 typedef enum { TEXT, JSON, YAML } format;
 
+/* The transform an entry is: X of a camera by its setup, T_a_b of a relation "a->b". */
+static void transform_name(const entry *e, const char *name, char *out, size_t n)
+{
+    const char *arrow = strstr(name, "->");
+    if (e && !strcmp(e->setup, "eye-to-hand")) snprintf(out, n, "T_robot_cam");
+    else if (e && !strcmp(e->setup, "eye-in-hand")) snprintf(out, n, "T_ee_cam");
+    else if (arrow) snprintf(out, n, "T_%.*s_%s", (int)(arrow - name), name, arrow + 2);
+    else snprintf(out, n, "unknown");
+}
+
+static const char *y_name(const entry *e)
+{
+    if (e && !strcmp(e->setup, "eye-to-hand")) return "T_ee_target";
+    if (e && !strcmp(e->setup, "eye-in-hand")) return "T_robot_target";
+    return NULL;
+}
+
 static void print_entry(FILE *f, format fmt, const entry *e, const double dq[8], const char *name,
                         int last)
 {
     double t[3], c[8];
+    char tr[2 * MDQD_STRING_MAX + 8];
+    int use = !e || e->usable;
+    const char *status = e ? e->status : "ok", *yn = y_name(e);
+    transform_name(e, name, tr, sizeof tr);
     mdq_dq_canonical(dq, c);
     mdq_dq_translation(c, t);
     if (fmt == TEXT) {
         fprintf(f, "%s (group %d, %s): %s, %d samples\n", name, e ? e->group : 0,
-                e ? e->setup : "camera-to-camera", e ? e->status : "ok", e ? e->samples : 0);
-        fprintf(f, "  dual quaternion [w x y z | w' x' y' z']: %.9f %.9f %.9f %.9f | %.6f %.6f %.6f %.6f\n",
-                c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7]);
+                e ? e->setup : "camera-to-camera", status, e ? e->samples : 0);
+        if (!use) {
+            if (!strcmp(status, "too-few"))
+                fprintf(f, "  no estimate yet (too-few: %d of 3 samples)\n", e->samples);
+            else
+                fprintf(f, "  no estimate (%s; see mdqd's --result or mdq-calibrate for why)\n",
+                        status);
+            return;
+        }
+        fprintf(f, "  %s dual quaternion [w x y z | w' x' y' z']: %.9f %.9f %.9f %.9f | %.6f %.6f %.6f %.6f\n",
+                tr, c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7]);
         fprintf(f, "  translation mm: %.3f %.3f %.3f\n", t[0], t[1], t[2]);
         if (e && e->res_rot >= 0)
             fprintf(f, "  residual: %.3g rad, %.3g mm\n", e->res_rot, e->res_trans);
         if (e && e->sigma_rot >= 0)
             fprintf(f, "  sigma: %.3g rad (%.3g deg), %.3g mm\n", e->sigma_rot,
                     e->sigma_rot * 57.29577951308232, e->sigma_trans);
+        else if (e)
+            fputs("  sigma: none (no error bars for this estimate)\n", f);
         return;
     }
     if (fmt == JSON) {
@@ -113,32 +154,42 @@ static void print_entry(FILE *f, format fmt, const entry *e, const double dq[8],
         mdq_json_string(f, name);
         fprintf(f, ", \"group\": %d, \"setup\": ", e ? e->group : 0);
         mdq_json_string(f, e ? e->setup : "camera-to-camera");
+        fputs(", \"transform\": ", f);
+        mdq_json_string(f, tr);
+        fputs(", \"Y_transform\": ", f);
+        if (yn) mdq_json_string(f, yn);
+        else fputs("null", f);
         fputs(", \"status\": ", f);
-        mdq_json_string(f, e ? e->status : "ok");
+        mdq_json_string(f, status);
         fprintf(f, ", \"samples\": %d,\n     \"dual_quaternion\": ", e ? e->samples : 0);
-        mdq_json_array(f, c, 8);
+        if (use) mdq_json_array(f, c, 8); else fputs("null", f);
         fputs(", \"rotation_quaternion\": ", f);
-        mdq_json_array(f, c, 4);
+        if (use) mdq_json_array(f, c, 4); else fputs("null", f);
         fputs(", \"translation_mm\": ", f);
-        mdq_json_array(f, t, 3);
-        if (e && e->res_rot >= 0) {
+        if (use) mdq_json_array(f, t, 3); else fputs("null", f);
+        if (e) {
+            int r = use && e->res_rot >= 0, sg = use && e->sigma_rot >= 0;
             fputs(",\n     \"residual_rotation_rad\": ", f);
-            mdq_json_number(f, e->res_rot);
+            if (r) mdq_json_number(f, e->res_rot); else fputs("null", f);
             fputs(", \"residual_translation_mm\": ", f);
-            mdq_json_number(f, e->res_trans);
-        }
-        if (e && e->sigma_rot >= 0) {
+            if (r) mdq_json_number(f, e->res_trans); else fputs("null", f);
             fputs(", \"sigma_rotation_rad\": ", f);
-            mdq_json_number(f, e->sigma_rot);
+            if (sg) mdq_json_number(f, e->sigma_rot); else fputs("null", f);
             fputs(", \"sigma_translation_mm\": ", f);
-            mdq_json_number(f, e->sigma_trans);
+            if (sg) mdq_json_number(f, e->sigma_trans); else fputs("null", f);
         }
         fputs(last ? "}\n" : "},\n", f);
         return;
     }
-    fprintf(f, "  - camera: \"%s\"\n    group: %d\n    setup: %s\n    status: %s\n    samples: %d\n",
-            name, e ? e->group : 0, e ? e->setup : "camera-to-camera", e ? e->status : "ok",
-            e ? e->samples : 0);
+    fprintf(f, "  - camera: \"%s\"\n    group: %d\n    setup: %s\n    transform: %s\n"
+               "    Y_transform: %s\n    status: %s\n    samples: %d\n",
+            name, e ? e->group : 0, e ? e->setup : "camera-to-camera", tr, yn ? yn : "null",
+            status, e ? e->samples : 0);
+    if (!use) {
+        fputs("    dual_quaternion: null\n    translation_mm: null\n", f);
+        if (e) fputs("    sigma_rotation_rad: null\n    sigma_translation_mm: null\n", f);
+        return;
+    }
     fprintf(f, "    dual_quaternion: [%.17g, %.17g, %.17g, %.17g, %.17g, %.17g, %.17g, %.17g]\n",
             c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7]);
     fprintf(f, "    translation_mm: [%.17g, %.17g, %.17g]\n", t[0], t[1], t[2]);
@@ -148,6 +199,8 @@ static void print_entry(FILE *f, format fmt, const entry *e, const double dq[8],
     if (e && e->sigma_rot >= 0)
         fprintf(f, "    sigma_rotation_rad: %.17g\n    sigma_translation_mm: %.17g\n",
                 e->sigma_rot, e->sigma_trans);
+    else if (e)
+        fputs("    sigma_rotation_rad: null\n    sigma_translation_mm: null\n", f);
 }
 
 static const char usage[] =
@@ -243,7 +296,7 @@ int main(int argc, char **argv)
         for (int b = a + 1; b < nentries && !c2c_name[0]; b++) {
             const entry *ea = &entries[a], *eb = &entries[b];
             if (!strcmp(ea->setup, "eye-to-hand") && !strcmp(eb->setup, "eye-to-hand") &&
-                !strcmp(ea->status, "ok") && !strcmp(eb->status, "ok") &&
+                ea->usable && eb->usable &&
                 strcmp(ea->camera, eb->camera) &&
                 mdq_he_cam_to_cam(ea->dq, eb->dq, c2c) == MDQ_OK)
                 snprintf(c2c_name, sizeof c2c_name, "%s->%s", ea->camera, eb->camera);
@@ -266,5 +319,12 @@ int main(int argc, char **argv)
                         ++printed == nrel);
     if (fmt == JSON) fputs("  ]\n}\n", stdout);
     if (nbad) fprintf(stderr, "mdq-emit: %d bad messages dropped\n", nbad);
+    int nuse = 0;
+    for (int i = 0; i < nentries; i++) nuse += is_camera(&entries[i]) && entries[i].usable;
+    if (nuse == 0) {
+        fprintf(stderr, "mdq-emit: no usable estimate for any camera (%d calibration%s, none "
+                        "ok or weak)\n", ncal, ncal == 1 ? "" : "s");
+        return 1;
+    }
     return 0;
 }

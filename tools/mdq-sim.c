@@ -384,7 +384,7 @@ int main(int argc, char **argv)
             fprintf(stderr, "mdq-sim: %s %s: not a number\n", a, s);
             return 2;
         } else if (!strcmp(a, "--seed") && v >= 0) o.seed = (uint64_t)v;
-        else if (!strcmp(a, "--stations") && v >= 3 && v <= MAX_STATIONS) o.stations = (int)v;
+        else if (!strcmp(a, "--stations") && v >= 1 && v <= MAX_STATIONS) o.stations = (int)v;
         else if (!strcmp(a, "--stop-s") && v > 0 && v <= 60) o.stop_s = v;
         else if (!strcmp(a, "--move-s") && v > 0 && v <= 60) o.move_s = v;
         else if (!strcmp(a, "--pixel-noise") && v >= 0 && v <= 10) o.pixel_noise = v;

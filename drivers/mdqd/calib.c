@@ -11,7 +11,9 @@
 
 #include "json.h"
 
-static const double identity_dq[8] = {1, 0, 0, 0, 0, 0, 0, 0};
+/* What calibration_t.dq holds when the status is not ok / weak: all zero, which is not a
+   unit dual quaternion (no consumer can mistake it for a pose). */
+static const double no_dq[8] = {0, 0, 0, 0, 0, 0, 0, 0};
 
 int mdqd_init(mdqd *d, const mdqd_config *cfg, lcm_t *pub, char *err, size_t errlen)
 {
@@ -94,13 +96,15 @@ static void publish_one(mdqd *d, int64_t utime, const char *camera, int group,
 static void publish_calib(mdqd *d, int k, int64_t utime)
 {
     const mdqd_calib *c = &d->calib[k];
+    const mdq_judgement *j = &c->j;
+    int u = c->judged && c->usable, rf = u && j->have_refined;
+    int sig = rf && j->rr.sigma_valid;
     publish_one(d, utime, d->cameras[c->camera].name, c->group, mdq_setup_name(c->setup),
-                mdq_status_name(c->last_status), c->samples,
-                c->have_ok ? c->res.dq : identity_dq,
-                c->have_ok ? c->res.residual_rotation : -1,
-                c->have_ok ? c->res.residual_translation : -1,
-                c->have_refined ? c->rres.sigma_rotation_rad : -1,
-                c->have_refined ? c->rres.sigma_translation : -1);
+                c->judged ? mdq_judge_status_name(j->status) : mdq_status_name(c->last_status),
+                c->samples, u ? j->X : no_dq,
+                !u ? -1 : rf ? j->rr.rms_rotation_rad : j->he.residual_rotation,
+                !u ? -1 : rf ? j->rr.rms_translation : j->he.residual_translation,
+                sig ? j->rr.sigma_rotation_rad : -1, sig ? j->rr.sigma_translation : -1);
 }
 
 /* Dual-arm relations (mdq.h): eq. (1) camera-to-camera for every pair of calibrated
@@ -114,10 +118,10 @@ static void publish_derived(mdqd *d, int64_t utime)
     char name[2 * MDQD_NAME_LEN + 8];
     for (int a = 0; a < d->ncalib; a++) {
         const mdqd_calib *ca = &d->calib[a];
-        if (!ca->have_ok || ca->setup != MDQ_EYE_TO_HAND) continue;
+        if (!ca->usable || ca->setup != MDQ_EYE_TO_HAND) continue;
         for (int b = a + 1; b < d->ncalib; b++) {
             const mdqd_calib *cb = &d->calib[b];
-            if (!cb->have_ok || cb->setup != MDQ_EYE_TO_HAND || cb->camera == ca->camera)
+            if (!cb->usable || cb->setup != MDQ_EYE_TO_HAND || cb->camera == ca->camera)
                 continue;
             double q[8];
             if (mdq_he_cam_to_cam(ca->res.dq, cb->res.dq, q) != MDQ_OK) continue;
@@ -175,9 +179,11 @@ int mdqd_accept(mdqd *d, int k, int64_t utime, int64_t image_utime, const double
     if (c->rbuf.samples == NULL) /* bind the calibration's refined-sample store */
         mdq_refine_init(&c->rbuf, c->setup, d->refine_store[k], MDQD_REFINE_CAP);
     /* past MDQD_REFINE_CAP the refined estimate stops (MDQ_E_FULL, nothing stored): the
-       closed form keeps every sample and becomes the estimate again, sigmas -1 */
-    if (mdq_refine_add(&c->rbuf, robot, target) == MDQ_OK) c->refine_dirty = 1;
-    else c->have_refined = c->refine_dirty = 0;
+       closed form keeps every sample and becomes the estimate again, sigmas -1; the
+       diagnosis goes on over the stored samples (mdq_judge_run) */
+    if (mdq_refine_add(&c->rbuf, robot, target) == MDQ_OK)
+        d->sample_utime[k][c->rbuf.n - 1] = utime;
+    c->refine_dirty = 1;
     c->samples++;
     c->last_utime = utime;
     if (from_journal) d->journal_samples++;
@@ -198,20 +204,22 @@ int mdqd_accept(mdqd *d, int k, int64_t utime, int64_t image_utime, const double
     return 0;
 }
 
-/* The refined estimate replaces the closed form's X when it succeeds (mdq.h, refine). */
+/* The judged result (closed form, refinement, diagnosis; judge.h) replaces the closed
+   form's X when it is usable (ok / weak). */
 void mdqd_refine(mdqd *d, int k)
 {
     mdqd_calib *c = &d->calib[k];
-    if (!c->refine_dirty || !c->have_ok) return;
+    if (!c->refine_dirty) return;
     c->refine_dirty = 0;
-    mdq_refine_result r;
-    if (mdq_refine_solve(&c->rbuf, NULL, &r, d->refine_detail) != MDQ_OK) {
-        c->have_refined = 0;
-        return;
-    }
-    c->rres = r;
-    c->have_refined = 1;
-    memcpy(c->res.dq, r.X, sizeof r.X);
+    mdq_judge_options o;
+    mdq_judge_options_default(&o);
+    o.setup = c->setup;
+    mdq_judge_run(&o, &c->st, c->rbuf.samples ? &c->rbuf : NULL, d->refine_detail, &c->j);
+    c->judged = 1;
+    c->usable = mdq_judge_usable(c->j.status);
+    c->have_refined = c->j.have_refined;
+    if (c->have_refined) c->rres = c->j.rr;
+    if (c->usable) memcpy(c->res.dq, c->j.X, sizeof c->j.X);
 }
 
 /* ----------------------------------------------------------- status ---- */
@@ -263,81 +271,57 @@ static void write_pose(FILE *f, const double dq[8], const char *indent)
     fputs("]", f);
 }
 
-int mdqd_write_result(const mdqd *d, FILE *f)
+int mdqd_write_result(mdqd *d, FILE *f)
 {
     fputs("[\n", f);
     for (int k = 0; k < d->ncalib; k++) {
-        const mdqd_calib *c = &d->calib[k];
-        int ok = c->have_ok && c->last_status == MDQ_OK;
+        mdqd_calib *c = &d->calib[k];
+        mdq_judge_options o;
+        mdq_judge_options_default(&o);
+        o.setup = c->setup;
+        c->refine_dirty = 1;              /* re-judge: d->refine_detail holds its samples */
+        mdqd_refine(d, k);
         fputs("  {\n    \"camera\": ", f);
         mdq_json_string(f, d->cameras[c->camera].name);
-        fprintf(f, ",\n    \"group\": %d,\n    \"setup\": ", c->group);
-        mdq_json_string(f, mdq_setup_name(c->setup));
-        fprintf(f, ",\n    \"method\": \"%s\",\n    \"pairing\": \"%s\",\n    \"samples\": %lld,"
-                   "\n    \"status\": ",
-                c->have_refined ? "refined" : "mdq",
-                d->cfg.pairing == MDQD_PAIR_SETTLE ? "settle" : "interpolate",
-                (long long)c->samples);
-        mdq_json_string(f, ok ? "ok" : mdq_status_name(c->last_status));
-        fprintf(f, ",\n    \"clock_offset_us\": %lld,\n    \"clock_offset_estimated\": %s",
+        fprintf(f, ",\n    \"group\": %d,\n    \"pairing\": \"%s\",\n"
+                   "    \"clock_offset_us\": %lld,\n    \"clock_offset_estimated\": %s,\n",
+                c->group, d->cfg.pairing == MDQD_PAIR_SETTLE ? "settle" : "interpolate",
                 (long long)d->clock_offset_us,
                 (d->cfg.clock_auto && d->clock_valid) ? "true" : "false");
-        if (ok) {
-            fputs(",\n", f);
-            write_pose(f, c->res.dq, "    ");
-            fputs(",\n    \"residual\": ", f);
-            mdq_json_number(f, c->res.residual);
-            fputs(",\n    \"residual_rotation_rad\": ", f);
-            mdq_json_number(f, c->res.residual_rotation);
-            fputs(",\n    \"residual_translation_mm\": ", f);
-            mdq_json_number(f, c->res.residual_translation);
-            fputs(",\n    \"condition\": ", f);
-            mdq_json_number(f, c->res.condition);
-            fputs(",\n    \"eigenvalues\": ", f);
-            mdq_json_array(f, c->res.eigenvalues, 4);
-            fprintf(f, ",\n    \"iterations\": %d", c->res.iterations);
-            if (c->have_refined) { /* the refined estimate's error bars (mdq-calibrate's) */
-                fputs(",\n    \"sigma_rotation_rad\": ", f);
-                mdq_json_number(f, c->rres.sigma_rotation_rad);
-                fputs(",\n    \"sigma_translation_mm\": ", f);
-                mdq_json_number(f, c->rres.sigma_translation);
-                fprintf(f, ",\n    \"outliers\": %d", (int)c->rres.n_outliers);
-                fputs(",\n    \"closed_form_dual_quaternion\": ", f);
-                mdq_json_array(f, c->rres.X_closed_form, 8);
+        mdq_judge_write_fields(f, "    ", &o, &c->j, d->refine_detail, NULL,
+                               d->sample_utime[k]);
+        /* dual-arm: eq. (1) to the other usable eye-to-hand cameras, eqs. (15)/(16) */
+        if (c->usable && c->setup == MDQ_EYE_TO_HAND) {
+            fputs(",\n    \"camera_to_camera\": [", f);
+            int first = 1;
+            for (int b = 0; b < d->ncalib; b++) {
+                const mdqd_calib *cb = &d->calib[b];
+                double q[8];
+                if (b == k || !cb->usable || cb->setup != MDQ_EYE_TO_HAND ||
+                    cb->camera == c->camera ||
+                    mdq_he_cam_to_cam(c->res.dq, cb->res.dq, q) != MDQ_OK)
+                    continue;
+                fputs(first ? "\n      {\"to\": " : ",\n      {\"to\": ", f);
+                first = 0;
+                mdq_json_string(f, d->cameras[cb->camera].name);
+                fputs(",\n       ", f);
+                write_pose(f, q, "");
+                fputs("}", f);
             }
-            /* dual-arm: eq. (1) to the other calibrated eye-to-hand cameras, eqs. (15)/(16) */
-            if (c->setup == MDQ_EYE_TO_HAND) {
-                fputs(",\n    \"camera_to_camera\": [", f);
-                int first = 1;
-                for (int b = 0; b < d->ncalib; b++) {
-                    const mdqd_calib *cb = &d->calib[b];
-                    double q[8];
-                    if (b == k || !cb->have_ok || cb->setup != MDQ_EYE_TO_HAND ||
-                        cb->camera == c->camera ||
-                        mdq_he_cam_to_cam(c->res.dq, cb->res.dq, q) != MDQ_OK)
-                        continue;
-                    fputs(first ? "\n      {\"to\": " : ",\n      {\"to\": ", f);
-                    first = 0;
-                    mdq_json_string(f, d->cameras[cb->camera].name);
-                    fputs(",\n       ", f);
-                    write_pose(f, q, "");
-                    fputs("}", f);
-                }
-                fputs(first ? "]" : "\n    ]", f);
-                fputs(",\n    \"flange_to_camera\": [", f);
-                first = 1;
-                for (int g = 1; g <= MDQD_MAX_GROUPS; g++) {
-                    double q[8];
-                    if (g == c->group || !d->group_used[g] || !d->robot[g].have_latest ||
-                        mdq_he_cam_to_flange(d->robot[g].latest, c->res.dq, q) != MDQ_OK)
-                        continue;
-                    fprintf(f, "%s      {\"group\": %d,\n       ", first ? "\n" : ",\n", g);
-                    first = 0;
-                    write_pose(f, q, "");
-                    fputs("}", f);
-                }
-                fputs(first ? "]" : "\n    ]", f);
+            fputs(first ? "]" : "\n    ]", f);
+            fputs(",\n    \"flange_to_camera\": [", f);
+            first = 1;
+            for (int g = 1; g <= MDQD_MAX_GROUPS; g++) {
+                double q[8];
+                if (g == c->group || !d->group_used[g] || !d->robot[g].have_latest ||
+                    mdq_he_cam_to_flange(d->robot[g].latest, c->res.dq, q) != MDQ_OK)
+                    continue;
+                fprintf(f, "%s      {\"group\": %d,\n       ", first ? "\n" : ",\n", g);
+                first = 0;
+                write_pose(f, q, "");
+                fputs("}", f);
             }
+            fputs(first ? "]" : "\n    ]", f);
         }
         fputs(k + 1 < d->ncalib ? "\n  },\n" : "\n  }\n", f);
     }

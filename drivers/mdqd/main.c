@@ -309,10 +309,12 @@ int main(int argc, char **argv)
     if (is_file && exit_code == 0) {
         for (int k = 0; k < d->ncalib; k++) {
             const mdqd_calib *c = &d->calib[k];
-            if (!(c->have_ok && c->last_status == MDQ_OK)) {
-                fprintf(stderr, "mdqd: camera %s group %d not calibrated: %s (%lld samples)\n",
-                        d->cameras[c->camera].name, c->group, mdq_status_name(c->last_status),
-                        (long long)c->samples);
+            if (!c->usable) {
+                fprintf(stderr, "mdqd: camera %s group %d not calibrated: %s (%lld samples): "
+                        "%s\n", d->cameras[c->camera].name, c->group,
+                        c->judged ? mdq_judge_status_name(c->j.status)
+                                  : mdq_status_name(c->last_status),
+                        (long long)c->samples, c->judged ? c->j.message : "not solved");
                 exit_code = 3;
                 break;
             }

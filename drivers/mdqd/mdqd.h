@@ -25,6 +25,7 @@
 
 #include "mdq.h"
 #include "board.h"
+#include "judge.h"
 
 #define MDQD_NAME_LEN        64     /* camera names, channel names (incl. NUL) */
 #define MDQD_PATH_LEN        1024
@@ -160,6 +161,10 @@ typedef struct {
     mdq_refine_buffer rbuf;             /* view over mdqd.refine_store[this calibration] */
     int have_refined, refine_dirty;     /* refined result valid / samples added since */
     mdq_refine_result rres;             /* the last refined result (when have_refined) */
+    /* the judged result (tools/common/judge.h, the same as mdq-calibrate's): what is
+       published. usable = status ok or weak; then res.dq is the judged X. */
+    int judged, usable;
+    mdq_judgement j;
     /* settle station */
     int station;                        /* 0 none, 1 collecting, 2 done */
     double station_robot[8];
@@ -191,6 +196,8 @@ typedef struct mdqd {
     mdqd_camera cameras[MDQD_MAX_CALIB];
     mdqd_calib calib[MDQD_MAX_CALIB];
     mdq_refine_sample refine_store[MDQD_MAX_CALIB][MDQD_REFINE_CAP];
+    int64_t sample_utime[MDQD_MAX_CALIB][MDQD_REFINE_CAP];  /* robot utime of each stored
+                                                              sample (samples_detail) */
     mdq_refine_detail refine_detail[MDQD_REFINE_CAP];   /* scratch of mdq_refine_solve */
     mdqd_robot_ring robot[MDQD_MAX_GROUPS + 1];   /* index = group */
     int group_used[MDQD_MAX_GROUPS + 1];
@@ -249,12 +256,16 @@ void mdqd_on_target(mdqd *d, const void *data, int len);
    up to date (samples replayed from the journal are refined once, here or on the next
    accepted sample). */
 void mdqd_flush(mdqd *d);
-/* Refine calibration k's estimate if samples were added since the last refinement. */
+/* Judge calibration k (closed form, refinement, diagnosis: mdq_judge_run) if samples were
+   added since the last time. */
 void mdqd_refine(mdqd *d, int k);
 /* Publish MDQ_STATUS and the dual-arm relations; now = wall clock us. */
 void mdqd_publish_status(mdqd *d, int64_t now_us);
-/* Write --result: a JSON array with one object per calibration. 0 / -1. */
-int mdqd_write_result(const mdqd *d, FILE *f);
+/* Write --result: a JSON array with one object per calibration: camera, group, pairing,
+   clock_offset_us, clock_offset_estimated, then every field of mdq-calibrate's JSON
+   (mdq_judge_write_fields; samples_detail entries labelled by "utime"), then the dual-arm
+   relations. Uses d->refine_detail as scratch. 0 / -1. */
+int mdqd_write_result(mdqd *d, FILE *f);
 
 /* internal, across files */
 void mdqd_reject(mdqd *d, mdqd_reason r);

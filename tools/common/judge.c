@@ -1,0 +1,422 @@
+/* judge.c - solve, judge, write (contract: judge.h). */
+#include "judge.h"
+
+#include <math.h>
+#include <stdarg.h>
+#include <string.h>
+
+#include "json.h"
+
+/* Unit plausibility (millimetres): a robot's flange is tens of mm or more from its base
+   and a board is more than 10 mm from the camera; nothing in a cell is 100 m away. */
+#define UNITS_SMALL_MM 10.0
+#define UNITS_LARGE_MM 1e5
+
+const char *mdq_judge_status_name(mdq_judge_status s)
+{
+    switch (s) {
+    case MDQ_JUDGE_OK:           return "ok";
+    case MDQ_JUDGE_WEAK:         return "weak";
+    case MDQ_JUDGE_AMBIGUOUS:    return "ambiguous";
+    case MDQ_JUDGE_INCONSISTENT: return "inconsistent";
+    case MDQ_JUDGE_TOO_FEW:      return "too-few";
+    case MDQ_JUDGE_DEGENERATE:   return "degenerate";
+    default:                     return "failed";
+    }
+}
+
+int mdq_judge_exit_code(mdq_judge_status s)
+{
+    if (s == MDQ_JUDGE_OK || s == MDQ_JUDGE_WEAK) return 0;
+    if (s == MDQ_JUDGE_AMBIGUOUS || s == MDQ_JUDGE_INCONSISTENT) return 3;
+    return 1;
+}
+
+int mdq_judge_usable(mdq_judge_status s) { return s == MDQ_JUDGE_OK || s == MDQ_JUDGE_WEAK; }
+
+const char *mdq_judge_transform_name(mdq_setup setup)
+{
+    return setup == MDQ_EYE_IN_HAND ? "T_ee_cam" : "T_robot_cam";
+}
+
+const char *mdq_judge_y_name(mdq_setup setup)
+{
+    return setup == MDQ_EYE_IN_HAND ? "T_robot_target" : "T_ee_target";
+}
+
+void mdq_judge_options_default(mdq_judge_options *o)
+{
+    memset(o, 0, sizeof *o);
+    o->setup = MDQ_EYE_TO_HAND;
+    o->refined = 1;
+    o->outliers = 1;
+    o->outlier_threshold = 4.0;
+    o->robot_units = o->cam_units = "mm";
+}
+
+static void say(mdq_judgement *j, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(j->message, sizeof j->message, fmt, ap);
+    va_end(ap);
+}
+
+static const char *other_setup(mdq_setup s)
+{
+    return mdq_setup_name(s == MDQ_EYE_TO_HAND ? MDQ_EYE_IN_HAND : MDQ_EYE_TO_HAND);
+}
+
+/* The diagnosis as a verdict; 1 when inconsistent (status and message set). */
+static int convention_verdict(const mdq_judge_options *o, mdq_judgement *j)
+{
+    const mdq_diagnosis *d = &j->diag;
+    const char *given = mdq_setup_name(o->setup), *other = other_setup(o->setup);
+    j->convention = "given";
+    if (!j->have_diag) return 0;
+    if (d->inconsistent && d->best != MDQ_DIAG_GIVEN) {
+        /* inverting the robot side (= the other setup) and inverting the camera side are
+           one model with X and Y exchanged: the noise decides which member fits best, and
+           when it cannot (best_clear 0) both fixes are named */
+        char robot_fix[200], cam_fix[160];
+        snprintf(robot_fix, sizeof robot_fix, "pass --setup %s (or, if the setup is right, "
+                 "the robot poses are inverted: %s --invert-robot)", other,
+                 o->invert_robot ? "drop" : "pass");
+        snprintf(cam_fix, sizeof cam_fix, "the camera poses are inverted (camera-in-target "
+                 "instead of target-in-camera): %s --invert-cam",
+                 o->invert_cam ? "drop" : "pass");
+        j->status = MDQ_JUDGE_INCONSISTENT;
+        if (d->best == MDQ_DIAG_INVERT_ROBOT) {
+            j->convention = other;
+            say(j, "the poses fit --setup %s %.0fx better than %s: %s%s%s", other,
+                d->fit_ratio, given, robot_fix, d->best_clear ? "" : "; or else ",
+                d->best_clear ? "" : cam_fix);
+        } else {
+            j->convention = "invert-cam";
+            say(j, "the poses fit %.0fx better if %s%s%s", d->fit_ratio, cam_fix,
+                d->best_clear ? "" : "; or else ", d->best_clear ? "" : robot_fix);
+        }
+        return 1;
+    }
+    if (d->inconsistent && d->scale_snapped != 1.0) {
+        double s = d->scale_snapped;
+        j->status = MDQ_JUDGE_INCONSISTENT;
+        j->convention = "scale";
+        if (s > 1.0)
+            say(j, "robot translations look %gx smaller than the camera's (the fit improves "
+                   "%.0fx with that factor): %s",
+                s, d->scale_fit_ratio,
+                s == 1000.0 ? "pass --robot-units m (or --cam-units mm)"
+                            : "check the units of the robot columns");
+        else
+            say(j, "camera translations look %gx smaller than the robot's (the fit improves "
+                   "%.0fx with that factor): %s",
+                1.0 / s, d->scale_fit_ratio,
+                s == 0.001 ? "pass --cam-units m (or --robot-units mm)"
+                           : "check the units of the camera columns");
+        return 1;
+    }
+    double rr = d->rms_robot_translation, rc = d->rms_camera_translation;
+    if (rr > 0.0 && rc > 0.0 && rr < UNITS_SMALL_MM && rc < UNITS_SMALL_MM) {
+        j->status = MDQ_JUDGE_INCONSISTENT;
+        j->convention = "units";
+        say(j, "every translation is under %g mm (RMS robot %.3g mm, camera %.3g mm): they "
+               "look like metres read as millimetres; pass --units m",
+            UNITS_SMALL_MM, rr, rc);
+        return 1;
+    }
+    if (rr > UNITS_LARGE_MM || rc > UNITS_LARGE_MM) {
+        j->status = MDQ_JUDGE_INCONSISTENT;
+        j->convention = "units";
+        say(j, "translations are %.0f m (robot RMS) and %.0f m (camera RMS): they look like "
+               "millimetres read as metres; pass --units mm",
+            rr / 1000.0, rc / 1000.0);
+        return 1;
+    }
+    return 0;
+}
+
+int mdq_judge_run(const mdq_judge_options *o, const mdq_he_state *st,
+                  const mdq_refine_buffer *buf, mdq_refine_detail *detail, mdq_judgement *j)
+{
+    if (!o || !st || !j || (buf && !detail)) return -1;
+    memset(j, 0, sizeof *j);
+    j->convention = "given";
+    mdq_he_options hopt;
+    mdq_he_options_default(&hopt);
+    hopt.max_iterations = o->iterations;
+    j->he_status = mdq_he_solve(st, &hopt, &j->he);
+    j->samples = j->he.n_samples + j->he.n_motions;
+    if (j->he_status == MDQ_E_TOO_FEW) {
+        j->status = MDQ_JUDGE_TOO_FEW;
+        say(j, "too few samples: %lld, at least 3 are needed", (long long)j->samples);
+        return 0;
+    }
+    if (buf && buf->n >= 3 && mdq_he_diagnose(buf, &j->diag) == MDQ_OK) j->have_diag = 1;
+
+    int refined = o->refined && buf && (int64_t)buf->n == j->samples;
+    const char *obs_msg = NULL;
+    mdq_refine_observability obs = MDQ_REFINE_OBSERVABLE;
+    const double *axis = NULL;
+    if (refined) {
+        mdq_refine_options ropt;
+        mdq_refine_options_default(&ropt);
+        ropt.outlier_threshold = o->outliers ? o->outlier_threshold : 0.0;
+        j->refine_status = mdq_refine_solve(buf, &ropt, &j->rr, detail);
+        j->have_refined = j->refine_status == MDQ_OK;
+        obs = j->rr.observability;
+        obs_msg = j->rr.message;
+        axis = j->rr.suggested_axis;
+        if (j->have_refined) {
+            memcpy(j->X, j->rr.X, sizeof j->X);
+            memcpy(j->Y, j->rr.Y, sizeof j->Y);
+            j->have_x = mdq_json_all_finite(j->X, 8);
+        }
+    } else {
+        obs = j->he.observability;
+        obs_msg = j->he.message;
+        axis = j->he.suggested_axis;
+        if (j->he_status == MDQ_OK) {
+            memcpy(j->X, j->he.dq, sizeof j->X);
+            j->have_x = mdq_json_all_finite(j->X, 8);
+        }
+    }
+    if (!obs_msg) obs_msg = "";
+    if (strncmp(obs_msg, "weak: ", 6) == 0) obs_msg += 6;   /* the status says it */
+    else if (strncmp(obs_msg, "degenerate: ", 12) == 0) obs_msg += 12;
+
+    if (convention_verdict(o, j)) return 0;
+    if (!j->have_x) {
+        mdq_status s = refined ? j->refine_status : j->he_status;
+        if (s == MDQ_E_DEGENERATE) {
+            j->status = MDQ_JUDGE_DEGENERATE;
+            say(j, "degenerate motion: %s; rotate about robot axis [%.3f %.3f %.3f]",
+                obs_msg[0] ? obs_msg : mdq_status_str(s), axis[0], axis[1], axis[2]);
+        } else {
+            j->status = MDQ_JUDGE_FAILED;
+            say(j, "solve failed (%s): %s", mdq_status_name(s == MDQ_OK ? MDQ_E_NONFINITE : s),
+                mdq_status_str(s == MDQ_OK ? MDQ_E_NONFINITE : s));
+        }
+        return 0;
+    }
+    int ambiguous = refined ? j->rr.ambiguous : j->he.ambiguous;
+    if (ambiguous) {
+        j->status = MDQ_JUDGE_AMBIGUOUS;
+        say(j, "two sign choices near half turns fit the data alike (fit ratio %.2f): X may be "
+               "a half turn off (alternative_dual_quaternion); add stations whose rotations "
+               "from the others are well away from 180 degrees",
+            refined ? j->rr.sign_fit_ratio : j->he.sign_fit_ratio);
+        return 0;
+    }
+    if (j->have_diag && j->diag.swap_suspected) {
+        j->status = MDQ_JUDGE_WEAK;
+        j->convention = "swap-suspected";
+        say(j, "the robot and camera poses may both be inverted (both inverted they fit the "
+               "translations %.1fx better; X and Y would then trade places, X being %s): "
+               "check the direction of both pose columns",
+            j->diag.swap_ratio, mdq_judge_y_name(o->setup));
+        return 0;
+    }
+    int no_sigma = refined && !j->rr.sigma_valid;
+    if (obs == MDQ_REFINE_WEAK || no_sigma) {
+        j->status = MDQ_JUDGE_WEAK;
+        if (obs == MDQ_REFINE_WEAK && no_sigma)
+            say(j, "%s; too few stations for error bars: add at least %d more", obs_msg,
+                j->rr.stations_needed);
+        else if (no_sigma)
+            say(j, "too few stations for error bars: add at least %d more",
+                j->rr.stations_needed);
+        else
+            say(j, "%s", obs_msg);
+        return 0;
+    }
+    j->status = MDQ_JUDGE_OK;
+    say(j, "ok");
+    return 0;
+}
+
+/* ------------------------------------------------------------------ JSON -- */
+
+typedef struct {
+    FILE *f;
+    const char *indent;
+    int n;
+} writer;
+
+static void key(writer *w, const char *name)
+{
+    fprintf(w->f, "%s%s", w->n++ ? ",\n" : "", w->indent);
+    mdq_json_string(w->f, name);
+    fputs(": ", w->f);
+}
+
+static void k_str(writer *w, const char *name, const char *v)
+{
+    key(w, name);
+    mdq_json_string(w->f, v);
+}
+
+static void k_num(writer *w, const char *name, double v, int valid)
+{
+    key(w, name);
+    if (valid) mdq_json_number(w->f, v);
+    else fputs("null", w->f);
+}
+
+static void k_arr(writer *w, const char *name, const double *v, int n, int valid)
+{
+    key(w, name);
+    if (valid) mdq_json_array(w->f, v, n);
+    else fputs("null", w->f);
+}
+
+static void k_int(writer *w, const char *name, long long v)
+{
+    key(w, name);
+    fprintf(w->f, "%lld", v);
+}
+
+static void k_bool(writer *w, const char *name, int v)
+{
+    key(w, name);
+    fputs(v ? "true" : "false", w->f);
+}
+
+int mdq_judge_write_fields(FILE *f, const char *indent, const mdq_judge_options *o,
+                           const mdq_judgement *j, const mdq_refine_detail *detail,
+                           const long *lines, const int64_t *utimes)
+{
+    static const char *const obs_names[] = {"observable", "weak", "degenerate"};
+    writer w = {f, indent, 0};
+    int x = j->have_x, rf = j->have_refined;
+    int units_same = strcmp(o->robot_units, o->cam_units) == 0;
+    double t[3] = {0, 0, 0}, T[16] = {0};
+    if (x) {
+        mdq_dq_translation(j->X, t);
+        mdq_dq_to_matrix4(j->X, T);
+    }
+    k_str(&w, "setup", mdq_setup_name(o->setup));
+    k_str(&w, "transform", mdq_judge_transform_name(o->setup));
+    k_str(&w, "Y_transform", mdq_judge_y_name(o->setup));
+    k_str(&w, "method", o->refined ? "refined" : "mdq");
+    k_str(&w, "units_in", units_same ? o->robot_units : "mixed");
+    k_str(&w, "robot_units", o->robot_units);
+    k_str(&w, "cam_units", o->cam_units);
+    k_bool(&w, "invert_robot", o->invert_robot);
+    k_bool(&w, "invert_cam", o->invert_cam);
+    k_int(&w, "samples", (long long)j->samples);
+    k_str(&w, "status", mdq_judge_status_name(j->status));
+    k_str(&w, "message", j->message);
+    k_arr(&w, "dual_quaternion", j->X, 8, x);
+    k_arr(&w, "rotation_quaternion", j->X, 4, x);
+    k_arr(&w, "translation_mm", t, 3, x);
+    key(&w, "matrix");
+    if (x) {
+        fputs("[\n", f);
+        for (int r = 0; r < 4; r++) {
+            fprintf(f, "%s  ", indent);
+            mdq_json_array(f, T + 4 * r, 4);
+            fputs(r < 3 ? ",\n" : "\n", f);
+        }
+        fprintf(f, "%s]", indent);
+    } else {
+        fputs("null", f);
+    }
+    if (rf) k_arr(&w, "Y_dual_quaternion", j->Y, 8, 1);
+    int cf = j->he_status == MDQ_OK;
+    k_num(&w, "residual", j->he.residual, cf);
+    k_num(&w, "residual_rotation_rad", rf ? j->rr.rms_rotation_rad : j->he.residual_rotation,
+          rf || cf);
+    k_num(&w, "residual_translation_mm", rf ? j->rr.rms_translation : j->he.residual_translation,
+          rf || cf);
+    k_num(&w, "condition", j->he.condition, cf);
+    k_arr(&w, "eigenvalues", j->he.eigenvalues, 4, mdq_json_all_finite(j->he.eigenvalues, 4));
+    k_int(&w, "iterations", rf ? j->rr.iterations : j->he.iterations);
+    int sig = rf && j->rr.sigma_valid && mdq_json_all_finite(&j->rr.sigma_rotation_rad, 1) &&
+              mdq_json_all_finite(&j->rr.sigma_translation, 1);
+    k_num(&w, "sigma_rotation_rad", j->rr.sigma_rotation_rad, sig);
+    k_num(&w, "sigma_translation_mm", j->rr.sigma_translation, sig);
+    if (rf) {
+        k_num(&w, "noise_rotation_rad", j->rr.noise_rotation_rad, 1);
+        k_num(&w, "noise_translation_mm", j->rr.noise_translation, 1);
+        k_num(&w, "dof_rotation", j->rr.dof_rotation, 1);
+        k_num(&w, "dof_translation", j->rr.dof_translation, 1);
+        k_int(&w, "outliers", j->rr.n_outliers);
+        key(&w, "rejected_lines");
+        fputc('[', f);
+        for (int32_t i = 0, k = 0; i < j->rr.n_samples; i++)
+            if (detail[i].outlier) {
+                if (lines) fprintf(f, "%s%ld", k ? ", " : "", lines[i]);
+                else if (utimes) fprintf(f, "%s%lld", k ? ", " : "", (long long)utimes[i]);
+                else fprintf(f, "%s%ld", k ? ", " : "", (long)i);
+                k++;
+            }
+        fputc(']', f);
+    }
+    /* observability: the refinement's when it ran, else the closed form's */
+    const mdq_refine_observability obs = o->refined && (rf || j->refine_status == MDQ_E_DEGENERATE)
+                                             ? j->rr.observability : j->he.observability;
+    const char *msg = o->refined && (rf || j->refine_status == MDQ_E_DEGENERATE)
+                          ? j->rr.message : j->he.message;
+    const double *ax = o->refined && (rf || j->refine_status == MDQ_E_DEGENERATE)
+                           ? j->rr.suggested_axis : j->he.suggested_axis;
+    double mx = o->refined && rf ? j->rr.max_relative_rotation_rad
+                                 : j->he.max_relative_rotation_rad;
+    int have_obs = msg != NULL;
+    k_str(&w, "observability", have_obs ? obs_names[obs] : "unknown");
+    k_str(&w, "observability_message", have_obs ? msg : "");
+    k_arr(&w, "suggested_axis", ax, 3, have_obs);
+    k_num(&w, "max_relative_rotation_rad", mx, have_obs && mdq_json_all_finite(&mx, 1));
+    if (rf) k_arr(&w, "closed_form_dual_quaternion", j->rr.X_closed_form, 8, 1);
+    {
+        int amb = rf ? j->rr.ambiguous : j->he.ambiguous;
+        const double *alt = rf ? j->rr.X_alternative : j->he.dq_alternative;
+        double ratio = rf ? j->rr.sign_fit_ratio : j->he.sign_fit_ratio;
+        k_num(&w, "sign_fit_ratio", ratio, ratio > 0.0 && mdq_json_all_finite(&ratio, 1));
+        k_arr(&w, "alternative_dual_quaternion", alt, 8, amb && mdq_json_all_finite(alt, 8));
+        if (rf) k_num(&w, "alternative_cost_gap", j->rr.alternative_cost_gap,
+                      amb && mdq_json_all_finite(&j->rr.alternative_cost_gap, 1));
+    }
+    key(&w, "diagnosis");
+    {
+        char dmsg[420];
+        const mdq_diagnosis *d = &j->diag;
+        if (!j->have_diag)
+            snprintf(dmsg, sizeof dmsg, "not checked (fewer than 3 stored samples)");
+        else if (j->status == MDQ_JUDGE_INCONSISTENT)
+            snprintf(dmsg, sizeof dmsg, "%s", j->message);
+        else if (d->swap_suspected)
+            snprintf(dmsg, sizeof dmsg, "%s", j->message);
+        else
+            snprintf(dmsg, sizeof dmsg, "the given convention fits best (the alternatives "
+                     "fit %.0fx worse)", d->fit_ratio > 0.0 ? 1.0 / d->fit_ratio : 0.0);
+        fprintf(f, "{\"convention\": ");
+        mdq_json_string(f, j->convention ? j->convention : "given");
+        fputs(", \"fit_ratio\": ", f);
+        if (j->have_diag) mdq_json_number(f, d->fit_ratio); else fputs("null", f);
+        fputs(", \"scale\": ", f);
+        if (j->have_diag) mdq_json_number(f, d->scale); else fputs("null", f);
+        fputs(", \"best\": ", f);
+        mdq_json_string(f, j->have_diag ? mdq_diag_convention_name(d->best) : "unknown");
+        fputs(", \"message\": ", f);
+        mdq_json_string(f, dmsg);
+        fputc('}', f);
+    }
+    if (rf) {
+        key(&w, "samples_detail");
+        fputc('[', f);
+        for (int32_t i = 0; i < j->rr.n_samples; i++) {
+            fprintf(f, "%s\n%s  {", i ? "," : "", indent);
+            if (lines) fprintf(f, "\"line\": %ld", lines[i]);
+            else if (utimes) fprintf(f, "\"utime\": %lld", (long long)utimes[i]);
+            else fprintf(f, "\"index\": %ld", (long)i);
+            fputs(", \"rotation_rad\": ", f);
+            mdq_json_number(f, detail[i].rotation_rad);
+            fputs(", \"translation_mm\": ", f);
+            mdq_json_number(f, detail[i].translation);
+            fprintf(f, ", \"outlier\": %s}", detail[i].outlier ? "true" : "false");
+        }
+        fprintf(f, "\n%s]", indent);
+    }
+    return ferror(f) ? -1 : 0;
+}

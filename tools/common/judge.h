@@ -1,0 +1,99 @@
+/*
+ * judge.h - one implementation of "samples -> a judged result -> JSON", shared by
+ * mdq-calibrate and mdqd (issue 10: no silent wrong answer).
+ *
+ * A result is right within its own error bars, or its status says why not and what to do:
+ *   ok            X with calibrated error bars                               (exit 0)
+ *   weak          X given, but the motion or the number of stations limits it:
+ *                 small rotations, nearly parallel axes, or too few stations for
+ *                 error bars (sigma_* null); message says what to add          (exit 0)
+ *   ambiguous     two sign choices near half turns fit equally well: X may be a
+ *                 half turn off (alternative_dual_quaternion)                 (exit 3)
+ *   inconsistent  another convention or unit explains the data far better than
+ *                 the given one (mdq_he_diagnose, implausible units); the
+ *                 message names the fix                                        (exit 3)
+ *   too-few, degenerate, failed: no X                                          (exit 1)
+ * Exit codes are mdq-calibrate's (mdq_judge_exit_code). Lengths are millimetres here.
+ */
+#ifndef MDQ_JUDGE_H
+#define MDQ_JUDGE_H
+
+#include <stdint.h>
+#include <stdio.h>
+
+#include "mdq.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef enum {
+    MDQ_JUDGE_OK = 0,
+    MDQ_JUDGE_WEAK,
+    MDQ_JUDGE_AMBIGUOUS,
+    MDQ_JUDGE_INCONSISTENT,
+    MDQ_JUDGE_TOO_FEW,
+    MDQ_JUDGE_DEGENERATE,
+    MDQ_JUDGE_FAILED
+} mdq_judge_status;
+
+/* "ok", "weak", "ambiguous", "inconsistent", "too-few", "degenerate", "failed". */
+const char *mdq_judge_status_name(mdq_judge_status s);
+/* 0 ok / weak, 3 ambiguous / inconsistent, 1 otherwise. */
+int mdq_judge_exit_code(mdq_judge_status s);
+/* 1 when a result with this status carries a usable transform (ok, weak). */
+int mdq_judge_usable(mdq_judge_status s);
+/* "T_robot_cam" / "T_ee_cam" (X) and "T_ee_target" / "T_robot_target" (Y) of a setup. */
+const char *mdq_judge_transform_name(mdq_setup setup);
+const char *mdq_judge_y_name(mdq_setup setup);
+
+typedef struct {
+    mdq_setup setup;
+    int refined;                 /* 1: --method refined, 0: --method mdq */
+    int iterations;              /* Algorithm 1 cap (mdq) */
+    int outliers;                /* 1: --outliers auto, 0: off (keep every sample) */
+    double outlier_threshold;    /* in robust sigmas (mdq_refine_options) */
+    const char *robot_units;     /* "mm" / "m": what the robot columns were read as */
+    const char *cam_units;
+    int invert_robot, invert_cam;/* the input was inverted on reading (--invert-*) */
+} mdq_judge_options;
+
+/* Defaults: eye-to-hand, refined, 0 iterations, outliers auto, threshold 4, mm, mm. */
+void mdq_judge_options_default(mdq_judge_options *o);
+
+typedef struct {
+    mdq_judge_status status;
+    char message[400];           /* one plain sentence: what is wrong and what to do */
+    int64_t samples;             /* accepted samples (the accumulator's) */
+    int have_x;                  /* X (and for refined Y) valid: ok, weak, ambiguous,
+                                    inconsistent with a solution */
+    double X[8], Y[8];
+    mdq_status he_status;        /* the closed form's solve */
+    mdq_he_result he;
+    int have_refined;            /* rr valid (refined method, buffer complete) */
+    mdq_status refine_status;
+    mdq_refine_result rr;
+    int have_diag;
+    mdq_diagnosis diag;
+    const char *convention;      /* the diagnosis: "given" or the convention that fits */
+} mdq_judgement;
+
+/* Solve and judge. st: the O(1) accumulator over all samples (required). buf: the stored
+   samples (nullable; NULL or buf->n < st's samples means the refined method cannot run
+   and the closed form is the estimate; the diagnosis runs on whatever buf holds, >= 3).
+   detail: buf->n entries of scratch / per-sample output (required when buf). 0 when j was
+   filled (any status), -1 on NULL arguments. */
+int mdq_judge_run(const mdq_judge_options *o, const mdq_he_state *st,
+                  const mdq_refine_buffer *buf, mdq_refine_detail *detail, mdq_judgement *j);
+
+/* The judged result as JSON object members (no braces), each on its own line starting
+   with indent, separated by ",\n", no trailing newline. lines / utimes (nullable, one per
+   stored sample) label samples_detail entries ("line" / "utime", else "index"). */
+int mdq_judge_write_fields(FILE *f, const char *indent, const mdq_judge_options *o,
+                           const mdq_judgement *j, const mdq_refine_detail *detail,
+                           const long *lines, const int64_t *utimes);
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* MDQ_JUDGE_H */
