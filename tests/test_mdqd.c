@@ -54,23 +54,29 @@ static void on_status(const lcm_recv_buf_t *rb, const char *ch, const mdq_status
     ((fixture *)u)->nstatus++;
 }
 
-static fixture *make(const char *cameras[], int n, int pairing)
+static fixture *make_from(const mdqd_config *c)
 {
     fixture *f = calloc(1, sizeof *f);
     f->lcm = lcm_create("memq://");
     assert_non_null(f->lcm);
     f->d = calloc(1, sizeof *f->d);
-    mdqd_config c;
-    mdqd_config_default(&c);
-    c.pairing = pairing;
     char err[256];
-    for (int i = 0; i < n; i++) assert_int_equal(mdqd_config_add_camera(&c, cameras[i], err, sizeof err), 0);
-    assert_int_equal(mdqd_init(f->d, &c, f->lcm, err, sizeof err), 0);
+    assert_int_equal(mdqd_init(f->d, c, f->lcm, err, sizeof err), 0);
     f->d->quiet = 1;
     assert_int_equal(mdqd_subscribe(f->d, f->lcm), 0);
     f->sub_calib = mdq_calibration_t_subscribe(f->lcm, "MDQ_CALIBRATION", on_calib, f);
     f->sub_status = mdq_status_t_subscribe(f->lcm, "MDQ_STATUS", on_status, f);
     return f;
+}
+
+static fixture *make(const char *cameras[], int n, int pairing)
+{
+    mdqd_config c;
+    mdqd_config_default(&c);
+    c.pairing = pairing;
+    char err[256];
+    for (int i = 0; i < n; i++) assert_int_equal(mdqd_config_add_camera(&c, cameras[i], err, sizeof err), 0);
+    return make_from(&c);
 }
 
 static void destroy(fixture *f)
@@ -93,6 +99,16 @@ static void send_pose(fixture *f, int64_t t, int group, const double ee[8], int 
 {
     mdq_fs100_pose_t m;
     assert_int_equal(mdq_fs100_msg_from_dq(ee, t, group, frame, -1, &m), MDQ_OK);
+    mdq_fs100_pose_t_publish(f->lcm, "FS100_POSE", &m);
+}
+
+/* A pose with the controller's running bit and tool number (send_pose: -1 and tool 0). */
+static void send_pose_rt(fixture *f, int64_t t, int group, const double ee[8], int running,
+                         int tool)
+{
+    mdq_fs100_pose_t m;
+    assert_int_equal(mdq_fs100_msg_from_dq(ee, t, group, 16, running, &m), MDQ_OK);
+    m.tool = tool;
     mdq_fs100_pose_t_publish(f->lcm, "FS100_POSE", &m);
 }
 
@@ -406,6 +422,126 @@ static void test_clock_offset_synthetic(void **state)
     assert_true(corr > 0.9);
 }
 
+/* ------------------------------------------ FS100 semantics (issue 11.3) ---- */
+
+/* One stretch of robot motion from ee_a to ee_b (the flange, T_robot_ee) over dur_us, as the
+   controller reports it: running bit, tool number, and the TCP it reports (T_ee_tcp; NULL =
+   the flange). send_poses = 0 leaves the robot silent (a reference run). The camera sees
+   the board on the flange whatever the tool, at 30 Hz. */
+typedef struct {
+    double ee_a[8], ee_b[8];
+    int64_t dur_us;
+    int running, tool;
+    const double *tcp;
+    int send_poses;
+} stretch;
+
+static int64_t play(fixture *f, const double X[8], const double Y[8], const stretch *s, int n)
+{
+    double Xinv[8];
+    mdq_dq_conj(X, Xinv);
+    int64_t t = T0, tc = T0 + 1000, poses = 0;
+    for (int k = 0; k < n; k++) {
+        int64_t end = t + s[k].dur_us;
+        for (int64_t tt = t; tt < end; tt += 10000) {
+            double ee[8], rep[8], tmp[8], Tct[8];
+            mdqd_dq_interp(s[k].ee_a, s[k].ee_b, (double)(tt - t) / (double)s[k].dur_us, ee);
+            if (s[k].tcp) mdq_dq_mul(ee, s[k].tcp, rep);
+            else memcpy(rep, ee, sizeof rep);
+            if (s[k].send_poses) {
+                send_pose_rt(f, tt, 1, rep, s[k].running, s[k].tool);
+                poses++;
+            }
+            while (tc <= tt) { /* T_cam_target = X^-1 ee Y (of the flange at tc ~ tt) */
+                mdq_dq_mul(Xinv, ee, tmp);
+                mdq_dq_mul(tmp, Y, Tct);
+                send_target(f, tc, "ca_1", Tct);
+                tc += 33333;
+            }
+            pump(f);
+        }
+        t = end;
+    }
+    mdqd_flush(f->d);
+    mdqd_publish_status(f->d, mdqd_wall_us());
+    pump(f);
+    return poses;
+}
+
+/* n stations held hold_us (random poses about (600, 0, 400) mm), joined by moves of move_us
+   (0: jumps), all with one running bit and tool. Returns the stretches written. */
+static int stations(stretch *s, int n, int64_t hold_us, int64_t move_us, int running,
+                    int tool, unsigned seed)
+{
+    unsigned r = seed;
+    double prev[8];
+    int k = 0;
+    for (int i = 0; i < n; i++) {
+        double off[8], base[8] = {1, 0, 0, 0, 0, 0, 0, 0}, ee[8], tr[3] = {600, 0, 400};
+        random_pose(&r, 1.0, 300, off);
+        mdq_dq_from_qt(base, tr, base);
+        mdq_dq_mul(base, off, ee);
+        if (i > 0 && move_us > 0) {
+            stretch mv = {{0}, {0}, move_us, running, tool, NULL, 1};
+            memcpy(mv.ee_a, prev, sizeof prev);
+            memcpy(mv.ee_b, ee, sizeof ee);
+            s[k++] = mv;
+        }
+        stretch st = {{0}, {0}, hold_us, running, tool, NULL, 1};
+        memcpy(st.ee_a, ee, sizeof ee);
+        memcpy(st.ee_b, ee, sizeof ee);
+        s[k++] = st;
+        memcpy(prev, ee, sizeof ee);
+    }
+    return k;
+}
+
+/* Jogging in teach mode: no job runs (running 0) while the arm moves. Three stations
+   joined by 2 s jogs of 50 mm and 5 degrees (25 mm/s, a medium jog speed), every pose with
+   running 0: one sample per still station, none from an image taken during a jog. */
+static void test_settle_jogging(void **state)
+{
+    (void)state;
+    const char *cams[] = {"ca_1:1:eye-to-hand"};
+    fixture *f = make(cams, 1, MDQD_PAIR_SETTLE);
+    double X[8], Y[8], ee[3][8], q[4], ax[3] = {0, 0, 1};
+    scene_xy(X, Y);
+    for (int i = 0; i < 3; i++) {
+        double t[3] = {600 + 50.0 * i, 0, 400};
+        mdq_q_from_axis_angle(ax, (20.0 + 5.0 * i) * PI / 180.0, q);
+        mdq_dq_from_qt(q, t, ee[i]);
+    }
+    stretch s[5];
+    for (int k = 0; k < 5; k++) {
+        stretch x = {{0}, {0}, k % 2 ? 2000000 : 600000, 0, 0, NULL, 1};
+        memcpy(x.ee_a, ee[k / 2], sizeof x.ee_a);
+        memcpy(x.ee_b, ee[(k + 1) / 2], sizeof x.ee_b);
+        s[k] = x;
+    }
+    play(f, X, Y, s, 5);
+    assert_int_equal(f->d->calib[0].samples, 3);
+    assert_true(f->d->reasons[MDQD_R_MOVING] >= 2 * 55); /* ~60 images per jog */
+    destroy(f);
+}
+
+/* A job waiting on a TIMER: running 1 while the arm is still. Each still station gives its
+   sample, and the calibration is right. */
+static void test_settle_job_waiting(void **state)
+{
+    (void)state;
+    const char *cams[] = {"ca_1:1:eye-to-hand"};
+    fixture *f = make(cams, 1, MDQD_PAIR_SETTLE);
+    double X[8], Y[8];
+    scene_xy(X, Y);
+    stretch s[32];
+    int n = stations(s, 8, 600000, 400000, 1, 0, 23); /* running 1 throughout */
+    play(f, X, Y, s, n);
+    assert_int_equal(f->d->calib[0].samples, 8);
+    assert_string_equal(f->last_status, "ok");
+    assert_true(trans_err(f->last.dq, X) < 0.05);
+    destroy(f);
+}
+
 static void test_config_errors(void **state)
 {
     (void)state;
@@ -431,6 +567,8 @@ int main(void)
         cmocka_unit_test(test_journal_replay),
         cmocka_unit_test(test_clock_offset_synthetic),
         cmocka_unit_test(test_config_errors),
+        cmocka_unit_test(test_settle_jogging),
+        cmocka_unit_test(test_settle_job_waiting),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

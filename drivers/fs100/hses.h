@@ -29,8 +29,9 @@
  * Commands used here (division 1, data part empty, service 0x01 Get_Attribute_All):
  *   0x72 status information, instance 1, attribute 0. Reply: 8 bytes = data 1, data 2
  *        (u32 each). data 1: bit0 step, bit1 one cycle, bit2 auto/continuous,
- *        bit3 RUNNING, bit4 in-guard safe operation, bit5 teach, bit6 play,
- *        bit7 command remote. data 2: bit1 hold (pendant), bit2 hold (external),
+ *        bit3 RUNNING (a job is running; not "the arm moves": 0 while jogging in teach
+ *        mode, 1 while a job waits on a TIMER), bit4 in-guard safe operation, bit5 teach,
+ *        bit6 play, bit7 command remote. data 2: bit1 hold (pendant), bit2 hold (external),
  *        bit3 hold (command), bit4 ALARM, bit5 ERROR, bit6 SERVO ON.
  *   0x75 robot position, instance 101 + (group - 1) = Cartesian value of R<group> in the
  *        base frame (1..8 pulse, 11.. base axis pulse, 21.. station pulse), attribute 0.
@@ -147,7 +148,7 @@ typedef struct {
 /* Status information (cmd 0x72): the raw words and the bits the bridge uses (0 / 1). */
 typedef struct {
     uint32_t data1, data2;
-    int running, servo_on, alarm, error, hold;
+    int running, servo_on, alarm, error, hold;   /* running: a job is running (bit 3) */
 } mdq_hses_robot_status;
 
 /* ------------------------------------------------------------- encoding ---- */

@@ -122,7 +122,9 @@ int mdqd_config_add_camera(mdqd_config *c, const char *spec, char *err, size_t e
 typedef struct {
     int64_t t;                          /* robot utime */
     double dq[8];                       /* T_robot_ee, mm */
-    int8_t running;
+    int8_t running;                     /* fs100_pose_t.running, advisory only: "a job is
+                                           running", not "the arm moves"; never decides
+                                           stillness (mdqd_robot_still) */
 } mdqd_robot_pose;
 
 typedef struct {
@@ -286,7 +288,11 @@ void mdqd_journal_close(mdqd *d);
 /* Pose of group at time t by interpolation between its bracketing poses (translation
    linear, rotation slerp). 0 ok, MDQD_R_NO_ROBOT, MDQD_R_GAP. */
 int mdqd_robot_at(const mdqd_robot_ring *r, int64_t t, int64_t max_gap_us, double dq[8]);
-/* Settle test at t: 0 still (pose at t in dq), MDQD_R_MOVING, MDQD_R_NO_ROBOT, MDQD_R_GAP. */
+/* Settle test at t: 0 still (pose at t in dq), MDQD_R_MOVING, MDQD_R_NO_ROBOT, MDQD_R_GAP.
+   Still = every pose in [t - settle_window_us, t] within settle_mm / settle_deg of the pose
+   at t. Decided from the poses alone: the controller's running bit (HSES 0x72 bit 3) means
+   "a job is running" (0 while jogging in teach mode, 1 while a job waits on a TIMER), so it
+   is never used. */
 int mdqd_robot_still(const mdqd_robot_ring *r, int64_t t, const mdqd_config *cfg, double dq[8]);
 
 /* Constant clock offset between two orientation streams by correlating their angular-speed

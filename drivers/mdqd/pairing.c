@@ -137,7 +137,6 @@ int mdqd_robot_still(const mdqd_robot_ring *r, int64_t t, const mdqd_config *cfg
     for (int i = j; i <= end; i++) {
         const mdqd_robot_pose *p = &r->p[i];
         if (i > j && p->t - r->p[i - 1].t > cfg->max_gap_us) return MDQD_R_GAP;
-        if (p->running == 1) return MDQD_R_MOVING;
         double tp[3];
         translation_of(p->dq, tp);
         if (dist3(tp, t_ref) > lim_mm || rot_angle_between(p->dq, dq) > lim_rad)
