@@ -37,6 +37,16 @@ clock_offset: auto
 max_clock_offset_ms: 1000
 # journal: /var/lib/mdqd
 journal_fsync: 1
+# groups: the tool number each control group's poses must carry (default 0). HSES reports
+# the TCP of the tool in its reply, not the flange, so X is relative to this tool's TCP
+# (eye-in-hand X = T_tcp_cam; eye-to-hand Y = T_tcp_target). Tool 0 is the flange unless
+# its tool file was set. Poses with another tool (a tool change mid-session) are rejected
+# and counted as reason "tool".
+groups:
+  - group: 1
+    tool: 0
+  - group: 2
+    tool: 0
 cameras:
   # group: the arm carrying this camera's board (eye-to-hand) or the camera (eye-in-hand)
   - name: ca_1

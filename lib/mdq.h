@@ -14,12 +14,14 @@
  *                  bottom row 0 0 0 1; H[64] is 8x8 with H[8*r + c].
  * Frames           T_a_b = pose of frame b expressed in frame a (p_a = T_a_b p_b).
  *                  Variables and arguments say their frames: T_robot_ee, T_cam_target.
+ *                  ee = the frame the robot poses describe: the flange, or the TCP of the
+ *                  active tool when the controller reports the TCP (an FS100 does, HSES 0x75).
  * Lengths          the caller's unit, used consistently (the tools use millimetres).
  *                  Angles are radians unless a name says _deg or _e4deg.
- * Hand-eye setups  MDQ_EYE_TO_HAND: camera fixed, target (board) on the flange,
+ * Hand-eye setups  MDQ_EYE_TO_HAND: camera fixed, target (board) on the arm (ee),
  *                    unknown X = T_robot_cam, nuisance Y = T_ee_target,
  *                    chain T_robot_ee,i * Y = X * T_cam_target,i.
- *                  MDQ_EYE_IN_HAND: camera on the flange, target fixed in the cell,
+ *                  MDQ_EYE_IN_HAND: camera on the arm (ee), target fixed in the cell,
  *                    unknown X = T_ee_cam, nuisance Y = T_robot_target,
  *                    chain T_robot_ee,i * X * T_cam_target,i = Y.
  * Ownership        every array is caller-owned; the library never allocates, never keeps

@@ -66,6 +66,10 @@ sed 's/rows: 1$/rows: 99999999/' "$EX/sim_camera.yaml" > "$T/cam_huge.yaml"
 printf '%%YAML:1.0\n---\ncameras:\n  - name: ca_1\n    group: 1\n    intrinsics: %s\n    board: %s\n' \
     "$T/cam_huge.yaml" "$EX/sim_board.yaml" > "$T/cfg3.yaml"
 expect mdqd_intrinsics_huge_matrix 2 "distortion_coefficients" "$BIN/mdqd" --config "$T/cfg3.yaml" --lcm-url memq://
+printf '%%YAML:1.0\n---\ngroups:\n  - group: 1\n    tool: 300\ncameras:\n  - name: ca_1\n    group: 1\n' \
+    > "$T/cfg4.yaml"
+expect mdqd_config_tool_range 2 "cfg4.yaml: groups: tool must be" "$BIN/mdqd" --config "$T/cfg4.yaml" --lcm-url memq://
+expect mdqd_tool_flag 2 "mdqd: --tool 1:x: tool must be" "$BIN/mdqd" --camera ca_1:1:eye-to-hand --tool 1:x --lcm-url memq://
 : > "$T/empty.lcmlog"
 expect mdqd_log_empty 3 "not calibrated" "$BIN/mdqd" --camera ca_1:1:eye-to-hand --quiet \
     --lcm-url "file://$T/empty.lcmlog"

@@ -32,6 +32,7 @@ typedef struct {
     char last_camera[64], last_status[64];
     mdq_calibration_t_subscription_t *sub_calib; /* unsubscribed in destroy (valgrind) */
     mdq_status_t_subscription_t *sub_status;
+    int64_t status_tool;      /* count of reason "tool" in the last MDQ_STATUS */
 } fixture;
 
 static void on_calib(const lcm_recv_buf_t *rb, const char *ch, const mdq_calibration_t *m, void *u)
@@ -50,8 +51,11 @@ static void on_status(const lcm_recv_buf_t *rb, const char *ch, const mdq_status
 {
     (void)rb;
     (void)ch;
-    (void)m;
-    ((fixture *)u)->nstatus++;
+    fixture *f = u;
+    f->nstatus++;
+    f->status_tool = -1; /* the reason "tool" as MDQ_STATUS reports it (-1: not listed) */
+    for (int i = 0; i < m->nreasons; i++)
+        if (!strcmp(m->reasons[i], "tool")) f->status_tool = m->reason_counts[i];
 }
 
 static fixture *make_from(const mdqd_config *c)
@@ -542,6 +546,91 @@ static void test_settle_job_waiting(void **state)
     destroy(f);
 }
 
+/* T_ee_tcp of a tool: 150 mm along the flange's z, tilted 30 degrees about x. */
+static void tool_tcp(double tcp[8])
+{
+    double ax[3] = {1, 0, 0}, q[4], t[3] = {0, 0, 150};
+    mdq_q_from_axis_angle(ax, 30.0 * PI / 180.0, q);
+    mdq_dq_from_qt(q, t, tcp);
+}
+
+static fixture *make_from_yaml(const char *yaml, char *dir, size_t dirlen)
+{
+    snprintf(dir, dirlen, "/tmp/mdqd_tool_XXXXXX");
+    assert_non_null(mkdtemp(dir));
+    char path[128], err[512];
+    snprintf(path, sizeof path, "%s/mdqd.yaml", dir);
+    FILE *y = fopen(path, "w");
+    assert_non_null(y);
+    fputs(yaml, y);
+    fclose(y);
+    mdqd_config c;
+    mdqd_config_default(&c);
+    assert_int_equal(mdqd_config_load(path, &c, err, sizeof err), 0);
+    unlink(path);
+    rmdir(dir);
+    return make_from(&c);
+}
+
+/* Config `tool: 2` for group 1: poses carrying tool 0 are another TCP, rejected and counted
+   as "tool" (also in MDQ_STATUS); then poses with tool 2 calibrate. */
+static void test_tool_mismatch(void **state)
+{
+    (void)state;
+    char dir[64];
+    fixture *f = make_from_yaml("%YAML:1.0\n---\n"
+                                "groups:\n  - group: 1\n    tool: 2\n"
+                                "cameras:\n  - name: ca_1\n    group: 1\n"
+                                "    setup: eye-to-hand\n",
+                                dir, sizeof dir);
+    double X[8], Y[8];
+    scene_xy(X, Y);
+    stretch s[16];
+    int n = stations(s, 11, 600000, 0, 0, 2, 33); /* tool 2: the configured one ... */
+    for (int k = 0; k < 3; k++) s[k].tool = 0;     /* ... but tool 0 for the first three */
+    play(f, X, Y, s, n);
+    assert_int_equal(f->status_tool, 3 * 60);
+    assert_int_equal(f->d->calib[0].samples, 8);
+    assert_string_equal(f->last_status, "ok");
+    assert_true(trans_err(f->last.dq, X) < 0.05);
+    destroy(f);
+}
+
+/* A tool change mid-session (default tool 0): for three stations the controller reports the
+   TCP of tool 1, then tool 0 again. Those poses are rejected as "tool", and the calibration
+   is bit for bit what it is when the robot said nothing during those stations. */
+static void test_tool_change_mid_session(void **state)
+{
+    (void)state;
+    const char *cams[] = {"ca_1:1:eye-to-hand"};
+    double X[8], Y[8], tcp[8];
+    scene_xy(X, Y);
+    tool_tcp(tcp);
+    stretch s[16];
+    int n = stations(s, 12, 600000, 0, 0, 0, 41);
+    assert_int_equal(n, 12);
+    for (int k = 5; k < 8; k++) { /* stations 5, 6, 7: tool 1's TCP */
+        s[k].tool = 1;
+        s[k].tcp = tcp;
+    }
+    fixture *f = make(cams, 1, MDQD_PAIR_SETTLE);
+    play(f, X, Y, s, n);
+    assert_int_equal(f->status_tool, 3 * 60);
+    assert_int_equal(f->d->calib[0].samples, 9);
+    assert_string_equal(f->last_status, "ok");
+    assert_true(trans_err(f->last.dq, X) < 0.05);
+    double got[8];
+    memcpy(got, f->d->calib[0].res.dq, sizeof got);
+    destroy(f);
+    /* the reference: the same images, the robot silent during stations 5..7 */
+    for (int k = 5; k < 8; k++) s[k].send_poses = 0;
+    f = make(cams, 1, MDQD_PAIR_SETTLE);
+    play(f, X, Y, s, n);
+    assert_int_equal(f->d->calib[0].samples, 9);
+    assert_memory_equal(f->d->calib[0].res.dq, got, sizeof got);
+    destroy(f);
+}
+
 static void test_config_errors(void **state)
 {
     (void)state;
@@ -554,6 +643,35 @@ static void test_config_errors(void **state)
     assert_int_equal(mdqd_config_add_camera(&c, "ca_1", err, sizeof err), -1);
     assert_int_equal(mdqd_config_load("/nonexistent.yaml", &c, err, sizeof err), -1);
     assert_null(strchr(err, '\n'));
+    /* --tool GROUP:N (the config's groups: entries) */
+    assert_int_equal(c.tool[1], 0); /* default: tool 0 */
+    assert_int_equal(mdqd_config_set_tool(&c, "1:3", err, sizeof err), 0);
+    assert_int_equal(c.tool[1], 3);
+    const char *bad[] = {"1", "1:", ":3", "0:1", "9:1", "1:-1", "1:256", "1:2.5", "1:x", "a:1"};
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+        assert_int_equal(mdqd_config_set_tool(&c, bad[i], err, sizeof err), -1);
+        assert_non_null(strstr(err, "--tool"));
+    }
+    assert_int_equal(c.tool[1], 3);
+    const char *yaml[] = {"groups: 3\n", "groups:\n  - tool: 1\n",
+                          "groups:\n  - group: 1\n    tool: 300\n",
+                          "groups:\n  - group: 1\n    tool: one\n",
+                          "groups:\n  - group: 1\n    tool: 1\n  - group: 1\n    tool: 2\n"};
+    char dir[] = "/tmp/mdqd_cfg_XXXXXX", path[64];
+    assert_non_null(mkdtemp(dir));
+    snprintf(path, sizeof path, "%s/c.yaml", dir);
+    for (size_t i = 0; i < sizeof yaml / sizeof yaml[0]; i++) {
+        FILE *y = fopen(path, "w");
+        assert_non_null(y);
+        fprintf(y, "%%YAML:1.0\n---\n%s", yaml[i]);
+        fclose(y);
+        mdqd_config_default(&c);
+        assert_int_equal(mdqd_config_load(path, &c, err, sizeof err), -1);
+        assert_non_null(strstr(err, "group"));
+        assert_null(strchr(err, '\n'));
+    }
+    unlink(path);
+    rmdir(dir);
 }
 
 int main(void)
@@ -569,6 +687,8 @@ int main(void)
         cmocka_unit_test(test_config_errors),
         cmocka_unit_test(test_settle_jogging),
         cmocka_unit_test(test_settle_job_waiting),
+        cmocka_unit_test(test_tool_mismatch),
+        cmocka_unit_test(test_tool_change_mid_session),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

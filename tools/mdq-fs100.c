@@ -12,7 +12,9 @@
  *    with running = status bit (1 / 0), or -1 when this cycle's status read failed.
  *    The status is controller-wide (a job is running), not per group. frame is the
  *    reply's data type, passed through (16 = base for instances 101..); a pulse reply is
- *    rejected as malformed. utime is the PC's wall clock when the reply arrived.
+ *    rejected as malformed. tool is the reply's tool number, passed through: the pose is
+ *    the TCP of that tool, not the flange (mdqd checks it against its config). utime is
+ *    the PC's wall clock when the reply arrived.
  *  - a request that times out or gets a malformed answer is retried (--retries, default
  *    2) with a fresh request id and a doubled timeout; a wrong request id, a late reply,
  *    a non-zero status or a malformed packet is counted, never published.

@@ -37,7 +37,8 @@
  *        base frame (1..8 pulse, 11.. base axis pulse, 21.. station pulse), attribute 0.
  *        Reply: 13 x s32 = data type (16 = base frame, 0 = pulse), form (figure bits),
  *        tool number, user coordinate number, extended form, then the 8 axis values:
- *        X, Y, Z in micrometres, Rx, Ry, Rz in 0.0001 degree (R = Rz*Ry*Rx, see mdq.h),
+ *        X, Y, Z in micrometres, Rx, Ry, Rz in 0.0001 degree (R = Rz*Ry*Rx, see mdq.h)
+ *        of the TCP of that tool number (not the flange, unless the tool is the flange),
  *        then two external-axis words (7th, 8th axis, ignored here).
  * ==================================================================================
  */
@@ -138,7 +139,7 @@ typedef struct {
 typedef struct {
     int32_t frame;               /* data type: 16 = base frame */
     int32_t form;                /* figure bits */
-    int32_t tool;
+    int32_t tool;                /* tool number: x..rz are this tool's TCP */
     int32_t user_frame;
     int32_t ext_form;
     int32_t x_um, y_um, z_um;

@@ -9,6 +9,7 @@ extern "C" {
 #include <cmath>
 #include <cstdarg>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <string>
 
@@ -126,6 +127,32 @@ extern "C" int mdqd_config_add_camera(mdqd_config *c, const char *spec, char *er
     return add_camera(c, s.substr(0, a), group, s.substr(b + 1), "", "", err, n);
 }
 
+static int set_tool(mdqd_config *c, double group, double tool, const char *where, char *err,
+                    size_t n)
+{
+    if (!(group >= 1 && group <= MDQD_MAX_GROUPS && group == std::floor(group)))
+        return fail(err, n, "%s: group must be 1..%d", where, MDQD_MAX_GROUPS);
+    if (!(tool >= 0 && tool <= MDQD_MAX_TOOL && tool == std::floor(tool)))
+        return fail(err, n, "%s: tool must be a tool number 0..%d (0 = tool 0, the flange "
+                            "unless its tool file was set)", where, MDQD_MAX_TOOL);
+    c->tool[static_cast<int>(group)] = static_cast<int>(tool);
+    return 0;
+}
+
+extern "C" int mdqd_config_set_tool(mdqd_config *c, const char *spec, char *err, size_t n)
+{
+    std::string s(spec ? spec : ""), where = "--tool " + s;
+    size_t a = s.find(':');
+    if (a == std::string::npos)
+        return fail(err, n, "%s: expected GROUP:TOOL, e.g. 1:0", where.c_str());
+    std::string g = s.substr(0, a), t = s.substr(a + 1);
+    char *ge = nullptr, *te = nullptr;
+    double group = std::strtod(g.c_str(), &ge), tool = std::strtod(t.c_str(), &te);
+    if (g.empty() || !ge || *ge) group = -1;
+    if (t.empty() || !te || *te) tool = -1;
+    return set_tool(c, group, tool, where.c_str(), err, n);
+}
+
 #define STR_KEY(node, key, dest)                                                         \
     do {                                                                                 \
         std::string v_;                                                                  \
@@ -228,6 +255,25 @@ extern "C" int mdqd_config_load(const char *path, mdqd_config *c, char *err, siz
                 if (add_camera(c, name, group, setup, resolve(base, intr), resolve(base, board),
                                err, n) != 0)
                     return -1;
+            }
+        }
+        cv::FileNode groups = r["groups"];
+        if (!groups.empty()) {
+            if (!groups.isSeq()) return fail(err, n, "%s: groups must be a list", path);
+            bool seen[MDQD_MAX_GROUPS + 1] = {};
+            for (cv::FileNodeIterator it = groups.begin(); it != groups.end(); ++it) {
+                cv::FileNode gn = *it;
+                double group = -1, tool = 0;
+                if (!gn.isMap() || gn["group"].empty() || !get_real(gn["group"], &group, -1e9, 1e9) ||
+                    !get_real(gn["tool"], &tool, -1e9, 1e9))
+                    return fail(err, n, "%s: each entry of groups needs group: N and tool: T",
+                                path);
+                std::string where = std::string(path) + ": groups";
+                if (set_tool(c, group, tool, where.c_str(), err, n) != 0) return -1;
+                if (seen[static_cast<int>(group)])
+                    return fail(err, n, "%s: group %d listed twice in groups", path,
+                                static_cast<int>(group));
+                seen[static_cast<int>(group)] = true;
             }
         }
         const char *chans[5] = {c->ch_pose, c->ch_detections, c->ch_target, c->ch_calibration,

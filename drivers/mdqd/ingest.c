@@ -20,7 +20,7 @@ static const char *const reason_names[MDQD_R_COUNT] = {
     "decode", "nonfinite", "range", "unknown_camera", "unknown_group", "frame",
     "not_unit", "family", "no_board", "no_tags", "board_pose", "too_late", "duplicate",
     "queue_full", "no_robot", "gap", "moving", "station_done", "sample", "journal",
-    "no_clock", "rate"};
+    "no_clock", "rate", "tool"};
 
 const char *mdqd_reason_name(mdqd_reason r)
 {
@@ -85,6 +85,17 @@ void mdqd_on_pose(mdqd *d, const void *data, int len)
     }
     if (m.frame != 16) {
         mdqd_reject(d, MDQD_R_FRAME);
+        return;
+    }
+    if (m.tool != d->cfg.tool[m.group]) { /* another TCP: never mixed into this group's X */
+        if (!d->quiet && !d->tool_warned[m.group])
+            fprintf(stderr, "mdqd: group %d reports tool %ld, configured tool %d: its poses "
+                            "are rejected (reason tool); if X should be relative to that "
+                            "tool's TCP, set tool: %ld for group %d (or --tool %d:%ld)\n",
+                    m.group, (long)m.tool, d->cfg.tool[m.group], (long)m.tool, m.group,
+                    m.group, (long)m.tool);
+        d->tool_warned[m.group] = 1;
+        mdqd_reject(d, MDQD_R_TOOL);
         return;
     }
     const int32_t lim_um = 10000000, lim_e4 = 3600000; /* 10 m, 360 degrees */

@@ -14,6 +14,8 @@ static const char usage[] =
     "  --publish-url URL     publish here (default: the --lcm-url; none for file://)\n"
     "  --config FILE         cameras, boards, intrinsics, pairing (examples/mdqd.yaml)\n"
     "  --camera NAME:GROUP:SETUP  add a camera (repeatable), e.g. ca_1:1:eye-to-hand\n"
+    "  --tool GROUP:N        the tool number GROUP's poses must carry (repeatable; default 0):\n"
+    "                        X is relative to that tool's TCP; other poses: reason tool\n"
     "  --journal DIR         journal accepted samples to DIR/mdqd-journal.lcmlog, replay on start\n"
     "  --result FILE         write the final estimates as JSON at exit\n"
     "  --pairing settle|interpolate   (default settle)\n"
@@ -46,6 +48,8 @@ typedef struct {
     const char *config;
     const char *cameras[MDQD_MAX_CALIB];
     int ncameras;
+    const char *tools[MDQD_MAX_GROUPS];
+    int ntools;
     const char *lcm_url, *publish_url, *journal, *result, *pairing, *clock;
     const char *channels[16];
     int nchannels;
@@ -93,6 +97,13 @@ static int parse(int argc, char **argv, args *a)
             }
             a->cameras[a->ncameras++] = v;
             continue;
+        } else if (!strcmp(o, "--tool")) {
+            if (a->ntools == MDQD_MAX_GROUPS) {
+                fprintf(stderr, "mdqd: more than %d --tool\n", MDQD_MAX_GROUPS);
+                return -1;
+            }
+            a->tools[a->ntools++] = v;
+            continue;
         } else if (!strcmp(o, "--channel")) {
             if (a->nchannels == 16) {
                 fprintf(stderr, "mdqd: too many --channel\n");
@@ -119,6 +130,11 @@ static int apply(const args *a, mdqd_config *c)
     }
     for (int i = 0; i < a->ncameras; i++)
         if (mdqd_config_add_camera(c, a->cameras[i], err, sizeof err) != 0) {
+            fprintf(stderr, "mdqd: %s\n", err);
+            return -1;
+        }
+    for (int i = 0; i < a->ntools; i++)
+        if (mdqd_config_set_tool(c, a->tools[i], err, sizeof err) != 0) {
             fprintf(stderr, "mdqd: %s\n", err);
             return -1;
         }

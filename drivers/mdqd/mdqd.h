@@ -38,6 +38,8 @@
 #define MDQD_OFFSET_HIST     8192   /* samples per stream kept for the clock-offset estimate */
 #define MDQD_LATENCIES       65536  /* accepted-sample -> published latencies kept (bench) */
 #define MDQD_STRING_MAX      256    /* longest string accepted in a message (incl. NUL) */
+#define MDQD_MAX_TOOL        255    /* largest tool number accepted in the config (a generous
+                                       bound: controllers number their tool files from 0) */
 #define MDQD_REFINE_CAP      2048   /* samples per calibration kept for the refined estimate
                                        (mdq_refine_*); past it: closed form only, sigmas -1 */
 
@@ -67,6 +69,8 @@ typedef enum {
     MDQD_R_JOURNAL,        /* the journal write failed: sample not used */
     MDQD_R_NO_CLOCK,       /* interpolate with clock_offset auto: offset not estimated yet */
     MDQD_R_RATE,           /* over the channel's rate limit (cfg.max_rate_hz, live input only) */
+    MDQD_R_TOOL,           /* fs100 tool != the group's configured tool (cfg.tool): the pose is
+                              another TCP, so it cannot be paired with this group's X */
     MDQD_R_COUNT
 } mdqd_reason;
 
@@ -108,6 +112,12 @@ typedef struct {
     char result[MDQD_PATH_LEN];
     int64_t status_period_us;           /* 1 s */
     double max_rate_hz;                 /* live input, per channel, burst of 1 s (2000); 0 = off */
+    /* The tool each group's poses must carry (index = group, 0..MDQD_MAX_TOOL; default 0).
+       HSES 0x75 reports the TCP of the tool number in its reply, not the flange: X is
+       relative to this tool's TCP (eye-in-hand X = T_tcp_cam, eye-to-hand Y = T_tcp_target).
+       Tool 0 is the flange unless its tool file was edited. Poses carrying another tool are
+       rejected as MDQD_R_TOOL (a tool change mid-session would otherwise mix two frames). */
+    int tool[MDQD_MAX_GROUPS + 1];
 } mdqd_config;
 
 void mdqd_config_default(mdqd_config *c);
@@ -117,11 +127,14 @@ void mdqd_config_default(mdqd_config *c);
 int mdqd_config_load(const char *path, mdqd_config *c, char *err, size_t errlen);
 /* "NAME:GROUP:SETUP" -> appended camera. 0 / -1 with reason. */
 int mdqd_config_add_camera(mdqd_config *c, const char *spec, char *err, size_t errlen);
+/* "GROUP:TOOL" -> c->tool[GROUP] = TOOL (the config's groups: - group: G, tool: T).
+   0 / -1 with reason. */
+int mdqd_config_set_tool(mdqd_config *c, const char *spec, char *err, size_t errlen);
 
 /* --------------------------------------------------------------- state ---- */
 typedef struct {
     int64_t t;                          /* robot utime */
-    double dq[8];                       /* T_robot_ee, mm */
+    double dq[8];                       /* T_robot_ee, mm (ee = the TCP of the group's tool) */
     int8_t running;                     /* fs100_pose_t.running, advisory only: "a job is
                                            running", not "the arm moves"; never decides
                                            stillness (mdqd_robot_still) */
@@ -217,6 +230,7 @@ typedef struct mdqd {
     int64_t nlat;
     int64_t lat_ns[MDQD_LATENCIES];
     int quiet;
+    int tool_warned[MDQD_MAX_GROUPS + 1];  /* a tool mismatch of this group was logged */
     /* rate limit per input channel (pose, detections, target): token buckets, wall clock */
     double rate_tokens[3];
     int64_t rate_last_ns[3];
