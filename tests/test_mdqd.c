@@ -593,6 +593,15 @@ static void test_tool_mismatch(void **state)
     assert_int_equal(f->d->calib[0].samples, 8);
     assert_string_equal(f->last_status, "ok");
     assert_true(trans_err(f->last.dq, X) < 0.05);
+    /* --result says which TCP X is relative to */
+    FILE *r = tmpfile();
+    assert_non_null(r);
+    assert_int_equal(mdqd_write_result(f->d, r), 0);
+    char json[8192];
+    rewind(r);
+    json[fread(json, 1, sizeof json - 1, r)] = 0;
+    fclose(r);
+    assert_non_null(strstr(json, "\"group\": 1,\n    \"tool\": 2,"));
     destroy(f);
 }
 

@@ -271,7 +271,8 @@ int mdqd_write_result(const mdqd *d, FILE *f)
         int ok = c->have_ok && c->last_status == MDQ_OK;
         fputs("  {\n    \"camera\": ", f);
         mdq_json_string(f, d->cameras[c->camera].name);
-        fprintf(f, ",\n    \"group\": %d,\n    \"setup\": ", c->group);
+        fprintf(f, ",\n    \"group\": %d,\n    \"tool\": %d,\n    \"setup\": ", c->group,
+                d->cfg.tool[c->group]); /* X is relative to this tool's TCP */
         mdq_json_string(f, mdq_setup_name(c->setup));
         fprintf(f, ",\n    \"method\": \"%s\",\n    \"pairing\": \"%s\",\n    \"samples\": %lld,"
                    "\n    \"status\": ",
