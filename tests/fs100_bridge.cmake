@@ -15,3 +15,13 @@ add_test(NAME test_fs100_bridge
          COMMAND test_fs100_bridge $<TARGET_FILE:mdq-fs100>
                  ${CMAKE_CURRENT_BINARY_DIR}/fs100_bridge.lcmlog)
 set_tests_properties(test_fs100_bridge PROPERTIES LABELS integration TIMEOUT 60)
+# Issue 11: --groups outside 1..2 refused unless --max-groups; the stats line while the
+# controller is lost, and the achieved rate per group in it (same fake controller).
+add_test(NAME test_fs100_groups
+         COMMAND test_fs100_bridge $<TARGET_FILE:mdq-fs100>
+                 ${CMAKE_CURRENT_BINARY_DIR}/fs100_groups.lcmlog groups)
+add_test(NAME test_fs100_lost_stats
+         COMMAND test_fs100_bridge $<TARGET_FILE:mdq-fs100>
+                 ${CMAKE_CURRENT_BINARY_DIR}/fs100_lost.lcmlog lost)
+set_tests_properties(test_fs100_groups test_fs100_lost_stats PROPERTIES LABELS integration
+                     TIMEOUT 60)

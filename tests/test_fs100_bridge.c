@@ -1,7 +1,7 @@
 /*
  * test_fs100_bridge.c - mdq-fs100 against a fake HSES controller (issue 6).
  *
- *   test_fs100_bridge BRIDGE_PATH LOG_PATH
+ *   test_fs100_bridge BRIDGE_PATH LOG_PATH [faults|groups|lost]
  *
  * The fake controller listens on 127.0.0.1 (ephemeral port; nothing is ever sent off the
  * loopback interface) and answers status (0x72) and position (0x75, R1 / R2) requests
@@ -16,7 +16,12 @@
  *   - no pose came from a faulty reply (no POISON);
  *   - both groups published before and after the restart (recovery);
  *   - "lost" was logged once and "back" once, the counters saw every fault class;
- *   - the bridge exited 0 on SIGTERM.
+ *   - the bridge exited 0 on SIGTERM;
+ *   - the stats lines carry the achieved rate of each group (r1_hz, r2_hz).
+ * Mode "groups" (issue 11): --groups 3 is refused (exit 2, one line) unless --max-groups 3
+ * or more, and then R3 is read and its rate reported. Mode "lost" (issue 11): no faults,
+ * the controller goes away for 3 s; the stats line keeps coming while it is lost (rates
+ * 0), and reports about the requested rate per group while it answers.
  */
 #include <arpa/inet.h>
 #include <errno.h>
@@ -87,6 +92,8 @@ typedef struct {
     long status_good;
     long faults[9];
     int n_restart;            /* good_n when the server came back */
+    int max_group;            /* groups answered: 1..max_group (others: no reply) */
+    int no_faults;            /* 1: every request answered correctly */
 } server;
 
 enum { F_NONE, F_DROP, F_WRONG_ID, F_STATUS, F_SHORT, F_MAGIC, F_SIZE, F_SERVICE, F_PULSE };
@@ -141,11 +148,11 @@ static void answer(server *s, const uint8_t *in, size_t in_len, const struct soc
     is_pos = rq.command == MDQ_HSES_CMD_POSITION;
     if (is_pos) {
         group = rq.instance - 100;
-        if (group < 1 || group > 2 || rq.service != MDQ_HSES_SVC_GET_ALL) return;
+        if (group < 1 || group > s->max_group || rq.service != MDQ_HSES_SVC_GET_ALL) return;
     } else if (rq.command != MDQ_HSES_CMD_STATUS || rq.instance != 1) {
         return;
     }
-    fault = fault_of(k);
+    fault = s->no_faults ? F_NONE : fault_of(k);
     if (!is_pos && fault == F_PULSE) fault = F_NONE;   /* no pulse form of a status */
     ++s->faults[fault];
     memset(&rp, 0, sizeof rp);
@@ -337,6 +344,239 @@ static void check_log(const char *log, const server *s, int64_t t0, int64_t t1)
     CHECK(msgs >= s->good_n * 3 / 4, "only %ld of %d good poses published", msgs, s->good_n);
 }
 
+/* ------------------------------------------------------ the bridge child ---- */
+
+/* Start the bridge with args (NULL-terminated), stderr to errlog. */
+static pid_t spawn(const char *bridge, const char *errlog, const char *const *args)
+{
+    const char *argv[40];
+    int n = 0;
+    pid_t pid;
+    argv[n++] = bridge;
+    while (*args && n < 39) argv[n++] = *args++;
+    argv[n] = NULL;
+    pid = fork();
+    if (pid == 0) {
+        int fd = open(errlog, O_WRONLY | O_CREAT | O_TRUNC, 0600);
+        if (fd >= 0) {
+            dup2(fd, 2);
+            close(fd);
+        }
+        execv(bridge, (char *const *)argv);
+        _exit(127);
+    }
+    return pid;
+}
+
+/* Wait up to max_s for the child (serving s meanwhile when non-NULL); on a timeout it is
+   killed. Returns the wait status, or -1 when it had to be killed. */
+static int reap(pid_t pid, server *s, double max_s)
+{
+    int status = 0, i, n = (int)(max_s / 0.05);
+    for (i = 0; i < n; ++i) {
+        if (waitpid(pid, &status, WNOHANG) == pid) return status;
+        if (s) serve(s, 1000, 0.05);
+        else {
+            struct timespec ts = { 0, 50000000L };
+            nanosleep(&ts, NULL);
+        }
+    }
+    kill(pid, SIGKILL);
+    waitpid(pid, &status, 0);
+    return -1;
+}
+
+/* SIGTERM, then the bridge must exit 0 within 5 s. */
+static void stop_bridge(pid_t pid, server *s)
+{
+    int status;
+    kill(pid, SIGTERM);
+    status = reap(pid, s, 5.0);
+    CHECK(status != -1, "bridge did not exit within 5 s of SIGTERM");
+    if (status != -1)
+        CHECK(WIFEXITED(status) && WEXITSTATUS(status) == 0, "bridge exit status 0x%x", status);
+}
+
+static void dump(const char *errlog)
+{
+    FILE *f = fopen(errlog, "r");
+    char line[1024];
+    fprintf(stderr, "--- bridge stderr ---\n");
+    while (f && fgets(line, sizeof line, f)) fputs(line, stderr);
+    if (f) fclose(f);
+}
+
+/* The achieved rate of group g in a stats line (" rG_hz=R"), -1 when absent. */
+static double rate_of(const char *line, int g)
+{
+    char key[16];
+    const char *p;
+    snprintf(key, sizeof key, " r%d_hz=", g);
+    p = strstr(line, key);
+    return p ? strtod(p + strlen(key), NULL) : -1.0;
+}
+
+/* A usage error: exit 2 within 3 s, exactly one line on stderr containing want. */
+static void expect_refusal(const char *bridge, const char *errlog, const char *const *args,
+                           const char *want)
+{
+    pid_t pid = spawn(bridge, errlog, args);
+    int status = reap(pid, NULL, 3.0);
+    long lines = count_lines(errlog, "", NULL, 0), hits = count_lines(errlog, want, NULL, 0);
+    CHECK(status != -1 && WIFEXITED(status) && WEXITSTATUS(status) == 2,
+          "%s %s: not refused with exit 2 (status 0x%x)", args[2], args[3], status);
+    CHECK(lines == 1 && hits == 1, "%s %s: %ld stderr lines, want one with '%s'", args[2],
+          args[3], lines, want);
+    if (g_fail) dump(errlog);
+}
+
+/* Poses per group in the bridge's log. */
+static void poses_per_group(const char *log, long *per_group, int n)
+{
+    lcm_eventlog_t *lg = lcm_eventlog_create(log, "r");
+    lcm_eventlog_event_t *ev;
+    memset(per_group, 0, (size_t)n * sizeof *per_group);
+    CHECK(lg != NULL, "cannot open %s", log);
+    if (!lg) return;
+    while ((ev = lcm_eventlog_read_next_event(lg)) != NULL) {
+        mdq_fs100_pose_t m;
+        if (mdq_fs100_pose_t_decode(ev->data, 0, ev->datalen, &m) >= 0) {
+            if (m.group >= 0 && m.group < n) ++per_group[m.group];
+            mdq_fs100_pose_t_decode_cleanup(&m);
+        }
+        lcm_eventlog_free_event(ev);
+    }
+    lcm_eventlog_destroy(lg);
+}
+
+/* --groups outside 1..2 refused unless --max-groups says the controller has more. */
+static int run_groups(const char *bridge, const char *log, const char *url, const char *errlog)
+{
+    static server s;
+    char port[32], line[1024];
+    long per_group[4];
+    FILE *f;
+    double r3 = -1, r1 = -1;
+    /* nothing is sent: the refusal comes before any socket (and 127.0.0.1 anyway) */
+    const char *a1[] = { "--controller", "127.0.0.1:9", "--groups", "3", NULL };
+    const char *a2[] = { "--controller", "127.0.0.1:9", "--groups", "1,3", "--max-groups", "2",
+                         NULL };
+    const char *a3[] = { "--controller", "127.0.0.1:9", "--max-groups", "9", NULL };
+    const char *a4[] = { "--controller", "127.0.0.1:9", "--max-groups", "3", "--groups", "4",
+                         NULL };
+    expect_refusal(bridge, errlog, a1, "--max-groups 3 or more");
+    expect_refusal(bridge, errlog, a2, "--max-groups 3 or more");
+    expect_refusal(bridge, errlog, a3, "--max-groups must be in [1, 8]");
+    expect_refusal(bridge, errlog, a4, "--max-groups 4 or more");
+    /* with --max-groups 3, R3 is read like any group */
+    memset(&s, 0, sizeof s);
+    s.last_running = -1;
+    s.max_group = 3;
+    s.no_faults = 1;
+    if (server_open(&s, 0) != 0) {
+        perror("fake server");
+        return 1;
+    }
+    snprintf(port, sizeof port, "127.0.0.1:%u", (unsigned)ntohs(s.addr.sin_port));
+    unlink(log);
+    {
+        const char *a[] = { "--controller", port, "--groups", "1,3", "--max-groups", "3",
+                            "--rate", "50", "--publish-url", url, "--timeout-ms", "50",
+                            "--stats", "0.3", NULL };
+        pid_t pid = spawn(bridge, errlog, a);
+        serve(&s, 1000000, 1.5);
+        stop_bridge(pid, &s);
+    }
+    close(s.fd);
+    poses_per_group(log, per_group, 4);
+    fprintf(stderr, "--groups 1,3 --max-groups 3: R1 %ld, R2 %ld, R3 %ld poses\n", per_group[1],
+            per_group[2], per_group[3]);
+    CHECK(per_group[1] >= 20 && per_group[3] >= 20 && per_group[2] == 0,
+          "R1 / R3 not read (or R2 read)");
+    f = fopen(errlog, "r");
+    while (f && fgets(line, sizeof line, f))
+        if (strstr(line, "mdq-fs100: stats ")) {
+            r1 = rate_of(line, 1);
+            r3 = rate_of(line, 3);
+            CHECK(rate_of(line, 2) < 0, "r2_hz reported for an unread group: %s", line);
+        }
+    if (f) fclose(f);
+    fprintf(stderr, "last stats line: r1_hz %.1f, r3_hz %.1f\n", r1, r3);
+    CHECK(r1 > 0 && r3 > 0, "no per-group rate for R1 / R3 in the stats line");
+    if (g_fail) dump(errlog);
+    fprintf(stderr, "%s\n", g_fail ? "FAILED" : "PASSED");
+    return g_fail ? 1 : 0;
+}
+
+/* The controller lost for 3 s: stats lines keep coming (rates 0), rates ~ --rate otherwise. */
+static int run_lost(const char *bridge, const char *log, const char *url, const char *errlog)
+{
+    static server s;
+    char port[32], line[1024];
+    FILE *f;
+    long ok_lines = 0, lost_lines = 0, ok_near = 0;
+    const double down_s = 3.0;
+    pid_t pid;
+    memset(&s, 0, sizeof s);
+    s.last_running = -1;
+    s.max_group = 2;
+    s.no_faults = 1;
+    if (server_open(&s, 0) != 0) {
+        perror("fake server");
+        return 1;
+    }
+    snprintf(port, sizeof port, "127.0.0.1:%u", (unsigned)ntohs(s.addr.sin_port));
+    unlink(log);
+    {
+        const char *a[] = { "--controller", port, "--groups", "1,2", "--rate", "50",
+                            "--publish-url", url, "--timeout-ms", "30", "--retries", "1",
+                            "--stats", "0.25", NULL };
+        pid = spawn(bridge, errlog, a);
+    }
+    serve(&s, 1000000, 2.0);
+    close(s.fd);
+    {
+        struct timespec ts = { 3, 0 };
+        nanosleep(&ts, NULL);
+    }
+    if (server_open(&s, ntohs(s.addr.sin_port)) != 0) {
+        perror("fake server restart");
+        kill(pid, SIGKILL);
+        waitpid(pid, NULL, 0);
+        return 1;
+    }
+    serve(&s, 1000000, 3.5);   /* back within one 2 s probe interval, then 1.5 s of poses */
+    stop_bridge(pid, &s);
+    close(s.fd);
+    f = fopen(errlog, "r");
+    while (f && fgets(line, sizeof line, f)) {
+        double r1, r2;
+        if (!strstr(line, "mdq-fs100: stats ")) continue;
+        r1 = rate_of(line, 1);
+        r2 = rate_of(line, 2);
+        CHECK(r1 >= 0 && r2 >= 0, "stats line without r1_hz / r2_hz: %s", line);
+        if (strstr(line, " state=lost")) {
+            ++lost_lines;
+            /* the first lost line may still count poses from before the loss */
+            if (lost_lines > 1) CHECK(r1 == 0 && r2 == 0, "rate while lost: %s", line);
+        } else if (strstr(line, " state=ok")) {
+            ++ok_lines;
+            if (r1 >= 35 && r1 <= 60 && r2 >= 35 && r2 <= 60) ++ok_near;
+        }
+    }
+    if (f) fclose(f);
+    fprintf(stderr, "stats lines: %ld ok (%ld with both rates in 35..60 Hz of 50), %ld lost "
+            "(controller down %.1f s, --stats 0.25)\n", ok_lines, ok_near, lost_lines, down_s);
+    CHECK(lost_lines >= 6, "only %ld stats lines while the controller was lost", lost_lines);
+    CHECK(ok_lines >= 6 && ok_near >= ok_lines / 2,
+          "achieved rates not near --rate 50 (%ld of %ld lines)", ok_near, ok_lines);
+    CHECK(count_lines(errlog, "lost (no answer", NULL, 0) == 1, "'lost' not logged once");
+    CHECK(count_lines(errlog, " back after ", NULL, 0) == 1, "'back' not logged once");
+    if (g_fail) dump(errlog);
+    fprintf(stderr, "%s\n", g_fail ? "FAILED" : "PASSED");
+    return g_fail ? 1 : 0;
+}
+
 int main(int argc, char **argv)
 {
     static server s;
@@ -346,8 +586,10 @@ int main(int argc, char **argv)
     int status = 0, waited = 0, i;
     int64_t t0, t1;
     long lost, back;
-    if (argc != 3) {
-        fprintf(stderr, "usage: test_fs100_bridge BRIDGE_PATH LOG_PATH\n");
+    const char *mode = argc == 4 ? argv[3] : "faults";
+    if (argc < 3 || argc > 4 ||
+        (strcmp(mode, "faults") && strcmp(mode, "groups") && strcmp(mode, "lost"))) {
+        fprintf(stderr, "usage: test_fs100_bridge BRIDGE_PATH LOG_PATH [faults|groups|lost]\n");
         return 2;
     }
     bridge = argv[1];
@@ -358,9 +600,12 @@ int main(int argc, char **argv)
     }
     snprintf(url, sizeof url, "file://%s?mode=w", log);
     snprintf(errlog, sizeof errlog, "%s.stderr", log);
+    if (!strcmp(mode, "groups")) return run_groups(bridge, log, url, errlog);
+    if (!strcmp(mode, "lost")) return run_lost(bridge, log, url, errlog);
     unlink(log);
     memset(&s, 0, sizeof s);
     s.last_running = -1;
+    s.max_group = 2;
     if (server_open(&s, 0) != 0) {
         perror("fake server");
         return 1;
@@ -440,6 +685,14 @@ int main(int argc, char **argv)
               "malformed replies not all counted");
         CHECK(counter(exit_line, "timeouts") >= 1, "drops not counted as timeouts");
         CHECK(counter(exit_line, "lost") == 1, "lost counter");
+        CHECK(rate_of(exit_line, 1) > 0 && rate_of(exit_line, 2) > 0,
+              "no per-group rate in the exit line");
+    }
+    {   /* every stats line and the exit line: the achieved rate of both groups */
+        long nstats = count_lines(errlog, "mdq-fs100: stats ", NULL, 0);
+        long n1 = count_lines(errlog, " r1_hz=", NULL, 0), n2 = count_lines(errlog, " r2_hz=", NULL, 0);
+        CHECK(nstats >= 4 && n1 == nstats + 1 && n2 == nstats + 1,
+              "%ld stats lines, %ld with r1_hz, %ld with r2_hz (+ exit)", nstats, n1, n2);
     }
     if (g_fail) {
         FILE *f = fopen(errlog, "r");

@@ -3,8 +3,8 @@
  * each control group and the controller status over HSES (UDP) and publishes
  * mdq.fs100_pose_t on LCM, stamped on receipt.
  *
- *   mdq-fs100 --controller HOST[:PORT] [--rate HZ] [--groups 1,2] [--publish-url URL]
- *             [--channel NAME] [--timeout-ms MS] [--retries N] [--stats S]
+ *   mdq-fs100 --controller HOST[:PORT] [--rate HZ] [--groups 1,2] [--max-groups N]
+ *             [--publish-url URL] [--channel NAME] [--timeout-ms MS] [--retries N] [--stats S]
  *
  * Behaviour (issue 6):
  *  - every cycle (1/rate): one status read (0x72), then one position read (0x75,
@@ -21,9 +21,14 @@
  *  - after LOST_AFTER silent requests in a row the controller is "lost": logged once,
  *    then probed with back-off (250 ms doubling to 2 s) until it answers ("back" logged).
  *  - never exits on a controller or network error; SIGINT / SIGTERM end it with exit 0.
+ *  - --groups must lie in 1..--max-groups (default 2: an FS100's R1, R2); a controller
+ *    with more groups is declared with --max-groups N (N <= 8), else a one-line refusal.
  *  - a one-line summary of the counters goes to stderr every --stats seconds (default
- *    10, 0 = only at exit) and at exit.
- * Exit codes: 0 on a signal, 2 on a usage error, 1 when LCM cannot be created.
+ *    10, 0 = only at exit) and at exit, also while the controller is lost or cannot be
+ *    resolved. It ends with the achieved rate of each group, rN_hz = poses of group N
+ *    published per second (stats lines: since the previous line; exit: over the run).
+ * Exit codes: 0 on a signal, 2 on a usage error (one line on stderr), 1 when LCM cannot
+ * be created.
  */
 #include <errno.h>
 #include <fcntl.h>
@@ -56,6 +61,7 @@ typedef struct {
     double rate_hz;
     int groups[MDQ_HSES_MAX_GROUP];
     int n_groups;
+    int max_groups;             /* groups the controller has (--max-groups, default 2) */
     const char *url;
     const char *channel;
     int timeout_ms;
@@ -67,6 +73,7 @@ typedef struct {
     unsigned long requests, replies, published, publish_errors;
     unsigned long timeouts, io_errors, bad_request_id, late, bad_status, malformed;
     unsigned long status_ok, lost_events;
+    unsigned long published_group[MDQ_HSES_MAX_GROUP + 1];   /* index = group */
 } counters;
 
 typedef struct {
@@ -82,6 +89,8 @@ typedef struct {
     int resolve_logged;
     uint16_t last_added[2];     /* last logged added status: [0] status, [1] position */
     uint8_t last_status[2];
+    double start, last_stats;   /* monotonic s: start, the previous stats line */
+    unsigned long published_at_stats[MDQ_HSES_MAX_GROUP + 1];
 } bridge;
 
 /* ------------------------------------------------------------ signals ---- */
@@ -155,13 +164,16 @@ static void usage(FILE *f)
 {
     fprintf(f,
             "usage: mdq-fs100 --controller HOST[:PORT] [--rate HZ] [--groups 1,2]\n"
-            "                 [--publish-url URL] [--channel NAME] [--timeout-ms MS]\n"
-            "                 [--retries N] [--stats SECONDS]\n"
+            "                 [--max-groups N] [--publish-url URL] [--channel NAME]\n"
+            "                 [--timeout-ms MS] [--retries N] [--stats SECONDS]\n"
             "Reads a Yaskawa FS100 over HSES (UDP, default port %d) and publishes\n"
-            "mdq.fs100_pose_t (base frame, um / 0.0001 deg) on LCM. Defaults: rate 10 Hz,\n"
-            "groups 1, channel FS100_POSE, LCM default URL, timeout 100 ms, 2 retries,\n"
-            "stats every 10 s. Runs until SIGINT / SIGTERM, then exits 0.\n",
-            MDQ_HSES_PORT);
+            "mdq.fs100_pose_t (base frame, the TCP of the controller's tool, um / 0.0001 deg)\n"
+            "on LCM. Defaults: rate 10 Hz, groups 1, max groups 2 (--groups must lie in\n"
+            "1..N; give --max-groups N, up to %d, for a controller with more), channel\n"
+            "FS100_POSE, LCM default URL, timeout 100 ms, 2 retries, stats every 10 s (one\n"
+            "line of counters and the achieved rate per group, also while the controller\n"
+            "is lost). Runs until SIGINT / SIGTERM, then exits 0.\n",
+            MDQ_HSES_PORT, MDQ_HSES_MAX_GROUP);
 }
 
 static int parse_double(const char *s, double lo, double hi, double *dest)
@@ -245,11 +257,12 @@ static int parse_groups(const char *s, int *groups, int *n_groups)
 
 static int parse_args(int argc, char **argv, options *o)
 {
-    int i;
+    int i, max_given = 0;
     memset(o, 0, sizeof *o);
     o->rate_hz = 10.0;
     o->groups[0] = 1;
     o->n_groups = 1;
+    o->max_groups = 2;
     o->url = NULL;
     o->channel = "FS100_POSE";
     o->timeout_ms = 100;
@@ -263,7 +276,7 @@ static int parse_args(int argc, char **argv, options *o)
             exit(0);
         }
         if (!v) {
-            fprintf(stderr, "mdq-fs100: %s needs a value (or is unknown)\n", a);
+            fprintf(stderr, "mdq-fs100: %s needs a value or is unknown (see --help)\n", a);
             return -1;
         }
         if (strcmp(a, "--controller") == 0) {
@@ -283,10 +296,20 @@ static int parse_args(int argc, char **argv, options *o)
                         MDQ_HSES_MAX_GROUP);
                 return -1;
             }
+        } else if (strcmp(a, "--max-groups") == 0) {
+            if (parse_int(v, 1, MDQ_HSES_MAX_GROUP, &o->max_groups) != 0) {
+                fprintf(stderr, "mdq-fs100: --max-groups must be in [1, %d]\n",
+                        MDQ_HSES_MAX_GROUP);
+                return -1;
+            }
+            max_given = 1;
         } else if (strcmp(a, "--publish-url") == 0) {
             o->url = v;
         } else if (strcmp(a, "--channel") == 0) {
-            if (!*v) return -1;
+            if (!*v) {
+                fprintf(stderr, "mdq-fs100: --channel must not be empty\n");
+                return -1;
+            }
             o->channel = v;
         } else if (strcmp(a, "--timeout-ms") == 0) {
             if (parse_int(v, 1, TIMEOUT_MAX_MS, &o->timeout_ms) != 0) {
@@ -304,14 +327,24 @@ static int parse_args(int argc, char **argv, options *o)
                 return -1;
             }
         } else {
-            fprintf(stderr, "mdq-fs100: unknown option %s\n", a);
+            fprintf(stderr, "mdq-fs100: unknown option %s (see --help)\n", a);
             return -1;
         }
     }
     if (!o->host_port) {
-        fprintf(stderr, "mdq-fs100: --controller is required\n");
+        fprintf(stderr, "mdq-fs100: --controller is required (see --help)\n");
         return -1;
     }
+    for (i = 0; i < o->n_groups; ++i)
+        if (o->groups[i] > o->max_groups) {
+            fprintf(stderr,
+                    "mdq-fs100: --groups: group %d is outside 1..%d (--max-groups %d%s); if "
+                    "this controller has R%d, give --max-groups %d or more\n",
+                    o->groups[i], o->max_groups, o->max_groups,
+                    max_given ? "" : ", the default: an FS100 has R1 and R2", o->groups[i],
+                    o->groups[i]);
+            return -1;
+        }
     return 0;
 }
 
@@ -520,22 +553,65 @@ static void publish(bridge *b, int group, const mdq_hses_position *p, int64_t ut
     m.ry_e4deg = p->ry_e4deg;
     m.rz_e4deg = p->rz_e4deg;
     m.running = (int8_t)running;
-    if (mdq_fs100_pose_t_publish(b->lcm, b->opt.channel, &m) == 0)
+    if (mdq_fs100_pose_t_publish(b->lcm, b->opt.channel, &m) == 0) {
         ++b->c.published;
-    else
+        ++b->c.published_group[group];
+    } else
         ++b->c.publish_errors;
 }
 
-static void print_stats(const bridge *b, const char *when)
+/* One line of counters, then rN_hz per group: poses published per second since the
+   previous line ("stats") or since the start ("exit"). */
+static void print_stats(bridge *b, const char *when, double now)
 {
     const counters *c = &b->c;
+    int exiting = strcmp(when, "exit") == 0, i;
+    double since = exiting ? b->start : b->last_stats, dt = now - since;
+    char rates[MDQ_HSES_MAX_GROUP * 24] = "";
+    size_t used = 0;
+    for (i = 0; i < b->opt.n_groups; ++i) {
+        int g = b->opt.groups[i];
+        unsigned long n = c->published_group[g] - (exiting ? 0 : b->published_at_stats[g]);
+        int w = snprintf(rates + used, sizeof rates - used, " r%d_hz=%.1f", g,
+                         dt > 0 ? (double)n / dt : 0.0);
+        if (w > 0 && (size_t)w < sizeof rates - used) used += (size_t)w;
+    }
     fprintf(stderr,
             "mdq-fs100: %s requests=%lu replies=%lu published=%lu timeouts=%lu io_errors=%lu "
             "bad_request_id=%lu late=%lu bad_status=%lu malformed=%lu publish_errors=%lu "
-            "lost=%lu state=%s\n",
+            "lost=%lu state=%s%s\n",
             when, c->requests, c->replies, c->published, c->timeouts, c->io_errors,
             c->bad_request_id, c->late, c->bad_status, c->malformed, c->publish_errors,
-            c->lost_events, b->lost ? "lost" : "ok");
+            c->lost_events, b->lost ? "lost" : (b->sock < 0 ? "unresolved" : "ok"), rates);
+    b->last_stats = now;
+    memcpy(b->published_at_stats, c->published_group, sizeof b->published_at_stats);
+}
+
+/* The stats line when --stats seconds have passed since the previous one. */
+static void maybe_stats(bridge *b)
+{
+    double now = mono_s();
+    if (b->opt.stats_s > 0 && now - b->last_stats >= b->opt.stats_s)
+        print_stats(b, "stats", now);
+}
+
+/* Sleep ms (woken early by a signal), printing the stats line whenever it is due, so it
+   keeps coming while the controller is lost. 0, or -1 when stopping. */
+static int rest(bridge *b, int ms)
+{
+    double end = mono_s() + 1e-3 * ms;
+    for (;;) {
+        double now, left;
+        int slice;
+        maybe_stats(b);
+        now = mono_s();
+        left = end - now;
+        if (left <= 0) return g_stop ? -1 : 0;
+        if (b->opt.stats_s > 0 && b->last_stats + b->opt.stats_s - now < left)
+            left = b->last_stats + b->opt.stats_s - now;
+        slice = (int)(left * 1000.0 + 0.999);
+        if (nap_ms(slice < 1 ? 1 : slice) != 0) return -1;
+    }
 }
 
 /* One normal cycle: status, then every group. Returns -1 when stopping. */
@@ -563,13 +639,10 @@ static int cycle(bridge *b)
 int main(int argc, char **argv)
 {
     bridge b;
-    double period, next, last_stats;
+    double period, next;
     memset(&b, 0, sizeof b);
     b.sock = -1;
-    if (parse_args(argc, argv, &b.opt) != 0) {
-        usage(stderr);
-        return 2;
-    }
+    if (parse_args(argc, argv, &b.opt) != 0) return 2;  /* the reason is one line */
     if (install_signals() != 0) {
         fprintf(stderr, "mdq-fs100: cannot install signal handlers: %s\n", strerror(errno));
         return 1;
@@ -585,11 +658,12 @@ int main(int argc, char **argv)
     fprintf(stderr, "mdq-fs100: reading %s:%s at %.3g Hz, %d group(s), publishing on %s\n",
             b.opt.host, b.opt.port, b.opt.rate_hz, b.opt.n_groups, b.opt.channel);
     next = mono_s();
-    last_stats = next;
+    b.start = b.last_stats = next;
     while (!g_stop) {
         double now;
+        maybe_stats(&b);
         if (b.sock < 0 && open_socket(&b) != 0) {
-            if (nap_ms(PROBE_MAX_MS) != 0) break;
+            if (rest(&b, PROBE_MAX_MS) != 0) break;
             continue;
         }
         if (b.lost) {
@@ -599,7 +673,7 @@ int main(int argc, char **argv)
             int r = transact(&b, KIND_STATUS, 0, NULL, &st, &t);
             if (r == TX_STOP) break;
             if (b.lost) {
-                if (nap_ms(b.probe_ms) != 0) break;
+                if (rest(&b, b.probe_ms) != 0) break;
                 b.probe_ms = b.probe_ms * 2 > PROBE_MAX_MS ? PROBE_MAX_MS : b.probe_ms * 2;
                 next = mono_s();
                 continue;
@@ -607,15 +681,11 @@ int main(int argc, char **argv)
         }
         if (cycle(&b) != 0) break;
         now = mono_s();
-        if (b.opt.stats_s > 0 && now - last_stats >= b.opt.stats_s) {
-            print_stats(&b, "stats");
-            last_stats = now;
-        }
         next += period;
         if (next < now) next = now;          /* overrun: do not try to catch up */
-        if (nap_ms((int)((next - now) * 1000.0)) != 0) break;
+        if (rest(&b, (int)((next - now) * 1000.0)) != 0) break;
     }
-    print_stats(&b, "exit");
+    print_stats(&b, "exit", mono_s());
     if (b.sock >= 0) close(b.sock);
     lcm_destroy(b.lcm);
     return 0;
