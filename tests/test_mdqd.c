@@ -662,7 +662,7 @@ static void test_config_errors(void **state)
         assert_non_null(strstr(err, "--tool"));
     }
     assert_int_equal(c.tool[1], 3);
-    const char *yaml[] = {"groups: 3\n", "groups:\n  - tool: 1\n",
+    const char *yaml[] = {"groups: 3\n", "groups:\n  - tool: 1\n", "groups:\n  - group: 1\n",
                           "groups:\n  - group: 1\n    tool: 300\n",
                           "groups:\n  - group: 1\n    tool: one\n",
                           "groups:\n  - group: 1\n    tool: 1\n  - group: 1\n    tool: 2\n"};

@@ -264,7 +264,8 @@ extern "C" int mdqd_config_load(const char *path, mdqd_config *c, char *err, siz
             for (cv::FileNodeIterator it = groups.begin(); it != groups.end(); ++it) {
                 cv::FileNode gn = *it;
                 double group = -1, tool = 0;
-                if (!gn.isMap() || gn["group"].empty() || !get_real(gn["group"], &group, -1e9, 1e9) ||
+                if (!gn.isMap() || gn["group"].empty() || gn["tool"].empty() ||
+                    !get_real(gn["group"], &group, -1e9, 1e9) ||
                     !get_real(gn["tool"], &tool, -1e9, 1e9))
                     return fail(err, n, "%s: each entry of groups needs group: N and tool: T",
                                 path);
