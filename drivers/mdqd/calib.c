@@ -283,9 +283,10 @@ int mdqd_write_result(mdqd *d, FILE *f)
         mdqd_refine(d, k);
         fputs("  {\n    \"camera\": ", f);
         mdq_json_string(f, d->cameras[c->camera].name);
-        fprintf(f, ",\n    \"group\": %d,\n    \"pairing\": \"%s\",\n"
+        fprintf(f, ",\n    \"group\": %d,\n    \"tool\": %d,\n    \"pairing\": \"%s\",\n"
                    "    \"clock_offset_us\": %lld,\n    \"clock_offset_estimated\": %s,\n",
-                c->group, d->cfg.pairing == MDQD_PAIR_SETTLE ? "settle" : "interpolate",
+                c->group, d->cfg.tool[c->group], /* X is relative to this tool's TCP */
+                d->cfg.pairing == MDQD_PAIR_SETTLE ? "settle" : "interpolate",
                 (long long)d->clock_offset_us,
                 (d->cfg.clock_auto && d->clock_valid) ? "true" : "false");
         mdq_judge_write_fields(f, "    ", &o, &c->j, d->refine_detail, NULL,
