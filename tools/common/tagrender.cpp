@@ -362,21 +362,25 @@ cv::Mat render_camera_image(const BoardPattern &pat, const mdq_intrinsics &K,
     const double n[3] = {R[2], R[5], R[8]};
     const double dplane = n[0] * t[0] + n[1] * t[1] + n[2] * t[2];
     const int W = K.width, H = K.height, ss = std::max(1, opt.supersample);
+    cv::Rect roi = opt.roi.empty() ? cv::Rect(0, 0, W, H) : (opt.roi & cv::Rect(0, 0, W, H));
+    const int c0 = roi.x, r0 = roi.y;
     // Exact undistortion at the pixel corners (u - 1/2, v - 1/2); the samples inside a
     // pixel interpolate it bilinearly (the map is smooth: the error is far below 1e-6 px).
-    cv::Mat grid(H + 1, W + 1, CV_64FC2);
-    cv::parallel_for_(cv::Range(0, H + 1), [&](const cv::Range &range) {
-        for (int r = range.start; r < range.end; r++) {
-            cv::Vec2d *g = grid.ptr<cv::Vec2d>(r);
-            for (int c = 0; c <= W; c++) undistort_exact(K, c - 0.5, r - 0.5, &g[c][0], &g[c][1]);
+    // grid(i, j) is the corner of pixel (c0 + j, r0 + i).
+    cv::Mat grid(roi.height + 1, roi.width + 1, CV_64FC2);
+    cv::parallel_for_(cv::Range(0, roi.height + 1), [&](const cv::Range &range) {
+        for (int i = range.start; i < range.end; i++) {
+            cv::Vec2d *g = grid.ptr<cv::Vec2d>(i);
+            for (int j = 0; j <= roi.width; j++)
+                undistort_exact(K, c0 + j - 0.5, r0 + i - 0.5, &g[j][0], &g[j][1]);
         }
     });
-    cv::Mat acc(H, W, CV_64F);
+    cv::Mat acc(H, W, CV_64F, cv::Scalar(opt.background));
     const double lo = opt.black, hi = opt.white;
-    cv::parallel_for_(cv::Range(0, H), [&](const cv::Range &range) {
-        for (int r = range.start; r < range.end; r++) {
-            double *row = acc.ptr<double>(r);
-            for (int c = 0; c < W; c++) {
+    cv::parallel_for_(cv::Range(0, roi.height), [&](const cv::Range &range) {
+        for (int i = range.start; i < range.end; i++) {
+            double *row = acc.ptr<double>(r0 + i) + c0;
+            for (int j = 0; j < roi.width; j++) {
                 double sum = 0;
                 for (int sy = 0; sy < ss; sy++)
                     for (int sx = 0; sx < ss; sx++) {
@@ -384,10 +388,10 @@ cv::Mat render_camera_image(const BoardPattern &pat, const mdq_intrinsics &K,
                         // column and row, so an edge along x or y moves the pixel value
                         // in ss*ss steps instead of ss.
                         double fu = (sx + (sy + 0.5) / ss) / ss, fv = (sy + (sx + 0.5) / ss) / ss;
-                        const cv::Vec2d &g00 = grid.at<cv::Vec2d>(r, c),
-                                        &g01 = grid.at<cv::Vec2d>(r, c + 1),
-                                        &g10 = grid.at<cv::Vec2d>(r + 1, c),
-                                        &g11 = grid.at<cv::Vec2d>(r + 1, c + 1);
+                        const cv::Vec2d &g00 = grid.at<cv::Vec2d>(i, j),
+                                        &g01 = grid.at<cv::Vec2d>(i, j + 1),
+                                        &g10 = grid.at<cv::Vec2d>(i + 1, j),
+                                        &g11 = grid.at<cv::Vec2d>(i + 1, j + 1);
                         double rx = (1 - fv) * ((1 - fu) * g00[0] + fu * g01[0]) +
                                     fv * ((1 - fu) * g10[0] + fu * g11[0]);
                         double ry = (1 - fv) * ((1 - fu) * g00[1] + fu * g01[1]) +
@@ -407,7 +411,7 @@ cv::Mat render_camera_image(const BoardPattern &pat, const mdq_intrinsics &K,
                         }
                         sum += val;
                     }
-                row[c] = sum / (ss * ss);
+                row[j] = sum / (ss * ss);
             }
         }
     });

@@ -99,6 +99,10 @@ struct CameraRenderOptions {
     double noise_sigma = 1.5;   /* Gaussian sensor noise, grey levels (0..255); 0 = none */
     double black = 30, white = 220, background = 110;  /* grey levels */
     uint64_t seed = 1;          /* noise seed */
+    cv::Rect roi;               /* pixels to render (clipped to the image); empty = all.
+                                   Outside it every pixel is `background` before blur and
+                                   noise (which cover the whole image): a speed-up for
+                                   callers that know where the paper falls */
 };
 
 /* Renders T_cam_board (q {w,x,y,z}, t m) through K (with its distortion) by inverse
