@@ -192,6 +192,12 @@ bool refine_corners(const cv::Mat &gray, const mdq_intrinsics &K, int wab, int t
             nx = -nx;
             ny = -ny;
         }
+        // Cell depth across this edge (px): under steep tilt the cells are foreshortened
+        // across some edges, and a window sized by the mean cell reaches the next edge.
+        const double *o1 = c[(e + 2) % 4], *o2 = c[(e + 3) % 4];
+        double across = 0.5 * (std::fabs(nx * (o1[0] - a[0]) + ny * (o1[1] - a[1])) +
+                               std::fabs(nx * (o2[0] - a[0]) + ny * (o2[1] - a[1]))) / wab;
+        double hw_cell = std::min(cell_px, across);
         // Sample positions s (px from a) and window half-widths along this edge.
         std::vector<double> ss, hws;
         if (cells) {
@@ -209,7 +215,7 @@ bool refine_corners(const cv::Mat &gray, const mdq_intrinsics &K, int wab, int t
                 // White inside: the next edge is one cell in; only with big cells.
                 if (!black && cell_px < opt.wide_cell_px) continue;
                 double f0 = black ? 0.2 : 0.1, f1 = black ? 0.8 : 0.9;
-                double hw = std::min(4.0, std::max(1.0, (black ? 0.8 : 0.4) * cell_px));
+                double hw = std::min(4.0, std::max(1.0, (black ? 0.8 : 0.4) * hw_cell));
                 int k = std::max(2, static_cast<int>((f1 - f0) * cell_px / 0.75));
                 for (int i = 0; i < k; i++) {
                     ss.push_back((j + f0 + (f1 - f0) * (i + 0.5) / k) * L / wab);
@@ -218,7 +224,7 @@ bool refine_corners(const cv::Mat &gray, const mdq_intrinsics &K, int wab, int t
             }
         } else {
             // Unknown code: the whole edge but its ends, a narrow window.
-            double hw = std::min(4.0, std::max(1.0, 0.4 * cell_px));
+            double hw = std::min(4.0, std::max(1.0, 0.4 * hw_cell));
             double end = std::max(0.1 * L, hw + 2.0);
             int ns = std::max(5, static_cast<int>(L - 2 * end));
             for (int k = 0; k < ns && L - 2 * end >= 3; k++) {
