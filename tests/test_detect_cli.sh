@@ -57,6 +57,10 @@ grep -q 'c.pgm: no tags detected' "$W/mixed.err" && ok || bad "no reason for the
 [ $? -eq 1 ] && [ "$(wc -l < "$W/e.err")" -eq 1 ] && ok || bad "missing intrinsics: $(cat "$W/e.err")"
 "$DET" --board "$B" "$W/mixed/a.png" 2> /dev/null
 [ $? -eq 2 ] && ok || bad "usage error must exit 2"
+"$DET" --intrinsics "$K" --board "$B" --ambiguity-floor -1 "$W/mixed/a.png" 2> /dev/null
+[ $? -eq 2 ] && ok || bad "--ambiguity-floor -1 must be a usage error"
+"$DET" --intrinsics "$K" --board "$B" --max-ambiguity 0.6 --ambiguity-floor 0 --quiet "$W/mixed/a.png" \
+    2> /dev/null && ok || bad "--max-ambiguity 0.6 --ambiguity-floor 0 refused"
 
 # --- video source: an image sequence through VideoCapture ------------------------------
 mkdir -p "$W/seq"

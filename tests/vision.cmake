@@ -29,3 +29,11 @@ add_test(NAME test_detect_mdqd
                  $<TARGET_FILE:make_station_log> $<TARGET_FILE:mdqd> ${CMAKE_SOURCE_DIR}
                  ${CMAKE_CURRENT_BINARY_DIR}/detect_mdqd)
 set_tests_properties(test_detect_mdqd PROPERTIES TIMEOUT 120 LABELS integration)
+
+# Issue 11.1: single-tag poses over family x size x distance x tilt with blur, noise and
+# JPEG; accuracy scaled with tag size and distance, ambiguous views refused.
+add_executable(test_detect_single ${CMAKE_CURRENT_SOURCE_DIR}/test_detect_single.cpp)
+target_link_libraries(test_detect_single PRIVATE mdqvision)
+target_compile_definitions(test_detect_single PRIVATE MDQ_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+add_test(NAME test_detect_single COMMAND test_detect_single)
+set_tests_properties(test_detect_single PROPERTIES TIMEOUT 300)

@@ -6,8 +6,9 @@
 //
 // Per image: AprilTag detection (libapriltag), edge-based corner refinement and exact
 // undistortion of the corners (tools/common/tagdetect.h), one PnP over every visible board
-// corner refined by Levenberg-Marquardt (board.h; single tag: IPPE-square, both solutions,
-// refused when ambiguous), RMS reprojection error.
+// corner refined by Levenberg-Marquardt (board.h; single tag: IPPE-square, both solutions
+// compared before refinement, refused when ambiguous, the winner refined), RMS reprojection
+// error.
 //
 // CSV (one row per image with a pose): image,stamp_us,cam_x,cam_y,cam_z,cam_qw,cam_qx,cam_qy,
 // cam_qz,reprojection_px,tags -- T_cam_target in millimetres, quaternion w >= 0, the RMS
@@ -76,7 +77,10 @@ void usage(FILE *f)
         "  --decimate D         AprilTag quad_decimate (default 2; docs/vision.md)\n"
         "  --threads N          AprilTag threads (default 2)\n"
         "  --no-refine          AprilTag's corners as they are (no edge refinement)\n"
-        "  --max-ambiguity R    single tag: refuse when best/second RMS > R (default 0.6)\n"
+        "  --max-ambiguity R    single tag: refuse when best/second RMS of the two IPPE\n"
+        "                       solutions > R (default 0.5; board.h SINGLE-TAG AMBIGUITY)\n"
+        "  --ambiguity-floor PX single tag: the best RMS counts as at least PX in that\n"
+        "                       ratio (corner noise floor; default 0.12, 0 = plain ratio)\n"
         "  --max-rms PX         refuse a pose whose RMS reprojection error exceeds PX (default 2)\n"
         "  --quiet              no per-image lines for images with a pose, no summary\n"
         "  --help               this text\n"
@@ -98,7 +102,7 @@ struct Options {
     float decimate = 2;
     int threads = 2;
     bool refine = true, quiet = false;
-    double max_ambiguity = -1, max_rms = -1;
+    double max_ambiguity = -1, max_rms = -1, ambiguity_floor = -1;
     std::vector<std::string> inputs;
 };
 
@@ -122,7 +126,7 @@ int parse_args(int argc, char **argv, Options *o)
         static const char *const with_value[] = {
             "--intrinsics", "--board", "--csv", "--publish-url", "--camera", "--debug-dir",
             "--video", "--rate", "--max-frames", "--decimate", "--threads", "--max-ambiguity",
-            "--max-rms"};
+            "--max-rms", "--ambiguity-floor"};
         bool takes = false;
         for (const char *w : with_value) takes = takes || a == w;
         if (takes) {
@@ -172,6 +176,12 @@ int parse_args(int argc, char **argv, Options *o)
                     return 2;
                 }
                 o->max_ambiguity = d;
+            } else if (a == "--ambiguity-floor") {
+                if (d < 0 || d > 10) {
+                    usage_error("--ambiguity-floor must be in [0, 10] px");
+                    return 2;
+                }
+                o->ambiguity_floor = d;
             } else {
                 if (!(d > 0)) {
                     usage_error("--max-rms must be > 0");
@@ -398,12 +408,13 @@ void process(Context &cx, const cv::Mat &gray, const std::string &name, int64_t 
             else why = std::string(mdq_board_status_name(st)) + ": " + err;
         }
     }
-    char status[200];
+    char status[400];
     if (have_pose) {
         cx.ok++;
         if (pose.ntags == 1)
-            std::snprintf(status, sizeof status, "1 tag, rms %.3f px, ambiguity %.2f",
-                          pose.rms_px, pose.ambiguity);
+            std::snprintf(status, sizeof status,
+                          "1 tag, rms %.3f px, ambiguity %.2f (other solution %.3f px)",
+                          pose.rms_px, pose.ambiguity, pose.alt_rms_px);
         else
             std::snprintf(status, sizeof status, "%d tags, rms %.3f px", pose.ntags, pose.rms_px);
         if (!cx.opt.quiet) std::fprintf(stderr, PROG ": %s: %s\n", name.c_str(), status);
@@ -457,6 +468,7 @@ int main(int argc, char **argv)
     mdq_board_pose_options_default(&cx.popt);
     if (o.max_ambiguity > 0) cx.popt.max_ambiguity = o.max_ambiguity;
     if (o.max_rms > 0) cx.popt.max_rms_px = o.max_rms;
+    if (o.ambiguity_floor >= 0) cx.popt.ambiguity_floor_px = o.ambiguity_floor;
 
     if (!o.debug_dir.empty()) {
         struct stat st;

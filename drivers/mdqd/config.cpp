@@ -79,7 +79,7 @@ extern "C" void mdqd_config_default(mdqd_config *c)
     c->max_hamming = 1;
     c->min_decision_margin = 20;
     c->max_rms_px = 2.0;
-    c->max_ambiguity = 0.6;
+    c->max_ambiguity = MDQ_BOARD_MAX_AMBIGUITY;
     c->clock_auto = 0;
     c->clock_offset_us = 0;
     c->max_clock_offset_us = 1000000;

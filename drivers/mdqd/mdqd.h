@@ -99,7 +99,7 @@ typedef struct {
     int max_hamming;                    /* 1 */
     double min_decision_margin;         /* 20 */
     double max_rms_px;                  /* 2.0 */
-    double max_ambiguity;               /* 0.6 */
+    double max_ambiguity;               /* MDQ_BOARD_MAX_AMBIGUITY (0.5) */
     int clock_auto;                     /* 1: estimate the offset from the streams */
     int64_t clock_offset_us;            /* fixed offset (or the start value in auto) */
     int64_t max_clock_offset_us;        /* auto search range +- (1 s) */

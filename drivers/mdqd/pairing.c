@@ -162,7 +162,11 @@ static void push_hist(mdqd_qhist *h, int64_t t, const double q[4])
 static int board_pose(const mdqd *d, const mdqd_image *im, int refine, double target[8])
 {
     const mdqd_camera *c = &d->cameras[im->camera];
-    mdq_board_pose_options opt = {d->cfg.max_ambiguity, d->cfg.max_rms_px, !refine};
+    mdq_board_pose_options opt;
+    mdq_board_pose_options_default(&opt);
+    opt.max_ambiguity = d->cfg.max_ambiguity;
+    opt.max_rms_px = d->cfg.max_rms_px;
+    opt.skip_refine = !refine;
     mdq_board_pose p;
     if (!c->has_board ||
         mdq_board_estimate_pose(&c->board, &c->K, im->tags, im->ntags, &opt, &p, NULL, 0) !=

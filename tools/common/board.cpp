@@ -5,6 +5,7 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdarg>
 #include <cstdio>
@@ -183,6 +184,13 @@ bool finite_pose(const cv::Mat &rvec, const cv::Mat &tvec)
         if (!std::isfinite(rvec.at<double>(i)) || !std::isfinite(tvec.at<double>(i)))
             return false;
     return tvec.at<double>(2) > 0;
+}
+
+// Rotation angle between two unit quaternions, degrees.
+double angle_deg(const double a[4], const double b[4])
+{
+    double d = std::fabs(a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3]);
+    return 2 * std::acos(std::min(1.0, d)) * 180 / M_PI;
 }
 
 } // namespace
@@ -369,9 +377,10 @@ mdq_board_status mdq_board_project(const mdq_intrinsics *K, const double q_cam_b
 void mdq_board_pose_options_default(mdq_board_pose_options *opt)
 {
     if (!opt) return;
-    opt->max_ambiguity = 0.6;
+    opt->max_ambiguity = MDQ_BOARD_MAX_AMBIGUITY;
     opt->max_rms_px = 2.0;
     opt->skip_refine = 0;
+    opt->ambiguity_floor_px = MDQ_BOARD_AMBIGUITY_FLOOR_PX;
 }
 
 mdq_board_status mdq_board_estimate_pose(const mdq_board *board, const mdq_intrinsics *K,
@@ -428,13 +437,18 @@ mdq_board_status mdq_board_estimate_pose(const mdq_board *board, const mdq_intri
                                            cv::noArray(), errs);
             if (nsol < 1)
                 return fail(MDQ_BOARD_E_PNP, err, errlen, "IPPE-square found no solution");
-            for (int k = 0; k < nsol && !opt.skip_refine; k++)
-                cv::solvePnPRefineLM(sq, img, Km, D, rv[k], tv[k]);
+            // board.h SINGLE-TAG AMBIGUITY: the closed-form solutions, before refinement.
             double e[2] = {rms_of(sq, img, rv[0], tv[0], Km, D),
                            nsol > 1 ? rms_of(sq, img, rv[1], tv[1], Km, D) : HUGE_VAL};
             int best = (nsol > 1 && e[1] < e[0]) ? 1 : 0, other = nsol > 1 ? 1 - best : best;
-            p.ambiguity = (nsol > 1 && e[1 - best] > 0) ? e[best] / e[1 - best] : 0.0;
-            if (nsol > 1 && !(e[1 - best] > 0)) p.ambiguity = 1.0;
+            double num = std::max(e[best], std::max(0.0, opt.ambiguity_floor_px));
+            p.ambiguity = 0.0;
+            if (nsol > 1) p.ambiguity = e[other] > num ? num / e[other] : 1.0;
+            p.best_rms_px = e[best];
+            if (!opt.skip_refine) { // the winner only
+                cv::solvePnPRefineLM(sq, img, Km, D, rv[best], tv[best]);
+                e[best] = rms_of(sq, img, rv[best], tv[best], Km, D);
+            }
             // Back to the board frame: t_board = t_centre - R * centre.
             auto to_board = [&](const cv::Mat &r, const cv::Mat &t, double q[4], double tt[3]) {
                 cv::Mat R;
@@ -449,10 +463,15 @@ mdq_board_status mdq_board_estimate_pose(const mdq_board *board, const mdq_intri
             to_board(rv[best], tv[best], p.q, p.t);
             to_board(rv[other], tv[other], p.alt_q, p.alt_t);
             p.rms_px = e[best];
-            if (p.ambiguity > opt.max_ambiguity)
+            p.alt_rms_px = e[other];
+            if (p.ambiguity > opt.max_ambiguity) {
+                *pose = p;
                 return fail(MDQ_BOARD_E_AMBIGUOUS, err, errlen,
-                            "single tag %d: ambiguous pose (ratio %.2f > %.2f)", used[0],
-                            p.ambiguity, opt.max_ambiguity);
+                            "single tag %d: ambiguous pose (ratio %.2f > %.2f: the two IPPE "
+                            "solutions, %.0f deg apart, fit %.3f and %.3f px RMS): tilt the "
+                            "tag more or bring it closer", used[0], p.ambiguity,
+                            opt.max_ambiguity, angle_deg(p.q, p.alt_q), p.best_rms_px, e[other]);
+            }
         } else {
             if (!cv::solvePnP(obj, img, Km, D, rvec, tvec, false, cv::SOLVEPNP_IPPE))
                 return fail(MDQ_BOARD_E_PNP, err, errlen, "solvePnP (IPPE) failed");
@@ -464,11 +483,14 @@ mdq_board_status mdq_board_estimate_pose(const mdq_board *board, const mdq_intri
             std::memcpy(p.alt_q, p.q, sizeof p.q);
             std::memcpy(p.alt_t, p.t, sizeof p.t);
             p.rms_px = rms_of(obj, img, rvec, tvec, Km, D);
+            p.alt_rms_px = p.best_rms_px = p.rms_px;
             p.ambiguity = 0;
         }
-        if (!std::isfinite(p.rms_px) || p.rms_px > opt.max_rms_px)
+        if (!std::isfinite(p.rms_px) || p.rms_px > opt.max_rms_px) {
+            *pose = p;
             return fail(MDQ_BOARD_E_REPROJ, err, errlen, "reprojection RMS %.3g px > %.3g px",
                         p.rms_px, opt.max_rms_px);
+        }
         *pose = p;
         return MDQ_BOARD_OK;
     } catch (const cv::Exception &e) {

@@ -97,30 +97,55 @@ typedef struct {
     double corners[4][2];   /* pixels, AprilTag order, distorted (as detected) */
 } mdq_board_tag_obs;
 
+/* SINGLE-TAG AMBIGUITY. IPPE-square gives two poses for one square, mirror images about
+ * the line of sight; the wrong one reprojects worse the more the tag is tilted and the more
+ * of the image it covers. Both are compared as IPPE gives them, before any refinement
+ * (refined, both usually descend into the same minimum and the ratio says ~1 on good
+ * photos):
+ *     ambiguity = max(rms_best, ambiguity_floor_px) / rms_second
+ * and the pose is refused when ambiguity > max_ambiguity. The floor is the corner noise a
+ * fit cannot honestly beat: with 4 corners and 6 unknowns the best RMS rests on 2 degrees
+ * of freedom and is sometimes near 0 by chance, which made a plain ratio accept fronto-
+ * parallel views of small tags. With the defaults a second solution fitting within
+ * 0.12 / 0.5 = 0.24 px RMS is refused whatever the best's RMS. Only the winner is refined.
+ * Measured on rendered tags (tests/test_detect_single.cpp, docs/vision.md). */
+#define MDQ_BOARD_MAX_AMBIGUITY 0.5
+#define MDQ_BOARD_AMBIGUITY_FLOOR_PX 0.12
+
 typedef struct {
-    double max_ambiguity;   /* single tag: refuse when rms_best / rms_second > this (0.6) */
+    double max_ambiguity;   /* single tag: refuse when ambiguity > this (0.5) */
     double max_rms_px;      /* refuse when the RMS reprojection error exceeds this (2.0) */
     int skip_refine;        /* 1: the closed-form IPPE pose without solvePnPRefineLM, ~3x
                                faster, for uses that need only a rough pose (mdqd's clock
                                offset track); 0 (default) refines */
+    double ambiguity_floor_px; /* single tag: the ratio's numerator is at least this, px
+                               (0.12; 0 = a plain ratio) */
 } mdq_board_pose_options;
 
 typedef struct {
     double q[4];            /* T_cam_board rotation, w >= 0 */
     double t[3];            /* T_cam_board translation, m */
-    double rms_px;          /* RMS reprojection error over all used corners */
+    double rms_px;          /* RMS reprojection error over all used corners (px) */
     int ntags;              /* tags used */
-    double ambiguity;       /* single tag: rms_best / rms_second (0..1); grids: 0 */
-    double alt_q[4], alt_t[3]; /* single tag: the other IPPE solution; grids: copy of q, t */
+    double ambiguity;       /* single tag: SINGLE-TAG AMBIGUITY above (0..1); grids: 0 */
+    double alt_q[4], alt_t[3]; /* single tag: the other IPPE solution (unrefined); grids:
+                                  copy of q, t */
+    double best_rms_px;     /* single tag: RMS of the winner before refinement; grids: rms_px */
+    double alt_rms_px;      /* single tag: RMS of the other solution; grids: rms_px */
 } mdq_board_pose;
 
+/* The defaults above. Fill options with this before changing fields: a struct filled by
+   hand field by field has ambiguity_floor_px = 0 (a plain ratio) unless set. */
 void mdq_board_pose_options_default(mdq_board_pose_options *opt);
 
 /* Board pose from observed tags: tags not on the board are ignored (duplicated ids: the
    first is used). One tag: SOLVEPNP_IPPE_SQUARE through solvePnPGeneric (both solutions,
-   ambiguity ratio, refused when ambiguous), refined with solvePnPRefineLM. Two or more:
-   all corners in one SOLVEPNP_IPPE solve, refined with solvePnPRefineLM. Distortion is
-   handled by passing the coefficients to OpenCV. opt may be NULL (defaults). */
+   ambiguity as above, refused when ambiguous), the winner refined with solvePnPRefineLM.
+   Two or more: all corners in one SOLVEPNP_IPPE solve, refined with solvePnPRefineLM.
+   Distortion is handled by passing the coefficients to OpenCV. opt may be NULL (defaults).
+   On MDQ_BOARD_E_AMBIGUOUS and
+   MDQ_BOARD_E_REPROJ *pose holds the refused pose (for diagnostics); on other errors it
+   is left as it was. */
 mdq_board_status mdq_board_estimate_pose(const mdq_board *board, const mdq_intrinsics *K,
                                          const mdq_board_tag_obs *obs, int nobs,
                                          const mdq_board_pose_options *opt,
