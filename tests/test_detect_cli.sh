@@ -62,6 +62,14 @@ grep -q 'c.pgm: no tags detected' "$W/mixed.err" && ok || bad "no reason for the
 "$DET" --intrinsics "$K" --board "$B" --max-ambiguity 0.6 --ambiguity-floor 0 --quiet "$W/mixed/a.png" \
     2> /dev/null && ok || bad "--max-ambiguity 0.6 --ambiguity-floor 0 refused"
 
+# --- wrong board: the refusal says which tags were seen and which the board has ---------
+printf 'target_type: aprilgrid\ntagCols: 4\ntagRows: 4\ntagSize: 0.04\ntagSpacing: 0.3\nfirstId: 36\n' \
+    > "$W/wrong_board.yaml"
+"$DET" --intrinsics "$K" --board "$W/wrong_board.yaml" --quiet "$W/mixed/a.png" 2> "$W/wrong.err"
+rc=$?
+[ $rc -eq 1 ] && grep -q 'a.png: no_tags: tags 0-35 seen, board has ids 36-51: wrong --board?' "$W/wrong.err" \
+    && ok || bad "wrong board (exit $rc): $(cat "$W/wrong.err")"
+
 # --- video source: an image sequence through VideoCapture ------------------------------
 mkdir -p "$W/seq"
 i=0; for f in "$W"/img/1[0-9]*.png; do cp "$f" "$W/seq/f_$i.png"; i=$((i + 1)); [ $i -eq 3 ] && break; done

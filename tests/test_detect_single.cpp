@@ -29,6 +29,7 @@
 //       are all refused as ambiguous; and mdq-detect gives no bad pose of a small tag far
 //       away (under 30 px) at any tilt: refused or within tol;
 //   R3  both, every tilt and size: no accepted pose is flipped.
+// Also: the wrong-board refusal ("tags 16-35 seen, board has ids 0-15") and the id ranges.
 // MDQ_SINGLE_DUMP=1 also writes one CSV line per image and pipeline on stderr.
 // Prints the table of docs/vision.md and "N passed, N failed"; exit 0 when all pass.
 #include "board.h"
@@ -412,10 +413,58 @@ void check(const std::vector<Rec> &v)
     }
 }
 
+// The wrong-board refusal names what was seen (the example), and the id ranges.
+void test_wrong_board()
+{
+    mdq_board b;
+    std::memset(&b, 0, sizeof b);
+    std::snprintf(b.family, sizeof b.family, "tag36h11");
+    b.cols = b.rows = 4;
+    b.tag_size = 0.04;
+    b.tag_spacing = 0.3;
+    mdq_intrinsics K;
+    std::memset(&K, 0, sizeof K);
+    K.K[0] = K.K[4] = 900;
+    K.K[2] = 640;
+    K.K[5] = 360;
+    K.K[8] = 1;
+    K.width = 1280;
+    K.height = 720;
+    std::vector<mdq_board_tag_obs> obs(20);
+    for (int i = 0; i < 20; i++) {
+        obs[i].id = 35 - i;  // any order
+        for (int j = 0; j < 4; j++) {
+            obs[i].corners[j][0] = 100 + 30 * i + (j == 1 || j == 2 ? 20 : 0);
+            obs[i].corners[j][1] = 300 + (j < 2 ? 20 : 0);
+        }
+    }
+    mdq_board_pose P;
+    char err[256] = "";
+    mdq_board_status st = mdq_board_estimate_pose(&b, &K, obs.data(), 20, nullptr, &P, err,
+                                                  sizeof err);
+    CHECK(st == MDQ_BOARD_E_NO_TAGS && std::strcmp(err, "tags 16-35 seen, board has ids 0-15") == 0,
+          "%s: '%s'", mdq_board_status_name(st), err);
+    b.cols = b.rows = 1;
+    b.first_id = 10;
+    st = mdq_board_estimate_pose(&b, &K, obs.data(), 1, nullptr, &P, err, sizeof err);
+    CHECK(std::strcmp(err, "tag 35 seen, board has id 10") == 0, "'%s'", err);
+    const int ids[] = {7, 3, 16, 17, 18, 3, 40, 20, 19};
+    char out[64];
+    CHECK(mdq_board_format_ids(ids, 9, out, sizeof out) == 8 &&
+              std::strcmp(out, "3, 7, 16-20, 40") == 0, "'%s'", out);
+    int many[40];
+    for (int i = 0; i < 40; i++) many[i] = 2 * i;
+    mdq_board_format_ids(many, 40, out, sizeof out);
+    CHECK(std::strcmp(out, "0, 2, 4, 6, 8, 10, 12, 14, ...") == 0, "'%s'", out);
+    CHECK(mdq_board_format_ids(many, 40, out, 5) == 40 && std::strcmp(out, "0, 2") == 0,
+          "'%s'", out);
+}
+
 }  // namespace
 
 int main()
 {
+    test_wrong_board();
     mdq_intrinsics K;
     char err[256];
     if (mdq_board_intrinsics_load(MDQ_SOURCE_DIR "/examples/camera_1280x720.yaml", &K, err,

@@ -23,7 +23,8 @@
 // MDQ_TARGET_POSE for every pose (position_mm, orientation w x y z, reprojection_px).
 //
 // Exit: 0 when at least one pose came out, 1 when none did (or a file could not be read /
-// written), 2 usage error. Every image without a pose gets one line on stderr.
+// written), 2 usage error. Every image without a pose gets one line on stderr, saying what
+// was seen (e.g. "no_tags: tags 16-35 seen, board has ids 0-15: wrong --board?").
 #include "board.h"
 #include "tagdetect.h"
 #include "tagrender.h"
@@ -389,23 +390,34 @@ void process(Context &cx, const cv::Mat &gray, const std::string &name, int64_t 
         why = b;
     } else {
         obs = cx.det.detect(gray, cx.K);
-        int nboard = 0;
+        std::vector<int> off_board;  // detected ids the board does not have
         for (mdq::TagObs &o : obs) {
             double c[4][3];
-            if (mdq_board_tag_corners(&cx.board, o.id, c) == MDQ_BOARD_OK) nboard++;
+            if (mdq_board_tag_corners(&cx.board, o.id, c) != MDQ_BOARD_OK)
+                off_board.push_back(o.id);
             if (cx.opt.refine) cx.det.refine(gray, cx.K, &o);
         }
         if (obs.empty()) {
-            why = "no tags detected";
-        } else if (nboard == 0) {
-            why = "no detected tag belongs to the board (" + std::to_string(obs.size()) +
-                  " other tags)";
+            why = std::string("no tags detected (looking for ") + cx.board.family + ")";
         } else {
             char err[256];
             mdq_board_status st = mdq::board_pose(cx.board, cx.K, obs, true, true, &cx.popt,
                                                   &pose, &used, err, sizeof err);
-            if (st == MDQ_BOARD_OK) have_pose = true;
-            else why = std::string(mdq_board_status_name(st)) + ": " + err;
+            if (st == MDQ_BOARD_OK) {
+                have_pose = true;
+            } else {
+                why = std::string(mdq_board_status_name(st)) + ": " + err;
+                if (st == MDQ_BOARD_E_NO_TAGS) {
+                    why += ": wrong --board?";
+                } else if (2 * off_board.size() > obs.size()) { // most seen are not on it
+                    char ids[160];
+                    mdq_board_format_ids(off_board.data(), static_cast<int>(off_board.size()),
+                                         ids, sizeof ids);
+                    why += std::string(" (also seen: ") +
+                           (off_board.size() == 1 ? "tag " : "tags ") + ids +
+                           ", not on the board: wrong --board?)";
+                }
+            }
         }
     }
     char status[400];

@@ -6,6 +6,7 @@
 #include <opencv2/core.hpp>
 
 #include <algorithm>
+#include <climits>
 #include <cmath>
 #include <cstdarg>
 #include <cstdio>
@@ -415,8 +416,20 @@ mdq_board_status mdq_board_estimate_pose(const mdq_board *board, const mdq_intri
                 img.emplace_back(obs[i].corners[j][0], obs[i].corners[j][1]);
             }
         }
-        if (used.empty())
-            return fail(MDQ_BOARD_E_NO_TAGS, err, errlen, "no detected tag is on the board");
+        if (used.empty()) {
+            std::vector<int> seen;
+            for (int i = 0; i < nobs; i++) seen.push_back(obs[i].id);
+            char ids[160];
+            int n = mdq_board_format_ids(seen.data(), static_cast<int>(seen.size()), ids,
+                                         sizeof ids);
+            int last = board->first_id + mdq_board_ntags(board) - 1;
+            char has[48];
+            if (last == board->first_id) std::snprintf(has, sizeof has, "id %d", last);
+            else std::snprintf(has, sizeof has, "ids %d-%d", board->first_id, last);
+            if (n == 0) return fail(MDQ_BOARD_E_NO_TAGS, err, errlen, "no tags observed");
+            return fail(MDQ_BOARD_E_NO_TAGS, err, errlen, "%s %s seen, board has %s",
+                        n == 1 ? "tag" : "tags", ids, has);
+        }
 
         cv::Mat Km = camera_matrix(K), D = dist_coeffs(K);
         cv::Mat rvec, tvec;
@@ -497,6 +510,37 @@ mdq_board_status mdq_board_estimate_pose(const mdq_board *board, const mdq_intri
         return fail(MDQ_BOARD_E_PNP, err, errlen, "OpenCV: %s", e.msg.c_str());
     } catch (...) {
         return fail(MDQ_BOARD_E_PNP, err, errlen, "board pose failed");
+    }
+}
+
+int mdq_board_format_ids(const int *ids, int n, char *out, size_t outlen)
+{
+    if (!out || outlen == 0) return 0;
+    out[0] = '\0';
+    if (!ids || n <= 0) return 0;
+    try {
+        std::vector<int> v(ids, ids + n);
+        std::sort(v.begin(), v.end());
+        v.erase(std::unique(v.begin(), v.end()), v.end());
+        std::string s;
+        int ranges = 0;
+        for (size_t i = 0; i < v.size();) {
+            size_t j = i;
+            while (j + 1 < v.size() && v[j] < INT_MAX && v[j + 1] == v[j] + 1) j++;
+            if (ranges == 8) {
+                s += ", ...";
+                break;
+            }
+            if (ranges) s += ", ";
+            s += std::to_string(v[i]);
+            if (j > i) s += "-" + std::to_string(v[j]);
+            ranges++;
+            i = j + 1;
+        }
+        std::snprintf(out, outlen, "%s", s.c_str());
+        return static_cast<int>(v.size());
+    } catch (...) { // std::bad_alloc
+        return 0;
     }
 }
 

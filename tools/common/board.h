@@ -143,13 +143,19 @@ void mdq_board_pose_options_default(mdq_board_pose_options *opt);
    ambiguity as above, refused when ambiguous), the winner refined with solvePnPRefineLM.
    Two or more: all corners in one SOLVEPNP_IPPE solve, refined with solvePnPRefineLM.
    Distortion is handled by passing the coefficients to OpenCV. opt may be NULL (defaults).
-   On MDQ_BOARD_E_AMBIGUOUS and
+   MDQ_BOARD_E_NO_TAGS when no observed tag is on the board: err then names the ids seen
+   and the board's ("tags 16-35 seen, board has ids 0-15"). On MDQ_BOARD_E_AMBIGUOUS and
    MDQ_BOARD_E_REPROJ *pose holds the refused pose (for diagnostics); on other errors it
    is left as it was. */
 mdq_board_status mdq_board_estimate_pose(const mdq_board *board, const mdq_intrinsics *K,
                                          const mdq_board_tag_obs *obs, int nobs,
                                          const mdq_board_pose_options *opt,
                                          mdq_board_pose *pose, char *err, size_t errlen);
+
+/* The distinct ids of ids[n] as sorted ranges into out[outlen]: "7", "16-35", "3, 7, 16-20"
+   (after 8 ranges ", ..."); always NUL-terminated when outlen > 0. Returns the number of
+   distinct ids. For messages such as E_NO_TAGS's. */
+int mdq_board_format_ids(const int *ids, int n, char *out, size_t outlen);
 
 #ifdef __cplusplus
 }

@@ -356,6 +356,10 @@ mdq_board_status board_pose(const mdq_board &board, const mdq_intrinsics &K,
         double c[4][3];
         if (mdq_board_tag_corners(&board, o.id, c) == MDQ_BOARD_OK) on.push_back(o);
     }
+    if (on.empty()) { // E_NO_TAGS, with the ids seen and the board's in err
+        if (used) used->clear();
+        return pose_once(board, k, obs, use_undistorted, opt, pose, err, errlen);
+    }
     // A first solve without the RMS bound, to find tags that disagree with the rest.
     mdq_board_pose_options o1;
     if (opt) o1 = *opt;
