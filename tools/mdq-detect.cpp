@@ -6,8 +6,9 @@
 //
 // Per image: AprilTag detection (libapriltag), edge-based corner refinement and exact
 // undistortion of the corners (tools/common/tagdetect.h), one PnP over every visible board
-// corner refined by Levenberg-Marquardt (board.h; single tag: IPPE-square, both solutions,
-// refused when ambiguous), RMS reprojection error.
+// corner refined by Levenberg-Marquardt (board.h; single tag: IPPE-square, both solutions
+// compared before refinement, refused when ambiguous, the winner refined), RMS reprojection
+// error.
 //
 // CSV (one row per image with a pose): image,stamp_us,cam_x,cam_y,cam_z,cam_qw,cam_qx,cam_qy,
 // cam_qz,reprojection_px,tags -- T_cam_target in millimetres, quaternion w >= 0, the RMS
@@ -22,7 +23,8 @@
 // MDQ_TARGET_POSE for every pose (position_mm, orientation w x y z, reprojection_px).
 //
 // Exit: 0 when at least one pose came out, 1 when none did (or a file could not be read /
-// written), 2 usage error. Every image without a pose gets one line on stderr.
+// written), 2 usage error. Every image without a pose gets one line on stderr, saying what
+// was seen (e.g. "no_tags: tags 16-35 seen, board has ids 0-15: wrong --board?").
 #include "board.h"
 #include "tagdetect.h"
 #include "tagrender.h"
@@ -76,7 +78,10 @@ void usage(FILE *f)
         "  --decimate D         AprilTag quad_decimate (default 2; docs/vision.md)\n"
         "  --threads N          AprilTag threads (default 2)\n"
         "  --no-refine          AprilTag's corners as they are (no edge refinement)\n"
-        "  --max-ambiguity R    single tag: refuse when best/second RMS > R (default 0.6)\n"
+        "  --max-ambiguity R    single tag: refuse when best/second RMS of the two IPPE\n"
+        "                       solutions > R (default 0.5; board.h SINGLE-TAG AMBIGUITY)\n"
+        "  --ambiguity-floor PX single tag: the best RMS counts as at least PX in that\n"
+        "                       ratio (corner noise floor; default 0.12, 0 = plain ratio)\n"
         "  --max-rms PX         refuse a pose whose RMS reprojection error exceeds PX (default 2)\n"
         "  --quiet              no per-image lines for images with a pose, no summary\n"
         "  --help               this text\n"
@@ -98,7 +103,7 @@ struct Options {
     float decimate = 2;
     int threads = 2;
     bool refine = true, quiet = false;
-    double max_ambiguity = -1, max_rms = -1;
+    double max_ambiguity = -1, max_rms = -1, ambiguity_floor = -1;
     std::vector<std::string> inputs;
 };
 
@@ -122,7 +127,7 @@ int parse_args(int argc, char **argv, Options *o)
         static const char *const with_value[] = {
             "--intrinsics", "--board", "--csv", "--publish-url", "--camera", "--debug-dir",
             "--video", "--rate", "--max-frames", "--decimate", "--threads", "--max-ambiguity",
-            "--max-rms"};
+            "--max-rms", "--ambiguity-floor"};
         bool takes = false;
         for (const char *w : with_value) takes = takes || a == w;
         if (takes) {
@@ -172,6 +177,12 @@ int parse_args(int argc, char **argv, Options *o)
                     return 2;
                 }
                 o->max_ambiguity = d;
+            } else if (a == "--ambiguity-floor") {
+                if (d < 0 || d > 10) {
+                    usage_error("--ambiguity-floor must be in [0, 10] px");
+                    return 2;
+                }
+                o->ambiguity_floor = d;
             } else {
                 if (!(d > 0)) {
                     usage_error("--max-rms must be > 0");
@@ -379,31 +390,43 @@ void process(Context &cx, const cv::Mat &gray, const std::string &name, int64_t 
         why = b;
     } else {
         obs = cx.det.detect(gray, cx.K);
-        int nboard = 0;
+        std::vector<int> off_board;  // detected ids the board does not have
         for (mdq::TagObs &o : obs) {
             double c[4][3];
-            if (mdq_board_tag_corners(&cx.board, o.id, c) == MDQ_BOARD_OK) nboard++;
+            if (mdq_board_tag_corners(&cx.board, o.id, c) != MDQ_BOARD_OK)
+                off_board.push_back(o.id);
             if (cx.opt.refine) cx.det.refine(gray, cx.K, &o);
         }
         if (obs.empty()) {
-            why = "no tags detected";
-        } else if (nboard == 0) {
-            why = "no detected tag belongs to the board (" + std::to_string(obs.size()) +
-                  " other tags)";
+            why = std::string("no tags detected (looking for ") + cx.board.family + ")";
         } else {
             char err[256];
             mdq_board_status st = mdq::board_pose(cx.board, cx.K, obs, true, true, &cx.popt,
                                                   &pose, &used, err, sizeof err);
-            if (st == MDQ_BOARD_OK) have_pose = true;
-            else why = std::string(mdq_board_status_name(st)) + ": " + err;
+            if (st == MDQ_BOARD_OK) {
+                have_pose = true;
+            } else {
+                why = std::string(mdq_board_status_name(st)) + ": " + err;
+                if (st == MDQ_BOARD_E_NO_TAGS) {
+                    why += ": wrong --board?";
+                } else if (2 * off_board.size() > obs.size()) { // most seen are not on it
+                    char ids[160];
+                    mdq_board_format_ids(off_board.data(), static_cast<int>(off_board.size()),
+                                         ids, sizeof ids);
+                    why += std::string(" (also seen: ") +
+                           (off_board.size() == 1 ? "tag " : "tags ") + ids +
+                           ", not on the board: wrong --board?)";
+                }
+            }
         }
     }
-    char status[200];
+    char status[400];
     if (have_pose) {
         cx.ok++;
         if (pose.ntags == 1)
-            std::snprintf(status, sizeof status, "1 tag, rms %.3f px, ambiguity %.2f",
-                          pose.rms_px, pose.ambiguity);
+            std::snprintf(status, sizeof status,
+                          "1 tag, rms %.3f px, ambiguity %.2f (other solution %.3f px)",
+                          pose.rms_px, pose.ambiguity, pose.alt_rms_px);
         else
             std::snprintf(status, sizeof status, "%d tags, rms %.3f px", pose.ntags, pose.rms_px);
         if (!cx.opt.quiet) std::fprintf(stderr, PROG ": %s: %s\n", name.c_str(), status);
@@ -457,6 +480,7 @@ int main(int argc, char **argv)
     mdq_board_pose_options_default(&cx.popt);
     if (o.max_ambiguity > 0) cx.popt.max_ambiguity = o.max_ambiguity;
     if (o.max_rms > 0) cx.popt.max_rms_px = o.max_rms;
+    if (o.ambiguity_floor >= 0) cx.popt.ambiguity_floor_px = o.ambiguity_floor;
 
     if (!o.debug_dir.empty()) {
         struct stat st;
