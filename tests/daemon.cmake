@@ -25,3 +25,7 @@ add_test(NAME test_mdqd_udpm
 # The demo must keep working.
 add_test(NAME demo_mdqd COMMAND sh ${CMAKE_SOURCE_DIR}/scripts/demo.sh ${CMAKE_BINARY_DIR}
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+# Journal sessions (issue 11.4): resume line, --new-session archive, missing dir, mdq-emit.
+add_test(NAME test_mdqd_session
+         COMMAND sh ${CMAKE_SOURCE_DIR}/tests/test_mdqd_session.sh ${CMAKE_BINARY_DIR}/bin
+                 ${CMAKE_SOURCE_DIR}/examples)

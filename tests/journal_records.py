@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""Count the complete records of an LCM event log (mdqd's journal) and print the count.
+"""Count the complete sample records (channel MDQ_SAMPLE) of an LCM event log (mdqd's
+journal) and print the count; the session record at a journal's head is not a sample.
 A record: sync 0xEDA1DA01, int64 event number, int64 utime, int32 channel length, int32 data
 length, channel, data (big-endian). A record cut by the end of the file is not counted.
   usage: journal_records.py FILE"""
@@ -15,6 +16,6 @@ while pos + 28 <= len(data):
     end = pos + 28 + cl + dl
     if end > len(data):
         break
-    n += 1
+    n += data[pos + 28:pos + 28 + cl] == b"MDQ_SAMPLE"
     pos = end
 print(n)

@@ -10,6 +10,9 @@
  * Every entry names its transform (T_robot_cam / T_ee_cam, T_a_b for relations). A
  * calibration whose status is not ok or weak carries no transform: null in JSON / YAML,
  * "no estimate" in text. Exit 1 when no camera has a usable estimate.
+ * The newest session_t on MDQ_SESSION (mdqd with --journal, issue 11.4) is printed first in
+ * text ("session 3 (started 2026-12-12 10:31, 24 samples resumed from the journal)", local
+ * time) and as "session" in JSON / YAML (null for logs without one: no journal, older mdqd).
  */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
@@ -22,6 +25,7 @@
 #include <lcm/lcm.h>
 
 #include <mdq_calibration_t.h>
+#include <mdq_session_t.h>
 
 #include "json.h"
 #include "mdq.h"
@@ -36,6 +40,57 @@ typedef struct {
     double dq[8], sigma_rot, sigma_trans, res_rot, res_trans;
     int usable;           /* status ok / weak with a unit dq: the transform may be used */
 } entry;
+
+static mdq_session_t session;
+static int have_session, nbad_session;
+
+static void session_handler(const lcm_recv_buf_t *rb, const char *ch, void *u)
+{
+    (void)ch;
+    (void)u;
+    mdq_session_t m;
+    if (mdq_session_t_decode(rb->data, 0, (int)rb->data_size, &m) != (int)rb->data_size ||
+        m.session < 1) {
+        nbad_session++;
+        return;
+    }
+    if (!have_session || m.utime >= session.utime) session = m;
+    have_session = 1;
+}
+
+static void session_when(char out[32])
+{
+    time_t t = (time_t)(session.started_utime / 1000000);
+    struct tm tm;
+    if (!localtime_r(&t, &tm) || !strftime(out, 32, "%Y-%m-%d %H:%M", &tm))
+        snprintf(out, 32, "@%lld us", (long long)session.started_utime);
+}
+
+static void print_session(FILE *f, int yaml)
+{
+    char when[32];
+    if (!have_session) {
+        fputs(yaml ? "session: null\n" : "  \"session\": null\n", f);
+        return;
+    }
+    session_when(when);
+    if (yaml)
+        fprintf(f, "session:\n  session: %d\n  started: \"%s\"\n  started_utime: %lld\n"
+                   "  started_from_sample: %s\n  journal_samples: %lld\n"
+                   "  archived_session: %d\n  archived_samples: %lld\n",
+                session.session, when, (long long)session.started_utime,
+                session.started_from_sample ? "true" : "false",
+                (long long)session.journal_samples, session.archived_session,
+                (long long)session.archived_samples);
+    else
+        fprintf(f, "  \"session\": {\"session\": %d, \"started\": \"%s\", \"started_utime\": "
+                   "%lld, \"started_from_sample\": %s, \"journal_samples\": %lld, "
+                   "\"archived_session\": %d, \"archived_samples\": %lld}\n",
+                session.session, when, (long long)session.started_utime,
+                session.started_from_sample ? "true" : "false",
+                (long long)session.journal_samples, session.archived_session,
+                (long long)session.archived_samples);
+}
 
 static int usable_status(const char *s) { return !strcmp(s, "ok") || !strcmp(s, "weak"); }
 
@@ -268,6 +323,7 @@ int main(int argc, char **argv)
         return 2;
     }
     lcm_subscribe(lcm, channel, handler, NULL);
+    lcm_subscribe(lcm, "MDQ_SESSION", session_handler, NULL);
     struct sigaction sa;
     memset(&sa, 0, sizeof sa);
     sa.sa_handler = on_signal;
@@ -301,6 +357,17 @@ int main(int argc, char **argv)
                 mdq_he_cam_to_cam(ea->dq, eb->dq, c2c) == MDQ_OK)
                 snprintf(c2c_name, sizeof c2c_name, "%s->%s", ea->camera, eb->camera);
         }
+    if (fmt == TEXT && have_session) {
+        char when[32];
+        session_when(when);
+        printf("session %d (started %s%s, %lld samples resumed from the journal", session.session,
+               when, session.started_from_sample ? " at its first sample" : "",
+               (long long)session.journal_samples);
+        if (session.archived_session)
+            printf("; session %d archived with %lld samples", session.archived_session,
+                   (long long)session.archived_samples);
+        printf(")\n\n");
+    }
     if (fmt == JSON) fputs("{\n  \"calibrations\": [\n", stdout);
     if (fmt == YAML) fputs("calibrations:\n", stdout);
     int k = 0;
@@ -317,8 +384,15 @@ int main(int argc, char **argv)
         if (!is_camera(&entries[i]) && strcmp(entries[i].camera, c2c_name))
             print_entry(stdout, fmt, &entries[i], entries[i].dq, entries[i].camera,
                         ++printed == nrel);
-    if (fmt == JSON) fputs("  ]\n}\n", stdout);
+    if (fmt == JSON) {
+        fputs("  ],\n", stdout);
+        print_session(stdout, 0);
+        fputs("}\n", stdout);
+    }
+    if (fmt == YAML) print_session(stdout, 1);
     if (nbad) fprintf(stderr, "mdq-emit: %d bad messages dropped\n", nbad);
+    if (nbad_session)
+        fprintf(stderr, "mdq-emit: %d bad session messages dropped\n", nbad_session);
     int nuse = 0;
     for (int i = 0; i < nentries; i++) nuse += is_camera(&entries[i]) && entries[i].usable;
     if (nuse == 0) {

@@ -70,6 +70,7 @@ extern "C" void mdqd_config_default(mdqd_config *c)
     std::snprintf(c->ch_target, sizeof c->ch_target, "MDQ_TARGET_POSE");
     std::snprintf(c->ch_calibration, sizeof c->ch_calibration, "MDQ_CALIBRATION");
     std::snprintf(c->ch_status, sizeof c->ch_status, "MDQ_STATUS");
+    std::snprintf(c->ch_session, sizeof c->ch_session, "MDQ_SESSION");
     c->pairing = MDQD_PAIR_SETTLE;
     c->settle_window_us = 200000;
     c->settle_mm = 0.1;
@@ -183,6 +184,7 @@ extern "C" int mdqd_config_load(const char *path, mdqd_config *c, char *err, siz
             STR_KEY(ch, "target_pose", c->ch_target);
             STR_KEY(ch, "calibration", c->ch_calibration);
             STR_KEY(ch, "status", c->ch_status);
+            STR_KEY(ch, "session", c->ch_session);
         }
         std::string pairing;
         if (!get_string(r["pairing"], &pairing))

@@ -6,6 +6,12 @@
  * its (camera, group) calibration in order; a torn tail (a record cut by a crash or a full
  * disk) is cut off so that appends start on a record boundary. The path is built from the
  * configured directory only, opened with O_NOFOLLOW (no symlink games).
+ *
+ * Sessions (issue 11.4): the first record of a journal is a session_t on "MDQ_SESSION"
+ * (session number, wall-clock start). A journal written before sessions has none: it is
+ * session 1, started at its first record's utime. --new-session renames the journal to
+ * mdqd-journal.session-N.lcmlog (never over an existing file: link + unlink, then .2, .3
+ * ...) and starts session N+1 with an empty journal. A missing directory is created 0700.
  */
 #define _POSIX_C_SOURCE 200809L
 #include "mdqd.h"
@@ -17,8 +23,12 @@
 #include <unistd.h>
 
 #include <mdq_sample_t.h>
+#include <mdq_session_t.h>
+
+#include <time.h>
 
 #define JOURNAL_CHANNEL "MDQ_SAMPLE"
+#define SESSION_CHANNEL "MDQ_SESSION"
 #define JOURNAL_NAME "mdqd-journal.lcmlog"
 
 #define JOURNAL_SYNC 0xEDA1DA01u   /* LCM event log sync word */
@@ -61,105 +71,114 @@ int mdqd_log_read(FILE *f, char chan[MDQD_NAME_LEN], unsigned char *data, int ca
     }
 }
 
-static int replay(mdqd *d, char *err, size_t errlen, long *good_end)
+/* The session record: only fixed-size fields, so a bounded decode is the whole check. */
+static int decode_session(const unsigned char *data, int len, mdq_session_t *m)
 {
-    FILE *log = fopen(d->journal_path, "rb");
+    return mdq_session_t_decode(data, 0, len, m) == len && m->session >= 1 ? 0 : -1;
+}
+
+typedef struct {
+    int has_session;        /* the first record is a session record */
+    mdq_session_t session;
+    int64_t first_utime;    /* first record's timestamp (journals without a session) */
+    int records, samples;   /* complete records; of them MDQ_SAMPLE */
+} journal_head;
+
+/* Replay (d != NULL) or only scan (d == NULL) a journal: head, counts, good end. */
+static int replay(mdqd *d, const char *path, journal_head *h, int *skipped, long *good_end,
+                  char *err, size_t errlen)
+{
+    FILE *log = fopen(path, "rb");
     if (!log) {
-        snprintf(err, errlen, "%s: cannot read journal: %s", d->journal_path, strerror(errno));
+        snprintf(err, errlen, "%s: cannot read journal: %s", path, strerror(errno));
         return -1;
     }
+    memset(h, 0, sizeof *h);
     *good_end = 0;
-    int skipped = 0;
+    *skipped = 0;
     unsigned char data[JOURNAL_MAX_DATA];
     char chan[MDQD_NAME_LEN];
     int datalen;
-    while (mdqd_log_read(log, chan, data, JOURNAL_MAX_DATA, &datalen, NULL) == 1) {
+    int64_t ts;
+    while (mdqd_log_read(log, chan, data, JOURNAL_MAX_DATA, &datalen, &ts) == 1) {
         long end = ftell(log);
+        if (h->records++ == 0) h->first_utime = ts;
+        *good_end = end;
+        if (h->records == 1 && strcmp(chan, SESSION_CHANNEL) == 0 &&
+            decode_session(data, datalen, &h->session) == 0) {
+            h->has_session = 1;
+            continue;
+        }
         mdq_sample_t s;
         int ok = strcmp(chan, JOURNAL_CHANNEL) == 0 && mdqd_wire_sample(data, datalen) == 0 &&
                  mdq_sample_t_decode(data, 0, datalen, &s) >= 0;
         if (!ok) {
-            skipped++;
-            *good_end = end;
+            (*skipped)++;
             continue;
         }
-        int k;
-        for (k = 0; k < d->ncalib; k++) {
-            const mdqd_calib *c = &d->calib[k];
-            if (c->group == s.group && strcmp(d->cameras[c->camera].name, s.camera) == 0 &&
-                strcmp(mdq_setup_name(c->setup), s.setup) == 0)
-                break;
-        }
-        if (k < d->ncalib)
+        h->samples++;
+        int k = d ? 0 : -1;
+        if (d)
+            for (k = 0; k < d->ncalib; k++) {
+                const mdqd_calib *c = &d->calib[k];
+                if (c->group == s.group && strcmp(d->cameras[c->camera].name, s.camera) == 0 &&
+                    strcmp(mdq_setup_name(c->setup), s.setup) == 0)
+                    break;
+            }
+        if (d && k < d->ncalib)
             mdqd_accept(d, k, s.utime, s.image_utime, s.robot_dq, s.target_dq, s.images, 1);
-        else
-            skipped++;
+        else if (d)
+            (*skipped)++;
         mdq_sample_t_decode_cleanup(&s);
-        *good_end = end;
     }
     fclose(log);
-    if (skipped && !d->quiet)
-        fprintf(stderr, "mdqd: journal: %d records not for a configured calibration, skipped\n",
-                skipped);
     return 0;
 }
 
-int mdqd_journal_open(mdqd *d, const char *dir, char *err, size_t errlen)
+/* mkdir -p DIR with mode 0700 for every directory it creates. */
+static int make_dir(const char *dir, char *err, size_t errlen)
 {
-    struct stat st;
-    if (stat(dir, &st) != 0 || !S_ISDIR(st.st_mode)) {
-        snprintf(err, errlen, "%s: journal directory missing", dir);
-        return -1;
-    }
-    if ((size_t)snprintf(d->journal_path, sizeof d->journal_path, "%s/%s", dir, JOURNAL_NAME) >=
-        sizeof d->journal_path) {
+    char p[MDQD_PATH_LEN];
+    if (snprintf(p, sizeof p, "%s", dir) >= (int)sizeof p) {
         snprintf(err, errlen, "%s: journal path too long", dir);
         return -1;
     }
-    int fd = open(d->journal_path, O_RDWR | O_CREAT | O_NOFOLLOW | O_CLOEXEC, 0600);
-    if (fd < 0) {
-        snprintf(err, errlen, "%s: cannot open journal: %s", d->journal_path, strerror(errno));
-        return -1;
-    }
-    if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode) || fchmod(fd, 0600) != 0) {
-        close(fd);
-        snprintf(err, errlen, "%s: journal is not a regular file we own", d->journal_path);
-        return -1;
-    }
-    long good_end = 0;
-    if (st.st_size > 0 && replay(d, err, errlen, &good_end) != 0) {
-        close(fd);
-        return -1;
-    }
-    if (st.st_size > good_end) {
-        if (!d->quiet)
-            fprintf(stderr, "mdqd: journal: cutting a torn tail of %lld bytes\n",
-                    (long long)(st.st_size - good_end));
-        if (ftruncate(fd, good_end) != 0) {
-            close(fd);
-            snprintf(err, errlen, "%s: cannot truncate torn journal tail: %s", d->journal_path,
-                     strerror(errno));
+    for (char *c = p + 1;; c++) {
+        if (*c != '/' && *c != 0) continue;
+        char keep = *c;
+        *c = 0;
+        struct stat st;
+        if (stat(p, &st) != 0) {
+            if (mkdir(p, 0700) != 0 && errno != EEXIST) {
+                snprintf(err, errlen, "%s: cannot create journal directory %s: %s", dir, p,
+                         strerror(errno));
+                return -1;
+            }
+            chmod(p, 0700); /* whatever the umask */
+        } else if (!S_ISDIR(st.st_mode)) {
+            snprintf(err, errlen, "%s: %s is not a directory", dir, p);
             return -1;
         }
+        *c = keep;
+        if (!keep) return 0;
     }
-    close(fd);
-    d->journal = lcm_eventlog_create(d->journal_path, "a");
-    if (!d->journal) {
-        snprintf(err, errlen, "%s: cannot append to journal: %s", d->journal_path,
-                 strerror(errno));
-        return -1;
-    }
-    for (int k = 0; k < d->ncalib; k++) mdqd_refine(d, k); /* the replayed samples, once */
-    return 0;
 }
 
-int mdqd_journal_append(mdqd *d, const void *buf, int len, int64_t utime)
+static void format_local(int64_t utime, char out[32])
+{
+    time_t t = (time_t)(utime / 1000000);
+    struct tm tm;
+    if (!localtime_r(&t, &tm) || !strftime(out, 32, "%Y-%m-%d %H:%M", &tm))
+        snprintf(out, 32, "@%lld us", (long long)utime);
+}
+
+static int write_event(mdqd *d, const char *channel, const void *buf, int len, int64_t utime)
 {
     lcm_eventlog_event_t ev;
     memset(&ev, 0, sizeof ev);
     ev.timestamp = utime;
-    ev.channellen = (int32_t)strlen(JOURNAL_CHANNEL);
-    ev.channel = (char *)JOURNAL_CHANNEL;
+    ev.channellen = (int32_t)strlen(channel);
+    ev.channel = (char *)channel;
     ev.datalen = len;
     ev.data = (void *)buf;
     FILE *f = d->journal->f;
@@ -171,6 +190,175 @@ int mdqd_journal_append(mdqd *d, const void *buf, int len, int64_t utime)
     clearerr(f);
     if (start >= 0 && ftruncate(fileno(f), start) == 0) fseek(f, start, SEEK_SET);
     return -1;
+}
+
+static void session_msg(const mdqd *d, mdq_session_t *m, int64_t now_us)
+{
+    memset(m, 0, sizeof *m);
+    m->utime = now_us;
+    m->session = d->session;
+    m->started_utime = d->session_started_us;
+    m->started_from_sample = (int8_t)d->session_from_sample;
+    m->journal_samples = d->journal_samples;
+    m->archived_session = d->archived_session;
+    m->archived_samples = d->archived_samples;
+}
+
+void mdqd_publish_session(mdqd *d, int64_t now_us)
+{
+    if (!d->pub || !d->session) return;
+    mdq_session_t m;
+    session_msg(d, &m, now_us);
+    mdq_session_t_publish(d->pub, d->cfg.ch_session, &m);
+}
+
+/* --new-session: rename the journal to DIR/mdqd-journal.session-N[.K].lcmlog, never over an
+   existing file. Sets d->archived_*; the next session number in *next. */
+static int archive(mdqd *d, const char *dir, int *next, char *err, size_t errlen)
+{
+    struct stat st;
+    *next = 1;
+    if (lstat(d->journal_path, &st) != 0) return 0; /* nothing to archive */
+    if (!S_ISREG(st.st_mode)) {
+        snprintf(err, errlen, "%s: journal is not a regular file we own", d->journal_path);
+        return -1;
+    }
+    if (st.st_size == 0) return 0;
+    journal_head h;
+    int skipped;
+    long good_end;
+    if (replay(NULL, d->journal_path, &h, &skipped, &good_end, err, errlen) != 0) return -1;
+    int old = h.has_session ? h.session.session : 1;
+    for (int k = 1; k < 1000; k++) {
+        char suffix[24] = "";
+        if (k > 1) snprintf(suffix, sizeof suffix, ".%d", k);
+        if ((size_t)snprintf(d->archived_path, sizeof d->archived_path,
+                             "%s/mdqd-journal.session-%d%s.lcmlog", dir, old, suffix) >=
+            sizeof d->archived_path) {
+            snprintf(err, errlen, "%s: journal path too long", dir);
+            return -1;
+        }
+        if (link(d->journal_path, d->archived_path) == 0) {
+            chmod(d->archived_path, 0600);
+            if (unlink(d->journal_path) != 0) {
+                snprintf(err, errlen, "%s: cannot remove after archiving as %s: %s",
+                         d->journal_path, d->archived_path, strerror(errno));
+                return -1;
+            }
+            d->archived_session = old;
+            d->archived_samples = h.samples;
+            *next = old + 1;
+            return 0;
+        }
+        if (errno != EEXIST) {
+            snprintf(err, errlen, "%s: cannot archive as %s: %s", d->journal_path,
+                     d->archived_path, strerror(errno));
+            return -1;
+        }
+    }
+    snprintf(err, errlen, "%s: 1000 archives of session %d already", dir, old);
+    return -1;
+}
+
+int mdqd_journal_open(mdqd *d, const char *dir, char *err, size_t errlen)
+{
+    struct stat st;
+    if (make_dir(dir, err, errlen) != 0) return -1;
+    if ((size_t)snprintf(d->journal_path, sizeof d->journal_path, "%s/%s", dir, JOURNAL_NAME) >=
+        sizeof d->journal_path) {
+        snprintf(err, errlen, "%s: journal path too long", dir);
+        return -1;
+    }
+    int next_session = 1;
+    d->archived_session = 0;
+    d->archived_samples = 0;
+    if (d->cfg.journal_new_session && archive(d, dir, &next_session, err, errlen) != 0)
+        return -1;
+    int fd = open(d->journal_path, O_RDWR | O_CREAT | O_NOFOLLOW | O_CLOEXEC, 0600);
+    if (fd < 0) {
+        snprintf(err, errlen, "%s: cannot open journal: %s", d->journal_path, strerror(errno));
+        return -1;
+    }
+    if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode) || fchmod(fd, 0600) != 0) {
+        close(fd);
+        snprintf(err, errlen, "%s: journal is not a regular file we own", d->journal_path);
+        return -1;
+    }
+    long good_end = 0;
+    int skipped = 0;
+    journal_head h;
+    memset(&h, 0, sizeof h);
+    if (st.st_size > 0 &&
+        replay(d, d->journal_path, &h, &skipped, &good_end, err, errlen) != 0) {
+        close(fd);
+        return -1;
+    }
+    long torn = (long)st.st_size - good_end;
+    if (torn > 0 && ftruncate(fd, good_end) != 0) {
+        close(fd);
+        snprintf(err, errlen, "%s: cannot truncate torn journal tail: %s", d->journal_path,
+                 strerror(errno));
+        return -1;
+    }
+    close(fd);
+    d->journal = lcm_eventlog_create(d->journal_path, "a");
+    if (!d->journal) {
+        snprintf(err, errlen, "%s: cannot append to journal: %s", d->journal_path,
+                 strerror(errno));
+        return -1;
+    }
+    int fresh = good_end == 0; /* empty (new, or nothing whole in it): a new session */
+    int64_t now = mdqd_wall_us();
+    if (fresh) {
+        d->session = next_session;
+        d->session_started_us = now;
+        d->session_from_sample = 0;
+        mdq_session_t m;
+        session_msg(d, &m, now);
+        unsigned char buf[256];
+        int n = mdq_session_t_encode(buf, 0, (int)sizeof buf, &m);
+        if (n < 0 || write_event(d, SESSION_CHANNEL, buf, n, now) != 0) {
+            snprintf(err, errlen, "%s: cannot write the session record: %s", d->journal_path,
+                     strerror(errno));
+            mdqd_journal_close(d);
+            return -1;
+        }
+    } else if (h.has_session) {
+        d->session = h.session.session;
+        d->session_started_us = h.session.started_utime;
+        d->session_from_sample = h.session.started_from_sample;
+    } else {
+        d->session = 1;
+        d->session_started_us = h.first_utime;
+        d->session_from_sample = 1;
+    }
+    if (!d->quiet) { /* the first line: what this calibration starts from */
+        char when[32];
+        format_local(d->session_started_us, when);
+        if (fresh && d->archived_session)
+            fprintf(stderr, "mdqd: new session %d in %s; %lld samples of session %d archived "
+                            "as %s\n", d->session, d->journal_path,
+                    (long long)d->archived_samples, d->archived_session, d->archived_path);
+        else if (fresh)
+            fprintf(stderr, "mdqd: new session %d in %s\n", d->session, d->journal_path);
+        else
+            fprintf(stderr, "mdqd: resuming %lld samples recorded %s (session %d) from %s%s; "
+                            "--new-session starts empty\n", (long long)d->journal_samples, when,
+                    d->session, d->journal_path,
+                    d->session_from_sample ? " (no session record: an older journal)" : "");
+        if (skipped)
+            fprintf(stderr, "mdqd: journal: %d records not for a configured calibration, "
+                            "skipped\n", skipped);
+        if (torn > 0)
+            fprintf(stderr, "mdqd: journal: cutting a torn tail of %ld bytes\n", torn);
+    }
+    for (int k = 0; k < d->ncalib; k++) mdqd_refine(d, k); /* the replayed samples, once */
+    return 0;
+}
+
+int mdqd_journal_append(mdqd *d, const void *buf, int len, int64_t utime)
+{
+    return write_event(d, JOURNAL_CHANNEL, buf, len, utime);
 }
 
 void mdqd_journal_close(mdqd *d)

@@ -17,10 +17,14 @@ static const char usage[] =
     "  --tool GROUP:N        the tool number GROUP's poses must carry (repeatable; default 0):\n"
     "                        X is relative to that tool's TCP; other poses: reason tool\n"
     "  --journal DIR         journal accepted samples to DIR/mdqd-journal.lcmlog, replay on start\n"
+    "                        (DIR created 0700 if missing); the first stderr line says what is\n"
+    "                        resumed: \"resuming 24 samples recorded 2026-12-12 10:31 (session 3)\"\n"
+    "  --new-session         archive the journal (DIR/mdqd-journal.session-N.lcmlog, kept)\n"
+    "                        and start session N+1 empty: a new calibration, no old samples\n"
     "  --result FILE         write the final estimates as JSON at exit\n"
     "  --pairing settle|interpolate   (default settle)\n"
     "  --clock-offset auto|US         robot time = camera time + US (default 0)\n"
-    "  --channel KIND=NAME   KIND: pose, detections, target, calibration, status\n"
+    "  --channel KIND=NAME   KIND: pose, detections, target, calibration, status, session\n"
     "  --no-fsync            flush the journal but do not fsync each record\n"
     "  --quiet               no summary on stderr\n"
     "  --allow-ttl           accept a udpm ttl > 0 / non-loopback tcpq URL (LCM has no\n"
@@ -53,7 +57,7 @@ typedef struct {
     const char *lcm_url, *publish_url, *journal, *result, *pairing, *clock;
     const char *channels[16];
     int nchannels;
-    int no_fsync, quiet, allow_ttl;
+    int no_fsync, quiet, allow_ttl, new_session;
 } args;
 
 static int parse(int argc, char **argv, args *a)
@@ -76,6 +80,9 @@ static int parse(int argc, char **argv, args *a)
             continue;
         } else if (!strcmp(o, "--allow-ttl")) {
             a->allow_ttl = 1;
+            continue;
+        } else if (!strcmp(o, "--new-session")) {
+            a->new_session = 1;
             continue;
         }
         if (i + 1 >= argc) {
@@ -175,12 +182,21 @@ static int apply(const args *a, mdqd_config *c)
         else if (eq && kl == 6 && !strncmp(s, "target", 6)) dst = c->ch_target;
         else if (eq && kl == 11 && !strncmp(s, "calibration", 11)) dst = c->ch_calibration;
         else if (eq && kl == 6 && !strncmp(s, "status", 6)) dst = c->ch_status;
+        else if (eq && kl == 7 && !strncmp(s, "session", 7)) dst = c->ch_session;
         if (!dst || !eq[1] || copy_arg(dst, MDQD_NAME_LEN, eq + 1, "channel name")) {
             fprintf(stderr, "mdqd: --channel %s: expected KIND=NAME\n", s);
             return -1;
         }
     }
     if (a->no_fsync) c->journal_fsync = 0;
+    if (a->new_session) {
+        if (!c->journal_dir[0]) {
+            fprintf(stderr, "mdqd: --new-session needs a journal (--journal DIR or journal: "
+                            "in the config)\n");
+            return -1;
+        }
+        c->journal_new_session = 1;
+    }
     return 0;
 }
 
@@ -210,6 +226,7 @@ static void status_tick(mdqd *d)
     int64_t now = mdqd_wall_us();
     if (now >= next_status) {
         mdqd_publish_status(d, now);
+        mdqd_publish_session(d, now);
         next_status = now + status_period_us;
     }
 }
@@ -312,6 +329,7 @@ int main(int argc, char **argv)
     }
     mdqd_flush(d);
     mdqd_publish_status(d, mdqd_wall_us());
+    mdqd_publish_session(d, mdqd_wall_us());
     if (!a.quiet) summary(d);
 
     int exit_code = failed;

@@ -119,6 +119,11 @@ typedef struct {
        Tool 0 is the flange unless its tool file was edited. Poses carrying another tool are
        rejected as MDQD_R_TOOL (a tool change mid-session would otherwise mix two frames). */
     int tool[MDQD_MAX_GROUPS + 1];
+    /* Journal sessions (journal.c, issue 11.4). journal_new_session: at open, archive the
+       journal (renamed DIR/mdqd-journal.session-N.lcmlog, kept, 0600) and start session N+1
+       empty (--new-session). The session is published on ch_session ("MDQ_SESSION"). */
+    int journal_new_session;
+    char ch_session[MDQD_NAME_LEN];
 } mdqd_config;
 
 void mdqd_config_default(mdqd_config *c);
@@ -241,6 +246,14 @@ typedef struct mdqd {
     /* rate limit per input channel (pose, detections, target): token buckets, wall clock */
     double rate_tokens[3];
     int64_t rate_last_ns[3];
+    /* journal session (journal.c): 0 = no journal. A journal without a session record
+       (written before sessions) is session 1, started at its first record's utime. */
+    int session;
+    int64_t session_started_us;          /* wall clock, us since the epoch */
+    int session_from_sample;             /* 1: started_us is the first record's utime */
+    int archived_session;                /* --new-session: the session archived, else 0 */
+    int64_t archived_samples;
+    char archived_path[MDQD_PATH_LEN];
 } mdqd;
 
 /* Sets up cameras (loads intrinsics / boards) and calibrations; pub may be NULL.
@@ -293,9 +306,18 @@ int mdqd_accept(mdqd *d, int k, int64_t utime, int64_t image_utime, const double
                 const double target[8], int images, int from_journal);
 int mdqd_find_camera(const mdqd *d, const char *name);
 
-/* journal.c: open DIR/mdqd-journal.lcmlog (mode 0600, created if missing), replay every
-   complete record into the calibrations, cut off a torn tail, reopen for append. */
+/* journal.c: open DIR/mdqd-journal.lcmlog (DIR created 0700 with its missing parents, the
+   file 0600, created if missing), replay every complete record into the calibrations, cut
+   off a torn tail, reopen for append. The first record of a journal is its session
+   (session_t on MDQ_SESSION: number, start time); a journal without one (older mdqd) loads
+   as session 1 started at its first record's utime. With cfg.journal_new_session the old
+   journal is archived first (renamed DIR/mdqd-journal.session-N[.K].lcmlog, kept, 0600)
+   and the new one starts empty as session N+1. Unless quiet, the first stderr line says
+   what was resumed: "mdqd: resuming 24 samples recorded 2026-12-12 10:31 (session 3) ..."
+   (local time) or "mdqd: new session 4 in PATH[; 24 samples of session 3 archived as P]". */
 int mdqd_journal_open(mdqd *d, const char *dir, char *err, size_t errlen);
+/* MDQ_SESSION (session_t) now: nothing without a journal or a publisher. */
+void mdqd_publish_session(mdqd *d, int64_t now_us);
 int mdqd_journal_append(mdqd *d, const void *buf, int len, int64_t utime);
 /* The next record of an LCM event log (sync word, event number, timestamp, channel length,
    data length, channel, data; big-endian), read with bounds: LCM's own reader allocates
