@@ -102,4 +102,13 @@ assert s["session"] == 4 and s["journal_samples"] == 0 and s["archived_session"]
 "$BIN/mdq-emit" --json "$T/nojournal.lcmlog" | python3 -c '
 import json, sys; assert json.load(sys.stdin)["session"] is None' || fail "session not null"
 echo "5. mdq-emit: $(head -n 1 "$T/emit.txt")"
+# 6. bad input: a one-line reason and a non-zero exit
+if "$BIN/mdqd" --lcm-url "file://$T/sim.lcmlog" --config "$EX/mdqd.yaml" --new-session 2> "$T/e6"; then
+    fail "--new-session without a journal accepted"; fi
+grep -q "new-session needs a journal" "$T/e6" || fail "no reason: $(cat "$T/e6")"
+: > "$T/file"
+if "$BIN/mdqd" --lcm-url "file://$T/sim.lcmlog" --config "$EX/mdqd.yaml" --journal "$T/file/j" 2> "$T/e7"; then
+    fail "a journal under a file accepted"; fi
+[ "$(wc -l < "$T/e7")" = 1 ] && grep -q "is not a directory" "$T/e7" || fail "reason: $(cat "$T/e7")"
+echo "6. $(cat "$T/e6"); $(cat "$T/e7")"
 echo "test_mdqd_session: ok"
