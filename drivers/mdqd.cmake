@@ -1,14 +1,14 @@
 # mdqd: the LCM calibration daemon (issue 4). Paths relative to CMAKE_SOURCE_DIR.
 find_package(OpenCV REQUIRED COMPONENTS core calib3d)
 
-# mdqboard (tools/common/board.cpp + miniyaml.c) is defined in tools/CMakeLists.txt.
+# mdqboard (drivers/vision) and mdqresult (drivers/result) are defined beside this file.
 
 set(MDQD_DIR ${CMAKE_SOURCE_DIR}/drivers/mdqd)
 add_library(mdqd_core STATIC
   ${MDQD_DIR}/ingest.c ${MDQD_DIR}/pairing.c ${MDQD_DIR}/calib.c ${MDQD_DIR}/journal.c
   ${MDQD_DIR}/wire.c ${MDQD_DIR}/security.c ${MDQD_DIR}/config.cpp)
 target_include_directories(mdqd_core PUBLIC ${MDQD_DIR})
-target_link_libraries(mdqd_core PUBLIC mdqlcm mdqboard mdqtool mdq m)
+target_link_libraries(mdqd_core PUBLIC mdqlcm mdqboard mdqresult mdq m)
 set_target_properties(mdqd_core PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
 target_compile_options(mdqd_core PRIVATE $<$<COMPILE_LANGUAGE:C>:-pedantic> -Wall -Wextra -Werror)
 

@@ -1,6 +1,6 @@
 %YAML:1.0
 # 6x6 tag36h11 AprilTag grid, 40 mm tags, 12 mm gaps (Kalibr aprilgrid keys; see
-# tools/common/board.h for the layout). Print it with: mdq-board --board board_6x6.yaml
+# drivers/vision/board.h for the layout). Print it with: mdq-board --board board_6x6.yaml
 target_type: aprilgrid
 tagCols: 6
 tagRows: 6

@@ -30,7 +30,7 @@ min_decision_margin: 20
 # board poses with a larger RMS reprojection error are refused
 max_reprojection_px: 2.0
 # single tag: refuse when max(rms_best, 0.12 px) / rms_second of the two IPPE solutions
-# (compared before refinement; tools/common/board.h SINGLE-TAG AMBIGUITY) exceeds this
+# (compared before refinement; drivers/vision/board.h SINGLE-TAG AMBIGUITY) exceeds this
 max_ambiguity: 0.5
 # auto (estimated by correlating angular speeds) or microseconds;
 # robot time = camera time + offset

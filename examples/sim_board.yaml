@@ -1,6 +1,6 @@
 %YAML:1.0
 ---
-# The board mdq-sim puts on each flange (Kalibr aprilgrid keys, see tools/common/board.h).
+# The board mdq-sim puts on each flange (Kalibr aprilgrid keys, see drivers/vision/board.h).
 target_type: aprilgrid
 tagCols: 4
 tagRows: 4

@@ -1,4 +1,4 @@
-// fuzz_board_yaml.cpp - mdq_board_load (tools/common/board.cpp, miniyaml.c) on any file
+// fuzz_board_yaml.cpp - mdq_board_load (drivers/vision/board.cpp, miniyaml.c) on any file
 // content; a board that loads must give consistent tag corners.
 #include <cmath>
 #include <cstdint>

@@ -1,4 +1,4 @@
-/* fuzz_miniyaml.c - mdq_yaml_parse (tools/common/miniyaml.c) directly on any bytes: it must
+/* fuzz_miniyaml.c - mdq_yaml_parse (drivers/vision/miniyaml.c) directly on any bytes: it must
  * end (no hang), stay in bounds, and a document it accepts must be self-consistent. */
 #include <math.h>
 #include <stdint.h>

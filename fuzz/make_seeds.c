@@ -1,7 +1,7 @@
 /* make_seeds.c - writes the seed corpora fuzz/corpus/<target>/ (committed; rerun only when a
  * message type changes). Valid messages from the lcm-gen encoders and the HSES encoder, plus
  * a few near-misses. Build against the normal build tree, e.g.:
- *   cc -std=c99 -D_POSIX_C_SOURCE=200809L -Ilib -Idrivers/mdqd -Idrivers/fs100 -Itools/common \
+ *   cc -std=c99 -D_POSIX_C_SOURCE=200809L -Ilib -Idrivers/mdqd -Idrivers/fs100 -Idrivers/vision -Idrivers/result -Itools/common \
  *      -Ibuild/lcmtypes/gen fuzz/make_seeds.c build/libmdqboard.a build/libmdqhses.a \
  *      build/lcmtypes/libmdqlcm.a build/lib/libmdq.a -llcm -lopencv_calib3d -lopencv_core \
  *      -lstdc++ -lm -o /tmp/make_seeds && /tmp/make_seeds fuzz/corpus examples

@@ -1,4 +1,4 @@
-/* test_miniyaml.c - tools/common/miniyaml.c: the files OpenCV and Kalibr write, comments,
+/* test_miniyaml.c - drivers/vision/miniyaml.c: the files OpenCV and Kalibr write, comments,
  * CRLF, and every error class (one-line reason with the 1-based line number). */
 #include <setjmp.h>
 #include <stdarg.h>

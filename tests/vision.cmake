@@ -1,4 +1,4 @@
-# Vision front end (issue 5): rendered-image checks of tools/common/tagrender + tagdetect,
+# Vision front end (issue 5): rendered-image checks of drivers/vision/tagrender + tagdetect,
 # and mdq-detect / mdq-board / scripts/join-csv / mdq-calibrate end to end.
 add_executable(test_detect_render ${CMAKE_CURRENT_SOURCE_DIR}/test_detect_render.cpp)
 target_link_libraries(test_detect_render PRIVATE mdqvision)

@@ -2,8 +2,8 @@
 //
 // usage: mdq-board --board FILE [--png OUT.png] [--pdf OUT.pdf] [--dpi DPI]
 //
-// The tags are drawn from libapriltag's own code bits (tools/common/tagrender.h) in the
-// layout of tools/common/board.h, on white paper with a margin. PNG: binary pixels at DPI
+// The tags are drawn from libapriltag's own code bits (drivers/vision/tagrender.h) in the
+// layout of drivers/vision/board.h, on white paper with a margin. PNG: binary pixels at DPI
 // (default 300) with the DPI stored in the file (pHYs); tag edges within half a pixel.
 // PDF: vector rectangles on a page exactly the paper's size, exact at any printer
 // resolution (print at 100 % / "actual size"). Prints the paper size and what to measure.
@@ -35,7 +35,7 @@ int main(int argc, char **argv)
         std::string a = argv[i];
         if (a == "--help" || a == "-h") {
             std::puts("usage: " PROG " --board FILE [--png OUT.png] [--pdf OUT.pdf] [--dpi DPI]\n"
-                      "  --board FILE  aprilgrid YAML (tools/common/board.h)\n"
+                      "  --board FILE  aprilgrid YAML (drivers/vision/board.h)\n"
                       "  --png OUT     binary PNG at --dpi (default 300), DPI stored in the file\n"
                       "  --pdf OUT     vector PDF, page = paper size; print at actual size\n"
                       "  --dpi DPI     PNG resolution, 50..2400");

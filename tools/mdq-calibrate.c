@@ -7,7 +7,7 @@
  * default --method refined, also into a sample buffer for the maximum-likelihood
  * refinement (mdq_refine_*: sigmas, per-sample residuals, outliers, observability).
  * X is T_robot_cam (eye-to-hand) or T_ee_cam (eye-in-hand), see mdq.h. Output lengths
- * are always millimetres. The result is judged (tools/common/judge.h, shared with mdqd):
+ * are always millimetres. The result is judged (drivers/result/judge.h, shared with mdqd):
  * status ok / weak / ambiguous / inconsistent, a message and a convention diagnosis.
  * Exit: 0 ok or weak; 1 bad data or no solution (one line on stderr, nothing on stdout);
  * 2 usage error; 3 a result that must not be used as is (ambiguous, inconsistent: the JSON

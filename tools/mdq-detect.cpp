@@ -5,7 +5,7 @@
 //        mdq-detect ... --video DEVICE|URL --rate HZ [--max-frames N]
 //
 // Per image: AprilTag detection (libapriltag), edge-based corner refinement and exact
-// undistortion of the corners (tools/common/tagdetect.h), one PnP over every visible board
+// undistortion of the corners (drivers/vision/tagdetect.h), one PnP over every visible board
 // corner refined by Levenberg-Marquardt (board.h; single tag: IPPE-square, both solutions
 // compared before refinement, refused when ambiguous, the winner refined), RMS reprojection
 // error.
@@ -67,7 +67,7 @@ void usage(FILE *f)
         "       " PROG " --intrinsics FILE --board FILE [options] --video DEVICE|URL --rate HZ\n"
         "  --intrinsics FILE    OpenCV FileStorage YAML: camera_matrix, distortion_coefficients,\n"
         "                       image_width, image_height\n"
-        "  --board FILE         aprilgrid YAML (tools/common/board.h; print it with mdq-board)\n"
+        "  --board FILE         aprilgrid YAML (drivers/vision/board.h; print it with mdq-board)\n"
         "  --csv OUT            write board poses (mm) to OUT ('-' = stdout)\n"
         "  --publish-url URL    publish tag_detections_t / target_pose_t over LCM\n"
         "  --camera NAME        camera name in the LCM messages (default 'camera')\n"

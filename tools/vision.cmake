@@ -1,18 +1,16 @@
-# Vision front end (issue 5): mdq-detect, mdq-board, bench_detect and the shared
-# tools/common/tagrender + tagdetect. Paths relative to CMAKE_SOURCE_DIR.
+# Vision tools (issue 5): mdq-detect, mdq-board, bench_detect. The detector, the tag
+# renderer (mdqtagdetect) and the board model (mdqboard) are in drivers/vision.cmake.
+# Paths relative to CMAKE_SOURCE_DIR.
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio calib3d)
 find_package(apriltag REQUIRED)
 
-# mdqboard (tools/common/board.cpp + miniyaml.c) is defined in tools/CMakeLists.txt.
-
 set(MDQ_VISION_WARNINGS -Wall -Wextra -Werror)
 
-add_library(mdqvision STATIC ${CMAKE_SOURCE_DIR}/tools/common/tagrender.cpp
-                             ${CMAKE_SOURCE_DIR}/tools/common/tagdetect.cpp)
-target_include_directories(mdqvision PUBLIC ${CMAKE_SOURCE_DIR}/tools/common ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(mdqvision PUBLIC mdqboard apriltag::apriltag
+# mdqvision: what the vision tools link (the detector, renderer and board model of
+# drivers/vision); an interface target, no code of its own.
+add_library(mdqvision INTERFACE)
+target_link_libraries(mdqvision INTERFACE mdqtagdetect mdqboard apriltag::apriltag
                       opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d)
-target_compile_options(mdqvision PRIVATE ${MDQ_VISION_WARNINGS})
 
 add_executable(mdq-detect ${CMAKE_SOURCE_DIR}/tools/mdq-detect.cpp)
 target_link_libraries(mdq-detect PRIVATE mdqvision mdqlcm opencv_videoio)

@@ -326,7 +326,7 @@ int mdqd_journal_open(mdqd *d, const char *dir, char *err, size_t errlen)
     } else if (h.has_session) {
         d->session = h.session.session;
         d->session_started_us = h.session.started_utime;
-        d->session_from_sample = h.session.started_from_sample;
+        d->session_from_sample = h.session.started_from_sample != 0;
     } else {
         d->session = 1;
         d->session_started_us = h.first_utime;

@@ -181,7 +181,7 @@ typedef struct {
     mdq_refine_buffer rbuf;             /* view over mdqd.refine_store[this calibration] */
     int have_refined, refine_dirty;     /* refined result valid / samples added since */
     mdq_refine_result rres;             /* the last refined result (when have_refined) */
-    /* the judged result (tools/common/judge.h, the same as mdq-calibrate's): what is
+    /* the judged result (drivers/result/judge.h, the same as mdq-calibrate's): what is
        published. usable = status ok or weak; then res.dq is the judged X. */
     int judged, usable;
     mdq_judgement j;

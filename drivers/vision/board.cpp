@@ -61,7 +61,7 @@ read_status read_text(const char *path, std::string *text, const char **why)
         *why = "larger than 1 MiB";
         return read_status::parse;
     }
-    if (std::memchr(text->data(), 0, text->size())) {
+    if (text->find('\0') != std::string::npos) {
         *why = "holds a NUL byte";
         return read_status::parse;
     }
@@ -225,8 +225,7 @@ mdq_board_status mdq_board_load(const char *path, mdq_board *board, char *err, s
         if (!read_string(mdq_yaml_get(root, "target_type"), &type) || type != "aprilgrid")
             return fail(MDQ_BOARD_E_PARSE, err, errlen,
                         "%s: target_type must be aprilgrid", path);
-        mdq_board b;
-        std::memset(&b, 0, sizeof b);
+        mdq_board b{};   // every field zero
         if (!read_int(mdq_yaml_get(root, "tagCols"), &b.cols) || b.cols < 1 ||
             b.cols > MDQ_BOARD_MAX_SIDE)
             return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: tagCols missing or not in 1..%d",
@@ -270,8 +269,7 @@ mdq_board_status mdq_board_intrinsics_load(const char *path, mdq_intrinsics *K, 
         mdq_board_status st = load_doc(path, "intrinsics", doc.get(), err, errlen);
         if (st != MDQ_BOARD_OK) return st;
         const mdq_yaml_doc *root = doc.get();
-        mdq_intrinsics k;
-        std::memset(&k, 0, sizeof k);
+        mdq_intrinsics k{};   // every field zero
         const mdq_yaml_entry *M = mdq_yaml_get(root, "camera_matrix");
         if (!M || M->kind != MDQ_YAML_MATRIX || M->rows != 3 || M->cols != 3 || M->count != 9)
             return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: camera_matrix must be 3x3", path);
@@ -418,6 +416,7 @@ mdq_board_status mdq_board_estimate_pose(const mdq_board *board, const mdq_intri
         }
         if (used.empty()) {
             std::vector<int> seen;
+            seen.reserve(static_cast<size_t>(nobs));
             for (int i = 0; i < nobs; i++) seen.push_back(obs[i].id);
             char ids[160];
             int n = mdq_board_format_ids(seen.data(), static_cast<int>(seen.size()), ids,
@@ -433,8 +432,7 @@ mdq_board_status mdq_board_estimate_pose(const mdq_board *board, const mdq_intri
 
         cv::Mat Km = camera_matrix(K), D = dist_coeffs(K);
         cv::Mat rvec, tvec;
-        mdq_board_pose p;
-        std::memset(&p, 0, sizeof p);
+        mdq_board_pose p{};   // every field zero
         p.ntags = static_cast<int>(used.size());
 
         if (used.size() == 1) {
@@ -442,6 +440,7 @@ mdq_board_status mdq_board_estimate_pose(const mdq_board *board, const mdq_intri
             double s = board->tag_size;
             cv::Point3d centre(obj[3].x + s / 2, obj[3].y + s / 2, 0);
             std::vector<cv::Point3d> sq;
+            sq.reserve(obj.size());
             for (const auto &o : obj) sq.emplace_back(o.x - centre.x, o.y - centre.y, 0);
             std::vector<cv::Mat> rv, tv;
             cv::Mat errs;

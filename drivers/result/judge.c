@@ -383,9 +383,7 @@ int mdq_judge_write_fields(FILE *f, const char *indent, const mdq_judge_options 
         const mdq_diagnosis *d = &j->diag;
         if (!j->have_diag)
             snprintf(dmsg, sizeof dmsg, "not checked (fewer than 3 stored samples)");
-        else if (j->status == MDQ_JUDGE_INCONSISTENT)
-            snprintf(dmsg, sizeof dmsg, "%s", j->message);
-        else if (d->swap_suspected)
+        else if (j->status == MDQ_JUDGE_INCONSISTENT || d->swap_suspected)
             snprintf(dmsg, sizeof dmsg, "%s", j->message);
         else
             snprintf(dmsg, sizeof dmsg, "the given convention fits best (the alternatives "

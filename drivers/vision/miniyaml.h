@@ -1,6 +1,6 @@
 /*
  * miniyaml.h - a small, bounded, non-recursive reader for the flat YAML subset mdq's board and
- * intrinsics files use (tools/common/board.h). C99; the caller owns all memory; no global
+ * intrinsics files use (drivers/vision/board.h). C99; the caller owns all memory; no global
  * state; every loop advances through the input, so the cost is linear in its length.
  *
  * Accepted:

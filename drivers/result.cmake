@@ -1,0 +1,8 @@
+# drivers/result: one implementation of "a solve -> a judged result -> JSON" (judge.c) and the
+# JSON writers (json.c), shared by mdqd and mdq-calibrate / mdq-emit. C99 over libmdq.
+set(MDQ_RESULT_DIR ${CMAKE_SOURCE_DIR}/drivers/result)
+add_library(mdqresult STATIC ${MDQ_RESULT_DIR}/judge.c ${MDQ_RESULT_DIR}/json.c)
+target_include_directories(mdqresult PUBLIC ${MDQ_RESULT_DIR})
+target_link_libraries(mdqresult PUBLIC mdq m)
+target_compile_options(mdqresult PRIVATE -pedantic -Wall -Wextra -Werror)
+set_target_properties(mdqresult PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)

@@ -1,0 +1,21 @@
+# drivers/vision: the vision front end shared by mdqd and the tools (board model, intrinsics
+# and board YAML through miniyaml, PnP and the single-tag IPPE check: mdqboard; AprilTag
+# detection and corner refinement, with the tag families' geometry, the camera model and
+# the renderer of synthetic images (tagrender) they share: mdqtagdetect). Paths relative to
+# CMAKE_SOURCE_DIR.
+find_package(OpenCV REQUIRED COMPONENTS core imgproc calib3d)
+find_package(apriltag REQUIRED)
+set(MDQ_VISION_DIR ${CMAKE_SOURCE_DIR}/drivers/vision)
+
+add_library(mdqboard STATIC ${MDQ_VISION_DIR}/board.cpp ${MDQ_VISION_DIR}/miniyaml.c)
+set_target_properties(mdqboard PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+target_include_directories(mdqboard PUBLIC ${MDQ_VISION_DIR} ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(mdqboard PUBLIC ${OpenCV_LIBS})
+target_compile_options(mdqboard PRIVATE -Wall -Wextra -Werror)
+
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+add_library(mdqtagdetect STATIC ${MDQ_VISION_DIR}/tagdetect.cpp ${MDQ_VISION_DIR}/tagrender.cpp)
+target_include_directories(mdqtagdetect PUBLIC ${MDQ_VISION_DIR} ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(mdqtagdetect PUBLIC mdqboard apriltag::apriltag
+                      opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d)
+target_compile_options(mdqtagdetect PRIVATE -Wall -Wextra -Werror)
