@@ -31,3 +31,6 @@ add_test(NAME test_trust_cli
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_trust_cli.sh
                  $<TARGET_FILE:mdq-calibrate> $<TARGET_FILE:mdqd> $<TARGET_FILE:mdq-emit>
                  $<TARGET_FILE:mdq-sim> ${CMAKE_SOURCE_DIR})
+
+# scripts/join-csv's refusals (issue 11.2).
+add_test(NAME test_join_csv COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_join_csv.sh ${CMAKE_SOURCE_DIR})
