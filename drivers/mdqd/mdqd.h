@@ -143,7 +143,8 @@ typedef struct {
 
 typedef struct {
     int n;
-    mdqd_robot_pose p[MDQD_RING];       /* sorted by t, oldest first */
+    mdq_pair_pose p[MDQD_RING];         /* sorted by t_us, oldest first (lib/pair.c's ring
+                                           over this storage: pairing.c ring_of) */
     int64_t newest;                     /* largest t ever inserted (0 = none) */
     int have_latest;
     double latest[8];                   /* the most recent pose (for eqs. 15, 16) */

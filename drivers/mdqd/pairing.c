@@ -34,60 +34,45 @@ static double dist3(const double a[3], const double b[3])
 
 void mdqd_dq_interp(const double a[8], const double b[8], double u, double dest[8])
 {
-    double qa[4] = {a[0], a[1], a[2], a[3]}, qb[4] = {b[0], b[1], b[2], b[3]};
-    double ta[3], tb[3], t[3], q[4];
-    translation_of(a, ta);
-    translation_of(b, tb);
-    double c = qdot(qa, qb);
-    if (c < 0) {
-        for (int i = 0; i < 4; i++) qb[i] = -qb[i];
-        c = -c;
-    }
-    double wa, wb;
-    if (c > 0.9995) {
-        wa = 1.0 - u;
-        wb = u;
-    } else {
-        double th = acos(c), s = sin(th);
-        wa = sin((1.0 - u) * th) / s;
-        wb = sin(u * th) / s;
-    }
-    for (int i = 0; i < 4; i++) q[i] = wa * qa[i] + wb * qb[i];
-    for (int i = 0; i < 3; i++) t[i] = (1.0 - u) * ta[i] + u * tb[i];
-    if (mdq_q_normalize(q, q) != MDQ_OK || mdq_dq_from_qt(q, t, dest) != MDQ_OK)
-        memcpy(dest, a, 8 * sizeof(double));
+    if (mdq_pair_interp(a, b, u, dest) != MDQ_OK) memcpy(dest, a, 8 * sizeof(double));
 }
 
 /* -------------------------------------------------------- robot ring ---- */
+/* The ring, settle and interpolation are lib/pair.c's (mdq_pair_*); mdqd keeps the storage
+   in its state and hands the library a view of it. */
 
-/* first index with p[i].t >= t */
-static int lower_bound(const mdqd_robot_ring *r, int64_t t)
+static mdq_pair_ring ring_of(const mdqd_robot_ring *r)
 {
-    int lo = 0, hi = r->n;
-    while (lo < hi) {
-        int mid = lo + (hi - lo) / 2;
-        if (r->p[mid].t < t) lo = mid + 1;
-        else hi = mid;
+    mdq_pair_ring v;
+    v.p = (mdq_pair_pose *)r->p;
+    v.n = r->n;
+    v.cap = MDQD_RING;
+    return v;
+}
+
+static int reason_of(mdq_status s, mdq_pair_result res)
+{
+    if (s != MDQ_OK) return MDQD_R_NO_ROBOT;
+    switch (res) {
+    case MDQ_PAIR_OK: return 0;
+    case MDQ_PAIR_GAP: return MDQD_R_GAP;
+    case MDQ_PAIR_MOVING: return MDQD_R_MOVING;
+    case MDQ_PAIR_DUPLICATE: return MDQD_R_DUPLICATE;
+    default: return MDQD_R_NO_ROBOT;
     }
-    return lo;
 }
 
 void mdqd_robot_insert(mdqd *d, int group, const mdqd_robot_pose *p)
 {
     mdqd_robot_ring *r = &d->robot[group];
-    if (r->n == MDQD_RING) { /* drop the oldest half: amortised O(1) */
-        memmove(r->p, r->p + MDQD_RING / 2, (MDQD_RING / 2) * sizeof r->p[0]);
-        r->n = MDQD_RING / 2;
-    }
-    int i = r->n;
-    while (i > 0 && r->p[i - 1].t > p->t) i--;
-    if (i > 0 && r->p[i - 1].t == p->t) {
+    mdq_pair_ring v = ring_of(r);
+    mdq_pair_result res;
+    if (mdq_pair_ring_insert(&v, p->t, p->dq, &res) != MDQ_OK || res != MDQ_PAIR_OK) {
+        r->n = v.n;
         mdqd_reject(d, MDQD_R_DUPLICATE);
         return;
     }
-    memmove(r->p + i + 1, r->p + i, (size_t)(r->n - i) * sizeof r->p[0]);
-    r->p[i] = *p;
-    r->n++;
+    r->n = v.n;
     if (p->t >= r->newest) {
         r->newest = p->t;
         memcpy(r->latest, p->dq, sizeof r->latest);
@@ -109,40 +94,19 @@ void mdqd_robot_insert(mdqd *d, int group, const mdqd_robot_pose *p)
 
 int mdqd_robot_at(const mdqd_robot_ring *r, int64_t t, int64_t max_gap_us, double dq[8])
 {
-    int i = lower_bound(r, t);
-    if (i < r->n && r->p[i].t == t) {
-        memcpy(dq, r->p[i].dq, 8 * sizeof(double));
-        return 0;
-    }
-    if (i == 0 || i == r->n) return MDQD_R_NO_ROBOT;
-    const mdqd_robot_pose *a = &r->p[i - 1], *b = &r->p[i];
-    if (b->t - a->t > max_gap_us) return MDQD_R_GAP;
-    mdqd_dq_interp(a->dq, b->dq, (double)(t - a->t) / (double)(b->t - a->t), dq);
-    return 0;
+    mdq_pair_ring v = ring_of(r);
+    mdq_pair_result res = MDQ_PAIR_NO_ROBOT;
+    mdq_status s = mdq_pair_at(&v, t, max_gap_us, dq, &res);
+    return reason_of(s, res);
 }
 
 int mdqd_robot_still(const mdqd_robot_ring *r, int64_t t, const mdqd_config *cfg, double dq[8])
 {
-    int rc = mdqd_robot_at(r, t, cfg->max_gap_us, dq);
-    if (rc) return rc;
-    int64_t t0 = t - cfg->settle_window_us;
-    int j = lower_bound(r, t0);
-    if (j < r->n && r->p[j].t > t0) j--; /* the pose at or before the window start */
-    if (j < 0) return MDQD_R_NO_ROBOT;
-    int end = lower_bound(r, t); /* the pose at or after t */
-    if (end >= r->n) return MDQD_R_NO_ROBOT;
-    double t_ref[3];
-    translation_of(dq, t_ref);
-    double lim_mm = cfg->settle_mm, lim_rad = cfg->settle_deg * DEG;
-    for (int i = j; i <= end; i++) {
-        const mdqd_robot_pose *p = &r->p[i];
-        if (i > j && p->t - r->p[i - 1].t > cfg->max_gap_us) return MDQD_R_GAP;
-        double tp[3];
-        translation_of(p->dq, tp);
-        if (dist3(tp, t_ref) > lim_mm || rot_angle_between(p->dq, dq) > lim_rad)
-            return MDQD_R_MOVING;
-    }
-    return 0;
+    mdq_pair_ring v = ring_of(r);
+    mdq_pair_result res = MDQ_PAIR_NO_ROBOT;
+    mdq_status s = mdq_pair_still(&v, t, cfg->max_gap_us, cfg->settle_window_us, cfg->settle_mm,
+                                  cfg->settle_deg, dq, &res);
+    return reason_of(s, res);
 }
 
 /* ------------------------------------------------------ image queue ---- */
@@ -419,139 +383,20 @@ static void maybe_estimate_offset(mdqd *d)
     }
 }
 
-/* Angular speed (rad/s) of an orientation stream on a grid (NAN = unknown): the rotation
-   between each pose and the first one >= SPEED_BASELINE_US later (a long baseline averages
-   out per-frame orientation noise), at the midpoint time, linear between midpoints, then a
-   moving average; speeds above SPEED_MAX (tracking glitches) are dropped. */
-#define SPEED_BASELINE_US 100000
-#define SPEED_MAX 20.0
-#define SPEED_SMOOTH 5
-static void speed_grid(const int64_t *t, const double (*q)[4], int n, int64_t t0, int64_t h,
-                       int ng, double *g)
-{
-    for (int k = 0; k < ng; k++) g[k] = NAN;
-    double prev_w = NAN;
-    int64_t prev_t = 0;
-    int j = 0;
-    for (int i = 0; i < n; i++) {
-        if (j <= i) j = i + 1;
-        while (j < n && t[j] - t[i] < SPEED_BASELINE_US) j++;
-        if (j >= n) break;
-        int64_t dt = t[j] - t[i];
-        if (dt > 3 * SPEED_BASELINE_US) { /* a gap in the stream */
-            prev_w = NAN;
-            continue;
-        }
-        double w = rot_angle_between(q[i], q[j]) / (dt * 1e-6);
-        int64_t tm = t[i] + dt / 2;
-        if (!(w <= SPEED_MAX)) {
-            prev_w = NAN;
-            continue;
-        }
-        if (isfinite(prev_w) && tm > prev_t) {
-            int64_t ka = (prev_t - t0 + h - 1) / h, kb = (tm - t0) / h;
-            if (ka < 0) ka = 0;
-            if (kb >= ng) kb = ng - 1;
-            for (int64_t k = ka; k <= kb; k++) {
-                double u = (double)(t0 + k * h - prev_t) / (double)(tm - prev_t);
-                g[k] = (1 - u) * prev_w + u * w;
-            }
-        }
-        prev_w = w;
-        prev_t = tm;
-    }
-    double *tmp = malloc((size_t)ng * sizeof *tmp);
-    if (!tmp) return;
-    for (int k = 0; k < ng; k++) {
-        double s = 0;
-        int c = 0;
-        for (int m = k - SPEED_SMOOTH; m <= k + SPEED_SMOOTH; m++)
-            if (m >= 0 && m < ng && isfinite(g[m])) {
-                s += g[m];
-                c++;
-            }
-        tmp[k] = (isfinite(g[k]) && c) ? s / c : NAN;
-    }
-    memcpy(g, tmp, (size_t)ng * sizeof *g);
-    free(tmp);
-}
-
-static double ncc_at(const double *r, const double *c, int ng, int m, int *count)
-{
-    /* Pearson correlation of r[k] and c[k - m] over the overlap */
-    double sr = 0, sc = 0, srr = 0, scc = 0, src = 0;
-    int n = 0;
-    for (int k = 0; k < ng; k++) {
-        int j = k - m;
-        if (j < 0 || j >= ng || !isfinite(r[k]) || !isfinite(c[j])) continue;
-        sr += r[k];
-        sc += c[j];
-        srr += r[k] * r[k];
-        scc += c[j] * c[j];
-        src += r[k] * c[j];
-        n++;
-    }
-    *count = n;
-    if (n < 50) return -2;
-    double vr = srr - sr * sr / n, vc = scc - sc * sc / n;
-    if (!(vr > 0) || !(vc > 0)) return -2;
-    return (src - sr * sc / n) / sqrt(vr * vc);
-}
-
 int mdqd_estimate_clock_offset(const int64_t *t_robot, const double (*q_robot)[4], int nr,
                                const int64_t *t_cam, const double (*q_cam)[4], int nc,
                                int64_t max_offset_us, int64_t step_us, int64_t *offset_us,
                                double *corr)
 {
-    if (!t_robot || !q_robot || !t_cam || !q_cam || !offset_us || nr < 10 || nc < 10 ||
-        step_us <= 0 || max_offset_us < 0)
-        return -1;
+    if (!t_robot || !t_cam || nr < 10 || nc < 10) return -1;
     int64_t t0 = t_robot[0] < t_cam[0] ? t_robot[0] : t_cam[0];
     int64_t t1 = t_robot[nr - 1] > t_cam[nc - 1] ? t_robot[nr - 1] : t_cam[nc - 1];
-    int64_t span = t1 - t0;
-    if (span <= 0 || span / step_us > 2000000) return -1;
-    int ng = (int)(span / step_us) + 1;
-    double *r = malloc((size_t)ng * sizeof *r), *c = malloc((size_t)ng * sizeof *c);
-    if (!r || !c) {
-        free(r);
-        free(c);
-        return -1;
-    }
-    speed_grid(t_robot, q_robot, nr, t0, step_us, ng, r);
-    speed_grid(t_cam, q_cam, nc, t0, step_us, ng, c);
-    int M = (int)(max_offset_us / step_us);
-    double best = -3;
-    int bm = 0;
-    double *vals = malloc((size_t)(2 * M + 1) * sizeof *vals);
-    if (!vals) {
-        free(r);
-        free(c);
-        return -1;
-    }
-    for (int m = -M; m <= M; m++) {
-        int cnt;
-        double v = ncc_at(r, c, ng, m, &cnt);
-        vals[m + M] = v;
-        if (v > best) {
-            best = v;
-            bm = m;
-        }
-    }
-    double frac = 0;
-    if (bm > -M && bm < M && vals[bm + M - 1] > -2 && vals[bm + M + 1] > -2) {
-        double a = vals[bm + M - 1], b = vals[bm + M], e = vals[bm + M + 1];
-        double den = a - 2 * b + e;
-        if (den < 0) frac = 0.5 * (a - e) / den;
-        if (frac > 0.5) frac = 0.5;
-        if (frac < -0.5) frac = -0.5;
-    }
-    free(vals);
-    free(r);
-    free(c);
-    if (best <= -1.5) return -1;
-    /* r[k] ~ c[k - m]: robot at grid time T matches camera at T - m*h, so
-       robot time = camera time + m*h. */
-    *offset_us = (int64_t)llround((bm + frac) * (double)step_us);
-    if (corr) *corr = best;
-    return 0;
+    long need;
+    if (mdq_pair_clock_scratch_len(t1 - t0, max_offset_us, step_us, &need) != MDQ_OK) return -1;
+    double *scratch = malloc((size_t)need * sizeof *scratch);
+    if (!scratch) return -1;
+    mdq_status s = mdq_pair_clock_offset(t_robot, q_robot, nr, t_cam, q_cam, nc, max_offset_us,
+                                         step_us, scratch, need, offset_us, corr);
+    free(scratch);
+    return s == MDQ_OK ? 0 : -1;
 }
