@@ -34,3 +34,8 @@ add_test(NAME test_trust_cli
 
 # scripts/join-csv's refusals (issue 11.2).
 add_test(NAME test_join_csv COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_join_csv.sh ${CMAKE_SOURCE_DIR})
+
+# Offline pairing with lib/pair.c on the real ETH streams (issue 11.2).
+add_test(NAME test_pair_offline_eth
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_pair_offline_eth.sh
+                 $<TARGET_FILE:mdq-calibrate> ${CMAKE_SOURCE_DIR})

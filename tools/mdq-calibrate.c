@@ -38,6 +38,17 @@ static void usage(FILE *f)
           "  --input FILE                     CSV of paired poses (default stdin)\n"
           "  --output FILE                    JSON result (default stdout)\n"
           "  --units mm|m                     input translations (default mm; output is mm)\n"
+          "  --robot FILE --camera FILE       offline pairing of two recorded streams instead of\n"
+          "                                   --input: robot CSV stamp_us + robot columns (e.g.\n"
+          "                                   mdq-emit --csv), camera CSV stamp_us + cam columns\n"
+          "                                   (mdq-detect --csv); paired by lib/pair.c as in mdqd\n"
+          "  --pairing interpolate|settle     interpolate (default): the robot pose at each image\n"
+          "                                   time; settle: one image per still station\n"
+          "  --clock-offset auto|US           robot time = camera time + offset (default auto in\n"
+          "                                   interpolate: angular-speed correlation; 0 in settle)\n"
+          "  --max-clock-offset-us US         auto search range +- (default 1000000)\n"
+          "  --max-gap-us US                  bracketing robot poses at most this far apart\n"
+          "                                   (default 50000)\n"
           "  --help                           this text\n"
           "CSV header columns (any order, others ignored):\n"
           "  robot_x,robot_y,robot_z and robot_qw,robot_qx,robot_qy,robot_qz  (T_robot_ee)\n"
@@ -78,6 +89,11 @@ typedef struct {
     int invert_robot, invert_cam; /* --invert-robot, --invert-cam */
     int outliers;                 /* --outliers auto (1) | off (0) */
     double outlier_threshold;     /* --outlier-threshold */
+    const char *robot, *camera;   /* --robot / --camera: offline pairing (NULL = --input) */
+    int settle;                   /* --pairing settle (1) | interpolate (0) */
+    int clock_auto;               /* --clock-offset auto */
+    int64_t clock_offset_us;      /* --clock-offset US */
+    int64_t max_clock_offset_us, max_gap_us;
 } options;
 
 /* "mm" -> 1, "m" -> 1000; 0 for anything else. */
@@ -99,6 +115,12 @@ static int parse_args(int argc, char **argv, options *o)
     o->invert_robot = o->invert_cam = 0;
     o->outliers = 1;
     o->outlier_threshold = 4.0;
+    o->robot = o->camera = NULL;
+    o->settle = 0;
+    o->clock_auto = -1; /* not given: auto in interpolate, 0 in settle */
+    o->clock_offset_us = 0;
+    o->max_clock_offset_us = 1000000;
+    o->max_gap_us = 50000;
     for (int i = 1; i < argc; i++) {
         const char *arg = argv[i], *val = NULL;
         if (strcmp(arg, "--help") == 0 || strcmp(arg, "-h") == 0) {
@@ -112,7 +134,8 @@ static int parse_args(int argc, char **argv, options *o)
         static const char *const with_value[] = {
             "--setup", "--method", "--input", "--output", "--units", "--iterations",
             "--max-samples", "--robot-units", "--cam-units", "--outliers",
-            "--outlier-threshold"};
+            "--outlier-threshold", "--robot", "--camera", "--pairing", "--clock-offset",
+            "--max-clock-offset-us", "--max-gap-us"};
         const char *name = NULL;
         for (size_t k = 0; k < sizeof with_value / sizeof *with_value; k++) {
             size_t n = strlen(with_value[k]);
@@ -164,12 +187,50 @@ static int parse_args(int argc, char **argv, options *o)
             if (errno || end == val || *end || !(v >= 1.0 && v <= 1000.0))
                 return usage_error("bad --outlier-threshold '%s' (1 to 1000 robust sigmas)", val);
             o->outlier_threshold = v;
+        } else if (strcmp(name, "--robot") == 0) {
+            o->robot = val;
+        } else if (strcmp(name, "--camera") == 0) {
+            o->camera = val;
+        } else if (strcmp(name, "--pairing") == 0) {
+            if (strcmp(val, "settle") == 0) o->settle = 1;
+            else if (strcmp(val, "interpolate") == 0) o->settle = 0;
+            else return usage_error("unknown --pairing '%s' (interpolate or settle)", val);
+        } else if (strcmp(name, "--clock-offset") == 0 ||
+                   strcmp(name, "--max-clock-offset-us") == 0 ||
+                   strcmp(name, "--max-gap-us") == 0) {
+            if (strcmp(name, "--clock-offset") == 0 && strcmp(val, "auto") == 0) {
+                o->clock_auto = 1;
+                continue;
+            }
+            char *end;
+            errno = 0;
+            long long v = strtoll(val, &end, 10);
+            int off = strcmp(name, "--clock-offset") == 0;
+            if (errno || end == val || *end || (off ? (v < -60000000LL || v > 60000000LL)
+                                                    : (v < 1 || v > 60000000LL))) {
+                fprintf(stderr, PROG ": bad %s '%s' (%s) (see " PROG " --help)\n", name, val,
+                        off ? "auto or -60000000 to 60000000 us" : "1 to 60000000 us");
+                return 2;
+            }
+            if (off) {
+                o->clock_auto = 0;
+                o->clock_offset_us = v;
+            } else if (name[6] == 'c') {
+                o->max_clock_offset_us = v;
+            } else {
+                o->max_gap_us = v;
+            }
         } else if (strcmp(name, "--input") == 0) {
             o->input = strcmp(val, "-") == 0 ? NULL : val;
         } else {
             o->output = strcmp(val, "-") == 0 ? NULL : val;
         }
     }
+    if ((o->robot != NULL) != (o->camera != NULL))
+        return usage_error("%s", "--robot and --camera go together");
+    if (o->robot && o->input)
+        return usage_error("%s", "--input or --robot/--camera, not both");
+    if (o->clock_auto < 0) o->clock_auto = o->settle ? 0 : 1;
     return 0;
 }
 
@@ -306,6 +367,254 @@ static int store_add(store *st, const options *o, const double E[8], const doubl
 }
 
 
+
+/* ---------------------------------------------- offline pairing (--robot / --camera) ---- */
+
+/* One recorded stream: stamp_us and one pose per row (mm, conventions applied). */
+typedef struct {
+    long n, cap;
+    int64_t *t_us;
+    double (*x)[8];
+    double (*q)[4];
+    long *line;
+} stream;
+
+static void stream_free(stream *s)
+{
+    free(s->t_us);
+    free(s->x);
+    free(s->q);
+    free(s->line);
+}
+
+/* Reads PATH's stamp_us and PREFIX_x..z + PREFIX_qw..qz (robot: or robot_rx_deg..rz_deg)
+   into s, sorted by time (a row with the time of an earlier one is refused). NULL or the
+   reason (*line set). */
+static const char *read_stream(const char *path, const char *prefix, const options *o,
+                               stream *s, long *line, char *why, size_t n)
+{
+    int robot = prefix[0] == 'r';
+    double scale = robot ? o->robot_scale : o->cam_scale;
+    FILE *f = fopen(path, "r");
+    *line = 0;
+    if (!f) {
+        snprintf(why, n, "cannot open: %s", strerror(errno));
+        return why;
+    }
+    mdq_csv_reader r;
+    const char *err = NULL;
+    int ct[3], cq[4], ce[3], cs = -1, use_e = 0;
+    if (mdq_csv_open(&r, f) != 0) {
+        err = mdq_csv_error(&r);
+    } else {
+        char name[32];
+        const char *ax = "xyz", *qx[] = {"qw", "qx", "qy", "qz"};
+        for (int k = 0; k < 3; k++) {
+            snprintf(name, sizeof name, "%s_%c", prefix, ax[k]);
+            if ((ct[k] = mdq_csv_column(&r, name)) < 0 && !err) {
+                snprintf(why, n, "header has no column '%s'", name);
+                err = why;
+            }
+            snprintf(name, sizeof name, "%s_r%c_deg", prefix, ax[k]);
+            ce[k] = robot ? mdq_csv_column(&r, name) : -1;
+        }
+        int miss_q = 0;
+        for (int k = 0; k < 4; k++) {
+            snprintf(name, sizeof name, "%s_%s", prefix, qx[k]);
+            if ((cq[k] = mdq_csv_column(&r, name)) < 0) miss_q = 1;
+        }
+        use_e = miss_q && ce[0] >= 0 && ce[1] >= 0 && ce[2] >= 0;
+        if (!err && miss_q && !use_e) {
+            snprintf(why, n, "header has no %s_qw..qz columns%s", prefix,
+                     robot ? " (or robot_rx_deg..rz_deg)" : "");
+            err = why;
+        }
+        if (!err && (cs = mdq_csv_column(&r, "stamp_us")) < 0) {
+            snprintf(why, n, "header has no column 'stamp_us' (offline pairing needs times)");
+            err = why;
+        }
+    }
+    if (err) *line = mdq_csv_line(&r);
+    while (!err) {
+        int got = mdq_csv_next(&r);
+        if (got == 0) break;
+        *line = mdq_csv_line(&r);
+        if (got < 0) {
+            err = mdq_csv_error(&r);
+            break;
+        }
+        double t[3], q[4], e[3];
+        int64_t st;
+        int bad = mdq_csv_int64(&r, cs, &st);
+        for (int k = 0; k < 3 && !bad; k++) bad = mdq_csv_double(&r, ct[k], &t[k]);
+        for (int k = 0; k < 4 && !bad; k++)
+            bad = use_e ? (k < 3 ? mdq_csv_double(&r, ce[k], &e[k]) : 0)
+                        : mdq_csv_double(&r, cq[k], &q[k]);
+        if (bad) {
+            err = mdq_csv_error(&r);
+            break;
+        }
+        for (int k = 0; k < 3; k++) t[k] *= scale;
+        mdq_status ms = MDQ_OK;
+        if (use_e) ms = mdq_fs100_euler_deg_to_q(e[0], e[1], e[2], q);
+        if (s->n == s->cap) {
+            long cap = s->cap ? 2 * s->cap : 1024;
+            int64_t *nt = realloc(s->t_us, (size_t)cap * sizeof *nt);
+            if (nt) s->t_us = nt;
+            double(*nx)[8] = nt ? realloc(s->x, (size_t)cap * sizeof *nx) : NULL;
+            if (nx) s->x = nx;
+            double(*nq)[4] = nx ? realloc(s->q, (size_t)cap * sizeof *nq) : NULL;
+            if (nq) s->q = nq;
+            long *nl = nq ? realloc(s->line, (size_t)cap * sizeof *nl) : NULL;
+            if (nl) s->line = nl;
+            if (!nl) {
+                err = "out of memory";
+                break;
+            }
+            s->cap = cap;
+        }
+        if (ms == MDQ_OK) ms = mdq_dq_from_qt(q, t, s->x[s->n]);
+        if (ms != MDQ_OK) {
+            snprintf(why, n, "%s pose: %s", prefix, mdq_status_str(ms));
+            err = why;
+            break;
+        }
+        /* T_ee_robot -> T_robot_ee, T_target_cam -> T_cam_target */
+        if (robot ? o->invert_robot : o->invert_cam) mdq_dq_conj(s->x[s->n], s->x[s->n]);
+        memcpy(s->q[s->n], s->x[s->n], sizeof s->q[0]);
+        long i = s->n;
+        while (i > 0 && s->t_us[i - 1] > st) i--; /* keep time order */
+        if (i > 0 && s->t_us[i - 1] == st) {
+            snprintf(why, n, "stamp_us %lld repeats an earlier row", (long long)st);
+            err = why;
+            break;
+        }
+        if (i < s->n) {
+            double x[8];
+            memcpy(x, s->x[s->n], sizeof x);
+            memmove(s->t_us + i + 1, s->t_us + i, (size_t)(s->n - i) * sizeof *s->t_us);
+            memmove(s->x + i + 1, s->x + i, (size_t)(s->n - i) * sizeof *s->x);
+            memmove(s->q + i + 1, s->q + i, (size_t)(s->n - i) * sizeof *s->q);
+            memmove(s->line + i + 1, s->line + i, (size_t)(s->n - i) * sizeof *s->line);
+            memcpy(s->x[i], x, sizeof x);
+            memcpy(s->q[i], x, sizeof s->q[0]);
+        }
+        s->t_us[i] = st;
+        s->line[i] = *line;
+        s->n++;
+    }
+    if (!err && s->n < 1) {
+        snprintf(why, n, "no rows");
+        err = why;
+    }
+    mdq_csv_close(&r);
+    fclose(f);
+    return err;
+}
+
+/* What the offline pairing did (stderr line, JSON fields). */
+typedef struct {
+    long camera_rows, paired, no_robot, gap, moving, station_done;
+    int64_t clock_offset_us;
+    int clock_estimated;
+    double clock_corr;
+} pairing_info;
+
+/* Pairs the camera stream with the robot stream through lib/pair.c (the engine mdqd uses)
+   and feeds the samples into st / sto (line = the camera CSV line). NULL or the reason. */
+static const char *pair_offline(const options *o, const stream *rs, const stream *cs,
+                                mdq_he_state *st, store *sto, long **lines, pairing_info *pi,
+                                char *why, size_t n)
+{
+    memset(pi, 0, sizeof *pi);
+    pi->camera_rows = cs->n;
+    pi->clock_offset_us = o->clock_offset_us;
+    if (o->clock_auto) {
+        if (rs->n < 10 || cs->n < 10) {
+            snprintf(why, n, "--clock-offset auto needs >= 10 rows per stream (robot %ld, "
+                     "camera %ld): give --clock-offset US", rs->n, cs->n);
+            return why;
+        }
+        int64_t t0 = rs->t_us[0] < cs->t_us[0] ? rs->t_us[0] : cs->t_us[0];
+        int64_t t1 = rs->t_us[rs->n - 1] > cs->t_us[cs->n - 1] ? rs->t_us[rs->n - 1]
+                                                               : cs->t_us[cs->n - 1];
+        long need;
+        mdq_status ms = mdq_pair_clock_scratch_len(t1 - t0, o->max_clock_offset_us, 5000, &need);
+        double *scratch = ms == MDQ_OK ? malloc((size_t)need * sizeof *scratch) : NULL;
+        if (scratch)
+            ms = mdq_pair_clock_offset(rs->t_us, (const double(*)[4])rs->q, (int)rs->n, cs->t_us,
+                                       (const double(*)[4])cs->q, (int)cs->n,
+                                       o->max_clock_offset_us, 5000, scratch, need,
+                                       &pi->clock_offset_us, &pi->clock_corr);
+        free(scratch);
+        if (ms != MDQ_OK || !scratch || !(pi->clock_corr > 0.5)) {
+            snprintf(why, n, "no clock offset from the streams (%s, correlation %.2f): the "
+                     "robot must move (rotate) while the camera sees the target, or give "
+                     "--clock-offset US", ms != MDQ_OK ? mdq_status_str(ms) : "weak",
+                     pi->clock_corr);
+            return why;
+        }
+        pi->clock_estimated = 1;
+    }
+    mdq_pair_ring ring = {NULL, 0, 0};
+    mdq_pair_pose *store_p = malloc((size_t)(rs->n + 1) * sizeof *store_p);
+    *lines = malloc((size_t)(cs->n + 1) * sizeof **lines);
+    if (!store_p || !*lines || mdq_pair_ring_init(&ring, store_p, (int)rs->n + 1) != MDQ_OK) {
+        free(store_p);
+        return "out of memory";
+    }
+    for (long i = 0; i < rs->n; i++) {
+        mdq_pair_result res;
+        mdq_pair_ring_insert(&ring, rs->t_us[i], rs->x[i], &res);
+    }
+    const char *err = NULL;
+    int station = 0; /* settle: 1 = this station already gave its sample */
+    double station_robot[8];
+    for (long i = 0; i < cs->n && !err; i++) {
+        double E[8];
+        mdq_pair_result res;
+        int64_t t = cs->t_us[i] + pi->clock_offset_us;
+        if (o->settle)
+            mdq_pair_still(&ring, t, o->max_gap_us, 200000, 0.1, 0.01, E, &res);
+        else
+            mdq_pair_at(&ring, t, o->max_gap_us, E, &res);
+        if (res == MDQ_PAIR_MOVING) station = 0;
+        if (res != MDQ_PAIR_OK) {
+            if (res == MDQ_PAIR_GAP) pi->gap++;
+            else if (res == MDQ_PAIR_MOVING) pi->moving++;
+            else pi->no_robot++;
+            continue;
+        }
+        if (o->settle) {
+            double a[3], b[3];
+            if (station && mdq_dq_translation(E, a) == MDQ_OK &&
+                mdq_dq_translation(station_robot, b) == MDQ_OK) {
+                double d2 = (a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
+                            (a[2] - b[2]) * (a[2] - b[2]);
+                if (d2 <= 0.2 * 0.2) {
+                    pi->station_done++;
+                    continue;
+                }
+            }
+            station = 1;
+            memcpy(station_robot, E, sizeof E);
+        }
+        mdq_status s = mdq_he_add_sample(st, E, cs->x[i]);
+        if (s != MDQ_OK) continue; /* refused by libmdq: not a pair */
+        if (store_add(sto, o, E, cs->x[i], cs->line[i], why, n) != 0) err = why;
+        (*lines)[pi->paired++] = cs->line[i];
+    }
+    free(store_p);
+    if (!err && 2 * pi->paired < pi->camera_rows) {
+        snprintf(why, n, "only %ld of %ld camera rows paired (%ld without bracketing robot "
+                 "poses, %ld across a gap > %lld us, %ld moving): check the streams' times "
+                 "(--clock-offset) and --max-gap-us", pi->paired, pi->camera_rows, pi->no_robot,
+                 pi->gap, (long long)o->max_gap_us, pi->moving);
+        if (!o->settle || pi->paired < 3) err = why;
+    }
+    return err;
+}
+
 /* --method mdq keeps its memory flat: the convention diagnosis sees the first DIAG_CAP
    samples only. */
 #define DIAG_CAP 2048
@@ -316,9 +625,12 @@ int main(int argc, char **argv)
     int rc = parse_args(argc, argv, &o);
     if (rc) return rc == 1 ? 0 : 2;
 
-    const char *file = o.input ? o.input : "<stdin>";
-    FILE *in = o.input ? fopen(o.input, "r") : stdin;
-    if (!in) return fail(file, 0, "cannot open: %s", strerror(errno));
+    const char *file = o.robot ? o.camera : o.input ? o.input : "<stdin>";
+    FILE *in = o.robot ? NULL : o.input ? fopen(o.input, "r") : stdin;
+    if (!in && !o.robot) return fail(file, 0, "cannot open: %s", strerror(errno));
+    stream rstream = {0, 0, NULL, NULL, NULL, NULL}, cstream = {0, 0, NULL, NULL, NULL, NULL};
+    pairing_info pinfo;
+    long *plines = NULL;
 
     mdq_csv_reader r;
     mdq_he_state st;
@@ -328,11 +640,29 @@ int main(int argc, char **argv)
     const char *err = NULL;
     long samples = 0, err_line = 0;
     mdq_he_init(&st, o.setup);
+    memset(&r, 0, sizeof r);
 
-    if (mdq_csv_open(&r, in) != 0) err = mdq_csv_error(&r);
+    if (o.robot) {
+        if ((err = read_stream(o.robot, "robot", &o, &rstream, &err_line, why, sizeof why)))
+            file = o.robot;
+        else if (!(err = read_stream(o.camera, "cam", &o, &cstream, &err_line, why, sizeof why))) {
+            err_line = 0;
+            err = pair_offline(&o, &rstream, &cstream, &st, &sto, &plines, &pinfo, why,
+                               sizeof why);
+        }
+        if (!err) {
+            fprintf(stderr, PROG ": %s: paired %ld of %ld camera rows (%s, robot = camera %+.1f "
+                    "ms%s; %ld no robot, %ld gap, %ld moving, %ld same station)\n", o.camera,
+                    pinfo.paired, pinfo.camera_rows, o.settle ? "settle" : "interpolate",
+                    pinfo.clock_offset_us / 1000.0, pinfo.clock_estimated ? " estimated" : "",
+                    pinfo.no_robot, pinfo.gap, pinfo.moving, pinfo.station_done);
+            if (2 * pinfo.paired < pinfo.camera_rows)
+                fprintf(stderr, PROG ": %s: warning: %s\n", o.camera, why);
+        }
+    } else if (mdq_csv_open(&r, in) != 0) err = mdq_csv_error(&r);
     else err = find_columns(&r, &c, why, sizeof why);
-    if (err) err_line = mdq_csv_line(&r);
-    while (!err) {
+    if (err && !o.robot) err_line = mdq_csv_line(&r);
+    while (!err && !o.robot) {
         double T_robot_ee[8], T_cam_target[8];
         int got = mdq_csv_next(&r);
         if (got == 0) break;
@@ -392,6 +722,13 @@ int main(int argc, char **argv)
         }
         fputs("{\n", out);
         mdq_judge_write_fields(out, "  ", &jo, j, detail, sto.lines, NULL);
+        if (o.robot)
+            fprintf(out, ",\n  \"pairing\": \"%s\",\n  \"camera_rows\": %ld,\n"
+                    "  \"paired\": %ld,\n  \"clock_offset_us\": %lld,\n"
+                    "  \"clock_offset_estimated\": %s,\n  \"clock_correlation\": %.4f",
+                    o.settle ? "settle" : "interpolate", pinfo.camera_rows, pinfo.paired,
+                    (long long)pinfo.clock_offset_us, pinfo.clock_estimated ? "true" : "false",
+                    pinfo.clock_corr);
         fputs("\n}\n", out);
         int bad = ferror(out);
         if ((out == stdout ? fflush(out) : fclose(out)) != 0) bad = 1;
@@ -413,7 +750,10 @@ int main(int argc, char **argv)
                 j->message);
 done:
     mdq_csv_close(&r);
-    if (in != stdin) fclose(in);
+    if (in && in != stdin) fclose(in);
+    stream_free(&rstream);
+    stream_free(&cstream);
+    free(plines);
     free(j);
     free(detail);
     free(sto.storage);

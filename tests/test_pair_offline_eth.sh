@@ -1,0 +1,58 @@
+#!/bin/sh
+# Offline pairing (issue 11.2) on the real ETH streams: mdq-calibrate --robot/--camera
+# estimates the clock offset with lib/pair.c (within 5 ms of the -12..-20 ms that
+# angular-speed correlation finds), pairs by interpolation and calibrates (status ok);
+# join-csv's nearest-stamp pairing of the same files refuses (under half paired).
+#   usage: test_pair_offline_eth.sh MDQ_CALIBRATE SRC_DIR
+CAL=$1 SRC=$2
+D="$SRC/tests/data/ethz_robot_arm_real"
+W=$(mktemp -d); trap 'rm -rf "$W"' EXIT
+fail=0; bad() { echo "FAIL: $*"; fail=1; }
+# ETH CSV: t (s), x y z (m), qx qy qz qw; camera rows are the camera in the target frame
+python3 - "$D" "$W" <<'PY' || exit 1
+import sys
+D, W = sys.argv[1:3]
+def conv(src, dst, pre):
+    with open(f"{D}/{src}") as f, open(dst, "w") as o:
+        o.write(f"stamp_us,{pre}_x,{pre}_y,{pre}_z,{pre}_qw,{pre}_qx,{pre}_qy,{pre}_qz\n")
+        for l in f:
+            v = [x.strip() for x in l.split(",")]
+            if len(v) != 8: continue
+            o.write("%d,%.6f,%.6f,%.6f,%s,%s,%s,%s\n" % (round(float(v[0]) * 1e6),
+                    float(v[1]) * 1000, float(v[2]) * 1000, float(v[3]) * 1000, v[7], v[4], v[5], v[6]))
+conv("robot_arm_complete_bag_color_and_ir_base_link_sr300_hinge.csv", f"{W}/robot.csv", "robot")
+conv("robot_arm_complete_bag_color_and_ir_target_ir.csv", f"{W}/cam.csv", "cam")
+PY
+"$CAL" --setup eye-in-hand --invert-cam --robot "$W/robot.csv" --camera "$W/cam.csv" \
+    --pairing interpolate --clock-offset auto > "$W/out.json" 2> "$W/err"
+rc=$?
+cat "$W/err"
+[ $rc -eq 0 ] || bad "mdq-calibrate --robot/--camera exit $rc"
+python3 - "$W/out.json" <<'PY' || fail=1
+import json, sys
+r = json.load(open(sys.argv[1]))
+off = r["clock_offset_us"]
+print(f"offline: offset {off/1000:+.1f} ms (corr {r['clock_correlation']:.3f}), {r['paired']} of "
+      f"{r['camera_rows']} paired, status {r['status']}, t {r['translation_mm']}")
+ok = -25000 <= off <= -7000 and r["clock_offset_estimated"] and r["status"] == "ok" \
+     and r["paired"] >= 0.9 * r["camera_rows"]
+sys.exit(0 if ok else 1)
+PY
+# a fixed offset is used as given
+"$CAL" --setup eye-in-hand --invert-cam --robot "$W/robot.csv" --camera "$W/cam.csv" \
+    --clock-offset -15000 > "$W/fixed.json" 2>/dev/null || bad "--clock-offset -15000"
+grep -q '"clock_offset_us": -15000,' "$W/fixed.json" || bad "fixed offset not reported"
+# usage errors
+"$CAL" --robot "$W/robot.csv" > /dev/null 2>&1; [ $? -eq 2 ] || bad "--robot without --camera"
+"$CAL" --robot "$W/robot.csv" --camera "$W/cam.csv" --pairing nearest > /dev/null 2>&1
+[ $? -eq 2 ] || bad "--pairing nearest accepted"
+# robot rows only 1 s long: under half the camera rows pair -> exit 1, one line
+head -50 "$W/robot.csv" > "$W/short.csv"
+"$CAL" --setup eye-in-hand --invert-cam --robot "$W/short.csv" --camera "$W/cam.csv" \
+    --clock-offset 0 > "$W/o" 2> "$W/e"; rc=$?
+[ $rc -eq 1 ] && grep -q "camera rows paired" "$W/e" || bad "short robot stream: exit $rc: $(cat "$W/e")"
+# join-csv on the same streams: nearest equal stamp pairs almost nothing -> non-zero
+python3 "$SRC/scripts/join-csv" "$W/robot.csv" "$W/cam.csv" -o "$W/j.csv" 2> /dev/null \
+    && bad "join-csv on the ETH streams exited 0"
+[ $fail -eq 0 ] && echo "test_pair_offline_eth: ok"
+exit $fail
