@@ -25,3 +25,16 @@ add_test(NAME test_mdqd_udpm
 # The demo must keep working.
 add_test(NAME demo_mdqd COMMAND sh ${CMAKE_SOURCE_DIR}/scripts/demo.sh ${CMAKE_BINARY_DIR}
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+
+# Issue 11.2: mdqd (target_pose_t only, interpolate, --clock-offset auto) vs mdq-calibrate
+# --robot/--camera on the real ETH streams: the same pairing engine, the same answer.
+add_executable(make_pose_log make_pose_log.c)
+target_link_libraries(make_pose_log PRIVATE mdqlcm mdq m)
+target_include_directories(make_pose_log PRIVATE ${CMAKE_SOURCE_DIR}/lib)
+set_target_properties(make_pose_log PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON)
+add_test(NAME test_mdqd_pair_eth
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_mdqd_pair_eth.sh $<TARGET_FILE:make_pose_log>
+                 $<TARGET_FILE:mdqd> $<TARGET_FILE:mdq-calibrate> ${CMAKE_SOURCE_DIR})
+add_test(NAME test_mdq_record
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_mdq_record.sh $<TARGET_FILE:make_pose_log>
+                 $<TARGET_FILE:mdq-emit> $<TARGET_FILE:mdq-calibrate> ${CMAKE_SOURCE_DIR})

@@ -22,6 +22,7 @@
 #include <lcm/lcm.h>
 
 #include <mdq_calibration_t.h>
+#include <mdq_fs100_pose_t.h>
 
 #include "json.h"
 #include "mdq.h"
@@ -203,15 +204,47 @@ static void print_entry(FILE *f, format fmt, const entry *e, const double dq[8],
         fputs("    sigma_rotation_rad: null\n    sigma_translation_mm: null\n", f);
 }
 
+/* --csv: fs100_pose_t -> one robot CSV row each (mdq-calibrate --robot's input) */
+static FILE *csv_out;
+static int csv_group;          /* 0 = every group */
+static long csv_rows, csv_bad;
+
+static void pose_handler(const lcm_recv_buf_t *rbuf, const char *chan, void *user)
+{
+    (void)chan;
+    (void)user;
+    mdq_fs100_pose_t m;
+    if (mdq_fs100_pose_t_decode(rbuf->data, 0, (int)rbuf->data_size, &m) < 0) {
+        csv_bad++;
+        return;
+    }
+    nmsgs++;
+    last_msg = time(NULL);
+    mdq_fs100_pose p = {m.x_um, m.y_um, m.z_um, m.rx_e4deg, m.ry_e4deg, m.rz_e4deg};
+    double x[8], q[4], t[3];
+    if ((csv_group && m.group != csv_group) || m.frame != 16 || m.utime <= 0 ||
+        mdq_fs100_to_dq(&p, x) != MDQ_OK || mdq_dq_translation(x, t) != MDQ_OK) {
+        csv_bad++;
+        return;
+    }
+    memcpy(q, x, sizeof q);
+    fprintf(csv_out, "%lld,%d,%d,%.3f,%.3f,%.3f,%.12f,%.12f,%.12f,%.12f\n", (long long)m.utime,
+            (int)m.group, (int)m.tool, t[0], t[1], t[2], q[0], q[1], q[2], q[3]);
+    csv_rows++;
+}
+
 static const char usage[] =
     "usage: mdq-emit [--lcm-url URL | LOGFILE] [--channel NAME] [--json | --yaml]\n"
-    "                [--timeout S] [--count N]\n"
+    "                [--timeout S] [--count N] [--csv FILE [--group N]]\n"
+    "  --csv FILE: record fs100_pose_t (channel FS100_POSE unless --channel) as a robot CSV\n"
+    "  (stamp_us,group,tool,robot_x..z mm,robot_qw..qz: T_robot_ee of the tool's TCP) for\n"
+    "  mdq-calibrate --robot; --group N keeps one group; frame != 16 rows are dropped.\n"
     "  LOGFILE: an LCM log (read to its end). Live: stop after S seconds without a message\n"
     "  (default 10), after N messages, or on Ctrl-C.\n";
 
 int main(int argc, char **argv)
 {
-    const char *url = NULL, *logfile = NULL, *channel = "MDQ_CALIBRATION";
+    const char *url = NULL, *logfile = NULL, *channel = NULL, *csv_path = NULL;
     format fmt = TEXT;
     double timeout = 10;
     long count = 0;
@@ -227,6 +260,15 @@ int main(int argc, char **argv)
             return 2;
         } else if (!strcmp(a, "--lcm-url")) url = argv[++i];
         else if (!strcmp(a, "--channel")) channel = argv[++i];
+        else if (!strcmp(a, "--csv")) csv_path = argv[++i];
+        else if (!strcmp(a, "--group")) {
+            char *e;
+            csv_group = (int)strtol(argv[++i], &e, 10);
+            if (*e || csv_group < 1 || csv_group > 32) {
+                fprintf(stderr, "mdq-emit: --group must be 1 to 32\n");
+                return 2;
+            }
+        }
         else if (!strcmp(a, "--timeout")) {
             char *e;
             timeout = strtod(argv[++i], &e);
@@ -245,6 +287,16 @@ int main(int argc, char **argv)
             fprintf(stderr, "mdq-emit: unknown option %s (see --help)\n", a);
             return 2;
         } else logfile = a;
+    }
+    if (!channel) channel = csv_path ? "FS100_POSE" : "MDQ_CALIBRATION";
+    if (csv_path) {
+        csv_out = strcmp(csv_path, "-") ? fopen(csv_path, "w") : stdout;
+        if (!csv_out) {
+            fprintf(stderr, "mdq-emit: %s: cannot open for writing\n", csv_path);
+            return 2;
+        }
+        fputs("stamp_us,group,tool,robot_x,robot_y,robot_z,robot_qw,robot_qx,robot_qy,robot_qz\n",
+              csv_out);
     }
     char buf[MDQD_PATH_LEN + 32];
     if (logfile) {
@@ -267,7 +319,7 @@ int main(int argc, char **argv)
         fprintf(stderr, "mdq-emit: cannot open LCM %s\n", url ? url : "(default)");
         return 2;
     }
-    lcm_subscribe(lcm, channel, handler, NULL);
+    lcm_subscribe(lcm, channel, csv_path ? pose_handler : handler, NULL);
     struct sigaction sa;
     memset(&sa, 0, sizeof sa);
     sa.sa_handler = on_signal;
@@ -281,6 +333,17 @@ int main(int argc, char **argv)
         if (!is_file && difftime(time(NULL), last_msg) >= timeout) break;
     }
     lcm_destroy(lcm);
+    if (csv_path) {
+        int bad = ferror(csv_out);
+        if ((csv_out == stdout ? fflush(csv_out) : fclose(csv_out)) != 0) bad = 1;
+        fprintf(stderr, "mdq-emit: %ld robot poses -> %s (%ld dropped: bad, other group or "
+                "frame)\n", csv_rows, csv_path, csv_bad);
+        if (bad) {
+            fprintf(stderr, "mdq-emit: %s: write error\n", csv_path);
+            return 1;
+        }
+        return csv_rows > 0 ? 0 : 1;
+    }
 
     int ncal = 0;
     for (int i = 0; i < nentries; i++) ncal += is_camera(&entries[i]);
@@ -299,7 +362,8 @@ int main(int argc, char **argv)
                 ea->usable && eb->usable &&
                 strcmp(ea->camera, eb->camera) &&
                 mdq_he_cam_to_cam(ea->dq, eb->dq, c2c) == MDQ_OK)
-                snprintf(c2c_name, sizeof c2c_name, "%s->%s", ea->camera, eb->camera);
+                snprintf(c2c_name, sizeof c2c_name, "%.*s->%.*s", MDQD_STRING_MAX - 1, ea->camera,
+                         MDQD_STRING_MAX - 1, eb->camera);
         }
     if (fmt == JSON) fputs("{\n  \"calibrations\": [\n", stdout);
     if (fmt == YAML) fputs("calibrations:\n", stdout);

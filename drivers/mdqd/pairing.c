@@ -171,8 +171,10 @@ void mdqd_queue_image(mdqd *d, mdqd_image *img)
         /* every image's orientation feeds the estimate (camera clock) until it is locked:
            five consecutive estimates within 1 ms (then no PnP for images nobody needs) */
         /* angular speed needs only the rotation: the closed-form pose, not the refined one */
+        /* a target_pose_t image carries its pose: its rotation is the camera's stream */
         double rough[8];
-        if (board_pose(d, img, 0, rough) == 0) {
+        if (img->has_pose) memcpy(rough, img->target, sizeof rough);
+        if (img->has_pose || board_pose(d, img, 0, rough) == 0) {
             push_hist(&d->hist_cam[img->camera], img->image_utime, rough);
             if (++d->images_since_estimate >= 30) maybe_estimate_offset(d);
         }
