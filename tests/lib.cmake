@@ -2,6 +2,7 @@
 mdq_c_test(test_dq test_dq.c)
 mdq_c_test(test_eig test_eig.c)
 mdq_c_test(test_fs100 test_fs100.c)
+mdq_c_test(test_pair test_pair.c)
 
 # Cross-check of the Jacobi kernels against Eigen.
 add_executable(test_eig_eigen test_eig_eigen.cpp)
