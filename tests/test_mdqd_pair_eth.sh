@@ -4,10 +4,10 @@
 #    (camera pose inverted to T_cam_target, mm) replayed through mdqd in interpolate mode with
 #    --clock-offset auto: the offset is estimated from target_pose_t (no image is left as
 #    no_clock), within 5 ms of the -12..-20 ms of angular-speed correlation;
-#  - mdq-calibrate --robot/--camera --invert-cam on the CSVs gives an X close to mdqd's.
-#    NOT the issue's 0.05 deg / 0.5 mm yet: mdqd locks its offset on the first ~10 s of data
-#    and drops the images before it (no_clock), the offline tool uses all of both streams;
-#    the bound asserted here (0.3 deg / 2.5 mm) is what the two agree to today (printed).
+#  - mdq-calibrate --robot/--camera --invert-cam on the CSVs gives an X close to mdqd's
+#    (0.3 deg / 2.5 mm: mdqd drops the images before its offset locks as no_clock, the
+#    offline tool uses all of both streams and its own offset), and on the same images with
+#    mdqd's offset within 0.05 deg / 0.5 mm (the same engine).
 #   usage: test_mdqd_pair_eth.sh MAKE_POSE_LOG MDQD MDQ_CALIBRATE SRC_DIR
 MPL=$1 MDQD=$2 CAL=$3 SRC=$4
 D="$SRC/tests/data/ethz_robot_arm_real"
@@ -74,5 +74,23 @@ if nc > 0.2 * ncam: bad.append(f"no_clock {nc} of {ncam}")
 if bad: sys.exit("FAIL: " + "; ".join(bad))
 PY
 rc=$?
+# the same engine on the same data: the camera rows mdqd used (it drops the images before its
+# clock offset is locked as no_clock: the first ones) with mdqd's offset -> within
+# 0.05 deg / 0.5 mm of mdqd's X
+NC=$(sed -n 's/.*no_clock \([0-9]*\).*/\1/p' "$W/mdqd.err" | head -1); NC=${NC:-0}
+OFF=$(python3 -c "import json,sys; m=json.load(open(sys.argv[1])); m=m[0] if isinstance(m,list) else m; print(m['clock_offset_us'])" "$W/mdqd.json")
+{ head -1 "$W/cam.csv"; tail -n +$((NC + 2)) "$W/cam.csv"; } > "$W/cam_same.csv"
+"$CAL" --setup eye-in-hand --invert-cam --robot "$W/robot.csv" --camera "$W/cam_same.csv" \
+    --clock-offset "$OFF" > "$W/same.json" 2> /dev/null || { echo "FAIL: mdq-calibrate (same rows)"; rc=1; }
+python3 - "$W/mdqd.json" "$W/same.json" <<'PY' || rc=1
+import json, math, sys
+m = json.load(open(sys.argv[1])); o = json.load(open(sys.argv[2]))
+m = m[0] if isinstance(m, list) else m
+qa, qb = m["rotation_quaternion"], o["rotation_quaternion"]
+ang = 2 * math.degrees(math.acos(min(1.0, abs(sum(a * b for a, b in zip(qa, qb))))))
+dt = math.dist(m["translation_mm"], o["translation_mm"])
+print(f"mdqd vs offline on the same {o['samples']} images and offset: {ang:.4f} deg, {dt:.3f} mm")
+sys.exit(0 if ang <= 0.05 and dt <= 0.5 else "FAIL: not within 0.05 deg / 0.5 mm")
+PY
 [ $rc -eq 0 ] && echo "test_mdqd_pair_eth: ok"
 exit $rc
