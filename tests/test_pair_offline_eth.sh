@@ -51,6 +51,10 @@ head -50 "$W/robot.csv" > "$W/short.csv"
 "$CAL" --setup eye-in-hand --invert-cam --robot "$W/short.csv" --camera "$W/cam.csv" \
     --clock-offset 0 > "$W/o" 2> "$W/e"; rc=$?
 [ $rc -eq 1 ] && grep -q "camera rows paired" "$W/e" || bad "short robot stream: exit $rc: $(cat "$W/e")"
+# settle on a robot that never stops: refused, the reason counts the moving images
+"$CAL" --setup eye-in-hand --invert-cam --robot "$W/robot.csv" --camera "$W/cam.csv" \
+    --pairing settle > "$W/o" 2> "$W/e"; rc=$?
+[ $rc -eq 1 ] && grep -q "moving" "$W/e" || bad "settle on a moving robot: exit $rc: $(cat "$W/e")"
 # join-csv on the same streams: nearest equal stamp pairs almost nothing -> non-zero
 python3 "$SRC/scripts/join-csv" "$W/robot.csv" "$W/cam.csv" -o "$W/j.csv" 2> /dev/null \
     && bad "join-csv on the ETH streams exited 0"
