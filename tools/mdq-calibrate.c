@@ -368,6 +368,10 @@ static int store_add(store *st, const options *o, const double E[8], const doubl
 
 
 
+/* --method mdq keeps its memory flat: the convention diagnosis sees the first DIAG_CAP
+   samples only. */
+#define DIAG_CAP 2048
+
 /* ---------------------------------------------- offline pairing (--robot / --camera) ---- */
 
 /* One recorded stream: stamp_us and one pose per row (mm, conventions applied). */
@@ -523,7 +527,7 @@ typedef struct {
 /* Pairs the camera stream with the robot stream through lib/pair.c (the engine mdqd uses)
    and feeds the samples into st / sto (line = the camera CSV line). NULL or the reason. */
 static const char *pair_offline(const options *o, const stream *rs, const stream *cs,
-                                mdq_he_state *st, store *sto, long **lines, pairing_info *pi,
+                                mdq_he_state *st, store *sto, pairing_info *pi,
                                 char *why, size_t n)
 {
     memset(pi, 0, sizeof *pi);
@@ -558,8 +562,7 @@ static const char *pair_offline(const options *o, const stream *rs, const stream
     }
     mdq_pair_ring ring = {NULL, 0, 0};
     mdq_pair_pose *store_p = malloc((size_t)(rs->n + 1) * sizeof *store_p);
-    *lines = malloc((size_t)(cs->n + 1) * sizeof **lines);
-    if (!store_p || !*lines || mdq_pair_ring_init(&ring, store_p, (int)rs->n + 1) != MDQ_OK) {
+    if (!store_p || mdq_pair_ring_init(&ring, store_p, (int)rs->n + 1) != MDQ_OK) {
         free(store_p);
         return "out of memory";
     }
@@ -601,8 +604,10 @@ static const char *pair_offline(const options *o, const stream *rs, const stream
         }
         mdq_status s = mdq_he_add_sample(st, E, cs->x[i]);
         if (s != MDQ_OK) continue; /* refused by libmdq: not a pair */
-        if (store_add(sto, o, E, cs->x[i], cs->line[i], why, n) != 0) err = why;
-        (*lines)[pi->paired++] = cs->line[i];
+        if ((o->refined || sto->buf.n < DIAG_CAP) &&
+            store_add(sto, o, E, cs->x[i], cs->line[i], why, n) != 0)
+            err = why;
+        pi->paired++;
     }
     free(store_p);
     if (!err && 2 * pi->paired < pi->camera_rows) {
@@ -615,9 +620,6 @@ static const char *pair_offline(const options *o, const stream *rs, const stream
     return err;
 }
 
-/* --method mdq keeps its memory flat: the convention diagnosis sees the first DIAG_CAP
-   samples only. */
-#define DIAG_CAP 2048
 
 int main(int argc, char **argv)
 {
@@ -630,7 +632,6 @@ int main(int argc, char **argv)
     if (!in && !o.robot) return fail(file, 0, "cannot open: %s", strerror(errno));
     stream rstream = {0, 0, NULL, NULL, NULL, NULL}, cstream = {0, 0, NULL, NULL, NULL, NULL};
     pairing_info pinfo;
-    long *plines = NULL;
 
     mdq_csv_reader r;
     mdq_he_state st;
@@ -647,7 +648,7 @@ int main(int argc, char **argv)
             file = o.robot;
         else if (!(err = read_stream(o.camera, "cam", &o, &cstream, &err_line, why, sizeof why))) {
             err_line = 0;
-            err = pair_offline(&o, &rstream, &cstream, &st, &sto, &plines, &pinfo, why,
+            err = pair_offline(&o, &rstream, &cstream, &st, &sto, &pinfo, why,
                                sizeof why);
         }
         if (!err) {
@@ -753,7 +754,6 @@ done:
     if (in && in != stdin) fclose(in);
     stream_free(&rstream);
     stream_free(&cstream);
-    free(plines);
     free(j);
     free(detail);
     free(sto.storage);
