@@ -618,7 +618,16 @@ static void daemon_journal_empty_truncated(void **state)
     assert_int_equal(mdqd_journal_open(f->d, dir, err, sizeof err), 0);
     assert_int_equal(f->d->journal_samples, 0);
     assert_int_equal(stat(path, &st), 0);
-    assert_int_equal(st.st_size, 0);
+    /* the garbage is gone: what is left is at most the new session's head record */
+    {
+        char head[20] = {0};
+        FILE *g = fopen(path, "rb");
+        assert_non_null(g);
+        size_t got = fread(head, 1, sizeof head, g);
+        fclose(g);
+        assert_true(got == 0 || memcmp(head, "not a journal at all", 20) != 0);
+        assert_true(st.st_size < 256);
+    }
     destroy(f);
     (void)want;
     unlink(path);
