@@ -818,6 +818,10 @@ mdq_status mdq_pair_ring_insert(mdq_pair_ring *r, int64_t t_us, const double dq[
 /* Interpolation between a (u = 0) and b (u = 1): rotation slerp (shorter arc), translation
    linear; dest may alias a or b. MDQ_E_NULL, MDQ_E_NONFINITE. */
 mdq_status mdq_pair_interp(const double a[8], const double b[8], double u, double dest[8]);
+/* How far apart two poses are: |t_a - t_b| (caller's unit) and the rotation angle between
+   them in [0, pi] (either quaternion sign). Either output may be NULL. */
+mdq_status mdq_pair_pose_distance(const double a[8], const double b[8], double *translation,
+                                  double *rotation_rad);
 /* Pose at t: the held pose at exactly t, else interpolated between the bracketing poses.
    *result MDQ_PAIR_OK (dest set), MDQ_PAIR_NO_ROBOT, MDQ_PAIR_GAP. MDQ_E_NULL. */
 mdq_status mdq_pair_at(const mdq_pair_ring *r, int64_t t_us, int64_t max_gap_us, double dest[8],

@@ -31,6 +31,18 @@ static double dist3(const double a[3], const double b[3])
     return sqrt(dx * dx + dy * dy + dz * dz);
 }
 
+mdq_status mdq_pair_pose_distance(const double a[8], const double b[8], double *translation,
+                                  double *rotation_rad)
+{
+    double ta[3], tb[3];
+    if (!a || !b) return MDQ_E_NULL;
+    translation_of(a, ta);
+    translation_of(b, tb);
+    if (translation) *translation = dist3(ta, tb);
+    if (rotation_rad) *rotation_rad = angle_between(a, b);
+    return MDQ_OK;
+}
+
 mdq_status mdq_pair_interp(const double a[8], const double b[8], double u, double dest[8])
 {
     if (!a || !b || !dest) return MDQ_E_NULL;

@@ -6,6 +6,7 @@
 
 #include <math.h>
 #include <stdint.h>
+#include <string.h>
 
 #include "mdq.h"
 
@@ -74,6 +75,50 @@ static void camera_of(mdq_setup setup, const double X[8], const double Y[8],
         mul(xi, ei, t);
     }
     mul(t, Y, C);
+}
+
+/* C <- C (Exp(n_r), 0), then t <- t + n_t: per-axis Gaussian noise sr (rad), st (unit). */
+static inline void add_noise(double C[8], double sr, double st)
+{
+    double w[3] = {sr * gauss(), sr * gauss(), sr * gauss()}, z[3] = {0, 0, 0}, n[8], y[8];
+    double th = sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]), q[4], t[3];
+    if (th > 0.0) {
+        pose(w, th, z, n);
+        mul(C, n, y);
+    } else {
+        memcpy(y, C, sizeof y);
+    }
+    mdq_dq_rotation(y, q);
+    mdq_dq_translation(y, t);
+    for (int k = 0; k < 3; k++) t[k] += st * gauss();
+    assert_int_equal(mdq_dq_from_qt(q, t, C), MDQ_OK);
+}
+
+/* Gross corruption: rotate by `ang` about a random axis and shift by `dist`. */
+static inline void corrupt(double C[8], double ang, double dist)
+{
+    double a[3], d[3], z[3] = {0, 0, 0}, n[8], y[8], q[4], t[3];
+    rand_axis(a);
+    rand_axis(d);
+    pose(a, ang, z, n);
+    mul(C, n, y);
+    mdq_dq_rotation(y, q);
+    mdq_dq_translation(y, t);
+    for (int k = 0; k < 3; k++) t[k] += dist * d[k];
+    assert_int_equal(mdq_dq_from_qt(q, t, C), MDQ_OK);
+}
+
+/* Rotation (rad, angle of a^-1 b) and translation (|t_b - t_a|) error between two poses. */
+static inline void pose_error(const double a[8], const double b[8], double *rot, double *trans)
+{
+    double ai[8], d[8], ta[3], tb[3];
+    inv(a, ai);
+    mul(ai, b, d);
+    assert_int_equal(mdq_dq_rotation_angle(d, rot), MDQ_OK);
+    mdq_dq_translation(a, ta);
+    mdq_dq_translation(b, tb);
+    *trans = sqrt((ta[0] - tb[0]) * (ta[0] - tb[0]) + (ta[1] - tb[1]) * (ta[1] - tb[1]) +
+                  (ta[2] - tb[2]) * (ta[2] - tb[2]));
 }
 
 #endif /* MDQ_TEST_SYNTH_H */

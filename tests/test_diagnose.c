@@ -225,36 +225,6 @@ static int setup_real(void **state)
     return 0;
 }
 
-/* Synthetic scenes (camera noise C <- C Exp(n_r), t += n_t, as in test_refine.c). */
-static void add_noise(double C[8], double sr, double st)
-{
-    double w[3] = {sr * gauss(), sr * gauss(), sr * gauss()}, z[3] = {0, 0, 0}, n[8], y[8];
-    double th = sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]), q[4], t[3];
-    if (th > 0.0) {
-        pose(w, th, z, n);
-        mul(C, n, y);
-    } else {
-        memcpy(y, C, sizeof y);
-    }
-    mdq_dq_rotation(y, q);
-    mdq_dq_translation(y, t);
-    for (int k = 0; k < 3; k++) t[k] += st * gauss();
-    assert_int_equal(mdq_dq_from_qt(q, t, C), MDQ_OK);
-}
-
-static void corrupt(double C[8], double ang, double dist)
-{
-    double a[3], d[3], z[3] = {0, 0, 0}, n[8], y[8], q[4], t[3];
-    rand_axis(a);
-    rand_axis(d);
-    pose(a, ang, z, n);
-    mul(C, n, y);
-    mdq_dq_rotation(y, q);
-    mdq_dq_translation(y, t);
-    for (int k = 0; k < 3; k++) t[k] += dist * d[k];
-    assert_int_equal(mdq_dq_from_qt(q, t, C), MDQ_OK);
-}
-
 /* Stations: rotations uniform in [0, spread] about random axes, translations in +-800 mm;
    camera noise sr (rad) and 100 mm per rad; `outliers` of them corrupted (<= 0.17 rad,
    <= 50 mm). mm throughout. */

@@ -17,18 +17,6 @@
 
 #define DEG (M_PI / 180.0)
 
-static void pose_error(const double a[8], const double b[8], double *rot, double *trans)
-{
-    double ai[8], d[8], ta[3], tb[3];
-    inv(a, ai);
-    mul(ai, b, d);
-    assert_int_equal(mdq_dq_rotation_angle(d, rot), MDQ_OK);
-    mdq_dq_translation(a, ta);
-    mdq_dq_translation(b, tb);
-    *trans = sqrt((ta[0] - tb[0]) * (ta[0] - tb[0]) + (ta[1] - tb[1]) * (ta[1] - tb[1]) +
-                  (ta[2] - tb[2]) * (ta[2] - tb[2]));
-}
-
 static void flip(double x[8])
 {
     for (int i = 0; i < 8; i++) x[i] = -x[i];
@@ -51,7 +39,7 @@ static void station(int k, const double q0[4], double off, double spread, double
 }
 
 /* Camera noise in the camera pose's own frame: rotation sr rad, translation st per axis. */
-static void add_noise(double C[8], double sr, double st)
+static void add_body_noise(double C[8], double sr, double st)
 {
     if (!(sr > 0.0)) return;
     double w[3] = {sr * gauss(), sr * gauss(), sr * gauss()}, t[3], n[8], out[8];
@@ -118,7 +106,7 @@ static void trial(const config *c, int random_order, tally *t)
         double off = c->off_lo + (c->off_hi - c->off_lo) * urand();
         station(order[c->stations[i] - '0'], q0, off, c->spread, E[i]);
         camera_of(c->setup, X, Y, E[i], C[i]);
-        add_noise(C[i], c->noise, 100.0 * c->noise);
+        add_body_noise(C[i], c->noise, 100.0 * c->noise);
         if (urand() < 0.5) flip(C[i]);
         if (!c->motions) assert_int_equal(mdq_he_add_sample(&s, E[i], C[i]), MDQ_OK);
     }

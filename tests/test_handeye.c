@@ -15,19 +15,6 @@
 
 /* ------------------------------------------------------------ fixtures -- */
 
-/* Rotation (rad) and translation error between two poses. */
-static void pose_error(const double a[8], const double b[8], double *rot, double *trans)
-{
-    double ai[8], d[8], ta[3], tb[3];
-    inv(a, ai);
-    mul(ai, b, d);
-    assert_int_equal(mdq_dq_rotation_angle(d, rot), MDQ_OK);
-    mdq_dq_translation(a, ta);
-    mdq_dq_translation(b, tb);
-    *trans = sqrt((ta[0] - tb[0]) * (ta[0] - tb[0]) + (ta[1] - tb[1]) * (ta[1] - tb[1]) +
-                  (ta[2] - tb[2]) * (ta[2] - tb[2]));
-}
-
 static void scale_translation(double x[8], double s)
 {
     for (int i = 4; i < 8; i++) x[i] *= s;

@@ -25,26 +25,9 @@ enum { CAP = 64 };
 static mdq_refine_sample storage[CAP];
 static mdq_refine_detail detail[CAP];
 
-/* C <- C (Exp(n_r), 0), then t <- t + n_t: per-axis Gaussian noise sr (rad), st (unit). */
-static void add_noise(double C[8], double sr, double st)
-{
-    double w[3] = {sr * gauss(), sr * gauss(), sr * gauss()}, z[3] = {0, 0, 0}, n[8], y[8];
-    double th = sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]), q[4], t[3];
-    if (th > 0.0) {
-        pose(w, th, z, n);
-        mul(C, n, y);
-    } else {
-        memcpy(y, C, sizeof y);
-    }
-    mdq_dq_rotation(y, q);
-    mdq_dq_translation(y, t);
-    for (int k = 0; k < 3; k++) t[k] += st * gauss();
-    assert_int_equal(mdq_dq_from_qt(q, t, C), MDQ_OK);
-}
-
 /* Gross corruption of a camera pose: rotation vector and translation offset uniform per
    axis in [-ang, ang] (rad) and [-dist, dist]. */
-static void corrupt(double C[8], double ang, double dist)
+static void corrupt_uniform(double C[8], double ang, double dist)
 {
     double w[3] = {ang * srand1(), ang * srand1(), ang * srand1()}, z[3] = {0, 0, 0};
     double n[8], y[8], q[4], t[3], th = sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
@@ -54,19 +37,6 @@ static void corrupt(double C[8], double ang, double dist)
     mdq_dq_translation(y, t);
     for (int k = 0; k < 3; k++) t[k] += dist * srand1();
     assert_int_equal(mdq_dq_from_qt(q, t, C), MDQ_OK);
-}
-
-/* err = rotation angle of a^-1 b (rad) and |t_b - t_a|. */
-static void pose_error(const double a[8], const double b[8], double *rot, double *trans)
-{
-    double ai[8], d[8], ta[3], tb[3];
-    inv(a, ai);
-    mul(ai, b, d);
-    assert_int_equal(mdq_dq_rotation_angle(d, rot), MDQ_OK);
-    mdq_dq_translation(a, ta);
-    mdq_dq_translation(b, tb);
-    *trans = sqrt((ta[0] - tb[0]) * (ta[0] - tb[0]) + (ta[1] - tb[1]) * (ta[1] - tb[1]) +
-                  (ta[2] - tb[2]) * (ta[2] - tb[2]));
 }
 
 /* A cell as in the benchmark (bench/bench.cpp): X, Y random rotations with translations
@@ -204,7 +174,7 @@ static void mask_trials(int n, int nbad, int trials)
             int i = (int)(n * urand());
             if (bad[i]) continue;
             bad[i] = 1;
-            corrupt(C[i], 0.17, 50.0);
+            corrupt_uniform(C[i], 0.17, 50.0);
             m++;
         }
         assert_int_equal(solve(setup, n, E, C, NULL, NULL, &res), MDQ_OK);
@@ -296,7 +266,7 @@ static void test_keep_every_sample_is_plain_ml(void **s)
             assert_true(fabs(res.sigma_translation / dflt.sigma_translation - 1.0) < 1e-3);
             assert_true(fabs(res.noise_translation / dflt.noise_translation - 1.0) < 1e-3);
         } else {                                /* 5 corrupted: the default rejects them */
-            for (int i = 0; i < N; i += 5) corrupt(C[i], 0.17, 50.0);
+            for (int i = 0; i < N; i += 5) corrupt_uniform(C[i], 0.17, 50.0);
             assert_int_equal(solve(setup, N, E, C, NULL, NULL, &dflt), MDQ_OK);
             assert_true(dflt.n_outliers >= 3);
             assert_int_equal(solve(setup, N, E, C, NULL, &keep, &res), MDQ_OK);

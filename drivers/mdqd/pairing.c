@@ -14,24 +14,6 @@ static double qdot(const double a[4], const double b[4])
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3];
 }
 
-static double rot_angle_between(const double a[4], const double b[4])
-{
-    double c = fabs(qdot(a, b));
-    if (c > 1.0) c = 1.0;
-    return 2.0 * acos(c);
-}
-
-static void translation_of(const double x[8], double t[3])
-{
-    if (mdq_dq_translation(x, t) != MDQ_OK) t[0] = t[1] = t[2] = NAN;
-}
-
-static double dist3(const double a[3], const double b[3])
-{
-    double dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
-    return sqrt(dx * dx + dy * dy + dz * dz);
-}
-
 void mdqd_dq_interp(const double a[8], const double b[8], double u, double dest[8])
 {
     if (mdq_pair_interp(a, b, u, dest) != MDQ_OK) memcpy(dest, a, 8 * sizeof(double));
@@ -221,7 +203,7 @@ static void commit_station(mdqd *d, int k)
 static void station_add(mdqd_calib *c, const mdqd_image *im)
 {
     double q[4] = {im->target[0], im->target[1], im->target[2], im->target[3]}, t[3];
-    translation_of(im->target, t);
+    if (mdq_dq_translation(im->target, t) != MDQ_OK) t[0] = t[1] = t[2] = NAN;
     if (c->nimg == 0) {
         memcpy(c->first_q, q, sizeof q);
         memset(c->sum_q, 0, sizeof c->sum_q);
@@ -250,11 +232,9 @@ static void settle_one(mdqd *d, int k, mdqd_image *im)
     }
     int same = 0;
     if (c->station != 0) {
-        double a[3], b[3];
-        translation_of(robot, a);
-        translation_of(c->station_robot, b);
-        same = dist3(a, b) <= 2 * d->cfg.settle_mm &&
-               rot_angle_between(robot, c->station_robot) <= 2 * d->cfg.settle_deg * DEG;
+        double dt = HUGE_VAL, da = HUGE_VAL;
+        mdq_pair_pose_distance(robot, c->station_robot, &dt, &da);
+        same = dt <= 2 * d->cfg.settle_mm && da <= 2 * d->cfg.settle_deg * DEG;
     }
     if (same && c->station == 2) {
         mdqd_reject(d, MDQD_R_STATION_DONE);
