@@ -793,21 +793,29 @@ static void observe(const mdq_he_state *st, mdq_he_result *res, double S[9])
     eig3_values(S, e);
     for (int k = 0; k < 3; k++) res->rotation_spread_rad[k] = e[k] > 0.0 ? sqrt(e[k]) : 0.0;
     res->max_relative_rotation_rad = mx;
-    res->observability = MDQ_REFINE_OBSERVABLE;
-    res->message = "observable";
-    if (!(e[2] > NO_ROTATION) || e[1] <= DEGEN_REL * e[2]) {
-        res->observability = MDQ_REFINE_DEGENERATE;
-        res->message = e[2] > NO_ROTATION
+    mdq_observability_classify(e, mx, NO_ROTATION, &res->observability, &res->message);
+}
+
+mdq_status mdq_observability_classify(const double s[3], double max_rel, double no_rotation,
+                                      mdq_refine_observability *obs, const char **message)
+{
+    if (!s || !obs || !message) return MDQ_E_NULL;
+    *obs = MDQ_REFINE_OBSERVABLE;
+    *message = "observable";
+    if (!(s[2] > no_rotation) || s[1] <= DEGEN_REL * s[2]) {
+        *obs = MDQ_REFINE_DEGENERATE;
+        *message = s[2] > no_rotation
             ? "degenerate: every rotation is about one axis; rotate about suggested_axis"
             : "degenerate: the robot never rotates; rotate about two different axes";
-    } else if (mx < MDQ_REFINE_WEAK_ANGLE) {
-        res->observability = MDQ_REFINE_WEAK;
-        res->message = "weak: every relative rotation is under 10 degrees; rotate further, "
-                       "e.g. about suggested_axis";
-    } else if (res->rotation_spread_rad[1] < MDQ_REFINE_WEAK_SPREAD) {
-        res->observability = MDQ_REFINE_WEAK;
-        res->message = "weak: rotation axes are nearly parallel; rotate about suggested_axis";
+    } else if (max_rel < MDQ_REFINE_WEAK_ANGLE) {
+        *obs = MDQ_REFINE_WEAK;
+        *message = "weak: every relative rotation is under 10 degrees; rotate further, "
+                   "e.g. about suggested_axis";
+    } else if (sqrt(s[1] > 0.0 ? s[1] : 0.0) < MDQ_REFINE_WEAK_SPREAD) {
+        *obs = MDQ_REFINE_WEAK;
+        *message = "weak: rotation axes are nearly parallel; rotate about suggested_axis";
     }
+    return MDQ_OK;
 }
 
 /* suggested_axis = the least-excited direction of S (only computed when needed). */

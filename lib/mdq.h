@@ -320,6 +320,16 @@ typedef enum {
     MDQ_REFINE_DEGENERATE = 2   /* X not observable: no result */
 } mdq_refine_observability;
 
+/* The one verdict both use. s: eigenvalues s0 <= s1 <= s2 of the robot-frame rotation
+   scatter (rad^2; sqrt(s1) is rotation_spread_rad[1]); max_rel: the largest relative
+   rotation (rad); no_rotation: s2 at or below it means the robot never rotates.
+     DEGENERATE  s2 <= no_rotation, or s1 <= 1e-12 s2 (every rotation about one axis)
+     WEAK        max_rel < MDQ_REFINE_WEAK_ANGLE, or sqrt(s1) < MDQ_REFINE_WEAK_SPREAD
+     OBSERVABLE  otherwise.
+   *message: the matching static English sentence. Errors: MDQ_E_NULL. */
+mdq_status mdq_observability_classify(const double s[3], double max_rel, double no_rotation,
+                                      mdq_refine_observability *obs, const char **message);
+
 /* Sign choices at solve time (issue 10): a near-180-degree input whose sign the accumulator
    could not decide is chosen at solve time by the fit of the WHOLE 8-row system, every
    combination of the undecided choices compared. The misfit of a combination is

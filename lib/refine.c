@@ -5,7 +5,6 @@
 #include <string.h>
 
 #define CHI2_3_MEDIAN 2.3659738843753377 /* median of chi-square, 3 dof */
-#define DEGEN_REL     1e-12              /* s1 <= DEGEN_REL s2: one rotation axis */
 #define NP            12                 /* parameters: phi_x, rho_x, phi_y, rho_y */
 
 typedef struct {
@@ -494,22 +493,8 @@ static mdq_status observe(const mdq_refine_buffer *b, mdq_refine_result *res, do
     }
     double mx = 2.0 * acos(mn > 1.0 ? 1.0 : mn);   /* angle = 2 acos |q_i . q_j| */
     res->max_relative_rotation_rad = mx;
-    res->observability = MDQ_REFINE_OBSERVABLE;
-    res->message = "observable";
     memset(res->suggested_axis, 0, sizeof res->suggested_axis);
-    if (!(e[2] > 0.0) || e[1] <= DEGEN_REL * e[2]) {
-        res->observability = MDQ_REFINE_DEGENERATE;
-        res->message = e[2] > 0.0
-            ? "degenerate: every rotation is about one axis; rotate about suggested_axis"
-            : "degenerate: the robot never rotates; rotate about two different axes";
-    } else if (mx < MDQ_REFINE_WEAK_ANGLE) {
-        res->observability = MDQ_REFINE_WEAK;
-        res->message = "weak: every relative rotation is under 10 degrees; rotate further, "
-                       "e.g. about suggested_axis";
-    } else if (res->rotation_spread_rad[1] < MDQ_REFINE_WEAK_SPREAD) {
-        res->observability = MDQ_REFINE_WEAK;
-        res->message = "weak: rotation axes are nearly parallel; rotate about suggested_axis";
-    }
+    mdq_observability_classify(e, mx, 0.0, &res->observability, &res->message);
     for (int k = 0; k < 3; k++) axis[k] = U[3 * k];    /* least-excited direction */
     if (res->observability != MDQ_REFINE_OBSERVABLE)
         memcpy(res->suggested_axis, axis, 3 * sizeof *axis);
