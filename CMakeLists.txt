@@ -23,6 +23,7 @@ file(GLOB mdq_program_parts ${CMAKE_SOURCE_DIR}/tools/*.cmake ${CMAKE_SOURCE_DIR
 foreach(part ${mdq_program_parts})
   include(${part})
 endforeach()
+include(${CMAKE_SOURCE_DIR}/python/python.cmake)   # import mdq (libmdqpy.so)
 if(EXISTS ${CMAKE_SOURCE_DIR}/bench/CMakeLists.txt)
   add_subdirectory(bench)
 endif()

@@ -1,0 +1,19 @@
+"""mdq: dual-quaternion hand-eye calibration (libmdq) from Python.
+
+    import mdq
+    r = mdq.calibrate(T_robot_ee, T_cam_target, setup="eye-to-hand", units="m")
+    r.status, r.message          # "ok" / "weak" / ... and what to do
+    r.X.matrix()                 # X = T_robot_cam (eye-to-hand) or T_ee_cam, in mm
+    r.X.scaled(1e-3).ros()       # x y z qx qy qz qw in metres (ROS order)
+
+Conventions (lib/mdq.h): T_a_b is the pose of frame b in frame a; quaternions are
+w-first [w, x, y, z] except in DQ.ros()/from_ros (x y z qx qy qz qw); dual quaternions
+[w x y z | w' x' y' z']; results in millimetres. Everything is computed by libmdqpy.so
+(libmdq and mdq-calibrate's judge), found as described in mdq._lib.
+"""
+from ._lib import Error, lib as _cdll
+from .calibrate import CalibrationError, CalibrationWarning, Result, calibrate
+from .dq import DQ
+
+__version__ = _cdll.mdqpy_version().decode()
+__all__ = ["DQ", "calibrate", "Result", "Error", "CalibrationError", "CalibrationWarning"]

@@ -1,0 +1,384 @@
+"""Tests of the Python package (python/mdq, issue 12.6), run by ctest (tests/python.cmake).
+
+Environment (set by tests/python.cmake): PYTHONPATH = python/, MDQ_LIBRARY = the built
+libmdqpy.so, MDQ_CALIBRATE = build/bin/mdq-calibrate, MDQ_JHU_CSV, MDQ_BUILD_DIR and
+MDQ_CMAKE (for the install check).
+"""
+import json
+import math
+import os
+import subprocess
+import sys
+import tempfile
+import unittest
+import warnings
+
+import numpy as np
+
+import mdq
+
+CALIBRATE = os.environ.get("MDQ_CALIBRATE", "build/bin/mdq-calibrate")
+JHU = os.environ.get("MDQ_JHU_CSV", "examples/jhu_pairs.csv")
+RTOL = 1e-9
+ATOL = 1e-12   # for values that are exactly 0 on one side (e.g. the matrix's bottom row)
+
+
+# ------------------------------------------------------- independent maths (numpy) ----
+def rot_from_q(q):
+    """3x3 of a unit quaternion [w, x, y, z] (the textbook formula, not libmdq's)."""
+    w, x, y, z = np.asarray(q, dtype=float) / np.linalg.norm(q)
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+        [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+        [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
+
+
+def rot_from_vec(v):
+    """Rodrigues: rotation by |v| about v."""
+    v = np.asarray(v, dtype=float)
+    a = np.linalg.norm(v)
+    if a < 1e-300:
+        return np.eye(3)
+    k = v / a
+    K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+    return np.eye(3) + math.sin(a) * K + (1 - math.cos(a)) * K @ K
+
+
+def angle_between(Ra, Rb):
+    c = (np.trace(Ra.T @ Rb) - 1.0) / 2.0
+    return math.acos(max(-1.0, min(1.0, c)))
+
+
+def homog(R, t):
+    T = np.eye(4)
+    T[:3, :3], T[:3, 3] = R, t
+    return T
+
+
+def random_q(rng):
+    q = rng.normal(size=4)
+    return q / np.linalg.norm(q)
+
+
+def random_pose(rng, scale_mm=500.0):
+    return homog(rot_from_q(random_q(rng)), rng.uniform(-scale_mm, scale_mm, 3))
+
+
+def read_jhu():
+    """The CSV's rows as (line number, dict of floats), as mdq-calibrate reads them."""
+    rows, header = [], None
+    with open(JHU) as f:
+        for line_no, raw in enumerate(f, start=1):
+            s = raw.strip()
+            if not s or s.startswith("#"):
+                continue
+            cells = s.split(",")
+            if header is None:
+                header = cells
+                continue
+            rows.append((line_no, dict(zip(header, map(float, cells)))))
+    return rows
+
+
+def assert_same(tc, ref, got, path="$"):
+    """Every field of mdq-calibrate's JSON equal in the Result: strings and booleans exactly,
+    numbers within RTOL relative."""
+    if isinstance(got, np.ndarray):
+        got = got.tolist()
+    if isinstance(ref, dict):
+        tc.assertIsInstance(got, dict, path)
+        tc.assertEqual(sorted(ref), sorted(got), path + ": field names")
+        for k in ref:
+            assert_same(tc, ref[k], got[k], f"{path}.{k}")
+    elif isinstance(ref, list):
+        tc.assertIsInstance(got, list, path)
+        tc.assertEqual(len(ref), len(got), path + ": length")
+        for i, (a, b) in enumerate(zip(ref, got)):
+            assert_same(tc, a, b, f"{path}[{i}]")
+    elif isinstance(ref, bool) or ref is None or isinstance(ref, str):
+        tc.assertEqual(ref, got, path)
+    else:
+        tc.assertNotIsInstance(got, (bool, str, type(None)), path)
+        tol = RTOL * max(abs(ref), abs(got)) + ATOL
+        tc.assertLessEqual(abs(ref - got), tol, f"{path}: cli {ref!r} python {got!r}")
+
+
+# --------------------------------------------------------------------- the tests ----
+class TestAgainstCli(unittest.TestCase):
+    """mdq.calibrate gives mdq-calibrate's JSON on the real jhu pairs, field by field."""
+
+    @classmethod
+    def setUpClass(cls):
+        rows = read_jhu()
+        cls.lines = [ln for ln, _ in rows]
+        # (q, t) pairs, q w-first: the CSV's numbers exactly as mdq-calibrate reads them
+        cls.E = [([r["robot_q" + c] for c in "wxyz"], [r["robot_" + c] for c in "xyz"])
+                 for _, r in rows]
+        cls.C = [([r["cam_q" + c] for c in "wxyz"], [r["cam_" + c] for c in "xyz"])
+                 for _, r in rows]
+        # the same poses as 4x4 matrices, in metres (as a ROS user would have them)
+        cls.E44 = np.array([mdq.DQ.from_qt(q, t).matrix() for q, t in cls.E])
+        cls.C44 = np.array([mdq.DQ.from_qt(q, t).matrix() for q, t in cls.C])
+
+    def cli(self, *args):
+        p = subprocess.run([CALIBRATE, "--units", "m", "--input", JHU, *args],
+                           capture_output=True, text=True)
+        self.assertIn(p.returncode, (0, 3), p.stderr)
+        return json.loads(p.stdout), p.returncode
+
+    def check(self, cli_args, **kw):
+        ref, code = self.cli(*cli_args)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            got = mdq.calibrate(self.E, self.C, units="m", lines=self.lines, **kw)
+        assert_same(self, ref, dict(got))
+        self.assertEqual(got.exit_code, code)
+        self.assertEqual(any(issubclass(w.category, mdq.CalibrationWarning) for w in caught),
+                         code == 3)
+        return ref, got
+
+    def test_default_refined(self):
+        ref, got = self.check([])
+        self.assertEqual(got.status, "ok")
+        self.assertEqual(got["status"], got.status)
+        self.assertGreater(len(ref["samples_detail"]), 40)
+        self.assertEqual(got.transform, "T_robot_cam")
+        np.testing.assert_allclose(got.X.matrix(), np.array(ref["matrix"]), rtol=0, atol=1e-9)
+        np.testing.assert_allclose(got.X_matrix("m")[:3, 3],
+                                   np.array(ref["translation_mm"]) / 1000, rtol=1e-12)
+        self.assertIsNotNone(got.Y)
+        self.assertTrue(got.usable)
+
+    def test_closed_form(self):
+        self.check(["--method", "mdq", "--iterations", "3"], method="mdq", iterations=3)
+
+    def test_outliers_off(self):
+        ref, got = self.check(["--outliers", "off"], outliers=False)
+        self.assertEqual(got.rejected_lines, [])
+
+    def test_wrong_setup_is_inconsistent(self):
+        # the jhu data are eye-to-hand: eye-in-hand must be refused by the same judge
+        ref, got = self.check(["--setup", "eye-in-hand"], setup="eye-in-hand")
+        self.assertEqual(got.status, "inconsistent")
+        self.assertFalse(got.usable)
+
+    def test_matrices_in_metres_give_the_same_x(self):
+        got = mdq.calibrate(self.E44, self.C44, units="m")
+        ref, _ = self.cli()
+        np.testing.assert_allclose(got.dual_quaternion, ref["dual_quaternion"], rtol=1e-9,
+                                   atol=1e-9)
+        self.assertEqual(got.samples_detail[0].keys(), {"index", "rotation_rad",
+                                                        "translation_mm", "outlier"})
+        # (R, t) pairs too
+        rt = [(T[:3, :3], T[:3, 3]) for T in self.E44]
+        got2 = mdq.calibrate(rt, list(self.C44), units="m")
+        np.testing.assert_allclose(got2.dual_quaternion, got.dual_quaternion, rtol=1e-9,
+                                   atol=1e-9)
+
+
+class TestSynthetic(unittest.TestCase):
+    """Random cells with a known X: the error is within the reported sigma."""
+
+    def run_trials(self, setup, trials=12, n=15, rot_noise=2e-3, trans_noise=0.3):
+        rng = np.random.default_rng(12 if setup == "eye-to-hand" else 13)
+        z_rot, z_trans = [], []
+        for _ in range(trials):
+            X, Y = random_pose(rng), random_pose(rng, 200.0)
+            E, C = [], []
+            for _ in range(n):
+                Ei = random_pose(rng, 800.0)
+                # eye-to-hand: E Y = X C -> C = X^-1 E Y; eye-in-hand: E X C = Y
+                Ci = (np.linalg.inv(X) @ Ei @ Y if setup == "eye-to-hand"
+                      else np.linalg.inv(Ei @ X) @ Y)
+                Ci = Ci @ homog(rot_from_vec(rng.normal(0, rot_noise, 3)),
+                                rng.normal(0, trans_noise, 3))
+                E.append(Ei)
+                C.append(Ci)
+            r = mdq.calibrate(np.array(E), np.array(C), setup=setup)
+            self.assertEqual(r.status, "ok", r.message)
+            self.assertEqual(r.transform, "T_robot_cam" if setup == "eye-to-hand" else "T_ee_cam")
+            Xe = r.X.matrix()
+            e_rot = angle_between(Xe[:3, :3], X[:3, :3])
+            e_trans = np.linalg.norm(Xe[:3, 3] - X[:3, 3])
+            self.assertLess(e_rot, 4 * r.sigma_rotation_rad)
+            self.assertLess(e_trans, 4 * r.sigma_translation_mm)
+            z_rot.append((e_rot / r.sigma_rotation_rad) ** 2)
+            z_trans.append((e_trans / r.sigma_translation_mm) ** 2)
+        # sigma is the expected RMS error: (error / sigma)^2 averages ~1, not ~0 (a sigma
+        # inflated 10x would pass the 4-sigma bound above every time)
+        for z in (z_rot, z_trans):
+            self.assertGreater(np.mean(z), 0.15)
+            self.assertLess(np.mean(z), 4.0)
+
+    def test_eye_to_hand(self):
+        self.run_trials("eye-to-hand")
+
+    def test_eye_in_hand(self):
+        self.run_trials("eye-in-hand")
+
+
+class TestDQ(unittest.TestCase):
+    """Round trips 4x4 <-> DQ <-> (R, t) <-> x y z qx qy qz qw on random rotations."""
+
+    def rotations(self):
+        rng = np.random.default_rng(7)
+        qs = [random_q(rng) for _ in range(1000)]
+        # identity, tiny, half turns (w = 0) and near half turns
+        qs += [np.array([1.0, 0, 0, 0]), np.array([1.0, 1e-9, -2e-9, 0]),
+               np.array([0.0, 1, 0, 0]), np.array([0.0, 0, 0, 1]),
+               np.array([0.0, 0.6, 0, 0.8]), np.array([1e-9, 0.6, 0.8, 0])]
+        return [(q / np.linalg.norm(q), rng.uniform(-2000, 2000, 3)) for q in qs]
+
+    def test_round_trips(self):
+        for q, t in self.rotations():
+            R = rot_from_q(q)
+            T = homog(R, t)
+            d = mdq.DQ.from_matrix(T)
+            np.testing.assert_allclose(d.matrix(), T, rtol=0, atol=1e-9)
+            Rd, td = d.rt()
+            np.testing.assert_allclose(Rd, R, rtol=0, atol=1e-12)
+            np.testing.assert_allclose(td, t, rtol=0, atol=1e-9)
+            # w-first q, the same rotation (either sign)
+            self.assertGreater(abs(np.dot(d.q, q)), 1 - 1e-12)
+            d2 = mdq.DQ.from_rt(R, t)
+            self.assertTrue(d2.isclose(d, rtol=0, atol=1e-12))
+            d3 = mdq.DQ.from_qt(q, t)
+            self.assertTrue(d3.isclose(d, rtol=0, atol=1e-9))
+            # ROS order: x y z qx qy qz qw, scalar LAST
+            ros = d.ros()
+            np.testing.assert_allclose(ros[:3], t, rtol=0, atol=1e-9)
+            s = 1.0 if np.dot(ros[[6, 3, 4, 5]], q) > 0 else -1.0
+            np.testing.assert_allclose(s * ros[3:], [q[1], q[2], q[3], q[0]], rtol=0,
+                                       atol=1e-12)
+            back = mdq.DQ.from_ros(d.ros_string())
+            np.testing.assert_allclose(back.matrix(), T, rtol=0, atol=1e-9)
+            self.assertTrue(mdq.DQ(d.dq).isclose(d))
+
+    def test_product_and_inverse(self):
+        rot = self.rotations()
+        for (qa, ta), (qb, tb) in zip(rot[::2], rot[1::2]):
+            A, B = homog(rot_from_q(qa), ta), homog(rot_from_q(qb), tb)
+            a, b = mdq.DQ.from_matrix(A), mdq.DQ.from_matrix(B)
+            np.testing.assert_allclose((a * b).matrix(), A @ B, rtol=0, atol=1e-8)
+            np.testing.assert_allclose(a.inv().matrix(), np.linalg.inv(A), rtol=0, atol=1e-8)
+            np.testing.assert_allclose(a.conj().matrix(), np.linalg.inv(A), rtol=0, atol=1e-8)
+            np.testing.assert_allclose((a * a.inv()).matrix(), np.eye(4), rtol=0, atol=1e-9)
+            self.assertGreaterEqual(a.canonical().dq[0], 0.0)
+            np.testing.assert_allclose(a.scaled(1e-3).t, ta * 1e-3, rtol=1e-12, atol=1e-15)
+            self.assertAlmostEqual(a.angle, angle_between(np.eye(3), A[:3, :3]), places=9)
+
+
+class TestBadInput(unittest.TestCase):
+    """Bad input: an mdq.Error (one line) or a status, never a crash."""
+
+    def good(self, n=6):
+        rng = np.random.default_rng(3)
+        X, Y = random_pose(rng), random_pose(rng)
+        E = np.array([random_pose(rng) for _ in range(n)])
+        C = np.array([np.linalg.inv(X) @ e @ Y for e in E])
+        return E, C
+
+    def refused(self, exc, *args, **kw):
+        with self.assertRaises(exc) as cm:
+            mdq.calibrate(*args, **kw)
+        msg = str(cm.exception)
+        self.assertTrue(msg)
+        self.assertNotIn("\n", msg)
+        return cm.exception
+
+    def test_shapes(self):
+        E, C = self.good()
+        self.assertIn("(N,4,4)", str(self.refused(mdq.Error, E[:, :3, :3], C)))
+        self.assertIn("one pose", str(self.refused(mdq.Error, E[0], C[0])))
+        self.assertIn("5 poses, T_cam_target 6", str(self.refused(mdq.Error, E[:5], C)))
+        self.refused(mdq.Error, "not poses", C)
+        self.refused(mdq.Error, 42, C)
+        self.refused(mdq.Error, [[1, 2, 3]] * 6, C)
+        self.refused(mdq.Error, E, C, lines=[1, 2])
+
+    def test_values(self):
+        E, C = self.good()
+        bad = E.copy()
+        bad[2, 0, 0] = np.nan
+        e = self.refused(mdq.Error, bad, C)
+        self.assertIn("T_robot_ee[2]", str(e))
+        self.assertIn("NaN", str(e))
+        bad = C.copy()
+        bad[1, :3, :3] *= 2.0
+        self.assertIn("T_cam_target[1]", str(self.refused(mdq.Error, E, bad)))
+        bad = C.copy()
+        bad[4, 3, :] = [0, 0, 1, 1]
+        self.refused(mdq.Error, E, bad)
+        self.refused(mdq.Error, np.zeros((6, 8)), C)
+        with self.assertRaises(mdq.Error):
+            mdq.DQ([0] * 8)
+        with self.assertRaises(mdq.Error):
+            mdq.DQ.from_ros("1 2 three")
+        with self.assertRaises(mdq.Error):
+            mdq.DQ.from_ros([1, 2, 3])
+
+    def test_options(self):
+        E, C = self.good()
+        self.assertIn("eye-to-hand", str(self.refused(mdq.Error, E, C, setup="eye_to_hand")))
+        self.refused(mdq.Error, E, C, method="opencv")
+        self.refused(mdq.Error, E, C, units="inch")
+        self.refused(mdq.Error, E, C, cam_units="cm")
+        self.refused(mdq.Error, E, C, outliers="maybe")
+        self.refused(mdq.Error, E, C, outlier_threshold=0.5)
+        self.refused(mdq.Error, E, C, outlier_threshold=float("nan"))
+        self.refused(mdq.Error, E, C, iterations=-1)
+        self.refused(mdq.Error, E, C, iterations=1.5)
+        self.refused(mdq.Error, E, C, setup=None)
+
+    def test_no_transform(self):
+        E, C = self.good()
+        e = self.refused(mdq.CalibrationError, E[:2], C[:2])
+        self.assertEqual(e.status, "too-few")
+        self.assertIn("at least 3", str(e))
+        self.assertIsNone(e.result["dual_quaternion"])
+        self.assertEqual(self.refused(mdq.CalibrationError, [], []).status, "too-few")
+        # no rotation at all: nothing makes X observable
+        t = np.random.default_rng(5).uniform(-300, 300, (6, 3))
+        E0 = np.array([homog(np.eye(3), ti) for ti in t])
+        e = self.refused(mdq.CalibrationError, E0, E0)
+        self.assertEqual(e.status, "degenerate")
+        self.assertIn("never rotates", str(e))
+
+    def test_library_missing(self):
+        env = dict(os.environ, MDQ_LIBRARY="/nonexistent/libmdqpy.so")
+        p = subprocess.run([sys.executable, "-c", "import mdq"], env=env, capture_output=True,
+                           text=True)
+        self.assertNotEqual(p.returncode, 0)
+        self.assertIn("ImportError: mdq: libmdqpy.so not found", p.stderr)
+
+
+class TestInstall(unittest.TestCase):
+    """cmake --install --component python: the package finds its library beside it."""
+
+    def test_install_component(self):
+        build, cmake = os.environ.get("MDQ_BUILD_DIR"), os.environ.get("MDQ_CMAKE")
+        if not build or not cmake:
+            self.skipTest("MDQ_BUILD_DIR / MDQ_CMAKE not set (run through ctest)")
+        with tempfile.TemporaryDirectory() as prefix:
+            p = subprocess.run([cmake, "--install", build, "--component", "python", "--prefix",
+                                prefix], capture_output=True, text=True)
+            self.assertEqual(p.returncode, 0, p.stderr)
+            pkg = os.path.join(prefix, "lib", "python3", "dist-packages")
+            self.assertTrue(os.path.exists(os.path.join(pkg, "mdq", "libmdqpy.so")))
+            env = {k: v for k, v in os.environ.items() if k not in ("MDQ_LIBRARY",
+                                                                    "PYTHONPATH")}
+            env["PYTHONPATH"] = pkg
+            code = ("import mdq, numpy as np, sys; print(mdq.__file__); "
+                    "print(mdq._lib.lib._name); "
+                    "d = mdq.DQ.from_ros('1 2 3 0 0 0 1'); print(d.matrix()[0, 3])")
+            p = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                               text=True, cwd=prefix)
+            self.assertEqual(p.returncode, 0, p.stderr)
+            out = p.stdout.split("\n")
+            self.assertTrue(out[0].startswith(pkg), out)
+            self.assertEqual(out[1], os.path.join(pkg, "mdq", "libmdqpy.so"))
+            self.assertEqual(float(out[2]), 1.0)
+
+
+if __name__ == "__main__":
+    unittest.main()
