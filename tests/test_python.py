@@ -176,6 +176,25 @@ class TestAgainstCli(unittest.TestCase):
                                    atol=1e-9)
 
 
+class TestReadmeExample(unittest.TestCase):
+    """python/example_jhu.py (the README's example) runs and prints mdq-calibrate's X."""
+
+    def test_example(self):
+        here = os.path.dirname(os.path.abspath(__file__))
+        example = os.path.join(here, "..", "python", "example_jhu.py")
+        p = subprocess.run([sys.executable, "-B", example, JHU], capture_output=True,
+                           text=True)
+        self.assertEqual(p.returncode, 0, p.stderr)
+        lines = p.stdout.splitlines()
+        self.assertTrue(lines[0].startswith("ok - ok - 42 samples"), lines)
+        ros = [float(v) for v in lines[-2].split(":")[1].split()]
+        ref = json.loads(subprocess.run([CALIBRATE, "--units", "m", "--input", JHU],
+                                        capture_output=True, text=True).stdout)
+        np.testing.assert_allclose(ros[:3], np.array(ref["translation_mm"]) / 1000, atol=1e-6)
+        q = ref["rotation_quaternion"]
+        np.testing.assert_allclose(ros[3:], [q[1], q[2], q[3], q[0]], atol=1e-6)
+
+
 class TestSynthetic(unittest.TestCase):
     """Random cells with a known X: the error is within the reported sigma."""
 

@@ -12,8 +12,12 @@ w-first [w, x, y, z] except in DQ.ros()/from_ros (x y z qx qy qz qw); dual quate
 (libmdq and mdq-calibrate's judge), found as described in mdq._lib.
 """
 from ._lib import Error, lib as _cdll
-from .calibrate import CalibrationError, CalibrationWarning, Result, calibrate
-from .dq import DQ
+from ._calibrate import CalibrationError, CalibrationWarning, Result, calibrate
+from ._dq import DQ
+
+for _c in (DQ, Result, Error, CalibrationError, CalibrationWarning):
+    _c.__module__ = "mdq"   # tracebacks and reprs say mdq.Error, not mdq._lib.Error
+del _c
 
 __version__ = _cdll.mdqpy_version().decode()
 __all__ = ["DQ", "calibrate", "Result", "Error", "CalibrationError", "CalibrationWarning"]

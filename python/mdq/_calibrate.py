@@ -12,7 +12,7 @@ import warnings
 import numpy as np
 
 from ._lib import Error, lib, ptr
-from .dq import DQ
+from ._dq import DQ
 
 # JSON fields that are arrays of numbers (returned as numpy arrays).
 _ARRAY_FIELDS = frozenset([
