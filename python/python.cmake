@@ -16,7 +16,9 @@ add_library(mdqpy SHARED ${MDQPY_DIR}/mdqpy.c
 target_include_directories(mdqpy PRIVATE ${MDQPY_DIR} ${CMAKE_SOURCE_DIR}/lib
                            ${CMAKE_SOURCE_DIR}/drivers/result)
 target_link_libraries(mdqpy PRIVATE m)
-target_compile_definitions(mdqpy PRIVATE _POSIX_C_SOURCE=200809L)   # open_memstream
+# open_memstream; on mdqpy.c alone, so lib/ and drivers/ compile here as they do in their own
+# targets (scripts/lint may pick either entry of the compile database)
+set_source_files_properties(${MDQPY_DIR}/mdqpy.c PROPERTIES COMPILE_DEFINITIONS _POSIX_C_SOURCE=200809L)
 target_compile_options(mdqpy PRIVATE -pedantic -Wall -Wextra -Werror)
 # a private object of the package (loaded by path, never linked against): no SONAME version
 set_target_properties(mdqpy PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF

@@ -175,6 +175,18 @@ class TestAgainstCli(unittest.TestCase):
         np.testing.assert_allclose(got2.dual_quaternion, got.dual_quaternion, rtol=1e-9,
                                    atol=1e-9)
 
+    def test_inverted_inputs(self):
+        # poses given the other way round (T_ee_robot, T_target_cam) with invert_* flags:
+        # the same X, and the JSON says what was inverted
+        ref = mdq.calibrate(self.E44, self.C44, units="m")
+        inv = np.linalg.inv
+        got = mdq.calibrate([inv(T) for T in self.E44], [inv(T) for T in self.C44], units="m",
+                            invert_robot=True, invert_cam=True)
+        self.assertTrue(got.invert_robot and got.invert_cam)
+        self.assertEqual(got.status, ref.status)
+        np.testing.assert_allclose(got.dual_quaternion, ref.dual_quaternion, rtol=1e-7,
+                                   atol=1e-7)
+
 
 class TestReadmeExample(unittest.TestCase):
     """python/example_jhu.py (the README's example) runs and prints mdq-calibrate's X."""
