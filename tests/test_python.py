@@ -147,6 +147,8 @@ class TestAgainstCli(unittest.TestCase):
         np.testing.assert_allclose(got.X_matrix("m")[:3, 3],
                                    np.array(ref["translation_mm"]) / 1000, rtol=1e-12)
         self.assertIsNotNone(got.Y)
+        self.assertEqual(got.diagnosis.convention, "given")
+        self.assertEqual([d.line for d in got.samples_detail if d.outlier], got.rejected_lines)
         self.assertTrue(got.usable)
 
     def test_closed_form(self):

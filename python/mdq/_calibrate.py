@@ -35,18 +35,23 @@ class CalibrationWarning(UserWarning):
     """A result that must not be used as is: status ambiguous or inconsistent (exit 3)."""
 
 
-class Result(dict):
-    """mdq-calibrate's JSON fields, as a dict and as attributes (r["status"] == r.status).
-
-    Number arrays are numpy arrays (matrix 4x4, lengths in mm); null is None. Beyond the
-    JSON: X / Y as mdq.DQ (mm), exit_code (mdq-calibrate's: 0 ok/weak, 3 ambiguous/
-    inconsistent, 1 no transform), usable (status ok or weak), json (the raw text)."""
+class Fields(dict):
+    """A JSON object as a dict and as attributes (f["message"] == f.message)."""
 
     def __getattr__(self, name):
         try:
             return self[name]
         except KeyError:
             raise AttributeError(name) from None
+
+
+class Result(Fields):
+    """mdq-calibrate's JSON fields, as a dict and as attributes (r["status"] == r.status,
+    r.diagnosis.message, r.samples_detail[0].outlier).
+
+    Number arrays are numpy arrays (matrix 4x4, lengths in mm); null is None. Beyond the
+    JSON: X / Y as mdq.DQ (mm), exit_code (mdq-calibrate's: 0 ok/weak, 3 ambiguous/
+    inconsistent, 1 no transform), usable (status ok or weak), json (the raw text)."""
 
     @property
     def X(self):
@@ -140,7 +145,7 @@ def _poses(arg, what):
 
 
 def _parse(text):
-    raw = json.loads(text)
+    raw = json.loads(text, object_hook=Fields)
     r = Result()
     for k, v in raw.items():
         r[k] = np.array(v, dtype=np.float64) if k in _ARRAY_FIELDS and v is not None else v
