@@ -91,7 +91,7 @@ class DQ:
         """The 8 values, w-first (a copy)."""
         return self._x.copy()
 
-    def __array__(self, dtype=None):
+    def __array__(self, dtype=None, copy=None):
         return self._x.astype(dtype) if dtype else self._x.copy()
 
     @property
