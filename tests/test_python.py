@@ -377,6 +377,33 @@ class TestBadInput(unittest.TestCase):
         self.assertEqual(e.status, "degenerate")
         self.assertIn("never rotates", str(e))
 
+    def test_random_garbage(self):
+        # any scale (1e-300..1e300 mm), Inf/NaN, 0..11 poses, both setups and methods: an
+        # mdq.Error / CalibrationError or a judged result, and the process survives
+        rng = np.random.default_rng(11)
+        seen = set()
+        for _ in range(150):
+            n = int(rng.integers(0, 12))
+            scale = 10.0 ** rng.integers(-300, 300)
+            E = np.array([random_pose(rng, scale) for _ in range(n)]).reshape(n, 4, 4)
+            C = np.array([random_pose(rng, scale) for _ in range(n)]).reshape(n, 4, 4)
+            if n and rng.random() < 0.3:
+                C[rng.integers(n)][0, 3] = rng.choice([np.inf, -np.inf, np.nan, 1e308])
+            try:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore")
+                    r = mdq.calibrate(E, C, method=str(rng.choice(["refined", "mdq"])),
+                                      setup=str(rng.choice(["eye-to-hand", "eye-in-hand"])))
+                self.assertIn(r.status, ("ok", "weak", "ambiguous", "inconsistent"))
+                seen.add(r.status)
+            except mdq.CalibrationError as e:
+                self.assertIn(e.status, ("too-few", "degenerate", "failed"))
+                seen.add(e.status)
+            except mdq.Error as e:
+                self.assertNotIn("\n", str(e))
+                seen.add("error")
+        self.assertTrue({"too-few", "error", "inconsistent"} <= seen, seen)
+
     def test_library_missing(self):
         env = dict(os.environ, MDQ_LIBRARY="/nonexistent/libmdqpy.so")
         p = subprocess.run([sys.executable, "-c", "import mdq"], env=env, capture_output=True,

@@ -11,7 +11,7 @@ import warnings
 
 import numpy as np
 
-from ._lib import Error, lib, ptr
+from ._lib import Error, check, lib, ptr
 from ._dq import DQ
 
 # JSON fields that are arrays of numbers (returned as numpy arrays).
@@ -88,26 +88,34 @@ def _unit_scale(u):
 
 
 def _pose_qt(item, what):
-    """One pose -> (q w-first, t) in the caller's unit."""
+    """One pose -> (q w-first, t) in the caller's unit, checked by libmdq (Error names it)."""
     if isinstance(item, DQ):
         return item.q, item.t
+    q, x = np.empty(4), np.empty(8)
     if isinstance(item, (tuple, list)) and len(item) == 2:
-        r, t = item
-        t = np.asarray(t, dtype=np.float64)
+        r, t = (np.ascontiguousarray(np.asarray(v, dtype=np.float64)) for v in item)
         if t.shape != (3,):
             raise Error(f"{what}: translation of shape {t.shape}, expected (3,)")
-        if np.shape(r) == (4,):   # (q, t): q = [w, x, y, z], used as given (as a CSV row)
-            DQ.from_qt(r, t)   # checked here to name the pose in the message
-            return np.asarray(r, dtype=np.float64), t
-        d = DQ.from_rt(r, t)
-        return d.q, t
-    a = np.asarray(item, dtype=np.float64)
+        if r.shape == (4,):   # (q, t): q = [w, x, y, z], used as given (as a CSV row)
+            check(lib.mdq_dq_from_qt(ptr(r), ptr(t), ptr(x)), what)
+            return r, t
+        if r.shape != (3, 3):
+            raise Error(f"{what}: expected (R 3x3, t) or (q [w,x,y,z], t), got R of shape "
+                        f"{r.shape}")
+        check(lib.mdq_dq_from_rt(ptr(r), ptr(t), ptr(x)), what)
+        check(lib.mdq_q_from_matrix(ptr(r), ptr(q)), what)
+        return q, t
+    a = np.ascontiguousarray(np.asarray(item, dtype=np.float64))
     if a.shape == (4, 4):
-        d = DQ.from_matrix(a)
-        return d.q, a[:3, 3].copy()
+        check(lib.mdq_dq_from_matrix4(ptr(a), ptr(x)), what)   # also the bottom row
+        R = np.ascontiguousarray(a[:3, :3])
+        check(lib.mdq_q_from_matrix(ptr(R), ptr(q)), what)
+        return q, a[:3, 3].copy()
     if a.shape == (8,):
-        d = DQ(a)
-        return d.q, d.t
+        t = np.empty(3)
+        check(lib.mdq_dq_check_unit(ptr(a)), what)
+        check(lib.mdq_dq_translation(ptr(a), ptr(t)), what)
+        return a[:4].copy(), t
     raise Error(f"{what}: expected a 4x4 matrix, an (R, t) or (q, t) pair, an 8-vector "
                 f"dual quaternion or an mdq.DQ, got shape {a.shape}")
 
@@ -135,10 +143,8 @@ def _poses(arg, what):
     for i, item in enumerate(items):
         try:
             q[i], t[i] = _pose_qt(item, f"{what}[{i}]")
-        except Error as e:
-            msg = str(e)
-            raise Error(msg if msg.startswith(f"{what}[{i}]") else f"{what}[{i}]: {msg}") \
-                from None
+        except Error:
+            raise
         except (TypeError, ValueError) as e:
             raise Error(f"{what}[{i}]: not a pose ({e})") from None
     return np.ascontiguousarray(q), np.ascontiguousarray(t)
