@@ -3,7 +3,9 @@
 # statuses and messages are mdq-calibrate's, not a Python copy) and python/mdqpy.c's entry
 # point. Built into build/lib/ (the package finds it there when run from the source tree).
 # Swap point: once lib/ has the shared libmdq (target mdq_shared), replace
-# ${MDQPY_CORE_SOURCES} by `target_link_libraries(mdqpy PRIVATE mdq_shared)`.
+# ${MDQPY_CORE_SOURCES} by `target_link_libraries(mdqpy PRIVATE mdq_shared)`; for a prefix
+# other than /usr then also INSTALL_RPATH "$ORIGIN/../../.." (<prefix>/lib seen from
+# <prefix>/lib/python3/dist-packages/mdq) so the installed libmdqpy.so finds libmdq.so.
 set(MDQPY_DIR ${CMAKE_SOURCE_DIR}/python)
 set(MDQPY_CORE_SOURCES
   ${CMAKE_SOURCE_DIR}/lib/dq.c ${CMAKE_SOURCE_DIR}/lib/eig.c ${CMAKE_SOURCE_DIR}/lib/handeye.c
