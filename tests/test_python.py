@@ -328,6 +328,10 @@ class TestBadInput(unittest.TestCase):
         self.refused(mdq.Error, 42, C)
         self.refused(mdq.Error, [[1, 2, 3]] * 6, C)
         self.refused(mdq.Error, E, C, lines=[1, 2])
+        self.refused(mdq.Error, E, C, lines=["a"] * 6)
+        self.refused(mdq.Error, E, [(np.eye(3), [0, 0])] * 6)
+        self.refused(mdq.Error, E, [(np.eye(2), [0, 0, 0])] * 6)
+        self.refused(mdq.Error, E, [([2, 0, 0, 0], [0, 0, 0])] * 6)   # |q| = 2
 
     def test_values(self):
         E, C = self.good()

@@ -166,7 +166,8 @@ def calibrate(T_robot_ee, T_cam_target, setup="eye-to-hand", method="refined", u
 
     T_robot_ee: N robot poses (flange/TCP in the robot base); T_cam_target: N camera poses
     (board in the camera), paired by index. Each: an array (N,4,4) of matrices or (N,8) of
-    w-first dual quaternions, or a sequence of 4x4s, (R, t) pairs or mdq.DQ.
+    w-first dual quaternions, or a sequence of 4x4s, (R, t) pairs, (q, t) pairs with
+    q = [w, x, y, z] (passed on as given, like mdq-calibrate's CSV columns) or mdq.DQ.
     setup "eye-to-hand" (X = T_robot_cam, Y = T_ee_target) or "eye-in-hand" (X = T_ee_cam,
     Y = T_robot_target); method "refined" (maximum likelihood with sigmas and outliers) or
     "mdq" (the paper's closed form); units "mm" or "m" for both inputs (robot_units /
@@ -188,7 +189,10 @@ def calibrate(T_robot_ee, T_cam_target, setup="eye-to-hand", method="refined", u
         outliers = "auto" if outliers else "off"
     lines_arr = None
     if lines is not None:
-        lines_arr = np.ascontiguousarray(np.asarray(lines, dtype=np.int64).reshape(-1))
+        try:
+            lines_arr = np.ascontiguousarray(np.asarray(lines, dtype=np.int64).reshape(-1))
+        except (TypeError, ValueError, OverflowError):
+            raise Error("lines: expected N integers") from None
         if ctypes.sizeof(ctypes.c_long) != 8:
             lines_arr = lines_arr.astype(np.int32)
         if len(lines_arr) != n:
