@@ -28,6 +28,7 @@
 #include <mdq_session_t.h>
 #include <mdq_fs100_pose_t.h>
 
+#include "emit_watch.h"
 #include "json.h"
 #include "mdq.h"
 #include "mdqd.h"
@@ -115,6 +116,7 @@ static void handler(const lcm_recv_buf_t *rb, const char *ch, void *u)
     last_msg = time(NULL);
     if (mdqd_wire_calibration(rb->data, (int)rb->data_size) != 0 ||
         mdq_calibration_t_decode(rb->data, 0, (int)rb->data_size, &m) < 0) {
+        if (emit_status_take(rb->data, (int)rb->data_size)) return; /* status_t: emit_watch.h */
         nbad++;
         return;
     }
@@ -290,7 +292,11 @@ static void pose_handler(const lcm_recv_buf_t *rbuf, const char *chan, void *use
 
 static const char usage[] =
     "usage: mdq-emit [--lcm-url URL | LOGFILE] [--channel NAME] [--json | --yaml]\n"
-    "                [--timeout S] [--count N] [--csv FILE [--group N]]\n"
+    "                [--timeout S] [--count N] [--csv FILE [--group N]] [--watch]\n"
+    "  --watch: a live view (per camera: samples, status, sigma trend, observability,\n"
+    "  rejections from MDQ_STATUS), refreshed in place until q or Ctrl-C (or EOF of a\n"
+    "  non-tty stdin); --timeout / --count do not apply. --channel MDQ_STATUS (any channel\n"
+    "  carrying status_t): mdqd's counters, every rejection reason with its count.\n"
     "  --csv FILE: record fs100_pose_t (channel FS100_POSE unless --channel) as a robot CSV\n"
     "  (stamp_us,group,tool,robot_x..z mm,robot_qw..qz: T_robot_ee of the tool's TCP) for\n"
     "  mdq-calibrate --robot; --group N keeps one group; frame != 16 rows are dropped.\n"
@@ -303,6 +309,7 @@ int main(int argc, char **argv)
     format fmt = TEXT;
     double timeout = 10;
     long count = 0;
+    int watch = 0;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
@@ -310,6 +317,7 @@ int main(int argc, char **argv)
             return 0;
         } else if (!strcmp(a, "--json")) fmt = JSON;
         else if (!strcmp(a, "--yaml")) fmt = YAML;
+        else if (!strcmp(a, "--watch")) watch = 1;
         else if (a[0] == '-' && i + 1 >= argc) {
             fprintf(stderr, "mdq-emit: %s needs a value (see --help)\n", a);
             return 2;
@@ -343,6 +351,10 @@ int main(int argc, char **argv)
             return 2;
         } else logfile = a;
     }
+    if (watch && (csv_path || fmt != TEXT)) {
+        fprintf(stderr, "mdq-emit: --watch is a terminal view: not with --csv, --json or --yaml\n");
+        return 2;
+    }
     if (!channel) channel = csv_path ? "FS100_POSE" : "MDQ_CALIBRATION";
     if (csv_path) {
         csv_out = strcmp(csv_path, "-") ? fopen(csv_path, "w") : stdout;
@@ -374,6 +386,11 @@ int main(int argc, char **argv)
         fprintf(stderr, "mdq-emit: cannot open LCM %s\n", url ? url : "(default)");
         return 2;
     }
+    if (watch) {
+        int rc = emit_watch_run(lcm, channel, is_file);
+        lcm_destroy(lcm);
+        return rc;
+    }
     lcm_subscribe(lcm, channel, csv_path ? pose_handler : handler, NULL);
     if (!csv_path) lcm_subscribe(lcm, "MDQ_SESSION", session_handler, NULL);
     struct sigaction sa;
@@ -403,6 +420,8 @@ int main(int argc, char **argv)
 
     int ncal = 0;
     for (int i = 0; i < nentries; i++) ncal += is_camera(&entries[i]);
+    if (ncal == 0 && emit_status_count() > 0) /* --channel MDQ_STATUS: the counters */
+        return emit_status_print(stdout, fmt == JSON ? 1 : fmt == YAML ? 2 : 0, channel) ? 1 : 0;
     if (ncal == 0) {
         fprintf(stderr, "mdq-emit: no calibration received on %s (%d messages, %d bad)\n",
                 channel, nmsgs, nbad);
