@@ -9,12 +9,15 @@
 #     its loopback), fed by lcm-logplayer. The screen refreshes in place while samples
 #     arrive, shows each camera's status, samples and the rejections from MDQ_STATUS; q and
 #     Ctrl-C exit with rc 0 and the terminal settings (stty -g) and the normal screen are
-#     restored. Without unshare / tmux the test FAILS, it does not skip.
+#     restored.
+#  4. Ctrl-Z gives the shell its terminal back, fg resumes the view, q then exits with rc 0.
+#  Without unshare / tmux the test FAILS, it does not skip.
 #   usage: test_emit_watch.sh BIN_DIR EXAMPLES_DIR
 set -eu
 BIN=$(cd "$1" && pwd); EX=$(cd "$2" && pwd); T=$(mktemp -d)
 [ -z "${KEEP:-}" ] || echo "keeping $T"
-trap 'tmux -S "$T/tmux.sock" kill-server 2>/dev/null || true; [ -n "${KEEP:-}" ] || rm -rf "$T"' EXIT
+trap 'tmux -S "$T/tmux.sock" kill-server 2>/dev/null || true
+      tmux -S "$T/tmuxz.sock" kill-server 2>/dev/null || true; [ -n "${KEEP:-}" ] || rm -rf "$T"' EXIT
 for c in tmux unshare lcm-logplayer python3; do
     command -v $c >/dev/null || { echo "FAIL: $c not available"; exit 1; }
 done
@@ -114,6 +117,27 @@ kill -TERM \$D
 wait \$D || true
 INNER
 unshare --net sh ${TRACE:+-x} "$T/inner.sh" || { echo "FAIL: the tmux run in a network namespace failed"; exit 1; }
+# ---- 4. Ctrl-Z and fg (bash job control), on the log: the shell gets its terminal back ----
+TZ="tmux -S $T/tmuxz.sock"
+$TZ -f /dev/null new-session -d -x 120 -y 40 -s z bash --norc --noprofile
+zalt() { [ "$($TZ display -p -t z '#{alternate_on}')" = "$1" ]; }
+zwait() { n=50; while ! "$@"; do n=$((n - 1)); [ $n -gt 0 ] || return 1; sleep 0.1; done; }
+$TZ send-keys -t z "stty -g > $T/z.before; $BIN/mdq-emit --watch $T/out.lcmlog" Enter
+zwait zalt 1 || { echo "FAIL: the view did not start"; exit 1; }
+$TZ send-keys -t z C-z
+zwait zalt 0 || { echo "FAIL: Ctrl-Z left the alternate screen on"; exit 1; }
+$TZ send-keys -t z "stty -g > $T/z.stopped; fg" Enter
+zwait zalt 1 || { echo "FAIL: fg did not bring the view back"; exit 1; }
+$TZ send-keys -t z q
+zwait zalt 0 || { echo "FAIL: q after fg"; exit 1; }
+$TZ send-keys -t z "echo \$? > $T/z.rc; stty -g > $T/z.after" Enter
+zwait test -s "$T/z.after"
+$TZ kill-server
+[ "$(cat "$T/z.rc")" = 0 ] || { echo "FAIL: rc $(cat "$T/z.rc") after Ctrl-Z, fg, q"; exit 1; }
+cmp -s "$T/z.before" "$T/z.stopped" && cmp -s "$T/z.before" "$T/z.after" ||
+    { echo "FAIL: terminal settings not restored around Ctrl-Z"; exit 1; }
+echo "Ctrl-Z, fg, q: rc 0, terminal restored while stopped and after"
+
 echo "--- the view after the replay (tmux capture-pane) ---"
 cat "$T/cap.final"
 python3 - "$T" <<'PY'

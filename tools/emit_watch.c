@@ -489,7 +489,7 @@ static void build_frame(const char *cal_channel, int log_ended)
 
 /* ---------------------------------------------------------- terminal ---- */
 
-static volatile sig_atomic_t stop_sig, winch;
+static volatile sig_atomic_t stop_sig, winch, tstp;
 static struct termios saved_tio;
 static int raw_on, alt_on;
 
@@ -498,6 +498,11 @@ static void on_winch(int s)
 {
     (void)s;
     winch = 1;
+}
+static void on_tstp(int s)
+{
+    (void)s;
+    tstp = 1;
 }
 
 static void restore_terminal(void)
@@ -566,6 +571,49 @@ static int read_keys(int timeout_ms)
     return 0;
 }
 
+/* non-canonical, no echo (stdin a tty), alternate screen (stdout a tty); 0 or -1 */
+static int setup_terminal(int tty_in, int tty_out)
+{
+    if (tty_in) {
+        struct termios t;
+        if (tcgetattr(STDIN_FILENO, &saved_tio) != 0) {
+            fprintf(stderr, "mdq-emit: --watch: cannot read the terminal settings\n");
+            return -1;
+        }
+        t = saved_tio;
+        t.c_lflag &= ~(tcflag_t)(ICANON | ECHO); /* ISIG stays: Ctrl-C is SIGINT */
+        t.c_cc[VMIN] = 0;
+        t.c_cc[VTIME] = 0;
+        if (tcsetattr(STDIN_FILENO, TCSANOW, &t) != 0) {
+            fprintf(stderr, "mdq-emit: --watch: cannot set the terminal mode\n");
+            return -1;
+        }
+        raw_on = 1;
+    }
+    if (tty_out) {
+        fputs("\033[?1049h\033[?25l\033[2J", stdout);
+        fflush(stdout);
+        alt_on = 1;
+    }
+    return 0;
+}
+
+/* Ctrl-Z: the shell gets its terminal back as it was; on fg the view takes it again */
+static int suspend(int tty_in, int tty_out)
+{
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    tstp = 0;
+    restore_terminal();
+    sa.sa_handler = SIG_DFL;
+    sigaction(SIGTSTP, &sa, NULL);
+    raise(SIGTSTP); /* stopped here until SIGCONT */
+    sa.sa_handler = on_tstp;
+    sigaction(SIGTSTP, &sa, NULL);
+    winch = 1;      /* a full redraw */
+    return setup_terminal(tty_in, tty_out);
+}
+
 int emit_watch_run(lcm_t *lcm, const char *cal_channel, int is_file)
 {
     int tty_in = isatty(STDIN_FILENO), tty_out = isatty(STDOUT_FILENO);
@@ -578,6 +626,10 @@ int emit_watch_run(lcm_t *lcm, const char *cal_channel, int is_file)
     sigaction(SIGQUIT, &sa, NULL);
     sa.sa_handler = on_winch;
     sigaction(SIGWINCH, &sa, NULL);
+    if (isatty(STDIN_FILENO) || isatty(STDOUT_FILENO)) {
+        sa.sa_handler = on_tstp;
+        sigaction(SIGTSTP, &sa, NULL);
+    }
     sa.sa_handler = SIG_IGN;
     sigaction(SIGPIPE, &sa, NULL);
     atexit(restore_terminal);
@@ -586,26 +638,7 @@ int emit_watch_run(lcm_t *lcm, const char *cal_channel, int is_file)
     if (strcmp(cal_channel, "MDQ_STATUS")) lcm_subscribe(lcm, "MDQ_STATUS", on_message, NULL);
     if (strcmp(cal_channel, "MDQ_SESSION")) lcm_subscribe(lcm, "MDQ_SESSION", on_message, NULL);
 
-    if (tty_in) {
-        struct termios t;
-        if (tcgetattr(STDIN_FILENO, &saved_tio) != 0) {
-            fprintf(stderr, "mdq-emit: --watch: cannot read the terminal settings\n");
-            return 2;
-        }
-        t = saved_tio;
-        t.c_lflag &= ~(tcflag_t)(ICANON | ECHO); /* ISIG stays: Ctrl-C is SIGINT */
-        t.c_cc[VMIN] = 0;
-        t.c_cc[VTIME] = 0;
-        if (tcsetattr(STDIN_FILENO, TCSANOW, &t) != 0) {
-            fprintf(stderr, "mdq-emit: --watch: cannot set the terminal mode\n");
-            return 2;
-        }
-        raw_on = 1;
-    }
-    if (tty_out) {
-        fputs("\033[?1049h\033[?25l\033[2J", stdout);
-        alt_on = 1;
-    }
+    if (setup_terminal(tty_in, tty_out) != 0) return 2;
 
     int rc = 0, quit = 0, lcm_done = 0;
     struct timespec last_draw = {0, 0};
@@ -625,6 +658,10 @@ int emit_watch_run(lcm_t *lcm, const char *cal_channel, int is_file)
             quit = read_keys(0);
         } else {
             quit = read_keys(200);
+        }
+        if (tstp && suspend(tty_in, tty_out) != 0) {
+            rc = 2;
+            break;
         }
         double dt = drawn ? since_s(&last_draw) : 1e9;
         if ((dirty && dt * 1000 >= (tty_out ? EMIT_WATCH_REFRESH_MS : 1000)) ||

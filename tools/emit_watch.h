@@ -21,9 +21,10 @@
  *
  * Terminal: when stdin is a tty it is put in non-canonical, no-echo mode (signals stay on:
  * Ctrl-C is SIGINT) and restored on every exit path (q, Ctrl-C / SIGTERM / SIGHUP, end of
- * input, LCM error, and atexit). When stdout is a tty the view draws on the alternate screen
- * (cursor home, each line cleared, rest of screen cleared: no flicker, no scrolling) and the
- * last view is printed on the normal screen at exit; otherwise each refresh is printed as
+ * input, LCM error, and atexit); Ctrl-Z restores it while stopped and fg takes it again.
+ * When stdout is a tty the view draws on the alternate screen (cursor home, each line
+ * cleared, rest of screen cleared: no flicker, no scrolling) and the last view is printed
+ * on the normal screen at exit; otherwise each refresh is printed as
  * plain text, separated by a blank line. When stdin is not a tty the view ends at its EOF
  * (or on a 'q' read from it, or a signal).
  */
