@@ -4,3 +4,9 @@ add_test(NAME test_emit_watch
          COMMAND sh ${CMAKE_SOURCE_DIR}/tests/test_emit_watch.sh ${CMAKE_BINARY_DIR}/bin
                  ${CMAKE_SOURCE_DIR}/examples)
 set_tests_properties(test_emit_watch PROPERTIES TIMEOUT 120)
+# What the view and the status report make of the messages (tools/emit_watch.c included).
+mdq_c_test(test_emit_watch_model test_emit_watch_model.c)
+target_link_libraries(test_emit_watch_model PRIVATE mdqd_core)
+target_include_directories(test_emit_watch_model PRIVATE ${CMAKE_SOURCE_DIR}/tools
+                           ${CMAKE_SOURCE_DIR}/drivers/mdqd)
+set_target_properties(test_emit_watch_model PROPERTIES C_STANDARD 99 LINKER_LANGUAGE CXX)

@@ -24,7 +24,7 @@
 #include "mdqd.h"
 
 #define MAX_ENTRIES 64
-#define MAX_REASONS 64
+#define MAX_REASONS 128      /* mdqd has 23; a status_t with more is refused */
 #define REASON_LEN 40
 #define MAX_LINES 120
 #define LINE_LEN 512
@@ -67,10 +67,39 @@ static void growth_text(const wstatus *cur, const wstatus *prev, char *out, size
     }
 }
 
+static uint32_t be32(const unsigned char *p)
+{
+    return ((uint32_t)p[0] << 24) | ((uint32_t)p[1] << 16) | ((uint32_t)p[2] << 8) | p[3];
+}
+
+/* The layout of a status_t before lcm-gen's decode, which trusts string lengths and array
+   counts (it mallocs them, and leaks on a truncated buffer; drivers/mdqd/wire.c does the
+   same for the types mdqd reads): the exact size, nreasons 0..MAX_REASONS, every string
+   1..MDQD_STRING_MAX bytes ending in its only NUL. 0 when well-formed. */
+static int wire_status(const unsigned char *b, int len)
+{
+    long pos = 8 + 5 * 8; /* fingerprint (checked by the decode), utime .. decode_errors */
+    if (!b || len < pos + 4) return -1;
+    int32_t n = (int32_t)be32(b + pos);
+    pos += 4;
+    if (n < 0 || n > MAX_REASONS) return -1;
+    for (int i = 0; i < n; i++) {
+        if (len - pos < 4) return -1;
+        int32_t k = (int32_t)be32(b + pos);
+        pos += 4;
+        if (k < 1 || k > MDQD_STRING_MAX || k > len - pos) return -1;
+        if (b[pos + k - 1] != 0 || memchr(b + pos, 0, (size_t)k - 1)) return -1;
+        pos += k;
+    }
+    pos += 8L * n + 8 + 1 + 8 + 4; /* reason_counts, journal_samples, clock_offset_*, ncal */
+    return pos == len ? 0 : -1;
+}
+
 int emit_status_take(const void *buf, int len)
 {
     mdq_status_t m;
-    if (len <= 0 || mdq_status_t_decode(buf, 0, len, &m) != len) return 0;
+    if (len <= 0 || wire_status(buf, len) != 0 || mdq_status_t_decode(buf, 0, len, &m) != len)
+        return 0;
     int bad = m.nreasons < 0 || m.received < 0 || m.accepted < 0 || m.rejected < 0 ||
               m.decode_errors < 0;
     for (int i = 0; !bad && i < m.nreasons; i++) bad = m.reason_counts[i] < 0 || !m.reasons[i];
