@@ -65,8 +65,10 @@ kill -TERM $W
 wait $W  # rc 0 (set -e)
 exec 3>&-
 grep -q "no calibration received yet" "$T/term.txt"
-if "$BIN/mdq-emit" --watch --json "$T/out.lcmlog" 2> "$T/err" < /dev/null; then exit 1; fi
-[ "$(wc -l < "$T/err")" -eq 1 ]
+for bad in "--json" "--csv $T/r.csv"; do  # not a terminal view: one line, exit 2
+    if "$BIN/mdq-emit" --watch $bad "$T/out.lcmlog" 2> "$T/err" < /dev/null; then exit 1; fi
+    [ "$(wc -l < "$T/err")" -eq 1 ] && [ ! -e "$T/r.csv" ]
+done
 
 # ---- 3. live, under tmux, inside a network namespace ----
 cat > "$T/run.sh" <<RUN

@@ -13,6 +13,7 @@
  * The newest session_t on MDQ_SESSION (mdqd with --journal, issue 11.4) is printed first in
  * text ("session 3 (started 2026-12-12 10:31, 24 samples resumed from the journal)", local
  * time) and as "session" in JSON / YAML (null for logs without one: no journal, older mdqd).
+ * --watch (a live view) and the status_t report of --channel MDQ_STATUS: tools/emit_watch.h.
  */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
