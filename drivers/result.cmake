@@ -1,7 +1,10 @@
 # drivers/result: one implementation of "a solve -> a judged result -> JSON" (judge.c) and the
-# JSON writers (json.c), shared by mdqd and mdq-calibrate / mdq-emit. C99 over libmdq.
+# JSON writers (json.c), shared by mdqd and mdq-calibrate / mdq-emit; the output formats
+# (format.c: yaml, text, ros2, easy_handeye, urdf, fs100, matrix) and the HTML report
+# (report.c) of mdq-calibrate / mdq-emit (issue 12). C99 over libmdq.
 set(MDQ_RESULT_DIR ${CMAKE_SOURCE_DIR}/drivers/result)
-add_library(mdqresult STATIC ${MDQ_RESULT_DIR}/judge.c ${MDQ_RESULT_DIR}/json.c)
+add_library(mdqresult STATIC ${MDQ_RESULT_DIR}/judge.c ${MDQ_RESULT_DIR}/json.c
+            ${MDQ_RESULT_DIR}/format.c ${MDQ_RESULT_DIR}/report.c)
 target_include_directories(mdqresult PUBLIC ${MDQ_RESULT_DIR})
 target_link_libraries(mdqresult PUBLIC mdq m)
 target_compile_options(mdqresult PRIVATE -pedantic -Wall -Wextra -Werror)

@@ -47,13 +47,20 @@ mdq_status mdq_fs100_q_to_euler_deg(const double q[4], double rxyz_deg[3])
     if (!q || !rxyz_deg) return MDQ_E_NULL;
     if ((st = mdq_q_to_matrix(q, R)) != MDQ_OK) return st;
     cy = sqrt(R[0] * R[0] + R[3] * R[3]);
-    ry = atan2(-R[6], cy);
     if (cy < FS_LOCK) {
         rx = 0;                       /* gimbal lock: R01 = -sin rz, R11 = cos rz with rx = 0 */
+        ry = atan2(-R[6], cy);
         rz = atan2(-R[1], R[4]);
     } else {
+        /* rx first, then ry and rz from M = R Rx(rx)^T = Rz Ry (M01 = -sz, M11 = cz,
+           M22 = cy): near the lock rx alone is ill-conditioned (R21, R22 ~ cy), and taking
+           rz from M keeps Rz Ry Rx = R to rounding there too (tests/test_format_eigen.cpp) */
+        double cx, sx;
         rx = atan2(R[7], R[8]);
-        rz = atan2(R[3], R[0]);
+        cx = cos(rx);
+        sx = sin(rx);
+        ry = atan2(-R[6], R[7] * sx + R[8] * cx);
+        rz = atan2(-(R[1] * cx - R[2] * sx), R[4] * cx - R[5] * sx);
     }
     rxyz_deg[0] = deg180(rx);
     rxyz_deg[1] = ry * (180.0 / FS_PI);

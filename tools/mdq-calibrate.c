@@ -12,7 +12,13 @@
  * Exit: 0 ok or weak; 1 bad data or no solution (one line on stderr, nothing on stdout);
  * 2 usage error; 3 a result that must not be used as is (ambiguous, inconsistent: the JSON
  * is still written, and its message on stderr).
+ * --format (issue 12.3) writes X as yaml, text, ros2, easy_handeye(2), urdf, fs100 or matrix
+ * (drivers/result/format.h, shared with mdq-emit) instead of the JSON; those formats print
+ * nothing for a status that is not ok / weak (the reason on stderr, the same exit code).
+ * --report FILE writes the HTML report (drivers/result/report.h). Every file is written to a
+ * temporary beside it and renamed: nothing half-written.
  */
+#define _POSIX_C_SOURCE 200809L
 #include <errno.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -20,9 +26,11 @@
 #include <string.h>
 
 #include "csv.h"
+#include "format.h"
 #include "json.h"
 #include "judge.h"
 #include "mdq.h"
+#include "report.h"
 
 #define PROG "mdq-calibrate"
 
@@ -36,7 +44,16 @@ static void usage(FILE *f)
           "  --iterations N                   mdq: Algorithm 1 iteration cap (default 0)\n"
           "  --max-samples N                  refined: sample buffer capacity (default 100000)\n"
           "  --input FILE                     CSV of paired poses (default stdin)\n"
-          "  --output FILE                    JSON result (default stdout)\n"
+          "  --output FILE                    the result (default stdout)\n"
+          "  --format FMT                     json (default: the full result) | yaml | text |\n"
+          "                                   ros2 | easy_handeye | easy_handeye2 | urdf |\n"
+          "                                   fs100 | matrix: X ready to paste (only for status\n"
+          "                                   ok / weak; otherwise the reason on stderr)\n"
+          "  --parent-frame NAME              frame X is expressed in (default base_link for\n"
+          "                                   eye-to-hand, tool0 for eye-in-hand)\n"
+          "  --child-frame NAME               the camera's frame (default camera_link)\n"
+          "  --units-out mm|m                 --format matrix translation unit (default mm)\n"
+          "  --report FILE                    also write an HTML report (self-contained)\n"
           "  --units mm|m                     input translations (default mm; output is mm)\n"
           "  --robot FILE --camera FILE       offline pairing of two recorded streams instead of\n"
           "                                   --input: robot CSV stamp_us + robot columns (e.g.\n"
@@ -94,6 +111,11 @@ typedef struct {
     int clock_auto;               /* --clock-offset auto */
     int64_t clock_offset_us;      /* --clock-offset US */
     int64_t max_clock_offset_us, max_gap_us;
+    mdq_fmt format;               /* --format (default json) */
+    const char *parent_frame, *child_frame; /* NULL = the setup's defaults */
+    int units_out_m;              /* --units-out m */
+    int units_out_given;
+    const char *report;           /* --report FILE (NULL = none) */
 } options;
 
 /* "mm" -> 1, "m" -> 1000; 0 for anything else. */
@@ -121,6 +143,10 @@ static int parse_args(int argc, char **argv, options *o)
     o->clock_offset_us = 0;
     o->max_clock_offset_us = 1000000;
     o->max_gap_us = 50000;
+    o->format = MDQ_FMT_JSON;
+    o->parent_frame = o->child_frame = NULL;
+    o->units_out_m = o->units_out_given = 0;
+    o->report = NULL;
     for (int i = 1; i < argc; i++) {
         const char *arg = argv[i], *val = NULL;
         if (strcmp(arg, "--help") == 0 || strcmp(arg, "-h") == 0) {
@@ -135,7 +161,8 @@ static int parse_args(int argc, char **argv, options *o)
             "--setup", "--method", "--input", "--output", "--units", "--iterations",
             "--max-samples", "--robot-units", "--cam-units", "--outliers",
             "--outlier-threshold", "--robot", "--camera", "--pairing", "--clock-offset",
-            "--max-clock-offset-us", "--max-gap-us"};
+            "--max-clock-offset-us", "--max-gap-us", "--format", "--parent-frame",
+            "--child-frame", "--units-out", "--report"};
         const char *name = NULL;
         for (size_t k = 0; k < sizeof with_value / sizeof *with_value; k++) {
             size_t n = strlen(with_value[k]);
@@ -187,6 +214,25 @@ static int parse_args(int argc, char **argv, options *o)
             if (errno || end == val || *end || !(v >= 1.0 && v <= 1000.0))
                 return usage_error("bad --outlier-threshold '%s' (1 to 1000 robust sigmas)", val);
             o->outlier_threshold = v;
+        } else if (strcmp(name, "--format") == 0) {
+            if (mdq_fmt_parse(val, &o->format) != 0)
+                return usage_error("unknown --format '%s' (" MDQ_FMT_NAMES ")", val);
+        } else if (strcmp(name, "--parent-frame") == 0 || strcmp(name, "--child-frame") == 0) {
+            if (!mdq_fmt_frame_valid(val)) {
+                fprintf(stderr, PROG ": bad %s '%.64s': a frame id is 1 to %d characters of "
+                        "A-Z a-z 0-9 _ /, starting with a letter or _ (see " PROG " --help)\n",
+                        name, val, MDQ_FMT_FRAME_MAX);
+                return 2;
+            }
+            *(name[2] == 'p' ? &o->parent_frame : &o->child_frame) = val;
+        } else if (strcmp(name, "--units-out") == 0) {
+            double k = unit_scale(val);
+            if (k == 0.0) return usage_error("unknown --units-out '%s' (mm or m)", val);
+            o->units_out_m = k != 1.0;
+            o->units_out_given = 1;
+        } else if (strcmp(name, "--report") == 0) {
+            if (!val[0]) return usage_error("%s", "--report needs a file name");
+            o->report = val;
         } else if (strcmp(name, "--robot") == 0) {
             o->robot = val;
         } else if (strcmp(name, "--camera") == 0) {
@@ -231,6 +277,11 @@ static int parse_args(int argc, char **argv, options *o)
     if (o->robot && o->input)
         return usage_error("%s", "--input or --robot/--camera, not both");
     if (o->clock_auto < 0) o->clock_auto = o->settle ? 0 : 1;
+    if (o->units_out_given && o->format != MDQ_FMT_MATRIX)
+        return usage_error("%s", "--units-out applies to --format matrix (the other formats "
+                           "have fixed units)");
+    if (o->report && o->output && strcmp(o->report, o->output) == 0)
+        return usage_error("%s", "--report and --output name the same file");
     return 0;
 }
 
@@ -687,6 +738,7 @@ int main(int argc, char **argv)
     int code = 0;
     mdq_refine_detail *detail = NULL;
     mdq_judgement *j = NULL;
+    char *json = NULL;
     if (err) {
         code = fail(file, err_line, "%s", err);
         goto done;
@@ -710,31 +762,78 @@ int main(int argc, char **argv)
     jo.invert_cam = o.invert_cam;
     mdq_judge_run(&jo, &st, sto.buf.samples ? &sto.buf : NULL, detail, j);
     code = mdq_judge_exit_code(j->status);
+    if (code != 1) {   /* the JSON document, in memory (the result and the report's copy) */
+        size_t jl = 0;
+        FILE *m = open_memstream(&json, &jl);
+        int bad = !m;
+        if (m) {
+            fputs("{\n", m);
+            mdq_judge_write_fields(m, "  ", &jo, j, detail, sto.lines, NULL);
+            if (o.robot)
+                fprintf(m, ",\n  \"pairing\": \"%s\",\n  \"camera_rows\": %ld,\n"
+                        "  \"paired\": %ld,\n  \"clock_offset_us\": %lld,\n"
+                        "  \"clock_offset_estimated\": %s,\n  \"clock_correlation\": %.4f",
+                        o.settle ? "settle" : "interpolate", pinfo.camera_rows, pinfo.paired,
+                        (long long)pinfo.clock_offset_us,
+                        pinfo.clock_estimated ? "true" : "false", pinfo.clock_corr);
+            fputs("\n}\n", m);
+            bad = ferror(m);
+            if (fclose(m) != 0 || !json) bad = 1;
+        }
+        if (bad) {
+            code = fail(file, 0, "out of memory");
+            goto done;
+        }
+    }
+    /* X with its frames and verdict, for --format and the report */
+    mdq_fmt_result fr;
+    mdq_fmt_result_init(&fr, o.setup, j->X);
+    if (o.parent_frame) fr.parent_frame = o.parent_frame;
+    if (o.child_frame) fr.child_frame = o.child_frame;
+    fr.units_out_m = o.units_out_m;
+    fr.status = mdq_judge_status_name(j->status);
+    fr.message = j->message;
+    fr.source = PROG;
+    fr.samples = j->samples;
+    if (j->have_refined && j->rr.sigma_valid) {
+        fr.sigma_rotation_rad = j->rr.sigma_rotation_rad;
+        fr.sigma_translation_mm = j->rr.sigma_translation;
+    }
+    if (o.report) {
+        mdq_report_input ri = {file, &jo, j, sto.buf.samples ? &sto.buf : NULL,
+                               j->have_refined ? detail : NULL, sto.lines, json, &fr};
+        char *html = NULL;
+        int bad = mdq_report_html(&ri, &html, why, sizeof why) != 0 ||
+                  mdq_fmt_save(o.report, html, strlen(html), why, sizeof why) != 0;
+        free(html);
+        if (bad) {
+            code = fail(o.report, 0, "%s", why);
+            goto done;
+        }
+    }
     if (code == 1) {   /* no solution: one line, no JSON */
         code = fail(file, 0, "%s", j->message);
         goto done;
     }
     {
         const char *outname = o.output ? o.output : "<stdout>";
-        FILE *out = o.output ? fopen(o.output, "w") : stdout;
-        if (!out) {
-            code = fail(outname, 0, "cannot open for writing: %s", strerror(errno));
+        char *text = json;
+        if (o.format != MDQ_FMT_JSON && !mdq_judge_usable(j->status)) {
+            /* a format a cell pastes must never carry a transform that must not be used */
+            fprintf(stderr, PROG ": %s: %s: %s (no --format %s output; the JSON result has "
+                    "the details)\n", file, mdq_judge_status_name(j->status), j->message,
+                    mdq_fmt_name(o.format));
             goto done;
         }
-        fputs("{\n", out);
-        mdq_judge_write_fields(out, "  ", &jo, j, detail, sto.lines, NULL);
-        if (o.robot)
-            fprintf(out, ",\n  \"pairing\": \"%s\",\n  \"camera_rows\": %ld,\n"
-                    "  \"paired\": %ld,\n  \"clock_offset_us\": %lld,\n"
-                    "  \"clock_offset_estimated\": %s,\n  \"clock_correlation\": %.4f",
-                    o.settle ? "settle" : "interpolate", pinfo.camera_rows, pinfo.paired,
-                    (long long)pinfo.clock_offset_us, pinfo.clock_estimated ? "true" : "false",
-                    pinfo.clock_corr);
-        fputs("\n}\n", out);
-        int bad = ferror(out);
-        if ((out == stdout ? fflush(out) : fclose(out)) != 0) bad = 1;
+        if (o.format != MDQ_FMT_JSON &&
+            mdq_fmt_string(o.format, &fr, &text, why, sizeof why) != 0) {
+            code = fail(file, 0, "%s", why);
+            goto done;
+        }
+        int bad = mdq_fmt_save(o.output, text, strlen(text), why, sizeof why) != 0;
+        if (text != json) free(text);
         if (bad) {
-            code = fail(outname, 0, "write error");
+            code = fail(outname, 0, "%s", why);
             goto done;
         }
     }
@@ -754,6 +853,7 @@ done:
     if (in && in != stdin) fclose(in);
     stream_free(&rstream);
     stream_free(&cstream);
+    free(json);
     free(j);
     free(detail);
     free(sto.storage);

@@ -13,6 +13,9 @@
  * The newest session_t on MDQ_SESSION (mdqd with --journal, issue 11.4) is printed first in
  * text ("session 3 (started 2026-12-12 10:31, 24 samples resumed from the journal)", local
  * time) and as "session" in JSON / YAML (null for logs without one: no journal, older mdqd).
+ * --format json|yaml|text is --json / --yaml / the text; --format ros2|easy_handeye|
+ * easy_handeye2|urdf|fs100|matrix prints each usable camera's X through
+ * drivers/result/format.h (the formatter mdq-calibrate uses; issue 12.3).
  */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
@@ -28,6 +31,7 @@
 #include <mdq_session_t.h>
 #include <mdq_fs100_pose_t.h>
 
+#include "format.h"
 #include "json.h"
 #include "mdq.h"
 #include "mdqd.h"
@@ -288,9 +292,61 @@ static void pose_handler(const lcm_recv_buf_t *rbuf, const char *chan, void *use
     csv_rows++;
 }
 
+/* --format ros2|urdf|...: every usable camera through the shared formatter (format.h).
+   child: --child-frame, else camera_link for one camera, the camera's name for several. */
+static int print_formatted(mdq_fmt f, const char *parent, const char *child, int units_out_m)
+{
+    int ncam = 0, nout = 0;
+    for (int i = 0; i < nentries; i++) ncam += is_camera(&entries[i]);
+    if (child && ncam > 1) {
+        fprintf(stderr, "mdq-emit: --child-frame names one camera's frame but %d cameras have a "
+                "calibration: leave it out (each camera's name is then its frame)\n", ncam);
+        return -1;
+    }
+    for (int i = 0; i < nentries; i++) {
+        const entry *e = &entries[i];
+        mdq_setup setup;
+        char why[300], *text = NULL, src[MDQD_STRING_MAX + 32];
+        if (!is_camera(e) || mdq_setup_parse(e->setup, &setup) != MDQ_OK) continue;
+        if (!e->usable) {
+            fprintf(stderr, "mdq-emit: camera %s: status %s: no --format %s output\n", e->camera,
+                    e->status, mdq_fmt_name(f));
+            continue;
+        }
+        mdq_fmt_result r;
+        mdq_fmt_result_init(&r, setup, e->dq);
+        if (parent) r.parent_frame = parent;
+        r.child_frame = child ? child : ncam > 1 ? e->camera : r.child_frame;
+        r.units_out_m = units_out_m;
+        r.status = e->status;
+        r.samples = e->samples;
+        snprintf(src, sizeof src, "mdq-emit camera %.*s group %d", MDQD_STRING_MAX - 1, e->camera,
+                 e->group);
+        r.source = src;
+        if (e->sigma_rot >= 0) {
+            r.sigma_rotation_rad = e->sigma_rot;
+            r.sigma_translation_mm = e->sigma_trans;
+        }
+        if (mdq_fmt_string(f, &r, &text, why, sizeof why) != 0) {
+            fprintf(stderr, "mdq-emit: camera %s: %s\n", e->camera, why);
+            continue;
+        }
+        if (nout++) fputs(f == MDQ_FMT_EASY_HANDEYE || f == MDQ_FMT_EASY_HANDEYE2 ? "---\n" : "\n",
+                          stdout);
+        fputs(text, stdout);
+        free(text);
+    }
+    return nout;
+}
+
 static const char usage[] =
     "usage: mdq-emit [--lcm-url URL | LOGFILE] [--channel NAME] [--json | --yaml]\n"
     "                [--timeout S] [--count N] [--csv FILE [--group N]]\n"
+    "                [--format " MDQ_FMT_NAMES "]\n"
+    "                [--parent-frame NAME] [--child-frame NAME] [--units-out mm|m]\n"
+    "  --format: json / yaml / text as --json / --yaml / the default text; the others print\n"
+    "  each usable camera's X ready to paste (mdq-calibrate --help; child frame camera_link,\n"
+    "  or the camera's name when there are several cameras)\n"
     "  --csv FILE: record fs100_pose_t (channel FS100_POSE unless --channel) as a robot CSV\n"
     "  (stamp_us,group,tool,robot_x..z mm,robot_qw..qz: T_robot_ee of the tool's TCP) for\n"
     "  mdq-calibrate --robot; --group N keeps one group; frame != 16 rows are dropped.\n"
@@ -301,6 +357,9 @@ int main(int argc, char **argv)
 {
     const char *url = NULL, *logfile = NULL, *channel = NULL, *csv_path = NULL;
     format fmt = TEXT;
+    mdq_fmt pfmt = MDQ_FMT_TEXT;        /* --format */
+    const char *parent = NULL, *child = NULL;
+    int units_out_m = -1;
     double timeout = 10;
     long count = 0;
     for (int i = 1; i < argc; i++) {
@@ -313,6 +372,25 @@ int main(int argc, char **argv)
         else if (a[0] == '-' && i + 1 >= argc) {
             fprintf(stderr, "mdq-emit: %s needs a value (see --help)\n", a);
             return 2;
+        } else if (!strcmp(a, "--format")) {
+            if (mdq_fmt_parse(argv[++i], &pfmt) != 0) {
+                fprintf(stderr, "mdq-emit: unknown --format '%s' (" MDQ_FMT_NAMES ")\n", argv[i]);
+                return 2;
+            }
+            fmt = pfmt == MDQ_FMT_JSON ? JSON : pfmt == MDQ_FMT_YAML ? YAML : TEXT;
+        } else if (!strcmp(a, "--parent-frame") || !strcmp(a, "--child-frame")) {
+            if (!mdq_fmt_frame_valid(argv[++i])) {
+                fprintf(stderr, "mdq-emit: bad %s '%.64s' (1 to %d characters of A-Z a-z 0-9 _ /, "
+                        "starting with a letter or _)\n", a, argv[i], MDQ_FMT_FRAME_MAX);
+                return 2;
+            }
+            *(a[2] == 'p' ? &parent : &child) = argv[i];
+        } else if (!strcmp(a, "--units-out")) {
+            units_out_m = !strcmp(argv[++i], "m") ? 1 : !strcmp(argv[i], "mm") ? 0 : -2;
+            if (units_out_m == -2) {
+                fprintf(stderr, "mdq-emit: unknown --units-out '%s' (mm or m)\n", argv[i]);
+                return 2;
+            }
         } else if (!strcmp(a, "--lcm-url")) url = argv[++i];
         else if (!strcmp(a, "--channel")) channel = argv[++i];
         else if (!strcmp(a, "--csv")) csv_path = argv[++i];
@@ -342,6 +420,10 @@ int main(int argc, char **argv)
             fprintf(stderr, "mdq-emit: unknown option %s (see --help)\n", a);
             return 2;
         } else logfile = a;
+    }
+    if (units_out_m >= 0 && pfmt != MDQ_FMT_MATRIX) {
+        fprintf(stderr, "mdq-emit: --units-out applies to --format matrix\n");
+        return 2;
     }
     if (!channel) channel = csv_path ? "FS100_POSE" : "MDQ_CALIBRATION";
     if (csv_path) {
@@ -421,6 +503,12 @@ int main(int argc, char **argv)
                 snprintf(c2c_name, sizeof c2c_name, "%.*s->%.*s", MDQD_STRING_MAX - 1, ea->camera,
                          MDQD_STRING_MAX - 1, eb->camera);
         }
+    if (pfmt > MDQ_FMT_TEXT) {   /* a format a cell pastes: usable cameras only */
+        int nout = print_formatted(pfmt, parent, child, units_out_m > 0);
+        if (nout < 0) return 2;
+        if (nbad) fprintf(stderr, "mdq-emit: %d bad messages dropped\n", nbad);
+        return nout > 0 ? 0 : 1;
+    }
     if (fmt == TEXT && have_session) {
         char when[32];
         session_when(when);

@@ -1,0 +1,45 @@
+/*
+ * report.h - mdq-calibrate --report: one self-contained HTML file (inline SVG and CSS, no
+ * script, no network) that shows a judged calibration (issue 12.5):
+ *   - the verdict: status, message, sigma, residuals, observability, the diagnosis;
+ *   - the result in every format of format.h (json = the caller's full document);
+ *   - per-station residual bars (rotation deg, translation mm), outliers marked;
+ *   - the rotation axes of the relative robot motions on a disc (the upper hemisphere
+ *     seen from +z, an axis and its opposite are one point), the coverage that decides
+ *     observability, with the suggested axis when there is one.
+ * Every SVG is a well-formed XML element; text is HTML-escaped.
+ */
+#ifndef MDQ_REPORT_H
+#define MDQ_REPORT_H
+
+#include <stddef.h>
+
+#include "format.h"
+#include "judge.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct {
+    const char *source;               /* the input's name (shown in the title) */
+    const mdq_judge_options *o;       /* required */
+    const mdq_judgement *j;           /* required */
+    const mdq_refine_buffer *buf;     /* nullable: the stored samples (axes plot) */
+    const mdq_refine_detail *detail;  /* nullable: buf->n residuals (bars), when refined */
+    const long *lines;                /* nullable: a label (input line) per stored sample */
+    const char *json;                 /* nullable: the JSON result document */
+    const mdq_fmt_result *fr;         /* required: X, frames and status for the formats */
+} mdq_report_input;
+
+/* Most relative motions drawn on the axes plot (pairs of stored samples). */
+#define MDQ_REPORT_MAX_AXES 1500
+
+/* The HTML into a malloc'ed NUL-terminated string (*out, caller frees). 0, or -1 with why
+   (out of memory, missing arguments). Save it with mdq_fmt_save (nothing half-written). */
+int mdq_report_html(const mdq_report_input *in, char **out, char *why, size_t why_len);
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* MDQ_REPORT_H */
