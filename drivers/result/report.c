@@ -55,7 +55,11 @@ static void bars(FILE *f, const char *cls, const char *ylabel, const double *v, 
     for (int i = 0; i < n; i++)
         if (isfinite(v[i]) && v[i] > vmax) vmax = v[i];
     if (!(vmax > 0)) vmax = 1;
-    vmax *= 1.1;
+    {   /* 4 ticks of a round step (1, 2, 2.5, 5 x 10^k) reaching past the largest bar */
+        double raw = vmax * 1.05 / 4, p10 = pow(10, floor(log10(raw))), m = raw / p10;
+        double step = (m <= 1 ? 1 : m <= 2 ? 2 : m <= 2.5 ? 2.5 : m <= 5 ? 5 : 10) * p10;
+        vmax = 4 * step;
+    }
     double pw = W - L - Rm, ph = H - T - B, bw = pw / (n > 0 ? n : 1);
     fprintf(f, "<svg xmlns=\"http://www.w3.org/2000/svg\" class=\"chart %s\" width=\"%g\" "
                "height=\"%g\" viewBox=\"0 0 %g %g\">\n", cls, W, H, W, H);
@@ -69,7 +73,7 @@ static void bars(FILE *f, const char *cls, const char *ylabel, const double *v, 
     for (int k = 0; k <= 4; k++) {
         double val = vmax * k / 4, y = T + ph - ph * k / 4;
         fprintf(f, "<line x1=\"%g\" y1=\"%.2f\" x2=\"%g\" y2=\"%.2f\" class=\"grid\"/>"
-                   "<text x=\"%g\" y=\"%.2f\" class=\"tick\" text-anchor=\"end\">%.3g</text>\n",
+                   "<text x=\"%g\" y=\"%.2f\" class=\"tick\" text-anchor=\"end\">%.4g</text>\n",
                 L, y, L + pw, y, L - 4, y + 4, val);
     }
     int every = n <= 40 ? 1 : (n + 39) / 40;
@@ -276,8 +280,11 @@ int mdq_report_html(const mdq_report_input *in, char **out, char *why, size_t wh
                                                   : j->he.max_relative_rotation_rad;
         const double *sp = o->refined && rf ? j->rr.rotation_spread_rad
                                             : j->he.rotation_spread_rad;
+        size_t on = strlen(obs_names[obs]);
         int same = !msg || strcmp(msg, obs_names[obs]) == 0;
-        row(f, "observability", "%s%s%s", obs_names[obs], same ? "" : ": ", same ? "" : msg);
+        int prefixed = msg && strncmp(msg, obs_names[obs], on) == 0 && msg[on] == ':';
+        row(f, "observability", "%s%s%s", prefixed ? "" : obs_names[obs],
+            same || prefixed ? "" : ": ", same ? "" : msg);
         row(f, "largest relative rotation", "%.1f deg", mx * RAD2DEG);
         row(f, "rotation spread (principal axes)", "%.2f %.2f %.2f deg", sp[0] * RAD2DEG,
             sp[1] * RAD2DEG, sp[2] * RAD2DEG);
