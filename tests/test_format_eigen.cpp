@@ -6,6 +6,7 @@
 // URDF text and Quaterniond(w, x, y, z) from the ROS x y z w; neither goes through libmdq.
 #include <Eigen/Geometry>
 
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -186,6 +187,26 @@ int main()
         mdq_fmt_result_init(&r, MDQ_EYE_TO_HAND, big);
         check(mdq_fmt_string(MDQ_FMT_FS100, &r, &s, why, sizeof why) == -1 && !s,
               "fs100 out of range refused", 0, 0);
+    }
+    // tiny values: YAML 1.1 (PyYAML) reads "1e-07" as a string, so every exponent form
+    // carries a '.' ("1.0e-07"); zero is "0.0", never "-0"
+    {
+        double q[4] = {1, 1e-7, 0, -0.0}, t[3] = {1e-6, -0.0, 2}, X[8];
+        mdq_dq_from_qt(q, t, X);
+        mdq_fmt_result r;
+        mdq_fmt_result_init(&r, MDQ_EYE_TO_HAND, X);
+        std::string y = fmt(MDQ_FMT_YAML, r) + fmt(MDQ_FMT_EASY_HANDEYE, r);
+        int bad = 0, exps = 0;
+        for (size_t p = y.find("e-"); p != std::string::npos; p = y.find("e-", p + 1)) {
+            size_t b = y.find_last_of(" [,", p);
+            std::string tok = y.substr(b + 1, p - b - 1);
+            if (tok.empty() || !std::isdigit((unsigned char)tok.back())) continue;
+            exps++;
+            if (tok.find('.') == std::string::npos) bad++;
+        }
+        check(exps > 0 && bad == 0, "exponent numbers carry a '.'", 0, bad);
+        check(y.find(" -0.0") == std::string::npos && y.find("[-0.0") == std::string::npos,
+              "no negative zero", 0, 0);
     }
     std::printf("%d checks, %d failures; worst R error: urdf %.3g, ros2 %.3g, fs100 %.3g "
                 "(rounding bound %.3g)\n", checks, failures, worst_urdf, worst_ros, worst_fs,

@@ -175,6 +175,10 @@ with open(eih, "w") as f:
                     "--setup", "eye-in-hand", "--n", "20", "--noise", "0.002", "--seed", "5"],
                    stdout=f, check=True)
 check_report("inconsistent", ["--input", eih], 3)
+few = os.path.join(TMP, "few.csv")
+with open(few, "w") as f:
+    f.write("".join([l for l in open(JHU) if not l.startswith("#")][:3]))
+check_report("too-few", ["--units", "m", "--input", few], 1)
 
 # bad paths: one line, exit 1, nothing written (not even a temporary)
 for label, path in [("missing directory", os.path.join(TMP, "no", "dir", "r.html")),

@@ -84,19 +84,13 @@ static const char *num(char *b, double v)
         snprintf(m, sizeof m, "%.*g", p, v);
         if (strtod(m, NULL) == v) break;
     }
-    if (strchr(m, '.') || strchr(m, 'n') || strchr(m, 'i')) {
-        strcpy(b, m);
-        return b;
-    }
-    char *e = strchr(m, 'e');
-    if (e) {
-        size_t k = (size_t)(e - m);
-        memcpy(b, m, k);
-        memcpy(b + k, ".0", 2);
-        strcpy(b + k + 2, e);
-    } else {
+    const char *e = strchr(m, 'e');
+    if (strchr(m, '.') || strchr(m, 'n') || strchr(m, 'i'))
+        snprintf(b, 40, "%s", m);
+    else if (e)
+        snprintf(b, 40, "%.*s.0%s", (int)(e - m), m, e);
+    else
         snprintf(b, 40, "%s.0", m);
-    }
     return b;
 }
 
@@ -161,8 +155,8 @@ static int prepare(mdq_fmt fmt, const mdq_fmt_result *r, pose *p, char *why, siz
         return -1;
     }
     if (!mdq_fmt_status_usable(r->status)) {
-        say(why, n, "status %s: no usable transform to print as %s (see the JSON result "
-            "for why)", r->status ? r->status : "unknown", names[fmt]);
+        say(why, n, "status %s: no usable transform to print as %s",
+            r->status ? r->status : "unknown", names[fmt]);
         return -1;
     }
     const char *frames[3] = {r->parent_frame, r->child_frame,
@@ -201,8 +195,8 @@ static int prepare(mdq_fmt fmt, const mdq_fmt_result *r, pose *p, char *why, siz
         snprintf(sig, sizeof sig, ", no error bars");
     if (r->samples >= 0) snprintf(smp, sizeof smp, ", %lld samples", r->samples);
     snprintf(line, sizeof line, "%s: status %s%s%s%s%.200s", r->source ? r->source : "mdq",
-             r->status, smp, sig, strcmp(r->status, "ok") && r->message ? ": " : "",
-             strcmp(r->status, "ok") && r->message ? r->message : "");
+             r->status, smp, sig, strcmp(r->status, "ok") != 0 && r->message ? ": " : "",
+             strcmp(r->status, "ok") != 0 && r->message ? r->message : "");
     safe_comment(line, p->who, sizeof p->who, fmt == MDQ_FMT_URDF);
     return 0;
 }
