@@ -238,6 +238,18 @@ ok(rc == rc2 == 0 and so2 == "" and open(outp).read() == so, "--output FILE = st
 ok([n for n in os.listdir(TMP) if ".tmp." in n] == [], "no temporary left beside --output")
 
 
+# a symlinked --output: the file it names gets the text, the link stays a link
+real = os.path.join(TMP, "real.txt")
+link = os.path.join(TMP, "link.txt")
+with open(real, "w") as f:
+    f.write("old\n")
+os.symlink(real, link)
+rc, so, e = run("--units", "m", "--input", JHU, "--format", "matrix", "--output", link)
+ok(rc == 0 and os.path.islink(link) and open(real).read().count("T_robot_cam") == 1,
+   "--output through a symlink writes its target", e)
+os.unlink(link)
+os.unlink(real)
+
 # ---------------------------------------------------------------- bad input --
 def refused(label, args, code, needle=None, out_path=None):
     rc, out, e = run(*args)
@@ -261,6 +273,13 @@ refused("--units-out km", base + ["--format", "matrix", "--units-out", "km"], 2,
 nodir = os.path.join(TMP, "no", "such", "dir", "out.txt")
 refused("unwritable --output", base + ["--format", "ros2", "--output", nodir], 1, "cannot write",
         out_path=nodir)
+if os.path.exists("/dev/full"):
+    refused("--output /dev/full (write error)", base + ["--format", "matrix", "--output",
+                                                        "/dev/full"], 1, "cannot write")
+    with open("/dev/full", "w") as full:
+        p = subprocess.run([CAL] + base + ["--format", "ros2"], stdout=full,
+                           stderr=subprocess.PIPE, text=True)
+    ok(p.returncode == 1 and "cannot write" in p.stderr, "stdout full: exit 1, one line", p.stderr)
 refused("--output is a directory", base + ["--format", "matrix", "--output", TMP], 1,
         "cannot write")
 # an existing file is not clobbered by a failed run (the status refusal below writes nothing)

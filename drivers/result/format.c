@@ -1,5 +1,5 @@
 /* format.c - the output formats of a hand-eye transform (contract: format.h). */
-#define _POSIX_C_SOURCE 200809L
+#define _XOPEN_SOURCE 700  /* realpath, with POSIX 2008 (open_memstream, mkstemp) */
 #include "format.h"
 
 #include <errno.h>
@@ -465,18 +465,23 @@ int mdq_fmt_save(const char *path, const char *data, size_t len, char *why, size
         }
         return 0;
     }
+    char *real = NULL;   /* a symlink: the temporary goes beside the file it points to */
+    if (lstat(path, &sb) == 0 && S_ISLNK(sb.st_mode) && (real = realpath(path, NULL)) != NULL)
+        path = real;
     if (stat(path, &sb) == 0 && !S_ISREG(sb.st_mode)) {
         FILE *f = fopen(path, "w");    /* a device or a pipe: no temporary beside it */
         int bad = !f || fwrite(data, 1, len, f) != len;
         int err = errno;
         if (f && fclose(f) != 0) bad = 1, err = errno;
         if (bad) say(why, why_len, "cannot write: %s", strerror(err ? err : EIO));
+        free(real);
         return bad ? -1 : 0;
     }
     size_t pl = strlen(path);
     char *tmp = malloc(pl + 16);
     if (!tmp) {
         say(why, why_len, "cannot write: out of memory");
+        free(real);
         return -1;
     }
     memcpy(tmp, path, pl);
@@ -485,6 +490,7 @@ int mdq_fmt_save(const char *path, const char *data, size_t len, char *why, size
     if (fd < 0) {
         say(why, why_len, "cannot write: %s", strerror(errno));
         free(tmp);
+        free(real);
         return -1;
     }
     FILE *f = fdopen(fd, "w");
@@ -507,5 +513,6 @@ int mdq_fmt_save(const char *path, const char *data, size_t len, char *why, size
         say(why, why_len, "cannot write: %s", strerror(err ? err : EIO));
     }
     free(tmp);
+    free(real);
     return bad ? -1 : 0;
 }

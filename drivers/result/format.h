@@ -108,7 +108,7 @@ int mdq_fmt_string(mdq_fmt fmt, const mdq_fmt_result *r, char **out, char *why,
 
 /* Writes len bytes to path with nothing half-written: a temporary file beside path, then
    rename (a path that exists and is not a regular file, e.g. /dev/null, is written in
-   place). "-" or NULL = stdout. 0, or -1 with why = "cannot write: <reason>". */
+   place; a symlink is followed and the file it names replaced). "-" or NULL = stdout. 0, or -1 with why = "cannot write: <reason>". */
 int mdq_fmt_save(const char *path, const char *data, size_t len, char *why, size_t why_len);
 
 #ifdef __cplusplus
