@@ -149,7 +149,8 @@ typedef struct {
 mdq_status mdq_fs100_euler_deg_to_q(const double rx_deg, const double ry_deg,
                                     const double rz_deg, double q[4]);
 /* Inverse: angles in degrees, rx, rz in (-180, 180], ry in [-90, 90]. At ry = +-90
-   (gimbal lock) rx is set to 0 and rz carries the rotation. */
+   (gimbal lock) rx is set to 0 and rz carries the rotation. Rz Ry Rx of the result gives R
+   back to rounding everywhere, also near the lock (URDF rpy uses it: format.h). */
 mdq_status mdq_fs100_q_to_euler_deg(const double q[4], double rxyz_deg[3]);
 /* Controller pose -> unit dual quaternion in mm. */
 mdq_status mdq_fs100_to_dq(const mdq_fs100_pose *p, double dest[8]);
