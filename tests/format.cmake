@@ -10,7 +10,7 @@ add_test(NAME test_format_eigen COMMAND test_format_eigen)
 add_test(NAME test_format_cli
          COMMAND ${MDQ_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/test_format.py
                  $<TARGET_FILE:mdq-calibrate> ${CMAKE_SOURCE_DIR}
-                 $<TARGET_FILE:mdq-emit> $<TARGET_FILE:mdqd>)
+                 $<TARGET_FILE:mdq-emit> $<TARGET_FILE:mdqd> $<TARGET_FILE:mdq-sim>)
 
 # --report: parses as HTML, SVGs as XML, carries the numbers; rendered when chromium is there.
 add_test(NAME test_report

@@ -7,7 +7,7 @@ rotation maths here is written independently of libmdq (quaternion -> matrix, Rz
 Then the frames, the refusals (unknown format, bad frame names, unusable status, unwritable
 output: one line, non-zero, nothing written) and mdq-emit's hook.
 
-usage: test_format.py MDQ-CALIBRATE SRCDIR [MDQ-EMIT MDQD]
+usage: test_format.py MDQ-CALIBRATE SRCDIR [MDQ-EMIT MDQD [MDQ-SIM]]
 """
 import ast
 import json
@@ -25,6 +25,7 @@ import yaml
 CAL, SRC = sys.argv[1], sys.argv[2]
 EMIT = sys.argv[3] if len(sys.argv) > 3 else None
 MDQD = sys.argv[4] if len(sys.argv) > 4 else None
+SIM = sys.argv[5] if len(sys.argv) > 5 else None
 JHU = os.path.join(SRC, "examples", "jhu_pairs.csv")
 TMP = tempfile.mkdtemp(prefix="mdq_fmt_")
 fails = 0
@@ -354,6 +355,20 @@ if EMIT and MDQD:
            "mdq-emit: one --child-frame for several cameras refused", (rc, e))
     else:
         ok(rc == 0 and "--child-frame-id cam_left" in out, "mdq-emit: --child-frame used", out)
+
+if EMIT and MDQD and SIM:   # a too-few calibration: no transform in any pasteable format
+    sim, out2 = os.path.join(TMP, "sim2.lcmlog"), os.path.join(TMP, "out2.lcmlog")
+    subprocess.run([SIM, "--out", sim, "--truth", os.path.join(TMP, "truth2.json"), "--board",
+                    os.path.join(SRC, "examples", "sim_board.yaml"), "--intrinsics",
+                    os.path.join(SRC, "examples", "sim_camera.yaml"), "--seed", "3",
+                    "--stations", "2"], capture_output=True)
+    subprocess.run([MDQD, "--lcm-url", "file://" + sim + "?speed=0", "--config",
+                    os.path.join(SRC, "examples", "mdqd.yaml"), "--publish-url",
+                    "file://" + out2 + "?mode=w", "--quiet"], capture_output=True)
+    for fmt in ["ros2", "urdf", "fs100", "matrix", "easy_handeye"]:
+        rc, out, e = run("--format", fmt, out2, prog=EMIT)
+        ok(rc == 1 and out == "" and "too-few" in e and "no --format " + fmt in e,
+           f"mdq-emit --format {fmt} on a too-few log: nothing printed, exit 1", (rc, out, e))
 
 print(f"{'FAILED' if fails else 'ok'}: {fails} failure(s)")
 sys.exit(1 if fails else 0)
