@@ -298,9 +298,11 @@ int mdq_report_html(const mdq_report_input *in, char **out, char *why, size_t wh
     else if (j->status == MDQ_JUDGE_INCONSISTENT || j->diag.swap_suspected)
         esc(f, j->message);
     else
-        fprintf(f, "The given convention (%s, robot poses T_robot_ee, camera poses "
-                   "T_cam_target) fits best; the alternatives fit %.0fx worse.",
-                mdq_setup_name(o->setup), j->diag.fit_ratio > 0 ? 1.0 / j->diag.fit_ratio : 0);
+        fprintf(f, "The given convention (%s, robot poses T_robot_ee%s, camera poses "
+                   "T_cam_target%s) fits best; the alternatives fit %.0fx worse.",
+                mdq_setup_name(o->setup), o->invert_robot ? " inverted on reading" : "",
+                o->invert_cam ? " inverted on reading" : "",
+                j->diag.fit_ratio > 0 ? 1.0 / j->diag.fit_ratio : 0);
     fputs("</p>\n", f);
 
     /* residuals */
