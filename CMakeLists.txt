@@ -7,6 +7,10 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE RelWithDebInfo)
 endif()
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+# Install layout (issue 12.1, cmake/MdqInstall.cmake); install() rules without a COMPONENT
+# go into the runtime package (mdq), headers and static libraries into dev (mdq-dev).
+include(GNUInstallDirs)
+set(CMAKE_INSTALL_DEFAULT_COMPONENT_NAME runtime)
 
 option(MDQ_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 if(MDQ_SANITIZE)
@@ -26,6 +30,9 @@ endforeach()
 if(EXISTS ${CMAKE_SOURCE_DIR}/bench/CMakeLists.txt)
   add_subdirectory(bench)
 endif()
+
+include(cmake/MdqInstall.cmake)   # make install: programs, libraries, headers, man pages, unit
+include(cmake/MdqPackage.cmake)   # make deb: CPack DEB (mdq, mdq-dev)
 
 enable_testing()
 add_subdirectory(tests)

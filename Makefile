@@ -6,9 +6,13 @@
 #   make bench    benchmarks (bench/)
 #   make fuzz / make lint / make valgrind   the hardening checks alone (also in make test)
 #   make -C lib   the core alone with nothing but cc
+#   make install [PREFIX=/usr/local] [DESTDIR=...]   programs, libmdq.so.0/.a, headers, mdq.pc,
+#                 the CMake package, man pages, the systemd unit and /etc config (docs/install.md)
+#   make deb      build/deb/mdq_<version>_<arch>.deb and mdq-dev_... (CPack, docs/install.md)
 BUILD ?= build
 ASAN_BUILD ?= build-asan
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
+PREFIX ?= /usr/local
 
 all: deps
 	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
@@ -33,6 +37,14 @@ test-sanitize: deps
 	cd $(ASAN_BUILD) && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
 		ctest --output-on-failure -j $(JOBS) -L unit
 
+install: all
+	DESTDIR="$(DESTDIR)" cmake --install $(BUILD) --prefix "$(PREFIX)"
+
+deb: all
+	rm -f $(BUILD)/deb/*.deb
+	cd $(BUILD) && cpack -G DEB
+	@ls -l $(BUILD)/deb/*.deb
+
 clean:
 	rm -rf $(BUILD) $(ASAN_BUILD)
 	$(MAKE) -C lib clean
@@ -40,4 +52,4 @@ clean:
 -include bench/bench.mk
 -include fuzz/fuzz.mk
 
-.PHONY: all deps demo demo-csv test test-sanitize clean
+.PHONY: all deps demo demo-csv test test-sanitize install deb clean

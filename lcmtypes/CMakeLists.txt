@@ -8,13 +8,15 @@ set(MDQ_LCM_TYPES fs100_pose_t tag_detection_t tag_detections_t target_pose_t ca
                   status_t sample_t session_t)   # status_t, sample_t: mdqd (issue 4); session_t: 11.4
 set(gen_dir ${CMAKE_CURRENT_BINARY_DIR}/gen)
 set(gen_srcs)
+set(gen_hdrs)
 set(lcm_files)
 foreach(t ${MDQ_LCM_TYPES})
   list(APPEND gen_srcs ${gen_dir}/mdq_${t}.c)
+  list(APPEND gen_hdrs ${gen_dir}/mdq_${t}.h)
   list(APPEND lcm_files ${CMAKE_CURRENT_SOURCE_DIR}/${t}.lcm)
 endforeach()
 add_custom_command(
-  OUTPUT ${gen_srcs}
+  OUTPUT ${gen_srcs} ${gen_hdrs}
   COMMAND ${CMAKE_COMMAND} -E make_directory ${gen_dir}
   COMMAND ${LCM_GEN} -c --c-cpath ${gen_dir} --c-hpath ${gen_dir} ${lcm_files}
   DEPENDS ${lcm_files}
@@ -22,6 +24,16 @@ add_custom_command(
   VERBATIM)
 # plus fs100_msg.c: the one mapping of libmdq's FS100 conversion onto fs100_pose_t
 add_library(mdqlcm STATIC ${gen_srcs} ${CMAKE_CURRENT_SOURCE_DIR}/fs100_msg.c)
-target_include_directories(mdqlcm PUBLIC ${gen_dir} ${LCM_INCLUDE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(mdqlcm PUBLIC ${LCM_LIBRARY} mdq)
+target_include_directories(mdqlcm PUBLIC $<BUILD_INTERFACE:${gen_dir}> $<BUILD_INTERFACE:${LCM_INCLUDE_DIR}>
+                           $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
+                           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/mdq/lcmtypes>)
+# Installed (issue 12.1) as mdq::lcmtypes: liblcm by name from the consumer's default search
+# path, and the shared libmdq (mdq::mdq); in the build tree the static libmdq.a.
+target_link_libraries(mdqlcm PUBLIC $<BUILD_INTERFACE:${LCM_LIBRARY}> $<INSTALL_INTERFACE:lcm>
+                      $<BUILD_INTERFACE:mdq> $<INSTALL_INTERFACE:mdq::mdq>)
 set_target_properties(mdqlcm PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# What `make install` ships of the messages (cmake/MdqInstall.cmake): the .lcm sources (to
+# lcm-gen other languages), the generated C headers and fs100_msg.h.
+set(MDQ_LCM_FILES ${lcm_files} PARENT_SCOPE)
+set(MDQ_LCM_HEADERS ${gen_hdrs} PARENT_SCOPE)
+set(MDQ_LCM_FS100_HEADER ${CMAKE_CURRENT_SOURCE_DIR}/fs100_msg.h PARENT_SCOPE)

@@ -1,0 +1,55 @@
+# `make deb` (issue 12.2): CPack DEB over the install rules of cmake/MdqInstall.cmake.
+#   mdq_<version>_<arch>.deb      programs (/usr/bin), libmdq.so.0, man pages, the systemd unit
+#                                 (/lib/systemd/system/mdqd.service), /etc/mdqd/ (conffiles),
+#                                 maintainer scripts (packaging/): the mdqd system user and
+#                                 /var/lib/mdqd (0700)
+#   mdq-dev_<version>_<arch>.deb  headers, libmdq.a, libmdqlcm.a, libmdq.so, mdq.pc, mdqlcm.pc,
+#                                 the CMake package, the .lcm files
+# Dependencies of the programs come from dpkg-shlibdeps (CPACK_DEBIAN_PACKAGE_SHLIBDEPS).
+set(CPACK_GENERATOR DEB)
+set(CPACK_PACKAGE_NAME mdq)
+set(CPACK_PACKAGE_VERSION ${PROJECT_VERSION})
+set(CPACK_PACKAGE_VENDOR "mdq developers")
+set(CPACK_PACKAGE_CONTACT "mdq developers <dev@mdq.invalid>")
+set(CPACK_PACKAGE_DIRECTORY ${CMAKE_BINARY_DIR}/deb)
+# installed with prefix /usr and DESTDIR=<staging>: install_service.cmake then puts the unit
+# in /lib/systemd/system and the config in /etc/mdqd, both inside the package
+set(CPACK_SET_DESTDIR ON)
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_INSTALL_PREFIX /usr)
+set(CPACK_STRIP_FILES ON)
+set(CPACK_DEB_COMPONENT_INSTALL ON)
+set(CPACK_COMPONENTS_ALL runtime dev)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SECTION science)
+set(CPACK_DEBIAN_PACKAGE_PRIORITY optional)
+set(CPACK_DEBIAN_PACKAGE_CONTROL_STRICT_PERMISSION ON)
+
+set(CPACK_DEBIAN_RUNTIME_PACKAGE_NAME mdq)
+set(CPACK_DEBIAN_RUNTIME_PACKAGE_SECTION science)
+set(CPACK_DEBIAN_RUNTIME_PACKAGE_SHLIBDEPS ON)
+set(CPACK_DEBIAN_PACKAGE_GENERATE_SHLIBS ON)   # DEBIAN/shlibs: libmdq 0 mdq (>= version)
+set(CPACK_DEBIAN_PACKAGE_GENERATE_SHLIBS_POLICY ">=")
+set(CPACK_DEBIAN_RUNTIME_PACKAGE_DEPENDS "adduser")
+set(CPACK_DEBIAN_RUNTIME_DESCRIPTION "dual-quaternion hand-eye calibration for robot cells
+mdq computes the hand-eye transform X of a robot cell (the camera's pose in the
+robot base, or on the arm) as a unit dual quaternion with error bars, from
+robot poses and camera observations of a calibration board.
+This package has the calibration daemon mdqd (LCM, with a sandboxed systemd
+unit and its configuration in /etc/mdqd), the tools mdq-calibrate, mdq-detect,
+mdq-board, mdq-emit, mdq-sim and mdq-fs100 (Yaskawa FS100 bridge), and the
+shared library libmdq.so.0.")
+set(MDQ_PKG_DIR ${CMAKE_SOURCE_DIR}/packaging)
+set(CPACK_DEBIAN_RUNTIME_PACKAGE_CONTROL_EXTRA
+    ${MDQ_PKG_DIR}/postinst ${MDQ_PKG_DIR}/prerm ${MDQ_PKG_DIR}/postrm
+    ${MDQ_PKG_DIR}/conffiles ${MDQ_PKG_DIR}/triggers)
+
+set(CPACK_DEBIAN_DEV_PACKAGE_NAME mdq-dev)
+set(CPACK_DEBIAN_DEV_PACKAGE_SECTION libdevel)
+set(CPACK_DEBIAN_DEV_PACKAGE_DEPENDS "mdq (= ${PROJECT_VERSION}), liblcm-dev")
+set(CPACK_DEBIAN_DEV_DESCRIPTION "dual-quaternion hand-eye calibration - development files
+Headers (<mdq/mdq.h>), the static libmdq.a (C99, no heap, libm only), the
+link for libmdq.so.0, pkg-config files (mdq, mdqlcm), the CMake package
+(find_package(mdq): mdq::mdq, mdq::mdq_static, mdq::lcmtypes), and mdq's LCM
+messages: the .lcm files, their lcm-gen C headers and libmdqlcm.a.")
+include(CPack)

@@ -1,0 +1,130 @@
+#!/bin/sh
+# test_install_deb.sh BUILD SRC WORK "PROGRAMS" (issue 12.2): build the .deb packages from the
+# build tree (what `make deb` runs), check their contents and control data, extract them into a
+# scratch root and run mdq-calibrate on examples/jhu_pairs.csv from there, verify the unit with
+# systemd-analyze, run the maintainer scripts in a private mount namespace (a copy of /etc, an
+# empty /var/lib) to see the mdqd user and /var/lib/mdqd (0700) made, and run lintian (fail on
+# any error).
+set -eu
+B=$1 S=$2 W=$3 PROGS=$4
+fail() { echo "FAIL: $*"; exit 1; }
+rm -rf "$W"
+mkdir -p "$W"
+
+cpack --config "$B/CPackConfig.cmake" -G DEB -B "$W/pkgs" >"$W/cpack.log" 2>&1 ||
+    { cat "$W/cpack.log"; fail "cpack -G DEB"; }
+ver=$(sed -n 's/^set(CPACK_PACKAGE_VERSION "\(.*\)")$/\1/p' "$B/CPackConfig.cmake")
+arch=$(dpkg --print-architecture)
+D="$W/pkgs/mdq_${ver}_${arch}.deb"
+DEV="$W/pkgs/mdq-dev_${ver}_${arch}.deb"
+[ -f "$D" ] && [ -f "$DEV" ] || fail "expected $(basename "$D") and $(basename "$DEV"), got: $(ls "$W/pkgs")"
+echo "ok   cpack: $(basename "$D") ($(du -k "$D" | cut -f1) KB), $(basename "$DEV") ($(du -k "$DEV" | cut -f1) KB)"
+
+# 1. contents
+dpkg-deb -c "$D" | awk '{print $6}' | sed 's|^\./|/|' >"$W/files.txt"
+dpkg-deb -c "$DEV" | awk '{print $6}' | sed 's|^\./|/|' >"$W/files-dev.txt"
+has() { grep -qx "$2" "$W/$1" || fail "$(basename "$D" .deb)${1#files}: no $2"; }
+for p in $PROGS; do
+    has files.txt "/usr/bin/$p"
+    has files.txt "/usr/share/man/man1/$p.1.gz"
+done
+has files.txt /lib/systemd/system/mdqd.service
+has files.txt /etc/mdqd/mdqd.yaml
+has files.txt "/usr/lib/libmdq.so.0"
+has files.txt /usr/share/doc/mdq/copyright
+grep -q '^/usr/bin/bench_\|^/usr/bin/test_' "$W/files.txt" && fail "bench/test programs in the package"
+for f in /usr/include/mdq/mdq.h /usr/include/mdq/lcmtypes/mdq_calibration_t.h /usr/lib/libmdq.a \
+         /usr/lib/libmdqlcm.a /usr/lib/libmdq.so /usr/lib/pkgconfig/mdq.pc /usr/lib/pkgconfig/mdqlcm.pc \
+         /usr/lib/cmake/mdq/mdqConfig.cmake /usr/share/mdq/lcmtypes/calibration_t.lcm; do
+    has files-dev.txt "$f"
+done
+echo "ok   mdq: $(grep -c '^/usr/bin/.' "$W/files.txt") programs in /usr/bin, libmdq.so.0, man pages," \
+     "/lib/systemd/system/mdqd.service, /etc/mdqd; mdq-dev: headers, .a, .so, .pc, CMake package"
+
+# 2. control data: dependencies from dpkg-shlibdeps, conffiles, shlibs, ldconfig trigger, scripts
+dep=$(dpkg-deb -f "$D" Depends)
+for d in adduser 'libc6 (>=' liblcm libopencv-core; do
+    case "$dep" in *"$d"*) ;; *) fail "Depends lacks '$d': $dep";; esac
+done
+dpkg-deb -e "$D" "$W/control"
+for f in /etc/mdqd/mdqd.yaml /etc/mdqd/sim_camera.yaml /etc/mdqd/sim_board.yaml; do
+    grep -qx "$f" "$W/control/conffiles" || fail "$f is not a conffile"
+done
+grep -qx 'libmdq 0 mdq (>= [0-9.]*)' "$W/control/shlibs" || fail "shlibs: $(cat "$W/control/shlibs")"
+grep -qx 'activate-noawait ldconfig' "$W/control/triggers" || fail "no ldconfig trigger"
+for s in postinst prerm postrm; do [ -x "$W/control/$s" ] || fail "no executable $s"; done
+echo "ok   Depends: $dep"
+echo "ok   conffiles /etc/mdqd/*.yaml, shlibs libmdq 0, ldconfig trigger, postinst/prerm/postrm"
+
+# 3. extracted into a scratch root: the programs run from there
+R="$W/root"
+dpkg-deb -x "$D" "$R"
+dpkg-deb -x "$DEV" "$R"
+for p in $PROGS; do
+    LD_LIBRARY_PATH="$R/usr/lib" "$R/usr/bin/$p" --help >/dev/null || fail "$R/usr/bin/$p --help"
+done
+J="$S/examples/jhu_pairs.csv"
+LD_LIBRARY_PATH="$R/usr/lib" "$R/usr/bin/mdq-calibrate" --input "$J" --units m >"$W/deb.json" ||
+    fail "packaged mdq-calibrate"
+"$B/bin/mdq-calibrate" --input "$J" --units m >"$W/build.json" || fail "build tree mdq-calibrate"
+python3 - "$W" <<'EOF' || fail "packaged mdq-calibrate differs from the build tree's"
+import json, sys
+w = sys.argv[1]
+a, b = json.load(open(f"{w}/deb.json")), json.load(open(f"{w}/build.json"))
+assert a["status"] == "ok" and a["samples"] == 42, (a["status"], a["samples"])
+d = max(abs(x - y) / max(1.0, abs(y)) for x, y in zip(a["dual_quaternion"], b["dual_quaternion"]))
+assert d <= 1e-9, d
+print(f"ok   {w}/root/usr/bin/mdq-calibrate --input examples/jhu_pairs.csv --units m: status ok, "
+      f"42 samples, X = the build tree's (relative difference {d:.1e})")
+EOF
+
+# 4. the unit: /usr/bin/mdqd, /etc/mdqd; systemd-analyze verify against the extracted tree
+U="$R/lib/systemd/system/mdqd.service"
+grep -q '^ExecStart=/usr/bin/mdqd --config /etc/mdqd/mdqd.yaml ' "$U" || fail "unit ExecStart: $(grep ExecStart "$U")"
+grep -qx 'ReadOnlyPaths=/etc/mdqd' "$U" || fail "unit ReadOnlyPaths"
+if command -v systemd-analyze >/dev/null 2>&1; then
+    # the binary is in the scratch root, not in /usr/bin: verify a copy naming it there
+    mkdir -p "$W/unit"
+    sed "s|^ExecStart=/usr/bin/mdqd|ExecStart=$R/usr/bin/mdqd|" "$U" >"$W/unit/mdqd.service"
+    systemd-analyze verify "$W/unit/mdqd.service" >"$W/verify.txt" 2>&1 ||
+        { cat "$W/verify.txt"; fail "systemd-analyze verify"; }
+    grep -i mdqd "$W/verify.txt" && fail "systemd-analyze verify complains about mdqd.service"
+    echo "ok   systemd-analyze verify: the packaged unit passes (ExecStart pointed into the scratch root)"
+fi
+
+# 5. the maintainer scripts, in a private mount namespace over a copy of /etc and an empty
+#    /var/lib (nothing on this host changes): postinst configure makes the system user mdqd and
+#    /var/lib/mdqd 0700; twice is fine; postrm purge removes /var/lib/mdqd
+if [ "$(id -u)" -eq 0 ] && command -v adduser >/dev/null && unshare -m true 2>/dev/null; then
+    mkdir -p "$W/ns/etc" "$W/ns/varlib"
+    cp -a /etc/. "$W/ns/etc/"
+    C="$W/control"
+    unshare -m sh -c "
+        mount --bind '$W/ns/etc' /etc && mount --bind '$W/ns/varlib' /var/lib || exit 9
+        '$C/postinst' configure && '$C/postinst' configure '$ver' || exit 1
+        getent passwd mdqd >'$W/ns/passwd.txt' || exit 2
+        stat -c '%a %U %G' /var/lib/mdqd >'$W/ns/stat.txt' || exit 3
+        '$C/prerm' remove && '$C/postrm' remove && '$C/postrm' purge || exit 4
+        [ ! -e /var/lib/mdqd ] || exit 5
+    " || fail "maintainer scripts in a mount namespace: step $?"
+    uid=$(cut -d: -f3 "$W/ns/passwd.txt")
+    shell=$(cut -d: -f7 "$W/ns/passwd.txt")
+    [ "$uid" -gt 0 ] && [ "$uid" -lt 1000 ] || fail "mdqd uid $uid is not a system uid"
+    case "$shell" in */nologin|*/false) ;; *) fail "mdqd has a login shell $shell";; esac
+    [ "$(cat "$W/ns/stat.txt")" = "700 mdqd mdqd" ] || fail "/var/lib/mdqd is $(cat "$W/ns/stat.txt")"
+    echo "ok   postinst: system user mdqd (uid $uid, $shell), /var/lib/mdqd 700 mdqd mdqd; idempotent;" \
+         "postrm purge removes it (run in a mount namespace)"
+else
+    echo "skip maintainer scripts (needs root, adduser and unshare -m)"
+fi
+
+# 6. lintian: no errors (the warnings we keep are listed in docs/install.md)
+if command -v lintian >/dev/null 2>&1; then
+    lintian --tag-display-limit 0 "$D" "$DEV" >"$W/lintian.txt" 2>&1 || true
+    cat "$W/lintian.txt"
+    grep -q '^E: ' "$W/lintian.txt" && fail "lintian reports errors"
+    echo "ok   lintian: no errors ($(grep -c '^W: ' "$W/lintian.txt" || true) warnings, listed above)"
+else
+    echo "skip lintian (not installed; scripts/install-deps installs it)"
+fi
+echo "test_install_deb: ok"
