@@ -41,15 +41,20 @@ if(MDQ_HELP2MAN AND MDQ_GZIP)
     if(name STREQUAL "")
       set(name "part of mdq, dual-quaternion hand-eye calibration")
     endif()
+    # help2man takes its SYNOPSIS from "Usage: ..." lines; our programs print "usage: ...".
+    # A wrapper of the program's name runs it through cmake/man_usage.sh.
+    file(GENERATE OUTPUT ${MDQ_MAN_DIR}/wrap/${p} CONTENT
+         "#!/bin/sh\nexec /bin/sh \"${CMAKE_SOURCE_DIR}/cmake/man_usage.sh\" \"$<TARGET_FILE:${p}>\" \"$@\"\n")
     add_custom_command(
       OUTPUT ${MDQ_MAN_DIR}/${p}.1.gz
-      COMMAND ${CMAKE_COMMAND} -E make_directory ${MDQ_MAN_DIR}
-      COMMAND ${CMAKE_COMMAND} -E env SOURCE_DATE_EPOCH=1765756800
+      COMMAND chmod +x ${MDQ_MAN_DIR}/wrap/${p}
+      # SOURCE_DATE_EPOCH: the date of packaging/changelog's entry (2026-12-15), not the build's
+      COMMAND ${CMAKE_COMMAND} -E env SOURCE_DATE_EPOCH=1797292800
               ${MDQ_HELP2MAN} --no-info --section=1 --version-string=${PROJECT_VERSION}
               --source=mdq --manual=mdq --name=${name} --output=${MDQ_MAN_DIR}/${p}.1
-              $<TARGET_FILE:${p}>
+              ${MDQ_MAN_DIR}/wrap/${p}
       COMMAND ${MDQ_GZIP} -9nkf ${MDQ_MAN_DIR}/${p}.1
-      DEPENDS ${p}
+      DEPENDS ${p} ${CMAKE_SOURCE_DIR}/cmake/man_usage.sh
       COMMENT "help2man ${p}"
       VERBATIM)
     list(APPEND MDQ_MAN_PAGES ${MDQ_MAN_DIR}/${p}.1.gz)

@@ -31,13 +31,14 @@ for p in $PROGS; do
     [ -f "$man" ] || fail "no man page $man"
     zcat "$man" >"$W/man.1"
     grep -q '^\.TH "*'"$(echo "$p" | tr a-z A-Z)" "$W/man.1" || fail "$man: no .TH $p"
-    grep -q '^\.SH NAME' "$W/man.1" && grep -q '^\.SH DESCRIPTION' "$W/man.1" ||
-        fail "$man: no NAME / DESCRIPTION section"
-    opt=$(grep -o -- '--[a-z][a-z-]*' "$W/help.txt" | head -1 | sed 's/-/\\-/g')
-    grep -qF -- "$opt" "$W/man.1" ||
+    grep -q '^\.SH NAME' "$W/man.1" && grep -q '^\.SH SYNOPSIS' "$W/man.1" &&
+        grep -q '^\.SH DESCRIPTION' "$W/man.1" || fail "$man: no NAME / SYNOPSIS / DESCRIPTION section"
+    grep -A1 '^\.SH NAME' "$W/man.1" | grep -q 'manual page for' && fail "$man: NAME has no description"
+    opt=$(grep -o -- '--[a-z][a-z-]*' "$W/help.txt" | tail -1)
+    grep -qF -e "$opt" -e "$(echo "$opt" | sed 's/-/\\-/g')" "$W/man.1" ||
         fail "$man does not carry the --help text"
 done
-echo "ok   bin/: $got(--help exit 0 on stdout, a man page each)"
+echo "ok   bin/: $got(--help exit 0 on stdout; a man page each with NAME, SYNOPSIS, the --help text)"
 
 # 2. libraries: libmdq.a, libmdq.so.0 (SONAME) exporting every function of mdq.h and only
 #    mdq_* symbols, libmdqlcm.a
