@@ -132,7 +132,10 @@ cmake -S "$E" -B "$W/cmake-consumer" -DCMAKE_PREFIX_PATH="$P" -DCMAKE_BUILD_TYPE
 cmake --build "$W/cmake-consumer" >>"$W/consumer.log" 2>&1 || { cat "$W/consumer.log"; fail "consumer build"; }
 "$W/cmake-consumer/calibrate" --units m "$J" >"$W/cm.txt" || fail "cmake calibrate"
 "$W/cmake-consumer/calibration_msg" <"$W/cm.txt" >"$W/cm_msg.txt" || fail "cmake calibration_msg"
-echo "ok   consumer 2: find_package(mdq), mdq::mdq + mdq::lcmtypes (memq:// round trip)"
+"$W/cmake-consumer/calibrate_static" --units m "$J" >"$W/cm_static.txt" || fail "cmake calibrate_static"
+readelf -d "$W/cmake-consumer/calibrate" | grep -q 'NEEDED.*\[libmdq.so.0\]' || fail "mdq::mdq is not libmdq.so.0"
+readelf -d "$W/cmake-consumer/calibrate_static" | grep -q 'libmdq' && fail "mdq::mdq_static links libmdq.so"
+echo "ok   consumer 2: find_package(mdq), mdq::mdq (libmdq.so.0), mdq::mdq_static (libmdq.a), mdq::lcmtypes (memq:// round trip)"
 
 # 9. the same X everywhere (numerically: |a - b| <= 1e-9 max(1, |b|) per element, mm)
 python3 - "$W" <<'EOF' || fail "consumers disagree with mdq-calibrate"
@@ -150,7 +153,7 @@ ref_mdq = json.load(open(f"{w}/ref_mdq.json"))
 assert ref["status"] in ("ok", "weak"), ref["status"]
 want = {"refined": ref["dual_quaternion"], "mdq": ref_mdq["dual_quaternion"]}
 worst = 0.0
-for name in ("pc.txt", "cm.txt", "pc_msg.txt", "cm_msg.txt"):
+for name in ("pc.txt", "cm.txt", "cm_static.txt", "pc_msg.txt", "cm_msg.txt"):
     got = lines(name)
     for key, x in got.items():
         w8 = want["refined" if key == "received" else key]

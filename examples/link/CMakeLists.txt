@@ -8,5 +8,8 @@ find_package(mdq 0.1 REQUIRED)
 add_executable(calibrate calibrate.c)
 target_link_libraries(calibrate PRIVATE mdq::mdq)              # libmdq.so.0
 
+add_executable(calibrate_static calibrate.c)
+target_link_libraries(calibrate_static PRIVATE mdq::mdq_static)  # libmdq.a (no heap, libm only)
+
 add_executable(calibration_msg calibration_msg.c)
 target_link_libraries(calibration_msg PRIVATE mdq::lcmtypes)   # libmdqlcm.a + liblcm
