@@ -18,6 +18,12 @@ arch=$(dpkg --print-architecture)
 D="$W/pkgs/mdq_${ver}_${arch}.deb"
 DEV="$W/pkgs/mdq-dev_${ver}_${arch}.deb"
 [ -f "$D" ] && [ -f "$DEV" ] || fail "expected $(basename "$D") and $(basename "$DEV"), got: $(ls "$W/pkgs")"
+# lintian is slow (startup, every check): it runs beside the checks below, read at the end
+lintian_pid=
+if command -v lintian >/dev/null 2>&1; then
+    lintian --tag-display-limit 0 "$D" "$DEV" >"$W/lintian.txt" 2>&1 &
+    lintian_pid=$!
+fi
 echo "ok   cpack: $(basename "$D") ($(du -k "$D" | cut -f1) KB), $(basename "$DEV") ($(du -k "$DEV" | cut -f1) KB)"
 
 # 1. contents
@@ -119,10 +125,12 @@ else
 fi
 
 # 6. lintian: no errors (the warnings we keep are listed in docs/install.md)
-if command -v lintian >/dev/null 2>&1; then
-    lintian --tag-display-limit 0 "$D" "$DEV" >"$W/lintian.txt" 2>&1 || true
+if [ -n "$lintian_pid" ]; then
+    rc=0
+    wait "$lintian_pid" || rc=$?
     cat "$W/lintian.txt"
     grep -q '^E: ' "$W/lintian.txt" && fail "lintian reports errors"
+    [ "$rc" -eq 0 ] || fail "lintian exited $rc"
     echo "ok   lintian: no errors ($(grep -c '^W: ' "$W/lintian.txt" || true) warnings, listed above)"
 else
     echo "skip lintian (not installed; scripts/install-deps installs it)"
