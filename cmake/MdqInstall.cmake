@@ -1,9 +1,9 @@
 # Install rules (issue 12.1): `make install [PREFIX=/usr/local] [DESTDIR=...]` runs
 # `cmake --install build --prefix PREFIX`; `make deb` packs the same rules with CPack
 # (cmake/MdqPackage.cmake). Included at the end of the top-level CMakeLists.txt, once every
-# program target exists. Components: "runtime" (programs, libmdq.so.0, man pages, unit,
-# config: the mdq package) and "dev" (headers, libmdq.a, libmdqlcm.a, libmdq.so, mdq.pc,
-# mdqlcm.pc, the CMake package, the .lcm files: the mdq-dev package).
+# program target exists. Components: "runtime" (programs, man pages, unit, config: the mdq
+# package), "lib" (libmdq.so.0: libmdq0) and "dev" (headers, libmdq.a, libmdqlcm.a,
+# libmdq.so, mdq.pc, mdqlcm.pc, the CMake package, the .lcm files: the mdq-dev package).
 include(CMakePackageConfigHelpers)
 
 # --- programs: every executable named mdq* defined at the top level or in tools/ (the parts'
@@ -71,7 +71,7 @@ set_target_properties(mdq_shared PROPERTIES EXPORT_NAME mdq)
 set_target_properties(mdq PROPERTIES EXPORT_NAME mdq_static)
 set_target_properties(mdqlcm PROPERTIES EXPORT_NAME lcmtypes)
 install(TARGETS mdq_shared EXPORT mdqTargets
-        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT runtime NAMELINK_COMPONENT dev)
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT lib NAMELINK_COMPONENT dev)
 install(TARGETS mdq mdqlcm EXPORT mdqTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev)
 install(FILES ${CMAKE_SOURCE_DIR}/lib/mdq.h ${MDQ_LCM_FS100_HEADER}
@@ -110,7 +110,7 @@ configure_file(${CMAKE_SOURCE_DIR}/cmake/install_service.cmake.in
                ${CMAKE_BINARY_DIR}/cmake/install_service.cmake @ONLY)
 install(SCRIPT ${CMAKE_BINARY_DIR}/cmake/install_service.cmake COMPONENT runtime)
 
-# --- documentation (/usr/share/doc/mdq: copyright, changelog.gz as Debian wants them)
+# --- documentation (/usr/share/doc/<package>: copyright, changelog.gz as Debian wants them)
 set(MDQ_CHANGELOG_GZ ${CMAKE_BINARY_DIR}/packaging/changelog.gz)
 add_custom_command(OUTPUT ${MDQ_CHANGELOG_GZ}
   COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/packaging
@@ -119,5 +119,11 @@ add_custom_command(OUTPUT ${MDQ_CHANGELOG_GZ}
 add_custom_target(mdq_changelog ALL DEPENDS ${MDQ_CHANGELOG_GZ})
 install(FILES ${CMAKE_SOURCE_DIR}/packaging/copyright ${MDQ_CHANGELOG_GZ}
         DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/mdq COMPONENT runtime)
-install(FILES ${CMAKE_SOURCE_DIR}/packaging/copyright ${MDQ_CHANGELOG_GZ}
-        DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/mdq-dev COMPONENT dev)
+foreach(c lib dev)
+  set(pkg libmdq0)
+  if(c STREQUAL "dev")
+    set(pkg mdq-dev)
+  endif()
+  install(FILES ${CMAKE_SOURCE_DIR}/packaging/copyright ${MDQ_CHANGELOG_GZ}
+          DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/${pkg} COMPONENT ${c})
+endforeach()

@@ -1,8 +1,10 @@
 # `make deb` (issue 12.2): CPack DEB over the install rules of cmake/MdqInstall.cmake.
-#   mdq_<version>_<arch>.deb      programs (/usr/bin), libmdq.so.0, man pages, the systemd unit
+#   mdq_<version>_<arch>.deb      programs (/usr/bin), man pages, the systemd unit
 #                                 (/lib/systemd/system/mdqd.service), /etc/mdqd/ (conffiles),
 #                                 maintainer scripts (packaging/): the mdqd system user and
 #                                 /var/lib/mdqd (0700)
+#   libmdq0_<version>_<arch>.deb  libmdq.so.0 alone (Depends: libc6): what a program or Python
+#                                 (ctypes) needs to use the library without the tools' OpenCV
 #   mdq-dev_<version>_<arch>.deb  headers, libmdq.a, libmdqlcm.a, libmdq.so, mdq.pc, mdqlcm.pc,
 #                                 the CMake package, the .lcm files
 # Dependencies of the programs come from dpkg-shlibdeps (CPACK_DEBIAN_PACKAGE_SHLIBDEPS).
@@ -19,7 +21,7 @@ set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
 set(CPACK_INSTALL_PREFIX /usr)
 set(CPACK_STRIP_FILES ON)
 set(CPACK_DEB_COMPONENT_INSTALL ON)
-set(CPACK_COMPONENTS_ALL runtime dev)
+set(CPACK_COMPONENTS_ALL runtime lib dev)
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 set(CPACK_DEBIAN_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_PACKAGE_PRIORITY optional)
@@ -28,7 +30,7 @@ set(CPACK_DEBIAN_PACKAGE_CONTROL_STRICT_PERMISSION ON)
 set(CPACK_DEBIAN_RUNTIME_PACKAGE_NAME mdq)
 set(CPACK_DEBIAN_RUNTIME_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_RUNTIME_PACKAGE_SHLIBDEPS ON)
-set(CPACK_DEBIAN_PACKAGE_GENERATE_SHLIBS ON)   # DEBIAN/shlibs: libmdq 0 mdq (>= version)
+set(CPACK_DEBIAN_PACKAGE_GENERATE_SHLIBS ON)   # libmdq0 DEBIAN/shlibs: libmdq 0 libmdq0 (>= version)
 set(CPACK_DEBIAN_PACKAGE_GENERATE_SHLIBS_POLICY ">=")
 set(CPACK_DEBIAN_RUNTIME_PACKAGE_DEPENDS "adduser")
 set(CPACK_DEBIAN_RUNTIME_DESCRIPTION "dual-quaternion hand-eye calibration for robot cells
@@ -37,16 +39,25 @@ robot base, or on the arm) as a unit dual quaternion with error bars, from
 robot poses and camera observations of a calibration board.
 This package has the calibration daemon mdqd (LCM, with a sandboxed systemd
 unit and its configuration in /etc/mdqd), the tools mdq-calibrate, mdq-detect,
-mdq-board, mdq-emit, mdq-sim and mdq-fs100 (Yaskawa FS100 bridge), and the
-shared library libmdq.so.0.")
+mdq-board, mdq-emit, mdq-sim and mdq-fs100 (Yaskawa FS100 bridge). The
+library is in libmdq0, its headers in mdq-dev.")
 set(MDQ_PKG_DIR ${CMAKE_SOURCE_DIR}/packaging)
 set(CPACK_DEBIAN_RUNTIME_PACKAGE_CONTROL_EXTRA
-    ${MDQ_PKG_DIR}/postinst ${MDQ_PKG_DIR}/prerm ${MDQ_PKG_DIR}/postrm
-    ${MDQ_PKG_DIR}/conffiles ${MDQ_PKG_DIR}/triggers)
+    ${MDQ_PKG_DIR}/postinst ${MDQ_PKG_DIR}/prerm ${MDQ_PKG_DIR}/postrm ${MDQ_PKG_DIR}/conffiles)
+
+set(CPACK_DEBIAN_LIB_PACKAGE_NAME libmdq0)
+set(CPACK_DEBIAN_LIB_PACKAGE_SECTION libs)
+set(CPACK_DEBIAN_LIB_PACKAGE_SHLIBDEPS ON)
+set(CPACK_DEBIAN_LIB_DESCRIPTION "dual-quaternion hand-eye calibration - shared library
+libmdq.so.0: the hand-eye solver of mdq (the paper's closed form over an O(1)
+accumulator, maximum-likelihood refinement with error bars, outlier and
+observability checks, the convention diagnosis, FS100 pose units, the pairing
+engine). C99, no heap, libm only; every mdq_* function of <mdq/mdq.h>.")
+set(CPACK_DEBIAN_LIB_PACKAGE_CONTROL_EXTRA ${MDQ_PKG_DIR}/triggers)
 
 set(CPACK_DEBIAN_DEV_PACKAGE_NAME mdq-dev)
 set(CPACK_DEBIAN_DEV_PACKAGE_SECTION libdevel)
-set(CPACK_DEBIAN_DEV_PACKAGE_DEPENDS "mdq (= ${PROJECT_VERSION}), liblcm-dev")
+set(CPACK_DEBIAN_DEV_PACKAGE_DEPENDS "libmdq0 (= ${PROJECT_VERSION}), liblcm-dev")
 set(CPACK_DEBIAN_DEV_DESCRIPTION "dual-quaternion hand-eye calibration - development files
 Headers (<mdq/mdq.h>), the static libmdq.a (C99, no heap, libm only), the
 link for libmdq.so.0, pkg-config files (mdq, mdqlcm), the CMake package

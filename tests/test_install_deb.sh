@@ -16,36 +16,43 @@ cpack --config "$B/CPackConfig.cmake" -G DEB -B "$W/pkgs" >"$W/cpack.log" 2>&1 |
 ver=$(sed -n 's/^set(CPACK_PACKAGE_VERSION "\(.*\)")$/\1/p' "$B/CPackConfig.cmake")
 arch=$(dpkg --print-architecture)
 D="$W/pkgs/mdq_${ver}_${arch}.deb"
+LIB="$W/pkgs/libmdq0_${ver}_${arch}.deb"
 DEV="$W/pkgs/mdq-dev_${ver}_${arch}.deb"
-[ -f "$D" ] && [ -f "$DEV" ] || fail "expected $(basename "$D") and $(basename "$DEV"), got: $(ls "$W/pkgs")"
+[ -f "$D" ] && [ -f "$LIB" ] && [ -f "$DEV" ] ||
+    fail "expected $(basename "$D"), $(basename "$LIB"), $(basename "$DEV"), got: $(ls "$W/pkgs")"
 # lintian is slow (startup, every check): it runs beside the checks below, read at the end
 lintian_pid=
 if command -v lintian >/dev/null 2>&1; then
-    lintian --tag-display-limit 0 "$D" "$DEV" >"$W/lintian.txt" 2>&1 &
+    lintian --tag-display-limit 0 "$D" "$LIB" "$DEV" >"$W/lintian.txt" 2>&1 &
     lintian_pid=$!
 fi
-echo "ok   cpack: $(basename "$D") ($(du -k "$D" | cut -f1) KB), $(basename "$DEV") ($(du -k "$DEV" | cut -f1) KB)"
+echo "ok   cpack: $(basename "$D") ($(du -k "$D" | cut -f1) KB), $(basename "$LIB") ($(du -k "$LIB" | cut -f1) KB)," \
+     "$(basename "$DEV") ($(du -k "$DEV" | cut -f1) KB)"
 
 # 1. contents
 dpkg-deb -c "$D" | awk '{print $6}' | sed 's|^\./|/|' >"$W/files.txt"
+dpkg-deb -c "$LIB" | awk '{print $6}' | sed 's|^\./|/|' >"$W/files-lib.txt"
 dpkg-deb -c "$DEV" | awk '{print $6}' | sed 's|^\./|/|' >"$W/files-dev.txt"
-has() { grep -qx "$2" "$W/$1" || fail "$(basename "$D" .deb)${1#files}: no $2"; }
+has() { grep -qx "$2" "$W/$1" || fail "$1: no $2"; }
 for p in $PROGS; do
     has files.txt "/usr/bin/$p"
     has files.txt "/usr/share/man/man1/$p.1.gz"
 done
 has files.txt /lib/systemd/system/mdqd.service
 has files.txt /etc/mdqd/mdqd.yaml
-has files.txt "/usr/lib/libmdq.so.0"
 has files.txt /usr/share/doc/mdq/copyright
+has files-lib.txt /usr/lib/libmdq.so.0
+has files-lib.txt /usr/share/doc/libmdq0/copyright
+[ "$(grep -c '^/usr/lib/.*\.so' "$W/files-lib.txt")" -eq 2 ] || fail "libmdq0 has more than libmdq.so.0*"
+grep -q 'libmdq\.so' "$W/files.txt" && fail "mdq ships libmdq.so (it belongs to libmdq0 / mdq-dev)"
 grep -q '^/usr/bin/bench_\|^/usr/bin/test_' "$W/files.txt" && fail "bench/test programs in the package"
 for f in /usr/include/mdq/mdq.h /usr/include/mdq/lcmtypes/mdq_calibration_t.h /usr/lib/libmdq.a \
          /usr/lib/libmdqlcm.a /usr/lib/libmdq.so /usr/lib/pkgconfig/mdq.pc /usr/lib/pkgconfig/mdqlcm.pc \
          /usr/lib/cmake/mdq/mdqConfig.cmake /usr/share/mdq/lcmtypes/calibration_t.lcm; do
     has files-dev.txt "$f"
 done
-echo "ok   mdq: $(grep -c '^/usr/bin/.' "$W/files.txt") programs in /usr/bin, libmdq.so.0, man pages," \
-     "/lib/systemd/system/mdqd.service, /etc/mdqd; mdq-dev: headers, .a, .so, .pc, CMake package"
+echo "ok   mdq: $(grep -c '^/usr/bin/.' "$W/files.txt") programs in /usr/bin, man pages," \
+     "/lib/systemd/system/mdqd.service, /etc/mdqd; libmdq0: libmdq.so.0; mdq-dev: headers, .a, .so, .pc, CMake package"
 
 # 2. control data: dependencies from dpkg-shlibdeps, conffiles, shlibs, ldconfig trigger, scripts
 dep=$(dpkg-deb -f "$D" Depends)
@@ -56,16 +63,20 @@ dpkg-deb -e "$D" "$W/control"
 for f in /etc/mdqd/mdqd.yaml /etc/mdqd/sim_camera.yaml /etc/mdqd/sim_board.yaml; do
     grep -qx "$f" "$W/control/conffiles" || fail "$f is not a conffile"
 done
-grep -qx 'libmdq 0 mdq (>= [0-9.]*)' "$W/control/shlibs" || fail "shlibs: $(cat "$W/control/shlibs")"
-grep -qx 'activate-noawait ldconfig' "$W/control/triggers" || fail "no ldconfig trigger"
+dpkg-deb -e "$LIB" "$W/control-lib"
+grep -qx 'libmdq 0 libmdq0 (>= [0-9.]*)' "$W/control-lib/shlibs" || fail "libmdq0 shlibs: $(cat "$W/control-lib/shlibs")"
+grep -qx 'activate-noawait ldconfig' "$W/control-lib/triggers" || fail "libmdq0: no ldconfig trigger"
+case "$(dpkg-deb -f "$LIB" Depends)" in *'libc6 (>='*) ;; *) fail "libmdq0 Depends: $(dpkg-deb -f "$LIB" Depends)";; esac
+case "$(dpkg-deb -f "$LIB" Depends)" in *opencv*|*lcm*) fail "libmdq0 depends on more than libc";; esac
+case "$(dpkg-deb -f "$DEV" Depends)" in *"libmdq0 (= $ver)"*) ;; *) fail "mdq-dev Depends: $(dpkg-deb -f "$DEV" Depends)";; esac
 for s in postinst prerm postrm; do [ -x "$W/control/$s" ] || fail "no executable $s"; done
 echo "ok   Depends: $dep"
-echo "ok   conffiles /etc/mdqd/*.yaml, shlibs libmdq 0, ldconfig trigger, postinst/prerm/postrm"
+echo "ok   libmdq0 Depends: $(dpkg-deb -f "$LIB" Depends)"
+echo "ok   mdq: conffiles /etc/mdqd/*.yaml, postinst/prerm/postrm; libmdq0: shlibs libmdq 0, ldconfig trigger"
 
 # 3. extracted into a scratch root: the programs run from there
 R="$W/root"
-dpkg-deb -x "$D" "$R"
-dpkg-deb -x "$DEV" "$R"
+for deb in "$D" "$LIB" "$DEV"; do dpkg-deb -x "$deb" "$R"; done
 for p in $PROGS; do
     LD_LIBRARY_PATH="$R/usr/lib" "$R/usr/bin/$p" --help >/dev/null || fail "$R/usr/bin/$p --help"
 done
