@@ -32,7 +32,9 @@ set(CPACK_DEBIAN_RUNTIME_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_RUNTIME_PACKAGE_SHLIBDEPS ON)
 set(CPACK_DEBIAN_PACKAGE_GENERATE_SHLIBS ON)   # libmdq0 DEBIAN/shlibs: libmdq 0 libmdq0 (>= version)
 set(CPACK_DEBIAN_PACKAGE_GENERATE_SHLIBS_POLICY ">=")
-set(CPACK_DEBIAN_RUNTIME_PACKAGE_DEPENDS "adduser")
+# libmdq0: the programs link libmdq.a and do not need it, but `apt install mdq` then brings
+# the whole of mdq, libmdq.so.0 included (for ctypes and other programs)
+set(CPACK_DEBIAN_RUNTIME_PACKAGE_DEPENDS "adduser, libmdq0 (= ${PROJECT_VERSION})")
 set(CPACK_DEBIAN_RUNTIME_DESCRIPTION "dual-quaternion hand-eye calibration for robot cells
 mdq computes the hand-eye transform X of a robot cell (the camera's pose in the
 robot base, or on the arm) as a unit dual quaternion with error bars, from
@@ -63,4 +65,24 @@ Headers (<mdq/mdq.h>), the static libmdq.a (C99, no heap, libm only), the
 link for libmdq.so.0, pkg-config files (mdq, mdqlcm), the CMake package
 (find_package(mdq): mdq::mdq, mdq::mdq_static, mdq::lcmtypes), and mdq's LCM
 messages: the .lcm files, their lcm-gen C headers and libmdqlcm.a.")
+# A "python" install component (issue 12.6, if its rules use COMPONENT python) becomes
+# python3-mdq. Every other component must be in a package: a rule whose files would be in no
+# .deb is a configure error, not a silently smaller package.
+get_cmake_property(mdq_install_components COMPONENTS)
+if("python" IN_LIST mdq_install_components)
+  list(APPEND CPACK_COMPONENTS_ALL python)
+  set(CPACK_DEBIAN_PYTHON_PACKAGE_NAME python3-mdq)
+  set(CPACK_DEBIAN_PYTHON_PACKAGE_SECTION python)
+  set(CPACK_DEBIAN_PYTHON_PACKAGE_ARCHITECTURE all)
+  set(CPACK_DEBIAN_PYTHON_PACKAGE_DEPENDS "libmdq0 (= ${PROJECT_VERSION}), python3, python3-numpy")
+  set(CPACK_DEBIAN_PYTHON_DESCRIPTION "dual-quaternion hand-eye calibration - Python 3 module
+import mdq: hand-eye calibration with libmdq.so.0 through ctypes, numpy arrays
+in and out.")
+endif()
+foreach(c ${mdq_install_components})
+  if(NOT c IN_LIST CPACK_COMPONENTS_ALL)
+    message(FATAL_ERROR "install component '${c}' is in no .deb: add it to CPACK_COMPONENTS_ALL "
+                        "in cmake/MdqPackage.cmake (or install with COMPONENT runtime|lib|dev)")
+  endif()
+endforeach()
 include(CPack)

@@ -56,7 +56,7 @@ echo "ok   mdq: $(grep -c '^/usr/bin/.' "$W/files.txt") programs in /usr/bin, ma
 
 # 2. control data: dependencies from dpkg-shlibdeps, conffiles, shlibs, ldconfig trigger, scripts
 dep=$(dpkg-deb -f "$D" Depends)
-for d in adduser 'libc6 (>=' liblcm libopencv-core; do
+for d in adduser "libmdq0 (= $ver)" 'libc6 (>=' liblcm libopencv-core; do
     case "$dep" in *"$d"*) ;; *) fail "Depends lacks '$d': $dep";; esac
 done
 dpkg-deb -e "$D" "$W/control"
