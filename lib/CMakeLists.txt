@@ -1,4 +1,4 @@
-add_library(mdq STATIC dq.c eig.c handeye.c fs100.c status.c refine.c diagnose.c pair.c)
+add_library(mdq STATIC dq.c eig.c handeye.c fs100.c status.c refine.c diagnose.c pair.c plan.c)
 target_include_directories(mdq PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 set_target_properties(mdq PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
 target_compile_options(mdq PRIVATE -pedantic -Wall -Wextra -Werror)

@@ -6,7 +6,7 @@ AR      ?= ar
 CFLAGS  ?= -O2
 O       ?= .
 WARN     = -std=c99 -pedantic -Wall -Wextra -Werror
-SRCS     = dq.c eig.c handeye.c fs100.c status.c refine.c diagnose.c pair.c
+SRCS     = dq.c eig.c handeye.c fs100.c status.c refine.c diagnose.c pair.c plan.c
 OBJS     = $(SRCS:%.c=$(O)/%.o)
 
 all: $(O)/libmdq.a

@@ -860,6 +860,81 @@ mdq_status mdq_pair_clock_offset(const int64_t *t_robot_us, const double (*q_rob
                                  int64_t max_offset_us, int64_t step_us, double *scratch,
                                  long scratch_len, int64_t *offset_us, double *corr);
 
+
+/* ============================================================================================
+ * Station planning (plan.c, prefix mdq_plan_, issue 13): how well a set of stations would fix
+ * X, before any is visited, and which stations to visit. No heap; caller-owned arrays.
+ * Model: the refinement's absolute-pose model (mdq_refine_solve) linearised at the truth, where
+ * every residual is zero: station i is its predicted T_cam_target C_i = (R_C, t_C), the
+ * camera's measurement noise is isotropic per family in the target frame (sigma_rot rad per
+ * axis, sigma_trans per axis in the caller's length unit), the robot poses are exact. The
+ * residual Jacobian over (phi_x, rho_x, phi_y, rho_y) (mdq_refine_solve's right perturbations)
+ * at D = I is, for both setups,
+ *     d r_rot   = R_C^T dphi_x - dphi_y
+ *     d r_trans = -R_C^T [t_C]x dphi_x + R_C^T drho_x - drho_y
+ * (refine.c's rows with Jr^-1 = I, R_D = I, t_D = 0, K = R_Y^T R_A R_X = R_C^T), so the
+ * Fisher information of X and Y, J^T W J, needs only the C_i: where the board sits in the
+ * camera. X's error bars are those of its marginal (Y a nuisance): info_X = the Schur
+ * complement A - B D^-1 B^T of the 12x12 information (A the X block, D the Y block),
+ * cov_X = info_X^-1, sigma_rotation_rad = sqrt(trace cov_phi), sigma_translation =
+ * sqrt(trace cov_rho): the same definitions as mdq_refine_result's, for known noise.
+ * ========================================================================================== */
+#define MDQ_PLAN_NP 12   /* parameters: phi_x, rho_x, phi_y, rho_y (3 each) */
+
+/* 1 when v[0..n) are all finite. */
+int mdq_plan_finite(const double *v, int n);
+
+/* info (12x12 row-major, caller-initialised, e.g. zero or a prior) += J_i^T W_i J_i of one
+   station with predicted T_cam_target (unit, checked) and per-axis noise sigmas (> 0).
+   Errors: MDQ_E_NULL, MDQ_E_NONFINITE, MDQ_E_RANGE, MDQ_E_NOT_UNIT; info unchanged then. */
+mdq_status mdq_plan_info_add(const double T_cam_target[8], double sigma_rotation_rad,
+                             double sigma_translation, double info[MDQ_PLAN_NP * MDQ_PLAN_NP]);
+
+typedef struct {
+    double info_X[36];          /* X's marginal information (phi_x, rho_x), 6x6 row-major */
+    double cov_X[36];           /* its inverse */
+    double sigma_rotation_rad;  /* sqrt(trace of cov_X's rotation block), rad */
+    double sigma_translation;   /* sqrt(trace of its translation block), caller's unit */
+    double logdet_info_X;       /* log det info_X: the D-optimal criterion */
+} mdq_plan_sigma;
+
+/* X's marginal error bars from a 12x12 information. MDQ_E_DEGENERATE when the Y block or
+   info_X is not positive definite (X not observable from these stations; e.g. < 3 stations,
+   or all rotations about one axis). */
+mdq_status mdq_plan_x_sigma(const double info[MDQ_PLAN_NP * MDQ_PLAN_NP], mdq_plan_sigma *out);
+
+/* D-optimal choice of n of m candidate stations: maximise log det info_X of
+   info0 + sum over the chosen (info0: a prior, e.g. a tiny multiple of the identity so that
+   the first greedy steps are defined). Greedy (each step adds the candidate raising it most),
+   then at most max_passes Fedorov exchange passes (each station in turn replaced by the best
+   other candidate while that raises it). D-optimality is invariant to the units of the
+   parameters (rad vs mm), so no weighting between rotation and translation is needed.
+   chosen[n]: distinct candidate indices; *logdet_info_X (nullable) the final criterion.
+   Cost ~ m n (1 + max_passes) evaluations of ~2000 flops. Errors: MDQ_E_NULL, MDQ_E_RANGE
+   (n < 1, n > m, max_passes < 0), MDQ_E_DEGENERATE (no candidate gives a finite score). */
+mdq_status mdq_plan_select(const double (*T_cam_target)[8], const double *sigma_rotation_rad,
+                           const double *sigma_translation, int m, int n,
+                           const double info0[MDQ_PLAN_NP * MDQ_PLAN_NP], int max_passes,
+                           int *chosen, double *logdet_info_X);
+
+/* Visit order of n robot poses (T_robot_ee) starting at `start`: nearest neighbour, then
+   2-opt on the open path, with the pose distance |dt| + mm_per_rad * rotation angle (a
+   stand-in for joint motion: no kinematics is known). order[n] receives a permutation of
+   0..n-1. mdq_plan_path_length: that cost of start -> poses in `order` (NULL: 0..n-1). */
+mdq_status mdq_plan_order(const double start[8], const double (*T_robot_ee)[8], int n,
+                          double mm_per_rad, int *order);
+mdq_status mdq_plan_path_length(const double start[8], const double (*T_robot_ee)[8],
+                                const int *order, int n, double mm_per_rad, double *cost);
+
+/* The board-pose error of mdq's detector vs distance (docs/vision.md "Accuracy", refined
+   pipeline, medians; 40 mm tags seen with a 900 px focal length), as factors relative to its
+   error at 0.5 m, rotation and translation. The distance is first scaled to that board:
+   d_eff = distance * (40 mm / tag_size_mm) * (900 px / focal_px) (the same tag pixels);
+   log-linear between the table's distances 0.3 .. 2.0 m, clamped outside. A default a
+   caller may replace with its own measurements. */
+mdq_status mdq_plan_vision_noise_scale(double distance_mm, double tag_size_mm, double focal_px,
+                                       double *scale_rotation, double *scale_translation);
+
 #ifdef __cplusplus
 }
 #endif
