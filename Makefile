@@ -2,6 +2,7 @@
 #   make          build everything
 #   make demo     replay the shipped dual-arm log through mdqd, print both cameras' X vs truth
 #   make demo-csv mdq-calibrate on the shipped real example (42 jhu pairs)
+#   make demo-plan mdq-plan -> FS100 job -> mdq-sim --job -> mdqd -> X vs truth (issue 13)
 #   make test     every test (ctest), then the unit tests again under ASan + UBSan
 #   make bench    benchmarks (bench/)
 #   make fuzz / make lint / make valgrind   the hardening checks alone (also in make test)
@@ -19,6 +20,9 @@ deps:
 
 demo: all
 	@scripts/demo.sh $(BUILD)
+
+demo-plan: all
+	@scripts/demo-plan.sh $(BUILD)
 
 demo-csv: all
 	$(BUILD)/bin/mdq-calibrate --units m --input examples/jhu_pairs.csv
@@ -40,4 +44,4 @@ clean:
 -include bench/bench.mk
 -include fuzz/fuzz.mk
 
-.PHONY: all deps demo demo-csv test test-sanitize clean
+.PHONY: all deps demo demo-plan demo-csv test test-sanitize clean

@@ -31,6 +31,7 @@
 #include "board.h"
 #include "json.h"
 #include "mdq.h"
+#include "plan_cell.h"
 
 #define PI 3.14159265358979323846
 #define DEG (PI / 180.0)
@@ -43,6 +44,11 @@ typedef struct {
     double stop_s, move_s, pixel_noise, robot_err_mm, robot_err_deg, jitter_us;
     long long clock_offset_us, latency_us;
     double robot_hz, camera_hz;
+    /* issue 13: a planned path for one arm (--stations FILE.csv or --job FILE.JBI) and that
+       arm's true X, Y (--x, --y) */
+    const char *stations_file, *job;
+    double plan_X[8], plan_Y[8];
+    int have_plan_x, have_plan_y;
 } options;
 
 /* ------------------------------------------------------------ random ---- */
@@ -347,7 +353,10 @@ static const char usage[] =
     "  --seed N (1)  --stations N (12)  --stop-s S (1.2)  --move-s S (0.8)\n"
     "  --pixel-noise PX (0.2)  --robot-error-mm MM (0.02)  --robot-error-deg D (0.002)\n"
     "  --clock-offset-us US (20000: robot time = camera time + US)  --latency-us US (30000)\n"
-    "  --jitter-us US (500)  --running (fill fs100_pose_t.running; default -1 unknown)\n";
+    "  --jitter-us US (500)  --running (fill fs100_pose_t.running; default -1 unknown)\n"
+    "  --stations FILE.csv | --job FILE.JBI: arm 1 (or the job's ///GROUP1 RB2: arm 2) visits\n"
+    "    mdq-plan's stations in order instead of its own (the other arm as many of its own)\n"
+    "  --x \"x y z qw qx qy qz\" / --y \"...\": that arm's true T_robot_cam / T_ee_target (mm)\n";
 
 static int num(const char *s, double *v)
 {
@@ -359,7 +368,7 @@ static int num(const char *s, double *v)
 int main(int argc, char **argv)
 {
     options o = {NULL, NULL, NULL, NULL, 1, 12, 0, 1.2, 0.8, 0.2, 0.02, 0.002, 500,
-                 20000, 30000, 100, 30};
+                 20000, 30000, 100, 30, NULL, NULL, {0}, {0}, 0, 0};
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         double v = 0;
@@ -376,6 +385,24 @@ int main(int argc, char **argv)
             return 2;
         }
         const char *s = argv[++i];
+        if (!strcmp(a, "--stations") && num(s, &v) != 0) {
+            o.stations_file = s;   /* not a number: mdq-plan's stations CSV */
+            continue;
+        }
+        if (!strcmp(a, "--job")) {
+            o.job = s;
+            continue;
+        }
+        if (!strcmp(a, "--x") || !strcmp(a, "--y")) {
+            int isx = a[2] == 'x';
+            if (mdq_plan_parse_pose7(s, isx ? o.plan_X : o.plan_Y) != 0) {
+                fprintf(stderr, "mdq-sim: %s %s: expected \"x y z qw qx qy qz\" (mm)\n", a, s);
+                return 2;
+            }
+            if (isx) o.have_plan_x = 1;
+            else o.have_plan_y = 1;
+            continue;
+        }
         if (!strcmp(a, "--out")) o.out = s;
         else if (!strcmp(a, "--truth")) o.truth = s;
         else if (!strcmp(a, "--board")) o.board = s;
@@ -408,10 +435,59 @@ int main(int argc, char **argv)
         fprintf(stderr, "mdq-sim: %s\n", err);
         return 2;
     }
+    static double plan_ee[MAX_STATIONS + 2][8];
+    int plan_stop[MAX_STATIONS + 2], plan_n = 0, plan_group = 1;
+    if (o.stations_file && o.job) {
+        fprintf(stderr, "mdq-sim: give one of --stations FILE and --job FILE\n");
+        return 2;
+    }
+    if (o.stations_file) {
+        plan_n = mdq_plan_read_csv(o.stations_file, plan_ee, MAX_STATIONS, err, sizeof err);
+        for (int k = 0; k < plan_n; k++) plan_stop[k] = 1;
+    } else if (o.job) {
+        plan_n = mdq_plan_read_jbi(o.job, plan_ee, plan_stop, MAX_STATIONS + 2, &plan_group, err,
+                                   sizeof err);
+    }
+    if (plan_n < 0) {
+        fprintf(stderr, "mdq-sim: %s\n", err);
+        return 2;
+    }
+    if (plan_group != 1 && plan_group != 2) {
+        fprintf(stderr, "mdq-sim: %s: ///GROUP1 RB%d: only groups 1 and 2 are simulated\n", o.job,
+                plan_group);
+        return 2;
+    }
+    /* the planned path: the first move without a TIMER is home, every move with one a station */
+    static double plan_home[8], plan_st[MAX_STATIONS][8];
+    int plan_ns = 0, have_home = 0;
+    for (int k = 0; k < plan_n; k++) {
+        if (plan_stop[k] && plan_ns < MAX_STATIONS) memcpy(plan_st[plan_ns++], plan_ee[k], sizeof plan_ee[k]);
+        else if (!plan_stop[k] && !have_home) {
+            memcpy(plan_home, plan_ee[k], sizeof plan_home);
+            have_home = 1;
+        }
+    }
+    if (plan_n > 0 && plan_ns == 0) {
+        fprintf(stderr, "mdq-sim: %s: no station (a move followed by TIMER)\n", o.job);
+        return 2;
+    }
+    if (plan_n > 0) {
+        o.stations = plan_ns;
+        if (!have_home) memcpy(plan_home, plan_st[0], sizeof plan_home);
+    }
     rng_state = o.seed * 0x2545F4914F6CDD1DULL + 1;
     static arm arms[2];
     make_arm(1, &o, &arms[0]);
     make_arm(2, &o, &arms[1]);
+    if (plan_n > 0 || o.have_plan_x || o.have_plan_y) {
+        arm *pa = &arms[plan_group - 1];
+        if (o.have_plan_x) mdq_dq_normalize(o.plan_X, pa->X);
+        if (o.have_plan_y) mdq_dq_normalize(o.plan_Y, pa->Y);
+        if (plan_n > 0) {
+            memcpy(pa->home_ee, plan_home, sizeof plan_home);
+            for (int k = 0; k < plan_ns; k++) memcpy(pa->station_ee[k], plan_st[k], sizeof plan_st[k]);
+        }
+    }
 
     const int64_t t0 = 1700000000000000LL; /* fixed epoch: the log is reproducible */
     double duration = o.stations * (o.move_s + o.stop_s) + 0.5;

@@ -13,3 +13,7 @@ set_target_properties(mdq-plan PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C
                                           LINKER_LANGUAGE CXX)
 target_compile_options(mdq-plan PRIVATE -pedantic -Wall -Wextra -Werror)
 
+# mdq-sim --stations FILE.csv / --job FILE.JBI reads the plan through plan_cell.c
+# (mdq-sim itself is declared in tools/lcmtools.cmake, included before this file).
+target_link_libraries(mdq-sim PRIVATE mdqplan)
+
