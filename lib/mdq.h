@@ -903,19 +903,35 @@ typedef struct {
    or all rotations about one axis). */
 mdq_status mdq_plan_x_sigma(const double info[MDQ_PLAN_NP * MDQ_PLAN_NP], mdq_plan_sigma *out);
 
-/* D-optimal choice of n of m candidate stations: maximise log det info_X of
-   info0 + sum over the chosen (info0: a prior, e.g. a tiny multiple of the identity so that
-   the first greedy steps are defined). Greedy (each step adds the candidate raising it most),
+/* Which criterion mdq_plan_select maximises over the chosen stations' information:
+     MDQ_PLAN_D_OPTIMAL  log det info_X (the volume of X's error ellipsoid, invariant to the
+                         units of the parameters: no weighting of rad against mm needed);
+     MDQ_PLAN_A_OPTIMAL  -(sigma_rotation_rad^2 / scale_rotation_rad^2 + sigma_translation^2 /
+                         scale_translation^2): the expected squared error itself, each family
+                         in the caller's unit of concern (default 1 mrad ~ 1 mm). */
+typedef enum { MDQ_PLAN_D_OPTIMAL = 0, MDQ_PLAN_A_OPTIMAL = 1 } mdq_plan_criterion;
+
+typedef struct {
+    mdq_plan_criterion criterion;  /* default MDQ_PLAN_D_OPTIMAL */
+    int max_passes;                /* exchange passes after the greedy start (10, >= 0) */
+    double scale_rotation_rad;     /* A-optimal weights (1e-3 rad, 1.0 length unit), > 0 */
+    double scale_translation;
+} mdq_plan_select_options;
+
+mdq_status mdq_plan_select_options_default(mdq_plan_select_options *opt);
+
+/* Choice of n of m candidate stations maximising the criterion of info0 + the chosen
+   stations' information (info0: a prior, e.g. a tiny multiple of the identity so that the
+   first greedy steps are defined). Greedy (each step adds the candidate raising it most),
    then at most max_passes Fedorov exchange passes (each station in turn replaced by the best
-   other candidate while that raises it). D-optimality is invariant to the units of the
-   parameters (rad vs mm), so no weighting between rotation and translation is needed.
-   chosen[n]: distinct candidate indices; *logdet_info_X (nullable) the final criterion.
+   other candidate while that raises it). opt may be NULL (defaults).
+   chosen[n]: distinct candidate indices; *score (nullable) the final criterion value.
    Cost ~ m n (1 + max_passes) evaluations of ~2000 flops. Errors: MDQ_E_NULL, MDQ_E_RANGE
-   (n < 1, n > m, max_passes < 0), MDQ_E_DEGENERATE (no candidate gives a finite score). */
+   (n < 1, n > m, bad options), MDQ_E_DEGENERATE (no candidate gives a finite score). */
 mdq_status mdq_plan_select(const double (*T_cam_target)[8], const double *sigma_rotation_rad,
                            const double *sigma_translation, int m, int n,
-                           const double info0[MDQ_PLAN_NP * MDQ_PLAN_NP], int max_passes,
-                           int *chosen, double *logdet_info_X);
+                           const double info0[MDQ_PLAN_NP * MDQ_PLAN_NP],
+                           const mdq_plan_select_options *opt, int *chosen, double *score);
 
 /* Visit order of n robot poses (T_robot_ee) starting at `start`: nearest neighbour, then
    2-opt on the open path, with the pose distance |dt| + mm_per_rad * rotation angle (a

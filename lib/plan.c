@@ -126,14 +126,29 @@ mdq_status mdq_plan_x_sigma(const double info[MDQ_PLAN_NP * MDQ_PLAN_NP], mdq_pl
     return mdq_plan_finite(out->cov_X, 36) ? MDQ_OK : MDQ_E_NONFINITE;
 }
 
-/* log det of X's marginal information of info0 + station j, -HUGE_VAL when singular */
-static double score_with(const double *base, const double *T, double sr, double st)
+/* criterion of info0 + station j (larger is better), -HUGE_VAL when X is not observable:
+   D: log det info_X; A: -(sigma_rot^2 / scale_rot^2 + sigma_trans^2 / scale_trans^2) */
+static double score_with(const double *base, const double *T, double sr, double st,
+                         const mdq_plan_select_options *o)
 {
     double I[NP * NP];
     mdq_plan_sigma s;
     memcpy(I, base, sizeof I);
-    if (mdq_plan_info_add(T, sr, st, I) != MDQ_OK) return -HUGE_VAL;
-    return mdq_plan_x_sigma(I, &s) == MDQ_OK ? s.logdet_info_X : -HUGE_VAL;
+    if (T && mdq_plan_info_add(T, sr, st, I) != MDQ_OK) return -HUGE_VAL;
+    if (mdq_plan_x_sigma(I, &s) != MDQ_OK) return -HUGE_VAL;
+    if (o->criterion == MDQ_PLAN_D_OPTIMAL) return s.logdet_info_X;
+    double a = s.sigma_rotation_rad / o->scale_rotation_rad, b = s.sigma_translation / o->scale_translation;
+    return -(a * a + b * b);
+}
+
+mdq_status mdq_plan_select_options_default(mdq_plan_select_options *o)
+{
+    if (!o) return MDQ_E_NULL;
+    o->criterion = MDQ_PLAN_D_OPTIMAL;
+    o->max_passes = 10;
+    o->scale_rotation_rad = 1e-3;
+    o->scale_translation = 1.0;
+    return MDQ_OK;
 }
 
 static int chosen_has(const int *chosen, int n, int j, int skip)
@@ -145,12 +160,19 @@ static int chosen_has(const int *chosen, int n, int j, int skip)
 
 mdq_status mdq_plan_select(const double (*T_cam_target)[8], const double *sigma_rotation_rad,
                            const double *sigma_translation, int m, int n,
-                           const double info0[MDQ_PLAN_NP * MDQ_PLAN_NP], int max_passes,
-                           int *chosen, double *logdet_info_X)
+                           const double info0[MDQ_PLAN_NP * MDQ_PLAN_NP],
+                           const mdq_plan_select_options *opt, int *chosen, double *score)
 {
+    mdq_plan_select_options o;
     if (!T_cam_target || !sigma_rotation_rad || !sigma_translation || !info0 || !chosen)
         return MDQ_E_NULL;
-    if (m < 1 || n < 1 || n > m || max_passes < 0) return MDQ_E_RANGE;
+    if (opt) o = *opt;
+    else mdq_plan_select_options_default(&o);
+    int max_passes = o.max_passes;
+    if (m < 1 || n < 1 || n > m || max_passes < 0 ||
+        (o.criterion != MDQ_PLAN_D_OPTIMAL && o.criterion != MDQ_PLAN_A_OPTIMAL) ||
+        !(o.scale_rotation_rad > 0) || !(o.scale_translation > 0))
+        return MDQ_E_RANGE;
     double base[NP * NP], I[NP * NP];
     /* greedy: each step adds the candidate that raises log det(info_X) most */
     memcpy(I, info0, sizeof I);
@@ -159,7 +181,7 @@ mdq_status mdq_plan_select(const double (*T_cam_target)[8], const double *sigma_
         int bj = -1;
         for (int j = 0; j < m; j++) {
             if (chosen_has(chosen, k, j, -1)) continue;
-            double v = score_with(I, T_cam_target[j], sigma_rotation_rad[j], sigma_translation[j]);
+            double v = score_with(I, T_cam_target[j], sigma_rotation_rad[j], sigma_translation[j], &o);
             if (v > best) {
                 best = v;
                 bj = j;
@@ -170,11 +192,7 @@ mdq_status mdq_plan_select(const double (*T_cam_target)[8], const double *sigma_
         mdq_plan_info_add(T_cam_target[bj], sigma_rotation_rad[bj], sigma_translation[bj], I);
     }
     /* exchange (Fedorov): replace a station by the best other candidate while that helps */
-    double cur = -HUGE_VAL;
-    {
-        mdq_plan_sigma s;
-        if (mdq_plan_x_sigma(I, &s) == MDQ_OK) cur = s.logdet_info_X;
-    }
+    double cur = score_with(I, NULL, 0, 0, &o);
     for (int pass = 0; pass < max_passes; pass++) {
         int improved = 0;
         for (int p = 0; p < n; p++) {
@@ -188,7 +206,7 @@ mdq_status mdq_plan_select(const double (*T_cam_target)[8], const double *sigma_
             for (int j = 0; j < m; j++) {
                 if (j == chosen[p] || chosen_has(chosen, n, j, p)) continue;
                 double v = score_with(base, T_cam_target[j], sigma_rotation_rad[j],
-                                      sigma_translation[j]);
+                                      sigma_translation[j], &o);
                 if (v > best + 1e-9 * fabs(best) + 1e-12) {
                     best = v;
                     bj = j;
@@ -202,7 +220,7 @@ mdq_status mdq_plan_select(const double (*T_cam_target)[8], const double *sigma_
         }
         if (!improved) break;
     }
-    if (logdet_info_X) *logdet_info_X = cur;
+    if (score) *score = cur;
     return MDQ_OK;
 }
 

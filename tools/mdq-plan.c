@@ -130,6 +130,7 @@ int main(int argc, char **argv)
     double max_tilt = NAN, speed = 10, max_roll = 60, margin = 20, min_tags = 1, lin = 0;
     long stations = 0, candidates = 2000, settle = 1000, tool = 0, group = 1, passes = 10;
     unsigned long long seed = 1;
+    int crit_a = 0;
     char msg[1200];
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
@@ -168,6 +169,11 @@ int main(int argc, char **argv)
         else if (!strcmp(a, "--rconf")) rconf = s;
         else if (!strcmp(a, "--noise")) noise_s = s;
         else if (!strcmp(a, "--distance")) dist_s = s;
+        else if (!strcmp(a, "--criterion")) {
+            if (strcmp(s, "d-optimal") && strcmp(s, "a-optimal"))
+                return fail("--criterion d-optimal|a-optimal");
+            crit_a = !strcmp(s, "a-optimal");
+        }
         NUMOPT("--max-tilt", max_tilt, 0, 89)
         NUMOPT("--stations", stations, 1, 1e9)
         NUMOPT("--candidates", candidates, 1, MAX_CANDIDATES)
@@ -320,8 +326,14 @@ int main(int argc, char **argv)
                                                           : c.noise_translation_mm * c.noise_translation_mm);
     int n = (int)stations, chosen[MAX_STATIONS], order[MAX_STATIONS];
     double logdet;
-    if (mdq_plan_select((const double(*)[8])Tc, sr, stt, nf, n, info0, (int)passes, chosen,
-                        &logdet) != MDQ_OK)
+    mdq_plan_select_options so;
+    mdq_plan_select_options_default(&so);
+    so.max_passes = (int)passes;
+    so.criterion = crit_a ? MDQ_PLAN_A_OPTIMAL : MDQ_PLAN_D_OPTIMAL;
+    so.scale_rotation_rad = c.noise_rotation_rad;
+    so.scale_translation = c.noise_translation_mm;
+    if (mdq_plan_select((const double(*)[8])Tc, sr, stt, nf, n, info0, &so, chosen, &logdet) !=
+        MDQ_OK)
         return fail("no set of feasible candidates makes X observable: widen --box / --max-tilt");
     mdq_plan_sigma ps;
     if (sigma_of(cand, chosen, n, info0, &ps) != 0)

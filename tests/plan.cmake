@@ -1,0 +1,9 @@
+# Station planning (issue 13): lib/plan.c unit tests, mdq-plan's constraints / determinism /
+# JBI round trip / refusals, and the closed loop mdq-plan -> job -> mdq-sim -> mdqd.
+mdq_c_test(test_plan test_plan.c)
+
+add_test(NAME test_plan_cli
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_plan_cli.sh $<TARGET_FILE_DIR:mdq-plan>
+                 ${CMAKE_SOURCE_DIR})
+add_test(NAME test_plan_demo
+         COMMAND sh ${CMAKE_SOURCE_DIR}/scripts/demo-plan.sh ${CMAKE_BINARY_DIR} 6)
