@@ -1,6 +1,7 @@
 # `make bench`: included from the top-level Makefile (which defines BUILD and `all`).
 # Runs bench/bench.cpp (mdq vs OpenCV calibrateHandEye vs an Eigen LM maximum-likelihood
-# reference), writes docs/benchmarks.md and draws docs/bench/*.png with gnuplot.
+# reference), writes docs/benchmarks.md and draws docs/bench/*.png with gnuplot; then
+# bench/plan_bench.c (issue 13: planned vs random vs moveit-style stations) appends its section.
 # About 6-8 minutes on 2 cores. `make bench BENCH_FLAGS=--quick` for a fast smoke run.
 BENCH_OUT   ?= docs
 BENCH_WORK  ?= $(BUILD)/bench
@@ -10,6 +11,9 @@ bench: all bench-deps
 	@mkdir -p $(BENCH_WORK) $(BENCH_OUT)/bench
 	$(BUILD)/bin/mdq-bench $(BENCH_FLAGS) --out $(BENCH_OUT) --work $(BENCH_WORK) \
 		--jhu examples/jhu_pairs.csv --calibrate $(BUILD)/bin/mdq-calibrate
+	$(BUILD)/bin/mdq-plan-bench --board examples/sim_board.yaml --intrinsics examples/sim_camera.yaml \
+		--cells 50 --trials 10 --candidates 1000 --out $(BENCH_WORK)/plan.md
+	@cat $(BENCH_WORK)/plan.md >> $(BENCH_OUT)/benchmarks.md
 	@{ echo "# mdqd ingest and latency (build/bin/bench_ingest), $$(date -u '+%Y-%m-%d %H:%M UTC'), $$(nproc) CPUs"; \
 	  $(BUILD)/bin/bench_ingest examples/demo.lcmlog examples/mdqd.yaml 10; } > $(BENCH_OUT)/bench-mdqd.txt
 	@cat $(BENCH_OUT)/bench-mdqd.txt

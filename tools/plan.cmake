@@ -17,3 +17,9 @@ target_compile_options(mdq-plan PRIVATE -pedantic -Wall -Wextra -Werror)
 # (mdq-sim itself is declared in tools/lcmtools.cmake, included before this file).
 target_link_libraries(mdq-sim PRIVATE mdqplan)
 
+# Not a test: the planned / random / moveit-style sweep of docs/benchmarks.md (make bench).
+add_executable(mdq-plan-bench ${CMAKE_SOURCE_DIR}/bench/plan_bench.c)
+target_link_libraries(mdq-plan-bench PRIVATE mdqplan mdq m)
+set_target_properties(mdq-plan-bench PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON
+                                                C_EXTENSIONS OFF LINKER_LANGUAGE CXX)
+target_compile_options(mdq-plan-bench PRIVATE -O2 -Wall -Wextra -Werror)
