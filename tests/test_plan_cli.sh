@@ -122,6 +122,14 @@ PY
     --out "$T/s.lcmlog" --truth "$T/s.json" 2> /dev/null
 grep -q '"stations": 10' "$T/j.json"; grep -q '"stations": 10' "$T/s.json"
 
+# a relative job with MOVL between the stations, group 2 and tool 3: read back by mdq-sim
+plan "$T/r" --seed 11 --relative-job --linear-speed 50 --group 2 --tool 3 2> /dev/null
+grep -q "^///ATTR SC,RW,RJ" "$T/r.JBI" && grep -q "^////FRAME BASE" "$T/r.JBI" && grep -q "^///GROUP1 RB2" "$T/r.JBI"
+grep -q "^///TOOL 3" "$T/r.JBI" && [ "$(grep -c '^MOVL C000[0-9][0-9] V=50.0' "$T/r.JBI")" -eq 10 ]
+"$BIN/mdq-sim" --job "$T/r.JBI" --board "$EX/sim_board.yaml" --intrinsics "$EX/sim_camera.yaml" \
+    --out "$T/r.lcmlog" --truth "$T/r.json" 2> /dev/null
+grep -q '"stations": 10' "$T/r.json"
+
 # refusals: one line on stderr, non-zero exit, no job (nor CSV) written
 refuse() { # refuse WHAT-TO-GREP args...
     what=$1; shift

@@ -41,7 +41,7 @@ static const char usage[] =
     "                [--json FILE] [--max-roll DEG (60)] [--margin-px PX (20)]\n"
     "                [--min-tags FRACTION (1)] [--distance \"min_mm max_mm\"]\n"
     "                [--linear-speed MM_S (0: MOVJ)] [--rconf \"0,0,0,0,0,0,0,0\"]\n"
-    "                [--passes K (10)]\n";
+    "                [--passes K (10)] [--criterion d-optimal|a-optimal] [--relative-job]\n";
 
 static int fail(const char *msg)
 {
@@ -130,13 +130,17 @@ int main(int argc, char **argv)
     double max_tilt = NAN, speed = 10, max_roll = 60, margin = 20, min_tags = 1, lin = 0;
     long stations = 0, candidates = 2000, settle = 1000, tool = 0, group = 1, passes = 10;
     unsigned long long seed = 1;
-    int crit_a = 0;
+    int crit_a = 0, relative = 0;
     char msg[1200];
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
             fputs(usage, stdout);
             return 0;
+        }
+        if (!strcmp(a, "--relative-job")) {
+            relative = 1;
+            continue;
         }
         if (i + 1 >= argc) {
             snprintf(msg, sizeof msg, "%s needs a value (see --help)", a);
@@ -380,7 +384,8 @@ int main(int argc, char **argv)
         struct tm tmv;
         gmtime_r(&now, &tmv);
         strftime(date, sizeof date, "%Y/%m/%d %H:%M", &tmv);
-        mdq_plan_job job = {job_name, (int)tool, (int)group, speed, lin, (int)settle, rconf, date};
+        mdq_plan_job job = {job_name, (int)tool, (int)group, speed, lin, (int)settle, rconf, date,
+                            relative};
         FILE *f = open_tmp(out_job, tmp, sizeof tmp);
         if (!f) {
             snprintf(msg, sizeof msg, "%s: cannot write", out_job);

@@ -345,9 +345,10 @@ int mdq_plan_write_jbi(FILE *f, const mdq_plan_job *j, const double home[8],
         jbi_pos(line, sizeof line, i + 1, E[i]);
         fprintf(f, "%s\r\n", line);
     }
-    fprintf(f, "//INST\r\n///DATE %s\r\n///COMM MDQ HAND-EYE STATIONS\r\n///ATTR SC,RW\r\n"
+    fprintf(f, "//INST\r\n///DATE %s\r\n///COMM MDQ HAND-EYE STATIONS\r\n%s"
                "///GROUP1 RB%d\r\nNOP\r\n'MDQ-PLAN: STEP IN TEACH FIRST\r\n",
-            j->date, j->group);
+            j->date, j->relative ? "///ATTR SC,RW,RJ\r\n////FRAME BASE\r\n" : "///ATTR SC,RW\r\n",
+            j->group);
     fprintf(f, "MOVJ C00000 VJ=%.2f\r\n", j->speed_pct);
     for (int i = 0; i < n; i++) {
         fprintf(f, "'STATION %d OF %d\r\n", i + 1, n);

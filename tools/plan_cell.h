@@ -96,6 +96,8 @@ typedef struct {
     int settle_ms;           /* TIMER T= at each station (10 .. 655350 ms) */
     const char *rconf;       /* ///RCONF value, e.g. "0,0,0,0,0,0,0,0" */
     const char *date;        /* "YYYY/MM/DD HH:MM" */
+    int relative;            /* 1: a relative job (///ATTR SC,RW,RJ + ////FRAME BASE), as RoboDK's
+                                Motoman post writes Cartesian targets; 0: a standard job */
 } mdq_plan_job;
 
 /* Write the INFORM job: home (C00000), the stations (C00001..), back to home. Every position
