@@ -19,7 +19,6 @@ GUESS_X="158 445 256 0.487500 -0.304863 0.433537 -0.693865"
 GUESS_Y="12 -30 100 0.972698 0.047582 -0.033756 0.224624"
 HOME="714.921 406.053 613.039 -69.3786 -19.8940 -122.0835"     # the board 750 mm ahead of ca_1
 BOX="560 870 250 560 460 770"
-set -x
 "$BIN/mdq-plan" --setup eye-to-hand --board "$EX/sim_board.yaml" --intrinsics "$EX/sim_camera.yaml" \
     --guess-x "$GUESS_X" --guess-y "$GUESS_Y" --home "$HOME" --box "$BOX" --max-tilt 30 \
     --stations "$N" --candidates 1500 --seed 7 --out-csv "$OUT/stations.csv" \
@@ -27,7 +26,6 @@ set -x
 "$BIN/mdq-sim" --job "$OUT/CALIB.JBI" --x "$TRUE_X" --y "$TRUE_Y" --board "$EX/sim_board.yaml" \
     --intrinsics "$EX/sim_camera.yaml" --seed 3 --stop-s 1.5 --out "$OUT/sim.lcmlog" --truth "$OUT/truth.json"
 "$BIN/mdqd" --lcm-url "file://$OUT/sim.lcmlog?speed=0" --config "$EX/mdqd.yaml" --result "$OUT/result.json" --quiet
-set +x
 python3 - "$OUT/result.json" "$OUT/truth.json" "$OUT/plan.json" <<'PY'
 import json, math, sys
 res = json.load(open(sys.argv[1])); truth = json.load(open(sys.argv[2])); plan = json.load(open(sys.argv[3]))
