@@ -7,3 +7,6 @@ add_test(NAME test_plan_cli
                  ${CMAKE_SOURCE_DIR})
 add_test(NAME test_plan_demo
          COMMAND sh ${CMAKE_SOURCE_DIR}/scripts/demo-plan.sh ${CMAKE_BINARY_DIR} 6)
+add_test(NAME test_plan_guidance
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_plan_guidance.sh $<TARGET_FILE_DIR:mdqd>
+                 ${CMAKE_SOURCE_DIR}/examples)

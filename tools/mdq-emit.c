@@ -26,6 +26,7 @@
 
 #include <mdq_calibration_t.h>
 #include <mdq_session_t.h>
+#include <mdq_guidance_t.h>
 #include <mdq_fs100_pose_t.h>
 
 #include "json.h"
@@ -91,6 +92,71 @@ static void print_session(FILE *f, int yaml)
                 session.started_from_sample ? "true" : "false",
                 (long long)session.journal_samples, session.archived_session,
                 (long long)session.archived_samples);
+}
+
+/* guidance_t on MDQ_GUIDANCE (mdqd, issue 13): the newest per (camera, group), text only */
+typedef struct {
+    char camera[MDQD_STRING_MAX], source[32];
+    int group, samples, noise_estimated;
+    int64_t utime;
+    double sig_rot, sig_trans, axis[3], angle, next[8], next_rot, next_trans;
+} guide;
+static guide guides[MAX_ENTRIES];
+static int nguides, nbad_guide;
+
+static void guidance_handler(const lcm_recv_buf_t *rb, const char *ch, void *u)
+{
+    (void)ch;
+    (void)u;
+    mdq_guidance_t m;
+    if (mdq_guidance_t_decode(rb->data, 0, (int)rb->data_size, &m) != (int)rb->data_size) {
+        nbad_guide++;
+        return;
+    }
+    int i = 0;
+    while (i < nguides && !(guides[i].group == m.group && !strcmp(guides[i].camera, m.camera))) i++;
+    if (i == nguides && nguides < MAX_ENTRIES && strlen(m.camera) < MDQD_STRING_MAX) nguides++;
+    if (i < nguides && m.utime >= guides[i].utime) {
+        guide *g = &guides[i];
+        snprintf(g->camera, sizeof g->camera, "%s", m.camera);
+        snprintf(g->source, sizeof g->source, "%s", m.next_source);
+        g->group = m.group;
+        g->samples = m.samples;
+        g->noise_estimated = m.noise_estimated;
+        g->utime = m.utime;
+        g->sig_rot = m.sigma_rotation_rad;
+        g->sig_trans = m.sigma_translation_mm;
+        memcpy(g->axis, m.rotate_axis, sizeof g->axis);
+        g->angle = m.rotate_angle_rad;
+        memcpy(g->next, m.next_robot_dq, sizeof g->next);
+        g->next_rot = m.next_sigma_rotation_rad;
+        g->next_trans = m.next_sigma_translation_mm;
+    }
+    mdq_guidance_t_decode_cleanup(&m);
+}
+
+static void print_guides(void)
+{
+    for (int i = 0; i < nguides; i++) {
+        const guide *g = &guides[i];
+        printf("guidance %s (group %d): %d samples, predicted sigma of X now ", g->camera,
+               g->group, g->samples);
+        if (g->sig_rot < 0) printf("unknown");
+        else printf("%.4f deg, %.3f mm (%s noise)", g->sig_rot * 57.29577951308232, g->sig_trans,
+                    g->noise_estimated ? "estimated" : "assumed");
+        if (!strcmp(g->source, "none")) {
+            printf("; no next station\n");
+            continue;
+        }
+        double t[3], q[4], e[3];
+        mdq_dq_translation(g->next, t);
+        mdq_dq_rotation(g->next, q);
+        mdq_fs100_q_to_euler_deg(q, e);
+        printf("\n  next (%s): rotate %.0f deg about base (%.0f %.0f %.0f) through the board centre"
+               " -> %.1f %.1f %.1f mm %.2f %.2f %.2f deg; sigma after %.4f deg, %.3f mm\n",
+               g->source, g->angle * 57.29577951308232, g->axis[0], g->axis[1], g->axis[2], t[0], t[1],
+               t[2], e[0], e[1], e[2], g->next_rot * 57.29577951308232, g->next_trans);
+    }
 }
 
 static int usable_status(const char *s) { return !strcmp(s, "ok") || !strcmp(s, "weak"); }
@@ -376,6 +442,7 @@ int main(int argc, char **argv)
     }
     lcm_subscribe(lcm, channel, csv_path ? pose_handler : handler, NULL);
     if (!csv_path) lcm_subscribe(lcm, "MDQ_SESSION", session_handler, NULL);
+    if (!csv_path) lcm_subscribe(lcm, "MDQ_GUIDANCE", guidance_handler, NULL);
     struct sigaction sa;
     memset(&sa, 0, sizeof sa);
     sa.sa_handler = on_signal;
@@ -448,6 +515,10 @@ int main(int argc, char **argv)
         if (!is_camera(&entries[i]) && strcmp(entries[i].camera, c2c_name))
             print_entry(stdout, fmt, &entries[i], entries[i].dq, entries[i].camera,
                         ++printed == nrel);
+    if (fmt == TEXT && nguides) {
+        fputs("\n", stdout);
+        print_guides();
+    }
     if (fmt == JSON) {
         fputs("  ],\n", stdout);
         print_session(stdout, 0);
@@ -455,6 +526,7 @@ int main(int argc, char **argv)
     }
     if (fmt == YAML) print_session(stdout, 1);
     if (nbad) fprintf(stderr, "mdq-emit: %d bad messages dropped\n", nbad);
+    if (nbad_guide) fprintf(stderr, "mdq-emit: %d bad guidance messages dropped\n", nbad_guide);
     if (nbad_session)
         fprintf(stderr, "mdq-emit: %d bad session messages dropped\n", nbad_session);
     int nuse = 0;

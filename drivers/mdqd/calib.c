@@ -200,6 +200,7 @@ int mdqd_accept(mdqd *d, int k, int64_t utime, int64_t image_utime, const double
         publish_calib(d, k, utime);
         publish_derived(d, utime);
         if (d->nlat < MDQD_LATENCIES) d->lat_ns[d->nlat++] = mdqd_mono_ns() - t0;
+        mdqd_guidance_publish(d, k, utime); /* issue 13, guidance.c (after the latency) */
     }
     return 0;
 }

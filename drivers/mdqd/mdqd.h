@@ -375,6 +375,10 @@ int mdqd_check_url(const char *url, int allow_network, char *err, size_t errlen)
    message, -1 over cfg.max_rate_hz (counted as MDQD_R_RATE by the caller). */
 int mdqd_rate_take(mdqd *d, int ch, int64_t now_ns);
 
+/* guidance.c (issue 13): publish guidance_t on MDQ_GUIDANCE for calibration k (predicted
+   sigma now, the best next station around the current robot pose, sigma after it). */
+void mdqd_guidance_publish(mdqd *d, int k, int64_t utime);
+
 int64_t mdqd_wall_us(void);
 int64_t mdqd_mono_ns(void);
 
