@@ -122,6 +122,31 @@ PY
     --out "$T/s.lcmlog" --truth "$T/s.json" 2> /dev/null
 grep -q '"stations": 10' "$T/j.json"; grep -q '"stations": 10' "$T/s.json"
 
+# --guess-x-json: X and Y from an mdq-calibrate-style result give the same plan
+python3 - "$GX" "$GY" > "$T/result.json" <<'PY'
+import json, math, sys
+def dq(p):
+    v = [float(x) for x in p.split()]; t, q = v[:3], v[3:]
+    n = math.sqrt(sum(x * x for x in q)); q = [x / n for x in q]
+    a = [0.0] + t   # D = 1/2 t q
+    d = [a[0]*q[0]-a[1]*q[1]-a[2]*q[2]-a[3]*q[3], a[0]*q[1]+a[1]*q[0]+a[2]*q[3]-a[3]*q[2],
+         a[0]*q[2]-a[1]*q[3]+a[2]*q[0]+a[3]*q[1], a[0]*q[3]+a[1]*q[2]-a[2]*q[1]+a[3]*q[0]]
+    return q + [0.5 * x for x in d]
+print(json.dumps({"setup": "eye-to-hand", "status": "ok", "dual_quaternion": dq(sys.argv[1]),
+                  "closed_form_dual_quaternion": [1, 0, 0, 0, 0, 0, 0, 0],
+                  "Y_dual_quaternion": dq(sys.argv[2])}, indent=1))
+PY
+"$BIN/mdq-plan" --setup eye-to-hand --board "$EX/sim_board.yaml" --intrinsics "$EX/sim_camera.yaml" \
+    --guess-x-json "$T/result.json" --home "$HOME" --box "$BOX" --max-tilt 30 --stations 10 \
+    --candidates 800 --seed 11 --out-csv "$T/g.csv" 2> /dev/null
+python3 - "$T/a.csv" "$T/g.csv" <<'PY'
+import sys
+a = [l.split(",") for l in open(sys.argv[1])][1:]; g = [l.split(",") for l in open(sys.argv[2])][1:]
+assert len(a) == len(g) == 10
+for ra, rg in zip(a, g):   # the JSON carries the pose to ~1e-17: same stations to 0.01 mm
+    assert all(abs(float(x) - float(y)) < 1e-2 for x, y in zip(ra[1:4], rg[1:4])), (ra, rg)
+PY
+
 # a relative job with MOVL between the stations, group 2 and tool 3: read back by mdq-sim
 plan "$T/r" --seed 11 --relative-job --linear-speed 50 --group 2 --tool 3 2> /dev/null
 grep -q "^///ATTR SC,RW,RJ" "$T/r.JBI" && grep -q "^////FRAME BASE" "$T/r.JBI" && grep -q "^///GROUP1 RB2" "$T/r.JBI"
