@@ -273,7 +273,7 @@ int main(int argc, char **argv)
             return fail(msg);
         }
     mdq_plan_station hs;
-    char why[128];
+    char why[128] = "";
     int home_ok = mdq_plan_evaluate(&c, c.home, &hs, why, sizeof why);
     {
         double t[3];

@@ -62,13 +62,13 @@ int mdq_plan_evaluate(const mdq_plan_cell *c, const double E[8], mdq_plan_statio
     memcpy(s.T_robot_ee, E, sizeof s.T_robot_ee);
     double p[3];
     mdq_dq_translation(E, p);
+    predict_c(c, E, s.T_cam_target);
     if (st) *st = s;
     for (int k = 0; k < 3; k++)
         if (!(p[k] >= c->box[2 * k] && p[k] <= c->box[2 * k + 1])) {
             set_err(why, whylen, "outside the box");
             return 0;
         }
-    predict_c(c, E, s.T_cam_target);
     double q[4], t[3], R[9];
     mdq_dq_rotation(s.T_cam_target, q);
     mdq_dq_translation(s.T_cam_target, t);
