@@ -4,9 +4,12 @@
 #include <float.h>
 #include <math.h>
 
-#define N8 MDQ_EIG_MAX   /* row stride of the local n x n work arrays */
+#define N8 MDQ_EIG_MAX   /* row stride of the local work matrix a */
 
-/* Sort (val, column of v) by val, ascending (dir > 0) or descending (dir < 0). */
+/* Stack (issue 15): the eigenvectors are rotated in the caller's V (row stride n) and the
+   eigenvalues kept in w, so only the 8x8 work copy of A is local (docs/embedded.md). */
+
+/* Sort (val, column of v) by val, ascending (dir > 0) or descending (dir < 0); v is n x n. */
 static void sort_cols(double *val, double *v, int n, int dir)
 {
     int i, j, k, r;
@@ -17,25 +20,25 @@ static void sort_cols(double *val, double *v, int n, int dir)
         if (k != i) {
             double t = val[i]; val[i] = val[k]; val[k] = t;
             for (r = 0; r < n; ++r) {
-                t = v[r * N8 + i]; v[r * N8 + i] = v[r * N8 + k]; v[r * N8 + k] = t;
+                t = v[r * n + i]; v[r * n + i] = v[r * n + k]; v[r * n + k] = t;
             }
         }
     }
 }
 
-/* Make each column's largest-magnitude component positive, copy to out (stride n). */
-static mdq_status sign_out(const double *v, int n, double *out)
+/* Make each column's largest-magnitude component positive, in place (n x n). */
+static mdq_status sign_out(double *v, int n)
 {
     int r, c, big;
     for (c = 0; c < n; ++c) {
         double s;
         big = 0;
         for (r = 1; r < n; ++r)
-            if (fabs(v[r * N8 + c]) > fabs(v[big * N8 + c])) big = r;
-        s = v[big * N8 + c] < 0 ? -1.0 : 1.0;
+            if (fabs(v[r * n + c]) > fabs(v[big * n + c])) big = r;
+        s = v[big * n + c] < 0 ? -1.0 : 1.0;
         for (r = 0; r < n; ++r) {
-            out[r * n + c] = s * v[r * N8 + c];
-            if (!isfinite(out[r * n + c])) return MDQ_E_NONFINITE;
+            v[r * n + c] = s * v[r * n + c];
+            if (!isfinite(v[r * n + c])) return MDQ_E_NONFINITE;
         }
     }
     return MDQ_OK;
@@ -52,18 +55,18 @@ static void rot(double *x, double *y, double c, double s)
 /* Cyclic Jacobi: A' = J^T A J zeroing a_pq, t = tan(phi) from theta = (a_qq-a_pp)/(2a_pq). */
 mdq_status mdq_eig_sym(const double *A, int n, double *w, double *V)
 {
-    double a[N8 * N8], v[N8 * N8], d[N8], b[N8], z[N8];
+    double a[N8 * N8], b[N8], z[N8], *v = V, *d = w;
     int i, j, p, q, sweep;
     if (!A || !w || !V) return MDQ_E_NULL;
     if (n < 1 || n > MDQ_EIG_MAX) return MDQ_E_RANGE;
-    if (w == A || V == A) return MDQ_E_RANGE;
+    if (w == A || V == A || w == V) return MDQ_E_RANGE;
     for (i = 0; i < n; ++i)
         for (j = i; j < n; ++j) {
             if (!isfinite(A[i * n + j])) return MDQ_E_NONFINITE;
             a[i * N8 + j] = A[i * n + j];            /* upper triangle only */
         }
     for (i = 0; i < n; ++i) {
-        for (j = 0; j < n; ++j) v[i * N8 + j] = (i == j);
+        for (j = 0; j < n; ++j) v[i * n + j] = (i == j);
         d[i] = b[i] = a[i * N8 + i];
         z[i] = 0;
     }
@@ -73,11 +76,9 @@ mdq_status mdq_eig_sym(const double *A, int n, double *w, double *V)
             for (q = p + 1; q < n; ++q) off += fabs(a[p * N8 + q]);
         if (off == 0) {
             sort_cols(d, v, n, 1);
-            for (i = 0; i < n; ++i) {
-                w[i] = d[i];
+            for (i = 0; i < n; ++i)
                 if (!isfinite(w[i])) return MDQ_E_NONFINITE;
-            }
-            return sign_out(v, n, V);
+            return sign_out(v, n);
         }
         /* threshold pivoting: early sweeps only rotate the large elements */
         thresh = sweep < 3 ? 0.2 * off / ((double)n * n) : 0.0;
@@ -106,7 +107,7 @@ mdq_status mdq_eig_sym(const double *A, int n, double *w, double *V)
                 for (j = 0; j < p; ++j) rot(&a[j * N8 + p], &a[j * N8 + q], c, s);
                 for (j = p + 1; j < q; ++j) rot(&a[p * N8 + j], &a[j * N8 + q], c, s);
                 for (j = q + 1; j < n; ++j) rot(&a[p * N8 + j], &a[q * N8 + j], c, s);
-                for (j = 0; j < n; ++j) rot(&v[j * N8 + p], &v[j * N8 + q], c, s);
+                for (j = 0; j < n; ++j) rot(&v[j * n + p], &v[j * n + q], c, s);
             }
         for (i = 0; i < n; ++i) {                    /* refresh d from the sweep's sum */
             b[i] += z[i];
@@ -121,12 +122,12 @@ mdq_status mdq_eig_sym(const double *A, int n, double *w, double *V)
    s_k = |W_k|, zeta = (|W_q|^2 - |W_p|^2) / (2 W_p.W_q). */
 mdq_status mdq_svd(const double *A, int m, int n, double *s, double *V, double *work)
 {
-    double v[N8 * N8], tol, fro2 = 0, tiny;
+    double *v = V, tol, fro2 = 0, tiny;
     int i, j, p, q, sweep;
     long k, mn;
     if (!A || !s || !V || !work) return MDQ_E_NULL;
     if (m < 1 || n < 1 || n > MDQ_EIG_MAX) return MDQ_E_RANGE;
-    if (work == A) return MDQ_E_RANGE;
+    if (work == A || V == work) return MDQ_E_RANGE;
     mn = (long)m * n;
     for (k = 0; k < mn; ++k) {
         if (!isfinite(A[k])) return MDQ_E_NONFINITE;
@@ -134,7 +135,7 @@ mdq_status mdq_svd(const double *A, int m, int n, double *s, double *V, double *
         fro2 += A[k] * A[k];
     }
     for (i = 0; i < n; ++i)
-        for (j = 0; j < n; ++j) v[i * N8 + j] = (i == j);
+        for (j = 0; j < n; ++j) v[i * n + j] = (i == j);
     if (!isfinite(fro2)) return MDQ_E_NONFINITE;   /* |A|^2 overflows */
     tol = 2.0 * DBL_EPSILON * sqrt((double)m);
     tiny = 16.0 * DBL_EPSILON * DBL_EPSILON * fro2;   /* |column|^2 at rounding-noise level */
@@ -156,7 +157,7 @@ mdq_status mdq_svd(const double *A, int m, int n, double *s, double *V, double *
                 sn = c * t;
                 for (i = 0; i < m; ++i)
                     rot(&work[(long)i * n + p], &work[(long)i * n + q], c, sn);
-                for (i = 0; i < n; ++i) rot(&v[i * N8 + p], &v[i * N8 + q], c, sn);
+                for (i = 0; i < n; ++i) rot(&v[i * n + p], &v[i * n + q], c, sn);
                 rotated = 1;
             }
         if (!rotated) {
@@ -168,7 +169,7 @@ mdq_status mdq_svd(const double *A, int m, int n, double *s, double *V, double *
             sort_cols(s, v, n, -1);
             for (j = 0; j < n; ++j)
                 if (!isfinite(s[j])) return MDQ_E_NONFINITE;
-            return sign_out(v, n, V);
+            return sign_out(v, n);
         }
     }
     return MDQ_E_NO_CONVERGENCE;

@@ -21,6 +21,13 @@
 #endif
 /* Rotation scatter (rad^2) below which the robot counts as not rotating at all. */
 #define NO_ROTATION (MDQ_EPS * MDQ_EPS)
+/* Keeps a helper's arrays in its own frame, off the stack of its caller's other calls
+   (the stack budget, docs/embedded.md); a no-op for compilers without the attribute. */
+#if defined(__GNUC__)
+#define MDQ_NOINLINE __attribute__((noinline))
+#else
+#define MDQ_NOINLINE
+#endif
 
 /* ------------------------------------------------------------ 4x4 blocks -- */
 
@@ -537,37 +544,49 @@ static mdq_status two_stage(const blocks *b, double x[8], double l[4])
     return MDQ_OK;
 }
 
+/* 0.5 * columns 1..3 of H+(a) (dq.c's hplus layout) into out[ld * r + k], r, k < 4, 3. */
+static void half_cols123(const double a[4], double *out, int ld)
+{
+    const double c[12] = {-a[1], -a[2], -a[3], a[0], -a[3], a[2],
+                          a[3], a[0], -a[1], -a[2], a[1], a[0]};
+    for (int r = 0; r < 4; r++)
+        for (int k = 0; k < 3; k++) out[ld * r + k] = 0.5 * c[3 * r + k];
+}
+
 /* One Gauss-Newton step of Algorithm 1 on f(x) = |T11 q|^2 + w2 |T21 q + T11 q'|^2 with
    x <- x * d(delta), d = (exp(omega/2), 1/2 nu exp(omega/2)); first order x + J delta,
-   J = H+8(x) E with E mapping (omega, nu) to (0, omega/2, 0, nu/2). */
-static mdq_status gn_step(const blocks *b, double w2, const double x[8], double out[8])
+   J = H+8(x) E with E mapping (omega, nu) to (0, omega/2, 0, nu/2). Stack (issue 15): the
+   weighted normal matrix Nw and Nw J are formed one row at a time (same sums, same order).
+   Out of line: its arrays are off the stack during the two-stage solve. */
+MDQ_NOINLINE static mdq_status gn_step(const blocks *b, double w2, const double x[8],
+                                       double out[8])
 {
-    double nw[64], h[64], jm[48], nj[48], hh[36], g[6], ev[6], ew[36], dlt[6];
-    for (int r = 0; r < 4; r++)
-        for (int k = 0; k < 4; k++) {
-            nw[8 * r + k] = b->k11[4 * r + k] + w2 * b->k22[4 * r + k];
-            nw[8 * r + k + 4] = w2 * b->c[4 * r + k];
-            nw[8 * (r + 4) + k] = w2 * b->c[4 * k + r];
-            nw[8 * (r + 4) + k + 4] = w2 * b->k11[4 * r + k];
+    double jm[48], nw[8], nj[6], hh[36], g[6], ev[6], *ew = jm, dlt[6];   /* ew reuses jm */
+    for (int i = 0; i < 48; i++) jm[i] = 0.0;      /* J = 0.5 cols {1,2,3,5,6,7} of H+8(x) */
+    half_cols123(x, jm, 6);
+    half_cols123(x + 4, jm + 24, 6);
+    half_cols123(x, jm + 27, 6);
+    for (int i = 0; i < 36; i++) hh[i] = 0.0;
+    for (int i = 0; i < 6; i++) g[i] = 0.0;
+    for (int j = 0; j < 8; j++) {
+        int r4 = j & 3;
+        for (int k = 0; k < 4; k++) {   /* row j of Nw = [[K11 + w2 K22, w2 C], [w2 C', w2 K11]] */
+            if (j < 4) {
+                nw[k] = b->k11[4 * r4 + k] + w2 * b->k22[4 * r4 + k];
+                nw[k + 4] = w2 * b->c[4 * r4 + k];
+            } else {
+                nw[k] = w2 * b->c[4 * k + r4];
+                nw[k + 4] = w2 * b->k11[4 * r4 + k];
+            }
         }
-    mdq_dq_hamiplus8(x, h);
-    static const int cols[6] = {1, 2, 3, 5, 6, 7};
-    for (int r = 0; r < 8; r++)
-        for (int k = 0; k < 6; k++) jm[6 * r + k] = 0.5 * h[8 * r + cols[k]];
-    for (int r = 0; r < 8; r++)         /* nj = Nw J */
-        for (int k = 0; k < 6; k++) {
-            double s = 0.0;
-            for (int j = 0; j < 8; j++) s += nw[8 * r + j] * jm[6 * j + k];
-            nj[6 * r + k] = s;
-        }
-    for (int r = 0; r < 6; r++) {       /* hh = J' Nw J, g = J' Nw x */
-        double s = 0.0;
-        for (int j = 0; j < 8; j++) s += nj[6 * j + r] * x[j];
-        g[r] = s;
-        for (int k = 0; k < 6; k++) {
+        for (int k = 0; k < 6; k++) {   /* row j of Nw J */
             double t = 0.0;
-            for (int j = 0; j < 8; j++) t += jm[6 * j + r] * nj[6 * j + k];
-            hh[6 * r + k] = t;
+            for (int i = 0; i < 8; i++) t += nw[i] * jm[6 * i + k];
+            nj[k] = t;
+        }
+        for (int r = 0; r < 6; r++) {   /* hh = J' Nw J, g = J' Nw x, summed over j in order */
+            g[r] += nj[r] * x[j];
+            for (int k = 0; k < 6; k++) hh[6 * r + k] += jm[6 * j + r] * nj[k];
         }
     }
     mdq_status s = mdq_eig_sym(hh, 6, ev, ew);
@@ -605,7 +624,7 @@ static int item_bit(const mdq_he_state *st, unsigned mask, int k) /* pending k f
     return (int)((mask >> (k + (st->side.n > 0 ? 1 : 0))) & 1u);
 }
 
-static int64_t choice_normal(const mdq_he_state *st, unsigned mask, double N[64])
+MDQ_NOINLINE static int64_t choice_normal(const mdq_he_state *st, unsigned mask, double N[64])
 {
     const mdq_he_group *mg = &st->main, *sg = &st->side;
     double ss = sg->n > 0 && (mask & 1u) ? -1.0 : 1.0;
@@ -659,7 +678,7 @@ static double misfit(const double N[64], int64_t nb, double L2)
 
 /* Every combination of the undecided signs, scored by misfit: the best and the runner-up
    masks and runner-up / best. */
-static void choose_signs(const mdq_he_state *st, unsigned *best, unsigned *second,
+MDQ_NOINLINE static void choose_signs(const mdq_he_state *st, unsigned *best, unsigned *second,
                          double *ratio)
 {
     const mdq_he_motion_stats *o = &st->motion;
@@ -735,7 +754,7 @@ static void eig3_values(const double A[9], double e[3])
    3x3 robot-frame rotation scatter: for samples 4 P^T (sum r r^T) P, the columns of P the
    robot-frame tangent directions at the chordal mean (in the first sample's frame, where
    r lives); for motions 2 sum v v^T; over the number of inputs. */
-static void observe(const mdq_he_state *st, mdq_he_result *res, double S[9])
+MDQ_NOINLINE static void observe(const mdq_he_state *st, mdq_he_result *res, double S[9])
 {
     const mdq_he_motion_stats *o = &st->motion;
     double e[3], mx = 0.0;
@@ -819,7 +838,7 @@ mdq_status mdq_observability_classify(const double s[3], double max_rel, double 
 }
 
 /* suggested_axis = the least-excited direction of S (only computed when needed). */
-static void suggest(const double S[9], mdq_he_result *res)
+MDQ_NOINLINE static void suggest(const double S[9], mdq_he_result *res)
 {
     double e[3], U[9];
     if (mdq_eig_sym(S, 3, e, U) != MDQ_OK) return;
@@ -828,26 +847,61 @@ static void suggest(const double S[9], mdq_he_result *res)
 
 /* ----------------------------------------------------------------- solve -- */
 
-/* The solve on one normal matrix N over nb blocks (fills dq and the fit fields). */
-static mdq_status solve_normal(const double n[64], int64_t nb, const mdq_he_options *opt,
-                               mdq_he_result *res)
+/* What one solve on a normal matrix gives (copied into mdq_he_result by fit_to_result). */
+typedef struct {
+    double dq[8], residual, residual_rotation, residual_translation, condition;
+    double eigenvalues[4];
+    int iterations;
+    int64_t n_blocks;
+} fit_out;
+
+static void fit_to_result(const fit_out *f, mdq_he_result *res)
 {
-    double x[8], l[4];
-    blocks b;
+    memcpy(res->dq, f->dq, sizeof f->dq);
+    res->residual = f->residual;
+    res->residual_rotation = f->residual_rotation;
+    res->residual_translation = f->residual_translation;
+    res->condition = f->condition;
+    memcpy(res->eigenvalues, f->eigenvalues, sizeof f->eigenvalues);
+    res->iterations = f->iterations;
+    res->n_blocks = f->n_blocks;
+}
+
+/* The normal matrix of the decided data (all = 1) or of the sign choice mask (all = 0),
+   checked finite, as blocks, and its number of blocks. Out of line: N is off the stack
+   during the solve. */
+MDQ_NOINLINE static mdq_status normal_blocks(const mdq_he_state *st, int all, unsigned mask,
+                                             blocks *b, int64_t *nb)
+{
+    double n[64];
+    if (all)
+        mdq_he_normal(st, n, nb);
+    else
+        *nb = choice_normal(st, mask, n);
     for (int i = 0; i < 64; i++)
         if (!isfinite(n[i])) return MDQ_E_NONFINITE;
-    split(n, &b);
-    mdq_status s = two_stage(&b, x, l);
+    split(n, b);
+    return MDQ_OK;
+}
+
+/* The solve on one normal matrix (as blocks) over nb blocks (fills f; on an error the
+   fields already computed stay as they are, the rest zero). */
+static mdq_status solve_normal(const blocks *b, int64_t nb, const mdq_he_options *opt,
+                               fit_out *out)
+{
+    double x[8], l[4];
+    memset(out, 0, sizeof *out);
+    mdq_status s = two_stage(b, x, l);
     if (s != MDQ_OK) return s;
-    for (int i = 0; i < 4; i++) res->eigenvalues[i] = l[i] / (double)nb;
+    for (int i = 0; i < 4; i++) out->eigenvalues[i] = l[i] / (double)nb;
     double l0 = l[0] > 0.0 ? l[0] : 0.0;
     if (!(l[3] > 0.0) || l[1] <= DEGEN_REL * l[3] || l[1] <= DEGEN_GAP * l0)
         return MDQ_E_DEGENERATE;
-    res->condition = sqrt(l[3] / l[1]);
+    out->condition = sqrt(l[3] / l[1]);
 
     /* Algorithm 1: iterate while the weighted residual keeps improving. */
     double re, du;
-    row_norms(&b, x, &re, &du);
+    row_norms(b, x, &re, &du);
     double w2 = re / (du > 0.0 ? du : 1.0);
     double tsq = 4.0 * (x[4] * x[4] + x[5] * x[5] + x[6] * x[6] + x[7] * x[7]);
     double wmax = 1e6 / (1.0 + tsq), wmin = 1e-6 / (1.0 + tsq);
@@ -856,8 +910,8 @@ static mdq_status solve_normal(const double n[64], int64_t nb, const mdq_he_opti
     int it = 0;
     while (it < opt->max_iterations && f > 0.0) {
         double y[8], r2, d2;
-        if (gn_step(&b, w2, x, y) != MDQ_OK) break;
-        row_norms(&b, y, &r2, &d2);
+        if (gn_step(b, w2, x, y) != MDQ_OK) break;
+        row_norms(b, y, &r2, &d2);
         double fy = r2 + w2 * d2;
         if (!(fy < f)) break;
         it++;
@@ -866,22 +920,51 @@ static mdq_status solve_normal(const double n[64], int64_t nb, const mdq_he_opti
         f = fy;
         if (gain < opt->tolerance) break;
     }
-    res->iterations = it;
-    row_norms(&b, x, &re, &du);
+    out->iterations = it;
+    row_norms(b, x, &re, &du);
     double nbd = (double)nb;
-    res->residual = sqrt((re + du) / nbd);
-    res->residual_rotation = 2.0 * sqrt(re / nbd);
-    res->residual_translation = 2.0 * sqrt(du / nbd);
-    res->n_blocks = nb;
-    return mdq_dq_canonical(x, res->dq);
+    out->residual = sqrt((re + du) / nbd);
+    out->residual_rotation = 2.0 * sqrt(re / nbd);
+    out->residual_translation = 2.0 * sqrt(du / nbd);
+    out->n_blocks = nb;
+    return mdq_dq_canonical(x, out->dq);
+}
+
+/* Solve the decided data (all = 1) or the sign choice mask into res's fit fields. */
+MDQ_NOINLINE static mdq_status solve_choice(const mdq_he_state *st, int all, unsigned mask,
+                                            const mdq_he_options *opt, mdq_he_result *res)
+{
+    blocks b;
+    fit_out f;
+    int64_t nb;
+    mdq_status s = normal_blocks(st, all, mask, &b, &nb);
+    if (s != MDQ_OK) return s;
+    s = solve_normal(&b, nb, opt, &f);
+    fit_to_result(&f, res);
+    return s;
+}
+
+/* The runner-up choice's X into dq (left zero when even its two-stage estimate fails;
+   when only the gap test fails, its unchecked estimate). */
+MDQ_NOINLINE static void alternative(const mdq_he_state *st, unsigned mask,
+                                     const mdq_he_options *opt, double dq[8])
+{
+    blocks b;
+    fit_out f;
+    int64_t nb;
+    double l[4];
+    if (normal_blocks(st, 0, mask, &b, &nb) != MDQ_OK) return;
+    if (solve_normal(&b, nb, opt, &f) == MDQ_OK)
+        memcpy(dq, f.dq, sizeof f.dq);
+    else if (two_stage(&b, f.dq, l) == MDQ_OK)
+        mdq_dq_canonical(f.dq, dq);
 }
 
 mdq_status mdq_he_solve(const mdq_he_state *st, const mdq_he_options *opt,
                         mdq_he_result *res)
 {
     mdq_he_options def;
-    double n[64], S[9];
-    int64_t nb;
+    double S[9];
     if (!st || !res) return MDQ_E_NULL;
     if (!opt) {
         mdq_he_options_default(&def);
@@ -909,28 +992,16 @@ mdq_status mdq_he_solve(const mdq_he_state *st, const mdq_he_options *opt,
     } else if (res->observability == MDQ_REFINE_DEGENERATE) {
         s = MDQ_E_DEGENERATE;
     } else if (undecided == 0) {
-        mdq_he_normal(st, n, &nb);
-        s = solve_normal(n, nb, opt, res);
+        s = solve_choice(st, 1, 0u, opt, res);
     } else {                  /* choose the remaining signs by the fit of all 8 rows */
         unsigned best, second;
         double ratio;
         choose_signs(st, &best, &second, &ratio);
-        nb = choice_normal(st, best, n);
-        s = solve_normal(n, nb, opt, res);
+        s = solve_choice(st, 0, best, opt, res);
         res->sign_fit_ratio = ratio;
         if (s == MDQ_OK && ratio < MDQ_HE_AMBIGUOUS_RATIO) {
-            mdq_he_result alt;
-            blocks b;
-            double l[4];
             res->ambiguous = 1;
-            nb = choice_normal(st, second, n);
-            if (solve_normal(n, nb, opt, &alt) == MDQ_OK) {
-                memcpy(res->dq_alternative, alt.dq, sizeof alt.dq);
-            } else {          /* the runner-up fails the gap test: its unchecked estimate */
-                split(n, &b);
-                if (two_stage(&b, alt.dq, l) == MDQ_OK)
-                    mdq_dq_canonical(alt.dq, res->dq_alternative);
-            }
+            alternative(st, second, opt, res->dq_alternative);
         }
     }
     if (s == MDQ_E_DEGENERATE && res->observability != MDQ_REFINE_DEGENERATE) {

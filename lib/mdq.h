@@ -31,6 +31,9 @@
  *                  and accumulator state is left unchanged (nothing accepted is lost).
  * Signs            q and -q are the same rotation. Outputs are returned with w >= 0
  *                  (dual quaternions: P.w >= 0, the whole 8-vector flipped together).
+ * Stack            "stack: N B" after a declaration = its worst-case stack, measured
+ *                  (gcc 12 -O2, x86-64, static call graph, libm calls counted 256 B;
+ *                  ARM and the method: docs/embedded.md). No heap, no recursion, no VLA.
  * ==================================================================================
  */
 #ifndef MDQ_H
@@ -66,9 +69,9 @@ typedef enum {
 } mdq_status;
 
 /* One-line English description of s (never NULL; unknown codes give "unknown status"). */
-const char *mdq_status_str(mdq_status s);
+const char *mdq_status_str(mdq_status s); /* stack: 8 B */
 /* Short identifier of s, e.g. "MDQ_E_DEGENERATE" -> "degenerate", MDQ_OK -> "ok". */
-const char *mdq_status_name(mdq_status s);
+const char *mdq_status_name(mdq_status s); /* stack: 8 B */
 
 /* Tolerances, named once. */
 #define MDQ_UNIT_TOL   1e-3   /* accepted |norm - 1| for input quaternions (then normalised) */
@@ -79,62 +82,63 @@ const char *mdq_status_name(mdq_status s);
 /* All q[4] are {w,x,y,z}. */
 
 /* dest = a * b (Hamilton). */
-mdq_status mdq_q_mul(const double a[4], const double b[4], double dest[4]);
+mdq_status mdq_q_mul(const double a[4], const double b[4], double dest[4]); /* stack: 24 B */
 /* dest = q* = {w, -x, -y, -z}. */
-mdq_status mdq_q_conj(const double q[4], double dest[4]);
+mdq_status mdq_q_conj(const double q[4], double dest[4]); /* stack: 8 B */
 /* dest = q / |q|; MDQ_E_NOT_UNIT if |q| < MDQ_EPS. Any non-zero q is accepted. */
-mdq_status mdq_q_normalize(const double q[4], double dest[4]);
+mdq_status mdq_q_normalize(const double q[4], double dest[4]); /* stack: 288 B */
 /* dest = q v q* for unit q (checked against MDQ_UNIT_TOL). */
-mdq_status mdq_q_rotate(const double q[4], const double v[3], double dest[3]);
+mdq_status mdq_q_rotate(const double q[4], const double v[3], double dest[3]); /* stack: 416 B */
 /* Unit quaternion (w >= 0) from a rotation matrix; checks orthonormality and det > 0. */
-mdq_status mdq_q_from_matrix(const double R[9], double q[4]);
+mdq_status mdq_q_from_matrix(const double R[9], double q[4]); /* stack: 376 B */
 /* Rotation matrix of a unit quaternion (norm checked, then normalised). */
-mdq_status mdq_q_to_matrix(const double q[4], double R[9]);
+mdq_status mdq_q_to_matrix(const double q[4], double R[9]); /* stack: 352 B */
 /* q = exp(angle/2 * axis) exactly (so w < 0 when |angle| > pi); axis need not be unit but
    must be non-zero (MDQ_E_RANGE). */
 mdq_status mdq_q_from_axis_angle(const double axis[3], double angle, double q[4]);
+    /* stack: 320 B */
 /* Rotation angle in [0, pi] and unit axis (axis = {1,0,0} when angle < MDQ_EPS). */
-mdq_status mdq_q_axis_angle(const double q[4], double axis[3], double *angle);
+mdq_status mdq_q_axis_angle(const double q[4], double axis[3], double *angle); /* stack: 424 B */
 /* 4x4 Hamilton matrices: vec(a*b) = H+(a) vec(b) = H-(b) vec(a). Row-major. */
-mdq_status mdq_q_hamiplus4(const double a[4], double H[16]);
-mdq_status mdq_q_haminus4(const double b[4], double H[16]);
+mdq_status mdq_q_hamiplus4(const double a[4], double H[16]); /* stack: 40 B */
+mdq_status mdq_q_haminus4(const double b[4], double H[16]); /* stack: 40 B */
 
 /* ---------------------------------------------------- dual quaternions ---- */
 /* All x[8] are {P | D} as in the banner. DQ Robotics names: P, D, conj, translation... */
 
 /* dest = a * b  =  Pa Pb + eps (Pa Db + Da Pb). */
-mdq_status mdq_dq_mul(const double a[8], const double b[8], double dest[8]);
+mdq_status mdq_dq_mul(const double a[8], const double b[8], double dest[8]); /* stack: 120 B */
 /* dest = P* + eps D* (the inverse of a unit dual quaternion). */
-mdq_status mdq_dq_conj(const double x[8], double dest[8]);
+mdq_status mdq_dq_conj(const double x[8], double dest[8]); /* stack: 8 B */
 /* Inverse of a unit dual quaternion (unit-ness checked, MDQ_E_NOT_UNIT otherwise). */
-mdq_status mdq_dq_inv(const double x[8], double dest[8]);
+mdq_status mdq_dq_inv(const double x[8], double dest[8]); /* stack: 464 B */
 /* Nearest unit dual quaternion: P/|P|, D/|P| with its component along P removed.
    MDQ_E_NOT_UNIT only when |P| < MDQ_EPS. Sign is kept (no w >= 0 flip). */
-mdq_status mdq_dq_normalize(const double x[8], double dest[8]);
+mdq_status mdq_dq_normalize(const double x[8], double dest[8]); /* stack: 288 B */
 /* Checks x is a unit dual quaternion within MDQ_UNIT_TOL (|P|, and P.D relative to 1+|D|). */
-mdq_status mdq_dq_check_unit(const double x[8]);
+mdq_status mdq_dq_check_unit(const double x[8]); /* stack: 360 B */
 /* Pose from a rotation matrix and a translation (t in the caller's length unit). */
-mdq_status mdq_dq_from_rt(const double R[9], const double t[3], double dest[8]);
+mdq_status mdq_dq_from_rt(const double R[9], const double t[3], double dest[8]); /* stack: 480 B */
 /* Pose from a quaternion {w,x,y,z} (norm checked then normalised) and a translation. */
-mdq_status mdq_dq_from_qt(const double q[4], const double t[3], double dest[8]);
+mdq_status mdq_dq_from_qt(const double q[4], const double t[3], double dest[8]); /* stack: 416 B */
 /* R and t of a unit dual quaternion. */
-mdq_status mdq_dq_to_rt(const double x[8], double R[9], double t[3]);
+mdq_status mdq_dq_to_rt(const double x[8], double R[9], double t[3]); /* stack: 496 B */
 /* Pose from / to a 4x4 homogeneous matrix, row-major. */
-mdq_status mdq_dq_from_matrix4(const double T[16], double dest[8]);
-mdq_status mdq_dq_to_matrix4(const double x[8], double T[16]);
+mdq_status mdq_dq_from_matrix4(const double T[16], double dest[8]); /* stack: 592 B */
+mdq_status mdq_dq_to_matrix4(const double x[8], double T[16]); /* stack: 608 B */
 /* P (the rotation) and t = 2 D P* (the translation). */
-mdq_status mdq_dq_rotation(const double x[8], double q[4]);
-mdq_status mdq_dq_translation(const double x[8], double t[3]);
+mdq_status mdq_dq_rotation(const double x[8], double q[4]); /* stack: 496 B */
+mdq_status mdq_dq_translation(const double x[8], double t[3]); /* stack: 496 B */
 /* Rotation angle in [0, pi] and axis of P (axis {1,0,0} for a zero angle). */
-mdq_status mdq_dq_rotation_angle(const double x[8], double *angle);
-mdq_status mdq_dq_rotation_axis(const double x[8], double axis[3]);
+mdq_status mdq_dq_rotation_angle(const double x[8], double *angle); /* stack: 544 B */
+mdq_status mdq_dq_rotation_axis(const double x[8], double axis[3]); /* stack: 528 B */
 /* 8x8 Hamilton matrices, row-major: vec(a*b) = H+8(a) vec(b) = H-8(b) vec(a);
    H+8(a) = [[H+(Pa), 0], [H+(Da), H+(Pa)]], H-8(b) = [[H-(Pb), 0], [H-(Db), H-(Pb)]].
    These are the paper's [A^+] and [B^-]. */
-mdq_status mdq_dq_hamiplus8(const double a[8], double H[64]);
-mdq_status mdq_dq_haminus8(const double b[8], double H[64]);
+mdq_status mdq_dq_hamiplus8(const double a[8], double H[64]); /* stack: 40 B */
+mdq_status mdq_dq_haminus8(const double b[8], double H[64]); /* stack: 40 B */
 /* Flip the whole 8-vector so P.w >= 0 (ties broken on the first non-zero of x,y,z). */
-mdq_status mdq_dq_canonical(const double x[8], double dest[8]);
+mdq_status mdq_dq_canonical(const double x[8], double dest[8]); /* stack: 16 B */
 
 /* ----------------------------------------------------------------- FS100 ---- */
 /* Yaskawa FS100 HSES Cartesian position (cmd 0x75, base frame): X/Y/Z in micrometres,
@@ -147,15 +151,15 @@ typedef struct {
 
 /* Quaternion of R = Rz(rz)*Ry(ry)*Rx(rx), angles in degrees (finite, |angle| <= 1e6). */
 mdq_status mdq_fs100_euler_deg_to_q(const double rx_deg, const double ry_deg,
-                                    const double rz_deg, double q[4]);
+                                    const double rz_deg, double q[4]); /* stack: 448 B */
 /* Inverse: angles in degrees, rx, rz in (-180, 180], ry in [-90, 90]. At ry = +-90
    (gimbal lock) rx is set to 0 and rz carries the rotation. */
-mdq_status mdq_fs100_q_to_euler_deg(const double q[4], double rxyz_deg[3]);
+mdq_status mdq_fs100_q_to_euler_deg(const double q[4], double rxyz_deg[3]); /* stack: 504 B */
 /* Controller pose -> unit dual quaternion in mm. */
-mdq_status mdq_fs100_to_dq(const mdq_fs100_pose *p, double dest[8]);
+mdq_status mdq_fs100_to_dq(const mdq_fs100_pose *p, double dest[8]); /* stack: 544 B */
 /* Unit dual quaternion in mm -> controller units, rounded to nearest; MDQ_E_RANGE when a
    value does not fit int32 (|x| > 2147 m). */
-mdq_status mdq_fs100_from_dq(const double x[8], mdq_fs100_pose *dest);
+mdq_status mdq_fs100_from_dq(const double x[8], mdq_fs100_pose *dest); /* stack: 672 B */
 
 /* ------------------------------------------------- symmetric eigen / SVD ---- */
 #define MDQ_EIG_MAX 8          /* largest n accepted by mdq_eig_sym and mdq_svd */
@@ -166,15 +170,17 @@ mdq_status mdq_fs100_from_dq(const double x[8], mdq_fs100_pose *dest);
    ORDER: eigenvalues w[0] <= w[1] <= ... <= w[n-1] (ASCENDING, like Eigen's
    SelfAdjointEigenSolver). V (n x n, row-major) holds the eigenvector of w[k] in COLUMN k
    (V[i*n + k]), orthonormal, each with its largest-magnitude component positive.
-   A is not modified; w and V must not alias A (MDQ_E_RANGE if they do). */
-mdq_status mdq_eig_sym(const double *A, int n, double *w, double *V);
+   A is not modified; w and V must not alias A or each other (MDQ_E_RANGE if they do):
+   the eigenvectors are computed in place in V (stack: the 8x8 work copy only). */
+mdq_status mdq_eig_sym(const double *A, int n, double *w, double *V); /* stack: 1136 B */
 
 /* Thin SVD A = U diag(s) V^T of an m x n matrix (row-major, m >= 1, 1 <= n <= MDQ_EIG_MAX)
    by one-sided Jacobi on a copy. ORDER: s[0] >= s[1] >= ... >= s[n-1] >= 0 (DESCENDING,
    like Eigen's JacobiSVD). V (n x n, row-major): right singular vector of s[k] in COLUMN k,
    largest-magnitude component positive. work: caller scratch of m*n doubles (must not
-   alias A: MDQ_E_RANGE). U is not returned (the hand-eye method needs only V). */
+   alias A or V: MDQ_E_RANGE). U is not returned (the hand-eye method needs only V). */
 mdq_status mdq_svd(const double *A, int m, int n, double *s, double *V, double *work);
+    /* stack: 464 B */
 
 /* ------------------------------------------------------------- hand-eye ---- */
 
@@ -182,8 +188,8 @@ typedef enum { MDQ_EYE_TO_HAND = 0, MDQ_EYE_IN_HAND = 1 } mdq_setup;
 
 /* "eye-to-hand" / "eye-in-hand" <-> enum (name: "unknown" for an invalid value). Parse
    needs an exact match and returns MDQ_E_RANGE on anything else. */
-const char *mdq_setup_name(mdq_setup s);
-mdq_status mdq_setup_parse(const char *name, mdq_setup *dest);
+const char *mdq_setup_name(mdq_setup s); /* stack: 8 B */
+mdq_status mdq_setup_parse(const char *name, mdq_setup *dest); /* stack: 288 B */
 
 /* Relative motions from two absolute samples i, j such that A X = X B (paper eq. AX = XB):
      eye-to-hand: A = T_robot_ee,i * T_robot_ee,j^-1,  B = T_cam_target,i * T_cam_target,j^-1
@@ -191,11 +197,12 @@ mdq_status mdq_setup_parse(const char *name, mdq_setup *dest);
 mdq_status mdq_he_motion_from_samples(mdq_setup setup,
                                       const double T_robot_ee_i[8], const double T_cam_target_i[8],
                                       const double T_robot_ee_j[8], const double T_cam_target_j[8],
-                                      double A[8], double B[8]);
+                                      double A[8], double B[8]); /* stack: 792 B */
 
 /* Q_AB = [A^+] - [B^-] (8x8, row-major) so that Q_AB x = vec(A x - x B) (paper eq. 6/7);
    Q_AB = [[Q11, 0], [Q21, Q22]] with Q22 = Q11. Signs of A, B are taken as given. */
 mdq_status mdq_he_motion_matrix(const double A[8], const double B[8], double Q[64]);
+    /* stack: 1112 B */
 
 /* Absolute-sample matrix M_i (8x8, row-major) with M_i x = y for the true X, Y:
      eye-to-hand: M_i = [T_robot_ee,i^*  +] [T_cam_target,i -]   (y = e_i^* x c_i)
@@ -203,7 +210,7 @@ mdq_status mdq_he_motion_matrix(const double A[8], const double B[8], double Q[6
    For any two samples, Q_AB of their motion equals (left/right unit factors times)
    M_j - M_i; see mdq_he_state for how the accumulator uses this. */
 mdq_status mdq_he_sample_matrix(mdq_setup setup, const double T_robot_ee[8],
-                                const double T_cam_target[8], double M[64]);
+                                const double T_cam_target[8], double M[64]); /* stack: 856 B */
 
 #define MDQ_HE_PENDING_MAX 8   /* near-180-degree inputs held until their sign is known */
 
@@ -279,23 +286,25 @@ typedef struct {
 } mdq_he_state;
 
 /* Empty accumulator for a setup. */
-mdq_status mdq_he_init(mdq_he_state *st, mdq_setup setup);
+mdq_status mdq_he_init(mdq_he_state *st, mdq_setup setup); /* stack: 8 B */
 
 /* Add one absolute sample (T_robot_ee, T_cam_target as unit dual quaternions in the
    caller's length unit). Checked: finite, unit within MDQ_UNIT_TOL; normalised before use.
    Returns MDQ_OK when accumulated or held as pending; MDQ_E_SIGN_AMBIGUOUS when it had to
    be held but the pending buffer is full. On any error the state is unchanged. O(1). */
 mdq_status mdq_he_add_sample(mdq_he_state *st, const double T_robot_ee[8],
-                             const double T_cam_target[8]);
+                             const double T_cam_target[8]); /* stack: 3008 B */
 
 /* Add one motion pair (A robot side, B camera side, A X = X B; see
    mdq_he_motion_from_samples for what A and B are in each setup). Same checks. O(1). */
 mdq_status mdq_he_add_motion(mdq_he_state *st, const double A[8], const double B[8]);
+    /* stack: 3056 B */
 
 /* The accumulated 8x8 normal matrix T^T T (row-major) as documented above, over the
    sign-decided data only (main group and decided motions; not side or pending), and the
    number of 8-row blocks (motions + n(n-1)/2 pairs) it holds. */
 mdq_status mdq_he_normal(const mdq_he_state *st, double NtN[64], int64_t *n_blocks);
+    /* stack: 8 B */
 
 typedef struct {
     int max_iterations;   /* Algorithm 1 iteration cap (default 0 = the two-stage closed
@@ -310,7 +319,7 @@ typedef struct {
    refinement (mdq_refine_*) is the accurate path. */
 
 /* Defaults as stated in mdq_he_options. */
-mdq_status mdq_he_options_default(mdq_he_options *opt);
+mdq_status mdq_he_options_default(mdq_he_options *opt); /* stack: 8 B */
 
 /* Observability of X from the robot's rotations; used by the closed form (mdq_he_result)
    and the refinement (mdq_refine_result) with the same rules (see mdq_refine_solve). */
@@ -329,6 +338,7 @@ typedef enum {
    *message: the matching static English sentence. Errors: MDQ_E_NULL. */
 mdq_status mdq_observability_classify(const double s[3], double max_rel, double no_rotation,
                                       mdq_refine_observability *obs, const char **message);
+    /* stack: 288 B */
 
 /* Sign choices at solve time (issue 10): a near-180-degree input whose sign the accumulator
    could not decide is chosen at solve time by the fit of the WHOLE 8-row system, every
@@ -422,17 +432,17 @@ typedef struct {
    filled on MDQ_OK, MDQ_E_TOO_FEW and MDQ_E_DEGENERATE. Weak data: MDQ_OK with
    res->observability == MDQ_REFINE_WEAK. `opt` may be NULL (defaults). st is not modified. */
 mdq_status mdq_he_solve(const mdq_he_state *st, const mdq_he_options *opt,
-                        mdq_he_result *res);
+                        mdq_he_result *res); /* stack: 3424 B */
 
 /* Dual-arm relations (SDA5F, two cameras, poses in one robot base frame).
    Eq. (1):  q_ca1_ca2 = q_ca1_robot * q_robot_ca2 = conj(q_robot_ca1) * q_robot_ca2. */
 mdq_status mdq_he_cam_to_cam(const double q_robot_ca1[8], const double q_robot_ca2[8],
-                             double q_ca1_ca2[8]);
+                             double q_ca1_ca2[8]); /* stack: 696 B */
 /* Eqs. (15), (16): a camera seen from the other arm's flange,
    q_e_ca = q_e_robot * q_robot_ca = conj(q_robot_e) * q_robot_ca.
    (15): e = e2 (arm 2 flange), ca = ca1;  (16): e = e1, ca = ca2. */
 mdq_status mdq_he_cam_to_flange(const double q_robot_e[8], const double q_robot_ca[8],
-                                double q_e_ca[8]);
+                                double q_e_ca[8]); /* stack: 696 B */
 
 /* ---- refine ---- */
 /* Maximum-likelihood refinement under the ABSOLUTE-pose model (issue 3, "beyond the paper").
@@ -579,13 +589,13 @@ typedef struct {
 
 /* Bind buf to caller storage (capacity >= 1) for a setup; n = 0. The storage is not read. */
 mdq_status mdq_refine_init(mdq_refine_buffer *buf, mdq_setup setup,
-                           mdq_refine_sample *storage, int32_t capacity);
+                           mdq_refine_sample *storage, int32_t capacity); /* stack: 8 B */
 
 /* Store one absolute sample (unit dual quaternions, caller's length unit; checked finite
    and unit within MDQ_UNIT_TOL, then normalised). Errors: MDQ_E_NULL, MDQ_E_NONFINITE,
    MDQ_E_NOT_UNIT, MDQ_E_FULL (buffer at capacity). On any error the buffer is unchanged. */
 mdq_status mdq_refine_add(mdq_refine_buffer *buf, const double T_robot_ee[8],
-                          const double T_cam_target[8]);
+                          const double T_cam_target[8]); /* stack: 1016 B */
 
 typedef struct {
     int max_iterations;       /* LM iterations per (re-)solve (default 50, >= 1) */
@@ -603,7 +613,7 @@ typedef struct {
 } mdq_refine_options;
 
 /* Defaults as stated in mdq_refine_options. */
-mdq_status mdq_refine_options_default(mdq_refine_options *opt);
+mdq_status mdq_refine_options_default(mdq_refine_options *opt); /* stack: 8 B */
 
 typedef struct {
     double X[8];                  /* T_robot_cam (eye-to-hand) / T_ee_cam, P.w >= 0 */
@@ -659,10 +669,10 @@ typedef struct {
    ambiguous sign (ambiguous = 1) are MDQ_OK too: the caller reports them. Cost O(n) per
    LM iteration (plus O(n^2) quaternion dots for the exact max_relative_rotation_rad when
    n <= 2048); the ambiguous case runs steps 2-3 twice (three times when the runner-up
-   wins). Stack: the closed-form accumulator (sizeof(mdq_he_state)) plus mdq_he_solve's,
-   then at most ~6 KB for the refinement itself. */
+   wins). Stack (below, <= 8 KB budget): the closed-form accumulator (sizeof(mdq_he_state))
+   plus mdq_he_solve's; the refinement's own arrays (12x12 normal matrices) come after. */
 mdq_status mdq_refine_solve(const mdq_refine_buffer *buf, const mdq_refine_options *opt,
-                            mdq_refine_result *res, mdq_refine_detail *detail);
+                            mdq_refine_result *res, mdq_refine_detail *detail); /* stack: 7536 B */
 
 /* ---- diagnose ---- */
 /* Convention and unit checks (issue 10): do the samples fit the convention they were given
@@ -718,8 +728,8 @@ mdq_status mdq_refine_solve(const mdq_refine_buffer *buf, const mdq_refine_optio
  * 20 % outliers; misses only at N = 5-6). Scale: scale_fit_ratio 1 for correct data (s
  * stays within 0.95-1.1, nothing snaps), 45-53 on the real sets, >= 55 synthetic.
  * Cost: 0.7-1.5x one mdq_refine_solve on the same samples (O(n) per convention).
- * Memory: fixed, on the stack: ~6.5 KB of its own (one mdq_he_state, shared with the
- * median buffers) plus mdq_he_solve's. */
+ * Memory: fixed, on the stack: ~4.6 KB of its own (one mdq_he_state, shared with the
+ * median buffers) plus mdq_he_solve's (the total is written after the declaration). */
 typedef enum {
     MDQ_DIAG_GIVEN = 0,
     MDQ_DIAG_INVERT_ROBOT = 1,   /* = the other setup */
@@ -776,14 +786,14 @@ typedef struct {
 } mdq_diagnosis;
 
 /* "given", "invert-robot", "invert-cam", "invert-both" ("unknown" otherwise). */
-const char *mdq_diag_convention_name(mdq_diag_convention c);
+const char *mdq_diag_convention_name(mdq_diag_convention c); /* stack: 8 B */
 
 /* Diagnose the samples of buf (its setup is the given convention). Errors: MDQ_E_NULL;
    MDQ_E_RANGE (bad setup); MDQ_E_TOO_FEW (n < 3). With n < MDQ_DIAG_MIN_SAMPLES the
    fields are filled but inconsistent is 0. When the given convention cannot be fitted at
    all (e.g. no rotation), MDQ_OK with every misfit HUGE_VAL, ratios 1, inconsistent 0.
    The buffer is not modified. */
-mdq_status mdq_he_diagnose(const mdq_refine_buffer *buf, mdq_diagnosis *out);
+mdq_status mdq_he_diagnose(const mdq_refine_buffer *buf, mdq_diagnosis *out); /* stack: 9824 B */
 
 
 /* ============================================================================================
@@ -820,33 +830,34 @@ typedef struct {
 } mdq_pair_ring;
 
 /* storage[cap] stays the caller's; cap >= 2. MDQ_E_NULL, MDQ_E_RANGE. */
-mdq_status mdq_pair_ring_init(mdq_pair_ring *r, mdq_pair_pose *storage, int cap);
+mdq_status mdq_pair_ring_init(mdq_pair_ring *r, mdq_pair_pose *storage, int cap); /* stack: 8 B */
 /* Insert in time order (late poses are sorted in). *result = MDQ_PAIR_OK or
    MDQ_PAIR_DUPLICATE. MDQ_E_NULL. */
 mdq_status mdq_pair_ring_insert(mdq_pair_ring *r, int64_t t_us, const double dq[8],
-                                mdq_pair_result *result);
+                                mdq_pair_result *result); /* stack: 336 B */
 /* Interpolation between a (u = 0) and b (u = 1): rotation slerp (shorter arc), translation
    linear; dest may alias a or b. MDQ_E_NULL, MDQ_E_NONFINITE. */
 mdq_status mdq_pair_interp(const double a[8], const double b[8], double u, double dest[8]);
+    /* stack: 920 B */
 /* How far apart two poses are: |t_a - t_b| (caller's unit) and the rotation angle between
    them in [0, pi] (either quaternion sign). Either output may be NULL. */
 mdq_status mdq_pair_pose_distance(const double a[8], const double b[8], double *translation,
-                                  double *rotation_rad);
+                                  double *rotation_rad); /* stack: 608 B */
 /* Pose at t: the held pose at exactly t, else interpolated between the bracketing poses.
    *result MDQ_PAIR_OK (dest set), MDQ_PAIR_NO_ROBOT, MDQ_PAIR_GAP. MDQ_E_NULL. */
 mdq_status mdq_pair_at(const mdq_pair_ring *r, int64_t t_us, int64_t max_gap_us, double dest[8],
-                       mdq_pair_result *result);
+                       mdq_pair_result *result); /* stack: 960 B */
 /* Settle: still at t when every pose from the last one at or before t - window_us up to the
    first at or after t lies within settle_mm (translation unit) and settle_deg of the pose at
    t, with no gap > max_gap_us. Decided from the poses alone (no "running" bit).
    *result MDQ_PAIR_OK (dest = pose at t), MOVING, NO_ROBOT, GAP. MDQ_E_NULL. */
 mdq_status mdq_pair_still(const mdq_pair_ring *r, int64_t t_us, int64_t max_gap_us,
                           int64_t window_us, double settle_mm, double settle_deg,
-                          double dest[8], mdq_pair_result *result);
+                          double dest[8], mdq_pair_result *result); /* stack: 1152 B */
 /* Scratch doubles mdq_pair_clock_offset needs for streams spanning span_us:
    3 * (span_us / step_us + 1) + 2 * (max_offset_us / step_us) + 1. MDQ_E_RANGE. */
 mdq_status mdq_pair_clock_scratch_len(int64_t span_us, int64_t max_offset_us, int64_t step_us,
-                                      long *dest);
+                                      long *dest); /* stack: 8 B */
 /* Constant clock offset between two orientation streams by correlating their angular-speed
    profiles (speed over >= MDQ_PAIR_SPEED_BASELINE_US, on a grid of step_us, smoothed):
    robot time = camera time + *offset_us. Times strictly increasing; any rates. Searches
@@ -859,6 +870,7 @@ mdq_status mdq_pair_clock_offset(const int64_t *t_robot_us, const double (*q_rob
                                  const int64_t *t_cam_us, const double (*q_cam)[4], int nc,
                                  int64_t max_offset_us, int64_t step_us, double *scratch,
                                  long scratch_len, int64_t *offset_us, double *corr);
+    /* stack: 560 B */
 
 #ifdef __cplusplus
 }

@@ -859,31 +859,16 @@ static mdq_status closed_form(const mdq_refine_buffer *buf, mdq_refine_result *r
     return MDQ_OK;
 }
 
-mdq_status mdq_refine_solve(const mdq_refine_buffer *buf, const mdq_refine_options *opt,
-                            mdq_refine_result *res, mdq_refine_detail *detail)
+/* Steps 2, 3 of mdq_refine_solve and the error bars, after the closed-form start. Out of
+   line: its two fits are off the stack during the closed form (docs/embedded.md). */
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
+static mdq_status refine_and_bars(const mdq_refine_buffer *buf, const mdq_refine_options *opt,
+                                  mdq_refine_result *res, mdq_refine_detail *detail,
+                                  const double x_alt[8], int amb)
 {
-    mdq_refine_options def;
     mdq_status s;
-    if (!buf || !buf->samples || !res || !detail) return MDQ_E_NULL;
-    if (!opt) {
-        mdq_refine_options_default(&def);
-        opt = &def;
-    }
-    if (opt->max_iterations < 1 || opt->max_reweights < 0 || !(opt->outlier_threshold >= 0.0) ||
-        !(opt->tolerance >= 0.0))
-        return MDQ_E_RANGE;
-    if (buf->n < 3) return MDQ_E_TOO_FEW;
-    memset(res, 0, sizeof *res);
-    res->n_samples = buf->n;
-    double axis[3];
-    if ((s = observe(buf, res, axis)) != MDQ_OK) return s;
-    if (res->observability == MDQ_REFINE_DEGENERATE) return MDQ_E_DEGENERATE;
-
-    /* 1. closed-form start */
-    double x_alt[8];
-    int amb = 0;
-    if ((s = closed_form(buf, res, axis, x_alt, &amb)) != MDQ_OK) return s;
-
     double scale = 0.0;                         /* RMS |t_C| for the translation floor */
     for (int32_t i = 0; i < buf->n; i++) scale += dot3(buf->samples[i].t_c, buf->samples[i].t_c);
     scale = sqrt(scale / buf->n);
@@ -924,7 +909,7 @@ mdq_status mdq_refine_solve(const mdq_refine_buffer *buf, const mdq_refine_optio
             return s;
     } else if (amb) {                           /* the runner-up could not be refined */
         res->ambiguous = 1;
-        memcpy(res->X_alternative, x_alt, sizeof x_alt);
+        memcpy(res->X_alternative, x_alt, sizeof res->X_alternative);
     }
     res->iterations = f.iterations;
     res->reweights = f.reweights;
@@ -944,4 +929,32 @@ mdq_status mdq_refine_solve(const mdq_refine_buffer *buf, const mdq_refine_optio
     res->rms_translation = sqrt(stt / res->n_inliers);
     if ((s = rt_to_dq(&f.X, res->X)) != MDQ_OK) return s;
     return rt_to_dq(&f.Y, res->Y);
+}
+
+mdq_status mdq_refine_solve(const mdq_refine_buffer *buf, const mdq_refine_options *opt,
+                            mdq_refine_result *res, mdq_refine_detail *detail)
+{
+    mdq_refine_options def;
+    mdq_status s;
+    if (!buf || !buf->samples || !res || !detail) return MDQ_E_NULL;
+    if (!opt) {
+        mdq_refine_options_default(&def);
+        opt = &def;
+    }
+    if (opt->max_iterations < 1 || opt->max_reweights < 0 || !(opt->outlier_threshold >= 0.0) ||
+        !(opt->tolerance >= 0.0))
+        return MDQ_E_RANGE;
+    if (buf->n < 3) return MDQ_E_TOO_FEW;
+    memset(res, 0, sizeof *res);
+    res->n_samples = buf->n;
+    double axis[3];
+    if ((s = observe(buf, res, axis)) != MDQ_OK) return s;
+    if (res->observability == MDQ_REFINE_DEGENERATE) return MDQ_E_DEGENERATE;
+
+    /* 1. closed-form start */
+    double x_alt[8];
+    int amb = 0;
+    if ((s = closed_form(buf, res, axis, x_alt, &amb)) != MDQ_OK) return s;
+
+    return refine_and_bars(buf, opt, res, detail, x_alt, amb);
 }
