@@ -471,6 +471,17 @@ mdq_status mdq_he_add_motion(mdq_he_state *st, const double A[8], const double B
     return MDQ_OK;
 }
 
+mdq_status mdq_he_get_counts(const mdq_he_state *st, mdq_he_counts *dest)
+{
+    if (!st || !dest) return MDQ_E_NULL;
+    dest->setup = st->setup;
+    dest->n_samples = st->main.n;
+    dest->n_side = st->side.n;
+    dest->n_motions = st->n_motions;
+    dest->n_pending = st->n_pending;
+    return MDQ_OK;
+}
+
 mdq_status mdq_he_normal(const mdq_he_state *st, double NtN[64], int64_t *n_blocks)
 {
     if (!st || !NtN) return MDQ_E_NULL;
@@ -860,6 +871,7 @@ static void fit_to_result(const fit_out *f, mdq_he_result *res)
     memcpy(res->dq, f->dq, sizeof f->dq);
     res->residual = f->residual;
     res->residual_rotation = f->residual_rotation;
+    res->residual_rotation_rad = f->residual_rotation;   /* residual_rotation: deprecated */
     res->residual_translation = f->residual_translation;
     res->condition = f->condition;
     memcpy(res->eigenvalues, f->eigenvalues, sizeof f->eigenvalues);

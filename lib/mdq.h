@@ -18,6 +18,9 @@
  *                  active tool when the controller reports the TCP (an FS100 does, HSES 0x75).
  * Lengths          the caller's unit, used consistently (the tools use millimetres).
  *                  Angles are radians unless a name says _deg or _e4deg.
+ * Names            unit suffixes in public names: an angle says _rad (or _deg, _e4deg);
+ *                  a length in the caller's unit has no suffix (translation, sigma_
+ *                  translation); a fixed unit says it (_um, _us). Dimensionless: none.
  * Hand-eye setups  MDQ_EYE_TO_HAND: camera fixed, target (board) on the arm (ee),
  *                    unknown X = T_robot_cam, nuisance Y = T_ee_target,
  *                    chain T_robot_ee,i * Y = X * T_cam_target,i.
@@ -246,7 +249,15 @@ mdq_status mdq_he_sample_matrix(mdq_setup setup, const double T_robot_ee[8],
  * binary choices, 512 combinations) are all scored by the fit of the whole 8-row system
  * (see MDQ_HE_AMBIGUOUS_RATIO) and the best is solved; the rotation rows alone cannot
  * decide: with every relative rotation a half turn several choices fit them exactly.
- * Fields are readable but should only be changed through mdq_he_* functions. */
+ *
+ * PUBLIC STRUCT, PRIVATE FIELDS (issue 15). The type is complete so that the caller can
+ * allocate it the lcm-lite way - static, in its task's memory or inside its own struct,
+ * with the right alignment and a compile-time sizeof - and no heap. (An opaque blob with a
+ * mdq_he_state_size() would need a caller buffer of unknown alignment, which C99 cannot
+ * spell.) Its fields are PRIVATE: their names, meaning and layout may change in any
+ * release; nothing outside lib/ reads them (the tools, the daemon and the tests use
+ * mdq_he_get_counts, mdq_he_normal and mdq_he_solve). Copying the whole struct (a
+ * snapshot) is fine. */
 typedef struct {
     int64_t n;                /* samples in the group */
     double mean[32];          /* Mbar: real block (4x4) then dual block (4x4), row-major */
@@ -287,6 +298,18 @@ typedef struct {
 
 /* Empty accumulator for a setup. */
 mdq_status mdq_he_init(mdq_he_state *st, mdq_setup setup); /* stack: 8 B */
+
+/* What an accumulator holds, for callers and tests (the fields of mdq_he_state are
+   private). */
+typedef struct {
+    mdq_setup setup;
+    int64_t n_samples;        /* absolute samples whose sign is decided (the main group) */
+    int64_t n_side;           /* samples consistent among themselves, sign against the
+                                 main group still open (chosen at solve time) */
+    int64_t n_motions;        /* sign-decided motions */
+    int n_pending;            /* inputs held until their sign is known (<= PENDING_MAX) */
+} mdq_he_counts;
+mdq_status mdq_he_get_counts(const mdq_he_state *st, mdq_he_counts *dest); /* stack: 8 B */
 
 /* Add one absolute sample (T_robot_ee, T_cam_target as unit dual quaternions in the
    caller's length unit). Checked: finite, unit within MDQ_UNIT_TOL; normalised before use.
@@ -412,6 +435,9 @@ typedef struct {
     const char *message;         /* one English sentence (static string; the refinement's
                                     wording where the condition is the same), never NULL
                                     after a solve that got past argument checks */
+    double residual_rotation_rad; /* = residual_rotation, named by the unit rule (banner,
+                                    "Names"); residual_rotation is DEPRECATED, kept equal
+                                    to it for one release (0.2), then removed */
 } mdq_he_result;
 
 /* Solve (paper Section 2 and Algorithm 1):
@@ -672,7 +698,7 @@ typedef struct {
    wins). Stack (below, <= 8 KB budget): the closed-form accumulator (sizeof(mdq_he_state))
    plus mdq_he_solve's; the refinement's own arrays (12x12 normal matrices) come after. */
 mdq_status mdq_refine_solve(const mdq_refine_buffer *buf, const mdq_refine_options *opt,
-                            mdq_refine_result *res, mdq_refine_detail *detail); /* stack: 7536 B */
+                            mdq_refine_result *res, mdq_refine_detail *detail); /* stack: 7552 B */
 
 /* ---- diagnose ---- */
 /* Convention and unit checks (issue 10): do the samples fit the convention they were given
@@ -793,7 +819,7 @@ const char *mdq_diag_convention_name(mdq_diag_convention c); /* stack: 8 B */
    fields are filled but inconsistent is 0. When the given convention cannot be fitted at
    all (e.g. no rotation), MDQ_OK with every misfit HUGE_VAL, ratios 1, inconsistent 0.
    The buffer is not modified. */
-mdq_status mdq_he_diagnose(const mdq_refine_buffer *buf, mdq_diagnosis *out); /* stack: 9824 B */
+mdq_status mdq_he_diagnose(const mdq_refine_buffer *buf, mdq_diagnosis *out); /* stack: 9840 B */
 
 
 /* ============================================================================================

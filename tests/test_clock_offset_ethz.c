@@ -118,9 +118,9 @@ int main(int argc, char **argv)
     }
     printf("camera poses used as %s\n", inv ? "T_target_cam (inverted)" : "T_cam_target");
     printf("offset 0:        %d samples, residual %.4f (rotation %.5f rad, translation %.3f mm)\n",
-           n0[inv], r0[inv].residual, r0[inv].residual_rotation, r0[inv].residual_translation);
+           n0[inv], r0[inv].residual, r0[inv].residual_rotation_rad, r0[inv].residual_translation);
     printf("offset %+.1f ms: %d samples, residual %.4f (rotation %.5f rad, translation %.3f mm)\n",
-           off / 1000.0, n1[inv], r1[inv].residual, r1[inv].residual_rotation,
+           off / 1000.0, n1[inv], r1[inv].residual, r1[inv].residual_rotation_rad,
            r1[inv].residual_translation);
     if (!(r1[inv].residual < r0[inv].residual)) {
         fprintf(stderr, "test_clock_offset_ethz: residual with the offset is not lower\n");

@@ -15,6 +15,14 @@
 
 /* ------------------------------------------------------------ fixtures -- */
 
+/* The accumulator's counts through the accessor (its fields are private, mdq.h). */
+static mdq_he_counts counts(const mdq_he_state *st)
+{
+    mdq_he_counts c;
+    assert_int_equal(mdq_he_get_counts(st, &c), MDQ_OK);
+    return c;
+}
+
 static void scale_translation(double x[8], double s)
 {
     for (int i = 4; i < 8; i++) x[i] *= s;
@@ -57,7 +65,7 @@ static void check_against_explicit(mdq_setup setup)
                 assert_true(fabs(v - M[i][8 * r + c]) < 1e-9 * (1.0 + fabs(v)));
             }
     }
-    assert_int_equal(st.n_pending, 0);
+    assert_int_equal(counts(&st).n_pending, 0);
     /* explicit sign consistency from the truth: M_i x = +y */
     memcpy(xs, X, sizeof xs);
     double y0[8];
@@ -210,8 +218,16 @@ static void recover(mdq_setup setup, int n, double spread, double max_t, int nea
     assert_true(et < 1e-6 * unit);
     assert_true(mdq_dq_check_unit(res.dq) == MDQ_OK);
     assert_true(res.dq[0] >= 0.0);
-    assert_true(res.residual_rotation < 1e-6);
+    assert_true(res.residual_rotation_rad < 1e-6);
+    assert_true(res.residual_rotation == res.residual_rotation_rad);   /* deprecated alias */
     assert_true(res.condition >= 1.0 && isfinite(res.condition));
+    mdq_he_counts c = counts(&st);
+    assert_int_equal(c.setup, setup);
+    assert_int_equal(c.n_samples + c.n_side + c.n_motions + c.n_pending,
+                     use_motions ? n - 1 : n);
+    assert_int_equal(use_motions ? c.n_samples : c.n_motions, 0);
+    assert_int_equal(mdq_he_get_counts(NULL, &c), MDQ_E_NULL);
+    assert_int_equal(mdq_he_get_counts(&st, NULL), MDQ_E_NULL);
 }
 
 static void test_exact_eye_to_hand(void **s)
@@ -277,13 +293,13 @@ static void test_pending_exact_half_turn(void **s)
     camera_of(MDQ_EYE_TO_HAND, X, Y, E, C);
     flip(C);
     assert_int_equal(mdq_he_add_sample(&st, E, C), MDQ_OK);
-    assert_int_equal(st.side.n, 1);       /* undecidable against main: its own group */
-    assert_int_equal(st.main.n, 1);
+    assert_int_equal(counts(&st).n_side, 1);       /* undecidable against main: its own group */
+    assert_int_equal(counts(&st).n_samples, 1);
     pose(c, 2.0, t2, E);          /* decisive against both groups */
     camera_of(MDQ_EYE_TO_HAND, X, Y, E, C);
     assert_int_equal(mdq_he_add_sample(&st, E, C), MDQ_OK);
-    assert_int_equal(st.side.n, 0);       /* the new sample tied both groups: merged */
-    assert_int_equal(st.main.n, 3);
+    assert_int_equal(counts(&st).n_side, 0);       /* the new sample tied both groups: merged */
+    assert_int_equal(counts(&st).n_samples, 3);
     pose(b, 1.0, t1, E);
     camera_of(MDQ_EYE_TO_HAND, X, Y, E, C);
     assert_int_equal(mdq_he_add_sample(&st, E, C), MDQ_OK);
@@ -319,10 +335,10 @@ static void test_pending_motion_half_turns(void **s)
             mdq_he_motion_from_samples(MDQ_EYE_IN_HAND, E0, C0, E, C, A, B);
             if (i == 1) flip(B);
             assert_int_equal(mdq_he_add_motion(&st, A, B), MDQ_OK);
-            if (i == 2) assert_int_equal(st.n_pending, 3);
+            if (i == 2) assert_int_equal(counts(&st).n_pending, 3);
         }
-        assert_int_equal(st.n_pending, late ? 3 : 0);
-        assert_int_equal(st.n_motions, late ? 1 : 5);
+        assert_int_equal(counts(&st).n_pending, late ? 3 : 0);
+        assert_int_equal(counts(&st).n_motions, late ? 1 : 5);
         mdq_he_result res;
         assert_int_equal(mdq_he_solve(&st, NULL, &res), MDQ_OK);
         assert_int_equal(res.n_pending, late ? 3 : 0);
@@ -343,12 +359,12 @@ static void test_pending_buffer_full(void **s)
     assert_int_equal(mdq_he_add_sample(&st, E, E), MDQ_OK);   /* main */
     pose(a, M_PI, t, E);
     assert_int_equal(mdq_he_add_sample(&st, E, E), MDQ_OK);   /* side */
-    assert_int_equal(st.side.n, 1);
+    assert_int_equal(counts(&st).n_side, 1);
     pose(b, M_PI, t, E);          /* 180 degrees from both groups: held */
     memcpy(C, E, sizeof C);
     for (int i = 0; i < MDQ_HE_PENDING_MAX; i++)
         assert_int_equal(mdq_he_add_sample(&st, E, C), MDQ_OK);
-    assert_int_equal(st.n_pending, MDQ_HE_PENDING_MAX);
+    assert_int_equal(counts(&st).n_pending, MDQ_HE_PENDING_MAX);
     mdq_he_state before = st;
     assert_int_equal(mdq_he_add_sample(&st, E, C), MDQ_E_SIGN_AMBIGUOUS);
     assert_memory_equal(&before, &st, sizeof st);
@@ -517,7 +533,7 @@ static void test_algorithm1_noisy(void **s)
         er_sum[1] += er * er; et_sum[1] += et * et;
         assert_true(er < 0.01 && et < 10.0);
         /* never a worse fit in both row families at once */
-        assert_true(r1.residual_rotation <= r0.residual_rotation * (1 + 1e-9) ||
+        assert_true(r1.residual_rotation_rad <= r0.residual_rotation_rad * (1 + 1e-9) ||
                     r1.residual_translation <= r0.residual_translation * (1 + 1e-9));
     }
     print_message("rms rotation error two-stage %.3g rad, algorithm 1 %.3g rad\n",

@@ -102,7 +102,7 @@ static void publish_calib(mdqd *d, int k, int64_t utime)
     publish_one(d, utime, d->cameras[c->camera].name, c->group, mdq_setup_name(c->setup),
                 c->judged ? mdq_judge_status_name(j->status) : mdq_status_name(c->last_status),
                 c->samples, u ? j->X : no_dq,
-                !u ? -1 : rf ? j->rr.rms_rotation_rad : j->he.residual_rotation,
+                !u ? -1 : rf ? j->rr.rms_rotation_rad : j->he.residual_rotation_rad,
                 !u ? -1 : rf ? j->rr.rms_translation : j->he.residual_translation,
                 sig ? j->rr.sigma_rotation_rad : -1, sig ? j->rr.sigma_translation : -1);
 }

@@ -325,7 +325,7 @@ int mdq_judge_write_fields(FILE *f, const char *indent, const mdq_judge_options 
     if (rf) k_arr(&w, "Y_dual_quaternion", j->Y, 8, 1);
     int cf = j->he_status == MDQ_OK;
     k_num(&w, "residual", j->he.residual, cf);
-    k_num(&w, "residual_rotation_rad", rf ? j->rr.rms_rotation_rad : j->he.residual_rotation,
+    k_num(&w, "residual_rotation_rad", rf ? j->rr.rms_rotation_rad : j->he.residual_rotation_rad,
           rf || cf);
     k_num(&w, "residual_translation_mm", rf ? j->rr.rms_translation : j->he.residual_translation,
           rf || cf);
