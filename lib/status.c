@@ -1,8 +1,6 @@
 /* status.c - status and setup names. */
 #include "mdq.h"
 
-#include <string.h>
-
 const char *mdq_status_str(mdq_status s)
 {
     switch (s) {
@@ -48,10 +46,18 @@ const char *mdq_setup_name(mdq_setup s)
     }
 }
 
+/* Exact string equality without libc's strcmp: a freestanding build (docs/embedded.md)
+   needs only libm and the memcpy/memmove/memset the compiler may call. */
+static int same(const char *a, const char *b)
+{
+    while (*a && *a == *b) a++, b++;
+    return *a == *b;
+}
+
 mdq_status mdq_setup_parse(const char *name, mdq_setup *dest)
 {
     if (!name || !dest) return MDQ_E_NULL;
-    if (strcmp(name, "eye-to-hand") == 0) { *dest = MDQ_EYE_TO_HAND; return MDQ_OK; }
-    if (strcmp(name, "eye-in-hand") == 0) { *dest = MDQ_EYE_IN_HAND; return MDQ_OK; }
+    if (same(name, "eye-to-hand")) { *dest = MDQ_EYE_TO_HAND; return MDQ_OK; }
+    if (same(name, "eye-in-hand")) { *dest = MDQ_EYE_IN_HAND; return MDQ_OK; }
     return MDQ_E_RANGE;
 }
