@@ -6,6 +6,8 @@
 #   make bench    benchmarks (bench/)
 #   make fuzz / make lint / make valgrind   the hardening checks alone (also in make test)
 #   make -C lib   the core alone with nothing but cc
+#   make test-cross  lib/ + its unit tests for aarch64 and armhf Linux under qemu-user
+#                    (CROSS_ARCHS="aarch64" for one; make test runs aarch64 only, ~2.5 min)
 BUILD ?= build
 ASAN_BUILD ?= build-asan
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
@@ -26,6 +28,14 @@ demo-csv: all
 test: all
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
 	$(MAKE) test-sanitize
+	$(MAKE) test-cross CROSS_ARCHS=aarch64
+
+# Cross builds (issue 15, docs/embedded.md): both arms take ~6 min on 2 busy cores, so
+# make test keeps aarch64 only; `make test-cross` runs both.
+CROSS_ARCHS ?= aarch64 armhf
+test-cross:
+	@scripts/install-cross-deps $(CROSS_ARCHS)
+	@for a in $(CROSS_ARCHS); do tests/cross_linux.sh $$a $(BUILD)/cross-$$a || exit 1; done
 
 test-sanitize: deps
 	cmake -S . -B $(ASAN_BUILD) -DCMAKE_BUILD_TYPE=Debug -DMDQ_SANITIZE=ON >/dev/null
@@ -40,4 +50,4 @@ clean:
 -include bench/bench.mk
 -include fuzz/fuzz.mk
 
-.PHONY: all deps demo demo-csv test test-sanitize clean
+.PHONY: all deps demo demo-csv test test-sanitize test-cross clean

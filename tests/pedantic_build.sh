@@ -18,7 +18,7 @@ for cc in gcc clang; do
     command -v $cc >/dev/null || { echo "FAIL: $cc not installed"; fail=1; continue; }
     for mode in strict freestanding; do
         flags="$STRICT -O2"
-        [ $mode = freestanding ] && flags="$flags -ffreestanding"
+        [ $mode = freestanding ] && flags="$STRICT -O1 -ffreestanding"   # -O1: time only
         d="$T/$cc-$mode"; mkdir -p "$d"
         ok=1
         for f in "$SRC"/lib/*.c; do
