@@ -15,7 +15,7 @@ FPU_cortex-m4 = -mfpu=fpv4-sp-d16 -mfloat-abi=hard
 MCU      = -mcpu=$(CPU) -mthumb $(FPU_$(CPU))
 CFLAGS   = -std=c99 -O2 -g -Wall -Wextra -DMDQ_BARE $(MCU) -ffunction-sections -fdata-sections
 QEMU     = qemu-system-arm -M $(MACHINE_$(CPU)) -display none -monitor none -serial null \
-           -semihosting-config enable=on,target=native
+           -semihosting-config enable=on,target=native -icount shift=0
 TIMEOUT ?= 600
 
 all: $(O)/bare_test.elf

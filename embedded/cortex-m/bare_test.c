@@ -15,17 +15,35 @@ static int failures, current_ok;
     do { if ((long)(a) != (long)(b)) { printf("  check failed: %s == %s (line %d)\n", #a, #b, __LINE__); current_ok = 0; } } while (0)
 #include "synth.h"
 
+/* MEASURE(used, call): the call's stack in bytes (painting) and, in `insns`, the
+   instructions it executed: SysTick ticks times the instructions per tick calibrated on a
+   loop of known length - an instruction count only because the Makefile runs QEMU with
+   -icount shift=0 (virtual time advances 1 ns per instruction); never cycles. */
+static double insns, insn_per_tick;
 #ifdef MDQ_BARE
 #include "port.h"
 #define MEASURE(used, call)                                      \
     do {                                                         \
         uintptr_t sp0_ = mdq_port_sp();                          \
         mdq_port_stack_paint();                                  \
+        uint64_t t0_ = mdq_port_ticks();                         \
         call;                                                    \
+        insns = (double)(mdq_port_ticks() - t0_) * insn_per_tick; \
         used = (long)(sp0_ - mdq_port_stack_low());              \
     } while (0)
+static void calibrate(void)
+{
+    const uint32_t n = 5000000u;
+    uint64_t t0 = mdq_port_ticks();
+    mdq_port_spin(n);
+    uint64_t dt = mdq_port_ticks() - t0;
+    insn_per_tick = dt > 0 ? (2.0 * n + 2.0) / (double)dt : 0.0;
+    printf("calibration: %lu SysTick ticks for %lu instructions (%.2f instructions per tick)\n",
+           (unsigned long)dt, (unsigned long)(2u * n + 2u), insn_per_tick);
+}
 #else
-#define MEASURE(used, call) do { call; used = -1; } while (0)
+#define MEASURE(used, call) do { call; used = -1; insns = -1; } while (0)
+static void calibrate(void) {}
 #endif
 
 static void check(int cond, const char *what)
@@ -69,10 +87,12 @@ static void closed_form_exact(mdq_setup setup)
     make_samples(setup, 8, 0.0, 0.0, X, Y, E, C);
     check(mdq_he_init(&st, setup) == MDQ_OK, "init");
     long add_used = 0;
+    double add_insns = 0.0;
     for (int i = 0; i < 8; i++) {
         mdq_status s;
         MEASURE(used, s = mdq_he_add_sample(&st, E[i], C[i]));
         if (used > add_used) add_used = used;
+        add_insns += insns / 8.0;
         check(s == MDQ_OK, "add_sample");
     }
     mdq_status s;
@@ -80,8 +100,10 @@ static void closed_form_exact(mdq_setup setup)
     check(s == MDQ_OK, "mdq_he_solve status");
     pose_error(X, res.dq, &er, &et);
     printf("  %s closed form, 8 exact samples: X error %.2e rad, %.2e mm; stack: "
-           "add_sample %ld B, solve %ld B\n", mdq_setup_name(setup), er, et, add_used, used);
+           "add_sample %ld B, solve %ld B; instructions: add_sample %.0f (mean), solve %.0f\n",
+           mdq_setup_name(setup), er, et, add_used, used, add_insns, insns);
     check(er < 1e-9 && et < 1e-6, "exact X");
+    check(add_used <= 4096 && used <= 4096, "stack budget 4 KB (add_sample, solve)");
 }
 
 static void refine_case(mdq_setup setup, int n, double sr, double st_mm, double tol_rad,
@@ -99,10 +121,11 @@ static void refine_case(mdq_setup setup, int n, double sr, double st_mm, double 
     check(s == MDQ_OK, "mdq_refine_solve status");
     pose_error(X, res.X, &er, &et);
     printf("  %s refine, %d samples, noise %g rad %g mm: X error %.2e rad, %.2e mm "
-           "(sigma %.2e rad, %.2e mm, valid %d, outliers %d); stack %ld B\n",
+           "(sigma %.2e rad, %.2e mm, valid %d, outliers %d); stack %ld B; instructions %.0f\n",
            mdq_setup_name(setup), n, sr, st_mm, er, et, res.sigma_rotation_rad,
-           res.sigma_translation, res.sigma_valid, (int)res.n_outliers, used);
+           res.sigma_translation, res.sigma_valid, (int)res.n_outliers, used, insns);
     check(er < tol_rad && et < tol_mm, "X within tolerance of the truth");
+    check(used <= 8192, "stack budget 8 KB (refine_solve)");
     if (sr > 0.0) {
         check(res.sigma_valid == 1, "sigma_valid");
         check(er < 5.0 * res.sigma_rotation_rad && et < 5.0 * res.sigma_translation,
@@ -126,6 +149,7 @@ int main(void)
     current_ok = 1;
     printf("libmdq %s bare-metal test (sizeof mdq_he_state %u B)\n", MDQ_VERSION,
            (unsigned)sizeof(mdq_he_state));
+    calibrate();
     eigen_known();
     report("eig_sym known eigenvalues");
     closed_form_exact(MDQ_EYE_TO_HAND);

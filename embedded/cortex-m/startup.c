@@ -19,11 +19,37 @@ static void Fault_Handler(void)
     for (;;) {}
 }
 
+/* SysTick on the processor clock, counting its 2^24 wraps (port.h: mdq_port_ticks). */
+#define SYST_CSR (*(volatile uint32_t *)0xE000E010u)
+#define SYST_RVR (*(volatile uint32_t *)0xE000E014u)
+#define SYST_CVR (*(volatile uint32_t *)0xE000E018u)
+static volatile uint32_t systick_wraps;
+static void SysTick_Handler(void)
+{
+    systick_wraps++;
+}
+
+uint64_t mdq_port_ticks(void)
+{
+    uint32_t w, c;
+    do {
+        w = systick_wraps;
+        c = SYST_CVR;
+    } while (w != systick_wraps);
+    return ((uint64_t)w << 24) + (0xFFFFFFu - c);
+}
+
 __attribute__((section(".vectors"), used)) static void (*const vectors[16])(void) = {
     (void (*)(void))(uintptr_t)&__stack_top, Reset_Handler,
     Fault_Handler, Fault_Handler, Fault_Handler, Fault_Handler, Fault_Handler, 0, 0, 0, 0,
-    Fault_Handler, Fault_Handler, 0, Fault_Handler, Fault_Handler,
+    Fault_Handler, Fault_Handler, 0, Fault_Handler, SysTick_Handler,
 };
+
+__attribute__((naked)) void mdq_port_spin(uint32_t n)
+{
+    (void)n;
+    __asm__ volatile("1: subs r0, r0, #1\n bne 1b\n bx lr\n");
+}
 
 uintptr_t mdq_port_sp(void)
 {
@@ -62,6 +88,9 @@ __attribute__((naked, noreturn)) void Reset_Handler(void)
 
 __attribute__((used, noreturn)) void reset_c(void)
 {
+    SYST_RVR = 0xFFFFFFu;
+    SYST_CVR = 0u;
+    SYST_CSR = 7u;   /* enable, interrupt on wrap, processor clock */
     initialise_monitor_handles();
     exit(main());
 }
