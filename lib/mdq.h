@@ -387,7 +387,8 @@ typedef struct {
     double residual;             /* sqrt(x' N x / blocks): RMS of |Q_AB x| over the rows.
                                     Evaluated from the normal matrix, so its floor is
                                     ~1e-8 of the data's scale even for exact data */
-    double residual_rotation;    /* 2 * RMS |real rows|  (~ radians of AX-XB rotation) */
+    double residual_rotation;    /* 2 * RMS |real rows|  (~ radians of AX-XB rotation);
+                                    DEPRECATED name of residual_rotation_rad (below) */
     double residual_translation; /* 2 * RMS |dual rows|  (~ caller's length unit) */
     double condition;            /* sqrt(l3 / l1) of T11'T11 (l0 <= l1 <= l2 <= l3):
                                     1 is ideal, large is ill-posed, inf when l1 = 0 */

@@ -165,6 +165,7 @@ static void test_eig_errors(void **state)
     assert_int_equal(mdq_eig_sym(A, 0, w, V), MDQ_E_RANGE);
     assert_int_equal(mdq_eig_sym(A, -1, w, V), MDQ_E_RANGE);
     assert_int_equal(mdq_eig_sym(A, 9, w, V), MDQ_E_RANGE);
+    assert_int_equal(mdq_eig_sym(A, 2, V, V), MDQ_E_RANGE);   /* V is worked in place */
     A[1] = NAN;
     assert_int_equal(mdq_eig_sym(A, 2, w, V), MDQ_E_NONFINITE);
     A[1] = INFINITY;
@@ -295,6 +296,7 @@ static void test_svd_errors(void **state)
     assert_int_equal(mdq_svd(A, 2, 0, s, V, W), MDQ_E_RANGE);
     assert_int_equal(mdq_svd(A, 2, 9, s, V, W), MDQ_E_RANGE);
     assert_int_equal(mdq_svd(A, 0, 2, s, V, W), MDQ_E_RANGE);
+    assert_int_equal(mdq_svd(A, 2, 2, s, W, W), MDQ_E_RANGE);   /* V is worked in place */
     A[2] = NAN;
     assert_int_equal(mdq_svd(A, 2, 2, s, V, W), MDQ_E_NONFINITE);
     A[2] = -INFINITY;
