@@ -689,8 +689,8 @@ static double misfit(const double N[64], int64_t nb, double L2)
 
 /* Every combination of the undecided signs, scored by misfit: the best and the runner-up
    masks and runner-up / best. */
-MDQ_NOINLINE static void choose_signs(const mdq_he_state *st, unsigned *best, unsigned *second,
-                         double *ratio)
+MDQ_NOINLINE static void choose_signs(const mdq_he_state *st, unsigned *best,
+                                      unsigned *second, double *ratio)
 {
     const mdq_he_motion_stats *o = &st->motion;
     int items = st->n_pending + (st->side.n > 0 ? 1 : 0);

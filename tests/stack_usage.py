@@ -33,7 +33,9 @@ def load(d):
                 if m:
                     title, label = m.group(1), m.group(2)
                     parts = label.split("\\n")
-                    b = re.match(r"(\d+) bytes \((\w[\w,]*)\)", parts[-1]) if len(parts) >= 3 else None
+                    b = None
+                    if len(parts) >= 3:
+                        b = re.match(r"(\d+) bytes \((\w[\w,]*)\)", parts[-1])
                     if b:
                         frame[title] = int(b.group(1))
                         kind[title] = b.group(2)

@@ -12,7 +12,12 @@
 
 static int failures, current_ok;
 #define assert_int_equal(a, b) \
-    do { if ((long)(a) != (long)(b)) { printf("  check failed: %s == %s (line %d)\n", #a, #b, __LINE__); current_ok = 0; } } while (0)
+    do {                                                                               \
+        if ((long)(a) != (long)(b)) {                                                  \
+            printf("  check failed: %s == %s (line %d)\n", #a, #b, __LINE__);          \
+            current_ok = 0;                                                            \
+        }                                                                              \
+    } while (0)
 #include "synth.h"
 
 /* MEASURE(used, call): the call's stack in bytes (painting) and, in `insns`, the
