@@ -158,12 +158,12 @@ mdq_status mdq_fs100_euler_deg_to_q(const double rx_deg, const double ry_deg,
 /* Inverse: angles in degrees, rx, rz in (-180, 180], ry in [-90, 90]. At ry = +-90
    (gimbal lock) rx is set to 0 and rz carries the rotation. Rz Ry Rx of the result gives R
    back to rounding everywhere, also near the lock (URDF rpy uses it: format.h). */
-mdq_status mdq_fs100_q_to_euler_deg(const double q[4], double rxyz_deg[3]); /* stack: 504 B */
+mdq_status mdq_fs100_q_to_euler_deg(const double q[4], double rxyz_deg[3]); /* stack: 552 B */
 /* Controller pose -> unit dual quaternion in mm. */
 mdq_status mdq_fs100_to_dq(const mdq_fs100_pose *p, double dest[8]); /* stack: 544 B */
 /* Unit dual quaternion in mm -> controller units, rounded to nearest; MDQ_E_RANGE when a
    value does not fit int32 (|x| > 2147 m). */
-mdq_status mdq_fs100_from_dq(const double x[8], mdq_fs100_pose *dest); /* stack: 672 B */
+mdq_status mdq_fs100_from_dq(const double x[8], mdq_fs100_pose *dest); /* stack: 720 B */
 
 /* ------------------------------------------------- symmetric eigen / SVD ---- */
 #define MDQ_EIG_MAX 8          /* largest n accepted by mdq_eig_sym and mdq_svd */
@@ -193,7 +193,7 @@ typedef enum { MDQ_EYE_TO_HAND = 0, MDQ_EYE_IN_HAND = 1 } mdq_setup;
 /* "eye-to-hand" / "eye-in-hand" <-> enum (name: "unknown" for an invalid value). Parse
    needs an exact match and returns MDQ_E_RANGE on anything else. */
 const char *mdq_setup_name(mdq_setup s); /* stack: 8 B */
-mdq_status mdq_setup_parse(const char *name, mdq_setup *dest); /* stack: 288 B */
+mdq_status mdq_setup_parse(const char *name, mdq_setup *dest); /* stack: 8 B */
 
 /* Relative motions from two absolute samples i, j such that A X = X B (paper eq. AX = XB):
      eye-to-hand: A = T_robot_ee,i * T_robot_ee,j^-1,  B = T_cam_target,i * T_cam_target,j^-1
@@ -922,13 +922,14 @@ mdq_status mdq_pair_clock_offset(const int64_t *t_robot_us, const double (*q_rob
 #define MDQ_PLAN_NP 12   /* parameters: phi_x, rho_x, phi_y, rho_y (3 each) */
 
 /* 1 when v[0..n) are all finite. */
-int mdq_plan_finite(const double *v, int n);
+int mdq_plan_finite(const double *v, int n); /* stack: 8 B */
 
 /* info (12x12 row-major, caller-initialised, e.g. zero or a prior) += J_i^T W_i J_i of one
    station with predicted T_cam_target (unit, checked) and per-axis noise sigmas (> 0).
    Errors: MDQ_E_NULL, MDQ_E_NONFINITE, MDQ_E_RANGE, MDQ_E_NOT_UNIT; info unchanged then. */
 mdq_status mdq_plan_info_add(const double T_cam_target[8], double sigma_rotation_rad,
                              double sigma_translation, double info[MDQ_PLAN_NP * MDQ_PLAN_NP]);
+    /* stack: 1336 B */
 
 typedef struct {
     double info_X[36];          /* X's marginal information (phi_x, rho_x), 6x6 row-major */
@@ -942,6 +943,7 @@ typedef struct {
    info_X is not positive definite (X not observable from these stations; e.g. < 3 stations,
    or all rotations about one axis). */
 mdq_status mdq_plan_x_sigma(const double info[MDQ_PLAN_NP * MDQ_PLAN_NP], mdq_plan_sigma *out);
+    /* stack: 1096 B */
 
 /* Which criterion mdq_plan_select maximises over the chosen stations' information:
      MDQ_PLAN_D_OPTIMAL  log det info_X (the volume of X's error ellipsoid, invariant to the
@@ -958,7 +960,7 @@ typedef struct {
     double scale_translation;
 } mdq_plan_select_options;
 
-mdq_status mdq_plan_select_options_default(mdq_plan_select_options *opt);
+mdq_status mdq_plan_select_options_default(mdq_plan_select_options *opt); /* stack: 8 B */
 
 /* Choice of n of m candidate stations maximising the criterion of info0 + the chosen
    stations' information (info0: a prior, e.g. a tiny multiple of the identity so that the
@@ -972,15 +974,17 @@ mdq_status mdq_plan_select(const double (*T_cam_target)[8], const double *sigma_
                            const double *sigma_translation, int m, int n,
                            const double info0[MDQ_PLAN_NP * MDQ_PLAN_NP],
                            const mdq_plan_select_options *opt, int *chosen, double *score);
+    /* stack: 5616 B */
 
 /* Visit order of n robot poses (T_robot_ee) starting at `start`: nearest neighbour, then
    2-opt on the open path, with the pose distance |dt| + mm_per_rad * rotation angle (a
    stand-in for joint motion: no kinematics is known). order[n] receives a permutation of
    0..n-1. mdq_plan_path_length: that cost of start -> poses in `order` (NULL: 0..n-1). */
 mdq_status mdq_plan_order(const double start[8], const double (*T_robot_ee)[8], int n,
-                          double mm_per_rad, int *order);
+                          double mm_per_rad, int *order); /* stack: 800 B */
 mdq_status mdq_plan_path_length(const double start[8], const double (*T_robot_ee)[8],
                                 const int *order, int n, double mm_per_rad, double *cost);
+    /* stack: 720 B */
 
 /* The board-pose error of mdq's detector vs distance (docs/vision.md "Accuracy", refined
    pipeline, medians; 40 mm tags seen with a 900 px focal length), as factors relative to its
@@ -990,6 +994,7 @@ mdq_status mdq_plan_path_length(const double start[8], const double (*T_robot_ee
    caller may replace with its own measurements. */
 mdq_status mdq_plan_vision_noise_scale(double distance_mm, double tag_size_mm, double focal_px,
                                        double *scale_rotation, double *scale_translation);
+    /* stack: 352 B */
 
 #ifdef __cplusplus
 }
