@@ -14,7 +14,8 @@ target_link_libraries(mdqboard PUBLIC ${OpenCV_LIBS})
 target_compile_options(mdqboard PRIVATE -Wall -Wextra -Werror)
 
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
-add_library(mdqtagdetect STATIC ${MDQ_VISION_DIR}/tagdetect.cpp ${MDQ_VISION_DIR}/tagrender.cpp)
+add_library(mdqtagdetect STATIC ${MDQ_VISION_DIR}/tagdetect.cpp ${MDQ_VISION_DIR}/tagrender.cpp
+            ${MDQ_VISION_DIR}/kalibrgrid.cpp)
 target_include_directories(mdqtagdetect PUBLIC ${MDQ_VISION_DIR} ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(mdqtagdetect PUBLIC mdqboard apriltag::apriltag
                       opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d)

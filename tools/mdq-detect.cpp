@@ -26,6 +26,7 @@
 // written), 2 usage error. Every image without a pose gets one line on stderr, saying what
 // was seen (e.g. "no_tags: tags 16-35 seen, board has ids 0-15: wrong --board?").
 #include "board.h"
+#include "kalibrgrid.h"
 #include "tagdetect.h"
 #include "tagrender.h"
 
@@ -389,7 +390,7 @@ void process(Context &cx, const cv::Mat &gray, const std::string &name, int64_t 
                       gray.rows, cx.K.width, cx.K.height);
         why = b;
     } else {
-        obs = cx.det.detect(gray, cx.K);
+        obs = mdq::detect_board_tags(cx.det, cx.board, gray, cx.K);  // kalibrgrid.h
         std::vector<int> off_board;  // detected ids the board does not have
         for (mdq::TagObs &o : obs) {
             double c[4][3];
@@ -469,6 +470,7 @@ int main(int argc, char **argv)
     dopt.quad_decimate = o.decimate;
     dopt.nthreads = o.threads;
     dopt.refine = o.refine;
+    dopt.black_border = cx.board.black_border;  // Kalibr boards: 2-cell borders (board.h)
     std::string e;
     if (!cx.det.init(cx.board.family, dopt, &e)) {
         std::fprintf(stderr, PROG ": %s: %s\n", o.board.c_str(), e.c_str());

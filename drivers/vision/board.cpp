@@ -213,9 +213,22 @@ const char *mdq_board_status_name(mdq_board_status s)
     return "unknown";
 }
 
-mdq_board_status mdq_board_load(const char *path, mdq_board *board, char *err, size_t errlen)
+const char *mdq_board_layout_name(int layout)
 {
-    if (!path || !board) return fail(MDQ_BOARD_E_ARG, err, errlen, "board: NULL argument");
+    switch (layout) {
+    case MDQ_BOARD_LAYOUT_MDQ: return "mdq";
+    case MDQ_BOARD_LAYOUT_KALIBR: return "kalibr";
+    }
+    return nullptr;
+}
+
+mdq_board_status mdq_board_load(const char *path_in, mdq_board *board, char *err, size_t errlen)
+{
+    if (!path_in || !board) return fail(MDQ_BOARD_E_ARG, err, errlen, "board: NULL argument");
+    // "kalibr:FILE": a Kalibr target YAML, layout kalibr unless the file says otherwise.
+    const size_t np = sizeof MDQ_BOARD_KALIBR_PREFIX - 1;
+    bool kalibr_file = std::strncmp(path_in, MDQ_BOARD_KALIBR_PREFIX, np) == 0;
+    const char *path = kalibr_file ? path_in + np : path_in;
     try {
         std::unique_ptr<mdq_yaml_doc> doc(new mdq_yaml_doc);
         mdq_board_status st = load_doc(path, "board", doc.get(), err, errlen);
@@ -253,6 +266,45 @@ mdq_board_status mdq_board_load(const char *path, mdq_board *board, char *err, s
         if (fam.empty() || fam.size() >= MDQ_BOARD_FAMILY_LEN)
             return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: family name length", path);
         std::snprintf(b.family, sizeof b.family, "%s", fam.c_str());
+        std::string layout = kalibr_file ? "kalibr" : "mdq";
+        const mdq_yaml_entry *lay = mdq_yaml_get(root, "layout");
+        if (lay && !read_string(lay, &layout)) layout = "?";
+        if (layout == "mdq") b.layout = MDQ_BOARD_LAYOUT_MDQ;
+        else if (layout == "kalibr") b.layout = MDQ_BOARD_LAYOUT_KALIBR;
+        else
+            return fail(MDQ_BOARD_E_PARSE, err, errlen,
+                        "%s: layout must be mdq or kalibr, not '%.40s'", path, layout.c_str());
+        const mdq_yaml_entry *border = mdq_yaml_get(root, "blackTagBorder");
+        if (b.layout == MDQ_BOARD_LAYOUT_KALIBR) {
+            b.black_border = 2;   // Kalibr's AprilgridOptions::blackTagBorder default
+            if (border && (!read_int(border, &b.black_border) || b.black_border < 1 ||
+                           b.black_border > 2))
+                return fail(MDQ_BOARD_E_PARSE, err, errlen,
+                            "%s: blackTagBorder must be 1 or 2 (cells)", path);
+            if (fam != "tag36h11")
+                return fail(MDQ_BOARD_E_PARSE, err, errlen,
+                            "%s: layout kalibr needs family tag36h11 (Kalibr's detector reads "
+                            "no other), not %s", path, b.family);
+            if (b.first_id != 0)
+                return fail(MDQ_BOARD_E_PARSE, err, errlen,
+                            "%s: layout kalibr numbers tags from 0: firstId must be 0", path);
+            if (!(b.tag_spacing > 0))
+                return fail(MDQ_BOARD_E_PARSE, err, errlen,
+                            "%s: layout kalibr needs tagSpacing > 0 (the corner squares)", path);
+        } else if (border) {
+            return fail(MDQ_BOARD_E_PARSE, err, errlen,
+                        "%s: blackTagBorder needs layout: kalibr", path);
+        }
+        const mdq_yaml_entry *name = mdq_yaml_get(root, "name");
+        std::string nm;
+        if (name && (!read_string(name, &nm) || nm.size() >= MDQ_BOARD_NAME_LEN))
+            return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: name not a string of < %d bytes",
+                        path, MDQ_BOARD_NAME_LEN);
+        for (char ch : nm)
+            if (static_cast<unsigned char>(ch) < 0x20 || static_cast<unsigned char>(ch) > 0x7e)
+                return fail(MDQ_BOARD_E_PARSE, err, errlen,
+                            "%s: name must be printable ASCII", path);
+        std::snprintf(b.name, sizeof b.name, "%s", nm.c_str());
         *board = b;
         return MDQ_BOARD_OK;
     } catch (...) { // std::bad_alloc
@@ -335,7 +387,10 @@ mdq_board_status mdq_board_tag_corners(const mdq_board *board, int id, double ob
     int row = static_cast<int>(k / board->cols), col = static_cast<int>(k % board->cols);
     double p = board->tag_size * (1.0 + board->tag_spacing), s = board->tag_size;
     double x0 = col * p, y0 = row * p;
-    const double c[4][2] = {{x0, y0 + s}, {x0 + s, y0 + s}, {x0 + s, y0}, {x0, y0}};
+    // board.h CORNER ORDER: bottom-left, bottom-right, top-right, top-left as printed.
+    const double mdq[4][2] = {{x0, y0 + s}, {x0 + s, y0 + s}, {x0 + s, y0}, {x0, y0}};
+    const double kal[4][2] = {{x0, y0}, {x0 + s, y0}, {x0 + s, y0 + s}, {x0, y0 + s}};
+    const double (*c)[2] = board->layout == MDQ_BOARD_LAYOUT_KALIBR ? kal : mdq;
     for (int i = 0; i < 4; i++) {
         obj[i][0] = c[i][0];
         obj[i][1] = c[i][1];
@@ -436,12 +491,17 @@ mdq_board_status mdq_board_estimate_pose(const mdq_board *board, const mdq_intri
         p.ntags = static_cast<int>(used.size());
 
         if (used.size() == 1) {
-            // IPPE-square wants the tag-centred square; the board frame is a translation away.
+            // IPPE-square wants the square in the tag's own frame (x right, y down as
+            // printed, centred: board.h CORNER ORDER); the board frame is a rigid motion
+            // away: p_board = centre + R_bt p_tag, R_bt's columns the tag's x, y, z axes
+            // in the board frame (the identity for layout mdq, diag(1, -1, -1) for kalibr).
             double s = board->tag_size;
-            cv::Point3d centre(obj[3].x + s / 2, obj[3].y + s / 2, 0);
-            std::vector<cv::Point3d> sq;
-            sq.reserve(obj.size());
-            for (const auto &o : obj) sq.emplace_back(o.x - centre.x, o.y - centre.y, 0);
+            cv::Point3d centre = (obj[0] + obj[1] + obj[2] + obj[3]) * 0.25;
+            cv::Point3d ax = (obj[1] - obj[0]) * (1.0 / s), ay = (obj[0] - obj[3]) * (1.0 / s);
+            cv::Point3d az = ax.cross(ay);
+            cv::Matx33d R_bt(ax.x, ay.x, az.x, ax.y, ay.y, az.y, ax.z, ay.z, az.z);
+            const double h = s / 2;
+            std::vector<cv::Point3d> sq = {{-h, h, 0}, {h, h, 0}, {h, -h, 0}, {-h, -h, 0}};
             std::vector<cv::Mat> rv, tv;
             cv::Mat errs;
             int nsol = cv::solvePnPGeneric(sq, img, Km, D, rv, tv, false,
@@ -461,13 +521,16 @@ mdq_board_status mdq_board_estimate_pose(const mdq_board *board, const mdq_intri
                 cv::solvePnPRefineLM(sq, img, Km, D, rv[best], tv[best]);
                 e[best] = rms_of(sq, img, rv[best], tv[best], Km, D);
             }
-            // Back to the board frame: t_board = t_centre - R * centre.
+            // Back to the board frame: R_cb = R_ct R_bt^T, t_cb = t_ct - R_cb centre.
             auto to_board = [&](const cv::Mat &r, const cv::Mat &t, double q[4], double tt[3]) {
-                cv::Mat R;
-                cv::Rodrigues(r, R);
-                cv::Mat c = (cv::Mat_<double>(3, 1) << centre.x, centre.y, 0.0);
-                cv::Mat tb = t - R * c;
-                rvec_to_q(r, q);
+                cv::Mat R_ct;
+                cv::Rodrigues(r, R_ct);
+                cv::Mat R_cb = R_ct * cv::Mat(R_bt.t());
+                cv::Mat c = (cv::Mat_<double>(3, 1) << centre.x, centre.y, centre.z);
+                cv::Mat tb = t - R_cb * c;
+                cv::Mat rb;
+                cv::Rodrigues(R_cb, rb);
+                rvec_to_q(rb, q);
                 for (int i = 0; i < 3; i++) tt[i] = tb.at<double>(i);
             };
             if (!finite_pose(rv[best], tv[best]))

@@ -12,19 +12,43 @@
  *     tagSpacing: 0.3             # gap / tagSize, [0, 10]
  *     family: tag36h11            # optional (default tag36h11)
  *     firstId: 0                  # optional (default 0), >= 0
- * Layout (fixed): tag id = firstId + row*tagCols + col, row 0 at the top of the printed
- * board, col 0 at the left; p = tagSize*(1 + tagSpacing); the black square of tag (row, col)
- * spans x in [col*p, col*p + tagSize], y in [row*p, row*p + tagSize]. Board frame: origin
- * at the top-left outer corner of tag firstId's black square, x right, y down, z into the
- * board. A single tag is a 1x1 grid.
+ *     layout: mdq                 # optional: mdq (default) or kalibr (below)
+ *     blackTagBorder: 2           # optional, layout kalibr only: 1 or 2 cells (default 2)
+ *     name: "bench board A"       # optional, printed on the sheet by mdq-board
+ * A Kalibr target YAML as Kalibr ships it (target_type, tagCols, tagRows, tagSize,
+ * tagSpacing and nothing else) is read unchanged when its path is given as "kalibr:FILE"
+ * (MDQ_BOARD_KALIBR_PREFIX): the prefix makes kalibr the default layout for that file.
+ *
+ * LAYOUT mdq (the default, unchanged): tag id = firstId + row*tagCols + col, row 0 at the
+ * top of the printed board, col 0 at the left; p = tagSize*(1 + tagSpacing); the black
+ * square of tag (row, col) spans x in [col*p, col*p + tagSize], y in [row*p, row*p +
+ * tagSize]. Board frame: origin at the top-left outer corner of tag firstId's black
+ * square, x right, y down, z into the board. The family's own tags (tag36h11: a 1-cell
+ * black border). A single tag is a 1x1 grid.
+ *
+ * LAYOUT kalibr: Kalibr's aprilgrid as kalibr_create_target_pdf draws it and
+ * GridCalibrationTargetAprilgrid measures it (ethz-asl/kalibr): tag id = row*tagCols + col
+ * with row 0 at the BOTTOM of the printed board (tag 0 bottom left); the black square of
+ * tag (row, col) spans x in [col*p, col*p + tagSize], y in [row*p, row*p + tagSize] in
+ * Kalibr's target frame: origin at the bottom-left outer corner of tag 0's black square,
+ * x right, y UP, z out of the board (towards the camera). Each tag is upright (the family's
+ * canonical orientation, as Kalibr prints it) with a black border of blackTagBorder cells
+ * (Kalibr's default 2: a tag36h11 tag is 6 + 2*2 = 10 cells across tagSize), and a black
+ * square of side tagSpacing*tagSize fills every crossing of the gaps (at the tag corners,
+ * also outside the outer tags). Only tag36h11 (Kalibr's detector reads no other family),
+ * firstId 0 and tagSpacing > 0. T_cam_board of such a board is Kalibr's T_cam_target.
  *
  * CORNER ORDER: AprilTag's (apriltag.h: "wrap counter-clock wise"; apriltag_pose.c object
- * points (-1,1), (1,1), (1,-1), (-1,-1) in the tag frame x right, y down):
- *     corner 0 = bottom-left  (x0,     y0 + s)      corner 1 = bottom-right (x0 + s, y0 + s)
- *     corner 2 = top-right    (x0 + s, y0)          corner 3 = top-left     (x0,     y0)
- * with (x0, y0) the tag's top-left corner and s = tagSize, board frame. This is also the
- * order SOLVEPNP_IPPE_SQUARE wants (relative to the tag centre: (-s/2, s/2), (s/2, s/2),
- * (s/2, -s/2), (-s/2, -s/2)).
+ * points (-1,1), (1,1), (1,-1), (-1,-1) in the tag frame x right, y down): corner 0 is
+ * the bottom-left of the upright tag as printed, 1 bottom-right, 2 top-right, 3 top-left.
+ * With x0 the square's left edge, s = tagSize, in the board frame:
+ *     layout mdq (y down, y0 its top edge):     0 (x0, y0 + s)      1 (x0 + s, y0 + s)
+ *                                               2 (x0 + s, y0)      3 (x0, y0)
+ *     layout kalibr (y up, y0 its bottom edge): 0 (x0, y0)          1 (x0 + s, y0)
+ *                                               2 (x0 + s, y0 + s)  3 (x0, y0 + s)
+ * (kalibr: the order of Kalibr's own grid points base, base+1, base+2*cols+1, base+2*cols
+ * of the tag). In the tag's own frame (x right, y down, centred) this is the order
+ * SOLVEPNP_IPPE_SQUARE wants: (-s/2, s/2), (s/2, s/2), (s/2, -s/2), (-s/2, -s/2).
  *
  * INTRINSICS YAML: OpenCV FileStorage as calibrateCamera samples write it:
  *     camera_matrix (3x3), distortion_coefficients (1xN or Nx1, N in {0,4,5,8,12,14}),
@@ -49,6 +73,13 @@ extern "C" {
 #define MDQ_BOARD_MAX_SIDE 64                                   /* tagCols, tagRows <= */
 #define MDQ_BOARD_MAX_TAGS (MDQ_BOARD_MAX_SIDE * MDQ_BOARD_MAX_SIDE)
 #define MDQ_BOARD_FAMILY_LEN 32
+#define MDQ_BOARD_NAME_LEN 64
+#define MDQ_BOARD_KALIBR_PREFIX "kalibr:"    /* "kalibr:FILE": a Kalibr target YAML */
+
+typedef enum {
+    MDQ_BOARD_LAYOUT_MDQ = 0,   /* row 0 at the top, y down (the default) */
+    MDQ_BOARD_LAYOUT_KALIBR = 1 /* Kalibr's aprilgrid: tag 0 bottom left, y up, corner squares */
+} mdq_board_layout;
 
 typedef enum {
     MDQ_BOARD_OK = 0,
@@ -68,7 +99,14 @@ typedef struct {
     int first_id, cols, rows;
     double tag_size;        /* m */
     double tag_spacing;     /* ratio */
+    int layout;             /* mdq_board_layout; 0 (mdq) in a zeroed struct */
+    int black_border;       /* black border width in cells; 0 = the family's own (1 for the
+                               classic families); layout kalibr: blackTagBorder (2) */
+    char name[MDQ_BOARD_NAME_LEN]; /* the optional "name" key; "" when absent */
 } mdq_board;
+
+/* "mdq" or "kalibr"; NULL for any other value. */
+const char *mdq_board_layout_name(int layout);
 
 typedef struct {
     double K[9];            /* row-major camera matrix */

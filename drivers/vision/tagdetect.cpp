@@ -27,7 +27,7 @@ TagDetector::~TagDetector()
 
 bool TagDetector::init(const std::string &family, const DetectOptions &opt, std::string *err)
 {
-    fam_ = family_create(family);
+    fam_ = family_create(family, opt.black_border);
     if (!fam_) {
         if (err) *err = "unknown tag family '" + family + "' (known: " + family_names() + ")";
         return false;

@@ -66,6 +66,8 @@ struct DetectOptions {
     double max_shift_px = 1.5;      /* refuse a refinement moving a corner further */
     double wide_cell_px = 0.0;      /* cells at least this big: also sample edges with a
                                        white cell inside (see refine_corners) */
+    int black_border = 0;           /* tags' black border in cells: 0 = the family's own;
+                                       board.h's black_border (Kalibr boards: 2) */
 };
 
 class TagDetector {

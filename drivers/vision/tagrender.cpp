@@ -17,6 +17,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdarg>
 #include <cstdio>
 #include <cstring>
 
@@ -43,10 +44,27 @@ const family_entry kFamilies[] = {
 
 }  // namespace
 
-apriltag_family *family_create(const std::string &name)
+apriltag_family *family_create(const std::string &name, int black_border)
 {
     for (const auto &f : kFamilies)
-        if (name == f.name) return f.create();
+        if (name == f.name) {
+            apriltag_family_t *fam = f.create();
+            if (!fam || black_border <= 1) return fam;
+            if (fam->reversed_border || black_border > 8) {
+                f.destroy(fam);
+                return nullptr;
+            }
+            // tagrender.h TAG CELLS: the same allocation, a thicker black ring. The bits
+            // are counted from the outer corner of the black square.
+            uint32_t d = static_cast<uint32_t>(black_border - 1);
+            fam->width_at_border += static_cast<int>(2 * d);
+            fam->total_width += static_cast<int>(2 * d);
+            for (uint32_t i = 0; i < fam->nbits; i++) {
+                fam->bit_x[i] += d;
+                fam->bit_y[i] += d;
+            }
+            return fam;
+        }
     return nullptr;
 }
 
@@ -90,10 +108,21 @@ bool tag_cells(const apriltag_family *fam, int id, std::vector<uint8_t> *out)
 
 bool BoardPattern::init(const mdq_board &board, std::string *err)
 {
-    apriltag_family_t *fam = family_create(board.family);
+    const bool kalibr = board.layout == MDQ_BOARD_LAYOUT_KALIBR;
+    if (board.layout != MDQ_BOARD_LAYOUT_MDQ && !kalibr) {
+        if (err) *err = "unknown board layout";
+        return false;
+    }
+    apriltag_family_t *fam = family_create(board.family, board.black_border);
     if (!fam) {
-        if (err) *err = std::string("unknown tag family '") + board.family + "' (known: " +
-                        family_names() + ")";
+        if (err) {
+            if (family_create(board.family) == nullptr)
+                *err = std::string("unknown tag family '") + board.family + "' (known: " +
+                       family_names() + ")";
+            else
+                *err = std::string("family ") + board.family + " cannot have a black border of " +
+                       std::to_string(board.black_border) + " cells";
+        }
         return false;
     }
     int ntags = board.cols * board.rows;
@@ -116,7 +145,7 @@ bool BoardPattern::init(const mdq_board &board, std::string *err)
     // Cells outside the black square on each side; neighbours must not overlap.
     int out = (total_ - wab_) / 2;
     double need = 2.0 * out * cell_;
-    if (ntags > 1 && board.tag_spacing * board.tag_size + 1e-12 < need) {
+    if ((ntags > 1 || kalibr) && board.tag_spacing * board.tag_size + 1e-12 < need) {
         if (err) {
             char b[200];
             std::snprintf(b, sizeof b,
@@ -137,10 +166,17 @@ bool BoardPattern::init(const mdq_board &board, std::string *err)
     }
     family_destroy(board.family, fam);
     double gap = board.tag_spacing * board.tag_size;
-    double margin = std::max(gap, (out + 2) * cell_);
-    paper_min[0] = paper_min[1] = -margin;
-    paper_max[0] = (board.cols - 1) * pitch_ + board.tag_size + margin;
-    paper_max[1] = (board.rows - 1) * pitch_ + board.tag_size + margin;
+    double grid[2] = {(board.cols - 1) * pitch_ + board.tag_size,
+                      (board.rows - 1) * pitch_ + board.tag_size};
+    // kalibr: the corner squares reach one gap beyond the tag grid.
+    double ink = kalibr ? gap : out * cell_;
+    double margin = kalibr ? gap + std::max(gap, 2 * cell_) : std::max(gap, (out + 2) * cell_);
+    for (int i = 0; i < 2; i++) {
+        paper_min[i] = -margin;
+        paper_max[i] = grid[i] + margin;
+        extent_min[i] = -ink;
+        extent_max[i] = grid[i] + ink;
+    }
     return true;
 }
 
@@ -154,16 +190,59 @@ double BoardPattern::sample(double x, double y, double outside) const
     if (!(x >= paper_min[0] && x < paper_max[0] && y >= paper_min[1] && y < paper_max[1]))
         return outside;
     double s = board_.tag_size;
+    if (y_up()) { // kalibr corner squares: in a vertical and a horizontal gap at once
+        double g = board_.tag_spacing * s;
+        double X = x + g, Y = y + g;
+        double i = std::floor(X / pitch_), j = std::floor(Y / pitch_);
+        if (i >= 0 && i <= board_.cols && j >= 0 && j <= board_.rows && X - i * pitch_ < g &&
+            Y - j * pitch_ < g)
+            return 0.0;
+    }
     // The tag whose centre is nearest in each direction.
     int col = static_cast<int>(std::floor((x - s / 2) / pitch_ + 0.5));
     int row = static_cast<int>(std::floor((y - s / 2) / pitch_ + 0.5));
     col = std::min(std::max(col, 0), board_.cols - 1);
     row = std::min(std::max(row, 0), board_.rows - 1);
     int out = (total_ - wab_) / 2;
-    double u = (x - col * pitch_) / cell_ + out, v = (y - row * pitch_) / cell_ + out;
+    double u = (x - col * pitch_) / cell_ + out;
+    // Cell rows count down the printed tag: from its top edge (y0 + s when y is up).
+    double v = y_up() ? (row * pitch_ + s - y) / cell_ + out : (y - row * pitch_) / cell_ + out;
     if (u < 0 || v < 0 || u >= total_ || v >= total_) return 1.0;
     int cx = std::min(static_cast<int>(u), total_ - 1), cy = std::min(static_cast<int>(v), total_ - 1);
     return cell(row * board_.cols + col, cx, cy);
+}
+
+std::vector<BoardPattern::Rect> BoardPattern::black_rects() const
+{
+    std::vector<Rect> r;
+    const mdq_board &b = board_;
+    int T = total_, out = (T - wab_) / 2;
+    double s = b.tag_size;
+    for (int row = 0; row < b.rows; row++)
+        for (int col = 0; col < b.cols; col++) {
+            int k = row * b.cols + col;
+            for (int cy = 0; cy < T; cy++)
+                for (int cx = 0; cx < T;) {
+                    if (cell(k, cx, cy)) {
+                        cx++;
+                        continue;
+                    }
+                    int end = cx;
+                    while (end < T && !cell(k, end, cy)) end++;
+                    double x0 = col * pitch_ + (cx - out) * cell_, x1 = x0 + (end - cx) * cell_;
+                    double y0 = y_up() ? row * pitch_ + s - (cy - out + 1) * cell_
+                                       : row * pitch_ + (cy - out) * cell_;
+                    r.push_back({x0, y0, x1, y0 + cell_});
+                    cx = end;
+                }
+        }
+    if (y_up()) {
+        double g = b.tag_spacing * s;
+        for (int j = 0; j <= b.rows; j++)
+            for (int i = 0; i <= b.cols; i++)
+                r.push_back({i * pitch_ - g, j * pitch_ - g, i * pitch_, j * pitch_});
+    }
+    return r;
 }
 
 // ------------------------------------------------------------ printable board ----
@@ -176,7 +255,8 @@ cv::Mat render_board_image(const BoardPattern &pat, double dpi, cv::Point2d *ori
     cv::Mat img(h, w, CV_8U);
     for (int r = 0; r < h; r++) {
         uint8_t *row = img.ptr<uint8_t>(r);
-        double y = pat.paper_min[1] + (r + 0.5) / px_per_m;
+        double y = pat.y_up() ? pat.paper_max[1] - (r + 0.5) / px_per_m
+                              : pat.paper_min[1] + (r + 0.5) / px_per_m;
         for (int c = 0; c < w; c++) {
             double x = pat.paper_min[0] + (c + 0.5) / px_per_m;
             row[c] = pat.sample(x, y, 1.0) > 0.5 ? 255 : 0;
@@ -186,7 +266,8 @@ cv::Mat render_board_image(const BoardPattern &pat, double dpi, cv::Point2d *ori
     // coordinate in OpenCV's convention is -paper_min*px_per_m - 1/2.
     if (origin_px)
         *origin_px = cv::Point2d(-pat.paper_min[0] * px_per_m - 0.5,
-                                 -pat.paper_min[1] * px_per_m - 0.5);
+                                 pat.y_up() ? pat.paper_max[1] * px_per_m - 0.5
+                                            : -pat.paper_min[1] * px_per_m - 0.5);
     return img;
 }
 
@@ -245,55 +326,352 @@ bool encode_png_with_dpi(const cv::Mat &img, double dpi, std::vector<uint8_t> *p
 
 bool write_board_pdf(const BoardPattern &pat, const std::string &path, std::string *err)
 {
-    const double pt_per_m = 72.0 / 0.0254;
-    double W = (pat.paper_max[0] - pat.paper_min[0]) * pt_per_m;
-    double H = (pat.paper_max[1] - pat.paper_min[1]) * pt_per_m;
-    // Content: black rectangles, one per horizontal run of black cells. PDF's y is up.
-    std::string content = "0 g\n";
-    char buf[160];
+    Sheet sh;
+    if (!make_sheet(pat, "", "", &sh, err)) return false;
+    return write_sheet_pdf(sh, path, err);
+}
+
+// ------------------------------------------------------------------- sheets ----
+
+namespace {
+
+const PaperSize kPapers[] = {
+    {"letter", 215.9, 279.4},
+    {"a4", 210.0, 297.0},
+    {"tabloid", 279.4, 431.8},
+    {"a3", 297.0, 420.0},
+};
+
+SheetItem fill(double x0, double y0, double x1, double y1)
+{
+    SheetItem it;
+    it.kind = SheetItem::FILL;
+    it.x0 = x0;
+    it.y0 = y0;
+    it.x1 = x1;
+    it.y1 = y1;
+    return it;
+}
+
+SheetItem line(double x0, double y0, double x1, double y1, double w, const uint8_t rgb[3])
+{
+    SheetItem it;
+    it.kind = SheetItem::LINE;
+    it.x0 = x0;
+    it.y0 = y0;
+    it.x1 = x1;
+    it.y1 = y1;
+    it.width_m = w;
+    std::memcpy(it.rgb, rgb, 3);
+    return it;
+}
+
+SheetItem text(double x, double y, double size, const std::string &t, bool bold = false)
+{
+    SheetItem it;
+    it.kind = SheetItem::TEXT;
+    it.x0 = x;
+    it.y0 = y;
+    it.size_m = size;
+    it.text = t;
+    it.bold = bold;
+    return it;
+}
+
+// An arrow from (x0, y0) to (x1, y1): the shaft and a filled head, colour rgb.
+void arrow(std::vector<SheetItem> *items, double x0, double y0, double x1, double y1,
+           const uint8_t rgb[3])
+{
+    const double head = 0.004, half = 0.0015, w = 0.0005;
+    double dx = x1 - x0, dy = y1 - y0, n = std::hypot(dx, dy);
+    dx /= n;
+    dy /= n;
+    items->push_back(line(x0, y0, x1 - dx * head * 0.8, y1 - dy * head * 0.8, w, rgb));
+    SheetItem p;
+    p.kind = SheetItem::POLY;
+    p.pts = {{x1, y1}, {x1 - dx * head - dy * half, y1 - dy * head + dx * half},
+             {x1 - dx * head + dy * half, y1 - dy * head - dx * half}};
+    std::memcpy(p.rgb, rgb, 3);
+    items->push_back(p);
+}
+
+std::string fmt(const char *f, ...)
+{
+    char b[256];
+    va_list ap;
+    va_start(ap, f);
+    std::vsnprintf(b, sizeof b, f, ap);
+    va_end(ap);
+    return b;
+}
+
+}  // namespace
+
+const PaperSize *paper_sizes(int *n)
+{
+    if (n) *n = static_cast<int>(sizeof kPapers / sizeof kPapers[0]);
+    return kPapers;
+}
+
+bool make_sheet(const BoardPattern &pat, const std::string &paper, const std::string &title,
+                Sheet *sheet, std::string *err)
+{
     const mdq_board &b = pat.board();
-    int T = pat.total_width(), out = (T - pat.width_at_border()) / 2;
-    double cell = pat.cell_m(), pitch = b.tag_size * (1.0 + b.tag_spacing);
-    for (int row = 0; row < b.rows; row++)
-        for (int col = 0; col < b.cols; col++) {
-            int k = row * b.cols + col;
-            for (int cy = 0; cy < T; cy++) {
-                for (int cx = 0; cx < T;) {
-                    if (pat.cell(k, cx, cy)) {
-                        cx++;
-                        continue;
-                    }
-                    int end = cx;
-                    while (end < T && !pat.cell(k, end, cy)) end++;
-                    double x0 = col * pitch + (cx - out) * cell - pat.paper_min[0];
-                    double y0 = row * pitch + (cy - out) * cell - pat.paper_min[1];
-                    double w = (end - cx) * cell;
-                    std::snprintf(buf, sizeof buf, "%.4f %.4f %.4f %.4f re\n", x0 * pt_per_m,
-                                  H - (y0 + cell) * pt_per_m, w * pt_per_m, cell * pt_per_m);
-                    content += buf;
-                    cx = end;
-                }
-            }
+    Sheet sh;
+    // Board frame -> sheet: x keeps its direction; y flips when the board's y is up.
+    auto place = [&](double left, double top, const double lo[2], const double hi[2]) {
+        double ox = left - lo[0], oy = pat.y_up() ? top + hi[1] : top - lo[1];
+        sh.board_origin[0] = ox;
+        sh.board_origin[1] = oy;
+        for (const auto &r : pat.black_rects()) {
+            double y0 = pat.y_up() ? oy - r.y1 : oy + r.y0, y1 = pat.y_up() ? oy - r.y0 : oy + r.y1;
+            sh.items.push_back(fill(ox + r.x0, y0, ox + r.x1, y1));
         }
-    content += "f\n";
+    };
+    if (paper.empty()) {
+        sh.width_m = pat.paper_max[0] - pat.paper_min[0];
+        sh.height_m = pat.paper_max[1] - pat.paper_min[1];
+        place(0, 0, pat.paper_min, pat.paper_max);
+        *sheet = sh;
+        return true;
+    }
+    const double mm = 0.001, M = MDQ_SHEET_MARGIN_MM * mm, A = MDQ_SHEET_AXES_MM * mm;
+    const double HEAD = MDQ_SHEET_HEADER_MM * mm, FOOT = MDQ_SHEET_FOOTER_MM * mm;
+    double bw = pat.extent_max[0] - pat.extent_min[0], bh = pat.extent_max[1] - pat.extent_min[1];
+    double need_w = bw + 2 * (M + A), need_h = bh + 2 * (M + A) + HEAD + FOOT;
+    int np = 0;
+    const PaperSize *ps = paper_sizes(&np);
+    auto fits = [&](const PaperSize &p, bool land) {
+        double W = (land ? p.height_mm : p.width_mm) * mm, H = (land ? p.width_mm : p.height_mm) * mm;
+        return need_w <= W + 1e-9 && need_h <= H + 1e-9;
+    };
+    const PaperSize *chosen = nullptr;
+    bool land = false;
+    std::string known;
+    for (int i = 0; i < np; i++) known += std::string(i ? ", " : "") + ps[i].name;
+    if (paper != "auto") {
+        for (int i = 0; i < np; i++)
+            if (paper == ps[i].name) chosen = &ps[i];
+        if (!chosen) {
+            if (err) *err = "unknown paper '" + paper + "' (known: " + known + ", auto)";
+            return false;
+        }
+        if (!fits(*chosen, false)) {
+            if (!fits(*chosen, true)) {
+                std::string alt;
+                for (int i = 0; i < np && alt.empty(); i++)
+                    if (fits(ps[i], false) || fits(ps[i], true)) alt = ps[i].name;
+                if (err)
+                    *err = fmt("the board (%.1f x %.1f mm) needs a %.0f x %.0f mm sheet with margins "
+                               "and notes: it does not fit %s (%.1f x %.1f mm)%s%s",
+                               bw / mm, bh / mm, need_w / mm, need_h / mm, chosen->name,
+                               chosen->width_mm, chosen->height_mm,
+                               alt.empty() ? "; it fits none of " : "; use --paper ",
+                               alt.empty() ? (known + ": make tagSize smaller").c_str()
+                                           : alt.c_str());
+                return false;
+            }
+            land = true;
+        }
+    } else {
+        for (int i = 0; i < np && !chosen; i++) {
+            if (fits(ps[i], false)) chosen = &ps[i];
+            else if (fits(ps[i], true)) chosen = &ps[i], land = true;
+        }
+        if (!chosen) {
+            if (err)
+                *err = fmt("the board (%.1f x %.1f mm) needs a %.0f x %.0f mm sheet with margins "
+                           "and notes: it fits none of %s; make tagSize smaller or print "
+                           "without --paper", bw / mm, bh / mm, need_w / mm, need_h / mm,
+                           known.c_str());
+            return false;
+        }
+    }
+    sh.paper = chosen->name;
+    sh.landscape = land;
+    sh.width_m = (land ? chosen->height_mm : chosen->width_mm) * mm;
+    sh.height_m = (land ? chosen->width_mm : chosen->height_mm) * mm;
+    const double W = sh.width_m, H = sh.height_m;
+
+    // Header.
+    sh.items.push_back(text(M, M + 5 * mm, 3.8 * mm,
+                            "PRINT AT 100 % (actual size: no \"fit to page\", no scaling), then "
+                            "check the 100 mm bar below", true));
+    // The board, centred in the space between header and footer.
+    double top_free = M + HEAD, bottom_free = H - M - FOOT;
+    double left = (W - bw) / 2, top = top_free + A + (bottom_free - top_free - 2 * A - bh) / 2;
+    place(left, top, pat.extent_min, pat.extent_max);
+    // Axes beside the origin corner, 5 mm out: mdq top left (y down), kalibr bottom left (y up).
+    const uint8_t red[3] = {220, 0, 0}, green[3] = {0, 150, 0}, black[3] = {0, 0, 0};
+    double L = std::min(25 * mm, 0.6 * std::min(bw, bh));
+    double sx = left - 5 * mm, sy = pat.y_up() ? top + bh + 5 * mm : top - 5 * mm;
+    double ydir = pat.y_up() ? -1 : 1;
+    arrow(&sh.items, sx, sy, sx + L, sy, red);
+    arrow(&sh.items, sx, sy, sx, sy + ydir * L, green);
+    SheetItem tx = text(sx + L + 1.5 * mm, sy + 1.2 * mm, 3.2 * mm, "x", true);
+    std::memcpy(tx.rgb, red, 3);
+    sh.items.push_back(tx);
+    SheetItem ty = text(sx - 1.1 * mm, sy + ydir * (L + 1.5 * mm) + (pat.y_up() ? 0 : 2.4 * mm),
+                        3.2 * mm, "y", true);
+    std::memcpy(ty.rgb, green, 3);
+    sh.items.push_back(ty);
+
+    // Footer: 100 mm scale bar with 10 mm ticks, then the board's description.
+    double fy = H - M - FOOT, by = fy + 6 * mm;
+    sh.items.push_back(line(M, by, M + 100 * mm, by, 0.4 * mm, black));
+    for (int i = 0; i <= 10; i++) {
+        double x = M + i * 10 * mm, len = (i % 5 == 0) ? 3 * mm : 1.8 * mm;
+        sh.items.push_back(line(x, by - len, x, by + 0.2 * mm, 0.25 * mm, black));
+    }
+    sh.items.push_back(text(M - 0.8 * mm, by + 4 * mm, 3 * mm, "0"));
+    sh.items.push_back(text(M + 48.5 * mm, by + 4 * mm, 3 * mm, "50"));
+    sh.items.push_back(text(M + 97 * mm, by + 4 * mm, 3 * mm, "100 mm"));
+    sh.items.push_back(text(M + 115 * mm, by + 1 * mm, 3 * mm,
+                            fmt("%s %s", chosen->name, land ? "landscape" : "portrait")));
+    int last = b.first_id + b.cols * b.rows - 1;
+    double s_mm = b.tag_size / mm, g_mm = b.tag_spacing * b.tag_size / mm;
+    const double ts = 3.2 * mm;
+    sh.items.push_back(text(M, fy + 16 * mm, ts,
+                            fmt("%s: layout %s, %s, %d x %d tags, first id %d, last id %d",
+                                title.c_str(), pat.y_up() ? "kalibr" : "mdq", b.family, b.cols,
+                                b.rows, b.first_id, last), true));
+    std::string border = pat.y_up() ? fmt(", black border %d cells", b.black_border) : "";
+    sh.items.push_back(text(M, fy + 21 * mm, ts,
+                            fmt("tag size %.2f mm (black square edge), spacing %.3g (gap %.2f mm), "
+                                "pitch %.2f mm%s", s_mm, b.tag_spacing, g_mm, s_mm + g_mm,
+                                border.c_str())));
+    sh.items.push_back(text(M, fy + 26 * mm, ts,
+                            pat.y_up()
+                                ? "origin (Kalibr's target frame): bottom-left corner of tag 0's "
+                                  "black square; x right, y up, z out of the board"
+                                : fmt("origin: top-left corner of tag %d's black square; x right, "
+                                      "y down, z into the board", b.first_id)));
+    *sheet = sh;
+    return true;
+}
+
+cv::Mat render_sheet_image(const Sheet &sheet, double dpi)
+{
+    const double k = dpi / 0.0254;  // px per m
+    int w = static_cast<int>(std::lround(sheet.width_m * k));
+    int h = static_cast<int>(std::lround(sheet.height_m * k));
+    cv::Mat img(h, w, CV_8UC3, cv::Scalar(255, 255, 255));
+    const int shift = 4;
+    const double one = 1 << shift;
+    auto P = [&](double x, double y) {  // sheet m -> pixel (centre convention), fixed point
+        return cv::Point(static_cast<int>(std::lround((x * k - 0.5) * one)),
+                         static_cast<int>(std::lround((y * k - 0.5) * one)));
+    };
+    for (const SheetItem &it : sheet.items) {
+        cv::Scalar bgr(it.rgb[2], it.rgb[1], it.rgb[0]);
+        if (it.kind == SheetItem::FILL) {
+            // Pixel (c, r) is inside when its centre ((c + 1/2)/k, (r + 1/2)/k) is.
+            int c0 = std::max(0, static_cast<int>(std::ceil(it.x0 * k - 0.5)));
+            int c1 = std::min(w, static_cast<int>(std::ceil(it.x1 * k - 0.5)));
+            int r0 = std::max(0, static_cast<int>(std::ceil(it.y0 * k - 0.5)));
+            int r1 = std::min(h, static_cast<int>(std::ceil(it.y1 * k - 0.5)));
+            if (c1 > c0 && r1 > r0) img(cv::Rect(c0, r0, c1 - c0, r1 - r0)).setTo(bgr);
+        } else if (it.kind == SheetItem::LINE) {
+            int th = std::max(1, static_cast<int>(std::lround(it.width_m * k)));
+            cv::line(img, P(it.x0, it.y0), P(it.x1, it.y1), bgr, th, cv::LINE_AA, shift);
+        } else if (it.kind == SheetItem::POLY) {
+            std::vector<cv::Point> pts;
+            for (const auto &p : it.pts) pts.push_back(P(p.x, p.y));
+            cv::fillConvexPoly(img, pts, bgr, cv::LINE_AA, shift);
+        } else {
+            // Hershey simplex scaled to Helvetica's cap height (0.72 em).
+            int base = 0;
+            const int font = cv::FONT_HERSHEY_SIMPLEX;
+            cv::Size cap = cv::getTextSize("H", font, 1.0, 1, &base);
+            double scale = 0.72 * it.size_m * k / cap.height;
+            int th = std::max(1, static_cast<int>(std::lround(scale * (it.bold ? 2.6 : 1.5))));
+            cv::putText(img, it.text,
+                        cv::Point(static_cast<int>(std::lround(it.x0 * k)),
+                                  static_cast<int>(std::lround(it.y0 * k))),
+                        font, scale, bgr, th, cv::LINE_AA);
+        }
+    }
+    return img;
+}
+
+bool write_sheet_pdf(const Sheet &sheet, const std::string &path, std::string *err)
+{
+    const double k = 72.0 / 0.0254;  // pt per m
+    const double W = sheet.width_m * k, H = sheet.height_m * k;
+    std::string content;
+    char buf[256];
+    auto colour = [&](const uint8_t c[3], const char *op) {
+        std::snprintf(buf, sizeof buf, "%.3f %.3f %.3f %s\n", c[0] / 255.0, c[1] / 255.0,
+                      c[2] / 255.0, op);
+        content += buf;
+    };
+    size_t i = 0;
+    while (i < sheet.items.size()) {
+        const SheetItem &it = sheet.items[i];
+        if (it.kind == SheetItem::FILL) { // a run of fills of one colour, one fill operator
+            colour(it.rgb, "rg");
+            size_t j = i;
+            for (; j < sheet.items.size() && sheet.items[j].kind == SheetItem::FILL &&
+                   std::memcmp(sheet.items[j].rgb, it.rgb, 3) == 0;
+                 j++) {
+                const SheetItem &f = sheet.items[j];
+                std::snprintf(buf, sizeof buf, "%.4f %.4f %.4f %.4f re\n", f.x0 * k,
+                              H - f.y1 * k, (f.x1 - f.x0) * k, (f.y1 - f.y0) * k);
+                content += buf;
+            }
+            content += "f\n";
+            i = j;
+            continue;
+        }
+        if (it.kind == SheetItem::LINE) {
+            colour(it.rgb, "RG");
+            std::snprintf(buf, sizeof buf, "%.4f w %.4f %.4f m %.4f %.4f l S\n", it.width_m * k,
+                          it.x0 * k, H - it.y0 * k, it.x1 * k, H - it.y1 * k);
+            content += buf;
+        } else if (it.kind == SheetItem::POLY && !it.pts.empty()) {
+            colour(it.rgb, "rg");
+            for (size_t p = 0; p < it.pts.size(); p++) {
+                std::snprintf(buf, sizeof buf, "%.4f %.4f %s\n", it.pts[p].x * k,
+                              H - it.pts[p].y * k, p ? "l" : "m");
+                content += buf;
+            }
+            content += "h f\n";
+        } else if (it.kind == SheetItem::TEXT) {
+            colour(it.rgb, "rg");
+            std::string esc;
+            for (char c : it.text) {
+                if (c == '(' || c == ')' || c == '\\') esc += '\\';
+                if (static_cast<unsigned char>(c) >= 0x20 && static_cast<unsigned char>(c) < 0x7f)
+                    esc += c;
+            }
+            std::snprintf(buf, sizeof buf, "BT /%s %.3f Tf %.4f %.4f Td (", it.bold ? "F2" : "F1",
+                          it.size_m * k, it.x0 * k, H - it.y0 * k);
+            content += buf + esc + ") Tj ET\n";
+        }
+        i++;
+    }
 
     std::vector<std::string> objs;
     objs.push_back("<< /Type /Catalog /Pages 2 0 R >>");
     objs.push_back("<< /Type /Pages /Kids [3 0 R] /Count 1 >>");
     std::snprintf(buf, sizeof buf,
                   "<< /Type /Page /Parent 2 0 R /MediaBox [0 0 %.4f %.4f] /Contents 4 0 R "
-                  "/Resources << >> >>",
+                  "/Resources << /Font << /F1 5 0 R /F2 6 0 R >> >> >>",
                   W, H);
     objs.push_back(buf);
     std::snprintf(buf, sizeof buf, "<< /Length %zu >>\nstream\n", content.size());
     objs.push_back(std::string(buf) + content + "endstream");
+    objs.push_back("<< /Type /Font /Subtype /Type1 /BaseFont /Helvetica "
+                   "/Encoding /WinAnsiEncoding >>");
+    objs.push_back("<< /Type /Font /Subtype /Type1 /BaseFont /Helvetica-Bold "
+                   "/Encoding /WinAnsiEncoding >>");
 
     std::string pdf = "%PDF-1.4\n%\xE2\xE3\xCF\xD3\n";
     std::vector<size_t> offs;
-    for (size_t i = 0; i < objs.size(); i++) {
+    for (size_t o = 0; o < objs.size(); o++) {
         offs.push_back(pdf.size());
-        std::snprintf(buf, sizeof buf, "%zu 0 obj\n", i + 1);
-        pdf += buf + objs[i] + "\nendobj\n";
+        std::snprintf(buf, sizeof buf, "%zu 0 obj\n", o + 1);
+        pdf += buf + objs[o] + "\nendobj\n";
     }
     size_t xref = pdf.size();
     std::snprintf(buf, sizeof buf, "xref\n0 %zu\n0000000000 65535 f \n", objs.size() + 1);
@@ -315,7 +693,6 @@ bool write_board_pdf(const BoardPattern &pat, const std::string &path, std::stri
     if (!ok && err) *err = path + ": write error";
     return ok;
 }
-
 // ------------------------------------------------------------- camera images ----
 
 void undistort_exact(const mdq_intrinsics &K, double u, double v, double *xo, double *yo)

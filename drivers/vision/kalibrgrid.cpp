@@ -1,0 +1,107 @@
+// kalibrgrid.cpp - tags of a Kalibr aprilgrid despite its corner squares; the contract is
+// in kalibrgrid.h.
+#include "kalibrgrid.h"
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+namespace mdq {
+
+namespace {
+
+// Board-plane point -> distorted pixel through the homography H (board -> undistorted px).
+cv::Point2d to_pixel(const cv::Matx33d &H, const mdq_intrinsics &K, double x, double y)
+{
+    cv::Vec3d p = H * cv::Vec3d(x, y, 1);
+    double u = p[0] / p[2], v = p[1] / p[2];
+    double yn = (v - K.K[5]) / K.K[4], xn = (u - K.K[2] - K.K[1] * yn) / K.K[0];
+    double ud, vd;
+    distort_normalized(K, xn, yn, &ud, &vd);
+    return {ud, vd};
+}
+
+// Number of observed tags that are on the board.
+int on_board(const mdq_board &b, const std::vector<TagObs> &obs)
+{
+    int n = 0;
+    for (const auto &o : obs) {
+        double c[4][3];
+        n += mdq_board_tag_corners(&b, o.id, c) == MDQ_BOARD_OK;
+    }
+    return n;
+}
+
+}  // namespace
+
+std::vector<TagObs> detect_board_tags(const TagDetector &det, const mdq_board &b,
+                                      const cv::Mat &gray, const mdq_intrinsics &K)
+{
+    std::vector<TagObs> obs = det.detect(gray, K);
+    if (b.layout != MDQ_BOARD_LAYOUT_KALIBR || gray.empty()) return obs;
+    const int ntags = mdq_board_ntags(&b);
+    std::vector<TagObs> seed = obs;
+    if (on_board(b, seed) == 0) {
+        cv::Mat grown;
+        cv::dilate(gray, grown, cv::Mat::ones(3, 3, CV_8U));
+        seed = det.detect(grown, K);
+        if (on_board(b, seed) == 0) return obs;
+    }
+    const double s = b.tag_size, g = b.tag_spacing * s, p = s * (1 + b.tag_spacing);
+    for (int pass = 0; pass < MDQ_KALIBR_PASSES; pass++) {
+        std::vector<cv::Point2d> bp, ip;
+        double side_px = 0;
+        int n = 0;
+        for (const auto &o : seed) {
+            double c[4][3];
+            if (mdq_board_tag_corners(&b, o.id, c) != MDQ_BOARD_OK) continue;
+            for (int j = 0; j < 4; j++) {
+                bp.emplace_back(c[j][0], c[j][1]);
+                ip.emplace_back(o.corners_ud[j][0], o.corners_ud[j][1]);
+                side_px += std::hypot(o.corners_ud[j][0] - o.corners_ud[(j + 1) % 4][0],
+                                      o.corners_ud[j][1] - o.corners_ud[(j + 1) % 4][1]);
+            }
+            n++;
+        }
+        if (n == 0) break;
+        cv::Mat Hm = cv::findHomography(bp, ip, 0);
+        if (Hm.empty()) break;
+        cv::Matx33d H(reinterpret_cast<const double *>(Hm.data));
+        // One pixel in board units, from the tags' mean side.
+        double grow = s / std::max(1.0, side_px / (4.0 * n));
+        cv::Mat painted = gray.clone();
+        for (int j = 0; j <= b.rows; j++)
+            for (int i = 0; i <= b.cols; i++) {
+                double x0 = i * p - g - grow, x1 = i * p + grow;
+                double y0 = j * p - g - grow, y1 = j * p + grow;
+                cv::Point2d q[4] = {to_pixel(H, K, x0, y0), to_pixel(H, K, x1, y0),
+                                    to_pixel(H, K, x1, y1), to_pixel(H, K, x0, y1)};
+                std::vector<cv::Point> poly;
+                bool finite = true;
+                for (const auto &pt : q) {
+                    finite = finite && std::isfinite(pt.x) && std::isfinite(pt.y) &&
+                             std::fabs(pt.x) < 1e6 && std::fabs(pt.y) < 1e6;
+                    poly.emplace_back(static_cast<int>(std::lround(pt.x * 16)),
+                                      static_cast<int>(std::lround(pt.y * 16)));
+                }
+                if (finite) cv::fillConvexPoly(painted, poly, cv::Scalar(255), cv::LINE_8, 4);
+            }
+        std::vector<TagObs> next = det.detect(painted, K);
+        // Keep every tag either pass found (the later pass's corners when both did).
+        std::map<int, TagObs> by_id;
+        for (const auto &o : obs) by_id[o.id] = o;
+        for (const auto &o : next) by_id[o.id] = o;
+        std::vector<TagObs> merged;
+        for (const auto &kv : by_id) merged.push_back(kv.second);
+        bool more = on_board(b, merged) > on_board(b, obs);
+        obs = merged;
+        seed = obs;
+        if (!more || on_board(b, obs) == ntags) break;
+    }
+    return obs;
+}
+
+}  // namespace mdq

@@ -1,0 +1,42 @@
+/*
+ * kalibrgrid.h - finding the tags of a board in an image, Kalibr's aprilgrid included
+ *                (board.h layout kalibr). C++17 on OpenCV and libapriltag.
+ *
+ * WHY: Kalibr's corner squares touch every tag at its four corners. After the optics' blur
+ * the thresholded image joins them through the touching points, and libapriltag (black
+ * regions 4-connected) then sees one black blob for a tag and its squares and fits no quad:
+ * measured on images rendered from Kalibr's drawing (tests/test_board_kalibr.cpp), a single
+ * pass found 2 to 17 of 20 tags.
+ *
+ * HOW (layout kalibr): detect; if no tag of the board is found, detect on a copy whose white
+ * is grown by one pixel (a 3x3 grey dilation, which cuts the joins) for a seed. Fit the
+ * homography board plane -> undistorted pixels to every corner found so far, paint every
+ * corner square (board.h), grown by one pixel, white in a copy of the image, and detect
+ * again; repeat while new tags appear (at most MDQ_KALIBR_PASSES detections after the
+ * first). The squares are painted at their own size, so the tags' edges are untouched
+ * except for about a pixel at each corner; the corners are still refined on the caller's
+ * original image (TagDetector::refine). Layout mdq: one plain detection.
+ */
+#ifndef MDQ_KALIBRGRID_H
+#define MDQ_KALIBRGRID_H
+
+#include "board.h"
+#include "tagdetect.h"
+
+#include <opencv2/core.hpp>
+
+#include <vector>
+
+#define MDQ_KALIBR_PASSES 3
+
+namespace mdq {
+
+/* The board's tags in the 8-bit grey image (TagDetector::detect's output, sorted by id:
+   corners from the painted copy, not yet refined). det must have been initialised with the
+   board's family and black_border. Tags not on the board are kept (as detect keeps them). */
+std::vector<TagObs> detect_board_tags(const TagDetector &det, const mdq_board &board,
+                                      const cv::Mat &gray, const mdq_intrinsics &K);
+
+}  // namespace mdq
+
+#endif /* MDQ_KALIBRGRID_H */

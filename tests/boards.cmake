@@ -1,0 +1,13 @@
+# Boards as people print them (issue 12.4): Kalibr's aprilgrid (layout kalibr) against
+# Kalibr's own definition, and mdq-board's paper sheets and refusals.
+add_executable(test_board_kalibr ${CMAKE_CURRENT_SOURCE_DIR}/test_board_kalibr.cpp)
+target_link_libraries(test_board_kalibr PRIVATE mdqvision)
+target_compile_definitions(test_board_kalibr PRIVATE MDQ_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+add_test(NAME test_board_kalibr COMMAND test_board_kalibr)
+set_tests_properties(test_board_kalibr PROPERTIES TIMEOUT 120)
+
+add_test(NAME test_board_cli
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_board_cli.sh
+                 $<TARGET_FILE:mdq-board> $<TARGET_FILE:mdq-detect> $<TARGET_FILE:test_board_kalibr>
+                 ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/board_cli)
+set_tests_properties(test_board_cli PROPERTIES TIMEOUT 120)
