@@ -234,8 +234,9 @@ int main(int argc, char **argv)
     // (2) the printed pattern, pixel for pixel at 0.05 mm.
     std::vector<KRect> drawing = kalibr_drawing(nx, ny, s, sp);
     const double res = 5e-5;
-    const double xl = -g - 0.002, xr = (nx - 1) * p + s + g + 0.002;
-    const double yb = -g - 0.002, yt = (ny - 1) * p + s + g + 0.002;
+    // The extent (tags and corner squares) and 1 mm of the white around it.
+    const double xl = -g - 0.001, xr = (nx - 1) * p + s + g + 0.001;
+    const double yb = -g - 0.001, yt = (ny - 1) * p + s + g + 0.001;
     Raster ink = rasterise(drawing, xl, xr, yb, yt, res);
     mdq::BoardPattern pat;
     std::string e;
@@ -285,7 +286,7 @@ int main(int argc, char **argv)
     dopt.black_border = b.black_border;
     CHECK(det.init(b.family, dopt, &e));
     CHECK(det_plain.init(b.family, mdq::DetectOptions(), &e));
-    double paper[4] = {xl, xr, yb, yt};
+    double paper[4] = {xl - 0.007, xr + 0.007, yb - 0.007, yt + 0.007};  // 8 mm of white
     std::mt19937_64 rng(12);
     std::uniform_real_distribution<double> U(-1, 1);
     const cv::Vec3d centre((nx - 1) * p / 2 + s / 2, (ny - 1) * p / 2 + s / 2, 0);

@@ -506,6 +506,11 @@ bool make_sheet(const BoardPattern &pat, const std::string &paper, const std::st
     double L = std::min(25 * mm, 0.6 * std::min(bw, bh));
     double sx = left - 5 * mm, sy = pat.y_up() ? top + bh + 5 * mm : top - 5 * mm;
     double ydir = pat.y_up() ? -1 : 1;
+    const uint8_t grey[3] = {120, 120, 120};
+    // A thin grey leader from the arrows' start towards the origin corner, stopping 1.5 mm
+    // (in x and y) outside the extent, which stays clear.
+    sh.items.push_back(line(sx, sy, left - 1.5 * mm, (pat.y_up() ? top + bh : top) - ydir * 1.5 * mm,
+                            0.2 * mm, grey));
     arrow(&sh.items, sx, sy, sx + L, sy, red);
     arrow(&sh.items, sx, sy, sx, sy + ydir * L, green);
     SheetItem tx = text(sx + L + 1.5 * mm, sy + 1.2 * mm, 3.2 * mm, "x", true);
