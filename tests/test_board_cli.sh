@@ -117,34 +117,38 @@ printf "target_type: 'aprilgrid' #gridtype\ntagCols: 4\ntagRows: 5\ntagSize: 0.0
 "$DET" --intrinsics "$K" --board "$W/april.yaml" --csv "$W/kal3.csv" "$W"/img/kalibr_0.png 2> "$W/kal3.err"
 [ $? -eq 1 ] && grep -q 'no tags detected' "$W/kal3.err" && ok || bad "mdq layout on a Kalibr image: $(cat "$W/kal3.err")"
 
-# mdq-board's own Kalibr sheet, seen face on: a camera with f = 0.5 m x 100 dpi at 0.5 m.
-"$BOARD" --board "$EX/board_kalibr_a4.yaml" --paper a4 --png "$W/ksheet.png" --dpi 100 > "$W/ksheet.out" || bad "kalibr sheet"
-cat > "$W/Ks.yaml" << 'EOF'
-%YAML:1.0
-camera_matrix: !!opencv-matrix
-   rows: 3
-   cols: 3
-   dt: d
-   data: [ 1968.503937, 0., 413., 0., 1968.503937, 584., 0., 0., 1. ]
-image_width: 827
-image_height: 1169
-EOF
-"$DET" --quiet --intrinsics "$W/Ks.yaml" --board "$EX/board_kalibr_a4.yaml" --csv "$W/ks.csv" "$W/ksheet.png" 2> "$W/ks.err" \
-    || bad "mdq-detect on the printed Kalibr sheet: $(cat "$W/ks.err")"
-python3 - "$W/ks.csv" "$W/ksheet.out" << 'EOF' && ok || bad "Kalibr sheet pose"
+# mdq-board's own Kalibr sheet, seen face on: a camera with f = 0.5 m x 100 dpi at 0.5 m,
+# on the PNG and (when pdftoppm is installed) on the PDF as a printer's driver renders it.
+"$BOARD" --board "$EX/board_kalibr_a4.yaml" --paper a4 --png "$W/ksheet.png" --pdf "$W/ksheet.pdf" \
+    --dpi 100 > "$W/ksheet.out" || bad "kalibr sheet"
+sheet_pose() { # sheet_pose IMAGE: detected with the Kalibr board, origin where mdq-board says
+    wh=$(python3 -c "import struct,sys; print('%d %d' % struct.unpack('>II', open(sys.argv[1],'rb').read()[16:24]))" "$1")
+    printf '%%YAML:1.0\ncamera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [ 1968.503937, 0., 413., 0., 1968.503937, 584., 0., 0., 1. ]\nimage_width: %s\nimage_height: %s\n' \
+        ${wh% *} ${wh#* } > "$W/Ks.yaml"
+    rm -f "$W/ks.csv"
+    "$DET" --quiet --intrinsics "$W/Ks.yaml" --board "$EX/board_kalibr_a4.yaml" --csv "$W/ks.csv" "$1" 2> "$W/ks.err" \
+        || { echo "mdq-detect: $(cat "$W/ks.err")"; return 1; }
+    python3 - "$W/ks.csv" "$W/ksheet.out" << 'EOF'
 import csv, re, sys
 r = next(csv.DictReader(open(sys.argv[1])))
 ox, oy = map(float, re.search(r'at ([\d.]+) mm from the left and ([\d.]+) mm from the top',
                               open(sys.argv[2]).read()).groups())
 px = 100 / 25.4            # px per mm on the sheet
-# Origin pixel (OpenCV centres) -> camera frame at Z = 500 mm; Kalibr's y, z point the other way.
+# Origin pixel (OpenCV centres) -> camera frame at Z = 500 mm; Kalibr's y, z point the other
+# way (Rx(180 deg): q = (0, 1, 0, 0)). Face on, the tilt is weakly determined: 0.5 mm.
 want = [(ox * px - 0.5 - 413) / 1968.503937 * 500, (oy * px - 0.5 - 584) / 1968.503937 * 500, 500]
 got = [float(r['cam_' + k]) for k in 'xyz']
-q = [float(r['cam_q' + k]) for k in 'wxyz']   # Rx(180 deg): (0, 1, 0, 0)
+q = [float(r['cam_q' + k]) for k in 'wxyz']
 err = max(abs(a - b) for a, b in zip(got, want))
-print(got, want, q)
+print('origin %s mm, expected %s, q %s, %s tags' % (got, want, q, r['tags']))
 sys.exit(0 if err < 0.5 and abs(abs(q[1]) - 1) < 1e-4 and int(r['tags']) == 20 else 1)
 EOF
+}
+sheet_pose "$W/ksheet.png" > "$W/ks.cmp" && ok || bad "Kalibr sheet PNG pose: $(cat "$W/ks.cmp")"
+if command -v pdftoppm > /dev/null 2>&1; then
+    pdftoppm -r 100 -gray -png -singlefile "$W/ksheet.pdf" "$W/ksheet_pdf" \
+        && sheet_pose "$W/ksheet_pdf.png" > "$W/kspdf.cmp" && ok || bad "Kalibr sheet PDF pose: $(cat "$W/kspdf.cmp")"
+fi
 
 echo "$pass passed, $fail failed"
 [ $fail -eq 0 ]

@@ -95,6 +95,7 @@ std::vector<TagObs> detect_board_tags(const TagDetector &det, const mdq_board &b
         for (const auto &o : obs) by_id[o.id] = o;
         for (const auto &o : next) by_id[o.id] = o;
         std::vector<TagObs> merged;
+        merged.reserve(by_id.size());
         for (const auto &kv : by_id) merged.push_back(kv.second);
         bool more = on_board(b, merged) > on_board(b, obs);
         obs = merged;
