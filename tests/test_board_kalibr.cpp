@@ -14,7 +14,8 @@
 // mdq-board prints (PNG and PDF share it) equal Kalibr's drawing pixel for pixel; (3)
 // camera images rendered from Kalibr's drawing are detected (mdq's detector with the
 // 2-cell border) and the pose is Kalibr's T_cam_target within tolerance, also from a single
-// tag; the shipped 1-cell family finds none of them; (4) the YAML: "kalibr:FILE" for a
+// tag; the shipped 1-cell family finds none of them; with the tags a plain detection finds
+// blotted out, the grown-white seed still finds the others; (4) the YAML: "kalibr:FILE" for a
 // Kalibr target file as Kalibr writes it, the layout / blackTagBorder keys and their errors.
 // With an argument DIR it also writes DIR/kalibr_<i>.png and DIR/truth.csv for the CLI test.
 #include "board.h"
@@ -316,6 +317,30 @@ int main(int argc, char **argv)
         }
         int single_pass = static_cast<int>(det.detect(img, K).size());
         std::vector<mdq::TagObs> obs = mdq::detect_board_tags(det, b, img, K);
+        {
+            // The seed from the grown-white copy: blot (paper white) every tag one plain
+            // detection finds until it finds none; the others must still come out.
+            cv::Mat blot = img.clone();
+            int blotted = 0;
+            for (int round = 0; round < 4; round++) {
+                std::vector<mdq::TagObs> plain = det.detect(blot, K);
+                if (plain.empty()) break;
+                for (const auto &o : plain) {
+                    std::vector<cv::Point> poly;
+                    for (int j = 0; j < 4; j++) // grown by 20 % about the centre
+                        poly.emplace_back(
+                            static_cast<int>(o.center[0] + 1.2 * (o.corners[j][0] - o.center[0])),
+                            static_cast<int>(o.center[1] + 1.2 * (o.corners[j][1] - o.center[1])));
+                    cv::fillConvexPoly(blot, poly, cv::Scalar(220));
+                    blotted++;
+                }
+            }
+            int plain_after = static_cast<int>(det.detect(blot, K).size());
+            int seeded = static_cast<int>(mdq::detect_board_tags(det, b, blot, K).size());
+            std::printf("image %d, %d tags blotted: plain detection %d, detect_board_tags %d\n", i,
+                        blotted, plain_after, seeded);
+            CHECK(plain_after == 0 && seeded >= nx * ny - blotted - 2);
+        }
         for (auto &o : obs) det.refine(img, K, &o);
         plain_found += static_cast<int>(det_plain.detect(img, K).size());
         min_tags = std::min(min_tags, static_cast<int>(obs.size()));
