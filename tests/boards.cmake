@@ -9,5 +9,5 @@ set_tests_properties(test_board_kalibr PROPERTIES TIMEOUT 120)
 add_test(NAME test_board_cli
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_board_cli.sh
                  $<TARGET_FILE:mdq-board> $<TARGET_FILE:mdq-detect> $<TARGET_FILE:test_board_kalibr>
-                 ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/board_cli)
+                 ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/board_cli $<TARGET_FILE:mdqd>)
 set_tests_properties(test_board_cli PROPERTIES TIMEOUT 120)

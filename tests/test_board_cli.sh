@@ -2,8 +2,8 @@
 # Issue 12.4 end to end: mdq-board's paper sheets (sizes, notes, refusals that leave nothing
 # behind), and Kalibr boards through mdq-detect: images rendered from Kalibr's own drawing
 # (test_board_kalibr DIR) and mdq-board's printed sheet, poses in Kalibr's target frame.
-# usage: test_board_cli.sh MDQ-BOARD MDQ-DETECT TEST_BOARD_KALIBR SRC WORKDIR
-BOARD=$1 DET=$2 KGEN=$3 SRC=$4 W=$5
+# usage: test_board_cli.sh MDQ-BOARD MDQ-DETECT TEST_BOARD_KALIBR SRC WORKDIR MDQD
+BOARD=$1 DET=$2 KGEN=$3 SRC=$4 W=$5 MDQD=$6
 EX=$SRC/examples
 rm -rf "$W" && mkdir -p "$W/img" "$W/out" || exit 1
 pass=0 fail=0
@@ -116,6 +116,24 @@ printf "target_type: 'aprilgrid' #gridtype\ntagCols: 4\ntagRows: 5\ntagSize: 0.0
 # The same file without the prefix is an mdq-layout board: the 2-cell tags are not seen.
 "$DET" --intrinsics "$K" --board "$W/april.yaml" --csv "$W/kal3.csv" "$W"/img/kalibr_0.png 2> "$W/kal3.err"
 [ $? -eq 1 ] && grep -q 'no tags detected' "$W/kal3.err" && ok || bad "mdq layout on a Kalibr image: $(cat "$W/kal3.err")"
+
+# mdqd's config takes the same "kalibr:FILE" board, relative to the config's directory.
+mkdir -p "$W/mdqd" && cp "$W/april.yaml" "$K" "$W/mdqd/" && : > "$W/mdqd/empty.lcmlog"
+cat > "$W/mdqd/mdqd.yaml" << 'EOF'
+%YAML:1.0
+---
+cameras:
+  - name: cam0
+    group: 1
+    setup: eye-to-hand
+    intrinsics: K.yaml
+    board: "kalibr:april.yaml"
+EOF
+"$MDQD" --lcm-url "file://$W/mdqd/empty.lcmlog" --config "$W/mdqd/mdqd.yaml" --result "$W/mdqd/r.json" 2> "$W/mdqd/err"
+[ $? -eq 3 ] && grep -q 'camera cam0 group 1 not calibrated' "$W/mdqd/err" && ok || bad "mdqd with a kalibr: board: $(cat "$W/mdqd/err")"
+sed 's/kalibr:april.yaml/kalibr:gone.yaml/' "$W/mdqd/mdqd.yaml" > "$W/mdqd/mdqd_gone.yaml"
+"$MDQD" --lcm-url "file://$W/mdqd/empty.lcmlog" --config "$W/mdqd/mdqd_gone.yaml" 2> "$W/mdqd/err2"
+[ $? -eq 2 ] && grep -qF "$W/mdqd/gone.yaml: cannot open board file" "$W/mdqd/err2" && ok || bad "mdqd missing kalibr: board: $(cat "$W/mdqd/err2")"
 
 # mdq-board's own Kalibr sheet, seen face on: a camera with f = 0.5 m x 100 dpi at 0.5 m,
 # on the PNG and (when pdftoppm is installed) on the PDF as a printer's driver renders it.

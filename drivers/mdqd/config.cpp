@@ -56,6 +56,8 @@ bool get_real(const cv::FileNode &n, double *v, double lo, double hi)
 
 std::string resolve(const std::string &base_dir, const std::string &p)
 {
+    const std::string kal = MDQ_BOARD_KALIBR_PREFIX;  // "kalibr:FILE" boards (board.h)
+    if (p.compare(0, kal.size(), kal) == 0) return kal + resolve(base_dir, p.substr(kal.size()));
     if (p.empty() || p[0] == '/') return p;
     return base_dir + p;
 }
