@@ -37,6 +37,8 @@
  * square of side tagSpacing*tagSize fills every crossing of the gaps (at the tag corners,
  * also outside the outer tags). Only tag36h11 (Kalibr's detector reads no other family),
  * firstId 0 and tagSpacing > 0. T_cam_board of such a board is Kalibr's T_cam_target.
+ * Detection: a tag36h11 family with the wider border (tagrender.h family_create) and
+ * kalibrgrid.h's detect_board_tags, which gets past the corner squares.
  *
  * CORNER ORDER: AprilTag's (apriltag.h: "wrap counter-clock wise"; apriltag_pose.c object
  * points (-1,1), (1,1), (1,-1), (-1,-1) in the tag frame x right, y down): corner 0 is
