@@ -654,6 +654,60 @@ typedef struct {
 mdq_status mdq_refine_solve(const mdq_refine_buffer *buf, const mdq_refine_options *opt,
                             mdq_refine_result *res, mdq_refine_detail *detail);
 
+/* ---- refine, incremental (issue 11.5: a daemon at 100 000 samples) ----
+ * The refinement's Gauss-Newton normal equations carried over EVERY sample in O(1) memory
+ * and O(1) time per sample, at a fixed linearisation point (X0, Y0) (e.g. a
+ * mdq_refine_solve result over a subset). Per family f (rotation, translation) it keeps the
+ * UNWEIGHTED sums H_f = sum J_f,i^T J_f,i (12x12, upper triangle), g_f = sum J_f,i^T r_f,i
+ * and ss_f = sum |r_f,i|^2, with r_i, J_i the refinement's residual and Jacobian (model and
+ * parameters of mdq_refine_solve) at (X0, Y0), so the weights can change at solve time.
+ * Solve: delta = -(w_r H_r + w_t H_t)^-1 (w_r g_r + w_t g_t), X = X0 (+) delta (right
+ * perturbations), iterated with the joint ML variances v_f = ss_f(delta) / (3 n - h_f),
+ * ss_f(delta) = ss_f + 2 g_f.delta + delta^T H_f delta (the linear model), h_f the family's
+ * share of the 12 parameters; w_f = 1 / v_f. This is ONE Gauss-Newton step over all samples
+ * from (X0, Y0): exact for the linearised model, its error is second order in |delta| (from
+ * a start within the error of a few hundred samples, far below the error of 100 000).
+ * Error bars: cov_X = the (phi_x, rho_x) block of (J^T W J)^-1 (n large: no Student factor),
+ * sigma_* = sqrt(trace) as in mdq_refine_solve; sigma_valid as there (dof >= 3).
+ * Outliers: a sample whose |r_rot|^2 > 3 k^2 noise_rotation^2 or |r_trans|^2 >
+ * 3 k^2 noise_translation^2 at (X0, Y0) is counted (n_outliers) and not added (k =
+ * outlier_threshold, 0 = keep every sample); the noise is the seed fit's.
+ * Relinearise: move (X0, Y0) to a better point (X, Y) keeping every sample's information:
+ * g_f += H_f delta, ss_f as above, H_f kept (Jacobians of the old samples stay at the old
+ * point; later samples are linearised at the new one). Deterministic: results depend only
+ * on the samples and the calls, never on time. Memory: sizeof(mdq_refine_inc) (~2.6 KB). */
+typedef struct {
+    mdq_setup setup;
+    double X0[8], Y0[8];                 /* linearisation point, unit, canonical */
+    double gate_rotation, gate_translation; /* |r|^2 gates (rad^2, unit^2); 0 = none;
+                                            the caller may set them between adds */
+    double H_rotation[144], H_translation[144]; /* upper triangles, row-major */
+    double g_rotation[12], g_translation[12];
+    double ss_rotation, ss_translation;  /* at (X0, Y0) */
+    int64_t n, n_outliers;               /* samples added / gated out */
+} mdq_refine_inc;
+
+/* Start empty at (X0, Y0) (unit dual quaternions, checked and normalised) with the seed's
+   per-axis noise (> 0; e.g. mdq_refine_result.noise_*) and outlier_threshold k >= 0.
+   Errors: MDQ_E_NULL, MDQ_E_RANGE (setup, noise, k), MDQ_E_NONFINITE, MDQ_E_NOT_UNIT. */
+mdq_status mdq_refine_inc_init(mdq_refine_inc *inc, mdq_setup setup, const double X0[8],
+                               const double Y0[8], double noise_rotation_rad,
+                               double noise_translation, double outlier_threshold);
+/* Add one absolute sample (as mdq_refine_add: checked, normalised). A gated outlier is
+   MDQ_OK (counted in n_outliers). On error inc is unchanged. O(1). */
+mdq_status mdq_refine_inc_add(mdq_refine_inc *inc, const double T_robot_ee[8],
+                              const double T_cam_target[8]);
+/* The step above into res: X, Y, sigma_*, cov_X, noise_*, rms_* (at the solution, linear
+   model), dof_*, sigma_valid, n_samples (added + gated), n_inliers, n_outliers,
+   X_closed_form = X0, message; observability OBSERVABLE, other fields zero (the caller
+   judges observability on its subset). inc is not modified. Errors: MDQ_E_NULL,
+   MDQ_E_TOO_FEW (n < 4), MDQ_E_DEGENERATE (normal matrix not positive definite),
+   MDQ_E_NONFINITE. */
+mdq_status mdq_refine_inc_solve(const mdq_refine_inc *inc, mdq_refine_result *res);
+/* Move the linearisation point to (X, Y) (e.g. the last solve's X, Y). Errors as init. */
+mdq_status mdq_refine_inc_relinearise(mdq_refine_inc *inc, const double X[8],
+                                      const double Y[8]);
+
 /* ---- diagnose ---- */
 /* Convention and unit checks (issue 10): do the samples fit the convention they were given
  * in, or does an alternative explain them far better? The given convention is the buffer's

@@ -960,3 +960,218 @@ mdq_status mdq_refine_solve(const mdq_refine_buffer *buf, const mdq_refine_optio
     if ((s = rt_to_dq(&f.X, res->X)) != MDQ_OK) return s;
     return rt_to_dq(&f.Y, res->Y);
 }
+
+/* ------------------------------------------------- incremental (mdq.h) -- */
+
+mdq_status mdq_refine_inc_init(mdq_refine_inc *inc, mdq_setup setup, const double X0[8],
+                               const double Y0[8], double noise_rotation_rad,
+                               double noise_translation, double outlier_threshold)
+{
+    if (!inc || !X0 || !Y0) return MDQ_E_NULL;
+    if (setup != MDQ_EYE_TO_HAND && setup != MDQ_EYE_IN_HAND) return MDQ_E_RANGE;
+    if (!(noise_rotation_rad > 0.0) || !(noise_translation > 0.0) ||
+        !(outlier_threshold >= 0.0) || !isfinite(noise_rotation_rad) ||
+        !isfinite(noise_translation) || !isfinite(outlier_threshold))
+        return MDQ_E_RANGE;
+    double x[8], y[8];
+    mdq_status s = clean(X0, x);
+    if (s == MDQ_OK) s = clean(Y0, y);
+    if (s != MDQ_OK) return s;
+    memset(inc, 0, sizeof *inc);
+    inc->setup = setup;
+    memcpy(inc->X0, x, sizeof x);
+    memcpy(inc->Y0, y, sizeof y);
+    double k2 = 3.0 * outlier_threshold * outlier_threshold;
+    inc->gate_rotation = k2 * noise_rotation_rad * noise_rotation_rad;
+    inc->gate_translation = k2 * noise_translation * noise_translation;
+    return MDQ_OK;
+}
+
+/* Samples go through a one-sample buffer so that they are stored exactly as
+   mdq_refine_add stores them (A_i, C_i as R, t). */
+mdq_status mdq_refine_inc_add(mdq_refine_inc *inc, const double T_robot_ee[8],
+                              const double T_cam_target[8])
+{
+    if (!inc || !T_robot_ee || !T_cam_target) return MDQ_E_NULL;
+    mdq_refine_sample smp;
+    mdq_refine_buffer one;
+    mdq_status s = mdq_refine_init(&one, inc->setup, &smp, 1);
+    if (s == MDQ_OK) s = mdq_refine_add(&one, T_robot_ee, T_cam_target);
+    if (s != MDQ_OK) return s;
+    rt X, Y;
+    dq_to_rt(inc->X0, &X);
+    dq_to_rt(inc->Y0, &Y);
+    double r[6], J[6 * NP];
+    residual(&smp, &X, &Y, r, J);
+    double sr = dot3(r, r), st = dot3(r + 3, r + 3);
+    if (!isfinite(sr) || !isfinite(st)) return MDQ_E_NONFINITE;
+    if ((inc->gate_rotation > 0.0 && sr > inc->gate_rotation) ||
+        (inc->gate_translation > 0.0 && st > inc->gate_translation)) {
+        inc->n_outliers++;
+        return MDQ_OK;
+    }
+    for (int k = 0; k < 6; k++) {
+        double *Hf = k < 3 ? inc->H_rotation : inc->H_translation;
+        double *gf = k < 3 ? inc->g_rotation : inc->g_translation;
+        const double *jk = J + NP * k;
+        for (int p = 0; p < NP; p++) {
+            if (jk[p] == 0.0) continue;
+            gf[p] += jk[p] * r[k];
+            for (int q = p; q < NP; q++) Hf[NP * p + q] += jk[p] * jk[q];
+        }
+    }
+    inc->ss_rotation += sr;
+    inc->ss_translation += st;
+    inc->n++;
+    return MDQ_OK;
+}
+
+/* H_f full symmetric from the upper triangle. */
+static void inc_full(const double *U, double *F)
+{
+    for (int p = 0; p < NP; p++)
+        for (int q = 0; q < NP; q++) F[NP * p + q] = q >= p ? U[NP * p + q] : U[NP * q + p];
+}
+
+/* The linear model at X0, Y0 with weights wr, wt: delta (12), the sums of squares at
+   X0 (+) delta, and h_rot = tr(A wr H_rot), A = (wr H_rot + wt H_trans)^-1 (L: its
+   Cholesky factor). 0 when not positive definite. */
+static int inc_step(const mdq_refine_inc *inc, const double *Hr, const double *Ht, double wr,
+                    double wt, double *L, double *d, double *ssr, double *sst, double *hr)
+{
+    for (int i = 0; i < NP * NP; i++) L[i] = wr * Hr[i] + wt * Ht[i];
+    if (!chol(L, NP)) return 0;
+    for (int p = 0; p < NP; p++) d[p] = -(wr * inc->g_rotation[p] + wt * inc->g_translation[p]);
+    chol_solve(L, NP, d);
+    double ar = 0.0, at = 0.0, qr = 0.0, qt = 0.0;
+    for (int p = 0; p < NP; p++) {
+        ar += inc->g_rotation[p] * d[p];
+        at += inc->g_translation[p] * d[p];
+        for (int q = 0; q < NP; q++) {
+            qr += d[p] * Hr[NP * p + q] * d[q];
+            qt += d[p] * Ht[NP * p + q] * d[q];
+        }
+    }
+    /* |r + J d|^2 = |r|^2 + 2 g.d + d^T H d per family */
+    *ssr = fmax(inc->ss_rotation + 2.0 * ar + qr, 0.0);
+    *sst = fmax(inc->ss_translation + 2.0 * at + qt, 0.0);
+    double v[NP];
+    *hr = 0.0;
+    for (int c = 0; c < NP; c++) {
+        for (int r = 0; r < NP; r++) v[r] = wr * Hr[NP * r + c];
+        chol_solve(L, NP, v);
+        *hr += v[c];
+    }
+    return 1;
+}
+
+mdq_status mdq_refine_inc_solve(const mdq_refine_inc *inc, mdq_refine_result *res)
+{
+    if (!inc || !res) return MDQ_E_NULL;
+    if (inc->n < MDQ_REFINE_SIGMA_MIN_SAMPLES) return MDQ_E_TOO_FEW;
+    double Hr[NP * NP], Ht[NP * NP], L[NP * NP], d[NP], ssr, sst, hr = 6.0;
+    inc_full(inc->H_rotation, Hr);
+    inc_full(inc->H_translation, Ht);
+    double m = 3.0 * (double)inc->n;
+    /* variances at X0, Y0, then the joint ML fixed point (v_f = ss_f / dof_f at the step) */
+    double vr = fmax(inc->ss_rotation / fmax(m - 6.0, 1.0), 1e-20);
+    double vt = fmax(inc->ss_translation / fmax(m - 6.0, 1.0), 1e-20);
+    for (int it = 0; it < 8; it++) {
+        if (!inc_step(inc, Hr, Ht, 1.0 / vr, 1.0 / vt, L, d, &ssr, &sst, &hr))
+            return MDQ_E_DEGENERATE;
+        double nr = fmax(ssr / fmax(m - hr, 1.0), MDQ_REFINE_NOISE_FLOOR * MDQ_REFINE_NOISE_FLOOR);
+        double nt = fmax(sst / fmax(m - (NP - hr), 1.0), 1e-20);
+        int stable = fabs(nr - vr) <= 1e-3 * vr && fabs(nt - vt) <= 1e-3 * vt;
+        vr = nr;
+        vt = nt;
+        if (stable) break;
+    }
+    if (!inc_step(inc, Hr, Ht, 1.0 / vr, 1.0 / vt, L, d, &ssr, &sst, &hr))
+        return MDQ_E_DEGENERATE;
+    memset(res, 0, sizeof *res);
+    rt X, Y;
+    dq_to_rt(inc->X0, &X);
+    dq_to_rt(inc->Y0, &Y);
+    retract(&X, d, d + 3);
+    retract(&Y, d + 6, d + 9);
+    mdq_status s = rt_to_dq(&X, res->X);
+    if (s == MDQ_OK) s = rt_to_dq(&Y, res->Y);
+    if (s != MDQ_OK) return s;
+    memcpy(res->X_closed_form, inc->X0, sizeof res->X_closed_form);
+    res->noise_rotation_rad = sqrt(vr);
+    res->noise_translation = sqrt(vt);
+    res->rms_rotation_rad = sqrt(ssr / (double)inc->n);
+    res->rms_translation = sqrt(sst / (double)inc->n);
+    res->dof_rotation = m - hr;
+    res->dof_translation = m - (NP - hr);
+    res->n_samples = (int32_t)(inc->n + inc->n_outliers > INT32_MAX ? INT32_MAX
+                                                                    : inc->n + inc->n_outliers);
+    res->n_inliers = (int32_t)(inc->n > INT32_MAX ? INT32_MAX : inc->n);
+    res->n_outliers = (int32_t)(inc->n_outliers > INT32_MAX ? INT32_MAX : inc->n_outliers);
+    res->observability = MDQ_REFINE_OBSERVABLE;
+    res->message = "incremental normal equations over every sample";
+    res->sigma_valid = res->dof_rotation >= MDQ_REFINE_SIGMA_MIN_DOF &&
+                       res->dof_translation >= MDQ_REFINE_SIGMA_MIN_DOF;
+    /* cov_X = the (phi_x, rho_x) block of A = (J^T W J)^-1 at w = 1/v */
+    double e[NP];
+    for (int c = 0; c < 6; c++) {
+        memset(e, 0, sizeof e);
+        e[c] = 1.0;
+        chol_solve(L, NP, e);
+        for (int r = 0; r < 6; r++) res->cov_X[6 * r + c] = e[r];
+    }
+    res->sigma_rotation_rad = sqrt(res->cov_X[0] + res->cov_X[7] + res->cov_X[14]);
+    res->sigma_translation = sqrt(res->cov_X[21] + res->cov_X[28] + res->cov_X[35]);
+    if (!isfinite(res->sigma_rotation_rad) || !isfinite(res->sigma_translation))
+        return MDQ_E_NONFINITE;
+    return MDQ_OK;
+}
+
+mdq_status mdq_refine_inc_relinearise(mdq_refine_inc *inc, const double X[8],
+                                      const double Y[8])
+{
+    if (!inc || !X || !Y) return MDQ_E_NULL;
+    double x[8], y[8];
+    mdq_status s = clean(X, x);
+    if (s == MDQ_OK) s = clean(Y, y);
+    if (s != MDQ_OK) return s;
+    /* delta with X0 (+) delta = X, Y0 (+) delta = Y (right perturbations) */
+    rt X0, Y0, X1, Y1;
+    dq_to_rt(inc->X0, &X0);
+    dq_to_rt(inc->Y0, &Y0);
+    dq_to_rt(x, &X1);
+    dq_to_rt(y, &Y1);
+    double d[NP], Rd[9], u[3];
+    mtm3(X0.R, X1.R, Rd);
+    so3_log(Rd, d);
+    for (int i = 0; i < 3; i++) u[i] = X1.t[i] - X0.t[i];
+    mtv3(X0.R, u, d + 3);
+    mtm3(Y0.R, Y1.R, Rd);
+    so3_log(Rd, d + 6);
+    for (int i = 0; i < 3; i++) u[i] = Y1.t[i] - Y0.t[i];
+    mtv3(Y0.R, u, d + 9);
+    /* the linear model moved to the new point: r <- r + J d, J kept */
+    double Hr[NP * NP], Ht[NP * NP];
+    inc_full(inc->H_rotation, Hr);
+    inc_full(inc->H_translation, Ht);
+    double ar = 0.0, at = 0.0, qr = 0.0, qt = 0.0, gr[NP], gt[NP];
+    for (int p = 0; p < NP; p++) {
+        ar += inc->g_rotation[p] * d[p];
+        at += inc->g_translation[p] * d[p];
+        gr[p] = inc->g_rotation[p];
+        gt[p] = inc->g_translation[p];
+        for (int q = 0; q < NP; q++) {
+            qr += d[p] * Hr[NP * p + q] * d[q];
+            qt += d[p] * Ht[NP * p + q] * d[q];
+            gr[p] += Hr[NP * p + q] * d[q];
+            gt[p] += Ht[NP * p + q] * d[q];
+        }
+    }
+    memcpy(inc->g_rotation, gr, sizeof gr);
+    memcpy(inc->g_translation, gt, sizeof gt);
+    inc->ss_rotation = fmax(inc->ss_rotation + 2.0 * ar + qr, 0.0);
+    inc->ss_translation = fmax(inc->ss_translation + 2.0 * at + qt, 0.0);
+    memcpy(inc->X0, x, sizeof x);
+    memcpy(inc->Y0, y, sizeof y);
+    return MDQ_OK;
+}

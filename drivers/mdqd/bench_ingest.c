@@ -9,7 +9,13 @@
  * 2. the same from the log file: through mdqd's in-process replay (what `mdqd --lcm-url
  *    file://...` does) and, for comparison, through LCM's own file:// provider;
  * 3. latency from an accepted sample to its published estimate (journal write, accumulate,
- *    solve, publish): p50 / p99, with the journal fsync'd per record and without.
+ *    solve, publish): p50 / p99, with the journal fsync'd per record and without;
+ * 4. scale (issue 11.5): SCALE_N (100 000) synthetic accepted samples into one eye-to-hand
+ *    calibration (mdqd_accept, publishing on memq://; pairing is not part of it), 1 mrad /
+ *    0.5 mm camera noise: memory per calibration, p50 / p99 latency over the first 20 000,
+ *    the longest accept and the longest judge (the time ingest is blocked), whether the
+ *    published sigmas were valid after every sample once ok, and the published X's error
+ *    against the truth next to a full mdq_refine_solve over all SCALE_N samples.
  */
 #define _POSIX_C_SOURCE 200809L
 #include <stdio.h>
@@ -18,6 +24,10 @@
 #include <unistd.h>
 
 #include "mdqd.h"
+#include "scale_synth.h"
+
+#define SCALE_N 100000
+#define SCALE_P 20000
 
 typedef struct {
     int kind; /* 0 pose, 1 detections, 2 target, -1 other */
@@ -88,6 +98,103 @@ static void latency(const mdqd_config *c0, lcm_t *pub, int fsync_on)
     snprintf(path, sizeof path, "%s/mdqd-journal.lcmlog", dir);
     unlink(path);
     rmdir(dir);
+}
+
+static const char *load(void)
+{
+    static char buf[64] = "?";
+    FILE *f = fopen("/proc/loadavg", "r");
+    if (f) {
+        if (fscanf(f, "%63s", buf) != 1) snprintf(buf, sizeof buf, "?");
+        fclose(f);
+    }
+    return buf;
+}
+
+static void scale(lcm_t *pub)
+{
+    mdqd_config c;
+    char err[512];
+    mdqd_config_default(&c);
+    if (mdqd_config_add_camera(&c, "cam:1:eye-to-hand", err, sizeof err) != 0) {
+        fprintf(stderr, "bench_ingest: %s\n", err);
+        exit(1);
+    }
+    mdqd *d = fresh(&c, pub);
+    mdqd_synth g;
+    mdqd_synth_init(&g, 12345, 1e-3, 0.5);
+    mdq_refine_sample *all = malloc((size_t)SCALE_N * sizeof *all);
+    mdq_refine_detail *det = malloc((size_t)SCALE_N * sizeof *det);
+    int64_t *lat = malloc((size_t)SCALE_N * sizeof *lat);
+    if (!all || !det || !lat) exit(1);
+    mdq_refine_buffer buf;
+    mdq_refine_init(&buf, MDQ_EYE_TO_HAND, all, SCALE_N);
+    int64_t sigma_missing = 0, ok_seen = 0, t_all = 0, acc_max = 0;
+    double robot[8], target[8];
+    for (int i = 0; i < SCALE_N; i++) {
+        mdqd_synth_next(&g, robot, target);
+        mdq_refine_add(&buf, robot, target);
+        int64_t t0 = mdqd_mono_ns();
+        mdqd_accept(d, 0, 1000000 + 33333LL * i, 1000000 + 33333LL * i, robot, target, 1, 0);
+        int64_t ns = mdqd_mono_ns() - t0;
+        t_all += ns;
+        lat[i] = ns;
+        if (ns > acc_max) acc_max = ns;
+        const mdqd_calib *k = &d->calib[0];
+        if (k->judged && k->usable && k->j.status == MDQ_JUDGE_OK) ok_seen = 1;
+        if (ok_seen && !(k->usable && k->j.have_refined && k->j.rr.sigma_valid)) sigma_missing++;
+        if (i % 1000 == 999)
+            while (lcm_handle_timeout(pub, 0) > 0) {
+            }
+    }
+    qsort(lat, SCALE_P, sizeof *lat, cmp64);
+    const mdqd_calib *k = &d->calib[0];
+    size_t per = sizeof(mdqd_calib) + MDQD_REFINE_CAP * (sizeof(mdq_refine_sample) + sizeof(int64_t));
+    printf("scale: %d accepted samples, 1 calibration, %.2f s in mdqd_accept (%.1f us/sample)\n",
+           SCALE_N, secs(t_all), t_all / 1e3 / SCALE_N);
+    printf("scale: memory per calibration %zu bytes fixed (state %zu incl. mdq_refine_inc %zu, "
+           "stored subset %d x %zu); shared judge scratch %zu bytes\n",
+           per, sizeof(mdqd_calib), sizeof(mdq_refine_inc), MDQD_REFINE_CAP,
+           sizeof(mdq_refine_sample) + sizeof(int64_t),
+           sizeof d->refine_detail + sizeof d->judge_st);
+    printf("scale: latency accepted sample -> published estimate over the first %d: p50 %.1f us, "
+           "p99 %.1f us, max %.1f us\n", SCALE_P, lat[SCALE_P / 2] / 1e3,
+           lat[(SCALE_P * 99) / 100] / 1e3, lat[SCALE_P - 1] / 1e3);
+    printf("scale: longest accept over all %d: %.1f us wall; longest judge (ingest blocked): "
+           "%.1f us CPU, %.1f us wall (wall includes time the core was given to other "
+           "processes: load average %s)\n",
+           SCALE_N, acc_max / 1e3, d->judge_cpu_ns_max / 1e3, d->judge_ns_max / 1e3, load());
+    printf("scale: published sigmas missing after the first ok: %lld of %d samples; status %s, "
+           "stored subset %d (stride %lld), inc %lld samples, %lld gated\n",
+           (long long)sigma_missing, SCALE_N, mdq_judge_status_name(k->j.status), k->rbuf.n,
+           (long long)k->stride, (long long)k->inc.n, (long long)k->inc.n_outliers);
+    double er, et, fr, ft;
+    mdqd_synth_error(g.X, k->j.X, &er, &et);
+    printf("scale: published X error %.3g urad, %.4g um; sigma %.3g urad, %.4g um\n", er * 1e6,
+           et * 1e3, k->j.rr.sigma_rotation_rad * 1e6, k->j.rr.sigma_translation * 1e3);
+    mdq_refine_result rr;
+    int64_t t0 = mdqd_mono_ns();
+    mdq_status s = mdq_refine_solve(&buf, NULL, &rr, det);
+    int64_t tf = mdqd_mono_ns() - t0;
+    if (s != MDQ_OK) {
+        printf("scale: full refine failed: %s\n", mdq_status_name(s));
+    } else {
+        mdqd_synth_error(g.X, rr.X, &fr, &ft);
+        double pr, pt;
+        mdqd_synth_error(rr.X, k->j.X, &pr, &pt);
+        printf("scale: full mdq_refine_solve over all %d (%.2f s): X error %.3g urad, %.4g um; "
+               "sigma %.3g urad, %.4g um\n", SCALE_N, secs(tf), fr * 1e6, ft * 1e3,
+               rr.sigma_rotation_rad * 1e6, rr.sigma_translation * 1e3);
+        printf("scale: published / full refine error: rotation %.4f, translation %.4f "
+               "(published - full: %.3g urad, %.3g um)\n", er / fr, et / ft, pr * 1e6, pt * 1e3);
+    }
+    mdqd_fini(d);
+    free(d);
+    free(all);
+    free(det);
+    free(lat);
+    while (lcm_handle_timeout(pub, 0) > 0) {
+    }
 }
 
 int main(int argc, char **argv)
@@ -200,6 +307,7 @@ int main(int argc, char **argv)
     }
     latency(&c, pub, 1);
     latency(&c, pub, 0);
+    scale(pub);
     lcm_destroy(pub);
     for (int i = 0; i < nmsgs; i++) free(msgs[i].data);
     free(msgs);

@@ -1,7 +1,9 @@
 /* calib.c - per-(camera, group) calibrations: accept, journal, solve, publish (mdqd.h). */
+#define _POSIX_C_SOURCE 200809L
 #include "mdqd.h"
 
 #include <math.h>
+#include <time.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -144,6 +146,39 @@ static void publish_derived(mdqd *d, int64_t utime)
 
 /* ----------------------------------------------------------- accept ---- */
 
+static void judge(mdqd *d, int k, int scheduled);
+
+/* CPU time of this thread, ns (what a judge costs, without the time other processes took
+   the core) */
+static int64_t cpu_ns(void)
+{
+    struct timespec ts;
+    if (clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts) != 0) return 0;
+    return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
+}
+static void inc_publish(mdqd_calib *c);
+
+/* Keep every stride-th sample (sample index = c->samples before it is counted); when the
+   store is full, drop every other stored sample and double the stride (mdqd.h). */
+static void store_sample(mdqd *d, int k, int64_t utime, const double robot[8],
+                         const double target[8])
+{
+    mdqd_calib *c = &d->calib[k];
+    if (c->samples % c->stride != 0) return;
+    if (c->rbuf.n == c->rbuf.capacity) {
+        int32_t m = 0;
+        for (int32_t i = 0; i < c->rbuf.n; i += 2, m++) {
+            c->rbuf.samples[m] = c->rbuf.samples[i];
+            d->sample_utime[k][m] = d->sample_utime[k][i];
+        }
+        c->rbuf.n = m;
+        c->stride *= 2;
+        if (c->samples % c->stride != 0) return;
+    }
+    if (mdq_refine_add(&c->rbuf, robot, target) == MDQ_OK)
+        d->sample_utime[k][c->rbuf.n - 1] = utime;
+}
+
 int mdqd_accept(mdqd *d, int k, int64_t utime, int64_t image_utime, const double robot[8],
                 const double target[8], int images, int from_journal)
 {
@@ -176,13 +211,12 @@ int mdqd_accept(mdqd *d, int k, int64_t utime, int64_t image_utime, const double
         if (!from_journal) mdqd_reject(d, MDQD_R_SAMPLE);
         return -1;
     }
-    if (c->rbuf.samples == NULL) /* bind the calibration's refined-sample store */
+    if (c->rbuf.samples == NULL) { /* bind the calibration's stored-subset store */
         mdq_refine_init(&c->rbuf, c->setup, d->refine_store[k], MDQD_REFINE_CAP);
-    /* past MDQD_REFINE_CAP the refined estimate stops (MDQ_E_FULL, nothing stored): the
-       closed form keeps every sample and becomes the estimate again, sigmas -1; the
-       diagnosis goes on over the stored samples (mdq_judge_run) */
-    if (mdq_refine_add(&c->rbuf, robot, target) == MDQ_OK)
-        d->sample_utime[k][c->rbuf.n - 1] = utime;
+        c->stride = 1;
+    }
+    store_sample(d, k, utime, robot, target);
+    if (c->inc_on) mdq_refine_inc_add(&c->inc, robot, target); /* gated outliers: counted */
     c->refine_dirty = 1;
     c->samples++;
     c->last_utime = utime;
@@ -195,7 +229,11 @@ int mdqd_accept(mdqd *d, int k, int64_t utime, int64_t image_utime, const double
         c->res = res;
         c->have_ok = 1;
     }
-    if (!from_journal) mdqd_refine(d, k); /* journal replay: refined once, at the end */
+    /* the schedule depends on the sample count only (journal replay included) */
+    if (c->samples <= MDQD_JUDGE_ALL || c->samples % MDQD_JUDGE_PERIOD == 0)
+        judge(d, k, 1);
+    else if (c->inc_on)
+        inc_publish(c);
     if (!from_journal) {
         publish_calib(d, k, utime);
         publish_derived(d, utime);
@@ -204,22 +242,115 @@ int mdqd_accept(mdqd *d, int k, int64_t utime, int64_t image_utime, const double
     return 0;
 }
 
-/* The judged result (closed form, refinement, diagnosis; judge.h) replaces the closed
-   form's X when it is usable (ok / weak). */
-void mdqd_refine(mdqd *d, int k)
+/* The incremental estimate over every sample (mdq_refine_inc_solve) replaces the judged
+   subset's X, Y, error bars and residuals; the status and diagnosis stay the judge's. */
+static void inc_publish(mdqd_calib *c)
+{
+    c->inc_ok = mdq_refine_inc_solve(&c->inc, &c->incr) == MDQ_OK && c->incr.sigma_valid;
+    if (!c->inc_ok || !c->usable) return;
+    mdq_judgement *j = &c->j;
+    mdq_refine_result *rr = &j->rr;
+    memcpy(j->X, c->incr.X, sizeof j->X);
+    memcpy(j->Y, c->incr.Y, sizeof j->Y);
+    memcpy(rr->X, c->incr.X, sizeof rr->X);
+    memcpy(rr->Y, c->incr.Y, sizeof rr->Y);
+    memcpy(rr->cov_X, c->incr.cov_X, sizeof rr->cov_X);
+    rr->sigma_rotation_rad = c->incr.sigma_rotation_rad;
+    rr->sigma_translation = c->incr.sigma_translation;
+    rr->noise_rotation_rad = c->incr.noise_rotation_rad;
+    rr->noise_translation = c->incr.noise_translation;
+    rr->rms_rotation_rad = c->incr.rms_rotation_rad;
+    rr->rms_translation = c->incr.rms_translation;
+    rr->dof_rotation = c->incr.dof_rotation;
+    rr->dof_translation = c->incr.dof_translation;
+    rr->sigma_valid = 1;
+    rr->stations_needed = 0;
+    j->have_refined = 1;
+    j->samples = c->samples;
+    c->have_refined = 1;
+    c->rres = *rr;
+    memcpy(c->res.dq, j->X, sizeof j->X);
+}
+
+/* Judge calibration k on its stored subset (with a closed form over that subset, so the
+   judge can refine it); scheduled = 1 on the sample-count schedule (may seed and
+   relinearise the incremental estimate), 0 at flush / --result (never changes inc). */
+/* The X of a (over every sample) and b (the judged subset) differ by more than
+   MDQD_RESEED_SIGMAS of b's error bars, in rotation or translation. */
+static int far_apart(const mdq_refine_result *a, const mdq_refine_result *b)
+{
+    double ai[8], e[8], ang, ta[3], tb[3], dt = 0.0;
+    if (mdq_dq_inv(a->X, ai) != MDQ_OK || mdq_dq_mul(ai, b->X, e) != MDQ_OK ||
+        mdq_dq_rotation_angle(e, &ang) != MDQ_OK)
+        return 1;
+    mdq_dq_translation(a->X, ta);
+    mdq_dq_translation(b->X, tb);
+    for (int i = 0; i < 3; i++) dt += (ta[i] - tb[i]) * (ta[i] - tb[i]);
+    return fabs(ang) > MDQD_RESEED_SIGMAS * b->sigma_rotation_rad ||
+           sqrt(dt) > MDQD_RESEED_SIGMAS * b->sigma_translation;
+}
+
+static void judge(mdqd *d, int k, int scheduled)
 {
     mdqd_calib *c = &d->calib[k];
-    if (!c->refine_dirty) return;
+    int64_t t0 = mdqd_mono_ns(), c0 = cpu_ns();
     c->refine_dirty = 0;
     mdq_judge_options o;
     mdq_judge_options_default(&o);
     o.setup = c->setup;
-    mdq_judge_run(&o, &c->st, c->rbuf.samples ? &c->rbuf : NULL, d->refine_detail, &c->j);
+    const mdq_he_state *st = &c->st;
+    if (c->rbuf.samples && c->rbuf.n < c->samples) { /* a decimated subset */
+        mdq_he_init(&d->judge_st, c->setup);
+        for (int32_t i = 0; i < c->rbuf.n; i++)
+            mdq_he_add_sample(&d->judge_st, c->rbuf.samples[i].T_robot_ee,
+                              c->rbuf.samples[i].T_cam_target);
+        st = &d->judge_st;
+    }
+    mdq_judge_run(&o, st, c->rbuf.samples ? &c->rbuf : NULL, d->refine_detail, &c->j);
+    c->j.samples = c->samples;
     c->judged = 1;
     c->usable = mdq_judge_usable(c->j.status);
     c->have_refined = c->j.have_refined;
     if (c->have_refined) c->rres = c->j.rr;
     if (c->usable) memcpy(c->res.dq, c->j.X, sizeof c->j.X);
+    int good = c->usable && c->j.have_refined && c->j.rr.sigma_valid;
+    if (scheduled && good && c->inc_on && c->inc_ok && far_apart(&c->incr, &c->j.rr)) {
+        /* the estimate over every sample left the subset's by more than MDQD_RESEED_SIGMAS
+           of the subset's error bars (a start outside the linear range, or a change in
+           the data): start again from the subset's fit and samples */
+        c->inc_on = 0;
+        c->inc_ok = 0;
+        c->reseeds++;
+    }
+    if (scheduled && good && !c->inc_on && c->samples >= MDQD_JUDGE_ALL &&
+        mdq_refine_inc_init(&c->inc, c->setup, c->j.rr.X, c->j.rr.Y,
+                            fmax(c->j.rr.noise_rotation_rad, MDQ_REFINE_NOISE_FLOOR),
+                            fmax(c->j.rr.noise_translation, 1e-9), o.outlier_threshold) ==
+            MDQ_OK) {
+        for (int32_t i = 0; i < c->rbuf.n; i++)
+            mdq_refine_inc_add(&c->inc, c->rbuf.samples[i].T_robot_ee,
+                               c->rbuf.samples[i].T_cam_target);
+        c->inc_on = 1;
+    } else if (scheduled && c->inc_on && c->inc_ok) {
+        /* relinearise at the estimate over every sample: later samples' Jacobians are
+           taken there */
+        mdq_refine_inc_relinearise(&c->inc, c->incr.X, c->incr.Y);
+        /* and gate outliers with the noise over every sample (mdq.h: gates are the
+           caller's to set) */
+        double k2 = 3.0 * o.outlier_threshold * o.outlier_threshold;
+        c->inc.gate_rotation = k2 * c->incr.noise_rotation_rad * c->incr.noise_rotation_rad;
+        c->inc.gate_translation = k2 * c->incr.noise_translation * c->incr.noise_translation;
+    }
+    if (c->inc_on) inc_publish(c);
+    int64_t ns = mdqd_mono_ns() - t0;
+    if (ns > d->judge_ns_max) d->judge_ns_max = ns;
+    ns = cpu_ns() - c0;
+    if (ns > d->judge_cpu_ns_max) d->judge_cpu_ns_max = ns;
+}
+
+void mdqd_refine(mdqd *d, int k)
+{
+    if (d->calib[k].refine_dirty) judge(d, k, 0);
 }
 
 /* ----------------------------------------------------------- status ---- */

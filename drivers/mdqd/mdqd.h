@@ -41,8 +41,29 @@
 #define MDQD_STRING_MAX      256    /* longest string accepted in a message (incl. NUL) */
 #define MDQD_MAX_TOOL        255    /* largest tool number accepted in the config (a generous
                                        bound: controllers number their tool files from 0) */
-#define MDQD_REFINE_CAP      2048   /* samples per calibration kept for the refined estimate
-                                       (mdq_refine_*); past it: closed form only, sigmas -1 */
+/* The estimate at scale (issue 11.5). Per calibration:
+   - every sample goes into the O(1) closed-form accumulator (mdq_he_state) and, once the
+     incremental refinement is seeded, into its normal equations (mdq_refine_inc, O(1));
+   - a deterministic, evenly spread subset of at most MDQD_REFINE_CAP samples is stored:
+     every stride-th sample (stride 1, 2, 4, ...); when the store is full, every other
+     stored sample is dropped and the stride doubles;
+   - the judge (judge.h: closed form, refinement, diagnosis, status) runs on that subset
+     after every sample while samples <= MDQD_JUDGE_ALL, then whenever samples is a
+     multiple of MDQD_JUDGE_PERIOD (and at flush / --result): a bounded cost (~1 ms at
+     MDQD_REFINE_CAP) on a schedule that depends only on the sample count;
+   - the scheduled judge at MDQD_JUDGE_ALL samples (the store then holds every sample; or
+     the first usable one with error bars after it) seeds mdq_refine_inc at its X, Y with
+     all stored samples; each scheduled judge after that relinearises it at its own
+     solution, or starts it again from the subset (MDQD_RESEED_SIGMAS); The published X, sigmas and residuals are then
+     mdq_refine_inc_solve over EVERY sample (after each accepted sample, ~20 us); the status
+     and diagnosis are the subset judge's. Nothing depends on timing: a file:// replay
+     publishes bit-identical values every run (tests/test_mdqd.c). */
+#define MDQD_REFINE_CAP      64     /* stored samples per calibration (the judged subset) */
+#define MDQD_JUDGE_ALL       64     /* judge after every sample up to this many samples */
+#define MDQD_JUDGE_PERIOD    256    /* then every this many samples */
+#define MDQD_RESEED_SIGMAS   6.0    /* the estimate over every sample farther than this many
+                                       of the judged subset's sigmas from the subset's X:
+                                       mdq_refine_inc starts again from the subset */
 
 /* ------------------------------------------------------------ reasons ---- */
 /* Why a message or an observation was dropped. Names are the MDQ_STATUS reasons. */
@@ -176,6 +197,12 @@ typedef struct {
     mdq_refine_buffer rbuf;             /* view over mdqd.refine_store[this calibration] */
     int have_refined, refine_dirty;     /* refined result valid / samples added since */
     mdq_refine_result rres;             /* the last refined result (when have_refined) */
+    int64_t stride;                     /* store every stride-th sample (MDQD_REFINE_CAP) */
+    int inc_on;                         /* inc seeded: the published estimate is inc's */
+    mdq_refine_inc inc;                 /* normal equations over every sample since seeding */
+    mdq_refine_result incr;             /* inc's last solve (inc_ok) */
+    int inc_ok;
+    int64_t reseeds;                    /* times inc was started again (MDQD_RESEED_SIGMAS) */
     /* the judged result (tools/common/judge.h, the same as mdq-calibrate's): what is
        published. usable = status ok or weak; then res.dq is the judged X. */
     int judged, usable;
@@ -236,6 +263,9 @@ typedef struct mdqd {
     /* latency of accepted sample -> published estimate, ns */
     int64_t nlat;
     int64_t lat_ns[MDQD_LATENCIES];
+    int64_t judge_ns_max;               /* longest judge so far, wall clock ns */
+    int64_t judge_cpu_ns_max;           /* ... and in this thread's CPU time, ns */
+    mdq_he_state judge_st;              /* scratch: the closed form over the stored subset */
     int quiet;
     int tool_warned[MDQD_MAX_GROUPS + 1];  /* a tool mismatch of this group was logged */
     /* rate limit per input channel (pose, detections, target): token buckets, wall clock */
