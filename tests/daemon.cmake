@@ -25,3 +25,9 @@ add_test(NAME test_mdqd_udpm
 # The demo must keep working.
 add_test(NAME demo_mdqd COMMAND sh ${CMAKE_SOURCE_DIR}/scripts/demo.sh ${CMAKE_BINARY_DIR}
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+
+# mdqd at scale (issue 11.5): bit-identical file:// replay, sigmas past 2048 samples, a long
+# session within its sigmas, mdq_refine_inc's contract.
+mdq_c_test(test_mdqd_scale test_mdqd_scale.c)
+target_link_libraries(test_mdqd_scale PRIVATE mdqd_core)
+set_target_properties(test_mdqd_scale PROPERTIES C_STANDARD 99 LINKER_LANGUAGE CXX)

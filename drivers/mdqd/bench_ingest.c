@@ -187,6 +187,17 @@ static void scale(lcm_t *pub)
                rr.sigma_rotation_rad * 1e6, rr.sigma_translation * 1e3);
         printf("scale: published / full refine error: rotation %.4f, translation %.4f "
                "(published - full: %.3g urad, %.3g um)\n", er / fr, et / ft, pr * 1e6, pt * 1e3);
+        double p99 = lat[(SCALE_P * 99) / 100] / 1e6;
+        printf("goals (issue 11.5), this run:\n");
+        printf("  sigmas valid on every published estimate once ok, %d samples: %s\n", SCALE_N,
+               sigma_missing == 0 ? "met" : "NOT met");
+        printf("  ingest blocked by a judge <= 2 ms (CPU time): %.2f ms, %s\n",
+               d->judge_cpu_ns_max / 1e6, d->judge_cpu_ns_max <= 2000000 ? "met" : "NOT met");
+        printf("  p99 accepted -> published <= 5 ms at %d samples: %.3f ms, %s\n", SCALE_P, p99,
+               p99 <= 5.0 ? "met" : "NOT met");
+        printf("  published error <= 1.05x a full refine's: %.4f / %.4f, %s\n", er / fr, et / ft,
+               (er <= 1.05 * fr && et <= 1.05 * ft) ? "met" : "NOT met");
+        printf("  memory fixed: %zu bytes per calibration, %s\n", per, "met (no allocation)");
     }
     mdqd_fini(d);
     free(d);

@@ -298,12 +298,13 @@ void mdqd_on_pose(mdqd *d, const void *data, int len);
 void mdqd_on_detections(mdqd *d, const void *data, int len);
 void mdqd_on_target(mdqd *d, const void *data, int len);
 
-/* Process every queued image now (end of a log, shutdown), and bring every refined estimate
-   up to date (samples replayed from the journal are refined once, here or on the next
-   accepted sample). */
+/* Process every queued image now (end of a log, shutdown), and bring every judged estimate
+   up to date (a judge outside the schedule: it never seeds or relinearises the incremental
+   estimate, so the published values stay those of the sample-count schedule). */
 void mdqd_flush(mdqd *d);
-/* Judge calibration k (closed form, refinement, diagnosis: mdq_judge_run) if samples were
-   added since the last time. */
+/* Judge calibration k (closed form, refinement, diagnosis: mdq_judge_run on the stored
+   subset; then the incremental estimate over every sample, see MDQD_REFINE_CAP) if samples
+   were added since the last judge. */
 void mdqd_refine(mdqd *d, int k);
 /* Publish MDQ_STATUS and the dual-arm relations; now = wall clock us. */
 void mdqd_publish_status(mdqd *d, int64_t now_us);
