@@ -57,6 +57,18 @@ grep -q 'c.pgm: no tags detected' "$W/mixed.err" && ok || bad "no reason for the
 [ $? -eq 1 ] && [ "$(wc -l < "$W/e.err")" -eq 1 ] && ok || bad "missing intrinsics: $(cat "$W/e.err")"
 "$DET" --board "$B" "$W/mixed/a.png" 2> /dev/null
 [ $? -eq 2 ] && ok || bad "usage error must exit 2"
+"$DET" --intrinsics "$K" --board "$B" --ambiguity-floor -1 "$W/mixed/a.png" 2> /dev/null
+[ $? -eq 2 ] && ok || bad "--ambiguity-floor -1 must be a usage error"
+"$DET" --intrinsics "$K" --board "$B" --max-ambiguity 0.6 --ambiguity-floor 0 --quiet "$W/mixed/a.png" \
+    2> /dev/null && ok || bad "--max-ambiguity 0.6 --ambiguity-floor 0 refused"
+
+# --- wrong board: the refusal says which tags were seen and which the board has ---------
+printf 'target_type: aprilgrid\ntagCols: 4\ntagRows: 4\ntagSize: 0.04\ntagSpacing: 0.3\nfirstId: 36\n' \
+    > "$W/wrong_board.yaml"
+"$DET" --intrinsics "$K" --board "$W/wrong_board.yaml" --quiet "$W/mixed/a.png" 2> "$W/wrong.err"
+rc=$?
+[ $rc -eq 1 ] && grep -q 'a.png: no_tags: tags 0-35 seen, board has ids 36-51: wrong --board?' "$W/wrong.err" \
+    && ok || bad "wrong board (exit $rc): $(cat "$W/wrong.err")"
 
 # --- video source: an image sequence through VideoCapture ------------------------------
 mkdir -p "$W/seq"

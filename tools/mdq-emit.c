@@ -10,6 +10,9 @@
  * Every entry names its transform (T_robot_cam / T_ee_cam, T_a_b for relations). A
  * calibration whose status is not ok or weak carries no transform: null in JSON / YAML,
  * "no estimate" in text. Exit 1 when no camera has a usable estimate.
+ * The newest session_t on MDQ_SESSION (mdqd with --journal, issue 11.4) is printed first in
+ * text ("session 3 (started 2026-12-12 10:31, 24 samples resumed from the journal)", local
+ * time) and as "session" in JSON / YAML (null for logs without one: no journal, older mdqd).
  */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
@@ -22,6 +25,8 @@
 #include <lcm/lcm.h>
 
 #include <mdq_calibration_t.h>
+#include <mdq_session_t.h>
+#include <mdq_fs100_pose_t.h>
 
 #include "json.h"
 #include "mdq.h"
@@ -36,6 +41,57 @@ typedef struct {
     double dq[8], sigma_rot, sigma_trans, res_rot, res_trans;
     int usable;           /* status ok / weak with a unit dq: the transform may be used */
 } entry;
+
+static mdq_session_t session;
+static int have_session, nbad_session;
+
+static void session_handler(const lcm_recv_buf_t *rb, const char *ch, void *u)
+{
+    (void)ch;
+    (void)u;
+    mdq_session_t m;
+    if (mdq_session_t_decode(rb->data, 0, (int)rb->data_size, &m) != (int)rb->data_size ||
+        m.session < 1) {
+        nbad_session++;
+        return;
+    }
+    if (!have_session || m.utime >= session.utime) session = m;
+    have_session = 1;
+}
+
+static void session_when(char out[32])
+{
+    time_t t = (time_t)(session.started_utime / 1000000);
+    struct tm tm;
+    if (!localtime_r(&t, &tm) || !strftime(out, 32, "%Y-%m-%d %H:%M", &tm))
+        snprintf(out, 32, "@%lld us", (long long)session.started_utime);
+}
+
+static void print_session(FILE *f, int yaml)
+{
+    char when[32];
+    if (!have_session) {
+        fputs(yaml ? "session: null\n" : "  \"session\": null\n", f);
+        return;
+    }
+    session_when(when);
+    if (yaml)
+        fprintf(f, "session:\n  session: %d\n  started: \"%s\"\n  started_utime: %lld\n"
+                   "  started_from_sample: %s\n  journal_samples: %lld\n"
+                   "  archived_session: %d\n  archived_samples: %lld\n",
+                session.session, when, (long long)session.started_utime,
+                session.started_from_sample ? "true" : "false",
+                (long long)session.journal_samples, session.archived_session,
+                (long long)session.archived_samples);
+    else
+        fprintf(f, "  \"session\": {\"session\": %d, \"started\": \"%s\", \"started_utime\": "
+                   "%lld, \"started_from_sample\": %s, \"journal_samples\": %lld, "
+                   "\"archived_session\": %d, \"archived_samples\": %lld}\n",
+                session.session, when, (long long)session.started_utime,
+                session.started_from_sample ? "true" : "false",
+                (long long)session.journal_samples, session.archived_session,
+                (long long)session.archived_samples);
+}
 
 static int usable_status(const char *s) { return !strcmp(s, "ok") || !strcmp(s, "weak"); }
 
@@ -203,15 +259,47 @@ static void print_entry(FILE *f, format fmt, const entry *e, const double dq[8],
         fputs("    sigma_rotation_rad: null\n    sigma_translation_mm: null\n", f);
 }
 
+/* --csv: fs100_pose_t -> one robot CSV row each (mdq-calibrate --robot's input) */
+static FILE *csv_out;
+static int csv_group;          /* 0 = every group */
+static long csv_rows, csv_bad;
+
+static void pose_handler(const lcm_recv_buf_t *rbuf, const char *chan, void *user)
+{
+    (void)chan;
+    (void)user;
+    mdq_fs100_pose_t m;
+    if (mdq_fs100_pose_t_decode(rbuf->data, 0, (int)rbuf->data_size, &m) < 0) {
+        csv_bad++;
+        return;
+    }
+    nmsgs++;
+    last_msg = time(NULL);
+    mdq_fs100_pose p = {m.x_um, m.y_um, m.z_um, m.rx_e4deg, m.ry_e4deg, m.rz_e4deg};
+    double x[8], q[4], t[3];
+    if ((csv_group && m.group != csv_group) || m.frame != 16 || m.utime <= 0 ||
+        mdq_fs100_to_dq(&p, x) != MDQ_OK || mdq_dq_translation(x, t) != MDQ_OK) {
+        csv_bad++;
+        return;
+    }
+    memcpy(q, x, sizeof q);
+    fprintf(csv_out, "%lld,%d,%d,%.3f,%.3f,%.3f,%.12f,%.12f,%.12f,%.12f\n", (long long)m.utime,
+            (int)m.group, (int)m.tool, t[0], t[1], t[2], q[0], q[1], q[2], q[3]);
+    csv_rows++;
+}
+
 static const char usage[] =
     "usage: mdq-emit [--lcm-url URL | LOGFILE] [--channel NAME] [--json | --yaml]\n"
-    "                [--timeout S] [--count N]\n"
+    "                [--timeout S] [--count N] [--csv FILE [--group N]]\n"
+    "  --csv FILE: record fs100_pose_t (channel FS100_POSE unless --channel) as a robot CSV\n"
+    "  (stamp_us,group,tool,robot_x..z mm,robot_qw..qz: T_robot_ee of the tool's TCP) for\n"
+    "  mdq-calibrate --robot; --group N keeps one group; frame != 16 rows are dropped.\n"
     "  LOGFILE: an LCM log (read to its end). Live: stop after S seconds without a message\n"
     "  (default 10), after N messages, or on Ctrl-C.\n";
 
 int main(int argc, char **argv)
 {
-    const char *url = NULL, *logfile = NULL, *channel = "MDQ_CALIBRATION";
+    const char *url = NULL, *logfile = NULL, *channel = NULL, *csv_path = NULL;
     format fmt = TEXT;
     double timeout = 10;
     long count = 0;
@@ -227,6 +315,15 @@ int main(int argc, char **argv)
             return 2;
         } else if (!strcmp(a, "--lcm-url")) url = argv[++i];
         else if (!strcmp(a, "--channel")) channel = argv[++i];
+        else if (!strcmp(a, "--csv")) csv_path = argv[++i];
+        else if (!strcmp(a, "--group")) {
+            char *e;
+            csv_group = (int)strtol(argv[++i], &e, 10);
+            if (*e || csv_group < 1 || csv_group > 32) {
+                fprintf(stderr, "mdq-emit: --group must be 1 to 32\n");
+                return 2;
+            }
+        }
         else if (!strcmp(a, "--timeout")) {
             char *e;
             timeout = strtod(argv[++i], &e);
@@ -245,6 +342,16 @@ int main(int argc, char **argv)
             fprintf(stderr, "mdq-emit: unknown option %s (see --help)\n", a);
             return 2;
         } else logfile = a;
+    }
+    if (!channel) channel = csv_path ? "FS100_POSE" : "MDQ_CALIBRATION";
+    if (csv_path) {
+        csv_out = strcmp(csv_path, "-") ? fopen(csv_path, "w") : stdout;
+        if (!csv_out) {
+            fprintf(stderr, "mdq-emit: %s: cannot open for writing\n", csv_path);
+            return 2;
+        }
+        fputs("stamp_us,group,tool,robot_x,robot_y,robot_z,robot_qw,robot_qx,robot_qy,robot_qz\n",
+              csv_out);
     }
     char buf[MDQD_PATH_LEN + 32];
     if (logfile) {
@@ -267,7 +374,8 @@ int main(int argc, char **argv)
         fprintf(stderr, "mdq-emit: cannot open LCM %s\n", url ? url : "(default)");
         return 2;
     }
-    lcm_subscribe(lcm, channel, handler, NULL);
+    lcm_subscribe(lcm, channel, csv_path ? pose_handler : handler, NULL);
+    if (!csv_path) lcm_subscribe(lcm, "MDQ_SESSION", session_handler, NULL);
     struct sigaction sa;
     memset(&sa, 0, sizeof sa);
     sa.sa_handler = on_signal;
@@ -281,6 +389,17 @@ int main(int argc, char **argv)
         if (!is_file && difftime(time(NULL), last_msg) >= timeout) break;
     }
     lcm_destroy(lcm);
+    if (csv_path) {
+        int bad = ferror(csv_out);
+        if ((csv_out == stdout ? fflush(csv_out) : fclose(csv_out)) != 0) bad = 1;
+        fprintf(stderr, "mdq-emit: %ld robot poses -> %s (%ld dropped: bad, other group or "
+                "frame)\n", csv_rows, csv_path, csv_bad);
+        if (bad) {
+            fprintf(stderr, "mdq-emit: %s: write error\n", csv_path);
+            return 1;
+        }
+        return csv_rows > 0 ? 0 : 1;
+    }
 
     int ncal = 0;
     for (int i = 0; i < nentries; i++) ncal += is_camera(&entries[i]);
@@ -299,8 +418,20 @@ int main(int argc, char **argv)
                 ea->usable && eb->usable &&
                 strcmp(ea->camera, eb->camera) &&
                 mdq_he_cam_to_cam(ea->dq, eb->dq, c2c) == MDQ_OK)
-                snprintf(c2c_name, sizeof c2c_name, "%s->%s", ea->camera, eb->camera);
+                snprintf(c2c_name, sizeof c2c_name, "%.*s->%.*s", MDQD_STRING_MAX - 1, ea->camera,
+                         MDQD_STRING_MAX - 1, eb->camera);
         }
+    if (fmt == TEXT && have_session) {
+        char when[32];
+        session_when(when);
+        printf("session %d (started %s%s, %lld samples resumed from the journal", session.session,
+               when, session.started_from_sample ? " at its first sample" : "",
+               (long long)session.journal_samples);
+        if (session.archived_session)
+            printf("; session %d archived with %lld samples", session.archived_session,
+                   (long long)session.archived_samples);
+        printf(")\n\n");
+    }
     if (fmt == JSON) fputs("{\n  \"calibrations\": [\n", stdout);
     if (fmt == YAML) fputs("calibrations:\n", stdout);
     int k = 0;
@@ -317,8 +448,15 @@ int main(int argc, char **argv)
         if (!is_camera(&entries[i]) && strcmp(entries[i].camera, c2c_name))
             print_entry(stdout, fmt, &entries[i], entries[i].dq, entries[i].camera,
                         ++printed == nrel);
-    if (fmt == JSON) fputs("  ]\n}\n", stdout);
+    if (fmt == JSON) {
+        fputs("  ],\n", stdout);
+        print_session(stdout, 0);
+        fputs("}\n", stdout);
+    }
+    if (fmt == YAML) print_session(stdout, 1);
     if (nbad) fprintf(stderr, "mdq-emit: %d bad messages dropped\n", nbad);
+    if (nbad_session)
+        fprintf(stderr, "mdq-emit: %d bad session messages dropped\n", nbad_session);
     int nuse = 0;
     for (int i = 0; i < nentries; i++) nuse += is_camera(&entries[i]) && entries[i].usable;
     if (nuse == 0) {

@@ -5,6 +5,8 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 
+#include <algorithm>
+#include <climits>
 #include <cmath>
 #include <cstdarg>
 #include <cstdio>
@@ -59,7 +61,7 @@ read_status read_text(const char *path, std::string *text, const char **why)
         *why = "larger than 1 MiB";
         return read_status::parse;
     }
-    if (std::memchr(text->data(), 0, text->size())) {
+    if (text->find('\0') != std::string::npos) {
         *why = "holds a NUL byte";
         return read_status::parse;
     }
@@ -185,6 +187,13 @@ bool finite_pose(const cv::Mat &rvec, const cv::Mat &tvec)
     return tvec.at<double>(2) > 0;
 }
 
+// Rotation angle between two unit quaternions, degrees.
+double angle_deg(const double a[4], const double b[4])
+{
+    double d = std::fabs(a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3]);
+    return 2 * std::acos(std::min(1.0, d)) * 180 / M_PI;
+}
+
 } // namespace
 
 extern "C" {
@@ -216,8 +225,7 @@ mdq_board_status mdq_board_load(const char *path, mdq_board *board, char *err, s
         if (!read_string(mdq_yaml_get(root, "target_type"), &type) || type != "aprilgrid")
             return fail(MDQ_BOARD_E_PARSE, err, errlen,
                         "%s: target_type must be aprilgrid", path);
-        mdq_board b;
-        std::memset(&b, 0, sizeof b);
+        mdq_board b{};   // every field zero
         if (!read_int(mdq_yaml_get(root, "tagCols"), &b.cols) || b.cols < 1 ||
             b.cols > MDQ_BOARD_MAX_SIDE)
             return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: tagCols missing or not in 1..%d",
@@ -261,8 +269,7 @@ mdq_board_status mdq_board_intrinsics_load(const char *path, mdq_intrinsics *K, 
         mdq_board_status st = load_doc(path, "intrinsics", doc.get(), err, errlen);
         if (st != MDQ_BOARD_OK) return st;
         const mdq_yaml_doc *root = doc.get();
-        mdq_intrinsics k;
-        std::memset(&k, 0, sizeof k);
+        mdq_intrinsics k{};   // every field zero
         const mdq_yaml_entry *M = mdq_yaml_get(root, "camera_matrix");
         if (!M || M->kind != MDQ_YAML_MATRIX || M->rows != 3 || M->cols != 3 || M->count != 9)
             return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: camera_matrix must be 3x3", path);
@@ -369,9 +376,10 @@ mdq_board_status mdq_board_project(const mdq_intrinsics *K, const double q_cam_b
 void mdq_board_pose_options_default(mdq_board_pose_options *opt)
 {
     if (!opt) return;
-    opt->max_ambiguity = 0.6;
+    opt->max_ambiguity = MDQ_BOARD_MAX_AMBIGUITY;
     opt->max_rms_px = 2.0;
     opt->skip_refine = 0;
+    opt->ambiguity_floor_px = MDQ_BOARD_AMBIGUITY_FLOOR_PX;
 }
 
 mdq_board_status mdq_board_estimate_pose(const mdq_board *board, const mdq_intrinsics *K,
@@ -406,13 +414,25 @@ mdq_board_status mdq_board_estimate_pose(const mdq_board *board, const mdq_intri
                 img.emplace_back(obs[i].corners[j][0], obs[i].corners[j][1]);
             }
         }
-        if (used.empty())
-            return fail(MDQ_BOARD_E_NO_TAGS, err, errlen, "no detected tag is on the board");
+        if (used.empty()) {
+            std::vector<int> seen;
+            seen.reserve(static_cast<size_t>(nobs));
+            for (int i = 0; i < nobs; i++) seen.push_back(obs[i].id);
+            char ids[160];
+            int n = mdq_board_format_ids(seen.data(), static_cast<int>(seen.size()), ids,
+                                         sizeof ids);
+            int last = board->first_id + mdq_board_ntags(board) - 1;
+            char has[48];
+            if (last == board->first_id) std::snprintf(has, sizeof has, "id %d", last);
+            else std::snprintf(has, sizeof has, "ids %d-%d", board->first_id, last);
+            if (n == 0) return fail(MDQ_BOARD_E_NO_TAGS, err, errlen, "no tags observed");
+            return fail(MDQ_BOARD_E_NO_TAGS, err, errlen, "%s %s seen, board has %s",
+                        n == 1 ? "tag" : "tags", ids, has);
+        }
 
         cv::Mat Km = camera_matrix(K), D = dist_coeffs(K);
         cv::Mat rvec, tvec;
-        mdq_board_pose p;
-        std::memset(&p, 0, sizeof p);
+        mdq_board_pose p{};   // every field zero
         p.ntags = static_cast<int>(used.size());
 
         if (used.size() == 1) {
@@ -420,6 +440,7 @@ mdq_board_status mdq_board_estimate_pose(const mdq_board *board, const mdq_intri
             double s = board->tag_size;
             cv::Point3d centre(obj[3].x + s / 2, obj[3].y + s / 2, 0);
             std::vector<cv::Point3d> sq;
+            sq.reserve(obj.size());
             for (const auto &o : obj) sq.emplace_back(o.x - centre.x, o.y - centre.y, 0);
             std::vector<cv::Mat> rv, tv;
             cv::Mat errs;
@@ -428,13 +449,18 @@ mdq_board_status mdq_board_estimate_pose(const mdq_board *board, const mdq_intri
                                            cv::noArray(), errs);
             if (nsol < 1)
                 return fail(MDQ_BOARD_E_PNP, err, errlen, "IPPE-square found no solution");
-            for (int k = 0; k < nsol && !opt.skip_refine; k++)
-                cv::solvePnPRefineLM(sq, img, Km, D, rv[k], tv[k]);
+            // board.h SINGLE-TAG AMBIGUITY: the closed-form solutions, before refinement.
             double e[2] = {rms_of(sq, img, rv[0], tv[0], Km, D),
                            nsol > 1 ? rms_of(sq, img, rv[1], tv[1], Km, D) : HUGE_VAL};
             int best = (nsol > 1 && e[1] < e[0]) ? 1 : 0, other = nsol > 1 ? 1 - best : best;
-            p.ambiguity = (nsol > 1 && e[1 - best] > 0) ? e[best] / e[1 - best] : 0.0;
-            if (nsol > 1 && !(e[1 - best] > 0)) p.ambiguity = 1.0;
+            double num = std::max(e[best], std::max(0.0, opt.ambiguity_floor_px));
+            p.ambiguity = 0.0;
+            if (nsol > 1) p.ambiguity = e[other] > num ? num / e[other] : 1.0;
+            p.best_rms_px = e[best];
+            if (!opt.skip_refine) { // the winner only
+                cv::solvePnPRefineLM(sq, img, Km, D, rv[best], tv[best]);
+                e[best] = rms_of(sq, img, rv[best], tv[best], Km, D);
+            }
             // Back to the board frame: t_board = t_centre - R * centre.
             auto to_board = [&](const cv::Mat &r, const cv::Mat &t, double q[4], double tt[3]) {
                 cv::Mat R;
@@ -449,10 +475,15 @@ mdq_board_status mdq_board_estimate_pose(const mdq_board *board, const mdq_intri
             to_board(rv[best], tv[best], p.q, p.t);
             to_board(rv[other], tv[other], p.alt_q, p.alt_t);
             p.rms_px = e[best];
-            if (p.ambiguity > opt.max_ambiguity)
+            p.alt_rms_px = e[other];
+            if (p.ambiguity > opt.max_ambiguity) {
+                *pose = p;
                 return fail(MDQ_BOARD_E_AMBIGUOUS, err, errlen,
-                            "single tag %d: ambiguous pose (ratio %.2f > %.2f)", used[0],
-                            p.ambiguity, opt.max_ambiguity);
+                            "single tag %d: ambiguous pose (ratio %.2f > %.2f: the two IPPE "
+                            "solutions, %.0f deg apart, fit %.3f and %.3f px RMS): tilt the "
+                            "tag more or bring it closer", used[0], p.ambiguity,
+                            opt.max_ambiguity, angle_deg(p.q, p.alt_q), p.best_rms_px, e[other]);
+            }
         } else {
             if (!cv::solvePnP(obj, img, Km, D, rvec, tvec, false, cv::SOLVEPNP_IPPE))
                 return fail(MDQ_BOARD_E_PNP, err, errlen, "solvePnP (IPPE) failed");
@@ -464,17 +495,51 @@ mdq_board_status mdq_board_estimate_pose(const mdq_board *board, const mdq_intri
             std::memcpy(p.alt_q, p.q, sizeof p.q);
             std::memcpy(p.alt_t, p.t, sizeof p.t);
             p.rms_px = rms_of(obj, img, rvec, tvec, Km, D);
+            p.alt_rms_px = p.best_rms_px = p.rms_px;
             p.ambiguity = 0;
         }
-        if (!std::isfinite(p.rms_px) || p.rms_px > opt.max_rms_px)
+        if (!std::isfinite(p.rms_px) || p.rms_px > opt.max_rms_px) {
+            *pose = p;
             return fail(MDQ_BOARD_E_REPROJ, err, errlen, "reprojection RMS %.3g px > %.3g px",
                         p.rms_px, opt.max_rms_px);
+        }
         *pose = p;
         return MDQ_BOARD_OK;
     } catch (const cv::Exception &e) {
         return fail(MDQ_BOARD_E_PNP, err, errlen, "OpenCV: %s", e.msg.c_str());
     } catch (...) {
         return fail(MDQ_BOARD_E_PNP, err, errlen, "board pose failed");
+    }
+}
+
+int mdq_board_format_ids(const int *ids, int n, char *out, size_t outlen)
+{
+    if (!out || outlen == 0) return 0;
+    out[0] = '\0';
+    if (!ids || n <= 0) return 0;
+    try {
+        std::vector<int> v(ids, ids + n);
+        std::sort(v.begin(), v.end());
+        v.erase(std::unique(v.begin(), v.end()), v.end());
+        std::string s;
+        int ranges = 0;
+        for (size_t i = 0; i < v.size();) {
+            size_t j = i;
+            while (j + 1 < v.size() && v[j] < INT_MAX && v[j + 1] == v[j] + 1) j++;
+            if (ranges == 8) {
+                s += ", ...";
+                break;
+            }
+            if (ranges) s += ", ";
+            s += std::to_string(v[i]);
+            if (j > i) s += "-" + std::to_string(v[j]);
+            ranges++;
+            i = j + 1;
+        }
+        std::snprintf(out, outlen, "%s", s.c_str());
+        return static_cast<int>(v.size());
+    } catch (...) { // std::bad_alloc
+        return 0;
     }
 }
 
