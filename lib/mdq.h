@@ -714,6 +714,17 @@ mdq_status mdq_refine_inc_add(mdq_refine_inc *inc, const double T_robot_ee[8],
    MDQ_E_TOO_FEW (n < 4), MDQ_E_DEGENERATE (normal matrix not positive definite),
    MDQ_E_NONFINITE. */
 mdq_status mdq_refine_inc_solve(const mdq_refine_inc *inc, mdq_refine_result *res);
+/* Add the stored samples buf->samples[first .. first + count) (as mdq_refine_add stored
+   them; buf->setup must be inc's) at inc's point, gated as mdq_refine_inc_add: a
+   Gauss-Newton pass over a caller's buffer, in slices of any size. detail (nullable, count
+   entries) receives each sample's |r_rot|, |r_trans| at (X0, Y0) and outlier = 1 when it was
+   gated out. Errors: MDQ_E_NULL, MDQ_E_RANGE (setup, range outside the buffer),
+   MDQ_E_NONFINITE (inc then holds the slice's samples before the bad one). O(count). */
+mdq_status mdq_refine_inc_add_stored(mdq_refine_inc *inc, const mdq_refine_buffer *buf,
+                                     int32_t first, int32_t count, mdq_refine_detail *detail);
+/* dst += src (sums, counts): both at the same linearisation point (to 1e-12 relative per
+   component; relinearise one first) and setup, else MDQ_E_RANGE. Errors: MDQ_E_NULL, MDQ_E_RANGE. */
+mdq_status mdq_refine_inc_merge(mdq_refine_inc *dst, const mdq_refine_inc *src);
 /* Move the linearisation point to (X, Y) (e.g. the last solve's X, Y). Errors as init. */
 mdq_status mdq_refine_inc_relinearise(mdq_refine_inc *inc, const double X[8],
                                       const double Y[8]);

@@ -972,26 +972,23 @@ mdq_status mdq_refine_inc_init(mdq_refine_inc *inc, mdq_setup setup, const doubl
     return MDQ_OK;
 }
 
-/* Samples go through a one-sample buffer so that they are stored exactly as
-   mdq_refine_add stores them (A_i, C_i as R, t). */
-mdq_status mdq_refine_inc_add(mdq_refine_inc *inc, const double T_robot_ee[8],
-                              const double T_cam_target[8])
+/* One stored sample into inc at (X, Y) = (X0, Y0), gated; det (nullable) receives its
+   residual magnitudes and whether it was gated out. */
+static mdq_status inc_accum(mdq_refine_inc *inc, const mdq_refine_sample *smp, const rt *X,
+                            const rt *Y, mdq_refine_detail *det)
 {
-    if (!inc || !T_robot_ee || !T_cam_target) return MDQ_E_NULL;
-    mdq_refine_sample smp;
-    mdq_refine_buffer one;
-    mdq_status s = mdq_refine_init(&one, inc->setup, &smp, 1);
-    if (s == MDQ_OK) s = mdq_refine_add(&one, T_robot_ee, T_cam_target);
-    if (s != MDQ_OK) return s;
-    rt X, Y;
-    dq_to_rt(inc->X0, &X);
-    dq_to_rt(inc->Y0, &Y);
     double r[6], J[6 * NP];
-    residual(&smp, &X, &Y, r, J);
+    residual(smp, X, Y, r, J);
     double sr = dot3(r, r), st = dot3(r + 3, r + 3);
     if (!isfinite(sr) || !isfinite(st)) return MDQ_E_NONFINITE;
-    if ((inc->gate_rotation > 0.0 && sr > inc->gate_rotation) ||
-        (inc->gate_translation > 0.0 && st > inc->gate_translation)) {
+    int gated = (inc->gate_rotation > 0.0 && sr > inc->gate_rotation) ||
+                (inc->gate_translation > 0.0 && st > inc->gate_translation);
+    if (det) {
+        det->rotation_rad = sqrt(sr);
+        det->translation = sqrt(st);
+        det->outlier = gated;
+    }
+    if (gated) {
         inc->n_outliers++;
         return MDQ_OK;
     }
@@ -1008,6 +1005,64 @@ mdq_status mdq_refine_inc_add(mdq_refine_inc *inc, const double T_robot_ee[8],
     inc->ss_rotation += sr;
     inc->ss_translation += st;
     inc->n++;
+    return MDQ_OK;
+}
+
+/* Samples go through a one-sample buffer so that they are stored exactly as
+   mdq_refine_add stores them (A_i, C_i as R, t). */
+mdq_status mdq_refine_inc_add(mdq_refine_inc *inc, const double T_robot_ee[8],
+                              const double T_cam_target[8])
+{
+    if (!inc || !T_robot_ee || !T_cam_target) return MDQ_E_NULL;
+    mdq_refine_sample smp;
+    mdq_refine_buffer one;
+    mdq_status s = mdq_refine_init(&one, inc->setup, &smp, 1);
+    if (s == MDQ_OK) s = mdq_refine_add(&one, T_robot_ee, T_cam_target);
+    if (s != MDQ_OK) return s;
+    rt X, Y;
+    dq_to_rt(inc->X0, &X);
+    dq_to_rt(inc->Y0, &Y);
+    return inc_accum(inc, &smp, &X, &Y, NULL);
+}
+
+mdq_status mdq_refine_inc_add_stored(mdq_refine_inc *inc, const mdq_refine_buffer *buf,
+                                     int32_t first, int32_t count, mdq_refine_detail *detail)
+{
+    if (!inc || !buf || !buf->samples) return MDQ_E_NULL;
+    if (buf->setup != inc->setup || first < 0 || count < 0 || first > buf->n ||
+        count > buf->n - first)
+        return MDQ_E_RANGE;
+    rt X, Y;
+    dq_to_rt(inc->X0, &X);
+    dq_to_rt(inc->Y0, &Y);
+    for (int32_t i = 0; i < count; i++) {
+        mdq_status s = inc_accum(inc, &buf->samples[first + i], &X, &Y,
+                                 detail ? &detail[i] : NULL);
+        if (s != MDQ_OK) return s;
+    }
+    return MDQ_OK;
+}
+
+mdq_status mdq_refine_inc_merge(mdq_refine_inc *dst, const mdq_refine_inc *src)
+{
+    if (!dst || !src) return MDQ_E_NULL;
+    if (dst->setup != src->setup) return MDQ_E_RANGE;
+    for (int i = 0; i < 8; i++) /* the same point, to rounding (relinearise normalises) */
+        if (!(fabs(dst->X0[i] - src->X0[i]) <= 1e-12 * (1.0 + fabs(dst->X0[i]))) ||
+            !(fabs(dst->Y0[i] - src->Y0[i]) <= 1e-12 * (1.0 + fabs(dst->Y0[i]))))
+            return MDQ_E_RANGE;
+    for (int i = 0; i < NP * NP; i++) {
+        dst->H_rotation[i] += src->H_rotation[i];
+        dst->H_translation[i] += src->H_translation[i];
+    }
+    for (int i = 0; i < NP; i++) {
+        dst->g_rotation[i] += src->g_rotation[i];
+        dst->g_translation[i] += src->g_translation[i];
+    }
+    dst->ss_rotation += src->ss_rotation;
+    dst->ss_translation += src->ss_translation;
+    dst->n += src->n;
+    dst->n_outliers += src->n_outliers;
     return MDQ_OK;
 }
 

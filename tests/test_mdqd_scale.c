@@ -331,10 +331,133 @@ static void test_refine_inc_contract(void **state)
     assert_int_equal(gated.n_outliers, 1);
 }
 
+
+/* add_stored is inc_add over a buffer, bit for bit; merge adds two halves at one point */
+static void test_refine_inc_stored_merge(void **state)
+{
+    (void)state;
+    enum { N = 300 };
+    static mdq_refine_sample st[N];
+    static mdq_refine_detail det[N];
+    static double robot[N][8], target[N][8];
+    mdqd_synth g;
+    mdqd_synth_init(&g, 5, 2e-3, 1.0);
+    mdq_refine_buffer buf;
+    assert_int_equal(mdq_refine_init(&buf, MDQ_EYE_TO_HAND, st, N), MDQ_OK);
+    for (int i = 0; i < N; i++) {
+        mdqd_synth_next(&g, robot[i], target[i]);
+        assert_int_equal(mdq_refine_add(&buf, robot[i], target[i]), MDQ_OK);
+    }
+    double w[3] = {0.2, 0, 0}, t[3] = {0, 0, 0}, dd[8];
+    mdqd_synth_pose(w, t, dd);
+    mdq_dq_mul(target[7], dd, target[7]);          /* one gross outlier (0.2 rad) */
+    mdq_refine_init(&buf, MDQ_EYE_TO_HAND, st, N);
+    for (int i = 0; i < N; i++) assert_int_equal(mdq_refine_add(&buf, robot[i], target[i]), MDQ_OK);
+    mdq_refine_inc a, b, h1, h2, other;
+    assert_int_equal(mdq_refine_inc_init(&a, MDQ_EYE_TO_HAND, g.X, g.Y, 2e-3, 1.0, 4.0), MDQ_OK);
+    b = h1 = h2 = a;
+    for (int i = 0; i < N; i++) assert_int_equal(mdq_refine_inc_add(&a, robot[i], target[i]), MDQ_OK);
+    assert_int_equal(mdq_refine_inc_add_stored(&b, &buf, 0, N, det), MDQ_OK);
+    assert_int_equal(b.n, a.n);
+    assert_int_equal(b.n_outliers, 1);
+    assert_int_equal(a.n_outliers, 1);
+    assert_memory_equal(a.H_rotation, b.H_rotation, sizeof a.H_rotation);
+    assert_memory_equal(a.g_translation, b.g_translation, sizeof a.g_translation);
+    assert_true(a.ss_rotation == b.ss_rotation);
+    assert_int_equal(det[7].outlier, 1);
+    assert_int_equal(det[8].outlier, 0);
+    assert_true(det[7].rotation_rad > 0.1 && det[8].rotation_rad < 0.02);
+    /* two slices, merged */
+    assert_int_equal(mdq_refine_inc_add_stored(&h1, &buf, 0, 100, NULL), MDQ_OK);
+    assert_int_equal(mdq_refine_inc_add_stored(&h2, &buf, 100, N - 100, NULL), MDQ_OK);
+    assert_int_equal(mdq_refine_inc_merge(&h1, &h2), MDQ_OK);
+    assert_int_equal(h1.n + h1.n_outliers, N);
+    for (int i = 0; i < 144; i++)
+        assert_true(fabs(h1.H_translation[i] - a.H_translation[i]) <=
+                    1e-9 * (1.0 + fabs(a.H_translation[i])));
+    assert_true(fabs(h1.ss_translation / a.ss_translation - 1.0) < 1e-12);
+    /* errors: out of range, wrong setup, another point */
+    assert_int_equal(mdq_refine_inc_add_stored(&h2, &buf, 10, N, NULL), MDQ_E_RANGE);
+    assert_int_equal(mdq_refine_inc_add_stored(&h2, &buf, -1, 1, NULL), MDQ_E_RANGE);
+    assert_int_equal(mdq_refine_inc_add_stored(NULL, &buf, 0, 1, NULL), MDQ_E_NULL);
+    assert_int_equal(mdq_refine_inc_init(&other, MDQ_EYE_TO_HAND, target[0], g.Y, 2e-3, 1.0, 4.0),
+                     MDQ_OK);
+    assert_int_equal(mdq_refine_inc_merge(&h1, &other), MDQ_E_RANGE);
+    assert_int_equal(mdq_refine_inc_merge(&h1, NULL), MDQ_E_NULL);
+    mdq_refine_buffer eih;
+    mdq_refine_init(&eih, MDQ_EYE_IN_HAND, st, N);
+    assert_int_equal(mdq_refine_inc_add_stored(&h2, &eih, 0, 0, NULL), MDQ_E_RANGE);
+}
+
+/* ---------------------------------- the published estimate = a full refine ---- */
+
+/* Noisy (ETH-like: 10 mrad / 3 mm, gross outliers): with one Gauss-Newton step from a
+   subset's fit, the published estimate sat ~0.2 deg from a full refine on the real ETH
+   streams (issue 11.5, test_mdqd_pair_eth). Passes re-evaluate every stored sample: mid
+   stream within 0.1 sigma of mdq_refine_solve over the same samples, after --result within
+   0.01 sigma and with the same outliers. */
+#define CONV_N 1500
+static void test_converges_to_full_refine(void **state)
+{
+    (void)state;
+    mdqd_config c;
+    char err[512];
+    mdqd_config_default(&c);
+    assert_int_equal(mdqd_config_add_camera(&c, "cam:1:eye-to-hand", err, sizeof err), 0);
+    mdqd *d = calloc(1, sizeof *d);
+    assert_non_null(d);
+    assert_int_equal(mdqd_init(d, &c, NULL, err, sizeof err), 0);
+    d->quiet = 1;
+    mdqd_synth g;
+    mdqd_synth_init(&g, 2026, 10e-3, 3.0);
+    static mdq_refine_sample all[CONV_N];
+    static mdq_refine_detail det[CONV_N];
+    mdq_refine_buffer buf;
+    assert_int_equal(mdq_refine_init(&buf, MDQ_EYE_TO_HAND, all, CONV_N), MDQ_OK);
+    const mdqd_calib *k = &d->calib[0];
+    double robot[8], target[8], pr, pt;
+    mdq_refine_result rr;
+    int checked = 0;
+    for (int i = 0; i < CONV_N; i++) {
+        mdqd_synth_next(&g, robot, target);
+        if (i % 97 == 50) { /* ~1 %: a gross outlier (0.15 rad, 40 mm) */
+            double w[3] = {0.15, 0.0, 0.05}, t[3] = {40.0, 0.0, 0.0}, dd[8];
+            mdqd_synth_pose(w, t, dd);
+            mdq_dq_mul(target, dd, target);
+        }
+        assert_int_equal(mdq_refine_add(&buf, robot, target), MDQ_OK);
+        assert_int_equal(mdqd_accept(d, 0, T0 + 33333LL * i, T0 + 33333LL * i, robot, target,
+                                     1, 0), 0);
+        if (i + 1 == 1000 || i + 1 == 600) {
+            assert_int_equal(mdq_refine_solve(&buf, NULL, &rr, det), MDQ_OK);
+            mdqd_synth_error(rr.X, k->j.X, &pr, &pt);
+            assert_true(pr < 0.1 * rr.sigma_rotation_rad);
+            assert_true(pt < 0.1 * rr.sigma_translation);
+            checked++;
+        }
+    }
+    assert_int_equal(checked, 2);
+    FILE *f = tmpfile();
+    assert_non_null(f);
+    assert_int_equal(mdqd_write_result(d, f), 0);
+    fclose(f);
+    assert_int_equal(mdq_refine_solve(&buf, NULL, &rr, det), MDQ_OK);
+    mdqd_synth_error(rr.X, k->j.X, &pr, &pt);
+    assert_true(pr < 0.01 * rr.sigma_rotation_rad);
+    assert_true(pt < 0.01 * rr.sigma_translation);
+    assert_int_equal(k->inc.n_outliers, rr.n_outliers);
+    assert_true(rr.n_outliers >= CONV_N / 97);
+    assert_true(fabs(k->j.rr.sigma_rotation_rad / rr.sigma_rotation_rad - 1) < 0.05);
+    mdqd_fini(d);
+    free(d);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_refine_inc_contract),
+        cmocka_unit_test(test_refine_inc_stored_merge),
+        cmocka_unit_test(test_converges_to_full_refine),
         cmocka_unit_test(test_long_session),
         cmocka_unit_test(test_replay_bit_identical),
     };

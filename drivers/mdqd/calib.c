@@ -158,6 +158,141 @@ static int64_t cpu_ns(void)
 }
 static void inc_publish(mdqd_calib *c);
 
+/* ------------------------------------------------- passes (mdqd.h) ---- */
+
+#define CHI2_3_MEDIAN 2.3659738843753377 /* median of chi-square, 3 dof (as lib/refine.c) */
+
+/* k-th smallest of a[0..n) (0-based), reordering a: Hoare's selection. */
+static double select_kth(double *a, int32_t n, int32_t k)
+{
+    int32_t lo = 0, hi = n - 1;
+    while (lo < hi) {
+        double p = a[lo + (hi - lo) / 2];
+        int32_t i = lo, j = hi;
+        while (i <= j) {
+            while (a[i] < p) i++;
+            while (a[j] > p) j--;
+            if (i <= j) {
+                double t = a[i];
+                a[i++] = a[j];
+                a[j--] = t;
+            }
+        }
+        if (k <= j) hi = j;
+        else if (k >= i) lo = i;
+        else break;
+    }
+    return a[k];
+}
+
+/* Median of the stored samples' residual magnitudes of the last pass (family 0 rotation,
+   1 translation). */
+static double pass_median(mdqd *d, int k, int which)
+{
+    const mdqd_calib *c = &d->calib[k];
+    int32_t n = c->fbuf.n;
+    double *a = d->median_scratch;
+    for (int32_t i = 0; i < n; i++)
+        a[i] = which ? d->fdetail[k][i].translation : d->fdetail[k][i].rotation_rad;
+    double lo = select_kth(a, n, (n - 1) / 2);
+    return n % 2 ? lo : 0.5 * (lo + select_kth(a, n, n / 2));
+}
+
+/* The per-axis noise behind a gate of mdq_refine_inc_init (gate = 3 k^2 noise^2). */
+static double gate_noise(double gate)
+{
+    mdq_judge_options o;
+    mdq_judge_options_default(&o);
+    return o.outlier_threshold > 0.0 ? sqrt(gate / (3.0 * o.outlier_threshold *
+                                                    o.outlier_threshold)) : 1.0;
+}
+
+/* Start a pass at (X, Y) gating with the per-axis noise nr, nt (k = the judge's outlier
+   threshold, as the full refinement's: |r|^2 > 3 k^2 noise^2). */
+static int pass_start(mdqd_calib *c, const double X[8], const double Y[8], double nr, double nt)
+{
+    mdq_judge_options o;
+    mdq_judge_options_default(&o);
+    c->pass_pos = 0;
+    return mdq_refine_inc_init(&c->pass, c->setup, X, Y, fmax(nr, MDQ_REFINE_NOISE_FLOOR),
+                               fmax(nt, 1e-9), o.outlier_threshold) == MDQ_OK;
+}
+
+/* The pass covered every stored sample: it (plus the tail moved to its point) becomes inc;
+   solve it, and start the next pass at that solution with the robust scale of this one. */
+static void pass_finish(mdqd *d, int k)
+{
+    mdqd_calib *c = &d->calib[k];
+    mdq_refine_inc_relinearise(&c->tail, c->pass.X0, c->pass.Y0);
+    c->tail.gate_rotation = c->pass.gate_rotation;
+    c->tail.gate_translation = c->pass.gate_translation;
+    c->inc = c->pass;
+    mdq_refine_inc_merge(&c->inc, &c->tail);
+    c->passes++;
+    c->inc_ok = mdq_refine_inc_solve(&c->inc, &c->incr) == MDQ_OK && c->incr.sigma_valid;
+    if (!c->inc_ok) {
+        c->pass_step = INFINITY;
+        pass_start(c, c->pass.X0, c->pass.Y0, gate_noise(c->pass.gate_rotation),
+                   gate_noise(c->pass.gate_translation));
+        return;
+    }
+    /* the step of this Gauss-Newton iteration, in sigmas */
+    double xi[8], e[8], ang = 0.0, ta[3], tb[3], dt = 0.0;
+    if (mdq_dq_inv(c->inc.X0, xi) == MDQ_OK && mdq_dq_mul(xi, c->incr.X, e) == MDQ_OK)
+        mdq_dq_rotation_angle(e, &ang);
+    mdq_dq_translation(c->inc.X0, ta);
+    mdq_dq_translation(c->incr.X, tb);
+    for (int i = 0; i < 3; i++) dt += (ta[i] - tb[i]) * (ta[i] - tb[i]);
+    c->pass_step = fmax(fabs(ang) / c->incr.sigma_rotation_rad,
+                        sqrt(dt) / c->incr.sigma_translation);
+    double mr = pass_median(d, k, 0), mt = pass_median(d, k, 1);
+    pass_start(c, c->incr.X, c->incr.Y, mr / sqrt(CHI2_3_MEDIAN), mt / sqrt(CHI2_3_MEDIAN));
+}
+
+/* Up to `slice` stored samples into the pass; finishes it when all are in. */
+static void pass_run(mdqd *d, int k, int32_t slice)
+{
+    mdqd_calib *c = &d->calib[k];
+    int32_t m = c->fbuf.n - c->pass_pos;
+    if (m > slice) m = slice;
+    if (m > 0 && mdq_refine_inc_add_stored(&c->pass, &c->fbuf, c->pass_pos, m,
+                                           &d->fdetail[k][c->pass_pos]) == MDQ_OK)
+        c->pass_pos += m;
+    else if (m > 0) /* not finite at this point: start the pass again from inc's */
+        pass_start(c, c->inc.X0, c->inc.Y0, gate_noise(c->inc.gate_rotation),
+                   gate_noise(c->inc.gate_translation));
+    if (c->pass_pos == c->fbuf.n) pass_finish(d, k);
+}
+
+/* Seed (or start again): the estimate at the judge's fit, one whole pass at once (fbuf
+   holds MDQD_JUDGE_ALL samples when seeding; a reseed later starts a pass that runs in
+   slices, the subset's fit published meanwhile). */
+static void inc_seed(mdqd *d, int k, const mdq_refine_result *rr, int at_once)
+{
+    mdqd_calib *c = &d->calib[k];
+    if (!pass_start(c, rr->X, rr->Y, rr->noise_rotation_rad, rr->noise_translation)) return;
+    if (!c->inc_on) {
+        c->tail = c->pass;                  /* empty, at the same point and gates */
+        c->inc = c->pass;
+    }
+    c->inc_on = 1;
+    c->inc_ok = 0;
+    if (at_once) pass_run(d, k, c->fbuf.n);
+}
+
+/* Passes until one moves X by less than MDQD_CONVERGED sigmas (at most 20 passes): flush,
+   --result, the end of a journal replay. */
+static void inc_converge(mdqd *d, int k)
+{
+    mdqd_calib *c = &d->calib[k];
+    if (!c->inc_on || c->converged_at == c->samples) return;
+    for (int it = 0; it < 20; it++) {
+        pass_run(d, k, c->fbuf.n);
+        if (c->inc_ok && c->pass_step < MDQD_CONVERGED) break;
+    }
+    c->converged_at = c->samples;
+}
+
 /* Keep every stride-th sample (sample index = c->samples before it is counted); when the
    store is full, drop every other stored sample and double the stride (mdqd.h). */
 static void store_sample(mdqd *d, int k, int64_t utime, const double robot[8],
@@ -216,7 +351,15 @@ int mdqd_accept(mdqd *d, int k, int64_t utime, int64_t image_utime, const double
         c->stride = 1;
     }
     store_sample(d, k, utime, robot, target);
-    if (c->inc_on) mdq_refine_inc_add(&c->inc, robot, target); /* gated outliers: counted */
+    if (c->fbuf.samples == NULL)
+        mdq_refine_init(&c->fbuf, c->setup, d->fstore[k], MDQD_STORE_CAP);
+    int stored = c->fbuf.n < c->fbuf.capacity &&
+                 mdq_refine_add(&c->fbuf, robot, target) == MDQ_OK;
+    if (c->inc_on) {
+        mdq_refine_inc_add(&c->inc, robot, target); /* gated outliers: counted */
+        if (!stored) mdq_refine_inc_add(&c->tail, robot, target);
+        pass_run(d, k, MDQD_PASS_SLICE);
+    }
     c->refine_dirty = 1;
     c->samples++;
     c->last_utime = utime;
@@ -317,30 +460,14 @@ static void judge(mdqd *d, int k, int scheduled)
     if (scheduled && good && c->inc_on && c->inc_ok && far_apart(&c->incr, &c->j.rr)) {
         /* the estimate over every sample left the subset's by more than MDQD_RESEED_SIGMAS
            of the subset's error bars (a start outside the linear range, or a change in
-           the data): start again from the subset's fit and samples */
-        c->inc_on = 0;
-        c->inc_ok = 0;
+           the data): a pass from the subset's fit; the subset's fit is published until it
+           has covered the stored samples */
+        inc_seed(d, k, &c->j.rr, 0);
         c->reseeds++;
     }
-    if (scheduled && good && !c->inc_on && c->samples >= MDQD_JUDGE_ALL &&
-        mdq_refine_inc_init(&c->inc, c->setup, c->j.rr.X, c->j.rr.Y,
-                            fmax(c->j.rr.noise_rotation_rad, MDQ_REFINE_NOISE_FLOOR),
-                            fmax(c->j.rr.noise_translation, 1e-9), o.outlier_threshold) ==
-            MDQ_OK) {
-        for (int32_t i = 0; i < c->rbuf.n; i++)
-            mdq_refine_inc_add(&c->inc, c->rbuf.samples[i].T_robot_ee,
-                               c->rbuf.samples[i].T_cam_target);
-        c->inc_on = 1;
-    } else if (scheduled && c->inc_on && c->inc_ok) {
-        /* relinearise at the estimate over every sample: later samples' Jacobians are
-           taken there */
-        mdq_refine_inc_relinearise(&c->inc, c->incr.X, c->incr.Y);
-        /* and gate outliers with the noise over every sample (mdq.h: gates are the
-           caller's to set) */
-        double k2 = 3.0 * o.outlier_threshold * o.outlier_threshold;
-        c->inc.gate_rotation = k2 * c->incr.noise_rotation_rad * c->incr.noise_rotation_rad;
-        c->inc.gate_translation = k2 * c->incr.noise_translation * c->incr.noise_translation;
-    }
+    if (scheduled && good && !c->inc_on && c->samples >= MDQD_JUDGE_ALL)
+        inc_seed(d, k, &c->j.rr, 1);
+    if (!scheduled) inc_converge(d, k);
     if (c->inc_on) inc_publish(c);
     int64_t ns = mdqd_mono_ns() - t0;
     if (ns > d->judge_ns_max) d->judge_ns_max = ns;

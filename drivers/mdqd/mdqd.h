@@ -42,22 +42,38 @@
 #define MDQD_MAX_TOOL        255    /* largest tool number accepted in the config (a generous
                                        bound: controllers number their tool files from 0) */
 /* The estimate at scale (issue 11.5). Per calibration:
-   - every sample goes into the O(1) closed-form accumulator (mdq_he_state) and, once the
-     incremental refinement is seeded, into its normal equations (mdq_refine_inc, O(1));
-   - a deterministic, evenly spread subset of at most MDQD_REFINE_CAP samples is stored:
-     every stride-th sample (stride 1, 2, 4, ...); when the store is full, every other
-     stored sample is dropped and the stride doubles;
+   - every sample goes into the O(1) closed-form accumulator (mdq_he_state);
+   - the first MDQD_STORE_CAP samples are stored in full (fstore); a deterministic, evenly
+     spread subset of at most MDQD_REFINE_CAP samples is stored for the judge: every
+     stride-th sample (stride 1, 2, 4, ...); when it is full, every other stored sample is
+     dropped and the stride doubles;
    - the judge (judge.h: closed form, refinement, diagnosis, status) runs on that subset
      after every sample while samples <= MDQD_JUDGE_ALL, then whenever samples is a
-     multiple of MDQD_JUDGE_PERIOD (and at flush / --result): a bounded cost (~1 ms at
-     MDQD_REFINE_CAP) on a schedule that depends only on the sample count;
-   - the scheduled judge at MDQD_JUDGE_ALL samples (the store then holds every sample; or
-     the first usable one with error bars after it) seeds mdq_refine_inc at its X, Y with
-     all stored samples; each scheduled judge after that relinearises it at its own
-     solution, or starts it again from the subset (MDQD_RESEED_SIGMAS); The published X, sigmas and residuals are then
-     mdq_refine_inc_solve over EVERY sample (after each accepted sample, ~20 us); the status
-     and diagnosis are the subset judge's. Nothing depends on timing: a file:// replay
-     publishes bit-identical values every run (tests/test_mdqd.c). */
+     multiple of MDQD_JUDGE_PERIOD: a bounded cost (~1 ms at MDQD_REFINE_CAP) on a schedule
+     that depends only on the sample count;
+   - the published X, sigmas and residuals are Gauss-Newton over EVERY sample
+     (mdq_refine_inc): `inc` holds the normal equations of all samples, the stored ones
+     evaluated exactly at its linearisation point by the last completed pass, later ones
+     linearised there when they arrive. A pass re-evaluates the stored samples at the newest
+     estimate, MDQD_PASS_SLICE of them per accepted sample (bounded work in the ingest path),
+     with the full refinement's robust outlier rule (|r|^2 > 3 k^2 median(|r|^2) /
+     chi2_3 median, per family, from the previous pass); when it has covered every stored
+     sample it replaces inc (plus the samples beyond the store, `tail`, moved to the new
+     point on their linear model). So the estimate is a Gauss-Newton iteration every
+     (stored / MDQD_PASS_SLICE) samples and converges to the full refinement over every
+     stored sample; past the store, samples enter at an estimate already within the error
+     of MDQD_STORE_CAP samples (second-order error). mdq_refine_inc_solve after every
+     accepted sample (~20 us) gives the published estimate; status and diagnosis are the
+     subset judge's. At flush / --result / the end of a journal replay, passes run to
+     convergence (step < MDQD_CONVERGED of the sigmas). The first estimate is seeded at the
+     judge's fit at MDQD_JUDGE_ALL samples with one pass at once; an estimate farther than
+     MDQD_RESEED_SIGMAS of the subset's sigmas from the subset's fit starts again from it.
+     Nothing depends on timing: a file:// replay publishes bit-identical values every run
+     (tests/test_mdqd_scale.c). */
+#define MDQD_STORE_CAP       2048   /* samples stored in full per calibration (the first) */
+#define MDQD_PASS_SLICE      32     /* stored samples re-evaluated per accepted sample */
+#define MDQD_CONVERGED       1e-3   /* converged: the last pass moved X by less than this many
+                                       of its sigmas */
 #define MDQD_REFINE_CAP      64     /* stored samples per calibration (the judged subset) */
 #define MDQD_JUDGE_ALL       64     /* judge after every sample up to this many samples */
 #define MDQD_JUDGE_PERIOD    256    /* then every this many samples */
@@ -205,10 +221,17 @@ typedef struct {
     mdq_refine_result rres;             /* the last refined result (when have_refined) */
     int64_t stride;                     /* store every stride-th sample (MDQD_REFINE_CAP) */
     int inc_on;                         /* inc seeded: the published estimate is inc's */
-    mdq_refine_inc inc;                 /* normal equations over every sample since seeding */
+    mdq_refine_inc inc;                 /* normal equations over every sample (above) */
     mdq_refine_result incr;             /* inc's last solve (inc_ok) */
     int inc_ok;
     int64_t reseeds;                    /* times inc was started again (MDQD_RESEED_SIGMAS) */
+    mdq_refine_buffer fbuf;             /* view over mdqd.fstore[this calibration] */
+    mdq_refine_inc pass;                /* the pass in progress: fbuf[0, pass_pos) */
+    int32_t pass_pos;
+    mdq_refine_inc tail;                /* the samples past the store (not re-evaluable) */
+    int64_t passes;                     /* passes completed */
+    double pass_step;                   /* the last pass's step, in sigmas (max of both) */
+    int64_t converged_at;               /* samples when passes last ran to convergence */
     /* the judged result (drivers/result/judge.h, the same as mdq-calibrate's): what is
        published. usable = status ok or weak; then res.dq is the judged X. */
     int judged, usable;
@@ -247,6 +270,9 @@ typedef struct mdqd {
     int64_t sample_utime[MDQD_MAX_CALIB][MDQD_REFINE_CAP];  /* robot utime of each stored
                                                               sample (samples_detail) */
     mdq_refine_detail refine_detail[MDQD_REFINE_CAP];   /* scratch of mdq_refine_solve */
+    mdq_refine_sample fstore[MDQD_MAX_CALIB][MDQD_STORE_CAP];  /* the first samples, in full */
+    mdq_refine_detail fdetail[MDQD_MAX_CALIB][MDQD_STORE_CAP]; /* their residuals (passes) */
+    double median_scratch[MDQD_STORE_CAP];
     mdqd_robot_ring robot[MDQD_MAX_GROUPS + 1];   /* index = group */
     int group_used[MDQD_MAX_GROUPS + 1];
     int nqueue;
