@@ -1,6 +1,6 @@
 /* bench_ingest.c - mdqd ingest throughput and accepted-sample -> published latency.
  *
- *   usage: bench_ingest LOG CONFIG [REPEATS]
+ *   usage: bench_ingest LOG CONFIG [REPEATS [SCALE_N]]   (SCALE_N >= 4000, default 100000)
  *   e.g.   build/bin/bench_ingest examples/demo.lcmlog examples/mdqd.yaml 20
  *
  * 1. messages/s through the daemon's handlers (wire check, decode, validation, pairing, PnP
@@ -21,13 +21,15 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 #include <unistd.h>
+#include <math.h>
 
 #include "mdqd.h"
 #include "scale_synth.h"
 
-#define SCALE_N 100000
-#define SCALE_P 20000
+static int SCALE_N = 100000; /* bench_ingest LOG CONFIG REPEATS N: fewer (callgrind) */
+static int SCALE_P = 20000;
 
 typedef struct {
     int kind; /* 0 pose, 1 detections, 2 target, -1 other */
@@ -45,6 +47,13 @@ static int cmp64(const void *a, const void *b)
 }
 
 static double secs(int64_t ns) { return ns * 1e-9; }
+
+static int64_t cpu_now(void) /* this thread's CPU time, ns */
+{
+    struct timespec ts;
+    if (clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts) != 0) return 0;
+    return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
+}
 
 static mdqd *fresh(const mdqd_config *c, lcm_t *pub)
 {
@@ -129,18 +138,26 @@ static void scale(lcm_t *pub)
     if (!all || !det || !lat) exit(1);
     mdq_refine_buffer buf;
     mdq_refine_init(&buf, MDQ_EYE_TO_HAND, all, SCALE_N);
-    int64_t sigma_missing = 0, ok_seen = 0, t_all = 0, acc_max = 0;
+    int64_t sigma_missing = 0, ok_seen = 0, t_all = 0, acc_max = 0, cpu_max = 0;
     double robot[8], target[8];
+    /* the published X at these sample counts, compared with a full refine over the same
+       samples after the run */
+    enum { NSNAP = 3 };
+    const int snap_n[NSNAP] = {2000, SCALE_P, SCALE_N};
+    double snap_X[NSNAP][8];
     for (int i = 0; i < SCALE_N; i++) {
         mdqd_synth_next(&g, robot, target);
         mdq_refine_add(&buf, robot, target);
-        int64_t t0 = mdqd_mono_ns();
+        int64_t t0 = mdqd_mono_ns(), c0 = cpu_now();
         mdqd_accept(d, 0, 1000000 + 33333LL * i, 1000000 + 33333LL * i, robot, target, 1, 0);
-        int64_t ns = mdqd_mono_ns() - t0;
+        int64_t ns = mdqd_mono_ns() - t0, cns = cpu_now() - c0;
         t_all += ns;
         lat[i] = ns;
         if (ns > acc_max) acc_max = ns;
+        if (cns > cpu_max) cpu_max = cns;
         const mdqd_calib *k = &d->calib[0];
+        for (int q = 0; q < NSNAP; q++)
+            if (i + 1 == snap_n[q]) memcpy(snap_X[q], k->j.X, sizeof snap_X[q]);
         if (k->judged && k->usable && k->j.status == MDQ_JUDGE_OK) ok_seen = 1;
         if (ok_seen && !(k->usable && k->j.have_refined && k->j.rr.sigma_valid)) sigma_missing++;
         if (i % 1000 == 999)
@@ -149,25 +166,29 @@ static void scale(lcm_t *pub)
     }
     qsort(lat, SCALE_P, sizeof *lat, cmp64);
     const mdqd_calib *k = &d->calib[0];
-    size_t per = sizeof(mdqd_calib) + MDQD_REFINE_CAP * (sizeof(mdq_refine_sample) + sizeof(int64_t));
+    size_t per = sizeof(mdqd_calib) +
+                 MDQD_REFINE_CAP * (sizeof(mdq_refine_sample) + sizeof(int64_t)) +
+                 MDQD_STORE_CAP * (sizeof(mdq_refine_sample) + sizeof(mdq_refine_detail));
     printf("scale: %d accepted samples, 1 calibration, %.2f s in mdqd_accept (%.1f us/sample)\n",
            SCALE_N, secs(t_all), t_all / 1e3 / SCALE_N);
-    printf("scale: memory per calibration %zu bytes fixed (state %zu incl. mdq_refine_inc %zu, "
-           "stored subset %d x %zu); shared judge scratch %zu bytes\n",
+    printf("scale: memory per calibration %zu bytes fixed (state %zu incl. 3 x mdq_refine_inc %zu, "
+           "judged subset %d x %zu, full store %d x %zu); shared scratch %zu bytes\n",
            per, sizeof(mdqd_calib), sizeof(mdq_refine_inc), MDQD_REFINE_CAP,
-           sizeof(mdq_refine_sample) + sizeof(int64_t),
-           sizeof d->refine_detail + sizeof d->judge_st);
+           sizeof(mdq_refine_sample) + sizeof(int64_t), MDQD_STORE_CAP,
+           sizeof(mdq_refine_sample) + sizeof(mdq_refine_detail),
+           sizeof d->refine_detail + sizeof d->judge_st + sizeof d->median_scratch);
     printf("scale: latency accepted sample -> published estimate over the first %d: p50 %.1f us, "
            "p99 %.1f us, max %.1f us\n", SCALE_P, lat[SCALE_P / 2] / 1e3,
            lat[(SCALE_P * 99) / 100] / 1e3, lat[SCALE_P - 1] / 1e3);
-    printf("scale: longest accept over all %d: %.1f us wall; longest judge (ingest blocked): "
+    printf("scale: longest accept over all %d: %.1f us CPU (judge or pass included), %.1f us wall; longest judge (ingest blocked): "
            "%.1f us CPU, %.1f us wall (wall includes time the core was given to other "
            "processes: load average %s)\n",
-           SCALE_N, acc_max / 1e3, d->judge_cpu_ns_max / 1e3, d->judge_ns_max / 1e3, load());
+           SCALE_N, cpu_max / 1e3, acc_max / 1e3, d->judge_cpu_ns_max / 1e3, d->judge_ns_max / 1e3, load());
     printf("scale: published sigmas missing after the first ok: %lld of %d samples; status %s, "
-           "stored subset %d (stride %lld), inc %lld samples, %lld gated\n",
+           "stored subset %d (stride %lld), inc %lld samples, %lld gated, %lld passes\n",
            (long long)sigma_missing, SCALE_N, mdq_judge_status_name(k->j.status), k->rbuf.n,
-           (long long)k->stride, (long long)k->inc.n, (long long)k->inc.n_outliers);
+           (long long)k->stride, (long long)k->inc.n, (long long)k->inc.n_outliers,
+           (long long)k->passes);
     double er, et, fr, ft;
     mdqd_synth_error(g.X, k->j.X, &er, &et);
     printf("scale: published X error %.3g urad, %.4g um; sigma %.3g urad, %.4g um\n", er * 1e6,
@@ -187,16 +208,48 @@ static void scale(lcm_t *pub)
                rr.sigma_rotation_rad * 1e6, rr.sigma_translation * 1e3);
         printf("scale: published / full refine error: rotation %.4f, translation %.4f "
                "(published - full: %.3g urad, %.3g um)\n", er / fr, et / ft, pr * 1e6, pt * 1e3);
+        /* the published X mid-stream (no flush) against a full refine over the same samples */
+        double worst = 0.0;
+        for (int q = 0; q < NSNAP; q++) {
+            mdq_refine_buffer part = buf;
+            part.n = snap_n[q];
+            mdq_refine_result rq;
+            if (mdq_refine_solve(&part, NULL, &rq, det) != MDQ_OK) continue;
+            double qr, qt, wr, wt, gr, gt;
+            mdqd_synth_error(g.X, rq.X, &qr, &qt);
+            mdqd_synth_error(g.X, snap_X[q], &wr, &wt);
+            mdqd_synth_error(rq.X, snap_X[q], &gr, &gt);
+            double ratio = fmax(wr / qr, wt / qt);
+            if (ratio > worst) worst = ratio;
+            printf("scale: at %d samples (mid-stream): published - full refine %.3g urad, "
+                   "%.3g um (%.4f / %.4f sigma); error published / full: rotation %.4f, "
+                   "translation %.4f\n", snap_n[q], gr * 1e6, gt * 1e3,
+                   gr / rq.sigma_rotation_rad, gt / rq.sigma_translation, wr / qr, wt / qt);
+        }
+        /* one judge of the full subset, min CPU time over 20 (load-robust) */
+        d->calib[0].refine_dirty = 1;
+        mdqd_refine(d, 0);                     /* converges the passes once (flush) */
+        int64_t jmin = INT64_MAX;
+        for (int r = 0; r < 20; r++) {
+            d->calib[0].refine_dirty = 1;
+            int64_t c0 = cpu_now();
+            mdqd_refine(d, 0);
+            int64_t cj = cpu_now() - c0;
+            if (cj < jmin) jmin = cj;
+        }
+        printf("scale: one judge of the %d-sample subset: %.3f ms CPU (min of 20)\n",
+               d->calib[0].rbuf.n, jmin / 1e6);
         double p99 = lat[(SCALE_P * 99) / 100] / 1e6;
         printf("goals (issue 11.5), this run:\n");
         printf("  sigmas valid on every published estimate once ok, %d samples: %s\n", SCALE_N,
                sigma_missing == 0 ? "met" : "NOT met");
-        printf("  ingest blocked by a judge <= 2 ms (CPU time): %.2f ms, %s\n",
-               d->judge_cpu_ns_max / 1e6, d->judge_cpu_ns_max <= 2000000 ? "met" : "NOT met");
+        printf("  ingest blocked <= 2 ms (CPU time of the longest accept, judge or pass "
+               "included): %.2f ms, %s\n", cpu_max / 1e6, cpu_max <= 2000000 ? "met" : "NOT met");
         printf("  p99 accepted -> published <= 5 ms at %d samples: %.3f ms, %s\n", SCALE_P, p99,
                p99 <= 5.0 ? "met" : "NOT met");
-        printf("  published error <= 1.05x a full refine's: %.4f / %.4f, %s\n", er / fr, et / ft,
-               (er <= 1.05 * fr && et <= 1.05 * ft) ? "met" : "NOT met");
+        printf("  published error <= 1.05x a full refine's: %.4f / %.4f at %d, worst %.4f at "
+               "2000 / %d / %d mid-stream, %s\n", er / fr, et / ft, SCALE_N, worst, SCALE_P,
+               SCALE_N, (er <= 1.05 * fr && et <= 1.05 * ft && worst <= 1.05) ? "met" : "NOT met");
         printf("  memory fixed: %zu bytes per calibration, %s\n", per, "met (no allocation)");
     }
     mdqd_fini(d);
@@ -215,6 +268,10 @@ int main(int argc, char **argv)
         return 2;
     }
     int repeats = argc > 3 ? atoi(argv[3]) : 10;
+    if (argc > 4 && atoi(argv[4]) >= 4000) {
+        SCALE_N = atoi(argv[4]);
+        SCALE_P = SCALE_N / 5;
+    }
     if (repeats < 1) repeats = 1;
     mdqd_config c;
     char err[512];

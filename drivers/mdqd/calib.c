@@ -355,10 +355,12 @@ int mdqd_accept(mdqd *d, int k, int64_t utime, int64_t image_utime, const double
         mdq_refine_init(&c->fbuf, c->setup, d->fstore[k], MDQD_STORE_CAP);
     int stored = c->fbuf.n < c->fbuf.capacity &&
                  mdq_refine_add(&c->fbuf, robot, target) == MDQ_OK;
+    /* the schedule depends on the sample count only (journal replay included) */
+    int judge_now = c->samples + 1 <= MDQD_JUDGE_ALL || (c->samples + 1) % MDQD_JUDGE_PERIOD == 0;
     if (c->inc_on) {
         mdq_refine_inc_add(&c->inc, robot, target); /* gated outliers: counted */
         if (!stored) mdq_refine_inc_add(&c->tail, robot, target);
-        pass_run(d, k, MDQD_PASS_SLICE);
+        if (!judge_now) pass_run(d, k, MDQD_PASS_SLICE); /* one bounded job per sample */
     }
     c->refine_dirty = 1;
     c->samples++;
@@ -372,8 +374,7 @@ int mdqd_accept(mdqd *d, int k, int64_t utime, int64_t image_utime, const double
         c->res = res;
         c->have_ok = 1;
     }
-    /* the schedule depends on the sample count only (journal replay included) */
-    if (c->samples <= MDQD_JUDGE_ALL || c->samples % MDQD_JUDGE_PERIOD == 0)
+    if (judge_now)
         judge(d, k, 1);
     else if (c->inc_on)
         inc_publish(c);
