@@ -388,6 +388,12 @@ static void test_journal_replay(void **state)
     assert_int_equal(mdqd_journal_open(f->d, dir, err, sizeof err), 0);
     assert_int_equal(f->d->journal_samples, 7);
     assert_memory_equal(f->d->calib[0].res.dq, first, sizeof first);
+    /* a restart with no new samples publishes the estimate of the replayed ones at once */
+    pump(f);
+    assert_int_equal(f->ncalib_msgs, 1);
+    assert_string_equal(f->last_camera, "ca_1");
+    assert_int_equal(f->last.samples, 7);
+    assert_memory_equal(f->last.dq, first, sizeof first);
     /* the same stream again: every station is already journaled */
     run_scene(f, X, Y, 7, 0, 11);
     assert_int_equal(f->d->calib[0].samples, 7);

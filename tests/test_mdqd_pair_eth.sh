@@ -4,10 +4,12 @@
 #    (camera pose inverted to T_cam_target, mm) replayed through mdqd in interpolate mode with
 #    --clock-offset auto: the offset is estimated from target_pose_t (no image is left as
 #    no_clock), within 5 ms of the -12..-20 ms of angular-speed correlation;
-#  - mdq-calibrate --robot/--camera --invert-cam on the CSVs gives an X close to mdqd's
-#    (0.3 deg / 2.5 mm: mdqd drops the images before its offset locks as no_clock, the
-#    offline tool uses all of both streams and its own offset), and on the same images with
-#    mdqd's offset within 0.05 deg / 0.5 mm (the same engine).
+#  - mdq-calibrate --robot/--camera --invert-cam on the CSVs, with its own offset, gives an X
+#    within 0.05 deg / 0.5 mm of mdqd's (mdqd holds the images that arrive before its offset
+#    locks and pairs them once it has: none is no_clock, both use the same images; before,
+#    mdqd dropped 149 and was 0.094 deg / 1.9 mm off), and with mdqd's offset within
+#    0.01 deg / 0.1 mm (the same engine; mdqd's published estimate converges to the full
+#    refinement, issue 11.5: before, 0.17 deg / 1.9 mm).
 #   usage: test_mdqd_pair_eth.sh MAKE_POSE_LOG MDQD MDQ_CALIBRATE SRC_DIR
 MPL=$1 MDQD=$2 CAL=$3 SRC=$4
 D="$SRC/tests/data/ethz_robot_arm_real"
@@ -31,8 +33,7 @@ with open(f"{W}/robot.csv", "w") as o:
         o.write("%d,%.6f,%.6f,%.6f,%.12f,%.12f,%.12f,%.12f\n" % (t, *p, *q))
 with open(f"{W}/cam.csv", "w") as o, open(f"{W}/cam_inv.csv", "w") as oi:
     o.write(H.format("cam")); oi.write(H.format("cam"))
-    # every second image (15 Hz): mdqd refines after each accepted sample (issue 11.5), and
-    # this keeps the test well under a minute
+    # every second image (15 Hz): keeps the test well under a minute
     for k, (t, p, q) in enumerate(rows("robot_arm_complete_bag_color_and_ir_target_ir.csv")):
         if k % 2: continue
         n = sum(x * x for x in q) ** 0.5
@@ -63,20 +64,20 @@ qa, qb = m["rotation_quaternion"], o["rotation_quaternion"]
 ang = 2 * math.degrees(math.acos(min(1.0, abs(sum(a * b for a, b in zip(qa, qb))))))
 dt = math.dist(m["translation_mm"], o["translation_mm"])
 print(f"mdqd vs offline: {ang:.4f} deg, {dt:.3f} mm")
-if not (ang <= 0.3 and dt <= 2.5): bad.append("not within 0.3 deg / 2.5 mm")
+if not (ang <= 0.05 and dt <= 0.5): bad.append("not within 0.05 deg / 0.5 mm")
 ncam = o["camera_rows"]
 import re
 err = open(sys.argv[3]).read()
 nc = re.search(r"no_clock (\d+)", err)
 nc = int(nc.group(1)) if nc else 0
 print(f"mdqd no_clock: {nc} of {ncam} images")
-if nc > 0.2 * ncam: bad.append(f"no_clock {nc} of {ncam}")
+if nc > 0: bad.append(f"no_clock {nc} of {ncam}")
+if m.get("samples") != o["samples"]: bad.append(f"mdqd {m.get('samples')} samples, offline {o['samples']}")
 if bad: sys.exit("FAIL: " + "; ".join(bad))
 PY
 rc=$?
-# the same engine on the same data: the camera rows mdqd used (it drops the images before its
-# clock offset is locked as no_clock: the first ones) with mdqd's offset -> within
-# 0.05 deg / 0.5 mm of mdqd's X
+# the same engine on the same data: the camera rows mdqd used (any it dropped as no_clock
+# would be the first ones) with mdqd's offset -> within 0.01 deg / 0.1 mm of mdqd's X
 NC=$(sed -n 's/.*no_clock \([0-9]*\).*/\1/p' "$W/mdqd.err" | head -1); NC=${NC:-0}
 OFF=$(python3 -c "import json,sys; m=json.load(open(sys.argv[1])); m=m[0] if isinstance(m,list) else m; print(m['clock_offset_us'])" "$W/mdqd.json")
 { head -1 "$W/cam.csv"; tail -n +$((NC + 2)) "$W/cam.csv"; } > "$W/cam_same.csv"
@@ -90,7 +91,7 @@ qa, qb = m["rotation_quaternion"], o["rotation_quaternion"]
 ang = 2 * math.degrees(math.acos(min(1.0, abs(sum(a * b for a, b in zip(qa, qb))))))
 dt = math.dist(m["translation_mm"], o["translation_mm"])
 print(f"mdqd vs offline on the same {o['samples']} images and offset: {ang:.4f} deg, {dt:.3f} mm")
-sys.exit(0 if ang <= 0.05 and dt <= 0.5 else "FAIL: not within 0.05 deg / 0.5 mm")
+sys.exit(0 if ang <= 0.01 and dt <= 0.1 else "FAIL: not within 0.01 deg / 0.1 mm")
 PY
 [ $rc -eq 0 ] && echo "test_mdqd_pair_eth: ok"
 exit $rc

@@ -481,6 +481,18 @@ void mdqd_refine(mdqd *d, int k)
     if (d->calib[k].refine_dirty) judge(d, k, 0);
 }
 
+void mdqd_publish_calibrations(mdqd *d)
+{
+    int64_t utime = INT64_MIN;
+    for (int k = 0; k < d->ncalib; k++) {
+        const mdqd_calib *c = &d->calib[k];
+        if (c->samples < 1) continue;
+        publish_calib(d, k, c->last_utime);
+        if (c->last_utime > utime) utime = c->last_utime;
+    }
+    if (utime != INT64_MIN) publish_derived(d, utime);
+}
+
 /* ----------------------------------------------------------- status ---- */
 
 void mdqd_publish_status(mdqd *d, int64_t now_us)

@@ -353,6 +353,7 @@ int mdqd_journal_open(mdqd *d, const char *dir, char *err, size_t errlen)
             fprintf(stderr, "mdqd: journal: cutting a torn tail of %ld bytes\n", torn);
     }
     for (int k = 0; k < d->ncalib; k++) mdqd_refine(d, k); /* the replayed samples, once */
+    mdqd_publish_calibrations(d); /* and their estimate now, not at the next new sample */
     return 0;
 }
 

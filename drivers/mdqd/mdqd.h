@@ -36,6 +36,9 @@
 #define MDQD_MAX_QUEUED_TAGS 256    /* usable tags kept per queued image */
 #define MDQD_QUEUE           64     /* images waiting for their robot poses */
 #define MDQD_RING            4096   /* robot poses kept per group (41 s at 100 Hz) */
+#define MDQD_HOLD            1024   /* interpolate + clock offset auto: images held until the
+                                       offset is locked (34 s at 30 Hz), then paired with it */
+#define MDQD_HOLD_RELEASE    4      /* held images paired per message once locked */
 #define MDQD_OFFSET_HIST     8192   /* samples per stream kept for the clock-offset estimate */
 #define MDQD_LATENCIES       65536  /* accepted-sample -> published latencies kept (bench) */
 #define MDQD_STRING_MAX      256    /* longest string accepted in a message (incl. NUL) */
@@ -254,6 +257,13 @@ typedef struct {
     mdq_board_tag_obs tags[MDQD_MAX_QUEUED_TAGS];
 } mdqd_image;
 
+/* An image held until the clock offset is locked (its pose known, robot time not yet). */
+typedef struct {
+    int calib;                          /* the calibration it is for */
+    int64_t image_utime;                /* camera clock */
+    double target[8];                   /* T_cam_target, mm */
+} mdqd_held;
+
 typedef struct {
     int n, head;
     int64_t t[MDQD_OFFSET_HIST];
@@ -288,6 +298,10 @@ typedef struct mdqd {
     double clock_corr;
     int64_t images_since_estimate;
     int clock_stable;                   /* consecutive estimates within 1 ms of each other */
+    /* images held until the offset is locked (pairing.c): a FIFO ring, in robot-time order */
+    mdqd_held hold[MDQD_HOLD];
+    int nhold, hold_head;
+    int64_t held_total;                 /* images ever held */
     mdqd_qhist hist_robot[MDQD_MAX_GROUPS + 1], hist_cam[MDQD_MAX_CALIB];
     /* journal */
     lcm_eventlog_t *journal;
@@ -353,6 +367,9 @@ void mdqd_publish_status(mdqd *d, int64_t now_us);
    (mdq_judge_write_fields; samples_detail entries labelled by "utime"), then the dual-arm
    relations. Uses d->refine_detail as scratch. 0 / -1. */
 int mdqd_write_result(mdqd *d, FILE *f);
+/* Publish every calibration with samples as it stands (stamped with its newest sample's
+   utime) and the dual-arm relations: after a journal replay. */
+void mdqd_publish_calibrations(mdqd *d);
 
 /* internal, across files */
 void mdqd_reject(mdqd *d, mdqd_reason r);

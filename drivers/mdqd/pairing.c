@@ -256,10 +256,70 @@ static void settle_one(mdqd *d, int k, mdqd_image *im)
     if (c->nimg >= d->cfg.settle_images) commit_station(d, k);
 }
 
+/* ---------------------------------------- images held for the clock offset ---- */
+/* Interpolate pairing with --clock-offset auto: moving samples need the right offset, and
+   it takes a few hundred images to lock (five consecutive estimates within 1 ms). Images
+   until then are held (their pose computed, MDQD_HOLD of them, fixed memory) instead of
+   dropped, and paired in order with the locked offset, MDQD_HOLD_RELEASE per message
+   (bounded work per message); while any is held, later images queue behind them. A full
+   hold pairs its oldest with the current offset if there is one, else drops it as
+   no_clock; at flush the rest are paired (or dropped as no_clock without an offset). */
+static int clock_locked(const mdqd *d)
+{
+    return d->clock_valid && (!d->cfg.clock_auto || d->clock_stable >= 5);
+}
+
+/* Pair the oldest held image; 0 when it must wait for robot poses (unless forced). */
+static int release_one(mdqd *d, int force)
+{
+    const mdqd_held *h = &d->hold[d->hold_head];
+    mdqd_calib *c = &d->calib[h->calib];
+    int64_t t = h->image_utime + d->clock_offset_us;
+    if (!force && d->robot[c->group].newest < t) return 0;
+    d->hold_head = (d->hold_head + 1) % MDQD_HOLD;
+    d->nhold--;
+    double robot[8];
+    int rc = mdqd_robot_at(&d->robot[c->group], t, d->cfg.max_gap_us, robot);
+    if (rc) mdqd_reject(d, (mdqd_reason)rc);
+    else mdqd_accept(d, h->calib, t, h->image_utime, robot, h->target, 1, 0);
+    return 1;
+}
+
+static void release_held(mdqd *d, int max, int force)
+{
+    if (!d->clock_valid) return;
+    if (!force && !clock_locked(d)) return;
+    for (int i = 0; i < max && d->nhold > 0; i++)
+        if (!release_one(d, force)) break;
+}
+
 static void interpolate_one(mdqd *d, int k, mdqd_image *im)
 {
     mdqd_calib *c = &d->calib[k];
     double robot[8];
+    if (d->cfg.clock_auto && (d->nhold > 0 || !clock_locked(d))) {
+        if (ensure_pose(d, im) != 0) {
+            mdqd_reject(d, MDQD_R_BOARD_POSE);
+            return;
+        }
+        if (d->nhold == MDQD_HOLD) {       /* full: the oldest goes now */
+            if (d->clock_valid) {
+                release_one(d, 1);
+            } else {
+                d->hold_head = (d->hold_head + 1) % MDQD_HOLD;
+                d->nhold--;
+                mdqd_reject(d, MDQD_R_NO_CLOCK);
+            }
+        }
+        mdqd_held *h = &d->hold[(d->hold_head + d->nhold) % MDQD_HOLD];
+        h->calib = k;
+        h->image_utime = im->image_utime;
+        memcpy(h->target, im->target, sizeof h->target);
+        d->nhold++;
+        d->held_total++;
+        release_held(d, MDQD_HOLD_RELEASE, 0);
+        return;
+    }
     if (!d->clock_valid) { /* moving samples need the right offset: wait for it */
         mdqd_reject(d, MDQD_R_NO_CLOCK);
         return;
@@ -297,6 +357,7 @@ static int image_ready(const mdqd *d, const mdqd_image *im)
 
 void mdqd_process_ready(mdqd *d)
 {
+    release_held(d, MDQD_HOLD_RELEASE, 0);
     int full = d->nqueue == MDQD_QUEUE;
     while (d->nqueue > 0 && (full || image_ready(d, &d->queue[0]))) {
         mdqd_image *im = &d->queue[0];
@@ -313,6 +374,12 @@ void mdqd_flush(mdqd *d)
         process_image(d, &d->queue[0]);
         d->nqueue--;
         memmove(d->queue, d->queue + 1, (size_t)d->nqueue * sizeof d->queue[0]);
+    }
+    release_held(d, MDQD_HOLD, 1);           /* with the offset there is, or none */
+    while (d->nhold > 0) {                   /* never an offset: no_clock */
+        d->hold_head = (d->hold_head + 1) % MDQD_HOLD;
+        d->nhold--;
+        mdqd_reject(d, MDQD_R_NO_CLOCK);
     }
     for (int k = 0; k < d->ncalib; k++) {
         commit_station(d, k);
