@@ -404,6 +404,41 @@ static void test_journal_replay(void **state)
     rmdir(dir);
 }
 
+/* Interpolate + --clock-offset auto before the offset locks: images are held (bounded,
+   MDQD_HOLD), not dropped; a full hold without an offset drops its oldest as no_clock, and
+   at flush without an offset the rest go as no_clock too: nothing accepted at the wrong
+   time, memory fixed. */
+static void test_hold_until_clock(void **state)
+{
+    (void)state;
+    mdqd_config c;
+    mdqd_config_default(&c);
+    c.pairing = MDQD_PAIR_INTERPOLATE;
+    c.clock_auto = 1;
+    char err[256];
+    assert_int_equal(mdqd_config_add_camera(&c, "ca_1:1:eye-to-hand", err, sizeof err), 0);
+    fixture *f = make_from(&c);
+    double T[8] = {1, 0, 0, 0, 0, 0, 0, 0};
+    const int extra = 100, n = MDQD_HOLD + MDQD_QUEUE + extra;
+    for (int i = 0; i < n; i++) {     /* no robot poses: the offset cannot be estimated */
+        send_target(f, T0 + 33333LL * i, "ca_1", T);
+        pump(f);
+        assert_true(f->d->nhold <= MDQD_HOLD);
+    }
+    assert_int_equal(f->d->clock_valid, 0);
+    assert_int_equal(f->d->nhold, MDQD_HOLD);
+    /* the rest wait in the reorder queue */
+    assert_true(f->d->nqueue > 0 && f->d->nqueue < MDQD_QUEUE);
+    assert_int_equal(f->d->reasons[MDQD_R_NO_CLOCK], n - MDQD_HOLD - f->d->nqueue);
+    assert_true(f->d->reasons[MDQD_R_NO_CLOCK] >= extra);
+    assert_int_equal(f->d->calib[0].samples, 0);
+    mdqd_flush(f->d);
+    assert_int_equal(f->d->nhold, 0);
+    assert_int_equal(f->d->reasons[MDQD_R_NO_CLOCK], n);
+    assert_int_equal(f->d->accepted, 0);
+    destroy(f);
+}
+
 static void test_clock_offset_synthetic(void **state)
 {
     (void)state;
@@ -698,6 +733,7 @@ int main(void)
         cmocka_unit_test(test_bad_messages_counted),
         cmocka_unit_test(test_wire_fuzz),
         cmocka_unit_test(test_journal_replay),
+        cmocka_unit_test(test_hold_until_clock),
         cmocka_unit_test(test_clock_offset_synthetic),
         cmocka_unit_test(test_config_errors),
         cmocka_unit_test(test_settle_jogging),
