@@ -3,7 +3,7 @@
 #   make demo     replay the shipped dual-arm log through mdqd, print both cameras' X vs truth
 #   make demo-csv mdq-calibrate on the shipped real example (42 jhu pairs)
 #   make test     every test (ctest), then the unit tests again under ASan + UBSan
-#   make bench    benchmarks (bench/)
+#   make bench    benchmarks (bench/); make bench-mdqd: the daemon's alone (~20 s)
 #   make fuzz / make lint / make valgrind   the hardening checks alone (also in make test)
 #   make -C lib   the core alone with nothing but cc
 BUILD ?= build

@@ -10,15 +10,30 @@ bench: all bench-deps
 	@mkdir -p $(BENCH_WORK) $(BENCH_OUT)/bench
 	$(BUILD)/bin/mdq-bench $(BENCH_FLAGS) --out $(BENCH_OUT) --work $(BENCH_WORK) \
 		--jhu examples/jhu_pairs.csv --calibrate $(BUILD)/bin/mdq-calibrate
-	@{ echo "# mdqd ingest and latency (build/bin/bench_ingest), $$(date -u '+%Y-%m-%d %H:%M UTC'), $$(nproc) CPUs"; \
-	  $(BUILD)/bin/bench_ingest examples/demo.lcmlog examples/mdqd.yaml 10; } > $(BENCH_OUT)/bench-mdqd.txt
-	@cat $(BENCH_OUT)/bench-mdqd.txt
+	@$(MAKE) --no-print-directory bench-mdqd
+	@$(MAKE) --no-print-directory bench-mdqd-md
 	@if command -v gnuplot >/dev/null 2>&1; then \
 		for f in $(BENCH_WORK)/*.gp; do gnuplot "$$f" || exit 1; done; \
 		echo "bench: plots in $(BENCH_OUT)/bench/"; \
 	else echo "bench: gnuplot not found, no PNGs (scripts/install-bench-deps)"; fi
 
+# mdqd alone (about 20 s): ingest rates, latency, and the 100 000-sample session with its
+# goals (issue 11.5: sigmas always, ingest blocked <= 2 ms, p99 <= 5 ms at 20 000, within
+# 1.05x of a full refine, memory per calibration) into docs/bench-mdqd.txt.
+bench-mdqd: all
+	@mkdir -p $(BENCH_OUT)
+	@{ echo "# mdqd ingest and latency (build/bin/bench_ingest), $$(date -u '+%Y-%m-%d %H:%M UTC'), $$(nproc) CPUs, load average $$(cut -d' ' -f1-3 /proc/loadavg)"; \
+	  $(BUILD)/bin/bench_ingest examples/demo.lcmlog examples/mdqd.yaml 10; } > $(BENCH_OUT)/bench-mdqd.txt.tmp
+	@mv $(BENCH_OUT)/bench-mdqd.txt.tmp $(BENCH_OUT)/bench-mdqd.txt
+	@cat $(BENCH_OUT)/bench-mdqd.txt
+
+# the daemon's scale lines and goals, appended to docs/benchmarks.md (written by mdq-bench)
+bench-mdqd-md:
+	@{ echo; echo "## mdqd at scale (issue 11.5; build/bin/bench_ingest, all of it in docs/bench-mdqd.txt)"; \
+	  echo; head -1 $(BENCH_OUT)/bench-mdqd.txt | sed 's/^# /Run: /'; echo; echo '```'; \
+	  grep -E '^(scale|goals|  )' $(BENCH_OUT)/bench-mdqd.txt; echo '```'; } >> $(BENCH_OUT)/benchmarks.md
+
 bench-deps:
 	@scripts/install-bench-deps
 
-.PHONY: bench bench-deps
+.PHONY: bench bench-mdqd bench-mdqd-md bench-deps
