@@ -229,6 +229,7 @@ static void pass_finish(mdqd *d, int k)
     c->inc = c->pass;
     mdq_refine_inc_merge(&c->inc, &c->tail);
     c->passes++;
+    c->reseeding = 0;
     c->inc_ok = mdq_refine_inc_solve(&c->inc, &c->incr) == MDQ_OK && c->incr.sigma_valid;
     if (!c->inc_ok) {
         c->pass_step = INFINITY;
@@ -277,6 +278,7 @@ static void inc_seed(mdqd *d, int k, const mdq_refine_result *rr, int at_once)
     }
     c->inc_on = 1;
     c->inc_ok = 0;
+    c->reseeding = !at_once;
     if (at_once) pass_run(d, k, c->fbuf.n);
 }
 
@@ -390,6 +392,7 @@ int mdqd_accept(mdqd *d, int k, int64_t utime, int64_t image_utime, const double
    subset's X, Y, error bars and residuals; the status and diagnosis stay the judge's. */
 static void inc_publish(mdqd_calib *c)
 {
+    if (c->reseeding) return;           /* the subset's fit until the new pass is in */
     c->inc_ok = mdq_refine_inc_solve(&c->inc, &c->incr) == MDQ_OK && c->incr.sigma_valid;
     if (!c->inc_ok || !c->usable) return;
     mdq_judgement *j = &c->j;
@@ -458,7 +461,8 @@ static void judge(mdqd *d, int k, int scheduled)
     if (c->have_refined) c->rres = c->j.rr;
     if (c->usable) memcpy(c->res.dq, c->j.X, sizeof c->j.X);
     int good = c->usable && c->j.have_refined && c->j.rr.sigma_valid;
-    if (scheduled && good && c->inc_on && c->inc_ok && far_apart(&c->incr, &c->j.rr)) {
+    if (scheduled && good && c->inc_on && c->inc_ok && !c->reseeding &&
+        far_apart(&c->incr, &c->j.rr)) {
         /* the estimate over every sample left the subset's by more than MDQD_RESEED_SIGMAS
            of the subset's error bars (a start outside the linear range, or a change in
            the data): a pass from the subset's fit; the subset's fit is published until it

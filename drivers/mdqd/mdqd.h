@@ -235,6 +235,8 @@ typedef struct {
     int64_t passes;                     /* passes completed */
     double pass_step;                   /* the last pass's step, in sigmas (max of both) */
     int64_t converged_at;               /* samples when passes last ran to convergence */
+    int reseeding;                      /* a pass from the subset's fit is under way: the
+                                           subset's fit is published until it is in */
     /* the judged result (drivers/result/judge.h, the same as mdq-calibrate's): what is
        published. usable = status ok or weak; then res.dq is the judged X. */
     int judged, usable;
