@@ -4,7 +4,7 @@
 #   make demo-csv mdq-calibrate on the shipped real example (42 jhu pairs)
 #   make demo-plan mdq-plan -> FS100 job -> mdq-sim --job -> mdqd -> X vs truth (issue 13)
 #   make test     every test (ctest), then the unit tests again under ASan + UBSan
-#   make bench    benchmarks (bench/)
+#   make bench    benchmarks (bench/); make bench-mdqd: the daemon's alone (~20 s)
 #   make fuzz / make lint / make valgrind   the hardening checks alone (also in make test)
 #   make -C lib   the core alone with nothing but cc
 #   make install [PREFIX=/usr/local] [DESTDIR=...]   programs, libmdq.so.0/.a, headers, mdq.pc,

@@ -42,3 +42,9 @@ add_test(NAME test_mdqd_pair_eth
 add_test(NAME test_mdq_record
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_mdq_record.sh $<TARGET_FILE:make_pose_log>
                  $<TARGET_FILE:mdq-emit> $<TARGET_FILE:mdq-calibrate> ${CMAKE_SOURCE_DIR})
+
+# mdqd at scale (issue 11.5): bit-identical file:// replay, sigmas past 2048 samples, a long
+# session within its sigmas, mdq_refine_inc's contract.
+mdq_c_test(test_mdqd_scale test_mdqd_scale.c)
+target_link_libraries(test_mdqd_scale PRIVATE mdqd_core)
+set_target_properties(test_mdqd_scale PROPERTIES C_STANDARD 99 LINKER_LANGUAGE CXX)

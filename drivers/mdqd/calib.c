@@ -1,7 +1,9 @@
 /* calib.c - per-(camera, group) calibrations: accept, journal, solve, publish (mdqd.h). */
+#define _POSIX_C_SOURCE 200809L
 #include "mdqd.h"
 
 #include <math.h>
+#include <time.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -144,6 +146,176 @@ static void publish_derived(mdqd *d, int64_t utime)
 
 /* ----------------------------------------------------------- accept ---- */
 
+static void judge(mdqd *d, int k, int scheduled);
+
+/* CPU time of this thread, ns (what a judge costs, without the time other processes took
+   the core) */
+static int64_t cpu_ns(void)
+{
+    struct timespec ts;
+    if (clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts) != 0) return 0;
+    return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
+}
+static void inc_publish(mdqd_calib *c);
+
+/* ------------------------------------------------- passes (mdqd.h) ---- */
+
+#define CHI2_3_MEDIAN 2.3659738843753377 /* median of chi-square, 3 dof (as lib/refine.c) */
+
+/* k-th smallest of a[0..n) (0-based), reordering a: Hoare's selection. */
+static double select_kth(double *a, int32_t n, int32_t k)
+{
+    int32_t lo = 0, hi = n - 1;
+    while (lo < hi) {
+        double p = a[lo + (hi - lo) / 2];
+        int32_t i = lo, j = hi;
+        while (i <= j) {
+            while (a[i] < p) i++;
+            while (a[j] > p) j--;
+            if (i <= j) {
+                double t = a[i];
+                a[i++] = a[j];
+                a[j--] = t;
+            }
+        }
+        if (k <= j) hi = j;
+        else if (k >= i) lo = i;
+        else break;
+    }
+    return a[k];
+}
+
+/* Median of the stored samples' residual magnitudes of the last pass (family 0 rotation,
+   1 translation). */
+static double pass_median(mdqd *d, int k, int which)
+{
+    const mdqd_calib *c = &d->calib[k];
+    int32_t n = c->fbuf.n;
+    double *a = d->median_scratch;
+    for (int32_t i = 0; i < n; i++)
+        a[i] = which ? d->fdetail[k][i].translation : d->fdetail[k][i].rotation_rad;
+    double lo = select_kth(a, n, (n - 1) / 2);
+    return n % 2 ? lo : 0.5 * (lo + select_kth(a, n, n / 2));
+}
+
+/* The per-axis noise behind a gate of mdq_refine_inc_init (gate = 3 k^2 noise^2). */
+static double gate_noise(double gate)
+{
+    mdq_judge_options o;
+    mdq_judge_options_default(&o);
+    return o.outlier_threshold > 0.0 ? sqrt(gate / (3.0 * o.outlier_threshold *
+                                                    o.outlier_threshold)) : 1.0;
+}
+
+/* Start a pass at (X, Y) gating with the per-axis noise nr, nt (k = the judge's outlier
+   threshold, as the full refinement's: |r|^2 > 3 k^2 noise^2). */
+static int pass_start(mdqd_calib *c, const double X[8], const double Y[8], double nr, double nt)
+{
+    mdq_judge_options o;
+    mdq_judge_options_default(&o);
+    c->pass_pos = 0;
+    return mdq_refine_inc_init(&c->pass, c->setup, X, Y, fmax(nr, MDQ_REFINE_NOISE_FLOOR),
+                               fmax(nt, 1e-9), o.outlier_threshold) == MDQ_OK;
+}
+
+/* The pass covered every stored sample: it (plus the tail moved to its point) becomes inc;
+   solve it, and start the next pass at that solution with the robust scale of this one. */
+static void pass_finish(mdqd *d, int k)
+{
+    mdqd_calib *c = &d->calib[k];
+    mdq_refine_inc_relinearise(&c->tail, c->pass.X0, c->pass.Y0);
+    c->tail.gate_rotation = c->pass.gate_rotation;
+    c->tail.gate_translation = c->pass.gate_translation;
+    c->inc = c->pass;
+    mdq_refine_inc_merge(&c->inc, &c->tail);
+    c->passes++;
+    c->reseeding = 0;
+    c->inc_ok = mdq_refine_inc_solve(&c->inc, &c->incr) == MDQ_OK && c->incr.sigma_valid;
+    if (!c->inc_ok) {
+        c->pass_step = INFINITY;
+        pass_start(c, c->pass.X0, c->pass.Y0, gate_noise(c->pass.gate_rotation),
+                   gate_noise(c->pass.gate_translation));
+        return;
+    }
+    /* the step of this Gauss-Newton iteration, in sigmas */
+    double xi[8], e[8], ang = 0.0, ta[3], tb[3], dt = 0.0;
+    if (mdq_dq_inv(c->inc.X0, xi) == MDQ_OK && mdq_dq_mul(xi, c->incr.X, e) == MDQ_OK)
+        mdq_dq_rotation_angle(e, &ang);
+    mdq_dq_translation(c->inc.X0, ta);
+    mdq_dq_translation(c->incr.X, tb);
+    for (int i = 0; i < 3; i++) dt += (ta[i] - tb[i]) * (ta[i] - tb[i]);
+    c->pass_step = fmax(fabs(ang) / c->incr.sigma_rotation_rad,
+                        sqrt(dt) / c->incr.sigma_translation);
+    double mr = pass_median(d, k, 0), mt = pass_median(d, k, 1);
+    pass_start(c, c->incr.X, c->incr.Y, mr / sqrt(CHI2_3_MEDIAN), mt / sqrt(CHI2_3_MEDIAN));
+}
+
+/* Up to `slice` stored samples into the pass; finishes it when all are in. */
+static void pass_run(mdqd *d, int k, int32_t slice)
+{
+    mdqd_calib *c = &d->calib[k];
+    int32_t m = c->fbuf.n - c->pass_pos;
+    if (m > slice) m = slice;
+    if (m > 0 && mdq_refine_inc_add_stored(&c->pass, &c->fbuf, c->pass_pos, m,
+                                           &d->fdetail[k][c->pass_pos]) == MDQ_OK)
+        c->pass_pos += m;
+    else if (m > 0) /* not finite at this point: start the pass again from inc's */
+        pass_start(c, c->inc.X0, c->inc.Y0, gate_noise(c->inc.gate_rotation),
+                   gate_noise(c->inc.gate_translation));
+    if (c->pass_pos == c->fbuf.n) pass_finish(d, k);
+}
+
+/* Seed (or start again): the estimate at the judge's fit, one whole pass at once (fbuf
+   holds MDQD_JUDGE_ALL samples when seeding; a reseed later starts a pass that runs in
+   slices, the subset's fit published meanwhile). */
+static void inc_seed(mdqd *d, int k, const mdq_refine_result *rr, int at_once)
+{
+    mdqd_calib *c = &d->calib[k];
+    if (!pass_start(c, rr->X, rr->Y, rr->noise_rotation_rad, rr->noise_translation)) return;
+    if (!c->inc_on) {
+        c->tail = c->pass;                  /* empty, at the same point and gates */
+        c->inc = c->pass;
+    }
+    c->inc_on = 1;
+    c->inc_ok = 0;
+    c->reseeding = !at_once;
+    if (at_once) pass_run(d, k, c->fbuf.n);
+}
+
+/* Passes until one moves X by less than MDQD_CONVERGED sigmas (at most 20 passes): flush,
+   --result, the end of a journal replay. */
+static void inc_converge(mdqd *d, int k)
+{
+    mdqd_calib *c = &d->calib[k];
+    if (!c->inc_on || c->converged_at == c->samples) return;
+    for (int it = 0; it < 20; it++) {
+        pass_run(d, k, c->fbuf.n);
+        if (c->inc_ok && c->pass_step < MDQD_CONVERGED) break;
+    }
+    c->converged_at = c->samples;
+}
+
+/* Keep every stride-th sample (sample index = c->samples before it is counted); when the
+   store is full, drop every other stored sample and double the stride (mdqd.h). */
+static void store_sample(mdqd *d, int k, int64_t utime, const double robot[8],
+                         const double target[8])
+{
+    mdqd_calib *c = &d->calib[k];
+    if (c->samples % c->stride != 0) return;
+    if (c->rbuf.n == c->rbuf.capacity) {
+        int32_t m = 0;
+        for (int32_t i = 0; i < c->rbuf.n; i += 2, m++) {
+            c->rbuf.samples[m] = c->rbuf.samples[i];
+            d->sample_utime[k][m] = d->sample_utime[k][i];
+        }
+        c->rbuf.n = m;
+        c->stride *= 2;
+        if (c->samples % c->stride != 0) return;
+    }
+    if (mdq_refine_add(&c->rbuf, robot, target) == MDQ_OK)
+        d->sample_utime[k][c->rbuf.n - 1] = utime;
+}
+
 int mdqd_accept(mdqd *d, int k, int64_t utime, int64_t image_utime, const double robot[8],
                 const double target[8], int images, int from_journal)
 {
@@ -176,13 +348,22 @@ int mdqd_accept(mdqd *d, int k, int64_t utime, int64_t image_utime, const double
         if (!from_journal) mdqd_reject(d, MDQD_R_SAMPLE);
         return -1;
     }
-    if (c->rbuf.samples == NULL) /* bind the calibration's refined-sample store */
+    if (c->rbuf.samples == NULL) { /* bind the calibration's stored-subset store */
         mdq_refine_init(&c->rbuf, c->setup, d->refine_store[k], MDQD_REFINE_CAP);
-    /* past MDQD_REFINE_CAP the refined estimate stops (MDQ_E_FULL, nothing stored): the
-       closed form keeps every sample and becomes the estimate again, sigmas -1; the
-       diagnosis goes on over the stored samples (mdq_judge_run) */
-    if (mdq_refine_add(&c->rbuf, robot, target) == MDQ_OK)
-        d->sample_utime[k][c->rbuf.n - 1] = utime;
+        c->stride = 1;
+    }
+    store_sample(d, k, utime, robot, target);
+    if (c->fbuf.samples == NULL)
+        mdq_refine_init(&c->fbuf, c->setup, d->fstore[k], MDQD_STORE_CAP);
+    int stored = c->fbuf.n < c->fbuf.capacity &&
+                 mdq_refine_add(&c->fbuf, robot, target) == MDQ_OK;
+    /* the schedule depends on the sample count only (journal replay included) */
+    int judge_now = c->samples + 1 <= MDQD_JUDGE_ALL || (c->samples + 1) % MDQD_JUDGE_PERIOD == 0;
+    if (c->inc_on) {
+        mdq_refine_inc_add(&c->inc, robot, target); /* gated outliers: counted */
+        if (!stored) mdq_refine_inc_add(&c->tail, robot, target);
+        if (!judge_now) pass_run(d, k, MDQD_PASS_SLICE); /* one bounded job per sample */
+    }
     c->refine_dirty = 1;
     c->samples++;
     c->last_utime = utime;
@@ -195,7 +376,10 @@ int mdqd_accept(mdqd *d, int k, int64_t utime, int64_t image_utime, const double
         c->res = res;
         c->have_ok = 1;
     }
-    if (!from_journal) mdqd_refine(d, k); /* journal replay: refined once, at the end */
+    if (judge_now)
+        judge(d, k, 1);
+    else if (c->inc_on)
+        inc_publish(c);
     if (!from_journal) {
         publish_calib(d, k, utime);
         publish_derived(d, utime);
@@ -205,22 +389,113 @@ int mdqd_accept(mdqd *d, int k, int64_t utime, int64_t image_utime, const double
     return 0;
 }
 
-/* The judged result (closed form, refinement, diagnosis; judge.h) replaces the closed
-   form's X when it is usable (ok / weak). */
-void mdqd_refine(mdqd *d, int k)
+/* The incremental estimate over every sample (mdq_refine_inc_solve) replaces the judged
+   subset's X, Y, error bars and residuals; the status and diagnosis stay the judge's. */
+static void inc_publish(mdqd_calib *c)
+{
+    if (c->reseeding) return;           /* the subset's fit until the new pass is in */
+    c->inc_ok = mdq_refine_inc_solve(&c->inc, &c->incr) == MDQ_OK && c->incr.sigma_valid;
+    if (!c->inc_ok || !c->usable) return;
+    mdq_judgement *j = &c->j;
+    mdq_refine_result *rr = &j->rr;
+    memcpy(j->X, c->incr.X, sizeof j->X);
+    memcpy(j->Y, c->incr.Y, sizeof j->Y);
+    memcpy(rr->X, c->incr.X, sizeof rr->X);
+    memcpy(rr->Y, c->incr.Y, sizeof rr->Y);
+    memcpy(rr->cov_X, c->incr.cov_X, sizeof rr->cov_X);
+    rr->sigma_rotation_rad = c->incr.sigma_rotation_rad;
+    rr->sigma_translation = c->incr.sigma_translation;
+    rr->noise_rotation_rad = c->incr.noise_rotation_rad;
+    rr->noise_translation = c->incr.noise_translation;
+    rr->rms_rotation_rad = c->incr.rms_rotation_rad;
+    rr->rms_translation = c->incr.rms_translation;
+    rr->dof_rotation = c->incr.dof_rotation;
+    rr->dof_translation = c->incr.dof_translation;
+    rr->sigma_valid = 1;
+    rr->stations_needed = 0;
+    j->have_refined = 1;
+    j->samples = c->samples;
+    c->have_refined = 1;
+    c->rres = *rr;
+    memcpy(c->res.dq, j->X, sizeof j->X);
+}
+
+/* Judge calibration k on its stored subset (with a closed form over that subset, so the
+   judge can refine it); scheduled = 1 on the sample-count schedule (may seed and
+   relinearise the incremental estimate), 0 at flush / --result (never changes inc). */
+/* The X of a (over every sample) and b (the judged subset) differ by more than
+   MDQD_RESEED_SIGMAS of b's error bars, in rotation or translation. */
+static int far_apart(const mdq_refine_result *a, const mdq_refine_result *b)
+{
+    double ai[8], e[8], ang, ta[3], tb[3], dt = 0.0;
+    if (mdq_dq_inv(a->X, ai) != MDQ_OK || mdq_dq_mul(ai, b->X, e) != MDQ_OK ||
+        mdq_dq_rotation_angle(e, &ang) != MDQ_OK)
+        return 1;
+    mdq_dq_translation(a->X, ta);
+    mdq_dq_translation(b->X, tb);
+    for (int i = 0; i < 3; i++) dt += (ta[i] - tb[i]) * (ta[i] - tb[i]);
+    return fabs(ang) > MDQD_RESEED_SIGMAS * b->sigma_rotation_rad ||
+           sqrt(dt) > MDQD_RESEED_SIGMAS * b->sigma_translation;
+}
+
+static void judge(mdqd *d, int k, int scheduled)
 {
     mdqd_calib *c = &d->calib[k];
-    if (!c->refine_dirty) return;
+    int64_t t0 = mdqd_mono_ns(), c0 = cpu_ns();
     c->refine_dirty = 0;
     mdq_judge_options o;
     mdq_judge_options_default(&o);
     o.setup = c->setup;
-    mdq_judge_run(&o, &c->st, c->rbuf.samples ? &c->rbuf : NULL, d->refine_detail, &c->j);
+    const mdq_he_state *st = &c->st;
+    if (c->rbuf.samples && c->rbuf.n < c->samples) { /* a decimated subset */
+        mdq_he_init(&d->judge_st, c->setup);
+        for (int32_t i = 0; i < c->rbuf.n; i++)
+            mdq_he_add_sample(&d->judge_st, c->rbuf.samples[i].T_robot_ee,
+                              c->rbuf.samples[i].T_cam_target);
+        st = &d->judge_st;
+    }
+    mdq_judge_run(&o, st, c->rbuf.samples ? &c->rbuf : NULL, d->refine_detail, &c->j);
+    c->j.samples = c->samples;
     c->judged = 1;
     c->usable = mdq_judge_usable(c->j.status);
     c->have_refined = c->j.have_refined;
     if (c->have_refined) c->rres = c->j.rr;
     if (c->usable) memcpy(c->res.dq, c->j.X, sizeof c->j.X);
+    int good = c->usable && c->j.have_refined && c->j.rr.sigma_valid;
+    if (scheduled && good && c->inc_on && c->inc_ok && !c->reseeding &&
+        far_apart(&c->incr, &c->j.rr)) {
+        /* the estimate over every sample left the subset's by more than MDQD_RESEED_SIGMAS
+           of the subset's error bars (a start outside the linear range, or a change in
+           the data): a pass from the subset's fit; the subset's fit is published until it
+           has covered the stored samples */
+        inc_seed(d, k, &c->j.rr, 0);
+        c->reseeds++;
+    }
+    if (scheduled && good && !c->inc_on && c->samples >= MDQD_JUDGE_ALL)
+        inc_seed(d, k, &c->j.rr, 1);
+    if (!scheduled) inc_converge(d, k);
+    if (c->inc_on) inc_publish(c);
+    int64_t ns = mdqd_mono_ns() - t0;
+    if (ns > d->judge_ns_max) d->judge_ns_max = ns;
+    ns = cpu_ns() - c0;
+    if (ns > d->judge_cpu_ns_max) d->judge_cpu_ns_max = ns;
+}
+
+void mdqd_refine(mdqd *d, int k)
+{
+    if (d->calib[k].refine_dirty) judge(d, k, 0);
+}
+
+void mdqd_publish_calibrations(mdqd *d)
+{
+    int64_t utime = INT64_MIN;
+    for (int k = 0; k < d->ncalib; k++) {
+        const mdqd_calib *c = &d->calib[k];
+        if (c->samples < 1) continue;
+        publish_calib(d, k, c->last_utime);
+        if (c->last_utime > utime) utime = c->last_utime;
+    }
+    if (utime != INT64_MIN) publish_derived(d, utime);
 }
 
 /* ----------------------------------------------------------- status ---- */

@@ -36,13 +36,53 @@
 #define MDQD_MAX_QUEUED_TAGS 256    /* usable tags kept per queued image */
 #define MDQD_QUEUE           64     /* images waiting for their robot poses */
 #define MDQD_RING            4096   /* robot poses kept per group (41 s at 100 Hz) */
+#define MDQD_HOLD            1024   /* interpolate + clock offset auto: images held until the
+                                       offset is locked (34 s at 30 Hz), then paired with it */
+#define MDQD_HOLD_RELEASE    4      /* held images paired per message once locked */
 #define MDQD_OFFSET_HIST     8192   /* samples per stream kept for the clock-offset estimate */
 #define MDQD_LATENCIES       65536  /* accepted-sample -> published latencies kept (bench) */
 #define MDQD_STRING_MAX      256    /* longest string accepted in a message (incl. NUL) */
 #define MDQD_MAX_TOOL        255    /* largest tool number accepted in the config (a generous
                                        bound: controllers number their tool files from 0) */
-#define MDQD_REFINE_CAP      2048   /* samples per calibration kept for the refined estimate
-                                       (mdq_refine_*); past it: closed form only, sigmas -1 */
+/* The estimate at scale (issue 11.5). Per calibration:
+   - every sample goes into the O(1) closed-form accumulator (mdq_he_state);
+   - the first MDQD_STORE_CAP samples are stored in full (fstore); a deterministic, evenly
+     spread subset of at most MDQD_REFINE_CAP samples is stored for the judge: every
+     stride-th sample (stride 1, 2, 4, ...); when it is full, every other stored sample is
+     dropped and the stride doubles;
+   - the judge (judge.h: closed form, refinement, diagnosis, status) runs on that subset
+     after every sample while samples <= MDQD_JUDGE_ALL, then whenever samples is a
+     multiple of MDQD_JUDGE_PERIOD: a bounded cost (~1 ms at MDQD_REFINE_CAP) on a schedule
+     that depends only on the sample count;
+   - the published X, sigmas and residuals are Gauss-Newton over EVERY sample
+     (mdq_refine_inc): `inc` holds the normal equations of all samples, the stored ones
+     evaluated exactly at its linearisation point by the last completed pass, later ones
+     linearised there when they arrive. A pass re-evaluates the stored samples at the newest
+     estimate, MDQD_PASS_SLICE of them per accepted sample (bounded work in the ingest path),
+     with the full refinement's robust outlier rule (|r|^2 > 3 k^2 median(|r|^2) /
+     chi2_3 median, per family, from the previous pass); when it has covered every stored
+     sample it replaces inc (plus the samples beyond the store, `tail`, moved to the new
+     point on their linear model). So the estimate is a Gauss-Newton iteration every
+     (stored / MDQD_PASS_SLICE) samples and converges to the full refinement over every
+     stored sample; past the store, samples enter at an estimate already within the error
+     of MDQD_STORE_CAP samples (second-order error). mdq_refine_inc_solve after every
+     accepted sample (~20 us) gives the published estimate; status and diagnosis are the
+     subset judge's. At flush / --result / the end of a journal replay, passes run to
+     convergence (step < MDQD_CONVERGED of the sigmas). The first estimate is seeded at the
+     judge's fit at MDQD_JUDGE_ALL samples with one pass at once; an estimate farther than
+     MDQD_RESEED_SIGMAS of the subset's sigmas from the subset's fit starts again from it.
+     Nothing depends on timing: a file:// replay publishes bit-identical values every run
+     (tests/test_mdqd_scale.c). */
+#define MDQD_STORE_CAP       2048   /* samples stored in full per calibration (the first) */
+#define MDQD_PASS_SLICE      32     /* stored samples re-evaluated per accepted sample */
+#define MDQD_CONVERGED       1e-3   /* converged: the last pass moved X by less than this many
+                                       of its sigmas */
+#define MDQD_REFINE_CAP      64     /* stored samples per calibration (the judged subset) */
+#define MDQD_JUDGE_ALL       64     /* judge after every sample up to this many samples */
+#define MDQD_JUDGE_PERIOD    256    /* then every this many samples */
+#define MDQD_RESEED_SIGMAS   6.0    /* the estimate over every sample farther than this many
+                                       of the judged subset's sigmas from the subset's X:
+                                       mdq_refine_inc starts again from the subset */
 
 /* ------------------------------------------------------------ reasons ---- */
 /* Why a message or an observation was dropped. Names are the MDQ_STATUS reasons. */
@@ -182,6 +222,21 @@ typedef struct {
     mdq_refine_buffer rbuf;             /* view over mdqd.refine_store[this calibration] */
     int have_refined, refine_dirty;     /* refined result valid / samples added since */
     mdq_refine_result rres;             /* the last refined result (when have_refined) */
+    int64_t stride;                     /* store every stride-th sample (MDQD_REFINE_CAP) */
+    int inc_on;                         /* inc seeded: the published estimate is inc's */
+    mdq_refine_inc inc;                 /* normal equations over every sample (above) */
+    mdq_refine_result incr;             /* inc's last solve (inc_ok) */
+    int inc_ok;
+    int64_t reseeds;                    /* times inc was started again (MDQD_RESEED_SIGMAS) */
+    mdq_refine_buffer fbuf;             /* view over mdqd.fstore[this calibration] */
+    mdq_refine_inc pass;                /* the pass in progress: fbuf[0, pass_pos) */
+    int32_t pass_pos;
+    mdq_refine_inc tail;                /* the samples past the store (not re-evaluable) */
+    int64_t passes;                     /* passes completed */
+    double pass_step;                   /* the last pass's step, in sigmas (max of both) */
+    int64_t converged_at;               /* samples when passes last ran to convergence */
+    int reseeding;                      /* a pass from the subset's fit is under way: the
+                                           subset's fit is published until it is in */
     /* the judged result (drivers/result/judge.h, the same as mdq-calibrate's): what is
        published. usable = status ok or weak; then res.dq is the judged X. */
     int judged, usable;
@@ -204,6 +259,13 @@ typedef struct {
     mdq_board_tag_obs tags[MDQD_MAX_QUEUED_TAGS];
 } mdqd_image;
 
+/* An image held until the clock offset is locked (its pose known, robot time not yet). */
+typedef struct {
+    int calib;                          /* the calibration it is for */
+    int64_t image_utime;                /* camera clock */
+    double target[8];                   /* T_cam_target, mm */
+} mdqd_held;
+
 typedef struct {
     int n, head;
     int64_t t[MDQD_OFFSET_HIST];
@@ -220,6 +282,9 @@ typedef struct mdqd {
     int64_t sample_utime[MDQD_MAX_CALIB][MDQD_REFINE_CAP];  /* robot utime of each stored
                                                               sample (samples_detail) */
     mdq_refine_detail refine_detail[MDQD_REFINE_CAP];   /* scratch of mdq_refine_solve */
+    mdq_refine_sample fstore[MDQD_MAX_CALIB][MDQD_STORE_CAP];  /* the first samples, in full */
+    mdq_refine_detail fdetail[MDQD_MAX_CALIB][MDQD_STORE_CAP]; /* their residuals (passes) */
+    double median_scratch[MDQD_STORE_CAP];
     mdqd_robot_ring robot[MDQD_MAX_GROUPS + 1];   /* index = group */
     int group_used[MDQD_MAX_GROUPS + 1];
     int nqueue;
@@ -235,6 +300,10 @@ typedef struct mdqd {
     double clock_corr;
     int64_t images_since_estimate;
     int clock_stable;                   /* consecutive estimates within 1 ms of each other */
+    /* images held until the offset is locked (pairing.c): a FIFO ring, in robot-time order */
+    mdqd_held hold[MDQD_HOLD];
+    int nhold, hold_head;
+    int64_t held_total;                 /* images ever held */
     mdqd_qhist hist_robot[MDQD_MAX_GROUPS + 1], hist_cam[MDQD_MAX_CALIB];
     /* journal */
     lcm_eventlog_t *journal;
@@ -242,6 +311,9 @@ typedef struct mdqd {
     /* latency of accepted sample -> published estimate, ns */
     int64_t nlat;
     int64_t lat_ns[MDQD_LATENCIES];
+    int64_t judge_ns_max;               /* longest judge so far, wall clock ns */
+    int64_t judge_cpu_ns_max;           /* ... and in this thread's CPU time, ns */
+    mdq_he_state judge_st;              /* scratch: the closed form over the stored subset */
     int quiet;
     int tool_warned[MDQD_MAX_GROUPS + 1];  /* a tool mismatch of this group was logged */
     /* rate limit per input channel (pose, detections, target): token buckets, wall clock */
@@ -282,12 +354,13 @@ void mdqd_on_pose(mdqd *d, const void *data, int len);
 void mdqd_on_detections(mdqd *d, const void *data, int len);
 void mdqd_on_target(mdqd *d, const void *data, int len);
 
-/* Process every queued image now (end of a log, shutdown), and bring every refined estimate
-   up to date (samples replayed from the journal are refined once, here or on the next
-   accepted sample). */
+/* Process every queued image now (end of a log, shutdown), and bring every judged estimate
+   up to date (a judge outside the schedule: it never seeds or relinearises the incremental
+   estimate, so the published values stay those of the sample-count schedule). */
 void mdqd_flush(mdqd *d);
-/* Judge calibration k (closed form, refinement, diagnosis: mdq_judge_run) if samples were
-   added since the last time. */
+/* Judge calibration k (closed form, refinement, diagnosis: mdq_judge_run on the stored
+   subset; then the incremental estimate over every sample, see MDQD_REFINE_CAP) if samples
+   were added since the last judge. */
 void mdqd_refine(mdqd *d, int k);
 /* Publish MDQ_STATUS and the dual-arm relations; now = wall clock us. */
 void mdqd_publish_status(mdqd *d, int64_t now_us);
@@ -296,6 +369,9 @@ void mdqd_publish_status(mdqd *d, int64_t now_us);
    (mdq_judge_write_fields; samples_detail entries labelled by "utime"), then the dual-arm
    relations. Uses d->refine_detail as scratch. 0 / -1. */
 int mdqd_write_result(mdqd *d, FILE *f);
+/* Publish every calibration with samples as it stands (stamped with its newest sample's
+   utime) and the dual-arm relations: after a journal replay. */
+void mdqd_publish_calibrations(mdqd *d);
 
 /* internal, across files */
 void mdqd_reject(mdqd *d, mdqd_reason r);
