@@ -623,7 +623,7 @@ mdq_status mdq_refine_init(mdq_refine_buffer *buf, mdq_setup setup,
    and unit within MDQ_UNIT_TOL, then normalised). Errors: MDQ_E_NULL, MDQ_E_NONFINITE,
    MDQ_E_NOT_UNIT, MDQ_E_FULL (buffer at capacity). On any error the buffer is unchanged. */
 mdq_status mdq_refine_add(mdq_refine_buffer *buf, const double T_robot_ee[8],
-                          const double T_cam_target[8]); /* stack: 1016 B */
+                          const double T_cam_target[8]); /* stack: 1008 B */
 
 typedef struct {
     int max_iterations;       /* LM iterations per (re-)solve (default 50, >= 1) */
@@ -741,10 +741,11 @@ typedef struct {
 mdq_status mdq_refine_inc_init(mdq_refine_inc *inc, mdq_setup setup, const double X0[8],
                                const double Y0[8], double noise_rotation_rad,
                                double noise_translation, double outlier_threshold);
+    /* stack: 552 B */
 /* Add one absolute sample (as mdq_refine_add: checked, normalised). A gated outlier is
    MDQ_OK (counted in n_outliers). On error inc is unchanged. O(1). */
 mdq_status mdq_refine_inc_add(mdq_refine_inc *inc, const double T_robot_ee[8],
-                              const double T_cam_target[8]);
+                              const double T_cam_target[8]); /* stack: 2352 B */
 /* The step above into res: X, Y, sigma_*, cov_X, noise_*, rms_* (at the solution, linear
    model), dof_*, sigma_valid, n_samples (added + gated), n_inliers, n_outliers,
    X_closed_form = X0, message; observability OBSERVABLE, other fields zero (the caller
@@ -752,6 +753,7 @@ mdq_status mdq_refine_inc_add(mdq_refine_inc *inc, const double T_robot_ee[8],
    MDQ_E_TOO_FEW (n < 4), MDQ_E_DEGENERATE (normal matrix not positive definite),
    MDQ_E_NONFINITE. */
 mdq_status mdq_refine_inc_solve(const mdq_refine_inc *inc, mdq_refine_result *res);
+    /* stack: 4656 B */
 /* Add the stored samples buf->samples[first .. first + count) (as mdq_refine_add stored
    them; buf->setup must be inc's) at inc's point, gated as mdq_refine_inc_add: a
    Gauss-Newton pass over a caller's buffer, in slices of any size. detail (nullable, count
@@ -760,12 +762,13 @@ mdq_status mdq_refine_inc_solve(const mdq_refine_inc *inc, mdq_refine_result *re
    MDQ_E_NONFINITE (inc then holds the slice's samples before the bad one). O(count). */
 mdq_status mdq_refine_inc_add_stored(mdq_refine_inc *inc, const mdq_refine_buffer *buf,
                                      int32_t first, int32_t count, mdq_refine_detail *detail);
+    /* stack: 2048 B */
 /* dst += src (sums, counts): both at the same linearisation point (to 1e-12 relative per
    component; relinearise one first) and setup, else MDQ_E_RANGE. Errors: MDQ_E_NULL, MDQ_E_RANGE. */
-mdq_status mdq_refine_inc_merge(mdq_refine_inc *dst, const mdq_refine_inc *src);
+mdq_status mdq_refine_inc_merge(mdq_refine_inc *dst, const mdq_refine_inc *src); /* stack: 8 B */
 /* Move the linearisation point to (X, Y) (e.g. the last solve's X, Y). Errors as init. */
 mdq_status mdq_refine_inc_relinearise(mdq_refine_inc *inc, const double X[8],
-                                      const double Y[8]);
+                                      const double Y[8]); /* stack: 3696 B */
 
 /* ---- diagnose ---- */
 /* Convention and unit checks (issue 10): do the samples fit the convention they were given
