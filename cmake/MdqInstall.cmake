@@ -8,13 +8,13 @@ include(CMakePackageConfigHelpers)
 
 # --- programs: every executable named mdq* defined at the top level or in tools/ (the parts'
 # tools/*.cmake and drivers/*.cmake are included at the top level); bench_* and the tests
-# (tests/, bench/) are not installed.
+# (tests/, bench/) and benchmark programs (names with "bench", e.g. mdq-plan-bench) are not installed.
 set(MDQ_PROGRAMS)
 foreach(dir ${CMAKE_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/tools)
   get_property(targets DIRECTORY ${dir} PROPERTY BUILDSYSTEM_TARGETS)
   foreach(t ${targets})
     get_target_property(type ${t} TYPE)
-    if(type STREQUAL "EXECUTABLE" AND t MATCHES "^mdq")
+    if(type STREQUAL "EXECUTABLE" AND t MATCHES "^mdq" AND NOT t MATCHES "bench")
       list(APPEND MDQ_PROGRAMS ${t})
     endif()
   endforeach()
@@ -31,6 +31,7 @@ set(MDQ_MAN_NAME_mdq-sim "simulate a dual-arm hand-eye calibration cell into an 
 set(MDQ_MAN_NAME_mdq-fs100 "bridge a Yaskawa FS100 controller (HSES) to LCM robot poses")
 set(MDQ_MAN_NAME_mdq-detect "AprilTag board poses from images, to CSV or LCM")
 set(MDQ_MAN_NAME_mdq-board "render a calibration board to PNG or PDF")
+set(MDQ_MAN_NAME_mdq-plan "plan calibration stations and write the FS100 job")
 find_program(MDQ_HELP2MAN help2man)
 find_program(MDQ_GZIP gzip)
 set(MDQ_MAN_DIR ${CMAKE_BINARY_DIR}/man)
