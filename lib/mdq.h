@@ -595,13 +595,20 @@ mdq_status mdq_he_cam_to_flange(const double q_robot_e[8], const double q_robot_
 #define MDQ_REFINE_DISTINCT_ROT      1e-4  /* rad: two refined X farther apart are distinct */
 #define MDQ_REFINE_DISTINCT_REL      1e-4  /* times RMS |t_C|: the same for translations */
 
-/* One stored sample. Filled by mdq_refine_add; fields are readable, do not change them. */
+/* One stored sample. Filled by mdq_refine_add / mdq_refine_add_cov; fields are readable,
+   do not change them. */
 typedef struct {
     double T_robot_ee[8];    /* as given, normalised */
     double T_cam_target[8];  /* as given, normalised */
     double R_a[9], t_a[3];   /* A_i = E_i^-1 (eye-to-hand) or E_i (eye-in-hand), R and t */
     double R_c[9], t_c[3];   /* C_i, R and t */
-} mdq_refine_sample;        /* 320 bytes */
+    float white[21];         /* has_cov: L^-1, lower triangle packed row by row ([r(r+1)/2
+                                + c], c <= r), with L L^T = Sigma_r, the camera covariance in
+                                the residual frame (see Weighted samples); else zero. Single
+                                precision: a weight needs no more, and it keeps the sample
+                                small (88 B more than without) */
+    int32_t has_cov;         /* 1: stored by mdq_refine_add_cov with a covariance */
+} mdq_refine_sample;        /* 408 bytes (320 before issue 14) */
 
 /* The sample buffer: a view over CALLER-OWNED storage of `capacity` samples (lcm-lite
  * style: the caller allocates, the library only initialises). Capacity: whatever the
@@ -623,7 +630,39 @@ mdq_status mdq_refine_init(mdq_refine_buffer *buf, mdq_setup setup,
    and unit within MDQ_UNIT_TOL, then normalised). Errors: MDQ_E_NULL, MDQ_E_NONFINITE,
    MDQ_E_NOT_UNIT, MDQ_E_FULL (buffer at capacity). On any error the buffer is unchanged. */
 mdq_status mdq_refine_add(mdq_refine_buffer *buf, const double T_robot_ee[8],
-                          const double T_cam_target[8]); /* stack: 1008 B */
+                          const double T_cam_target[8]); /* stack: 1912 B */
+
+/* Weighted samples (issue 14.2). mdq_refine_add_cov stores a sample as mdq_refine_add with
+ * the 6x6 covariance of its camera pose: cov = the 21 upper-triangle entries (i <= j, row by
+ * row: 00 01 .. 05 11 .. 55) over (dtheta, dt), rotation x y z (rad) then translation x y z
+ * (caller's length unit), perturbation R_C = Exp(dtheta) R_hat, t_C = t_hat + dt, both in the
+ * camera frame (mdq-detect's cov_00 .. cov_55). cov = NULL: exactly mdq_refine_add.
+ * Residual frame: with D = Y^-1 A X C (refine.c), d r_rot = Jr^-1(r_rot) R_C^T dtheta and
+ * d r_trans = R_D R_C^T dt (no cross terms), so at the fit (R_D ~ I, r ~ 0: second order in
+ * the noise) Sigma_r = G Sigma_C G^T with G = blockdiag(R_C^T, R_C^T); its Cholesky factor
+ * L (Sigma_r = L L^T) is stored as L^-1 and each residual and Jacobian row set is whitened,
+ * e = L^-1 r: generalised least squares, sum_i r_i^T Sigma_r,i^-1 r_i.
+ * Solve with covariances (mdq_refine_solve, when EVERY stored sample has one): the weights
+ * are the covariances themselves (no estimated variances: rounds as above with the ML
+ * variance step left out), the families of the whitened residual are e[0..2] ("rotation")
+ * and e[3..5] ("translation"), each ~ chi-square(3) when the covariances are right; the
+ * robust scale and outlier flagging, the M-estimate and the leverage work on them unchanged
+ * (the robust scale is then a scale factor of the stated covariances, so miscalibrated
+ * covariances do not flag everything). cov_X = the (phi_x, rho_x) block of (J^T W J)^-1
+ * (known variances: no Student factor); sigma_valid as above. noise_* = RMS per axis of the
+ * raw residuals over the inliers; cov_scale = sum e^T e / (6 n_in - 12) over the inliers
+ * (~1 when the covariances are right; cov_X is NOT scaled by it). weighted = 1, n_cov = n.
+ * Mixed buffers (some samples without a covariance): the covariances are not used, the solve
+ * is today's unweighted one, bit for bit (weighted = 0, n_cov = how many had one): a common
+ * variance estimated from the others does not say how to rank them against stated ones.
+ * The incremental path (mdq_refine_inc_*) ignores covariances.
+ * Errors: as mdq_refine_add, and MDQ_E_NONFINITE (an entry is NaN or Inf), MDQ_E_RANGE (not
+ * positive definite, numerically singular (a Cholesky pivot below 1e-12 of its diagonal),
+ * or an inverse factor beyond single precision). A 21-entry upper triangle is symmetric by
+ * construction. On any error the buffer is unchanged. */
+mdq_status mdq_refine_add_cov(mdq_refine_buffer *buf, const double T_robot_ee[8],
+                              const double T_cam_target[8], const double cov[21]);
+    /* stack: 1912 B */
 
 typedef struct {
     int max_iterations;       /* LM iterations per (re-)solve (default 50, >= 1) */
@@ -678,6 +717,11 @@ typedef struct {
     double sign_fit_ratio;        /* mdq_he_result.sign_fit_ratio, passed through */
     double Y_alternative[8];      /* the other refined Y (zero when X_alternative is) */
     double alternative_cost_gap;  /* chi-square cost of the other fit minus X's, >= 0 */
+    /* weighted refinement (issue 14.2, rules under "Weighted samples" above) */
+    int weighted;                 /* 1: every sample had a covariance and the fit used them */
+    int32_t n_cov;                /* samples stored with a covariance */
+    double cov_scale;             /* weighted: chi-square per dof of the whitened residuals
+                                     (~1 when the covariances are right), else 0 */
 } mdq_refine_result;
 
 /* Per-sample output, one per stored sample in buffer order. */
@@ -745,7 +789,7 @@ mdq_status mdq_refine_inc_init(mdq_refine_inc *inc, mdq_setup setup, const doubl
 /* Add one absolute sample (as mdq_refine_add: checked, normalised). A gated outlier is
    MDQ_OK (counted in n_outliers). On error inc is unchanged. O(1). */
 mdq_status mdq_refine_inc_add(mdq_refine_inc *inc, const double T_robot_ee[8],
-                              const double T_cam_target[8]); /* stack: 2352 B */
+                              const double T_cam_target[8]); /* stack: 2592 B */
 /* The step above into res: X, Y, sigma_*, cov_X, noise_*, rms_* (at the solution, linear
    model), dof_*, sigma_valid, n_samples (added + gated), n_inliers, n_outliers,
    X_closed_form = X0, message; observability OBSERVABLE, other fields zero (the caller

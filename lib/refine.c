@@ -213,7 +213,26 @@ static void residual(const mdq_refine_sample *s, const rt *X, const rt *Y, doubl
 typedef struct {
     double wr, wt;      /* 1 / per-axis variances */
     double c2;          /* > 0: Cauchy cost c2 log(1 + s / c2) of each s = w |r|^2 */
+    int white;          /* 1: residuals and Jacobians whitened by the samples' covariances */
 } weights;
+
+/* r <- L^-1 r and each column of J (nullable) likewise, L^-1 = s->white (packed lower
+   triangle): in place, from the last row up (row k reads rows <= k only). */
+static void whiten(const mdq_refine_sample *s, double r[6], double *J)
+{
+    for (int k = 5; k >= 0; k--) {
+        const float *l = s->white + k * (k + 1) / 2;
+        double a = 0.0;
+        for (int j = 0; j <= k; j++) a += (double)l[j] * r[j];
+        r[k] = a;
+        if (!J) continue;
+        for (int p = 0; p < NP; p++) {
+            double c = 0.0;
+            for (int j = 0; j <= k; j++) c += (double)l[j] * J[NP * j + p];
+            J[NP * k + p] = c;
+        }
+    }
+}
 
 /* One pass: cost = sum_in wr |r_rot|^2 + wt |r_trans|^2 (w.c2 > 0: each of these terms
    s through the Cauchy rho(s) = c2 log(1 + s / c2), rows reweighted by rho'(s) =
@@ -232,6 +251,7 @@ static double evaluate(const mdq_refine_buffer *b, const rt *X, const rt *Y,
     for (int32_t i = 0; i < b->n; i++) {
         if (det[i].outlier) continue;
         residual(&b->samples[i], X, Y, r, H ? J : NULL);
+        if (w.white) whiten(&b->samples[i], r, H ? J : NULL);
         double sr = w.wr * dot3(r, r), st = w.wt * dot3(r + 3, r + 3), wr = w.wr, wt = w.wt;
         if (w.c2 > 0.0) {
             cost += w.c2 * (log1p(sr / w.c2) + log1p(st / w.c2));
@@ -394,6 +414,7 @@ static int stats(const mdq_refine_buffer *b, const rt *X, const rt *Y, mdq_refin
     for (int32_t i = 0; i < b->n; i++) {
         double h[2] = {0.0, 0.0};
         residual(&b->samples[i], X, Y, r, J);
+        if (w.white) whiten(&b->samples[i], r, J);
         for (int k = 0; k < 6; k++) {             /* u = L^-1 j_k, forward substitution */
             const double *j = J + NP * k;
             for (int p = 0; p < NP; p++) {
@@ -524,13 +545,58 @@ static mdq_status clean(const double in[8], double out[8])
     return s != MDQ_OK ? s : mdq_dq_normalize(in, out);
 }
 
+/* The whitening factor of cov (mdq.h, Weighted samples) at the camera rotation R_c. */
+static mdq_status cov_white(const double R_c[9], const double cov[21], float out[21])
+{
+    double S[36], T[36], B[9], Q[9];
+    for (int i = 0, k = 0; i < 6; i++)
+        for (int j = i; j < 6; j++, k++) {
+            if (!isfinite(cov[k])) return MDQ_E_NONFINITE;
+            S[6 * i + j] = S[6 * j + i] = cov[k];
+        }
+    for (int a = 0; a < 2; a++)                 /* T = G S G^T: block ab = R^T S_ab R */
+        for (int bb = 0; bb < 2; bb++) {
+            for (int i = 0; i < 3; i++)
+                for (int j = 0; j < 3; j++) B[3 * i + j] = S[6 * (3 * a + i) + 3 * bb + j];
+            mtm3(R_c, B, Q);
+            mm3(Q, R_c, B);
+            for (int i = 0; i < 3; i++)
+                for (int j = 0; j < 3; j++) T[6 * (3 * a + i) + 3 * bb + j] = B[3 * i + j];
+        }
+    double dg[6];
+    for (int i = 0; i < 6; i++) dg[i] = T[7 * i];
+    if (!chol(T, 6)) return MDQ_E_RANGE;
+    for (int i = 0; i < 6; i++)                 /* numerically singular */
+        if (!(T[7 * i] * T[7 * i] > 1e-12 * dg[i])) return MDQ_E_RANGE;
+    for (int c = 0; c < 6; c++) {               /* column c of L^-1 by forward substitution */
+        double x[6] = {0, 0, 0, 0, 0, 0};
+        for (int i = c; i < 6; i++) {
+            double a = i == c ? 1.0 : 0.0;
+            for (int k = c; k < i; k++) a -= T[6 * i + k] * x[k];
+            x[i] = a / T[7 * i];
+            float fv = (float)x[i];
+            if (!isfinite(fv) || (i == c && !(fv > 0.0f))) return MDQ_E_RANGE;
+            out[i * (i + 1) / 2 + c] = fv;
+        }
+    }
+    return MDQ_OK;
+}
+
 mdq_status mdq_refine_add(mdq_refine_buffer *buf, const double T_robot_ee[8],
                           const double T_cam_target[8])
+{
+    return mdq_refine_add_cov(buf, T_robot_ee, T_cam_target, NULL);
+}
+
+mdq_status mdq_refine_add_cov(mdq_refine_buffer *buf, const double T_robot_ee[8],
+                              const double T_cam_target[8], const double cov[21])
 {
     mdq_refine_sample s;
     mdq_status st;
     rt e, c;
     if (!buf || !buf->samples || !T_robot_ee || !T_cam_target) return MDQ_E_NULL;
+    memset(s.white, 0, sizeof s.white);
+    s.has_cov = 0;
     if ((st = clean(T_robot_ee, s.T_robot_ee)) != MDQ_OK ||
         (st = clean(T_cam_target, s.T_cam_target)) != MDQ_OK)
         return st;
@@ -550,6 +616,10 @@ mdq_status mdq_refine_add(mdq_refine_buffer *buf, const double T_robot_ee[8],
     }
     memcpy(s.R_c, c.R, sizeof c.R);
     memcpy(s.t_c, c.t, sizeof c.t);
+    if (cov) {
+        if ((st = cov_white(s.R_c, cov, s.white)) != MDQ_OK) return st;
+        s.has_cov = 1;
+    }
     buf->samples[buf->n++] = s;
     return MDQ_OK;
 }
@@ -655,7 +725,16 @@ typedef struct {
                            the final inliers (floored) */
     fitstat fs;         /* at X, Y */
     int iterations, reweights;
+    int white;          /* every sample has a covariance: weights = the covariances, vr = vt = 1 */
 } fit;
+
+/* 1 when every stored sample has a covariance (the weighted solve). */
+static int all_cov(const mdq_refine_buffer *b)
+{
+    for (int32_t i = 0; i < b->n; i++)
+        if (!b->samples[i].has_cov) return 0;
+    return b->n > 0;
+}
 
 /* Steps 2-3 of mdq_refine_solve from the start x0: LM, then rounds of (M-estimate, robust
    flagging, ML variances) until the inlier set and both variances are stable. det receives
@@ -671,12 +750,18 @@ static mdq_status refine_from(const mdq_refine_buffer *b, const mdq_refine_optio
     dq_to_rt(x0, &f->X);
     if ((s = start_y(b, &f->X, &f->Y)) != MDQ_OK) return s;
     for (int32_t i = 0; i < b->n; i++) det[i].outlier = 0;
-    all_residuals(b, &f->X, &f->Y, det);       /* start: MAD scale of the raw residuals */
-    double mr = median(det, b->n, 0), mt = median(det, b->n, 1);
-    f->vr = fmax(mr * mr / CHI2_3_MEDIAN, fr);
-    f->vt = fmax(mt * mt / CHI2_3_MEDIAN, ft);
+    f->white = all_cov(b);
+    if (f->white) {                            /* the covariances are the weights */
+        f->vr = f->vt = 1.0;
+    } else {
+        all_residuals(b, &f->X, &f->Y, det);   /* start: MAD scale of the raw residuals */
+        double mr = median(det, b->n, 0), mt = median(det, b->n, 1);
+        f->vr = fmax(mr * mr / CHI2_3_MEDIAN, fr);
+        f->vt = fmax(mt * mt / CHI2_3_MEDIAN, ft);
+    }
     for (int round = 0;; round++) {
-        weights w = {1.0 / f->vr, 1.0 / f->vt, 0.0};
+        weights w = {1.0 / f->vr, 1.0 / f->vt, 0.0, f->white};
+        int cauchy = 0;
         f->iterations += lm(b, &f->X, &f->Y, det, w, opt->max_iterations, opt->tolerance, L);
         int robust = round < opt->max_reweights && opt->outlier_threshold > 0.0;
         if (!stats(b, &f->X, &f->Y, det, w, robust, L, &f->fs)) return MDQ_E_DEGENERATE;
@@ -687,8 +772,10 @@ static mdq_status refine_from(const mdq_refine_buffer *b, const mdq_refine_optio
                outliers in the first fit: an M-estimate (Cauchy) over every sample with the
                robust scale, re-scaled at each solution, before flagging */
             for (int32_t i = 0; i < b->n; i++) det[i].outlier = 0;
+            cauchy = 1;
             for (int k = 0; k < CAUCHY_ROUNDS; k++) {
-                weights wc = {1.0 / fmax(f->fs.rvr, fr), 1.0 / fmax(f->fs.rvt, ft), CAUCHY_C2};
+                weights wc = {1.0 / fmax(f->fs.rvr, fr), 1.0 / fmax(f->fs.rvt, ft), CAUCHY_C2,
+                              f->white};
                 f->iterations += lm(b, &f->X, &f->Y, det, wc, opt->max_iterations,
                                     fmax(opt->tolerance, CAUCHY_TOL), L);
                 if (!stats(b, &f->X, &f->Y, det, wc, 1, L, &f->fs)) return MDQ_E_DEGENERATE;
@@ -696,8 +783,15 @@ static mdq_status refine_from(const mdq_refine_buffer *b, const mdq_refine_optio
             }
         }
         if (robust && flag(b, det, opt->outlier_threshold, &f->fs, &vr, &vt)) {
-            f->vr = fmax(vr, fr);                /* the set changed: solve it again */
-            f->vt = fmax(vt, ft);
+            if (!f->white) {
+                f->vr = fmax(vr, fr);            /* the set changed: solve it again */
+                f->vt = fmax(vt, ft);
+            }
+            f->reweights++;
+            continue;
+        }
+        if (f->white) {   /* known variances: done when the set is stable after a plain fit */
+            if (!cauchy || round >= opt->max_reweights) break;
             f->reweights++;
             continue;
         }
@@ -713,6 +807,56 @@ static mdq_status refine_from(const mdq_refine_buffer *b, const mdq_refine_optio
     return MDQ_OK;
 }
 
+/* Error bars of a weighted fit (mdq.h, Weighted samples): L = the Cholesky factor of J^T W J
+   over the inliers, Hr its rotation rows' part, chi2 = sum e^T e there. */
+static mdq_status error_bars_weighted(const mdq_refine_buffer *b, const fit *f,
+                                      const mdq_refine_detail *det, const double *L,
+                                      const double *Hr, double chi2, mdq_refine_result *res)
+{
+    double v[NP], e[NP], hr = 0.0, ssr = 0.0, sst = 0.0, r[6];
+    double m = 3.0 * f->fs.n_in;
+    for (int c = 0; c < NP; c++) {              /* h_r = tr(A Hr) */
+        for (int k = 0; k < NP; k++) v[k] = Hr[NP * k + c];
+        chol_solve(L, NP, v);
+        hr += v[c];
+    }
+    for (int32_t i = 0; i < b->n; i++) {        /* raw residuals: per-axis RMS */
+        if (det[i].outlier) continue;
+        residual(&b->samples[i], &f->X, &f->Y, r, NULL);
+        ssr += dot3(r, r);
+        sst += dot3(r + 3, r + 3);
+    }
+    res->noise_rotation_rad = sqrt(ssr / m);
+    res->noise_translation = sqrt(sst / m);
+    res->dof_rotation = m - hr;
+    res->dof_translation = m - (NP - hr);
+    res->cov_scale = 2.0 * m > NP ? chi2 / (2.0 * m - NP) : NAN;
+    res->sigma_valid = f->fs.n_in >= MDQ_REFINE_SIGMA_MIN_SAMPLES &&
+                       res->dof_rotation >= MDQ_REFINE_SIGMA_MIN_DOF &&
+                       res->dof_translation >= MDQ_REFINE_SIGMA_MIN_DOF;
+    if (!res->sigma_valid) {
+        for (int i = 0; i < 36; i++) res->cov_X[i] = NAN;
+        res->sigma_rotation_rad = res->sigma_translation = NAN;
+        double need = MDQ_REFINE_SIGMA_MIN_DOF - fmin(res->dof_rotation, res->dof_translation);
+        int k = (int)ceil(need / 3.0 - 1e-9);
+        if (k < MDQ_REFINE_SIGMA_MIN_SAMPLES - f->fs.n_in)
+            k = MDQ_REFINE_SIGMA_MIN_SAMPLES - f->fs.n_in;
+        res->stations_needed = k < 1 ? 1 : k;
+        return MDQ_OK;
+    }
+    for (int c = 0; c < 6; c++) {               /* cov_X = the X block of A = (J^T W J)^-1 */
+        memset(e, 0, sizeof e);
+        e[c] = 1.0;
+        chol_solve(L, NP, e);
+        for (int k = 0; k < 6; k++) res->cov_X[6 * k + c] = e[k];
+    }
+    res->sigma_rotation_rad = sqrt(res->cov_X[0] + res->cov_X[7] + res->cov_X[14]);
+    res->sigma_translation = sqrt(res->cov_X[21] + res->cov_X[28] + res->cov_X[35]);
+    if (!isfinite(res->sigma_rotation_rad) || !isfinite(res->sigma_translation))
+        return MDQ_E_NONFINITE;
+    return MDQ_OK;
+}
+
 /* Error bars of the fit f (weights w = 1/f->vr, 1/f->vt over the inliers of det) into res:
    noise_*, dof_*, sigma_valid, cov_X, sigma_*, stations_needed (rules in mdq.h). Out of
    line: its three 12x12 matrices are off the stack during the LM. */
@@ -724,12 +868,13 @@ static mdq_status error_bars(const mdq_refine_buffer *b, const fit *f,
                              mdq_refine_result *res)
 {
     double Hr[NP * NP], L[NP * NP], P[NP * NP], g[NP], v[NP], e[NP];
-    weights w = {1.0 / f->vr, 1.0 / f->vt, 0.0};
+    weights w = {1.0 / f->vr, 1.0 / f->vt, 0.0, f->white};
     double m = 3.0 * f->fs.n_in, ssr = f->fs.ssr, sst = f->fs.sst;
-    evaluate(b, &f->X, &f->Y, det, w, L, g, Hr);      /* L = J^T W J, Hr = its rotation part */
+    double chi2 = evaluate(b, &f->X, &f->Y, det, w, L, g, Hr); /* L = J^T W J, Hr: rotation rows */
     for (int p = 0; p < NP; p++)
         for (int q = 0; q < p; q++) Hr[NP * p + q] = Hr[NP * q + p];
     if (!chol(L, NP)) return MDQ_E_DEGENERATE;
+    if (f->white) return error_bars_weighted(b, f, det, L, Hr, chi2, res);
     /* P = A Hr, A = (J^T W J)^-1: tr P = h_r, the rotation rows' share of the parameters
        (h_t = 12 - h_r), and the unbiased variances of the fit with weights w solve
        E sum |r_f|^2 = v_f (m - 2 h_f) + sum_g v_g (w_g / w_f) tr(A I_g A I_f), I_g the
@@ -889,7 +1034,8 @@ static mdq_status refine_and_bars(const mdq_refine_buffer *buf, const mdq_refine
         double dr, dt, cf, ca;
         for (int k = 0;; k++) {
             weights w = {1.0 / (res->noise_rotation_rad * res->noise_rotation_rad),
-                         1.0 / (res->noise_translation * res->noise_translation), 0.0};
+                         1.0 / (res->noise_translation * res->noise_translation), 0.0, 0};
+            if (f.white) w = (weights){1.0, 1.0, 0.0, 1};   /* chi-square of the covariances */
             cf = evaluate(buf, &f.X, &f.Y, detail, w, NULL, NULL, NULL);
             ca = evaluate(buf, &alt.X, &alt.Y, detail, w, NULL, NULL, NULL);
             if (ca >= cf || k > 0) break;
@@ -913,6 +1059,7 @@ static mdq_status refine_and_bars(const mdq_refine_buffer *buf, const mdq_refine
     }
     res->iterations = f.iterations;
     res->reweights = f.reweights;
+    res->weighted = f.white;
 
     all_residuals(buf, &f.X, &f.Y, detail);
     double sr = 0.0, stt = 0.0;
@@ -947,6 +1094,7 @@ mdq_status mdq_refine_solve(const mdq_refine_buffer *buf, const mdq_refine_optio
     if (buf->n < 3) return MDQ_E_TOO_FEW;
     memset(res, 0, sizeof *res);
     res->n_samples = buf->n;
+    for (int32_t i = 0; i < buf->n; i++) res->n_cov += buf->samples[i].has_cov != 0;
     double axis[3];
     if ((s = observe(buf, res, axis)) != MDQ_OK) return s;
     if (res->observability == MDQ_REFINE_DEGENERATE) return MDQ_E_DEGENERATE;

@@ -1,0 +1,273 @@
+/* test_refine_weighted.c - the weighted refinement (issue 14.2): per-sample camera
+ * covariances (mdq_refine_add_cov) in mdq_refine_solve.
+ *   - mixed-distance stations (boards at 0.4-2.0 m, tilts 0-60 deg) with anisotropic
+ *     covariances (depth 10x worse than lateral, rotation about the viewing ray 5x better
+ *     than about the others, rotation-translation correlated, all growing with distance^2),
+ *     the noise SAMPLED from the stated covariances: weighted RMS error of X <= 0.6x the
+ *     unweighted refinement's, and RMS(err / sigma) in 0.7-1.4 for the weighted sigmas,
+ *     both setups;
+ *   - no covariance, or only some samples with one: the unweighted solve bit for bit;
+ *   - bad covariances (NaN, Inf, not positive definite, singular) give a status and leave
+ *     the buffer unchanged. (The 21-entry upper triangle cannot be asymmetric.) */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <cmocka.h>
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "mdq.h"
+
+#ifndef TEST_SEED
+#define TEST_SEED 0x2545F4914F6CDD1Dull
+#endif
+#define SYNTH_SEED TEST_SEED
+#include "synth.h"
+
+enum { CAP = 64, N = 20, TRIALS = 120 };
+static mdq_refine_sample storage[CAP], storage2[CAP];
+static mdq_refine_detail detail[CAP];
+
+/* Camera-frame covariance of a board pose at t (mm) in the test's model, s = |t| / 1 m:
+   lateral translation 0.05 s^2 mm, along the ray 0.5 s^2 mm; rotation about lateral axes
+   1e-3 s^2 rad, about the ray 2e-4 s^2 rad; rotation about a lateral axis a correlated
+   (0.6) with translation along u x a. Full 6x6 (row-major) and its 21-entry upper triangle. */
+static void station_cov(const double t[3], double S[36], double cov21[21])
+{
+    double d = sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2]), s2 = (d / 1000.0) * (d / 1000.0);
+    double u[3] = {t[0] / d, t[1] / d, t[2] / d};
+    double sl = 0.05 * s2, sd = 0.5 * s2, rl = 1e-3 * s2, rz = 2e-4 * s2, rho = 0.6;
+    double U[9] = {0, -u[2], u[1], u[2], 0, -u[0], -u[1], u[0], 0}; /* [u]x */
+    memset(S, 0, 36 * sizeof *S);
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++) {
+            double uu = u[i] * u[j], id = i == j ? 1.0 : 0.0;
+            S[6 * i + j] = rl * rl * id + (rz * rz - rl * rl) * uu;
+            S[6 * (i + 3) + j + 3] = sl * sl * id + (sd * sd - sl * sl) * uu;
+            /* E[dtheta_i dt_j]: rotation about a with translation along u x a = [u]x a */
+            S[6 * i + j + 3] = S[6 * (j + 3) + i] = rho * rl * sl * U[3 * j + i];
+        }
+    for (int i = 0, k = 0; i < 6; i++)
+        for (int j = i; j < 6; j++) cov21[k++] = S[6 * i + j];
+}
+
+/* Noise drawn from S (Cholesky L, n = L z): R_C <- Exp(dtheta) R_C, t_C <- t_C + dt. */
+static void sample_noise(const double S[36], double C[8])
+{
+    double L[36] = {0}, z[6], n[6] = {0};
+    for (int j = 0; j < 6; j++) {
+        double a = S[7 * j];
+        for (int k = 0; k < j; k++) a -= L[6 * j + k] * L[6 * j + k];
+        assert_true(a > 0.0);
+        L[7 * j] = sqrt(a);
+        for (int i = j + 1; i < 6; i++) {
+            double b = S[6 * i + j];
+            for (int k = 0; k < j; k++) b -= L[6 * i + k] * L[6 * j + k];
+            L[6 * i + j] = b / L[7 * j];
+        }
+    }
+    for (int i = 0; i < 6; i++) z[i] = gauss();
+    for (int i = 0; i < 6; i++)
+        for (int k = 0; k <= i; k++) n[i] += L[6 * i + k] * z[k];
+    double th = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]), zt[3] = {0, 0, 0}, D[8], y[8];
+    double q[4], t[3];
+    pose(n, th, zt, D);
+    mul(D, C, y);                              /* left: Exp(dtheta) R_C (camera frame) */
+    mdq_dq_rotation(y, q);
+    mdq_dq_translation(C, t);
+    for (int k = 0; k < 3; k++) t[k] += n[3 + k];
+    assert_int_equal(mdq_dq_from_qt(q, t, C), MDQ_OK);
+}
+
+/* One cell: X, Y as in test_sigma.c; n board poses at 0.4-2.0 m within 25 deg of the
+   optical axis, the board facing the camera tilted 0-60 deg, any rotation about its normal;
+   E from the chain (eye-to-hand E = X C Y^-1, eye-in-hand E = Y C^-1 X^-1). C noisy, cov
+   the stated covariance of each. */
+static void make_cell(mdq_setup setup, int n, double X[8], double Y[8], double E[][8],
+                      double C[][8], double cov[][21])
+{
+    rand_pose(M_PI, 300.0, X);
+    rand_pose(M_PI, 300.0, Y);
+    for (int i = 0; i < n; i++) {
+        double d = 400.0 + 1600.0 * urand(), a[3], ray[3], t[3], z[3] = {0, 0, 0};
+        double tilt[8], flip[8], spin[8], m[8], Ct[8], S[36], yi[8], xi[8], ci[8];
+        double ex[3] = {1, 0, 0}, ez[3] = {0, 0, 1};
+        rand_axis(a);                           /* ray: the optical axis tipped <= 25 deg */
+        a[2] = 0.0;
+        double an = sqrt(a[0] * a[0] + a[1] * a[1]);
+        if (an < 1e-9) { a[0] = 1.0; an = 1.0; }
+        a[0] /= an; a[1] /= an;
+        double phi = 25.0 * M_PI / 180.0 * urand();
+        ray[0] = sin(phi) * a[1]; ray[1] = -sin(phi) * a[0]; ray[2] = cos(phi);
+        for (int k = 0; k < 3; k++) t[k] = d * ray[k];
+        rand_axis(a);
+        a[2] = 0.0;
+        an = sqrt(a[0] * a[0] + a[1] * a[1]);
+        if (an < 1e-9) { a[0] = 1.0; an = 1.0; }
+        a[0] /= an; a[1] /= an;
+        pose(a, 60.0 * M_PI / 180.0 * urand(), z, tilt);
+        pose(ex, M_PI, z, flip);
+        pose(ez, 2.0 * M_PI * urand(), z, spin);
+        mul(tilt, flip, m);
+        mul(m, spin, Ct);
+        double q[4];
+        mdq_dq_rotation(Ct, q);
+        assert_int_equal(mdq_dq_from_qt(q, t, C[i]), MDQ_OK);
+        inv(Y, yi);
+        inv(X, xi);
+        if (setup == MDQ_EYE_TO_HAND) {
+            mul(X, C[i], m);
+            mul(m, yi, E[i]);
+        } else {
+            inv(C[i], ci);
+            mul(Y, ci, m);
+            mul(m, xi, E[i]);
+        }
+        station_cov(t, S, cov[i]);
+        sample_noise(S, C[i]);
+    }
+}
+
+static mdq_status solve(mdq_setup setup, int n, double E[][8], double C[][8], double cov[][21],
+                        int n_cov, mdq_refine_sample *st, mdq_refine_result *res)
+{
+    mdq_refine_buffer buf;
+    assert_int_equal(mdq_refine_init(&buf, setup, st, CAP), MDQ_OK);
+    for (int i = 0; i < n; i++) {
+        if (i < n_cov) assert_int_equal(mdq_refine_add_cov(&buf, E[i], C[i], cov[i]), MDQ_OK);
+        else assert_int_equal(mdq_refine_add(&buf, E[i], C[i]), MDQ_OK);
+    }
+    return mdq_refine_solve(&buf, NULL, res, detail);
+}
+
+/* ------------------------------------------------- weighted vs unweighted -- */
+
+static void weighted_vs_unweighted(mdq_setup setup)
+{
+    static double E[N][8], C[N][8], cov[N][21];
+    double X[8], Y[8];
+    double e2w[2] = {0, 0}, e2u[2] = {0, 0}, q2[2] = {0, 0}, scale = 0.0;
+    int nv = 0;
+    for (int t = 0; t < TRIALS; t++) {
+        mdq_refine_result rw, ru;
+        make_cell(setup, N, X, Y, E, C, cov);
+        assert_int_equal(solve(setup, N, E, C, cov, N, storage, &rw), MDQ_OK);
+        assert_int_equal(solve(setup, N, E, C, cov, 0, storage, &ru), MDQ_OK);
+        assert_int_equal(rw.weighted, 1);
+        assert_int_equal(rw.n_cov, N);
+        assert_int_equal(ru.weighted, 0);
+        assert_int_equal(ru.n_cov, 0);
+        double er, et, ur, ut;
+        pose_error(X, rw.X, &er, &et);
+        pose_error(X, ru.X, &ur, &ut);
+        e2w[0] += er * er; e2w[1] += et * et;
+        e2u[0] += ur * ur; e2u[1] += ut * ut;
+        if (rw.sigma_valid) {
+            q2[0] += (er / rw.sigma_rotation_rad) * (er / rw.sigma_rotation_rad);
+            q2[1] += (et / rw.sigma_translation) * (et / rw.sigma_translation);
+            scale += rw.cov_scale;
+            nv++;
+        }
+    }
+    double rw_r = sqrt(e2w[0] / TRIALS), rw_t = sqrt(e2w[1] / TRIALS);
+    double ru_r = sqrt(e2u[0] / TRIALS), ru_t = sqrt(e2u[1] / TRIALS);
+    double qr = sqrt(q2[0] / nv), qt = sqrt(q2[1] / nv);
+    printf("%s N=%d: RMS err X weighted %.3g rad %.3g mm, unweighted %.3g rad %.3g mm "
+           "(ratio %.2f, %.2f); weighted RMS(err/sigma) %.2f rot %.2f trans; mean cov_scale "
+           "%.2f (%d valid of %d)\n",
+           setup == MDQ_EYE_TO_HAND ? "eye-to-hand" : "eye-in-hand", N, rw_r, rw_t, ru_r, ru_t,
+           rw_r / ru_r, rw_t / ru_t, qr, qt, scale / nv, nv, TRIALS);
+    assert_int_equal(nv, TRIALS);
+    assert_true(rw_r <= 0.6 * ru_r);
+    assert_true(rw_t <= 0.6 * ru_t);
+    assert_true(qr >= 0.7 && qr <= 1.4);
+    assert_true(qt >= 0.7 && qt <= 1.4);
+    assert_true(scale / nv > 0.8 && scale / nv < 1.25);
+}
+
+static void test_weighted_eye_to_hand(void **st) { (void)st; weighted_vs_unweighted(MDQ_EYE_TO_HAND); }
+static void test_weighted_eye_in_hand(void **st) { (void)st; weighted_vs_unweighted(MDQ_EYE_IN_HAND); }
+
+/* ------------------------------------------------ no covariance: unchanged -- */
+
+static void test_no_cov_identical(void **st)
+{
+    (void)st;
+    static double E[N][8], C[N][8], cov[N][21];
+    double X[8], Y[8];
+    for (int t = 0; t < 10; t++) {
+        mdq_refine_result a, b, c;
+        mdq_refine_buffer buf;
+        make_cell(t % 2 ? MDQ_EYE_IN_HAND : MDQ_EYE_TO_HAND, N, X, Y, E, C, cov);
+        mdq_setup setup = t % 2 ? MDQ_EYE_IN_HAND : MDQ_EYE_TO_HAND;
+        assert_int_equal(solve(setup, N, E, C, cov, 0, storage, &a), MDQ_OK);
+        /* add_cov with NULL stores exactly what add stores */
+        assert_int_equal(mdq_refine_init(&buf, setup, storage2, CAP), MDQ_OK);
+        for (int i = 0; i < N; i++)
+            assert_int_equal(mdq_refine_add_cov(&buf, E[i], C[i], NULL), MDQ_OK);
+        assert_memory_equal(storage, storage2, N * sizeof storage[0]);
+        assert_int_equal(mdq_refine_solve(&buf, NULL, &b, detail), MDQ_OK);
+        assert_memory_equal(&a, &b, sizeof a);
+        /* some samples with a covariance: not used, the same solve bit for bit */
+        assert_int_equal(solve(setup, N, E, C, cov, N / 2, storage, &c), MDQ_OK);
+        assert_int_equal(c.weighted, 0);
+        assert_int_equal(c.n_cov, N / 2);
+        c.n_cov = 0;
+        assert_memory_equal(&a, &c, sizeof a);
+        assert_int_equal(a.weighted, 0);
+        assert_true(a.cov_scale == 0.0);
+    }
+}
+
+/* ----------------------------------------------------- bad covariances -- */
+
+static void test_bad_cov(void **st)
+{
+    (void)st;
+    static double E[N][8], C[N][8], cov[N][21];
+    double X[8], Y[8], bad[21];
+    mdq_refine_buffer buf;
+    make_cell(MDQ_EYE_TO_HAND, 4, X, Y, E, C, cov);
+    assert_int_equal(mdq_refine_init(&buf, MDQ_EYE_TO_HAND, storage, CAP), MDQ_OK);
+    assert_int_equal(mdq_refine_add_cov(&buf, E[0], C[0], cov[0]), MDQ_OK);
+    mdq_refine_sample before = storage[1];
+    struct { int entry; double value; mdq_status want; } cases[] = {
+        {3, NAN, MDQ_E_NONFINITE},       /* cov_03 */
+        {20, INFINITY, MDQ_E_NONFINITE}, /* cov_55 */
+        {0, -1e-6, MDQ_E_RANGE},         /* negative variance */
+        {1, 1.0, MDQ_E_RANGE},           /* |cov_01| >> sqrt(cov_00 cov_11): not PD */
+        {-1, 0.0, MDQ_E_RANGE},          /* all zero */
+        {-2, 0.0, MDQ_E_RANGE},          /* rank 5: translation z = translation x */
+    };
+    for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
+        memcpy(bad, cov[1], sizeof bad);
+        if (cases[k].entry >= 0) {
+            bad[cases[k].entry] = cases[k].value;
+        } else if (cases[k].entry == -1) {
+            memset(bad, 0, sizeof bad);
+        } else {   /* row/column 5 := row/column 3 (indices: 03 05, 13 15, 23 25, 33 35, 55) */
+            bad[5] = bad[3]; bad[10] = bad[8]; bad[14] = bad[12];
+            bad[17] = bad[15]; bad[20] = bad[15]; bad[19] = bad[16];
+        }
+        assert_int_equal(mdq_refine_add_cov(&buf, E[1], C[1], bad), cases[k].want);
+        assert_int_equal(buf.n, 1);
+        assert_memory_equal(&storage[1], &before, sizeof before);
+    }
+    assert_int_equal(mdq_refine_add_cov(NULL, E[1], C[1], cov[1]), MDQ_E_NULL);
+    assert_int_equal(mdq_refine_add_cov(&buf, E[1], C[1], cov[1]), MDQ_OK);
+    assert_int_equal(buf.n, 2);
+    assert_int_equal(storage[1].has_cov, 1);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_weighted_eye_to_hand),
+        cmocka_unit_test(test_weighted_eye_in_hand),
+        cmocka_unit_test(test_no_cov_identical),
+        cmocka_unit_test(test_bad_cov),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
