@@ -6,3 +6,9 @@ find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(OpenCV REQUIRED COMPONENTS core calib3d)
 target_link_libraries(mdq-bench PRIVATE mdq Eigen3::Eigen ${OpenCV_LIBS})
 target_compile_options(mdq-bench PRIVATE -O2)
+# issue 14.2: weighted vs unweighted refinement (libmdq only); also the CSV generator of
+# tests/test_calibrate_weighted.sh
+add_executable(mdq-weighted-bench weighted_bench.c)
+target_link_libraries(mdq-weighted-bench PRIVATE mdq m)
+set_target_properties(mdq-weighted-bench PROPERTIES C_STANDARD 99)
+target_compile_options(mdq-weighted-bench PRIVATE -O2 -Wall -Wextra -Werror)

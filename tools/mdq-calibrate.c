@@ -20,6 +20,7 @@
  */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
+#include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -294,6 +295,7 @@ static int parse_args(int argc, char **argv, options *o)
 typedef struct {
     int robot_t[3], robot_q[4], robot_euler[3], cam_t[3], cam_q[4], stamp;
     int use_euler;
+    int has_cov, cov[MDQ_CSV_COV_N];  /* cov_00..cov_55 of T_cam_target (issue 14) */
 } columns;
 
 /* Looks the n names up; returns the first missing one, or NULL when all are present. */
@@ -336,6 +338,26 @@ static const char *find_columns(const mdq_csv_reader *r, columns *c, char *why, 
     }
     c->use_euler = miss_q != NULL;
     c->stamp = mdq_csv_column(r, "stamp_us");
+    if ((c->has_cov = mdq_csv_cov_columns((mdq_csv_reader *)r, c->cov)) < 0)
+        return mdq_csv_error(r);
+    return NULL;
+}
+
+/* The current row's camera covariance (cov_*, translation block in mm) into cov: *got = 1,
+   or 0 when the row has none. NULL or the reason. */
+static const char *read_cov(mdq_csv_reader *r, int has_cov, const int *idx, const options *o,
+                            double cov[MDQ_CSV_COV_N], int *got, char *why, size_t n)
+{
+    *got = 0;
+    if (!has_cov) return NULL;
+    int rc = mdq_csv_cov(r, idx, o->cam_scale, cov);
+    if (rc < 0) return mdq_csv_error(r);
+    if (rc > 0 && o->invert_cam) {
+        snprintf(why, n, "cov_* columns with --invert-cam: the covariance is of T_cam_target "
+                 "(mdq-detect's), give the poses as T_cam_target");
+        return why;
+    }
+    *got = rc;
     return NULL;
 }
 
@@ -388,7 +410,7 @@ typedef struct {
 } store;
 
 static int store_add(store *st, const options *o, const double E[8], const double C[8],
-                     long line, char *why, size_t n)
+                     const double *cov, long line, char *why, size_t n)
 {
     if (st->buf.n == st->cap) {
         if (st->cap >= o->max_samples) {
@@ -413,9 +435,10 @@ static int store_add(store *st, const options *o, const double E[8], const doubl
         mdq_refine_init(&st->buf, o->setup, s, (int32_t)cap);
         st->buf.n = kept;
     }
-    mdq_status ms = mdq_refine_add(&st->buf, E, C);
+    mdq_status ms = mdq_refine_add_cov(&st->buf, E, C, cov);   /* cov NULL: mdq_refine_add */
     if (ms != MDQ_OK) {
-        snprintf(why, n, "sample rejected: %s", mdq_status_str(ms));
+        snprintf(why, n, "sample rejected: %s%s", mdq_status_str(ms),
+                 cov && ms == MDQ_E_RANGE ? " (covariance cov_* not positive definite)" : "");
         return -1;
     }
     st->lines[st->buf.n - 1] = line;
@@ -437,6 +460,8 @@ typedef struct {
     double (*x)[8];
     double (*q)[4];
     long *line;
+    double (*cov)[MDQ_CSV_COV_N];  /* camera stream with cov_* columns, else NULL */
+    unsigned char *has_cov;        /* per row: 1 when its cov_* fields were given */
 } stream;
 
 static void stream_free(stream *s)
@@ -445,6 +470,8 @@ static void stream_free(stream *s)
     free(s->x);
     free(s->q);
     free(s->line);
+    free(s->cov);
+    free(s->has_cov);
 }
 
 /* Reads PATH's stamp_us and PREFIX_x..z + PREFIX_qw..qz (robot: or robot_rx_deg..rz_deg)
@@ -463,7 +490,7 @@ static const char *read_stream(const char *path, const char *prefix, const optio
     }
     mdq_csv_reader r;
     const char *err = NULL;
-    int ct[3], cq[4], ce[3], cs = -1, use_e = 0;
+    int ct[3], cq[4], ce[3], cs = -1, use_e = 0, ccov[MDQ_CSV_COV_N], with_cov = 0;
     if (mdq_csv_open(&r, f) != 0) {
         err = mdq_csv_error(&r);
     } else {
@@ -493,6 +520,8 @@ static const char *read_stream(const char *path, const char *prefix, const optio
             snprintf(why, n, "header has no column 'stamp_us' (offline pairing needs times)");
             err = why;
         }
+        if (!err && !robot && (with_cov = mdq_csv_cov_columns(&r, ccov)) < 0)
+            err = mdq_csv_error(&r);
     }
     if (err) *line = mdq_csv_line(&r);
     while (!err) {
@@ -514,6 +543,9 @@ static const char *read_stream(const char *path, const char *prefix, const optio
             err = mdq_csv_error(&r);
             break;
         }
+        double cov[MDQ_CSV_COV_N] = {0};
+        int got_cov = 0;
+        if ((err = read_cov(&r, with_cov, ccov, o, cov, &got_cov, why, n))) break;
         for (int k = 0; k < 3; k++) t[k] *= scale;
         mdq_status ms = MDQ_OK;
         if (use_e) ms = mdq_fs100_euler_deg_to_q(e[0], e[1], e[2], q);
@@ -527,6 +559,13 @@ static const char *read_stream(const char *path, const char *prefix, const optio
             if (nq) s->q = nq;
             long *nl = nq ? realloc(s->line, (size_t)cap * sizeof *nl) : NULL;
             if (nl) s->line = nl;
+            if (nl && with_cov) {
+                double(*nc)[MDQ_CSV_COV_N] = realloc(s->cov, (size_t)cap * sizeof *nc);
+                if (nc) s->cov = nc;
+                unsigned char *nh = nc ? realloc(s->has_cov, (size_t)cap) : NULL;
+                if (nh) s->has_cov = nh;
+                else nl = NULL;
+            }
             if (!nl) {
                 err = "out of memory";
                 break;
@@ -556,15 +595,27 @@ static const char *read_stream(const char *path, const char *prefix, const optio
             memmove(s->x + i + 1, s->x + i, (size_t)(s->n - i) * sizeof *s->x);
             memmove(s->q + i + 1, s->q + i, (size_t)(s->n - i) * sizeof *s->q);
             memmove(s->line + i + 1, s->line + i, (size_t)(s->n - i) * sizeof *s->line);
+            if (with_cov) {
+                memmove(s->cov + i + 1, s->cov + i, (size_t)(s->n - i) * sizeof *s->cov);
+                memmove(s->has_cov + i + 1, s->has_cov + i, (size_t)(s->n - i));
+            }
             memcpy(s->x[i], x, sizeof x);
             memcpy(s->q[i], x, sizeof s->q[0]);
         }
         s->t_us[i] = st;
         s->line[i] = *line;
+        if (with_cov) {
+            memcpy(s->cov[i], cov, sizeof cov);
+            s->has_cov[i] = (unsigned char)got_cov;
+        }
         s->n++;
     }
     if (!err && s->n < 1) {
         snprintf(why, n, "no rows");
+        err = why;
+    }
+    if (err && err != why) {   /* the reader's message dies with r: keep a copy */
+        snprintf(why, n, "%s", err);
         err = why;
     }
     mdq_csv_close(&r);
@@ -660,8 +711,11 @@ static const char *pair_offline(const options *o, const stream *rs, const stream
         }
         mdq_status s = mdq_he_add_sample(st, E, cs->x[i]);
         if (s != MDQ_OK) continue; /* refused by libmdq: not a pair */
+        /* the camera pose is the measured one (the robot's is interpolated at its time):
+           it keeps its covariance */
+        const double *cov = cs->has_cov && cs->has_cov[i] ? cs->cov[i] : NULL;
         if ((o->refined || sto->buf.n < DIAG_CAP) &&
-            store_add(sto, o, E, cs->x[i], cs->line[i], why, n) != 0)
+            store_add(sto, o, E, cs->x[i], cov, cs->line[i], why, n) != 0)
             err = why;
         pi->paired++;
     }
@@ -686,7 +740,8 @@ int main(int argc, char **argv)
     const char *file = o.robot ? o.camera : o.input ? o.input : "<stdin>";
     FILE *in = o.robot ? NULL : o.input ? fopen(o.input, "r") : stdin;
     if (!in && !o.robot) return fail(file, 0, "cannot open: %s", strerror(errno));
-    stream rstream = {0, 0, NULL, NULL, NULL, NULL}, cstream = {0, 0, NULL, NULL, NULL, NULL};
+    stream rstream = {0, 0, NULL, NULL, NULL, NULL, NULL, NULL};
+    stream cstream = {0, 0, NULL, NULL, NULL, NULL, NULL, NULL};
     pairing_info pinfo;
 
     mdq_csv_reader r;
@@ -720,12 +775,13 @@ int main(int argc, char **argv)
     else err = find_columns(&r, &c, why, sizeof why);
     if (err && !o.robot) err_line = mdq_csv_line(&r);
     while (!err && !o.robot) {
-        double T_robot_ee[8], T_cam_target[8];
-        int got = mdq_csv_next(&r);
+        double T_robot_ee[8], T_cam_target[8], cov[MDQ_CSV_COV_N];
+        int got = mdq_csv_next(&r), got_cov = 0;
         if (got == 0) break;
         err_line = mdq_csv_line(&r);
         if (got < 0) err = mdq_csv_error(&r);
         else err = read_row(&r, &c, &o, T_robot_ee, T_cam_target, why, sizeof why);
+        if (!err) err = read_cov(&r, c.has_cov, c.cov, &o, cov, &got_cov, why, sizeof why);
         if (err) break;
         mdq_status s = mdq_he_add_sample(&st, T_robot_ee, T_cam_target);
         if (s != MDQ_OK) {
@@ -734,7 +790,8 @@ int main(int argc, char **argv)
             break;
         }
         if ((o.refined || samples < DIAG_CAP) &&
-            store_add(&sto, &o, T_robot_ee, T_cam_target, err_line, why, sizeof why) != 0) {
+            store_add(&sto, &o, T_robot_ee, T_cam_target, got_cov ? cov : NULL, err_line, why,
+                      sizeof why) != 0) {
             err = why;
             break;
         }
@@ -781,6 +838,15 @@ int main(int argc, char **argv)
                         o.settle ? "settle" : "interpolate", pinfo.camera_rows, pinfo.paired,
                         (long long)pinfo.clock_offset_us,
                         pinfo.clock_estimated ? "true" : "false", pinfo.clock_corr);
+            if (o.refined) {   /* issue 14.2: did the refinement use the cov_* columns? */
+                int32_t nc = 0;
+                for (int32_t i = 0; i < sto.buf.n; i++) nc += sto.buf.samples[i].has_cov != 0;
+                int wt = j->have_refined && j->rr.weighted;
+                fprintf(m, ",\n  \"weighted\": %s,\n  \"samples_with_covariance\": %ld",
+                        wt ? "true" : "false", (long)nc);
+                if (wt && isfinite(j->rr.cov_scale))
+                    fprintf(m, ",\n  \"covariance_scale\": %.6g", j->rr.cov_scale);
+            }
             fputs("\n}\n", m);
             bad = ferror(m);
             if (fclose(m) != 0 || !json) bad = 1;
@@ -842,6 +908,9 @@ int main(int argc, char **argv)
             goto done;
         }
     }
+    if (j->have_refined && j->rr.n_cov > 0 && !j->rr.weighted)
+        fprintf(stderr, PROG ": %s: warning: only %d of %d samples have a covariance (cov_*): "
+                "refined without weights\n", file, (int)j->rr.n_cov, (int)j->rr.n_samples);
     if (j->have_refined && j->rr.n_outliers > 0) {
         fprintf(stderr, PROG ": %s: rejected %d of %d stations as outliers (line%s",
                 file, (int)j->rr.n_outliers, (int)j->rr.n_samples,

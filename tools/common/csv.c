@@ -158,6 +158,37 @@ int mdq_csv_int64(mdq_csv_reader *r, int col, int64_t *dest)
     return 0;
 }
 
+int mdq_csv_cov_columns(mdq_csv_reader *r, int idx[MDQ_CSV_COV_N])
+{
+    char name[16], miss[16] = "";
+    int found = 0;
+    for (int i = 0, k = 0; i < 6; i++)
+        for (int j = i; j < 6; j++, k++) {
+            snprintf(name, sizeof name, "cov_%d%d", i, j);
+            idx[k] = mdq_csv_column(r, name);
+            if (idx[k] >= 0) found++;
+            else if (!miss[0]) strcpy(miss, name);
+        }
+    if (found == 0) return 0;
+    if (found == MDQ_CSV_COV_N) return 1;
+    return fail(r, "header has %d of the 21 covariance columns cov_00..cov_55 but no '%s'",
+                found, miss);
+}
+
+int mdq_csv_cov(mdq_csv_reader *r, const int idx[MDQ_CSV_COV_N], double k_len,
+                double cov[MDQ_CSV_COV_N])
+{
+    int empty = 0;
+    for (int k = 0; k < MDQ_CSV_COV_N; k++) empty += *mdq_csv_field(r, idx[k]) == 0;
+    if (empty == MDQ_CSV_COV_N) return 0;
+    for (int i = 0, k = 0; i < 6; i++)
+        for (int j = i; j < 6; j++, k++) {
+            if (mdq_csv_double(r, idx[k], &cov[k]) != 0) return -1;
+            cov[k] *= (i >= 3 ? k_len : 1.0) * (j >= 3 ? k_len : 1.0);
+        }
+    return 1;
+}
+
 const char *mdq_csv_error(const mdq_csv_reader *r) { return r->err; }
 long mdq_csv_line(const mdq_csv_reader *r) { return r->line; }
 

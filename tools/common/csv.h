@@ -59,6 +59,22 @@ int mdq_csv_double(mdq_csv_reader *r, int col, double *dest);
 /* Field `col` as a decimal integer (strtoll, whole field, within int64). */
 int mdq_csv_int64(mdq_csv_reader *r, int col, int64_t *dest);
 
+/* Pose covariance columns (issue 14): cov_00 cov_01 .. cov_05 cov_11 .. cov_55, the 21
+   upper-triangle entries (i <= j, row by row) of a pose's 6x6 covariance (rotation x y z
+   rad, then translation x y z; mdq-detect's CSV, libmdq's mdq_refine_add_cov). */
+#define MDQ_CSV_COV_N 21
+
+/* Looks the 21 columns up into idx: 1 when all are present, 0 when none is, -1 (error: the
+   first missing name) when only some are. */
+int mdq_csv_cov_columns(mdq_csv_reader *r, int idx[MDQ_CSV_COV_N]);
+
+/* The current row's covariance into cov: 1 when read, 0 when all 21 fields are empty (the
+   row has none; mdq-detect leaves them empty), -1 on error (some empty, or one not a finite
+   number). k_len scales the translation block (cov_ij, i, j >= 3, by k_len^2; the mixed
+   block, i < 3 <= j, by k_len) for a unit change of the translations. */
+int mdq_csv_cov(mdq_csv_reader *r, const int idx[MDQ_CSV_COV_N], double k_len,
+                double cov[MDQ_CSV_COV_N]);
+
 const char *mdq_csv_error(const mdq_csv_reader *r);
 long mdq_csv_line(const mdq_csv_reader *r);
 

@@ -1,0 +1,350 @@
+/*
+ * weighted_bench - weighted vs unweighted refinement (issue 14.2) on synthetic
+ * mixed-distance stations, and the CSV generator of tests/test_calibrate_weighted.sh.
+ *
+ * Model (the same as tests/test_refine_weighted.c): boards at 0.4-2.0 m (uniform) within
+ * 25 deg of the optical axis, facing the camera tilted 0-60 deg, any rotation about their
+ * normal; camera-frame covariance per station, s = distance / 1 m: lateral translation
+ * 0.05 s^2 mm, along the ray 0.5 s^2 mm, rotation about lateral axes 1e-3 s^2 rad, about the
+ * ray 2e-4 s^2 rad, rotation about a lateral axis a correlated (0.6) with translation along
+ * ray x a. The noise is DRAWN from that covariance (R = Exp(dtheta) R_hat, t = t_hat + dt,
+ * camera frame: the cov_00..cov_55 contract). X, Y: random rotations, translations
+ * U[-300, 300] mm per axis; robot poses from the chain.
+ *
+ * usage: weighted_bench [--trials T] [--out FILE.md]       the sweep (Markdown section)
+ *        weighted_bench --csv FILE [--n N] [--seed S] [--setup eye-to-hand|eye-in-hand]
+ *                       [--units m] [--no-cov] [--empty-cov K] [--bad-cov nan|notpd]
+ *                       [--robot-csv FILE]                 test input
+ *   --csv writes a pairs CSV (robot_x..qz, cam_x..qz, cov_00..cov_55, stamp_us) with the
+ *   true X as a comment "# X qw qx qy qz x y z (mm)"; --units m writes translations in m
+ *   (and the covariance's translation block in m); --empty-cov K leaves the cov fields of
+ *   the first K rows empty; --bad-cov breaks row 2's covariance; --robot-csv FILE writes the
+ *   robot poses there instead (stamp_us, robot_*: --csv then holds the camera stream only,
+ *   for mdq-calibrate --robot/--camera; each station's robot pose is written 10 ms before
+ *   and after its camera row, the arm at rest).
+ */
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "mdq.h"
+
+#define PI 3.14159265358979323846
+
+static uint64_t rng = 0x243F6A8885A308D3ull;
+static double urand(void)
+{
+    rng ^= rng << 13;
+    rng ^= rng >> 7;
+    rng ^= rng << 17;
+    return (double)(rng >> 11) / 9007199254740992.0;
+}
+static double gauss(void)
+{
+    double u = urand() + 1e-300, v = urand();
+    return sqrt(-2.0 * log(u)) * cos(2.0 * PI * v);
+}
+
+static void pose(const double axis[3], double angle, const double t[3], double x[8])
+{
+    double q[4];
+    mdq_q_from_axis_angle(axis, angle, q);
+    mdq_dq_from_qt(q, t, x);
+}
+
+static void rand_unit(double a[3])
+{
+    double n;
+    do {
+        for (int k = 0; k < 3; k++) a[k] = 2.0 * urand() - 1.0;
+        n = sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+    } while (n < 0.1 || n > 1.0);
+    for (int k = 0; k < 3; k++) a[k] /= n;
+}
+
+static void rand_pose(double max_angle, double max_t, double x[8])
+{
+    double a[3], t[3];
+    for (int k = 0; k < 3; k++) t[k] = max_t * (2.0 * urand() - 1.0);
+    rand_unit(a);
+    pose(a, max_angle * urand(), t, x);
+}
+
+static void lateral(double a[3]) /* random unit vector in the x-y plane */
+{
+    double ph = 2.0 * PI * urand();
+    a[0] = cos(ph); a[1] = sin(ph); a[2] = 0.0;
+}
+
+static void station_cov(const double t[3], double S[36])
+{
+    double d = sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2]), s2 = (d / 1000.0) * (d / 1000.0);
+    double u[3] = {t[0] / d, t[1] / d, t[2] / d};
+    double sl = 0.05 * s2, sd = 0.5 * s2, rl = 1e-3 * s2, rz = 2e-4 * s2, rho = 0.6;
+    double U[9] = {0, -u[2], u[1], u[2], 0, -u[0], -u[1], u[0], 0};
+    memset(S, 0, 36 * sizeof *S);
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++) {
+            double uu = u[i] * u[j], id = i == j ? 1.0 : 0.0;
+            S[6 * i + j] = rl * rl * id + (rz * rz - rl * rl) * uu;
+            S[6 * (i + 3) + j + 3] = sl * sl * id + (sd * sd - sl * sl) * uu;
+            S[6 * i + j + 3] = S[6 * (j + 3) + i] = rho * rl * sl * U[3 * j + i];
+        }
+}
+
+static void sample_noise(const double S[36], double C[8])
+{
+    double L[36] = {0}, z[6], n[6] = {0}, zt[3] = {0, 0, 0}, D[8], y[8], q[4], t[3];
+    for (int j = 0; j < 6; j++) {
+        double a = S[7 * j];
+        for (int k = 0; k < j; k++) a -= L[6 * j + k] * L[6 * j + k];
+        L[7 * j] = sqrt(a);
+        for (int i = j + 1; i < 6; i++) {
+            double b = S[6 * i + j];
+            for (int k = 0; k < j; k++) b -= L[6 * i + k] * L[6 * j + k];
+            L[6 * i + j] = b / L[7 * j];
+        }
+    }
+    for (int i = 0; i < 6; i++) z[i] = gauss();
+    for (int i = 0; i < 6; i++)
+        for (int k = 0; k <= i; k++) n[i] += L[6 * i + k] * z[k];
+    double th = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    pose(n, th, zt, D);
+    mdq_dq_mul(D, C, y);
+    mdq_dq_rotation(y, q);
+    mdq_dq_translation(C, t);
+    for (int k = 0; k < 3; k++) t[k] += n[3 + k];
+    mdq_dq_from_qt(q, t, C);
+}
+
+static void make_cell(mdq_setup setup, int n, double X[8], double Y[8], double E[][8],
+                      double C[][8], double S[][36])
+{
+    double ex[3] = {1, 0, 0}, ez[3] = {0, 0, 1}, zt[3] = {0, 0, 0}, xi[8], yi[8];
+    rand_pose(PI, 300.0, X);
+    rand_pose(PI, 300.0, Y);
+    mdq_dq_inv(X, xi);
+    mdq_dq_inv(Y, yi);
+    for (int i = 0; i < n; i++) {
+        double a[3], t[3], tilt[8], flip[8], spin[8], m[8], Ct[8], q[4], ci[8];
+        double d = 400.0 + 1600.0 * urand(), phi = 25.0 * PI / 180.0 * urand();
+        lateral(a);
+        t[0] = d * sin(phi) * a[1]; t[1] = -d * sin(phi) * a[0]; t[2] = d * cos(phi);
+        lateral(a);
+        pose(a, 60.0 * PI / 180.0 * urand(), zt, tilt);
+        pose(ex, PI, zt, flip);
+        pose(ez, 2.0 * PI * urand(), zt, spin);
+        mdq_dq_mul(tilt, flip, m);
+        mdq_dq_mul(m, spin, Ct);
+        mdq_dq_rotation(Ct, q);
+        mdq_dq_from_qt(q, t, C[i]);
+        if (setup == MDQ_EYE_TO_HAND) {         /* E Y = X C */
+            mdq_dq_mul(X, C[i], m);
+            mdq_dq_mul(m, yi, E[i]);
+        } else {                                /* E X C = Y */
+            mdq_dq_inv(C[i], ci);
+            mdq_dq_mul(Y, ci, m);
+            mdq_dq_mul(m, xi, E[i]);
+        }
+        station_cov(t, S[i]);
+        sample_noise(S[i], C[i]);
+    }
+}
+
+static void upper(const double S[36], double c[21])
+{
+    for (int i = 0, k = 0; i < 6; i++)
+        for (int j = i; j < 6; j++) c[k++] = S[6 * i + j];
+}
+
+static void pose_error(const double a[8], const double b[8], double *rot, double *trans)
+{
+    double ai[8], d[8], ta[3], tb[3];
+    mdq_dq_inv(a, ai);
+    mdq_dq_mul(ai, b, d);
+    mdq_dq_rotation_angle(d, rot);
+    mdq_dq_translation(a, ta);
+    mdq_dq_translation(b, tb);
+    *trans = sqrt((ta[0] - tb[0]) * (ta[0] - tb[0]) + (ta[1] - tb[1]) * (ta[1] - tb[1]) +
+                  (ta[2] - tb[2]) * (ta[2] - tb[2]));
+}
+
+enum { NMAX = 64 };
+static mdq_refine_sample store[NMAX];
+static mdq_refine_detail det[NMAX];
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static int solve(mdq_setup setup, int n, double E[][8], double C[][8], double S[][36],
+                 int weighted, mdq_refine_result *res, double *secs)
+{
+    mdq_refine_buffer b;
+    mdq_refine_init(&b, setup, store, NMAX);
+    for (int i = 0; i < n; i++) {
+        double c[21];
+        upper(S[i], c);
+        if (mdq_refine_add_cov(&b, E[i], C[i], weighted ? c : NULL) != MDQ_OK) return -1;
+    }
+    double t0 = now_s();
+    mdq_status s = mdq_refine_solve(&b, NULL, res, det);
+    *secs += now_s() - t0;
+    return s == MDQ_OK ? 0 : -1;
+}
+
+static int sweep(int trials, FILE *out)
+{
+    static double E[NMAX][8], C[NMAX][8], S[NMAX][36];
+    const int ns[] = {8, 12, 20, 30};
+    fprintf(out, "\n## Weighted refinement (issue 14.2): per-sample covariances, mixed distances\n\n"
+            "Synthetic (bench/weighted_bench.c, `make bench`): boards at 0.4-2.0 m, tilts "
+            "0-60 deg; each station's camera covariance grows with distance^2 (lateral "
+            "translation 0.05 s^2 mm, depth 0.5 s^2 mm, rotation 1e-3 s^2 rad about lateral "
+            "axes and 2e-4 s^2 rad about the viewing ray, rotation-translation correlated 0.6; "
+            "s = distance in m), and the noise is drawn from it. `unweighted` = "
+            "`mdq_refine_solve` on `mdq_refine_add` samples (today's estimated common "
+            "variances), `weighted` = the same samples through `mdq_refine_add_cov`. RMS over "
+            "%d cells per row; err/sigma = RMS(|err| / sigma) of the weighted fit "
+            "(goal 0.7-1.4); ratio = weighted / unweighted RMS error (goal <= 0.6). The goal "
+            "on rendered images needs mdq-detect's covariances (issue 14.1).\n\n", trials);
+    int ok = 1;
+    for (int su = 0; su < 2; su++) {
+        mdq_setup setup = su ? MDQ_EYE_IN_HAND : MDQ_EYE_TO_HAND;
+        fprintf(out, "### %s\n\n| N | unweighted rot (deg) | unweighted trans (mm) | weighted rot "
+                "(deg) | weighted trans (mm) | ratio rot | ratio trans | err/sigma rot | "
+                "err/sigma trans | cov_scale | weighted solve (ms) |\n"
+                "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
+                su ? "eye-in-hand" : "eye-to-hand");
+        for (size_t k = 0; k < sizeof ns / sizeof ns[0]; k++) {
+            int n = ns[k], nv = 0;
+            double ew[2] = {0, 0}, eu[2] = {0, 0}, q[2] = {0, 0}, sc = 0.0, tw = 0.0, tu = 0.0;
+            for (int t = 0; t < trials; t++) {
+                double X[8], Y[8], er, et, ur, ut;
+                mdq_refine_result rw, ru;
+                make_cell(setup, n, X, Y, E, C, S);
+                if (solve(setup, n, E, C, S, 1, &rw, &tw) || solve(setup, n, E, C, S, 0, &ru, &tu)) {
+                    fprintf(stderr, "weighted_bench: a solve failed (N = %d)\n", n);
+                    return 1;
+                }
+                pose_error(X, rw.X, &er, &et);
+                pose_error(X, ru.X, &ur, &ut);
+                ew[0] += er * er; ew[1] += et * et;
+                eu[0] += ur * ur; eu[1] += ut * ut;
+                if (rw.sigma_valid) {
+                    q[0] += er * er / (rw.sigma_rotation_rad * rw.sigma_rotation_rad);
+                    q[1] += et * et / (rw.sigma_translation * rw.sigma_translation);
+                    sc += rw.cov_scale;
+                    nv++;
+                }
+            }
+            double a = sqrt(ew[0] / trials), b = sqrt(ew[1] / trials);
+            double c = sqrt(eu[0] / trials), d = sqrt(eu[1] / trials);
+            double qr = nv ? sqrt(q[0] / nv) : NAN, qt = nv ? sqrt(q[1] / nv) : NAN;
+            fprintf(out, "| %d | %.4f | %.3f | %.4f | %.3f | %.2f | %.2f | %.2f | %.2f | %.2f | "
+                    "%.3f |\n", n, c * 180.0 / PI, d, a * 180.0 / PI, b, a / c, b / d, qr, qt,
+                    nv ? sc / nv : NAN, 1e3 * tw / trials);
+            ok &= a <= 0.6 * c && b <= 0.6 * d && qr >= 0.7 && qr <= 1.4 && qt >= 0.7 &&
+                  qt <= 1.4;
+        }
+        fputc('\n', out);
+    }
+    fprintf(out, "Goals (ratio <= 0.6, err/sigma 0.7-1.4 in every row): %s\n",
+            ok ? "met" : "NOT met");
+    return 0;
+}
+
+static int write_csv(const char *path, const char *robot_path, int n, mdq_setup setup,
+                     double k, int no_cov, int empty_cov, const char *bad)
+{
+    static double E[NMAX][8], C[NMAX][8], S[NMAX][36];
+    double X[8], Y[8], q[4], t[3];
+    make_cell(setup, n, X, Y, E, C, S);
+    FILE *f = fopen(path, "w"), *fr = robot_path ? fopen(robot_path, "w") : NULL;
+    if (!f || (robot_path && !fr)) {
+        fprintf(stderr, "weighted_bench: cannot write %s\n", path);
+        return 1;
+    }
+    mdq_dq_rotation(X, q);
+    mdq_dq_translation(X, t);
+    fprintf(f, "# X %.12g %.12g %.12g %.12g %.12g %.12g %.12g\n", q[0], q[1], q[2], q[3], t[0],
+            t[1], t[2]);
+    if (fr) fputs("stamp_us,robot_x,robot_y,robot_z,robot_qw,robot_qx,robot_qy,robot_qz\n", fr);
+    else fputs("robot_x,robot_y,robot_z,robot_qw,robot_qx,robot_qy,robot_qz,", f);
+    fputs("stamp_us,cam_x,cam_y,cam_z,cam_qw,cam_qx,cam_qy,cam_qz", f);
+    for (int i = 0; i < 6 && !no_cov; i++)
+        for (int j = i; j < 6; j++) fprintf(f, ",cov_%d%d", i, j);
+    fputc('\n', f);
+    for (int r = 0; r < n; r++) {
+        long long st = 1000000LL + 2000000LL * r;
+        mdq_dq_rotation(E[r], q);
+        mdq_dq_translation(E[r], t);
+        if (fr)
+            for (int h = -1; h <= 1; h += 2)
+                fprintf(fr, "%lld,%.9f,%.9f,%.9f,%.12f,%.12f,%.12f,%.12f\n", st + 10000LL * h,
+                        t[0] * k, t[1] * k, t[2] * k, q[0], q[1], q[2], q[3]);
+        else
+            fprintf(f, "%.9f,%.9f,%.9f,%.12f,%.12f,%.12f,%.12f,", t[0] * k, t[1] * k, t[2] * k,
+                    q[0], q[1], q[2], q[3]);
+        mdq_dq_rotation(C[r], q);
+        mdq_dq_translation(C[r], t);
+        fprintf(f, "%lld,%.9f,%.9f,%.9f,%.12f,%.12f,%.12f,%.12f", st, t[0] * k, t[1] * k,
+                t[2] * k, q[0], q[1], q[2], q[3]);
+        for (int i = 0; i < 6 && !no_cov; i++)
+            for (int j = i; j < 6; j++) {
+                double v = S[r][6 * i + j] * (i >= 3 ? k : 1.0) * (j >= 3 ? k : 1.0);
+                if (r < empty_cov) fputc(',', f);
+                else if (r == 2 && bad && strcmp(bad, "nan") == 0 && i == 0 && j == 3)
+                    fputs(",nan", f);
+                else if (r == 2 && bad && strcmp(bad, "notpd") == 0 && i == 0 && j == 0)
+                    fprintf(f, ",%.9g", -v);
+                else fprintf(f, ",%.9g", v);
+            }
+        fputc('\n', f);
+    }
+    int bad_io = fclose(f) != 0;
+    if (fr) bad_io |= fclose(fr) != 0;
+    return bad_io;
+}
+
+int main(int argc, char **argv)
+{
+    int trials = 300, n = 30, no_cov = 0, empty_cov = 0;
+    const char *out = NULL, *csv = NULL, *robot = NULL, *bad = NULL;
+    double k = 1.0;
+    mdq_setup setup = MDQ_EYE_TO_HAND;
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
+        if (strcmp(a, "--no-cov") == 0) { no_cov = 1; continue; }
+        if (!v) { fprintf(stderr, "weighted_bench: %s needs a value\n", a); return 2; }
+        i++;
+        if (strcmp(a, "--trials") == 0) trials = atoi(v);
+        else if (strcmp(a, "--out") == 0) out = v;
+        else if (strcmp(a, "--csv") == 0) csv = v;
+        else if (strcmp(a, "--robot-csv") == 0) robot = v;
+        else if (strcmp(a, "--n") == 0) n = atoi(v);
+        else if (strcmp(a, "--seed") == 0) rng = (strtoull(v, NULL, 0) + 1u) * 0x9E3779B97F4A7C15ull | 1u;
+        else if (strcmp(a, "--units") == 0) k = strcmp(v, "m") == 0 ? 1e-3 : 1.0;
+        else if (strcmp(a, "--empty-cov") == 0) empty_cov = atoi(v);
+        else if (strcmp(a, "--bad-cov") == 0) bad = v;
+        else if (strcmp(a, "--setup") == 0) setup = strcmp(v, "eye-in-hand") == 0
+                                                      ? MDQ_EYE_IN_HAND : MDQ_EYE_TO_HAND;
+        else { fprintf(stderr, "weighted_bench: unknown option %s\n", a); return 2; }
+    }
+    if (n < 3 || n > NMAX || trials < 1) {
+        fprintf(stderr, "weighted_bench: --n 3..%d, --trials >= 1\n", NMAX);
+        return 2;
+    }
+    if (csv) return write_csv(csv, robot, n, setup, k, no_cov, empty_cov, bad);
+    FILE *f = out ? fopen(out, "w") : stdout;
+    if (!f) { fprintf(stderr, "weighted_bench: cannot write %s\n", out); return 1; }
+    int rc = sweep(trials, f);
+    if (out && fclose(f) != 0) rc = 1;
+    return rc;
+}
