@@ -23,12 +23,14 @@
  *   for mdq-calibrate --robot/--camera; each station's robot pose is written 10 ms before
  *   and after its camera row, the arm at rest).
  */
+#define _POSIX_C_SOURCE 200809L
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <unistd.h>
 
 #include "mdq.h"
 
@@ -79,9 +81,11 @@ static void lateral(double a[3]) /* random unit vector in the x-y plane */
     a[0] = cos(ph); a[1] = sin(ph); a[2] = 0.0;
 }
 
+static double g_pow = 2.0; /* the covariance's sigmas grow with distance^g_pow */
+
 static void station_cov(const double t[3], double S[36])
 {
-    double d = sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2]), s2 = (d / 1000.0) * (d / 1000.0);
+    double d = sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2]), s2 = pow(d / 1000.0, g_pow);
     double u[3] = {t[0] / d, t[1] / d, t[2] / d};
     double sl = 0.05 * s2, sd = 0.5 * s2, rl = 1e-3 * s2, rz = 2e-4 * s2, rho = 0.6;
     double U[9] = {0, -u[2], u[1], u[2], 0, -u[0], -u[1], u[0], 0};
@@ -201,9 +205,23 @@ static int solve(mdq_setup setup, int n, double E[][8], double C[][8], double S[
 
 static int sweep(int trials, FILE *out)
 {
+    char stamp[32] = "?", load[64] = "?";
+    time_t now = time(NULL);
+    strftime(stamp, sizeof stamp, "%Y-%m-%d %H:%M", gmtime(&now));
+    FILE *la = fopen("/proc/loadavg", "r");
+    if (la) {
+        if (fscanf(la, "%63[^\n]", load) != 1) strcpy(load, "?");
+        fclose(la);
+        char *sp = load;       /* the first three fields */
+        for (int k = 0; k < 3 && sp; k++) sp = strchr(sp + 1, ' ');
+        if (sp) *sp = 0;
+    }
+    long ncpu = sysconf(_SC_NPROCESSORS_ONLN);
     static double E[NMAX][8], C[NMAX][8], S[NMAX][36];
     const int ns[] = {8, 12, 20, 30};
     fprintf(out, "\n## Weighted refinement (issue 14.2): per-sample covariances, mixed distances\n\n"
+            "Run: %s UTC, %ld CPUs, load average %s.\n\n", stamp, ncpu, load);
+    fprintf(out,
             "Synthetic (bench/weighted_bench.c, `make bench`): boards at 0.4-2.0 m, tilts "
             "0-60 deg; each station's camera covariance grows with distance^2 (lateral "
             "translation 0.05 s^2 mm, depth 0.5 s^2 mm, rotation 1e-3 s^2 rad about lateral "
@@ -213,15 +231,20 @@ static int sweep(int trials, FILE *out)
             "variances), `weighted` = the same samples through `mdq_refine_add_cov`. RMS over "
             "%d cells per row; err/sigma = RMS(|err| / sigma) of the weighted fit "
             "(goal 0.7-1.4); ratio = weighted / unweighted RMS error (goal <= 0.6). The goal "
-            "on rendered images needs mdq-detect's covariances (issue 14.1).\n\n", trials);
+            "on rendered images needs mdq-detect's covariances (issue 14.1). A second pair of "
+            "tables grows the same sigmas with distance^1 instead (a 5x spread of sigma "
+            "over the set instead of 25x): the gain then comes mostly from the anisotropy.\n\n",
+            trials);
     int ok = 1;
-    for (int su = 0; su < 2; su++) {
+    for (int run = 0; run < 4; run++) {
+        int su = run % 2;
         mdq_setup setup = su ? MDQ_EYE_IN_HAND : MDQ_EYE_TO_HAND;
-        fprintf(out, "### %s\n\n| N | unweighted rot (deg) | unweighted trans (mm) | weighted rot "
+        g_pow = run < 2 ? 2.0 : 1.0;
+        fprintf(out, "### %s, sigmas ~ distance^%d%s\n\n| N | unweighted rot (deg) | unweighted trans (mm) | weighted rot "
                 "(deg) | weighted trans (mm) | ratio rot | ratio trans | err/sigma rot | "
-                "err/sigma trans | cov_scale | weighted solve (ms) |\n"
+                "err/sigma trans | cov_scale | solve (ms) weighted / unweighted |\n"
                 "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
-                su ? "eye-in-hand" : "eye-to-hand");
+                su ? "eye-in-hand" : "eye-to-hand", run < 2 ? 2 : 1, run < 2 ? " (goals)" : "");
         for (size_t k = 0; k < sizeof ns / sizeof ns[0]; k++) {
             int n = ns[k], nv = 0;
             double ew[2] = {0, 0}, eu[2] = {0, 0}, q[2] = {0, 0}, sc = 0.0, tw = 0.0, tu = 0.0;
@@ -248,15 +271,15 @@ static int sweep(int trials, FILE *out)
             double c = sqrt(eu[0] / trials), d = sqrt(eu[1] / trials);
             double qr = nv ? sqrt(q[0] / nv) : NAN, qt = nv ? sqrt(q[1] / nv) : NAN;
             fprintf(out, "| %d | %.4f | %.3f | %.4f | %.3f | %.2f | %.2f | %.2f | %.2f | %.2f | "
-                    "%.3f |\n", n, c * 180.0 / PI, d, a * 180.0 / PI, b, a / c, b / d, qr, qt,
-                    nv ? sc / nv : NAN, 1e3 * tw / trials);
-            ok &= a <= 0.6 * c && b <= 0.6 * d && qr >= 0.7 && qr <= 1.4 && qt >= 0.7 &&
+                    "%.3f / %.3f |\n", n, c * 180.0 / PI, d, a * 180.0 / PI, b, a / c, b / d, qr,
+                    qt, nv ? sc / nv : NAN, 1e3 * tw / trials, 1e3 * tu / trials);
+            if (run < 2) ok &= a <= 0.6 * c && b <= 0.6 * d && qr >= 0.7 && qr <= 1.4 && qt >= 0.7 &&
                   qt <= 1.4;
         }
         fputc('\n', out);
     }
-    fprintf(out, "Goals (ratio <= 0.6, err/sigma 0.7-1.4 in every row): %s\n",
-            ok ? "met" : "NOT met");
+    fprintf(out, "Goals (ratio <= 0.6, err/sigma 0.7-1.4 in every row of the distance^2 "
+            "tables): **%s**\n", ok ? "met" : "NOT met");
     return 0;
 }
 

@@ -77,7 +77,9 @@ static void usage(FILE *f)
           "  robot_x,robot_y,robot_z and robot_qw,robot_qx,robot_qy,robot_qz  (T_robot_ee)\n"
           "    or robot_rx_deg,robot_ry_deg,robot_rz_deg instead of the quaternion\n"
           "  cam_x,cam_y,cam_z,cam_qw,cam_qx,cam_qy,cam_qz                     (T_cam_target)\n"
-          "  stamp_us (optional integer)\n", f);
+          "  stamp_us (optional integer)\n"
+          "  cov_00,cov_01,..,cov_55 (optional, all 21 or none; a row's may be empty): the\n"
+          "    camera pose's 6x6 covariance (mdq-detect --csv); refined weights by it\n", f);
 }
 
 /* One error line "mdq-calibrate: <file>[:<line>]: <reason>"; returns exit code 1. */
