@@ -6,6 +6,8 @@
  *     the noise SAMPLED from the stated covariances: weighted RMS error of X <= 0.6x the
  *     unweighted refinement's, and RMS(err / sigma) in 0.7-1.4 for the weighted sigmas,
  *     both setups;
+ *   - outliers flagged on the whitened residuals; a common factor on every covariance
+ *     changes the sigmas and cov_scale, not X;
  *   - no covariance, or only some samples with one: the unweighted solve bit for bit;
  *   - bad covariances (NaN, Inf, not positive definite, singular) give a status and leave
  *     the buffer unchanged. (The 21-entry upper triangle cannot be asymmetric.) */
@@ -190,6 +192,62 @@ static void weighted_vs_unweighted(mdq_setup setup)
 static void test_weighted_eye_to_hand(void **st) { (void)st; weighted_vs_unweighted(MDQ_EYE_TO_HAND); }
 static void test_weighted_eye_in_hand(void **st) { (void)st; weighted_vs_unweighted(MDQ_EYE_IN_HAND); }
 
+/* ------------------------------------------- outliers, covariance scale -- */
+
+/* Two grossly wrong stations in a weighted set are flagged (on whitened residuals), the
+   others kept, X within its sigmas. */
+static void test_weighted_outliers(void **st)
+{
+    (void)st;
+    static double E[N][8], C[N][8], cov[N][21];
+    double X[8], Y[8];
+    int flagged_bad = 0, flagged_good = 0, within = 0;
+    for (int t = 0; t < 20; t++) {
+        mdq_refine_result r;
+        make_cell(MDQ_EYE_TO_HAND, N, X, Y, E, C, cov);
+        corrupt(C[3], 0.05, 20.0);              /* ~3 deg, 20 mm: hundreds of sigmas */
+        corrupt(C[11], 0.02, 5.0);
+        assert_int_equal(solve(MDQ_EYE_TO_HAND, N, E, C, cov, N, storage, &r), MDQ_OK);
+        assert_int_equal(r.weighted, 1);
+        for (int i = 0; i < N; i++) {
+            if (i == 3 || i == 11) flagged_bad += detail[i].outlier;
+            else flagged_good += detail[i].outlier;
+        }
+        double er, et;
+        pose_error(X, r.X, &er, &et);
+        within += er < 4.0 * r.sigma_rotation_rad && et < 4.0 * r.sigma_translation;
+    }
+    printf("weighted outliers: %d of 40 bad flagged, %d of 360 good flagged, %d of 20 X within "
+           "4 sigma\n", flagged_bad, flagged_good, within);
+    assert_int_equal(flagged_bad, 40);
+    assert_true(flagged_good <= 2);
+    assert_true(within >= 19);
+}
+
+/* Every covariance times c: the same X (the weights' common scale does not matter),
+   cov_X times c, cov_scale over c. */
+static void test_cov_scale(void **st)
+{
+    (void)st;
+    static double E[N][8], C[N][8], cov[N][21], cov4[N][21];
+    double X[8], Y[8];
+    for (int t = 0; t < 5; t++) {
+        mdq_refine_result a, b;
+        make_cell(MDQ_EYE_IN_HAND, N, X, Y, E, C, cov);
+        for (int i = 0; i < N; i++)
+            for (int k = 0; k < 21; k++) cov4[i][k] = 3.0 * cov[i][k];
+        assert_int_equal(solve(MDQ_EYE_IN_HAND, N, E, C, cov, N, storage, &a), MDQ_OK);
+        assert_int_equal(solve(MDQ_EYE_IN_HAND, N, E, C, cov4, N, storage, &b), MDQ_OK);
+        double er, et;
+        pose_error(a.X, b.X, &er, &et);
+        assert_true(er < 1e-3 * a.sigma_rotation_rad && et < 1e-3 * a.sigma_translation);
+        assert_true(fabs(b.sigma_rotation_rad / a.sigma_rotation_rad - sqrt(3.0)) < 1e-3);
+        assert_true(fabs(b.sigma_translation / a.sigma_translation - sqrt(3.0)) < 1e-3);
+        assert_true(fabs(b.cov_scale * 3.0 / a.cov_scale - 1.0) < 1e-3);
+        assert_int_equal(a.n_outliers, b.n_outliers);
+    }
+}
+
 /* ------------------------------------------------ no covariance: unchanged -- */
 
 static void test_no_cov_identical(void **st)
@@ -266,6 +324,8 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_weighted_eye_to_hand),
         cmocka_unit_test(test_weighted_eye_in_hand),
+        cmocka_unit_test(test_weighted_outliers),
+        cmocka_unit_test(test_cov_scale),
         cmocka_unit_test(test_no_cov_identical),
         cmocka_unit_test(test_bad_cov),
     };
