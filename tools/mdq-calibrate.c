@@ -912,7 +912,8 @@ int main(int argc, char **argv)
     }
     if (j->have_refined && j->rr.n_cov > 0 && !j->rr.weighted)
         fprintf(stderr, PROG ": %s: warning: only %d of %d samples have a covariance (cov_*): "
-                "refined without weights\n", file, (int)j->rr.n_cov, (int)j->rr.n_samples);
+                "refined without weights (drop the rows without one to weight the rest)\n", file,
+                (int)j->rr.n_cov, (int)j->rr.n_samples);
     if (j->have_refined && j->rr.n_outliers > 0) {
         fprintf(stderr, PROG ": %s: rejected %d of %d stations as outliers (line%s",
                 file, (int)j->rr.n_outliers, (int)j->rr.n_samples,
