@@ -3,6 +3,7 @@
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
+#include <stdio.h>
 #include <string.h>
 
 #include <cmocka.h>
@@ -204,6 +205,48 @@ static void test_long_lines_and_many_rows(void **state)
     fclose(f);
 }
 
+/* cov_00..cov_55 (issue 14): all or none of the columns, a row's fields all or none, the
+   translation block scaled by k^2 and the mixed block by k. */
+static void test_cov_columns(void **state)
+{
+    (void)state;
+    char text[2048], *p = text;
+    int idx[MDQ_CSV_COV_N];
+    double cov[MDQ_CSV_COV_N];
+    p += sprintf(p, "x");
+    for (int i = 0; i < 6; i++)
+        for (int j = i; j < 6; j++) p += sprintf(p, ",cov_%d%d", i, j);
+    p += sprintf(p, "\n1");                    /* row 1: cov_ij = 10 i + j + 1 */
+    for (int i = 0; i < 6; i++)
+        for (int j = i; j < 6; j++) p += sprintf(p, ",%d", 10 * i + j + 1);
+    p += sprintf(p, "\n2");                    /* row 2: all empty */
+    for (int k = 0; k < MDQ_CSV_COV_N; k++) p += sprintf(p, ",");
+    p += sprintf(p, "\n3,1");                  /* row 3: one given, the rest empty */
+    for (int k = 1; k < MDQ_CSV_COV_N; k++) p += sprintf(p, ",");
+    sprintf(p, "\n");
+    fixture fx;
+    open_text(&fx, text, 0);
+    assert_int_equal(mdq_csv_cov_columns(&fx.r, idx), 1);
+    assert_int_equal(mdq_csv_next(&fx.r), 1);
+    assert_int_equal(mdq_csv_cov(&fx.r, idx, 10.0, cov), 1);
+    for (int i = 0, k = 0; i < 6; i++)
+        for (int j = i; j < 6; j++, k++)
+            assert_true(cov[k] == (10 * i + j + 1) * (i >= 3 ? 10.0 : 1.0) * (j >= 3 ? 10.0 : 1.0));
+    assert_int_equal(mdq_csv_next(&fx.r), 1);
+    assert_int_equal(mdq_csv_cov(&fx.r, idx, 1.0, cov), 0);
+    assert_int_equal(mdq_csv_next(&fx.r), 1);
+    assert_int_equal(mdq_csv_cov(&fx.r, idx, 1.0, cov), -1);
+    assert_non_null(strstr(mdq_csv_error(&fx.r), "cov_01"));
+    done(&fx);
+    open_text(&fx, "x,y\n1,2\n", 0);
+    assert_int_equal(mdq_csv_cov_columns(&fx.r, idx), 0);
+    done(&fx);
+    open_text(&fx, "x,cov_00,cov_01\n1,2,3\n", 0);
+    assert_int_equal(mdq_csv_cov_columns(&fx.r, idx), -1);
+    assert_non_null(strstr(mdq_csv_error(&fx.r), "'cov_02'"));
+    done(&fx);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -214,6 +257,7 @@ int main(void)
         cmocka_unit_test(test_empty_and_header_only),
         cmocka_unit_test(test_bad_headers),
         cmocka_unit_test(test_long_lines_and_many_rows),
+        cmocka_unit_test(test_cov_columns),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
