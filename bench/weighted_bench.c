@@ -14,11 +14,12 @@
  * usage: weighted_bench [--trials T] [--out FILE.md]       the sweep (Markdown section)
  *        weighted_bench --csv FILE [--n N] [--seed S] [--setup eye-to-hand|eye-in-hand]
  *                       [--units m] [--no-cov] [--empty-cov K] [--bad-cov nan|notpd]
- *                       [--robot-csv FILE]                 test input
+ *                       [--cov-factor F] [--robot-csv FILE]  test input
  *   --csv writes a pairs CSV (robot_x..qz, cam_x..qz, cov_00..cov_55, stamp_us) with the
  *   true X as a comment "# X qw qx qy qz x y z (mm)"; --units m writes translations in m
  *   (and the covariance's translation block in m); --empty-cov K leaves the cov fields of
- *   the first K rows empty; --bad-cov breaks row 2's covariance; --robot-csv FILE writes the
+ *   the first K rows empty; --bad-cov breaks row 2's covariance; --cov-factor F writes every
+ *   covariance times F (the noise still drawn from the true one); --robot-csv FILE writes the
  *   robot poses there instead (stamp_us, robot_*: --csv then holds the camera stream only,
  *   for mdq-calibrate --robot/--camera; each station's robot pose is written 10 ms before
  *   and after its camera row, the arm at rest).
@@ -284,7 +285,7 @@ static int sweep(int trials, FILE *out)
 }
 
 static int write_csv(const char *path, const char *robot_path, int n, mdq_setup setup,
-                     double k, int no_cov, int empty_cov, const char *bad)
+                     double k, int no_cov, int empty_cov, const char *bad, double factor)
 {
     static double E[NMAX][8], C[NMAX][8], S[NMAX][36];
     double X[8], Y[8], q[4], t[3];
@@ -321,7 +322,7 @@ static int write_csv(const char *path, const char *robot_path, int n, mdq_setup 
                 t[2] * k, q[0], q[1], q[2], q[3]);
         for (int i = 0; i < 6 && !no_cov; i++)
             for (int j = i; j < 6; j++) {
-                double v = S[r][6 * i + j] * (i >= 3 ? k : 1.0) * (j >= 3 ? k : 1.0);
+                double v = factor * S[r][6 * i + j] * (i >= 3 ? k : 1.0) * (j >= 3 ? k : 1.0);
                 if (r < empty_cov) fputc(',', f);
                 else if (r == 2 && bad && strcmp(bad, "nan") == 0 && i == 0 && j == 3)
                     fputs(",nan", f);
@@ -340,7 +341,7 @@ int main(int argc, char **argv)
 {
     int trials = 300, n = 30, no_cov = 0, empty_cov = 0;
     const char *out = NULL, *csv = NULL, *robot = NULL, *bad = NULL;
-    double k = 1.0;
+    double k = 1.0, factor = 1.0;
     mdq_setup setup = MDQ_EYE_TO_HAND;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
@@ -356,6 +357,7 @@ int main(int argc, char **argv)
         else if (strcmp(a, "--units") == 0) k = strcmp(v, "m") == 0 ? 1e-3 : 1.0;
         else if (strcmp(a, "--empty-cov") == 0) empty_cov = atoi(v);
         else if (strcmp(a, "--bad-cov") == 0) bad = v;
+        else if (strcmp(a, "--cov-factor") == 0) factor = atof(v);
         else if (strcmp(a, "--setup") == 0) setup = strcmp(v, "eye-in-hand") == 0
                                                       ? MDQ_EYE_IN_HAND : MDQ_EYE_TO_HAND;
         else { fprintf(stderr, "weighted_bench: unknown option %s\n", a); return 2; }
@@ -364,7 +366,7 @@ int main(int argc, char **argv)
         fprintf(stderr, "weighted_bench: --n 3..%d, --trials >= 1\n", NMAX);
         return 2;
     }
-    if (csv) return write_csv(csv, robot, n, setup, k, no_cov, empty_cov, bad);
+    if (csv) return write_csv(csv, robot, n, setup, k, no_cov, empty_cov, bad, factor);
     FILE *f = out ? fopen(out, "w") : stdout;
     if (!f) { fprintf(stderr, "weighted_bench: cannot write %s\n", out); return 1; }
     int rc = sweep(trials, f);

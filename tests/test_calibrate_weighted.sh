@@ -82,6 +82,16 @@ EOF
     && pass "3 rows without covariance: unweighted, 17 counted, a warning" \
     || fail "empty-cov" "$(cat "$T/e.err")"
 
+# 4b. covariances stated 4x too small / large in variance: a warning, X unchanged
+for f in 0.25 4; do
+    "$GEN" --csv "$T/f.csv" --n 20 --seed 21 --cov-factor $f
+    "$CAL" --input "$T/f.csv" > "$T/f.json" 2> "$T/f.err" || fail "cov-factor $f run" "$(cat "$T/f.err")"
+    grep -q "warning: covariance_scale" "$T/f.err" && pass "covariances x $f: $(cat "$T/f.err")" \
+        || fail "cov-factor $f warning" "$(cat "$T/f.err")"
+done
+"$CAL" --input "$T/w.csv" > /dev/null 2> "$T/w.err"
+[ ! -s "$T/w.err" ] && pass "right covariances: no warning" || fail "right covariances" "$(cat "$T/w.err")"
+
 # 5. bad input: one line on stderr, non-zero exit, nothing on stdout
 bad() { # name expected-text args...
     name=$1; want=$2; shift 2
