@@ -40,7 +40,7 @@ for seed in 11 14; do
     [ "$got" = "true 20" ] && pass "seed $seed: weighted: true, 20 samples with covariance" \
         || fail "seed $seed weighted fields" "$got"
     got=$(fields "$T/u.json" weighted samples_with_covariance covariance_scale)
-    [ "$got" = 'false 0 "absent"' ] && pass "seed $seed: no cov_* columns: weighted: false" \
+    [ "$got" = 'false 0 null' ] && pass "seed $seed: no cov_* columns: weighted: false" \
         || fail "seed $seed unweighted fields" "$got"
     set -- $(python3 "$T/err.py" "$T/w.csv" "$T/w.json") $(python3 "$T/err.py" "$T/u.csv" "$T/u.json")
     echo "     seed $seed: weighted err $1 rad $2 mm (sigma $3, $4), unweighted $5 rad $6 mm"
@@ -113,7 +113,7 @@ bad "cov_* with --invert-cam" "invert-cam" --invert-cam --input "$T/w.csv"
 "$GEN" --csv "$T/nanc.csv" --robot-csv "$T/r.csv" --n 20 --seed 21 --bad-cov nan
 bad "offline pairing: NaN covariance entry" "cov_03" --robot "$T/r.csv" --camera "$T/nanc.csv" --clock-offset 0
 
-# 6. --method mdq ignores the columns (no weighted field)
+# 6. --method mdq ignores the columns (no weighted field: no refinement)
 "$CAL" --method mdq --input "$T/w.csv" > "$T/mdq.json" 2>/dev/null
 got=$(fields "$T/mdq.json" weighted)
 [ "$got" = '"absent"' ] && pass "--method mdq: cov_* read, no weighted field" || fail "--method mdq" "$got"

@@ -840,15 +840,6 @@ int main(int argc, char **argv)
                         o.settle ? "settle" : "interpolate", pinfo.camera_rows, pinfo.paired,
                         (long long)pinfo.clock_offset_us,
                         pinfo.clock_estimated ? "true" : "false", pinfo.clock_corr);
-            if (o.refined) {   /* issue 14.2: did the refinement use the cov_* columns? */
-                int32_t nc = 0;
-                for (int32_t i = 0; i < sto.buf.n; i++) nc += sto.buf.samples[i].has_cov != 0;
-                int wt = j->have_refined && j->rr.weighted;
-                fprintf(m, ",\n  \"weighted\": %s,\n  \"samples_with_covariance\": %ld",
-                        wt ? "true" : "false", (long)nc);
-                if (wt && isfinite(j->rr.cov_scale))
-                    fprintf(m, ",\n  \"covariance_scale\": %.6g", j->rr.cov_scale);
-            }
             fputs("\n}\n", m);
             bad = ferror(m);
             if (fclose(m) != 0 || !json) bad = 1;

@@ -352,6 +352,11 @@ int mdq_judge_write_fields(FILE *f, const char *indent, const mdq_judge_options 
                 k++;
             }
         fputc(']', f);
+        /* issue 14.2: per-sample covariances (mdq_refine_add_cov) used or not */
+        k_bool(&w, "weighted", j->rr.weighted);
+        k_int(&w, "samples_with_covariance", j->rr.n_cov);
+        k_num(&w, "covariance_scale", j->rr.cov_scale,
+              j->rr.weighted && mdq_json_all_finite(&j->rr.cov_scale, 1));
     }
     /* observability: the refinement's when it ran, else the closed form's */
     const mdq_refine_observability obs = o->refined && (rf || j->refine_status == MDQ_E_DEGENERATE)
