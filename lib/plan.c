@@ -2,40 +2,13 @@
    model, its marginal error bars, and D-optimal station selection (contract: mdq.h,
    "Station planning"). No heap. */
 #include "mdq.h"
+#include "chol.h"
 
 #include <math.h>
 #include <string.h>
 
 #define NP MDQ_PLAN_NP
 
-static int chol(double *A, int n) /* A = L L^T in place (lower), 0 if not positive definite */
-{
-    for (int j = 0; j < n; j++) {
-        double d = A[n * j + j];
-        for (int k = 0; k < j; k++) d -= A[n * j + k] * A[n * j + k];
-        if (!(d > 0.0)) return 0;
-        d = sqrt(d);
-        A[n * j + j] = d;
-        for (int i = j + 1; i < n; i++) {
-            double s = A[n * i + j];
-            for (int k = 0; k < j; k++) s -= A[n * i + k] * A[n * j + k];
-            A[n * i + j] = s / d;
-        }
-    }
-    return 1;
-}
-
-static void chol_solve(const double *L, int n, double *b) /* b <- (L L^T)^-1 b */
-{
-    for (int i = 0; i < n; i++) {
-        for (int k = 0; k < i; k++) b[i] -= L[n * i + k] * b[k];
-        b[i] /= L[n * i + i];
-    }
-    for (int i = n - 1; i >= 0; i--) {
-        for (int k = i + 1; k < n; k++) b[i] -= L[n * k + i] * b[k];
-        b[i] /= L[n * i + i];
-    }
-}
 
 mdq_status mdq_plan_info_add(const double T_cam_target[8], double sigma_rotation_rad,
                              double sigma_translation, double info[MDQ_PLAN_NP * MDQ_PLAN_NP])
@@ -98,10 +71,10 @@ mdq_status mdq_plan_x_sigma(const double info[MDQ_PLAN_NP * MDQ_PLAN_NP], mdq_pl
             D[6 * i + j] = info[NP * (6 + i) + 6 + j];
             S[6 * i + j] = info[NP * i + j];
         }
-    if (!chol(D, 6)) return MDQ_E_DEGENERATE;
+    if (!mdq_chol(D, 6)) return MDQ_E_DEGENERATE;
     for (int j = 0; j < 6; j++) {
         for (int k = 0; k < 6; k++) col[k] = info[NP * (6 + k) + j];   /* column j of B^T */
-        chol_solve(D, 6, col);                                         /* D^-1 B^T e_j */
+        mdq_chol_solve(D, 6, col);                                         /* D^-1 B^T e_j */
         for (int i = 0; i < 6; i++) {
             double s = 0.0;
             for (int k = 0; k < 6; k++) s += info[NP * i + 6 + k] * col[k];
@@ -111,14 +84,14 @@ mdq_status mdq_plan_x_sigma(const double info[MDQ_PLAN_NP * MDQ_PLAN_NP], mdq_pl
     for (int i = 0; i < 6; i++)                                        /* symmetrise */
         for (int j = 0; j < i; j++) S[6 * i + j] = S[6 * j + i] = 0.5 * (S[6 * i + j] + S[6 * j + i]);
     memcpy(out->info_X, S, sizeof S);
-    if (!chol(S, 6)) return MDQ_E_DEGENERATE;
+    if (!mdq_chol(S, 6)) return MDQ_E_DEGENERATE;
     double ld = 0.0;
     for (int i = 0; i < 6; i++) ld += 2.0 * log(S[6 * i + i]);
     out->logdet_info_X = ld;
     for (int j = 0; j < 6; j++) {
         double e[6] = {0, 0, 0, 0, 0, 0};
         e[j] = 1.0;
-        chol_solve(S, 6, e);
+        mdq_chol_solve(S, 6, e);
         for (int i = 0; i < 6; i++) out->cov_X[6 * i + j] = e[i];
     }
     out->sigma_rotation_rad = sqrt(out->cov_X[0] + out->cov_X[7] + out->cov_X[14]);

@@ -1,5 +1,6 @@
 /* refine.c - maximum-likelihood X, Y under the absolute-pose model (contract: mdq.h). */
 #include "mdq.h"
+#include "chol.h"
 
 #include <math.h>
 #include <string.h>
@@ -127,37 +128,6 @@ static void retract(rt *p, const double *phi, const double *rho)
     for (int i = 0; i < 3; i++) p->t[i] += d[i];
 }
 
-/* ----------------------------------------------------- 12x12 Cholesky -- */
-
-/* A = L L^T in place (lower triangle), 0 when not positive definite. */
-static int chol(double *A, int n)
-{
-    for (int j = 0; j < n; j++) {
-        double d = A[n * j + j];
-        for (int k = 0; k < j; k++) d -= A[n * j + k] * A[n * j + k];
-        if (!(d > 0.0)) return 0;
-        d = sqrt(d);
-        A[n * j + j] = d;
-        for (int i = j + 1; i < n; i++) {
-            double s = A[n * i + j];
-            for (int k = 0; k < j; k++) s -= A[n * i + k] * A[n * j + k];
-            A[n * i + j] = s / d;
-        }
-    }
-    return 1;
-}
-
-static void chol_solve(const double *L, int n, double *b) /* b <- (L L^T)^-1 b */
-{
-    for (int i = 0; i < n; i++) {
-        for (int k = 0; k < i; k++) b[i] -= L[n * i + k] * b[k];
-        b[i] /= L[n * i + i];
-    }
-    for (int i = n - 1; i >= 0; i--) {
-        for (int k = i + 1; k < n; k++) b[i] -= L[n * k + i] * b[k];
-        b[i] /= L[n * i + i];
-    }
-}
 
 /* ---------------------------------------------------------- residuals -- */
 
@@ -290,13 +260,13 @@ static int lm(const mdq_refine_buffer *b, rt *X, rt *Y, const mdq_refine_detail 
     while (it < max_it && f > 0.0) {
         memcpy(A, H, sizeof A);
         for (int p = 0; p < NP; p++) A[NP * p + p] += lambda * (H[NP * p + p] + 1e-300);
-        if (!chol(A, NP)) {
+        if (!mdq_chol(A, NP)) {
             lambda *= 10.0;
             if (lambda > 1e12) break;
             continue;
         }
         for (int p = 0; p < NP; p++) d[p] = -g[p];
-        chol_solve(A, NP, d);
+        mdq_chol_solve(A, NP, d);
         double pred = 0.0;                      /* -g.d: twice the model's decrease at most */
         for (int p = 0; p < NP; p++) pred -= g[p] * d[p];
         if (!(pred > tol * f)) break;           /* at the minimum: nothing left to gain */
@@ -409,7 +379,7 @@ static int stats(const mdq_refine_buffer *b, const rt *X, const rt *Y, mdq_refin
                  weights w, int robust, double L[NP * NP], fitstat *fs)
 {
     double r[6], J[6 * NP], u[NP];
-    if (!chol(L, NP)) return 0;
+    if (!mdq_chol(L, NP)) return 0;
     memset(fs, 0, sizeof *fs);
     for (int32_t i = 0; i < b->n; i++) {
         double h[2] = {0.0, 0.0};
@@ -565,7 +535,7 @@ static mdq_status cov_white(const double R_c[9], const double cov[21], float out
         }
     double dg[6];
     for (int i = 0; i < 6; i++) dg[i] = T[7 * i];
-    if (!chol(T, 6)) return MDQ_E_RANGE;
+    if (!mdq_chol(T, 6)) return MDQ_E_RANGE;
     for (int i = 0; i < 6; i++)                 /* numerically singular */
         if (!(T[7 * i] * T[7 * i] > 1e-12 * dg[i])) return MDQ_E_RANGE;
     for (int c = 0; c < 6; c++) {               /* column c of L^-1 by forward substitution */
@@ -817,7 +787,7 @@ static mdq_status error_bars_weighted(const mdq_refine_buffer *b, const fit *f,
     double m = 3.0 * f->fs.n_in;
     for (int c = 0; c < NP; c++) {              /* h_r = tr(A Hr) */
         for (int k = 0; k < NP; k++) v[k] = Hr[NP * k + c];
-        chol_solve(L, NP, v);
+        mdq_chol_solve(L, NP, v);
         hr += v[c];
     }
     for (int32_t i = 0; i < b->n; i++) {        /* raw residuals: per-axis RMS */
@@ -847,7 +817,7 @@ static mdq_status error_bars_weighted(const mdq_refine_buffer *b, const fit *f,
     for (int c = 0; c < 6; c++) {               /* cov_X = the X block of A = (J^T W J)^-1 */
         memset(e, 0, sizeof e);
         e[c] = 1.0;
-        chol_solve(L, NP, e);
+        mdq_chol_solve(L, NP, e);
         for (int k = 0; k < 6; k++) res->cov_X[6 * k + c] = e[k];
     }
     res->sigma_rotation_rad = sqrt(res->cov_X[0] + res->cov_X[7] + res->cov_X[14]);
@@ -873,7 +843,7 @@ static mdq_status error_bars(const mdq_refine_buffer *b, const fit *f,
     double chi2 = evaluate(b, &f->X, &f->Y, det, w, L, g, Hr); /* L = J^T W J, Hr: rotation rows */
     for (int p = 0; p < NP; p++)
         for (int q = 0; q < p; q++) Hr[NP * p + q] = Hr[NP * q + p];
-    if (!chol(L, NP)) return MDQ_E_DEGENERATE;
+    if (!mdq_chol(L, NP)) return MDQ_E_DEGENERATE;
     if (f->white) return error_bars_weighted(b, f, det, L, Hr, chi2, res);
     /* P = A Hr, A = (J^T W J)^-1: tr P = h_r, the rotation rows' share of the parameters
        (h_t = 12 - h_r), and the unbiased variances of the fit with weights w solve
@@ -881,7 +851,7 @@ static mdq_status error_bars(const mdq_refine_buffer *b, const fit *f,
        family's part of J^T W J (the cross terms vanish when w = 1/v) */
     for (int c = 0; c < NP; c++) {
         for (int r = 0; r < NP; r++) v[r] = Hr[NP * r + c];
-        chol_solve(L, NP, v);
+        mdq_chol_solve(L, NP, v);
         for (int r = 0; r < NP; r++) P[NP * r + c] = v[r];
     }
     double hr = 0.0, trr = 0.0;
@@ -907,10 +877,10 @@ static mdq_status error_bars(const mdq_refine_buffer *b, const fit *f,
             P[NP * p + q] = st * h + (sr - st) * Hr[NP * p + q];
             P[NP * q + p] = P[NP * p + q];   /* separate: p == q is one element */
         }
-    if (!chol(P, NP)) return MDQ_E_DEGENERATE;
+    if (!mdq_chol(P, NP)) return MDQ_E_DEGENERATE;
     for (int c = 0; c < NP; c++) {
         for (int r = 0; r < NP; r++) v[r] = Hr[NP * r + c];
-        chol_solve(P, NP, v);
+        mdq_chol_solve(P, NP, v);
         hr1 += sr * v[c];
     }
     double nur = m - hr1, nut = m - (NP - hr1);
@@ -933,12 +903,12 @@ static mdq_status error_bars(const mdq_refine_buffer *b, const fit *f,
     for (int c = 0; c < 6; c++) {
         memset(e, 0, sizeof e);
         e[c] = 1.0;
-        chol_solve(L, NP, e);                   /* column c of A */
+        mdq_chol_solve(L, NP, e);                   /* column c of A */
         for (int r = 0; r < NP; r++) {
             v[r] = 0.0;
             for (int k = 0; k < NP; k++) v[r] += Hr[NP * r + k] * e[k];
         }
-        chol_solve(L, NP, v);                   /* column c of A Hr A */
+        mdq_chol_solve(L, NP, v);                   /* column c of A Hr A */
         for (int r = 0; r < 6; r++) res->cov_X[6 * r + c] = at * e[r] + (ar - at) * v[r];
     }
     res->sigma_rotation_rad = sqrt(res->cov_X[0] + res->cov_X[7] + res->cov_X[14]);
@@ -1241,9 +1211,9 @@ static int inc_step(const mdq_refine_inc *inc, const double *Hr, const double *H
                     double wt, double *L, double *d, double *ssr, double *sst, double *hr)
 {
     for (int i = 0; i < NP * NP; i++) L[i] = wr * Hr[i] + wt * Ht[i];
-    if (!chol(L, NP)) return 0;
+    if (!mdq_chol(L, NP)) return 0;
     for (int p = 0; p < NP; p++) d[p] = -(wr * inc->g_rotation[p] + wt * inc->g_translation[p]);
-    chol_solve(L, NP, d);
+    mdq_chol_solve(L, NP, d);
     double ar = 0.0, at = 0.0, qr = 0.0, qt = 0.0;
     for (int p = 0; p < NP; p++) {
         ar += inc->g_rotation[p] * d[p];
@@ -1260,7 +1230,7 @@ static int inc_step(const mdq_refine_inc *inc, const double *Hr, const double *H
     *hr = 0.0;
     for (int c = 0; c < NP; c++) {
         for (int r = 0; r < NP; r++) v[r] = wr * Hr[NP * r + c];
-        chol_solve(L, NP, v);
+        mdq_chol_solve(L, NP, v);
         *hr += v[c];
     }
     return 1;
@@ -1318,7 +1288,7 @@ mdq_status mdq_refine_inc_solve(const mdq_refine_inc *inc, mdq_refine_result *re
     for (int c = 0; c < 6; c++) {
         memset(e, 0, sizeof e);
         e[c] = 1.0;
-        chol_solve(L, NP, e);
+        mdq_chol_solve(L, NP, e);
         for (int r = 0; r < 6; r++) res->cov_X[6 * r + c] = e[r];
     }
     res->sigma_rotation_rad = sqrt(res->cov_X[0] + res->cov_X[7] + res->cov_X[14]);
