@@ -10,3 +10,6 @@ add_test(NAME test_plan_demo
 add_test(NAME test_plan_guidance
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_plan_guidance.sh $<TARGET_FILE_DIR:mdqd>
                  ${CMAKE_SOURCE_DIR}/examples)
+add_test(NAME test_plan_guidance_plan
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_plan_guidance_plan.sh $<TARGET_FILE_DIR:mdqd>
+                 ${CMAKE_SOURCE_DIR}/examples)

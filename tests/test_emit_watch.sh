@@ -10,6 +10,7 @@
 #     arrive, shows each camera's status, samples and the rejections from MDQ_STATUS; q and
 #     Ctrl-C exit with rc 0 and the terminal settings (stty -g) and the normal screen are
 #     restored.
+#     The observability and suggested-axis columns come from mdqd's guidance_t (issue 13).
 #  4. Ctrl-Z gives the shell its terminal back, fg resumes the view, q then exits with rc 0.
 #  Without unshare / tmux the test FAILS, it does not skip.
 #   usage: test_emit_watch.sh BIN_DIR EXAMPLES_DIR
@@ -54,6 +55,7 @@ PY
 tail -n 20 "$T/plain.txt"
 grep -q "^ca_1 .* ok  *9 " "$T/plain.txt" && grep -q "^ca_2 .* ok  *9 " "$T/plain.txt"
 grep -q "log ended" "$T/plain.txt"
+grep -q "^ca_1 .* ok  *9  sigma [0-9.]* deg [0-9.]* mm  *-*[01]\.00 -*[01]\.00 -*[01]\.00$" "$T/plain.txt"
 if grep -q "$(printf '\033')" "$T/plain.txt"; then echo "FAIL: escapes in non-tty output"; exit 1; fi
 timeout 10 "$BIN/mdq-emit" --watch --lcm-url memq:// < /dev/null > /dev/null  # EOF: rc 0
 mkfifo "$T/in"    # a stdin that stays open: only the signal ends the view
@@ -159,7 +161,14 @@ assert any(0 < x < 18 for x in seen), seen          # a screen caught mid-stream
 f = open(T + "/cap.final").read()
 rows = dict((m.group(1), (m.group(3), int(m.group(4)))) for m in row.finditer(f))
 assert rows == {"ca_1": ("ok", 9), "ca_2": ("ok", 9)}, rows
-assert "observable (status)" in f and "sigma rot deg" in f, f
+assert "sigma rot deg" in f, f
+# observability and the suggested axis from mdqd's guidance_t (MDQ_GUIDANCE), not the status
+axis = re.compile(r"^(ca_[12]) +\d +eye-to-hand +ok +9  sigma \d\.\d{4} deg \d\.\d{3} mm +"
+                  r"(-?\d\.\d\d) (-?\d\.\d\d) (-?\d\.\d\d)$", re.M)
+ax = dict((m.group(1), [float(m.group(i)) for i in (2, 3, 4)]) for m in axis.finditer(f))
+assert set(ax) == {"ca_1", "ca_2"}, f
+assert all(abs(sum(v * v for v in a) - 1) < 1e-3 for a in ax.values()), ax
+assert "(status)" not in f and f.count("  next: around-current, rotate ") == 2, f
 assert re.search(r"rejected by reason \(totals\): .*moving \d+", f), f
 assert re.search(r"last rejections \(\d\d:\d\d:\d\d\): ", f), f
 for k in "qc":

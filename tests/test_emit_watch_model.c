@@ -211,6 +211,85 @@ static void test_guidance_hook(void **state)
     assert_int_equal(e->have_axis, 0);
 }
 
+static int enc_guide(unsigned char *buf, int cap, int64_t utime, const char *cam, int group,
+                     const char *source, int visited, int next_station)
+{
+    mdq_guidance_t m;
+    memset(&m, 0, sizeof m);
+    m.utime = utime;
+    m.camera = (char *)cam;
+    m.group = (int16_t)group;
+    m.setup = (char *)"eye-to-hand";
+    m.samples = visited;
+    m.sigma_rotation_rad = 0.0004;      /* 0.0229 deg */
+    m.sigma_translation_mm = 0.25;
+    m.noise_estimated = 1;
+    m.next_source = (char *)source;
+    m.plan_stations = 8;
+    m.plan_visited = visited;
+    m.next_station = next_station;
+    m.next_sigma_rotation_rad = m.next_sigma_translation_mm = -1;
+    if (next_station) {
+        const double q[4] = {0, 0, 0, 1}, t[3] = {600, 500, 480}; /* 180 deg about z */
+        mdq_dq_from_qt(q, t, m.next_robot_dq);
+        m.rotate_axis[1] = 0.6;
+        m.rotate_axis[2] = 0.8;
+        m.rotate_angle_rad = 0.5;
+        m.next_sigma_rotation_rad = 0.0003;
+        m.next_sigma_translation_mm = 0.18;
+    }
+    int len = mdq_guidance_t_encoded_size(&m);
+    assert_true(len <= cap);
+    assert_int_equal(mdq_guidance_t_encode(buf, 0, len, &m), len);
+    return len;
+}
+
+/* guidance_t as emit_watch_run's handler gets it: the observability and axis columns come
+   from it (not the status), the next station under the row; older messages are ignored */
+static void test_guidance_message(void **state)
+{
+    (void)state;
+    unsigned char buf[2048];
+    lcm_recv_buf_t rb;
+    memset(&rb, 0, sizeof rb);
+    rb.data = buf;
+    int len = enc_cal(buf, sizeof buf, 10, "cam_p", 1, "ok", 5, 0.001, 1);
+    rb.data_size = (uint32_t)len;
+    on_message(&rb, "MDQ_CALIBRATION", NULL);
+    wentry *e = find_entry("cam_p", 1, 0);
+    assert_non_null(e);
+    char obs[64];
+    assert_string_equal(observability(e, obs, sizeof obs), "observable (status)");
+    int bad0 = nbad_msgs;
+    rb.data_size = (uint32_t)enc_guide(buf, sizeof buf, 20, "cam_p", 1, "plan", 5, 6);
+    on_message(&rb, "MDQ_GUIDANCE", NULL);
+    assert_int_equal(nbad_msgs, bad0);               /* a guidance_t is not a bad message */
+    assert_string_equal(observability(e, obs, sizeof obs), "sigma 0.0229 deg 0.250 mm");
+    assert_int_equal(e->have_axis, 1);
+    build_frame("MDQ_CALIBRATION", 0);
+    assert_true(frame_has("sigma 0.0229 deg 0.250 mm  0.00 0.60 0.80"));
+    assert_true(frame_has("next: plan station 6 (plan: 5 of 8 visited) -> 600.0 500.0 480.0 mm; "
+                          "sigma after 0.0172 deg 0.180 mm"));
+    for (int i = 0; i < nlines; i++)   /* cam_p's row: not the status-derived stand-in */
+        if (!strncmp(lines[i], "cam_p ", 6)) assert_null(strstr(lines[i], "(status)"));
+    /* an older guidance_t changes nothing */
+    rb.data_size = (uint32_t)enc_guide(buf, sizeof buf, 15, "cam_p", 1, "plan-complete", 8, 0);
+    on_message(&rb, "MDQ_GUIDANCE", NULL);
+    assert_int_equal(e->have_axis, 1);
+    /* the plan done: no axis, "plan complete" */
+    rb.data_size = (uint32_t)enc_guide(buf, sizeof buf, 30, "cam_p", 1, "plan-complete", 8, 0);
+    on_message(&rb, "MDQ_GUIDANCE", NULL);
+    assert_int_equal(e->have_axis, 0);
+    build_frame("MDQ_CALIBRATION", 0);
+    assert_true(frame_has("plan complete: 8 of 8 stations visited"));
+    assert_false(frame_has("next: plan station"));
+    /* a guidance_t cut short is a bad message, not a guidance */
+    rb.data_size = (uint32_t)enc_guide(buf, sizeof buf, 40, "cam_p", 1, "plan", 5, 6) - 3;
+    on_message(&rb, "MDQ_GUIDANCE", NULL);
+    assert_int_equal(nbad_msgs, bad0 + 1);
+    assert_int_equal(e->have_axis, 0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -219,6 +298,7 @@ int main(void)
         cmocka_unit_test(test_sigma_history_and_trend),
         cmocka_unit_test(test_usable_without_pose_is_bad),
         cmocka_unit_test(test_guidance_hook),
+        cmocka_unit_test(test_guidance_message),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -16,6 +16,7 @@
 #include <unistd.h>
 
 #include <mdq_calibration_t.h>
+#include <mdq_guidance_t.h>
 #include <mdq_session_t.h>
 #include <mdq_status_t.h>
 
@@ -261,6 +262,10 @@ typedef struct {
     char guid_obs[48];
     int have_guid, have_axis;
     double axis[3];
+    /* from guidance_t itself (take_guidance): its time and the next-station line */
+    int have_guid_msg;
+    int64_t guid_utime;
+    char guid_next[200];
 } wentry;
 
 static wentry ent[MAX_ENTRIES];
@@ -295,6 +300,67 @@ void emit_watch_set_guidance(const char *camera, int group, const char *observab
 }
 
 static int usable_status(const char *s) { return !strcmp(s, "ok") || !strcmp(s, "weak"); }
+
+static char guid_channel[MDQD_NAME_LEN] = "MDQ_GUIDANCE";
+
+void emit_watch_guidance_channel(const char *channel)
+{
+    if (channel && *channel && strlen(channel) < sizeof guid_channel)
+        snprintf(guid_channel, sizeof guid_channel, "%s", channel);
+}
+
+/* guidance_t: 1 taken (the newest per calibration sets its observability, axis and next
+   line), 0 not a guidance_t */
+static int take_guidance(const void *buf, int len)
+{
+    mdq_guidance_t m;
+    if (mdq_guidance_t_decode(buf, 0, len, &m) != len) return 0;
+    wentry *e = find_entry(m.camera, m.group, 1);
+    if (e && (!e->have_guid_msg || e->guid_utime <= m.utime)) {
+        char obs[48];
+        const double *ax = m.rotate_axis;
+        double n2 = ax[0] * ax[0] + ax[1] * ax[1] + ax[2] * ax[2];
+        int plan_done = !strcmp(m.next_source, "plan-complete"),
+            has_next = !plan_done && strcmp(m.next_source, "none") &&
+                       mdq_dq_check_unit(m.next_robot_dq) == MDQ_OK;
+        if (isfinite(m.sigma_rotation_rad) && m.sigma_rotation_rad >= 0 &&
+            isfinite(m.sigma_translation_mm))
+            snprintf(obs, sizeof obs, "sigma %.4f deg %.3f mm",
+                     m.sigma_rotation_rad * 57.29577951308232, m.sigma_translation_mm);
+        else
+            snprintf(obs, sizeof obs, "no estimate yet");
+        emit_watch_set_guidance(m.camera, m.group, obs,
+                                has_next && mdq_json_all_finite(ax, 3) && n2 > 0.5 ? ax : NULL);
+        e->have_guid_msg = 1;
+        e->guid_utime = m.utime;
+        char plan[64] = "", after[64] = "";
+        if (m.plan_stations > 0)
+            snprintf(plan, sizeof plan, " (plan: %d of %d visited)", m.plan_visited,
+                     m.plan_stations);
+        if (isfinite(m.next_sigma_rotation_rad) && m.next_sigma_rotation_rad >= 0)
+            snprintf(after, sizeof after, "; sigma after %.4f deg %.3f mm",
+                     m.next_sigma_rotation_rad * 57.29577951308232, m.next_sigma_translation_mm);
+        if (plan_done) {
+            snprintf(e->guid_next, sizeof e->guid_next, "  plan complete: %d of %d stations "
+                     "visited", m.plan_visited, m.plan_stations);
+        } else if (has_next) {
+            double c[8], t[3];
+            mdq_dq_canonical(m.next_robot_dq, c);
+            mdq_dq_translation(c, t);
+            if (!strcmp(m.next_source, "plan"))
+                snprintf(e->guid_next, sizeof e->guid_next, "  next: plan station %d%s -> %.1f "
+                         "%.1f %.1f mm%s", m.next_station, plan, t[0], t[1], t[2], after);
+            else
+                snprintf(e->guid_next, sizeof e->guid_next, "  next: %.32s, rotate %.0f deg -> "
+                         "%.1f %.1f %.1f mm%s", m.next_source,
+                         m.rotate_angle_rad * 57.29577951308232, t[0], t[1], t[2], after);
+        } else {
+            snprintf(e->guid_next, sizeof e->guid_next, "  next: none yet%s", plan);
+        }
+    }
+    mdq_guidance_t_decode_cleanup(&m);
+    return 1;
+}
 
 static int take_calibration(const void *buf, int len)
 {
@@ -358,6 +424,7 @@ static void on_message(const lcm_recv_buf_t *rb, const char *ch, void *u)
     } else if (emit_status_take(rb->data, len)) {
     } else if (take_session(rb->data, len)) {
         nsession_msgs++;
+    } else if (take_guidance(rb->data, len)) {
     } else {
         nbad_msgs++;
     }
@@ -420,7 +487,8 @@ static void build_frame(const char *cal_channel, int log_ended)
     struct timespec rt;
     clock_gettime(CLOCK_REALTIME, &rt);
     local_time((int64_t)rt.tv_sec * 1000000, "%H:%M:%S", now, sizeof now);
-    addl("mdq-emit --watch  %s + MDQ_STATUS  %s  q or Ctrl-C: quit", cal_channel, now);
+    addl("mdq-emit --watch  %s + MDQ_STATUS + %s  %s  q or Ctrl-C: quit", cal_channel,
+         guid_channel, now);
     if (have_session) {
         local_time(session.started_utime, "%Y-%m-%d %H:%M", buf, sizeof buf);
         addl("session %d (started %s, %lld samples resumed from the journal)", session.session,
@@ -442,6 +510,7 @@ static void build_frame(const char *cal_channel, int log_ended)
         addl("%-12s %3d %-12s %-12s %7d  %-26s %s", e->camera, e->group,
              e->have_cal ? e->setup : "-", e->have_cal ? e->status : "-", e->samples,
              observability(e, obs, sizeof obs), axis);
+        if (e->have_guid_msg) addl("%s", e->guid_next);
         if (!e->have_cal) continue;
         size_t k = (size_t)snprintf(buf, sizeof buf, "  sigma rot deg (oldest..newest):");
         for (int h = 0; h < e->nhist && k < sizeof buf; h++)
@@ -666,6 +735,9 @@ int emit_watch_run(lcm_t *lcm, const char *cal_channel, int is_file)
     lcm_subscribe(lcm, cal_channel, on_message, NULL);
     if (strcmp(cal_channel, "MDQ_STATUS")) lcm_subscribe(lcm, "MDQ_STATUS", on_message, NULL);
     if (strcmp(cal_channel, "MDQ_SESSION")) lcm_subscribe(lcm, "MDQ_SESSION", on_message, NULL);
+    if (strcmp(cal_channel, guid_channel) && strcmp(guid_channel, "MDQ_STATUS") &&
+        strcmp(guid_channel, "MDQ_SESSION"))
+        lcm_subscribe(lcm, guid_channel, on_message, NULL);
 
     if (setup_terminal(tty_in, tty_out) != 0) return 2;
 

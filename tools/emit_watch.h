@@ -8,11 +8,15 @@
  *     samples, judged status, the last EMIT_WATCH_SIGMA_HISTORY sigma_rotation values
  *     (one per published sample count, degrees, newest last) and their trend, the
  *     translation of X in mm and sigma_translation_mm;
- *     observability: mdqd publishes no observability field, so the view derives it from the
- *     judged status where the status decides it (ok: "observable", weak: "weak",
- *     degenerate: "NOT observable", too-few: "unknown, too few"; otherwise "?"), marked
- *     "(status)"; a guidance source (issue 13's guidance_t, emit_watch_set_guidance) replaces
- *     it together with the suggested axis ("-" until one is given);
+ *     observability: from mdqd's guidance_t (issue 13, on the guidance channel, default
+ *     MDQ_GUIDANCE) once one arrived: "sigma R deg T mm", X's predicted sigma now (or "no
+ *     estimate yet"), the suggested axis = its rotate_axis (robot base frame; "-" when it
+ *     names no next station or no axis), and under the row its next station ("next: plan
+ *     station 6 (plan: 5 of 8 visited) -> x y z mm; sigma after ...", "next:
+ *     around-current, rotate -30 deg -> ...", "plan complete: 8 of 8 stations visited");
+ *     before any guidance_t the view derives it from the judged status where the status
+ *     decides it (ok: "observable", weak: "weak", degenerate: "NOT observable", too-few:
+ *     "unknown, too few"; otherwise "?"), marked "(status)";
  *   daemon-wide, from status_t (MDQ_STATUS): received / accepted / rejected / decode
  *     errors, the clock offset, the rejection totals by reason, and the last rejections:
  *     the reasons whose counts grew at the newest status message that showed growth.
@@ -38,17 +42,21 @@
 #define EMIT_WATCH_SIGMA_HISTORY 6  /* sigma values kept per calibration for the trend */
 #define EMIT_WATCH_REFRESH_MS 250   /* at most one redraw per this, and one per second */
 
-/* The live view: subscribes to cal_channel (calibration_t), "MDQ_STATUS" (status_t) and
-   "MDQ_SESSION" (session_t) on lcm (messages are recognised by fingerprint, so any of them
+/* The live view: subscribes to cal_channel (calibration_t), "MDQ_STATUS" (status_t),
+   "MDQ_SESSION" (session_t) and the guidance channel (guidance_t) on lcm (messages are recognised by fingerprint, so any of them
    may arrive on any of these channels), draws until q / Ctrl-C / a signal / EOF of a
    non-tty stdin. is_file: lcm reads a log; at its end the view stays (marked "log ended")
    until q. The caller still owns lcm. Returns the exit code: 0 on a user stop (q, signal,
    EOF), 1 when LCM fails while live, 2 when the terminal cannot be set up. */
 int emit_watch_run(lcm_t *lcm, const char *cal_channel, int is_file);
 
-/* Guidance for the view (issue 13's MDQ_GUIDANCE, wired at merge time): the observability
-   verdict and the robot-frame axis to rotate about next of one (camera, group). axis may be
-   NULL (no axis). Before emit_watch_run or from a handler it runs. */
+/* The channel emit_watch_run takes guidance_t from (default "MDQ_GUIDANCE"; mdq-emit
+   --guidance-channel). Before emit_watch_run; NULL, "" or a name >= MDQD_NAME_LEN: unchanged. */
+void emit_watch_guidance_channel(const char *channel);
+
+/* Guidance for the view: the observability text and the robot-frame axis to rotate about
+   next of one (camera, group); what each guidance_t received by emit_watch_run sets. axis
+   may be NULL (no axis). Before emit_watch_run or from a handler it runs. */
 void emit_watch_set_guidance(const char *camera, int group, const char *observability,
                              const double axis[3]);
 

@@ -100,12 +100,14 @@ static void print_session(FILE *f, int yaml)
                 (long long)session.archived_samples);
 }
 
-/* guidance_t on MDQ_GUIDANCE (mdqd, issue 13): the newest per (camera, group), text only */
+/* guidance_t on MDQ_GUIDANCE (mdqd, issue 13; --guidance-channel): the newest per
+   (camera, group), after the calibrations in text and as "guidance" in JSON / YAML */
 typedef struct {
-    char camera[MDQD_STRING_MAX], source[32];
-    int group, samples, noise_estimated;
+    char camera[MDQD_STRING_MAX], setup[32], source[32];
+    int group, samples, noise_estimated, plan_stations, plan_visited, next_station;
     int64_t utime;
-    double sig_rot, sig_trans, axis[3], angle, next[8], next_rot, next_trans;
+    double sig_rot, sig_trans, noise_rot, noise_trans, axis[3], angle, next[8], next_rot,
+        next_trans;
 } guide;
 static guide guides[MAX_ENTRIES];
 static int nguides, nbad_guide;
@@ -121,14 +123,20 @@ static void guidance_handler(const lcm_recv_buf_t *rb, const char *ch, void *u)
     }
     int i = 0;
     while (i < nguides && !(guides[i].group == m.group && !strcmp(guides[i].camera, m.camera))) i++;
-    if (i == nguides && nguides < MAX_ENTRIES && strlen(m.camera) < MDQD_STRING_MAX) nguides++;
+    if (i == nguides && nguides < MAX_ENTRIES && strlen(m.camera) < MDQD_STRING_MAX) {
+        nguides++;
+        guides[i].utime = INT64_MIN;
+    }
     if (i < nguides && m.utime >= guides[i].utime) {
         guide *g = &guides[i];
         snprintf(g->camera, sizeof g->camera, "%s", m.camera);
+        snprintf(g->setup, sizeof g->setup, "%s", m.setup);
         snprintf(g->source, sizeof g->source, "%s", m.next_source);
         g->group = m.group;
         g->samples = m.samples;
         g->noise_estimated = m.noise_estimated;
+        g->noise_rot = m.noise_rotation_rad;
+        g->noise_trans = m.noise_translation_mm;
         g->utime = m.utime;
         g->sig_rot = m.sigma_rotation_rad;
         g->sig_trans = m.sigma_translation_mm;
@@ -137,8 +145,23 @@ static void guidance_handler(const lcm_recv_buf_t *rb, const char *ch, void *u)
         memcpy(g->next, m.next_robot_dq, sizeof g->next);
         g->next_rot = m.next_sigma_rotation_rad;
         g->next_trans = m.next_sigma_translation_mm;
+        g->plan_stations = m.plan_stations;
+        g->plan_visited = m.plan_visited;
+        g->next_station = m.next_station;
     }
     mdq_guidance_t_decode_cleanup(&m);
+}
+
+static int has_next(const guide *g)
+{
+    return strcmp(g->source, "none") && strcmp(g->source, "plan-complete") &&
+           mdq_dq_check_unit(g->next) == MDQ_OK;
+}
+
+static int has_axis(const guide *g)
+{
+    return mdq_json_all_finite(g->axis, 3) &&
+           g->axis[0] * g->axis[0] + g->axis[1] * g->axis[1] + g->axis[2] * g->axis[2] > 0.5;
 }
 
 static void print_guides(void)
@@ -147,10 +170,16 @@ static void print_guides(void)
         const guide *g = &guides[i];
         printf("guidance %s (group %d): %d samples, predicted sigma of X now ", g->camera,
                g->group, g->samples);
-        if (g->sig_rot < 0) printf("unknown");
+        if (g->sig_rot < 0) printf("unknown (no refined estimate yet)");
         else printf("%.4f deg, %.3f mm (%s noise)", g->sig_rot * 57.29577951308232, g->sig_trans,
                     g->noise_estimated ? "estimated" : "assumed");
-        if (!strcmp(g->source, "none")) {
+        if (g->plan_stations > 0)
+            printf("; plan %d of %d stations visited", g->plan_visited, g->plan_stations);
+        if (!strcmp(g->source, "plan-complete")) {
+            printf("; plan complete\n");
+            continue;
+        }
+        if (!has_next(g)) {
             printf("; no next station\n");
             continue;
         }
@@ -158,11 +187,74 @@ static void print_guides(void)
         mdq_dq_translation(g->next, t);
         mdq_dq_rotation(g->next, q);
         mdq_fs100_q_to_euler_deg(q, e);
-        printf("\n  next (%s): rotate %.0f deg about base (%.0f %.0f %.0f) through the board centre"
-               " -> %.1f %.1f %.1f mm %.2f %.2f %.2f deg; sigma after %.4f deg, %.3f mm\n",
-               g->source, g->angle * 57.29577951308232, g->axis[0], g->axis[1], g->axis[2], t[0], t[1],
-               t[2], e[0], e[1], e[2], g->next_rot * 57.29577951308232, g->next_trans);
+        if (strcmp(g->source, "plan")) {
+            printf("\n  next (%s): rotate %.0f deg about base (%.0f %.0f %.0f) through the board "
+                   "centre -> %.1f %.1f %.1f mm %.2f %.2f %.2f deg; sigma after %.4f deg, %.3f mm\n",
+                   g->source, g->angle * 57.29577951308232, g->axis[0], g->axis[1], g->axis[2],
+                   t[0], t[1], t[2], e[0], e[1], e[2], g->next_rot * 57.29577951308232,
+                   g->next_trans);
+            continue;
+        }
+        printf("\n  next (plan): station %d -> %.1f %.1f %.1f mm %.2f %.2f %.2f deg", g->next_station,
+               t[0], t[1], t[2], e[0], e[1], e[2]);
+        if (has_axis(g))
+            printf(" (rotate %.0f deg about base (%.2f %.2f %.2f) from the current pose)",
+                   g->angle * 57.29577951308232, g->axis[0], g->axis[1], g->axis[2]);
+        if (g->next_rot >= 0)
+            printf("; sigma after %.4f deg, %.3f mm\n", g->next_rot * 57.29577951308232,
+                   g->next_trans);
+        else
+            printf("; sigma after not predicted (no estimate yet, or the board is not in view "
+                   "from any remaining station)\n");
     }
+}
+
+/* "guidance" in JSON (yaml 0) or YAML (1): every guidance_t field, -1 and all-zero as null */
+static void print_guides_struct(FILE *f, int yaml)
+{
+    if (yaml) fputs(nguides ? "guidance:\n" : "guidance: []\n", f);
+    else fputs("  \"guidance\": [", f);
+    for (int i = 0; i < nguides; i++) {
+        const guide *g = &guides[i];
+        int nx = has_next(g), ax = nx && has_axis(g), sg = g->sig_rot >= 0,
+            ns = nx && g->next_rot >= 0;
+        double c[8], t[3], q[4], e[3];
+        if (nx) {
+            mdq_dq_canonical(g->next, c);
+            mdq_dq_translation(c, t);
+            mdq_dq_rotation(c, q);
+            mdq_fs100_q_to_euler_deg(q, e);
+        }
+        const char *sep = yaml ? "\n    " : ", ", *kq = yaml ? "" : "\"";
+#define KEY(name) fprintf(f, "%s%s%s%s: ", sep, kq, name, kq)
+        if (yaml) fputs("  - camera: ", f);
+        else fputs(i ? ",\n    {\"camera\": " : "\n    {\"camera\": ", f);
+        mdq_json_string(f, g->camera);
+        KEY("group"); fprintf(f, "%d", g->group);
+        KEY("setup"); mdq_json_string(f, g->setup);
+        KEY("utime"); fprintf(f, "%lld", (long long)g->utime);
+        KEY("samples"); fprintf(f, "%d", g->samples);
+        KEY("sigma_rotation_rad"); if (sg) mdq_json_number(f, g->sig_rot); else fputs("null", f);
+        KEY("sigma_translation_mm"); if (sg) mdq_json_number(f, g->sig_trans); else fputs("null", f);
+        KEY("noise_estimated"); fputs(g->noise_estimated ? "true" : "false", f);
+        KEY("noise_rotation_rad"); mdq_json_number(f, g->noise_rot);
+        KEY("noise_translation_mm"); mdq_json_number(f, g->noise_trans);
+        KEY("next_source"); mdq_json_string(f, g->source);
+        KEY("plan_stations"); fprintf(f, "%d", g->plan_stations);
+        KEY("plan_visited"); fprintf(f, "%d", g->plan_visited);
+        KEY("plan_complete"); fputs(!strcmp(g->source, "plan-complete") ? "true" : "false", f);
+        KEY("next_station"); if (g->next_station > 0) fprintf(f, "%d", g->next_station); else fputs("null", f);
+        KEY("next_robot_dq"); if (nx) mdq_json_array(f, c, 8); else fputs("null", f);
+        KEY("next_translation_mm"); if (nx) mdq_json_array(f, t, 3); else fputs("null", f);
+        KEY("next_pendant_deg"); if (nx) mdq_json_array(f, e, 3); else fputs("null", f);
+        KEY("rotate_axis"); if (ax) mdq_json_array(f, g->axis, 3); else fputs("null", f);
+        KEY("rotate_angle_rad"); if (ax) mdq_json_number(f, g->angle); else fputs("null", f);
+        KEY("next_sigma_rotation_rad"); if (ns) mdq_json_number(f, g->next_rot); else fputs("null", f);
+        KEY("next_sigma_translation_mm"); if (ns) mdq_json_number(f, g->next_trans); else fputs("null", f);
+#undef KEY
+        fputs(yaml ? "\n" : "}", f);
+    }
+    if (!yaml) fputs(nguides ? "\n  ],\n" : "],\n", f);
 }
 
 static int usable_status(const char *s) { return !strcmp(s, "ok") || !strcmp(s, "weak"); }
@@ -411,6 +503,7 @@ static int print_formatted(mdq_fmt f, const char *parent, const char *child, int
 static const char usage[] =
     "usage: mdq-emit [--lcm-url URL | LOGFILE] [--channel NAME] [--json | --yaml]\n"
     "                [--timeout S] [--count N] [--csv FILE [--group N]] [--watch]\n"
+    "                [--guidance-channel NAME]\n"
     "                [--format " MDQ_FMT_NAMES "]\n"
     "                [--parent-frame NAME] [--child-frame NAME] [--units-out mm|m]\n"
     "  --format: json / yaml / text as --json / --yaml / the default text; the others print\n"
@@ -423,12 +516,16 @@ static const char usage[] =
     "  --csv FILE: record fs100_pose_t (channel FS100_POSE unless --channel) as a robot CSV\n"
     "  (stamp_us,group,tool,robot_x..z mm,robot_qw..qz: T_robot_ee of the tool's TCP) for\n"
     "  mdq-calibrate --robot; --group N keeps one group; frame != 16 rows are dropped.\n"
+    "  --guidance-channel NAME: mdqd's guidance_t (default MDQ_GUIDANCE; mdqd --channel\n"
+    "  guidance=NAME): printed after the calibrations, \"guidance\" in --json / --yaml, the\n"
+    "  observability and axis columns of --watch.\n"
     "  LOGFILE: an LCM log (read to its end). Live: stop after S seconds without a message\n"
     "  (default 10), after N messages, or on Ctrl-C.\n";
 
 int main(int argc, char **argv)
 {
     const char *url = NULL, *logfile = NULL, *channel = NULL, *csv_path = NULL;
+    const char *guidance_channel = "MDQ_GUIDANCE";
     format fmt = TEXT;
     mdq_fmt pfmt = MDQ_FMT_TEXT;        /* --format */
     const char *parent = NULL, *child = NULL;
@@ -468,6 +565,14 @@ int main(int argc, char **argv)
             }
         } else if (!strcmp(a, "--lcm-url")) url = argv[++i];
         else if (!strcmp(a, "--channel")) channel = argv[++i];
+        else if (!strcmp(a, "--guidance-channel")) {
+            guidance_channel = argv[++i];
+            if (!*guidance_channel || strlen(guidance_channel) >= MDQD_NAME_LEN) {
+                fprintf(stderr, "mdq-emit: --guidance-channel: 1 to %d characters\n",
+                        MDQD_NAME_LEN - 1);
+                return 2;
+            }
+        }
         else if (!strcmp(a, "--csv")) csv_path = argv[++i];
         else if (!strcmp(a, "--group")) {
             char *e;
@@ -536,13 +641,15 @@ int main(int argc, char **argv)
         return 2;
     }
     if (watch) {
+        emit_watch_guidance_channel(guidance_channel);
         int rc = emit_watch_run(lcm, channel, is_file);
         lcm_destroy(lcm);
         return rc;
     }
     lcm_subscribe(lcm, channel, csv_path ? pose_handler : handler, NULL);
     if (!csv_path) lcm_subscribe(lcm, "MDQ_SESSION", session_handler, NULL);
-    if (!csv_path) lcm_subscribe(lcm, "MDQ_GUIDANCE", guidance_handler, NULL);
+    if (!csv_path && strcmp(guidance_channel, channel))
+        lcm_subscribe(lcm, guidance_channel, guidance_handler, NULL);
     struct sigaction sa;
     memset(&sa, 0, sizeof sa);
     sa.sa_handler = on_signal;
@@ -629,10 +736,14 @@ int main(int argc, char **argv)
     }
     if (fmt == JSON) {
         fputs("  ],\n", stdout);
+        print_guides_struct(stdout, 0);
         print_session(stdout, 0);
         fputs("}\n", stdout);
     }
-    if (fmt == YAML) print_session(stdout, 1);
+    if (fmt == YAML) {
+        print_guides_struct(stdout, 1);
+        print_session(stdout, 1);
+    }
     if (nbad) fprintf(stderr, "mdq-emit: %d bad messages dropped\n", nbad);
     if (nbad_guide) fprintf(stderr, "mdq-emit: %d bad guidance messages dropped\n", nbad_guide);
     if (nbad_session)

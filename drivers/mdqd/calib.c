@@ -63,6 +63,8 @@ int mdqd_init(mdqd *d, const mdqd_config *cfg, lcm_t *pub, char *err, size_t err
             return -1;
         }
         d->group_used[cc->group] = 1;
+        if (cc->plan[0] && mdqd_plan_load(d, d->ncalib - 1, cc->plan, err, errlen) != 0)
+            return -1; /* guidance.c, issue 13 */
     }
     return 0;
 }
@@ -367,6 +369,7 @@ int mdqd_accept(mdqd *d, int k, int64_t utime, int64_t image_utime, const double
     c->refine_dirty = 1;
     c->samples++;
     c->last_utime = utime;
+    mdqd_plan_visit(d, k, robot); /* guidance.c: the plan's stations this sample visits */
     if (from_journal) d->journal_samples++;
     else d->accepted++;
     mdq_he_result res;

@@ -73,6 +73,9 @@ extern "C" void mdqd_config_default(mdqd_config *c)
     std::snprintf(c->ch_calibration, sizeof c->ch_calibration, "MDQ_CALIBRATION");
     std::snprintf(c->ch_status, sizeof c->ch_status, "MDQ_STATUS");
     std::snprintf(c->ch_session, sizeof c->ch_session, "MDQ_SESSION");
+    std::snprintf(c->ch_guidance, sizeof c->ch_guidance, "MDQ_GUIDANCE");
+    c->plan_tol_mm = MDQD_PLAN_TOL_MM;
+    c->plan_tol_deg = MDQD_PLAN_TOL_DEG;
     c->pairing = MDQD_PAIR_SETTLE;
     c->settle_window_us = 200000;
     c->settle_mm = 0.1;
@@ -156,6 +159,43 @@ extern "C" int mdqd_config_set_tool(mdqd_config *c, const char *spec, char *err,
     return set_tool(c, group, tool, where.c_str(), err, n);
 }
 
+extern "C" int mdqd_config_set_plan(mdqd_config *c, const char *spec, char *err, size_t n)
+{
+    std::string s(spec ? spec : ""), file = s, name;
+    int group = 0;
+    size_t eq = s.find('='), colon = s.find(':');
+    if (eq != std::string::npos && colon != std::string::npos && colon < eq) {
+        std::string g = s.substr(colon + 1, eq - colon - 1);
+        bool digits = !g.empty() && g.size() < 4;
+        for (unsigned char ch : g) digits = digits && std::isdigit(ch);
+        if (good_name(s.substr(0, colon)) && digits) { // NAME:GROUP=FILE
+            name = s.substr(0, colon);
+            group = std::atoi(g.c_str());
+            file = s.substr(eq + 1);
+        }
+    }
+    if (file.empty() || file.size() >= MDQD_PATH_LEN)
+        return fail(err, n, "--plan %s: expected [CAMERA:GROUP=]FILE (mdq-plan --out-csv)",
+                    s.c_str());
+    if (c->ncameras == 0)
+        return fail(err, n, "--plan %s: no camera configured (--config or --camera first)",
+                    s.c_str());
+    int hit = 0;
+    for (int i = 0; i < c->ncameras; i++) {
+        mdqd_camera_cfg *cc = &c->cameras[i];
+        if (name.empty() && cc->group != c->cameras[0].group)
+            return fail(err, n, "--plan %s: the calibrations are on more than one group: say "
+                                "which, --plan CAMERA:GROUP=FILE", s.c_str());
+        if (!name.empty() && (name != cc->name || group != cc->group)) continue;
+        std::snprintf(cc->plan, sizeof cc->plan, "%s", file.c_str());
+        hit++;
+    }
+    if (!hit)
+        return fail(err, n, "--plan %s: no camera %s with group %d configured", s.c_str(),
+                    name.c_str(), group);
+    return 0;
+}
+
 #define STR_KEY(node, key, dest)                                                         \
     do {                                                                                 \
         std::string v_;                                                                  \
@@ -187,6 +227,7 @@ extern "C" int mdqd_config_load(const char *path, mdqd_config *c, char *err, siz
             STR_KEY(ch, "calibration", c->ch_calibration);
             STR_KEY(ch, "status", c->ch_status);
             STR_KEY(ch, "session", c->ch_session);
+            STR_KEY(ch, "guidance", c->ch_guidance);
         }
         std::string pairing;
         if (!get_string(r["pairing"], &pairing))
@@ -216,6 +257,8 @@ extern "C" int mdqd_config_load(const char *path, mdqd_config *c, char *err, siz
             {"journal_fsync", 0, 1, 1, nullptr, nullptr, &c->journal_fsync},
             {"status_period_ms", 10, 3600000, 1000, &c->status_period_us, nullptr, nullptr},
             {"max_rate_hz", 0, 1e6, 1, nullptr, &c->max_rate_hz, nullptr},
+            {"plan_tolerance_mm", 1e-3, 1000, 1, nullptr, &c->plan_tol_mm, nullptr},
+            {"plan_tolerance_deg", 1e-3, 180, 1, nullptr, &c->plan_tol_deg, nullptr},
         };
         for (auto &e : nums) {
             if (r[e.key].empty()) continue;
@@ -249,16 +292,23 @@ extern "C" int mdqd_config_load(const char *path, mdqd_config *c, char *err, siz
             if (!cams.isSeq()) return fail(err, n, "%s: cameras must be a list", path);
             for (cv::FileNodeIterator it = cams.begin(); it != cams.end(); ++it) {
                 cv::FileNode cn = *it;
-                std::string name, setup = "eye-to-hand", intr, board;
+                std::string name, setup = "eye-to-hand", intr, board, plan;
                 double group = -1;
                 if (!cn.isMap() || !get_string(cn["name"], &name) ||
                     !get_string(cn["setup"], &setup) || !get_string(cn["intrinsics"], &intr) ||
                     !get_string(cn["board"], &board) || !get_real(cn["group"], &group, 1, 1e9))
                     return fail(err, n, "%s: each camera needs name, group, setup, "
                                         "intrinsics, board", path);
+                if (!get_string(cn["plan"], &plan) || (cn["plan"].isString() && plan.empty()))
+                    return fail(err, n, "%s: camera %s: plan must be a stations CSV path "
+                                        "(mdq-plan --out-csv)", path, name.c_str());
                 if (add_camera(c, name, group, setup, resolve(base, intr), resolve(base, board),
                                err, n) != 0)
                     return -1;
+                std::string pl = resolve(base, plan);
+                if (pl.size() >= MDQD_PATH_LEN)
+                    return fail(err, n, "%s: camera %s: plan path too long", path, name.c_str());
+                std::snprintf(c->cameras[c->ncameras - 1].plan, MDQD_PATH_LEN, "%s", pl.c_str());
             }
         }
         cv::FileNode groups = r["groups"];
@@ -281,8 +331,8 @@ extern "C" int mdqd_config_load(const char *path, mdqd_config *c, char *err, siz
                 seen[static_cast<int>(group)] = true;
             }
         }
-        const char *chans[5] = {c->ch_pose, c->ch_detections, c->ch_target, c->ch_calibration,
-                                c->ch_status};
+        const char *chans[7] = {c->ch_pose, c->ch_detections, c->ch_target, c->ch_calibration,
+                                c->ch_status, c->ch_session, c->ch_guidance};
         for (const char *chn : chans)
             if (!good_name(chn)) return fail(err, n, "%s: bad channel name '%s'", path, chn);
         return 0;

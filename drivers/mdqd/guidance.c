@@ -1,15 +1,22 @@
 /* guidance.c - live guidance_t for each calibration (issue 13; mdqd.h, docs/plan.md).
-   After an accepted sample with a refined estimate: X's predicted sigma now (lib/plan.c's
-   information model at the estimate, over the stored samples), and the best next station among
-   rotations of the current robot pose about the board centre, with the sigma after it. */
+   After every accepted sample: X's predicted sigma now (lib/plan.c's information model at the
+   refined estimate, over the stored samples) and the best next station, with the sigma after
+   it: among the plan's stations not yet visited when the calibration has a plan (mdqd --plan,
+   plan: in the config), else among rotations of the current robot pose about the board
+   centre. */
+#define _POSIX_C_SOURCE 200809L
 #include "mdqd.h"
 
+#include <ctype.h>
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include <mdq_guidance_t.h>
 
-#define GUIDE_CHANNEL "MDQ_GUIDANCE"
+#define GUIDE_CHANNEL "MDQ_GUIDANCE" /* when cfg.ch_guidance is empty */
+#define PLAN_LINE 1024               /* longest stations CSV line read */
+#define PLAN_COLS 32                 /* fields per line looked at */
 #define GUIDE_NOISE_ROT_RAD 0.0005   /* assumed noise without error bars (mdq-plan's default) */
 #define GUIDE_NOISE_MM 0.05
 #define GUIDE_MARGIN_PX 20.0
@@ -65,6 +72,141 @@ static int in_view(const mdqd_camera *cam, const double C[8])
     return 1;
 }
 
+/* ------------------------------------------------------------- the plan ---- */
+
+static char *trim(char *p)
+{
+    while (*p == ' ' || *p == '\t') p++;
+    size_t n = strlen(p);
+    while (n && (p[n - 1] == ' ' || p[n - 1] == '\t' || p[n - 1] == '\r')) p[--n] = 0;
+    return p;
+}
+
+static int split(char *l, char *fld[PLAN_COLS])
+{
+    int nf = 0;
+    for (char *p = l; nf < PLAN_COLS;) {
+        char *cm = strchr(p, ',');
+        if (cm) *cm = 0;
+        fld[nf++] = trim(p);
+        if (!cm) break;
+        p = cm + 1;
+    }
+    return nf;
+}
+
+int mdqd_plan_load(mdqd *d, int k, const char *path, char *err, size_t errlen)
+{
+    static const char *const want[8] = {"robot_x", "robot_y", "robot_z", "robot_qw",
+                                        "robot_qx", "robot_qy", "robot_qz", "station"};
+    mdqd_calib *c = &d->calib[k];
+    const char *cam = d->cameras[c->camera].name;
+    FILE *f = fopen(path, "r");
+    if (!f) {
+        snprintf(err, errlen, "%s: cannot open plan (camera %s group %d)", path, cam, c->group);
+        return -1;
+    }
+    char line[PLAN_LINE + 2], *fld[PLAN_COLS];
+    int col[8] = {-1, -1, -1, -1, -1, -1, -1, -1}, header = 0, ln = 0, n = 0;
+    const char *why = NULL;
+    while (!why && fgets(line, sizeof line, f)) {
+        ln++;
+        if (!strchr(line, '\n') && !feof(f)) {
+            why = "line too long";
+            break;
+        }
+        line[strcspn(line, "\n")] = 0;
+        char *l = trim(line);
+        if (!*l || *l == '#') continue;
+        int nf = split(l, fld);
+        if (!header) {
+            header = 1;
+            for (int j = 0; j < nf; j++)
+                for (int w = 0; w < 8; w++)
+                    if (!strcmp(fld[j], want[w])) col[w] = j;
+            for (int w = 0; w < 7 && !why; w++)
+                if (col[w] < 0) why = "header has no robot_x..robot_qz column (mdq-plan --out-csv)";
+            continue;
+        }
+        if (n == MDQD_MAX_PLAN) {
+            why = "more stations than MDQD_MAX_PLAN (256)";
+            break;
+        }
+        double v[8];
+        for (int w = 0; w < 8 && !why; w++) {
+            char *e;
+            if (col[w] < 0) {
+                v[w] = n + 1;
+                continue;
+            }
+            if (col[w] >= nf) {
+                why = "missing field";
+                break;
+            }
+            v[w] = strtod(fld[col[w]], &e);
+            if (e == fld[col[w]] || *e || !isfinite(v[w])) why = "not a number";
+        }
+        if (why) break;
+        if (!(v[7] >= 1 && v[7] <= 1e9 && v[7] == floor(v[7]))) {
+            why = "station must be a number >= 1";
+            break;
+        }
+        if (mdq_dq_from_qt(v + 3, v, d->plan[k][n]) != MDQ_OK) {
+            why = "robot_qw..qz not a unit quaternion";
+            break;
+        }
+        d->plan_station[k][n] = (int)v[7];
+        d->plan_done[k][n] = 0;
+        n++;
+    }
+    if (!why && ferror(f)) why = "read error";
+    fclose(f);
+    if (!why && n == 0) {
+        ln = 0;
+        why = header ? "no stations" : "empty (no header)";
+    }
+    if (why) {
+        if (ln) snprintf(err, errlen, "%s:%d: plan: %s", path, ln, why);
+        else snprintf(err, errlen, "%s: plan: %s", path, why);
+        return -1;
+    }
+    c->plan_n = n;
+    c->plan_visited = 0;
+    return 0;
+}
+
+void mdqd_plan_visit(mdqd *d, int k, const double robot[8])
+{
+    mdqd_calib *c = &d->calib[k];
+    double tol_mm = d->cfg.plan_tol_mm > 0 ? d->cfg.plan_tol_mm : MDQD_PLAN_TOL_MM;
+    double tol_deg = d->cfg.plan_tol_deg > 0 ? d->cfg.plan_tol_deg : MDQD_PLAN_TOL_DEG;
+    for (int i = 0; i < c->plan_n; i++) {
+        double dt, dr;
+        if (d->plan_done[k][i] ||
+            mdq_pair_pose_distance(robot, d->plan[k][i], &dt, &dr) != MDQ_OK)
+            continue;
+        if (dt <= tol_mm && dr * 180.0 / GUIDE_PI <= tol_deg) {
+            d->plan_done[k][i] = 1;
+            c->plan_visited++;
+        }
+    }
+}
+
+/* The rotation from the current pose E to the station S, in the base frame:
+   q_S q_E* = exp(angle/2 axis) with angle in [0, pi]. */
+static void rotation_to(const double E[8], const double S[8], double axis[3], double *angle)
+{
+    double qe[4], qs[4], qi[4], qr[4];
+    mdq_dq_rotation(E, qe);
+    mdq_dq_rotation(S, qs);
+    mdq_q_conj(qe, qi);
+    mdq_q_mul(qs, qi, qr);
+    if (mdq_q_axis_angle(qr, axis, angle) != MDQ_OK || *angle < 1e-12) {
+        axis[0] = axis[1] = axis[2] = 0;
+        *angle = 0;
+    }
+}
+
 void mdqd_guidance_publish(mdqd *d, int k, int64_t utime)
 {
     static const double zero8[8] = {0, 0, 0, 0, 0, 0, 0, 0};
@@ -107,7 +249,40 @@ void mdqd_guidance_publish(mdqd *d, int k, int64_t utime)
         }
     }
     const mdqd_robot_ring *rr = &d->robot[c->group];
-    if (have_now && rr->have_latest) {
+    m.plan_stations = c->plan_n;
+    m.plan_visited = c->plan_visited;
+    if (c->plan_n > 0) {
+        /* the plan's remaining stations: the most informative one in view, else the first */
+        double best = -HUGE_VAL;
+        int pick = -1, first = -1;
+        for (int i = 0; i < c->plan_n; i++) {
+            if (d->plan_done[k][i]) continue;
+            if (first < 0) first = i;
+            if (!have_now) break;
+            double C[8], I2[MDQ_PLAN_NP * MDQ_PLAN_NP];
+            mdq_plan_sigma after;
+            predict_c(c->setup, c->rres.X, c->rres.Y, d->plan[k][i], C);
+            if (!in_view(cam, C)) continue;
+            memcpy(I2, I, sizeof I2);
+            if (mdq_plan_info_add(C, m.noise_rotation_rad, m.noise_translation_mm, I2) != MDQ_OK ||
+                mdq_plan_x_sigma(I2, &after) != MDQ_OK || !(after.logdet_info_X > best))
+                continue;
+            best = after.logdet_info_X;
+            pick = i;
+            m.next_sigma_rotation_rad = after.sigma_rotation_rad;
+            m.next_sigma_translation_mm = after.sigma_translation;
+        }
+        if (pick < 0) pick = first;
+        if (pick < 0) {
+            m.next_source = (char *)"plan-complete";
+        } else {
+            m.next_source = (char *)"plan";
+            m.next_station = d->plan_station[k][pick];
+            mdq_dq_canonical(d->plan[k][pick], m.next_robot_dq);
+            if (rr->have_latest)
+                rotation_to(rr->latest, d->plan[k][pick], m.rotate_axis, &m.rotate_angle_rad);
+        }
+    } else if (have_now && rr->have_latest) {
         const double *E = rr->latest, *X = c->rres.X, *Y = c->rres.Y;
         double cb[3], p[3], EY[8], qb[4], tb[3];
         board_centre(cam, cb);
@@ -146,5 +321,6 @@ void mdqd_guidance_publish(mdqd *d, int k, int64_t utime)
                 m.next_source = (char *)"around-current";
             }
     }
-    mdq_guidance_t_publish(d->pub, GUIDE_CHANNEL, &m);
+    mdq_guidance_t_publish(d->pub, d->cfg.ch_guidance[0] ? d->cfg.ch_guidance : GUIDE_CHANNEL,
+                           &m);
 }

@@ -24,7 +24,10 @@ static const char usage[] =
     "  --result FILE         write the final estimates as JSON at exit\n"
     "  --pairing settle|interpolate   (default settle)\n"
     "  --clock-offset auto|US         robot time = camera time + US (default 0)\n"
-    "  --channel KIND=NAME   KIND: pose, detections, target, calibration, status, session\n"
+    "  --channel KIND=NAME   KIND: pose, detections, target, calibration, status, session,\n"
+    "                        guidance (default MDQ_GUIDANCE)\n"
+    "  --plan [CAMERA:GROUP=]FILE  mdq-plan's stations CSV (repeatable): guidance_t names the\n"
+    "                        next best station not yet visited, then \"plan complete\"\n"
     "  --no-fsync            flush the journal but do not fsync each record\n"
     "  --quiet               no summary on stderr\n"
     "  --allow-ttl           accept a udpm ttl > 0 / non-loopback tcpq URL (LCM has no\n"
@@ -57,6 +60,8 @@ typedef struct {
     const char *lcm_url, *publish_url, *journal, *result, *pairing, *clock;
     const char *channels[16];
     int nchannels;
+    const char *plans[MDQD_MAX_CALIB];
+    int nplans;
     int no_fsync, quiet, allow_ttl, new_session;
 } args;
 
@@ -111,6 +116,13 @@ static int parse(int argc, char **argv, args *a)
             }
             a->tools[a->ntools++] = v;
             continue;
+        } else if (!strcmp(o, "--plan")) {
+            if (a->nplans == MDQD_MAX_CALIB) {
+                fprintf(stderr, "mdqd: more than %d --plan\n", MDQD_MAX_CALIB);
+                return -1;
+            }
+            a->plans[a->nplans++] = v;
+            continue;
         } else if (!strcmp(o, "--channel")) {
             if (a->nchannels == 16) {
                 fprintf(stderr, "mdqd: too many --channel\n");
@@ -137,6 +149,11 @@ static int apply(const args *a, mdqd_config *c)
     }
     for (int i = 0; i < a->ncameras; i++)
         if (mdqd_config_add_camera(c, a->cameras[i], err, sizeof err) != 0) {
+            fprintf(stderr, "mdqd: %s\n", err);
+            return -1;
+        }
+    for (int i = 0; i < a->nplans; i++)
+        if (mdqd_config_set_plan(c, a->plans[i], err, sizeof err) != 0) {
             fprintf(stderr, "mdqd: %s\n", err);
             return -1;
         }
@@ -183,6 +200,7 @@ static int apply(const args *a, mdqd_config *c)
         else if (eq && kl == 11 && !strncmp(s, "calibration", 11)) dst = c->ch_calibration;
         else if (eq && kl == 6 && !strncmp(s, "status", 6)) dst = c->ch_status;
         else if (eq && kl == 7 && !strncmp(s, "session", 7)) dst = c->ch_session;
+        else if (eq && kl == 8 && !strncmp(s, "guidance", 8)) dst = c->ch_guidance;
         if (!dst || !eq[1] || copy_arg(dst, MDQD_NAME_LEN, eq + 1, "channel name")) {
             fprintf(stderr, "mdqd: --channel %s: expected KIND=NAME\n", s);
             return -1;

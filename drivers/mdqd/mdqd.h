@@ -41,6 +41,9 @@
 #define MDQD_HOLD_RELEASE    4      /* held images paired per message once locked */
 #define MDQD_OFFSET_HIST     8192   /* samples per stream kept for the clock-offset estimate */
 #define MDQD_LATENCIES       65536  /* accepted-sample -> published latencies kept (bench) */
+#define MDQD_MAX_PLAN        256    /* stations in one calibration's plan (guidance.c) */
+#define MDQD_PLAN_TOL_MM     2.0    /* a plan station is visited by a sample this close ... */
+#define MDQD_PLAN_TOL_DEG    0.5    /* ... and within this rotation (config plan_tolerance_*) */
 #define MDQD_STRING_MAX      256    /* longest string accepted in a message (incl. NUL) */
 #define MDQD_MAX_TOOL        255    /* largest tool number accepted in the config (a generous
                                        bound: controllers number their tool files from 0) */
@@ -126,6 +129,8 @@ typedef struct {
     mdq_setup setup;
     char intrinsics[MDQD_PATH_LEN];     /* "" = none (target_pose_t only) */
     char board[MDQD_PATH_LEN];
+    char plan[MDQD_PATH_LEN];           /* "" = no plan; else mdq-plan's --out-csv stations of
+                                           this calibration's arm (guidance.c) */
 } mdqd_camera_cfg;
 
 typedef struct {
@@ -164,6 +169,11 @@ typedef struct {
        empty (--new-session). The session is published on ch_session ("MDQ_SESSION"). */
     int journal_new_session;
     char ch_session[MDQD_NAME_LEN];
+    /* Live guidance (guidance.c, issue 13): guidance_t on ch_guidance ("MDQ_GUIDANCE");
+       a plan's station is visited when an accepted sample's robot pose is within both
+       tolerances of it (mdq_pair_pose_distance; defaults MDQD_PLAN_TOL_MM / _DEG). */
+    char ch_guidance[MDQD_NAME_LEN];
+    double plan_tol_mm, plan_tol_deg;
 } mdqd_config;
 
 void mdqd_config_default(mdqd_config *c);
@@ -176,6 +186,10 @@ int mdqd_config_add_camera(mdqd_config *c, const char *spec, char *err, size_t e
 /* "GROUP:TOOL" -> c->tool[GROUP] = TOOL (the config's groups: - group: G, tool: T).
    0 / -1 with reason. */
 int mdqd_config_set_tool(mdqd_config *c, const char *spec, char *err, size_t errlen);
+/* "[CAMERA:GROUP=]FILE" -> the plan of that calibration (cameras[i].plan); without
+   CAMERA:GROUP, of every calibration (refused when they are on more than one group).
+   Call after the cameras are configured. 0 / -1 with reason. */
+int mdqd_config_set_plan(mdqd_config *c, const char *spec, char *err, size_t errlen);
 
 /* --------------------------------------------------------------- state ---- */
 typedef struct {
@@ -237,6 +251,9 @@ typedef struct {
     int64_t converged_at;               /* samples when passes last ran to convergence */
     int reseeding;                      /* a pass from the subset's fit is under way: the
                                            subset's fit is published until it is in */
+    /* the plan (guidance.c): plan_n stations in mdqd.plan[this calibration], plan_visited
+       of them visited (mdqd.plan_done) */
+    int plan_n, plan_visited;
     /* the judged result (drivers/result/judge.h, the same as mdq-calibrate's): what is
        published. usable = status ok or weak; then res.dq is the judged X. */
     int judged, usable;
@@ -285,6 +302,9 @@ typedef struct mdqd {
     mdq_refine_sample fstore[MDQD_MAX_CALIB][MDQD_STORE_CAP];  /* the first samples, in full */
     mdq_refine_detail fdetail[MDQD_MAX_CALIB][MDQD_STORE_CAP]; /* their residuals (passes) */
     double median_scratch[MDQD_STORE_CAP];
+    double plan[MDQD_MAX_CALIB][MDQD_MAX_PLAN][8];      /* T_robot_ee of each station, mm */
+    int plan_station[MDQD_MAX_CALIB][MDQD_MAX_PLAN];    /* its number (the CSV's station) */
+    unsigned char plan_done[MDQD_MAX_CALIB][MDQD_MAX_PLAN];  /* 1: visited */
     mdqd_robot_ring robot[MDQD_MAX_GROUPS + 1];   /* index = group */
     int group_used[MDQD_MAX_GROUPS + 1];
     int nqueue;
@@ -451,9 +471,19 @@ int mdqd_check_url(const char *url, int allow_network, char *err, size_t errlen)
    message, -1 over cfg.max_rate_hz (counted as MDQD_R_RATE by the caller). */
 int mdqd_rate_take(mdqd *d, int ch, int64_t now_ns);
 
-/* guidance.c (issue 13): publish guidance_t on MDQ_GUIDANCE for calibration k (predicted
-   sigma now, the best next station around the current robot pose, sigma after it). */
+/* guidance.c (issue 13, docs/plan.md): publish guidance_t on cfg.ch_guidance for
+   calibration k: predicted sigma now, the best next station (among the plan's stations not
+   yet visited when calibration k has a plan, else around the current robot pose) and the
+   sigma after it; "plan-complete" when every station of the plan was visited. */
 void mdqd_guidance_publish(mdqd *d, int k, int64_t utime);
+/* Load calibration k's plan from mdq-plan's stations CSV (header naming at least robot_x,
+   robot_y, robot_z, robot_qw, robot_qx, robot_qy, robot_qz; station optional, else the row
+   number; other columns ignored; at most MDQD_MAX_PLAN rows, unit quaternions). Read with
+   bounded lines, nothing allocated. 0 / -1 with "PATH:LINE: reason" in err. */
+int mdqd_plan_load(mdqd *d, int k, const char *path, char *err, size_t errlen);
+/* An accepted sample of calibration k at T_robot_ee `robot` (live or from the journal):
+   every unvisited station within cfg.plan_tol_mm and plan_tol_deg of it becomes visited. */
+void mdqd_plan_visit(mdqd *d, int k, const double robot[8]);
 
 int64_t mdqd_wall_us(void);
 int64_t mdqd_mono_ns(void);
