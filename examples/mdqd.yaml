@@ -12,6 +12,11 @@ channels:
   target_pose: MDQ_TARGET_POSE
   calibration: MDQ_CALIBRATION
   status: MDQ_STATUS
+  guidance: MDQ_GUIDANCE
+# guidance_t (issue 13): with a plan (plan: STATIONS.csv in a camera's entry, mdq-plan's
+# --out-csv for that camera's arm) a station is visited by an accepted sample this close
+plan_tolerance_mm: 2.0
+plan_tolerance_deg: 0.5
 # settle | interpolate
 pairing: settle
 # settle: the robot is still when it moved less than these over the window ...

@@ -10,9 +10,11 @@
 #  3. the visit tolerance: station 1 moved 5 mm is not visited at the default 2 mm (it is
 #     the next station), and is at plan_tolerance_mm: 10.
 #  4. bad plans and --plan specs: a one-line reason, exit 2, no output log.
-#   usage: test_plan_guidance_plan.sh BIN_DIR EXAMPLES_DIR
+#   usage: [KEEP=1] test_plan_guidance_plan.sh BIN_DIR EXAMPLES_DIR
 set -eu
-BIN=$(cd "$1" && pwd); EX=$(cd "$2" && pwd); T=$(mktemp -d); trap 'rm -rf "$T"' EXIT
+BIN=$(cd "$1" && pwd); EX=$(cd "$2" && pwd); T=$(mktemp -d)
+[ -z "${KEEP:-}" ] || echo "keeping $T"
+trap '[ -n "${KEEP:-}" ] || rm -rf "$T"' EXIT
 X="150 450 250 0.494170 -0.312541 0.433627 -0.685625"; Y="20 -35 95 0.976296 0.061083 -0.040722 0.203609"
 "$BIN/mdq-plan" --setup eye-to-hand --board "$EX/sim_board.yaml" --intrinsics "$EX/sim_camera.yaml" \
     --guess-x "158 445 256 0.487500 -0.304863 0.433537 -0.693865" \
@@ -69,7 +71,8 @@ open(sys.argv[2], "w").write("\n".join(rows) + "\n")
 PY
 run "$T/sim5.lcmlog" "$T/outm.lcmlog" --config "$EX/mdqd.yaml" --plan "ca_1:1=$T/moved.csv"
 "$BIN/mdq-emit" --json "$T/outm.lcmlog" > "$T/outm.json"
-sed 's/^pairing: settle/plan_tolerance_mm: 10\npairing: settle/' "$T/mdqd-plan.yaml" > "$T/mdqd-tol.yaml"
+sed -e '/^plan_tolerance_mm:/d' -e 's/^pairing: settle/plan_tolerance_mm: 10\npairing: settle/' \
+    "$T/mdqd-plan.yaml" > "$T/mdqd-tol.yaml"
 grep -q "^plan_tolerance_mm: 10" "$T/mdqd-tol.yaml"
 cp "$T/moved.csv" "$T/plan8.csv"   # the config's plan: now the moved five
 run "$T/sim5.lcmlog" "$T/outt.lcmlog" --config "$T/mdqd-tol.yaml"
