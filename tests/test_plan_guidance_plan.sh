@@ -9,7 +9,8 @@
 #  2. all 8 visited (plan: in the YAML config, relative path): "plan complete".
 #  3. the visit tolerance: station 1 moved 5 mm is not visited at the default 2 mm (it is
 #     the next station), and is at plan_tolerance_mm: 10.
-#  4. bad plans and --plan specs: a one-line reason, exit 2, no output log.
+#  5. bad plans and --plan specs: a one-line reason, exit 2, no output log.
+#  4. a resumed journal brings the visits back, and mdqd publishes the guidance at once.
 #   usage: [KEEP=1] test_plan_guidance_plan.sh BIN_DIR EXAMPLES_DIR
 set -eu
 BIN=$(cd "$1" && pwd); EX=$(cd "$2" && pwd); T=$(mktemp -d)
@@ -120,7 +121,23 @@ print("test_plan_guidance_plan: next station %d of the 3 left (sigma %.4f -> %.4
       math.degrees(a["sigma_rotation_rad"]), math.degrees(a["next_sigma_rotation_rad"])))
 PY
 
-# ---- 4. refusals ----
+# ---- 4. a journal resumed: the visits come back with its samples, published at once ----
+run "$T/sim5.lcmlog" "$T/outj1.lcmlog" --config "$EX/mdqd.yaml" --plan "ca_1:1=$T/stations.csv" \
+    --journal "$T/journal"
+: > "$T/nothing.lcmlog"
+run "$T/nothing.lcmlog" "$T/outj2.lcmlog" --config "$EX/mdqd.yaml" --plan "ca_1:1=$T/stations.csv" \
+    --journal "$T/journal" 2> /dev/null
+"$BIN/mdq-emit" --json "$T/outj2.lcmlog" > "$T/outj2.json"
+python3 - "$T/outj2.json" "$T/out5.json" <<'PY'
+import json, sys
+j = next(x for x in json.load(open(sys.argv[1]))["guidance"] if x["camera"] == "ca_1")
+a = next(x for x in json.load(open(sys.argv[2]))["guidance"] if x["camera"] == "ca_1")
+assert j["plan_visited"] == 5 and j["next_station"] == a["next_station"], (j, a)
+assert abs(j["next_sigma_rotation_rad"] / a["next_sigma_rotation_rad"] - 1) < 1e-9, (j, a)
+print("journal resumed: plan 5 of 8 visited, next station %d" % j["next_station"])
+PY
+
+# ---- 5. refusals ----
 printf 'station,robot_x,robot_y,robot_z\n1,1,2,3\n' > "$T/nohead.csv"
 printf 'station,robot_x,robot_y,robot_z,robot_qw,robot_qx,robot_qy,robot_qz\n1,1,2,3,2,0,0,0\n' > "$T/notunit.csv"
 printf 'station,robot_x,robot_y,robot_z,robot_qw,robot_qx,robot_qy,robot_qz\n' > "$T/empty.csv"

@@ -496,6 +496,7 @@ void mdqd_publish_calibrations(mdqd *d)
         const mdqd_calib *c = &d->calib[k];
         if (c->samples < 1) continue;
         publish_calib(d, k, c->last_utime);
+        mdqd_guidance_publish(d, k, c->last_utime); /* a resumed plan's progress at once */
         if (c->last_utime > utime) utime = c->last_utime;
     }
     if (utime != INT64_MIN) publish_derived(d, utime);

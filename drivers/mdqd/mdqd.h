@@ -390,7 +390,7 @@ void mdqd_publish_status(mdqd *d, int64_t now_us);
    relations. Uses d->refine_detail as scratch. 0 / -1. */
 int mdqd_write_result(mdqd *d, FILE *f);
 /* Publish every calibration with samples as it stands (stamped with its newest sample's
-   utime) and the dual-arm relations: after a journal replay. */
+   utime), its guidance_t and the dual-arm relations: after a journal replay. */
 void mdqd_publish_calibrations(mdqd *d);
 
 /* internal, across files */
