@@ -20,3 +20,10 @@ target_include_directories(mdqtagdetect PUBLIC ${MDQ_VISION_DIR} ${OpenCV_INCLUD
 target_link_libraries(mdqtagdetect PUBLIC mdqboard apriltag::apriltag
                       opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d)
 target_compile_options(mdqtagdetect PRIVATE -Wall -Wextra -Werror)
+
+# Issue 14.3: hand-eye refinement on the tag corners (--method reprojection).
+add_library(mdqreproj STATIC ${MDQ_VISION_DIR}/reproj.cpp)
+target_include_directories(mdqreproj PUBLIC ${MDQ_VISION_DIR} ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(mdqreproj PUBLIC mdqboard mdq opencv_core opencv_calib3d)
+target_compile_options(mdqreproj PRIVATE -Wall -Wextra -Werror)
+target_link_libraries(mdq-calibrate PRIVATE mdqreproj)

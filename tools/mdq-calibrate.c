@@ -20,6 +20,7 @@
  */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
+#include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -31,6 +32,7 @@
 #include "judge.h"
 #include "mdq.h"
 #include "report.h"
+#include "reproj.h"
 
 #define PROG "mdq-calibrate"
 
@@ -38,9 +40,17 @@ static void usage(FILE *f)
 {
     fputs("usage: " PROG " [options]\n"
           "  --setup eye-to-hand|eye-in-hand  X = T_robot_cam | T_ee_cam (default eye-to-hand)\n"
-          "  --method refined|mdq             refined: maximum likelihood with sigmas, outliers\n"
+          "  --method refined|mdq|reprojection  refined: maximum likelihood with sigmas, outliers\n"
           "                                   and observability (default); mdq: the paper's\n"
-          "                                   closed form, O(1) memory\n"
+          "                                   closed form, O(1) memory; reprojection: refined,\n"
+          "                                   then X, Y fitted to the tag corners themselves\n"
+          "                                   (needs --corners, --intrinsics, --board and an\n"
+          "                                   image column in --input)\n"
+          "  --corners FILE                   reprojection: mdq-detect --corners CSV\n"
+          "  --intrinsics FILE --board FILE   reprojection: the camera and board mdq-detect used\n"
+          "  --refine-intrinsics              reprojection: also fit fx fy cx cy and distortion\n"
+          "                                   (kept as given, with a warning, when the stations\n"
+          "                                   do not constrain them)\n"
           "  --iterations N                   mdq: Algorithm 1 iteration cap (default 0)\n"
           "  --max-samples N                  refined: sample buffer capacity (default 100000)\n"
           "  --input FILE                     CSV of paired poses (default stdin)\n"
@@ -121,6 +131,9 @@ typedef struct {
     int units_out_m;              /* --units-out m */
     int units_out_given;
     const char *report;           /* --report FILE (NULL = none) */
+    int reprojection;             /* --method reprojection (refined is then 1 too) */
+    const char *corners, *intrinsics, *board; /* its files */
+    int refine_intrinsics;        /* --refine-intrinsics */
 } options;
 
 /* "mm" -> 1, "m" -> 1000; 0 for anything else. */
@@ -152,6 +165,8 @@ static int parse_args(int argc, char **argv, options *o)
     o->parent_frame = o->child_frame = NULL;
     o->units_out_m = o->units_out_given = 0;
     o->report = NULL;
+    o->reprojection = o->refine_intrinsics = 0;
+    o->corners = o->intrinsics = o->board = NULL;
     for (int i = 1; i < argc; i++) {
         const char *arg = argv[i], *val = NULL;
         if (strcmp(arg, "--help") == 0 || strcmp(arg, "-h") == 0) {
@@ -162,12 +177,16 @@ static int parse_args(int argc, char **argv, options *o)
             *(arg[9] == 'r' ? &o->invert_robot : &o->invert_cam) = 1;
             continue;
         }
+        if (strcmp(arg, "--refine-intrinsics") == 0) {
+            o->refine_intrinsics = 1;
+            continue;
+        }
         static const char *const with_value[] = {
             "--setup", "--method", "--input", "--output", "--units", "--iterations",
             "--max-samples", "--robot-units", "--cam-units", "--outliers",
             "--outlier-threshold", "--robot", "--camera", "--pairing", "--clock-offset",
             "--max-clock-offset-us", "--max-gap-us", "--format", "--parent-frame",
-            "--child-frame", "--units-out", "--report"};
+            "--child-frame", "--units-out", "--report", "--corners", "--intrinsics", "--board"};
         const char *name = NULL;
         for (size_t k = 0; k < sizeof with_value / sizeof *with_value; k++) {
             size_t n = strlen(with_value[k]);
@@ -184,9 +203,13 @@ static int parse_args(int argc, char **argv, options *o)
             if (mdq_setup_parse(val, &o->setup) != MDQ_OK)
                 return usage_error("unknown --setup '%s' (eye-to-hand or eye-in-hand)", val);
         } else if (strcmp(name, "--method") == 0) {
+            o->reprojection = strcmp(val, "reprojection") == 0;
             if (strcmp(val, "mdq") == 0) o->refined = 0;
-            else if (strcmp(val, "refined") == 0) o->refined = 1;
-            else return usage_error("unknown --method '%s' (refined or mdq)", val);
+            else if (strcmp(val, "refined") == 0 || o->reprojection) o->refined = 1;
+            else return usage_error("unknown --method '%s' (refined, mdq or reprojection)", val);
+        } else if (strcmp(name, "--corners") == 0 || strcmp(name, "--intrinsics") == 0 ||
+                   strcmp(name, "--board") == 0) {
+            *(name[2] == 'c' ? &o->corners : name[2] == 'i' ? &o->intrinsics : &o->board) = val;
         } else if (strcmp(name, "--iterations") == 0 || strcmp(name, "--max-samples") == 0) {
             char *end;
             errno = 0;
@@ -281,6 +304,14 @@ static int parse_args(int argc, char **argv, options *o)
         return usage_error("%s", "--robot and --camera go together");
     if (o->robot && o->input)
         return usage_error("%s", "--input or --robot/--camera, not both");
+    if (o->reprojection && (!o->corners || !o->intrinsics || !o->board))
+        return usage_error("%s", "--method reprojection needs --corners, --intrinsics and --board");
+    if (!o->reprojection && (o->corners || o->intrinsics || o->board || o->refine_intrinsics))
+        return usage_error("%s", "--corners, --intrinsics, --board and --refine-intrinsics go "
+                           "with --method reprojection");
+    if (o->reprojection && o->robot)
+        return usage_error("%s", "--method reprojection reads --input (pairs with an image "
+                           "column), not --robot/--camera");
     if (o->clock_auto < 0) o->clock_auto = o->settle ? 0 : 1;
     if (o->units_out_given && o->format != MDQ_FMT_MATRIX)
         return usage_error("%s", "--units-out applies to --format matrix (the other formats "
@@ -292,7 +323,7 @@ static int parse_args(int argc, char **argv, options *o)
 
 /* Column indices of the header. */
 typedef struct {
-    int robot_t[3], robot_q[4], robot_euler[3], cam_t[3], cam_q[4], stamp;
+    int robot_t[3], robot_q[4], robot_euler[3], cam_t[3], cam_q[4], stamp, image;
     int use_euler;
 } columns;
 
@@ -336,6 +367,7 @@ static const char *find_columns(const mdq_csv_reader *r, columns *c, char *why, 
     }
     c->use_euler = miss_q != NULL;
     c->stamp = mdq_csv_column(r, "stamp_us");
+    c->image = mdq_csv_column(r, "image");
     return NULL;
 }
 
@@ -677,6 +709,114 @@ static const char *pair_offline(const options *o, const stream *rs, const stream
 }
 
 
+/* --method reprojection (issue 14.3, drivers/vision/reproj.h): X, Y of the judged refined
+   result refitted to the corners; j, detail take its X, Y, error bars and flagged stations.
+   0, or -1 with the reason. */
+static int reprojection(const options *o, const store *sto, char *const *images,
+                        mdq_judgement *j, mdq_refine_detail *detail, mdq_reproj_result *rr,
+                        mdq_reproj_station **st_out, char *why, size_t n)
+{
+    mdq_intrinsics K;
+    mdq_board board;
+    mdq_reproj_obs *obs = NULL;
+    int nobs = 0, skipped = 0, rc = -1;
+    int32_t ns = sto->buf.n;
+    double (*E)[8] = malloc((size_t)ns * sizeof *E);
+    mdq_reproj_station *st = malloc((size_t)ns * sizeof *st);
+    char e[256];
+    *st_out = st;
+    if (!E || !st) {
+        snprintf(why, n, "out of memory");
+        goto out;
+    }
+    if (mdq_board_intrinsics_load(o->intrinsics, &K, e, sizeof e) != MDQ_BOARD_OK ||
+        mdq_board_load(o->board, &board, e, sizeof e) != MDQ_BOARD_OK) {
+        snprintf(why, n, "%s", e);
+        goto out;
+    }
+    if (mdq_reproj_read_corners(o->corners, &board, &K, (const char *const *)images, ns, &obs,
+                                &nobs, &skipped, e, sizeof e) != 0) {
+        snprintf(why, n, "%s", e);
+        goto out;
+    }
+    for (int32_t i = 0; i < ns; i++) memcpy(E[i], sto->buf.samples[i].T_robot_ee, sizeof E[i]);
+    mdq_reproj_options ro;
+    mdq_reproj_options_default(&ro);
+    ro.outlier_threshold = o->outliers ? o->outlier_threshold : 0.0;
+    ro.refine_intrinsics = o->refine_intrinsics;
+    if (mdq_reproj_solve(o->setup, (const double (*)[8])E, ns, &K, obs, nobs, j->rr.X,
+                         j->rr.Y, &ro, rr, st, e, sizeof e) != 0) {
+        snprintf(why, n, "%s: %s", o->corners, e);
+        goto out;
+    }
+    memcpy(j->X, rr->X, sizeof j->X);
+    memcpy(j->Y, rr->Y, sizeof j->Y);
+    memcpy(j->rr.X, rr->X, sizeof j->rr.X);
+    memcpy(j->rr.Y, rr->Y, sizeof j->rr.Y);
+    j->rr.sigma_valid = rr->sigma_valid;
+    j->rr.sigma_rotation_rad = rr->sigma_rotation_rad;
+    j->rr.sigma_translation = rr->sigma_translation;
+    memcpy(j->rr.cov_X, rr->cov_X, sizeof j->rr.cov_X);
+    j->rr.n_inliers = rr->n_inliers;
+    j->rr.n_outliers = rr->n_outliers;
+    j->rr.iterations += rr->iterations;
+    for (int32_t i = 0; i < ns; i++) detail[i].outlier = st[i].outlier;
+    if (j->status == MDQ_JUDGE_OK && !rr->sigma_valid) {
+        j->status = MDQ_JUDGE_WEAK;
+        snprintf(j->message, sizeof j->message, "too few stations with corners for error bars "
+                 "(%d in the fit): add stations", rr->n_inliers);
+    }
+    if (skipped)
+        fprintf(stderr, PROG ": %s: %d corner rows of images that are no station were skipped\n",
+                o->corners, skipped);
+    for (int32_t i = 0; i < ns; i++)
+        if (st[i].outlier)
+            fprintf(stderr, PROG ": %s: line %ld (%s): station not in the reprojection fit: "
+                    "%s\n", o->input ? o->input : "<stdin>", sto->lines[i],
+                    images[i] ? images[i] : "", st[i].reason);
+    if (rr->warning[0]) fprintf(stderr, PROG ": warning: %s\n", rr->warning);
+    rc = 0;
+out:
+    free(E);
+    free(obs);
+    return rc;
+}
+
+/* The "reprojection" JSON member of --method reprojection. */
+static void write_reprojection(FILE *m, const mdq_reproj_result *rr,
+                               const mdq_reproj_station *st, const long *lines,
+                               const double refined_X[8])
+{
+    fprintf(m, ",\n  \"reprojection\": {\"sigma_px\": ");
+    mdq_json_number(m, rr->sigma_px);
+    fputs(", \"rms_px\": ", m);
+    mdq_json_number(m, rr->rms_px);
+    fprintf(m, ", \"corners\": %d, \"corners_used\": %d, \"corners_rejected\": %d, "
+            "\"stations_in_fit\": %d, \"iterations\": %d, \"intrinsics_refined\": %s,\n"
+            "    \"camera_matrix\": ", rr->n_corners, rr->n_corners_used,
+            rr->n_corners_rejected, rr->n_inliers, rr->iterations,
+            rr->intrinsics_refined ? "true" : "false");
+    mdq_json_array(m, rr->K, 9);
+    fputs(", \"distortion_coefficients\": ", m);
+    if (rr->ndist > 0) mdq_json_array(m, rr->dist, rr->ndist);
+    else fputs("[]", m);
+    fputs(",\n    \"warning\": ", m);
+    mdq_json_string(m, rr->warning);
+    fputs(", \"refined_dual_quaternion\": ", m);
+    mdq_json_array(m, refined_X, 8);
+    fputs(",\n    \"stations\": [", m);
+    for (int i = 0; i < rr->n_stations; i++) {
+        fprintf(m, "%s\n      {\"line\": %ld, \"corners\": %d, \"tags\": %d, \"rms_px\": ",
+                i ? "," : "", lines[i], st[i].corners, st[i].tags);
+        if (isfinite(st[i].rms_px)) mdq_json_number(m, st[i].rms_px);
+        else fputs("null", m);
+        fprintf(m, ", \"outlier\": %s, \"reason\": ", st[i].outlier ? "true" : "false");
+        mdq_json_string(m, st[i].reason);
+        fputc('}', m);
+    }
+    fputs("]}", m);
+}
+
 int main(int argc, char **argv)
 {
     options o;
@@ -693,7 +833,12 @@ int main(int argc, char **argv)
     mdq_he_state st;
     store sto = {{MDQ_EYE_TO_HAND, NULL, 0, 0}, NULL, NULL, 0};
     columns c;
-    char why[256];
+    char **images = NULL;          /* --method reprojection: each stored sample's image */
+    long n_images = 0;
+    mdq_reproj_result rres;
+    mdq_reproj_station *rst = NULL;
+    double refined_X[8];
+    char why[512];
     const char *err = NULL;
     long samples = 0, err_line = 0;
     mdq_he_init(&st, o.setup);
@@ -718,6 +863,9 @@ int main(int argc, char **argv)
         }
     } else if (mdq_csv_open(&r, in) != 0) err = mdq_csv_error(&r);
     else err = find_columns(&r, &c, why, sizeof why);
+    if (!err && o.reprojection && c.image < 0)
+        err = "--method reprojection needs an 'image' column in the pairs file (mdq-detect "
+              "--csv writes it; join-csv keeps it)";
     if (err && !o.robot) err_line = mdq_csv_line(&r);
     while (!err && !o.robot) {
         double T_robot_ee[8], T_cam_target[8];
@@ -737,6 +885,16 @@ int main(int argc, char **argv)
             store_add(&sto, &o, T_robot_ee, T_cam_target, err_line, why, sizeof why) != 0) {
             err = why;
             break;
+        }
+        if (o.reprojection) {
+            char **im = realloc(images, (size_t)sto.cap * sizeof *im);
+            const char *f = mdq_csv_field(&r, c.image);
+            if (im) images = im;
+            if (!im || !(im[sto.buf.n - 1] = strdup(f ? f : ""))) {
+                err = "out of memory";
+                break;
+            }
+            n_images = sto.buf.n;
         }
         samples++;
     }
@@ -765,8 +923,17 @@ int main(int argc, char **argv)
     jo.cam_units = o.cam_units;
     jo.invert_robot = o.invert_robot;
     jo.invert_cam = o.invert_cam;
+    if (o.reprojection) jo.method = "reprojection";
     mdq_judge_run(&jo, &st, sto.buf.samples ? &sto.buf : NULL, detail, j);
     code = mdq_judge_exit_code(j->status);
+    if (o.reprojection && j->have_refined) {
+        memcpy(refined_X, j->rr.X, sizeof refined_X);
+        if (reprojection(&o, &sto, images, j, detail, &rres, &rst, why, sizeof why) != 0) {
+            code = fail(file, 0, "%s", why);
+            goto done;
+        }
+        code = mdq_judge_exit_code(j->status);
+    }
     if (code != 1) {   /* the JSON document, in memory (the result and the report's copy) */
         size_t jl = 0;
         FILE *m = open_memstream(&json, &jl);
@@ -774,6 +941,8 @@ int main(int argc, char **argv)
         if (m) {
             fputs("{\n", m);
             mdq_judge_write_fields(m, "  ", &jo, j, detail, sto.lines, NULL);
+            if (o.reprojection && j->have_refined)
+                write_reprojection(m, &rres, rst, sto.lines, refined_X);
             if (o.robot)
                 fprintf(m, ",\n  \"pairing\": \"%s\",\n  \"camera_rows\": %ld,\n"
                         "  \"paired\": %ld,\n  \"clock_offset_us\": %lld,\n"
@@ -861,6 +1030,10 @@ done:
     free(json);
     free(j);
     free(detail);
+    if (images)
+        for (long i = 0; i < n_images; i++) free(images[i]);
+    free(images);
+    free(rst);
     free(sto.storage);
     free(sto.lines);
     return code;

@@ -18,6 +18,12 @@
 // the wall clock at capture). scripts/join-csv pairs these rows with a robot CSV for
 // mdq-calibrate.
 //
+// CORNERS (--corners OUT, issue 14.3): one row per corner that went into a pose:
+// image,stamp_us,tag_id,corner,u_px,v_px -- the refined corner in distorted pixels as in the
+// image (OpenCV's convention: pixel centres on integers), corner 0-3 in the board model's
+// order (board.h CORNER ORDER); `image` and stamp_us as in the CSV. mdq-calibrate --method
+// reprojection fits X, Y to these.
+//
 // LCM (--publish-url): mdq.tag_detections_t on MDQ_TAG_DETECTIONS for every image with
 // tags (refined corners, distorted pixels as in the image) and mdq.target_pose_t on
 // MDQ_TARGET_POSE for every pose (position_mm, orientation w x y z, reprojection_px).
@@ -70,6 +76,8 @@ void usage(FILE *f)
         "                       image_width, image_height\n"
         "  --board FILE         aprilgrid YAML (drivers/vision/board.h; print it with mdq-board)\n"
         "  --csv OUT            write board poses (mm) to OUT ('-' = stdout)\n"
+        "  --corners OUT        write the corners used, one per row (image,stamp_us,tag_id,\n"
+        "                       corner,u_px,v_px; distorted pixels) for --method reprojection\n"
         "  --publish-url URL    publish tag_detections_t / target_pose_t over LCM\n"
         "  --camera NAME        camera name in the LCM messages (default 'camera')\n"
         "  --debug-dir DIR      write each image with corners and board axes drawn\n"
@@ -98,7 +106,7 @@ int usage_error(const std::string &msg)
 }
 
 struct Options {
-    std::string intrinsics, board, csv, url, camera = "camera", debug_dir, video;
+    std::string intrinsics, board, csv, url, camera = "camera", debug_dir, video, corners;
     double rate = 0;
     long max_frames = -1;
     float decimate = 2;
@@ -128,7 +136,7 @@ int parse_args(int argc, char **argv, Options *o)
         static const char *const with_value[] = {
             "--intrinsics", "--board", "--csv", "--publish-url", "--camera", "--debug-dir",
             "--video", "--rate", "--max-frames", "--decimate", "--threads", "--max-ambiguity",
-            "--max-rms", "--ambiguity-floor"};
+            "--max-rms", "--ambiguity-floor", "--corners"};
         bool takes = false;
         for (const char *w : with_value) takes = takes || a == w;
         if (takes) {
@@ -141,6 +149,7 @@ int parse_args(int argc, char **argv, Options *o)
             if (a == "--intrinsics") o->intrinsics = v;
             else if (a == "--board") o->board = v;
             else if (a == "--csv") o->csv = v;
+            else if (a == "--corners") o->corners = v;
             else if (a == "--publish-url") o->url = v;
             else if (a == "--camera") o->camera = v;
             else if (a == "--debug-dir") o->debug_dir = v;
@@ -209,6 +218,8 @@ int parse_args(int argc, char **argv, Options *o)
     if (!o->video.empty() && !o->inputs.empty())
         return usage_error("--video and image files are exclusive"), 2;
     if (!o->video.empty() && !(o->rate > 0)) return usage_error("--video needs --rate HZ"), 2;
+    if (!o->corners.empty() && o->corners == o->csv)
+        return usage_error("--corners and --csv name the same file"), 2;
     return 0;
 }
 
@@ -296,6 +307,7 @@ struct Context {
     mdq::TagDetector det;
     mdq_board_pose_options popt;
     FILE *csv = nullptr;
+    FILE *corners = nullptr;  // --corners
     lcm_t *lcm = nullptr;
     long ok = 0, failed = 0;
 };
@@ -438,6 +450,16 @@ void process(Context &cx, const cv::Mat &gray, const std::string &name, int64_t 
                          pose.q[1], pose.q[2], pose.q[3], pose.rms_px, pose.ntags);
             std::fflush(cx.csv);
         }
+        if (cx.corners) {
+            for (const mdq::TagObs &t : obs) {
+                if (std::find(used.begin(), used.end(), t.id) == used.end()) continue;
+                for (int k = 0; k < 4; k++)
+                    std::fprintf(cx.corners, "%s,%lld,%d,%d,%.4f,%.4f\n", csv_safe(name).c_str(),
+                                 static_cast<long long>(stamp), t.id, k, t.corners[k][0],
+                                 t.corners[k][1]);
+            }
+            std::fflush(cx.corners);
+        }
     } else {
         cx.failed++;
         std::fprintf(stderr, PROG ": %s: %s\n", name.c_str(), why.c_str());
@@ -476,7 +498,7 @@ int main(int argc, char **argv)
         std::fprintf(stderr, PROG ": %s: %s\n", o.board.c_str(), e.c_str());
         return 1;
     }
-    if (o.csv.empty() && o.url.empty() && o.debug_dir.empty() && !o.quiet)
+    if (o.csv.empty() && o.url.empty() && o.debug_dir.empty() && o.corners.empty() && !o.quiet)
         std::fprintf(stderr, PROG ": note: no --csv, --publish-url or --debug-dir: poses are "
                              "only counted\n");
     mdq_board_pose_options_default(&cx.popt);
@@ -509,6 +531,18 @@ int main(int argc, char **argv)
         }
         std::fputs("image,stamp_us,cam_x,cam_y,cam_z,cam_qw,cam_qx,cam_qy,cam_qz,"
                    "reprojection_px,tags\n", cx.csv);
+    }
+
+    if (!o.corners.empty()) {
+        cx.corners = o.corners == "-" ? stdout : std::fopen(o.corners.c_str(), "w");
+        if (!cx.corners) {
+            std::fprintf(stderr, PROG ": %s: cannot open for writing: %s\n", o.corners.c_str(),
+                         std::strerror(errno));
+            if (cx.csv && cx.csv != stdout) std::fclose(cx.csv);
+            if (cx.lcm) lcm_destroy(cx.lcm);
+            return 1;
+        }
+        std::fputs("image,stamp_us,tag_id,corner,u_px,v_px\n", cx.corners);
     }
 
     if (o.video.empty()) {
@@ -574,6 +608,11 @@ int main(int argc, char **argv)
     if (cx.csv && cx.csv != stdout) bad = std::fclose(cx.csv) != 0;
     else if (cx.csv) bad = std::fflush(cx.csv) != 0;
     if (bad) std::fprintf(stderr, PROG ": %s: write error\n", o.csv.c_str());
+    if (cx.corners) {
+        int cbad = cx.corners != stdout ? std::fclose(cx.corners) != 0 : std::fflush(cx.corners) != 0;
+        if (cbad) std::fprintf(stderr, PROG ": %s: write error\n", o.corners.c_str());
+        bad = bad || cbad;
+    }
     if (cx.lcm) lcm_destroy(cx.lcm);
     if (!o.quiet || cx.ok == 0)
         std::fprintf(stderr, PROG ": %ld image(s) with a pose, %ld without\n", cx.ok, cx.failed);

@@ -298,7 +298,7 @@ int mdq_judge_write_fields(FILE *f, const char *indent, const mdq_judge_options 
     k_str(&w, "setup", mdq_setup_name(o->setup));
     k_str(&w, "transform", mdq_judge_transform_name(o->setup));
     k_str(&w, "Y_transform", mdq_judge_y_name(o->setup));
-    k_str(&w, "method", o->refined ? "refined" : "mdq");
+    k_str(&w, "method", o->method ? o->method : o->refined ? "refined" : "mdq");
     k_str(&w, "units_in", units_same ? o->robot_units : "mixed");
     k_str(&w, "robot_units", o->robot_units);
     k_str(&w, "cam_units", o->cam_units);

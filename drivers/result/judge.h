@@ -56,6 +56,8 @@ typedef struct {
     const char *robot_units;     /* "mm" / "m": what the robot columns were read as */
     const char *cam_units;
     int invert_robot, invert_cam;/* the input was inverted on reading (--invert-*) */
+    const char *method;          /* the JSON "method" when not NULL (default NULL: "refined"
+                                    or "mdq" from refined); e.g. "reprojection" */
 } mdq_judge_options;
 
 /* Defaults: eye-to-hand, refined, 0 iterations, outliers auto, threshold 4, mm, mm. */

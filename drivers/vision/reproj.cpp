@@ -1,0 +1,678 @@
+// reproj.cpp - hand-eye refinement on the tag corners (reproj.h).
+#include "reproj.h"
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core.hpp>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <set>
+#include <string>
+#include <tuple>
+#include <vector>
+
+namespace {
+
+struct Rt {
+    cv::Matx33d R;
+    cv::Vec3d t;
+};
+
+Rt rt_of_dq(const double x[8])
+{
+    double R[9], t[3];
+    mdq_dq_to_rt(x, R, t);
+    Rt p;
+    for (int i = 0; i < 9; i++) p.R.val[i] = R[i];
+    p.t = cv::Vec3d(t[0], t[1], t[2]);
+    return p;
+}
+
+void dq_of_rt(const Rt &p, double x[8])
+{
+    double R[9], t[3] = {p.t[0], p.t[1], p.t[2]};
+    // re-orthonormalise (the updates accumulate rounding)
+    cv::Matx33d U, Vt;
+    cv::Vec3d w;
+    cv::SVD::compute(p.R, w, U, Vt);
+    cv::Matx33d Rn = U * Vt;
+    for (int i = 0; i < 9; i++) R[i] = Rn.val[i];
+    mdq_dq_from_rt(R, t, x);
+    mdq_dq_canonical(x, x);
+}
+
+cv::Matx33d skew(const cv::Vec3d &v)
+{
+    return cv::Matx33d(0, -v[2], v[1], v[2], 0, -v[0], -v[1], v[0], 0);
+}
+
+cv::Matx33d expso3(const cv::Vec3d &w)
+{
+    cv::Matx33d R;
+    cv::Rodrigues(w, R);
+    return R;
+}
+
+struct Problem {
+    mdq_setup setup;
+    int n_st;
+    std::vector<Rt> A;                 // C_i = X^-1 A_i Y
+    std::vector<std::vector<int>> idx; // corner indices per station
+    const mdq_reproj_obs *obs;
+    int n_obs;
+    int width, height;
+    int ndist_real;                    // the caller's coefficients
+    int nd;                            // coefficients passed to OpenCV (>= 4)
+};
+
+struct State {
+    Rt X, Y;
+    double kin[4 + 14];  // fx fy cx cy dist[nd]
+};
+
+// Residuals and (optionally) the normal equations over the stations with use_st and
+// corners with use_c. c2 > 0: Cauchy weights w = 1 / (1 + |r|^2 / c2). Returns the cost
+// (sum |r|^2 or sum c2 log(1 + |r|^2 / c2)). r2 (nullable): |r|^2 per corner (all
+// corners of the used stations; others untouched).
+double evaluate(const Problem &P, const State &S, const std::vector<char> &use_st,
+                const std::vector<char> &use_c, double c2, int np, cv::Mat *H, cv::Mat *g,
+                std::vector<double> *r2, int *m_used)
+{
+    cv::Matx33d K(S.kin[0], 0, S.kin[2], 0, S.kin[1], S.kin[3], 0, 0, 1);
+    cv::Mat D(1, P.nd, CV_64F, const_cast<double *>(S.kin + 4));
+    if (H) {
+        *H = cv::Mat::zeros(np, np, CV_64F);
+        *g = cv::Mat::zeros(np, 1, CV_64F);
+    }
+    double cost = 0;
+    int m = 0;
+    std::vector<cv::Point3d> pc;
+    std::vector<cv::Point2d> px;
+    cv::Mat jac;
+    const cv::Vec3d zero(0, 0, 0);
+    double Jrow[2][4 + 12 + 14];
+    for (int i = 0; i < P.n_st; i++) {
+        if (!use_st[i] || P.idx[i].empty()) continue;
+        const std::vector<int> &ix = P.idx[i];
+        cv::Matx33d RXt = S.X.R.t();
+        cv::Matx33d RC = RXt * P.A[i].R * S.Y.R;
+        cv::Vec3d tC = RXt * (P.A[i].R * S.Y.t + P.A[i].t - S.X.t);
+        pc.resize(ix.size());
+        std::vector<char> behind(ix.size(), 0);
+        for (size_t k = 0; k < ix.size(); k++) {
+            const double *o = P.obs[ix[k]].obj;
+            cv::Vec3d p = RC * cv::Vec3d(o[0], o[1], o[2]) + tC;
+            if (!(p[2] > 1e-6)) {
+                behind[k] = 1;
+                p[2] = 1;
+            }
+            pc[k] = cv::Point3d(p[0], p[1], p[2]);
+        }
+        if (H) cv::projectPoints(pc, zero, zero, K, D, px, jac);
+        else cv::projectPoints(pc, zero, zero, K, D, px);
+        for (size_t k = 0; k < ix.size(); k++) {
+            const mdq_reproj_obs &o = P.obs[ix[k]];
+            double ru = px[k].x - o.px[0], rv = px[k].y - o.px[1];
+            if (behind[k] || !std::isfinite(ru) || !std::isfinite(rv)) ru = rv = 1e6;
+            double rr = ru * ru + rv * rv;
+            if (r2) (*r2)[ix[k]] = rr;
+            if (!use_c[ix[k]]) continue;
+            m++;
+            double w = 1;
+            if (c2 > 0) {
+                w = 1 / (1 + rr / c2);
+                cost += c2 * std::log1p(rr / c2);
+            } else {
+                cost += rr;
+            }
+            if (!H || behind[k]) continue;
+            cv::Vec3d p(pc[k].x, pc[k].y, pc[k].z);
+            const double *ob = o.obj;
+            cv::Matx33d dphx = skew(p), dphy = -(RC * skew(cv::Vec3d(ob[0], ob[1], ob[2])));
+            for (int a = 0; a < 2; a++) {
+                const double *jr = jac.ptr<double>(2 * static_cast<int>(k) + a);
+                const double *dp = jr + 3;  // d px / d p_cam (the tvec block)
+                for (int c = 0; c < 3; c++) {
+                    double sx = 0, sy = 0, ry = 0;
+                    for (int e = 0; e < 3; e++) {
+                        sx += dp[e] * dphx(e, c);
+                        sy += dp[e] * dphy(e, c);
+                        ry += dp[e] * RC(e, c);
+                    }
+                    Jrow[a][c] = sx;
+                    Jrow[a][3 + c] = -dp[c];
+                    Jrow[a][6 + c] = sy;
+                    Jrow[a][9 + c] = ry;
+                }
+                for (int c = 12; c < np; c++) Jrow[a][c] = jr[6 + (c - 12)];
+            }
+            double r[2] = {ru, rv};
+            double *Hp = H->ptr<double>(0), *gp = g->ptr<double>(0);
+            for (int a = 0; a < 2; a++)
+                for (int u = 0; u < np; u++) {
+                    double ju = w * Jrow[a][u];
+                    gp[u] += ju * r[a];
+                    for (int v = u; v < np; v++) Hp[u * np + v] += ju * Jrow[a][v];
+                }
+        }
+    }
+    if (H) {
+        double *Hp = H->ptr<double>(0);
+        for (int u = 0; u < np; u++)
+            for (int v = 0; v < u; v++) Hp[u * np + v] = Hp[v * np + u];
+    }
+    if (m_used) *m_used = m;
+    return cost;
+}
+
+State apply(const Problem &P, const State &S, const cv::Mat &d, int np)
+{
+    State T = S;
+    const double *x = d.ptr<double>(0);
+    T.X.t = S.X.t + S.X.R * cv::Vec3d(x[3], x[4], x[5]);
+    T.X.R = S.X.R * expso3(cv::Vec3d(x[0], x[1], x[2]));
+    T.Y.t = S.Y.t + S.Y.R * cv::Vec3d(x[9], x[10], x[11]);
+    T.Y.R = S.Y.R * expso3(cv::Vec3d(x[6], x[7], x[8]));
+    for (int c = 12; c < np; c++) T.kin[c - 12] += x[c];
+    (void)P;
+    return T;
+}
+
+// Levenberg-Marquardt; returns iterations.
+int lm(const Problem &P, State *S, const std::vector<char> &use_st, const std::vector<char> &use_c,
+       double c2, int np, int max_it)
+{
+    cv::Mat H, g;
+    double cost = evaluate(P, *S, use_st, use_c, c2, np, &H, &g, nullptr, nullptr);
+    double lambda = 1e-4;
+    int it = 0;
+    for (; it < max_it; it++) {
+        bool accepted = false;
+        for (int tries = 0; tries < 12 && !accepted; tries++) {
+            cv::Mat A = H.clone();
+            for (int u = 0; u < np; u++)
+                A.at<double>(u, u) += lambda * std::max(H.at<double>(u, u), 1e-12);
+            cv::Mat d;
+            if (!cv::solve(A, -g, d, cv::DECOMP_CHOLESKY)) {
+                lambda *= 10;
+                continue;
+            }
+            State T = apply(P, *S, d, np);
+            double c = evaluate(P, T, use_st, use_c, c2, np, nullptr, nullptr, nullptr, nullptr);
+            if (std::isfinite(c) && c <= cost) {
+                double rel = (cost - c) / std::max(cost, 1e-300);
+                *S = T;
+                cost = evaluate(P, *S, use_st, use_c, c2, np, &H, &g, nullptr, nullptr);
+                lambda = std::max(lambda / 10, 1e-12);
+                accepted = true;
+                if (rel < 1e-12) return it + 1;
+            } else {
+                lambda *= 10;
+            }
+        }
+        if (!accepted) break;
+    }
+    return it;
+}
+
+double median(std::vector<double> v)
+{
+    if (v.empty()) return NAN;
+    size_t h = v.size() / 2;
+    std::nth_element(v.begin(), v.begin() + h, v.end());
+    return v[h];
+}
+
+// 1.4826 x median |component| over the used corners; floored.
+double robust_scale(const Problem &P, const std::vector<char> &use_st,
+                    const std::vector<char> &use_c, const std::vector<double> &r2,
+                    const State &S)
+{
+    // components are not kept: recompute them
+    (void)r2;
+    std::vector<char> all(use_c.size(), 1);
+    std::vector<double> comp;
+    cv::Matx33d K(S.kin[0], 0, S.kin[2], 0, S.kin[1], S.kin[3], 0, 0, 1);
+    cv::Mat D(1, P.nd, CV_64F, const_cast<double *>(S.kin + 4));
+    std::vector<cv::Point3d> pc;
+    std::vector<cv::Point2d> px;
+    const cv::Vec3d zero(0, 0, 0);
+    for (int i = 0; i < P.n_st; i++) {
+        if (!use_st[i] || P.idx[i].empty()) continue;
+        cv::Matx33d RXt = S.X.R.t();
+        cv::Matx33d RC = RXt * P.A[i].R * S.Y.R;
+        cv::Vec3d tC = RXt * (P.A[i].R * S.Y.t + P.A[i].t - S.X.t);
+        pc.clear();
+        for (int k : P.idx[i]) {
+            const double *o = P.obs[k].obj;
+            cv::Vec3d p = RC * cv::Vec3d(o[0], o[1], o[2]) + tC;
+            pc.emplace_back(p[0], p[1], p[2] > 1e-6 ? p[2] : 1e-6);
+        }
+        cv::projectPoints(pc, zero, zero, K, D, px);
+        for (size_t k = 0; k < P.idx[i].size(); k++) {
+            int c = P.idx[i][k];
+            if (!use_c[c]) continue;
+            comp.push_back(std::fabs(px[k].x - P.obs[c].px[0]));
+            comp.push_back(std::fabs(px[k].y - P.obs[c].px[1]));
+        }
+    }
+    double s = 1.4826 * median(comp);
+    return std::isfinite(s) ? std::max(s, MDQ_REPROJ_SIGMA_FLOOR_PX) : 1.0;
+}
+
+
+}  // namespace
+
+extern "C" void mdq_reproj_options_default(mdq_reproj_options *opt)
+{
+    opt->max_iterations = 50;
+    opt->outlier_threshold = 4.0;
+    opt->refine_intrinsics = 0;
+}
+
+extern "C" int mdq_reproj_solve(mdq_setup setup, const double (*E)[8], int n_stations,
+                                const mdq_intrinsics *K, const mdq_reproj_obs *obs, int n_obs,
+                                const double X0[8], const double Y0[8],
+                                const mdq_reproj_options *opt_in, mdq_reproj_result *res,
+                                mdq_reproj_station *st, char *err, size_t errlen)
+{
+    if (!E || !K || (!obs && n_obs) || !X0 || !Y0 || !res || !st || n_stations < 1 ||
+        n_obs < 0) {
+        if (err && errlen) std::snprintf(err, errlen, "reprojection: bad arguments");
+        return -1;
+    }
+    mdq_reproj_options opt;
+    if (opt_in) opt = *opt_in;
+    else mdq_reproj_options_default(&opt);
+    std::memset(res, 0, sizeof *res);
+    Problem P;
+    P.setup = setup;
+    P.n_st = n_stations;
+    P.obs = obs;
+    P.n_obs = n_obs;
+    P.width = K->width;
+    P.height = K->height;
+    P.ndist_real = K->ndist;
+    P.nd = K->ndist >= 4 ? K->ndist : 4;
+    P.A.resize(n_stations);
+    P.idx.resize(n_stations);
+    for (int i = 0; i < n_stations; i++) {
+        double e[8];
+        if (setup == MDQ_EYE_IN_HAND) mdq_dq_conj(E[i], e);
+        else std::memcpy(e, E[i], sizeof e);
+        P.A[i] = rt_of_dq(e);
+    }
+    for (int k = 0; k < n_obs; k++) {
+        if (obs[k].station < 0 || obs[k].station >= n_stations) {
+            std::snprintf(err, errlen, "reprojection: corner %d names no station", k);
+            return -1;
+        }
+        P.idx[obs[k].station].push_back(k);
+    }
+    // stations that cannot take part: no corners, fewer than MDQ_REPROJ_MIN_TAGS tags
+    std::vector<char> active(n_stations, 0);
+    int n_active = 0;
+    for (int i = 0; i < n_stations; i++) {
+        // distinct tags: ids are not kept in obs, count distinct object points / 4
+        std::set<std::tuple<double, double, double>> pts;
+        for (int k : P.idx[i]) pts.insert(std::make_tuple(obs[k].obj[0], obs[k].obj[1], obs[k].obj[2]));
+        st[i].corners = static_cast<int>(P.idx[i].size());
+        st[i].tags = static_cast<int>((pts.size() + 3) / 4);
+        st[i].rms_px = NAN;
+        st[i].outlier = 1;
+        if (P.idx[i].empty()) st[i].reason = "no corners";
+        else if (st[i].tags < MDQ_REPROJ_MIN_TAGS) st[i].reason = "fewer than 2 tags";
+        else {
+            st[i].reason = "";
+            st[i].outlier = 0;
+            active[i] = 1;
+            n_active++;
+        }
+    }
+    res->n_stations = n_stations;
+    res->n_corners = n_obs;
+    if (n_active < 3) {
+        std::snprintf(err, errlen, "reprojection: %d station(s) with corners of >= %d tags, "
+                      "need at least 3", n_active, MDQ_REPROJ_MIN_TAGS);
+        return -1;
+    }
+    State S;
+    S.X = rt_of_dq(X0);
+    S.Y = rt_of_dq(Y0);
+    std::memset(S.kin, 0, sizeof S.kin);
+    S.kin[0] = K->K[0];
+    S.kin[1] = K->K[4];
+    S.kin[2] = K->K[2];
+    S.kin[3] = K->K[5];
+    for (int c = 0; c < K->ndist; c++) S.kin[4 + c] = K->dist[c];
+    const int np12 = 12;
+    const int np_int = 12 + 4 + P.ndist_real;
+    const double k = opt.outlier_threshold;
+
+    auto run = [&](State *Sx, int np, std::vector<char> *inl, std::vector<char> *use_c,
+                   int *iters, int *rounds) {
+        std::vector<char> cur = active;
+        std::vector<char> allc(n_obs, 1);
+        std::vector<double> r2(n_obs, 0);
+        *rounds = 0;
+        if (k > 0) {
+            for (int round = 0; round < 8; round++) {
+                (*rounds)++;
+                double s = robust_scale(P, cur, allc, r2, *Sx);
+                *iters += lm(P, Sx, cur, allc, 2.385 * 2.385 * s * s, np, opt.max_iterations);
+                s = robust_scale(P, cur, allc, r2, *Sx);
+                evaluate(P, *Sx, active, allc, 0, np, nullptr, nullptr, &r2, nullptr);
+                std::vector<char> next = active;
+                int nin = 0;
+                for (int i = 0; i < n_stations; i++) {
+                    if (!active[i]) continue;
+                    std::vector<double> z;
+                    for (int c : P.idx[i]) z.push_back(r2[c] / (s * s));
+                    if (median(z) > 1.386 * k) next[i] = 0;
+                    nin += next[i];
+                }
+                if (next == cur) break;
+                if (nin < 3 || 2 * nin <= n_active) break;
+                cur = next;
+            }
+        }
+        // final: gross corners out, plain least squares
+        std::vector<double> r2f(n_obs, 0);
+        std::vector<char> uc(n_obs, 1);
+        evaluate(P, *Sx, cur, allc, 0, np, nullptr, nullptr, &r2f, nullptr);
+        if (k > 0) {
+            double s = robust_scale(P, cur, allc, r2f, *Sx);
+            for (int c = 0; c < n_obs; c++)
+                if (r2f[c] > 2 * k * k * s * s) uc[c] = 0;
+        }
+        *iters += lm(P, Sx, cur, uc, 0, np, opt.max_iterations);
+        *inl = cur;
+        *use_c = uc;
+    };
+
+    State S12 = S;
+    std::vector<char> inl, use_c;
+    int iters = 0, rounds = 0;
+    run(&S12, np12, &inl, &use_c, &iters, &rounds);
+    State Sf = S12;
+    int np = np12;
+    if (opt.refine_intrinsics) {
+        State Si = S12;
+        std::vector<char> inl_i, use_i;
+        int it2 = 0, r2n = 0;
+        run(&Si, np_int, &inl_i, &use_i, &it2, &r2n);
+        iters += it2;
+        cv::Mat H, g;
+        int m = 0;
+        double cost = evaluate(P, Si, inl_i, use_i, 0, np_int, &H, &g, nullptr, &m);
+        double s2 = cost / std::max(1, 2 * m - np_int);
+        cv::Mat C;
+        bool ok = cv::invert(H, C, cv::DECOMP_CHOLESKY) != 0;
+        double sf = ok ? std::sqrt(s2 * std::max(C.at<double>(12, 12), C.at<double>(13, 13))) : INFINITY;
+        double sc = ok ? std::sqrt(s2 * std::max(C.at<double>(14, 14), C.at<double>(15, 15))) : INFINITY;
+        double f = std::min(Si.kin[0], Si.kin[1]);
+        if (ok && std::isfinite(sf) && sf / f <= MDQ_REPROJ_INTRINSICS_MAX_REL &&
+            sc <= MDQ_REPROJ_INTRINSICS_MAX_C_PX) {
+            Sf = Si;
+            np = np_int;
+            inl = inl_i;
+            use_c = use_i;
+            res->intrinsics_refined = 1;
+        } else {
+            std::snprintf(res->warning, sizeof res->warning,
+                          "--refine-intrinsics: the stations do not constrain the intrinsics "
+                          "(sigma of f %.3g px, of the principal point %.3g px); the given "
+                          "intrinsics were kept", sf, sc);
+        }
+    }
+    // error bars at the solution
+    cv::Mat H, g;
+    int m = 0;
+    std::vector<double> r2(n_obs, 0);
+    double cost = evaluate(P, Sf, inl, use_c, 0, np, &H, &g, nullptr, &m);
+    evaluate(P, Sf, active, use_c, 0, np, nullptr, nullptr, &r2, nullptr);
+    int nin = 0;
+    for (int i = 0; i < n_stations; i++) {
+        if (active[i] && !inl[i]) {
+            st[i].outlier = 1;
+            st[i].reason = "outlier";
+        }
+        nin += inl[i] ? 1 : 0;
+        if (!P.idx[i].empty() && active[i]) {
+            double s = 0;
+            for (int c : P.idx[i]) s += r2[c];
+            st[i].rms_px = std::sqrt(s / P.idx[i].size());
+        }
+    }
+    int rej = 0;
+    for (int i = 0; i < n_stations; i++)
+        if (inl[i])
+            for (int c : P.idx[i]) rej += use_c[c] ? 0 : 1;
+    res->dof = 2.0 * m - np;
+    double s2 = res->dof > 0 ? cost / res->dof : 0;
+    s2 = std::max(s2, MDQ_REPROJ_SIGMA_FLOOR_PX * MDQ_REPROJ_SIGMA_FLOOR_PX);
+    res->sigma_px = std::sqrt(s2);
+    res->rms_px = m > 0 ? std::sqrt(cost / m) : NAN;
+    res->n_inliers = nin;
+    res->n_outliers = n_stations - nin;
+    res->n_corners_used = m;
+    res->n_corners_rejected = rej;
+    res->iterations = iters;
+    res->rounds = rounds;
+    dq_of_rt(Sf.X, res->X);
+    dq_of_rt(Sf.Y, res->Y);
+    std::memcpy(res->K, K->K, sizeof res->K);
+    res->K[0] = Sf.kin[0];
+    res->K[4] = Sf.kin[1];
+    res->K[2] = Sf.kin[2];
+    res->K[5] = Sf.kin[3];
+    res->ndist = K->ndist;
+    for (int c = 0; c < K->ndist; c++) res->dist[c] = Sf.kin[4 + c];
+    cv::Mat C;
+    bool inv_ok = cv::invert(H, C, cv::DECOMP_CHOLESKY) != 0;
+    res->sigma_valid = inv_ok && nin >= 4 && res->dof >= 3;
+    if (res->sigma_valid) {
+        double fac = s2 * res->dof / (res->dof - 2);
+        for (int a = 0; a < 6; a++)
+            for (int b = 0; b < 6; b++) res->cov_X[6 * a + b] = fac * C.at<double>(a, b);
+        res->sigma_rotation_rad = std::sqrt(res->cov_X[0] + res->cov_X[7] + res->cov_X[14]);
+        res->sigma_translation = std::sqrt(res->cov_X[21] + res->cov_X[28] + res->cov_X[35]);
+    } else {
+        for (int a = 0; a < 36; a++) res->cov_X[a] = NAN;
+        res->sigma_rotation_rad = res->sigma_translation = NAN;
+    }
+    return 0;
+}
+
+// ------------------------------------------------------------------ corners CSV ----
+
+namespace {
+
+std::vector<std::string> split(const std::string &s)
+{
+    std::vector<std::string> f;
+    size_t a = 0;
+    for (;;) {
+        size_t b = s.find(',', a);
+        f.push_back(s.substr(a, b == std::string::npos ? std::string::npos : b - a));
+        if (b == std::string::npos) break;
+        a = b + 1;
+    }
+    for (std::string &x : f) {
+        while (!x.empty() && (x.back() == ' ' || x.back() == '\r')) x.pop_back();
+        size_t p = x.find_first_not_of(' ');
+        x = p == std::string::npos ? "" : x.substr(p);
+    }
+    return f;
+}
+
+std::string base_of(const std::string &p)
+{
+    size_t s = p.find_last_of('/');
+    return s == std::string::npos ? p : p.substr(s + 1);
+}
+
+bool num(const std::string &s, double *v)
+{
+    if (s.empty()) return false;
+    char *end;
+    errno = 0;
+    *v = std::strtod(s.c_str(), &end);
+    return *end == 0 && errno == 0 && std::isfinite(*v);
+}
+
+bool integer(const std::string &s, long *v)
+{
+    if (s.empty()) return false;
+    char *end;
+    errno = 0;
+    *v = std::strtol(s.c_str(), &end, 10);
+    return *end == 0 && errno == 0;
+}
+
+}  // namespace
+
+extern "C" int mdq_reproj_read_corners(const char *path, const mdq_board *board,
+                                       const mdq_intrinsics *K, const char *const *images,
+                                       int n_stations, mdq_reproj_obs **obs_out, int *n_obs,
+                                       int *skipped, char *err, size_t errlen)
+{
+    *obs_out = nullptr;
+    *n_obs = 0;
+    *skipped = 0;
+    std::ifstream in(path);
+    if (!in) {
+        std::snprintf(err, errlen, "%s: cannot open: %s", path, std::strerror(errno));
+        return -1;
+    }
+    std::map<std::string, int> exact, base;
+    for (int i = 0; i < n_stations; i++) {
+        std::string im = images[i] ? images[i] : "";
+        if (im.empty()) continue;
+        if (exact.count(im)) {
+            std::snprintf(err, errlen, "image '%s' names two stations of the pairs file",
+                          im.c_str());
+            return -1;
+        }
+        exact[im] = i;
+        std::string b = base_of(im);
+        base[b] = base.count(b) ? -1 : i;  // -1: the name part alone is not unique
+    }
+    std::string line;
+    long ln = 0;
+    if (!std::getline(in, line)) {
+        std::snprintf(err, errlen, "%s: empty file (no header)", path);
+        return -1;
+    }
+    ln = 1;
+    std::vector<std::string> h = split(line);
+    const char *need[] = {"image", "tag_id", "corner", "u_px", "v_px"};
+    int col[5];
+    for (int c = 0; c < 5; c++) {
+        auto it = std::find(h.begin(), h.end(), need[c]);
+        if (it == h.end()) {
+            std::snprintf(err, errlen, "%s:1: header has no column '%s' (mdq-detect --corners "
+                          "writes image,stamp_us,tag_id,corner,u_px,v_px)", path, need[c]);
+            return -1;
+        }
+        col[c] = static_cast<int>(it - h.begin());
+    }
+    int ncol = *std::max_element(col, col + 5) + 1;
+    std::vector<mdq_reproj_obs> v;
+    std::set<std::tuple<int, long, long>> seen;
+    int ntags = mdq_board_ntags(board);
+    (void)ntags;
+    while (std::getline(in, line)) {
+        ln++;
+        if (line.empty() || line == "\r") continue;
+        std::vector<std::string> f = split(line);
+        if (static_cast<int>(f.size()) < ncol) {
+            std::snprintf(err, errlen, "%s:%ld: %d fields, the header needs %d", path, ln,
+                          static_cast<int>(f.size()), ncol);
+            return -1;
+        }
+        const std::string &im = f[col[0]];
+        int station = -1;
+        auto e = exact.find(im);
+        if (e != exact.end()) station = e->second;
+        else {
+            auto b = base.find(base_of(im));
+            if (b != base.end()) station = b->second;
+        }
+        long id, corner;
+        double u, w;
+        if (!integer(f[col[1]], &id)) {
+            std::snprintf(err, errlen, "%s:%ld: tag_id '%s' is not an integer", path, ln,
+                          f[col[1]].c_str());
+            return -1;
+        }
+        if (!integer(f[col[2]], &corner) || corner < 0 || corner > 3) {
+            std::snprintf(err, errlen, "%s:%ld: corner '%s' is not 0..3", path, ln,
+                          f[col[2]].c_str());
+            return -1;
+        }
+        if (!num(f[col[3]], &u) || !num(f[col[4]], &w)) {
+            std::snprintf(err, errlen, "%s:%ld: u_px / v_px '%s', '%s' is not a finite number",
+                          path, ln, f[col[3]].c_str(), f[col[4]].c_str());
+            return -1;
+        }
+        double obj[4][3];
+        if (id < 0 || id > 1000000000 ||
+            mdq_board_tag_corners(board, static_cast<int>(id), obj) != MDQ_BOARD_OK) {
+            std::snprintf(err, errlen, "%s:%ld: tag %ld is not on the board (ids %d-%d): wrong "
+                          "--board?", path, ln, id, board->first_id,
+                          board->first_id + mdq_board_ntags(board) - 1);
+            return -1;
+        }
+        if (u < -0.5 || w < -0.5 || u > K->width - 0.5 || w > K->height - 0.5) {
+            std::snprintf(err, errlen, "%s:%ld: corner (%.2f, %.2f) px is outside the %dx%d "
+                          "image of the intrinsics", path, ln, u, w, K->width, K->height);
+            return -1;
+        }
+        if (station == -1 && base.count(base_of(im)) && base[base_of(im)] == -1) {
+            std::snprintf(err, errlen, "%s:%ld: image '%s' matches several stations by its "
+                          "file name; give the same paths as the pairs file", path, ln,
+                          im.c_str());
+            return -1;
+        }
+        if (station < 0) {
+            (*skipped)++;
+            continue;
+        }
+        if (!seen.insert(std::make_tuple(station, id, corner)).second) {
+            std::snprintf(err, errlen, "%s:%ld: tag %ld corner %ld of image '%s' given twice",
+                          path, ln, id, corner, im.c_str());
+            return -1;
+        }
+        mdq_reproj_obs o;
+        o.station = station;
+        for (int a = 0; a < 3; a++) o.obj[a] = obj[corner][a] * 1000.0;
+        o.px[0] = u;
+        o.px[1] = w;
+        v.push_back(o);
+    }
+    if (in.bad()) {
+        std::snprintf(err, errlen, "%s: read error", path);
+        return -1;
+    }
+    if (v.empty()) {
+        std::snprintf(err, errlen, "%s: no corner row belongs to an image of the pairs file "
+                      "(%d rows skipped): pairs and corners from different runs?", path,
+                      *skipped);
+        return -1;
+    }
+    *obs_out = static_cast<mdq_reproj_obs *>(std::malloc(v.size() * sizeof(mdq_reproj_obs)));
+    if (!*obs_out) {
+        std::snprintf(err, errlen, "out of memory");
+        return -1;
+    }
+    std::memcpy(*obs_out, v.data(), v.size() * sizeof(mdq_reproj_obs));
+    *n_obs = static_cast<int>(v.size());
+    return 0;
+}
