@@ -5,3 +5,12 @@ target_compile_options(test_reproj PRIVATE -Wall -Wextra -Werror)
 target_compile_definitions(test_reproj PRIVATE MDQ_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_test(NAME test_reproj COMMAND test_reproj)
 set_tests_properties(test_reproj PROPERTIES TIMEOUT 120)
+
+# mdq-detect --corners -> join-csv -> mdq-calibrate --method reprojection, and bad corners
+# files (one-line errors or flagged stations).
+add_test(NAME test_reproj_cli
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_reproj_cli.sh
+                 $<TARGET_FILE:mdq-detect> $<TARGET_FILE:test_detect_gen>
+                 $<TARGET_FILE:mdq-calibrate> ${CMAKE_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/reproj_cli)
+set_tests_properties(test_reproj_cli PROPERTIES TIMEOUT 120)

@@ -929,7 +929,8 @@ int main(int argc, char **argv)
     if (o.reprojection && j->have_refined) {
         memcpy(refined_X, j->rr.X, sizeof refined_X);
         if (reprojection(&o, &sto, images, j, detail, &rres, &rst, why, sizeof why) != 0) {
-            code = fail(file, 0, "%s", why);
+            fprintf(stderr, PROG ": %s\n", why);   /* why names its file */
+            code = 1;
             goto done;
         }
         code = mdq_judge_exit_code(j->status);
