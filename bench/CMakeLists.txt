@@ -6,3 +6,10 @@ find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(OpenCV REQUIRED COMPONENTS core calib3d)
 target_link_libraries(mdq-bench PRIVATE mdq Eigen3::Eigen ${OpenCV_LIBS})
 target_compile_options(mdq-bench PRIVATE -O2)
+
+# Issue 14.3: --method reprojection vs refined vs an independent Eigen LM reference over the
+# corners (section appended to docs/benchmarks.md by bench/bench.mk).
+add_executable(mdq-reproj-bench reproj_bench.cpp)
+target_link_libraries(mdq-reproj-bench PRIVATE mdqreproj mdqvision Eigen3::Eigen)
+target_compile_options(mdq-reproj-bench PRIVATE -O2 -Wall -Wextra)
+target_compile_definitions(mdq-reproj-bench PRIVATE MDQ_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

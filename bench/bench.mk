@@ -1,7 +1,8 @@
 # `make bench`: included from the top-level Makefile (which defines BUILD and `all`).
 # Runs bench/bench.cpp (mdq vs OpenCV calibrateHandEye vs an Eigen LM maximum-likelihood
 # reference), writes docs/benchmarks.md and draws docs/bench/*.png with gnuplot; then
-# bench/plan_bench.c (issue 13: planned vs random vs moveit-style stations) appends its section.
+# bench/plan_bench.c (issue 13: planned vs random vs moveit-style stations) appends its section,
+# then bench/reproj_bench.cpp (issue 14.3: --method reprojection, ~5 min of rendering) its own.
 # About 6-8 minutes on 2 cores. `make bench BENCH_FLAGS=--quick` for a fast smoke run.
 BENCH_OUT   ?= docs
 BENCH_WORK  ?= $(BUILD)/bench
@@ -14,6 +15,8 @@ bench: all bench-deps
 	$(BUILD)/bin/mdq-plan-bench --board examples/sim_board.yaml --intrinsics examples/sim_camera.yaml \
 		--cells 50 --trials 10 --candidates 1000 --out $(BENCH_WORK)/plan.md
 	@cat $(BENCH_WORK)/plan.md >> $(BENCH_OUT)/benchmarks.md
+	$(BUILD)/bin/mdq-reproj-bench --cells 30 --rendered-cells 30 --out $(BENCH_WORK)/reproj.md
+	@cat $(BENCH_WORK)/reproj.md >> $(BENCH_OUT)/benchmarks.md
 	@$(MAKE) --no-print-directory bench-mdqd
 	@$(MAKE) --no-print-directory bench-mdqd-md
 	@if command -v gnuplot >/dev/null 2>&1; then \

@@ -204,11 +204,14 @@ int lm(const Problem &P, State *S, const std::vector<char> &use_st, const std::v
                 continue;
             }
             State T = apply(P, *S, d, np);
-            double c = evaluate(P, T, use_st, use_c, c2, np, nullptr, nullptr, nullptr, nullptr);
+            cv::Mat Hn, gn;  // the normal equations at the trial point (kept if accepted)
+            double c = evaluate(P, T, use_st, use_c, c2, np, &Hn, &gn, nullptr, nullptr);
             if (std::isfinite(c) && c <= cost) {
                 double rel = (cost - c) / std::max(cost, 1e-300);
                 *S = T;
-                cost = evaluate(P, *S, use_st, use_c, c2, np, &H, &g, nullptr, nullptr);
+                cost = c;
+                H = Hn;
+                g = gn;
                 lambda = std::max(lambda / 10, 1e-12);
                 accepted = true;
                 if (rel < 1e-12) return it + 1;

@@ -1,0 +1,310 @@
+// reproj_bench.cpp - the reprojection method (issue 14.3, drivers/vision/reproj.h) against
+// today's refined (mdq_refine_solve on the PnP poses) and an independent reprojection-level
+// maximum-likelihood reference written here: Eigen's unsupported Levenberg-Marquardt with
+// numeric derivatives over X, Y (rotation vectors + translations, absolute, not the
+// library's right perturbations) and its own pinhole + k1 k2 p1 p2 k3 projection with the
+// TRUE intrinsics, plain least squares over every corner, started at the truth.
+// Cells: eye-to-hand, boards (tests/data/reproj_board.yaml, 0.45 m) at 0.4-2.0 m, tilts
+// 0-60 deg; N = 8, 12, 20 stations as nested subsets of one 20-station cell; corners from
+// rendered images (blur 0.7 px, noise 1.5 grey levels) through the detector, as mdq-detect
+// runs it, and (fast) projected with 0.3 px Gaussian noise.
+// Cost: mdq_reproj_solve at N = 20 with 36 tags per station (examples/board_6x6.yaml at
+// 0.7-1.0 m, tilts 0-40 deg), median of the cells.
+// usage: mdq-reproj-bench [--cells C] [--rendered-cells R] [--out FILE]
+#include <Eigen/Dense>
+#include <unsupported/Eigen/NonLinearOptimization>
+#include <unsupported/Eigen/NumericalDiff>
+
+#include "../tests/reproj_sim.h"
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <ctime>
+
+using namespace rsim;
+
+namespace {
+
+struct RefFunctor {
+    typedef double Scalar;
+    enum { InputsAtCompileTime = Eigen::Dynamic, ValuesAtCompileTime = Eigen::Dynamic };
+    typedef Eigen::VectorXd InputType;
+    typedef Eigen::VectorXd ValueType;
+    typedef Eigen::MatrixXd JacobianType;
+    const std::vector<mdq_reproj_obs> *obs;
+    std::vector<Eigen::Matrix4d> E;
+    double fx, fy, cx, cy, k1, k2, p1, p2, k3;
+    int inputs() const { return 12; }
+    int values() const { return static_cast<int>(2 * obs->size()); }
+    static Eigen::Matrix4d pose(const Eigen::VectorXd &x, int o)
+    {
+        Eigen::Vector3d r = x.segment<3>(o);
+        double a = r.norm();
+        Eigen::Matrix3d R = a > 0 ? Eigen::AngleAxisd(a, r / a).toRotationMatrix()
+                                  : Eigen::Matrix3d::Identity();
+        Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+        T.block<3, 3>(0, 0) = R;
+        T.block<3, 1>(0, 3) = x.segment<3>(o + 3);
+        return T;
+    }
+    int operator()(const Eigen::VectorXd &x, Eigen::VectorXd &f) const
+    {
+        Eigen::Matrix4d X = pose(x, 0), Y = pose(x, 6), Xi = X.inverse();
+        std::vector<Eigen::Matrix4d> C(E.size());
+        for (size_t i = 0; i < E.size(); i++) C[i] = Xi * E[i] * Y;
+        for (size_t k = 0; k < obs->size(); k++) {
+            const mdq_reproj_obs &o = (*obs)[k];
+            Eigen::Vector4d p = C[o.station] * Eigen::Vector4d(o.obj[0], o.obj[1], o.obj[2], 1);
+            double u = p[0] / p[2], v = p[1] / p[2], r2 = u * u + v * v;
+            double rad = 1 + k1 * r2 + k2 * r2 * r2 + k3 * r2 * r2 * r2;
+            double ud = u * rad + 2 * p1 * u * v + p2 * (r2 + 2 * u * u);
+            double vd = v * rad + p1 * (r2 + 2 * v * v) + 2 * p2 * u * v;
+            f[2 * k] = fx * ud + cx - o.px[0];
+            f[2 * k + 1] = fy * vd + cy - o.px[1];
+        }
+        return 0;
+    }
+};
+
+Eigen::VectorXd params_of(const Pose &X, const Pose &Y)
+{
+    Eigen::VectorXd x(12);
+    for (int h = 0; h < 2; h++) {
+        const Pose &P = h ? Y : X;
+        cv::Vec3d r;
+        cv::Rodrigues(P.R, r);
+        for (int a = 0; a < 3; a++) {
+            x[6 * h + a] = r[a];
+            x[6 * h + 3 + a] = P.t[a];
+        }
+    }
+    return x;
+}
+
+// the reference's X for the corners of the first n posed stations
+Pose reference(const Cell &c, const std::vector<mdq_reproj_obs> &obs, const std::vector<double> &E,
+               const mdq_intrinsics &K)
+{
+    RefFunctor fn;
+    fn.obs = &obs;
+    for (size_t i = 0; i < E.size() / 8; i++) {
+        Pose p = of_dq(&E[8 * i]);
+        Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+        for (int r = 0; r < 3; r++) {
+            for (int q = 0; q < 3; q++) T(r, q) = p.R(r, q);
+            T(r, 3) = p.t[r];
+        }
+        fn.E.push_back(T);
+    }
+    fn.fx = K.K[0];
+    fn.fy = K.K[4];
+    fn.cx = K.K[2];
+    fn.cy = K.K[5];
+    double d[5] = {0, 0, 0, 0, 0};
+    for (int k = 0; k < std::min(5, K.ndist); k++) d[k] = K.dist[k];
+    fn.k1 = d[0];
+    fn.k2 = d[1];
+    fn.p1 = d[2];
+    fn.p2 = d[3];
+    fn.k3 = d[4];
+    Eigen::VectorXd x = params_of(c.X, c.Y);
+    Eigen::NumericalDiff<RefFunctor> nd(fn);
+    Eigen::LevenbergMarquardt<Eigen::NumericalDiff<RefFunctor>> lm(nd);
+    lm.parameters.ftol = 1e-14;
+    lm.parameters.xtol = 1e-14;
+    lm.parameters.maxfev = 2000;
+    lm.minimize(x);
+    Eigen::Matrix4d X = RefFunctor::pose(x, 0);
+    Pose P;
+    for (int r = 0; r < 3; r++) {
+        for (int q = 0; q < 3; q++) P.R(r, q) = X(r, q);
+        P.t[r] = X(r, 3);
+    }
+    return P;
+}
+
+struct Sums {
+    double r2[3] = {0, 0, 0}, t2[3] = {0, 0, 0}, zr = 0, zt = 0;
+    int n = 0, fail = 0;
+};
+
+// cells x 20 stations; the N = 8, 12, 20 subsets
+void sweep(const mdq_board &b, const mdq_intrinsics &K, int cells, bool rendered, Sums out[3],
+           unsigned seed)
+{
+    static const int Ns[3] = {8, 12, 20};
+    Renderer R;
+    if (rendered) R.init(b);
+    std::mt19937_64 rng(seed);
+    for (int k = 0; k < cells; k++) {
+        Cell full = make_cell(MDQ_EYE_TO_HAND, b, K, 20, 400, 2000, 60 * M_PI / 180, rng);
+        for (size_t i = 0; i < full.st.size(); i++) {
+            if (rendered) {
+                R.corners(b, K, &full.st[i], 100000 * seed + 100 * k + i);
+            } else {
+                project_corners(b, K, &full.st[i], 0.3, rng);
+                measure_pose(b, K, &full.st[i]);
+            }
+        }
+        for (int h = 0; h < 3; h++) {
+            Cell c = full;
+            c.st.resize(Ns[h]);
+            mdq_refine_result rr;
+            std::vector<mdq_reproj_obs> obs;
+            std::vector<double> E;
+            if (refine(c, &rr) != 0) {
+                out[h].fail++;
+                continue;
+            }
+            corners_of(b, c, &obs, &E);
+            std::vector<mdq_reproj_station> st(E.size() / 8);
+            mdq_reproj_result res;
+            char err[256];
+            if (mdq_reproj_solve(c.setup, reinterpret_cast<const double(*)[8]>(E.data()),
+                                 static_cast<int>(E.size() / 8), &K, obs.data(),
+                                 static_cast<int>(obs.size()), rr.X, rr.Y, nullptr, &res,
+                                 st.data(), err, sizeof err) != 0 || !res.sigma_valid) {
+                out[h].fail++;
+                continue;
+            }
+            Pose ref = reference(c, obs, E, K);
+            double ref_dq[8];
+            to_dq(ref, ref_dq);
+            double er[3], et[3];
+            x_error(rr.X, c.X, &er[0], &et[0]);
+            x_error(res.X, c.X, &er[1], &et[1]);
+            x_error(ref_dq, c.X, &er[2], &et[2]);
+            for (int m = 0; m < 3; m++) {
+                out[h].r2[m] += er[m] * er[m];
+                out[h].t2[m] += et[m] * et[m];
+            }
+            out[h].zr += er[1] * er[1] / (res.sigma_rotation_rad * res.sigma_rotation_rad);
+            out[h].zt += et[1] * et[1] / (res.sigma_translation * res.sigma_translation);
+            out[h].n++;
+        }
+        std::fprintf(stderr, "\r%s cell %d/%d", rendered ? "rendered" : "projected", k + 1, cells);
+    }
+    std::fprintf(stderr, "\n");
+    std::fflush(stderr);
+}
+
+void table(FILE *f, const char *title, const Sums s[3], bool *goal_ratio, bool *goal_ref,
+           bool *goal_sigma)
+{
+    static const int Ns[3] = {8, 12, 20};
+    std::fprintf(f, "%s\n\n", title);
+    std::fprintf(f, "| N | cells | refined rot / trans | reprojection rot / trans | reference rot / "
+                    "trans | reproj / refined (rot, trans) | reproj / reference (rot, trans) | "
+                    "RMS err/sigma (rot, trans) |\n|---|---|---|---|---|---|---|---|\n");
+    for (int h = 0; h < 3; h++) {
+        int n = std::max(1, s[h].n);
+        double r[3], t[3];
+        for (int m = 0; m < 3; m++) {
+            r[m] = std::sqrt(s[h].r2[m] / n) * 180 / M_PI;
+            t[m] = std::sqrt(s[h].t2[m] / n);
+        }
+        double zr = std::sqrt(s[h].zr / n), zt = std::sqrt(s[h].zt / n);
+        std::fprintf(f, "| %d | %d%s | %.5f deg / %.4f mm | %.5f deg / %.4f mm | %.5f deg / %.4f "
+                        "mm | %.2f, %.2f | %.3f, %.3f | %.2f, %.2f |\n", Ns[h], s[h].n,
+                     s[h].fail ? " (+ failed)" : "", r[0], t[0], r[1], t[1], r[2], t[2],
+                     r[1] / r[0], t[1] / t[0], r[1] / r[2], t[1] / t[2], zr, zt);
+        *goal_ratio = *goal_ratio && r[1] <= 0.5 * r[0] && t[1] <= 0.5 * t[0];
+        *goal_ref = *goal_ref && r[1] <= 1.10 * r[2] && t[1] <= 1.10 * t[2];
+        *goal_sigma = *goal_sigma && zr >= 0.7 && zr <= 1.4 && zt >= 0.7 && zt <= 1.4;
+    }
+    std::fprintf(f, "\n");
+}
+
+}  // namespace
+
+int main(int argc, char **argv)
+{
+    int cells = 30, rcells = 30;
+    const char *out = nullptr;
+    for (int i = 1; i + 1 < argc; i += 2) {
+        if (!std::strcmp(argv[i], "--cells")) cells = std::atoi(argv[i + 1]);
+        else if (!std::strcmp(argv[i], "--rendered-cells")) rcells = std::atoi(argv[i + 1]);
+        else if (!std::strcmp(argv[i], "--out")) out = argv[i + 1];
+    }
+    mdq_board b, b36;
+    mdq_intrinsics K;
+    char err[256];
+    if (mdq_board_load(MDQ_SOURCE_DIR "/tests/data/reproj_board.yaml", &b, err, sizeof err) ||
+        mdq_board_load(MDQ_SOURCE_DIR "/examples/board_6x6.yaml", &b36, err, sizeof err) ||
+        mdq_board_intrinsics_load(MDQ_SOURCE_DIR "/examples/camera_1280x720.yaml", &K, err,
+                                  sizeof err)) {
+        std::fprintf(stderr, "mdq-reproj-bench: %s\n", err);
+        return 1;
+    }
+    Sums proj[3], rend[3];
+    sweep(b, K, cells, false, proj, 1);
+    if (rcells > 0) sweep(b, K, rcells, true, rend, 2);
+
+    // cost at N = 20, 36 tags per station
+    std::vector<double> ms;
+    int tags_min = 1000;
+    std::mt19937_64 rng(3);
+    for (int k = 0; k < 20; k++) {
+        Cell c = make_cell(MDQ_EYE_TO_HAND, b36, K, 20, 700, 1000, 40 * M_PI / 180, rng);
+        for (Station &s : c.st) {
+            project_corners(b36, K, &s, 0.3, rng);
+            measure_pose(b36, K, &s);
+            tags_min = std::min(tags_min, static_cast<int>(s.tags.size()));
+        }
+        mdq_refine_result rr;
+        if (refine(c, &rr) != 0) continue;
+        std::vector<mdq_reproj_obs> obs;
+        std::vector<double> E;
+        corners_of(b36, c, &obs, &E);
+        std::vector<mdq_reproj_station> st(E.size() / 8);
+        mdq_reproj_result res;
+        auto t0 = std::chrono::steady_clock::now();
+        mdq_reproj_solve(c.setup, reinterpret_cast<const double(*)[8]>(E.data()),
+                         static_cast<int>(E.size() / 8), &K, obs.data(),
+                         static_cast<int>(obs.size()), rr.X, rr.Y, nullptr, &res, st.data(),
+                         err, sizeof err);
+        if (getenv("MDQ_REPROJ_BENCH_VERBOSE")) std::fprintf(stderr, "iterations %d rounds %d\n", res.iterations, res.rounds);
+        ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() -
+                                                               t0).count());
+    }
+    std::sort(ms.begin(), ms.end());
+    double med = ms.empty() ? NAN : ms[ms.size() / 2], mx = ms.empty() ? NAN : ms.back();
+
+    FILE *f = out ? std::fopen(out, "w") : stdout;
+    if (!f) return 1;
+    char when[64];
+    std::time_t now = std::time(nullptr);
+    std::strftime(when, sizeof when, "%Y-%m-%d %H:%M UTC", std::gmtime(&now));
+    double load[3] = {0, 0, 0};
+    if (FILE *l = std::fopen("/proc/loadavg", "r")) {
+        if (std::fscanf(l, "%lf %lf %lf", &load[0], &load[1], &load[2]) != 3) load[0] = NAN;
+        std::fclose(l);
+    }
+    std::fprintf(f, "\n## Reprojection refinement (issue 14.3; build/bin/mdq-reproj-bench)\n\n"
+                    "Run: %s, load average %.2f. Eye-to-hand cells, 0.45 m board at 0.4-2.0 m, "
+                    "tilts 0-60 deg, N = 8 / 12 / 20 nested stations per cell. RMS error of X "
+                    "over the cells for refined (mdq_refine_solve on the PnP poses), "
+                    "reprojection (mdq-calibrate --method reprojection's solver, started from "
+                    "refined) and the reference (an independent Eigen LM over the same corners "
+                    "with the true intrinsics, plain least squares, started at the truth).\n\n",
+                 when, load[0]);
+    bool gr = true, gf = true, gs = true, gr2 = true, gf2 = true, gs2 = true;
+    table(f, "Projected corners, Gaussian noise 0.3 px:", proj, &gr, &gf, &gs);
+    if (rcells > 0)
+        table(f, "Rendered images (blur 0.7 px, noise 1.5 grey levels) through the detector:",
+              rend, &gr2, &gf2, &gs2);
+    std::fprintf(f, "Cost of mdq_reproj_solve at N = 20, %d-36 tags per station (board_6x6 at "
+                    "0.7-1.0 m, tilts 0-40 deg): median %.1f ms, max %.1f ms over %zu cells.\n\n",
+                 tags_min, med, mx, ms.size());
+    std::fprintf(f, "Goals (issue 14): reprojection <= 0.5x refined RMS: projected %s%s; "
+                    "within 1.10x of the reference: projected %s%s; RMS err/sigma in 0.7-1.4: "
+                    "projected %s%s; cost <= 50 ms at N = 20: %s.\n",
+                 gr ? "met" : "NOT met", rcells > 0 ? (gr2 ? ", rendered met" : ", rendered NOT met") : "",
+                 gf ? "met" : "NOT met", rcells > 0 ? (gf2 ? ", rendered met" : ", rendered NOT met") : "",
+                 gs ? "met" : "NOT met", rcells > 0 ? (gs2 ? ", rendered met" : ", rendered NOT met") : "",
+                 med <= 50 ? "met" : "NOT met");
+    if (f != stdout) std::fclose(f);
+    return 0;
+}
