@@ -26,4 +26,11 @@ add_library(mdqreproj STATIC ${MDQ_VISION_DIR}/reproj.cpp)
 target_include_directories(mdqreproj PUBLIC ${MDQ_VISION_DIR} ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(mdqreproj PUBLIC mdqboard mdq opencv_core opencv_calib3d)
 target_compile_options(mdqreproj PRIVATE -Wall -Wextra -Werror)
-target_link_libraries(mdq-calibrate PRIVATE mdqreproj)
+# mdq-calibrate --method reprojection runs this build of tools/mdq-calibrate.c (execv), so that
+# mdq-calibrate itself does not load OpenCV (its streaming footprint, tests/test_cli.sh).
+add_executable(mdq-calibrate-reproj ${CMAKE_SOURCE_DIR}/tools/mdq-calibrate.c)
+target_compile_definitions(mdq-calibrate-reproj PRIVATE MDQ_WITH_REPROJ=1)
+target_link_libraries(mdq-calibrate-reproj PRIVATE mdqtool mdq mdqreproj)
+target_compile_options(mdq-calibrate-reproj PRIVATE -pedantic -Wall -Wextra -Werror)
+set_target_properties(mdq-calibrate-reproj PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON
+                      C_EXTENSIONS OFF)

@@ -233,6 +233,20 @@ void test_intrinsics()
     CHECK(std::fabs(res.K[0] - K.K[0]) < 0.2 * std::fabs(Kw.K[0] - K.K[0]),
           "fx not recovered");
     CHECK(et < ft, "refined intrinsics did not help X");
+    // the fast projection (k1 k2 p1 p2 k3) against cv::projectPoints: the same coefficients
+    // as 8 (k4..k6 = 0) take the OpenCV path and must give the same X
+    {
+        mdq_intrinsics K8 = K;
+        K8.ndist = 8;
+        for (int d = 5; d < 8; d++) K8.dist[d] = 0;
+        mdq_reproj_result r5, r8;
+        CHECK(solve(c, nullptr, &rr, &r5, &st) && solve(c, nullptr, &rr, &r8, &st, &K8),
+              "ndist 5 / 8 solves");
+        double dr, dt;
+        x_error(r8.X, of_dq(r5.X), &dr, &dt);
+        std::printf("fast vs OpenCV projection: X differs by %.2e rad %.2e mm\n", dr, dt);
+        CHECK(dr < 1e-9 && dt < 1e-6, "fast projection disagrees with cv::projectPoints");
+    }
     // four far stations, little tilt: f and depth trade off
     std::mt19937_64 rng2(4);
     Cell w = make_cell(MDQ_EYE_TO_HAND, board, K, 4, 1900, 2000, 15 * M_PI / 180, rng2);

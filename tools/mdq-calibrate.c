@@ -17,6 +17,10 @@
  * nothing for a status that is not ok / weak (the reason on stderr, the same exit code).
  * --report FILE writes the HTML report (drivers/result/report.h). Every file is written to a
  * temporary beside it and renamed: nothing half-written.
+ * --method reprojection (issue 14.3, drivers/vision/reproj.h) needs OpenCV; so that the other
+ * methods keep their few-MB footprint without it, this file is built twice: mdq-calibrate
+ * (no OpenCV) hands a reprojection run over to mdq-calibrate-reproj beside it (execv, same
+ * arguments), which is this file with MDQ_WITH_REPROJ and the vision library.
  */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
@@ -32,7 +36,11 @@
 #include "judge.h"
 #include "mdq.h"
 #include "report.h"
+#ifdef MDQ_WITH_REPROJ
 #include "reproj.h"
+#else
+#include <unistd.h>
+#endif
 
 #define PROG "mdq-calibrate"
 
@@ -709,6 +717,7 @@ static const char *pair_offline(const options *o, const stream *rs, const stream
 }
 
 
+#ifdef MDQ_WITH_REPROJ
 /* --method reprojection (issue 14.3, drivers/vision/reproj.h): X, Y of the judged refined
    result refitted to the corners; j, detail take its X, Y, error bars and flagged stations.
    0, or -1 with the reason. */
@@ -816,12 +825,36 @@ static void write_reprojection(FILE *m, const mdq_reproj_result *rr,
     }
     fputs("]}", m);
 }
+#else
+/* Runs mdq-calibrate-reproj from this program's directory with argv; returns only on
+   failure (exit code 1, one line). */
+static int exec_reproj(char **argv)
+{
+    char self[4096], path[4200];
+    ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
+    char *slash = n > 0 ? (self[n] = 0, strrchr(self, '/')) : NULL;
+    if (!slash) {
+        fprintf(stderr, PROG ": --method reprojection: cannot find this program's directory\n");
+        return 1;
+    }
+    *slash = 0;
+    snprintf(path, sizeof path, "%s/mdq-calibrate-reproj", self);
+    argv[0] = path;
+    execv(path, argv);
+    fprintf(stderr, PROG ": --method reprojection needs %s (built with the vision front end): "
+            "%s\n", path, strerror(errno));
+    return 1;
+}
+#endif
 
 int main(int argc, char **argv)
 {
     options o;
     int rc = parse_args(argc, argv, &o);
     if (rc) return rc == 1 ? 0 : 2;
+#ifndef MDQ_WITH_REPROJ
+    if (o.reprojection) return exec_reproj(argv);
+#endif
 
     const char *file = o.robot ? o.camera : o.input ? o.input : "<stdin>";
     FILE *in = o.robot ? NULL : o.input ? fopen(o.input, "r") : stdin;
@@ -835,9 +868,11 @@ int main(int argc, char **argv)
     columns c;
     char **images = NULL;          /* --method reprojection: each stored sample's image */
     long n_images = 0;
+#ifdef MDQ_WITH_REPROJ
     mdq_reproj_result rres;
     mdq_reproj_station *rst = NULL;
     double refined_X[8];
+#endif
     char why[512];
     const char *err = NULL;
     long samples = 0, err_line = 0;
@@ -926,6 +961,7 @@ int main(int argc, char **argv)
     if (o.reprojection) jo.method = "reprojection";
     mdq_judge_run(&jo, &st, sto.buf.samples ? &sto.buf : NULL, detail, j);
     code = mdq_judge_exit_code(j->status);
+#ifdef MDQ_WITH_REPROJ
     if (o.reprojection && j->have_refined) {
         memcpy(refined_X, j->rr.X, sizeof refined_X);
         if (reprojection(&o, &sto, images, j, detail, &rres, &rst, why, sizeof why) != 0) {
@@ -935,6 +971,7 @@ int main(int argc, char **argv)
         }
         code = mdq_judge_exit_code(j->status);
     }
+#endif
     if (code != 1) {   /* the JSON document, in memory (the result and the report's copy) */
         size_t jl = 0;
         FILE *m = open_memstream(&json, &jl);
@@ -942,8 +979,10 @@ int main(int argc, char **argv)
         if (m) {
             fputs("{\n", m);
             mdq_judge_write_fields(m, "  ", &jo, j, detail, sto.lines, NULL);
+#ifdef MDQ_WITH_REPROJ
             if (o.reprojection && j->have_refined)
                 write_reprojection(m, &rres, rst, sto.lines, refined_X);
+#endif
             if (o.robot)
                 fprintf(m, ",\n  \"pairing\": \"%s\",\n  \"camera_rows\": %ld,\n"
                         "  \"paired\": %ld,\n  \"clock_offset_us\": %lld,\n"
@@ -1034,7 +1073,9 @@ done:
     if (images)
         for (long i = 0; i < n_images; i++) free(images[i]);
     free(images);
+#ifdef MDQ_WITH_REPROJ
     free(rst);
+#endif
     free(sto.storage);
     free(sto.lines);
     return code;

@@ -76,6 +76,35 @@ struct State {
     double kin[4 + 14];  // fx fy cx cy dist[nd]
 };
 
+// The OpenCV model with k1 k2 p1 p2 [k3] (d[5]) and its derivative with respect to the
+// camera-frame point (dp: 2 x 3 row-major; nullable): the fast path for fixed intrinsics
+// (cv::projectPoints with its Jacobians costs ~4x more). tests/test_reproj.cpp checks it
+// against cv::projectPoints (the same coefficients as 8 take the OpenCV path).
+void project_fast(const double *kin, const cv::Point3d &P, double px[2], double *dp)
+{
+    const double fx = kin[0], fy = kin[1], cx = kin[2], cy = kin[3];
+    const double k1 = kin[4], k2 = kin[5], p1 = kin[6], p2 = kin[7], k3 = kin[8];
+    double iz = 1 / P.z, x = P.x * iz, y = P.y * iz;
+    double r2 = x * x + y * y;
+    double rad = 1 + r2 * (k1 + r2 * (k2 + r2 * k3));
+    double xd = x * rad + 2 * p1 * x * y + p2 * (r2 + 2 * x * x);
+    double yd = y * rad + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y;
+    px[0] = fx * xd + cx;
+    px[1] = fy * yd + cy;
+    if (!dp) return;
+    double drad = k1 + r2 * (2 * k2 + 3 * k3 * r2);
+    double a = rad + 2 * x * x * drad + 2 * p1 * y + 6 * p2 * x;   // dxd/dx
+    double b = 2 * x * y * drad + 2 * p1 * x + 2 * p2 * y;          // dxd/dy = dyd/dx
+    double c = rad + 2 * y * y * drad + 6 * p1 * y + 2 * p2 * x;    // dyd/dy
+    // dx/dP = (iz, 0, -x iz), dy/dP = (0, iz, -y iz)
+    dp[0] = fx * a * iz;
+    dp[1] = fx * b * iz;
+    dp[2] = -fx * (a * x + b * y) * iz;
+    dp[3] = fy * b * iz;
+    dp[4] = fy * c * iz;
+    dp[5] = -fy * (b * x + c * y) * iz;
+}
+
 // Residuals and (optionally) the normal equations over the stations with use_st and
 // corners with use_c. c2 > 0: Cauchy weights w = 1 / (1 + |r|^2 / c2). Returns the cost
 // (sum |r|^2 or sum c2 log(1 + |r|^2 / c2)). r2 (nullable): |r|^2 per corner (all
@@ -95,6 +124,7 @@ double evaluate(const Problem &P, const State &S, const std::vector<char> &use_s
     std::vector<cv::Point3d> pc;
     std::vector<cv::Point2d> px;
     cv::Mat jac;
+    std::vector<double> dpf;
     const cv::Vec3d zero(0, 0, 0);
     double Jrow[2][4 + 12 + 14];
     for (int i = 0; i < P.n_st; i++) {
@@ -114,8 +144,20 @@ double evaluate(const Problem &P, const State &S, const std::vector<char> &use_s
             }
             pc[k] = cv::Point3d(p[0], p[1], p[2]);
         }
-        if (H) cv::projectPoints(pc, zero, zero, K, D, px, jac);
-        else cv::projectPoints(pc, zero, zero, K, D, px);
+        const bool fast = np == 12 && P.ndist_real <= 5;
+        px.resize(ix.size());
+        dpf.resize(6 * ix.size());
+        if (fast) {
+            for (size_t k = 0; k < ix.size(); k++) {
+                double q[2];
+                project_fast(S.kin, pc[k], q, H ? &dpf[6 * k] : nullptr);
+                px[k] = cv::Point2d(q[0], q[1]);
+            }
+        } else if (H) {
+            cv::projectPoints(pc, zero, zero, K, D, px, jac);
+        } else {
+            cv::projectPoints(pc, zero, zero, K, D, px);
+        }
         for (size_t k = 0; k < ix.size(); k++) {
             const mdq_reproj_obs &o = P.obs[ix[k]];
             double ru = px[k].x - o.px[0], rv = px[k].y - o.px[1];
@@ -136,8 +178,9 @@ double evaluate(const Problem &P, const State &S, const std::vector<char> &use_s
             const double *ob = o.obj;
             cv::Matx33d dphx = skew(p), dphy = -(RC * skew(cv::Vec3d(ob[0], ob[1], ob[2])));
             for (int a = 0; a < 2; a++) {
-                const double *jr = jac.ptr<double>(2 * static_cast<int>(k) + a);
-                const double *dp = jr + 3;  // d px / d p_cam (the tvec block)
+                const double *jr = fast ? nullptr : jac.ptr<double>(2 * static_cast<int>(k) + a);
+                // d px / d p_cam (cv: the tvec block)
+                const double *dp = fast ? &dpf[6 * k + 3 * a] : jr + 3;
                 for (int c = 0; c < 3; c++) {
                     double sx = 0, sy = 0, ry = 0;
                     for (int e = 0; e < 3; e++) {
@@ -257,7 +300,16 @@ double robust_scale(const Problem &P, const std::vector<char> &use_st,
             cv::Vec3d p = RC * cv::Vec3d(o[0], o[1], o[2]) + tC;
             pc.emplace_back(p[0], p[1], p[2] > 1e-6 ? p[2] : 1e-6);
         }
-        cv::projectPoints(pc, zero, zero, K, D, px);
+        if (P.ndist_real <= 5) {
+            px.resize(pc.size());
+            for (size_t k = 0; k < pc.size(); k++) {
+                double q[2];
+                project_fast(S.kin, pc[k], q, nullptr);
+                px[k] = cv::Point2d(q[0], q[1]);
+            }
+        } else {
+            cv::projectPoints(pc, zero, zero, K, D, px);
+        }
         for (size_t k = 0; k < P.idx[i].size(); k++) {
             int c = P.idx[i][k];
             if (!use_c[c]) continue;
