@@ -42,6 +42,19 @@ if rp["corners"] != 1440 or len(rp["stations"]) != 10: bad.append("corners/stati
 if bad: sys.exit("FAIL: " + "; ".join(bad))
 PY
 
+# --refine-intrinsics: fitted, or kept with a warning on stderr and in the JSON
+"$CAL" --method reprojection $R --corners corners.csv --refine-intrinsics > ri.json 2> ri.txt
+python3 - ri.json ri.txt <<'PY'
+import json, sys
+r = json.load(open(sys.argv[1]))["reprojection"]
+warned = "warning: --refine-intrinsics" in open(sys.argv[2]).read()
+print("--refine-intrinsics: refined %s, fx %.3f, warning '%s'"
+      % (r["intrinsics_refined"], r["camera_matrix"][0], r["warning"]))
+ok = (r["intrinsics_refined"] and not r["warning"] and abs(r["camera_matrix"][0] - 900) < 5) or \
+     (not r["intrinsics_refined"] and r["warning"] and warned and r["camera_matrix"][0] == 900)
+sys.exit(0 if ok else "FAIL: --refine-intrinsics result inconsistent")
+PY
+
 # one_line_error NAME ARGS...: exit 1, nothing on stdout, exactly one line on stderr
 one_line_error() {
     name=$1; shift
