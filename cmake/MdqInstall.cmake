@@ -26,6 +26,7 @@ install(TARGETS ${MDQ_PROGRAMS} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMP
 # The one-line NAME of each page; a program without an entry gets a generic one.
 set(MDQ_MAN_NAME_mdqd "the LCM hand-eye calibration daemon")
 set(MDQ_MAN_NAME_mdq-calibrate "hand-eye calibration (X) of recorded robot and camera poses")
+set(MDQ_MAN_NAME_mdq-calibrate-reproj "mdq-calibrate's --method reprojection (mdq-calibrate runs it)")
 set(MDQ_MAN_NAME_mdq-emit "print the calibrations mdqd publishes, from LCM or a log")
 set(MDQ_MAN_NAME_mdq-sim "simulate a dual-arm hand-eye calibration cell into an LCM log")
 set(MDQ_MAN_NAME_mdq-fs100 "bridge a Yaskawa FS100 controller (HSES) to LCM robot poses")
