@@ -12,3 +12,10 @@ add_executable(mdq-weighted-bench weighted_bench.c)
 target_link_libraries(mdq-weighted-bench PRIVATE mdq m)
 set_target_properties(mdq-weighted-bench PROPERTIES C_STANDARD 99)
 target_compile_options(mdq-weighted-bench PRIVATE -O2 -Wall -Wextra -Werror)
+
+# Issue 14.3: --method reprojection vs refined vs an independent Eigen LM reference over the
+# corners (section appended to docs/benchmarks.md by bench/bench.mk).
+add_executable(mdq-reproj-bench reproj_bench.cpp)
+target_link_libraries(mdq-reproj-bench PRIVATE mdqreproj mdqvision Eigen3::Eigen)
+target_compile_options(mdq-reproj-bench PRIVATE -O2 -Wall -Wextra)
+target_compile_definitions(mdq-reproj-bench PRIVATE MDQ_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
