@@ -1,5 +1,6 @@
 /* calib.c - per-(camera, group) calibrations: accept, journal, solve, publish (mdqd.h). */
 #define _POSIX_C_SOURCE 200809L
+#include <stdint.h>
 #include "mdqd.h"
 
 #include <math.h>
@@ -303,8 +304,10 @@ static void store_sample(mdqd *d, int k, int64_t utime, const double robot[8],
                          const double target[8])
 {
     mdqd_calib *c = &d->calib[k];
+    if (c->stride < 1 || c->rbuf.capacity < 2) return; /* no usable store (never bound) */
     if (c->samples % c->stride != 0) return;
-    if (c->rbuf.n == c->rbuf.capacity) {
+    if (c->rbuf.n >= c->rbuf.capacity) {
+        if (c->stride > INT64_MAX / 2) return; /* 2^62 samples: keep what is stored */
         int32_t m = 0;
         for (int32_t i = 0; i < c->rbuf.n; i += 2, m++) {
             c->rbuf.samples[m] = c->rbuf.samples[i];
