@@ -518,11 +518,12 @@ static mdq_status clean(const double in[8], double out[8])
 /* The whitening factor of cov (mdq.h, Weighted samples) at the camera rotation R_c. */
 static mdq_status cov_white(const double R_c[9], const double cov[21], float out[21])
 {
-    double S[36], T[36], B[9], Q[9];
+    double S[36] = {0.0}, T[36], B[9], Q[9]; /* S: every entry set below (cppcheck cannot see it) */
     for (int i = 0, k = 0; i < 6; i++)
         for (int j = i; j < 6; j++, k++) {
             if (!isfinite(cov[k])) return MDQ_E_NONFINITE;
-            S[6 * i + j] = S[6 * j + i] = cov[k];
+            S[6 * i + j] = cov[k];
+            S[6 * j + i] = cov[k];
         }
     for (int a = 0; a < 2; a++)                 /* T = G S G^T: block ab = R^T S_ab R */
         for (int bb = 0; bb < 2; bb++) {

@@ -13,6 +13,13 @@ function(mdq_c_test name)
   set_tests_properties(${name} PROPERTIES LABELS unit ENVIRONMENT "CMOCKA_MESSAGE_OUTPUT=stdout")
 endfunction()
 
+# Python tests run Debian's python3 (scripts/install-deps installs python3-numpy and
+# python3-yaml there), not whatever python3 comes first in PATH; defined before the parts.
+find_program(MDQ_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT MDQ_PYTHON3)
+  find_program(MDQ_PYTHON3 python3 REQUIRED)
+endif()
+
 # Each part of the project registers its tests in tests/<part>.cmake.
 file(GLOB mdq_test_parts ${CMAKE_CURRENT_SOURCE_DIR}/*.cmake)
 foreach(part ${mdq_test_parts})

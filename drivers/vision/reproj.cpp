@@ -345,7 +345,7 @@ extern "C" int mdq_reproj_solve(mdq_setup setup, const double (*E)[8], int n_sta
     mdq_reproj_options opt;
     if (opt_in) opt = *opt_in;
     else mdq_reproj_options_default(&opt);
-    std::memset(res, 0, sizeof *res);
+    *res = mdq_reproj_result{};
     Problem P;
     P.setup = setup;
     P.n_st = n_stations;
@@ -376,7 +376,8 @@ extern "C" int mdq_reproj_solve(mdq_setup setup, const double (*E)[8], int n_sta
     for (int i = 0; i < n_stations; i++) {
         // distinct tags: ids are not kept in obs, count distinct object points / 4
         std::set<std::tuple<double, double, double>> pts;
-        for (int k : P.idx[i]) pts.insert(std::make_tuple(obs[k].obj[0], obs[k].obj[1], obs[k].obj[2]));
+        for (int k : P.idx[i])
+            if (obs) pts.insert(std::make_tuple(obs[k].obj[0], obs[k].obj[1], obs[k].obj[2]));
         st[i].corners = static_cast<int>(P.idx[i].size());
         st[i].tags = static_cast<int>((pts.size() + 3) / 4);
         st[i].rms_px = NAN;
