@@ -6,10 +6,13 @@
 //   plain    AprilTag corners (OpenCV pixel convention) straight into the board PnP with
 //            the distortion coefficients (board.h),
 //   refined  the mdq-detect pipeline: edge-refined, undistorted corners, same PnP,
+//   solvePnP the issue-14 reference: AprilTag corners (half-pixel fix) of every board tag
+//            straight into cv::solvePnP (SOLVEPNP_ITERATIVE) with the distortion,
 // and the detection time with quad_decimate 1 and 2. Output: Markdown tables on stdout.
 //
 // usage: bench_detect [--board FILE] [--n N per distance] [--decimate D] [--seed S]
-//                     [--timing-only] [--no-timing]
+//                     [--dists D1,D2,..] [--blur PX] [--noise GREY] [--timing-only]
+//                     [--no-timing]
 #include "board.h"
 #include "tagdetect.h"
 #include "tagrender.h"
@@ -118,6 +121,8 @@ int main(int argc, char **argv)
     float decimate = 2;
     unsigned seed = 7;
     bool timing = true, accuracy = true, verbose = false;
+    std::vector<double> dists = {0.3, 0.4, 0.5, 0.75, 1.0, 1.25, 1.5, 2.0};
+    mdq::CameraRenderOptions ro;
     for (int i = 1; i < argc; i++) {
         std::string a = argv[i];
         if (a == "--board" && i + 1 < argc) board_path = argv[++i];
@@ -127,9 +132,22 @@ int main(int argc, char **argv)
         else if (a == "--timing-only") accuracy = false;
         else if (a == "--no-timing") timing = false;
         else if (a == "--verbose") verbose = true;
+        else if (a == "--blur" && i + 1 < argc) ro.blur_sigma_px = std::atof(argv[++i]);
+        else if (a == "--noise" && i + 1 < argc) ro.noise_sigma = std::atof(argv[++i]);
+        else if (a == "--dists" && i + 1 < argc) {
+            dists.clear();
+            for (const char *c = argv[++i]; *c;) {
+                char *end;
+                double v = std::strtod(c, &end);
+                if (end == c || !(v > 0)) break;
+                dists.push_back(v);
+                c = *end == ',' ? end + 1 : end;
+            }
+        }
         else {
             std::fprintf(stderr, "usage: bench_detect [--board FILE] [--n N] [--decimate D] "
-                                 "[--seed S] [--timing-only] [--no-timing]\n");
+                                 "[--seed S] [--dists D1,D2,..] [--blur PX] [--noise GREY]\n"
+                                 "                    [--timing-only] [--no-timing]\n");
             return 2;
         }
     }
@@ -155,8 +173,6 @@ int main(int argc, char **argv)
         std::fprintf(stderr, "bench_detect: %s\n", e.c_str());
         return 1;
     }
-    mdq::CameraRenderOptions ro;
-    const double dists[] = {0.3, 0.4, 0.5, 0.75, 1.0, 1.25, 1.5, 2.0};
     std::mt19937_64 rng(seed);
 
     std::printf("board %dx%d %s, tag %.0f mm, spacing %.2f; camera 1280x720 f=900, "
@@ -177,8 +193,9 @@ int main(int argc, char **argv)
                     "p90 | refined t mm med / p90 | refined rot deg med / p90 | corner err px "
                     "plain / refined (RMS) | refined tags %% |\n");
         std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
+        std::string vs;   // the solvePnP comparison table, printed after this one
         for (double d : dists) {
-            Stats pt, pr, rt, rr, ntag, cp, cr, wt, wr;
+            Stats pt, pr, rt, rr, ntag, cp, cr, wt, wr, st, sr, ct, cr2;
             double nref = 0, nall = 0;
             std::uniform_real_distribution<double> Ut(0, 60 * M_PI / 180);
             for (int k = 0; k < n; k++) {
@@ -250,6 +267,35 @@ int main(int argc, char **argv)
                     rr.v.push_back(b);
                     e_ref = a;
                 }
+                {   // AprilTag corners + cv::solvePnP, the same images
+                    std::vector<cv::Point3d> O;
+                    std::vector<cv::Point2d> I;
+                    for (const auto &o : obs) {
+                        double c[4][3];
+                        if (mdq_board_tag_corners(&board, o.id, c) != MDQ_BOARD_OK) continue;
+                        for (int j = 0; j < 4; j++) {
+                            O.emplace_back(c[j][0], c[j][1], c[j][2]);
+                            I.emplace_back(o.corners[j][0], o.corners[j][1]);
+                        }
+                    }
+                    cv::Mat Km(3, 3, CV_64F, K.K), Dm(1, K.ndist, CV_64F, K.dist), rv, tv;
+                    if (O.size() >= 8 && !std::isnan(e_ref) &&
+                        cv::solvePnP(O, I, Km, Dm, rv, tv, false, cv::SOLVEPNP_ITERATIVE)) {
+                        mdq_board_pose S{};
+                        cv::Matx33d R;
+                        cv::Rodrigues(rv, R);
+                        q_from_R(R, S.q);
+                        for (int i = 0; i < 3; i++) S.t[i] = tv.at<double>(i);
+                        double a, b, a2, b2;
+                        pose_error(T, S, &a, &b);
+                        pose_error(T, P2, &a2, &b2);
+                        // both on the images where both gave a pose
+                        st.v.push_back(a);
+                        sr.v.push_back(b);
+                        ct.v.push_back(a2);
+                        cr2.v.push_back(b2);
+                    }
+                }
                 ntag.v.push_back(static_cast<double>(obs.size()));
                 if (verbose && worst > 3) {
                     char name[64];
@@ -276,8 +322,20 @@ int main(int argc, char **argv)
                         rt.median(), rt.p90(), rr.median(), rr.p90(), cp.rms(), cr.rms(),
                         nall > 0 ? 100 * nref / nall : 0.0);
             std::fflush(stdout);
+            char row[256];
+            std::snprintf(row, sizeof row,
+                          "| %.2f | %zu | %.3f / %.3f | %.4f / %.4f | %.3f / %.3f | %.4f / %.4f "
+                          "| %.2f |\n",
+                          d, sr.v.size(), st.median(), st.rms(), sr.median(), sr.rms(),
+                          ct.median(), ct.rms(), cr2.median(), cr2.rms(),
+                          cr2.rms() / sr.rms());
+            vs += row;
         }
-        std::printf("\n");
+        std::printf("\nAprilTag corners + cv::solvePnP vs mdq-detect (refined), the same images "
+                    "(those where both gave a pose): translation mm, rotation deg, median / RMS\n\n"
+                    "| distance m | images | solvePnP t mm | solvePnP rot deg | refined t mm | "
+                    "refined rot deg | rot RMS refined / solvePnP |\n|---|---|---|---|---|---|---|\n"
+                    "%s\n", vs.c_str());
     }
 
     if (timing) {

@@ -11,8 +11,11 @@
 // error.
 //
 // CSV (one row per image with a pose): image,stamp_us,cam_x,cam_y,cam_z,cam_qw,cam_qx,cam_qy,
-// cam_qz,reprojection_px,tags -- T_cam_target in millimetres, quaternion w >= 0, the RMS
-// reprojection error in (undistorted) pixels and the number of tags used. `image` is the
+// cam_qz,reprojection_px,tags,cov_00,cov_01,..,cov_05,cov_11,..,cov_55 -- T_cam_target in
+// millimetres, quaternion w >= 0, the RMS reprojection error in (undistorted) pixels, the
+// number of tags used, and the pose's 6x6 covariance as its 21 upper-triangle entries
+// (board.h POSE COVARIANCE: rotation x y z rad, then translation x y z mm, R = Exp(dtheta)
+// R_hat, t = t_hat + dt in the camera frame; empty when the pose has none). `image` is the
 // path as given (video: the frame number); stamp_us is the file name's stem when that is an
 // integer (a logger's microsecond time stamp), else the file's modification time (video:
 // the wall clock at capture). scripts/join-csv pairs these rows with a robot CSV for
@@ -20,7 +23,8 @@
 //
 // LCM (--publish-url): mdq.tag_detections_t on MDQ_TAG_DETECTIONS for every image with
 // tags (refined corners, distorted pixels as in the image) and mdq.target_pose_t on
-// MDQ_TARGET_POSE for every pose (position_mm, orientation w x y z, reprojection_px).
+// MDQ_TARGET_POSE for every pose (position_mm, orientation w x y z, reprojection_px), and
+// beside it mdq.target_pose_cov_t on MDQ_TARGET_POSE_COV (same utime and pose, cov[21]).
 //
 // Exit: 0 when at least one pose came out, 1 when none did (or a file could not be read /
 // written), 2 usage error. Every image without a pose gets one line on stderr, saying what
@@ -32,6 +36,7 @@
 
 #include <lcm/lcm.h>
 #include <mdq_tag_detections_t.h>
+#include <mdq_target_pose_cov_t.h>
 #include <mdq_target_pose_t.h>
 
 #include <opencv2/calib3d.hpp>
@@ -70,7 +75,8 @@ void usage(FILE *f)
         "                       image_width, image_height\n"
         "  --board FILE         aprilgrid YAML (drivers/vision/board.h; print it with mdq-board)\n"
         "  --csv OUT            write board poses (mm) to OUT ('-' = stdout)\n"
-        "  --publish-url URL    publish tag_detections_t / target_pose_t over LCM\n"
+        "  --publish-url URL    publish tag_detections_t / target_pose_t (+ target_pose_cov_t)\n"
+        "                       over LCM\n"
         "  --camera NAME        camera name in the LCM messages (default 'camera')\n"
         "  --debug-dir DIR      write each image with corners and board axes drawn\n"
         "  --video DEV|URL      read a camera (device index) or stream/URL with VideoCapture\n"
@@ -87,7 +93,8 @@ void usage(FILE *f)
         "  --quiet              no per-image lines for images with a pose, no summary\n"
         "  --help               this text\n"
         "CSV columns: image,stamp_us,cam_x,cam_y,cam_z,cam_qw,cam_qx,cam_qy,cam_qz,"
-        "reprojection_px,tags\n",
+        "reprojection_px,tags,cov_00..cov_55 (21 upper-triangle entries of the pose\n"
+        "covariance: rotation x y z rad, translation x y z mm, camera frame; docs/vision.md)\n",
         f);
 }
 
@@ -372,6 +379,17 @@ void publish(Context &cx, int64_t stamp, const std::vector<mdq::TagObs> &obs,
         m.reprojection_px = pose->rms_px;
         if (mdq_target_pose_t_publish(cx.lcm, "MDQ_TARGET_POSE", &m) != 0)
             std::fprintf(stderr, PROG ": LCM publish of target_pose_t failed\n");
+        if (pose->has_cov) {
+            mdq_target_pose_cov_t c;
+            c.utime = stamp;
+            c.camera = m.camera;
+            std::memcpy(c.position_mm, m.position_mm, sizeof c.position_mm);
+            std::memcpy(c.orientation, m.orientation, sizeof c.orientation);
+            mdq_board_cov_upper(pose->cov, c.cov);
+            c.sigma_px = pose->sigma_px;
+            if (mdq_target_pose_cov_t_publish(cx.lcm, "MDQ_TARGET_POSE_COV", &c) != 0)
+                std::fprintf(stderr, PROG ": LCM publish of target_pose_cov_t failed\n");
+        }
     }
 }
 
@@ -432,10 +450,17 @@ void process(Context &cx, const cv::Mat &gray, const std::string &name, int64_t 
             std::snprintf(status, sizeof status, "%d tags, rms %.3f px", pose.ntags, pose.rms_px);
         if (!cx.opt.quiet) std::fprintf(stderr, PROG ": %s: %s\n", name.c_str(), status);
         if (cx.csv) {
-            std::fprintf(cx.csv, "%s,%lld,%.6f,%.6f,%.6f,%.9f,%.9f,%.9f,%.9f,%.4f,%d\n",
+            std::fprintf(cx.csv, "%s,%lld,%.6f,%.6f,%.6f,%.9f,%.9f,%.9f,%.9f,%.4f,%d",
                          csv_safe(name).c_str(), static_cast<long long>(stamp),
                          pose.t[0] * 1000, pose.t[1] * 1000, pose.t[2] * 1000, pose.q[0],
                          pose.q[1], pose.q[2], pose.q[3], pose.rms_px, pose.ntags);
+            double up[MDQ_BOARD_COV_UPPER];
+            mdq_board_cov_upper(pose.cov, up);
+            for (int i = 0; i < MDQ_BOARD_COV_UPPER; i++) {
+                if (pose.has_cov) std::fprintf(cx.csv, ",%.9g", up[i]);
+                else std::fputc(',', cx.csv);
+            }
+            std::fputc('\n', cx.csv);
             std::fflush(cx.csv);
         }
     } else {
@@ -508,7 +533,10 @@ int main(int argc, char **argv)
             return 1;
         }
         std::fputs("image,stamp_us,cam_x,cam_y,cam_z,cam_qw,cam_qx,cam_qy,cam_qz,"
-                   "reprojection_px,tags\n", cx.csv);
+                   "reprojection_px,tags", cx.csv);
+        for (int i = 0; i < 6; i++)   // board.h POSE COVARIANCE, upper triangle
+            for (int j = i; j < 6; j++) std::fprintf(cx.csv, ",cov_%d%d", i, j);
+        std::fputc('\n', cx.csv);
     }
 
     if (o.video.empty()) {

@@ -187,6 +187,129 @@ bool finite_pose(const cv::Mat &rvec, const cv::Mat &tvec)
     return tvec.at<double>(2) > 0;
 }
 
+// board.h POSE COVARIANCE, CORNER NOISE MODEL: the 8x8 covariance (px^2, at sigma_e = 1)
+// of one tag's corners c[0..3] (x0 y0 x1 y1 ..) when they are the intersections of four
+// fitted edge lines, line e from c[e] to c[e+1] (corner i = lines i-1 and i): line e moves
+// along its unit normal n_e by eta_e(s) = delta_e + s alpha_e at arc position s from its
+// middle, var(delta_e) = 1 / L_e, var(alpha_e) = 12 / (L_e (phi L_e)^2) (points spread over
+// phi of the edge, their number ~ L_e); corner i solves n_a . d = eta_a(+L_a/2),
+// n_b . d = eta_b(-L_b/2) with a = i-1, b = i. False for a degenerate quad.
+bool tag_corner_cov(const cv::Point2d c[4], cv::Mat *S)
+{
+    const double phi = MDQ_BOARD_COV_EDGE_SPAN;
+    double nrm[4][2], L[4];
+    for (int e = 0; e < 4; e++) {
+        double dx = c[(e + 1) % 4].x - c[e].x, dy = c[(e + 1) % 4].y - c[e].y;
+        L[e] = std::hypot(dx, dy);
+        if (!(L[e] > 1e-6)) return false;
+        nrm[e][0] = -dy / L[e];
+        nrm[e][1] = dx / L[e];
+    }
+    cv::Mat D = cv::Mat::zeros(8, 8, CV_64F);   // corner coordinates x line parameters
+    for (int i = 0; i < 4; i++) {
+        int a = (i + 3) % 4, b = i;
+        double det = nrm[a][0] * nrm[b][1] - nrm[a][1] * nrm[b][0];
+        if (std::fabs(det) < 1e-6) return false;
+        double Mi[2][2] = {{nrm[b][1] / det, -nrm[a][1] / det},
+                           {-nrm[b][0] / det, nrm[a][0] / det}};
+        for (int r = 0; r < 2; r++) {
+            D.at<double>(2 * i + r, a) += Mi[r][0];
+            D.at<double>(2 * i + r, 4 + a) += Mi[r][0] * L[a] / 2;
+            D.at<double>(2 * i + r, b) += Mi[r][1];
+            D.at<double>(2 * i + r, 4 + b) -= Mi[r][1] * L[b] / 2;
+        }
+    }
+    cv::Mat V = cv::Mat::zeros(8, 8, CV_64F);
+    for (int e = 0; e < 4; e++) {
+        V.at<double>(e, e) = 1.0 / L[e];
+        V.at<double>(4 + e, 4 + e) = 12.0 / (L[e] * (phi * L[e]) * (phi * L[e]));
+    }
+    *S = D * V * D.t();
+    return true;
+}
+
+// board.h POSE COVARIANCE: cov = sigma_e^2 A W A, A = (J^T J)^-1, W = sum_tags J_t^T S_t J_t,
+// J = d(projection of every used corner) / d(dtheta rad, dt mm), R = Exp(dtheta) R_hat,
+// t = t_hat + dt (camera frame), by central differences through the same projection (and
+// distortion) the fit used; sigma_e^2 = SSR / (tr S - tr(A W)). obj / img: 4 corners per tag.
+bool pose_covariance(const std::vector<cv::Point3d> &obj, const std::vector<cv::Point2d> &img,
+                     const double q[4], const double t[3], const cv::Mat &Km,
+                     const cv::Mat &D, double floor_px, double cov[6][6], double *sigma_px)
+{
+    const size_t n = obj.size();
+    if (n < 4 || n % 4 != 0 || img.size() != n) return false;
+    // Camera-frame corners P = R X + t, projected with a zero pose: no rotation vector of
+    // the (possibly near-identity) pose is ever formed.
+    double w = q[0], x = q[1], y = q[2], z = q[3];
+    const double R[9] = {1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y),
+                         2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x),
+                         2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)};
+    std::vector<cv::Point3d> P(n), Q(n);
+    for (size_t i = 0; i < n; i++) {
+        const cv::Point3d &X = obj[i];
+        P[i] = cv::Point3d(R[0] * X.x + R[1] * X.y + R[2] * X.z + t[0],
+                           R[3] * X.x + R[4] * X.y + R[5] * X.z + t[1],
+                           R[6] * X.x + R[7] * X.y + R[8] * X.z + t[2]);
+    }
+    const cv::Mat zero = cv::Mat::zeros(3, 1, CV_64F);
+    std::vector<cv::Point2d> p0, pp, pm;
+    cv::projectPoints(P, zero, zero, Km, D, p0);
+    double ssr = 0;
+    for (size_t i = 0; i < n; i++)
+        ssr += (p0[i].x - img[i].x) * (p0[i].x - img[i].x) +
+               (p0[i].y - img[i].y) * (p0[i].y - img[i].y);
+    cv::Mat J(static_cast<int>(2 * n), 6, CV_64F);
+    const double h_rad = 1e-6, h_mm = 1e-3;
+    for (int k = 0; k < 6; k++) {
+        for (int sgn = -1; sgn <= 1; sgn += 2) {
+            cv::Matx33d dR = cv::Matx33d::eye();
+            cv::Vec3d dt(0, 0, 0);
+            if (k < 3) {
+                cv::Vec3d wv(0, 0, 0);
+                wv[k] = sgn * h_rad;
+                cv::Rodrigues(wv, dR);
+            } else {
+                dt[k - 3] = sgn * h_mm * 1e-3;   // board units are metres
+            }
+            for (size_t i = 0; i < n; i++) {     // Exp(dtheta) R X + t + dt
+                cv::Vec3d v = dR * cv::Vec3d(P[i].x - t[0], P[i].y - t[1], P[i].z - t[2]);
+                Q[i] = cv::Point3d(v[0] + t[0] + dt[0], v[1] + t[1] + dt[1], v[2] + t[2] + dt[2]);
+            }
+            cv::projectPoints(Q, zero, zero, Km, D, sgn < 0 ? pm : pp);
+        }
+        const double h = k < 3 ? h_rad : h_mm;
+        for (size_t i = 0; i < n; i++) {
+            J.at<double>(static_cast<int>(2 * i), k) = (pp[i].x - pm[i].x) / (2 * h);
+            J.at<double>(static_cast<int>(2 * i + 1), k) = (pp[i].y - pm[i].y) / (2 * h);
+        }
+    }
+    cv::Mat A;
+    if (cv::invert(J.t() * J, A, cv::DECOMP_SVD) <= 0) return false;
+    cv::Mat W = cv::Mat::zeros(6, 6, CV_64F), S;
+    double trS = 0;
+    for (size_t g = 0; g < n / 4; g++) {
+        if (!tag_corner_cov(&img[4 * g], &S)) return false;
+        trS += cv::trace(S)[0];
+        cv::Mat Jt = J.rowRange(static_cast<int>(8 * g), static_cast<int>(8 * g + 8));
+        W += Jt.t() * S * Jt;
+    }
+    const double dof = trS - cv::trace(A * W)[0];   // E[SSR] / sigma_e^2
+    const double m = trS / (2.0 * static_cast<double>(n)); // mean corner variance / sigma_e^2
+    double sc = dof > 0 && m > 0 ? std::sqrt(ssr / dof * m) : 0.0; // RMS corner sigma, px
+    if (!(sc >= floor_px)) sc = floor_px;                        // also catches NaN
+    if (!(sc > 0) || !(m > 0)) return false;
+    cv::Mat C = (sc * sc / m) * (A * W * A);
+    for (int i = 0; i < 6; i++)
+        for (int j = 0; j < 6; j++) {
+            cov[i][j] = 0.5 * (C.at<double>(i, j) + C.at<double>(j, i));   // symmetrised
+            if (!std::isfinite(cov[i][j])) return false;
+        }
+    for (int i = 0; i < 6; i++)
+        if (!(cov[i][i] > 0)) return false;
+    *sigma_px = sc;
+    return true;
+}
+
 // Rotation angle between two unit quaternions, degrees.
 double angle_deg(const double a[4], const double b[4])
 {
@@ -435,6 +558,7 @@ void mdq_board_pose_options_default(mdq_board_pose_options *opt)
     opt->max_rms_px = 2.0;
     opt->skip_refine = 0;
     opt->ambiguity_floor_px = MDQ_BOARD_AMBIGUITY_FLOOR_PX;
+    opt->cov_sigma_floor_px = MDQ_BOARD_COV_SIGMA_FLOOR_PX;
 }
 
 mdq_board_status mdq_board_estimate_pose(const mdq_board *board, const mdq_intrinsics *K,
@@ -561,6 +685,15 @@ mdq_board_status mdq_board_estimate_pose(const mdq_board *board, const mdq_intri
             p.alt_rms_px = p.best_rms_px = p.rms_px;
             p.ambiguity = 0;
         }
+        {   // board.h POSE COVARIANCE, over the board-frame corners and the board pose
+            p.has_cov = pose_covariance(obj, img, p.q, p.t, Km, D,
+                                        std::max(0.0, opt.cov_sigma_floor_px), p.cov,
+                                        &p.sigma_px) ? 1 : 0;
+            if (!p.has_cov) {
+                std::memset(p.cov, 0, sizeof p.cov);
+                p.sigma_px = 0;
+            }
+        }
         if (!std::isfinite(p.rms_px) || p.rms_px > opt.max_rms_px) {
             *pose = p;
             return fail(MDQ_BOARD_E_REPROJ, err, errlen, "reprojection RMS %.3g px > %.3g px",
@@ -604,6 +737,14 @@ int mdq_board_format_ids(const int *ids, int n, char *out, size_t outlen)
     } catch (...) { // std::bad_alloc
         return 0;
     }
+}
+
+void mdq_board_cov_upper(const double cov[6][6], double out[MDQ_BOARD_COV_UPPER])
+{
+    if (!cov || !out) return;
+    int k = 0;
+    for (int i = 0; i < 6; i++)
+        for (int j = i; j < 6; j++) out[k++] = cov[i][j];
 }
 
 } // extern "C"

@@ -152,6 +152,34 @@ typedef struct {
 #define MDQ_BOARD_MAX_AMBIGUITY 0.5
 #define MDQ_BOARD_AMBIGUITY_FLOOR_PX 0.12
 
+/* POSE COVARIANCE (issue 14). Every pose that comes out (MDQ_BOARD_OK, E_REPROJ) carries
+ * the 6x6 covariance of T_cam_board over the parameters
+ *     (dtheta_x, dtheta_y, dtheta_z) rad, then (dt_x, dt_y, dt_z) mm,
+ *     R = Exp(dtheta) * R_hat,  t = t_hat + dt        (both in the CAMERA frame),
+ * of the least-squares fit over all used corners:
+ *     cov = sigma_e^2 A W A,  A = (J^T J)^-1,  W = sum over tags J_t^T S_t J_t
+ * J = d(pixel of every used corner) / d(dtheta, dt) (2N x 6, through the same projection and
+ * distortion the fit used; J_t a tag's 8 rows). S_t is the CORNER NOISE MODEL: a tag's four
+ * corners are the intersections of four straight edge fits (tagdetect.h, and libapriltag's
+ * own), so their errors are correlated: each edge line has an offset error (variance 1/L,
+ * L its length in px: the number of edge points grows with L) and an angle error (variance
+ * 12 / (L (span L)^2), the edge points spread over span = MDQ_BOARD_COV_EDGE_SPAN of it);
+ * the two corners of an edge move together with its offset and oppositely with its angle,
+ * which the pose largely averages out. (Treating the 8 coordinates as independent,
+ * sigma^2 (J^T J)^-1, over-predicted the errors on rendered images by 1.3-1.7x.) The scale
+ * comes from the fit's residuals, dof-corrected for that model:
+ *     sigma_e^2 = SSR / (tr S - tr(A W)),  SSR = sum of squared corner residuals (px^2)
+ * sigma_px (reported) = the RMS corner sigma of the model, floored at cov_sigma_floor_px:
+ * MDQ_BOARD_COV_SIGMA_FLOOR_PX, the corner error the residuals do not show (biases common
+ * to the tags of an image, e.g. blur on small cells: without the floor the far poses' errors
+ * were 1.4-2.5 sigma); measured on rendered images (tests/test_detect_cov.cpp, docs/vision.md
+ * "Pose covariance"). has_cov = 0 (cov all 0) when the normal matrix is singular, a quad is
+ * degenerate or a value is not finite; refused single-tag poses (E_AMBIGUOUS) carry none. */
+#define MDQ_BOARD_COV_SIGMA_FLOOR_PX 0.05
+#define MDQ_BOARD_COV_EDGE_SPAN 0.75   /* edge points span this part of an edge: tag36h11's
+                                          data columns, 6 of its 8 border-to-border cells */
+#define MDQ_BOARD_COV_UPPER 21   /* upper-triangle entries, i <= j, row by row */
+
 typedef struct {
     double max_ambiguity;   /* single tag: refuse when ambiguity > this (0.5) */
     double max_rms_px;      /* refuse when the RMS reprojection error exceeds this (2.0) */
@@ -160,6 +188,7 @@ typedef struct {
                                offset track); 0 (default) refines */
     double ambiguity_floor_px; /* single tag: the ratio's numerator is at least this, px
                                (0.12; 0 = a plain ratio) */
+    double cov_sigma_floor_px; /* POSE COVARIANCE: sigma_px is at least this, px (0.05) */
 } mdq_board_pose_options;
 
 typedef struct {
@@ -172,6 +201,9 @@ typedef struct {
                                   copy of q, t */
     double best_rms_px;     /* single tag: RMS of the winner before refinement; grids: rms_px */
     double alt_rms_px;      /* single tag: RMS of the other solution; grids: rms_px */
+    int has_cov;            /* 1: cov and sigma_px below are set (POSE COVARIANCE) */
+    double sigma_px;        /* corner noise behind cov, px (fit estimate, floored) */
+    double cov[6][6];       /* POSE COVARIANCE: rad^2, rad mm, mm^2; symmetric */
 } mdq_board_pose;
 
 /* The defaults above. Fill options with this before changing fields: a struct filled by
@@ -191,6 +223,10 @@ mdq_board_status mdq_board_estimate_pose(const mdq_board *board, const mdq_intri
                                          const mdq_board_tag_obs *obs, int nobs,
                                          const mdq_board_pose_options *opt,
                                          mdq_board_pose *pose, char *err, size_t errlen);
+
+/* The 21 upper-triangle entries of cov (i <= j, row by row: 00 01 .. 05 11 12 .. 55), the
+   order of mdq-detect's cov_00 .. cov_55 columns and target_pose_cov_t.cov. */
+void mdq_board_cov_upper(const double cov[6][6], double out[MDQ_BOARD_COV_UPPER]);
 
 /* The distinct ids of ids[n] as sorted ranges into out[outlen]: "7", "16-35", "3, 7, 16-20"
    (after 8 ranges ", ..."); always NUL-terminated when outlen > 0. Returns the number of

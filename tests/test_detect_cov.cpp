@@ -1,0 +1,249 @@
+// test_detect_cov - the board pose covariance (board.h POSE COVARIANCE) is calibrated on
+// rendered images: over a 6x6 tag36h11 board (examples/board_6x6.yaml) through
+// examples/camera_1280x720.yaml at 0.3-2 m, tilts 0-60 deg, with the renderer's blur 0.7 px
+// and noise 1.5 grey levels, the mdq-detect pipeline's pose (tagdetect.h: detect, refine,
+// board_pose) error divided by its predicted sigma has an RMS in [0.7, 1.4] on each of the
+// six axes (rotation x y z, translation x y z, camera frame, the covariance's own
+// perturbation R_true = Exp(e) R_hat, e = -Log(R_hat R_true^T)).
+// Also: cov is symmetric positive definite, has_cov is set, and a pose from exact corners
+// (no noise) gets the documented sigma floor.
+//
+// usage: test_detect_cov [--n N poses per distance (default 6)] [--seed S] [--floor PX]
+//                        [--verbose]   (--floor: the sigma floor to test, default the header's)
+// Prints the six RMS values and "N passed, N failed"; exit 0 when all pass.
+#include "board.h"
+#include "tagdetect.h"
+#include "tagrender.h"
+
+#include <opencv2/calib3d.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <random>
+#include <string>
+
+static int g_pass = 0, g_fail = 0;
+#define CHECK(cond, ...)                                                                   \
+    do {                                                                                   \
+        if (cond) g_pass++;                                                                \
+        else {                                                                             \
+            g_fail++;                                                                      \
+            std::printf("FAIL %s:%d: %s: ", __FILE__, __LINE__, #cond);                   \
+            std::printf(__VA_ARGS__);                                                      \
+            std::printf("\n");                                                             \
+        }                                                                                  \
+    } while (0)
+
+namespace {
+
+struct Truth {
+    double q[4], t[3];
+};
+
+cv::Matx33d R_from_q(const double q[4])
+{
+    double w = q[0], x = q[1], y = q[2], z = q[3];
+    return cv::Matx33d(1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y),
+                       2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x),
+                       2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y));
+}
+
+// Board centre at depth d on a random ray in the central part of the view, tilted by
+// `tilt` about a random in-plane axis, rolled by up to 30 deg (as bench_detect).
+Truth random_pose(const mdq_board &b, const mdq_intrinsics &K, double d, double tilt,
+                  std::mt19937_64 &rng)
+{
+    std::uniform_real_distribution<double> U(-1, 1);
+    double az = M_PI * U(rng), roll = M_PI / 6 * U(rng);
+    cv::Matx33d Rt, Rr;
+    cv::Rodrigues(cv::Vec3d(std::cos(az), std::sin(az), 0) * tilt, Rt);
+    cv::Rodrigues(cv::Vec3d(0, 0, roll), Rr);
+    cv::Matx33d R = Rt * Rr;
+    double p = b.tag_size * (1 + b.tag_spacing);
+    cv::Vec3d cb((b.cols - 1) * p / 2 + b.tag_size / 2, (b.rows - 1) * p / 2 + b.tag_size / 2, 0);
+    double u = K.K[2] + 0.15 * K.width * U(rng), v = K.K[5] + 0.15 * K.height * U(rng);
+    cv::Vec3d C((u - K.K[2]) / K.K[0] * d, (v - K.K[5]) / K.K[4] * d, d);
+    cv::Vec3d t = C - R * cb;
+    cv::Vec3d r;
+    cv::Rodrigues(R, r);
+    double a = cv::norm(r);
+    Truth T;
+    T.q[0] = std::cos(a / 2);
+    for (int i = 0; i < 3; i++) T.q[i + 1] = a > 0 ? r[i] / a * std::sin(a / 2) : 0;
+    for (int i = 0; i < 3; i++) T.t[i] = t[i];
+    return T;
+}
+
+// The error in the covariance's parameters: e = Log(R_true R_hat^T) (rad), t_true - t_hat
+// (mm), so that R_true = Exp(e) R_hat, t_true = t_hat + dt.
+void pose_error6(const Truth &T, const mdq_board_pose &P, double e[6])
+{
+    // Log by hand: cv::Rodrigues returns 0 for angles under ~1e-5 rad.
+    cv::Matx33d D = R_from_q(T.q) * R_from_q(P.q).t();
+    cv::Vec3d v(D(2, 1) - D(1, 2), D(0, 2) - D(2, 0), D(1, 0) - D(0, 1));
+    double s = 0.5 * cv::norm(v), c = 0.5 * (cv::trace(D) - 1);
+    double th = std::atan2(s, c), f = s > 1e-300 ? th / (2 * s) : 0.5;
+    for (int i = 0; i < 3; i++) {
+        e[i] = f * v[i];
+        e[3 + i] = (T.t[i] - P.t[i]) * 1000;
+    }
+}
+
+bool spd(const double c[6][6])
+{
+    cv::Mat M(6, 6, CV_64F);
+    for (int i = 0; i < 6; i++)
+        for (int j = 0; j < 6; j++) {
+            if (std::fabs(c[i][j] - c[j][i]) > 1e-12 * (std::fabs(c[i][j]) + 1e-300)) return false;
+            M.at<double>(i, j) = c[i][j];
+        }
+    cv::Mat ev;
+    cv::eigen(M, ev);
+    return ev.at<double>(5) > 0;
+}
+
+}  // namespace
+
+int main(int argc, char **argv)
+{
+    int n = 6;
+    unsigned seed = 14;
+    bool verbose = false;
+    double floor_px = MDQ_BOARD_COV_SIGMA_FLOOR_PX;
+    for (int i = 1; i < argc; i++) {
+        std::string a = argv[i];
+        if (a == "--n" && i + 1 < argc) n = std::atoi(argv[++i]);
+        else if (a == "--seed" && i + 1 < argc) seed = static_cast<unsigned>(std::atoi(argv[++i]));
+        else if (a == "--verbose") verbose = true;
+        else if (a == "--floor" && i + 1 < argc) floor_px = std::atof(argv[++i]);
+        else {
+            std::fprintf(stderr, "usage: test_detect_cov [--n N] [--seed S] [--floor PX] [--verbose]\n");
+            return 2;
+        }
+    }
+    char err[256];
+    mdq_board board;
+    mdq_intrinsics K;
+    if (mdq_board_load(MDQ_SOURCE_DIR "/examples/board_6x6.yaml", &board, err, sizeof err) !=
+            MDQ_BOARD_OK ||
+        mdq_board_intrinsics_load(MDQ_SOURCE_DIR "/examples/camera_1280x720.yaml", &K, err,
+                                  sizeof err) != MDQ_BOARD_OK) {
+        std::printf("FAIL: %s\n", err);
+        return 1;
+    }
+    mdq::BoardPattern pat;
+    std::string e;
+    if (!pat.init(board, &e)) {
+        std::printf("FAIL: %s\n", e.c_str());
+        return 1;
+    }
+    mdq::DetectOptions dopt;
+    mdq::TagDetector det;
+    if (!det.init(board.family, dopt, &e)) {
+        std::printf("FAIL: %s\n", e.c_str());
+        return 1;
+    }
+
+    // 1. Exact corners (projected truth): sigma is the floor, cov SPD, the upper-triangle
+    //    packing is row by row.
+    {
+        std::mt19937_64 rng(seed);
+        Truth T = random_pose(board, K, 0.6, 0.5, rng);
+        std::vector<mdq_board_tag_obs> obs;
+        for (int id = 0; id < mdq_board_ntags(&board); id++) {
+            double c[4][3];
+            mdq_board_tag_obs o;
+            o.id = id;
+            mdq_board_tag_corners(&board, id, c);
+            mdq_board_project(&K, T.q, T.t, c, 4, o.corners, nullptr);
+            obs.push_back(o);
+        }
+        mdq_board_pose P;
+        mdq_board_status st = mdq_board_estimate_pose(&board, &K, obs.data(),
+                                                      static_cast<int>(obs.size()), nullptr, &P,
+                                                      err, sizeof err);
+        CHECK(st == MDQ_BOARD_OK, "%s", err);
+        CHECK(P.has_cov == 1 && spd(P.cov), "exact corners: has_cov %d", P.has_cov);
+        CHECK(std::fabs(P.sigma_px - MDQ_BOARD_COV_SIGMA_FLOOR_PX) < 1e-12,
+              "exact corners: sigma %.4g px, the floor is %.4g", P.sigma_px,
+              MDQ_BOARD_COV_SIGMA_FLOOR_PX);
+        double up[MDQ_BOARD_COV_UPPER];
+        mdq_board_cov_upper(P.cov, up);
+        CHECK(up[0] == P.cov[0][0] && up[5] == P.cov[0][5] && up[6] == P.cov[1][1] &&
+              up[11] == P.cov[2][2] && up[20] == P.cov[5][5], "upper-triangle order");
+        // translation sigma along the optical axis exceeds the lateral ones at 0.6 m
+        CHECK(P.cov[5][5] > P.cov[3][3] && P.cov[5][5] > P.cov[4][4],
+              "depth sigma %.3g mm not above lateral %.3g / %.3g", std::sqrt(P.cov[5][5]),
+              std::sqrt(P.cov[3][3]), std::sqrt(P.cov[4][4]));
+        // a floor of 0 gives the fit's own (tiny) sigma
+        mdq_board_pose_options o0;
+        mdq_board_pose_options_default(&o0);
+        o0.cov_sigma_floor_px = 0;
+        mdq_board_pose P0;
+        mdq_board_estimate_pose(&board, &K, obs.data(), static_cast<int>(obs.size()), &o0, &P0,
+                                err, sizeof err);
+        CHECK(P0.has_cov == 0 || P0.sigma_px < 1e-3, "floor 0: sigma %.3g px", P0.sigma_px);
+    }
+
+    // 2. Calibration over rendered images.
+    const double dists[] = {0.3, 0.5, 0.75, 1.0, 1.25, 1.5, 2.0};
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> Ut(0, 60 * M_PI / 180);
+    mdq::CameraRenderOptions ro;
+    double sz[6] = {0}, se[6] = {0};
+    int m = 0, nocov = 0;
+    for (double d : dists) {
+        for (int k = 0; k < n; k++) {
+            double tilt = Ut(rng);
+            Truth T = random_pose(board, K, d, tilt, rng);
+            ro.seed = rng();
+            cv::Mat img = mdq::render_camera_image(pat, K, T.q, T.t, ro);
+            std::vector<mdq::TagObs> obs = det.detect(img, K);
+            for (auto &o : obs) det.refine(img, K, &o);
+            mdq_board_pose P;
+            mdq_board_pose_options po;
+            mdq_board_pose_options_default(&po);
+            po.cov_sigma_floor_px = floor_px;
+            if (mdq::board_pose(board, K, obs, true, true, &po, &P, nullptr, err,
+                                sizeof err) != MDQ_BOARD_OK)
+                continue;
+            if (!P.has_cov || !spd(P.cov)) {
+                nocov++;
+                continue;
+            }
+            double ev[6];
+            pose_error6(T, P, ev);
+            for (int i = 0; i < 6; i++) {
+                double z = ev[i] / std::sqrt(P.cov[i][i]);
+                sz[i] += z * z;
+                se[i] += ev[i] * ev[i];
+            }
+            m++;
+            if (verbose) {
+                std::printf("d %.2f tilt %4.1f tags %2d sigma %.3f px z", d, tilt * 180 / M_PI,
+                            P.ntags, P.sigma_px);
+                for (int i = 0; i < 6; i++) std::printf(" %6.2f", ev[i] / std::sqrt(P.cov[i][i]));
+                std::printf("  sd rot deg %.4f %.4f %.4f t mm %.3f %.3f %.3f\n",
+                            std::sqrt(P.cov[0][0]) * 180 / M_PI, std::sqrt(P.cov[1][1]) * 180 / M_PI,
+                            std::sqrt(P.cov[2][2]) * 180 / M_PI, std::sqrt(P.cov[3][3]),
+                            std::sqrt(P.cov[4][4]), std::sqrt(P.cov[5][5]));
+            }
+        }
+    }
+    const char *axis[6] = {"rot x", "rot y", "rot z", "t x", "t y", "t z"};
+    CHECK(nocov == 0, "%d poses without a covariance", nocov);
+    CHECK(m >= static_cast<int>(0.8 * n * (sizeof dists / sizeof dists[0])),
+          "only %d poses of %d images", m, static_cast<int>(n * (sizeof dists / sizeof dists[0])));
+    std::printf("%d poses at 0.3-2 m, tilt 0-60 deg: RMS(error / predicted sigma) per axis:\n", m);
+    for (int i = 0; i < 6; i++) {
+        double r = m ? std::sqrt(sz[i] / m) : NAN;
+        std::printf("  %-5s %.3f   (RMS error %.4g %s)\n", axis[i], r,
+                    m ? std::sqrt(se[i] / m) * (i < 3 ? 180 / M_PI : 1) : NAN,
+                    i < 3 ? "deg" : "mm");
+        CHECK(r >= 0.7 && r <= 1.4, "%s: RMS(err/sigma) %.3f outside [0.7, 1.4]", axis[i], r);
+    }
+    std::printf("%d passed, %d failed\n", g_pass, g_fail);
+    return g_fail ? 1 : 0;
+}
