@@ -111,13 +111,14 @@ int main(int argc, char **argv)
     int n = 6;
     unsigned seed = 14;
     bool verbose = false;
-    double floor_px = MDQ_BOARD_COV_SIGMA_FLOOR_PX;
+    double floor_px = MDQ_BOARD_COV_SIGMA_FLOOR_PX, bias_px = MDQ_BOARD_COV_RADIAL_BIAS_PX;
     for (int i = 1; i < argc; i++) {
         std::string a = argv[i];
         if (a == "--n" && i + 1 < argc) n = std::atoi(argv[++i]);
         else if (a == "--seed" && i + 1 < argc) seed = static_cast<unsigned>(std::atoi(argv[++i]));
         else if (a == "--verbose") verbose = true;
         else if (a == "--floor" && i + 1 < argc) floor_px = std::atof(argv[++i]);
+        else if (a == "--bias" && i + 1 < argc) bias_px = std::atof(argv[++i]);
         else {
             std::fprintf(stderr, "usage: test_detect_cov [--n N] [--seed S] [--floor PX] [--verbose]\n");
             return 2;
@@ -206,6 +207,7 @@ int main(int argc, char **argv)
             mdq_board_pose_options po;
             mdq_board_pose_options_default(&po);
             po.cov_sigma_floor_px = floor_px;
+            po.cov_radial_bias_px = bias_px;
             if (mdq::board_pose(board, K, obs, true, true, &po, &P, nullptr, err,
                                 sizeof err) != MDQ_BOARD_OK)
                 continue;

@@ -7,11 +7,13 @@
 //            the distortion coefficients (board.h),
 //   refined  the mdq-detect pipeline: edge-refined, undistorted corners, same PnP,
 //   solvePnP the issue-14 reference: AprilTag corners (half-pixel fix) of every board tag
-//            straight into cv::solvePnP (SOLVEPNP_ITERATIVE) with the distortion,
+//            found at quad_decimate 1 (a separate detector) straight into cv::solvePnP
+//            (SOLVEPNP_ITERATIVE) with the distortion,
 // and the detection time with quad_decimate 1 and 2. Output: Markdown tables on stdout.
 //
 // usage: bench_detect [--board FILE] [--n N per distance] [--decimate D] [--seed S]
-//                     [--dists D1,D2,..] [--blur PX] [--noise GREY] [--timing-only]
+//                     [--dists D1,D2,..] [--blur PX] [--noise GREY] [--redetect PX]
+//                     [--timing-only]
 //                     [--no-timing]
 #include "board.h"
 #include "tagdetect.h"
@@ -123,6 +125,7 @@ int main(int argc, char **argv)
     bool timing = true, accuracy = true, verbose = false;
     std::vector<double> dists = {0.3, 0.4, 0.5, 0.75, 1.0, 1.25, 1.5, 2.0};
     mdq::CameraRenderOptions ro;
+    double redetect = mdq::DetectOptions().redetect_cell_px;
     for (int i = 1; i < argc; i++) {
         std::string a = argv[i];
         if (a == "--board" && i + 1 < argc) board_path = argv[++i];
@@ -134,6 +137,7 @@ int main(int argc, char **argv)
         else if (a == "--verbose") verbose = true;
         else if (a == "--blur" && i + 1 < argc) ro.blur_sigma_px = std::atof(argv[++i]);
         else if (a == "--noise" && i + 1 < argc) ro.noise_sigma = std::atof(argv[++i]);
+        else if (a == "--redetect" && i + 1 < argc) redetect = std::atof(argv[++i]);
         else if (a == "--dists" && i + 1 < argc) {
             dists.clear();
             for (const char *c = argv[++i]; *c;) {
@@ -146,7 +150,7 @@ int main(int argc, char **argv)
         }
         else {
             std::fprintf(stderr, "usage: bench_detect [--board FILE] [--n N] [--decimate D] "
-                                 "[--seed S] [--dists D1,D2,..] [--blur PX] [--noise GREY]\n"
+                                 "[--seed S] [--dists D1,D2,..] [--blur PX] [--noise GREY] [--redetect PX]\n"
                                  "                    [--timing-only] [--no-timing]\n");
             return 2;
         }
@@ -178,17 +182,22 @@ int main(int argc, char **argv)
     std::printf("board %dx%d %s, tag %.0f mm, spacing %.2f; camera 1280x720 f=900, "
                 "dist k1 k2 p1 p2 = %.3g %.3g %.3g %.3g; render %dx%d supersampling, blur "
                 "%.2g px, noise %.2g grey levels; %d poses per distance, tilt uniform in "
-                "[0, 60] deg, quad_decimate %.0f\n\n",
+                "[0, 60] deg, quad_decimate %.0f (again at 1 below %.1f px cells)\n\n",
                 board.cols, board.rows, board.family, board.tag_size * 1000, board.tag_spacing,
                 dist[0], dist[1], dist[2], dist[3], ro.supersample, ro.supersample,
-                ro.blur_sigma_px, ro.noise_sigma, n, decimate);
+                ro.blur_sigma_px, ro.noise_sigma, n, decimate, redetect);
 
     if (accuracy) {
         mdq::DetectOptions dopt;
         dopt.quad_decimate = decimate;
         dopt.nthreads = 2;
-        mdq::TagDetector det;
+        dopt.redetect_cell_px = redetect;
+        mdq::TagDetector det, det1;
         if (!det.init(board.family, dopt, &e)) return 1;
+        mdq::DetectOptions d1 = dopt;   // the solvePnP reference's own detection
+        d1.quad_decimate = 1;
+        d1.redetect_cell_px = 0;
+        if (!det1.init(board.family, d1, &e)) return 1;
         std::printf("| distance m | tags (median) | raw t mm med | raw rot deg med | plain t mm med / p90 | plain rot deg med / "
                     "p90 | refined t mm med / p90 | refined rot deg med / p90 | corner err px "
                     "plain / refined (RMS) | refined tags %% |\n");
@@ -267,10 +276,10 @@ int main(int argc, char **argv)
                     rr.v.push_back(b);
                     e_ref = a;
                 }
-                {   // AprilTag corners + cv::solvePnP, the same images
+                {   // AprilTag corners at quad_decimate 1 + cv::solvePnP, the same images
                     std::vector<cv::Point3d> O;
                     std::vector<cv::Point2d> I;
-                    for (const auto &o : obs) {
+                    for (const auto &o : det1.detect(img, K)) {
                         double c[4][3];
                         if (mdq_board_tag_corners(&board, o.id, c) != MDQ_BOARD_OK) continue;
                         for (int j = 0; j < 4; j++) {
@@ -311,10 +320,43 @@ int main(int argc, char **argv)
                                              o.id, j, o.corners[j][0], o.corners[j][1], px[j][0], px[j][1], o.hamming, o.decision_margin);
                     }
                 }
+                if (verbose && !std::isnan(e_ref) && ref.size() >= 4) {  // experiment: tag centres only
+                    std::vector<cv::Point3d> O;
+                    std::vector<cv::Point2d> I;
+                    for (const auto &o : ref) {
+                        double c[4][3];
+                        if (mdq_board_tag_corners(&board, o.id, c) != MDQ_BOARD_OK) continue;
+                        O.emplace_back((c[0][0] + c[2][0]) / 2, (c[0][1] + c[2][1]) / 2, 0);
+                        const double(*u)[2] = o.corners_ud;
+                        // diagonal intersection
+                        double x1 = u[0][0], y1 = u[0][1], x2 = u[2][0], y2 = u[2][1];
+                        double x3 = u[1][0], y3 = u[1][1], x4 = u[3][0], y4 = u[3][1];
+                        double den = (x1 - x2) * (y3 - y4) - (y1 - y2) * (x3 - x4);
+                        double a = x1 * y2 - y1 * x2, b = x3 * y4 - y3 * x4;
+                        I.emplace_back((a * (x3 - x4) - (x1 - x2) * b) / den,
+                                       (a * (y3 - y4) - (y1 - y2) * b) / den);
+                    }
+                    cv::Mat Km(3, 3, CV_64F, K.K), rv, tv;
+                    double qq[4] = {P2.q[0], P2.q[1], P2.q[2], P2.q[3]};
+                    cv::Matx33d R0 = R_from_q(qq);
+                    cv::Rodrigues(R0, rv);
+                    tv = (cv::Mat_<double>(3, 1) << P2.t[0], P2.t[1], P2.t[2]);
+                    cv::solvePnPRefineLM(O, I, Km, cv::Mat(), rv, tv);
+                    mdq_board_pose S{};
+                    cv::Matx33d R;
+                    cv::Rodrigues(rv, R);
+                    q_from_R(R, S.q);
+                    for (int i = 0; i < 3; i++) S.t[i] = tv.at<double>(i);
+                    double a, b;
+                    pose_error(T, S, &a, &b);
+                    std::fprintf(stderr, "centres: %.3f mm %.4f deg\n", a, b);
+                }
                 if (verbose)
                     std::fprintf(stderr, "d %.2f tilt %.1f tags %zu worst corner %.2f px (id %d)"
-                                 " plain %.3f mm refined %.3f mm\n", d, tilt * 180 / M_PI,
-                                 obs.size(), worst, worst_id, e_plain, e_ref);
+                                 " plain %.3f mm %.4f deg refined %.3f mm %.4f deg (%d tags)\n",
+                                 d, tilt * 180 / M_PI, obs.size(), worst, worst_id, e_plain,
+                                 pr.v.empty() ? NAN : pr.v.back(), e_ref,
+                                 rr.v.empty() ? NAN : rr.v.back(), std::isnan(e_ref) ? 0 : P2.ntags);
             }
             std::printf("| %.2f | %.0f | %.3f | %.4f | %.3f / %.3f | %.4f / %.4f | %.3f / %.3f | %.4f / %.4f "
                         "| %.3f / %.3f | %.0f |\n",
@@ -331,8 +373,8 @@ int main(int argc, char **argv)
                           cr2.rms() / sr.rms());
             vs += row;
         }
-        std::printf("\nAprilTag corners + cv::solvePnP vs mdq-detect (refined), the same images "
-                    "(those where both gave a pose): translation mm, rotation deg, median / RMS\n\n"
+        std::printf("\nAprilTag corners (quad_decimate 1) + cv::solvePnP vs mdq-detect "
+                    "(refined), the same images (those where both gave a pose): translation mm, rotation deg, median / RMS\n\n"
                     "| distance m | images | solvePnP t mm | solvePnP rot deg | refined t mm | "
                     "refined rot deg | rot RMS refined / solvePnP |\n|---|---|---|---|---|---|---|\n"
                     "%s\n", vs.c_str());

@@ -234,7 +234,8 @@ bool tag_corner_cov(const cv::Point2d c[4], cv::Mat *S)
 // distortion) the fit used; sigma_e^2 = SSR / (tr S - tr(A W)). obj / img: 4 corners per tag.
 bool pose_covariance(const std::vector<cv::Point3d> &obj, const std::vector<cv::Point2d> &img,
                      const double q[4], const double t[3], const cv::Mat &Km,
-                     const cv::Mat &D, double floor_px, double cov[6][6], double *sigma_px)
+                     const cv::Mat &D, double floor_px, double bias_px, double cov[6][6],
+                     double *sigma_px)
 {
     const size_t n = obj.size();
     if (n < 4 || n % 4 != 0 || img.size() != n) return false;
@@ -285,20 +286,33 @@ bool pose_covariance(const std::vector<cv::Point3d> &obj, const std::vector<cv::
     }
     cv::Mat A;
     if (cv::invert(J.t() * J, A, cv::DECOMP_SVD) <= 0) return false;
-    cv::Mat W = cv::Mat::zeros(6, 6, CV_64F), S;
+    cv::Mat W = cv::Mat::zeros(6, 6, CV_64F), S, Ju = cv::Mat::zeros(6, 1, CV_64F);
     double trS = 0;
     for (size_t g = 0; g < n / 4; g++) {
-        if (!tag_corner_cov(&img[4 * g], &S)) return false;
+        const cv::Point2d *c = &img[4 * g];
+        if (!tag_corner_cov(c, &S)) return false;
         trS += cv::trace(S)[0];
         cv::Mat Jt = J.rowRange(static_cast<int>(8 * g), static_cast<int>(8 * g + 8));
         W += Jt.t() * S * Jt;
+        // COMMON RADIAL BIAS: every corner moved by 1 px away from its tag's centre
+        cv::Point2d m = (c[0] + c[1] + c[2] + c[3]) * 0.25;
+        cv::Mat u(8, 1, CV_64F);
+        for (int i = 0; i < 4; i++) {
+            cv::Point2d r = c[i] - m;
+            double l = std::hypot(r.x, r.y);
+            if (!(l > 0)) return false;
+            u.at<double>(2 * i) = r.x / l;
+            u.at<double>(2 * i + 1) = r.y / l;
+        }
+        Ju += Jt.t() * u;
     }
     const double dof = trS - cv::trace(A * W)[0];   // E[SSR] / sigma_e^2
     const double m = trS / (2.0 * static_cast<double>(n)); // mean corner variance / sigma_e^2
     double sc = dof > 0 && m > 0 ? std::sqrt(ssr / dof * m) : 0.0; // RMS corner sigma, px
     if (!(sc >= floor_px)) sc = floor_px;                        // also catches NaN
     if (!(sc > 0) || !(m > 0)) return false;
-    cv::Mat C = (sc * sc / m) * (A * W * A);
+    cv::Mat gb = A * Ju;   // the pose change from a 1 px outward bias of every corner
+    cv::Mat C = (sc * sc / m) * (A * W * A) + (bias_px * bias_px) * (gb * gb.t());
     for (int i = 0; i < 6; i++)
         for (int j = 0; j < 6; j++) {
             cov[i][j] = 0.5 * (C.at<double>(i, j) + C.at<double>(j, i));   // symmetrised
@@ -559,6 +573,7 @@ void mdq_board_pose_options_default(mdq_board_pose_options *opt)
     opt->skip_refine = 0;
     opt->ambiguity_floor_px = MDQ_BOARD_AMBIGUITY_FLOOR_PX;
     opt->cov_sigma_floor_px = MDQ_BOARD_COV_SIGMA_FLOOR_PX;
+    opt->cov_radial_bias_px = MDQ_BOARD_COV_RADIAL_BIAS_PX;
 }
 
 mdq_board_status mdq_board_estimate_pose(const mdq_board *board, const mdq_intrinsics *K,
@@ -672,9 +687,26 @@ mdq_board_status mdq_board_estimate_pose(const mdq_board *board, const mdq_intri
                             opt.max_ambiguity, angle_deg(p.q, p.alt_q), p.best_rms_px, e[other]);
             }
         } else {
-            if (!cv::solvePnP(obj, img, Km, D, rvec, tvec, false, cv::SOLVEPNP_IPPE))
-                return fail(MDQ_BOARD_E_PNP, err, errlen, "solvePnP (IPPE) failed");
-            if (!opt.skip_refine) cv::solvePnPRefineLM(obj, img, Km, D, rvec, tvec);
+            // board.h GRID POSE: both IPPE solutions, each refined, the better fit wins.
+            std::vector<cv::Mat> rv, tv;
+            int nsol = cv::solvePnPGeneric(obj, img, Km, D, rv, tv, false, cv::SOLVEPNP_IPPE);
+            if (nsol < 1) return fail(MDQ_BOARD_E_PNP, err, errlen, "solvePnP (IPPE) failed");
+            double best = HUGE_VAL;
+            for (int k = 0; k < nsol && k < 2; k++) {
+                // board.h GRID POSE: LM to convergence (OpenCV's default 20 iterations at
+                // FLT_EPSILON stop early in the flat valley of a far board's tilt)
+                if (!opt.skip_refine)
+                    cv::solvePnPRefineLM(obj, img, Km, D, rv[k], tv[k],
+                                         cv::TermCriteria(cv::TermCriteria::EPS +
+                                                          cv::TermCriteria::COUNT, 200, 1e-12));
+                double e = finite_pose(rv[k], tv[k]) ? rms_of(obj, img, rv[k], tv[k], Km, D)
+                                                     : HUGE_VAL;
+                if (k == 0 || e < best) {
+                    best = e;
+                    rvec = rv[k];
+                    tvec = tv[k];
+                }
+            }
             if (!finite_pose(rvec, tvec))
                 return fail(MDQ_BOARD_E_PNP, err, errlen, "board pose not finite or behind");
             rvec_to_q(rvec, p.q);
@@ -687,7 +719,8 @@ mdq_board_status mdq_board_estimate_pose(const mdq_board *board, const mdq_intri
         }
         {   // board.h POSE COVARIANCE, over the board-frame corners and the board pose
             p.has_cov = pose_covariance(obj, img, p.q, p.t, Km, D,
-                                        std::max(0.0, opt.cov_sigma_floor_px), p.cov,
+                                        std::max(0.0, opt.cov_sigma_floor_px),
+                                        std::max(0.0, opt.cov_radial_bias_px), p.cov,
                                         &p.sigma_px) ? 1 : 0;
             if (!p.has_cov) {
                 std::memset(p.cov, 0, sizeof p.cov);

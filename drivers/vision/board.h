@@ -175,7 +175,8 @@ typedef struct {
  * were 1.4-2.5 sigma); measured on rendered images (tests/test_detect_cov.cpp, docs/vision.md
  * "Pose covariance"). has_cov = 0 (cov all 0) when the normal matrix is singular, a quad is
  * degenerate or a value is not finite; refused single-tag poses (E_AMBIGUOUS) carry none. */
-#define MDQ_BOARD_COV_SIGMA_FLOOR_PX 0.05
+#define MDQ_BOARD_COV_SIGMA_FLOOR_PX 0.04
+#define MDQ_BOARD_COV_RADIAL_BIAS_PX 0.1
 #define MDQ_BOARD_COV_EDGE_SPAN 0.75   /* edge points span this part of an edge: tag36h11's
                                           data columns, 6 of its 8 border-to-border cells */
 #define MDQ_BOARD_COV_UPPER 21   /* upper-triangle entries, i <= j, row by row */
@@ -188,7 +189,8 @@ typedef struct {
                                offset track); 0 (default) refines */
     double ambiguity_floor_px; /* single tag: the ratio's numerator is at least this, px
                                (0.12; 0 = a plain ratio) */
-    double cov_sigma_floor_px; /* POSE COVARIANCE: sigma_px is at least this, px (0.05) */
+    double cov_sigma_floor_px; /* POSE COVARIANCE: sigma_px is at least this, px (0.04) */
+    double cov_radial_bias_px; /* POSE COVARIANCE: sd of the common radial bias, px (0.1) */
 } mdq_board_pose_options;
 
 typedef struct {

@@ -51,8 +51,34 @@ std::vector<TagObs> TagDetector::detect(const cv::Mat &gray_in, const mdq_intrin
     std::vector<TagObs> out;
     if (!td_ || gray_in.empty() || gray_in.type() != CV_8UC1) return out;
     cv::Mat gray = gray_in.isContinuous() ? gray_in : gray_in.clone();
+    out = detect_at(gray, K, opt_.quad_decimate);
+    // tagdetect.h REDETECT: small (far) tags are lost by the decimated quad search.
+    if (opt_.quad_decimate > 1 && opt_.redetect_cell_px > 0) {
+        std::vector<double> cell;
+        for (const TagObs &o : out) {
+            double per = 0;
+            for (int j = 0; j < 4; j++)
+                per += std::hypot(o.corners[(j + 1) % 4][0] - o.corners[j][0],
+                                  o.corners[(j + 1) % 4][1] - o.corners[j][1]);
+            cell.push_back(per / 4 / wab_);
+        }
+        std::sort(cell.begin(), cell.end());
+        if (cell.empty() || cell[cell.size() / 2] < opt_.redetect_cell_px) {
+            std::vector<TagObs> full = detect_at(gray, K, 1.0f);
+            if (full.size() > out.size()) out.swap(full);
+        }
+    }
+    return out;
+}
+
+std::vector<TagObs> TagDetector::detect_at(const cv::Mat &gray, const mdq_intrinsics &K,
+                                           float decimate) const
+{
+    std::vector<TagObs> out;
     image_u8_t im = {gray.cols, gray.rows, static_cast<int32_t>(gray.step[0]), gray.data};
+    td_->quad_decimate = decimate;
     zarray_t *dets = apriltag_detector_detect(td_, &im);
+    td_->quad_decimate = opt_.quad_decimate;
     for (int i = 0; i < zarray_size(dets); i++) {
         apriltag_detection_t *d;
         zarray_get(dets, i, &d);
@@ -390,6 +416,12 @@ mdq_board_status board_pose(const mdq_board &board, const mdq_intrinsics &K,
                 if (rms[i] <= thr) kept.push_back(on[i]);
             if (kept.size() >= 2) on.swap(kept);
         }
+    }
+    {   // tagdetect.h COVARIANCE BIAS: by where the used tags' corners came from
+        double s2 = 0;
+        for (const TagObs &o : on)
+            s2 += o.refined ? kBiasRefinedPx * kBiasRefinedPx : kBiasApriltagPx * kBiasApriltagPx;
+        if (!on.empty()) o1.cov_radial_bias_px = std::sqrt(s2 / static_cast<double>(on.size()));
     }
     st = pose_once(board, k, on, use_undistorted, &o1, pose, err, errlen);
     if (used) {

@@ -68,6 +68,9 @@ struct DetectOptions {
                                        white cell inside (see refine_corners) */
     int black_border = 0;           /* tags' black border in cells: 0 = the family's own;
                                        board.h's black_border (Kalibr boards: 2) */
+    double redetect_cell_px = 3.0;  /* REDETECT: with quad_decimate > 1, detect again at 1
+                                       when no tag or the median tag's cells are under
+                                       this (px); 0 = never (issue 14, docs/vision.md) */
 };
 
 class TagDetector {
@@ -80,7 +83,12 @@ public:
     /* false + *err when the family is unknown. */
     bool init(const std::string &family, const DetectOptions &opt, std::string *err);
     /* AprilTag detections of an 8-bit grey image (continuous or not), OpenCV pixels,
-       corners_ud filled by undistorting the corners (no refinement). Sorted by id. */
+       corners_ud filled by undistorting the corners (no refinement). Sorted by id.
+       REDETECT: when quad_decimate > 1 found no tag, or tags whose median cell is under
+       redetect_cell_px, the image is searched again at quad_decimate 1 and the pass with
+       more tags is returned (the decimated quad search loses far tags: at 2 m the 6x6
+       board of 40 mm tags gave 17 of 36 and 3x the rotation error). Not thread-safe (one
+       detector per thread). */
     std::vector<TagObs> detect(const cv::Mat &gray, const mdq_intrinsics &K) const;
     /* The tag's cells (tagrender.h's layout, 1 = white), total_width^2 values; false when
        id is not in the family. */
@@ -92,6 +100,8 @@ public:
     int width_at_border() const { return wab_; }
 
 private:
+    std::vector<TagObs> detect_at(const cv::Mat &gray, const mdq_intrinsics &K,
+                                  float decimate) const;
     DetectOptions opt_;
     std::string family_;
     apriltag_family *fam_ = nullptr;
@@ -112,7 +122,13 @@ void distort_normalized(const mdq_intrinsics &K, double x, double y, double *u, 
    copy of K (the refined pipeline) or corners with K's distortion (the plain pipeline).
    Tags not on the board are ignored. reject_outlier_tags (3 or more tags): a first solve,
    then tags whose own RMS reprojection error exceeds max(1 px, 5 x the median tag's) are
-   dropped and the pose solved again. used (nullable) receives the ids that went in. */
+   dropped and the pose solved again. used (nullable) receives the ids that went in.
+   COVARIANCE BIAS: the pose's covariance (board.h POSE COVARIANCE) gets the common radial
+   corner bias of the tags that went in, RMS over them of kBiasRefinedPx for refined
+   corners and kBiasApriltagPx for AprilTag's own (blur pushes them outward on small cells,
+   docs/vision.md), instead of opt's cov_radial_bias_px. */
+constexpr double kBiasRefinedPx = 0.01;
+constexpr double kBiasApriltagPx = 0.15;
 mdq_board_status board_pose(const mdq_board &board, const mdq_intrinsics &K,
                             const std::vector<TagObs> &obs, bool use_undistorted,
                             bool reject_outlier_tags, const mdq_board_pose_options *opt,
