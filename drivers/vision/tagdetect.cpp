@@ -65,7 +65,7 @@ std::vector<TagObs> TagDetector::detect(const cv::Mat &gray_in, const mdq_intrin
         std::sort(cell.begin(), cell.end());
         if (cell.empty() || cell[cell.size() / 2] < opt_.redetect_cell_px) {
             std::vector<TagObs> full = detect_at(gray, K, 1.0f);
-            if (full.size() > out.size()) out.swap(full);
+            if (full.size() >= out.size()) out.swap(full);   // full resolution: better corners
         }
     }
     return out;

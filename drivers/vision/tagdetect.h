@@ -85,8 +85,8 @@ public:
     /* AprilTag detections of an 8-bit grey image (continuous or not), OpenCV pixels,
        corners_ud filled by undistorting the corners (no refinement). Sorted by id.
        REDETECT: when quad_decimate > 1 found no tag, or tags whose median cell is under
-       redetect_cell_px, the image is searched again at quad_decimate 1 and the pass with
-       more tags is returned (the decimated quad search loses far tags: at 2 m the 6x6
+       redetect_cell_px, the image is searched again at quad_decimate 1, and that pass is
+       returned unless it found fewer tags (the decimated quad search loses far tags: at 2 m the 6x6
        board of 40 mm tags gave 17 of 36 and 3x the rotation error). Not thread-safe (one
        detector per thread). */
     std::vector<TagObs> detect(const cv::Mat &gray, const mdq_intrinsics &K) const;
