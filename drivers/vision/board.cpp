@@ -717,7 +717,7 @@ mdq_board_status mdq_board_estimate_pose(const mdq_board *board, const mdq_intri
             p.alt_rms_px = p.best_rms_px = p.rms_px;
             p.ambiguity = 0;
         }
-        {   // board.h POSE COVARIANCE, over the board-frame corners and the board pose
+        if (!opt.skip_refine) { // board.h POSE COVARIANCE (of the refined fit only)
             p.has_cov = pose_covariance(obj, img, p.q, p.t, Km, D,
                                         std::max(0.0, opt.cov_sigma_floor_px),
                                         std::max(0.0, opt.cov_radial_bias_px), p.cov,

@@ -174,7 +174,8 @@ typedef struct {
  * to the tags of an image, e.g. blur on small cells: without the floor the far poses' errors
  * were 1.4-2.5 sigma); measured on rendered images (tests/test_detect_cov.cpp, docs/vision.md
  * "Pose covariance"). has_cov = 0 (cov all 0) when the normal matrix is singular, a quad is
- * degenerate or a value is not finite; refused single-tag poses (E_AMBIGUOUS) carry none. */
+ * degenerate or a value is not finite; refused single-tag poses (E_AMBIGUOUS) and
+ * skip_refine poses carry none. */
 #define MDQ_BOARD_COV_SIGMA_FLOOR_PX 0.04
 #define MDQ_BOARD_COV_RADIAL_BIAS_PX 0.1
 #define MDQ_BOARD_COV_EDGE_SPAN 0.75   /* edge points span this part of an edge: tag36h11's
@@ -186,7 +187,8 @@ typedef struct {
     double max_rms_px;      /* refuse when the RMS reprojection error exceeds this (2.0) */
     int skip_refine;        /* 1: the closed-form IPPE pose without solvePnPRefineLM, ~3x
                                faster, for uses that need only a rough pose (mdqd's clock
-                               offset track); 0 (default) refines */
+                               offset track), and no covariance (has_cov 0); 0
+                               (default) refines */
     double ambiguity_floor_px; /* single tag: the ratio's numerator is at least this, px
                                (0.12; 0 = a plain ratio) */
     double cov_sigma_floor_px; /* POSE COVARIANCE: sigma_px is at least this, px (0.04) */
