@@ -314,7 +314,9 @@ void emit_watch_guidance_channel(const char *channel)
 static int take_guidance(const void *buf, int len)
 {
     mdq_guidance_t m;
-    if (mdq_guidance_t_decode(buf, 0, len, &m) != len) return 0;
+    if (len <= 0 || mdqd_wire_guidance(buf, len) != 0 ||
+        mdq_guidance_t_decode(buf, 0, len, &m) != len)
+        return 0;
     wentry *e = find_entry(m.camera, m.group, 1);
     if (e && (!e->have_guid_msg || e->guid_utime <= m.utime)) {
         char obs[48];

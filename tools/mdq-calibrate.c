@@ -46,6 +46,12 @@
 
 static void usage(FILE *f)
 {
+#ifdef MDQ_WITH_REPROJ
+    fputs("usage: mdq-calibrate-reproj [options]\n"
+          "  mdq-calibrate with the reprojection method linked in (OpenCV): mdq-calibrate runs\n"
+          "  it for --method reprojection with the same arguments; the options are mdq-calibrate's:\n",
+          f);
+#endif
     fputs("usage: " PROG " [options]\n"
           "  --setup eye-to-hand|eye-in-hand  X = T_robot_cam | T_ee_cam (default eye-to-hand)\n"
           "  --method refined|mdq|reprojection  refined: maximum likelihood with sigmas, outliers\n"

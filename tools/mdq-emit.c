@@ -117,7 +117,8 @@ static void guidance_handler(const lcm_recv_buf_t *rb, const char *ch, void *u)
     (void)ch;
     (void)u;
     mdq_guidance_t m;
-    if (mdq_guidance_t_decode(rb->data, 0, (int)rb->data_size, &m) != (int)rb->data_size) {
+    if (mdqd_wire_guidance(rb->data, (int)rb->data_size) != 0 ||
+        mdq_guidance_t_decode(rb->data, 0, (int)rb->data_size, &m) != (int)rb->data_size) {
         nbad_guide++;
         return;
     }

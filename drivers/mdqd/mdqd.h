@@ -460,6 +460,7 @@ int mdqd_wire_tag_detections(const void *buf, int len, int max_detections);
 int mdqd_wire_target_pose(const void *buf, int len);
 int mdqd_wire_calibration(const void *buf, int len);
 int mdqd_wire_sample(const void *buf, int len);
+int mdqd_wire_guidance(const void *buf, int len); /* mdq-emit reads it */
 
 /* security.c (docs/security.md). LCM has no authentication: an input or publish URL that
    reaches beyond this host (udpm with ttl > 0, tcpq to a non-loopback host) is refused

@@ -109,3 +109,16 @@ int mdqd_wire_sample(const void *buf, int len)
     skip(&c, 8 * 8 + 8 * 8 + 4);
     return done(&c);
 }
+
+int mdqd_wire_guidance(const void *buf, int len)
+{
+    cursor c = start(buf, len);
+    skip(&c, 8); /* utime */
+    str(&c);     /* camera */
+    skip(&c, 2); /* group */
+    str(&c);     /* setup */
+    skip(&c, 4 + 8 + 8 + 1 + 8 + 8); /* samples, sigma_*, noise_estimated, noise_* */
+    str(&c);     /* next_source */
+    skip(&c, 3 * 8 + 8 + 8 * 8 + 8 + 8 + 4 + 4 + 4); /* axis, angle, next dq, next sigmas, plan_* */
+    return done(&c);
+}
