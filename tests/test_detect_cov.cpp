@@ -24,17 +24,7 @@
 #include <random>
 #include <string>
 
-static int g_pass = 0, g_fail = 0;
-#define CHECK(cond, ...)                                                                   \
-    do {                                                                                   \
-        if (cond) g_pass++;                                                                \
-        else {                                                                             \
-            g_fail++;                                                                      \
-            std::printf("FAIL %s:%d: %s: ", __FILE__, __LINE__, #cond);                   \
-            std::printf(__VA_ARGS__);                                                      \
-            std::printf("\n");                                                             \
-        }                                                                                  \
-    } while (0)
+#include "check.h"
 
 namespace {
 
