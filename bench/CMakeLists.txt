@@ -9,6 +9,7 @@ target_compile_options(mdq-bench PRIVATE -O2)
 # issue 14.2: weighted vs unweighted refinement (libmdq only); also the CSV generator of
 # tests/test_calibrate_weighted.sh
 add_executable(mdq-weighted-bench weighted_bench.c)
+target_include_directories(mdq-weighted-bench PRIVATE ${CMAKE_SOURCE_DIR}/tests)
 target_link_libraries(mdq-weighted-bench PRIVATE mdq m)
 set_target_properties(mdq-weighted-bench PROPERTIES C_STANDARD 99)
 target_compile_options(mdq-weighted-bench PRIVATE -O2 -Wall -Wextra -Werror)

@@ -34,6 +34,7 @@
 #include <unistd.h>
 
 #include "mdq.h"
+#include "cov_noise.h" /* tests/: the noise the test draws too */
 
 #define PI 3.14159265358979323846
 
@@ -102,27 +103,12 @@ static void station_cov(const double t[3], double S[36])
 
 static void sample_noise(const double S[36], double C[8])
 {
-    double L[36] = {0}, z[6], n[6] = {0}, zt[3] = {0, 0, 0}, D[8], y[8], q[4], t[3];
-    for (int j = 0; j < 6; j++) {
-        double a = S[7 * j];
-        for (int k = 0; k < j; k++) a -= L[6 * j + k] * L[6 * j + k];
-        L[7 * j] = sqrt(a);
-        for (int i = j + 1; i < 6; i++) {
-            double b = S[6 * i + j];
-            for (int k = 0; k < j; k++) b -= L[6 * i + k] * L[6 * j + k];
-            L[6 * i + j] = b / L[7 * j];
-        }
-    }
+    double z[6];
     for (int i = 0; i < 6; i++) z[i] = gauss();
-    for (int i = 0; i < 6; i++)
-        for (int k = 0; k <= i; k++) n[i] += L[6 * i + k] * z[k];
-    double th = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-    pose(n, th, zt, D);
-    mdq_dq_mul(D, C, y);
-    mdq_dq_rotation(y, q);
-    mdq_dq_translation(C, t);
-    for (int k = 0; k < 3; k++) t[k] += n[3 + k];
-    mdq_dq_from_qt(q, t, C);
+    if (cov_noise_apply(S, z, C) != 0) {
+        fprintf(stderr, "mdq-weighted-bench: a station covariance is not positive definite\n");
+        exit(1);
+    }
 }
 
 static void make_cell(mdq_setup setup, int n, double X[8], double Y[8], double E[][8],

@@ -27,6 +27,7 @@
 #endif
 #define SYNTH_SEED TEST_SEED
 #include "synth.h"
+#include "cov_noise.h"
 
 enum { CAP = 64, N = 20, TRIALS = 120 };
 static mdq_refine_sample storage[CAP], storage2[CAP];
@@ -55,32 +56,12 @@ static void station_cov(const double t[3], double S[36], double cov21[21])
         for (int j = i; j < 6; j++) cov21[k++] = S[6 * i + j];
 }
 
-/* Noise drawn from S (Cholesky L, n = L z): R_C <- Exp(dtheta) R_C, t_C <- t_C + dt. */
+/* Noise drawn from S (tests/cov_noise.h): R_C <- Exp(dtheta) R_C, t_C <- t_C + dt. */
 static void sample_noise(const double S[36], double C[8])
 {
-    double L[36] = {0}, z[6], n[6] = {0};
-    for (int j = 0; j < 6; j++) {
-        double a = S[7 * j];
-        for (int k = 0; k < j; k++) a -= L[6 * j + k] * L[6 * j + k];
-        assert_true(a > 0.0);
-        L[7 * j] = sqrt(a);
-        for (int i = j + 1; i < 6; i++) {
-            double b = S[6 * i + j];
-            for (int k = 0; k < j; k++) b -= L[6 * i + k] * L[6 * j + k];
-            L[6 * i + j] = b / L[7 * j];
-        }
-    }
+    double z[6];
     for (int i = 0; i < 6; i++) z[i] = gauss();
-    for (int i = 0; i < 6; i++)
-        for (int k = 0; k <= i; k++) n[i] += L[6 * i + k] * z[k];
-    double th = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]), zt[3] = {0, 0, 0}, D[8], y[8];
-    double q[4], t[3];
-    pose(n, th, zt, D);
-    mul(D, C, y);                              /* left: Exp(dtheta) R_C (camera frame) */
-    mdq_dq_rotation(y, q);
-    mdq_dq_translation(C, t);
-    for (int k = 0; k < 3; k++) t[k] += n[3 + k];
-    assert_int_equal(mdq_dq_from_qt(q, t, C), MDQ_OK);
+    assert_int_equal(cov_noise_apply(S, z, C), 0);
 }
 
 /* One cell: X, Y as in test_sigma.c; n board poses at 0.4-2.0 m within 25 deg of the
