@@ -8,22 +8,7 @@ MPL=$1 EMIT=$2 CAL=$3 SRC=$4
 D="$SRC/tests/data/ethz_robot_arm_real"
 W=$(mktemp -d); trap 'rm -rf "$W"' EXIT
 fail=0; bad() { echo "FAIL: $*"; fail=1; }
-python3 - "$D" "$W" <<'PY' || exit 1
-import sys
-D, W = sys.argv[1:3]
-def conv(src, dst, pre):
-    with open(f"{D}/{src}") as f, open(dst, "w") as o:
-        o.write(f"stamp_us,{pre}_x,{pre}_y,{pre}_z,{pre}_qw,{pre}_qx,{pre}_qy,{pre}_qz\n")
-        for l in f:
-            v = [x.strip() for x in l.split(",")]
-            if len(v) != 8: continue
-            q = [float(v[7]), float(v[4]), float(v[5]), float(v[6])]
-            n = sum(x * x for x in q) ** 0.5
-            o.write("%d,%.6f,%.6f,%.6f,%.12f,%.12f,%.12f,%.12f\n" % (round(float(v[0]) * 1e6),
-                    float(v[1]) * 1000, float(v[2]) * 1000, float(v[3]) * 1000, *[x / n for x in q]))
-conv("robot_arm_complete_bag_color_and_ir_base_link_sr300_hinge.csv", f"{W}/robot.csv", "robot")
-conv("robot_arm_complete_bag_color_and_ir_target_ir.csv", f"{W}/cam.csv", "cam")
-PY
+python3 "$SRC/tests/eth_csv.py" "$D" "$W" --normalise || exit 1
 "$MPL" "$W/robot.csv" "$W/cam.csv" ir 1 "$W/log.lcmlog" 2>/dev/null || exit 1
 "$EMIT" "$W/log.lcmlog" --csv "$W/rec.csv" 2> "$W/err" || bad "mdq-emit --csv: $(cat "$W/err")"
 cat "$W/err"

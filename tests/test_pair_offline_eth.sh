@@ -9,20 +9,7 @@ D="$SRC/tests/data/ethz_robot_arm_real"
 W=$(mktemp -d); trap 'rm -rf "$W"' EXIT
 fail=0; bad() { echo "FAIL: $*"; fail=1; }
 # ETH CSV: t (s), x y z (m), qx qy qz qw; camera rows are the camera in the target frame
-python3 - "$D" "$W" <<'PY' || exit 1
-import sys
-D, W = sys.argv[1:3]
-def conv(src, dst, pre):
-    with open(f"{D}/{src}") as f, open(dst, "w") as o:
-        o.write(f"stamp_us,{pre}_x,{pre}_y,{pre}_z,{pre}_qw,{pre}_qx,{pre}_qy,{pre}_qz\n")
-        for l in f:
-            v = [x.strip() for x in l.split(",")]
-            if len(v) != 8: continue
-            o.write("%d,%.6f,%.6f,%.6f,%s,%s,%s,%s\n" % (round(float(v[0]) * 1e6),
-                    float(v[1]) * 1000, float(v[2]) * 1000, float(v[3]) * 1000, v[7], v[4], v[5], v[6]))
-conv("robot_arm_complete_bag_color_and_ir_base_link_sr300_hinge.csv", f"{W}/robot.csv", "robot")
-conv("robot_arm_complete_bag_color_and_ir_target_ir.csv", f"{W}/cam.csv", "cam")
-PY
+python3 "$SRC/tests/eth_csv.py" "$D" "$W" || exit 1
 "$CAL" --setup eye-in-hand --invert-cam --robot "$W/robot.csv" --camera "$W/cam.csv" \
     --pairing interpolate --clock-offset auto > "$W/out.json" 2> "$W/err"
 rc=$?
