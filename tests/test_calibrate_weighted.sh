@@ -88,6 +88,12 @@ for f in 0.25 4; do
     "$CAL" --input "$T/f.csv" > "$T/f.json" 2> "$T/f.err" || fail "cov-factor $f run" "$(cat "$T/f.err")"
     grep -q "warning: covariance_scale" "$T/f.err" && pass "covariances x $f: $(cat "$T/f.err")" \
         || fail "cov-factor $f warning" "$(cat "$T/f.err")"
+    # stated too small: the sigmas from them are too small, so the verdict says so (weak);
+    # stated too large: the sigmas are conservative, still ok
+    want='"ok"'; [ "$f" = 0.25 ] && want='"weak"'
+    got=$(fields "$T/f.json" status)
+    [ "$got" = "$want" ] && pass "covariances x $f: status $got" \
+        || fail "cov-factor $f status" "$got (want $want)"
 done
 "$CAL" --input "$T/w.csv" > /dev/null 2> "$T/w.err"
 [ ! -s "$T/w.err" ] && pass "right covariances: no warning" || fail "right covariances" "$(cat "$T/w.err")"

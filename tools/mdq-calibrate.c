@@ -1115,15 +1115,11 @@ int main(int argc, char **argv)
             goto done;
         }
     }
-    if (j->have_refined && j->rr.weighted && j->rr.n_inliers > 2) {
-        /* chi-square per dof of the whitened residuals: ~1 +- sqrt(2 / dof) when the stated
-           covariances are right; beyond 4 of those the sigmas (from them) are not honest */
-        double dof = 6.0 * j->rr.n_inliers - 12.0, c = j->rr.cov_scale;
-        if (dof > 0.0 && isfinite(c) && fabs(c - 1.0) > 4.0 * sqrt(2.0 / dof))
-            fprintf(stderr, PROG ": %s: warning: covariance_scale %.3g: the cov_* columns look "
-                    "%.2gx too %s for these residuals (the sigmas are from them)\n", file, c,
-                    c > 1.0 ? sqrt(c) : 1.0 / sqrt(c), c > 1.0 ? "small" : "large");
-    }
+    if (j->cov_mismatch > 0.0) /* judge.h: the stated covariances disagree with the fit */
+        fprintf(stderr, PROG ": %s: warning: covariance_scale %.3g: the cov_* columns look "
+                "%.2gx too %s for these residuals (the sigmas are from them)\n", file,
+                j->rr.cov_scale, j->cov_mismatch > 1.0 ? j->cov_mismatch : 1.0 / j->cov_mismatch,
+                j->cov_mismatch > 1.0 ? "small" : "large");
     if (j->have_refined && j->rr.n_cov > 0 && !j->rr.weighted)
         fprintf(stderr, PROG ": %s: warning: only %d of %d samples have a covariance (cov_*): "
                 "refined without weights (drop the rows without one to weight the rest)\n", file,

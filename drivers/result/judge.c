@@ -230,6 +230,21 @@ int mdq_judge_run(const mdq_judge_options *o, const mdq_he_state *st,
             say(j, "%s", obs_msg);
         return 0;
     }
+    if (refined && j->rr.weighted && j->rr.n_inliers > 2) {
+        /* chi-square per dof of the whitened residuals: ~1 +- sqrt(2 / dof) when the stated
+           covariances are right; beyond 4 of those the sigmas (from them) are not honest */
+        double dof = 6.0 * j->rr.n_inliers - 12.0, c = j->rr.cov_scale;
+        if (dof > 0.0 && isfinite(c) && c > 0.0 && fabs(c - 1.0) > 4.0 * sqrt(2.0 / dof))
+            j->cov_mismatch = sqrt(c);
+    }
+    if (j->cov_mismatch > 1.0) {
+        j->status = MDQ_JUDGE_WEAK;
+        say(j, "the pose covariances (cov_*) look %.2gx too small for the residuals "
+               "(covariance_scale %.3g): the error bars come from them and are too small by "
+               "that factor; check the detector's covariances or drop the cov_* columns",
+            j->cov_mismatch, j->rr.cov_scale);
+        return 0;
+    }
     j->status = MDQ_JUDGE_OK;
     say(j, "ok");
     return 0;

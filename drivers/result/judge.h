@@ -78,6 +78,11 @@ typedef struct {
     int have_diag;
     mdq_diagnosis diag;
     const char *convention;      /* the diagnosis: "given" or the convention that fits */
+    double cov_mismatch;         /* weighted refined: the factor (sqrt of covariance_scale)
+                                    by which the stated pose covariances (cov_*) look too
+                                    small (> 1) or too large (< 1) for the residuals, when
+                                    covariance_scale is beyond 4 sqrt(2 / dof) of 1; else 0.
+                                    Too small makes the sigmas too small: status weak. */
 } mdq_judgement;
 
 /* Solve and judge. st: the O(1) accumulator over all samples (required). buf: the stored
