@@ -39,23 +39,6 @@ typedef struct {
 
 static acc A[METHODS][NN];
 
-static void look_at(const double C[3], const double P[3], double roll, double x[8])
-{
-    double z[3] = {P[0] - C[0], P[1] - C[1], P[2] - C[2]};
-    double n = sqrt(z[0] * z[0] + z[1] * z[1] + z[2] * z[2]);
-    for (int i = 0; i < 3; i++) z[i] /= n;
-    double up[3] = {0, 0, 1};
-    double xv[3] = {z[1] * up[2] - z[2] * up[1], z[2] * up[0] - z[0] * up[2], z[0] * up[1] - z[1] * up[0]};
-    n = sqrt(xv[0] * xv[0] + xv[1] * xv[1] + xv[2] * xv[2]);
-    for (int i = 0; i < 3; i++) xv[i] /= n;
-    double yv[3] = {z[1] * xv[2] - z[2] * xv[1], z[2] * xv[0] - z[0] * xv[2], z[0] * xv[1] - z[1] * xv[0]};
-    double R[9] = {xv[0], yv[0], z[0], xv[1], yv[1], z[1], xv[2], yv[2], z[2]}, q[4], qr[4], zz[3] = {0, 0, 1};
-    mdq_q_from_matrix(R, q);
-    mdq_q_from_axis_angle(zz, roll, qr);
-    mdq_q_mul(q, qr, q);
-    mdq_dq_from_qt(q, C, x);
-}
-
 static void rand_pose(mdq_plan_rng *r, double ang, double tr, double x[8])
 {
     double ax[3] = {mdq_plan_nrand(r), mdq_plan_nrand(r), mdq_plan_nrand(r)}, q[4], t[3];
@@ -172,7 +155,7 @@ int main(int argc, char **argv)
         double nd = sqrt(dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2]);
         double dist = 600 + 400 * mdq_plan_urand(&r);
         double Cc[3] = {P[0] + dir[0] / nd * dist, P[1] + dir[1] / nd * dist, P[2] + dir[2] / nd * dist};
-        look_at(Cc, P, (2 * mdq_plan_urand(&r) - 1) * PI, c.X);
+        mdq_plan_look_at(Cc, P, (2 * mdq_plan_urand(&r) - 1) * PI, c.X);
         rand_pose(&r, 40 * DEG * mdq_plan_urand(&r), 100, c.Y);
         /* home: the board centre at P facing the camera, tilted up to 15 deg */
         double Cb[8], tq[4], h[3] = {-board_w * 500, -board_w * 500, dist}, ax[3] = {mdq_plan_nrand(&r), mdq_plan_nrand(&r), 0};

@@ -77,22 +77,6 @@ static void pose(const double axis[3], double angle, double tx, double ty, doubl
     mdq_dq_from_qt(q, t, x);
 }
 
-/* camera at C looking at P (z forward, x right, y down: image convention), mm */
-static void look_at(const double C[3], const double P[3], double x[8])
-{
-    double z[3] = {P[0] - C[0], P[1] - C[1], P[2] - C[2]};
-    double n = sqrt(z[0] * z[0] + z[1] * z[1] + z[2] * z[2]);
-    for (int i = 0; i < 3; i++) z[i] /= n;
-    double up[3] = {0, 0, 1};
-    /* x = z cross up (right), y = z cross x (down) */
-    double xv[3] = {z[1] * up[2] - z[2] * up[1], z[2] * up[0] - z[0] * up[2], z[0] * up[1] - z[1] * up[0]};
-    n = sqrt(xv[0] * xv[0] + xv[1] * xv[1] + xv[2] * xv[2]);
-    for (int i = 0; i < 3; i++) xv[i] /= n;
-    double yv[3] = {z[1] * xv[2] - z[2] * xv[1], z[2] * xv[0] - z[0] * xv[2], z[0] * xv[1] - z[1] * xv[0]};
-    double R[9] = {xv[0], yv[0], z[0], xv[1], yv[1], z[1], xv[2], yv[2], z[2]};
-    mdq_dq_from_rt(R, C, x);
-}
-
 static void small_error(double mm, double deg, double e[8])
 {
     double ax[3] = {nrand(), nrand(), nrand()};
@@ -118,7 +102,7 @@ static void make_arm(int k, const options *o, arm *a)
        Cameras near the base, in front of the torso, looking at their arm's workspace. */
     double side = k == 1 ? 1.0 : -1.0;
     double C[3] = {150, side * 450, 250}, P[3] = {750, side * 250, 550};
-    look_at(C, P, a->X);
+    mdq_plan_look_at(C, P, 0, a->X);
     double ay[3] = {0.3, -0.2, 1.0};
     pose(ay, (k == 1 ? 25 : -35) * DEG, 20 * side, -35, 95, a->Y);
     double W = board.cols * board.tag_size * (1 + board.tag_spacing) * 1000 -

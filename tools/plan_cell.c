@@ -198,6 +198,26 @@ void mdq_plan_sample(const mdq_plan_cell *c, mdq_plan_rng *r, double E[8])
     if (mdq_plan_quantise(x, E) != 0) memcpy(E, x, sizeof x);
 }
 
+void mdq_plan_look_at(const double C[3], const double P[3], double roll, double x[8])
+{
+    double z[3] = {P[0] - C[0], P[1] - C[1], P[2] - C[2]};
+    double n = sqrt(z[0] * z[0] + z[1] * z[1] + z[2] * z[2]);
+    for (int i = 0; i < 3; i++) z[i] /= n;
+    double up[3] = {0, 0, 1};
+    /* x = z cross up (right), y = z cross x (down) */
+    double xv[3] = {z[1] * up[2] - z[2] * up[1], z[2] * up[0] - z[0] * up[2], z[0] * up[1] - z[1] * up[0]};
+    n = sqrt(xv[0] * xv[0] + xv[1] * xv[1] + xv[2] * xv[2]);
+    for (int i = 0; i < 3; i++) xv[i] /= n;
+    double yv[3] = {z[1] * xv[2] - z[2] * xv[1], z[2] * xv[0] - z[0] * xv[2], z[0] * xv[1] - z[1] * xv[0]};
+    double R[9] = {xv[0], yv[0], z[0], xv[1], yv[1], z[1], xv[2], yv[2], z[2]}, q[4], qr[4], zz[3] = {0, 0, 1};
+    mdq_q_from_matrix(R, q);
+    if (roll != 0) {
+        mdq_q_from_axis_angle(zz, roll, qr);
+        mdq_q_mul(q, qr, q);
+    }
+    mdq_dq_from_qt(q, C, x);
+}
+
 void mdq_plan_pendant(const double E[8], double xyz[3], double rxyz[3])
 {
     double q[4];

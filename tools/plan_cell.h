@@ -79,6 +79,13 @@ double mdq_plan_nrand(mdq_plan_rng *r);   /* N(0, 1) */
    +- max_roll_deg about the line of sight (the board's normal at home). Quantised. */
 void mdq_plan_sample(const mdq_plan_cell *c, mdq_plan_rng *r, double T_robot_ee[8]);
 
+/* The pose of a camera at C looking at P (mm, base frame), in the image convention: z forward
+   (towards P), x right = z cross the base's up (+z), y down = z cross x; then turned by roll_rad
+   about its own z (0: exactly that frame, no rotation applied). For mdq-sim's cameras and
+   bench/plan_bench.c's random cells. Precondition: P != C and the line of sight not vertical
+   (the frame is undefined there: NaN). */
+void mdq_plan_look_at(const double C[3], const double P[3], double roll_rad, double T_robot_cam[8]);
+
 /* Pendant angles (deg, R = Rz Ry Rx) and mm of a pose. */
 void mdq_plan_pendant(const double T_robot_ee[8], double xyz_mm[3], double rxyz_deg[3]);
 
