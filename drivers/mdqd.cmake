@@ -1,7 +1,8 @@
 # mdqd: the LCM calibration daemon (issue 4). Paths relative to CMAKE_SOURCE_DIR.
 find_package(OpenCV REQUIRED COMPONENTS core calib3d)
 
-# mdqboard (drivers/vision) and mdqresult (drivers/result) are defined beside this file.
+# mdqboard (drivers/vision), mdqresult (drivers/result) and mdqstations (drivers/plan) are
+# defined beside this file.
 
 set(MDQD_DIR ${CMAKE_SOURCE_DIR}/drivers/mdqd)
 add_library(mdqd_core STATIC
@@ -9,7 +10,7 @@ add_library(mdqd_core STATIC
   ${MDQD_DIR}/wire.c ${MDQD_DIR}/security.c ${MDQD_DIR}/config.cpp
   ${MDQD_DIR}/guidance.c)
 target_include_directories(mdqd_core PUBLIC ${MDQD_DIR})
-target_link_libraries(mdqd_core PUBLIC mdqlcm mdqboard mdqresult mdq m)
+target_link_libraries(mdqd_core PUBLIC mdqlcm mdqboard mdqresult mdqstations mdq m)
 set_target_properties(mdqd_core PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
 target_compile_options(mdqd_core PRIVATE $<$<COMPILE_LANGUAGE:C>:-pedantic> -Wall -Wextra -Werror)
 

@@ -13,3 +13,7 @@ add_test(NAME test_plan_guidance
 add_test(NAME test_plan_guidance_plan
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_plan_guidance_plan.sh $<TARGET_FILE_DIR:mdqd>
                  ${CMAKE_SOURCE_DIR}/examples)
+
+# The stations CSV reader of mdqd --plan and mdq-sim --stations (drivers/plan/stations.c).
+mdq_c_test(test_stations test_stations.c)
+target_link_libraries(test_stations PRIVATE mdqstations)

@@ -32,6 +32,7 @@
 #include "json.h"
 #include "mdq.h"
 #include "plan_cell.h"
+#include "stations.h"
 
 #define PI 3.14159265358979323846
 #define DEG (PI / 180.0)
@@ -426,7 +427,16 @@ int main(int argc, char **argv)
         return 2;
     }
     if (o.stations_file) {
-        plan_n = mdq_plan_read_csv(o.stations_file, plan_ee, MAX_STATIONS, err, sizeof err);
+        const char *why;
+        int ln;
+        mdq_stations_status st = mdq_stations_read_csv(o.stations_file, plan_ee, NULL, MAX_STATIONS,
+                                                       &plan_n, &ln, &why);
+        if (st == MDQ_STATIONS_E_OPEN) snprintf(err, sizeof err, "%s: cannot open", o.stations_file);
+        else if (st == MDQ_STATIONS_E_FULL)
+            snprintf(err, sizeof err, "%s:%d: more than %d stations", o.stations_file, ln, MAX_STATIONS);
+        else if (st != MDQ_STATIONS_OK && ln) snprintf(err, sizeof err, "%s:%d: %s", o.stations_file, ln, why);
+        else if (st != MDQ_STATIONS_OK) snprintf(err, sizeof err, "%s: %s", o.stations_file, why);
+        if (st != MDQ_STATIONS_OK) plan_n = -1;
         for (int k = 0; k < plan_n; k++) plan_stop[k] = 1;
     } else if (o.job) {
         plan_n = mdq_plan_read_jbi(o.job, plan_ee, plan_stop, MAX_STATIONS + 2, &plan_group, err,

@@ -13,9 +13,10 @@ set_target_properties(mdq-plan PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C
                                           LINKER_LANGUAGE CXX)
 target_compile_options(mdq-plan PRIVATE -pedantic -Wall -Wextra -Werror)
 
-# mdq-sim --stations FILE.csv / --job FILE.JBI reads the plan through plan_cell.c
+# mdq-sim --job FILE.JBI reads the plan through plan_cell.c, --stations FILE.csv through
+# drivers/plan/stations.c (mdqd's reader)
 # (mdq-sim itself is declared in tools/lcmtools.cmake, included before this file).
-target_link_libraries(mdq-sim PRIVATE mdqplan)
+target_link_libraries(mdq-sim PRIVATE mdqplan mdqstations)
 
 # Not a test: the planned / random / moveit-style sweep of docs/benchmarks.md (make bench).
 add_executable(mdq-plan-bench ${CMAKE_SOURCE_DIR}/bench/plan_bench.c)

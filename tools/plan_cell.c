@@ -1,4 +1,4 @@
-/* plan_cell.c - mdq-plan's cell model, JBI and CSV (contract: plan_cell.h). */
+/* plan_cell.c - mdq-plan's cell model, JBI and CSV writer (contract: plan_cell.h). */
 #define _POSIX_C_SOURCE 200809L
 #include "plan_cell.h"
 
@@ -257,69 +257,6 @@ static char *read_all(const char *path, size_t max, char *err, size_t errlen)
     }
     buf[n] = 0;
     return buf;
-}
-
-int mdq_plan_read_csv(const char *path, double (*E)[8], int max, char *err, size_t errlen)
-{
-    char *buf = read_all(path, 1 << 22, err, errlen);
-    if (!buf) return -1;
-    static const char *const want[7] = {"robot_x", "robot_y", "robot_z", "robot_qw",
-                                        "robot_qx", "robot_qy", "robot_qz"};
-    int col[7] = {-1, -1, -1, -1, -1, -1, -1}, n = 0, line = 0, rc = 0;
-    char *save = NULL;
-    for (char *l = strtok_r(buf, "\n", &save); l; l = strtok_r(NULL, "\n", &save)) {
-        line++;
-        size_t L = strlen(l);
-        if (L && l[L - 1] == '\r') l[--L] = 0;
-        if (!L) continue;
-        char *fld[32];
-        int nf = 0;
-        for (char *p = l; nf < 32;) {
-            fld[nf++] = p;
-            char *cm = strchr(p, ',');
-            if (!cm) break;
-            *cm = 0;
-            p = cm + 1;
-        }
-        if (col[0] < 0) {
-            for (int k = 0; k < 7; k++)
-                for (int j = 0; j < nf; j++)
-                    if (!strcmp(fld[j], want[k])) col[k] = j;
-            for (int k = 0; k < 7; k++)
-                if (col[k] < 0) {
-                    if (err) snprintf(err, errlen, "%s:%d: header has no %s column", path, line, want[k]);
-                    rc = -1;
-                    goto out;
-                }
-            continue;
-        }
-        if (n >= max) {
-            if (err) snprintf(err, errlen, "%s:%d: more than %d stations", path, line, max);
-            rc = -1;
-            goto out;
-        }
-        double v[7];
-        for (int k = 0; k < 7; k++) {
-            char *e;
-            if (col[k] >= nf) goto bad;
-            v[k] = strtod(fld[col[k]], &e);
-            if (e == fld[col[k]] || *e || !isfinite(v[k])) goto bad;
-        }
-        if (mdq_dq_from_qt(v + 3, v, E[n]) != MDQ_OK) goto bad;
-        n++;
-        continue;
-    bad:
-        if (err) snprintf(err, errlen, "%s:%d: not a station row (numbers, unit quaternion)", path, line);
-        rc = -1;
-        goto out;
-    }
-    if (col[0] < 0 || n == 0) {
-        if (err) snprintf(err, errlen, "%s: no stations", path);
-        rc = -1;
-    }
-out:
-    free(buf);
-    return rc < 0 ? -1 : n;
 }
 
 static int in_box(const double E[8], const double box[6])

@@ -2,7 +2,7 @@
  * plan_cell.h - the cell model of mdq-plan (issue 13), shared by tools/mdq-plan.c, mdq-sim's
  * --stations / --job input and bench/plan_bench.c: candidate stations around a home pose,
  * their feasibility (board projected through the intrinsics), the FS100 INFORM job (.JBI)
- * writer and reader, and the stations CSV.
+ * writer and reader, and the stations CSV writer (its reader: drivers/plan/stations.h).
  *
  * Units: mm and the conventions of lib/mdq.h (T_robot_ee = the flange / TCP in the robot base
  * frame); angles in degrees where a name says _deg. Board corners are in metres in board.h,
@@ -91,9 +91,7 @@ void mdq_plan_pendant(const double T_robot_ee[8], double xyz_mm[3], double rxyz_
 
 /* Write the stations CSV (header exactly as mdq-plan documents). -1 on a write error. */
 int mdq_plan_write_csv(FILE *f, const double (*T_robot_ee)[8], int n);
-/* Read a stations CSV written by mdq-plan (columns by header name; the quaternion columns
-   are used). Returns the number of stations (<= max), -1 with a reason in err. */
-int mdq_plan_read_csv(const char *path, double (*T_robot_ee)[8], int max, char *err, size_t errlen);
+/* The reader of that CSV is mdq_stations_read_csv (drivers/plan/stations.h), shared with mdqd. */
 
 typedef struct {
     const char *name;        /* job name, 1..8 of A-Z 0-9 _ (checked by the caller) */

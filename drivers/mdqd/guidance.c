@@ -7,16 +7,15 @@
 #define _POSIX_C_SOURCE 200809L
 #include "mdqd.h"
 
-#include <ctype.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include <mdq_guidance_t.h>
 
+#include "stations.h"
+
 #define GUIDE_CHANNEL "MDQ_GUIDANCE" /* when cfg.ch_guidance is empty */
-#define PLAN_LINE 1024               /* longest stations CSV line read */
-#define PLAN_COLS 32                 /* fields per line looked at */
 #define GUIDE_NOISE_ROT_RAD 0.0005   /* assumed noise without error bars (mdq-plan's default) */
 #define GUIDE_NOISE_MM 0.05
 #define GUIDE_MARGIN_PX 20.0
@@ -74,102 +73,25 @@ static int in_view(const mdqd_camera *cam, const double C[8])
 
 /* ------------------------------------------------------------- the plan ---- */
 
-static char *trim(char *p)
-{
-    while (*p == ' ' || *p == '\t') p++;
-    size_t n = strlen(p);
-    while (n && (p[n - 1] == ' ' || p[n - 1] == '\t' || p[n - 1] == '\r')) p[--n] = 0;
-    return p;
-}
-
-static int split(char *l, char *fld[PLAN_COLS])
-{
-    int nf = 0;
-    for (char *p = l; nf < PLAN_COLS;) {
-        char *cm = strchr(p, ',');
-        if (cm) *cm = 0;
-        fld[nf++] = trim(p);
-        if (!cm) break;
-        p = cm + 1;
-    }
-    return nf;
-}
-
+/* the stations CSV reader is drivers/plan/stations.c (shared with mdq-sim --stations) */
 int mdqd_plan_load(mdqd *d, int k, const char *path, char *err, size_t errlen)
 {
-    static const char *const want[8] = {"robot_x", "robot_y", "robot_z", "robot_qw",
-                                        "robot_qx", "robot_qy", "robot_qz", "station"};
     mdqd_calib *c = &d->calib[k];
-    const char *cam = d->cameras[c->camera].name;
-    FILE *f = fopen(path, "r");
-    if (!f) {
+    const char *cam = d->cameras[c->camera].name, *why;
+    int n, ln;
+    mdq_stations_status st = mdq_stations_read_csv(path, d->plan[k], d->plan_station[k],
+                                                   MDQD_MAX_PLAN, &n, &ln, &why);
+    if (st == MDQ_STATIONS_E_OPEN) {
         snprintf(err, errlen, "%s: cannot open plan (camera %s group %d)", path, cam, c->group);
         return -1;
     }
-    char line[PLAN_LINE + 2], *fld[PLAN_COLS];
-    int col[8] = {-1, -1, -1, -1, -1, -1, -1, -1}, header = 0, ln = 0, n = 0;
-    const char *why = NULL;
-    while (!why && fgets(line, sizeof line, f)) {
-        ln++;
-        if (!strchr(line, '\n') && !feof(f)) {
-            why = "line too long";
-            break;
-        }
-        line[strcspn(line, "\n")] = 0;
-        char *l = trim(line);
-        if (!*l || *l == '#') continue;
-        int nf = split(l, fld);
-        if (!header) {
-            header = 1;
-            for (int j = 0; j < nf; j++)
-                for (int w = 0; w < 8; w++)
-                    if (!strcmp(fld[j], want[w])) col[w] = j;
-            for (int w = 0; w < 7 && !why; w++)
-                if (col[w] < 0) why = "header has no robot_x..robot_qz column (mdq-plan --out-csv)";
-            continue;
-        }
-        if (n == MDQD_MAX_PLAN) {
-            why = "more stations than MDQD_MAX_PLAN (256)";
-            break;
-        }
-        double v[8];
-        for (int w = 0; w < 8 && !why; w++) {
-            char *e;
-            if (col[w] < 0) {
-                v[w] = n + 1;
-                continue;
-            }
-            if (col[w] >= nf) {
-                why = "missing field";
-                break;
-            }
-            v[w] = strtod(fld[col[w]], &e);
-            if (e == fld[col[w]] || *e || !isfinite(v[w])) why = "not a number";
-        }
-        if (why) break;
-        if (!(v[7] >= 1 && v[7] <= 1e9 && v[7] == floor(v[7]))) {
-            why = "station must be a number >= 1";
-            break;
-        }
-        if (mdq_dq_from_qt(v + 3, v, d->plan[k][n]) != MDQ_OK) {
-            why = "robot_qw..qz not a unit quaternion";
-            break;
-        }
-        d->plan_station[k][n] = (int)v[7];
-        d->plan_done[k][n] = 0;
-        n++;
-    }
-    if (!why && ferror(f)) why = "read error";
-    fclose(f);
-    if (!why && n == 0) {
-        ln = 0;
-        why = header ? "no stations" : "empty (no header)";
-    }
-    if (why) {
+    if (st == MDQ_STATIONS_E_FULL) why = "more stations than MDQD_MAX_PLAN (256)";
+    if (st != MDQ_STATIONS_OK) {
         if (ln) snprintf(err, errlen, "%s:%d: plan: %s", path, ln, why);
         else snprintf(err, errlen, "%s: plan: %s", path, why);
         return -1;
     }
+    memset(d->plan_done[k], 0, (size_t)n);
     c->plan_n = n;
     c->plan_visited = 0;
     return 0;
