@@ -14,35 +14,10 @@
 MPL=$1 MDQD=$2 CAL=$3 SRC=$4
 D="$SRC/tests/data/ethz_robot_arm_real"
 W=$(mktemp -d); trap 'rm -rf "$W"' EXIT
-python3 - "$D" "$W" <<'PY' || exit 1
-import sys
-D, W = sys.argv[1:3]
-def rows(src):
-    for l in open(f"{D}/{src}"):
-        v = [x.strip() for x in l.split(",")]
-        if len(v) == 8:
-            yield round(float(v[0]) * 1e6), [float(x) * 1000 for x in v[1:4]], \
-                  [float(v[7]), float(v[4]), float(v[5]), float(v[6])]
-def qmul(a, b):
-    return [a[0]*b[0]-a[1]*b[1]-a[2]*b[2]-a[3]*b[3], a[0]*b[1]+a[1]*b[0]+a[2]*b[3]-a[3]*b[2],
-            a[0]*b[2]-a[1]*b[3]+a[2]*b[0]+a[3]*b[1], a[0]*b[3]+a[1]*b[2]-a[2]*b[1]+a[3]*b[0]]
-H = "stamp_us,{0}_x,{0}_y,{0}_z,{0}_qw,{0}_qx,{0}_qy,{0}_qz\n"
-with open(f"{W}/robot.csv", "w") as o:
-    o.write(H.format("robot"))
-    for t, p, q in rows("robot_arm_complete_bag_color_and_ir_base_link_sr300_hinge.csv"):
-        o.write("%d,%.6f,%.6f,%.6f,%.12f,%.12f,%.12f,%.12f\n" % (t, *p, *q))
-with open(f"{W}/cam.csv", "w") as o, open(f"{W}/cam_inv.csv", "w") as oi:
-    o.write(H.format("cam")); oi.write(H.format("cam"))
-    # every second image (15 Hz): keeps the test well under a minute
-    for k, (t, p, q) in enumerate(rows("robot_arm_complete_bag_color_and_ir_target_ir.csv")):
-        if k % 2: continue
-        n = sum(x * x for x in q) ** 0.5
-        q = [x / n for x in q]
-        o.write("%d,%.6f,%.6f,%.6f,%.12f,%.12f,%.12f,%.12f\n" % (t, *p, *q))
-        qi = [q[0], -q[1], -q[2], -q[3]]            # T_cam_target = T_target_cam^-1
-        ti = qmul(qmul(qi, [0.0] + p), q)[1:]
-        oi.write("%d,%.6f,%.6f,%.6f,%.12f,%.12f,%.12f,%.12f\n" % (t, *[-x for x in ti], *qi))
-PY
+# robot rows with 12 decimals, every second image (15 Hz: keeps the test well under a minute),
+# unit quaternions, and cam_inv.csv: those images inverted to T_cam_target (for target_pose_t)
+python3 "$SRC/tests/eth_csv.py" "$D" "$W" --robot-q fixed --camera-q unit --camera-every 2 \
+    --inverted-camera || exit 1
 "$MPL" "$W/robot.csv" "$W/cam_inv.csv" ir 1 "$W/eth.lcmlog" || exit 1
 "$MDQD" --lcm-url "file://$W/eth.lcmlog" --camera ir:1:eye-in-hand --pairing interpolate \
     --clock-offset auto --result "$W/mdqd.json" 2> "$W/mdqd.err"
