@@ -125,6 +125,32 @@ static int server_open(server *s, uint16_t port)
     return 0;
 }
 
+/* A fresh fake controller on an ephemeral loopback port, answering groups 1..max_group (with
+   the fault script unless no_faults); "127.0.0.1:PORT" in port. */
+static int server_start(server *s, int max_group, int no_faults, char *port, size_t portlen)
+{
+    memset(s, 0, sizeof *s);
+    s->last_running = -1;
+    s->max_group = max_group;
+    s->no_faults = no_faults;
+    if (server_open(s, 0) != 0) {
+        perror("fake server");
+        return -1;
+    }
+    snprintf(port, portlen, "127.0.0.1:%u", (unsigned)ntohs(s->addr.sin_port));
+    return 0;
+}
+
+/* The controller back on the same port; when it cannot be, the bridge is killed. */
+static int server_restart(server *s, pid_t pid)
+{
+    if (server_open(s, ntohs(s->addr.sin_port)) == 0) return 0;
+    perror("fake server restart");
+    kill(pid, SIGKILL);
+    waitpid(pid, NULL, 0);
+    return -1;
+}
+
 static void send_to(server *s, const uint8_t *b, size_t n, const struct sockaddr_in *to)
 {
     /* replies go only to the requester, which is on 127.0.0.1 */
@@ -356,6 +382,10 @@ static pid_t spawn(const char *bridge, const char *errlog, const char *const *ar
     while (*args && n < 39) argv[n++] = *args++;
     argv[n] = NULL;
     pid = fork();
+    if (pid < 0) {
+        perror("fork");
+        exit(1);
+    }
     if (pid == 0) {
         int fd = open(errlog, O_WRONLY | O_CREAT | O_TRUNC, 0600);
         if (fd >= 0) {
@@ -469,15 +499,7 @@ static int run_groups(const char *bridge, const char *log, const char *url, cons
     expect_refusal(bridge, errlog, a3, "--max-groups must be in [1, 8]");
     expect_refusal(bridge, errlog, a4, "--max-groups 4 or more");
     /* with --max-groups 3, R3 is read like any group */
-    memset(&s, 0, sizeof s);
-    s.last_running = -1;
-    s.max_group = 3;
-    s.no_faults = 1;
-    if (server_open(&s, 0) != 0) {
-        perror("fake server");
-        return 1;
-    }
-    snprintf(port, sizeof port, "127.0.0.1:%u", (unsigned)ntohs(s.addr.sin_port));
+    if (server_start(&s, 3, 1, port, sizeof port) != 0) return 1;
     unlink(log);
     {
         const char *a[] = { "--controller", port, "--groups", "1,3", "--max-groups", "3",
@@ -517,15 +539,7 @@ static int run_lost(const char *bridge, const char *log, const char *url, const 
     long ok_lines = 0, lost_lines = 0, ok_near = 0;
     const double down_s = 3.0;
     pid_t pid;
-    memset(&s, 0, sizeof s);
-    s.last_running = -1;
-    s.max_group = 2;
-    s.no_faults = 1;
-    if (server_open(&s, 0) != 0) {
-        perror("fake server");
-        return 1;
-    }
-    snprintf(port, sizeof port, "127.0.0.1:%u", (unsigned)ntohs(s.addr.sin_port));
+    if (server_start(&s, 2, 1, port, sizeof port) != 0) return 1;
     unlink(log);
     {
         const char *a[] = { "--controller", port, "--groups", "1,2", "--rate", "50",
@@ -539,12 +553,7 @@ static int run_lost(const char *bridge, const char *log, const char *url, const 
         struct timespec ts = { 3, 0 };
         nanosleep(&ts, NULL);
     }
-    if (server_open(&s, ntohs(s.addr.sin_port)) != 0) {
-        perror("fake server restart");
-        kill(pid, SIGKILL);
-        waitpid(pid, NULL, 0);
-        return 1;
-    }
+    if (server_restart(&s, pid) != 0) return 1;
     serve(&s, 1000000, 3.5);   /* back within one 2 s probe interval, then 1.5 s of poses */
     stop_bridge(pid, &s);
     close(s.fd);
@@ -583,7 +592,6 @@ int main(int argc, char **argv)
     char port[16], url[1200], errlog[1100], exit_line[1024] = "";
     const char *bridge, *log;
     pid_t pid;
-    int status = 0, waited = 0, i;
     int64_t t0, t1;
     long lost, back;
     const char *mode = argc == 4 ? argv[3] : "faults";
@@ -603,30 +611,13 @@ int main(int argc, char **argv)
     if (!strcmp(mode, "groups")) return run_groups(bridge, log, url, errlog);
     if (!strcmp(mode, "lost")) return run_lost(bridge, log, url, errlog);
     unlink(log);
-    memset(&s, 0, sizeof s);
-    s.last_running = -1;
-    s.max_group = 2;
-    if (server_open(&s, 0) != 0) {
-        perror("fake server");
-        return 1;
-    }
-    snprintf(port, sizeof port, "127.0.0.1:%u", (unsigned)ntohs(s.addr.sin_port));
+    if (server_start(&s, 2, 0, port, sizeof port) != 0) return 1;
     t0 = wall_utime();
-    pid = fork();
-    if (pid < 0) {
-        perror("fork");
-        return 1;
-    }
-    if (pid == 0) {
-        int fd = open(errlog, O_WRONLY | O_CREAT | O_TRUNC, 0600);
-        if (fd >= 0) {
-            dup2(fd, 2);
-            close(fd);
-        }
-        execl(bridge, bridge, "--controller", port, "--rate", "100", "--groups", "1,2",
-              "--publish-url", url, "--timeout-ms", "30", "--retries", "2", "--stats", "0.5",
-              (char *)NULL);
-        _exit(127);
+    {
+        const char *a[] = { "--controller", port, "--rate", "100", "--groups", "1,2",
+                            "--publish-url", url, "--timeout-ms", "30", "--retries", "2",
+                            "--stats", "0.5", NULL };
+        pid = spawn(bridge, errlog, a);
     }
     fprintf(stderr, "fake HSES server on %s, bridge pid %d\n", port, (int)pid);
 
@@ -639,30 +630,13 @@ int main(int argc, char **argv)
         nanosleep(&ts, NULL);
     }
     s.n_restart = s.good_n;
-    if (server_open(&s, ntohs(s.addr.sin_port)) != 0) {
-        perror("fake server restart");
-        kill(pid, SIGKILL);
-        waitpid(pid, NULL, 0);
-        return 1;
-    }
+    if (server_restart(&s, pid) != 0) return 1;
     /* phase 2 */
     serve(&s, PHASE_REQUESTS, PHASE_MAX_S);
 
     /* SIGTERM: the bridge must exit 0 promptly (keep answering meanwhile) */
-    kill(pid, SIGTERM);
-    for (i = 0; i < 100 && !waited; ++i) {
-        pid_t w = waitpid(pid, &status, WNOHANG);
-        if (w == pid) waited = 1;
-        else serve(&s, 1000, 0.05);
-    }
+    stop_bridge(pid, &s);
     t1 = wall_utime();
-    if (!waited) {
-        CHECK(0, "bridge did not exit within 5 s of SIGTERM");
-        kill(pid, SIGKILL);
-        waitpid(pid, &status, 0);
-    } else {
-        CHECK(WIFEXITED(status) && WEXITSTATUS(status) == 0, "bridge exit status 0x%x", status);
-    }
     close(s.fd);
     fprintf(stderr, "server: %ld requests, %d good poses, %ld good status; faults drop %ld "
             "wrong_id %ld status %ld short %ld magic %ld size %ld service %ld pulse %ld\n",
@@ -694,13 +668,7 @@ int main(int argc, char **argv)
         CHECK(nstats >= 4 && n1 == nstats + 1 && n2 == nstats + 1,
               "%ld stats lines, %ld with r1_hz, %ld with r2_hz (+ exit)", nstats, n1, n2);
     }
-    if (g_fail) {
-        FILE *f = fopen(errlog, "r");
-        char line[1024];
-        fprintf(stderr, "--- bridge stderr ---\n");
-        while (f && fgets(line, sizeof line, f)) fputs(line, stderr);
-        if (f) fclose(f);
-    }
+    if (g_fail) dump(errlog);
     fprintf(stderr, "%s\n", g_fail ? "FAILED" : "PASSED");
     return g_fail ? 1 : 0;
 }
