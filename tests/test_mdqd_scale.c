@@ -188,13 +188,11 @@ static void test_replay_bit_identical(void **state)
     assert_true(et < 0.5);
 }
 
-/* ------------------------------------------------------- a long session ---- */
+/* ------------------------------------------------------------ fixtures ---- */
 
-#define LONG_N 8000
-
-static void test_long_session(void **state)
+/* mdqd with one eye-to-hand camera (group 1), no LCM, quiet */
+static mdqd *new_daemon(void)
 {
-    (void)state;
     mdqd_config c;
     char err[512];
     mdqd_config_default(&c);
@@ -203,6 +201,46 @@ static void test_long_session(void **state)
     assert_non_null(d);
     assert_int_equal(mdqd_init(d, &c, NULL, err, sizeof err), 0);
     d->quiet = 1;
+    return d;
+}
+
+/* sample i (1/30 s apart) into the reference buffer and into mdqd's calibration 0 */
+static void accept_sample(mdqd *d, mdq_refine_buffer *buf, int i, const double robot[8],
+                          const double target[8])
+{
+    assert_int_equal(mdq_refine_add(buf, robot, target), MDQ_OK);
+    assert_int_equal(mdqd_accept(d, 0, T0 + 33333LL * i, T0 + 33333LL * i, robot, target, 1, 0),
+                     0);
+}
+
+/* what --result does at the end of a session (the estimate over every stored sample) */
+static void write_result(mdqd *d)
+{
+    FILE *f = tmpfile();
+    assert_non_null(f);
+    assert_int_equal(mdqd_write_result(d, f), 0);
+    fclose(f);
+}
+
+/* n samples of g into buf (over st), and their poses */
+static void fill(mdqd_synth *g, mdq_refine_buffer *buf, mdq_refine_sample *st, int n,
+                 double (*robot)[8], double (*target)[8])
+{
+    assert_int_equal(mdq_refine_init(buf, MDQ_EYE_TO_HAND, st, n), MDQ_OK);
+    for (int i = 0; i < n; i++) {
+        mdqd_synth_next(g, robot[i], target[i]);
+        assert_int_equal(mdq_refine_add(buf, robot[i], target[i]), MDQ_OK);
+    }
+}
+
+/* ------------------------------------------------------- a long session ---- */
+
+#define LONG_N 8000
+
+static void test_long_session(void **state)
+{
+    (void)state;
+    mdqd *d = new_daemon();
     mdqd_synth g;
     mdqd_synth_init(&g, 4242, 2e-3, 0.8);
     mdq_refine_sample *all = malloc(LONG_N * sizeof *all);
@@ -216,9 +254,7 @@ static void test_long_session(void **state)
     const mdqd_calib *k = &d->calib[0];
     for (int i = 0; i < LONG_N; i++) {
         mdqd_synth_next(&g, robot, target);
-        assert_int_equal(mdq_refine_add(&buf, robot, target), MDQ_OK);
-        assert_int_equal(mdqd_accept(d, 0, T0 + 33333LL * i, T0 + 33333LL * i, robot, target,
-                                     1, 0), 0);
+        accept_sample(d, &buf, i, robot, target);
         if (k->usable && k->j.status == MDQ_JUDGE_OK) ok_seen = 1;
         if (ok_seen && !(k->usable && k->j.have_refined && k->j.rr.sigma_valid &&
                          k->j.rr.sigma_rotation_rad > 0 && k->j.rr.sigma_translation > 0))
@@ -250,10 +286,7 @@ static void test_long_session(void **state)
     assert_true(fabs(k->j.rr.sigma_rotation_rad / rr.sigma_rotation_rad - 1) < 0.05);
     assert_true(fabs(k->j.rr.sigma_translation / rr.sigma_translation - 1) < 0.05);
     /* --result carries the estimate over every sample too */
-    FILE *f = tmpfile();
-    assert_non_null(f);
-    assert_int_equal(mdqd_write_result(d, f), 0);
-    fclose(f);
+    write_result(d);
     mdqd_synth_error(g.X, k->j.X, &er, &et);
     assert_true(er < 3.0 * k->j.rr.sigma_rotation_rad);
     free(all);
@@ -273,12 +306,8 @@ static void test_refine_inc_contract(void **state)
     mdqd_synth g;
     mdqd_synth_init(&g, 99, 1e-3, 0.5);
     mdq_refine_buffer buf;
-    assert_int_equal(mdq_refine_init(&buf, MDQ_EYE_TO_HAND, st, N), MDQ_OK);
     double robot[N][8], target[N][8];
-    for (int i = 0; i < N; i++) {
-        mdqd_synth_next(&g, robot[i], target[i]);
-        assert_int_equal(mdq_refine_add(&buf, robot[i], target[i]), MDQ_OK);
-    }
+    fill(&g, &buf, st, N, robot, target);
     mdq_refine_options o;
     mdq_refine_options_default(&o);
     o.outlier_threshold = 0; /* the plain ML fit: what inc without gates computes */
@@ -343,11 +372,7 @@ static void test_refine_inc_stored_merge(void **state)
     mdqd_synth g;
     mdqd_synth_init(&g, 5, 2e-3, 1.0);
     mdq_refine_buffer buf;
-    assert_int_equal(mdq_refine_init(&buf, MDQ_EYE_TO_HAND, st, N), MDQ_OK);
-    for (int i = 0; i < N; i++) {
-        mdqd_synth_next(&g, robot[i], target[i]);
-        assert_int_equal(mdq_refine_add(&buf, robot[i], target[i]), MDQ_OK);
-    }
+    fill(&g, &buf, st, N, robot, target);
     double w[3] = {0.2, 0, 0}, t[3] = {0, 0, 0}, dd[8];
     mdqd_synth_pose(w, t, dd);
     mdq_dq_mul(target[7], dd, target[7]);          /* one gross outlier (0.2 rad) */
@@ -400,14 +425,7 @@ static void test_refine_inc_stored_merge(void **state)
 static void test_converges_to_full_refine(void **state)
 {
     (void)state;
-    mdqd_config c;
-    char err[512];
-    mdqd_config_default(&c);
-    assert_int_equal(mdqd_config_add_camera(&c, "cam:1:eye-to-hand", err, sizeof err), 0);
-    mdqd *d = calloc(1, sizeof *d);
-    assert_non_null(d);
-    assert_int_equal(mdqd_init(d, &c, NULL, err, sizeof err), 0);
-    d->quiet = 1;
+    mdqd *d = new_daemon();
     mdqd_synth g;
     mdqd_synth_init(&g, 2026, 10e-3, 3.0);
     static mdq_refine_sample all[CONV_N];
@@ -425,9 +443,7 @@ static void test_converges_to_full_refine(void **state)
             mdqd_synth_pose(w, t, dd);
             mdq_dq_mul(target, dd, target);
         }
-        assert_int_equal(mdq_refine_add(&buf, robot, target), MDQ_OK);
-        assert_int_equal(mdqd_accept(d, 0, T0 + 33333LL * i, T0 + 33333LL * i, robot, target,
-                                     1, 0), 0);
+        accept_sample(d, &buf, i, robot, target);
         if (i + 1 == 1000 || i + 1 == 600) {
             assert_int_equal(mdq_refine_solve(&buf, NULL, &rr, det), MDQ_OK);
             mdqd_synth_error(rr.X, k->j.X, &pr, &pt);
@@ -437,10 +453,7 @@ static void test_converges_to_full_refine(void **state)
         }
     }
     assert_int_equal(checked, 2);
-    FILE *f = tmpfile();
-    assert_non_null(f);
-    assert_int_equal(mdqd_write_result(d, f), 0);
-    fclose(f);
+    write_result(d);
     assert_int_equal(mdq_refine_solve(&buf, NULL, &rr, det), MDQ_OK);
     mdqd_synth_error(rr.X, k->j.X, &pr, &pt);
     assert_true(pr < 0.01 * rr.sigma_rotation_rad);
