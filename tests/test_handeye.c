@@ -33,6 +33,79 @@ static void flip(double x[8])
     for (int i = 0; i < 8; i++) x[i] = -x[i];
 }
 
+/* Station i (E, C) into st: an absolute sample, or with use_motions the motion from the
+   previous station (kept in Ep, Cp), A negated on every flip_every-th one (0: never). */
+static void add_station(mdq_he_state *st, mdq_setup setup, int use_motions, int flip_every, int i,
+                        const double E[8], const double C[8], double Ep[8], double Cp[8])
+{
+    if (!use_motions) {
+        assert_int_equal(mdq_he_add_sample(st, E, C), MDQ_OK);
+        return;
+    }
+    if (i > 0) {
+        double A[8], B[8];
+        assert_int_equal(mdq_he_motion_from_samples(setup, Ep, Cp, E, C, A, B), MDQ_OK);
+        if (flip_every && i % flip_every == 0) flip(A);
+        assert_int_equal(mdq_he_add_motion(st, A, B), MDQ_OK);
+    }
+    memcpy(Ep, E, 8 * sizeof *Ep);
+    memcpy(Cp, C, 8 * sizeof *Cp);
+}
+
+/* Ten stations turning about ax only (step rad apart), random translations; with noisy the
+   camera poses carry 0.005 rad / 0.5 mm noise. Both setups, each must be degenerate. */
+static void one_axis_degenerate(const double ax[3], double step, int noisy, const char *message)
+{
+    double X[8], Y[8];
+    rand_pose(M_PI, 500.0, X);
+    rand_pose(M_PI, 500.0, Y);
+    for (int setup = 0; setup < 2; setup++) {
+        mdq_he_state st;
+        mdq_he_init(&st, (mdq_setup)setup);
+        for (int i = 0; i < 10; i++) {
+            double E[8], C[8], n[8], Cn[8], w[3] = {0, 0, 0}, t[3], tn[3];
+            if (noisy)
+                for (int k = 0; k < 3; k++) w[k] = gauss();
+            for (int k = 0; k < 3; k++) t[k] = 100.0 * srand1();
+            if (noisy)
+                for (int k = 0; k < 3; k++) tn[k] = 0.5 * gauss();
+            pose(ax, step * i, t, E);
+            camera_of((mdq_setup)setup, X, Y, E, C);
+            if (noisy) {
+                pose(w, 0.005, tn, n);
+                mul(C, n, Cn);
+                memcpy(C, Cn, sizeof C);
+            }
+            assert_int_equal(mdq_he_add_sample(&st, E, C), MDQ_OK);
+        }
+        mdq_he_result res;
+        assert_int_equal(mdq_he_solve(&st, NULL, &res), MDQ_E_DEGENERATE);
+        assert_int_equal(res.observability, MDQ_REFINE_DEGENERATE);
+        assert_non_null(res.message);
+        if (message) assert_string_equal(res.message, message);
+        double an = sqrt(ax[0] * ax[0] + ax[1] * ax[1] + ax[2] * ax[2]);
+        double c = (res.suggested_axis[0] * ax[0] + res.suggested_axis[1] * ax[1] +
+                    res.suggested_axis[2] * ax[2]) / an;
+        if (!noisy) {
+            assert_true(fabs(c) < 1e-6);          /* any direction but the one used */
+            assert_true(fabs(sqrt(res.suggested_axis[0] * res.suggested_axis[0] +
+                                  res.suggested_axis[1] * res.suggested_axis[1] +
+                                  res.suggested_axis[2] * res.suggested_axis[2]) - 1.0) < 1e-9);
+        }
+    }
+}
+
+/* T_a * T_b == T_ab for 4x4 matrices (translations in mm: 1e-9 relative to 1 m) */
+static void assert_product(const double Ta[16], const double Tb[16], const double Tab[16])
+{
+    for (int r = 0; r < 4; r++)
+        for (int c = 0; c < 4; c++) {
+            double v = 0.0;
+            for (int k = 0; k < 4; k++) v += Ta[4 * r + k] * Tb[4 * k + c];
+            assert_true(fabs(v - Tab[4 * r + c]) < 1e-9 * (c == 3 ? 1000.0 : 1.0));
+        }
+}
+
 /* ------------------------------------------- O(1) state vs explicit sums -- */
 
 /* K11 from the paper's relative motions over all pairs i < j, and the full 8x8 from the
@@ -196,18 +269,7 @@ static void recover(mdq_setup setup, int n, double spread, double max_t, int nea
         mul(E0, d, E);
         camera_of(setup, X, Y, E, C);
         if (i % 2) flip(C);
-        if (use_motions) {
-            if (i > 0) {
-                double A[8], B[8];
-                assert_int_equal(mdq_he_motion_from_samples(setup, Ep, Cp, E, C, A, B), MDQ_OK);
-                if (i % 3 == 0) flip(A);
-                assert_int_equal(mdq_he_add_motion(&st, A, B), MDQ_OK);
-            }
-            memcpy(Ep, E, sizeof Ep);
-            memcpy(Cp, C, sizeof Cp);
-        } else {
-            assert_int_equal(mdq_he_add_sample(&st, E, C), MDQ_OK);
-        }
+        add_station(&st, setup, use_motions, 3, i, E, C, Ep, Cp);
     }
     mdq_he_result res;
     mdq_status status = mdq_he_solve(&st, NULL, &res);
@@ -375,30 +437,8 @@ static void test_pending_buffer_full(void **s)
 static void test_degenerate_parallel_axes(void **s)
 {
     (void)s;
-    double X[8], Y[8], ax[3] = {0.3, -0.2, 0.9};
-    rand_pose(M_PI, 500.0, X);
-    rand_pose(M_PI, 500.0, Y);
-    for (int setup = 0; setup < 2; setup++) {
-        mdq_he_state st;
-        mdq_he_init(&st, (mdq_setup)setup);
-        for (int i = 0; i < 10; i++) {
-            double E[8], C[8], t[3] = {100.0 * srand1(), 100.0 * srand1(), 100.0 * srand1()};
-            pose(ax, 0.2 * i, t, E);
-            camera_of((mdq_setup)setup, X, Y, E, C);
-            assert_int_equal(mdq_he_add_sample(&st, E, C), MDQ_OK);
-        }
-        mdq_he_result res;
-        assert_int_equal(mdq_he_solve(&st, NULL, &res), MDQ_E_DEGENERATE);
-        assert_int_equal(res.observability, MDQ_REFINE_DEGENERATE);
-        assert_non_null(res.message);
-        double an = sqrt(ax[0] * ax[0] + ax[1] * ax[1] + ax[2] * ax[2]);
-        double c = (res.suggested_axis[0] * ax[0] + res.suggested_axis[1] * ax[1] +
-                    res.suggested_axis[2] * ax[2]) / an;
-        assert_true(fabs(c) < 1e-6);          /* any direction but the one used */
-        assert_true(fabs(sqrt(res.suggested_axis[0] * res.suggested_axis[0] +
-                              res.suggested_axis[1] * res.suggested_axis[1] +
-                              res.suggested_axis[2] * res.suggested_axis[2]) - 1.0) < 1e-9);
-    }
+    const double ax[3] = {0.3, -0.2, 0.9};
+    one_axis_degenerate(ax, 0.2, 0, NULL);
 }
 
 /* The robot turns about one axis exactly, the camera poses are noisy: the closed form's own
@@ -406,28 +446,9 @@ static void test_degenerate_parallel_axes(void **s)
 static void test_degenerate_noisy_camera(void **s)
 {
     (void)s;
-    double X[8], Y[8], ax[3] = {-0.5, 0.2, 0.4};
-    rand_pose(M_PI, 500.0, X);
-    rand_pose(M_PI, 500.0, Y);
-    for (int setup = 0; setup < 2; setup++) {
-        mdq_he_state st;
-        mdq_he_init(&st, (mdq_setup)setup);
-        for (int i = 0; i < 10; i++) {
-            double E[8], C[8], n[8], Cn[8], w[3] = {gauss(), gauss(), gauss()};
-            double t[3] = {100.0 * srand1(), 100.0 * srand1(), 100.0 * srand1()};
-            double tn[3] = {0.5 * gauss(), 0.5 * gauss(), 0.5 * gauss()};
-            pose(ax, 0.3 * i, t, E);
-            camera_of((mdq_setup)setup, X, Y, E, C);
-            pose(w, 0.005, tn, n);
-            mul(C, n, Cn);
-            assert_int_equal(mdq_he_add_sample(&st, E, Cn), MDQ_OK);
-        }
-        mdq_he_result res;
-        assert_int_equal(mdq_he_solve(&st, NULL, &res), MDQ_E_DEGENERATE);
-        assert_int_equal(res.observability, MDQ_REFINE_DEGENERATE);
-        assert_string_equal(res.message, "degenerate: every rotation is about one axis; "
-                                         "rotate about suggested_axis");
-    }
+    const double ax[3] = {-0.5, 0.2, 0.4};
+    one_axis_degenerate(ax, 0.3, 1, "degenerate: every rotation is about one axis; "
+                                    "rotate about suggested_axis");
 }
 
 static void test_degenerate_no_rotation(void **s)
@@ -626,17 +647,7 @@ static void test_weak_small_motions(void **s)
                 mdq_dq_from_qt(qe, t, E);
                 camera_of(MDQ_EYE_TO_HAND, X, Y, E, C);
                 camera_noise(C, 0.002, 0.2);
-                if (use_motions) {
-                    if (i > 0) {
-                        double A[8], B[8];
-                        mdq_he_motion_from_samples(MDQ_EYE_TO_HAND, Ep, Cp, E, C, A, B);
-                        assert_int_equal(mdq_he_add_motion(&st, A, B), MDQ_OK);
-                    }
-                    memcpy(Ep, E, sizeof Ep);
-                    memcpy(Cp, C, sizeof Cp);
-                } else {
-                    assert_int_equal(mdq_he_add_sample(&st, E, C), MDQ_OK);
-                }
+                add_station(&st, MDQ_EYE_TO_HAND, use_motions, 0, i, E, C, Ep, Cp);
             }
             mdq_he_result res;
             mdq_status status = mdq_he_solve(&st, NULL, &res);
@@ -816,23 +827,12 @@ static void test_dual_arm_relations(void **s)
     mdq_dq_to_matrix4(Tca1, M1);
     mdq_dq_to_matrix4(Tca2, M2);
     mdq_dq_to_matrix4(got, out);
-    /* check T_robot_ca1 * got == T_robot_ca2 */
-    for (int r = 0; r < 4; r++)
-        for (int c = 0; c < 4; c++) {
-            double v = 0.0;
-            for (int k = 0; k < 4; k++) v += M1[4 * r + k] * out[4 * k + c];
-            assert_true(fabs(v - M2[4 * r + c]) < 1e-9 * (c == 3 ? 1000.0 : 1.0));
-        }
+    assert_product(M1, out, M2);   /* T_robot_ca1 * got == T_robot_ca2 */
     /* eqs. (15), (16): T_e2_ca1 with T_robot_e2 * T_e2_ca1 == T_robot_ca1 */
     assert_int_equal(mdq_he_cam_to_flange(Te2, Tca1, got), MDQ_OK);
     mdq_dq_to_matrix4(Te2, Me);
     mdq_dq_to_matrix4(got, out);
-    for (int r = 0; r < 4; r++)
-        for (int c = 0; c < 4; c++) {
-            double v = 0.0;
-            for (int k = 0; k < 4; k++) v += Me[4 * r + k] * out[4 * k + c];
-            assert_true(fabs(v - M1[4 * r + c]) < 1e-9 * (c == 3 ? 1000.0 : 1.0));
-        }
+    assert_product(Me, out, M1);
     assert_int_equal(mdq_he_cam_to_flange(Te1, Tca2, got), MDQ_OK);
     assert_true(got[0] >= 0.0);
     double bad[8] = {0};
