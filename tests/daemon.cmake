@@ -33,7 +33,7 @@ add_test(NAME test_mdqd_session
 # Issue 11.2: mdqd (target_pose_t only, interpolate, --clock-offset auto) vs mdq-calibrate
 # --robot/--camera on the real ETH streams: the same pairing engine, the same answer.
 add_executable(make_pose_log make_pose_log.c)
-target_link_libraries(make_pose_log PRIVATE mdqlcm mdq m)
+target_link_libraries(make_pose_log PRIVATE mdqevlog mdqlcm mdq m)
 target_include_directories(make_pose_log PRIVATE ${CMAKE_SOURCE_DIR}/lib)
 set_target_properties(make_pose_log PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON)
 add_test(NAME test_mdqd_pair_eth

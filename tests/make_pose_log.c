@@ -13,43 +13,14 @@
 #include "mdq_fs100_pose_t.h"
 #include "mdq_target_pose_t.h"
 
-#include <lcm/eventlog.h>
+#include "eventlog.h"
 
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-typedef struct {
-    int64_t t;
-    long seq;
-    const char *channel;
-    void *data;
-    int len;
-} event;
-
-static event *ev;
-static long nev, cap;
-
-static int add_event(int64_t t, const char *channel, void *data, int len)
-{
-    if (nev == cap) {
-        cap = cap ? 2 * cap : 4096;
-        event *e = realloc(ev, (size_t)cap * sizeof *ev);
-        if (!e) return -1;
-        ev = e;
-    }
-    ev[nev] = (event){t, nev, channel, data, len};
-    nev++;
-    return 0;
-}
-
-static int cmp_event(const void *x, const void *y)
-{
-    const event *a = x, *b = y;
-    if (a->t != b->t) return a->t < b->t ? -1 : 1;
-    return (a->seq > b->seq) - (a->seq < b->seq);
-}
+static mdq_evlist events;   /* both streams, written in event-time order */
 
 /* calls row(t, q, p) per data line; returns the row count or -1 */
 static long read_csv(const char *path, int robot, const char *cam, int group)
@@ -75,7 +46,7 @@ static long read_csv(const char *path, int robot, const char *cam, int group)
             len = mdq_fs100_pose_t_encoded_size(&m);
             buf = malloc((size_t)len);
             if (!buf || mdq_fs100_pose_t_encode(buf, 0, len, &m) < 0) return -1;
-            if (add_event((int64_t)t, "FS100_POSE", buf, len) != 0) return -1;
+            if (mdq_evlist_add(&events, (int64_t)t, "FS100_POSE", buf, len) != 0) return -1;
         } else {
             mdq_target_pose_t m;
             memset(&m, 0, sizeof m);
@@ -87,7 +58,7 @@ static long read_csv(const char *path, int robot, const char *cam, int group)
             len = mdq_target_pose_t_encoded_size(&m);
             buf = malloc((size_t)len);
             if (!buf || mdq_target_pose_t_encode(buf, 0, len, &m) < 0) return -1;
-            if (add_event((int64_t)t + 30000, "MDQ_TARGET_POSE", buf, len) != 0) return -1;
+            if (mdq_evlist_add(&events, (int64_t)t + 30000, "MDQ_TARGET_POSE", buf, len) != 0) return -1;
         }
         n++;
     }
@@ -107,25 +78,12 @@ int main(int argc, char **argv)
         fprintf(stderr, "make_pose_log: cannot read %s or %s\n", argv[1], argv[2]);
         return 1;
     }
-    qsort(ev, (size_t)nev, sizeof *ev, cmp_event);
-    lcm_eventlog_t *log = lcm_eventlog_create(argv[5], "w");
-    if (!log) {
+    int wr = mdq_evlist_write(&events, argv[5]);
+    if (wr == -1) {
         fprintf(stderr, "make_pose_log: %s: cannot write\n", argv[5]);
         return 1;
     }
-    for (long i = 0; i < nev; i++) {
-        lcm_eventlog_event_t w;
-        memset(&w, 0, sizeof w);
-        w.timestamp = ev[i].t;
-        w.channellen = (int32_t)strlen(ev[i].channel);
-        w.channel = (char *)ev[i].channel;
-        w.datalen = ev[i].len;
-        w.data = ev[i].data;
-        if (lcm_eventlog_write_event(log, &w) != 0) return 1;
-        free(ev[i].data);
-    }
-    lcm_eventlog_destroy(log);
-    free(ev);
+    if (wr != 0) return 1;
     fprintf(stderr, "make_pose_log: %ld robot poses, %ld camera poses -> %s\n", nr, nc, argv[5]);
     return 0;
 }

@@ -25,6 +25,8 @@
 
 #include <lcm/eventlog.h>
 
+#include "eventlog.h"
+
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -126,36 +128,7 @@ static void robot_at(int64_t t, double dq[8])
     mdq_dq_from_qt(qn, tr, dq);
 }
 
-typedef struct {
-    int64_t t;
-    int seq;
-    const char *channel;
-    void *data;
-    int len;
-} event;
-
-static event *ev;
-static size_t nev, cap;
-
-static int add_event(int64_t t, const char *channel, void *data, int len)
-{
-    if (nev == cap) {
-        cap = cap ? 2 * cap : 4096;
-        event *e = realloc(ev, cap * sizeof *ev);
-        if (!e) return -1;
-        ev = e;
-    }
-    ev[nev] = (event){t, (int)nev, channel, data, len};
-    nev++;
-    return 0;
-}
-
-static int cmp_event(const void *x, const void *y)
-{
-    const event *a = x, *b = y;
-    if (a->t != b->t) return a->t < b->t ? -1 : 1;
-    return (a->seq > b->seq) - (a->seq < b->seq);
-}
+static mdq_evlist events;   /* robot poses and detections, written in time order */
 
 static int merge(int K, const char *det_path, int group, const char *out)
 {
@@ -172,7 +145,7 @@ static int merge(int K, const char *det_path, int group, const char *out)
         int n = mdq_fs100_pose_t_encoded_size(&m);
         void *buf = malloc((size_t)n);
         if (!buf || mdq_fs100_pose_t_encode(buf, 0, n, &m) < 0 ||
-            add_event(t, "FS100_POSE", buf, n) != 0)
+            mdq_evlist_add(&events, t, "FS100_POSE", buf, n) != 0)
             return 1;
     }
     /* the camera: mdq-detect's messages, re-timed to their image time */
@@ -210,7 +183,8 @@ static int merge(int K, const char *det_path, int group, const char *out)
         void *buf = malloc((size_t)e->datalen);
         if (!buf) return 1;
         memcpy(buf, e->data, (size_t)e->datalen);
-        if (add_event(u + LATENCY_US, "MDQ_TAG_DETECTIONS", buf, (int)e->datalen) != 0) return 1;
+        if (mdq_evlist_add(&events, u + LATENCY_US, "MDQ_TAG_DETECTIONS", buf, (int)e->datalen) != 0)
+            return 1;
         ndet++;
         lcm_eventlog_free_event(e);
     }
@@ -222,28 +196,12 @@ static int merge(int K, const char *det_path, int group, const char *out)
                         i, k, seen[i][k]);
                 return 1;
             }
-    qsort(ev, nev, sizeof *ev, cmp_event);
-    lcm_eventlog_t *log = lcm_eventlog_create(out, "w");
-    if (!log) {
-        fprintf(stderr, "make_station_log: %s: cannot write\n", out);
+    size_t nev = events.n;
+    int wr = mdq_evlist_write(&events, out);
+    if (wr != 0) {
+        fprintf(stderr, "make_station_log: %s: %s\n", out, wr == -1 ? "cannot write" : "write failed");
         return 1;
     }
-    for (size_t i = 0; i < nev; i++) {
-        lcm_eventlog_event_t w;
-        memset(&w, 0, sizeof w);
-        w.timestamp = ev[i].t;
-        w.channellen = (int32_t)strlen(ev[i].channel);
-        w.channel = (char *)ev[i].channel;
-        w.datalen = ev[i].len;
-        w.data = ev[i].data;
-        if (lcm_eventlog_write_event(log, &w) != 0) {
-            fprintf(stderr, "make_station_log: %s: write failed\n", out);
-            return 1;
-        }
-        free(ev[i].data);
-    }
-    lcm_eventlog_destroy(log);
-    free(ev);
     fprintf(stderr, "make_station_log: %d stations, %d detections messages, %zu events, %.1f s -> %s\n",
             nst, ndet, nev, (double)(t_end - T0_US) / 1e6, out);
     return 0;

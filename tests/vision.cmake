@@ -19,7 +19,7 @@ set_tests_properties(test_detect_cli PROPERTIES TIMEOUT 120)
 # End to end through the daemon: rendered stations -> mdq-detect (LCM log) -> a merged log
 # with the robot's fs100_pose_t (make_station_log) -> mdqd --lcm-url file:// -> X vs truth.
 add_executable(make_station_log ${CMAKE_CURRENT_SOURCE_DIR}/make_station_log.c)
-target_link_libraries(make_station_log PRIVATE mdqlcm mdq m)
+target_link_libraries(make_station_log PRIVATE mdqevlog mdqlcm mdq m)
 target_include_directories(make_station_log PRIVATE ${CMAKE_SOURCE_DIR}/lib)
 set_target_properties(make_station_log PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON)
 target_compile_options(make_station_log PRIVATE -Wall -Wextra -Werror)

@@ -31,6 +31,7 @@
 #include "board.h"
 #include "json.h"
 #include "mdq.h"
+#include "eventlog.h"
 #include "plan_cell.h"
 #include "stations.h"
 
@@ -188,41 +189,7 @@ static void arm_at(const arm *a, const options *o, double t, double true_ee[8],
 }
 
 /* ------------------------------------------------------------- events ---- */
-typedef struct {
-    int64_t t;       /* arrival (log timestamp) */
-    int64_t seq;
-    const char *channel;
-    int len;
-    unsigned char *data;
-} event;
-
-static event *events;
-static size_t nevents, capevents;
-
-static int add_event(int64_t t, const char *ch, unsigned char *data, int len)
-{
-    if (nevents == capevents) {
-        size_t nc = capevents ? 2 * capevents : 4096;
-        event *ne = realloc(events, nc * sizeof *ne);
-        if (!ne) return -1;
-        events = ne;
-        capevents = nc;
-    }
-    events[nevents].t = t;
-    events[nevents].seq = (int64_t)nevents;
-    events[nevents].channel = ch;
-    events[nevents].len = len;
-    events[nevents].data = data;
-    nevents++;
-    return 0;
-}
-
-static int cmp_event(const void *a, const void *b)
-{
-    const event *x = a, *y = b;
-    if (x->t != y->t) return x->t < y->t ? -1 : 1;
-    return x->seq < y->seq ? -1 : (x->seq > y->seq);
-}
+static mdq_evlist events;   /* by arrival (the log's timestamp), written sorted */
 
 static int emit_robot(int64_t t_recv, int group, const double reported[8], int running, int with_running)
 {
@@ -233,7 +200,7 @@ static int emit_robot(int64_t t_recv, int group, const double reported[8], int r
     int n = mdq_fs100_pose_t_encoded_size(&m);
     unsigned char *buf = malloc((size_t)n);
     if (!buf || mdq_fs100_pose_t_encode(buf, 0, n, &m) < 0) return -1;
-    return add_event(t_recv, "FS100_POSE", buf, n);
+    return mdq_evlist_add(&events, t_recv, "FS100_POSE", buf, n);
 }
 
 static int emit_detections(int64_t t_arrive, int64_t cam_utime, const char *camera,
@@ -285,7 +252,7 @@ static int emit_detections(int64_t t_arrive, int64_t cam_utime, const char *came
         free(buf);
         return 0;
     }
-    return add_event(t_arrive, "MDQ_TAG_DETECTIONS", buf, n);
+    return mdq_evlist_add(&events, t_arrive, "MDQ_TAG_DETECTIONS", buf, n);
 }
 
 /* ------------------------------------------------------------- truth ---- */
@@ -522,28 +489,12 @@ int main(int argc, char **argv)
             }
         }
     }
-    qsort(events, nevents, sizeof *events, cmp_event);
-    lcm_eventlog_t *log = lcm_eventlog_create(o.out, "w");
-    if (!log) {
-        fprintf(stderr, "mdq-sim: %s: cannot write\n", o.out);
+    size_t nevents = events.n;
+    int wr = mdq_evlist_write(&events, o.out);
+    if (wr != 0) {
+        fprintf(stderr, "mdq-sim: %s: %s\n", o.out, wr == -1 ? "cannot write" : "write failed");
         return 1;
     }
-    for (size_t i = 0; i < nevents; i++) {
-        lcm_eventlog_event_t ev;
-        memset(&ev, 0, sizeof ev);
-        ev.timestamp = events[i].t;
-        ev.channellen = (int32_t)strlen(events[i].channel);
-        ev.channel = (char *)events[i].channel;
-        ev.datalen = events[i].len;
-        ev.data = events[i].data;
-        if (lcm_eventlog_write_event(log, &ev) != 0) {
-            fprintf(stderr, "mdq-sim: %s: write failed\n", o.out);
-            return 1;
-        }
-        free(events[i].data);
-    }
-    lcm_eventlog_destroy(log);
-    free(events);
     if (write_truth(&o, arms, t0) != 0) {
         fprintf(stderr, "mdq-sim: %s: cannot write truth\n", o.truth);
         return 1;
