@@ -20,6 +20,7 @@
 #include <mdq_target_pose_t.h>
 
 #include "board.h"
+#include "fs100_msg.h"
 #include "mdqd.h"
 
 static const int64_t T0 = 1700000000000000LL;
@@ -250,21 +251,10 @@ static void pump(fixture *f)
     }
 }
 
+/* group 1, frame 16 (base), running -1 (no controller status) */
 static void pose_msg(mdq_fs100_pose_t *m, int64_t t, const double ee[8])
 {
-    mdq_fs100_pose p;
-    assert_int_equal(mdq_fs100_from_dq(ee, &p), MDQ_OK);
-    memset(m, 0, sizeof *m);
-    m->utime = t;
-    m->group = 1;
-    m->frame = 16;
-    m->x_um = p.x_um;
-    m->y_um = p.y_um;
-    m->z_um = p.z_um;
-    m->rx_e4deg = p.rx_e4deg;
-    m->ry_e4deg = p.ry_e4deg;
-    m->rz_e4deg = p.rz_e4deg;
-    m->running = -1;
+    assert_int_equal(mdq_fs100_msg_from_dq(ee, t, 1, 16, -1, m), MDQ_OK);
 }
 
 static void send_pose(fixture *f, int64_t t, const double ee[8])
@@ -303,21 +293,29 @@ static void scene_xy(double X[8], double Y[8], double y_angle)
     mdq_dq_canonical(X, X);
 }
 
+/* A random eye-to-hand station around (600, 0, 400) mm: the robot pose ee and the target
+   pose it shows, Tct = X^-1 ee Y. */
+static void scene_station(const double Xinv[8], const double Y[8], double ee[8], double Tct[8])
+{
+    double base[8], off[8], tmp[8], q[4];
+    double ax[3] = {urand() - 0.5, urand() - 0.5, urand() - 0.5};
+    double tr[3] = {(urand() - 0.5) * 300, (urand() - 0.5) * 300, (urand() - 0.5) * 300};
+    mdq_q_from_axis_angle(ax, (urand() - 0.5) * 2, q);
+    mdq_dq_from_qt(q, tr, off);
+    mdq_dq_from_qt((double[4]){1, 0, 0, 0}, (double[3]){600, 0, 400}, base);
+    mdq_dq_mul(base, off, ee);
+    mdq_dq_mul(Xinv, ee, tmp);
+    mdq_dq_mul(tmp, Y, Tct);
+}
+
 /* Eye-to-hand stations held 0.6 s: 100 Hz robot, 30 Hz target poses; returns the end time. */
 static int64_t run_scene(fixture *f, const double X[8], const double Y[8], int stations, int64_t t)
 {
     double Xinv[8];
     mdq_dq_conj(X, Xinv);
     for (int k = 0; k < stations; k++) {
-        double ee[8], base[8], off[8], tmp[8], Tct[8], q[4];
-        double ax[3] = {urand() - 0.5, urand() - 0.5, urand() - 0.5};
-        double tr[3] = {(urand() - 0.5) * 300, (urand() - 0.5) * 300, (urand() - 0.5) * 300};
-        mdq_q_from_axis_angle(ax, (urand() - 0.5) * 2, q);
-        mdq_dq_from_qt(q, tr, off);
-        mdq_dq_from_qt((double[4]){1, 0, 0, 0}, (double[3]){600, 0, 400}, base);
-        mdq_dq_mul(base, off, ee);
-        mdq_dq_mul(Xinv, ee, tmp);
-        mdq_dq_mul(tmp, Y, Tct);
+        double ee[8], Tct[8];
+        scene_station(Xinv, Y, ee, Tct);
         int64_t end = t + 600000, tc = t + 1000;
         for (int64_t tt = t; tt < end; tt += 10000) {
             send_pose(f, tt, ee);
@@ -463,15 +461,8 @@ static void daemon_duplicated_out_of_order(void **state)
     mdq_dq_conj(X, Xinv);
     int64_t t = T0;
     for (int k = 0; k < 6; k++) {
-        double ee[8], base[8], off[8], tmp[8], Tct[8], q[4];
-        double ax[3] = {urand() - 0.5, urand() - 0.5, urand() - 0.5};
-        double tr[3] = {(urand() - 0.5) * 300, (urand() - 0.5) * 300, (urand() - 0.5) * 300};
-        mdq_q_from_axis_angle(ax, (urand() - 0.5) * 2, q);
-        mdq_dq_from_qt(q, tr, off);
-        mdq_dq_from_qt((double[4]){1, 0, 0, 0}, (double[3]){600, 0, 400}, base);
-        mdq_dq_mul(base, off, ee);
-        mdq_dq_mul(Xinv, ee, tmp);
-        mdq_dq_mul(tmp, Y, Tct);
+        double ee[8], Tct[8];
+        scene_station(Xinv, Y, ee, Tct);
         int64_t end = t + 600000, tc = t + 1000;
         for (int64_t tt = t; tt < end; tt += 20000) {
             send_pose(b, tt + 10000, ee); /* later one first */
