@@ -59,23 +59,12 @@ static void noisy(mdq_plan_rng *r, const double C[8], double sr, double st, doub
     mdq_dq_mul(C, d, out);
 }
 
-static int sigma_set(const mdq_plan_station *s, const int *idx, int n, const double *info0,
-                     mdq_plan_sigma *ps)
-{
-    double I[MDQ_PLAN_NP * MDQ_PLAN_NP];
-    memcpy(I, info0, sizeof I);
-    for (int k = 0; k < n; k++)
-        mdq_plan_info_add(s[idx[k]].T_cam_target, s[idx[k]].sigma_rotation_rad,
-                          s[idx[k]].sigma_translation_mm, I);
-    return mdq_plan_x_sigma(I, ps) == MDQ_OK ? 0 : -1;
-}
-
 static void run_set(const mdq_plan_cell *c, const mdq_plan_station *s, const int *idx, int n,
                     const double *info0, int trials, mdq_plan_rng *r, acc *a)
 {
     mdq_plan_sigma ps;
     a->sets++;
-    if (sigma_set(s, idx, n, info0, &ps) != 0) {
+    if (mdq_plan_set_sigma(s, idx, n, info0, &ps) != 0) {
         a->fails += trials;
         return;
     }

@@ -89,21 +89,6 @@ static int cmp_double(const void *a, const void *b)
     return x < y ? -1 : x > y;
 }
 
-/* predicted X sigma of a set of stations */
-static int sigma_of(const mdq_plan_station *st, const int *idx, int n, const double *info0,
-                    mdq_plan_sigma *out)
-{
-    double I[MDQ_PLAN_NP * MDQ_PLAN_NP];
-    memcpy(I, info0, sizeof I);
-    for (int k = 0; k < n; k++) {
-        const mdq_plan_station *s = &st[idx[k]];
-        if (mdq_plan_info_add(s->T_cam_target, s->sigma_rotation_rad, s->sigma_translation_mm,
-                              I) != MDQ_OK)
-            return -1;
-    }
-    return mdq_plan_x_sigma(I, out) == MDQ_OK ? 0 : -1;
-}
-
 /* write a file through PATH.tmp + rename, so nothing half-written is left */
 static FILE *open_tmp(const char *path, char *tmp, size_t n)
 {
@@ -340,7 +325,7 @@ int main(int argc, char **argv)
         MDQ_OK)
         return fail("no set of feasible candidates makes X observable: widen --box / --max-tilt");
     mdq_plan_sigma ps;
-    if (sigma_of(cand, chosen, n, info0, &ps) != 0)
+    if (mdq_plan_set_sigma(cand, chosen, n, info0, &ps) != 0)
         return fail("the plan does not make X observable: widen --box / --max-tilt");
     /* random feasible sets of the same size, median over RANDOM_DRAWS draws */
     double rr[RANDOM_DRAWS], rt[RANDOM_DRAWS];
@@ -356,7 +341,7 @@ int main(int argc, char **argv)
             ridx[k] = perm[k];
         }
         mdq_plan_sigma rs;
-        if (sigma_of(cand, ridx, n, info0, &rs) == 0) {
+        if (mdq_plan_set_sigma(cand, ridx, n, info0, &rs) == 0) {
             rr[nr] = rs.sigma_rotation_rad;
             rt[nr] = rs.sigma_translation;
             nr++;

@@ -125,6 +125,20 @@ int mdq_plan_evaluate(const mdq_plan_cell *c, const double E[8], mdq_plan_statio
     return 1;
 }
 
+int mdq_plan_set_sigma(const mdq_plan_station *st, const int *idx, int n, const double *info0,
+                       mdq_plan_sigma *out)
+{
+    double I[MDQ_PLAN_NP * MDQ_PLAN_NP];
+    memcpy(I, info0, sizeof I);
+    for (int k = 0; k < n; k++) {
+        const mdq_plan_station *s = &st[idx[k]];
+        if (mdq_plan_info_add(s->T_cam_target, s->sigma_rotation_rad, s->sigma_translation_mm,
+                              I) != MDQ_OK)
+            return -1;
+    }
+    return mdq_plan_x_sigma(I, out) == MDQ_OK ? 0 : -1;
+}
+
 void mdq_plan_rng_seed(mdq_plan_rng *r, uint64_t seed) { r->s = seed * 0x2545F4914F6CDD1DULL + 1; }
 
 double mdq_plan_urand(mdq_plan_rng *r)

@@ -68,6 +68,12 @@ int mdq_plan_quantise(const double in[8], double out[8]);
 int mdq_plan_evaluate(const mdq_plan_cell *c, const double T_robot_ee[8], mdq_plan_station *st,
                       char *why, size_t whylen);
 
+/* Predicted sigma of X (known-noise marginal, mdq_plan_x_sigma) over info0 (a prior,
+   MDQ_PLAN_NP^2, e.g. mdq_plan_select's) plus the information of stations st[idx[0..n)] at
+   their own noise. 0, or -1 when a station's information or the marginal fails. */
+int mdq_plan_set_sigma(const mdq_plan_station *st, const int *idx, int n, const double *info0,
+                       mdq_plan_sigma *out);
+
 /* Deterministic random numbers (splitmix64). */
 typedef struct { uint64_t s; } mdq_plan_rng;
 void mdq_plan_rng_seed(mdq_plan_rng *r, uint64_t seed);
