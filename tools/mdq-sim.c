@@ -54,21 +54,9 @@ typedef struct {
 } options;
 
 /* ------------------------------------------------------------ random ---- */
-static uint64_t rng_state;
-static double urand(void) /* [0, 1) splitmix64 */
-{
-    uint64_t z = (rng_state += 0x9E3779B97F4A7C15ULL);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-    z ^= z >> 31;
-    return (double)(z >> 11) / 9007199254740992.0;
-}
-static double nrand(void)
-{
-    double u = urand(), v = urand();
-    if (u < 1e-300) u = 1e-300;
-    return sqrt(-2 * log(u)) * cos(2 * PI * v);
-}
+static mdq_plan_rng rng; /* plan_cell.h's splitmix64, seeded with --seed */
+static double urand(void) { return mdq_plan_urand(&rng); }   /* [0, 1) */
+static double nrand(void) { return mdq_plan_nrand(&rng); }   /* N(0, 1) */
 static double srand1(double a) { return (2 * urand() - 1) * a; }
 
 /* ---------------------------------------------------------- geometry ---- */
@@ -436,7 +424,7 @@ int main(int argc, char **argv)
         o.stations = plan_ns;
         if (!have_home) memcpy(plan_home, plan_st[0], sizeof plan_home);
     }
-    rng_state = o.seed * 0x2545F4914F6CDD1DULL + 1;
+    mdq_plan_rng_seed(&rng, o.seed);
     static arm arms[2];
     make_arm(1, &o, &arms[0]);
     make_arm(2, &o, &arms[1]);
