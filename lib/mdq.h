@@ -655,7 +655,8 @@ mdq_status mdq_refine_add(mdq_refine_buffer *buf, const double T_robot_ee[8],
  * Mixed buffers (some samples without a covariance): the covariances are not used, the solve
  * is today's unweighted one, bit for bit (weighted = 0, n_cov = how many had one): a common
  * variance estimated from the others does not say how to rank them against stated ones.
- * The incremental path (mdq_refine_inc_*) ignores covariances.
+ * The incremental path (mdq_refine_inc_*) carries the covariance samples in separate
+ * whitened sums (see "refine, incremental").
  * Errors: as mdq_refine_add, and MDQ_E_NONFINITE (an entry is NaN or Inf), MDQ_E_RANGE (not
  * positive definite, numerically singular (a Cholesky pivot below 1e-12 of its diagonal),
  * or an inverse factor beyond single precision). A 21-entry upper triangle is symmetric by
@@ -767,7 +768,39 @@ mdq_status mdq_refine_solve(const mdq_refine_buffer *buf, const mdq_refine_optio
  * Relinearise: move (X0, Y0) to a better point (X, Y) keeping every sample's information:
  * g_f += H_f delta, ss_f as above, H_f kept (Jacobians of the old samples stay at the old
  * point; later samples are linearised at the new one). Deterministic: results depend only
- * on the samples and the calls, never on time. Memory: sizeof(mdq_refine_inc) (~2.6 KB). */
+ * on the samples and the calls, never on time.
+ * Covariance samples (issue 14.2; mdq_refine_inc_add_cov, or stored by mdq_refine_add_cov
+ * and added by mdq_refine_inc_add_stored): their rows are whitened as in mdq_refine_solve
+ * (e = L^-1 r, "Weighted samples") and summed SEPARATELY, weight 1 (known variances):
+ * Hw_f, gw_f, ssw_f for the whitened families f = e[0..2], e[3..5], n_white of them, and
+ * sv_f = sum of their stated per-family variance tr(Sigma_r,f) (3 axes). The samples without
+ * a covariance (n_u = n - n_white) stay in H_f, g_f, ss_f. Solve with
+ *     H = w_r H_r + w_t H_t + Hw_r + Hw_t,  g = w_r g_r + w_t g_t + gw_r + gw_t,
+ * the mixed rule:
+ *   - n_u >= MDQ_REFINE_MIXED_MIN_OWN: w_f = 1/v_f from the samples WITHOUT a covariance
+ *     only, the fixed point v_f = ss_f(delta) / (3 n_u - h_f), h_f = tr(A w_f H_f),
+ *     A = H^-1 (their share of the 12 parameters);
+ *   - 0 < n_u < MDQ_REFINE_MIXED_MIN_OWN: v_f = sv_f / (3 n_white), the mean stated
+ *     per-axis variance of the covariance samples (a sample without one taken as a draw
+ *     from the same stations), fixed;
+ *   - n_white = 0: exactly the unweighted solve above (bit for bit); n_u = 0: the weighted
+ *     one (no variance to estimate).
+ * With covariance samples: dof_f = 3 n - tr(A (w_f H_f + Hw_f)), cov_X = the X block of A,
+ * cov_scale = ssw(delta) / (6 n_white - tr(A (Hw_r + Hw_t))) (ssw = ssw_r + ssw_t; mdq_refine_
+ * solve's cov_scale when n_u = 0), weighted = 1, n_cov = n_white. noise_f: the estimated
+ * (or assigned) v_f of the samples without one; when n_u = 0, sqrt(cov_scale sv_f /
+ * (3 n_white)) (the stated per-axis variance scaled by the fit; mdq_refine_solve reports the
+ * raw residuals' RMS there, which the sums cannot). rms_f = sqrt((ss_f(delta) + cov_scale
+ * sv_f) / n): the covariance samples' raw residuals estimated from their covariances.
+ * Gate of a covariance sample: |e_rot|^2 > gate_white or |e_trans|^2 > gate_white at (X0, Y0),
+ * each ~ chi-square(3) when the covariances are right; init sets gate_white = 3 k^2 (k =
+ * outlier_threshold, the rule of the per-axis gates with the stated covariances as the
+ * scale; 3 x 16 = 48: a false alarm 2e-10 per family). Covariances off by a known factor
+ * (the seed's cov_scale): the caller may set gate_white = 3 k^2 cov_scale.
+ * Memory: sizeof(mdq_refine_inc) = 5224 B on x86-64 (2680 B before the covariance sums,
+ * +2544 B: kept per family like the unweighted ones, so that dof_f stays per family). */
+#define MDQ_REFINE_MIXED_MIN_OWN 4   /* samples without a covariance: at least this many to
+                                        estimate their variances from their own residuals */
 typedef struct {
     mdq_setup setup;
     double X0[8], Y0[8];                 /* linearisation point, unit, canonical */
@@ -776,7 +809,14 @@ typedef struct {
     double H_rotation[144], H_translation[144]; /* upper triangles, row-major */
     double g_rotation[12], g_translation[12];
     double ss_rotation, ss_translation;  /* at (X0, Y0) */
-    int64_t n, n_outliers;               /* samples added / gated out */
+    int64_t n, n_outliers;               /* samples added (both groups) / gated out */
+    /* covariance samples (issue 14.2, rules above): whitened rows, weight 1 */
+    double gate_white;                   /* |e_f|^2 gate per family (chi-square(3)); 0 = none */
+    double Hw_rotation[144], Hw_translation[144]; /* upper triangles, e[0..2] / e[3..5] rows */
+    double gw_rotation[12], gw_translation[12];
+    double ssw_rotation, ssw_translation; /* sum |e_f|^2 at (X0, Y0) */
+    double sv_rotation, sv_translation;  /* sum of tr(Sigma_r,f) (rad^2, unit^2) */
+    int64_t n_white;                     /* of n: added with a covariance */
 } mdq_refine_inc;
 
 /* Start empty at (X0, Y0) (unit dual quaternions, checked and normalised) with the seed's
@@ -789,30 +829,40 @@ mdq_status mdq_refine_inc_init(mdq_refine_inc *inc, mdq_setup setup, const doubl
 /* Add one absolute sample (as mdq_refine_add: checked, normalised). A gated outlier is
    MDQ_OK (counted in n_outliers). On error inc is unchanged. O(1). */
 mdq_status mdq_refine_inc_add(mdq_refine_inc *inc, const double T_robot_ee[8],
-                              const double T_cam_target[8]); /* stack: 2592 B */
+                              const double T_cam_target[8]); /* stack: 2792 B */
+/* Add one absolute sample with the 6x6 covariance of its camera pose (as mdq_refine_add_cov:
+   same 21-entry convention and checks; cov = NULL: exactly mdq_refine_inc_add), whitened and
+   gated as above. Errors: as mdq_refine_inc_add, and MDQ_E_NONFINITE / MDQ_E_RANGE for a bad
+   covariance (mdq_refine_add_cov's). On error inc is unchanged. O(1). */
+mdq_status mdq_refine_inc_add_cov(mdq_refine_inc *inc, const double T_robot_ee[8],
+                                  const double T_cam_target[8], const double cov[21]);
+    /* stack: 2792 B */
 /* The step above into res: X, Y, sigma_*, cov_X, noise_*, rms_* (at the solution, linear
    model), dof_*, sigma_valid, n_samples (added + gated), n_inliers, n_outliers,
+   weighted, n_cov, cov_scale (covariance samples, above),
    X_closed_form = X0, message; observability OBSERVABLE, other fields zero (the caller
    judges observability on its subset). inc is not modified. Errors: MDQ_E_NULL,
    MDQ_E_TOO_FEW (n < 4), MDQ_E_DEGENERATE (normal matrix not positive definite),
    MDQ_E_NONFINITE. */
 mdq_status mdq_refine_inc_solve(const mdq_refine_inc *inc, mdq_refine_result *res);
-    /* stack: 4656 B */
-/* Add the stored samples buf->samples[first .. first + count) (as mdq_refine_add stored
-   them; buf->setup must be inc's) at inc's point, gated as mdq_refine_inc_add: a
+    /* stack: 2512 B */
+/* Add the stored samples buf->samples[first .. first + count) (as mdq_refine_add /
+   mdq_refine_add_cov stored them: a sample with has_cov goes into the whitened sums with
+   its stored factor, exactly as mdq_refine_inc_add_cov; buf->setup must be inc's) at inc's
+   point, gated as mdq_refine_inc_add: a
    Gauss-Newton pass over a caller's buffer, in slices of any size. detail (nullable, count
    entries) receives each sample's |r_rot|, |r_trans| at (X0, Y0) and outlier = 1 when it was
    gated out. Errors: MDQ_E_NULL, MDQ_E_RANGE (setup, range outside the buffer),
    MDQ_E_NONFINITE (inc then holds the slice's samples before the bad one). O(count). */
 mdq_status mdq_refine_inc_add_stored(mdq_refine_inc *inc, const mdq_refine_buffer *buf,
                                      int32_t first, int32_t count, mdq_refine_detail *detail);
-    /* stack: 2048 B */
+    /* stack: 2384 B */
 /* dst += src (sums, counts): both at the same linearisation point (to 1e-12 relative per
    component; relinearise one first) and setup, else MDQ_E_RANGE. Errors: MDQ_E_NULL, MDQ_E_RANGE. */
 mdq_status mdq_refine_inc_merge(mdq_refine_inc *dst, const mdq_refine_inc *src); /* stack: 8 B */
 /* Move the linearisation point to (X, Y) (e.g. the last solve's X, Y). Errors as init. */
 mdq_status mdq_refine_inc_relinearise(mdq_refine_inc *inc, const double X[8],
-                                      const double Y[8]); /* stack: 3696 B */
+                                      const double Y[8]); /* stack: 1232 B */
 
 /* ---- diagnose ---- */
 /* Convention and unit checks (issue 10): do the samples fit the convention they were given

@@ -1101,20 +1101,51 @@ mdq_status mdq_refine_inc_init(mdq_refine_inc *inc, mdq_setup setup, const doubl
     double k2 = 3.0 * outlier_threshold * outlier_threshold;
     inc->gate_rotation = k2 * noise_rotation_rad * noise_rotation_rad;
     inc->gate_translation = k2 * noise_translation * noise_translation;
+    inc->gate_white = k2;                      /* the stated covariances are the scale */
     return MDQ_OK;
 }
 
+/* tr(Sigma_r) of the rotation and translation blocks of a covariance sample: Sigma_r = L L^T
+   with L = (s->white)^-1 (lower triangular), so tr of block f = sum of L_ic^2 over its rows. */
+static void stated_var(const mdq_refine_sample *s, double *vr, double *vt)
+{
+    double L[36] = {0.0};
+    for (int c = 0; c < 6; c++)                /* column c of L: W x = e_c, forward */
+        for (int i = c; i < 6; i++) {
+            const float *w = s->white + i * (i + 1) / 2;
+            double a = i == c ? 1.0 : 0.0;
+            for (int j = c; j < i; j++) a -= (double)w[j] * L[6 * j + c];
+            L[6 * i + c] = a / (double)w[i];
+        }
+    *vr = *vt = 0.0;
+    for (int i = 0; i < 6; i++)
+        for (int c = 0; c <= i; c++) *(i < 3 ? vr : vt) += L[6 * i + c] * L[6 * i + c];
+}
+
 /* One stored sample into inc at (X, Y) = (X0, Y0), gated; det (nullable) receives its
-   residual magnitudes and whether it was gated out. */
+   residual magnitudes (raw, not whitened) and whether it was gated out. A sample with a
+   covariance goes into the whitened sums (mdq.h, Covariance samples). */
 static mdq_status inc_accum(mdq_refine_inc *inc, const mdq_refine_sample *smp, const rt *X,
                             const rt *Y, mdq_refine_detail *det)
 {
-    double r[6], J[6 * NP];
+    double r[6], J[6 * NP], vr = 0.0, vt = 0.0;
     residual(smp, X, Y, r, J);
     double sr = dot3(r, r), st = dot3(r + 3, r + 3);
     if (!isfinite(sr) || !isfinite(st)) return MDQ_E_NONFINITE;
-    int gated = (inc->gate_rotation > 0.0 && sr > inc->gate_rotation) ||
+    int white = smp->has_cov != 0, gated;
+    double er = sr, et = st;
+    if (white) {
+        whiten(smp, r, J);
+        er = dot3(r, r);
+        et = dot3(r + 3, r + 3);
+        stated_var(smp, &vr, &vt);
+        if (!isfinite(er) || !isfinite(et) || !isfinite(vr) || !isfinite(vt))
+            return MDQ_E_NONFINITE;
+        gated = inc->gate_white > 0.0 && (er > inc->gate_white || et > inc->gate_white);
+    } else {
+        gated = (inc->gate_rotation > 0.0 && sr > inc->gate_rotation) ||
                 (inc->gate_translation > 0.0 && st > inc->gate_translation);
+    }
     if (det) {
         det->rotation_rad = sqrt(sr);
         det->translation = sqrt(st);
@@ -1125,8 +1156,10 @@ static mdq_status inc_accum(mdq_refine_inc *inc, const mdq_refine_sample *smp, c
         return MDQ_OK;
     }
     for (int k = 0; k < 6; k++) {
-        double *Hf = k < 3 ? inc->H_rotation : inc->H_translation;
-        double *gf = k < 3 ? inc->g_rotation : inc->g_translation;
+        double *Hf = white ? (k < 3 ? inc->Hw_rotation : inc->Hw_translation)
+                           : (k < 3 ? inc->H_rotation : inc->H_translation);
+        double *gf = white ? (k < 3 ? inc->gw_rotation : inc->gw_translation)
+                           : (k < 3 ? inc->g_rotation : inc->g_translation);
         const double *jk = J + NP * k;
         for (int p = 0; p < NP; p++) {
             if (jk[p] == 0.0) continue;
@@ -1134,27 +1167,41 @@ static mdq_status inc_accum(mdq_refine_inc *inc, const mdq_refine_sample *smp, c
             for (int q = p; q < NP; q++) Hf[NP * p + q] += jk[p] * jk[q];
         }
     }
-    inc->ss_rotation += sr;
-    inc->ss_translation += st;
+    if (white) {
+        inc->ssw_rotation += er;
+        inc->ssw_translation += et;
+        inc->sv_rotation += vr;
+        inc->sv_translation += vt;
+        inc->n_white++;
+    } else {
+        inc->ss_rotation += sr;
+        inc->ss_translation += st;
+    }
     inc->n++;
     return MDQ_OK;
 }
 
 /* Samples go through a one-sample buffer so that they are stored exactly as
-   mdq_refine_add stores them (A_i, C_i as R, t). */
-mdq_status mdq_refine_inc_add(mdq_refine_inc *inc, const double T_robot_ee[8],
-                              const double T_cam_target[8])
+   mdq_refine_add_cov stores them (A_i, C_i as R, t; the covariance's factor). */
+mdq_status mdq_refine_inc_add_cov(mdq_refine_inc *inc, const double T_robot_ee[8],
+                                  const double T_cam_target[8], const double cov[21])
 {
     if (!inc || !T_robot_ee || !T_cam_target) return MDQ_E_NULL;
     mdq_refine_sample smp;
     mdq_refine_buffer one;
     mdq_status s = mdq_refine_init(&one, inc->setup, &smp, 1);
-    if (s == MDQ_OK) s = mdq_refine_add(&one, T_robot_ee, T_cam_target);
+    if (s == MDQ_OK) s = mdq_refine_add_cov(&one, T_robot_ee, T_cam_target, cov);
     if (s != MDQ_OK) return s;
     rt X, Y;
     dq_to_rt(inc->X0, &X);
     dq_to_rt(inc->Y0, &Y);
     return inc_accum(inc, &smp, &X, &Y, NULL);
+}
+
+mdq_status mdq_refine_inc_add(mdq_refine_inc *inc, const double T_robot_ee[8],
+                              const double T_cam_target[8])
+{
+    return mdq_refine_inc_add_cov(inc, T_robot_ee, T_cam_target, NULL);
 }
 
 mdq_status mdq_refine_inc_add_stored(mdq_refine_inc *inc, const mdq_refine_buffer *buf,
@@ -1186,53 +1233,95 @@ mdq_status mdq_refine_inc_merge(mdq_refine_inc *dst, const mdq_refine_inc *src)
     for (int i = 0; i < NP * NP; i++) {
         dst->H_rotation[i] += src->H_rotation[i];
         dst->H_translation[i] += src->H_translation[i];
+        dst->Hw_rotation[i] += src->Hw_rotation[i];
+        dst->Hw_translation[i] += src->Hw_translation[i];
     }
     for (int i = 0; i < NP; i++) {
         dst->g_rotation[i] += src->g_rotation[i];
         dst->g_translation[i] += src->g_translation[i];
+        dst->gw_rotation[i] += src->gw_rotation[i];
+        dst->gw_translation[i] += src->gw_translation[i];
     }
     dst->ss_rotation += src->ss_rotation;
     dst->ss_translation += src->ss_translation;
+    dst->ssw_rotation += src->ssw_rotation;
+    dst->ssw_translation += src->ssw_translation;
+    dst->sv_rotation += src->sv_rotation;
+    dst->sv_translation += src->sv_translation;
     dst->n += src->n;
     dst->n_outliers += src->n_outliers;
+    dst->n_white += src->n_white;
     return MDQ_OK;
 }
 
-/* H_f full symmetric from the upper triangle. */
-static void inc_full(const double *U, double *F)
+/* Entry (p, q) of a symmetric matrix stored as its upper triangle. */
+static double up(const double *U, int p, int q)
 {
-    for (int p = 0; p < NP; p++)
-        for (int q = 0; q < NP; q++) F[NP * p + q] = q >= p ? U[NP * p + q] : U[NP * q + p];
+    return q >= p ? U[NP * p + q] : U[NP * q + p];
 }
 
-/* The linear model at X0, Y0 with weights wr, wt: delta (12), the sums of squares at
-   X0 (+) delta, and h_rot = tr(A wr H_rot), A = (wr H_rot + wt H_trans)^-1 (L: its
-   Cholesky factor). 0 when not positive definite. */
-static int inc_step(const mdq_refine_inc *inc, const double *Hr, const double *Ht, double wr,
-                    double wt, double *L, double *d, double *ssr, double *sst, double *hr)
+/* The linear model of one family (upper-triangle H, g, ss at X0, Y0) moved by d:
+   a = g.d, qd = d^T H d (|r + J d|^2 = ss + 2 a + qd). */
+static void inc_move(const double *H, const double *g, const double *d, double *a, double *qd)
 {
-    for (int i = 0; i < NP * NP; i++) L[i] = wr * Hr[i] + wt * Ht[i];
-    if (!mdq_chol(L, NP)) return 0;
-    for (int p = 0; p < NP; p++) d[p] = -(wr * inc->g_rotation[p] + wt * inc->g_translation[p]);
-    mdq_chol_solve(L, NP, d);
-    double ar = 0.0, at = 0.0, qr = 0.0, qt = 0.0;
+    *a = 0.0;
+    *qd = 0.0;
     for (int p = 0; p < NP; p++) {
-        ar += inc->g_rotation[p] * d[p];
-        at += inc->g_translation[p] * d[p];
-        for (int q = 0; q < NP; q++) {
-            qr += d[p] * Hr[NP * p + q] * d[q];
-            qt += d[p] * Ht[NP * p + q] * d[q];
-        }
+        *a += g[p] * d[p];
+        for (int q = 0; q < NP; q++) *qd += d[p] * up(H, p, q) * d[q];
     }
-    /* |r + J d|^2 = |r|^2 + 2 g.d + d^T H d per family */
-    *ssr = fmax(inc->ss_rotation + 2.0 * ar + qr, 0.0);
-    *sst = fmax(inc->ss_translation + 2.0 * at + qt, 0.0);
-    double v[NP];
-    *hr = 0.0;
+}
+
+/* tr(A w H), A = (L L^T)^-1, H an upper triangle. */
+static double inc_share(const double *L, const double *H, double w)
+{
+    double v[NP], h = 0.0;
     for (int c = 0; c < NP; c++) {
-        for (int r = 0; r < NP; r++) v[r] = wr * Hr[NP * r + c];
+        for (int r = 0; r < NP; r++) v[r] = w * up(H, r, c);
         mdq_chol_solve(L, NP, v);
-        *hr += v[c];
+        h += v[c];
+    }
+    return h;
+}
+
+typedef struct {
+    double ss[4];   /* at X0 (+) delta: rotation, translation, whitened rotation, translation */
+    double h[4];    /* the four families' shares of the 12 parameters */
+} incfit;
+
+/* The linear model at X0, Y0 with weights wr, wt on the samples without a covariance (and
+   1 on the whitened ones): delta (12), each family's sum of squares at X0 (+) delta and its
+   share tr(A w_f H_f), A = (wr H_r + wt H_t + Hw_r + Hw_t)^-1 (L: its Cholesky factor).
+   Without covariance samples h[1] = 12 - h[0] (the unweighted solve's arithmetic). 0 when
+   not positive definite. */
+static int inc_step(const mdq_refine_inc *inc, double wr, double wt, double *L, double *d,
+                    incfit *o)
+{
+    int white = inc->n_white > 0;
+    for (int i = 0; i < NP * NP; i++) {
+        int p = i / NP, q = i % NP;
+        L[i] = wr * up(inc->H_rotation, p, q) + wt * up(inc->H_translation, p, q);
+        if (white) L[i] += up(inc->Hw_rotation, p, q) + up(inc->Hw_translation, p, q);
+    }
+    if (!mdq_chol(L, NP)) return 0;
+    for (int p = 0; p < NP; p++) {
+        d[p] = -(wr * inc->g_rotation[p] + wt * inc->g_translation[p]);
+        if (white) d[p] -= inc->gw_rotation[p] + inc->gw_translation[p];
+    }
+    mdq_chol_solve(L, NP, d);
+    const double *H[4] = {inc->H_rotation, inc->H_translation, inc->Hw_rotation,
+                          inc->Hw_translation};
+    const double *g[4] = {inc->g_rotation, inc->g_translation, inc->gw_rotation,
+                          inc->gw_translation};
+    const double ss[4] = {inc->ss_rotation, inc->ss_translation, inc->ssw_rotation,
+                          inc->ssw_translation};
+    const double w[4] = {wr, wt, 1.0, 1.0};
+    memset(o, 0, sizeof *o);
+    for (int f = 0; f < (white ? 4 : 2); f++) {
+        double a, qd;
+        inc_move(H[f], g[f], d, &a, &qd);
+        o->ss[f] = fmax(ss[f] + 2.0 * a + qd, 0.0);   /* |r + J d|^2 per family */
+        o->h[f] = f == 1 && !white ? NP - o->h[0] : inc_share(L, H[f], w[f]);
     }
     return 1;
 }
@@ -1241,25 +1330,32 @@ mdq_status mdq_refine_inc_solve(const mdq_refine_inc *inc, mdq_refine_result *re
 {
     if (!inc || !res) return MDQ_E_NULL;
     if (inc->n < MDQ_REFINE_SIGMA_MIN_SAMPLES) return MDQ_E_TOO_FEW;
-    double Hr[NP * NP], Ht[NP * NP], L[NP * NP], d[NP], ssr, sst, hr = 6.0;
-    inc_full(inc->H_rotation, Hr);
-    inc_full(inc->H_translation, Ht);
-    double m = 3.0 * (double)inc->n;
-    /* variances at X0, Y0, then the joint ML fixed point (v_f = ss_f / dof_f at the step) */
-    double vr = fmax(inc->ss_rotation / fmax(m - 6.0, 1.0), 1e-20);
-    double vt = fmax(inc->ss_translation / fmax(m - 6.0, 1.0), 1e-20);
-    for (int it = 0; it < 8; it++) {
-        if (!inc_step(inc, Hr, Ht, 1.0 / vr, 1.0 / vt, L, d, &ssr, &sst, &hr))
-            return MDQ_E_DEGENERATE;
-        double nr = fmax(ssr / fmax(m - hr, 1.0), MDQ_REFINE_NOISE_FLOOR * MDQ_REFINE_NOISE_FLOOR);
-        double nt = fmax(sst / fmax(m - (NP - hr), 1.0), 1e-20);
-        int stable = fabs(nr - vr) <= 1e-3 * vr && fabs(nt - vt) <= 1e-3 * vt;
-        vr = nr;
-        vt = nt;
-        if (stable) break;
+    double L[NP * NP], d[NP];
+    incfit o;
+    const double fr = MDQ_REFINE_NOISE_FLOOR * MDQ_REFINE_NOISE_FLOOR;
+    double m = 3.0 * (double)inc->n, nw = (double)inc->n_white;
+    double mu = 3.0 * (double)(inc->n - inc->n_white);  /* residuals per family, no cov */
+    double vr = 1.0, vt = 1.0;
+    if (inc->n_white == 0 || inc->n - inc->n_white >= MDQ_REFINE_MIXED_MIN_OWN) {
+        /* variances at X0, Y0, then the joint ML fixed point (v_f = ss_f / dof_f at the
+           step) over the samples without a covariance */
+        vr = fmax(inc->ss_rotation / fmax(mu - 6.0, 1.0), 1e-20);
+        vt = fmax(inc->ss_translation / fmax(mu - 6.0, 1.0), 1e-20);
+        for (int it = 0; it < 8; it++) {
+            if (!inc_step(inc, 1.0 / vr, 1.0 / vt, L, d, &o)) return MDQ_E_DEGENERATE;
+            double nr = fmax(o.ss[0] / fmax(mu - o.h[0], 1.0), fr);
+            double nt = fmax(o.ss[1] / fmax(mu - o.h[1], 1.0), 1e-20);
+            int stable = fabs(nr - vr) <= 1e-3 * vr && fabs(nt - vt) <= 1e-3 * vt;
+            vr = nr;
+            vt = nt;
+            if (stable) break;
+        }
+    } else if (inc->n_white < inc->n) {
+        /* too few without a covariance: the mean stated per-axis variance */
+        vr = fmax(inc->sv_rotation / (3.0 * nw), fr);
+        vt = fmax(inc->sv_translation / (3.0 * nw), 1e-20);
     }
-    if (!inc_step(inc, Hr, Ht, 1.0 / vr, 1.0 / vt, L, d, &ssr, &sst, &hr))
-        return MDQ_E_DEGENERATE;
+    if (!inc_step(inc, 1.0 / vr, 1.0 / vt, L, d, &o)) return MDQ_E_DEGENERATE;
     memset(res, 0, sizeof *res);
     rt X, Y;
     dq_to_rt(inc->X0, &X);
@@ -1272,10 +1368,25 @@ mdq_status mdq_refine_inc_solve(const mdq_refine_inc *inc, mdq_refine_result *re
     memcpy(res->X_closed_form, inc->X0, sizeof res->X_closed_form);
     res->noise_rotation_rad = sqrt(vr);
     res->noise_translation = sqrt(vt);
-    res->rms_rotation_rad = sqrt(ssr / (double)inc->n);
-    res->rms_translation = sqrt(sst / (double)inc->n);
-    res->dof_rotation = m - hr;
-    res->dof_translation = m - (NP - hr);
+    res->rms_rotation_rad = sqrt(o.ss[0] / (double)inc->n);
+    res->rms_translation = sqrt(o.ss[1] / (double)inc->n);
+    res->dof_rotation = m - o.h[0];
+    res->dof_translation = m - o.h[1];
+    if (inc->n_white > 0) {
+        double dw = 6.0 * nw - o.h[2] - o.h[3];
+        res->weighted = 1;
+        res->n_cov = (int32_t)(inc->n_white > INT32_MAX ? INT32_MAX : inc->n_white);
+        res->cov_scale = dw > 0.0 ? (o.ss[2] + o.ss[3]) / dw : NAN;
+        res->dof_rotation -= o.h[2];
+        res->dof_translation -= o.h[3];
+        double cs = isfinite(res->cov_scale) ? res->cov_scale : 1.0;
+        if (inc->n_white == inc->n) {
+            res->noise_rotation_rad = sqrt(cs * inc->sv_rotation / (3.0 * nw));
+            res->noise_translation = sqrt(cs * inc->sv_translation / (3.0 * nw));
+        }
+        res->rms_rotation_rad = sqrt((o.ss[0] + cs * inc->sv_rotation) / (double)inc->n);
+        res->rms_translation = sqrt((o.ss[1] + cs * inc->sv_translation) / (double)inc->n);
+    }
     res->n_samples = (int32_t)(inc->n + inc->n_outliers > INT32_MAX ? INT32_MAX
                                                                     : inc->n + inc->n_outliers);
     res->n_inliers = (int32_t)(inc->n > INT32_MAX ? INT32_MAX : inc->n);
@@ -1297,6 +1408,19 @@ mdq_status mdq_refine_inc_solve(const mdq_refine_inc *inc, mdq_refine_result *re
     if (!isfinite(res->sigma_rotation_rad) || !isfinite(res->sigma_translation))
         return MDQ_E_NONFINITE;
     return MDQ_OK;
+}
+
+/* One family's linear model moved to the new point: g += H d, ss += 2 g.d + d^T H d. */
+static void inc_relin(const double *H, double *g, double *ss, const double *d)
+{
+    double a, qd, gn[NP];
+    inc_move(H, g, d, &a, &qd);
+    for (int p = 0; p < NP; p++) {
+        gn[p] = g[p];
+        for (int q = 0; q < NP; q++) gn[p] += up(H, p, q) * d[q];
+    }
+    memcpy(g, gn, sizeof gn);
+    *ss = fmax(*ss + 2.0 * a + qd, 0.0);
 }
 
 mdq_status mdq_refine_inc_relinearise(mdq_refine_inc *inc, const double X[8],
@@ -1323,26 +1447,10 @@ mdq_status mdq_refine_inc_relinearise(mdq_refine_inc *inc, const double X[8],
     for (int i = 0; i < 3; i++) u[i] = Y1.t[i] - Y0.t[i];
     mtv3(Y0.R, u, d + 9);
     /* the linear model moved to the new point: r <- r + J d, J kept */
-    double Hr[NP * NP], Ht[NP * NP];
-    inc_full(inc->H_rotation, Hr);
-    inc_full(inc->H_translation, Ht);
-    double ar = 0.0, at = 0.0, qr = 0.0, qt = 0.0, gr[NP], gt[NP];
-    for (int p = 0; p < NP; p++) {
-        ar += inc->g_rotation[p] * d[p];
-        at += inc->g_translation[p] * d[p];
-        gr[p] = inc->g_rotation[p];
-        gt[p] = inc->g_translation[p];
-        for (int q = 0; q < NP; q++) {
-            qr += d[p] * Hr[NP * p + q] * d[q];
-            qt += d[p] * Ht[NP * p + q] * d[q];
-            gr[p] += Hr[NP * p + q] * d[q];
-            gt[p] += Ht[NP * p + q] * d[q];
-        }
-    }
-    memcpy(inc->g_rotation, gr, sizeof gr);
-    memcpy(inc->g_translation, gt, sizeof gt);
-    inc->ss_rotation = fmax(inc->ss_rotation + 2.0 * ar + qr, 0.0);
-    inc->ss_translation = fmax(inc->ss_translation + 2.0 * at + qt, 0.0);
+    inc_relin(inc->H_rotation, inc->g_rotation, &inc->ss_rotation, d);
+    inc_relin(inc->H_translation, inc->g_translation, &inc->ss_translation, d);
+    inc_relin(inc->Hw_rotation, inc->gw_rotation, &inc->ssw_rotation, d);
+    inc_relin(inc->Hw_translation, inc->gw_translation, &inc->ssw_translation, d);
     memcpy(inc->X0, x, sizeof x);
     memcpy(inc->Y0, y, sizeof y);
     return MDQ_OK;

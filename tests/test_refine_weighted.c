@@ -10,7 +10,12 @@
  *     changes the sigmas and cov_scale, not X;
  *   - no covariance, or only some samples with one: the unweighted solve bit for bit;
  *   - bad covariances (NaN, Inf, not positive definite, singular) give a status and leave
- *     the buffer unchanged. (The 21-entry upper triangle cannot be asymmetric.) */
+ *     the buffer unchanged. (The 21-entry upper triangle cannot be asymmetric.)
+ *   - the incremental path with covariances (mdq_refine_inc_add_cov, add_stored of stored
+ *     covariances): Gauss-Newton passes over all-covariance samples reach mdq_refine_solve's
+ *     weighted fit (X, sigmas, cov_X, cov_scale, dof); add_stored = adding one by one, bit
+ *     for bit; merge and relinearise carry the whitened sums; a gated outlier on its
+ *     whitened residual; bad covariances leave inc unchanged. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -300,6 +305,187 @@ static void test_bad_cov(void **st)
     assert_int_equal(storage[1].has_cov, 1);
 }
 
+/* ------------------------------------- incremental path with covariances -- */
+
+/* Gauss-Newton passes of mdq_refine_inc over a buffer (each a fresh inc at the last
+   solution, as mdqd's passes; the first two ungated, the start being far): res = the last
+   pass's solve. */
+static void inc_passes(const mdq_refine_buffer *buf, const double X0[8], const double Y0[8],
+                       int passes, double k, mdq_refine_inc *inc, mdq_refine_result *res)
+{
+    double x[8], y[8];
+    memcpy(x, X0, sizeof x);
+    memcpy(y, Y0, sizeof y);
+    for (int p = 0; p < passes; p++) {
+        assert_int_equal(mdq_refine_inc_init(inc, buf->setup, x, y, 1e-3, 0.5, p < 2 ? 0.0 : k),
+                         MDQ_OK);
+        assert_int_equal(mdq_refine_inc_add_stored(inc, buf, 0, buf->n, NULL), MDQ_OK);
+        assert_int_equal(mdq_refine_inc_solve(inc, res), MDQ_OK);
+        memcpy(x, res->X, sizeof x);
+        memcpy(y, res->Y, sizeof y);
+    }
+}
+
+/* X0 = X moved by (w rad about a fixed axis, t mm). */
+static void nudge(const double X[8], double w, double t, double out[8])
+{
+    double a[3] = {0.6, -0.48, 0.64}, tt[3] = {t, -t, 0.5 * t}, d[8];
+    pose(a, w, tt, d);
+    mul(X, d, out);
+}
+
+/* Over all-covariance samples, inc relinearised to convergence is mdq_refine_solve's
+   weighted fit: X, sigmas, cov_scale, dof. Both setups. */
+static void test_inc_cov_equals_solve(void **st)
+{
+    (void)st;
+    static double E[N][8], C[N][8], cov[N][21];
+    double X[8], Y[8];
+    for (int t = 0; t < 6; t++) {
+        mdq_setup setup = t % 2 ? MDQ_EYE_IN_HAND : MDQ_EYE_TO_HAND;
+        mdq_refine_result full, r;
+        mdq_refine_buffer buf;
+        mdq_refine_inc inc;
+        make_cell(setup, N, X, Y, E, C, cov);
+        assert_int_equal(solve(setup, N, E, C, cov, N, storage, &full), MDQ_OK);
+        assert_int_equal(full.weighted, 1);
+        assert_int_equal(full.n_outliers, 0);
+        assert_int_equal(full.sigma_valid, 1);
+        assert_int_equal(mdq_refine_init(&buf, setup, storage, CAP), MDQ_OK);
+        for (int i = 0; i < N; i++)
+            assert_int_equal(mdq_refine_add_cov(&buf, E[i], C[i], cov[i]), MDQ_OK);
+        double X0[8], Y0[8];
+        nudge(X, 0.01, 5.0, X0);                 /* 0.6 deg, ~8 mm off the truth */
+        nudge(Y, -0.01, 5.0, Y0);
+        inc_passes(&buf, X0, Y0, 6, 4.0, &inc, &r);
+        assert_int_equal(inc.n, N);
+        assert_int_equal(inc.n_white, N);
+        assert_int_equal(r.weighted, 1);
+        assert_int_equal(r.n_cov, N);
+        assert_int_equal(r.sigma_valid, 1);
+        double er, et;
+        pose_error(full.X, r.X, &er, &et);
+        assert_true(er < 1e-5 * full.sigma_rotation_rad);   /* both at LM's tolerance */
+        assert_true(et < 1e-5 * full.sigma_translation);
+        pose_error(full.Y, r.Y, &er, &et);
+        assert_true(er < 1e-5 * full.sigma_rotation_rad);
+        assert_true(fabs(r.sigma_rotation_rad / full.sigma_rotation_rad - 1.0) < 1e-6);
+        assert_true(fabs(r.sigma_translation / full.sigma_translation - 1.0) < 1e-6);
+        for (int i = 0; i < 36; i++)
+            assert_true(fabs(r.cov_X[i] - full.cov_X[i]) <=
+                        1e-6 * sqrt(full.cov_X[7 * (i / 6)] * full.cov_X[7 * (i % 6)]));
+        assert_true(fabs(r.cov_scale / full.cov_scale - 1.0) < 1e-6);
+        assert_true(fabs(r.dof_rotation - full.dof_rotation) < 1e-6);
+        assert_true(fabs(r.dof_translation - full.dof_translation) < 1e-6);
+        /* relinearised at its own solution: the same step (the linear model moved) */
+        mdq_refine_result r2;
+        assert_int_equal(mdq_refine_inc_relinearise(&inc, r.X, r.Y), MDQ_OK);
+        assert_int_equal(mdq_refine_inc_solve(&inc, &r2), MDQ_OK);
+        pose_error(r.X, r2.X, &er, &et);
+        assert_true(er < 1e-6 * full.sigma_rotation_rad && et < 1e-6 * full.sigma_translation);
+    }
+}
+
+/* add_stored over a buffer with and without covariances = adding them one by one (bit for
+   bit); add_cov with NULL = add; merge of two halves = one pass. */
+static void test_inc_cov_stored_merge(void **st)
+{
+    (void)st;
+    static double E[N][8], C[N][8], cov[N][21];
+    double X[8], Y[8];
+    mdq_refine_buffer buf;
+    make_cell(MDQ_EYE_TO_HAND, N, X, Y, E, C, cov);
+    assert_int_equal(mdq_refine_init(&buf, MDQ_EYE_TO_HAND, storage, CAP), MDQ_OK);
+    mdq_refine_inc a, b, h1, h2;
+    /* per-axis gates far above the noise of the samples without a covariance */
+    assert_int_equal(mdq_refine_inc_init(&a, MDQ_EYE_TO_HAND, X, Y, 0.05, 20.0, 4.0), MDQ_OK);
+    b = h1 = h2 = a;
+    for (int i = 0; i < N; i++) {
+        int c = i % 3 != 0;                      /* 2 of 3 with a covariance */
+        assert_int_equal(mdq_refine_add_cov(&buf, E[i], C[i], c ? cov[i] : NULL), MDQ_OK);
+        if (c) assert_int_equal(mdq_refine_inc_add_cov(&a, E[i], C[i], cov[i]), MDQ_OK);
+        else assert_int_equal(mdq_refine_inc_add(&a, E[i], C[i]), MDQ_OK);
+    }
+    assert_int_equal(mdq_refine_inc_add_stored(&b, &buf, 0, N, detail), MDQ_OK);
+    assert_memory_equal(&a, &b, sizeof a);
+    assert_int_equal(a.n, N);
+    assert_int_equal(a.n_white, N - (N + 2) / 3);
+    assert_int_equal(a.n_outliers, 0);
+    for (int i = 0; i < N; i++) assert_int_equal(detail[i].outlier, 0);
+    /* add_cov(NULL) is add */
+    mdq_refine_inc p = h1, q = h1;
+    assert_int_equal(mdq_refine_inc_add(&p, E[0], C[0]), MDQ_OK);
+    assert_int_equal(mdq_refine_inc_add_cov(&q, E[0], C[0], NULL), MDQ_OK);
+    assert_memory_equal(&p, &q, sizeof p);
+    assert_int_equal(q.n_white, 0);
+    /* two slices, merged */
+    assert_int_equal(mdq_refine_inc_add_stored(&h1, &buf, 0, 7, NULL), MDQ_OK);
+    assert_int_equal(mdq_refine_inc_add_stored(&h2, &buf, 7, N - 7, NULL), MDQ_OK);
+    assert_int_equal(mdq_refine_inc_merge(&h1, &h2), MDQ_OK);
+    assert_int_equal(h1.n, N);
+    assert_int_equal(h1.n_white, a.n_white);
+    for (int i = 0; i < 144; i++) {
+        assert_true(fabs(h1.Hw_rotation[i] - a.Hw_rotation[i]) <= 1e-12 * (1.0 + fabs(a.Hw_rotation[i])));
+        assert_true(fabs(h1.Hw_translation[i] - a.Hw_translation[i]) <=
+                    1e-12 * (1.0 + fabs(a.Hw_translation[i])));
+    }
+    assert_true(fabs(h1.ssw_rotation / a.ssw_rotation - 1.0) < 1e-12);
+    assert_true(fabs(h1.sv_translation / a.sv_translation - 1.0) < 1e-12);
+    mdq_refine_result ra, rm;
+    assert_int_equal(mdq_refine_inc_solve(&a, &ra), MDQ_OK);
+    assert_int_equal(mdq_refine_inc_solve(&h1, &rm), MDQ_OK);
+    double er, et;
+    pose_error(ra.X, rm.X, &er, &et);
+    assert_true(er < 1e-9 * ra.sigma_rotation_rad && et < 1e-9 * ra.sigma_translation);
+    assert_true(fabs(rm.cov_scale / ra.cov_scale - 1.0) < 1e-9);
+    /* relinearise carries the whitened sums: moved to its own solution, the same estimate
+       (to the retractions' second-order term in a ~1 sigma step) */
+    assert_int_equal(mdq_refine_inc_relinearise(&a, ra.X, ra.Y), MDQ_OK);
+    assert_int_equal(mdq_refine_inc_solve(&a, &rm), MDQ_OK);
+    pose_error(ra.X, rm.X, &er, &et);
+    assert_true(er < 1e-6 * ra.sigma_rotation_rad && et < 1e-6 * ra.sigma_translation);
+    assert_true(fabs(rm.cov_scale / ra.cov_scale - 1.0) < 1e-6);
+}
+
+/* A covariance sample far outside its stated covariance is gated on its whitened residual
+   (counted, not added); bad covariances are errors and leave inc unchanged. */
+static void test_inc_cov_gate_bad(void **st)
+{
+    (void)st;
+    static double E[N][8], C[N][8], cov[N][21];
+    double X[8], Y[8], bad[21], far[8];
+    make_cell(MDQ_EYE_TO_HAND, N, X, Y, E, C, cov);
+    mdq_refine_inc inc;
+    /* per-axis gate for samples without a covariance: sqrt(48) 30 mm = 208 mm */
+    assert_int_equal(mdq_refine_inc_init(&inc, MDQ_EYE_TO_HAND, X, Y, 1e-3, 30.0, 4.0), MDQ_OK);
+    assert_true(inc.gate_white == 48.0);
+    for (int i = 0; i < N; i++)
+        assert_int_equal(mdq_refine_inc_add_cov(&inc, E[i], C[i], cov[i]), MDQ_OK);
+    assert_int_equal(inc.n_outliers, 0);
+    memcpy(far, C[2], sizeof far);
+    corrupt(far, 0.0, 100.0);                    /* 100 mm: >= 50 sigma at <= 2 m */
+    assert_int_equal(mdq_refine_inc_add_cov(&inc, E[2], far, cov[2]), MDQ_OK);
+    assert_int_equal(inc.n, N);
+    assert_int_equal(inc.n_white, N);
+    assert_int_equal(inc.n_outliers, 1);
+    /* the same pose without its covariance passes the (loose) per-axis gate */
+    assert_int_equal(mdq_refine_inc_add(&inc, E[2], far), MDQ_OK);
+    assert_int_equal(inc.n, N + 1);
+    assert_int_equal(inc.n_white, N);
+    mdq_refine_inc before = inc;
+    struct { int entry; double value; mdq_status want; } cases[] = {
+        {3, NAN, MDQ_E_NONFINITE}, {0, -1e-6, MDQ_E_RANGE}, {1, 1.0, MDQ_E_RANGE},
+    };
+    for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
+        memcpy(bad, cov[1], sizeof bad);
+        bad[cases[k].entry] = cases[k].value;
+        assert_int_equal(mdq_refine_inc_add_cov(&inc, E[1], C[1], bad), cases[k].want);
+        assert_memory_equal(&inc, &before, sizeof inc);
+    }
+    assert_int_equal(mdq_refine_inc_add_cov(NULL, E[1], C[1], cov[1]), MDQ_E_NULL);
+    assert_int_equal(mdq_refine_inc_add_cov(&inc, NULL, C[1], cov[1]), MDQ_E_NULL);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -309,6 +495,9 @@ int main(void)
         cmocka_unit_test(test_cov_scale),
         cmocka_unit_test(test_no_cov_identical),
         cmocka_unit_test(test_bad_cov),
+        cmocka_unit_test(test_inc_cov_equals_solve),
+        cmocka_unit_test(test_inc_cov_stored_merge),
+        cmocka_unit_test(test_inc_cov_gate_bad),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
