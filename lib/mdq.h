@@ -652,9 +652,35 @@ mdq_status mdq_refine_add(mdq_refine_buffer *buf, const double T_robot_ee[8],
  * (known variances: no Student factor); sigma_valid as above. noise_* = RMS per axis of the
  * raw residuals over the inliers; cov_scale = sum e^T e / (6 n_in - 12) over the inliers
  * (~1 when the covariances are right; cov_X is NOT scaled by it). weighted = 1, n_cov = n.
- * Mixed buffers (some samples without a covariance): the covariances are not used, the solve
- * is today's unweighted one, bit for bit (weighted = 0, n_cov = how many had one): a common
- * variance estimated from the others does not say how to rank them against stated ones.
+ * Mixed buffers (some samples with a covariance, n_u >= 1 without): both are used. The
+ * covariance samples are whitened as above (weight 1); the others get per-axis variances
+ * v_rot, v_trans (weights 1/v_f on their raw rows):
+ *   - n_u >= MDQ_REFINE_MIXED_MIN_OWN (4, 12 residuals per family): estimated from THEIR
+ *     OWN residuals, the steps above restricted to them: start from the MAD of their raw
+ *     residuals, ML step v_f = sum |r_f|^2 / (3 n_u,in) over their inliers;
+ *   - fewer: v_f = the mean stated per-axis variance of the covariance samples, sum
+ *     tr(Sigma_r,f) / (3 n_cov), fixed (a sample without a covariance taken as a draw from
+ *     the same stations: its expected |r_f|^2 / 3; 1-3 samples' own 3-9 residuals would let
+ *     the fit absorb them and the variance collapse).
+ * Robust scale, flagging and the M-estimate work on every sample's z in units of its own
+ * weights (whitened, or |r_f|^2 / v_f), each ~ chi-square(3) times one common scale: one
+ * median over all samples, the rules above unchanged (so 1-3 samples of either kind are
+ * still tested against the others). The samples without a covariance share one variance:
+ * on mixed distances their far ones are flagged as the unweighted solve flags them (fewer:
+ * the covariance samples fix X better). Error bars: A = (J^T W J)^-1 at the fit's weights,
+ * shares h_u,f, h_w,f of the 12 parameters from the leverages of each group; own variances:
+ * noise_f = sqrt(sum |r_f|^2 / nu_f) over the inliers without a covariance (unbiased, nu_f =
+ * 3 n_u,in - h_u,f), cov_X = the X block of A (sum_f c_f I_u,f + I_w) A with c_f = w_f
+ * noise_f^2 nu_f / (nu_f - 2) (the Student factor of their estimated weights, as above) and
+ * sigma_valid also needs nu_f >= MDQ_REFINE_SIGMA_MIN_DOF; assigned variances: cov_X = the
+ * X block of A, noise_* = RMS per axis of the raw residuals over the inliers. dof_f = 3 n_in
+ * - h_u,f - h_w,f; cov_scale = sum e^T e / (6 n_cov,in - h_w,rot - h_w,trans) over the
+ * inlier covariance samples only; weighted = 1, n_cov = how many had one. Buffers where
+ * every sample or none has a covariance: bit for bit as before this rule. Measured
+ * (tests/test_refine_weighted.c, N = 20 at 0.4-2.0 m, 120 cells): half with covariances:
+ * RMS error of X 0.33x / 0.27x (rotation / translation) the unweighted solve's (all
+ * weighted: 0.19x / 0.12x), RMS(err / sigma) 1.02-1.10; 1-2 without: 0.20x / 0.14x,
+ * RMS(err / sigma) 0.92-1.03.
  * The incremental path (mdq_refine_inc_*) carries the covariance samples in separate
  * whitened sums (see "refine, incremental").
  * Errors: as mdq_refine_add, and MDQ_E_NONFINITE (an entry is NaN or Inf), MDQ_E_RANGE (not
@@ -664,6 +690,9 @@ mdq_status mdq_refine_add(mdq_refine_buffer *buf, const double T_robot_ee[8],
 mdq_status mdq_refine_add_cov(mdq_refine_buffer *buf, const double T_robot_ee[8],
                               const double T_cam_target[8], const double cov[21]);
     /* stack: 1912 B */
+
+#define MDQ_REFINE_MIXED_MIN_OWN 4   /* samples without a covariance: at least this many to
+                                        estimate their variances from their own residuals */
 
 typedef struct {
     int max_iterations;       /* LM iterations per (re-)solve (default 50, >= 1) */
@@ -719,10 +748,12 @@ typedef struct {
     double Y_alternative[8];      /* the other refined Y (zero when X_alternative is) */
     double alternative_cost_gap;  /* chi-square cost of the other fit minus X's, >= 0 */
     /* weighted refinement (issue 14.2, rules under "Weighted samples" above) */
-    int weighted;                 /* 1: every sample had a covariance and the fit used them */
+    int weighted;                 /* 1: the fit used covariances (every sample had one, or a
+                                     mixed buffer: "Mixed buffers" above) */
     int32_t n_cov;                /* samples stored with a covariance */
     double cov_scale;             /* weighted: chi-square per dof of the whitened residuals
-                                     (~1 when the covariances are right), else 0 */
+                                     of the covariance samples (~1 when the covariances are
+                                     right), else 0 */
 } mdq_refine_result;
 
 /* Per-sample output, one per stored sample in buffer order. */
@@ -745,7 +776,7 @@ typedef struct {
    wins). Stack (below, <= 8 KB budget): the closed-form accumulator (sizeof(mdq_he_state))
    plus mdq_he_solve's; the refinement's own arrays (12x12 normal matrices) come after. */
 mdq_status mdq_refine_solve(const mdq_refine_buffer *buf, const mdq_refine_options *opt,
-                            mdq_refine_result *res, mdq_refine_detail *detail); /* stack: 7552 B */
+                            mdq_refine_result *res, mdq_refine_detail *detail); /* stack: 7744 B */
 
 /* ---- refine, incremental (issue 11.5: a daemon at 100 000 samples) ----
  * The refinement's Gauss-Newton normal equations carried over EVERY sample in O(1) memory
@@ -776,7 +807,10 @@ mdq_status mdq_refine_solve(const mdq_refine_buffer *buf, const mdq_refine_optio
  * sv_f = sum of their stated per-family variance tr(Sigma_r,f) (3 axes). The samples without
  * a covariance (n_u = n - n_white) stay in H_f, g_f, ss_f. Solve with
  *     H = w_r H_r + w_t H_t + Hw_r + Hw_t,  g = w_r g_r + w_t g_t + gw_r + gw_t,
- * the mixed rule:
+ * mdq_refine_solve's mixed rule ("Mixed buffers" above; here own variances from the
+ * fixed point below rather than its ML rounds then unbiased values: measured within 0.02
+ * sigma of its plain fit (outlier_threshold 0) for half without a covariance, 1e-6 sigma
+ * with 1-2):
  *   - n_u >= MDQ_REFINE_MIXED_MIN_OWN: w_f = 1/v_f from the samples WITHOUT a covariance
  *     only, the fixed point v_f = ss_f(delta) / (3 n_u - h_f), h_f = tr(A w_f H_f),
  *     A = H^-1 (their share of the 12 parameters);
@@ -799,8 +833,6 @@ mdq_status mdq_refine_solve(const mdq_refine_buffer *buf, const mdq_refine_optio
  * (the seed's cov_scale): the caller may set gate_white = 3 k^2 cov_scale.
  * Memory: sizeof(mdq_refine_inc) = 5224 B on x86-64 (2680 B before the covariance sums,
  * +2544 B: kept per family like the unweighted ones, so that dof_f stays per family). */
-#define MDQ_REFINE_MIXED_MIN_OWN 4   /* samples without a covariance: at least this many to
-                                        estimate their variances from their own residuals */
 typedef struct {
     mdq_setup setup;
     double X0[8], Y0[8];                 /* linearisation point, unit, canonical */
@@ -829,14 +861,14 @@ mdq_status mdq_refine_inc_init(mdq_refine_inc *inc, mdq_setup setup, const doubl
 /* Add one absolute sample (as mdq_refine_add: checked, normalised). A gated outlier is
    MDQ_OK (counted in n_outliers). On error inc is unchanged. O(1). */
 mdq_status mdq_refine_inc_add(mdq_refine_inc *inc, const double T_robot_ee[8],
-                              const double T_cam_target[8]); /* stack: 2792 B */
+                              const double T_cam_target[8]); /* stack: 2600 B */
 /* Add one absolute sample with the 6x6 covariance of its camera pose (as mdq_refine_add_cov:
    same 21-entry convention and checks; cov = NULL: exactly mdq_refine_inc_add), whitened and
    gated as above. Errors: as mdq_refine_inc_add, and MDQ_E_NONFINITE / MDQ_E_RANGE for a bad
    covariance (mdq_refine_add_cov's). On error inc is unchanged. O(1). */
 mdq_status mdq_refine_inc_add_cov(mdq_refine_inc *inc, const double T_robot_ee[8],
                                   const double T_cam_target[8], const double cov[21]);
-    /* stack: 2792 B */
+    /* stack: 2600 B */
 /* The step above into res: X, Y, sigma_*, cov_X, noise_*, rms_* (at the solution, linear
    model), dof_*, sigma_valid, n_samples (added + gated), n_inliers, n_outliers,
    weighted, n_cov, cov_scale (covariance samples, above),
@@ -856,7 +888,7 @@ mdq_status mdq_refine_inc_solve(const mdq_refine_inc *inc, mdq_refine_result *re
    MDQ_E_NONFINITE (inc then holds the slice's samples before the bad one). O(count). */
 mdq_status mdq_refine_inc_add_stored(mdq_refine_inc *inc, const mdq_refine_buffer *buf,
                                      int32_t first, int32_t count, mdq_refine_detail *detail);
-    /* stack: 2384 B */
+    /* stack: 2096 B */
 /* dst += src (sums, counts): both at the same linearisation point (to 1e-12 relative per
    component; relinearise one first) and setup, else MDQ_E_RANGE. Errors: MDQ_E_NULL, MDQ_E_RANGE. */
 mdq_status mdq_refine_inc_merge(mdq_refine_inc *dst, const mdq_refine_inc *src); /* stack: 8 B */

@@ -181,10 +181,29 @@ static void residual(const mdq_refine_sample *s, const rt *X, const rt *Y, doubl
 }
 
 typedef struct {
-    double wr, wt;      /* 1 / per-axis variances */
+    double wr, wt;      /* 1 / per-axis variances (white = 2: of the samples without one) */
     double c2;          /* > 0: Cauchy cost c2 log(1 + s / c2) of each s = w |r|^2 */
-    int white;          /* 1: residuals and Jacobians whitened by the samples' covariances */
+    int white;          /* 1: residuals and Jacobians whitened by the samples' covariances;
+                           2: mixed, the samples with one whitened, the others weighted by
+                           wr, wt (mdq.h, Mixed buffers) */
+    double sr, st;      /* white = 2: common factors on every sample's weights (1, or the
+                           M-estimate's robust scale) */
 } weights;
+
+/* The family weights of sample s under w. */
+static void sample_w(const weights *w, const mdq_refine_sample *s, double *wr, double *wt)
+{
+    *wr = w->wr;
+    *wt = w->wt;
+    if (w->white != 2) return;
+    if (s->has_cov) {
+        *wr = w->sr;
+        *wt = w->st;
+    } else {
+        *wr *= w->sr;
+        *wt *= w->st;
+    }
+}
 
 /* r <- L^-1 r and each column of J (nullable) likewise, L^-1 = s->white (packed lower
    triangle): in place, from the last row up (row k reads rows <= k only). */
@@ -220,9 +239,12 @@ static double evaluate(const mdq_refine_buffer *b, const rt *X, const rt *Y,
     if (Hr) memset(Hr, 0, NP * NP * sizeof *Hr);
     for (int32_t i = 0; i < b->n; i++) {
         if (det[i].outlier) continue;
-        residual(&b->samples[i], X, Y, r, H ? J : NULL);
-        if (w.white) whiten(&b->samples[i], r, H ? J : NULL);
-        double sr = w.wr * dot3(r, r), st = w.wt * dot3(r + 3, r + 3), wr = w.wr, wt = w.wt;
+        const mdq_refine_sample *smp = &b->samples[i];
+        double wr, wt;
+        residual(smp, X, Y, r, H ? J : NULL);
+        if (w.white && smp->has_cov) whiten(smp, r, H ? J : NULL);
+        sample_w(&w, smp, &wr, &wt);
+        double sr = wr * dot3(r, r), st = wt * dot3(r + 3, r + 3);
         if (w.c2 > 0.0) {
             cost += w.c2 * (log1p(sr / w.c2) + log1p(st / w.c2));
             wr /= 1.0 + sr / w.c2;
@@ -301,12 +323,17 @@ static int lm(const mdq_refine_buffer *b, rt *X, rt *Y, const mdq_refine_detail 
 #define CAUCHY_N   40     /* fewer samples: always start with the M-estimate */
 #define CAUCHY_TOL 1e-6   /* its LM stops at this relative decrease (a start, not the fit) */
 
+/* The order statistics below read the entries of every sample, or with `u` (the buffer's
+   samples) only of those without a covariance. */
+#define SKIP(u, i) ((u) && (u)[i].has_cov)
+
 /* Number of entries of field `which` (0: rotation_rad, 1: translation) that are >= 0. */
-static int32_t n_valid(const mdq_refine_detail *det, int32_t n, int which)
+static int32_t n_valid(const mdq_refine_detail *det, int32_t n, int which,
+                       const mdq_refine_sample *u)
 {
     int32_t m = 0;
     for (int32_t i = 0; i < n; i++)
-        m += (which ? det[i].translation : det[i].rotation_rad) >= 0.0;
+        m += !SKIP(u, i) && (which ? det[i].translation : det[i].rotation_rad) >= 0.0;
     return m;
 }
 
@@ -314,7 +341,8 @@ static int32_t n_valid(const mdq_refine_detail *det, int32_t n, int which)
    bisection on their ordered bit patterns (negative entries have the sign bit set and never
    count); a pass that leaves exactly k or k + 1 entries at or below the split ends it with
    the nearest entry. No scratch memory, at most 64 passes. */
-static double kth(const mdq_refine_detail *det, int32_t n, int which, int32_t k)
+static double kth(const mdq_refine_detail *det, int32_t n, int which, int32_t k,
+                  const mdq_refine_sample *us)
 {
     uint64_t lo = 0, hi = 0x7ff0000000000000ull;
     while (lo < hi) {
@@ -322,6 +350,7 @@ static double kth(const mdq_refine_detail *det, int32_t n, int which, int32_t k)
         int32_t c = 0;
         for (int32_t i = 0; i < n; i++) {
             uint64_t u;
+            if (SKIP(us, i)) continue;
             memcpy(&u, which ? &det[i].translation : &det[i].rotation_rad, sizeof u);
             if (u <= mid) {
                 c++;
@@ -340,12 +369,13 @@ static double kth(const mdq_refine_detail *det, int32_t n, int which, int32_t k)
 }
 
 /* Median of the entries >= 0 of field `which` (mean of the two middle ones), NaN if none. */
-static double median(const mdq_refine_detail *det, int32_t n, int which)
+static double median(const mdq_refine_detail *det, int32_t n, int which,
+                     const mdq_refine_sample *u)
 {
-    int32_t m = n_valid(det, n, which);
+    int32_t m = n_valid(det, n, which, u);
     if (m == 0) return NAN;
-    double lo = kth(det, n, which, (m - 1) / 2);
-    return m % 2 ? lo : 0.5 * (lo + kth(det, n, which, m / 2));
+    double lo = kth(det, n, which, (m - 1) / 2, u);
+    return m % 2 ? lo : 0.5 * (lo + kth(det, n, which, m / 2, u));
 }
 
 /* Residual magnitudes of every sample into det (outlier flags untouched). */
@@ -365,6 +395,8 @@ typedef struct {
     double rvr, rvt;   /* robust per-axis variances, median z / chi2_3 median (NaN: none
                           testable, or not asked for) */
     int32_t n_in;
+    double ssr_u, sst_u; /* the same over the inliers without a covariance (raw) */
+    int32_t n_u;
 } fitstat;
 
 /* Statistics at (X, Y) under weights w, L = J^T W J there over the inliers of det
@@ -374,7 +406,9 @@ typedef struct {
    inliers: the family's share of the 12 parameters). A fitted inlier's |r|^2 has mean
    v (3 - h), a left-out sample's v (3 + h), so z = 3 |r|^2 / (3 -+ h) has mean 3 v and is
    ~ v chi2(3) for every sample: the fields of det receive z (-1 when 3 - h < LEV_EPS, a
-   residual that is all fitted). Returns 0 when J^T W J is not positive definite. */
+   residual that is all fitted). Mixed (w.white = 2): z of a sample without a covariance
+   in units of its variance (times w.wr, w.wt), so that every z is ~ chi2(3) times one
+   common scale. Returns 0 when J^T W J is not positive definite. */
 static int stats(const mdq_refine_buffer *b, const rt *X, const rt *Y, mdq_refine_detail *det,
                  weights w, int robust, double L[NP * NP], fitstat *fs)
 {
@@ -382,9 +416,11 @@ static int stats(const mdq_refine_buffer *b, const rt *X, const rt *Y, mdq_refin
     if (!mdq_chol(L, NP)) return 0;
     memset(fs, 0, sizeof *fs);
     for (int32_t i = 0; i < b->n; i++) {
-        double h[2] = {0.0, 0.0};
-        residual(&b->samples[i], X, Y, r, J);
-        if (w.white) whiten(&b->samples[i], r, J);
+        double h[2] = {0.0, 0.0}, wr, wt;
+        const mdq_refine_sample *smp = &b->samples[i];
+        residual(smp, X, Y, r, J);
+        if (w.white && smp->has_cov) whiten(smp, r, J);
+        sample_w(&w, smp, &wr, &wt);
         for (int k = 0; k < 6; k++) {             /* u = L^-1 j_k, forward substitution */
             const double *j = J + NP * k;
             for (int p = 0; p < NP; p++) {
@@ -394,19 +430,28 @@ static int stats(const mdq_refine_buffer *b, const rt *X, const rt *Y, mdq_refin
                 h[k >= 3] += u[p] * u[p];
             }
         }
-        h[0] *= w.wr;
-        h[1] *= w.wt;
+        h[0] *= wr;
+        h[1] *= wt;
         double rr = dot3(r, r), tt = dot3(r + 3, r + 3), sg = det[i].outlier ? 1.0 : -1.0;
         if (!det[i].outlier) {
             fs->ssr += rr;
             fs->sst += tt;
             fs->n_in++;
+            if (!smp->has_cov) {
+                fs->ssr_u += rr;
+                fs->sst_u += tt;
+                fs->n_u++;
+            }
+        }
+        if (w.white == 2 && !smp->has_cov) {   /* in units of the sample's variance */
+            rr *= w.wr;
+            tt *= w.wt;
         }
         det[i].rotation_rad = 3.0 + sg * h[0] > LEV_EPS ? 3.0 * rr / (3.0 + sg * h[0]) : -1.0;
         det[i].translation = 3.0 + sg * h[1] > LEV_EPS ? 3.0 * tt / (3.0 + sg * h[1]) : -1.0;
     }
-    fs->rvr = robust ? median(det, b->n, 0) / CHI2_3_MEDIAN : NAN;
-    fs->rvt = robust ? median(det, b->n, 1) / CHI2_3_MEDIAN : NAN;
+    fs->rvr = robust ? median(det, b->n, 0, NULL) / CHI2_3_MEDIAN : NAN;
+    fs->rvt = robust ? median(det, b->n, 1, NULL) / CHI2_3_MEDIAN : NAN;
     return 1;
 }
 
@@ -667,9 +712,10 @@ static mdq_status start_two_stage(const mdq_he_state *st, double x[8])
 /* Flag the samples whose z (see stats) exceeds 3 k^2 times the robust variance in either
    family: k in RMS magnitudes of a 3-vector residual. A new set is kept only if at least
    max(3, n/2 + 1) samples stay in (more outliers than inliers is not a fit). Returns 1 when
-   the set changed; then vr, vt = mean z / 3 over the new inliers (when any is testable). */
+   the set changed; then vr, vt = mean z / 3 over the new inliers (when any is testable;
+   with `u` = the buffer's samples, over those without a covariance only). */
 static int flag(const mdq_refine_buffer *b, mdq_refine_detail *det, double k,
-                const fitstat *fs, double *vr, double *vt)
+                const fitstat *fs, double *vr, double *vt, const mdq_refine_sample *u)
 {
     double tr = 3.0 * k * k * fs->rvr, tt = 3.0 * k * k * fs->rvt, sr = 0.0, st = 0.0;
     int32_t in = 0, mr = 0, mt = 0;
@@ -681,7 +727,7 @@ static int flag(const mdq_refine_buffer *b, mdq_refine_detail *det, double k,
         int o = det[i].rotation_rad > tr || det[i].translation > tt;
         changed |= o != det[i].outlier;
         det[i].outlier = o;
-        if (o) continue;
+        if (o || SKIP(u, i)) continue;
         if (det[i].rotation_rad >= 0.0) { sr += det[i].rotation_rad; mr++; }
         if (det[i].translation >= 0.0) { st += det[i].translation; mt++; }
     }
@@ -696,16 +742,21 @@ typedef struct {
                            the final inliers (floored) */
     fitstat fs;         /* at X, Y */
     int iterations, reweights;
-    int white;          /* every sample has a covariance: weights = the covariances, vr = vt = 1 */
+    int white;          /* every sample has a covariance: weights = the covariances, vr = vt = 1;
+                           2: mixed, vr, vt those of the samples without one */
+    int own;            /* white = 2: vr, vt estimated from their residuals (else assigned) */
 } fit;
 
-/* 1 when every stored sample has a covariance (the weighted solve). */
+/* 1 when every stored sample has a covariance (the weighted solve), 2 when some do (mixed),
+   0 when none does. */
 static int all_cov(const mdq_refine_buffer *b)
 {
-    for (int32_t i = 0; i < b->n; i++)
-        if (!b->samples[i].has_cov) return 0;
-    return b->n > 0;
+    int32_t m = 0;
+    for (int32_t i = 0; i < b->n; i++) m += b->samples[i].has_cov != 0;
+    return m == 0 ? 0 : m == b->n ? 1 : 2;
 }
+
+static void stated_var(const mdq_refine_sample *s, double *vr, double *vt);
 
 /* Steps 2-3 of mdq_refine_solve from the start x0: LM, then rounds of (M-estimate, robust
    flagging, ML variances) until the inlier set and both variances are stable. det receives
@@ -722,23 +773,40 @@ static mdq_status refine_from(const mdq_refine_buffer *b, const mdq_refine_optio
     if ((s = start_y(b, &f->X, &f->Y)) != MDQ_OK) return s;
     for (int32_t i = 0; i < b->n; i++) det[i].outlier = 0;
     f->white = all_cov(b);
-    if (f->white) {                            /* the covariances are the weights */
+    /* mixed: the order statistics and variances of the samples without a covariance */
+    const mdq_refine_sample *u = f->white == 2 ? b->samples : NULL;
+    int32_t n_u = 0;
+    for (int32_t i = 0; i < b->n; i++) n_u += !b->samples[i].has_cov;
+    f->own = f->white == 2 && n_u >= MDQ_REFINE_MIXED_MIN_OWN;
+    if (f->white == 1) {                       /* the covariances are the weights */
         f->vr = f->vt = 1.0;
+    } else if (f->white == 2 && !f->own) {     /* too few without one: the mean stated */
+        double sr = 0.0, st = 0.0, a, c;       /* per-axis variance of the others */
+        for (int32_t i = 0; i < b->n; i++) {
+            if (!b->samples[i].has_cov) continue;
+            stated_var(&b->samples[i], &a, &c);
+            sr += a;
+            st += c;
+        }
+        f->vr = fmax(sr / (3.0 * (b->n - n_u)), fr);
+        f->vt = fmax(st / (3.0 * (b->n - n_u)), ft);
     } else {
         all_residuals(b, &f->X, &f->Y, det);   /* start: MAD scale of the raw residuals */
-        double mr = median(det, b->n, 0), mt = median(det, b->n, 1);
+        double mr = median(det, b->n, 0, u), mt = median(det, b->n, 1, u);
         f->vr = fmax(mr * mr / CHI2_3_MEDIAN, fr);
         f->vt = fmax(mt * mt / CHI2_3_MEDIAN, ft);
     }
+    int known = f->white == 1 || (f->white == 2 && !f->own);  /* no variance to estimate */
     for (int round = 0;; round++) {
-        weights w = {1.0 / f->vr, 1.0 / f->vt, 0.0, f->white};
+        weights w = {1.0 / f->vr, 1.0 / f->vt, 0.0, f->white, 1.0, 1.0};
         int cauchy = 0;
         f->iterations += lm(b, &f->X, &f->Y, det, w, opt->max_iterations, opt->tolerance, L);
         int robust = round < opt->max_reweights && opt->outlier_threshold > 0.0;
         if (!stats(b, &f->X, &f->Y, det, w, robust, L, &f->fs)) return MDQ_E_DEGENERATE;
-        double vr = f->vr, vt = f->vt;
+        /* mixed: flag's variances are in units of the current ones */
+        double vr = u ? 1.0 : f->vr, vt = u ? 1.0 : f->vt;
         if (robust && round == 0 && !isnan(f->fs.rvr) && !isnan(f->fs.rvt) &&
-            (b->n < CAUCHY_N || flag(b, det, opt->outlier_threshold, &f->fs, &vr, &vt))) {
+            (b->n < CAUCHY_N || flag(b, det, opt->outlier_threshold, &f->fs, &vr, &vt, u))) {
             /* few samples (an outlier drags every residual, and the scale, with it) or
                outliers in the first fit: an M-estimate (Cauchy) over every sample with the
                robust scale, re-scaled at each solution, before flagging */
@@ -746,29 +814,42 @@ static mdq_status refine_from(const mdq_refine_buffer *b, const mdq_refine_optio
             cauchy = 1;
             for (int k = 0; k < CAUCHY_ROUNDS; k++) {
                 weights wc = {1.0 / fmax(f->fs.rvr, fr), 1.0 / fmax(f->fs.rvt, ft), CAUCHY_C2,
-                              f->white};
+                              f->white, 1.0, 1.0};
+                if (u) {   /* mixed: the robust scale is a factor on every sample's weights */
+                    wc = w;
+                    wc.c2 = CAUCHY_C2;
+                    wc.sr = 1.0 / fmax(f->fs.rvr, fr);
+                    wc.st = 1.0 / fmax(f->fs.rvt, fr);
+                }
                 f->iterations += lm(b, &f->X, &f->Y, det, wc, opt->max_iterations,
                                     fmax(opt->tolerance, CAUCHY_TOL), L);
                 if (!stats(b, &f->X, &f->Y, det, wc, 1, L, &f->fs)) return MDQ_E_DEGENERATE;
                 f->reweights++;
             }
+            if (u) vr = vt = 1.0;
         }
-        if (robust && flag(b, det, opt->outlier_threshold, &f->fs, &vr, &vt)) {
-            if (!f->white) {
-                f->vr = fmax(vr, fr);            /* the set changed: solve it again */
-                f->vt = fmax(vt, ft);
+        if (robust && flag(b, det, opt->outlier_threshold, &f->fs, &vr, &vt, u)) {
+            if (!known) {
+                f->vr = fmax(u ? f->vr * vr : vr, fr);   /* the set changed: solve it again */
+                f->vt = fmax(u ? f->vt * vt : vt, ft);
             }
             f->reweights++;
             continue;
         }
-        if (f->white) {   /* known variances: done when the set is stable after a plain fit */
+        if (known) {   /* known variances: done when the set is stable after a plain fit */
             if (!cauchy || round >= opt->max_reweights) break;
             f->reweights++;
             continue;
         }
-        /* joint maximum likelihood of X, Y and the two variances: v = sum |r|^2 / (3 n_in) */
-        vr = fmax(f->fs.ssr / (3.0 * f->fs.n_in), fr);
-        vt = fmax(f->fs.sst / (3.0 * f->fs.n_in), ft);
+        /* joint maximum likelihood of X, Y and the two variances: v = sum |r|^2 / (3 n_in)
+           (mixed: over the inliers without a covariance) */
+        if (u) {
+            vr = fmax(f->fs.ssr_u / (3.0 * f->fs.n_u), fr);
+            vt = fmax(f->fs.sst_u / (3.0 * f->fs.n_u), ft);
+        } else {
+            vr = fmax(f->fs.ssr / (3.0 * f->fs.n_in), fr);
+            vt = fmax(f->fs.sst / (3.0 * f->fs.n_in), ft);
+        }
         int stable = fabs(vr / f->vr - 1.0) < 1e-3 && fabs(vt / f->vt - 1.0) < 1e-3;
         f->vr = vr;
         f->vt = vt;
@@ -828,6 +909,111 @@ static mdq_status error_bars_weighted(const mdq_refine_buffer *b, const fit *f,
     return MDQ_OK;
 }
 
+/* Error bars of a mixed fit (mdq.h, Mixed buffers): L = the Cholesky factor of J^T W J over
+   the inliers at the fit's weights (the covariance samples whitened, the others weighted by
+   1/f->vr, 1/f->vt). Leverages per group and family give the shares of the 12 parameters;
+   own variances: unbiased v_f = ss_f / nu_f over the samples without a covariance, nu_f =
+   3 n_u - h_u,f, and cov_X = A (sum_f c_f I_u,f + I_w) A with c_f = w_f v_f nu_f / (nu_f - 2)
+   (the Student factor of the estimated weights, as error_bars), as A + sum_f (c_f - 1) over
+   their rows of w_f (A j)(A j)^T. */
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
+static mdq_status error_bars_mixed(const mdq_refine_buffer *b, const fit *f,
+                                   const mdq_refine_detail *det, const double *L,
+                                   double floor_t, mdq_refine_result *res)
+{
+    double r[6], J[6 * NP], y[NP], h[2][2] = {{0.0, 0.0}, {0.0, 0.0}}, chi2w = 0.0;
+    double ssu[2] = {0.0, 0.0}, ssraw[2] = {0.0, 0.0}, w[2] = {1.0 / f->vr, 1.0 / f->vt};
+    int32_t n_in = 0, n_u = 0;
+    for (int pass = 0; pass < 2; pass++) {
+        double c[2] = {1.0, 1.0};
+        if (pass == 1) {                        /* variances, dof, cov_scale, validity */
+            double m = 3.0 * n_in, nw = n_in - n_u, nu[2], need;
+            res->dof_rotation = m - h[0][0] - h[1][0];
+            res->dof_translation = m - h[0][1] - h[1][1];
+            double dw = 6.0 * nw - h[1][0] - h[1][1];
+            res->cov_scale = nw > 0 && dw > 0.0 ? chi2w / dw : NAN;
+            need = fmin(res->dof_rotation, res->dof_translation);
+            for (int k = 0; k < 2; k++) {
+                double fl = k ? floor_t * floor_t : MDQ_REFINE_NOISE_FLOOR * MDQ_REFINE_NOISE_FLOOR;
+                nu[k] = 3.0 * n_u - h[0][k];
+                if (f->own) {
+                    double v = fmax(nu[k] > 0.0 ? ssu[k] / nu[k] : ssu[k], fl);
+                    (k ? &res->noise_translation : &res->noise_rotation_rad)[0] = sqrt(v);
+                    c[k] = nu[k] > 2.0 ? w[k] * v * nu[k] / (nu[k] - 2.0) : INFINITY;
+                    need = fmin(need, nu[k]);
+                } else {                        /* assigned: RMS per axis of the residuals */
+                    (k ? &res->noise_translation : &res->noise_rotation_rad)[0] =
+                        sqrt(ssraw[k] / m);
+                }
+            }
+            res->sigma_valid = n_in >= MDQ_REFINE_SIGMA_MIN_SAMPLES &&
+                               need >= MDQ_REFINE_SIGMA_MIN_DOF;
+            if (!res->sigma_valid) {
+                for (int i = 0; i < 36; i++) res->cov_X[i] = NAN;
+                res->sigma_rotation_rad = res->sigma_translation = NAN;
+                int k = (int)ceil((MDQ_REFINE_SIGMA_MIN_DOF - need) / 3.0 - 1e-9);
+                if (k < MDQ_REFINE_SIGMA_MIN_SAMPLES - n_in) k = MDQ_REFINE_SIGMA_MIN_SAMPLES - n_in;
+                res->stations_needed = k < 1 ? 1 : k;
+                return MDQ_OK;
+            }
+            for (int cc = 0; cc < 6; cc++) {     /* A's X block */
+                memset(y, 0, sizeof y);
+                y[cc] = 1.0;
+                mdq_chol_solve(L, NP, y);
+                for (int k = 0; k < 6; k++) res->cov_X[6 * k + cc] = y[k];
+            }
+            if (!f->own) break;
+        }
+        for (int32_t i = 0; i < b->n; i++) {
+            const mdq_refine_sample *smp = &b->samples[i];
+            if (det[i].outlier) continue;
+            residual(smp, &f->X, &f->Y, r, J);
+            if (pass == 0) {
+                n_in++;
+                n_u += !smp->has_cov;
+                ssraw[0] += dot3(r, r);
+                ssraw[1] += dot3(r + 3, r + 3);
+                if (!smp->has_cov) {
+                    ssu[0] += dot3(r, r);
+                    ssu[1] += dot3(r + 3, r + 3);
+                }
+            }
+            if (smp->has_cov) {
+                if (pass == 1) continue;
+                whiten(smp, r, J);
+                chi2w += dot3(r, r) + dot3(r + 3, r + 3);
+            }
+            for (int k = 0; k < 6; k++) {
+                double wk = smp->has_cov ? 1.0 : w[k >= 3];
+                const double *j = J + NP * k;
+                if (pass == 0) {                /* leverage: wk |L^-1 j|^2 */
+                    double lev = 0.0;
+                    for (int p = 0; p < NP; p++) {
+                        double a = j[p];
+                        for (int q = 0; q < p; q++) a -= L[NP * p + q] * y[q];
+                        y[p] = a / L[NP * p + p];
+                        lev += y[p] * y[p];
+                    }
+                    h[smp->has_cov != 0][k >= 3] += wk * lev;
+                } else {                        /* (c - 1) wk (A j)(A j)^T, X block */
+                    double g = (c[k >= 3] - 1.0) * wk;
+                    memcpy(y, j, sizeof y);
+                    mdq_chol_solve(L, NP, y);
+                    for (int p = 0; p < 6; p++)
+                        for (int q = 0; q < 6; q++) res->cov_X[6 * p + q] += g * y[p] * y[q];
+                }
+            }
+        }
+    }
+    res->sigma_rotation_rad = sqrt(res->cov_X[0] + res->cov_X[7] + res->cov_X[14]);
+    res->sigma_translation = sqrt(res->cov_X[21] + res->cov_X[28] + res->cov_X[35]);
+    if (!isfinite(res->sigma_rotation_rad) || !isfinite(res->sigma_translation))
+        return MDQ_E_NONFINITE;
+    return MDQ_OK;
+}
+
 /* Error bars of the fit f (weights w = 1/f->vr, 1/f->vt over the inliers of det) into res:
    noise_*, dof_*, sigma_valid, cov_X, sigma_*, stations_needed (rules in mdq.h). Out of
    line: its three 12x12 matrices are off the stack during the LM. */
@@ -839,13 +1025,14 @@ static mdq_status error_bars(const mdq_refine_buffer *b, const fit *f,
                              mdq_refine_result *res)
 {
     double Hr[NP * NP], L[NP * NP], P[NP * NP], g[NP], v[NP], e[NP];
-    weights w = {1.0 / f->vr, 1.0 / f->vt, 0.0, f->white};
+    weights w = {1.0 / f->vr, 1.0 / f->vt, 0.0, f->white, 1.0, 1.0};
     double m = 3.0 * f->fs.n_in, ssr = f->fs.ssr, sst = f->fs.sst;
     double chi2 = evaluate(b, &f->X, &f->Y, det, w, L, g, Hr); /* L = J^T W J, Hr: rotation rows */
     for (int p = 0; p < NP; p++)
         for (int q = 0; q < p; q++) Hr[NP * p + q] = Hr[NP * q + p];
     if (!mdq_chol(L, NP)) return MDQ_E_DEGENERATE;
-    if (f->white) return error_bars_weighted(b, f, det, L, Hr, chi2, res);
+    if (f->white == 1) return error_bars_weighted(b, f, det, L, Hr, chi2, res);
+    if (f->white == 2) return error_bars_mixed(b, f, det, L, floor_t, res);
     /* P = A Hr, A = (J^T W J)^-1: tr P = h_r, the rotation rows' share of the parameters
        (h_t = 12 - h_r), and the unbiased variances of the fit with weights w solve
        E sum |r_f|^2 = v_f (m - 2 h_f) + sum_g v_g (w_g / w_f) tr(A I_g A I_f), I_g the
@@ -1005,8 +1192,11 @@ static mdq_status refine_and_bars(const mdq_refine_buffer *buf, const mdq_refine
         double dr, dt, cf, ca;
         for (int k = 0;; k++) {
             weights w = {1.0 / (res->noise_rotation_rad * res->noise_rotation_rad),
-                         1.0 / (res->noise_translation * res->noise_translation), 0.0, 0};
-            if (f.white) w = (weights){1.0, 1.0, 0.0, 1};   /* chi-square of the covariances */
+                         1.0 / (res->noise_translation * res->noise_translation), 0.0, 0,
+                         1.0, 1.0};
+            if (f.white == 1) w = (weights){1.0, 1.0, 0.0, 1, 1.0, 1.0};  /* chi-square of */
+            if (f.white == 2)                                    /* the covariances (and */
+                w = (weights){1.0 / f.vr, 1.0 / f.vt, 0.0, 2, 1.0, 1.0};  /* the weights) */
             cf = evaluate(buf, &f.X, &f.Y, detail, w, NULL, NULL, NULL);
             ca = evaluate(buf, &alt.X, &alt.Y, detail, w, NULL, NULL, NULL);
             if (ca >= cf || k > 0) break;
@@ -1030,7 +1220,7 @@ static mdq_status refine_and_bars(const mdq_refine_buffer *buf, const mdq_refine
     }
     res->iterations = f.iterations;
     res->reweights = f.reweights;
-    res->weighted = f.white;
+    res->weighted = f.white != 0;
 
     all_residuals(buf, &f.X, &f.Y, detail);
     double sr = 0.0, stt = 0.0;

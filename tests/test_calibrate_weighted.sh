@@ -77,9 +77,9 @@ EOF
 # 4. some rows without covariance (empty cov_* fields, as mdq-detect writes them)
 "$GEN" --csv "$T/e.csv" --n 20 --seed 21 --empty-cov 3
 "$CAL" --input "$T/e.csv" > "$T/e.json" 2> "$T/e.err" || fail "empty-cov run" "$(cat "$T/e.err")"
-[ "$(fields "$T/e.json" weighted samples_with_covariance)" = "false 17" ] \
-    && grep -q "only 17 of 20 samples have a covariance" "$T/e.err" \
-    && pass "3 rows without covariance: unweighted, 17 counted, a warning" \
+[ "$(fields "$T/e.json" weighted samples_with_covariance)" = "true 17" ] \
+    && grep -q "only 17 of 20 samples have a covariance (cov_\*): the others weighted by the mean stated" "$T/e.err" \
+    && pass "3 rows without covariance: weighted (mixed rule), 17 counted, a note" \
     || fail "empty-cov" "$(cat "$T/e.err")"
 
 # 4b. covariances stated 4x too small / large in variance: a warning, X unchanged

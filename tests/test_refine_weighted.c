@@ -8,7 +8,10 @@
  *     both setups;
  *   - outliers flagged on the whitened residuals; a common factor on every covariance
  *     changes the sigmas and cov_scale, not X;
- *   - no covariance, or only some samples with one: the unweighted solve bit for bit;
+ *   - no covariance: the unweighted solve bit for bit (add_cov(NULL) = add);
+ *   - mixed buffers (mdq.h "Mixed buffers"): half the stations with a covariance, or all
+ *     but 1-2: error of X well below the unweighted solve's, err / sigma calibrated, the
+ *     incremental path on the same rule; outliers of both kinds flagged;
  *   - bad covariances (NaN, Inf, not positive definite, singular) give a status and leave
  *     the buffer unchanged. (The 21-entry upper triangle cannot be asymmetric.)
  *   - the incremental path with covariances (mdq_refine_inc_add_cov, add_stored of stored
@@ -254,12 +257,10 @@ static void test_no_cov_identical(void **st)
         assert_memory_equal(storage, storage2, N * sizeof storage[0]);
         assert_int_equal(mdq_refine_solve(&buf, NULL, &b, detail), MDQ_OK);
         assert_memory_equal(&a, &b, sizeof a);
-        /* some samples with a covariance: not used, the same solve bit for bit */
+        /* some samples with a covariance: the mixed rule, weighted */
         assert_int_equal(solve(setup, N, E, C, cov, N / 2, storage, &c), MDQ_OK);
-        assert_int_equal(c.weighted, 0);
+        assert_int_equal(c.weighted, 1);
         assert_int_equal(c.n_cov, N / 2);
-        c.n_cov = 0;
-        assert_memory_equal(&a, &c, sizeof a);
         assert_int_equal(a.weighted, 0);
         assert_true(a.cov_scale == 0.0);
     }
@@ -365,10 +366,11 @@ static void test_inc_cov_equals_solve(void **st)
         assert_int_equal(r.sigma_valid, 1);
         double er, et;
         pose_error(full.X, r.X, &er, &et);
-        assert_true(er < 1e-5 * full.sigma_rotation_rad);   /* both at LM's tolerance */
-        assert_true(et < 1e-5 * full.sigma_translation);
+        /* both at LM's tolerance (1e-12 relative cost: ~1e-5 sigma) */
+        assert_true(er < 1e-4 * full.sigma_rotation_rad);
+        assert_true(et < 1e-4 * full.sigma_translation);
         pose_error(full.Y, r.Y, &er, &et);
-        assert_true(er < 1e-5 * full.sigma_rotation_rad);
+        assert_true(er < 1e-4 * full.sigma_rotation_rad);
         assert_true(fabs(r.sigma_rotation_rad / full.sigma_rotation_rad - 1.0) < 1e-6);
         assert_true(fabs(r.sigma_translation / full.sigma_translation - 1.0) < 1e-6);
         for (int i = 0; i < 36; i++)
@@ -486,6 +488,141 @@ static void test_inc_cov_gate_bad(void **st)
     assert_int_equal(mdq_refine_inc_add_cov(&inc, NULL, C[1], cov[1]), MDQ_E_NULL);
 }
 
+/* ------------------------------------------------------------ mixed buffers -- */
+
+/* Mixed-distance cells with a covariance on every other station (mdq.h, Mixed buffers):
+   the samples without one weighted by their own estimated variances, the others by their
+   covariances. RMS error of X clearly below the unweighted refinement's, err / sigma
+   calibrated; the incremental path (Gauss-Newton passes) within a fraction of a sigma. */
+static void mixed_vs_unweighted(mdq_setup setup, int n_without)
+{
+    static double E[N][8], C[N][8], cov[N][21];
+    static double Em[N][8], Cm[N][8], covm[N][21];
+    double X[8], Y[8];
+    double e2m[2] = {0, 0}, e2u[2] = {0, 0}, e2w[2] = {0, 0}, q2[2] = {0, 0}, scale = 0.0;
+    double dinc = 0.0, dsig = 0.0;
+    int nv = 0, flagged = 0, flagged_u = 0;
+    for (int t = 0; t < TRIALS; t++) {
+        mdq_refine_result rm, ru, rw, ri;
+        make_cell(setup, N, X, Y, E, C, cov);
+        /* the stations without a covariance: every (N / n_without)-th, placed last */
+        int a = 0, b = N - n_without, step = N / n_without;
+        for (int i = 0; i < N; i++) {
+            int k = i % step == step - 1 && b < N ? b++ : a++;
+            memcpy(Em[k], E[i], sizeof Em[k]);
+            memcpy(Cm[k], C[i], sizeof Cm[k]);
+            memcpy(covm[k], cov[i], sizeof covm[k]);
+        }
+        assert_int_equal(solve(setup, N, Em, Cm, covm, N, storage, &rw), MDQ_OK);
+        assert_int_equal(solve(setup, N, Em, Cm, covm, 0, storage, &ru), MDQ_OK);
+        for (int i = 0; i < N; i++) flagged_u += detail[i].outlier;
+        assert_int_equal(solve(setup, N, Em, Cm, covm, N - n_without, storage, &rm), MDQ_OK);
+        assert_int_equal(rm.weighted, 1);
+        assert_int_equal(rm.n_cov, N - n_without);
+        for (int i = 0; i < N; i++) flagged += detail[i].outlier;
+        double er, et, ur, ut, wr, wt;
+        pose_error(X, rm.X, &er, &et);
+        pose_error(X, ru.X, &ur, &ut);
+        pose_error(X, rw.X, &wr, &wt);
+        e2m[0] += er * er; e2m[1] += et * et;
+        e2u[0] += ur * ur; e2u[1] += ut * ut;
+        e2w[0] += wr * wr; e2w[1] += wt * wt;
+        if (rm.sigma_valid) {
+            q2[0] += (er / rm.sigma_rotation_rad) * (er / rm.sigma_rotation_rad);
+            q2[1] += (et / rm.sigma_translation) * (et / rm.sigma_translation);
+            scale += rm.cov_scale;
+            nv++;
+        }
+        if (t % 8 == 0) {   /* the incremental path on the same mixed buffer */
+            mdq_refine_buffer buf;
+            mdq_refine_inc inc;
+            assert_int_equal(mdq_refine_init(&buf, setup, storage, CAP), MDQ_OK);
+            for (int i = 0; i < N; i++)
+                assert_int_equal(mdq_refine_add_cov(&buf, Em[i], Cm[i],
+                                                    i < N - n_without ? covm[i] : NULL), MDQ_OK);
+            mdq_refine_options o;
+            mdq_refine_result r0;
+            mdq_refine_options_default(&o);
+            o.outlier_threshold = 0.0;          /* inc ungated: the plain fit over all */
+            assert_int_equal(mdq_refine_solve(&buf, &o, &r0, detail), MDQ_OK);
+            inc_passes(&buf, rm.X_closed_form, rm.Y, 5, 0.0, &inc, &ri);
+            rm = r0;
+            assert_int_equal(ri.weighted, 1);
+            assert_int_equal(ri.n_cov, N - n_without);
+            double ir, it;
+            pose_error(rm.X, ri.X, &ir, &it);
+            dinc = fmax(dinc, fmax(ir / rm.sigma_rotation_rad, it / rm.sigma_translation));
+            dsig = fmax(dsig, fmax(fabs(ri.sigma_rotation_rad / rm.sigma_rotation_rad - 1.0),
+                                   fabs(ri.sigma_translation / rm.sigma_translation - 1.0)));
+        }
+    }
+    double m_r = sqrt(e2m[0] / TRIALS), m_t = sqrt(e2m[1] / TRIALS);
+    double u_r = sqrt(e2u[0] / TRIALS), u_t = sqrt(e2u[1] / TRIALS);
+    double w_r = sqrt(e2w[0] / TRIALS), w_t = sqrt(e2w[1] / TRIALS);
+    double qr = sqrt(q2[0] / nv), qt = sqrt(q2[1] / nv);
+    printf("%s N=%d, %d without covariance: RMS err X mixed %.3g rad %.3g mm, unweighted "
+           "%.3g rad %.3g mm (ratio %.2f, %.2f), all weighted %.3g rad %.3g mm; mixed "
+           "RMS(err/sigma) %.2f rot %.2f trans; mean cov_scale %.2f (%d valid of %d), %d "
+           "flagged (unweighted %d); inc vs full: max %.2g sigma apart, sigmas within %.2g\n",
+           setup == MDQ_EYE_TO_HAND ? "eye-to-hand" : "eye-in-hand", N, n_without, m_r, m_t,
+           u_r, u_t, m_r / u_r, m_t / u_t, w_r, w_t, qr, qt, scale / nv, nv, TRIALS, flagged,
+           flagged_u, dinc, dsig);
+    assert_int_equal(nv, TRIALS);
+    assert_true(qr >= 0.7 && qr <= 1.4);
+    assert_true(qt >= 0.7 && qt <= 1.4);
+    assert_true(scale / nv > 0.8 && scale / nv < 1.25);
+    /* the stations without a covariance share one variance per family, so on these
+       mixed distances the far ones look like outliers to it, as to the unweighted solve */
+    assert_true(flagged <= flagged_u / 2 + 2);
+    if (n_without >= MDQ_REFINE_MIXED_MIN_OWN) {
+        assert_true(m_r <= 0.5 * u_r);       /* measured 0.33-0.34 */
+        assert_true(m_t <= 0.5 * u_t);       /* measured 0.26-0.27 */
+        assert_true(dinc < 0.1);             /* inc's variance fixed point vs the ML one */
+        assert_true(dsig < 0.05);
+    } else {                                 /* assigned variances: the same fit */
+        assert_true(m_r <= 0.3 * u_r);
+        assert_true(m_t <= 0.3 * u_t);
+        assert_true(dinc < 1e-4);
+        assert_true(dsig < 1e-6);
+    }
+}
+
+static void test_mixed_half_eye_to_hand(void **st) { (void)st; mixed_vs_unweighted(MDQ_EYE_TO_HAND, N / 2); }
+static void test_mixed_half_eye_in_hand(void **st) { (void)st; mixed_vs_unweighted(MDQ_EYE_IN_HAND, N / 2); }
+static void test_mixed_two_without(void **st) { (void)st; mixed_vs_unweighted(MDQ_EYE_TO_HAND, 2); }
+static void test_mixed_one_without(void **st) { (void)st; mixed_vs_unweighted(MDQ_EYE_IN_HAND, 1); }
+
+/* Mixed buffers: a gross outlier with a covariance and one without are both flagged, with
+   half of the stations without one (own variances) and with two (assigned variances). */
+static void test_mixed_outliers(void **st)
+{
+    (void)st;
+    static double E[N][8], C[N][8], cov[N][21];
+    double X[8], Y[8];
+    int bad = 0, good = 0, within = 0;
+    for (int t = 0; t < 20; t++) {
+        mdq_refine_result r;
+        int n_cov = t % 2 ? N / 2 : N - 2;
+        make_cell(MDQ_EYE_TO_HAND, N, X, Y, E, C, cov);
+        corrupt(C[1], 0.05, 20.0);              /* with a covariance */
+        corrupt(C[N - 1], 0.05, 20.0);          /* without */
+        assert_int_equal(solve(MDQ_EYE_TO_HAND, N, E, C, cov, n_cov, storage, &r), MDQ_OK);
+        assert_int_equal(r.weighted, 1);
+        for (int i = 0; i < N; i++) {
+            if (i == 1 || i == N - 1) bad += detail[i].outlier;
+            else good += detail[i].outlier;
+        }
+        double er, et;
+        pose_error(X, r.X, &er, &et);
+        within += er < 4.0 * r.sigma_rotation_rad && et < 4.0 * r.sigma_translation;
+    }
+    printf("mixed outliers: %d of 40 bad flagged, %d of 360 good flagged, %d of 20 X within "
+           "4 sigma\n", bad, good, within);
+    assert_int_equal(bad, 40);
+    assert_true(good <= 6);         /* far stations without a covariance (see above) */
+    assert_true(within >= 19);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -498,6 +635,11 @@ int main(void)
         cmocka_unit_test(test_inc_cov_equals_solve),
         cmocka_unit_test(test_inc_cov_stored_merge),
         cmocka_unit_test(test_inc_cov_gate_bad),
+        cmocka_unit_test(test_mixed_half_eye_to_hand),
+        cmocka_unit_test(test_mixed_half_eye_in_hand),
+        cmocka_unit_test(test_mixed_two_without),
+        cmocka_unit_test(test_mixed_one_without),
+        cmocka_unit_test(test_mixed_outliers),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -1120,10 +1120,13 @@ int main(int argc, char **argv)
                 "%.2gx too %s for these residuals (the sigmas are from them)\n", file,
                 j->rr.cov_scale, j->cov_mismatch > 1.0 ? j->cov_mismatch : 1.0 / j->cov_mismatch,
                 j->cov_mismatch > 1.0 ? "small" : "large");
-    if (j->have_refined && j->rr.n_cov > 0 && !j->rr.weighted)
-        fprintf(stderr, PROG ": %s: warning: only %d of %d samples have a covariance (cov_*): "
-                "refined without weights (drop the rows without one to weight the rest)\n", file,
-                (int)j->rr.n_cov, (int)j->rr.n_samples);
+    if (j->have_refined && j->rr.n_cov > 0 && j->rr.n_cov < j->rr.n_samples)
+        fprintf(stderr, PROG ": %s: note: only %d of %d samples have a covariance (cov_*): "
+                "the others weighted by %s (lib/mdq.h, Mixed buffers)\n", file,
+                (int)j->rr.n_cov, (int)j->rr.n_samples,
+                j->rr.n_samples - j->rr.n_cov >= MDQ_REFINE_MIXED_MIN_OWN
+                    ? "variances estimated from their own residuals"
+                    : "the mean stated variance of the rest");
     if (j->have_refined && j->rr.n_outliers > 0) {
         fprintf(stderr, PROG ": %s: rejected %d of %d stations as outliers (line%s",
                 file, (int)j->rr.n_outliers, (int)j->rr.n_samples,
