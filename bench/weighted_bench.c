@@ -174,20 +174,158 @@ static double now_s(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-static int solve(mdq_setup setup, int n, double E[][8], double C[][8], double S[][36],
-                 int weighted, mdq_refine_result *res, double *secs)
+/* weighted: 1 every station with its covariance, 0 none, 2 every other one (mixed, the
+   stations without one at odd indices; the stations are in random order). */
+static int fill(mdq_refine_buffer *b, mdq_setup setup, int n, double E[][8], double C[][8],
+                double S[][36], int weighted)
 {
-    mdq_refine_buffer b;
-    mdq_refine_init(&b, setup, store, NMAX);
+    mdq_refine_init(b, setup, store, NMAX);
     for (int i = 0; i < n; i++) {
         double c[21];
         upper(S[i], c);
-        if (mdq_refine_add_cov(&b, E[i], C[i], weighted ? c : NULL) != MDQ_OK) return -1;
+        int with = weighted == 1 || (weighted == 2 && i % 2 == 0);
+        if (mdq_refine_add_cov(b, E[i], C[i], with ? c : NULL) != MDQ_OK) return -1;
     }
+    return 0;
+}
+
+static int solve_opt(mdq_setup setup, int n, double E[][8], double C[][8], double S[][36],
+                     int weighted, const mdq_refine_options *o, mdq_refine_result *res,
+                     double *secs)
+{
+    mdq_refine_buffer b;
+    if (fill(&b, setup, n, E, C, S, weighted)) return -1;
     double t0 = now_s();
-    mdq_status s = mdq_refine_solve(&b, NULL, res, det);
+    mdq_status s = mdq_refine_solve(&b, o, res, det);
     *secs += now_s() - t0;
     return s == MDQ_OK ? 0 : -1;
+}
+
+static int solve(mdq_setup setup, int n, double E[][8], double C[][8], double S[][36],
+                 int weighted, mdq_refine_result *res, double *secs)
+{
+    return solve_opt(setup, n, E, C, S, weighted, NULL, res, secs);
+}
+
+/* Mixed buffers: every other station with its covariance (mdq.h, Mixed buffers) against
+   the unweighted solve and the all-weighted one, same cells. */
+static int mixed_rows(FILE *out, int trials)
+{
+    static double E[NMAX][8], C[NMAX][8], S[NMAX][36];
+    const int ns[] = {8, 12, 20, 30};
+    int ok = 1;
+    g_pow = 2.0;
+    for (int su = 0; su < 2; su++) {
+        mdq_setup setup = su ? MDQ_EYE_IN_HAND : MDQ_EYE_TO_HAND;
+        fprintf(out, "### %s, sigmas ~ distance^2, every other station with a covariance\n\n"
+                "| N | unweighted rot (deg) | unweighted trans (mm) | mixed rot (deg) | mixed "
+                "trans (mm) | all weighted rot (deg) | all weighted trans (mm) | ratio rot | "
+                "ratio trans | err/sigma rot | err/sigma trans | cov_scale | solve (ms) mixed |\n"
+                "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
+                su ? "eye-in-hand" : "eye-to-hand");
+        for (size_t k = 0; k < sizeof ns / sizeof ns[0]; k++) {
+            int n = ns[k], nv = 0;
+            double em[2] = {0, 0}, eu[2] = {0, 0}, ew[2] = {0, 0}, q[2] = {0, 0}, sc = 0.0;
+            double tm = 0.0, tx = 0.0;
+            for (int t = 0; t < trials; t++) {
+                double X[8], Y[8], er, et, ur, ut, wr, wt;
+                mdq_refine_result rm, ru, rw;
+                make_cell(setup, n, X, Y, E, C, S);
+                if (solve(setup, n, E, C, S, 2, &rm, &tm) || solve(setup, n, E, C, S, 0, &ru, &tx) ||
+                    solve(setup, n, E, C, S, 1, &rw, &tx)) {
+                    fprintf(stderr, "weighted_bench: a mixed solve failed (N = %d)\n", n);
+                    return -1;
+                }
+                pose_error(X, rm.X, &er, &et);
+                pose_error(X, ru.X, &ur, &ut);
+                pose_error(X, rw.X, &wr, &wt);
+                em[0] += er * er; em[1] += et * et;
+                eu[0] += ur * ur; eu[1] += ut * ut;
+                ew[0] += wr * wr; ew[1] += wt * wt;
+                if (rm.sigma_valid) {
+                    q[0] += er * er / (rm.sigma_rotation_rad * rm.sigma_rotation_rad);
+                    q[1] += et * et / (rm.sigma_translation * rm.sigma_translation);
+                    sc += rm.cov_scale;
+                    nv++;
+                }
+            }
+            double a = sqrt(em[0] / trials), b = sqrt(em[1] / trials);
+            double c = sqrt(eu[0] / trials), d = sqrt(eu[1] / trials);
+            double qr = nv ? sqrt(q[0] / nv) : NAN, qt = nv ? sqrt(q[1] / nv) : NAN;
+            fprintf(out, "| %d | %.4f | %.3f | %.4f | %.3f | %.4f | %.3f | %.2f | %.2f | %.2f | "
+                    "%.2f | %.2f | %.3f |\n", n, c * 180.0 / PI, d, a * 180.0 / PI, b,
+                    sqrt(ew[0] / trials) * 180.0 / PI, sqrt(ew[1] / trials), a / c, b / d, qr,
+                    qt, nv ? sc / nv : NAN, 1e3 * tm / trials);
+            ok &= qr >= 0.7 && qr <= 1.4 && qt >= 0.7 && qt <= 1.4 && a < c && b < d;
+        }
+        fputc('\n', out);
+    }
+    return ok;
+}
+
+/* The incremental path with covariances (mdq_refine_inc_*) against mdq_refine_solve on the
+   same samples: P Gauss-Newton passes (mdq_refine_inc_add_stored, each from the last
+   solution, ungated, the first from the closed-form X and the plain fit's Y) vs the
+   plain fit (outlier_threshold 0, what an ungated inc computes). */
+static int inc_rows(FILE *out, int trials)
+{
+    static double E[NMAX][8], C[NMAX][8], S[NMAX][36];
+    const int ns[] = {20, 64};
+    const char *kind[] = {"", "all with a covariance", "every other with a covariance"};
+    mdq_refine_options o;
+    mdq_refine_options_default(&o);
+    o.outlier_threshold = 0.0;
+    g_pow = 2.0;
+    fprintf(out, "### Incremental path with covariances vs the full solve (eye-to-hand, "
+            "sigmas ~ distance^2)\n\n"
+            "| samples | N | passes | max |X_inc - X_full| / sigma | RMS of it | max "
+            "|sigma_inc / sigma_full - 1| | max |cov_scale_inc / cov_scale_full - 1| | add "
+            "(us / sample) | inc solve (us) | full solve (ms) |\n"
+            "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+    for (int w = 1; w <= 2; w++)
+        for (size_t k = 0; k < sizeof ns / sizeof ns[0]; k++)
+            for (int passes = 1; passes <= 3; passes += 2) {
+                int n = ns[k];
+                double dmax = 0.0, d2 = 0.0, smax = 0.0, cmax = 0.0, ta = 0.0, ts = 0.0;
+                double tf = 0.0;
+                for (int t = 0; t < trials; t++) {
+                    double X[8], Y[8], x[8], y[8], er, et;
+                    mdq_refine_result rf, ri;
+                    mdq_refine_buffer b;
+                    mdq_refine_inc inc;
+                    make_cell(MDQ_EYE_TO_HAND, n, X, Y, E, C, S);
+                    if (solve_opt(MDQ_EYE_TO_HAND, n, E, C, S, w, &o, &rf, &tf) ||
+                        fill(&b, MDQ_EYE_TO_HAND, n, E, C, S, w))
+                        return -1;
+                    memcpy(x, rf.X_closed_form, sizeof x);
+                    memcpy(y, rf.Y, sizeof y);  /* Y: the closed form has none; the fit's */
+                    for (int p = 0; p < passes; p++) {
+                        double t0 = now_s();
+                        if (mdq_refine_inc_init(&inc, MDQ_EYE_TO_HAND, x, y, 1e-3, 1.0, 0.0) ||
+                            mdq_refine_inc_add_stored(&inc, &b, 0, n, NULL))
+                            return -1;
+                        double t1 = now_s();
+                        if (mdq_refine_inc_solve(&inc, &ri) != MDQ_OK) return -1;
+                        ta += t1 - t0;
+                        ts += now_s() - t1;
+                        memcpy(x, ri.X, sizeof x);
+                        memcpy(y, ri.Y, sizeof y);
+                    }
+                    pose_error(rf.X, ri.X, &er, &et);
+                    double z = fmax(er / rf.sigma_rotation_rad, et / rf.sigma_translation);
+                    dmax = fmax(dmax, z);
+                    d2 += z * z;
+                    smax = fmax(smax, fmax(fabs(ri.sigma_rotation_rad / rf.sigma_rotation_rad - 1),
+                                           fabs(ri.sigma_translation / rf.sigma_translation - 1)));
+                    cmax = fmax(cmax, fabs(ri.cov_scale / rf.cov_scale - 1.0));
+                }
+                fprintf(out, "| %s | %d | %d | %.2g | %.2g | %.2g | %.2g | %.2f | %.1f | %.3f |\n",
+                        kind[w], n, passes, dmax, sqrt(d2 / trials), smax, cmax,
+                        1e6 * ta / ((double)trials * passes * n), 1e6 * ts / ((double)trials * passes),
+                        1e3 * tf / trials);
+            }
+    fputc('\n', out);
+    return 0;
 }
 
 static int sweep(int trials, FILE *out)
@@ -266,7 +404,28 @@ static int sweep(int trials, FILE *out)
         fputc('\n', out);
     }
     fprintf(out, "Goals (ratio <= 0.6, err/sigma 0.7-1.4 in every row of the distance^2 "
-            "tables): **%s**\n", ok ? "met" : "NOT met");
+            "tables): **%s**\n\n", ok ? "met" : "NOT met");
+    fprintf(out, "Mixed buffers (lib/mdq.h, \"Mixed buffers\"): the same cells with a "
+            "covariance on every other station only; the stations without one are weighted "
+            "by per-axis variances estimated from their own residuals (>= %d of them), the "
+            "others by their covariances. ratio = mixed / unweighted RMS error; err/sigma and "
+            "cov_scale of the mixed fit (cov_scale over the covariance stations).\n\n",
+            MDQ_REFINE_MIXED_MIN_OWN);
+    int mk = mixed_rows(out, trials);
+    if (mk < 0) return 1;
+    fprintf(out, "Mixed: err/sigma 0.7-1.4 and error below the unweighted one in every row: "
+            "**%s**\n\n", mk ? "met" : "NOT met");
+    fprintf(out, "Incremental (mdq_refine_inc_*, covariance samples in separate whitened "
+            "sums): each pass is mdq_refine_inc_init at the last solution + "
+            "mdq_refine_inc_add_stored over the stations + mdq_refine_inc_solve, the first "
+            "from the closed-form X (and the fit's Y), ungated; compared with the plain full "
+            "fit (mdq_refine_solve, outlier_threshold 0, the same samples). The mixed rows' "
+            "difference is the rule's variance step (inc: the fixed point v = ss / (3 n_u - "
+            "h); full: ML rounds), not the linearisation. %d cells per row.\n\n", trials / 3);
+    if (inc_rows(out, trials / 3) < 0) {
+        fprintf(stderr, "weighted_bench: an incremental solve failed\n");
+        return 1;
+    }
     return 0;
 }
 

@@ -233,7 +233,9 @@ int mdq_judge_run(const mdq_judge_options *o, const mdq_he_state *st,
     if (refined && j->rr.weighted && j->rr.n_inliers > 2) {
         /* chi-square per dof of the whitened residuals: ~1 +- sqrt(2 / dof) when the stated
            covariances are right; beyond 4 of those the sigmas (from them) are not honest */
-        double dof = 6.0 * j->rr.n_inliers - 12.0, c = j->rr.cov_scale;
+        /* mixed buffers: cov_scale is over the covariance samples only (lib/mdq.h) */
+        double nc = j->rr.n_cov < j->rr.n_inliers ? j->rr.n_cov : j->rr.n_inliers;
+        double dof = 6.0 * nc - 12.0, c = j->rr.cov_scale;
         if (dof > 0.0 && isfinite(c) && c > 0.0 && fabs(c - 1.0) > 4.0 * sqrt(2.0 / dof))
             j->cov_mismatch = sqrt(c);
     }
