@@ -667,7 +667,9 @@ mdq_status mdq_refine_add(mdq_refine_buffer *buf, const double T_robot_ee[8],
  * median over all samples, the rules above unchanged (so 1-3 samples of either kind are
  * still tested against the others). The samples without a covariance share one variance:
  * on mixed distances their far ones are flagged as the unweighted solve flags them (fewer:
- * the covariance samples fix X better). Error bars: A = (J^T W J)^-1 at the fit's weights,
+ * the covariance samples fix X better). With own variances a group of them that is bad
+ * throughout reads as a noisy group (noise_* large) weighing next to nothing, not as
+ * outliers: X and its sigmas then rest on the covariance samples. Error bars: A = (J^T W J)^-1 at the fit's weights,
  * shares h_u,f, h_w,f of the 12 parameters from the leverages of each group; own variances:
  * noise_f = sqrt(sum |r_f|^2 / nu_f) over the inliers without a covariance (unbiased, nu_f =
  * 3 n_u,in - h_u,f), cov_X = the X block of A (sum_f c_f I_u,f + I_w) A with c_f = w_f
@@ -675,7 +677,10 @@ mdq_status mdq_refine_add(mdq_refine_buffer *buf, const double T_robot_ee[8],
  * sigma_valid also needs nu_f >= MDQ_REFINE_SIGMA_MIN_DOF; assigned variances: cov_X = the
  * X block of A, noise_* = RMS per axis of the raw residuals over the inliers. dof_f = 3 n_in
  * - h_u,f - h_w,f; cov_scale = sum e^T e / (6 n_cov,in - h_w,rot - h_w,trans) over the
- * inlier covariance samples only; weighted = 1, n_cov = how many had one. Buffers where
+ * inlier covariance samples only; weighted = 1, n_cov = how many had one. Unlike an
+ * all-covariance buffer, a mixed one ranks the stated covariances against estimated
+ * variances, so their absolute scale matters: covariances stated c times too small weigh
+ * their samples c times too much (cov_scale ~ c says so; the judge reads it). Buffers where
  * every sample or none has a covariance: bit for bit as before this rule. Measured
  * (tests/test_refine_weighted.c, N = 20 at 0.4-2.0 m, 120 cells): half with covariances:
  * RMS error of X 0.33x / 0.27x (rotation / translation) the unweighted solve's (all

@@ -843,7 +843,10 @@ static mdq_status refine_from(const mdq_refine_buffer *b, const mdq_refine_optio
         }
         /* joint maximum likelihood of X, Y and the two variances: v = sum |r|^2 / (3 n_in)
            (mixed: over the inliers without a covariance) */
-        if (u) {
+        if (u && f->fs.n_u == 0) {             /* every one of them flagged: keep */
+            vr = f->vr;
+            vt = f->vt;
+        } else if (u) {
             vr = fmax(f->fs.ssr_u / (3.0 * f->fs.n_u), fr);
             vt = fmax(f->fs.sst_u / (3.0 * f->fs.n_u), ft);
         } else {
@@ -938,7 +941,7 @@ static mdq_status error_bars_mixed(const mdq_refine_buffer *b, const fit *f,
             for (int k = 0; k < 2; k++) {
                 double fl = k ? floor_t * floor_t : MDQ_REFINE_NOISE_FLOOR * MDQ_REFINE_NOISE_FLOOR;
                 nu[k] = 3.0 * n_u - h[0][k];
-                if (f->own) {
+                if (f->own && n_u > 0) {        /* (all of them flagged: none weighs) */
                     double v = fmax(nu[k] > 0.0 ? ssu[k] / nu[k] : ssu[k], fl);
                     (k ? &res->noise_translation : &res->noise_rotation_rad)[0] = sqrt(v);
                     c[k] = nu[k] > 2.0 ? w[k] * v * nu[k] / (nu[k] - 2.0) : INFINITY;
@@ -964,7 +967,7 @@ static mdq_status error_bars_mixed(const mdq_refine_buffer *b, const fit *f,
                 mdq_chol_solve(L, NP, y);
                 for (int k = 0; k < 6; k++) res->cov_X[6 * k + cc] = y[k];
             }
-            if (!f->own) break;
+            if (!f->own || n_u == 0) break;
         }
         for (int32_t i = 0; i < b->n; i++) {
             const mdq_refine_sample *smp = &b->samples[i];

@@ -623,6 +623,36 @@ static void test_mixed_outliers(void **st)
     assert_true(within >= 19);
 }
 
+/* Every station without a covariance grossly wrong (4 of 20, own variances): judged by
+   their own variance they read as a very noisy group (noise_* says so) that weighs next to
+   nothing; X and its error bars then come from the covariance stations (not refused). */
+static void test_mixed_all_without_bad(void **st)
+{
+    (void)st;
+    static double E[N][8], C[N][8], cov[N][21];
+    double X[8], Y[8];
+    int good = 0, within = 0;
+    for (int t = 0; t < 10; t++) {
+        mdq_refine_result r, rc;
+        make_cell(MDQ_EYE_IN_HAND, N, X, Y, E, C, cov);
+        assert_int_equal(solve(MDQ_EYE_IN_HAND, N - 4, E, C, cov, N - 4, storage, &rc), MDQ_OK);
+        for (int i = N - 4; i < N; i++) corrupt(C[i], 0.05, 20.0);
+        assert_int_equal(solve(MDQ_EYE_IN_HAND, N, E, C, cov, N - 4, storage, &r), MDQ_OK);
+        assert_int_equal(r.weighted, 1);
+        assert_int_equal(r.sigma_valid, 1);
+        for (int i = 0; i < N - 4; i++) good += detail[i].outlier;
+        double er, et;
+        pose_error(X, r.X, &er, &et);
+        within += er < 4.0 * r.sigma_rotation_rad && et < 4.0 * r.sigma_translation;
+        assert_true(r.noise_translation > 3.0);     /* ~20 mm / sqrt(3) per axis */
+        /* the sigmas are those of the 16 covariance stations alone, to a few percent */
+        assert_true(fabs(r.sigma_translation / rc.sigma_translation - 1.0) < 0.1);
+        assert_true(isfinite(r.cov_scale) && r.cov_scale > 0.3 && r.cov_scale < 3.0);
+    }
+    assert_true(good <= 2);
+    assert_true(within >= 9);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -640,6 +670,7 @@ int main(void)
         cmocka_unit_test(test_mixed_two_without),
         cmocka_unit_test(test_mixed_one_without),
         cmocka_unit_test(test_mixed_outliers),
+        cmocka_unit_test(test_mixed_all_without_bad),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
