@@ -813,7 +813,7 @@ mdq_status mdq_refine_solve(const mdq_refine_buffer *buf, const mdq_refine_optio
  * a covariance (n_u = n - n_white) stay in H_f, g_f, ss_f. Solve with
  *     H = w_r H_r + w_t H_t + Hw_r + Hw_t,  g = w_r g_r + w_t g_t + gw_r + gw_t,
  * mdq_refine_solve's mixed rule ("Mixed buffers" above; here own variances from the
- * fixed point below rather than its ML rounds then unbiased values: measured within 0.02
+ * fixed point below rather than its ML rounds then unbiased values: measured within 0.03
  * sigma of its plain fit (outlier_threshold 0) for half without a covariance, 1e-6 sigma
  * with 1-2):
  *   - n_u >= MDQ_REFINE_MIXED_MIN_OWN: w_f = 1/v_f from the samples WITHOUT a covariance
@@ -825,8 +825,8 @@ mdq_status mdq_refine_solve(const mdq_refine_buffer *buf, const mdq_refine_optio
  *   - n_white = 0: exactly the unweighted solve above (bit for bit); n_u = 0: the weighted
  *     one (no variance to estimate).
  * With covariance samples: dof_f = 3 n - tr(A (w_f H_f + Hw_f)), cov_X = the X block of A,
- * cov_scale = ssw(delta) / (6 n_white - tr(A (Hw_r + Hw_t))) (ssw = ssw_r + ssw_t; mdq_refine_
- * solve's cov_scale when n_u = 0), weighted = 1, n_cov = n_white. noise_f: the estimated
+ * cov_scale = ssw(delta) / (6 n_white - tr(A (Hw_r + Hw_t))) (ssw = ssw_r + ssw_t; that of
+ * mdq_refine_solve when n_u = 0), weighted = 1, n_cov = n_white. noise_f: the estimated
  * (or assigned) v_f of the samples without one; when n_u = 0, sqrt(cov_scale sv_f /
  * (3 n_white)) (the stated per-axis variance scaled by the fit; mdq_refine_solve reports the
  * raw residuals' RMS there, which the sums cannot). rms_f = sqrt((ss_f(delta) + cov_scale
@@ -835,7 +835,8 @@ mdq_status mdq_refine_solve(const mdq_refine_buffer *buf, const mdq_refine_optio
  * each ~ chi-square(3) when the covariances are right; init sets gate_white = 3 k^2 (k =
  * outlier_threshold, the rule of the per-axis gates with the stated covariances as the
  * scale; 3 x 16 = 48: a false alarm 2e-10 per family). Covariances off by a known factor
- * (the seed's cov_scale): the caller may set gate_white = 3 k^2 cov_scale.
+ * (the seed's cov_scale): the caller may set gate_white = 3 k^2 cov_scale. Relinearise and
+ * merge carry the whitened sums like the others (merge adds n_white, sv_f too).
  * Memory: sizeof(mdq_refine_inc) = 5224 B on x86-64 (2680 B before the covariance sums,
  * +2544 B: kept per family like the unweighted ones, so that dof_f stays per family). */
 typedef struct {
