@@ -98,6 +98,27 @@ done
 "$CAL" --input "$T/w.csv" > /dev/null 2> "$T/w.err"
 [ ! -s "$T/w.err" ] && pass "right covariances: no warning" || fail "right covariances" "$(cat "$T/w.err")"
 
+# 4c. mixed (half the rows without covariance, lib/mdq.h "Mixed buffers"): weighted, X within
+# 4 sigma of the truth; the covariance check (over the rows with one) still catches 4x too small
+"$GEN" --csv "$T/h.csv" --n 30 --seed 23 --empty-cov 15
+"$CAL" --input "$T/h.csv" > "$T/h.json" 2> "$T/h.err" || fail "half-cov run" "$(cat "$T/h.err")"
+python3 "$T/err.py" "$T/h.csv" "$T/h.json" | {
+    read -r rot tr srot str
+    python3 -c "import sys; r,t,a,b=map(float,sys.argv[1:]); sys.exit(0 if r < 4*a and t < 4*b else 1)" \
+        "$rot" "$tr" "$srot" "$str" && echo "ok   half without covariance: err $rot rad $tr mm, sigma $srot rad $str mm" \
+        || echo "FAIL half without covariance: err $rot rad $tr mm, sigma $srot rad $str mm"
+} | tee "$T/h.res"
+grep -q "^FAIL" "$T/h.res" && failures=$((failures + 1))
+[ "$(fields "$T/h.json" weighted samples_with_covariance status)" = 'true 15 "ok"' ] \
+    && grep -q "the others weighted by variances estimated from their own residuals" "$T/h.err" \
+    && pass "15 of 30 rows without covariance: weighted, status ok, a note" \
+    || fail "half-cov fields" "$(fields "$T/h.json" weighted samples_with_covariance status) $(cat "$T/h.err")"
+"$GEN" --csv "$T/g.csv" --n 30 --seed 23 --empty-cov 15 --cov-factor 0.25
+"$CAL" --input "$T/g.csv" > "$T/g.json" 2> "$T/g.err" || fail "half-cov x0.25 run" "$(cat "$T/g.err")"
+grep -q "warning: covariance_scale" "$T/g.err" && [ "$(fields "$T/g.json" status)" = '"weak"' ] \
+    && pass "half without covariance, the rest 4x too small: warning, weak" \
+    || fail "half-cov x0.25" "$(fields "$T/g.json" status) $(cat "$T/g.err")"
+
 # 5. bad input: one line on stderr, non-zero exit, nothing on stdout
 bad() { # name expected-text args...
     name=$1; want=$2; shift 2
