@@ -653,6 +653,43 @@ static void test_mixed_all_without_bad(void **st)
     assert_true(within >= 9);
 }
 
+/* Small mixed buffers, every split of N = 4..8 stations: MDQ_OK, finite X, and when the
+   error bars are valid they are finite, positive and honest within 6 sigma (or the
+   status says how many stations to add). */
+static void test_mixed_small(void **st)
+{
+    (void)st;
+    static double E[N][8], C[N][8], cov[N][21];
+    double X[8], Y[8];
+    int runs = 0, valid = 0, within = 0;
+    for (int t = 0; t < 8; t++)
+        for (int n = 4; n <= 8; n++)
+            for (int k = 1; k < n; k++) {
+                mdq_refine_result r;
+                make_cell(t % 2 ? MDQ_EYE_IN_HAND : MDQ_EYE_TO_HAND, n, X, Y, E, C, cov);
+                assert_int_equal(solve(t % 2 ? MDQ_EYE_IN_HAND : MDQ_EYE_TO_HAND, n, E, C, cov, k,
+                                       storage, &r), MDQ_OK);
+                assert_int_equal(r.weighted, 1);
+                assert_int_equal(r.n_cov, k);
+                for (int i = 0; i < 8; i++) assert_true(isfinite(r.X[i]));
+                runs++;
+                if (!r.sigma_valid) {
+                    assert_true(r.stations_needed >= 1);
+                    continue;
+                }
+                valid++;
+                assert_true(r.sigma_rotation_rad > 0.0 && isfinite(r.sigma_rotation_rad));
+                assert_true(r.sigma_translation > 0.0 && isfinite(r.sigma_translation));
+                double er, et;
+                pose_error(X, r.X, &er, &et);
+                within += er < 6.0 * r.sigma_rotation_rad && et < 6.0 * r.sigma_translation;
+            }
+    printf("small mixed: %d buffers, %d with error bars, %d of them within 6 sigma\n", runs,
+           valid, within);
+    assert_true(valid >= runs / 2);
+    assert_true(within >= valid - valid / 50);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -671,6 +708,7 @@ int main(void)
         cmocka_unit_test(test_mixed_one_without),
         cmocka_unit_test(test_mixed_outliers),
         cmocka_unit_test(test_mixed_all_without_bad),
+        cmocka_unit_test(test_mixed_small),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
