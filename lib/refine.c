@@ -181,10 +181,29 @@ static void residual(const mdq_refine_sample *s, const rt *X, const rt *Y, doubl
 }
 
 typedef struct {
-    double wr, wt;      /* 1 / per-axis variances */
+    double wr, wt;      /* 1 / per-axis variances (white = 2: of the samples without one) */
     double c2;          /* > 0: Cauchy cost c2 log(1 + s / c2) of each s = w |r|^2 */
-    int white;          /* 1: residuals and Jacobians whitened by the samples' covariances */
+    int white;          /* 1: residuals and Jacobians whitened by the samples' covariances;
+                           2: mixed, the samples with one whitened, the others weighted by
+                           wr, wt (mdq.h, Mixed buffers) */
+    double sr, st;      /* white = 2: common factors on every sample's weights (1, or the
+                           M-estimate's robust scale) */
 } weights;
+
+/* The family weights of sample s under w. */
+static void sample_w(const weights *w, const mdq_refine_sample *s, double *wr, double *wt)
+{
+    *wr = w->wr;
+    *wt = w->wt;
+    if (w->white != 2) return;
+    if (s->has_cov) {
+        *wr = w->sr;
+        *wt = w->st;
+    } else {
+        *wr *= w->sr;
+        *wt *= w->st;
+    }
+}
 
 /* r <- L^-1 r and each column of J (nullable) likewise, L^-1 = s->white (packed lower
    triangle): in place, from the last row up (row k reads rows <= k only). */
@@ -220,9 +239,12 @@ static double evaluate(const mdq_refine_buffer *b, const rt *X, const rt *Y,
     if (Hr) memset(Hr, 0, NP * NP * sizeof *Hr);
     for (int32_t i = 0; i < b->n; i++) {
         if (det[i].outlier) continue;
-        residual(&b->samples[i], X, Y, r, H ? J : NULL);
-        if (w.white) whiten(&b->samples[i], r, H ? J : NULL);
-        double sr = w.wr * dot3(r, r), st = w.wt * dot3(r + 3, r + 3), wr = w.wr, wt = w.wt;
+        const mdq_refine_sample *smp = &b->samples[i];
+        double wr, wt;
+        residual(smp, X, Y, r, H ? J : NULL);
+        if (w.white && smp->has_cov) whiten(smp, r, H ? J : NULL);
+        sample_w(&w, smp, &wr, &wt);
+        double sr = wr * dot3(r, r), st = wt * dot3(r + 3, r + 3);
         if (w.c2 > 0.0) {
             cost += w.c2 * (log1p(sr / w.c2) + log1p(st / w.c2));
             wr /= 1.0 + sr / w.c2;
@@ -301,12 +323,17 @@ static int lm(const mdq_refine_buffer *b, rt *X, rt *Y, const mdq_refine_detail 
 #define CAUCHY_N   40     /* fewer samples: always start with the M-estimate */
 #define CAUCHY_TOL 1e-6   /* its LM stops at this relative decrease (a start, not the fit) */
 
+/* The order statistics below read the entries of every sample, or with `u` (the buffer's
+   samples) only of those without a covariance. */
+#define SKIP(u, i) ((u) && (u)[i].has_cov)
+
 /* Number of entries of field `which` (0: rotation_rad, 1: translation) that are >= 0. */
-static int32_t n_valid(const mdq_refine_detail *det, int32_t n, int which)
+static int32_t n_valid(const mdq_refine_detail *det, int32_t n, int which,
+                       const mdq_refine_sample *u)
 {
     int32_t m = 0;
     for (int32_t i = 0; i < n; i++)
-        m += (which ? det[i].translation : det[i].rotation_rad) >= 0.0;
+        m += !SKIP(u, i) && (which ? det[i].translation : det[i].rotation_rad) >= 0.0;
     return m;
 }
 
@@ -314,7 +341,8 @@ static int32_t n_valid(const mdq_refine_detail *det, int32_t n, int which)
    bisection on their ordered bit patterns (negative entries have the sign bit set and never
    count); a pass that leaves exactly k or k + 1 entries at or below the split ends it with
    the nearest entry. No scratch memory, at most 64 passes. */
-static double kth(const mdq_refine_detail *det, int32_t n, int which, int32_t k)
+static double kth(const mdq_refine_detail *det, int32_t n, int which, int32_t k,
+                  const mdq_refine_sample *us)
 {
     uint64_t lo = 0, hi = 0x7ff0000000000000ull;
     while (lo < hi) {
@@ -322,6 +350,7 @@ static double kth(const mdq_refine_detail *det, int32_t n, int which, int32_t k)
         int32_t c = 0;
         for (int32_t i = 0; i < n; i++) {
             uint64_t u;
+            if (SKIP(us, i)) continue;
             memcpy(&u, which ? &det[i].translation : &det[i].rotation_rad, sizeof u);
             if (u <= mid) {
                 c++;
@@ -340,12 +369,13 @@ static double kth(const mdq_refine_detail *det, int32_t n, int which, int32_t k)
 }
 
 /* Median of the entries >= 0 of field `which` (mean of the two middle ones), NaN if none. */
-static double median(const mdq_refine_detail *det, int32_t n, int which)
+static double median(const mdq_refine_detail *det, int32_t n, int which,
+                     const mdq_refine_sample *u)
 {
-    int32_t m = n_valid(det, n, which);
+    int32_t m = n_valid(det, n, which, u);
     if (m == 0) return NAN;
-    double lo = kth(det, n, which, (m - 1) / 2);
-    return m % 2 ? lo : 0.5 * (lo + kth(det, n, which, m / 2));
+    double lo = kth(det, n, which, (m - 1) / 2, u);
+    return m % 2 ? lo : 0.5 * (lo + kth(det, n, which, m / 2, u));
 }
 
 /* Residual magnitudes of every sample into det (outlier flags untouched). */
@@ -365,6 +395,8 @@ typedef struct {
     double rvr, rvt;   /* robust per-axis variances, median z / chi2_3 median (NaN: none
                           testable, or not asked for) */
     int32_t n_in;
+    double ssr_u, sst_u; /* the same over the inliers without a covariance (raw) */
+    int32_t n_u;
 } fitstat;
 
 /* Statistics at (X, Y) under weights w, L = J^T W J there over the inliers of det
@@ -374,7 +406,9 @@ typedef struct {
    inliers: the family's share of the 12 parameters). A fitted inlier's |r|^2 has mean
    v (3 - h), a left-out sample's v (3 + h), so z = 3 |r|^2 / (3 -+ h) has mean 3 v and is
    ~ v chi2(3) for every sample: the fields of det receive z (-1 when 3 - h < LEV_EPS, a
-   residual that is all fitted). Returns 0 when J^T W J is not positive definite. */
+   residual that is all fitted). Mixed (w.white = 2): z of a sample without a covariance
+   in units of its variance (times w.wr, w.wt), so that every z is ~ chi2(3) times one
+   common scale. Returns 0 when J^T W J is not positive definite. */
 static int stats(const mdq_refine_buffer *b, const rt *X, const rt *Y, mdq_refine_detail *det,
                  weights w, int robust, double L[NP * NP], fitstat *fs)
 {
@@ -382,9 +416,11 @@ static int stats(const mdq_refine_buffer *b, const rt *X, const rt *Y, mdq_refin
     if (!mdq_chol(L, NP)) return 0;
     memset(fs, 0, sizeof *fs);
     for (int32_t i = 0; i < b->n; i++) {
-        double h[2] = {0.0, 0.0};
-        residual(&b->samples[i], X, Y, r, J);
-        if (w.white) whiten(&b->samples[i], r, J);
+        double h[2] = {0.0, 0.0}, wr, wt;
+        const mdq_refine_sample *smp = &b->samples[i];
+        residual(smp, X, Y, r, J);
+        if (w.white && smp->has_cov) whiten(smp, r, J);
+        sample_w(&w, smp, &wr, &wt);
         for (int k = 0; k < 6; k++) {             /* u = L^-1 j_k, forward substitution */
             const double *j = J + NP * k;
             for (int p = 0; p < NP; p++) {
@@ -394,19 +430,28 @@ static int stats(const mdq_refine_buffer *b, const rt *X, const rt *Y, mdq_refin
                 h[k >= 3] += u[p] * u[p];
             }
         }
-        h[0] *= w.wr;
-        h[1] *= w.wt;
+        h[0] *= wr;
+        h[1] *= wt;
         double rr = dot3(r, r), tt = dot3(r + 3, r + 3), sg = det[i].outlier ? 1.0 : -1.0;
         if (!det[i].outlier) {
             fs->ssr += rr;
             fs->sst += tt;
             fs->n_in++;
+            if (!smp->has_cov) {
+                fs->ssr_u += rr;
+                fs->sst_u += tt;
+                fs->n_u++;
+            }
+        }
+        if (w.white == 2 && !smp->has_cov) {   /* in units of the sample's variance */
+            rr *= w.wr;
+            tt *= w.wt;
         }
         det[i].rotation_rad = 3.0 + sg * h[0] > LEV_EPS ? 3.0 * rr / (3.0 + sg * h[0]) : -1.0;
         det[i].translation = 3.0 + sg * h[1] > LEV_EPS ? 3.0 * tt / (3.0 + sg * h[1]) : -1.0;
     }
-    fs->rvr = robust ? median(det, b->n, 0) / CHI2_3_MEDIAN : NAN;
-    fs->rvt = robust ? median(det, b->n, 1) / CHI2_3_MEDIAN : NAN;
+    fs->rvr = robust ? median(det, b->n, 0, NULL) / CHI2_3_MEDIAN : NAN;
+    fs->rvt = robust ? median(det, b->n, 1, NULL) / CHI2_3_MEDIAN : NAN;
     return 1;
 }
 
@@ -667,9 +712,10 @@ static mdq_status start_two_stage(const mdq_he_state *st, double x[8])
 /* Flag the samples whose z (see stats) exceeds 3 k^2 times the robust variance in either
    family: k in RMS magnitudes of a 3-vector residual. A new set is kept only if at least
    max(3, n/2 + 1) samples stay in (more outliers than inliers is not a fit). Returns 1 when
-   the set changed; then vr, vt = mean z / 3 over the new inliers (when any is testable). */
+   the set changed; then vr, vt = mean z / 3 over the new inliers (when any is testable;
+   with `u` = the buffer's samples, over those without a covariance only). */
 static int flag(const mdq_refine_buffer *b, mdq_refine_detail *det, double k,
-                const fitstat *fs, double *vr, double *vt)
+                const fitstat *fs, double *vr, double *vt, const mdq_refine_sample *u)
 {
     double tr = 3.0 * k * k * fs->rvr, tt = 3.0 * k * k * fs->rvt, sr = 0.0, st = 0.0;
     int32_t in = 0, mr = 0, mt = 0;
@@ -681,7 +727,7 @@ static int flag(const mdq_refine_buffer *b, mdq_refine_detail *det, double k,
         int o = det[i].rotation_rad > tr || det[i].translation > tt;
         changed |= o != det[i].outlier;
         det[i].outlier = o;
-        if (o) continue;
+        if (o || SKIP(u, i)) continue;
         if (det[i].rotation_rad >= 0.0) { sr += det[i].rotation_rad; mr++; }
         if (det[i].translation >= 0.0) { st += det[i].translation; mt++; }
     }
@@ -696,16 +742,21 @@ typedef struct {
                            the final inliers (floored) */
     fitstat fs;         /* at X, Y */
     int iterations, reweights;
-    int white;          /* every sample has a covariance: weights = the covariances, vr = vt = 1 */
+    int white;          /* every sample has a covariance: weights = the covariances, vr = vt = 1;
+                           2: mixed, vr, vt those of the samples without one */
+    int own;            /* white = 2: vr, vt estimated from their residuals (else assigned) */
 } fit;
 
-/* 1 when every stored sample has a covariance (the weighted solve). */
+/* 1 when every stored sample has a covariance (the weighted solve), 2 when some do (mixed),
+   0 when none does. */
 static int all_cov(const mdq_refine_buffer *b)
 {
-    for (int32_t i = 0; i < b->n; i++)
-        if (!b->samples[i].has_cov) return 0;
-    return b->n > 0;
+    int32_t m = 0;
+    for (int32_t i = 0; i < b->n; i++) m += b->samples[i].has_cov != 0;
+    return m == 0 ? 0 : m == b->n ? 1 : 2;
 }
+
+static void stated_var(const mdq_refine_sample *s, double *vr, double *vt);
 
 /* Steps 2-3 of mdq_refine_solve from the start x0: LM, then rounds of (M-estimate, robust
    flagging, ML variances) until the inlier set and both variances are stable. det receives
@@ -722,23 +773,40 @@ static mdq_status refine_from(const mdq_refine_buffer *b, const mdq_refine_optio
     if ((s = start_y(b, &f->X, &f->Y)) != MDQ_OK) return s;
     for (int32_t i = 0; i < b->n; i++) det[i].outlier = 0;
     f->white = all_cov(b);
-    if (f->white) {                            /* the covariances are the weights */
+    /* mixed: the order statistics and variances of the samples without a covariance */
+    const mdq_refine_sample *u = f->white == 2 ? b->samples : NULL;
+    int32_t n_u = 0;
+    for (int32_t i = 0; i < b->n; i++) n_u += !b->samples[i].has_cov;
+    f->own = f->white == 2 && n_u >= MDQ_REFINE_MIXED_MIN_OWN;
+    if (f->white == 1) {                       /* the covariances are the weights */
         f->vr = f->vt = 1.0;
+    } else if (f->white == 2 && !f->own) {     /* too few without one: the mean stated */
+        double sr = 0.0, st = 0.0, a, c;       /* per-axis variance of the others */
+        for (int32_t i = 0; i < b->n; i++) {
+            if (!b->samples[i].has_cov) continue;
+            stated_var(&b->samples[i], &a, &c);
+            sr += a;
+            st += c;
+        }
+        f->vr = fmax(sr / (3.0 * (b->n - n_u)), fr);
+        f->vt = fmax(st / (3.0 * (b->n - n_u)), ft);
     } else {
         all_residuals(b, &f->X, &f->Y, det);   /* start: MAD scale of the raw residuals */
-        double mr = median(det, b->n, 0), mt = median(det, b->n, 1);
+        double mr = median(det, b->n, 0, u), mt = median(det, b->n, 1, u);
         f->vr = fmax(mr * mr / CHI2_3_MEDIAN, fr);
         f->vt = fmax(mt * mt / CHI2_3_MEDIAN, ft);
     }
+    int known = f->white == 1 || (f->white == 2 && !f->own);  /* no variance to estimate */
     for (int round = 0;; round++) {
-        weights w = {1.0 / f->vr, 1.0 / f->vt, 0.0, f->white};
+        weights w = {1.0 / f->vr, 1.0 / f->vt, 0.0, f->white, 1.0, 1.0};
         int cauchy = 0;
         f->iterations += lm(b, &f->X, &f->Y, det, w, opt->max_iterations, opt->tolerance, L);
         int robust = round < opt->max_reweights && opt->outlier_threshold > 0.0;
         if (!stats(b, &f->X, &f->Y, det, w, robust, L, &f->fs)) return MDQ_E_DEGENERATE;
-        double vr = f->vr, vt = f->vt;
+        /* mixed: flag's variances are in units of the current ones */
+        double vr = u ? 1.0 : f->vr, vt = u ? 1.0 : f->vt;
         if (robust && round == 0 && !isnan(f->fs.rvr) && !isnan(f->fs.rvt) &&
-            (b->n < CAUCHY_N || flag(b, det, opt->outlier_threshold, &f->fs, &vr, &vt))) {
+            (b->n < CAUCHY_N || flag(b, det, opt->outlier_threshold, &f->fs, &vr, &vt, u))) {
             /* few samples (an outlier drags every residual, and the scale, with it) or
                outliers in the first fit: an M-estimate (Cauchy) over every sample with the
                robust scale, re-scaled at each solution, before flagging */
@@ -746,29 +814,45 @@ static mdq_status refine_from(const mdq_refine_buffer *b, const mdq_refine_optio
             cauchy = 1;
             for (int k = 0; k < CAUCHY_ROUNDS; k++) {
                 weights wc = {1.0 / fmax(f->fs.rvr, fr), 1.0 / fmax(f->fs.rvt, ft), CAUCHY_C2,
-                              f->white};
+                              f->white, 1.0, 1.0};
+                if (u) {   /* mixed: the robust scale is a factor on every sample's weights */
+                    wc = w;
+                    wc.c2 = CAUCHY_C2;
+                    wc.sr = 1.0 / fmax(f->fs.rvr, fr);
+                    wc.st = 1.0 / fmax(f->fs.rvt, fr);
+                }
                 f->iterations += lm(b, &f->X, &f->Y, det, wc, opt->max_iterations,
                                     fmax(opt->tolerance, CAUCHY_TOL), L);
                 if (!stats(b, &f->X, &f->Y, det, wc, 1, L, &f->fs)) return MDQ_E_DEGENERATE;
                 f->reweights++;
             }
+            if (u) vr = vt = 1.0;
         }
-        if (robust && flag(b, det, opt->outlier_threshold, &f->fs, &vr, &vt)) {
-            if (!f->white) {
-                f->vr = fmax(vr, fr);            /* the set changed: solve it again */
-                f->vt = fmax(vt, ft);
+        if (robust && flag(b, det, opt->outlier_threshold, &f->fs, &vr, &vt, u)) {
+            if (!known) {
+                f->vr = fmax(u ? f->vr * vr : vr, fr);   /* the set changed: solve it again */
+                f->vt = fmax(u ? f->vt * vt : vt, ft);
             }
             f->reweights++;
             continue;
         }
-        if (f->white) {   /* known variances: done when the set is stable after a plain fit */
+        if (known) {   /* known variances: done when the set is stable after a plain fit */
             if (!cauchy || round >= opt->max_reweights) break;
             f->reweights++;
             continue;
         }
-        /* joint maximum likelihood of X, Y and the two variances: v = sum |r|^2 / (3 n_in) */
-        vr = fmax(f->fs.ssr / (3.0 * f->fs.n_in), fr);
-        vt = fmax(f->fs.sst / (3.0 * f->fs.n_in), ft);
+        /* joint maximum likelihood of X, Y and the two variances: v = sum |r|^2 / (3 n_in)
+           (mixed: over the inliers without a covariance) */
+        if (u && f->fs.n_u == 0) {             /* every one of them flagged: keep */
+            vr = f->vr;
+            vt = f->vt;
+        } else if (u) {
+            vr = fmax(f->fs.ssr_u / (3.0 * f->fs.n_u), fr);
+            vt = fmax(f->fs.sst_u / (3.0 * f->fs.n_u), ft);
+        } else {
+            vr = fmax(f->fs.ssr / (3.0 * f->fs.n_in), fr);
+            vt = fmax(f->fs.sst / (3.0 * f->fs.n_in), ft);
+        }
         int stable = fabs(vr / f->vr - 1.0) < 1e-3 && fabs(vt / f->vt - 1.0) < 1e-3;
         f->vr = vr;
         f->vt = vt;
@@ -828,6 +912,111 @@ static mdq_status error_bars_weighted(const mdq_refine_buffer *b, const fit *f,
     return MDQ_OK;
 }
 
+/* Error bars of a mixed fit (mdq.h, Mixed buffers): L = the Cholesky factor of J^T W J over
+   the inliers at the fit's weights (the covariance samples whitened, the others weighted by
+   1/f->vr, 1/f->vt). Leverages per group and family give the shares of the 12 parameters;
+   own variances: unbiased v_f = ss_f / nu_f over the samples without a covariance, nu_f =
+   3 n_u - h_u,f, and cov_X = A (sum_f c_f I_u,f + I_w) A with c_f = w_f v_f nu_f / (nu_f - 2)
+   (the Student factor of the estimated weights, as error_bars), as A + sum_f (c_f - 1) over
+   their rows of w_f (A j)(A j)^T. */
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
+static mdq_status error_bars_mixed(const mdq_refine_buffer *b, const fit *f,
+                                   const mdq_refine_detail *det, const double *L,
+                                   double floor_t, mdq_refine_result *res)
+{
+    double r[6], J[6 * NP], y[NP], h[2][2] = {{0.0, 0.0}, {0.0, 0.0}}, chi2w = 0.0;
+    double ssu[2] = {0.0, 0.0}, ssraw[2] = {0.0, 0.0}, w[2] = {1.0 / f->vr, 1.0 / f->vt};
+    int32_t n_in = 0, n_u = 0;
+    for (int pass = 0; pass < 2; pass++) {
+        double c[2] = {1.0, 1.0};
+        if (pass == 1) {                        /* variances, dof, cov_scale, validity */
+            double m = 3.0 * n_in, nw = n_in - n_u, nu[2], need;
+            res->dof_rotation = m - h[0][0] - h[1][0];
+            res->dof_translation = m - h[0][1] - h[1][1];
+            double dw = 6.0 * nw - h[1][0] - h[1][1];
+            res->cov_scale = nw > 0 && dw > 0.0 ? chi2w / dw : NAN;
+            need = fmin(res->dof_rotation, res->dof_translation);
+            for (int k = 0; k < 2; k++) {
+                double fl = k ? floor_t * floor_t : MDQ_REFINE_NOISE_FLOOR * MDQ_REFINE_NOISE_FLOOR;
+                nu[k] = 3.0 * n_u - h[0][k];
+                if (f->own && n_u > 0) {        /* (all of them flagged: none weighs) */
+                    double v = fmax(nu[k] > 0.0 ? ssu[k] / nu[k] : ssu[k], fl);
+                    (k ? &res->noise_translation : &res->noise_rotation_rad)[0] = sqrt(v);
+                    c[k] = nu[k] > 2.0 ? w[k] * v * nu[k] / (nu[k] - 2.0) : INFINITY;
+                    need = fmin(need, nu[k]);
+                } else {                        /* assigned: RMS per axis of the residuals */
+                    (k ? &res->noise_translation : &res->noise_rotation_rad)[0] =
+                        sqrt(ssraw[k] / m);
+                }
+            }
+            res->sigma_valid = n_in >= MDQ_REFINE_SIGMA_MIN_SAMPLES &&
+                               need >= MDQ_REFINE_SIGMA_MIN_DOF;
+            if (!res->sigma_valid) {
+                for (int i = 0; i < 36; i++) res->cov_X[i] = NAN;
+                res->sigma_rotation_rad = res->sigma_translation = NAN;
+                int k = (int)ceil((MDQ_REFINE_SIGMA_MIN_DOF - need) / 3.0 - 1e-9);
+                if (k < MDQ_REFINE_SIGMA_MIN_SAMPLES - n_in) k = MDQ_REFINE_SIGMA_MIN_SAMPLES - n_in;
+                res->stations_needed = k < 1 ? 1 : k;
+                return MDQ_OK;
+            }
+            for (int cc = 0; cc < 6; cc++) {     /* A's X block */
+                memset(y, 0, sizeof y);
+                y[cc] = 1.0;
+                mdq_chol_solve(L, NP, y);
+                for (int k = 0; k < 6; k++) res->cov_X[6 * k + cc] = y[k];
+            }
+            if (!f->own || n_u == 0) break;
+        }
+        for (int32_t i = 0; i < b->n; i++) {
+            const mdq_refine_sample *smp = &b->samples[i];
+            if (det[i].outlier) continue;
+            residual(smp, &f->X, &f->Y, r, J);
+            if (pass == 0) {
+                n_in++;
+                n_u += !smp->has_cov;
+                ssraw[0] += dot3(r, r);
+                ssraw[1] += dot3(r + 3, r + 3);
+                if (!smp->has_cov) {
+                    ssu[0] += dot3(r, r);
+                    ssu[1] += dot3(r + 3, r + 3);
+                }
+            }
+            if (smp->has_cov) {
+                if (pass == 1) continue;
+                whiten(smp, r, J);
+                chi2w += dot3(r, r) + dot3(r + 3, r + 3);
+            }
+            for (int k = 0; k < 6; k++) {
+                double wk = smp->has_cov ? 1.0 : w[k >= 3];
+                const double *j = J + NP * k;
+                if (pass == 0) {                /* leverage: wk |L^-1 j|^2 */
+                    double lev = 0.0;
+                    for (int p = 0; p < NP; p++) {
+                        double a = j[p];
+                        for (int q = 0; q < p; q++) a -= L[NP * p + q] * y[q];
+                        y[p] = a / L[NP * p + p];
+                        lev += y[p] * y[p];
+                    }
+                    h[smp->has_cov != 0][k >= 3] += wk * lev;
+                } else {                        /* (c - 1) wk (A j)(A j)^T, X block */
+                    double g = (c[k >= 3] - 1.0) * wk;
+                    memcpy(y, j, sizeof y);
+                    mdq_chol_solve(L, NP, y);
+                    for (int p = 0; p < 6; p++)
+                        for (int q = 0; q < 6; q++) res->cov_X[6 * p + q] += g * y[p] * y[q];
+                }
+            }
+        }
+    }
+    res->sigma_rotation_rad = sqrt(res->cov_X[0] + res->cov_X[7] + res->cov_X[14]);
+    res->sigma_translation = sqrt(res->cov_X[21] + res->cov_X[28] + res->cov_X[35]);
+    if (!isfinite(res->sigma_rotation_rad) || !isfinite(res->sigma_translation))
+        return MDQ_E_NONFINITE;
+    return MDQ_OK;
+}
+
 /* Error bars of the fit f (weights w = 1/f->vr, 1/f->vt over the inliers of det) into res:
    noise_*, dof_*, sigma_valid, cov_X, sigma_*, stations_needed (rules in mdq.h). Out of
    line: its three 12x12 matrices are off the stack during the LM. */
@@ -839,13 +1028,14 @@ static mdq_status error_bars(const mdq_refine_buffer *b, const fit *f,
                              mdq_refine_result *res)
 {
     double Hr[NP * NP], L[NP * NP], P[NP * NP], g[NP], v[NP], e[NP];
-    weights w = {1.0 / f->vr, 1.0 / f->vt, 0.0, f->white};
+    weights w = {1.0 / f->vr, 1.0 / f->vt, 0.0, f->white, 1.0, 1.0};
     double m = 3.0 * f->fs.n_in, ssr = f->fs.ssr, sst = f->fs.sst;
     double chi2 = evaluate(b, &f->X, &f->Y, det, w, L, g, Hr); /* L = J^T W J, Hr: rotation rows */
     for (int p = 0; p < NP; p++)
         for (int q = 0; q < p; q++) Hr[NP * p + q] = Hr[NP * q + p];
     if (!mdq_chol(L, NP)) return MDQ_E_DEGENERATE;
-    if (f->white) return error_bars_weighted(b, f, det, L, Hr, chi2, res);
+    if (f->white == 1) return error_bars_weighted(b, f, det, L, Hr, chi2, res);
+    if (f->white == 2) return error_bars_mixed(b, f, det, L, floor_t, res);
     /* P = A Hr, A = (J^T W J)^-1: tr P = h_r, the rotation rows' share of the parameters
        (h_t = 12 - h_r), and the unbiased variances of the fit with weights w solve
        E sum |r_f|^2 = v_f (m - 2 h_f) + sum_g v_g (w_g / w_f) tr(A I_g A I_f), I_g the
@@ -1005,8 +1195,11 @@ static mdq_status refine_and_bars(const mdq_refine_buffer *buf, const mdq_refine
         double dr, dt, cf, ca;
         for (int k = 0;; k++) {
             weights w = {1.0 / (res->noise_rotation_rad * res->noise_rotation_rad),
-                         1.0 / (res->noise_translation * res->noise_translation), 0.0, 0};
-            if (f.white) w = (weights){1.0, 1.0, 0.0, 1};   /* chi-square of the covariances */
+                         1.0 / (res->noise_translation * res->noise_translation), 0.0, 0,
+                         1.0, 1.0};
+            if (f.white == 1) w = (weights){1.0, 1.0, 0.0, 1, 1.0, 1.0};  /* chi-square of */
+            if (f.white == 2)                                    /* the covariances (and */
+                w = (weights){1.0 / f.vr, 1.0 / f.vt, 0.0, 2, 1.0, 1.0};  /* the weights) */
             cf = evaluate(buf, &f.X, &f.Y, detail, w, NULL, NULL, NULL);
             ca = evaluate(buf, &alt.X, &alt.Y, detail, w, NULL, NULL, NULL);
             if (ca >= cf || k > 0) break;
@@ -1030,7 +1223,7 @@ static mdq_status refine_and_bars(const mdq_refine_buffer *buf, const mdq_refine
     }
     res->iterations = f.iterations;
     res->reweights = f.reweights;
-    res->weighted = f.white;
+    res->weighted = f.white != 0;
 
     all_residuals(buf, &f.X, &f.Y, detail);
     double sr = 0.0, stt = 0.0;
@@ -1101,20 +1294,51 @@ mdq_status mdq_refine_inc_init(mdq_refine_inc *inc, mdq_setup setup, const doubl
     double k2 = 3.0 * outlier_threshold * outlier_threshold;
     inc->gate_rotation = k2 * noise_rotation_rad * noise_rotation_rad;
     inc->gate_translation = k2 * noise_translation * noise_translation;
+    inc->gate_white = k2;                      /* the stated covariances are the scale */
     return MDQ_OK;
 }
 
+/* tr(Sigma_r) of the rotation and translation blocks of a covariance sample: Sigma_r = L L^T
+   with L = (s->white)^-1 (lower triangular), so tr of block f = sum of L_ic^2 over its rows. */
+static void stated_var(const mdq_refine_sample *s, double *vr, double *vt)
+{
+    double L[36] = {0.0};
+    for (int c = 0; c < 6; c++)                /* column c of L: W x = e_c, forward */
+        for (int i = c; i < 6; i++) {
+            const float *w = s->white + i * (i + 1) / 2;
+            double a = i == c ? 1.0 : 0.0;
+            for (int j = c; j < i; j++) a -= (double)w[j] * L[6 * j + c];
+            L[6 * i + c] = a / (double)w[i];
+        }
+    *vr = *vt = 0.0;
+    for (int i = 0; i < 6; i++)
+        for (int c = 0; c <= i; c++) *(i < 3 ? vr : vt) += L[6 * i + c] * L[6 * i + c];
+}
+
 /* One stored sample into inc at (X, Y) = (X0, Y0), gated; det (nullable) receives its
-   residual magnitudes and whether it was gated out. */
+   residual magnitudes (raw, not whitened) and whether it was gated out. A sample with a
+   covariance goes into the whitened sums (mdq.h, Covariance samples). */
 static mdq_status inc_accum(mdq_refine_inc *inc, const mdq_refine_sample *smp, const rt *X,
                             const rt *Y, mdq_refine_detail *det)
 {
-    double r[6], J[6 * NP];
+    double r[6], J[6 * NP], vr = 0.0, vt = 0.0;
     residual(smp, X, Y, r, J);
     double sr = dot3(r, r), st = dot3(r + 3, r + 3);
     if (!isfinite(sr) || !isfinite(st)) return MDQ_E_NONFINITE;
-    int gated = (inc->gate_rotation > 0.0 && sr > inc->gate_rotation) ||
+    int white = smp->has_cov != 0, gated;
+    double er = sr, et = st;
+    if (white) {
+        whiten(smp, r, J);
+        er = dot3(r, r);
+        et = dot3(r + 3, r + 3);
+        stated_var(smp, &vr, &vt);
+        if (!isfinite(er) || !isfinite(et) || !isfinite(vr) || !isfinite(vt))
+            return MDQ_E_NONFINITE;
+        gated = inc->gate_white > 0.0 && (er > inc->gate_white || et > inc->gate_white);
+    } else {
+        gated = (inc->gate_rotation > 0.0 && sr > inc->gate_rotation) ||
                 (inc->gate_translation > 0.0 && st > inc->gate_translation);
+    }
     if (det) {
         det->rotation_rad = sqrt(sr);
         det->translation = sqrt(st);
@@ -1125,8 +1349,10 @@ static mdq_status inc_accum(mdq_refine_inc *inc, const mdq_refine_sample *smp, c
         return MDQ_OK;
     }
     for (int k = 0; k < 6; k++) {
-        double *Hf = k < 3 ? inc->H_rotation : inc->H_translation;
-        double *gf = k < 3 ? inc->g_rotation : inc->g_translation;
+        double *Hf = white ? (k < 3 ? inc->Hw_rotation : inc->Hw_translation)
+                           : (k < 3 ? inc->H_rotation : inc->H_translation);
+        double *gf = white ? (k < 3 ? inc->gw_rotation : inc->gw_translation)
+                           : (k < 3 ? inc->g_rotation : inc->g_translation);
         const double *jk = J + NP * k;
         for (int p = 0; p < NP; p++) {
             if (jk[p] == 0.0) continue;
@@ -1134,27 +1360,41 @@ static mdq_status inc_accum(mdq_refine_inc *inc, const mdq_refine_sample *smp, c
             for (int q = p; q < NP; q++) Hf[NP * p + q] += jk[p] * jk[q];
         }
     }
-    inc->ss_rotation += sr;
-    inc->ss_translation += st;
+    if (white) {
+        inc->ssw_rotation += er;
+        inc->ssw_translation += et;
+        inc->sv_rotation += vr;
+        inc->sv_translation += vt;
+        inc->n_white++;
+    } else {
+        inc->ss_rotation += sr;
+        inc->ss_translation += st;
+    }
     inc->n++;
     return MDQ_OK;
 }
 
 /* Samples go through a one-sample buffer so that they are stored exactly as
-   mdq_refine_add stores them (A_i, C_i as R, t). */
-mdq_status mdq_refine_inc_add(mdq_refine_inc *inc, const double T_robot_ee[8],
-                              const double T_cam_target[8])
+   mdq_refine_add_cov stores them (A_i, C_i as R, t; the covariance's factor). */
+mdq_status mdq_refine_inc_add_cov(mdq_refine_inc *inc, const double T_robot_ee[8],
+                                  const double T_cam_target[8], const double cov[21])
 {
     if (!inc || !T_robot_ee || !T_cam_target) return MDQ_E_NULL;
     mdq_refine_sample smp;
     mdq_refine_buffer one;
     mdq_status s = mdq_refine_init(&one, inc->setup, &smp, 1);
-    if (s == MDQ_OK) s = mdq_refine_add(&one, T_robot_ee, T_cam_target);
+    if (s == MDQ_OK) s = mdq_refine_add_cov(&one, T_robot_ee, T_cam_target, cov);
     if (s != MDQ_OK) return s;
     rt X, Y;
     dq_to_rt(inc->X0, &X);
     dq_to_rt(inc->Y0, &Y);
     return inc_accum(inc, &smp, &X, &Y, NULL);
+}
+
+mdq_status mdq_refine_inc_add(mdq_refine_inc *inc, const double T_robot_ee[8],
+                              const double T_cam_target[8])
+{
+    return mdq_refine_inc_add_cov(inc, T_robot_ee, T_cam_target, NULL);
 }
 
 mdq_status mdq_refine_inc_add_stored(mdq_refine_inc *inc, const mdq_refine_buffer *buf,
@@ -1186,53 +1426,95 @@ mdq_status mdq_refine_inc_merge(mdq_refine_inc *dst, const mdq_refine_inc *src)
     for (int i = 0; i < NP * NP; i++) {
         dst->H_rotation[i] += src->H_rotation[i];
         dst->H_translation[i] += src->H_translation[i];
+        dst->Hw_rotation[i] += src->Hw_rotation[i];
+        dst->Hw_translation[i] += src->Hw_translation[i];
     }
     for (int i = 0; i < NP; i++) {
         dst->g_rotation[i] += src->g_rotation[i];
         dst->g_translation[i] += src->g_translation[i];
+        dst->gw_rotation[i] += src->gw_rotation[i];
+        dst->gw_translation[i] += src->gw_translation[i];
     }
     dst->ss_rotation += src->ss_rotation;
     dst->ss_translation += src->ss_translation;
+    dst->ssw_rotation += src->ssw_rotation;
+    dst->ssw_translation += src->ssw_translation;
+    dst->sv_rotation += src->sv_rotation;
+    dst->sv_translation += src->sv_translation;
     dst->n += src->n;
     dst->n_outliers += src->n_outliers;
+    dst->n_white += src->n_white;
     return MDQ_OK;
 }
 
-/* H_f full symmetric from the upper triangle. */
-static void inc_full(const double *U, double *F)
+/* Entry (p, q) of a symmetric matrix stored as its upper triangle. */
+static double up(const double *U, int p, int q)
 {
-    for (int p = 0; p < NP; p++)
-        for (int q = 0; q < NP; q++) F[NP * p + q] = q >= p ? U[NP * p + q] : U[NP * q + p];
+    return q >= p ? U[NP * p + q] : U[NP * q + p];
 }
 
-/* The linear model at X0, Y0 with weights wr, wt: delta (12), the sums of squares at
-   X0 (+) delta, and h_rot = tr(A wr H_rot), A = (wr H_rot + wt H_trans)^-1 (L: its
-   Cholesky factor). 0 when not positive definite. */
-static int inc_step(const mdq_refine_inc *inc, const double *Hr, const double *Ht, double wr,
-                    double wt, double *L, double *d, double *ssr, double *sst, double *hr)
+/* The linear model of one family (upper-triangle H, g, ss at X0, Y0) moved by d:
+   a = g.d, qd = d^T H d (|r + J d|^2 = ss + 2 a + qd). */
+static void inc_move(const double *H, const double *g, const double *d, double *a, double *qd)
 {
-    for (int i = 0; i < NP * NP; i++) L[i] = wr * Hr[i] + wt * Ht[i];
-    if (!mdq_chol(L, NP)) return 0;
-    for (int p = 0; p < NP; p++) d[p] = -(wr * inc->g_rotation[p] + wt * inc->g_translation[p]);
-    mdq_chol_solve(L, NP, d);
-    double ar = 0.0, at = 0.0, qr = 0.0, qt = 0.0;
+    *a = 0.0;
+    *qd = 0.0;
     for (int p = 0; p < NP; p++) {
-        ar += inc->g_rotation[p] * d[p];
-        at += inc->g_translation[p] * d[p];
-        for (int q = 0; q < NP; q++) {
-            qr += d[p] * Hr[NP * p + q] * d[q];
-            qt += d[p] * Ht[NP * p + q] * d[q];
-        }
+        *a += g[p] * d[p];
+        for (int q = 0; q < NP; q++) *qd += d[p] * up(H, p, q) * d[q];
     }
-    /* |r + J d|^2 = |r|^2 + 2 g.d + d^T H d per family */
-    *ssr = fmax(inc->ss_rotation + 2.0 * ar + qr, 0.0);
-    *sst = fmax(inc->ss_translation + 2.0 * at + qt, 0.0);
-    double v[NP];
-    *hr = 0.0;
+}
+
+/* tr(A w H), A = (L L^T)^-1, H an upper triangle. */
+static double inc_share(const double *L, const double *H, double w)
+{
+    double v[NP], h = 0.0;
     for (int c = 0; c < NP; c++) {
-        for (int r = 0; r < NP; r++) v[r] = wr * Hr[NP * r + c];
+        for (int r = 0; r < NP; r++) v[r] = w * up(H, r, c);
         mdq_chol_solve(L, NP, v);
-        *hr += v[c];
+        h += v[c];
+    }
+    return h;
+}
+
+typedef struct {
+    double ss[4];   /* at X0 (+) delta: rotation, translation, whitened rotation, translation */
+    double h[4];    /* the four families' shares of the 12 parameters */
+} incfit;
+
+/* The linear model at X0, Y0 with weights wr, wt on the samples without a covariance (and
+   1 on the whitened ones): delta (12), each family's sum of squares at X0 (+) delta and its
+   share tr(A w_f H_f), A = (wr H_r + wt H_t + Hw_r + Hw_t)^-1 (L: its Cholesky factor).
+   Without covariance samples h[1] = 12 - h[0] (the unweighted solve's arithmetic). 0 when
+   not positive definite. */
+static int inc_step(const mdq_refine_inc *inc, double wr, double wt, double *L, double *d,
+                    incfit *o)
+{
+    int white = inc->n_white > 0;
+    for (int i = 0; i < NP * NP; i++) {
+        int p = i / NP, q = i % NP;
+        L[i] = wr * up(inc->H_rotation, p, q) + wt * up(inc->H_translation, p, q);
+        if (white) L[i] += up(inc->Hw_rotation, p, q) + up(inc->Hw_translation, p, q);
+    }
+    if (!mdq_chol(L, NP)) return 0;
+    for (int p = 0; p < NP; p++) {
+        d[p] = -(wr * inc->g_rotation[p] + wt * inc->g_translation[p]);
+        if (white) d[p] -= inc->gw_rotation[p] + inc->gw_translation[p];
+    }
+    mdq_chol_solve(L, NP, d);
+    const double *H[4] = {inc->H_rotation, inc->H_translation, inc->Hw_rotation,
+                          inc->Hw_translation};
+    const double *g[4] = {inc->g_rotation, inc->g_translation, inc->gw_rotation,
+                          inc->gw_translation};
+    const double ss[4] = {inc->ss_rotation, inc->ss_translation, inc->ssw_rotation,
+                          inc->ssw_translation};
+    const double w[4] = {wr, wt, 1.0, 1.0};
+    memset(o, 0, sizeof *o);
+    for (int f = 0; f < (white ? 4 : 2); f++) {
+        double a, qd;
+        inc_move(H[f], g[f], d, &a, &qd);
+        o->ss[f] = fmax(ss[f] + 2.0 * a + qd, 0.0);   /* |r + J d|^2 per family */
+        o->h[f] = f == 1 && !white ? NP - o->h[0] : inc_share(L, H[f], w[f]);
     }
     return 1;
 }
@@ -1241,25 +1523,32 @@ mdq_status mdq_refine_inc_solve(const mdq_refine_inc *inc, mdq_refine_result *re
 {
     if (!inc || !res) return MDQ_E_NULL;
     if (inc->n < MDQ_REFINE_SIGMA_MIN_SAMPLES) return MDQ_E_TOO_FEW;
-    double Hr[NP * NP], Ht[NP * NP], L[NP * NP], d[NP], ssr, sst, hr = 6.0;
-    inc_full(inc->H_rotation, Hr);
-    inc_full(inc->H_translation, Ht);
-    double m = 3.0 * (double)inc->n;
-    /* variances at X0, Y0, then the joint ML fixed point (v_f = ss_f / dof_f at the step) */
-    double vr = fmax(inc->ss_rotation / fmax(m - 6.0, 1.0), 1e-20);
-    double vt = fmax(inc->ss_translation / fmax(m - 6.0, 1.0), 1e-20);
-    for (int it = 0; it < 8; it++) {
-        if (!inc_step(inc, Hr, Ht, 1.0 / vr, 1.0 / vt, L, d, &ssr, &sst, &hr))
-            return MDQ_E_DEGENERATE;
-        double nr = fmax(ssr / fmax(m - hr, 1.0), MDQ_REFINE_NOISE_FLOOR * MDQ_REFINE_NOISE_FLOOR);
-        double nt = fmax(sst / fmax(m - (NP - hr), 1.0), 1e-20);
-        int stable = fabs(nr - vr) <= 1e-3 * vr && fabs(nt - vt) <= 1e-3 * vt;
-        vr = nr;
-        vt = nt;
-        if (stable) break;
+    double L[NP * NP], d[NP];
+    incfit o;
+    const double fr = MDQ_REFINE_NOISE_FLOOR * MDQ_REFINE_NOISE_FLOOR;
+    double m = 3.0 * (double)inc->n, nw = (double)inc->n_white;
+    double mu = 3.0 * (double)(inc->n - inc->n_white);  /* residuals per family, no cov */
+    double vr = 1.0, vt = 1.0;
+    if (inc->n_white == 0 || inc->n - inc->n_white >= MDQ_REFINE_MIXED_MIN_OWN) {
+        /* variances at X0, Y0, then the joint ML fixed point (v_f = ss_f / dof_f at the
+           step) over the samples without a covariance */
+        vr = fmax(inc->ss_rotation / fmax(mu - 6.0, 1.0), 1e-20);
+        vt = fmax(inc->ss_translation / fmax(mu - 6.0, 1.0), 1e-20);
+        for (int it = 0; it < 8; it++) {
+            if (!inc_step(inc, 1.0 / vr, 1.0 / vt, L, d, &o)) return MDQ_E_DEGENERATE;
+            double nr = fmax(o.ss[0] / fmax(mu - o.h[0], 1.0), fr);
+            double nt = fmax(o.ss[1] / fmax(mu - o.h[1], 1.0), 1e-20);
+            int stable = fabs(nr - vr) <= 1e-3 * vr && fabs(nt - vt) <= 1e-3 * vt;
+            vr = nr;
+            vt = nt;
+            if (stable) break;
+        }
+    } else if (inc->n_white < inc->n) {
+        /* too few without a covariance: the mean stated per-axis variance */
+        vr = fmax(inc->sv_rotation / (3.0 * nw), fr);
+        vt = fmax(inc->sv_translation / (3.0 * nw), 1e-20);
     }
-    if (!inc_step(inc, Hr, Ht, 1.0 / vr, 1.0 / vt, L, d, &ssr, &sst, &hr))
-        return MDQ_E_DEGENERATE;
+    if (!inc_step(inc, 1.0 / vr, 1.0 / vt, L, d, &o)) return MDQ_E_DEGENERATE;
     memset(res, 0, sizeof *res);
     rt X, Y;
     dq_to_rt(inc->X0, &X);
@@ -1272,10 +1561,25 @@ mdq_status mdq_refine_inc_solve(const mdq_refine_inc *inc, mdq_refine_result *re
     memcpy(res->X_closed_form, inc->X0, sizeof res->X_closed_form);
     res->noise_rotation_rad = sqrt(vr);
     res->noise_translation = sqrt(vt);
-    res->rms_rotation_rad = sqrt(ssr / (double)inc->n);
-    res->rms_translation = sqrt(sst / (double)inc->n);
-    res->dof_rotation = m - hr;
-    res->dof_translation = m - (NP - hr);
+    res->rms_rotation_rad = sqrt(o.ss[0] / (double)inc->n);
+    res->rms_translation = sqrt(o.ss[1] / (double)inc->n);
+    res->dof_rotation = m - o.h[0];
+    res->dof_translation = m - o.h[1];
+    if (inc->n_white > 0) {
+        double dw = 6.0 * nw - o.h[2] - o.h[3];
+        res->weighted = 1;
+        res->n_cov = (int32_t)(inc->n_white > INT32_MAX ? INT32_MAX : inc->n_white);
+        res->cov_scale = dw > 0.0 ? (o.ss[2] + o.ss[3]) / dw : NAN;
+        res->dof_rotation -= o.h[2];
+        res->dof_translation -= o.h[3];
+        double cs = isfinite(res->cov_scale) ? res->cov_scale : 1.0;
+        if (inc->n_white == inc->n) {
+            res->noise_rotation_rad = sqrt(cs * inc->sv_rotation / (3.0 * nw));
+            res->noise_translation = sqrt(cs * inc->sv_translation / (3.0 * nw));
+        }
+        res->rms_rotation_rad = sqrt((o.ss[0] + cs * inc->sv_rotation) / (double)inc->n);
+        res->rms_translation = sqrt((o.ss[1] + cs * inc->sv_translation) / (double)inc->n);
+    }
     res->n_samples = (int32_t)(inc->n + inc->n_outliers > INT32_MAX ? INT32_MAX
                                                                     : inc->n + inc->n_outliers);
     res->n_inliers = (int32_t)(inc->n > INT32_MAX ? INT32_MAX : inc->n);
@@ -1297,6 +1601,19 @@ mdq_status mdq_refine_inc_solve(const mdq_refine_inc *inc, mdq_refine_result *re
     if (!isfinite(res->sigma_rotation_rad) || !isfinite(res->sigma_translation))
         return MDQ_E_NONFINITE;
     return MDQ_OK;
+}
+
+/* One family's linear model moved to the new point: g += H d, ss += 2 g.d + d^T H d. */
+static void inc_relin(const double *H, double *g, double *ss, const double *d)
+{
+    double a, qd, gn[NP];
+    inc_move(H, g, d, &a, &qd);
+    for (int p = 0; p < NP; p++) {
+        gn[p] = g[p];
+        for (int q = 0; q < NP; q++) gn[p] += up(H, p, q) * d[q];
+    }
+    memcpy(g, gn, sizeof gn);
+    *ss = fmax(*ss + 2.0 * a + qd, 0.0);
 }
 
 mdq_status mdq_refine_inc_relinearise(mdq_refine_inc *inc, const double X[8],
@@ -1323,26 +1640,10 @@ mdq_status mdq_refine_inc_relinearise(mdq_refine_inc *inc, const double X[8],
     for (int i = 0; i < 3; i++) u[i] = Y1.t[i] - Y0.t[i];
     mtv3(Y0.R, u, d + 9);
     /* the linear model moved to the new point: r <- r + J d, J kept */
-    double Hr[NP * NP], Ht[NP * NP];
-    inc_full(inc->H_rotation, Hr);
-    inc_full(inc->H_translation, Ht);
-    double ar = 0.0, at = 0.0, qr = 0.0, qt = 0.0, gr[NP], gt[NP];
-    for (int p = 0; p < NP; p++) {
-        ar += inc->g_rotation[p] * d[p];
-        at += inc->g_translation[p] * d[p];
-        gr[p] = inc->g_rotation[p];
-        gt[p] = inc->g_translation[p];
-        for (int q = 0; q < NP; q++) {
-            qr += d[p] * Hr[NP * p + q] * d[q];
-            qt += d[p] * Ht[NP * p + q] * d[q];
-            gr[p] += Hr[NP * p + q] * d[q];
-            gt[p] += Ht[NP * p + q] * d[q];
-        }
-    }
-    memcpy(inc->g_rotation, gr, sizeof gr);
-    memcpy(inc->g_translation, gt, sizeof gt);
-    inc->ss_rotation = fmax(inc->ss_rotation + 2.0 * ar + qr, 0.0);
-    inc->ss_translation = fmax(inc->ss_translation + 2.0 * at + qt, 0.0);
+    inc_relin(inc->H_rotation, inc->g_rotation, &inc->ss_rotation, d);
+    inc_relin(inc->H_translation, inc->g_translation, &inc->ss_translation, d);
+    inc_relin(inc->Hw_rotation, inc->gw_rotation, &inc->ssw_rotation, d);
+    inc_relin(inc->Hw_translation, inc->gw_translation, &inc->ssw_translation, d);
     memcpy(inc->X0, x, sizeof x);
     memcpy(inc->Y0, y, sizeof y);
     return MDQ_OK;
