@@ -22,9 +22,10 @@ target_link_libraries(mdqtagdetect PUBLIC mdqboard apriltag::apriltag
 target_compile_options(mdqtagdetect PRIVATE -Wall -Wextra -Werror)
 
 # Issue 14.3: hand-eye refinement on the tag corners (--method reprojection).
-add_library(mdqreproj STATIC ${MDQ_VISION_DIR}/reproj.cpp)
+# reproj_judge.c: the fit as part of a judged result (drivers/result), mdq-calibrate's and mdqd's.
+add_library(mdqreproj STATIC ${MDQ_VISION_DIR}/reproj.cpp ${MDQ_VISION_DIR}/reproj_judge.c)
 target_include_directories(mdqreproj PUBLIC ${MDQ_VISION_DIR} ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(mdqreproj PUBLIC mdqboard mdq opencv_core opencv_calib3d)
+target_link_libraries(mdqreproj PUBLIC mdqboard mdqresult mdq opencv_core opencv_calib3d)
 target_compile_options(mdqreproj PRIVATE -Wall -Wextra -Werror)
 # mdq-calibrate --method reprojection runs this build of tools/mdq-calibrate.c (execv), so that
 # mdq-calibrate itself does not load OpenCV (its streaming footprint, tests/test_cli.sh).

@@ -37,7 +37,7 @@
 #include "mdq.h"
 #include "report.h"
 #ifdef MDQ_WITH_REPROJ
-#include "reproj.h"
+#include "reproj_judge.h"
 #else
 #include <unistd.h>
 #endif
@@ -819,23 +819,7 @@ static int reprojection(const options *o, const store *sto, char *const *images,
         snprintf(why, n, "%s: %s", o->corners, e);
         goto out;
     }
-    memcpy(j->X, rr->X, sizeof j->X);
-    memcpy(j->Y, rr->Y, sizeof j->Y);
-    memcpy(j->rr.X, rr->X, sizeof j->rr.X);
-    memcpy(j->rr.Y, rr->Y, sizeof j->rr.Y);
-    j->rr.sigma_valid = rr->sigma_valid;
-    j->rr.sigma_rotation_rad = rr->sigma_rotation_rad;
-    j->rr.sigma_translation = rr->sigma_translation;
-    memcpy(j->rr.cov_X, rr->cov_X, sizeof j->rr.cov_X);
-    j->rr.n_inliers = rr->n_inliers;
-    j->rr.n_outliers = rr->n_outliers;
-    j->rr.iterations += rr->iterations;
-    for (int32_t i = 0; i < ns; i++) detail[i].outlier = st[i].outlier;
-    if (j->status == MDQ_JUDGE_OK && !rr->sigma_valid) {
-        j->status = MDQ_JUDGE_WEAK;
-        snprintf(j->message, sizeof j->message, "too few stations with corners for error bars "
-                 "(%d in the fit): add stations", rr->n_inliers);
-    }
+    mdq_reproj_judge_apply(rr, st, j, detail);   /* reproj_judge.h, shared with mdqd */
     if (skipped)
         fprintf(stderr, PROG ": %s: %d corner rows of images that are no station were skipped\n",
                 o->corners, skipped);
@@ -852,40 +836,6 @@ out:
     return rc;
 }
 
-/* The "reprojection" JSON member of --method reprojection. */
-static void write_reprojection(FILE *m, const mdq_reproj_result *rr,
-                               const mdq_reproj_station *st, const long *lines,
-                               const double refined_X[8])
-{
-    fprintf(m, ",\n  \"reprojection\": {\"sigma_px\": ");
-    mdq_json_number(m, rr->sigma_px);
-    fputs(", \"rms_px\": ", m);
-    mdq_json_number(m, rr->rms_px);
-    fprintf(m, ", \"corners\": %d, \"corners_used\": %d, \"corners_rejected\": %d, "
-            "\"stations_in_fit\": %d, \"iterations\": %d, \"intrinsics_refined\": %s,\n"
-            "    \"camera_matrix\": ", rr->n_corners, rr->n_corners_used,
-            rr->n_corners_rejected, rr->n_inliers, rr->iterations,
-            rr->intrinsics_refined ? "true" : "false");
-    mdq_json_array(m, rr->K, 9);
-    fputs(", \"distortion_coefficients\": ", m);
-    if (rr->ndist > 0) mdq_json_array(m, rr->dist, rr->ndist);
-    else fputs("[]", m);
-    fputs(",\n    \"warning\": ", m);
-    mdq_json_string(m, rr->warning);
-    fputs(", \"refined_dual_quaternion\": ", m);
-    mdq_json_array(m, refined_X, 8);
-    fputs(",\n    \"stations\": [", m);
-    for (int i = 0; i < rr->n_stations; i++) {
-        fprintf(m, "%s\n      {\"line\": %ld, \"corners\": %d, \"tags\": %d, \"rms_px\": ",
-                i ? "," : "", lines[i], st[i].corners, st[i].tags);
-        if (isfinite(st[i].rms_px)) mdq_json_number(m, st[i].rms_px);
-        else fputs("null", m);
-        fprintf(m, ", \"outlier\": %s, \"reason\": ", st[i].outlier ? "true" : "false");
-        mdq_json_string(m, st[i].reason);
-        fputc('}', m);
-    }
-    fputs("]}", m);
-}
 #else
 /* Runs mdq-calibrate-reproj from this program's directory with argv; returns only on
    failure (exit code 1, one line). */
@@ -1045,7 +995,7 @@ int main(int argc, char **argv)
             mdq_judge_write_fields(m, "  ", &jo, j, detail, sto.lines, NULL);
 #ifdef MDQ_WITH_REPROJ
             if (o.reprojection && j->have_refined)
-                write_reprojection(m, &rres, rst, sto.lines, refined_X);
+                mdq_reproj_judge_write(m, "  ", &rres, rst, sto.lines, NULL, refined_X);
 #endif
             if (o.robot)
                 fprintf(m, ",\n  \"pairing\": \"%s\",\n  \"camera_rows\": %ld,\n"
