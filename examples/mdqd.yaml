@@ -17,6 +17,11 @@ channels:
 # --out-csv for that camera's arm) a station is visited by an accepted sample this close
 plan_tolerance_mm: 2.0
 plan_tolerance_deg: 0.5
+# refined | reprojection (default refined). reprojection: X, Y are then refitted to the tag
+# corners of the judged stations (issue 14.3, as mdq-calibrate --method reprojection), for
+# cameras with intrinsics and board; a camera with target_pose_t input only stays refined
+# (a warning at start, "method_note" in --result)
+method: refined
 # settle | interpolate
 pairing: settle
 # settle: the robot is still when it moved less than these over the window ...

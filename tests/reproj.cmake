@@ -14,3 +14,14 @@ add_test(NAME test_reproj_cli
                  $<TARGET_FILE:mdq-calibrate> ${CMAKE_SOURCE_DIR}
                  ${CMAKE_CURRENT_BINARY_DIR}/reproj_cli)
 set_tests_properties(test_reproj_cli PROPERTIES TIMEOUT 120)
+
+# mdqd --method reprojection (issue 14.3, drivers/mdqd/reproj_live.h): rendered stations ->
+# mdq-detect (LCM log) + robot poses -> mdqd: X vs truth and vs offline mdq-calibrate on the
+# same images, restart from the journal, an older journal, target_pose_t only.
+add_test(NAME test_reproj_mdqd
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_reproj_mdqd.sh
+                 $<TARGET_FILE:mdq-detect> $<TARGET_FILE:test_detect_gen>
+                 $<TARGET_FILE:make_station_log> $<TARGET_FILE:make_pose_log>
+                 $<TARGET_FILE:mdqd> $<TARGET_FILE:mdq-calibrate> ${CMAKE_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/reproj_mdqd)
+set_tests_properties(test_reproj_mdqd PROPERTIES TIMEOUT 120 LABELS integration)

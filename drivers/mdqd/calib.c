@@ -67,6 +67,7 @@ int mdqd_init(mdqd *d, const mdqd_config *cfg, lcm_t *pub, char *err, size_t err
         if (cc->plan[0] && mdqd_plan_load(d, d->ncalib - 1, cc->plan, err, errlen) != 0)
             return -1; /* guidance.c, issue 13 */
     }
+    mdqd_reproj_init(d); /* --method reprojection: which calibrations fit corners */
     return 0;
 }
 
@@ -101,7 +102,7 @@ static void publish_one(mdqd *d, int64_t utime, const char *camera, int group,
 static void publish_calib(mdqd *d, int k, int64_t utime)
 {
     const mdqd_calib *c = &d->calib[k];
-    const mdq_judgement *j = &c->j;
+    const mdq_judgement *j = mdqd_reproj_judgement(d, k); /* the judge's, or with the fit */
     int u = c->judged && c->usable, rf = u && j->have_refined;
     int sig = rf && j->rr.sigma_valid;
     publish_one(d, utime, d->cameras[c->camera].name, c->group, mdq_setup_name(c->setup),
@@ -312,13 +313,16 @@ static void store_sample(mdqd *d, int k, int64_t utime, const double robot[8],
         for (int32_t i = 0; i < c->rbuf.n; i += 2, m++) {
             c->rbuf.samples[m] = c->rbuf.samples[i];
             d->sample_utime[k][m] = d->sample_utime[k][i];
+            mdqd_reproj_move(d, k, m, i); /* its corners (reproj_live.h) */
         }
         c->rbuf.n = m;
         c->stride *= 2;
         if (c->samples % c->stride != 0) return;
     }
-    if (mdq_refine_add(&c->rbuf, robot, target) == MDQ_OK)
+    if (mdq_refine_add(&c->rbuf, robot, target) == MDQ_OK) {
         d->sample_utime[k][c->rbuf.n - 1] = utime;
+        mdqd_reproj_store(d, k, c->rbuf.n - 1, utime);
+    }
 }
 
 int mdqd_accept(mdqd *d, int k, int64_t utime, int64_t image_utime, const double robot[8],
@@ -358,6 +362,7 @@ int mdqd_accept(mdqd *d, int k, int64_t utime, int64_t image_utime, const double
         c->stride = 1;
     }
     store_sample(d, k, utime, robot, target);
+    if (!from_journal) mdqd_reproj_journal(d, k, utime); /* its corners, if stored */
     if (c->fbuf.samples == NULL)
         mdq_refine_init(&c->fbuf, c->setup, d->fstore[k], MDQD_STORE_CAP);
     int stored = c->fbuf.n < c->fbuf.capacity &&
@@ -386,6 +391,7 @@ int mdqd_accept(mdqd *d, int k, int64_t utime, int64_t image_utime, const double
         judge(d, k, 1);
     else if (c->inc_on)
         inc_publish(c);
+    mdqd_reproj_after_sample(d, k, judge_now, from_journal); /* reproj_live.h schedule */
     if (!from_journal) {
         publish_calib(d, k, utime);
         publish_derived(d, utime);
@@ -572,8 +578,11 @@ int mdqd_write_result(mdqd *d, FILE *f)
                 d->cfg.pairing == MDQD_PAIR_SETTLE ? "settle" : "interpolate",
                 (long long)d->clock_offset_us,
                 (d->cfg.clock_auto && d->clock_valid) ? "true" : "false");
-        mdq_judge_write_fields(f, "    ", &o, &c->j, d->refine_detail, NULL,
-                               d->sample_utime[k]);
+        const mdq_judgement *jw = &c->j;
+        const mdq_refine_detail *dw = d->refine_detail;
+        o.method = mdqd_reproj_for_result(d, k, &jw, &dw); /* reproj_live.h (NULL: refined) */
+        mdq_judge_write_fields(f, "    ", &o, jw, dw, NULL, d->sample_utime[k]);
+        mdqd_reproj_write(d, k, f, "    ");
         /* dual-arm: eq. (1) to the other usable eye-to-hand cameras, eqs. (15)/(16) */
         if (c->usable && c->setup == MDQ_EYE_TO_HAND) {
             fputs(",\n    \"camera_to_camera\": [", f);

@@ -77,6 +77,7 @@ extern "C" void mdqd_config_default(mdqd_config *c)
     c->plan_tol_mm = MDQD_PLAN_TOL_MM;
     c->plan_tol_deg = MDQD_PLAN_TOL_DEG;
     c->pairing = MDQD_PAIR_SETTLE;
+    c->method_reprojection = 0;
     c->settle_window_us = 200000;
     c->settle_mm = 0.1;
     c->settle_deg = 0.01;
@@ -229,6 +230,11 @@ extern "C" int mdqd_config_load(const char *path, mdqd_config *c, char *err, siz
             STR_KEY(ch, "session", c->ch_session);
             STR_KEY(ch, "guidance", c->ch_guidance);
         }
+        std::string method; // reproj_live.h
+        if (!get_string(r["method"], &method) ||
+            !(method.empty() || method == "refined" || method == "reprojection"))
+            return fail(err, n, "%s: method must be refined or reprojection", path);
+        if (!method.empty()) c->method_reprojection = method == "reprojection";
         std::string pairing;
         if (!get_string(r["pairing"], &pairing))
             return fail(err, n, "%s: pairing must be settle or interpolate", path);

@@ -32,7 +32,7 @@
 #define JOURNAL_NAME "mdqd-journal.lcmlog"
 
 #define JOURNAL_SYNC 0xEDA1DA01u   /* LCM event log sync word */
-#define JOURNAL_MAX_DATA 4096       /* an mdq_sample_t is ~250 bytes */
+#define JOURNAL_MAX_DATA MDQD_CORNERS_MAX_DATA /* an mdq_sample_t is ~250 bytes, corners 4.5 KB */
 
 static int read_be(FILE *f, int n, uint64_t *v)
 {
@@ -107,6 +107,10 @@ static int replay(mdqd *d, const char *path, journal_head *h, int *skipped, long
         if (h->records == 1 && strcmp(chan, SESSION_CHANNEL) == 0 &&
             decode_session(data, datalen, &h->session) == 0) {
             h->has_session = 1;
+            continue;
+        }
+        if (strcmp(chan, MDQD_CORNERS_CHANNEL) == 0) { /* reproj_live.c: after its sample */
+            if (d) mdqd_reproj_replay(d, data, datalen);
             continue;
         }
         mdq_sample_t s;
@@ -352,7 +356,10 @@ int mdqd_journal_open(mdqd *d, const char *dir, char *err, size_t errlen)
         if (torn > 0)
             fprintf(stderr, "mdqd: journal: cutting a torn tail of %ld bytes\n", torn);
     }
-    for (int k = 0; k < d->ncalib; k++) mdqd_refine(d, k); /* the replayed samples, once */
+    for (int k = 0; k < d->ncalib; k++) { /* the replayed samples, once */
+        mdqd_refine(d, k);
+        mdqd_reproj_final(d, k);
+    }
     mdqd_publish_calibrations(d); /* and their estimate now, not at the next new sample */
     return 0;
 }
@@ -360,6 +367,12 @@ int mdqd_journal_open(mdqd *d, const char *dir, char *err, size_t errlen)
 int mdqd_journal_append(mdqd *d, const void *buf, int len, int64_t utime)
 {
     return write_event(d, JOURNAL_CHANNEL, buf, len, utime);
+}
+
+int mdqd_journal_append_on(mdqd *d, const char *channel, const void *buf, int len,
+                           int64_t utime)
+{
+    return write_event(d, channel, buf, len, utime);
 }
 
 void mdqd_journal_close(mdqd *d)

@@ -23,6 +23,9 @@ static const char usage[] =
     "                        and start session N+1 empty: a new calibration, no old samples\n"
     "  --result FILE         write the final estimates as JSON at exit\n"
     "  --pairing settle|interpolate   (default settle)\n"
+    "  --method refined|reprojection  refined: pose-level maximum likelihood (default);\n"
+    "                        reprojection: then X refitted to the tag corners, for cameras\n"
+    "                        with intrinsics and board (target_pose_t only: refined, warned)\n"
     "  --clock-offset auto|US         robot time = camera time + US (default 0)\n"
     "  --channel KIND=NAME   KIND: pose, detections, target, calibration, status, session,\n"
     "                        guidance (default MDQ_GUIDANCE)\n"
@@ -57,7 +60,7 @@ typedef struct {
     int ncameras;
     const char *tools[MDQD_MAX_GROUPS];
     int ntools;
-    const char *lcm_url, *publish_url, *journal, *result, *pairing, *clock;
+    const char *lcm_url, *publish_url, *journal, *result, *pairing, *clock, *method;
     const char *channels[16];
     int nchannels;
     const char *plans[MDQD_MAX_CALIB];
@@ -101,6 +104,7 @@ static int parse(int argc, char **argv, args *a)
         else if (!strcmp(o, "--journal")) dst = &a->journal;
         else if (!strcmp(o, "--result")) dst = &a->result;
         else if (!strcmp(o, "--pairing")) dst = &a->pairing;
+        else if (!strcmp(o, "--method")) dst = &a->method;
         else if (!strcmp(o, "--clock-offset")) dst = &a->clock;
         else if (!strcmp(o, "--camera")) {
             if (a->ncameras == MDQD_MAX_CALIB) {
@@ -177,6 +181,14 @@ static int apply(const args *a, mdqd_config *c)
             return -1;
         }
     }
+    if (a->method) { /* reproj_live.h */
+        if (!strcmp(a->method, "refined") || !strcmp(a->method, "reprojection")) {
+            c->method_reprojection = !strcmp(a->method, "reprojection");
+        } else {
+            fprintf(stderr, "mdqd: --method must be refined or reprojection\n");
+            return -1;
+        }
+    }
     if (a->clock) {
         char *end;
         if (!strcmp(a->clock, "auto")) c->clock_auto = 1;
@@ -234,6 +246,7 @@ static void summary(const mdqd *d)
     fprintf(stderr, "%s; clock offset %lld us%s\n", any ? ")" : "",
             (long long)d->clock_offset_us,
             d->cfg.clock_auto ? (d->clock_valid ? " (estimated)" : " (not estimated)") : "");
+    mdqd_reproj_summary(d); /* --method reprojection: the fit and its cost */
 }
 
 static int64_t next_status, status_period_us;

@@ -26,6 +26,7 @@
 #include "mdq.h"
 #include "board.h"
 #include "judge.h"
+#include "reproj_live.h"
 
 #define MDQD_NAME_LEN        64     /* camera names, channel names (incl. NUL) */
 #define MDQD_PATH_LEN        1024
@@ -174,6 +175,10 @@ typedef struct {
        tolerances of it (mdq_pair_pose_distance; defaults MDQD_PLAN_TOL_MM / _DEG). */
     char ch_guidance[MDQD_NAME_LEN];
     double plan_tol_mm, plan_tol_deg;
+    /* method (config `method: refined|reprojection`, --method; default refined): 1 =
+       reprojection, X refitted to the tag corners where a camera has a board
+       (reproj_live.h) */
+    int method_reprojection;
 } mdqd_config;
 
 void mdqd_config_default(mdqd_config *c);
@@ -347,6 +352,7 @@ typedef struct mdqd {
     int archived_session;                /* --new-session: the session archived, else 0 */
     int64_t archived_samples;
     char archived_path[MDQD_PATH_LEN];
+    mdqd_reproj rp;                     /* --method reprojection (reproj_live.h) */
 } mdqd;
 
 /* Sets up cameras (loads intrinsics / boards) and calibrations; pub may be NULL.
@@ -416,6 +422,9 @@ int mdqd_journal_open(mdqd *d, const char *dir, char *err, size_t errlen);
 /* MDQ_SESSION (session_t) now: nothing without a journal or a publisher. */
 void mdqd_publish_session(mdqd *d, int64_t now_us);
 int mdqd_journal_append(mdqd *d, const void *buf, int len, int64_t utime);
+/* The same on another channel (reproj_live.c: MDQD_CORNERS_CHANNEL). */
+int mdqd_journal_append_on(mdqd *d, const char *channel, const void *buf, int len,
+                           int64_t utime);
 /* The next record of an LCM event log (sync word, event number, timestamp, channel length,
    data length, channel, data; big-endian), read with bounds: LCM's own reader allocates
    whatever length a corrupt file claims (up to 2 GB; found by fuzz_mdqd_journal). Scans
@@ -460,6 +469,7 @@ int mdqd_wire_tag_detections(const void *buf, int len, int max_detections);
 int mdqd_wire_target_pose(const void *buf, int len);
 int mdqd_wire_calibration(const void *buf, int len);
 int mdqd_wire_sample(const void *buf, int len);
+int mdqd_wire_sample_corners(const void *buf, int len, int max_tags); /* reproj_live.c */
 int mdqd_wire_guidance(const void *buf, int len); /* mdq-emit reads it */
 
 /* security.c (docs/security.md). LCM has no authentication: an input or publish URL that

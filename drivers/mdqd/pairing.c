@@ -192,11 +192,13 @@ static void commit_station(mdqd *d, int k)
     if (c->station != 1 || c->nimg < 1) return;
     double q[4], t[3], target[8];
     for (int i = 0; i < 3; i++) t[i] = c->sum_t[i] / c->nimg;
-    if (mdq_q_normalize(c->sum_q, q) == MDQ_OK && mdq_dq_from_qt(q, t, target) == MDQ_OK)
+    if (mdq_q_normalize(c->sum_q, q) == MDQ_OK && mdq_dq_from_qt(q, t, target) == MDQ_OK) {
+        mdqd_reproj_pending_station(d, k, c->station_t); /* its mean corners */
         mdqd_accept(d, k, c->station_t, c->station_img_utime, c->station_robot, target,
                     c->nimg, 0);
-    else
+    } else {
         mdqd_reject(d, MDQD_R_BOARD_POSE);
+    }
     c->station = 2;
 }
 
@@ -252,6 +254,7 @@ static void settle_one(mdqd *d, int k, mdqd_image *im)
         c->station_t = im->t_robot;
         c->station_img_utime = im->image_utime;
     }
+    mdqd_reproj_station_add(d, k, im->tags, im->ntags, c->nimg == 0); /* reproj_live.h */
     station_add(c, im);
     if (c->nimg >= d->cfg.settle_images) commit_station(d, k);
 }
@@ -333,6 +336,7 @@ static void interpolate_one(mdqd *d, int k, mdqd_image *im)
         mdqd_reject(d, MDQD_R_BOARD_POSE);
         return;
     }
+    mdqd_reproj_pending_image(d, k, im->tags, im->ntags, im->t_robot); /* reproj_live.h */
     mdqd_accept(d, k, im->t_robot, im->image_utime, robot, im->target, 1, 0);
 }
 
@@ -385,6 +389,7 @@ void mdqd_flush(mdqd *d)
         commit_station(d, k);
         d->calib[k].station = 0;
         mdqd_refine(d, k);
+        mdqd_reproj_final(d, k); /* reproj_live.h: always at flush */
     }
 }
 

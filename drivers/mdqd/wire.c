@@ -122,3 +122,17 @@ int mdqd_wire_guidance(const void *buf, int len)
     skip(&c, 3 * 8 + 8 + 8 * 8 + 8 + 8 + 4 + 4 + 4); /* axis, angle, next dq, next sigmas, plan_* */
     return done(&c);
 }
+
+int mdqd_wire_sample_corners(const void *buf, int len, int max_tags)
+{
+    cursor c = start(buf, len);
+    skip(&c, 8); /* utime */
+    str(&c);     /* camera */
+    skip(&c, 2); /* group */
+    str(&c);     /* setup */
+    skip(&c, 4); /* images */
+    int32_t n = rd32(&c);
+    if (n < 0 || n > max_tags) return -1;
+    skip(&c, n * (4 + 8 * 8)); /* tag_id, corners_px */
+    return done(&c);
+}
