@@ -20,7 +20,7 @@ DET=$1 GEN=$2 MSL=$3 MPL=$4 MDQD=$5 CAL=$6 SRC=$7 W=$8
 B=$SRC/examples/board_6x6.yaml
 K=$SRC/examples/camera_1280x720.yaml
 N=12      # stations
-IMAGES=3  # images per station
+IMAGES=2  # images per station (settle: their corners averaged)
 CAM=ca_e2h
 rm -rf "$W" && mkdir -p "$W/gen" "$W/img"
 cd "$W"

@@ -270,11 +270,22 @@ static void solve(mdqd *d, int k)
     rc->why[0] = 0;
 }
 
+/* The dual-arm relations (calib.c: eqs. 1, 15, 16 from c->res.dq) use the fit's X too. */
+static void use_fit_x(mdqd *d, int k)
+{
+    mdqd_calib *c = &d->calib[k];
+    const mdqd_reproj_calib *rc = &d->rp.c[k];
+    if (rc->on && rc->valid && c->usable && c->j.have_refined)
+        memcpy(c->res.dq, rc->res.X, sizeof c->res.dq);
+}
+
 void mdqd_reproj_after_sample(mdqd *d, int k, int judged, int from_journal)
 {
     int64_t n = d->calib[k].samples;
-    if (!d->rp.c[k].on || from_journal || !judged) return;
-    if (n <= MDQD_REPROJ_ALL || n % MDQD_REPROJ_PERIOD == 0) solve(d, k);
+    if (!d->rp.c[k].on) return;
+    if (!from_journal && judged && (n <= MDQD_REPROJ_ALL || n % MDQD_REPROJ_PERIOD == 0))
+        solve(d, k);
+    use_fit_x(d, k);
 }
 
 void mdqd_reproj_final(mdqd *d, int k)
@@ -283,9 +294,12 @@ void mdqd_reproj_final(mdqd *d, int k)
     const mdqd_calib *c = &d->calib[k];
     if (!rc->on) return;
     if (rc->valid && rc->solved_at == c->samples && c->j.have_refined &&
-        memcmp(rc->start_X, c->j.rr.X, sizeof rc->start_X) == 0)
-        return; /* this subset, from this start: the same fit */
+        memcmp(rc->start_X, c->j.rr.X, sizeof rc->start_X) == 0) {
+        use_fit_x(d, k); /* this subset, from this start: the same fit */
+        return;
+    }
     solve(d, k);
+    use_fit_x(d, k);
 }
 
 const mdq_judgement *mdqd_reproj_judgement(mdqd *d, int k)

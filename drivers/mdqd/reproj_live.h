@@ -27,7 +27,8 @@
  * the subset's stations: at most MDQD_REFINE_CAP x MDQD_REPROJ_TAGS x 4 corners, a bounded
  * solve in the ingest path (docs/benchmarks.md: measured cost). Status and message stay the
  * judge's (reproj_judge.h: ok becomes weak without error bars); calibration_t carries the
- * fit's X and sigmas; the residuals stay the pose-level ones.
+ * fit's X and sigmas (and the dual-arm relations use its X); the residuals stay the
+ * pose-level ones.
  *
  * Journal. After a stored sample's sample_t, its corners go to the journal as a
  * sample_corners_t on MDQD_CORNERS_CHANNEL; replay attaches a record to the subset's slot
