@@ -25,3 +25,10 @@ add_test(NAME test_reproj_mdqd
                  $<TARGET_FILE:mdqd> $<TARGET_FILE:mdq-calibrate> ${CMAKE_SOURCE_DIR}
                  ${CMAKE_CURRENT_BINARY_DIR}/reproj_mdqd)
 set_tests_properties(test_reproj_mdqd PROPERTIES TIMEOUT 120 LABELS integration)
+
+# mdqd's corner store for --method reprojection (reproj_live.h): settle means, the tag cap,
+# the journal's sample_corners_t records.
+mdq_c_test(test_reproj_live test_reproj_live.c)
+target_link_libraries(test_reproj_live PRIVATE mdqd_core)
+target_compile_definitions(test_reproj_live PRIVATE MDQ_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+set_target_properties(test_reproj_live PROPERTIES C_STANDARD 99 LINKER_LANGUAGE CXX)
