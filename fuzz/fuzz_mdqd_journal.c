@@ -1,5 +1,6 @@
 /* fuzz_mdqd_journal.c - the journal replay (mdqd_journal_open: LCM event log reader, wire
-   check, decode, mdqd_accept, torn-tail cut) on any file content, in a private directory. */
+   check, decode, mdqd_accept, sample_corners_t records and the reprojection fit after the
+   replay, torn-tail cut) on any file content, in a private directory. */
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -15,6 +16,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         mkdir(dir, 0700);
         snprintf(path, sizeof path, "%s/mdqd-journal.lcmlog", dir);
         d = fuzz_daemon(MDQD_PAIR_SETTLE, 0);
+        d->cfg.method_reprojection = 1; /* corners records attach and fit (reproj_live.h) */
+        mdqd_reproj_init(d);
     }
     if (size > 1 << 16) return 0;
     FILE *f = fopen(path, "wb");
