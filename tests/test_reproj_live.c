@@ -7,6 +7,7 @@
 #include <stddef.h>
 #include <cmocka.h>
 
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -153,7 +154,20 @@ static void journal_records(void **state)
     assert_int_equal(mdqd_wire_sample_corners(buf, n, MDQD_REPROJ_TAGS), -1);
     mdqd_reproj_replay(d, buf, n);
     assert_true(d->rp.slot[0][0].tags[0].corners[0][0] == 100.0);
-    /* a tag that is not on the board: the station has no corners (not half a record) */
+    /* a NaN or a huge pixel, a tag that is not on the board: the station has no corners
+       (never half a record) */
+    n = record(buf, sizeof buf, u, 2, 0, NAN);
+    mdqd_reproj_replay(d, buf, n);
+    assert_int_equal(d->rp.slot[0][0].ntags, 0);
+    n = record(buf, sizeof buf, u, 3, 0, 100.0);
+    mdqd_reproj_replay(d, buf, n);
+    assert_int_equal(d->rp.slot[0][0].ntags, 3);
+    n = record(buf, sizeof buf, u, 2, 0, 1e300);
+    mdqd_reproj_replay(d, buf, n);
+    assert_int_equal(d->rp.slot[0][0].ntags, 0);
+    n = record(buf, sizeof buf, u, 3, 0, 100.0);
+    mdqd_reproj_replay(d, buf, n);
+    assert_int_equal(d->rp.slot[0][0].ntags, 3);
     n = record(buf, sizeof buf, u, 2, 35, 1.0);
     mdqd_reproj_replay(d, buf, n);
     assert_int_equal(d->rp.slot[0][0].ntags, 0);
