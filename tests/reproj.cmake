@@ -22,8 +22,8 @@ add_test(NAME test_reproj_mdqd
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_reproj_mdqd.sh
                  $<TARGET_FILE:mdq-detect> $<TARGET_FILE:test_detect_gen>
                  $<TARGET_FILE:make_station_log> $<TARGET_FILE:make_pose_log>
-                 $<TARGET_FILE:mdqd> $<TARGET_FILE:mdq-calibrate> ${CMAKE_SOURCE_DIR}
-                 ${CMAKE_CURRENT_BINARY_DIR}/reproj_mdqd)
+                 $<TARGET_FILE:mdqd> $<TARGET_FILE:mdq-calibrate> $<TARGET_FILE:mdq-emit>
+                 ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/reproj_mdqd)
 set_tests_properties(test_reproj_mdqd PROPERTIES TIMEOUT 120 LABELS integration)
 
 # mdqd's corner store for --method reprojection (reproj_live.h): settle means, the tag cap,

@@ -3,7 +3,7 @@
 # known X (test_detect_gen) -> mdq-detect (tag_detections_t into an LCM log) -> a log with
 # the robot's fs100_pose_t (make_station_log, settle) -> mdqd --method reprojection:
 #   - X within 4 of its sigmas of the truth, status ok, method "reprojection", every
-#     station's 144 corners in the fit;
+#     station in the fit; the last calibration_t published carries the fit's X and sigmas;
 #   - the same X as offline mdq-calibrate --method reprojection on the same images
 #     (mdq-detect --csv --corners, pairs with the image column, the robot poses mdqd used)
 #     within 0.02 of its sigmas;
@@ -14,9 +14,9 @@
 #     "method": "refined" with "method_note", status ok;
 #   - bad --method / config method: usage errors.
 # usage: test_reproj_mdqd.sh MDQ_DETECT TEST_DETECT_GEN MAKE_STATION_LOG MAKE_POSE_LOG MDQD
-#        MDQ_CALIBRATE SRC_DIR WORK_DIR
+#        MDQ_CALIBRATE MDQ_EMIT SRC_DIR WORK_DIR
 set -eu
-DET=$1 GEN=$2 MSL=$3 MPL=$4 MDQD=$5 CAL=$6 SRC=$7 W=$8
+DET=$1 GEN=$2 MSL=$3 MPL=$4 MDQD=$5 CAL=$6 EMIT=$7 SRC=$8 W=$9
 B=$SRC/examples/board_6x6.yaml
 K=$SRC/examples/camera_1280x720.yaml
 N=12      # stations
@@ -46,8 +46,9 @@ cameras:
     board: "$B"
 EOF
 "$MDQD" --lcm-url "file://$W/merged.lcmlog" --config mdqd.yaml --journal J --no-fsync \
-    --result live.json 2> live.err
+    --publish-url "file://$W/pub.lcmlog?mode=w" --result live.json 2> live.err
 cat live.err
+"$EMIT" --json pub.lcmlog > pub.json
 # offline on the same images (one per station), with the robot poses mdqd used (its journal's
 # sample_t: the FS100 integers, 1 um and 1e-4 deg, of make_station_log's log)
 "$DET" --intrinsics "$K" --board "$B" --quiet --csv cam.csv --corners corners.csv gen
@@ -103,11 +104,13 @@ mkdir -p OLD && cp old.lcmlog OLD/mdqd-journal.lcmlog
 "$MDQD" --lcm-url "file://$W/empty.lcmlog" --config mdqd.yaml --journal OLD --no-fsync \
     --result old.json --quiet
 
-python3 - live.json offline.json restart1.json restart2.json old.json gen/truth.txt $CAM $N <<'PY'
+python3 - live.json offline.json restart1.json restart2.json old.json gen/truth.txt $CAM $N \
+    pub.json <<'PY'
 import json, math, sys
 live, off, r1, r2, old = [json.load(open(p)) for p in sys.argv[1:6]]
 t = [float(v) for v in open(sys.argv[6]).read().split()]
 cam, n = sys.argv[7], int(sys.argv[8])
+pub = [c for c in json.load(open(sys.argv[9]))["calibrations"] if c["camera"] == cam]
 TOL = 0.02
 def one(res):
     r = [r for r in res if r["camera"] == cam and r["group"] == 1]
@@ -134,6 +137,12 @@ if rp["corners"] < 130 * n or rp["stations_in_fit"] != n or len(rp["stations"]) 
     bad.append("corners/stations %d/%d" % (rp["corners"], rp["stations_in_fit"]))
 if "utime" not in rp["stations"][0]: bad.append("stations not labelled by utime")
 if off["reprojection"]["corners"] != rp["corners"]: bad.append("offline corners differ")
+# calibration_t: the fit's X and sigmas (not the refined X it started from)
+near = lambda a, b, tol: all(abs(x - y) <= tol * max(1.0, abs(y)) for x, y in zip(a, b))
+if len(pub) != 1 or not near(pub[0]["dual_quaternion"], live["dual_quaternion"], 1e-9) or \
+   not near([pub[0]["sigma_rotation_rad"], pub[0]["sigma_translation_mm"]], [sr, st], 1e-6) or \
+   near(pub[0]["dual_quaternion"], rp["refined_dual_quaternion"], 1e-9):
+    bad.append("calibration_t is not the fit's")
 for name, r in (("restart", r1), ("second restart", r2)):
     for key in ("status", "method", "dual_quaternion", "sigma_rotation_rad",
                 "sigma_translation_mm", "reprojection"):
