@@ -4,7 +4,8 @@
  * Data flow: LCM handler (ingest.c: wire check, lcm-gen decode, validation, counters)
  *   -> robot ring per group / image queue (pairing.c: settle or interpolate, clock offset)
  *   -> accept: journal (journal.c, LCM event log, flushed BEFORE use)
- *   -> libmdq accumulator + solve per (camera, group) (calib.c) -> calibration_t published.
+ *   -> libmdq accumulator + solve per (camera, group) (calib.c) [-> with --method
+ *   reprojection, X refitted to the tag corners (reproj_live.c)] -> calibration_t published.
  *
  * Times: every pairing decision uses the utimes INSIDE the messages, robot clock:
  *   t_robot = image utime + clock_offset_us.
