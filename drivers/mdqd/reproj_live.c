@@ -293,8 +293,9 @@ void mdqd_reproj_final(mdqd *d, int k)
     mdqd_reproj_calib *rc = &d->rp.c[k];
     const mdqd_calib *c = &d->calib[k];
     if (!rc->on) return;
-    if (rc->valid && rc->solved_at == c->samples && c->j.have_refined &&
-        memcmp(rc->start_X, c->j.rr.X, sizeof rc->start_X) == 0) {
+    int same = rc->valid && rc->solved_at == c->samples && c->j.have_refined;
+    for (int i = 0; i < 8 && same; i++) same = rc->start_X[i] == c->j.rr.X[i];
+    if (same) {
         use_fit_x(d, k); /* this subset, from this start: the same fit */
         return;
     }
