@@ -14,3 +14,21 @@ add_test(NAME test_reproj_cli
                  $<TARGET_FILE:mdq-calibrate> ${CMAKE_SOURCE_DIR}
                  ${CMAKE_CURRENT_BINARY_DIR}/reproj_cli)
 set_tests_properties(test_reproj_cli PROPERTIES TIMEOUT 120)
+
+# mdqd --method reprojection (issue 14.3, drivers/mdqd/reproj_live.h): rendered stations ->
+# mdq-detect (LCM log) + robot poses -> mdqd: X vs truth and vs offline mdq-calibrate on the
+# same images, restart from the journal, an older journal, target_pose_t only.
+add_test(NAME test_reproj_mdqd
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_reproj_mdqd.sh
+                 $<TARGET_FILE:mdq-detect> $<TARGET_FILE:test_detect_gen>
+                 $<TARGET_FILE:make_station_log> $<TARGET_FILE:make_pose_log>
+                 $<TARGET_FILE:mdqd> $<TARGET_FILE:mdq-calibrate> $<TARGET_FILE:mdq-emit>
+                 ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/reproj_mdqd)
+set_tests_properties(test_reproj_mdqd PROPERTIES TIMEOUT 120 LABELS integration)
+
+# mdqd's corner store for --method reprojection (reproj_live.h): settle means, the tag cap,
+# the journal's sample_corners_t records.
+mdq_c_test(test_reproj_live test_reproj_live.c)
+target_link_libraries(test_reproj_live PRIVATE mdqd_core)
+target_compile_definitions(test_reproj_live PRIVATE MDQ_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+set_target_properties(test_reproj_live PROPERTIES C_STANDARD 99 LINKER_LANGUAGE CXX)
