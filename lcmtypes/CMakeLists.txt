@@ -6,7 +6,7 @@ find_path(LCM_INCLUDE_DIR lcm/lcm.h REQUIRED)
 
 set(MDQ_LCM_TYPES fs100_pose_t tag_detection_t tag_detections_t target_pose_t calibration_t
                   status_t sample_t session_t guidance_t
-                  target_pose_cov_t)   # status_t, sample_t: mdqd (issue 4); session_t: 11.4; guidance_t: 13; target_pose_cov_t: 14
+                  target_pose_cov_t sample_cov_t)   # status_t, sample_t: mdqd (issue 4); session_t: 11.4; guidance_t: 13; target_pose_cov_t: 14; sample_cov_t: mdqd journal (14)
 set(gen_dir ${CMAKE_CURRENT_BINARY_DIR}/gen)
 set(gen_srcs)
 set(gen_hdrs)

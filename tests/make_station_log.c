@@ -10,13 +10,15 @@
  *   make_station_log stage ROBOT.CSV K OUTDIR
  *       copy each station's image K times into OUTDIR as <stamp_us>.png (mdq-detect takes
  *       the image time from an integer file name)
- *   make_station_log merge ROBOT.CSV K DETECTIONS.lcmlog GROUP OUT.lcmlog
+ *   make_station_log merge ROBOT.CSV K DETECTIONS.lcmlog GROUP OUT.lcmlog [targets]
  *       write OUT.lcmlog in time order: fs100_pose_t for GROUP at 100 Hz on FS100_POSE
  *       (frame 16, running = -1: no controller status, like a simulator) and the
  *       MDQ_TAG_DETECTIONS events of DETECTIONS.lcmlog (event time = image utime + 20 ms
  *       of transport); other channels of DETECTIONS.lcmlog (MDQ_TARGET_POSE) are left out
  *       so every image reaches mdqd once. Fails unless every staged image has exactly one
- *       detections message.
+ *       detections message. With "targets": the MDQ_TARGET_POSE and MDQ_TARGET_POSE_COV
+ *       events instead (mdq-detect's order: the pose, then its covariance), one pose per
+ *       staged image.
  */
 #include "mdq.h"
 #include "mdq_fs100_pose_t.h"
@@ -157,8 +159,9 @@ static int cmp_event(const void *x, const void *y)
     return (a->seq > b->seq) - (a->seq < b->seq);
 }
 
-static int merge(int K, const char *det_path, int group, const char *out)
+static int merge(int K, const char *det_path, int group, const char *out, int targets)
 {
+    const char *want = targets ? "MDQ_TARGET_POSE" : "MDQ_TAG_DETECTIONS";
     /* the robot */
     int64_t t_end = station_start(nst - 1) + STILL_US + TAIL_US;
     for (int64_t t = T0_US; t <= t_end; t += ROBOT_DT_US) {
@@ -185,22 +188,35 @@ static int merge(int K, const char *det_path, int group, const char *out)
     lcm_eventlog_event_t *e;
     int ndet = 0;
     while ((e = lcm_eventlog_read_next_event(in)) != NULL) {
-        if (strcmp(e->channel, "MDQ_TAG_DETECTIONS") != 0) {
+        int is_cov = targets && strcmp(e->channel, "MDQ_TARGET_POSE_COV") == 0;
+        if (strcmp(e->channel, want) != 0 && !is_cov) {
             lcm_eventlog_free_event(e);
             continue;
         }
-        mdq_tag_detections_t m;
-        if (mdq_tag_detections_t_decode(e->data, 0, (int)e->datalen, &m) < 0) {
-            fprintf(stderr, "make_station_log: %s: undecodable detections\n", det_path);
-            return 1;
+        int64_t u;
+        if (targets) { /* both types start with the fingerprint, then int64 utime */
+            if (e->datalen < 16) {
+                fprintf(stderr, "make_station_log: %s: short target message\n", det_path);
+                return 1;
+            }
+            const unsigned char *p = e->data;
+            uint64_t v = 0;
+            for (int i = 8; i < 16; i++) v = (v << 8) | p[i];
+            u = (int64_t)v;
+        } else {
+            mdq_tag_detections_t m;
+            if (mdq_tag_detections_t_decode(e->data, 0, (int)e->datalen, &m) < 0) {
+                fprintf(stderr, "make_station_log: %s: undecodable detections\n", det_path);
+                return 1;
+            }
+            u = m.utime;
+            mdq_tag_detections_t_decode_cleanup(&m);
         }
-        int64_t u = m.utime;
-        mdq_tag_detections_t_decode_cleanup(&m);
         int found = 0;
         for (int i = 0; i < nst && !found; i++)
             for (int k = 0; k < K && !found; k++)
                 if (image_stamp(i, k) == u) {
-                    seen[i][k]++;
+                    if (!is_cov) seen[i][k]++;
                     found = 1;
                 }
         if (!found) {
@@ -210,8 +226,10 @@ static int merge(int K, const char *det_path, int group, const char *out)
         void *buf = malloc((size_t)e->datalen);
         if (!buf) return 1;
         memcpy(buf, e->data, (size_t)e->datalen);
-        if (add_event(u + LATENCY_US, "MDQ_TAG_DETECTIONS", buf, (int)e->datalen) != 0) return 1;
-        ndet++;
+        if (add_event(u + LATENCY_US, is_cov ? "MDQ_TARGET_POSE_COV" : want, buf,
+                      (int)e->datalen) != 0)
+            return 1;
+        ndet += !is_cov;
         lcm_eventlog_free_event(e);
     }
     lcm_eventlog_destroy(in);
@@ -252,10 +270,12 @@ static int merge(int K, const char *det_path, int group, const char *out)
 int main(int argc, char **argv)
 {
     int stage = argc == 5 && !strcmp(argv[1], "stage");
-    int mrg = argc == 7 && !strcmp(argv[1], "merge");
+    int mrg = (argc == 7 || (argc == 8 && !strcmp(argv[7], "targets"))) &&
+              !strcmp(argv[1], "merge");
     if (!stage && !mrg) {
         fprintf(stderr, "usage: make_station_log stage ROBOT.CSV K OUTDIR\n"
-                        "       make_station_log merge ROBOT.CSV K DETECTIONS.lcmlog GROUP OUT.lcmlog\n");
+                        "       make_station_log merge ROBOT.CSV K DETECTIONS.lcmlog GROUP OUT.lcmlog"
+                        " [targets]\n");
         return 2;
     }
     int K = atoi(argv[3]);
@@ -281,5 +301,5 @@ int main(int argc, char **argv)
         fprintf(stderr, "make_station_log: GROUP must be 1 or 2\n");
         return 2;
     }
-    return merge(K, argv[4], group, argv[6]);
+    return merge(K, argv[4], group, argv[6], argc == 8);
 }

@@ -5,7 +5,8 @@
 //   <stamp_us>.png        the camera image of station i (stamp_us = 1000000 + 100000 i)
 //   robot.csv             image,stamp_us,robot_x..robot_z (mm),robot_qw..robot_qz
 //   truth.txt             X as "qw qx qy qz x_mm y_mm z_mm"
-// usage: test_detect_gen BOARD.yaml INTRINSICS.yaml OUTDIR N [SEED]
+// usage: test_detect_gen BOARD.yaml INTRINSICS.yaml OUTDIR N [SEED [DMIN_M DMAX_M]]
+//   DMIN_M DMAX_M: the board centre's distance range (default 0.5 0.8 m; uniform)
 #include "board.h"
 #include "tagrender.h"
 
@@ -50,7 +51,7 @@ void q_of(const cv::Matx33d &R, double q[4])
 int main(int argc, char **argv)
 {
     if (argc < 5) {
-        std::fprintf(stderr, "usage: test_detect_gen BOARD INTRINSICS OUTDIR N [SEED]\n");
+        std::fprintf(stderr, "usage: test_detect_gen BOARD INTRINSICS OUTDIR N [SEED [DMIN_M DMAX_M]]\n");
         return 2;
     }
     char err[256];
@@ -64,6 +65,11 @@ int main(int argc, char **argv)
     std::string out = argv[3];
     int n = std::atoi(argv[4]);
     std::mt19937_64 rng(argc > 5 ? std::atoi(argv[5]) : 3);
+    double dmin = argc > 7 ? std::atof(argv[6]) : 0.5, dmax = argc > 7 ? std::atof(argv[7]) : 0.8;
+    if (!(dmin > 0.1 && dmax >= dmin && dmax < 10)) {
+        std::fprintf(stderr, "test_detect_gen: distances must satisfy 0.1 < DMIN <= DMAX < 10 m\n");
+        return 2;
+    }
     std::uniform_real_distribution<double> U(-1, 1);
     mdq::BoardPattern pat;
     std::string e;
@@ -79,8 +85,8 @@ int main(int argc, char **argv)
     if (!csv) return 1;
     std::fprintf(csv, "image,stamp_us,robot_x,robot_y,robot_z,robot_qw,robot_qx,robot_qy,robot_qz\n");
     for (int i = 0; i < n; i++) {
-        // Board in view: centre at 0.5..0.8 m, tilted up to 35 deg about a random axis.
-        double d = 0.5 + 0.3 * (0.5 + 0.5 * U(rng));
+        // Board in view: centre at DMIN..DMAX m, tilted up to 35 deg about a random axis.
+        double d = dmin + (dmax - dmin) * (0.5 + 0.5 * U(rng));
         double tilt = 35 * M_PI / 180 * (0.3 + 0.7 * (0.5 + 0.5 * U(rng))), az = M_PI * U(rng);
         cv::Vec3d rv = cv::Vec3d(std::cos(az), std::sin(az), 0) * tilt + cv::Vec3d(0, 0, 0.5 * U(rng));
         cv::Matx33d R;

@@ -218,7 +218,7 @@ static void test_long_session(void **state)
         mdqd_synth_next(&g, robot, target);
         assert_int_equal(mdq_refine_add(&buf, robot, target), MDQ_OK);
         assert_int_equal(mdqd_accept(d, 0, T0 + 33333LL * i, T0 + 33333LL * i, robot, target,
-                                     1, 0), 0);
+                                     1, NULL, 0), 0);
         if (k->usable && k->j.status == MDQ_JUDGE_OK) ok_seen = 1;
         if (ok_seen && !(k->usable && k->j.have_refined && k->j.rr.sigma_valid &&
                          k->j.rr.sigma_rotation_rad > 0 && k->j.rr.sigma_translation > 0))
@@ -427,7 +427,7 @@ static void test_converges_to_full_refine(void **state)
         }
         assert_int_equal(mdq_refine_add(&buf, robot, target), MDQ_OK);
         assert_int_equal(mdqd_accept(d, 0, T0 + 33333LL * i, T0 + 33333LL * i, robot, target,
-                                     1, 0), 0);
+                                     1, NULL, 0), 0);
         if (i + 1 == 1000 || i + 1 == 600) {
             assert_int_equal(mdq_refine_solve(&buf, NULL, &rr, det), MDQ_OK);
             mdqd_synth_error(rr.X, k->j.X, &pr, &pt);

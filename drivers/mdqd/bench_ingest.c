@@ -149,7 +149,7 @@ static void scale(lcm_t *pub)
         mdqd_synth_next(&g, robot, target);
         mdq_refine_add(&buf, robot, target);
         int64_t t0 = mdqd_mono_ns(), c0 = cpu_now();
-        mdqd_accept(d, 0, 1000000 + 33333LL * i, 1000000 + 33333LL * i, robot, target, 1, 0);
+        mdqd_accept(d, 0, 1000000 + 33333LL * i, 1000000 + 33333LL * i, robot, target, 1, NULL, 0);
         int64_t ns = mdqd_mono_ns() - t0, cns = cpu_now() - c0;
         t_all += ns;
         lat[i] = ns;

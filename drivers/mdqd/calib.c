@@ -24,6 +24,14 @@ int mdqd_init(mdqd *d, const mdqd_config *cfg, lcm_t *pub, char *err, size_t err
     d->pub = pub;
     d->clock_offset_us = cfg->clock_offset_us;
     d->clock_valid = !cfg->clock_auto;
+    /* pose covariances beside target poses (cov.c): "<target channel>_COV" */
+    if (snprintf(d->ch_target_cov, sizeof d->ch_target_cov, "%s_COV", cfg->ch_target) >=
+        (int)sizeof d->ch_target_cov) {
+        snprintf(err, errlen, "target pose channel %s: too long for its _COV channel (at most "
+                 "%d characters)", cfg->ch_target, MDQD_NAME_LEN - 5);
+        return -1;
+    }
+    for (int i = 0; i < MDQD_COV_PENDING; i++) d->cov_pending[i].camera = -1;
     if (cfg->ncameras < 1) {
         snprintf(err, errlen, "no camera configured (use --camera NAME:GROUP:SETUP or --config)");
         return -1;
@@ -301,7 +309,7 @@ static void inc_converge(mdqd *d, int k)
 /* Keep every stride-th sample (sample index = c->samples before it is counted); when the
    store is full, drop every other stored sample and double the stride (mdqd.h). */
 static void store_sample(mdqd *d, int k, int64_t utime, const double robot[8],
-                         const double target[8])
+                         const double target[8], const double *cov)
 {
     mdqd_calib *c = &d->calib[k];
     if (c->stride < 1 || c->rbuf.capacity < 2) return; /* no usable store (never bound) */
@@ -317,12 +325,12 @@ static void store_sample(mdqd *d, int k, int64_t utime, const double robot[8],
         c->stride *= 2;
         if (c->samples % c->stride != 0) return;
     }
-    if (mdq_refine_add(&c->rbuf, robot, target) == MDQ_OK)
+    if (mdq_refine_add_cov(&c->rbuf, robot, target, cov) == MDQ_OK)
         d->sample_utime[k][c->rbuf.n - 1] = utime;
 }
 
 int mdqd_accept(mdqd *d, int k, int64_t utime, int64_t image_utime, const double robot[8],
-                const double target[8], int images, int from_journal)
+                const double target[8], int images, const mdqd_cov *cov, int from_journal)
 {
     mdqd_calib *c = &d->calib[k];
     if (utime <= c->last_utime) { /* already in (journal replay then the same stream) */
@@ -330,6 +338,16 @@ int mdqd_accept(mdqd *d, int k, int64_t utime, int64_t image_utime, const double
         return -1;
     }
     int64_t t0 = mdqd_mono_ns();
+    /* a covariance the weighted refinement would refuse: the sample goes in without it */
+    if (cov && mdqd_cov_check(c->setup, robot, target, cov->cov) != 0) {
+        if (!from_journal) mdqd_reject(d, MDQD_R_COV);
+        cov = NULL;
+    }
+    /* the covariance record first, then the sample (the commit; cov.c) */
+    if (!from_journal && d->journal && cov && mdqd_cov_journal(d, k, utime, cov) != 0) {
+        mdqd_reject(d, MDQD_R_JOURNAL);
+        return -1;
+    }
     if (!from_journal && d->journal) {
         mdq_sample_t s;
         s.utime = utime;
@@ -357,11 +375,13 @@ int mdqd_accept(mdqd *d, int k, int64_t utime, int64_t image_utime, const double
         mdq_refine_init(&c->rbuf, c->setup, d->refine_store[k], MDQD_REFINE_CAP);
         c->stride = 1;
     }
-    store_sample(d, k, utime, robot, target);
+    /* weighted (mdq.h "Weighted samples") unless --no-pose-covariance */
+    const double *cv = cov && d->cfg.pose_covariance ? cov->cov : NULL;
+    store_sample(d, k, utime, robot, target, cv);
     if (c->fbuf.samples == NULL)
         mdq_refine_init(&c->fbuf, c->setup, d->fstore[k], MDQD_STORE_CAP);
     int stored = c->fbuf.n < c->fbuf.capacity &&
-                 mdq_refine_add(&c->fbuf, robot, target) == MDQ_OK;
+                 mdq_refine_add_cov(&c->fbuf, robot, target, cv) == MDQ_OK;
     /* the schedule depends on the sample count only (journal replay included) */
     int judge_now = c->samples + 1 <= MDQD_JUDGE_ALL || (c->samples + 1) % MDQD_JUDGE_PERIOD == 0;
     if (c->inc_on) {
@@ -375,6 +395,7 @@ int mdqd_accept(mdqd *d, int k, int64_t utime, int64_t image_utime, const double
     mdqd_plan_visit(d, k, robot); /* guidance.c: the plan's stations this sample visits */
     if (from_journal) d->journal_samples++;
     else d->accepted++;
+    if (cov && !from_journal) d->samples_with_cov++;
     mdq_he_result res;
     s = mdq_he_solve(&c->st, NULL, &res);
     c->last_status = s;

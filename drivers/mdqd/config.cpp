@@ -91,6 +91,8 @@ extern "C" void mdqd_config_default(mdqd_config *c)
     c->clock_offset_us = 0;
     c->max_clock_offset_us = 1000000;
     c->journal_fsync = 1;
+    c->pose_covariance = 1;
+    c->corner_bias_px = MDQ_BOARD_COV_RADIAL_BIAS_PX;
     c->status_period_us = 1000000;
     c->max_rate_hz = 2000; // per input channel: 8 groups at 100 Hz, 16 cameras at 30 Hz fit
 }
@@ -255,6 +257,8 @@ extern "C" int mdqd_config_load(const char *path, mdqd_config *c, char *err, siz
             {"max_ambiguity", 0, 1, 1, nullptr, &c->max_ambiguity, nullptr},
             {"max_clock_offset_ms", 0, 60000, 1000, &c->max_clock_offset_us, nullptr, nullptr},
             {"journal_fsync", 0, 1, 1, nullptr, nullptr, &c->journal_fsync},
+            {"pose_covariance", 0, 1, 1, nullptr, nullptr, &c->pose_covariance},
+            {"corner_bias_px", 0, 10, 1, nullptr, &c->corner_bias_px, nullptr},
             {"status_period_ms", 10, 3600000, 1000, &c->status_period_us, nullptr, nullptr},
             {"max_rate_hz", 0, 1e6, 1, nullptr, &c->max_rate_hz, nullptr},
             {"plan_tolerance_mm", 1e-3, 1000, 1, nullptr, &c->plan_tol_mm, nullptr},

@@ -20,7 +20,7 @@ static const char *const reason_names[MDQD_R_COUNT] = {
     "decode", "nonfinite", "range", "unknown_camera", "unknown_group", "frame",
     "not_unit", "family", "no_board", "no_tags", "board_pose", "too_late", "duplicate",
     "queue_full", "no_robot", "gap", "moving", "station_done", "sample", "journal",
-    "no_clock", "rate", "tool"};
+    "no_clock", "rate", "tool", "cov", "cov_unmatched"};
 
 const char *mdqd_reason_name(mdqd_reason r)
 {
@@ -231,6 +231,7 @@ void mdqd_on_target(mdqd *d, const void *data, int len)
     im->t_robot = m.utime + d->clock_offset_us;
     im->has_pose = 1;
     im->ntags = 0;
+    mdqd_cov_attach_pending(d, im); /* cov.c: its target_pose_cov_t, or wait for it */
     mdqd_queue_image(d, im);
 }
 
@@ -241,6 +242,8 @@ int mdqd_dispatch(mdqd *d, const char *channel, const void *data, int len)
     if (!strcmp(channel, d->cfg.ch_pose)) mdqd_on_pose(d, data, len);
     else if (!strcmp(channel, d->cfg.ch_detections)) mdqd_on_detections(d, data, len);
     else if (!strcmp(channel, d->cfg.ch_target)) mdqd_on_target(d, data, len);
+    else if (d->ch_target_cov[0] && !strcmp(channel, d->ch_target_cov))
+        mdqd_on_target_cov(d, data, len);
     else return 0;
     return 1;
 }
@@ -248,7 +251,7 @@ int mdqd_dispatch(mdqd *d, const char *channel, const void *data, int len)
 int mdqd_rate_take(mdqd *d, int ch, int64_t now_ns)
 {
     double rate = d->cfg.max_rate_hz;
-    if (!(rate > 0) || ch < 0 || ch > 2) return 0;
+    if (!(rate > 0) || ch < 0 || ch > 3) return 0;
     if (d->rate_last_ns[ch] == 0 || now_ns < d->rate_last_ns[ch]) { /* first, or clock reset */
         d->rate_tokens[ch] = rate;
     } else {
@@ -266,7 +269,8 @@ int mdqd_rate_take(mdqd *d, int ch, int64_t now_ns)
 static void h_any(const lcm_recv_buf_t *rb, const char *ch, void *u)
 {
     mdqd *d = (mdqd *)u;
-    int k = !strcmp(ch, d->cfg.ch_pose) ? 0 : !strcmp(ch, d->cfg.ch_detections) ? 1 : 2;
+    int k = !strcmp(ch, d->cfg.ch_pose) ? 0 : !strcmp(ch, d->cfg.ch_detections) ? 1
+            : !strcmp(ch, d->cfg.ch_target) ? 2 : 3;
     if (mdqd_rate_take(d, k, mdqd_mono_ns()) != 0) {
         d->received++;
         mdqd_reject(d, MDQD_R_RATE);
@@ -325,8 +329,10 @@ static int literal(const char *ch, char *out, size_t n)
 int mdqd_subscribe(mdqd *d, lcm_t *in)
 {
     char re[3 * MDQD_NAME_LEN];
-    const char *chs[3] = {d->cfg.ch_pose, d->cfg.ch_detections, d->cfg.ch_target};
-    for (int i = 0; i < 3; i++) {
+    const char *chs[4] = {d->cfg.ch_pose, d->cfg.ch_detections, d->cfg.ch_target,
+                          d->ch_target_cov};
+    for (int i = 0; i < 4; i++) {
+        if (!chs[i][0]) continue;
         if (literal(chs[i], re, sizeof re) != 0 || !lcm_subscribe(in, re, h_any, d)) return -1;
     }
     return 0;

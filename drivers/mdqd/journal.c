@@ -28,6 +28,7 @@
 #include <time.h>
 
 #define JOURNAL_CHANNEL "MDQ_SAMPLE"
+#define COV_CHANNEL "MDQ_SAMPLE_COV"      /* sample_cov_t, before its sample_t (cov.c) */
 #define SESSION_CHANNEL "MDQ_SESSION"
 #define JOURNAL_NAME "mdqd-journal.lcmlog"
 
@@ -100,6 +101,11 @@ static int replay(mdqd *d, const char *path, journal_head *h, int *skipped, long
     char chan[MDQD_NAME_LEN];
     int datalen;
     int64_t ts;
+    /* the covariance record of the sample that follows it (cov.c) */
+    int have_cov = 0, cov_group = 0;
+    int64_t cov_utime = 0;
+    char cov_camera[MDQD_NAME_LEN];
+    mdqd_cov cov;
     while (mdqd_log_read(log, chan, data, JOURNAL_MAX_DATA, &datalen, &ts) == 1) {
         long end = ftell(log);
         if (h->records++ == 0) h->first_utime = ts;
@@ -109,6 +115,14 @@ static int replay(mdqd *d, const char *path, journal_head *h, int *skipped, long
             h->has_session = 1;
             continue;
         }
+        if (strcmp(chan, COV_CHANNEL) == 0) {
+            have_cov = mdqd_cov_decode_record(data, datalen, &cov_utime, cov_camera, &cov_group,
+                                              &cov) == 0;
+            if (!have_cov) (*skipped)++;
+            continue;
+        }
+        int cov_ok = have_cov; /* for this record only */
+        have_cov = 0;
         mdq_sample_t s;
         int ok = strcmp(chan, JOURNAL_CHANNEL) == 0 && mdqd_wire_sample(data, datalen) == 0 &&
                  mdq_sample_t_decode(data, 0, datalen, &s) >= 0;
@@ -125,8 +139,11 @@ static int replay(mdqd *d, const char *path, journal_head *h, int *skipped, long
                     strcmp(mdq_setup_name(c->setup), s.setup) == 0)
                     break;
             }
+        cov_ok = cov_ok && cov_utime == s.utime && cov_group == s.group &&
+                 strcmp(cov_camera, s.camera) == 0;
         if (d && k < d->ncalib)
-            mdqd_accept(d, k, s.utime, s.image_utime, s.robot_dq, s.target_dq, s.images, 1);
+            mdqd_accept(d, k, s.utime, s.image_utime, s.robot_dq, s.target_dq, s.images,
+                        cov_ok ? &cov : NULL, 1);
         else if (d)
             (*skipped)++;
         mdq_sample_t_decode_cleanup(&s);
@@ -172,7 +189,8 @@ static void format_local(int64_t utime, char out[32])
         snprintf(out, 32, "@%lld us", (long long)utime);
 }
 
-static int write_event(mdqd *d, const char *channel, const void *buf, int len, int64_t utime)
+static int write_event_sync(mdqd *d, const char *channel, const void *buf, int len,
+                            int64_t utime, int sync)
 {
     lcm_eventlog_event_t ev;
     memset(&ev, 0, sizeof ev);
@@ -184,12 +202,17 @@ static int write_event(mdqd *d, const char *channel, const void *buf, int len, i
     FILE *f = d->journal->f;
     long start = ftell(f);
     if (lcm_eventlog_write_event(d->journal, &ev) == 0 && fflush(f) == 0 &&
-        (!d->cfg.journal_fsync || fsync(fileno(f)) == 0))
+        (!sync || !d->cfg.journal_fsync || fsync(fileno(f)) == 0))
         return 0;
     /* a partial record (full disk, I/O error): cut it so the next append starts clean */
     clearerr(f);
     if (start >= 0 && ftruncate(fileno(f), start) == 0) fseek(f, start, SEEK_SET);
     return -1;
+}
+
+static int write_event(mdqd *d, const char *channel, const void *buf, int len, int64_t utime)
+{
+    return write_event_sync(d, channel, buf, len, utime, 1);
 }
 
 static void session_msg(const mdqd *d, mdq_session_t *m, int64_t now_us)
@@ -360,6 +383,11 @@ int mdqd_journal_open(mdqd *d, const char *dir, char *err, size_t errlen)
 int mdqd_journal_append(mdqd *d, const void *buf, int len, int64_t utime)
 {
     return write_event(d, JOURNAL_CHANNEL, buf, len, utime);
+}
+
+int mdqd_journal_append_cov(mdqd *d, const void *buf, int len, int64_t utime)
+{
+    return write_event_sync(d, COV_CHANNEL, buf, len, utime, 0); /* the sample's sync covers it */
 }
 
 void mdqd_journal_close(mdqd *d)

@@ -29,6 +29,9 @@ static const char usage[] =
     "  --plan [CAMERA:GROUP=]FILE  mdq-plan's stations CSV (repeatable): guidance_t names the\n"
     "                        next best station not yet visited, then \"plan complete\"\n"
     "  --no-fsync            flush the journal but do not fsync each record\n"
+    "  --no-pose-covariance  fit without the board poses' covariances (unweighted; they are\n"
+    "                        still journaled); default: weighted by them when every sample\n"
+    "                        has one (config pose_covariance: 0 / 1)\n"
     "  --quiet               no summary on stderr\n"
     "  --allow-ttl           accept a udpm ttl > 0 / non-loopback tcpq URL (LCM has no\n"
     "                        authentication: docs/security.md); warns on stderr\n";
@@ -62,7 +65,7 @@ typedef struct {
     int nchannels;
     const char *plans[MDQD_MAX_CALIB];
     int nplans;
-    int no_fsync, quiet, allow_ttl, new_session;
+    int no_fsync, quiet, allow_ttl, new_session, no_pose_cov;
 } args;
 
 static int parse(int argc, char **argv, args *a)
@@ -79,6 +82,9 @@ static int parse(int argc, char **argv, args *a)
             return 1;
         } else if (!strcmp(o, "--no-fsync")) {
             a->no_fsync = 1;
+            continue;
+        } else if (!strcmp(o, "--no-pose-covariance")) {
+            a->no_pose_cov = 1;
             continue;
         } else if (!strcmp(o, "--quiet")) {
             a->quiet = 1;
@@ -207,6 +213,7 @@ static int apply(const args *a, mdqd_config *c)
         }
     }
     if (a->no_fsync) c->journal_fsync = 0;
+    if (a->no_pose_cov) c->pose_covariance = 0;
     if (a->new_session) {
         if (!c->journal_dir[0]) {
             fprintf(stderr, "mdqd: --new-session needs a journal (--journal DIR or journal: "

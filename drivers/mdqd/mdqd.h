@@ -83,6 +83,20 @@
 #define MDQD_REFINE_CAP      64     /* stored samples per calibration (the judged subset) */
 #define MDQD_JUDGE_ALL       64     /* judge after every sample up to this many samples */
 #define MDQD_JUDGE_PERIOD    256    /* then every this many samples */
+/* Pose covariances (issue 14, cov.c). Each sample may carry the 6x6 covariance of its
+   T_cam_target (board.h POSE COVARIANCE: rotation x y z rad, translation x y z mm, camera
+   frame), from mdqd's own board pose (tag_detections_t) or from a target_pose_cov_t on
+   "<target channel>_COV" beside a target_pose_t (same camera and utime, either first).
+   Settle: a station's sample is the mean of its images' poses and its covariance the MEAN
+   of their covariances (not the mean divided by the number of images: the images of a
+   still station share the scene, blur and most of the corner error, so their errors do not
+   average out; all images must have one, else the sample has none). Samples with a
+   covariance are stored with mdq_refine_add_cov (weighted refinement, mdq.h "Weighted
+   samples") and journaled as a sample_cov_t record before their sample_t. */
+#define MDQD_COV_PENDING     64     /* target_pose_cov_t kept waiting for their target pose */
+#define MDQD_COV_WAIT_US     100000 /* a target_pose_t image waits at most this long (robot
+                                       clock, newest stream time past the image) for its
+                                       covariance before it is paired without one */
 #define MDQD_RESEED_SIGMAS   6.0    /* the estimate over every sample farther than this many
                                        of the judged subset's sigmas from the subset's X:
                                        mdq_refine_inc starts again from the subset */
@@ -115,6 +129,11 @@ typedef enum {
     MDQD_R_RATE,           /* over the channel's rate limit (cfg.max_rate_hz, live input only) */
     MDQD_R_TOOL,           /* fs100 tool != the group's configured tool (cfg.tool): the pose is
                               another TCP, so it cannot be paired with this group's X */
+    MDQD_R_COV,            /* target_pose_cov_t refused (cov.c): not positive definite or
+                              numerically singular, or its pose differs from its
+                              target_pose_t's (the pose is still used, unweighted) */
+    MDQD_R_COV_UNMATCHED,  /* target_pose_cov_t without its target_pose_t in time (evicted
+                              from MDQD_COV_PENDING, or its pose was already used) */
     MDQD_R_COUNT
 } mdqd_reason;
 
@@ -155,6 +174,16 @@ typedef struct {
     int64_t max_clock_offset_us;        /* auto search range +- (1 s) */
     char journal_dir[MDQD_PATH_LEN];    /* "" = no journal */
     int journal_fsync;                  /* 1: fsync after every record (default) */
+    int pose_covariance;                /* 1 (default): samples with a pose covariance are
+                                           stored weighted (MDQD_COV_*); 0: unweighted
+                                           (--no-pose-covariance; still journaled) */
+    double corner_bias_px;              /* tag_detections_t: the common radial bias of the
+                                           corners in mdqd's board pose covariance (board.h
+                                           cov_radial_bias_px; default its 0.1). It depends
+                                           on where the corners came from, which the message
+                                           does not say: mdq-detect's refined corners 0.01,
+                                           plain AprilTag corners 0.15 (tagdetect.h
+                                           kBiasRefinedPx / kBiasApriltagPx) */
     char result[MDQD_PATH_LEN];
     int64_t status_period_us;           /* 1 s */
     double max_rate_hz;                 /* live input, per channel, burst of 1 s (2000); 0 = off */
@@ -264,11 +293,23 @@ typedef struct {
     int64_t station_t, station_img_utime;
     int nimg;
     double sum_q[4], sum_t[3], first_q[4];
+    int station_ncov;                   /* images of the station with a covariance */
+    double sum_cov[21], sum_sigma_px;   /* their sums (the sample's: the mean, MDQD_COV_*) */
 } mdqd_calib;
+
+/* The covariance of one board pose or sample (MDQD_COV_PENDING above). */
+typedef struct {
+    double cov[21];                     /* upper triangle, target_pose_cov_t.cov's order */
+    double sigma_px;                    /* corner noise behind it, px (-1 unknown) */
+    int32_t images;                     /* per-image covariances averaged into cov */
+} mdqd_cov;
 
 typedef struct {
     int camera;
     int64_t t_robot, image_utime;
+    int has_cov;                        /* 1: cov is the target pose's covariance */
+    int wait_cov;                       /* 1: a target_pose_t waiting for its covariance */
+    mdqd_cov cov;
     int has_pose;                       /* 1: target pose known (target_pose_t or computed) */
     int pose_failed;
     double target[8];                   /* T_cam_target, mm */
@@ -281,7 +322,17 @@ typedef struct {
     int calib;                          /* the calibration it is for */
     int64_t image_utime;                /* camera clock */
     double target[8];                   /* T_cam_target, mm */
+    int has_cov;
+    mdqd_cov cov;
 } mdqd_held;
+
+/* A target_pose_cov_t waiting for its target_pose_t (cov.c). */
+typedef struct {
+    int camera;                         /* -1: free slot */
+    int64_t utime;
+    double position_mm[3], orientation[4];
+    mdqd_cov cov;
+} mdqd_pending_cov;
 
 typedef struct {
     int n, head;
@@ -336,9 +387,16 @@ typedef struct mdqd {
     mdq_he_state judge_st;              /* scratch: the closed form over the stored subset */
     int quiet;
     int tool_warned[MDQD_MAX_GROUPS + 1];  /* a tool mismatch of this group was logged */
-    /* rate limit per input channel (pose, detections, target): token buckets, wall clock */
-    double rate_tokens[3];
-    int64_t rate_last_ns[3];
+    /* rate limit per input channel (pose, detections, target, target cov): token buckets,
+       wall clock */
+    double rate_tokens[4];
+    int64_t rate_last_ns[4];
+    /* pose covariances (cov.c): the channel ("<ch_target>_COV") and the covariances that
+       came before their target pose (a ring; an unmatched one evicted is cov_unmatched) */
+    char ch_target_cov[MDQD_NAME_LEN];
+    mdqd_pending_cov cov_pending[MDQD_COV_PENDING];
+    int cov_pending_next;
+    int64_t samples_with_cov;           /* accepted samples (live) carrying a covariance */
     /* journal session (journal.c): 0 = no journal. A journal without a session record
        (written before sessions) is session 1, started at its first record's utime. */
     int session;
@@ -373,6 +431,27 @@ int mdqd_replay_log(mdqd *d, const char *path, double speed, volatile sig_atomic
 void mdqd_on_pose(mdqd *d, const void *data, int len);
 void mdqd_on_detections(mdqd *d, const void *data, int len);
 void mdqd_on_target(mdqd *d, const void *data, int len);
+/* cov.c: target_pose_cov_t on d->ch_target_cov: wire check, decode, finite, camera, utime,
+   positive definite (the test mdq_refine_add_cov applies), then attached to its target
+   pose (queued image with the same camera and utime) or kept in cov_pending for it. */
+void mdqd_on_target_cov(mdqd *d, const void *data, int len);
+/* cov.c: a target_pose_t image (its pose in im->target) takes its covariance from
+   cov_pending when it came first (pose matched within MDQD_COV_POSE_TOL_*); else it waits
+   for it (im->wait_cov, at most MDQD_COV_WAIT_US). */
+void mdqd_cov_attach_pending(mdqd *d, mdqd_image *im);
+#define MDQD_COV_POSE_TOL_MM 1e-3   /* a covariance's pose equals its target pose within */
+#define MDQD_COV_POSE_TOL_Q  1e-6   /* these (mm; quaternion components, up to sign) */
+/* cov.c: 0 when cov is usable for a sample (robot, target) of setup (the test of
+   mdq_refine_add_cov: finite, positive definite, not numerically singular), else -1. */
+int mdqd_cov_check(mdq_setup setup, const double robot[8], const double target[8],
+                   const double cov[21]);
+/* cov.c: the sample_cov_t journal record of a sample (written before its sample_t, not
+   synced: the sample_t's sync covers both). 0 / -1. */
+int mdqd_cov_journal(mdqd *d, int k, int64_t utime, const mdqd_cov *cov);
+/* cov.c: decode a sample_cov_t journal record (wire check first). 0 / -1; on 0 *utime,
+   camera (NUL-terminated, MDQD_NAME_LEN), *group and *cov are set. */
+int mdqd_cov_decode_record(const void *data, int len, int64_t *utime,
+                           char camera[MDQD_NAME_LEN], int *group, mdqd_cov *cov);
 
 /* Process every queued image now (end of a log, shutdown), and bring every judged estimate
    up to date (a judge outside the schedule: it never seeds or relinearises the incremental
@@ -399,8 +478,10 @@ void mdqd_robot_insert(mdqd *d, int group, const mdqd_robot_pose *p);
 void mdqd_queue_image(mdqd *d, mdqd_image *img); /* img: caller scratch, may be modified */
 void mdqd_process_ready(mdqd *d);
 /* Accept one sample into calibration k: dedupe, journal, add, solve, publish. 0 / -1. */
+/* cov (nullable): the target pose's covariance (MDQD_COV_* above); one that fails
+   mdqd_cov_check is dropped (the sample is used without it). */
 int mdqd_accept(mdqd *d, int k, int64_t utime, int64_t image_utime, const double robot[8],
-                const double target[8], int images, int from_journal);
+                const double target[8], int images, const mdqd_cov *cov, int from_journal);
 int mdqd_find_camera(const mdqd *d, const char *name);
 
 /* journal.c: open DIR/mdqd-journal.lcmlog (DIR created 0700 with its missing parents, the
@@ -416,6 +497,9 @@ int mdqd_journal_open(mdqd *d, const char *dir, char *err, size_t errlen);
 /* MDQ_SESSION (session_t) now: nothing without a journal or a publisher. */
 void mdqd_publish_session(mdqd *d, int64_t now_us);
 int mdqd_journal_append(mdqd *d, const void *buf, int len, int64_t utime);
+/* A sample_cov_t record (channel MDQ_SAMPLE_COV), flushed but not synced: the sample_t
+   written after it syncs both. */
+int mdqd_journal_append_cov(mdqd *d, const void *buf, int len, int64_t utime);
 /* The next record of an LCM event log (sync word, event number, timestamp, channel length,
    data length, channel, data; big-endian), read with bounds: LCM's own reader allocates
    whatever length a corrupt file claims (up to 2 GB; found by fuzz_mdqd_journal). Scans
@@ -461,6 +545,8 @@ int mdqd_wire_target_pose(const void *buf, int len);
 int mdqd_wire_calibration(const void *buf, int len);
 int mdqd_wire_sample(const void *buf, int len);
 int mdqd_wire_guidance(const void *buf, int len); /* mdq-emit reads it */
+int mdqd_wire_target_pose_cov(const void *buf, int len);
+int mdqd_wire_sample_cov(const void *buf, int len);
 
 /* security.c (docs/security.md). LCM has no authentication: an input or publish URL that
    reaches beyond this host (udpm with ttl > 0, tcpq to a non-loopback host) is refused
@@ -468,7 +554,7 @@ int mdqd_wire_guidance(const void *buf, int len); /* mdq-emit reads it */
    default, MDQD_DEFAULT_URL. 0 ok, -1 with a one-line reason in err. */
 #define MDQD_DEFAULT_URL "udpm://239.255.76.67:7667?ttl=0"
 int mdqd_check_url(const char *url, int allow_network, char *err, size_t errlen);
-/* Token bucket of input channel ch (0 pose, 1 detections, 2 target) at now_ns: 0 take one
+/* Token bucket of input channel ch (0 pose, 1 detections, 2 target, 3 target cov) at now_ns: 0 take one
    message, -1 over cfg.max_rate_hz (counted as MDQD_R_RATE by the caller). */
 int mdqd_rate_take(mdqd *d, int ch, int64_t now_ns);
 

@@ -103,8 +103,10 @@ static void push_hist(mdqd_qhist *h, int64_t t, const double q[4])
 }
 
 /* Board pose of an image through the camera's board and intrinsics; refine = 0 gives the
-   closed-form IPPE pose only. 0 ok, -1 failed. */
-static int board_pose(const mdqd *d, const mdqd_image *im, int refine, double target[8])
+   closed-form IPPE pose only. cov (nullable): the pose's covariance (board.h POSE
+   COVARIANCE), *has_cov 1 when there is one. 0 ok, -1 failed. */
+static int board_pose(const mdqd *d, const mdqd_image *im, int refine, double target[8],
+                      mdqd_cov *cov, int *has_cov)
 {
     const mdqd_camera *c = &d->cameras[im->camera];
     mdq_board_pose_options opt;
@@ -112,13 +114,23 @@ static int board_pose(const mdqd *d, const mdqd_image *im, int refine, double ta
     opt.max_ambiguity = d->cfg.max_ambiguity;
     opt.max_rms_px = d->cfg.max_rms_px;
     opt.skip_refine = !refine;
+    opt.cov_radial_bias_px = d->cfg.corner_bias_px; /* the corners' origin (mdqd.h) */
     mdq_board_pose p;
     if (!c->has_board ||
         mdq_board_estimate_pose(&c->board, &c->K, im->tags, im->ntags, &opt, &p, NULL, 0) !=
             MDQ_BOARD_OK)
         return -1;
     double t_mm[3] = {p.t[0] * 1000.0, p.t[1] * 1000.0, p.t[2] * 1000.0};
-    return mdq_dq_from_qt(p.q, t_mm, target) == MDQ_OK ? 0 : -1;
+    if (mdq_dq_from_qt(p.q, t_mm, target) != MDQ_OK) return -1;
+    if (cov && has_cov) {
+        *has_cov = p.has_cov;
+        if (p.has_cov) {
+            mdq_board_cov_upper((const double(*)[6])p.cov, cov->cov);
+            cov->sigma_px = p.sigma_px;
+            cov->images = 1;
+        }
+    }
+    return 0;
 }
 
 /* Refined board pose of a queued image (lazily: only when a decision needs it). */
@@ -126,7 +138,7 @@ static int ensure_pose(mdqd *d, mdqd_image *im)
 {
     if (im->has_pose) return 0;
     if (im->pose_failed) return -1;
-    if (board_pose(d, im, 1, im->target) != 0) {
+    if (board_pose(d, im, 1, im->target, &im->cov, &im->has_cov) != 0) {
         im->pose_failed = 1;
         return -1;
     }
@@ -160,7 +172,7 @@ void mdqd_queue_image(mdqd *d, mdqd_image *img)
         /* a target_pose_t image carries its pose: its rotation is the camera's stream */
         double rough[8];
         if (img->has_pose) memcpy(rough, img->target, sizeof rough);
-        if (img->has_pose || board_pose(d, img, 0, rough) == 0) {
+        if (img->has_pose || board_pose(d, img, 0, rough, NULL, NULL) == 0) {
             push_hist(&d->hist_cam[img->camera], img->image_utime, rough);
             if (++d->images_since_estimate >= 30) maybe_estimate_offset(d);
         }
@@ -192,9 +204,18 @@ static void commit_station(mdqd *d, int k)
     if (c->station != 1 || c->nimg < 1) return;
     double q[4], t[3], target[8];
     for (int i = 0; i < 3; i++) t[i] = c->sum_t[i] / c->nimg;
+    /* the covariance of the averaged pose: the MEAN of the images' (mdqd.h MDQD_COV_*),
+       only when every image had one */
+    mdqd_cov cov;
+    int has_cov = c->station_ncov == c->nimg;
+    if (has_cov) {
+        for (int i = 0; i < 21; i++) cov.cov[i] = c->sum_cov[i] / c->nimg;
+        cov.sigma_px = c->sum_sigma_px / c->nimg;
+        cov.images = c->nimg;
+    }
     if (mdq_q_normalize(c->sum_q, q) == MDQ_OK && mdq_dq_from_qt(q, t, target) == MDQ_OK)
         mdqd_accept(d, k, c->station_t, c->station_img_utime, c->station_robot, target,
-                    c->nimg, 0);
+                    c->nimg, has_cov ? &cov : NULL, 0);
     else
         mdqd_reject(d, MDQD_R_BOARD_POSE);
     c->station = 2;
@@ -208,6 +229,14 @@ static void station_add(mdqd_calib *c, const mdqd_image *im)
         memcpy(c->first_q, q, sizeof q);
         memset(c->sum_q, 0, sizeof c->sum_q);
         memset(c->sum_t, 0, sizeof c->sum_t);
+        memset(c->sum_cov, 0, sizeof c->sum_cov);
+        c->sum_sigma_px = 0.0;
+        c->station_ncov = 0;
+    }
+    if (im->has_cov) {
+        for (int i = 0; i < 21; i++) c->sum_cov[i] += im->cov.cov[i];
+        c->sum_sigma_px += im->cov.sigma_px;
+        c->station_ncov++;
     }
     double s = qdot(q, c->first_q) < 0 ? -1.0 : 1.0;
     for (int i = 0; i < 4; i++) c->sum_q[i] += s * q[i];
@@ -281,7 +310,8 @@ static int release_one(mdqd *d, int force)
     double robot[8];
     int rc = mdqd_robot_at(&d->robot[c->group], t, d->cfg.max_gap_us, robot);
     if (rc) mdqd_reject(d, (mdqd_reason)rc);
-    else mdqd_accept(d, h->calib, t, h->image_utime, robot, h->target, 1, 0);
+    else mdqd_accept(d, h->calib, t, h->image_utime, robot, h->target, 1,
+                     h->has_cov ? &h->cov : NULL, 0);
     return 1;
 }
 
@@ -315,6 +345,8 @@ static void interpolate_one(mdqd *d, int k, mdqd_image *im)
         h->calib = k;
         h->image_utime = im->image_utime;
         memcpy(h->target, im->target, sizeof h->target);
+        h->has_cov = im->has_cov;
+        h->cov = im->cov;
         d->nhold++;
         d->held_total++;
         release_held(d, MDQD_HOLD_RELEASE, 0);
@@ -333,7 +365,8 @@ static void interpolate_one(mdqd *d, int k, mdqd_image *im)
         mdqd_reject(d, MDQD_R_BOARD_POSE);
         return;
     }
-    mdqd_accept(d, k, im->t_robot, im->image_utime, robot, im->target, 1, 0);
+    mdqd_accept(d, k, im->t_robot, im->image_utime, robot, im->target, 1,
+                im->has_cov ? &im->cov : NULL, 0);
 }
 
 static void process_image(mdqd *d, mdqd_image *im)
@@ -348,6 +381,8 @@ static void process_image(mdqd *d, mdqd_image *im)
 static int image_ready(const mdqd *d, const mdqd_image *im)
 {
     if (d->newest_any - im->t_robot > d->cfg.reorder_window_us) return 1;
+    /* a target pose whose covariance may still come (cov.c) */
+    if (im->wait_cov && d->newest_any - im->t_robot <= MDQD_COV_WAIT_US) return 0;
     for (int k = 0; k < d->ncalib; k++) {
         const mdqd_calib *c = &d->calib[k];
         if (c->camera == im->camera && d->robot[c->group].newest < im->t_robot) return 0;

@@ -122,3 +122,21 @@ int mdqd_wire_guidance(const void *buf, int len)
     skip(&c, 3 * 8 + 8 + 8 * 8 + 8 + 8 + 4 + 4 + 4); /* axis, angle, next dq, next sigmas, plan_* */
     return done(&c);
 }
+
+int mdqd_wire_target_pose_cov(const void *buf, int len)
+{
+    cursor c = start(buf, len);
+    skip(&c, 8);                          /* utime */
+    str(&c);                              /* camera */
+    skip(&c, 3 * 8 + 4 * 8 + 21 * 8 + 8); /* position_mm, orientation, cov, sigma_px */
+    return done(&c);
+}
+
+int mdqd_wire_sample_cov(const void *buf, int len)
+{
+    cursor c = start(buf, len);
+    skip(&c, 8);                          /* utime */
+    str(&c);                              /* camera */
+    skip(&c, 2 + 21 * 8 + 8 + 4);         /* group, cov, sigma_px, images */
+    return done(&c);
+}

@@ -1,0 +1,172 @@
+/* cov.c - pose covariances in mdqd (issue 14; rules in mdqd.h MDQD_COV_*).
+ *
+ * Two sources: mdqd's own board pose from tag_detections_t (pairing.c board_pose keeps the
+ * covariance board.h computes), and target_pose_cov_t on "<target channel>_COV" beside a
+ * target_pose_t from another vision system (mdq-detect publishes both, the pose first).
+ * They are paired by (camera, utime): a covariance that comes first waits in a fixed ring
+ * (MDQD_COV_PENDING) for its pose; a pose that comes first waits in the image queue at most
+ * MDQD_COV_WAIT_US (robot clock) for its covariance, then goes on without one. Memory is
+ * fixed; every message is checked on the wire (wire.c) before lcm-gen's decode.
+ * Journal: a sample with a covariance is written as a sample_cov_t record on MDQ_SAMPLE_COV
+ * right before its sample_t (journal.c replays the pair; a journal without such records
+ * loads as before).
+ */
+#include "mdqd.h"
+
+#include <math.h>
+#include <string.h>
+
+#include <mdq_sample_cov_t.h>
+#include <mdq_target_pose_cov_t.h>
+
+int mdqd_cov_check(mdq_setup setup, const double robot[8], const double target[8],
+                   const double cov[21])
+{
+    mdq_refine_sample one;
+    mdq_refine_buffer b;
+    if (mdq_refine_init(&b, setup, &one, 1) != MDQ_OK) return -1;
+    return mdq_refine_add_cov(&b, robot, target, cov) == MDQ_OK ? 0 : -1;
+}
+
+/* The covariance's pose is its target pose's (MDQD_COV_POSE_TOL_*). */
+static int same_pose(const double p[3], const double q[4], const double target[8])
+{
+    double t[3];
+    if (mdq_dq_translation(target, t) != MDQ_OK) return 0;
+    for (int i = 0; i < 3; i++)
+        if (!(fabs(p[i] - t[i]) <= MDQD_COV_POSE_TOL_MM)) return 0;
+    double dp = 0.0, dm = 0.0;
+    for (int i = 0; i < 4; i++) {
+        dp = fmax(dp, fabs(q[i] - target[i]));
+        dm = fmax(dm, fabs(q[i] + target[i]));
+    }
+    return fmin(dp, dm) <= MDQD_COV_POSE_TOL_Q;
+}
+
+/* The identity robot pose: the check of a covariance does not depend on it. */
+static const double identity[8] = {1, 0, 0, 0, 0, 0, 0, 0};
+
+void mdqd_on_target_cov(mdqd *d, const void *data, int len)
+{
+    d->received++;
+    mdq_target_pose_cov_t m;
+    if (mdqd_wire_target_pose_cov(data, len) != 0 ||
+        mdq_target_pose_cov_t_decode(data, 0, len, &m) < 0) {
+        mdqd_reject(d, MDQD_R_DECODE);
+        return;
+    }
+    int cam = mdqd_find_camera(d, m.camera);
+    mdq_target_pose_cov_t_decode_cleanup(&m); /* fixed-size fields from here */
+    mdqd_reason why = MDQD_R_COUNT;
+    int finite = isfinite(m.sigma_px);
+    for (int i = 0; i < 3; i++) finite = finite && isfinite(m.position_mm[i]);
+    for (int i = 0; i < 4; i++) finite = finite && isfinite(m.orientation[i]);
+    for (int i = 0; i < 21; i++) finite = finite && isfinite(m.cov[i]);
+    if (cam < 0) why = MDQD_R_UNKNOWN_CAMERA;
+    else if (!finite) why = MDQD_R_NONFINITE;
+    else if (m.utime <= 1000000 || m.utime >= (int64_t)9000000000000000LL) why = MDQD_R_RANGE;
+    else if (mdqd_cov_check(MDQ_EYE_TO_HAND, identity, identity, m.cov) != 0)
+        why = MDQD_R_COV;
+    if (why != MDQD_R_COUNT) {
+        mdqd_reject(d, why);
+        return;
+    }
+    mdqd_cov c;
+    memcpy(c.cov, m.cov, sizeof c.cov);
+    c.sigma_px = m.sigma_px;
+    c.images = 1;
+    /* its pose came first: the queued image waiting for it */
+    for (int i = 0; i < d->nqueue; i++) {
+        mdqd_image *im = &d->queue[i];
+        if (im->camera != cam || im->image_utime != m.utime || !im->wait_cov) continue;
+        im->wait_cov = 0;
+        if (!same_pose(m.position_mm, m.orientation, im->target)) {
+            mdqd_reject(d, MDQD_R_COV);
+        } else {
+            im->cov = c;
+            im->has_cov = 1;
+        }
+        mdqd_process_ready(d);
+        return;
+    }
+    /* an image already observed (its tag_detections_t, or its target pose paired without
+       waiting for this): a second observation of it */
+    const mdqd_camera *cc = &d->cameras[cam];
+    int nseen = cc->nseen < MDQD_SEEN_IMAGES ? cc->nseen : MDQD_SEEN_IMAGES;
+    for (int i = 0; i < nseen; i++)
+        if (cc->seen_utime[i] == m.utime) {
+            mdqd_reject(d, MDQD_R_DUPLICATE);
+            return;
+        }
+    /* else it waits for its pose (replacing an older one of the same image) */
+    mdqd_pending_cov *slot = NULL;
+    for (int i = 0; i < MDQD_COV_PENDING && !slot; i++)
+        if (d->cov_pending[i].camera == cam && d->cov_pending[i].utime == m.utime) {
+            slot = &d->cov_pending[i];
+            mdqd_reject(d, MDQD_R_DUPLICATE);
+        }
+    if (!slot) {
+        slot = &d->cov_pending[d->cov_pending_next];
+        d->cov_pending_next = (d->cov_pending_next + 1) % MDQD_COV_PENDING;
+        if (slot->camera >= 0) mdqd_reject(d, MDQD_R_COV_UNMATCHED); /* evicted */
+    }
+    slot->camera = cam;
+    slot->utime = m.utime;
+    memcpy(slot->position_mm, m.position_mm, sizeof slot->position_mm);
+    memcpy(slot->orientation, m.orientation, sizeof slot->orientation);
+    slot->cov = c;
+}
+
+void mdqd_cov_attach_pending(mdqd *d, mdqd_image *im)
+{
+    im->has_cov = 0;
+    im->wait_cov = 1;
+    for (int i = 0; i < MDQD_COV_PENDING; i++) {
+        mdqd_pending_cov *p = &d->cov_pending[i];
+        if (p->camera != im->camera || p->utime != im->image_utime) continue;
+        p->camera = -1;
+        im->wait_cov = 0;
+        if (same_pose(p->position_mm, p->orientation, im->target)) {
+            im->cov = p->cov;
+            im->has_cov = 1;
+        } else {
+            mdqd_reject(d, MDQD_R_COV);
+        }
+        return;
+    }
+}
+
+int mdqd_cov_journal(mdqd *d, int k, int64_t utime, const mdqd_cov *cov)
+{
+    const mdqd_calib *c = &d->calib[k];
+    mdq_sample_cov_t s;
+    s.utime = utime;
+    s.camera = (char *)d->cameras[c->camera].name;
+    s.group = (int16_t)c->group;
+    memcpy(s.cov, cov->cov, sizeof s.cov);
+    s.sigma_px = cov->sigma_px;
+    s.images = cov->images;
+    unsigned char buf[512];
+    int n = mdq_sample_cov_t_encoded_size(&s);
+    if (n > (int)sizeof buf || mdq_sample_cov_t_encode(buf, 0, n, &s) < 0) return -1;
+    return mdqd_journal_append_cov(d, buf, n, utime);
+}
+
+int mdqd_cov_decode_record(const void *data, int len, int64_t *utime,
+                           char camera[MDQD_NAME_LEN], int *group, mdqd_cov *cov)
+{
+    mdq_sample_cov_t s;
+    if (mdqd_wire_sample_cov(data, len) != 0 || mdq_sample_cov_t_decode(data, 0, len, &s) < 0)
+        return -1;
+    int ok = strlen(s.camera) < MDQD_NAME_LEN;
+    if (ok) {
+        *utime = s.utime;
+        snprintf(camera, MDQD_NAME_LEN, "%s", s.camera);
+        *group = s.group;
+        memcpy(cov->cov, s.cov, sizeof cov->cov);
+        cov->sigma_px = s.sigma_px;
+        cov->images = s.images;
+    }
+    mdq_sample_cov_t_decode_cleanup(&s);
+    return ok ? 0 : -1;
+}
