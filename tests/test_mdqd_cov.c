@@ -408,6 +408,76 @@ static void test_journal_keeps_cov(void **state)
     rmdir(dir);
 }
 
+/* Past MDQD_JUDGE_ALL samples the published estimate is the incremental one over every
+   sample (mdq_refine_inc_add_cov): weighted, and at convergence the full weighted
+   refinement over the same samples. */
+static void test_incremental_weighted(void **state)
+{
+    (void)state;
+    fixture *f = make(1);
+    static mdq_refine_sample store[400];
+    mdq_refine_buffer buf;
+    assert_int_equal(mdq_refine_init(&buf, MDQ_EYE_TO_HAND, store, 400), MDQ_OK);
+    unsigned s = 21;
+    double ax[3] = {0.2, -0.5, 0.8}, ay[3] = {1, 0.3, 0}, q[4], X[8], Y[8], Xi[8];
+    double tx[3] = {1200, -300, 500}, ty[3] = {10, -20, 80};
+    mdq_q_from_axis_angle(ax, 2.0, q);
+    mdq_dq_from_qt(q, tx, X);
+    mdq_q_from_axis_angle(ay, 0.4, q);
+    mdq_dq_from_qt(q, ty, Y);
+    mdq_dq_conj(X, Xi);
+    const int n = 300;
+    for (int k = 0; k < n; k++) {
+        double ee[8], a[3] = {urand(&s) - 0.5, urand(&s) - 0.5, urand(&s) - 0.5}, tmp[8], T[8];
+        double tr[3] = {600 + 300 * (urand(&s) - 0.5), 300 * (urand(&s) - 0.5),
+                        400 + 300 * (urand(&s) - 0.5)};
+        mdq_q_from_axis_angle(a, 2.0 * (urand(&s) - 0.5), q);
+        mdq_dq_from_qt(q, tr, ee);
+        mdq_dq_mul(Xi, ee, tmp);
+        mdq_dq_mul(tmp, Y, T);
+        mdqd_cov c;
+        station_cov(k, c.cov);
+        c.sigma_px = 0.1;
+        c.images = 1;
+        int idx[6] = {0, 6, 11, 15, 18, 20};
+        double e[6], qe[4], pt[3], qn[4], P[8];
+        for (int i = 0; i < 6; i++) e[i] = sqrt(c.cov[idx[i]]) * nrand(&s);
+        e[4] = sqrt(c.cov[18]) * (0.3 * e[0] / sqrt(c.cov[0]) + sqrt(0.91) * nrand(&s));
+        mdq_q_from_axis_angle(e, sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]), qe);
+        mdq_dq_translation(T, pt);
+        mdq_q_mul(qe, T, qn);
+        for (int i = 0; i < 3; i++) pt[i] += e[3 + i];
+        mdq_dq_from_qt(qn, pt, P);
+        int64_t t = T0 + 33333LL * k;
+        assert_int_equal(mdqd_accept(f->d, 0, t, t, ee, P, 1, &c, 0), 0);
+        assert_int_equal(mdq_refine_add_cov(&buf, ee, P, c.cov), MDQ_OK);
+    }
+    mdqd_flush(f->d);
+    const mdqd_calib *c = &f->d->calib[0];
+    assert_true(c->inc_on && c->inc_ok);
+    assert_int_equal(c->j.rr.weighted, 1);
+    assert_int_equal(c->j.rr.n_cov, n);
+    static mdq_refine_detail det[400];
+    mdq_refine_result full;
+    assert_int_equal(mdq_refine_solve(&buf, NULL, &full, det), MDQ_OK);
+    assert_int_equal(full.weighted, 1);
+    double xi[8], e8[8], ang, ta[3], tb[3], dt = 0;
+    mdq_dq_inv(full.X, xi);
+    mdq_dq_mul(xi, c->j.X, e8);
+    mdq_dq_rotation_angle(e8, &ang);
+    mdq_dq_translation(full.X, ta);
+    mdq_dq_translation(c->j.X, tb);
+    for (int i = 0; i < 3; i++) dt += (ta[i] - tb[i]) * (ta[i] - tb[i]);
+    print_message("incremental vs full weighted refinement over %d samples: %.2g of sigma_rot, "
+                  "%.2g of sigma_trans; sigma %.4g vs %.4g mm\n", n,
+                  fabs(ang) / full.sigma_rotation_rad, sqrt(dt) / full.sigma_translation,
+                  c->j.rr.sigma_translation, full.sigma_translation);
+    assert_true(fabs(ang) < 0.05 * full.sigma_rotation_rad);
+    assert_true(sqrt(dt) < 0.05 * full.sigma_translation);
+    assert_true(fabs(c->j.rr.sigma_translation / full.sigma_translation - 1) < 0.05);
+    destroy(f);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -415,6 +485,7 @@ int main(void)
         cmocka_unit_test(test_pose_without_cov),
         cmocka_unit_test(test_malformed_cov),
         cmocka_unit_test(test_journal_keeps_cov),
+        cmocka_unit_test(test_incremental_weighted),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

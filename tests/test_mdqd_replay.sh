@@ -7,8 +7,11 @@ BIN=$1; EX=$2; T=$(mktemp -d); trap 'rm -rf "$T"' EXIT
 HERE=$(cd "$(dirname "$0")" && pwd)
 "$BIN/mdq-sim" --out "$T/sim.lcmlog" --truth "$T/truth.json" --board "$EX/sim_board.yaml" \
     --intrinsics "$EX/sim_camera.yaml" --seed 5 --stations 9 --running --clock-offset-us -35000
+# --no-pose-covariance: mdq-sim adds a per-station robot error (0.02 mm, 0.002 deg) that the
+# camera's pose covariances do not hold, so a weighted fit is rightly judged weak there
+# (covariance_scale > 1; README "Pose covariances"); this test is about replay, pairing and publishing.
 "$BIN/mdqd" --lcm-url "file://$T/sim.lcmlog?speed=0" --config "$EX/mdqd.yaml" \
-    --publish-url "file://$T/out.lcmlog?mode=w" --result "$T/result.json"
+    --no-pose-covariance --publish-url "file://$T/out.lcmlog?mode=w" --result "$T/result.json"
 python3 "$HERE/mdqd_check.py" "$T/result.json" "$T/truth.json" 0.5 0.1
 python3 -c "
 import json,sys; r=json.load(open('$T/result.json'))
@@ -16,7 +19,7 @@ o=r[0]['clock_offset_us']; print('estimated clock offset', o)
 sys.exit(0 if abs(o+35000) < 5000 else 1)"
 # interpolate pairing on the same log
 "$BIN/mdqd" --lcm-url "file://$T/sim.lcmlog?speed=0" --config "$EX/mdqd.yaml" \
-    --pairing interpolate --result "$T/result_i.json" --quiet
+    --no-pose-covariance --pairing interpolate --result "$T/result_i.json" --quiet
 python3 "$HERE/mdqd_check.py" "$T/result_i.json" "$T/truth.json" 1.0 0.2
 # mdq-emit reads the published calibrations back
 "$BIN/mdq-emit" "$T/out.lcmlog" > "$T/emit.txt"

@@ -219,14 +219,26 @@ static double gate_noise(double gate)
 }
 
 /* Start a pass at (X, Y) gating with the per-axis noise nr, nt (k = the judge's outlier
-   threshold, as the full refinement's: |r|^2 > 3 k^2 noise^2). */
-static int pass_start(mdqd_calib *c, const double X[8], const double Y[8], double nr, double nt)
+   threshold, as the full refinement's: |r|^2 > 3 k^2 noise^2) and, for the samples with a
+   covariance, |e|^2 > 3 k^2 max(1, cov_scale) on the whitened residual (cov_scale: the last
+   fit's, 0 when none: stated covariances too small by a known factor do not gate inliers). */
+static int pass_start(mdqd_calib *c, const double X[8], const double Y[8], double nr, double nt,
+                      double cov_scale)
 {
     mdq_judge_options o;
     mdq_judge_options_default(&o);
     c->pass_pos = 0;
-    return mdq_refine_inc_init(&c->pass, c->setup, X, Y, fmax(nr, MDQ_REFINE_NOISE_FLOOR),
-                               fmax(nt, 1e-9), o.outlier_threshold) == MDQ_OK;
+    if (mdq_refine_inc_init(&c->pass, c->setup, X, Y, fmax(nr, MDQ_REFINE_NOISE_FLOOR),
+                            fmax(nt, 1e-9), o.outlier_threshold) != MDQ_OK)
+        return 0;
+    if (cov_scale > 1.0 && isfinite(cov_scale)) c->pass.gate_white *= cov_scale;
+    return 1;
+}
+
+/* The whitened gate's scale of inc's last solve (pass_start). */
+static double inc_cov_scale(const mdqd_calib *c)
+{
+    return c->inc_ok && c->incr.weighted ? c->incr.cov_scale : 0.0;
 }
 
 /* The pass covered every stored sample: it (plus the tail moved to its point) becomes inc;
@@ -237,6 +249,7 @@ static void pass_finish(mdqd *d, int k)
     mdq_refine_inc_relinearise(&c->tail, c->pass.X0, c->pass.Y0);
     c->tail.gate_rotation = c->pass.gate_rotation;
     c->tail.gate_translation = c->pass.gate_translation;
+    c->tail.gate_white = c->pass.gate_white;
     c->inc = c->pass;
     mdq_refine_inc_merge(&c->inc, &c->tail);
     c->passes++;
@@ -245,7 +258,7 @@ static void pass_finish(mdqd *d, int k)
     if (!c->inc_ok) {
         c->pass_step = INFINITY;
         pass_start(c, c->pass.X0, c->pass.Y0, gate_noise(c->pass.gate_rotation),
-                   gate_noise(c->pass.gate_translation));
+                   gate_noise(c->pass.gate_translation), 0.0);
         return;
     }
     /* the step of this Gauss-Newton iteration, in sigmas */
@@ -258,7 +271,8 @@ static void pass_finish(mdqd *d, int k)
     c->pass_step = fmax(fabs(ang) / c->incr.sigma_rotation_rad,
                         sqrt(dt) / c->incr.sigma_translation);
     double mr = pass_median(d, k, 0), mt = pass_median(d, k, 1);
-    pass_start(c, c->incr.X, c->incr.Y, mr / sqrt(CHI2_3_MEDIAN), mt / sqrt(CHI2_3_MEDIAN));
+    pass_start(c, c->incr.X, c->incr.Y, mr / sqrt(CHI2_3_MEDIAN), mt / sqrt(CHI2_3_MEDIAN),
+               inc_cov_scale(c));
 }
 
 /* Up to `slice` stored samples into the pass; finishes it when all are in. */
@@ -272,7 +286,7 @@ static void pass_run(mdqd *d, int k, int32_t slice)
         c->pass_pos += m;
     else if (m > 0) /* not finite at this point: start the pass again from inc's */
         pass_start(c, c->inc.X0, c->inc.Y0, gate_noise(c->inc.gate_rotation),
-                   gate_noise(c->inc.gate_translation));
+                   gate_noise(c->inc.gate_translation), inc_cov_scale(c));
     if (c->pass_pos == c->fbuf.n) pass_finish(d, k);
 }
 
@@ -282,7 +296,9 @@ static void pass_run(mdqd *d, int k, int32_t slice)
 static void inc_seed(mdqd *d, int k, const mdq_refine_result *rr, int at_once)
 {
     mdqd_calib *c = &d->calib[k];
-    if (!pass_start(c, rr->X, rr->Y, rr->noise_rotation_rad, rr->noise_translation)) return;
+    if (!pass_start(c, rr->X, rr->Y, rr->noise_rotation_rad, rr->noise_translation,
+                    rr->weighted ? rr->cov_scale : 0.0))
+        return;
     if (!c->inc_on) {
         c->tail = c->pass;                  /* empty, at the same point and gates */
         c->inc = c->pass;
@@ -385,8 +401,8 @@ int mdqd_accept(mdqd *d, int k, int64_t utime, int64_t image_utime, const double
     /* the schedule depends on the sample count only (journal replay included) */
     int judge_now = c->samples + 1 <= MDQD_JUDGE_ALL || (c->samples + 1) % MDQD_JUDGE_PERIOD == 0;
     if (c->inc_on) {
-        mdq_refine_inc_add(&c->inc, robot, target); /* gated outliers: counted */
-        if (!stored) mdq_refine_inc_add(&c->tail, robot, target);
+        mdq_refine_inc_add_cov(&c->inc, robot, target, cv); /* gated outliers: counted */
+        if (!stored) mdq_refine_inc_add_cov(&c->tail, robot, target, cv);
         if (!judge_now) pass_run(d, k, MDQD_PASS_SLICE); /* one bounded job per sample */
     }
     c->refine_dirty = 1;
@@ -440,6 +456,9 @@ static void inc_publish(mdqd_calib *c)
     rr->dof_translation = c->incr.dof_translation;
     rr->sigma_valid = 1;
     rr->stations_needed = 0;
+    rr->weighted = c->incr.weighted;     /* issue 14: the covariances as the fit used them */
+    rr->n_cov = c->incr.n_cov;
+    rr->cov_scale = c->incr.cov_scale;
     j->have_refined = 1;
     j->samples = c->samples;
     c->have_refined = 1;
