@@ -1,4 +1,6 @@
-/* fuzz_mdqd_target.c - MDQ_TARGET_POSE handler (mdqd_on_target) on raw bytes. */
+/* fuzz_mdqd_target.c - MDQ_TARGET_POSE handler (mdqd_on_target) and its covariance's
+   (MDQ_TARGET_POSE_COV, mdqd_on_target_cov, issue 14) on raw bytes: each input goes to both
+   (the corpus holds both types; the other handler refuses it on the wire or fingerprint). */
 #include "fuzz_common.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
@@ -9,8 +11,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         interp = fuzz_daemon(MDQD_PAIR_INTERPOLATE, 0);
     }
     if (size > 1 << 20) return 0;
+    mdqd_on_target_cov(settle, data, (int)size);
     mdqd_on_target(settle, data, (int)size);
     mdqd_on_target(interp, data, (int)size);
+    mdqd_on_target_cov(interp, data, (int)size);
     if (interp->nqueue > MDQD_QUEUE / 2) mdqd_flush(interp);
     return 0;
 }

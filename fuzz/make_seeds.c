@@ -15,7 +15,9 @@
 #include <lcm/eventlog.h>
 
 #include <mdq_fs100_pose_t.h>
+#include <mdq_sample_cov_t.h>
 #include <mdq_sample_t.h>
+#include <mdq_target_pose_cov_t.h>
 #include <mdq_tag_detections_t.h>
 #include <mdq_target_pose_t.h>
 
@@ -133,6 +135,64 @@ int main(int argc, char **argv)
         n = mdq_target_pose_t_encode(buf, 0, sizeof buf, &m);
         snprintf(name, sizeof name, "target%d", i);
         put("fuzz_mdqd_target", name, buf, (size_t)n);
+    }
+
+    /* target_pose_cov_t beside target1 (issue 14): valid, not positive definite */
+    for (int i = 0; i < 2; i++) {
+        mdq_target_pose_cov_t m;
+        memset(&m, 0, sizeof m);
+        m.utime = T0 + 2001;
+        m.camera = (char *)"ca_2";
+        m.position_mm[0] = -100;
+        m.position_mm[1] = -80;
+        m.position_mm[2] = 600;
+        memcpy(m.orientation, q, sizeof q);
+        for (int r = 0, k = 0; r < 6; r++)
+            for (int c = r; c < 6; c++, k++) m.cov[k] = r == c ? (r < 3 ? 1e-6 : 0.01) : 0.0;
+        if (i == 1) m.cov[20] = -0.01;
+        m.sigma_px = 0.1;
+        n = mdq_target_pose_cov_t_encode(buf, 0, sizeof buf, &m);
+        snprintf(name, sizeof name, "targetcov%d", i);
+        put("fuzz_mdqd_target", name, buf, (size_t)n);
+    }
+
+    /* journal with covariances: sample_cov_t (MDQ_SAMPLE_COV) before each sample_t */
+    {
+        char jp[1024];
+        snprintf(jp, sizeof jp, "%s/journalcov.tmp", root);
+        lcm_eventlog_t *log = lcm_eventlog_create(jp, "w");
+        for (int i = 0; i < 4; i++) {
+            mdq_sample_cov_t c;
+            memset(&c, 0, sizeof c);
+            c.utime = T0 + i * 1000000;
+            c.camera = (char *)"ca_1";
+            c.group = 1;
+            for (int r = 0, k = 0; r < 6; r++)
+                for (int cc = r; cc < 6; cc++, k++) c.cov[k] = r == cc ? (r < 3 ? 1e-6 : 0.01) : 0;
+            c.sigma_px = 0.1;
+            c.images = 5;
+            n = mdq_sample_cov_t_encode(buf, 0, sizeof buf, &c);
+            lcm_eventlog_event_t ce = {0, c.utime, 14, n, "MDQ_SAMPLE_COV", buf};
+            lcm_eventlog_write_event(log, &ce);
+            mdq_sample_t s;
+            memset(&s, 0, sizeof s);
+            s.utime = c.utime;
+            s.image_utime = s.utime;
+            s.camera = (char *)"ca_1";
+            s.group = 1;
+            s.setup = (char *)"eye-to-hand";
+            double ax[3] = {0.3 * i, 1, -0.2 * i}, rq[4], tr[3] = {500 + 10 * i, 20 * i, 300};
+            mdq_q_from_axis_angle(ax, 0.3 + 0.4 * i, rq);
+            mdq_dq_from_qt(rq, tr, s.robot_dq);
+            mdq_dq_from_qt(q, tr, s.target_dq);
+            s.images = 5;
+            n = mdq_sample_t_encode(buf, 0, sizeof buf, &s);
+            lcm_eventlog_event_t ev = {0, s.utime, 10, n, "MDQ_SAMPLE", buf};
+            lcm_eventlog_write_event(log, &ev);
+        }
+        lcm_eventlog_destroy(log);
+        copy_file("fuzz_mdqd_journal", "journalcov4", jp);
+        remove(jp);
     }
 
     /* journal: an LCM event log of sample_t records (what mdqd writes) */

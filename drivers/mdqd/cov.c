@@ -2,7 +2,7 @@
  *
  * Two sources: mdqd's own board pose from tag_detections_t (pairing.c board_pose keeps the
  * covariance board.h computes), and target_pose_cov_t on "<target channel>_COV" beside a
- * target_pose_t from another vision system (mdq-detect publishes both, the pose first).
+ * target_pose_t from another vision pipeline (mdq-detect publishes both, the pose first).
  * They are paired by (camera, utime): a covariance that comes first waits in a fixed ring
  * (MDQD_COV_PENDING) for its pose; a pose that comes first waits in the image queue at most
  * MDQD_COV_WAIT_US (robot clock) for its covariance, then goes on without one. Memory is
