@@ -15,7 +15,9 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <lcm/eventlog.h>
 #include <mdq_fs100_pose_t.h>
+#include <mdq_sample_cov_t.h>
 #include <mdq_status_t.h>
 #include <mdq_target_pose_cov_t.h>
 #include <mdq_target_pose_t.h>
@@ -387,6 +389,30 @@ static void test_journal_keeps_cov(void **state)
         assert_memory_equal(c->j.X, live.X, sizeof live.X);
         assert_memory_equal(&c->j.rr.sigma_translation, &live.rr.sigma_translation,
                             sizeof(double));
+        destroy(f);
+    }
+    /* a covariance record whose sample never came (a crash between the two): ignored */
+    {
+        mdq_sample_cov_t r;
+        memset(&r, 0, sizeof r);
+        r.utime = T0 + 999000000LL;
+        r.camera = "ca_1";
+        r.group = 1;
+        station_cov(0, r.cov);
+        r.sigma_px = 0.1;
+        r.images = 1;
+        unsigned char b[512];
+        int n = mdq_sample_cov_t_encode(b, 0, sizeof b, &r);
+        assert_true(n > 0);
+        lcm_eventlog_t *log = lcm_eventlog_create(path, "a");
+        assert_non_null(log);
+        lcm_eventlog_event_t ev = {0, r.utime, 14, n, "MDQ_SAMPLE_COV", b};
+        assert_int_equal(lcm_eventlog_write_event(log, &ev), 0);
+        lcm_eventlog_destroy(log);
+        f = make(1);
+        assert_int_equal(mdqd_journal_open(f->d, dir, err, sizeof err), 0);
+        assert_int_equal(f->d->journal_samples, 12);
+        assert_memory_equal(f->d->calib[0].j.X, live.X, sizeof live.X);
         destroy(f);
     }
     unlink(path);

@@ -2,6 +2,7 @@
  * mdqd.h - the calibration daemon's core (internal to drivers/mdqd, C99).
  *
  * Data flow: LCM handler (ingest.c: wire check, lcm-gen decode, validation, counters)
+ *   (cov.c: target_pose_cov_t paired with its target pose; MDQD_COV_* below)
  *   -> robot ring per group / image queue (pairing.c: settle or interpolate, clock offset)
  *   -> accept: journal (journal.c, LCM event log, flushed BEFORE use)
  *   -> libmdq accumulator + solve per (camera, group) (calib.c) -> calibration_t published.
