@@ -232,6 +232,9 @@ static void test_pose_without_cov(void **state)
     assert_int_equal(c->samples, 10);
     assert_int_equal(c->j.rr.n_cov, 9);
     assert_int_equal(f->d->samples_with_cov, 9);
+    /* mixed: the library's rule uses both kinds (lib/mdq.h "Weighted samples") */
+    assert_int_equal(c->j.rr.weighted, 1);
+    assert_string_equal(mdq_judge_status_name(c->j.status), "ok");
     destroy(f);
     /* --no-pose-covariance: every covariance received, none used */
     f = make(0);
