@@ -293,8 +293,8 @@ typedef struct {
     double station_robot[8];
     int64_t station_t, station_img_utime;
     int nimg;
-    double sum_q[4], sum_t[3], first_q[4];
     int station_ncov;                   /* images of the station with a covariance */
+    double sum_q[4], sum_t[3], first_q[4];
     double sum_cov[21], sum_sigma_px;   /* their sums (the sample's: the mean, MDQD_COV_*) */
 } mdqd_calib;
 
