@@ -209,8 +209,8 @@ static void accept_sample(mdqd *d, mdq_refine_buffer *buf, int i, const double r
                           const double target[8])
 {
     assert_int_equal(mdq_refine_add(buf, robot, target), MDQ_OK);
-    assert_int_equal(mdqd_accept(d, 0, T0 + 33333LL * i, T0 + 33333LL * i, robot, target, 1, 0),
-                     0);
+    assert_int_equal(mdqd_accept(d, 0, T0 + 33333LL * i, T0 + 33333LL * i, robot, target, 1,
+                                 NULL, 0), 0);
 }
 
 /* what --result does at the end of a session (the estimate over every stored sample) */

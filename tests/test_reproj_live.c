@@ -132,7 +132,7 @@ static void journal_records(void **state)
     const double robot[8] = {1, 0, 0, 0, 0, 50, 60, 70};
     const double target[8] = {1, 0, 0, 0, 0, -5, 3, 400};
     const int64_t u = 1700000000000000LL;
-    assert_int_equal(mdqd_accept(d, 0, u, u, robot, target, 1, 1), 0);
+    assert_int_equal(mdqd_accept(d, 0, u, u, robot, target, 1, NULL, 1), 0);
     assert_int_equal(d->calib[0].rbuf.n, 1);
     assert_int_equal(d->rp.slot[0][0].ntags, 0); /* its record follows in a journal */
     unsigned char buf[MDQD_CORNERS_MAX_DATA];

@@ -24,6 +24,14 @@ int mdqd_init(mdqd *d, const mdqd_config *cfg, lcm_t *pub, char *err, size_t err
     d->pub = pub;
     d->clock_offset_us = cfg->clock_offset_us;
     d->clock_valid = !cfg->clock_auto;
+    /* pose covariances beside target poses (cov.c): "<target channel>_COV" */
+    if (snprintf(d->ch_target_cov, sizeof d->ch_target_cov, "%s_COV", cfg->ch_target) >=
+        (int)sizeof d->ch_target_cov) {
+        snprintf(err, errlen, "target pose channel %s: too long for its _COV channel (at most "
+                 "%d characters)", cfg->ch_target, MDQD_NAME_LEN - 5);
+        return -1;
+    }
+    for (int i = 0; i < MDQD_COV_PENDING; i++) d->cov_pending[i].camera = -1;
     if (cfg->ncameras < 1) {
         snprintf(err, errlen, "no camera configured (use --camera NAME:GROUP:SETUP or --config)");
         return -1;
@@ -212,14 +220,26 @@ static double gate_noise(double gate)
 }
 
 /* Start a pass at (X, Y) gating with the per-axis noise nr, nt (k = the judge's outlier
-   threshold, as the full refinement's: |r|^2 > 3 k^2 noise^2). */
-static int pass_start(mdqd_calib *c, const double X[8], const double Y[8], double nr, double nt)
+   threshold, as the full refinement's: |r|^2 > 3 k^2 noise^2) and, for the samples with a
+   covariance, |e|^2 > 3 k^2 max(1, cov_scale) on the whitened residual (cov_scale: the last
+   fit's, 0 when none: stated covariances too small by a known factor do not gate inliers). */
+static int pass_start(mdqd_calib *c, const double X[8], const double Y[8], double nr, double nt,
+                      double cov_scale)
 {
     mdq_judge_options o;
     mdq_judge_options_default(&o);
     c->pass_pos = 0;
-    return mdq_refine_inc_init(&c->pass, c->setup, X, Y, fmax(nr, MDQ_REFINE_NOISE_FLOOR),
-                               fmax(nt, 1e-9), o.outlier_threshold) == MDQ_OK;
+    if (mdq_refine_inc_init(&c->pass, c->setup, X, Y, fmax(nr, MDQ_REFINE_NOISE_FLOOR),
+                            fmax(nt, 1e-9), o.outlier_threshold) != MDQ_OK)
+        return 0;
+    if (cov_scale > 1.0 && isfinite(cov_scale)) c->pass.gate_white *= cov_scale;
+    return 1;
+}
+
+/* The whitened gate's scale of inc's last solve (pass_start). */
+static double inc_cov_scale(const mdqd_calib *c)
+{
+    return c->inc_ok && c->incr.weighted ? c->incr.cov_scale : 0.0;
 }
 
 /* The pass covered every stored sample: it (plus the tail moved to its point) becomes inc;
@@ -230,6 +250,7 @@ static void pass_finish(mdqd *d, int k)
     mdq_refine_inc_relinearise(&c->tail, c->pass.X0, c->pass.Y0);
     c->tail.gate_rotation = c->pass.gate_rotation;
     c->tail.gate_translation = c->pass.gate_translation;
+    c->tail.gate_white = c->pass.gate_white;
     c->inc = c->pass;
     mdq_refine_inc_merge(&c->inc, &c->tail);
     c->passes++;
@@ -238,7 +259,7 @@ static void pass_finish(mdqd *d, int k)
     if (!c->inc_ok) {
         c->pass_step = INFINITY;
         pass_start(c, c->pass.X0, c->pass.Y0, gate_noise(c->pass.gate_rotation),
-                   gate_noise(c->pass.gate_translation));
+                   gate_noise(c->pass.gate_translation), 0.0);
         return;
     }
     /* the step of this Gauss-Newton iteration, in sigmas */
@@ -251,7 +272,8 @@ static void pass_finish(mdqd *d, int k)
     c->pass_step = fmax(fabs(ang) / c->incr.sigma_rotation_rad,
                         sqrt(dt) / c->incr.sigma_translation);
     double mr = pass_median(d, k, 0), mt = pass_median(d, k, 1);
-    pass_start(c, c->incr.X, c->incr.Y, mr / sqrt(CHI2_3_MEDIAN), mt / sqrt(CHI2_3_MEDIAN));
+    pass_start(c, c->incr.X, c->incr.Y, mr / sqrt(CHI2_3_MEDIAN), mt / sqrt(CHI2_3_MEDIAN),
+               inc_cov_scale(c));
 }
 
 /* Up to `slice` stored samples into the pass; finishes it when all are in. */
@@ -265,7 +287,7 @@ static void pass_run(mdqd *d, int k, int32_t slice)
         c->pass_pos += m;
     else if (m > 0) /* not finite at this point: start the pass again from inc's */
         pass_start(c, c->inc.X0, c->inc.Y0, gate_noise(c->inc.gate_rotation),
-                   gate_noise(c->inc.gate_translation));
+                   gate_noise(c->inc.gate_translation), inc_cov_scale(c));
     if (c->pass_pos == c->fbuf.n) pass_finish(d, k);
 }
 
@@ -275,7 +297,9 @@ static void pass_run(mdqd *d, int k, int32_t slice)
 static void inc_seed(mdqd *d, int k, const mdq_refine_result *rr, int at_once)
 {
     mdqd_calib *c = &d->calib[k];
-    if (!pass_start(c, rr->X, rr->Y, rr->noise_rotation_rad, rr->noise_translation)) return;
+    if (!pass_start(c, rr->X, rr->Y, rr->noise_rotation_rad, rr->noise_translation,
+                    rr->weighted ? rr->cov_scale : 0.0))
+        return;
     if (!c->inc_on) {
         c->tail = c->pass;                  /* empty, at the same point and gates */
         c->inc = c->pass;
@@ -302,7 +326,7 @@ static void inc_converge(mdqd *d, int k)
 /* Keep every stride-th sample (sample index = c->samples before it is counted); when the
    store is full, drop every other stored sample and double the stride (mdqd.h). */
 static void store_sample(mdqd *d, int k, int64_t utime, const double robot[8],
-                         const double target[8])
+                         const double target[8], const double *cov)
 {
     mdqd_calib *c = &d->calib[k];
     if (c->stride < 1 || c->rbuf.capacity < 2) return; /* no usable store (never bound) */
@@ -319,14 +343,14 @@ static void store_sample(mdqd *d, int k, int64_t utime, const double robot[8],
         c->stride *= 2;
         if (c->samples % c->stride != 0) return;
     }
-    if (mdq_refine_add(&c->rbuf, robot, target) == MDQ_OK) {
+    if (mdq_refine_add_cov(&c->rbuf, robot, target, cov) == MDQ_OK) {
         d->sample_utime[k][c->rbuf.n - 1] = utime;
         mdqd_reproj_store(d, k, c->rbuf.n - 1, utime);
     }
 }
 
 int mdqd_accept(mdqd *d, int k, int64_t utime, int64_t image_utime, const double robot[8],
-                const double target[8], int images, int from_journal)
+                const double target[8], int images, const mdqd_cov *cov, int from_journal)
 {
     mdqd_calib *c = &d->calib[k];
     if (utime <= c->last_utime) { /* already in (journal replay then the same stream) */
@@ -334,6 +358,16 @@ int mdqd_accept(mdqd *d, int k, int64_t utime, int64_t image_utime, const double
         return -1;
     }
     int64_t t0 = mdqd_mono_ns();
+    /* a covariance the weighted refinement would refuse: the sample goes in without it */
+    if (cov && mdqd_cov_check(c->setup, robot, target, cov->cov) != 0) {
+        if (!from_journal) mdqd_reject(d, MDQD_R_COV);
+        cov = NULL;
+    }
+    /* the covariance record first, then the sample (the commit; cov.c) */
+    if (!from_journal && d->journal && cov && mdqd_cov_journal(d, k, utime, cov) != 0) {
+        mdqd_reject(d, MDQD_R_JOURNAL);
+        return -1;
+    }
     if (!from_journal && d->journal) {
         mdq_sample_t s;
         s.utime = utime;
@@ -361,17 +395,19 @@ int mdqd_accept(mdqd *d, int k, int64_t utime, int64_t image_utime, const double
         mdq_refine_init(&c->rbuf, c->setup, d->refine_store[k], MDQD_REFINE_CAP);
         c->stride = 1;
     }
-    store_sample(d, k, utime, robot, target);
+    /* weighted (mdq.h "Weighted samples") unless --no-pose-covariance */
+    const double *cv = cov && d->cfg.pose_covariance ? cov->cov : NULL;
+    store_sample(d, k, utime, robot, target, cv);
     if (!from_journal) mdqd_reproj_journal(d, k, utime); /* its corners, if stored */
     if (c->fbuf.samples == NULL)
         mdq_refine_init(&c->fbuf, c->setup, d->fstore[k], MDQD_STORE_CAP);
     int stored = c->fbuf.n < c->fbuf.capacity &&
-                 mdq_refine_add(&c->fbuf, robot, target) == MDQ_OK;
+                 mdq_refine_add_cov(&c->fbuf, robot, target, cv) == MDQ_OK;
     /* the schedule depends on the sample count only (journal replay included) */
     int judge_now = c->samples + 1 <= MDQD_JUDGE_ALL || (c->samples + 1) % MDQD_JUDGE_PERIOD == 0;
     if (c->inc_on) {
-        mdq_refine_inc_add(&c->inc, robot, target); /* gated outliers: counted */
-        if (!stored) mdq_refine_inc_add(&c->tail, robot, target);
+        mdq_refine_inc_add_cov(&c->inc, robot, target, cv); /* gated outliers: counted */
+        if (!stored) mdq_refine_inc_add_cov(&c->tail, robot, target, cv);
         if (!judge_now) pass_run(d, k, MDQD_PASS_SLICE); /* one bounded job per sample */
     }
     c->refine_dirty = 1;
@@ -380,6 +416,7 @@ int mdqd_accept(mdqd *d, int k, int64_t utime, int64_t image_utime, const double
     mdqd_plan_visit(d, k, robot); /* guidance.c: the plan's stations this sample visits */
     if (from_journal) d->journal_samples++;
     else d->accepted++;
+    if (cov && !from_journal) d->samples_with_cov++;
     mdq_he_result res;
     s = mdq_he_solve(&c->st, NULL, &res);
     c->last_status = s;
@@ -425,6 +462,9 @@ static void inc_publish(mdqd_calib *c)
     rr->dof_translation = c->incr.dof_translation;
     rr->sigma_valid = 1;
     rr->stations_needed = 0;
+    rr->weighted = c->incr.weighted;     /* issue 14: the covariances as the fit used them */
+    rr->n_cov = c->incr.n_cov;
+    rr->cov_scale = c->incr.cov_scale;
     j->have_refined = 1;
     j->samples = c->samples;
     c->have_refined = 1;
