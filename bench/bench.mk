@@ -3,8 +3,9 @@
 # reference), writes docs/benchmarks.md and draws docs/bench/*.png with gnuplot; then
 # bench/plan_bench.c (issue 13: planned vs random vs moveit-style stations) appends its section,
 # then bench/weighted_bench.c (issue 14.2: weighted vs unweighted refinement, ~2 s),
-# then bench/reproj_bench.cpp (issue 14.3: --method reprojection, ~5 min of rendering) its own.
-# About 6-8 minutes on 2 cores. `make bench BENCH_FLAGS=--quick` for a fast smoke run.
+# then bench/reproj_bench.cpp (issue 14.3: --method reprojection, and weighted refined on the
+# same rendered stations; 24 cells x 30 rendered images, ~5-6 min at load 4-6) its own.
+# About 7-9 minutes on 2 cores. `make bench BENCH_FLAGS=--quick` for a fast smoke run.
 BENCH_OUT   ?= docs
 BENCH_WORK  ?= $(BUILD)/bench
 BENCH_FLAGS ?=
@@ -18,7 +19,7 @@ bench: all bench-deps
 	@cat $(BENCH_WORK)/plan.md >> $(BENCH_OUT)/benchmarks.md
 	$(BUILD)/bin/mdq-weighted-bench --trials 300 --out $(BENCH_WORK)/weighted.md
 	@cat $(BENCH_WORK)/weighted.md >> $(BENCH_OUT)/benchmarks.md
-	$(BUILD)/bin/mdq-reproj-bench --cells 30 --rendered-cells 30 --out $(BENCH_WORK)/reproj.md
+	$(BUILD)/bin/mdq-reproj-bench --cells 30 --rendered-cells 24 --out $(BENCH_WORK)/reproj.md
 	@cat $(BENCH_WORK)/reproj.md >> $(BENCH_OUT)/benchmarks.md
 	@$(MAKE) --no-print-directory bench-mdqd
 	@$(MAKE) --no-print-directory bench-mdqd-md

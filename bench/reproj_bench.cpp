@@ -4,12 +4,17 @@
 // numeric derivatives over X, Y (rotation vectors + translations, absolute, not the
 // library's right perturbations) and its own pinhole + k1 k2 p1 p2 k3 projection with the
 // TRUE intrinsics, plain least squares over every corner, started at the truth.
+// Also weighted refined (issue 14.2 on images): the same PnP poses through
+// mdq_refine_add_cov with the detector's own covariances (board.h POSE COVARIANCE), and
+// those covariances against the poses' true errors by distance (why the weighting gains
+// what it gains).
 // Cells: eye-to-hand, boards (tests/data/reproj_board.yaml, 0.45 m) at 0.4-2.0 m, tilts
-// 0-60 deg; N = 8, 12, 20 stations as nested subsets of one 20-station cell; corners from
-// rendered images (blur 0.7 px, noise 1.5 grey levels) through the detector, as mdq-detect
-// runs it, and (fast) projected with 0.3 px Gaussian noise.
+// 0-60 deg; N = 8, 12, 20, 30 stations as nested subsets of one 30-station cell; corners
+// from rendered images (blur 0.7 px, noise 1.5 grey levels) through the detector, as
+// mdq-detect runs it, and (fast) projected with 0.3 px Gaussian noise.
 // Cost: mdq_reproj_solve at N = 20 with 36 tags per station (examples/board_6x6.yaml at
-// 0.7-1.0 m, tilts 0-40 deg), median of the cells.
+// 0.7-1.0 m, tilts 0-40 deg), median of the cells. The run's own cost (seconds per sweep)
+// is printed in the section; rendering dominates (~0.3-0.4 s per image on this machine).
 // usage: mdq-reproj-bench [--cells C] [--rendered-cells R] [--out FILE]
 #include <Eigen/Dense>
 #include <unsupported/Eigen/NonLinearOptimization>
@@ -125,21 +130,67 @@ Pose reference(const Cell &c, const std::vector<mdq_reproj_obs> &obs, const std:
     return P;
 }
 
+constexpr int kRows = 4;
+const int kNs[kRows] = {8, 12, 20, 30};
+constexpr int kBins = 4;  // station distance bins of 0.4 m from 0.4 m
+
 struct Sums {
-    double r2[3] = {0, 0, 0}, t2[3] = {0, 0, 0}, zr = 0, zt = 0;
-    int n = 0, fail = 0;
+    // methods: 0 refined, 1 reprojection, 2 reference, 3 weighted refined
+    double r2[4] = {0, 0, 0, 0}, t2[4] = {0, 0, 0, 0};
+    double zr = 0, zt = 0, zr_sw = 0, zt_sw = 0;    // reprojection: its sigma, the sandwich
+    double wzr = 0, wzt = 0, wcs = 0;               // weighted: err/sigma, cov_scale
+    int n = 0, fail = 0, unweighted = 0, n_sw = 0;
 };
 
-// cells x 20 stations; the N = 8, 12, 20 subsets
-void sweep(const mdq_board &b, const mdq_intrinsics &K, int cells, bool rendered, Sums out[3],
-           unsigned seed)
+// per distance bin: the detector's pose error against its own covariance (camera frame)
+struct Calib {
+    double zr2[kBins] = {}, zt2[kBins] = {}, d2[kBins] = {}, er2[kBins] = {}, et2[kBins] = {};
+    double sr2[kBins] = {}, st2[kBins] = {};
+    int n[kBins] = {}, nocov = 0, nopose = 0;
+    void add(const Station &s)
+    {
+        if (!s.pose_ok) {
+            nopose++;
+            return;
+        }
+        if (!s.has_cov) {
+            nocov++;
+            return;
+        }
+        int b = std::min(kBins - 1, std::max(0, static_cast<int>((s.dist_mm - 400) / 400)));
+        Pose m = of_dq(s.Cm);
+        cv::Vec3d th;
+        cv::Rodrigues(s.C.R * m.R.t(), th);  // R_true = Exp(th) R_hat
+        cv::Vec3d dt = s.C.t - m.t;
+        double e[6] = {th[0], th[1], th[2], dt[0], dt[1], dt[2]};
+        Eigen::Matrix<double, 6, 6> S;
+        for (int i = 0, k = 0; i < 6; i++)
+            for (int j = i; j < 6; j++, k++) S(i, j) = S(j, i) = s.cov[k];
+        Eigen::Matrix<double, 6, 1> ev;
+        for (int a = 0; a < 6; a++) ev[a] = e[a];
+        for (int a = 0; a < 3; a++) {
+            zr2[b] += e[a] * e[a] / S(a, a);
+            zt2[b] += e[3 + a] * e[3 + a] / S(3 + a, 3 + a);
+            er2[b] += e[a] * e[a];
+            et2[b] += e[3 + a] * e[3 + a];
+            sr2[b] += S(a, a);
+            st2[b] += S(3 + a, 3 + a);
+        }
+        d2[b] += ev.dot(S.ldlt().solve(ev));
+        n[b]++;
+    }
+};
+
+// cells x 30 stations; the N = 8, 12, 20, 30 nested subsets
+void sweep(const mdq_board &b, const mdq_intrinsics &K, int cells, bool rendered, Sums out[kRows],
+           Calib *cal, unsigned seed)
 {
-    static const int Ns[3] = {8, 12, 20};
     Renderer R;
     if (rendered) R.init(b);
     std::mt19937_64 rng(seed);
     for (int k = 0; k < cells; k++) {
-        Cell full = make_cell(MDQ_EYE_TO_HAND, b, K, 20, 400, 2000, 60 * M_PI / 180, rng);
+        Cell full = make_cell(MDQ_EYE_TO_HAND, b, K, kNs[kRows - 1], 400, 2000, 60 * M_PI / 180,
+                              rng);
         for (size_t i = 0; i < full.st.size(); i++) {
             if (rendered) {
                 R.corners(b, K, &full.st[i], 100000 * seed + 100 * k + i);
@@ -147,11 +198,12 @@ void sweep(const mdq_board &b, const mdq_intrinsics &K, int cells, bool rendered
                 project_corners(b, K, &full.st[i], 0.3, rng);
                 measure_pose(b, K, &full.st[i]);
             }
+            cal->add(full.st[i]);
         }
-        for (int h = 0; h < 3; h++) {
+        for (int h = 0; h < kRows; h++) {
             Cell c = full;
-            c.st.resize(Ns[h]);
-            mdq_refine_result rr;
+            c.st.resize(kNs[h]);
+            mdq_refine_result rr, rw;
             std::vector<mdq_reproj_obs> obs;
             std::vector<double> E;
             if (refine(c, &rr) != 0) {
@@ -169,19 +221,37 @@ void sweep(const mdq_board &b, const mdq_intrinsics &K, int cells, bool rendered
                 out[h].fail++;
                 continue;
             }
+            int ncov = 0;
+            bool wok = refine_cov(c, &rw, &ncov) == 0 && rw.sigma_valid;
+            if (!wok) {
+                out[h].fail++;
+                continue;
+            }
+            if (!rw.weighted) out[h].unweighted++;
             Pose ref = reference(c, obs, E, K);
             double ref_dq[8];
             to_dq(ref, ref_dq);
-            double er[3], et[3];
+            double er[4], et[4];
             x_error(rr.X, c.X, &er[0], &et[0]);
             x_error(res.X, c.X, &er[1], &et[1]);
             x_error(ref_dq, c.X, &er[2], &et[2]);
-            for (int m = 0; m < 3; m++) {
+            x_error(rw.X, c.X, &er[3], &et[3]);
+            for (int m = 0; m < 4; m++) {
                 out[h].r2[m] += er[m] * er[m];
                 out[h].t2[m] += et[m] * et[m];
             }
             out[h].zr += er[1] * er[1] / (res.sigma_rotation_rad * res.sigma_rotation_rad);
             out[h].zt += et[1] * et[1] / (res.sigma_translation * res.sigma_translation);
+            if (std::isfinite(res.sigma_rotation_rad_sandwich)) {
+                out[h].zr_sw += er[1] * er[1] / (res.sigma_rotation_rad_sandwich *
+                                                 res.sigma_rotation_rad_sandwich);
+                out[h].zt_sw += et[1] * et[1] / (res.sigma_translation_sandwich *
+                                                 res.sigma_translation_sandwich);
+                out[h].n_sw++;
+            }
+            out[h].wzr += er[3] * er[3] / (rw.sigma_rotation_rad * rw.sigma_rotation_rad);
+            out[h].wzt += et[3] * et[3] / (rw.sigma_translation * rw.sigma_translation);
+            out[h].wcs += rw.cov_scale;
             out[h].n++;
         }
         std::fprintf(stderr, "\r%s cell %d/%d", rendered ? "rendered" : "projected", k + 1, cells);
@@ -190,15 +260,16 @@ void sweep(const mdq_board &b, const mdq_intrinsics &K, int cells, bool rendered
     std::fflush(stderr);
 }
 
-void table(FILE *f, const char *title, const Sums s[3], bool *goal_ratio, bool *goal_ref,
+void table(FILE *f, const char *title, const Sums s[kRows], bool *goal_ratio, bool *goal_ref,
            bool *goal_sigma)
 {
-    static const int Ns[3] = {8, 12, 20};
     std::fprintf(f, "%s\n\n", title);
     std::fprintf(f, "| N | cells | refined rot / trans | reprojection rot / trans | reference rot / "
                     "trans | reproj / refined (rot, trans) | reproj / reference (rot, trans) | "
-                    "RMS err/sigma (rot, trans) |\n|---|---|---|---|---|---|---|---|\n");
-    for (int h = 0; h < 3; h++) {
+                    "RMS err/sigma (rot, trans) | diagnostic: RMS err/sigma of the tag-clustered "
+                    "sandwich (rot, trans) |\n"
+                    "|---|---|---|---|---|---|---|---|---|\n");
+    for (int h = 0; h < kRows; h++) {
         int n = std::max(1, s[h].n);
         double r[3], t[3];
         for (int m = 0; m < 3; m++) {
@@ -207,14 +278,60 @@ void table(FILE *f, const char *title, const Sums s[3], bool *goal_ratio, bool *
         }
         double zr = std::sqrt(s[h].zr / n), zt = std::sqrt(s[h].zt / n);
         std::fprintf(f, "| %d | %d%s | %.5f deg / %.4f mm | %.5f deg / %.4f mm | %.5f deg / %.4f "
-                        "mm | %.2f, %.2f | %.3f, %.3f | %.2f, %.2f |\n", Ns[h], s[h].n,
-                     s[h].fail ? " (+ failed)" : "", r[0], t[0], r[1], t[1], r[2], t[2],
-                     r[1] / r[0], t[1] / t[0], r[1] / r[2], t[1] / t[2], zr, zt);
+                        "mm | %.2f, %.2f | %.3f, %.3f | %.2f, %.2f | %.2f, %.2f%s |\n", kNs[h],
+                     s[h].n, s[h].fail ? " (+ failed)" : "", r[0], t[0], r[1], t[1], r[2], t[2],
+                     r[1] / r[0], t[1] / t[0], r[1] / r[2], t[1] / t[2], zr, zt,
+                     std::sqrt(s[h].zr_sw / std::max(1, s[h].n_sw)),
+                     std::sqrt(s[h].zt_sw / std::max(1, s[h].n_sw)),
+                     s[h].n_sw == s[h].n ? "" : " (not all cells)");
         *goal_ratio = *goal_ratio && r[1] <= 0.5 * r[0] && t[1] <= 0.5 * t[0];
         *goal_ref = *goal_ref && r[1] <= 1.10 * r[2] && t[1] <= 1.10 * t[2];
         *goal_sigma = *goal_sigma && zr >= 0.7 && zr <= 1.4 && zt >= 0.7 && zt <= 1.4;
     }
     std::fprintf(f, "\n");
+}
+
+void wtable(FILE *f, const char *title, const Sums s[kRows], bool *goal_ratio, bool *goal_sigma)
+{
+    std::fprintf(f, "%s\n\n", title);
+    std::fprintf(f, "| N | cells | refined rot / trans | weighted rot / trans | weighted / refined "
+                    "(rot, trans) | weighted RMS err/sigma (rot, trans) | mean cov_scale |\n"
+                    "|---|---|---|---|---|---|---|\n");
+    for (int h = 0; h < kRows; h++) {
+        int n = std::max(1, s[h].n);
+        double r0 = std::sqrt(s[h].r2[0] / n) * 180 / M_PI, t0 = std::sqrt(s[h].t2[0] / n);
+        double r3 = std::sqrt(s[h].r2[3] / n) * 180 / M_PI, t3 = std::sqrt(s[h].t2[3] / n);
+        double zr = std::sqrt(s[h].wzr / n), zt = std::sqrt(s[h].wzt / n);
+        char note[64] = "";
+        if (s[h].unweighted)
+            std::snprintf(note, sizeof note, " (%d not weighted: a pose without cov)",
+                          s[h].unweighted);
+        std::fprintf(f, "| %d | %d%s%s | %.5f deg / %.4f mm | %.5f deg / %.4f mm | %.2f, %.2f | "
+                        "%.2f, %.2f | %.2f |\n", kNs[h], s[h].n, s[h].fail ? " (+ failed)" : "",
+                     note, r0, t0, r3, t3, r3 / r0, t3 / t0, zr, zt, s[h].wcs / n);
+        *goal_ratio = *goal_ratio && r3 <= 0.6 * r0 && t3 <= 0.6 * t0;
+        *goal_sigma = *goal_sigma && zr >= 0.7 && zr <= 1.4 && zt >= 0.7 && zt <= 1.4;
+    }
+    std::fprintf(f, "\n");
+}
+
+void ctable(FILE *f, const char *title, const Calib &c)
+{
+    std::fprintf(f, "%s\n\n", title);
+    std::fprintf(f, "| distance m | poses | RMS rot error (deg) / predicted | RMS trans error (mm) "
+                    "/ predicted | RMS err/sigma rot (3 axes) | RMS err/sigma trans (3 axes) | "
+                    "mean Mahalanobis^2 / 6 |\n|---|---|---|---|---|---|---|\n");
+    for (int b = 0; b < kBins; b++) {
+        int n = std::max(1, c.n[b]);
+        std::fprintf(f, "| %.1f-%.1f | %d | %.5f / %.5f | %.4f / %.4f | %.2f | %.2f | %.2f |\n",
+                     0.4 + 0.4 * b, 0.8 + 0.4 * b, c.n[b],
+                     std::sqrt(c.er2[b] / (3 * n)) * 180 / M_PI,
+                     std::sqrt(c.sr2[b] / (3 * n)) * 180 / M_PI, std::sqrt(c.et2[b] / (3 * n)),
+                     std::sqrt(c.st2[b] / (3 * n)), std::sqrt(c.zr2[b] / (3 * n)),
+                     std::sqrt(c.zt2[b] / (3 * n)), c.d2[b] / (6 * n));
+    }
+    std::fprintf(f, "\n(%d poses without a covariance, %d stations without a pose.)\n\n", c.nocov,
+                 c.nopose);
 }
 
 }  // namespace
@@ -238,9 +355,13 @@ int main(int argc, char **argv)
         std::fprintf(stderr, "mdq-reproj-bench: %s\n", err);
         return 1;
     }
-    Sums proj[3], rend[3];
-    sweep(b, K, cells, false, proj, 1);
-    if (rcells > 0) sweep(b, K, rcells, true, rend, 2);
+    Sums proj[kRows], rend[kRows];
+    Calib cproj, crend;
+    auto c0 = std::chrono::steady_clock::now();
+    sweep(b, K, cells, false, proj, &cproj, 1);
+    auto c1 = std::chrono::steady_clock::now();
+    if (rcells > 0) sweep(b, K, rcells, true, rend, &crend, 2);
+    auto c2 = std::chrono::steady_clock::now();
 
     // cost at N = 20, 36 tags per station
     std::vector<double> ms;
@@ -265,8 +386,7 @@ int main(int argc, char **argv)
                          static_cast<int>(E.size() / 8), &K, obs.data(),
                          static_cast<int>(obs.size()), rr.X, rr.Y, nullptr, &res, st.data(),
                          err, sizeof err);
-        if (getenv("MDQ_REPROJ_BENCH_VERBOSE")) std::fprintf(stderr, "iterations %d rounds %d\n", res.iterations, res.rounds);
-        ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() -
+            ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() -
                                                                t0).count());
     }
     std::sort(ms.begin(), ms.end());
@@ -282,14 +402,21 @@ int main(int argc, char **argv)
         if (std::fscanf(l, "%lf %lf %lf", &load[0], &load[1], &load[2]) != 3) load[0] = NAN;
         std::fclose(l);
     }
+    double sec_proj = std::chrono::duration<double>(c1 - c0).count();
+    double sec_rend = std::chrono::duration<double>(c2 - c1).count();
     std::fprintf(f, "\n## Reprojection refinement (issue 14.3; build/bin/mdq-reproj-bench)\n\n"
-                    "Run: %s, load average %.2f. Eye-to-hand cells, 0.45 m board at 0.4-2.0 m, "
-                    "tilts 0-60 deg, N = 8 / 12 / 20 nested stations per cell. RMS error of X "
-                    "over the cells for refined (mdq_refine_solve on the PnP poses), "
-                    "reprojection (mdq-calibrate --method reprojection's solver, started from "
-                    "refined) and the reference (an independent Eigen LM over the same corners "
-                    "with the true intrinsics, plain least squares, started at the truth).\n\n",
-                 when, load[0]);
+                    "Run: %s, load average %.2f %.2f %.2f, `mdq-reproj-bench --cells %d "
+                    "--rendered-cells %d` (projected sweep %.0f s, rendered sweep %.0f s). "
+                    "Eye-to-hand cells, 0.45 m board at 0.4-2.0 m, tilts 0-60 deg, N = 8 / 12 / "
+                    "20 / 30 nested stations per cell. RMS error of X over the cells for refined "
+                    "(mdq_refine_solve on the PnP poses), reprojection (mdq-calibrate --method "
+                    "reprojection's solver, started from refined) and the reference (an "
+                    "independent Eigen LM over the same corners with the true intrinsics, plain "
+                    "least squares, started at the truth). RMS err/sigma: of the reprojection "
+                    "result's sigma (reproj.h Error bars: sigma_px^2 (J^T J)^-1, iid corners), "
+                    "and, as a diagnostic, of the tag-clustered sandwich the result also "
+                    "reports (sigma_*_sandwich: the corners' random part alone).\n\n",
+                 when, load[0], load[1], load[2], cells, rcells, sec_proj, sec_rend);
     bool gr = true, gf = true, gs = true, gr2 = true, gf2 = true, gs2 = true;
     table(f, "Projected corners, Gaussian noise 0.3 px:", proj, &gr, &gf, &gs);
     if (rcells > 0)
@@ -298,13 +425,31 @@ int main(int argc, char **argv)
     std::fprintf(f, "Cost of mdq_reproj_solve at N = 20, %d-36 tags per station (board_6x6 at "
                     "0.7-1.0 m, tilts 0-40 deg): median %.1f ms, max %.1f ms over %zu cells.\n\n",
                  tags_min, med, mx, ms.size());
+    bool wr = true, ws = true, wr2 = true, ws2 = true;
+    std::fprintf(f, "### Weighted refined on the same cells (issue 14.2 goal on rendered "
+                    "stations)\n\nweighted = mdq_refine_solve on the same PnP poses stored with "
+                    "their own covariances (mdq_refine_add_cov, board.h POSE COVARIANCE); "
+                    "refined = the same poses without (today's estimated common variances). "
+                    "Goal: weighted RMS error <= 0.6x refined, RMS err/sigma in 0.7-1.4.\n\n");
+    if (rcells > 0)
+        wtable(f, "Rendered images through the detector, the detector's own covariances:", rend,
+               &wr2, &ws2);
+    wtable(f, "Projected corners (iid 0.3 px; the covariance model assumes the detector's "
+              "edge-correlated corners, so it is not the model of this noise):", proj, &wr, &ws);
+    if (rcells > 0)
+        ctable(f, "The rendered stations' pose covariances against their errors, by distance "
+                  "(camera frame, per axis):", crend);
+    ctable(f, "The same for the projected stations:", cproj);
     std::fprintf(f, "Goals (issue 14): reprojection <= 0.5x refined RMS: projected %s%s; "
                     "within 1.10x of the reference: projected %s%s; RMS err/sigma in 0.7-1.4: "
-                    "projected %s%s; cost <= 50 ms at N = 20: %s.\n",
+                    "projected %s%s; cost <= 50 ms at N = 20: %s; weighted refined <= 0.6x "
+                    "refined%s; weighted RMS err/sigma in 0.7-1.4%s.\n",
                  gr ? "met" : "NOT met", rcells > 0 ? (gr2 ? ", rendered met" : ", rendered NOT met") : "",
                  gf ? "met" : "NOT met", rcells > 0 ? (gf2 ? ", rendered met" : ", rendered NOT met") : "",
                  gs ? "met" : "NOT met", rcells > 0 ? (gs2 ? ", rendered met" : ", rendered NOT met") : "",
-                 med <= 50 ? "met" : "NOT met");
+                 med <= 50 ? "met" : "NOT met",
+                 rcells > 0 ? (wr2 ? ": rendered met" : ": rendered NOT met") : ": rendered not run",
+                 rcells > 0 ? (ws2 ? ": rendered met" : ": rendered NOT met") : ": rendered not run");
     if (f != stdout) std::fclose(f);
     return 0;
 }

@@ -14,3 +14,12 @@ add_test(NAME test_reproj_cli
                  $<TARGET_FILE:mdq-calibrate> ${CMAKE_SOURCE_DIR}
                  ${CMAKE_CURRENT_BINARY_DIR}/reproj_cli)
 set_tests_properties(test_reproj_cli PROPERTIES TIMEOUT 120)
+
+# Issue 14.2 on images: weighted vs unweighted refinement on a mixed-distance rendered set
+# with truth, the detector's own pose covariances (4 cells x 10 rendered stations, ~20 s).
+add_executable(test_weighted_render ${CMAKE_CURRENT_SOURCE_DIR}/test_weighted_render.cpp)
+target_link_libraries(test_weighted_render PRIVATE mdqreproj mdqvision)
+target_compile_options(test_weighted_render PRIVATE -Wall -Wextra -Werror)
+target_compile_definitions(test_weighted_render PRIVATE MDQ_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+add_test(NAME test_weighted_render COMMAND test_weighted_render)
+set_tests_properties(test_weighted_render PROPERTIES TIMEOUT 120)

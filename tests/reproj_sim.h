@@ -73,6 +73,9 @@ struct Station {
     std::vector<mdq_board_tag_obs> tags;  // observed corners (distorted px)
     bool pose_ok = false;
     double Cm[8];                // measured T_cam_target (PnP), mm
+    bool has_cov = false;        // cov below set (board.h POSE COVARIANCE of the PnP pose)
+    double cov[21];              // its upper triangle, rad / mm (mdq_refine_add_cov's order)
+    double dist_mm = 0;          // depth of the board centre in the camera (mm)
 };
 
 struct Cell {
@@ -192,6 +195,8 @@ struct Renderer {
         s->pose_ok = true;
         double tm[3] = {pose.t[0] * 1000, pose.t[1] * 1000, pose.t[2] * 1000};
         mdq_dq_from_qt(pose.q, tm, s->Cm);
+        s->has_cov = pose.has_cov != 0;
+        if (s->has_cov) mdq_board_cov_upper(pose.cov, s->cov);
     }
 };
 
@@ -203,9 +208,12 @@ inline void measure_pose(const mdq_board &b, const mdq_intrinsics &K, Station *s
     s->pose_ok = !s->tags.empty() &&
                  mdq_board_estimate_pose(&b, &K, s->tags.data(), static_cast<int>(s->tags.size()),
                                          nullptr, &pose, err, sizeof err) == MDQ_BOARD_OK;
+    s->has_cov = false;
     if (!s->pose_ok) return;
     double tm[3] = {pose.t[0] * 1000, pose.t[1] * 1000, pose.t[2] * 1000};
     mdq_dq_from_qt(pose.q, tm, s->Cm);
+    s->has_cov = pose.has_cov != 0;
+    if (s->has_cov) mdq_board_cov_upper(pose.cov, s->cov);
 }
 
 // A cell: X, Y fixed per setup, n stations at distances in [dmin, dmax] mm and tilts in
@@ -227,6 +235,12 @@ inline Cell make_cell(mdq_setup setup, const mdq_board &b, const mdq_intrinsics 
     for (int i = 0; i < n; i++) {
         Station s;
         s.C = board_pose(b, K, dmin + (dmax - dmin) * U(rng), tmax * U(rng), rng);
+        {   // the drawn distance: depth of the board centre (board_pose)
+            double p = b.tag_size * (1 + b.tag_spacing) * 1000;
+            cv::Vec3d cb(((b.cols - 1) * p + b.tag_size * 1000) / 2,
+                         ((b.rows - 1) * p + b.tag_size * 1000) / 2, 0);
+            s.dist_mm = (s.C.R * cb + s.C.t)[2];
+        }
         Pose E = setup == MDQ_EYE_TO_HAND ? c.X * s.C * c.Y.inv() : c.Y * s.C.inv() * c.X.inv();
         to_dq(E, s.E);
         c.st.push_back(s);
@@ -246,6 +260,25 @@ inline int refine(const Cell &c, mdq_refine_result *rr)
     return mdq_refine_solve(&buf, nullptr, rr, det.data()) == MDQ_OK ? 0 : -1;
 }
 
+// weighted refined (mdq_refine_add_cov with each station's pose covariance; a station
+// without one is added plain, which makes the solve the unweighted one: lib/mdq.h
+// "Weighted samples"); 0 on success. *n_cov (nullable): stations with a covariance.
+inline int refine_cov(const Cell &c, mdq_refine_result *rr, int *n_cov = nullptr)
+{
+    std::vector<mdq_refine_sample> store(c.st.size());
+    std::vector<mdq_refine_detail> det(c.st.size());
+    mdq_refine_buffer buf;
+    mdq_refine_init(&buf, c.setup, store.data(), static_cast<int32_t>(store.size()));
+    int nc = 0;
+    for (const Station &s : c.st) {
+        if (!s.pose_ok) continue;
+        if (s.has_cov && mdq_refine_add_cov(&buf, s.E, s.Cm, s.cov) == MDQ_OK) nc++;
+        else mdq_refine_add(&buf, s.E, s.Cm);
+    }
+    if (n_cov) *n_cov = nc;
+    return mdq_refine_solve(&buf, nullptr, rr, det.data()) == MDQ_OK ? 0 : -1;
+}
+
 // the corners of the stations with a pose as mdq_reproj_obs (station = index among them)
 inline void corners_of(const mdq_board &b, const Cell &c, std::vector<mdq_reproj_obs> *obs,
                        std::vector<double> *E)
@@ -262,6 +295,7 @@ inline void corners_of(const mdq_board &b, const Cell &c, std::vector<mdq_reproj
             for (int k = 0; k < 4; k++) {
                 mdq_reproj_obs o;
                 o.station = si;
+                o.tag = t.id;
                 for (int a = 0; a < 3; a++) o.obj[a] = obj[k][a] * 1000;
                 o.px[0] = t.corners[k][0];
                 o.px[1] = t.corners[k][1];

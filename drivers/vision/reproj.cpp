@@ -108,10 +108,12 @@ void project_fast(const double *kin, const cv::Point3d &P, double px[2], double 
 // Residuals and (optionally) the normal equations over the stations with use_st and
 // corners with use_c. c2 > 0: Cauchy weights w = 1 / (1 + |r|^2 / c2). Returns the cost
 // (sum |r|^2 or sum c2 log(1 + |r|^2 / c2)). r2 (nullable): |r|^2 per corner (all
-// corners of the used stations; others untouched).
+// corners of the used stations; others untouched). score (nullable, needs H): the weighted
+// score w J_k^T r_k of every used corner, np doubles each, at score[np * k] (obs index k;
+// the caller sizes it np * n_obs), for the sandwich error bars.
 double evaluate(const Problem &P, const State &S, const std::vector<char> &use_st,
                 const std::vector<char> &use_c, double c2, int np, cv::Mat *H, cv::Mat *g,
-                std::vector<double> *r2, int *m_used)
+                std::vector<double> *r2, int *m_used, std::vector<double> *score = nullptr)
 {
     cv::Matx33d K(S.kin[0], 0, S.kin[2], 0, S.kin[1], S.kin[3], 0, 0, 1);
     cv::Mat D(1, P.nd, CV_64F, const_cast<double *>(S.kin + 4));
@@ -197,10 +199,14 @@ double evaluate(const Problem &P, const State &S, const std::vector<char> &use_s
             }
             double r[2] = {ru, rv};
             double *Hp = H->ptr<double>(0), *gp = g->ptr<double>(0);
+            double *sc = score ? &(*score)[static_cast<size_t>(np) * ix[k]] : nullptr;
+            if (sc)
+                for (int u = 0; u < np; u++) sc[u] = 0;
             for (int a = 0; a < 2; a++)
                 for (int u = 0; u < np; u++) {
                     double ju = w * Jrow[a][u];
                     gp[u] += ju * r[a];
+                    if (sc) sc[u] += ju * r[a];
                     for (int v = u; v < np; v++) Hp[u * np + v] += ju * Jrow[a][v];
                 }
         }
@@ -491,7 +497,8 @@ extern "C" int mdq_reproj_solve(mdq_setup setup, const double (*E)[8], int n_sta
     cv::Mat H, g;
     int m = 0;
     std::vector<double> r2(n_obs, 0);
-    double cost = evaluate(P, Sf, inl, use_c, 0, np, &H, &g, nullptr, &m);
+    std::vector<double> score(static_cast<size_t>(np) * n_obs, 0.0);
+    double cost = evaluate(P, Sf, inl, use_c, 0, np, &H, &g, nullptr, &m, &score);
     evaluate(P, Sf, active, use_c, 0, np, nullptr, nullptr, &r2, nullptr);
     int nin = 0;
     for (int i = 0; i < n_stations; i++) {
@@ -542,6 +549,40 @@ extern "C" int mdq_reproj_solve(mdq_setup setup, const double (*E)[8], int n_sta
     } else {
         for (int a = 0; a < 36; a++) res->cov_X[a] = NAN;
         res->sigma_rotation_rad = res->sigma_translation = NAN;
+    }
+    // the tag-clustered sandwich (reproj.h Error bars, a diagnostic): clusters = the used
+    // corners of one (station, tag) (tag < 0: the corner alone), s_c = sum of their scores
+    // J^T r, B = CR1 C (sum_c s_c s_c^T) C
+    std::map<std::pair<int, long>, int> cl;
+    std::vector<double> sc;
+    for (int i = 0; i < n_stations; i++) {
+        if (!inl[i]) continue;
+        for (int c : P.idx[i]) {
+            if (!use_c[c]) continue;
+            long key = obs[c].tag >= 0 ? obs[c].tag : -1 - static_cast<long>(c);
+            auto it = cl.emplace(std::make_pair(i, key), static_cast<int>(cl.size())).first;
+            sc.resize(static_cast<size_t>(np) * cl.size(), 0.0);
+            for (int u = 0; u < np; u++)
+                sc[static_cast<size_t>(np) * it->second + u] += score[static_cast<size_t>(np) * c + u];
+        }
+    }
+    const int G = static_cast<int>(cl.size());
+    res->n_clusters = G;
+    res->sigma_rotation_rad_sandwich = res->sigma_translation_sandwich = NAN;
+    if (res->sigma_valid && G >= MDQ_REPROJ_MIN_CLUSTERS) {
+        cv::Mat M = cv::Mat::zeros(np, np, CV_64F);
+        for (int c = 0; c < G; c++) {
+            const double *v = &sc[static_cast<size_t>(np) * c];
+            for (int u = 0; u < np; u++)
+                for (int w = 0; w < np; w++) M.at<double>(u, w) += v[u] * v[w];
+        }
+        cv::Mat B = C * M * C;
+        double n2 = 2.0 * m;
+        double cr1 = (G / (G - 1.0)) * ((n2 - 1) / (n2 - np));
+        res->sigma_rotation_rad_sandwich =
+            std::sqrt(cr1 * (B.at<double>(0, 0) + B.at<double>(1, 1) + B.at<double>(2, 2)));
+        res->sigma_translation_sandwich =
+            std::sqrt(cr1 * (B.at<double>(3, 3) + B.at<double>(4, 4) + B.at<double>(5, 5)));
     }
     return 0;
 }
@@ -708,6 +749,7 @@ extern "C" int mdq_reproj_read_corners(const char *path, const mdq_board *board,
         }
         mdq_reproj_obs o;
         o.station = station;
+        o.tag = static_cast<int>(id);
         for (int a = 0; a < 3; a++) o.obj[a] = obj[corner][a] * 1000.0;
         o.px[0] = u;
         o.px[1] = w;

@@ -55,12 +55,15 @@ extern "C" {
 #define MDQ_REPROJ_INTRINSICS_MAX_REL 0.01    /* sigma_f / f above this: not constrained */
 #define MDQ_REPROJ_INTRINSICS_MAX_C_PX 5.0    /* sigma of cx or cy above this (px): same */
 #define MDQ_REPROJ_MIN_TAGS 2                 /* a station with fewer tags is flagged */
+#define MDQ_REPROJ_MIN_CLUSTERS 24            /* fewer (station, tag) clusters: no sandwich */
 
 /* One observed corner. */
 typedef struct {
     int station;        /* 0 .. n_stations-1 */
     double obj[3];      /* board frame, mm */
     double px[2];       /* distorted pixels (OpenCV pixel centres) */
+    int tag;            /* tag id: the corners of one (station, tag) are one cluster of the
+                           error bars (see Error bars); < 0: unknown, the corner alone */
 } mdq_reproj_obs;
 
 typedef struct {
@@ -88,6 +91,10 @@ typedef struct {
     double K[9], dist[14];      /* the intrinsics the result used */
     int ndist;
     char warning[240];          /* "" or one sentence (intrinsics not constrained) */
+    /* diagnostic error bars (see Error bars above; NOT the sigmas above) */
+    int n_clusters;             /* (station, tag) clusters of the used corners */
+    double sigma_rotation_rad_sandwich; /* the tag-clustered sandwich's sigmas (rad, mm); */
+    double sigma_translation_sandwich;  /* NaN if !sigma_valid or n_clusters < MIN_CLUSTERS */
 } mdq_reproj_result;
 
 /* Per-station output. */
