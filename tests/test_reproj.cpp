@@ -150,8 +150,9 @@ void test_rendered(int cells)
     CHECK(a.rep_r2 < a.ref_r2 && a.rep_t2 < a.ref_t2, "rendered: reprojection not better than "
           "refined");
     // rendered corner errors are heavier-tailed than Gaussian and not iid (blur and the edge
-    // fit correlate a tag's corners): the sigma is conservative there (the bench's 30 cells:
-    // RMS err/sigma 0.70-0.76; these 6 cells: ~0.5 rotation, ~0.7 translation). The upper
+    // fit correlate a tag's corners): the sigma is conservative there (the bench's 24 cells:
+    // RMS err/sigma 0.67-0.82; these 6 cells: ~0.5 rotation, ~0.7 translation; reproj.h
+    // Error bars says why the tag-clustered sandwich is not used instead). The upper
     // bound is the issue's; the lower one catches error bars grossly too wide.
     CHECK(zr <= 1.4 && zt <= 1.4 && zr >= 0.4 && zt >= 0.4,
           "rendered: RMS err/sigma rot %.2f trans %.2f outside 0.4-1.4", zr, zt);

@@ -34,6 +34,25 @@
  * Student factor dof / (dof - 2); cov_X = its 6x6 (phi_x, rho_x) block, sigma_rotation_rad =
  * sqrt(trace cov_phi), sigma_translation = sqrt(trace cov_rho) (as mdq_refine_result).
  * sigma_valid = 1 iff >= 4 inlier stations and dof >= 3.
+ * This is the iid-corner rule: calibrated on corners with independent Gaussian noise (RMS
+ * err/sigma 0.82-1.06 in the bench), conservative on rendered images (0.67-0.82; numbers in
+ * docs/benchmarks.md "Reprojection refinement"). Diagnostic beside it, NOT used for cov_X:
+ * the tag-clustered sandwich sigma_*_sandwich = the square roots of the traces of the
+ * (phi_x) and (rho_x) blocks of
+ *     CR1 C (sum_c s_c s_c^T) C,  C = (J^T J)^-1,  s_c = sum over the used corners k of
+ *     cluster c of J_k^T r_k,  CR1 = G / (G - 1) (2m - 1) / (2m - p),
+ * clusters = (station, tag) (mdq_reproj_obs.tag; a corner with tag < 0 is its own
+ * cluster), NaN below MDQ_REPROJ_MIN_CLUSTERS clusters. It is robust to heavy tails and to
+ * the correlation of a tag's four corners (they come from four fitted edges and move
+ * oppositely along an edge, which the fit averages out), and it matches the iid rule on
+ * independent corners (0.83-1.08). On rendered images it is 1.6-2.1x smaller than the iid
+ * rule, and X's error is then 1.1-1.6x it: part of the error is common to the tags of an
+ * image and to the images of a cell (e.g. the corners' blur bias), which residuals cannot
+ * show (clustering by station did not recover it either: err/sigma 1.05-1.96 on 8 rendered
+ * cells, and 1.3-1.5 at N = 8 even on independent corners, too few clusters; a radial
+ * corner bias common to all corners of 0.01 px,
+ * board.h's value for refined corners, over-covered the translation 1.6-2.7x).
+ * An error bar that is too small is the worse failure, so cov_X stays the iid rule.
  * Intrinsics (refine_intrinsics = 1): when the stations do not constrain them (relative
  * sigma of fx or fy > MDQ_REPROJ_INTRINSICS_MAX_REL, or sigma of cx, cy > ..._MAX_C_PX),
  * the fit with the given intrinsics is kept, intrinsics_refined = 0 and `warning` says so.
@@ -119,7 +138,8 @@ int mdq_reproj_solve(mdq_setup setup, const double (*E)[8], int n_stations,
    station are skipped (*skipped counts them). Errors (-1, "FILE:LINE: reason"): unreadable
    file, missing column, a non-numeric / NaN / Inf value, corner not 0..3, a tag id not on
    the board, a corner outside the image (K->width x K->height, -0.5 .. size - 0.5), a
-   duplicated (image, tag, corner). *obs is malloc'ed (free() it), *n_obs set. */
+   duplicated (image, tag, corner). *obs is malloc'ed (free() it), *n_obs set; each
+   corner's tag is its tag_id. */
 int mdq_reproj_read_corners(const char *path, const mdq_board *board, const mdq_intrinsics *K,
                             const char *const *images, int n_stations, mdq_reproj_obs **obs,
                             int *n_obs, int *skipped, char *err, size_t errlen);
