@@ -146,8 +146,43 @@ struct Sums {
 struct Calib {
     double zr2[kBins] = {}, zt2[kBins] = {}, d2[kBins] = {}, er2[kBins] = {}, et2[kBins] = {};
     double sr2[kBins] = {}, st2[kBins] = {};
+    // the corners against their true projections: sum of squared error (px^2, per axis),
+    // of the radial component (outward from the tag's centre), of the per-image mean radial
+    double c2[kBins] = {}, crad[kBins] = {}, crad2[kBins] = {}, img_rad2[kBins] = {};
+    int nc[kBins] = {}, nimg[kBins] = {};
     int n[kBins] = {}, nocov = 0, nopose = 0;
-    void add(const Station &s)
+    void corners(const mdq_board &b, const mdq_intrinsics &K, const Station &s, int bin)
+    {
+        double q[4], R[9], t[3];
+        for (int i = 0; i < 9; i++) R[i] = s.C.R.val[i];
+        mdq_q_from_matrix(R, q);
+        for (int i = 0; i < 3; i++) t[i] = s.C.t[i] / 1000;
+        double sum_rad = 0;
+        int m = 0;
+        for (const mdq_board_tag_obs &o : s.tags) {
+            double obj[4][3], px[4][2], z[4];
+            mdq_board_tag_corners(&b, o.id, obj);
+            mdq_board_project(&K, q, t, obj, 4, px, z);
+            double cx = (px[0][0] + px[1][0] + px[2][0] + px[3][0]) / 4;
+            double cy = (px[0][1] + px[1][1] + px[2][1] + px[3][1]) / 4;
+            for (int k = 0; k < 4; k++) {
+                double ex = o.corners[k][0] - px[k][0], ey = o.corners[k][1] - px[k][1];
+                double ux = px[k][0] - cx, uy = px[k][1] - cy, un = std::hypot(ux, uy);
+                double rad = un > 0 ? (ex * ux + ey * uy) / un : 0;
+                c2[bin] += (ex * ex + ey * ey) / 2;
+                crad[bin] += rad;
+                crad2[bin] += rad * rad;
+                sum_rad += rad;
+                nc[bin]++;
+                m++;
+            }
+        }
+        if (m > 0) {
+            img_rad2[bin] += (sum_rad / m) * (sum_rad / m);
+            nimg[bin]++;
+        }
+    }
+    void add(const mdq_board &bd, const mdq_intrinsics &K, const Station &s)
     {
         if (!s.pose_ok) {
             nopose++;
@@ -158,6 +193,7 @@ struct Calib {
             return;
         }
         int b = std::min(kBins - 1, std::max(0, static_cast<int>((s.dist_mm - 400) / 400)));
+        corners(bd, K, s, b);
         Pose m = of_dq(s.Cm);
         cv::Vec3d th;
         cv::Rodrigues(s.C.R * m.R.t(), th);  // R_true = Exp(th) R_hat
@@ -198,7 +234,7 @@ void sweep(const mdq_board &b, const mdq_intrinsics &K, int cells, bool rendered
                 project_corners(b, K, &full.st[i], 0.3, rng);
                 measure_pose(b, K, &full.st[i]);
             }
-            cal->add(full.st[i]);
+            cal->add(b, K, full.st[i]);
         }
         for (int h = 0; h < kRows; h++) {
             Cell c = full;
@@ -320,15 +356,19 @@ void ctable(FILE *f, const char *title, const Calib &c)
     std::fprintf(f, "%s\n\n", title);
     std::fprintf(f, "| distance m | poses | RMS rot error (deg) / predicted | RMS trans error (mm) "
                     "/ predicted | RMS err/sigma rot (3 axes) | RMS err/sigma trans (3 axes) | "
-                    "mean Mahalanobis^2 / 6 |\n|---|---|---|---|---|---|---|\n");
+                    "mean Mahalanobis^2 / 6 | corners: RMS error vs truth (px, per axis) | "
+                    "radial error: mean / RMS (px) | per-image mean radial error, RMS (px) |\n"
+                    "|---|---|---|---|---|---|---|---|---|---|\n");
     for (int b = 0; b < kBins; b++) {
-        int n = std::max(1, c.n[b]);
-        std::fprintf(f, "| %.1f-%.1f | %d | %.5f / %.5f | %.4f / %.4f | %.2f | %.2f | %.2f |\n",
+        int n = std::max(1, c.n[b]), nc = std::max(1, c.nc[b]), ni = std::max(1, c.nimg[b]);
+        std::fprintf(f, "| %.1f-%.1f | %d | %.5f / %.5f | %.4f / %.4f | %.2f | %.2f | %.2f | "
+                        "%.4f | %+.4f / %.4f | %.4f |\n",
                      0.4 + 0.4 * b, 0.8 + 0.4 * b, c.n[b],
                      std::sqrt(c.er2[b] / (3 * n)) * 180 / M_PI,
                      std::sqrt(c.sr2[b] / (3 * n)) * 180 / M_PI, std::sqrt(c.et2[b] / (3 * n)),
                      std::sqrt(c.st2[b] / (3 * n)), std::sqrt(c.zr2[b] / (3 * n)),
-                     std::sqrt(c.zt2[b] / (3 * n)), c.d2[b] / (6 * n));
+                     std::sqrt(c.zt2[b] / (3 * n)), c.d2[b] / (6 * n), std::sqrt(c.c2[b] / nc),
+                     c.crad[b] / nc, std::sqrt(c.crad2[b] / nc), std::sqrt(c.img_rad2[b] / ni));
     }
     std::fprintf(f, "\n(%d poses without a covariance, %d stations without a pose.)\n\n", c.nocov,
                  c.nopose);

@@ -9,7 +9,8 @@
 //   3. a station with a wrong robot pose is flagged; 2 % of the corners 15 px off are left
 //      out and X stays within its error bar; a 1-tag station and a station without corners
 //      are flagged, not fatal;
-//   4. --refine-intrinsics: fx off by 0.5 % is recovered when the stations constrain it.
+//   4. --refine-intrinsics: fx off by 0.5 % is recovered when the stations constrain it;
+//   5. (in 1.) the diagnostic tag-clustered sandwich sigma is present and calibrated too.
 // usage: test_reproj [rendered cells (default 6)]
 #include "reproj_sim.h"
 
@@ -40,7 +41,8 @@ mdq_intrinsics K;
 
 struct Acc {
     double ref_r2 = 0, ref_t2 = 0, rep_r2 = 0, rep_t2 = 0, zr2 = 0, zt2 = 0;
-    int n = 0;
+    double swr2 = 0, swt2 = 0;  // err / the diagnostic tag-clustered sandwich's sigma
+    int n = 0, n_sw = 0;
     void print(const char *what) const
     {
         std::printf("%-34s cells %3d  RMS err X refined %.5f deg %.4f mm, reprojection %.5f "
@@ -81,6 +83,11 @@ void accumulate(Acc *a, const Cell &c, const mdq_refine_result &rr, const mdq_re
     a->rep_t2 += et * et;
     a->zr2 += er * er / (res.sigma_rotation_rad * res.sigma_rotation_rad);
     a->zt2 += et * et / (res.sigma_translation * res.sigma_translation);
+    if (std::isfinite(res.sigma_rotation_rad_sandwich)) {
+        a->swr2 += er * er / (res.sigma_rotation_rad_sandwich * res.sigma_rotation_rad_sandwich);
+        a->swt2 += et * et / (res.sigma_translation_sandwich * res.sigma_translation_sandwich);
+        a->n_sw++;
+    }
     a->n++;
 }
 
@@ -112,6 +119,13 @@ void test_projected(mdq_setup setup, int cells, unsigned seed)
     CHECK(zr >= 0.7 && zr <= 1.4, "RMS err/sigma rotation %.2f not in 0.7-1.4", zr);
     CHECK(zt >= 0.7 && zt <= 1.4, "RMS err/sigma translation %.2f not in 0.7-1.4", zt);
     CHECK(a.rep_r2 < a.ref_r2 && a.rep_t2 < a.ref_t2, "reprojection not better than refined");
+    // the diagnostic sandwich (reproj.h Error bars) on independent corners: every cell has
+    // enough (station, tag) clusters, and it is calibrated too
+    double sr = std::sqrt(a.swr2 / std::max(1, a.n_sw)), stt = std::sqrt(a.swt2 / std::max(1, a.n_sw));
+    std::printf("  sandwich: %d cells, RMS err/sigma rot %.2f trans %.2f\n", a.n_sw, sr, stt);
+    CHECK(a.n_sw == a.n, "sandwich sigma missing in %d of %d cells", a.n - a.n_sw, a.n);
+    CHECK(sr >= 0.7 && sr <= 1.4 && stt >= 0.7 && stt <= 1.4,
+          "sandwich RMS err/sigma rot %.2f trans %.2f not in 0.7-1.4", sr, stt);
 }
 
 void test_rendered(int cells)

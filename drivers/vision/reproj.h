@@ -49,9 +49,10 @@
  * rule, and X's error is then 1.1-1.6x it: part of the error is common to the tags of an
  * image and to the images of a cell (e.g. the corners' blur bias), which residuals cannot
  * show (clustering by station did not recover it either: err/sigma 1.05-1.96 on 8 rendered
- * cells, and 1.3-1.5 at N = 8 even on independent corners, too few clusters; a radial
- * corner bias common to all corners of 0.01 px,
- * board.h's value for refined corners, over-covered the translation 1.6-2.7x).
+ * cells, and 1.3-1.5 at N = 8 even on independent corners, too few clusters; adding to
+ * the sandwich a radial corner bias of 0.01 px (tagdetect.h's value for refined corners)
+ * common to all corners over-covered the translation 1.6-2.7x, and one independent per
+ * image brought the translation to 1.03-1.36 but left the rotation at 1.10-1.50).
  * An error bar that is too small is the worse failure, so cov_X stays the iid rule.
  * Intrinsics (refine_intrinsics = 1): when the stations do not constrain them (relative
  * sigma of fx or fy > MDQ_REPROJ_INTRINSICS_MAX_REL, or sigma of cx, cy > ..._MAX_C_PX),
