@@ -4,7 +4,7 @@
 # bench/plan_bench.c (issue 13: planned vs random vs moveit-style stations) appends its section,
 # then bench/weighted_bench.c (issue 14.2: weighted vs unweighted refinement, ~2 s),
 # then bench/reproj_bench.cpp (issue 14.3: --method reprojection, and weighted refined on the
-# same rendered stations; 24 cells x 30 rendered images, ~5-6 min at load 4-6) its own.
+# same rendered stations; 24 cells x 30 rendered images, 3.5-6.5 min at load 6-7) its own.
 # About 7-9 minutes on 2 cores. `make bench BENCH_FLAGS=--quick` for a fast smoke run.
 BENCH_OUT   ?= docs
 BENCH_WORK  ?= $(BUILD)/bench

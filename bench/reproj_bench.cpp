@@ -14,7 +14,7 @@
 // mdq-detect runs it, and (fast) projected with 0.3 px Gaussian noise.
 // Cost: mdq_reproj_solve at N = 20 with 36 tags per station (examples/board_6x6.yaml at
 // 0.7-1.0 m, tilts 0-40 deg), median of the cells. The run's own cost (seconds per sweep)
-// is printed in the section; rendering dominates (~0.3-0.4 s per image on this machine).
+// is printed in the section; rendering dominates (0.3-0.5 s per image on this machine).
 // usage: mdq-reproj-bench [--cells C] [--rendered-cells R] [--out FILE]
 #include <Eigen/Dense>
 #include <unsupported/Eigen/NonLinearOptimization>

@@ -47,7 +47,8 @@
  * oppositely along an edge, which the fit averages out), and it matches the iid rule on
  * independent corners (0.83-1.08). On rendered images it is 1.6-2.1x smaller than the iid
  * rule, and X's error is then 1.1-1.6x it: part of the error is common to the tags of an
- * image and to the images of a cell (e.g. the corners' blur bias), which residuals cannot
+ * image and to the images of a cell (the bench's corners against the truth: the per-image
+ * mean radial error at 1.2-2 m is 4.5-5.5x what independent corners give), which residuals cannot
  * show (clustering by station did not recover it either: err/sigma 1.05-1.96 on 8 rendered
  * cells, and 1.3-1.5 at N = 8 even on independent corners, too few clusters; adding to
  * the sandwich a radial corner bias of 0.01 px (tagdetect.h's value for refined corners)
