@@ -240,6 +240,7 @@ static void solve(mdqd *d, int k)
             for (int j = 0; j < 4; j++) {
                 mdq_reproj_obs *o = &r->obs[nobs++];
                 o->station = i;
+                o->tag = s->tags[t].id;
                 for (int a = 0; a < 3; a++) o->obj[a] = obj[j][a] * 1000.0; /* m -> mm */
                 o->px[0] = s->tags[t].corners[j][0];
                 o->px[1] = s->tags[t].corners[j][1];
