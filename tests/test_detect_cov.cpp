@@ -4,13 +4,18 @@
 // and noise 1.5 grey levels, the mdq-detect pipeline's pose (tagdetect.h: detect, refine,
 // board_pose) error divided by its predicted sigma has an RMS in [0.7, 1.4] on each of the
 // six axes (rotation x y z, translation x y z, camera frame, the covariance's own
-// perturbation R_true = Exp(e) R_hat, e = -Log(R_hat R_true^T)).
-// Also: cov is symmetric positive definite, has_cov is set, and a pose from exact corners
-// (no noise) gets the documented sigma floor.
+// perturbation R_true = Exp(e) R_hat, e = -Log(R_hat R_true^T)), on each of three seeds
+// (42 poses each), and, pooled over the seeds, in [0.6, 1.5] for the near poses
+// (0.3-0.75 m), the far ones (1.25-2 m) and the steep ones (tilt 40-60 deg): the ratios are
+// flat in distance and tilt (before the edge-bias term the near poses were 0.4-0.7 and the
+// far ones up to 2.1, docs/vision.md "Pose covariance").
+// Also: cov is symmetric positive definite, has_cov is set, a pose from exact corners
+// (no noise) gets the documented sigma floor, and an edge bias makes the covariance larger.
 //
-// usage: test_detect_cov [--n N poses per distance (default 6)] [--seed S] [--floor PX]
-//                        [--verbose]   (--floor: the sigma floor to test, default the header's)
-// Prints the six RMS values and "N passed, N failed"; exit 0 when all pass.
+// usage: test_detect_cov [--n N poses per distance (default 6)] [--seeds S1,S2,..]
+//                        [--floor PX] [--verbose]
+//        (--floor: the edge-bias path's sigma floor to test, default the header's)
+// Prints the RMS values and "N passed, N failed"; exit 0 when all pass.
 #include "board.h"
 #include "tagdetect.h"
 #include "tagrender.h"
@@ -23,6 +28,7 @@
 #include <cstring>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "check.h"
 
@@ -94,25 +100,98 @@ bool spd(const double c[6][6])
     return ev.at<double>(5) > 0;
 }
 
+// The pixels the paper can cover (tagrender.h roi; the image inside is the same as a full
+// render, 2-3x faster here): the bounding box of its projected outline plus 3 px (as
+// tests/test_detect_single.cpp).
+cv::Rect paper_roi(const mdq::BoardPattern &pat, const mdq_intrinsics &K, const Truth &T)
+{
+    const int n = 32;
+    double pts[4 * n][3], px[4 * n][2], z[4 * n];
+    const double *a = pat.paper_min, *b = pat.paper_max;
+    for (int i = 0; i < n; i++) {
+        double f = static_cast<double>(i) / n;
+        const double e[4][2] = {{a[0] + f * (b[0] - a[0]), a[1]}, {b[0], a[1] + f * (b[1] - a[1])},
+                                {b[0] - f * (b[0] - a[0]), b[1]}, {a[0], b[1] - f * (b[1] - a[1])}};
+        for (int k = 0; k < 4; k++) {
+            pts[k * n + i][0] = e[k][0];
+            pts[k * n + i][1] = e[k][1];
+            pts[k * n + i][2] = 0;
+        }
+    }
+    mdq_board_project(&K, T.q, T.t, pts, 4 * n, px, z);
+    double lo[2] = {1e9, 1e9}, hi[2] = {-1e9, -1e9};
+    for (int i = 0; i < 4 * n; i++) {
+        if (!(z[i] > 0)) return cv::Rect();
+        for (int k = 0; k < 2; k++) {
+            lo[k] = std::min(lo[k], px[i][k]);
+            hi[k] = std::max(hi[k], px[i][k]);
+        }
+    }
+    lo[0] = std::max(0.0, lo[0] - 3);
+    lo[1] = std::max(0.0, lo[1] - 3);
+    hi[0] = std::min(K.width - 1.0, hi[0] + 3);
+    hi[1] = std::min(K.height - 1.0, hi[1] + 3);
+    if (hi[0] < lo[0] || hi[1] < lo[1]) return cv::Rect(0, 0, 1, 1);
+    int x0 = static_cast<int>(lo[0]), y0 = static_cast<int>(lo[1]);
+    return cv::Rect(x0, y0, static_cast<int>(hi[0]) - x0 + 1, static_cast<int>(hi[1]) - y0 + 1);
+}
+
+struct Group {   // sums of (error / sigma)^2 per axis
+    const char *name;
+    double s[6] = {0, 0, 0, 0, 0, 0};
+    int m = 0;
+    void add(const double z[6])
+    {
+        for (int i = 0; i < 6; i++) s[i] += z[i] * z[i];
+        m++;
+    }
+    double rms(int i) const { return m ? std::sqrt(s[i] / m) : NAN; }
+};
+
+const char *const kAxis[6] = {"rot x", "rot y", "rot z", "t x", "t y", "t z"};
+
+void check_group(const Group &g, double lo, double hi)
+{
+    std::printf("  %-26s %3d poses:", g.name, g.m);
+    for (int i = 0; i < 6; i++) std::printf(" %s %.3f", kAxis[i], g.rms(i));
+    std::printf("\n");
+    for (int i = 0; i < 6; i++)
+        CHECK(g.rms(i) >= lo && g.rms(i) <= hi, "%s, %s: RMS(err/sigma) %.3f outside [%.2f, %.2f]",
+              g.name, kAxis[i], g.rms(i), lo, hi);
+}
+
 }  // namespace
 
 int main(int argc, char **argv)
 {
     int n = 6;
-    unsigned seed = 14;
+    std::vector<unsigned> seeds = {14, 3, 5};
     bool verbose = false;
-    double floor_px = MDQ_BOARD_COV_SIGMA_FLOOR_PX, bias_px = MDQ_BOARD_COV_RADIAL_BIAS_PX;
+    double floor_px = MDQ_BOARD_COV_EDGE_SIGMA_FLOOR_PX;
     for (int i = 1; i < argc; i++) {
         std::string a = argv[i];
         if (a == "--n" && i + 1 < argc) n = std::atoi(argv[++i]);
-        else if (a == "--seed" && i + 1 < argc) seed = static_cast<unsigned>(std::atoi(argv[++i]));
+        else if (a == "--seeds" && i + 1 < argc) {
+            seeds.clear();
+            for (const char *c = argv[++i]; *c;) {
+                char *end;
+                unsigned long v = std::strtoul(c, &end, 10);
+                if (end == c) break;
+                seeds.push_back(static_cast<unsigned>(v));
+                c = *end == ',' ? end + 1 : end;
+            }
+        }
         else if (a == "--verbose") verbose = true;
         else if (a == "--floor" && i + 1 < argc) floor_px = std::atof(argv[++i]);
-        else if (a == "--bias" && i + 1 < argc) bias_px = std::atof(argv[++i]);
         else {
-            std::fprintf(stderr, "usage: test_detect_cov [--n N] [--seed S] [--floor PX] [--verbose]\n");
+            std::fprintf(stderr, "usage: test_detect_cov [--n N] [--seeds S1,S2,..] [--floor PX] "
+                                 "[--verbose]\n");
             return 2;
         }
+    }
+    if (seeds.empty() || n < 1) {
+        std::fprintf(stderr, "test_detect_cov: no seeds or --n < 1\n");
+        return 2;
     }
     char err[256];
     mdq_board board;
@@ -140,7 +219,7 @@ int main(int argc, char **argv)
     // 1. Exact corners (projected truth): sigma is the floor, cov SPD, the upper-triangle
     //    packing is row by row.
     {
-        std::mt19937_64 rng(seed);
+        std::mt19937_64 rng(seeds[0]);
         Truth T = random_pose(board, K, 0.6, 0.5, rng);
         std::vector<mdq_board_tag_obs> obs;
         for (int id = 0; id < mdq_board_ntags(&board); id++) {
@@ -176,66 +255,109 @@ int main(int argc, char **argv)
         mdq_board_estimate_pose(&board, &K, obs.data(), static_cast<int>(obs.size()), &o0, &P0,
                                 err, sizeof err);
         CHECK(P0.has_cov == 0 || P0.sigma_px < 1e-3, "floor 0: sigma %.3g px", P0.sigma_px);
+        // EDGE BIAS: every edge 0.1 px outward instead of the radial default: sigma is the
+        // edge path's floor; every edge 0 px: the covariance is the noise term alone,
+        // smaller than with the bias on every diagonal entry, and the depth grows most.
+        std::vector<double> b1(4 * obs.size(), 0.1), b0(4 * obs.size(), 0.0);
+        mdq_board_pose_options ob;
+        mdq_board_pose_options_default(&ob);
+        ob.cov_edge_bias_px = reinterpret_cast<const double (*)[4]>(b1.data());
+        mdq_board_pose Pb, Pz;
+        mdq_board_estimate_pose(&board, &K, obs.data(), static_cast<int>(obs.size()), &ob, &Pb,
+                                err, sizeof err);
+        ob.cov_edge_bias_px = reinterpret_cast<const double (*)[4]>(b0.data());
+        mdq_board_estimate_pose(&board, &K, obs.data(), static_cast<int>(obs.size()), &ob, &Pz,
+                                err, sizeof err);
+        CHECK(Pb.has_cov && Pz.has_cov && spd(Pb.cov) && spd(Pz.cov), "edge bias: no cov");
+        CHECK(std::fabs(Pb.sigma_px - MDQ_BOARD_COV_EDGE_SIGMA_FLOOR_PX) < 1e-12,
+              "edge bias: sigma %.4g px, the edge floor is %.4g", Pb.sigma_px,
+              MDQ_BOARD_COV_EDGE_SIGMA_FLOOR_PX);
+        bool larger = true;
+        for (int i = 0; i < 6; i++) larger = larger && Pb.cov[i][i] > Pz.cov[i][i];
+        CHECK(larger, "edge bias 0.1 px: cov not larger than without");
+        CHECK(Pb.cov[5][5] - Pz.cov[5][5] > Pb.cov[3][3] - Pz.cov[3][3] &&
+              Pb.cov[5][5] - Pz.cov[5][5] > Pb.cov[4][4] - Pz.cov[4][4],
+              "edge bias: depth variance grows %.3g mm^2, lateral %.3g / %.3g",
+              Pb.cov[5][5] - Pz.cov[5][5], Pb.cov[3][3] - Pz.cov[3][3],
+              Pb.cov[4][4] - Pz.cov[4][4]);
+        // the bias table: largest on the smallest cells, falling to 0, AprilTag's above ours
+        CHECK(mdq::edge_bias_px(1.0, true) == mdq::kEdgeBiasRefinedPx[0] &&
+              mdq::edge_bias_px(2.0, true) > mdq::edge_bias_px(3.0, true) &&
+              mdq::edge_bias_px(3.0, true) > mdq::edge_bias_px(4.0, true) &&
+              mdq::edge_bias_px(10.0, true) == 0 && mdq::edge_bias_px(3.0, false) >
+              mdq::edge_bias_px(3.0, true), "edge_bias_px table");
     }
 
-    // 2. Calibration over rendered images.
+    // 2. Calibration over rendered images, per seed, then pooled by distance and tilt.
     const double dists[] = {0.3, 0.5, 0.75, 1.0, 1.25, 1.5, 2.0};
-    std::mt19937_64 rng(seed);
-    std::uniform_real_distribution<double> Ut(0, 60 * M_PI / 180);
+    const int ndist = sizeof dists / sizeof dists[0];
     mdq::CameraRenderOptions ro;
-    double sz[6] = {0}, se[6] = {0};
-    int m = 0, nocov = 0;
-    for (double d : dists) {
-        for (int k = 0; k < n; k++) {
-            double tilt = Ut(rng);
-            Truth T = random_pose(board, K, d, tilt, rng);
-            ro.seed = rng();
-            cv::Mat img = mdq::render_camera_image(pat, K, T.q, T.t, ro);
-            std::vector<mdq::TagObs> obs = det.detect(img, K);
-            for (auto &o : obs) det.refine(img, K, &o);
-            mdq_board_pose P;
-            mdq_board_pose_options po;
-            mdq_board_pose_options_default(&po);
-            po.cov_sigma_floor_px = floor_px;
-            po.cov_radial_bias_px = bias_px;
-            if (mdq::board_pose(board, K, obs, true, true, &po, &P, nullptr, err,
-                                sizeof err) != MDQ_BOARD_OK)
-                continue;
-            if (!P.has_cov || !spd(P.cov)) {
-                nocov++;
-                continue;
-            }
-            double ev[6];
-            pose_error6(T, P, ev);
-            for (int i = 0; i < 6; i++) {
-                double z = ev[i] / std::sqrt(P.cov[i][i]);
-                sz[i] += z * z;
-                se[i] += ev[i] * ev[i];
-            }
-            m++;
-            if (verbose) {
-                std::printf("d %.2f tilt %4.1f tags %2d sigma %.3f px z", d, tilt * 180 / M_PI,
-                            P.ntags, P.sigma_px);
-                for (int i = 0; i < 6; i++) std::printf(" %6.2f", ev[i] / std::sqrt(P.cov[i][i]));
-                std::printf("  sd rot deg %.4f %.4f %.4f t mm %.3f %.3f %.3f\n",
-                            std::sqrt(P.cov[0][0]) * 180 / M_PI, std::sqrt(P.cov[1][1]) * 180 / M_PI,
-                            std::sqrt(P.cov[2][2]) * 180 / M_PI, std::sqrt(P.cov[3][3]),
-                            std::sqrt(P.cov[4][4]), std::sqrt(P.cov[5][5]));
+    Group near{"near (0.3-0.75 m)"}, far{"far (1.25-2 m)"}, steep{"steep (tilt 40-60 deg)"};
+    for (unsigned seed : seeds) {
+        std::mt19937_64 rng(seed);
+        std::uniform_real_distribution<double> Ut(0, 60 * M_PI / 180);
+        double se[6] = {0};
+        char name[32];
+        std::snprintf(name, sizeof name, "seed %u", seed);
+        Group all{name};
+        int nocov = 0;
+        for (double d : dists) {
+            for (int k = 0; k < n; k++) {
+                double tilt = Ut(rng);
+                Truth T = random_pose(board, K, d, tilt, rng);
+                ro.seed = rng();
+                ro.roi = paper_roi(pat, K, T);
+                cv::Mat img = mdq::render_camera_image(pat, K, T.q, T.t, ro);
+                std::vector<mdq::TagObs> obs = det.detect(img, K);
+                for (auto &o : obs) det.refine(img, K, &o);
+                mdq_board_pose P;
+                mdq_board_pose_options po;
+                mdq_board_pose_options_default(&po);
+                po.cov_edge_sigma_floor_px = floor_px;
+                if (mdq::board_pose(board, K, obs, true, true, &po, &P, nullptr, err,
+                                    sizeof err) != MDQ_BOARD_OK)
+                    continue;
+                if (!P.has_cov || !spd(P.cov)) {
+                    nocov++;
+                    continue;
+                }
+                double ev[6], z[6];
+                pose_error6(T, P, ev);
+                for (int i = 0; i < 6; i++) {
+                    z[i] = ev[i] / std::sqrt(P.cov[i][i]);
+                    se[i] += ev[i] * ev[i];
+                }
+                all.add(z);
+                if (d <= 0.75) near.add(z);
+                if (d >= 1.25) far.add(z);
+                if (tilt >= 40 * M_PI / 180) steep.add(z);
+                if (verbose) {
+                    std::printf("d %.2f tilt %4.1f tags %2d sigma %.3f px z", d,
+                                tilt * 180 / M_PI, P.ntags, P.sigma_px);
+                    for (int i = 0; i < 6; i++) std::printf(" %6.2f", z[i]);
+                    std::printf("  sd rot deg %.4f %.4f %.4f t mm %.3f %.3f %.3f\n",
+                                std::sqrt(P.cov[0][0]) * 180 / M_PI,
+                                std::sqrt(P.cov[1][1]) * 180 / M_PI,
+                                std::sqrt(P.cov[2][2]) * 180 / M_PI, std::sqrt(P.cov[3][3]),
+                                std::sqrt(P.cov[4][4]), std::sqrt(P.cov[5][5]));
+                }
             }
         }
+        CHECK(nocov == 0, "seed %u: %d poses without a covariance", seed, nocov);
+        CHECK(all.m >= static_cast<int>(0.8 * n * ndist), "seed %u: only %d poses of %d images",
+              seed, all.m, n * ndist);
+        std::printf("seed %u: %d poses at 0.3-2 m, tilt 0-60 deg, RMS error", seed, all.m);
+        for (int i = 0; i < 6; i++)
+            std::printf(" %s %.4g %s", kAxis[i],
+                        all.m ? std::sqrt(se[i] / all.m) * (i < 3 ? 180 / M_PI : 1) : NAN,
+                        i < 3 ? "deg" : "mm");
+        std::printf("\nRMS(error / predicted sigma) per axis:\n");
+        check_group(all, 0.7, 1.4);
     }
-    const char *axis[6] = {"rot x", "rot y", "rot z", "t x", "t y", "t z"};
-    CHECK(nocov == 0, "%d poses without a covariance", nocov);
-    CHECK(m >= static_cast<int>(0.8 * n * (sizeof dists / sizeof dists[0])),
-          "only %d poses of %d images", m, static_cast<int>(n * (sizeof dists / sizeof dists[0])));
-    std::printf("%d poses at 0.3-2 m, tilt 0-60 deg: RMS(error / predicted sigma) per axis:\n", m);
-    for (int i = 0; i < 6; i++) {
-        double r = m ? std::sqrt(sz[i] / m) : NAN;
-        std::printf("  %-5s %.3f   (RMS error %.4g %s)\n", axis[i], r,
-                    m ? std::sqrt(se[i] / m) * (i < 3 ? 180 / M_PI : 1) : NAN,
-                    i < 3 ? "deg" : "mm");
-        CHECK(r >= 0.7 && r <= 1.4, "%s: RMS(err/sigma) %.3f outside [0.7, 1.4]", axis[i], r);
-    }
+    std::printf("pooled over the seeds:\n");
+    check_group(near, 0.6, 1.5);
+    check_group(far, 0.6, 1.5);
+    check_group(steep, 0.6, 1.5);
     std::printf("%d passed, %d failed\n", g_pass, g_fail);
     return g_fail ? 1 : 0;
 }

@@ -89,6 +89,56 @@ void pose_error(const Truth &T, const mdq_board_pose &P, double *t_mm, double *r
     *r_deg = std::acos(c) * 180 / M_PI;
 }
 
+// The pixels the paper can cover (tagrender.h roi): the bounding box of its projected
+// outline, 32 points per edge, plus 3 px; the whole image when a point is behind the camera
+// (as tests/test_detect_single.cpp). The image inside is the same as a full render.
+cv::Rect paper_roi(const mdq::BoardPattern &pat, const mdq_intrinsics &K, const Truth &T)
+{
+    const int n = 32;
+    double pts[4 * n][3], px[4 * n][2], z[4 * n];
+    const double *a = pat.paper_min, *b = pat.paper_max;
+    for (int i = 0; i < n; i++) {
+        double f = static_cast<double>(i) / n;
+        const double e[4][2] = {{a[0] + f * (b[0] - a[0]), a[1]}, {b[0], a[1] + f * (b[1] - a[1])},
+                                {b[0] - f * (b[0] - a[0]), b[1]}, {a[0], b[1] - f * (b[1] - a[1])}};
+        for (int k = 0; k < 4; k++) {
+            pts[k * n + i][0] = e[k][0];
+            pts[k * n + i][1] = e[k][1];
+            pts[k * n + i][2] = 0;
+        }
+    }
+    mdq_board_project(&K, T.q, T.t, pts, 4 * n, px, z);
+    double lo[2] = {1e9, 1e9}, hi[2] = {-1e9, -1e9};
+    for (int i = 0; i < 4 * n; i++) {
+        if (!(z[i] > 0)) return cv::Rect();
+        for (int k = 0; k < 2; k++) {
+            lo[k] = std::min(lo[k], px[i][k]);
+            hi[k] = std::max(hi[k], px[i][k]);
+        }
+    }
+    lo[0] = std::max(0.0, lo[0] - 3);
+    lo[1] = std::max(0.0, lo[1] - 3);
+    hi[0] = std::min(K.width - 1.0, hi[0] + 3);
+    hi[1] = std::min(K.height - 1.0, hi[1] + 3);
+    if (hi[0] < lo[0] || hi[1] < lo[1]) return cv::Rect(0, 0, 1, 1);
+    int x0 = static_cast<int>(lo[0]), y0 = static_cast<int>(lo[1]);
+    return cv::Rect(x0, y0, static_cast<int>(hi[0]) - x0 + 1, static_cast<int>(hi[1]) - y0 + 1);
+}
+
+// The error in the covariance's parameters (board.h POSE COVARIANCE): e = Log(R_true
+// R_hat^T) rad, t_true - t_hat mm, so that R_true = Exp(e) R_hat, t_true = t_hat + dt.
+void pose_error6(const Truth &T, const mdq_board_pose &P, double e[6])
+{
+    cv::Matx33d D = R_from_q(T.q) * R_from_q(P.q).t();
+    cv::Vec3d v(D(2, 1) - D(1, 2), D(0, 2) - D(2, 0), D(1, 0) - D(0, 1));
+    double s = 0.5 * cv::norm(v), c = 0.5 * (cv::trace(D) - 1);
+    double th = std::atan2(s, c), f = s > 1e-300 ? th / (2 * s) : 0.5;
+    for (int i = 0; i < 3; i++) {
+        e[i] = f * v[i];
+        e[3 + i] = (T.t[i] - P.t[i]) * 1000;
+    }
+}
+
 struct Stats {
     std::vector<double> v;
     double median() const
@@ -114,6 +164,201 @@ struct Stats {
     }
 };
 
+
+// --cov: the pose covariance (board.h POSE COVARIANCE) against the truth, as
+// tests/test_detect_cov.cpp measures it (same poses for the same seed: tilt, then
+// random_pose, then the noise seed, distances outer), over several seeds; tables of
+// RMS(error / predicted sigma) per axis by distance and by tilt, and the corner errors
+// behind them: true corner error (undistorted px, used tags), the fit's own sigma (no
+// floor), the common radial bias (mean over the used tags of the outward corner error).
+struct CovRec {
+    unsigned seed;
+    double d, tilt_deg, sigma_px, sigma_raw_px, corner_rms_px, radial_px, shift_px[2], z[6];
+    int ntags, nref;
+};
+
+void cov_table(const char *title, const std::vector<CovRec> &recs,
+               const std::vector<std::pair<double, double>> &bins, bool by_tilt)
+{
+    const char *ax[6] = {"rot x", "rot y", "rot z", "t x", "t y", "t z"};
+    std::printf("\n%s\n\n| %s | poses |", title, by_tilt ? "tilt deg" : "distance m");
+    for (const char *a : ax) std::printf(" %s |", a);
+    std::printf(" sigma_px med | fit sigma px med (no floor) | true corner err px RMS | "
+                "common radial bias px RMS | refined tags %% |\n|---|---|");
+    for (int i = 0; i < 6; i++) std::printf("---|");
+    std::printf("---|---|---|---|---|\n");
+    for (const auto &b : bins) {
+        double sz[6] = {0};
+        Stats sg, sr, cr, rb;
+        double nr = 0, nt = 0;
+        int m = 0;
+        for (const CovRec &r : recs) {
+            double v = by_tilt ? r.tilt_deg : r.d;
+            if (v < b.first || v >= b.second) continue;
+            for (int i = 0; i < 6; i++) sz[i] += r.z[i] * r.z[i];
+            sg.v.push_back(r.sigma_px);
+            sr.v.push_back(r.sigma_raw_px);
+            cr.v.push_back(r.corner_rms_px);
+            rb.v.push_back(r.radial_px);
+            nr += r.nref;
+            nt += r.ntags;
+            m++;
+        }
+        if (!m) continue;
+        if (by_tilt) std::printf("| %.0f-%.0f | %d |", b.first, b.second, m);
+        else std::printf("| %.2f | %d |", b.first, m);
+        for (int i = 0; i < 6; i++) std::printf(" %.2f |", std::sqrt(sz[i] / m));
+        std::printf(" %.3f | %.3f | %.3f | %.3f | %.0f |\n", sg.median(), sr.median(), cr.rms(),
+                    rb.rms(), nt > 0 ? 100 * nr / nt : 0.0);
+    }
+}
+
+int run_cov(const mdq_board &board, const mdq_intrinsics &K, const mdq::BoardPattern &pat,
+            const std::vector<unsigned> &seeds, const std::vector<double> &dists, int n,
+            mdq::CameraRenderOptions ro, bool refine, double floor_px, bool verbose)
+{
+    mdq::DetectOptions dopt;   // mdq-detect's defaults
+    mdq::TagDetector det;
+    std::string e;
+    if (!det.init(board.family, dopt, &e)) {
+        std::fprintf(stderr, "bench_detect: %s\n", e.c_str());
+        return 1;
+    }
+    mdq_intrinsics Kp = K;   // the pinhole camera of the undistorted corners
+    Kp.ndist = 0;
+    std::memset(Kp.dist, 0, sizeof Kp.dist);
+    std::vector<CovRec> recs;
+    // per-edge outward offset of the used tags' edges (px) by the cell size across the edge
+    const double cbins[] = {1.5, 2.0, 2.5, 3.0, 3.5, 4.0, 5.0, 6.0, 8.0, 12.0, 1e9};
+    const int ncb = sizeof cbins / sizeof cbins[0] - 1;
+    std::vector<Stats> eb_ref(ncb), eb_at(ncb);
+    char err[256];
+    int fails = 0;
+    for (unsigned seed : seeds) {
+        std::mt19937_64 rng(seed);
+        std::uniform_real_distribution<double> Ut(0, 60 * M_PI / 180);
+        for (double d : dists) {
+            for (int k = 0; k < n; k++) {
+                double tilt = Ut(rng);
+                Truth T = random_pose(board, K, d, tilt, rng);
+                ro.seed = rng();
+                ro.roi = paper_roi(pat, K, T);
+                cv::Mat img = mdq::render_camera_image(pat, K, T.q, T.t, ro);
+                std::vector<mdq::TagObs> obs = det.detect(img, K);
+                if (refine)
+                    for (auto &o : obs) det.refine(img, K, &o);
+                mdq_board_pose P, P0;
+                std::vector<int> used;
+                mdq_board_pose_options po;
+                mdq_board_pose_options_default(&po);
+                if (floor_px >= 0) po.cov_edge_sigma_floor_px = po.cov_sigma_floor_px = floor_px;
+                if (mdq::board_pose(board, K, obs, true, true, &po, &P, &used, err,
+                                    sizeof err) != MDQ_BOARD_OK || !P.has_cov) {
+                    fails++;
+                    continue;
+                }
+                mdq_board_pose_options o0;
+                mdq_board_pose_options_default(&o0);
+                o0.cov_sigma_floor_px = o0.cov_edge_sigma_floor_px = 0;
+                mdq::board_pose(board, K, obs, true, true, &o0, &P0, nullptr, err, sizeof err);
+                CovRec r{};
+                r.seed = seed;
+                r.d = d;
+                r.tilt_deg = tilt * 180 / M_PI;
+                r.sigma_px = P.sigma_px;
+                r.sigma_raw_px = P0.has_cov ? P0.sigma_px : NAN;
+                r.ntags = P.ntags;
+                double ev[6];
+                pose_error6(T, P, ev);
+                for (int i = 0; i < 6; i++) r.z[i] = ev[i] / std::sqrt(P.cov[i][i]);
+                double se = 0, srad = 0, sh[2] = {0, 0};
+                int nc = 0;
+                for (const auto &o : obs) {
+                    if (std::find(used.begin(), used.end(), o.id) == used.end()) continue;
+                    double c[4][3], px[4][2];
+                    mdq_board_tag_corners(&board, o.id, c);
+                    mdq_board_project(&Kp, T.q, T.t, c, 4, px, nullptr);
+                    double mx = 0, my = 0;
+                    for (int j = 0; j < 4; j++) {
+                        mx += px[j][0] / 4;
+                        my += px[j][1] / 4;
+                    }
+                    for (int eg = 0; eg < 4; eg++) {   // edge eg: corner eg -> eg + 1
+                        const double *a = px[eg], *b = px[(eg + 1) % 4];
+                        double tx = b[0] - a[0], ty = b[1] - a[1], L = std::hypot(tx, ty);
+                        double nx = -ty / L, ny = tx / L;
+                        if (nx * ((a[0] + b[0]) / 2 - mx) + ny * ((a[1] + b[1]) / 2 - my) < 0) {
+                            nx = -nx;
+                            ny = -ny;
+                        }
+                        const double *o1 = px[(eg + 2) % 4], *o2 = px[(eg + 3) % 4];
+                        double across = 0.5 * (std::fabs(nx * (o1[0] - a[0]) + ny * (o1[1] - a[1])) +
+                                               std::fabs(nx * (o2[0] - a[0]) + ny * (o2[1] - a[1]))) /
+                                        det.width_at_border();
+                        double off = 0;
+                        for (int j : {eg, (eg + 1) % 4})
+                            off += 0.5 * (nx * (o.corners_ud[j][0] - px[j][0]) +
+                                          ny * (o.corners_ud[j][1] - px[j][1]));
+                        int bi = 0;
+                        while (bi + 1 < ncb && across >= cbins[bi + 1]) bi++;
+                        (o.refined ? eb_ref : eb_at)[bi].v.push_back(off);
+                    }
+                    for (int j = 0; j < 4; j++) {
+                        double ex = o.corners_ud[j][0] - px[j][0], ey = o.corners_ud[j][1] - px[j][1];
+                        double ux = px[j][0] - mx, uy = px[j][1] - my, l = std::hypot(ux, uy);
+                        se += ex * ex + ey * ey;
+                        sh[0] += ex;
+                        sh[1] += ey;
+                        srad += (ex * ux + ey * uy) / l;
+                        nc++;
+                    }
+                    r.nref += o.refined ? 1 : 0;
+                }
+                r.corner_rms_px = nc ? std::sqrt(se / (2.0 * nc)) : NAN;
+                r.radial_px = nc ? srad / nc : NAN;
+                r.shift_px[0] = nc ? sh[0] / nc : NAN;
+                r.shift_px[1] = nc ? sh[1] / nc : NAN;
+                recs.push_back(r);
+                if (verbose) {
+                    std::fprintf(stderr, "seed %u d %.2f tilt %4.1f tags %2d/%2d sigma %.3f fit %.3f "
+                                 "true %.3f radial %+.3f shift %+.4f %+.4f z", seed, d, r.tilt_deg, r.nref,
+                                 r.ntags, r.sigma_px, r.sigma_raw_px, r.corner_rms_px, r.radial_px,
+                                 r.shift_px[0], r.shift_px[1]);
+                    for (int i = 0; i < 6; i++) std::fprintf(stderr, " %6.2f", r.z[i]);
+                    std::fprintf(stderr, "\n");
+                }
+            }
+        }
+    }
+    std::vector<std::pair<double, double>> db, tb = {{0, 15}, {15, 30}, {30, 45}, {45, 60.01}};
+    for (double d : dists) db.push_back({d, d + 1e-9});
+    for (unsigned seed : seeds) {
+        std::vector<CovRec> one;
+        for (const CovRec &r : recs)
+            if (r.seed == seed) one.push_back(r);
+        char t[96];
+        std::snprintf(t, sizeof t, "seed %u: RMS(error / sigma) per axis, all poses", seed);
+        cov_table(t, one, {{0, 100}}, false);
+    }
+    cov_table("All seeds, by distance", recs, db, false);
+    cov_table("All seeds, by tilt", recs, tb, true);
+    std::printf("\nOutward offset of the used tags' edges (px, mean / RMS / edges) by the cell "
+                "size across the edge\n\n| cell px | refined | AprilTag |\n|---|---|---|\n");
+    for (int i = 0; i < ncb; i++) {
+        auto mean = [](const Stats &st) {
+            double s = 0;
+            for (double x : st.v) s += x;
+            return st.v.empty() ? NAN : s / st.v.size();
+        };
+        if (eb_ref[i].v.empty() && eb_at[i].v.empty()) continue;
+        std::printf("| %.1f-%.1f | %+.4f / %.4f / %zu | %+.4f / %.4f / %zu |\n", cbins[i],
+                    std::min(cbins[i + 1], 99.0), mean(eb_ref[i]), eb_ref[i].rms(),
+                    eb_ref[i].v.size(), mean(eb_at[i]), eb_at[i].rms(), eb_at[i].v.size());
+    }
+    std::printf("\n%d images without a pose or covariance\n", fails);
+    return 0;
+}
+
 }  // namespace
 
 int main(int argc, char **argv)
@@ -126,6 +371,9 @@ int main(int argc, char **argv)
     std::vector<double> dists = {0.3, 0.4, 0.5, 0.75, 1.0, 1.25, 1.5, 2.0};
     mdq::CameraRenderOptions ro;
     double redetect = mdq::DetectOptions().redetect_cell_px;
+    std::vector<unsigned> cov_seeds;
+    bool refine = true;
+    double cov_floor = -1;   // --cov-floor: the sigma floor (default board.h's)
     for (int i = 1; i < argc; i++) {
         std::string a = argv[i];
         if (a == "--board" && i + 1 < argc) board_path = argv[++i];
@@ -135,9 +383,20 @@ int main(int argc, char **argv)
         else if (a == "--timing-only") accuracy = false;
         else if (a == "--no-timing") timing = false;
         else if (a == "--verbose") verbose = true;
+        else if (a == "--no-refine") refine = false;
+        else if (a == "--cov-floor" && i + 1 < argc) cov_floor = std::atof(argv[++i]);
         else if (a == "--blur" && i + 1 < argc) ro.blur_sigma_px = std::atof(argv[++i]);
         else if (a == "--noise" && i + 1 < argc) ro.noise_sigma = std::atof(argv[++i]);
         else if (a == "--redetect" && i + 1 < argc) redetect = std::atof(argv[++i]);
+        else if (a == "--cov" && i + 1 < argc) {
+            for (const char *c = argv[++i]; *c;) {
+                char *end;
+                unsigned long v = std::strtoul(c, &end, 10);
+                if (end == c) break;
+                cov_seeds.push_back(static_cast<unsigned>(v));
+                c = *end == ',' ? end + 1 : end;
+            }
+        }
         else if (a == "--dists" && i + 1 < argc) {
             dists.clear();
             for (const char *c = argv[++i]; *c;) {
@@ -177,6 +436,8 @@ int main(int argc, char **argv)
         std::fprintf(stderr, "bench_detect: %s\n", e.c_str());
         return 1;
     }
+    if (!cov_seeds.empty())
+        return run_cov(board, K, pat, cov_seeds, dists, n, ro, refine, cov_floor, verbose);
     std::mt19937_64 rng(seed);
 
     std::printf("board %dx%d %s, tag %.0f mm, spacing %.2f; camera 1280x720 f=900, "

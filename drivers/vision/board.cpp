@@ -193,8 +193,10 @@ bool finite_pose(const cv::Mat &rvec, const cv::Mat &tvec)
 // along its unit normal n_e by eta_e(s) = delta_e + s alpha_e at arc position s from its
 // middle, var(delta_e) = 1 / L_e, var(alpha_e) = 12 / (L_e (phi L_e)^2) (points spread over
 // phi of the edge, their number ~ L_e); corner i solves n_a . d = eta_a(+L_a/2),
-// n_b . d = eta_b(-L_b/2) with a = i-1, b = i. False for a degenerate quad.
-bool tag_corner_cov(const cv::Point2d c[4], cv::Mat *S)
+// n_b . d = eta_b(-L_b/2) with a = i-1, b = i. Dout (nullable): the 8x8 map D from the line
+// parameters (delta_0..3 along n_e, then alpha_0..3) to the corner coordinates. False for a
+// degenerate quad.
+bool tag_corner_cov(const cv::Point2d c[4], cv::Mat *S, cv::Mat *Dout = nullptr)
 {
     const double phi = MDQ_BOARD_COV_EDGE_SPAN;
     double nrm[4][2], L[4];
@@ -225,6 +227,7 @@ bool tag_corner_cov(const cv::Point2d c[4], cv::Mat *S)
         V.at<double>(4 + e, 4 + e) = 12.0 / (L[e] * (phi * L[e]) * (phi * L[e]));
     }
     *S = D * V * D.t();
+    if (Dout) *Dout = D;
     return true;
 }
 
@@ -234,8 +237,8 @@ bool tag_corner_cov(const cv::Point2d c[4], cv::Mat *S)
 // distortion) the fit used; sigma_e^2 = SSR / (tr S - tr(A W)). obj / img: 4 corners per tag.
 bool pose_covariance(const std::vector<cv::Point3d> &obj, const std::vector<cv::Point2d> &img,
                      const double q[4], const double t[3], const cv::Mat &Km,
-                     const cv::Mat &D, double floor_px, double bias_px, double cov[6][6],
-                     double *sigma_px)
+                     const cv::Mat &D, double floor_px, double bias_px,
+                     const double *edge_bias_px, double cov[6][6], double *sigma_px)
 {
     const size_t n = obj.size();
     if (n < 4 || n % 4 != 0 || img.size() != n) return false;
@@ -290,19 +293,34 @@ bool pose_covariance(const std::vector<cv::Point3d> &obj, const std::vector<cv::
     double trS = 0;
     for (size_t g = 0; g < n / 4; g++) {
         const cv::Point2d *c = &img[4 * g];
-        if (!tag_corner_cov(c, &S)) return false;
+        cv::Mat Dl;
+        if (!tag_corner_cov(c, &S, &Dl)) return false;
         trS += cv::trace(S)[0];
         cv::Mat Jt = J.rowRange(static_cast<int>(8 * g), static_cast<int>(8 * g + 8));
         W += Jt.t() * S * Jt;
-        // COMMON RADIAL BIAS: every corner moved by 1 px away from its tag's centre
         cv::Point2d m = (c[0] + c[1] + c[2] + c[3]) * 0.25;
         cv::Mat u(8, 1, CV_64F);
-        for (int i = 0; i < 4; i++) {
-            cv::Point2d r = c[i] - m;
-            double l = std::hypot(r.x, r.y);
-            if (!(l > 0)) return false;
-            u.at<double>(2 * i) = r.x / l;
-            u.at<double>(2 * i + 1) = r.y / l;
+        if (edge_bias_px) {
+            // EDGE BIAS: edge e (corner e -> e + 1) moved outward by edge_bias_px[4 g + e] px;
+            // Dl's first 4 columns move the lines along their normals n_e = (-dy, dx) / L.
+            cv::Mat off(8, 1, CV_64F, cv::Scalar(0));
+            for (int e = 0; e < 4; e++) {
+                const cv::Point2d &a = c[e], &b = c[(e + 1) % 4];
+                cv::Point2d nrm(-(b.y - a.y), b.x - a.x), mid = (a + b) * 0.5 - m;
+                double be = edge_bias_px[4 * g + e];
+                if (!std::isfinite(be)) return false;
+                off.at<double>(e) = (nrm.x * mid.x + nrm.y * mid.y >= 0 ? be : -be);
+            }
+            u = Dl * off;
+        } else {
+            // COMMON RADIAL BIAS: every corner moved by bias_px away from its tag's centre
+            for (int i = 0; i < 4; i++) {
+                cv::Point2d r = c[i] - m;
+                double l = std::hypot(r.x, r.y);
+                if (!(l > 0)) return false;
+                u.at<double>(2 * i) = bias_px * r.x / l;
+                u.at<double>(2 * i + 1) = bias_px * r.y / l;
+            }
         }
         Ju += Jt.t() * u;
     }
@@ -311,8 +329,8 @@ bool pose_covariance(const std::vector<cv::Point3d> &obj, const std::vector<cv::
     double sc = dof > 0 && m > 0 ? std::sqrt(ssr / dof * m) : 0.0; // RMS corner sigma, px
     if (!(sc >= floor_px)) sc = floor_px;                        // also catches NaN
     if (!(sc > 0) || !(m > 0)) return false;
-    cv::Mat gb = A * Ju;   // the pose change from a 1 px outward bias of every corner
-    cv::Mat C = (sc * sc / m) * (A * W * A) + (bias_px * bias_px) * (gb * gb.t());
+    cv::Mat gb = A * Ju;   // the pose change from the corner bias
+    cv::Mat C = (sc * sc / m) * (A * W * A) + gb * gb.t();
     for (int i = 0; i < 6; i++)
         for (int j = 0; j < 6; j++) {
             cov[i][j] = 0.5 * (C.at<double>(i, j) + C.at<double>(j, i));   // symmetrised
@@ -574,6 +592,8 @@ void mdq_board_pose_options_default(mdq_board_pose_options *opt)
     opt->ambiguity_floor_px = MDQ_BOARD_AMBIGUITY_FLOOR_PX;
     opt->cov_sigma_floor_px = MDQ_BOARD_COV_SIGMA_FLOOR_PX;
     opt->cov_radial_bias_px = MDQ_BOARD_COV_RADIAL_BIAS_PX;
+    opt->cov_edge_bias_px = nullptr;
+    opt->cov_edge_sigma_floor_px = MDQ_BOARD_COV_EDGE_SIGMA_FLOOR_PX;
 }
 
 mdq_board_status mdq_board_estimate_pose(const mdq_board *board, const mdq_intrinsics *K,
@@ -591,6 +611,7 @@ mdq_board_status mdq_board_estimate_pose(const mdq_board *board, const mdq_intri
         std::vector<cv::Point3d> obj;
         std::vector<cv::Point2d> img;
         std::vector<int> used;
+        std::vector<double> edge_bias;   // 4 per used tag, in their order
         for (int i = 0; i < nobs; i++) {
             double c[4][3];
             if (mdq_board_tag_corners(board, obs[i].id, c) != MDQ_BOARD_OK) continue;
@@ -603,6 +624,9 @@ mdq_board_status mdq_board_estimate_pose(const mdq_board *board, const mdq_intri
                          std::isfinite(obs[i].corners[j][1]);
             if (!finite) continue;
             used.push_back(obs[i].id);
+            if (opt.cov_edge_bias_px)
+                edge_bias.insert(edge_bias.end(), opt.cov_edge_bias_px[i],
+                                 opt.cov_edge_bias_px[i] + 4);
             for (int j = 0; j < 4; j++) {
                 obj.emplace_back(c[j][0], c[j][1], c[j][2]);
                 img.emplace_back(obs[i].corners[j][0], obs[i].corners[j][1]);
@@ -719,9 +743,12 @@ mdq_board_status mdq_board_estimate_pose(const mdq_board *board, const mdq_intri
         }
         if (!opt.skip_refine) { // board.h POSE COVARIANCE (of the refined fit only)
             p.has_cov = pose_covariance(obj, img, p.q, p.t, Km, D,
-                                        std::max(0.0, opt.cov_sigma_floor_px),
-                                        std::max(0.0, opt.cov_radial_bias_px), p.cov,
-                                        &p.sigma_px) ? 1 : 0;
+                                        std::max(0.0, opt.cov_edge_bias_px
+                                                          ? opt.cov_edge_sigma_floor_px
+                                                          : opt.cov_sigma_floor_px),
+                                        std::max(0.0, opt.cov_radial_bias_px),
+                                        opt.cov_edge_bias_px ? edge_bias.data() : nullptr,
+                                        p.cov, &p.sigma_px) ? 1 : 0;
             if (!p.has_cov) {
                 std::memset(p.cov, 0, sizeof p.cov);
                 p.sigma_px = 0;

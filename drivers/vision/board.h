@@ -156,8 +156,9 @@ typedef struct {
  * the 6x6 covariance of T_cam_board over the parameters
  *     (dtheta_x, dtheta_y, dtheta_z) rad, then (dt_x, dt_y, dt_z) mm,
  *     R = Exp(dtheta) * R_hat,  t = t_hat + dt        (both in the CAMERA frame),
- * of the least-squares fit over all used corners:
- *     cov = sigma_e^2 A W A,  A = (J^T J)^-1,  W = sum over tags J_t^T S_t J_t
+ * of the least-squares fit over all used corners, a noise term and a bias term:
+ *     cov = sigma_e^2 A W A + g g^T,   A = (J^T J)^-1,   W = sum over tags J_t^T S_t J_t,
+ *     g = A J^T u                      (u: the 2N corner displacements of the BIAS below)
  * J = d(pixel of every used corner) / d(dtheta, dt) (2N x 6, through the same projection and
  * distortion the fit used; J_t a tag's 8 rows). S_t is the CORNER NOISE MODEL: a tag's four
  * corners are the intersections of four straight edge fits (tagdetect.h, and libapriltag's
@@ -169,15 +170,30 @@ typedef struct {
  * sigma^2 (J^T J)^-1, over-predicted the errors on rendered images by 1.3-1.7x.) The scale
  * comes from the fit's residuals, dof-corrected for that model:
  *     sigma_e^2 = SSR / (tr S - tr(A W)),  SSR = sum of squared corner residuals (px^2)
- * sigma_px (reported) = the RMS corner sigma of the model, floored at cov_sigma_floor_px:
- * MDQ_BOARD_COV_SIGMA_FLOOR_PX, the corner error the residuals do not show (biases common
- * to the tags of an image, e.g. blur on small cells: without the floor the far poses' errors
- * were 1.4-2.5 sigma); measured on rendered images (tests/test_detect_cov.cpp, docs/vision.md
- * "Pose covariance"). has_cov = 0 (cov all 0) when the normal matrix is singular, a quad is
+ * sigma_px (reported) = the RMS corner sigma of the model, floored (below). On rendered
+ * images it equals the true RMS corner error to within 3 % where the bias is small
+ * (0.3-1 m; docs/vision.md "Pose covariance").
+ * BIAS, the corner error the residuals cannot show because every tag has it alike (the
+ * pose absorbs it): blur on small cells pushes located edges outward (far tags look bigger:
+ * depth; foreshortened edges more than the others: rotation about the tilt axis).
+ *   EDGE BIAS (cov_edge_bias_px set; tagdetect.h board_pose sets it from each edge's cell
+ *     size, tagdetect.h EDGE BIAS): edge e of tag i moved outward by cov_edge_bias_px[i][e]
+ *     px, the corners moved as the line intersections move (S_t's map); sigma floored at
+ *     cov_edge_sigma_floor_px = MDQ_BOARD_COV_EDGE_SIGMA_FLOOR_PX (0.02 px, about the
+ *     smallest corner noise measured on rendered images: 0.014-0.023 px at 0.3 m). Measured
+ *     (tests/test_detect_cov.cpp, 3 seeds x 42 poses at 0.3-2 m, tilt 0-60 deg):
+ *     RMS(err/sigma) 0.92-1.21 per axis and seed, 0.66-1.39 per axis and distance.
+ *   COMMON RADIAL BIAS (otherwise, e.g. mdqd and mdq-sim, which do not know the cells):
+ *     every corner moved cov_radial_bias_px (0.1 px) away from its tag's centre, sigma
+ *     floored at cov_sigma_floor_px (0.04 px): the first version, not calibrated per
+ *     distance (with mdq-detect's corners and 0.01 / 0.15 px: 0.81-1.42 per axis over 3
+ *     seeds, but 0.4-0.7 at 0.3-0.5 m and up to 2.1 at 1.5 m). 
+ * has_cov = 0 (cov all 0) when the normal matrix is singular, a quad is
  * degenerate or a value is not finite; refused single-tag poses (E_AMBIGUOUS) and
  * skip_refine poses carry none. */
 #define MDQ_BOARD_COV_SIGMA_FLOOR_PX 0.04
 #define MDQ_BOARD_COV_RADIAL_BIAS_PX 0.1
+#define MDQ_BOARD_COV_EDGE_SIGMA_FLOOR_PX 0.02
 #define MDQ_BOARD_COV_EDGE_SPAN 0.75   /* edge points span this part of an edge: tag36h11's
                                           data columns, 6 of its 8 border-to-border cells */
 #define MDQ_BOARD_COV_UPPER 21   /* upper-triangle entries, i <= j, row by row */
@@ -191,8 +207,16 @@ typedef struct {
                                (default) refines */
     double ambiguity_floor_px; /* single tag: the ratio's numerator is at least this, px
                                (0.12; 0 = a plain ratio) */
-    double cov_sigma_floor_px; /* POSE COVARIANCE: sigma_px is at least this, px (0.04) */
-    double cov_radial_bias_px; /* POSE COVARIANCE: sd of the common radial bias, px (0.1) */
+    double cov_sigma_floor_px; /* POSE COVARIANCE: sigma_px is at least this, px (0.04),
+                               without cov_edge_bias_px */
+    double cov_radial_bias_px; /* POSE COVARIANCE: the common radial bias, px (0.1), without
+                               cov_edge_bias_px */
+    const double (*cov_edge_bias_px)[4]; /* POSE COVARIANCE EDGE BIAS (nullable, NULL by
+                               default): per observation (obs[i]), the outward bias of each
+                               of its edges (edge e from corner e to e + 1), px; replaces
+                               cov_radial_bias_px. Caller-owned, nobs rows. */
+    double cov_edge_sigma_floor_px; /* POSE COVARIANCE EDGE BIAS: the sigma floor when
+                               cov_edge_bias_px is set, px (0.02) */
 } mdq_board_pose_options;
 
 typedef struct {

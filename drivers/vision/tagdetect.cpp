@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <memory>
 
 namespace mdq {
 
@@ -17,7 +18,34 @@ namespace {
 // libapriltag pixel centres are at half-integers; OpenCV's at integers.
 constexpr double kApriltagPixelOffset = 0.5;
 
+// The cell size across each edge e (c[e] -> c[e+1]): the mean distance of the two other
+// corners from the edge's line, over the cells border to border (as refine_corners).
+void cell_across(const double c[4][2], int wab, double out[4])
+{
+    for (int e = 0; e < 4; e++) {
+        const double *a = c[e], *b = c[(e + 1) % 4], *o1 = c[(e + 2) % 4], *o2 = c[(e + 3) % 4];
+        double dx = b[0] - a[0], dy = b[1] - a[1], L = std::hypot(dx, dy);
+        if (!(L > 0) || wab <= 0) {
+            out[e] = 0;
+            continue;
+        }
+        double nx = -dy / L, ny = dx / L;
+        out[e] = 0.5 * (std::fabs(nx * (o1[0] - a[0]) + ny * (o1[1] - a[1])) +
+                        std::fabs(nx * (o2[0] - a[0]) + ny * (o2[1] - a[1]))) / wab;
+    }
+}
+
 }  // namespace
+
+double edge_bias_px(double c, bool refined)
+{
+    const double *b = refined ? kEdgeBiasRefinedPx : kEdgeBiasApriltagPx;
+    const double *x = kEdgeBiasCellPx;
+    if (!(c > x[0])) return b[0];   // also NaN
+    for (int i = 0; i + 1 < kEdgeBiasPoints; i++)
+        if (c < x[i + 1]) return b[i] + (b[i + 1] - b[i]) * (c - x[i]) / (x[i + 1] - x[i]);
+    return b[kEdgeBiasPoints - 1];
+}
 
 TagDetector::~TagDetector()
 {
@@ -107,6 +135,7 @@ std::vector<TagObs> TagDetector::detect_at(const cv::Mat &gray, const mdq_intrin
             o.corners_ud[j][0] = K.K[0] * x + K.K[1] * y + K.K[2];
             o.corners_ud[j][1] = K.K[4] * y + K.K[5];
         }
+        cell_across(o.corners, wab_, o.cell_across_px);
         o.center[0] = d->c[0] - kApriltagPixelOffset;
         o.center[1] = d->c[1] - kApriltagPixelOffset;
         out.push_back(o);
@@ -417,12 +446,15 @@ mdq_board_status board_pose(const mdq_board &board, const mdq_intrinsics &K,
             if (kept.size() >= 2) on.swap(kept);
         }
     }
-    {   // tagdetect.h COVARIANCE BIAS: by where the used tags' corners came from
-        double s2 = 0;
-        for (const TagObs &o : on)
-            s2 += o.refined ? kBiasRefinedPx * kBiasRefinedPx : kBiasApriltagPx * kBiasApriltagPx;
-        if (!on.empty()) o1.cov_radial_bias_px = std::sqrt(s2 / static_cast<double>(on.size()));
-    }
+    // tagdetect.h COVARIANCE EDGE BIAS, one row per observation given to the pose
+    std::unique_ptr<double[][4]> bias(new double[on.size() + 1][4]);
+    bool known = !on.empty();
+    for (size_t i = 0; i < on.size(); i++)
+        for (int e = 0; e < 4; e++) {
+            known = known && on[i].cell_across_px[e] > 0;
+            bias[i][e] = edge_bias_px(on[i].cell_across_px[e], on[i].refined);
+        }
+    if (known) o1.cov_edge_bias_px = bias.get();
     st = pose_once(board, k, on, use_undistorted, &o1, pose, err, errlen);
     if (used) {
         used->clear();

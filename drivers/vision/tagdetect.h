@@ -50,6 +50,9 @@ struct TagObs {
     double center[2] = {};          /* distorted pixels */
     double corners_ud[4][2] = {};   /* undistorted pixels (K, no distortion) */
     bool refined = false;           /* corners came from refine_corners */
+    double cell_across_px[4] = {};  /* the cell size across edge e (corner e -> e + 1), px,
+                                       from AprilTag's corners (as refine_corners measures
+                                       it); 0 = unknown. EDGE BIAS below. */
 };
 
 struct DetectOptions {
@@ -123,17 +126,29 @@ void distort_normalized(const mdq_intrinsics &K, double x, double y, double *u, 
    Tags not on the board are ignored. reject_outlier_tags (3 or more tags): a first solve,
    then tags whose own RMS reprojection error exceeds max(1 px, 5 x the median tag's) are
    dropped and the pose solved again. used (nullable) receives the ids that went in.
-   COVARIANCE BIAS: the pose's covariance (board.h POSE COVARIANCE) gets the common radial
-   corner bias of the tags that went in, RMS over them of kBiasRefinedPx for refined
-   corners and kBiasApriltagPx for AprilTag's own (blur pushes them outward on small cells,
-   docs/vision.md), instead of opt's cov_radial_bias_px. */
-constexpr double kBiasRefinedPx = 0.01;
-constexpr double kBiasApriltagPx = 0.15;
+   COVARIANCE EDGE BIAS: the pose's covariance (board.h POSE COVARIANCE) gets every used
+   edge's outward bias edge_bias_px(cell_across_px[e], refined) (board.h cov_edge_bias_px),
+   when every used tag's cell_across_px is known; else opt's cov_radial_bias_px. */
 mdq_board_status board_pose(const mdq_board &board, const mdq_intrinsics &K,
                             const std::vector<TagObs> &obs, bool use_undistorted,
                             bool reject_outlier_tags, const mdq_board_pose_options *opt,
                             mdq_board_pose *pose, std::vector<int> *used, char *err,
                             size_t errlen);
+
+/* EDGE BIAS (issue 14.1): the outward offset of a located edge (px) against the cell size
+   across it (px), measured on rendered images (blur 0.7 px, noise 1.5 grey levels; tag36h11;
+   bench_detect --cov, docs/vision.md "Pose covariance"): blur on small cells pushes both
+   AprilTag's edges and the refined ones outward, the more the smaller the cells across the
+   edge, so under tilt the foreshortened edges move more than the others (a rotation error)
+   and far tags grow (a depth error). Piecewise linear between the measured points
+   (kEdgeBiasCellPx), constant below the first and 0 beyond the last. The residuals do not
+   show it (every tag alike), hence its own term. */
+constexpr int kEdgeBiasPoints = 7;
+constexpr double kEdgeBiasCellPx[kEdgeBiasPoints] = {1.75, 2.25, 2.75, 3.25, 3.75, 4.5, 5.5};
+constexpr double kEdgeBiasRefinedPx[kEdgeBiasPoints] = {0.110, 0.081, 0.027, 0.007, 0.0, 0.0, 0.0};
+constexpr double kEdgeBiasApriltagPx[kEdgeBiasPoints] = {0.160, 0.120, 0.068, 0.039, 0.019,
+                                                          0.005, 0.0};
+double edge_bias_px(double cell_across_px, bool refined);
 
 }  // namespace mdq
 
