@@ -229,7 +229,7 @@ int run_cov(const mdq_board &board, const mdq_intrinsics &K, const mdq::BoardPat
     std::memset(Kp.dist, 0, sizeof Kp.dist);
     std::vector<CovRec> recs;
     // per-edge outward offset of the used tags' edges (px) by the cell size across the edge
-    const double cbins[] = {1.5, 2.0, 2.5, 3.0, 3.5, 4.0, 5.0, 6.0, 8.0, 12.0, 1e9};
+    const double cbins[] = {1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0, 5.0, 6.0, 8.0, 12.0, 1e9};
     const int ncb = sizeof cbins / sizeof cbins[0] - 1;
     std::vector<Stats> eb_ref(ncb), eb_at(ncb);
     char err[256];
