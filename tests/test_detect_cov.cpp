@@ -22,6 +22,7 @@
 
 #include <opencv2/calib3d.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -286,6 +287,28 @@ int main(int argc, char **argv)
               mdq::edge_bias_px(3.0, true) > mdq::edge_bias_px(4.0, true) &&
               mdq::edge_bias_px(10.0, true) == 0 && mdq::edge_bias_px(3.0, false) >
               mdq::edge_bias_px(3.0, true), "edge_bias_px table");
+        // DEBIAS: a 10 px square (pinhole K) with every edge moved 0.1 px inward shrinks
+        // by 0.1 px on every side; only the bottom edge (corner 0 -> 1) moved: only y moves.
+        mdq_intrinsics Kp = K;
+        Kp.ndist = 0;
+        mdq::TagObs sq;
+        const double c0[4][2] = {{100, 110}, {110, 110}, {110, 100}, {100, 100}};
+        std::memcpy(sq.corners_ud, c0, sizeof c0);
+        const double b4[4] = {0.1, 0.1, 0.1, 0.1}, bb[4] = {0.1, 0, 0, 0};
+        mdq::TagObs s4 = sq, s1 = sq;
+        bool ok = mdq::move_edges_inward(Kp, b4, &s4) && mdq::move_edges_inward(Kp, bb, &s1);
+        double e4 = 0, e1 = 0;
+        for (int j = 0; j < 4; j++) {
+            double cx = c0[j][0] < 105 ? 0.1 : -0.1, cy = c0[j][1] < 105 ? 0.1 : -0.1;
+            e4 = std::max(e4, std::hypot(s4.corners_ud[j][0] - c0[j][0] - cx,
+                                         s4.corners_ud[j][1] - c0[j][1] - cy));
+            e4 = std::max(e4, std::hypot(s4.corners[j][0] - s4.corners_ud[j][0],
+                                         s4.corners[j][1] - s4.corners_ud[j][1]));
+            double dy1 = c0[j][1] > 105 ? -0.1 : 0.0;
+            e1 = std::max(e1, std::hypot(s1.corners_ud[j][0] - c0[j][0],
+                                         s1.corners_ud[j][1] - c0[j][1] - dy1));
+        }
+        CHECK(ok && e4 < 1e-9 && e1 < 1e-9, "move_edges_inward: off by %.3g / %.3g px", e4, e1);
     }
 
     // 2. Calibration over rendered images, per seed, then pooled by distance and tilt.

@@ -13,7 +13,7 @@
 //
 // usage: bench_detect [--board FILE] [--n N per distance] [--decimate D] [--seed S]
 //                     [--dists D1,D2,..] [--blur PX] [--noise GREY] [--redetect PX]
-//                     [--timing-only]
+//                     [--debias 0|1|2] (tagdetect.h DEBIAS, experimental) [--timing-only]
 //                     [--no-timing]
 #include "board.h"
 #include "tagdetect.h"
@@ -373,6 +373,7 @@ int main(int argc, char **argv)
     double redetect = mdq::DetectOptions().redetect_cell_px;
     std::vector<unsigned> cov_seeds;
     bool refine = true;
+    int debias = 0;   // --debias 0|1|2: tagdetect.h DEBIAS (experimental)
     double cov_floor = -1;   // --cov-floor: the sigma floor (default board.h's)
     for (int i = 1; i < argc; i++) {
         std::string a = argv[i];
@@ -384,6 +385,7 @@ int main(int argc, char **argv)
         else if (a == "--no-timing") timing = false;
         else if (a == "--verbose") verbose = true;
         else if (a == "--no-refine") refine = false;
+        else if (a == "--debias" && i + 1 < argc) debias = std::atoi(argv[++i]);
         else if (a == "--cov-floor" && i + 1 < argc) cov_floor = std::atof(argv[++i]);
         else if (a == "--blur" && i + 1 < argc) ro.blur_sigma_px = std::atof(argv[++i]);
         else if (a == "--noise" && i + 1 < argc) ro.noise_sigma = std::atof(argv[++i]);
@@ -453,10 +455,12 @@ int main(int argc, char **argv)
         dopt.quad_decimate = decimate;
         dopt.nthreads = 2;
         dopt.redetect_cell_px = redetect;
+        dopt.debias_edges = debias;
         mdq::TagDetector det, det1;
         if (!det.init(board.family, dopt, &e)) return 1;
         mdq::DetectOptions d1 = dopt;   // the solvePnP reference's own detection
         d1.quad_decimate = 1;
+        d1.debias_edges = 0;
         d1.redetect_cell_px = 0;
         if (!det1.init(board.family, d1, &e)) return 1;
         std::printf("| distance m | tags (median) | raw t mm med | raw rot deg med | plain t mm med / p90 | plain rot deg med / "

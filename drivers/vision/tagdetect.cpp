@@ -156,8 +156,54 @@ bool TagDetector::refine(const cv::Mat &gray, const mdq_intrinsics &K, TagObs *o
 {
     std::vector<uint8_t> c;
     if (!fam_ || !tag_cells(fam_, obs->id, &c)) return false;
-    return refine_corners(gray, K, wab_, total_, fam_->reversed_border ? nullptr : c.data(),
-                          opt_, obs);
+    bool r = refine_corners(gray, K, wab_, total_, fam_->reversed_border ? nullptr : c.data(),
+                            opt_, obs);
+    if (opt_.debias_edges >= (r ? 2 : 1)) {   // tagdetect.h DEBIAS
+        double b[4];
+        for (int e = 0; e < 4; e++) b[e] = edge_bias_px(obs->cell_across_px[e], r);
+        move_edges_inward(K, b, obs);
+    }
+    return r;
+}
+
+bool move_edges_inward(const mdq_intrinsics &K, const double b[4], TagObs *obs)
+{
+    const double(*c)[2] = obs->corners_ud;
+    double m[2] = {0, 0}, n[4][2], out[4][2];
+    for (int j = 0; j < 4; j++) {
+        m[0] += c[j][0] / 4;
+        m[1] += c[j][1] / 4;
+    }
+    for (int e = 0; e < 4; e++) {   // outward unit normal of edge e (c[e] -> c[e+1])
+        const double *a = c[e], *z = c[(e + 1) % 4];
+        double dx = z[0] - a[0], dy = z[1] - a[1], L = std::hypot(dx, dy);
+        if (!(L > 1e-9)) return false;
+        n[e][0] = -dy / L;
+        n[e][1] = dx / L;
+        if (n[e][0] * ((a[0] + z[0]) / 2 - m[0]) + n[e][1] * ((a[1] + z[1]) / 2 - m[1]) < 0) {
+            n[e][0] = -n[e][0];
+            n[e][1] = -n[e][1];
+        }
+    }
+    for (int i = 0; i < 4; i++) {   // corner i: edges i-1 and i
+        int a = (i + 3) % 4, z = i;
+        double det = n[a][0] * n[z][1] - n[a][1] * n[z][0];
+        if (!(std::fabs(det) > 1e-9)) return false;
+        double ra = -b[a], rz = -b[z];
+        out[i][0] = c[i][0] + (ra * n[z][1] - n[a][1] * rz) / det;
+        out[i][1] = c[i][1] + (n[a][0] * rz - ra * n[z][0]) / det;
+    }
+    for (int i = 0; i < 4; i++) {
+        if (!std::isfinite(out[i][0]) || !std::isfinite(out[i][1])) return false;
+    }
+    for (int i = 0; i < 4; i++) {
+        obs->corners_ud[i][0] = out[i][0];
+        obs->corners_ud[i][1] = out[i][1];
+        double x = (out[i][0] - K.K[2] - K.K[1] * (out[i][1] - K.K[5]) / K.K[4]) / K.K[0];
+        double y = (out[i][1] - K.K[5]) / K.K[4];
+        distort_normalized(K, x, y, &obs->corners[i][0], &obs->corners[i][1]);
+    }
+    return true;
 }
 
 void distort_normalized(const mdq_intrinsics &K, double x, double y, double *u, double *v)

@@ -74,6 +74,13 @@ struct DetectOptions {
     double redetect_cell_px = 3.0;  /* REDETECT: with quad_decimate > 1, detect again at 1
                                        when no tag or the median tag's cells are under
                                        this (px); 0 = never (issue 14, docs/vision.md) */
+    int debias_edges = 0;           /* DEBIAS (experimental, off): refine() moves every edge
+                                       of a tag left with AprilTag's corners (1), or of every
+                                       tag (2), inward by edge_bias_px (EDGE BIAS): the bias
+                                       measured at the renderer's blur 0.7 px, so right only
+                                       for a camera that blurs as much (docs/vision.md
+                                       "Rotation at distance"); the covariance still carries
+                                       the whole bias */
 };
 
 class TagDetector {
@@ -96,7 +103,8 @@ public:
     /* The tag's cells (tagrender.h's layout, 1 = white), total_width^2 values; false when
        id is not in the family. */
     bool cells(int id, std::vector<uint8_t> *out) const;
-    /* refine_corners with this family's cells for obs->id. */
+    /* refine_corners with this family's cells for obs->id, then DEBIAS when asked (also for
+       a tag that keeps AprilTag's corners, whose return is false). */
     bool refine(const cv::Mat &gray, const mdq_intrinsics &K, TagObs *obs) const;
     const DetectOptions &options() const { return opt_; }
     int total_width() const { return total_; }
@@ -117,6 +125,11 @@ private:
 bool refine_corners(const cv::Mat &gray, const mdq_intrinsics &K, int width_at_border,
                     int total_width, const uint8_t *cells, const DetectOptions &opt,
                     TagObs *obs);
+
+/* DEBIAS: every edge e of obs moved inward by b[e] px in the undistorted corners (each
+   corner solves n_a . d = -b_a, n_b . d = -b_b for its two edges); obs->corners follows
+   (re-distorted). False (obs unchanged) for a degenerate quad. */
+bool move_edges_inward(const mdq_intrinsics &K, const double b[4], TagObs *obs);
 
 /* Distorted pixel of a normalised camera point (OpenCV model, up to 8 coefficients). */
 void distort_normalized(const mdq_intrinsics &K, double x, double y, double *u, double *v);
