@@ -10,7 +10,8 @@
 // flat in distance and tilt (before the edge-bias term the near poses were 0.4-0.7 and the
 // far ones up to 2.1, docs/vision.md "Pose covariance").
 // Also: cov is symmetric positive definite, has_cov is set, a pose from exact corners
-// (no noise) gets the documented sigma floor, and an edge bias makes the covariance larger.
+// (no noise) gets the documented sigma floor, an edge bias makes the covariance larger, and
+// move_edges_inward (tagdetect.h DEBIAS) moves a square's edges by what it is given.
 //
 // usage: test_detect_cov [--n N poses per distance (default 6)] [--seeds S1,S2,..]
 //                        [--floor PX] [--verbose]

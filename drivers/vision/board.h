@@ -171,7 +171,7 @@ typedef struct {
  * comes from the fit's residuals, dof-corrected for that model:
  *     sigma_e^2 = SSR / (tr S - tr(A W)),  SSR = sum of squared corner residuals (px^2)
  * sigma_px (reported) = the RMS corner sigma of the model, floored (below). On rendered
- * images it equals the true RMS corner error to within 3 % where the bias is small
+ * images it equals the pose's true RMS corner error to within 6 % where the bias is small
  * (0.3-1 m; docs/vision.md "Pose covariance").
  * BIAS, the corner error the residuals cannot show because every tag has it alike (the
  * pose absorbs it): blur on small cells pushes located edges outward (far tags look bigger:
