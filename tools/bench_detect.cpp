@@ -15,6 +15,13 @@
 //                     [--dists D1,D2,..] [--blur PX] [--noise GREY] [--redetect PX]
 //                     [--debias 0|1|2] (tagdetect.h DEBIAS, experimental) [--timing-only]
 //                     [--no-timing]
+//        bench_detect --cov S1,S2,.. [--n N] [--dists ..] [--cov-floor PX] [--no-refine]
+//                     [--verbose]
+//   --cov: the pose covariance against the truth instead (tables of RMS(error / sigma) per
+//   axis by seed, distance and tilt, and the edges' outward offset by cell size: the
+//   EDGE BIAS table of tagdetect.h); with --dists 0.3,0.5,0.75,1.0,1.25,1.5,2.0 --n 6 the
+//   poses of tests/test_detect_cov.cpp. --cov-floor: the sigma floor (default board.h's);
+//   --no-refine: AprilTag's corners only; --verbose: one line per pose on stderr.
 #include "board.h"
 #include "tagdetect.h"
 #include "tagrender.h"
@@ -398,6 +405,10 @@ int main(int argc, char **argv)
                 cov_seeds.push_back(static_cast<unsigned>(v));
                 c = *end == ',' ? end + 1 : end;
             }
+            if (cov_seeds.empty()) {
+                std::fprintf(stderr, "bench_detect: --cov wants seeds, e.g. --cov 14,3,5\n");
+                return 2;
+            }
         }
         else if (a == "--dists" && i + 1 < argc) {
             dists.clear();
@@ -412,7 +423,9 @@ int main(int argc, char **argv)
         else {
             std::fprintf(stderr, "usage: bench_detect [--board FILE] [--n N] [--decimate D] "
                                  "[--seed S] [--dists D1,D2,..] [--blur PX] [--noise GREY] [--redetect PX]\n"
-                                 "                    [--timing-only] [--no-timing]\n");
+                                 "                    [--debias 0|1|2] [--timing-only] [--no-timing]\n"
+                                 "       bench_detect --cov S1,S2,.. [--n N] [--dists ..] [--cov-floor PX] "
+                                 "[--no-refine] [--verbose]\n");
             return 2;
         }
     }
