@@ -182,12 +182,13 @@ typedef struct {
  *     cov_edge_sigma_floor_px = MDQ_BOARD_COV_EDGE_SIGMA_FLOOR_PX (0.02 px, about the
  *     smallest corner noise measured on rendered images: 0.014-0.023 px at 0.3 m). Measured
  *     (tests/test_detect_cov.cpp, 3 seeds x 42 poses at 0.3-2 m, tilt 0-60 deg):
- *     RMS(err/sigma) 0.92-1.21 per axis and seed, 0.66-1.39 per axis and distance.
+ *     RMS(err/sigma) 0.92-1.21 per axis and seed (0.84-1.34 on seeds 21-23, which the
+ *     table never saw), 0.66-1.39 per axis and distance (bench_detect --cov).
  *   COMMON RADIAL BIAS (otherwise, e.g. mdqd and mdq-sim, which do not know the cells):
  *     every corner moved cov_radial_bias_px (0.1 px) away from its tag's centre, sigma
  *     floored at cov_sigma_floor_px (0.04 px): the first version, not calibrated per
- *     distance (with mdq-detect's corners and 0.01 / 0.15 px: 0.81-1.42 per axis over 3
- *     seeds, but 0.4-0.7 at 0.3-0.5 m and up to 2.1 at 1.5 m). 
+ *     distance (with mdq-detect's corners and 0.01 / 0.15 px: 0.79-1.41 per axis over 3
+ *     seeds, but 0.38-0.74 at 0.3-0.5 m and up to 2.10 at 1.5 m).
  * has_cov = 0 (cov all 0) when the normal matrix is singular, a quad is
  * degenerate or a value is not finite; refused single-tag poses (E_AMBIGUOUS) and
  * skip_refine poses carry none. */
