@@ -180,7 +180,7 @@ typedef struct {
  *     size, tagdetect.h EDGE BIAS): edge e of tag i moved outward by cov_edge_bias_px[i][e]
  *     px, the corners moved as the line intersections move (S_t's map); sigma floored at
  *     cov_edge_sigma_floor_px = MDQ_BOARD_COV_EDGE_SIGMA_FLOOR_PX (0.02 px, about the
- *     smallest corner noise measured on rendered images: 0.014-0.023 px at 0.3 m). Measured
+ *     corner noise of rendered images at 0.3 m: median 0.018 px, lowest 0.014). Measured
  *     (tests/test_detect_cov.cpp, 3 seeds x 42 poses at 0.3-2 m, tilt 0-60 deg):
  *     RMS(err/sigma) 0.92-1.21 per axis and seed (0.84-1.34 on seeds 21-23, which the
  *     table never saw), 0.66-1.39 per axis and distance (bench_detect --cov).
