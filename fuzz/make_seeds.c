@@ -59,6 +59,35 @@ static void copy_file(const char *target, const char *name, const char *src)
     put(target, name, buf, n);
 }
 
+/* A pose covariance (upper triangle, row-major): rotation sigma 1e-3 rad, translation 0.1 mm. */
+static void diag_cov(double cov[21])
+{
+    for (int r = 0, k = 0; r < 6; r++)
+        for (int c = r; c < 6; c++, k++) cov[k] = r == c ? (r < 3 ? 1e-6 : 0.01) : 0.0;
+}
+
+/* Journal record i: a sample_t (MDQ_SAMPLE) of 5 images, robot pose i, target orientation q. */
+static void write_sample(lcm_eventlog_t *log, int i, int64_t utime, const char *camera, int group,
+                         const char *setup, const double q[4])
+{
+    static unsigned char buf[65536];
+    mdq_sample_t s;
+    memset(&s, 0, sizeof s);
+    s.utime = utime;
+    s.image_utime = s.utime;
+    s.camera = (char *)camera;
+    s.group = (int16_t)group;
+    s.setup = (char *)setup;
+    double ax[3] = {0.3 * i, 1, -0.2 * i}, rq[4], tr[3] = {500 + 10 * i, 20 * i, 300};
+    mdq_q_from_axis_angle(ax, 0.3 + 0.4 * i, rq);
+    mdq_dq_from_qt(rq, tr, s.robot_dq);
+    mdq_dq_from_qt(q, tr, s.target_dq);
+    s.images = 5;
+    int n = mdq_sample_t_encode(buf, 0, sizeof buf, &s);
+    lcm_eventlog_event_t ev = {0, s.utime, 10, n, "MDQ_SAMPLE", buf};
+    lcm_eventlog_write_event(log, &ev);
+}
+
 int main(int argc, char **argv)
 {
     if (argc != 3) {
@@ -147,8 +176,7 @@ int main(int argc, char **argv)
         m.position_mm[1] = -80;
         m.position_mm[2] = 600;
         memcpy(m.orientation, q, sizeof q);
-        for (int r = 0, k = 0; r < 6; r++)
-            for (int c = r; c < 6; c++, k++) m.cov[k] = r == c ? (r < 3 ? 1e-6 : 0.01) : 0.0;
+        diag_cov(m.cov);
         if (i == 1) m.cov[20] = -0.01;
         m.sigma_px = 0.1;
         n = mdq_target_pose_cov_t_encode(buf, 0, sizeof buf, &m);
@@ -167,28 +195,13 @@ int main(int argc, char **argv)
             c.utime = T0 + i * 1000000;
             c.camera = (char *)"ca_1";
             c.group = 1;
-            for (int r = 0, k = 0; r < 6; r++)
-                for (int cc = r; cc < 6; cc++, k++) c.cov[k] = r == cc ? (r < 3 ? 1e-6 : 0.01) : 0;
+            diag_cov(c.cov);
             c.sigma_px = 0.1;
             c.images = 5;
             n = mdq_sample_cov_t_encode(buf, 0, sizeof buf, &c);
             lcm_eventlog_event_t ce = {0, c.utime, 14, n, "MDQ_SAMPLE_COV", buf};
             lcm_eventlog_write_event(log, &ce);
-            mdq_sample_t s;
-            memset(&s, 0, sizeof s);
-            s.utime = c.utime;
-            s.image_utime = s.utime;
-            s.camera = (char *)"ca_1";
-            s.group = 1;
-            s.setup = (char *)"eye-to-hand";
-            double ax[3] = {0.3 * i, 1, -0.2 * i}, rq[4], tr[3] = {500 + 10 * i, 20 * i, 300};
-            mdq_q_from_axis_angle(ax, 0.3 + 0.4 * i, rq);
-            mdq_dq_from_qt(rq, tr, s.robot_dq);
-            mdq_dq_from_qt(q, tr, s.target_dq);
-            s.images = 5;
-            n = mdq_sample_t_encode(buf, 0, sizeof buf, &s);
-            lcm_eventlog_event_t ev = {0, s.utime, 10, n, "MDQ_SAMPLE", buf};
-            lcm_eventlog_write_event(log, &ev);
+            write_sample(log, i, c.utime, "ca_1", 1, "eye-to-hand", q);
         }
         lcm_eventlog_destroy(log);
         copy_file("fuzz_mdqd_journal", "journalcov4", jp);
@@ -200,23 +213,9 @@ int main(int argc, char **argv)
         char jp[1024];
         snprintf(jp, sizeof jp, "%s/journal.tmp", root);
         lcm_eventlog_t *log = lcm_eventlog_create(jp, "w");
-        for (int i = 0; i < 4; i++) {
-            mdq_sample_t s;
-            memset(&s, 0, sizeof s);
-            s.utime = T0 + i * 1000000;
-            s.image_utime = s.utime;
-            s.camera = (char *)(i == 3 ? "ca_2" : "ca_1");
-            s.group = (int16_t)(i == 3 ? 2 : 1);
-            s.setup = (char *)(i == 3 ? "eye-in-hand" : "eye-to-hand");
-            double ax[3] = {0.3 * i, 1, -0.2 * i}, rq[4], tr[3] = {500 + 10 * i, 20 * i, 300};
-            mdq_q_from_axis_angle(ax, 0.3 + 0.4 * i, rq);
-            mdq_dq_from_qt(rq, tr, s.robot_dq);
-            mdq_dq_from_qt(q, tr, s.target_dq);
-            s.images = 5;
-            n = mdq_sample_t_encode(buf, 0, sizeof buf, &s);
-            lcm_eventlog_event_t ev = {0, s.utime, 10, n, "MDQ_SAMPLE", buf};
-            lcm_eventlog_write_event(log, &ev);
-        }
+        for (int i = 0; i < 4; i++)
+            write_sample(log, i, T0 + i * 1000000, i == 3 ? "ca_2" : "ca_1", i == 3 ? 2 : 1,
+                         i == 3 ? "eye-in-hand" : "eye-to-hand", q);
         lcm_eventlog_destroy(log);
         copy_file("fuzz_mdqd_journal", "journal4", jp);
         remove(jp);
