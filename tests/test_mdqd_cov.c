@@ -103,6 +103,43 @@ static void station_cov(int k, double cov[21])
             cov[n] = i == j ? d[i] * d[i] : (i == 0 && j == 4 ? 0.3 * d[0] * d[4] : 0.0);
 }
 
+/* The scene's truth X (returned as Xi = conj(X)) and Y, the same in every test. */
+static void scene_truth(double Xi[8], double Y[8])
+{
+    double ax[3] = {0.2, -0.5, 0.8}, ay[3] = {1, 0.3, 0}, q[4], X[8];
+    double tx[3] = {1200, -300, 500}, ty[3] = {10, -20, 80};
+    mdq_q_from_axis_angle(ax, 2.0, q);
+    mdq_dq_from_qt(q, tx, X);
+    mdq_q_from_axis_angle(ay, 0.4, q);
+    mdq_dq_from_qt(q, ty, Y);
+    mdq_dq_conj(X, Xi);
+}
+
+/* A random station: the flange pose ee and the board's true pose T in the camera frame. */
+static void station_pose(unsigned *s, const double Xi[8], const double Y[8], double ee[8],
+                         double T[8])
+{
+    double a[3] = {urand(s) - 0.5, urand(s) - 0.5, urand(s) - 0.5}, q[4], tmp[8];
+    double tr[3] = {600 + 300 * (urand(s) - 0.5), 300 * (urand(s) - 0.5),
+                    400 + 300 * (urand(s) - 0.5)};
+    mdq_q_from_axis_angle(a, 2.0 * (urand(s) - 0.5), q);
+    mdq_dq_from_qt(q, tr, ee);
+    mdq_dq_mul(Xi, ee, tmp);
+    mdq_dq_mul(tmp, Y, T);
+}
+
+/* P: T with the error e (rotation vector, then translation, camera frame):
+   R = Exp(dtheta) R_hat, t = t_hat + dt. */
+static void perturb(const double T[8], const double e[6], double P[8])
+{
+    double qe[4], pt[3], qn[4];
+    mdq_q_from_axis_angle(e, sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]), qe);
+    mdq_dq_translation(T, pt);
+    mdq_q_mul(qe, T, qn);
+    for (int i = 0; i < 3; i++) pt[i] += e[3 + i];
+    mdq_dq_from_qt(qn, pt, P);
+}
+
 typedef enum { COV_AFTER, COV_BEFORE, COV_NONE } cov_order;
 
 static void send_target(fixture *f, int64_t t, const double T[8])
@@ -134,22 +171,12 @@ static void send_cov(fixture *f, int64_t t, const double T[8], const double cov[
 static void run_scene(fixture *f, int stations, unsigned seed, cov_order (*order)(int k))
 {
     unsigned s = seed;
-    double ax[3] = {0.2, -0.5, 0.8}, ay[3] = {1, 0.3, 0}, q[4], X[8], Y[8], Xi[8];
-    double tx[3] = {1200, -300, 500}, ty[3] = {10, -20, 80};
-    mdq_q_from_axis_angle(ax, 2.0, q);
-    mdq_dq_from_qt(q, tx, X);
-    mdq_q_from_axis_angle(ay, 0.4, q);
-    mdq_dq_from_qt(q, ty, Y);
-    mdq_dq_conj(X, Xi);
+    double Y[8], Xi[8];
+    scene_truth(Xi, Y);
     int64_t t = T0;
     for (int k = 0; k < stations; k++) {
-        double ee[8], a[3] = {urand(&s) - 0.5, urand(&s) - 0.5, urand(&s) - 0.5}, tmp[8], T[8];
-        double tr[3] = {600 + 300 * (urand(&s) - 0.5), 300 * (urand(&s) - 0.5),
-                        400 + 300 * (urand(&s) - 0.5)};
-        mdq_q_from_axis_angle(a, 2.0 * (urand(&s) - 0.5), q);
-        mdq_dq_from_qt(q, tr, ee);
-        mdq_dq_mul(Xi, ee, tmp);
-        mdq_dq_mul(tmp, Y, T);
+        double ee[8], T[8];
+        station_pose(&s, Xi, Y, ee, T);
         /* noise from the covariance's diagonal (and the 0-4 correlation) */
         double cov[21], sd[6];
         station_cov(k, cov);
@@ -162,13 +189,8 @@ static void run_scene(fixture *f, int stations, unsigned seed, cov_order (*order
         e[3] = sd[3] * nrand(&s);
         e[4] = sd[4] * (0.3 * z0 + sqrt(1 - 0.09) * nrand(&s));
         e[5] = sd[5] * nrand(&s);
-        double qe[4], pt[3], qn[4], P[8];
-        double ang = sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
-        mdq_q_from_axis_angle(e, ang, qe);
-        mdq_dq_translation(T, pt);
-        mdq_q_mul(qe, T, qn); /* R = Exp(dtheta) R_hat, t = t_hat + dt (camera frame) */
-        for (int i = 0; i < 3; i++) pt[i] += e[3 + i];
-        mdq_dq_from_qt(qn, pt, P);
+        double P[8];
+        perturb(T, e, P);
         cov_order o = order(k);
         int64_t end = t + 600000, tc = t + 1000;
         for (int64_t tt = t; tt < end; tt += 10000) {
@@ -448,35 +470,21 @@ static void test_incremental_weighted(void **state)
     mdq_refine_buffer buf;
     assert_int_equal(mdq_refine_init(&buf, MDQ_EYE_TO_HAND, store, 400), MDQ_OK);
     unsigned s = 21;
-    double ax[3] = {0.2, -0.5, 0.8}, ay[3] = {1, 0.3, 0}, q[4], X[8], Y[8], Xi[8];
-    double tx[3] = {1200, -300, 500}, ty[3] = {10, -20, 80};
-    mdq_q_from_axis_angle(ax, 2.0, q);
-    mdq_dq_from_qt(q, tx, X);
-    mdq_q_from_axis_angle(ay, 0.4, q);
-    mdq_dq_from_qt(q, ty, Y);
-    mdq_dq_conj(X, Xi);
+    double Y[8], Xi[8];
+    scene_truth(Xi, Y);
     const int n = 300;
     for (int k = 0; k < n; k++) {
-        double ee[8], a[3] = {urand(&s) - 0.5, urand(&s) - 0.5, urand(&s) - 0.5}, tmp[8], T[8];
-        double tr[3] = {600 + 300 * (urand(&s) - 0.5), 300 * (urand(&s) - 0.5),
-                        400 + 300 * (urand(&s) - 0.5)};
-        mdq_q_from_axis_angle(a, 2.0 * (urand(&s) - 0.5), q);
-        mdq_dq_from_qt(q, tr, ee);
-        mdq_dq_mul(Xi, ee, tmp);
-        mdq_dq_mul(tmp, Y, T);
+        double ee[8], T[8];
+        station_pose(&s, Xi, Y, ee, T);
         mdqd_cov c;
         station_cov(k, c.cov);
         c.sigma_px = 0.1;
         c.images = 1;
         int idx[6] = {0, 6, 11, 15, 18, 20};
-        double e[6], qe[4], pt[3], qn[4], P[8];
+        double e[6], P[8];
         for (int i = 0; i < 6; i++) e[i] = sqrt(c.cov[idx[i]]) * nrand(&s);
         e[4] = sqrt(c.cov[18]) * (0.3 * e[0] / sqrt(c.cov[0]) + sqrt(0.91) * nrand(&s));
-        mdq_q_from_axis_angle(e, sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]), qe);
-        mdq_dq_translation(T, pt);
-        mdq_q_mul(qe, T, qn);
-        for (int i = 0; i < 3; i++) pt[i] += e[3 + i];
-        mdq_dq_from_qt(qn, pt, P);
+        perturb(T, e, P);
         int64_t t = T0 + 33333LL * k;
         assert_int_equal(mdqd_accept(f->d, 0, t, t, ee, P, 1, &c, 0), 0);
         assert_int_equal(mdq_refine_add_cov(&buf, ee, P, c.cov), MDQ_OK);
