@@ -125,6 +125,15 @@ static int record(unsigned char *buf, int cap, int64_t utime, int ntags, int id0
     return mdq_sample_corners_t_encode(buf, 0, n, &m);
 }
 
+/* Replays record(utime, ntags, id0, px); returns the tags then stored for the first sample. */
+static int replay(mdqd *d, int64_t utime, int ntags, int id0, double px)
+{
+    unsigned char buf[MDQD_CORNERS_MAX_DATA];
+    int n = record(buf, sizeof buf, utime, ntags, id0, px);
+    mdqd_reproj_replay(d, buf, n);
+    return d->rp.slot[0][0].ntags;
+}
+
 static void journal_records(void **state)
 {
     (void)state;
@@ -156,21 +165,11 @@ static void journal_records(void **state)
     assert_true(d->rp.slot[0][0].tags[0].corners[0][0] == 100.0);
     /* a NaN or a huge pixel, a tag that is not on the board: the station has no corners
        (never half a record) */
-    n = record(buf, sizeof buf, u, 2, 0, NAN);
-    mdqd_reproj_replay(d, buf, n);
-    assert_int_equal(d->rp.slot[0][0].ntags, 0);
-    n = record(buf, sizeof buf, u, 3, 0, 100.0);
-    mdqd_reproj_replay(d, buf, n);
-    assert_int_equal(d->rp.slot[0][0].ntags, 3);
-    n = record(buf, sizeof buf, u, 2, 0, 1e300);
-    mdqd_reproj_replay(d, buf, n);
-    assert_int_equal(d->rp.slot[0][0].ntags, 0);
-    n = record(buf, sizeof buf, u, 3, 0, 100.0);
-    mdqd_reproj_replay(d, buf, n);
-    assert_int_equal(d->rp.slot[0][0].ntags, 3);
-    n = record(buf, sizeof buf, u, 2, 35, 1.0);
-    mdqd_reproj_replay(d, buf, n);
-    assert_int_equal(d->rp.slot[0][0].ntags, 0);
+    assert_int_equal(replay(d, u, 2, 0, NAN), 0);
+    assert_int_equal(replay(d, u, 3, 0, 100.0), 3);
+    assert_int_equal(replay(d, u, 2, 0, 1e300), 0);
+    assert_int_equal(replay(d, u, 3, 0, 100.0), 3);
+    assert_int_equal(replay(d, u, 2, 35, 1.0), 0);
     free(d);
 }
 
