@@ -22,6 +22,7 @@
 #include "board.h"
 #include "fs100_msg.h"
 #include "mdqd.h"
+#include "send_target.h"
 
 static const int64_t T0 = 1700000000000000LL;
 static const double I8[8] = {1, 0, 0, 0, 0, 0, 0, 0};
@@ -264,17 +265,6 @@ static void send_pose(fixture *f, int64_t t, const double ee[8])
     mdq_fs100_pose_t_publish(f->lcm, "FS100_POSE", &m);
 }
 
-static void send_target(fixture *f, int64_t t, const double T[8])
-{
-    mdq_target_pose_t m;
-    m.utime = t;
-    m.camera = "ca_1";
-    mdq_dq_translation(T, m.position_mm);
-    memcpy(m.orientation, T, 4 * sizeof(double));
-    m.reprojection_px = 0.1;
-    mdq_target_pose_t_publish(f->lcm, "MDQ_TARGET_POSE", &m);
-}
-
 static unsigned rng = 1;
 static double urand(void)
 {
@@ -320,7 +310,7 @@ static int64_t run_scene(fixture *f, const double X[8], const double Y[8], int s
         for (int64_t tt = t; tt < end; tt += 10000) {
             send_pose(f, tt, ee);
             while (tc <= tt) {
-                send_target(f, tc, Tct);
+                send_target_pose(f->lcm, tc, "ca_1", Tct);
                 tc += 33333;
             }
             pump(f);
@@ -469,7 +459,7 @@ static void daemon_duplicated_out_of_order(void **state)
             send_pose(b, tt, ee);
             send_pose(b, tt, ee); /* duplicate */
             while (tc <= tt + 10000) {
-                send_target(b, tc, Tct);
+                send_target_pose(b->lcm, tc, "ca_1", Tct);
                 tc += 33333;
             }
             pump(b);
@@ -511,7 +501,7 @@ static void daemon_clock_jump(void **state)
     assert_memory_equal(f->d->calib[0].res.dq, before, sizeof before);
     /* a jump back in time beyond the window: too_late too, never paired with old poses */
     int64_t late1 = f->d->reasons[MDQD_R_TOO_LATE];
-    send_target(f, T0 - 10000000, X);
+    send_target_pose(f->lcm, T0 - 10000000, "ca_1", X);
     pump(f);
     assert_int_equal(f->d->reasons[MDQD_R_TOO_LATE], late1 + 1);
     destroy(f);

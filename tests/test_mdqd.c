@@ -20,6 +20,7 @@
 #include <mdq_target_pose_t.h>
 
 #include "mdqd.h"
+#include "send_target.h"
 
 #define PI 3.14159265358979323846
 static const int64_t T0 = 1700000000000000LL;
@@ -116,17 +117,6 @@ static void send_pose_rt(fixture *f, int64_t t, int group, const double ee[8], i
     mdq_fs100_pose_t_publish(f->lcm, "FS100_POSE", &m);
 }
 
-static void send_target(fixture *f, int64_t t, const char *cam, const double T[8])
-{
-    mdq_target_pose_t m;
-    m.utime = t;
-    m.camera = (char *)cam;
-    mdq_dq_translation(T, m.position_mm);
-    memcpy(m.orientation, T, 4 * sizeof(double));
-    m.reprojection_px = 0.1;
-    mdq_target_pose_t_publish(f->lcm, "MDQ_TARGET_POSE", &m);
-}
-
 static double urand(unsigned *s)
 {
     *s = *s * 1103515245u + 12345u;
@@ -164,7 +154,7 @@ static void run_scene(fixture *f, const double X[8], const double Y[8], int stat
         for (int64_t tt = t; tt < end; tt += 10000) {
             send_pose(f, tt, 1, ee, 16);
             while (tc <= tt) {
-                send_target(f, tc - cam_offset, "ca_1", Tct);
+                send_target_pose(f->lcm, tc - cam_offset, "ca_1", Tct);
                 tc += 33333;
             }
             pump(f);
@@ -234,8 +224,8 @@ static void test_same_image_twice(void **state)
     for (int64_t tt = T0; tt < T0 + 600000; tt += 10000) {
         send_pose(f, tt, 1, ee, 16);
         if (tt > T0 + 250000 && (tt - T0) % 40000 == 0) {
-            send_target(f, tt - 5000, "ca_1", Tct);
-            send_target(f, tt - 5000, "ca_1", Tct);
+            send_target_pose(f->lcm, tt - 5000, "ca_1", Tct);
+            send_target_pose(f->lcm, tt - 5000, "ca_1", Tct);
             sent++;
         }
         pump(f);
@@ -306,7 +296,7 @@ static void test_bad_messages_counted(void **state)
     send_pose(f, T0, 3, ee, 16); /* unknown group */
     send_pose(f, T0, 1, ee, 17); /* frame != 16 */
     double T[8] = {1, 0, 0, 0, 0, 0, 0, 0};
-    send_target(f, T0, "nobody", T);
+    send_target_pose(f->lcm, T0, "nobody", T);
     mdq_target_pose_t tp;
     memset(&tp, 0, sizeof tp);
     tp.utime = T0;
@@ -421,7 +411,7 @@ static void test_hold_until_clock(void **state)
     double T[8] = {1, 0, 0, 0, 0, 0, 0, 0};
     const int extra = 100, n = MDQD_HOLD + MDQD_QUEUE + extra;
     for (int i = 0; i < n; i++) {     /* no robot poses: the offset cannot be estimated */
-        send_target(f, T0 + 33333LL * i, "ca_1", T);
+        send_target_pose(f->lcm, T0 + 33333LL * i, "ca_1", T);
         pump(f);
         assert_true(f->d->nhold <= MDQD_HOLD);
     }
@@ -500,7 +490,7 @@ static int64_t play(fixture *f, const double X[8], const double Y[8], const stre
             while (tc <= tt) { /* T_cam_target = X^-1 ee Y (of the flange at tc ~ tt) */
                 mdq_dq_mul(Xinv, ee, tmp);
                 mdq_dq_mul(tmp, Y, Tct);
-                send_target(f, tc, "ca_1", Tct);
+                send_target_pose(f->lcm, tc, "ca_1", Tct);
                 tc += 33333;
             }
             pump(f);

@@ -24,6 +24,7 @@
 #include "fs100_msg.h"
 
 #include "mdqd.h"
+#include "send_target.h"
 
 static const int64_t T0 = 1700000000000000LL;
 
@@ -142,17 +143,6 @@ static void perturb(const double T[8], const double e[6], double P[8])
 
 typedef enum { COV_AFTER, COV_BEFORE, COV_NONE } cov_order;
 
-static void send_target(fixture *f, int64_t t, const double T[8])
-{
-    mdq_target_pose_t m;
-    m.utime = t;
-    m.camera = "ca_1";
-    mdq_dq_translation(T, m.position_mm);
-    memcpy(m.orientation, T, 4 * sizeof(double));
-    m.reprojection_px = 0.1;
-    mdq_target_pose_t_publish(f->lcm, "MDQ_TARGET_POSE", &m);
-}
-
 static void send_cov(fixture *f, int64_t t, const double T[8], const double cov[21])
 {
     mdq_target_pose_cov_t m;
@@ -199,7 +189,7 @@ static void run_scene(fixture *f, int stations, unsigned seed, cov_order (*order
             mdq_fs100_pose_t_publish(f->lcm, "FS100_POSE", &m);
             while (tc <= tt) {
                 if (o == COV_BEFORE) send_cov(f, tc, P, cov);
-                send_target(f, tc, P);
+                send_target_pose(f->lcm, tc, "ca_1", P);
                 if (o == COV_AFTER) send_cov(f, tc, P, cov);
                 tc += 33333;
             }
