@@ -7,33 +7,16 @@
 # usage: test_detect_mdqd.sh MDQ_DETECT TEST_DETECT_GEN MAKE_STATION_LOG MDQD SRC_DIR WORK_DIR
 set -eu
 DET=$1 GEN=$2 MSL=$3 MDQD=$4 SRC=$5 W=$6
-B=$SRC/examples/board_6x6.yaml
-K=$SRC/examples/camera_1280x720.yaml
 N=10      # stations
 IMAGES=5  # images per station (mdqd's default settle_images)
 CAM=ca_e2h
-rm -rf "$W" && mkdir -p "$W/gen" "$W/img"
+. "$SRC/tests/render_stations.sh"
 
-"$GEN" "$B" "$K" "$W/gen" $N 7
-"$MSL" stage "$W/gen/robot.csv" $IMAGES "$W/img"
+render_stations 7
 [ "$(ls "$W/img" | wc -l)" -eq $((N * IMAGES)) ] || { echo "FAIL: staged images"; exit 1; }
-"$DET" --intrinsics "$K" --board "$B" --camera $CAM --quiet \
-    --publish-url "file://$W/det.lcmlog?mode=w" "$W/img"
-"$MSL" merge "$W/gen/robot.csv" $IMAGES "$W/det.lcmlog" 1 "$W/merged.lcmlog"
-
-cat > "$W/mdqd.yaml" <<EOF
-%YAML:1.0
----
-pairing: settle
-settle_images: $IMAGES
-clock_offset: 0
-cameras:
-  - name: $CAM
-    group: 1
-    setup: eye-to-hand
-    intrinsics: "$K"
-    board: "$B"
-EOF
+detect_stations
+merge_stations "$W/merged.lcmlog"
+mdqd_yaml "$W/mdqd.yaml"
 "$MDQD" --lcm-url "file://$W/merged.lcmlog" --config "$W/mdqd.yaml" --result "$W/result.json"
 
 python3 - "$W/result.json" "$W/gen/truth.txt" $CAM $N <<'PY'

@@ -17,35 +17,17 @@
 #                             MDQ_EMIT SRC_DIR WORK_DIR
 set -eu
 DET=$1 GEN=$2 MSL=$3 MDQD=$4 CAL=$5 EMIT=$6 SRC=$7 W=$8
-B=$SRC/examples/board_6x6.yaml
-K=$SRC/examples/camera_1280x720.yaml
 N=14      # stations
 IMAGES=3  # images per station (copies of one rendering: the station's mean is that pose)
 CAM=ca_e2h
-rm -rf "$W" && mkdir -p "$W/gen" "$W/img"
+. "$SRC/tests/render_stations.sh"
 
-"$GEN" "$B" "$K" "$W/gen" $N 21 0.45 1.6
-"$MSL" stage "$W/gen/robot.csv" $IMAGES "$W/img"
-"$DET" --intrinsics "$K" --board "$B" --camera $CAM --quiet --csv "$W/det.csv" \
-    --publish-url "file://$W/det.lcmlog?mode=w" "$W/img"
-"$MSL" merge "$W/gen/robot.csv" $IMAGES "$W/det.lcmlog" 1 "$W/det_merged.lcmlog"
-"$MSL" merge "$W/gen/robot.csv" $IMAGES "$W/det.lcmlog" 1 "$W/tgt_merged.lcmlog" targets
-
-cat > "$W/mdqd.yaml" <<EOF
-%YAML:1.0
----
-pairing: settle
-settle_images: $IMAGES
-clock_offset: 0
+render_stations 21 0.45 1.6
+detect_stations --csv "$W/det.csv"
+merge_stations "$W/det_merged.lcmlog"
+merge_stations "$W/tgt_merged.lcmlog" targets
 # mdq-detect's refined corners (tagdetect.h kBiasRefinedPx), as its own covariances assume
-corner_bias_px: 0.01
-cameras:
-  - name: $CAM
-    group: 1
-    setup: eye-to-hand
-    intrinsics: "$K"
-    board: "$B"
-EOF
+mdqd_yaml "$W/mdqd.yaml" "corner_bias_px: 0.01"
 "$MDQD" --lcm-url "file://$W/tgt_merged.lcmlog" --config "$W/mdqd.yaml" --quiet \
     --journal "$W/journal" --result "$W/tgt.json"
 "$MDQD" --lcm-url "file://$W/det_merged.lcmlog" --config "$W/mdqd.yaml" --quiet \

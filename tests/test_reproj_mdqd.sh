@@ -17,34 +17,16 @@
 #        MDQ_CALIBRATE MDQ_EMIT SRC_DIR WORK_DIR
 set -eu
 DET=$1 GEN=$2 MSL=$3 MPL=$4 MDQD=$5 CAL=$6 EMIT=$7 SRC=$8 W=$9
-B=$SRC/examples/board_6x6.yaml
-K=$SRC/examples/camera_1280x720.yaml
 N=12      # stations
 IMAGES=2  # images per station (settle: their corners averaged)
 CAM=ca_e2h
-rm -rf "$W" && mkdir -p "$W/gen" "$W/img"
+. "$SRC/tests/render_stations.sh"
+
+render_stations 11
 cd "$W"
-
-"$GEN" "$B" "$K" gen $N 11
-"$MSL" stage gen/robot.csv $IMAGES img
-"$DET" --intrinsics "$K" --board "$B" --camera $CAM --quiet \
-    --publish-url "file://$W/det.lcmlog?mode=w" img
-"$MSL" merge gen/robot.csv $IMAGES det.lcmlog 1 merged.lcmlog
-
-cat > mdqd.yaml <<EOF
-%YAML:1.0
----
-method: reprojection
-pairing: settle
-settle_images: $IMAGES
-clock_offset: 0
-cameras:
-  - name: $CAM
-    group: 1
-    setup: eye-to-hand
-    intrinsics: "$K"
-    board: "$B"
-EOF
+detect_stations
+merge_stations merged.lcmlog
+mdqd_yaml mdqd.yaml "method: reprojection"
 "$MDQD" --lcm-url "file://$W/merged.lcmlog" --config mdqd.yaml --journal J --no-fsync \
     --publish-url "file://$W/pub.lcmlog?mode=w" --result live.json 2> live.err
 cat live.err
