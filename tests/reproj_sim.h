@@ -23,6 +23,17 @@
 
 namespace rsim {
 
+// The cells' board (tests/data/reproj_board.yaml) and camera (examples/camera_1280x720.yaml)
+// of the source tree src: 0, or -1 with the reason in err.
+inline int load_scene(const char *src, mdq_board *b, mdq_intrinsics *K, char *err, size_t cap)
+{
+    const std::string dir(src);
+    if (mdq_board_load((dir + "/tests/data/reproj_board.yaml").c_str(), b, err, cap) ||
+        mdq_board_intrinsics_load((dir + "/examples/camera_1280x720.yaml").c_str(), K, err, cap))
+        return -1;
+    return 0;
+}
+
 struct Pose {
     cv::Matx33d R = cv::Matx33d::eye();
     cv::Vec3d t;  // mm

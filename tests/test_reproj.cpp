@@ -287,9 +287,7 @@ void test_intrinsics()
 int main(int argc, char **argv)
 {
     char err[256];
-    if (mdq_board_load(MDQ_SOURCE_DIR "/tests/data/reproj_board.yaml", &board, err, sizeof err) ||
-        mdq_board_intrinsics_load(MDQ_SOURCE_DIR "/examples/camera_1280x720.yaml", &K, err,
-                                  sizeof err)) {
+    if (load_scene(MDQ_SOURCE_DIR, &board, &K, err, sizeof err)) {
         std::printf("FAIL: %s\n", err);
         return 1;
     }
