@@ -84,6 +84,10 @@ static void lateral(double a[3]) /* random unit vector in the x-y plane */
 }
 
 static double g_pow = 2.0; /* the covariance's sigmas grow with distance^g_pow */
+/* the robot's own per-station error (mdq-sim's model: reported T_robot_ee = true * err, a
+   rotation of N(0, deg) about a random axis, N(0, mm) per translation axis); 0: none (no
+   random numbers drawn, so the cells are those without it) */
+static double g_robot_mm = 0.0, g_robot_deg = 0.0;
 
 static void station_cov(const double t[3], double S[36])
 {
@@ -142,6 +146,14 @@ static void make_cell(mdq_setup setup, int n, double X[8], double Y[8], double E
         }
         station_cov(t, S[i]);
         sample_noise(S[i], C[i]);
+        if (g_robot_mm > 0.0 || g_robot_deg > 0.0) {
+            double ax[3], tr[3] = {g_robot_mm * gauss(), g_robot_mm * gauss(), g_robot_mm * gauss()};
+            double err[8];
+            rand_unit(ax);
+            pose(ax, gauss() * g_robot_deg * PI / 180.0, tr, err);
+            mdq_dq_mul(E[i], err, m);
+            memcpy(E[i], m, sizeof m);
+        }
     }
 }
 
@@ -205,6 +217,79 @@ static int solve(mdq_setup setup, int n, double E[][8], double C[][8], double S[
                  int weighted, mdq_refine_result *res, double *secs)
 {
     return solve_opt(setup, n, E, C, S, weighted, NULL, res, secs);
+}
+
+/* Robot noise (mdq.h "Robot noise"): camera covariances plus a robot's per-station error;
+   the last row states the covariances 4x too small (in variance). Returns 1 when the goals
+   hold (err/sigma 0.7-1.4, error <= unweighted, flagged <= 2 %; 4x too small: flagged >= 90 %
+   or err/sigma 0.7-1.4), 0 when not, -1 on a failed solve. */
+static int robot_rows(FILE *out, int trials)
+{
+    static double E[NMAX][8], C[NMAX][8], S[NMAX][36];
+    const int ns[] = {8, 12, 20, 30};
+    int ok = 1;
+    g_pow = 2.0;
+    for (int run = 0; run < 3; run++) {
+        mdq_setup setup = run == 1 ? MDQ_EYE_IN_HAND : MDQ_EYE_TO_HAND;
+        double stated = run == 2 ? 0.25 : 1.0;
+        fprintf(out, "### %s, sigmas ~ distance^2, robot error 0.02 mm / 0.002 deg%s\n\n"
+                "| N | unweighted rot (deg) | unweighted trans (mm) | weighted rot (deg) | "
+                "weighted trans (mm) | ratio rot | ratio trans | err/sigma rot | err/sigma trans "
+                "| cov_scale | cov_scale_model | robot_noise rot (deg) | robot_noise trans (mm) | "
+                "v > 0 | flagged | solve (ms) weighted |\n"
+                "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
+                run == 1 ? "eye-in-hand" : "eye-to-hand",
+                run == 2 ? ", covariances stated 4x too small" : "");
+        for (size_t k = 0; k < sizeof ns / sizeof ns[0]; k++) {
+            int n = ns[k], nv = 0, withv = 0, flagged = 0;
+            double ew[2] = {0, 0}, eu[2] = {0, 0}, q[2] = {0, 0}, sc = 0.0, sm = 0.0, tw = 0.0;
+            double tu = 0.0, rn[2] = {0, 0};
+            for (int t = 0; t < trials; t++) {
+                double X[8], Y[8], er, et, ur, ut;
+                mdq_refine_result rw, ru;
+                g_robot_mm = 0.02;
+                g_robot_deg = 0.002;
+                make_cell(setup, n, X, Y, E, C, S);
+                g_robot_mm = g_robot_deg = 0.0;
+                for (int i = 0; i < n; i++)
+                    for (int j = 0; j < 36; j++) S[i][j] *= stated;
+                if (solve(setup, n, E, C, S, 1, &rw, &tw) || solve(setup, n, E, C, S, 0, &ru, &tu))
+                    return -1;
+                pose_error(X, rw.X, &er, &et);
+                pose_error(X, ru.X, &ur, &ut);
+                ew[0] += er * er; ew[1] += et * et;
+                eu[0] += ur * ur; eu[1] += ut * ut;
+                withv += rw.robot_noise_rotation_rad > 0.0 || rw.robot_noise_translation > 0.0;
+                rn[0] += rw.robot_noise_rotation_rad;
+                rn[1] += rw.robot_noise_translation;
+                /* drivers/result/judge.c's rule: the model's chi-square per dof beyond 4 of its
+                   sd above 1, or cov_trend */
+                flagged += rw.cov_trend > MDQ_REFINE_COV_TREND_MAX ||
+                           rw.cov_scale_model - 1.0 > 4.0 * sqrt(2.0 / (6.0 * rw.n_inliers - 12.0));
+                if (rw.sigma_valid) {
+                    q[0] += er * er / (rw.sigma_rotation_rad * rw.sigma_rotation_rad);
+                    q[1] += et * et / (rw.sigma_translation * rw.sigma_translation);
+                    sc += rw.cov_scale;
+                    sm += rw.cov_scale_model;
+                    nv++;
+                }
+            }
+            double a = sqrt(ew[0] / trials), b = sqrt(ew[1] / trials);
+            double c = sqrt(eu[0] / trials), d = sqrt(eu[1] / trials);
+            double qr = nv ? sqrt(q[0] / nv) : NAN, qt = nv ? sqrt(q[1] / nv) : NAN;
+            double fl = (double)flagged / trials;
+            fprintf(out, "| %d | %.4f | %.3f | %.4f | %.3f | %.2f | %.2f | %.2f | %.2f | %.2f | "
+                    "%.2f | %.5f | %.4f | %.0f%% | %.0f%% | %.3f |\n", n, c * 180.0 / PI, d,
+                    a * 180.0 / PI, b, a / c, b / d, qr, qt, nv ? sc / nv : NAN,
+                    nv ? sm / nv : NAN, rn[0] / trials * 180.0 / PI, rn[1] / trials,
+                    100.0 * withv / trials, 100.0 * fl, 1e3 * tw / trials);
+            int cal = qr >= 0.7 && qr <= 1.4 && qt >= 0.7 && qt <= 1.4;
+            if (run < 2) ok &= cal && a <= c && b <= d && fl <= 0.02;
+            else ok &= fl >= 0.9 || cal;
+        }
+        fputc('\n', out);
+    }
+    return ok;
 }
 
 /* Mixed buffers: every other station with its covariance (mdq.h, Mixed buffers) against
@@ -405,6 +490,22 @@ static int sweep(int trials, FILE *out)
     }
     fprintf(out, "Goals (ratio <= 0.6, err/sigma 0.7-1.4 in every row of the distance^2 "
             "tables): **%s**\n\n", ok ? "met" : "NOT met");
+    fprintf(out, "Robot noise (lib/mdq.h, \"Robot noise\"): the same cells plus a robot's own "
+            "per-station error (reported T_robot_ee = true * err, 0.02 mm per axis, 0.002 deg "
+            "about a random axis: mdq-sim's default), which the camera covariances do not hold; "
+            "the fit estimates the common per-axis variances (robot_noise_*: their sqrt, mean "
+            "over the cells). cov_scale = chi-square per dof of the stated covariances alone, "
+            "cov_scale_model with the common term; v > 0 = cells with a common variance; "
+            "flagged = cells the judge calls weak for the covariances (cov_scale_model beyond "
+            "4 sqrt(2 / dof) above 1, or cov_trend > %.0f). Goals: err/sigma 0.7-1.4, error <= "
+            "unweighted, flagged <= 2 %%; stated 4x too small: flagged >= 90 %% (or calibrated).\n\n",
+            MDQ_REFINE_COV_TREND_MAX);
+    int rk = robot_rows(out, trials);
+    if (rk < 0) {
+        fprintf(stderr, "weighted_bench: a solve failed (robot rows)\n");
+        return 1;
+    }
+    fprintf(out, "Robot noise goals: **%s**\n\n", rk ? "met" : "NOT met");
     fprintf(out, "Mixed buffers (lib/mdq.h, \"Mixed buffers\"): the same cells with a "
             "covariance on every other station only; the stations without one are weighted "
             "by per-axis variances estimated from their own residuals (>= %d of them), the "
@@ -503,12 +604,16 @@ int main(int argc, char **argv)
         else if (strcmp(a, "--empty-cov") == 0) empty_cov = atoi(v);
         else if (strcmp(a, "--bad-cov") == 0) bad = v;
         else if (strcmp(a, "--cov-factor") == 0) factor = atof(v);
+        else if (strcmp(a, "--robot-error-mm") == 0) g_robot_mm = atof(v);
+        else if (strcmp(a, "--robot-error-deg") == 0) g_robot_deg = atof(v);
         else if (strcmp(a, "--setup") == 0) setup = strcmp(v, "eye-in-hand") == 0
                                                       ? MDQ_EYE_IN_HAND : MDQ_EYE_TO_HAND;
         else { fprintf(stderr, "weighted_bench: unknown option %s\n", a); return 2; }
     }
-    if (n < 3 || n > NMAX || trials < 1) {
-        fprintf(stderr, "weighted_bench: --n 3..%d, --trials >= 1\n", NMAX);
+    if (n < 3 || n > NMAX || trials < 1 || !(g_robot_mm >= 0.0 && g_robot_mm <= 10.0) ||
+        !(g_robot_deg >= 0.0 && g_robot_deg <= 1.0)) {
+        fprintf(stderr, "weighted_bench: --n 3..%d, --trials >= 1, --robot-error-mm 0..10, "
+                "--robot-error-deg 0..1\n", NMAX);
         return 2;
     }
     if (csv) return write_csv(csv, robot, n, setup, k, no_cov, empty_cov, bad, factor);

@@ -595,8 +595,9 @@ mdq_status mdq_he_cam_to_flange(const double q_robot_e[8], const double q_robot_
 #define MDQ_REFINE_DISTINCT_ROT      1e-4  /* rad: two refined X farther apart are distinct */
 #define MDQ_REFINE_DISTINCT_REL      1e-4  /* times RMS |t_C|: the same for translations */
 
-/* One stored sample. Filled by mdq_refine_add / mdq_refine_add_cov; fields are readable,
-   do not change them. */
+/* One stored sample. Filled by mdq_refine_add / mdq_refine_add_cov; its fields are
+   READ-ONLY for the caller (documented for inspection; what `white` holds may change
+   between versions: read the covariance through the result, not the sample). */
 typedef struct {
     double T_robot_ee[8];    /* as given, normalised */
     double T_cam_target[8];  /* as given, normalised */
@@ -686,6 +687,44 @@ mdq_status mdq_refine_add(mdq_refine_buffer *buf, const double T_robot_ee[8],
  * RMS error of X 0.33x / 0.27x (rotation / translation) the unweighted solve's (all
  * weighted: 0.19x / 0.12x), RMS(err / sigma) 1.02-1.10; 1-2 without: 0.20x / 0.14x,
  * RMS(err / sigma) 0.92-1.03.
+ * Robot noise (the common term): the covariances describe the CAMERA's error only; a
+ * robot adds its own per-station error (repeatability, e.g. 0.02 mm / 0.002 deg), which
+ * the stated covariances do not contain. So a buffer where EVERY sample has a covariance
+ * models each sample's residual covariance as
+ *     Sigma_i = G Sigma_C,i G^T + V,   V = diag(v_r I3, v_t I3),  v_r, v_t >= 0,
+ * v_f a common per-axis variance of each family in the residual frame, estimated from the
+ * data: after each round's fit, one Fisher-scoring step of the restricted likelihood of
+ * (v_r, v_t) (its score per family: sum over the inliers of |(S^-1 r)_f|^2 - tr_f(S^-1) +
+ * tr_f(S^-1 J A J^T S^-1), A = (J^T S^-1 J)^-1, i.e. the whitened chi-square per family
+ * against its expectation with the fit's share of the 12 parameters taken out), clamped at
+ * 0; the round is solved again while a v_f moves by more than 1e-3 of (v_f + the family's
+ * mean stated per-axis variance), within max_reweights rounds. The whitening of a sample
+ * is then by the Cholesky factor of Sigma_i (refine.c white_factor: N^-1 L^-1 with N N^T =
+ * I + L^-1 V L^-T, so the families' split e[0..2] / e[3..5] holds); every rule above
+ * (robust scale, flagging, M-estimate, leverage, cov_X = the X block of (J^T W J)^-1) runs
+ * at these weights. When the stated covariances explain the residuals the score at v = 0
+ * is <= 0, v stays 0 and the solve is bit for bit the one without this term (about half
+ * the clean sets by chance: then v is small, within its own noise). Estimated only with at
+ * least MDQ_REFINE_ROBOT_MIN_SAMPLES inlier samples (fewer: v = 0, the stated covariances
+ * alone) and not in mixed buffers (there the samples without a covariance carry their own
+ * variances; v = 0). Model limits: V is isotropic per family in the residual frame; a
+ * robot's rotation error also moves the translation residual by its lever arm (|t_Y|
+ * eye-to-hand, constant over the stations, so absorbed into v_t; eye-in-hand the lever is
+ * the target's distance from the flange, which varies: then v_t is its average).
+ * Reported: robot_noise_rotation_rad = sqrt(v_r), robot_noise_translation = sqrt(v_t);
+ * cov_scale stays the chi-square per dof of the STATED covariances alone (at the fit;
+ * 2-3 on mdq-sim's logs, whose robot error is 0.02 mm / 0.002 deg), cov_scale_model the
+ * same with V (~1 when the model holds; = cov_scale when v = 0), and cov_trend, the trust
+ * check of the common term: the standardised regression slope of each inlier's z_i = |e_i|^2
+ * (~ chi-square(6)) on its stated share s_i = mean_f tr_f(Sigma_C,i) / (tr_f(Sigma_C,i) + 3
+ * v_f), T = sum (s_i - s_bar) z_i / sqrt(12 (z_bar / 6)^2 sum (s_i - s_bar)^2), ~ N(0, 1)
+ * when the model holds (0 when v = 0). Covariances stated too small by a common factor
+ * make v absorb the excess where the stated part is small and leave it where it is large:
+ * z grows with s and T is large (the judge flags T > MDQ_REFINE_COV_TREND_MAX). When every
+ * station's stated covariance is alike, s does not vary, T cannot tell, and a common
+ * variance and a common factor are then the same model (the error bars hold either way).
+ * Measured (tests/test_refine_weighted.c, N = 20 at 0.4-2.0 m): see docs/benchmarks.md
+ * "Weighted refinement: robot noise".
  * The incremental path (mdq_refine_inc_*) carries the covariance samples in separate
  * whitened sums (see "refine, incremental").
  * Errors: as mdq_refine_add, and MDQ_E_NONFINITE (an entry is NaN or Inf), MDQ_E_RANGE (not
@@ -698,6 +737,10 @@ mdq_status mdq_refine_add_cov(mdq_refine_buffer *buf, const double T_robot_ee[8]
 
 #define MDQ_REFINE_MIXED_MIN_OWN 4   /* samples without a covariance: at least this many to
                                         estimate their variances from their own residuals */
+#define MDQ_REFINE_ROBOT_MIN_SAMPLES 8 /* inlier covariance samples to estimate the common
+                                          ("robot") variances (Robot noise above) */
+#define MDQ_REFINE_COV_TREND_MAX 4.0  /* cov_trend beyond this (4 sigma of N(0, 1)): the
+                                         common term does not explain the residuals */
 
 typedef struct {
     int max_iterations;       /* LM iterations per (re-)solve (default 50, >= 1) */
@@ -758,7 +801,15 @@ typedef struct {
     int32_t n_cov;                /* samples stored with a covariance */
     double cov_scale;             /* weighted: chi-square per dof of the whitened residuals
                                      of the covariance samples (~1 when the covariances are
-                                     right), else 0 */
+                                     right), else 0; against the STATED covariances alone
+                                     (without the common term, Robot noise above) */
+    /* common per-station variances (Robot noise above) */
+    double robot_noise_rotation_rad; /* sqrt(v_r): per-axis, rad; 0 when v_r = 0 or unused */
+    double robot_noise_translation;  /* sqrt(v_t): per-axis, caller's unit; 0 likewise */
+    double cov_scale_model;       /* weighted: cov_scale with the common term (~1 when the
+                                     model holds); = cov_scale when v = 0; else 0 */
+    double cov_trend;             /* its trust check (N(0, 1) when the model holds), 0 when
+                                     v = 0 or not weighted */
 } mdq_refine_result;
 
 /* Per-sample output, one per stored sample in buffer order. */
@@ -781,7 +832,7 @@ typedef struct {
    wins). Stack (below, <= 8 KB budget): the closed-form accumulator (sizeof(mdq_he_state))
    plus mdq_he_solve's; the refinement's own arrays (12x12 normal matrices) come after. */
 mdq_status mdq_refine_solve(const mdq_refine_buffer *buf, const mdq_refine_options *opt,
-                            mdq_refine_result *res, mdq_refine_detail *detail); /* stack: 7744 B */
+                            mdq_refine_result *res, mdq_refine_detail *detail); /* stack: 7856 B */
 
 /* ---- refine, incremental (issue 11.5: a daemon at 100 000 samples) ----
  * The refinement's Gauss-Newton normal equations carried over EVERY sample in O(1) memory
@@ -831,14 +882,24 @@ mdq_status mdq_refine_solve(const mdq_refine_buffer *buf, const mdq_refine_optio
  * (3 n_white)) (the stated per-axis variance scaled by the fit; mdq_refine_solve reports the
  * raw residuals' RMS there, which the sums cannot). rms_f = sqrt((ss_f(delta) + cov_scale
  * sv_f) / n): the covariance samples' raw residuals estimated from their covariances.
+ * Common ("robot") variances: the sums hold FIXED weights, so the whitening of a covariance
+ * sample uses inc's robot_var_rotation, robot_var_translation (v_r, v_t of Robot noise
+ * above; init sets 0: the stated covariances alone) AT ITS ADD: a caller that re-evaluates
+ * its stored samples in passes (mdqd) sets them, before a pass, to the last full solve's
+ * robot_noise_*^2 (the seed's, then its own fit's over the judged subset) and keeps them for
+ * the whole pass; relinearise and merge carry the sums as they are (each sample keeps the v
+ * it was added with; merge takes dst's values). inc_solve does not estimate v (it cannot
+ * re-whiten the sums); it reports robot_noise_* = sqrt of inc's values, and with v > 0 its
+ * cov_scale and cov_scale_model are both the chi-square per dof of the sums (with V).
  * Gate of a covariance sample: |e_rot|^2 > gate_white or |e_trans|^2 > gate_white at (X0, Y0),
  * each ~ chi-square(3) when the covariances are right; init sets gate_white = 3 k^2 (k =
  * outlier_threshold, the rule of the per-axis gates with the stated covariances as the
  * scale; 3 x 16 = 48: a false alarm 2e-10 per family). Covariances off by a known factor
  * (the seed's cov_scale): the caller may set gate_white = 3 k^2 cov_scale. Relinearise and
  * merge carry the whitened sums like the others (merge adds n_white, sv_f too).
- * Memory: sizeof(mdq_refine_inc) = 5224 B on x86-64 (2680 B before the covariance sums,
- * +2544 B: kept per family like the unweighted ones, so that dof_f stays per family). */
+ * Memory: sizeof(mdq_refine_inc) = 5240 B on x86-64 (2680 B before the covariance sums,
+ * +2544 B: kept per family like the unweighted ones, so that dof_f stays per family; +16 B
+ * for the common variances). */
 typedef struct {
     mdq_setup setup;
     double X0[8], Y0[8];                 /* linearisation point, unit, canonical */
@@ -855,6 +916,8 @@ typedef struct {
     double ssw_rotation, ssw_translation; /* sum |e_f|^2 at (X0, Y0) */
     double sv_rotation, sv_translation;  /* sum of tr(Sigma_r,f) (rad^2, unit^2) */
     int64_t n_white;                     /* of n: added with a covariance */
+    double robot_var_rotation;           /* v_r, v_t (rad^2, unit^2) whitening the covariance */
+    double robot_var_translation;        /* samples at their add (>= 0; init: 0) */
 } mdq_refine_inc;
 
 /* Start empty at (X0, Y0) (unit dual quaternions, checked and normalised) with the seed's
@@ -883,7 +946,7 @@ mdq_status mdq_refine_inc_add_cov(mdq_refine_inc *inc, const double T_robot_ee[8
    MDQ_E_TOO_FEW (n < 4), MDQ_E_DEGENERATE (normal matrix not positive definite),
    MDQ_E_NONFINITE. */
 mdq_status mdq_refine_inc_solve(const mdq_refine_inc *inc, mdq_refine_result *res);
-    /* stack: 2512 B */
+    /* stack: 2528 B */
 /* Add the stored samples buf->samples[first .. first + count) (as mdq_refine_add /
    mdq_refine_add_cov stored them: a sample with has_cov goes into the whitened sums with
    its stored factor, exactly as mdq_refine_inc_add_cov; buf->setup must be inc's) at inc's

@@ -188,6 +188,8 @@ typedef struct {
                            wr, wt (mdq.h, Mixed buffers) */
     double sr, st;      /* white = 2: common factors on every sample's weights (1, or the
                            M-estimate's robust scale) */
+    double vr0, vt0;    /* per-axis common ("robot") variances added to every covariance
+                           sample's residual covariance (mdq.h, Robot noise); 0: none */
 } weights;
 
 /* The family weights of sample s under w. */
@@ -205,19 +207,48 @@ static void sample_w(const weights *w, const mdq_refine_sample *s, double *wr, d
     }
 }
 
-/* r <- L^-1 r and each column of J (nullable) likewise, L^-1 = s->white (packed lower
-   triangle): in place, from the last row up (row k reads rows <= k only). */
-static void whiten(const mdq_refine_sample *s, double r[6], double *J)
+/* The whitening factor of sample s under the common variances vr0, vt0 (packed lower
+   triangle, [r(r+1)/2 + c]): with M = s->white (L^-1, Sigma_r = L L^T) and V = diag(vr0 I3,
+   vt0 I3), Sigma_r + V = L (I + M V M^T) L^T = (L N)(L N)^T with N N^T = I + M V M^T, so
+   the factor is N^-1 M (lower triangular: rows 0..2 still read the rotation residual only).
+   vr0 = vt0 = 0: M itself, exactly (the single-precision entries). 0 when I + M V M^T is not
+   positive definite (cannot happen for V >= 0 unless the entries overflow). */
+static int white_factor(const mdq_refine_sample *s, double vr0, double vt0, double W[21])
 {
+    for (int i = 0; i < 21; i++) W[i] = (double)s->white[i];
+    if (!(vr0 > 0.0) && !(vt0 > 0.0)) return 1;
+    double B[36], v[6] = {vr0, vr0, vr0, vt0, vt0, vt0};
+    for (int i = 0; i < 6; i++)
+        for (int j = 0; j <= i; j++) {
+            double a = i == j ? 1.0 : 0.0;
+            for (int k = 0; k <= j; k++) a += W[i * (i + 1) / 2 + k] * v[k] * W[j * (j + 1) / 2 + k];
+            B[6 * i + j] = B[6 * j + i] = a;
+        }
+    if (!mdq_chol(B, 6)) return 0;
+    for (int c = 0; c < 6; c++)                 /* column c of N^-1 M, forward */
+        for (int i = c; i < 6; i++) {
+            double a = W[i * (i + 1) / 2 + c];
+            for (int k = c; k < i; k++) a -= B[6 * i + k] * W[k * (k + 1) / 2 + c];
+            W[i * (i + 1) / 2 + c] = a / B[7 * i];
+        }
+    return 1;
+}
+
+/* r <- F r and each column of J (nullable) likewise, F = white_factor(s, vr0, vt0) (packed
+   lower triangle): in place, from the last row up (row k reads rows <= k only). */
+static void whiten(const mdq_refine_sample *s, double vr0, double vt0, double r[6], double *J)
+{
+    double l0[21];
+    white_factor(s, vr0, vt0, l0);
     for (int k = 5; k >= 0; k--) {
-        const float *l = s->white + k * (k + 1) / 2;
+        const double *l = l0 + k * (k + 1) / 2;
         double a = 0.0;
-        for (int j = 0; j <= k; j++) a += (double)l[j] * r[j];
+        for (int j = 0; j <= k; j++) a += l[j] * r[j];
         r[k] = a;
         if (!J) continue;
         for (int p = 0; p < NP; p++) {
             double c = 0.0;
-            for (int j = 0; j <= k; j++) c += (double)l[j] * J[NP * j + p];
+            for (int j = 0; j <= k; j++) c += l[j] * J[NP * j + p];
             J[NP * k + p] = c;
         }
     }
@@ -242,7 +273,7 @@ static double evaluate(const mdq_refine_buffer *b, const rt *X, const rt *Y,
         const mdq_refine_sample *smp = &b->samples[i];
         double wr, wt;
         residual(smp, X, Y, r, H ? J : NULL);
-        if (w.white && smp->has_cov) whiten(smp, r, H ? J : NULL);
+        if (w.white && smp->has_cov) whiten(smp, w.vr0, w.vt0, r, H ? J : NULL);
         sample_w(&w, smp, &wr, &wt);
         double sr = wr * dot3(r, r), st = wt * dot3(r + 3, r + 3);
         if (w.c2 > 0.0) {
@@ -321,6 +352,7 @@ static int lm(const mdq_refine_buffer *b, rt *X, rt *Y, const mdq_refine_detail 
 #define CAUCHY_C2  17.06  /* 3 c^2, c = 2.385: Cauchy at 95 % efficiency per axis */
 #define CAUCHY_ROUNDS 3   /* re-scaled M-estimate rounds (few samples, or outliers seen) */
 #define CAUCHY_N   40     /* fewer samples: always start with the M-estimate */
+#define ROBOT_STEPS 8    /* scoring steps of the common variances per round (at its fit) */
 #define CAUCHY_TOL 1e-6   /* its LM stops at this relative decrease (a start, not the fit) */
 
 /* The order statistics below read the entries of every sample, or with `u` (the buffer's
@@ -419,7 +451,7 @@ static int stats(const mdq_refine_buffer *b, const rt *X, const rt *Y, mdq_refin
         double h[2] = {0.0, 0.0}, wr, wt;
         const mdq_refine_sample *smp = &b->samples[i];
         residual(smp, X, Y, r, J);
-        if (w.white && smp->has_cov) whiten(smp, r, J);
+        if (w.white && smp->has_cov) whiten(smp, w.vr0, w.vt0, r, J);
         sample_w(&w, smp, &wr, &wt);
         for (int k = 0; k < 6; k++) {             /* u = L^-1 j_k, forward substitution */
             const double *j = J + NP * k;
@@ -745,6 +777,8 @@ typedef struct {
     int white;          /* every sample has a covariance: weights = the covariances, vr = vt = 1;
                            2: mixed, vr, vt those of the samples without one */
     int own;            /* white = 2: vr, vt estimated from their residuals (else assigned) */
+    double rv[2];       /* white = 1: the common ("robot") per-axis variances of the
+                           rotation, translation families (mdq.h, Robot noise); else 0 */
 } fit;
 
 /* 1 when every stored sample has a covariance (the weighted solve), 2 when some do (mixed),
@@ -757,6 +791,64 @@ static int all_cov(const mdq_refine_buffer *b)
 }
 
 static void stated_var(const mdq_refine_sample *s, double *vr, double *vt);
+
+/* One scoring step of the common variances v = (v_r, v_t) (mdq.h, Robot noise) at (X, Y)
+   over the inlier covariance samples of det, w.vr0, w.vt0 the current values. Per sample,
+   F its whitening factor (S^-1 = F^T F, S = Sigma_r + V), e = F r, u = S^-1 r = F^T e and
+   P = S^-1 J = F^T (F J): with A = (sum J^T S^-1 J)^-1 the restricted-likelihood score of
+   v_f is 1/2 sum (|u_f|^2 - tr_f(S^-1) + tr_f(P A P^T)) (E u u^T = S^-1 - P A P^T for a
+   fitted residual), its expected information 1/2 sum_i ||(S^-1)_fg||^2 (the 2x2 of the
+   families' blocks); v <- max(0, v + I^-1 score) (Fisher scoring, clamped at 0). Two passes:
+   J^T S^-1 J (its Cholesky factor), then the sums. 0 when a matrix is not positive
+   definite (v unchanged). Out of line: its matrices are off the stack during the LM. */
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
+static int robot_step(const mdq_refine_buffer *b, const rt *X, const rt *Y,
+                      const mdq_refine_detail *det, weights w, double v[2])
+{
+    double L[NP * NP], r[6], J[6 * NP], F[21], S[36], y[NP];
+    double sc[2] = {0.0, 0.0}, I[4] = {0.0, 0.0, 0.0, 0.0};
+    w.white = 1;
+    w.c2 = 0.0;
+    w.wr = w.wt = 1.0;
+    evaluate(b, X, Y, det, w, L, y, NULL);      /* L = J^T S^-1 J over the inliers */
+    if (!mdq_chol(L, NP)) return 0;
+    for (int32_t i = 0; i < b->n; i++) {
+        const mdq_refine_sample *smp = &b->samples[i];
+        if (det[i].outlier || !smp->has_cov) continue;
+        residual(smp, X, Y, r, J);
+        if (!white_factor(smp, w.vr0, w.vt0, F)) return 0;
+        whiten(smp, w.vr0, w.vt0, r, J);        /* e, F J */
+        for (int c = 0; c < 6; c++)             /* S^-1 = F^T F */
+            for (int d = 0; d < 6; d++) {
+                double a = 0.0;
+                for (int k = c > d ? c : d; k < 6; k++)
+                    a += F[k * (k + 1) / 2 + c] * F[k * (k + 1) / 2 + d];
+                S[6 * c + d] = a;
+            }
+        for (int c = 0; c < 6; c++) {
+            double u = 0.0, lev = 0.0;
+            for (int k = c; k < 6; k++) u += F[k * (k + 1) / 2 + c] * r[k];   /* (F^T e)_c */
+            for (int p = 0; p < NP; p++) {      /* row c of P = F^T (F J), then L^-1 of it */
+                double a = 0.0;
+                for (int k = c; k < 6; k++) a += F[k * (k + 1) / 2 + c] * J[NP * k + p];
+                for (int q = 0; q < p; q++) a -= L[NP * p + q] * y[q];
+                y[p] = a / L[NP * p + p];
+                lev += y[p] * y[p];
+            }
+            sc[c >= 3] += u * u - S[7 * c] + lev;
+            for (int d = 0; d < 6; d++) I[2 * (c >= 3) + (d >= 3)] += S[6 * c + d] * S[6 * c + d];
+        }
+    }
+    double det2 = I[0] * I[3] - I[1] * I[2];
+    if (!(det2 > 0.0)) return 0;
+    double dr = (I[3] * sc[0] - I[1] * sc[1]) / det2, dt = (I[0] * sc[1] - I[2] * sc[0]) / det2;
+    if (!isfinite(dr) || !isfinite(dt)) return 0;
+    v[0] = fmax(v[0] + dr, 0.0);
+    v[1] = fmax(v[1] + dt, 0.0);
+    return 1;
+}
 
 /* Steps 2-3 of mdq_refine_solve from the start x0: LM, then rounds of (M-estimate, robust
    flagging, ML variances) until the inlier set and both variances are stable. det receives
@@ -778,8 +870,15 @@ static mdq_status refine_from(const mdq_refine_buffer *b, const mdq_refine_optio
     int32_t n_u = 0;
     for (int32_t i = 0; i < b->n; i++) n_u += !b->samples[i].has_cov;
     f->own = f->white == 2 && n_u >= MDQ_REFINE_MIXED_MIN_OWN;
+    double sv[2] = {0.0, 0.0};                 /* least stated per-axis variance per family */
     if (f->white == 1) {                       /* the covariances are the weights */
         f->vr = f->vt = 1.0;
+        for (int32_t i = 0; i < b->n; i++) {
+            double a, c;
+            stated_var(&b->samples[i], &a, &c);
+            if (i == 0 || a / 3.0 < sv[0]) sv[0] = a / 3.0;
+            if (i == 0 || c / 3.0 < sv[1]) sv[1] = c / 3.0;
+        }
     } else if (f->white == 2 && !f->own) {     /* too few without one: the mean stated */
         double sr = 0.0, st = 0.0, a, c;       /* per-axis variance of the others */
         for (int32_t i = 0; i < b->n; i++) {
@@ -798,7 +897,7 @@ static mdq_status refine_from(const mdq_refine_buffer *b, const mdq_refine_optio
     }
     int known = f->white == 1 || (f->white == 2 && !f->own);  /* no variance to estimate */
     for (int round = 0;; round++) {
-        weights w = {1.0 / f->vr, 1.0 / f->vt, 0.0, f->white, 1.0, 1.0};
+        weights w = {1.0 / f->vr, 1.0 / f->vt, 0.0, f->white, 1.0, 1.0, f->rv[0], f->rv[1]};
         int cauchy = 0;
         f->iterations += lm(b, &f->X, &f->Y, det, w, opt->max_iterations, opt->tolerance, L);
         int robust = round < opt->max_reweights && opt->outlier_threshold > 0.0;
@@ -814,7 +913,7 @@ static mdq_status refine_from(const mdq_refine_buffer *b, const mdq_refine_optio
             cauchy = 1;
             for (int k = 0; k < CAUCHY_ROUNDS; k++) {
                 weights wc = {1.0 / fmax(f->fs.rvr, fr), 1.0 / fmax(f->fs.rvt, ft), CAUCHY_C2,
-                              f->white, 1.0, 1.0};
+                              f->white, 1.0, 1.0, f->rv[0], f->rv[1]};
                 if (u) {   /* mixed: the robust scale is a factor on every sample's weights */
                     wc = w;
                     wc.c2 = CAUCHY_C2;
@@ -835,6 +934,33 @@ static mdq_status refine_from(const mdq_refine_buffer *b, const mdq_refine_optio
             }
             f->reweights++;
             continue;
+        }
+        if (f->white == 1 && f->fs.n_in >= MDQ_REFINE_ROBOT_MIN_SAMPLES &&
+            round < opt->max_reweights) {
+            /* the common variances (mdq.h, Robot noise): scoring steps at this fit, solve
+               again while they move (by more than 1e-3 of v_f plus the family's least
+               stated per-axis variance) */
+            double v[2] = {f->rv[0], f->rv[1]};
+            weights wv = w;
+            for (int k = 0; k < ROBOT_STEPS; k++) {
+                double v0 = v[0], v1 = v[1];
+                if (!robot_step(b, &f->X, &f->Y, det, wv, v)) {
+                    v[0] = f->rv[0];
+                    v[1] = f->rv[1];
+                    break;
+                }
+                wv.vr0 = v[0];
+                wv.vt0 = v[1];
+                if (fabs(v[0] - v0) <= 1e-3 * (v0 + sv[0]) && fabs(v[1] - v1) <= 1e-3 * (v1 + sv[1]))
+                    break;
+            }
+            if (fabs(v[0] - f->rv[0]) > 1e-3 * (f->rv[0] + sv[0]) ||
+                fabs(v[1] - f->rv[1]) > 1e-3 * (f->rv[1] + sv[1])) {
+                f->rv[0] = v[0];
+                f->rv[1] = v[1];
+                f->reweights++;
+                continue;
+            }
         }
         if (known) {   /* known variances: done when the set is stable after a plain fit */
             if (!cauchy || round >= opt->max_reweights) break;
@@ -862,6 +988,50 @@ static mdq_status refine_from(const mdq_refine_buffer *b, const mdq_refine_optio
     return MDQ_OK;
 }
 
+/* With common variances (mdq.h, Robot noise): robot_noise_*, cov_scale of the stated
+   covariances alone (chi2 / (2 m - 12) whitened without the common term), cov_scale_model
+   (with it) and cov_trend: the standardised slope of z_i = |e_i|^2 (the full model, ~
+   chi-square(6)) on the stated share s_i = mean over the families of tr_f(Sigma_r,i) /
+   (tr_f(Sigma_r,i) + 3 v_f), T = sum (s_i - s_bar) z_i / sqrt(Var z sum (s_i - s_bar)^2),
+   Var z = 12 (z_bar / 6)^2: ~ N(0, 1) when the model holds (z does not depend on s). */
+static void robot_bars(const mdq_refine_buffer *b, const fit *f, const mdq_refine_detail *det,
+                       double m, mdq_refine_result *res)
+{
+    weights w0 = {1.0, 1.0, 0.0, 1, 1.0, 1.0, 0.0, 0.0};
+    double r[6], sb = 0.0, zb = 0.0, sxz = 0.0, sxx = 0.0, a, c;
+    double chi2s = evaluate(b, &f->X, &f->Y, det, w0, NULL, NULL, NULL);
+    int32_t n = 0;
+    res->cov_scale_model = res->cov_scale;
+    res->cov_scale = 2.0 * m > NP ? chi2s / (2.0 * m - NP) : NAN;
+    res->robot_noise_rotation_rad = sqrt(f->rv[0]);
+    res->robot_noise_translation = sqrt(f->rv[1]);
+    for (int pass = 0; pass < 2; pass++) {
+        if (pass == 1 && n > 0) {
+            sb /= n;
+            zb /= n;
+        }
+        for (int32_t i = 0; i < b->n; i++) {
+            const mdq_refine_sample *smp = &b->samples[i];
+            if (det[i].outlier) continue;
+            stated_var(smp, &a, &c);
+            double s = 0.5 * (a / (a + 3.0 * f->rv[0]) + c / (c + 3.0 * f->rv[1]));
+            residual(smp, &f->X, &f->Y, r, NULL);
+            whiten(smp, f->rv[0], f->rv[1], r, NULL);
+            double z = dot3(r, r) + dot3(r + 3, r + 3);
+            if (pass == 0) {
+                sb += s;
+                zb += z;
+                n++;
+            } else {
+                sxz += (s - sb) * z;
+                sxx += (s - sb) * (s - sb);
+            }
+        }
+    }
+    double vz = 12.0 * (zb / 6.0) * (zb / 6.0);
+    res->cov_trend = sxx > 0.0 && vz > 0.0 ? sxz / sqrt(vz * sxx) : 0.0;
+}
+
 /* Error bars of a weighted fit (mdq.h, Weighted samples): L = the Cholesky factor of J^T W J
    over the inliers, Hr its rotation rows' part, chi2 = sum e^T e there. */
 static mdq_status error_bars_weighted(const mdq_refine_buffer *b, const fit *f,
@@ -886,6 +1056,8 @@ static mdq_status error_bars_weighted(const mdq_refine_buffer *b, const fit *f,
     res->dof_rotation = m - hr;
     res->dof_translation = m - (NP - hr);
     res->cov_scale = 2.0 * m > NP ? chi2 / (2.0 * m - NP) : NAN;
+    res->cov_scale_model = res->cov_scale;
+    if (f->rv[0] > 0.0 || f->rv[1] > 0.0) robot_bars(b, f, det, m, res);
     res->sigma_valid = f->fs.n_in >= MDQ_REFINE_SIGMA_MIN_SAMPLES &&
                        res->dof_rotation >= MDQ_REFINE_SIGMA_MIN_DOF &&
                        res->dof_translation >= MDQ_REFINE_SIGMA_MIN_DOF;
@@ -937,6 +1109,7 @@ static mdq_status error_bars_mixed(const mdq_refine_buffer *b, const fit *f,
             res->dof_translation = m - h[0][1] - h[1][1];
             double dw = 6.0 * nw - h[1][0] - h[1][1];
             res->cov_scale = nw > 0 && dw > 0.0 ? chi2w / dw : NAN;
+            res->cov_scale_model = res->cov_scale;
             need = fmin(res->dof_rotation, res->dof_translation);
             for (int k = 0; k < 2; k++) {
                 double fl = k ? floor_t * floor_t : MDQ_REFINE_NOISE_FLOOR * MDQ_REFINE_NOISE_FLOOR;
@@ -985,7 +1158,7 @@ static mdq_status error_bars_mixed(const mdq_refine_buffer *b, const fit *f,
             }
             if (smp->has_cov) {
                 if (pass == 1) continue;
-                whiten(smp, r, J);
+                whiten(smp, 0.0, 0.0, r, J);   /* mixed: no common term */
                 chi2w += dot3(r, r) + dot3(r + 3, r + 3);
             }
             for (int k = 0; k < 6; k++) {
@@ -1028,7 +1201,7 @@ static mdq_status error_bars(const mdq_refine_buffer *b, const fit *f,
                              mdq_refine_result *res)
 {
     double Hr[NP * NP], L[NP * NP], P[NP * NP], g[NP], v[NP], e[NP];
-    weights w = {1.0 / f->vr, 1.0 / f->vt, 0.0, f->white, 1.0, 1.0};
+    weights w = {1.0 / f->vr, 1.0 / f->vt, 0.0, f->white, 1.0, 1.0, f->rv[0], f->rv[1]};
     double m = 3.0 * f->fs.n_in, ssr = f->fs.ssr, sst = f->fs.sst;
     double chi2 = evaluate(b, &f->X, &f->Y, det, w, L, g, Hr); /* L = J^T W J, Hr: rotation rows */
     for (int p = 0; p < NP; p++)
@@ -1196,10 +1369,11 @@ static mdq_status refine_and_bars(const mdq_refine_buffer *buf, const mdq_refine
         for (int k = 0;; k++) {
             weights w = {1.0 / (res->noise_rotation_rad * res->noise_rotation_rad),
                          1.0 / (res->noise_translation * res->noise_translation), 0.0, 0,
-                         1.0, 1.0};
-            if (f.white == 1) w = (weights){1.0, 1.0, 0.0, 1, 1.0, 1.0};  /* chi-square of */
-            if (f.white == 2)                                    /* the covariances (and */
-                w = (weights){1.0 / f.vr, 1.0 / f.vt, 0.0, 2, 1.0, 1.0};  /* the weights) */
+                         1.0, 1.0, 0.0, 0.0};
+            /* the costs: the chi-square of the covariances (and the weights) */
+            if (f.white == 1) w = (weights){1.0, 1.0, 0.0, 1, 1.0, 1.0, f.rv[0], f.rv[1]};
+            if (f.white == 2)
+                w = (weights){1.0 / f.vr, 1.0 / f.vt, 0.0, 2, 1.0, 1.0, 0.0, 0.0};
             cf = evaluate(buf, &f.X, &f.Y, detail, w, NULL, NULL, NULL);
             ca = evaluate(buf, &alt.X, &alt.Y, detail, w, NULL, NULL, NULL);
             if (ca >= cf || k > 0) break;
@@ -1327,8 +1501,11 @@ static mdq_status inc_accum(mdq_refine_inc *inc, const mdq_refine_sample *smp, c
     if (!isfinite(sr) || !isfinite(st)) return MDQ_E_NONFINITE;
     int white = smp->has_cov != 0, gated;
     double er = sr, et = st;
+    if (white && (!(inc->robot_var_rotation >= 0.0) || !(inc->robot_var_translation >= 0.0) ||
+                  !isfinite(inc->robot_var_rotation) || !isfinite(inc->robot_var_translation)))
+        return MDQ_E_RANGE;
     if (white) {
-        whiten(smp, r, J);
+        whiten(smp, inc->robot_var_rotation, inc->robot_var_translation, r, J);
         er = dot3(r, r);
         et = dot3(r + 3, r + 3);
         stated_var(smp, &vr, &vt);
@@ -1577,6 +1754,9 @@ mdq_status mdq_refine_inc_solve(const mdq_refine_inc *inc, mdq_refine_result *re
             res->noise_rotation_rad = sqrt(cs * inc->sv_rotation / (3.0 * nw));
             res->noise_translation = sqrt(cs * inc->sv_translation / (3.0 * nw));
         }
+        res->cov_scale_model = res->cov_scale;
+        res->robot_noise_rotation_rad = sqrt(inc->robot_var_rotation);
+        res->robot_noise_translation = sqrt(inc->robot_var_translation);
         res->rms_rotation_rad = sqrt((o.ss[0] + cs * inc->sv_rotation) / (double)inc->n);
         res->rms_translation = sqrt((o.ss[1] + cs * inc->sv_translation) / (double)inc->n);
     }

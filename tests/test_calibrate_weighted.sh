@@ -98,6 +98,32 @@ done
 "$CAL" --input "$T/w.csv" > /dev/null 2> "$T/w.err"
 [ ! -s "$T/w.err" ] && pass "right covariances: no warning" || fail "right covariances" "$(cat "$T/w.err")"
 
+# 4d. a robot's own per-station error (0.02 mm / 0.002 deg, mdq-sim's default; 0.1 / 0.01)
+# beside the camera covariances: the fit's common variances take it (lib/mdq.h "Robot
+# noise"): status ok, no covariance warning, robot_noise_* reported, X within 4 sigma
+for re in "0.02 0.002" "0.1 0.01"; do
+    set -- $re
+    for seed in 31 32 33; do
+        "$GEN" --csv "$T/r$seed.csv" --n 20 --seed $seed --robot-error-mm $1 --robot-error-deg $2
+        "$CAL" --input "$T/r$seed.csv" > "$T/r.json" 2> "$T/r.err" || fail "robot error run" "$(cat "$T/r.err")"
+        got=$(fields "$T/r.json" status weighted)
+        sc=$(fields "$T/r.json" covariance_scale covariance_scale_model robot_noise_rotation_rad robot_noise_translation_mm covariance_trend)
+        e=$(python3 "$T/err.py" "$T/r$seed.csv" "$T/r.json")
+        if [ "$got" = '"ok" true' ] && ! grep -q "warning: covariance_scale" "$T/r.err" \
+            && python3 -c "import sys; r,t,a,b=map(float,sys.argv[1:]); sys.exit(0 if r < 4*a and t < 4*b else 1)" $e; then
+            pass "robot error $1 mm $2 deg, seed $seed: ok, no warning (scale, model, robot noise, trend: $sc; err, sigma: $e)"
+        else
+            fail "robot error $1 $2 seed $seed" "$got $sc $e $(cat "$T/r.err")"
+        fi
+    done
+done
+# the 4x-too-small covariances with the robot error too: still flagged
+"$GEN" --csv "$T/rs.csv" --n 20 --seed 21 --cov-factor 0.25 --robot-error-mm 0.02 --robot-error-deg 0.002
+"$CAL" --input "$T/rs.csv" > "$T/rs.json" 2> "$T/rs.err"
+grep -q "warning: covariance_scale" "$T/rs.err" && [ "$(fields "$T/rs.json" status)" = '"weak"' ] \
+    && pass "robot error and covariances 4x too small: warning, weak ($(fields "$T/rs.json" covariance_scale_model covariance_trend))" \
+    || fail "robot error and x0.25" "$(fields "$T/rs.json" status covariance_scale_model covariance_trend) $(cat "$T/rs.err")"
+
 # 4c. mixed (half the rows without covariance, lib/mdq.h "Mixed buffers"): weighted, X within
 # 4 sigma of the truth; the covariance check (over the rows with one) still catches 4x too small
 "$GEN" --csv "$T/h.csv" --n 30 --seed 23 --empty-cov 15

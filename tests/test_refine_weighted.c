@@ -12,6 +12,11 @@
  *   - mixed buffers (mdq.h "Mixed buffers"): half the stations with a covariance, or all
  *     but 1-2: error of X well below the unweighted solve's, err / sigma calibrated, the
  *     incremental path on the same rule; outliers of both kinds flagged;
+ *   - robot noise (mdq.h "Robot noise"): a robot's own per-station error on top of the
+ *     camera covariances (0.02 mm / 0.002 deg, and 5x that, both setups): the common
+ *     variances take it, RMS(err / sigma) in 0.7-1.4, X no worse than unweighted, not
+ *     flagged; no robot error: as before; covariances stated 4x too small (in variance):
+ *     flagged (the model's chi-square per dof or cov_trend) in >= 90 % of the cells;
  *   - bad covariances (NaN, Inf, not positive definite, singular) give a status and leave
  *     the buffer unchanged. (The 21-entry upper triangle cannot be asymmetric.)
  *   - the incremental path with covariances (mdq_refine_inc_add_cov, add_stored of stored
@@ -224,11 +229,17 @@ static void test_cov_scale(void **st)
         mdq_refine_result a, b;
         make_cell(MDQ_EYE_IN_HAND, N, X, Y, E, C, cov);
         for (int i = 0; i < N; i++)
-            for (int k = 0; k < 21; k++) cov4[i][k] = 3.0 * cov[i][k];
+            for (int k = 0; k < 21; k++) {   /* 3x and 9x: a common factor of 3 */
+                cov4[i][k] = 9.0 * cov[i][k];
+                cov[i][k] *= 3.0;
+            }
         assert_int_equal(solve(MDQ_EYE_IN_HAND, N, E, C, cov, N, storage, &a), MDQ_OK);
         assert_int_equal(solve(MDQ_EYE_IN_HAND, N, E, C, cov4, N, storage, &b), MDQ_OK);
         double er, et;
         pose_error(a.X, b.X, &er, &et);
+        /* both stated too large: no common variance (mdq.h, Robot noise), so exact scaling */
+        assert_true(a.robot_noise_rotation_rad == 0.0 && a.robot_noise_translation == 0.0);
+        assert_true(b.robot_noise_rotation_rad == 0.0 && b.robot_noise_translation == 0.0);
         assert_true(er < 1e-3 * a.sigma_rotation_rad && et < 1e-3 * a.sigma_translation);
         assert_true(fabs(b.sigma_rotation_rad / a.sigma_rotation_rad - sqrt(3.0)) < 1e-3);
         assert_true(fabs(b.sigma_translation / a.sigma_translation - sqrt(3.0)) < 1e-3);
@@ -264,6 +275,127 @@ static void test_no_cov_identical(void **st)
         assert_int_equal(a.weighted, 0);
         assert_true(a.cov_scale == 0.0);
     }
+}
+
+/* ------------------------------------------- robot noise (the common term) -- */
+
+/* The robot's own per-station error (mdq-sim's model): reported T_robot_ee = true * err,
+   err a rotation of N(0, deg) about a random axis and N(0, mm) per translation axis. */
+static void robot_error(int n, double E[][8], double mm, double deg)
+{
+    for (int i = 0; i < n; i++) {
+        double a[3], t[3] = {mm * gauss(), mm * gauss(), mm * gauss()}, e[8], o[8];
+        rand_axis(a);
+        pose(a, gauss() * deg * M_PI / 180.0, t, e);
+        mul(E[i], e, o);
+        memcpy(E[i], o, sizeof o);
+    }
+}
+
+/* TRIALS cells, N = 20: camera covariances (noise drawn from them, stated times
+   `stated`) plus robot error mm / deg. Prints and returns RMS err / sigma, the ratios of the
+   RMS error of X to the unweighted solve's, the mean cov_scale, the fraction of cells with
+   cov_trend > MDQ_REFINE_COV_TREND_MAX, and with a common variance > 0. */
+typedef struct {
+    double q[2], ratio[2], scale, scale_model, flagged, with_v, rn[2];
+} robot_stats;
+
+static robot_stats robot_run(mdq_setup setup, double mm, double deg, double stated)
+{
+    static double E[N][8], C[N][8], cov[N][21];
+    double X[8], Y[8], e2w[2] = {0, 0}, e2u[2] = {0, 0}, q2[2] = {0, 0};
+    robot_stats o;
+    memset(&o, 0, sizeof o);
+    int nv = 0;
+    for (int t = 0; t < TRIALS; t++) {
+        mdq_refine_result rw, ru;
+        make_cell(setup, N, X, Y, E, C, cov);
+        robot_error(N, E, mm, deg);
+        for (int i = 0; i < N; i++)
+            for (int k = 0; k < 21; k++) cov[i][k] *= stated;
+        assert_int_equal(solve(setup, N, E, C, cov, N, storage, &rw), MDQ_OK);
+        assert_int_equal(solve(setup, N, E, C, cov, 0, storage, &ru), MDQ_OK);
+        assert_int_equal(rw.weighted, 1);
+        double er, et, ur, ut;
+        pose_error(X, rw.X, &er, &et);
+        pose_error(X, ru.X, &ur, &ut);
+        e2w[0] += er * er; e2w[1] += et * et;
+        e2u[0] += ur * ur; e2u[1] += ut * ut;
+        o.with_v += rw.robot_noise_rotation_rad > 0.0 || rw.robot_noise_translation > 0.0;
+        /* the judge's rule (drivers/result/judge.c): the model's chi-square per dof off by 4
+           of its sd, or the trust check of the common term */
+        o.flagged += rw.cov_trend > MDQ_REFINE_COV_TREND_MAX ||
+                     rw.cov_scale_model - 1.0 > 4.0 * sqrt(2.0 / (6.0 * rw.n_inliers - 12.0));
+        o.rn[0] += rw.robot_noise_rotation_rad / TRIALS;
+        o.rn[1] += rw.robot_noise_translation / TRIALS;
+        if (rw.sigma_valid) {
+            q2[0] += (er / rw.sigma_rotation_rad) * (er / rw.sigma_rotation_rad);
+            q2[1] += (et / rw.sigma_translation) * (et / rw.sigma_translation);
+            o.scale += rw.cov_scale;
+            o.scale_model += rw.cov_scale_model;
+            nv++;
+        }
+    }
+    assert_int_equal(nv, TRIALS);
+    o.q[0] = sqrt(q2[0] / nv);
+    o.q[1] = sqrt(q2[1] / nv);
+    o.ratio[0] = sqrt(e2w[0] / e2u[0]);
+    o.ratio[1] = sqrt(e2w[1] / e2u[1]);
+    o.scale /= nv;
+    o.scale_model /= nv;
+    o.flagged /= TRIALS;
+    o.with_v /= TRIALS;
+    printf("%s N=%d robot %.3g mm %.3g deg, covariances x %.3g: RMS err X / unweighted %.2f rot "
+           "%.2f trans, RMS(err/sigma) %.2f rot %.2f trans, mean cov_scale %.2f (model %.2f), "
+           "robot noise mean %.3g rad %.3g mm, v > 0 in %.0f%%, flagged in %.0f%%\n",
+           setup == MDQ_EYE_TO_HAND ? "eye-to-hand" : "eye-in-hand", N, mm, deg, stated,
+           o.ratio[0], o.ratio[1], o.q[0], o.q[1], o.scale, o.scale_model, o.rn[0], o.rn[1],
+           100.0 * o.with_v, 100.0 * o.flagged);
+    return o;
+}
+
+/* (1) camera covariances + a robot's repeatability (0.02 mm / 0.002 deg, mdq-sim's default,
+   and 5x that): the common term takes the robot's share, so the error bars stay calibrated,
+   X no worse than unweighted, and the trust check does not fire. */
+static void robot_ok(mdq_setup setup, double mm, double deg)
+{
+    robot_stats o = robot_run(setup, mm, deg, 1.0);
+    assert_true(o.ratio[0] <= 1.0 && o.ratio[1] <= 1.0);
+    assert_true(o.q[0] >= 0.7 && o.q[0] <= 1.4);
+    assert_true(o.q[1] >= 0.7 && o.q[1] <= 1.4);
+    assert_true(o.scale_model > 0.8 && o.scale_model < 1.25);
+    assert_true(o.flagged <= 0.02);
+}
+static void test_robot_eye_to_hand(void **st) { (void)st; robot_ok(MDQ_EYE_TO_HAND, 0.02, 0.002); }
+static void test_robot_eye_in_hand(void **st) { (void)st; robot_ok(MDQ_EYE_IN_HAND, 0.02, 0.002); }
+static void test_robot_large(void **st)
+{
+    (void)st;
+    robot_ok(MDQ_EYE_TO_HAND, 0.1, 0.01);
+    robot_ok(MDQ_EYE_IN_HAND, 0.1, 0.01);
+}
+
+/* (2) no robot error: the stated covariances explain the residuals; v is 0 in about half
+   the cells (then bit for bit the solve without the term) and the rest within its noise. */
+static void test_robot_none(void **st)
+{
+    (void)st;
+    robot_stats o = robot_run(MDQ_EYE_TO_HAND, 0.0, 0.0, 1.0);
+    assert_true(o.q[0] >= 0.7 && o.q[0] <= 1.4 && o.q[1] >= 0.7 && o.q[1] <= 1.4);
+    assert_true(o.ratio[0] <= 0.6 && o.ratio[1] <= 0.6);
+    assert_true(o.scale > 0.8 && o.scale < 1.25);
+    assert_true(o.flagged <= 0.02);
+}
+
+/* (3) covariances stated 4x too small (in variance, as test_calibrate_weighted.sh's
+   --cov-factor 0.25): the common term cannot take the excess (it grows with the stated
+   covariance), cov_trend flags it in most cells (the judge then says weak) */
+static void test_robot_stated_small(void **st)
+{
+    (void)st;
+    robot_stats o = robot_run(MDQ_EYE_TO_HAND, 0.02, 0.002, 0.25);
+    assert_true(o.flagged >= 0.9);
+    assert_true(o.scale > 2.5);
 }
 
 /* ----------------------------------------------------- bad covariances -- */
@@ -311,8 +443,11 @@ static void test_bad_cov(void **st)
 /* Gauss-Newton passes of mdq_refine_inc over a buffer (each a fresh inc at the last
    solution, as mdqd's passes; the first two ungated, the start being far): res = the last
    pass's solve. */
-static void inc_passes(const mdq_refine_buffer *buf, const double X0[8], const double Y0[8],
-                       int passes, double k, mdq_refine_inc *inc, mdq_refine_result *res)
+/* Gauss-Newton passes with the common variances vr, vt (mdq.h, Robot noise: fixed per pass,
+   the full solve's robot_noise_*^2). */
+static void inc_passes_v(const mdq_refine_buffer *buf, const double X0[8], const double Y0[8],
+                         int passes, double k, double vr, double vt, mdq_refine_inc *inc,
+                         mdq_refine_result *res)
 {
     double x[8], y[8];
     memcpy(x, X0, sizeof x);
@@ -320,11 +455,19 @@ static void inc_passes(const mdq_refine_buffer *buf, const double X0[8], const d
     for (int p = 0; p < passes; p++) {
         assert_int_equal(mdq_refine_inc_init(inc, buf->setup, x, y, 1e-3, 0.5, p < 2 ? 0.0 : k),
                          MDQ_OK);
+        inc->robot_var_rotation = vr;
+        inc->robot_var_translation = vt;
         assert_int_equal(mdq_refine_inc_add_stored(inc, buf, 0, buf->n, NULL), MDQ_OK);
         assert_int_equal(mdq_refine_inc_solve(inc, res), MDQ_OK);
         memcpy(x, res->X, sizeof x);
         memcpy(y, res->Y, sizeof y);
     }
+}
+
+static void inc_passes(const mdq_refine_buffer *buf, const double X0[8], const double Y0[8],
+                       int passes, double k, mdq_refine_inc *inc, mdq_refine_result *res)
+{
+    inc_passes_v(buf, X0, Y0, passes, k, 0.0, 0.0, inc, res);
 }
 
 /* X0 = X moved by (w rad about a fixed axis, t mm). */
@@ -342,6 +485,7 @@ static void test_inc_cov_equals_solve(void **st)
     (void)st;
     static double E[N][8], C[N][8], cov[N][21];
     double X[8], Y[8];
+    int n_v = 0;
     for (int t = 0; t < 6; t++) {
         mdq_setup setup = t % 2 ? MDQ_EYE_IN_HAND : MDQ_EYE_TO_HAND;
         mdq_refine_result full, r;
@@ -358,7 +502,9 @@ static void test_inc_cov_equals_solve(void **st)
         double X0[8], Y0[8];
         nudge(X, 0.01, 5.0, X0);                 /* 0.6 deg, ~8 mm off the truth */
         nudge(Y, -0.01, 5.0, Y0);
-        inc_passes(&buf, X0, Y0, 6, 4.0, &inc, &r);
+        /* the full solve's common variances, fixed (mdq.h: the caller's rule per pass) */
+        inc_passes_v(&buf, X0, Y0, 6, 4.0, full.robot_noise_rotation_rad * full.robot_noise_rotation_rad,
+                     full.robot_noise_translation * full.robot_noise_translation, &inc, &r);
         assert_int_equal(inc.n, N);
         assert_int_equal(inc.n_white, N);
         assert_int_equal(r.weighted, 1);
@@ -376,7 +522,11 @@ static void test_inc_cov_equals_solve(void **st)
         for (int i = 0; i < 36; i++)
             assert_true(fabs(r.cov_X[i] - full.cov_X[i]) <=
                         1e-6 * sqrt(full.cov_X[7 * (i / 6)] * full.cov_X[7 * (i % 6)]));
-        assert_true(fabs(r.cov_scale / full.cov_scale - 1.0) < 1e-6);
+        /* inc's cov_scale is with the common term (mdq.h): the full solve's model scale */
+        assert_true(fabs(r.cov_scale / full.cov_scale_model - 1.0) < 1e-6);
+        assert_true(r.robot_noise_rotation_rad == full.robot_noise_rotation_rad);
+        assert_true(r.robot_noise_translation == full.robot_noise_translation);
+        if (full.robot_noise_rotation_rad > 0.0 || full.robot_noise_translation > 0.0) n_v++;
         assert_true(fabs(r.dof_rotation - full.dof_rotation) < 1e-6);
         assert_true(fabs(r.dof_translation - full.dof_translation) < 1e-6);
         /* relinearised at its own solution: the same step (the linear model moved) */
@@ -386,6 +536,7 @@ static void test_inc_cov_equals_solve(void **st)
         pose_error(r.X, r2.X, &er, &et);
         assert_true(er < 1e-6 * full.sigma_rotation_rad && et < 1e-6 * full.sigma_translation);
     }
+    printf("inc = solve with covariances: %d of 6 cells with a common variance > 0\n", n_v);
 }
 
 /* add_stored over a buffer with and without covariances = adding them one by one (bit for
@@ -631,7 +782,7 @@ static void test_mixed_all_without_bad(void **st)
     (void)st;
     static double E[N][8], C[N][8], cov[N][21];
     double X[8], Y[8];
-    int good = 0, within = 0;
+    int good = 0, within = 0, compared = 0;
     for (int t = 0; t < 10; t++) {
         mdq_refine_result r, rc;
         make_cell(MDQ_EYE_IN_HAND, N, X, Y, E, C, cov);
@@ -645,12 +796,17 @@ static void test_mixed_all_without_bad(void **st)
         pose_error(X, r.X, &er, &et);
         within += er < 4.0 * r.sigma_rotation_rad && et < 4.0 * r.sigma_translation;
         assert_true(r.noise_translation > 3.0);     /* ~20 mm / sqrt(3) per axis */
-        /* the sigmas are those of the 16 covariance stations alone, to a few percent */
-        assert_true(fabs(r.sigma_translation / rc.sigma_translation - 1.0) < 0.1);
+        /* the sigmas are those of the 16 covariance stations alone, to a few percent (when
+           their solve has no common variance: mixed buffers estimate none, mdq.h) */
+        if (rc.robot_noise_rotation_rad == 0.0 && rc.robot_noise_translation == 0.0) {
+            assert_true(fabs(r.sigma_translation / rc.sigma_translation - 1.0) < 0.1);
+            compared++;
+        }
         assert_true(isfinite(r.cov_scale) && r.cov_scale > 0.3 && r.cov_scale < 3.0);
     }
     assert_true(good <= 2);
     assert_true(within >= 9);
+    assert_true(compared >= 3);
 }
 
 /* Small mixed buffers, every split of N = 4..8 stations: MDQ_OK, finite X, and when the
@@ -709,6 +865,11 @@ int main(void)
         cmocka_unit_test(test_mixed_outliers),
         cmocka_unit_test(test_mixed_all_without_bad),
         cmocka_unit_test(test_mixed_small),
+        cmocka_unit_test(test_robot_eye_to_hand),
+        cmocka_unit_test(test_robot_eye_in_hand),
+        cmocka_unit_test(test_robot_large),
+        cmocka_unit_test(test_robot_none),
+        cmocka_unit_test(test_robot_stated_small),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

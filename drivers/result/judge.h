@@ -82,7 +82,13 @@ typedef struct {
                                     by which the stated pose covariances (cov_*) look too
                                     small (> 1) or too large (< 1) for the residuals, when
                                     covariance_scale is beyond 4 sqrt(2 / dof) of 1; else 0.
-                                    Too small makes the sigmas too small: status weak. */
+                                    Too small makes the sigmas too small: status weak.
+                                    With a common per-station variance (lib/mdq.h "Robot
+                                    noise", robot_noise_* > 0) the test runs on
+                                    cov_scale_model instead (the stated covariances plus
+                                    that term: a robot's own error does not make good data
+                                    weak), or fires on cov_trend > MDQ_REFINE_COV_TREND_MAX;
+                                    the factor is then sqrt(covariance_scale). */
 } mdq_judgement;
 
 /* Solve and judge. st: the O(1) accumulator over all samples (required). buf: the stored
