@@ -26,11 +26,10 @@ done
     --intrinsics "$EX/sim_camera.yaml" --seed 5 --stations 9 --running 2>/dev/null
 
 # ---- 1. --channel MDQ_STATUS against mdqd's own summary ----
-# --no-pose-covariance (here and below): mdq-sim adds a per-station robot error (0.02 mm,
-# 0.002 deg) that the camera's pose covariances do not hold, so a weighted fit is rightly
-# judged weak there (README "Pose covariances"); this test is about the view.
+# weighted (the default): mdq-sim's per-station robot error (0.02 mm, 0.002 deg) is taken
+# by the fit's common variances (lib/mdq.h "Robot noise"), so the status is ok.
 "$BIN/mdqd" --lcm-url "file://$T/sim.lcmlog?speed=0" --config "$EX/mdqd.yaml" \
-    --no-pose-covariance --publish-url "file://$T/out.lcmlog?mode=w" 2> "$T/mdqd.err"
+    --publish-url "file://$T/out.lcmlog?mode=w" 2> "$T/mdqd.err"
 "$BIN/mdq-emit" --channel MDQ_STATUS "$T/out.lcmlog" > "$T/status.txt" 2> "$T/status.err"
 "$BIN/mdq-emit" --channel MDQ_STATUS --json "$T/out.lcmlog" > "$T/status.json"
 cat "$T/status.txt"
@@ -89,7 +88,7 @@ ip link set lo up
 ip route add 224.0.0.0/4 dev lo
 URL="udpm://239.255.76.67:7667?ttl=0"
 TM="tmux -S $T/tmux.sock"
-"$BIN/mdqd" --lcm-url "\$URL" --config "$EX/mdqd.yaml" --no-pose-covariance --quiet > /dev/null 2>&1 &
+"$BIN/mdqd" --lcm-url "\$URL" --config "$EX/mdqd.yaml" --quiet > /dev/null 2>&1 &
 D=\$!
 trap 'kill \$D 2>/dev/null || true; \$TM kill-server 2>/dev/null || true' EXIT
 \$TM -f /dev/null new-session -d -x 120 -y 40 -s watch sh

@@ -7,19 +7,28 @@ BIN=$1; EX=$2; T=$(mktemp -d); trap 'rm -rf "$T"' EXIT
 HERE=$(cd "$(dirname "$0")" && pwd)
 "$BIN/mdq-sim" --out "$T/sim.lcmlog" --truth "$T/truth.json" --board "$EX/sim_board.yaml" \
     --intrinsics "$EX/sim_camera.yaml" --seed 5 --stations 9 --running --clock-offset-us -35000
-# --no-pose-covariance: mdq-sim adds a per-station robot error (0.02 mm, 0.002 deg) that the
-# camera's pose covariances do not hold, so a weighted fit is rightly judged weak there
-# (covariance_scale > 1; README "Pose covariances"); this test is about replay, pairing and publishing.
+# weighted (the default): mdq-sim's per-station robot error (0.02 mm, 0.002 deg) is taken by
+# the fit's common variances (lib/mdq.h "Robot noise"; covariance_scale > 1 of the camera's
+# covariances alone, robot_noise_* > 0), so the status is ok.
 "$BIN/mdqd" --lcm-url "file://$T/sim.lcmlog?speed=0" --config "$EX/mdqd.yaml" \
-    --no-pose-covariance --publish-url "file://$T/out.lcmlog?mode=w" --result "$T/result.json"
+    --publish-url "file://$T/out.lcmlog?mode=w" --result "$T/result.json"
 python3 "$HERE/mdqd_check.py" "$T/result.json" "$T/truth.json" 0.5 0.1
 python3 -c "
 import json,sys; r=json.load(open('$T/result.json'))
 o=r[0]['clock_offset_us']; print('estimated clock offset', o)
 sys.exit(0 if abs(o+35000) < 5000 else 1)"
+# weighted, status ok although the camera covariances alone are too small for some camera
+# (covariance_scale > 1.5 there): the common per-station variance (robot_noise_*) took it
+python3 -c "
+import json,sys; r=json.load(open('$T/result.json'))
+cams=[c for c in r if 'covariance_scale' in c]
+for c in cams: print('weighted', c['weighted'], 'status', c['status'], 'covariance_scale %.3g model %.3g robot_noise %.3g rad %.3g mm trend %.2g' % (c['covariance_scale'], c['covariance_scale_model'], c['robot_noise_rotation_rad'], c['robot_noise_translation_mm'], c['covariance_trend']))
+ok = len(cams) == 2 and all(c['weighted'] and c['status'] == 'ok' for c in cams)
+ok = ok and any(c['covariance_scale'] > 1.5 and c['robot_noise_translation_mm'] > 0 for c in cams)
+sys.exit(0 if ok else 1)"
 # interpolate pairing on the same log
 "$BIN/mdqd" --lcm-url "file://$T/sim.lcmlog?speed=0" --config "$EX/mdqd.yaml" \
-    --no-pose-covariance --pairing interpolate --result "$T/result_i.json" --quiet
+    --pairing interpolate --result "$T/result_i.json" --quiet
 python3 "$HERE/mdqd_check.py" "$T/result_i.json" "$T/truth.json" 1.0 0.2
 # mdq-emit reads the published calibrations back
 "$BIN/mdq-emit" "$T/out.lcmlog" > "$T/emit.txt"

@@ -15,10 +15,9 @@ set -eu
 ip link set lo up
 ip route add 224.0.0.0/4 dev lo
 URL="udpm://239.255.76.67:7667?ttl=0"
-# --no-pose-covariance: mdq-sim adds a per-station robot error (0.02 mm, 0.002 deg) that the
-# camera's pose covariances do not hold, so a weighted fit is rightly judged weak there
-# (covariance_scale > 1; README "Pose covariances"); this test is about transport over udpm.
-"$BIN/mdqd" --lcm-url "\$URL" --config "$EX/mdqd.yaml" --no-pose-covariance --result "$T/result.json" --quiet &
+# weighted (the default): mdq-sim's robot error is taken by the common variances
+# (lib/mdq.h "Robot noise"); this test is about transport over udpm.
+"$BIN/mdqd" --lcm-url "\$URL" --config "$EX/mdqd.yaml" --result "$T/result.json" --quiet &
 D=\$!
 "$BIN/mdq-emit" --lcm-url "\$URL" --json --timeout 3 > "$T/emit.json" &
 E=\$!

@@ -7,11 +7,10 @@ set -eu
 BIN=$1; EX=$2; T=$(mktemp -d); trap 'rm -rf "$T"' EXIT
 "$BIN/mdq-sim" --out "$T/sim.lcmlog" --truth "$T/truth.json" --board "$EX/sim_board.yaml" \
     --intrinsics "$EX/sim_camera.yaml" --seed 5 --stations 9 2> /dev/null
-# --no-pose-covariance: mdq-sim adds a per-station robot error (0.02 mm, 0.002 deg) that the
-# camera's pose covariances do not hold, so a weighted fit is rightly judged weak there
-# (covariance_scale > 1; README "Pose covariances"); this test is about guidance, whose
-# information model is unweighted (it predicts the sigma of an unweighted fit).
-"$BIN/mdqd" --lcm-url "file://$T/sim.lcmlog?speed=0" --config "$EX/mdqd.yaml" --no-pose-covariance \
+# weighted (the default): mdq-sim's per-station robot error is taken by the fit's common
+# variances (lib/mdq.h "Robot noise"), so the status is ok. Guidance's information model is
+# unweighted (it predicts the sigma of an unweighted fit).
+"$BIN/mdqd" --lcm-url "file://$T/sim.lcmlog?speed=0" --config "$EX/mdqd.yaml" \
     --publish-url "file://$T/out.lcmlog?mode=w" --result "$T/result.json" --quiet
 "$BIN/mdq-emit" "$T/out.lcmlog" > "$T/emit.txt"
 grep -A1 "^guidance" "$T/emit.txt"

@@ -233,6 +233,15 @@ static int pass_start(mdqd_calib *c, const double X[8], const double Y[8], doubl
                             fmax(nt, 1e-9), o.outlier_threshold) != MDQ_OK)
         return 0;
     if (cov_scale > 1.0 && isfinite(cov_scale)) c->pass.gate_white *= cov_scale;
+    /* lib/mdq.h "Robot noise": the pass whitens the covariance samples with the common
+       per-station variances of the last judged fit (mdq_refine_solve over the subset),
+       fixed for the whole pass */
+    const mdq_refine_result *jr = &c->j.rr;
+    if (c->judged && c->j.have_refined && jr->weighted && isfinite(jr->robot_noise_rotation_rad) &&
+        isfinite(jr->robot_noise_translation)) {
+        c->pass.robot_var_rotation = jr->robot_noise_rotation_rad * jr->robot_noise_rotation_rad;
+        c->pass.robot_var_translation = jr->robot_noise_translation * jr->robot_noise_translation;
+    }
     return 1;
 }
 
@@ -251,6 +260,8 @@ static void pass_finish(mdqd *d, int k)
     c->tail.gate_rotation = c->pass.gate_rotation;
     c->tail.gate_translation = c->pass.gate_translation;
     c->tail.gate_white = c->pass.gate_white;
+    c->tail.robot_var_rotation = c->pass.robot_var_rotation;   /* for the tail's next adds */
+    c->tail.robot_var_translation = c->pass.robot_var_translation;
     c->inc = c->pass;
     mdq_refine_inc_merge(&c->inc, &c->tail);
     c->passes++;
@@ -465,7 +476,8 @@ static void inc_publish(mdqd_calib *c)
     rr->weighted = c->incr.weighted;     /* issue 14: the covariances as the fit used them */
     rr->n_cov = c->incr.n_cov;
     rr->cov_scale = c->incr.cov_scale;
-    j->have_refined = 1;
+    rr->cov_scale_model = c->incr.cov_scale_model; /* robot_noise_*: the judged fit's, */
+    j->have_refined = 1;                           /* which inc's passes whiten with */
     j->samples = c->samples;
     c->have_refined = 1;
     c->rres = *rr;
