@@ -364,7 +364,7 @@ static int inc_rows(FILE *out, int trials)
     fprintf(out, "### Incremental path with covariances vs the full solve (eye-to-hand, "
             "sigmas ~ distance^2)\n\n"
             "| samples | N | passes | max |X_inc - X_full| / sigma | RMS of it | max "
-            "|sigma_inc / sigma_full - 1| | max |cov_scale_inc / cov_scale_full - 1| | add "
+            "|sigma_inc / sigma_full - 1| | max |cov_scale_inc / cov_scale_model_full - 1| | add "
             "(us / sample) | inc solve (us) | full solve (ms) |\n"
             "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
     for (int w = 1; w <= 2; w++)
@@ -386,9 +386,12 @@ static int inc_rows(FILE *out, int trials)
                     memcpy(y, rf.Y, sizeof y);  /* Y: the closed form has none; the fit's */
                     for (int p = 0; p < passes; p++) {
                         double t0 = now_s();
-                        if (mdq_refine_inc_init(&inc, MDQ_EYE_TO_HAND, x, y, 1e-3, 1.0, 0.0) ||
-                            mdq_refine_inc_add_stored(&inc, &b, 0, n, NULL))
+                        if (mdq_refine_inc_init(&inc, MDQ_EYE_TO_HAND, x, y, 1e-3, 1.0, 0.0))
                             return -1;
+                        /* the full fit's common variances, fixed (mdq.h, Robot noise) */
+                        inc.robot_var_rotation = rf.robot_noise_rotation_rad * rf.robot_noise_rotation_rad;
+                        inc.robot_var_translation = rf.robot_noise_translation * rf.robot_noise_translation;
+                        if (mdq_refine_inc_add_stored(&inc, &b, 0, n, NULL)) return -1;
                         double t1 = now_s();
                         if (mdq_refine_inc_solve(&inc, &ri) != MDQ_OK) return -1;
                         ta += t1 - t0;
@@ -402,7 +405,8 @@ static int inc_rows(FILE *out, int trials)
                     d2 += z * z;
                     smax = fmax(smax, fmax(fabs(ri.sigma_rotation_rad / rf.sigma_rotation_rad - 1),
                                            fabs(ri.sigma_translation / rf.sigma_translation - 1)));
-                    cmax = fmax(cmax, fabs(ri.cov_scale / rf.cov_scale - 1.0));
+                    /* inc's cov_scale is with the common term: the full fit's model scale */
+                    cmax = fmax(cmax, fabs(ri.cov_scale / rf.cov_scale_model - 1.0));
                 }
                 fprintf(out, "| %s | %d | %d | %.2g | %.2g | %.2g | %.2g | %.2f | %.1f | %.3f |\n",
                         kind[w], n, passes, dmax, sqrt(d2 / trials), smax, cmax,
@@ -522,7 +526,8 @@ static int sweep(int trials, FILE *out)
             "from the closed-form X (and the fit's Y), ungated; compared with the plain full "
             "fit (mdq_refine_solve, outlier_threshold 0, the same samples). The mixed rows' "
             "difference is the rule's variance step (inc: the fixed point v = ss / (3 n_u - "
-            "h); full: ML rounds), not the linearisation. %d cells per row.\n\n", trials / 3);
+            "h); full: ML rounds), not the linearisation. inc's robot_var_* = the full fit's "
+            "robot_noise_*^2 (lib/mdq.h: fixed per pass). %d cells per row.\n\n", trials / 3);
     if (inc_rows(out, trials / 3) < 0) {
         fprintf(stderr, "weighted_bench: an incremental solve failed\n");
         return 1;

@@ -703,8 +703,12 @@ mdq_status mdq_refine_add(mdq_refine_buffer *buf, const double T_robot_ee[8],
  * I + L^-1 V L^-T, so the families' split e[0..2] / e[3..5] holds); every rule above
  * (robust scale, flagging, M-estimate, leverage, cov_X = the X block of (J^T W J)^-1) runs
  * at these weights. When the stated covariances explain the residuals the score at v = 0
- * is <= 0, v stays 0 and the solve is bit for bit the one without this term (about half
- * the clean sets by chance: then v is small, within its own noise). Estimated only with at
+ * is <= 0, v stays 0 and the solve is bit for bit the one without this term (by
+ * construction: the same whitening arithmetic, no extra round); by chance v > 0 in 61 % of
+ * clean cells (tests/test_refine_weighted.c, N = 20), then small (within its own noise) and
+ * err / sigma unchanged (1.00 / 1.05 vs 0.94-1.05 without the term). Cost: the scoring
+ * steps (up to 8 per round, two passes over the samples each) make a weighted solve 2-4x
+ * slower (docs/benchmarks.md "Weighted refinement"). Estimated only with at
  * least MDQ_REFINE_ROBOT_MIN_SAMPLES inlier samples (fewer: v = 0, the stated covariances
  * alone) and not in mixed buffers (there the samples without a covariance carry their own
  * variances; v = 0). Model limits: V is isotropic per family in the residual frame; a
