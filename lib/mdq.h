@@ -705,8 +705,8 @@ mdq_status mdq_refine_add(mdq_refine_buffer *buf, const double T_robot_ee[8],
  * at these weights. When the stated covariances explain the residuals the score at v = 0
  * is <= 0, v stays 0 and the solve is bit for bit the one without this term (by
  * construction: the same whitening arithmetic, no extra round); by chance v > 0 in 61 % of
- * clean cells (tests/test_refine_weighted.c, N = 20), then small (within its own noise) and
- * err / sigma unchanged (1.00 / 1.05 vs 0.94-1.05 without the term). Cost: the scoring
+ * clean cells (tests/test_refine_weighted.c, N = 20), then small (within its own noise),
+ * with RMS(err / sigma) 1.00 / 1.05 (rotation / translation) over them all. Cost: the scoring
  * steps (up to 8 per round, two passes over the samples each) make a weighted solve 2-4x
  * slower (docs/benchmarks.md "Weighted refinement"). Estimated only with at
  * least MDQ_REFINE_ROBOT_MIN_SAMPLES inlier samples (fewer: v = 0, the stated covariances
