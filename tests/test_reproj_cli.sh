@@ -19,19 +19,30 @@ cd "$W"
 python3 "$SRC/scripts/join-csv" gen/robot.csv cam.csv --by image -o pairs.csv
 R="--input pairs.csv --intrinsics $K --board $B"
 "$CAL" --method reprojection $R --corners corners.csv > rep.json
-"$CAL" --input pairs.csv > ref.json
+# the pose-level baseline the method must beat: refined without the pose covariances (the
+# issue's "today's refined"); with them (weighted) it is printed, not compared: on one cell
+# the two are within each other's error bars (docs/benchmarks.md has the RMS over cells)
+python3 -c 'import csv, sys
+r = csv.reader(open(sys.argv[1])); w = csv.writer(open(sys.argv[2], "w", newline=""))
+h = next(r); keep = [i for i, c in enumerate(h) if not c.startswith("cov_")]
+for row in [h] + list(r): w.writerow([row[i] for i in keep])' pairs.csv pairs_nocov.csv
+"$CAL" --input pairs_nocov.csv > ref.json
+"$CAL" --input pairs.csv > wref.json
 
-python3 - rep.json ref.json gen/truth.txt <<'PY'
+python3 - rep.json ref.json gen/truth.txt wref.json <<'PY'
 import json, math, sys
 rep, ref = json.load(open(sys.argv[1])), json.load(open(sys.argv[2]))
+wref = json.load(open(sys.argv[4]))
 t = [float(v) for v in open(sys.argv[3]).read().split()]
 def err(r):
     q, p = r["rotation_quaternion"], r["translation_mm"]
     return (2 * math.acos(min(1.0, abs(sum(a * b for a, b in zip(q, t[:4]))))), math.dist(p, t[4:]))
 er, et = err(rep)
 fr, ft = err(ref)
-print("reprojection: status %s, X err %.2e rad (sigma %.2e) %.4f mm (sigma %.4f); refined %.2e rad %.4f mm"
-      % (rep["status"], er, rep["sigma_rotation_rad"], et, rep["sigma_translation_mm"], fr, ft))
+wr, wt = err(wref)
+print("reprojection: status %s, X err %.2e rad (sigma %.2e) %.4f mm (sigma %.4f); refined %.2e rad %.4f mm; weighted refined %.2e rad %.4f mm"
+      % (rep["status"], er, rep["sigma_rotation_rad"], et, rep["sigma_translation_mm"], fr, ft, wr, wt))
+if ref["weighted"] or not wref["weighted"]: sys.exit("FAIL: weighted flags of the two refined runs")
 bad = []
 if rep["status"] != "ok" or rep["method"] != "reprojection": bad.append("status/method")
 if not (er < 4 * rep["sigma_rotation_rad"] and et < 4 * rep["sigma_translation_mm"]):
