@@ -21,6 +21,7 @@
 #include "tagdetect.h"
 #include "tagrender.h"
 
+#include <apriltag/apriltag.h>
 #include <opencv2/calib3d.hpp>
 
 #include <algorithm>
@@ -283,11 +284,48 @@ int main(int argc, char **argv)
               Pb.cov[5][5] - Pz.cov[5][5], Pb.cov[3][3] - Pz.cov[3][3],
               Pb.cov[4][4] - Pz.cov[4][4]);
         // the bias table: largest on the smallest cells, falling to 0, AprilTag's above ours
-        CHECK(mdq::edge_bias_px(1.0, true) == mdq::kEdgeBiasRefinedPx[0] &&
+        CHECK(mdq::edge_bias_px(1.0, true) == mdq_board_edge_bias_refined_px[0] &&
               mdq::edge_bias_px(2.0, true) > mdq::edge_bias_px(3.0, true) &&
               mdq::edge_bias_px(3.0, true) > mdq::edge_bias_px(4.0, true) &&
               mdq::edge_bias_px(10.0, true) == 0 && mdq::edge_bias_px(3.0, false) >
               mdq::edge_bias_px(3.0, true), "edge_bias_px table");
+        // board.h's width_at_border (mdqd's, without libapriltag) is libapriltag's for every
+        // family and border tagrender.h can make, 0 for the others; TagDetector::init agrees
+        {
+            std::string names = mdq::family_names();
+            int nfam = 0, bad = 0;
+            for (size_t a = 0; a < names.size();) {
+                size_t z = names.find(", ", a);
+                std::string f = names.substr(a, z == std::string::npos ? z : z - a);
+                a = z == std::string::npos ? names.size() : z + 2;
+                nfam++;
+                for (int bb = 0; bb <= 3; bb++) {
+                    apriltag_family *fam = mdq::family_create(f, bb);
+                    int lib = fam ? static_cast<int>(fam->width_at_border) : 0;
+                    int ours = mdq_board_family_width_at_border(f.c_str(), bb);
+                    if (lib != ours) {
+                        bad++;
+                        std::printf("%s border %d: libapriltag width_at_border %d, board.h %d\n",
+                                    f.c_str(), bb, lib, ours);
+                    }
+                    if (fam) {
+                        mdq::family_destroy(f, fam);
+                        mdq::DetectOptions dopt;
+                        dopt.black_border = bb;
+                        mdq::TagDetector det;
+                        std::string e;
+                        if (!det.init(f, dopt, &e) || det.width_at_border() != lib) {
+                            bad++;
+                            std::printf("%s border %d: TagDetector::init: %s\n", f.c_str(), bb,
+                                        e.c_str());
+                        }
+                    }
+                }
+            }
+            CHECK(nfam == 8 && bad == 0 && mdq_board_family_width_at_border("tag99x1", 0) == 0 &&
+                      mdq_board_family_width_at_border(nullptr, 0) == 0,
+                  "width_at_border: %d families, %d disagree", nfam, bad);
+        }
         // DEBIAS: a 10 px square (pinhole K) with every edge moved 0.1 px inward shrinks
         // by 0.1 px on every side; only the bottom edge (corner 0 -> 1) moved: only y moves.
         mdq_intrinsics Kp = K;

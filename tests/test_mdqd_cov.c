@@ -507,6 +507,48 @@ static void test_incremental_weighted(void **state)
     destroy(f);
 }
 
+/* corner_model (mdqd.h): edge by default; radial when asked, or when a config from before
+   sets corner_bias_px alone (its meaning kept); anything else refused with a reason. */
+static void test_corner_model_config(void **state)
+{
+    (void)state;
+    const struct {
+        const char *yaml;
+        int rc, radial;
+        double bias;
+    } cases[] = {
+        {"pose_covariance: 1\n", 0, 0, MDQ_BOARD_COV_RADIAL_BIAS_PX},
+        {"corner_model: edge\n", 0, 0, MDQ_BOARD_COV_RADIAL_BIAS_PX},
+        {"corner_model: radial\n", 0, 1, MDQ_BOARD_COV_RADIAL_BIAS_PX},
+        {"corner_bias_px: 0.01\n", 0, 1, 0.01},
+        {"corner_model: radial\ncorner_bias_px: 0.15\n", 0, 1, 0.15},
+        {"corner_model: edge\ncorner_bias_px: 0.15\n", 0, 0, 0.15},
+        {"corner_model: cells\n", -1, 0, 0},
+        {"corner_model: 1\n", -1, 0, 0},
+    };
+    char dir[] = "/tmp/mdqd_cm_XXXXXX", path[64], err[512];
+    assert_non_null(mkdtemp(dir));
+    snprintf(path, sizeof path, "%s/c.yaml", dir);
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        FILE *y = fopen(path, "w");
+        assert_non_null(y);
+        fprintf(y, "%%YAML:1.0\n---\n%s", cases[i].yaml);
+        fclose(y);
+        mdqd_config c;
+        mdqd_config_default(&c);
+        err[0] = 0;
+        assert_int_equal(mdqd_config_load(path, &c, err, sizeof err), cases[i].rc);
+        if (cases[i].rc == 0) {
+            assert_int_equal(c.corner_model_radial, cases[i].radial);
+            assert_true(c.corner_bias_px == cases[i].bias);
+        } else {
+            assert_non_null(strstr(err, "corner_model must be edge or radial"));
+        }
+    }
+    unlink(path);
+    rmdir(dir);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -515,6 +557,7 @@ int main(void)
         cmocka_unit_test(test_malformed_cov),
         cmocka_unit_test(test_journal_keeps_cov),
         cmocka_unit_test(test_incremental_weighted),
+        cmocka_unit_test(test_corner_model_config),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

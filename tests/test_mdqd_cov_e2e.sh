@@ -7,10 +7,12 @@
 #               X must equal offline `mdq-calibrate --method refined` on mdq-detect's CSV
 #               (one row per station, the same poses and cov_*) to 1e-4 mm / 1e-6 rad, and
 #               be weighted with every sample's covariance;
-#   detections: tag_detections_t (mdqd's own board pose and covariance, corner_bias_px 0.01
-#               as mdq-detect's refined corners): weighted, X within 0.05 of its sigmas of
-#               the offline fit (the poses differ a little: mdqd fits the distorted corners,
-#               mdq-detect the undistorted ones).
+#   detections: tag_detections_t (mdqd's own board pose and covariance, corner_model edge,
+#               the default: board.h EDGE BIAS as mdq-detect's): weighted, X within 0.05 of
+#               its sigmas of the offline fit (the poses differ a little: mdqd fits the
+#               distorted corners, mdq-detect the undistorted ones; mdqd measures the cells on
+#               the refined corners, mdq-detect on AprilTag's).
+# corner_model radial (corner_bias_px 0.01) is still weighted and within 4 sigma of the truth.
 # Then --no-pose-covariance gives the unweighted fit (weighted false), and the journal of
 # the targets run replays to the same X (JSON equal).
 # usage: test_mdqd_cov_e2e.sh MDQ_DETECT TEST_DETECT_GEN MAKE_STATION_LOG MDQD MDQ_CALIBRATE
@@ -37,8 +39,8 @@ cat > "$W/mdqd.yaml" <<EOF
 pairing: settle
 settle_images: $IMAGES
 clock_offset: 0
-# mdq-detect's refined corners (tagdetect.h kBiasRefinedPx), as its own covariances assume
-corner_bias_px: 0.01
+# board.h EDGE BIAS, as mdq-detect's own covariances (the default; radial: corner_bias_px)
+corner_model: edge
 cameras:
   - name: $CAM
     group: 1
@@ -52,6 +54,11 @@ EOF
     --result "$W/det.json"
 "$MDQD" --lcm-url "file://$W/tgt_merged.lcmlog" --config "$W/mdqd.yaml" --quiet \
     --no-pose-covariance --result "$W/tgt_unweighted.json"
+# the radial model (corner_bias_px, the model before corner_model): still weighted and right
+sed 's/^corner_model: edge$/corner_model: radial\ncorner_bias_px: 0.01/' "$W/mdqd.yaml" \
+    > "$W/mdqd_radial.yaml"
+"$MDQD" --lcm-url "file://$W/det_merged.lcmlog" --config "$W/mdqd_radial.yaml" --quiet \
+    --result "$W/det_radial.json"
 # the journal alone (no input messages: an empty log) gives the same result
 : > "$W/empty.lcmlog"
 "$MDQD" --lcm-url "file://$W/empty.lcmlog" --config "$W/mdqd.yaml" --quiet \
@@ -87,15 +94,17 @@ t = [float(v) for v in open(sys.argv[2]).read().split()]
 def one(p):
     r = json.load(open(p))
     return r[0] if isinstance(r, list) else r
-tgt, det, unw, rep, off = (one("%s/%s.json" % (W, k)) for k in
-                           ("tgt", "det", "tgt_unweighted", "replay", "offline"))
+tgt, det, unw, rep, off, rad = (one("%s/%s.json" % (W, k)) for k in
+                                ("tgt", "det", "tgt_unweighted", "replay", "offline",
+                                 "det_radial"))
 def diff(a, b):
     qa, qb = a["rotation_quaternion"], b["rotation_quaternion"]
     dot = min(1.0, abs(sum(x * y for x, y in zip(qa, qb))))
     return 2 * math.acos(dot), math.dist(a["translation_mm"], b["translation_mm"])
 truth = {"rotation_quaternion": t[:4], "translation_mm": t[4:]}
 bad = []
-for name, r in (("targets", tgt), ("detections", det), ("offline", off), ("unweighted", unw)):
+for name, r in (("targets", tgt), ("detections", det), ("offline", off), ("unweighted", unw),
+                ("radial", rad)):
     er, et = diff(r, truth)
     print("%-10s status %-4s weighted %-5s samples %2d with cov %2s cov_scale %-6s "
           "X error %.4f mm %.5f deg (sigma %.4f mm %.5f deg)"
@@ -107,7 +116,7 @@ for name, r in (("targets", tgt), ("detections", det), ("offline", off), ("unwei
     if r["samples"] != n: bad.append("%s: %d samples, not %d" % (name, r["samples"], n))
     if et > 4 * r["sigma_translation_mm"] or er > 4 * r["sigma_rotation_rad"]:
         bad.append("%s: X not within 4 sigma of the truth" % name)
-for name, r in (("targets", tgt), ("detections", det), ("offline", off)):
+for name, r in (("targets", tgt), ("detections", det), ("offline", off), ("radial", rad)):
     if not (r["weighted"] is True and r["samples_with_covariance"] == n):
         bad.append("%s: not weighted by %d covariances" % (name, n))
 if unw["weighted"] is not False: bad.append("--no-pose-covariance: weighted")
@@ -118,10 +127,13 @@ if dt > 1e-4 or dr > 1e-6: bad.append("targets != offline (%.2e mm, %.2e rad)" %
 if abs(tgt["sigma_translation_mm"] / off["sigma_translation_mm"] - 1) > 1e-3:
     bad.append("targets sigma != offline sigma")
 dr, dt = diff(det, off)
-print("detections vs offline: %.4f mm %.2e rad (%.2f / %.2f of the sigmas)"
+print("detections vs offline: %.2e mm %.2e rad (%.2f / %.2f of the sigmas)"
       % (dt, dr, dt / off["sigma_translation_mm"], dr / off["sigma_rotation_rad"]))
 if dt > 0.05 * off["sigma_translation_mm"] or dr > 0.05 * off["sigma_rotation_rad"]:
     bad.append("detections not within 0.05 sigma of offline")
+dr, dt = diff(rad, off)
+print("radial (corner_bias_px 0.01) vs offline: %.4f mm %.2e rad (%.2f / %.2f of the sigmas)"
+      % (dt, dr, dt / off["sigma_translation_mm"], dr / off["sigma_rotation_rad"]))
 dr, dt = diff(unw, tgt)
 print("unweighted vs weighted: %.4f mm %.2e rad" % (dt, dr))
 if rep["dual_quaternion"] != tgt["dual_quaternion"] or rep["weighted"] is not True:

@@ -93,6 +93,7 @@ extern "C" void mdqd_config_default(mdqd_config *c)
     c->max_clock_offset_us = 1000000;
     c->journal_fsync = 1;
     c->pose_covariance = 1;
+    c->corner_model_radial = 0;
     c->corner_bias_px = MDQ_BOARD_COV_RADIAL_BIAS_PX;
     c->status_period_us = 1000000;
     c->max_rate_hz = 2000; // per input channel: 8 groups at 100 Hz, 16 cameras at 30 Hz fit
@@ -280,6 +281,13 @@ extern "C" int mdqd_config_load(const char *path, mdqd_config *c, char *err, siz
             if (e.dbl) *e.dbl = v;
             if (e.i32) *e.i32 = static_cast<int>(v);
         }
+        // mdqd.h corner_model: corner_bias_px alone (a config from before) keeps its meaning
+        std::string corner_model;
+        if (!get_string(r["corner_model"], &corner_model) ||
+            !(corner_model.empty() || corner_model == "edge" || corner_model == "radial"))
+            return fail(err, n, "%s: corner_model must be edge or radial", path);
+        c->corner_model_radial =
+            corner_model == "radial" || (corner_model.empty() && !r["corner_bias_px"].empty());
         cv::FileNode co = r["clock_offset"];
         if (!co.empty()) {
             if (co.isString() && static_cast<std::string>(co) == "auto") {

@@ -180,13 +180,20 @@ typedef struct {
     int pose_covariance;                /* 1 (default): samples with a pose covariance are
                                            stored weighted (MDQD_COV_*); 0: unweighted
                                            (--no-pose-covariance; still journaled) */
-    double corner_bias_px;              /* tag_detections_t: the common radial bias of the
-                                           corners in mdqd's board pose covariance (board.h
-                                           cov_radial_bias_px; default its 0.1). It depends
-                                           on where the corners came from, which the message
-                                           does not say: mdq-detect's refined corners 0.01,
-                                           plain AprilTag corners 0.15 (tagdetect.h
-                                           kBiasRefinedPx / kBiasApriltagPx) */
+    int corner_model_radial;            /* tag_detections_t: the corner bias model of mdqd's
+                                           own board pose covariance (corner_model):
+                                           0 edge (default): board.h EDGE BIAS per edge from
+                                           its cell size, as mdq-detect's, the corners taken
+                                           as refined when their cells are at least
+                                           MDQ_BOARD_MIN_REFINE_CELL_PX (what mdq-detect does;
+                                           the message does not say); 1 radial: every corner
+                                           corner_bias_px from its tag's centre (the model
+                                           before; also when a config sets corner_bias_px
+                                           and not corner_model) */
+    double corner_bias_px;              /* corner_model radial: the common radial bias
+                                           (board.h cov_radial_bias_px; default its 0.1);
+                                           mdq-detect's refined corners 0.01, plain AprilTag
+                                           corners 0.15 */
     char result[MDQD_PATH_LEN];
     int64_t status_period_us;           /* 1 s */
     double max_rate_hz;                 /* live input, per channel, burst of 1 s (2000); 0 = off */

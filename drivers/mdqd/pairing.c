@@ -102,6 +102,32 @@ static void push_hist(mdqd_qhist *h, int64_t t, const double q[4])
     memcpy(h->q[j], q, 4 * sizeof(double));
 }
 
+/* mdqd.h corner_model edge: board.h EDGE BIAS of every edge of tags[n] from its cell size,
+   as tagdetect.h's board_pose gives mdq-detect's poses. Which corners were refined the
+   message does not say: taken as refined when the tag's cells (mdq_board_cell_px) are at
+   least MDQ_BOARD_MIN_REFINE_CELL_PX, the size from which mdq-detect refines (a refinement it
+   refused, or another detector, is not seen). The cells are measured on the corners as
+   received (mdq-detect measures AprilTag's before refining: they differ by the refinement's
+   shift, a fraction of a pixel). -1 when the family is unknown here or an edge degenerate
+   (the radial model then). */
+static int edge_bias(const mdq_board *b, const mdq_board_tag_obs *tags, int n,
+                     double bias[][4])
+{
+    int wab = mdq_board_family_width_at_border(b->family, b->black_border);
+    if (wab <= 0) return -1;
+    for (int i = 0; i < n; i++) {
+        double across[4];
+        mdq_board_cell_across((const double(*)[2])tags[i].corners, wab, across);
+        int refined = mdq_board_cell_px((const double(*)[2])tags[i].corners, wab) >=
+                      MDQ_BOARD_MIN_REFINE_CELL_PX;
+        for (int e = 0; e < 4; e++) {
+            if (!(across[e] > 0)) return -1;
+            bias[i][e] = mdq_board_edge_bias_px(across[e], refined);
+        }
+    }
+    return 0;
+}
+
 /* Board pose of an image through the camera's board and intrinsics; refine = 0 gives the
    closed-form IPPE pose only. cov (nullable): the pose's covariance (board.h POSE
    COVARIANCE), *has_cov 1 when there is one. 0 ok, -1 failed. */
@@ -115,10 +141,14 @@ static int board_pose(const mdqd *d, const mdqd_image *im, int refine, double ta
     opt.max_rms_px = d->cfg.max_rms_px;
     opt.skip_refine = !refine;
     opt.cov_radial_bias_px = d->cfg.corner_bias_px; /* the corners' origin (mdqd.h) */
+    double bias[MDQD_MAX_QUEUED_TAGS][4];
+    if (!c->has_board) return -1;
+    if (refine && !d->cfg.corner_model_radial &&
+        edge_bias(&c->board, im->tags, im->ntags, bias) == 0)
+        opt.cov_edge_bias_px = (const double(*)[4])bias;
     mdq_board_pose p;
-    if (!c->has_board ||
-        mdq_board_estimate_pose(&c->board, &c->K, im->tags, im->ntags, &opt, &p, NULL, 0) !=
-            MDQ_BOARD_OK)
+    if (mdq_board_estimate_pose(&c->board, &c->K, im->tags, im->ntags, &opt, &p, NULL, 0) !=
+        MDQ_BOARD_OK)
         return -1;
     double t_mm[3] = {p.t[0] * 1000.0, p.t[1] * 1000.0, p.t[2] * 1000.0};
     if (mdq_dq_from_qt(p.q, t_mm, target) != MDQ_OK) return -1;

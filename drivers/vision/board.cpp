@@ -807,4 +807,75 @@ void mdq_board_cov_upper(const double cov[6][6], double out[MDQ_BOARD_COV_UPPER]
         for (int j = i; j < 6; j++) out[k++] = cov[i][j];
 }
 
+// ------------------------------------------------------------------ EDGE BIAS ----
+
+const double mdq_board_edge_bias_cell_px[MDQ_BOARD_EDGE_BIAS_POINTS] = {1.75, 2.25, 2.75, 3.25,
+                                                                         3.75, 4.5,  5.5};
+const double mdq_board_edge_bias_refined_px[MDQ_BOARD_EDGE_BIAS_POINTS] = {0.110, 0.081, 0.027,
+                                                                           0.007, 0.0,   0.0,
+                                                                           0.0};
+const double mdq_board_edge_bias_apriltag_px[MDQ_BOARD_EDGE_BIAS_POINTS] = {0.160, 0.120, 0.068,
+                                                                            0.039, 0.019, 0.005,
+                                                                            0.0};
+
+double mdq_board_edge_bias_px(double c, int refined)
+{
+    const double *b = refined ? mdq_board_edge_bias_refined_px : mdq_board_edge_bias_apriltag_px;
+    const double *x = mdq_board_edge_bias_cell_px;
+    const int n = MDQ_BOARD_EDGE_BIAS_POINTS;
+    if (!(c > x[0])) return b[0];   // also NaN
+    for (int i = 0; i + 1 < n; i++)
+        if (c < x[i + 1]) return b[i] + (b[i + 1] - b[i]) * (c - x[i]) / (x[i + 1] - x[i]);
+    return b[n - 1];
+}
+
+void mdq_board_cell_across(const double c[4][2], int wab, double out[4])
+{
+    for (int e = 0; e < 4; e++) {
+        const double *a = c[e], *b = c[(e + 1) % 4], *o1 = c[(e + 2) % 4], *o2 = c[(e + 3) % 4];
+        double dx = b[0] - a[0], dy = b[1] - a[1], L = std::hypot(dx, dy);
+        if (!(L > 0) || wab <= 0) {
+            out[e] = 0;
+            continue;
+        }
+        double nx = -dy / L, ny = dx / L;
+        out[e] = 0.5 * (std::fabs(nx * (o1[0] - a[0]) + ny * (o1[1] - a[1])) +
+                        std::fabs(nx * (o2[0] - a[0]) + ny * (o2[1] - a[1]))) / wab;
+    }
+}
+
+double mdq_board_cell_px(const double c[4][2], int wab)
+{
+    if (wab <= 0) return 0;
+    double perim = 0;
+    for (int i = 0; i < 4; i++)
+        perim += std::hypot(c[(i + 1) % 4][0] - c[i][0], c[(i + 1) % 4][1] - c[i][1]);
+    return perim / 4 / wab;
+}
+
+int mdq_board_family_width_at_border(const char *family, int black_border)
+{
+    // libapriltag's width_at_border; classic = a black border outside the data (the
+    // families tagrender.h family_create can widen). tests/test_detect_cov.cpp checks
+    // every entry against libapriltag.
+    static const struct {
+        const char *name;
+        int wab;
+        bool classic;
+    } kFam[] = {
+        {"tag36h11", 8, true},         {"tag25h9", 7, true},
+        {"tag16h5", 6, true},          {"tagCircle21h7", 5, false},
+        {"tagCircle49h12", 5, false},  {"tagCustom48h12", 6, false},
+        {"tagStandard41h12", 5, false}, {"tagStandard52h13", 6, false},
+    };
+    if (!family) return 0;
+    for (const auto &f : kFam)
+        if (std::strcmp(family, f.name) == 0) {
+            if (black_border <= 1) return f.wab;
+            if (!f.classic || black_border > 8) return 0;
+            return f.wab + 2 * (black_border - 1);
+        }
+    return 0;
+}
+
 } // extern "C"

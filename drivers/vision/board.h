@@ -176,15 +176,15 @@ typedef struct {
  * BIAS, the corner error the residuals cannot show because every tag has it alike (the
  * pose absorbs it): blur on small cells pushes located edges outward (far tags look bigger:
  * depth; foreshortened edges more than the others: rotation about the tilt axis).
- *   EDGE BIAS (cov_edge_bias_px set; tagdetect.h board_pose sets it from each edge's cell
- *     size, tagdetect.h EDGE BIAS): edge e of tag i moved outward by cov_edge_bias_px[i][e]
+ *   EDGE BIAS (cov_edge_bias_px set; tagdetect.h board_pose and mdqd set it from each edge's
+ *     cell size, EDGE BIAS below): edge e of tag i moved outward by cov_edge_bias_px[i][e]
  *     px, the corners moved as the line intersections move (S_t's map); sigma floored at
  *     cov_edge_sigma_floor_px = MDQ_BOARD_COV_EDGE_SIGMA_FLOOR_PX (0.02 px, about the
  *     corner noise of rendered images at 0.3 m: median 0.018 px, lowest 0.014). Measured
  *     (tests/test_detect_cov.cpp, 3 seeds x 42 poses at 0.3-2 m, tilt 0-60 deg):
  *     RMS(err/sigma) 0.92-1.21 per axis and seed (0.84-1.34 on seeds 21-23, which the
  *     table never saw), 0.66-1.39 per axis and distance (bench_detect --cov).
- *   COMMON RADIAL BIAS (otherwise, e.g. mdqd and mdq-sim, which do not know the cells):
+ *   COMMON RADIAL BIAS (otherwise, e.g. mdq-sim, or mdqd's corner_model radial):
  *     every corner moved cov_radial_bias_px (0.1 px) away from its tag's centre, sigma
  *     floored at cov_sigma_floor_px (0.04 px): the first version, not calibrated per
  *     distance (with mdq-detect's corners and 0.01 / 0.15 px: 0.79-1.41 per axis over 3
@@ -252,6 +252,40 @@ mdq_board_status mdq_board_estimate_pose(const mdq_board *board, const mdq_intri
                                          const mdq_board_tag_obs *obs, int nobs,
                                          const mdq_board_pose_options *opt,
                                          mdq_board_pose *pose, char *err, size_t errlen);
+
+/* EDGE BIAS (issue 14.1; the table tagdetect.h's board_pose and mdqd both use): the outward
+ * offset of a located edge (px) against the cell size across it (px), measured on rendered
+ * images (blur 0.7 px, noise 1.5 grey levels; tag36h11; bench_detect --cov, docs/vision.md
+ * "Pose covariance"): blur on small cells pushes both AprilTag's edges and the refined ones
+ * outward, the more the smaller the cells across the edge, so under tilt the foreshortened
+ * edges move more than the others (a rotation error) and far tags grow (a depth error).
+ * Piecewise linear between the measured points (mdq_board_edge_bias_cell_px), constant
+ * below the first and 0 beyond the last. The residuals do not show it (every tag alike),
+ * hence its own term (cov_edge_bias_px). */
+#define MDQ_BOARD_EDGE_BIAS_POINTS 7
+extern const double mdq_board_edge_bias_cell_px[MDQ_BOARD_EDGE_BIAS_POINTS];
+extern const double mdq_board_edge_bias_refined_px[MDQ_BOARD_EDGE_BIAS_POINTS];
+extern const double mdq_board_edge_bias_apriltag_px[MDQ_BOARD_EDGE_BIAS_POINTS];
+/* The bias of an edge with cells of cell_across_px across it, refined != 0: corners from
+   tagdetect.h's refine_corners, 0: AprilTag's own. NaN gives the first point's. */
+double mdq_board_edge_bias_px(double cell_across_px, int refined);
+/* The cell size across each edge e (corners[e] -> corners[e + 1]) of a tag, px: the mean
+   distance of the two other corners from the edge's line over the width_at_border cells
+   border to border; out[e] = 0 (unknown) for a degenerate edge or width_at_border <= 0. */
+void mdq_board_cell_across(const double corners[4][2], int width_at_border, double out[4]);
+/* A tag's cell size as tagdetect.h's refine_corners measures it: the mean side / wab, px. */
+double mdq_board_cell_px(const double corners[4][2], int width_at_border);
+/* The family's width at border (cells across the black square's outer edge, libapriltag's
+   width_at_border) with a black border of black_border cells (0 or 1: the family's own;
+   more: classic families only, 2 (black_border - 1) cells wider, as tagrender.h
+   family_create), without libapriltag; 0 for an unknown family or a border it cannot have.
+   tagdetect.h's TagDetector::init refuses a family whose libapriltag value differs
+   (tests/test_detect_cov.cpp compares every family). */
+int mdq_board_family_width_at_border(const char *family, int black_border);
+/* tagdetect.h refines a tag's corners only when its cells (mdq_board_cell_px) are at least
+   this big (DetectOptions.min_cell_px's default; smaller ones measured better unrefined,
+   docs/vision.md); mdqd uses it to guess which tag_detections_t corners were refined. */
+#define MDQ_BOARD_MIN_REFINE_CELL_PX 2.5
 
 /* The 21 upper-triangle entries of cov (i <= j, row by row: 00 01 .. 05 11 12 .. 55), the
    order of mdq-detect's cov_00 .. cov_55 columns and target_pose_cov_t.cov. */

@@ -18,33 +18,11 @@ namespace {
 // libapriltag pixel centres are at half-integers; OpenCV's at integers.
 constexpr double kApriltagPixelOffset = 0.5;
 
-// The cell size across each edge e (c[e] -> c[e+1]): the mean distance of the two other
-// corners from the edge's line, over the cells border to border (as refine_corners).
-void cell_across(const double c[4][2], int wab, double out[4])
-{
-    for (int e = 0; e < 4; e++) {
-        const double *a = c[e], *b = c[(e + 1) % 4], *o1 = c[(e + 2) % 4], *o2 = c[(e + 3) % 4];
-        double dx = b[0] - a[0], dy = b[1] - a[1], L = std::hypot(dx, dy);
-        if (!(L > 0) || wab <= 0) {
-            out[e] = 0;
-            continue;
-        }
-        double nx = -dy / L, ny = dx / L;
-        out[e] = 0.5 * (std::fabs(nx * (o1[0] - a[0]) + ny * (o1[1] - a[1])) +
-                        std::fabs(nx * (o2[0] - a[0]) + ny * (o2[1] - a[1]))) / wab;
-    }
-}
-
 }  // namespace
 
 double edge_bias_px(double c, bool refined)
 {
-    const double *b = refined ? kEdgeBiasRefinedPx : kEdgeBiasApriltagPx;
-    const double *x = kEdgeBiasCellPx;
-    if (!(c > x[0])) return b[0];   // also NaN
-    for (int i = 0; i + 1 < kEdgeBiasPoints; i++)
-        if (c < x[i + 1]) return b[i] + (b[i + 1] - b[i]) * (c - x[i]) / (x[i + 1] - x[i]);
-    return b[kEdgeBiasPoints - 1];
+    return mdq_board_edge_bias_px(c, refined ? 1 : 0);
 }
 
 TagDetector::~TagDetector()
@@ -58,6 +36,18 @@ bool TagDetector::init(const std::string &family, const DetectOptions &opt, std:
     fam_ = family_create(family, opt.black_border);
     if (!fam_) {
         if (err) *err = "unknown tag family '" + family + "' (known: " + family_names() + ")";
+        return false;
+    }
+    // board.h's table (mdqd's, without libapriltag) must say what libapriltag says
+    if (mdq_board_family_width_at_border(family.c_str(), opt.black_border) !=
+        static_cast<int>(fam_->width_at_border)) {
+        if (err)
+            *err = "tag family '" + family + "': board.h's width_at_border " +
+                   std::to_string(mdq_board_family_width_at_border(family.c_str(),
+                                                                   opt.black_border)) +
+                   " is not libapriltag's " + std::to_string(fam_->width_at_border);
+        family_destroy(family, fam_);
+        fam_ = nullptr;
         return false;
     }
     family_ = family;
@@ -135,7 +125,7 @@ std::vector<TagObs> TagDetector::detect_at(const cv::Mat &gray, const mdq_intrin
             o.corners_ud[j][0] = K.K[0] * x + K.K[1] * y + K.K[2];
             o.corners_ud[j][1] = K.K[4] * y + K.K[5];
         }
-        cell_across(o.corners, wab_, o.cell_across_px);
+        mdq_board_cell_across(o.corners, wab_, o.cell_across_px);
         o.center[0] = d->c[0] - kApriltagPixelOffset;
         o.center[1] = d->c[1] - kApriltagPixelOffset;
         out.push_back(o);
@@ -270,10 +260,7 @@ bool refine_corners(const cv::Mat &gray, const mdq_intrinsics &K, int wab, int t
 {
     if (gray.empty() || gray.type() != CV_8UC1 || wab < 3) return false;
     const double(*c)[2] = obs->corners;
-    double perim = 0;
-    for (int i = 0; i < 4; i++)
-        perim += std::hypot(c[(i + 1) % 4][0] - c[i][0], c[(i + 1) % 4][1] - c[i][1]);
-    double cell_px = perim / 4 / wab;
+    double cell_px = mdq_board_cell_px(c, wab);
     if (cell_px < opt.min_cell_px) return false;
     const double step = 0.25;
     const int out = (total - wab) / 2;

@@ -52,7 +52,7 @@ struct TagObs {
     bool refined = false;           /* corners came from refine_corners */
     double cell_across_px[4] = {};  /* the cell size across edge e (corner e -> e + 1), px,
                                        from AprilTag's corners (as refine_corners measures
-                                       it); 0 = unknown. EDGE BIAS below. */
+                                       it); 0 = unknown. board.h EDGE BIAS. */
 };
 
 struct DetectOptions {
@@ -64,7 +64,8 @@ struct DetectOptions {
                                        than this many cells (at least 2 px): a tag cut by
                                        the border is decoded with a corner on the border */
     bool refine = true;             /* edge-based corner refinement */
-    double min_cell_px = 2.5;       /* refine only tags with cells at least this big:
+    double min_cell_px = MDQ_BOARD_MIN_REFINE_CELL_PX; /* refine only tags with cells
+                                       (board.h mdq_board_cell_px) at least this big:
                                        smaller ones measured better unrefined (vision.md) */
     double max_shift_px = 1.5;      /* refuse a refinement moving a corner further */
     double wide_cell_px = 0.0;      /* cells at least this big: also sample edges with a
@@ -76,8 +77,9 @@ struct DetectOptions {
                                        this (px); 0 = never (issue 14, docs/vision.md) */
     int debias_edges = 0;           /* DEBIAS (experimental, off): refine() moves every edge
                                        of a tag left with AprilTag's corners (1), or of every
-                                       tag (2), inward by edge_bias_px (EDGE BIAS): the bias
-                                       measured at the renderer's blur 0.7 px, so right only
+                                       tag (2), inward by edge_bias_px (board.h EDGE
+                                       BIAS): the bias measured at the renderer's blur
+                                       0.7 px, so right only
                                        for a camera that blurs as much (docs/vision.md
                                        "Rotation at distance"); the covariance still carries
                                        the whole bias */
@@ -148,19 +150,8 @@ mdq_board_status board_pose(const mdq_board &board, const mdq_intrinsics &K,
                             mdq_board_pose *pose, std::vector<int> *used, char *err,
                             size_t errlen);
 
-/* EDGE BIAS (issue 14.1): the outward offset of a located edge (px) against the cell size
-   across it (px), measured on rendered images (blur 0.7 px, noise 1.5 grey levels; tag36h11;
-   bench_detect --cov, docs/vision.md "Pose covariance"): blur on small cells pushes both
-   AprilTag's edges and the refined ones outward, the more the smaller the cells across the
-   edge, so under tilt the foreshortened edges move more than the others (a rotation error)
-   and far tags grow (a depth error). Piecewise linear between the measured points
-   (kEdgeBiasCellPx), constant below the first and 0 beyond the last. The residuals do not
-   show it (every tag alike), hence its own term. */
-constexpr int kEdgeBiasPoints = 7;
-constexpr double kEdgeBiasCellPx[kEdgeBiasPoints] = {1.75, 2.25, 2.75, 3.25, 3.75, 4.5, 5.5};
-constexpr double kEdgeBiasRefinedPx[kEdgeBiasPoints] = {0.110, 0.081, 0.027, 0.007, 0.0, 0.0, 0.0};
-constexpr double kEdgeBiasApriltagPx[kEdgeBiasPoints] = {0.160, 0.120, 0.068, 0.039, 0.019,
-                                                          0.005, 0.0};
+/* EDGE BIAS (issue 14.1): board.h's mdq_board_edge_bias_px (the table is there, shared with
+   mdqd, which does not link libapriltag). */
 double edge_bias_px(double cell_across_px, bool refined);
 
 }  // namespace mdq
