@@ -51,9 +51,13 @@ journal_fsync: 1
 # weight every sample by its board pose covariance (1; 0 = unweighted, --no-pose-covariance):
 # mdqd's own from tag_detections_t, or target_pose_cov_t on <target_pose channel>_COV
 pose_covariance: 1
-# the common radial bias of tag_detections_t corners in mdqd's own pose covariance (px):
-# 0.01 for mdq-detect's refined corners, 0.15 for plain AprilTag corners (docs/vision.md)
-corner_bias_px: 0.1
+# the corner bias model of mdqd's own pose covariance from tag_detections_t (docs/vision.md):
+# edge (default): mdq-detect's per-edge bias by the cell size across each edge (board.h EDGE
+# BIAS; tags with cells of at least 2.5 px taken as refined, as mdq-detect refines them);
+# radial: every corner corner_bias_px from its tag's centre (0.01 for mdq-detect's refined
+# corners, 0.15 for plain AprilTag corners; corner_bias_px set alone implies radial)
+corner_model: edge
+# corner_bias_px: 0.1
 # groups: the tool number each control group's poses must carry (default 0). HSES reports
 # the TCP of the tool in its reply, not the flange, so X is relative to this tool's TCP
 # (eye-in-hand X = T_tcp_cam; eye-to-hand Y = T_tcp_target). Tool 0 is the flange unless
