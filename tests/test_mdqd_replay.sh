@@ -26,10 +26,14 @@ for c in cams: print('weighted', c['weighted'], 'status', c['status'], 'covarian
 ok = len(cams) == 2 and all(c['weighted'] and c['status'] == 'ok' for c in cams)
 ok = ok and any(c['covariance_scale'] > 1.5 and c['robot_noise_translation_mm'] > 0 for c in cams)
 sys.exit(0 if ok else 1)"
-# interpolate pairing on the same log
+# interpolate pairing on the same log: ~60 samples per station, each with that station's
+# robot error, so the samples are not independent and every fit's sigmas are too small
+# (measured: unweighted 0.117 mm error at sigma 0.049, status ok; weighted 0.071 mm at sigma
+# 0.025): the weighted fit's covariance check may say so (weak) on either camera; settle
+# pairing above is the right mode for a robot that stops at stations
 "$BIN/mdqd" --lcm-url "file://$T/sim.lcmlog?speed=0" --config "$EX/mdqd.yaml" \
     --pairing interpolate --result "$T/result_i.json" --quiet
-python3 "$HERE/mdqd_check.py" "$T/result_i.json" "$T/truth.json" 1.0 0.2
+python3 "$HERE/mdqd_check.py" "$T/result_i.json" "$T/truth.json" 1.0 0.2 --allow-weak
 # mdq-emit reads the published calibrations back
 "$BIN/mdq-emit" "$T/out.lcmlog" > "$T/emit.txt"
 cat "$T/emit.txt"

@@ -253,8 +253,10 @@ int mdq_judge_run(const mdq_judge_options *o, const mdq_he_state *st,
         say(j, "the pose covariances (cov_*) look %.2gx too small for the residuals "
                "(covariance_scale %.3g) and a common per-station error (robot_noise_*) does "
                "not explain it (covariance_scale_model %.3g, covariance_trend %.2g): the "
-               "error bars come from them and are too small; check the detector's covariances "
-               "or drop the cov_* columns",
+               "error bars come from them and are too small; check the detector's covariances, "
+               "whether many samples share one robot pose's error (interpolate pairing of a "
+               "robot that stops at stations: pair with settle), or drop the covariances "
+               "(cov_* columns; mdqd --no-pose-covariance)",
             j->cov_mismatch, j->rr.cov_scale, j->rr.cov_scale_model, j->rr.cov_trend);
         return 0;
     }
@@ -262,7 +264,8 @@ int mdq_judge_run(const mdq_judge_options *o, const mdq_he_state *st,
         j->status = MDQ_JUDGE_WEAK;
         say(j, "the pose covariances (cov_*) look %.2gx too small for the residuals "
                "(covariance_scale %.3g): the error bars come from them and are too small by "
-               "that factor; check the detector's covariances or drop the cov_* columns",
+               "that factor; check the detector's covariances or drop them (cov_* columns; mdqd "
+               "--no-pose-covariance)",
             j->cov_mismatch, j->rr.cov_scale);
         return 0;
     }
