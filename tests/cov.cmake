@@ -5,4 +5,4 @@ target_link_libraries(test_detect_cov PRIVATE mdqvision)
 target_compile_options(test_detect_cov PRIVATE -Wall -Wextra -Werror)
 target_compile_definitions(test_detect_cov PRIVATE MDQ_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_test(NAME test_detect_cov COMMAND test_detect_cov)
-set_tests_properties(test_detect_cov PROPERTIES TIMEOUT 120)
+set_tests_properties(test_detect_cov PROPERTIES TIMEOUT 300)  # ~40 s; 120 s was hit at load 8

@@ -96,42 +96,6 @@ void pose_error(const Truth &T, const mdq_board_pose &P, double *t_mm, double *r
     *r_deg = std::acos(c) * 180 / M_PI;
 }
 
-// The pixels the paper can cover (tagrender.h roi): the bounding box of its projected
-// outline, 32 points per edge, plus 3 px; the whole image when a point is behind the camera
-// (as tests/test_detect_single.cpp). The image inside is the same as a full render.
-cv::Rect paper_roi(const mdq::BoardPattern &pat, const mdq_intrinsics &K, const Truth &T)
-{
-    const int n = 32;
-    double pts[4 * n][3], px[4 * n][2], z[4 * n];
-    const double *a = pat.paper_min, *b = pat.paper_max;
-    for (int i = 0; i < n; i++) {
-        double f = static_cast<double>(i) / n;
-        const double e[4][2] = {{a[0] + f * (b[0] - a[0]), a[1]}, {b[0], a[1] + f * (b[1] - a[1])},
-                                {b[0] - f * (b[0] - a[0]), b[1]}, {a[0], b[1] - f * (b[1] - a[1])}};
-        for (int k = 0; k < 4; k++) {
-            pts[k * n + i][0] = e[k][0];
-            pts[k * n + i][1] = e[k][1];
-            pts[k * n + i][2] = 0;
-        }
-    }
-    mdq_board_project(&K, T.q, T.t, pts, 4 * n, px, z);
-    double lo[2] = {1e9, 1e9}, hi[2] = {-1e9, -1e9};
-    for (int i = 0; i < 4 * n; i++) {
-        if (!(z[i] > 0)) return cv::Rect();
-        for (int k = 0; k < 2; k++) {
-            lo[k] = std::min(lo[k], px[i][k]);
-            hi[k] = std::max(hi[k], px[i][k]);
-        }
-    }
-    lo[0] = std::max(0.0, lo[0] - 3);
-    lo[1] = std::max(0.0, lo[1] - 3);
-    hi[0] = std::min(K.width - 1.0, hi[0] + 3);
-    hi[1] = std::min(K.height - 1.0, hi[1] + 3);
-    if (hi[0] < lo[0] || hi[1] < lo[1]) return cv::Rect(0, 0, 1, 1);
-    int x0 = static_cast<int>(lo[0]), y0 = static_cast<int>(lo[1]);
-    return cv::Rect(x0, y0, static_cast<int>(hi[0]) - x0 + 1, static_cast<int>(hi[1]) - y0 + 1);
-}
-
 // The error in the covariance's parameters (board.h POSE COVARIANCE): e = Log(R_true
 // R_hat^T) rad, t_true - t_hat mm, so that R_true = Exp(e) R_hat, t_true = t_hat + dt.
 void pose_error6(const Truth &T, const mdq_board_pose &P, double e[6])
@@ -249,7 +213,7 @@ int run_cov(const mdq_board &board, const mdq_intrinsics &K, const mdq::BoardPat
                 double tilt = Ut(rng);
                 Truth T = random_pose(board, K, d, tilt, rng);
                 ro.seed = rng();
-                ro.roi = paper_roi(pat, K, T);
+                ro.roi = mdq::paper_roi(pat, K, T.q, T.t);
                 cv::Mat img = mdq::render_camera_image(pat, K, T.q, T.t, ro);
                 std::vector<mdq::TagObs> obs = det.detect(img, K);
                 if (refine)

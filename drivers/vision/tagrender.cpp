@@ -811,4 +811,39 @@ cv::Mat render_camera_image(const BoardPattern &pat, const mdq_intrinsics &K,
     return out;
 }
 
+// paper_roi (tagrender.h)
+cv::Rect paper_roi(const BoardPattern &pat, const mdq_intrinsics &K, const double q_cam_board[4],
+                   const double t_cam_board[3])
+{
+    const int n = 32;
+    double pts[4 * n][3], px[4 * n][2], z[4 * n];
+    const double *a = pat.paper_min, *b = pat.paper_max;
+    for (int i = 0; i < n; i++) {
+        double f = static_cast<double>(i) / n;
+        const double e[4][2] = {{a[0] + f * (b[0] - a[0]), a[1]}, {b[0], a[1] + f * (b[1] - a[1])},
+                                {b[0] - f * (b[0] - a[0]), b[1]}, {a[0], b[1] - f * (b[1] - a[1])}};
+        for (int k = 0; k < 4; k++) {
+            pts[k * n + i][0] = e[k][0];
+            pts[k * n + i][1] = e[k][1];
+            pts[k * n + i][2] = 0;
+        }
+    }
+    mdq_board_project(&K, q_cam_board, t_cam_board, pts, 4 * n, px, z);
+    double lo[2] = {1e9, 1e9}, hi[2] = {-1e9, -1e9};
+    for (int i = 0; i < 4 * n; i++) {
+        if (!(z[i] > 0)) return cv::Rect();
+        for (int k = 0; k < 2; k++) {
+            lo[k] = std::min(lo[k], px[i][k]);
+            hi[k] = std::max(hi[k], px[i][k]);
+        }
+    }
+    lo[0] = std::max(0.0, lo[0] - 3);
+    lo[1] = std::max(0.0, lo[1] - 3);
+    hi[0] = std::min(K.width - 1.0, hi[0] + 3);
+    hi[1] = std::min(K.height - 1.0, hi[1] + 3);
+    if (hi[0] < lo[0] || hi[1] < lo[1]) return cv::Rect(0, 0, 1, 1);
+    int x0 = static_cast<int>(lo[0]), y0 = static_cast<int>(lo[1]);
+    return cv::Rect(x0, y0, static_cast<int>(hi[0]) - x0 + 1, static_cast<int>(hi[1]) - y0 + 1);
+}
+
 }  // namespace mdq

@@ -188,6 +188,14 @@ cv::Mat render_camera_image(const BoardPattern &pat, const mdq_intrinsics &K,
                             const double q_cam_board[4], const double t_cam_board[3],
                             const CameraRenderOptions &opt);
 
+/* The pixels the paper can cover, for CameraRenderOptions.roi: the bounding box of its
+   projected outline (T_cam_board q {w,x,y,z}, t m; 32 points per edge) plus 3 px, clipped to
+   the image; the whole image (an empty rect) when a point is behind the camera. Exact for a
+   camera whose radial distortion is monotonic over the image (the outline then bounds the
+   paper's image). */
+cv::Rect paper_roi(const BoardPattern &pat, const mdq_intrinsics &K, const double q_cam_board[4],
+                   const double t_cam_board[3]);
+
 /* Normalised camera coordinates (x, y) whose distorted projection is the pixel (u, v)
    (OpenCV model of K, up to 14 coefficients not supported: k1 k2 p1 p2 k3 k4 k5 k6 only).
    Iterates to 1e-12 or 50 steps. */
