@@ -30,13 +30,18 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             if (memchr(e->text, 0, sizeof e->text) == NULL) abort();
             if (e->is_number && (e->quoted || !isfinite(e->number))) abort();
             if (mdq_yaml_values(&doc, e) != NULL) abort();
+        } else if (e->kind == MDQ_YAML_MATRIX && e->first < 0) {
+            /* checked, not kept (miniyaml.h: more than MDQ_YAML_MAX_LIST values) */
+            if ((long)e->rows * e->cols != e->count || e->count <= MDQ_YAML_MAX_LIST ||
+                mdq_yaml_values(&doc, e) != NULL)
+                abort();
         } else if (e->kind == MDQ_YAML_LIST || e->kind == MDQ_YAML_MATRIX) {
             if (e->rows * e->cols != e->count || e->first < 0 || e->count < 0 ||
-                e->first + e->count > doc.nvalues)
+                e->count > MDQ_YAML_MAX_LIST || e->first + e->count > doc.nvalues)
                 abort();
-            if (e->kind == MDQ_YAML_MATRIX &&
-                (e->rows > MDQ_YAML_MAX_SIDE || e->cols > MDQ_YAML_MAX_SIDE ||
-                 (e->dt != 'd' && e->dt != 'f' && e->dt != 'i')))
+            /* a kept matrix: at most MDQ_YAML_MAX_LIST values (a side may be longer than
+               MDQ_YAML_MAX_SIDE when the other is short, e.g. 0 x 33 or 1 x 20) */
+            if (e->kind == MDQ_YAML_MATRIX && e->dt != 'd' && e->dt != 'f' && e->dt != 'i')
                 abort();
             const double *v = mdq_yaml_values(&doc, e);
             for (int k = 0; k < e->count; k++)
