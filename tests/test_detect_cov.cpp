@@ -41,14 +41,6 @@ struct Truth {
     double q[4], t[3];
 };
 
-cv::Matx33d R_from_q(const double q[4])
-{
-    double w = q[0], x = q[1], y = q[2], z = q[3];
-    return cv::Matx33d(1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y),
-                       2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x),
-                       2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y));
-}
-
 // Board centre at depth d on a random ray in the central part of the view, tilted by
 // `tilt` about a random in-plane axis, rolled by up to 30 deg (as bench_detect).
 Truth random_pose(const mdq_board &b, const mdq_intrinsics &K, double d, double tilt,
@@ -73,21 +65,6 @@ Truth random_pose(const mdq_board &b, const mdq_intrinsics &K, double d, double 
     for (int i = 0; i < 3; i++) T.q[i + 1] = a > 0 ? r[i] / a * std::sin(a / 2) : 0;
     for (int i = 0; i < 3; i++) T.t[i] = t[i];
     return T;
-}
-
-// The error in the covariance's parameters: e = Log(R_true R_hat^T) (rad), t_true - t_hat
-// (mm), so that R_true = Exp(e) R_hat, t_true = t_hat + dt.
-void pose_error6(const Truth &T, const mdq_board_pose &P, double e[6])
-{
-    // Log by hand: cv::Rodrigues returns 0 for angles under ~1e-5 rad.
-    cv::Matx33d D = R_from_q(T.q) * R_from_q(P.q).t();
-    cv::Vec3d v(D(2, 1) - D(1, 2), D(0, 2) - D(2, 0), D(1, 0) - D(0, 1));
-    double s = 0.5 * cv::norm(v), c = 0.5 * (cv::trace(D) - 1);
-    double th = std::atan2(s, c), f = s > 1e-300 ? th / (2 * s) : 0.5;
-    for (int i = 0; i < 3; i++) {
-        e[i] = f * v[i];
-        e[3 + i] = (T.t[i] - P.t[i]) * 1000;
-    }
 }
 
 bool spd(const double c[6][6])
@@ -348,7 +325,7 @@ int main(int argc, char **argv)
                     continue;
                 }
                 double ev[6], z[6];
-                pose_error6(T, P, ev);
+                mdq::pose_error6(T.q, T.t, P.q, P.t, ev);
                 for (int i = 0; i < 6; i++) {
                     z[i] = ev[i] / std::sqrt(P.cov[i][i]);
                     se[i] += ev[i] * ev[i];

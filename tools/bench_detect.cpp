@@ -51,17 +51,11 @@ void q_from_R(const cv::Matx33d &R, double q[4])
     for (int i = 0; i < 3; i++) q[i + 1] = ax[i] * std::sin(a / 2);
 }
 
-cv::Matx33d R_from_q(const double q[4])
-{
-    double w = q[0], x = q[1], y = q[2], z = q[3];
-    return cv::Matx33d(1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y),
-                       2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x),
-                       2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y));
-}
-
 struct Truth {
     double q[4], t[3];
 };
+
+using mdq::R_from_q;
 
 // Board centre at depth d on a random ray within the central part of the view, tilted by
 // `tilt` about a random in-plane axis, rolled randomly by up to 30 deg.
@@ -94,20 +88,6 @@ void pose_error(const Truth &T, const mdq_board_pose &P, double *t_mm, double *r
     cv::Matx33d D = R_from_q(P.q).t() * R_from_q(T.q);
     double c = std::max(-1.0, std::min(1.0, (cv::trace(D) - 1) / 2));
     *r_deg = std::acos(c) * 180 / M_PI;
-}
-
-// The error in the covariance's parameters (board.h POSE COVARIANCE): e = Log(R_true
-// R_hat^T) rad, t_true - t_hat mm, so that R_true = Exp(e) R_hat, t_true = t_hat + dt.
-void pose_error6(const Truth &T, const mdq_board_pose &P, double e[6])
-{
-    cv::Matx33d D = R_from_q(T.q) * R_from_q(P.q).t();
-    cv::Vec3d v(D(2, 1) - D(1, 2), D(0, 2) - D(2, 0), D(1, 0) - D(0, 1));
-    double s = 0.5 * cv::norm(v), c = 0.5 * (cv::trace(D) - 1);
-    double th = std::atan2(s, c), f = s > 1e-300 ? th / (2 * s) : 0.5;
-    for (int i = 0; i < 3; i++) {
-        e[i] = f * v[i];
-        e[3 + i] = (T.t[i] - P.t[i]) * 1000;
-    }
 }
 
 struct Stats {
@@ -240,7 +220,7 @@ int run_cov(const mdq_board &board, const mdq_intrinsics &K, const mdq::BoardPat
                 r.sigma_raw_px = P0.has_cov ? P0.sigma_px : NAN;
                 r.ntags = P.ntags;
                 double ev[6];
-                pose_error6(T, P, ev);
+                mdq::pose_error6(T.q, T.t, P.q, P.t, ev);
                 for (int i = 0; i < 6; i++) r.z[i] = ev[i] / std::sqrt(P.cov[i][i]);
                 double se = 0, srad = 0, sh[2] = {0, 0};
                 int nc = 0;

@@ -811,6 +811,29 @@ cv::Mat render_camera_image(const BoardPattern &pat, const mdq_intrinsics &K,
     return out;
 }
 
+// R_from_q, pose_error6 (tagrender.h)
+cv::Matx33d R_from_q(const double q[4])
+{
+    double w = q[0], x = q[1], y = q[2], z = q[3];
+    return cv::Matx33d(1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y),
+                       2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x),
+                       2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y));
+}
+
+void pose_error6(const double q_true[4], const double t_true[3], const double q_hat[4],
+                 const double t_hat[3], double e[6])
+{
+    // Log by hand: cv::Rodrigues returns 0 for angles under ~1e-5 rad.
+    cv::Matx33d D = R_from_q(q_true) * R_from_q(q_hat).t();
+    cv::Vec3d v(D(2, 1) - D(1, 2), D(0, 2) - D(2, 0), D(1, 0) - D(0, 1));
+    double s = 0.5 * cv::norm(v), c = 0.5 * (cv::trace(D) - 1);
+    double th = std::atan2(s, c), f = s > 1e-300 ? th / (2 * s) : 0.5;
+    for (int i = 0; i < 3; i++) {
+        e[i] = f * v[i];
+        e[3 + i] = (t_true[i] - t_hat[i]) * 1000;
+    }
+}
+
 // paper_roi (tagrender.h)
 cv::Rect paper_roi(const BoardPattern &pat, const mdq_intrinsics &K, const double q_cam_board[4],
                    const double t_cam_board[3])

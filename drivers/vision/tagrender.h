@@ -188,6 +188,15 @@ cv::Mat render_camera_image(const BoardPattern &pat, const mdq_intrinsics &K,
                             const double q_cam_board[4], const double t_cam_board[3],
                             const CameraRenderOptions &opt);
 
+/* Rotation matrix of a unit quaternion {w, x, y, z} (Hamilton). */
+cv::Matx33d R_from_q(const double q[4]);
+
+/* The error of an estimated board pose in the parameters of its covariance (board.h POSE
+   COVARIANCE): e[0..2] = Log(R_true R_hat^T) (rad), e[3..5] = t_true - t_hat (t in m, e in
+   mm), so that R_true = Exp(e) R_hat, t_true = t_hat + dt. */
+void pose_error6(const double q_true[4], const double t_true[3], const double q_hat[4],
+                 const double t_hat[3], double e[6]);
+
 /* The pixels the paper can cover, for CameraRenderOptions.roi: the bounding box of its
    projected outline (T_cam_board q {w,x,y,z}, t m; 32 points per edge) plus 3 px, clipped to
    the image; the whole image (an empty rect) when a point is behind the camera. Exact for a
