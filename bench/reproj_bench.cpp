@@ -138,7 +138,7 @@ struct Sums {
     // methods: 0 refined, 1 reprojection, 2 reference, 3 weighted refined
     double r2[4] = {0, 0, 0, 0}, t2[4] = {0, 0, 0, 0};
     double zr = 0, zt = 0, zr_sw = 0, zt_sw = 0;    // reprojection: its sigma, the sandwich
-    double wzr = 0, wzt = 0, wcs = 0;               // weighted: err/sigma, cov_scale
+    double wzr = 0, wzt = 0, wcs = 0, wkf = 0;      // weighted: err/sigma, cov_scale, cov_factor
     int n = 0, fail = 0, unweighted = 0, n_sw = 0;
 };
 
@@ -288,6 +288,7 @@ void sweep(const mdq_board &b, const mdq_intrinsics &K, int cells, bool rendered
             out[h].wzr += er[3] * er[3] / (rw.sigma_rotation_rad * rw.sigma_rotation_rad);
             out[h].wzt += et[3] * et[3] / (rw.sigma_translation * rw.sigma_translation);
             out[h].wcs += rw.cov_scale;
+            out[h].wkf += rw.cov_factor;
             out[h].n++;
         }
         std::fprintf(stderr, "\r%s cell %d/%d", rendered ? "rendered" : "projected", k + 1, cells);
@@ -331,8 +332,9 @@ void wtable(FILE *f, const char *title, const Sums s[kRows], bool *goal_ratio, b
 {
     std::fprintf(f, "%s\n\n", title);
     std::fprintf(f, "| N | cells | refined rot / trans | weighted rot / trans | weighted / refined "
-                    "(rot, trans) | weighted RMS err/sigma (rot, trans) | mean cov_scale |\n"
-                    "|---|---|---|---|---|---|---|\n");
+                    "(rot, trans) | weighted RMS err/sigma (rot, trans) | mean cov_scale | "
+                    "mean cov_factor |\n"
+                    "|---|---|---|---|---|---|---|---|\n");
     for (int h = 0; h < kRows; h++) {
         int n = std::max(1, s[h].n);
         double r0 = std::sqrt(s[h].r2[0] / n) * 180 / M_PI, t0 = std::sqrt(s[h].t2[0] / n);
@@ -343,8 +345,9 @@ void wtable(FILE *f, const char *title, const Sums s[kRows], bool *goal_ratio, b
             std::snprintf(note, sizeof note, " (%d not weighted: a pose without cov)",
                           s[h].unweighted);
         std::fprintf(f, "| %d | %d%s%s | %.5f deg / %.4f mm | %.5f deg / %.4f mm | %.2f, %.2f | "
-                        "%.2f, %.2f | %.2f |\n", kNs[h], s[h].n, s[h].fail ? " (+ failed)" : "",
-                     note, r0, t0, r3, t3, r3 / r0, t3 / t0, zr, zt, s[h].wcs / n);
+                        "%.2f, %.2f | %.2f | %.2f |\n", kNs[h], s[h].n,
+                     s[h].fail ? " (+ failed)" : "", note, r0, t0, r3, t3, r3 / r0, t3 / t0, zr,
+                     zt, s[h].wcs / n, s[h].wkf / n);
         *goal_ratio = *goal_ratio && r3 <= 0.6 * r0 && t3 <= 0.6 * t0;
         *goal_sigma = *goal_sigma && zr >= 0.7 && zr <= 1.4 && zt >= 0.7 && zt <= 1.4;
     }

@@ -236,14 +236,14 @@ static int robot_rows(FILE *out, int trials)
                 "| N | unweighted rot (deg) | unweighted trans (mm) | weighted rot (deg) | "
                 "weighted trans (mm) | ratio rot | ratio trans | err/sigma rot | err/sigma trans "
                 "| cov_scale | cov_scale_model | robot_noise rot (deg) | robot_noise trans (mm) | "
-                "v > 0 | flagged | solve (ms) weighted |\n"
-                "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
+                "v > 0 | cov_factor (mean) | k > 1 | flagged | solve (ms) weighted |\n"
+                "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
                 run == 1 ? "eye-in-hand" : "eye-to-hand",
                 run == 2 ? ", covariances stated 4x too small" : "");
         for (size_t k = 0; k < sizeof ns / sizeof ns[0]; k++) {
-            int n = ns[k], nv = 0, withv = 0, flagged = 0;
+            int n = ns[k], nv = 0, withv = 0, withk = 0, flagged = 0;
             double ew[2] = {0, 0}, eu[2] = {0, 0}, q[2] = {0, 0}, sc = 0.0, sm = 0.0, tw = 0.0;
-            double tu = 0.0, rn[2] = {0, 0};
+            double tu = 0.0, rn[2] = {0, 0}, kf = 0.0;
             for (int t = 0; t < trials; t++) {
                 double X[8], Y[8], er, et, ur, ut;
                 mdq_refine_result rw, ru;
@@ -262,6 +262,8 @@ static int robot_rows(FILE *out, int trials)
                 withv += rw.robot_noise_rotation_rad > 0.0 || rw.robot_noise_translation > 0.0;
                 rn[0] += rw.robot_noise_rotation_rad;
                 rn[1] += rw.robot_noise_translation;
+                kf += rw.cov_factor;
+                withk += rw.cov_factor > 1.0;
                 /* drivers/result/judge.c's rule: the model's chi-square per dof beyond 4 of its
                    sd above 1, or cov_trend */
                 flagged += rw.cov_trend > MDQ_REFINE_COV_TREND_MAX ||
@@ -279,13 +281,13 @@ static int robot_rows(FILE *out, int trials)
             double qr = nv ? sqrt(q[0] / nv) : NAN, qt = nv ? sqrt(q[1] / nv) : NAN;
             double fl = (double)flagged / trials;
             fprintf(out, "| %d | %.4f | %.3f | %.4f | %.3f | %.2f | %.2f | %.2f | %.2f | %.2f | "
-                    "%.2f | %.5f | %.4f | %.0f%% | %.0f%% | %.3f |\n", n, c * 180.0 / PI, d,
-                    a * 180.0 / PI, b, a / c, b / d, qr, qt, nv ? sc / nv : NAN,
-                    nv ? sm / nv : NAN, rn[0] / trials * 180.0 / PI, rn[1] / trials,
-                    100.0 * withv / trials, 100.0 * fl, 1e3 * tw / trials);
+                    "%.2f | %.5f | %.4f | %.0f%% | %.2f | %.0f%% | %.0f%% | %.3f |\n", n,
+                    c * 180.0 / PI, d, a * 180.0 / PI, b, a / c, b / d, qr, qt,
+                    nv ? sc / nv : NAN, nv ? sm / nv : NAN, rn[0] / trials * 180.0 / PI,
+                    rn[1] / trials, 100.0 * withv / trials, kf / trials,
+                    100.0 * withk / trials, 100.0 * fl, 1e3 * tw / trials);
             int cal = qr >= 0.7 && qr <= 1.4 && qt >= 0.7 && qt <= 1.4;
-            if (run < 2) ok &= cal && a <= c && b <= d && fl <= 0.02;
-            else ok &= fl >= 0.9 || cal;
+            ok &= cal && a <= c && b <= d && fl <= 0.02;
         }
         fputc('\n', out);
     }
@@ -498,11 +500,14 @@ static int sweep(int trials, FILE *out)
             "per-station error (reported T_robot_ee = true * err, 0.02 mm per axis, 0.002 deg "
             "about a random axis: mdq-sim's default), which the camera covariances do not hold; "
             "the fit estimates the common per-axis variances (robot_noise_*: their sqrt, mean "
-            "over the cells). cov_scale = chi-square per dof of the stated covariances alone, "
-            "cov_scale_model with the common term; v > 0 = cells with a common variance; "
-            "flagged = cells the judge calls weak for the covariances (cov_scale_model beyond "
-            "4 sqrt(2 / dof) above 1, or cov_trend > %.0f). Goals: err/sigma 0.7-1.4, error <= "
-            "unweighted, flagged <= 2 %%; stated 4x too small: flagged >= 90 %% (or calibrated).\n\n",
+            "over the cells) and the common factor k on the stated covariances (cov_factor, "
+            ">= 1). cov_scale = chi-square per dof of the stated covariances alone, "
+            "cov_scale_model with the common terms; v > 0 = cells with a common variance, "
+            "k > 1 = cells with a factor; flagged = cells the judge calls weak for the "
+            "covariances (cov_scale_model beyond 4 sqrt(2 / dof) above 1, or cov_trend > %.0f). "
+            "Goals: err/sigma 0.7-1.4, error <= unweighted, flagged <= 2 %%, in every table, "
+            "also with the covariances stated 4x too small (k takes it; before k that table "
+            "was flagged in 94-96 %% of the cells).\n\n",
             MDQ_REFINE_COV_TREND_MAX);
     int rk = robot_rows(out, trials);
     if (rk < 0) {

@@ -687,46 +687,57 @@ mdq_status mdq_refine_add(mdq_refine_buffer *buf, const double T_robot_ee[8],
  * RMS error of X 0.33x / 0.27x (rotation / translation) the unweighted solve's (all
  * weighted: 0.19x / 0.12x), RMS(err / sigma) 1.02-1.10; 1-2 without: 0.20x / 0.14x,
  * RMS(err / sigma) 0.92-1.03.
- * Robot noise (the common term): the covariances describe the CAMERA's error only; a
+ * Robot noise (the common terms): the covariances describe the CAMERA's error only; a
  * robot adds its own per-station error (repeatability, e.g. 0.02 mm / 0.002 deg), which
- * the stated covariances do not contain. So a buffer where EVERY sample has a covariance
- * models each sample's residual covariance as
- *     Sigma_i = G Sigma_C,i G^T + V,   V = diag(v_r I3, v_t I3),  v_r, v_t >= 0,
- * v_f a common per-axis variance of each family in the residual frame, estimated from the
- * data: after each round's fit, one Fisher-scoring step of the restricted likelihood of
- * (v_r, v_t) (its score per family: sum over the inliers of |(S^-1 r)_f|^2 - tr_f(S^-1) +
- * tr_f(S^-1 J A J^T S^-1), A = (J^T S^-1 J)^-1, i.e. the whitened chi-square per family
- * against its expectation with the fit's share of the 12 parameters taken out), clamped at
- * 0; the round is solved again while a v_f moves by more than 1e-3 of (v_f + the family's
- * mean stated per-axis variance), within max_reweights rounds. The whitening of a sample
- * is then by the Cholesky factor of Sigma_i (refine.c white_factor: N^-1 L^-1 with N N^T =
- * I + L^-1 V L^-T, so the families' split e[0..2] / e[3..5] holds); every rule above
- * (robust scale, flagging, M-estimate, leverage, cov_X = the X block of (J^T W J)^-1) runs
- * at these weights. When the stated covariances explain the residuals the score at v = 0
- * is <= 0, v stays 0 and the solve is bit for bit the one without this term (by
- * construction: the same whitening arithmetic, no extra round); by chance v > 0 in 61 % of
- * clean cells (tests/test_refine_weighted.c, N = 20), then small (within its own noise),
- * with RMS(err / sigma) 1.00 / 1.05 (rotation / translation) over them all. Cost: the scoring
- * steps (up to 8 per round, two passes over the samples each) make a weighted solve 2-4x
- * slower (docs/benchmarks.md "Weighted refinement"). Estimated only with at
- * least MDQ_REFINE_ROBOT_MIN_SAMPLES inlier samples (fewer: v = 0, the stated covariances
- * alone) and not in mixed buffers (there the samples without a covariance carry their own
- * variances; v = 0). Model limits: V is isotropic per family in the residual frame; a
- * robot's rotation error also moves the translation residual by its lever arm (|t_Y|
- * eye-to-hand, constant over the stations, so absorbed into v_t; eye-in-hand the lever is
- * the target's distance from the flange, which varies: then v_t is its average).
- * Reported: robot_noise_rotation_rad = sqrt(v_r), robot_noise_translation = sqrt(v_t);
- * cov_scale stays the chi-square per dof of the STATED covariances alone (at the fit;
- * 2-3 on mdq-sim's logs, whose robot error is 0.02 mm / 0.002 deg), cov_scale_model the
- * same with V (~1 when the model holds; = cov_scale when v = 0), and cov_trend, the trust
- * check of the common term: the standardised regression slope of each inlier's z_i = |e_i|^2
- * (~ chi-square(6)) on its stated share s_i = mean_f tr_f(Sigma_C,i) / (tr_f(Sigma_C,i) + 3
- * v_f), T = sum (s_i - s_bar) z_i / sqrt(12 (z_bar / 6)^2 sum (s_i - s_bar)^2), ~ N(0, 1)
- * when the model holds (0 when v = 0). Covariances stated too small by a common factor
- * make v absorb the excess where the stated part is small and leave it where it is large:
- * z grows with s and T is large (the judge flags T > MDQ_REFINE_COV_TREND_MAX). When every
- * station's stated covariance is alike, s does not vary, T cannot tell, and a common
- * variance and a common factor are then the same model (the error bars hold either way).
+ * the stated covariances do not contain, and a detector's covariance model may be off by a
+ * common factor (rendered stations: about 1.2-1.4x too small in sigma, docs/benchmarks.md).
+ * So a buffer where EVERY sample has a covariance models each sample's residual covariance
+ * as
+ *     Sigma_i = k G Sigma_C,i G^T + V,   V = diag(v_r I3, v_t I3),  v_r, v_t >= 0,  k >= 1,
+ * v_f a common per-axis variance of each family in the residual frame and k a common factor
+ * on the stated covariances, all three estimated from the data: after each round's fit,
+ * one Fisher-scoring step of the restricted likelihood of (v_r, v_t, k) (the score of a
+ * component with dSigma/dtheta = Q: sum over the inliers of u^T Q u - tr(S^-1 Q) +
+ * tr(A P^T Q P), u = S^-1 r, P = S^-1 J, A = (J^T S^-1 J)^-1, i.e. the whitened chi-square
+ * against its expectation with the fit's share of the 12 parameters taken out; Q = the
+ * family's rows for v_f, k's Q = G Sigma_C G^T), bounded (v_f >= 0, k >= 1: a stated
+ * covariance is never taken as too large, so conservative ones stay conservative); the
+ * round is solved again while a v_f moves by more than 1e-3 of (v_f + k times the family's
+ * least stated per-axis variance) or k by more than 1e-3 of k, within max_reweights rounds.
+ * When every station's stated covariance is alike, k and v are the same model and the step
+ * keeps k (refine.c bounded_step). The whitening of a sample is then by the Cholesky factor
+ * of Sigma_i (refine.c white_factor: k^-1/2 N^-1 L^-1 with N N^T = I + L^-1 (V / k) L^-T, so
+ * the families' split e[0..2] / e[3..5] holds); every rule above (robust scale, flagging,
+ * M-estimate, leverage, cov_X = the X block of (J^T W J)^-1) runs at these weights. When
+ * the stated covariances explain the residuals the score at (v = 0, k = 1) is <= 0, the
+ * terms stay there and the solve is bit for bit the one without them (by construction: the
+ * same whitening arithmetic, no extra round); by chance v > 0 in about 60 % and k > 1 in
+ * about 45 % of clean cells (tests/test_refine_weighted.c, N = 20), then small (within
+ * their own noise: mean k 1.05), with RMS(err / sigma) 0.96 / 0.96 (rotation / translation)
+ * over them all; with the covariances stated 4x too small (in variance) k ~ 3.8-4.0 and
+ * RMS(err / sigma) 1.0-1.1. Cost: the scoring steps (up to 8 per round, two passes over the
+ * samples each) make a weighted solve 2-4x slower (docs/benchmarks.md "Weighted
+ * refinement"). Estimated only with at least MDQ_REFINE_ROBOT_MIN_SAMPLES inlier samples
+ * (fewer: v = 0, k = 1, the stated covariances alone) and not in mixed buffers (there the
+ * samples without a covariance carry their own variances and the stated covariances are
+ * ranked against them as they are; v = 0, k = 1). Model limits: V is isotropic per family
+ * in the residual frame; a robot's rotation error also moves the translation residual by
+ * its lever arm (|t_Y| eye-to-hand, constant over the stations, so absorbed into v_t;
+ * eye-in-hand the lever is the target's distance from the flange, which varies: then v_t
+ * is its average); k is one factor for every station (a covariance model wrong by a factor
+ * that varies with distance is a trend, below).
+ * Reported: robot_noise_rotation_rad = sqrt(v_r), robot_noise_translation = sqrt(v_t),
+ * cov_factor = k; cov_scale stays the chi-square per dof of the STATED covariances alone
+ * (at the fit; 2-3 on mdq-sim's logs, whose robot error is 0.02 mm / 0.002 deg), cov_scale_model
+ * the same with k and V (~1 when the model holds; = cov_scale when v = 0 and k = 1), and
+ * cov_trend, the trust check of the common terms: the standardised regression slope of
+ * each inlier's z_i = |e_i|^2 (~ chi-square(6)) on its stated share s_i = mean_f k
+ * tr_f(Sigma_C,i) / (k tr_f(Sigma_C,i) + 3 v_f), T = sum (s_i - s_bar) z_i / sqrt(12 (z_bar
+ * / 6)^2 sum (s_i - s_bar)^2), ~ N(0, 1) when the model holds (0 when v = 0: s does not
+ * vary). Residuals that grow with the stated share beyond what k and V explain give a large
+ * T (the judge flags T > MDQ_REFINE_COV_TREND_MAX). When every station's stated covariance
+ * is alike, s does not vary, T cannot tell, and a common variance and a common factor are
+ * then the same model (the error bars hold either way).
  * Measured (tests/test_refine_weighted.c, N = 20 at 0.4-2.0 m): see docs/benchmarks.md
  * "Weighted refinement: robot noise".
  * The incremental path (mdq_refine_inc_*) carries the covariance samples in separate
@@ -814,6 +825,10 @@ typedef struct {
                                      model holds); = cov_scale when v = 0; else 0 */
     double cov_trend;             /* its trust check (N(0, 1) when the model holds), 0 when
                                      v = 0 or not weighted */
+    double cov_factor;            /* weighted: k, the common factor on the stated
+                                     covariances (Robot noise above; >= 1, 1 when they
+                                     explain the residuals, in mixed buffers and with fewer
+                                     than MDQ_REFINE_ROBOT_MIN_SAMPLES inliers); else 0 */
 } mdq_refine_result;
 
 /* Per-sample output, one per stored sample in buffer order. */
@@ -836,7 +851,7 @@ typedef struct {
    wins). Stack (below, <= 8 KB budget): the closed-form accumulator (sizeof(mdq_he_state))
    plus mdq_he_solve's; the refinement's own arrays (12x12 normal matrices) come after. */
 mdq_status mdq_refine_solve(const mdq_refine_buffer *buf, const mdq_refine_options *opt,
-                            mdq_refine_result *res, mdq_refine_detail *detail); /* stack: 7856 B */
+                            mdq_refine_result *res, mdq_refine_detail *detail); /* stack: 7952 B */
 
 /* ---- refine, incremental (issue 11.5: a daemon at 100 000 samples) ----
  * The refinement's Gauss-Newton normal equations carried over EVERY sample in O(1) memory
@@ -887,23 +902,26 @@ mdq_status mdq_refine_solve(const mdq_refine_buffer *buf, const mdq_refine_optio
  * raw residuals' RMS there, which the sums cannot). rms_f = sqrt((ss_f(delta) + cov_scale
  * sv_f) / n): the covariance samples' raw residuals estimated from their covariances.
  * Common ("robot") variances: the sums hold FIXED weights, so the whitening of a covariance
- * sample uses inc's robot_var_rotation, robot_var_translation (v_r, v_t of Robot noise
- * above; init sets 0: the stated covariances alone) AT ITS ADD: a caller that re-evaluates
- * its stored samples in passes (mdqd) sets them, before a pass, to the last full solve's
- * robot_noise_*^2 (the seed's, then its own fit's over the judged subset) and keeps them for
- * the whole pass; relinearise and merge carry the sums as they are (each sample keeps the v
- * it was added with; merge takes dst's values). inc_solve does not estimate v (it cannot
- * re-whiten the sums); it reports robot_noise_* = sqrt of inc's values, and with v > 0 its
- * cov_scale and cov_scale_model are both the chi-square per dof of the sums (with V).
+ * sample uses inc's robot_var_rotation, robot_var_translation and robot_cov_factor (v_r,
+ * v_t, k of Robot noise above; init sets 0, 0, 1: the stated covariances alone) AT ITS ADD:
+ * a caller that re-evaluates its stored samples in passes (mdqd) sets them, before a pass,
+ * to the last full solve's robot_noise_*^2 and cov_factor (the seed's, then its own fit's
+ * over the judged subset) and keeps them for the whole pass; relinearise and merge carry the
+ * sums as they are (each sample keeps the terms it was added with; merge takes dst's
+ * values). inc_solve does not estimate them (it cannot re-whiten the sums); it reports
+ * robot_noise_* = sqrt of inc's values and cov_factor = k, and its cov_scale and
+ * cov_scale_model are both the chi-square per dof of the sums (with k and V); noise_* and
+ * rms_* scale the stated variances by cov_scale k. robot_cov_factor < 1 or not finite:
+ * an add with a covariance returns MDQ_E_RANGE.
  * Gate of a covariance sample: |e_rot|^2 > gate_white or |e_trans|^2 > gate_white at (X0, Y0),
  * each ~ chi-square(3) when the covariances are right; init sets gate_white = 3 k^2 (k =
  * outlier_threshold, the rule of the per-axis gates with the stated covariances as the
  * scale; 3 x 16 = 48: a false alarm 2e-10 per family). Covariances off by a known factor
  * (the seed's cov_scale): the caller may set gate_white = 3 k^2 cov_scale. Relinearise and
  * merge carry the whitened sums like the others (merge adds n_white, sv_f too).
- * Memory: sizeof(mdq_refine_inc) = 5240 B on x86-64 (2680 B before the covariance sums,
- * +2544 B: kept per family like the unweighted ones, so that dof_f stays per family; +16 B
- * for the common variances). */
+ * Memory: sizeof(mdq_refine_inc) = 5248 B on x86-64 (2680 B before the covariance sums,
+ * +2544 B: kept per family like the unweighted ones, so that dof_f stays per family; +24 B
+ * for the common terms). */
 typedef struct {
     mdq_setup setup;
     double X0[8], Y0[8];                 /* linearisation point, unit, canonical */
@@ -922,6 +940,7 @@ typedef struct {
     int64_t n_white;                     /* of n: added with a covariance */
     double robot_var_rotation;           /* v_r, v_t (rad^2, unit^2) whitening the covariance */
     double robot_var_translation;        /* samples at their add (>= 0; init: 0) */
+    double robot_cov_factor;             /* k of Robot noise likewise (>= 1; init: 1) */
 } mdq_refine_inc;
 
 /* Start empty at (X0, Y0) (unit dual quaternions, checked and normalised) with the seed's
@@ -950,7 +969,7 @@ mdq_status mdq_refine_inc_add_cov(mdq_refine_inc *inc, const double T_robot_ee[8
    MDQ_E_TOO_FEW (n < 4), MDQ_E_DEGENERATE (normal matrix not positive definite),
    MDQ_E_NONFINITE. */
 mdq_status mdq_refine_inc_solve(const mdq_refine_inc *inc, mdq_refine_result *res);
-    /* stack: 2528 B */
+    /* stack: 2544 B */
 /* Add the stored samples buf->samples[first .. first + count) (as mdq_refine_add /
    mdq_refine_add_cov stored them: a sample with has_cov goes into the whitened sums with
    its stored factor, exactly as mdq_refine_inc_add_cov; buf->setup must be inc's) at inc's

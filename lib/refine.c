@@ -190,6 +190,8 @@ typedef struct {
                            M-estimate's robust scale) */
     double vr0, vt0;    /* per-axis common ("robot") variances added to every covariance
                            sample's residual covariance (mdq.h, Robot noise); 0: none */
+    double kc;          /* common factor on every stated covariance (mdq.h, Robot noise);
+                           <= 0 or 1: none */
 } weights;
 
 /* The family weights of sample s under w. */
@@ -207,39 +209,52 @@ static void sample_w(const weights *w, const mdq_refine_sample *s, double *wr, d
     }
 }
 
-/* The whitening factor of sample s under the common variances vr0, vt0 (packed lower
-   triangle, [r(r+1)/2 + c]): with M = s->white (L^-1, Sigma_r = L L^T) and V = diag(vr0 I3,
-   vt0 I3), Sigma_r + V = L (I + M V M^T) L^T = (L N)(L N)^T with N N^T = I + M V M^T, so
-   the factor is N^-1 M (lower triangular: rows 0..2 still read the rotation residual only).
-   vr0 = vt0 = 0: M itself, exactly (the single-precision entries). 0 when I + M V M^T is not
-   positive definite (cannot happen for V >= 0 unless the entries overflow). */
-static int white_factor(const mdq_refine_sample *s, double vr0, double vt0, double W[21])
+/* The whitening factor of sample s under the common factor kc and variances vr0, vt0
+   (packed lower triangle, [r(r+1)/2 + c]): with M = s->white (L^-1, Sigma_r = L L^T) and
+   V = diag(vr0 I3, vt0 I3), kc Sigma_r + V = kc L (I + M (V / kc) M^T) L^T = kc (L N)(L N)^T
+   with N N^T = I + M (V / kc) M^T, so the factor is kc^-1/2 N^-1 M (lower triangular: rows
+   0..2 still read the rotation residual only). kc <= 0 reads as 1. kc = 1, vr0 = vt0 = 0:
+   M itself, exactly (the single-precision entries); kc = 1: the arithmetic without the
+   factor, exactly. 0 when I + M V M^T is not positive definite (cannot happen for V >= 0
+   unless the entries overflow). */
+static int white_factor(const mdq_refine_sample *s, double kc, double vr0, double vt0,
+                        double W[21])
 {
     for (int i = 0; i < 21; i++) W[i] = (double)s->white[i];
-    if (!(vr0 > 0.0) && !(vt0 > 0.0)) return 1;
-    double B[36], v[6] = {vr0, vr0, vr0, vt0, vt0, vt0};
-    for (int i = 0; i < 6; i++)
-        for (int j = 0; j <= i; j++) {
-            double a = i == j ? 1.0 : 0.0;
-            for (int k = 0; k <= j; k++) a += W[i * (i + 1) / 2 + k] * v[k] * W[j * (j + 1) / 2 + k];
-            B[6 * i + j] = B[6 * j + i] = a;
-        }
-    if (!mdq_chol(B, 6)) return 0;
-    for (int c = 0; c < 6; c++)                 /* column c of N^-1 M, forward */
-        for (int i = c; i < 6; i++) {
-            double a = W[i * (i + 1) / 2 + c];
-            for (int k = c; k < i; k++) a -= B[6 * i + k] * W[k * (k + 1) / 2 + c];
-            W[i * (i + 1) / 2 + c] = a / B[7 * i];
-        }
+    int scaled = kc > 0.0 && kc != 1.0;
+    if (scaled) {
+        vr0 /= kc;
+        vt0 /= kc;
+    }
+    if (vr0 > 0.0 || vt0 > 0.0) {
+        double B[36], v[6] = {vr0, vr0, vr0, vt0, vt0, vt0};
+        for (int i = 0; i < 6; i++)
+            for (int j = 0; j <= i; j++) {
+                double a = i == j ? 1.0 : 0.0;
+                for (int k = 0; k <= j; k++)
+                    a += W[i * (i + 1) / 2 + k] * v[k] * W[j * (j + 1) / 2 + k];
+                B[6 * i + j] = B[6 * j + i] = a;
+            }
+        if (!mdq_chol(B, 6)) return 0;
+        for (int c = 0; c < 6; c++)             /* column c of N^-1 M, forward */
+            for (int i = c; i < 6; i++) {
+                double a = W[i * (i + 1) / 2 + c];
+                for (int k = c; k < i; k++) a -= B[6 * i + k] * W[k * (k + 1) / 2 + c];
+                W[i * (i + 1) / 2 + c] = a / B[7 * i];
+            }
+    }
+    if (scaled)
+        for (int i = 0; i < 21; i++) W[i] /= sqrt(kc);
     return 1;
 }
 
-/* r <- F r and each column of J (nullable) likewise, F = white_factor(s, vr0, vt0) (packed
-   lower triangle): in place, from the last row up (row k reads rows <= k only). */
-static void whiten(const mdq_refine_sample *s, double vr0, double vt0, double r[6], double *J)
+/* r <- F r and each column of J (nullable) likewise, F = white_factor(s, kc, vr0, vt0)
+   (packed lower triangle): in place, from the last row up (row k reads rows <= k only). */
+static void whiten(const mdq_refine_sample *s, double kc, double vr0, double vt0, double r[6],
+                   double *J)
 {
     double l0[21];
-    white_factor(s, vr0, vt0, l0);
+    white_factor(s, kc, vr0, vt0, l0);
     for (int k = 5; k >= 0; k--) {
         const double *l = l0 + k * (k + 1) / 2;
         double a = 0.0;
@@ -273,7 +288,7 @@ static double evaluate(const mdq_refine_buffer *b, const rt *X, const rt *Y,
         const mdq_refine_sample *smp = &b->samples[i];
         double wr, wt;
         residual(smp, X, Y, r, H ? J : NULL);
-        if (w.white && smp->has_cov) whiten(smp, w.vr0, w.vt0, r, H ? J : NULL);
+        if (w.white && smp->has_cov) whiten(smp, w.kc, w.vr0, w.vt0, r, H ? J : NULL);
         sample_w(&w, smp, &wr, &wt);
         double sr = wr * dot3(r, r), st = wt * dot3(r + 3, r + 3);
         if (w.c2 > 0.0) {
@@ -451,7 +466,7 @@ static int stats(const mdq_refine_buffer *b, const rt *X, const rt *Y, mdq_refin
         double h[2] = {0.0, 0.0}, wr, wt;
         const mdq_refine_sample *smp = &b->samples[i];
         residual(smp, X, Y, r, J);
-        if (w.white && smp->has_cov) whiten(smp, w.vr0, w.vt0, r, J);
+        if (w.white && smp->has_cov) whiten(smp, w.kc, w.vr0, w.vt0, r, J);
         sample_w(&w, smp, &wr, &wt);
         for (int k = 0; k < 6; k++) {             /* u = L^-1 j_k, forward substitution */
             const double *j = J + NP * k;
@@ -779,6 +794,8 @@ typedef struct {
     int own;            /* white = 2: vr, vt estimated from their residuals (else assigned) */
     double rv[2];       /* white = 1: the common ("robot") per-axis variances of the
                            rotation, translation families (mdq.h, Robot noise); else 0 */
+    double kc;          /* white = 1: the common factor on the stated covariances (>= 1;
+                           mdq.h, Robot noise); 1 otherwise */
 } fit;
 
 /* 1 when every stored sample has a covariance (the weighted solve), 2 when some do (mixed),
@@ -792,23 +809,93 @@ static int all_cov(const mdq_refine_buffer *b)
 
 static void stated_var(const mdq_refine_sample *s, double *vr, double *vt);
 
-/* One scoring step of the common variances v = (v_r, v_t) (mdq.h, Robot noise) at (X, Y)
-   over the inlier covariance samples of det, w.vr0, w.vt0 the current values. Per sample,
-   F its whitening factor (S^-1 = F^T F, S = Sigma_r + V), e = F r, u = S^-1 r = F^T e and
-   P = S^-1 J = F^T (F J): with A = (sum J^T S^-1 J)^-1 the restricted-likelihood score of
-   v_f is 1/2 sum (|u_f|^2 - tr_f(S^-1) + tr_f(P A P^T)) (E u u^T = S^-1 - P A P^T for a
-   fitted residual), its expected information 1/2 sum_i ||(S^-1)_fg||^2 (the 2x2 of the
-   families' blocks); v <- max(0, v + I^-1 score) (Fisher scoring, clamped at 0). Two passes:
-   J^T S^-1 J (its Cholesky factor), then the sums. 0 when a matrix is not positive
-   definite (v unchanged). Out of line: its matrices are off the stack during the LM. */
+/* theta + d maximising s^T d - d^T I d / 2 over d with theta + d >= lo (the 3 parameters
+   of robot_step; I symmetric 3x3, row-major): an active set over at most three solves of
+   the free parameters' system, scaled to a unit diagonal and eliminated in order 0, 1, 2
+   (v_r, v_t, then k); a parameter whose I_jj is not > 0 or whose pivot falls below 1e-6 of
+   its scaled diagonal (k confounded with v: every station's stated covariance alike, the
+   two models the same) keeps its value. Returns 0 when a result is not finite. */
+static int bounded_step(const double I[9], const double sc[3], const double lo[3], double th[3])
+{
+    int fixed[3];
+    double d[3] = {0.0, 0.0, 0.0}, D[3];
+    for (int j = 0; j < 3; j++) {
+        fixed[j] = !(I[4 * j] > 0.0);
+        D[j] = fixed[j] ? 1.0 : sqrt(I[4 * j]);
+    }
+    for (int pass = 0; pass < 3; pass++) {
+        double M[9], y[3];
+        for (int j = 0; j < 3; j++) {           /* scaled system of the free ones */
+            y[j] = 0.0;
+            if (fixed[j]) continue;
+            y[j] = sc[j];
+            for (int l = 0; l < 3; l++)
+                if (fixed[l]) y[j] -= I[3 * j + l] * d[l];
+            y[j] /= D[j];
+            for (int l = 0; l < 3; l++) M[3 * j + l] = fixed[l] ? 0.0 : I[3 * j + l] / (D[j] * D[l]);
+        }
+        int dropped[3] = {0, 0, 0};
+        for (int j = 0; j < 3; j++) {           /* forward elimination */
+            if (fixed[j]) continue;
+            if (!(M[4 * j] > 1e-6)) {
+                dropped[j] = 1;
+                continue;
+            }
+            for (int l = j + 1; l < 3; l++) {
+                if (fixed[l]) continue;
+                double f = M[3 * l + j] / M[4 * j];
+                for (int c = j; c < 3; c++) M[3 * l + c] -= f * M[3 * j + c];
+                y[l] -= f * y[j];
+            }
+        }
+        double x[3] = {0.0, 0.0, 0.0};
+        for (int j = 2; j >= 0; j--) {          /* back substitution */
+            if (fixed[j] || dropped[j]) continue;
+            double a = y[j];
+            for (int c = j + 1; c < 3; c++)
+                if (!fixed[c] && !dropped[c]) a -= M[3 * j + c] * x[c];
+            x[j] = a / M[4 * j];
+        }
+        int again = 0;
+        for (int j = 0; j < 3; j++) {
+            if (fixed[j]) continue;
+            d[j] = dropped[j] ? 0.0 : x[j] / D[j];
+            if (!isfinite(d[j])) return 0;
+            if (dropped[j]) fixed[j] = 1;
+            if (th[j] + d[j] < lo[j]) {         /* at its bound from now on */
+                d[j] = lo[j] - th[j];
+                fixed[j] = 1;
+                again = 1;
+            }
+        }
+        if (!again) break;
+    }
+    for (int j = 0; j < 3; j++) th[j] = fmax(th[j] + d[j], lo[j]);
+    return 1;
+}
+
+/* One scoring step of the common terms theta = (v_r, v_t, k) (mdq.h, Robot noise) at
+   (X, Y) over the inlier covariance samples of det, w.vr0, w.vt0, w.kc the current values:
+   each sample's residual covariance S = k Sigma_r + V. Per sample, F its whitening factor
+   (S^-1 = F^T F), e = F r, u = S^-1 r = F^T e and P = S^-1 J = F^T (F J): with A = (sum
+   J^T S^-1 J)^-1 the restricted-likelihood score of a component with dS/dtheta = Q is
+   1/2 sum (u^T Q u - tr(S^-1 Q) + tr(A P^T Q P)) (E u u^T = S^-1 - P A P^T for a fitted
+   residual), its expected information 1/2 sum tr(S^-1 Q S^-1 Q'). For v_f, Q = I_f (the
+   family's 3 rows); for k, Q = Sigma_r = (S - V) / k, so its terms follow from the same
+   sums: score_k = (sum (|e|^2 - 6 + tr(A (FJ)^T FJ)) - sum_f v_f score_f) / k, I_kf =
+   (tr_f(S^-1) - sum_g v_g I_fg) / k, I_kk = (6 n - 2 sum_f v_f tr_f(S^-1) + v^T I_v v) / k^2.
+   theta <- the bounded Fisher-scoring step (bounded_step: v_f >= 0, k >= 1). Two passes: J^T S^-1 J (its Cholesky factor), then the sums.
+   0 when a matrix is not positive definite (theta unchanged). Out of line: its matrices
+   are off the stack during the LM. */
 #if defined(__GNUC__)
 __attribute__((noinline))
 #endif
 static int robot_step(const mdq_refine_buffer *b, const rt *X, const rt *Y,
-                      const mdq_refine_detail *det, weights w, double v[2])
+                      const mdq_refine_detail *det, weights w, double th[3])
 {
     double L[NP * NP], r[6], J[6 * NP], F[21], S[36], y[NP];
-    double sc[2] = {0.0, 0.0}, I[4] = {0.0, 0.0, 0.0, 0.0};
+    double sc[2] = {0.0, 0.0}, I[4] = {0.0, 0.0, 0.0, 0.0}, tr[2] = {0.0, 0.0}, ek = 0.0;
+    int32_t n = 0;
     w.white = 1;
     w.c2 = 0.0;
     w.wr = w.wt = 1.0;
@@ -818,8 +905,9 @@ static int robot_step(const mdq_refine_buffer *b, const rt *X, const rt *Y,
         const mdq_refine_sample *smp = &b->samples[i];
         if (det[i].outlier || !smp->has_cov) continue;
         residual(smp, X, Y, r, J);
-        if (!white_factor(smp, w.vr0, w.vt0, F)) return 0;
-        whiten(smp, w.vr0, w.vt0, r, J);        /* e, F J */
+        if (!white_factor(smp, w.kc, w.vr0, w.vt0, F)) return 0;
+        whiten(smp, w.kc, w.vr0, w.vt0, r, J);  /* e, F J */
+        n++;
         for (int c = 0; c < 6; c++)             /* S^-1 = F^T F */
             for (int d = 0; d < 6; d++) {
                 double a = 0.0;
@@ -828,7 +916,7 @@ static int robot_step(const mdq_refine_buffer *b, const rt *X, const rt *Y,
                 S[6 * c + d] = a;
             }
         for (int c = 0; c < 6; c++) {
-            double u = 0.0, lev = 0.0;
+            double u = 0.0, lev = 0.0, levw = 0.0;
             for (int k = c; k < 6; k++) u += F[k * (k + 1) / 2 + c] * r[k];   /* (F^T e)_c */
             for (int p = 0; p < NP; p++) {      /* row c of P = F^T (F J), then L^-1 of it */
                 double a = 0.0;
@@ -837,16 +925,30 @@ static int robot_step(const mdq_refine_buffer *b, const rt *X, const rt *Y,
                 y[p] = a / L[NP * p + p];
                 lev += y[p] * y[p];
             }
+            for (int p = 0; p < NP; p++) {      /* row c of F J, L^-1 of it */
+                double a = J[NP * c + p];
+                for (int q = 0; q < p; q++) a -= L[NP * p + q] * y[q];
+                y[p] = a / L[NP * p + p];
+                levw += y[p] * y[p];
+            }
             sc[c >= 3] += u * u - S[7 * c] + lev;
+            tr[c >= 3] += S[7 * c];
+            ek += r[c] * r[c] - 1.0 + levw;
             for (int d = 0; d < 6; d++) I[2 * (c >= 3) + (d >= 3)] += S[6 * c + d] * S[6 * c + d];
         }
     }
-    double det2 = I[0] * I[3] - I[1] * I[2];
-    if (!(det2 > 0.0)) return 0;
-    double dr = (I[3] * sc[0] - I[1] * sc[1]) / det2, dt = (I[0] * sc[1] - I[2] * sc[0]) / det2;
-    if (!isfinite(dr) || !isfinite(dt)) return 0;
-    v[0] = fmax(v[0] + dr, 0.0);
-    v[1] = fmax(v[1] + dt, 0.0);
+    double k = w.kc > 0.0 ? w.kc : 1.0, v[2] = {w.vr0, w.vt0};
+    double Ik[9] = {I[0], I[1], 0.0, I[2], I[3], 0.0, 0.0, 0.0, 0.0};
+    double s3[3] = {sc[0], sc[1], 0.0}, lo[3] = {0.0, 0.0, 1.0};
+    for (int f = 0; f < 2; f++)
+        Ik[3 * f + 2] = Ik[6 + f] = (tr[f] - v[0] * I[2 * f] - v[1] * I[2 * f + 1]) / k;
+    Ik[8] = (6.0 * n - 2.0 * (v[0] * tr[0] + v[1] * tr[1]) + v[0] * v[0] * I[0] +
+             2.0 * v[0] * v[1] * I[1] + v[1] * v[1] * I[3]) / (k * k);
+    s3[2] = (ek - v[0] * sc[0] - v[1] * sc[1]) / k;
+    if (!(I[0] * I[3] - I[1] * I[2] > 0.0)) return 0;
+    double t[3] = {th[0], th[1], th[2]};
+    if (!bounded_step(Ik, s3, lo, t)) return 0;
+    memcpy(th, t, sizeof t);
     return 1;
 }
 
@@ -861,6 +963,7 @@ static mdq_status refine_from(const mdq_refine_buffer *b, const mdq_refine_optio
     double L[NP * NP];
     mdq_status s;
     memset(f, 0, sizeof *f);
+    f->kc = 1.0;
     dq_to_rt(x0, &f->X);
     if ((s = start_y(b, &f->X, &f->Y)) != MDQ_OK) return s;
     for (int32_t i = 0; i < b->n; i++) det[i].outlier = 0;
@@ -897,7 +1000,7 @@ static mdq_status refine_from(const mdq_refine_buffer *b, const mdq_refine_optio
     }
     int known = f->white == 1 || (f->white == 2 && !f->own);  /* no variance to estimate */
     for (int round = 0;; round++) {
-        weights w = {1.0 / f->vr, 1.0 / f->vt, 0.0, f->white, 1.0, 1.0, f->rv[0], f->rv[1]};
+        weights w = {1.0 / f->vr, 1.0 / f->vt, 0.0, f->white, 1.0, 1.0, f->rv[0], f->rv[1], f->kc};
         int cauchy = 0;
         f->iterations += lm(b, &f->X, &f->Y, det, w, opt->max_iterations, opt->tolerance, L);
         int robust = round < opt->max_reweights && opt->outlier_threshold > 0.0;
@@ -913,7 +1016,7 @@ static mdq_status refine_from(const mdq_refine_buffer *b, const mdq_refine_optio
             cauchy = 1;
             for (int k = 0; k < CAUCHY_ROUNDS; k++) {
                 weights wc = {1.0 / fmax(f->fs.rvr, fr), 1.0 / fmax(f->fs.rvt, ft), CAUCHY_C2,
-                              f->white, 1.0, 1.0, f->rv[0], f->rv[1]};
+                              f->white, 1.0, 1.0, f->rv[0], f->rv[1], f->kc};
                 if (u) {   /* mixed: the robust scale is a factor on every sample's weights */
                     wc = w;
                     wc.c2 = CAUCHY_C2;
@@ -937,27 +1040,32 @@ static mdq_status refine_from(const mdq_refine_buffer *b, const mdq_refine_optio
         }
         if (f->white == 1 && f->fs.n_in >= MDQ_REFINE_ROBOT_MIN_SAMPLES &&
             round < opt->max_reweights) {
-            /* the common variances (mdq.h, Robot noise): scoring steps at this fit, solve
-               again while they move (by more than 1e-3 of v_f plus the family's least
-               stated per-axis variance) */
-            double v[2] = {f->rv[0], f->rv[1]};
+            /* the common terms (mdq.h, Robot noise): scoring steps at this fit, solve
+               again while they move (a v_f by more than 1e-3 of v_f plus the family's
+               least stated per-axis variance, k by more than 1e-3 of k) */
+            double v[3] = {f->rv[0], f->rv[1], f->kc};
             weights wv = w;
             for (int k = 0; k < ROBOT_STEPS; k++) {
-                double v0 = v[0], v1 = v[1];
+                double v0 = v[0], v1 = v[1], v2 = v[2];
                 if (!robot_step(b, &f->X, &f->Y, det, wv, v)) {
                     v[0] = f->rv[0];
                     v[1] = f->rv[1];
+                    v[2] = f->kc;
                     break;
                 }
                 wv.vr0 = v[0];
                 wv.vt0 = v[1];
-                if (fabs(v[0] - v0) <= 1e-3 * (v0 + sv[0]) && fabs(v[1] - v1) <= 1e-3 * (v1 + sv[1]))
+                wv.kc = v[2];
+                if (fabs(v[0] - v0) <= 1e-3 * (v0 + v2 * sv[0]) &&
+                    fabs(v[1] - v1) <= 1e-3 * (v1 + v2 * sv[1]) && fabs(v[2] - v2) <= 1e-3 * v2)
                     break;
             }
-            if (fabs(v[0] - f->rv[0]) > 1e-3 * (f->rv[0] + sv[0]) ||
-                fabs(v[1] - f->rv[1]) > 1e-3 * (f->rv[1] + sv[1])) {
+            if (fabs(v[0] - f->rv[0]) > 1e-3 * (f->rv[0] + f->kc * sv[0]) ||
+                fabs(v[1] - f->rv[1]) > 1e-3 * (f->rv[1] + f->kc * sv[1]) ||
+                fabs(v[2] - f->kc) > 1e-3 * f->kc) {
                 f->rv[0] = v[0];
                 f->rv[1] = v[1];
+                f->kc = v[2];
                 f->reweights++;
                 continue;
             }
@@ -988,16 +1096,16 @@ static mdq_status refine_from(const mdq_refine_buffer *b, const mdq_refine_optio
     return MDQ_OK;
 }
 
-/* With common variances (mdq.h, Robot noise): robot_noise_*, cov_scale of the stated
-   covariances alone (chi2 / (2 m - 12) whitened without the common term), cov_scale_model
-   (with it) and cov_trend: the standardised slope of z_i = |e_i|^2 (the full model, ~
-   chi-square(6)) on the stated share s_i = mean over the families of tr_f(Sigma_r,i) /
-   (tr_f(Sigma_r,i) + 3 v_f), T = sum (s_i - s_bar) z_i / sqrt(Var z sum (s_i - s_bar)^2),
+/* With common terms (mdq.h, Robot noise): robot_noise_*, cov_factor, cov_scale of the
+   stated covariances alone (chi2 / (2 m - 12) whitened without the common terms),
+   cov_scale_model (with them) and cov_trend: the standardised slope of z_i = |e_i|^2 (the
+   full model, ~ chi-square(6)) on the stated share s_i = mean over the families of
+   k tr_f(Sigma_r,i) / (k tr_f(Sigma_r,i) + 3 v_f), T = sum (s_i - s_bar) z_i / sqrt(Var z sum (s_i - s_bar)^2),
    Var z = 12 (z_bar / 6)^2: ~ N(0, 1) when the model holds (z does not depend on s). */
 static void robot_bars(const mdq_refine_buffer *b, const fit *f, const mdq_refine_detail *det,
                        double m, mdq_refine_result *res)
 {
-    weights w0 = {1.0, 1.0, 0.0, 1, 1.0, 1.0, 0.0, 0.0};
+    weights w0 = {1.0, 1.0, 0.0, 1, 1.0, 1.0, 0.0, 0.0, 1.0};
     double r[6], sb = 0.0, zb = 0.0, sxz = 0.0, sxx = 0.0, a, c;
     double chi2s = evaluate(b, &f->X, &f->Y, det, w0, NULL, NULL, NULL);
     int32_t n = 0;
@@ -1005,6 +1113,7 @@ static void robot_bars(const mdq_refine_buffer *b, const fit *f, const mdq_refin
     res->cov_scale = 2.0 * m > NP ? chi2s / (2.0 * m - NP) : NAN;
     res->robot_noise_rotation_rad = sqrt(f->rv[0]);
     res->robot_noise_translation = sqrt(f->rv[1]);
+    res->cov_factor = f->kc;
     for (int pass = 0; pass < 2; pass++) {
         if (pass == 1 && n > 0) {
             sb /= n;
@@ -1014,9 +1123,11 @@ static void robot_bars(const mdq_refine_buffer *b, const fit *f, const mdq_refin
             const mdq_refine_sample *smp = &b->samples[i];
             if (det[i].outlier) continue;
             stated_var(smp, &a, &c);
+            a *= f->kc;
+            c *= f->kc;
             double s = 0.5 * (a / (a + 3.0 * f->rv[0]) + c / (c + 3.0 * f->rv[1]));
             residual(smp, &f->X, &f->Y, r, NULL);
-            whiten(smp, f->rv[0], f->rv[1], r, NULL);
+            whiten(smp, f->kc, f->rv[0], f->rv[1], r, NULL);
             double z = dot3(r, r) + dot3(r + 3, r + 3);
             if (pass == 0) {
                 sb += s;
@@ -1057,7 +1168,8 @@ static mdq_status error_bars_weighted(const mdq_refine_buffer *b, const fit *f,
     res->dof_translation = m - (NP - hr);
     res->cov_scale = 2.0 * m > NP ? chi2 / (2.0 * m - NP) : NAN;
     res->cov_scale_model = res->cov_scale;
-    if (f->rv[0] > 0.0 || f->rv[1] > 0.0) robot_bars(b, f, det, m, res);
+    res->cov_factor = 1.0;
+    if (f->rv[0] > 0.0 || f->rv[1] > 0.0 || f->kc > 1.0) robot_bars(b, f, det, m, res);
     res->sigma_valid = f->fs.n_in >= MDQ_REFINE_SIGMA_MIN_SAMPLES &&
                        res->dof_rotation >= MDQ_REFINE_SIGMA_MIN_DOF &&
                        res->dof_translation >= MDQ_REFINE_SIGMA_MIN_DOF;
@@ -1110,6 +1222,7 @@ static mdq_status error_bars_mixed(const mdq_refine_buffer *b, const fit *f,
             double dw = 6.0 * nw - h[1][0] - h[1][1];
             res->cov_scale = nw > 0 && dw > 0.0 ? chi2w / dw : NAN;
             res->cov_scale_model = res->cov_scale;
+            res->cov_factor = 1.0;
             need = fmin(res->dof_rotation, res->dof_translation);
             for (int k = 0; k < 2; k++) {
                 double fl = k ? floor_t * floor_t : MDQ_REFINE_NOISE_FLOOR * MDQ_REFINE_NOISE_FLOOR;
@@ -1158,7 +1271,7 @@ static mdq_status error_bars_mixed(const mdq_refine_buffer *b, const fit *f,
             }
             if (smp->has_cov) {
                 if (pass == 1) continue;
-                whiten(smp, 0.0, 0.0, r, J);   /* mixed: no common term */
+                whiten(smp, 1.0, 0.0, 0.0, r, J);   /* mixed: no common term */
                 chi2w += dot3(r, r) + dot3(r + 3, r + 3);
             }
             for (int k = 0; k < 6; k++) {
@@ -1201,7 +1314,7 @@ static mdq_status error_bars(const mdq_refine_buffer *b, const fit *f,
                              mdq_refine_result *res)
 {
     double Hr[NP * NP], L[NP * NP], P[NP * NP], g[NP], v[NP], e[NP];
-    weights w = {1.0 / f->vr, 1.0 / f->vt, 0.0, f->white, 1.0, 1.0, f->rv[0], f->rv[1]};
+    weights w = {1.0 / f->vr, 1.0 / f->vt, 0.0, f->white, 1.0, 1.0, f->rv[0], f->rv[1], f->kc};
     double m = 3.0 * f->fs.n_in, ssr = f->fs.ssr, sst = f->fs.sst;
     double chi2 = evaluate(b, &f->X, &f->Y, det, w, L, g, Hr); /* L = J^T W J, Hr: rotation rows */
     for (int p = 0; p < NP; p++)
@@ -1369,11 +1482,11 @@ static mdq_status refine_and_bars(const mdq_refine_buffer *buf, const mdq_refine
         for (int k = 0;; k++) {
             weights w = {1.0 / (res->noise_rotation_rad * res->noise_rotation_rad),
                          1.0 / (res->noise_translation * res->noise_translation), 0.0, 0,
-                         1.0, 1.0, 0.0, 0.0};
+                         1.0, 1.0, 0.0, 0.0, 1.0};
             /* the costs: the chi-square of the covariances (and the weights) */
-            if (f.white == 1) w = (weights){1.0, 1.0, 0.0, 1, 1.0, 1.0, f.rv[0], f.rv[1]};
+            if (f.white == 1) w = (weights){1.0, 1.0, 0.0, 1, 1.0, 1.0, f.rv[0], f.rv[1], f.kc};
             if (f.white == 2)
-                w = (weights){1.0 / f.vr, 1.0 / f.vt, 0.0, 2, 1.0, 1.0, 0.0, 0.0};
+                w = (weights){1.0 / f.vr, 1.0 / f.vt, 0.0, 2, 1.0, 1.0, 0.0, 0.0, 1.0};
             cf = evaluate(buf, &f.X, &f.Y, detail, w, NULL, NULL, NULL);
             ca = evaluate(buf, &alt.X, &alt.Y, detail, w, NULL, NULL, NULL);
             if (ca >= cf || k > 0) break;
@@ -1469,6 +1582,7 @@ mdq_status mdq_refine_inc_init(mdq_refine_inc *inc, mdq_setup setup, const doubl
     inc->gate_rotation = k2 * noise_rotation_rad * noise_rotation_rad;
     inc->gate_translation = k2 * noise_translation * noise_translation;
     inc->gate_white = k2;                      /* the stated covariances are the scale */
+    inc->robot_cov_factor = 1.0;
     return MDQ_OK;
 }
 
@@ -1502,10 +1616,11 @@ static mdq_status inc_accum(mdq_refine_inc *inc, const mdq_refine_sample *smp, c
     int white = smp->has_cov != 0, gated;
     double er = sr, et = st;
     if (white && (!(inc->robot_var_rotation >= 0.0) || !(inc->robot_var_translation >= 0.0) ||
-                  !isfinite(inc->robot_var_rotation) || !isfinite(inc->robot_var_translation)))
+                  !isfinite(inc->robot_var_rotation) || !isfinite(inc->robot_var_translation) ||
+                  !(inc->robot_cov_factor >= 1.0) || !isfinite(inc->robot_cov_factor)))
         return MDQ_E_RANGE;
     if (white) {
-        whiten(smp, inc->robot_var_rotation, inc->robot_var_translation, r, J);
+        whiten(smp, inc->robot_cov_factor, inc->robot_var_rotation, inc->robot_var_translation, r, J);
         er = dot3(r, r);
         et = dot3(r + 3, r + 3);
         stated_var(smp, &vr, &vt);
@@ -1749,7 +1864,7 @@ mdq_status mdq_refine_inc_solve(const mdq_refine_inc *inc, mdq_refine_result *re
         res->cov_scale = dw > 0.0 ? (o.ss[2] + o.ss[3]) / dw : NAN;
         res->dof_rotation -= o.h[2];
         res->dof_translation -= o.h[3];
-        double cs = isfinite(res->cov_scale) ? res->cov_scale : 1.0;
+        double cs = (isfinite(res->cov_scale) ? res->cov_scale : 1.0) * inc->robot_cov_factor;
         if (inc->n_white == inc->n) {
             res->noise_rotation_rad = sqrt(cs * inc->sv_rotation / (3.0 * nw));
             res->noise_translation = sqrt(cs * inc->sv_translation / (3.0 * nw));
@@ -1757,6 +1872,7 @@ mdq_status mdq_refine_inc_solve(const mdq_refine_inc *inc, mdq_refine_result *re
         res->cov_scale_model = res->cov_scale;
         res->robot_noise_rotation_rad = sqrt(inc->robot_var_rotation);
         res->robot_noise_translation = sqrt(inc->robot_var_translation);
+        res->cov_factor = inc->robot_cov_factor;
         res->rms_rotation_rad = sqrt((o.ss[0] + cs * inc->sv_rotation) / (double)inc->n);
         res->rms_translation = sqrt((o.ss[1] + cs * inc->sv_translation) / (double)inc->n);
     }

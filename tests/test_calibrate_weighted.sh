@@ -82,18 +82,24 @@ EOF
     && pass "3 rows without covariance: weighted (mixed rule), 17 counted, a note" \
     || fail "empty-cov" "$(cat "$T/e.err")"
 
-# 4b. covariances stated 4x too small / large in variance: a warning, X unchanged
+# 4b. covariances stated 4x too small / large in variance, X unchanged. Too small: the
+# fit's common factor (lib/mdq.h "Robot noise", covariance_factor ~ 4) scales them, the
+# sigmas with it: status ok, a note, X within 4 sigma of the truth (before that factor the
+# sigmas were from the stated covariances and the verdict was weak). Too large: a warning,
+# the sigmas conservative, still ok.
 for f in 0.25 4; do
     "$GEN" --csv "$T/f.csv" --n 20 --seed 21 --cov-factor $f
     "$CAL" --input "$T/f.csv" > "$T/f.json" 2> "$T/f.err" || fail "cov-factor $f run" "$(cat "$T/f.err")"
-    grep -q "warning: covariance_scale" "$T/f.err" && pass "covariances x $f: $(cat "$T/f.err")" \
-        || fail "cov-factor $f warning" "$(cat "$T/f.err")"
-    # stated too small: the sigmas from them are too small, so the verdict says so (weak);
-    # stated too large: the sigmas are conservative, still ok
-    want='"ok"'; [ "$f" = 0.25 ] && want='"weak"'
+    msg="warning: covariance_scale"; [ "$f" = 0.25 ] && msg="note: covariance_factor"
+    grep -q "$msg" "$T/f.err" && pass "covariances x $f: $(cat "$T/f.err")" \
+        || fail "cov-factor $f message" "$(cat "$T/f.err")"
     got=$(fields "$T/f.json" status)
-    [ "$got" = "$want" ] && pass "covariances x $f: status $got" \
-        || fail "cov-factor $f status" "$got (want $want)"
+    [ "$got" = '"ok"' ] && pass "covariances x $f: status $got" \
+        || fail "cov-factor $f status" "$got (want ok)"
+    e=$(python3 "$T/err.py" "$T/f.csv" "$T/f.json")
+    python3 -c "import sys; r,t,a,b=map(float,sys.argv[1:]); sys.exit(0 if r < 4*a and t < 4*b else 1)" $e \
+        && pass "covariances x $f: X within 4 sigma (err, sigma: $e; covariance_factor $(fields "$T/f.json" covariance_factor))" \
+        || fail "cov-factor $f error" "$e"
 done
 "$CAL" --input "$T/w.csv" > /dev/null 2> "$T/w.err"
 [ ! -s "$T/w.err" ] && pass "right covariances: no warning" || fail "right covariances" "$(cat "$T/w.err")"
@@ -117,12 +123,14 @@ for re in "0.02 0.002" "0.1 0.01"; do
         fi
     done
 done
-# the 4x-too-small covariances with the robot error too: still flagged
+# the 4x-too-small covariances with the robot error too: both common terms, still ok
 "$GEN" --csv "$T/rs.csv" --n 20 --seed 21 --cov-factor 0.25 --robot-error-mm 0.02 --robot-error-deg 0.002
 "$CAL" --input "$T/rs.csv" > "$T/rs.json" 2> "$T/rs.err"
-grep -q "warning: covariance_scale" "$T/rs.err" && [ "$(fields "$T/rs.json" status)" = '"weak"' ] \
-    && pass "robot error and covariances 4x too small: warning, weak ($(fields "$T/rs.json" covariance_scale_model covariance_trend))" \
-    || fail "robot error and x0.25" "$(fields "$T/rs.json" status covariance_scale_model covariance_trend) $(cat "$T/rs.err")"
+e=$(python3 "$T/err.py" "$T/rs.csv" "$T/rs.json")
+grep -q "note: covariance_factor" "$T/rs.err" && [ "$(fields "$T/rs.json" status)" = '"ok"' ] \
+    && python3 -c "import sys; r,t,a,b=map(float,sys.argv[1:]); sys.exit(0 if r < 4*a and t < 4*b else 1)" $e \
+    && pass "robot error and covariances 4x too small: note, ok, X within 4 sigma ($(fields "$T/rs.json" covariance_factor covariance_scale_model covariance_trend); err, sigma: $e)" \
+    || fail "robot error and x0.25" "$(fields "$T/rs.json" status covariance_factor covariance_scale_model covariance_trend) $e $(cat "$T/rs.err")"
 
 # 4c. mixed (half the rows without covariance, lib/mdq.h "Mixed buffers"): weighted, X within
 # 4 sigma of the truth; the covariance check (over the rows with one) still catches 4x too small

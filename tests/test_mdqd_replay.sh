@@ -22,7 +22,7 @@ sys.exit(0 if abs(o+35000) < 5000 else 1)"
 python3 -c "
 import json,sys; r=json.load(open('$T/result.json'))
 cams=[c for c in r if 'covariance_scale' in c]
-for c in cams: print('weighted', c['weighted'], 'status', c['status'], 'covariance_scale %.3g model %.3g robot_noise %.3g rad %.3g mm trend %.2g' % (c['covariance_scale'], c['covariance_scale_model'], c['robot_noise_rotation_rad'], c['robot_noise_translation_mm'], c['covariance_trend']))
+for c in cams: print('weighted', c['weighted'], 'status', c['status'], 'covariance_scale %.3g model %.3g robot_noise %.3g rad %.3g mm trend %.2g factor %.3g' % (c['covariance_scale'], c['covariance_scale_model'], c['robot_noise_rotation_rad'], c['robot_noise_translation_mm'], c['covariance_trend'], c['covariance_factor']))
 ok = len(cams) == 2 and all(c['weighted'] and c['status'] == 'ok' for c in cams)
 ok = ok and any(c['covariance_scale'] > 1.5 and c['robot_noise_translation_mm'] > 0 for c in cams)
 sys.exit(0 if ok else 1)"

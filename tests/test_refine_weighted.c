@@ -297,7 +297,7 @@ static void robot_error(int n, double E[][8], double mm, double deg)
    RMS error of X to the unweighted solve's, the mean cov_scale, the fraction of cells with
    cov_trend > MDQ_REFINE_COV_TREND_MAX, and with a common variance > 0. */
 typedef struct {
-    double q[2], ratio[2], scale, scale_model, flagged, with_v, rn[2];
+    double q[2], ratio[2], scale, scale_model, flagged, with_v, rn[2], kc, with_k;
 } robot_stats;
 
 static robot_stats robot_run(mdq_setup setup, double mm, double deg, double stated)
@@ -328,6 +328,9 @@ static robot_stats robot_run(mdq_setup setup, double mm, double deg, double stat
                      rw.cov_scale_model - 1.0 > 4.0 * sqrt(2.0 / (6.0 * rw.n_inliers - 12.0));
         o.rn[0] += rw.robot_noise_rotation_rad / TRIALS;
         o.rn[1] += rw.robot_noise_translation / TRIALS;
+        o.kc += rw.cov_factor / TRIALS;
+        o.with_k += (rw.cov_factor > 1.0) / (double)TRIALS;
+        assert_true(rw.cov_factor >= 1.0);
         if (rw.sigma_valid) {
             q2[0] += (er / rw.sigma_rotation_rad) * (er / rw.sigma_rotation_rad);
             q2[1] += (et / rw.sigma_translation) * (et / rw.sigma_translation);
@@ -347,10 +350,11 @@ static robot_stats robot_run(mdq_setup setup, double mm, double deg, double stat
     o.with_v /= TRIALS;
     printf("%s N=%d robot %.3g mm %.3g deg, covariances x %.3g: RMS err X / unweighted %.2f rot "
            "%.2f trans, RMS(err/sigma) %.2f rot %.2f trans, mean cov_scale %.2f (model %.2f), "
-           "robot noise mean %.3g rad %.3g mm, v > 0 in %.0f%%, flagged in %.0f%%\n",
+           "robot noise mean %.3g rad %.3g mm, v > 0 in %.0f%%, cov_factor mean %.2f (> 1 in "
+           "%.0f%%), flagged in %.0f%%\n",
            setup == MDQ_EYE_TO_HAND ? "eye-to-hand" : "eye-in-hand", N, mm, deg, stated,
            o.ratio[0], o.ratio[1], o.q[0], o.q[1], o.scale, o.scale_model, o.rn[0], o.rn[1],
-           100.0 * o.with_v, 100.0 * o.flagged);
+           100.0 * o.with_v, o.kc, 100.0 * o.with_k, 100.0 * o.flagged);
     return o;
 }
 
@@ -384,18 +388,32 @@ static void test_robot_none(void **st)
     assert_true(o.q[0] >= 0.7 && o.q[0] <= 1.4 && o.q[1] >= 0.7 && o.q[1] <= 1.4);
     assert_true(o.ratio[0] <= 0.6 && o.ratio[1] <= 0.6);
     assert_true(o.scale > 0.8 && o.scale < 1.25);
+    assert_true(o.kc < 1.15);             /* k = 1 unless by chance, then within its noise */
     assert_true(o.flagged <= 0.02);
 }
 
 /* (3) covariances stated 4x too small (in variance, as test_calibrate_weighted.sh's
-   --cov-factor 0.25): the common term cannot take the excess (it grows with the stated
-   covariance), cov_trend flags it in most cells (the judge then says weak) */
+   --cov-factor 0.25), with and without a robot error: the common factor k of the model
+   takes the excess (a common variance alone cannot: it grows with the stated covariance),
+   so the error bars stay calibrated and nothing is flagged; cov_scale (the stated
+   covariances alone) still says they are too small. Before k (2026-12-15) the weighted
+   sigmas were too small here and the judge called every such cell weak. */
+static void stated_small(double mm, double deg)
+{
+    robot_stats o = robot_run(MDQ_EYE_TO_HAND, mm, deg, 0.25);
+    assert_true(o.q[0] >= 0.7 && o.q[0] <= 1.4 && o.q[1] >= 0.7 && o.q[1] <= 1.4);
+    assert_true(o.ratio[0] <= 1.0 && o.ratio[1] <= 1.0);
+    assert_true(o.kc > 3.0 && o.kc < 5.5);
+    assert_true(o.with_k >= 0.95);
+    assert_true(o.scale > 2.5);
+    assert_true(o.scale_model > 0.8 && o.scale_model < 1.25);
+    assert_true(o.flagged <= 0.02);
+}
 static void test_robot_stated_small(void **st)
 {
     (void)st;
-    robot_stats o = robot_run(MDQ_EYE_TO_HAND, 0.02, 0.002, 0.25);
-    assert_true(o.flagged >= 0.9);
-    assert_true(o.scale > 2.5);
+    stated_small(0.02, 0.002);
+    stated_small(0.0, 0.0);
 }
 
 /* ----------------------------------------------------- bad covariances -- */
@@ -443,11 +461,11 @@ static void test_bad_cov(void **st)
 /* Gauss-Newton passes of mdq_refine_inc over a buffer (each a fresh inc at the last
    solution, as mdqd's passes; the first two ungated, the start being far): res = the last
    pass's solve. */
-/* Gauss-Newton passes with the common variances vr, vt (mdq.h, Robot noise: fixed per pass,
-   the full solve's robot_noise_*^2). */
+/* Gauss-Newton passes with the common terms vr, vt, kc (mdq.h, Robot noise: fixed per pass,
+   the full solve's robot_noise_*^2 and cov_factor). */
 static void inc_passes_v(const mdq_refine_buffer *buf, const double X0[8], const double Y0[8],
-                         int passes, double k, double vr, double vt, mdq_refine_inc *inc,
-                         mdq_refine_result *res)
+                         int passes, double k, double vr, double vt, double kc,
+                         mdq_refine_inc *inc, mdq_refine_result *res)
 {
     double x[8], y[8];
     memcpy(x, X0, sizeof x);
@@ -457,6 +475,7 @@ static void inc_passes_v(const mdq_refine_buffer *buf, const double X0[8], const
                          MDQ_OK);
         inc->robot_var_rotation = vr;
         inc->robot_var_translation = vt;
+        inc->robot_cov_factor = kc;
         assert_int_equal(mdq_refine_inc_add_stored(inc, buf, 0, buf->n, NULL), MDQ_OK);
         assert_int_equal(mdq_refine_inc_solve(inc, res), MDQ_OK);
         memcpy(x, res->X, sizeof x);
@@ -467,7 +486,7 @@ static void inc_passes_v(const mdq_refine_buffer *buf, const double X0[8], const
 static void inc_passes(const mdq_refine_buffer *buf, const double X0[8], const double Y0[8],
                        int passes, double k, mdq_refine_inc *inc, mdq_refine_result *res)
 {
-    inc_passes_v(buf, X0, Y0, passes, k, 0.0, 0.0, inc, res);
+    inc_passes_v(buf, X0, Y0, passes, k, 0.0, 0.0, 1.0, inc, res);
 }
 
 /* X0 = X moved by (w rad about a fixed axis, t mm). */
@@ -504,7 +523,8 @@ static void test_inc_cov_equals_solve(void **st)
         nudge(Y, -0.01, 5.0, Y0);
         /* the full solve's common variances, fixed (mdq.h: the caller's rule per pass) */
         inc_passes_v(&buf, X0, Y0, 6, 4.0, full.robot_noise_rotation_rad * full.robot_noise_rotation_rad,
-                     full.robot_noise_translation * full.robot_noise_translation, &inc, &r);
+                     full.robot_noise_translation * full.robot_noise_translation, full.cov_factor,
+                     &inc, &r);
         assert_int_equal(inc.n, N);
         assert_int_equal(inc.n_white, N);
         assert_int_equal(r.weighted, 1);

@@ -1070,6 +1070,11 @@ int main(int argc, char **argv)
                 "%.2gx too %s for these residuals (the sigmas are from them)\n", file,
                 j->rr.cov_scale, j->cov_mismatch > 1.0 ? j->cov_mismatch : 1.0 / j->cov_mismatch,
                 j->cov_mismatch > 1.0 ? "small" : "large");
+    if (j->cov_scaled > 0.0) /* judge.h: the fit scaled the stated covariances */
+        fprintf(stderr, PROG ": %s: note: covariance_factor %.3g: the cov_* columns look "
+                "%.2gx too small (in sigma) for these residuals; the fit scaled them by %.3g "
+                "(lib/mdq.h, Robot noise) and the sigmas include it\n", file, j->rr.cov_factor,
+                j->cov_scaled, j->rr.cov_factor);
     if (j->have_refined && j->rr.n_cov > 0 && j->rr.n_cov < j->rr.n_samples)
         fprintf(stderr, PROG ": %s: note: only %d of %d samples have a covariance (cov_*): "
                 "the others weighted by %s (lib/mdq.h, Mixed buffers)\n", file,

@@ -234,13 +234,15 @@ static int pass_start(mdqd_calib *c, const double X[8], const double Y[8], doubl
         return 0;
     if (cov_scale > 1.0 && isfinite(cov_scale)) c->pass.gate_white *= cov_scale;
     /* lib/mdq.h "Robot noise": the pass whitens the covariance samples with the common
-       per-station variances of the last judged fit (mdq_refine_solve over the subset),
+       per-station variances and factor of the last judged fit (mdq_refine_solve over the subset),
        fixed for the whole pass */
     const mdq_refine_result *jr = &c->j.rr;
     if (c->judged && c->j.have_refined && jr->weighted && isfinite(jr->robot_noise_rotation_rad) &&
         isfinite(jr->robot_noise_translation)) {
         c->pass.robot_var_rotation = jr->robot_noise_rotation_rad * jr->robot_noise_rotation_rad;
         c->pass.robot_var_translation = jr->robot_noise_translation * jr->robot_noise_translation;
+        if (jr->cov_factor >= 1.0 && isfinite(jr->cov_factor))
+            c->pass.robot_cov_factor = jr->cov_factor;
     }
     return 1;
 }
@@ -262,6 +264,7 @@ static void pass_finish(mdqd *d, int k)
     c->tail.gate_white = c->pass.gate_white;
     c->tail.robot_var_rotation = c->pass.robot_var_rotation;   /* for the tail's next adds */
     c->tail.robot_var_translation = c->pass.robot_var_translation;
+    c->tail.robot_cov_factor = c->pass.robot_cov_factor;
     c->inc = c->pass;
     mdq_refine_inc_merge(&c->inc, &c->tail);
     c->passes++;

@@ -237,22 +237,30 @@ int mdq_judge_run(const mdq_judge_options *o, const mdq_he_state *st,
         /* with the common ("robot") variances of lib/mdq.h "Robot noise": the same test on
            the fitted model's scale (stated covariances + the common term; = covariance_scale
            when that term is 0, so the rule is today's there), and its trust check cov_trend:
-           the common term explains a camera-only scale above 1 unless either fails */
+           the common term explains a camera-only scale above 1 unless either fails. The
+           common factor k (cov_factor > 1) is part of that model: stated covariances too
+           small by a common factor are then scaled, and the sigmas with them */
         double nc = j->rr.n_cov < j->rr.n_inliers ? j->rr.n_cov : j->rr.n_inliers;
         double dof = 6.0 * nc - 12.0, c = j->rr.cov_scale_model, cs = j->rr.cov_scale;
-        int robot = j->rr.robot_noise_rotation_rad > 0.0 || j->rr.robot_noise_translation > 0.0;
+        int robot = j->rr.robot_noise_rotation_rad > 0.0 || j->rr.robot_noise_translation > 0.0 ||
+                    j->rr.cov_factor > 1.0;
         if (!robot) c = cs;
         if (dof > 0.0 && isfinite(c) && c > 0.0 && fabs(c - 1.0) > 4.0 * sqrt(2.0 / dof))
             j->cov_mismatch = robot && c > 1.0 ? sqrt(fmax(cs, c)) : sqrt(c);
         if (robot && j->rr.cov_trend > MDQ_REFINE_COV_TREND_MAX && isfinite(cs) && cs > 1.0)
             j->cov_mismatch = sqrt(cs);
+        if (j->cov_mismatch == 0.0 && dof > 0.0 && isfinite(j->rr.cov_factor) &&
+            j->rr.cov_factor - 1.0 > 4.0 * sqrt(2.0 / dof))
+            j->cov_scaled = sqrt(j->rr.cov_factor);
     }
     if (j->cov_mismatch > 1.0 &&
-        (j->rr.robot_noise_rotation_rad > 0.0 || j->rr.robot_noise_translation > 0.0)) {
+        (j->rr.robot_noise_rotation_rad > 0.0 || j->rr.robot_noise_translation > 0.0 ||
+         j->rr.cov_factor > 1.0)) {
         j->status = MDQ_JUDGE_WEAK;
         say(j, "the pose covariances (cov_*) look %.2gx too small for the residuals "
-               "(covariance_scale %.3g) and a common per-station error (robot_noise_*) does "
-               "not explain it (covariance_scale_model %.3g, covariance_trend %.2g): the "
+               "(covariance_scale %.3g) and a common per-station error (robot_noise_*) or "
+               "factor (covariance_factor) does not explain it (covariance_scale_model %.3g, "
+               "covariance_trend %.2g): the "
                "error bars come from them and are too small; check the detector's covariances, "
                "whether many samples share one robot pose's error (interpolate pairing of a "
                "robot that stops at stations: pair with settle), or drop the covariances "
@@ -405,6 +413,9 @@ int mdq_judge_write_fields(FILE *f, const char *indent, const mdq_judge_options 
               j->rr.weighted && mdq_json_all_finite(&j->rr.cov_scale_model, 1));
         k_num(&w, "covariance_trend", j->rr.cov_trend,
               j->rr.weighted && mdq_json_all_finite(&j->rr.cov_trend, 1));
+        /* the common factor on the stated covariances (lib/mdq.h "Robot noise", k) */
+        k_num(&w, "covariance_factor", j->rr.cov_factor,
+              j->rr.weighted && mdq_json_all_finite(&j->rr.cov_factor, 1));
     }
     /* observability: the refinement's when it ran, else the closed form's */
     const mdq_refine_observability obs = o->refined && (rf || j->refine_status == MDQ_E_DEGENERATE)

@@ -88,7 +88,15 @@ typedef struct {
                                     cov_scale_model instead (the stated covariances plus
                                     that term: a robot's own error does not make good data
                                     weak), or fires on cov_trend > MDQ_REFINE_COV_TREND_MAX;
-                                    the factor is then sqrt(covariance_scale). */
+                                    the factor is then sqrt(covariance_scale). The
+                                    model's common factor k (cov_factor > 1) counts as such
+                                    a term: covariances too small by a common factor are
+                                    scaled by the fit, not weak. */
+    double cov_scaled;           /* weighted refined: sqrt(cov_factor) when the fit scaled
+                                    the stated covariances by more than its noise (k - 1 >
+                                    4 sqrt(2 / dof), the test above) and cov_mismatch is 0:
+                                    the sigmas include it, the tools say so in a note;
+                                    else 0 */
 } mdq_judgement;
 
 /* Solve and judge. st: the O(1) accumulator over all samples (required). buf: the stored
