@@ -15,7 +15,8 @@
 // Cost: mdq_reproj_solve at N = 20 with 36 tags per station (examples/board_6x6.yaml at
 // 0.7-1.0 m, tilts 0-40 deg), median of the cells. The run's own cost (seconds per sweep)
 // is printed in the section; rendering dominates (0.3-0.5 s per image on this machine).
-// usage: mdq-reproj-bench [--cells C] [--rendered-cells R] [--out FILE]
+// usage: mdq-reproj-bench [--cells C] [--rendered-cells R] [--jpeg Q] [--out FILE]
+//   --jpeg Q: every rendered image through a JPEG round trip at quality Q (cv::imencode)
 #include <Eigen/Dense>
 #include <unsupported/Eigen/NonLinearOptimization>
 #include <unsupported/Eigen/NumericalDiff>
@@ -138,6 +139,9 @@ struct Sums {
     // methods: 0 refined, 1 reprojection, 2 reference, 3 weighted refined
     double r2[4] = {0, 0, 0, 0}, t2[4] = {0, 0, 0, 0};
     double zr = 0, zt = 0, zr_sw = 0, zt_sw = 0;    // reprojection: its sigma, the sandwich
+    double zr_iid = 0, zt_iid = 0;                  // and the iid rule's
+    int n_rule = 0;                                 // fits with sigma_rule 1
+    double tau2 = 0;                                // sum of station_effect over those
     double wzr = 0, wzt = 0, wcs = 0, wkf = 0;      // weighted: err/sigma, cov_scale, cov_factor
     int n = 0, fail = 0, unweighted = 0, n_sw = 0;
 };
@@ -218,11 +222,14 @@ struct Calib {
 };
 
 // cells x 30 stations; the N = 8, 12, 20, 30 nested subsets
+int g_jpeg = 0;   // --jpeg Q
+
 void sweep(const mdq_board &b, const mdq_intrinsics &K, int cells, bool rendered, Sums out[kRows],
            Calib *cal, unsigned seed)
 {
     Renderer R;
     if (rendered) R.init(b);
+    R.jpeg_quality = g_jpeg;
     std::mt19937_64 rng(seed);
     for (int k = 0; k < cells; k++) {
         Cell full = make_cell(MDQ_EYE_TO_HAND, b, K, kNs[kRows - 1], 400, 2000, 60 * M_PI / 180,
@@ -285,6 +292,12 @@ void sweep(const mdq_board &b, const mdq_intrinsics &K, int cells, bool rendered
                                                  res.sigma_translation_sandwich);
                 out[h].n_sw++;
             }
+            out[h].zr_iid += er[1] * er[1] / (res.sigma_rotation_rad_iid * res.sigma_rotation_rad_iid);
+            out[h].zt_iid += et[1] * et[1] / (res.sigma_translation_iid * res.sigma_translation_iid);
+            if (res.sigma_rule) {
+                out[h].n_rule++;
+                out[h].tau2 += res.station_effect;
+            }
             out[h].wzr += er[3] * er[3] / (rw.sigma_rotation_rad * rw.sigma_rotation_rad);
             out[h].wzt += et[3] * et[3] / (rw.sigma_translation * rw.sigma_translation);
             out[h].wcs += rw.cov_scale;
@@ -303,9 +316,10 @@ void table(FILE *f, const char *title, const Sums s[kRows], bool *goal_ratio, bo
     std::fprintf(f, "%s\n\n", title);
     std::fprintf(f, "| N | cells | refined rot / trans | reprojection rot / trans | reference rot / "
                     "trans | reproj / refined (rot, trans) | reproj / reference (rot, trans) | "
-                    "RMS err/sigma (rot, trans) | diagnostic: RMS err/sigma of the tag-clustered "
-                    "sandwich (rot, trans) |\n"
-                    "|---|---|---|---|---|---|---|---|---|\n");
+                    "RMS err/sigma (rot, trans) | cells with the tag + station rule, mean "
+                    "station_effect | diagnostic: RMS err/sigma of the iid rule (rot, trans) | "
+                    "diagnostic: RMS err/sigma of the tag part alone (rot, trans) |\n"
+                    "|---|---|---|---|---|---|---|---|---|---|---|\n");
     for (int h = 0; h < kRows; h++) {
         int n = std::max(1, s[h].n);
         double r[3], t[3];
@@ -315,10 +329,12 @@ void table(FILE *f, const char *title, const Sums s[kRows], bool *goal_ratio, bo
         }
         double zr = std::sqrt(s[h].zr / n), zt = std::sqrt(s[h].zt / n);
         std::fprintf(f, "| %d | %d%s | %.5f deg / %.4f mm | %.5f deg / %.4f mm | %.5f deg / %.4f "
-                        "mm | %.2f, %.2f | %.3f, %.3f | %.2f, %.2f | %.2f, %.2f%s |\n", kNs[h],
+                        "mm | %.2f, %.2f | %.3f, %.3f | %.2f, %.2f | %d, %.3f | %.2f, %.2f | "
+                        "%.2f, %.2f%s |\n", kNs[h],
                      s[h].n, s[h].fail ? " (+ failed)" : "", r[0], t[0], r[1], t[1], r[2], t[2],
-                     r[1] / r[0], t[1] / t[0], r[1] / r[2], t[1] / t[2], zr, zt,
-                     std::sqrt(s[h].zr_sw / std::max(1, s[h].n_sw)),
+                     r[1] / r[0], t[1] / t[0], r[1] / r[2], t[1] / t[2], zr, zt, s[h].n_rule,
+                     s[h].tau2 / std::max(1, s[h].n_rule), std::sqrt(s[h].zr_iid / n),
+                     std::sqrt(s[h].zt_iid / n), std::sqrt(s[h].zr_sw / std::max(1, s[h].n_sw)),
                      std::sqrt(s[h].zt_sw / std::max(1, s[h].n_sw)),
                      s[h].n_sw == s[h].n ? "" : " (not all cells)");
         *goal_ratio = *goal_ratio && r[1] <= 0.5 * r[0] && t[1] <= 0.5 * t[0];
@@ -387,6 +403,7 @@ int main(int argc, char **argv)
         if (!std::strcmp(argv[i], "--cells")) cells = std::atoi(argv[i + 1]);
         else if (!std::strcmp(argv[i], "--rendered-cells")) rcells = std::atoi(argv[i + 1]);
         else if (!std::strcmp(argv[i], "--out")) out = argv[i + 1];
+        else if (!std::strcmp(argv[i], "--jpeg")) g_jpeg = std::atoi(argv[i + 1]);
     }
     mdq_board b, b36;
     mdq_intrinsics K;
@@ -447,23 +464,31 @@ int main(int argc, char **argv)
     }
     double sec_proj = std::chrono::duration<double>(c1 - c0).count();
     double sec_rend = std::chrono::duration<double>(c2 - c1).count();
+    char jpeg_arg[32] = "";
+    if (g_jpeg > 0) std::snprintf(jpeg_arg, sizeof jpeg_arg, " --jpeg %d", g_jpeg);
     std::fprintf(f, "\n## Reprojection refinement (issue 14.3; build/bin/mdq-reproj-bench)\n\n"
                     "Run: %s, load average %.2f %.2f %.2f, `mdq-reproj-bench --cells %d "
-                    "--rendered-cells %d` (projected sweep %.0f s, rendered sweep %.0f s). "
+                    "--rendered-cells %d%s` (projected sweep %.0f s, rendered sweep %.0f s). "
                     "Eye-to-hand cells, 0.45 m board at 0.4-2.0 m, tilts 0-60 deg, N = 8 / 12 / "
                     "20 / 30 nested stations per cell. RMS error of X over the cells for refined "
                     "(mdq_refine_solve on the PnP poses), reprojection (mdq-calibrate --method "
                     "reprojection's solver, started from refined) and the reference (an "
                     "independent Eigen LM over the same corners with the true intrinsics, plain "
                     "least squares, started at the truth). RMS err/sigma: of the reprojection "
-                    "result's sigma (reproj.h Error bars: sigma_px^2 (J^T J)^-1, iid corners), "
-                    "and, as a diagnostic, of the tag-clustered sandwich the result also "
-                    "reports (sigma_*_sandwich: the corners' random part alone).\n\n",
-                 when, load[0], load[1], load[2], cells, rcells, sec_proj, sec_rend);
+                    "result's sigma (reproj.h Error bars: the tag-clustered corners plus a "
+                    "station term estimated from the residuals, sigma_rule 1, station_effect = "
+                    "tau^2; the iid rule when too few clusters or stations) and, as "
+                    "diagnostics, of the iid rule (sigma_*_iid: sigma_px^2 (J^T J)^-1, the "
+                    "reported sigma before 2026-12-15) and of the tag part alone "
+                    "(sigma_*_sandwich).\n\n",
+                 when, load[0], load[1], load[2], cells, rcells, jpeg_arg, sec_proj, sec_rend);
     bool gr = true, gf = true, gs = true, gr2 = true, gf2 = true, gs2 = true;
     table(f, "Projected corners, Gaussian noise 0.3 px:", proj, &gr, &gf, &gs);
     if (rcells > 0)
-        table(f, "Rendered images (blur 0.7 px, noise 1.5 grey levels) through the detector:",
+        table(f, g_jpeg > 0 ? "Rendered images (blur 0.7 px, noise 1.5 grey levels, then JPEG "
+                              "at --jpeg quality) through the detector:"
+                            : "Rendered images (blur 0.7 px, noise 1.5 grey levels) through the "
+                              "detector:",
               rend, &gr2, &gf2, &gs2);
     std::fprintf(f, "Cost of mdq_reproj_solve at N = 20, %d-36 tags per station (board_6x6 at "
                     "0.7-1.0 m, tilts 0-40 deg): median %.1f ms, max %.1f ms over %zu cells.\n\n",

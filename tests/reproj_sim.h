@@ -13,6 +13,7 @@
 #include "tagrender.h"
 
 #include <opencv2/calib3d.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include <algorithm>
 #include <cstring>
@@ -146,6 +147,7 @@ inline void project_corners(const mdq_board &b, const mdq_intrinsics &K, Station
 struct Renderer {
     mdq::BoardPattern pat;
     mdq::TagDetector det;
+    int jpeg_quality = 0;   // > 0: each image goes through a JPEG round trip at this quality
     bool init(const mdq_board &b)
     {
         std::string e;
@@ -187,6 +189,11 @@ struct Renderer {
             }
         }
         cv::Mat img = mdq::render_camera_image(pat, K, q, t, ro);
+        if (jpeg_quality > 0) {
+            std::vector<uchar> buf;
+            cv::imencode(".jpg", img, buf, {cv::IMWRITE_JPEG_QUALITY, jpeg_quality});
+            img = cv::imdecode(buf, cv::IMREAD_UNCHANGED);
+        }
         std::vector<mdq::TagObs> obs = mdq::detect_board_tags(det, b, img, K);
         for (mdq::TagObs &o : obs) det.refine(img, K, &o);
         s->tags.clear();

@@ -4,13 +4,15 @@
 //      err / sigma in 0.7-1.4 for the rotation and the translation of X, both setups, and
 //      RMS error below refined's (mdq_refine_solve on the PnP poses of the same corners);
 //   2. rendered images through the detector (mdq-detect's path): error below refined's,
-//      RMS err / sigma reported and in 0.4-1.4 (the sigma is conservative on rendered
-//      corners; see the CHECK);
+//      RMS err / sigma reported and in 0.5-1.4 (see the CHECK), every cell on the tag +
+//      station rule (reproj.h Error bars) with a station term > 0 in most;
 //   3. a station with a wrong robot pose is flagged; 2 % of the corners 15 px off are left
 //      out and X stays within its error bar; a 1-tag station and a station without corners
 //      are flagged, not fatal;
 //   4. --refine-intrinsics: fx off by 0.5 % is recovered when the stations constrain it;
-//   5. (in 1.) the diagnostic tag-clustered sandwich sigma is present and calibrated too.
+//   5. (in 1.) the tag part alone (sigma_*_sandwich) is present and calibrated too, every
+//      cell is on the tag + station rule and its sigma is within 10 % of the iid rule's
+//      on average (independent corners: the two rules agree).
 // usage: test_reproj [rendered cells (default 6)]
 #include "reproj_sim.h"
 
@@ -42,7 +44,8 @@ mdq_intrinsics K;
 struct Acc {
     double ref_r2 = 0, ref_t2 = 0, rep_r2 = 0, rep_t2 = 0, zr2 = 0, zt2 = 0;
     double swr2 = 0, swt2 = 0;  // err / the diagnostic tag-clustered sandwich's sigma
-    int n = 0, n_sw = 0;
+    int n = 0, n_sw = 0, n_rule = 0, n_tau = 0;  // cells; on the tag + station rule; tau^2 > 0
+    double iid_ratio = 0;       // sum of sigma_translation / sigma_translation_iid
     void print(const char *what) const
     {
         std::printf("%-34s cells %3d  RMS err X refined %.5f deg %.4f mm, reprojection %.5f "
@@ -83,6 +86,10 @@ void accumulate(Acc *a, const Cell &c, const mdq_refine_result &rr, const mdq_re
     a->rep_t2 += et * et;
     a->zr2 += er * er / (res.sigma_rotation_rad * res.sigma_rotation_rad);
     a->zt2 += et * et / (res.sigma_translation * res.sigma_translation);
+    a->n_rule += res.sigma_rule == 1 && std::isfinite(res.station_effect) &&
+                 res.station_effect >= 0;
+    a->n_tau += res.sigma_rule == 1 && res.station_effect > 0;
+    a->iid_ratio += res.sigma_translation / res.sigma_translation_iid;
     if (std::isfinite(res.sigma_rotation_rad_sandwich)) {
         a->swr2 += er * er / (res.sigma_rotation_rad_sandwich * res.sigma_rotation_rad_sandwich);
         a->swt2 += et * et / (res.sigma_translation_sandwich * res.sigma_translation_sandwich);
@@ -126,6 +133,11 @@ void test_projected(mdq_setup setup, int cells, unsigned seed)
     CHECK(a.n_sw == a.n, "sandwich sigma missing in %d of %d cells", a.n - a.n_sw, a.n);
     CHECK(sr >= 0.7 && sr <= 1.4 && stt >= 0.7 && stt <= 1.4,
           "sandwich RMS err/sigma rot %.2f trans %.2f not in 0.7-1.4", sr, stt);
+    double ratio = a.iid_ratio / std::max(1, a.n);
+    std::printf("  tag + station rule in %d of %d cells (station term > 0 in %d); sigma / iid "
+                "sigma (translation) %.3f on average\n", a.n_rule, a.n, a.n_tau, ratio);
+    CHECK(a.n_rule == a.n, "tag + station rule in %d of %d cells", a.n_rule, a.n);
+    CHECK(ratio > 0.9 && ratio < 1.1, "sigma / iid sigma %.3f on independent corners", ratio);
 }
 
 void test_rendered(int cells)
@@ -163,13 +175,18 @@ void test_rendered(int cells)
     double zr = std::sqrt(a.zr2 / a.n), zt = std::sqrt(a.zt2 / a.n);
     CHECK(a.rep_r2 < a.ref_r2 && a.rep_t2 < a.ref_t2, "rendered: reprojection not better than "
           "refined");
-    // rendered corner errors are heavier-tailed than Gaussian and not iid (blur and the edge
-    // fit correlate a tag's corners): the sigma is conservative there (the bench's 24 cells:
-    // RMS err/sigma 0.67-0.82; these 6 cells: ~0.5 rotation, ~0.7 translation; reproj.h
-    // Error bars says why the tag-clustered sandwich is not used instead). The upper
-    // bound is the issue's; the lower one catches error bars grossly too wide.
-    CHECK(zr <= 1.4 && zt <= 1.4 && zr >= 0.4 && zt >= 0.4,
-          "rendered: RMS err/sigma rot %.2f trans %.2f outside 0.4-1.4", zr, zt);
+    // rendered corner errors are not iid (blur and the edge fit correlate a tag's corners,
+    // and part of the error is common to an image): the tag + station rule (reproj.h Error
+    // bars; the bench's 24 cells: RMS err/sigma 0.96-1.09 rotation, 1.02-1.27 translation;
+    // these 6 cells: 0.66 rotation, 0.98 translation, where the iid rule gave ~0.5 and
+    // ~0.7). The upper bound is the issue's; the lower one catches error bars grossly too
+    // wide (6 cells: an RMS over 6 values is itself uncertain by ~30 %).
+    CHECK(zr <= 1.4 && zt <= 1.4 && zr >= 0.5 && zt >= 0.5,
+          "rendered: RMS err/sigma rot %.2f trans %.2f outside 0.5-1.4", zr, zt);
+    std::printf("rendered: tag + station rule in %d of %d cells, station term > 0 in %d\n",
+                a.n_rule, a.n, a.n_tau);
+    CHECK(a.n_rule == a.n && 2 * a.n_tau > a.n, "rendered: tag + station rule in %d of %d "
+          "cells, station term > 0 in %d", a.n_rule, a.n, a.n_tau);
 }
 
 void test_outliers()

@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <set>
 #include <string>
@@ -110,10 +111,13 @@ void project_fast(const double *kin, const cv::Point3d &P, double px[2], double 
 // (sum |r|^2 or sum c2 log(1 + |r|^2 / c2)). r2 (nullable): |r|^2 per corner (all
 // corners of the used stations; others untouched). score (nullable, needs H): the weighted
 // score w J_k^T r_k of every used corner, np doubles each, at score[np * k] (obs index k;
-// the caller sizes it np * n_obs), for the sandwich error bars.
+// the caller sizes it np * n_obs), for the sandwich error bars. Hst (nullable, needs H): each
+// station's own part of H (upper triangle), np * np doubles at Hst[np * np * i] (the caller
+// sizes it np * np * n_st, zeroed), for the station term of the error bars.
 double evaluate(const Problem &P, const State &S, const std::vector<char> &use_st,
                 const std::vector<char> &use_c, double c2, int np, cv::Mat *H, cv::Mat *g,
-                std::vector<double> *r2, int *m_used, std::vector<double> *score = nullptr)
+                std::vector<double> *r2, int *m_used, std::vector<double> *score = nullptr,
+                std::vector<double> *Hst = nullptr)
 {
     cv::Matx33d K(S.kin[0], 0, S.kin[2], 0, S.kin[1], S.kin[3], 0, 0, 1);
     cv::Mat D(1, P.nd, CV_64F, const_cast<double *>(S.kin + 4));
@@ -200,6 +204,7 @@ double evaluate(const Problem &P, const State &S, const std::vector<char> &use_s
             double r[2] = {ru, rv};
             double *Hp = H->ptr<double>(0), *gp = g->ptr<double>(0);
             double *sc = score ? &(*score)[static_cast<size_t>(np) * ix[k]] : nullptr;
+            double *Hs = Hst ? &(*Hst)[static_cast<size_t>(np) * np * i] : nullptr;
             if (sc)
                 for (int u = 0; u < np; u++) sc[u] = 0;
             for (int a = 0; a < 2; a++)
@@ -208,6 +213,8 @@ double evaluate(const Problem &P, const State &S, const std::vector<char> &use_s
                     gp[u] += ju * r[a];
                     if (sc) sc[u] += ju * r[a];
                     for (int v = u; v < np; v++) Hp[u * np + v] += ju * Jrow[a][v];
+                    if (Hs)
+                        for (int v = u; v < np; v++) Hs[u * np + v] += ju * Jrow[a][v];
                 }
         }
     }
@@ -498,7 +505,8 @@ extern "C" int mdq_reproj_solve(mdq_setup setup, const double (*E)[8], int n_sta
     int m = 0;
     std::vector<double> r2(n_obs, 0);
     std::vector<double> score(static_cast<size_t>(np) * n_obs, 0.0);
-    double cost = evaluate(P, Sf, inl, use_c, 0, np, &H, &g, nullptr, &m, &score);
+    std::vector<double> Hst(static_cast<size_t>(np) * np * n_stations, 0.0);
+    double cost = evaluate(P, Sf, inl, use_c, 0, np, &H, &g, nullptr, &m, &score, &Hst);
     evaluate(P, Sf, active, use_c, 0, np, nullptr, nullptr, &r2, nullptr);
     int nin = 0;
     for (int i = 0; i < n_stations; i++) {
@@ -540,12 +548,16 @@ extern "C" int mdq_reproj_solve(mdq_setup setup, const double (*E)[8], int n_sta
     cv::Mat C;
     bool inv_ok = cv::invert(H, C, cv::DECOMP_CHOLESKY) != 0;
     res->sigma_valid = inv_ok && nin >= 4 && res->dof >= 3;
+    // the iid rule (reproj.h Error bars): the sigmas when the station-aware rule cannot run
+    res->sigma_rotation_rad_iid = res->sigma_translation_iid = NAN;
     if (res->sigma_valid) {
         double fac = s2 * res->dof / (res->dof - 2);
         for (int a = 0; a < 6; a++)
             for (int b = 0; b < 6; b++) res->cov_X[6 * a + b] = fac * C.at<double>(a, b);
         res->sigma_rotation_rad = std::sqrt(res->cov_X[0] + res->cov_X[7] + res->cov_X[14]);
         res->sigma_translation = std::sqrt(res->cov_X[21] + res->cov_X[28] + res->cov_X[35]);
+        res->sigma_rotation_rad_iid = res->sigma_rotation_rad;
+        res->sigma_translation_iid = res->sigma_translation;
     } else {
         for (int a = 0; a < 36; a++) res->cov_X[a] = NAN;
         res->sigma_rotation_rad = res->sigma_translation = NAN;
@@ -569,21 +581,62 @@ extern "C" int mdq_reproj_solve(mdq_setup setup, const double (*E)[8], int n_sta
     const int G = static_cast<int>(cl.size());
     res->n_clusters = G;
     res->sigma_rotation_rad_sandwich = res->sigma_translation_sandwich = NAN;
-    if (res->sigma_valid && G >= MDQ_REPROJ_MIN_CLUSTERS) {
-        cv::Mat M = cv::Mat::zeros(np, np, CV_64F);
-        for (int c = 0; c < G; c++) {
-            const double *v = &sc[static_cast<size_t>(np) * c];
-            for (int u = 0; u < np; u++)
-                for (int w = 0; w < np; w++) M.at<double>(u, w) += v[u] * v[w];
-        }
-        cv::Mat B = C * M * C;
-        double n2 = 2.0 * m;
-        double cr1 = (G / (G - 1.0)) * ((n2 - 1) / (n2 - np));
-        res->sigma_rotation_rad_sandwich =
-            std::sqrt(cr1 * (B.at<double>(0, 0) + B.at<double>(1, 1) + B.at<double>(2, 2)));
-        res->sigma_translation_sandwich =
-            std::sqrt(cr1 * (B.at<double>(3, 3) + B.at<double>(4, 4) + B.at<double>(5, 5)));
+    res->station_effect = NAN;
+    if (!res->sigma_valid || G < MDQ_REPROJ_MIN_CLUSTERS) return 0;
+    cv::Mat M = cv::Mat::zeros(np, np, CV_64F);
+    for (int c = 0; c < G; c++) {
+        const double *v = &sc[static_cast<size_t>(np) * c];
+        for (int u = 0; u < np; u++)
+            for (int w = 0; w < np; w++) M.at<double>(u, w) += v[u] * v[w];
     }
+    double n2 = 2.0 * m;
+    double cr1 = (G / (G - 1.0)) * ((n2 - 1) / (n2 - np));
+    M *= cr1;
+    cv::Mat B = C * M * C;
+    res->sigma_rotation_rad_sandwich =
+        std::sqrt(B.at<double>(0, 0) + B.at<double>(1, 1) + B.at<double>(2, 2));
+    res->sigma_translation_sandwich =
+        std::sqrt(B.at<double>(3, 3) + B.at<double>(4, 4) + B.at<double>(5, 5));
+    // the station term (reproj.h Error bars): per station, Hxx = its X block of H_i, the
+    // score g_i = sum of its corners' scores, its tags' scores s_t (the clusters above);
+    // q = sum_i g_X^T Hxx^-1 g_X / s2 (its pose-level residual) against t = sum_i sum_t
+    // s_t,X^T Hxx^-1 s_t,X / s2 (what independent tags give): tau^2 = max(0, q / (1 - 12 /
+    // 6 n) - t) / (6 n) over the n stations, and S = sum_i H_i[:, X] Hxx^-1 H_i[X, :]
+    cv::Mat Ssum = cv::Mat::zeros(np, np, CV_64F);
+    double q = 0, t = 0;
+    int ns = 0;
+    for (int i = 0; i < n_stations; i++) {
+        if (!inl[i]) continue;
+        cv::Mat Hi(np, np, CV_64F, &Hst[static_cast<size_t>(np) * np * i]);
+        for (int u = 0; u < np; u++)
+            for (int v = 0; v < u; v++) Hi.at<double>(u, v) = Hi.at<double>(v, u);
+        cv::Mat Hxi;
+        if (!cv::invert(Hi(cv::Range(0, 6), cv::Range(0, 6)), Hxi, cv::DECOMP_CHOLESKY)) continue;
+        cv::Mat gx = cv::Mat::zeros(6, 1, CV_64F);
+        for (int c : P.idx[i])
+            if (use_c[c])
+                for (int u = 0; u < 6; u++) gx.at<double>(u) += score[static_cast<size_t>(np) * c + u];
+        q += gx.dot(Hxi * gx) / s2;
+        ns++;
+        cv::Mat Hcx = Hi(cv::Range::all(), cv::Range(0, 6));
+        Ssum += Hcx * Hxi * Hcx.t();
+        for (auto it = cl.lower_bound(std::make_pair(i, std::numeric_limits<long>::min()));
+             it != cl.end() && it->first.first == i; ++it) {
+            cv::Mat v(6, 1, CV_64F, &sc[static_cast<size_t>(np) * it->second]);
+            t += v.dot(Hxi * v) / s2;
+        }
+    }
+    if (ns < MDQ_REPROJ_MIN_STATIONS_EFFECT) return 0;
+    double d6 = 6.0 * ns;
+    double tau2 = std::max(0.0, (q / (1.0 - 12.0 / d6) - t) / d6);
+    res->station_effect = tau2;
+    cv::Mat V = C * (M + tau2 * s2 * Ssum) * C;
+    for (int a = 0; a < 6; a++)
+        for (int b = 0; b < 6; b++) res->cov_X[6 * a + b] = V.at<double>(a, b);
+    res->sigma_rotation_rad = std::sqrt(res->cov_X[0] + res->cov_X[7] + res->cov_X[14]);
+    res->sigma_translation = std::sqrt(res->cov_X[21] + res->cov_X[28] + res->cov_X[35]);
+    res->sigma_rule = 1;
+
     return 0;
 }
 

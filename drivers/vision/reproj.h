@@ -30,31 +30,36 @@
  *      1e-7) are left out ("rejected corners"), the rest solved by plain Gauss-Newton/LM
  *      (unit weights: the maximum-likelihood fit under iid Gaussian corner noise).
  * Error bars. sigma_px^2 = sum r^2 / (2 m - p) over the m corners used (p = 12, or 12 + the
- * intrinsics), floored at MDQ_REPROJ_SIGMA_FLOOR_PX; cov = sigma_px^2 (J^T J)^-1 times the
- * Student factor dof / (dof - 2); cov_X = its 6x6 (phi_x, rho_x) block, sigma_rotation_rad =
- * sqrt(trace cov_phi), sigma_translation = sqrt(trace cov_rho) (as mdq_refine_result).
- * sigma_valid = 1 iff >= 4 inlier stations and dof >= 3.
- * This is the iid-corner rule: calibrated on corners with independent Gaussian noise (RMS
- * err/sigma 0.82-1.06 in the bench), conservative on rendered images (0.67-0.82; numbers in
- * docs/benchmarks.md "Reprojection refinement"). Diagnostic beside it, NOT used for cov_X:
- * the tag-clustered sandwich sigma_*_sandwich = the square roots of the traces of the
- * (phi_x) and (rho_x) blocks of
- *     CR1 C (sum_c s_c s_c^T) C,  C = (J^T J)^-1,  s_c = sum over the used corners k of
- *     cluster c of J_k^T r_k,  CR1 = G / (G - 1) (2m - 1) / (2m - p),
- * clusters = (station, tag) (mdq_reproj_obs.tag; a corner with tag < 0 is its own
- * cluster), NaN below MDQ_REPROJ_MIN_CLUSTERS clusters. It is robust to heavy tails and to
- * the correlation of a tag's four corners (they come from four fitted edges and move
- * oppositely along an edge, which the fit averages out), and it matches the iid rule on
- * independent corners (0.83-1.08). On rendered images it is 1.6-2.1x smaller than the iid
- * rule, and X's error is then 1.1-1.6x it: part of the error is common to the tags of an
- * image and to the images of a cell (the bench's corners against the truth: the per-image
- * mean radial error at 1.2-2 m is 4.5-5.5x what independent corners give), which residuals cannot
- * show (clustering by station did not recover it either: err/sigma 1.05-1.96 on 8 rendered
- * cells, and 1.3-1.5 at N = 8 even on independent corners, too few clusters; adding to
- * the sandwich a radial corner bias of 0.01 px (tagdetect.h's value for refined corners)
- * common to all corners over-covered the translation 1.6-2.7x, and one independent per
- * image brought the translation to 1.03-1.36 but left the rotation at 1.10-1.50).
- * An error bar that is too small is the worse failure, so cov_X stays the iid rule.
+ * intrinsics), floored at MDQ_REPROJ_SIGMA_FLOOR_PX. Two parts of X's error are modelled:
+ * the corners' own noise, correlated within a tag (its four corners come from four fitted
+ * edges), and an error common to the corners of one image (blur, the edge bias: on rendered
+ * images the per-image mean radial corner error at 1.2-2 m is 4.5-5.5x what independent
+ * corners give), which moves that station's board pose as a whole. With C = (J^T J)^-1:
+ *     cov = C (M + tau^2 sigma_px^2 S) C,   M = CR1 sum_c s_c s_c^T,   S = sum_i H_i[:, X]
+ *     Hxx,i^-1 H_i[X, :],
+ * M the tag-clustered meat (clusters c = (station, tag) of the used corners, s_c = sum of
+ * their scores J_k^T r_k, mdq_reproj_obs.tag < 0: the corner alone; CR1 = G / (G - 1) (2m -
+ * 1) / (2m - p)), H_i station i's part of J^T J and Hxx,i its X block (a perturbation of X
+ * moves the board pose in the camera frame, all six ways), and the station term from the
+ * residuals: per station, q_i = g_X^T Hxx^-1 g_X / sigma_px^2 (g = the sum of its corners'
+ * scores: its pose-level residual) against t_i = sum over its tags of s_X^T Hxx^-1 s_X /
+ * sigma_px^2 (what independent tags give), tau^2 = max(0, sum q / (1 - 12 / 6n) - sum t) /
+ * (6n) over the n inlier stations (the station effect delta_i ~ N(0, tau^2 sigma_px^2
+ * Hxx,i^-1); 1 - 12 / 6n: the share of the stations' pose residuals the 12 parameters do not
+ * absorb). cov_X = its 6x6 (phi_x, rho_x) block, sigma_rotation_rad = sqrt(trace cov_phi),
+ * sigma_translation = sqrt(trace cov_rho) (as mdq_refine_result); station_effect = tau^2,
+ * sigma_rule = 1. Needs >= MDQ_REPROJ_MIN_CLUSTERS clusters and >= MDQ_REPROJ_MIN_STATIONS_
+ * EFFECT inlier stations; else (sigma_rule = 0) the iid rule cov = sigma_px^2 C dof / (dof -
+ * 2). sigma_valid = 1 iff >= 4 inlier stations and dof >= 3.
+ * Measured (docs/benchmarks.md "Reprojection refinement", 24-30 cells, N = 8-30): RMS
+ * err/sigma 0.84-1.05 / 0.81-0.88 (rotation / translation) on independent Gaussian corners
+ * (tau^2 ~ 0: the rule is then the iid one) and 0.96-1.09 / 1.02-1.27 on rendered images,
+ * where the iid rule (still reported: sigma_*_iid) is conservative, 0.67-0.82, and the tag
+ * part alone (sigma_*_sandwich) optimistic, 1.14-1.61 (corners of one tag move oppositely
+ * along an edge, which the fit averages out: the tag part is ~0.4 of the iid one in pose
+ * space, tau^2 ~0.1-0.25). Not modelled: an error common to every image of a cell (wrong
+ * intrinsics, one edge bias at one distance): residuals cannot show it (--refine-intrinsics
+ * for the first). Before 2026-12-15 the iid rule was the reported one.
  * Intrinsics (refine_intrinsics = 1): when the stations do not constrain them (relative
  * sigma of fx or fy > MDQ_REPROJ_INTRINSICS_MAX_REL, or sigma of cx, cy > ..._MAX_C_PX),
  * the fit with the given intrinsics is kept, intrinsics_refined = 0 and `warning` says so.
@@ -76,7 +81,8 @@ extern "C" {
 #define MDQ_REPROJ_INTRINSICS_MAX_REL 0.01    /* sigma_f / f above this: not constrained */
 #define MDQ_REPROJ_INTRINSICS_MAX_C_PX 5.0    /* sigma of cx or cy above this (px): same */
 #define MDQ_REPROJ_MIN_TAGS 2                 /* a station with fewer tags is flagged */
-#define MDQ_REPROJ_MIN_CLUSTERS 24            /* fewer (station, tag) clusters: no sandwich */
+#define MDQ_REPROJ_MIN_CLUSTERS 24            /* fewer (station, tag) clusters: the iid rule */
+#define MDQ_REPROJ_MIN_STATIONS_EFFECT 4      /* fewer inlier stations: the iid rule */
 
 /* One observed corner. */
 typedef struct {
@@ -112,10 +118,14 @@ typedef struct {
     double K[9], dist[14];      /* the intrinsics the result used */
     int ndist;
     char warning[240];          /* "" or one sentence (intrinsics not constrained) */
-    /* diagnostic error bars (see Error bars above; NOT the sigmas above) */
+    /* the error bars' parts (see Error bars above) */
     int n_clusters;             /* (station, tag) clusters of the used corners */
-    double sigma_rotation_rad_sandwich; /* the tag-clustered sandwich's sigmas (rad, mm); */
-    double sigma_translation_sandwich;  /* NaN if !sigma_valid or n_clusters < MIN_CLUSTERS */
+    double sigma_rotation_rad_sandwich; /* the tag part alone, C M C (rad, mm); NaN if */
+    double sigma_translation_sandwich;  /* !sigma_valid or n_clusters < MIN_CLUSTERS */
+    int sigma_rule;             /* 1: sigma_*, cov_X from the tag + station rule; 0: iid */
+    double station_effect;      /* tau^2 (sigma_rule 1), else NaN */
+    double sigma_rotation_rad_iid;   /* the iid rule's sigmas (rad, mm), NaN if !sigma_valid; */
+    double sigma_translation_iid;    /* = sigma_* when sigma_rule = 0 */
 } mdq_reproj_result;
 
 /* Per-station output. */

@@ -37,6 +37,17 @@ int mdq_reproj_judge_write(FILE *m, const char *indent, const mdq_reproj_result 
     mdq_json_number(m, rr->sigma_px);
     fputs(", \"rms_px\": ", m);
     mdq_json_number(m, rr->rms_px);
+    /* reproj.h Error bars: which rule gave the sigmas, its station term, the iid rule's */
+    fprintf(m, ", \"sigma_rule\": \"%s\", \"station_effect\": ",
+            rr->sigma_rule ? "tag+station" : "iid");
+    if (isfinite(rr->station_effect)) mdq_json_number(m, rr->station_effect);
+    else fputs("null", m);
+    fputs(", \"sigma_rotation_rad_iid\": ", m);
+    if (isfinite(rr->sigma_rotation_rad_iid)) mdq_json_number(m, rr->sigma_rotation_rad_iid);
+    else fputs("null", m);
+    fputs(", \"sigma_translation_mm_iid\": ", m);
+    if (isfinite(rr->sigma_translation_iid)) mdq_json_number(m, rr->sigma_translation_iid);
+    else fputs("null", m);
     fprintf(m, ", \"corners\": %d, \"corners_used\": %d, \"corners_rejected\": %d, "
             "\"stations_in_fit\": %d, \"iterations\": %d, \"intrinsics_refined\": %s,\n"
             "%s  \"camera_matrix\": ", rr->n_corners, rr->n_corners_used,
