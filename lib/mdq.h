@@ -590,6 +590,10 @@ mdq_status mdq_he_cam_to_flange(const double q_robot_e[8], const double q_robot_
 #define MDQ_REFINE_EXACT_PAIRS 2048
 #define MDQ_REFINE_SIGMA_MIN_DOF     3.0   /* both families' dof at least this ... */
 #define MDQ_REFINE_SIGMA_MIN_SAMPLES 4     /* ... and this many inliers: sigma_valid */
+#define MDQ_REFINE_SAME_POSE_RAD 1e-4      /* robot rotations this close (rad) and */
+#define MDQ_REFINE_SAME_POSE_REL 1e-4      /* translations within this share of the robot
+                                              poses' extent: one station (Repeated robot
+                                              poses) */
 #define MDQ_REFINE_AMBIGUOUS_DCOST   16.0  /* chi-square cost gap: the other is "clearly
                                               worse" (4 sigma, see Sign ambiguity) */
 #define MDQ_REFINE_DISTINCT_ROT      1e-4  /* rad: two refined X farther apart are distinct */
@@ -829,6 +833,13 @@ typedef struct {
                                      covariances (Robot noise above; >= 1, 1 when they
                                      explain the residuals, in mixed buffers and with fewer
                                      than MDQ_REFINE_ROBOT_MIN_SAMPLES inliers); else 0 */
+    /* repeated robot poses (Repeated robot poses above) */
+    int32_t n_stations;           /* distinct robot poses among the inliers (runs of samples
+                                     at one pose); = n_inliers when every pose is distinct */
+    double repeat_factor_rotation;   /* d_f: the factor on the variance of X's error from */
+    double repeat_factor_translation;/* each family for the samples' sharing (1: none) */
+    double repeat_rho_rotation;      /* rho_f: the share of a sample's residual variance */
+    double repeat_rho_translation;   /* common to its station (0 when none) */
 } mdq_refine_result;
 
 /* Per-sample output, one per stored sample in buffer order. */
@@ -837,6 +848,37 @@ typedef struct {
     double translation;           /* |r_trans,i| at the solution (caller's unit) */
     int outlier;                  /* 1: excluded from the final solve */
 } mdq_refine_detail;
+
+/* Repeated robot poses (issue 14). A robot that stops at a station while the camera keeps
+ * streaming (mdqd --pairing interpolate, a CSV recorded at the camera's rate) gives many
+ * samples with one robot reading, hence one robot error (and the same view, so much of the
+ * same camera error): they are not independent, and error bars that count them as such are
+ * too small (10 stations x 30 samples, robot error 0.05 mm / 0.005 deg: RMS err/sigma 5.5 /
+ * 6.2, tests/test_refine_repeat.c). mdq_refine_solve therefore groups the inliers into
+ * stations: runs of consecutive samples (buffer order) whose robot pose is the run's first
+ * within MDQ_REFINE_SAME_POSE_RAD and, per translation axis, MDQ_REFINE_SAME_POSE_REL times
+ * the largest per-axis extent of the inliers' robot translations (mdq_refine_same_pose).
+ * When some station has more than one sample, each family's standardised residuals u (raw
+ * times sqrt of the fit's weight, or whitened) are split as a one-way random effect: MS_W =
+ * the within-station mean square over 3 (n - G) dof, MS_B = sum_c m_c |u_bar_c|^2 / (3G -
+ * h_f) (h_f = 3n - dof_f), sigma_u^2 = max(0, (MS_B - MS_W) / m~), m~ = (n - sum m_c^2 / n)
+ * / (G - 1), rho_f = sigma_u^2 / (sigma_u^2 + MS_W); the samples of a station then weigh on
+ * X as (1 + (m_c - 1) rho_f) of them, i.e. the variance of X's error from family f grows by
+ * d_f = 1 + rho_f (sum m_c^2 / n - 1): cov_X += s ((d_t - 1) A + (d_r - d_t) A H_r A) (X
+ * block; A = (J^T W J)^-1 at the fit's weights, H_r its rotation rows' part, s = tr cov_X /
+ * tr A_X, the factors the rules above put on A). The fit itself (X, Y, outliers) is
+ * unchanged. Fewer than MDQ_REFINE_SIGMA_MIN_SAMPLES stations: sigma_valid = 0 and
+ * stations_needed says how many more. Every pose distinct (G = n): nothing changes, bit for
+ * bit. Measured (same test, 80 cells): RMS err/sigma 1.12-1.30 with the robot error
+ * (unweighted and weighted, both setups; d_f ~ 20-26), 0.94-1.00 with camera noise only
+ * (the samples of a station are then independent draws: d_f ~ 1.1, and averaging them
+ * does help). Reported: n_stations, repeat_factor_*, repeat_rho_*. */
+
+/* Whether robot poses A and B (unit dual quaternions) are one station's (*same = 1): their
+   rotations within MDQ_REFINE_SAME_POSE_RAD and each translation axis within tol (caller's
+   unit). Errors: MDQ_E_NULL, MDQ_E_RANGE (tol < 0 or not finite), MDQ_E_NONFINITE. */
+mdq_status mdq_refine_same_pose(const double A[8], const double B[8], double tol, int *same);
+    /* stack: 704 B */
 
 /* Solve as described above. detail: caller array of at least buf->n entries (REQUIRED:
    it is also the working memory of the inlier set); must not alias the buffer.

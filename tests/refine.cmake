@@ -7,3 +7,4 @@ if(TARGET mdq-weighted-bench)
            COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_calibrate_weighted.sh
                    $<TARGET_FILE:mdq-calibrate> $<TARGET_FILE:mdq-weighted-bench>)
 endif()
+mdq_c_test(test_refine_repeat test_refine_repeat.c)

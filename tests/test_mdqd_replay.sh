@@ -26,10 +26,10 @@ for c in cams: print('weighted', c['weighted'], 'status', c['status'], 'covarian
 ok = len(cams) == 2 and all(c['weighted'] and c['status'] == 'ok' for c in cams)
 ok = ok and any(c['covariance_scale'] > 1.5 and c['robot_noise_translation_mm'] > 0 for c in cams)
 sys.exit(0 if ok else 1)"
-# interpolate pairing on the same log: ~60 samples per station, each with that station's
-# robot error, so the samples are not independent and every fit's sigmas are too small
-# (measured: unweighted 0.117 mm error at sigma 0.049, status ok; weighted 0.071 mm at sigma
-# 0.025): the weighted fit's covariance check may say so (weak) on either camera; settle
+# interpolate pairing on the same log: ~60 samples per stop, each with that stop's robot
+# error, so the samples are not independent; lib/mdq.h "Repeated robot poses" widens the
+# sigmas for it (weighted: 0.016 / 0.058 mm error at sigma 0.039 / 0.096 mm, before 0.015 /
+# 0.024; unweighted ca_2 still 0.113 mm at sigma 0.049: docs/diagnosis.md says why); settle
 # pairing above is the right mode for a robot that stops at stations
 "$BIN/mdqd" --lcm-url "file://$T/sim.lcmlog?speed=0" --config "$EX/mdqd.yaml" \
     --pairing interpolate --result "$T/result_i.json" --quiet

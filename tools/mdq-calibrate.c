@@ -1070,6 +1070,12 @@ int main(int argc, char **argv)
                 "%.2gx too %s for these residuals (the sigmas are from them)\n", file,
                 j->rr.cov_scale, j->cov_mismatch > 1.0 ? j->cov_mismatch : 1.0 / j->cov_mismatch,
                 j->cov_mismatch > 1.0 ? "small" : "large");
+    if (j->have_refined && j->rr.n_stations > 0 && j->rr.n_stations < j->rr.n_inliers)
+        fprintf(stderr, PROG ": %s: note: %d samples at %d distinct robot poses: their error "
+                "bars treat the samples of one pose as dependent (variance x %.3g rotation, "
+                "x %.3g translation; lib/mdq.h, Repeated robot poses)\n", file,
+                (int)j->rr.n_inliers, (int)j->rr.n_stations, j->rr.repeat_factor_rotation,
+                j->rr.repeat_factor_translation);
     if (j->cov_scaled > 0.0) /* judge.h: the fit scaled the stated covariances */
         fprintf(stderr, PROG ": %s: note: covariance_factor %.3g: the cov_* columns look "
                 "%.2gx too small (in sigma) for these residuals; the fit scaled them by %.3g "

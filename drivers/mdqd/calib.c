@@ -219,6 +219,31 @@ static double gate_noise(double gate)
                                                     o.outlier_threshold)) : 1.0;
 }
 
+/* A new sample's robot pose into the runs of calibration c (mdqd.h; lib/mdq.h "Repeated
+   robot poses"): the same station as the run's first, or a new run. */
+static void track_runs(mdqd_calib *c, const double robot[8])
+{
+    double t[3], ext = 0.0;
+    int same = 0;
+    if (mdq_dq_translation(robot, t) != MDQ_OK) return;
+    for (int k = 0; k < 3; k++) {
+        c->tmin[k] = c->runs == 0 ? t[k] : fmin(c->tmin[k], t[k]);
+        c->tmax[k] = c->runs == 0 ? t[k] : fmax(c->tmax[k], t[k]);
+        ext = fmax(ext, c->tmax[k] - c->tmin[k]);
+    }
+    if (c->runs > 0 &&
+        mdq_refine_same_pose(c->run_robot, robot, MDQ_REFINE_SAME_POSE_REL * ext, &same) ==
+            MDQ_OK &&
+        same) {
+        c->run_len++;
+        return;
+    }
+    if (c->runs > 0) c->run_m2 += (double)c->run_len * (double)c->run_len;
+    memcpy(c->run_robot, robot, sizeof c->run_robot);
+    c->run_len = 1;
+    c->runs++;
+}
+
 /* Start a pass at (X, Y) gating with the per-axis noise nr, nt (k = the judge's outlier
    threshold, as the full refinement's: |r|^2 > 3 k^2 noise^2) and, for the samples with a
    covariance, |e|^2 > 3 k^2 max(1, cov_scale) on the whitened residual (cov_scale: the last
@@ -424,6 +449,7 @@ int mdqd_accept(mdqd *d, int k, int64_t utime, int64_t image_utime, const double
         if (!stored) mdq_refine_inc_add_cov(&c->tail, robot, target, cv);
         if (!judge_now) pass_run(d, k, MDQD_PASS_SLICE); /* one bounded job per sample */
     }
+    track_runs(c, robot);
     c->refine_dirty = 1;
     c->samples++;
     c->last_utime = utime;
@@ -452,8 +478,28 @@ int mdqd_accept(mdqd *d, int k, int64_t utime, int64_t image_utime, const double
     return 0;
 }
 
+/* The factors d_f of lib/mdq.h "Repeated robot poses" for every sample of c, with the
+   judged fit's rho_f (rr), into rr's repeat fields; returns max(d_r, d_t). The judged subset
+   cannot tell rho when its stations are all single samples while the full set repeats
+   poses (a stride as long as a station's run): then rho = 1, a station counts as one. */
+static double full_repeat(const mdqd_calib *c, mdq_refine_result *rr)
+{
+    double n = (double)c->samples, m2 = c->run_m2 + (double)c->run_len * (double)c->run_len;
+    if (c->runs <= 0 || c->runs == c->samples || !(n > 0.0)) return 1.0;
+    int unknown = rr->n_stations <= 0 || rr->n_stations >= rr->n_inliers;
+    double rho_r = unknown ? 1.0 : rr->repeat_rho_rotation;
+    double rho_t = unknown ? 1.0 : rr->repeat_rho_translation;
+    rr->n_stations = (int32_t)(c->runs > INT32_MAX ? INT32_MAX : c->runs);
+    rr->repeat_factor_rotation = 1.0 + rho_r * (m2 / n - 1.0);
+    rr->repeat_factor_translation = 1.0 + rho_t * (m2 / n - 1.0);
+    return fmax(rr->repeat_factor_rotation, rr->repeat_factor_translation);
+}
+
 /* The incremental estimate over every sample (mdq_refine_inc_solve) replaces the judged
-   subset's X, Y, error bars and residuals; the status and diagnosis stay the judge's. */
+   subset's X, Y, error bars and residuals; the status and diagnosis stay the judge's. Its
+   sigmas count every sample as independent: repeated robot poses widen them by the largest
+   factor of full_repeat (the families' split needs the per-sample Jacobians inc does not
+   keep). */
 static void inc_publish(mdqd_calib *c)
 {
     if (c->reseeding) return;           /* the subset's fit until the new pass is in */
@@ -466,8 +512,10 @@ static void inc_publish(mdqd_calib *c)
     memcpy(rr->X, c->incr.X, sizeof rr->X);
     memcpy(rr->Y, c->incr.Y, sizeof rr->Y);
     memcpy(rr->cov_X, c->incr.cov_X, sizeof rr->cov_X);
-    rr->sigma_rotation_rad = c->incr.sigma_rotation_rad;
-    rr->sigma_translation = c->incr.sigma_translation;
+    double dmax = full_repeat(c, rr);
+    for (int i = 0; i < 36; i++) rr->cov_X[i] *= dmax;
+    rr->sigma_rotation_rad = c->incr.sigma_rotation_rad * sqrt(dmax);
+    rr->sigma_translation = c->incr.sigma_translation * sqrt(dmax);
     rr->noise_rotation_rad = c->incr.noise_rotation_rad;
     rr->noise_translation = c->incr.noise_translation;
     rr->rms_rotation_rad = c->incr.rms_rotation_rad;

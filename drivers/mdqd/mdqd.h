@@ -309,6 +309,12 @@ typedef struct {
     int station_ncov;                   /* images of the station with a covariance */
     double sum_q[4], sum_t[3], first_q[4];
     double sum_cov[21], sum_sigma_px;   /* their sums (the sample's: the mean, MDQD_COV_*) */
+    /* repeated robot poses (lib/mdq.h "Repeated robot poses") over every accepted sample:
+       runs of samples at one robot pose (the run's first, run_robot), within
+       MDQ_REFINE_SAME_POSE_REL of the robot translations' extent so far (tmin, tmax) */
+    int64_t runs, run_len;
+    double run_m2;                      /* sum of the closed runs' squared lengths */
+    double run_robot[8], tmin[3], tmax[3];
 } mdqd_calib;
 
 /* The covariance of one board pose or sample (MDQD_COV_PENDING above). */

@@ -413,6 +413,12 @@ int mdq_judge_write_fields(FILE *f, const char *indent, const mdq_judge_options 
               j->rr.weighted && mdq_json_all_finite(&j->rr.cov_scale_model, 1));
         k_num(&w, "covariance_trend", j->rr.cov_trend,
               j->rr.weighted && mdq_json_all_finite(&j->rr.cov_trend, 1));
+        /* lib/mdq.h "Repeated robot poses": distinct robot poses, the sigmas' widening */
+        k_int(&w, "stations", j->rr.n_stations);
+        k_num(&w, "repeat_factor_rotation", j->rr.repeat_factor_rotation,
+              mdq_json_all_finite(&j->rr.repeat_factor_rotation, 1) && j->rr.n_stations > 0);
+        k_num(&w, "repeat_factor_translation", j->rr.repeat_factor_translation,
+              mdq_json_all_finite(&j->rr.repeat_factor_translation, 1) && j->rr.n_stations > 0);
         /* the common factor on the stated covariances (lib/mdq.h "Robot noise", k) */
         k_num(&w, "covariance_factor", j->rr.cov_factor,
               j->rr.weighted && mdq_json_all_finite(&j->rr.cov_factor, 1));
