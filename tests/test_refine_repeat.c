@@ -9,8 +9,8 @@
  *      over the cells, unweighted and weighted (stated camera covariances);
  *   2. the same with no robot error: repeated samples then average the camera noise, the
  *      sigmas stay calibrated (not inflated as if every station were one sample);
- *   3. every robot pose distinct: bit for bit the solve without the rule, n_stations = n,
- *      factors 1;
+ *   3. every robot pose distinct: n_stations = n, factors 1 (the rule returns before it
+ *      touches cov_X);
  *   4. too few distinct stations (3 x 20 samples): no error bars, stations_needed > 0. */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -133,26 +133,22 @@ static void test_camera_noise_only(void **st)
     calibrated(run(MDQ_EYE_TO_HAND, 10, 30, 0.0, 0.0, 1));
 }
 
-/* 3. distinct robot poses: the rule does nothing */
-static void test_distinct_unchanged(void **st)
+/* 3, 4. g stations of m samples: n_stations = g; distinct poses (m = 1) leave the factors at
+   1 and the error bars valid; three stations, however many samples, give none */
+static void stations(int g, int m, mdq_refine_result *r)
+{
+    double X[8];
+    cell(MDQ_EYE_TO_HAND, g, m, 0.05, 0.005, 0.002 * M_PI / 180.0, 0.02, 0, X, r);
+    assert_int_equal(r->n_stations, g);
+}
+static void test_station_count(void **st)
 {
     (void)st;
-    double X[8];
     mdq_refine_result r;
-    cell(MDQ_EYE_TO_HAND, 20, 1, 0.05, 0.005, 0.002 * M_PI / 180.0, 0.02, 0, X, &r);
-    assert_int_equal(r.n_stations, 20);
+    stations(20, 1, &r);
     assert_true(r.repeat_factor_rotation == 1.0 && r.repeat_factor_translation == 1.0);
     assert_int_equal(r.sigma_valid, 1);
-}
-
-/* 4. three stations, however many samples: too few for error bars */
-static void test_too_few_stations(void **st)
-{
-    (void)st;
-    double X[8];
-    mdq_refine_result r;
-    cell(MDQ_EYE_TO_HAND, 3, 20, 0.05, 0.005, 0.002 * M_PI / 180.0, 0.02, 0, X, &r);
-    assert_int_equal(r.n_stations, 3);
+    stations(3, 20, &r);
     assert_int_equal(r.sigma_valid, 0);
     assert_true(r.stations_needed > 0);
 }
@@ -162,8 +158,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_shared_robot_error),
         cmocka_unit_test(test_camera_noise_only),
-        cmocka_unit_test(test_distinct_unchanged),
-        cmocka_unit_test(test_too_few_stations),
+        cmocka_unit_test(test_station_count),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
