@@ -32,8 +32,29 @@ sys.exit(0 if ok else 1)"
 # 0.024; unweighted ca_2 still 0.113 mm at sigma 0.049: docs/diagnosis.md says why); settle
 # pairing above is the right mode for a robot that stops at stations
 "$BIN/mdqd" --lcm-url "file://$T/sim.lcmlog?speed=0" --config "$EX/mdqd.yaml" \
-    --pairing interpolate --result "$T/result_i.json" --quiet
+    --pairing interpolate --result "$T/result_i.json" --quiet \
+    --publish-url "file://$T/out_i.lcmlog?mode=w"
 python3 "$HERE/mdqd_check.py" "$T/result_i.json" "$T/truth.json" 1.0 0.2 --allow-weak
+# the published estimate between judges keeps the judged subset's rho (calib.c full_repeat):
+# its last sigmas within 2x of --result's (a bug read rho back from the fields it had just
+# overwritten and took rho = 1 after the first publish: 1.7x and 4.9x unweighted)
+"$BIN/mdqd" --lcm-url "file://$T/sim.lcmlog?speed=0" --config "$EX/mdqd.yaml" \
+    --pairing interpolate --no-pose-covariance --result "$T/result_u.json" --quiet \
+    --publish-url "file://$T/out_u.lcmlog?mode=w"
+for v in i u; do
+    "$BIN/mdq-emit" --json "$T/out_$v.lcmlog" | python3 -c "
+import json, sys
+pub = {c['camera']: c for c in json.load(sys.stdin)['calibrations']}
+res = json.load(open(sys.argv[1]))
+res = res['calibrations'] if isinstance(res, dict) else res
+for c in res:
+    p = pub[c['camera']]
+    for k in ('sigma_rotation_rad', 'sigma_translation_mm'):
+        r = p[k] / c[k]
+        print('%s %s published / result %.2f' % (c['camera'], k, r))
+        assert 0.5 < r < 2.0, (c['camera'], k, r)
+" "$T/result_$v.json"
+done
 # mdq-emit reads the published calibrations back
 "$BIN/mdq-emit" "$T/out.lcmlog" > "$T/emit.txt"
 cat "$T/emit.txt"

@@ -479,16 +479,17 @@ int mdqd_accept(mdqd *d, int k, int64_t utime, int64_t image_utime, const double
 }
 
 /* The factors d_f of lib/mdq.h "Repeated robot poses" for every sample of c, with the
-   judged fit's rho_f (rr), into rr's repeat fields; returns max(d_r, d_t). The judged subset
-   cannot tell rho when its stations are all single samples while the full set repeats
-   poses (a stride as long as a station's run): then rho = 1, a station counts as one. */
+   judged fit's rho_f (c->judged_rho, kept at the judge: rr's own repeat fields are
+   overwritten here for the published estimate), into rr's repeat fields; returns max(d_r,
+   d_t). The judged subset cannot tell rho when its stations are all single samples while
+   the full set repeats poses (a stride as long as a station's run): then rho = 1, a
+   station counts as one. */
 static double full_repeat(const mdqd_calib *c, mdq_refine_result *rr)
 {
     double n = (double)c->samples, m2 = c->run_m2 + (double)c->run_len * (double)c->run_len;
     if (c->runs <= 0 || c->runs == c->samples || !(n > 0.0)) return 1.0;
-    int unknown = rr->n_stations <= 0 || rr->n_stations >= rr->n_inliers;
-    double rho_r = unknown ? 1.0 : rr->repeat_rho_rotation;
-    double rho_t = unknown ? 1.0 : rr->repeat_rho_translation;
+    double rho_r = isnan(c->judged_rho[0]) ? 1.0 : c->judged_rho[0];
+    double rho_t = isnan(c->judged_rho[1]) ? 1.0 : c->judged_rho[1];
     rr->n_stations = (int32_t)(c->runs > INT32_MAX ? INT32_MAX : c->runs);
     rr->repeat_factor_rotation = 1.0 + rho_r * (m2 / n - 1.0);
     rr->repeat_factor_translation = 1.0 + rho_t * (m2 / n - 1.0);
@@ -571,6 +572,12 @@ static void judge(mdqd *d, int k, int scheduled)
     }
     mdq_judge_run(&o, st, c->rbuf.samples ? &c->rbuf : NULL, d->refine_detail, &c->j);
     c->j.samples = c->samples;
+    {   /* its subset's rho (full_repeat), before inc_publish writes the whole set's fields */
+        const mdq_refine_result *jr = &c->j.rr;
+        int known = c->j.have_refined && jr->n_stations > 0 && jr->n_stations < jr->n_inliers;
+        c->judged_rho[0] = known ? jr->repeat_rho_rotation : NAN;
+        c->judged_rho[1] = known ? jr->repeat_rho_translation : NAN;
+    }
     c->judged = 1;
     c->usable = mdq_judge_usable(c->j.status);
     c->have_refined = c->j.have_refined;

@@ -315,6 +315,9 @@ typedef struct {
     int64_t runs, run_len;
     double run_m2;                      /* sum of the closed runs' squared lengths */
     double run_robot[8], tmin[3], tmax[3];
+    double judged_rho[2];               /* the last judged fit's repeat_rho_* (rotation,
+                                           translation); NaN: its subset had no station with
+                                           more than one sample, so it could not tell */
 } mdqd_calib;
 
 /* The covariance of one board pose or sample (MDQD_COV_PENDING above). */
