@@ -93,7 +93,7 @@ static void print_diag(const char *set, const char *what, const mdq_diagnosis *d
            d->swap_suspected ? "!" : " ", d->scale, d->scale_snapped, d->scale_fit_ratio);
 }
 
-/* jhu: examples/jhu_pairs.csv, eye-to-hand, metres (see README.md). */
+/* jhu: examples/jhu_pairs.csv, eye-to-hand, metres (see examples/README.md). */
 static int load_jhu(const char *path, pairs *p)
 {
     FILE *f = fopen(path, "r");

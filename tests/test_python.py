@@ -191,7 +191,7 @@ class TestAgainstCli(unittest.TestCase):
 
 
 class TestReadmeExample(unittest.TestCase):
-    """python/example_jhu.py (the README's example) runs and prints mdq-calibrate's X."""
+    """python/example_jhu.py (docs/python.md's example) runs and prints mdq-calibrate's X."""
 
     def test_example(self):
         here = os.path.dirname(os.path.abspath(__file__))

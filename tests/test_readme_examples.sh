@@ -1,5 +1,5 @@
 #!/bin/sh
-# test_readme_examples.sh BIN_DIR - the README's image example, as a user runs it:
+# test_readme_examples.sh BIN_DIR - docs/mdq-detect.md's image example, as a user runs it:
 # mdq-detect on examples/station_images, scripts/join-csv with the robot CSV, mdq-calibrate;
 # X must match the X the images were rendered with (truth.txt) to 0.3 mm / 0.03 degree.
 set -eu

@@ -21,7 +21,7 @@ target_link_libraries(test_jhu_opencv PRIVATE mdqtool mdq ${OpenCV_LIBS} Eigen3:
 add_test(NAME test_jhu_opencv
          COMMAND test_jhu_opencv ${CMAKE_SOURCE_DIR}/examples/jhu_pairs.csv)
 
-# The README demo must keep working.
+# The jhu example of docs/mdq-calibrate.md must keep working.
 add_test(NAME demo_jhu
          COMMAND mdq-calibrate --units m --input ${CMAKE_SOURCE_DIR}/examples/jhu_pairs.csv)
 
