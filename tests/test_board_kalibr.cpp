@@ -411,6 +411,10 @@ int main(int argc, char **argv)
         {"blackTagBorder: 2\n", "blackTagBorder needs layout: kalibr"},
         {"layout: checker\n", "layout must be mdq or kalibr, not 'checker'"},
         {"layout: 3\n", "layout must be mdq or kalibr"},
+        // a typo is an error naming the closest key, not a silently ignored line
+        {"layuot: kalibr\n", "line 6: layuot: unknown key; did you mean layout?"},
+        {"FirstID: 3\n", "FirstID: unknown key; did you mean firstId?"},
+        {"wibble: 1\n", "wibble: unknown key; known keys: target_type, tagCols"},
     };
     const std::string base = "target_type: aprilgrid\ntagCols: 4\ntagRows: 5\ntagSize: 0.03\n"
                              "tagSpacing: 0.3\n";
@@ -423,6 +427,47 @@ int main(int argc, char **argv)
         CHECK(refused);
         std::remove(f.c_str());
     }
+    // Values outside their plausible range name the unit they expect.
+    struct BadValue { const char *text, *msg; } bad_values[] = {
+        {"target_type: aprilgrid\ntagCols: 4\ntagRows: 5\ntagSize: 0.04\ntagSpacing: 0.012\n",
+         "tagSpacing 0.012 is not a plausible ratio (the gap divided by tagSize, 0 or [0.05, 2]; "
+         "a 0.012 m gap would be tagSpacing 0.3)"},
+        {"target_type: aprilgrid\ntagCols: 4\ntagRows: 5\ntagSize: 0.001\ntagSpacing: 0.3\n",
+         "tagSize 0.001 is not a plausible tag edge in metres"},
+        {"target_type: aprilgrid\ntagCols: 4\ntagRows: 5\ntagSize: 4\ntagSpacing: 0.3\n",
+         "tagSize 4 is not a plausible tag edge in metres"},
+    };
+    for (const auto &x : bad_values) {
+        std::string f = write_tmp("badv.yaml", x.text);
+        err[0] = 0;
+        bool refused = mdq_board_load(f.c_str(), &kb, err, sizeof err) == MDQ_BOARD_E_PARSE &&
+                       std::strstr(err, x.msg) && !std::strchr(err, '\n');
+        if (!refused) std::fprintf(stderr, "'%s': got '%s'\n", x.text, err);
+        CHECK(refused);
+        std::remove(f.c_str());
+    }
+    // Kalibr's keys of its other target types are read and ignored; tagSpacing 0 stays legal.
+    std::string other = write_tmp("other.yaml", "target_type: aprilgrid\ntagCols: 4\n"
+                                  "tagRows: 5\ntagSize: 0.03\ntagSpacing: 0\ntargetCols: 6\n"
+                                  "rowSpacingMeters: 0.06\n");
+    CHECK(mdq_board_load(other.c_str(), &kb, err, sizeof err) == MDQ_BOARD_OK &&
+          kb.tag_spacing == 0);
+    std::remove(other.c_str());
+    // Intrinsics: OpenCV's calibration output keys are known; a typo is named.
+    const std::string Kmat = "camera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n"
+                          "   data: [ 900., 0., 640., 0., 900., 360., 0., 0., 1. ]\n";
+    mdq_intrinsics ki;
+    std::string kok = write_tmp("k.yaml", "calibration_time: \"x\"\nimage_width: 1280\n"
+                                "image_height: 720\nflags: 0\navg_reprojection_error: 0.2\n" + Kmat);
+    CHECK(mdq_board_intrinsics_load(kok.c_str(), &ki, err, sizeof err) == MDQ_BOARD_OK);
+    std::string ktypo = write_tmp("kt.yaml", "image_width: 1280\nimage_height: 720\n"
+                                  "distorsion_coefficients: 0\n" + Kmat);
+    err[0] = 0;
+    CHECK(mdq_board_intrinsics_load(ktypo.c_str(), &ki, err, sizeof err) == MDQ_BOARD_E_PARSE &&
+          std::strstr(err, "line 3: distorsion_coefficients: unknown key; did you mean "
+                           "distortion_coefficients?"));
+    std::remove(kok.c_str());
+    std::remove(ktypo.c_str());
     std::string one = write_tmp("b1.yaml", base + "layout: kalibr\nblackTagBorder: 1\nname: \"x y\"\n");
     CHECK(mdq_board_load(one.c_str(), &kb, err, sizeof err) == MDQ_BOARD_OK &&
           kb.black_border == 1 && std::strcmp(kb.name, "x y") == 0);

@@ -270,9 +270,30 @@ static void errors(void **state)
     assert_int_equal(mdq_yaml_parse("a: [", 4, &doc, NULL, 0), -1);
 }
 
+static void closest_and_unknown_keys(void **state)
+{
+    (void)state;
+    const char *known[] = {"layout", "tagSize", "tagSpacing"};
+    assert_int_equal(mdq_yaml_closest("layuot", known, 3), 0);
+    assert_int_equal(mdq_yaml_closest("TagSize", known, 3), 1);   /* case-insensitive */
+    assert_int_equal(mdq_yaml_closest("tagspaceing", known, 3), 2);
+    assert_int_equal(mdq_yaml_closest("zzzz", known, 3), -1);     /* nothing close */
+    assert_int_equal(mdq_yaml_closest("layout", NULL, 0), -1);
+    assert_int_equal(parse("layout: mdq\ntagSize: 0.04\nextra: 1\n"), 0);
+    const char *ignored[] = {"extra"};
+    char e[256];
+    assert_int_equal(mdq_yaml_check_keys(&doc, known, 3, ignored, 1, e, sizeof e), 0);
+    assert_int_equal(mdq_yaml_check_keys(&doc, known, 3, NULL, 0, e, sizeof e), -1);
+    assert_string_equal(e, "line 3: extra: unknown key; known keys: layout, tagSize, tagSpacing");
+    assert_int_equal(parse("tagSise: 0.04\n"), 0);
+    assert_int_equal(mdq_yaml_check_keys(&doc, known, 3, NULL, 0, e, 40), -1);
+    assert_string_equal(e, "line 1: tagSise: unknown key; did you m");  /* truncated, NUL-ended */
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(closest_and_unknown_keys),
         cmocka_unit_test(opencv_written),
         cmocka_unit_test(opencv_calibration_output),
         cmocka_unit_test(kalibr_aprilgrid),

@@ -377,6 +377,27 @@ const char *mdq_board_layout_name(int layout)
     return nullptr;
 }
 
+// The keys of an mdq board file, and those of Kalibr's other target types (read and ignored:
+// a Kalibr file keeps its own keys, docs/mdq-board.md lists them).
+static const char *const board_keys[] = {"target_type", "tagCols", "tagRows", "tagSize", "tagSpacing",
+                                  "firstId", "family", "layout", "blackTagBorder", "name"};
+static const int n_board_keys = sizeof board_keys / sizeof board_keys[0];
+static const char *const kalibr_other_keys[] = {"targetCols", "targetRows", "rowSpacingMeters",
+                                         "colSpacingMeters", "spacingMeters", "asymmetricGrid",
+                                         "codeOffset"};
+static const int n_kalibr_other_keys = sizeof kalibr_other_keys / sizeof kalibr_other_keys[0];
+
+static const char *const intrinsics_keys[] = {"camera_matrix", "distortion_coefficients",
+                                              "image_width", "image_height"};
+static const int n_intrinsics_keys = sizeof intrinsics_keys / sizeof intrinsics_keys[0];
+// What OpenCV's calibration sample (samples/cpp/calibration.cpp) writes beside them.
+static const char *const opencv_calib_keys[] = {
+    "calibration_time", "nr_of_frames", "nframes", "image_count", "board_width",
+    "board_height", "square_size", "aspectRatio", "fix_aspect_ratio", "flags", "fisheye_model",
+    "avg_reprojection_error", "per_view_reprojection_errors", "extrinsic_parameters",
+    "image_points", "grid_points"};
+static const int n_opencv_calib_keys = sizeof opencv_calib_keys / sizeof opencv_calib_keys[0];
+
 mdq_board_status mdq_board_load(const char *path_in, mdq_board *board, char *err, size_t errlen)
 {
     if (!path_in || !board) return fail(MDQ_BOARD_E_ARG, err, errlen, "board: NULL argument");
@@ -389,6 +410,10 @@ mdq_board_status mdq_board_load(const char *path_in, mdq_board *board, char *err
         mdq_board_status st = load_doc(path, "board", doc.get(), err, errlen);
         if (st != MDQ_BOARD_OK) return st;
         const mdq_yaml_doc *root = doc.get();
+        char kerr[512];
+        if (mdq_yaml_check_keys(root, board_keys, n_board_keys, kalibr_other_keys,
+                                n_kalibr_other_keys, kerr, sizeof kerr) != 0)
+            return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: %s", path, kerr);
         std::string type;
         if (!read_string(mdq_yaml_get(root, "target_type"), &type) || type != "aprilgrid")
             return fail(MDQ_BOARD_E_PARSE, err, errlen,
@@ -406,10 +431,22 @@ mdq_board_status mdq_board_load(const char *path_in, mdq_board *board, char *err
             b.tag_size > 10)
             return fail(MDQ_BOARD_E_PARSE, err, errlen,
                         "%s: tagSize missing or not in (0, 10] m", path);
+        if (b.tag_size < MDQ_BOARD_MIN_TAG_M || b.tag_size > MDQ_BOARD_MAX_TAG_M)
+            return fail(MDQ_BOARD_E_PARSE, err, errlen,
+                        "%s: tagSize %g is not a plausible tag edge in metres ([%g, %g] m, "
+                        "e.g. 0.04 for 40 mm)", path, b.tag_size, MDQ_BOARD_MIN_TAG_M,
+                        MDQ_BOARD_MAX_TAG_M);
         if (!read_real(mdq_yaml_get(root, "tagSpacing"), &b.tag_spacing) || b.tag_spacing < 0 ||
             b.tag_spacing > 10)
             return fail(MDQ_BOARD_E_PARSE, err, errlen,
                         "%s: tagSpacing missing or not in [0, 10]", path);
+        if (b.tag_spacing != 0 && (b.tag_spacing < MDQ_BOARD_MIN_SPACING ||
+                                   b.tag_spacing > MDQ_BOARD_MAX_SPACING))
+            return fail(MDQ_BOARD_E_PARSE, err, errlen,
+                        "%s: tagSpacing %g is not a plausible ratio (the gap divided by tagSize, "
+                        "0 or [%g, %g]; a %g m gap would be tagSpacing %.3g)", path,
+                        b.tag_spacing, MDQ_BOARD_MIN_SPACING, MDQ_BOARD_MAX_SPACING,
+                        b.tag_spacing, b.tag_spacing / b.tag_size);
         b.first_id = 0;
         const mdq_yaml_entry *first = mdq_yaml_get(root, "firstId");
         if (first && (!read_int(first, &b.first_id) || b.first_id < 0 || b.first_id > 1000000))
@@ -476,6 +513,10 @@ mdq_board_status mdq_board_intrinsics_load(const char *path, mdq_intrinsics *K, 
         mdq_board_status st = load_doc(path, "intrinsics", doc.get(), err, errlen);
         if (st != MDQ_BOARD_OK) return st;
         const mdq_yaml_doc *root = doc.get();
+        char kerr[512];
+        if (mdq_yaml_check_keys(root, intrinsics_keys, n_intrinsics_keys, opencv_calib_keys,
+                                n_opencv_calib_keys, kerr, sizeof kerr) != 0)
+            return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: %s", path, kerr);
         mdq_intrinsics k{};   // every field zero
         const mdq_yaml_entry *M = mdq_yaml_get(root, "camera_matrix");
         if (!M || M->kind != MDQ_YAML_MATRIX || M->rows != 3 || M->cols != 3 || M->count != 9)

@@ -55,7 +55,16 @@
  * INTRINSICS YAML: OpenCV FileStorage as calibrateCamera samples write it:
  *     camera_matrix (3x3), distortion_coefficients (1xN or Nx1, N in {0,4,5,8,12,14}),
  *     image_width, image_height (ints > 0).
- Both files are read with miniyaml.h (a bounded parser of the flat subset above: top-level
+ * KEYS: a key that is not one of the file's known keys is refused, naming the closest known
+ * key ("layuot: unknown key; did you mean layout?"). Board: target_type, tagCols, tagRows,
+ * tagSize, tagSpacing, firstId, family, layout, blackTagBorder, name; Kalibr's keys of its
+ * other target types (targetCols, targetRows, rowSpacingMeters, colSpacingMeters,
+ * spacingMeters, asymmetricGrid, codeOffset) are read and ignored. Intrinsics: the keys
+ * above plus what OpenCV's calibration sample writes (calibration_time, nr_of_frames,
+ * nframes, image_count, board_width, board_height, square_size, aspectRatio,
+ * fix_aspect_ratio, flags, fisheye_model, avg_reprojection_error,
+ * per_view_reprojection_errors, extrinsic_parameters, image_points, grid_points).
+ * Both files are read with miniyaml.h (a bounded parser of the flat subset above: top-level
  * scalars and !!opencv-matrix nodes), not cv::FileStorage; anything outside it is E_PARSE.
  *
  * Poses: T_cam_board as q {w,x,y,z} (w >= 0) and t in METRES (board units).
@@ -74,6 +83,13 @@ extern "C" {
 
 #define MDQ_BOARD_MAX_SIDE 64                                   /* tagCols, tagRows <= */
 #define MDQ_BOARD_MAX_TAGS (MDQ_BOARD_MAX_SIDE * MDQ_BOARD_MAX_SIDE)
+/* Plausible values (outside them a board file is refused with the unit expected): tagSize
+   is a tag's edge in metres; tagSpacing the gap as a ratio of tagSize (Kalibr's), 0 or in
+   [MIN_SPACING, MAX_SPACING] (a value below it is usually a gap written in metres). */
+#define MDQ_BOARD_MIN_TAG_M 0.002
+#define MDQ_BOARD_MAX_TAG_M 2.0
+#define MDQ_BOARD_MIN_SPACING 0.05
+#define MDQ_BOARD_MAX_SPACING 2.0
 #define MDQ_BOARD_FAMILY_LEN 32
 #define MDQ_BOARD_NAME_LEN 64
 #define MDQ_BOARD_KALIBR_PREFIX "kalibr:"    /* "kalibr:FILE": a Kalibr target YAML */

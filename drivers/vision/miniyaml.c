@@ -500,3 +500,78 @@ const double *mdq_yaml_values(const mdq_yaml_doc *doc, const mdq_yaml_entry *e)
         return NULL;
     return doc->values + e->first;
 }
+
+static int lower(int ch)
+{
+    return (ch >= 'A' && ch <= 'Z') ? ch - 'A' + 'a' : ch;
+}
+
+/* Levenshtein distance of a and b (both shorter than MDQ_YAML_MAX_KEY), case-insensitive. */
+static int edit_distance(const char *a, const char *b)
+{
+    int row[MDQ_YAML_MAX_KEY + 1];
+    size_t na = strlen(a), nb = strlen(b);
+    if (na >= MDQ_YAML_MAX_KEY || nb >= MDQ_YAML_MAX_KEY) return MDQ_YAML_MAX_KEY;
+    for (size_t j = 0; j <= nb; j++) row[j] = (int)j;
+    for (size_t i = 1; i <= na; i++) {
+        int diag = row[0];
+        row[0] = (int)i;
+        for (size_t j = 1; j <= nb; j++) {
+            int up = row[j];
+            int best = diag + (lower((unsigned char)a[i - 1]) != lower((unsigned char)b[j - 1]));
+            if (up + 1 < best) best = up + 1;
+            if (row[j - 1] + 1 < best) best = row[j - 1] + 1;
+            row[j] = best;
+            diag = up;
+        }
+    }
+    return row[nb];
+}
+
+int mdq_yaml_closest(const char *key, const char *const *known, int nknown)
+{
+    if (!key || !known) return -1;
+    int best = -1, best_d = MDQ_YAML_MAX_KEY;
+    for (int i = 0; i < nknown; i++) {
+        int d = edit_distance(key, known[i]);
+        if (d < best_d) {
+            best_d = d;
+            best = i;
+        }
+    }
+    int limit = (int)strlen(key) / 3;
+    if (limit < 2) limit = 2;
+    return best_d <= limit ? best : -1;
+}
+
+static int listed(const char *key, const char *const *names, int n)
+{
+    for (int i = 0; names && i < n; i++)
+        if (strcmp(key, names[i]) == 0) return 1;
+    return 0;
+}
+
+int mdq_yaml_check_keys(const mdq_yaml_doc *doc, const char *const *known, int nknown,
+                        const char *const *ignored, int nignored, char *err, size_t errlen)
+{
+    if (!doc || !known) return -1;
+    for (int e = 0; e < doc->nentries; e++) {
+        const mdq_yaml_entry *en = &doc->entries[e];
+        if (listed(en->key, known, nknown) || listed(en->key, ignored, nignored)) continue;
+        if (err && errlen) {
+            int c = mdq_yaml_closest(en->key, known, nknown);
+            if (c >= 0) {
+                snprintf(err, errlen, "line %d: %s: unknown key; did you mean %s?", en->line,
+                         en->key, known[c]);
+            } else {
+                size_t used = (size_t)snprintf(err, errlen, "line %d: %s: unknown key; known keys:",
+                                               en->line, en->key);
+                for (int i = 0; i < nknown && used < errlen; i++)
+                    used += (size_t)snprintf(err + used, errlen - used, "%s %s", i ? "," : "",
+                                             known[i]);
+            }
+        }
+        return -1;
+    }
+    return 0;
+}

@@ -78,6 +78,17 @@ const mdq_yaml_entry *mdq_yaml_get(const mdq_yaml_doc *doc, const char *key);
    a matrix too large to keep (first = -1). */
 const double *mdq_yaml_values(const mdq_yaml_doc *doc, const mdq_yaml_entry *e);
 
+/* The index in known[0..nknown) of the name closest to key (edit distance, case-insensitive),
+   or -1 when none is close enough to suggest (distance > max(2, strlen(key) / 3)). */
+int mdq_yaml_closest(const char *key, const char *const *known, int nknown);
+
+/* Every key of doc must be in known[0..nknown) or in ignored[0..nignored) (keys another
+   program's files carry, read and ignored). 0 when they all are; -1 otherwise, with
+   "line N: KEY: unknown key; did you mean K?" (or "...; known keys: a, b, ...") for the first
+   unknown key in err[errlen] when err != NULL. */
+int mdq_yaml_check_keys(const mdq_yaml_doc *doc, const char *const *known, int nknown,
+                        const char *const *ignored, int nignored, char *err, size_t errlen);
+
 #ifdef __cplusplus
 }
 #endif
