@@ -415,6 +415,16 @@ class TestBadInput(unittest.TestCase):
         self.assertNotEqual(p.returncode, 0)
         self.assertIn("ImportError: mdq: libmdqpy.so not found", p.stderr)
 
+    def test_numpy_missing(self):
+        # a python3 without numpy (a virtualenv, pyenv): one sentence that says what to install
+        code = "import sys; sys.modules['numpy'] = None; import mdq"
+        p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+        self.assertNotEqual(p.returncode, 0)
+        last = p.stderr.strip().split("\n")[-1]
+        self.assertTrue(last.startswith("ModuleNotFoundError: mdq needs numpy"), last)
+        self.assertIn("apt-get install python3-numpy", last)
+        self.assertIn("pip install numpy", last)
+
 
 class TestInstall(unittest.TestCase):
     """cmake --install --component python: the package finds its library beside it."""

@@ -11,6 +11,15 @@ w-first [w, x, y, z] except in DQ.ros()/from_ros (x y z qx qy qz qw); dual quate
 [w x y z | w' x' y' z']; results in millimetres. Everything is computed by libmdqpy.so
 (libmdq and mdq-calibrate's judge), found as described in mdq._lib.
 """
+try:
+    import numpy as _np  # noqa: F401  (every array in and out is a numpy array)
+except ImportError as _e:
+    raise ModuleNotFoundError(
+        "mdq needs numpy, which this python3 (%s) does not have: with Debian's python3 "
+        "`apt-get install python3-numpy`; in a virtualenv or pyenv `python3 -m pip install "
+        "numpy`" % __import__("sys").executable, name="numpy") from _e
+del _np
+
 from ._lib import Error, lib as _cdll
 from ._calibrate import CalibrationError, CalibrationWarning, Result, calibrate
 from ._dq import DQ
