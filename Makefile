@@ -4,6 +4,7 @@
 #   make demo-csv mdq-calibrate on the shipped real example (42 jhu pairs)
 #   make demo-plan mdq-plan -> FS100 job -> mdq-sim --job -> mdqd -> X vs truth (issue 13)
 #   make test     every test (ctest), then the unit tests again under ASan + UBSan
+#   make test-docs / make docs-examples   check / rewrite the outputs shown in the docs
 #   make bench    benchmarks (bench/); make bench-mdqd: the daemon's alone (~20 s)
 #   make fuzz / make lint / make valgrind   the hardening checks alone (also in make test)
 #   make -C lib   the core alone with nothing but cc
@@ -45,6 +46,14 @@ test-cross:
 	@scripts/install-cross-deps $(CROSS_ARCHS)
 	@for a in $(CROSS_ARCHS); do tests/cross_linux.sh $$a $(BUILD)/cross-$$a || exit 1; done
 
+# The examples shown in README.md and docs/ against their real output (also ctest test_docs);
+# docs-examples writes the real outputs into the pages after an intended change.
+test-docs: all
+	scripts/doc-examples --build $(BUILD)
+
+docs-examples: all
+	scripts/doc-examples --update --build $(BUILD)
+
 test-sanitize: deps
 	cmake -S . -B $(ASAN_BUILD) -DCMAKE_BUILD_TYPE=Debug -DMDQ_SANITIZE=ON >/dev/null
 	cmake --build $(ASAN_BUILD) -j $(JOBS)
@@ -66,4 +75,4 @@ clean:
 -include bench/bench.mk
 -include fuzz/fuzz.mk
 
-.PHONY: all deps demo demo-plan demo-csv test test-sanitize test-cross install deb clean
+.PHONY: all deps demo demo-plan demo-csv test test-docs docs-examples test-sanitize test-cross install deb clean

@@ -2,17 +2,19 @@
 # The mdq demo (make demo): replay the shipped dual-arm log through the daemon with file://,
 # then print both cameras' camera-to-robot dual quaternions with their error against the
 # simulator's truth. Builds nothing: run from the repository root after the build.
-#   usage: scripts/demo.sh [BUILD_DIR]   (default build)
+#   usage: scripts/demo.sh [BUILD_DIR [MDQD_OPTION...]]   (default build; the options are
+#          passed on to mdqd, e.g. --method reprojection)
 set -eu
 BUILD=${1:-build}
+[ $# -gt 0 ] && shift
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 MDQD="$BUILD/bin/mdqd"
 [ -x "$MDQD" ] || { echo "demo: $MDQD not built (run make first)" >&2; exit 2; }
 OUT=$(mktemp -d)
 trap 'rm -rf "$OUT"' EXIT
-echo "\$ $MDQD --lcm-url 'file://$ROOT/examples/demo.lcmlog?speed=0' --config examples/mdqd.yaml --result result.json"
+echo "\$ $MDQD --lcm-url 'file://$ROOT/examples/demo.lcmlog?speed=0' --config examples/mdqd.yaml${*:+ $*} --result result.json"
 "$MDQD" --lcm-url "file://$ROOT/examples/demo.lcmlog?speed=0" \
-        --config "$ROOT/examples/mdqd.yaml" --result "$OUT/result.json"
+        --config "$ROOT/examples/mdqd.yaml" "$@" --result "$OUT/result.json"
 python3 - "$OUT/result.json" "$ROOT/examples/demo_truth.json" <<'PY'
 import json, math, sys
 res = json.load(open(sys.argv[1])); truth = json.load(open(sys.argv[2]))
