@@ -66,4 +66,16 @@ clean:
 -include bench/bench.mk
 -include fuzz/fuzz.mk
 
-.PHONY: all deps demo demo-plan demo-csv test test-sanitize test-cross install deb clean
+# scripts/layers: the layering and size rules (upward includes, call circles, functions over
+# 110 lines, files naming an issue). `make lint` prints its counts (layers-report, passes);
+# `make layers` fails on any finding. scripts/format-check: clang-format --dry-run (.clang-format).
+lint: layers-report
+layers:
+	@scripts/layers
+layers-report:
+	@scripts/layers --report
+format-check:
+	@scripts/format-check
+
+.PHONY: all deps demo demo-plan demo-csv test test-sanitize test-cross install deb clean \
+	layers layers-report format-check

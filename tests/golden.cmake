@@ -6,3 +6,12 @@
 add_test(NAME test_golden
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_golden.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR})
 set_tests_properties(test_golden PROPERTIES LABELS integration TIMEOUT 300)
+
+# test_layers: scripts/layers (upward includes, call circles between the files of a folder,
+# functions over 110 lines, files naming an issue) prints its counts on the tree (--report:
+# always passes until the restructuring is merged; then run it without --report) and checks
+# itself on a temporary tree with one violation of each rule (--self-test).
+add_test(NAME test_layers
+         COMMAND sh -c "\"$0\" \"$1/scripts/layers\" --root \"$1\" --report && \"$0\" \"$1/scripts/layers\" --self-test"
+                 ${MDQ_PYTHON3} ${CMAKE_SOURCE_DIR})
+set_tests_properties(test_layers PROPERTIES LABELS lint TIMEOUT 120)
