@@ -8,10 +8,16 @@ add_test(NAME test_golden
 set_tests_properties(test_golden PROPERTIES LABELS integration TIMEOUT 300)
 
 # test_layers: scripts/layers (upward includes, call circles between the files of a folder,
-# functions over 110 lines, files naming an issue) prints its counts on the tree (--report:
-# always passes until the restructuring is merged; then run it without --report) and checks
-# itself on a temporary tree with one violation of each rule (--self-test).
+# functions over 110 lines, files naming an issue) on the tree, then on a temporary tree with
+# one violation of each rule (--self-test). On the tree: the counts only (--report, passes)
+# unless MDQ_LAYERS_STRICT is ON (every finding fails the test).
+option(MDQ_LAYERS_STRICT "test_layers fails on any scripts/layers finding in the tree" OFF)
+if(MDQ_LAYERS_STRICT)
+  set(MDQ_LAYERS_MODE "")
+else()
+  set(MDQ_LAYERS_MODE "--report")
+endif()
 add_test(NAME test_layers
-         COMMAND sh -c "\"$0\" \"$1/scripts/layers\" --root \"$1\" --report && \"$0\" \"$1/scripts/layers\" --self-test"
-                 ${MDQ_PYTHON3} ${CMAKE_SOURCE_DIR})
+         COMMAND sh -c "\"$0\" \"$1/scripts/layers\" --root \"$1\" $2 && \"$0\" \"$1/scripts/layers\" --self-test"
+                 ${MDQ_PYTHON3} ${CMAKE_SOURCE_DIR} "${MDQ_LAYERS_MODE}")
 set_tests_properties(test_layers PROPERTIES LABELS lint TIMEOUT 120)
