@@ -12,7 +12,7 @@
 #                   result JSON; the simulated LCM log by its sha256)
 #   cal-jhu-*       mdq-calibrate --units m on examples/jhu_pairs.csv (make demo-csv): every
 #                   --format, --units-out m, frames, --method mdq, eye-in-hand, outliers off,
-#                   --report HTML
+#                   stdin, per-side units and inversion, --output, --report HTML
 #   detect-*, cal-img-*  the README image example: mdq-detect on examples/station_images
 #                   (--csv, --corners), scripts/join-csv, mdq-calibrate in every --format,
 #                   --method reprojection, --report
@@ -21,10 +21,12 @@
 #   cal-err-*       mdq-calibrate errors: missing file, too few samples, bad option/value,
 #                   empty input
 #   mdqd-*          mdqd file:// replay of examples/demo.lcmlog with examples/mdqd.yaml:
-#                   --result JSON (settle, interpolate, unweighted), stderr summary, errors
+#                   --result JSON (settle, unweighted, --method reprojection, --journal new /
+#                   resumed / --new-session), the stderr summary, errors
 #   emit-*          mdq-emit on the log mdqd published from that replay: text, --json,
 #                   --yaml, every --format; on examples/demo.lcmlog itself (no calibration)
 #                   and --csv (the robot CSV by its sha256); errors
+#   plan-err-*      mdq-plan errors
 #   board-*, sim    mdq-board PNG / PDF (by sha256) and a paper that does not fit; mdq-sim
 #                   (the log by its sha256, the truth JSON)
 #
@@ -32,7 +34,8 @@
 # (BIN_DIR/..) -> @BUILD@, of this run's temp dir -> @TMP@, of SOURCE_DIR -> @SRC@, in
 # stdout, stderr and written text files; in emit-status.txt (mdq-emit --channel MDQ_STATUS)
 # the wall-clock date of the newest status message -> @DATE@ and the seconds since the one
-# before -> @S@. Fixed instead of normalised: LC_ALL=C, SOURCE_DATE_EPOCH=1700000000 (the
+# before -> @S@; in mdqd-journal-*.txt the wall-clock time the resumed journal was recorded
+# at -> @DATE@; in mdqd-reproj.txt the CPU milliseconds of the reprojection fits -> @MS@. Fixed instead of normalised: LC_ALL=C, SOURCE_DATE_EPOCH=1700000000 (the
 # ///DATE line of mdq-plan's job), and mdqd-status runs with status_period_ms: 3600000 so
 # that MDQ_STATUS goes out at start and exit only. Nothing else varies between runs (the
 # whole test was run twice on the reference build and the outputs compared). Files bigger
@@ -103,6 +106,9 @@ run cal-jhu-mdq-iter $CAL $J --method mdq --iterations 5
 run cal-jhu-eye-in-hand $CAL $J --setup eye-in-hand
 run cal-jhu-outliers-off $CAL $J --outliers off
 run cal-jhu-threshold $CAL $J --outlier-threshold 2.5
+run cal-jhu-stdin sh -c '"$0" --units m < "$1"' "$CAL" "$EX/jhu_pairs.csv"
+run cal-jhu-side-units $CAL --robot-units m --cam-units m --input "$EX/jhu_pairs.csv"
+run cal-jhu-invert $CAL $J --invert-robot --invert-cam
 run cal-jhu-output $CAL $J --output "$W/jhu.json" --format yaml
 keep cal-jhu-output "$W/jhu.json"
 run cal-jhu-report $CAL $J --report "$W/jhu.html"
@@ -172,6 +178,21 @@ run mdqd-status $MDQD --lcm-url "$LOG" --config "$W/cfg/mdqd.yaml" --quiet \
 run mdqd-unweighted $MDQD --lcm-url "$LOG" --config "$EX/mdqd.yaml" \
     --result "$W/result_u.json" --no-pose-covariance
 keep mdqd-unweighted "$W/result_u.json"
+run mdqd-reproj $MDQD --lcm-url "$LOG" --config "$EX/mdqd.yaml" --result "$W/result_r.json" \
+    --method reprojection
+keep mdqd-reproj "$W/result_r.json"
+# the CPU time of the reprojection fits
+sed -i -e 's/the last [0-9.]* ms CPU, the longest [0-9.]* ms$/the last @MS@ ms CPU, the longest @MS@ ms/' \
+    "$OUT/mdqd-reproj.txt"
+for k in 1 2 3; do   # a new journal, resumed, then archived by --new-session
+    [ $k = 3 ] && ns=--new-session || ns=
+    run mdqd-journal-$k $MDQD --lcm-url "$LOG" --config "$EX/mdqd.yaml" --journal "$W/j" \
+        --result "$W/result_j$k.json" $ns
+    keep mdqd-journal-$k "$W/result_j$k.json"
+    # the wall-clock time the resumed samples were recorded at
+    sed -i -e 's/ recorded 20[0-9][0-9]-[0-9][0-9]-[0-9][0-9] [0-9][0-9]:[0-9][0-9] / recorded @DATE@ /' \
+        "$OUT/mdqd-journal-$k.txt"
+done
 run mdqd-err-camera $MDQD --camera x:9:eye-to-hand
 run mdqd-err-config $MDQD --config /nonexistent.yaml
 run mdqd-err-option $MDQD --bogus
@@ -196,6 +217,11 @@ keep emit-csv "$W/robot.csv"
 run emit-csv-group $EMIT --csv "$W/robot1.csv" --group 1 "$EX/demo.lcmlog"
 keep emit-csv-group "$W/robot1.csv"
 run emit-err-nofile $EMIT /nonexistent.lcmlog
+
+# --- mdq-plan errors (demo-plan above runs it)
+run plan-err-setup "$BIN/mdq-plan"
+run plan-err-guess "$BIN/mdq-plan" --setup eye-to-hand --board "$EX/sim_board.yaml" \
+    --intrinsics "$EX/sim_camera.yaml" --stations 8
 
 # --- mdq-board, mdq-sim
 run board-a4 "$BIN/mdq-board" --board "$EX/board_a4.yaml" --png "$W/a4.png" --dpi 50 \
