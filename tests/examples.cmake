@@ -9,3 +9,7 @@ add_test(NAME readme_image_example
 add_test(NAME test_docs
          COMMAND ${MDQ_PYTHON3} ${CMAKE_SOURCE_DIR}/scripts/doc-examples --build ${CMAKE_BINARY_DIR})
 set_tests_properties(test_docs PROPERTIES LABELS integration TIMEOUT 900 RESOURCE_LOCK mdq_install)
+
+# The README's library example compiles, links with libmdq and runs.
+add_test(NAME test_readme_c
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_readme_c.sh ${CMAKE_SOURCE_DIR} $<TARGET_FILE:mdq>)
