@@ -2,7 +2,8 @@
 # mdq-fs100 program that reads the controller over UDP and publishes fs100_pose_t.
 set(MDQ_FS100_WARNINGS -pedantic -Wall -Wextra -Werror)
 
-add_library(mdqhses STATIC ${CMAKE_SOURCE_DIR}/drivers/fs100/hses.c)
+add_library(mdqhses STATIC ${CMAKE_SOURCE_DIR}/drivers/fs100/hses.c
+                           ${CMAKE_SOURCE_DIR}/drivers/fs100/hses_file.c)
 target_include_directories(mdqhses PUBLIC ${CMAKE_SOURCE_DIR}/drivers/fs100)
 target_compile_options(mdqhses PRIVATE ${MDQ_FS100_WARNINGS})
 set_target_properties(mdqhses PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF

@@ -8,6 +8,7 @@
 #include <cmocka.h>
 
 #include "hses.h"
+#include "fake_hses_files.h"
 
 /* ---------------------------------------------------------- requests ---- */
 
@@ -422,6 +423,164 @@ static void test_status_names(void **state)
     assert_string_equal(mdq_hses_status_name(MDQ_HSES_OK), "ok");
 }
 
+/* ------------------------------------------------------ file control ---- */
+
+static fake_files g_fake;
+static uint8_t g_reply[MDQ_HSES_MAX_PACKET];
+static size_t g_reply_len;
+static long g_sent;
+
+/* An in-process transport: a send is handled by the fake at once; recv returns its reply,
+   or a timeout when the fake gave none. */
+static int fake_send(void *ctx, const uint8_t *buf, size_t len)
+{
+    (void)ctx;
+    g_sent++;
+    g_reply_len = fake_files_handle(&g_fake, buf, len, g_reply);
+    return 0;
+}
+static int fake_recv(void *ctx, uint8_t *buf, size_t cap, size_t *len)
+{
+    (void)ctx;
+    if (g_reply_len == 0 || g_reply_len > cap) return 1;
+    memcpy(buf, g_reply, g_reply_len);
+    *len = g_reply_len;
+    g_reply_len = 0;
+    return 0;
+}
+static const mdq_hses_transport FAKE = { fake_send, fake_recv, NULL };
+
+static void fake_reset(void)
+{
+    memset(&g_fake, 0, sizeof g_fake);
+    g_reply_len = 0;
+    g_sent = 0;
+}
+
+static void fill(uint8_t *b, size_t n)
+{
+    for (size_t i = 0; i < n; i++) b[i] = (uint8_t)('A' + (i * 7 + i / 479) % 26);
+}
+
+static void test_file_write_blocks(void **state)
+{
+    static uint8_t job[3 * MDQ_HSES_FILE_CHUNK + 10];
+    mdq_hses_file_result res;
+    (void)state;
+    fill(job, sizeof job);
+    fake_reset();
+    /* 1447 bytes: the request, then blocks 1, 2, 3 of 479 and block 4 | LAST of 10 */
+    assert_int_equal(mdq_hses_file_write(&FAKE, 7, "CALIB.JBI", job, sizeof job, &res),
+                     MDQ_HSES_OK);
+    assert_int_equal(res.blocks, 4);
+    assert_int_equal(res.resent, 0);
+    assert_int_equal(g_sent, 5);
+    assert_int_equal(g_fake.nfiles, 1);
+    assert_string_equal(g_fake.name[0], "CALIB.JBI");
+    assert_int_equal(g_fake.size[0], sizeof job);
+    assert_memory_equal(g_fake.data[0], job, sizeof job);
+    /* exactly one chunk: one block, already the last */
+    fake_reset();
+    assert_int_equal(mdq_hses_file_write(&FAKE, 0, "A.JBI", job, MDQ_HSES_FILE_CHUNK, &res),
+                     MDQ_HSES_OK);
+    assert_int_equal(res.blocks, 1);
+    assert_int_equal(g_fake.size[0], MDQ_HSES_FILE_CHUNK);
+}
+
+static void test_file_write_first_packet_bytes(void **state)
+{
+    /* The request as the header table and fs100.py's send_file give it: division 2,
+       ACK 0, block 0, command 0, instance 0, attribute 0, service 0x15, data the name. */
+    static const uint8_t want[32 + 5] = {
+        0x59, 0x45, 0x52, 0x43, 0x20, 0x00, 0x05, 0x00, 0x03, 0x02, 0x00, 0x09,
+        0x00, 0x00, 0x00, 0x00, 0x39, 0x39, 0x39, 0x39, 0x39, 0x39, 0x39, 0x39,
+        0x00, 0x00, 0x00, 0x00, 0x00, 0x15, 0x00, 0x00, 'A', '.', 'J', 'B', 'I' };
+    uint8_t job[3] = { 'N', 'O', 'P' };
+    (void)state;
+    fake_reset();
+    g_fake.lose_in[0] = 1;       /* keep the first packet from the fake ... */
+    g_fake.remote_off = 1;       /* ... and refuse the rest, so the test sees the first */
+    uint8_t first[64];
+    size_t n = 0;
+    mdq_hses_frame f;
+    memset(&f, 0, sizeof f);
+    f.division = MDQ_HSES_DIV_FILE;
+    f.request_id = 9;
+    f.sub[5] = MDQ_HSES_SVC_FILE_WRITE;
+    assert_int_equal(mdq_hses_encode_frame(&f, (const uint8_t *)"A.JBI", 5, first, sizeof first,
+                                           &n), MDQ_HSES_OK);
+    assert_int_equal(n, sizeof want);
+    assert_memory_equal(first, want, sizeof want);
+    mdq_hses_file_result res;
+    assert_int_equal(mdq_hses_file_write(&FAKE, 9, "A.JBI", job, 3, &res), MDQ_HSES_E_STATUS);
+    assert_int_equal(res.added_status, MDQ_HSES_ERR_REMOTE_OFF);
+    assert_int_equal(res.resent, 1); /* the first was lost, the second refused */
+}
+
+static void test_file_write_lost_packets(void **state)
+{
+    static uint8_t job[5 * MDQ_HSES_FILE_CHUNK];
+    mdq_hses_file_result res;
+    (void)state;
+    fill(job, sizeof job);
+    fake_reset();
+    g_fake.lose_in[0] = 3;   /* block 2 lost on the way in */
+    g_fake.lose_out[0] = 5;  /* block 3 stored, its acknowledgement lost */
+    g_fake.lose_out[1] = 6;  /* ... and lost again */
+    assert_int_equal(mdq_hses_file_write(&FAKE, 1, "LOST.JBI", job, sizeof job, &res),
+                     MDQ_HSES_OK);
+    assert_int_equal(res.blocks, 5);
+    assert_int_equal(res.resent, 3);
+    assert_int_equal(g_fake.duplicates, 2); /* block 3 came three times, stored once */
+    assert_int_equal(g_fake.size[0], sizeof job);
+    assert_memory_equal(g_fake.data[0], job, sizeof job);
+    /* a controller that never answers: MDQ_HSES_FILE_RETRIES sends again, then a timeout */
+    fake_reset();
+    for (int i = 0; i < 8; i++) g_fake.lose_in[i] = i + 1;
+    assert_int_equal(mdq_hses_file_write(&FAKE, 1, "LOST.JBI", job, 10, &res),
+                     MDQ_HSES_E_TIMEOUT);
+    assert_int_equal(g_sent, MDQ_HSES_FILE_RETRIES + 1);
+    assert_int_equal(g_fake.nfiles, 0);
+}
+
+static void test_file_refusals(void **state)
+{
+    uint8_t job[100];
+    mdq_hses_file_result res;
+    (void)state;
+    fill(job, sizeof job);
+    fake_reset();
+    assert_int_equal(mdq_hses_file_write(&FAKE, 1, "X.JBI", job, sizeof job, &res), MDQ_HSES_OK);
+    /* the file exists: the controller will not overwrite it (delete first) */
+    assert_int_equal(mdq_hses_file_write(&FAKE, 2, "X.JBI", job, 50, &res), MDQ_HSES_E_STATUS);
+    assert_int_equal(res.added_status, MDQ_HSES_ERR_NO_OVERWRITE);
+    assert_string_equal(mdq_hses_file_error_text(res.added_status),
+                        "cannot overwrite the target file");
+    assert_int_equal(g_fake.size[0], sizeof job); /* untouched */
+    assert_int_equal(mdq_hses_file_delete(&FAKE, 3, "X.JBI", &res), MDQ_HSES_OK);
+    assert_int_equal(g_fake.nfiles, 0);
+    assert_int_equal(mdq_hses_file_delete(&FAKE, 4, "X.JBI", &res), MDQ_HSES_E_STATUS);
+    assert_int_equal(res.added_status, MDQ_HSES_ERR_NOT_FOUND);
+    /* remote mode off */
+    g_fake.remote_off = 1;
+    assert_int_equal(mdq_hses_file_write(&FAKE, 5, "X.JBI", job, 50, &res), MDQ_HSES_E_STATUS);
+    assert_int_equal(res.added_status, MDQ_HSES_ERR_REMOTE_OFF);
+    /* refused before anything is sent */
+    g_sent = 0;
+    assert_int_equal(mdq_hses_file_write(&FAKE, 6, "X.JBI", job, 0, &res), MDQ_HSES_E_RANGE);
+    assert_int_equal(mdq_hses_file_write(&FAKE, 6, "X.JBI", job, MDQ_HSES_MAX_JOB_BYTES + 1u,
+                                         &res), MDQ_HSES_E_RANGE);
+    assert_int_equal(mdq_hses_file_write(&FAKE, 6, "", job, 5, &res), MDQ_HSES_E_RANGE);
+    assert_int_equal(mdq_hses_file_write(&FAKE, 6, "../A.JBI", job, 5, &res), MDQ_HSES_E_RANGE);
+    assert_int_equal(mdq_hses_file_write(&FAKE, 6, "A NAME.JBI", job, 5, &res),
+                     MDQ_HSES_E_RANGE);
+    assert_int_equal(mdq_hses_file_write(&FAKE, 6,
+                                         "A_NAME_OF_MORE_THAN_THIRTY_TWO_BYTES.JBI", job, 5,
+                                         &res), MDQ_HSES_E_RANGE);
+    assert_int_equal(mdq_hses_file_write(NULL, 6, "A.JBI", job, 5, &res), MDQ_HSES_E_NULL);
+    assert_int_equal(g_sent, 0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -443,6 +602,10 @@ int main(void)
         cmocka_unit_test(test_corruption_never_crashes),
         cmocka_unit_test(test_parse_request_roundtrip),
         cmocka_unit_test(test_status_names),
+        cmocka_unit_test(test_file_write_blocks),
+        cmocka_unit_test(test_file_write_first_packet_bytes),
+        cmocka_unit_test(test_file_write_lost_packets),
+        cmocka_unit_test(test_file_refusals),
     };
     return cmocka_run_group_tests_name("hses", tests, NULL, NULL);
 }

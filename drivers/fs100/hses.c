@@ -51,24 +51,32 @@ const char *mdq_hses_status_name(mdq_hses_status s)
     case MDQ_HSES_E_SERVICE: return "service";
     case MDQ_HSES_E_STATUS: return "status";
     case MDQ_HSES_E_PAYLOAD: return "payload";
+    case MDQ_HSES_E_TIMEOUT: return "timeout";
+    case MDQ_HSES_E_IO: return "io";
     case MDQ_HSES_STATUS_COUNT: break;
     }
     return "unknown";
 }
 
 /* The common first 24 bytes. */
-static void put_header(uint8_t *buf, size_t data_len, uint8_t ack, uint8_t request_id,
-                       uint32_t block)
+static void put_header_div(uint8_t *buf, size_t data_len, uint8_t division, uint8_t ack,
+                           uint8_t request_id, uint32_t block)
 {
     memcpy(buf, HSES_MAGIC, 4);
     put16(buf + 4, MDQ_HSES_HEADER_SIZE);
     put16(buf + 6, (uint16_t)data_len);
     buf[8] = 3;
-    buf[9] = MDQ_HSES_DIV_ROBOT;
+    buf[9] = division;
     buf[10] = ack;
     buf[11] = request_id;
     put32(buf + 12, block);
     memcpy(buf + 16, HSES_RESERVED, 8);
+}
+
+static void put_header(uint8_t *buf, size_t data_len, uint8_t ack, uint8_t request_id,
+                       uint32_t block)
+{
+    put_header_div(buf, data_len, MDQ_HSES_DIV_ROBOT, ack, request_id, block);
 }
 
 static mdq_hses_status check_out(const uint8_t *data, size_t data_len, const uint8_t *buf,
@@ -268,5 +276,40 @@ mdq_hses_status mdq_hses_parse_request(const uint8_t *buf, size_t len, mdq_hses_
     dest->service = buf[29];
     *data_size = get16(buf + 6);
     *data = buf + MDQ_HSES_HEADER_SIZE;
+    return MDQ_HSES_OK;
+}
+
+mdq_hses_status mdq_hses_encode_frame(const mdq_hses_frame *f, const uint8_t *data,
+                                      size_t data_len, uint8_t *buf, size_t cap, size_t *len)
+{
+    mdq_hses_status st;
+    if (!f) return MDQ_HSES_E_NULL;
+    if ((st = check_out(data, data_len, buf, cap, len)) != MDQ_HSES_OK) return st;
+    put_header_div(buf, data_len, f->division, f->ack, f->request_id, f->block);
+    memcpy(buf + 24, f->sub, 8);
+    if (data_len > 0) memcpy(buf + MDQ_HSES_HEADER_SIZE, data, data_len);
+    *len = MDQ_HSES_HEADER_SIZE + data_len;
+    return MDQ_HSES_OK;
+}
+
+mdq_hses_status mdq_hses_parse_frame(const uint8_t *buf, size_t len, mdq_hses_frame *f,
+                                     const uint8_t **data, uint16_t *data_size)
+{
+    size_t n;
+    if (!buf || !f || !data || !data_size) return MDQ_HSES_E_NULL;
+    if (len < MDQ_HSES_HEADER_SIZE) return MDQ_HSES_E_SHORT;
+    if (memcmp(buf, HSES_MAGIC, 4) != 0) return MDQ_HSES_E_MAGIC;
+    if (get16(buf + 4) != MDQ_HSES_HEADER_SIZE) return MDQ_HSES_E_HEADER;
+    n = get16(buf + 6);
+    if (n > MDQ_HSES_MAX_DATA) return MDQ_HSES_E_DATA_SIZE;
+    if (len < MDQ_HSES_HEADER_SIZE + n) return MDQ_HSES_E_SHORT;
+    if (len > MDQ_HSES_HEADER_SIZE + n) return MDQ_HSES_E_DATA_SIZE;
+    f->division = buf[9];
+    f->ack = buf[10];
+    f->request_id = buf[11];
+    f->block = get32(buf + 12);
+    memcpy(f->sub, buf + 24, 8);
+    *data = buf + MDQ_HSES_HEADER_SIZE;
+    *data_size = (uint16_t)n;
     return MDQ_HSES_OK;
 }

@@ -57,6 +57,7 @@ extern "C" {
 #define MDQ_HSES_MAX_DATA       479     /* largest data part (0x1DF) */
 #define MDQ_HSES_MAX_PACKET     (MDQ_HSES_HEADER_SIZE + MDQ_HSES_MAX_DATA)
 #define MDQ_HSES_DIV_ROBOT      1
+#define MDQ_HSES_DIV_FILE       2       /* file control (hses_file.h) */
 #define MDQ_HSES_ACK_REQUEST    0
 #define MDQ_HSES_ACK_REPLY      1
 #define MDQ_HSES_BLOCK_LAST     0x80000000u
@@ -107,6 +108,8 @@ typedef enum {
     MDQ_HSES_E_STATUS,       /* the controller answered with a non-zero status */
     MDQ_HSES_E_PAYLOAD,      /* data part is well framed but meaningless (e.g. a pulse
                                 position where a Cartesian one was asked for) */
+    MDQ_HSES_E_TIMEOUT,      /* no reply after every retry (hses_file.h transfers) */
+    MDQ_HSES_E_IO,           /* the transport failed (socket error) */
     MDQ_HSES_STATUS_COUNT    /* number of codes; not a status */
 } mdq_hses_status;
 
@@ -180,7 +183,30 @@ mdq_hses_status mdq_hses_encode_reply(const mdq_hses_reply *rep, const uint8_t *
 mdq_hses_status mdq_hses_encode_position_data(const mdq_hses_position *pos,
                                               uint8_t data[MDQ_HSES_POSITION_SIZE]);
 
+/* Any packet, either division and direction: the header's division, ACK, request id and
+   block number, and the 8 sub-header bytes as they stand on the wire (request layout:
+   command u16, instance u16, attribute, service, 0, 0; reply layout: service, status, added
+   status size, 0, added status u16, 0 0). The file-control transfer (hses_file.h) is built
+   on these two. */
+typedef struct {
+    uint8_t division;            /* MDQ_HSES_DIV_ROBOT or MDQ_HSES_DIV_FILE */
+    uint8_t ack;                 /* MDQ_HSES_ACK_REQUEST / _REPLY */
+    uint8_t request_id;
+    uint32_t block;
+    uint8_t sub[8];
+} mdq_hses_frame;
+
+/* Encode f with data part data[0..data_len-1] into buf[0..cap-1]; *len = 32 + data_len.
+   MDQ_HSES_E_RANGE when data_len > 479 or cap is too small. */
+mdq_hses_status mdq_hses_encode_frame(const mdq_hses_frame *f, const uint8_t *data,
+                                      size_t data_len, uint8_t *buf, size_t cap, size_t *len);
+
 /* ------------------------------------------------------------- parsing ---- */
+
+/* Frame any packet: length >= 32, "YERC", header size 0x20, data size <= 479 and equal to
+   len - 32; division and ACK are passed through unchecked. *data points into buf. */
+mdq_hses_status mdq_hses_parse_frame(const uint8_t *buf, size_t len, mdq_hses_frame *f,
+                                     const uint8_t **data, uint16_t *data_size);
 
 /* Parse and validate a reply: length >= 32, "YERC", header size 0x20, division 1, ACK 1,
    data size <= 479 and equal to len - 32 (no trailing bytes), request id ==
