@@ -69,6 +69,26 @@ expect mdqd_intrinsics_huge_matrix 2 "distortion_coefficients" "$BIN/mdqd" --con
 printf '%%YAML:1.0\n---\ngroups:\n  - group: 1\n    tool: 300\ncameras:\n  - name: ca_1\n    group: 1\n' \
     > "$T/cfg4.yaml"
 expect mdqd_config_tool_range 2 "cfg4.yaml: groups: tool must be" "$BIN/mdqd" --config "$T/cfg4.yaml" --lcm-url memq://
+# a typo in a config file is an error naming the closest key, never silently ignored
+sed 's/^settle_window_ms/settle_windw_ms/' "$EX/mdqd.yaml" > "$T/cfg5.yaml"
+expect mdqd_config_typo 2 "cfg5.yaml: settle_windw_ms: unknown key; did you mean settle_window_ms\?" \
+    "$BIN/mdqd" --config "$T/cfg5.yaml" --lcm-url memq://
+sed 's/^    tool: 0/    tol: 0/' "$EX/mdqd.yaml" > "$T/cfg6.yaml"
+expect mdqd_config_group_typo 2 "cfg6.yaml: groups: tol: unknown key; did you mean tool\?" \
+    "$BIN/mdqd" --config "$T/cfg6.yaml" --lcm-url memq://
+sed 's/^    setup: eye-to-hand/    setpu: eye-to-hand/' "$EX/mdqd.yaml" > "$T/cfg7.yaml"
+expect mdqd_config_camera_typo 2 "cameras: setpu: unknown key; did you mean setup\?" \
+    "$BIN/mdqd" --config "$T/cfg7.yaml" --lcm-url memq://
+sed 's/^layout: kalibr/layuot: kalibr/' "$EX/board_kalibr_a4.yaml" > "$T/board_typo.yaml"
+expect board_typo 1 "board_typo.yaml: line 11: layuot: unknown key; did you mean layout\?" \
+    "$BIN/mdq-board" --board "$T/board_typo.yaml" --png "$T/b.png"
+sed 's/^tagSpacing: 0.3/tagSpacing: 0.012/' "$EX/board_6x6.yaml" > "$T/board_gap.yaml"
+expect board_spacing_in_metres 1 "tagSpacing 0.012 is not a plausible ratio" \
+    "$BIN/mdq-board" --board "$T/board_gap.yaml" --png "$T/b.png"
+sed 's/^image_width/image_widht/' "$EX/camera_1280x720.yaml" > "$T/cam_typo.yaml"
+expect intrinsics_typo 1 "image_widht: unknown key; did you mean image_width\?" \
+    "$BIN/mdq-detect" --intrinsics "$T/cam_typo.yaml" --board "$EX/board_6x6.yaml" \
+    --csv "$T/c.csv" "$EX/station_images/1000000.jpg"
 expect mdqd_tool_flag 2 "mdqd: --tool 1:x: tool must be" "$BIN/mdqd" --camera ca_1:1:eye-to-hand --tool 1:x --lcm-url memq://
 : > "$T/empty.lcmlog"
 expect mdqd_log_empty 3 "not calibrated" "$BIN/mdqd" --camera ca_1:1:eye-to-hand --quiet \

@@ -1,6 +1,7 @@
 // config.cpp - mdqd's config file (OpenCV FileStorage YAML) and --camera specs (mdqd.h).
 extern "C" {
 #include "mdqd.h"
+#include "miniyaml.h"
 }
 
 #include <opencv2/core.hpp>
@@ -12,6 +13,7 @@ extern "C" {
 #include <cstdlib>
 #include <cstring>
 #include <string>
+#include <vector>
 
 namespace {
 
@@ -200,6 +202,42 @@ extern "C" int mdqd_config_set_plan(mdqd_config *c, const char *spec, char *err,
     return 0;
 }
 
+bool listed(const std::string &k, const char *const *names, size_t count)
+{
+    for (size_t i = 0; i < count; i++)
+        if (k == names[i]) return true;
+    return false;
+}
+
+// Every key of the mapping `node` must be one of known[0..nknown) (or, at the top level, of
+// the numeric keys): a typo is an error that names the closest known key, never ignored.
+int check_keys(const cv::FileNode &node, const char *const *known, size_t nknown,
+               const char *const *more, size_t nmore, const char *where, const char *path,
+               char *err, size_t n)
+{
+    for (const std::string &k : node.keys()) {
+        if (listed(k, known, nknown) || listed(k, more, nmore)) continue;
+        std::vector<const char *> all(known, known + nknown);
+        all.insert(all.end(), more, more + nmore);
+        int c = mdq_yaml_closest(k.c_str(), all.data(), static_cast<int>(all.size()));
+        if (c >= 0)
+            return fail(err, n, "%s: %s%s: unknown key; did you mean %s?", path, where,
+                        k.c_str(), all[static_cast<size_t>(c)]);
+        return fail(err, n, "%s: %s%s: unknown key (the keys are listed in docs/mdqd.md, "
+                            "\"The config file\")", path, where, k.c_str());
+    }
+    return 0;
+}
+
+const char *const TOP_KEYS[] = {"lcm_url", "publish_url", "channels", "method", "pairing",
+                                "corner_model", "clock_offset", "journal", "cameras",
+                                "groups"};
+const char *const CHANNEL_KEYS[] = {"fs100_pose", "tag_detections", "target_pose", "calibration",
+                                    "status", "session", "guidance"};
+const char *const CAMERA_KEYS[] = {"name", "group", "setup", "intrinsics", "board", "plan"};
+const char *const GROUP_KEYS[] = {"group", "tool"};
+#define COUNT(a) (sizeof(a) / sizeof((a)[0]))
+
 #define STR_KEY(node, key, dest)                                                         \
     do {                                                                                 \
         std::string v_;                                                                  \
@@ -271,6 +309,13 @@ extern "C" int mdqd_config_load(const char *path, mdqd_config *c, char *err, siz
             {"plan_tolerance_mm", 1e-3, 1000, 1, nullptr, &c->plan_tol_mm, nullptr},
             {"plan_tolerance_deg", 1e-3, 180, 1, nullptr, &c->plan_tol_deg, nullptr},
         };
+        const char *num_keys[COUNT(nums)];
+        for (size_t i = 0; i < COUNT(nums); i++) num_keys[i] = nums[i].key;
+        if (check_keys(r, TOP_KEYS, COUNT(TOP_KEYS), num_keys, COUNT(nums), "", path, err, n) ||
+            (r["channels"].isMap() && check_keys(r["channels"], CHANNEL_KEYS,
+                                                 COUNT(CHANNEL_KEYS), nullptr, 0, "channels: ",
+                                                 path, err, n)))
+            return -1;
         for (auto &e : nums) {
             if (r[e.key].empty()) continue;
             v = 0;
@@ -310,6 +355,9 @@ extern "C" int mdqd_config_load(const char *path, mdqd_config *c, char *err, siz
             if (!cams.isSeq()) return fail(err, n, "%s: cameras must be a list", path);
             for (cv::FileNodeIterator it = cams.begin(); it != cams.end(); ++it) {
                 cv::FileNode cn = *it;
+                if (cn.isMap() && check_keys(cn, CAMERA_KEYS, COUNT(CAMERA_KEYS), nullptr, 0,
+                                             "cameras: ", path, err, n))
+                    return -1;
                 std::string name, setup = "eye-to-hand", intr, board, plan;
                 double group = -1;
                 if (!cn.isMap() || !get_string(cn["name"], &name) ||
@@ -335,6 +383,9 @@ extern "C" int mdqd_config_load(const char *path, mdqd_config *c, char *err, siz
             bool seen[MDQD_MAX_GROUPS + 1] = {};
             for (cv::FileNodeIterator it = groups.begin(); it != groups.end(); ++it) {
                 cv::FileNode gn = *it;
+                if (gn.isMap() && check_keys(gn, GROUP_KEYS, COUNT(GROUP_KEYS), nullptr, 0,
+                                             "groups: ", path, err, n))
+                    return -1;
                 double group = -1, tool = 0;
                 if (!gn.isMap() || gn["group"].empty() || gn["tool"].empty() ||
                     !get_real(gn["group"], &group, -1e9, 1e9) ||
