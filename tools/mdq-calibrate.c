@@ -30,7 +30,9 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "clock.h"
 #include "csv.h"
+#include "opt.h"
 #include "format.h"
 #include "json.h"
 #include "judge.h"
@@ -43,67 +45,6 @@
 #endif
 
 #define PROG "mdq-calibrate"
-
-static void usage(FILE *f)
-{
-#ifdef MDQ_WITH_REPROJ
-    fputs("usage: mdq-calibrate-reproj [options]\n"
-          "  mdq-calibrate with the reprojection method linked in (OpenCV): mdq-calibrate runs\n"
-          "  it for --method reprojection with the same arguments; the options are mdq-calibrate's:\n",
-          f);
-#endif
-    fputs("usage: " PROG " [options]\n"
-          "  --setup eye-to-hand|eye-in-hand  X = T_robot_cam | T_ee_cam (default eye-to-hand)\n"
-          "  --method refined|mdq|reprojection  refined: maximum likelihood with sigmas, outliers\n"
-          "                                   and observability (default); mdq: the paper's\n"
-          "                                   closed form, O(1) memory; reprojection: refined,\n"
-          "                                   then X, Y fitted to the tag corners themselves\n"
-          "                                   (needs --corners, --intrinsics, --board and an\n"
-          "                                   image column in --input)\n"
-          "  --corners FILE                   reprojection: mdq-detect --corners CSV\n"
-          "  --intrinsics FILE --board FILE   reprojection: the camera and board mdq-detect used\n"
-          "  --refine-intrinsics              reprojection: also fit fx fy cx cy and distortion\n"
-          "                                   (kept as given, with a warning, when the stations\n"
-          "                                   do not constrain them)\n"
-          "  --iterations N                   mdq: Algorithm 1 iteration cap (default 0)\n"
-          "  --max-samples N                  refined: sample buffer capacity (default 100000)\n"
-          "  --input FILE                     CSV of paired poses (default stdin)\n"
-          "  --output FILE                    the result (default stdout)\n"
-          "  --format FMT                     json (default: the full result) | yaml | text |\n"
-          "                                   ros2 | easy_handeye | easy_handeye2 | urdf |\n"
-          "                                   fs100 | matrix: X ready to paste (only for status\n"
-          "                                   ok / weak; otherwise the reason on stderr)\n"
-          "  --parent-frame NAME              frame X is expressed in (default base_link for\n"
-          "                                   eye-to-hand, tool0 for eye-in-hand)\n"
-          "  --child-frame NAME               the camera's frame (default camera_link)\n"
-          "  --units-out mm|m                 --format matrix translation unit (default mm)\n"
-          "  --report FILE                    also write an HTML report (self-contained)\n"
-          "  --units mm|m                     input translations (default mm; output is mm)\n"
-          "  --robot-units mm|m, --cam-units mm|m  the same for one side only\n"
-          "  --invert-robot, --invert-cam     that side's columns hold the inverse pose\n"
-          "                                   (T_ee_robot, T_target_cam)\n"
-          "  --outliers auto|off              refined: reject outlier stations (default auto)\n"
-          "  --outlier-threshold K            beyond K robust sigmas (default 4, 1..1000)\n"
-          "  --robot FILE --camera FILE       offline pairing of two recorded streams instead of\n"
-          "                                   --input: robot CSV stamp_us + robot columns (e.g.\n"
-          "                                   mdq-emit --csv), camera CSV stamp_us + cam columns\n"
-          "                                   (mdq-detect --csv); paired by lib/pair.c as in mdqd\n"
-          "  --pairing interpolate|settle     interpolate (default): the robot pose at each image\n"
-          "                                   time; settle: one image per still station\n"
-          "  --clock-offset auto|US           robot time = camera time + offset (default auto in\n"
-          "                                   interpolate: angular-speed correlation; 0 in settle)\n"
-          "  --max-clock-offset-us US         auto search range +- (default 1000000)\n"
-          "  --max-gap-us US                  bracketing robot poses at most this far apart\n"
-          "                                   (default 50000)\n"
-          "  --help                           this text\n"
-          "CSV header columns (any order, others ignored):\n"
-          "  robot_x,robot_y,robot_z and robot_qw,robot_qx,robot_qy,robot_qz  (T_robot_ee)\n"
-          "    or robot_rx_deg,robot_ry_deg,robot_rz_deg instead of the quaternion\n"
-          "  cam_x,cam_y,cam_z,cam_qw,cam_qx,cam_qy,cam_qz                     (T_cam_target)\n"
-          "  stamp_us (optional integer)\n"
-          "  cov_00,cov_01,..,cov_55 (optional, all 21 or none; a row's may be empty): the\n"
-          "    camera pose's 6x6 covariance (mdq-detect --csv); refined weights by it\n", f);
-}
 
 /* One error line "mdq-calibrate: <file>[:<line>]: <reason>"; returns exit code 1. */
 static int fail(const char *file, long line, const char *fmt, ...)
@@ -118,6 +59,7 @@ static int fail(const char *file, long line, const char *fmt, ...)
     return 1;
 }
 
+/* A usage error: one line (fmt with one %s = arg) naming --help; returns exit code 2. */
 static int usage_error(const char *fmt, const char *arg)
 {
     fprintf(stderr, PROG ": ");
@@ -129,7 +71,7 @@ static int usage_error(const char *fmt, const char *arg)
 typedef struct {
     mdq_setup setup;
     int refined;                  /* --method refined (default) or mdq */
-    int iterations;               /* --iterations: Algorithm 1 cap for mdq */
+    long iterations;              /* --iterations: Algorithm 1 cap for mdq */
     long max_samples;             /* --max-samples: refined buffer capacity */
     const char *input, *output;   /* NULL = stdin / stdout */
     const char *robot_units, *cam_units; /* "mm" or "m" */
@@ -158,185 +100,284 @@ static double unit_scale(const char *v)
     return strcmp(v, "mm") == 0 ? 1.0 : strcmp(v, "m") == 0 ? 1000.0 : 0.0;
 }
 
-/* 0 = run, 1 = help printed (exit 0), 2 = usage error printed. */
-static int parse_args(int argc, char **argv, options *o)
+/* ------------------------------------------------- the option table's parsers ------- */
+
+static int opt_setup(const opt *e, const char *v, char *why, size_t n)
 {
-    o->setup = MDQ_EYE_TO_HAND;
-    o->refined = 1;
-    o->iterations = 0;
-    o->max_samples = 100000;
-    o->input = o->output = NULL;
-    o->robot_units = o->cam_units = "mm";
-    o->robot_scale = o->cam_scale = 1.0;
-    o->invert_robot = o->invert_cam = 0;
-    o->outliers = 1;
-    o->outlier_threshold = 4.0;
-    o->robot = o->camera = NULL;
-    o->settle = 0;
-    o->clock_auto = -1; /* not given: auto in interpolate, 0 in settle */
-    o->clock_offset_us = 0;
-    o->max_clock_offset_us = 1000000;
-    o->max_gap_us = 50000;
-    o->format = MDQ_FMT_JSON;
-    o->parent_frame = o->child_frame = NULL;
-    o->units_out_m = o->units_out_given = 0;
-    o->report = NULL;
-    o->reprojection = o->refine_intrinsics = 0;
-    o->corners = o->intrinsics = o->board = NULL;
-    for (int i = 1; i < argc; i++) {
-        const char *arg = argv[i], *val = NULL;
-        if (strcmp(arg, "--help") == 0 || strcmp(arg, "-h") == 0) {
-            usage(stdout);
-            return 1;
-        }
-        if (strcmp(arg, "--invert-robot") == 0 || strcmp(arg, "--invert-cam") == 0) {
-            *(arg[9] == 'r' ? &o->invert_robot : &o->invert_cam) = 1;
-            continue;
-        }
-        if (strcmp(arg, "--refine-intrinsics") == 0) {
-            o->refine_intrinsics = 1;
-            continue;
-        }
-        static const char *const with_value[] = {
-            "--setup", "--method", "--input", "--output", "--units", "--iterations",
-            "--max-samples", "--robot-units", "--cam-units", "--outliers",
-            "--outlier-threshold", "--robot", "--camera", "--pairing", "--clock-offset",
-            "--max-clock-offset-us", "--max-gap-us", "--format", "--parent-frame",
-            "--child-frame", "--units-out", "--report", "--corners", "--intrinsics", "--board"};
-        const char *name = NULL;
-        for (size_t k = 0; k < sizeof with_value / sizeof *with_value; k++) {
-            size_t n = strlen(with_value[k]);
-            if (strncmp(arg, with_value[k], n) == 0 && (arg[n] == 0 || arg[n] == '=')) {
-                name = with_value[k];
-                if (arg[n] == '=') val = arg + n + 1;
-                else if (i + 1 < argc) val = argv[++i];
-                else return usage_error("option %s needs a value", name);
-            }
-        }
-        if (!name) return usage_error(arg[0] == '-' ? "unknown option '%s'"
-                                                    : "unexpected argument '%s'", arg);
-        if (strcmp(name, "--setup") == 0) {
-            if (mdq_setup_parse(val, &o->setup) != MDQ_OK)
-                return usage_error("unknown --setup '%s' (eye-to-hand or eye-in-hand)", val);
-        } else if (strcmp(name, "--method") == 0) {
-            o->reprojection = strcmp(val, "reprojection") == 0;
-            if (strcmp(val, "mdq") == 0) o->refined = 0;
-            else if (strcmp(val, "refined") == 0 || o->reprojection) o->refined = 1;
-            else return usage_error("unknown --method '%s' (refined, mdq or reprojection)", val);
-        } else if (strcmp(name, "--corners") == 0 || strcmp(name, "--intrinsics") == 0 ||
-                   strcmp(name, "--board") == 0) {
-            *(name[2] == 'c' ? &o->corners : name[2] == 'i' ? &o->intrinsics : &o->board) = val;
-        } else if (strcmp(name, "--iterations") == 0 || strcmp(name, "--max-samples") == 0) {
-            char *end;
-            errno = 0;
-            long v = strtol(val, &end, 10);
-            int its = strcmp(name, "--iterations") == 0;
-            if (errno || end == val || *end || v < (its ? 0 : 3) || v > (its ? 1000 : 100000000))
-                return usage_error(its ? "bad --iterations '%s' (0 to 1000)"
-                                       : "bad --max-samples '%s' (3 to 100000000)", val);
-            if (its) o->iterations = (int)v;
-            else o->max_samples = v;
-        } else if (strcmp(name, "--units") == 0 || strcmp(name, "--robot-units") == 0 ||
-                   strcmp(name, "--cam-units") == 0) {
-            double k = unit_scale(val);
-            if (k == 0.0) {
-                fprintf(stderr, PROG ": unknown %s '%s' (mm or m) (see " PROG " --help)\n",
-                        name, val);
-                return 2;
-            }
-            const char *u = k == 1.0 ? "mm" : "m";
-            if (name[2] != 'c') { o->robot_scale = k; o->robot_units = u; }
-            if (name[2] != 'r') { o->cam_scale = k; o->cam_units = u; }
-        } else if (strcmp(name, "--outliers") == 0) {
-            if (strcmp(val, "auto") == 0) o->outliers = 1;
-            else if (strcmp(val, "off") == 0) o->outliers = 0;
-            else return usage_error("unknown --outliers '%s' (auto or off)", val);
-        } else if (strcmp(name, "--outlier-threshold") == 0) {
-            char *end;
-            errno = 0;
-            double v = strtod(val, &end);
-            if (errno || end == val || *end || !(v >= 1.0 && v <= 1000.0))
-                return usage_error("bad --outlier-threshold '%s' (1 to 1000 robust sigmas)", val);
-            o->outlier_threshold = v;
-        } else if (strcmp(name, "--format") == 0) {
-            if (mdq_fmt_parse(val, &o->format) != 0)
-                return usage_error("unknown --format '%s' (" MDQ_FMT_NAMES ")", val);
-        } else if (strcmp(name, "--parent-frame") == 0 || strcmp(name, "--child-frame") == 0) {
-            if (!mdq_fmt_frame_valid(val)) {
-                fprintf(stderr, PROG ": bad %s '%.64s': a frame id is 1 to %d characters of "
-                        "A-Z a-z 0-9 _ /, starting with a letter or _ (see " PROG " --help)\n",
-                        name, val, MDQ_FMT_FRAME_MAX);
-                return 2;
-            }
-            *(name[2] == 'p' ? &o->parent_frame : &o->child_frame) = val;
-        } else if (strcmp(name, "--units-out") == 0) {
-            double k = unit_scale(val);
-            if (k == 0.0) return usage_error("unknown --units-out '%s' (mm or m)", val);
-            o->units_out_m = k != 1.0;
-            o->units_out_given = 1;
-        } else if (strcmp(name, "--report") == 0) {
-            if (!val[0]) return usage_error("%s", "--report needs a file name");
-            o->report = val;
-        } else if (strcmp(name, "--robot") == 0) {
-            o->robot = val;
-        } else if (strcmp(name, "--camera") == 0) {
-            o->camera = val;
-        } else if (strcmp(name, "--pairing") == 0) {
-            if (strcmp(val, "settle") == 0) o->settle = 1;
-            else if (strcmp(val, "interpolate") == 0) o->settle = 0;
-            else return usage_error("unknown --pairing '%s' (interpolate or settle)", val);
-        } else if (strcmp(name, "--clock-offset") == 0 ||
-                   strcmp(name, "--max-clock-offset-us") == 0 ||
-                   strcmp(name, "--max-gap-us") == 0) {
-            if (strcmp(name, "--clock-offset") == 0 && strcmp(val, "auto") == 0) {
-                o->clock_auto = 1;
-                continue;
-            }
-            char *end;
-            errno = 0;
-            long long v = strtoll(val, &end, 10);
-            int off = strcmp(name, "--clock-offset") == 0;
-            if (errno || end == val || *end || (off ? (v < -60000000LL || v > 60000000LL)
-                                                    : (v < 1 || v > 60000000LL))) {
-                fprintf(stderr, PROG ": bad %s '%s' (%s) (see " PROG " --help)\n", name, val,
-                        off ? "auto or -60000000 to 60000000 us" : "1 to 60000000 us");
-                return 2;
-            }
-            if (off) {
-                o->clock_auto = 0;
-                o->clock_offset_us = v;
-            } else if (name[6] == 'c') {
-                o->max_clock_offset_us = v;
-            } else {
-                o->max_gap_us = v;
-            }
-        } else if (strcmp(name, "--input") == 0) {
-            o->input = strcmp(val, "-") == 0 ? NULL : val;
-        } else {
-            o->output = strcmp(val, "-") == 0 ? NULL : val;
-        }
-    }
-    if ((o->robot != NULL) != (o->camera != NULL))
-        return usage_error("%s", "--robot and --camera go together");
-    if (o->robot && o->input)
-        return usage_error("%s", "--input or --robot/--camera, not both");
-    if (o->reprojection && (!o->corners || !o->intrinsics || !o->board))
-        return usage_error("%s", "--method reprojection needs --corners, --intrinsics and --board");
-    if (!o->reprojection && (o->corners || o->intrinsics || o->board || o->refine_intrinsics))
-        return usage_error("%s", "--corners, --intrinsics, --board and --refine-intrinsics go "
-                           "with --method reprojection");
-    if (o->reprojection && o->robot)
-        return usage_error("%s", "--method reprojection reads --input (pairs with an image "
-                           "column), not --robot/--camera");
-    if (o->clock_auto < 0) o->clock_auto = o->settle ? 0 : 1;
-    if (o->units_out_given && o->format != MDQ_FMT_MATRIX)
-        return usage_error("%s", "--units-out applies to --format matrix (the other formats "
-                           "have fixed units)");
-    if (o->report && o->output && strcmp(o->report, o->output) == 0)
-        return usage_error("%s", "--report and --output name the same file");
+    if (mdq_setup_parse(v, &((options *)e->dest)->setup) == MDQ_OK) return 0;
+    snprintf(why, n, "unknown --setup '%s' (eye-to-hand or eye-in-hand)", v);
+    return 1;
+}
+
+static int opt_method(const opt *e, const char *v, char *why, size_t n)
+{
+    options *o = e->dest;
+    o->reprojection = strcmp(v, "reprojection") == 0;
+    if (strcmp(v, "mdq") == 0) o->refined = 0;
+    else if (strcmp(v, "refined") == 0 || o->reprojection) o->refined = 1;
+    else return snprintf(why, n, "unknown --method '%s' (refined, mdq or reprojection)", v), 1;
     return 0;
 }
 
+/* --units, --robot-units, --cam-units: that side's (or both sides') length unit. */
+static int opt_units(const opt *e, const char *v, char *why, size_t n)
+{
+    options *o = e->dest;
+    double k = unit_scale(v);
+    if (k == 0.0) return snprintf(why, n, "unknown --%s '%s' (mm or m)", e->name, v), 1;
+    const char *u = k == 1.0 ? "mm" : "m";
+    if (e->name[0] != 'c') {
+        o->robot_scale = k;
+        o->robot_units = u;
+    }
+    if (e->name[0] != 'r') {
+        o->cam_scale = k;
+        o->cam_units = u;
+    }
+    return 0;
+}
+
+static int opt_format(const opt *e, const char *v, char *why, size_t n)
+{
+    if (mdq_fmt_parse(v, e->dest) == 0) return 0;
+    snprintf(why, n, "unknown --format '%s' (" MDQ_FMT_NAMES ")", v);
+    return 1;
+}
+
+/* --parent-frame, --child-frame: a frame id (format.h). */
+static int opt_frame(const opt *e, const char *v, char *why, size_t n)
+{
+    if (mdq_fmt_frame_valid(v)) {
+        *(const char **)e->dest = v;
+        return 0;
+    }
+    snprintf(why, n, "bad --%s '%.64s': a frame id is 1 to %d characters of A-Z a-z 0-9 _ /, "
+             "starting with a letter or _", e->name, v, MDQ_FMT_FRAME_MAX);
+    return 1;
+}
+
+static int opt_units_out(const opt *e, const char *v, char *why, size_t n)
+{
+    options *o = e->dest;
+    double k = unit_scale(v);
+    if (k == 0.0) return snprintf(why, n, "unknown --units-out '%s' (mm or m)", v), 1;
+    o->units_out_m = k != 1.0;
+    o->units_out_given = 1;
+    return 0;
+}
+
+/* --report: a file name, not empty. */
+static int opt_nonempty(const opt *e, const char *v, char *why, size_t n)
+{
+    if (!v[0]) return snprintf(why, n, "--%s needs a file name", e->name), 1;
+    *(const char **)e->dest = v;
+    return 0;
+}
+
+/* --input, --output: a file, "-" = stdin / stdout (NULL). */
+static int opt_path(const opt *e, const char *v, char *why, size_t n)
+{
+    (void)why;
+    (void)n;
+    *(const char **)e->dest = strcmp(v, "-") == 0 ? NULL : v;
+    return 0;
+}
+
+static int opt_clock_offset(const opt *e, const char *v, char *why, size_t n)
+{
+    options *o = e->dest;
+    char *end;
+    if (strcmp(v, "auto") == 0) {
+        o->clock_auto = 1;
+        return 0;
+    }
+    errno = 0;
+    long long us = strtoll(v, &end, 10);
+    if (errno || end == v || *end || us < -60000000LL || us > 60000000LL)
+        return snprintf(why, n, "bad --clock-offset '%s' (auto or -60000000 to 60000000 us)",
+                        v), 1;
+    o->clock_auto = 0;
+    o->clock_offset_us = us;
+    return 0;
+}
+
+static const char *const outliers_names[] = {"off", "auto", NULL};   /* index = o.outliers */
+static const char *const pairing_names[] = {"interpolate", "settle", NULL}; /* = o.settle */
+
+#define CAL_OPTIONS(o)                                                                        \
+    {                                                                                         \
+        {.name = "setup", .kind = OPT_CUSTOM, .dest = o, .fn = opt_setup,                     \
+         .usage = "--setup eye-to-hand|eye-in-hand",                                          \
+         .help = "X = T_robot_cam | T_ee_cam (default eye-to-hand)"},                         \
+        {.name = "method", .kind = OPT_CUSTOM, .dest = o, .fn = opt_method,                   \
+         .usage = "--method refined|mdq|reprojection",                                        \
+         .help = "refined: maximum likelihood with sigmas, outliers\n"                        \
+                 "and observability (default); mdq: the paper's\n"                            \
+                 "closed form, O(1) memory; reprojection: refined,\n"                         \
+                 "then X, Y fitted to the tag corners themselves\n"                           \
+                 "(needs --corners, --intrinsics, --board and an\n"                           \
+                 "image column in --input)"},                                                 \
+        {.name = "corners", .kind = OPT_STRING, .dest = &(o)->corners, .metavar = "FILE",     \
+         .help = "reprojection: mdq-detect --corners CSV"},                                   \
+        {.name = "intrinsics", .kind = OPT_STRING, .dest = &(o)->intrinsics,                  \
+         .usage = "--intrinsics FILE --board FILE",                                           \
+         .help = "reprojection: the camera and board mdq-detect used"},                       \
+        {.name = "board", .kind = OPT_STRING, .dest = &(o)->board},                           \
+        {.name = "refine-intrinsics", .kind = OPT_FLAG, .dest = &(o)->refine_intrinsics,      \
+         .help = "reprojection: also fit fx fy cx cy and distortion\n"                        \
+                 "(kept as given, with a warning, when the stations\n"                        \
+                 "do not constrain them)"},                                                   \
+        {.name = "iterations", .kind = OPT_INT, .dest = &(o)->iterations, .lo = 0,            \
+         .hi = 1000, .bad = "bad --iterations '%s' (0 to 1000)", .metavar = "N",              \
+         .help = "mdq: Algorithm 1 iteration cap (default 0)"},                               \
+        {.name = "max-samples", .kind = OPT_INT, .dest = &(o)->max_samples, .lo = 3,          \
+         .hi = 100000000, .bad = "bad --max-samples '%s' (3 to 100000000)", .metavar = "N",   \
+         .help = "refined: sample buffer capacity (default 100000)"},                         \
+        {.name = "input", .kind = OPT_CUSTOM, .dest = &(o)->input, .fn = opt_path,            \
+         .metavar = "FILE", .help = "CSV of paired poses (default stdin)"},                   \
+        {.name = "output", .kind = OPT_CUSTOM, .dest = &(o)->output, .fn = opt_path,          \
+         .metavar = "FILE", .help = "the result (default stdout)"},                           \
+        {.name = "format", .kind = OPT_CUSTOM, .dest = &(o)->format, .fn = opt_format,        \
+         .metavar = "FMT",                                                                    \
+         .help = "json (default: the full result) | yaml | text |\n"                          \
+                 "ros2 | easy_handeye | easy_handeye2 | urdf |\n"                             \
+                 "fs100 | matrix: X ready to paste (only for status\n"                        \
+                 "ok / weak; otherwise the reason on stderr)"},                               \
+        {.name = "parent-frame", .kind = OPT_CUSTOM, .dest = &(o)->parent_frame,              \
+         .fn = opt_frame, .metavar = "NAME",                                                  \
+         .help = "frame X is expressed in (default base_link for\n"                           \
+                 "eye-to-hand, tool0 for eye-in-hand)"},                                      \
+        {.name = "child-frame", .kind = OPT_CUSTOM, .dest = &(o)->child_frame,                \
+         .fn = opt_frame, .metavar = "NAME", .help = "the camera's frame (default camera_link)"}, \
+        {.name = "units-out", .kind = OPT_CUSTOM, .dest = o, .fn = opt_units_out,             \
+         .metavar = "mm|m", .help = "--format matrix translation unit (default mm)"},         \
+        {.name = "report", .kind = OPT_CUSTOM, .dest = &(o)->report, .fn = opt_nonempty,      \
+         .metavar = "FILE", .help = "also write an HTML report (self-contained)"},            \
+        {.name = "units", .kind = OPT_CUSTOM, .dest = o, .fn = opt_units, .metavar = "mm|m",  \
+         .help = "input translations (default mm; output is mm)"},                            \
+        {.name = "robot-units", .kind = OPT_CUSTOM, .dest = o, .fn = opt_units,               \
+         .usage = "--robot-units mm|m, --cam-units mm|m",                                     \
+         .help = "the same for one side only"},                                               \
+        {.name = "cam-units", .kind = OPT_CUSTOM, .dest = o, .fn = opt_units},                \
+        {.name = "invert-robot", .kind = OPT_FLAG, .dest = &(o)->invert_robot,                \
+         .usage = "--invert-robot, --invert-cam",                                             \
+         .help = "that side's columns hold the inverse pose\n"                                \
+                 "(T_ee_robot, T_target_cam)"},                                               \
+        {.name = "invert-cam", .kind = OPT_FLAG, .dest = &(o)->invert_cam},                   \
+        {.name = "outliers", .kind = OPT_ENUM, .dest = &(o)->outliers,                        \
+         .choices = outliers_names, .bad = "unknown --outliers '%s' (auto or off)",           \
+         .metavar = "auto|off", .help = "refined: reject outlier stations (default auto)"},   \
+        {.name = "outlier-threshold", .kind = OPT_DOUBLE, .dest = &(o)->outlier_threshold,    \
+         .lo = 1, .hi = 1000, .bad = "bad --outlier-threshold '%s' (1 to 1000 robust sigmas)", \
+         .metavar = "K", .help = "beyond K robust sigmas (default 4, 1..1000)"},              \
+        {.name = "robot", .kind = OPT_STRING, .dest = &(o)->robot,                            \
+         .usage = "--robot FILE --camera FILE",                                               \
+         .help = "offline pairing of two recorded streams instead of\n"                       \
+                 "--input: robot CSV stamp_us + robot columns (e.g.\n"                        \
+                 "mdq-emit --csv), camera CSV stamp_us + cam columns\n"                       \
+                 "(mdq-detect --csv); paired by lib/pair.c as in mdqd"},                      \
+        {.name = "camera", .kind = OPT_STRING, .dest = &(o)->camera},                         \
+        {.name = "pairing", .kind = OPT_ENUM, .dest = &(o)->settle, .choices = pairing_names, \
+         .bad = "unknown --pairing '%s' (interpolate or settle)",                             \
+         .metavar = "interpolate|settle",                                                     \
+         .help = "interpolate (default): the robot pose at each image\n"                      \
+                 "time; settle: one image per still station"},                                \
+        {.name = "clock-offset", .kind = OPT_CUSTOM, .dest = o, .fn = opt_clock_offset,       \
+         .metavar = "auto|US",                                                                \
+         .help = "robot time = camera time + offset (default auto in\n"                       \
+                 "interpolate: angular-speed correlation; 0 in settle)"},                     \
+        {.name = "max-clock-offset-us", .kind = OPT_INT64, .dest = &(o)->max_clock_offset_us, \
+         .lo = 1, .hi = 60000000, .bad = "bad --max-clock-offset-us '%s' (1 to 60000000 us)", \
+         .metavar = "US", .help = "auto search range +- (default 1000000)"},                  \
+        {.name = "max-gap-us", .kind = OPT_INT64, .dest = &(o)->max_gap_us, .lo = 1,          \
+         .hi = 60000000, .bad = "bad --max-gap-us '%s' (1 to 60000000 us)", .metavar = "US",  \
+         .help = "bracketing robot poses at most this far apart\n"                            \
+                 "(default 50000)"},                                                          \
+        {.name = "help", .short_name = 'h', .kind = OPT_HELP, .help = "this text"},           \
+        OPT_END                                                                               \
+    }
+
+#ifdef MDQ_WITH_REPROJ
+#define CAL_HEAD                                                                              \
+    "usage: mdq-calibrate-reproj [options]\n"                                                 \
+    "  mdq-calibrate with the reprojection method linked in (OpenCV): mdq-calibrate runs\n"   \
+    "  it for --method reprojection with the same arguments; the options are mdq-calibrate's:\n"
+#else
+#define CAL_HEAD ""
+#endif
+
+static const char cal_tail[] =
+    "CSV header columns (any order, others ignored):\n"
+    "  robot_x,robot_y,robot_z and robot_qw,robot_qx,robot_qy,robot_qz  (T_robot_ee)\n"
+    "    or robot_rx_deg,robot_ry_deg,robot_rz_deg instead of the quaternion\n"
+    "  cam_x,cam_y,cam_z,cam_qw,cam_qx,cam_qy,cam_qz                     (T_cam_target)\n"
+    "  stamp_us (optional integer)\n"
+    "  cov_00,cov_01,..,cov_55 (optional, all 21 or none; a row's may be empty): the\n"
+    "    camera pose's 6x6 covariance (mdq-detect --csv); refined weights by it\n";
+
+static void options_default(options *o)
+{
+    memset(o, 0, sizeof *o);
+    o->setup = MDQ_EYE_TO_HAND;
+    o->refined = 1;
+    o->max_samples = 100000;
+    o->robot_units = o->cam_units = "mm";
+    o->robot_scale = o->cam_scale = 1.0;
+    o->outliers = 1;
+    o->outlier_threshold = 4.0;
+    o->clock_auto = -1; /* not given: auto in interpolate, 0 in settle */
+    o->max_clock_offset_us = 1000000;
+    o->max_gap_us = 50000;
+    o->format = MDQ_FMT_JSON;
+}
+
+/* The options that only make sense together; NULL or the usage error. */
+static const char *check_options(options *o)
+{
+    if ((o->robot != NULL) != (o->camera != NULL)) return "--robot and --camera go together";
+    if (o->robot && o->input) return "--input or --robot/--camera, not both";
+    if (o->reprojection && (!o->corners || !o->intrinsics || !o->board))
+        return "--method reprojection needs --corners, --intrinsics and --board";
+    if (!o->reprojection && (o->corners || o->intrinsics || o->board || o->refine_intrinsics))
+        return "--corners, --intrinsics, --board and --refine-intrinsics go with --method "
+               "reprojection";
+    if (o->reprojection && o->robot)
+        return "--method reprojection reads --input (pairs with an image column), not "
+               "--robot/--camera";
+    if (o->clock_auto < 0) o->clock_auto = o->settle ? 0 : 1;
+    if (o->units_out_given && o->format != MDQ_FMT_MATRIX)
+        return "--units-out applies to --format matrix (the other formats have fixed units)";
+    if (o->report && o->output && strcmp(o->report, o->output) == 0)
+        return "--report and --output name the same file";
+    return NULL;
+}
+
+/* 0 = run, 1 = help printed (exit 0), 2 = usage error printed. */
+static int parse_args(int argc, char **argv, options *o)
+{
+    options_default(o);
+    const opt table[] = CAL_OPTIONS(o);
+    const opt_table t = {CAL_HEAD "usage: " PROG " [options]\n", table, 35, cal_tail,
+                         OPT_EQUALS, NULL};
+    opt_error e;
+    const char *bad;
+    switch (opt_parse(&t, argc, argv, NULL, &e)) {
+    case OPT_OK:
+        break;
+    case OPT_HELP_REQUESTED:
+        opt_usage(&t, stdout);
+        return 1;
+    case OPT_E_UNKNOWN:
+        return usage_error("unknown option '%s'", e.arg);
+    case OPT_E_POSITIONAL:
+        return usage_error("unexpected argument '%s'", e.arg);
+    case OPT_E_NO_VALUE:
+        return usage_error("option --%s needs a value", e.opt->name);
+    case OPT_E_BAD_VALUE:
+        return usage_error("%s", e.why);
+    }
+    return (bad = check_options(o)) ? usage_error("%s", bad) : 0;
+}
 /* Column indices of the header. */
 typedef struct {
     int robot_t[3], robot_q[4], robot_euler[3], cam_t[3], cam_q[4], stamp, image;
@@ -521,6 +562,143 @@ static void stream_free(stream *s)
     free(s->has_cov);
 }
 
+/* A stream file's columns: PREFIX_x..z, PREFIX_qw..qz (robot: or robot_rx_deg..rz_deg),
+   stamp_us and (camera) cov_*. */
+typedef struct {
+    int t[3], q[4], e[3], stamp, use_e, cov[MDQ_CSV_COV_N], with_cov;
+} stream_columns;
+
+/* NULL when r's header has the stream's columns, else the reason. */
+static const char *find_stream_columns(mdq_csv_reader *r, const char *prefix, int robot,
+                                       stream_columns *c, char *why, size_t n)
+{
+    const char *err = NULL;
+    char name[32];
+    const char *ax = "xyz", *qx[] = {"qw", "qx", "qy", "qz"};
+    c->stamp = -1;
+    c->use_e = c->with_cov = 0;
+    for (int k = 0; k < 3; k++) {
+        snprintf(name, sizeof name, "%s_%c", prefix, ax[k]);
+        if ((c->t[k] = mdq_csv_column(r, name)) < 0 && !err) {
+            snprintf(why, n, "header has no column '%s'", name);
+            err = why;
+        }
+        snprintf(name, sizeof name, "%s_r%c_deg", prefix, ax[k]);
+        c->e[k] = robot ? mdq_csv_column(r, name) : -1;
+    }
+    int miss_q = 0;
+    for (int k = 0; k < 4; k++) {
+        snprintf(name, sizeof name, "%s_%s", prefix, qx[k]);
+        if ((c->q[k] = mdq_csv_column(r, name)) < 0) miss_q = 1;
+    }
+    c->use_e = miss_q && c->e[0] >= 0 && c->e[1] >= 0 && c->e[2] >= 0;
+    if (!err && miss_q && !c->use_e) {
+        snprintf(why, n, "header has no %s_qw..qz columns%s", prefix,
+                 robot ? " (or robot_rx_deg..rz_deg)" : "");
+        err = why;
+    }
+    if (!err && (c->stamp = mdq_csv_column(r, "stamp_us")) < 0) {
+        snprintf(why, n, "header has no column 'stamp_us' (offline pairing needs times)");
+        err = why;
+    }
+    if (!err && !robot && (c->with_cov = mdq_csv_cov_columns(r, c->cov)) < 0)
+        err = mdq_csv_error(r);
+    return err;
+}
+
+/* Room for one more row in s; 0 or -1 (out of memory). */
+static int stream_grow(stream *s, int with_cov)
+{
+    if (s->n < s->cap) return 0;
+    long cap = s->cap ? 2 * s->cap : 1024;
+    int64_t *nt = realloc(s->t_us, (size_t)cap * sizeof *nt);
+    if (nt) s->t_us = nt;
+    double(*nx)[8] = nt ? realloc(s->x, (size_t)cap * sizeof *nx) : NULL;
+    if (nx) s->x = nx;
+    double(*nq)[4] = nx ? realloc(s->q, (size_t)cap * sizeof *nq) : NULL;
+    if (nq) s->q = nq;
+    long *nl = nq ? realloc(s->line, (size_t)cap * sizeof *nl) : NULL;
+    if (nl) s->line = nl;
+    if (nl && with_cov) {
+        double(*nc)[MDQ_CSV_COV_N] = realloc(s->cov, (size_t)cap * sizeof *nc);
+        if (nc) s->cov = nc;
+        unsigned char *nh = nc ? realloc(s->has_cov, (size_t)cap) : NULL;
+        if (nh) s->has_cov = nh;
+        else nl = NULL;
+    }
+    if (!nl) return -1;
+    s->cap = cap;
+    return 0;
+}
+
+/* Inserts the row at s->x[s->n] (pose already there) at its place in time order; NULL or
+   the reason (a repeated stamp). */
+static const char *stream_insert(stream *s, int64_t st, long line, const double *cov,
+                                 int got_cov, int with_cov, char *why, size_t n)
+{
+    memcpy(s->q[s->n], s->x[s->n], sizeof s->q[0]);
+    long i = s->n;
+    while (i > 0 && s->t_us[i - 1] > st) i--; /* keep time order */
+    if (i > 0 && s->t_us[i - 1] == st) {
+        snprintf(why, n, "stamp_us %lld repeats an earlier row", (long long)st);
+        return why;
+    }
+    if (i < s->n) {
+        double x[8];
+        memcpy(x, s->x[s->n], sizeof x);
+        memmove(s->t_us + i + 1, s->t_us + i, (size_t)(s->n - i) * sizeof *s->t_us);
+        memmove(s->x + i + 1, s->x + i, (size_t)(s->n - i) * sizeof *s->x);
+        memmove(s->q + i + 1, s->q + i, (size_t)(s->n - i) * sizeof *s->q);
+        memmove(s->line + i + 1, s->line + i, (size_t)(s->n - i) * sizeof *s->line);
+        if (with_cov) {
+            memmove(s->cov + i + 1, s->cov + i, (size_t)(s->n - i) * sizeof *s->cov);
+            memmove(s->has_cov + i + 1, s->has_cov + i, (size_t)(s->n - i));
+        }
+        memcpy(s->x[i], x, sizeof x);
+        memcpy(s->q[i], x, sizeof s->q[0]);
+    }
+    s->t_us[i] = st;
+    s->line[i] = line;
+    if (with_cov) {
+        memcpy(s->cov[i], cov, MDQ_CSV_COV_N * sizeof *cov);
+        s->has_cov[i] = (unsigned char)got_cov;
+    }
+    s->n++;
+    return NULL;
+}
+
+/* The current row of r into s; NULL or the reason. */
+static const char *stream_row(mdq_csv_reader *r, const stream_columns *c, int robot,
+                              const char *prefix, const options *o, stream *s, long line,
+                              char *why, size_t n)
+{
+    double t[3], q[4], e[3];
+    int64_t st;
+    const char *err;
+    int bad = mdq_csv_int64(r, c->stamp, &st);
+    for (int k = 0; k < 3 && !bad; k++) bad = mdq_csv_double(r, c->t[k], &t[k]);
+    for (int k = 0; k < 4 && !bad; k++)
+        bad = c->use_e ? (k < 3 ? mdq_csv_double(r, c->e[k], &e[k]) : 0)
+                       : mdq_csv_double(r, c->q[k], &q[k]);
+    if (bad) return mdq_csv_error(r);
+    double cov[MDQ_CSV_COV_N] = {0};
+    int got_cov = 0;
+    if ((err = read_cov(r, c->with_cov, c->cov, o, cov, &got_cov, why, n))) return err;
+    double scale = robot ? o->robot_scale : o->cam_scale;
+    for (int k = 0; k < 3; k++) t[k] *= scale;
+    mdq_status ms = MDQ_OK;
+    if (c->use_e) ms = mdq_fs100_euler_deg_to_q(e[0], e[1], e[2], q);
+    if (stream_grow(s, c->with_cov) != 0) return "out of memory";
+    if (ms == MDQ_OK) ms = mdq_dq_from_qt(q, t, s->x[s->n]);
+    if (ms != MDQ_OK) {
+        snprintf(why, n, "%s pose: %s", prefix, mdq_status_str(ms));
+        return why;
+    }
+    /* T_ee_robot -> T_robot_ee, T_target_cam -> T_cam_target */
+    if (robot ? o->invert_robot : o->invert_cam) mdq_dq_conj(s->x[s->n], s->x[s->n]);
+    return stream_insert(s, st, line, cov, got_cov, c->with_cov, why, n);
+}
+
 /* Reads PATH's stamp_us and PREFIX_x..z + PREFIX_qw..qz (robot: or robot_rx_deg..rz_deg)
    into s, sorted by time (a row with the time of an earlier one is refused). NULL or the
    reason (*line set). */
@@ -528,7 +706,6 @@ static const char *read_stream(const char *path, const char *prefix, const optio
                                stream *s, long *line, char *why, size_t n)
 {
     int robot = prefix[0] == 'r';
-    double scale = robot ? o->robot_scale : o->cam_scale;
     FILE *f = fopen(path, "r");
     *line = 0;
     if (!f) {
@@ -536,126 +713,17 @@ static const char *read_stream(const char *path, const char *prefix, const optio
         return why;
     }
     mdq_csv_reader r;
+    stream_columns c;
     const char *err = NULL;
-    int ct[3], cq[4], ce[3], cs = -1, use_e = 0, ccov[MDQ_CSV_COV_N], with_cov = 0;
-    if (mdq_csv_open(&r, f) != 0) {
-        err = mdq_csv_error(&r);
-    } else {
-        char name[32];
-        const char *ax = "xyz", *qx[] = {"qw", "qx", "qy", "qz"};
-        for (int k = 0; k < 3; k++) {
-            snprintf(name, sizeof name, "%s_%c", prefix, ax[k]);
-            if ((ct[k] = mdq_csv_column(&r, name)) < 0 && !err) {
-                snprintf(why, n, "header has no column '%s'", name);
-                err = why;
-            }
-            snprintf(name, sizeof name, "%s_r%c_deg", prefix, ax[k]);
-            ce[k] = robot ? mdq_csv_column(&r, name) : -1;
-        }
-        int miss_q = 0;
-        for (int k = 0; k < 4; k++) {
-            snprintf(name, sizeof name, "%s_%s", prefix, qx[k]);
-            if ((cq[k] = mdq_csv_column(&r, name)) < 0) miss_q = 1;
-        }
-        use_e = miss_q && ce[0] >= 0 && ce[1] >= 0 && ce[2] >= 0;
-        if (!err && miss_q && !use_e) {
-            snprintf(why, n, "header has no %s_qw..qz columns%s", prefix,
-                     robot ? " (or robot_rx_deg..rz_deg)" : "");
-            err = why;
-        }
-        if (!err && (cs = mdq_csv_column(&r, "stamp_us")) < 0) {
-            snprintf(why, n, "header has no column 'stamp_us' (offline pairing needs times)");
-            err = why;
-        }
-        if (!err && !robot && (with_cov = mdq_csv_cov_columns(&r, ccov)) < 0)
-            err = mdq_csv_error(&r);
-    }
+    if (mdq_csv_open(&r, f) != 0) err = mdq_csv_error(&r);
+    else err = find_stream_columns(&r, prefix, robot, &c, why, n);
     if (err) *line = mdq_csv_line(&r);
     while (!err) {
         int got = mdq_csv_next(&r);
         if (got == 0) break;
         *line = mdq_csv_line(&r);
-        if (got < 0) {
-            err = mdq_csv_error(&r);
-            break;
-        }
-        double t[3], q[4], e[3];
-        int64_t st;
-        int bad = mdq_csv_int64(&r, cs, &st);
-        for (int k = 0; k < 3 && !bad; k++) bad = mdq_csv_double(&r, ct[k], &t[k]);
-        for (int k = 0; k < 4 && !bad; k++)
-            bad = use_e ? (k < 3 ? mdq_csv_double(&r, ce[k], &e[k]) : 0)
-                        : mdq_csv_double(&r, cq[k], &q[k]);
-        if (bad) {
-            err = mdq_csv_error(&r);
-            break;
-        }
-        double cov[MDQ_CSV_COV_N] = {0};
-        int got_cov = 0;
-        if ((err = read_cov(&r, with_cov, ccov, o, cov, &got_cov, why, n))) break;
-        for (int k = 0; k < 3; k++) t[k] *= scale;
-        mdq_status ms = MDQ_OK;
-        if (use_e) ms = mdq_fs100_euler_deg_to_q(e[0], e[1], e[2], q);
-        if (s->n == s->cap) {
-            long cap = s->cap ? 2 * s->cap : 1024;
-            int64_t *nt = realloc(s->t_us, (size_t)cap * sizeof *nt);
-            if (nt) s->t_us = nt;
-            double(*nx)[8] = nt ? realloc(s->x, (size_t)cap * sizeof *nx) : NULL;
-            if (nx) s->x = nx;
-            double(*nq)[4] = nx ? realloc(s->q, (size_t)cap * sizeof *nq) : NULL;
-            if (nq) s->q = nq;
-            long *nl = nq ? realloc(s->line, (size_t)cap * sizeof *nl) : NULL;
-            if (nl) s->line = nl;
-            if (nl && with_cov) {
-                double(*nc)[MDQ_CSV_COV_N] = realloc(s->cov, (size_t)cap * sizeof *nc);
-                if (nc) s->cov = nc;
-                unsigned char *nh = nc ? realloc(s->has_cov, (size_t)cap) : NULL;
-                if (nh) s->has_cov = nh;
-                else nl = NULL;
-            }
-            if (!nl) {
-                err = "out of memory";
-                break;
-            }
-            s->cap = cap;
-        }
-        if (ms == MDQ_OK) ms = mdq_dq_from_qt(q, t, s->x[s->n]);
-        if (ms != MDQ_OK) {
-            snprintf(why, n, "%s pose: %s", prefix, mdq_status_str(ms));
-            err = why;
-            break;
-        }
-        /* T_ee_robot -> T_robot_ee, T_target_cam -> T_cam_target */
-        if (robot ? o->invert_robot : o->invert_cam) mdq_dq_conj(s->x[s->n], s->x[s->n]);
-        memcpy(s->q[s->n], s->x[s->n], sizeof s->q[0]);
-        long i = s->n;
-        while (i > 0 && s->t_us[i - 1] > st) i--; /* keep time order */
-        if (i > 0 && s->t_us[i - 1] == st) {
-            snprintf(why, n, "stamp_us %lld repeats an earlier row", (long long)st);
-            err = why;
-            break;
-        }
-        if (i < s->n) {
-            double x[8];
-            memcpy(x, s->x[s->n], sizeof x);
-            memmove(s->t_us + i + 1, s->t_us + i, (size_t)(s->n - i) * sizeof *s->t_us);
-            memmove(s->x + i + 1, s->x + i, (size_t)(s->n - i) * sizeof *s->x);
-            memmove(s->q + i + 1, s->q + i, (size_t)(s->n - i) * sizeof *s->q);
-            memmove(s->line + i + 1, s->line + i, (size_t)(s->n - i) * sizeof *s->line);
-            if (with_cov) {
-                memmove(s->cov + i + 1, s->cov + i, (size_t)(s->n - i) * sizeof *s->cov);
-                memmove(s->has_cov + i + 1, s->has_cov + i, (size_t)(s->n - i));
-            }
-            memcpy(s->x[i], x, sizeof x);
-            memcpy(s->q[i], x, sizeof s->q[0]);
-        }
-        s->t_us[i] = st;
-        s->line[i] = *line;
-        if (with_cov) {
-            memcpy(s->cov[i], cov, sizeof cov);
-            s->has_cov[i] = (unsigned char)got_cov;
-        }
-        s->n++;
+        if (got < 0) err = mdq_csv_error(&r);
+        else err = stream_row(&r, &c, robot, prefix, o, s, *line, why, n);
     }
     if (!err && s->n < 1) {
         snprintf(why, n, "no rows");
@@ -688,24 +756,17 @@ static const char *pair_offline(const options *o, const stream *rs, const stream
     pi->camera_rows = cs->n;
     pi->clock_offset_us = o->clock_offset_us;
     if (o->clock_auto) {
-        if (rs->n < 10 || cs->n < 10) {
-            snprintf(why, n, "--clock-offset auto needs >= 10 rows per stream (robot %ld, "
-                     "camera %ld): give --clock-offset US", rs->n, cs->n);
+        mdq_status ms = MDQ_OK;
+        mdq_clock_status cst = mdq_clock_estimate(
+            rs->t_us, (const double(*)[4])rs->q, (int)rs->n, cs->t_us, (const double(*)[4])cs->q,
+            (int)cs->n, o->max_clock_offset_us, MDQ_CLOCK_STEP_US, &pi->clock_offset_us,
+            &pi->clock_corr, &ms);
+        if (cst == MDQ_CLOCK_FEW_ROWS) {
+            snprintf(why, n, "--clock-offset auto needs >= %d rows per stream (robot %ld, "
+                     "camera %ld): give --clock-offset US", MDQ_CLOCK_MIN_ROWS, rs->n, cs->n);
             return why;
         }
-        int64_t t0 = rs->t_us[0] < cs->t_us[0] ? rs->t_us[0] : cs->t_us[0];
-        int64_t t1 = rs->t_us[rs->n - 1] > cs->t_us[cs->n - 1] ? rs->t_us[rs->n - 1]
-                                                               : cs->t_us[cs->n - 1];
-        long need;
-        mdq_status ms = mdq_pair_clock_scratch_len(t1 - t0, o->max_clock_offset_us, 5000, &need);
-        double *scratch = ms == MDQ_OK ? malloc((size_t)need * sizeof *scratch) : NULL;
-        if (scratch)
-            ms = mdq_pair_clock_offset(rs->t_us, (const double(*)[4])rs->q, (int)rs->n, cs->t_us,
-                                       (const double(*)[4])cs->q, (int)cs->n,
-                                       o->max_clock_offset_us, 5000, scratch, need,
-                                       &pi->clock_offset_us, &pi->clock_corr);
-        free(scratch);
-        if (ms != MDQ_OK || !scratch || !(pi->clock_corr > 0.5)) {
+        if (cst != MDQ_CLOCK_OK) {
             snprintf(why, n, "no clock offset from the streams (%s, correlation %.2f): the "
                      "robot must move (rotate) while the camera sees the target, or give "
                      "--clock-offset US", ms != MDQ_OK ? mdq_status_str(ms) : "weak",
@@ -858,213 +919,242 @@ static int exec_reproj(char **argv)
 }
 #endif
 
-int main(int argc, char **argv)
-{
-    options o;
-    int rc = parse_args(argc, argv, &o);
-    if (rc) return rc == 1 ? 0 : 2;
-#ifndef MDQ_WITH_REPROJ
-    if (o.reprojection) return exec_reproj(argv);
-#endif
+/* ------------------------------------------------------------------ one run ----------- */
 
-    const char *file = o.robot ? o.camera : o.input ? o.input : "<stdin>";
-    FILE *in = o.robot ? NULL : o.input ? fopen(o.input, "r") : stdin;
-    if (!in && !o.robot) return fail(file, 0, "cannot open: %s", strerror(errno));
-    stream rstream = {0, 0, NULL, NULL, NULL, NULL, NULL, NULL};
-    stream cstream = {0, 0, NULL, NULL, NULL, NULL, NULL, NULL};
+/* Everything one run reads, computes and frees (run_free). */
+typedef struct {
+    const char *file;              /* the input errors name (--camera with --robot) */
+    FILE *in;                      /* --input / stdin; NULL with --robot */
+    stream rstream, cstream;       /* --robot / --camera */
     pairing_info pinfo;
-
     mdq_csv_reader r;
-    mdq_he_state st;
-    store sto = {{MDQ_EYE_TO_HAND, NULL, 0, 0}, NULL, NULL, 0};
     columns c;
-    char **images = NULL;          /* --method reprojection: each stored sample's image */
-    long n_images = 0;
+    mdq_he_state st;
+    store sto;
+    char **images;                 /* --method reprojection: each stored sample's image */
+    long n_images;
+    mdq_judge_options jo;
+    mdq_refine_detail *detail;
+    mdq_judgement *j;
+    char *json;                    /* the JSON document (also the report's copy) */
+    mdq_fmt_result fr;             /* X with its frames and verdict, for --format, report */
 #ifdef MDQ_WITH_REPROJ
     mdq_reproj_result rres;
-    mdq_reproj_station *rst = NULL;
+    mdq_reproj_station *rst;
     double refined_X[8];
 #endif
     char why[512];
-    const char *err = NULL;
-    long samples = 0, err_line = 0;
-    mdq_he_init(&st, o.setup);
-    memset(&r, 0, sizeof r);
+} calib_run;
 
-    if (o.robot) {
-        if ((err = read_stream(o.robot, "robot", &o, &rstream, &err_line, why, sizeof why)))
-            file = o.robot;
-        else if (!(err = read_stream(o.camera, "cam", &o, &cstream, &err_line, why, sizeof why))) {
-            err_line = 0;
-            err = pair_offline(&o, &rstream, &cstream, &st, &sto, &pinfo, why,
-                               sizeof why);
-        }
-        if (!err) {
-            fprintf(stderr, PROG ": %s: paired %ld of %ld camera rows (%s, robot = camera %+.1f "
-                    "ms%s; %ld no robot, %ld gap, %ld moving, %ld same station)\n", o.camera,
-                    pinfo.paired, pinfo.camera_rows, o.settle ? "settle" : "interpolate",
-                    pinfo.clock_offset_us / 1000.0, pinfo.clock_estimated ? " estimated" : "",
-                    pinfo.no_robot, pinfo.gap, pinfo.moving, pinfo.station_done);
-            if (2 * pinfo.paired < pinfo.camera_rows)
-                fprintf(stderr, PROG ": %s: warning: %s\n", o.camera, why);
-        }
-    } else if (mdq_csv_open(&r, in) != 0) err = mdq_csv_error(&r);
-    else err = find_columns(&r, &c, why, sizeof why);
-    if (!err && o.reprojection && c.image < 0)
+static void run_free(calib_run *k)
+{
+    mdq_csv_close(&k->r);
+    if (k->in && k->in != stdin) fclose(k->in);
+    stream_free(&k->rstream);
+    stream_free(&k->cstream);
+    free(k->json);
+    free(k->j);
+    free(k->detail);
+    if (k->images)
+        for (long i = 0; i < k->n_images; i++) free(k->images[i]);
+    free(k->images);
+#ifdef MDQ_WITH_REPROJ
+    free(k->rst);
+#endif
+    free(k->sto.storage);
+    free(k->sto.lines);
+}
+
+/* --robot / --camera: both streams read and paired into k->st / k->sto, with the pairing's
+   line on stderr. NULL or the reason (*err_line, k->file set). */
+static const char *read_offline(const options *o, calib_run *k, long *err_line)
+{
+    const char *err;
+    if ((err = read_stream(o->robot, "robot", o, &k->rstream, err_line, k->why, sizeof k->why)))
+        k->file = o->robot;
+    else if (!(err = read_stream(o->camera, "cam", o, &k->cstream, err_line, k->why,
+                                 sizeof k->why))) {
+        *err_line = 0;
+        err = pair_offline(o, &k->rstream, &k->cstream, &k->st, &k->sto, &k->pinfo, k->why,
+                           sizeof k->why);
+    }
+    if (err) return err;
+    const pairing_info *p = &k->pinfo;
+    fprintf(stderr, PROG ": %s: paired %ld of %ld camera rows (%s, robot = camera %+.1f ms%s; "
+            "%ld no robot, %ld gap, %ld moving, %ld same station)\n", o->camera, p->paired,
+            p->camera_rows, o->settle ? "settle" : "interpolate", p->clock_offset_us / 1000.0,
+            p->clock_estimated ? " estimated" : "", p->no_robot, p->gap, p->moving,
+            p->station_done);
+    if (2 * p->paired < p->camera_rows)
+        fprintf(stderr, PROG ": %s: warning: %s\n", o->camera, k->why);
+    return NULL;
+}
+
+/* --method reprojection: keeps the current row's image name for stored sample n - 1. */
+static const char *keep_image(calib_run *k)
+{
+    char **im = realloc(k->images, (size_t)k->sto.cap * sizeof *im);
+    const char *f = mdq_csv_field(&k->r, k->c.image);
+    if (im) k->images = im;
+    if (!im || !(im[k->sto.buf.n - 1] = strdup(f ? f : ""))) return "out of memory";
+    k->n_images = k->sto.buf.n;
+    return NULL;
+}
+
+/* --input: the pairs CSV's rows into k->st (and k->sto). NULL or the reason (*err_line). */
+static const char *read_pairs(const options *o, calib_run *k, long *err_line)
+{
+    const char *err = NULL;
+    long samples = 0;
+    if (mdq_csv_open(&k->r, k->in) != 0) err = mdq_csv_error(&k->r);
+    else err = find_columns(&k->r, &k->c, k->why, sizeof k->why);
+    if (!err && o->reprojection && k->c.image < 0)
         err = "--method reprojection needs an 'image' column in the pairs file (mdq-detect "
               "--csv writes it; join-csv keeps it)";
-    if (err && !o.robot) err_line = mdq_csv_line(&r);
-    while (!err && !o.robot) {
+    if (err) *err_line = mdq_csv_line(&k->r);
+    while (!err) {
         double T_robot_ee[8], T_cam_target[8], cov[MDQ_CSV_COV_N];
-        int got = mdq_csv_next(&r), got_cov = 0;
+        int got = mdq_csv_next(&k->r), got_cov = 0;
         if (got == 0) break;
-        err_line = mdq_csv_line(&r);
-        if (got < 0) err = mdq_csv_error(&r);
-        else err = read_row(&r, &c, &o, T_robot_ee, T_cam_target, why, sizeof why);
-        if (!err) err = read_cov(&r, c.has_cov, c.cov, &o, cov, &got_cov, why, sizeof why);
+        *err_line = mdq_csv_line(&k->r);
+        if (got < 0) err = mdq_csv_error(&k->r);
+        else err = read_row(&k->r, &k->c, o, T_robot_ee, T_cam_target, k->why, sizeof k->why);
+        if (!err)
+            err = read_cov(&k->r, k->c.has_cov, k->c.cov, o, cov, &got_cov, k->why,
+                           sizeof k->why);
         if (err) break;
-        mdq_status s = mdq_he_add_sample(&st, T_robot_ee, T_cam_target);
+        mdq_status s = mdq_he_add_sample(&k->st, T_robot_ee, T_cam_target);
         if (s != MDQ_OK) {
-            snprintf(why, sizeof why, "sample rejected: %s", mdq_status_str(s));
-            err = why;
-            break;
+            snprintf(k->why, sizeof k->why, "sample rejected: %s", mdq_status_str(s));
+            return k->why;
         }
-        if ((o.refined || samples < DIAG_CAP) &&
-            store_add(&sto, &o, T_robot_ee, T_cam_target, got_cov ? cov : NULL, err_line, why,
-                      sizeof why) != 0) {
-            err = why;
-            break;
-        }
-        if (o.reprojection) {
-            char **im = realloc(images, (size_t)sto.cap * sizeof *im);
-            const char *f = mdq_csv_field(&r, c.image);
-            if (im) images = im;
-            if (!im || !(im[sto.buf.n - 1] = strdup(f ? f : ""))) {
-                err = "out of memory";
-                break;
-            }
-            n_images = sto.buf.n;
-        }
+        if ((o->refined || samples < DIAG_CAP) &&
+            store_add(&k->sto, o, T_robot_ee, T_cam_target, got_cov ? cov : NULL, *err_line,
+                      k->why, sizeof k->why) != 0)
+            return k->why;
+        if (o->reprojection && (err = keep_image(k))) break;
         samples++;
     }
-    int code = 0;
-    mdq_refine_detail *detail = NULL;
-    mdq_judgement *j = NULL;
-    char *json = NULL;
-    if (err) {
-        code = fail(file, err_line, "%s", err);
-        goto done;
-    }
-    detail = malloc((size_t)(sto.buf.n > 0 ? sto.buf.n : 1) * sizeof *detail);
-    j = malloc(sizeof *j);
-    if (!detail || !j) {
-        code = fail(file, 0, "out of memory");
-        goto done;
-    }
-    mdq_judge_options jo;
-    mdq_judge_options_default(&jo);
-    jo.setup = o.setup;
-    jo.refined = o.refined;
-    jo.iterations = o.iterations;
-    jo.outliers = o.outliers;
-    jo.outlier_threshold = o.outlier_threshold;
-    jo.robot_units = o.robot_units;
-    jo.cam_units = o.cam_units;
-    jo.invert_robot = o.invert_robot;
-    jo.invert_cam = o.invert_cam;
-    if (o.reprojection) jo.method = "reprojection";
-    mdq_judge_run(&jo, &st, sto.buf.samples ? &sto.buf : NULL, detail, j);
-    code = mdq_judge_exit_code(j->status);
+    return err;
+}
+
+/* The judged result of the samples in k->j, k->detail (and the reprojection refit).
+   Returns the exit code; 1 has printed its line when it is not the judge's. */
+static int judge(const options *o, calib_run *k)
+{
+    k->detail = malloc((size_t)(k->sto.buf.n > 0 ? k->sto.buf.n : 1) * sizeof *k->detail);
+    k->j = malloc(sizeof *k->j);
+    if (!k->detail || !k->j) return -fail(k->file, 0, "out of memory");
+    mdq_judge_options *jo = &k->jo;
+    mdq_judge_options_default(jo);
+    jo->setup = o->setup;
+    jo->refined = o->refined;
+    jo->iterations = (int)o->iterations;
+    jo->outliers = o->outliers;
+    jo->outlier_threshold = o->outlier_threshold;
+    jo->robot_units = o->robot_units;
+    jo->cam_units = o->cam_units;
+    jo->invert_robot = o->invert_robot;
+    jo->invert_cam = o->invert_cam;
+    if (o->reprojection) jo->method = "reprojection";
+    mdq_judge_run(jo, &k->st, k->sto.buf.samples ? &k->sto.buf : NULL, k->detail, k->j);
 #ifdef MDQ_WITH_REPROJ
-    if (o.reprojection && j->have_refined) {
-        memcpy(refined_X, j->rr.X, sizeof refined_X);
-        if (reprojection(&o, &sto, images, j, detail, &rres, &rst, why, sizeof why) != 0) {
-            fprintf(stderr, PROG ": %s\n", why);   /* why names its file */
-            code = 1;
-            goto done;
+    if (o->reprojection && k->j->have_refined) {
+        memcpy(k->refined_X, k->j->rr.X, sizeof k->refined_X);
+        if (reprojection(o, &k->sto, k->images, k->j, k->detail, &k->rres, &k->rst, k->why,
+                         sizeof k->why) != 0) {
+            fprintf(stderr, PROG ": %s\n", k->why);   /* why names its file */
+            return -1;
         }
-        code = mdq_judge_exit_code(j->status);
     }
 #endif
-    if (code != 1) {   /* the JSON document, in memory (the result and the report's copy) */
-        size_t jl = 0;
-        FILE *m = open_memstream(&json, &jl);
-        int bad = !m;
-        if (m) {
-            fputs("{\n", m);
-            mdq_judge_write_fields(m, "  ", &jo, j, detail, sto.lines, NULL);
+    return mdq_judge_exit_code(k->j->status);
+}
+
+/* The JSON document into k->json; 0 or -1 (out of memory). */
+static int build_json(const options *o, calib_run *k)
+{
+    size_t jl = 0;
+    FILE *m = open_memstream(&k->json, &jl);
+    if (!m) return -1;
+    fputs("{\n", m);
+    mdq_judge_write_fields(m, "  ", &k->jo, k->j, k->detail, k->sto.lines, NULL);
 #ifdef MDQ_WITH_REPROJ
-            if (o.reprojection && j->have_refined)
-                mdq_reproj_judge_write(m, "  ", &rres, rst, sto.lines, NULL, refined_X);
+    if (o->reprojection && k->j->have_refined)
+        mdq_reproj_judge_write(m, "  ", &k->rres, k->rst, k->sto.lines, NULL, k->refined_X);
 #endif
-            if (o.robot)
-                fprintf(m, ",\n  \"pairing\": \"%s\",\n  \"camera_rows\": %ld,\n"
-                        "  \"paired\": %ld,\n  \"clock_offset_us\": %lld,\n"
-                        "  \"clock_offset_estimated\": %s,\n  \"clock_correlation\": %.4f",
-                        o.settle ? "settle" : "interpolate", pinfo.camera_rows, pinfo.paired,
-                        (long long)pinfo.clock_offset_us,
-                        pinfo.clock_estimated ? "true" : "false", pinfo.clock_corr);
-            fputs("\n}\n", m);
-            bad = ferror(m);
-            if (fclose(m) != 0 || !json) bad = 1;
-        }
-        if (bad) {
-            code = fail(file, 0, "out of memory");
-            goto done;
-        }
-    }
-    /* X with its frames and verdict, for --format and the report */
-    mdq_fmt_result fr;
-    mdq_fmt_result_init(&fr, o.setup, j->X);
-    if (o.parent_frame) fr.parent_frame = o.parent_frame;
-    if (o.child_frame) fr.child_frame = o.child_frame;
-    fr.units_out_m = o.units_out_m;
-    fr.status = mdq_judge_status_name(j->status);
-    fr.message = j->message;
-    fr.source = PROG;
-    fr.samples = j->samples;
+    if (o->robot)
+        fprintf(m, ",\n  \"pairing\": \"%s\",\n  \"camera_rows\": %ld,\n"
+                "  \"paired\": %ld,\n  \"clock_offset_us\": %lld,\n"
+                "  \"clock_offset_estimated\": %s,\n  \"clock_correlation\": %.4f",
+                o->settle ? "settle" : "interpolate", k->pinfo.camera_rows, k->pinfo.paired,
+                (long long)k->pinfo.clock_offset_us,
+                k->pinfo.clock_estimated ? "true" : "false", k->pinfo.clock_corr);
+    fputs("\n}\n", m);
+    int bad = ferror(m);
+    if (fclose(m) != 0 || !k->json) bad = 1;
+    return bad ? -1 : 0;
+}
+
+/* X with its frames and verdict, for --format and the report. */
+static void fill_fmt_result(const options *o, calib_run *k)
+{
+    const mdq_judgement *j = k->j;
+    mdq_fmt_result *fr = &k->fr;
+    mdq_fmt_result_init(fr, o->setup, j->X);
+    if (o->parent_frame) fr->parent_frame = o->parent_frame;
+    if (o->child_frame) fr->child_frame = o->child_frame;
+    fr->units_out_m = o->units_out_m;
+    fr->status = mdq_judge_status_name(j->status);
+    fr->message = j->message;
+    fr->source = PROG;
+    fr->samples = j->samples;
     if (j->have_refined && j->rr.sigma_valid) {
-        fr.sigma_rotation_rad = j->rr.sigma_rotation_rad;
-        fr.sigma_translation_mm = j->rr.sigma_translation;
+        fr->sigma_rotation_rad = j->rr.sigma_rotation_rad;
+        fr->sigma_translation_mm = j->rr.sigma_translation;
     }
-    if (o.report) {
-        mdq_report_input ri = {file, &jo, j, sto.buf.samples ? &sto.buf : NULL,
-                               j->have_refined ? detail : NULL, sto.lines, json, &fr};
-        char *html = NULL;
-        int bad = mdq_report_html(&ri, &html, why, sizeof why) != 0 ||
-                  mdq_fmt_save(o.report, html, strlen(html), why, sizeof why) != 0;
-        free(html);
-        if (bad) {
-            code = fail(o.report, 0, "%s", why);
-            goto done;
-        }
+}
+
+/* --report FILE; 0 or the exit code 1 (line printed). */
+static int write_report(const options *o, calib_run *k)
+{
+    mdq_report_input ri = {k->file, &k->jo, k->j, k->sto.buf.samples ? &k->sto.buf : NULL,
+                           k->j->have_refined ? k->detail : NULL, k->sto.lines, k->json,
+                           &k->fr};
+    char *html = NULL;
+    int bad = mdq_report_html(&ri, &html, k->why, sizeof k->why) != 0 ||
+              mdq_fmt_save(o->report, html, strlen(html), k->why, sizeof k->why) != 0;
+    free(html);
+    return bad ? fail(o->report, 0, "%s", k->why) : 0;
+}
+
+/* The result (JSON or --format) to --output; 0, or 1 (line printed); -1 = a --format that
+   must not carry this status: its reason printed, nothing written. */
+static int write_result(const options *o, calib_run *k)
+{
+    const char *outname = o->output ? o->output : "<stdout>";
+    char *text = k->json;
+    const mdq_judgement *j = k->j;
+    if (o->format != MDQ_FMT_JSON && !mdq_judge_usable(j->status)) {
+        /* a format a cell pastes must never carry a transform that must not be used */
+        fprintf(stderr, PROG ": %s: %s: %s (no --format %s output; the JSON result has "
+                "the details)\n", k->file, mdq_judge_status_name(j->status), j->message,
+                mdq_fmt_name(o->format));
+        return -1;
     }
-    if (code == 1) {   /* no solution: one line, no JSON */
-        code = fail(file, 0, "%s", j->message);
-        goto done;
-    }
-    {
-        const char *outname = o.output ? o.output : "<stdout>";
-        char *text = json;
-        if (o.format != MDQ_FMT_JSON && !mdq_judge_usable(j->status)) {
-            /* a format a cell pastes must never carry a transform that must not be used */
-            fprintf(stderr, PROG ": %s: %s: %s (no --format %s output; the JSON result has "
-                    "the details)\n", file, mdq_judge_status_name(j->status), j->message,
-                    mdq_fmt_name(o.format));
-            goto done;
-        }
-        if (o.format != MDQ_FMT_JSON &&
-            mdq_fmt_string(o.format, &fr, &text, why, sizeof why) != 0) {
-            code = fail(file, 0, "%s", why);
-            goto done;
-        }
-        int bad = mdq_fmt_save(o.output, text, strlen(text), why, sizeof why) != 0;
-        if (text != json) free(text);
-        if (bad) {
-            code = fail(outname, 0, "%s", why);
-            goto done;
-        }
-    }
+    if (o->format != MDQ_FMT_JSON &&
+        mdq_fmt_string(o->format, &k->fr, &text, k->why, sizeof k->why) != 0)
+        return fail(k->file, 0, "%s", k->why);
+    int bad = mdq_fmt_save(o->output, text, strlen(text), k->why, sizeof k->why) != 0;
+    if (text != k->json) free(text);
+    return bad ? fail(outname, 0, "%s", k->why) : 0;
+}
+
+/* The notes and warnings after a written result, on stderr. */
+static void print_notes(const calib_run *k)
+{
+    const mdq_judgement *j = k->j;
+    const char *file = k->file;
     if (j->cov_mismatch > 0.0) /* judge.h: the stated covariances disagree with the fit */
         fprintf(stderr, PROG ": %s: warning: covariance_scale %.3g: the cov_* columns look "
                 "%.2gx too %s for these residuals (the sigmas are from them)\n", file,
@@ -1092,28 +1182,51 @@ int main(int argc, char **argv)
         fprintf(stderr, PROG ": %s: rejected %d of %d stations as outliers (line%s",
                 file, (int)j->rr.n_outliers, (int)j->rr.n_samples,
                 j->rr.n_outliers > 1 ? "s" : "");
-        for (int32_t i = 0, k = 0; i < j->rr.n_samples; i++)
-            if (detail[i].outlier) fprintf(stderr, "%s%ld", k++ ? ", " : " ", sto.lines[i]);
+        for (int32_t i = 0, n = 0; i < j->rr.n_samples; i++)
+            if (k->detail[i].outlier) fprintf(stderr, "%s%ld", n++ ? ", " : " ", k->sto.lines[i]);
         fputs("); --outliers off keeps them\n", stderr);
     }
     if (j->status != MDQ_JUDGE_OK)
         fprintf(stderr, PROG ": %s: %s: %s\n", file, mdq_judge_status_name(j->status),
                 j->message);
-done:
-    mdq_csv_close(&r);
-    if (in && in != stdin) fclose(in);
-    stream_free(&rstream);
-    stream_free(&cstream);
-    free(json);
-    free(j);
-    free(detail);
-    if (images)
-        for (long i = 0; i < n_images; i++) free(images[i]);
-    free(images);
-#ifdef MDQ_WITH_REPROJ
-    free(rst);
-#endif
-    free(sto.storage);
-    free(sto.lines);
+}
+
+/* Reads, judges and writes; returns the exit code (module comment). */
+static int run(const options *o, calib_run *k)
+{
+    long err_line = 0;
+    const char *err;
+    k->file = o->robot ? o->camera : o->input ? o->input : "<stdin>";
+    k->in = o->robot ? NULL : o->input ? fopen(o->input, "r") : stdin;
+    if (!k->in && !o->robot) return fail(k->file, 0, "cannot open: %s", strerror(errno));
+    mdq_he_init(&k->st, o->setup);
+    err = o->robot ? read_offline(o, k, &err_line) : read_pairs(o, k, &err_line);
+    if (err) return fail(k->file, err_line, "%s", err);
+    int code = judge(o, k);
+    if (code < 0) return 1;
+    if (code != 1 && build_json(o, k) != 0) return fail(k->file, 0, "out of memory");
+    fill_fmt_result(o, k);
+    if (o->report && write_report(o, k) != 0) return 1;
+    if (code == 1) return fail(k->file, 0, "%s", k->j->message); /* no solution: no JSON */
+    int w = write_result(o, k);
+    if (w < 0) return code;
+    if (w > 0) return w;
+    print_notes(k);
     return code;
+}
+
+int main(int argc, char **argv)
+{
+    options o;
+    int rc = parse_args(argc, argv, &o);
+    if (rc) return rc == 1 ? 0 : 2;
+#ifndef MDQ_WITH_REPROJ
+    if (o.reprojection) return exec_reproj(argv);
+#endif
+    calib_run *k = calloc(1, sizeof *k);
+    if (!k) return fail(PROG, 0, "out of memory");
+    rc = run(&o, k);
+    run_free(k);
+    free(k);
+    return rc;
 }
