@@ -8,7 +8,7 @@ set_target_properties(mdqplan PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_
 target_compile_options(mdqplan PRIVATE -pedantic -Wall -Wextra -Werror)
 
 add_executable(mdq-plan ${CMAKE_SOURCE_DIR}/tools/mdq-plan.c)
-target_link_libraries(mdq-plan PRIVATE mdqplan mdq m)
+target_link_libraries(mdq-plan PRIVATE mdqplan mdqopt mdq m)
 set_target_properties(mdq-plan PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF
                                           LINKER_LANGUAGE CXX)
 target_compile_options(mdq-plan PRIVATE -pedantic -Wall -Wextra -Werror)
