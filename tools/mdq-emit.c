@@ -38,6 +38,7 @@
 #include "json.h"
 #include "mdq.h"
 #include "mdqd.h"
+#include "opt.h"
 
 #define MAX_ENTRIES 64
 
@@ -501,12 +502,84 @@ static int print_formatted(mdq_fmt f, const char *parent, const char *child, int
     return nout;
 }
 
-static const char usage[] =
-    "usage: mdq-emit [--lcm-url URL | LOGFILE] [--channel NAME] [--json | --yaml]\n"
-    "                [--timeout S] [--count N] [--csv FILE [--group N]] [--watch]\n"
-    "                [--guidance-channel NAME]\n"
-    "                [--format " MDQ_FMT_NAMES "]\n"
-    "                [--parent-frame NAME] [--child-frame NAME] [--units-out mm|m]\n"
+/* ------------------------------------------------------------------ options --------- */
+
+typedef struct {
+    const char *url, *logfile, *channel, *csv_path, *guidance_channel;
+    int fmt;                       /* format: --json / --yaml / --format json|yaml */
+    mdq_fmt pfmt;                  /* --format */
+    const char *parent, *child;
+    int units_out_m;               /* -1 not given, 0 mm, 1 m */
+    double timeout;
+    long count;
+    int watch;
+} emit_args;
+
+static int opt_format(const opt *e, const char *v, char *why, size_t n)
+{
+    emit_args *a = e->dest;
+    if (mdq_fmt_parse(v, &a->pfmt) != 0)
+        return snprintf(why, n, "unknown --format '%s' (" MDQ_FMT_NAMES ")", v), 1;
+    a->fmt = a->pfmt == MDQ_FMT_JSON ? JSON : a->pfmt == MDQ_FMT_YAML ? YAML : TEXT;
+    return 0;
+}
+
+static int opt_frame(const opt *e, const char *v, char *why, size_t n)
+{
+    if (!mdq_fmt_frame_valid(v))
+        return snprintf(why, n, "bad --%s '%.64s' (1 to %d characters of A-Z a-z 0-9 _ /, "
+                        "starting with a letter or _)", e->name, v, MDQ_FMT_FRAME_MAX), 1;
+    *(const char **)e->dest = v;
+    return 0;
+}
+
+static int opt_units_out(const opt *e, const char *v, char *why, size_t n)
+{
+    int m = !strcmp(v, "m") ? 1 : !strcmp(v, "mm") ? 0 : -2;
+    if (m == -2) return snprintf(why, n, "unknown --units-out '%s' (mm or m)", v), 1;
+    *(int *)e->dest = m;
+    return 0;
+}
+
+static int opt_guidance_channel(const opt *e, const char *v, char *why, size_t n)
+{
+    if (!*v || strlen(v) >= MDQD_NAME_LEN)
+        return snprintf(why, n, "--guidance-channel: 1 to %d characters", MDQD_NAME_LEN - 1), 1;
+    *(const char **)e->dest = v;
+    return 0;
+}
+
+static int opt_group(const opt *e, const char *v, char *why, size_t n)
+{
+    char *end;
+    int g = (int)strtol(v, &end, 10);
+    (void)e;
+    if (*end || g < 1 || g > 32) return snprintf(why, n, "--group must be 1 to 32"), 1;
+    csv_group = g;
+    return 0;
+}
+
+static int opt_timeout(const opt *e, const char *v, char *why, size_t n)
+{
+    char *end;
+    double t = strtod(v, &end);
+    if (*end || !(t > 0) || t > 1e6) return snprintf(why, n, "--timeout must be seconds > 0"), 1;
+    *(double *)e->dest = t;
+    return 0;
+}
+
+static int opt_count(const opt *e, const char *v, char *why, size_t n)
+{
+    char *end;
+    long c = strtol(v, &end, 10);
+    if (*end || c < 1) return snprintf(why, n, "--count must be >= 1"), 1;
+    *(long *)e->dest = c;
+    return 0;
+}
+
+#define NL "\n                " /* a new line of the synopsis, under "mdq-emit" */
+
+static const char emit_tail[] =
     "  --format: json / yaml / text as --json / --yaml / the default text; the others print\n"
     "  each usable camera's X ready to paste (mdq-calibrate --help; child frame camera_link,\n"
     "  or the camera's name when there are several cameras)\n"
@@ -523,134 +596,120 @@ static const char usage[] =
     "  LOGFILE: an LCM log (read to its end). Live: stop after S seconds without a message\n"
     "  (default 10), after N messages, or on Ctrl-C.\n";
 
-int main(int argc, char **argv)
+/* 0 = run, 1 = help printed, 2 = usage error printed. */
+static int parse_args(int argc, char **argv, emit_args *a)
 {
-    const char *url = NULL, *logfile = NULL, *channel = NULL, *csv_path = NULL;
-    const char *guidance_channel = "MDQ_GUIDANCE";
-    format fmt = TEXT;
-    mdq_fmt pfmt = MDQ_FMT_TEXT;        /* --format */
-    const char *parent = NULL, *child = NULL;
-    int units_out_m = -1;
-    double timeout = 10;
-    long count = 0;
-    int watch = 0;
-    for (int i = 1; i < argc; i++) {
-        const char *a = argv[i];
-        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
-            fputs(usage, stdout);
-            return 0;
-        } else if (!strcmp(a, "--json")) fmt = JSON;
-        else if (!strcmp(a, "--yaml")) fmt = YAML;
-        else if (!strcmp(a, "--watch")) watch = 1;
-        else if (a[0] == '-' && i + 1 >= argc) {
-            fprintf(stderr, "mdq-emit: %s needs a value (see --help)\n", a);
-            return 2;
-        } else if (!strcmp(a, "--format")) {
-            if (mdq_fmt_parse(argv[++i], &pfmt) != 0) {
-                fprintf(stderr, "mdq-emit: unknown --format '%s' (" MDQ_FMT_NAMES ")\n", argv[i]);
-                return 2;
-            }
-            fmt = pfmt == MDQ_FMT_JSON ? JSON : pfmt == MDQ_FMT_YAML ? YAML : TEXT;
-        } else if (!strcmp(a, "--parent-frame") || !strcmp(a, "--child-frame")) {
-            if (!mdq_fmt_frame_valid(argv[++i])) {
-                fprintf(stderr, "mdq-emit: bad %s '%.64s' (1 to %d characters of A-Z a-z 0-9 _ /, "
-                        "starting with a letter or _)\n", a, argv[i], MDQ_FMT_FRAME_MAX);
-                return 2;
-            }
-            *(a[2] == 'p' ? &parent : &child) = argv[i];
-        } else if (!strcmp(a, "--units-out")) {
-            units_out_m = !strcmp(argv[++i], "m") ? 1 : !strcmp(argv[i], "mm") ? 0 : -2;
-            if (units_out_m == -2) {
-                fprintf(stderr, "mdq-emit: unknown --units-out '%s' (mm or m)\n", argv[i]);
-                return 2;
-            }
-        } else if (!strcmp(a, "--lcm-url")) url = argv[++i];
-        else if (!strcmp(a, "--channel")) channel = argv[++i];
-        else if (!strcmp(a, "--guidance-channel")) {
-            guidance_channel = argv[++i];
-            if (!*guidance_channel || strlen(guidance_channel) >= MDQD_NAME_LEN) {
-                fprintf(stderr, "mdq-emit: --guidance-channel: 1 to %d characters\n",
-                        MDQD_NAME_LEN - 1);
-                return 2;
-            }
-        }
-        else if (!strcmp(a, "--csv")) csv_path = argv[++i];
-        else if (!strcmp(a, "--group")) {
-            char *e;
-            csv_group = (int)strtol(argv[++i], &e, 10);
-            if (*e || csv_group < 1 || csv_group > 32) {
-                fprintf(stderr, "mdq-emit: --group must be 1 to 32\n");
-                return 2;
-            }
-        }
-        else if (!strcmp(a, "--timeout")) {
-            char *e;
-            timeout = strtod(argv[++i], &e);
-            if (*e || !(timeout > 0) || timeout > 1e6) {
-                fprintf(stderr, "mdq-emit: --timeout must be seconds > 0\n");
-                return 2;
-            }
-        } else if (!strcmp(a, "--count")) {
-            char *e;
-            count = strtol(argv[++i], &e, 10);
-            if (*e || count < 1) {
-                fprintf(stderr, "mdq-emit: --count must be >= 1\n");
-                return 2;
-            }
-        } else if (a[0] == '-') {
-            fprintf(stderr, "mdq-emit: unknown option %s (see --help)\n", a);
-            return 2;
-        } else logfile = a;
+    memset(a, 0, sizeof *a);
+    a->guidance_channel = "MDQ_GUIDANCE";
+    a->fmt = TEXT;
+    a->pfmt = MDQ_FMT_TEXT;
+    a->units_out_m = -1;
+    a->timeout = 10;
+    const opt table[] = {
+        {.name = "lcm-url", .kind = OPT_STRING, .dest = &a->url,
+         .help = "[--lcm-url URL | LOGFILE] "},
+        {.name = "channel", .kind = OPT_STRING, .dest = &a->channel, .help = "[--channel NAME] "},
+        {.name = "json", .kind = OPT_FLAG, .dest = &a->fmt, .lo = JSON,
+         .help = "[--json | --yaml]" NL},
+        {.name = "yaml", .kind = OPT_FLAG, .dest = &a->fmt, .lo = YAML},
+        {.name = "timeout", .kind = OPT_CUSTOM, .dest = &a->timeout, .fn = opt_timeout,
+         .help = "[--timeout S] "},
+        {.name = "count", .kind = OPT_CUSTOM, .dest = &a->count, .fn = opt_count,
+         .help = "[--count N] "},
+        {.name = "csv", .kind = OPT_STRING, .dest = &a->csv_path,
+         .help = "[--csv FILE [--group N]] "},
+        {.name = "group", .kind = OPT_CUSTOM, .fn = opt_group},
+        {.name = "watch", .kind = OPT_FLAG, .dest = &a->watch, .help = "[--watch]" NL},
+        {.name = "guidance-channel", .kind = OPT_CUSTOM, .dest = &a->guidance_channel,
+         .fn = opt_guidance_channel, .help = "[--guidance-channel NAME]" NL},
+        {.name = "format", .kind = OPT_CUSTOM, .dest = a, .fn = opt_format,
+         .help = "[--format " MDQ_FMT_NAMES "]" NL},
+        {.name = "parent-frame", .kind = OPT_CUSTOM, .dest = &a->parent, .fn = opt_frame,
+         .help = "[--parent-frame NAME] "},
+        {.name = "child-frame", .kind = OPT_CUSTOM, .dest = &a->child, .fn = opt_frame,
+         .help = "[--child-frame NAME] "},
+        {.name = "units-out", .kind = OPT_CUSTOM, .dest = &a->units_out_m, .fn = opt_units_out,
+         .help = "[--units-out mm|m]\n"},
+        {.name = "help", .short_name = 'h', .kind = OPT_HELP},
+        OPT_END};
+    const opt logfile = {.name = "LOGFILE", .kind = OPT_STRING, .dest = &a->logfile};
+    const opt_table t = {"usage: mdq-emit ", table, 0, emit_tail, OPT_UNKNOWN_NEEDS_VALUE,
+                         &logfile};
+    opt_error e;
+    switch (opt_parse(&t, argc, argv, NULL, &e)) {
+    case OPT_OK:
+        return 0;
+    case OPT_HELP_REQUESTED:
+        opt_usage(&t, stdout);
+        return 1;
+    case OPT_E_NO_VALUE:
+        fprintf(stderr, "mdq-emit: %s needs a value (see --help)\n", e.arg);
+        return 2;
+    case OPT_E_BAD_VALUE:
+        fprintf(stderr, "mdq-emit: %s\n", e.why);
+        return 2;
+    default:
+        fprintf(stderr, "mdq-emit: unknown option %s (see --help)\n", e.arg);
+        return 2;
     }
-    if (watch && (csv_path || fmt != TEXT || pfmt != MDQ_FMT_TEXT)) {
+}
+#undef NL
+
+/* The options that only make sense together; 0 or 2 (line printed). */
+static int check_args(emit_args *a)
+{
+    if (a->watch && (a->csv_path || a->fmt != TEXT || a->pfmt != MDQ_FMT_TEXT)) {
         fprintf(stderr, "mdq-emit: --watch is a terminal view: not with --csv, --json, --yaml or --format\n");
         return 2;
     }
-    if (units_out_m >= 0 && pfmt != MDQ_FMT_MATRIX) {
+    if (a->units_out_m >= 0 && a->pfmt != MDQ_FMT_MATRIX) {
         fprintf(stderr, "mdq-emit: --units-out applies to --format matrix\n");
         return 2;
     }
-    if (!channel) channel = csv_path ? "FS100_POSE" : "MDQ_CALIBRATION";
-    if (csv_path) {
-        csv_out = strcmp(csv_path, "-") ? fopen(csv_path, "w") : stdout;
-        if (!csv_out) {
-            fprintf(stderr, "mdq-emit: %s: cannot open for writing\n", csv_path);
-            return 2;
-        }
-        fputs("stamp_us,group,tool,robot_x,robot_y,robot_z,robot_qw,robot_qx,robot_qy,robot_qz\n",
-              csv_out);
-    }
-    char buf[MDQD_PATH_LEN + 32];
-    if (logfile) {
-        FILE *f = fopen(logfile, "rb");
-        if (!f) {
-            fprintf(stderr, "mdq-emit: %s: cannot open log\n", logfile);
-            return 2;
-        }
-        fclose(f);
-        if (strlen(logfile) > MDQD_PATH_LEN || strchr(logfile, '?')) {
-            fprintf(stderr, "mdq-emit: %s: unusable log path\n", logfile);
-            return 2;
-        }
-        snprintf(buf, sizeof buf, "file://%s?speed=0", logfile);
-        url = buf;
-    }
-    int is_file = url && !strncmp(url, "file://", 7);
-    lcm_t *lcm = lcm_create(url);
-    if (!lcm) {
-        fprintf(stderr, "mdq-emit: cannot open LCM %s\n", url ? url : "(default)");
+    if (!a->channel) a->channel = a->csv_path ? "FS100_POSE" : "MDQ_CALIBRATION";
+    return 0;
+}
+
+/* ------------------------------------------------------------------ receiving ------- */
+
+/* --csv: the output file and its header; 0 or 2. */
+static int open_csv(const char *path)
+{
+    csv_out = strcmp(path, "-") ? fopen(path, "w") : stdout;
+    if (!csv_out) {
+        fprintf(stderr, "mdq-emit: %s: cannot open for writing\n", path);
         return 2;
     }
-    if (watch) {
-        emit_watch_guidance_channel(guidance_channel);
-        int rc = emit_watch_run(lcm, channel, is_file);
-        lcm_destroy(lcm);
-        return rc;
+    fputs("stamp_us,group,tool,robot_x,robot_y,robot_z,robot_qw,robot_qx,robot_qy,robot_qz\n",
+          csv_out);
+    return 0;
+}
+
+/* LOGFILE as a file:// URL in buf (a->url then points to it); 0 or 2. */
+static int log_url(emit_args *a, char *buf, size_t n)
+{
+    FILE *f = fopen(a->logfile, "rb");
+    if (!f) {
+        fprintf(stderr, "mdq-emit: %s: cannot open log\n", a->logfile);
+        return 2;
     }
-    lcm_subscribe(lcm, channel, csv_path ? pose_handler : handler, NULL);
-    if (!csv_path) lcm_subscribe(lcm, "MDQ_SESSION", session_handler, NULL);
-    if (!csv_path && strcmp(guidance_channel, channel))
-        lcm_subscribe(lcm, guidance_channel, guidance_handler, NULL);
+    fclose(f);
+    if (strlen(a->logfile) > MDQD_PATH_LEN || strchr(a->logfile, '?')) {
+        fprintf(stderr, "mdq-emit: %s: unusable log path\n", a->logfile);
+        return 2;
+    }
+    snprintf(buf, n, "file://%s?speed=0", a->logfile);
+    a->url = buf;
+    return 0;
+}
+
+/* Subscribes and handles messages until the log ends, --count, --timeout or a signal. */
+static void receive(lcm_t *lcm, const emit_args *a, int is_file)
+{
+    lcm_subscribe(lcm, a->channel, a->csv_path ? pose_handler : handler, NULL);
+    if (!a->csv_path) lcm_subscribe(lcm, "MDQ_SESSION", session_handler, NULL);
+    if (!a->csv_path && strcmp(a->guidance_channel, a->channel))
+        lcm_subscribe(lcm, a->guidance_channel, guidance_handler, NULL);
     struct sigaction sa;
     memset(&sa, 0, sizeof sa);
     sa.sa_handler = on_signal;
@@ -660,50 +719,50 @@ int main(int argc, char **argv)
     while (!stop_flag) {
         int r = lcm_handle_timeout(lcm, is_file ? 1000 : 100);
         if (r < 0) break;
-        if (count && nmsgs >= count) break;
-        if (!is_file && difftime(time(NULL), last_msg) >= timeout) break;
+        if (a->count && nmsgs >= a->count) break;
+        if (!is_file && difftime(time(NULL), last_msg) >= a->timeout) break;
     }
-    lcm_destroy(lcm);
-    if (csv_path) {
-        int bad = ferror(csv_out);
-        if ((csv_out == stdout ? fflush(csv_out) : fclose(csv_out)) != 0) bad = 1;
-        fprintf(stderr, "mdq-emit: %ld robot poses -> %s (%ld dropped: bad, other group or "
-                "frame)\n", csv_rows, csv_path, csv_bad);
-        if (bad) {
-            fprintf(stderr, "mdq-emit: %s: write error\n", csv_path);
-            return 1;
-        }
-        return csv_rows > 0 ? 0 : 1;
-    }
+}
 
-    int ncal = 0;
-    for (int i = 0; i < nentries; i++) ncal += is_camera(&entries[i]);
-    if (ncal == 0 && emit_status_count() > 0) /* --channel MDQ_STATUS: the counters */
-        return emit_status_print(stdout, fmt == JSON ? 1 : fmt == YAML ? 2 : 0, channel) ? 1 : 0;
-    if (ncal == 0) {
-        fprintf(stderr, "mdq-emit: no calibration received on %s (%d messages, %d bad)\n",
-                channel, nmsgs, nbad);
+/* --csv: closes the file, prints the count; the exit code. */
+static int finish_csv(const char *path)
+{
+    int bad = ferror(csv_out);
+    if ((csv_out == stdout ? fflush(csv_out) : fclose(csv_out)) != 0) bad = 1;
+    fprintf(stderr, "mdq-emit: %ld robot poses -> %s (%ld dropped: bad, other group or "
+            "frame)\n", csv_rows, path, csv_bad);
+    if (bad) {
+        fprintf(stderr, "mdq-emit: %s: write error\n", path);
         return 1;
     }
-    /* eq. (1) from the final eye-to-hand estimates (first pair of distinct cameras) */
-    double c2c[8];
-    char c2c_name[2 * MDQD_STRING_MAX + 4] = "";
-    for (int a = 0; a < nentries && !c2c_name[0]; a++)
-        for (int b = a + 1; b < nentries && !c2c_name[0]; b++) {
+    return csv_rows > 0 ? 0 : 1;
+}
+
+/* ------------------------------------------------------------------ printing -------- */
+
+/* eq. (1) from the final eye-to-hand estimates (first pair of distinct cameras) into c2c,
+   its name into name ("" when there is none). */
+static void find_cam_to_cam(double c2c[8], char *name, size_t n)
+{
+    name[0] = 0;
+    for (int a = 0; a < nentries && !name[0]; a++)
+        for (int b = a + 1; b < nentries && !name[0]; b++) {
             const entry *ea = &entries[a], *eb = &entries[b];
             if (!strcmp(ea->setup, "eye-to-hand") && !strcmp(eb->setup, "eye-to-hand") &&
                 ea->usable && eb->usable &&
                 strcmp(ea->camera, eb->camera) &&
                 mdq_he_cam_to_cam(ea->dq, eb->dq, c2c) == MDQ_OK)
-                snprintf(c2c_name, sizeof c2c_name, "%.*s->%.*s", MDQD_STRING_MAX - 1, ea->camera,
+                snprintf(name, n, "%.*s->%.*s", MDQD_STRING_MAX - 1, ea->camera,
                          MDQD_STRING_MAX - 1, eb->camera);
         }
-    if (pfmt > MDQ_FMT_TEXT) {   /* a format a cell pastes: usable cameras only */
-        int nout = print_formatted(pfmt, parent, child, units_out_m > 0);
-        if (nout < 0) return 2;
-        if (nbad) fprintf(stderr, "mdq-emit: %d bad messages dropped\n", nbad);
-        return nout > 0 ? 0 : 1;
-    }
+}
+
+/* The session line (text) and the calibrations and relations in fmt on stdout. */
+static void print_calibrations(format fmt, int ncal)
+{
+    double c2c[8];
+    char c2c_name[2 * MDQD_STRING_MAX + 4];
+    find_cam_to_cam(c2c, c2c_name, sizeof c2c_name);
     if (fmt == TEXT && have_session) {
         char when[32];
         session_when(when);
@@ -731,6 +790,28 @@ int main(int argc, char **argv)
         if (!is_camera(&entries[i]) && strcmp(entries[i].camera, c2c_name))
             print_entry(stdout, fmt, &entries[i], entries[i].dq, entries[i].camera,
                         ++printed == nrel);
+}
+
+/* Everything received, in the chosen format; the exit code. */
+static int print_results(const emit_args *a)
+{
+    format fmt = (format)a->fmt;
+    int ncal = 0;
+    for (int i = 0; i < nentries; i++) ncal += is_camera(&entries[i]);
+    if (ncal == 0 && emit_status_count() > 0) /* --channel MDQ_STATUS: the counters */
+        return emit_status_print(stdout, fmt == JSON ? 1 : fmt == YAML ? 2 : 0, a->channel) ? 1 : 0;
+    if (ncal == 0) {
+        fprintf(stderr, "mdq-emit: no calibration received on %s (%d messages, %d bad)\n",
+                a->channel, nmsgs, nbad);
+        return 1;
+    }
+    if (a->pfmt > MDQ_FMT_TEXT) {   /* a format a cell pastes: usable cameras only */
+        int nout = print_formatted(a->pfmt, a->parent, a->child, a->units_out_m > 0);
+        if (nout < 0) return 2;
+        if (nbad) fprintf(stderr, "mdq-emit: %d bad messages dropped\n", nbad);
+        return nout > 0 ? 0 : 1;
+    }
+    print_calibrations(fmt, ncal);
     if (fmt == TEXT && nguides) {
         fputs("\n", stdout);
         print_guides();
@@ -757,4 +838,30 @@ int main(int argc, char **argv)
         return 1;
     }
     return 0;
+}
+
+int main(int argc, char **argv)
+{
+    emit_args a;
+    char buf[MDQD_PATH_LEN + 32];
+    int rc = parse_args(argc, argv, &a);
+    if (rc) return rc == 1 ? 0 : rc;
+    if ((rc = check_args(&a)) || (a.csv_path && (rc = open_csv(a.csv_path))) ||
+        (a.logfile && (rc = log_url(&a, buf, sizeof buf))))
+        return rc;
+    int is_file = a.url && !strncmp(a.url, "file://", 7);
+    lcm_t *lcm = lcm_create(a.url);
+    if (!lcm) {
+        fprintf(stderr, "mdq-emit: cannot open LCM %s\n", a.url ? a.url : "(default)");
+        return 2;
+    }
+    if (a.watch) {
+        emit_watch_guidance_channel(a.guidance_channel);
+        rc = emit_watch_run(lcm, a.channel, is_file);
+        lcm_destroy(lcm);
+        return rc;
+    }
+    receive(lcm, &a, is_file);
+    lcm_destroy(lcm);
+    return a.csv_path ? finish_csv(a.csv_path) : print_results(&a);
 }

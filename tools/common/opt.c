@@ -77,10 +77,11 @@ static int take(const opt *o, const char *value, char *why, size_t n)
     return bad ? -1 : 0;
 }
 
-static opt_status stop(opt_error *e, opt_status s, const char *arg, const opt *o,
+static opt_status stop(opt_error *e, opt_status s, int index, const char *arg, const opt *o,
                        const char *value)
 {
     e->status = s;
+    e->index = index;
     e->arg = arg;
     e->opt = o;
     e->value = value;
@@ -94,17 +95,17 @@ opt_status opt_parse(const opt_table *t, int argc, char **argv, int *first_posit
     opt_error *e = err ? err : &scratch;
     int i;
     e->why[0] = 0;
-    stop(e, OPT_OK, NULL, NULL, NULL);
+    stop(e, OPT_OK, 0, NULL, NULL, NULL);
     for (i = 1; i < argc; i++) {
         const char *arg = argv[i];
         int is_option = arg[0] == '-' || (t->flags & OPT_POSITIONAL_IS_OPTION);
         if (!is_option && t->positional) {
             if (take(t->positional, arg, e->why, sizeof e->why) != 0)
-                return stop(e, OPT_E_BAD_VALUE, arg, t->positional, arg);
+                return stop(e, OPT_E_BAD_VALUE, i, arg, t->positional, arg);
             continue;
         }
         if (!is_option && (t->flags & OPT_STOP)) break;
-        if (!is_option) return stop(e, OPT_E_POSITIONAL, arg, NULL, NULL);
+        if (!is_option) return stop(e, OPT_E_POSITIONAL, i, arg, NULL, NULL);
         size_t n = 0;
         const opt *o = find(t->opts, arg, &n);
         int eq = o && arg[1] == '-' && arg[2 + n] == '=';
@@ -112,22 +113,21 @@ opt_status opt_parse(const opt_table *t, int argc, char **argv, int *first_posit
         if (o && eq && (!wants || !(t->flags & OPT_EQUALS))) o = NULL;
         if (!o) {
             if ((t->flags & OPT_UNKNOWN_NEEDS_VALUE) && i + 1 >= argc)
-                return stop(e, OPT_E_NO_VALUE, arg, NULL, NULL);
-            return stop(e, OPT_E_UNKNOWN, arg, NULL, NULL);
+                return stop(e, OPT_E_NO_VALUE, i, arg, NULL, NULL);
+            return stop(e, OPT_E_UNKNOWN, i, arg, NULL, NULL);
         }
         if (o->kind == OPT_HELP) {
-            i++;
-            stop(e, OPT_HELP_REQUESTED, arg, o, NULL);
+            stop(e, OPT_HELP_REQUESTED, i++, arg, o, NULL);
             break;
         }
         if (o->kind == OPT_FLAG) {
-            *(int *)o->dest = 1;
+            *(int *)o->dest = o->lo != 0 ? (int)o->lo : 1;
             continue;
         }
         const char *value = eq ? arg + 3 + n : i + 1 < argc ? argv[++i] : NULL;
-        if (!value) return stop(e, OPT_E_NO_VALUE, arg, o, NULL);
+        if (!value) return stop(e, OPT_E_NO_VALUE, i, arg, o, NULL);
         if (take(o, value, e->why, sizeof e->why) != 0)
-            return stop(e, OPT_E_BAD_VALUE, arg, o, value);
+            return stop(e, OPT_E_BAD_VALUE, eq ? i : i - 1, arg, o, value);
     }
     if (first_positional) *first_positional = i;
     return e->status;

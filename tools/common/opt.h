@@ -8,7 +8,7 @@
  * Parsing    left to right; the first error stops it. An option's value is the next
  *            argument (taken even when it starts with '-'), or with OPT_EQUALS also the text
  *            after '=' in "--name=value". A later value overrides an earlier one.
- * Kinds      OPT_FLAG      dest int, set to 1
+ * Kinds      OPT_FLAG      dest int, set to 1 (to (int)lo when lo is nonzero)
  *            OPT_HELP      --help: opt_parse returns OPT_HELP_REQUESTED (print opt_usage to
  *                          stdout, exit 0)
  *            OPT_INT       dest long; OPT_INT64 dest int64_t; OPT_DOUBLE dest double: the
@@ -101,10 +101,11 @@ typedef enum {
     OPT_E_POSITIONAL             /* arg is not an option and the table takes none */
 } opt_status;
 
-/* What stopped opt_parse: the argument, the entry (NULL when unknown), the value, the
+/* What stopped opt_parse: the argument (and its index), the entry (NULL when unknown), the value, the
    reason (OPT_E_BAD_VALUE). */
 typedef struct {
     opt_status status;
+    int index;                   /* argv index of arg */
     const char *arg;
     const opt *opt;
     const char *value;
