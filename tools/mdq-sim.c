@@ -16,6 +16,7 @@
  * Units: mm and the conventions of lib/mdq.h; T_robot_cam is X of each camera.
  */
 #define _POSIX_C_SOURCE 200809L
+#include <float.h>
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -31,6 +32,7 @@
 #include "board.h"
 #include "json.h"
 #include "mdq.h"
+#include "opt.h"
 #include "eventlog.h"
 #include "plan_cell.h"
 #include "stations.h"
@@ -287,17 +289,7 @@ static int write_truth(const options *o, const arm arms[2], int64_t t0)
     return fclose(f) == 0 ? 0 : -1;
 }
 
-/* ------------------------------------------------------------- main ---- */
-static const char usage[] =
-    "usage: mdq-sim --out LOG --truth JSON --board YAML --intrinsics YAML [options]\n"
-    "  --seed N (1)  --stations N (12)  --stop-s S (1.2)  --move-s S (0.8)\n"
-    "  --pixel-noise PX (0.2)  --robot-error-mm MM (0.02)  --robot-error-deg D (0.002)\n"
-    "  --clock-offset-us US (20000: robot time = camera time + US)  --latency-us US (30000)\n"
-    "  --jitter-us US (500)  --running (fill fs100_pose_t.running; default -1 unknown)\n"
-    "  --stations FILE.csv | --job FILE.JBI: arm 1 (or the job's ///GROUP1 RB2: arm 2) visits\n"
-    "    mdq-plan's stations in order instead of its own (the other arm as many of its own)\n"
-    "  --x \"x y z qw qx qy qz\" / --y \"...\": that arm's true T_robot_cam / T_ee_target (mm)\n";
-
+/* ------------------------------------------------------------- options ---- */
 static int num(const char *s, double *v)
 {
     char *e;
@@ -305,185 +297,286 @@ static int num(const char *s, double *v)
     return (*s && !*e && isfinite(*v)) ? 0 : -1;
 }
 
-int main(int argc, char **argv)
+/* The numbers as given (converted into options by parse_args). */
+typedef struct {
+    double seed, stations, clock_offset_us, latency_us;
+} sim_numbers;
+
+#define V_POS 5e-324 /* the smallest positive double: [V_POS, hi] is (0, hi] */
+
+/* A finite number in [lo, hi]. */
+static int opt_num(const opt *e, const char *v, char *why, size_t n)
 {
-    options o = {NULL, NULL, NULL, NULL, 1, 12, 0, 1.2, 0.8, 0.2, 0.02, 0.002, 500,
-                 20000, 30000, 100, 30, NULL, NULL, {0}, {0}, 0, 0};
-    for (int i = 1; i < argc; i++) {
-        const char *a = argv[i];
-        double v = 0;
-        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
-            fputs(usage, stdout);
-            return 0;
-        }
-        if (!strcmp(a, "--running")) {
-            o.running = 1;
-            continue;
-        }
-        if (i + 1 >= argc) {
-            fprintf(stderr, "mdq-sim: %s needs a value (see --help)\n", a);
-            return 2;
-        }
-        const char *s = argv[++i];
-        if (!strcmp(a, "--stations") && num(s, &v) != 0) {
-            o.stations_file = s;   /* not a number: mdq-plan's stations CSV */
-            continue;
-        }
-        if (!strcmp(a, "--job")) {
-            o.job = s;
-            continue;
-        }
-        if (!strcmp(a, "--x") || !strcmp(a, "--y")) {
-            int isx = a[2] == 'x';
-            if (mdq_plan_parse_pose7(s, isx ? o.plan_X : o.plan_Y) != 0) {
-                fprintf(stderr, "mdq-sim: %s %s: expected \"x y z qw qx qy qz\" (mm)\n", a, s);
-                return 2;
-            }
-            if (isx) o.have_plan_x = 1;
-            else o.have_plan_y = 1;
-            continue;
-        }
-        if (!strcmp(a, "--out")) o.out = s;
-        else if (!strcmp(a, "--truth")) o.truth = s;
-        else if (!strcmp(a, "--board")) o.board = s;
-        else if (!strcmp(a, "--intrinsics")) o.intrinsics = s;
-        else if (num(s, &v) != 0) {
-            fprintf(stderr, "mdq-sim: %s %s: not a number\n", a, s);
-            return 2;
-        } else if (!strcmp(a, "--seed") && v >= 0) o.seed = (uint64_t)v;
-        else if (!strcmp(a, "--stations") && v >= 1 && v <= MAX_STATIONS) o.stations = (int)v;
-        else if (!strcmp(a, "--stop-s") && v > 0 && v <= 60) o.stop_s = v;
-        else if (!strcmp(a, "--move-s") && v > 0 && v <= 60) o.move_s = v;
-        else if (!strcmp(a, "--pixel-noise") && v >= 0 && v <= 10) o.pixel_noise = v;
-        else if (!strcmp(a, "--robot-error-mm") && v >= 0 && v <= 10) o.robot_err_mm = v;
-        else if (!strcmp(a, "--robot-error-deg") && v >= 0 && v <= 1) o.robot_err_deg = v;
-        else if (!strcmp(a, "--clock-offset-us") && fabs(v) <= 1e7) o.clock_offset_us = (long long)v;
-        else if (!strcmp(a, "--latency-us") && v >= 0 && v <= 1e6) o.latency_us = (long long)v;
-        else if (!strcmp(a, "--jitter-us") && v >= 0 && v <= 5000) o.jitter_us = v;
-        else {
-            fprintf(stderr, "mdq-sim: %s %s: unknown option or out of range (see --help)\n", a, s);
-            return 2;
-        }
+    double x;
+    if (num(v, &x) != 0) return snprintf(why, n, "--%s %s: not a number", e->name, v), 1;
+    if (!(x >= e->lo && x <= e->hi))
+        return snprintf(why, n, "--%s %s: unknown option or out of range (see --help)", e->name,
+                        v), 1;
+    *(double *)e->dest = x;
+    return 0;
+}
+
+/* --stations N (a number) or FILE.csv (anything else: mdq-plan's stations CSV). */
+static int opt_stations(const opt *e, const char *v, char *why, size_t n)
+{
+    double x;
+    options *o = e->dest;
+    if (num(v, &x) != 0) {
+        o->stations_file = v;
+        return 0;
     }
-    if (!o.out || !o.truth || !o.board || !o.intrinsics) {
-        fprintf(stderr, "mdq-sim: --out, --truth, --board and --intrinsics are required\n");
+    if (!(x >= 1 && x <= MAX_STATIONS))
+        return snprintf(why, n, "--stations %s: unknown option or out of range (see --help)", v), 1;
+    o->stations = (int)x;
+    return 0;
+}
+
+/* --x, --y: that arm's true X or Y. */
+static int opt_pose(const opt *e, const char *v, char *why, size_t n)
+{
+    options *o = e->dest;
+    int isx = e->name[0] == 'x';
+    if (mdq_plan_parse_pose7(v, isx ? o->plan_X : o->plan_Y) != 0)
+        return snprintf(why, n, "--%s %s: expected \"x y z qw qx qy qz\" (mm)", e->name, v), 1;
+    if (isx) o->have_plan_x = 1;
+    else o->have_plan_y = 1;
+    return 0;
+}
+
+#define NUM(long_name, field, low, high, text)                                               \
+    {.name = long_name, .kind = OPT_CUSTOM, .dest = &field, .lo = low, .hi = high,          \
+     .fn = opt_num, .help = text}
+#define STR(long_name, field, text)                                                          \
+    {.name = long_name, .kind = OPT_STRING, .dest = &o->field, .help = text}
+
+/* 0 = run, 1 = help printed, 2 = usage error printed. */
+static int parse_args(int argc, char **argv, options *o)
+{
+    const options def = {NULL, NULL, NULL, NULL, 1, 12, 0, 1.2, 0.8, 0.2, 0.02, 0.002, 500,
+                         20000, 30000, 100, 30, NULL, NULL, {0}, {0}, 0, 0};
+    sim_numbers v = {1, 12, 20000, 30000};
+    *o = def;
+    const opt table[] = {
+        STR("out", out, "--out LOG "),
+        STR("truth", truth, "--truth JSON "),
+        STR("board", board, "--board YAML "),
+        STR("intrinsics", intrinsics, "--intrinsics YAML [options]\n"),
+        NUM("seed", v.seed, 0, DBL_MAX, "  --seed N (1)"),
+        {.name = "stations", .kind = OPT_CUSTOM, .dest = o, .fn = opt_stations,
+         .help = "  --stations N (12)"},
+        NUM("stop-s", o->stop_s, V_POS, 60, "  --stop-s S (1.2)"),
+        NUM("move-s", o->move_s, V_POS, 60, "  --move-s S (0.8)\n"),
+        NUM("pixel-noise", o->pixel_noise, 0, 10, "  --pixel-noise PX (0.2)"),
+        NUM("robot-error-mm", o->robot_err_mm, 0, 10, "  --robot-error-mm MM (0.02)"),
+        NUM("robot-error-deg", o->robot_err_deg, 0, 1, "  --robot-error-deg D (0.002)\n"),
+        NUM("clock-offset-us", v.clock_offset_us, -1e7, 1e7,
+            "  --clock-offset-us US (20000: robot time = camera time + US)"),
+        NUM("latency-us", v.latency_us, 0, 1e6, "  --latency-us US (30000)\n"),
+        NUM("jitter-us", o->jitter_us, 0, 5000, "  --jitter-us US (500)"),
+        {.name = "running", .kind = OPT_FLAG, .dest = &o->running,
+         .help = "  --running (fill fs100_pose_t.running; default -1 unknown)\n"},
+        STR("job", job, "  --stations FILE.csv | --job FILE.JBI: arm 1 (or the job's ///GROUP1 "
+            "RB2: arm 2) visits\n    mdq-plan's stations in order instead of its own (the other "
+            "arm as many of its own)\n"),
+        {.name = "x", .kind = OPT_CUSTOM, .dest = o, .fn = opt_pose,
+         .help = "  --x \"x y z qw qx qy qz\" / --y \"...\": that arm's true T_robot_cam / "
+                 "T_ee_target (mm)\n"},
+        {.name = "y", .kind = OPT_CUSTOM, .dest = o, .fn = opt_pose},
+        {.name = "help", .short_name = 'h', .kind = OPT_HELP},
+        OPT_END};
+    const opt_table t = {"usage: mdq-sim ", table, 0, NULL,
+                         OPT_UNKNOWN_NEEDS_VALUE | OPT_POSITIONAL_IS_OPTION, NULL};
+    opt_error e;
+    double x;
+    switch (opt_parse(&t, argc, argv, NULL, &e)) {
+    case OPT_OK:
+        break;
+    case OPT_HELP_REQUESTED:
+        opt_usage(&t, stdout);
+        return 1;
+    case OPT_E_NO_VALUE:
+        fprintf(stderr, "mdq-sim: %s needs a value (see --help)\n", e.arg);
+        return 2;
+    case OPT_E_BAD_VALUE:
+        fprintf(stderr, "mdq-sim: %s\n", e.why);
+        return 2;
+    default: {   /* an unknown option: its value is judged first, as a number */
+        const char *s = argv[e.index + 1];
+        fprintf(stderr, "mdq-sim: %s %s: %s\n", e.arg, s,
+                num(s, &x) != 0 ? "not a number" : "unknown option or out of range (see --help)");
         return 2;
     }
-    char err[512];
-    if (mdq_board_load(o.board, &board, err, sizeof err) != MDQ_BOARD_OK ||
-        mdq_board_intrinsics_load(o.intrinsics, &K, err, sizeof err) != MDQ_BOARD_OK) {
-        fprintf(stderr, "mdq-sim: %s\n", err);
-        return 2;
     }
+    o->seed = (uint64_t)v.seed;
+    o->clock_offset_us = (long long)v.clock_offset_us;
+    o->latency_us = (long long)v.latency_us;
+    return 0;
+}
+#undef NUM
+#undef STR
+
+/* ------------------------------------------------------------- the plan ---- */
+
+/* One arm's planned path (--stations FILE.csv or --job FILE.JBI). */
+typedef struct {
+    int n;                          /* moves read; 0 = no plan */
+    int group;                      /* the arm that follows it (1 or 2) */
+    double home[8], st[MAX_STATIONS][8];
+    int ns;                         /* stations */
+} sim_plan;
+
+/* Reads --stations FILE / --job FILE into p; 0 or 2 (line printed). */
+static int read_plan(const options *o, sim_plan *p)
+{
     static double plan_ee[MAX_STATIONS + 2][8];
-    int plan_stop[MAX_STATIONS + 2], plan_n = 0, plan_group = 1;
-    if (o.stations_file && o.job) {
+    int plan_stop[MAX_STATIONS + 2];
+    char err[512];
+    p->n = 0;
+    p->group = 1;
+    if (o->stations_file && o->job) {
         fprintf(stderr, "mdq-sim: give one of --stations FILE and --job FILE\n");
         return 2;
     }
-    if (o.stations_file) {
+    if (o->stations_file) {
         const char *why;
         int ln;
-        mdq_stations_status st = mdq_stations_read_csv(o.stations_file, plan_ee, NULL, MAX_STATIONS,
-                                                       &plan_n, &ln, &why);
-        if (st == MDQ_STATIONS_E_OPEN) snprintf(err, sizeof err, "%s: cannot open", o.stations_file);
+        mdq_stations_status st = mdq_stations_read_csv(o->stations_file, plan_ee, NULL,
+                                                       MAX_STATIONS, &p->n, &ln, &why);
+        if (st == MDQ_STATIONS_E_OPEN) snprintf(err, sizeof err, "%s: cannot open", o->stations_file);
         else if (st == MDQ_STATIONS_E_FULL)
-            snprintf(err, sizeof err, "%s:%d: more than %d stations", o.stations_file, ln, MAX_STATIONS);
-        else if (st != MDQ_STATIONS_OK && ln) snprintf(err, sizeof err, "%s:%d: %s", o.stations_file, ln, why);
-        else if (st != MDQ_STATIONS_OK) snprintf(err, sizeof err, "%s: %s", o.stations_file, why);
-        if (st != MDQ_STATIONS_OK) plan_n = -1;
-        for (int k = 0; k < plan_n; k++) plan_stop[k] = 1;
-    } else if (o.job) {
-        plan_n = mdq_plan_read_jbi(o.job, plan_ee, plan_stop, MAX_STATIONS + 2, &plan_group, err,
-                                   sizeof err);
+            snprintf(err, sizeof err, "%s:%d: more than %d stations", o->stations_file, ln, MAX_STATIONS);
+        else if (st != MDQ_STATIONS_OK && ln) snprintf(err, sizeof err, "%s:%d: %s", o->stations_file, ln, why);
+        else if (st != MDQ_STATIONS_OK) snprintf(err, sizeof err, "%s: %s", o->stations_file, why);
+        if (st != MDQ_STATIONS_OK) p->n = -1;
+        for (int k = 0; k < p->n; k++) plan_stop[k] = 1;
+    } else if (o->job) {
+        p->n = mdq_plan_read_jbi(o->job, plan_ee, plan_stop, MAX_STATIONS + 2, &p->group, err,
+                                 sizeof err);
     }
-    if (plan_n < 0) {
+    if (p->n < 0) {
         fprintf(stderr, "mdq-sim: %s\n", err);
         return 2;
     }
-    if (plan_group != 1 && plan_group != 2) {
-        fprintf(stderr, "mdq-sim: %s: ///GROUP1 RB%d: only groups 1 and 2 are simulated\n", o.job,
-                plan_group);
+    if (p->group != 1 && p->group != 2) {
+        fprintf(stderr, "mdq-sim: %s: ///GROUP1 RB%d: only groups 1 and 2 are simulated\n", o->job,
+                p->group);
         return 2;
     }
     /* the planned path: the first move without a TIMER is home, every move with one a station */
-    static double plan_home[8], plan_st[MAX_STATIONS][8];
-    int plan_ns = 0, have_home = 0;
-    for (int k = 0; k < plan_n; k++) {
-        if (plan_stop[k] && plan_ns < MAX_STATIONS) memcpy(plan_st[plan_ns++], plan_ee[k], sizeof plan_ee[k]);
+    int have_home = 0;
+    p->ns = 0;
+    for (int k = 0; k < p->n; k++) {
+        if (plan_stop[k] && p->ns < MAX_STATIONS) memcpy(p->st[p->ns++], plan_ee[k], sizeof plan_ee[k]);
         else if (!plan_stop[k] && !have_home) {
-            memcpy(plan_home, plan_ee[k], sizeof plan_home);
+            memcpy(p->home, plan_ee[k], sizeof p->home);
             have_home = 1;
         }
     }
-    if (plan_n > 0 && plan_ns == 0) {
-        fprintf(stderr, "mdq-sim: %s: no station (a move followed by TIMER)\n", o.job);
+    if (p->n > 0 && p->ns == 0) {
+        fprintf(stderr, "mdq-sim: %s: no station (a move followed by TIMER)\n", o->job);
         return 2;
     }
-    if (plan_n > 0) {
-        o.stations = plan_ns;
-        if (!have_home) memcpy(plan_home, plan_st[0], sizeof plan_home);
-    }
-    mdq_plan_rng_seed(&rng, o.seed);
-    static arm arms[2];
-    make_arm(1, &o, &arms[0]);
-    make_arm(2, &o, &arms[1]);
-    if (plan_n > 0 || o.have_plan_x || o.have_plan_y) {
-        arm *pa = &arms[plan_group - 1];
-        if (o.have_plan_x) mdq_dq_normalize(o.plan_X, pa->X);
-        if (o.have_plan_y) mdq_dq_normalize(o.plan_Y, pa->Y);
-        if (plan_n > 0) {
-            memcpy(pa->home_ee, plan_home, sizeof plan_home);
-            for (int k = 0; k < plan_ns; k++) memcpy(pa->station_ee[k], plan_st[k], sizeof plan_st[k]);
+    if (p->n > 0 && !have_home) memcpy(p->home, p->st[0], sizeof p->home);
+    return 0;
+}
+
+/* The two arms, the planned one following p and taking --x / --y. */
+static void make_arms(options *o, const sim_plan *p, arm arms[2])
+{
+    if (p->n > 0) o->stations = p->ns;
+    mdq_plan_rng_seed(&rng, o->seed);
+    make_arm(1, o, &arms[0]);
+    make_arm(2, o, &arms[1]);
+    if (p->n > 0 || o->have_plan_x || o->have_plan_y) {
+        arm *pa = &arms[p->group - 1];
+        if (o->have_plan_x) mdq_dq_normalize(o->plan_X, pa->X);
+        if (o->have_plan_y) mdq_dq_normalize(o->plan_Y, pa->Y);
+        if (p->n > 0) {
+            memcpy(pa->home_ee, p->home, sizeof p->home);
+            for (int k = 0; k < p->ns; k++) memcpy(pa->station_ee[k], p->st[k], sizeof p->st[k]);
         }
     }
+}
 
-    const int64_t t0 = 1700000000000000LL; /* fixed epoch: the log is reproducible */
-    double duration = o.stations * (o.move_s + o.stop_s) + 0.5;
-    int64_t robot_dt = (int64_t)llround(1e6 / o.robot_hz);
-    int64_t cam_dt = (int64_t)llround(1e6 / o.camera_hz);
+/* ------------------------------------------------------------- the run ---- */
+
+#define T0_US 1700000000000000LL /* fixed epoch: the log is reproducible */
+
+/* Both arms' FS100_POSE messages; 0 or 1 (line printed). */
+static int simulate_robots(const options *o, const arm arms[2], double duration)
+{
+    int64_t robot_dt = (int64_t)llround(1e6 / o->robot_hz);
     for (int64_t k = 0; k * robot_dt <= (int64_t)(duration * 1e6); k++) {
         for (int g = 1; g <= 2; g++) {
             double tt = (double)(k * robot_dt) / 1e6, te[8], rep[8];
             int moving;
-            arm_at(&arms[g - 1], &o, tt, te, rep, &moving);
-            int64_t recv = t0 + k * robot_dt + (int64_t)llround(urand() * o.jitter_us) + g;
-            if (emit_robot(recv, g, rep, moving, o.running) != 0) {
+            arm_at(&arms[g - 1], o, tt, te, rep, &moving);
+            int64_t recv = T0_US + k * robot_dt + (int64_t)llround(urand() * o->jitter_us) + g;
+            if (emit_robot(recv, g, rep, moving, o->running) != 0) {
                 fprintf(stderr, "mdq-sim: robot pose out of FS100 range\n");
                 return 1;
             }
         }
     }
+    return 0;
+}
+
+/* Both cameras' MDQ_TAG_DETECTIONS; 0 or 1 (line printed). */
+static int simulate_cameras(const options *o, const arm arms[2], double duration)
+{
+    static char names[2][8];
+    int64_t cam_dt = (int64_t)llround(1e6 / o->camera_hz);
     for (int k = 0; k * cam_dt <= (int64_t)(duration * 1e6); k++) {
         for (int c = 0; c < 2; c++) {
             int64_t expo = k * cam_dt + 7000 * c + 3000; /* the cameras are not in phase */
-            double tt = (double)expo / 1e6, te[8], rep[8], Yinv[8], Xinv[8], tmp[8], Tcb[8];
+            double tt = (double)expo / 1e6, te[8], rep[8], Xinv[8], tmp[8], Tcb[8];
             int moving;
-            arm_at(&arms[c], &o, tt, te, rep, &moving);
+            arm_at(&arms[c], o, tt, te, rep, &moving);
             /* T_cam_board = X^-1 * T_robot_ee(true) * Y */
             mdq_dq_conj(arms[c].X, Xinv);
             mdq_dq_mul(Xinv, te, tmp);
             mdq_dq_mul(tmp, arms[c].Y, Tcb);
-            (void)Yinv;
-            char name[8];
-            snprintf(name, sizeof name, "ca_%d", c + 1);
-            static char names[2][8];
-            memcpy(names[c], name, sizeof name);
-            int64_t cam_utime = t0 + expo - o.clock_offset_us;
-            int64_t arrive = t0 + expo + o.latency_us + (int64_t)llround(urand() * 5000);
-            if (emit_detections(arrive, cam_utime, names[c], Tcb, o.pixel_noise) != 0) {
+            snprintf(names[c], sizeof names[c], "ca_%d", c + 1);
+            int64_t cam_utime = T0_US + expo - o->clock_offset_us;
+            int64_t arrive = T0_US + expo + o->latency_us + (int64_t)llround(urand() * 5000);
+            if (emit_detections(arrive, cam_utime, names[c], Tcb, o->pixel_noise) != 0) {
                 fprintf(stderr, "mdq-sim: out of memory\n");
                 return 1;
             }
         }
     }
+    return 0;
+}
+
+int main(int argc, char **argv)
+{
+    options o;
+    static sim_plan plan;
+    static arm arms[2];
+    char err[512];
+    int rc = parse_args(argc, argv, &o);
+    if (rc) return rc == 1 ? 0 : rc;
+    if (!o.out || !o.truth || !o.board || !o.intrinsics) {
+        fprintf(stderr, "mdq-sim: --out, --truth, --board and --intrinsics are required\n");
+        return 2;
+    }
+    if (mdq_board_load(o.board, &board, err, sizeof err) != MDQ_BOARD_OK ||
+        mdq_board_intrinsics_load(o.intrinsics, &K, err, sizeof err) != MDQ_BOARD_OK) {
+        fprintf(stderr, "mdq-sim: %s\n", err);
+        return 2;
+    }
+    if ((rc = read_plan(&o, &plan))) return rc;
+    make_arms(&o, &plan, arms);
+    double duration = o.stations * (o.move_s + o.stop_s) + 0.5;
+    if ((rc = simulate_robots(&o, arms, duration)) || (rc = simulate_cameras(&o, arms, duration)))
+        return rc;
     size_t nevents = events.n;
     int wr = mdq_evlist_write(&events, o.out);
     if (wr != 0) {
         fprintf(stderr, "mdq-sim: %s: %s\n", o.out, wr == -1 ? "cannot write" : "write failed");
         return 1;
     }
-    if (write_truth(&o, arms, t0) != 0) {
+    if (write_truth(&o, arms, T0_US) != 0) {
         fprintf(stderr, "mdq-sim: %s: cannot write truth\n", o.truth);
         return 1;
     }
