@@ -48,6 +48,7 @@
 #include <mdq_fs100_pose_t.h>
 
 #include "hses.h"
+#include "opt.h"
 
 #define LOST_AFTER 3             /* silent requests in a row before "controller lost" */
 #define PROBE_MIN_MS 250
@@ -160,34 +161,6 @@ static int nap_ms(int ms)
 
 /* ------------------------------------------------------------ options ---- */
 
-static void usage(FILE *f)
-{
-    fprintf(f,
-            "usage: mdq-fs100 --controller HOST[:PORT] [--rate HZ] [--groups 1,2]\n"
-            "                 [--max-groups N] [--publish-url URL] [--channel NAME]\n"
-            "                 [--timeout-ms MS] [--retries N] [--stats SECONDS]\n"
-            "Reads a Yaskawa FS100 over HSES (UDP, default port %d) and publishes\n"
-            "mdq.fs100_pose_t (base frame, the TCP of the controller's tool, um / 0.0001 deg)\n"
-            "on LCM. Defaults: rate 10 Hz, groups 1, max groups 2 (--groups must lie in\n"
-            "1..N; give --max-groups N, up to %d, for a controller with more), channel\n"
-            "FS100_POSE, LCM default URL, timeout 100 ms, 2 retries, stats every 10 s (one\n"
-            "line of counters and the achieved rate per group, also while the controller\n"
-            "is lost). Runs until SIGINT / SIGTERM, then exits 0.\n",
-            MDQ_HSES_PORT, MDQ_HSES_MAX_GROUP);
-}
-
-static int parse_double(const char *s, double lo, double hi, double *dest)
-{
-    char *end = NULL;
-    double v;
-    if (!s || !*s) return -1;
-    errno = 0;
-    v = strtod(s, &end);
-    if (errno != 0 || !end || *end != '\0' || !(v >= lo && v <= hi)) return -1;
-    *dest = v;
-    return 0;
-}
-
 static int parse_int(const char *s, long lo, long hi, int *dest)
 {
     char *end = NULL;
@@ -255,6 +228,107 @@ static int parse_groups(const char *s, int *groups, int *n_groups)
     return 0;
 }
 
+/* ------------------------------------------------------------------ options --------- */
+
+#define XSTR(x) #x
+#define STR(x) XSTR(x)
+
+static int opt_controller(const opt *e, const char *v, char *why, size_t n)
+{
+    options *o = e->dest;
+    o->host_port = v;
+    if (parse_controller(v, o->host, sizeof o->host, o->port, sizeof o->port) == 0) return 0;
+    return snprintf(why, n, "bad --controller '%s' (HOST[:PORT])", v), 1;
+}
+
+static int opt_groups(const opt *e, const char *v, char *why, size_t n)
+{
+    options *o = e->dest;
+    if (parse_groups(v, o->groups, &o->n_groups) == 0) return 0;
+    return snprintf(why, n, "--groups wants distinct numbers 1..%d, e.g. 1,2", MDQ_HSES_MAX_GROUP),
+           1;
+}
+
+/* An int in [lo, hi] (parse_int); the refusal is the entry's bad text. */
+static int opt_int(const opt *e, const char *v, char *why, size_t n)
+{
+    if (parse_int(v, (long)e->lo, (long)e->hi, e->dest) == 0) return 0;
+    return snprintf(why, n, "%s", e->bad), 1;
+}
+
+static int opt_channel(const opt *e, const char *v, char *why, size_t n)
+{
+    if (!*v) return snprintf(why, n, "--channel must not be empty"), 1;
+    *(const char **)e->dest = v;
+    return 0;
+}
+
+static const char fs_tail[] =
+    "Reads a Yaskawa FS100 over HSES (UDP, default port " STR(MDQ_HSES_PORT) ") and publishes\n"
+    "mdq.fs100_pose_t (base frame, the TCP of the controller's tool, um / 0.0001 deg)\n"
+    "on LCM. Defaults: rate 10 Hz, groups 1, max groups 2 (--groups must lie in\n"
+    "1..N; give --max-groups N, up to " STR(MDQ_HSES_MAX_GROUP) ", for a controller with "
+    "more), channel\n"
+    "FS100_POSE, LCM default URL, timeout 100 ms, 2 retries, stats every 10 s (one\n"
+    "line of counters and the achieved rate per group, also while the controller\n"
+    "is lost). Runs until SIGINT / SIGTERM, then exits 0.\n";
+
+#define NL "\n                 " /* a new line of the synopsis, under "mdq-fs100" */
+
+/* The table into o; 0, or -1 with the line printed (help: printed, exit 0). */
+static int read_options(int argc, char **argv, options *o, int *max_given)
+{
+    int max_groups = -1;
+    const opt table[] = {
+        {.name = "controller", .kind = OPT_CUSTOM, .dest = o, .fn = opt_controller,
+         .help = "--controller HOST[:PORT] "},
+        {.name = "rate", .kind = OPT_DOUBLE, .dest = &o->rate_hz, .lo = 0.01, .hi = 1000,
+         .bad = "--rate must be in [0.01, 1000] Hz", .help = "[--rate HZ] "},
+        {.name = "groups", .kind = OPT_CUSTOM, .dest = o, .fn = opt_groups,
+         .help = "[--groups 1,2]" NL},
+        {.name = "max-groups", .kind = OPT_CUSTOM, .dest = &max_groups, .lo = 1,
+         .hi = MDQ_HSES_MAX_GROUP, .fn = opt_int,
+         .bad = "--max-groups must be in [1, " STR(MDQ_HSES_MAX_GROUP) "]",
+         .help = "[--max-groups N] "},
+        {.name = "publish-url", .kind = OPT_STRING, .dest = &o->url,
+         .help = "[--publish-url URL] "},
+        {.name = "channel", .kind = OPT_CUSTOM, .dest = &o->channel, .fn = opt_channel,
+         .help = "[--channel NAME]" NL},
+        {.name = "timeout-ms", .kind = OPT_CUSTOM, .dest = &o->timeout_ms, .lo = 1,
+         .hi = TIMEOUT_MAX_MS, .fn = opt_int,
+         .bad = "--timeout-ms must be in [1, " STR(TIMEOUT_MAX_MS) "]",
+         .help = "[--timeout-ms MS] "},
+        {.name = "retries", .kind = OPT_CUSTOM, .dest = &o->retries, .lo = 0, .hi = 10,
+         .fn = opt_int, .bad = "--retries must be in [0, 10]", .help = "[--retries N] "},
+        {.name = "stats", .kind = OPT_DOUBLE, .dest = &o->stats_s, .lo = 0, .hi = 86400,
+         .bad = "--stats must be in [0, 86400] s", .help = "[--stats SECONDS]\n"},
+        {.name = "help", .short_name = 'h', .kind = OPT_HELP},
+        OPT_END};
+    const opt_table t = {"usage: mdq-fs100 ", table, 0, fs_tail,
+                         OPT_UNKNOWN_NEEDS_VALUE | OPT_POSITIONAL_IS_OPTION, NULL};
+    opt_error e;
+    switch (opt_parse(&t, argc, argv, NULL, &e)) {
+    case OPT_OK:
+        break;
+    case OPT_HELP_REQUESTED:
+        opt_usage(&t, stdout);
+        exit(0);
+    case OPT_E_NO_VALUE:
+        fprintf(stderr, "mdq-fs100: %s needs a value or is unknown (see --help)\n", e.arg);
+        return -1;
+    case OPT_E_BAD_VALUE:
+        fprintf(stderr, "mdq-fs100: %s\n", e.why);
+        return -1;
+    default:
+        fprintf(stderr, "mdq-fs100: unknown option %s (see --help)\n", e.arg);
+        return -1;
+    }
+    *max_given = max_groups >= 0;
+    if (*max_given) o->max_groups = max_groups;
+    return 0;
+}
+#undef NL
+
 static int parse_args(int argc, char **argv, options *o)
 {
     int i, max_given = 0;
@@ -268,69 +342,7 @@ static int parse_args(int argc, char **argv, options *o)
     o->timeout_ms = 100;
     o->retries = 2;
     o->stats_s = 10.0;
-    for (i = 1; i < argc; i += 2) {           /* every option takes one value */
-        const char *a = argv[i];
-        const char *v = (i + 1 < argc) ? argv[i + 1] : NULL;
-        if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
-            usage(stdout);
-            exit(0);
-        }
-        if (!v) {
-            fprintf(stderr, "mdq-fs100: %s needs a value or is unknown (see --help)\n", a);
-            return -1;
-        }
-        if (strcmp(a, "--controller") == 0) {
-            o->host_port = v;
-            if (parse_controller(v, o->host, sizeof o->host, o->port, sizeof o->port) != 0) {
-                fprintf(stderr, "mdq-fs100: bad --controller '%s' (HOST[:PORT])\n", v);
-                return -1;
-            }
-        } else if (strcmp(a, "--rate") == 0) {
-            if (parse_double(v, 0.01, 1000.0, &o->rate_hz) != 0) {
-                fprintf(stderr, "mdq-fs100: --rate must be in [0.01, 1000] Hz\n");
-                return -1;
-            }
-        } else if (strcmp(a, "--groups") == 0) {
-            if (parse_groups(v, o->groups, &o->n_groups) != 0) {
-                fprintf(stderr, "mdq-fs100: --groups wants distinct numbers 1..%d, e.g. 1,2\n",
-                        MDQ_HSES_MAX_GROUP);
-                return -1;
-            }
-        } else if (strcmp(a, "--max-groups") == 0) {
-            if (parse_int(v, 1, MDQ_HSES_MAX_GROUP, &o->max_groups) != 0) {
-                fprintf(stderr, "mdq-fs100: --max-groups must be in [1, %d]\n",
-                        MDQ_HSES_MAX_GROUP);
-                return -1;
-            }
-            max_given = 1;
-        } else if (strcmp(a, "--publish-url") == 0) {
-            o->url = v;
-        } else if (strcmp(a, "--channel") == 0) {
-            if (!*v) {
-                fprintf(stderr, "mdq-fs100: --channel must not be empty\n");
-                return -1;
-            }
-            o->channel = v;
-        } else if (strcmp(a, "--timeout-ms") == 0) {
-            if (parse_int(v, 1, TIMEOUT_MAX_MS, &o->timeout_ms) != 0) {
-                fprintf(stderr, "mdq-fs100: --timeout-ms must be in [1, %d]\n", TIMEOUT_MAX_MS);
-                return -1;
-            }
-        } else if (strcmp(a, "--retries") == 0) {
-            if (parse_int(v, 0, 10, &o->retries) != 0) {
-                fprintf(stderr, "mdq-fs100: --retries must be in [0, 10]\n");
-                return -1;
-            }
-        } else if (strcmp(a, "--stats") == 0) {
-            if (parse_double(v, 0.0, 86400.0, &o->stats_s) != 0) {
-                fprintf(stderr, "mdq-fs100: --stats must be in [0, 86400] s\n");
-                return -1;
-            }
-        } else {
-            fprintf(stderr, "mdq-fs100: unknown option %s (see --help)\n", a);
-            return -1;
-        }
-    }
+    if (read_options(argc, argv, o, &max_given) != 0) return -1;
     if (!o->host_port) {
         fprintf(stderr, "mdq-fs100: --controller is required (see --help)\n");
         return -1;
