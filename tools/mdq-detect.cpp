@@ -36,6 +36,7 @@
 // written), 2 usage error. Every image without a pose gets one line on stderr, saying what
 // was seen (e.g. "no_tags: tags 16-35 seen, board has ids 0-15: wrong --board?").
 #include "board.h"
+#include "opt.h"
 #include "kalibrgrid.h"
 #include "tagdetect.h"
 #include "tagrender.h"
@@ -72,40 +73,6 @@ namespace {
 volatile std::sig_atomic_t g_stop = 0;
 void on_signal(int) { g_stop = 1; }
 
-void usage(FILE *f)
-{
-    std::fputs(
-        "usage: " PROG " --intrinsics FILE --board FILE [options] (DIR | IMAGE...)\n"
-        "       " PROG " --intrinsics FILE --board FILE [options] --video DEVICE|URL --rate HZ\n"
-        "  --intrinsics FILE    OpenCV FileStorage YAML: camera_matrix, distortion_coefficients,\n"
-        "                       image_width, image_height\n"
-        "  --board FILE         aprilgrid YAML (drivers/vision/board.h; print it with mdq-board)\n"
-        "  --csv OUT            write board poses (mm) to OUT ('-' = stdout)\n"
-        "  --corners OUT        write the corners used, one per row (image,stamp_us,tag_id,\n"
-        "                       corner,u_px,v_px; distorted pixels) for --method reprojection\n"
-        "  --publish-url URL    publish tag_detections_t / target_pose_t (+ target_pose_cov_t)\n"
-        "                       over LCM\n"
-        "  --camera NAME        camera name in the LCM messages (default 'camera')\n"
-        "  --debug-dir DIR      write each image with corners and board axes drawn\n"
-        "  --video DEV|URL      read a camera (device index) or stream/URL with VideoCapture\n"
-        "  --rate HZ            frames processed per second with --video (required there)\n"
-        "  --max-frames N       stop after N processed frames (--video)\n"
-        "  --decimate D         AprilTag quad_decimate (default 2; docs/vision.md)\n"
-        "  --threads N          AprilTag threads (default 2)\n"
-        "  --no-refine          AprilTag's corners as they are (no edge refinement)\n"
-        "  --max-ambiguity R    single tag: refuse when best/second RMS of the two IPPE\n"
-        "                       solutions > R (default 0.5; board.h SINGLE-TAG AMBIGUITY)\n"
-        "  --ambiguity-floor PX single tag: the best RMS counts as at least PX in that\n"
-        "                       ratio (corner noise floor; default 0.12, 0 = plain ratio)\n"
-        "  --max-rms PX         refuse a pose whose RMS reprojection error exceeds PX (default 2)\n"
-        "  --quiet              no per-image lines for images with a pose, no summary\n"
-        "  --help               this text\n"
-        "CSV columns: image,stamp_us,cam_x,cam_y,cam_z,cam_qw,cam_qx,cam_qy,cam_qz,"
-        "reprojection_px,tags,cov_00..cov_55 (21 upper-triangle entries of the pose\n"
-        "covariance: rotation x y z rad, translation x y z mm, camera frame; docs/vision.md)\n",
-        f);
-}
-
 int usage_error(const std::string &msg)
 {
     std::fprintf(stderr, PROG ": %s (see " PROG " --help)\n", msg.c_str());
@@ -131,93 +98,95 @@ bool parse_double(const char *s, double *v)
     return *s && !*end && errno == 0 && std::isfinite(*v);
 }
 
-// 0 run, 1 help, 2 usage error (printed).
-int parse_args(int argc, char **argv, Options *o)
+// ------------------------------------------------------------------ the option table ----
+
+// What the table writes before it is copied into Options (ints and doubles: opt.h's kinds).
+struct Parsed {
+    double rate = 0, max_frames = -1, decimate = 2, threads = 2;
+    double max_ambiguity = -1, max_rms = -1, ambiguity_floor = -1;
+    int no_refine = 0, quiet = 0;
+};
+
+constexpr double V_POS = 5e-324;   // the smallest positive double: [V_POS, hi] is (0, hi]
+
+// A number (parse_double) in [lo, hi]; the refusal is the entry's bad text.
+int opt_number(const opt *e, const char *v, char *why, size_t n)
 {
-    for (int i = 1; i < argc; i++) {
-        std::string a = argv[i];
-        if (a == "--help" || a == "-h") {
-            usage(stdout);
-            return 1;
-        }
-        static const char *const with_value[] = {
-            "--intrinsics", "--board", "--csv", "--publish-url", "--camera", "--debug-dir",
-            "--video", "--rate", "--max-frames", "--decimate", "--threads", "--max-ambiguity",
-            "--max-rms", "--ambiguity-floor", "--corners"};
-        bool takes = false;
-        for (const char *w : with_value) takes = takes || a == w;
-        if (takes) {
-            if (i + 1 >= argc) {
-                usage_error("option " + a + " needs a value");
-                return 2;
-            }
-            const char *v = argv[++i];
-            double d;
-            if (a == "--intrinsics") o->intrinsics = v;
-            else if (a == "--board") o->board = v;
-            else if (a == "--csv") o->csv = v;
-            else if (a == "--corners") o->corners = v;
-            else if (a == "--publish-url") o->url = v;
-            else if (a == "--camera") o->camera = v;
-            else if (a == "--debug-dir") o->debug_dir = v;
-            else if (a == "--video") o->video = v;
-            else if (!parse_double(v, &d)) {
-                usage_error("option " + a + ": '" + v + "' is not a number");
-                return 2;
-            } else if (a == "--rate") {
-                if (!(d > 0) || d > 1000) {
-                    usage_error("--rate must be in (0, 1000] Hz");
-                    return 2;
-                }
-                o->rate = d;
-            } else if (a == "--max-frames") {
-                if (d < 1 || d != std::floor(d)) {
-                    usage_error("--max-frames must be a positive integer");
-                    return 2;
-                }
-                o->max_frames = static_cast<long>(d);
-            } else if (a == "--decimate") {
-                if (d < 1 || d > 8) {
-                    usage_error("--decimate must be in [1, 8]");
-                    return 2;
-                }
-                o->decimate = static_cast<float>(d);
-            } else if (a == "--threads") {
-                if (d < 1 || d > 64 || d != std::floor(d)) {
-                    usage_error("--threads must be an integer in 1..64");
-                    return 2;
-                }
-                o->threads = static_cast<int>(d);
-            } else if (a == "--max-ambiguity") {
-                if (!(d > 0) || d > 1) {
-                    usage_error("--max-ambiguity must be in (0, 1]");
-                    return 2;
-                }
-                o->max_ambiguity = d;
-            } else if (a == "--ambiguity-floor") {
-                if (d < 0 || d > 10) {
-                    usage_error("--ambiguity-floor must be in [0, 10] px");
-                    return 2;
-                }
-                o->ambiguity_floor = d;
-            } else {
-                if (!(d > 0)) {
-                    usage_error("--max-rms must be > 0");
-                    return 2;
-                }
-                o->max_rms = d;
-            }
-        } else if (a == "--no-refine") {
-            o->refine = false;
-        } else if (a == "--quiet") {
-            o->quiet = true;
-        } else if (a.size() > 1 && a[0] == '-') {
-            usage_error("unknown option '" + a + "'");
-            return 2;
-        } else {
-            o->inputs.push_back(a);
-        }
-    }
+    double d;
+    if (!parse_double(v, &d))
+        return std::snprintf(why, n, "option --%s: '%s' is not a number", e->name, v), 1;
+    if (!(d >= e->lo && d <= e->hi)) return std::snprintf(why, n, "%s", e->bad), 1;
+    *static_cast<double *>(e->dest) = d;
+    return 0;
+}
+
+// The same, a whole number.
+int opt_whole(const opt *e, const char *v, char *why, size_t n)
+{
+    double d;
+    if (parse_double(v, &d) && d != std::floor(d)) return std::snprintf(why, n, "%s", e->bad), 1;
+    return opt_number(e, v, why, n);
+}
+
+int opt_text(const opt *e, const char *v, char *, size_t)
+{
+    *static_cast<std::string *>(e->dest) = v;
+    return 0;
+}
+
+int opt_input(const opt *e, const char *v, char *, size_t)
+{
+    static_cast<std::vector<std::string> *>(e->dest)->push_back(v);
+    return 0;
+}
+
+opt entry(const char *name, opt_kind kind, void *dest, const char *metavar, const char *help)
+{
+    opt o = OPT_END;
+    o.name = name;
+    o.kind = kind;
+    o.dest = dest;
+    o.metavar = metavar;
+    o.help = help;
+    return o;
+}
+
+opt text(const char *name, std::string *dest, const char *metavar, const char *help)
+{
+    opt o = entry(name, OPT_CUSTOM, dest, metavar, help);
+    o.fn = opt_text;
+    return o;
+}
+
+opt number(const char *name, double *dest, double lo, double hi, bool whole, const char *bad,
+           const char *metavar, const char *help)
+{
+    opt o = entry(name, OPT_CUSTOM, dest, metavar, help);
+    o.fn = whole ? opt_whole : opt_number;
+    o.lo = lo;
+    o.hi = hi;
+    o.bad = bad;
+    return o;
+}
+
+opt help_entry()
+{
+    opt o = entry("help", OPT_HELP, nullptr, nullptr, "this text");
+    o.short_name = 'h';
+    return o;
+}
+
+const char det_head[] =
+    "usage: " PROG " --intrinsics FILE --board FILE [options] (DIR | IMAGE...)\n"
+    "       " PROG " --intrinsics FILE --board FILE [options] --video DEVICE|URL --rate HZ\n";
+const char det_tail[] =
+    "CSV columns: image,stamp_us,cam_x,cam_y,cam_z,cam_qw,cam_qx,cam_qy,cam_qz,"
+    "reprojection_px,tags,cov_00..cov_55 (21 upper-triangle entries of the pose\n"
+    "covariance: rotation x y z rad, translation x y z mm, camera frame; docs/vision.md)\n";
+
+// The options that only make sense together; 0 or 2 (line printed).
+int check_options(const Options *o)
+{
     if (o->intrinsics.empty()) return usage_error("--intrinsics FILE is required"), 2;
     if (o->board.empty()) return usage_error("--board FILE is required"), 2;
     if (o->video.empty() && o->inputs.empty())
@@ -228,6 +197,80 @@ int parse_args(int argc, char **argv, Options *o)
     if (!o->corners.empty() && o->corners == o->csv)
         return usage_error("--corners and --csv name the same file"), 2;
     return 0;
+}
+
+// 0 run, 1 help, 2 usage error (printed).
+int parse_args(int argc, char **argv, Options *o)
+{
+    Parsed p;
+    const opt table[] = {
+        text("intrinsics", &o->intrinsics, "FILE",
+             "OpenCV FileStorage YAML: camera_matrix, distortion_coefficients,\n"
+             "image_width, image_height"),
+        text("board", &o->board, "FILE",
+             "aprilgrid YAML (drivers/vision/board.h; print it with mdq-board)"),
+        text("csv", &o->csv, "OUT", "write board poses (mm) to OUT ('-' = stdout)"),
+        text("corners", &o->corners, "OUT",
+             "write the corners used, one per row (image,stamp_us,tag_id,\n"
+             "corner,u_px,v_px; distorted pixels) for --method reprojection"),
+        text("publish-url", &o->url, "URL",
+             "publish tag_detections_t / target_pose_t (+ target_pose_cov_t)\nover LCM"),
+        text("camera", &o->camera, "NAME", "camera name in the LCM messages (default 'camera')"),
+        text("debug-dir", &o->debug_dir, "DIR", "write each image with corners and board axes drawn"),
+        text("video", &o->video, "DEV|URL",
+             "read a camera (device index) or stream/URL with VideoCapture"),
+        number("rate", &p.rate, V_POS, 1000, false, "--rate must be in (0, 1000] Hz", "HZ",
+               "frames processed per second with --video (required there)"),
+        number("max-frames", &p.max_frames, 1, HUGE_VAL, true,
+               "--max-frames must be a positive integer", "N",
+               "stop after N processed frames (--video)"),
+        number("decimate", &p.decimate, 1, 8, false, "--decimate must be in [1, 8]", "D",
+               "AprilTag quad_decimate (default 2; docs/vision.md)"),
+        number("threads", &p.threads, 1, 64, true, "--threads must be an integer in 1..64", "N",
+               "AprilTag threads (default 2)"),
+        entry("no-refine", OPT_FLAG, &p.no_refine, nullptr,
+              "AprilTag's corners as they are (no edge refinement)"),
+        number("max-ambiguity", &p.max_ambiguity, V_POS, 1, false,
+               "--max-ambiguity must be in (0, 1]", "R",
+               "single tag: refuse when best/second RMS of the two IPPE\n"
+               "solutions > R (default 0.5; board.h SINGLE-TAG AMBIGUITY)"),
+        number("ambiguity-floor", &p.ambiguity_floor, 0, 10, false,
+               "--ambiguity-floor must be in [0, 10] px", "PX",
+               "single tag: the best RMS counts as at least PX in that\n"
+               "ratio (corner noise floor; default 0.12, 0 = plain ratio)"),
+        number("max-rms", &p.max_rms, V_POS, HUGE_VAL, false, "--max-rms must be > 0", "PX",
+               "refuse a pose whose RMS reprojection error exceeds PX (default 2)"),
+        entry("quiet", OPT_FLAG, &p.quiet, nullptr,
+              "no per-image lines for images with a pose, no summary"),
+        help_entry(),
+        OPT_END};
+    opt input = entry("IMAGE", OPT_CUSTOM, &o->inputs, nullptr, nullptr);
+    input.fn = opt_input;
+    const opt_table t = {det_head, table, 23, det_tail, OPT_DASH_IS_POSITIONAL, &input};
+    opt_error e;
+    switch (opt_parse(&t, argc, argv, nullptr, &e)) {
+    case OPT_OK:
+        break;
+    case OPT_HELP_REQUESTED:
+        opt_usage(&t, stdout);
+        return 1;
+    case OPT_E_NO_VALUE:
+        return usage_error(std::string("option ") + e.arg + " needs a value");
+    case OPT_E_BAD_VALUE:
+        return usage_error(e.why);
+    default:
+        return usage_error(std::string("unknown option '") + e.arg + "'");
+    }
+    o->rate = p.rate;
+    o->max_frames = static_cast<long>(p.max_frames);
+    o->decimate = static_cast<float>(p.decimate);
+    o->threads = static_cast<int>(p.threads);
+    o->max_ambiguity = p.max_ambiguity;
+    o->max_rms = p.max_rms;
+    o->ambiguity_floor = p.ambiguity_floor;
+    o->refine = !p.no_refine;
+    o->quiet = p.quiet != 0;
+    return check_options(o);
 }
 
 bool has_image_ext(const std::string &name)
@@ -496,13 +539,9 @@ void process(Context &cx, const cv::Mat &gray, const std::string &name, int64_t 
                    cx.opt.debug_dir + "/" + debug_name);
 }
 
-}  // namespace
-
-int main(int argc, char **argv)
+// Camera, board, detector and pose options into cx; 0 or 1 (line printed).
+int setup(Context &cx)
 {
-    Context cx;
-    int rc = parse_args(argc, argv, &cx.opt);
-    if (rc) return rc == 1 ? 0 : 2;
     const Options &o = cx.opt;
     char err[256];
     if (mdq_board_intrinsics_load(o.intrinsics.c_str(), &cx.K, err, sizeof err) != MDQ_BOARD_OK) {
@@ -531,6 +570,13 @@ int main(int argc, char **argv)
     if (o.max_rms > 0) cx.popt.max_rms_px = o.max_rms;
     if (o.ambiguity_floor >= 0) cx.popt.ambiguity_floor_px = o.ambiguity_floor;
 
+    return 0;
+}
+
+// --debug-dir, --publish-url, --csv and --corners opened (with their headers); 0 or 1.
+int open_outputs(Context &cx)
+{
+    const Options &o = cx.opt;
     if (!o.debug_dir.empty()) {
         struct stat st;
         if (stat(o.debug_dir.c_str(), &st) != 0 && mkdir(o.debug_dir.c_str(), 0777) != 0) {
@@ -573,65 +619,83 @@ int main(int argc, char **argv)
         std::fputs("image,stamp_us,tag_id,corner,u_px,v_px\n", cx.corners);
     }
 
-    if (o.video.empty()) {
-        std::vector<std::string> files;
-        if (!expand_inputs(o.inputs, &files)) return 1;
-        for (const std::string &f : files) {
-            cv::Mat gray = cv::imread(f, cv::IMREAD_GRAYSCALE);
-            if (gray.empty()) {
-                cx.failed++;
-                std::fprintf(stderr, PROG ": %s: cannot read image\n", f.c_str());
-                continue;
-            }
-            std::string b = basename_of(f);
-            size_t dot = b.find_last_of('.');
-            process(cx, gray, f, stamp_of_file(f),
-                    (dot == std::string::npos ? b : b.substr(0, dot)) + ".png");
+    return 0;
+}
+
+// The images of the command line (files or directories); 0 or 1.
+int run_images(Context &cx)
+{
+    const Options &o = cx.opt;
+    std::vector<std::string> files;
+    if (!expand_inputs(o.inputs, &files)) return 1;
+    for (const std::string &f : files) {
+        cv::Mat gray = cv::imread(f, cv::IMREAD_GRAYSCALE);
+        if (gray.empty()) {
+            cx.failed++;
+            std::fprintf(stderr, PROG ": %s: cannot read image\n", f.c_str());
+            continue;
         }
-    } else {
-        std::signal(SIGINT, on_signal);
-        std::signal(SIGTERM, on_signal);
-        cv::VideoCapture cap;
-        bool is_index = std::all_of(o.video.begin(), o.video.end(),
-                                    [](char c) { return c >= '0' && c <= '9'; });
-        if (is_index) cap.open(std::atoi(o.video.c_str()));
-        else cap.open(o.video);
-        if (!cap.isOpened()) {
-            std::fprintf(stderr, PROG ": %s: cannot open video source\n", o.video.c_str());
-            if (cx.csv && cx.csv != stdout) std::fclose(cx.csv);
-            if (cx.lcm) lcm_destroy(cx.lcm);
-            return 1;
-        }
-        const auto period = std::chrono::duration<double>(1.0 / o.rate);
-        auto next = std::chrono::steady_clock::now();
-        long frame = 0;
-        cv::Mat img, gray;
-        // Live sources are read continuously (so frames are fresh); one frame per period
-        // is processed. Files and image sequences are processed frame by frame.
-        bool live = is_index || o.video.find("://") != std::string::npos;
-        while (!g_stop && (o.max_frames < 0 || frame < o.max_frames)) {
-            if (live) {
-                if (!cap.grab()) break;
-                if (std::chrono::steady_clock::now() < next) continue;
-                if (!cap.retrieve(img)) break;
-            } else {
-                std::this_thread::sleep_until(next);
-                if (!cap.read(img)) break;
-            }
-            int64_t stamp = now_us();
-            next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(period);
-            if (img.channels() == 3) cv::cvtColor(img, gray, cv::COLOR_BGR2GRAY);
-            else if (img.channels() == 4) cv::cvtColor(img, gray, cv::COLOR_BGRA2GRAY);
-            else gray = img;
-            if (gray.depth() != CV_8U) gray.convertTo(gray, CV_8U);
-            char nm[32];
-            std::snprintf(nm, sizeof nm, "%ld", frame);
-            char dn[48];
-            std::snprintf(dn, sizeof dn, "frame_%06ld.png", frame);
-            process(cx, gray, nm, stamp, dn);
-            frame++;
-        }
+        std::string b = basename_of(f);
+        size_t dot = b.find_last_of('.');
+        process(cx, gray, f, stamp_of_file(f),
+                (dot == std::string::npos ? b : b.substr(0, dot)) + ".png");
     }
+    return 0;
+}
+
+// --video: frames at --rate until the source ends, --max-frames or a signal; 0 or 1.
+int run_video(Context &cx)
+{
+    const Options &o = cx.opt;
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+    cv::VideoCapture cap;
+    bool is_index = std::all_of(o.video.begin(), o.video.end(),
+                                [](char c) { return c >= '0' && c <= '9'; });
+    if (is_index) cap.open(std::atoi(o.video.c_str()));
+    else cap.open(o.video);
+    if (!cap.isOpened()) {
+        std::fprintf(stderr, PROG ": %s: cannot open video source\n", o.video.c_str());
+        if (cx.csv && cx.csv != stdout) std::fclose(cx.csv);
+        if (cx.lcm) lcm_destroy(cx.lcm);
+        return 1;
+    }
+    const auto period = std::chrono::duration<double>(1.0 / o.rate);
+    auto next = std::chrono::steady_clock::now();
+    long frame = 0;
+    cv::Mat img, gray;
+    // Live sources are read continuously (so frames are fresh); one frame per period
+    // is processed. Files and image sequences are processed frame by frame.
+    bool live = is_index || o.video.find("://") != std::string::npos;
+    while (!g_stop && (o.max_frames < 0 || frame < o.max_frames)) {
+        if (live) {
+            if (!cap.grab()) break;
+            if (std::chrono::steady_clock::now() < next) continue;
+            if (!cap.retrieve(img)) break;
+        } else {
+            std::this_thread::sleep_until(next);
+            if (!cap.read(img)) break;
+        }
+        int64_t stamp = now_us();
+        next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(period);
+        if (img.channels() == 3) cv::cvtColor(img, gray, cv::COLOR_BGR2GRAY);
+        else if (img.channels() == 4) cv::cvtColor(img, gray, cv::COLOR_BGRA2GRAY);
+        else gray = img;
+        if (gray.depth() != CV_8U) gray.convertTo(gray, CV_8U);
+        char nm[32];
+        std::snprintf(nm, sizeof nm, "%ld", frame);
+        char dn[48];
+        std::snprintf(dn, sizeof dn, "frame_%06ld.png", frame);
+        process(cx, gray, nm, stamp, dn);
+        frame++;
+    }
+    return 0;
+}
+
+// Closes the outputs and prints the summary; the exit code.
+int finish(Context &cx)
+{
+    const Options &o = cx.opt;
     int bad = 0;
     if (cx.csv && cx.csv != stdout) bad = std::fclose(cx.csv) != 0;
     else if (cx.csv) bad = std::fflush(cx.csv) != 0;
@@ -645,4 +709,16 @@ int main(int argc, char **argv)
     if (!o.quiet || cx.ok == 0)
         std::fprintf(stderr, PROG ": %ld image(s) with a pose, %ld without\n", cx.ok, cx.failed);
     return (cx.ok > 0 && !bad) ? 0 : 1;
+}
+
+}  // namespace
+
+int main(int argc, char **argv)
+{
+    Context cx;
+    int rc = parse_args(argc, argv, &cx.opt);
+    if (rc) return rc == 1 ? 0 : 2;
+    if (setup(cx) != 0 || open_outputs(cx) != 0) return 1;
+    if ((cx.opt.video.empty() ? run_images(cx) : run_video(cx)) != 0) return 1;
+    return finish(cx);
 }

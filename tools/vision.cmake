@@ -13,11 +13,11 @@ target_link_libraries(mdqvision INTERFACE mdqtagdetect mdqboard apriltag::aprilt
                       opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d)
 
 add_executable(mdq-detect ${CMAKE_SOURCE_DIR}/tools/mdq-detect.cpp)
-target_link_libraries(mdq-detect PRIVATE mdqvision mdqlcm opencv_videoio)
+target_link_libraries(mdq-detect PRIVATE mdqvision mdqopt mdqlcm opencv_videoio)
 target_compile_options(mdq-detect PRIVATE ${MDQ_VISION_WARNINGS})
 
 add_executable(mdq-board ${CMAKE_SOURCE_DIR}/tools/mdq-board.cpp)
-target_link_libraries(mdq-board PRIVATE mdqvision)
+target_link_libraries(mdq-board PRIVATE mdqvision mdqopt)
 target_compile_options(mdq-board PRIVATE ${MDQ_VISION_WARNINGS})
 
 # Not a test: the accuracy / timing sweep whose numbers are in docs/vision.md.

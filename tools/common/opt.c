@@ -98,7 +98,8 @@ opt_status opt_parse(const opt_table *t, int argc, char **argv, int *first_posit
     stop(e, OPT_OK, 0, NULL, NULL, NULL);
     for (i = 1; i < argc; i++) {
         const char *arg = argv[i];
-        int is_option = arg[0] == '-' || (t->flags & OPT_POSITIONAL_IS_OPTION);
+        int is_option = (arg[0] == '-' && (arg[1] || !(t->flags & OPT_DASH_IS_POSITIONAL))) ||
+                        (t->flags & OPT_POSITIONAL_IS_OPTION);
         if (!is_option && t->positional) {
             if (take(t->positional, arg, e->why, sizeof e->why) != 0)
                 return stop(e, OPT_E_BAD_VALUE, i, arg, t->positional, arg);
@@ -140,7 +141,7 @@ static void usage_row(const opt *o, int col, FILE *f)
     if (o->usage) w = fprintf(f, "  %s", o->usage);
     else if (o->metavar) w = fprintf(f, "  --%s %s", o->name, o->metavar);
     else w = fprintf(f, "  --%s", o->name);
-    fprintf(f, "%*s", w + 2 <= col ? col - w : 2, "");
+    fprintf(f, "%*s", w < col ? col - w : 2, "");
     for (const char *p = o->help; *p; p++) {
         fputc(*p, f);
         if (*p == '\n' && p[1]) fprintf(f, "%*s", col, "");

@@ -22,14 +22,16 @@
  *            A refused value's reason is the entry's bad text with %s = the value (a printf
  *            format taking one string), or fn's.
  * Positional an argument that is no option: with positional set, its value goes there as that
- *            entry's kind (a later one overrides); with OPT_STOP it ends the options
+ *            entry's kind (a later one overrides, a custom fn may collect); with OPT_STOP it ends the options
  *            (*first_positional is its index); with OPT_POSITIONAL_IS_OPTION it is read as an
- *            unknown option name; otherwise OPT_E_POSITIONAL.
+ *            unknown option name; otherwise OPT_E_POSITIONAL. "-" alone is an option (an
+ *            unknown one) unless OPT_DASH_IS_POSITIONAL.
  * Usage      opt_usage prints head, then each entry's help, then tail. With col > 0 an
  *            entry is one column row: "  " + its usage text (default "--name METAVAR",
- *            metavar NULL: "--name"), padded to col (at least 2 spaces), its help, each '\n'
- *            in the help followed by col spaces. With col 0 the help is printed as it is
- *            (for synopsis-style texts: each entry holds its own words and line breaks).
+ *            metavar NULL: "--name"), padded to col (2 spaces when it reaches col), its
+ *            help, each '\n' in the help followed by col spaces. With col 0 the help is
+ *            printed as it is (for synopsis-style texts: each entry holds its own words and
+ *            line breaks).
  *            An entry with help NULL is not listed (another entry's text names it).
  * Ownership  the table and its strings are the caller's (static); nothing is allocated.
  */
@@ -80,7 +82,8 @@ enum {
     OPT_EQUALS = 1,              /* "--name=value" as well as "--name value" */
     OPT_UNKNOWN_NEEDS_VALUE = 2, /* an unknown option as the last argument is OPT_E_NO_VALUE */
     OPT_POSITIONAL_IS_OPTION = 4,/* a non-option argument is read as an (unknown) option */
-    OPT_STOP = 8                 /* the first non-option argument ends the options */
+    OPT_STOP = 8,                /* the first non-option argument ends the options */
+    OPT_DASH_IS_POSITIONAL = 16  /* "-" alone is a non-option argument (stdin), not unknown */
 };
 
 typedef struct {
