@@ -17,6 +17,7 @@
 // error nothing is left behind. Prints the paper size and what to measure.
 // Exit: 0 ok, 1 bad board, board too big for the paper or write error, 2 usage error.
 #include "board.h"
+#include "opt.h"
 #include "tagrender.h"
 
 #include <cerrno>
@@ -64,131 +65,173 @@ static bool write_bytes(const std::string &path, const std::vector<uint8_t> &byt
     return ok;
 }
 
-int main(int argc, char **argv)
-{
+// ------------------------------------------------------------------ options -------------
+
+struct Options {
     std::string board_path, png, pdf, paper;
     bool paper_given = false;
     double dpi = 300;
-    for (int i = 1; i < argc; i++) {
-        std::string a = argv[i];
-        if (a == "--help" || a == "-h") {
-            std::puts(
-                "usage: " PROG " --board FILE [--png OUT.png] [--pdf OUT.pdf] [--dpi DPI]\n"
-                "                 [--paper a4|a3|letter|tabloid|auto]\n"
-                "  --board FILE  aprilgrid YAML (drivers/vision/board.h; layout: mdq or kalibr),\n"
-                "                or kalibr:FILE for a Kalibr target YAML as Kalibr writes it\n"
-                "  --png OUT     PNG at --dpi (default 300), DPI stored in the file\n"
-                "  --pdf OUT     vector PDF, page = paper size; print at 100 % (actual size)\n"
-                "  --dpi DPI     PNG resolution, 50..2400\n"
-                "  --paper P     a page of that size with a 100 mm scale bar, the board's name,\n"
-                "                family, tag size, spacing, ids and axes; refused when the board\n"
-                "                does not fit; auto = the smallest that fits (letter, a4,\n"
-                "                tabloid, a3). Without it: the board alone with a white margin");
-            return 0;
-        }
-        if (a != "--board" && a != "--png" && a != "--pdf" && a != "--dpi" && a != "--paper")
-            return usage_error((a[0] == '-' ? "unknown option '" : "unexpected argument '") + a +
-                               "'");
-        if (i + 1 >= argc) return usage_error("option " + a + " needs a value");
-        const char *v = argv[++i];
-        if (a == "--board") board_path = v;
-        else if (a == "--png") png = v;
-        else if (a == "--pdf") pdf = v;
-        else if (a == "--paper") {
-            paper = v;
-            paper_given = true;
-            int n = 0;
-            const mdq::PaperSize *p = mdq::paper_sizes(&n);
-            bool known = paper == "auto";
-            for (int k = 0; k < n; k++) known = known || paper == p[k].name;
-            if (!known) return usage_error("--paper must be " + paper_list() + ", not '" + paper + "'");
-        } else {
-            char *end;
-            errno = 0;
-            dpi = std::strtod(v, &end);
-            if (!*v || *end || errno || !(dpi >= 50 && dpi <= 2400))
-                return usage_error("--dpi must be a number in 50..2400");
-        }
-    }
-    if (board_path.empty()) return usage_error("--board FILE is required");
-    if (png.empty() && pdf.empty()) return usage_error("give --png and/or --pdf");
-    if (!png.empty() && png == pdf) return usage_error("--png and --pdf name the same file");
+};
 
+static int opt_text(const opt *e, const char *v, char *, size_t)
+{
+    *static_cast<std::string *>(e->dest) = v;
+    return 0;
+}
+
+static int opt_paper(const opt *e, const char *v, char *why, size_t n)
+{
+    Options *o = static_cast<Options *>(e->dest);
+    o->paper = v;
+    o->paper_given = true;
+    int np = 0;
+    const mdq::PaperSize *p = mdq::paper_sizes(&np);
+    bool known = o->paper == "auto";
+    for (int k = 0; k < np; k++) known = known || o->paper == p[k].name;
+    if (known) return 0;
+    std::snprintf(why, n, "--paper must be %s, not '%s'", paper_list().c_str(), v);
+    return 1;
+}
+
+static opt entry(const char *name, opt_kind kind, void *dest, opt_fn fn, const char *metavar,
+                 const char *help)
+{
+    opt o = OPT_END;
+    o.name = name;
+    o.kind = kind;
+    o.dest = dest;
+    o.fn = fn;
+    o.metavar = metavar;
+    o.help = help;
+    return o;
+}
+
+static opt dpi_entry(double *dest)
+{
+    opt o = entry("dpi", OPT_DOUBLE, dest, nullptr, "DPI", "PNG resolution, 50..2400");
+    o.lo = 50;
+    o.hi = 2400;
+    o.bad = "--dpi must be a number in 50..2400";
+    return o;
+}
+
+static opt help_entry()
+{
+    opt o = entry("help", OPT_HELP, nullptr, nullptr, nullptr, nullptr);
+    o.short_name = 'h';
+    return o;
+}
+
+// 0 run, 1 help printed, 2 usage error printed.
+static int parse_args(int argc, char **argv, Options *o)
+{
+    const opt table[] = {
+        entry("board", OPT_CUSTOM, &o->board_path, opt_text, "FILE",
+              "aprilgrid YAML (drivers/vision/board.h; layout: mdq or kalibr),\n"
+              "or kalibr:FILE for a Kalibr target YAML as Kalibr writes it"),
+        entry("png", OPT_CUSTOM, &o->png, opt_text, "OUT",
+              "PNG at --dpi (default 300), DPI stored in the file"),
+        entry("pdf", OPT_CUSTOM, &o->pdf, opt_text, "OUT",
+              "vector PDF, page = paper size; print at 100 % (actual size)"),
+        dpi_entry(&o->dpi),
+        entry("paper", OPT_CUSTOM, o, opt_paper, "P",
+              "a page of that size with a 100 mm scale bar, the board's name,\n"
+              "family, tag size, spacing, ids and axes; refused when the board\n"
+              "does not fit; auto = the smallest that fits (letter, a4,\n"
+              "tabloid, a3). Without it: the board alone with a white margin"),
+        help_entry(),
+        OPT_END};
+    const opt_table t = {"usage: " PROG " --board FILE [--png OUT.png] [--pdf OUT.pdf] [--dpi DPI]\n"
+                         "                 [--paper a4|a3|letter|tabloid|auto]\n",
+                         table, 16, nullptr, 0, nullptr};
+    opt_error e;
+    switch (opt_parse(&t, argc, argv, nullptr, &e)) {
+    case OPT_OK:
+        break;
+    case OPT_HELP_REQUESTED:
+        opt_usage(&t, stdout);
+        return 1;
+    case OPT_E_UNKNOWN:
+        return usage_error(std::string("unknown option '") + e.arg + "'");
+    case OPT_E_POSITIONAL:
+        return usage_error(std::string("unexpected argument '") + e.arg + "'");
+    case OPT_E_NO_VALUE:
+        return usage_error(std::string("option ") + e.arg + " needs a value");
+    case OPT_E_BAD_VALUE:
+        return usage_error(e.why);
+    }
+    if (o->board_path.empty()) return usage_error("--board FILE is required");
+    if (o->png.empty() && o->pdf.empty()) return usage_error("give --png and/or --pdf");
+    if (!o->png.empty() && o->png == o->pdf) return usage_error("--png and --pdf name the same file");
+    return 0;
+}
+
+// ------------------------------------------------------------------ the sheet -----------
+
+// The board, its pattern and the sheet; 0 or 1 (line printed).
+static int load(const Options &o, mdq_board *board, mdq::BoardPattern *pat, mdq::Sheet *sheet)
+{
     char err[256];
-    mdq_board board;
-    if (mdq_board_load(board_path.c_str(), &board, err, sizeof err) != MDQ_BOARD_OK) {
+    if (mdq_board_load(o.board_path.c_str(), board, err, sizeof err) != MDQ_BOARD_OK) {
         std::fprintf(stderr, PROG ": %s\n", err);
         return 1;
     }
-    mdq::BoardPattern pat;
     std::string e;
-    if (!pat.init(board, &e)) {
-        std::fprintf(stderr, PROG ": %s: %s\n", board_path.c_str(), e.c_str());
+    if (!pat->init(*board, &e)) {
+        std::fprintf(stderr, PROG ": %s: %s\n", o.board_path.c_str(), e.c_str());
         return 1;
     }
-    std::string title = board.name[0] ? board.name : stem(board_path);
-    mdq::Sheet sheet;
-    if (!mdq::make_sheet(pat, paper_given ? paper : "", title, &sheet, &e)) {
-        std::fprintf(stderr, PROG ": %s: %s\n", board_path.c_str(), e.c_str());
+    std::string title = board->name[0] ? board->name : stem(o.board_path);
+    if (!mdq::make_sheet(*pat, o.paper_given ? o.paper : "", title, sheet, &e)) {
+        std::fprintf(stderr, PROG ": %s: %s\n", o.board_path.c_str(), e.c_str());
         return 1;
     }
+    return 0;
+}
 
-    // Everything to temporaries first; renamed into place only when all are complete.
-    std::vector<std::string> tmp;
-    auto cleanup = [&]() {
-        for (const auto &t : tmp) std::remove(t.c_str());
-    };
-    std::string png_tmp = png + ".tmp" + std::to_string(getpid());
-    std::string pdf_tmp = pdf + ".tmp" + std::to_string(getpid());
-    std::string png_note;
-    if (!png.empty()) {
-        double px = sheet.width_m * dpi / 0.0254 * sheet.height_m * dpi / 0.0254;
-        if (px > 4e8) {
-            std::fprintf(stderr, PROG ": PNG would be %.0f Mpixels; lower --dpi\n", px / 1e6);
-            return 1;
-        }
-        cv::Mat img;
-        if (paper_given) {
-            img = mdq::render_sheet_image(sheet, dpi);
-        } else {
-            cv::Point2d origin;
-            img = mdq::render_board_image(pat, dpi, &origin);
-        }
-        std::vector<uint8_t> bytes;
-        tmp.push_back(png_tmp);
-        if (!mdq::encode_png_with_dpi(img, dpi, &bytes, &e) || !write_bytes(png_tmp, bytes)) {
-            std::fprintf(stderr, PROG ": %s: cannot write\n", png.c_str());
-            cleanup();
-            return 1;
-        }
-        char b[160];
-        std::snprintf(b, sizeof b, "%s: %dx%d px at %g dpi\n", png.c_str(), img.cols, img.rows,
-                      dpi);
-        png_note = b;
-    }
-    if (!pdf.empty()) {
-        tmp.push_back(pdf_tmp);
-        if (!mdq::write_sheet_pdf(sheet, pdf_tmp, &e)) {
-            std::fprintf(stderr, PROG ": %s: cannot write\n", pdf.c_str());
-            cleanup();
-            return 1;
-        }
-    }
-    if ((!png.empty() && std::rename(png_tmp.c_str(), png.c_str()) != 0) ||
-        (!pdf.empty() && std::rename(pdf_tmp.c_str(), pdf.c_str()) != 0)) {
-        std::fprintf(stderr, PROG ": cannot rename into place: %s\n", std::strerror(errno));
-        cleanup();
-        if (!png.empty()) std::remove(png.c_str());
+// --png into its temporary (pushed on tmp), the line to print into note; 0 or 1.
+static int render_png(const Options &o, const mdq::BoardPattern &pat, const mdq::Sheet &sheet,
+                      const std::string &png_tmp, std::vector<std::string> *tmp,
+                      std::string *note)
+{
+    double px = sheet.width_m * o.dpi / 0.0254 * sheet.height_m * o.dpi / 0.0254;
+    if (px > 4e8) {
+        std::fprintf(stderr, PROG ": PNG would be %.0f Mpixels; lower --dpi\n", px / 1e6);
         return 1;
     }
+    cv::Mat img;
+    if (o.paper_given) {
+        img = mdq::render_sheet_image(sheet, o.dpi);
+    } else {
+        cv::Point2d origin;
+        img = mdq::render_board_image(pat, o.dpi, &origin);
+    }
+    std::vector<uint8_t> bytes;
+    std::string e;
+    tmp->push_back(png_tmp);
+    if (!mdq::encode_png_with_dpi(img, o.dpi, &bytes, &e) || !write_bytes(png_tmp, bytes)) {
+        std::fprintf(stderr, PROG ": %s: cannot write\n", o.png.c_str());
+        return 1;
+    }
+    char b[160];
+    std::snprintf(b, sizeof b, "%s: %dx%d px at %g dpi\n", o.png.c_str(), img.cols, img.rows,
+                  o.dpi);
+    *note = b;
+    return 0;
+}
+
+// What was written and what to measure, on stdout.
+static void print_summary(const Options &o, const mdq_board &board, const mdq::Sheet &sheet,
+                          const std::string &png_note)
+{
     std::fputs(png_note.c_str(), stdout);
-    if (!pdf.empty())
-        std::printf("%s: vector PDF, print at 100 %% (actual size, no scaling)\n", pdf.c_str());
+    if (!o.pdf.empty())
+        std::printf("%s: vector PDF, print at 100 %% (actual size, no scaling)\n", o.pdf.c_str());
     double W = sheet.width_m * 1000, H = sheet.height_m * 1000;
     std::printf("%s%s%.1f x %.1f mm%s; %s layout, %dx%d %s tags, ids %d..%d, black square "
                 "%.2f mm, pitch %.2f mm: measure the print and fix tagSize if it differs\n",
-                paper_given ? sheet.paper.c_str() : "paper", paper_given ? " (" : " ", W, H,
-                paper_given ? (sheet.landscape ? ", landscape)" : ", portrait)") : "",
+                o.paper_given ? sheet.paper.c_str() : "paper", o.paper_given ? " (" : " ", W, H,
+                o.paper_given ? (sheet.landscape ? ", landscape)" : ", portrait)") : "",
                 mdq_board_layout_name(board.layout), board.cols, board.rows, board.family,
                 board.first_id, board.first_id + board.cols * board.rows - 1,
                 board.tag_size * 1000, board.tag_size * (1 + board.tag_spacing) * 1000);
@@ -197,5 +240,45 @@ int main(int argc, char **argv)
                     ? "bottom-left corner of tag 0, x right, y up"
                     : "top-left corner of the first tag, x right, y down",
                 sheet.board_origin[0] * 1000, sheet.board_origin[1] * 1000);
+}
+
+int main(int argc, char **argv)
+{
+    Options o;
+    int rc = parse_args(argc, argv, &o);
+    if (rc) return rc == 1 ? 0 : rc;
+    mdq_board board;
+    mdq::BoardPattern pat;
+    mdq::Sheet sheet;
+    if (load(o, &board, &pat, &sheet) != 0) return 1;
+
+    // Everything to temporaries first; renamed into place only when all are complete.
+    std::vector<std::string> tmp;
+    auto cleanup = [&]() {
+        for (const auto &t : tmp) std::remove(t.c_str());
+    };
+    std::string png_tmp = o.png + ".tmp" + std::to_string(getpid());
+    std::string pdf_tmp = o.pdf + ".tmp" + std::to_string(getpid());
+    std::string png_note, e;
+    if (!o.png.empty() && render_png(o, pat, sheet, png_tmp, &tmp, &png_note) != 0) {
+        cleanup();
+        return 1;
+    }
+    if (!o.pdf.empty()) {
+        tmp.push_back(pdf_tmp);
+        if (!mdq::write_sheet_pdf(sheet, pdf_tmp, &e)) {
+            std::fprintf(stderr, PROG ": %s: cannot write\n", o.pdf.c_str());
+            cleanup();
+            return 1;
+        }
+    }
+    if ((!o.png.empty() && std::rename(png_tmp.c_str(), o.png.c_str()) != 0) ||
+        (!o.pdf.empty() && std::rename(pdf_tmp.c_str(), o.pdf.c_str()) != 0)) {
+        std::fprintf(stderr, PROG ": cannot rename into place: %s\n", std::strerror(errno));
+        cleanup();
+        if (!o.png.empty()) std::remove(o.png.c_str());
+        return 1;
+    }
+    print_summary(o, board, sheet, png_note);
     return 0;
 }
