@@ -482,6 +482,43 @@ static double since_s(const struct timespec *t)
     return (double)(now.tv_sec - t->tv_sec) + 1e-9 * (double)(now.tv_nsec - t->tv_nsec);
 }
 
+/* The frame's mdqd status lines (MDQ_STATUS: counters, clock, rejections). */
+static void frame_status(void)
+{
+    char now[16], buf[LINE_LEN];
+    size_t k;
+    if (nstatus == 0) {
+        addl("mdqd status: none received yet on MDQ_STATUS (mdqd sends one a second)");
+    } else {
+        const wstatus *s = &st_new;
+        addl("mdqd (daemon-wide, not per camera): received %lld, accepted %lld, rejected "
+             "%lld, decode errors %lld",
+             (long long)s->received, (long long)s->accepted, (long long)s->rejected,
+             (long long)s->decode_errors);
+        if (s->clock_valid)
+            addl("  clock offset %lld us; %d calibrations configured; journal %lld samples",
+                 (long long)s->clock_offset_us, s->ncalibrations, (long long)s->journal_samples);
+        else
+            addl("  clock offset: none yet; %d calibrations configured; journal %lld samples",
+                 s->ncalibrations, (long long)s->journal_samples);
+        int idx[MAX_REASONS], n = sorted_reasons(s, idx);
+        k = 0;
+        buf[0] = 0;
+        for (int i = 0; i < n && k < sizeof buf; i++) {
+            int w = snprintf(buf + k, sizeof buf - k, "%s%s %lld", i ? ", " : "",
+                             s->reasons[idx[i]], (long long)s->counts[idx[i]]);
+            if (w > 0) k += (size_t)w;
+        }
+        addl("  rejected by reason (totals): %s", n ? buf : "none");
+        if (growth[0]) {
+            local_time(growth_utime, "%H:%M:%S", now, sizeof now);
+            addl("  last rejections (%s): %s", now, growth);
+        } else {
+            addl("  last rejections: none since the view started");
+        }
+    }
+}
+
 static void build_frame(const char *cal_channel, int log_ended)
 {
     char now[16], buf[LINE_LEN], obs[64];
@@ -548,36 +585,7 @@ static void build_frame(const char *cal_channel, int log_ended)
         }
     if (nrel) addl("relations: %s", buf);
     addl("%s", "");
-    if (nstatus == 0) {
-        addl("mdqd status: none received yet on MDQ_STATUS (mdqd sends one a second)");
-    } else {
-        const wstatus *s = &st_new;
-        addl("mdqd (daemon-wide, not per camera): received %lld, accepted %lld, rejected "
-             "%lld, decode errors %lld",
-             (long long)s->received, (long long)s->accepted, (long long)s->rejected,
-             (long long)s->decode_errors);
-        if (s->clock_valid)
-            addl("  clock offset %lld us; %d calibrations configured; journal %lld samples",
-                 (long long)s->clock_offset_us, s->ncalibrations, (long long)s->journal_samples);
-        else
-            addl("  clock offset: none yet; %d calibrations configured; journal %lld samples",
-                 s->ncalibrations, (long long)s->journal_samples);
-        int idx[MAX_REASONS], n = sorted_reasons(s, idx);
-        k = 0;
-        buf[0] = 0;
-        for (int i = 0; i < n && k < sizeof buf; i++) {
-            int w = snprintf(buf + k, sizeof buf - k, "%s%s %lld", i ? ", " : "",
-                             s->reasons[idx[i]], (long long)s->counts[idx[i]]);
-            if (w > 0) k += (size_t)w;
-        }
-        addl("  rejected by reason (totals): %s", n ? buf : "none");
-        if (growth[0]) {
-            local_time(growth_utime, "%H:%M:%S", now, sizeof now);
-            addl("  last rejections (%s): %s", now, growth);
-        } else {
-            addl("  last rejections: none since the view started");
-        }
-    }
+    frame_status();
     if (ncal_msgs + nstatus + nsession_msgs + nbad_msgs == 0)
         snprintf(buf, sizeof buf, "no message yet");
     else
