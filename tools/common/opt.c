@@ -91,11 +91,10 @@ static opt_status stop(opt_error *e, opt_status s, int index, const char *arg, c
 opt_status opt_parse(const opt_table *t, int argc, char **argv, int *first_positional,
                      opt_error *err)
 {
-    opt_error scratch;
+    opt_error scratch = {OPT_OK, 0, NULL, NULL, NULL, {0}};
     opt_error *e = err ? err : &scratch;
+    memset(e, 0, sizeof *e);
     int i;
-    e->why[0] = 0;
-    stop(e, OPT_OK, 0, NULL, NULL, NULL);
     for (i = 1; i < argc; i++) {
         const char *arg = argv[i];
         int is_option = (arg[0] == '-' && (arg[1] || !(t->flags & OPT_DASH_IS_POSITIONAL))) ||
