@@ -25,3 +25,12 @@ add_test(NAME test_fs100_lost_stats
                  ${CMAKE_CURRENT_BINARY_DIR}/fs100_lost.lcmlog lost)
 set_tests_properties(test_fs100_groups test_fs100_lost_stats PROPERTIES LABELS integration
                      TIMEOUT 60)
+
+# mdq-fs100 --upload-job against the fake controller's file control (tests/fake_hses_files.h)
+add_executable(test_fs100_upload test_fs100_upload.c)
+target_link_libraries(test_fs100_upload PRIVATE mdqhses)
+target_compile_definitions(test_fs100_upload PRIVATE _POSIX_C_SOURCE=200809L)
+set_target_properties(test_fs100_upload PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON)
+add_test(NAME test_fs100_upload
+         COMMAND test_fs100_upload $<TARGET_FILE:mdq-fs100> ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(test_fs100_upload PROPERTIES LABELS integration TIMEOUT 300)

@@ -5,8 +5,12 @@
  *
  *   mdq-fs100 --controller HOST[:PORT] [--rate HZ] [--groups 1,2] [--max-groups N]
  *             [--publish-url URL] [--channel NAME] [--timeout-ms MS] [--retries N] [--stats S]
+ *   mdq-fs100 --controller HOST --upload-job FILE.JBI [--replace] [--file-port PORT]
  *
- * Behaviour (issue 6):
+ * --upload-job writes the job file to the controller over HSES file control (UDP, port
+ * --file-port, default 10041) and exits: fs100_upload.h.
+ *
+ * Behaviour of the bridge:
  *  - every cycle (1/rate): one status read (0x72), then one position read (0x75,
  *    instance 100 + group) per group; each position reply that validates is published
  *    with running = status bit (1 / 0), or -1 when this cycle's status read failed.
@@ -47,13 +51,16 @@
 #include <lcm/lcm.h>
 #include <mdq_fs100_pose_t.h>
 
+#include "fs100_upload.h"
 #include "hses.h"
+#include "hses_file.h"
 #include "opt.h"
 
 #define LOST_AFTER 3             /* silent requests in a row before "controller lost" */
 #define PROBE_MIN_MS 250
 #define PROBE_MAX_MS 2000
 #define TIMEOUT_MAX_MS 2000
+#define UPLOAD_TIMEOUT_MS 1000   /* --upload-job: per packet, unless --timeout-ms is given */
 
 typedef struct {
     const char *host_port;
@@ -68,6 +75,10 @@ typedef struct {
     int timeout_ms;
     int retries;
     double stats_s;
+    const char *upload_job;     /* --upload-job FILE: write it to the controller and exit */
+    int replace;                /* --replace: delete the controller's file of that name first */
+    int file_port;              /* --file-port (HSES file control, default 10041) */
+    int timeout_given;
 } options;
 
 typedef struct {
@@ -271,7 +282,12 @@ static const char fs_tail[] =
     "more), channel\n"
     "FS100_POSE, LCM default URL, timeout 100 ms, 2 retries, stats every 10 s (one\n"
     "line of counters and the achieved rate per group, also while the controller\n"
-    "is lost). Runs until SIGINT / SIGTERM, then exits 0.\n";
+    "is lost). Runs until SIGINT / SIGTERM, then exits 0.\n"
+    "--upload-job writes FILE (NAME.JBI, e.g. mdq-plan's job) to the controller over\n"
+    "HSES file control (UDP port --file-port, default " STR(MDQ_HSES_FILE_PORT) ") and exits 0 when it is\n"
+    "written, 1 when refused (one line: why, and what to do); an existing job of\n"
+    "that name is only replaced with --replace (deleted first). The controller\n"
+    "must be in remote mode.\n";
 
 #define NL "\n                 " /* a new line of the synopsis, under "mdq-fs100" */
 
@@ -302,6 +318,12 @@ static int read_options(int argc, char **argv, options *o, int *max_given)
          .fn = opt_int, .bad = "--retries must be in [0, 10]", .help = "[--retries N] "},
         {.name = "stats", .kind = OPT_DOUBLE, .dest = &o->stats_s, .lo = 0, .hi = 86400,
          .bad = "--stats must be in [0, 86400] s", .help = "[--stats SECONDS]\n"},
+        {.name = "upload-job", .kind = OPT_STRING, .dest = &o->upload_job,
+         .help = "       mdq-fs100 --controller HOST --upload-job FILE.JBI [--replace]" NL},
+        {.name = "replace", .kind = OPT_FLAG, .dest = &o->replace, .help = NULL},
+        {.name = "file-port", .kind = OPT_CUSTOM, .dest = &o->file_port, .lo = 1, .hi = 65535,
+         .fn = opt_int, .bad = "--file-port must be in [1, 65535]",
+         .help = "[--file-port PORT]\n"},
         {.name = "help", .short_name = 'h', .kind = OPT_HELP},
         OPT_END};
     const opt_table t = {"usage: mdq-fs100 ", table, 0, fs_tail,
@@ -324,6 +346,7 @@ static int read_options(int argc, char **argv, options *o, int *max_given)
         return -1;
     }
     *max_given = max_groups >= 0;
+    o->timeout_given = o->timeout_ms > 0;
     if (*max_given) o->max_groups = max_groups;
     return 0;
 }
@@ -339,12 +362,18 @@ static int parse_args(int argc, char **argv, options *o)
     o->max_groups = 2;
     o->url = NULL;
     o->channel = "FS100_POSE";
-    o->timeout_ms = 100;
+    o->timeout_ms = 0;          /* 100 ms for the bridge, UPLOAD_TIMEOUT_MS for uploads */
     o->retries = 2;
     o->stats_s = 10.0;
+    o->file_port = MDQ_HSES_FILE_PORT;
     if (read_options(argc, argv, o, &max_given) != 0) return -1;
+    if (!o->timeout_given) o->timeout_ms = o->upload_job ? UPLOAD_TIMEOUT_MS : 100;
     if (!o->host_port) {
         fprintf(stderr, "mdq-fs100: --controller is required (see --help)\n");
+        return -1;
+    }
+    if (o->replace && !o->upload_job) {
+        fprintf(stderr, "mdq-fs100: --replace goes with --upload-job (see --help)\n");
         return -1;
     }
     for (i = 0; i < o->n_groups; ++i)
@@ -655,6 +684,11 @@ int main(int argc, char **argv)
     memset(&b, 0, sizeof b);
     b.sock = -1;
     if (parse_args(argc, argv, &b.opt) != 0) return 2;  /* the reason is one line */
+    if (b.opt.upload_job) {
+        char port[16];
+        snprintf(port, sizeof port, "%d", b.opt.file_port);
+        return fs100_upload(b.opt.host, port, b.opt.upload_job, b.opt.replace, b.opt.timeout_ms);
+    }
     if (install_signals() != 0) {
         fprintf(stderr, "mdq-fs100: cannot install signal handlers: %s\n", strerror(errno));
         return 1;

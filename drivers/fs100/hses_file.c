@@ -30,8 +30,9 @@ static mdq_hses_status encode(uint8_t ack, uint8_t request_id, uint32_t block, u
     return mdq_hses_encode_frame(&f, data, n, buf, MDQ_HSES_MAX_PACKET, len);
 }
 
-/* The reply to (service, block): framing, division 2, ACK 1, request id, service + 0x80.
-   1: a reply for another block (skip it); 0: this block's reply; < 0: -status. */
+/* The reply to (request id, service, block): framing, division 2, ACK 1. 1: a reply to
+   another packet (another request id, service or block: late, skip it); 0: this packet's
+   reply (*st its status); -1: malformed or refused (*st says which). */
 static int check_reply(const uint8_t *buf, size_t len, uint8_t request_id, uint8_t service,
                        uint32_t block, mdq_hses_file_result *res, mdq_hses_status *st)
 {
@@ -44,14 +45,9 @@ static int check_reply(const uint8_t *buf, size_t len, uint8_t request_id, uint8
         *st = MDQ_HSES_E_HEADER;
         return -1;
     }
-    if (f.request_id != request_id) {
-        *st = MDQ_HSES_E_REQUEST_ID;
-        return -1;
-    }
-    if (f.sub[0] != (uint8_t)(service | MDQ_HSES_SVC_REPLY)) {
-        *st = MDQ_HSES_E_SERVICE;
-        return -1;
-    }
+    /* a late answer to an earlier request (another id or service): not ours, skip it */
+    if (f.request_id != request_id || f.sub[0] != (uint8_t)(service | MDQ_HSES_SVC_REPLY))
+        return 1;
     res->status = f.sub[1];
     res->added_status = (uint16_t)(f.sub[4] | (f.sub[5] << 8));
     if (f.sub[1] != 0) {
@@ -81,7 +77,7 @@ static mdq_hses_status exchange(const mdq_hses_transport *t, const uint8_t *pkt,
             if (r > 0) break; /* timeout: send again */
             r = check_reply(in, n, request_id, service, block, res, &st);
             if (r == 0 || r < 0) return st;
-            /* r == 1: a late reply for an earlier block; keep waiting for ours */
+            /* r == 1: a late reply to an earlier packet; keep waiting for ours */
         }
     }
     return MDQ_HSES_E_TIMEOUT;

@@ -18,7 +18,8 @@
  *      a reply carrying the same block number (the last one with the bit set).
  *   A block whose acknowledgement does not arrive within the transport's timeout is sent
  *   again (the same bytes, the same block number) up to MDQ_HSES_FILE_RETRIES times; a
- *   reply for an earlier block (a late duplicate) is skipped.
+ *   reply to another packet (another request id, service or block: a late duplicate) is
+ *   skipped.
  * Delete: one request (ACK 0), data = the file name; one reply.
  * Where the sources differ: moto-hses (docs/specs/hses-protocol.md) gives 479 bytes (0x1DF)
  * as the data-part limit of every packet, fs100.py sends 400-byte blocks; we follow the
