@@ -17,3 +17,12 @@ add_test(NAME test_plan_guidance_plan
 # The stations CSV reader of mdqd --plan and mdq-sim --stations (drivers/plan/stations.c).
 mdq_c_test(test_stations test_stations.c)
 target_link_libraries(test_stations PRIVATE mdqstations)
+
+# Guesses that are 2 deg / 10 mm off: --guess-uncertainty keeps every planned station's board
+# inside the image in the real cell (plan_truth_check: the stations seen through the truth).
+add_executable(plan_truth_check plan_truth_check.c)
+target_link_libraries(plan_truth_check PRIVATE mdqplan mdqstations)
+add_test(NAME test_plan_margin
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_plan_margin.sh ${CMAKE_BINARY_DIR}/bin
+                 ${CMAKE_SOURCE_DIR})
+set_tests_properties(test_plan_margin PROPERTIES TIMEOUT 300)

@@ -95,7 +95,7 @@ static int close_tmp(FILE *f, const char *tmp, const char *path, int ok)
 
 typedef struct {
     const char *setup, *board, *intrinsics, *guess_x, *guess_x_json, *guess_y, *home, *box;
-    const char *out_csv, *out_job, *json, *job_name, *rconf, *noise, *distance;
+    const char *out_csv, *out_job, *json, *job_name, *rconf, *noise, *distance, *guess_unc;
     double max_tilt, speed, max_roll, margin, min_tags, linear_speed;
     double stations, candidates, seed, settle_ms, tool, group, passes; /* whole numbers */
     int crit_a, relative;
@@ -152,6 +152,8 @@ static int parse_args(int argc, char **argv, plan_args *a)
         STR("guess-y", guess_y, "--guess-y \"x y z qw qx qy qz\" (eye-to-hand T_ee_target, "
             "eye-in-hand" NL "  T_robot_target; may come from --guess-x-json's "
             "Y_dual_quaternion)" NL),
+        STR("guess-uncertainty", guess_unc, "[--guess-uncertainty \"DEG MM\" (how far each "
+            "guess may be off; 3 sigma of" NL "  --guess-x-json, else 0 0)]" NL),
         STR("home", home, "--home \"X Y Z Rx Ry Rz\" (mm, deg, FS100 base frame, R = Rz Ry Rx)"
             NL),
         STR("box", box, "--box \"xmin xmax ymin ymax zmin zmax\" (mm, base frame) "),
@@ -236,6 +238,28 @@ static int check_required(const plan_args *a, mdq_plan_cell *c)
     return 0;
 }
 
+static const char *g_unc_source = "none";   /* where c->guess_unc_* came from (--json) */
+
+/* --guess-uncertainty, or 3 sigma of --guess-x-json's X, into c; 0 or 2. */
+static int guess_uncertainty(const plan_args *a, mdq_plan_cell *c)
+{
+    double u[2], srad, smm;
+    if (a->guess_unc) {
+        if (nums(a->guess_unc, u, 2) != 0 || !(u[0] >= 0 && u[0] <= 45) ||
+            !(u[1] >= 0 && u[1] <= 1000))
+            return fail("--guess-uncertainty \"DEG MM\": how far each guess may be off, "
+                        "0..45 deg and 0..1000 mm");
+        c->guess_unc_rad = u[0] * DEG;
+        c->guess_unc_mm = u[1];
+        g_unc_source = "given";
+    } else if (a->guess_x_json && mdq_plan_read_result_sigma(a->guess_x_json, &srad, &smm) == 0) {
+        c->guess_unc_rad = 3 * srad;
+        c->guess_unc_mm = 3 * smm;
+        g_unc_source = "3 sigma of --guess-x-json";
+    }
+    return 0;
+}
+
 /* Board, camera, limits, noise, distance and the guesses X, Y into c; 0 or 2. */
 static int load_cell(const plan_args *a, mdq_plan_cell *c)
 {
@@ -276,7 +300,7 @@ static int load_cell(const plan_args *a, mdq_plan_cell *c)
         have_y = 1;
     }
     if (!have_y) return fail("--guess-y is required (the JSON has no Y_dual_quaternion)");
-    return 0;
+    return guess_uncertainty(a, c);
 }
 
 /* --home and --box into c, home inside the box and the board in front of the camera there;
@@ -511,6 +535,27 @@ static void print_summary(const mdq_plan_cell *c, long candidates, const plan_wo
     }
 }
 
+/* The guesses' uncertainty, the margin it added and, from GUESS_DRAWS random guesses that
+   far off, how many planned stations would lose tags. */
+#define GUESS_DRAWS 200
+static void guess_json(FILE *f, const mdq_plan_cell *c, const plan_work *w)
+{
+    static mdq_plan_station st[MAX_STATIONS];
+    double extra = 0, frac = 0;
+    int losing = 0;
+    for (int k = 0; k < w->n; k++) {
+        mdq_plan_evaluate(c, w->Eo[k], &st[k], NULL, 0);
+        double e = mdq_plan_guess_margin_px(c, st[k].distance_mm);
+        extra = e > extra ? e : extra;
+    }
+    mdq_plan_tag_loss(c, st, w->n, GUESS_DRAWS, 1, &losing, &frac);
+    fprintf(f, "  \"guess_uncertainty_deg\": %.6g,\n  \"guess_uncertainty_mm\": %.6g,\n"
+               "  \"guess_uncertainty_source\": \"%s\",\n  \"guess_margin_px_max\": %.4g,\n",
+            c->guess_unc_rad / DEG, c->guess_unc_mm, g_unc_source, extra);
+    fprintf(f, "  \"guess_draws\": %d,\n  \"stations_losing_tags\": %d,\n"
+               "  \"tag_loss_fraction\": %.4g\n", GUESS_DRAWS, losing, frac);
+}
+
 /* --json: the summary as JSON; 0 or 2. */
 static int write_json(const char *path, const mdq_plan_cell *c, long candidates,
                       unsigned long long seed, const plan_work *w)
@@ -532,7 +577,9 @@ static int write_json(const char *path, const mdq_plan_cell *c, long candidates,
                "%.9g,\n", w->ps.sigma_rotation_rad, w->ps.sigma_translation);
     fprintf(f, "  \"random_sigma_rotation_rad\": %.9g,\n  \"random_sigma_translation_mm\": %.9g,\n"
                "  \"random_draws\": %d,\n", w->rand_rot, w->rand_tr, w->nr);
-    fprintf(f, "  \"path_cost_mm\": %.6g,\n  \"path_mm_per_rad\": %g\n}\n", w->len, MM_PER_RAD);
+    fprintf(f, "  \"path_cost_mm\": %.6g,\n  \"path_mm_per_rad\": %g,\n", w->len, MM_PER_RAD);
+    guess_json(f, c, w);
+    fprintf(f, "}\n");
     if (close_tmp(f, tmp, path, !ferror(f)) != 0) {
         snprintf(msg, sizeof msg, "%s: write failed", path);
         return fail(msg);

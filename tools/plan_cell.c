@@ -31,6 +31,19 @@ void mdq_plan_cell_defaults(mdq_plan_cell *c)
     c->max_dist_mm = c->K.K[0] * c->board.tag_size * 1000.0 / MDQ_PLAN_MIN_TAG_PX;
     c->noise_rotation_rad = 0.0005;
     c->noise_translation_mm = 0.05;
+    c->guess_unc_rad = 0.0;
+    c->guess_unc_mm = 0.0;
+}
+
+double mdq_plan_guess_margin_px(const mdq_plan_cell *c, double distance_mm)
+{
+    if (!(c->guess_unc_rad > 0) && !(c->guess_unc_mm > 0)) return 0.0;
+    double ty[3];
+    mdq_dq_translation(c->Y, ty);
+    double lever = sqrt(ty[0] * ty[0] + ty[1] * ty[1] + ty[2] * ty[2]);
+    double d = distance_mm > 1.0 ? distance_mm : 1.0;
+    double f = c->K.K[0] > c->K.K[4] ? c->K.K[0] : c->K.K[4];
+    return f * (tan(c->guess_unc_rad) + (2.0 * c->guess_unc_mm + lever * c->guess_unc_rad) / d);
 }
 
 int mdq_plan_quantise(const double in[8], double out[8])
@@ -100,6 +113,7 @@ int mdq_plan_evaluate(const mdq_plan_cell *c, const double E[8], mdq_plan_statio
     }
     double tm[3] = {t[0] / 1000.0, t[1] / 1000.0, t[2] / 1000.0};
     int ntags = mdq_board_ntags(&c->board), in = 0;
+    double margin = c->margin_px + mdq_plan_guess_margin_px(c, s.distance_mm);
     for (int i = 0; i < ntags; i++) {
         double obj[4][3], px[4][2], z[4];
         if (mdq_board_tag_corners(&c->board, c->board.first_id + i, obj) != MDQ_BOARD_OK ||
@@ -107,9 +121,8 @@ int mdq_plan_evaluate(const mdq_plan_cell *c, const double E[8], mdq_plan_statio
             continue;
         int ok = 1;
         for (int k = 0; k < 4; k++)
-            ok = ok && z[k] > 0 && px[k][0] >= c->margin_px &&
-                 px[k][0] <= c->K.width - c->margin_px && px[k][1] >= c->margin_px &&
-                 px[k][1] <= c->K.height - c->margin_px;
+            ok = ok && z[k] > 0 && px[k][0] >= margin && px[k][0] <= c->K.width - margin &&
+                 px[k][1] >= margin && px[k][1] <= c->K.height - margin;
         in += ok;
     }
     s.tags_in_view = in;
@@ -444,6 +457,33 @@ static int json_array8(const char *buf, const char *key, double out[8])
     return *p == ']' ? 0 : -1;
 }
 
+/* A number after "key": in buf; 0, or -1 (missing, null, not a finite number). */
+static int json_number(const char *buf, const char *key, double *out)
+{
+    char pat[64];
+    snprintf(pat, sizeof pat, "\"%s\"", key);
+    const char *p = strstr(buf, pat);
+    if (!p) return -1;
+    p = strchr(p + strlen(pat), ':');
+    if (!p) return -1;
+    char *e;
+    *out = strtod(p + 1, &e);
+    return e == p + 1 || !isfinite(*out) ? -1 : 0;
+}
+
+int mdq_plan_read_result_sigma(const char *path, double *sigma_rad, double *sigma_mm)
+{
+    char *buf = read_all(path, 1 << 22, NULL, 0);
+    if (!buf) return -1;
+    int rc = json_number(buf, "sigma_rotation_rad", sigma_rad) == 0 &&
+                     json_number(buf, "sigma_translation_mm", sigma_mm) == 0 &&
+                     *sigma_rad >= 0 && *sigma_mm >= 0
+                 ? 0
+                 : -1;
+    free(buf);
+    return rc;
+}
+
 int mdq_plan_read_result_json(const char *path, double X[8], double Y[8], int *have_y,
                               char *err, size_t errlen)
 {
@@ -460,5 +500,78 @@ int mdq_plan_read_result_json(const char *path, double X[8], double Y[8], int *h
     *have_y = json_array8(buf, "Y_dual_quaternion", y) == 0 && mdq_dq_check_unit(y) == MDQ_OK;
     if (*have_y && Y) mdq_dq_normalize(y, Y);
     free(buf);
+    return 0;
+}
+
+/* A rotation of exactly rad about a random axis and a translation of exactly mm in a random
+   direction, as a unit dual quaternion. */
+static void random_error(mdq_plan_rng *r, double rad, double mm, double dest[8])
+{
+    double a[3], b[3], na = 0, nb = 0;
+    do {
+        na = nb = 0;
+        for (int k = 0; k < 3; k++) {
+            a[k] = 2 * mdq_plan_urand(r) - 1;
+            b[k] = 2 * mdq_plan_urand(r) - 1;
+            na += a[k] * a[k];
+            nb += b[k] * b[k];
+        }
+    } while (na < 1e-6 || na > 1 || nb < 1e-6 || nb > 1);
+    na = sqrt(na);
+    nb = sqrt(nb);
+    double s = sin(rad / 2), q[4] = {cos(rad / 2), s * a[0] / na, s * a[1] / na, s * a[2] / na};
+    double t[3] = {mm * b[0] / nb, mm * b[1] / nb, mm * b[2] / nb};
+    mdq_dq_from_qt(q, t, dest);
+}
+
+/* How many tags of the board at station E are wholly inside the image, seen through the
+   guesses c->X, c->Y moved by eX, eY (NULL: not moved). */
+static int tags_inside(const mdq_plan_cell *c, const double E[8], const double *eX,
+                       const double *eY)
+{
+    mdq_plan_cell moved = *c;
+    double C[8], q[4], t[3];
+    if (eX) mdq_dq_mul(c->X, eX, moved.X);
+    if (eY) mdq_dq_mul(c->Y, eY, moved.Y);
+    predict_c(&moved, E, C);
+    mdq_dq_rotation(C, q);
+    mdq_dq_translation(C, t);
+    double tm[3] = {t[0] / 1000.0, t[1] / 1000.0, t[2] / 1000.0};
+    int ntags = mdq_board_ntags(&c->board), in = 0;
+    for (int i = 0; i < ntags; i++) {
+        double obj[4][3], px[4][2], z[4];
+        if (mdq_board_tag_corners(&c->board, c->board.first_id + i, obj) != MDQ_BOARD_OK ||
+            mdq_board_project(&c->K, q, tm, (const double(*)[3])obj, 4, px, z) != MDQ_BOARD_OK)
+            continue;
+        int ok = 1;
+        for (int k = 0; k < 4; k++)
+            ok = ok && z[k] > 0 && px[k][0] >= 0 && px[k][0] <= c->K.width && px[k][1] >= 0 &&
+                 px[k][1] <= c->K.height;
+        in += ok;
+    }
+    return in;
+}
+
+int mdq_plan_tag_loss(const mdq_plan_cell *c, const mdq_plan_station *st, int n, int draws,
+                      uint64_t seed, int *stations_losing, double *pair_fraction)
+{
+    if (!c || (!st && n > 0) || !stations_losing || !pair_fraction) return -1;
+    mdq_plan_rng r;
+    mdq_plan_rng_seed(&r, seed);
+    long lost = 0;
+    *stations_losing = 0;
+    for (int i = 0; i < n; i++) {
+        int any = 0, base = tags_inside(c, st[i].T_robot_ee, NULL, NULL);
+        for (int d = 0; d < draws; d++) {
+            double eX[8], eY[8];
+            random_error(&r, c->guess_unc_rad, c->guess_unc_mm, eX);
+            random_error(&r, c->guess_unc_rad, c->guess_unc_mm, eY);
+            int l = tags_inside(c, st[i].T_robot_ee, eX, eY) < base;
+            lost += l;
+            any |= l;
+        }
+        *stations_losing += any;
+    }
+    *pair_fraction = n > 0 && draws > 0 ? (double)lost / ((double)n * draws) : 0.0;
     return 0;
 }

@@ -43,6 +43,10 @@ typedef struct {
     double min_tag_fraction; /* this fraction of the tags must be fully in view (1 = all) */
     double min_dist_mm, max_dist_mm; /* board centre distance range */
     double noise_rotation_rad, noise_translation_mm; /* per axis at 0.5 m effective distance */
+    /* How far the guesses X and Y may be off (each: rotation rad, translation mm; 0 = exact).
+       The margin grows at each station by what that moves the board in the image:
+       mdq_plan_guess_margin_px. */
+    double guess_unc_rad, guess_unc_mm;
 } mdq_plan_cell;
 
 typedef struct {
@@ -58,6 +62,22 @@ typedef struct {
    range from the board and intrinsics: min MDQ_PLAN_MIN_DIST_MM, max f * tag / 30 px, noise
    0.0005 rad / 0.05 mm). Call after board and K are loaded. */
 void mdq_plan_cell_defaults(mdq_plan_cell *c);
+
+/* The extra margin (px) guesses off by up to (guess_unc_rad, guess_unc_mm) each imply at a
+   station whose board centre is distance_mm away: the camera's rotation error moves every
+   corner by f tan(rad); X's and Y's translation errors by f mm / distance each; Y's rotation
+   error moves the board by its lever arm (|t_Y|: the board's offset from the flange
+   eye-to-hand, from the base origin eye-in-hand) times rad, f |t_Y| rad / distance. The sum:
+   a bound for errors that add up in the worst direction. 0 when both are 0. */
+double mdq_plan_guess_margin_px(const mdq_plan_cell *c, double distance_mm);
+
+/* The stations st[0..n) under guesses that are off: draws random X and Y errors of exactly
+   (guess_unc_rad, guess_unc_mm) each (uniform directions, seed), projects the board with
+   them, and counts the stations where some draw leaves fewer tags wholly inside the image
+   than the guesses themselves do (*stations_losing) and the fraction of (station, draw) pairs that lose one
+   (*pair_fraction). 0, or -1 on a NULL argument. */
+int mdq_plan_tag_loss(const mdq_plan_cell *c, const mdq_plan_station *st, int n, int draws,
+                      uint64_t seed, int *stations_losing, double *pair_fraction);
 
 /* Pose -> FS100 units -> pose (what the controller will hold). -1 when out of int32 range. */
 int mdq_plan_quantise(const double in[8], double out[8]);
@@ -131,6 +151,10 @@ int mdq_plan_parse_pose7(const char *s, double x[8]);
    JSON file. Returns 0 on success (Y found or not: *have_y), -1 with a reason. */
 int mdq_plan_read_result_json(const char *path, double X[8], double Y[8], int *have_y,
                               char *err, size_t errlen);
+
+/* The result's "sigma_rotation_rad" and "sigma_translation_mm" (X's error bars); 0, or -1
+   when the file has them not (null, missing) or cannot be read. */
+int mdq_plan_read_result_sigma(const char *path, double *sigma_rad, double *sigma_mm);
 
 #ifdef __cplusplus
 }
