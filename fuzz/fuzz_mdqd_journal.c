@@ -1,4 +1,4 @@
-/* fuzz_mdqd_journal.c - the journal replay (mdqd_journal_open: LCM event log reader, wire
+/* fuzz_mdqd_journal.c - the journal replay (mdqd_resume: LCM event log reader, wire
    check, decode, mdqd_accept, sample_corners_t records and the reprojection fit after the
    replay, torn-tail cut) on any file content, in a private directory. */
 #include <sys/stat.h>
@@ -30,10 +30,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         d->calib[k].have_ok = 0;
     }
     char err[1024];
-    if (mdqd_journal_open(d, dir, err, sizeof err) == 0) {
+    if (mdqd_resume(d, dir, err, sizeof err) == 0) {
         struct stat st;
         if (stat(path, &st) != 0 || (st.st_mode & 0777) != 0600) abort();
-        mdqd_journal_close(d);
+        mdqd_journal_close(&d->journal);
     }
     return 0;
 }

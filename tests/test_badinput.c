@@ -569,7 +569,7 @@ static void daemon_journal_empty_truncated(void **state)
     assert_non_null(mkdtemp(dir));
     snprintf(path, sizeof path, "%s/mdqd-journal.lcmlog", dir);
     fixture *f = make(0, MDQD_PAIR_SETTLE);
-    assert_int_equal(mdqd_journal_open(f->d, dir, err, sizeof err), 0); /* empty: created */
+    assert_int_equal(mdqd_resume(f->d, dir, err, sizeof err), 0); /* empty: created */
     double X[8], Y[8];
     scene_xy(X, Y, 0.4);
     rng = 3;
@@ -587,7 +587,7 @@ static void daemon_journal_empty_truncated(void **state)
     fwrite("\xED\xA1\xDA\x01\0\0\0\0\0\0\0\0\0\0\0\0\0\0\0\0\0\0\0\x0a\x7f\xff\xff\xff", 1, 28, j);
     fclose(j);
     f = make(0, MDQD_PAIR_SETTLE);
-    assert_int_equal(mdqd_journal_open(f->d, dir, err, sizeof err), 0);
+    assert_int_equal(mdqd_resume(f->d, dir, err, sizeof err), 0);
     assert_int_equal(f->d->journal_samples, 3);
     assert_int_equal(stat(path, &st), 0);
     destroy(f);
@@ -596,7 +596,7 @@ static void daemon_journal_empty_truncated(void **state)
     fwrite("not a journal at all", 1, 20, j);
     fclose(j);
     f = make(0, MDQD_PAIR_SETTLE);
-    assert_int_equal(mdqd_journal_open(f->d, dir, err, sizeof err), 0);
+    assert_int_equal(mdqd_resume(f->d, dir, err, sizeof err), 0);
     assert_int_equal(f->d->journal_samples, 0);
     assert_int_equal(stat(path, &st), 0);
     /* the garbage is gone: what is left is at most the new session's head record */

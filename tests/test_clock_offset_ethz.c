@@ -58,7 +58,8 @@ static int robot_at(const stream *r, int64_t t, double dq[8])
     if (lo == 0 || lo == r->n) return -1;
     int64_t a = r->t[lo - 1], b = r->t[lo];
     if (b - a > 100000) return -1;
-    mdqd_dq_interp(r->x[lo - 1], r->x[lo], (double)(t - a) / (double)(b - a), dq);
+    if (mdq_pair_interp(r->x[lo - 1], r->x[lo], (double)(t - a) / (double)(b - a), dq) != MDQ_OK)
+        memcpy(dq, r->x[lo - 1], 8 * sizeof(double));
     return 0;
 }
 

@@ -359,7 +359,7 @@ static void test_journal_replay(void **state)
     const char *cams[] = {"ca_1:1:eye-to-hand"};
     char err[512];
     fixture *f = make(cams, 1, MDQD_PAIR_SETTLE);
-    assert_int_equal(mdqd_journal_open(f->d, dir, err, sizeof err), 0);
+    assert_int_equal(mdqd_resume(f->d, dir, err, sizeof err), 0);
     run_scene(f, X, Y, 7, 0, 11);
     double first[8];
     memcpy(first, f->d->calib[0].res.dq, sizeof first);
@@ -375,7 +375,7 @@ static void test_journal_replay(void **state)
     fwrite("\xED\xA1\xDA\x01garbage", 1, 11, j);
     fclose(j);
     f = make(cams, 1, MDQD_PAIR_SETTLE);
-    assert_int_equal(mdqd_journal_open(f->d, dir, err, sizeof err), 0);
+    assert_int_equal(mdqd_resume(f->d, dir, err, sizeof err), 0);
     assert_int_equal(f->d->journal_samples, 7);
     assert_memory_equal(f->d->calib[0].res.dq, first, sizeof first);
     /* a restart with no new samples publishes the estimate of the replayed ones at once */
@@ -480,7 +480,9 @@ static int64_t play(fixture *f, const double X[8], const double Y[8], const stre
         int64_t end = t + s[k].dur_us;
         for (int64_t tt = t; tt < end; tt += 10000) {
             double ee[8], rep[8], tmp[8], Tct[8];
-            mdqd_dq_interp(s[k].ee_a, s[k].ee_b, (double)(tt - t) / (double)s[k].dur_us, ee);
+            if (mdq_pair_interp(s[k].ee_a, s[k].ee_b, (double)(tt - t) / (double)s[k].dur_us,
+                                ee) != MDQ_OK)
+                memcpy(ee, s[k].ee_a, sizeof ee);
             if (s[k].tcp) mdq_dq_mul(ee, s[k].tcp, rep);
             else memcpy(rep, ee, sizeof rep);
             if (s[k].send_poses) {

@@ -387,7 +387,7 @@ static void test_journal_keeps_cov(void **state)
     assert_non_null(mkdtemp(dir));
     snprintf(path, sizeof path, "%s/mdqd-journal.lcmlog", dir);
     fixture *f = make(1);
-    assert_int_equal(mdqd_journal_open(f->d, dir, err, sizeof err), 0);
+    assert_int_equal(mdqd_resume(f->d, dir, err, sizeof err), 0);
     run_scene(f, 12, 9, third_none);
     mdq_judgement live = f->d->calib[0].j;
     assert_int_equal(live.rr.n_cov, 11);
@@ -397,7 +397,7 @@ static void test_journal_keeps_cov(void **state)
     /* replayed twice: the same judgement, bit for bit, with the covariances */
     for (int run = 0; run < 2; run++) {
         f = make(1);
-        assert_int_equal(mdqd_journal_open(f->d, dir, err, sizeof err), 0);
+        assert_int_equal(mdqd_resume(f->d, dir, err, sizeof err), 0);
         const mdqd_calib *c = &f->d->calib[0];
         assert_int_equal(f->d->journal_samples, 12);
         assert_int_equal(c->j.rr.n_cov, 11);
@@ -425,7 +425,7 @@ static void test_journal_keeps_cov(void **state)
         assert_int_equal(lcm_eventlog_write_event(log, &ev), 0);
         lcm_eventlog_destroy(log);
         f = make(1);
-        assert_int_equal(mdqd_journal_open(f->d, dir, err, sizeof err), 0);
+        assert_int_equal(mdqd_resume(f->d, dir, err, sizeof err), 0);
         assert_int_equal(f->d->journal_samples, 12);
         assert_memory_equal(f->d->calib[0].j.X, live.X, sizeof live.X);
         destroy(f);
@@ -433,13 +433,13 @@ static void test_journal_keeps_cov(void **state)
     unlink(path);
     /* a journal written before covariances (sample_t only): loads unchanged, unweighted */
     f = make(1);
-    assert_int_equal(mdqd_journal_open(f->d, dir, err, sizeof err), 0);
+    assert_int_equal(mdqd_resume(f->d, dir, err, sizeof err), 0);
     run_scene(f, 10, 9, none);
     mdq_judgement old = f->d->calib[0].j;
     destroy(f);
     assert_int_equal(count_channel(path, "MDQ_SAMPLE_COV"), 0);
     f = make(1);
-    assert_int_equal(mdqd_journal_open(f->d, dir, err, sizeof err), 0);
+    assert_int_equal(mdqd_resume(f->d, dir, err, sizeof err), 0);
     assert_int_equal(f->d->journal_samples, 10);
     assert_int_equal(f->d->calib[0].j.rr.n_cov, 0);
     assert_int_equal(f->d->calib[0].j.rr.weighted, 0);

@@ -138,17 +138,17 @@ static void journal_mode_and_symlink(void **state)
     assert_int_equal(mdqd_init(d, &c, NULL, err, sizeof err), 0);
     d->quiet = 1;
     mode_t old = umask(0);
-    assert_int_equal(mdqd_journal_open(d, dir, err, sizeof err), 0);
+    assert_int_equal(mdqd_resume(d, dir, err, sizeof err), 0);
     umask(old);
     struct stat st;
     assert_int_equal(stat(path, &st), 0);
     assert_int_equal(st.st_mode & 0777, 0600);
-    mdqd_journal_close(d);
+    mdqd_journal_close(&d->journal);
     assert_int_equal(chmod(path, 0644), 0);
-    assert_int_equal(mdqd_journal_open(d, dir, err, sizeof err), 0);
+    assert_int_equal(mdqd_resume(d, dir, err, sizeof err), 0);
     assert_int_equal(stat(path, &st), 0);
     assert_int_equal(st.st_mode & 0777, 0600);
-    mdqd_journal_close(d);
+    mdqd_journal_close(&d->journal);
     unlink(path);
     char target[600];
     snprintf(target, sizeof target, "%s/elsewhere", dir);
@@ -156,7 +156,7 @@ static void journal_mode_and_symlink(void **state)
     fclose(f);
     assert_int_equal(symlink(target, path), 0);
     err[0] = 0;
-    assert_int_equal(mdqd_journal_open(d, dir, err, sizeof err), -1);
+    assert_int_equal(mdqd_resume(d, dir, err, sizeof err), -1);
     assert_true(err[0] != 0 && strchr(err, '\n') == NULL);
     assert_int_equal(stat(target, &st), 0);
     assert_int_equal(st.st_size, 0); /* the symlink's target untouched */

@@ -89,7 +89,7 @@ static void latency(const mdqd_config *c0, lcm_t *pub, int fsync_on)
     mdqd_config c = *c0;
     c.journal_fsync = fsync_on;
     mdqd *d = fresh(&c, pub);
-    if (mdqd_journal_open(d, dir, err, sizeof err) != 0) {
+    if (mdqd_resume(d, dir, err, sizeof err) != 0) {
         fprintf(stderr, "bench_ingest: %s\n", err);
         exit(1);
     }

@@ -81,7 +81,7 @@ int mdqd_init(mdqd *d, const mdqd_config *cfg, lcm_t *pub, char *err, size_t err
 
 void mdqd_fini(mdqd *d)
 {
-    mdqd_journal_close(d);
+    mdqd_journal_close(&d->journal);
 }
 
 /* ---------------------------------------------------------- publish ---- */
@@ -160,14 +160,6 @@ static void publish_derived(mdqd *d, int64_t utime)
 
 static void judge(mdqd *d, int k, int scheduled);
 
-/* CPU time of this thread, ns (what a judge costs, without the time other processes took
-   the core) */
-static int64_t cpu_ns(void)
-{
-    struct timespec ts;
-    if (clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts) != 0) return 0;
-    return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
-}
 static void inc_publish(mdqd_calib *c);
 
 /* ------------------------------------------------- passes (mdqd.h) ---- */
@@ -403,11 +395,11 @@ int mdqd_accept(mdqd *d, int k, int64_t utime, int64_t image_utime, const double
         cov = NULL;
     }
     /* the covariance record first, then the sample (the commit; cov.c) */
-    if (!from_journal && d->journal && cov && mdqd_cov_journal(d, k, utime, cov) != 0) {
+    if (!from_journal && d->journal.log && cov && mdqd_cov_journal(d, k, utime, cov) != 0) {
         mdqd_reject(d, MDQD_R_JOURNAL);
         return -1;
     }
-    if (!from_journal && d->journal) {
+    if (!from_journal && d->journal.log) {
         mdq_sample_t s;
         s.utime = utime;
         s.image_utime = image_utime;
@@ -420,7 +412,7 @@ int mdqd_accept(mdqd *d, int k, int64_t utime, int64_t image_utime, const double
         unsigned char buf[512];
         int n = mdq_sample_t_encoded_size(&s);
         if (n > (int)sizeof buf || mdq_sample_t_encode(buf, 0, n, &s) < 0 ||
-            mdqd_journal_append(d, buf, n, utime) != 0) {
+            mdqd_journal_append(&d->journal, MDQD_JOURNAL_SAMPLE, buf, n, utime, 1) != 0) {
             mdqd_reject(d, MDQD_R_JOURNAL);
             return -1;
         }
@@ -557,7 +549,7 @@ static int far_apart(const mdq_refine_result *a, const mdq_refine_result *b)
 static void judge(mdqd *d, int k, int scheduled)
 {
     mdqd_calib *c = &d->calib[k];
-    int64_t t0 = mdqd_mono_ns(), c0 = cpu_ns();
+    int64_t t0 = mdqd_mono_ns(), c0 = mdqd_cpu_ns();
     c->refine_dirty = 0;
     mdq_judge_options o;
     mdq_judge_options_default(&o);
@@ -599,7 +591,7 @@ static void judge(mdqd *d, int k, int scheduled)
     if (c->inc_on) inc_publish(c);
     int64_t ns = mdqd_mono_ns() - t0;
     if (ns > d->judge_ns_max) d->judge_ns_max = ns;
-    ns = cpu_ns() - c0;
+    ns = mdqd_cpu_ns() - c0;
     if (ns > d->judge_cpu_ns_max) d->judge_cpu_ns_max = ns;
 }
 

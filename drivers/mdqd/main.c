@@ -332,7 +332,7 @@ int main(int argc, char **argv)
         fprintf(stderr, "mdqd: %s\n", err);
         return 2;
     }
-    if (cfg.journal_dir[0] && mdqd_journal_open(d, cfg.journal_dir, err, sizeof err) != 0) {
+    if (cfg.journal_dir[0] && mdqd_resume(d, cfg.journal_dir, err, sizeof err) != 0) {
         fprintf(stderr, "mdqd: %s\n", err);
         return 1;
     }

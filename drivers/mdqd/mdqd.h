@@ -363,6 +363,35 @@ typedef struct {
     double q[MDQD_OFFSET_HIST][4];
 } mdqd_qhist;
 
+/* journal.c: the journal as storage. */
+#define MDQD_JOURNAL_SAMPLE "MDQ_SAMPLE"         /* sample_t records */
+#define MDQD_JOURNAL_COV "MDQ_SAMPLE_COV"        /* sample_cov_t, right before its sample_t */
+#define MDQD_JOURNAL_MAX_DATA 8192               /* longest record read back (bytes) */
+typedef struct {
+    lcm_eventlog_t *log;                /* NULL: no journal */
+    char path[MDQD_PATH_LEN];
+    int fsync;                          /* 1: fsync after every synced append */
+    /* session: 0 = no journal. A journal without a session record is session 1, started
+       at its first record's utime. */
+    int session;
+    int64_t session_started_us;         /* wall clock, us since the epoch */
+    int session_from_sample;            /* 1: started_us is the first record's utime */
+    int archived_session;               /* --new-session: the session archived, else 0 */
+    int64_t archived_samples;
+    char archived_path[MDQD_PATH_LEN];
+} mdqd_journal;
+
+/* One replayed record (every record but the session record, in journal order): returns 1
+   when the caller skipped it (counted in mdqd_journal_opened.skipped), else 0. */
+typedef int (*mdqd_journal_fn)(void *ctx, const char *channel, const unsigned char *data,
+                               int len);
+
+typedef struct {
+    int fresh;                          /* empty journal: a new session was started */
+    int skipped;                        /* records the callback skipped */
+    long torn;                          /* bytes of a torn tail cut off */
+} mdqd_journal_opened;
+
 typedef struct mdqd {
     mdqd_config cfg;
     lcm_t *pub;                         /* nullable: nothing published */
@@ -399,9 +428,7 @@ typedef struct mdqd {
     int nhold, hold_head;
     int64_t held_total;                 /* images ever held */
     mdqd_qhist hist_robot[MDQD_MAX_GROUPS + 1], hist_cam[MDQD_MAX_CALIB];
-    /* journal */
-    lcm_eventlog_t *journal;
-    char journal_path[MDQD_PATH_LEN];
+    mdqd_journal journal;               /* journal.c: storage (journal.log NULL: none) */
     /* latency of accepted sample -> published estimate, ns */
     int64_t nlat;
     int64_t lat_ns[MDQD_LATENCIES];
@@ -420,14 +447,6 @@ typedef struct mdqd {
     mdqd_pending_cov cov_pending[MDQD_COV_PENDING];
     int cov_pending_next;
     int64_t samples_with_cov;           /* accepted samples (live) carrying a covariance */
-    /* journal session (journal.c): 0 = no journal. A journal without a session record
-       (written before sessions) is session 1, started at its first record's utime. */
-    int session;
-    int64_t session_started_us;          /* wall clock, us since the epoch */
-    int session_from_sample;             /* 1: started_us is the first record's utime */
-    int archived_session;                /* --new-session: the session archived, else 0 */
-    int64_t archived_samples;
-    char archived_path[MDQD_PATH_LEN];
     mdqd_reproj rp;                     /* --method reprojection (reproj_live.h) */
 } mdqd;
 
@@ -507,26 +526,38 @@ void mdqd_process_ready(mdqd *d);
 int mdqd_accept(mdqd *d, int k, int64_t utime, int64_t image_utime, const double robot[8],
                 const double target[8], int images, const mdqd_cov *cov, int from_journal);
 int mdqd_find_camera(const mdqd *d, const char *name);
+/* CPU time of this thread, ns (what a judge or a fit costs). */
+int64_t mdqd_cpu_ns(void);
 
 /* journal.c: open DIR/mdqd-journal.lcmlog (DIR created 0700 with its missing parents, the
-   file 0600, created if missing), replay every complete record into the calibrations, cut
-   off a torn tail, reopen for append. The first record of a journal is its session
-   (session_t on MDQ_SESSION: number, start time); a journal without one (older mdqd) loads
-   as session 1 started at its first record's utime. With cfg.journal_new_session the old
+   file 0600, created if missing), hand every complete record to fn(ctx, ...) in order
+   (nullable fn: none), cut off a torn tail, reopen for append. With new_session the old
    journal is archived first (renamed DIR/mdqd-journal.session-N[.K].lcmlog, kept, 0600)
-   and the new one starts empty as session N+1. Unless quiet, the first stderr line says
-   what was resumed: "mdqd: resuming 24 samples recorded 2026-12-12 10:31 (session 3) ..."
-   (local time) or "mdqd: new session 4 in PATH[; 24 samples of session 3 archived as P]". */
-int mdqd_journal_open(mdqd *d, const char *dir, char *err, size_t errlen);
+   and the new one starts empty as session N+1; an empty journal gets a session record
+   (journal_samples: the counter it carries). sync: fsync synced appends. 0 / -1 with a
+   reason in err. Nothing printed: *out says what happened. */
+int mdqd_journal_open(mdqd_journal *j, const char *dir, int new_session, int sync,
+                      mdqd_journal_fn fn, void *ctx, const int64_t *journal_samples,
+                      mdqd_journal_opened *out, char *err, size_t errlen);
+/* Append one record on channel, flushed; sync: also fsync (unless disabled at open).
+   A partial record is cut off. 0 / -1. */
+int mdqd_journal_append(mdqd_journal *j, const char *channel, const void *buf, int len,
+                        int64_t utime, int sync);
+void mdqd_journal_close(mdqd_journal *j);
+/* session_t on channel (nothing without a session or a publisher). */
+void mdqd_journal_publish_session(const mdqd_journal *j, lcm_t *pub, const char *channel,
+                                  int64_t journal_samples, int64_t now_us);
+/* utime (us since the epoch) as local "YYYY-MM-DD HH:MM". */
+void mdqd_journal_format_local(int64_t utime, char out[32]);
+
+/* replay.c: open the journal in DIR (cfg.journal_new_session, cfg.journal_fsync) and feed
+   its samples through mdqd_accept; then judge and publish them. Unless quiet, the first
+   stderr line says what was resumed: "mdqd: resuming 24 samples recorded 2026-12-12 10:31
+   (session 3) ..." (local time) or "mdqd: new session 4 in PATH[; 24 samples of session 3
+   archived as P]". 0 / -1 with reason. */
+int mdqd_resume(mdqd *d, const char *dir, char *err, size_t errlen);
 /* MDQ_SESSION (session_t) now: nothing without a journal or a publisher. */
 void mdqd_publish_session(mdqd *d, int64_t now_us);
-int mdqd_journal_append(mdqd *d, const void *buf, int len, int64_t utime);
-/* The same on another channel (reproj_live.c: MDQD_CORNERS_CHANNEL). */
-int mdqd_journal_append_on(mdqd *d, const char *channel, const void *buf, int len,
-                           int64_t utime);
-/* A sample_cov_t record (channel MDQ_SAMPLE_COV), flushed but not synced: the sample_t
-   written after it syncs both. */
-int mdqd_journal_append_cov(mdqd *d, const void *buf, int len, int64_t utime);
 /* The next record of an LCM event log (sync word, event number, timestamp, channel length,
    data length, channel, data; big-endian), read with bounds: LCM's own reader allocates
    whatever length a corrupt file claims (up to 2 GB; found by fuzz_mdqd_journal). Scans
@@ -537,7 +568,6 @@ int mdqd_journal_append_cov(mdqd *d, const void *buf, int len, int64_t utime);
 int mdqd_log_read(FILE *f, char chan[MDQD_NAME_LEN], unsigned char *data, int cap,
                   int *datalen, int64_t *timestamp);
 #define MDQD_MAX_MESSAGE (1 << 20)   /* largest input message read from a log (bytes) */
-void mdqd_journal_close(mdqd *d);
 
 /* pairing.c */
 /* Pose of group at time t by interpolation between its bracketing poses (translation
@@ -559,10 +589,6 @@ int mdqd_estimate_clock_offset(const int64_t *t_robot, const double (*q_robot)[4
                                const int64_t *t_cam, const double (*q_cam)[4], int nc,
                                int64_t max_offset_us, int64_t step_us, int64_t *offset_us,
                                double *corr);
-
-/* Slerp-interpolated unit dual quaternion between a (u = 0) and b (u = 1): rotation slerp,
-   translation linear. */
-void mdqd_dq_interp(const double a[8], const double b[8], double u, double dest[8]);
 
 /* wire.c: structural checks of raw LCM buffers before the lcm-gen decode (bounded string
    lengths with a terminating NUL, bounded counts, exact size). 0 ok, -1 bad. */

@@ -14,11 +14,6 @@ static double qdot(const double a[4], const double b[4])
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3];
 }
 
-void mdqd_dq_interp(const double a[8], const double b[8], double u, double dest[8])
-{
-    if (mdq_pair_interp(a, b, u, dest) != MDQ_OK) memcpy(dest, a, 8 * sizeof(double));
-}
-
 /* -------------------------------------------------------- robot ring ---- */
 /* The ring, settle and interpolation are lib/pair.c's (mdq_pair_*); mdqd keeps the storage
    in its state and hands the library a view of it. */

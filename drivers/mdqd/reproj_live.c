@@ -15,13 +15,10 @@
 #if MDQD_REPROJ_SLOTS != MDQD_REFINE_CAP || MDQD_REPROJ_CALIB != MDQD_MAX_CALIB
 #error "reproj_live.h: MDQD_REPROJ_SLOTS / _CALIB must equal MDQD_REFINE_CAP / MDQD_MAX_CALIB"
 #endif
+#if MDQD_CORNERS_MAX_DATA > MDQD_JOURNAL_MAX_DATA
+#error "reproj_live.h: a corners record must fit MDQD_JOURNAL_MAX_DATA"
+#endif
 
-static int64_t cpu_ns(void)
-{
-    struct timespec ts;
-    if (clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts) != 0) return 0;
-    return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
-}
 
 void mdqd_reproj_init(mdqd *d)
 {
@@ -142,7 +139,7 @@ void mdqd_reproj_journal(mdqd *d, int k, int64_t utime)
 {
     mdqd_reproj_calib *rc = &d->rp.c[k];
     const mdqd_calib *c = &d->calib[k];
-    if (!rc->on || !d->journal || c->rbuf.n < 1 || d->sample_utime[k][c->rbuf.n - 1] != utime)
+    if (!rc->on || !d->journal.log || c->rbuf.n < 1 || d->sample_utime[k][c->rbuf.n - 1] != utime)
         return;                         /* not stored in the subset: its corners never count */
     const mdqd_corners *s = &d->rp.slot[k][c->rbuf.n - 1];
     if (s->ntags < 1) return;
@@ -168,7 +165,7 @@ void mdqd_reproj_journal(mdqd *d, int k, int64_t utime)
     unsigned char buf[MDQD_CORNERS_MAX_DATA];
     int n = mdq_sample_corners_t_encoded_size(&m);
     if (n > (int)sizeof buf || mdq_sample_corners_t_encode(buf, 0, n, &m) < 0 ||
-        mdqd_journal_append_on(d, MDQD_CORNERS_CHANNEL, buf, n, utime) != 0)
+        mdqd_journal_append(&d->journal, MDQD_CORNERS_CHANNEL, buf, n, utime, 1) != 0)
         rc->corners_journal_failed++;   /* the sample stays; after a restart it has none */
 }
 
@@ -256,10 +253,10 @@ static void solve(mdqd *d, int k)
     mdq_reproj_options ro;
     mdq_reproj_options_default(&ro);
     char err[192];
-    int64_t t0 = cpu_ns();
+    int64_t t0 = mdqd_cpu_ns();
     int rcode = mdq_reproj_solve(c->setup, (const double (*)[8])r->E, ns, &cam->K, r->obs, nobs,
                                  c->j.rr.X, c->j.rr.Y, &ro, &rc->res, rc->st, err, sizeof err);
-    rc->cpu_ns_last = cpu_ns() - t0;
+    rc->cpu_ns_last = mdqd_cpu_ns() - t0;
     if (rc->cpu_ns_last > rc->cpu_ns_max) rc->cpu_ns_max = rc->cpu_ns_last;
     rc->solves++;
     if (rcode != 0) {
