@@ -1,4 +1,4 @@
-# mdqd: the LCM calibration daemon (issue 4). Paths relative to CMAKE_SOURCE_DIR.
+# mdqd: the LCM calibration daemon. Paths relative to CMAKE_SOURCE_DIR.
 find_package(OpenCV REQUIRED COMPONENTS core calib3d)
 
 # mdqboard (drivers/vision), mdqresult (drivers/result) and mdqstations (drivers/plan) are
@@ -9,7 +9,8 @@ add_library(mdqd_core STATIC
   ${MDQD_DIR}/ingest.c ${MDQD_DIR}/pairing.c ${MDQD_DIR}/calib.c ${MDQD_DIR}/journal.c
   ${MDQD_DIR}/wire.c ${MDQD_DIR}/security.c ${MDQD_DIR}/config.cpp
   ${MDQD_DIR}/guidance.c ${MDQD_DIR}/reproj_live.c ${MDQD_DIR}/cov.c
-  ${MDQD_DIR}/core.c ${MDQD_DIR}/replay.c)
+  ${MDQD_DIR}/core.c ${MDQD_DIR}/replay.c ${MDQD_DIR}/daemon.c
+  ${MDQD_DIR}/cov_record.c)
 target_include_directories(mdqd_core PUBLIC ${MDQD_DIR})
 target_link_libraries(mdqd_core PUBLIC mdqlcm mdqboard mdqresult mdqreproj mdqstations mdq m)
 set_target_properties(mdqd_core PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)

@@ -11,7 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "mdqd.h"
+#include "daemon.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
@@ -47,7 +47,7 @@ static mdqd *fuzz_daemon(int pairing, int clock_auto)
         fprintf(stderr, "fuzz: daemon set-up failed: %s\n", d ? err : "out of memory");
         exit(1);
     }
-    d->quiet = 1;
+    d->core.quiet = 1;
     return d;
 }
 

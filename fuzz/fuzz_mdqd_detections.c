@@ -10,8 +10,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         interp = fuzz_daemon(MDQD_PAIR_INTERPOLATE, 0);
     }
     if (size > 1 << 20) return 0;
-    mdqd_on_detections(settle, data, (int)size);
-    mdqd_on_detections(interp, data, (int)size);
-    if (settle->nqueue > MDQD_QUEUE / 2) mdqd_flush(settle);
+    mdqd_on_detections(&settle->in, data, (int)size);
+    mdqd_on_detections(&interp->in, data, (int)size);
+    if (settle->pair.nqueue > MDQD_QUEUE / 2) mdqd_flush(settle);
     return 0;
 }

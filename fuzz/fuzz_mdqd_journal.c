@@ -16,18 +16,18 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         mkdir(dir, 0700);
         snprintf(path, sizeof path, "%s/mdqd-journal.lcmlog", dir);
         d = fuzz_daemon(MDQD_PAIR_SETTLE, 0);
-        d->cfg.method_reprojection = 1; /* corners records attach and fit (reproj_live.h) */
-        mdqd_reproj_init(d);
+        d->core.cfg.method_reprojection = 1; /* corners records attach and fit (reproj_live.h) */
+        mdqd_reproj_init(&d->cal);
     }
     if (size > 1 << 16) return 0;
     FILE *f = fopen(path, "wb");
     if (!f || (size && fwrite(data, 1, size, f) != size) || fclose(f) != 0) abort();
     /* a fresh daemon state for each journal (the calibrations only; cheap) */
-    for (int k = 0; k < d->ncalib; k++) {
-        mdq_he_init(&d->calib[k].st, d->calib[k].setup);
-        d->calib[k].samples = 0;
-        d->calib[k].last_utime = INT64_MIN;
-        d->calib[k].have_ok = 0;
+    for (int k = 0; k < d->cal.ncalib; k++) {
+        mdq_he_init(&d->cal.calib[k].st, d->cal.calib[k].setup);
+        d->cal.calib[k].samples = 0;
+        d->cal.calib[k].last_utime = INT64_MIN;
+        d->cal.calib[k].have_ok = 0;
     }
     char err[1024];
     if (mdqd_resume(d, dir, err, sizeof err) == 0) {

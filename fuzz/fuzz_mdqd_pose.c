@@ -10,7 +10,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         interp = fuzz_daemon(MDQD_PAIR_INTERPOLATE, 1);
     }
     if (size > 1 << 20) return 0;
-    mdqd_on_pose(settle, data, (int)size);
-    mdqd_on_pose(interp, data, (int)size);
+    mdqd_on_pose(&settle->in, data, (int)size);
+    mdqd_on_pose(&interp->in, data, (int)size);
     return 0;
 }

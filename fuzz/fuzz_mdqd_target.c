@@ -11,10 +11,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         interp = fuzz_daemon(MDQD_PAIR_INTERPOLATE, 0);
     }
     if (size > 1 << 20) return 0;
-    mdqd_on_target_cov(settle, data, (int)size);
-    mdqd_on_target(settle, data, (int)size);
-    mdqd_on_target(interp, data, (int)size);
-    mdqd_on_target_cov(interp, data, (int)size);
-    if (interp->nqueue > MDQD_QUEUE / 2) mdqd_flush(interp);
+    mdqd_on_target_cov(&settle->in, data, (int)size);
+    mdqd_on_target(&settle->in, data, (int)size);
+    mdqd_on_target(&interp->in, data, (int)size);
+    mdqd_on_target_cov(&interp->in, data, (int)size);
+    if (interp->pair.nqueue > MDQD_QUEUE / 2) mdqd_flush(interp);
     return 0;
 }

@@ -21,7 +21,7 @@
 
 #include "board.h"
 #include "fs100_msg.h"
-#include "mdqd.h"
+#include "daemon.h"
 #include "send_target.h"
 
 static const int64_t T0 = 1700000000000000LL;
@@ -233,7 +233,7 @@ static fixture *make(int with_board, int pairing)
         snprintf(c.cameras[0].board, MDQD_PATH_LEN, "%s", MDQ_SOURCE_DIR "/examples/sim_board.yaml");
     }
     assert_int_equal(mdqd_init(f->d, &c, f->lcm, err, sizeof err), 0);
-    f->d->quiet = 1;
+    f->d->core.quiet = 1;
     assert_int_equal(mdqd_subscribe(f->d, f->lcm), 0);
     return f;
 }
@@ -344,8 +344,8 @@ static void daemon_nan_inf(void **state)
     det.decision_margin = INFINITY;
     mdq_tag_detections_t_publish(f->lcm, "MDQ_TAG_DETECTIONS", &td);
     pump(f);
-    assert_int_equal(f->d->reasons[MDQD_R_NONFINITE], 4);
-    assert_int_equal(f->d->nqueue, 0);
+    assert_int_equal(f->d->core.reasons[MDQD_R_NONFINITE], 4);
+    assert_int_equal(f->d->pair.nqueue, 0);
     destroy(f);
 }
 
@@ -380,10 +380,10 @@ static void daemon_huge_values(void **state)
     mdq_tag_detections_t td = {T0, "ca_1", "tag36h11", 1, &det};
     mdq_tag_detections_t_publish(f->lcm, "MDQ_TAG_DETECTIONS", &td);
     pump(f);
-    assert_int_equal(f->d->reasons[MDQD_R_RANGE], 15);
-    assert_int_equal(f->d->robot[1].n, 0); /* no robot pose stored */
-    assert_int_equal(f->d->reasons[MDQD_R_BOARD_POSE], 1);
-    assert_int_equal(f->d->reasons[MDQD_R_NONFINITE], 1); /* corner out of the image: counted */
+    assert_int_equal(f->d->core.reasons[MDQD_R_RANGE], 15);
+    assert_int_equal(f->d->pair.robot[1].n, 0); /* no robot pose stored */
+    assert_int_equal(f->d->core.reasons[MDQD_R_BOARD_POSE], 1);
+    assert_int_equal(f->d->core.reasons[MDQD_R_NONFINITE], 1); /* corner out of the image: counted */
     destroy(f);
 }
 
@@ -399,13 +399,13 @@ static void daemon_denormal_not_unit(void **state)
     tp.orientation[0] = 0;
     mdq_target_pose_t_publish(f->lcm, "MDQ_TARGET_POSE", &tp); /* zero */
     pump(f);
-    assert_int_equal(f->d->reasons[MDQD_R_NOT_UNIT], 3);
+    assert_int_equal(f->d->core.reasons[MDQD_R_NOT_UNIT], 3);
     /* a denormal position is a valid number: queued */
     tp.orientation[0] = 1;
     tp.position_mm[0] = 4.9e-324;
     mdq_target_pose_t_publish(f->lcm, "MDQ_TARGET_POSE", &tp);
     pump(f);
-    assert_int_equal(f->d->rejected, 3);
+    assert_int_equal(f->d->core.rejected, 3);
     destroy(f);
 }
 
@@ -428,8 +428,8 @@ static void daemon_empty_truncated(void **state)
     buf[n - 1] = 0x01;
     lcm_publish(f->lcm, "MDQ_TAG_DETECTIONS", buf, n);
     pump(f);
-    assert_int_equal(f->d->decode_errors, 1 + 9 + 1 + 1 + 1);
-    assert_int_equal(f->d->rejected, 0);
+    assert_int_equal(f->d->core.decode_errors, 1 + 9 + 1 + 1 + 1);
+    assert_int_equal(f->d->core.rejected, 0);
     destroy(f);
 }
 
@@ -467,12 +467,12 @@ static void daemon_duplicated_out_of_order(void **state)
         t = end;
     }
     mdqd_flush(b->d);
-    assert_true(b->d->reasons[MDQD_R_DUPLICATE] >= 180);
-    assert_int_equal(a->d->calib[0].samples, 6);
-    assert_int_equal(b->d->calib[0].samples, 6);
-    assert_int_equal(b->d->calib[0].last_status, MDQ_OK);
-    for (int i = 0; i < 8; i++) assert_true(fabs(a->d->calib[0].res.dq[i] - b->d->calib[0].res.dq[i]) <= 1e-12);
-    assert_true(rot_err(b->d->calib[0].res.dq, X) < 1e-4); /* FS100 units quantise */
+    assert_true(b->d->core.reasons[MDQD_R_DUPLICATE] >= 180);
+    assert_int_equal(a->d->cal.calib[0].samples, 6);
+    assert_int_equal(b->d->cal.calib[0].samples, 6);
+    assert_int_equal(b->d->cal.calib[0].last_status, MDQ_OK);
+    for (int i = 0; i < 8; i++) assert_true(fabs(a->d->cal.calib[0].res.dq[i] - b->d->cal.calib[0].res.dq[i]) <= 1e-12);
+    assert_true(rot_err(b->d->cal.calib[0].res.dq, X) < 1e-4); /* FS100 units quantise */
     destroy(a);
     destroy(b);
 }
@@ -488,22 +488,22 @@ static void daemon_clock_jump(void **state)
     rng = 9;
     int64_t t = run_scene(f, X, Y, 5, T0);
     mdqd_flush(f->d);
-    assert_int_equal(f->d->calib[0].samples, 5);
+    assert_int_equal(f->d->cal.calib[0].samples, 5);
     double before[8];
-    memcpy(before, f->d->calib[0].res.dq, sizeof before);
+    memcpy(before, f->d->cal.calib[0].res.dq, sizeof before);
     send_pose(f, t + 3600000000LL, I8); /* one pose an hour ahead */
     pump(f);
-    int64_t late0 = f->d->reasons[MDQD_R_TOO_LATE];
+    int64_t late0 = f->d->core.reasons[MDQD_R_TOO_LATE];
     run_scene(f, X, Y, 3, t); /* the real stream continues */
     mdqd_flush(f->d);
-    assert_true(f->d->reasons[MDQD_R_TOO_LATE] - late0 > 100);
-    assert_int_equal(f->d->calib[0].samples, 5);
-    assert_memory_equal(f->d->calib[0].res.dq, before, sizeof before);
+    assert_true(f->d->core.reasons[MDQD_R_TOO_LATE] - late0 > 100);
+    assert_int_equal(f->d->cal.calib[0].samples, 5);
+    assert_memory_equal(f->d->cal.calib[0].res.dq, before, sizeof before);
     /* a jump back in time beyond the window: too_late too, never paired with old poses */
-    int64_t late1 = f->d->reasons[MDQD_R_TOO_LATE];
+    int64_t late1 = f->d->core.reasons[MDQD_R_TOO_LATE];
     send_target_pose(f->lcm, T0 - 10000000, "ca_1", X);
     pump(f);
-    assert_int_equal(f->d->reasons[MDQD_R_TOO_LATE], late1 + 1);
+    assert_int_equal(f->d->core.reasons[MDQD_R_TOO_LATE], late1 + 1);
     destroy(f);
 }
 
@@ -518,10 +518,10 @@ static void daemon_upside_down(void **state)
     rng = 21;
     run_scene(f, X, Y, 8, T0);
     mdqd_flush(f->d);
-    assert_int_equal(f->d->calib[0].last_status, MDQ_OK);
-    assert_true(rot_err(f->d->calib[0].res.dq, X) < 1e-6);
+    assert_int_equal(f->d->cal.calib[0].last_status, MDQ_OK);
+    assert_true(rot_err(f->d->cal.calib[0].res.dq, X) < 1e-6);
     double ta[3], tb[3];
-    mdq_dq_translation(f->d->calib[0].res.dq, ta);
+    mdq_dq_translation(f->d->cal.calib[0].res.dq, ta);
     mdq_dq_translation(X, tb);
     for (int i = 0; i < 3; i++) assert_true(fabs(ta[i] - tb[i]) < 1e-3);
     destroy(f);
@@ -552,11 +552,11 @@ static void daemon_unknown(void **state)
     mdq_tag_detections_t td = {T0, "ca_1", "tag16h5", 1, &det};
     mdq_tag_detections_t_publish(f->lcm, "MDQ_TAG_DETECTIONS", &td);
     pump(f);
-    assert_int_equal(f->d->received, 6);
-    assert_int_equal(f->d->reasons[MDQD_R_UNKNOWN_GROUP], 3);
-    assert_int_equal(f->d->reasons[MDQD_R_FRAME], 1);
-    assert_int_equal(f->d->reasons[MDQD_R_UNKNOWN_CAMERA], 1);
-    assert_int_equal(f->d->reasons[MDQD_R_FAMILY], 1);
+    assert_int_equal(f->d->core.received, 6);
+    assert_int_equal(f->d->core.reasons[MDQD_R_UNKNOWN_GROUP], 3);
+    assert_int_equal(f->d->core.reasons[MDQD_R_FRAME], 1);
+    assert_int_equal(f->d->core.reasons[MDQD_R_UNKNOWN_CAMERA], 1);
+    assert_int_equal(f->d->core.reasons[MDQD_R_FAMILY], 1);
     destroy(f);
 }
 
@@ -575,9 +575,9 @@ static void daemon_journal_empty_truncated(void **state)
     rng = 3;
     run_scene(f, X, Y, 4, T0);
     mdqd_flush(f->d);
-    assert_int_equal(f->d->calib[0].samples, 4);
+    assert_int_equal(f->d->cal.calib[0].samples, 4);
     double want[8];
-    memcpy(want, f->d->calib[0].res.dq, sizeof want);
+    memcpy(want, f->d->cal.calib[0].res.dq, sizeof want);
     destroy(f);
     struct stat st;
     assert_int_equal(stat(path, &st), 0);
@@ -588,7 +588,7 @@ static void daemon_journal_empty_truncated(void **state)
     fclose(j);
     f = make(0, MDQD_PAIR_SETTLE);
     assert_int_equal(mdqd_resume(f->d, dir, err, sizeof err), 0);
-    assert_int_equal(f->d->journal_samples, 3);
+    assert_int_equal(f->d->core.journal_samples, 3);
     assert_int_equal(stat(path, &st), 0);
     destroy(f);
     /* the cut file replays the same 3 again; a garbage file replays nothing */
@@ -597,7 +597,7 @@ static void daemon_journal_empty_truncated(void **state)
     fclose(j);
     f = make(0, MDQD_PAIR_SETTLE);
     assert_int_equal(mdqd_resume(f->d, dir, err, sizeof err), 0);
-    assert_int_equal(f->d->journal_samples, 0);
+    assert_int_equal(f->d->core.journal_samples, 0);
     assert_int_equal(stat(path, &st), 0);
     /* the garbage is gone: what is left is at most the new session's head record */
     {

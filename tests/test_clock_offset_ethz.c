@@ -14,7 +14,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "mdqd.h"
+#include "pairing.h"
 
 #define MAXN 20000
 
@@ -97,12 +97,21 @@ int main(int argc, char **argv)
     }
     int64_t off;
     double corr;
-    if (mdqd_estimate_clock_offset(robot.t, (const double(*)[4])robot.q, robot.n, cam.t,
-                                   (const double(*)[4])cam.q, cam.n, 2000000, 5000, &off,
-                                   &corr) != 0) {
+    int64_t t0 = robot.t[0] < cam.t[0] ? robot.t[0] : cam.t[0];
+    int64_t t1 = robot.t[robot.n - 1] > cam.t[cam.n - 1] ? robot.t[robot.n - 1] : cam.t[cam.n - 1];
+    long need = 0;
+    double *scratch = NULL;
+    if (mdq_pair_clock_scratch_len(t1 - t0, 2000000, 5000, &need) == MDQ_OK)
+        scratch = malloc((size_t)need * sizeof *scratch);
+    if (!scratch ||
+        mdqd_estimate_clock_offset(robot.t, (const double(*)[4])robot.q, robot.n, cam.t,
+                                   (const double(*)[4])cam.q, cam.n, 2000000, 5000, scratch,
+                                   need, &off, &corr) != 0) {
+        free(scratch);
         fprintf(stderr, "test_clock_offset_ethz: no offset estimate\n");
         return 1;
     }
+    free(scratch);
     printf("%d hand poses, %d camera poses; estimated offset robot = camera %+.1f ms "
            "(correlation %.3f)\n", robot.n, cam.n, off / 1000.0, corr);
     /* direction of the camera poses: the one that closes the eye-in-hand chain better */

@@ -19,7 +19,7 @@
 #include <mdq_tag_detections_t.h>
 #include <mdq_target_pose_t.h>
 
-#include "mdqd.h"
+#include "daemon.h"
 #include "send_target.h"
 
 #define PI 3.14159265358979323846
@@ -67,7 +67,7 @@ static fixture *make_from(const mdqd_config *c)
     f->d = calloc(1, sizeof *f->d);
     char err[256];
     assert_int_equal(mdqd_init(f->d, c, f->lcm, err, sizeof err), 0);
-    f->d->quiet = 1;
+    f->d->core.quiet = 1;
     assert_int_equal(mdqd_subscribe(f->d, f->lcm), 0);
     f->sub_calib = mdq_calibration_t_subscribe(f->lcm, "MDQ_CALIBRATION", on_calib, f);
     f->sub_status = mdq_status_t_subscribe(f->lcm, "MDQ_STATUS", on_status, f);
@@ -193,7 +193,7 @@ static void test_settle_calibrates(void **state)
     double X[8], Y[8];
     scene_xy(X, Y);
     run_scene(f, X, Y, 10, 0, 7);
-    assert_int_equal(f->d->calib[0].samples, 10); /* one per station */
+    assert_int_equal(f->d->cal.calib[0].samples, 10); /* one per station */
     assert_int_equal(f->ncalib_msgs, 10);         /* published after every accepted sample */
     assert_string_equal(f->last_status, "ok");
     assert_true(trans_err(f->last.dq, X) < 0.05);
@@ -233,7 +233,7 @@ static void test_same_image_twice(void **state)
     mdqd_flush(f->d);
     pump(f);
     assert_true(sent >= 5);
-    assert_int_equal(f->d->reasons[MDQD_R_DUPLICATE], sent);
+    assert_int_equal(f->d->core.reasons[MDQD_R_DUPLICATE], sent);
     destroy(f);
 }
 
@@ -242,11 +242,11 @@ static void test_interpolate_with_offset(void **state)
     (void)state;
     const char *cams[] = {"ca_1:1:eye-to-hand"};
     fixture *f = make(cams, 1, MDQD_PAIR_INTERPOLATE);
-    f->d->clock_offset_us = 40000; /* known offset: camera stamps 40 ms early */
+    f->d->core.clock_offset_us = 40000; /* known offset: camera stamps 40 ms early */
     double X[8], Y[8];
     scene_xy(X, Y);
     run_scene(f, X, Y, 6, 40000, 9);
-    assert_true(f->d->calib[0].samples > 50);
+    assert_true(f->d->cal.calib[0].samples > 50);
     assert_string_equal(f->last_status, "ok");
     assert_true(trans_err(f->last.dq, X) < 0.05);
     destroy(f);
@@ -275,7 +275,7 @@ static void test_bad_messages_counted(void **state)
     assert_true(n > 0);
     lcm_publish(f->lcm, "FS100_POSE", buf, n - 1);
     pump(f);
-    assert_int_equal(f->d->decode_errors, 4);
+    assert_int_equal(f->d->core.decode_errors, 4);
     /* absurd count: a detections message claiming 2^30 detections */
     mdq_tag_detections_t td;
     memset(&td, 0, sizeof td);
@@ -291,7 +291,7 @@ static void test_bad_messages_counted(void **state)
     buf[8 + 8 + 4 + 4] = 'x'; /* camera "ca_1\0" -> "ca_1x" */
     lcm_publish(f->lcm, "MDQ_TAG_DETECTIONS", buf, n);
     pump(f);
-    assert_int_equal(f->d->decode_errors, 6);
+    assert_int_equal(f->d->core.decode_errors, 6);
     /* semantic rejections */
     send_pose(f, T0, 3, ee, 16); /* unknown group */
     send_pose(f, T0, 1, ee, 17); /* frame != 16 */
@@ -308,13 +308,13 @@ static void test_bad_messages_counted(void **state)
     td.camera = "ca_1";
     mdq_tag_detections_t_publish(f->lcm, "MDQ_TAG_DETECTIONS", &td); /* no board for ca_1 */
     pump(f);
-    assert_int_equal(f->d->reasons[MDQD_R_UNKNOWN_GROUP], 1);
-    assert_int_equal(f->d->reasons[MDQD_R_FRAME], 1);
-    assert_int_equal(f->d->reasons[MDQD_R_UNKNOWN_CAMERA], 1);
-    assert_int_equal(f->d->reasons[MDQD_R_NONFINITE], 1);
-    assert_int_equal(f->d->reasons[MDQD_R_NOT_UNIT], 1);
-    assert_int_equal(f->d->reasons[MDQD_R_NO_BOARD], 1);
-    assert_int_equal(f->d->received, 12);
+    assert_int_equal(f->d->core.reasons[MDQD_R_UNKNOWN_GROUP], 1);
+    assert_int_equal(f->d->core.reasons[MDQD_R_FRAME], 1);
+    assert_int_equal(f->d->core.reasons[MDQD_R_UNKNOWN_CAMERA], 1);
+    assert_int_equal(f->d->core.reasons[MDQD_R_NONFINITE], 1);
+    assert_int_equal(f->d->core.reasons[MDQD_R_NOT_UNIT], 1);
+    assert_int_equal(f->d->core.reasons[MDQD_R_NO_BOARD], 1);
+    assert_int_equal(f->d->core.received, 12);
     /* and it still calibrates afterwards */
     double X[8], Y[8];
     scene_xy(X, Y);
@@ -362,8 +362,8 @@ static void test_journal_replay(void **state)
     assert_int_equal(mdqd_resume(f->d, dir, err, sizeof err), 0);
     run_scene(f, X, Y, 7, 0, 11);
     double first[8];
-    memcpy(first, f->d->calib[0].res.dq, sizeof first);
-    assert_int_equal(f->d->calib[0].samples, 7);
+    memcpy(first, f->d->cal.calib[0].res.dq, sizeof first);
+    assert_int_equal(f->d->cal.calib[0].samples, 7);
     char path[600];
     snprintf(path, sizeof path, "%s/mdqd-journal.lcmlog", dir);
     struct stat st;
@@ -376,8 +376,8 @@ static void test_journal_replay(void **state)
     fclose(j);
     f = make(cams, 1, MDQD_PAIR_SETTLE);
     assert_int_equal(mdqd_resume(f->d, dir, err, sizeof err), 0);
-    assert_int_equal(f->d->journal_samples, 7);
-    assert_memory_equal(f->d->calib[0].res.dq, first, sizeof first);
+    assert_int_equal(f->d->core.journal_samples, 7);
+    assert_memory_equal(f->d->cal.calib[0].res.dq, first, sizeof first);
     /* a restart with no new samples publishes the estimate of the replayed ones at once */
     pump(f);
     assert_int_equal(f->ncalib_msgs, 1);
@@ -386,9 +386,9 @@ static void test_journal_replay(void **state)
     assert_memory_equal(f->last.dq, first, sizeof first);
     /* the same stream again: every station is already journaled */
     run_scene(f, X, Y, 7, 0, 11);
-    assert_int_equal(f->d->calib[0].samples, 7);
-    assert_int_equal(f->d->reasons[MDQD_R_DUPLICATE], 7);
-    assert_memory_equal(f->d->calib[0].res.dq, first, sizeof first);
+    assert_int_equal(f->d->cal.calib[0].samples, 7);
+    assert_int_equal(f->d->core.reasons[MDQD_R_DUPLICATE], 7);
+    assert_memory_equal(f->d->cal.calib[0].res.dq, first, sizeof first);
     destroy(f);
     unlink(path);
     rmdir(dir);
@@ -413,19 +413,19 @@ static void test_hold_until_clock(void **state)
     for (int i = 0; i < n; i++) {     /* no robot poses: the offset cannot be estimated */
         send_target_pose(f->lcm, T0 + 33333LL * i, "ca_1", T);
         pump(f);
-        assert_true(f->d->nhold <= MDQD_HOLD);
+        assert_true(f->d->pair.nhold <= MDQD_HOLD);
     }
-    assert_int_equal(f->d->clock_valid, 0);
-    assert_int_equal(f->d->nhold, MDQD_HOLD);
+    assert_int_equal(f->d->core.clock_valid, 0);
+    assert_int_equal(f->d->pair.nhold, MDQD_HOLD);
     /* the rest wait in the reorder queue */
-    assert_true(f->d->nqueue > 0 && f->d->nqueue < MDQD_QUEUE);
-    assert_int_equal(f->d->reasons[MDQD_R_NO_CLOCK], n - MDQD_HOLD - f->d->nqueue);
-    assert_true(f->d->reasons[MDQD_R_NO_CLOCK] >= extra);
-    assert_int_equal(f->d->calib[0].samples, 0);
+    assert_true(f->d->pair.nqueue > 0 && f->d->pair.nqueue < MDQD_QUEUE);
+    assert_int_equal(f->d->core.reasons[MDQD_R_NO_CLOCK], n - MDQD_HOLD - f->d->pair.nqueue);
+    assert_true(f->d->core.reasons[MDQD_R_NO_CLOCK] >= extra);
+    assert_int_equal(f->d->cal.calib[0].samples, 0);
     mdqd_flush(f->d);
-    assert_int_equal(f->d->nhold, 0);
-    assert_int_equal(f->d->reasons[MDQD_R_NO_CLOCK], n);
-    assert_int_equal(f->d->accepted, 0);
+    assert_int_equal(f->d->pair.nhold, 0);
+    assert_int_equal(f->d->core.reasons[MDQD_R_NO_CLOCK], n);
+    assert_int_equal(f->d->core.accepted, 0);
     destroy(f);
 }
 
@@ -449,9 +449,10 @@ static void test_clock_offset_synthetic(void **state)
     }
     int64_t off;
     double corr;
+    static double scratch[MDQD_CLOCK_SCRATCH];
     assert_int_equal(mdqd_estimate_clock_offset(tr, (const double(*)[4])qr, NR, tc,
-                                                (const double(*)[4])qc, NC, 500000, 5000, &off,
-                                                &corr),
+                                                (const double(*)[4])qc, NC, 500000, 5000,
+                                                scratch, MDQD_CLOCK_SCRATCH, &off, &corr),
                      0);
     assert_true(llabs(off - 37500) < 3000);
     assert_true(corr > 0.9);
@@ -556,8 +557,8 @@ static void test_settle_jogging(void **state)
         s[k] = x;
     }
     play(f, X, Y, s, 5);
-    assert_int_equal(f->d->calib[0].samples, 3);
-    assert_true(f->d->reasons[MDQD_R_MOVING] >= 2 * 55); /* ~60 images per jog */
+    assert_int_equal(f->d->cal.calib[0].samples, 3);
+    assert_true(f->d->core.reasons[MDQD_R_MOVING] >= 2 * 55); /* ~60 images per jog */
     destroy(f);
 }
 
@@ -573,7 +574,7 @@ static void test_settle_job_waiting(void **state)
     stretch s[32];
     int n = stations(s, 8, 600000, 400000, 1, 0, 23); /* running 1 throughout */
     play(f, X, Y, s, n);
-    assert_int_equal(f->d->calib[0].samples, 8);
+    assert_int_equal(f->d->cal.calib[0].samples, 8);
     assert_string_equal(f->last_status, "ok");
     assert_true(trans_err(f->last.dq, X) < 0.05);
     destroy(f);
@@ -623,7 +624,7 @@ static void test_tool_mismatch(void **state)
     for (int k = 0; k < 3; k++) s[k].tool = 0;     /* ... but tool 0 for the first three */
     play(f, X, Y, s, n);
     assert_int_equal(f->status_tool, 3 * 60);
-    assert_int_equal(f->d->calib[0].samples, 8);
+    assert_int_equal(f->d->cal.calib[0].samples, 8);
     assert_string_equal(f->last_status, "ok");
     assert_true(trans_err(f->last.dq, X) < 0.05);
     /* --result says which TCP X is relative to */
@@ -658,18 +659,18 @@ static void test_tool_change_mid_session(void **state)
     fixture *f = make(cams, 1, MDQD_PAIR_SETTLE);
     play(f, X, Y, s, n);
     assert_int_equal(f->status_tool, 3 * 60);
-    assert_int_equal(f->d->calib[0].samples, 9);
+    assert_int_equal(f->d->cal.calib[0].samples, 9);
     assert_string_equal(f->last_status, "ok");
     assert_true(trans_err(f->last.dq, X) < 0.05);
     double got[8];
-    memcpy(got, f->d->calib[0].res.dq, sizeof got);
+    memcpy(got, f->d->cal.calib[0].res.dq, sizeof got);
     destroy(f);
     /* the reference: the same images, the robot silent during stations 5..7 */
     for (int k = 5; k < 8; k++) s[k].send_poses = 0;
     f = make(cams, 1, MDQD_PAIR_SETTLE);
     play(f, X, Y, s, n);
-    assert_int_equal(f->d->calib[0].samples, 9);
-    assert_memory_equal(f->d->calib[0].res.dq, got, sizeof got);
+    assert_int_equal(f->d->cal.calib[0].samples, 9);
+    assert_memory_equal(f->d->cal.calib[0].res.dq, got, sizeof got);
     destroy(f);
 }
 

@@ -23,7 +23,7 @@
 #include <mdq_target_pose_t.h>
 #include "fs100_msg.h"
 
-#include "mdqd.h"
+#include "daemon.h"
 #include "send_target.h"
 
 static const int64_t T0 = 1700000000000000LL;
@@ -58,9 +58,9 @@ static fixture *make(int pose_covariance)
     assert_non_null(f->lcm);
     f->d = calloc(1, sizeof *f->d);
     assert_int_equal(mdqd_init(f->d, &c, f->lcm, err, sizeof err), 0);
-    f->d->quiet = 1;
+    f->d->core.quiet = 1;
     assert_int_equal(mdqd_subscribe(f->d, f->lcm), 0);
-    assert_string_equal(f->d->ch_target_cov, "MDQ_TARGET_POSE_COV");
+    assert_string_equal(f->d->in.ch_target_cov, "MDQ_TARGET_POSE_COV");
     f->sub = mdq_status_t_subscribe(f->lcm, "MDQ_STATUS", on_status, f);
     return f;
 }
@@ -211,17 +211,17 @@ static void test_either_order_weighted(void **state)
     (void)state;
     fixture *f = make(1);
     run_scene(f, 12, 5, alternate);
-    const mdqd_calib *c = &f->d->calib[0];
+    const mdqd_calib *c = &f->d->cal.calib[0];
     assert_int_equal(c->samples, 12);
-    assert_int_equal(f->d->samples_with_cov, 12);
+    assert_int_equal(f->d->cal.samples_with_cov, 12);
     assert_true(c->judged && c->j.have_refined);
     assert_int_equal(c->j.rr.weighted, 1);
     assert_int_equal(c->j.rr.n_cov, 12);
     /* the noise was drawn from the covariances: the whitened chi-square per dof near 1 */
     assert_true(c->j.rr.cov_scale > 0.3 && c->j.rr.cov_scale < 3.0);
     assert_string_equal(mdq_judge_status_name(c->j.status), "ok");
-    assert_int_equal(f->d->reasons[MDQD_R_COV], 0);
-    assert_int_equal(f->d->reasons[MDQD_R_COV_UNMATCHED], 0);
+    assert_int_equal(f->d->core.reasons[MDQD_R_COV], 0);
+    assert_int_equal(f->d->core.reasons[MDQD_R_COV_UNMATCHED], 0);
     destroy(f);
 }
 
@@ -232,7 +232,7 @@ static void test_pose_without_cov(void **state)
     (void)state;
     fixture *f = make(1);
     run_scene(f, 10, 7, none);
-    const mdqd_calib *c = &f->d->calib[0];
+    const mdqd_calib *c = &f->d->cal.calib[0];
     assert_int_equal(c->samples, 10);
     assert_int_equal(c->j.rr.weighted, 0);
     assert_int_equal(c->j.rr.n_cov, 0);
@@ -240,10 +240,10 @@ static void test_pose_without_cov(void **state)
     destroy(f);
     f = make(1);
     run_scene(f, 10, 7, third_none);
-    c = &f->d->calib[0];
+    c = &f->d->cal.calib[0];
     assert_int_equal(c->samples, 10);
     assert_int_equal(c->j.rr.n_cov, 9);
-    assert_int_equal(f->d->samples_with_cov, 9);
+    assert_int_equal(f->d->cal.samples_with_cov, 9);
     /* mixed: the library's rule uses both kinds (lib/mdq.h "Weighted samples") */
     assert_int_equal(c->j.rr.weighted, 1);
     assert_string_equal(mdq_judge_status_name(c->j.status), "ok");
@@ -251,7 +251,7 @@ static void test_pose_without_cov(void **state)
     /* --no-pose-covariance: every covariance received, none used */
     f = make(0);
     run_scene(f, 10, 7, after);
-    c = &f->d->calib[0];
+    c = &f->d->cal.calib[0];
     assert_int_equal(c->samples, 10);
     assert_int_equal(c->j.rr.weighted, 0);
     assert_int_equal(c->j.rr.n_cov, 0);
@@ -289,26 +289,26 @@ static void test_malformed_cov(void **state)
     memcpy(tmp, buf, (size_t)n);
     tmp[n] = 0;
     assert_int_equal(mdqd_wire_target_pose_cov(tmp, n + 1), -1);
-    int64_t dec0 = d->decode_errors;
+    int64_t dec0 = d->core.decode_errors;
     mdqd_dispatch(d, "MDQ_TARGET_POSE_COV", buf, n - 3);
     mdqd_dispatch(d, "MDQ_TARGET_POSE_COV", tmp, n + 1);
-    assert_int_equal(d->decode_errors, dec0 + 2);
+    assert_int_equal(d->core.decode_errors, dec0 + 2);
     /* a string length that runs past the end */
     memcpy(tmp, buf, (size_t)n);
     tmp[16] = 0x7f;
     mdqd_dispatch(d, "MDQ_TARGET_POSE_COV", tmp, n);
-    assert_int_equal(d->decode_errors, dec0 + 3);
+    assert_int_equal(d->core.decode_errors, dec0 + 3);
     /* NaN */
     mdq_target_pose_cov_t b = m;
     b.cov[7] = NAN;
     n = encode_cov(&b, buf, sizeof buf);
     mdqd_dispatch(d, "MDQ_TARGET_POSE_COV", buf, n);
-    assert_int_equal(d->reasons[MDQD_R_NONFINITE], 1);
+    assert_int_equal(d->core.reasons[MDQD_R_NONFINITE], 1);
     b = m;
     b.sigma_px = INFINITY;
     n = encode_cov(&b, buf, sizeof buf);
     mdqd_dispatch(d, "MDQ_TARGET_POSE_COV", buf, n);
-    assert_int_equal(d->reasons[MDQD_R_NONFINITE], 2);
+    assert_int_equal(d->core.reasons[MDQD_R_NONFINITE], 2);
     /* not positive definite: a negative variance; a correlation > 1; all zero */
     b = m;
     b.cov[15] = -1e-4;
@@ -322,13 +322,13 @@ static void test_malformed_cov(void **state)
     memset(b.cov, 0, sizeof b.cov);
     n = encode_cov(&b, buf, sizeof buf);
     mdqd_dispatch(d, "MDQ_TARGET_POSE_COV", buf, n);
-    assert_int_equal(d->reasons[MDQD_R_COV], 3);
+    assert_int_equal(d->core.reasons[MDQD_R_COV], 3);
     /* unknown camera */
     b = m;
     b.camera = "nope";
     n = encode_cov(&b, buf, sizeof buf);
     mdqd_dispatch(d, "MDQ_TARGET_POSE_COV", buf, n);
-    assert_int_equal(d->reasons[MDQD_R_UNKNOWN_CAMERA], 1);
+    assert_int_equal(d->core.reasons[MDQD_R_UNKNOWN_CAMERA], 1);
     /* a good covariance whose pose differs from its target pose: refused, pose still used */
     b = m;
     b.position_mm[0] += 1.0;
@@ -338,10 +338,10 @@ static void test_malformed_cov(void **state)
     int tn = mdq_target_pose_t_encoded_size(&t);
     assert_int_equal(mdq_target_pose_t_encode(tmp, 0, sizeof tmp, &t), tn);
     mdqd_dispatch(d, "MDQ_TARGET_POSE", tmp, tn);
-    assert_int_equal(d->reasons[MDQD_R_COV], 4);
-    assert_int_equal(d->nqueue, 1);
-    assert_int_equal(d->queue[0].has_cov, 0);
-    assert_int_equal(d->queue[0].wait_cov, 0);
+    assert_int_equal(d->core.reasons[MDQD_R_COV], 4);
+    assert_int_equal(d->pair.nqueue, 1);
+    assert_int_equal(d->pair.queue[0].has_cov, 0);
+    assert_int_equal(d->pair.queue[0].wait_cov, 0);
     /* random bytes on the channel never crash */
     unsigned s = 3;
     n = encode_cov(&m, buf, sizeof buf);
@@ -353,14 +353,14 @@ static void test_malformed_cov(void **state)
         mdqd_dispatch(d, "MDQ_TARGET_POSE_COV", tmp, n);
     }
     /* evicted unmatched covariances are counted; memory stays MDQD_COV_PENDING */
-    int64_t um0 = d->reasons[MDQD_R_COV_UNMATCHED];
+    int64_t um0 = d->core.reasons[MDQD_R_COV_UNMATCHED];
     for (int i = 0; i < MDQD_COV_PENDING + 5; i++) {
         b = m;
         b.utime = T0 + 1000000 + i;
         n = encode_cov(&b, buf, sizeof buf);
         mdqd_dispatch(d, "MDQ_TARGET_POSE_COV", buf, n);
     }
-    assert_true(d->reasons[MDQD_R_COV_UNMATCHED] >= um0 + 5);
+    assert_true(d->core.reasons[MDQD_R_COV_UNMATCHED] >= um0 + 5);
     mdqd_publish_status(d, mdqd_wall_us());
     pump(f);
     assert_true(f->status_cov >= 4);
@@ -389,7 +389,7 @@ static void test_journal_keeps_cov(void **state)
     fixture *f = make(1);
     assert_int_equal(mdqd_resume(f->d, dir, err, sizeof err), 0);
     run_scene(f, 12, 9, third_none);
-    mdq_judgement live = f->d->calib[0].j;
+    mdq_judgement live = f->d->cal.calib[0].j;
     assert_int_equal(live.rr.n_cov, 11);
     destroy(f);
     assert_int_equal(count_channel(path, "MDQ_SAMPLE"), 12);
@@ -398,8 +398,8 @@ static void test_journal_keeps_cov(void **state)
     for (int run = 0; run < 2; run++) {
         f = make(1);
         assert_int_equal(mdqd_resume(f->d, dir, err, sizeof err), 0);
-        const mdqd_calib *c = &f->d->calib[0];
-        assert_int_equal(f->d->journal_samples, 12);
+        const mdqd_calib *c = &f->d->cal.calib[0];
+        assert_int_equal(f->d->core.journal_samples, 12);
         assert_int_equal(c->j.rr.n_cov, 11);
         assert_memory_equal(c->j.X, live.X, sizeof live.X);
         assert_memory_equal(&c->j.rr.sigma_translation, &live.rr.sigma_translation,
@@ -426,8 +426,8 @@ static void test_journal_keeps_cov(void **state)
         lcm_eventlog_destroy(log);
         f = make(1);
         assert_int_equal(mdqd_resume(f->d, dir, err, sizeof err), 0);
-        assert_int_equal(f->d->journal_samples, 12);
-        assert_memory_equal(f->d->calib[0].j.X, live.X, sizeof live.X);
+        assert_int_equal(f->d->core.journal_samples, 12);
+        assert_memory_equal(f->d->cal.calib[0].j.X, live.X, sizeof live.X);
         destroy(f);
     }
     unlink(path);
@@ -435,15 +435,15 @@ static void test_journal_keeps_cov(void **state)
     f = make(1);
     assert_int_equal(mdqd_resume(f->d, dir, err, sizeof err), 0);
     run_scene(f, 10, 9, none);
-    mdq_judgement old = f->d->calib[0].j;
+    mdq_judgement old = f->d->cal.calib[0].j;
     destroy(f);
     assert_int_equal(count_channel(path, "MDQ_SAMPLE_COV"), 0);
     f = make(1);
     assert_int_equal(mdqd_resume(f->d, dir, err, sizeof err), 0);
-    assert_int_equal(f->d->journal_samples, 10);
-    assert_int_equal(f->d->calib[0].j.rr.n_cov, 0);
-    assert_int_equal(f->d->calib[0].j.rr.weighted, 0);
-    assert_memory_equal(f->d->calib[0].j.X, old.X, sizeof old.X);
+    assert_int_equal(f->d->core.journal_samples, 10);
+    assert_int_equal(f->d->cal.calib[0].j.rr.n_cov, 0);
+    assert_int_equal(f->d->cal.calib[0].j.rr.weighted, 0);
+    assert_memory_equal(f->d->cal.calib[0].j.X, old.X, sizeof old.X);
     destroy(f);
     unlink(path);
     rmdir(dir);
@@ -476,11 +476,11 @@ static void test_incremental_weighted(void **state)
         e[4] = sqrt(c.cov[18]) * (0.3 * e[0] / sqrt(c.cov[0]) + sqrt(0.91) * nrand(&s));
         perturb(T, e, P);
         int64_t t = T0 + 33333LL * k;
-        assert_int_equal(mdqd_accept(f->d, 0, t, t, ee, P, 1, &c, 0), 0);
+        assert_int_equal(mdqd_accept(&f->d->cal, 0, t, t, ee, P, 1, &c, 0), 0);
         assert_int_equal(mdq_refine_add_cov(&buf, ee, P, c.cov), MDQ_OK);
     }
     mdqd_flush(f->d);
-    const mdqd_calib *c = &f->d->calib[0];
+    const mdqd_calib *c = &f->d->cal.calib[0];
     assert_true(c->inc_on && c->inc_ok);
     assert_int_equal(c->j.rr.weighted, 1);
     assert_int_equal(c->j.rr.n_cov, n);

@@ -17,7 +17,7 @@
 #include <mdq_target_pose_t.h>
 #include "fs100_msg.h"
 
-#include "mdqd.h"
+#include "daemon.h"
 #include "scale_synth.h"
 
 static const int64_t T0 = 1700000000000000LL;
@@ -145,13 +145,13 @@ static seen replay(const char *path, double X[8], int64_t *samples)
     mdqd *d = calloc(1, sizeof *d);
     assert_non_null(d);
     assert_int_equal(mdqd_init(d, &c, pub, err, sizeof err), 0);
-    d->quiet = 1;
+    d->core.quiet = 1;
     assert_int_equal(mdqd_replay_log(d, path, 0.0, NULL, NULL, NULL, err, sizeof err), 0);
     mdqd_flush(d);
     while (lcm_handle_timeout(pub, 0) > 0) {
     }
-    memcpy(X, d->calib[0].res.dq, 8 * sizeof(double));
-    *samples = d->calib[0].samples;
+    memcpy(X, d->cal.calib[0].res.dq, 8 * sizeof(double));
+    *samples = d->cal.calib[0].samples;
     mdqd_fini(d);
     free(d);
     mdq_calibration_t_unsubscribe(pub, sub);
@@ -200,7 +200,7 @@ static mdqd *new_daemon(void)
     mdqd *d = calloc(1, sizeof *d);
     assert_non_null(d);
     assert_int_equal(mdqd_init(d, &c, NULL, err, sizeof err), 0);
-    d->quiet = 1;
+    d->core.quiet = 1;
     return d;
 }
 
@@ -209,7 +209,7 @@ static void accept_sample(mdqd *d, mdq_refine_buffer *buf, int i, const double r
                           const double target[8])
 {
     assert_int_equal(mdq_refine_add(buf, robot, target), MDQ_OK);
-    assert_int_equal(mdqd_accept(d, 0, T0 + 33333LL * i, T0 + 33333LL * i, robot, target, 1,
+    assert_int_equal(mdqd_accept(&d->cal, 0, T0 + 33333LL * i, T0 + 33333LL * i, robot, target, 1,
                                  NULL, 0), 0);
 }
 
@@ -251,7 +251,7 @@ static void test_long_session(void **state)
     assert_int_equal(mdq_refine_init(&buf, MDQ_EYE_TO_HAND, all, LONG_N), MDQ_OK);
     int ok_seen = 0, missing = 0;
     double robot[8], target[8];
-    const mdqd_calib *k = &d->calib[0];
+    const mdqd_calib *k = &d->cal.calib[0];
     for (int i = 0; i < LONG_N; i++) {
         mdqd_synth_next(&g, robot, target);
         accept_sample(d, &buf, i, robot, target);
@@ -269,7 +269,7 @@ static void test_long_session(void **state)
     assert_true(k->rbuf.n <= MDQD_REFINE_CAP && k->rbuf.n >= MDQD_REFINE_CAP / 2);
     assert_true(k->stride >= LONG_N / MDQD_REFINE_CAP && (k->stride & (k->stride - 1)) == 0);
     for (int i = 1; i < k->rbuf.n; i++)
-        assert_true(d->sample_utime[0][i] - d->sample_utime[0][i - 1] == 33333LL * k->stride);
+        assert_true(d->cal.sample_utime[0][i] - d->cal.sample_utime[0][i - 1] == 33333LL * k->stride);
     /* published X against the truth, within its sigmas */
     double er, et;
     mdqd_synth_error(g.X, k->j.X, &er, &et);
@@ -432,7 +432,7 @@ static void test_converges_to_full_refine(void **state)
     static mdq_refine_detail det[CONV_N];
     mdq_refine_buffer buf;
     assert_int_equal(mdq_refine_init(&buf, MDQ_EYE_TO_HAND, all, CONV_N), MDQ_OK);
-    const mdqd_calib *k = &d->calib[0];
+    const mdqd_calib *k = &d->cal.calib[0];
     double robot[8], target[8], pr, pt;
     mdq_refine_result rr;
     int checked = 0;

@@ -13,7 +13,7 @@
 
 #include <mdq_sample_corners_t.h>
 
-#include "mdqd.h"
+#include "daemon.h"
 
 static mdqd *make(int method_reprojection, int with_board)
 {
@@ -30,7 +30,7 @@ static mdqd *make(int method_reprojection, int with_board)
     }
     mdqd *d = calloc(1, sizeof *d);
     assert_non_null(d);
-    d->quiet = 1;
+    d->core.quiet = 1;
     assert_int_equal(mdqd_init(d, &cfg, NULL, err, sizeof err), 0);
     return d;
 }
@@ -48,18 +48,18 @@ static void which_calibrations(void **state)
 {
     (void)state;
     mdqd *d = make(1, 1);
-    assert_int_equal(d->rp.c[0].on, 1);
+    assert_int_equal(d->cal.rp.c[0].on, 1);
     free(d);
     d = make(1, 0); /* target_pose_t only: refined, and why */
-    assert_int_equal(d->rp.c[0].on, 0);
-    assert_non_null(strstr(d->rp.c[0].why, "no intrinsics and board"));
+    assert_int_equal(d->cal.rp.c[0].on, 0);
+    assert_non_null(strstr(d->cal.rp.c[0].why, "no intrinsics and board"));
     free(d);
     d = make(0, 1); /* refined: nothing kept */
-    assert_int_equal(d->rp.c[0].on, 0);
+    assert_int_equal(d->cal.rp.c[0].on, 0);
     mdq_board_tag_obs t[1];
     tag(&t[0], 0, 100, 100);
-    mdqd_reproj_pending_image(d, 0, t, 1, 5);
-    assert_int_equal(d->rp.pending_calib, -1);
+    mdqd_reproj_pending_image(&d->cal, 0, t, 1, 5);
+    assert_int_equal(d->cal.rp.pending_calib, -1);
     free(d);
 }
 
@@ -72,11 +72,11 @@ static void settle_mean(void **state)
     tag(&a[1], 4, 300.0, 400.0);
     tag(&b[0], 4, 301.0, 402.0); /* tag 4 again, moved */
     tag(&b[1], 7, 500.0, 600.0); /* tag 7 only in the second image */
-    mdqd_reproj_station_add(d, 0, a, 2, 1);
-    mdqd_reproj_station_add(d, 0, b, 2, 0);
-    mdqd_reproj_pending_station(d, 0, 42);
-    const mdqd_corners *p = &d->rp.pending;
-    assert_int_equal(d->rp.pending_calib, 0);
+    mdqd_reproj_station_add(&d->cal, 0, a, 2, 1);
+    mdqd_reproj_station_add(&d->cal, 0, b, 2, 0);
+    mdqd_reproj_pending_station(&d->cal, 0, 42);
+    const mdqd_corners *p = &d->cal.rp.pending;
+    assert_int_equal(d->cal.rp.pending_calib, 0);
     assert_int_equal(p->images, 2);
     assert_int_equal(p->ntags, 3);
     assert_int_equal(p->tags[0].id, 3);
@@ -86,8 +86,8 @@ static void settle_mean(void **state)
     assert_int_equal(p->tags[2].id, 7);
     assert_true(p->tags[2].corners[0][0] == 500.0 && p->tags[2].corners[3][1] == 615.0);
     /* a new station starts from nothing */
-    mdqd_reproj_station_add(d, 0, b, 1, 1);
-    mdqd_reproj_pending_station(d, 0, 43);
+    mdqd_reproj_station_add(&d->cal, 0, b, 1, 1);
+    mdqd_reproj_pending_station(&d->cal, 0, 43);
     assert_int_equal(p->ntags, 1);
     assert_int_equal(p->images, 1);
     assert_true(p->tags[0].corners[0][0] == 301.0);
@@ -100,12 +100,12 @@ static void tag_cap(void **state)
     mdqd *d = make(1, 1);
     static mdq_board_tag_obs t[MDQD_REPROJ_TAGS + 36];
     for (int i = 0; i < MDQD_REPROJ_TAGS + 36; i++) tag(&t[i], i, i, i);
-    mdqd_reproj_pending_image(d, 0, t, MDQD_REPROJ_TAGS + 36, 9);
-    assert_int_equal(d->rp.pending.ntags, MDQD_REPROJ_TAGS); /* the first ones */
-    assert_int_equal(d->rp.pending.tags[MDQD_REPROJ_TAGS - 1].id, MDQD_REPROJ_TAGS - 1);
-    mdqd_reproj_station_add(d, 0, t, MDQD_REPROJ_TAGS + 36, 1);
-    mdqd_reproj_pending_station(d, 0, 10);
-    assert_int_equal(d->rp.pending.ntags, MDQD_REPROJ_TAGS);
+    mdqd_reproj_pending_image(&d->cal, 0, t, MDQD_REPROJ_TAGS + 36, 9);
+    assert_int_equal(d->cal.rp.pending.ntags, MDQD_REPROJ_TAGS); /* the first ones */
+    assert_int_equal(d->cal.rp.pending.tags[MDQD_REPROJ_TAGS - 1].id, MDQD_REPROJ_TAGS - 1);
+    mdqd_reproj_station_add(&d->cal, 0, t, MDQD_REPROJ_TAGS + 36, 1);
+    mdqd_reproj_pending_station(&d->cal, 0, 10);
+    assert_int_equal(d->cal.rp.pending.ntags, MDQD_REPROJ_TAGS);
     free(d);
 }
 
@@ -130,8 +130,8 @@ static int replay(mdqd *d, int64_t utime, int ntags, int id0, double px)
 {
     unsigned char buf[MDQD_CORNERS_MAX_DATA];
     int n = record(buf, sizeof buf, utime, ntags, id0, px);
-    mdqd_reproj_replay(d, buf, n);
-    return d->rp.slot[0][0].ntags;
+    mdqd_reproj_replay(&d->cal, buf, n);
+    return d->cal.rp.slot[0][0].ntags;
 }
 
 static void journal_records(void **state)
@@ -141,28 +141,28 @@ static void journal_records(void **state)
     const double robot[8] = {1, 0, 0, 0, 0, 50, 60, 70};
     const double target[8] = {1, 0, 0, 0, 0, -5, 3, 400};
     const int64_t u = 1700000000000000LL;
-    assert_int_equal(mdqd_accept(d, 0, u, u, robot, target, 1, NULL, 1), 0);
-    assert_int_equal(d->calib[0].rbuf.n, 1);
-    assert_int_equal(d->rp.slot[0][0].ntags, 0); /* its record follows in a journal */
+    assert_int_equal(mdqd_accept(&d->cal, 0, u, u, robot, target, 1, NULL, 1), 0);
+    assert_int_equal(d->cal.calib[0].rbuf.n, 1);
+    assert_int_equal(d->cal.rp.slot[0][0].ntags, 0); /* its record follows in a journal */
     unsigned char buf[MDQD_CORNERS_MAX_DATA];
     int n = record(buf, sizeof buf, u, 3, 0, 100.0);
-    mdqd_reproj_replay(d, buf, n);
-    assert_int_equal(d->rp.slot[0][0].ntags, 3);
-    assert_int_equal(d->rp.slot[0][0].tags[2].id, 2);
-    assert_true(d->rp.slot[0][0].tags[1].corners[3][1] == 107.0);
+    mdqd_reproj_replay(&d->cal, buf, n);
+    assert_int_equal(d->cal.rp.slot[0][0].ntags, 3);
+    assert_int_equal(d->cal.rp.slot[0][0].tags[2].id, 2);
+    assert_true(d->cal.rp.slot[0][0].tags[1].corners[3][1] == 107.0);
     /* another utime: no stored sample, nothing changes */
     n = record(buf, sizeof buf, u + 1, 2, 0, 1.0);
-    mdqd_reproj_replay(d, buf, n);
-    assert_int_equal(d->rp.slot[0][0].ntags, 3);
-    assert_true(d->rp.slot[0][0].tags[0].corners[0][0] == 100.0);
+    mdqd_reproj_replay(&d->cal, buf, n);
+    assert_int_equal(d->cal.rp.slot[0][0].ntags, 3);
+    assert_true(d->cal.rp.slot[0][0].tags[0].corners[0][0] == 100.0);
     /* truncated, or more tags than the cap: refused before decoding */
     n = record(buf, sizeof buf, u, 3, 0, 1.0);
-    mdqd_reproj_replay(d, buf, n - 1);
-    assert_true(d->rp.slot[0][0].tags[0].corners[0][0] == 100.0);
+    mdqd_reproj_replay(&d->cal, buf, n - 1);
+    assert_true(d->cal.rp.slot[0][0].tags[0].corners[0][0] == 100.0);
     n = record(buf, sizeof buf, u, MDQD_REPROJ_TAGS + 1, 0, 1.0);
     assert_int_equal(mdqd_wire_sample_corners(buf, n, MDQD_REPROJ_TAGS), -1);
-    mdqd_reproj_replay(d, buf, n);
-    assert_true(d->rp.slot[0][0].tags[0].corners[0][0] == 100.0);
+    mdqd_reproj_replay(&d->cal, buf, n);
+    assert_true(d->cal.rp.slot[0][0].tags[0].corners[0][0] == 100.0);
     /* a NaN or a huge pixel, a tag that is not on the board: the station has no corners
        (never half a record) */
     assert_int_equal(replay(d, u, 2, 0, NAN), 0);

@@ -15,7 +15,7 @@
 #include <mdq_fs100_pose_t.h>
 #include <mdq_target_pose_t.h>
 
-#include "mdqd.h"
+#include "daemon.h"
 
 static void url_this_host_only(void **state)
 {
@@ -51,18 +51,19 @@ static void rate_limit_bucket(void **state)
     (void)state;
     static mdqd d;
     memset(&d, 0, sizeof d);
-    mdqd_config_default(&d.cfg);
-    assert_true(d.cfg.max_rate_hz == 2000);
-    d.cfg.max_rate_hz = 10;
+    d.in.core = &d.core; /* what mdqd_init wires */
+    mdqd_config_default(&d.core.cfg);
+    assert_true(d.core.cfg.max_rate_hz == 2000);
+    d.core.cfg.max_rate_hz = 10;
     int64_t t = 1000000000;
-    for (int i = 0; i < 10; i++) assert_int_equal(mdqd_rate_take(&d, 0, t), 0);
-    assert_int_equal(mdqd_rate_take(&d, 0, t), -1);     /* burst of 1 s used up */
-    assert_int_equal(mdqd_rate_take(&d, 1, t), 0);      /* channels are independent */
-    assert_int_equal(mdqd_rate_take(&d, 0, t + 50000000), -1);
-    assert_int_equal(mdqd_rate_take(&d, 0, t + 100000000), 0); /* 0.1 s: one more */
-    assert_int_equal(mdqd_rate_take(&d, 0, t + 100000000), -1);
-    d.cfg.max_rate_hz = 0; /* off */
-    for (int i = 0; i < 100; i++) assert_int_equal(mdqd_rate_take(&d, 0, t), 0);
+    for (int i = 0; i < 10; i++) assert_int_equal(mdqd_rate_take(&d.in, 0, t), 0);
+    assert_int_equal(mdqd_rate_take(&d.in, 0, t), -1);     /* burst of 1 s used up */
+    assert_int_equal(mdqd_rate_take(&d.in, 1, t), 0);      /* channels are independent */
+    assert_int_equal(mdqd_rate_take(&d.in, 0, t + 50000000), -1);
+    assert_int_equal(mdqd_rate_take(&d.in, 0, t + 100000000), 0); /* 0.1 s: one more */
+    assert_int_equal(mdqd_rate_take(&d.in, 0, t + 100000000), -1);
+    d.core.cfg.max_rate_hz = 0; /* off */
+    for (int i = 0; i < 100; i++) assert_int_equal(mdqd_rate_take(&d.in, 0, t), 0);
 }
 
 /* A flood on FS100_POSE through LCM: counted as "rate" and dropped before decoding. */
@@ -79,7 +80,7 @@ static void rate_limit_flood(void **state)
     char err[256];
     assert_int_equal(mdqd_config_add_camera(&c, "ca_1:1:eye-to-hand", err, sizeof err), 0);
     assert_int_equal(mdqd_init(d, &c, lcm, err, sizeof err), 0);
-    d->quiet = 1;
+    d->core.quiet = 1;
     assert_int_equal(mdqd_subscribe(d, lcm), 0);
     mdq_fs100_pose_t m;
     memset(&m, 0, sizeof m);
@@ -94,9 +95,9 @@ static void rate_limit_flood(void **state)
         }
     }
     double secs = (double)(mdqd_mono_ns() - t0) * 1e-9;
-    assert_int_equal(d->received, 6000);
-    int64_t passed = d->received - d->reasons[MDQD_R_RATE];
-    assert_true(d->reasons[MDQD_R_RATE] > 0);
+    assert_int_equal(d->core.received, 6000);
+    int64_t passed = d->core.received - d->core.reasons[MDQD_R_RATE];
+    assert_true(d->core.reasons[MDQD_R_RATE] > 0);
     assert_true(passed <= 100 + (int64_t)(secs * 100) + 1);   /* burst of 1 s, then 100 Hz */
     assert_string_equal(mdqd_reason_name(MDQD_R_RATE), "rate");
     mdqd_fini(d);
@@ -136,7 +137,7 @@ static void journal_mode_and_symlink(void **state)
     assert_int_equal(mdqd_config_add_camera(&c, "ca_1:1:eye-to-hand", err, sizeof err), 0);
     mdqd *d = calloc(1, sizeof *d);
     assert_int_equal(mdqd_init(d, &c, NULL, err, sizeof err), 0);
-    d->quiet = 1;
+    d->core.quiet = 1;
     mode_t old = umask(0);
     assert_int_equal(mdqd_resume(d, dir, err, sizeof err), 0);
     umask(old);

@@ -61,7 +61,7 @@ if grep -nE '\b(system|popen|execl|execlp|execle|execv|execvp|execvpe|fork|dlope
         "$D"/*.c "$D"/*.cpp "$SRC"/drivers/plan/*.c; then fail "exec-like call in drivers/mdqd or drivers/plan"; fi
 opens=$(grep -lE '\b(fopen|open|opendir|lcm_eventlog_create|FileStorage)[[:space:]]*\(' "$D"/*.c "$D"/*.cpp |
         xargs -n1 basename | sort | tr '\n' ' ')
-[ "$opens" = "bench_ingest.c config.cpp ingest.c journal.c main.c " ] ||
+[ "$opens" = "bench_ingest.c config.cpp daemon.c journal.c main.c " ] ||
     fail "files opened outside config/journal/main/replay: $opens"
 # a calibration's plan (a path from --plan / the config) is read by guidance.c's
 # mdqd_plan_load through the stations CSV reader, which opens only the path it is given
@@ -70,13 +70,15 @@ grep -nE '\b(fopen|open|opendir|lcm_eventlog_create)[[:space:]]*\(' "$SRC/driver
 [ "$(grep -c 'mdq_stations_read_csv(' "$D"/*.c | awk -F: '{s += $2} END {print s}')" = 1 ] &&
     grep -q 'mdq_stations_read_csv(path, ' "$D/guidance.c" ||
     fail "the stations reader called with something other than mdqd_plan_load's path"
-grep -q 'mdqd_plan_load(d, d->ncalib - 1, cc->plan, ' "$D/calib.c" &&
+grep -q 'mdqd_cal_add(&d->cal, cam, cc->group, cc->setup, cc->plan, ' "$D/daemon.c" &&
+    [ "$(grep -c 'mdqd_cal_add(' "$D"/*.c | awk -F: '{s += $2} END {print s}')" = 2 ] &&
+    grep -q 'mdqd_plan_load(d, d->ncalib - 1, plan, ' "$D/calib.c" &&
     [ "$(grep -c 'mdqd_plan_load(' "$D"/*.c | awk -F: '{s += $2} END {print s}')" = 2 ] ||
     fail "mdqd_plan_load called with something other than the configured plan"
-# ingest.c opens only the --lcm-url log (mdqd_replay_log), never a name from a message
-grep -nE '\b(fopen|open|lcm_eventlog_create)[[:space:]]*\(' "$D/ingest.c" | grep -v "fopen(path, \"rb\")" &&
-    fail "ingest.c opens something other than the input log"
-echo "ok   no exec, files opened only from the command line / config (config.cpp journal.c main.c ingest.c:replay guidance.c:plan via drivers/plan/stations.c)"
+# daemon.c opens only the --lcm-url log (mdqd_replay_log), never a name from a message
+grep -nE '\b(fopen|open|lcm_eventlog_create)[[:space:]]*\(' "$D/daemon.c" | grep -v "fopen(path, \"rb\")" &&
+    fail "daemon.c opens something other than the input log"
+echo "ok   no exec, files opened only from the command line / config (config.cpp journal.c main.c daemon.c:replay guidance.c:plan via drivers/plan/stations.c)"
 
 # 4. the shipped unit: an unprivileged user, sandboxed, ttl=0, no --allow-ttl
 U="$D/mdqd.service"

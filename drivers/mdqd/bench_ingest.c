@@ -10,7 +10,7 @@
  *    file://...` does) and, for comparison, through LCM's own file:// provider;
  * 3. latency from an accepted sample to its published estimate (journal write, accumulate,
  *    solve, publish): p50 / p99, with the journal fsync'd per record and without;
- * 4. scale (issue 11.5): SCALE_N (100 000) synthetic accepted samples into one eye-to-hand
+ * 4. scale: SCALE_N (100 000) synthetic accepted samples into one eye-to-hand
  *    calibration (mdqd_accept, publishing on memq://; pairing is not part of it), 1 mrad /
  *    0.5 mm camera noise: memory per calibration, p50 / p99 latency over the first 20 000,
  *    the longest accept and the longest judge (the time ingest is blocked), whether the
@@ -25,7 +25,7 @@
 #include <unistd.h>
 #include <math.h>
 
-#include "mdqd.h"
+#include "daemon.h"
 #include "scale_synth.h"
 
 static int SCALE_N = 100000; /* bench_ingest LOG CONFIG REPEATS N: fewer (callgrind) */
@@ -63,7 +63,7 @@ static mdqd *fresh(const mdqd_config *c, lcm_t *pub)
         fprintf(stderr, "bench_ingest: %s\n", d ? err : "out of memory");
         exit(1);
     }
-    d->quiet = 1;
+    d->core.quiet = 1;
     return d;
 }
 
@@ -72,9 +72,9 @@ static int64_t feed(mdqd *d, int only_pose)
     int64_t n = 0;
     for (int i = 0; i < nmsgs; i++) {
         if (only_pose && msgs[i].kind != 0) continue;
-        if (msgs[i].kind == 0) mdqd_on_pose(d, msgs[i].data, msgs[i].len);
-        else if (msgs[i].kind == 1) mdqd_on_detections(d, msgs[i].data, msgs[i].len);
-        else if (msgs[i].kind == 2) mdqd_on_target(d, msgs[i].data, msgs[i].len);
+        if (msgs[i].kind == 0) mdqd_on_pose(&d->in, msgs[i].data, msgs[i].len);
+        else if (msgs[i].kind == 1) mdqd_on_detections(&d->in, msgs[i].data, msgs[i].len);
+        else if (msgs[i].kind == 2) mdqd_on_target(&d->in, msgs[i].data, msgs[i].len);
         else continue;
         n++;
     }
@@ -94,14 +94,14 @@ static void latency(const mdqd_config *c0, lcm_t *pub, int fsync_on)
         exit(1);
     }
     feed(d, 0);
-    int64_t n = d->nlat;
-    qsort(d->lat_ns, (size_t)n, sizeof d->lat_ns[0], cmp64);
+    int64_t n = d->cal.nlat;
+    qsort(d->cal.lat_ns, (size_t)n, sizeof d->cal.lat_ns[0], cmp64);
     if (n > 0)
         printf("latency accepted sample -> published estimate (journal %s): %lld samples, "
                "p50 %.1f us, p99 %.1f us, max %.1f us\n",
                fsync_on ? "fsync per record" : "flushed, no fsync", (long long)n,
-               d->lat_ns[n / 2] / 1e3, d->lat_ns[(n * 99) / 100 < n ? (n * 99) / 100 : n - 1] / 1e3,
-               d->lat_ns[n - 1] / 1e3);
+               d->cal.lat_ns[n / 2] / 1e3, d->cal.lat_ns[(n * 99) / 100 < n ? (n * 99) / 100 : n - 1] / 1e3,
+               d->cal.lat_ns[n - 1] / 1e3);
     mdqd_fini(d);
     free(d);
     snprintf(path, sizeof path, "%s/mdqd-journal.lcmlog", dir);
@@ -149,13 +149,13 @@ static void scale(lcm_t *pub)
         mdqd_synth_next(&g, robot, target);
         mdq_refine_add(&buf, robot, target);
         int64_t t0 = mdqd_mono_ns(), c0 = cpu_now();
-        mdqd_accept(d, 0, 1000000 + 33333LL * i, 1000000 + 33333LL * i, robot, target, 1, NULL, 0);
+        mdqd_accept(&d->cal, 0, 1000000 + 33333LL * i, 1000000 + 33333LL * i, robot, target, 1, NULL, 0);
         int64_t ns = mdqd_mono_ns() - t0, cns = cpu_now() - c0;
         t_all += ns;
         lat[i] = ns;
         if (ns > acc_max) acc_max = ns;
         if (cns > cpu_max) cpu_max = cns;
-        const mdqd_calib *k = &d->calib[0];
+        const mdqd_calib *k = &d->cal.calib[0];
         for (int q = 0; q < NSNAP; q++)
             if (i + 1 == snap_n[q]) memcpy(snap_X[q], k->j.X, sizeof snap_X[q]);
         if (k->judged && k->usable && k->j.status == MDQ_JUDGE_OK) ok_seen = 1;
@@ -165,7 +165,7 @@ static void scale(lcm_t *pub)
             }
     }
     qsort(lat, SCALE_P, sizeof *lat, cmp64);
-    const mdqd_calib *k = &d->calib[0];
+    const mdqd_calib *k = &d->cal.calib[0];
     size_t per = sizeof(mdqd_calib) +
                  MDQD_REFINE_CAP * (sizeof(mdq_refine_sample) + sizeof(int64_t)) +
                  MDQD_STORE_CAP * (sizeof(mdq_refine_sample) + sizeof(mdq_refine_detail));
@@ -176,14 +176,14 @@ static void scale(lcm_t *pub)
            per, sizeof(mdqd_calib), sizeof(mdq_refine_inc), MDQD_REFINE_CAP,
            sizeof(mdq_refine_sample) + sizeof(int64_t), MDQD_STORE_CAP,
            sizeof(mdq_refine_sample) + sizeof(mdq_refine_detail),
-           sizeof d->refine_detail + sizeof d->judge_st + sizeof d->median_scratch);
+           sizeof d->cal.refine_detail + sizeof d->cal.judge_st + sizeof d->cal.median_scratch);
     printf("scale: latency accepted sample -> published estimate over the first %d: p50 %.1f us, "
            "p99 %.1f us, max %.1f us\n", SCALE_P, lat[SCALE_P / 2] / 1e3,
            lat[(SCALE_P * 99) / 100] / 1e3, lat[SCALE_P - 1] / 1e3);
     printf("scale: longest accept over all %d: %.1f us CPU (judge or pass included), %.1f us wall; longest judge (ingest blocked): "
            "%.1f us CPU, %.1f us wall (wall includes time the core was given to other "
            "processes: load average %s)\n",
-           SCALE_N, cpu_max / 1e3, acc_max / 1e3, d->judge_cpu_ns_max / 1e3, d->judge_ns_max / 1e3, load());
+           SCALE_N, cpu_max / 1e3, acc_max / 1e3, d->cal.judge_cpu_ns_max / 1e3, d->cal.judge_ns_max / 1e3, load());
     printf("scale: published sigmas missing after the first ok: %lld of %d samples; status %s, "
            "stored subset %d (stride %lld), inc %lld samples, %lld gated, %lld passes\n",
            (long long)sigma_missing, SCALE_N, mdq_judge_status_name(k->j.status), k->rbuf.n,
@@ -227,18 +227,18 @@ static void scale(lcm_t *pub)
                    gr / rq.sigma_rotation_rad, gt / rq.sigma_translation, wr / qr, wt / qt);
         }
         /* one judge of the full subset, min CPU time over 20 (load-robust) */
-        d->calib[0].refine_dirty = 1;
-        mdqd_refine(d, 0);                     /* converges the passes once (flush) */
+        d->cal.calib[0].refine_dirty = 1;
+        mdqd_refine(&d->cal, 0);                     /* converges the passes once (flush) */
         int64_t jmin = INT64_MAX;
         for (int r = 0; r < 20; r++) {
-            d->calib[0].refine_dirty = 1;
+            d->cal.calib[0].refine_dirty = 1;
             int64_t c0 = cpu_now();
-            mdqd_refine(d, 0);
+            mdqd_refine(&d->cal, 0);
             int64_t cj = cpu_now() - c0;
             if (cj < jmin) jmin = cj;
         }
         printf("scale: one judge of the %d-sample subset: %.3f ms CPU (min of 20)\n",
-               d->calib[0].rbuf.n, jmin / 1e6);
+               d->cal.calib[0].rbuf.n, jmin / 1e6);
         double p99 = lat[(SCALE_P * 99) / 100] / 1e6;
         printf("goals (issue 11.5), this run:\n");
         printf("  sigmas valid on every published estimate once ok, %d samples: %s\n", SCALE_N,
@@ -317,7 +317,7 @@ int main(int argc, char **argv)
             ns += mdqd_mono_ns() - t0;
             if (r == 0 && !only_pose)
                 printf("log: %d messages, %lld samples accepted per pass\n", nmsgs,
-                       (long long)d->accepted);
+                       (long long)d->core.accepted);
             mdqd_fini(d);
             free(d);
             while (lcm_handle_timeout(pub, 0) > 0) {
@@ -341,7 +341,7 @@ int main(int argc, char **argv)
             }
             mdqd_flush(d);
             ns += mdqd_mono_ns() - t0;
-            total += d->received;
+            total += d->core.received;
             mdqd_fini(d);
             free(d);
             lcm_destroy(in);
@@ -364,7 +364,7 @@ int main(int argc, char **argv)
             }
             mdqd_flush(d);
             ns += mdqd_mono_ns() - t0;
-            total += d->received;
+            total += d->core.received;
             mdqd_fini(d);
             free(d);
             while (lcm_handle_timeout(pub, 0) > 0) {

@@ -1,7 +1,7 @@
-/* calib.c - per-(camera, group) calibrations: accept, journal, solve, publish (mdqd.h). */
+/* calib.c - per-(camera, group) calibrations: accept, journal, solve, publish (calib.h). */
 #define _POSIX_C_SOURCE 200809L
 #include <stdint.h>
-#include "mdqd.h"
+#include "calib.h"
 
 #include <math.h>
 #include <time.h>
@@ -18,80 +18,39 @@
    unit dual quaternion (no consumer can mistake it for a pose). */
 static const double no_dq[8] = {0, 0, 0, 0, 0, 0, 0, 0};
 
-int mdqd_init(mdqd *d, const mdqd_config *cfg, lcm_t *pub, char *err, size_t errlen)
+int mdqd_cal_add(mdqd_cal *d, int cam, int group, mdq_setup setup, const char *plan,
+                 char *err, size_t errlen)
 {
-    d->cfg = *cfg;
-    d->pub = pub;
-    d->clock_offset_us = cfg->clock_offset_us;
-    d->clock_valid = !cfg->clock_auto;
-    /* pose covariances beside target poses (cov.c): "<target channel>_COV" */
-    if (snprintf(d->ch_target_cov, sizeof d->ch_target_cov, "%s_COV", cfg->ch_target) >=
-        (int)sizeof d->ch_target_cov) {
-        snprintf(err, errlen, "target pose channel %s: too long for its _COV channel (at most "
-                 "%d characters)", cfg->ch_target, MDQD_NAME_LEN - 5);
+    mdqd_calib *k = &d->calib[d->ncalib++];
+    k->camera = cam;
+    k->group = group;
+    k->setup = setup;
+    k->last_status = MDQ_E_TOO_FEW;
+    k->last_utime = INT64_MIN;
+    if (mdq_he_init(&k->st, setup) != MDQ_OK) {
+        snprintf(err, errlen, "camera %s: bad setup", d->core->cameras[cam].name);
         return -1;
     }
-    for (int i = 0; i < MDQD_COV_PENDING; i++) d->cov_pending[i].camera = -1;
-    if (cfg->ncameras < 1) {
-        snprintf(err, errlen, "no camera configured (use --camera NAME:GROUP:SETUP or --config)");
-        return -1;
-    }
-    for (int i = 0; i < cfg->ncameras; i++) {
-        const mdqd_camera_cfg *cc = &cfg->cameras[i];
-        for (int k = 0; k < d->ncalib; k++)
-            if (strcmp(d->cameras[d->calib[k].camera].name, cc->name) == 0 &&
-                d->calib[k].group == cc->group) {
-                snprintf(err, errlen, "camera %s, group %d configured twice", cc->name,
-                         cc->group);
-                return -1;
-            }
-        int cam = mdqd_find_camera(d, cc->name);
-        if (cam < 0) {
-            cam = d->ncameras++;
-            mdqd_camera *c = &d->cameras[cam];
-            snprintf(c->name, sizeof c->name, "%s", cc->name);
-            if (cc->intrinsics[0] || cc->board[0]) {
-                if (!cc->intrinsics[0] || !cc->board[0]) {
-                    snprintf(err, errlen, "camera %s: give both intrinsics and board", cc->name);
-                    return -1;
-                }
-                if (mdq_board_intrinsics_load(cc->intrinsics, &c->K, err, errlen) != MDQ_BOARD_OK ||
-                    mdq_board_load(cc->board, &c->board, err, errlen) != MDQ_BOARD_OK)
-                    return -1;
-                c->has_board = 1;
-            }
-        }
-        mdqd_calib *k = &d->calib[d->ncalib++];
-        k->camera = cam;
-        k->group = cc->group;
-        k->setup = cc->setup;
-        k->last_status = MDQ_E_TOO_FEW;
-        k->last_utime = INT64_MIN;
-        if (mdq_he_init(&k->st, cc->setup) != MDQ_OK) {
-            snprintf(err, errlen, "camera %s: bad setup", cc->name);
-            return -1;
-        }
-        d->group_used[cc->group] = 1;
-        if (cc->plan[0] && mdqd_plan_load(d, d->ncalib - 1, cc->plan, err, errlen) != 0)
-            return -1; /* guidance.c, issue 13 */
-    }
-    mdqd_reproj_init(d); /* --method reprojection: which calibrations fit corners */
+    d->core->group_used[group] = 1;
+    if (plan[0] && mdqd_plan_load(d, d->ncalib - 1, plan, err, errlen) != 0)
+        return -1; /* guidance.c */
     return 0;
 }
 
-void mdqd_fini(mdqd *d)
+void mdqd_cal_final(mdqd_cal *d, int k)
 {
-    mdqd_journal_close(&d->journal);
+    mdqd_refine(d, k);
+    mdqd_reproj_final(d, k); /* reproj_live.h: always at flush */
 }
 
 /* ---------------------------------------------------------- publish ---- */
 
-static void publish_one(mdqd *d, int64_t utime, const char *camera, int group,
+static void publish_one(mdqd_cal *d, int64_t utime, const char *camera, int group,
                         const char *setup, const char *status, int64_t samples,
                         const double dq[8], double res_rot, double res_trans,
                         double sig_rot, double sig_trans)
 {
-    if (!d->pub) return;
+    if (!d->core->pub) return;
     mdq_calibration_t m;
     m.utime = utime;
     m.camera = (char *)camera;
@@ -104,16 +63,16 @@ static void publish_one(mdqd *d, int64_t utime, const char *camera, int group,
     m.sigma_translation_mm = sig_trans;
     m.residual_rotation_rad = res_rot;
     m.residual_translation_mm = res_trans;
-    mdq_calibration_t_publish(d->pub, d->cfg.ch_calibration, &m);
+    mdq_calibration_t_publish(d->core->pub, d->core->cfg.ch_calibration, &m);
 }
 
-static void publish_calib(mdqd *d, int k, int64_t utime)
+static void publish_calib(mdqd_cal *d, int k, int64_t utime)
 {
     const mdqd_calib *c = &d->calib[k];
     const mdq_judgement *j = mdqd_reproj_judgement(d, k); /* the judge's, or with the fit */
     int u = c->judged && c->usable, rf = u && j->have_refined;
     int sig = rf && j->rr.sigma_valid;
-    publish_one(d, utime, d->cameras[c->camera].name, c->group, mdq_setup_name(c->setup),
+    publish_one(d, utime, d->core->cameras[c->camera].name, c->group, mdq_setup_name(c->setup),
                 c->judged ? mdq_judge_status_name(j->status) : mdq_status_name(c->last_status),
                 c->samples, u ? j->X : no_dq,
                 !u ? -1 : rf ? j->rr.rms_rotation_rad : j->he.residual_rotation_rad,
@@ -126,9 +85,9 @@ static void publish_calib(mdqd *d, int k, int64_t utime)
    group 0, setup "camera-to-camera"; eqs. (15), (16) for every calibrated eye-to-hand camera
    and every OTHER group with a latest pose, camera "e2->ca_1" (= q_e2_ca1, pose of ca_1 in
    the flange of group 2), group = that group, setup "camera-to-flange". */
-static void publish_derived(mdqd *d, int64_t utime)
+static void publish_derived(mdqd_cal *d, int64_t utime)
 {
-    if (!d->pub) return;
+    if (!d->core->pub) return;
     char name[2 * MDQD_NAME_LEN + 8];
     for (int a = 0; a < d->ncalib; a++) {
         const mdqd_calib *ca = &d->calib[a];
@@ -139,17 +98,17 @@ static void publish_derived(mdqd *d, int64_t utime)
                 continue;
             double q[8];
             if (mdq_he_cam_to_cam(ca->res.dq, cb->res.dq, q) != MDQ_OK) continue;
-            snprintf(name, sizeof name, "%s->%s", d->cameras[ca->camera].name,
-                     d->cameras[cb->camera].name);
+            snprintf(name, sizeof name, "%s->%s", d->core->cameras[ca->camera].name,
+                     d->core->cameras[cb->camera].name);
             publish_one(d, utime, name, 0, "camera-to-camera", "ok",
                         ca->samples < cb->samples ? ca->samples : cb->samples, q, -1, -1, -1,
                         -1);
         }
         for (int g = 1; g <= MDQD_MAX_GROUPS; g++) {
-            if (g == ca->group || !d->group_used[g] || !d->robot[g].have_latest) continue;
+            if (g == ca->group || !d->core->group_used[g] || !d->core->have_latest[g]) continue;
             double q[8];
-            if (mdq_he_cam_to_flange(d->robot[g].latest, ca->res.dq, q) != MDQ_OK) continue;
-            snprintf(name, sizeof name, "e%d->%s", g, d->cameras[ca->camera].name);
+            if (mdq_he_cam_to_flange(d->core->latest[g], ca->res.dq, q) != MDQ_OK) continue;
+            snprintf(name, sizeof name, "e%d->%s", g, d->core->cameras[ca->camera].name);
             publish_one(d, utime, name, g, "camera-to-flange", "ok", ca->samples, q, -1, -1, -1,
                         -1);
         }
@@ -158,11 +117,11 @@ static void publish_derived(mdqd *d, int64_t utime)
 
 /* ----------------------------------------------------------- accept ---- */
 
-static void judge(mdqd *d, int k, int scheduled);
+static void judge(mdqd_cal *d, int k, int scheduled);
 
 static void inc_publish(mdqd_calib *c);
 
-/* ------------------------------------------------- passes (mdqd.h) ---- */
+/* ------------------------------------------------- passes (calib.h) ---- */
 
 #define CHI2_3_MEDIAN 2.3659738843753377 /* median of chi-square, 3 dof (as lib/refine.c) */
 
@@ -191,7 +150,7 @@ static double select_kth(double *a, int32_t n, int32_t k)
 
 /* Median of the stored samples' residual magnitudes of the last pass (family 0 rotation,
    1 translation). */
-static double pass_median(mdqd *d, int k, int which)
+static double pass_median(mdqd_cal *d, int k, int which)
 {
     const mdqd_calib *c = &d->calib[k];
     int32_t n = c->fbuf.n;
@@ -211,7 +170,7 @@ static double gate_noise(double gate)
                                                     o.outlier_threshold)) : 1.0;
 }
 
-/* A new sample's robot pose into the runs of calibration c (mdqd.h; lib/mdq.h "Repeated
+/* A new sample's robot pose into the runs of calibration c (calib.h; lib/mdq.h "Repeated
    robot poses"): the same station as the run's first, or a new run. */
 static void track_runs(mdqd_calib *c, const double robot[8])
 {
@@ -272,7 +231,7 @@ static double inc_cov_scale(const mdqd_calib *c)
 
 /* The pass covered every stored sample: it (plus the tail moved to its point) becomes inc;
    solve it, and start the next pass at that solution with the robust scale of this one. */
-static void pass_finish(mdqd *d, int k)
+static void pass_finish(mdqd_cal *d, int k)
 {
     mdqd_calib *c = &d->calib[k];
     mdq_refine_inc_relinearise(&c->tail, c->pass.X0, c->pass.Y0);
@@ -308,7 +267,7 @@ static void pass_finish(mdqd *d, int k)
 }
 
 /* Up to `slice` stored samples into the pass; finishes it when all are in. */
-static void pass_run(mdqd *d, int k, int32_t slice)
+static void pass_run(mdqd_cal *d, int k, int32_t slice)
 {
     mdqd_calib *c = &d->calib[k];
     int32_t m = c->fbuf.n - c->pass_pos;
@@ -325,7 +284,7 @@ static void pass_run(mdqd *d, int k, int32_t slice)
 /* Seed (or start again): the estimate at the judge's fit, one whole pass at once (fbuf
    holds MDQD_JUDGE_ALL samples when seeding; a reseed later starts a pass that runs in
    slices, the subset's fit published meanwhile). */
-static void inc_seed(mdqd *d, int k, const mdq_refine_result *rr, int at_once)
+static void inc_seed(mdqd_cal *d, int k, const mdq_refine_result *rr, int at_once)
 {
     mdqd_calib *c = &d->calib[k];
     if (!pass_start(c, rr->X, rr->Y, rr->noise_rotation_rad, rr->noise_translation,
@@ -343,7 +302,7 @@ static void inc_seed(mdqd *d, int k, const mdq_refine_result *rr, int at_once)
 
 /* Passes until one moves X by less than MDQD_CONVERGED sigmas (at most 20 passes): flush,
    --result, the end of a journal replay. */
-static void inc_converge(mdqd *d, int k)
+static void inc_converge(mdqd_cal *d, int k)
 {
     mdqd_calib *c = &d->calib[k];
     if (!c->inc_on || c->converged_at == c->samples) return;
@@ -355,8 +314,8 @@ static void inc_converge(mdqd *d, int k)
 }
 
 /* Keep every stride-th sample (sample index = c->samples before it is counted); when the
-   store is full, drop every other stored sample and double the stride (mdqd.h). */
-static void store_sample(mdqd *d, int k, int64_t utime, const double robot[8],
+   store is full, drop every other stored sample and double the stride (calib.h). */
+static void store_sample(mdqd_cal *d, int k, int64_t utime, const double robot[8],
                          const double target[8], const double *cov)
 {
     mdqd_calib *c = &d->calib[k];
@@ -380,30 +339,30 @@ static void store_sample(mdqd *d, int k, int64_t utime, const double robot[8],
     }
 }
 
-int mdqd_accept(mdqd *d, int k, int64_t utime, int64_t image_utime, const double robot[8],
+int mdqd_accept(mdqd_cal *d, int k, int64_t utime, int64_t image_utime, const double robot[8],
                 const double target[8], int images, const mdqd_cov *cov, int from_journal)
 {
     mdqd_calib *c = &d->calib[k];
     if (utime <= c->last_utime) { /* already in (journal replay then the same stream) */
-        if (!from_journal) mdqd_reject(d, MDQD_R_DUPLICATE);
+        if (!from_journal) mdqd_reject(d->core, MDQD_R_DUPLICATE);
         return -1;
     }
     int64_t t0 = mdqd_mono_ns();
     /* a covariance the weighted refinement would refuse: the sample goes in without it */
     if (cov && mdqd_cov_check(c->setup, robot, target, cov->cov) != 0) {
-        if (!from_journal) mdqd_reject(d, MDQD_R_COV);
+        if (!from_journal) mdqd_reject(d->core, MDQD_R_COV);
         cov = NULL;
     }
     /* the covariance record first, then the sample (the commit; cov.c) */
-    if (!from_journal && d->journal.log && cov && mdqd_cov_journal(d, k, utime, cov) != 0) {
-        mdqd_reject(d, MDQD_R_JOURNAL);
+    if (!from_journal && d->journal->log && cov && mdqd_cov_journal(d, k, utime, cov) != 0) {
+        mdqd_reject(d->core, MDQD_R_JOURNAL);
         return -1;
     }
-    if (!from_journal && d->journal.log) {
+    if (!from_journal && d->journal->log) {
         mdq_sample_t s;
         s.utime = utime;
         s.image_utime = image_utime;
-        s.camera = d->cameras[c->camera].name;
+        s.camera = d->core->cameras[c->camera].name;
         s.group = (int16_t)c->group;
         s.setup = (char *)mdq_setup_name(c->setup);
         memcpy(s.robot_dq, robot, sizeof s.robot_dq);
@@ -412,14 +371,14 @@ int mdqd_accept(mdqd *d, int k, int64_t utime, int64_t image_utime, const double
         unsigned char buf[512];
         int n = mdq_sample_t_encoded_size(&s);
         if (n > (int)sizeof buf || mdq_sample_t_encode(buf, 0, n, &s) < 0 ||
-            mdqd_journal_append(&d->journal, MDQD_JOURNAL_SAMPLE, buf, n, utime, 1) != 0) {
-            mdqd_reject(d, MDQD_R_JOURNAL);
+            mdqd_journal_append(d->journal, MDQD_JOURNAL_SAMPLE, buf, n, utime, 1) != 0) {
+            mdqd_reject(d->core, MDQD_R_JOURNAL);
             return -1;
         }
     }
     mdq_status s = mdq_he_add_sample(&c->st, robot, target);
     if (s != MDQ_OK) {
-        if (!from_journal) mdqd_reject(d, MDQD_R_SAMPLE);
+        if (!from_journal) mdqd_reject(d->core, MDQD_R_SAMPLE);
         return -1;
     }
     if (c->rbuf.samples == NULL) { /* bind the calibration's stored-subset store */
@@ -427,7 +386,7 @@ int mdqd_accept(mdqd *d, int k, int64_t utime, int64_t image_utime, const double
         c->stride = 1;
     }
     /* weighted (mdq.h "Weighted samples") unless --no-pose-covariance */
-    const double *cv = cov && d->cfg.pose_covariance ? cov->cov : NULL;
+    const double *cv = cov && d->core->cfg.pose_covariance ? cov->cov : NULL;
     store_sample(d, k, utime, robot, target, cv);
     if (!from_journal) mdqd_reproj_journal(d, k, utime); /* its corners, if stored */
     if (c->fbuf.samples == NULL)
@@ -446,8 +405,8 @@ int mdqd_accept(mdqd *d, int k, int64_t utime, int64_t image_utime, const double
     c->samples++;
     c->last_utime = utime;
     mdqd_plan_visit(d, k, robot); /* guidance.c: the plan's stations this sample visits */
-    if (from_journal) d->journal_samples++;
-    else d->accepted++;
+    if (from_journal) d->core->journal_samples++;
+    else d->core->accepted++;
     if (cov && !from_journal) d->samples_with_cov++;
     mdq_he_result res;
     s = mdq_he_solve(&c->st, NULL, &res);
@@ -465,7 +424,7 @@ int mdqd_accept(mdqd *d, int k, int64_t utime, int64_t image_utime, const double
         publish_calib(d, k, utime);
         publish_derived(d, utime);
         if (d->nlat < MDQD_LATENCIES) d->lat_ns[d->nlat++] = mdqd_mono_ns() - t0;
-        mdqd_guidance_publish(d, k, utime); /* issue 13, guidance.c (after the latency) */
+        mdqd_guidance_publish(d, k, utime); /* guidance.c (after the latency) */
     }
     return 0;
 }
@@ -517,7 +476,7 @@ static void inc_publish(mdqd_calib *c)
     rr->dof_translation = c->incr.dof_translation;
     rr->sigma_valid = 1;
     rr->stations_needed = 0;
-    rr->weighted = c->incr.weighted;     /* issue 14: the covariances as the fit used them */
+    rr->weighted = c->incr.weighted;     /* the covariances as the fit used them */
     rr->n_cov = c->incr.n_cov;
     rr->cov_scale = c->incr.cov_scale;
     rr->cov_scale_model = c->incr.cov_scale_model; /* robot_noise_*: the judged fit's, */
@@ -546,7 +505,7 @@ static int far_apart(const mdq_refine_result *a, const mdq_refine_result *b)
            sqrt(dt) > MDQD_RESEED_SIGMAS * b->sigma_translation;
 }
 
-static void judge(mdqd *d, int k, int scheduled)
+static void judge(mdqd_cal *d, int k, int scheduled)
 {
     mdqd_calib *c = &d->calib[k];
     int64_t t0 = mdqd_mono_ns(), c0 = mdqd_cpu_ns();
@@ -595,12 +554,12 @@ static void judge(mdqd *d, int k, int scheduled)
     if (ns > d->judge_cpu_ns_max) d->judge_cpu_ns_max = ns;
 }
 
-void mdqd_refine(mdqd *d, int k)
+void mdqd_refine(mdqd_cal *d, int k)
 {
     if (d->calib[k].refine_dirty) judge(d, k, 0);
 }
 
-void mdqd_publish_calibrations(mdqd *d)
+void mdqd_publish_calibrations(mdqd_cal *d)
 {
     int64_t utime = INT64_MIN;
     for (int k = 0; k < d->ncalib; k++) {
@@ -615,29 +574,29 @@ void mdqd_publish_calibrations(mdqd *d)
 
 /* ----------------------------------------------------------- status ---- */
 
-void mdqd_publish_status(mdqd *d, int64_t now_us)
+void mdqd_cal_publish_status(mdqd_cal *d, int64_t now_us)
 {
-    if (!d->pub) return;
+    if (!d->core->pub) return;
     mdq_status_t m;
     char *names[MDQD_R_COUNT];
     int64_t counts[MDQD_R_COUNT];
     for (int i = 0; i < MDQD_R_COUNT; i++) {
         names[i] = (char *)mdqd_reason_name((mdqd_reason)i);
-        counts[i] = d->reasons[i];
+        counts[i] = d->core->reasons[i];
     }
     m.utime = now_us;
-    m.received = d->received;
-    m.accepted = d->accepted;
-    m.rejected = d->rejected;
-    m.decode_errors = d->decode_errors;
+    m.received = d->core->received;
+    m.accepted = d->core->accepted;
+    m.rejected = d->core->rejected;
+    m.decode_errors = d->core->decode_errors;
     m.nreasons = MDQD_R_COUNT;
     m.reasons = names;
     m.reason_counts = counts;
-    m.journal_samples = d->journal_samples;
-    m.clock_offset_valid = (int8_t)d->clock_valid;
-    m.clock_offset_us = d->clock_offset_us;
+    m.journal_samples = d->core->journal_samples;
+    m.clock_offset_valid = (int8_t)d->core->clock_valid;
+    m.clock_offset_us = d->core->clock_offset_us;
     m.ncalibrations = d->ncalib;
-    mdq_status_t_publish(d->pub, d->cfg.ch_status, &m);
+    mdq_status_t_publish(d->core->pub, d->core->cfg.ch_status, &m);
     publish_derived(d, now_us);
 }
 
@@ -662,7 +621,7 @@ static void write_pose(FILE *f, const double dq[8], const char *indent)
     fputs("]", f);
 }
 
-int mdqd_write_result(mdqd *d, FILE *f)
+int mdqd_cal_write_result(mdqd_cal *d, FILE *f)
 {
     fputs("[\n", f);
     for (int k = 0; k < d->ncalib; k++) {
@@ -673,13 +632,13 @@ int mdqd_write_result(mdqd *d, FILE *f)
         c->refine_dirty = 1;              /* re-judge: d->refine_detail holds its samples */
         mdqd_refine(d, k);
         fputs("  {\n    \"camera\": ", f);
-        mdq_json_string(f, d->cameras[c->camera].name);
+        mdq_json_string(f, d->core->cameras[c->camera].name);
         fprintf(f, ",\n    \"group\": %d,\n    \"tool\": %d,\n    \"pairing\": \"%s\",\n"
                    "    \"clock_offset_us\": %lld,\n    \"clock_offset_estimated\": %s,\n",
-                c->group, d->cfg.tool[c->group], /* X is relative to this tool's TCP */
-                d->cfg.pairing == MDQD_PAIR_SETTLE ? "settle" : "interpolate",
-                (long long)d->clock_offset_us,
-                (d->cfg.clock_auto && d->clock_valid) ? "true" : "false");
+                c->group, d->core->cfg.tool[c->group], /* X is relative to this tool's TCP */
+                d->core->cfg.pairing == MDQD_PAIR_SETTLE ? "settle" : "interpolate",
+                (long long)d->core->clock_offset_us,
+                (d->core->cfg.clock_auto && d->core->clock_valid) ? "true" : "false");
         const mdq_judgement *jw = &c->j;
         const mdq_refine_detail *dw = d->refine_detail;
         o.method = mdqd_reproj_for_result(d, k, &jw, &dw); /* reproj_live.h (NULL: refined) */
@@ -698,7 +657,7 @@ int mdqd_write_result(mdqd *d, FILE *f)
                     continue;
                 fputs(first ? "\n      {\"to\": " : ",\n      {\"to\": ", f);
                 first = 0;
-                mdq_json_string(f, d->cameras[cb->camera].name);
+                mdq_json_string(f, d->core->cameras[cb->camera].name);
                 fputs(",\n       ", f);
                 write_pose(f, q, "");
                 fputs("}", f);
@@ -708,8 +667,8 @@ int mdqd_write_result(mdqd *d, FILE *f)
             first = 1;
             for (int g = 1; g <= MDQD_MAX_GROUPS; g++) {
                 double q[8];
-                if (g == c->group || !d->group_used[g] || !d->robot[g].have_latest ||
-                    mdq_he_cam_to_flange(d->robot[g].latest, c->res.dq, q) != MDQ_OK)
+                if (g == c->group || !d->core->group_used[g] || !d->core->have_latest[g] ||
+                    mdq_he_cam_to_flange(d->core->latest[g], c->res.dq, q) != MDQ_OK)
                     continue;
                 fprintf(f, "%s      {\"group\": %d,\n       ", first ? "\n" : ",\n", g);
                 first = 0;

@@ -1,6 +1,7 @@
-// config.cpp - mdqd's config file (OpenCV FileStorage YAML) and --camera specs (mdqd.h).
+// config.cpp - mdqd's config file (OpenCV FileStorage YAML) and --camera specs (config.h).
 extern "C" {
-#include "mdqd.h"
+#include "config.h"
+#include "board.h"
 }
 
 #include <opencv2/core.hpp>
@@ -281,7 +282,7 @@ extern "C" int mdqd_config_load(const char *path, mdqd_config *c, char *err, siz
             if (e.dbl) *e.dbl = v;
             if (e.i32) *e.i32 = static_cast<int>(v);
         }
-        // mdqd.h corner_model: corner_bias_px alone (a config from before) keeps its meaning
+        // config.h corner_model: corner_bias_px alone (a config from before) keeps its meaning
         std::string corner_model;
         if (!get_string(r["corner_model"], &corner_model) ||
             !(corner_model.empty() || corner_model == "edge" || corner_model == "radial"))

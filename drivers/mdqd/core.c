@@ -1,6 +1,6 @@
 /* core.c - counters, rejection reasons, clocks, camera lookup (core.h). */
 #define _POSIX_C_SOURCE 200809L
-#include "mdqd.h"
+#include "core.h"
 
 #include <string.h>
 #include <time.h>
@@ -16,7 +16,7 @@ const char *mdqd_reason_name(mdqd_reason r)
     return (r >= 0 && r < MDQD_R_COUNT) ? reason_names[r] : "unknown";
 }
 
-void mdqd_reject(mdqd *d, mdqd_reason r)
+void mdqd_reject(mdqd_core *d, mdqd_reason r)
 {
     if (r < 0 || r >= MDQD_R_COUNT) r = MDQD_R_RANGE;
     d->reasons[r]++;
@@ -45,7 +45,7 @@ int64_t mdqd_cpu_ns(void)
     return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
 }
 
-int mdqd_find_camera(const mdqd *d, const char *name)
+int mdqd_find_camera(const mdqd_core *d, const char *name)
 {
     for (int i = 0; i < d->ncameras; i++)
         if (strcmp(d->cameras[i].name, name) == 0) return i;

@@ -1,4 +1,4 @@
-/* cov.c - pose covariances in mdqd (issue 14; rules in mdqd.h MDQD_COV_*).
+/* cov.c - pose covariances in mdqd's ingest (rules in calib.h MDQD_COV_*).
  *
  * Two sources: mdqd's own board pose from tag_detections_t (pairing.c board_pose keeps the
  * covariance board.h computes), and target_pose_cov_t on "<target channel>_COV" beside a
@@ -11,22 +11,12 @@
  * right before its sample_t (journal.c replays the pair; a journal without such records
  * loads as before).
  */
-#include "mdqd.h"
+#include "ingest.h"
 
 #include <math.h>
 #include <string.h>
 
-#include <mdq_sample_cov_t.h>
 #include <mdq_target_pose_cov_t.h>
-
-int mdqd_cov_check(mdq_setup setup, const double robot[8], const double target[8],
-                   const double cov[21])
-{
-    mdq_refine_sample one;
-    mdq_refine_buffer b;
-    if (mdq_refine_init(&b, setup, &one, 1) != MDQ_OK) return -1;
-    return mdq_refine_add_cov(&b, robot, target, cov) == MDQ_OK ? 0 : -1;
-}
 
 /* The covariance's pose is its target pose's (MDQD_COV_POSE_TOL_*). */
 static int same_pose(const double p[3], const double q[4], const double target[8])
@@ -46,16 +36,16 @@ static int same_pose(const double p[3], const double q[4], const double target[8
 /* The identity robot pose: the check of a covariance does not depend on it. */
 static const double identity[8] = {1, 0, 0, 0, 0, 0, 0, 0};
 
-void mdqd_on_target_cov(mdqd *d, const void *data, int len)
+void mdqd_on_target_cov(mdqd_ingest *d, const void *data, int len)
 {
-    d->received++;
+    d->core->received++;
     mdq_target_pose_cov_t m;
     if (mdqd_wire_target_pose_cov(data, len) != 0 ||
         mdq_target_pose_cov_t_decode(data, 0, len, &m) < 0) {
-        mdqd_reject(d, MDQD_R_DECODE);
+        mdqd_reject(d->core, MDQD_R_DECODE);
         return;
     }
-    int cam = mdqd_find_camera(d, m.camera);
+    int cam = mdqd_find_camera(d->core, m.camera);
     mdq_target_pose_cov_t_decode_cleanup(&m); /* fixed-size fields from here */
     mdqd_reason why = MDQD_R_COUNT;
     int finite = isfinite(m.sigma_px);
@@ -68,7 +58,7 @@ void mdqd_on_target_cov(mdqd *d, const void *data, int len)
     else if (mdqd_cov_check(MDQ_EYE_TO_HAND, identity, identity, m.cov) != 0)
         why = MDQD_R_COV;
     if (why != MDQD_R_COUNT) {
-        mdqd_reject(d, why);
+        mdqd_reject(d->core, why);
         return;
     }
     mdqd_cov c;
@@ -76,26 +66,26 @@ void mdqd_on_target_cov(mdqd *d, const void *data, int len)
     c.sigma_px = m.sigma_px;
     c.images = 1;
     /* its pose came first: the queued image waiting for it */
-    for (int i = 0; i < d->nqueue; i++) {
-        mdqd_image *im = &d->queue[i];
+    for (int i = 0; i < d->pair->nqueue; i++) {
+        mdqd_image *im = &d->pair->queue[i];
         if (im->camera != cam || im->image_utime != m.utime || !im->wait_cov) continue;
         im->wait_cov = 0;
         if (!same_pose(m.position_mm, m.orientation, im->target)) {
-            mdqd_reject(d, MDQD_R_COV);
+            mdqd_reject(d->core, MDQD_R_COV);
         } else {
             im->cov = c;
             im->has_cov = 1;
         }
-        mdqd_process_ready(d);
+        mdqd_process_ready(d->pair);
         return;
     }
     /* an image already observed (its tag_detections_t, or its target pose paired without
        waiting for this): a second observation of it */
-    const mdqd_camera *cc = &d->cameras[cam];
+    const mdqd_camera *cc = &d->core->cameras[cam];
     int nseen = cc->nseen < MDQD_SEEN_IMAGES ? cc->nseen : MDQD_SEEN_IMAGES;
     for (int i = 0; i < nseen; i++)
         if (cc->seen_utime[i] == m.utime) {
-            mdqd_reject(d, MDQD_R_DUPLICATE);
+            mdqd_reject(d->core, MDQD_R_DUPLICATE);
             return;
         }
     /* else it waits for its pose (replacing an older one of the same image) */
@@ -103,12 +93,12 @@ void mdqd_on_target_cov(mdqd *d, const void *data, int len)
     for (int i = 0; i < MDQD_COV_PENDING && !slot; i++)
         if (d->cov_pending[i].camera == cam && d->cov_pending[i].utime == m.utime) {
             slot = &d->cov_pending[i];
-            mdqd_reject(d, MDQD_R_DUPLICATE);
+            mdqd_reject(d->core, MDQD_R_DUPLICATE);
         }
     if (!slot) {
         slot = &d->cov_pending[d->cov_pending_next];
         d->cov_pending_next = (d->cov_pending_next + 1) % MDQD_COV_PENDING;
-        if (slot->camera >= 0) mdqd_reject(d, MDQD_R_COV_UNMATCHED); /* evicted */
+        if (slot->camera >= 0) mdqd_reject(d->core, MDQD_R_COV_UNMATCHED); /* evicted */
     }
     slot->camera = cam;
     slot->utime = m.utime;
@@ -117,7 +107,7 @@ void mdqd_on_target_cov(mdqd *d, const void *data, int len)
     slot->cov = c;
 }
 
-void mdqd_cov_attach_pending(mdqd *d, mdqd_image *im)
+void mdqd_cov_attach_pending(mdqd_ingest *d, mdqd_image *im)
 {
     im->has_cov = 0;
     im->wait_cov = 1;
@@ -130,43 +120,9 @@ void mdqd_cov_attach_pending(mdqd *d, mdqd_image *im)
             im->cov = p->cov;
             im->has_cov = 1;
         } else {
-            mdqd_reject(d, MDQD_R_COV);
+            mdqd_reject(d->core, MDQD_R_COV);
         }
         return;
     }
 }
 
-int mdqd_cov_journal(mdqd *d, int k, int64_t utime, const mdqd_cov *cov)
-{
-    const mdqd_calib *c = &d->calib[k];
-    mdq_sample_cov_t s;
-    s.utime = utime;
-    s.camera = (char *)d->cameras[c->camera].name;
-    s.group = (int16_t)c->group;
-    memcpy(s.cov, cov->cov, sizeof s.cov);
-    s.sigma_px = cov->sigma_px;
-    s.images = cov->images;
-    unsigned char buf[512];
-    int n = mdq_sample_cov_t_encoded_size(&s);
-    if (n > (int)sizeof buf || mdq_sample_cov_t_encode(buf, 0, n, &s) < 0) return -1;
-    return mdqd_journal_append(&d->journal, MDQD_JOURNAL_COV, buf, n, utime, 0); /* the sample_t syncs both */
-}
-
-int mdqd_cov_decode_record(const void *data, int len, int64_t *utime,
-                           char camera[MDQD_NAME_LEN], int *group, mdqd_cov *cov)
-{
-    mdq_sample_cov_t s;
-    if (mdqd_wire_sample_cov(data, len) != 0 || mdq_sample_cov_t_decode(data, 0, len, &s) < 0)
-        return -1;
-    int ok = strlen(s.camera) < MDQD_NAME_LEN;
-    if (ok) {
-        *utime = s.utime;
-        snprintf(camera, MDQD_NAME_LEN, "%s", s.camera);
-        *group = s.group;
-        memcpy(cov->cov, s.cov, sizeof cov->cov);
-        cov->sigma_px = s.sigma_px;
-        cov->images = s.images;
-    }
-    mdq_sample_cov_t_decode_cleanup(&s);
-    return ok ? 0 : -1;
-}

@@ -1,11 +1,11 @@
-/* guidance.c - live guidance_t for each calibration (issue 13; mdqd.h, docs/plan.md).
+/* guidance.c - live guidance_t for each calibration (calib.h, docs/plan.md).
    After every accepted sample: X's predicted sigma now (lib/plan.c's information model at the
    refined estimate, over the stored samples) and the best next station, with the sigma after
    it: among the plan's stations not yet visited when the calibration has a plan (mdqd --plan,
    plan: in the config), else among rotations of the current robot pose about the board
    centre. */
 #define _POSIX_C_SOURCE 200809L
-#include "mdqd.h"
+#include "calib.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -74,10 +74,10 @@ static int in_view(const mdqd_camera *cam, const double C[8])
 /* ------------------------------------------------------------- the plan ---- */
 
 /* the stations CSV reader is drivers/plan/stations.c (shared with mdq-sim --stations) */
-int mdqd_plan_load(mdqd *d, int k, const char *path, char *err, size_t errlen)
+int mdqd_plan_load(mdqd_cal *d, int k, const char *path, char *err, size_t errlen)
 {
     mdqd_calib *c = &d->calib[k];
-    const char *cam = d->cameras[c->camera].name, *why;
+    const char *cam = d->core->cameras[c->camera].name, *why;
     int n, ln;
     mdq_stations_status st = mdq_stations_read_csv(path, d->plan[k], d->plan_station[k],
                                                    MDQD_MAX_PLAN, &n, &ln, &why);
@@ -97,11 +97,11 @@ int mdqd_plan_load(mdqd *d, int k, const char *path, char *err, size_t errlen)
     return 0;
 }
 
-void mdqd_plan_visit(mdqd *d, int k, const double robot[8])
+void mdqd_plan_visit(mdqd_cal *d, int k, const double robot[8])
 {
     mdqd_calib *c = &d->calib[k];
-    double tol_mm = d->cfg.plan_tol_mm > 0 ? d->cfg.plan_tol_mm : MDQD_PLAN_TOL_MM;
-    double tol_deg = d->cfg.plan_tol_deg > 0 ? d->cfg.plan_tol_deg : MDQD_PLAN_TOL_DEG;
+    double tol_mm = d->core->cfg.plan_tol_mm > 0 ? d->core->cfg.plan_tol_mm : MDQD_PLAN_TOL_MM;
+    double tol_deg = d->core->cfg.plan_tol_deg > 0 ? d->core->cfg.plan_tol_deg : MDQD_PLAN_TOL_DEG;
     for (int i = 0; i < c->plan_n; i++) {
         double dt, dr;
         if (d->plan_done[k][i] ||
@@ -129,13 +129,13 @@ static void rotation_to(const double E[8], const double S[8], double axis[3], do
     }
 }
 
-void mdqd_guidance_publish(mdqd *d, int k, int64_t utime)
+void mdqd_guidance_publish(mdqd_cal *d, int k, int64_t utime)
 {
     static const double zero8[8] = {0, 0, 0, 0, 0, 0, 0, 0};
     static const double no_axis[3] = {0, 0, 0};
-    if (!d->pub) return;
+    if (!d->core->pub) return;
     const mdqd_calib *c = &d->calib[k];
-    const mdqd_camera *cam = &d->cameras[c->camera];
+    const mdqd_camera *cam = &d->core->cameras[c->camera];
     mdq_guidance_t m;
     memset(&m, 0, sizeof m);
     m.utime = utime;
@@ -170,7 +170,9 @@ void mdqd_guidance_publish(mdqd *d, int k, int64_t utime)
             m.sigma_translation_mm = now.sigma_translation;
         }
     }
-    const mdqd_robot_ring *rr = &d->robot[c->group];
+    /* the group's newest robot pose (core) */
+    int have_latest = d->core->have_latest[c->group];
+    const double *latest = d->core->latest[c->group];
     m.plan_stations = c->plan_n;
     m.plan_visited = c->plan_visited;
     if (c->plan_n > 0) {
@@ -201,11 +203,11 @@ void mdqd_guidance_publish(mdqd *d, int k, int64_t utime)
             m.next_source = (char *)"plan";
             m.next_station = d->plan_station[k][pick];
             mdq_dq_canonical(d->plan[k][pick], m.next_robot_dq);
-            if (rr->have_latest)
-                rotation_to(rr->latest, d->plan[k][pick], m.rotate_axis, &m.rotate_angle_rad);
+            if (have_latest)
+                rotation_to(latest, d->plan[k][pick], m.rotate_axis, &m.rotate_angle_rad);
         }
-    } else if (have_now && rr->have_latest) {
-        const double *E = rr->latest, *X = c->rres.X, *Y = c->rres.Y;
+    } else if (have_now && have_latest) {
+        const double *E = latest, *X = c->rres.X, *Y = c->rres.Y;
         double cb[3], p[3], EY[8], qb[4], tb[3];
         board_centre(cam, cb);
         if (c->setup == MDQ_EYE_TO_HAND) mdq_dq_mul(E, Y, EY);   /* board in the base */
@@ -243,6 +245,6 @@ void mdqd_guidance_publish(mdqd *d, int k, int64_t utime)
                 m.next_source = (char *)"around-current";
             }
     }
-    mdq_guidance_t_publish(d->pub, d->cfg.ch_guidance[0] ? d->cfg.ch_guidance : GUIDE_CHANNEL,
+    mdq_guidance_t_publish(d->core->pub, d->core->cfg.ch_guidance[0] ? d->core->cfg.ch_guidance : GUIDE_CHANNEL,
                            &m);
 }

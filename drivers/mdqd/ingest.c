@@ -1,6 +1,6 @@
-/* ingest.c - LCM handlers: wire check, lcm-gen decode, validation, counters (mdqd.h). */
+/* ingest.c - LCM handlers: wire check, lcm-gen decode, validation, counters (ingest.h). */
 #define _POSIX_C_SOURCE 200809L
-#include "mdqd.h"
+#include "ingest.h"
 
 #include <math.h>
 #include <stddef.h>
@@ -31,42 +31,42 @@ static int within(int32_t v, int32_t lim)
 
 /* ------------------------------------------------------------ robot ---- */
 
-void mdqd_on_pose(mdqd *d, const void *data, int len)
+void mdqd_on_pose(mdqd_ingest *d, const void *data, int len)
 {
-    d->received++;
+    d->core->received++;
     mdq_fs100_pose_t m;
     if (mdqd_wire_fs100_pose(data, len) != 0 || mdq_fs100_pose_t_decode(data, 0, len, &m) < 0) {
-        mdqd_reject(d, MDQD_R_DECODE);
+        mdqd_reject(d->core, MDQD_R_DECODE);
         return;
     }
-    if (m.group < 1 || m.group > MDQD_MAX_GROUPS || !d->group_used[m.group]) {
-        mdqd_reject(d, MDQD_R_UNKNOWN_GROUP);
+    if (m.group < 1 || m.group > MDQD_MAX_GROUPS || !d->core->group_used[m.group]) {
+        mdqd_reject(d->core, MDQD_R_UNKNOWN_GROUP);
         return;
     }
     if (m.frame != 16) {
-        mdqd_reject(d, MDQD_R_FRAME);
+        mdqd_reject(d->core, MDQD_R_FRAME);
         return;
     }
-    if (m.tool != d->cfg.tool[m.group]) { /* another TCP: never mixed into this group's X */
-        if (!d->quiet && !d->tool_warned[m.group])
+    if (m.tool != d->core->cfg.tool[m.group]) { /* another TCP: never mixed into this group's X */
+        if (!d->core->quiet && !d->tool_warned[m.group])
             fprintf(stderr, "mdqd: group %d reports tool %ld, configured tool %d: its poses "
                             "are rejected (reason tool); if X should be relative to that "
                             "tool's TCP, set tool: %ld for group %d (or --tool %d:%ld)\n",
-                    m.group, (long)m.tool, d->cfg.tool[m.group], (long)m.tool, m.group,
+                    m.group, (long)m.tool, d->core->cfg.tool[m.group], (long)m.tool, m.group,
                     m.group, (long)m.tool);
         d->tool_warned[m.group] = 1;
-        mdqd_reject(d, MDQD_R_TOOL);
+        mdqd_reject(d->core, MDQD_R_TOOL);
         return;
     }
     const int32_t lim_um = 10000000, lim_e4 = 3600000; /* 10 m, 360 degrees */
     if (!sane_utime(m.utime) || !within(m.x_um, lim_um) || !within(m.y_um, lim_um) ||
         !within(m.z_um, lim_um) || !within(m.rx_e4deg, lim_e4) || !within(m.ry_e4deg, lim_e4) ||
         !within(m.rz_e4deg, lim_e4) || m.running < -1 || m.running > 1) {
-        mdqd_reject(d, MDQD_R_RANGE);
+        mdqd_reject(d->core, MDQD_R_RANGE);
         return;
     }
-    if (m.utime < d->robot[m.group].newest - d->cfg.reorder_window_us) {
-        mdqd_reject(d, MDQD_R_TOO_LATE);
+    if (m.utime < d->pair->robot[m.group].newest - d->core->cfg.reorder_window_us) {
+        mdqd_reject(d->core, MDQD_R_TOO_LATE);
         return;
     }
     mdq_fs100_pose fp = {m.x_um, m.y_um, m.z_um, m.rx_e4deg, m.ry_e4deg, m.rz_e4deg};
@@ -74,47 +74,47 @@ void mdqd_on_pose(mdqd *d, const void *data, int len)
     p.t = m.utime;
     p.running = m.running;
     if (mdq_fs100_to_dq(&fp, p.dq) != MDQ_OK) {
-        mdqd_reject(d, MDQD_R_RANGE);
+        mdqd_reject(d->core, MDQD_R_RANGE);
         return;
     }
-    mdqd_robot_insert(d, m.group, &p);
-    if (d->nqueue) mdqd_process_ready(d);
+    mdqd_robot_insert(d->pair, m.group, &p);
+    if (d->pair->nqueue) mdqd_process_ready(d->pair);
 }
 
 /* ------------------------------------------------------- detections ---- */
 
 /* one scratch image: too big for the stack of a handler called from LCM */
-static mdqd_image *scratch(mdqd *d)
+static mdqd_image *scratch(mdqd_ingest *d)
 {
     memset(&d->scratch, 0, offsetof(mdqd_image, tags));
     return &d->scratch;
 }
 
-void mdqd_on_detections(mdqd *d, const void *data, int len)
+void mdqd_on_detections(mdqd_ingest *d, const void *data, int len)
 {
-    d->received++;
+    d->core->received++;
     mdq_tag_detections_t m;
     if (mdqd_wire_tag_detections(data, len, MDQD_MAX_DETECTIONS) != 0 ||
         mdq_tag_detections_t_decode(data, 0, len, &m) < 0) {
-        mdqd_reject(d, MDQD_R_DECODE);
+        mdqd_reject(d->core, MDQD_R_DECODE);
         return;
     }
     mdqd_reason why = MDQD_R_COUNT;
-    int cam = mdqd_find_camera(d, m.camera);
+    int cam = mdqd_find_camera(d->core, m.camera);
     if (cam < 0) why = MDQD_R_UNKNOWN_CAMERA;
     else if (!sane_utime(m.utime)) why = MDQD_R_RANGE;
-    else if (!d->cameras[cam].has_board) why = MDQD_R_NO_BOARD;
-    else if (strcmp(m.family, d->cameras[cam].board.family) != 0) why = MDQD_R_FAMILY;
+    else if (!d->core->cameras[cam].has_board) why = MDQD_R_NO_BOARD;
+    else if (strcmp(m.family, d->core->cameras[cam].board.family) != 0) why = MDQD_R_FAMILY;
     if (why != MDQD_R_COUNT) {
         mdq_tag_detections_t_decode_cleanup(&m);
-        mdqd_reject(d, why);
+        mdqd_reject(d->core, why);
         return;
     }
-    const mdqd_camera *c = &d->cameras[cam];
+    const mdqd_camera *c = &d->core->cameras[cam];
     mdqd_image *im = scratch(d);
     im->camera = cam;
     im->image_utime = m.utime;
-    im->t_robot = m.utime + d->clock_offset_us;
+    im->t_robot = m.utime + d->core->clock_offset_us;
     double wlim = 2.0 * c->K.width + 1000, hlim = 2.0 * c->K.height + 1000;
     int nonfinite = 0;
     for (int i = 0; i < m.ndetections; i++) {
@@ -128,11 +128,11 @@ void mdqd_on_detections(mdqd *d, const void *data, int len)
             break;
         }
         double obj[4][3];
-        if (t->hamming < 0 || t->hamming > d->cfg.max_hamming ||
-            t->decision_margin < d->cfg.min_decision_margin ||
+        if (t->hamming < 0 || t->hamming > d->core->cfg.max_hamming ||
+            t->decision_margin < d->core->cfg.min_decision_margin ||
             mdq_board_tag_corners(&c->board, t->id, obj) != MDQ_BOARD_OK ||
             im->ntags == MDQD_MAX_QUEUED_TAGS) {
-            d->tags_dropped++;
+            d->core->tags_dropped++;
             continue;
         }
         mdq_board_tag_obs *o = &im->tags[im->ntags++];
@@ -141,27 +141,27 @@ void mdqd_on_detections(mdqd *d, const void *data, int len)
     }
     mdq_tag_detections_t_decode_cleanup(&m);
     if (nonfinite) {
-        mdqd_reject(d, MDQD_R_NONFINITE);
+        mdqd_reject(d->core, MDQD_R_NONFINITE);
         return;
     }
     if (im->ntags == 0) {
-        mdqd_reject(d, MDQD_R_NO_TAGS);
+        mdqd_reject(d->core, MDQD_R_NO_TAGS);
         return;
     }
-    mdqd_queue_image(d, im);
+    mdqd_queue_image(d->pair, im);
 }
 
 /* ------------------------------------------------------ target pose ---- */
 
-void mdqd_on_target(mdqd *d, const void *data, int len)
+void mdqd_on_target(mdqd_ingest *d, const void *data, int len)
 {
-    d->received++;
+    d->core->received++;
     mdq_target_pose_t m;
     if (mdqd_wire_target_pose(data, len) != 0 || mdq_target_pose_t_decode(data, 0, len, &m) < 0) {
-        mdqd_reject(d, MDQD_R_DECODE);
+        mdqd_reject(d->core, MDQD_R_DECODE);
         return;
     }
-    int cam = mdqd_find_camera(d, m.camera);
+    int cam = mdqd_find_camera(d->core, m.camera);
     mdqd_reason why = MDQD_R_COUNT;
     double v[8] = {m.position_mm[0], m.position_mm[1], m.position_mm[2], m.orientation[0],
                    m.orientation[1], m.orientation[2], m.orientation[3], m.reprojection_px};
@@ -173,7 +173,7 @@ void mdqd_on_target(mdqd *d, const void *data, int len)
     if (why == MDQD_R_COUNT && (!sane_utime(m.utime) || fabs(v[0]) > 1e5 || fabs(v[1]) > 1e5 ||
                                 fabs(v[2]) > 1e5))
         why = MDQD_R_RANGE;
-    if (why == MDQD_R_COUNT && m.reprojection_px >= 0 && m.reprojection_px > d->cfg.max_rms_px)
+    if (why == MDQD_R_COUNT && m.reprojection_px >= 0 && m.reprojection_px > d->core->cfg.max_rms_px)
         why = MDQD_R_BOARD_POSE;
     mdqd_image *im = scratch(d);
     if (why == MDQD_R_COUNT) {
@@ -183,34 +183,34 @@ void mdqd_on_target(mdqd *d, const void *data, int len)
     }
     mdq_target_pose_t_decode_cleanup(&m);
     if (why != MDQD_R_COUNT) {
-        mdqd_reject(d, why);
+        mdqd_reject(d->core, why);
         return;
     }
     im->camera = cam;
     im->image_utime = m.utime;
-    im->t_robot = m.utime + d->clock_offset_us;
+    im->t_robot = m.utime + d->core->clock_offset_us;
     im->has_pose = 1;
     im->ntags = 0;
     mdqd_cov_attach_pending(d, im); /* cov.c: its target_pose_cov_t, or wait for it */
-    mdqd_queue_image(d, im);
+    mdqd_queue_image(d->pair, im);
 }
 
 /* ------------------------------------------------------ subscribing ---- */
 
-int mdqd_dispatch(mdqd *d, const char *channel, const void *data, int len)
+int mdqd_ingest_dispatch(mdqd_ingest *d, const char *channel, const void *data, int len)
 {
-    if (!strcmp(channel, d->cfg.ch_pose)) mdqd_on_pose(d, data, len);
-    else if (!strcmp(channel, d->cfg.ch_detections)) mdqd_on_detections(d, data, len);
-    else if (!strcmp(channel, d->cfg.ch_target)) mdqd_on_target(d, data, len);
+    if (!strcmp(channel, d->core->cfg.ch_pose)) mdqd_on_pose(d, data, len);
+    else if (!strcmp(channel, d->core->cfg.ch_detections)) mdqd_on_detections(d, data, len);
+    else if (!strcmp(channel, d->core->cfg.ch_target)) mdqd_on_target(d, data, len);
     else if (d->ch_target_cov[0] && !strcmp(channel, d->ch_target_cov))
         mdqd_on_target_cov(d, data, len);
     else return 0;
     return 1;
 }
 
-int mdqd_rate_take(mdqd *d, int ch, int64_t now_ns)
+int mdqd_rate_take(mdqd_ingest *d, int ch, int64_t now_ns)
 {
-    double rate = d->cfg.max_rate_hz;
+    double rate = d->core->cfg.max_rate_hz;
     if (!(rate > 0) || ch < 0 || ch > 3) return 0;
     if (d->rate_last_ns[ch] == 0 || now_ns < d->rate_last_ns[ch]) { /* first, or clock reset */
         d->rate_tokens[ch] = rate;
@@ -228,49 +228,15 @@ int mdqd_rate_take(mdqd *d, int ch, int64_t now_ns)
    decoding), then dispatched. Logs replayed in-process (mdqd_replay_log) are not limited. */
 static void h_any(const lcm_recv_buf_t *rb, const char *ch, void *u)
 {
-    mdqd *d = (mdqd *)u;
-    int k = !strcmp(ch, d->cfg.ch_pose) ? 0 : !strcmp(ch, d->cfg.ch_detections) ? 1
-            : !strcmp(ch, d->cfg.ch_target) ? 2 : 3;
+    mdqd_ingest *d = (mdqd_ingest *)u;
+    int k = !strcmp(ch, d->core->cfg.ch_pose) ? 0 : !strcmp(ch, d->core->cfg.ch_detections) ? 1
+            : !strcmp(ch, d->core->cfg.ch_target) ? 2 : 3;
     if (mdqd_rate_take(d, k, mdqd_mono_ns()) != 0) {
-        d->received++;
-        mdqd_reject(d, MDQD_R_RATE);
+        d->core->received++;
+        mdqd_reject(d->core, MDQD_R_RATE);
         return;
     }
-    mdqd_dispatch(d, ch, rb->data, (int)rb->data_size);
-}
-
-int mdqd_replay_log(mdqd *d, const char *path, double speed, volatile sig_atomic_t *stop,
-                    void (*on_tick)(mdqd *d), int64_t *events, char *err, size_t errlen)
-{
-    FILE *log = fopen(path, "rb");
-    unsigned char *data = malloc(MDQD_MAX_MESSAGE);
-    if (!log || !data) {
-        snprintf(err, errlen, "%s: %s", path, log ? "out of memory" : "cannot open log");
-        if (log) fclose(log);
-        free(data);
-        return -1;
-    }
-    int64_t n = 0, log0 = 0, wall0 = mdqd_mono_ns(), ts;
-    char chan[MDQD_NAME_LEN];
-    int len;
-    while (!(stop && *stop) && mdqd_log_read(log, chan, data, MDQD_MAX_MESSAGE, &len, &ts) == 1) {
-        if (speed > 0.0) { /* wait until this event's time, scaled */
-            if (n == 0) log0 = ts;
-            int64_t due = wall0 + (int64_t)((double)(ts - log0) * 1000.0 / speed);
-            for (int64_t now; !(stop && *stop) && (now = mdqd_mono_ns()) < due;) {
-                int64_t wait = due - now < 10000000 ? due - now : 10000000;
-                struct timespec tw = {0, (long)wait};
-                nanosleep(&tw, NULL);
-                if (on_tick) on_tick(d);
-            }
-        }
-        mdqd_dispatch(d, chan, data, len);
-        if (++n % 1000 == 0 && on_tick) on_tick(d);
-    }
-    fclose(log);
-    free(data);
-    if (events) *events = n;
-    return 0;
+    mdqd_ingest_dispatch(d, ch, rb->data, (int)rb->data_size);
 }
 
 /* LCM channel names are regular expressions: subscribe to the literal name only. */
@@ -286,14 +252,28 @@ static int literal(const char *ch, char *out, size_t n)
     return 0;
 }
 
-int mdqd_subscribe(mdqd *d, lcm_t *in)
+int mdqd_ingest_subscribe(mdqd_ingest *d, lcm_t *in)
 {
     char re[3 * MDQD_NAME_LEN];
-    const char *chs[4] = {d->cfg.ch_pose, d->cfg.ch_detections, d->cfg.ch_target,
+    const char *chs[4] = {d->core->cfg.ch_pose, d->core->cfg.ch_detections, d->core->cfg.ch_target,
                           d->ch_target_cov};
     for (int i = 0; i < 4; i++) {
         if (!chs[i][0]) continue;
         if (literal(chs[i], re, sizeof re) != 0 || !lcm_subscribe(in, re, h_any, d)) return -1;
     }
+    return 0;
+}
+
+int mdqd_ingest_init(mdqd_ingest *d, char *err, size_t errlen)
+{
+    const mdqd_config *cfg = &d->core->cfg;
+    /* pose covariances beside target poses (cov.c): "<target channel>_COV" */
+    if (snprintf(d->ch_target_cov, sizeof d->ch_target_cov, "%s_COV", cfg->ch_target) >=
+        (int)sizeof d->ch_target_cov) {
+        snprintf(err, errlen, "target pose channel %s: too long for its _COV channel (at most "
+                 "%d characters)", cfg->ch_target, MDQD_NAME_LEN - 5);
+        return -1;
+    }
+    for (int i = 0; i < MDQD_COV_PENDING; i++) d->cov_pending[i].camera = -1;
     return 0;
 }

@@ -14,7 +14,7 @@
  * journal. A missing directory is created 0700.
  */
 #define _POSIX_C_SOURCE 200809L
-#include "mdqd.h"
+#include "journal.h"
 
 #include <errno.h>
 #include <fcntl.h>

@@ -1,4 +1,4 @@
-/* main.c - mdqd: options, config, the LCM loop, result file (see mdqd.h, issue 4). */
+/* main.c - mdqd: options, config, the LCM loop, result file (see mdqd.h). */
 #define _POSIX_C_SOURCE 200809L
 #include "mdqd.h"
 
@@ -237,26 +237,14 @@ static int apply(const args *a, mdqd_config *c)
     return 0;
 }
 
-static void summary(const mdqd *d)
-{
-    fprintf(stderr, "mdqd: %lld messages, %lld samples accepted (%lld from the journal), "
-                    "%lld rejected, %lld decode errors",
-            (long long)d->received, (long long)d->accepted, (long long)d->journal_samples,
-            (long long)d->rejected, (long long)d->decode_errors);
-    int any = 0;
-    for (int i = 0; i < MDQD_R_COUNT; i++)
-        if (d->reasons[i] && i != MDQD_R_DECODE) {
-            fprintf(stderr, "%s%s %lld", any ? ", " : " (", mdqd_reason_name((mdqd_reason)i),
-                    (long long)d->reasons[i]);
-            any = 1;
-        }
-    fprintf(stderr, "%s; clock offset %lld us%s\n", any ? ")" : "",
-            (long long)d->clock_offset_us,
-            d->cfg.clock_auto ? (d->clock_valid ? " (estimated)" : " (not estimated)") : "");
-    mdqd_reproj_summary(d); /* --method reprojection: the fit and its cost */
-}
-
 static int64_t next_status, status_period_us;
+static mdqd *daemon_state;
+
+static void destroy_daemon(void)
+{
+    mdqd_destroy(daemon_state);
+    daemon_state = NULL;
+}
 
 /* MDQ_STATUS once per status period of wall-clock time. */
 static void status_tick(mdqd *d)
@@ -274,12 +262,8 @@ int main(int argc, char **argv)
     args a;
     int rc = parse(argc, argv, &a);
     if (rc) return rc > 0 ? 0 : 2;
-    /* the daemon's whole state (fixed size, mdqd.h), zeroed; static: no leak on any exit */
-    static mdqd daemon_state;
-    mdqd *d = &daemon_state;
     mdqd_config cfg;
     if (apply(&a, &cfg) != 0) return 2;
-    d->quiet = a.quiet;
     status_period_us = cfg.status_period_us;
     /* security model (docs/security.md): this host only unless --allow-ttl */
     if (!cfg.lcm_url[0]) snprintf(cfg.lcm_url, sizeof cfg.lcm_url, "%s", MDQD_DEFAULT_URL);
@@ -328,6 +312,13 @@ int main(int argc, char **argv)
         pub = in;
     }
     char err[MDQD_PATH_LEN + 256];
+    mdqd *d = daemon_state = mdqd_create(); /* the daemon's whole state, fixed size, zeroed */
+    if (!d) {
+        fprintf(stderr, "mdqd: out of memory\n");
+        return 1;
+    }
+    atexit(destroy_daemon); /* no leak on any exit */
+    mdqd_set_quiet(d, a.quiet);
     if (mdqd_init(d, &cfg, pub, err, sizeof err) != 0) {
         fprintf(stderr, "mdqd: %s\n", err);
         return 2;
@@ -368,7 +359,7 @@ int main(int argc, char **argv)
     mdqd_flush(d);
     mdqd_publish_status(d, mdqd_wall_us());
     mdqd_publish_session(d, mdqd_wall_us());
-    if (!a.quiet) summary(d);
+    if (!a.quiet) mdqd_print_summary(d);
 
     int exit_code = failed;
     if (cfg.result[0]) {
@@ -378,21 +369,8 @@ int main(int argc, char **argv)
             exit_code = 1;
         }
     }
-    if (is_file && exit_code == 0) {
-        for (int k = 0; k < d->ncalib; k++) {
-            const mdqd_calib *c = &d->calib[k];
-            if (!c->usable) {
-                fprintf(stderr, "mdqd: camera %s group %d not calibrated: %s (%lld samples): "
-                        "%s\n", d->cameras[c->camera].name, c->group,
-                        c->judged ? mdq_judge_status_name(c->j.status)
-                                  : mdq_status_name(c->last_status),
-                        (long long)c->samples, c->judged ? c->j.message : "not solved");
-                exit_code = 3;
-                break;
-            }
-        }
-    }
-    mdqd_fini(d);
+    if (is_file && exit_code == 0 && mdqd_report_uncalibrated(d)) exit_code = 3;
+    destroy_daemon();
     if (own_pub) lcm_destroy(own_pub);
     if (in) lcm_destroy(in);
     return exit_code;

@@ -1,8 +1,8 @@
-/* pairing.c - robot pose history, settle / interpolate pairing, clock offset (mdqd.h). */
-#include "mdqd.h"
+/* pairing.c - robot pose history, settle / interpolate pairing, clock offset (pairing.h). */
+#include "pairing.h"
 
 #include <math.h>
-#include <stdlib.h>
+#include <stdlib.h> /* llabs */
 #include <string.h>
 
 #define DEG (3.14159265358979323846 / 180.0)
@@ -39,24 +39,24 @@ static int reason_of(mdq_status s, mdq_pair_result res)
     }
 }
 
-void mdqd_robot_insert(mdqd *d, int group, const mdqd_robot_pose *p)
+void mdqd_robot_insert(mdqd_pair *d, int group, const mdqd_robot_pose *p)
 {
     mdqd_robot_ring *r = &d->robot[group];
     mdq_pair_ring v = ring_of(r);
     mdq_pair_result res;
     if (mdq_pair_ring_insert(&v, p->t, p->dq, &res) != MDQ_OK || res != MDQ_PAIR_OK) {
         r->n = v.n;
-        mdqd_reject(d, MDQD_R_DUPLICATE);
+        mdqd_reject(d->core, MDQD_R_DUPLICATE);
         return;
     }
     r->n = v.n;
     if (p->t >= r->newest) {
         r->newest = p->t;
-        memcpy(r->latest, p->dq, sizeof r->latest);
-        r->have_latest = 1;
+        memcpy(d->core->latest[group], p->dq, sizeof d->core->latest[group]);
+        d->core->have_latest[group] = 1;
     }
     if (p->t > d->newest_any) d->newest_any = p->t;
-    if (d->cfg.clock_auto) { /* history for the offset estimate, <= 100 Hz */
+    if (d->core->cfg.clock_auto) { /* history for the offset estimate, <= 100 Hz */
         mdqd_qhist *h = &d->hist_robot[group];
         int last = (h->head + h->n - 1) % MDQD_OFFSET_HIST;
         if (h->n == 0 || p->t - h->t[last] >= 9000) {
@@ -97,7 +97,7 @@ static void push_hist(mdqd_qhist *h, int64_t t, const double q[4])
     memcpy(h->q[j], q, 4 * sizeof(double));
 }
 
-/* mdqd.h corner_model edge: board.h EDGE BIAS of every edge of tags[n] from its cell size,
+/* config.h corner_model edge: board.h EDGE BIAS of every edge of tags[n] from its cell size,
    as tagdetect.h's board_pose gives mdq-detect's poses. Which corners were refined the
    message does not say: taken as refined when the tag's cells (mdq_board_cell_px) are at
    least MDQ_BOARD_MIN_REFINE_CELL_PX, the size from which mdq-detect refines (a refinement it
@@ -126,19 +126,19 @@ static int edge_bias(const mdq_board *b, const mdq_board_tag_obs *tags, int n,
 /* Board pose of an image through the camera's board and intrinsics; refine = 0 gives the
    closed-form IPPE pose only. cov (nullable): the pose's covariance (board.h POSE
    COVARIANCE), *has_cov 1 when there is one. 0 ok, -1 failed. */
-static int board_pose(const mdqd *d, const mdqd_image *im, int refine, double target[8],
+static int board_pose(const mdqd_pair *d, const mdqd_image *im, int refine, double target[8],
                       mdqd_cov *cov, int *has_cov)
 {
-    const mdqd_camera *c = &d->cameras[im->camera];
+    const mdqd_camera *c = &d->core->cameras[im->camera];
     mdq_board_pose_options opt;
     mdq_board_pose_options_default(&opt);
-    opt.max_ambiguity = d->cfg.max_ambiguity;
-    opt.max_rms_px = d->cfg.max_rms_px;
+    opt.max_ambiguity = d->core->cfg.max_ambiguity;
+    opt.max_rms_px = d->core->cfg.max_rms_px;
     opt.skip_refine = !refine;
-    opt.cov_radial_bias_px = d->cfg.corner_bias_px; /* the corners' origin (mdqd.h) */
+    opt.cov_radial_bias_px = d->core->cfg.corner_bias_px; /* the corners' origin (config.h) */
     double bias[MDQD_MAX_QUEUED_TAGS][4];
     if (!c->has_board) return -1;
-    if (refine && !d->cfg.corner_model_radial &&
+    if (refine && !d->core->cfg.corner_model_radial &&
         edge_bias(&c->board, im->tags, im->ntags, bias) == 0)
         opt.cov_edge_bias_px = (const double(*)[4])bias;
     mdq_board_pose p;
@@ -159,7 +159,7 @@ static int board_pose(const mdqd *d, const mdqd_image *im, int refine, double ta
 }
 
 /* Refined board pose of a queued image (lazily: only when a decision needs it). */
-static int ensure_pose(mdqd *d, mdqd_image *im)
+static int ensure_pose(mdqd_pair *d, mdqd_image *im)
 {
     if (im->has_pose) return 0;
     if (im->pose_failed) return -1;
@@ -171,7 +171,7 @@ static int ensure_pose(mdqd *d, mdqd_image *im)
     return 0;
 }
 
-static void maybe_estimate_offset(mdqd *d);
+static void maybe_estimate_offset(mdqd_pair *d);
 
 /* 1 if camera c already had an image at utime (recently), else remembers it. */
 static int seen_before(mdqd_camera *c, int64_t utime)
@@ -184,13 +184,13 @@ static int seen_before(mdqd_camera *c, int64_t utime)
     return 0;
 }
 
-void mdqd_queue_image(mdqd *d, mdqd_image *img)
+void mdqd_queue_image(mdqd_pair *d, mdqd_image *img)
 {
-    if (seen_before(&d->cameras[img->camera], img->image_utime)) {
-        mdqd_reject(d, MDQD_R_DUPLICATE);
+    if (seen_before(&d->core->cameras[img->camera], img->image_utime)) {
+        mdqd_reject(d->core, MDQD_R_DUPLICATE);
         return;
     }
-    if (d->cfg.clock_auto && d->clock_stable < 5) {
+    if (d->core->cfg.clock_auto && d->clock_stable < 5) {
         /* every image's orientation feeds the estimate (camera clock) until it is locked:
            five consecutive estimates within 1 ms (then no PnP for images nobody needs) */
         /* angular speed needs only the rotation: the closed-form pose, not the refined one */
@@ -202,15 +202,15 @@ void mdqd_queue_image(mdqd *d, mdqd_image *img)
             if (++d->images_since_estimate >= 30) maybe_estimate_offset(d);
         }
     }
-    if (img->t_robot < d->newest_any - d->cfg.reorder_window_us) {
-        mdqd_reject(d, MDQD_R_TOO_LATE);
+    if (img->t_robot < d->newest_any - d->core->cfg.reorder_window_us) {
+        mdqd_reject(d->core, MDQD_R_TOO_LATE);
         return;
     }
     if (d->nqueue == MDQD_QUEUE) {
         /* the oldest waits no longer: process it now to make room */
         mdqd_process_ready(d);
         if (d->nqueue == MDQD_QUEUE) {
-            mdqd_reject(d, MDQD_R_QUEUE_FULL);
+            mdqd_reject(d->core, MDQD_R_QUEUE_FULL);
             return;
         }
     }
@@ -223,13 +223,13 @@ void mdqd_queue_image(mdqd *d, mdqd_image *img)
     mdqd_process_ready(d);
 }
 
-static void commit_station(mdqd *d, int k)
+static void commit_station(mdqd_pair *d, int k)
 {
-    mdqd_calib *c = &d->calib[k];
+    mdqd_station *c = &d->station[k];
     if (c->station != 1 || c->nimg < 1) return;
     double q[4], t[3], target[8];
     for (int i = 0; i < 3; i++) t[i] = c->sum_t[i] / c->nimg;
-    /* the covariance of the averaged pose: the MEAN of the images' (mdqd.h MDQD_COV_*),
+    /* the covariance of the averaged pose: the MEAN of the images' (calib.h MDQD_COV_*),
        only when every image had one */
     mdqd_cov cov;
     int has_cov = c->station_ncov == c->nimg;
@@ -239,16 +239,16 @@ static void commit_station(mdqd *d, int k)
         cov.images = c->nimg;
     }
     if (mdq_q_normalize(c->sum_q, q) == MDQ_OK && mdq_dq_from_qt(q, t, target) == MDQ_OK) {
-        mdqd_reproj_pending_station(d, k, c->station_t); /* its mean corners */
-        mdqd_accept(d, k, c->station_t, c->station_img_utime, c->station_robot, target,
+        mdqd_reproj_pending_station(d->cal, k, c->station_t); /* its mean corners */
+        mdqd_accept(d->cal, k, c->station_t, c->station_img_utime, c->station_robot, target,
                     c->nimg, has_cov ? &cov : NULL, 0);
     } else {
-        mdqd_reject(d, MDQD_R_BOARD_POSE);
+        mdqd_reject(d->core, MDQD_R_BOARD_POSE);
     }
     c->station = 2;
 }
 
-static void station_add(mdqd_calib *c, const mdqd_image *im)
+static void station_add(mdqd_station *c, const mdqd_image *im)
 {
     double q[4] = {im->target[0], im->target[1], im->target[2], im->target[3]}, t[3];
     if (mdq_dq_translation(im->target, t) != MDQ_OK) t[0] = t[1] = t[2] = NAN;
@@ -271,46 +271,47 @@ static void station_add(mdqd_calib *c, const mdqd_image *im)
     c->nimg++;
 }
 
-static void settle_one(mdqd *d, int k, mdqd_image *im)
+static void settle_one(mdqd_pair *d, int k, mdqd_image *im)
 {
-    mdqd_calib *c = &d->calib[k];
+    const mdqd_calib *c = &d->cal->calib[k];
+    mdqd_station *s = &d->station[k];
     double robot[8];
-    int rc = mdqd_robot_still(&d->robot[c->group], im->t_robot, &d->cfg, robot);
+    int rc = mdqd_robot_still(&d->robot[c->group], im->t_robot, &d->core->cfg, robot);
     if (rc == MDQD_R_MOVING) {
         commit_station(d, k);
-        c->station = 0;
-        mdqd_reject(d, MDQD_R_MOVING);
+        s->station = 0;
+        mdqd_reject(d->core, MDQD_R_MOVING);
         return;
     }
     if (rc) {
-        mdqd_reject(d, (mdqd_reason)rc);
+        mdqd_reject(d->core, (mdqd_reason)rc);
         return;
     }
     int same = 0;
-    if (c->station != 0) {
+    if (s->station != 0) {
         double dt = HUGE_VAL, da = HUGE_VAL;
-        mdq_pair_pose_distance(robot, c->station_robot, &dt, &da);
-        same = dt <= 2 * d->cfg.settle_mm && da <= 2 * d->cfg.settle_deg * DEG;
+        mdq_pair_pose_distance(robot, s->station_robot, &dt, &da);
+        same = dt <= 2 * d->core->cfg.settle_mm && da <= 2 * d->core->cfg.settle_deg * DEG;
     }
-    if (same && c->station == 2) {
-        mdqd_reject(d, MDQD_R_STATION_DONE);
+    if (same && s->station == 2) {
+        mdqd_reject(d->core, MDQD_R_STATION_DONE);
         return;
     }
     if (ensure_pose(d, im) != 0) {
-        mdqd_reject(d, MDQD_R_BOARD_POSE);
+        mdqd_reject(d->core, MDQD_R_BOARD_POSE);
         return;
     }
     if (!same) {
         commit_station(d, k);
-        c->station = 1;
-        c->nimg = 0;
-        memcpy(c->station_robot, robot, sizeof robot);
-        c->station_t = im->t_robot;
-        c->station_img_utime = im->image_utime;
+        s->station = 1;
+        s->nimg = 0;
+        memcpy(s->station_robot, robot, sizeof robot);
+        s->station_t = im->t_robot;
+        s->station_img_utime = im->image_utime;
     }
-    mdqd_reproj_station_add(d, k, im->tags, im->ntags, c->nimg == 0); /* reproj_live.h */
-    station_add(c, im);
-    if (c->nimg >= d->cfg.settle_images) commit_station(d, k);
+    mdqd_reproj_station_add(d->cal, k, im->tags, im->ntags, s->nimg == 0); /* reproj_live.h */
+    station_add(s, im);
+    if (s->nimg >= d->core->cfg.settle_images) commit_station(d, k);
 }
 
 /* ---------------------------------------- images held for the clock offset ---- */
@@ -321,52 +322,52 @@ static void settle_one(mdqd *d, int k, mdqd_image *im)
    (bounded work per message); while any is held, later images queue behind them. A full
    hold pairs its oldest with the current offset if there is one, else drops it as
    no_clock; at flush the rest are paired (or dropped as no_clock without an offset). */
-static int clock_locked(const mdqd *d)
+static int clock_locked(const mdqd_pair *d)
 {
-    return d->clock_valid && (!d->cfg.clock_auto || d->clock_stable >= 5);
+    return d->core->clock_valid && (!d->core->cfg.clock_auto || d->clock_stable >= 5);
 }
 
 /* Pair the oldest held image; 0 when it must wait for robot poses (unless forced). */
-static int release_one(mdqd *d, int force)
+static int release_one(mdqd_pair *d, int force)
 {
     const mdqd_held *h = &d->hold[d->hold_head];
-    mdqd_calib *c = &d->calib[h->calib];
-    int64_t t = h->image_utime + d->clock_offset_us;
+    mdqd_calib *c = &d->cal->calib[h->calib];
+    int64_t t = h->image_utime + d->core->clock_offset_us;
     if (!force && d->robot[c->group].newest < t) return 0;
     d->hold_head = (d->hold_head + 1) % MDQD_HOLD;
     d->nhold--;
     double robot[8];
-    int rc = mdqd_robot_at(&d->robot[c->group], t, d->cfg.max_gap_us, robot);
-    if (rc) mdqd_reject(d, (mdqd_reason)rc);
-    else mdqd_accept(d, h->calib, t, h->image_utime, robot, h->target, 1,
+    int rc = mdqd_robot_at(&d->robot[c->group], t, d->core->cfg.max_gap_us, robot);
+    if (rc) mdqd_reject(d->core, (mdqd_reason)rc);
+    else mdqd_accept(d->cal, h->calib, t, h->image_utime, robot, h->target, 1,
                      h->has_cov ? &h->cov : NULL, 0);
     return 1;
 }
 
-static void release_held(mdqd *d, int max, int force)
+static void release_held(mdqd_pair *d, int max, int force)
 {
-    if (!d->clock_valid) return;
+    if (!d->core->clock_valid) return;
     if (!force && !clock_locked(d)) return;
     for (int i = 0; i < max && d->nhold > 0; i++)
         if (!release_one(d, force)) break;
 }
 
-static void interpolate_one(mdqd *d, int k, mdqd_image *im)
+static void interpolate_one(mdqd_pair *d, int k, mdqd_image *im)
 {
-    mdqd_calib *c = &d->calib[k];
+    mdqd_calib *c = &d->cal->calib[k];
     double robot[8];
-    if (d->cfg.clock_auto && (d->nhold > 0 || !clock_locked(d))) {
+    if (d->core->cfg.clock_auto && (d->nhold > 0 || !clock_locked(d))) {
         if (ensure_pose(d, im) != 0) {
-            mdqd_reject(d, MDQD_R_BOARD_POSE);
+            mdqd_reject(d->core, MDQD_R_BOARD_POSE);
             return;
         }
         if (d->nhold == MDQD_HOLD) {       /* full: the oldest goes now */
-            if (d->clock_valid) {
+            if (d->core->clock_valid) {
                 release_one(d, 1);
             } else {
                 d->hold_head = (d->hold_head + 1) % MDQD_HOLD;
                 d->nhold--;
-                mdqd_reject(d, MDQD_R_NO_CLOCK);
+                mdqd_reject(d->core, MDQD_R_NO_CLOCK);
             }
         }
         mdqd_held *h = &d->hold[(d->hold_head + d->nhold) % MDQD_HOLD];
@@ -380,46 +381,46 @@ static void interpolate_one(mdqd *d, int k, mdqd_image *im)
         release_held(d, MDQD_HOLD_RELEASE, 0);
         return;
     }
-    if (!d->clock_valid) { /* moving samples need the right offset: wait for it */
-        mdqd_reject(d, MDQD_R_NO_CLOCK);
+    if (!d->core->clock_valid) { /* moving samples need the right offset: wait for it */
+        mdqd_reject(d->core, MDQD_R_NO_CLOCK);
         return;
     }
-    int rc = mdqd_robot_at(&d->robot[c->group], im->t_robot, d->cfg.max_gap_us, robot);
+    int rc = mdqd_robot_at(&d->robot[c->group], im->t_robot, d->core->cfg.max_gap_us, robot);
     if (rc) {
-        mdqd_reject(d, (mdqd_reason)rc);
+        mdqd_reject(d->core, (mdqd_reason)rc);
         return;
     }
     if (ensure_pose(d, im) != 0) {
-        mdqd_reject(d, MDQD_R_BOARD_POSE);
+        mdqd_reject(d->core, MDQD_R_BOARD_POSE);
         return;
     }
-    mdqd_reproj_pending_image(d, k, im->tags, im->ntags, im->t_robot); /* reproj_live.h */
-    mdqd_accept(d, k, im->t_robot, im->image_utime, robot, im->target, 1,
+    mdqd_reproj_pending_image(d->cal, k, im->tags, im->ntags, im->t_robot); /* reproj_live.h */
+    mdqd_accept(d->cal, k, im->t_robot, im->image_utime, robot, im->target, 1,
                 im->has_cov ? &im->cov : NULL, 0);
 }
 
-static void process_image(mdqd *d, mdqd_image *im)
+static void process_image(mdqd_pair *d, mdqd_image *im)
 {
-    for (int k = 0; k < d->ncalib; k++) {
-        if (d->calib[k].camera != im->camera) continue;
-        if (d->cfg.pairing == MDQD_PAIR_SETTLE) settle_one(d, k, im);
+    for (int k = 0; k < d->cal->ncalib; k++) {
+        if (d->cal->calib[k].camera != im->camera) continue;
+        if (d->core->cfg.pairing == MDQD_PAIR_SETTLE) settle_one(d, k, im);
         else interpolate_one(d, k, im);
     }
 }
 
-static int image_ready(const mdqd *d, const mdqd_image *im)
+static int image_ready(const mdqd_pair *d, const mdqd_image *im)
 {
-    if (d->newest_any - im->t_robot > d->cfg.reorder_window_us) return 1;
+    if (d->newest_any - im->t_robot > d->core->cfg.reorder_window_us) return 1;
     /* a target pose whose covariance may still come (cov.c) */
     if (im->wait_cov && d->newest_any - im->t_robot <= MDQD_COV_WAIT_US) return 0;
-    for (int k = 0; k < d->ncalib; k++) {
-        const mdqd_calib *c = &d->calib[k];
+    for (int k = 0; k < d->cal->ncalib; k++) {
+        const mdqd_calib *c = &d->cal->calib[k];
         if (c->camera == im->camera && d->robot[c->group].newest < im->t_robot) return 0;
     }
     return 1;
 }
 
-void mdqd_process_ready(mdqd *d)
+void mdqd_process_ready(mdqd_pair *d)
 {
     release_held(d, MDQD_HOLD_RELEASE, 0);
     int full = d->nqueue == MDQD_QUEUE;
@@ -432,7 +433,7 @@ void mdqd_process_ready(mdqd *d)
     }
 }
 
-void mdqd_flush(mdqd *d)
+void mdqd_pair_flush(mdqd_pair *d)
 {
     while (d->nqueue > 0) {
         process_image(d, &d->queue[0]);
@@ -443,37 +444,36 @@ void mdqd_flush(mdqd *d)
     while (d->nhold > 0) {                   /* never an offset: no_clock */
         d->hold_head = (d->hold_head + 1) % MDQD_HOLD;
         d->nhold--;
-        mdqd_reject(d, MDQD_R_NO_CLOCK);
+        mdqd_reject(d->core, MDQD_R_NO_CLOCK);
     }
-    for (int k = 0; k < d->ncalib; k++) {
+    for (int k = 0; k < d->cal->ncalib; k++) {
         commit_station(d, k);
-        d->calib[k].station = 0;
-        mdqd_refine(d, k);
-        mdqd_reproj_final(d, k); /* reproj_live.h: always at flush */
+        d->station[k].station = 0;
+        mdqd_cal_final(d->cal, k); /* judge, and the reprojection fit: always at flush */
     }
 }
 
 /* ------------------------------------------------------ clock offset ---- */
 
-static void maybe_estimate_offset(mdqd *d)
+static void maybe_estimate_offset(mdqd_pair *d)
 {
     d->images_since_estimate = 0;
-    for (int k = 0; k < d->ncalib; k++) {
-        const mdqd_qhist *hc = &d->hist_cam[d->calib[k].camera];
-        const mdqd_qhist *hr = &d->hist_robot[d->calib[k].group];
+    for (int k = 0; k < d->cal->ncalib; k++) {
+        const mdqd_qhist *hc = &d->hist_cam[d->cal->calib[k].camera];
+        const mdqd_qhist *hr = &d->hist_robot[d->cal->calib[k].group];
         if (hc->n < 150 || hr->n < 300) continue;
-        /* unroll the rings into linear arrays */
-        int64_t *tr = malloc((size_t)hr->n * sizeof *tr), *tc = malloc((size_t)hc->n * sizeof *tc);
-        double(*qr)[4] = malloc((size_t)hr->n * sizeof *qr), (*qc)[4] = malloc((size_t)hc->n * sizeof *qc);
-        int ok = tr && tc && qr && qc;
+        /* unroll the rings into linear arrays (fixed scratch, d->clk) */
+        int64_t *tr = d->clk.t_robot, *tc = d->clk.t_cam;
+        double(*qr)[4] = d->clk.q_robot, (*qc)[4] = d->clk.q_cam;
+        int ok = 1;
         int nr = 0, nc = 0;
-        for (int i = 0; ok && i < hr->n; i++) {
+        for (int i = 0; i < hr->n; i++) {
             int j = (hr->head + i) % MDQD_OFFSET_HIST;
             if (nr > 0 && hr->t[j] <= tr[nr - 1]) continue;
             tr[nr] = hr->t[j];
             memcpy(qr[nr++], hr->q[j], sizeof qr[0]);
         }
-        for (int i = 0; ok && i < hc->n; i++) {
+        for (int i = 0; i < hc->n; i++) {
             int j = (hc->head + i) % MDQD_OFFSET_HIST;
             if (nc > 0 && hc->t[j] <= tc[nc - 1]) continue;
             tc[nc] = hc->t[j];
@@ -483,38 +483,28 @@ static void maybe_estimate_offset(mdqd *d)
         double corr;
         if (ok && mdqd_estimate_clock_offset(tr, (const double(*)[4])qr, nr, tc,
                                              (const double(*)[4])qc, nc,
-                                             d->cfg.max_clock_offset_us, 5000, &off,
+                                             d->core->cfg.max_clock_offset_us, 5000,
+                                             d->clk.corr, MDQD_CLOCK_SCRATCH, &off,
                                              &corr) == 0 &&
             corr > 0.5) {
-            int64_t delta = off - d->clock_offset_us;
-            d->clock_stable = (d->clock_valid && llabs(delta) <= 1000) ? d->clock_stable + 1 : 0;
-            d->clock_offset_us = off;
-            d->clock_corr = corr;
-            d->clock_valid = 1;
+            int64_t delta = off - d->core->clock_offset_us;
+            d->clock_stable = (d->core->clock_valid && llabs(delta) <= 1000) ? d->clock_stable + 1 : 0;
+            d->core->clock_offset_us = off;
+            d->core->clock_corr = corr;
+            d->core->clock_valid = 1;
             for (int i = 0; i < d->nqueue; i++) d->queue[i].t_robot += delta;
         }
-        free(tr);
-        free(tc);
-        free(qr);
-        free(qc);
         return; /* one camera-to-robot offset: from the first calibration with data */
     }
 }
 
 int mdqd_estimate_clock_offset(const int64_t *t_robot, const double (*q_robot)[4], int nr,
                                const int64_t *t_cam, const double (*q_cam)[4], int nc,
-                               int64_t max_offset_us, int64_t step_us, int64_t *offset_us,
-                               double *corr)
+                               int64_t max_offset_us, int64_t step_us, double *scratch,
+                               long scratch_len, int64_t *offset_us, double *corr)
 {
     if (!t_robot || !t_cam || nr < 10 || nc < 10) return -1;
-    int64_t t0 = t_robot[0] < t_cam[0] ? t_robot[0] : t_cam[0];
-    int64_t t1 = t_robot[nr - 1] > t_cam[nc - 1] ? t_robot[nr - 1] : t_cam[nc - 1];
-    long need;
-    if (mdq_pair_clock_scratch_len(t1 - t0, max_offset_us, step_us, &need) != MDQ_OK) return -1;
-    double *scratch = malloc((size_t)need * sizeof *scratch);
-    if (!scratch) return -1;
     mdq_status s = mdq_pair_clock_offset(t_robot, q_robot, nr, t_cam, q_cam, nc, max_offset_us,
-                                         step_us, scratch, need, offset_us, corr);
-    free(scratch);
+                                         step_us, scratch, scratch_len, offset_us, corr);
     return s == MDQ_OK ? 0 : -1;
 }

@@ -1,6 +1,6 @@
 /* replay.c - the journal's records back into the calibrations: the callback that feeds
    every replayed sample through mdqd_accept, the entry point of the live path (calib.h). */
-#include "mdqd.h"
+#include "calib.h"
 
 #include <string.h>
 
@@ -9,7 +9,7 @@
 /* What one replay carries from record to record: the covariance record of the sample that
    follows it. */
 typedef struct {
-    mdqd *d;
+    mdqd_cal *d;
     int have_cov, cov_group;
     int64_t cov_utime;
     char cov_camera[MDQD_NAME_LEN];
@@ -17,11 +17,11 @@ typedef struct {
 } replay_ctx;
 
 /* The calibration of a journaled (camera, group, setup), or -1. */
-static int find_calib(const mdqd *d, const char *camera, int group, const char *setup)
+static int find_calib(const mdqd_cal *d, const char *camera, int group, const char *setup)
 {
     for (int k = 0; k < d->ncalib; k++) {
         const mdqd_calib *c = &d->calib[k];
-        if (c->group == group && strcmp(d->cameras[c->camera].name, camera) == 0 &&
+        if (c->group == group && strcmp(d->core->cameras[c->camera].name, camera) == 0 &&
             strcmp(mdq_setup_name(c->setup), setup) == 0)
             return k;
     }
@@ -33,7 +33,7 @@ static int find_calib(const mdqd *d, const char *camera, int group, const char *
 static int on_record(void *ctx, const char *chan, const unsigned char *data, int len)
 {
     replay_ctx *r = (replay_ctx *)ctx;
-    mdqd *d = r->d;
+    mdqd_cal *d = r->d;
     if (strcmp(chan, MDQD_CORNERS_CHANNEL) == 0) { /* reproj_live.c: after its sample */
         mdqd_reproj_replay(d, data, len);
         return 0;
@@ -60,9 +60,9 @@ static int on_record(void *ctx, const char *chan, const unsigned char *data, int
 }
 
 /* The first stderr line: what this calibration starts from. */
-static void say_resumed(const mdqd *d, const mdqd_journal_opened *o)
+static void say_resumed(const mdqd_cal *d, const mdqd_journal_opened *o)
 {
-    const mdqd_journal *j = &d->journal;
+    const mdqd_journal *j = d->journal;
     char when[32];
     mdqd_journal_format_local(j->session_started_us, when);
     if (o->fresh && j->archived_session)
@@ -73,7 +73,7 @@ static void say_resumed(const mdqd *d, const mdqd_journal_opened *o)
         fprintf(stderr, "mdqd: new session %d in %s\n", j->session, j->path);
     else
         fprintf(stderr, "mdqd: resuming %lld samples recorded %s (session %d) from %s%s; "
-                        "--new-session starts empty\n", (long long)d->journal_samples, when,
+                        "--new-session starts empty\n", (long long)d->core->journal_samples, when,
                 j->session, j->path,
                 j->session_from_sample ? " (no session record: an older journal)" : "");
     if (o->skipped)
@@ -83,26 +83,23 @@ static void say_resumed(const mdqd *d, const mdqd_journal_opened *o)
         fprintf(stderr, "mdqd: journal: cutting a torn tail of %ld bytes\n", o->torn);
 }
 
-int mdqd_resume(mdqd *d, const char *dir, char *err, size_t errlen)
+int mdqd_cal_resume(mdqd_cal *d, const char *dir, char *err, size_t errlen)
 {
     replay_ctx r;
     memset(&r, 0, sizeof r);
     r.d = d;
     mdqd_journal_opened o;
-    if (mdqd_journal_open(&d->journal, dir, d->cfg.journal_new_session, d->cfg.journal_fsync,
-                          on_record, &r, &d->journal_samples, &o, err, errlen) != 0)
+    if (mdqd_journal_open(d->journal, dir, d->core->cfg.journal_new_session, d->core->cfg.journal_fsync,
+                          on_record, &r, &d->core->journal_samples, &o, err, errlen) != 0)
         return -1;
-    if (!d->quiet) say_resumed(d, &o);
-    for (int k = 0; k < d->ncalib; k++) { /* the replayed samples, once */
-        mdqd_refine(d, k);
-        mdqd_reproj_final(d, k);
-    }
+    if (!d->core->quiet) say_resumed(d, &o);
+    for (int k = 0; k < d->ncalib; k++) mdqd_cal_final(d, k); /* the replayed samples, once */
     mdqd_publish_calibrations(d); /* and their estimate now, not at the next new sample */
     return 0;
 }
 
-void mdqd_publish_session(mdqd *d, int64_t now_us)
+void mdqd_cal_publish_session(mdqd_cal *d, int64_t now_us)
 {
-    mdqd_journal_publish_session(&d->journal, d->pub, d->cfg.ch_session, d->journal_samples,
+    mdqd_journal_publish_session(d->journal, d->core->pub, d->core->cfg.ch_session, d->core->journal_samples,
                                  now_us);
 }

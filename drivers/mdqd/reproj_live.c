@@ -1,7 +1,7 @@
 /* reproj_live.c - mdqd --method reprojection: corners of the judged subset, the fit on a
    sample-count schedule, its journal records (reproj_live.h). */
 #define _POSIX_C_SOURCE 200809L
-#include "mdqd.h"
+#include "calib.h"
 
 #include <math.h>
 #include <string.h>
@@ -20,7 +20,7 @@
 #endif
 
 
-void mdqd_reproj_init(mdqd *d)
+void mdqd_reproj_init(mdqd_cal *d)
 {
     mdqd_reproj *r = &d->rp;
     r->pending_calib = -1;
@@ -31,16 +31,16 @@ void mdqd_reproj_init(mdqd *d)
         rc->on = 0;
         rc->valid = 0;
         rc->why[0] = 0;
-        if (!d->cfg.method_reprojection) continue;
-        if (!d->cameras[c->camera].has_board) {
+        if (!d->core->cfg.method_reprojection) continue;
+        if (!d->core->cameras[c->camera].has_board) {
             snprintf(rc->why, sizeof rc->why, "method reprojection needs tag corners: camera "
                      "%s has no intrinsics and board (target_pose_t input), so this "
-                     "calibration is refined", d->cameras[c->camera].name);
-            if (!d->quiet)
+                     "calibration is refined", d->core->cameras[c->camera].name);
+            if (!d->core->quiet)
                 fprintf(stderr, "mdqd: warning: camera %s group %d: method reprojection needs "
                         "tag_detections_t (intrinsics and board in the camera's entry); "
                         "without them this calibration stays refined\n",
-                        d->cameras[c->camera].name, c->group);
+                        d->core->cameras[c->camera].name, c->group);
             continue;
         }
         rc->on = 1;
@@ -57,7 +57,7 @@ static void copy_corners(mdqd_corners *dst, const mdqd_corners *src)
     memcpy(dst->tags, src->tags, (size_t)src->ntags * sizeof src->tags[0]);
 }
 
-void mdqd_reproj_pending_image(mdqd *d, int k, const mdq_board_tag_obs *tags, int ntags,
+void mdqd_reproj_pending_image(mdqd_cal *d, int k, const mdq_board_tag_obs *tags, int ntags,
                                int64_t utime)
 {
     mdqd_reproj *r = &d->rp;
@@ -70,7 +70,7 @@ void mdqd_reproj_pending_image(mdqd *d, int k, const mdq_board_tag_obs *tags, in
     r->pending_utime = utime;
 }
 
-void mdqd_reproj_station_add(mdqd *d, int k, const mdq_board_tag_obs *tags, int ntags,
+void mdqd_reproj_station_add(mdqd_cal *d, int k, const mdq_board_tag_obs *tags, int ntags,
                              int first)
 {
     mdqd_reproj *r = &d->rp;
@@ -96,7 +96,7 @@ void mdqd_reproj_station_add(mdqd *d, int k, const mdq_board_tag_obs *tags, int 
     s->images++;
 }
 
-void mdqd_reproj_pending_station(mdqd *d, int k, int64_t utime)
+void mdqd_reproj_pending_station(mdqd_cal *d, int k, int64_t utime)
 {
     mdqd_reproj *r = &d->rp;
     if (!r->c[k].on) return;
@@ -114,7 +114,7 @@ void mdqd_reproj_pending_station(mdqd *d, int k, int64_t utime)
     r->pending_utime = utime;
 }
 
-void mdqd_reproj_store(mdqd *d, int k, int32_t i, int64_t utime)
+void mdqd_reproj_store(mdqd_cal *d, int k, int32_t i, int64_t utime)
 {
     mdqd_reproj *r = &d->rp;
     if (!r->c[k].on || i < 0 || i >= MDQD_REPROJ_SLOTS) return;
@@ -127,7 +127,7 @@ void mdqd_reproj_store(mdqd *d, int k, int32_t i, int64_t utime)
     }
 }
 
-void mdqd_reproj_move(mdqd *d, int k, int32_t dst, int32_t src)
+void mdqd_reproj_move(mdqd_cal *d, int k, int32_t dst, int32_t src)
 {
     if (!d->rp.c[k].on || dst == src) return;
     copy_corners(&d->rp.slot[k][dst], &d->rp.slot[k][src]);
@@ -135,11 +135,11 @@ void mdqd_reproj_move(mdqd *d, int k, int32_t dst, int32_t src)
 
 /* ------------------------------------------------------------- journal ---- */
 
-void mdqd_reproj_journal(mdqd *d, int k, int64_t utime)
+void mdqd_reproj_journal(mdqd_cal *d, int k, int64_t utime)
 {
     mdqd_reproj_calib *rc = &d->rp.c[k];
     const mdqd_calib *c = &d->calib[k];
-    if (!rc->on || !d->journal.log || c->rbuf.n < 1 || d->sample_utime[k][c->rbuf.n - 1] != utime)
+    if (!rc->on || !d->journal->log || c->rbuf.n < 1 || d->sample_utime[k][c->rbuf.n - 1] != utime)
         return;                         /* not stored in the subset: its corners never count */
     const mdqd_corners *s = &d->rp.slot[k][c->rbuf.n - 1];
     if (s->ntags < 1) return;
@@ -155,7 +155,7 @@ void mdqd_reproj_journal(mdqd *d, int k, int64_t utime)
     }
     mdq_sample_corners_t m;
     m.utime = utime;
-    m.camera = (char *)d->cameras[c->camera].name;
+    m.camera = (char *)d->core->cameras[c->camera].name;
     m.group = (int16_t)c->group;
     m.setup = (char *)mdq_setup_name(c->setup);
     m.images = s->images;
@@ -165,11 +165,11 @@ void mdqd_reproj_journal(mdqd *d, int k, int64_t utime)
     unsigned char buf[MDQD_CORNERS_MAX_DATA];
     int n = mdq_sample_corners_t_encoded_size(&m);
     if (n > (int)sizeof buf || mdq_sample_corners_t_encode(buf, 0, n, &m) < 0 ||
-        mdqd_journal_append(&d->journal, MDQD_CORNERS_CHANNEL, buf, n, utime, 1) != 0)
+        mdqd_journal_append(d->journal, MDQD_CORNERS_CHANNEL, buf, n, utime, 1) != 0)
         rc->corners_journal_failed++;   /* the sample stays; after a restart it has none */
 }
 
-void mdqd_reproj_replay(mdqd *d, const void *data, int len)
+void mdqd_reproj_replay(mdqd_cal *d, const void *data, int len)
 {
     mdq_sample_corners_t m;
     if (mdqd_wire_sample_corners(data, len, MDQD_REPROJ_TAGS) != 0 ||
@@ -178,7 +178,7 @@ void mdqd_reproj_replay(mdqd *d, const void *data, int len)
     int k = 0;
     for (; k < d->ncalib; k++) {
         const mdqd_calib *c = &d->calib[k];
-        if (c->group == m.group && strcmp(d->cameras[c->camera].name, m.camera) == 0 &&
+        if (c->group == m.group && strcmp(d->core->cameras[c->camera].name, m.camera) == 0 &&
             strcmp(mdq_setup_name(c->setup), m.setup) == 0)
             break;
     }
@@ -186,7 +186,7 @@ void mdqd_reproj_replay(mdqd *d, const void *data, int len)
     int32_t i = c ? c->rbuf.n - 1 : -1;
     while (i >= 0 && d->sample_utime[k][i] != m.utime) i--;
     if (c && i >= 0 && d->rp.c[k].on && m.ntags >= 1 && m.ntags <= MDQD_REPROJ_TAGS) {
-        const mdqd_camera *cam = &d->cameras[c->camera];
+        const mdqd_camera *cam = &d->core->cameras[c->camera];
         double wlim = 2.0 * cam->K.width + 1000, hlim = 2.0 * cam->K.height + 1000, obj[4][3];
         mdqd_corners *s = &d->rp.slot[k][i];
         int ok = 1;
@@ -210,12 +210,12 @@ void mdqd_reproj_replay(mdqd *d, const void *data, int len)
 
 /* ----------------------------------------------------------------- fit ---- */
 
-static void solve(mdqd *d, int k)
+static void solve(mdqd_cal *d, int k)
 {
     mdqd_calib *c = &d->calib[k];
     mdqd_reproj *r = &d->rp;
     mdqd_reproj_calib *rc = &r->c[k];
-    const mdqd_camera *cam = &d->cameras[c->camera];
+    const mdqd_camera *cam = &d->core->cameras[c->camera];
     rc->valid = 0;
     rc->solved_at = c->samples;
     if (!c->judged || !c->j.have_refined || !c->rbuf.samples) {
@@ -269,7 +269,7 @@ static void solve(mdqd *d, int k)
 }
 
 /* The dual-arm relations (calib.c: eqs. 1, 15, 16 from c->res.dq) use the fit's X too. */
-static void use_fit_x(mdqd *d, int k)
+static void use_fit_x(mdqd_cal *d, int k)
 {
     mdqd_calib *c = &d->calib[k];
     const mdqd_reproj_calib *rc = &d->rp.c[k];
@@ -277,7 +277,7 @@ static void use_fit_x(mdqd *d, int k)
         memcpy(c->res.dq, rc->res.X, sizeof c->res.dq);
 }
 
-void mdqd_reproj_after_sample(mdqd *d, int k, int judged, int from_journal)
+void mdqd_reproj_after_sample(mdqd_cal *d, int k, int judged, int from_journal)
 {
     int64_t n = d->calib[k].samples;
     if (!d->rp.c[k].on) return;
@@ -286,7 +286,7 @@ void mdqd_reproj_after_sample(mdqd *d, int k, int judged, int from_journal)
     use_fit_x(d, k);
 }
 
-void mdqd_reproj_final(mdqd *d, int k)
+void mdqd_reproj_final(mdqd_cal *d, int k)
 {
     mdqd_reproj_calib *rc = &d->rp.c[k];
     const mdqd_calib *c = &d->calib[k];
@@ -301,7 +301,7 @@ void mdqd_reproj_final(mdqd *d, int k)
     use_fit_x(d, k);
 }
 
-const mdq_judgement *mdqd_reproj_judgement(mdqd *d, int k)
+const mdq_judgement *mdqd_reproj_judgement(mdqd_cal *d, int k)
 {
     mdqd_reproj_calib *rc = &d->rp.c[k];
     if (!rc->on || !rc->valid || !d->calib[k].j.have_refined) return &d->calib[k].j;
@@ -310,7 +310,7 @@ const mdq_judgement *mdqd_reproj_judgement(mdqd *d, int k)
     return &rc->view;
 }
 
-const char *mdqd_reproj_for_result(mdqd *d, int k, const mdq_judgement **j,
+const char *mdqd_reproj_for_result(mdqd_cal *d, int k, const mdq_judgement **j,
                                    const mdq_refine_detail **detail)
 {
     mdqd_reproj_calib *rc = &d->rp.c[k];
@@ -326,31 +326,31 @@ const char *mdqd_reproj_for_result(mdqd *d, int k, const mdq_judgement **j,
     return "reprojection";
 }
 
-int mdqd_reproj_write(mdqd *d, int k, FILE *f, const char *indent)
+int mdqd_reproj_write(mdqd_cal *d, int k, FILE *f, const char *indent)
 {
     const mdqd_reproj_calib *rc = &d->rp.c[k];
     if (rc->on && rc->valid && rc->res.n_stations == d->calib[k].rbuf.n)
         return mdq_reproj_judge_write(f, indent, &rc->res, rc->st, NULL, d->sample_utime[k],
                                       rc->start_X);
-    if (!d->cfg.method_reprojection) return 0;
+    if (!d->core->cfg.method_reprojection) return 0;
     fprintf(f, ",\n%s\"method_note\": ", indent);
     return mdq_json_string(f, rc->why);
 }
 
-void mdqd_reproj_summary(const mdqd *d)
+void mdqd_reproj_summary(const mdqd_cal *d)
 {
     for (int k = 0; k < d->ncalib; k++) {
         const mdqd_reproj_calib *rc = &d->rp.c[k];
         const mdqd_calib *c = &d->calib[k];
-        if (!d->cfg.method_reprojection) return;
+        if (!d->core->cfg.method_reprojection) return;
         if (!rc->valid) {
-            fprintf(stderr, "mdqd: camera %s group %d: %s\n", d->cameras[c->camera].name,
+            fprintf(stderr, "mdqd: camera %s group %d: %s\n", d->core->cameras[c->camera].name,
                     c->group, rc->why);
             continue;
         }
         fprintf(stderr, "mdqd: camera %s group %d: reprojection fit over %d stations, %d "
                 "corners, %.3f px RMS; %lld fits, the last %.1f ms CPU, the longest %.1f ms\n",
-                d->cameras[c->camera].name, c->group, rc->res.n_inliers, rc->res.n_corners_used,
+                d->core->cameras[c->camera].name, c->group, rc->res.n_inliers, rc->res.n_corners_used,
                 rc->res.rms_px, (long long)rc->solves, rc->cpu_ns_last * 1e-6,
                 rc->cpu_ns_max * 1e-6);
     }

@@ -1,5 +1,5 @@
 /*
- * reproj_live.h - mdqd --method reprojection (issue 14.3): X, Y refitted to the tag corners
+ * reproj_live.h - mdqd --method reprojection: X, Y refitted to the tag corners
  * of the judged subset, live (C99; the solver is drivers/vision/reproj.h, the result
  * drivers/vision/reproj_judge.h, both shared with mdq-calibrate --method reprojection).
  *
@@ -8,7 +8,7 @@
  * A camera without them (target_pose_t only) has no corners: it stays refined, warned at
  * start and named in --result ("method": "refined", "method_note" says why).
  *
- * Which corners (fixed memory). Corners are kept for the judged subset only (mdqd.h: at most
+ * Which corners (fixed memory). Corners are kept for the judged subset only (calib.h: at most
  * MDQD_REFINE_CAP stations, every stride-th sample, evenly spread), in slots parallel to the
  * subset's samples: a slot is filled when its sample is stored and compacted with it. A
  * station keeps at most MDQD_REPROJ_TAGS tags: the first ones of its (first) image in
@@ -19,7 +19,7 @@
  * MDQD_REPROJ_TAGS). Images held for the clock offset (interpolate, clock_offset auto) and
  * target_pose_t images carry no corners: their stations are in the fit as "no corners".
  *
- * When it solves (depends on the sample count only). After a scheduled judge (mdqd.h) at
+ * When it solves (depends on the sample count only). After a scheduled judge (calib.h) at
  * samples <= MDQD_REPROJ_ALL or a multiple of MDQD_REPROJ_PERIOD (1..16, 32, 48, 64, then
  * every MDQD_JUDGE_PERIOD), and always at flush, --result and the end of a journal replay;
  * never per replayed journal sample (their corners records follow them). The fit starts
@@ -92,49 +92,49 @@ typedef struct {
     mdq_refine_detail detail[MDQD_REPROJ_SLOTS];
 } mdqd_reproj;
 
-struct mdqd;
+struct mdqd_cal;
 
 /* mdqd_init: which calibrations fit corners; a warning on stderr per calibration that
    cannot (unless quiet). */
-void mdqd_reproj_init(struct mdqd *d);
+void mdqd_reproj_init(struct mdqd_cal *d);
 /* pairing.c, right before mdqd_accept: the corners of calibration k's sample at utime, an
    image's (interpolate) or the settle station's means. */
-void mdqd_reproj_pending_image(struct mdqd *d, int k, const mdq_board_tag_obs *tags, int ntags,
+void mdqd_reproj_pending_image(struct mdqd_cal *d, int k, const mdq_board_tag_obs *tags, int ntags,
                                int64_t utime);
-void mdqd_reproj_pending_station(struct mdqd *d, int k, int64_t utime);
+void mdqd_reproj_pending_station(struct mdqd_cal *d, int k, int64_t utime);
 /* pairing.c settle: an image into the station's sums (first: the station's first image). */
-void mdqd_reproj_station_add(struct mdqd *d, int k, const mdq_board_tag_obs *tags, int ntags,
+void mdqd_reproj_station_add(struct mdqd_cal *d, int k, const mdq_board_tag_obs *tags, int ntags,
                              int first);
 /* calib.c store_sample: the subset's slot i takes the pending corners of the sample at
    utime (none unless they are pending for k at utime); slot dst takes slot src. */
-void mdqd_reproj_store(struct mdqd *d, int k, int32_t i, int64_t utime);
-void mdqd_reproj_move(struct mdqd *d, int k, int32_t dst, int32_t src);
+void mdqd_reproj_store(struct mdqd_cal *d, int k, int32_t i, int64_t utime);
+void mdqd_reproj_move(struct mdqd_cal *d, int k, int32_t dst, int32_t src);
 /* calib.c, after a live sample is journaled and stored: its corners record when it went
    into the subset (else nothing: it can never be in the subset later). A failed write is counted; the
    sample stays (it only has no corners after a restart). */
-void mdqd_reproj_journal(struct mdqd *d, int k, int64_t utime);
+void mdqd_reproj_journal(struct mdqd_cal *d, int k, int64_t utime);
 /* journal.c replay: one MDQD_CORNERS_CHANNEL record (a bad one is skipped). */
-void mdqd_reproj_replay(struct mdqd *d, const void *data, int len);
+void mdqd_reproj_replay(struct mdqd_cal *d, const void *data, int len);
 /* calib.c, after a sample's judge: the fit on the schedule above (judged: the judge ran on
    its schedule for this sample). */
-void mdqd_reproj_after_sample(struct mdqd *d, int k, int judged, int from_journal);
+void mdqd_reproj_after_sample(struct mdqd_cal *d, int k, int judged, int from_journal);
 /* flush, --result, end of a journal replay: the fit now (unless it is of this subset and
    start already). */
-void mdqd_reproj_final(struct mdqd *d, int k);
+void mdqd_reproj_final(struct mdqd_cal *d, int k);
 /* calibration_t: the judgement to publish (the judge's with the fit applied, or the
    judge's own). */
-const mdq_judgement *mdqd_reproj_judgement(struct mdqd *d, int k);
+const mdq_judgement *mdqd_reproj_judgement(struct mdqd_cal *d, int k);
 /* --result, after mdqd_refine(d, k) filled d->refine_detail: the fit now; *j, *detail
    become the judgement and samples_detail to write. Returns the JSON "method"
    ("reprojection", or NULL: the judge's own). */
-const char *mdqd_reproj_for_result(struct mdqd *d, int k, const mdq_judgement **j,
+const char *mdqd_reproj_for_result(struct mdqd_cal *d, int k, const mdq_judgement **j,
                                    const mdq_refine_detail **detail);
 /* --result, after mdq_judge_write_fields: the "reprojection" member (reproj_judge.h,
    stations labelled by "utime"), or "method_note" when method reprojection was asked for
    and is not used (why), or nothing. 0 / -1. */
-int mdqd_reproj_write(struct mdqd *d, int k, FILE *f, const char *indent);
+int mdqd_reproj_write(struct mdqd_cal *d, int k, FILE *f, const char *indent);
 /* main.c summary (not quiet): per calibration with method reprojection, the last fit
    (stations, corners, RMS px) and its cost, or why there is none. */
-void mdqd_reproj_summary(const struct mdqd *d);
+void mdqd_reproj_summary(const struct mdqd_cal *d);
 
 #endif /* MDQD_REPROJ_LIVE_H */

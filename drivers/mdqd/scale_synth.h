@@ -1,5 +1,5 @@
-/* scale_synth.h - a long synthetic eye-to-hand session for bench_ingest and the scale tests
- * (issue 11.5): truth X = T_robot_cam, Y = T_ee_target, robot poses spread over +-50 deg and
+/* scale_synth.h - a long synthetic eye-to-hand session for bench_ingest and the scale tests:
+ * truth X = T_robot_cam, Y = T_ee_target, robot poses spread over +-50 deg and
  * +-300 mm, camera poses C = X^-1 E Y with per-axis Gaussian noise in the camera's own frame
  * (right perturbation: rotation noise_rad, translation noise_mm). Fixed-seed xorshift: the
  * same seed gives the same session. Header-only, static. */

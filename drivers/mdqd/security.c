@@ -1,10 +1,10 @@
-/* security.c - the URL rule of the security model (mdqd.h, docs/security.md).
+/* security.c - the URL rule of the security model (security.h, docs/security.md).
  *
  * LCM has no authentication: whoever can send to the daemon's group can feed it poses. The
  * daemon therefore only listens and publishes on this host unless told otherwise: udpm
  * with ttl=0 (LCM's default ttl when the URL names none) and tcpq to the loopback only.
  */
-#include "mdqd.h"
+#include "core.h"
 
 #include <errno.h>
 #include <stdlib.h>

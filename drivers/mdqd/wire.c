@@ -8,7 +8,7 @@
  * whose size is not exactly what the fields add up to. Values are NOT interpreted here;
  * the generated decode does that (and checks the fingerprint).
  */
-#include "mdqd.h"
+#include "core.h"
 
 #include <string.h>
 
