@@ -1,4 +1,4 @@
-/* fuzz_common.h - shared set-up of the libFuzzer targets (issue 7; fuzz/README.md).
+/* fuzz_common.h - shared set-up of the libFuzzer targets (fuzz/README.md).
  * The daemon targets feed raw bytes to the same entry points the LCM handlers call
  * (mdqd_on_pose / _detections / _target: wire check, lcm-gen decode, validation), on one
  * daemon that lives for the whole run, so state built by earlier inputs (robot ring, image

@@ -1,5 +1,5 @@
 /* fuzz_mdqd_target.c - MDQ_TARGET_POSE handler (mdqd_on_target) and its covariance's
-   (MDQ_TARGET_POSE_COV, mdqd_on_target_cov, issue 14) on raw bytes: each input goes to both
+   (MDQ_TARGET_POSE_COV, mdqd_on_target_cov) on raw bytes: each input goes to both
    (the corpus holds both types; the other handler refuses it on the wire or fingerprint). */
 #include "fuzz_common.h"
 

@@ -1,4 +1,4 @@
-# Tests of mdqd, mdq-sim, mdq-emit (issue 4).
+# Tests of mdqd, mdq-sim, mdq-emit.
 mdq_c_test(test_mdqd test_mdqd.c)
 target_link_libraries(test_mdqd PRIVATE mdqd_core)
 set_target_properties(test_mdqd PROPERTIES C_STANDARD 99 LINKER_LANGUAGE CXX)
@@ -25,12 +25,12 @@ add_test(NAME test_mdqd_udpm
 # The demo must keep working.
 add_test(NAME demo_mdqd COMMAND sh ${CMAKE_SOURCE_DIR}/scripts/demo.sh ${CMAKE_BINARY_DIR}
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
-# Journal sessions (issue 11.4): resume line, --new-session archive, missing dir, mdq-emit.
+# Journal sessions: resume line, --new-session archive, missing dir, mdq-emit.
 add_test(NAME test_mdqd_session
          COMMAND sh ${CMAKE_SOURCE_DIR}/tests/test_mdqd_session.sh ${CMAKE_BINARY_DIR}/bin
                  ${CMAKE_SOURCE_DIR}/examples)
 
-# Issue 11.2: mdqd (target_pose_t only, interpolate, --clock-offset auto) vs mdq-calibrate
+# mdqd (target_pose_t only, interpolate, --clock-offset auto) vs mdq-calibrate
 # --robot/--camera on the real ETH streams: the same pairing engine, the same answer.
 add_executable(make_pose_log make_pose_log.c)
 target_link_libraries(make_pose_log PRIVATE mdqevlog mdqlcm mdq m)
@@ -43,7 +43,7 @@ add_test(NAME test_mdq_record
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_mdq_record.sh $<TARGET_FILE:make_pose_log>
                  $<TARGET_FILE:mdq-emit> $<TARGET_FILE:mdq-calibrate> ${CMAKE_SOURCE_DIR})
 
-# mdqd at scale (issue 11.5): bit-identical file:// replay, sigmas past 2048 samples, a long
+# mdqd at scale: bit-identical file:// replay, sigmas past 2048 samples, a long
 # session within its sigmas, mdq_refine_inc's contract.
 mdq_c_test(test_mdqd_scale test_mdqd_scale.c)
 target_link_libraries(test_mdqd_scale PRIVATE mdqd_core)

@@ -1,4 +1,4 @@
-# mdqd with pose covariances (issue 14, drivers/mdqd/cov.c): target_pose_cov_t pairing and
+# mdqd with pose covariances (drivers/mdqd/cov.c): target_pose_cov_t pairing and
 # validation, weighted samples, the journal's sample_cov_t records (memq://, < 5 s) ...
 mdq_c_test(test_mdqd_cov test_mdqd_cov.c)
 target_link_libraries(test_mdqd_cov PRIVATE mdqd_core)

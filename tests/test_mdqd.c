@@ -458,7 +458,7 @@ static void test_clock_offset_synthetic(void **state)
     assert_true(corr > 0.9);
 }
 
-/* ------------------------------------------ FS100 semantics (issue 11.3) ---- */
+/* ---------------------------------------------------- FS100 semantics ---- */
 
 /* One stretch of robot motion from ee_a to ee_b (the flange, T_robot_ee) over dur_us, as the
    controller reports it: running bit, tool number, and the TCP it reports (T_ee_tcp; NULL =

@@ -1,4 +1,4 @@
-/* test_mdqd_cov.c - mdqd with pose covariances (issue 14, drivers/mdqd/cov.c) on memq://:
+/* test_mdqd_cov.c - mdqd with pose covariances (drivers/mdqd/cov.c) on memq://:
  * target_pose_t + target_pose_cov_t in either order give weighted samples; a pose without
  * a covariance is still used (unweighted); malformed covariances are dropped with a reason,
  * never a crash; the journal keeps the covariances (sample_cov_t) and replays bit for bit;

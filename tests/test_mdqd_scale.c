@@ -1,4 +1,4 @@
-/* test_mdqd_scale.c - mdqd at scale (issue 11.5): file:// replay is bit-identical between
+/* test_mdqd_scale.c - mdqd at scale: file:// replay is bit-identical between
  * runs, sigmas stay valid past 2048 samples, a long session lands on the truth within its
  * sigmas and within 1.05x of a full refine, and mdq_refine_inc's contract (mdq.h). */
 #define _POSIX_C_SOURCE 200809L
@@ -418,7 +418,7 @@ static void test_refine_inc_stored_merge(void **state)
 
 /* Noisy (ETH-like: 10 mrad / 3 mm, gross outliers): with one Gauss-Newton step from a
    subset's fit, the published estimate sat ~0.2 deg from a full refine on the real ETH
-   streams (issue 11.5, test_mdqd_pair_eth). Passes re-evaluate every stored sample: mid
+   streams (test_mdqd_pair_eth). Passes re-evaluate every stored sample: mid
    stream within 0.1 sigma of mdq_refine_solve over the same samples, after --result within
    0.01 sigma and with the same outliers. */
 #define CONV_N 1500

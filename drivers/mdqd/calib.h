@@ -1,8 +1,9 @@
 /*
- * calib.h - the calibration layer of mdqd (calib.c, guidance.c, reproj_live.c, replay.c):
- * per (camera, group) calibration, accept a sample (journal it, store it, solve, judge),
- * publish calibration_t / status_t / guidance_t, write --result, and replay the journal
- * through the same accept. Below it: the journal (storage) and the core.
+ * calib.h - the calibration layer of mdqd (calib.c, cov_record.c, guidance.c,
+ * reproj_live.c, replay.c): per (camera, group) calibration, accept a sample (journal it,
+ * store it, solve, judge), publish calibration_t / status_t / guidance_t, write --result,
+ * and replay the journal through the same accept. Below it: the journal (storage) and the
+ * core.
  *
  * Memory: the mdqd_cal struct holds every buffer of this layer (fixed sizes below).
  */
@@ -80,7 +81,7 @@ typedef struct {
 } mdqd_cov;
 
 typedef struct {
-    int camera;                         /* index into mdqd.cameras */
+    int camera;                         /* index into core.cameras */
     int group;
     mdq_setup setup;
     mdq_he_state st;
@@ -90,7 +91,7 @@ typedef struct {
     mdq_status last_status;
     mdq_he_result res;                  /* the last successful solve; res.dq is the refined
                                            X when have_refined, else the closed form's */
-    mdq_refine_buffer rbuf;             /* view over mdqd.refine_store[this calibration] */
+    mdq_refine_buffer rbuf;             /* view over mdqd_cal.refine_store[this calib] */
     int have_refined, refine_dirty;     /* refined result valid / samples added since */
     mdq_refine_result rres;             /* the last refined result (when have_refined) */
     int64_t stride;                     /* store every stride-th sample (MDQD_REFINE_CAP) */
@@ -99,7 +100,7 @@ typedef struct {
     mdq_refine_result incr;             /* inc's last solve (inc_ok) */
     int inc_ok;
     int64_t reseeds;                    /* times inc was started again (MDQD_RESEED_SIGMAS) */
-    mdq_refine_buffer fbuf;             /* view over mdqd.fstore[this calibration] */
+    mdq_refine_buffer fbuf;             /* view over mdqd_cal.fstore[this calibration] */
     mdq_refine_inc pass;                /* the pass in progress: fbuf[0, pass_pos) */
     int32_t pass_pos;
     mdq_refine_inc tail;                /* the samples past the store (not re-evaluable) */
@@ -108,8 +109,8 @@ typedef struct {
     int64_t converged_at;               /* samples when passes last ran to convergence */
     int reseeding;                      /* a pass from the subset's fit is under way: the
                                            subset's fit is published until it is in */
-    /* the plan (guidance.c): plan_n stations in mdqd.plan[this calibration], plan_visited
-       of them visited (mdqd.plan_done) */
+    /* the plan (guidance.c): plan_n stations in mdqd_cal.plan[this calibration],
+       plan_visited of them visited (mdqd_cal.plan_done) */
     int plan_n, plan_visited;
     /* the judged result (drivers/result/judge.h, the same as mdq-calibrate's): what is
        published. usable = status ok or weak; then res.dq is the judged X. */

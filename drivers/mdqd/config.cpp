@@ -210,6 +210,170 @@ extern "C" int mdqd_config_set_plan(mdqd_config *c, const char *spec, char *err,
         if (!(node)[key].empty()) std::snprintf(dest, sizeof(dest), "%s", v_.c_str());   \
     } while (0)
 
+// The URLs, channels, method and pairing of a config's root r.
+static int load_strings(const cv::FileNode &r, const char *path, mdqd_config *c, char *err,
+                        size_t n)
+{
+    STR_KEY(r, "lcm_url", c->lcm_url);
+    STR_KEY(r, "publish_url", c->publish_url);
+    cv::FileNode ch = r["channels"];
+    if (!ch.empty()) {
+        STR_KEY(ch, "fs100_pose", c->ch_pose);
+        STR_KEY(ch, "tag_detections", c->ch_detections);
+        STR_KEY(ch, "target_pose", c->ch_target);
+        STR_KEY(ch, "calibration", c->ch_calibration);
+        STR_KEY(ch, "status", c->ch_status);
+        STR_KEY(ch, "session", c->ch_session);
+        STR_KEY(ch, "guidance", c->ch_guidance);
+    }
+    std::string method; // reproj_live.h
+    if (!get_string(r["method"], &method) ||
+        !(method.empty() || method == "refined" || method == "reprojection"))
+        return fail(err, n, "%s: method must be refined or reprojection", path);
+    if (!method.empty()) c->method_reprojection = method == "reprojection";
+    std::string pairing;
+    if (!get_string(r["pairing"], &pairing))
+        return fail(err, n, "%s: pairing must be settle or interpolate", path);
+    if (pairing == "interpolate") c->pairing = MDQD_PAIR_INTERPOLATE;
+    else if (pairing.empty() || pairing == "settle") c->pairing = MDQD_PAIR_SETTLE;
+    else return fail(err, n, "%s: pairing must be settle or interpolate", path);
+    return 0;
+}
+
+// The numeric keys (ranges, units) and corner_model.
+static int load_numbers(const cv::FileNode &r, const char *path, mdqd_config *c, char *err,
+                        size_t n)
+{
+    double v;
+    struct {
+        const char *key;
+        double lo, hi, scale;
+        int64_t *i64;
+        double *dbl;
+        int *i32;
+    } nums[] = {
+        {"settle_window_ms", 1, 10000, 1000, &c->settle_window_us, nullptr, nullptr},
+        {"settle_translation_mm", 0, 100, 1, nullptr, &c->settle_mm, nullptr},
+        {"settle_rotation_deg", 0, 10, 1, nullptr, &c->settle_deg, nullptr},
+        {"settle_images", 1, 1000, 1, nullptr, nullptr, &c->settle_images},
+        {"max_gap_ms", 1, 10000, 1000, &c->max_gap_us, nullptr, nullptr},
+        {"reorder_window_ms", 0, 60000, 1000, &c->reorder_window_us, nullptr, nullptr},
+        {"max_hamming", 0, 10, 1, nullptr, nullptr, &c->max_hamming},
+        {"min_decision_margin", 0, 1e6, 1, nullptr, &c->min_decision_margin, nullptr},
+        {"max_reprojection_px", 0, 1e6, 1, nullptr, &c->max_rms_px, nullptr},
+        {"max_ambiguity", 0, 1, 1, nullptr, &c->max_ambiguity, nullptr},
+        {"max_clock_offset_ms", 0, 60000, 1000, &c->max_clock_offset_us, nullptr, nullptr},
+        {"journal_fsync", 0, 1, 1, nullptr, nullptr, &c->journal_fsync},
+        {"pose_covariance", 0, 1, 1, nullptr, nullptr, &c->pose_covariance},
+        {"corner_bias_px", 0, 10, 1, nullptr, &c->corner_bias_px, nullptr},
+        {"status_period_ms", 10, 3600000, 1000, &c->status_period_us, nullptr, nullptr},
+        {"max_rate_hz", 0, 1e6, 1, nullptr, &c->max_rate_hz, nullptr},
+        {"plan_tolerance_mm", 1e-3, 1000, 1, nullptr, &c->plan_tol_mm, nullptr},
+        {"plan_tolerance_deg", 1e-3, 180, 1, nullptr, &c->plan_tol_deg, nullptr},
+    };
+    for (auto &e : nums) {
+        if (r[e.key].empty()) continue;
+        v = 0;
+        if (!get_real(r[e.key], &v, e.lo, e.hi))
+            return fail(err, n, "%s: %s must be a number in [%g, %g]", path, e.key, e.lo,
+                        e.hi);
+        if (e.i64) *e.i64 = static_cast<int64_t>(std::llround(v * e.scale));
+        if (e.dbl) *e.dbl = v;
+        if (e.i32) *e.i32 = static_cast<int>(v);
+    }
+    // config.h corner_model: corner_bias_px alone means radial
+    std::string corner_model;
+    if (!get_string(r["corner_model"], &corner_model) ||
+        !(corner_model.empty() || corner_model == "edge" || corner_model == "radial"))
+        return fail(err, n, "%s: corner_model must be edge or radial", path);
+    c->corner_model_radial =
+        corner_model == "radial" || (corner_model.empty() && !r["corner_bias_px"].empty());
+    return 0;
+}
+
+// clock_offset and journal (relative to the config's directory base).
+static int load_clock_journal(const cv::FileNode &r, const char *path, const std::string &base,
+                              mdqd_config *c, char *err, size_t n)
+{
+    double v;
+    cv::FileNode co = r["clock_offset"];
+    if (!co.empty()) {
+        if (co.isString() && static_cast<std::string>(co) == "auto") {
+            c->clock_auto = 1;
+        } else if (get_real(co, &v, -3.6e9, 3.6e9)) {
+            c->clock_auto = 0;
+            c->clock_offset_us = static_cast<int64_t>(std::llround(v));
+        } else {
+            return fail(err, n, "%s: clock_offset must be auto or microseconds", path);
+        }
+    }
+    std::string journal;
+    if (!get_string(r["journal"], &journal) || journal.size() >= MDQD_PATH_LEN)
+        return fail(err, n, "%s: journal must be a directory path", path);
+    if (!journal.empty())
+        std::snprintf(c->journal_dir, sizeof c->journal_dir, "%s",
+                      resolve(base, journal).c_str());
+    return 0;
+}
+
+// cameras: name, group, setup, intrinsics, board, plan (paths relative to base).
+static int load_cameras(const cv::FileNode &r, const char *path, const std::string &base,
+                        mdqd_config *c, char *err, size_t n)
+{
+    cv::FileNode cams = r["cameras"];
+    if (!cams.empty()) {
+        if (!cams.isSeq()) return fail(err, n, "%s: cameras must be a list", path);
+        for (cv::FileNodeIterator it = cams.begin(); it != cams.end(); ++it) {
+            cv::FileNode cn = *it;
+            std::string name, setup = "eye-to-hand", intr, board, plan;
+            double group = -1;
+            if (!cn.isMap() || !get_string(cn["name"], &name) ||
+                !get_string(cn["setup"], &setup) || !get_string(cn["intrinsics"], &intr) ||
+                !get_string(cn["board"], &board) || !get_real(cn["group"], &group, 1, 1e9))
+                return fail(err, n, "%s: each camera needs name, group, setup, "
+                                    "intrinsics, board", path);
+            if (!get_string(cn["plan"], &plan) || (cn["plan"].isString() && plan.empty()))
+                return fail(err, n, "%s: camera %s: plan must be a stations CSV path "
+                                    "(mdq-plan --out-csv)", path, name.c_str());
+            if (add_camera(c, name, group, setup, resolve(base, intr), resolve(base, board),
+                           err, n) != 0)
+                return -1;
+            std::string pl = resolve(base, plan);
+            if (pl.size() >= MDQD_PATH_LEN)
+                return fail(err, n, "%s: camera %s: plan path too long", path, name.c_str());
+            std::snprintf(c->cameras[c->ncameras - 1].plan, MDQD_PATH_LEN, "%s", pl.c_str());
+        }
+    }
+    return 0;
+}
+
+// groups: the tool of each group.
+static int load_groups(const cv::FileNode &r, const char *path, mdqd_config *c, char *err,
+                       size_t n)
+{
+    cv::FileNode groups = r["groups"];
+    if (!groups.empty()) {
+        if (!groups.isSeq()) return fail(err, n, "%s: groups must be a list", path);
+        bool seen[MDQD_MAX_GROUPS + 1] = {};
+        for (cv::FileNodeIterator it = groups.begin(); it != groups.end(); ++it) {
+            cv::FileNode gn = *it;
+            double group = -1, tool = 0;
+            if (!gn.isMap() || gn["group"].empty() || gn["tool"].empty() ||
+                !get_real(gn["group"], &group, -1e9, 1e9) ||
+                !get_real(gn["tool"], &tool, -1e9, 1e9))
+                return fail(err, n, "%s: each entry of groups needs group: N and tool: T",
+                            path);
+            std::string where = std::string(path) + ": groups";
+            if (set_tool(c, group, tool, where.c_str(), err, n) != 0) return -1;
+            if (seen[static_cast<int>(group)])
+                return fail(err, n, "%s: group %d listed twice in groups", path,
+                            static_cast<int>(group));
+            seen[static_cast<int>(group)] = true;
+        }
+    }
+    return 0;
+}
+
 extern "C" int mdqd_config_load(const char *path, mdqd_config *c, char *err, size_t n)
 {
     try {
@@ -222,134 +386,10 @@ extern "C" int mdqd_config_load(const char *path, mdqd_config *c, char *err, siz
         size_t slash = base.rfind('/');
         base = slash == std::string::npos ? std::string() : base.substr(0, slash + 1);
         cv::FileNode r = fs.root();
-        STR_KEY(r, "lcm_url", c->lcm_url);
-        STR_KEY(r, "publish_url", c->publish_url);
-        cv::FileNode ch = r["channels"];
-        if (!ch.empty()) {
-            STR_KEY(ch, "fs100_pose", c->ch_pose);
-            STR_KEY(ch, "tag_detections", c->ch_detections);
-            STR_KEY(ch, "target_pose", c->ch_target);
-            STR_KEY(ch, "calibration", c->ch_calibration);
-            STR_KEY(ch, "status", c->ch_status);
-            STR_KEY(ch, "session", c->ch_session);
-            STR_KEY(ch, "guidance", c->ch_guidance);
-        }
-        std::string method; // reproj_live.h
-        if (!get_string(r["method"], &method) ||
-            !(method.empty() || method == "refined" || method == "reprojection"))
-            return fail(err, n, "%s: method must be refined or reprojection", path);
-        if (!method.empty()) c->method_reprojection = method == "reprojection";
-        std::string pairing;
-        if (!get_string(r["pairing"], &pairing))
-            return fail(err, n, "%s: pairing must be settle or interpolate", path);
-        if (pairing == "interpolate") c->pairing = MDQD_PAIR_INTERPOLATE;
-        else if (pairing.empty() || pairing == "settle") c->pairing = MDQD_PAIR_SETTLE;
-        else return fail(err, n, "%s: pairing must be settle or interpolate", path);
-        double v;
-        struct {
-            const char *key;
-            double lo, hi, scale;
-            int64_t *i64;
-            double *dbl;
-            int *i32;
-        } nums[] = {
-            {"settle_window_ms", 1, 10000, 1000, &c->settle_window_us, nullptr, nullptr},
-            {"settle_translation_mm", 0, 100, 1, nullptr, &c->settle_mm, nullptr},
-            {"settle_rotation_deg", 0, 10, 1, nullptr, &c->settle_deg, nullptr},
-            {"settle_images", 1, 1000, 1, nullptr, nullptr, &c->settle_images},
-            {"max_gap_ms", 1, 10000, 1000, &c->max_gap_us, nullptr, nullptr},
-            {"reorder_window_ms", 0, 60000, 1000, &c->reorder_window_us, nullptr, nullptr},
-            {"max_hamming", 0, 10, 1, nullptr, nullptr, &c->max_hamming},
-            {"min_decision_margin", 0, 1e6, 1, nullptr, &c->min_decision_margin, nullptr},
-            {"max_reprojection_px", 0, 1e6, 1, nullptr, &c->max_rms_px, nullptr},
-            {"max_ambiguity", 0, 1, 1, nullptr, &c->max_ambiguity, nullptr},
-            {"max_clock_offset_ms", 0, 60000, 1000, &c->max_clock_offset_us, nullptr, nullptr},
-            {"journal_fsync", 0, 1, 1, nullptr, nullptr, &c->journal_fsync},
-            {"pose_covariance", 0, 1, 1, nullptr, nullptr, &c->pose_covariance},
-            {"corner_bias_px", 0, 10, 1, nullptr, &c->corner_bias_px, nullptr},
-            {"status_period_ms", 10, 3600000, 1000, &c->status_period_us, nullptr, nullptr},
-            {"max_rate_hz", 0, 1e6, 1, nullptr, &c->max_rate_hz, nullptr},
-            {"plan_tolerance_mm", 1e-3, 1000, 1, nullptr, &c->plan_tol_mm, nullptr},
-            {"plan_tolerance_deg", 1e-3, 180, 1, nullptr, &c->plan_tol_deg, nullptr},
-        };
-        for (auto &e : nums) {
-            if (r[e.key].empty()) continue;
-            v = 0;
-            if (!get_real(r[e.key], &v, e.lo, e.hi))
-                return fail(err, n, "%s: %s must be a number in [%g, %g]", path, e.key, e.lo,
-                            e.hi);
-            if (e.i64) *e.i64 = static_cast<int64_t>(std::llround(v * e.scale));
-            if (e.dbl) *e.dbl = v;
-            if (e.i32) *e.i32 = static_cast<int>(v);
-        }
-        // config.h corner_model: corner_bias_px alone (a config from before) keeps its meaning
-        std::string corner_model;
-        if (!get_string(r["corner_model"], &corner_model) ||
-            !(corner_model.empty() || corner_model == "edge" || corner_model == "radial"))
-            return fail(err, n, "%s: corner_model must be edge or radial", path);
-        c->corner_model_radial =
-            corner_model == "radial" || (corner_model.empty() && !r["corner_bias_px"].empty());
-        cv::FileNode co = r["clock_offset"];
-        if (!co.empty()) {
-            if (co.isString() && static_cast<std::string>(co) == "auto") {
-                c->clock_auto = 1;
-            } else if (get_real(co, &v, -3.6e9, 3.6e9)) {
-                c->clock_auto = 0;
-                c->clock_offset_us = static_cast<int64_t>(std::llround(v));
-            } else {
-                return fail(err, n, "%s: clock_offset must be auto or microseconds", path);
-            }
-        }
-        std::string journal;
-        if (!get_string(r["journal"], &journal) || journal.size() >= MDQD_PATH_LEN)
-            return fail(err, n, "%s: journal must be a directory path", path);
-        if (!journal.empty())
-            std::snprintf(c->journal_dir, sizeof c->journal_dir, "%s",
-                          resolve(base, journal).c_str());
-        cv::FileNode cams = r["cameras"];
-        if (!cams.empty()) {
-            if (!cams.isSeq()) return fail(err, n, "%s: cameras must be a list", path);
-            for (cv::FileNodeIterator it = cams.begin(); it != cams.end(); ++it) {
-                cv::FileNode cn = *it;
-                std::string name, setup = "eye-to-hand", intr, board, plan;
-                double group = -1;
-                if (!cn.isMap() || !get_string(cn["name"], &name) ||
-                    !get_string(cn["setup"], &setup) || !get_string(cn["intrinsics"], &intr) ||
-                    !get_string(cn["board"], &board) || !get_real(cn["group"], &group, 1, 1e9))
-                    return fail(err, n, "%s: each camera needs name, group, setup, "
-                                        "intrinsics, board", path);
-                if (!get_string(cn["plan"], &plan) || (cn["plan"].isString() && plan.empty()))
-                    return fail(err, n, "%s: camera %s: plan must be a stations CSV path "
-                                        "(mdq-plan --out-csv)", path, name.c_str());
-                if (add_camera(c, name, group, setup, resolve(base, intr), resolve(base, board),
-                               err, n) != 0)
-                    return -1;
-                std::string pl = resolve(base, plan);
-                if (pl.size() >= MDQD_PATH_LEN)
-                    return fail(err, n, "%s: camera %s: plan path too long", path, name.c_str());
-                std::snprintf(c->cameras[c->ncameras - 1].plan, MDQD_PATH_LEN, "%s", pl.c_str());
-            }
-        }
-        cv::FileNode groups = r["groups"];
-        if (!groups.empty()) {
-            if (!groups.isSeq()) return fail(err, n, "%s: groups must be a list", path);
-            bool seen[MDQD_MAX_GROUPS + 1] = {};
-            for (cv::FileNodeIterator it = groups.begin(); it != groups.end(); ++it) {
-                cv::FileNode gn = *it;
-                double group = -1, tool = 0;
-                if (!gn.isMap() || gn["group"].empty() || gn["tool"].empty() ||
-                    !get_real(gn["group"], &group, -1e9, 1e9) ||
-                    !get_real(gn["tool"], &tool, -1e9, 1e9))
-                    return fail(err, n, "%s: each entry of groups needs group: N and tool: T",
-                                path);
-                std::string where = std::string(path) + ": groups";
-                if (set_tool(c, group, tool, where.c_str(), err, n) != 0) return -1;
-                if (seen[static_cast<int>(group)])
-                    return fail(err, n, "%s: group %d listed twice in groups", path,
-                                static_cast<int>(group));
-                seen[static_cast<int>(group)] = true;
-            }
-        }
+        if (load_strings(r, path, c, err, n) != 0 || load_numbers(r, path, c, err, n) != 0 ||
+            load_clock_journal(r, path, base, c, err, n) != 0 ||
+            load_cameras(r, path, base, c, err, n) != 0 || load_groups(r, path, c, err, n) != 0)
+            return -1;
         const char *chans[7] = {c->ch_pose, c->ch_detections, c->ch_target, c->ch_calibration,
                                 c->ch_status, c->ch_session, c->ch_guidance};
         for (const char *chn : chans)

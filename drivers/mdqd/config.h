@@ -76,9 +76,9 @@ typedef struct {
                                            as refined when their cells are at least
                                            MDQ_BOARD_MIN_REFINE_CELL_PX (what mdq-detect does;
                                            the message does not say); 1 radial: every corner
-                                           corner_bias_px from its tag's centre (the model
-                                           before; also when a config sets corner_bias_px
-                                           and not corner_model) */
+                                           corner_bias_px from its tag's centre (also when
+                                           a config sets corner_bias_px and not
+                                           corner_model) */
     double corner_bias_px;              /* corner_model radial: the common radial bias
                                            (board.h cov_radial_bias_px; default its 0.1);
                                            mdq-detect's refined corners 0.01, plain AprilTag

@@ -129,122 +129,153 @@ static void rotation_to(const double E[8], const double S[8], double axis[3], do
     }
 }
 
-void mdqd_guidance_publish(mdqd_cal *d, int k, int64_t utime)
+/* The message's fields before any station is picked: no sigma, no next station, the
+   noise the calibration estimated (else the defaults). */
+static void guidance_init(const mdqd_cal *d, int k, int64_t utime, mdq_guidance_t *m)
 {
     static const double zero8[8] = {0, 0, 0, 0, 0, 0, 0, 0};
     static const double no_axis[3] = {0, 0, 0};
-    if (!d->core->pub) return;
     const mdqd_calib *c = &d->calib[k];
-    const mdqd_camera *cam = &d->core->cameras[c->camera];
-    mdq_guidance_t m;
-    memset(&m, 0, sizeof m);
-    m.utime = utime;
-    m.camera = (char *)cam->name;
-    m.group = (int16_t)c->group;
-    m.setup = (char *)mdq_setup_name(c->setup);
-    m.samples = c->samples > INT32_MAX ? INT32_MAX : (int32_t)c->samples;
-    m.sigma_rotation_rad = m.sigma_translation_mm = -1;
-    m.next_sigma_rotation_rad = m.next_sigma_translation_mm = -1;
-    m.next_source = (char *)"none";
-    memcpy(m.rotate_axis, no_axis, sizeof m.rotate_axis);
-    memcpy(m.next_robot_dq, zero8, sizeof m.next_robot_dq);
-    m.noise_rotation_rad = GUIDE_NOISE_ROT_RAD;
-    m.noise_translation_mm = GUIDE_NOISE_MM;
+    memset(m, 0, sizeof *m);
+    m->utime = utime;
+    m->camera = (char *)d->core->cameras[c->camera].name;
+    m->group = (int16_t)c->group;
+    m->setup = (char *)mdq_setup_name(c->setup);
+    m->samples = c->samples > INT32_MAX ? INT32_MAX : (int32_t)c->samples;
+    m->sigma_rotation_rad = m->sigma_translation_mm = -1;
+    m->next_sigma_rotation_rad = m->next_sigma_translation_mm = -1;
+    m->next_source = (char *)"none";
+    memcpy(m->rotate_axis, no_axis, sizeof m->rotate_axis);
+    memcpy(m->next_robot_dq, zero8, sizeof m->next_robot_dq);
+    m->noise_rotation_rad = GUIDE_NOISE_ROT_RAD;
+    m->noise_translation_mm = GUIDE_NOISE_MM;
     if (c->have_refined && c->rres.sigma_valid && c->rres.noise_rotation_rad > 0 &&
         c->rres.noise_translation > 0) {
-        m.noise_estimated = 1;
-        m.noise_rotation_rad = c->rres.noise_rotation_rad;
-        m.noise_translation_mm = c->rres.noise_translation;
+        m->noise_estimated = 1;
+        m->noise_rotation_rad = c->rres.noise_rotation_rad;
+        m->noise_translation_mm = c->rres.noise_translation;
     }
-    double I[MDQ_PLAN_NP * MDQ_PLAN_NP];
+}
+
+/* The information of the stored subset (I) and the sigma it gives now: 1 when known. */
+static int sigma_now(const mdqd_calib *c, mdq_guidance_t *m, double I[MDQ_PLAN_NP * MDQ_PLAN_NP])
+{
     mdq_plan_sigma now;
-    int have_now = 0;
-    if (c->have_refined) {
-        memset(I, 0, sizeof I);
-        for (int32_t i = 0; i < c->rbuf.n; i++)
-            mdq_plan_info_add(c->rbuf.samples[i].T_cam_target, m.noise_rotation_rad,
-                              m.noise_translation_mm, I);
-        if (mdq_plan_x_sigma(I, &now) == MDQ_OK) {
-            have_now = 1;
-            m.sigma_rotation_rad = now.sigma_rotation_rad;
-            m.sigma_translation_mm = now.sigma_translation;
-        }
+    if (!c->have_refined) return 0;
+    memset(I, 0, sizeof(double) * MDQ_PLAN_NP * MDQ_PLAN_NP);
+    for (int32_t i = 0; i < c->rbuf.n; i++)
+        mdq_plan_info_add(c->rbuf.samples[i].T_cam_target, m->noise_rotation_rad,
+                          m->noise_translation_mm, I);
+    if (mdq_plan_x_sigma(I, &now) != MDQ_OK) return 0;
+    m->sigma_rotation_rad = now.sigma_rotation_rad;
+    m->sigma_translation_mm = now.sigma_translation;
+    return 1;
+}
+
+/* The sigma after adding a sample with camera pose C to I, if C is in view and better
+   than *best (then *best and *after are updated): 1, else 0. */
+static int better(const mdqd_camera *cam, const double C[8], const mdq_guidance_t *m,
+                  const double *I, double *best, mdq_plan_sigma *after)
+{
+    double I2[MDQ_PLAN_NP * MDQ_PLAN_NP];
+    if (!in_view(cam, C)) return 0;
+    memcpy(I2, I, sizeof I2);
+    if (mdq_plan_info_add(C, m->noise_rotation_rad, m->noise_translation_mm, I2) != MDQ_OK ||
+        mdq_plan_x_sigma(I2, after) != MDQ_OK || !(after->logdet_info_X > *best))
+        return 0;
+    *best = after->logdet_info_X;
+    return 1;
+}
+
+/* The plan's remaining stations: the most informative one in view, else the first. */
+static void pick_plan(const mdqd_cal *d, int k, int have_now, const double *I,
+                      mdq_guidance_t *m)
+{
+    const mdqd_calib *c = &d->calib[k];
+    const mdqd_camera *cam = &d->core->cameras[c->camera];
+    double best = -HUGE_VAL;
+    int pick = -1, first = -1;
+    for (int i = 0; i < c->plan_n; i++) {
+        if (d->plan_done[k][i]) continue;
+        if (first < 0) first = i;
+        if (!have_now) break;
+        double C[8];
+        mdq_plan_sigma after;
+        predict_c(c->setup, c->rres.X, c->rres.Y, d->plan[k][i], C);
+        if (!better(cam, C, m, I, &best, &after)) continue;
+        pick = i;
+        m->next_sigma_rotation_rad = after.sigma_rotation_rad;
+        m->next_sigma_translation_mm = after.sigma_translation;
     }
-    /* the group's newest robot pose (core) */
-    int have_latest = d->core->have_latest[c->group];
-    const double *latest = d->core->latest[c->group];
+    if (pick < 0) pick = first;
+    if (pick < 0) {
+        m->next_source = (char *)"plan-complete";
+        return;
+    }
+    m->next_source = (char *)"plan";
+    m->next_station = d->plan_station[k][pick];
+    mdq_dq_canonical(d->plan[k][pick], m->next_robot_dq);
+    if (d->core->have_latest[c->group])
+        rotation_to(d->core->latest[c->group], d->plan[k][pick], m->rotate_axis,
+                    &m->rotate_angle_rad);
+}
+
+/* Without a plan: the best of +-15, +-30 degree rotations of the flange about the board
+   centre around each base axis, from the newest robot pose E. */
+static void pick_around(const mdqd_cal *d, int k, const double E[8], const double *I,
+                        mdq_guidance_t *m)
+{
+    const mdqd_calib *c = &d->calib[k];
+    const mdqd_camera *cam = &d->core->cameras[c->camera];
+    const double *X = c->rres.X, *Y = c->rres.Y;
+    double cb[3], p[3], EY[8], qb[4], tb[3];
+    board_centre(cam, cb);
+    if (c->setup == MDQ_EYE_TO_HAND) mdq_dq_mul(E, Y, EY);   /* board in the base */
+    else memcpy(EY, Y, sizeof EY);
+    mdq_dq_rotation(EY, qb);
+    mdq_dq_translation(EY, tb);
+    mdq_q_rotate(qb, cb, p);
+    for (int a = 0; a < 3; a++) p[a] += tb[a];
+    double best = -HUGE_VAL;
+    static const double angles_deg[4] = {-30, -15, 15, 30};
+    for (int ax = 0; ax < 3; ax++)
+        for (int s = 0; s < 4; s++) {
+            /* E' = T(p) R T(-p) E: rotate the flange about the board centre */
+            double axis[3] = {0, 0, 0}, q[4], pr[3], T[8], Ec[8], C[8];
+            axis[ax] = 1;
+            double ang = angles_deg[s] * GUIDE_PI / 180.0;
+            mdq_q_from_axis_angle(axis, ang, q);
+            mdq_q_rotate(q, p, pr);
+            double tt[3] = {p[0] - pr[0], p[1] - pr[1], p[2] - pr[2]};
+            mdq_dq_from_qt(q, tt, T);
+            mdq_dq_mul(T, E, Ec);
+            predict_c(c->setup, X, Y, Ec, C);
+            mdq_plan_sigma after;
+            if (!better(cam, C, m, I, &best, &after)) continue;
+            memcpy(m->rotate_axis, axis, sizeof m->rotate_axis);
+            m->rotate_angle_rad = ang;
+            mdq_dq_canonical(Ec, m->next_robot_dq);
+            m->next_sigma_rotation_rad = after.sigma_rotation_rad;
+            m->next_sigma_translation_mm = after.sigma_translation;
+            m->next_source = (char *)"around-current";
+        }
+}
+
+void mdqd_guidance_publish(mdqd_cal *d, int k, int64_t utime)
+{
+    if (!d->core->pub) return;
+    const mdqd_calib *c = &d->calib[k];
+    mdq_guidance_t m;
+    guidance_init(d, k, utime, &m);
+    double I[MDQ_PLAN_NP * MDQ_PLAN_NP];
+    int have_now = sigma_now(c, &m, I);
     m.plan_stations = c->plan_n;
     m.plan_visited = c->plan_visited;
-    if (c->plan_n > 0) {
-        /* the plan's remaining stations: the most informative one in view, else the first */
-        double best = -HUGE_VAL;
-        int pick = -1, first = -1;
-        for (int i = 0; i < c->plan_n; i++) {
-            if (d->plan_done[k][i]) continue;
-            if (first < 0) first = i;
-            if (!have_now) break;
-            double C[8], I2[MDQ_PLAN_NP * MDQ_PLAN_NP];
-            mdq_plan_sigma after;
-            predict_c(c->setup, c->rres.X, c->rres.Y, d->plan[k][i], C);
-            if (!in_view(cam, C)) continue;
-            memcpy(I2, I, sizeof I2);
-            if (mdq_plan_info_add(C, m.noise_rotation_rad, m.noise_translation_mm, I2) != MDQ_OK ||
-                mdq_plan_x_sigma(I2, &after) != MDQ_OK || !(after.logdet_info_X > best))
-                continue;
-            best = after.logdet_info_X;
-            pick = i;
-            m.next_sigma_rotation_rad = after.sigma_rotation_rad;
-            m.next_sigma_translation_mm = after.sigma_translation;
-        }
-        if (pick < 0) pick = first;
-        if (pick < 0) {
-            m.next_source = (char *)"plan-complete";
-        } else {
-            m.next_source = (char *)"plan";
-            m.next_station = d->plan_station[k][pick];
-            mdq_dq_canonical(d->plan[k][pick], m.next_robot_dq);
-            if (have_latest)
-                rotation_to(latest, d->plan[k][pick], m.rotate_axis, &m.rotate_angle_rad);
-        }
-    } else if (have_now && have_latest) {
-        const double *E = latest, *X = c->rres.X, *Y = c->rres.Y;
-        double cb[3], p[3], EY[8], qb[4], tb[3];
-        board_centre(cam, cb);
-        if (c->setup == MDQ_EYE_TO_HAND) mdq_dq_mul(E, Y, EY);   /* board in the base */
-        else memcpy(EY, Y, sizeof EY);
-        mdq_dq_rotation(EY, qb);
-        mdq_dq_translation(EY, tb);
-        mdq_q_rotate(qb, cb, p);
-        for (int a = 0; a < 3; a++) p[a] += tb[a];
-        double best = -HUGE_VAL;
-        static const double angles_deg[4] = {-30, -15, 15, 30};
-        for (int ax = 0; ax < 3; ax++)
-            for (int s = 0; s < 4; s++) {
-                /* E' = T(p) R T(-p) E: rotate the flange about the board centre */
-                double axis[3] = {0, 0, 0}, q[4], pr[3], T[8], Ec[8], C[8], I2[MDQ_PLAN_NP * MDQ_PLAN_NP];
-                axis[ax] = 1;
-                double ang = angles_deg[s] * GUIDE_PI / 180.0;
-                mdq_q_from_axis_angle(axis, ang, q);
-                mdq_q_rotate(q, p, pr);
-                double tt[3] = {p[0] - pr[0], p[1] - pr[1], p[2] - pr[2]};
-                mdq_dq_from_qt(q, tt, T);
-                mdq_dq_mul(T, E, Ec);
-                predict_c(c->setup, X, Y, Ec, C);
-                if (!in_view(cam, C)) continue;
-                memcpy(I2, I, sizeof I2);
-                mdq_plan_sigma after;
-                if (mdq_plan_info_add(C, m.noise_rotation_rad, m.noise_translation_mm, I2) != MDQ_OK ||
-                    mdq_plan_x_sigma(I2, &after) != MDQ_OK || !(after.logdet_info_X > best))
-                    continue;
-                best = after.logdet_info_X;
-                memcpy(m.rotate_axis, axis, sizeof m.rotate_axis);
-                m.rotate_angle_rad = ang;
-                mdq_dq_canonical(Ec, m.next_robot_dq);
-                m.next_sigma_rotation_rad = after.sigma_rotation_rad;
-                m.next_sigma_translation_mm = after.sigma_translation;
-                m.next_source = (char *)"around-current";
-            }
-    }
-    mdq_guidance_t_publish(d->core->pub, d->core->cfg.ch_guidance[0] ? d->core->cfg.ch_guidance : GUIDE_CHANNEL,
-                           &m);
+    if (c->plan_n > 0)
+        pick_plan(d, k, have_now, I, &m);
+    else if (have_now && d->core->have_latest[c->group])
+        pick_around(d, k, d->core->latest[c->group], I, &m);
+    mdq_guidance_t_publish(d->core->pub,
+                           d->core->cfg.ch_guidance[0] ? d->core->cfg.ch_guidance
+                                                       : GUIDE_CHANNEL, &m);
 }

@@ -47,9 +47,10 @@ typedef struct {
    file 0600, created if missing), hand every complete record to fn(ctx, ...) in order
    (nullable fn: none), cut off a torn tail, reopen for append. With new_session the old
    journal is archived first (renamed DIR/mdqd-journal.session-N[.K].lcmlog, kept, 0600)
-   and the new one starts empty as session N+1; an empty journal gets a session record
-   (journal_samples: the counter it carries). sync: fsync synced appends. 0 / -1 with a
-   reason in err. Nothing printed: *out says what happened. */
+   and the new one starts empty as session N+1 (archived_samples: its MDQD_JOURNAL_SAMPLE
+   records that decode, the one record type the storage reads); an empty journal gets a
+   session record (journal_samples: the counter it carries). sync: fsync synced appends.
+   0 / -1 with a reason in err. Nothing printed: *out says what happened. */
 int mdqd_journal_open(mdqd_journal *j, const char *dir, int new_session, int sync,
                       mdqd_journal_fn fn, void *ctx, const int64_t *journal_samples,
                       mdqd_journal_opened *out, char *err, size_t errlen);
@@ -66,7 +67,7 @@ void mdqd_journal_format_local(int64_t utime, char out[32]);
 
 /* The next record of an LCM event log (sync word, event number, timestamp, channel length,
    data length, channel, data; big-endian), read with bounds: LCM's own reader allocates
-   whatever length a corrupt file claims (up to 2 GB; found by fuzz_mdqd_journal). Scans
+   whatever length a corrupt file claims (up to 2 GB). Scans
    forward to the next sync word like LCM's; a sync word followed by impossible lengths
    (channel >= MDQD_NAME_LEN, data > cap) is not a record. 1 = record (channel
    NUL-terminated, data[0..*datalen), *timestamp in us when non-NULL), 0 = end of file or a

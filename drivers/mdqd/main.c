@@ -257,6 +257,61 @@ static void status_tick(mdqd *d)
     }
 }
 
+/* --lcm-url and --publish-url against the security model. 0 / -1 (said on stderr). */
+static int check_urls(const mdqd_config *cfg, int allow_ttl)
+{
+    char uerr[MDQD_URL_LEN + 160];
+    if (mdqd_check_url(cfg->lcm_url, allow_ttl, uerr, sizeof uerr) != 0 ||
+        mdqd_check_url(cfg->publish_url, allow_ttl, uerr, sizeof uerr) != 0) {
+        fprintf(stderr, "mdqd: %s\n", uerr);
+        return -1;
+    }
+    return 0;
+}
+
+/* A file:// URL: its path (path[MDQD_URL_LEN]) and speed=. 0 / -1 (said on stderr). */
+static int file_url(const char *url, char *path, double *speed)
+{
+    const char *p = url + 7, *q = strchr(p, '?');
+    size_t n = q ? (size_t)(q - p) : strlen(p);
+    memcpy(path, p, n);
+    path[n] = 0;
+    const char *sp = q ? strstr(q, "speed=") : NULL;
+    *speed = sp ? strtod(sp + 6, NULL) : 0.0;
+    if (!(*speed >= 0.0 && *speed <= 1e6)) {
+        fprintf(stderr, "mdqd: %s: bad speed\n", url);
+        return -1;
+    }
+    if (q && strstr(q, "mode=") && !strstr(q, "mode=r")) {
+        fprintf(stderr, "mdqd: %s: an input log is read (mode=r)\n", url);
+        return -1;
+    }
+    return 0;
+}
+
+/* The input: a log replayed in-process (path non-NULL), else LCM until SIGINT / SIGTERM.
+   0 done, 1 the LCM receive failed, 2 the log cannot be read (said on stderr). */
+static int run(mdqd *d, lcm_t *in, const char *path, double speed)
+{
+    char err[MDQD_PATH_LEN + 256];
+    if (path) {
+        if (mdqd_replay_log(d, path, speed, &stop_flag, status_tick, NULL, err, sizeof err) != 0) {
+            fprintf(stderr, "mdqd: %s\n", err);
+            return 2;
+        }
+        return 0;
+    }
+    while (!stop_flag) {
+        if (lcm_handle_timeout(in, 100) < 0) {
+            if (stop_flag) break; /* interrupted by SIGINT / SIGTERM */
+            fprintf(stderr, "mdqd: LCM receive failed\n");
+            return 1;
+        }
+        status_tick(d);
+    }
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     args a;
@@ -267,35 +322,13 @@ int main(int argc, char **argv)
     status_period_us = cfg.status_period_us;
     /* security model (docs/security.md): this host only unless --allow-ttl */
     if (!cfg.lcm_url[0]) snprintf(cfg.lcm_url, sizeof cfg.lcm_url, "%s", MDQD_DEFAULT_URL);
-    {
-        char uerr[MDQD_URL_LEN + 160];
-        if (mdqd_check_url(cfg.lcm_url, a.allow_ttl, uerr, sizeof uerr) != 0 ||
-            mdqd_check_url(cfg.publish_url, a.allow_ttl, uerr, sizeof uerr) != 0) {
-            fprintf(stderr, "mdqd: %s\n", uerr);
-            return 2;
-        }
-    }
+    if (check_urls(&cfg, a.allow_ttl) != 0) return 2;
 
     const char *url = cfg.lcm_url; /* never empty: the default was filled in above */
     int is_file = !strncmp(url, "file://", 7);
     char path[MDQD_URL_LEN] = "";
     double speed = 0.0;
-    if (is_file) { /* replayed in-process, as fast as it can (mdqd_replay_log) */
-        const char *p = url + 7, *q = strchr(p, '?');
-        size_t n = q ? (size_t)(q - p) : strlen(p);
-        memcpy(path, p, n);
-        path[n] = 0;
-        const char *sp = q ? strstr(q, "speed=") : NULL;
-        speed = sp ? strtod(sp + 6, NULL) : 0.0;
-        if (!(speed >= 0.0 && speed <= 1e6)) {
-            fprintf(stderr, "mdqd: %s: bad speed\n", url);
-            return 2;
-        }
-        if (q && strstr(q, "mode=") && !strstr(q, "mode=r")) {
-            fprintf(stderr, "mdqd: %s: an input log is read (mode=r)\n", url);
-            return 2;
-        }
-    }
+    if (is_file && file_url(url, path, &speed) != 0) return 2;
     lcm_t *in = is_file ? NULL : lcm_create(url);
     if (!is_file && !in) {
         fprintf(stderr, "mdqd: cannot open LCM %s\n", url);
@@ -338,24 +371,9 @@ int main(int argc, char **argv)
     sigaction(SIGTERM, &sa, NULL);
     signal(SIGPIPE, SIG_IGN);
 
-    int failed = 0;
     next_status = mdqd_wall_us();
-    if (is_file) {
-        if (mdqd_replay_log(d, path, speed, &stop_flag, status_tick, NULL, err, sizeof err) != 0) {
-            fprintf(stderr, "mdqd: %s\n", err);
-            return 2;
-        }
-    } else {
-        while (!stop_flag) {
-            if (lcm_handle_timeout(in, 100) < 0) {
-                if (stop_flag) break; /* interrupted by SIGINT / SIGTERM */
-                fprintf(stderr, "mdqd: LCM receive failed\n");
-                failed = 1;
-                break;
-            }
-            status_tick(d);
-        }
-    }
+    int failed = run(d, in, is_file ? path : NULL, speed);
+    if (failed == 2) return 2;
     mdqd_flush(d);
     mdqd_publish_status(d, mdqd_wall_us());
     mdqd_publish_session(d, mdqd_wall_us());
