@@ -1,4 +1,4 @@
-/* fuzz_common.h - shared set-up of the libFuzzer targets (issue 7; fuzz/README.md).
+/* fuzz_common.h - shared set-up of the libFuzzer targets (fuzz/README.md).
  * The daemon targets feed raw bytes to the same entry points the LCM handlers call
  * (mdqd_on_pose / _detections / _target: wire check, lcm-gen decode, validation), on one
  * daemon that lives for the whole run, so state built by earlier inputs (robot ring, image
@@ -11,7 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "mdqd.h"
+#include "daemon.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
@@ -47,7 +47,7 @@ static mdqd *fuzz_daemon(int pairing, int clock_auto)
         fprintf(stderr, "fuzz: daemon set-up failed: %s\n", d ? err : "out of memory");
         exit(1);
     }
-    d->quiet = 1;
+    d->core.quiet = 1;
     return d;
 }
 
