@@ -12,7 +12,7 @@ add_library(mdqd_core STATIC
   ${MDQD_DIR}/core.c ${MDQD_DIR}/replay.c ${MDQD_DIR}/daemon.c
   ${MDQD_DIR}/cov_record.c)
 target_include_directories(mdqd_core PUBLIC ${MDQD_DIR})
-target_link_libraries(mdqd_core PUBLIC mdqlcm mdqboard mdqresult mdqreproj mdqstations mdq m)
+target_link_libraries(mdqd_core PUBLIC mdqlcm mdqboard mdqresult mdqreproj mdqstations mdqpairing mdq m)
 set_target_properties(mdqd_core PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
 target_compile_options(mdqd_core PRIVATE $<$<COMPILE_LANGUAGE:C>:-pedantic> -Wall -Wextra -Werror)
 

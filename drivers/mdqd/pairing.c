@@ -1,6 +1,8 @@
 /* pairing.c - robot pose history, settle / interpolate pairing, clock offset (pairing.h). */
 #include "pairing.h"
 
+#include "clock.h"
+
 #include <math.h>
 #include <stdlib.h> /* llabs */
 #include <string.h>
@@ -481,12 +483,11 @@ static void maybe_estimate_offset(mdqd_pair *d)
         }
         int64_t off;
         double corr;
-        if (ok && mdqd_estimate_clock_offset(tr, (const double(*)[4])qr, nr, tc,
-                                             (const double(*)[4])qc, nc,
-                                             d->core->cfg.max_clock_offset_us, 5000,
-                                             d->clk.corr, MDQD_CLOCK_SCRATCH, &off,
-                                             &corr) == 0 &&
-            corr > 0.5) {
+        if (ok && mdq_clock_estimate_buf(tr, (const double(*)[4])qr, nr, tc,
+                                         (const double(*)[4])qc, nc,
+                                         d->core->cfg.max_clock_offset_us, MDQ_CLOCK_STEP_US,
+                                         d->clk.corr, MDQD_CLOCK_SCRATCH, &off, &corr,
+                                         NULL) == MDQ_CLOCK_OK) {
             int64_t delta = off - d->core->clock_offset_us;
             d->clock_stable = (d->core->clock_valid && llabs(delta) <= 1000) ? d->clock_stable + 1 : 0;
             d->core->clock_offset_us = off;
@@ -503,8 +504,8 @@ int mdqd_estimate_clock_offset(const int64_t *t_robot, const double (*q_robot)[4
                                int64_t max_offset_us, int64_t step_us, double *scratch,
                                long scratch_len, int64_t *offset_us, double *corr)
 {
-    if (!t_robot || !t_cam || nr < 10 || nc < 10) return -1;
-    mdq_status s = mdq_pair_clock_offset(t_robot, q_robot, nr, t_cam, q_cam, nc, max_offset_us,
-                                         step_us, scratch, scratch_len, offset_us, corr);
-    return s == MDQ_OK ? 0 : -1;
+    mdq_clock_status s = mdq_clock_estimate_buf(t_robot, q_robot, nr, t_cam, q_cam, nc,
+                                                max_offset_us, step_us, scratch, scratch_len,
+                                                offset_us, corr, NULL);
+    return s == MDQ_CLOCK_OK || s == MDQ_CLOCK_WEAK ? 0 : -1;
 }

@@ -8,8 +8,9 @@
  * Streams    times strictly increasing, one unit quaternion [w x y z] per time (T_robot_ee's
  *            rotation, T_cam_target's); any rates; at least MDQ_CLOCK_MIN_ROWS rows each.
  * Usable     MDQ_CLOCK_OK only when the correlation at the peak is > MDQ_CLOCK_MIN_CORR.
- * Memory     allocates the scratch (3 * (span / step + 1) + 2 * (max_offset / step) + 1
- *            doubles) and frees it before returning.
+ * Memory     mdq_clock_estimate allocates the scratch (3 * (span / step + 1) + 2 *
+ *            (max_offset / step) + 1 doubles) and frees it before returning;
+ *            mdq_clock_estimate_buf takes the caller's (mdqd: fixed at start-up).
  */
 #ifndef MDQ_CLOCK_H
 #define MDQ_CLOCK_H
@@ -43,6 +44,14 @@ mdq_clock_status mdq_clock_estimate(const int64_t *t_robot_us, const double (*q_
                                     int nr, const int64_t *t_cam_us, const double (*q_cam)[4],
                                     int nc, int64_t max_offset_us, int64_t step_us,
                                     int64_t *offset_us, double *corr, mdq_status *lib);
+
+/* The same with the caller's scratch[0..scratch_len): MDQ_CLOCK_NO_MEMORY when the streams'
+   span needs more (no estimate; nothing allocated). */
+mdq_clock_status mdq_clock_estimate_buf(const int64_t *t_robot_us, const double (*q_robot)[4],
+                                        int nr, const int64_t *t_cam_us,
+                                        const double (*q_cam)[4], int nc, int64_t max_offset_us,
+                                        int64_t step_us, double *scratch, long scratch_len,
+                                        int64_t *offset_us, double *corr, mdq_status *lib);
 
 #ifdef __cplusplus
 }
