@@ -1,5 +1,5 @@
 #!/bin/sh
-# mdq-emit --watch and --channel MDQ_STATUS (issue 12.5).
+# mdq-emit --watch and --channel MDQ_STATUS.
 #  1. --channel MDQ_STATUS prints mdqd's counters: every reason with its count, the same
 #     numbers as mdqd's own summary line (text and JSON), not "2 bad".
 #  2. --watch with a non-tty stdin: ends at EOF / on SIGTERM with rc 0, the last view shows
@@ -10,18 +10,30 @@
 #     arrive, shows each camera's status, samples and the rejections from MDQ_STATUS; q and
 #     Ctrl-C exit with rc 0 and the terminal settings (stty -g) and the normal screen are
 #     restored.
-#     The observability and suggested-axis columns come from mdqd's guidance_t (issue 13).
+#     The observability and suggested-axis columns come from mdqd's guidance_t.
 #  4. Ctrl-Z gives the shell its terminal back, fg resumes the view, q then exits with rc 0.
 #  Without unshare / tmux the test FAILS, it does not skip.
+#  No fixed waits: every step polls for what it needs (the view drawn, the final counts on
+#  screen, a signal handler installed, a socket bound) for up to 60 s, then fails showing what
+#  it saw, so a loaded machine makes the test slower, not red.
 #   usage: test_emit_watch.sh BIN_DIR EXAMPLES_DIR
 set -eu
 BIN=$(cd "$1" && pwd); EX=$(cd "$2" && pwd); T=$(mktemp -d)
 [ -z "${KEEP:-}" ] || echo "keeping $T"
 trap 'tmux -S "$T/tmux.sock" kill-server 2>/dev/null || true
       tmux -S "$T/tmuxz.sock" kill-server 2>/dev/null || true; [ -n "${KEEP:-}" ] || rm -rf "$T"' EXIT
-for c in tmux unshare lcm-logplayer python3; do
+for c in tmux unshare lcm-logplayer python3 ss; do
     command -v $c >/dev/null || { echo "FAIL: $c not available"; exit 1; }
 done
+until_ok() { # until_ok SECONDS COMMAND...: run COMMAND every 0.1 s until it succeeds; 1 on timeout
+    end=$(($(date +%s) + $1)); shift
+    while ! "$@"; do [ "$(date +%s)" -lt "$end" ] || return 1; sleep 0.1; done
+}
+catches_term() { # catches_term PID: PID runs mdq-emit and has its SIGTERM handler installed
+    [ "$(cat "/proc/$1/comm" 2>/dev/null)" = mdq-emit ] || return 1
+    m=$(sed -n 's/^SigCgt:[[:space:]]*//p' "/proc/$1/status" 2>/dev/null) || return 1
+    [ -n "$m" ] && [ $((0x${m#????????????} >> 14 & 1)) = 1 ]   # bit 14: SIGTERM (15)
+}
 "$BIN/mdq-sim" --out "$T/sim.lcmlog" --truth "$T/truth.json" --board "$EX/sim_board.yaml" \
     --intrinsics "$EX/sim_camera.yaml" --seed 5 --stations 9 --running 2>/dev/null
 
@@ -53,18 +65,26 @@ print("status counters match mdqd's summary:", want)
 PY
 
 # ---- 2. --watch with a non-tty stdin ----
-(sleep 1) | "$BIN/mdq-emit" --watch "$T/out.lcmlog" > "$T/plain.txt"
+# stdin stays open until the view has printed the end of the log, then EOF ends it
+mkfifo "$T/plain.in"
+"$BIN/mdq-emit" --watch "$T/out.lcmlog" < "$T/plain.in" > "$T/plain.txt" &
+W=$!
+exec 3> "$T/plain.in"
+until_ok 60 grep -q "log ended" "$T/plain.txt" ||
+    { echo "FAIL: no 'log ended' in the non-tty view after 60 s:"; tail -n 20 "$T/plain.txt"; exit 1; }
+exec 3>&-
+wait $W  # rc 0 at EOF (set -e)
 tail -n 20 "$T/plain.txt"
 grep -q "^ca_1 .* ok  *9 " "$T/plain.txt" && grep -q "^ca_2 .* ok  *9 " "$T/plain.txt"
 grep -q "log ended" "$T/plain.txt"
 grep -q "^ca_1 .* ok  *9  sigma [0-9.]* deg [0-9.]* mm  *-*[01]\.00 -*[01]\.00 -*[01]\.00$" "$T/plain.txt"
 if grep -q "$(printf '\033')" "$T/plain.txt"; then echo "FAIL: escapes in non-tty output"; exit 1; fi
-timeout 10 "$BIN/mdq-emit" --watch --lcm-url memq:// < /dev/null > /dev/null  # EOF: rc 0
+timeout 60 "$BIN/mdq-emit" --watch --lcm-url memq:// < /dev/null > /dev/null  # EOF: rc 0
 mkfifo "$T/in"    # a stdin that stays open: only the signal ends the view
 "$BIN/mdq-emit" --watch --lcm-url memq:// < "$T/in" > "$T/term.txt" &
 W=$!
 exec 3> "$T/in"
-sleep 0.5
+until_ok 60 catches_term $W || { echo "FAIL: mdq-emit installed no SIGTERM handler in 60 s"; exit 1; }
 kill -TERM $W
 wait $W  # rc 0 (set -e)
 exec 3>&-
@@ -92,32 +112,48 @@ TM="tmux -S $T/tmux.sock"
 D=\$!
 trap 'kill \$D 2>/dev/null || true; \$TM kill-server 2>/dev/null || true' EXIT
 \$TM -f /dev/null new-session -d -x 120 -y 40 -s watch sh
-wait_for() { # wait_for SECONDS COMMAND...: until COMMAND succeeds
-    n=\$((\$1 * 10)); shift
-    while ! "\$@"; do n=\$((n - 1)); [ \$n -gt 0 ] || return 1; sleep 0.1; done
+wait_for() { # wait_for SECONDS WHAT COMMAND...: poll COMMAND until it succeeds, else say WHAT
+    secs=\$1; end=\$((\$(date +%s) + secs)); what=\$2; shift 2
+    while ! "\$@"; do
+        if [ "\$(date +%s)" -ge "\$end" ]; then
+            echo "FAIL: \$what (waited \$secs s); the screen:"; \$TM capture-pane -p -t watch; return 1
+        fi
+        sleep 0.1
+    done
 }
 alt() { [ "\$(\$TM display -p -t watch '#{alternate_on}')" = "\$1" ]; }
+# the view is up: alternate screen on AND its header drawn (the first frame comes after the
+# switch, once LCM has been polled)
+drawn() { alt 1 && \$TM capture-pane -p -t watch | grep -q "^mdq-emit --watch "; }
+# both cameras done and mdqd's MDQ_STATUS (totals, last rejections) and guidance shown
+final_view() {
+    \$TM capture-pane -p -t watch > "$T/cap.final" &&
+    grep -q "^ca_1 .* ok  *9  sigma " "$T/cap.final" && grep -q "^ca_2 .* ok  *9  sigma " "$T/cap.final" &&
+    grep -q "rejected by reason (totals): .*moving [0-9]" "$T/cap.final" &&
+    grep -q "last rejections ([0-9:]*): " "$T/cap.final" &&
+    [ "\$(grep -c "  next: around-current, rotate " "$T/cap.final")" = 2 ]
+}
+# mdqd subscribed (its udpm socket bound) before anything is played
+wait_for 60 "mdqd never bound its udpm socket" sh -c "ss -Huanp 'sport = :7667' | grep -q 'pid=\$D,'"
 \$TM send-keys -t watch "sh $T/run.sh q" Enter
-wait_for 10 alt 1
+wait_for 60 "the view did not draw" drawn
 lcm-logplayer -s 2 -l "\$URL" "$T/sim.lcmlog" &
 P=\$!
 i=0
-while kill -0 \$P 2>/dev/null; do
+while kill -0 \$P 2>/dev/null; do   # a screen every 0.5 s while the log plays
     i=\$((i + 1)); \$TM capture-pane -p -t watch > "$T/cap.\$i"; sleep 0.5
 done
 wait \$P
-sleep 2.5   # two MDQ_STATUS periods after the last message
-\$TM capture-pane -p -t watch > "$T/cap.final"
+wait_for 60 "the view never showed both cameras ok with 9 samples, mdqd's totals and guidance" final_view
 \$TM send-keys -t watch q
-wait_for 10 test -s "$T/rc.q"
-wait_for 5 alt 0
+wait_for 60 "no rc after q" test -s "$T/rc.q"
+wait_for 60 "the alternate screen stayed on after q" alt 0
 # Ctrl-C: the same restore
 \$TM send-keys -t watch "sh $T/run.sh c" Enter
-wait_for 10 alt 1
-sleep 0.5
+wait_for 60 "the view did not draw (Ctrl-C run)" drawn
 \$TM send-keys -t watch C-c
-wait_for 10 test -s "$T/rc.c"
-wait_for 5 alt 0
+wait_for 60 "no rc after Ctrl-C" test -s "$T/rc.c"
+wait_for 60 "the alternate screen stayed on after Ctrl-C" alt 0
 \$TM capture-pane -p -t watch > "$T/cap.after"
 kill -TERM \$D
 wait \$D || true
@@ -127,7 +163,7 @@ unshare --net sh ${TRACE:+-x} "$T/inner.sh" || { echo "FAIL: the tmux run in a n
 TZ="tmux -S $T/tmuxz.sock"
 $TZ -f /dev/null new-session -d -x 120 -y 40 -s z bash --norc --noprofile
 zalt() { [ "$($TZ display -p -t z '#{alternate_on}')" = "$1" ]; }
-zwait() { n=50; while ! "$@"; do n=$((n - 1)); [ $n -gt 0 ] || return 1; sleep 0.1; done; }
+zwait() { until_ok 60 "$@"; }
 $TZ send-keys -t z "stty -g > $T/z.before; $BIN/mdq-emit --watch $T/out.lcmlog" Enter
 zwait zalt 1 || { echo "FAIL: the view did not start"; exit 1; }
 $TZ send-keys -t z C-z

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# Fault injection for mdqd's journal (issue 7): the daemon restarts, recovers every fully
+# Fault injection for mdqd's journal: the daemon restarts, recovers every fully
 # written sample and ends with the same estimate as a clean run (dual quaternions equal).
-#   1. SIGKILL at 20 seeded random points during a paced replay
+#   1. SIGKILL at 20 seeded random points (journal sizes) during a paced replay
 #   2. a full disk: the journal on a 4 KiB tmpfs (private mount namespace), then room again
 #   3. a journal cut mid-record (torn tail)
 #   usage: test_fault_injection.sh BIN_DIR EXAMPLES_DIR [RUNS]
@@ -36,21 +36,29 @@ run "$T/clean" "$T/clean.json" --quiet
 N_CLEAN=$(python3 "$HERE/journal_records.py" "$T/clean/mdqd-journal.lcmlog")
 echo "clean run: $N_CLEAN journaled samples"
 
-# 1. SIGKILL at seeded random points of a replay paced at 10x (about 2 s)
+# 1. SIGKILL at seeded random points of a replay paced at 10x (about 2 s): each run is killed
+#    once its journal holds more than a random share (0..90 %) of the clean run's bytes,
+#    polled (a fixed delay lands elsewhere, or before the daemon has started, under load)
+CLEAN_BYTES=$(stat -c %s "$T/clean/mdqd-journal.lcmlog")
+size() { if [ -e "$1" ]; then stat -c %s "$1"; else echo 0; fi; }
 RANDOM=7
 mid=0
 for i in $(seq 1 "$RUNS"); do
     d="$T/kill$i"; mkdir "$d"
-    delay=$(printf '0.%03d' $((RANDOM % 1000)))
-    [ $((RANDOM % 2)) = 1 ] && delay="1${delay#0}"
+    J="$d/mdqd-journal.lcmlog"
+    at=$(( (RANDOM * 32768 + RANDOM) % (CLEAN_BYTES * 9 / 10) ))
     "$BIN/mdqd" --lcm-url "file://$T/sim.lcmlog?speed=10" --config "$EX/mdqd.yaml" \
         --journal "$d" --result "$d/never.json" --quiet &
     pid=$!
-    sleep "$delay"
+    end=$(($(date +%s) + 60))
+    while [ "$(size "$J")" -le "$at" ] && kill -0 $pid 2>/dev/null; do
+        [ "$(date +%s)" -lt "$end" ] ||
+            { kill -KILL $pid; echo "FAIL run $i: journal at $(size "$J") of $at bytes after 60 s"; exit 1; }
+        sleep 0.01
+    done
     kill -KILL $pid 2>/dev/null || true
     wait $pid 2>/dev/null || true
     [ ! -e "$d/never.json" ] || { echo "FAIL run $i: killed daemon wrote a result"; exit 1; }
-    J="$d/mdqd-journal.lcmlog"
     n_written=0
     if [ -e "$J" ]; then # (killed before it opened its journal: nothing written)
         [ "$(stat -c %a "$J")" = 600 ] || { echo "FAIL run $i: journal mode $(stat -c %a "$J")"; exit 1; }
@@ -61,8 +69,8 @@ for i in $(seq 1 "$RUNS"); do
     n_replayed=$(from_journal "$d/err")
     [ "$n_replayed" = "$n_written" ] ||
         { echo "FAIL run $i: $n_written samples in the journal, $n_replayed replayed"; cat "$d/err"; exit 1; }
-    same "$T/clean.json" "$d/restarted.json" "run $i (killed after ${delay}s)"
-    echo "kill run $i: SIGKILL after ${delay}s, $n_written samples journaled, all replayed, estimate = clean"
+    same "$T/clean.json" "$d/restarted.json" "run $i (killed past journal byte $at)"
+    echo "kill run $i: SIGKILL past journal byte $at of $CLEAN_BYTES, $n_written samples journaled, all replayed, estimate = clean"
 done
 [ "$mid" -ge $((RUNS / 2)) ] || { echo "FAIL: only $mid of $RUNS kills were mid-stream"; exit 1; }
 echo "SIGKILL: $RUNS runs ($mid mid-stream) all end with the clean estimate"

@@ -9,18 +9,25 @@ BIN=$1; EX=$2; T=$(mktemp -d); trap 'rm -rf "$T"' EXIT
 mkdir "$T/clean" "$T/killed"
 "$BIN/mdqd" --lcm-url "file://$T/sim.lcmlog?speed=0" --config "$EX/mdqd.yaml" \
     --journal "$T/clean" --result "$T/clean.json" --quiet
-# the same log at 10x real time (2 s), killed after 1 s
+N_CLEAN=$(wc -c < "$T/clean/mdqd-journal.lcmlog")
+# the same log at 10x real time (2 s), killed once half the clean run's journal is written
+# (polled, not a fixed time: on a loaded machine the daemon may take a while to start)
 "$BIN/mdqd" --lcm-url "file://$T/sim.lcmlog?speed=10" --config "$EX/mdqd.yaml" \
     --journal "$T/killed" --result "$T/never.json" --quiet &
 PID=$!
-sleep 1
+J="$T/killed/mdqd-journal.lcmlog"
+size() { if [ -e "$1" ]; then wc -c < "$1"; else echo 0; fi; }
+end=$(($(date +%s) + 60))
+while [ "$(size "$J")" -lt $((N_CLEAN / 2)) ]; do
+    kill -0 $PID 2>/dev/null || { echo "mdqd ended before half its journal was written"; exit 1; }
+    [ "$(date +%s)" -lt "$end" ] || { echo "journal not half written after 60 s"; kill -KILL $PID; exit 1; }
+    sleep 0.02
+done
 kill -KILL $PID
 wait $PID 2>/dev/null || true
 [ ! -e "$T/never.json" ] || { echo "killed daemon wrote a result"; exit 1; }
-J="$T/killed/mdqd-journal.lcmlog"
 [ "$(stat -c %a "$J")" = 600 ] || { echo "journal mode $(stat -c %a "$J"), want 600"; exit 1; }
 N_KILLED=$(python3 -c "import os; print(os.path.getsize('$J'))")
-N_CLEAN=$(python3 -c "import os; print(os.path.getsize('$T/clean/mdqd-journal.lcmlog'))")
 echo "journal after SIGKILL: $N_KILLED bytes (clean run: $N_CLEAN bytes)"
 [ "$N_KILLED" -gt 0 ] && [ "$N_KILLED" -lt "$N_CLEAN" ] || { echo "kill was not mid-stream"; exit 1; }
 "$BIN/mdqd" --lcm-url "file://$T/sim.lcmlog?speed=0" --config "$EX/mdqd.yaml" \

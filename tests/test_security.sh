@@ -28,21 +28,37 @@ one_line "$T/err" "config ttl"; echo "ok   refused: lcm_url with ttl=2 in the co
 #    even with LCM_DEFAULT_URL pointing elsewhere; --allow-ttl runs, warning loudly
 command -v unshare >/dev/null || fail "unshare not available"
 command -v lcm-logplayer >/dev/null || fail "lcm-logplayer not available"
+command -v ss >/dev/null || fail "ss not available (iproute2)"
 "$BIN/mdq-sim" --out "$T/sim.lcmlog" --truth "$T/truth.json" --board "$SRC/examples/sim_board.yaml" \
     --intrinsics "$SRC/examples/sim_camera.yaml" --seed 9 --stations 4 2>/dev/null
 cat > "$T/inner.sh" <<INNER
 set -eu
 ip link set lo up
 ip route add 224.0.0.0/4 dev lo
+# no fixed waits: poll for what is needed (sockets bound, mdqd idle) for up to 60 s
+wait_for() { # wait_for SECONDS WHAT COMMAND...: poll COMMAND until it succeeds, else fail saying WHAT
+    secs=\$1; end=\$((\$(date +%s) + secs)); what=\$2; shift 2
+    while ! "\$@"; do
+        [ "\$(date +%s)" -lt "\$end" ] || { echo "FAIL: \$what (waited \$secs s)"; ss -Huanp; return 1; }
+        sleep 0.05
+    done
+}
+bound() { ss -Huanp "sport = :\$2" | grep -q "pid=\$1,"; }  # bound PID PORT: subscribed (udpm)
+received() { # the received count of mdqd's next MDQ_STATUS (one a second)
+    "$BIN/mdq-emit" --channel MDQ_STATUS --lcm-url "udpm://239.255.76.67:7667?ttl=0" --count 1 \
+        --json --timeout 10 | sed -n 's/^  "received": \([0-9]*\),\$/\1/p'
+}
+idle() { a=\$(received); b=\$(received); [ -n "\$a" ] && [ "\$a" = "\$b" ]; }  # took every message
 LCM_DEFAULT_URL="udpm://239.255.76.68:7668?ttl=7" "$BIN/mdqd" --config "$SRC/examples/mdqd.yaml" \
     --result "$T/default.json" --quiet 2> "$T/default.err" &
 D=\$!
 "$BIN/mdqd" --camera ca_9:1:eye-to-hand --lcm-url "udpm://239.255.76.69:7669?ttl=1" --allow-ttl \
     --quiet 2> "$T/allow.err" &
 A=\$!
-sleep 0.5
+wait_for 60 "mdqd (default URL) did not subscribe" bound \$D 7667
+wait_for 60 "mdqd --allow-ttl did not subscribe" bound \$A 7669
 lcm-logplayer -s 8 -l "udpm://239.255.76.67:7667?ttl=0" "$T/sim.lcmlog"
-sleep 0.3
+wait_for 60 "mdqd still taking messages" idle
 kill -TERM \$D \$A
 wait \$D
 wait \$A

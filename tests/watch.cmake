@@ -1,9 +1,10 @@
 # mdq-emit --watch under tmux (live udpm:// in a network namespace the test makes) and
-# mdq-emit --channel MDQ_STATUS against mdqd's own summary (issue 12.5).
+# mdq-emit --channel MDQ_STATUS against mdqd's own summary. About 20 s; every wait in it
+# polls for content (up to 60 s each), so a loaded machine stretches it: a generous timeout.
 add_test(NAME test_emit_watch
          COMMAND sh ${CMAKE_SOURCE_DIR}/tests/test_emit_watch.sh ${CMAKE_BINARY_DIR}/bin
                  ${CMAKE_SOURCE_DIR}/examples)
-set_tests_properties(test_emit_watch PROPERTIES TIMEOUT 120)
+set_tests_properties(test_emit_watch PROPERTIES TIMEOUT 300)
 # What the view and the status report make of the messages (tools/emit_watch.c included).
 mdq_c_test(test_emit_watch_model test_emit_watch_model.c)
 target_link_libraries(test_emit_watch_model PRIVATE mdqd_core)
