@@ -12,11 +12,13 @@ add_test(NAME test_format_cli
                  $<TARGET_FILE:mdq-calibrate> ${CMAKE_SOURCE_DIR}
                  $<TARGET_FILE:mdq-emit> $<TARGET_FILE:mdqd> $<TARGET_FILE:mdq-sim>)
 
-# --report: parses as HTML, SVGs as XML, carries the numbers; rendered when chromium is there.
+# --report: parses as HTML, SVGs as XML, carries the numbers; opened in headless chromium
+# (scripts/install-deps): page loaded, every plot laid out and drawn, no console message.
+# No chromium is a failure, not a skip.
 add_test(NAME test_report
          COMMAND ${MDQ_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/test_report.py
                  $<TARGET_FILE:mdq-calibrate> ${CMAKE_SOURCE_DIR})
 add_test(NAME test_report_render
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_report_render.sh
                  $<TARGET_FILE:mdq-calibrate> ${CMAKE_SOURCE_DIR})
-set_tests_properties(test_report_render PROPERTIES SKIP_RETURN_CODE 77)
+set_tests_properties(test_report_render PROPERTIES TIMEOUT 240)
