@@ -1,4 +1,4 @@
-# python/: the `import mdq` package (issue 12.6). libmdqpy.so is the one shared object the
+# python/: the `import mdq` package. libmdqpy.so is the one shared object the
 # package loads with ctypes: libmdq, the judge and JSON writer of drivers/result (so the
 # statuses and messages are mdq-calibrate's, not a Python copy) and python/mdqpy.c's entry
 # point. Built into build/lib/ (the package finds it there when run from the source tree).
@@ -33,3 +33,16 @@ set(MDQ_PYTHON_INSTALL_DIR lib/python3/dist-packages CACHE STRING
 install(DIRECTORY ${MDQPY_DIR}/mdq DESTINATION ${MDQ_PYTHON_INSTALL_DIR} COMPONENT python
         FILES_MATCHING PATTERN "*.py" PATTERN "__pycache__" EXCLUDE)
 install(TARGETS mdqpy LIBRARY DESTINATION ${MDQ_PYTHON_INSTALL_DIR}/mdq COMPONENT python)
+# the package's metadata (importlib.metadata / pip list): name, version, licence (LICENSE)
+file(GENERATE OUTPUT ${CMAKE_BINARY_DIR}/python/mdq-${PROJECT_VERSION}.dist-info/METADATA CONTENT
+"Metadata-Version: 2.4
+Name: mdq
+Version: ${PROJECT_VERSION}
+Summary: dual-quaternion hand-eye calibration (libmdq through ctypes, numpy in and out)
+License-Expression: BSD-2-Clause
+Requires-Dist: numpy
+")
+file(GENERATE OUTPUT ${CMAKE_BINARY_DIR}/python/mdq-${PROJECT_VERSION}.dist-info/top_level.txt
+     CONTENT "mdq\n")
+install(DIRECTORY ${CMAKE_BINARY_DIR}/python/mdq-${PROJECT_VERSION}.dist-info
+        DESTINATION ${MDQ_PYTHON_INSTALL_DIR} COMPONENT python)

@@ -1,10 +1,12 @@
 #!/bin/sh
-# test_install_deb.sh BUILD SRC WORK "PROGRAMS" (issue 12.2): build the .deb packages from the
+# test_install_deb.sh BUILD SRC WORK "PROGRAMS": build the .deb packages from the
 # build tree (what `make deb` runs), check their contents and control data, extract them into a
 # scratch root and run mdq-calibrate on examples/jhu_pairs.csv from there, verify the unit with
 # systemd-analyze, run the maintainer scripts in a private mount namespace (a copy of /etc, an
-# empty /var/lib) to see the mdqd user and /var/lib/mdqd (0700) made, and run lintian (fail on
-# any error).
+# empty /var/lib) to see the mdqd user and /var/lib/mdqd (0700) made, and run lintian on every
+# package (fail on any error or warning). The licence: LICENSE (BSD-2-Clause) named in every
+# package's machine-readable copyright and in the Python package's metadata; the third-party
+# data of the sources keeps its licence beside it.
 set -eu
 B=$1 S=$2 W=$3 PROGS=$4
 fail() { echo "FAIL: $*"; exit 1; }
@@ -18,12 +20,15 @@ arch=$(dpkg --print-architecture)
 D="$W/pkgs/mdq_${ver}_${arch}.deb"
 LIB="$W/pkgs/libmdq0_${ver}_${arch}.deb"
 DEV="$W/pkgs/mdq-dev_${ver}_${arch}.deb"
-[ -f "$D" ] && [ -f "$LIB" ] && [ -f "$DEV" ] ||
-    fail "expected $(basename "$D"), $(basename "$LIB"), $(basename "$DEV"), got: $(ls "$W/pkgs")"
+PY="$W/pkgs/python3-mdq_${ver}_${arch}.deb"
+[ -f "$D" ] && [ -f "$LIB" ] && [ -f "$DEV" ] && [ -f "$PY" ] ||
+    fail "expected $(basename "$D"), $(basename "$LIB"), $(basename "$DEV"), $(basename "$PY"), got: $(ls "$W/pkgs")"
+[ "$(ls "$W/pkgs"/*.deb | wc -l)" -eq 4 ] || fail "more packages than expected: $(ls "$W/pkgs")"
+MA=$(dpkg-architecture -qDEB_HOST_MULTIARCH)
 # lintian is slow (startup, every check): it runs beside the checks below, read at the end
 lintian_pid=
 if command -v lintian >/dev/null 2>&1; then
-    lintian --tag-display-limit 0 "$D" "$LIB" "$DEV" >"$W/lintian.txt" 2>&1 &
+    lintian --fail-on error,warning --tag-display-limit 0 "$D" "$LIB" "$DEV" "$PY" >"$W/lintian.txt" 2>&1 &
     lintian_pid=$!
 fi
 echo "ok   cpack: $(basename "$D") ($(du -k "$D" | cut -f1) KB), $(basename "$LIB") ($(du -k "$LIB" | cut -f1) KB)," \
@@ -33,6 +38,7 @@ echo "ok   cpack: $(basename "$D") ($(du -k "$D" | cut -f1) KB), $(basename "$LI
 dpkg-deb -c "$D" | awk '{print $6}' | sed 's|^\./|/|' >"$W/files.txt"
 dpkg-deb -c "$LIB" | awk '{print $6}' | sed 's|^\./|/|' >"$W/files-lib.txt"
 dpkg-deb -c "$DEV" | awk '{print $6}' | sed 's|^\./|/|' >"$W/files-dev.txt"
+dpkg-deb -c "$PY" | awk '{print $6}' | sed 's|^\./|/|' >"$W/files-py.txt"
 has() { grep -qx "$2" "$W/$1" || fail "$1: no $2"; }
 for p in $PROGS; do
     has files.txt "/usr/bin/$p"
@@ -47,9 +53,15 @@ has files-lib.txt /usr/share/doc/libmdq0/copyright
 grep -q 'libmdq\.so' "$W/files.txt" && fail "mdq ships libmdq.so (it belongs to libmdq0 / mdq-dev)"
 grep -q '^/usr/bin/bench_\|^/usr/bin/test_' "$W/files.txt" && fail "bench/test programs in the package"
 for f in /usr/include/mdq/mdq.h /usr/include/mdq/lcmtypes/mdq_calibration_t.h /usr/lib/libmdq.a \
-         /usr/lib/libmdqlcm.a /usr/lib/libmdq.so /usr/lib/pkgconfig/mdq.pc /usr/lib/pkgconfig/mdqlcm.pc \
+         /usr/lib/libmdqlcm.a /usr/lib/libmdq.so "/usr/lib/$MA/pkgconfig/mdq.pc" "/usr/lib/$MA/pkgconfig/mdqlcm.pc" \
          /usr/lib/cmake/mdq/mdqConfig.cmake /usr/share/mdq/lcmtypes/calibration_t.lcm; do
     has files-dev.txt "$f"
+done
+grep -q '^/usr/lib/pkgconfig/' "$W/files-dev.txt" && fail "mdq-dev: .pc files outside /usr/lib/$MA/pkgconfig"
+P=/usr/lib/python3/dist-packages
+for f in $P/mdq/__init__.py $P/mdq/libmdqpy.so "$P/mdq-$ver.dist-info/METADATA" \
+         /usr/share/doc/python3-mdq/copyright /usr/share/doc/python3-mdq/changelog.gz; do
+    has files-py.txt "$f"
 done
 echo "ok   mdq: $(grep -c '^/usr/bin/.' "$W/files.txt") programs in /usr/bin, man pages," \
      "/lib/systemd/system/mdqd.service, /etc/mdqd; libmdq0: libmdq.so.0; mdq-dev: headers, .a, .so, .pc, CMake package"
@@ -70,13 +82,53 @@ case "$(dpkg-deb -f "$LIB" Depends)" in *'libc6 (>='*) ;; *) fail "libmdq0 Depen
 case "$(dpkg-deb -f "$LIB" Depends)" in *opencv*|*lcm*) fail "libmdq0 depends on more than libc";; esac
 case "$(dpkg-deb -f "$DEV" Depends)" in *"libmdq0 (= $ver)"*) ;; *) fail "mdq-dev Depends: $(dpkg-deb -f "$DEV" Depends)";; esac
 for s in postinst prerm postrm; do [ -x "$W/control/$s" ] || fail "no executable $s"; done
+for s in preinst postinst prerm postrm; do   # ldconfig runs from the trigger alone
+    [ ! -e "$W/control-lib/$s" ] || fail "libmdq0 has a $s: $(cat "$W/control-lib/$s")"
+done
+[ "$(dpkg-deb -f "$PY" Architecture)" = "$arch" ] || fail "python3-mdq Architecture: $(dpkg-deb -f "$PY" Architecture)"
+case "$(dpkg-deb -f "$PY" Depends)" in *'libc6 (>='*) ;; *) fail "python3-mdq Depends: $(dpkg-deb -f "$PY" Depends)";; esac
 echo "ok   Depends: $dep"
 echo "ok   libmdq0 Depends: $(dpkg-deb -f "$LIB" Depends)"
-echo "ok   mdq: conffiles /etc/mdqd/*.yaml, postinst/prerm/postrm; libmdq0: shlibs libmdq 0, ldconfig trigger"
+echo "ok   python3-mdq: Architecture $arch, Depends: $(dpkg-deb -f "$PY" Depends)"
+echo "ok   mdq: conffiles /etc/mdqd/*.yaml, postinst/prerm/postrm; libmdq0: shlibs libmdq 0, ldconfig trigger, no maintainer script"
 
 # 3. extracted into a scratch root: the programs run from there
 R="$W/root"
-for deb in "$D" "$LIB" "$DEV"; do dpkg-deb -x "$deb" "$R"; done
+for deb in "$D" "$LIB" "$DEV" "$PY"; do dpkg-deb -x "$deb" "$R"; done
+# the multiarch .pc files name /usr; libdir is where libmdq0 puts the library
+for pc in mdq mdqlcm; do
+    f="$R/usr/lib/$MA/pkgconfig/$pc.pc"
+    grep -qx 'prefix=/usr' "$f" && grep -qx 'libdir=${prefix}/lib' "$f" || fail "$pc.pc: $(head -3 "$f")"
+done
+# the licence: LICENSE is BSD-2-Clause; every package's copyright (DEP-5) names it
+grep -q '^BSD 2-Clause License$' "$S/LICENSE" && grep -q '^Copyright (c) 2026 The mdq developers$' "$S/LICENSE" ||
+    fail "LICENSE is not the BSD-2-Clause licence of The mdq developers"
+for pkg in mdq libmdq0 mdq-dev python3-mdq; do
+    cmp -s "$R/usr/share/doc/$pkg/copyright" "$S/packaging/copyright" || fail "$pkg: copyright is not packaging/copyright"
+done
+grep -qx 'Format: https://www.debian.org/doc/packaging-manuals/copyright-format/1.0/' "$S/packaging/copyright" &&
+    grep -qx 'License: BSD-2-Clause' "$S/packaging/copyright" &&
+    grep -qx 'Copyright: 2026 The mdq developers' "$S/packaging/copyright" || fail "packaging/copyright: not DEP-5 BSD-2-Clause"
+# the licence text in the copyright is LICENSE's, word for word
+python3 - "$S/LICENSE" "$S/packaging/copyright" <<'PY' || fail "packaging/copyright's licence text differs from LICENSE"
+import sys
+lic = open(sys.argv[1]).read()
+cop = open(sys.argv[2]).read().split("\nLicense: BSD-2-Clause\n")[-1]
+words = lambda t: [w for w in t.split() if w != "."]
+assert words(lic[lic.index("Redistribution"):]) == words(cop), "texts differ"
+PY
+grep -qx 'License-Expression: BSD-2-Clause' "$R$P/mdq-$ver.dist-info/METADATA" ||
+    fail "python3-mdq metadata: $(cat "$R$P/mdq-$ver.dist-info/METADATA")"
+PYTHONPATH="$R$P" python3 -c "import importlib.metadata as m; assert m.version('mdq') == '$ver' and m.metadata('mdq')['License-Expression'] == 'BSD-2-Clause'" ||
+    fail "importlib.metadata does not see mdq $ver, BSD-2-Clause"
+# third-party data in the sources keeps its licence beside it
+for l in examples/LICENSE-jhu tests/data/ethz_robot_arm_real/LICENSE; do
+    [ -s "$S/$l" ] || fail "$l missing"
+done
+grep -q 'LICENSE-jhu' "$S/examples/README.md" && grep -q '(LICENSE)' "$S/tests/data/ethz_robot_arm_real/README.md" ||
+    fail "the data READMEs do not point to their licences"
+echo "ok   licence: LICENSE BSD-2-Clause; DEP-5 copyright in mdq, libmdq0, mdq-dev, python3-mdq; python metadata" \
+     "License-Expression BSD-2-Clause; examples/LICENSE-jhu, tests/data/ethz_robot_arm_real/LICENSE kept"
 for p in $PROGS; do
     LD_LIBRARY_PATH="$R/usr/lib" "$R/usr/bin/$p" --help >/dev/null || fail "$R/usr/bin/$p --help"
 done
@@ -135,15 +187,12 @@ else
     echo "skip maintainer scripts (needs root, adduser and unshare -m)"
 fi
 
-# 6. lintian: no errors (the warnings we keep are listed in docs/install.md)
-if [ -n "$lintian_pid" ]; then
-    rc=0
-    wait "$lintian_pid" || rc=$?
-    cat "$W/lintian.txt"
-    grep -q '^E: ' "$W/lintian.txt" && fail "lintian reports errors"
-    [ "$rc" -eq 0 ] || fail "lintian exited $rc"
-    echo "ok   lintian: no errors ($(grep -c '^W: ' "$W/lintian.txt" || true) warnings, listed above)"
-else
-    echo "skip lintian (not installed; scripts/install-deps installs it)"
-fi
+# 6. lintian: no error, no warning in any of the four packages
+[ -n "$lintian_pid" ] || fail "lintian not installed (scripts/install-deps installs it)"
+rc=0
+wait "$lintian_pid" || rc=$?
+cat "$W/lintian.txt"
+grep -q '^[EW]: ' "$W/lintian.txt" && fail "lintian reports errors or warnings"
+[ "$rc" -eq 0 ] || fail "lintian exited $rc"
+echo "ok   lintian --fail-on error,warning: mdq, libmdq0, mdq-dev, python3-mdq clean"
 echo "test_install_deb: ok"

@@ -1,0 +1,25 @@
+# CPACK_PRE_BUILD_SCRIPTS of cmake/MdqPackage.cmake, run by cpack on its staging tree before
+# the .deb files are made: mdq-dev's pkg-config files move from usr/lib/pkgconfig to Debian's
+# multiarch usr/lib/<triplet>/pkgconfig. Their prefix was found from their own directory two
+# levels up (relocatable `make install`); one level deeper now, so it is /usr, written out.
+if(NOT CPACK_MDQ_MULTIARCH)
+  message(FATAL_ERROR "multiarch_pc.cmake: no multiarch triplet (CMAKE_LIBRARY_ARCHITECTURE, dpkg-architecture)")
+endif()
+file(GLOB mdq_pcs "${CPACK_TEMPORARY_DIRECTORY}/*/usr/lib/pkgconfig/*.pc")
+if(NOT mdq_pcs)
+  message(FATAL_ERROR "multiarch_pc.cmake: no usr/lib/pkgconfig/*.pc under ${CPACK_TEMPORARY_DIRECTORY}")
+endif()
+foreach(pc ${mdq_pcs})
+  get_filename_component(dir "${pc}" DIRECTORY)
+  get_filename_component(name "${pc}" NAME)
+  set(to "${dir}/../${CPACK_MDQ_MULTIARCH}/pkgconfig")
+  file(READ "${pc}" text)
+  string(REGEX REPLACE "(^|\n)prefix=[^\n]*" "\\1prefix=/usr" text "${text}")
+  file(MAKE_DIRECTORY "${to}")
+  file(WRITE "${to}/${name}" "${text}")
+  file(REMOVE "${pc}")
+  file(GLOB left "${dir}/*")
+  if(NOT left)
+    file(REMOVE_RECURSE "${dir}")
+  endif()
+endforeach()
