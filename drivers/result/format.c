@@ -442,18 +442,6 @@ int mdq_fmt_string(mdq_fmt fmt, const mdq_fmt_result *r, char **out, char *why,
     return rc;
 }
 
-int mdq_fmt_write(FILE *f, mdq_fmt fmt, const mdq_fmt_result *r, char *why, size_t why_len)
-{
-    char *s = NULL;
-    if (!f) return -1;
-    if (mdq_fmt_string(fmt, r, &s, why, why_len) != 0) return -1;
-    size_t n = strlen(s);
-    int rc = fwrite(s, 1, n, f) == n ? 0 : -1;
-    if (rc) say(why, why_len, "write error");
-    free(s);
-    return rc;
-}
-
 int mdq_fmt_save(const char *path, const char *data, size_t len, char *why, size_t why_len)
 {
     struct stat sb;

@@ -1,6 +1,6 @@
 /*
- * format.h - one implementation of "a hand-eye transform -> text a cell can paste"
- * (issue 12.3), shared by mdq-calibrate --format and mdq-emit --format (and the report).
+ * format.h - one implementation of "a hand-eye transform -> text a cell can paste",
+ * shared by mdq-calibrate --format and mdq-emit --format (and the report).
  *
  * Input: X (a unit dual quaternion, MILLIMETRES, mdq.h's storage) with its setup, the two
  * frame names and the judged status. X is the pose of the child frame (the camera) in the
@@ -8,7 +8,7 @@
  * (eye-in-hand, parent = the flange / tool), p_parent = X p_child.
  * Formats (every one names the transform, the frames and the units in a comment or field):
  *   json          not written here: it is each tool's own full document (judge.h,
- *                 mdq-emit); mdq_fmt_write refuses it
+ *                 mdq-emit); mdq_fmt_string refuses it
  *   yaml          the pose and its verdict as YAML: dual quaternion and translation in mm,
  *                 quaternion w x y z, matrix in mm, sigmas
  *   text          the same for a person, one value per line
@@ -31,11 +31,11 @@
  *   matrix        the 4x4 row-major, mm (units_out_m: metres)
  * Numbers (all but fs100) are the shortest decimal that reads back to the same double, so
  * parsing any format gives X to the last bit of each printed value (tests/test_format.py).
- * Refusals (mdq_fmt_write returns -1, why = one sentence, NOTHING written to f):
+ * Refusals (mdq_fmt_string returns -1, why = one sentence, *out NULL: nothing to write):
  *   a status that is not ok / weak (no usable transform), a frame name that is not a ROS
  *   frame id (mdq_fmt_frame_valid), X not a finite unit dual quaternion, fs100 values that
- *   do not fit the controller's int32 units, json. A write error on f also returns -1.
- * Whole output: the text is built in memory first and written in one fwrite.
+ *   do not fit the controller's int32 units, json. Out of memory also returns -1.
+ * Whole output: the text is built in memory; mdq_fmt_save writes it with nothing half-written.
  */
 #ifndef MDQ_FORMAT_H
 #define MDQ_FORMAT_H
@@ -99,10 +99,8 @@ void mdq_fmt_result_init(mdq_fmt_result *r, mdq_setup setup, const double X[8]);
 /* 1 when status is "ok" or "weak" (a transform may be printed). */
 int mdq_fmt_status_usable(const char *status);
 
-/* Writes r as fmt to f (see the top of this file); 0, or -1 with why set. */
-int mdq_fmt_write(FILE *f, mdq_fmt fmt, const mdq_fmt_result *r, char *why, size_t why_len);
-
-/* The same into a malloc'ed NUL-terminated string (*out, caller frees); 0 or -1. */
+/* r as fmt (see the top of this file) into a malloc'ed NUL-terminated string (*out, caller
+   frees); 0, or -1 with why set and *out NULL. */
 int mdq_fmt_string(mdq_fmt fmt, const mdq_fmt_result *r, char **out, char *why,
                    size_t why_len);
 
