@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "judge.h"
+#include "judge_json.h"
 #include "mdq.h"
 
 static void say(char *err, size_t err_len, const char *fmt, const char *a, long i)

@@ -34,6 +34,7 @@
 #include "format.h"
 #include "json.h"
 #include "judge.h"
+#include "judge_json.h"
 #include "mdq.h"
 #include "report.h"
 #ifdef MDQ_WITH_REPROJ

@@ -13,6 +13,7 @@
 #include <mdq_status_t.h>
 
 #include "json.h"
+#include "judge_json.h"
 
 /* What calibration_t.dq holds when the status is not ok / weak: all zero, which is not a
    unit dual quaternion (no consumer can mistake it for a pose). */

@@ -1,11 +1,9 @@
-/* judge.c - solve, judge, write (contract: judge.h). */
+/* judge.c - solve and judge (contract: judge.h; the JSON of a judgement: judge_json.c). */
 #include "judge.h"
 
 #include <math.h>
 #include <stdarg.h>
 #include <string.h>
-
-#include "json.h"
 
 /* Unit plausibility (millimetres): a robot's flange is tens of mm or more from its base
    and a board is more than 10 mm from the camera; nothing in a cell is 100 m away. */
@@ -52,6 +50,13 @@ void mdq_judge_options_default(mdq_judge_options *o)
     o->outliers = 1;
     o->outlier_threshold = 4.0;
     o->robot_units = o->cam_units = "mm";
+}
+
+static int finite8(const double v[8])
+{
+    for (int i = 0; i < 8; i++)
+        if (!isfinite(v[i])) return 0;
+    return 1;
 }
 
 static void say(mdq_judgement *j, const char *fmt, ...)
@@ -170,7 +175,7 @@ int mdq_judge_run(const mdq_judge_options *o, const mdq_he_state *st,
         if (j->have_refined) {
             memcpy(j->X, j->rr.X, sizeof j->X);
             memcpy(j->Y, j->rr.Y, sizeof j->Y);
-            j->have_x = mdq_json_all_finite(j->X, 8);
+            j->have_x = finite8(j->X);
         }
     } else {
         obs = j->he.observability;
@@ -178,7 +183,7 @@ int mdq_judge_run(const mdq_judge_options *o, const mdq_he_state *st,
         axis = j->he.suggested_axis;
         if (j->he_status == MDQ_OK) {
             memcpy(j->X, j->he.dq, sizeof j->X);
-            j->have_x = mdq_json_all_finite(j->X, 8);
+            j->have_x = finite8(j->X);
         }
     }
     if (!obs_msg) obs_msg = "";
@@ -280,211 +285,4 @@ int mdq_judge_run(const mdq_judge_options *o, const mdq_he_state *st,
     j->status = MDQ_JUDGE_OK;
     say(j, "ok");
     return 0;
-}
-
-/* ------------------------------------------------------------------ JSON -- */
-
-typedef struct {
-    FILE *f;
-    const char *indent;
-    int n;
-} writer;
-
-static void key(writer *w, const char *name)
-{
-    fprintf(w->f, "%s%s", w->n++ ? ",\n" : "", w->indent);
-    mdq_json_string(w->f, name);
-    fputs(": ", w->f);
-}
-
-static void k_str(writer *w, const char *name, const char *v)
-{
-    key(w, name);
-    mdq_json_string(w->f, v);
-}
-
-static void k_num(writer *w, const char *name, double v, int valid)
-{
-    key(w, name);
-    if (valid) mdq_json_number(w->f, v);
-    else fputs("null", w->f);
-}
-
-static void k_arr(writer *w, const char *name, const double *v, int n, int valid)
-{
-    key(w, name);
-    if (valid) mdq_json_array(w->f, v, n);
-    else fputs("null", w->f);
-}
-
-static void k_int(writer *w, const char *name, long long v)
-{
-    key(w, name);
-    fprintf(w->f, "%lld", v);
-}
-
-static void k_bool(writer *w, const char *name, int v)
-{
-    key(w, name);
-    fputs(v ? "true" : "false", w->f);
-}
-
-int mdq_judge_write_fields(FILE *f, const char *indent, const mdq_judge_options *o,
-                           const mdq_judgement *j, const mdq_refine_detail *detail,
-                           const long *lines, const int64_t *utimes)
-{
-    static const char *const obs_names[] = {"observable", "weak", "degenerate"};
-    writer w = {f, indent, 0};
-    int x = j->have_x, rf = j->have_refined;
-    int units_same = strcmp(o->robot_units, o->cam_units) == 0;
-    double t[3] = {0, 0, 0}, T[16] = {0};
-    if (x) {
-        mdq_dq_translation(j->X, t);
-        mdq_dq_to_matrix4(j->X, T);
-    }
-    k_str(&w, "setup", mdq_setup_name(o->setup));
-    k_str(&w, "transform", mdq_judge_transform_name(o->setup));
-    k_str(&w, "Y_transform", mdq_judge_y_name(o->setup));
-    k_str(&w, "method", o->method ? o->method : o->refined ? "refined" : "mdq");
-    k_str(&w, "units_in", units_same ? o->robot_units : "mixed");
-    k_str(&w, "robot_units", o->robot_units);
-    k_str(&w, "cam_units", o->cam_units);
-    k_bool(&w, "invert_robot", o->invert_robot);
-    k_bool(&w, "invert_cam", o->invert_cam);
-    k_int(&w, "samples", (long long)j->samples);
-    k_str(&w, "status", mdq_judge_status_name(j->status));
-    k_str(&w, "message", j->message);
-    k_arr(&w, "dual_quaternion", j->X, 8, x);
-    k_arr(&w, "rotation_quaternion", j->X, 4, x);
-    k_arr(&w, "translation_mm", t, 3, x);
-    key(&w, "matrix");
-    if (x) {
-        fputs("[\n", f);
-        for (int r = 0; r < 4; r++) {
-            fprintf(f, "%s  ", indent);
-            mdq_json_array(f, T + 4 * r, 4);
-            fputs(r < 3 ? ",\n" : "\n", f);
-        }
-        fprintf(f, "%s]", indent);
-    } else {
-        fputs("null", f);
-    }
-    if (rf) k_arr(&w, "Y_dual_quaternion", j->Y, 8, 1);
-    int cf = j->he_status == MDQ_OK;
-    k_num(&w, "residual", j->he.residual, cf);
-    k_num(&w, "residual_rotation_rad", rf ? j->rr.rms_rotation_rad : j->he.residual_rotation_rad,
-          rf || cf);
-    k_num(&w, "residual_translation_mm", rf ? j->rr.rms_translation : j->he.residual_translation,
-          rf || cf);
-    k_num(&w, "condition", j->he.condition, cf);
-    k_arr(&w, "eigenvalues", j->he.eigenvalues, 4, mdq_json_all_finite(j->he.eigenvalues, 4));
-    k_int(&w, "iterations", rf ? j->rr.iterations : j->he.iterations);
-    int sig = rf && j->rr.sigma_valid && mdq_json_all_finite(&j->rr.sigma_rotation_rad, 1) &&
-              mdq_json_all_finite(&j->rr.sigma_translation, 1);
-    k_num(&w, "sigma_rotation_rad", j->rr.sigma_rotation_rad, sig);
-    k_num(&w, "sigma_translation_mm", j->rr.sigma_translation, sig);
-    if (rf) {
-        k_num(&w, "noise_rotation_rad", j->rr.noise_rotation_rad, 1);
-        k_num(&w, "noise_translation_mm", j->rr.noise_translation, 1);
-        k_num(&w, "dof_rotation", j->rr.dof_rotation, 1);
-        k_num(&w, "dof_translation", j->rr.dof_translation, 1);
-        k_int(&w, "outliers", j->rr.n_outliers);
-        key(&w, "rejected_lines");
-        fputc('[', f);
-        for (int32_t i = 0, k = 0; i < j->rr.n_samples; i++)
-            if (detail[i].outlier) {
-                if (lines) fprintf(f, "%s%ld", k ? ", " : "", lines[i]);
-                else if (utimes) fprintf(f, "%s%lld", k ? ", " : "", (long long)utimes[i]);
-                else fprintf(f, "%s%ld", k ? ", " : "", (long)i);
-                k++;
-            }
-        fputc(']', f);
-        /* issue 14.2: per-sample covariances (mdq_refine_add_cov) used or not */
-        k_bool(&w, "weighted", j->rr.weighted);
-        k_int(&w, "samples_with_covariance", j->rr.n_cov);
-        k_num(&w, "covariance_scale", j->rr.cov_scale,
-              j->rr.weighted && mdq_json_all_finite(&j->rr.cov_scale, 1));
-        /* lib/mdq.h "Robot noise": the common per-station variances the fit estimated */
-        k_num(&w, "robot_noise_rotation_rad", j->rr.robot_noise_rotation_rad,
-              j->rr.weighted && mdq_json_all_finite(&j->rr.robot_noise_rotation_rad, 1));
-        k_num(&w, "robot_noise_translation_mm", j->rr.robot_noise_translation,
-              j->rr.weighted && mdq_json_all_finite(&j->rr.robot_noise_translation, 1));
-        k_num(&w, "covariance_scale_model", j->rr.cov_scale_model,
-              j->rr.weighted && mdq_json_all_finite(&j->rr.cov_scale_model, 1));
-        k_num(&w, "covariance_trend", j->rr.cov_trend,
-              j->rr.weighted && mdq_json_all_finite(&j->rr.cov_trend, 1));
-        /* lib/mdq.h "Repeated robot poses": distinct robot poses, the sigmas' widening */
-        k_int(&w, "stations", j->rr.n_stations);
-        k_num(&w, "repeat_factor_rotation", j->rr.repeat_factor_rotation,
-              mdq_json_all_finite(&j->rr.repeat_factor_rotation, 1) && j->rr.n_stations > 0);
-        k_num(&w, "repeat_factor_translation", j->rr.repeat_factor_translation,
-              mdq_json_all_finite(&j->rr.repeat_factor_translation, 1) && j->rr.n_stations > 0);
-        /* the common factor on the stated covariances (lib/mdq.h "Robot noise", k) */
-        k_num(&w, "covariance_factor", j->rr.cov_factor,
-              j->rr.weighted && mdq_json_all_finite(&j->rr.cov_factor, 1));
-    }
-    /* observability: the refinement's when it ran, else the closed form's */
-    const mdq_refine_observability obs = o->refined && (rf || j->refine_status == MDQ_E_DEGENERATE)
-                                             ? j->rr.observability : j->he.observability;
-    const char *msg = o->refined && (rf || j->refine_status == MDQ_E_DEGENERATE)
-                          ? j->rr.message : j->he.message;
-    const double *ax = o->refined && (rf || j->refine_status == MDQ_E_DEGENERATE)
-                           ? j->rr.suggested_axis : j->he.suggested_axis;
-    double mx = o->refined && rf ? j->rr.max_relative_rotation_rad
-                                 : j->he.max_relative_rotation_rad;
-    int have_obs = msg != NULL;
-    k_str(&w, "observability", have_obs ? obs_names[obs] : "unknown");
-    k_str(&w, "observability_message", have_obs ? msg : "");
-    k_arr(&w, "suggested_axis", ax, 3, have_obs);
-    k_num(&w, "max_relative_rotation_rad", mx, have_obs && mdq_json_all_finite(&mx, 1));
-    if (rf) k_arr(&w, "closed_form_dual_quaternion", j->rr.X_closed_form, 8, 1);
-    {
-        int amb = rf ? j->rr.ambiguous : j->he.ambiguous;
-        const double *alt = rf ? j->rr.X_alternative : j->he.dq_alternative;
-        double ratio = rf ? j->rr.sign_fit_ratio : j->he.sign_fit_ratio;
-        k_num(&w, "sign_fit_ratio", ratio, ratio > 0.0 && mdq_json_all_finite(&ratio, 1));
-        k_arr(&w, "alternative_dual_quaternion", alt, 8, amb && mdq_json_all_finite(alt, 8));
-        if (rf) k_num(&w, "alternative_cost_gap", j->rr.alternative_cost_gap,
-                      amb && mdq_json_all_finite(&j->rr.alternative_cost_gap, 1));
-    }
-    key(&w, "diagnosis");
-    {
-        char dmsg[420];
-        const mdq_diagnosis *d = &j->diag;
-        if (!j->have_diag)
-            snprintf(dmsg, sizeof dmsg, "not checked (fewer than 3 stored samples)");
-        else if (j->status == MDQ_JUDGE_INCONSISTENT || d->swap_suspected)
-            snprintf(dmsg, sizeof dmsg, "%s", j->message);
-        else
-            snprintf(dmsg, sizeof dmsg, "the given convention fits best (the alternatives "
-                     "fit %.0fx worse)", d->fit_ratio > 0.0 ? 1.0 / d->fit_ratio : 0.0);
-        fprintf(f, "{\"convention\": ");
-        mdq_json_string(f, j->convention ? j->convention : "given");
-        fputs(", \"fit_ratio\": ", f);
-        if (j->have_diag) mdq_json_number(f, d->fit_ratio); else fputs("null", f);
-        fputs(", \"scale\": ", f);
-        if (j->have_diag) mdq_json_number(f, d->scale); else fputs("null", f);
-        fputs(", \"best\": ", f);
-        mdq_json_string(f, j->have_diag ? mdq_diag_convention_name(d->best) : "unknown");
-        fputs(", \"message\": ", f);
-        mdq_json_string(f, dmsg);
-        fputc('}', f);
-    }
-    if (rf) {
-        key(&w, "samples_detail");
-        fputc('[', f);
-        for (int32_t i = 0; i < j->rr.n_samples; i++) {
-            fprintf(f, "%s\n%s  {", i ? "," : "", indent);
-            if (lines) fprintf(f, "\"line\": %ld", lines[i]);
-            else if (utimes) fprintf(f, "\"utime\": %lld", (long long)utimes[i]);
-            else fprintf(f, "\"index\": %ld", (long)i);
-            fputs(", \"rotation_rad\": ", f);
-            mdq_json_number(f, detail[i].rotation_rad);
-            fputs(", \"translation_mm\": ", f);
-            mdq_json_number(f, detail[i].translation);
-            fprintf(f, ", \"outlier\": %s}", detail[i].outlier ? "true" : "false");
-        }
-        fprintf(f, "\n%s]", indent);
-    }
-    return ferror(f) ? -1 : 0;
 }

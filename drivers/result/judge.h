@@ -1,6 +1,6 @@
 /*
- * judge.h - one implementation of "samples -> a judged result -> JSON", shared by
- * mdq-calibrate and mdqd (issue 10: no silent wrong answer).
+ * judge.h - one implementation of "samples -> a judged result", shared by mdq-calibrate,
+ * mdqd and the python package: no silent wrong answer. judge_json.h writes the result.
  *
  * A result is right within its own error bars, or its status says why not and what to do:
  *   ok            X with calibrated error bars                               (exit 0)
@@ -106,13 +106,6 @@ typedef struct {
    filled (any status), -1 on NULL arguments. */
 int mdq_judge_run(const mdq_judge_options *o, const mdq_he_state *st,
                   const mdq_refine_buffer *buf, mdq_refine_detail *detail, mdq_judgement *j);
-
-/* The judged result as JSON object members (no braces), each on its own line starting
-   with indent, separated by ",\n", no trailing newline. lines / utimes (nullable, one per
-   stored sample) label samples_detail entries ("line" / "utime", else "index"). */
-int mdq_judge_write_fields(FILE *f, const char *indent, const mdq_judge_options *o,
-                           const mdq_judgement *j, const mdq_refine_detail *detail,
-                           const long *lines, const int64_t *utimes);
 
 #ifdef __cplusplus
 }

@@ -2,8 +2,8 @@
 
 The solve, the judge (status ok / weak / ambiguous / inconsistent / too-few / degenerate /
 failed, the message, the convention diagnosis) and the JSON fields are libmdqpy.so's
-(python/mdqpy.c over lib/ and drivers/result/judge.c), the same code as mdq-calibrate's:
-this module only converts the input and parses the JSON it returns.
+(python/mdqpy.c over lib/ and drivers/result/judge.c, judge_json.c), the same code as
+mdq-calibrate's: this module only converts the input and parses the JSON it returns.
 """
 import ctypes
 import json

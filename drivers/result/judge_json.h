@@ -1,0 +1,46 @@
+/*
+ * judge_json.h - a judged result (judge.h) as the members of a JSON object, the one
+ * document shape mdq-calibrate --output, mdqd --result and the python package write.
+ *
+ * Members, in this order (lengths mm, angles rad; null where a value is not known):
+ *   setup, transform, Y_transform, method, units_in, robot_units, cam_units, invert_robot,
+ *   invert_cam, samples, status, message        what was solved and the verdict
+ *   dual_quaternion, rotation_quaternion, translation_mm, matrix (4x4 row-major),
+ *   Y_dual_quaternion (refined)                 X (and Y), mdq.h's storage
+ *   residual, residual_rotation_rad, residual_translation_mm, condition, eigenvalues,
+ *   iterations, sigma_rotation_rad, sigma_translation_mm
+ *   refined only: noise_*, dof_*, outliers, rejected_lines, weighted,
+ *   samples_with_covariance, covariance_scale, robot_noise_*, covariance_scale_model,
+ *   covariance_trend, stations, repeat_factor_*, covariance_factor
+ *   observability, observability_message, suggested_axis, max_relative_rotation_rad,
+ *   closed_form_dual_quaternion (refined), sign_fit_ratio, alternative_dual_quaternion,
+ *   alternative_cost_gap (refined)
+ *   diagnosis {convention, fit_ratio, scale, best, message}
+ *   samples_detail (refined): one {line|utime|index, rotation_rad, translation_mm, outlier}
+ *                                per stored sample
+ */
+#ifndef MDQ_JUDGE_JSON_H
+#define MDQ_JUDGE_JSON_H
+
+#include <stdint.h>
+#include <stdio.h>
+
+#include "judge.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* The judged result as JSON object members (no braces), each on its own line starting
+   with indent, separated by ",\n", no trailing newline. o, j: what mdq_judge_run was given
+   and filled; detail: its per-sample output (required when j->have_refined). lines /
+   utimes (nullable, one per stored sample) label samples_detail and rejected_lines entries
+   ("line" / "utime", else "index"). 0, or -1 on a write error on f. */
+int mdq_judge_write_fields(FILE *f, const char *indent, const mdq_judge_options *o,
+                           const mdq_judgement *j, const mdq_refine_detail *detail,
+                           const long *lines, const int64_t *utimes);
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* MDQ_JUDGE_JSON_H */
