@@ -141,6 +141,158 @@ static int convention_verdict(const mdq_judge_options *o, mdq_judgement *j)
     return 0;
 }
 
+/* What the chosen solve says of the motion: the refinement's when it ran, else the closed
+   form's. */
+typedef struct {
+    int refined;                   /* the refined method ran (o->refined, buffer complete) */
+    mdq_refine_observability obs;
+    const char *obs_msg;           /* never NULL; without a "weak: " / "degenerate: " prefix */
+    const double *axis;            /* the suggested axis */
+} solve_info;
+
+/* The refined solve when it can run (o->refined and buf holds every sample), else the
+   closed form's X; j->X, j->Y, have_x, have_refined, refine_status, rr set. */
+static void solve(const mdq_judge_options *o, const mdq_refine_buffer *buf,
+                  mdq_refine_detail *detail, mdq_judgement *j, solve_info *s)
+{
+    s->refined = o->refined && buf && (int64_t)buf->n == j->samples;
+    if (s->refined) {
+        mdq_refine_options ropt;
+        mdq_refine_options_default(&ropt);
+        ropt.outlier_threshold = o->outliers ? o->outlier_threshold : 0.0;
+        j->refine_status = mdq_refine_solve(buf, &ropt, &j->rr, detail);
+        j->have_refined = j->refine_status == MDQ_OK;
+        s->obs = j->rr.observability;
+        s->obs_msg = j->rr.message;
+        s->axis = j->rr.suggested_axis;
+        if (j->have_refined) {
+            memcpy(j->X, j->rr.X, sizeof j->X);
+            memcpy(j->Y, j->rr.Y, sizeof j->Y);
+            j->have_x = finite8(j->X);
+        }
+    } else {
+        s->obs = j->he.observability;
+        s->obs_msg = j->he.message;
+        s->axis = j->he.suggested_axis;
+        if (j->he_status == MDQ_OK) {
+            memcpy(j->X, j->he.dq, sizeof j->X);
+            j->have_x = finite8(j->X);
+        }
+    }
+    if (!s->obs_msg) s->obs_msg = "";
+    if (strncmp(s->obs_msg, "weak: ", 6) == 0) s->obs_msg += 6;   /* the status says it */
+    else if (strncmp(s->obs_msg, "degenerate: ", 12) == 0) s->obs_msg += 12;
+}
+
+/* No usable X: degenerate or failed; 1 when the verdict was set. */
+static int no_x_verdict(mdq_judgement *j, const solve_info *si)
+{
+    if (j->have_x) return 0;
+    mdq_status s = si->refined ? j->refine_status : j->he_status;
+    const double *axis = si->axis;
+    if (s == MDQ_E_DEGENERATE) {
+        j->status = MDQ_JUDGE_DEGENERATE;
+        say(j, "degenerate motion: %s; rotate about robot axis [%.3f %.3f %.3f]",
+            si->obs_msg[0] ? si->obs_msg : mdq_status_str(s), axis[0], axis[1], axis[2]);
+    } else {
+        j->status = MDQ_JUDGE_FAILED;
+        say(j, "solve failed (%s): %s", mdq_status_name(s == MDQ_OK ? MDQ_E_NONFINITE : s),
+            mdq_status_str(s == MDQ_OK ? MDQ_E_NONFINITE : s));
+    }
+    return 1;
+}
+
+/* X found, but the motion limits it: a half-turn sign ambiguity, both pose sides possibly
+   inverted, weak observability or too few stations for error bars; 1 when set. */
+static int motion_verdict(const mdq_judge_options *o, mdq_judgement *j, const solve_info *s)
+{
+    int ambiguous = s->refined ? j->rr.ambiguous : j->he.ambiguous;
+    if (ambiguous) {
+        j->status = MDQ_JUDGE_AMBIGUOUS;
+        say(j, "two sign choices near half turns fit the data alike (fit ratio %.2f): X may be "
+               "a half turn off (alternative_dual_quaternion); add stations whose rotations "
+               "from the others are well away from 180 degrees",
+            s->refined ? j->rr.sign_fit_ratio : j->he.sign_fit_ratio);
+        return 1;
+    }
+    if (j->have_diag && j->diag.swap_suspected) {
+        j->status = MDQ_JUDGE_WEAK;
+        j->convention = "swap-suspected";
+        say(j, "the robot and camera poses may both be inverted (both inverted they fit the "
+               "translations %.1fx better; X and Y would then trade places, X being %s): "
+               "check the direction of both pose columns",
+            j->diag.swap_ratio, mdq_judge_y_name(o->setup));
+        return 1;
+    }
+    int no_sigma = s->refined && !j->rr.sigma_valid;
+    if (s->obs == MDQ_REFINE_WEAK || no_sigma) {
+        j->status = MDQ_JUDGE_WEAK;
+        if (s->obs == MDQ_REFINE_WEAK && no_sigma)
+            say(j, "%s; too few stations for error bars: add at least %d more", s->obs_msg,
+                j->rr.stations_needed);
+        else if (no_sigma)
+            say(j, "too few stations for error bars: add at least %d more",
+                j->rr.stations_needed);
+        else
+            say(j, "%s", s->obs_msg);
+        return 1;
+    }
+    return 0;
+}
+
+/* Weighted refined: j->cov_mismatch and j->cov_scaled (judge.h) from the chi-square per
+   dof of the whitened residuals, ~1 +- sqrt(2 / dof) when the stated covariances are
+   right; beyond 4 of those the sigmas (from them) are not honest. */
+static void covariance_check(mdq_judgement *j)
+{
+    const mdq_refine_result *rr = &j->rr;
+    if (!rr->weighted || rr->n_inliers <= 2) return;
+    /* mixed buffers: cov_scale is over the covariance samples only (lib/mdq.h) */
+    /* with the common ("robot") variances of lib/mdq.h "Robot noise": the same test on
+       the fitted model's scale (stated covariances + the common term; = covariance_scale
+       when that term is 0, so the rule is today's there), and its trust check cov_trend:
+       the common term explains a camera-only scale above 1 unless either fails. The
+       common factor k (cov_factor > 1) is part of that model: stated covariances too
+       small by a common factor are then scaled, and the sigmas with them */
+    double nc = rr->n_cov < rr->n_inliers ? rr->n_cov : rr->n_inliers;
+    double dof = 6.0 * nc - 12.0, c = rr->cov_scale_model, cs = rr->cov_scale;
+    int robot = rr->robot_noise_rotation_rad > 0.0 || rr->robot_noise_translation > 0.0 ||
+                rr->cov_factor > 1.0;
+    if (!robot) c = cs;
+    if (dof > 0.0 && isfinite(c) && c > 0.0 && fabs(c - 1.0) > 4.0 * sqrt(2.0 / dof))
+        j->cov_mismatch = robot && c > 1.0 ? sqrt(fmax(cs, c)) : sqrt(c);
+    if (robot && rr->cov_trend > MDQ_REFINE_COV_TREND_MAX && isfinite(cs) && cs > 1.0)
+        j->cov_mismatch = sqrt(cs);
+    if (j->cov_mismatch == 0.0 && dof > 0.0 && isfinite(rr->cov_factor) &&
+        rr->cov_factor - 1.0 > 4.0 * sqrt(2.0 / dof))
+        j->cov_scaled = sqrt(rr->cov_factor);
+}
+
+/* Stated pose covariances too small for the residuals: weak; 1 when set. */
+static int covariance_verdict(mdq_judgement *j)
+{
+    if (!(j->cov_mismatch > 1.0)) return 0;
+    j->status = MDQ_JUDGE_WEAK;
+    if (j->rr.robot_noise_rotation_rad > 0.0 || j->rr.robot_noise_translation > 0.0 ||
+        j->rr.cov_factor > 1.0)
+        say(j, "the pose covariances (cov_*) look %.2gx too small for the residuals "
+               "(covariance_scale %.3g) and a common per-station error (robot_noise_*) or "
+               "factor (covariance_factor) does not explain it (covariance_scale_model %.3g, "
+               "covariance_trend %.2g): the "
+               "error bars come from them and are too small; check the detector's covariances, "
+               "whether many samples share one robot pose's error (interpolate pairing of a "
+               "robot that stops at stations: pair with settle), or drop the covariances "
+               "(cov_* columns; mdqd --no-pose-covariance)",
+            j->cov_mismatch, j->rr.cov_scale, j->rr.cov_scale_model, j->rr.cov_trend);
+    else
+        say(j, "the pose covariances (cov_*) look %.2gx too small for the residuals "
+               "(covariance_scale %.3g): the error bars come from them and are too small by "
+               "that factor; check the detector's covariances or drop them (cov_* columns; mdqd "
+               "--no-pose-covariance)",
+            j->cov_mismatch, j->rr.cov_scale);
+    return 1;
+}
+
 int mdq_judge_run(const mdq_judge_options *o, const mdq_he_state *st,
                   const mdq_refine_buffer *buf, mdq_refine_detail *detail, mdq_judgement *j)
 {
@@ -158,130 +310,13 @@ int mdq_judge_run(const mdq_judge_options *o, const mdq_he_state *st,
         return 0;
     }
     if (buf && buf->n >= 3 && mdq_he_diagnose(buf, &j->diag) == MDQ_OK) j->have_diag = 1;
-
-    int refined = o->refined && buf && (int64_t)buf->n == j->samples;
-    const char *obs_msg = NULL;
-    mdq_refine_observability obs = MDQ_REFINE_OBSERVABLE;
-    const double *axis = NULL;
-    if (refined) {
-        mdq_refine_options ropt;
-        mdq_refine_options_default(&ropt);
-        ropt.outlier_threshold = o->outliers ? o->outlier_threshold : 0.0;
-        j->refine_status = mdq_refine_solve(buf, &ropt, &j->rr, detail);
-        j->have_refined = j->refine_status == MDQ_OK;
-        obs = j->rr.observability;
-        obs_msg = j->rr.message;
-        axis = j->rr.suggested_axis;
-        if (j->have_refined) {
-            memcpy(j->X, j->rr.X, sizeof j->X);
-            memcpy(j->Y, j->rr.Y, sizeof j->Y);
-            j->have_x = finite8(j->X);
-        }
-    } else {
-        obs = j->he.observability;
-        obs_msg = j->he.message;
-        axis = j->he.suggested_axis;
-        if (j->he_status == MDQ_OK) {
-            memcpy(j->X, j->he.dq, sizeof j->X);
-            j->have_x = finite8(j->X);
-        }
-    }
-    if (!obs_msg) obs_msg = "";
-    if (strncmp(obs_msg, "weak: ", 6) == 0) obs_msg += 6;   /* the status says it */
-    else if (strncmp(obs_msg, "degenerate: ", 12) == 0) obs_msg += 12;
-
-    if (convention_verdict(o, j)) return 0;
-    if (!j->have_x) {
-        mdq_status s = refined ? j->refine_status : j->he_status;
-        if (s == MDQ_E_DEGENERATE) {
-            j->status = MDQ_JUDGE_DEGENERATE;
-            say(j, "degenerate motion: %s; rotate about robot axis [%.3f %.3f %.3f]",
-                obs_msg[0] ? obs_msg : mdq_status_str(s), axis[0], axis[1], axis[2]);
-        } else {
-            j->status = MDQ_JUDGE_FAILED;
-            say(j, "solve failed (%s): %s", mdq_status_name(s == MDQ_OK ? MDQ_E_NONFINITE : s),
-                mdq_status_str(s == MDQ_OK ? MDQ_E_NONFINITE : s));
-        }
+    solve_info s;
+    solve(o, buf, detail, j, &s);
+    /* the first verdict that applies, worst first */
+    if (convention_verdict(o, j) || no_x_verdict(j, &s) || motion_verdict(o, j, &s))
         return 0;
-    }
-    int ambiguous = refined ? j->rr.ambiguous : j->he.ambiguous;
-    if (ambiguous) {
-        j->status = MDQ_JUDGE_AMBIGUOUS;
-        say(j, "two sign choices near half turns fit the data alike (fit ratio %.2f): X may be "
-               "a half turn off (alternative_dual_quaternion); add stations whose rotations "
-               "from the others are well away from 180 degrees",
-            refined ? j->rr.sign_fit_ratio : j->he.sign_fit_ratio);
-        return 0;
-    }
-    if (j->have_diag && j->diag.swap_suspected) {
-        j->status = MDQ_JUDGE_WEAK;
-        j->convention = "swap-suspected";
-        say(j, "the robot and camera poses may both be inverted (both inverted they fit the "
-               "translations %.1fx better; X and Y would then trade places, X being %s): "
-               "check the direction of both pose columns",
-            j->diag.swap_ratio, mdq_judge_y_name(o->setup));
-        return 0;
-    }
-    int no_sigma = refined && !j->rr.sigma_valid;
-    if (obs == MDQ_REFINE_WEAK || no_sigma) {
-        j->status = MDQ_JUDGE_WEAK;
-        if (obs == MDQ_REFINE_WEAK && no_sigma)
-            say(j, "%s; too few stations for error bars: add at least %d more", obs_msg,
-                j->rr.stations_needed);
-        else if (no_sigma)
-            say(j, "too few stations for error bars: add at least %d more",
-                j->rr.stations_needed);
-        else
-            say(j, "%s", obs_msg);
-        return 0;
-    }
-    if (refined && j->rr.weighted && j->rr.n_inliers > 2) {
-        /* chi-square per dof of the whitened residuals: ~1 +- sqrt(2 / dof) when the stated
-           covariances are right; beyond 4 of those the sigmas (from them) are not honest */
-        /* mixed buffers: cov_scale is over the covariance samples only (lib/mdq.h) */
-        /* with the common ("robot") variances of lib/mdq.h "Robot noise": the same test on
-           the fitted model's scale (stated covariances + the common term; = covariance_scale
-           when that term is 0, so the rule is today's there), and its trust check cov_trend:
-           the common term explains a camera-only scale above 1 unless either fails. The
-           common factor k (cov_factor > 1) is part of that model: stated covariances too
-           small by a common factor are then scaled, and the sigmas with them */
-        double nc = j->rr.n_cov < j->rr.n_inliers ? j->rr.n_cov : j->rr.n_inliers;
-        double dof = 6.0 * nc - 12.0, c = j->rr.cov_scale_model, cs = j->rr.cov_scale;
-        int robot = j->rr.robot_noise_rotation_rad > 0.0 || j->rr.robot_noise_translation > 0.0 ||
-                    j->rr.cov_factor > 1.0;
-        if (!robot) c = cs;
-        if (dof > 0.0 && isfinite(c) && c > 0.0 && fabs(c - 1.0) > 4.0 * sqrt(2.0 / dof))
-            j->cov_mismatch = robot && c > 1.0 ? sqrt(fmax(cs, c)) : sqrt(c);
-        if (robot && j->rr.cov_trend > MDQ_REFINE_COV_TREND_MAX && isfinite(cs) && cs > 1.0)
-            j->cov_mismatch = sqrt(cs);
-        if (j->cov_mismatch == 0.0 && dof > 0.0 && isfinite(j->rr.cov_factor) &&
-            j->rr.cov_factor - 1.0 > 4.0 * sqrt(2.0 / dof))
-            j->cov_scaled = sqrt(j->rr.cov_factor);
-    }
-    if (j->cov_mismatch > 1.0 &&
-        (j->rr.robot_noise_rotation_rad > 0.0 || j->rr.robot_noise_translation > 0.0 ||
-         j->rr.cov_factor > 1.0)) {
-        j->status = MDQ_JUDGE_WEAK;
-        say(j, "the pose covariances (cov_*) look %.2gx too small for the residuals "
-               "(covariance_scale %.3g) and a common per-station error (robot_noise_*) or "
-               "factor (covariance_factor) does not explain it (covariance_scale_model %.3g, "
-               "covariance_trend %.2g): the "
-               "error bars come from them and are too small; check the detector's covariances, "
-               "whether many samples share one robot pose's error (interpolate pairing of a "
-               "robot that stops at stations: pair with settle), or drop the covariances "
-               "(cov_* columns; mdqd --no-pose-covariance)",
-            j->cov_mismatch, j->rr.cov_scale, j->rr.cov_scale_model, j->rr.cov_trend);
-        return 0;
-    }
-    if (j->cov_mismatch > 1.0) {
-        j->status = MDQ_JUDGE_WEAK;
-        say(j, "the pose covariances (cov_*) look %.2gx too small for the residuals "
-               "(covariance_scale %.3g): the error bars come from them and are too small by "
-               "that factor; check the detector's covariances or drop them (cov_* columns; mdqd "
-               "--no-pose-covariance)",
-            j->cov_mismatch, j->rr.cov_scale);
-        return 0;
-    }
+    if (s.refined) covariance_check(j);
+    if (covariance_verdict(j)) return 0;
     j->status = MDQ_JUDGE_OK;
     say(j, "ok");
     return 0;
