@@ -208,29 +208,19 @@ static const char css[] =
     ".ax{fill:#2a6}.sugg{stroke:#e80;stroke-width:2.5;fill:none}"
     ".sugglbl{fill:#c60;font-size:12px;font-weight:bold}.note{color:#555;font-size:13px}";
 
-int mdq_report_html(const mdq_report_input *in, char **out, char *why, size_t why_len)
+/* ------------------------------------------------------------ sections -- */
+
+/* The document head, the title and the verdict line. */
+static void head(FILE *f, const mdq_report_input *in)
 {
-    if (!out) return -1;
-    *out = NULL;
-    if (!in || !in->o || !in->j || !in->fr) {
-        if (why && why_len) snprintf(why, why_len, "report: missing input");
-        return -1;
-    }
     const mdq_judgement *j = in->j;
-    const mdq_judge_options *o = in->o;
-    size_t len = 0;
-    FILE *f = open_memstream(out, &len);
-    if (!f) {
-        if (why && why_len) snprintf(why, why_len, "out of memory");
-        return -1;
-    }
-    const char *tname = mdq_judge_transform_name(o->setup);
+    const char *tname = mdq_judge_transform_name(in->o->setup);
     const char *st = mdq_judge_status_name(j->status);
     fputs("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>", f);
     fprintf(f, "mdq calibration report: %s, ", tname);
     esc(f, in->source ? in->source : "input");
     fprintf(f, "</title>\n<style>%s</style>\n</head>\n<body>\n", css);
-    fprintf(f, "<h1>Hand-eye calibration: %s (%s) from ", tname, mdq_setup_name(o->setup));
+    fprintf(f, "<h1>Hand-eye calibration: %s (%s) from ", tname, mdq_setup_name(in->o->setup));
     esc(f, in->source ? in->source : "input");
     fputs("</h1>\n", f);
     fprintf(f, "<p class=\"status %s\" id=\"status\">status %s", status_class(j->status), st);
@@ -239,11 +229,38 @@ int mdq_report_html(const mdq_report_input *in, char **out, char *why, size_t wh
         esc(f, j->message);
     }
     fputs("</p>\n", f);
+}
 
-    /* summary */
+/* The summary's observability rows: the refinement's when it ran, else the closed form's. */
+static void summary_observability(FILE *f, const mdq_judge_options *o, const mdq_judgement *j)
+{
+    static const char *const obs_names[] = {"observable", "weak", "degenerate"};
+    int rf = j->have_refined || j->refine_status == MDQ_E_DEGENERATE;
+    mdq_refine_observability obs = o->refined && rf ? j->rr.observability
+                                                   : j->he.observability;
+    const char *msg = o->refined && rf ? j->rr.message : j->he.message;
+    double mx = o->refined && j->have_refined ? j->rr.max_relative_rotation_rad
+                                              : j->he.max_relative_rotation_rad;
+    const double *sp = o->refined && rf ? j->rr.rotation_spread_rad
+                                        : j->he.rotation_spread_rad;
+    size_t on = strlen(obs_names[obs]);
+    int same = !msg || strcmp(msg, obs_names[obs]) == 0;
+    int prefixed = msg && strncmp(msg, obs_names[obs], on) == 0 && msg[on] == ':';
+    row(f, "observability", "%s%s%s", prefixed ? "" : obs_names[obs],
+        same || prefixed ? "" : ": ", same ? "" : msg);
+    row(f, "largest relative rotation", "%.1f deg", mx * RAD2DEG);
+    row(f, "rotation spread (principal axes)", "%.2f %.2f %.2f deg", sp[0] * RAD2DEG,
+        sp[1] * RAD2DEG, sp[2] * RAD2DEG);
+}
+
+/* "Result": the transform, method, sigma, residuals and observability as a table. */
+static void summary(FILE *f, const mdq_report_input *in)
+{
+    const mdq_judgement *j = in->j;
+    const mdq_judge_options *o = in->o;
     fputs("<h2>Result</h2>\n<table class=\"summary\" id=\"summary\">\n", f);
-    row(f, "transform", "%s = pose of %s in %s", tname, in->fr->child_frame,
-        in->fr->parent_frame);
+    row(f, "transform", "%s = pose of %s in %s", mdq_judge_transform_name(o->setup),
+        in->fr->child_frame, in->fr->parent_frame);
     row(f, "method", "%s, %lld samples", o->refined ? "refined (maximum likelihood)" : "mdq "
         "(closed form)", (long long)j->samples);
     if (j->have_x && mdq_judge_usable(j->status)) {
@@ -252,7 +269,7 @@ int mdq_report_html(const mdq_report_input *in, char **out, char *why, size_t wh
         row(f, "translation mm", "%.3f %.3f %.3f", t[0], t[1], t[2]);
         row(f, "quaternion w x y z", "%.9f %.9f %.9f %.9f", j->X[0], j->X[1], j->X[2], j->X[3]);
     } else {
-        row(f, "transform", "none usable (status %s)", st);
+        row(f, "transform", "none usable (status %s)", mdq_judge_status_name(j->status));
     }
     int sig = j->have_refined && j->rr.sigma_valid && isfinite(j->rr.sigma_rotation_rad);
     if (sig)
@@ -270,28 +287,15 @@ int mdq_report_html(const mdq_report_input *in, char **out, char *why, size_t wh
         row(f, "residual RMS", "%.4g rad, %.4g mm", j->he.residual_rotation,
             j->he.residual_translation);
     }
-    {
-        static const char *const obs_names[] = {"observable", "weak", "degenerate"};
-        int rf = j->have_refined || j->refine_status == MDQ_E_DEGENERATE;
-        mdq_refine_observability obs = o->refined && rf ? j->rr.observability
-                                                       : j->he.observability;
-        const char *msg = o->refined && rf ? j->rr.message : j->he.message;
-        double mx = o->refined && j->have_refined ? j->rr.max_relative_rotation_rad
-                                                  : j->he.max_relative_rotation_rad;
-        const double *sp = o->refined && rf ? j->rr.rotation_spread_rad
-                                            : j->he.rotation_spread_rad;
-        size_t on = strlen(obs_names[obs]);
-        int same = !msg || strcmp(msg, obs_names[obs]) == 0;
-        int prefixed = msg && strncmp(msg, obs_names[obs], on) == 0 && msg[on] == ':';
-        row(f, "observability", "%s%s%s", prefixed ? "" : obs_names[obs],
-            same || prefixed ? "" : ": ", same ? "" : msg);
-        row(f, "largest relative rotation", "%.1f deg", mx * RAD2DEG);
-        row(f, "rotation spread (principal axes)", "%.2f %.2f %.2f deg", sp[0] * RAD2DEG,
-            sp[1] * RAD2DEG, sp[2] * RAD2DEG);
-    }
+    summary_observability(f, o, j);
     fputs("</table>\n", f);
+}
 
-    /* diagnosis */
+/* "Diagnosis": which convention the data fit. */
+static void diagnosis(FILE *f, const mdq_report_input *in)
+{
+    const mdq_judgement *j = in->j;
+    const mdq_judge_options *o = in->o;
     fputs("<h2>Diagnosis</h2>\n<p id=\"diagnosis\">", f);
     if (!j->have_diag)
         fputs("Convention not checked (fewer than 3 stored samples).", f);
@@ -304,45 +308,55 @@ int mdq_report_html(const mdq_report_input *in, char **out, char *why, size_t wh
                 o->invert_cam ? " inverted on reading" : "",
                 j->diag.fit_ratio > 0 ? 1.0 / j->diag.fit_ratio : 0);
     fputs("</p>\n", f);
+}
 
-    /* residuals */
+/* "Residuals per station": the two bar charts, when refined with a solution. */
+static void residuals(FILE *f, const mdq_report_input *in)
+{
+    const mdq_judgement *j = in->j;
     fputs("<h2>Residuals per station</h2>\n", f);
-    if (j->have_refined && in->detail && in->buf && in->buf->n == j->rr.n_samples &&
-        j->rr.n_samples > 0) {
-        int n = j->rr.n_samples;
-        double *v = malloc((size_t)n * sizeof *v);
-        if (v) {
-            for (int i = 0; i < n; i++) v[i] = in->detail[i].rotation_rad * RAD2DEG;
-            bars(f, "rot", "deg", v, n, in->detail, in->lines, j->rr.rms_rotation_rad * RAD2DEG);
-            for (int i = 0; i < n; i++) v[i] = in->detail[i].translation;
-            bars(f, "trans", "mm", v, n, in->detail, in->lines, j->rr.rms_translation);
-            free(v);
-        }
-        fprintf(f, "<p class=\"note\">Red bars marked &#215; are outliers (beyond %g robust "
-                   "sigmas), left out of the solve; the dashed line is the inlier RMS.</p>\n",
-                o->outliers ? o->outlier_threshold : 0.0);
-    } else {
+    if (!(j->have_refined && in->detail && in->buf && in->buf->n == j->rr.n_samples &&
+          j->rr.n_samples > 0)) {
         fputs("<p class=\"note\">No per-station residuals (they come with --method refined and "
               "a solution).</p>\n", f);
+        return;
     }
+    int n = j->rr.n_samples;
+    double *v = malloc((size_t)n * sizeof *v);
+    if (v) {
+        for (int i = 0; i < n; i++) v[i] = in->detail[i].rotation_rad * RAD2DEG;
+        bars(f, "rot", "deg", v, n, in->detail, in->lines, j->rr.rms_rotation_rad * RAD2DEG);
+        for (int i = 0; i < n; i++) v[i] = in->detail[i].translation;
+        bars(f, "trans", "mm", v, n, in->detail, in->lines, j->rr.rms_translation);
+        free(v);
+    }
+    fprintf(f, "<p class=\"note\">Red bars marked &#215; are outliers (beyond %g robust "
+               "sigmas), left out of the solve; the dashed line is the inlier RMS.</p>\n",
+            in->o->outliers ? in->o->outlier_threshold : 0.0);
+}
 
-    /* axes */
-    fputs("<h2>Rotation axes of the relative robot motions</h2>\n", f);
+/* "Rotation axes of the relative robot motions": the disc and what it means. */
+static void axes(FILE *f, const mdq_report_input *in)
+{
     int drawn = 0;
+    fputs("<h2>Rotation axes of the relative robot motions</h2>\n", f);
     axes_plot(f, in, &drawn);
     fprintf(f, "<p class=\"note\">Each dot is the rotation axis of the robot's motion between "
                "two stations, in the %s frame. X is observable when the axes are spread over "
                "at least two directions; clustered dots (or one line through the centre) mean "
                "weak or degenerate motion%s.</p>\n",
-            o->setup == MDQ_EYE_IN_HAND ? "flange" : "robot base",
+            in->o->setup == MDQ_EYE_IN_HAND ? "flange" : "robot base",
             "; the orange cross is the axis to rotate about next when there is one");
+}
 
-    /* formats */
+/* "The result in every format": one <pre> per format (or why not), json last. */
+static void formats(FILE *f, const mdq_report_input *in)
+{
     fputs("<h2>The result in every format</h2>\n", f);
     for (int kk = 1; kk <= MDQ_FMT_COUNT; kk++) {
-        int k = kk % MDQ_FMT_COUNT;   /* json (the longest) last */
-        fprintf(f, "<h3 id=\"fmt-%s\">--format %s</h3>\n", mdq_fmt_name((mdq_fmt)k),
-                mdq_fmt_name((mdq_fmt)k));
+        mdq_fmt k = (mdq_fmt)(kk % MDQ_FMT_COUNT);   /* json (the longest) last */
+        const char *name = mdq_fmt_name(k);
+        fprintf(f, "<h3 id=\"fmt-%s\">--format %s</h3>\n", name, name);
         if (k == MDQ_FMT_JSON) {
             fprintf(f, "<pre id=\"out-json\">");
             esc(f, in->json ? in->json : "(not available)");
@@ -350,17 +364,39 @@ int mdq_report_html(const mdq_report_input *in, char **out, char *why, size_t wh
             continue;
         }
         char *s = NULL, w[300] = "";
-        if (mdq_fmt_string((mdq_fmt)k, in->fr, &s, w, sizeof w) == 0) {
-            fprintf(f, "<pre id=\"out-%s\">", mdq_fmt_name((mdq_fmt)k));
+        if (mdq_fmt_string(k, in->fr, &s, w, sizeof w) == 0) {
+            fprintf(f, "<pre id=\"out-%s\">", name);
             esc(f, s);
             fputs("</pre>\n", f);
         } else {
-            fprintf(f, "<p class=\"note\" id=\"out-%s\">not printed: ", mdq_fmt_name((mdq_fmt)k));
+            fprintf(f, "<p class=\"note\" id=\"out-%s\">not printed: ", name);
             esc(f, w);
             fputs("</p>\n", f);
         }
         free(s);
     }
+}
+
+int mdq_report_html(const mdq_report_input *in, char **out, char *why, size_t why_len)
+{
+    if (!out) return -1;
+    *out = NULL;
+    if (!in || !in->o || !in->j || !in->fr) {
+        if (why && why_len) snprintf(why, why_len, "report: missing input");
+        return -1;
+    }
+    size_t len = 0;
+    FILE *f = open_memstream(out, &len);
+    if (!f) {
+        if (why && why_len) snprintf(why, why_len, "out of memory");
+        return -1;
+    }
+    head(f, in);
+    summary(f, in);
+    diagnosis(f, in);
+    residuals(f, in);
+    axes(f, in);
+    formats(f, in);
     fputs("<p class=\"note\">Written by mdq-calibrate " MDQ_VERSION
           "; self-contained (no scripts, no network).</p>\n</body>\n</html>\n", f);
     int bad = ferror(f);
