@@ -200,7 +200,7 @@ static const char css[] =
     ".status.bad{background:#f8d7d7}"
     "table.summary{border-collapse:collapse}table.summary th{text-align:left;padding:2px 14px 2px 0;"
     "font-weight:normal;color:#555}table.summary td{font-family:monospace}"
-    "pre{background:#f6f6f6;padding:8px;white-space:pre-wrap;word-break:break-all;font-size:12px}"
+    "pre{background:#f6f6f6;padding:8px;white-space:pre-wrap;overflow-wrap:anywhere;font-size:12px}"
     "svg text{font-family:sans-serif}.lbl{font-size:13px}.tick{font-size:10px;fill:#555}"
     ".axis{stroke:#333}.grid{stroke:#ddd;fill:none}.rim{stroke:#333;fill:#fafafa}"
     ".bar{fill:#4a7ab5}.bar.outlier{fill:#d33}.outlbl{fill:#d33;font-size:13px}"
