@@ -12,28 +12,28 @@
 
 #define FMT_PI 3.14159265358979323846
 
-static const char *const names[MDQ_FMT_COUNT] = {
+static const char *const names[RES_FMT_COUNT] = {
     "json", "yaml", "text", "ros2", "easy_handeye", "easy_handeye2", "urdf", "fs100", "matrix"};
 
-const char *mdq_fmt_name(mdq_fmt f)
+const char *res_fmt_name(res_fmt f)
 {
-    return (int)f >= 0 && f < MDQ_FMT_COUNT ? names[f] : NULL;
+    return (int)f >= 0 && f < RES_FMT_COUNT ? names[f] : NULL;
 }
 
-int mdq_fmt_parse(const char *name, mdq_fmt *dest)
+int res_fmt_parse(const char *name, res_fmt *dest)
 {
     if (!name || !dest) return -1;
-    for (int k = 0; k < MDQ_FMT_COUNT; k++)
+    for (int k = 0; k < RES_FMT_COUNT; k++)
         if (strcmp(name, names[k]) == 0) {
-            *dest = (mdq_fmt)k;
+            *dest = (res_fmt)k;
             return 0;
         }
     return -1;
 }
 
-int mdq_fmt_frame_valid(const char *name)
+int res_fmt_frame_valid(const char *name)
 {
-    if (!name || !name[0] || strlen(name) > MDQ_FMT_FRAME_MAX) return 0;
+    if (!name || !name[0] || strlen(name) > RES_FMT_FRAME_MAX) return 0;
     for (const char *p = name; *p; p++) {
         int c = (unsigned char)*p;
         int alpha = (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || c == '_';
@@ -43,31 +43,31 @@ int mdq_fmt_frame_valid(const char *name)
     return 1;
 }
 
-const char *mdq_fmt_default_parent(mdq_setup setup)
+const char *res_fmt_default_parent(mdq_setup setup)
 {
     return setup == MDQ_EYE_IN_HAND ? "tool0" : "base_link";
 }
 
-const char *mdq_fmt_default_child(mdq_setup setup)
+const char *res_fmt_default_child(mdq_setup setup)
 {
     (void)setup;
     return "camera_link";
 }
 
-void mdq_fmt_result_init(mdq_fmt_result *r, mdq_setup setup, const double X[8])
+void res_fmt_result_init(res_fmt_result *r, mdq_setup setup, const double X[8])
 {
     memset(r, 0, sizeof *r);
     r->setup = setup;
     if (X) memcpy(r->X, X, sizeof r->X);
-    r->parent_frame = mdq_fmt_default_parent(setup);
-    r->child_frame = mdq_fmt_default_child(setup);
+    r->parent_frame = res_fmt_default_parent(setup);
+    r->child_frame = res_fmt_default_child(setup);
     r->target_frame = "board";
     r->status = "ok";
     r->samples = -1;
     r->sigma_rotation_rad = r->sigma_translation_mm = NAN;
 }
 
-int mdq_fmt_status_usable(const char *status)
+int res_fmt_status_usable(const char *status)
 {
     return status && (strcmp(status, "ok") == 0 || strcmp(status, "weak") == 0);
 }
@@ -140,21 +140,21 @@ static void say(char *why, size_t n, const char *fmt, ...)
 }
 
 /* Checks r and derives every representation; 0 or -1 with why. */
-static int prepare(mdq_fmt fmt, const mdq_fmt_result *r, pose *p, char *why, size_t n)
+static int prepare(res_fmt fmt, const res_fmt_result *r, pose *p, char *why, size_t n)
 {
     if (!r) {
         say(why, n, "no result");
         return -1;
     }
-    if ((int)fmt < 0 || fmt >= MDQ_FMT_COUNT) {
-        say(why, n, "unknown format (" MDQ_FMT_NAMES ")");
+    if ((int)fmt < 0 || fmt >= RES_FMT_COUNT) {
+        say(why, n, "unknown format (" RES_FMT_NAMES ")");
         return -1;
     }
-    if (fmt == MDQ_FMT_JSON) {
+    if (fmt == RES_FMT_JSON) {
         say(why, n, "json is the tool's own result document, not written by the formatter");
         return -1;
     }
-    if (!mdq_fmt_status_usable(r->status)) {
+    if (!res_fmt_status_usable(r->status)) {
         say(why, n, "status %s: no usable transform to print as %s",
             r->status ? r->status : "unknown", names[fmt]);
         return -1;
@@ -162,10 +162,10 @@ static int prepare(mdq_fmt fmt, const mdq_fmt_result *r, pose *p, char *why, siz
     const char *frames[3] = {r->parent_frame, r->child_frame,
                              r->target_frame ? r->target_frame : "board"};
     for (int k = 0; k < 3; k++)
-        if (!mdq_fmt_frame_valid(frames[k])) {
+        if (!res_fmt_frame_valid(frames[k])) {
             say(why, n, "frame name '%.*s' is not a frame id (1 to %d characters of "
                 "A-Z a-z 0-9 _ /, starting with a letter or _)", 64,
-                frames[k] ? frames[k] : "", MDQ_FMT_FRAME_MAX);
+                frames[k] ? frames[k] : "", RES_FMT_FRAME_MAX);
             return -1;
         }
     for (int k = 0; k < 8; k++)
@@ -197,15 +197,15 @@ static int prepare(mdq_fmt fmt, const mdq_fmt_result *r, pose *p, char *why, siz
     snprintf(line, sizeof line, "%s: status %s%s%s%s%.200s", r->source ? r->source : "mdq",
              r->status, smp, sig, strcmp(r->status, "ok") != 0 && r->message ? ": " : "",
              strcmp(r->status, "ok") != 0 && r->message ? r->message : "");
-    safe_comment(line, p->who, sizeof p->who, fmt == MDQ_FMT_URDF);
+    safe_comment(line, p->who, sizeof p->who, fmt == RES_FMT_URDF);
     return 0;
 }
 
-static const char *setup_name(const mdq_fmt_result *r) { return mdq_setup_name(r->setup); }
+static const char *setup_name(const res_fmt_result *r) { return mdq_setup_name(r->setup); }
 
 /* ------------------------------------------------------------- formats -- */
 
-static void w_yaml(FILE *f, const mdq_fmt_result *r, const pose *p)
+static void w_yaml(FILE *f, const res_fmt_result *r, const pose *p)
 {
     char a[40], b[40], c[40], d[40];
     fprintf(f, "# %s: pose of %s in %s (%s); mm, rad\n# %s\n", p->tname, r->child_frame,
@@ -240,7 +240,7 @@ static void w_yaml(FILE *f, const mdq_fmt_result *r, const pose *p)
         fputs("sigma_rotation_rad: null\nsigma_translation_mm: null\n", f);
 }
 
-static void w_text(FILE *f, const mdq_fmt_result *r, const pose *p)
+static void w_text(FILE *f, const res_fmt_result *r, const pose *p)
 {
     char a[40], b[40], c[40], d[40];
     fprintf(f, "%s (%s): pose of %s in %s\n", p->tname, setup_name(r), r->child_frame,
@@ -266,7 +266,7 @@ static void w_text(FILE *f, const mdq_fmt_result *r, const pose *p)
 }
 
 /* "--x .. --y .. --z .. --qx .. --qy .. --qz .. --qw .. --frame-id P --child-frame-id C" */
-static void ros_args(FILE *f, const mdq_fmt_result *r, const pose *p, const char *sep,
+static void ros_args(FILE *f, const res_fmt_result *r, const pose *p, const char *sep,
                      const char *q)
 {
     static const char *const keys[7] = {"--x", "--y", "--z", "--qx", "--qy", "--qz", "--qw"};
@@ -278,16 +278,16 @@ static void ros_args(FILE *f, const mdq_fmt_result *r, const pose *p, const char
             r->parent_frame, q, sep, q, q, sep, q, r->child_frame, q);
 }
 
-static void node_name(const mdq_fmt_result *r, char *out, size_t n)
+static void node_name(const res_fmt_result *r, char *out, size_t n)
 {
     snprintf(out, n, "mdq_%s_to_%s", r->parent_frame, r->child_frame);
     for (char *c = out; *c; c++)
         if (*c == '/') *c = '_';
 }
 
-static void w_ros2(FILE *f, const mdq_fmt_result *r, const pose *p)
+static void w_ros2(FILE *f, const res_fmt_result *r, const pose *p)
 {
-    char node[2 * MDQ_FMT_FRAME_MAX + 16];
+    char node[2 * RES_FMT_FRAME_MAX + 16];
     node_name(r, node, sizeof node);
     fprintf(f, "# %s: pose of %s (child) in %s (parent), %s; metres, quaternion x y z w\n"
                "# %s\n", p->tname, r->child_frame, r->parent_frame, setup_name(r), p->who);
@@ -304,7 +304,7 @@ static void w_ros2(FILE *f, const mdq_fmt_result *r, const pose *p)
     fputs("]),\n", f);
 }
 
-static void w_easy_handeye(FILE *f, const mdq_fmt_result *r, const pose *p)
+static void w_easy_handeye(FILE *f, const res_fmt_result *r, const pose *p)
 {
     char a[40];
     int eih = r->setup == MDQ_EYE_IN_HAND;
@@ -330,7 +330,7 @@ static void w_easy_handeye(FILE *f, const mdq_fmt_result *r, const pose *p)
     fprintf(f, "  z: %s\n", num(a, p->t_m[2]));
 }
 
-static void w_easy_handeye2(FILE *f, const mdq_fmt_result *r, const pose *p)
+static void w_easy_handeye2(FILE *f, const res_fmt_result *r, const pose *p)
 {
     char a[40];
     int eih = r->setup == MDQ_EYE_IN_HAND;
@@ -356,7 +356,7 @@ static void w_easy_handeye2(FILE *f, const mdq_fmt_result *r, const pose *p)
     fprintf(f, "    w: %s\n", num(a, p->q[0]));
 }
 
-static void w_urdf(FILE *f, const mdq_fmt_result *r, const pose *p)
+static void w_urdf(FILE *f, const res_fmt_result *r, const pose *p)
 {
     char a[40], b[40], c[40];
     fprintf(f, "<!-- %s: pose of %s (child) in %s (parent), %s; metres, radians, rpy = "
@@ -372,7 +372,7 @@ static void w_urdf(FILE *f, const mdq_fmt_result *r, const pose *p)
             num(c, p->rpy[2]));
 }
 
-static int w_fs100(FILE *f, const mdq_fmt_result *r, const pose *p, char *why, size_t n)
+static int w_fs100(FILE *f, const res_fmt_result *r, const pose *p, char *why, size_t n)
 {
     mdq_fs100_pose v;
     if (mdq_fs100_from_dq(p->X, &v) != MDQ_OK) {
@@ -394,7 +394,7 @@ static int w_fs100(FILE *f, const mdq_fmt_result *r, const pose *p, char *why, s
     return 0;
 }
 
-static void w_matrix(FILE *f, const mdq_fmt_result *r, const pose *p)
+static void w_matrix(FILE *f, const res_fmt_result *r, const pose *p)
 {
     char a[40], b[40], c[40], d[40];
     double s = r->units_out_m ? 1e-3 : 1.0;
@@ -406,7 +406,7 @@ static void w_matrix(FILE *f, const mdq_fmt_result *r, const pose *p)
                 num(c, p->T[4 * i + 2]), num(d, i < 3 ? p->T[4 * i + 3] * s : 1.0));
 }
 
-int mdq_fmt_string(mdq_fmt fmt, const mdq_fmt_result *r, char **out, char *why,
+int res_fmt_string(res_fmt fmt, const res_fmt_result *r, char **out, char *why,
                    size_t why_len)
 {
     pose p;
@@ -421,13 +421,13 @@ int mdq_fmt_string(mdq_fmt fmt, const mdq_fmt_result *r, char **out, char *why,
     }
     int rc = 0;
     switch (fmt) {
-    case MDQ_FMT_YAML: w_yaml(m, r, &p); break;
-    case MDQ_FMT_TEXT: w_text(m, r, &p); break;
-    case MDQ_FMT_ROS2: w_ros2(m, r, &p); break;
-    case MDQ_FMT_EASY_HANDEYE: w_easy_handeye(m, r, &p); break;
-    case MDQ_FMT_EASY_HANDEYE2: w_easy_handeye2(m, r, &p); break;
-    case MDQ_FMT_URDF: w_urdf(m, r, &p); break;
-    case MDQ_FMT_FS100: rc = w_fs100(m, r, &p, why, why_len); break;
+    case RES_FMT_YAML: w_yaml(m, r, &p); break;
+    case RES_FMT_TEXT: w_text(m, r, &p); break;
+    case RES_FMT_ROS2: w_ros2(m, r, &p); break;
+    case RES_FMT_EASY_HANDEYE: w_easy_handeye(m, r, &p); break;
+    case RES_FMT_EASY_HANDEYE2: w_easy_handeye2(m, r, &p); break;
+    case RES_FMT_URDF: w_urdf(m, r, &p); break;
+    case RES_FMT_FS100: rc = w_fs100(m, r, &p, why, why_len); break;
     default: w_matrix(m, r, &p); break;
     }
     if (ferror(m)) {
@@ -442,7 +442,7 @@ int mdq_fmt_string(mdq_fmt fmt, const mdq_fmt_result *r, char **out, char *why,
     return rc;
 }
 
-int mdq_fmt_save(const char *path, const char *data, size_t len, char *why, size_t why_len)
+int res_fmt_save(const char *path, const char *data, size_t len, char *why, size_t why_len)
 {
     struct stat sb;
     if (!data) return -1;

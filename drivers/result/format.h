@@ -8,7 +8,7 @@
  * (eye-in-hand, parent = the flange / tool), p_parent = X p_child.
  * Formats (every one names the transform, the frames and the units in a comment or field):
  *   json          not written here: it is each tool's own full document (judge.h,
- *                 mdq-emit); mdq_fmt_string refuses it
+ *                 mdq-emit); res_fmt_string refuses it
  *   yaml          the pose and its verdict as YAML: dual quaternion and translation in mm,
  *                 quaternion w x y z, matrix in mm, sigmas
  *   text          the same for a person, one value per line
@@ -31,14 +31,14 @@
  *   matrix        the 4x4 row-major, mm (units_out_m: metres)
  * Numbers (all but fs100) are the shortest decimal that reads back to the same double, so
  * parsing any format gives X to the last bit of each printed value (tests/test_format.py).
- * Refusals (mdq_fmt_string returns -1, why = one sentence, *out NULL: nothing to write):
+ * Refusals (res_fmt_string returns -1, why = one sentence, *out NULL: nothing to write):
  *   a status that is not ok / weak (no usable transform), a frame name that is not a ROS
- *   frame id (mdq_fmt_frame_valid), X not a finite unit dual quaternion, fs100 values that
+ *   frame id (res_fmt_frame_valid), X not a finite unit dual quaternion, fs100 values that
  *   do not fit the controller's int32 units, json. Out of memory also returns -1.
- * Whole output: the text is built in memory; mdq_fmt_save writes it with nothing half-written.
+ * Whole output: the text is built in memory; res_fmt_save writes it with nothing half-written.
  */
-#ifndef MDQ_FORMAT_H
-#define MDQ_FORMAT_H
+#ifndef RES_FORMAT_H
+#define RES_FORMAT_H
 
 #include <stddef.h>
 #include <stdio.h>
@@ -50,38 +50,38 @@ extern "C" {
 #endif
 
 typedef enum {
-    MDQ_FMT_JSON = 0,
-    MDQ_FMT_YAML,
-    MDQ_FMT_TEXT,
-    MDQ_FMT_ROS2,
-    MDQ_FMT_EASY_HANDEYE,
-    MDQ_FMT_EASY_HANDEYE2,
-    MDQ_FMT_URDF,
-    MDQ_FMT_FS100,
-    MDQ_FMT_MATRIX,
-    MDQ_FMT_COUNT          /* number of formats; not a format */
-} mdq_fmt;
+    RES_FMT_JSON = 0,
+    RES_FMT_YAML,
+    RES_FMT_TEXT,
+    RES_FMT_ROS2,
+    RES_FMT_EASY_HANDEYE,
+    RES_FMT_EASY_HANDEYE2,
+    RES_FMT_URDF,
+    RES_FMT_FS100,
+    RES_FMT_MATRIX,
+    RES_FMT_COUNT          /* number of formats; not a format */
+} res_fmt;
 
 /* The names --format takes, for usage text and errors. */
-#define MDQ_FMT_NAMES "json|yaml|text|ros2|easy_handeye|easy_handeye2|urdf|fs100|matrix"
+#define RES_FMT_NAMES "json|yaml|text|ros2|easy_handeye|easy_handeye2|urdf|fs100|matrix"
 
 /* "json", "yaml", ... (NULL for an invalid value). */
-const char *mdq_fmt_name(mdq_fmt f);
+const char *res_fmt_name(res_fmt f);
 /* Exact name -> format: 0, or -1 for anything else (dest unchanged). */
-int mdq_fmt_parse(const char *name, mdq_fmt *dest);
+int res_fmt_parse(const char *name, res_fmt *dest);
 
-/* Frame ids: 1..MDQ_FMT_FRAME_MAX bytes of [A-Za-z0-9_/], first [A-Za-z_] (tf2 refuses a
+/* Frame ids: 1..RES_FMT_FRAME_MAX bytes of [A-Za-z0-9_/], first [A-Za-z_] (tf2 refuses a
    leading '/'); so no quoting is ever needed in shell, YAML or XML. 1 valid, 0 not. */
-#define MDQ_FMT_FRAME_MAX 128
-int mdq_fmt_frame_valid(const char *name);
+#define RES_FMT_FRAME_MAX 128
+int res_fmt_frame_valid(const char *name);
 /* Defaults: parent base_link (eye-to-hand) / tool0 (eye-in-hand), child camera_link. */
-const char *mdq_fmt_default_parent(mdq_setup setup);
-const char *mdq_fmt_default_child(mdq_setup setup);
+const char *res_fmt_default_parent(mdq_setup setup);
+const char *res_fmt_default_child(mdq_setup setup);
 
 typedef struct {
     mdq_setup setup;               /* names the transform: T_robot_cam / T_ee_cam */
     double X[8];                   /* the transform, unit dual quaternion, mm */
-    const char *parent_frame;      /* frame ids (mdq_fmt_frame_valid) */
+    const char *parent_frame;      /* frame ids (res_fmt_frame_valid) */
     const char *child_frame;
     const char *target_frame;      /* easy_handeye tracking_marker_frame (default "board") */
     int units_out_m;               /* matrix: 1 metres, 0 millimetres (default) */
@@ -91,25 +91,28 @@ typedef struct {
     long long samples;             /* < 0: unknown */
     double sigma_rotation_rad;     /* NaN or < 0: no error bars */
     double sigma_translation_mm;
-} mdq_fmt_result;
+} res_fmt_result;
 
 /* Fills r with setup, X, the default frames, mm, status "ok", samples -1, no sigmas. */
-void mdq_fmt_result_init(mdq_fmt_result *r, mdq_setup setup, const double X[8]);
+void res_fmt_result_init(res_fmt_result *r, mdq_setup setup, const double X[8]);
 
 /* 1 when status is "ok" or "weak" (a transform may be printed). */
-int mdq_fmt_status_usable(const char *status);
+int res_fmt_status_usable(const char *status);
 
 /* r as fmt (see the top of this file) into a malloc'ed NUL-terminated string (*out, caller
    frees); 0, or -1 with why set and *out NULL. */
-int mdq_fmt_string(mdq_fmt fmt, const mdq_fmt_result *r, char **out, char *why,
+int res_fmt_string(res_fmt fmt, const res_fmt_result *r, char **out, char *why,
                    size_t why_len);
 
 /* Writes len bytes to path with nothing half-written: a temporary file beside path, then
    rename (a path that exists and is not a regular file, e.g. /dev/null, is written in
-   place; a symlink is followed and the file it names replaced). "-" or NULL = stdout. 0, or -1 with why = "cannot write: <reason>". */
-int mdq_fmt_save(const char *path, const char *data, size_t len, char *why, size_t why_len);
+   place; a symlink is followed and the file it names replaced). "-" or NULL = stdout.
+   0, or -1 with why = "cannot write: <reason>". */
+int res_fmt_save(const char *path, const char *data, size_t len, char *why, size_t why_len);
+
+#include "old_names.h"   /* transitional */
 
 #ifdef __cplusplus
 }
 #endif
-#endif /* MDQ_FORMAT_H */
+#endif /* RES_FORMAT_H */

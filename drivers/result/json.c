@@ -3,14 +3,14 @@
 
 #include <math.h>
 
-int mdq_json_all_finite(const double *v, int n)
+int res_json_all_finite(const double *v, int n)
 {
     for (int i = 0; i < n; i++)
         if (!isfinite(v[i])) return 0;
     return 1;
 }
 
-int mdq_json_number(FILE *f, double v)
+int res_json_number(FILE *f, double v)
 {
     if (!isfinite(v)) {
         fputs("null", f);
@@ -19,7 +19,7 @@ int mdq_json_number(FILE *f, double v)
     return fprintf(f, "%.17g", v) < 0 ? -1 : 0;
 }
 
-int mdq_json_string(FILE *f, const char *s)
+int res_json_string(FILE *f, const char *s)
 {
     int rc = 0;
     if (fputc('"', f) == EOF) rc = -1;
@@ -40,12 +40,12 @@ int mdq_json_string(FILE *f, const char *s)
     return rc;
 }
 
-int mdq_json_array(FILE *f, const double *v, int n)
+int res_json_array(FILE *f, const double *v, int n)
 {
     int rc = fputc('[', f) == EOF ? -1 : 0;
     for (int i = 0; i < n; i++) {
         if (i > 0 && fputs(", ", f) < 0) rc = -1;
-        if (mdq_json_number(f, v[i]) < 0) rc = -1;
+        if (res_json_number(f, v[i]) < 0) rc = -1;
     }
     if (fputc(']', f) == EOF) rc = -1;
     return rc;

@@ -2,13 +2,13 @@
  * json.h - small JSON writing helpers for the mdq tools.
  *
  * Numbers are written with %.17g (round-trips every double). JSON has no NaN or Inf:
- * mdq_json_number writes `null` for them and returns -1, so a caller that must never emit
- * a bad value checks mdq_json_all_finite first. Strings are written quoted with '"', '\\'
+ * res_json_number writes `null` for them and returns -1, so a caller that must never emit
+ * a bad value checks res_json_all_finite first. Strings are written quoted with '"', '\\'
  * and control characters escaped; other bytes (UTF-8) pass through.
  * Every writer returns 0 on success, -1 on a non-finite value or a write error.
  */
-#ifndef MDQ_JSON_H
-#define MDQ_JSON_H
+#ifndef RES_JSON_H
+#define RES_JSON_H
 
 #include <stdio.h>
 
@@ -17,14 +17,16 @@ extern "C" {
 #endif
 
 /* 1 when all n values are finite, else 0. */
-int mdq_json_all_finite(const double *v, int n);
+int res_json_all_finite(const double *v, int n);
 
-int mdq_json_number(FILE *f, double v);
-int mdq_json_string(FILE *f, const char *s);
+int res_json_number(FILE *f, double v);
+int res_json_string(FILE *f, const char *s);
 /* [v0, v1, ...] on one line. */
-int mdq_json_array(FILE *f, const double *v, int n);
+int res_json_array(FILE *f, const double *v, int n);
+
+#include "old_names.h"   /* transitional */
 
 #ifdef __cplusplus
 }
 #endif
-#endif /* MDQ_JSON_H */
+#endif /* RES_JSON_H */

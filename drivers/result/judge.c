@@ -10,39 +10,39 @@
 #define UNITS_SMALL_MM 10.0
 #define UNITS_LARGE_MM 1e5
 
-const char *mdq_judge_status_name(mdq_judge_status s)
+const char *res_judge_status_name(res_judge_status s)
 {
     switch (s) {
-    case MDQ_JUDGE_OK:           return "ok";
-    case MDQ_JUDGE_WEAK:         return "weak";
-    case MDQ_JUDGE_AMBIGUOUS:    return "ambiguous";
-    case MDQ_JUDGE_INCONSISTENT: return "inconsistent";
-    case MDQ_JUDGE_TOO_FEW:      return "too-few";
-    case MDQ_JUDGE_DEGENERATE:   return "degenerate";
+    case RES_JUDGE_OK:           return "ok";
+    case RES_JUDGE_WEAK:         return "weak";
+    case RES_JUDGE_AMBIGUOUS:    return "ambiguous";
+    case RES_JUDGE_INCONSISTENT: return "inconsistent";
+    case RES_JUDGE_TOO_FEW:      return "too-few";
+    case RES_JUDGE_DEGENERATE:   return "degenerate";
     default:                     return "failed";
     }
 }
 
-int mdq_judge_exit_code(mdq_judge_status s)
+int res_judge_exit_code(res_judge_status s)
 {
-    if (s == MDQ_JUDGE_OK || s == MDQ_JUDGE_WEAK) return 0;
-    if (s == MDQ_JUDGE_AMBIGUOUS || s == MDQ_JUDGE_INCONSISTENT) return 3;
+    if (s == RES_JUDGE_OK || s == RES_JUDGE_WEAK) return 0;
+    if (s == RES_JUDGE_AMBIGUOUS || s == RES_JUDGE_INCONSISTENT) return 3;
     return 1;
 }
 
-int mdq_judge_usable(mdq_judge_status s) { return s == MDQ_JUDGE_OK || s == MDQ_JUDGE_WEAK; }
+int res_judge_usable(res_judge_status s) { return s == RES_JUDGE_OK || s == RES_JUDGE_WEAK; }
 
-const char *mdq_judge_transform_name(mdq_setup setup)
+const char *res_judge_transform_name(mdq_setup setup)
 {
     return setup == MDQ_EYE_IN_HAND ? "T_ee_cam" : "T_robot_cam";
 }
 
-const char *mdq_judge_y_name(mdq_setup setup)
+const char *res_judge_y_name(mdq_setup setup)
 {
     return setup == MDQ_EYE_IN_HAND ? "T_robot_target" : "T_ee_target";
 }
 
-void mdq_judge_options_default(mdq_judge_options *o)
+void res_judge_options_default(res_judge_options *o)
 {
     memset(o, 0, sizeof *o);
     o->setup = MDQ_EYE_TO_HAND;
@@ -59,7 +59,7 @@ static int finite8(const double v[8])
     return 1;
 }
 
-static void say(mdq_judgement *j, const char *fmt, ...)
+static void say(res_judgement *j, const char *fmt, ...)
 {
     va_list ap;
     va_start(ap, fmt);
@@ -73,7 +73,7 @@ static const char *other_setup(mdq_setup s)
 }
 
 /* The diagnosis as a verdict; 1 when inconsistent (status and message set). */
-static int convention_verdict(const mdq_judge_options *o, mdq_judgement *j)
+static int convention_verdict(const res_judge_options *o, res_judgement *j)
 {
     const mdq_diagnosis *d = &j->diag;
     const char *given = mdq_setup_name(o->setup), *other = other_setup(o->setup);
@@ -90,7 +90,7 @@ static int convention_verdict(const mdq_judge_options *o, mdq_judgement *j)
         snprintf(cam_fix, sizeof cam_fix, "the camera poses are inverted (camera-in-target "
                  "instead of target-in-camera): %s --invert-cam",
                  o->invert_cam ? "drop" : "pass");
-        j->status = MDQ_JUDGE_INCONSISTENT;
+        j->status = RES_JUDGE_INCONSISTENT;
         if (d->best == MDQ_DIAG_INVERT_ROBOT) {
             j->convention = other;
             say(j, "the poses fit --setup %s %.0fx better than %s: %s%s%s", other,
@@ -105,7 +105,7 @@ static int convention_verdict(const mdq_judge_options *o, mdq_judgement *j)
     }
     if (d->inconsistent && d->scale_snapped != 1.0) {
         double s = d->scale_snapped;
-        j->status = MDQ_JUDGE_INCONSISTENT;
+        j->status = RES_JUDGE_INCONSISTENT;
         j->convention = "scale";
         if (s > 1.0)
             say(j, "robot translations look %gx smaller than the camera's (the fit improves "
@@ -123,7 +123,7 @@ static int convention_verdict(const mdq_judge_options *o, mdq_judgement *j)
     }
     double rr = d->rms_robot_translation, rc = d->rms_camera_translation;
     if (rr > 0.0 && rc > 0.0 && rr < UNITS_SMALL_MM && rc < UNITS_SMALL_MM) {
-        j->status = MDQ_JUDGE_INCONSISTENT;
+        j->status = RES_JUDGE_INCONSISTENT;
         j->convention = "units";
         say(j, "every translation is under %g mm (RMS robot %.3g mm, camera %.3g mm): they "
                "look like metres read as millimetres; pass --units m",
@@ -131,7 +131,7 @@ static int convention_verdict(const mdq_judge_options *o, mdq_judgement *j)
         return 1;
     }
     if (rr > UNITS_LARGE_MM || rc > UNITS_LARGE_MM) {
-        j->status = MDQ_JUDGE_INCONSISTENT;
+        j->status = RES_JUDGE_INCONSISTENT;
         j->convention = "units";
         say(j, "translations are %.0f m (robot RMS) and %.0f m (camera RMS): they look like "
                "millimetres read as metres; pass --units mm",
@@ -152,8 +152,8 @@ typedef struct {
 
 /* The refined solve when it can run (o->refined and buf holds every sample), else the
    closed form's X; j->X, j->Y, have_x, have_refined, refine_status, rr set. */
-static void solve(const mdq_judge_options *o, const mdq_refine_buffer *buf,
-                  mdq_refine_detail *detail, mdq_judgement *j, solve_info *s)
+static void solve(const res_judge_options *o, const mdq_refine_buffer *buf,
+                  mdq_refine_detail *detail, res_judgement *j, solve_info *s)
 {
     s->refined = o->refined && buf && (int64_t)buf->n == j->samples;
     if (s->refined) {
@@ -185,17 +185,17 @@ static void solve(const mdq_judge_options *o, const mdq_refine_buffer *buf,
 }
 
 /* No usable X: degenerate or failed; 1 when the verdict was set. */
-static int no_x_verdict(mdq_judgement *j, const solve_info *si)
+static int no_x_verdict(res_judgement *j, const solve_info *si)
 {
     if (j->have_x) return 0;
     mdq_status s = si->refined ? j->refine_status : j->he_status;
     const double *axis = si->axis;
     if (s == MDQ_E_DEGENERATE) {
-        j->status = MDQ_JUDGE_DEGENERATE;
+        j->status = RES_JUDGE_DEGENERATE;
         say(j, "degenerate motion: %s; rotate about robot axis [%.3f %.3f %.3f]",
             si->obs_msg[0] ? si->obs_msg : mdq_status_str(s), axis[0], axis[1], axis[2]);
     } else {
-        j->status = MDQ_JUDGE_FAILED;
+        j->status = RES_JUDGE_FAILED;
         say(j, "solve failed (%s): %s", mdq_status_name(s == MDQ_OK ? MDQ_E_NONFINITE : s),
             mdq_status_str(s == MDQ_OK ? MDQ_E_NONFINITE : s));
     }
@@ -204,11 +204,11 @@ static int no_x_verdict(mdq_judgement *j, const solve_info *si)
 
 /* X found, but the motion limits it: a half-turn sign ambiguity, both pose sides possibly
    inverted, weak observability or too few stations for error bars; 1 when set. */
-static int motion_verdict(const mdq_judge_options *o, mdq_judgement *j, const solve_info *s)
+static int motion_verdict(const res_judge_options *o, res_judgement *j, const solve_info *s)
 {
     int ambiguous = s->refined ? j->rr.ambiguous : j->he.ambiguous;
     if (ambiguous) {
-        j->status = MDQ_JUDGE_AMBIGUOUS;
+        j->status = RES_JUDGE_AMBIGUOUS;
         say(j, "two sign choices near half turns fit the data alike (fit ratio %.2f): X may be "
                "a half turn off (alternative_dual_quaternion); add stations whose rotations "
                "from the others are well away from 180 degrees",
@@ -216,17 +216,17 @@ static int motion_verdict(const mdq_judge_options *o, mdq_judgement *j, const so
         return 1;
     }
     if (j->have_diag && j->diag.swap_suspected) {
-        j->status = MDQ_JUDGE_WEAK;
+        j->status = RES_JUDGE_WEAK;
         j->convention = "swap-suspected";
         say(j, "the robot and camera poses may both be inverted (both inverted they fit the "
                "translations %.1fx better; X and Y would then trade places, X being %s): "
                "check the direction of both pose columns",
-            j->diag.swap_ratio, mdq_judge_y_name(o->setup));
+            j->diag.swap_ratio, res_judge_y_name(o->setup));
         return 1;
     }
     int no_sigma = s->refined && !j->rr.sigma_valid;
     if (s->obs == MDQ_REFINE_WEAK || no_sigma) {
-        j->status = MDQ_JUDGE_WEAK;
+        j->status = RES_JUDGE_WEAK;
         if (s->obs == MDQ_REFINE_WEAK && no_sigma)
             say(j, "%s; too few stations for error bars: add at least %d more", s->obs_msg,
                 j->rr.stations_needed);
@@ -243,7 +243,7 @@ static int motion_verdict(const mdq_judge_options *o, mdq_judgement *j, const so
 /* Weighted refined: j->cov_mismatch and j->cov_scaled (judge.h) from the chi-square per
    dof of the whitened residuals, ~1 +- sqrt(2 / dof) when the stated covariances are
    right; beyond 4 of those the sigmas (from them) are not honest. */
-static void covariance_check(mdq_judgement *j)
+static void covariance_check(res_judgement *j)
 {
     const mdq_refine_result *rr = &j->rr;
     if (!rr->weighted || rr->n_inliers <= 2) return;
@@ -269,10 +269,10 @@ static void covariance_check(mdq_judgement *j)
 }
 
 /* Stated pose covariances too small for the residuals: weak; 1 when set. */
-static int covariance_verdict(mdq_judgement *j)
+static int covariance_verdict(res_judgement *j)
 {
     if (!(j->cov_mismatch > 1.0)) return 0;
-    j->status = MDQ_JUDGE_WEAK;
+    j->status = RES_JUDGE_WEAK;
     if (j->rr.robot_noise_rotation_rad > 0.0 || j->rr.robot_noise_translation > 0.0 ||
         j->rr.cov_factor > 1.0)
         say(j, "the pose covariances (cov_*) look %.2gx too small for the residuals "
@@ -293,8 +293,8 @@ static int covariance_verdict(mdq_judgement *j)
     return 1;
 }
 
-int mdq_judge_run(const mdq_judge_options *o, const mdq_he_state *st,
-                  const mdq_refine_buffer *buf, mdq_refine_detail *detail, mdq_judgement *j)
+int res_judge_run(const res_judge_options *o, const mdq_he_state *st,
+                  const mdq_refine_buffer *buf, mdq_refine_detail *detail, res_judgement *j)
 {
     if (!o || !st || !j || (buf && !detail)) return -1;
     memset(j, 0, sizeof *j);
@@ -305,7 +305,7 @@ int mdq_judge_run(const mdq_judge_options *o, const mdq_he_state *st,
     j->he_status = mdq_he_solve(st, &hopt, &j->he);
     j->samples = j->he.n_samples + j->he.n_motions;
     if (j->he_status == MDQ_E_TOO_FEW) {
-        j->status = MDQ_JUDGE_TOO_FEW;
+        j->status = RES_JUDGE_TOO_FEW;
         say(j, "too few samples: %lld, at least 3 are needed", (long long)j->samples);
         return 0;
     }
@@ -317,7 +317,7 @@ int mdq_judge_run(const mdq_judge_options *o, const mdq_he_state *st,
         return 0;
     if (s.refined) covariance_check(j);
     if (covariance_verdict(j)) return 0;
-    j->status = MDQ_JUDGE_OK;
+    j->status = RES_JUDGE_OK;
     say(j, "ok");
     return 0;
 }

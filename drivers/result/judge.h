@@ -13,10 +13,10 @@
  *                 the given one (mdq_he_diagnose, implausible units); the
  *                 message names the fix                                        (exit 3)
  *   too-few, degenerate, failed: no X                                          (exit 1)
- * Exit codes are mdq-calibrate's (mdq_judge_exit_code). Lengths are millimetres here.
+ * Exit codes are mdq-calibrate's (res_judge_exit_code). Lengths are millimetres here.
  */
-#ifndef MDQ_JUDGE_H
-#define MDQ_JUDGE_H
+#ifndef RES_JUDGE_H
+#define RES_JUDGE_H
 
 #include <stdint.h>
 #include <stdio.h>
@@ -28,24 +28,24 @@ extern "C" {
 #endif
 
 typedef enum {
-    MDQ_JUDGE_OK = 0,
-    MDQ_JUDGE_WEAK,
-    MDQ_JUDGE_AMBIGUOUS,
-    MDQ_JUDGE_INCONSISTENT,
-    MDQ_JUDGE_TOO_FEW,
-    MDQ_JUDGE_DEGENERATE,
-    MDQ_JUDGE_FAILED
-} mdq_judge_status;
+    RES_JUDGE_OK = 0,
+    RES_JUDGE_WEAK,
+    RES_JUDGE_AMBIGUOUS,
+    RES_JUDGE_INCONSISTENT,
+    RES_JUDGE_TOO_FEW,
+    RES_JUDGE_DEGENERATE,
+    RES_JUDGE_FAILED
+} res_judge_status;
 
 /* "ok", "weak", "ambiguous", "inconsistent", "too-few", "degenerate", "failed". */
-const char *mdq_judge_status_name(mdq_judge_status s);
+const char *res_judge_status_name(res_judge_status s);
 /* 0 ok / weak, 3 ambiguous / inconsistent, 1 otherwise. */
-int mdq_judge_exit_code(mdq_judge_status s);
+int res_judge_exit_code(res_judge_status s);
 /* 1 when a result with this status carries a usable transform (ok, weak). */
-int mdq_judge_usable(mdq_judge_status s);
+int res_judge_usable(res_judge_status s);
 /* "T_robot_cam" / "T_ee_cam" (X) and "T_ee_target" / "T_robot_target" (Y) of a setup. */
-const char *mdq_judge_transform_name(mdq_setup setup);
-const char *mdq_judge_y_name(mdq_setup setup);
+const char *res_judge_transform_name(mdq_setup setup);
+const char *res_judge_y_name(mdq_setup setup);
 
 typedef struct {
     mdq_setup setup;
@@ -58,13 +58,13 @@ typedef struct {
     int invert_robot, invert_cam;/* the input was inverted on reading (--invert-*) */
     const char *method;          /* the JSON "method" when not NULL (default NULL: "refined"
                                     or "mdq" from refined); e.g. "reprojection" */
-} mdq_judge_options;
+} res_judge_options;
 
 /* Defaults: eye-to-hand, refined, 0 iterations, outliers auto, threshold 4, mm, mm. */
-void mdq_judge_options_default(mdq_judge_options *o);
+void res_judge_options_default(res_judge_options *o);
 
 typedef struct {
-    mdq_judge_status status;
+    res_judge_status status;
     char message[400];           /* one plain sentence: what is wrong and what to do */
     int64_t samples;             /* accepted samples (the accumulator's) */
     int have_x;                  /* X (and for refined Y) valid: ok, weak, ambiguous,
@@ -97,17 +97,19 @@ typedef struct {
                                     4 sqrt(2 / dof), the test above) and cov_mismatch is 0:
                                     the sigmas include it, the tools say so in a note;
                                     else 0 */
-} mdq_judgement;
+} res_judgement;
 
 /* Solve and judge. st: the O(1) accumulator over all samples (required). buf: the stored
    samples (nullable; NULL or buf->n < st's samples means the refined method cannot run
    and the closed form is the estimate; the diagnosis runs on whatever buf holds, >= 3).
    detail: buf->n entries of scratch / per-sample output (required when buf). 0 when j was
    filled (any status), -1 on NULL arguments. */
-int mdq_judge_run(const mdq_judge_options *o, const mdq_he_state *st,
-                  const mdq_refine_buffer *buf, mdq_refine_detail *detail, mdq_judgement *j);
+int res_judge_run(const res_judge_options *o, const mdq_he_state *st,
+                  const mdq_refine_buffer *buf, mdq_refine_detail *detail, res_judgement *j);
+
+#include "old_names.h"   /* transitional */
 
 #ifdef __cplusplus
 }
 #endif
-#endif /* MDQ_JUDGE_H */
+#endif /* RES_JUDGE_H */

@@ -16,27 +16,27 @@ typedef struct {
 static void key(writer *w, const char *name)
 {
     fprintf(w->f, "%s%s", w->n++ ? ",\n" : "", w->indent);
-    mdq_json_string(w->f, name);
+    res_json_string(w->f, name);
     fputs(": ", w->f);
 }
 
 static void k_str(writer *w, const char *name, const char *v)
 {
     key(w, name);
-    mdq_json_string(w->f, v);
+    res_json_string(w->f, v);
 }
 
 static void k_num(writer *w, const char *name, double v, int valid)
 {
     key(w, name);
-    if (valid) mdq_json_number(w->f, v);
+    if (valid) res_json_number(w->f, v);
     else fputs("null", w->f);
 }
 
 static void k_arr(writer *w, const char *name, const double *v, int n, int valid)
 {
     key(w, name);
-    if (valid) mdq_json_array(w->f, v, n);
+    if (valid) res_json_array(w->f, v, n);
     else fputs("null", w->f);
 }
 
@@ -61,12 +61,12 @@ static void sample_label(const writer *w, int32_t i)
 }
 
 /* What was solved, from what, and the verdict. */
-static void w_verdict(writer *w, const mdq_judge_options *o, const mdq_judgement *j)
+static void w_verdict(writer *w, const res_judge_options *o, const res_judgement *j)
 {
     int units_same = strcmp(o->robot_units, o->cam_units) == 0;
     k_str(w, "setup", mdq_setup_name(o->setup));
-    k_str(w, "transform", mdq_judge_transform_name(o->setup));
-    k_str(w, "Y_transform", mdq_judge_y_name(o->setup));
+    k_str(w, "transform", res_judge_transform_name(o->setup));
+    k_str(w, "Y_transform", res_judge_y_name(o->setup));
     k_str(w, "method", o->method ? o->method : o->refined ? "refined" : "mdq");
     k_str(w, "units_in", units_same ? o->robot_units : "mixed");
     k_str(w, "robot_units", o->robot_units);
@@ -74,12 +74,12 @@ static void w_verdict(writer *w, const mdq_judge_options *o, const mdq_judgement
     k_bool(w, "invert_robot", o->invert_robot);
     k_bool(w, "invert_cam", o->invert_cam);
     k_int(w, "samples", (long long)j->samples);
-    k_str(w, "status", mdq_judge_status_name(j->status));
+    k_str(w, "status", res_judge_status_name(j->status));
     k_str(w, "message", j->message);
 }
 
 /* X as a dual quaternion, its rotation, translation and 4x4 matrix; Y when refined. */
-static void w_pose(writer *w, const mdq_judgement *j)
+static void w_pose(writer *w, const res_judgement *j)
 {
     int x = j->have_x;
     double t[3] = {0, 0, 0}, T[16] = {0};
@@ -95,7 +95,7 @@ static void w_pose(writer *w, const mdq_judgement *j)
         fputs("[\n", w->f);
         for (int r = 0; r < 4; r++) {
             fprintf(w->f, "%s  ", w->indent);
-            mdq_json_array(w->f, T + 4 * r, 4);
+            res_json_array(w->f, T + 4 * r, 4);
             fputs(r < 3 ? ",\n" : "\n", w->f);
         }
         fprintf(w->f, "%s]", w->indent);
@@ -106,7 +106,7 @@ static void w_pose(writer *w, const mdq_judgement *j)
 }
 
 /* Residuals, conditioning and the error bars. */
-static void w_fit(writer *w, const mdq_judgement *j)
+static void w_fit(writer *w, const res_judgement *j)
 {
     int rf = j->have_refined, cf = j->he_status == MDQ_OK;
     k_num(w, "residual", j->he.residual, cf);
@@ -115,16 +115,16 @@ static void w_fit(writer *w, const mdq_judgement *j)
     k_num(w, "residual_translation_mm", rf ? j->rr.rms_translation : j->he.residual_translation,
           rf || cf);
     k_num(w, "condition", j->he.condition, cf);
-    k_arr(w, "eigenvalues", j->he.eigenvalues, 4, mdq_json_all_finite(j->he.eigenvalues, 4));
+    k_arr(w, "eigenvalues", j->he.eigenvalues, 4, res_json_all_finite(j->he.eigenvalues, 4));
     k_int(w, "iterations", rf ? j->rr.iterations : j->he.iterations);
-    int sig = rf && j->rr.sigma_valid && mdq_json_all_finite(&j->rr.sigma_rotation_rad, 1) &&
-              mdq_json_all_finite(&j->rr.sigma_translation, 1);
+    int sig = rf && j->rr.sigma_valid && res_json_all_finite(&j->rr.sigma_rotation_rad, 1) &&
+              res_json_all_finite(&j->rr.sigma_translation, 1);
     k_num(w, "sigma_rotation_rad", j->rr.sigma_rotation_rad, sig);
     k_num(w, "sigma_translation_mm", j->rr.sigma_translation, sig);
 }
 
 /* Refined only: noise, outliers, the pose covariances' fit, stations. */
-static void w_refined(writer *w, const mdq_judgement *j, const mdq_refine_detail *detail)
+static void w_refined(writer *w, const res_judgement *j, const mdq_refine_detail *detail)
 {
     const mdq_refine_result *rr = &j->rr;
     int wt = rr->weighted;
@@ -144,28 +144,28 @@ static void w_refined(writer *w, const mdq_judgement *j, const mdq_refine_detail
     /* per-sample covariances (mdq_refine_add_cov) used or not */
     k_bool(w, "weighted", wt);
     k_int(w, "samples_with_covariance", rr->n_cov);
-    k_num(w, "covariance_scale", rr->cov_scale, wt && mdq_json_all_finite(&rr->cov_scale, 1));
+    k_num(w, "covariance_scale", rr->cov_scale, wt && res_json_all_finite(&rr->cov_scale, 1));
     /* lib/mdq.h "Robot noise": the common per-station variances the fit estimated */
     k_num(w, "robot_noise_rotation_rad", rr->robot_noise_rotation_rad,
-          wt && mdq_json_all_finite(&rr->robot_noise_rotation_rad, 1));
+          wt && res_json_all_finite(&rr->robot_noise_rotation_rad, 1));
     k_num(w, "robot_noise_translation_mm", rr->robot_noise_translation,
-          wt && mdq_json_all_finite(&rr->robot_noise_translation, 1));
+          wt && res_json_all_finite(&rr->robot_noise_translation, 1));
     k_num(w, "covariance_scale_model", rr->cov_scale_model,
-          wt && mdq_json_all_finite(&rr->cov_scale_model, 1));
-    k_num(w, "covariance_trend", rr->cov_trend, wt && mdq_json_all_finite(&rr->cov_trend, 1));
+          wt && res_json_all_finite(&rr->cov_scale_model, 1));
+    k_num(w, "covariance_trend", rr->cov_trend, wt && res_json_all_finite(&rr->cov_trend, 1));
     /* lib/mdq.h "Repeated robot poses": distinct robot poses, the sigmas' widening */
     k_int(w, "stations", rr->n_stations);
     k_num(w, "repeat_factor_rotation", rr->repeat_factor_rotation,
-          mdq_json_all_finite(&rr->repeat_factor_rotation, 1) && rr->n_stations > 0);
+          res_json_all_finite(&rr->repeat_factor_rotation, 1) && rr->n_stations > 0);
     k_num(w, "repeat_factor_translation", rr->repeat_factor_translation,
-          mdq_json_all_finite(&rr->repeat_factor_translation, 1) && rr->n_stations > 0);
+          res_json_all_finite(&rr->repeat_factor_translation, 1) && rr->n_stations > 0);
     /* the common factor on the stated covariances (lib/mdq.h "Robot noise", k) */
-    k_num(w, "covariance_factor", rr->cov_factor, wt && mdq_json_all_finite(&rr->cov_factor, 1));
+    k_num(w, "covariance_factor", rr->cov_factor, wt && res_json_all_finite(&rr->cov_factor, 1));
 }
 
 /* Observability (the refinement's when it ran, else the closed form's) and the half-turn
    sign ambiguity. */
-static void w_observability(writer *w, const mdq_judge_options *o, const mdq_judgement *j)
+static void w_observability(writer *w, const res_judge_options *o, const res_judgement *j)
 {
     static const char *const obs_names[] = {"observable", "weak", "degenerate"};
     int rf = j->have_refined;
@@ -179,47 +179,47 @@ static void w_observability(writer *w, const mdq_judge_options *o, const mdq_jud
     k_str(w, "observability", have_obs ? obs_names[obs] : "unknown");
     k_str(w, "observability_message", have_obs ? msg : "");
     k_arr(w, "suggested_axis", ax, 3, have_obs);
-    k_num(w, "max_relative_rotation_rad", mx, have_obs && mdq_json_all_finite(&mx, 1));
+    k_num(w, "max_relative_rotation_rad", mx, have_obs && res_json_all_finite(&mx, 1));
     if (rf) k_arr(w, "closed_form_dual_quaternion", j->rr.X_closed_form, 8, 1);
     int amb = rf ? j->rr.ambiguous : j->he.ambiguous;
     const double *alt = rf ? j->rr.X_alternative : j->he.dq_alternative;
     double ratio = rf ? j->rr.sign_fit_ratio : j->he.sign_fit_ratio;
-    k_num(w, "sign_fit_ratio", ratio, ratio > 0.0 && mdq_json_all_finite(&ratio, 1));
-    k_arr(w, "alternative_dual_quaternion", alt, 8, amb && mdq_json_all_finite(alt, 8));
+    k_num(w, "sign_fit_ratio", ratio, ratio > 0.0 && res_json_all_finite(&ratio, 1));
+    k_arr(w, "alternative_dual_quaternion", alt, 8, amb && res_json_all_finite(alt, 8));
     if (rf)
         k_num(w, "alternative_cost_gap", j->rr.alternative_cost_gap,
-              amb && mdq_json_all_finite(&j->rr.alternative_cost_gap, 1));
+              amb && res_json_all_finite(&j->rr.alternative_cost_gap, 1));
 }
 
 /* The convention check as one object on one line. */
-static void w_diagnosis(writer *w, const mdq_judgement *j)
+static void w_diagnosis(writer *w, const res_judgement *j)
 {
     char dmsg[420];
     const mdq_diagnosis *d = &j->diag;
     FILE *f = w->f;
     if (!j->have_diag)
         snprintf(dmsg, sizeof dmsg, "not checked (fewer than 3 stored samples)");
-    else if (j->status == MDQ_JUDGE_INCONSISTENT || d->swap_suspected)
+    else if (j->status == RES_JUDGE_INCONSISTENT || d->swap_suspected)
         snprintf(dmsg, sizeof dmsg, "%s", j->message);
     else
         snprintf(dmsg, sizeof dmsg, "the given convention fits best (the alternatives "
                  "fit %.0fx worse)", d->fit_ratio > 0.0 ? 1.0 / d->fit_ratio : 0.0);
     key(w, "diagnosis");
     fprintf(f, "{\"convention\": ");
-    mdq_json_string(f, j->convention ? j->convention : "given");
+    res_json_string(f, j->convention ? j->convention : "given");
     fputs(", \"fit_ratio\": ", f);
-    if (j->have_diag) mdq_json_number(f, d->fit_ratio); else fputs("null", f);
+    if (j->have_diag) res_json_number(f, d->fit_ratio); else fputs("null", f);
     fputs(", \"scale\": ", f);
-    if (j->have_diag) mdq_json_number(f, d->scale); else fputs("null", f);
+    if (j->have_diag) res_json_number(f, d->scale); else fputs("null", f);
     fputs(", \"best\": ", f);
-    mdq_json_string(f, j->have_diag ? mdq_diag_convention_name(d->best) : "unknown");
+    res_json_string(f, j->have_diag ? mdq_diag_convention_name(d->best) : "unknown");
     fputs(", \"message\": ", f);
-    mdq_json_string(f, dmsg);
+    res_json_string(f, dmsg);
     fputc('}', f);
 }
 
 /* Refined only: each stored sample's residual and outlier flag. */
-static void w_samples_detail(writer *w, const mdq_judgement *j, const mdq_refine_detail *detail)
+static void w_samples_detail(writer *w, const res_judgement *j, const mdq_refine_detail *detail)
 {
     FILE *f = w->f;
     const char *label = w->lines ? "line" : w->utimes ? "utime" : "index";
@@ -229,17 +229,17 @@ static void w_samples_detail(writer *w, const mdq_judgement *j, const mdq_refine
         fprintf(f, "%s\n%s  {\"%s\": ", i ? "," : "", w->indent, label);
         sample_label(w, i);
         fputs(", \"rotation_rad\": ", f);
-        mdq_json_number(f, detail[i].rotation_rad);
+        res_json_number(f, detail[i].rotation_rad);
         fputs(", \"translation_mm\": ", f);
-        mdq_json_number(f, detail[i].translation);
+        res_json_number(f, detail[i].translation);
         fprintf(f, ", \"outlier\": %s}", detail[i].outlier ? "true" : "false");
     }
     fprintf(f, "\n%s]", w->indent);
 }
 
-int mdq_judge_write_fields(FILE *f, const char *indent, const mdq_judge_options *o,
-                           const mdq_judgement *j, const mdq_refine_detail *detail,
-                           const long *lines, const int64_t *utimes)
+int res_json_write_judgement(FILE *f, const char *indent, const res_judge_options *o,
+                             const res_judgement *j, const mdq_refine_detail *detail,
+                             const long *lines, const int64_t *utimes)
 {
     writer w = {f, indent, 0, lines, utimes};
     w_verdict(&w, o, j);

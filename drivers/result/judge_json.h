@@ -19,8 +19,8 @@
  *   samples_detail (refined): one {line|utime|index, rotation_rad, translation_mm, outlier}
  *                                per stored sample
  */
-#ifndef MDQ_JUDGE_JSON_H
-#define MDQ_JUDGE_JSON_H
+#ifndef RES_JUDGE_JSON_H
+#define RES_JUDGE_JSON_H
 
 #include <stdint.h>
 #include <stdio.h>
@@ -32,15 +32,17 @@ extern "C" {
 #endif
 
 /* The judged result as JSON object members (no braces), each on its own line starting
-   with indent, separated by ",\n", no trailing newline. o, j: what mdq_judge_run was given
+   with indent, separated by ",\n", no trailing newline. o, j: what res_judge_run was given
    and filled; detail: its per-sample output (required when j->have_refined). lines /
    utimes (nullable, one per stored sample) label samples_detail and rejected_lines entries
    ("line" / "utime", else "index"). 0, or -1 on a write error on f. */
-int mdq_judge_write_fields(FILE *f, const char *indent, const mdq_judge_options *o,
-                           const mdq_judgement *j, const mdq_refine_detail *detail,
-                           const long *lines, const int64_t *utimes);
+int res_json_write_judgement(FILE *f, const char *indent, const res_judge_options *o,
+                             const res_judgement *j, const mdq_refine_detail *detail,
+                             const long *lines, const int64_t *utimes);
+
+#include "old_names.h"   /* transitional */
 
 #ifdef __cplusplus
 }
 #endif
-#endif /* MDQ_JUDGE_JSON_H */
+#endif /* RES_JUDGE_JSON_H */

@@ -39,9 +39,9 @@ static void row(FILE *f, const char *k, const char *fmt, ...)
     fputs("</td></tr>\n", f);
 }
 
-static const char *status_class(mdq_judge_status s)
+static const char *status_class(res_judge_status s)
 {
-    return s == MDQ_JUDGE_OK ? "ok" : s == MDQ_JUDGE_WEAK ? "weak" : "bad";
+    return s == RES_JUDGE_OK ? "ok" : s == RES_JUDGE_WEAK ? "weak" : "bad";
 }
 
 /* ----------------------------------------------------- residual bars -- */
@@ -115,11 +115,11 @@ static void disc_point(const double a_in[3], double cx, double cy, double R, dou
     *py = cy - R * s * a_in[1];
 }
 
-static void axes_plot(FILE *f, const mdq_report_input *in, int *drawn)
+static void axes_plot(FILE *f, const res_report_input *in, int *drawn)
 {
     const double S = 460, cx = 230, cy = 225, R = 190;
     const mdq_refine_buffer *b = in->buf;
-    const mdq_judgement *j = in->j;
+    const res_judgement *j = in->j;
     int n = b ? b->n : 0;
     *drawn = 0;
     fprintf(f, "<svg xmlns=\"http://www.w3.org/2000/svg\" class=\"disc\" width=\"%g\" "
@@ -138,10 +138,10 @@ static void axes_plot(FILE *f, const mdq_report_input *in, int *drawn)
             cy + 14);
     /* pairs of stored inlier samples: all pairs when few, else strided pairs */
     long npairs = (long)n * (n - 1) / 2;
-    long step = npairs > MDQ_REPORT_MAX_AXES ? npairs / MDQ_REPORT_MAX_AXES + 1 : 1;
+    long step = npairs > RES_REPORT_MAX_AXES ? npairs / RES_REPORT_MAX_AXES + 1 : 1;
     long k = 0;
-    for (int i = 0; i < n && *drawn < MDQ_REPORT_MAX_AXES; i++)
-        for (int jj = i + 1; jj < n && *drawn < MDQ_REPORT_MAX_AXES; jj++, k++) {
+    for (int i = 0; i < n && *drawn < RES_REPORT_MAX_AXES; i++)
+        for (int jj = i + 1; jj < n && *drawn < RES_REPORT_MAX_AXES; jj++, k++) {
             if (k % step) continue;
             if (in->detail && (in->detail[i].outlier || in->detail[jj].outlier)) continue;
             double A[8], B[8], axis[3], ang;
@@ -211,11 +211,11 @@ static const char css[] =
 /* ------------------------------------------------------------ sections -- */
 
 /* The document head, the title and the verdict line. */
-static void head(FILE *f, const mdq_report_input *in)
+static void head(FILE *f, const res_report_input *in)
 {
-    const mdq_judgement *j = in->j;
-    const char *tname = mdq_judge_transform_name(in->o->setup);
-    const char *st = mdq_judge_status_name(j->status);
+    const res_judgement *j = in->j;
+    const char *tname = res_judge_transform_name(in->o->setup);
+    const char *st = res_judge_status_name(j->status);
     fputs("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>", f);
     fprintf(f, "mdq calibration report: %s, ", tname);
     esc(f, in->source ? in->source : "input");
@@ -232,7 +232,7 @@ static void head(FILE *f, const mdq_report_input *in)
 }
 
 /* The summary's observability rows: the refinement's when it ran, else the closed form's. */
-static void summary_observability(FILE *f, const mdq_judge_options *o, const mdq_judgement *j)
+static void summary_observability(FILE *f, const res_judge_options *o, const res_judgement *j)
 {
     static const char *const obs_names[] = {"observable", "weak", "degenerate"};
     int rf = j->have_refined || j->refine_status == MDQ_E_DEGENERATE;
@@ -254,22 +254,22 @@ static void summary_observability(FILE *f, const mdq_judge_options *o, const mdq
 }
 
 /* "Result": the transform, method, sigma, residuals and observability as a table. */
-static void summary(FILE *f, const mdq_report_input *in)
+static void summary(FILE *f, const res_report_input *in)
 {
-    const mdq_judgement *j = in->j;
-    const mdq_judge_options *o = in->o;
+    const res_judgement *j = in->j;
+    const res_judge_options *o = in->o;
     fputs("<h2>Result</h2>\n<table class=\"summary\" id=\"summary\">\n", f);
-    row(f, "transform", "%s = pose of %s in %s", mdq_judge_transform_name(o->setup),
+    row(f, "transform", "%s = pose of %s in %s", res_judge_transform_name(o->setup),
         in->fr->child_frame, in->fr->parent_frame);
     row(f, "method", "%s, %lld samples", o->refined ? "refined (maximum likelihood)" : "mdq "
         "(closed form)", (long long)j->samples);
-    if (j->have_x && mdq_judge_usable(j->status)) {
+    if (j->have_x && res_judge_usable(j->status)) {
         double t[3];
         mdq_dq_translation(j->X, t);
         row(f, "translation mm", "%.3f %.3f %.3f", t[0], t[1], t[2]);
         row(f, "quaternion w x y z", "%.9f %.9f %.9f %.9f", j->X[0], j->X[1], j->X[2], j->X[3]);
     } else {
-        row(f, "transform", "none usable (status %s)", mdq_judge_status_name(j->status));
+        row(f, "transform", "none usable (status %s)", res_judge_status_name(j->status));
     }
     int sig = j->have_refined && j->rr.sigma_valid && isfinite(j->rr.sigma_rotation_rad);
     if (sig)
@@ -292,14 +292,14 @@ static void summary(FILE *f, const mdq_report_input *in)
 }
 
 /* "Diagnosis": which convention the data fit. */
-static void diagnosis(FILE *f, const mdq_report_input *in)
+static void diagnosis(FILE *f, const res_report_input *in)
 {
-    const mdq_judgement *j = in->j;
-    const mdq_judge_options *o = in->o;
+    const res_judgement *j = in->j;
+    const res_judge_options *o = in->o;
     fputs("<h2>Diagnosis</h2>\n<p id=\"diagnosis\">", f);
     if (!j->have_diag)
         fputs("Convention not checked (fewer than 3 stored samples).", f);
-    else if (j->status == MDQ_JUDGE_INCONSISTENT || j->diag.swap_suspected)
+    else if (j->status == RES_JUDGE_INCONSISTENT || j->diag.swap_suspected)
         esc(f, j->message);
     else
         fprintf(f, "The given convention (%s, robot poses T_robot_ee%s, camera poses "
@@ -311,9 +311,9 @@ static void diagnosis(FILE *f, const mdq_report_input *in)
 }
 
 /* "Residuals per station": the two bar charts, when refined with a solution. */
-static void residuals(FILE *f, const mdq_report_input *in)
+static void residuals(FILE *f, const res_report_input *in)
 {
-    const mdq_judgement *j = in->j;
+    const res_judgement *j = in->j;
     fputs("<h2>Residuals per station</h2>\n", f);
     if (!(j->have_refined && in->detail && in->buf && in->buf->n == j->rr.n_samples &&
           j->rr.n_samples > 0)) {
@@ -336,7 +336,7 @@ static void residuals(FILE *f, const mdq_report_input *in)
 }
 
 /* "Rotation axes of the relative robot motions": the disc and what it means. */
-static void axes(FILE *f, const mdq_report_input *in)
+static void axes(FILE *f, const res_report_input *in)
 {
     int drawn = 0;
     fputs("<h2>Rotation axes of the relative robot motions</h2>\n", f);
@@ -350,21 +350,21 @@ static void axes(FILE *f, const mdq_report_input *in)
 }
 
 /* "The result in every format": one <pre> per format (or why not), json last. */
-static void formats(FILE *f, const mdq_report_input *in)
+static void formats(FILE *f, const res_report_input *in)
 {
     fputs("<h2>The result in every format</h2>\n", f);
-    for (int kk = 1; kk <= MDQ_FMT_COUNT; kk++) {
-        mdq_fmt k = (mdq_fmt)(kk % MDQ_FMT_COUNT);   /* json (the longest) last */
-        const char *name = mdq_fmt_name(k);
+    for (int kk = 1; kk <= RES_FMT_COUNT; kk++) {
+        res_fmt k = (res_fmt)(kk % RES_FMT_COUNT);   /* json (the longest) last */
+        const char *name = res_fmt_name(k);
         fprintf(f, "<h3 id=\"fmt-%s\">--format %s</h3>\n", name, name);
-        if (k == MDQ_FMT_JSON) {
+        if (k == RES_FMT_JSON) {
             fprintf(f, "<pre id=\"out-json\">");
             esc(f, in->json ? in->json : "(not available)");
             fputs("</pre>\n", f);
             continue;
         }
         char *s = NULL, w[300] = "";
-        if (mdq_fmt_string(k, in->fr, &s, w, sizeof w) == 0) {
+        if (res_fmt_string(k, in->fr, &s, w, sizeof w) == 0) {
             fprintf(f, "<pre id=\"out-%s\">", name);
             esc(f, s);
             fputs("</pre>\n", f);
@@ -377,7 +377,7 @@ static void formats(FILE *f, const mdq_report_input *in)
     }
 }
 
-int mdq_report_html(const mdq_report_input *in, char **out, char *why, size_t why_len)
+int res_report_html(const res_report_input *in, char **out, char *why, size_t why_len)
 {
     if (!out) return -1;
     *out = NULL;

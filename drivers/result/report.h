@@ -9,8 +9,8 @@
  *     observability, with the suggested axis when there is one.
  * Every SVG is a well-formed XML element; text is HTML-escaped.
  */
-#ifndef MDQ_REPORT_H
-#define MDQ_REPORT_H
+#ifndef RES_REPORT_H
+#define RES_REPORT_H
 
 #include <stddef.h>
 
@@ -23,23 +23,25 @@ extern "C" {
 
 typedef struct {
     const char *source;               /* the input's name (shown in the title) */
-    const mdq_judge_options *o;       /* required */
-    const mdq_judgement *j;           /* required */
+    const res_judge_options *o;       /* required */
+    const res_judgement *j;           /* required */
     const mdq_refine_buffer *buf;     /* nullable: the stored samples (axes plot) */
     const mdq_refine_detail *detail;  /* nullable: buf->n residuals (bars), when refined */
     const long *lines;                /* nullable: a label (input line) per stored sample */
     const char *json;                 /* nullable: the JSON result document */
-    const mdq_fmt_result *fr;         /* required: X, frames and status for the formats */
-} mdq_report_input;
+    const res_fmt_result *fr;         /* required: X, frames and status for the formats */
+} res_report_input;
 
 /* Most relative motions drawn on the axes plot (pairs of stored samples). */
-#define MDQ_REPORT_MAX_AXES 1500
+#define RES_REPORT_MAX_AXES 1500
 
 /* The HTML into a malloc'ed NUL-terminated string (*out, caller frees). 0, or -1 with why
-   (out of memory, missing arguments). Save it with mdq_fmt_save (nothing half-written). */
-int mdq_report_html(const mdq_report_input *in, char **out, char *why, size_t why_len);
+   (out of memory, missing arguments). Save it with res_fmt_save (nothing half-written). */
+int res_report_html(const res_report_input *in, char **out, char *why, size_t why_len);
+
+#include "old_names.h"   /* transitional */
 
 #ifdef __cplusplus
 }
 #endif
-#endif /* MDQ_REPORT_H */
+#endif /* RES_REPORT_H */
