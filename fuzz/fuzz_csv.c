@@ -1,7 +1,7 @@
 /* fuzz_csv.c - the CSV reader (tools/common/csv.c) and mdq-calibrate's row parsing: the
    program is included with main renamed, so find_columns / read_row are the real ones, and
    every accepted row goes into mdq_he_add_sample and a refine buffer, then mdq_he_solve and
-   the whole judge (mdq_judge_run: closed form, refinement, convention diagnosis) as
+   the whole judge (res_judge_run: closed form, refinement, convention diagnosis) as
    mdq-calibrate runs it (both setups; bits of the first byte pick the units of each side and
    the --invert-* flags). The input is read through fmemopen, like a file. */
 #define main mdq_calibrate_main
@@ -18,7 +18,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
 static mdq_refine_sample storage[FUZZ_SAMPLES];
 static mdq_refine_detail detail[FUZZ_SAMPLES];
-static mdq_judgement judgement;
+static res_judgement judgement;
 
 static void run(const uint8_t *data, size_t size, const options *o)
 {
@@ -52,16 +52,16 @@ static void run(const uint8_t *data, size_t size, const options *o)
             for (int i = 0; i < 4; i++) n += res.dq[i] * res.dq[i];
             if (fabs(n - 1) > 1e-6) abort();
         }
-        mdq_judge_options jo;
-        mdq_judge_options_default(&jo);
+        res_judge_options jo;
+        res_judge_options_default(&jo);
         jo.setup = o->setup;
         jo.robot_units = o->robot_units;
         jo.cam_units = o->cam_units;
         jo.invert_robot = o->invert_robot;
         jo.invert_cam = o->invert_cam;
-        if (mdq_judge_run(&jo, &st, buf.n > 0 ? &buf : NULL, detail, &judgement) != 0) abort();
+        if (res_judge_run(&jo, &st, buf.n > 0 ? &buf : NULL, detail, &judgement) != 0) abort();
         if (judgement.message[0] == 0) abort();              /* every verdict says why */
-        if (mdq_judge_usable(judgement.status) && !judgement.have_x) abort();
+        if (res_judge_usable(judgement.status) && !judgement.have_x) abort();
         if (judgement.have_x)
             for (int i = 0; i < 8; i++)
                 if (!isfinite(judgement.X[i])) abort();

@@ -53,8 +53,8 @@ int mdqpy_calibrate(const char *setup, const char *method, int iterations, const
     *json = NULL;
 
     /* options, checked as mdq-calibrate's parse_args checks them */
-    mdq_judge_options jo;
-    mdq_judge_options_default(&jo);
+    res_judge_options jo;
+    res_judge_options_default(&jo);
     if (!setup || mdq_setup_parse(setup, &jo.setup) != MDQ_OK) {
         say(err, err_len, "unknown setup '%s' (eye-to-hand or eye-in-hand)", setup ? setup : "",
             -1);
@@ -107,7 +107,7 @@ int mdqpy_calibrate(const char *setup, const char *method, int iterations, const
     mdq_he_state *st = malloc(sizeof *st);
     mdq_refine_sample *storage = cap > 0 ? malloc((size_t)cap * sizeof *storage) : NULL;
     mdq_refine_detail *detail = malloc((size_t)(cap > 0 ? cap : 1) * sizeof *detail);
-    mdq_judgement *j = malloc(sizeof *j);
+    res_judgement *j = malloc(sizeof *j);
     long *labels = lines && cap > 0 ? malloc((size_t)cap * sizeof *labels) : NULL;
     char *text = NULL;
     size_t text_len = 0;
@@ -141,7 +141,7 @@ int mdqpy_calibrate(const char *setup, const char *method, int iterations, const
         }
         if (labels && i < cap) labels[i] = lines[i];
     }
-    mdq_judge_run(&jo, st, cap > 0 ? &buf : NULL, detail, j);
+    res_judge_run(&jo, st, cap > 0 ? &buf : NULL, detail, j);
 
     out = open_memstream(&text, &text_len);
     if (!out) {
@@ -149,7 +149,7 @@ int mdqpy_calibrate(const char *setup, const char *method, int iterations, const
         goto done;
     }
     fputs("{\n", out);
-    mdq_judge_write_fields(out, "  ", &jo, j, detail, labels, NULL);
+    res_json_write_judgement(out, "  ", &jo, j, detail, labels, NULL);
     fputs("\n}\n", out);
     int bad = ferror(out);
     if (fclose(out) != 0 || bad || !text) {
@@ -159,7 +159,7 @@ int mdqpy_calibrate(const char *setup, const char *method, int iterations, const
         goto done;
     }
     *json = text;
-    rc = mdq_judge_exit_code(j->status);
+    rc = res_judge_exit_code(j->status);
     if (rc != 0 && err && err_len) snprintf(err, err_len, "%s", j->message);
 done:
     free(labels);

@@ -40,7 +40,7 @@ extern "C" {
  *   -2  a bad option (err says which; *json NULL)            [mdq-calibrate: exit 2]
  *   -1  bad data or out of memory: err is "sample I: reason" or the reason, *json NULL
  *       (I 0-based)                                           [mdq-calibrate: exit 1]
- *   0 / 1 / 3  the judge's exit code (mdq_judge_exit_code) with *json set: one JSON object,
+ *   0 / 1 / 3  the judge's exit code (res_judge_exit_code) with *json set: one JSON object,
  *       the fields mdq-calibrate prints (also for exit 1: no X, status and message say why).
  * *json is malloc'd: release it with mdqpy_free. err (err_len bytes, nullable) gets one line. */
 int mdqpy_calibrate(const char *setup, const char *method, int iterations, const char *outliers,

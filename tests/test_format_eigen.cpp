@@ -27,11 +27,11 @@ static void check(bool ok, const char *what, int i, double err)
     }
 }
 
-static std::string fmt(mdq_fmt f, const mdq_fmt_result &r)
+static std::string fmt(res_fmt f, const res_fmt_result &r)
 {
     char *s = nullptr, why[300];
-    if (mdq_fmt_string(f, &r, &s, why, sizeof why) != 0) {
-        std::printf("FAIL mdq_fmt_string %s: %s\n", mdq_fmt_name(f), why);
+    if (res_fmt_string(f, &r, &s, why, sizeof why) != 0) {
+        std::printf("FAIL res_fmt_string %s: %s\n", res_fmt_name(f), why);
         failures++;
         return "";
     }
@@ -87,12 +87,12 @@ int main()
             std::printf("FAIL mdq_dq_from_qt\n");
             return 1;
         }
-        mdq_fmt_result r;
-        mdq_fmt_result_init(&r, i % 2 ? MDQ_EYE_IN_HAND : MDQ_EYE_TO_HAND, X);
+        res_fmt_result r;
+        res_fmt_result_init(&r, i % 2 ? MDQ_EYE_IN_HAND : MDQ_EYE_TO_HAND, X);
         const Eigen::Matrix3d R = q.toRotationMatrix();
 
         // URDF: xyz metres, rpy with R = Rz(yaw) Ry(pitch) Rx(roll)
-        std::string u = fmt(MDQ_FMT_URDF, r);
+        std::string u = fmt(RES_FMT_URDF, r);
         double xyz[3], rpy[3];
         three(u, "xyz=\"", xyz);
         three(u, "rpy=\"", rpy);
@@ -109,7 +109,7 @@ int main()
                   std::fabs(rpy[2]) <= M_PI + 1e-12, "urdf rpy ranges", i, rpy[1]);
 
         // ROS 2: --qx --qy --qz --qw is x y z w, --x --y --z metres
-        std::string s = fmt(MDQ_FMT_ROS2, r);
+        std::string s = fmt(RES_FMT_ROS2, r);
         size_t line = s.find("ros2 run tf2_ros static_transform_publisher");
         check(line != std::string::npos, "ros2 line", i, 0);
         Eigen::Quaterniond qr(after(s, "--qw ", line), after(s, "--qx ", line),
@@ -129,7 +129,7 @@ int main()
         // matrix (mm and m)
         for (int m = 0; m < 2; m++) {
             r.units_out_m = m;
-            std::string mx = fmt(MDQ_FMT_MATRIX, r);
+            std::string mx = fmt(RES_FMT_MATRIX, r);
             const char *c = mx.c_str();
             while (*c == '#') c = std::strchr(c, '\n') + 1;
             Eigen::Matrix4d T;
@@ -146,7 +146,7 @@ int main()
         r.units_out_m = 0;
 
         // fs100: 3 decimals mm, 4 decimals deg, R = Rz Ry Rx
-        std::string f = fmt(MDQ_FMT_FS100, r);
+        std::string f = fmt(RES_FMT_FS100, r);
         double fx = after(f, "\nX "), fy = after(f, "\nY "), fz = after(f, "\nZ ");
         double frx = after(f, "\nRx "), fry = after(f, "\nRy "), frz = after(f, "\nRz ");
         Eigen::Matrix3d Rf = (Eigen::AngleAxisd(frz * deg, Eigen::Vector3d::UnitZ()) *
@@ -163,29 +163,29 @@ int main()
     // refusals write nothing
     {
         double X[8] = {1, 0, 0, 0, 0, 0, 0, 0};
-        mdq_fmt_result r;
-        mdq_fmt_result_init(&r, MDQ_EYE_TO_HAND, X);
+        res_fmt_result r;
+        res_fmt_result_init(&r, MDQ_EYE_TO_HAND, X);
         char *s = nullptr, why[300] = "";
         r.status = "ambiguous";
-        check(mdq_fmt_string(MDQ_FMT_ROS2, &r, &s, why, sizeof why) == -1 && !s && why[0],
+        check(res_fmt_string(RES_FMT_ROS2, &r, &s, why, sizeof why) == -1 && !s && why[0],
               "ambiguous refused", 0, 0);
         r.status = "weak";
         r.child_frame = "camera link";
-        check(mdq_fmt_string(MDQ_FMT_URDF, &r, &s, why, sizeof why) == -1 && !s,
+        check(res_fmt_string(RES_FMT_URDF, &r, &s, why, sizeof why) == -1 && !s,
               "frame with a space refused", 0, 0);
         r.child_frame = "cam\"era";
-        check(mdq_fmt_string(MDQ_FMT_YAML, &r, &s, why, sizeof why) == -1 && !s,
+        check(res_fmt_string(RES_FMT_YAML, &r, &s, why, sizeof why) == -1 && !s,
               "frame with a quote refused", 0, 0);
         r.child_frame = "camera_link";
-        check(mdq_fmt_string(MDQ_FMT_JSON, &r, &s, why, sizeof why) == -1 && !s,
+        check(res_fmt_string(RES_FMT_JSON, &r, &s, why, sizeof why) == -1 && !s,
               "json refused by the formatter", 0, 0);
         X[0] = 2;
-        mdq_fmt_result_init(&r, MDQ_EYE_TO_HAND, X);
-        check(mdq_fmt_string(MDQ_FMT_MATRIX, &r, &s, why, sizeof why) == -1 && !s,
+        res_fmt_result_init(&r, MDQ_EYE_TO_HAND, X);
+        check(res_fmt_string(RES_FMT_MATRIX, &r, &s, why, sizeof why) == -1 && !s,
               "non-unit X refused", 0, 0);
         double big[8] = {1, 0, 0, 0, 0, 2e6, 0, 0};   // 4000 m
-        mdq_fmt_result_init(&r, MDQ_EYE_TO_HAND, big);
-        check(mdq_fmt_string(MDQ_FMT_FS100, &r, &s, why, sizeof why) == -1 && !s,
+        res_fmt_result_init(&r, MDQ_EYE_TO_HAND, big);
+        check(res_fmt_string(RES_FMT_FS100, &r, &s, why, sizeof why) == -1 && !s,
               "fs100 out of range refused", 0, 0);
     }
     // tiny values: YAML 1.1 (PyYAML) reads "1e-07" as a string, so every exponent form
@@ -193,9 +193,9 @@ int main()
     {
         double q[4] = {1, 1e-7, 0, -0.0}, t[3] = {1e-6, -0.0, 2}, X[8];
         mdq_dq_from_qt(q, t, X);
-        mdq_fmt_result r;
-        mdq_fmt_result_init(&r, MDQ_EYE_TO_HAND, X);
-        std::string y = fmt(MDQ_FMT_YAML, r) + fmt(MDQ_FMT_EASY_HANDEYE, r);
+        res_fmt_result r;
+        res_fmt_result_init(&r, MDQ_EYE_TO_HAND, X);
+        std::string y = fmt(RES_FMT_YAML, r) + fmt(RES_FMT_EASY_HANDEYE, r);
         int bad = 0, exps = 0;
         for (size_t p = y.find("e-"); p != std::string::npos; p = y.find("e-", p + 1)) {
             size_t b = y.find_last_of(" [,", p);

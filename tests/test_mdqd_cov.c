@@ -219,7 +219,7 @@ static void test_either_order_weighted(void **state)
     assert_int_equal(c->j.rr.n_cov, 12);
     /* the noise was drawn from the covariances: the whitened chi-square per dof near 1 */
     assert_true(c->j.rr.cov_scale > 0.3 && c->j.rr.cov_scale < 3.0);
-    assert_string_equal(mdq_judge_status_name(c->j.status), "ok");
+    assert_string_equal(res_judge_status_name(c->j.status), "ok");
     assert_int_equal(f->d->reasons[MDQD_R_COV], 0);
     assert_int_equal(f->d->reasons[MDQD_R_COV_UNMATCHED], 0);
     destroy(f);
@@ -236,7 +236,7 @@ static void test_pose_without_cov(void **state)
     assert_int_equal(c->samples, 10);
     assert_int_equal(c->j.rr.weighted, 0);
     assert_int_equal(c->j.rr.n_cov, 0);
-    assert_string_equal(mdq_judge_status_name(c->j.status), "ok");
+    assert_string_equal(res_judge_status_name(c->j.status), "ok");
     destroy(f);
     f = make(1);
     run_scene(f, 10, 7, third_none);
@@ -246,7 +246,7 @@ static void test_pose_without_cov(void **state)
     assert_int_equal(f->d->samples_with_cov, 9);
     /* mixed: the library's rule uses both kinds (lib/mdq.h "Weighted samples") */
     assert_int_equal(c->j.rr.weighted, 1);
-    assert_string_equal(mdq_judge_status_name(c->j.status), "ok");
+    assert_string_equal(res_judge_status_name(c->j.status), "ok");
     destroy(f);
     /* --no-pose-covariance: every covariance received, none used */
     f = make(0);
@@ -389,7 +389,7 @@ static void test_journal_keeps_cov(void **state)
     fixture *f = make(1);
     assert_int_equal(mdqd_journal_open(f->d, dir, err, sizeof err), 0);
     run_scene(f, 12, 9, third_none);
-    mdq_judgement live = f->d->calib[0].j;
+    res_judgement live = f->d->calib[0].j;
     assert_int_equal(live.rr.n_cov, 11);
     destroy(f);
     assert_int_equal(count_channel(path, "MDQ_SAMPLE"), 12);
@@ -435,7 +435,7 @@ static void test_journal_keeps_cov(void **state)
     f = make(1);
     assert_int_equal(mdqd_journal_open(f->d, dir, err, sizeof err), 0);
     run_scene(f, 10, 9, none);
-    mdq_judgement old = f->d->calib[0].j;
+    res_judgement old = f->d->calib[0].j;
     destroy(f);
     assert_int_equal(count_channel(path, "MDQ_SAMPLE_COV"), 0);
     f = make(1);

@@ -255,7 +255,7 @@ static void test_long_session(void **state)
     for (int i = 0; i < LONG_N; i++) {
         mdqd_synth_next(&g, robot, target);
         accept_sample(d, &buf, i, robot, target);
-        if (k->usable && k->j.status == MDQ_JUDGE_OK) ok_seen = 1;
+        if (k->usable && k->j.status == RES_JUDGE_OK) ok_seen = 1;
         if (ok_seen && !(k->usable && k->j.have_refined && k->j.rr.sigma_valid &&
                          k->j.rr.sigma_rotation_rad > 0 && k->j.rr.sigma_translation > 0))
             missing++;

@@ -202,7 +202,7 @@ int emit_status_print(FILE *f, int fmt, const char *channel)
                     (double)(s->utime - st_prev.utime) * 1e-6, g[0] ? g : "no new rejections");
     } else if (fmt == 1) {
         fputs("{\n  \"channel\": ", f);
-        mdq_json_string(f, channel);
+        res_json_string(f, channel);
         fprintf(f, ",\n  \"messages\": %d,\n  \"utime\": %lld,\n  \"time\": \"%s\",\n"
                    "  \"received\": %lld,\n  \"accepted\": %lld,\n  \"rejected\": %lld,\n"
                    "  \"decode_errors\": %lld,\n  \"journal_samples\": %lld,\n"
@@ -216,7 +216,7 @@ int emit_status_print(FILE *f, int fmt, const char *channel)
                    "  \"reasons\": {", s->ncalibrations);
         for (int i = 0; i < s->nreasons; i++) {
             fputs(i ? ", " : "", f);
-            mdq_json_string(f, s->reasons[i]);
+            res_json_string(f, s->reasons[i]);
             fprintf(f, ": %lld", (long long)s->counts[i]);
         }
         fputs("},\n  \"since_previous\": ", f);
@@ -226,7 +226,7 @@ int emit_status_print(FILE *f, int fmt, const char *channel)
                 int64_t d = s->counts[i] - count_of(&st_prev, s->reasons[i]);
                 if (d <= 0) continue;
                 fputs(k++ ? ", " : "", f);
-                mdq_json_string(f, s->reasons[i]);
+                res_json_string(f, s->reasons[i]);
                 fprintf(f, ": %lld", (long long)d);
             }
             fputs("}", f);
@@ -294,7 +294,7 @@ void emit_watch_set_guidance(const char *camera, int group, const char *observab
     if (!e) return;
     e->have_guid = 1;
     snprintf(e->guid_obs, sizeof e->guid_obs, "%s", observability ? observability : "?");
-    e->have_axis = axis && mdq_json_all_finite(axis, 3);
+    e->have_axis = axis && res_json_all_finite(axis, 3);
     if (e->have_axis) memcpy(e->axis, axis, sizeof e->axis);
     dirty = 1;
 }
@@ -332,7 +332,7 @@ static int take_guidance(const void *buf, int len)
         else
             snprintf(obs, sizeof obs, "no estimate yet");
         emit_watch_set_guidance(m.camera, m.group, obs,
-                                has_next && mdq_json_all_finite(ax, 3) && n2 > 0.5 ? ax : NULL);
+                                has_next && res_json_all_finite(ax, 3) && n2 > 0.5 ? ax : NULL);
         e->have_guid_msg = 1;
         e->guid_utime = m.utime;
         char plan[64] = "", after[64] = "";
@@ -369,7 +369,7 @@ static int take_calibration(const void *buf, int len)
     mdq_calibration_t m;
     if (mdqd_wire_calibration(buf, len) != 0 || mdq_calibration_t_decode(buf, 0, len, &m) != len)
         return 0;
-    int has_pose = mdq_json_all_finite(m.dq, 8) && mdq_dq_check_unit(m.dq) == MDQ_OK;
+    int has_pose = res_json_all_finite(m.dq, 8) && mdq_dq_check_unit(m.dq) == MDQ_OK;
     if (usable_status(m.status) && !has_pose) {
         mdq_calibration_t_decode_cleanup(&m);
         return -1; /* a calibration_t, but a usable status without a pose: bad */

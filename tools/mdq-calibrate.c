@@ -143,7 +143,7 @@ typedef struct {
     int clock_auto;               /* --clock-offset auto */
     int64_t clock_offset_us;      /* --clock-offset US */
     int64_t max_clock_offset_us, max_gap_us;
-    mdq_fmt format;               /* --format (default json) */
+    res_fmt format;               /* --format (default json) */
     const char *parent_frame, *child_frame; /* NULL = the setup's defaults */
     int units_out_m;              /* --units-out m */
     int units_out_given;
@@ -178,7 +178,7 @@ static int parse_args(int argc, char **argv, options *o)
     o->clock_offset_us = 0;
     o->max_clock_offset_us = 1000000;
     o->max_gap_us = 50000;
-    o->format = MDQ_FMT_JSON;
+    o->format = RES_FMT_JSON;
     o->parent_frame = o->child_frame = NULL;
     o->units_out_m = o->units_out_given = 0;
     o->report = NULL;
@@ -260,13 +260,13 @@ static int parse_args(int argc, char **argv, options *o)
                 return usage_error("bad --outlier-threshold '%s' (1 to 1000 robust sigmas)", val);
             o->outlier_threshold = v;
         } else if (strcmp(name, "--format") == 0) {
-            if (mdq_fmt_parse(val, &o->format) != 0)
-                return usage_error("unknown --format '%s' (" MDQ_FMT_NAMES ")", val);
+            if (res_fmt_parse(val, &o->format) != 0)
+                return usage_error("unknown --format '%s' (" RES_FMT_NAMES ")", val);
         } else if (strcmp(name, "--parent-frame") == 0 || strcmp(name, "--child-frame") == 0) {
-            if (!mdq_fmt_frame_valid(val)) {
+            if (!res_fmt_frame_valid(val)) {
                 fprintf(stderr, PROG ": bad %s '%.64s': a frame id is 1 to %d characters of "
                         "A-Z a-z 0-9 _ /, starting with a letter or _ (see " PROG " --help)\n",
-                        name, val, MDQ_FMT_FRAME_MAX);
+                        name, val, RES_FMT_FRAME_MAX);
                 return 2;
             }
             *(name[2] == 'p' ? &o->parent_frame : &o->child_frame) = val;
@@ -330,7 +330,7 @@ static int parse_args(int argc, char **argv, options *o)
         return usage_error("%s", "--method reprojection reads --input (pairs with an image "
                            "column), not --robot/--camera");
     if (o->clock_auto < 0) o->clock_auto = o->settle ? 0 : 1;
-    if (o->units_out_given && o->format != MDQ_FMT_MATRIX)
+    if (o->units_out_given && o->format != RES_FMT_MATRIX)
         return usage_error("%s", "--units-out applies to --format matrix (the other formats "
                            "have fixed units)");
     if (o->report && o->output && strcmp(o->report, o->output) == 0)
@@ -784,7 +784,7 @@ static const char *pair_offline(const options *o, const stream *rs, const stream
    result refitted to the corners; j, detail take its X, Y, error bars and flagged stations.
    0, or -1 with the reason. */
 static int reprojection(const options *o, const store *sto, char *const *images,
-                        mdq_judgement *j, mdq_refine_detail *detail, mdq_reproj_result *rr,
+                        res_judgement *j, mdq_refine_detail *detail, mdq_reproj_result *rr,
                         mdq_reproj_station **st_out, char *why, size_t n)
 {
     mdq_intrinsics K;
@@ -950,7 +950,7 @@ int main(int argc, char **argv)
     }
     int code = 0;
     mdq_refine_detail *detail = NULL;
-    mdq_judgement *j = NULL;
+    res_judgement *j = NULL;
     char *json = NULL;
     if (err) {
         code = fail(file, err_line, "%s", err);
@@ -962,8 +962,8 @@ int main(int argc, char **argv)
         code = fail(file, 0, "out of memory");
         goto done;
     }
-    mdq_judge_options jo;
-    mdq_judge_options_default(&jo);
+    res_judge_options jo;
+    res_judge_options_default(&jo);
     jo.setup = o.setup;
     jo.refined = o.refined;
     jo.iterations = o.iterations;
@@ -974,8 +974,8 @@ int main(int argc, char **argv)
     jo.invert_robot = o.invert_robot;
     jo.invert_cam = o.invert_cam;
     if (o.reprojection) jo.method = "reprojection";
-    mdq_judge_run(&jo, &st, sto.buf.samples ? &sto.buf : NULL, detail, j);
-    code = mdq_judge_exit_code(j->status);
+    res_judge_run(&jo, &st, sto.buf.samples ? &sto.buf : NULL, detail, j);
+    code = res_judge_exit_code(j->status);
 #ifdef MDQ_WITH_REPROJ
     if (o.reprojection && j->have_refined) {
         memcpy(refined_X, j->rr.X, sizeof refined_X);
@@ -984,7 +984,7 @@ int main(int argc, char **argv)
             code = 1;
             goto done;
         }
-        code = mdq_judge_exit_code(j->status);
+        code = res_judge_exit_code(j->status);
     }
 #endif
     if (code != 1) {   /* the JSON document, in memory (the result and the report's copy) */
@@ -993,7 +993,7 @@ int main(int argc, char **argv)
         int bad = !m;
         if (m) {
             fputs("{\n", m);
-            mdq_judge_write_fields(m, "  ", &jo, j, detail, sto.lines, NULL);
+            res_json_write_judgement(m, "  ", &jo, j, detail, sto.lines, NULL);
 #ifdef MDQ_WITH_REPROJ
             if (o.reprojection && j->have_refined)
                 mdq_reproj_judge_write(m, "  ", &rres, rst, sto.lines, NULL, refined_X);
@@ -1015,12 +1015,12 @@ int main(int argc, char **argv)
         }
     }
     /* X with its frames and verdict, for --format and the report */
-    mdq_fmt_result fr;
-    mdq_fmt_result_init(&fr, o.setup, j->X);
+    res_fmt_result fr;
+    res_fmt_result_init(&fr, o.setup, j->X);
     if (o.parent_frame) fr.parent_frame = o.parent_frame;
     if (o.child_frame) fr.child_frame = o.child_frame;
     fr.units_out_m = o.units_out_m;
-    fr.status = mdq_judge_status_name(j->status);
+    fr.status = res_judge_status_name(j->status);
     fr.message = j->message;
     fr.source = PROG;
     fr.samples = j->samples;
@@ -1029,11 +1029,11 @@ int main(int argc, char **argv)
         fr.sigma_translation_mm = j->rr.sigma_translation;
     }
     if (o.report) {
-        mdq_report_input ri = {file, &jo, j, sto.buf.samples ? &sto.buf : NULL,
+        res_report_input ri = {file, &jo, j, sto.buf.samples ? &sto.buf : NULL,
                                j->have_refined ? detail : NULL, sto.lines, json, &fr};
         char *html = NULL;
-        int bad = mdq_report_html(&ri, &html, why, sizeof why) != 0 ||
-                  mdq_fmt_save(o.report, html, strlen(html), why, sizeof why) != 0;
+        int bad = res_report_html(&ri, &html, why, sizeof why) != 0 ||
+                  res_fmt_save(o.report, html, strlen(html), why, sizeof why) != 0;
         free(html);
         if (bad) {
             code = fail(o.report, 0, "%s", why);
@@ -1047,19 +1047,19 @@ int main(int argc, char **argv)
     {
         const char *outname = o.output ? o.output : "<stdout>";
         char *text = json;
-        if (o.format != MDQ_FMT_JSON && !mdq_judge_usable(j->status)) {
+        if (o.format != RES_FMT_JSON && !res_judge_usable(j->status)) {
             /* a format a cell pastes must never carry a transform that must not be used */
             fprintf(stderr, PROG ": %s: %s: %s (no --format %s output; the JSON result has "
-                    "the details)\n", file, mdq_judge_status_name(j->status), j->message,
-                    mdq_fmt_name(o.format));
+                    "the details)\n", file, res_judge_status_name(j->status), j->message,
+                    res_fmt_name(o.format));
             goto done;
         }
-        if (o.format != MDQ_FMT_JSON &&
-            mdq_fmt_string(o.format, &fr, &text, why, sizeof why) != 0) {
+        if (o.format != RES_FMT_JSON &&
+            res_fmt_string(o.format, &fr, &text, why, sizeof why) != 0) {
             code = fail(file, 0, "%s", why);
             goto done;
         }
-        int bad = mdq_fmt_save(o.output, text, strlen(text), why, sizeof why) != 0;
+        int bad = res_fmt_save(o.output, text, strlen(text), why, sizeof why) != 0;
         if (text != json) free(text);
         if (bad) {
             code = fail(outname, 0, "%s", why);
@@ -1097,8 +1097,8 @@ int main(int argc, char **argv)
             if (detail[i].outlier) fprintf(stderr, "%s%ld", k++ ? ", " : " ", sto.lines[i]);
         fputs("); --outliers off keeps them\n", stderr);
     }
-    if (j->status != MDQ_JUDGE_OK)
-        fprintf(stderr, PROG ": %s: %s: %s\n", file, mdq_judge_status_name(j->status),
+    if (j->status != RES_JUDGE_OK)
+        fprintf(stderr, PROG ": %s: %s: %s\n", file, res_judge_status_name(j->status),
                 j->message);
 done:
     mdq_csv_close(&r);

@@ -161,7 +161,7 @@ static int has_next(const guide *g)
 
 static int has_axis(const guide *g)
 {
-    return mdq_json_all_finite(g->axis, 3) &&
+    return res_json_all_finite(g->axis, 3) &&
            g->axis[0] * g->axis[0] + g->axis[1] * g->axis[1] + g->axis[2] * g->axis[2] > 0.5;
 }
 
@@ -230,28 +230,28 @@ static void print_guides_struct(FILE *f, int yaml)
 #define KEY(name) fprintf(f, "%s%s%s%s: ", sep, kq, name, kq)
         if (yaml) fputs("  - camera: ", f);
         else fputs(i ? ",\n    {\"camera\": " : "\n    {\"camera\": ", f);
-        mdq_json_string(f, g->camera);
+        res_json_string(f, g->camera);
         KEY("group"); fprintf(f, "%d", g->group);
-        KEY("setup"); mdq_json_string(f, g->setup);
+        KEY("setup"); res_json_string(f, g->setup);
         KEY("utime"); fprintf(f, "%lld", (long long)g->utime);
         KEY("samples"); fprintf(f, "%d", g->samples);
-        KEY("sigma_rotation_rad"); if (sg) mdq_json_number(f, g->sig_rot); else fputs("null", f);
-        KEY("sigma_translation_mm"); if (sg) mdq_json_number(f, g->sig_trans); else fputs("null", f);
+        KEY("sigma_rotation_rad"); if (sg) res_json_number(f, g->sig_rot); else fputs("null", f);
+        KEY("sigma_translation_mm"); if (sg) res_json_number(f, g->sig_trans); else fputs("null", f);
         KEY("noise_estimated"); fputs(g->noise_estimated ? "true" : "false", f);
-        KEY("noise_rotation_rad"); mdq_json_number(f, g->noise_rot);
-        KEY("noise_translation_mm"); mdq_json_number(f, g->noise_trans);
-        KEY("next_source"); mdq_json_string(f, g->source);
+        KEY("noise_rotation_rad"); res_json_number(f, g->noise_rot);
+        KEY("noise_translation_mm"); res_json_number(f, g->noise_trans);
+        KEY("next_source"); res_json_string(f, g->source);
         KEY("plan_stations"); fprintf(f, "%d", g->plan_stations);
         KEY("plan_visited"); fprintf(f, "%d", g->plan_visited);
         KEY("plan_complete"); fputs(!strcmp(g->source, "plan-complete") ? "true" : "false", f);
         KEY("next_station"); if (g->next_station > 0) fprintf(f, "%d", g->next_station); else fputs("null", f);
-        KEY("next_robot_dq"); if (nx) mdq_json_array(f, c, 8); else fputs("null", f);
-        KEY("next_translation_mm"); if (nx) mdq_json_array(f, t, 3); else fputs("null", f);
-        KEY("next_pendant_deg"); if (nx) mdq_json_array(f, e, 3); else fputs("null", f);
-        KEY("rotate_axis"); if (ax) mdq_json_array(f, g->axis, 3); else fputs("null", f);
-        KEY("rotate_angle_rad"); if (ax) mdq_json_number(f, g->angle); else fputs("null", f);
-        KEY("next_sigma_rotation_rad"); if (ns) mdq_json_number(f, g->next_rot); else fputs("null", f);
-        KEY("next_sigma_translation_mm"); if (ns) mdq_json_number(f, g->next_trans); else fputs("null", f);
+        KEY("next_robot_dq"); if (nx) res_json_array(f, c, 8); else fputs("null", f);
+        KEY("next_translation_mm"); if (nx) res_json_array(f, t, 3); else fputs("null", f);
+        KEY("next_pendant_deg"); if (nx) res_json_array(f, e, 3); else fputs("null", f);
+        KEY("rotate_axis"); if (ax) res_json_array(f, g->axis, 3); else fputs("null", f);
+        KEY("rotate_angle_rad"); if (ax) res_json_number(f, g->angle); else fputs("null", f);
+        KEY("next_sigma_rotation_rad"); if (ns) res_json_number(f, g->next_rot); else fputs("null", f);
+        KEY("next_sigma_translation_mm"); if (ns) res_json_number(f, g->next_trans); else fputs("null", f);
 #undef KEY
         fputs(yaml ? "\n" : "}", f);
     }
@@ -286,7 +286,7 @@ static void handler(const lcm_recv_buf_t *rb, const char *ch, void *u)
     }
     /* a usable status must come with a pose; any other status carries none (mdqd sends
        zeros) and its dq is ignored */
-    int has_pose = mdq_json_all_finite(m.dq, 8) && mdq_dq_check_unit(m.dq) == MDQ_OK;
+    int has_pose = res_json_all_finite(m.dq, 8) && mdq_dq_check_unit(m.dq) == MDQ_OK;
     int ok = !usable_status(m.status) || has_pose;
     if (ok) {
         int i;
@@ -373,32 +373,32 @@ static void print_entry(FILE *f, format fmt, const entry *e, const double dq[8],
     }
     if (fmt == JSON) {
         fputs("    {\"camera\": ", f);
-        mdq_json_string(f, name);
+        res_json_string(f, name);
         fprintf(f, ", \"group\": %d, \"setup\": ", e ? e->group : 0);
-        mdq_json_string(f, e ? e->setup : "camera-to-camera");
+        res_json_string(f, e ? e->setup : "camera-to-camera");
         fputs(", \"transform\": ", f);
-        mdq_json_string(f, tr);
+        res_json_string(f, tr);
         fputs(", \"Y_transform\": ", f);
-        if (yn) mdq_json_string(f, yn);
+        if (yn) res_json_string(f, yn);
         else fputs("null", f);
         fputs(", \"status\": ", f);
-        mdq_json_string(f, status);
+        res_json_string(f, status);
         fprintf(f, ", \"samples\": %d,\n     \"dual_quaternion\": ", e ? e->samples : 0);
-        if (use) mdq_json_array(f, c, 8); else fputs("null", f);
+        if (use) res_json_array(f, c, 8); else fputs("null", f);
         fputs(", \"rotation_quaternion\": ", f);
-        if (use) mdq_json_array(f, c, 4); else fputs("null", f);
+        if (use) res_json_array(f, c, 4); else fputs("null", f);
         fputs(", \"translation_mm\": ", f);
-        if (use) mdq_json_array(f, t, 3); else fputs("null", f);
+        if (use) res_json_array(f, t, 3); else fputs("null", f);
         if (e) {
             int r = use && e->res_rot >= 0, sg = use && e->sigma_rot >= 0;
             fputs(",\n     \"residual_rotation_rad\": ", f);
-            if (r) mdq_json_number(f, e->res_rot); else fputs("null", f);
+            if (r) res_json_number(f, e->res_rot); else fputs("null", f);
             fputs(", \"residual_translation_mm\": ", f);
-            if (r) mdq_json_number(f, e->res_trans); else fputs("null", f);
+            if (r) res_json_number(f, e->res_trans); else fputs("null", f);
             fputs(", \"sigma_rotation_rad\": ", f);
-            if (sg) mdq_json_number(f, e->sigma_rot); else fputs("null", f);
+            if (sg) res_json_number(f, e->sigma_rot); else fputs("null", f);
             fputs(", \"sigma_translation_mm\": ", f);
-            if (sg) mdq_json_number(f, e->sigma_trans); else fputs("null", f);
+            if (sg) res_json_number(f, e->sigma_trans); else fputs("null", f);
         }
         fputs(last ? "}\n" : "},\n", f);
         return;
@@ -456,7 +456,7 @@ static void pose_handler(const lcm_recv_buf_t *rbuf, const char *chan, void *use
 
 /* --format ros2|urdf|...: every usable camera through the shared formatter (format.h).
    child: --child-frame, else camera_link for one camera, the camera's name for several. */
-static int print_formatted(mdq_fmt f, const char *parent, const char *child, int units_out_m)
+static int print_formatted(res_fmt f, const char *parent, const char *child, int units_out_m)
 {
     int ncam = 0, nout = 0;
     for (int i = 0; i < nentries; i++) ncam += is_camera(&entries[i]);
@@ -472,11 +472,11 @@ static int print_formatted(mdq_fmt f, const char *parent, const char *child, int
         if (!is_camera(e) || mdq_setup_parse(e->setup, &setup) != MDQ_OK) continue;
         if (!e->usable) {
             fprintf(stderr, "mdq-emit: camera %s: status %s: no --format %s output\n", e->camera,
-                    e->status, mdq_fmt_name(f));
+                    e->status, res_fmt_name(f));
             continue;
         }
-        mdq_fmt_result r;
-        mdq_fmt_result_init(&r, setup, e->dq);
+        res_fmt_result r;
+        res_fmt_result_init(&r, setup, e->dq);
         if (parent) r.parent_frame = parent;
         r.child_frame = child ? child : ncam > 1 ? e->camera : r.child_frame;
         r.units_out_m = units_out_m;
@@ -489,11 +489,11 @@ static int print_formatted(mdq_fmt f, const char *parent, const char *child, int
             r.sigma_rotation_rad = e->sigma_rot;
             r.sigma_translation_mm = e->sigma_trans;
         }
-        if (mdq_fmt_string(f, &r, &text, why, sizeof why) != 0) {
+        if (res_fmt_string(f, &r, &text, why, sizeof why) != 0) {
             fprintf(stderr, "mdq-emit: camera %s: %s\n", e->camera, why);
             continue;
         }
-        if (nout++) fputs(f == MDQ_FMT_EASY_HANDEYE || f == MDQ_FMT_EASY_HANDEYE2 ? "---\n" : "\n",
+        if (nout++) fputs(f == RES_FMT_EASY_HANDEYE || f == RES_FMT_EASY_HANDEYE2 ? "---\n" : "\n",
                           stdout);
         fputs(text, stdout);
         free(text);
@@ -505,7 +505,7 @@ static const char usage[] =
     "usage: mdq-emit [--lcm-url URL | LOGFILE] [--channel NAME] [--json | --yaml]\n"
     "                [--timeout S] [--count N] [--csv FILE [--group N]] [--watch]\n"
     "                [--guidance-channel NAME]\n"
-    "                [--format " MDQ_FMT_NAMES "]\n"
+    "                [--format " RES_FMT_NAMES "]\n"
     "                [--parent-frame NAME] [--child-frame NAME] [--units-out mm|m]\n"
     "  --format: json / yaml / text as --json / --yaml / the default text; the others print\n"
     "  each usable camera's X ready to paste (mdq-calibrate --help; child frame camera_link,\n"
@@ -528,7 +528,7 @@ int main(int argc, char **argv)
     const char *url = NULL, *logfile = NULL, *channel = NULL, *csv_path = NULL;
     const char *guidance_channel = "MDQ_GUIDANCE";
     format fmt = TEXT;
-    mdq_fmt pfmt = MDQ_FMT_TEXT;        /* --format */
+    res_fmt pfmt = RES_FMT_TEXT;        /* --format */
     const char *parent = NULL, *child = NULL;
     int units_out_m = -1;
     double timeout = 10;
@@ -546,15 +546,15 @@ int main(int argc, char **argv)
             fprintf(stderr, "mdq-emit: %s needs a value (see --help)\n", a);
             return 2;
         } else if (!strcmp(a, "--format")) {
-            if (mdq_fmt_parse(argv[++i], &pfmt) != 0) {
-                fprintf(stderr, "mdq-emit: unknown --format '%s' (" MDQ_FMT_NAMES ")\n", argv[i]);
+            if (res_fmt_parse(argv[++i], &pfmt) != 0) {
+                fprintf(stderr, "mdq-emit: unknown --format '%s' (" RES_FMT_NAMES ")\n", argv[i]);
                 return 2;
             }
-            fmt = pfmt == MDQ_FMT_JSON ? JSON : pfmt == MDQ_FMT_YAML ? YAML : TEXT;
+            fmt = pfmt == RES_FMT_JSON ? JSON : pfmt == RES_FMT_YAML ? YAML : TEXT;
         } else if (!strcmp(a, "--parent-frame") || !strcmp(a, "--child-frame")) {
-            if (!mdq_fmt_frame_valid(argv[++i])) {
+            if (!res_fmt_frame_valid(argv[++i])) {
                 fprintf(stderr, "mdq-emit: bad %s '%.64s' (1 to %d characters of A-Z a-z 0-9 _ /, "
-                        "starting with a letter or _)\n", a, argv[i], MDQ_FMT_FRAME_MAX);
+                        "starting with a letter or _)\n", a, argv[i], RES_FMT_FRAME_MAX);
                 return 2;
             }
             *(a[2] == 'p' ? &parent : &child) = argv[i];
@@ -602,11 +602,11 @@ int main(int argc, char **argv)
             return 2;
         } else logfile = a;
     }
-    if (watch && (csv_path || fmt != TEXT || pfmt != MDQ_FMT_TEXT)) {
+    if (watch && (csv_path || fmt != TEXT || pfmt != RES_FMT_TEXT)) {
         fprintf(stderr, "mdq-emit: --watch is a terminal view: not with --csv, --json, --yaml or --format\n");
         return 2;
     }
-    if (units_out_m >= 0 && pfmt != MDQ_FMT_MATRIX) {
+    if (units_out_m >= 0 && pfmt != RES_FMT_MATRIX) {
         fprintf(stderr, "mdq-emit: --units-out applies to --format matrix\n");
         return 2;
     }
@@ -698,7 +698,7 @@ int main(int argc, char **argv)
                 snprintf(c2c_name, sizeof c2c_name, "%.*s->%.*s", MDQD_STRING_MAX - 1, ea->camera,
                          MDQD_STRING_MAX - 1, eb->camera);
         }
-    if (pfmt > MDQ_FMT_TEXT) {   /* a format a cell pastes: usable cameras only */
+    if (pfmt > RES_FMT_TEXT) {   /* a format a cell pastes: usable cameras only */
         int nout = print_formatted(pfmt, parent, child, units_out_m > 0);
         if (nout < 0) return 2;
         if (nbad) fprintf(stderr, "mdq-emit: %d bad messages dropped\n", nbad);

@@ -249,11 +249,11 @@ static void write_dq(FILE *f, const char *key, const double x[8])
     double t[3];
     mdq_dq_translation(x, t);
     fprintf(f, "\"%s\": {\"dual_quaternion\": ", key);
-    mdq_json_array(f, x, 8);
+    res_json_array(f, x, 8);
     fputs(", \"rotation_quaternion\": ", f);
-    mdq_json_array(f, x, 4);
+    res_json_array(f, x, 4);
     fputs(", \"translation_mm\": ", f);
-    mdq_json_array(f, t, 3);
+    res_json_array(f, t, 3);
     fputs("}", f);
 }
 

@@ -158,7 +158,7 @@ static void scale(lcm_t *pub)
         const mdqd_calib *k = &d->calib[0];
         for (int q = 0; q < NSNAP; q++)
             if (i + 1 == snap_n[q]) memcpy(snap_X[q], k->j.X, sizeof snap_X[q]);
-        if (k->judged && k->usable && k->j.status == MDQ_JUDGE_OK) ok_seen = 1;
+        if (k->judged && k->usable && k->j.status == RES_JUDGE_OK) ok_seen = 1;
         if (ok_seen && !(k->usable && k->j.have_refined && k->j.rr.sigma_valid)) sigma_missing++;
         if (i % 1000 == 999)
             while (lcm_handle_timeout(pub, 0) > 0) {
@@ -186,7 +186,7 @@ static void scale(lcm_t *pub)
            SCALE_N, cpu_max / 1e3, acc_max / 1e3, d->judge_cpu_ns_max / 1e3, d->judge_ns_max / 1e3, load());
     printf("scale: published sigmas missing after the first ok: %lld of %d samples; status %s, "
            "stored subset %d (stride %lld), inc %lld samples, %lld gated, %lld passes\n",
-           (long long)sigma_missing, SCALE_N, mdq_judge_status_name(k->j.status), k->rbuf.n,
+           (long long)sigma_missing, SCALE_N, res_judge_status_name(k->j.status), k->rbuf.n,
            (long long)k->stride, (long long)k->inc.n, (long long)k->inc.n_outliers,
            (long long)k->passes);
     double er, et, fr, ft;

@@ -111,11 +111,11 @@ static void publish_one(mdqd *d, int64_t utime, const char *camera, int group,
 static void publish_calib(mdqd *d, int k, int64_t utime)
 {
     const mdqd_calib *c = &d->calib[k];
-    const mdq_judgement *j = mdqd_reproj_judgement(d, k); /* the judge's, or with the fit */
+    const res_judgement *j = mdqd_reproj_judgement(d, k); /* the judge's, or with the fit */
     int u = c->judged && c->usable, rf = u && j->have_refined;
     int sig = rf && j->rr.sigma_valid;
     publish_one(d, utime, d->cameras[c->camera].name, c->group, mdq_setup_name(c->setup),
-                c->judged ? mdq_judge_status_name(j->status) : mdq_status_name(c->last_status),
+                c->judged ? res_judge_status_name(j->status) : mdq_status_name(c->last_status),
                 c->samples, u ? j->X : no_dq,
                 !u ? -1 : rf ? j->rr.rms_rotation_rad : j->he.residual_rotation_rad,
                 !u ? -1 : rf ? j->rr.rms_translation : j->he.residual_translation,
@@ -214,8 +214,8 @@ static double pass_median(mdqd *d, int k, int which)
 /* The per-axis noise behind a gate of mdq_refine_inc_init (gate = 3 k^2 noise^2). */
 static double gate_noise(double gate)
 {
-    mdq_judge_options o;
-    mdq_judge_options_default(&o);
+    res_judge_options o;
+    res_judge_options_default(&o);
     return o.outlier_threshold > 0.0 ? sqrt(gate / (3.0 * o.outlier_threshold *
                                                     o.outlier_threshold)) : 1.0;
 }
@@ -252,8 +252,8 @@ static void track_runs(mdqd_calib *c, const double robot[8])
 static int pass_start(mdqd_calib *c, const double X[8], const double Y[8], double nr, double nt,
                       double cov_scale)
 {
-    mdq_judge_options o;
-    mdq_judge_options_default(&o);
+    res_judge_options o;
+    res_judge_options_default(&o);
     c->pass_pos = 0;
     if (mdq_refine_inc_init(&c->pass, c->setup, X, Y, fmax(nr, MDQ_REFINE_NOISE_FLOOR),
                             fmax(nt, 1e-9), o.outlier_threshold) != MDQ_OK)
@@ -507,7 +507,7 @@ static void inc_publish(mdqd_calib *c)
     if (c->reseeding) return;           /* the subset's fit until the new pass is in */
     c->inc_ok = mdq_refine_inc_solve(&c->inc, &c->incr) == MDQ_OK && c->incr.sigma_valid;
     if (!c->inc_ok || !c->usable) return;
-    mdq_judgement *j = &c->j;
+    res_judgement *j = &c->j;
     mdq_refine_result *rr = &j->rr;
     memcpy(j->X, c->incr.X, sizeof j->X);
     memcpy(j->Y, c->incr.Y, sizeof j->Y);
@@ -560,8 +560,8 @@ static void judge(mdqd *d, int k, int scheduled)
     mdqd_calib *c = &d->calib[k];
     int64_t t0 = mdqd_mono_ns(), c0 = cpu_ns();
     c->refine_dirty = 0;
-    mdq_judge_options o;
-    mdq_judge_options_default(&o);
+    res_judge_options o;
+    res_judge_options_default(&o);
     o.setup = c->setup;
     const mdq_he_state *st = &c->st;
     if (c->rbuf.samples && c->rbuf.n < c->samples) { /* a decimated subset */
@@ -571,7 +571,7 @@ static void judge(mdqd *d, int k, int scheduled)
                               c->rbuf.samples[i].T_cam_target);
         st = &d->judge_st;
     }
-    mdq_judge_run(&o, st, c->rbuf.samples ? &c->rbuf : NULL, d->refine_detail, &c->j);
+    res_judge_run(&o, st, c->rbuf.samples ? &c->rbuf : NULL, d->refine_detail, &c->j);
     c->j.samples = c->samples;
     {   /* its subset's rho (full_repeat), before inc_publish writes the whole set's fields */
         const mdq_refine_result *jr = &c->j.rr;
@@ -580,7 +580,7 @@ static void judge(mdqd *d, int k, int scheduled)
         c->judged_rho[1] = known ? jr->repeat_rho_translation : NAN;
     }
     c->judged = 1;
-    c->usable = mdq_judge_usable(c->j.status);
+    c->usable = res_judge_usable(c->j.status);
     c->have_refined = c->j.have_refined;
     if (c->have_refined) c->rres = c->j.rr;
     if (c->usable) memcpy(c->res.dq, c->j.X, sizeof c->j.X);
@@ -658,14 +658,14 @@ static void write_pose(FILE *f, const double dq[8], const char *indent)
     mdq_dq_translation(dq, t);
     mdq_dq_to_matrix4(dq, T);
     fprintf(f, "%s\"dual_quaternion\": ", indent);
-    mdq_json_array(f, dq, 8);
+    res_json_array(f, dq, 8);
     fprintf(f, ",\n%s\"rotation_quaternion\": ", indent);
-    mdq_json_array(f, dq, 4);
+    res_json_array(f, dq, 4);
     fprintf(f, ",\n%s\"translation_mm\": ", indent);
-    mdq_json_array(f, t, 3);
+    res_json_array(f, t, 3);
     fprintf(f, ",\n%s\"matrix\": [", indent);
     for (int r = 0; r < 4; r++) {
-        mdq_json_array(f, T + 4 * r, 4);
+        res_json_array(f, T + 4 * r, 4);
         if (r < 3) fputs(", ", f);
     }
     fputs("]", f);
@@ -676,23 +676,23 @@ int mdqd_write_result(mdqd *d, FILE *f)
     fputs("[\n", f);
     for (int k = 0; k < d->ncalib; k++) {
         mdqd_calib *c = &d->calib[k];
-        mdq_judge_options o;
-        mdq_judge_options_default(&o);
+        res_judge_options o;
+        res_judge_options_default(&o);
         o.setup = c->setup;
         c->refine_dirty = 1;              /* re-judge: d->refine_detail holds its samples */
         mdqd_refine(d, k);
         fputs("  {\n    \"camera\": ", f);
-        mdq_json_string(f, d->cameras[c->camera].name);
+        res_json_string(f, d->cameras[c->camera].name);
         fprintf(f, ",\n    \"group\": %d,\n    \"tool\": %d,\n    \"pairing\": \"%s\",\n"
                    "    \"clock_offset_us\": %lld,\n    \"clock_offset_estimated\": %s,\n",
                 c->group, d->cfg.tool[c->group], /* X is relative to this tool's TCP */
                 d->cfg.pairing == MDQD_PAIR_SETTLE ? "settle" : "interpolate",
                 (long long)d->clock_offset_us,
                 (d->cfg.clock_auto && d->clock_valid) ? "true" : "false");
-        const mdq_judgement *jw = &c->j;
+        const res_judgement *jw = &c->j;
         const mdq_refine_detail *dw = d->refine_detail;
         o.method = mdqd_reproj_for_result(d, k, &jw, &dw); /* reproj_live.h (NULL: refined) */
-        mdq_judge_write_fields(f, "    ", &o, jw, dw, NULL, d->sample_utime[k]);
+        res_json_write_judgement(f, "    ", &o, jw, dw, NULL, d->sample_utime[k]);
         mdqd_reproj_write(d, k, f, "    ");
         /* dual-arm: eq. (1) to the other usable eye-to-hand cameras, eqs. (15)/(16) */
         if (c->usable && c->setup == MDQ_EYE_TO_HAND) {
@@ -707,7 +707,7 @@ int mdqd_write_result(mdqd *d, FILE *f)
                     continue;
                 fputs(first ? "\n      {\"to\": " : ",\n      {\"to\": ", f);
                 first = 0;
-                mdq_json_string(f, d->cameras[cb->camera].name);
+                res_json_string(f, d->cameras[cb->camera].name);
                 fputs(",\n       ", f);
                 write_pose(f, q, "");
                 fputs("}", f);

@@ -384,7 +384,7 @@ int main(int argc, char **argv)
             if (!c->usable) {
                 fprintf(stderr, "mdqd: camera %s group %d not calibrated: %s (%lld samples): "
                         "%s\n", d->cameras[c->camera].name, c->group,
-                        c->judged ? mdq_judge_status_name(c->j.status)
+                        c->judged ? res_judge_status_name(c->j.status)
                                   : mdq_status_name(c->last_status),
                         (long long)c->samples, c->judged ? c->j.message : "not solved");
                 exit_code = 3;

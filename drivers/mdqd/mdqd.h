@@ -300,7 +300,7 @@ typedef struct {
     /* the judged result (drivers/result/judge.h, the same as mdq-calibrate's): what is
        published. usable = status ok or weak; then res.dq is the judged X. */
     int judged, usable;
-    mdq_judgement j;
+    res_judgement j;
     /* settle station */
     int station;                        /* 0 none, 1 collecting, 2 done */
     double station_robot[8];
@@ -481,7 +481,7 @@ int mdqd_cov_decode_record(const void *data, int len, int64_t *utime,
    up to date (a judge outside the schedule: it never seeds or relinearises the incremental
    estimate, so the published values stay those of the sample-count schedule). */
 void mdqd_flush(mdqd *d);
-/* Judge calibration k (closed form, refinement, diagnosis: mdq_judge_run on the stored
+/* Judge calibration k (closed form, refinement, diagnosis: res_judge_run on the stored
    subset; then the incremental estimate over every sample, see MDQD_REFINE_CAP) if samples
    were added since the last judge. */
 void mdqd_refine(mdqd *d, int k);
@@ -489,7 +489,7 @@ void mdqd_refine(mdqd *d, int k);
 void mdqd_publish_status(mdqd *d, int64_t now_us);
 /* Write --result: a JSON array with one object per calibration: camera, group, pairing,
    clock_offset_us, clock_offset_estimated, then every field of mdq-calibrate's JSON
-   (mdq_judge_write_fields; samples_detail entries labelled by "utime"), then the dual-arm
+   (res_json_write_judgement; samples_detail entries labelled by "utime"), then the dual-arm
    relations. Uses d->refine_detail as scratch. 0 / -1. */
 int mdqd_write_result(mdqd *d, FILE *f);
 /* Publish every calibration with samples as it stands (stamped with its newest sample's

@@ -223,7 +223,7 @@ static void solve(mdqd *d, int k)
     rc->solved_at = c->samples;
     if (!c->judged || !c->j.have_refined || !c->rbuf.samples) {
         snprintf(rc->why, sizeof rc->why, "no refined result to start the reprojection fit "
-                 "from (status %s): refined", c->judged ? mdq_judge_status_name(c->j.status)
+                 "from (status %s): refined", c->judged ? res_judge_status_name(c->j.status)
                                                         : mdq_status_name(c->last_status));
         return;
     }
@@ -304,7 +304,7 @@ void mdqd_reproj_final(mdqd *d, int k)
     use_fit_x(d, k);
 }
 
-const mdq_judgement *mdqd_reproj_judgement(mdqd *d, int k)
+const res_judgement *mdqd_reproj_judgement(mdqd *d, int k)
 {
     mdqd_reproj_calib *rc = &d->rp.c[k];
     if (!rc->on || !rc->valid || !d->calib[k].j.have_refined) return &d->calib[k].j;
@@ -313,7 +313,7 @@ const mdq_judgement *mdqd_reproj_judgement(mdqd *d, int k)
     return &rc->view;
 }
 
-const char *mdqd_reproj_for_result(mdqd *d, int k, const mdq_judgement **j,
+const char *mdqd_reproj_for_result(mdqd *d, int k, const res_judgement **j,
                                    const mdq_refine_detail **detail)
 {
     mdqd_reproj_calib *rc = &d->rp.c[k];
@@ -337,7 +337,7 @@ int mdqd_reproj_write(mdqd *d, int k, FILE *f, const char *indent)
                                       rc->start_X);
     if (!d->cfg.method_reprojection) return 0;
     fprintf(f, ",\n%s\"method_note\": ", indent);
-    return mdq_json_string(f, rc->why);
+    return res_json_string(f, rc->why);
 }
 
 void mdqd_reproj_summary(const mdqd *d)

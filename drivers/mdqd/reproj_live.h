@@ -77,7 +77,7 @@ typedef struct {
     int64_t solves, corners_journal_failed;
     int64_t cpu_ns_max, cpu_ns_last;    /* a fit's cost, this thread's CPU time */
     char why[240];                      /* "" or why the fit is not used (result, warning) */
-    mdq_judgement view;                 /* the judgement with the fit applied (publish) */
+    res_judgement view;                 /* the judgement with the fit applied (publish) */
 } mdqd_reproj_calib;
 
 typedef struct {
@@ -123,13 +123,13 @@ void mdqd_reproj_after_sample(struct mdqd *d, int k, int judged, int from_journa
 void mdqd_reproj_final(struct mdqd *d, int k);
 /* calibration_t: the judgement to publish (the judge's with the fit applied, or the
    judge's own). */
-const mdq_judgement *mdqd_reproj_judgement(struct mdqd *d, int k);
+const res_judgement *mdqd_reproj_judgement(struct mdqd *d, int k);
 /* --result, after mdqd_refine(d, k) filled d->refine_detail: the fit now; *j, *detail
    become the judgement and samples_detail to write. Returns the JSON "method"
    ("reprojection", or NULL: the judge's own). */
-const char *mdqd_reproj_for_result(struct mdqd *d, int k, const mdq_judgement **j,
+const char *mdqd_reproj_for_result(struct mdqd *d, int k, const res_judgement **j,
                                    const mdq_refine_detail **detail);
-/* --result, after mdq_judge_write_fields: the "reprojection" member (reproj_judge.h,
+/* --result, after res_json_write_judgement: the "reprojection" member (reproj_judge.h,
    stations labelled by "utime"), or "method_note" when method reprojection was asked for
    and is not used (why), or nothing. 0 / -1. */
 int mdqd_reproj_write(struct mdqd *d, int k, FILE *f, const char *indent);

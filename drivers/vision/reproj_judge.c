@@ -7,7 +7,7 @@
 #include "json.h"
 
 void mdq_reproj_judge_apply(const mdq_reproj_result *rr, const mdq_reproj_station *st,
-                            mdq_judgement *j, mdq_refine_detail *detail)
+                            res_judgement *j, mdq_refine_detail *detail)
 {
     memcpy(j->X, rr->X, sizeof j->X);
     memcpy(j->Y, rr->Y, sizeof j->Y);
@@ -22,8 +22,8 @@ void mdq_reproj_judge_apply(const mdq_reproj_result *rr, const mdq_reproj_statio
     j->rr.iterations += rr->iterations;
     if (detail)
         for (int i = 0; i < rr->n_stations; i++) detail[i].outlier = st[i].outlier;
-    if (j->status == MDQ_JUDGE_OK && !rr->sigma_valid) {
-        j->status = MDQ_JUDGE_WEAK;
+    if (j->status == RES_JUDGE_OK && !rr->sigma_valid) {
+        j->status = RES_JUDGE_WEAK;
         snprintf(j->message, sizeof j->message, "too few stations with corners for error bars "
                  "(%d in the fit): add stations", rr->n_inliers);
     }
@@ -34,33 +34,33 @@ int mdq_reproj_judge_write(FILE *m, const char *indent, const mdq_reproj_result 
                            const int64_t *utimes, const double refined_X[8])
 {
     fprintf(m, ",\n%s\"reprojection\": {\"sigma_px\": ", indent);
-    mdq_json_number(m, rr->sigma_px);
+    res_json_number(m, rr->sigma_px);
     fputs(", \"rms_px\": ", m);
-    mdq_json_number(m, rr->rms_px);
+    res_json_number(m, rr->rms_px);
     /* reproj.h Error bars: which rule gave the sigmas, its station term, the iid rule's */
     fprintf(m, ", \"sigma_rule\": \"%s\", \"station_effect\": ",
             rr->sigma_rule ? "tag+station" : "iid");
-    if (isfinite(rr->station_effect)) mdq_json_number(m, rr->station_effect);
+    if (isfinite(rr->station_effect)) res_json_number(m, rr->station_effect);
     else fputs("null", m);
     fputs(", \"sigma_rotation_rad_iid\": ", m);
-    if (isfinite(rr->sigma_rotation_rad_iid)) mdq_json_number(m, rr->sigma_rotation_rad_iid);
+    if (isfinite(rr->sigma_rotation_rad_iid)) res_json_number(m, rr->sigma_rotation_rad_iid);
     else fputs("null", m);
     fputs(", \"sigma_translation_mm_iid\": ", m);
-    if (isfinite(rr->sigma_translation_iid)) mdq_json_number(m, rr->sigma_translation_iid);
+    if (isfinite(rr->sigma_translation_iid)) res_json_number(m, rr->sigma_translation_iid);
     else fputs("null", m);
     fprintf(m, ", \"corners\": %d, \"corners_used\": %d, \"corners_rejected\": %d, "
             "\"stations_in_fit\": %d, \"iterations\": %d, \"intrinsics_refined\": %s,\n"
             "%s  \"camera_matrix\": ", rr->n_corners, rr->n_corners_used,
             rr->n_corners_rejected, rr->n_inliers, rr->iterations,
             rr->intrinsics_refined ? "true" : "false", indent);
-    mdq_json_array(m, rr->K, 9);
+    res_json_array(m, rr->K, 9);
     fputs(", \"distortion_coefficients\": ", m);
-    if (rr->ndist > 0) mdq_json_array(m, rr->dist, rr->ndist);
+    if (rr->ndist > 0) res_json_array(m, rr->dist, rr->ndist);
     else fputs("[]", m);
     fprintf(m, ",\n%s  \"warning\": ", indent);
-    mdq_json_string(m, rr->warning);
+    res_json_string(m, rr->warning);
     fputs(", \"refined_dual_quaternion\": ", m);
-    mdq_json_array(m, refined_X, 8);
+    res_json_array(m, refined_X, 8);
     fprintf(m, ",\n%s  \"stations\": [", indent);
     for (int i = 0; i < rr->n_stations; i++) {
         fprintf(m, "%s\n%s    {", i ? "," : "", indent);
@@ -68,10 +68,10 @@ int mdq_reproj_judge_write(FILE *m, const char *indent, const mdq_reproj_result 
         else if (utimes) fprintf(m, "\"utime\": %lld", (long long)utimes[i]);
         else fprintf(m, "\"index\": %d", i);
         fprintf(m, ", \"corners\": %d, \"tags\": %d, \"rms_px\": ", st[i].corners, st[i].tags);
-        if (isfinite(st[i].rms_px)) mdq_json_number(m, st[i].rms_px);
+        if (isfinite(st[i].rms_px)) res_json_number(m, st[i].rms_px);
         else fputs("null", m);
         fprintf(m, ", \"outlier\": %s, \"reason\": ", st[i].outlier ? "true" : "false");
-        mdq_json_string(m, st[i].reason);
+        res_json_string(m, st[i].reason);
         fputc('}', m);
     }
     fputs("]}", m);
