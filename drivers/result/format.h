@@ -110,8 +110,6 @@ int res_fmt_string(res_fmt fmt, const res_fmt_result *r, char **out, char *why,
    0, or -1 with why = "cannot write: <reason>". */
 int res_fmt_save(const char *path, const char *data, size_t len, char *why, size_t why_len);
 
-#include "old_names.h"   /* transitional */
-
 #ifdef __cplusplus
 }
 #endif

@@ -24,8 +24,6 @@ int res_json_string(FILE *f, const char *s);
 /* [v0, v1, ...] on one line. */
 int res_json_array(FILE *f, const double *v, int n);
 
-#include "old_names.h"   /* transitional */
-
 #ifdef __cplusplus
 }
 #endif

@@ -107,8 +107,6 @@ typedef struct {
 int res_judge_run(const res_judge_options *o, const mdq_he_state *st,
                   const mdq_refine_buffer *buf, mdq_refine_detail *detail, res_judgement *j);
 
-#include "old_names.h"   /* transitional */
-
 #ifdef __cplusplus
 }
 #endif

@@ -40,8 +40,6 @@ int res_json_write_judgement(FILE *f, const char *indent, const res_judge_option
                              const res_judgement *j, const mdq_refine_detail *detail,
                              const long *lines, const int64_t *utimes);
 
-#include "old_names.h"   /* transitional */
-
 #ifdef __cplusplus
 }
 #endif

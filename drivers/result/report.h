@@ -39,8 +39,6 @@ typedef struct {
    (out of memory, missing arguments). Save it with res_fmt_save (nothing half-written). */
 int res_report_html(const res_report_input *in, char **out, char *why, size_t why_len);
 
-#include "old_names.h"   /* transitional */
-
 #ifdef __cplusplus
 }
 #endif
