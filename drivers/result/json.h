@@ -1,5 +1,5 @@
 /*
- * json.h - small JSON writing helpers for the mdq tools.
+ * json.h - small JSON writing helpers for drivers/result, mdqd and the tools.
  *
  * Numbers are written with %.17g (round-trips every double). JSON has no NaN or Inf:
  * res_json_number writes `null` for them and returns -1, so a caller that must never emit

@@ -1,12 +1,17 @@
 /*
  * report.h - mdq-calibrate --report: one self-contained HTML file (inline SVG and CSS, no
- * script, no network) that shows a judged calibration (issue 12.5):
- *   - the verdict: status, message, sigma, residuals, observability, the diagnosis;
- *   - the result in every format of format.h (json = the caller's full document);
- *   - per-station residual bars (rotation deg, translation mm), outliers marked;
+ * script, no network) that shows a judged calibration, in this order:
+ *   - the verdict (id "status"): status and message;
+ *   - Result (id "summary"): transform, method, translation, quaternion, sigma, residuals,
+ *     outliers, observability;
+ *   - Diagnosis (id "diagnosis"): which convention the data fit;
+ *   - Residuals per station: rotation (deg) and translation (mm) bars, outliers marked
+ *     (refined with a solution only);
  *   - the rotation axes of the relative robot motions on a disc (the upper hemisphere
  *     seen from +z, an axis and its opposite are one point), the coverage that decides
- *     observability, with the suggested axis when there is one.
+ *     observability, with the suggested axis when there is one;
+ *   - the result in every format of format.h (ids "out-<format>"; json = the caller's
+ *     full document, last), each in a <pre> that wraps long lines.
  * Every SVG is a well-formed XML element; text is HTML-escaped.
  */
 #ifndef RES_REPORT_H
