@@ -36,6 +36,7 @@
 #include "format.h"
 #include "json.h"
 #include "judge.h"
+#include "judge_json.h"
 #include "mdq.h"
 #include "report.h"
 #ifdef MDQ_WITH_REPROJ
@@ -84,7 +85,7 @@ typedef struct {
     int clock_auto;               /* --clock-offset auto */
     int64_t clock_offset_us;      /* --clock-offset US */
     int64_t max_clock_offset_us, max_gap_us;
-    mdq_fmt format;               /* --format (default json) */
+    res_fmt format;               /* --format (default json) */
     const char *parent_frame, *child_frame; /* NULL = the setup's defaults */
     int units_out_m;              /* --units-out m */
     int units_out_given;
@@ -139,20 +140,20 @@ static int opt_units(const opt *e, const char *v, char *why, size_t n)
 
 static int opt_format(const opt *e, const char *v, char *why, size_t n)
 {
-    if (mdq_fmt_parse(v, e->dest) == 0) return 0;
-    snprintf(why, n, "unknown --format '%s' (" MDQ_FMT_NAMES ")", v);
+    if (res_fmt_parse(v, e->dest) == 0) return 0;
+    snprintf(why, n, "unknown --format '%s' (" RES_FMT_NAMES ")", v);
     return 1;
 }
 
 /* --parent-frame, --child-frame: a frame id (format.h). */
 static int opt_frame(const opt *e, const char *v, char *why, size_t n)
 {
-    if (mdq_fmt_frame_valid(v)) {
+    if (res_fmt_frame_valid(v)) {
         *(const char **)e->dest = v;
         return 0;
     }
     snprintf(why, n, "bad --%s '%.64s': a frame id is 1 to %d characters of A-Z a-z 0-9 _ /, "
-             "starting with a letter or _", e->name, v, MDQ_FMT_FRAME_MAX);
+             "starting with a letter or _", e->name, v, RES_FMT_FRAME_MAX);
     return 1;
 }
 
@@ -328,7 +329,7 @@ static void options_default(options *o)
     o->clock_auto = -1; /* not given: auto in interpolate, 0 in settle */
     o->max_clock_offset_us = 1000000;
     o->max_gap_us = 50000;
-    o->format = MDQ_FMT_JSON;
+    o->format = RES_FMT_JSON;
 }
 
 /* The options that only make sense together; NULL or the usage error. */
@@ -345,7 +346,7 @@ static const char *check_options(options *o)
         return "--method reprojection reads --input (pairs with an image column), not "
                "--robot/--camera";
     if (o->clock_auto < 0) o->clock_auto = o->settle ? 0 : 1;
-    if (o->units_out_given && o->format != MDQ_FMT_MATRIX)
+    if (o->units_out_given && o->format != RES_FMT_MATRIX)
         return "--units-out applies to --format matrix (the other formats have fixed units)";
     if (o->report && o->output && strcmp(o->report, o->output) == 0)
         return "--report and --output name the same file";
@@ -844,7 +845,7 @@ static const char *pair_offline(const options *o, const stream *rs, const stream
    result refitted to the corners; j, detail take its X, Y, error bars and flagged stations.
    0, or -1 with the reason. */
 static int reprojection(const options *o, const store *sto, char *const *images,
-                        mdq_judgement *j, mdq_refine_detail *detail, mdq_reproj_result *rr,
+                        res_judgement *j, mdq_refine_detail *detail, mdq_reproj_result *rr,
                         mdq_reproj_station **st_out, char *why, size_t n)
 {
     mdq_intrinsics K;
@@ -933,11 +934,11 @@ typedef struct {
     store sto;
     char **images;                 /* --method reprojection: each stored sample's image */
     long n_images;
-    mdq_judge_options jo;
+    res_judge_options jo;
     mdq_refine_detail *detail;
-    mdq_judgement *j;
+    res_judgement *j;
     char *json;                    /* the JSON document (also the report's copy) */
-    mdq_fmt_result fr;             /* X with its frames and verdict, for --format, report */
+    res_fmt_result fr;             /* X with its frames and verdict, for --format, report */
 #ifdef MDQ_WITH_REPROJ
     mdq_reproj_result rres;
     mdq_reproj_station *rst;
@@ -1045,8 +1046,8 @@ static int judge(const options *o, calib_run *k)
     k->detail = malloc((size_t)(k->sto.buf.n > 0 ? k->sto.buf.n : 1) * sizeof *k->detail);
     k->j = malloc(sizeof *k->j);
     if (!k->detail || !k->j) return -fail(k->file, 0, "out of memory");
-    mdq_judge_options *jo = &k->jo;
-    mdq_judge_options_default(jo);
+    res_judge_options *jo = &k->jo;
+    res_judge_options_default(jo);
     jo->setup = o->setup;
     jo->refined = o->refined;
     jo->iterations = (int)o->iterations;
@@ -1057,7 +1058,7 @@ static int judge(const options *o, calib_run *k)
     jo->invert_robot = o->invert_robot;
     jo->invert_cam = o->invert_cam;
     if (o->reprojection) jo->method = "reprojection";
-    mdq_judge_run(jo, &k->st, k->sto.buf.samples ? &k->sto.buf : NULL, k->detail, k->j);
+    res_judge_run(jo, &k->st, k->sto.buf.samples ? &k->sto.buf : NULL, k->detail, k->j);
 #ifdef MDQ_WITH_REPROJ
     if (o->reprojection && k->j->have_refined) {
         memcpy(k->refined_X, k->j->rr.X, sizeof k->refined_X);
@@ -1068,7 +1069,7 @@ static int judge(const options *o, calib_run *k)
         }
     }
 #endif
-    return mdq_judge_exit_code(k->j->status);
+    return res_judge_exit_code(k->j->status);
 }
 
 /* The JSON document into k->json; 0 or -1 (out of memory). */
@@ -1078,7 +1079,7 @@ static int build_json(const options *o, calib_run *k)
     FILE *m = open_memstream(&k->json, &jl);
     if (!m) return -1;
     fputs("{\n", m);
-    mdq_judge_write_fields(m, "  ", &k->jo, k->j, k->detail, k->sto.lines, NULL);
+    res_json_write_judgement(m, "  ", &k->jo, k->j, k->detail, k->sto.lines, NULL);
 #ifdef MDQ_WITH_REPROJ
     if (o->reprojection && k->j->have_refined)
         mdq_reproj_judge_write(m, "  ", &k->rres, k->rst, k->sto.lines, NULL, k->refined_X);
@@ -1099,13 +1100,13 @@ static int build_json(const options *o, calib_run *k)
 /* X with its frames and verdict, for --format and the report. */
 static void fill_fmt_result(const options *o, calib_run *k)
 {
-    const mdq_judgement *j = k->j;
-    mdq_fmt_result *fr = &k->fr;
-    mdq_fmt_result_init(fr, o->setup, j->X);
+    const res_judgement *j = k->j;
+    res_fmt_result *fr = &k->fr;
+    res_fmt_result_init(fr, o->setup, j->X);
     if (o->parent_frame) fr->parent_frame = o->parent_frame;
     if (o->child_frame) fr->child_frame = o->child_frame;
     fr->units_out_m = o->units_out_m;
-    fr->status = mdq_judge_status_name(j->status);
+    fr->status = res_judge_status_name(j->status);
     fr->message = j->message;
     fr->source = PROG;
     fr->samples = j->samples;
@@ -1118,12 +1119,12 @@ static void fill_fmt_result(const options *o, calib_run *k)
 /* --report FILE; 0 or the exit code 1 (line printed). */
 static int write_report(const options *o, calib_run *k)
 {
-    mdq_report_input ri = {k->file, &k->jo, k->j, k->sto.buf.samples ? &k->sto.buf : NULL,
+    res_report_input ri = {k->file, &k->jo, k->j, k->sto.buf.samples ? &k->sto.buf : NULL,
                            k->j->have_refined ? k->detail : NULL, k->sto.lines, k->json,
                            &k->fr};
     char *html = NULL;
-    int bad = mdq_report_html(&ri, &html, k->why, sizeof k->why) != 0 ||
-              mdq_fmt_save(o->report, html, strlen(html), k->why, sizeof k->why) != 0;
+    int bad = res_report_html(&ri, &html, k->why, sizeof k->why) != 0 ||
+              res_fmt_save(o->report, html, strlen(html), k->why, sizeof k->why) != 0;
     free(html);
     return bad ? fail(o->report, 0, "%s", k->why) : 0;
 }
@@ -1134,18 +1135,18 @@ static int write_result(const options *o, calib_run *k)
 {
     const char *outname = o->output ? o->output : "<stdout>";
     char *text = k->json;
-    const mdq_judgement *j = k->j;
-    if (o->format != MDQ_FMT_JSON && !mdq_judge_usable(j->status)) {
+    const res_judgement *j = k->j;
+    if (o->format != RES_FMT_JSON && !res_judge_usable(j->status)) {
         /* a format a cell pastes must never carry a transform that must not be used */
         fprintf(stderr, PROG ": %s: %s: %s (no --format %s output; the JSON result has "
-                "the details)\n", k->file, mdq_judge_status_name(j->status), j->message,
-                mdq_fmt_name(o->format));
+                "the details)\n", k->file, res_judge_status_name(j->status), j->message,
+                res_fmt_name(o->format));
         return -1;
     }
-    if (o->format != MDQ_FMT_JSON &&
-        mdq_fmt_string(o->format, &k->fr, &text, k->why, sizeof k->why) != 0)
+    if (o->format != RES_FMT_JSON &&
+        res_fmt_string(o->format, &k->fr, &text, k->why, sizeof k->why) != 0)
         return fail(k->file, 0, "%s", k->why);
-    int bad = mdq_fmt_save(o->output, text, strlen(text), k->why, sizeof k->why) != 0;
+    int bad = res_fmt_save(o->output, text, strlen(text), k->why, sizeof k->why) != 0;
     if (text != k->json) free(text);
     return bad ? fail(outname, 0, "%s", k->why) : 0;
 }
@@ -1153,7 +1154,7 @@ static int write_result(const options *o, calib_run *k)
 /* The notes and warnings after a written result, on stderr. */
 static void print_notes(const calib_run *k)
 {
-    const mdq_judgement *j = k->j;
+    const res_judgement *j = k->j;
     const char *file = k->file;
     if (j->cov_mismatch > 0.0) /* judge.h: the stated covariances disagree with the fit */
         fprintf(stderr, PROG ": %s: warning: covariance_scale %.3g: the cov_* columns look "
@@ -1186,8 +1187,8 @@ static void print_notes(const calib_run *k)
             if (k->detail[i].outlier) fprintf(stderr, "%s%ld", n++ ? ", " : " ", k->sto.lines[i]);
         fputs("); --outliers off keeps them\n", stderr);
     }
-    if (j->status != MDQ_JUDGE_OK)
-        fprintf(stderr, PROG ": %s: %s: %s\n", file, mdq_judge_status_name(j->status),
+    if (j->status != RES_JUDGE_OK)
+        fprintf(stderr, PROG ": %s: %s: %s\n", file, res_judge_status_name(j->status),
                 j->message);
 }
 

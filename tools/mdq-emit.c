@@ -162,7 +162,7 @@ static int has_next(const guide *g)
 
 static int has_axis(const guide *g)
 {
-    return mdq_json_all_finite(g->axis, 3) &&
+    return res_json_all_finite(g->axis, 3) &&
            g->axis[0] * g->axis[0] + g->axis[1] * g->axis[1] + g->axis[2] * g->axis[2] > 0.5;
 }
 
@@ -231,28 +231,28 @@ static void print_guides_struct(FILE *f, int yaml)
 #define KEY(name) fprintf(f, "%s%s%s%s: ", sep, kq, name, kq)
         if (yaml) fputs("  - camera: ", f);
         else fputs(i ? ",\n    {\"camera\": " : "\n    {\"camera\": ", f);
-        mdq_json_string(f, g->camera);
+        res_json_string(f, g->camera);
         KEY("group"); fprintf(f, "%d", g->group);
-        KEY("setup"); mdq_json_string(f, g->setup);
+        KEY("setup"); res_json_string(f, g->setup);
         KEY("utime"); fprintf(f, "%lld", (long long)g->utime);
         KEY("samples"); fprintf(f, "%d", g->samples);
-        KEY("sigma_rotation_rad"); if (sg) mdq_json_number(f, g->sig_rot); else fputs("null", f);
-        KEY("sigma_translation_mm"); if (sg) mdq_json_number(f, g->sig_trans); else fputs("null", f);
+        KEY("sigma_rotation_rad"); if (sg) res_json_number(f, g->sig_rot); else fputs("null", f);
+        KEY("sigma_translation_mm"); if (sg) res_json_number(f, g->sig_trans); else fputs("null", f);
         KEY("noise_estimated"); fputs(g->noise_estimated ? "true" : "false", f);
-        KEY("noise_rotation_rad"); mdq_json_number(f, g->noise_rot);
-        KEY("noise_translation_mm"); mdq_json_number(f, g->noise_trans);
-        KEY("next_source"); mdq_json_string(f, g->source);
+        KEY("noise_rotation_rad"); res_json_number(f, g->noise_rot);
+        KEY("noise_translation_mm"); res_json_number(f, g->noise_trans);
+        KEY("next_source"); res_json_string(f, g->source);
         KEY("plan_stations"); fprintf(f, "%d", g->plan_stations);
         KEY("plan_visited"); fprintf(f, "%d", g->plan_visited);
         KEY("plan_complete"); fputs(!strcmp(g->source, "plan-complete") ? "true" : "false", f);
         KEY("next_station"); if (g->next_station > 0) fprintf(f, "%d", g->next_station); else fputs("null", f);
-        KEY("next_robot_dq"); if (nx) mdq_json_array(f, c, 8); else fputs("null", f);
-        KEY("next_translation_mm"); if (nx) mdq_json_array(f, t, 3); else fputs("null", f);
-        KEY("next_pendant_deg"); if (nx) mdq_json_array(f, e, 3); else fputs("null", f);
-        KEY("rotate_axis"); if (ax) mdq_json_array(f, g->axis, 3); else fputs("null", f);
-        KEY("rotate_angle_rad"); if (ax) mdq_json_number(f, g->angle); else fputs("null", f);
-        KEY("next_sigma_rotation_rad"); if (ns) mdq_json_number(f, g->next_rot); else fputs("null", f);
-        KEY("next_sigma_translation_mm"); if (ns) mdq_json_number(f, g->next_trans); else fputs("null", f);
+        KEY("next_robot_dq"); if (nx) res_json_array(f, c, 8); else fputs("null", f);
+        KEY("next_translation_mm"); if (nx) res_json_array(f, t, 3); else fputs("null", f);
+        KEY("next_pendant_deg"); if (nx) res_json_array(f, e, 3); else fputs("null", f);
+        KEY("rotate_axis"); if (ax) res_json_array(f, g->axis, 3); else fputs("null", f);
+        KEY("rotate_angle_rad"); if (ax) res_json_number(f, g->angle); else fputs("null", f);
+        KEY("next_sigma_rotation_rad"); if (ns) res_json_number(f, g->next_rot); else fputs("null", f);
+        KEY("next_sigma_translation_mm"); if (ns) res_json_number(f, g->next_trans); else fputs("null", f);
 #undef KEY
         fputs(yaml ? "\n" : "}", f);
     }
@@ -287,7 +287,7 @@ static void handler(const lcm_recv_buf_t *rb, const char *ch, void *u)
     }
     /* a usable status must come with a pose; any other status carries none (mdqd sends
        zeros) and its dq is ignored */
-    int has_pose = mdq_json_all_finite(m.dq, 8) && mdq_dq_check_unit(m.dq) == MDQ_OK;
+    int has_pose = res_json_all_finite(m.dq, 8) && mdq_dq_check_unit(m.dq) == MDQ_OK;
     int ok = !usable_status(m.status) || has_pose;
     if (ok) {
         int i;
@@ -374,32 +374,32 @@ static void print_entry(FILE *f, format fmt, const entry *e, const double dq[8],
     }
     if (fmt == JSON) {
         fputs("    {\"camera\": ", f);
-        mdq_json_string(f, name);
+        res_json_string(f, name);
         fprintf(f, ", \"group\": %d, \"setup\": ", e ? e->group : 0);
-        mdq_json_string(f, e ? e->setup : "camera-to-camera");
+        res_json_string(f, e ? e->setup : "camera-to-camera");
         fputs(", \"transform\": ", f);
-        mdq_json_string(f, tr);
+        res_json_string(f, tr);
         fputs(", \"Y_transform\": ", f);
-        if (yn) mdq_json_string(f, yn);
+        if (yn) res_json_string(f, yn);
         else fputs("null", f);
         fputs(", \"status\": ", f);
-        mdq_json_string(f, status);
+        res_json_string(f, status);
         fprintf(f, ", \"samples\": %d,\n     \"dual_quaternion\": ", e ? e->samples : 0);
-        if (use) mdq_json_array(f, c, 8); else fputs("null", f);
+        if (use) res_json_array(f, c, 8); else fputs("null", f);
         fputs(", \"rotation_quaternion\": ", f);
-        if (use) mdq_json_array(f, c, 4); else fputs("null", f);
+        if (use) res_json_array(f, c, 4); else fputs("null", f);
         fputs(", \"translation_mm\": ", f);
-        if (use) mdq_json_array(f, t, 3); else fputs("null", f);
+        if (use) res_json_array(f, t, 3); else fputs("null", f);
         if (e) {
             int r = use && e->res_rot >= 0, sg = use && e->sigma_rot >= 0;
             fputs(",\n     \"residual_rotation_rad\": ", f);
-            if (r) mdq_json_number(f, e->res_rot); else fputs("null", f);
+            if (r) res_json_number(f, e->res_rot); else fputs("null", f);
             fputs(", \"residual_translation_mm\": ", f);
-            if (r) mdq_json_number(f, e->res_trans); else fputs("null", f);
+            if (r) res_json_number(f, e->res_trans); else fputs("null", f);
             fputs(", \"sigma_rotation_rad\": ", f);
-            if (sg) mdq_json_number(f, e->sigma_rot); else fputs("null", f);
+            if (sg) res_json_number(f, e->sigma_rot); else fputs("null", f);
             fputs(", \"sigma_translation_mm\": ", f);
-            if (sg) mdq_json_number(f, e->sigma_trans); else fputs("null", f);
+            if (sg) res_json_number(f, e->sigma_trans); else fputs("null", f);
         }
         fputs(last ? "}\n" : "},\n", f);
         return;
@@ -457,7 +457,7 @@ static void pose_handler(const lcm_recv_buf_t *rbuf, const char *chan, void *use
 
 /* --format ros2|urdf|...: every usable camera through the shared formatter (format.h).
    child: --child-frame, else camera_link for one camera, the camera's name for several. */
-static int print_formatted(mdq_fmt f, const char *parent, const char *child, int units_out_m)
+static int print_formatted(res_fmt f, const char *parent, const char *child, int units_out_m)
 {
     int ncam = 0, nout = 0;
     for (int i = 0; i < nentries; i++) ncam += is_camera(&entries[i]);
@@ -473,11 +473,11 @@ static int print_formatted(mdq_fmt f, const char *parent, const char *child, int
         if (!is_camera(e) || mdq_setup_parse(e->setup, &setup) != MDQ_OK) continue;
         if (!e->usable) {
             fprintf(stderr, "mdq-emit: camera %s: status %s: no --format %s output\n", e->camera,
-                    e->status, mdq_fmt_name(f));
+                    e->status, res_fmt_name(f));
             continue;
         }
-        mdq_fmt_result r;
-        mdq_fmt_result_init(&r, setup, e->dq);
+        res_fmt_result r;
+        res_fmt_result_init(&r, setup, e->dq);
         if (parent) r.parent_frame = parent;
         r.child_frame = child ? child : ncam > 1 ? e->camera : r.child_frame;
         r.units_out_m = units_out_m;
@@ -490,11 +490,11 @@ static int print_formatted(mdq_fmt f, const char *parent, const char *child, int
             r.sigma_rotation_rad = e->sigma_rot;
             r.sigma_translation_mm = e->sigma_trans;
         }
-        if (mdq_fmt_string(f, &r, &text, why, sizeof why) != 0) {
+        if (res_fmt_string(f, &r, &text, why, sizeof why) != 0) {
             fprintf(stderr, "mdq-emit: camera %s: %s\n", e->camera, why);
             continue;
         }
-        if (nout++) fputs(f == MDQ_FMT_EASY_HANDEYE || f == MDQ_FMT_EASY_HANDEYE2 ? "---\n" : "\n",
+        if (nout++) fputs(f == RES_FMT_EASY_HANDEYE || f == RES_FMT_EASY_HANDEYE2 ? "---\n" : "\n",
                           stdout);
         fputs(text, stdout);
         free(text);
@@ -507,7 +507,7 @@ static int print_formatted(mdq_fmt f, const char *parent, const char *child, int
 typedef struct {
     const char *url, *logfile, *channel, *csv_path, *guidance_channel;
     int fmt;                       /* format: --json / --yaml / --format json|yaml */
-    mdq_fmt pfmt;                  /* --format */
+    res_fmt pfmt;                  /* --format */
     const char *parent, *child;
     int units_out_m;               /* -1 not given, 0 mm, 1 m */
     double timeout;
@@ -518,17 +518,17 @@ typedef struct {
 static int opt_format(const opt *e, const char *v, char *why, size_t n)
 {
     emit_args *a = e->dest;
-    if (mdq_fmt_parse(v, &a->pfmt) != 0)
-        return snprintf(why, n, "unknown --format '%s' (" MDQ_FMT_NAMES ")", v), 1;
-    a->fmt = a->pfmt == MDQ_FMT_JSON ? JSON : a->pfmt == MDQ_FMT_YAML ? YAML : TEXT;
+    if (res_fmt_parse(v, &a->pfmt) != 0)
+        return snprintf(why, n, "unknown --format '%s' (" RES_FMT_NAMES ")", v), 1;
+    a->fmt = a->pfmt == RES_FMT_JSON ? JSON : a->pfmt == RES_FMT_YAML ? YAML : TEXT;
     return 0;
 }
 
 static int opt_frame(const opt *e, const char *v, char *why, size_t n)
 {
-    if (!mdq_fmt_frame_valid(v))
+    if (!res_fmt_frame_valid(v))
         return snprintf(why, n, "bad --%s '%.64s' (1 to %d characters of A-Z a-z 0-9 _ /, "
-                        "starting with a letter or _)", e->name, v, MDQ_FMT_FRAME_MAX), 1;
+                        "starting with a letter or _)", e->name, v, RES_FMT_FRAME_MAX), 1;
     *(const char **)e->dest = v;
     return 0;
 }
@@ -602,7 +602,7 @@ static int parse_args(int argc, char **argv, emit_args *a)
     memset(a, 0, sizeof *a);
     a->guidance_channel = "MDQ_GUIDANCE";
     a->fmt = TEXT;
-    a->pfmt = MDQ_FMT_TEXT;
+    a->pfmt = RES_FMT_TEXT;
     a->units_out_m = -1;
     a->timeout = 10;
     const opt table[] = {
@@ -623,7 +623,7 @@ static int parse_args(int argc, char **argv, emit_args *a)
         {.name = "guidance-channel", .kind = OPT_CUSTOM, .dest = &a->guidance_channel,
          .fn = opt_guidance_channel, .help = "[--guidance-channel NAME]" NL},
         {.name = "format", .kind = OPT_CUSTOM, .dest = a, .fn = opt_format,
-         .help = "[--format " MDQ_FMT_NAMES "]" NL},
+         .help = "[--format " RES_FMT_NAMES "]" NL},
         {.name = "parent-frame", .kind = OPT_CUSTOM, .dest = &a->parent, .fn = opt_frame,
          .help = "[--parent-frame NAME] "},
         {.name = "child-frame", .kind = OPT_CUSTOM, .dest = &a->child, .fn = opt_frame,
@@ -658,11 +658,11 @@ static int parse_args(int argc, char **argv, emit_args *a)
 /* The options that only make sense together; 0 or 2 (line printed). */
 static int check_args(emit_args *a)
 {
-    if (a->watch && (a->csv_path || a->fmt != TEXT || a->pfmt != MDQ_FMT_TEXT)) {
+    if (a->watch && (a->csv_path || a->fmt != TEXT || a->pfmt != RES_FMT_TEXT)) {
         fprintf(stderr, "mdq-emit: --watch is a terminal view: not with --csv, --json, --yaml or --format\n");
         return 2;
     }
-    if (a->units_out_m >= 0 && a->pfmt != MDQ_FMT_MATRIX) {
+    if (a->units_out_m >= 0 && a->pfmt != RES_FMT_MATRIX) {
         fprintf(stderr, "mdq-emit: --units-out applies to --format matrix\n");
         return 2;
     }
@@ -805,7 +805,7 @@ static int print_results(const emit_args *a)
                 a->channel, nmsgs, nbad);
         return 1;
     }
-    if (a->pfmt > MDQ_FMT_TEXT) {   /* a format a cell pastes: usable cameras only */
+    if (a->pfmt > RES_FMT_TEXT) {   /* a format a cell pastes: usable cameras only */
         int nout = print_formatted(a->pfmt, a->parent, a->child, a->units_out_m > 0);
         if (nout < 0) return 2;
         if (nbad) fprintf(stderr, "mdq-emit: %d bad messages dropped\n", nbad);

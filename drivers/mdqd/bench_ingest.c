@@ -153,7 +153,7 @@ static void scale_feed(mdqd *d, lcm_t *pub, mdqd_synth *g, mdq_refine_buffer *bu
         const mdqd_calib *k = &d->cal.calib[0];
         for (int q = 0; q < NSNAP; q++)
             if (i + 1 == sr->snap_n[q]) memcpy(sr->snap_X[q], k->j.X, sizeof sr->snap_X[q]);
-        if (k->judged && k->usable && k->j.status == MDQ_JUDGE_OK) sr->ok_seen = 1;
+        if (k->judged && k->usable && k->j.status == RES_JUDGE_OK) sr->ok_seen = 1;
         if (sr->ok_seen && !(k->usable && k->j.have_refined && k->j.rr.sigma_valid))
             sr->sigma_missing++;
         if (i % 1000 == 999)
@@ -224,7 +224,7 @@ static void scale_report(const mdqd *d, const int64_t *lat, const scale_run *sr,
            SCALE_N, sr->cpu_max / 1e3, sr->acc_max / 1e3, d->cal.judge_cpu_ns_max / 1e3, d->cal.judge_ns_max / 1e3, load());
     printf("scale: published sigmas missing after the first ok: %lld of %d samples; status %s, "
            "stored subset %d (stride %lld), inc %lld samples, %lld gated, %lld passes\n",
-           (long long)sr->sigma_missing, SCALE_N, mdq_judge_status_name(k->j.status), k->rbuf.n,
+           (long long)sr->sigma_missing, SCALE_N, res_judge_status_name(k->j.status), k->rbuf.n,
            (long long)k->stride, (long long)k->inc.n, (long long)k->inc.n_outliers,
            (long long)k->passes);
 }

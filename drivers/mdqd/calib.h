@@ -115,7 +115,7 @@ typedef struct {
     /* the judged result (drivers/result/judge.h, the same as mdq-calibrate's): what is
        published. usable = status ok or weak; then res.dq is the judged X. */
     int judged, usable;
-    mdq_judgement j;
+    res_judgement j;
     /* repeated robot poses (lib/mdq.h "Repeated robot poses") over every accepted sample:
        runs of samples at one robot pose (the run's first, run_robot), within
        MDQ_REFINE_SAME_POSE_REL of the robot translations' extent so far (tmin, tmax) */
@@ -165,7 +165,7 @@ int mdqd_cal_add(mdqd_cal *d, int cam, int group, mdq_setup setup, const char *p
    mdqd_cov_check is dropped (the sample is used without it). */
 int mdqd_accept(mdqd_cal *d, int k, int64_t utime, int64_t image_utime, const double robot[8],
                 const double target[8], int images, const mdqd_cov *cov, int from_journal);
-/* Judge calibration k (closed form, refinement, diagnosis: mdq_judge_run on the stored
+/* Judge calibration k (closed form, refinement, diagnosis: res_judge_run on the stored
    subset; then the incremental estimate over every sample, see MDQD_REFINE_CAP) if samples
    were added since the last judge. */
 void mdqd_refine(mdqd_cal *d, int k);
@@ -176,7 +176,7 @@ void mdqd_cal_final(mdqd_cal *d, int k);
 void mdqd_cal_publish_status(mdqd_cal *d, int64_t now_us);
 /* Write --result: a JSON array with one object per calibration: camera, group, pairing,
    clock_offset_us, clock_offset_estimated, then every field of mdq-calibrate's JSON
-   (mdq_judge_write_fields; samples_detail entries labelled by "utime"), then the dual-arm
+   (res_json_write_judgement; samples_detail entries labelled by "utime"), then the dual-arm
    relations. Uses d->refine_detail as scratch. 0 / -1. */
 int mdqd_cal_write_result(mdqd_cal *d, FILE *f);
 /* Publish every calibration with samples as it stands (stamped with its newest sample's

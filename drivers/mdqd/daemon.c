@@ -187,7 +187,7 @@ int mdqd_report_uncalibrated(const mdqd *d)
         if (c->usable) continue;
         fprintf(stderr, "mdqd: camera %s group %d not calibrated: %s (%lld samples): %s\n",
                 d->core.cameras[c->camera].name, c->group,
-                c->judged ? mdq_judge_status_name(c->j.status) : mdq_status_name(c->last_status),
+                c->judged ? res_judge_status_name(c->j.status) : mdq_status_name(c->last_status),
                 (long long)c->samples, c->judged ? c->j.message : "not solved");
         return 1;
     }

@@ -1,50 +1,48 @@
-/* judge.c - solve, judge, write (contract: judge.h). */
+/* judge.c - solve and judge (contract: judge.h; the JSON of a judgement: judge_json.c). */
 #include "judge.h"
 
 #include <math.h>
 #include <stdarg.h>
 #include <string.h>
 
-#include "json.h"
-
 /* Unit plausibility (millimetres): a robot's flange is tens of mm or more from its base
    and a board is more than 10 mm from the camera; nothing in a cell is 100 m away. */
 #define UNITS_SMALL_MM 10.0
 #define UNITS_LARGE_MM 1e5
 
-const char *mdq_judge_status_name(mdq_judge_status s)
+const char *res_judge_status_name(res_judge_status s)
 {
     switch (s) {
-    case MDQ_JUDGE_OK:           return "ok";
-    case MDQ_JUDGE_WEAK:         return "weak";
-    case MDQ_JUDGE_AMBIGUOUS:    return "ambiguous";
-    case MDQ_JUDGE_INCONSISTENT: return "inconsistent";
-    case MDQ_JUDGE_TOO_FEW:      return "too-few";
-    case MDQ_JUDGE_DEGENERATE:   return "degenerate";
+    case RES_JUDGE_OK:           return "ok";
+    case RES_JUDGE_WEAK:         return "weak";
+    case RES_JUDGE_AMBIGUOUS:    return "ambiguous";
+    case RES_JUDGE_INCONSISTENT: return "inconsistent";
+    case RES_JUDGE_TOO_FEW:      return "too-few";
+    case RES_JUDGE_DEGENERATE:   return "degenerate";
     default:                     return "failed";
     }
 }
 
-int mdq_judge_exit_code(mdq_judge_status s)
+int res_judge_exit_code(res_judge_status s)
 {
-    if (s == MDQ_JUDGE_OK || s == MDQ_JUDGE_WEAK) return 0;
-    if (s == MDQ_JUDGE_AMBIGUOUS || s == MDQ_JUDGE_INCONSISTENT) return 3;
+    if (s == RES_JUDGE_OK || s == RES_JUDGE_WEAK) return 0;
+    if (s == RES_JUDGE_AMBIGUOUS || s == RES_JUDGE_INCONSISTENT) return 3;
     return 1;
 }
 
-int mdq_judge_usable(mdq_judge_status s) { return s == MDQ_JUDGE_OK || s == MDQ_JUDGE_WEAK; }
+int res_judge_usable(res_judge_status s) { return s == RES_JUDGE_OK || s == RES_JUDGE_WEAK; }
 
-const char *mdq_judge_transform_name(mdq_setup setup)
+const char *res_judge_transform_name(mdq_setup setup)
 {
     return setup == MDQ_EYE_IN_HAND ? "T_ee_cam" : "T_robot_cam";
 }
 
-const char *mdq_judge_y_name(mdq_setup setup)
+const char *res_judge_y_name(mdq_setup setup)
 {
     return setup == MDQ_EYE_IN_HAND ? "T_robot_target" : "T_ee_target";
 }
 
-void mdq_judge_options_default(mdq_judge_options *o)
+void res_judge_options_default(res_judge_options *o)
 {
     memset(o, 0, sizeof *o);
     o->setup = MDQ_EYE_TO_HAND;
@@ -54,7 +52,14 @@ void mdq_judge_options_default(mdq_judge_options *o)
     o->robot_units = o->cam_units = "mm";
 }
 
-static void say(mdq_judgement *j, const char *fmt, ...)
+static int finite8(const double v[8])
+{
+    for (int i = 0; i < 8; i++)
+        if (!isfinite(v[i])) return 0;
+    return 1;
+}
+
+static void say(res_judgement *j, const char *fmt, ...)
 {
     va_list ap;
     va_start(ap, fmt);
@@ -68,7 +73,7 @@ static const char *other_setup(mdq_setup s)
 }
 
 /* The diagnosis as a verdict; 1 when inconsistent (status and message set). */
-static int convention_verdict(const mdq_judge_options *o, mdq_judgement *j)
+static int convention_verdict(const res_judge_options *o, res_judgement *j)
 {
     const mdq_diagnosis *d = &j->diag;
     const char *given = mdq_setup_name(o->setup), *other = other_setup(o->setup);
@@ -85,7 +90,7 @@ static int convention_verdict(const mdq_judge_options *o, mdq_judgement *j)
         snprintf(cam_fix, sizeof cam_fix, "the camera poses are inverted (camera-in-target "
                  "instead of target-in-camera): %s --invert-cam",
                  o->invert_cam ? "drop" : "pass");
-        j->status = MDQ_JUDGE_INCONSISTENT;
+        j->status = RES_JUDGE_INCONSISTENT;
         if (d->best == MDQ_DIAG_INVERT_ROBOT) {
             j->convention = other;
             say(j, "the poses fit --setup %s %.0fx better than %s: %s%s%s", other,
@@ -100,7 +105,7 @@ static int convention_verdict(const mdq_judge_options *o, mdq_judgement *j)
     }
     if (d->inconsistent && d->scale_snapped != 1.0) {
         double s = d->scale_snapped;
-        j->status = MDQ_JUDGE_INCONSISTENT;
+        j->status = RES_JUDGE_INCONSISTENT;
         j->convention = "scale";
         if (s > 1.0)
             say(j, "robot translations look %gx smaller than the camera's (the fit improves "
@@ -118,7 +123,7 @@ static int convention_verdict(const mdq_judge_options *o, mdq_judgement *j)
     }
     double rr = d->rms_robot_translation, rc = d->rms_camera_translation;
     if (rr > 0.0 && rc > 0.0 && rr < UNITS_SMALL_MM && rc < UNITS_SMALL_MM) {
-        j->status = MDQ_JUDGE_INCONSISTENT;
+        j->status = RES_JUDGE_INCONSISTENT;
         j->convention = "units";
         say(j, "every translation is under %g mm (RMS robot %.3g mm, camera %.3g mm): they "
                "look like metres read as millimetres; pass --units m",
@@ -126,7 +131,7 @@ static int convention_verdict(const mdq_judge_options *o, mdq_judgement *j)
         return 1;
     }
     if (rr > UNITS_LARGE_MM || rc > UNITS_LARGE_MM) {
-        j->status = MDQ_JUDGE_INCONSISTENT;
+        j->status = RES_JUDGE_INCONSISTENT;
         j->convention = "units";
         say(j, "translations are %.0f m (robot RMS) and %.0f m (camera RMS): they look like "
                "millimetres read as metres; pass --units mm",
@@ -136,8 +141,160 @@ static int convention_verdict(const mdq_judge_options *o, mdq_judgement *j)
     return 0;
 }
 
-int mdq_judge_run(const mdq_judge_options *o, const mdq_he_state *st,
-                  const mdq_refine_buffer *buf, mdq_refine_detail *detail, mdq_judgement *j)
+/* What the chosen solve says of the motion: the refinement's when it ran, else the closed
+   form's. */
+typedef struct {
+    int refined;                   /* the refined method ran (o->refined, buffer complete) */
+    mdq_refine_observability obs;
+    const char *obs_msg;           /* never NULL; without a "weak: " / "degenerate: " prefix */
+    const double *axis;            /* the suggested axis */
+} solve_info;
+
+/* The refined solve when it can run (o->refined and buf holds every sample), else the
+   closed form's X; j->X, j->Y, have_x, have_refined, refine_status, rr set. */
+static void solve(const res_judge_options *o, const mdq_refine_buffer *buf,
+                  mdq_refine_detail *detail, res_judgement *j, solve_info *s)
+{
+    s->refined = o->refined && buf && (int64_t)buf->n == j->samples;
+    if (s->refined) {
+        mdq_refine_options ropt;
+        mdq_refine_options_default(&ropt);
+        ropt.outlier_threshold = o->outliers ? o->outlier_threshold : 0.0;
+        j->refine_status = mdq_refine_solve(buf, &ropt, &j->rr, detail);
+        j->have_refined = j->refine_status == MDQ_OK;
+        s->obs = j->rr.observability;
+        s->obs_msg = j->rr.message;
+        s->axis = j->rr.suggested_axis;
+        if (j->have_refined) {
+            memcpy(j->X, j->rr.X, sizeof j->X);
+            memcpy(j->Y, j->rr.Y, sizeof j->Y);
+            j->have_x = finite8(j->X);
+        }
+    } else {
+        s->obs = j->he.observability;
+        s->obs_msg = j->he.message;
+        s->axis = j->he.suggested_axis;
+        if (j->he_status == MDQ_OK) {
+            memcpy(j->X, j->he.dq, sizeof j->X);
+            j->have_x = finite8(j->X);
+        }
+    }
+    if (!s->obs_msg) s->obs_msg = "";
+    if (strncmp(s->obs_msg, "weak: ", 6) == 0) s->obs_msg += 6;   /* the status says it */
+    else if (strncmp(s->obs_msg, "degenerate: ", 12) == 0) s->obs_msg += 12;
+}
+
+/* No usable X: degenerate or failed; 1 when the verdict was set. */
+static int no_x_verdict(res_judgement *j, const solve_info *si)
+{
+    if (j->have_x) return 0;
+    mdq_status s = si->refined ? j->refine_status : j->he_status;
+    const double *axis = si->axis;
+    if (s == MDQ_E_DEGENERATE) {
+        j->status = RES_JUDGE_DEGENERATE;
+        say(j, "degenerate motion: %s; rotate about robot axis [%.3f %.3f %.3f]",
+            si->obs_msg[0] ? si->obs_msg : mdq_status_str(s), axis[0], axis[1], axis[2]);
+    } else {
+        j->status = RES_JUDGE_FAILED;
+        say(j, "solve failed (%s): %s", mdq_status_name(s == MDQ_OK ? MDQ_E_NONFINITE : s),
+            mdq_status_str(s == MDQ_OK ? MDQ_E_NONFINITE : s));
+    }
+    return 1;
+}
+
+/* X found, but the motion limits it: a half-turn sign ambiguity, both pose sides possibly
+   inverted, weak observability or too few stations for error bars; 1 when set. */
+static int motion_verdict(const res_judge_options *o, res_judgement *j, const solve_info *s)
+{
+    int ambiguous = s->refined ? j->rr.ambiguous : j->he.ambiguous;
+    if (ambiguous) {
+        j->status = RES_JUDGE_AMBIGUOUS;
+        say(j, "two sign choices near half turns fit the data alike (fit ratio %.2f): X may be "
+               "a half turn off (alternative_dual_quaternion); add stations whose rotations "
+               "from the others are well away from 180 degrees",
+            s->refined ? j->rr.sign_fit_ratio : j->he.sign_fit_ratio);
+        return 1;
+    }
+    if (j->have_diag && j->diag.swap_suspected) {
+        j->status = RES_JUDGE_WEAK;
+        j->convention = "swap-suspected";
+        say(j, "the robot and camera poses may both be inverted (both inverted they fit the "
+               "translations %.1fx better; X and Y would then trade places, X being %s): "
+               "check the direction of both pose columns",
+            j->diag.swap_ratio, res_judge_y_name(o->setup));
+        return 1;
+    }
+    int no_sigma = s->refined && !j->rr.sigma_valid;
+    if (s->obs == MDQ_REFINE_WEAK || no_sigma) {
+        j->status = RES_JUDGE_WEAK;
+        if (s->obs == MDQ_REFINE_WEAK && no_sigma)
+            say(j, "%s; too few stations for error bars: add at least %d more", s->obs_msg,
+                j->rr.stations_needed);
+        else if (no_sigma)
+            say(j, "too few stations for error bars: add at least %d more",
+                j->rr.stations_needed);
+        else
+            say(j, "%s", s->obs_msg);
+        return 1;
+    }
+    return 0;
+}
+
+/* Weighted refined: j->cov_mismatch and j->cov_scaled (judge.h) from the chi-square per
+   dof of the whitened residuals, ~1 +- sqrt(2 / dof) when the stated covariances are
+   right; beyond 4 of those the sigmas (from them) are not honest. */
+static void covariance_check(res_judgement *j)
+{
+    const mdq_refine_result *rr = &j->rr;
+    if (!rr->weighted || rr->n_inliers <= 2) return;
+    /* mixed buffers: cov_scale is over the covariance samples only (lib/mdq.h) */
+    /* with the common ("robot") variances of lib/mdq.h "Robot noise": the same test on
+       the fitted model's scale (stated covariances + the common term; = covariance_scale
+       when that term is 0, so the rule is today's there), and its trust check cov_trend:
+       the common term explains a camera-only scale above 1 unless either fails. The
+       common factor k (cov_factor > 1) is part of that model: stated covariances too
+       small by a common factor are then scaled, and the sigmas with them */
+    double nc = rr->n_cov < rr->n_inliers ? rr->n_cov : rr->n_inliers;
+    double dof = 6.0 * nc - 12.0, c = rr->cov_scale_model, cs = rr->cov_scale;
+    int robot = rr->robot_noise_rotation_rad > 0.0 || rr->robot_noise_translation > 0.0 ||
+                rr->cov_factor > 1.0;
+    if (!robot) c = cs;
+    if (dof > 0.0 && isfinite(c) && c > 0.0 && fabs(c - 1.0) > 4.0 * sqrt(2.0 / dof))
+        j->cov_mismatch = robot && c > 1.0 ? sqrt(fmax(cs, c)) : sqrt(c);
+    if (robot && rr->cov_trend > MDQ_REFINE_COV_TREND_MAX && isfinite(cs) && cs > 1.0)
+        j->cov_mismatch = sqrt(cs);
+    if (j->cov_mismatch == 0.0 && dof > 0.0 && isfinite(rr->cov_factor) &&
+        rr->cov_factor - 1.0 > 4.0 * sqrt(2.0 / dof))
+        j->cov_scaled = sqrt(rr->cov_factor);
+}
+
+/* Stated pose covariances too small for the residuals: weak; 1 when set. */
+static int covariance_verdict(res_judgement *j)
+{
+    if (!(j->cov_mismatch > 1.0)) return 0;
+    j->status = RES_JUDGE_WEAK;
+    if (j->rr.robot_noise_rotation_rad > 0.0 || j->rr.robot_noise_translation > 0.0 ||
+        j->rr.cov_factor > 1.0)
+        say(j, "the pose covariances (cov_*) look %.2gx too small for the residuals "
+               "(covariance_scale %.3g) and a common per-station error (robot_noise_*) or "
+               "factor (covariance_factor) does not explain it (covariance_scale_model %.3g, "
+               "covariance_trend %.2g): the "
+               "error bars come from them and are too small; check the detector's covariances, "
+               "whether many samples share one robot pose's error (interpolate pairing of a "
+               "robot that stops at stations: pair with settle), or drop the covariances "
+               "(cov_* columns; mdqd --no-pose-covariance)",
+            j->cov_mismatch, j->rr.cov_scale, j->rr.cov_scale_model, j->rr.cov_trend);
+    else
+        say(j, "the pose covariances (cov_*) look %.2gx too small for the residuals "
+               "(covariance_scale %.3g): the error bars come from them and are too small by "
+               "that factor; check the detector's covariances or drop them (cov_* columns; mdqd "
+               "--no-pose-covariance)",
+            j->cov_mismatch, j->rr.cov_scale);
+    return 1;
+}
+
+int res_judge_run(const res_judge_options *o, const mdq_he_state *st,
+                  const mdq_refine_buffer *buf, mdq_refine_detail *detail, res_judgement *j)
 {
     if (!o || !st || !j || (buf && !detail)) return -1;
     memset(j, 0, sizeof *j);
@@ -148,343 +305,19 @@ int mdq_judge_run(const mdq_judge_options *o, const mdq_he_state *st,
     j->he_status = mdq_he_solve(st, &hopt, &j->he);
     j->samples = j->he.n_samples + j->he.n_motions;
     if (j->he_status == MDQ_E_TOO_FEW) {
-        j->status = MDQ_JUDGE_TOO_FEW;
+        j->status = RES_JUDGE_TOO_FEW;
         say(j, "too few samples: %lld, at least 3 are needed", (long long)j->samples);
         return 0;
     }
     if (buf && buf->n >= 3 && mdq_he_diagnose(buf, &j->diag) == MDQ_OK) j->have_diag = 1;
-
-    int refined = o->refined && buf && (int64_t)buf->n == j->samples;
-    const char *obs_msg = NULL;
-    mdq_refine_observability obs = MDQ_REFINE_OBSERVABLE;
-    const double *axis = NULL;
-    if (refined) {
-        mdq_refine_options ropt;
-        mdq_refine_options_default(&ropt);
-        ropt.outlier_threshold = o->outliers ? o->outlier_threshold : 0.0;
-        j->refine_status = mdq_refine_solve(buf, &ropt, &j->rr, detail);
-        j->have_refined = j->refine_status == MDQ_OK;
-        obs = j->rr.observability;
-        obs_msg = j->rr.message;
-        axis = j->rr.suggested_axis;
-        if (j->have_refined) {
-            memcpy(j->X, j->rr.X, sizeof j->X);
-            memcpy(j->Y, j->rr.Y, sizeof j->Y);
-            j->have_x = mdq_json_all_finite(j->X, 8);
-        }
-    } else {
-        obs = j->he.observability;
-        obs_msg = j->he.message;
-        axis = j->he.suggested_axis;
-        if (j->he_status == MDQ_OK) {
-            memcpy(j->X, j->he.dq, sizeof j->X);
-            j->have_x = mdq_json_all_finite(j->X, 8);
-        }
-    }
-    if (!obs_msg) obs_msg = "";
-    if (strncmp(obs_msg, "weak: ", 6) == 0) obs_msg += 6;   /* the status says it */
-    else if (strncmp(obs_msg, "degenerate: ", 12) == 0) obs_msg += 12;
-
-    if (convention_verdict(o, j)) return 0;
-    if (!j->have_x) {
-        mdq_status s = refined ? j->refine_status : j->he_status;
-        if (s == MDQ_E_DEGENERATE) {
-            j->status = MDQ_JUDGE_DEGENERATE;
-            say(j, "degenerate motion: %s; rotate about robot axis [%.3f %.3f %.3f]",
-                obs_msg[0] ? obs_msg : mdq_status_str(s), axis[0], axis[1], axis[2]);
-        } else {
-            j->status = MDQ_JUDGE_FAILED;
-            say(j, "solve failed (%s): %s", mdq_status_name(s == MDQ_OK ? MDQ_E_NONFINITE : s),
-                mdq_status_str(s == MDQ_OK ? MDQ_E_NONFINITE : s));
-        }
+    solve_info s;
+    solve(o, buf, detail, j, &s);
+    /* the first verdict that applies, worst first */
+    if (convention_verdict(o, j) || no_x_verdict(j, &s) || motion_verdict(o, j, &s))
         return 0;
-    }
-    int ambiguous = refined ? j->rr.ambiguous : j->he.ambiguous;
-    if (ambiguous) {
-        j->status = MDQ_JUDGE_AMBIGUOUS;
-        say(j, "two sign choices near half turns fit the data alike (fit ratio %.2f): X may be "
-               "a half turn off (alternative_dual_quaternion); add stations whose rotations "
-               "from the others are well away from 180 degrees",
-            refined ? j->rr.sign_fit_ratio : j->he.sign_fit_ratio);
-        return 0;
-    }
-    if (j->have_diag && j->diag.swap_suspected) {
-        j->status = MDQ_JUDGE_WEAK;
-        j->convention = "swap-suspected";
-        say(j, "the robot and camera poses may both be inverted (both inverted they fit the "
-               "translations %.1fx better; X and Y would then trade places, X being %s): "
-               "check the direction of both pose columns",
-            j->diag.swap_ratio, mdq_judge_y_name(o->setup));
-        return 0;
-    }
-    int no_sigma = refined && !j->rr.sigma_valid;
-    if (obs == MDQ_REFINE_WEAK || no_sigma) {
-        j->status = MDQ_JUDGE_WEAK;
-        if (obs == MDQ_REFINE_WEAK && no_sigma)
-            say(j, "%s; too few stations for error bars: add at least %d more", obs_msg,
-                j->rr.stations_needed);
-        else if (no_sigma)
-            say(j, "too few stations for error bars: add at least %d more",
-                j->rr.stations_needed);
-        else
-            say(j, "%s", obs_msg);
-        return 0;
-    }
-    if (refined && j->rr.weighted && j->rr.n_inliers > 2) {
-        /* chi-square per dof of the whitened residuals: ~1 +- sqrt(2 / dof) when the stated
-           covariances are right; beyond 4 of those the sigmas (from them) are not honest */
-        /* mixed buffers: cov_scale is over the covariance samples only (lib/mdq.h) */
-        /* with the common ("robot") variances of lib/mdq.h "Robot noise": the same test on
-           the fitted model's scale (stated covariances + the common term; = covariance_scale
-           when that term is 0, so the rule is today's there), and its trust check cov_trend:
-           the common term explains a camera-only scale above 1 unless either fails. The
-           common factor k (cov_factor > 1) is part of that model: stated covariances too
-           small by a common factor are then scaled, and the sigmas with them */
-        double nc = j->rr.n_cov < j->rr.n_inliers ? j->rr.n_cov : j->rr.n_inliers;
-        double dof = 6.0 * nc - 12.0, c = j->rr.cov_scale_model, cs = j->rr.cov_scale;
-        int robot = j->rr.robot_noise_rotation_rad > 0.0 || j->rr.robot_noise_translation > 0.0 ||
-                    j->rr.cov_factor > 1.0;
-        if (!robot) c = cs;
-        if (dof > 0.0 && isfinite(c) && c > 0.0 && fabs(c - 1.0) > 4.0 * sqrt(2.0 / dof))
-            j->cov_mismatch = robot && c > 1.0 ? sqrt(fmax(cs, c)) : sqrt(c);
-        if (robot && j->rr.cov_trend > MDQ_REFINE_COV_TREND_MAX && isfinite(cs) && cs > 1.0)
-            j->cov_mismatch = sqrt(cs);
-        if (j->cov_mismatch == 0.0 && dof > 0.0 && isfinite(j->rr.cov_factor) &&
-            j->rr.cov_factor - 1.0 > 4.0 * sqrt(2.0 / dof))
-            j->cov_scaled = sqrt(j->rr.cov_factor);
-    }
-    if (j->cov_mismatch > 1.0 &&
-        (j->rr.robot_noise_rotation_rad > 0.0 || j->rr.robot_noise_translation > 0.0 ||
-         j->rr.cov_factor > 1.0)) {
-        j->status = MDQ_JUDGE_WEAK;
-        say(j, "the pose covariances (cov_*) look %.2gx too small for the residuals "
-               "(covariance_scale %.3g) and a common per-station error (robot_noise_*) or "
-               "factor (covariance_factor) does not explain it (covariance_scale_model %.3g, "
-               "covariance_trend %.2g): the "
-               "error bars come from them and are too small; check the detector's covariances, "
-               "whether many samples share one robot pose's error (interpolate pairing of a "
-               "robot that stops at stations: pair with settle), or drop the covariances "
-               "(cov_* columns; mdqd --no-pose-covariance)",
-            j->cov_mismatch, j->rr.cov_scale, j->rr.cov_scale_model, j->rr.cov_trend);
-        return 0;
-    }
-    if (j->cov_mismatch > 1.0) {
-        j->status = MDQ_JUDGE_WEAK;
-        say(j, "the pose covariances (cov_*) look %.2gx too small for the residuals "
-               "(covariance_scale %.3g): the error bars come from them and are too small by "
-               "that factor; check the detector's covariances or drop them (cov_* columns; mdqd "
-               "--no-pose-covariance)",
-            j->cov_mismatch, j->rr.cov_scale);
-        return 0;
-    }
-    j->status = MDQ_JUDGE_OK;
+    if (s.refined) covariance_check(j);
+    if (covariance_verdict(j)) return 0;
+    j->status = RES_JUDGE_OK;
     say(j, "ok");
     return 0;
-}
-
-/* ------------------------------------------------------------------ JSON -- */
-
-typedef struct {
-    FILE *f;
-    const char *indent;
-    int n;
-} writer;
-
-static void key(writer *w, const char *name)
-{
-    fprintf(w->f, "%s%s", w->n++ ? ",\n" : "", w->indent);
-    mdq_json_string(w->f, name);
-    fputs(": ", w->f);
-}
-
-static void k_str(writer *w, const char *name, const char *v)
-{
-    key(w, name);
-    mdq_json_string(w->f, v);
-}
-
-static void k_num(writer *w, const char *name, double v, int valid)
-{
-    key(w, name);
-    if (valid) mdq_json_number(w->f, v);
-    else fputs("null", w->f);
-}
-
-static void k_arr(writer *w, const char *name, const double *v, int n, int valid)
-{
-    key(w, name);
-    if (valid) mdq_json_array(w->f, v, n);
-    else fputs("null", w->f);
-}
-
-static void k_int(writer *w, const char *name, long long v)
-{
-    key(w, name);
-    fprintf(w->f, "%lld", v);
-}
-
-static void k_bool(writer *w, const char *name, int v)
-{
-    key(w, name);
-    fputs(v ? "true" : "false", w->f);
-}
-
-int mdq_judge_write_fields(FILE *f, const char *indent, const mdq_judge_options *o,
-                           const mdq_judgement *j, const mdq_refine_detail *detail,
-                           const long *lines, const int64_t *utimes)
-{
-    static const char *const obs_names[] = {"observable", "weak", "degenerate"};
-    writer w = {f, indent, 0};
-    int x = j->have_x, rf = j->have_refined;
-    int units_same = strcmp(o->robot_units, o->cam_units) == 0;
-    double t[3] = {0, 0, 0}, T[16] = {0};
-    if (x) {
-        mdq_dq_translation(j->X, t);
-        mdq_dq_to_matrix4(j->X, T);
-    }
-    k_str(&w, "setup", mdq_setup_name(o->setup));
-    k_str(&w, "transform", mdq_judge_transform_name(o->setup));
-    k_str(&w, "Y_transform", mdq_judge_y_name(o->setup));
-    k_str(&w, "method", o->method ? o->method : o->refined ? "refined" : "mdq");
-    k_str(&w, "units_in", units_same ? o->robot_units : "mixed");
-    k_str(&w, "robot_units", o->robot_units);
-    k_str(&w, "cam_units", o->cam_units);
-    k_bool(&w, "invert_robot", o->invert_robot);
-    k_bool(&w, "invert_cam", o->invert_cam);
-    k_int(&w, "samples", (long long)j->samples);
-    k_str(&w, "status", mdq_judge_status_name(j->status));
-    k_str(&w, "message", j->message);
-    k_arr(&w, "dual_quaternion", j->X, 8, x);
-    k_arr(&w, "rotation_quaternion", j->X, 4, x);
-    k_arr(&w, "translation_mm", t, 3, x);
-    key(&w, "matrix");
-    if (x) {
-        fputs("[\n", f);
-        for (int r = 0; r < 4; r++) {
-            fprintf(f, "%s  ", indent);
-            mdq_json_array(f, T + 4 * r, 4);
-            fputs(r < 3 ? ",\n" : "\n", f);
-        }
-        fprintf(f, "%s]", indent);
-    } else {
-        fputs("null", f);
-    }
-    if (rf) k_arr(&w, "Y_dual_quaternion", j->Y, 8, 1);
-    int cf = j->he_status == MDQ_OK;
-    k_num(&w, "residual", j->he.residual, cf);
-    k_num(&w, "residual_rotation_rad", rf ? j->rr.rms_rotation_rad : j->he.residual_rotation_rad,
-          rf || cf);
-    k_num(&w, "residual_translation_mm", rf ? j->rr.rms_translation : j->he.residual_translation,
-          rf || cf);
-    k_num(&w, "condition", j->he.condition, cf);
-    k_arr(&w, "eigenvalues", j->he.eigenvalues, 4, mdq_json_all_finite(j->he.eigenvalues, 4));
-    k_int(&w, "iterations", rf ? j->rr.iterations : j->he.iterations);
-    int sig = rf && j->rr.sigma_valid && mdq_json_all_finite(&j->rr.sigma_rotation_rad, 1) &&
-              mdq_json_all_finite(&j->rr.sigma_translation, 1);
-    k_num(&w, "sigma_rotation_rad", j->rr.sigma_rotation_rad, sig);
-    k_num(&w, "sigma_translation_mm", j->rr.sigma_translation, sig);
-    if (rf) {
-        k_num(&w, "noise_rotation_rad", j->rr.noise_rotation_rad, 1);
-        k_num(&w, "noise_translation_mm", j->rr.noise_translation, 1);
-        k_num(&w, "dof_rotation", j->rr.dof_rotation, 1);
-        k_num(&w, "dof_translation", j->rr.dof_translation, 1);
-        k_int(&w, "outliers", j->rr.n_outliers);
-        key(&w, "rejected_lines");
-        fputc('[', f);
-        for (int32_t i = 0, k = 0; i < j->rr.n_samples; i++)
-            if (detail[i].outlier) {
-                if (lines) fprintf(f, "%s%ld", k ? ", " : "", lines[i]);
-                else if (utimes) fprintf(f, "%s%lld", k ? ", " : "", (long long)utimes[i]);
-                else fprintf(f, "%s%ld", k ? ", " : "", (long)i);
-                k++;
-            }
-        fputc(']', f);
-        /* issue 14.2: per-sample covariances (mdq_refine_add_cov) used or not */
-        k_bool(&w, "weighted", j->rr.weighted);
-        k_int(&w, "samples_with_covariance", j->rr.n_cov);
-        k_num(&w, "covariance_scale", j->rr.cov_scale,
-              j->rr.weighted && mdq_json_all_finite(&j->rr.cov_scale, 1));
-        /* lib/mdq.h "Robot noise": the common per-station variances the fit estimated */
-        k_num(&w, "robot_noise_rotation_rad", j->rr.robot_noise_rotation_rad,
-              j->rr.weighted && mdq_json_all_finite(&j->rr.robot_noise_rotation_rad, 1));
-        k_num(&w, "robot_noise_translation_mm", j->rr.robot_noise_translation,
-              j->rr.weighted && mdq_json_all_finite(&j->rr.robot_noise_translation, 1));
-        k_num(&w, "covariance_scale_model", j->rr.cov_scale_model,
-              j->rr.weighted && mdq_json_all_finite(&j->rr.cov_scale_model, 1));
-        k_num(&w, "covariance_trend", j->rr.cov_trend,
-              j->rr.weighted && mdq_json_all_finite(&j->rr.cov_trend, 1));
-        /* lib/mdq.h "Repeated robot poses": distinct robot poses, the sigmas' widening */
-        k_int(&w, "stations", j->rr.n_stations);
-        k_num(&w, "repeat_factor_rotation", j->rr.repeat_factor_rotation,
-              mdq_json_all_finite(&j->rr.repeat_factor_rotation, 1) && j->rr.n_stations > 0);
-        k_num(&w, "repeat_factor_translation", j->rr.repeat_factor_translation,
-              mdq_json_all_finite(&j->rr.repeat_factor_translation, 1) && j->rr.n_stations > 0);
-        /* the common factor on the stated covariances (lib/mdq.h "Robot noise", k) */
-        k_num(&w, "covariance_factor", j->rr.cov_factor,
-              j->rr.weighted && mdq_json_all_finite(&j->rr.cov_factor, 1));
-    }
-    /* observability: the refinement's when it ran, else the closed form's */
-    const mdq_refine_observability obs = o->refined && (rf || j->refine_status == MDQ_E_DEGENERATE)
-                                             ? j->rr.observability : j->he.observability;
-    const char *msg = o->refined && (rf || j->refine_status == MDQ_E_DEGENERATE)
-                          ? j->rr.message : j->he.message;
-    const double *ax = o->refined && (rf || j->refine_status == MDQ_E_DEGENERATE)
-                           ? j->rr.suggested_axis : j->he.suggested_axis;
-    double mx = o->refined && rf ? j->rr.max_relative_rotation_rad
-                                 : j->he.max_relative_rotation_rad;
-    int have_obs = msg != NULL;
-    k_str(&w, "observability", have_obs ? obs_names[obs] : "unknown");
-    k_str(&w, "observability_message", have_obs ? msg : "");
-    k_arr(&w, "suggested_axis", ax, 3, have_obs);
-    k_num(&w, "max_relative_rotation_rad", mx, have_obs && mdq_json_all_finite(&mx, 1));
-    if (rf) k_arr(&w, "closed_form_dual_quaternion", j->rr.X_closed_form, 8, 1);
-    {
-        int amb = rf ? j->rr.ambiguous : j->he.ambiguous;
-        const double *alt = rf ? j->rr.X_alternative : j->he.dq_alternative;
-        double ratio = rf ? j->rr.sign_fit_ratio : j->he.sign_fit_ratio;
-        k_num(&w, "sign_fit_ratio", ratio, ratio > 0.0 && mdq_json_all_finite(&ratio, 1));
-        k_arr(&w, "alternative_dual_quaternion", alt, 8, amb && mdq_json_all_finite(alt, 8));
-        if (rf) k_num(&w, "alternative_cost_gap", j->rr.alternative_cost_gap,
-                      amb && mdq_json_all_finite(&j->rr.alternative_cost_gap, 1));
-    }
-    key(&w, "diagnosis");
-    {
-        char dmsg[420];
-        const mdq_diagnosis *d = &j->diag;
-        if (!j->have_diag)
-            snprintf(dmsg, sizeof dmsg, "not checked (fewer than 3 stored samples)");
-        else if (j->status == MDQ_JUDGE_INCONSISTENT || d->swap_suspected)
-            snprintf(dmsg, sizeof dmsg, "%s", j->message);
-        else
-            snprintf(dmsg, sizeof dmsg, "the given convention fits best (the alternatives "
-                     "fit %.0fx worse)", d->fit_ratio > 0.0 ? 1.0 / d->fit_ratio : 0.0);
-        fprintf(f, "{\"convention\": ");
-        mdq_json_string(f, j->convention ? j->convention : "given");
-        fputs(", \"fit_ratio\": ", f);
-        if (j->have_diag) mdq_json_number(f, d->fit_ratio); else fputs("null", f);
-        fputs(", \"scale\": ", f);
-        if (j->have_diag) mdq_json_number(f, d->scale); else fputs("null", f);
-        fputs(", \"best\": ", f);
-        mdq_json_string(f, j->have_diag ? mdq_diag_convention_name(d->best) : "unknown");
-        fputs(", \"message\": ", f);
-        mdq_json_string(f, dmsg);
-        fputc('}', f);
-    }
-    if (rf) {
-        key(&w, "samples_detail");
-        fputc('[', f);
-        for (int32_t i = 0; i < j->rr.n_samples; i++) {
-            fprintf(f, "%s\n%s  {", i ? "," : "", indent);
-            if (lines) fprintf(f, "\"line\": %ld", lines[i]);
-            else if (utimes) fprintf(f, "\"utime\": %lld", (long long)utimes[i]);
-            else fprintf(f, "\"index\": %ld", (long)i);
-            fputs(", \"rotation_rad\": ", f);
-            mdq_json_number(f, detail[i].rotation_rad);
-            fputs(", \"translation_mm\": ", f);
-            mdq_json_number(f, detail[i].translation);
-            fprintf(f, ", \"outlier\": %s}", detail[i].outlier ? "true" : "false");
-        }
-        fprintf(f, "\n%s]", indent);
-    }
-    return ferror(f) ? -1 : 0;
 }

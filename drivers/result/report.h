@@ -1,16 +1,21 @@
 /*
  * report.h - mdq-calibrate --report: one self-contained HTML file (inline SVG and CSS, no
- * script, no network) that shows a judged calibration (issue 12.5):
- *   - the verdict: status, message, sigma, residuals, observability, the diagnosis;
- *   - the result in every format of format.h (json = the caller's full document);
- *   - per-station residual bars (rotation deg, translation mm), outliers marked;
+ * script, no network) that shows a judged calibration, in this order:
+ *   - the verdict (id "status"): status and message;
+ *   - Result (id "summary"): transform, method, translation, quaternion, sigma, residuals,
+ *     outliers, observability;
+ *   - Diagnosis (id "diagnosis"): which convention the data fit;
+ *   - Residuals per station: rotation (deg) and translation (mm) bars, outliers marked
+ *     (refined with a solution only);
  *   - the rotation axes of the relative robot motions on a disc (the upper hemisphere
  *     seen from +z, an axis and its opposite are one point), the coverage that decides
- *     observability, with the suggested axis when there is one.
+ *     observability, with the suggested axis when there is one;
+ *   - the result in every format of format.h (ids "out-<format>"; json = the caller's
+ *     full document, last), each in a <pre> that wraps long lines.
  * Every SVG is a well-formed XML element; text is HTML-escaped.
  */
-#ifndef MDQ_REPORT_H
-#define MDQ_REPORT_H
+#ifndef RES_REPORT_H
+#define RES_REPORT_H
 
 #include <stddef.h>
 
@@ -23,23 +28,23 @@ extern "C" {
 
 typedef struct {
     const char *source;               /* the input's name (shown in the title) */
-    const mdq_judge_options *o;       /* required */
-    const mdq_judgement *j;           /* required */
+    const res_judge_options *o;       /* required */
+    const res_judgement *j;           /* required */
     const mdq_refine_buffer *buf;     /* nullable: the stored samples (axes plot) */
     const mdq_refine_detail *detail;  /* nullable: buf->n residuals (bars), when refined */
     const long *lines;                /* nullable: a label (input line) per stored sample */
     const char *json;                 /* nullable: the JSON result document */
-    const mdq_fmt_result *fr;         /* required: X, frames and status for the formats */
-} mdq_report_input;
+    const res_fmt_result *fr;         /* required: X, frames and status for the formats */
+} res_report_input;
 
 /* Most relative motions drawn on the axes plot (pairs of stored samples). */
-#define MDQ_REPORT_MAX_AXES 1500
+#define RES_REPORT_MAX_AXES 1500
 
 /* The HTML into a malloc'ed NUL-terminated string (*out, caller frees). 0, or -1 with why
-   (out of memory, missing arguments). Save it with mdq_fmt_save (nothing half-written). */
-int mdq_report_html(const mdq_report_input *in, char **out, char *why, size_t why_len);
+   (out of memory, missing arguments). Save it with res_fmt_save (nothing half-written). */
+int res_report_html(const res_report_input *in, char **out, char *why, size_t why_len);
 
 #ifdef __cplusplus
 }
 #endif
-#endif /* MDQ_REPORT_H */
+#endif /* RES_REPORT_H */
