@@ -76,7 +76,12 @@ install(TARGETS mdq_shared EXPORT mdqTargets
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT lib NAMELINK_COMPONENT dev)
 install(TARGETS mdq mdqlcm EXPORT mdqTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev)
-install(FILES ${CMAKE_SOURCE_DIR}/lib/mdq.h ${MDQ_LCM_FS100_HEADER}
+# The public headers of libmdq: the umbrella mdq.h and the module headers it includes
+# (lib/chol.h is internal to lib/ and not installed).
+set(MDQ_LIB_PUBLIC_HEADERS mdq.h status.h dq.h eig.h fs100.h handeye.h refine.h diagnose.h
+    pair.h plan.h)
+list(TRANSFORM MDQ_LIB_PUBLIC_HEADERS PREPEND ${CMAKE_SOURCE_DIR}/lib/)
+install(FILES ${MDQ_LIB_PUBLIC_HEADERS} ${MDQ_LCM_FS100_HEADER}
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/mdq COMPONENT dev)
 install(FILES ${MDQ_LCM_HEADERS} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/mdq/lcmtypes COMPONENT dev)
 install(FILES ${MDQ_LCM_FILES} DESTINATION ${CMAKE_INSTALL_DATADIR}/mdq/lcmtypes COMPONENT dev)

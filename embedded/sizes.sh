@@ -7,7 +7,7 @@ set -eu
 SRC=$(cd "$(dirname "$0")/.." && pwd)
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
-STRUCTS=$(sed -n 's/^} \(mdq_[a-z0-9_]*\);.*/\1/p' "$SRC/lib/mdq.h")
+STRUCTS=$(cd "$SRC/lib" && sed -n 's/^} \(mdq_[a-z0-9_]*\);.*/\1/p' mdq.h $(sed -n 's/^#include "\(.*\.h\)"$/\1/p' mdq.h))
 {
     echo '#include "mdq.h"'
     for s in $STRUCTS; do echo "const char sizeof_$s[sizeof($s)] = {0};"; done

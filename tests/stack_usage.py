@@ -10,8 +10,9 @@ usage: stack_usage.py DIR [--budget FILE] [--table]
   --budget FILE: lines `name bytes` (`*` = every other public function); exits 1 when a
   function's worst case exceeds its budget.  --table: markdown table.
   --header mdq.h: each public declaration must carry `/* stack: N B */` (its documented
-  worst case) with N >= the measured value; exits 1 otherwise.
-  --annotate mdq.h: rewrite those annotations to the measured values.
+  worst case) with N >= the measured value; exits 1 otherwise. The declarations are looked
+  for in mdq.h and in the headers it includes with #include "..." (lib/'s module headers).
+  --annotate mdq.h: rewrite those annotations to the measured values (in each header).
 """
 import glob
 import os
@@ -97,16 +98,42 @@ def decl_spans(lines, names):
     return out
 
 
+def header_files(path):
+    """path and the headers it includes with #include "x.h" (same directory), in order."""
+    files = [path]
+    with open(path) as f:
+        for line in f:
+            m = re.match(r'^#include "([\w.]+)"', line)
+            if m:
+                inc = os.path.join(os.path.dirname(path), m.group(1))
+                if os.path.exists(inc) and inc not in files:
+                    files.append(inc)
+    return files
+
+
 def header(path, memo, public, annotate):
+    files = header_files(path)
+    found, bad = set(), 0
+    for p in files:
+        with open(p) as f:
+            found |= set(decl_spans(f.read().split("\n"), set(public)))
+    for name in public:
+        if name not in found:
+            print("stack_usage: %s not declared in %s" % (name, " ".join(files)))
+            bad += 1
+    for p in files:
+        bad += header_file(p, memo, public, annotate)
+    return bad
+
+
+def header_file(path, memo, public, annotate):
     with open(path) as f:
         lines = f.read().split("\n")
     spans = decl_spans(lines, set(public))
     only = re.compile(r"^ *\/\* stack: (\d+) B \*\/$")
     bad = 0
-    for name in public:
-        if name not in spans:
-            print("stack_usage: %s not declared in %s" % (name, path))
-            bad += 1
+    if not spans:
+        return 0
     for name in sorted(spans, key=lambda n: -spans[n]):     # bottom up: indices stay valid
         j = spans[name]
         nxt = j + 1 < len(lines) and only.match(lines[j + 1])

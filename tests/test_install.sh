@@ -50,7 +50,9 @@ soname=$(readelf -d "$L/libmdq.so" | sed -n 's/.*(SONAME).*\[\(.*\)\]/\1/p')
 nm -D --defined-only "$L/libmdq.so.0" | awk '{print $NF}' | sort -u >"$W/exported.txt"
 other=$(grep -v '^mdq_' "$W/exported.txt" | tr '\n' ' ' || true)
 [ -z "$other" ] || fail "libmdq.so exports non-mdq_ symbols: $other"
-grep -E '^[A-Za-z_][A-Za-z0-9_ ]*[ *]mdq_[a-z0-9_]+\(' "$S/lib/mdq.h" |
+# the public headers: mdq.h and the module headers it includes (lib/chol.h is internal)
+HEADERS="mdq.h $(sed -n 's/^#include "\([a-z0-9_]*\.h\)"$/\1/p' "$S/lib/mdq.h" | tr '\n' ' ')"
+(cd "$S/lib" && grep -hE '^[A-Za-z_][A-Za-z0-9_ ]*[ *]mdq_[a-z0-9_]+\(' $HEADERS) |
     sed -E 's/^[^(]*[ *](mdq_[a-z0-9_]+)\(.*/\1/' | sort -u >"$W/declared.txt"
 [ "$(wc -l <"$W/declared.txt")" -ge 40 ] || fail "found only $(wc -l <"$W/declared.txt") functions in mdq.h"
 missing=$(comm -23 "$W/declared.txt" "$W/exported.txt" | tr '\n' ' ')
@@ -59,7 +61,10 @@ echo "ok   libmdq.so.0: SONAME $soname, exports all $(wc -l <"$W/declared.txt") 
      "($(wc -l <"$W/exported.txt") mdq_* symbols, nothing else); libmdq.a, libmdqlcm.a"
 
 # 3. headers and messages
-cmp -s "$S/lib/mdq.h" "$P/include/mdq/mdq.h" || fail "include/mdq/mdq.h differs from lib/mdq.h"
+for h in $HEADERS; do
+    cmp -s "$S/lib/$h" "$P/include/mdq/$h" || fail "include/mdq/$h missing or differs from lib/$h"
+done
+[ ! -e "$P/include/mdq/chol.h" ] || fail "include/mdq/chol.h installed (internal to lib/)"
 [ -f "$P/include/mdq/fs100_msg.h" ] || fail "no include/mdq/fs100_msg.h"
 n=0
 for lcm in "$S"/lcmtypes/*.lcm; do
@@ -68,7 +73,7 @@ for lcm in "$S"/lcmtypes/*.lcm; do
     [ -f "$P/include/mdq/lcmtypes/mdq_$t.h" ] || fail "no generated header mdq/lcmtypes/mdq_$t.h"
     n=$((n + 1))
 done
-echo "ok   include/mdq/{mdq.h,fs100_msg.h}, $n messages: share/mdq/lcmtypes/*.lcm + include/mdq/lcmtypes/*.h"
+echo "ok   include/mdq/{$(echo $HEADERS | tr ' ' ','),fs100_msg.h}, $n messages: share/mdq/lcmtypes/*.lcm + include/mdq/lcmtypes/*.h"
 
 # 4. nothing installed points back into the build or source tree (relocatable .pc / CMake files)
 # (the prefix itself lies under the build tree here: its own path is taken out first)

@@ -1,0 +1,223 @@
+/* refine.h - maximum-likelihood X and Y under the absolute-pose model: outliers, error
+ * bars, sign and observability checks, camera covariances, and an incremental variant.
+ * Residuals: r_rot (rad) and r_trans (caller's unit) of predicted^-1 * measured camera
+ * pose; X perturbed on the right by (phi_x, rho_x). Rules behind every field and the
+ * measurements: docs/lib/refine.md. */
+#ifndef MDQ_REFINE_H
+#define MDQ_REFINE_H
+
+#include "status.h"
+#include "handeye.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define MDQ_REFINE_NOISE_FLOOR 1e-10   /* noise floor (rad; translations times RMS |t|) */
+#define MDQ_REFINE_WEAK_ANGLE  0.17453292519943295   /* 10 degrees, rad */
+#define MDQ_REFINE_WEAK_SPREAD 0.035                  /* ~2 degrees RMS, rad */
+#define MDQ_REFINE_EXACT_PAIRS 2048     /* max_relative_rotation_rad exact up to this n */
+#define MDQ_REFINE_SIGMA_MIN_DOF     3.0   /* both families' dof at least this ... */
+#define MDQ_REFINE_SIGMA_MIN_SAMPLES 4     /* ... and this many inliers: sigma_valid */
+#define MDQ_REFINE_SAME_POSE_RAD 1e-4      /* robot rotations this close (rad) and */
+#define MDQ_REFINE_SAME_POSE_REL 1e-4      /* translations within this share of the
+                                              poses' extent: one station */
+#define MDQ_REFINE_AMBIGUOUS_DCOST   16.0  /* chi-square cost gap: the other is "clearly
+                                              worse" (4 sigma) */
+#define MDQ_REFINE_DISTINCT_ROT      1e-4  /* rad: two refined X farther apart are distinct */
+#define MDQ_REFINE_DISTINCT_REL      1e-4  /* times RMS |t_C|: the same for translations */
+
+/* One stored sample (mdq_refine_add / _add_cov). READ-ONLY; `white` may change between
+   versions. */
+typedef struct {
+    double T_robot_ee[8];    /* as given, normalised */
+    double T_cam_target[8];  /* as given, normalised */
+    double R_a[9], t_a[3];   /* A_i = E_i^-1 (eye-to-hand) or E_i (eye-in-hand), R and t */
+    double R_c[9], t_c[3];   /* C_i, R and t */
+    float white[21];         /* has_cov: L^-1 packed by rows ([r(r+1)/2 + c], c <= r), L L^T
+                                = camera covariance in the residual frame; else 0 */
+    int32_t has_cov;         /* 1: stored by mdq_refine_add_cov with a covariance */
+} mdq_refine_sample;
+
+/* The sample buffer: a view over CALLER-OWNED storage of `capacity` samples. */
+typedef struct {
+    mdq_setup setup;
+    mdq_refine_sample *samples;  /* caller's array */
+    int32_t capacity;
+    int32_t n;                   /* samples stored, 0..capacity */
+} mdq_refine_buffer;
+
+/* Bind buf to storage[capacity] (1 <= capacity <= INT32_MAX) for a setup; n = 0; the
+   storage is not read. MDQ_E_NULL, MDQ_E_RANGE. */
+mdq_status mdq_refine_init(mdq_refine_buffer *buf, mdq_setup setup,
+                           mdq_refine_sample *storage, int32_t capacity); /* stack: 8 B */
+
+/* Store one absolute sample (unit dual quaternions, caller's length unit; checked finite
+   and unit within MDQ_UNIT_TOL, then normalised). Errors: MDQ_E_NULL, MDQ_E_NONFINITE,
+   MDQ_E_NOT_UNIT, MDQ_E_FULL (at capacity). On any error the buffer is unchanged. */
+mdq_status mdq_refine_add(mdq_refine_buffer *buf, const double T_robot_ee[8],
+                          const double T_cam_target[8]); /* stack: 1912 B */
+
+/* mdq_refine_add with the camera pose's 6x6 covariance: cov = 21 upper-triangle entries
+   (row by row: 00 01 .. 05 11 .. 55) over (dtheta rad, dt caller's unit) in the camera
+   frame, R_C = Exp(dtheta) R_hat, t_C = t_hat + dt (mdq-detect's cov_00 .. cov_55).
+   cov = NULL: mdq_refine_add. Errors: as mdq_refine_add, MDQ_E_NONFINITE, MDQ_E_RANGE (not
+   positive definite, a Cholesky pivot < 1e-12 of its diagonal, or beyond single precision). */
+mdq_status mdq_refine_add_cov(mdq_refine_buffer *buf, const double T_robot_ee[8],
+                              const double T_cam_target[8], const double cov[21]);
+    /* stack: 1912 B */
+
+#define MDQ_REFINE_MIXED_MIN_OWN 4     /* samples without a covariance to fit their own */
+#define MDQ_REFINE_ROBOT_MIN_SAMPLES 8 /* inlier covariance samples to fit robot noise */
+#define MDQ_REFINE_COV_TREND_MAX 4.0   /* cov_trend beyond: the model does not hold */
+
+typedef struct {
+    int max_iterations;       /* LM iterations per (re-)solve (default 50, >= 1) */
+    int max_reweights;        /* rounds (outliers, M-estimate, variances) after the first
+                                 solve (default 10, >= 0) */
+    double outlier_threshold; /* k: outlier when z > 3 k^2 v_rob (default 4.0); 0 = keep
+                                 every sample. The tools' --outlier-threshold */
+    double tolerance;         /* stop LM when the relative cost decrease < this (1e-12) */
+} mdq_refine_options;
+
+/* Defaults as stated in mdq_refine_options. */
+mdq_status mdq_refine_options_default(mdq_refine_options *opt); /* stack: 8 B */
+
+typedef struct {
+    double X[8];                  /* T_robot_cam (eye-to-hand) / T_ee_cam, P.w >= 0 */
+    double Y[8];                  /* T_ee_target (eye-to-hand) / T_robot_target, P.w >= 0 */
+    double sigma_rotation_rad;    /* expected RMS rotation error of X (rad) */
+    double sigma_translation;     /* the same for translation (caller's unit) */
+    double cov_X[36];             /* 6x6 covariance of (phi_x, rho_x), row-major */
+    double noise_rotation_rad;    /* estimated per-axis noise of one sample, rad */
+    double noise_translation;     /* and caller's unit */
+    double rms_rotation_rad;      /* RMS |r_rot| over the inliers */
+    double rms_translation;       /* RMS |r_trans| over the inliers */
+    double X_closed_form[8];      /* the starting point (mdq_he_solve), P.w >= 0 */
+    int32_t n_samples, n_inliers, n_outliers;
+    int iterations;               /* LM iterations, all rounds */
+    int reweights;                /* rounds performed */
+    mdq_refine_observability observability;
+    double rotation_spread_rad[3]; /* sqrt(s0 <= s1 <= s2) of the rotation scatter */
+    double max_relative_rotation_rad;
+    double suggested_axis[3];     /* robot frame, unit; {0,0,0} when OBSERVABLE */
+    const char *message;          /* English diagnosis, static, never NULL */
+    /* error bars */
+    int sigma_valid;              /* 0: sigma_*, cov_X are NaN (too few samples or dof) */
+    int stations_needed;          /* sigma_valid = 0: add at least this many; else 0 */
+    double dof_rotation;          /* residual dof per family: 3 n_in minus its share */
+    double dof_translation;       /* of the 12 parameters */
+    /* sign choice */
+    int ambiguous;                /* 1: X_alternative fits not clearly worse than X */
+    double X_alternative[8];      /* the other refined X, or zero */
+    double sign_fit_ratio;        /* mdq_he_result.sign_fit_ratio, passed through */
+    double Y_alternative[8];      /* its Y, or zero */
+    double alternative_cost_gap;  /* chi-square cost of the other minus X's, >= 0 */
+    /* weighted samples */
+    int weighted;                 /* 1: the fit used covariances */
+    int32_t n_cov;                /* samples stored with a covariance */
+    double cov_scale;             /* weighted: chi-square per dof against the STATED
+                                     covariances (~1 when right); else 0 */
+    /* common per-station variances ("robot noise") */
+    double robot_noise_rotation_rad; /* sqrt(v_r), per axis, rad; 0: none */
+    double robot_noise_translation;  /* sqrt(v_t), per axis, caller's unit; 0: none */
+    double cov_scale_model;       /* weighted: cov_scale with k and V (~1); else 0 */
+    double cov_trend;             /* trust check, ~N(0, 1) when the model holds; else 0 */
+    double cov_factor;            /* weighted: k >= 1 on the stated covariances; else 0 */
+    /* repeated robot poses */
+    int32_t n_stations;           /* runs of inliers at one robot pose */
+    double repeat_factor_rotation;   /* d_f: factor on X's error variance from the */
+    double repeat_factor_translation;/* samples' sharing a station (1: none) */
+    double repeat_rho_rotation;      /* rho_f: share of a residual's variance common */
+    double repeat_rho_translation;   /* to its station (0: none) */
+} mdq_refine_result;
+
+/* Per-sample output, one per stored sample in buffer order. */
+typedef struct {
+    double rotation_rad;          /* |r_rot,i| at the solution */
+    double translation;           /* |r_trans,i| at the solution (caller's unit) */
+    int outlier;                  /* 1: excluded from the final solve */
+} mdq_refine_detail;
+
+/* *same = 1 when robot poses A, B are one station's: rotations within
+   MDQ_REFINE_SAME_POSE_RAD, each translation axis within tol (caller's unit).
+   Errors: MDQ_E_NULL, MDQ_E_RANGE (tol < 0 or not finite), MDQ_E_NONFINITE. */
+mdq_status mdq_refine_same_pose(const double A[8], const double B[8], double tol, int *same);
+    /* stack: 704 B */
+
+/* Refine X, Y over buf (not modified); opt NULL: defaults. detail[buf->n]: REQUIRED (also
+   the inlier set's working memory), must not alias buf. MDQ_OK also with observability
+   WEAK, sigma_valid = 0 or ambiguous = 1: the caller reports them. Errors: MDQ_E_NULL,
+   MDQ_E_RANGE (options), MDQ_E_TOO_FEW (n < 3), MDQ_E_DEGENERATE (only the observability
+   fields valid), MDQ_E_SIGN_AMBIGUOUS / MDQ_E_NONFINITE (closed-form start). Time O(n) per
+   LM iteration (+ O(n^2) when n <= MDQ_REFINE_EXACT_PAIRS). Stack budget 8 KB. */
+mdq_status mdq_refine_solve(const mdq_refine_buffer *buf, const mdq_refine_options *opt,
+                            mdq_refine_result *res, mdq_refine_detail *detail); /* stack: 7952 B */
+
+/* ---- incremental: one Gauss-Newton step over every sample from a fixed linearisation
+ * point (X0, Y0), O(1) memory and time per sample; sums per family, covariance samples
+ * whitened apart. Deterministic. docs/lib/refine.md "Incremental". The caller may set the
+ * gates and robot_* terms between adds. */
+typedef struct {
+    mdq_setup setup;
+    double X0[8], Y0[8];                 /* linearisation point, unit, canonical */
+    double gate_rotation, gate_translation; /* |r|^2 gates (rad^2, unit^2); 0 = none */
+    double H_rotation[144], H_translation[144]; /* upper triangles, row-major */
+    double g_rotation[12], g_translation[12];
+    double ss_rotation, ss_translation;  /* at (X0, Y0) */
+    int64_t n, n_outliers;               /* samples added (both groups) / gated out */
+    /* covariance samples: whitened rows, weight 1 */
+    double gate_white;                   /* |e_f|^2 gate per family; init 3 k^2; 0 = none */
+    double Hw_rotation[144], Hw_translation[144]; /* e[0..2] / e[3..5] rows */
+    double gw_rotation[12], gw_translation[12];
+    double ssw_rotation, ssw_translation; /* sum |e_f|^2 at (X0, Y0) */
+    double sv_rotation, sv_translation;  /* sum of tr(Sigma_r,f) (rad^2, unit^2) */
+    int64_t n_white;                     /* of n: added with a covariance */
+    double robot_var_rotation;           /* v_r, v_t (rad^2, unit^2) whitening covariance */
+    double robot_var_translation;        /* samples at their add (>= 0; init 0) */
+    double robot_cov_factor;             /* k likewise (>= 1; init 1) */
+} mdq_refine_inc;
+
+/* Start empty at (X0, Y0) (unit, checked, normalised) with the seed's per-axis noise (> 0,
+   e.g. mdq_refine_result.noise_*) and outlier_threshold k >= 0 (gates 3 k^2 noise^2).
+   Errors: MDQ_E_NULL, MDQ_E_RANGE (setup, noise, k), MDQ_E_NONFINITE, MDQ_E_NOT_UNIT. */
+mdq_status mdq_refine_inc_init(mdq_refine_inc *inc, mdq_setup setup, const double X0[8],
+                               const double Y0[8], double noise_rotation_rad,
+                               double noise_translation, double outlier_threshold);
+    /* stack: 552 B */
+/* Add one absolute sample (as mdq_refine_add: checked, normalised). A gated outlier is
+   MDQ_OK (counted in n_outliers). On error inc is unchanged. O(1). */
+mdq_status mdq_refine_inc_add(mdq_refine_inc *inc, const double T_robot_ee[8],
+                              const double T_cam_target[8]); /* stack: 2600 B */
+/* Add one sample with its camera covariance (mdq_refine_add_cov's convention and checks;
+   cov = NULL: mdq_refine_inc_add), whitened with inc's robot_* terms (robot_cov_factor < 1
+   or not finite: MDQ_E_RANGE), gated by gate_white. On error inc is unchanged. O(1). */
+mdq_status mdq_refine_inc_add_cov(mdq_refine_inc *inc, const double T_robot_ee[8],
+                                  const double T_cam_target[8], const double cov[21]);
+    /* stack: 2600 B */
+/* The step into res: X, Y, sigma_*, cov_X, noise_*, rms_*, dof_*, sigma_valid, n_samples
+   (added + gated), n_inliers, n_outliers, weighted, n_cov, cov_scale*, robot_noise_*,
+   cov_factor, X_closed_form = X0, message; observability OBSERVABLE, the rest zero. inc is
+   not modified. Errors: MDQ_E_NULL, MDQ_E_TOO_FEW (n < 4), MDQ_E_DEGENERATE (normal
+   matrix not positive definite), MDQ_E_NONFINITE. */
+mdq_status mdq_refine_inc_solve(const mdq_refine_inc *inc, mdq_refine_result *res);
+    /* stack: 2544 B */
+/* Add buf->samples[first .. first + count) as mdq_refine_inc_add / _add_cov would (has_cov:
+   its stored factor); buf->setup must be inc's. detail[count] (nullable): |r_rot|, |r_trans|
+   at (X0, Y0), outlier = gated. Errors: MDQ_E_NULL, MDQ_E_RANGE (setup, range),
+   MDQ_E_NONFINITE (inc then holds the samples before the bad one). O(count). */
+mdq_status mdq_refine_inc_add_stored(mdq_refine_inc *inc, const mdq_refine_buffer *buf,
+                                     int32_t first, int32_t count, mdq_refine_detail *detail);
+    /* stack: 2096 B */
+/* dst += src (sums, counts; dst's robot_* kept). Same setup and point (1e-12 relative per
+   component) or MDQ_E_RANGE; MDQ_E_NULL. */
+mdq_status mdq_refine_inc_merge(mdq_refine_inc *dst, const mdq_refine_inc *src); /* stack: 8 B */
+/* Move the linearisation point to (X, Y), keeping every sample's information. Errors as
+   init. */
+mdq_status mdq_refine_inc_relinearise(mdq_refine_inc *inc, const double X[8],
+                                      const double Y[8]); /* stack: 1232 B */
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* MDQ_REFINE_H */
