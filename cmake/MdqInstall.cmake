@@ -1,4 +1,4 @@
-# Install rules (issue 12.1): `make install [PREFIX=/usr/local] [DESTDIR=...]` runs
+# Install rules: `make install [PREFIX=/usr/local] [DESTDIR=...]` runs
 # `cmake --install build --prefix PREFIX`; `make deb` packs the same rules with CPack
 # (cmake/MdqPackage.cmake). Included at the end of the top-level CMakeLists.txt, once every
 # program target exists. Components: "runtime" (programs, man pages, unit, config: the mdq

@@ -1,6 +1,6 @@
 #!/bin/sh
 # Code size per module (text/data/bss of each lib/ object, -O2) and sizeof of every public
-# struct, per target (docs/embedded.md, issue 15). sizeof is read from the symbol sizes of
+# struct, per target (docs/embedded.md). sizeof is read from the symbol sizes of
 # arrays `char sizeof_T[sizeof(T)]`, so nothing has to run on the target.
 #   embedded/sizes.sh > sizes.md      (targets whose compiler is missing are skipped)
 set -eu

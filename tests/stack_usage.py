@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Worst-case stack of every public libmdq function from gcc's call graph (issue 15).
+"""Worst-case stack of every public libmdq function from gcc's call graph.
 
 usage: stack_usage.py DIR [--budget FILE] [--table]
   DIR holds the *.ci files of a `gcc -O2 -fstack-usage -fcallgraph-info=su` build of lib/.

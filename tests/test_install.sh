@@ -1,5 +1,5 @@
 #!/bin/sh
-# test_install.sh BUILD SRC WORK "PROGRAMS" (issue 12.1): install the build tree into a
+# test_install.sh BUILD SRC WORK "PROGRAMS": install the build tree into a
 # temporary prefix (what `make install PREFIX=...` runs), check what it put there, then build
 # two out-of-tree consumers against it, one with pkg-config + cc and one with CMake's
 # find_package (examples/link/), run them, and check they compute the same X as the installed
