@@ -1,7 +1,6 @@
-/* diagnose.h - convention and unit checks: do the samples fit the convention they were
- * given in (the buffer's setup, poses as stored), or does an inverted side, the other
- * setup or a unit factor explain them far better? Method, the two classes of conventions
- * and the measurements behind the thresholds: docs/lib/diagnose.md. */
+/* diagnose.h - do the samples fit the convention they were given in (the buffer's setup,
+ * poses as stored), or do an inverted side, the other setup or a unit factor fit far
+ * better? Method and measurements: docs/lib/diagnose.md. */
 #ifndef MDQ_DIAGNOSE_H
 #define MDQ_DIAGNOSE_H
 
@@ -35,36 +34,33 @@ typedef enum {
 
 typedef struct {
     /* per convention, indexed by mdq_diag_convention */
-    double misfit[MDQ_DIAG_COUNT];              /* >= 1 (1: the best fit); HUGE_VAL if
-                                                   unsolvable */
+    double misfit[MDQ_DIAG_COUNT];              /* >= 1, 1 = best; HUGE_VAL: unsolvable */
     double misfit_rotation_rad[MDQ_DIAG_COUNT]; /* median |r_rot| (rad) */
     double misfit_translation[MDQ_DIAG_COUNT];  /* median |r_trans| (camera's unit) */
-    /* the verdict */
-    double fit_ratio;          /* min(misfit GIVEN, INVERT_BOTH) / min(misfit INVERT_ROBOT,
-                                  INVERT_CAM): < 1 the given class fits better; above
-                                  MDQ_DIAG_RATIO the other class fits that many times better */
-    int inconsistent;          /* 1: fit_ratio > MDQ_DIAG_RATIO, or scale_snapped != 1 and
-                                  scale_fit_ratio > MDQ_DIAG_RATIO (n >= MIN_SAMPLES) */
-    mdq_diag_convention best;  /* GIVEN unless fit_ratio > MDQ_DIAG_RATIO; then the better
-                                  of INVERT_ROBOT (= other setup) and INVERT_CAM */
-    double member_ratio;       /* fit_ratio > MDQ_DIAG_RATIO: misfit of the other member
-                                  of best's class / misfit[best] (>= 1), else 1 */
-    int best_clear;            /* 1: best is GIVEN, or member_ratio > MDQ_DIAG_HINT_RATIO
-                                  with n >= MDQ_DIAG_HINT_MIN_SAMPLES; 0: INVERT_ROBOT and
-                                  INVERT_CAM are equally likely (name both fixes) */
-    double swap_ratio;         /* misfit[GIVEN] / misfit[INVERT_BOTH]: > 1 both-inverted
-                                  poses fit the translations better (hint only) */
-    int swap_suspected;        /* 1: not wrong, n >= MDQ_DIAG_HINT_MIN_SAMPLES and
-                                  swap_ratio > MDQ_DIAG_HINT_RATIO: the robot and camera
-                                  poses may both be inverted, X and Y then trade places
-                                  (X would be T_ee_target / T_robot_target): check */
-    /* units, for best */
-    double scale;              /* least-squares s: robot translations times s match the
-                                  camera's (1 for consistent units) */
-    double scale_snapped;      /* s rounded to a common factor (1000, 1/1000, 25.4, 1/25.4,
-                                  100, 1/100, 10, 1/10) within MDQ_DIAG_SNAP_TOL, else 1 */
-    double scale_fit_ratio;    /* median |r_trans| at s = 1 / at s = scale_snapped (1 when
-                                  nothing snapped) */
+    /* the verdict. fit_ratio = min(misfit GIVEN, INVERT_BOTH) / min(INVERT_ROBOT,
+       INVERT_CAM): < 1 the given class fits better. inconsistent = 1 when fit_ratio >
+       MDQ_DIAG_RATIO, or scale_snapped != 1 and scale_fit_ratio > MDQ_DIAG_RATIO (n >=
+       MDQ_DIAG_MIN_SAMPLES). best: GIVEN, or the better of INVERT_ROBOT (= other setup)
+       and INVERT_CAM when fit_ratio > MDQ_DIAG_RATIO; member_ratio (>= 1): the other
+       member of best's class over misfit[best] (else 1); best_clear = 0: INVERT_ROBOT and
+       INVERT_CAM equally likely (name both fixes). swap_ratio = misfit[GIVEN] /
+       misfit[INVERT_BOTH] (hint only); swap_suspected: not inconsistent, n >=
+       MDQ_DIAG_HINT_MIN_SAMPLES and swap_ratio > MDQ_DIAG_HINT_RATIO: both sides may be
+       inverted, X and Y trading places (X would be T_ee_target / T_robot_target). */
+    double fit_ratio;
+    int inconsistent;
+    mdq_diag_convention best;
+    double member_ratio;
+    int best_clear;
+    double swap_ratio;
+    int swap_suspected;
+    /* units, for best: robot translations times scale match the camera's; scale_snapped
+       = scale rounded to 1000, 1/1000, 25.4, 1/25.4, 100, 1/100, 10 or 1/10 within
+       MDQ_DIAG_SNAP_TOL, else 1; scale_fit_ratio = median |r_trans| at s = 1 / at
+       scale_snapped (1 when nothing snapped) */
+    double scale;
+    double scale_snapped;
+    double scale_fit_ratio;
     double rms_robot_translation;   /* RMS |t| of T_robot_ee (caller's unit) */
     double rms_camera_translation;  /* RMS |t| of T_cam_target (caller's unit) */
 } mdq_diagnosis;

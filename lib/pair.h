@@ -1,10 +1,8 @@
-/* pair.h - the pairing engine: which robot pose belongs to a camera image. One
- * implementation for mdqd (live) and mdq-calibrate --robot/--camera (offline).
- * Times: int64 microseconds on the robot's clock. Poses: unit dual quaternions T_robot_ee
- * in the caller's translation unit (mm in mdqd). No heap: the caller owns the ring storage
- * and the clock-offset scratch. A query's outcome (ok / no robot / gap / moving /
- * duplicate) is an mdq_pair_result out-parameter; the mdq_status says whether the call
- * ran. See docs/lib/pair.md. */
+/* pair.h - which robot pose belongs to a camera image (mdqd live, mdq-calibrate offline).
+ * Times: int64 us on the robot's clock; poses: unit T_robot_ee, caller's unit (mm in
+ * mdqd). The caller owns the ring storage and the scratch. A query's outcome is an
+ * mdq_pair_result out-parameter; the mdq_status says whether the call ran.
+ * See docs/lib/pair.md. */
 #ifndef MDQ_PAIR_H
 #define MDQ_PAIR_H
 
@@ -57,10 +55,9 @@ mdq_status mdq_pair_pose_distance(const double a[8], const double b[8], double *
    *result MDQ_PAIR_OK (dest set), MDQ_PAIR_NO_ROBOT, MDQ_PAIR_GAP. MDQ_E_NULL. */
 mdq_status mdq_pair_at(const mdq_pair_ring *r, int64_t t_us, int64_t max_gap_us, double dest[8],
                        mdq_pair_result *result); /* stack: 960 B */
-/* Settle: still at t when every pose from the last one at or before t - window_us up to the
-   first at or after t lies within settle_mm (translation unit) and settle_deg of the pose at
-   t, with no gap > max_gap_us. Decided from the poses alone (no "running" bit).
-   *result MDQ_PAIR_OK (dest = pose at t), MOVING, NO_ROBOT, GAP. MDQ_E_NULL. */
+/* Settle: still when every pose from the last at or before t - window_us to the first at
+   or after t lies within settle_mm (caller's unit) and settle_deg of the pose at t, no gap
+   > max_gap_us. *result MDQ_PAIR_OK (dest = pose at t), MOVING, NO_ROBOT, GAP. */
 mdq_status mdq_pair_still(const mdq_pair_ring *r, int64_t t_us, int64_t max_gap_us,
                           int64_t window_us, double settle_mm, double settle_deg,
                           double dest[8], mdq_pair_result *result); /* stack: 1152 B */
@@ -68,13 +65,11 @@ mdq_status mdq_pair_still(const mdq_pair_ring *r, int64_t t_us, int64_t max_gap_
    3 * (span_us / step_us + 1) + 2 * (max_offset_us / step_us) + 1. MDQ_E_RANGE. */
 mdq_status mdq_pair_clock_scratch_len(int64_t span_us, int64_t max_offset_us, int64_t step_us,
                                       long *dest); /* stack: 8 B */
-/* Constant clock offset between two orientation streams ({w,x,y,z}, times strictly
-   increasing, any rates) by correlating their angular-speed profiles: robot time = camera
-   time + *offset_us, searched over |offset| <= max_offset_us on a grid of step_us, refined
-   to a sub-step value; *corr (nullable) = normalised correlation at the peak.
-   scratch[scratch_len]: caller memory (mdq_pair_clock_scratch_len). MDQ_E_NULL;
-   MDQ_E_RANGE (bad step/range, nr or nc < 10, span <= 0); MDQ_E_FULL (scratch too small);
-   MDQ_E_DEGENERATE (too little overlap or motion: no correlation). */
+/* Clock offset of two orientation streams (times strictly increasing) from their angular
+   speeds: robot time = camera time + *offset_us, |offset| <= max_offset_us, grid step_us;
+   *corr (nullable): correlation at the peak. scratch[scratch_len]: caller memory.
+   MDQ_E_NULL; MDQ_E_RANGE (step/range, nr or nc < 10, span <= 0); MDQ_E_FULL (scratch);
+   MDQ_E_DEGENERATE (too little overlap or motion). */
 mdq_status mdq_pair_clock_offset(const int64_t *t_robot_us, const double (*q_robot)[4], int nr,
                                  const int64_t *t_cam_us, const double (*q_cam)[4], int nc,
                                  int64_t max_offset_us, int64_t step_us, double *scratch,

@@ -1,9 +1,6 @@
-/* plan.h - station planning: how well a set of stations would fix X before any is
- * visited, and which stations to visit. Model: the refinement's absolute-pose model
- * linearised at the truth; station i is its predicted T_cam_target C_i, camera noise
- * isotropic per family in the target frame (sigma_rot rad per axis, sigma_trans per axis
- * in the caller's unit), robot poses exact. Parameters (phi_x, rho_x, phi_y, rho_y), the
- * refinement's right perturbations. No heap; caller-owned arrays. Derivation:
+/* plan.h - how well stations would fix X before any is visited, and which to visit. A
+ * station is its predicted T_cam_target, with per-axis camera noise (rad, caller's unit)
+ * in the target frame; parameters (phi_x, rho_x, phi_y, rho_y) as in refine.h. Model:
  * docs/lib/plan.md. */
 #ifndef MDQ_PLAN_H
 #define MDQ_PLAN_H
@@ -16,8 +13,8 @@ extern "C" {
 
 #define MDQ_PLAN_NP 12   /* parameters: phi_x, rho_x, phi_y, rho_y (3 each) */
 
-/* 1 when v[0..n) are all finite, else 0. An internal helper of plan.c, not part of the
-   contract (it returns int, not mdq_status); it leaves this header in a later release. */
+/* 1 when v[0..n) are all finite, else 0. Internal to plan.c (returns int, not
+   mdq_status); it leaves this header in a later release. */
 int mdq_plan_finite(const double *v, int n); /* stack: 8 B */
 
 /* info (12x12 row-major, caller-initialised, e.g. zero or a prior) += J_i^T W_i J_i of one
@@ -57,13 +54,11 @@ typedef struct {
 
 mdq_status mdq_plan_select_options_default(mdq_plan_select_options *opt); /* stack: 8 B */
 
-/* Choose n of m candidate stations (T_cam_target[m], per-candidate sigmas[m]) maximising
-   the criterion of info0 + their information (info0: a prior, e.g. a tiny multiple of the
-   identity so that the first greedy steps are defined): greedy, then at most max_passes
-   Fedorov exchange passes. opt may be NULL (defaults). Out: chosen[n] distinct candidate
-   indices; *score (nullable) the final criterion value. Time ~ m n (1 + max_passes)
-   evaluations of ~2000 flops. Errors: MDQ_E_NULL, MDQ_E_RANGE (n < 1, n > m, bad
-   options), MDQ_E_DEGENERATE (no candidate gives a finite score). */
+/* Choose n of m candidates (T_cam_target[m], sigmas[m]) maximising the criterion of
+   info0 (a prior, e.g. tiny * I) + their information: greedy, then <= max_passes exchange
+   passes; opt NULL: defaults. Out: chosen[n] distinct indices, *score (nullable).
+   Time ~ m n (1 + max_passes) x 2000 flops. Errors: MDQ_E_NULL, MDQ_E_RANGE (n < 1,
+   n > m, options), MDQ_E_DEGENERATE (no candidate gives a finite score). */
 mdq_status mdq_plan_select(const double (*T_cam_target)[8], const double *sigma_rotation_rad,
                            const double *sigma_translation, int m, int n,
                            const double info0[MDQ_PLAN_NP * MDQ_PLAN_NP],
