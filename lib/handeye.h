@@ -116,6 +116,10 @@ typedef enum {
     MDQ_REFINE_DEGENERATE = 2   /* X not observable: no result */
 } mdq_refine_observability;
 
+/* WEAK thresholds of mdq_observability_classify: */
+#define MDQ_REFINE_WEAK_ANGLE  0.17453292519943295   /* 10 degrees, rad */
+#define MDQ_REFINE_WEAK_SPREAD 0.035                  /* ~2 degrees RMS, rad */
+
 /* The verdict. s: eigenvalues s0 <= s1 <= s2 of the robot-frame rotation scatter (rad^2);
    max_rel: the largest relative rotation (rad); no_rotation: the s2 at or below which the
    robot never rotates.

@@ -14,8 +14,6 @@ extern "C" {
 #endif
 
 #define MDQ_REFINE_NOISE_FLOOR 1e-10   /* noise floor (rad; translations times RMS |t|) */
-#define MDQ_REFINE_WEAK_ANGLE  0.17453292519943295   /* 10 degrees, rad */
-#define MDQ_REFINE_WEAK_SPREAD 0.035                  /* ~2 degrees RMS, rad */
 #define MDQ_REFINE_EXACT_PAIRS 2048     /* max_relative_rotation_rad exact up to this n */
 #define MDQ_REFINE_SIGMA_MIN_DOF     3.0   /* both families' dof at least this ... */
 #define MDQ_REFINE_SIGMA_MIN_SAMPLES 4     /* ... and this many inliers: sigma_valid */
