@@ -1,4 +1,4 @@
-# Install rules (issue 12.1): `make install [PREFIX=/usr/local] [DESTDIR=...]` runs
+# Install rules: `make install [PREFIX=/usr/local] [DESTDIR=...]` runs
 # `cmake --install build --prefix PREFIX`; `make deb` packs the same rules with CPack
 # (cmake/MdqPackage.cmake). Included at the end of the top-level CMakeLists.txt, once every
 # program target exists. Components: "runtime" (programs, man pages, unit, config: the mdq
@@ -76,7 +76,12 @@ install(TARGETS mdq_shared EXPORT mdqTargets
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT lib NAMELINK_COMPONENT dev)
 install(TARGETS mdq mdqlcm EXPORT mdqTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev)
-install(FILES ${CMAKE_SOURCE_DIR}/lib/mdq.h ${MDQ_LCM_FS100_HEADER}
+# The public headers of libmdq: the umbrella mdq.h and the module headers it includes
+# (lib/chol.h is internal to lib/ and not installed).
+set(MDQ_LIB_PUBLIC_HEADERS mdq.h status.h dq.h eig.h fs100.h handeye.h refine.h diagnose.h
+    pair.h plan.h)
+list(TRANSFORM MDQ_LIB_PUBLIC_HEADERS PREPEND ${CMAKE_SOURCE_DIR}/lib/)
+install(FILES ${MDQ_LIB_PUBLIC_HEADERS} ${MDQ_LCM_FS100_HEADER}
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/mdq COMPONENT dev)
 install(FILES ${MDQ_LCM_HEADERS} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/mdq/lcmtypes COMPONENT dev)
 install(FILES ${MDQ_LCM_FILES} DESTINATION ${CMAKE_INSTALL_DATADIR}/mdq/lcmtypes COMPONENT dev)

@@ -1,13 +1,13 @@
 #!/bin/sh
 # Code size per module (text/data/bss of each lib/ object, -O2) and sizeof of every public
-# struct, per target (docs/embedded.md, issue 15). sizeof is read from the symbol sizes of
+# struct, per target (docs/embedded.md). sizeof is read from the symbol sizes of
 # arrays `char sizeof_T[sizeof(T)]`, so nothing has to run on the target.
 #   embedded/sizes.sh > sizes.md      (targets whose compiler is missing are skipped)
 set -eu
 SRC=$(cd "$(dirname "$0")/.." && pwd)
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
-STRUCTS=$(sed -n 's/^} \(mdq_[a-z0-9_]*\);.*/\1/p' "$SRC/lib/mdq.h")
+STRUCTS=$(cd "$SRC/lib" && sed -n 's/^} \(mdq_[a-z0-9_]*\);.*/\1/p' mdq.h $(sed -n 's/^#include "\(.*\.h\)"$/\1/p' mdq.h))
 {
     echo '#include "mdq.h"'
     for s in $STRUCTS; do echo "const char sizeof_$s[sizeof($s)] = {0};"; done
