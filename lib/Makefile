@@ -37,7 +37,7 @@ all: $(O)/libmdq.a
 $(O)/libmdq.a: $(OBJS)
 	$(AR) rcs $@ $(OBJS)
 
-$(O)/%.o: %.c mdq.h
+$(O)/%.o: %.c mdq.h mdq_internal.h
 	@mkdir -p $(O)
 	$(CC) $(WARN) $(MCU) $(CFLAGS) -c $< -o $@
 

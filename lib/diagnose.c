@@ -1,8 +1,5 @@
 /* diagnose.c - convention and unit checks of a sample set (contract: mdq.h, diagnose). */
-#include "mdq.h"
-
-#include <math.h>
-#include <string.h>
+#include "mdq_internal.h"
 
 static const double snap_factors[] = {1000.0, 1e-3, 25.4, 1.0 / 25.4, 100.0, 1e-2, 10.0, 0.1};
 
@@ -18,26 +15,6 @@ const char *mdq_diag_convention_name(mdq_diag_convention c)
 }
 
 /* ------------------------------------------------------------- helpers -- */
-
-static double dot3(const double *a, const double *b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-
-static void mv3(const double *R, const double *v, double *o) /* o = R v */
-{
-    for (int i = 0; i < 3; i++) o[i] = R[3 * i] * v[0] + R[3 * i + 1] * v[1] + R[3 * i + 2] * v[2];
-}
-
-static void mtv3(const double *R, const double *v, double *o) /* o = R^T v */
-{
-    for (int i = 0; i < 3; i++) o[i] = R[i] * v[0] + R[3 + i] * v[1] + R[6 + i] * v[2];
-}
-
-static void qmul(const double *a, const double *b, double *c) /* c = a b, c may not alias */
-{
-    c[0] = a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3];
-    c[1] = a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2];
-    c[2] = a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1];
-    c[3] = a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0];
-}
 
 /* One sample under a convention: the chain Y = A' X C' of the buffer's setup with
    A' = A or A^-1 (A = E^-1 eye-to-hand, E eye-in-hand) and C' = C or C^-1. */

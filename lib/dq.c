@@ -1,30 +1,5 @@
 /* dq.c - quaternions and unit dual quaternions ({w,x,y,z}, Hamilton; see mdq.h). */
-#include "mdq.h"
-
-#include <math.h>
-
-static int finite_n(const double *v, int n)
-{
-    int i;
-    for (i = 0; i < n; ++i)
-        if (!isfinite(v[i])) return 0;
-    return 1;
-}
-
-static double dot4(const double *a, const double *b)
-{
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3];
-}
-
-/* a*b = (a0 b0 - a.b, a0 b + b0 a + a x b); d may alias a or b. */
-static void qmul(const double *a, const double *b, double *d)
-{
-    double w = a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3];
-    double x = a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2];
-    double y = a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1];
-    double z = a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0];
-    d[0] = w; d[1] = x; d[2] = y; d[3] = z;
-}
+#include "mdq_internal.h"
 
 static void qconj(const double *q, double *d)
 {
@@ -41,15 +16,6 @@ static mdq_status unit_q(const double *q, double *out)
     if (n < MDQ_EPS || fabs(n - 1.0) > MDQ_UNIT_TOL) return MDQ_E_NOT_UNIT;
     for (i = 0; i < 4; ++i) out[i] = q[i] / n;
     return MDQ_OK;
-}
-
-/* R(q) = I + 2w[v]x + 2[v]x^2 for unit q. */
-static void q_to_R(const double *q, double *R)
-{
-    double w = q[0], x = q[1], y = q[2], z = q[3];
-    R[0] = 1 - 2 * (y * y + z * z); R[1] = 2 * (x * y - w * z);     R[2] = 2 * (x * z + w * y);
-    R[3] = 2 * (x * y + w * z);     R[4] = 1 - 2 * (x * x + z * z); R[5] = 2 * (y * z - w * x);
-    R[6] = 2 * (x * z - w * y);     R[7] = 2 * (y * z + w * x);     R[8] = 1 - 2 * (x * x + y * y);
 }
 
 /* Flip the whole n-vector so v[0] >= 0 (tie: first non-zero of v[1..3] positive). */

@@ -1,8 +1,5 @@
 /* handeye.c - the paper's MDQ solve over an O(1) accumulator (contract: mdq.h). */
-#include "mdq.h"
-
-#include <math.h>
-#include <string.h>
+#include "mdq_internal.h"
 
 /* Evidence below which a sign is not trusted from scalar parts alone: sum of cos^2 of half
    the relative angles; 0.1 = one pair within ~143 degrees, safe under degrees of noise. */
@@ -16,18 +13,9 @@
 /* The provisional rotation votes only when l1 >= PROV_GAP * l0 (its error is then about
    sqrt(l0 / l1) <~ 0.1 rad, far from flipping a vote of +-1 below SIGN_PROV; with the
    solve's DEGEN_GAP, small noisy motions voted half turns wrongly). */
-#ifndef PROV_GAP
 #define PROV_GAP 100.0
-#endif
 /* Rotation scatter (rad^2) below which the robot counts as not rotating at all. */
 #define NO_ROTATION (MDQ_EPS * MDQ_EPS)
-/* Keeps a helper's arrays in its own frame, off the stack of its caller's other calls
-   (the stack budget, docs/embedded.md); a no-op for compilers without the attribute. */
-#if defined(__GNUC__)
-#define MDQ_NOINLINE __attribute__((noinline))
-#else
-#define MDQ_NOINLINE
-#endif
 
 /* ------------------------------------------------------------ 4x4 blocks -- */
 
@@ -94,20 +82,11 @@ static void add_ntn(double n[64], const double x0[16], const double x1[16], doub
         }
 }
 
-static int finite8(const double *x)
+/* clean_dq out of line: the callers' frames (mdq_he_add_sample's) stay within their stack
+   budgets. */
+MDQ_NOINLINE static mdq_status clean(const double in[8], double out[8])
 {
-    for (int i = 0; i < 8; i++)
-        if (!isfinite(x[i])) return 0;
-    return 1;
-}
-
-/* Validate and normalise one input pose. */
-static mdq_status clean(const double in[8], double out[8])
-{
-    if (!finite8(in)) return MDQ_E_NONFINITE;
-    mdq_status s = mdq_dq_check_unit(in);
-    if (s != MDQ_OK) return s;
-    return mdq_dq_normalize(in, out);
+    return clean_dq(in, out);
 }
 
 /* Real block (m) and dual block (md) of H+8(a) H-8(b):
@@ -183,7 +162,7 @@ mdq_status mdq_he_motion_matrix(const double A[8], const double B[8], double Q[6
 {
     double hp[64], hm[64];
     if (!A || !B || !Q) return MDQ_E_NULL;
-    if (!finite8(A) || !finite8(B)) return MDQ_E_NONFINITE;
+    if (!finite_n(A, 8) || !finite_n(B, 8)) return MDQ_E_NONFINITE;
     mdq_dq_hamiplus8(A, hp);
     mdq_dq_haminus8(B, hm);
     for (int i = 0; i < 64; i++) Q[i] = hp[i] - hm[i];   /* Q_AB = [A+] - [B-] */
@@ -219,11 +198,6 @@ mdq_status mdq_he_init(mdq_he_state *st, mdq_setup setup)
     st->setup = setup;
     st->motion.far_dot = st->motion.min_dot = st->motion.min_w = 1.0;
     return MDQ_OK;
-}
-
-static double dot4(const double *a, const double *b)
-{
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3];
 }
 
 /* Motion statistics of an accepted sample: its robot rotation relative to the first one,
@@ -772,8 +746,7 @@ MDQ_NOINLINE static void observe(const mdq_he_state *st, mdq_he_result *res, dou
     int64_t cnt = o->n_samples + o->n_motions;
     memset(S, 0, 9 * sizeof *S);
     if (o->n_samples > 0) {
-        double Q[16], rm[4], P[12], QP[12], u[3][3];
-        const double *f = o->ref;
+        double Q[16], rm[4], P[12], QP[12], u[9];
         for (int r = 0; r < 4; r++)         /* qq holds the upper triangle */
             for (int k = 0; k < 4; k++)
                 Q[4 * r + k] = r <= k ? o->qq[4 * r + k] : o->qq[4 * k + r];
@@ -785,17 +758,9 @@ MDQ_NOINLINE static void observe(const mdq_he_state *st, mdq_he_result *res, dou
         double nn = 1.0 / sqrt(dot4(rm, rm));
         for (int r = 0; r < 4; r++) rm[r] *= nn;
         /* robot axis e_k in the first sample's frame: u_k = R_ref^T e_k = row k of R_ref */
-        u[0][0] = 1.0 - 2.0 * (f[2] * f[2] + f[3] * f[3]);
-        u[0][1] = 2.0 * (f[1] * f[2] - f[0] * f[3]);
-        u[0][2] = 2.0 * (f[1] * f[3] + f[0] * f[2]);
-        u[1][0] = 2.0 * (f[1] * f[2] + f[0] * f[3]);
-        u[1][1] = 1.0 - 2.0 * (f[1] * f[1] + f[3] * f[3]);
-        u[1][2] = 2.0 * (f[2] * f[3] - f[0] * f[1]);
-        u[2][0] = 2.0 * (f[1] * f[3] - f[0] * f[2]);
-        u[2][1] = 2.0 * (f[2] * f[3] + f[0] * f[1]);
-        u[2][2] = 1.0 - 2.0 * (f[1] * f[1] + f[2] * f[2]);
+        q_to_R(o->ref, u);
         for (int k = 0; k < 3; k++) {          /* column k of P: u_k * rm (u_k pure) */
-            const double *v = u[k];
+            const double *v = u + 3 * k;
             P[k] = -v[0] * rm[1] - v[1] * rm[2] - v[2] * rm[3];
             P[3 + k] = v[0] * rm[0] + v[1] * rm[3] - v[2] * rm[2];
             P[6 + k] = -v[0] * rm[3] + v[1] * rm[0] + v[2] * rm[1];

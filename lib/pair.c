@@ -1,21 +1,16 @@
 /* pair.c - the pairing engine (mdq.h "Pairing engine"): robot pose ring, interpolation,
  * settle, clock offset. Fixed memory: caller-owned storage and scratch, no heap. */
-#include "mdq.h"
+#include "mdq_internal.h"
 
 #include <math.h>
 #include <string.h>
 
 #define PAIR_PI 3.14159265358979323846
 
-static double qdot(const double a[4], const double b[4])
-{
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3];
-}
-
 /* rotation angle between two unit quaternions (either sign), rad */
 static double angle_between(const double a[4], const double b[4])
 {
-    double c = fabs(qdot(a, b));
+    double c = fabs(dot4(a, b));
     if (c > 1.0) c = 1.0;
     return 2.0 * acos(c);
 }
@@ -51,7 +46,7 @@ mdq_status mdq_pair_interp(const double a[8], const double b[8], double u, doubl
     double ta[3], tb[3], t[3], q[4];
     translation_of(a, ta);
     translation_of(b, tb);
-    double c = qdot(qa, qb);
+    double c = dot4(qa, qb);
     if (c < 0) { /* shorter arc */
         for (int i = 0; i < 4; i++) qb[i] = -qb[i];
         c = -c;

@@ -1,11 +1,7 @@
 /* plan.c - station planning: the Fisher information of X under the refinement's absolute-pose
    model, its marginal error bars, and D-optimal station selection (contract: mdq.h,
    "Station planning"). No heap. */
-#include "mdq.h"
-#include "chol.h"
-
-#include <math.h>
-#include <string.h>
+#include "mdq_internal.h"
 
 #define NP MDQ_PLAN_NP
 
@@ -55,9 +51,7 @@ mdq_status mdq_plan_info_add(const double T_cam_target[8], double sigma_rotation
 
 int mdq_plan_finite(const double *v, int n)
 {
-    for (int i = 0; i < n; i++)
-        if (!isfinite(v[i])) return 0;
-    return 1;
+    return finite_n(v, n);
 }
 
 mdq_status mdq_plan_x_sigma(const double info[MDQ_PLAN_NP * MDQ_PLAN_NP], mdq_plan_sigma *out)

@@ -1,9 +1,5 @@
 /* refine.c - maximum-likelihood X, Y under the absolute-pose model (contract: mdq.h). */
-#include "mdq.h"
-#include "chol.h"
-
-#include <math.h>
-#include <string.h>
+#include "mdq_internal.h"
 
 #define CHI2_3_MEDIAN 2.3659738843753377 /* median of chi-square, 3 dof */
 #define NP            12                 /* parameters: phi_x, rho_x, phi_y, rho_y */
@@ -11,83 +7,6 @@
 typedef struct {
     double R[9], t[3];
 } rt;
-
-/* ------------------------------------------------------------- 3x3 algebra -- */
-
-static void mm3(const double *a, const double *b, double *c) /* c = a b */
-{
-    for (int r = 0; r < 3; r++)
-        for (int k = 0; k < 3; k++)
-            c[3 * r + k] = a[3 * r] * b[k] + a[3 * r + 1] * b[3 + k] + a[3 * r + 2] * b[6 + k];
-}
-
-static void mtm3(const double *a, const double *b, double *c) /* c = a^T b */
-{
-    for (int r = 0; r < 3; r++)
-        for (int k = 0; k < 3; k++)
-            c[3 * r + k] = a[r] * b[k] + a[3 + r] * b[3 + k] + a[6 + r] * b[6 + k];
-}
-
-static void mv3(const double *a, const double *v, double *o) /* o = a v */
-{
-    for (int r = 0; r < 3; r++) o[r] = a[3 * r] * v[0] + a[3 * r + 1] * v[1] + a[3 * r + 2] * v[2];
-}
-
-static void mtv3(const double *a, const double *v, double *o) /* o = a^T v */
-{
-    for (int r = 0; r < 3; r++) o[r] = a[r] * v[0] + a[3 + r] * v[1] + a[6 + r] * v[2];
-}
-
-static double dot3(const double *a, const double *b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-
-/* Unit quaternion {w,x,y,z}, w >= 0, of a rotation matrix (Shepperd: largest pivot). */
-static void r_to_q(const double *R, double *q)
-{
-    double tr = R[0] + R[4] + R[8], s;
-    if (tr >= R[0] && tr >= R[4] && tr >= R[8]) {
-        s = 2.0 * sqrt(1.0 + tr);
-        q[0] = 0.25 * s; q[1] = (R[7] - R[5]) / s; q[2] = (R[2] - R[6]) / s; q[3] = (R[3] - R[1]) / s;
-    } else if (R[0] >= R[4] && R[0] >= R[8]) {
-        s = 2.0 * sqrt(1.0 + R[0] - R[4] - R[8]);
-        q[0] = (R[7] - R[5]) / s; q[1] = 0.25 * s; q[2] = (R[1] + R[3]) / s; q[3] = (R[2] + R[6]) / s;
-    } else if (R[4] >= R[8]) {
-        s = 2.0 * sqrt(1.0 + R[4] - R[0] - R[8]);
-        q[0] = (R[2] - R[6]) / s; q[1] = (R[1] + R[3]) / s; q[2] = 0.25 * s; q[3] = (R[5] + R[7]) / s;
-    } else {
-        s = 2.0 * sqrt(1.0 + R[8] - R[0] - R[4]);
-        q[0] = (R[3] - R[1]) / s; q[1] = (R[2] + R[6]) / s; q[2] = (R[5] + R[7]) / s; q[3] = 0.25 * s;
-    }
-    double n = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
-    if (q[0] < 0.0) n = -n;
-    for (int i = 0; i < 4; i++) q[i] /= n;
-}
-
-static void q_to_r(const double *q, double *R)
-{
-    double w = q[0], x = q[1], y = q[2], z = q[3];
-    R[0] = 1 - 2 * (y * y + z * z); R[1] = 2 * (x * y - w * z);     R[2] = 2 * (x * z + w * y);
-    R[3] = 2 * (x * y + w * z);     R[4] = 1 - 2 * (x * x + z * z); R[5] = 2 * (y * z - w * x);
-    R[6] = 2 * (x * z - w * y);     R[7] = 2 * (y * z + w * x);     R[8] = 1 - 2 * (x * x + y * y);
-}
-
-/* w = Log(R) in rad via the quaternion: theta = 2 atan2(|v|, qw), qw >= 0. */
-static void so3_log(const double *R, double *w)
-{
-    double q[4];
-    r_to_q(R, q);
-    double vn = sqrt(q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
-    double f = vn < 1e-12 ? 2.0 / q[0] : 2.0 * atan2(vn, q[0]) / vn;
-    w[0] = f * q[1]; w[1] = f * q[2]; w[2] = f * q[3];
-}
-
-/* R = Exp(w) through the quaternion (exactly orthonormal). */
-static void so3_exp(const double *w, double *R)
-{
-    double th = sqrt(dot3(w, w)), q[4], s;
-    s = th < 1e-12 ? 0.5 : sin(0.5 * th) / th;
-    q[0] = cos(0.5 * th); q[1] = s * w[0]; q[2] = s * w[1]; q[3] = s * w[2];
-    q_to_r(q, R);
-}
 
 /* Jr^-1(w) = I + 1/2 [w]x + (1/th^2 - (1 + cos th) / (2 th sin th)) [w]x^2. */
 static void jr_inv(const double *w, double *J)
@@ -103,7 +22,7 @@ static void jr_inv(const double *w, double *J)
 static void dq_to_rt(const double x[8], rt *p)
 {
     double q[4] = {x[0], x[1], x[2], x[3]}, tq[4], pc[4] = {x[0], -x[1], -x[2], -x[3]};
-    q_to_r(q, p->R);
+    q_to_R(q, p->R);
     mdq_q_mul(x + 4, pc, tq);                              /* t = 2 D P* */
     p->t[0] = 2.0 * tq[1]; p->t[1] = 2.0 * tq[2]; p->t[2] = 2.0 * tq[3];
 }
@@ -111,7 +30,7 @@ static void dq_to_rt(const double x[8], rt *p)
 static mdq_status rt_to_dq(const rt *p, double x[8])
 {
     double q[4], y[8];
-    r_to_q(p->R, q);
+    R_to_q(p->R, q);
     mdq_status s = mdq_dq_from_qt(q, p->t, y);
     return s != MDQ_OK ? s : mdq_dq_canonical(y, x);
 }
@@ -123,8 +42,8 @@ static void retract(rt *p, const double *phi, const double *rho)
     so3_exp(phi, E);
     mv3(p->R, rho, d);
     mm3(p->R, E, R);
-    r_to_q(R, q);
-    q_to_r(q, p->R);
+    R_to_q(R, q);
+    q_to_R(q, p->R);
     for (int i = 0; i < 3; i++) p->t[i] += d[i];
 }
 
@@ -180,13 +99,19 @@ static void residual(const mdq_refine_sample *s, const rt *X, const rt *Y, doubl
     J[NP * 5 + 6] = -td[1]; J[NP * 5 + 7] = td[0];
 }
 
+/* How a pass weighs the samples (all_cov picks it for a buffer). */
+typedef enum {
+    MDQ_I_UNWEIGHTED = 0, /* no sample has a covariance: per-family weights wr, wt */
+    MDQ_I_WHITENED = 1,   /* every sample has one: its residual whitened by it, weight 1 */
+    MDQ_I_MIXED = 2       /* some have one: those whitened, the others weighted by wr, wt
+                             (mdq.h, Mixed buffers) */
+} mdq_i_weighting;
+
 typedef struct {
-    double wr, wt;      /* 1 / per-axis variances (white = 2: of the samples without one) */
+    double wr, wt;      /* 1 / per-axis variances (MIXED: of the samples without one) */
     double c2;          /* > 0: Cauchy cost c2 log(1 + s / c2) of each s = w |r|^2 */
-    int white;          /* 1: residuals and Jacobians whitened by the samples' covariances;
-                           2: mixed, the samples with one whitened, the others weighted by
-                           wr, wt (mdq.h, Mixed buffers) */
-    double sr, st;      /* white = 2: common factors on every sample's weights (1, or the
+    mdq_i_weighting mode;
+    double sr, st;      /* MIXED: common factors on every sample's weights (1, or the
                            M-estimate's robust scale) */
     double vr0, vt0;    /* per-axis common ("robot") variances added to every covariance
                            sample's residual covariance (mdq.h, Robot noise); 0: none */
@@ -199,7 +124,7 @@ static void sample_w(const weights *w, const mdq_refine_sample *s, double *wr, d
 {
     *wr = w->wr;
     *wt = w->wt;
-    if (w->white != 2) return;
+    if (w->mode != MDQ_I_MIXED) return;
     if (s->has_cov) {
         *wr = w->sr;
         *wt = w->st;
@@ -288,7 +213,7 @@ static double evaluate(const mdq_refine_buffer *b, const rt *X, const rt *Y,
         const mdq_refine_sample *smp = &b->samples[i];
         double wr, wt;
         residual(smp, X, Y, r, H ? J : NULL);
-        if (w.white && smp->has_cov) whiten(smp, w.kc, w.vr0, w.vt0, r, H ? J : NULL);
+        if (w.mode != MDQ_I_UNWEIGHTED && smp->has_cov) whiten(smp, w.kc, w.vr0, w.vt0, r, H ? J : NULL);
         sample_w(&w, smp, &wr, &wt);
         double sr = wr * dot3(r, r), st = wt * dot3(r + 3, r + 3);
         if (w.c2 > 0.0) {
@@ -453,7 +378,7 @@ typedef struct {
    inliers: the family's share of the 12 parameters). A fitted inlier's |r|^2 has mean
    v (3 - h), a left-out sample's v (3 + h), so z = 3 |r|^2 / (3 -+ h) has mean 3 v and is
    ~ v chi2(3) for every sample: the fields of det receive z (-1 when 3 - h < LEV_EPS, a
-   residual that is all fitted). Mixed (w.white = 2): z of a sample without a covariance
+   residual that is all fitted). Mixed (w.mode = MIXED): z of a sample without a covariance
    in units of its variance (times w.wr, w.wt), so that every z is ~ chi2(3) times one
    common scale. Returns 0 when J^T W J is not positive definite. */
 static int stats(const mdq_refine_buffer *b, const rt *X, const rt *Y, mdq_refine_detail *det,
@@ -466,7 +391,7 @@ static int stats(const mdq_refine_buffer *b, const rt *X, const rt *Y, mdq_refin
         double h[2] = {0.0, 0.0}, wr, wt;
         const mdq_refine_sample *smp = &b->samples[i];
         residual(smp, X, Y, r, J);
-        if (w.white && smp->has_cov) whiten(smp, w.kc, w.vr0, w.vt0, r, J);
+        if (w.mode != MDQ_I_UNWEIGHTED && smp->has_cov) whiten(smp, w.kc, w.vr0, w.vt0, r, J);
         sample_w(&w, smp, &wr, &wt);
         for (int k = 0; k < 6; k++) {             /* u = L^-1 j_k, forward substitution */
             const double *j = J + NP * k;
@@ -490,7 +415,7 @@ static int stats(const mdq_refine_buffer *b, const rt *X, const rt *Y, mdq_refin
                 fs->n_u++;
             }
         }
-        if (w.white == 2 && !smp->has_cov) {   /* in units of the sample's variance */
+        if (w.mode == MDQ_I_MIXED && !smp->has_cov) {   /* in units of the sample's variance */
             rr *= w.wr;
             tt *= w.wt;
         }
@@ -506,7 +431,7 @@ static int stats(const mdq_refine_buffer *b, const rt *X, const rt *Y, mdq_refin
 
 static double qdot(const double *p, const double *q) /* |p.q| = cos(angle between / 2) */
 {
-    return fabs(p[0] * q[0] + p[1] * q[1] + p[2] * q[2] + p[3] * q[3]);
+    return fabs(dot4(p, q));
 }
 
 /* Robot-frame rotation of sample i, R_robot_ee. */
@@ -515,9 +440,7 @@ static void robot_q(const mdq_refine_buffer *b, int32_t i, double q[4])
     memcpy(q, b->samples[i].T_robot_ee, 4 * sizeof *q);
 }
 
-#if defined(__GNUC__)
-__attribute__((noinline))
-#endif
+MDQ_NOINLINE
 static mdq_status observe(const mdq_refine_buffer *b, mdq_refine_result *res, double axis[3])
 {
     double M[16] = {0}, l[4], V[16], qm[4], Rm[9], S[9] = {0}, wbar[3] = {0};
@@ -531,11 +454,11 @@ static mdq_status observe(const mdq_refine_buffer *b, mdq_refine_result *res, do
     mdq_status s = mdq_eig_sym(M, 4, l, V);
     if (s != MDQ_OK) return s;
     for (int i = 0; i < 4; i++) qm[i] = V[4 * i + 3];
-    q_to_r(qm, Rm);
+    q_to_R(qm, Rm);
     for (int32_t i = 0; i < n; i++) {           /* w_i = Log(R_i R_m^T), scatter about wbar */
         double q[4], R[9], D[9], w[3];
         robot_q(b, i, q);
-        q_to_r(q, R);
+        q_to_R(q, R);
         for (int r = 0; r < 3; r++)
             for (int c = 0; c < 3; c++)
                 D[3 * r + c] = R[3 * r] * Rm[3 * c] + R[3 * r + 1] * Rm[3 * c + 1] +
@@ -599,14 +522,6 @@ mdq_status mdq_refine_init(mdq_refine_buffer *buf, mdq_setup setup,
     return MDQ_OK;
 }
 
-static mdq_status clean(const double in[8], double out[8])
-{
-    for (int i = 0; i < 8; i++)
-        if (!isfinite(in[i])) return MDQ_E_NONFINITE;
-    mdq_status s = mdq_dq_check_unit(in);
-    return s != MDQ_OK ? s : mdq_dq_normalize(in, out);
-}
-
 /* The whitening factor of cov (mdq.h, Weighted samples) at the camera rotation R_c. */
 static mdq_status cov_white(const double R_c[9], const double cov[21], float out[21])
 {
@@ -660,8 +575,8 @@ mdq_status mdq_refine_add_cov(mdq_refine_buffer *buf, const double T_robot_ee[8]
     if (!buf || !buf->samples || !T_robot_ee || !T_cam_target) return MDQ_E_NULL;
     memset(s.white, 0, sizeof s.white);
     s.has_cov = 0;
-    if ((st = clean(T_robot_ee, s.T_robot_ee)) != MDQ_OK ||
-        (st = clean(T_cam_target, s.T_cam_target)) != MDQ_OK)
+    if ((st = clean_dq(T_robot_ee, s.T_robot_ee)) != MDQ_OK ||
+        (st = clean_dq(T_cam_target, s.T_cam_target)) != MDQ_OK)
         return st;
     if (buf->n >= buf->capacity) return MDQ_E_FULL;
     dq_to_rt(s.T_robot_ee, &e);
@@ -711,23 +626,21 @@ static mdq_status start_y(const mdq_refine_buffer *b, const rt *X, rt *Y)
         for (int k = 0; k < 3; k++) u[k] += X->t[k];
         mv3(s->R_a, u, v);                      /* t_Yi = R_A (R_X t_C + t_X) + t_A */
         for (int k = 0; k < 3; k++) Y->t[k] += (v[k] + s->t_a[k]) / b->n;
-        r_to_q(R, q);
+        R_to_q(R, q);
         for (int r = 0; r < 4; r++)
             for (int c = 0; c < 4; c++) M[4 * r + c] += q[r] * q[c];
     }
     mdq_status s = mdq_eig_sym(M, 4, l, V);
     if (s != MDQ_OK) return s;
     for (int i = 0; i < 4; i++) q[i] = V[4 * i + 3];
-    q_to_r(q, Y->R);
+    q_to_R(q, Y->R);
     return MDQ_OK;
 }
 
 /* Two-stage start without the gap test (paper steps 1, 2 on the accumulated normal matrix):
    q = eigenvector of the smallest eigenvalue of K11 = T11'T11,
    q' = - sum_{k>=1} v_k (v_k' C^T q) / l_k with C = T21'T11 (q . q' = 0). */
-#if defined(__GNUC__)
-__attribute__((noinline))
-#endif
+MDQ_NOINLINE
 static mdq_status start_two_stage(const mdq_he_state *st, double x[8])
 {
     double n[64], k11[16], c[16], l[4], v[16], g[4], y[8];
@@ -789,22 +702,22 @@ typedef struct {
                            the final inliers (floored) */
     fitstat fs;         /* at X, Y */
     int iterations, reweights;
-    int white;          /* every sample has a covariance: weights = the covariances, vr = vt = 1;
-                           2: mixed, vr, vt those of the samples without one */
-    int own;            /* white = 2: vr, vt estimated from their residuals (else assigned) */
-    double rv[2];       /* white = 1: the common ("robot") per-axis variances of the
+    mdq_i_weighting mode; /* WHITENED: weights = the covariances, vr = vt = 1; MIXED: vr, vt
+                           those of the samples without one */
+    int own;            /* MIXED: vr, vt estimated from their residuals (else assigned) */
+    double rv[2];       /* WHITENED: the common ("robot") per-axis variances of the
                            rotation, translation families (mdq.h, Robot noise); else 0 */
-    double kc;          /* white = 1: the common factor on the stated covariances (>= 1;
+    double kc;          /* WHITENED: the common factor on the stated covariances (>= 1;
                            mdq.h, Robot noise); 1 otherwise */
 } fit;
 
-/* 1 when every stored sample has a covariance (the weighted solve), 2 when some do (mixed),
-   0 when none does. */
-static int all_cov(const mdq_refine_buffer *b)
+/* The weighting of a buffer: WHITENED when every stored sample has a covariance (the
+   weighted solve), MIXED when some do, UNWEIGHTED when none does. */
+static mdq_i_weighting all_cov(const mdq_refine_buffer *b)
 {
     int32_t m = 0;
     for (int32_t i = 0; i < b->n; i++) m += b->samples[i].has_cov != 0;
-    return m == 0 ? 0 : m == b->n ? 1 : 2;
+    return m == 0 ? MDQ_I_UNWEIGHTED : m == b->n ? MDQ_I_WHITENED : MDQ_I_MIXED;
 }
 
 static void stated_var(const mdq_refine_sample *s, double *vr, double *vt);
@@ -887,16 +800,14 @@ static int bounded_step(const double I[9], const double sc[3], const double lo[3
    theta <- the bounded Fisher-scoring step (bounded_step: v_f >= 0, k >= 1). Two passes: J^T S^-1 J (its Cholesky factor), then the sums.
    0 when a matrix is not positive definite (theta unchanged). Out of line: its matrices
    are off the stack during the LM. */
-#if defined(__GNUC__)
-__attribute__((noinline))
-#endif
+MDQ_NOINLINE
 static int robot_step(const mdq_refine_buffer *b, const rt *X, const rt *Y,
                       const mdq_refine_detail *det, weights w, double th[3])
 {
     double L[NP * NP], r[6], J[6 * NP], F[21], S[36], y[NP];
     double sc[2] = {0.0, 0.0}, I[4] = {0.0, 0.0, 0.0, 0.0}, tr[2] = {0.0, 0.0}, ek = 0.0;
     int32_t n = 0;
-    w.white = 1;
+    w.mode = MDQ_I_WHITENED;
     w.c2 = 0.0;
     w.wr = w.wt = 1.0;
     evaluate(b, X, Y, det, w, L, y, NULL);      /* L = J^T S^-1 J over the inliers */
@@ -967,14 +878,14 @@ static mdq_status refine_from(const mdq_refine_buffer *b, const mdq_refine_optio
     dq_to_rt(x0, &f->X);
     if ((s = start_y(b, &f->X, &f->Y)) != MDQ_OK) return s;
     for (int32_t i = 0; i < b->n; i++) det[i].outlier = 0;
-    f->white = all_cov(b);
+    f->mode = all_cov(b);
     /* mixed: the order statistics and variances of the samples without a covariance */
-    const mdq_refine_sample *u = f->white == 2 ? b->samples : NULL;
+    const mdq_refine_sample *u = f->mode == MDQ_I_MIXED ? b->samples : NULL;
     int32_t n_u = 0;
     for (int32_t i = 0; i < b->n; i++) n_u += !b->samples[i].has_cov;
-    f->own = f->white == 2 && n_u >= MDQ_REFINE_MIXED_MIN_OWN;
+    f->own = f->mode == MDQ_I_MIXED && n_u >= MDQ_REFINE_MIXED_MIN_OWN;
     double sv[2] = {0.0, 0.0};                 /* least stated per-axis variance per family */
-    if (f->white == 1) {                       /* the covariances are the weights */
+    if (f->mode == MDQ_I_WHITENED) {                       /* the covariances are the weights */
         f->vr = f->vt = 1.0;
         for (int32_t i = 0; i < b->n; i++) {
             double a, c;
@@ -982,7 +893,7 @@ static mdq_status refine_from(const mdq_refine_buffer *b, const mdq_refine_optio
             if (i == 0 || a / 3.0 < sv[0]) sv[0] = a / 3.0;
             if (i == 0 || c / 3.0 < sv[1]) sv[1] = c / 3.0;
         }
-    } else if (f->white == 2 && !f->own) {     /* too few without one: the mean stated */
+    } else if (f->mode == MDQ_I_MIXED && !f->own) {     /* too few without one: the mean stated */
         double sr = 0.0, st = 0.0, a, c;       /* per-axis variance of the others */
         for (int32_t i = 0; i < b->n; i++) {
             if (!b->samples[i].has_cov) continue;
@@ -998,9 +909,9 @@ static mdq_status refine_from(const mdq_refine_buffer *b, const mdq_refine_optio
         f->vr = fmax(mr * mr / CHI2_3_MEDIAN, fr);
         f->vt = fmax(mt * mt / CHI2_3_MEDIAN, ft);
     }
-    int known = f->white == 1 || (f->white == 2 && !f->own);  /* no variance to estimate */
+    int known = f->mode == MDQ_I_WHITENED || (f->mode == MDQ_I_MIXED && !f->own);  /* no variance to estimate */
     for (int round = 0;; round++) {
-        weights w = {1.0 / f->vr, 1.0 / f->vt, 0.0, f->white, 1.0, 1.0, f->rv[0], f->rv[1], f->kc};
+        weights w = {1.0 / f->vr, 1.0 / f->vt, 0.0, f->mode, 1.0, 1.0, f->rv[0], f->rv[1], f->kc};
         int cauchy = 0;
         f->iterations += lm(b, &f->X, &f->Y, det, w, opt->max_iterations, opt->tolerance, L);
         int robust = round < opt->max_reweights && opt->outlier_threshold > 0.0;
@@ -1016,7 +927,7 @@ static mdq_status refine_from(const mdq_refine_buffer *b, const mdq_refine_optio
             cauchy = 1;
             for (int k = 0; k < CAUCHY_ROUNDS; k++) {
                 weights wc = {1.0 / fmax(f->fs.rvr, fr), 1.0 / fmax(f->fs.rvt, ft), CAUCHY_C2,
-                              f->white, 1.0, 1.0, f->rv[0], f->rv[1], f->kc};
+                              f->mode, 1.0, 1.0, f->rv[0], f->rv[1], f->kc};
                 if (u) {   /* mixed: the robust scale is a factor on every sample's weights */
                     wc = w;
                     wc.c2 = CAUCHY_C2;
@@ -1038,7 +949,7 @@ static mdq_status refine_from(const mdq_refine_buffer *b, const mdq_refine_optio
             f->reweights++;
             continue;
         }
-        if (f->white == 1 && f->fs.n_in >= MDQ_REFINE_ROBOT_MIN_SAMPLES &&
+        if (f->mode == MDQ_I_WHITENED && f->fs.n_in >= MDQ_REFINE_ROBOT_MIN_SAMPLES &&
             round < opt->max_reweights) {
             /* the common terms (mdq.h, Robot noise): scoring steps at this fit, solve
                again while they move (a v_f by more than 1e-3 of v_f plus the family's
@@ -1105,7 +1016,7 @@ static mdq_status refine_from(const mdq_refine_buffer *b, const mdq_refine_optio
 static void robot_bars(const mdq_refine_buffer *b, const fit *f, const mdq_refine_detail *det,
                        double m, mdq_refine_result *res)
 {
-    weights w0 = {1.0, 1.0, 0.0, 1, 1.0, 1.0, 0.0, 0.0, 1.0};
+    weights w0 = {1.0, 1.0, 0.0, MDQ_I_WHITENED, 1.0, 1.0, 0.0, 0.0, 1.0};
     double r[6], sb = 0.0, zb = 0.0, sxz = 0.0, sxx = 0.0, a, c;
     double chi2s = evaluate(b, &f->X, &f->Y, det, w0, NULL, NULL, NULL);
     int32_t n = 0;
@@ -1203,9 +1114,7 @@ static mdq_status error_bars_weighted(const mdq_refine_buffer *b, const fit *f,
    3 n_u - h_u,f, and cov_X = A (sum_f c_f I_u,f + I_w) A with c_f = w_f v_f nu_f / (nu_f - 2)
    (the Student factor of the estimated weights, as error_bars), as A + sum_f (c_f - 1) over
    their rows of w_f (A j)(A j)^T. */
-#if defined(__GNUC__)
-__attribute__((noinline))
-#endif
+MDQ_NOINLINE
 static mdq_status error_bars_mixed(const mdq_refine_buffer *b, const fit *f,
                                    const mdq_refine_detail *det, const double *L,
                                    double floor_t, mdq_refine_result *res)
@@ -1306,22 +1215,20 @@ static mdq_status error_bars_mixed(const mdq_refine_buffer *b, const fit *f,
 /* Error bars of the fit f (weights w = 1/f->vr, 1/f->vt over the inliers of det) into res:
    noise_*, dof_*, sigma_valid, cov_X, sigma_*, stations_needed (rules in mdq.h). Out of
    line: its three 12x12 matrices are off the stack during the LM. */
-#if defined(__GNUC__)
-__attribute__((noinline))
-#endif
+MDQ_NOINLINE
 static mdq_status error_bars(const mdq_refine_buffer *b, const fit *f,
                              const mdq_refine_detail *det, double floor_t,
                              mdq_refine_result *res)
 {
     double Hr[NP * NP], L[NP * NP], P[NP * NP], g[NP], v[NP], e[NP];
-    weights w = {1.0 / f->vr, 1.0 / f->vt, 0.0, f->white, 1.0, 1.0, f->rv[0], f->rv[1], f->kc};
+    weights w = {1.0 / f->vr, 1.0 / f->vt, 0.0, f->mode, 1.0, 1.0, f->rv[0], f->rv[1], f->kc};
     double m = 3.0 * f->fs.n_in, ssr = f->fs.ssr, sst = f->fs.sst;
     double chi2 = evaluate(b, &f->X, &f->Y, det, w, L, g, Hr); /* L = J^T W J, Hr: rotation rows */
     for (int p = 0; p < NP; p++)
         for (int q = 0; q < p; q++) Hr[NP * p + q] = Hr[NP * q + p];
     if (!mdq_chol(L, NP)) return MDQ_E_DEGENERATE;
-    if (f->white == 1) return error_bars_weighted(b, f, det, L, Hr, chi2, res);
-    if (f->white == 2) return error_bars_mixed(b, f, det, L, floor_t, res);
+    if (f->mode == MDQ_I_WHITENED) return error_bars_weighted(b, f, det, L, Hr, chi2, res);
+    if (f->mode == MDQ_I_MIXED) return error_bars_mixed(b, f, det, L, floor_t, res);
     /* P = A Hr, A = (J^T W J)^-1: tr P = h_r, the rotation rows' share of the parameters
        (h_t = 12 - h_r), and the unbiased variances of the fit with weights w solve
        E sum |r_f|^2 = v_f (m - 2 h_f) + sum_g v_g (w_g / w_f) tr(A I_g A I_f), I_g the
@@ -1411,9 +1318,7 @@ static void rt_diff(const rt *a, const rt *b, double *rot, double *trans)
    reports ambiguous (*amb = 1). When only its gap test fails while the robot rotations span
    two axes, the unchecked two-stage estimate (weak data). Out of line so that its
    accumulator is off the stack during the LM. */
-#if defined(__GNUC__)
-__attribute__((noinline))
-#endif
+MDQ_NOINLINE
 static mdq_status closed_form(const mdq_refine_buffer *buf, mdq_refine_result *res,
                               const double axis[3], double alt[8], int *amb)
 {
@@ -1453,9 +1358,7 @@ static mdq_status closed_form(const mdq_refine_buffer *buf, mdq_refine_result *r
 
 /* Steps 2, 3 of mdq_refine_solve and the error bars, after the closed-form start. Out of
    line: its two fits are off the stack during the closed form (docs/embedded.md). */
-#if defined(__GNUC__)
-__attribute__((noinline))
-#endif
+MDQ_NOINLINE
 mdq_status mdq_refine_same_pose(const double A[8], const double B[8], double tol, int *same)
 {
     double qa[4], qb[4], ta[3], tb[3];
@@ -1488,13 +1391,11 @@ static int same_pose(const mdq_refine_buffer *b, int32_t i, int32_t j, double to
    times sqrt of the fit's weight, or whitened) into a station part and a sample part, and
    cov_X widened by the factors d_f = 1 + rho_f (sum m_c^2 / n - 1). Streaming: per run only
    its sum and size. Out of line: its 12x12 matrices are off the stack during the fit. */
-#if defined(__GNUC__)
-__attribute__((noinline))
-#endif
+MDQ_NOINLINE
 static mdq_status repeat_bars(const mdq_refine_buffer *b, const fit *f,
                               const mdq_refine_detail *det, mdq_refine_result *res)
 {
-    weights w = {1.0 / f->vr, 1.0 / f->vt, 0.0, f->white, 1.0, 1.0, f->rv[0], f->rv[1], f->kc};
+    weights w = {1.0 / f->vr, 1.0 / f->vt, 0.0, f->mode, 1.0, 1.0, f->rv[0], f->rv[1], f->kc};
     double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0}, ext = 0.0;
     int32_t n = 0, g = 0, first = -1, mc = 0;
     for (int32_t i = 0; i < b->n; i++) {        /* translation extent of the robot poses */
@@ -1525,7 +1426,7 @@ static mdq_status repeat_bars(const mdq_refine_buffer *b, const fit *f,
         const mdq_refine_sample *smp = &b->samples[i];
         double wr, wt;
         residual(smp, &f->X, &f->Y, r, NULL);
-        if (w.white && smp->has_cov) whiten(smp, w.kc, w.vr0, w.vt0, r, NULL);
+        if (w.mode != MDQ_I_UNWEIGHTED && smp->has_cov) whiten(smp, w.kc, w.vr0, w.vt0, r, NULL);
         sample_w(&w, smp, &wr, &wt);
         for (int k = 0; k < 6; k++) {
             double u = r[k] * sqrt(k < 3 ? wr : wt);
@@ -1596,9 +1497,7 @@ static mdq_status repeat_bars(const mdq_refine_buffer *b, const fit *f,
 }
 
 /* Out of line: its two fits stay off the stack of the closed-form start (mdq_refine_solve). */
-#if defined(__GNUC__)
-__attribute__((noinline))
-#endif
+MDQ_NOINLINE
 static mdq_status refine_and_bars(const mdq_refine_buffer *buf, const mdq_refine_options *opt,
                                   mdq_refine_result *res, mdq_refine_detail *detail,
                                   const double x_alt[8], int amb)
@@ -1626,12 +1525,13 @@ static mdq_status refine_and_bars(const mdq_refine_buffer *buf, const mdq_refine
         double dr, dt, cf, ca;
         for (int k = 0;; k++) {
             weights w = {1.0 / (res->noise_rotation_rad * res->noise_rotation_rad),
-                         1.0 / (res->noise_translation * res->noise_translation), 0.0, 0,
-                         1.0, 1.0, 0.0, 0.0, 1.0};
+                         1.0 / (res->noise_translation * res->noise_translation), 0.0,
+                         MDQ_I_UNWEIGHTED, 1.0, 1.0, 0.0, 0.0, 1.0};
             /* the costs: the chi-square of the covariances (and the weights) */
-            if (f.white == 1) w = (weights){1.0, 1.0, 0.0, 1, 1.0, 1.0, f.rv[0], f.rv[1], f.kc};
-            if (f.white == 2)
-                w = (weights){1.0 / f.vr, 1.0 / f.vt, 0.0, 2, 1.0, 1.0, 0.0, 0.0, 1.0};
+            if (f.mode == MDQ_I_WHITENED)
+                w = (weights){1.0, 1.0, 0.0, MDQ_I_WHITENED, 1.0, 1.0, f.rv[0], f.rv[1], f.kc};
+            if (f.mode == MDQ_I_MIXED)
+                w = (weights){1.0 / f.vr, 1.0 / f.vt, 0.0, MDQ_I_MIXED, 1.0, 1.0, 0.0, 0.0, 1.0};
             cf = evaluate(buf, &f.X, &f.Y, detail, w, NULL, NULL, NULL);
             ca = evaluate(buf, &alt.X, &alt.Y, detail, w, NULL, NULL, NULL);
             if (ca >= cf || k > 0) break;
@@ -1656,7 +1556,7 @@ static mdq_status refine_and_bars(const mdq_refine_buffer *buf, const mdq_refine
     }
     res->iterations = f.iterations;
     res->reweights = f.reweights;
-    res->weighted = f.white != 0;
+    res->weighted = f.mode != MDQ_I_UNWEIGHTED;
 
     all_residuals(buf, &f.X, &f.Y, detail);
     double sr = 0.0, stt = 0.0;
@@ -1717,8 +1617,8 @@ mdq_status mdq_refine_inc_init(mdq_refine_inc *inc, mdq_setup setup, const doubl
         !isfinite(noise_translation) || !isfinite(outlier_threshold))
         return MDQ_E_RANGE;
     double x[8], y[8];
-    mdq_status s = clean(X0, x);
-    if (s == MDQ_OK) s = clean(Y0, y);
+    mdq_status s = clean_dq(X0, x);
+    if (s == MDQ_OK) s = clean_dq(Y0, y);
     if (s != MDQ_OK) return s;
     memset(inc, 0, sizeof *inc);
     inc->setup = setup;
@@ -2063,8 +1963,8 @@ mdq_status mdq_refine_inc_relinearise(mdq_refine_inc *inc, const double X[8],
 {
     if (!inc || !X || !Y) return MDQ_E_NULL;
     double x[8], y[8];
-    mdq_status s = clean(X, x);
-    if (s == MDQ_OK) s = clean(Y, y);
+    mdq_status s = clean_dq(X, x);
+    if (s == MDQ_OK) s = clean_dq(Y, y);
     if (s != MDQ_OK) return s;
     /* delta with X0 (+) delta = X, Y0 (+) delta = Y (right perturbations) */
     rt X0, Y0, X1, Y1;

@@ -1,0 +1,183 @@
+/* mdq_internal.h - what the .c files of lib/ share and nothing else. Internal: not installed,
+   not part of the API in mdq.h; may change with any commit.
+
+   1. The small kernels every module uses (3x3 and 4-vector algebra, SO(3), the Cholesky
+      factorisation): static functions, one copy of the code, each file compiles its own.
+      Matrices row-major; quaternions {w, x, y, z}, Hamilton. No output may alias an input
+      unless the comment says so.
+   2. The refinement's internals (refine*.c): the pose type, the weights of a pass and the
+      functions its files share, prefixed mdq_i_ and hidden from the shared library. */
+#ifndef MDQ_INTERNAL_H
+#define MDQ_INTERNAL_H
+
+#include "mdq.h"
+
+#include <math.h>
+#include <string.h>
+
+#if defined(__GNUC__)
+/* Keeps a helper's arrays in its own frame, off the stack of its caller's other calls (the
+   stack budget, docs/embedded.md); a no-op for compilers without the attribute. */
+#define MDQ_NOINLINE __attribute__((noinline))
+#define MDQ_UNUSED   __attribute__((unused))
+#define MDQ_HIDDEN   __attribute__((visibility("hidden")))
+#else
+#define MDQ_NOINLINE
+#define MDQ_UNUSED
+#define MDQ_HIDDEN
+#endif
+
+/* ---------------------------------------------------------- 3x3, 4-vectors -- */
+
+static MDQ_UNUSED double dot3(const double *a, const double *b)
+{
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+static MDQ_UNUSED double dot4(const double *a, const double *b)
+{
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3];
+}
+
+static MDQ_UNUSED void mm3(const double *a, const double *b, double *c) /* c = a b */
+{
+    for (int r = 0; r < 3; r++)
+        for (int k = 0; k < 3; k++)
+            c[3 * r + k] = a[3 * r] * b[k] + a[3 * r + 1] * b[3 + k] + a[3 * r + 2] * b[6 + k];
+}
+
+static MDQ_UNUSED void mtm3(const double *a, const double *b, double *c) /* c = a^T b */
+{
+    for (int r = 0; r < 3; r++)
+        for (int k = 0; k < 3; k++)
+            c[3 * r + k] = a[r] * b[k] + a[3 + r] * b[3 + k] + a[6 + r] * b[6 + k];
+}
+
+static MDQ_UNUSED void mv3(const double *a, const double *v, double *o) /* o = a v */
+{
+    for (int r = 0; r < 3; r++) o[r] = a[3 * r] * v[0] + a[3 * r + 1] * v[1] + a[3 * r + 2] * v[2];
+}
+
+static MDQ_UNUSED void mtv3(const double *a, const double *v, double *o) /* o = a^T v */
+{
+    for (int r = 0; r < 3; r++) o[r] = a[r] * v[0] + a[3 + r] * v[1] + a[6 + r] * v[2];
+}
+
+/* 1 when the n entries of v are finite. */
+static MDQ_UNUSED int finite_n(const double *v, int n)
+{
+    for (int i = 0; i < n; i++)
+        if (!isfinite(v[i])) return 0;
+    return 1;
+}
+
+/* ------------------------------------------------------------ quaternions -- */
+
+/* d = a b = (a0 b0 - a.b, a0 b + b0 a + a x b); d may alias a or b. */
+static MDQ_UNUSED void qmul(const double *a, const double *b, double *d)
+{
+    double w = a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3];
+    double x = a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2];
+    double y = a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1];
+    double z = a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0];
+    d[0] = w; d[1] = x; d[2] = y; d[3] = z;
+}
+
+/* R(q) = I + 2w[v]x + 2[v]x^2 for unit q. */
+static MDQ_UNUSED void q_to_R(const double *q, double *R)
+{
+    double w = q[0], x = q[1], y = q[2], z = q[3];
+    R[0] = 1 - 2 * (y * y + z * z); R[1] = 2 * (x * y - w * z);     R[2] = 2 * (x * z + w * y);
+    R[3] = 2 * (x * y + w * z);     R[4] = 1 - 2 * (x * x + z * z); R[5] = 2 * (y * z - w * x);
+    R[6] = 2 * (x * z - w * y);     R[7] = 2 * (y * z + w * x);     R[8] = 1 - 2 * (x * x + y * y);
+}
+
+/* Unit quaternion {w,x,y,z}, w >= 0, of a rotation matrix (Shepperd: largest pivot). */
+static MDQ_UNUSED void R_to_q(const double *R, double *q)
+{
+    double tr = R[0] + R[4] + R[8], s;
+    if (tr >= R[0] && tr >= R[4] && tr >= R[8]) {
+        s = 2.0 * sqrt(1.0 + tr);
+        q[0] = 0.25 * s; q[1] = (R[7] - R[5]) / s; q[2] = (R[2] - R[6]) / s; q[3] = (R[3] - R[1]) / s;
+    } else if (R[0] >= R[4] && R[0] >= R[8]) {
+        s = 2.0 * sqrt(1.0 + R[0] - R[4] - R[8]);
+        q[0] = (R[7] - R[5]) / s; q[1] = 0.25 * s; q[2] = (R[1] + R[3]) / s; q[3] = (R[2] + R[6]) / s;
+    } else if (R[4] >= R[8]) {
+        s = 2.0 * sqrt(1.0 + R[4] - R[0] - R[8]);
+        q[0] = (R[2] - R[6]) / s; q[1] = (R[1] + R[3]) / s; q[2] = 0.25 * s; q[3] = (R[5] + R[7]) / s;
+    } else {
+        s = 2.0 * sqrt(1.0 + R[8] - R[0] - R[4]);
+        q[0] = (R[3] - R[1]) / s; q[1] = (R[2] + R[6]) / s; q[2] = (R[5] + R[7]) / s; q[3] = 0.25 * s;
+    }
+    double n = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+    if (q[0] < 0.0) n = -n;
+    for (int i = 0; i < 4; i++) q[i] /= n;
+}
+
+/* ------------------------------------------------------------------ SO(3) -- */
+
+/* w = Log(R) in rad via the quaternion: theta = 2 atan2(|v|, qw), qw >= 0. */
+static MDQ_UNUSED void so3_log(const double *R, double *w)
+{
+    double q[4];
+    R_to_q(R, q);
+    double vn = sqrt(q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+    double f = vn < 1e-12 ? 2.0 / q[0] : 2.0 * atan2(vn, q[0]) / vn;
+    w[0] = f * q[1]; w[1] = f * q[2]; w[2] = f * q[3];
+}
+
+/* R = Exp(w) through the quaternion (exactly orthonormal). */
+static MDQ_UNUSED void so3_exp(const double *w, double *R)
+{
+    double th = sqrt(dot3(w, w)), q[4], s;
+    s = th < 1e-12 ? 0.5 : sin(0.5 * th) / th;
+    q[0] = cos(0.5 * th); q[1] = s * w[0]; q[2] = s * w[1]; q[3] = s * w[2];
+    q_to_R(q, R);
+}
+
+/* ------------------------------------------------------------- Cholesky -- */
+
+/* A = L L^T in place (L in the lower triangle), n x n row-major; 0 when A is not positive
+   definite. */
+static MDQ_UNUSED int mdq_chol(double *A, int n)
+{
+    for (int j = 0; j < n; j++) {
+        double d = A[n * j + j];
+        for (int k = 0; k < j; k++) d -= A[n * j + k] * A[n * j + k];
+        if (!(d > 0.0)) return 0;
+        d = sqrt(d);
+        A[n * j + j] = d;
+        for (int i = j + 1; i < n; i++) {
+            double s = A[n * i + j];
+            for (int k = 0; k < j; k++) s -= A[n * i + k] * A[n * j + k];
+            A[n * i + j] = s / d;
+        }
+    }
+    return 1;
+}
+
+/* b <- (L L^T)^-1 b, L from mdq_chol. */
+static MDQ_UNUSED void mdq_chol_solve(const double *L, int n, double *b)
+{
+    for (int i = 0; i < n; i++) {
+        for (int k = 0; k < i; k++) b[i] -= L[n * i + k] * b[k];
+        b[i] /= L[n * i + i];
+    }
+    for (int i = n - 1; i >= 0; i--) {
+        for (int k = i + 1; k < n; k++) b[i] -= L[n * k + i] * b[k];
+        b[i] /= L[n * i + i];
+    }
+}
+
+/* ------------------------------------------------------------ input poses -- */
+
+/* One input pose checked (finite, unit within MDQ_UNIT_TOL) and normalised into out. */
+static MDQ_UNUSED mdq_status clean_dq(const double in[8], double out[8])
+{
+    for (int i = 0; i < 8; i++)
+        if (!isfinite(in[i])) return MDQ_E_NONFINITE;
+    mdq_status s = mdq_dq_check_unit(in);
+    return s != MDQ_OK ? s : mdq_dq_normalize(in, out);
+}
+
+#endif
