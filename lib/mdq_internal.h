@@ -138,8 +138,8 @@ static MDQ_UNUSED void so3_exp(const double *w, double *R)
 /* ------------------------------------------------------------- Cholesky -- */
 
 /* A = L L^T in place (L in the lower triangle), n x n row-major; 0 when A is not positive
-   definite. */
-static MDQ_UNUSED int mdq_chol(double *A, int n)
+   definite. Out of line: a caller's frame does not grow by its loops (the stack budget). */
+static MDQ_UNUSED MDQ_NOINLINE int mdq_chol(double *A, int n)
 {
     for (int j = 0; j < n; j++) {
         double d = A[n * j + j];
@@ -179,5 +179,113 @@ static MDQ_UNUSED mdq_status clean_dq(const double in[8], double out[8])
     mdq_status s = mdq_dq_check_unit(in);
     return s != MDQ_OK ? s : mdq_dq_normalize(in, out);
 }
+
+/* ------------------------------------------------------- the refinement -- */
+
+#define MDQ_I_NP 12 /* parameters of a fit: phi_x, rho_x, phi_y, rho_y (right perturbations) */
+
+/* A pose as rotation matrix and translation: x = R x' + t. */
+typedef struct {
+    double R[9], t[3];
+} mdq_i_rt;
+
+/* How a pass weighs the samples (refine_robust.c all_cov picks it for a buffer). */
+typedef enum {
+    MDQ_I_UNWEIGHTED = 0, /* no sample has a covariance: per-family weights wr, wt */
+    MDQ_I_WHITENED = 1,   /* every sample has one: its residual whitened by it, weight 1 */
+    MDQ_I_MIXED = 2       /* some have one: those whitened, the others weighted by wr, wt
+                             (mdq.h, Mixed buffers) */
+} mdq_i_weighting;
+
+/* The weights of one pass over a buffer. */
+typedef struct {
+    double wr, wt;      /* 1 / per-axis variances (MIXED: of the samples without one) */
+    double c2;          /* > 0: Cauchy cost c2 log(1 + s / c2) of each s = w |r|^2 */
+    mdq_i_weighting mode;
+    double sr, st;      /* MIXED: common factors on every sample's weights (1, or the
+                           M-estimate's robust scale) */
+    double vr0, vt0;    /* per-axis common ("robot") variances added to every covariance
+                           sample's residual covariance (mdq.h, Robot noise); 0: none */
+    double kc;          /* common factor on every stated covariance (mdq.h, Robot noise);
+                           <= 0 or 1: none */
+} mdq_i_weights;
+
+/* The family weights of sample s under w. */
+static MDQ_UNUSED void sample_w(const mdq_i_weights *w, const mdq_refine_sample *s, double *wr,
+                                double *wt)
+{
+    *wr = w->wr;
+    *wt = w->wt;
+    if (w->mode != MDQ_I_MIXED) return;
+    if (s->has_cov) {
+        *wr = w->sr;
+        *wt = w->st;
+    } else {
+        *wr *= w->sr;
+        *wt *= w->st;
+    }
+}
+
+/* What stats (refine_robust.c) measures at a fit. */
+typedef struct {
+    double ssr, sst;   /* sums over the inliers of |r_rot|^2, |r_trans|^2 */
+    double rvr, rvt;   /* robust per-axis variances, median z / chi2_3 median (NaN: none
+                          testable, or not asked for) */
+    int32_t n_in;
+    double ssr_u, sst_u; /* the same over the inliers without a covariance (raw) */
+    int32_t n_u;
+} mdq_i_fitstat;
+
+/* One fit of X, Y from a start (mdq_i_refine_from) with what its error bars need. */
+typedef struct {
+    mdq_i_rt X, Y;
+    double vr, vt;      /* per-axis variances of the fit's weights: the joint ML values over
+                           the final inliers (floored) */
+    mdq_i_fitstat fs;   /* at X, Y */
+    int iterations, reweights;
+    mdq_i_weighting mode; /* WHITENED: weights = the covariances, vr = vt = 1; MIXED: vr, vt
+                           those of the samples without one */
+    int own;            /* MIXED: vr, vt estimated from their residuals (else assigned) */
+    double rv[2];       /* WHITENED: the common ("robot") per-axis variances of the
+                           rotation, translation families (mdq.h, Robot noise); else 0 */
+    double kc;          /* WHITENED: the common factor on the stated covariances (>= 1;
+                           mdq.h, Robot noise); 1 otherwise */
+} mdq_i_fit;
+
+/* refine_lm.c: poses, the residual r = (Log R_D, t_D) of D = Y^-1 A X C and its Jacobian
+   (J: 6 x MDQ_I_NP, nullable), whitening, one pass (cost; with H, g the normal equations;
+   with Hr the rotation rows' part) and the Levenberg-Marquardt solve. */
+MDQ_HIDDEN void mdq_i_dq_to_rt(const double x[8], mdq_i_rt *p);
+MDQ_HIDDEN mdq_status mdq_i_rt_to_dq(const mdq_i_rt *p, double x[8]);
+MDQ_HIDDEN void mdq_i_retract(mdq_i_rt *p, const double *phi, const double *rho);
+MDQ_HIDDEN void mdq_i_residual(const mdq_refine_sample *s, const mdq_i_rt *X, const mdq_i_rt *Y,
+                               double r[6], double J[6 * MDQ_I_NP]);
+MDQ_HIDDEN int mdq_i_white_factor(const mdq_refine_sample *s, double kc, double vr0, double vt0,
+                                  double W[21]);
+MDQ_HIDDEN void mdq_i_whiten(const mdq_refine_sample *s, double kc, double vr0, double vt0,
+                             double r[6], double *J);
+MDQ_HIDDEN double mdq_i_evaluate(const mdq_refine_buffer *b, const mdq_i_rt *X,
+                                 const mdq_i_rt *Y, const mdq_refine_detail *det,
+                                 mdq_i_weights w, double *H, double *g, double *Hr);
+MDQ_HIDDEN int mdq_i_lm(const mdq_refine_buffer *b, mdq_i_rt *X, mdq_i_rt *Y,
+                        const mdq_refine_detail *det, mdq_i_weights w, int max_it, double tol,
+                        double Hout[MDQ_I_NP * MDQ_I_NP]);
+/* refine.c: tr of the rotation and translation blocks of a sample's stated covariance. */
+MDQ_HIDDEN void mdq_i_stated_var(const mdq_refine_sample *s, double *vr, double *vt);
+/* refine_robust.c: residual magnitudes into det; one fit from the start x0. */
+MDQ_HIDDEN void mdq_i_all_residuals(const mdq_refine_buffer *b, const mdq_i_rt *X,
+                                    const mdq_i_rt *Y, mdq_refine_detail *det);
+MDQ_HIDDEN mdq_status mdq_i_refine_from(const mdq_refine_buffer *b,
+                                        const mdq_refine_options *opt, const double x0[8],
+                                        double floor_t, mdq_refine_detail *det, mdq_i_fit *f);
+/* refine_noise.c: one scoring step of the common terms; the error bars of a fit. */
+MDQ_HIDDEN int mdq_i_robot_step(const mdq_refine_buffer *b, const mdq_i_rt *X, const mdq_i_rt *Y,
+                                const mdq_refine_detail *det, mdq_i_weights w, double th[3]);
+MDQ_HIDDEN mdq_status mdq_i_error_bars(const mdq_refine_buffer *b, const mdq_i_fit *f,
+                                       const mdq_refine_detail *det, double floor_t,
+                                       mdq_refine_result *res);
+/* refine_station.c: the stations of the repeated robot poses and their widened cov_X. */
+MDQ_HIDDEN mdq_status mdq_i_repeat_bars(const mdq_refine_buffer *b, const mdq_i_fit *f,
+                                        const mdq_refine_detail *det, mdq_refine_result *res);
 
 #endif

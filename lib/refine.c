@@ -1,290 +1,9 @@
 /* refine.c - maximum-likelihood X, Y under the absolute-pose model (contract: mdq.h). */
 #include "mdq_internal.h"
 
+#define NP MDQ_I_NP
+
 #define CHI2_3_MEDIAN 2.3659738843753377 /* median of chi-square, 3 dof */
-#define NP            12                 /* parameters: phi_x, rho_x, phi_y, rho_y */
-
-typedef struct {
-    double R[9], t[3];
-} rt;
-
-/* Jr^-1(w) = I + 1/2 [w]x + (1/th^2 - (1 + cos th) / (2 th sin th)) [w]x^2. */
-static void jr_inv(const double *w, double *J)
-{
-    double th2 = dot3(w, w), th = sqrt(th2), c;
-    c = th < 1e-6 ? 1.0 / 12.0 : 1.0 / th2 - (1.0 + cos(th)) / (2.0 * th * sin(th));
-    double W[9] = {0, -w[2], w[1], w[2], 0, -w[0], -w[1], w[0], 0}, W2[9];
-    mm3(W, W, W2);
-    for (int i = 0; i < 9; i++) J[i] = 0.5 * W[i] + c * W2[i];
-    J[0] += 1.0; J[4] += 1.0; J[8] += 1.0;
-}
-
-static void dq_to_rt(const double x[8], rt *p)
-{
-    double q[4] = {x[0], x[1], x[2], x[3]}, tq[4], pc[4] = {x[0], -x[1], -x[2], -x[3]};
-    q_to_R(q, p->R);
-    mdq_q_mul(x + 4, pc, tq);                              /* t = 2 D P* */
-    p->t[0] = 2.0 * tq[1]; p->t[1] = 2.0 * tq[2]; p->t[2] = 2.0 * tq[3];
-}
-
-static mdq_status rt_to_dq(const rt *p, double x[8])
-{
-    double q[4], y[8];
-    R_to_q(p->R, q);
-    mdq_status s = mdq_dq_from_qt(q, p->t, y);
-    return s != MDQ_OK ? s : mdq_dq_canonical(y, x);
-}
-
-/* X <- X (Exp(phi), rho): R <- R Exp(phi), t <- t + R rho. Re-orthonormalised. */
-static void retract(rt *p, const double *phi, const double *rho)
-{
-    double E[9], R[9], d[3], q[4];
-    so3_exp(phi, E);
-    mv3(p->R, rho, d);
-    mm3(p->R, E, R);
-    R_to_q(R, q);
-    q_to_R(q, p->R);
-    for (int i = 0; i < 3; i++) p->t[i] += d[i];
-}
-
-
-/* ---------------------------------------------------------- residuals -- */
-
-/* D = Y^-1 A X C:  R_D = R_Y^T R_A R_X R_C,  t_D = R_Y^T (R_A (R_X t_C + t_X) + t_A - t_Y).
-   r = (Log R_D, t_D). With K = R_Y^T R_A R_X the Jacobian rows are
-     d r_rot   = Jr^-1 R_C^T dphi_x - Jr^-1 R_D^T dphi_y
-     d r_trans = -K [t_C]x dphi_x + K drho_x + [t_D]x dphi_y - drho_y. */
-static void residual(const mdq_refine_sample *s, const rt *X, const rt *Y, double r[6],
-                     double J[6 * NP])
-{
-    double P[9], K[9], RD[9], u[3], v[3];
-    mm3(s->R_a, X->R, P);
-    mtm3(Y->R, P, K);
-    mm3(K, s->R_c, RD);
-    mv3(X->R, s->t_c, u);
-    for (int i = 0; i < 3; i++) u[i] += X->t[i];
-    mv3(s->R_a, u, v);
-    for (int i = 0; i < 3; i++) v[i] += s->t_a[i] - Y->t[i];
-    mtv3(Y->R, v, r + 3);
-    so3_log(RD, r);
-    if (!J) return;
-    double Ji[9], A1[9], A2[9];
-    const double *tc = s->t_c, *td = r + 3;
-    jr_inv(r, Ji);
-    for (int a = 0; a < 3; a++)
-        for (int b = 0; b < 3; b++) {
-            A1[3 * a + b] = Ji[3 * a] * s->R_c[3 * b] + Ji[3 * a + 1] * s->R_c[3 * b + 1] +
-                            Ji[3 * a + 2] * s->R_c[3 * b + 2];           /* Jr^-1 R_C^T */
-            A2[3 * a + b] = Ji[3 * a] * RD[3 * b] + Ji[3 * a + 1] * RD[3 * b + 1] +
-                            Ji[3 * a + 2] * RD[3 * b + 2];               /* Jr^-1 R_D^T */
-        }
-    memset(J, 0, 6 * NP * sizeof *J);
-    for (int a = 0; a < 3; a++) {
-        double *jr = J + NP * a, *jt = J + NP * (a + 3);
-        const double *k = K + 3 * a;
-        for (int b = 0; b < 3; b++) {
-            jr[b] = A1[3 * a + b];
-            jr[6 + b] = -A2[3 * a + b];
-            jt[3 + b] = k[b];
-        }
-        /* row a of -K [t_C]x is -(k x t_C)^T, k = row a of K (k^T (t x v) = (k x t) . v) */
-        jt[0] = -(k[1] * tc[2] - k[2] * tc[1]);
-        jt[1] = -(k[2] * tc[0] - k[0] * tc[2]);
-        jt[2] = -(k[0] * tc[1] - k[1] * tc[0]);
-        jt[9 + a] = -1.0;
-    }
-    /* [t_D]x */
-    J[NP * 3 + 7] = -td[2]; J[NP * 3 + 8] = td[1];
-    J[NP * 4 + 6] = td[2];  J[NP * 4 + 8] = -td[0];
-    J[NP * 5 + 6] = -td[1]; J[NP * 5 + 7] = td[0];
-}
-
-/* How a pass weighs the samples (all_cov picks it for a buffer). */
-typedef enum {
-    MDQ_I_UNWEIGHTED = 0, /* no sample has a covariance: per-family weights wr, wt */
-    MDQ_I_WHITENED = 1,   /* every sample has one: its residual whitened by it, weight 1 */
-    MDQ_I_MIXED = 2       /* some have one: those whitened, the others weighted by wr, wt
-                             (mdq.h, Mixed buffers) */
-} mdq_i_weighting;
-
-typedef struct {
-    double wr, wt;      /* 1 / per-axis variances (MIXED: of the samples without one) */
-    double c2;          /* > 0: Cauchy cost c2 log(1 + s / c2) of each s = w |r|^2 */
-    mdq_i_weighting mode;
-    double sr, st;      /* MIXED: common factors on every sample's weights (1, or the
-                           M-estimate's robust scale) */
-    double vr0, vt0;    /* per-axis common ("robot") variances added to every covariance
-                           sample's residual covariance (mdq.h, Robot noise); 0: none */
-    double kc;          /* common factor on every stated covariance (mdq.h, Robot noise);
-                           <= 0 or 1: none */
-} weights;
-
-/* The family weights of sample s under w. */
-static void sample_w(const weights *w, const mdq_refine_sample *s, double *wr, double *wt)
-{
-    *wr = w->wr;
-    *wt = w->wt;
-    if (w->mode != MDQ_I_MIXED) return;
-    if (s->has_cov) {
-        *wr = w->sr;
-        *wt = w->st;
-    } else {
-        *wr *= w->sr;
-        *wt *= w->st;
-    }
-}
-
-/* The whitening factor of sample s under the common factor kc and variances vr0, vt0
-   (packed lower triangle, [r(r+1)/2 + c]): with M = s->white (L^-1, Sigma_r = L L^T) and
-   V = diag(vr0 I3, vt0 I3), kc Sigma_r + V = kc L (I + M (V / kc) M^T) L^T = kc (L N)(L N)^T
-   with N N^T = I + M (V / kc) M^T, so the factor is kc^-1/2 N^-1 M (lower triangular: rows
-   0..2 still read the rotation residual only). kc <= 0 reads as 1. kc = 1, vr0 = vt0 = 0:
-   M itself, exactly (the single-precision entries); kc = 1: the arithmetic without the
-   factor, exactly. 0 when I + M V M^T is not positive definite (cannot happen for V >= 0
-   unless the entries overflow). */
-static int white_factor(const mdq_refine_sample *s, double kc, double vr0, double vt0,
-                        double W[21])
-{
-    for (int i = 0; i < 21; i++) W[i] = (double)s->white[i];
-    int scaled = kc > 0.0 && kc != 1.0;
-    if (scaled) {
-        vr0 /= kc;
-        vt0 /= kc;
-    }
-    if (vr0 > 0.0 || vt0 > 0.0) {
-        double B[36], v[6] = {vr0, vr0, vr0, vt0, vt0, vt0};
-        for (int i = 0; i < 6; i++)
-            for (int j = 0; j <= i; j++) {
-                double a = i == j ? 1.0 : 0.0;
-                for (int k = 0; k <= j; k++)
-                    a += W[i * (i + 1) / 2 + k] * v[k] * W[j * (j + 1) / 2 + k];
-                B[6 * i + j] = B[6 * j + i] = a;
-            }
-        if (!mdq_chol(B, 6)) return 0;
-        for (int c = 0; c < 6; c++)             /* column c of N^-1 M, forward */
-            for (int i = c; i < 6; i++) {
-                double a = W[i * (i + 1) / 2 + c];
-                for (int k = c; k < i; k++) a -= B[6 * i + k] * W[k * (k + 1) / 2 + c];
-                W[i * (i + 1) / 2 + c] = a / B[7 * i];
-            }
-    }
-    if (scaled)
-        for (int i = 0; i < 21; i++) W[i] /= sqrt(kc);
-    return 1;
-}
-
-/* r <- F r and each column of J (nullable) likewise, F = white_factor(s, kc, vr0, vt0)
-   (packed lower triangle): in place, from the last row up (row k reads rows <= k only). */
-static void whiten(const mdq_refine_sample *s, double kc, double vr0, double vt0, double r[6],
-                   double *J)
-{
-    double l0[21];
-    white_factor(s, kc, vr0, vt0, l0);
-    for (int k = 5; k >= 0; k--) {
-        const double *l = l0 + k * (k + 1) / 2;
-        double a = 0.0;
-        for (int j = 0; j <= k; j++) a += l[j] * r[j];
-        r[k] = a;
-        if (!J) continue;
-        for (int p = 0; p < NP; p++) {
-            double c = 0.0;
-            for (int j = 0; j <= k; j++) c += l[j] * J[NP * j + p];
-            J[NP * k + p] = c;
-        }
-    }
-}
-
-/* One pass: cost = sum_in wr |r_rot|^2 + wt |r_trans|^2 (w.c2 > 0: each of these terms
-   s through the Cauchy rho(s) = c2 log(1 + s / c2), rows reweighted by rho'(s) =
-   1 / (1 + s / c2), the IRLS linearisation); with H, g: J^T W J and J^T W r; with Hr
-   (needs H) also the rotation rows' part of J^T W J (upper triangle only). */
-static double evaluate(const mdq_refine_buffer *b, const rt *X, const rt *Y,
-                       const mdq_refine_detail *det, weights w, double *H, double *g,
-                       double *Hr)
-{
-    double cost = 0.0, r[6], J[6 * NP];
-    if (H) {
-        memset(H, 0, NP * NP * sizeof *H);
-        memset(g, 0, NP * sizeof *g);
-    }
-    if (Hr) memset(Hr, 0, NP * NP * sizeof *Hr);
-    for (int32_t i = 0; i < b->n; i++) {
-        if (det[i].outlier) continue;
-        const mdq_refine_sample *smp = &b->samples[i];
-        double wr, wt;
-        residual(smp, X, Y, r, H ? J : NULL);
-        if (w.mode != MDQ_I_UNWEIGHTED && smp->has_cov) whiten(smp, w.kc, w.vr0, w.vt0, r, H ? J : NULL);
-        sample_w(&w, smp, &wr, &wt);
-        double sr = wr * dot3(r, r), st = wt * dot3(r + 3, r + 3);
-        if (w.c2 > 0.0) {
-            cost += w.c2 * (log1p(sr / w.c2) + log1p(st / w.c2));
-            wr /= 1.0 + sr / w.c2;
-            wt /= 1.0 + st / w.c2;
-        } else {
-            cost += sr + st;
-        }
-        if (!H) continue;
-        for (int k = 0; k < 6; k++) {
-            double wk = k < 3 ? wr : wt, *jk = J + NP * k;
-            for (int p = 0; p < NP; p++) {
-                if (jk[p] == 0.0) continue;
-                double a = wk * jk[p];
-                g[p] += a * r[k];
-                for (int q = p; q < NP; q++) H[NP * p + q] += a * jk[q];
-                if (Hr && k < 3)
-                    for (int q = p; q < NP; q++) Hr[NP * p + q] += a * jk[q];
-            }
-        }
-    }
-    if (H)
-        for (int p = 0; p < NP; p++)
-            for (int q = 0; q < p; q++) H[NP * p + q] = H[NP * q + p];
-    return cost;
-}
-
-/* Levenberg-Marquardt: (H + lambda diag H) delta = -g, accept when the cost drops; Hout
-   receives J^T W J at the returned X, Y. */
-static int lm(const mdq_refine_buffer *b, rt *X, rt *Y, const mdq_refine_detail *det,
-              weights w, int max_it, double tol, double Hout[NP * NP])
-{
-    double H[NP * NP], g[NP], gt[NP], A[NP * NP], d[NP];
-    double f = evaluate(b, X, Y, det, w, H, g, NULL), lambda = 1e-6;
-    int it = 0;
-    while (it < max_it && f > 0.0) {
-        memcpy(A, H, sizeof A);
-        for (int p = 0; p < NP; p++) A[NP * p + p] += lambda * (H[NP * p + p] + 1e-300);
-        if (!mdq_chol(A, NP)) {
-            lambda *= 10.0;
-            if (lambda > 1e12) break;
-            continue;
-        }
-        for (int p = 0; p < NP; p++) d[p] = -g[p];
-        mdq_chol_solve(A, NP, d);
-        double pred = 0.0;                      /* -g.d: twice the model's decrease at most */
-        for (int p = 0; p < NP; p++) pred -= g[p] * d[p];
-        if (!(pred > tol * f)) break;           /* at the minimum: nothing left to gain */
-        rt Xn = *X, Yn = *Y;
-        retract(&Xn, d, d + 3);
-        retract(&Yn, d + 6, d + 9);
-        double fn = evaluate(b, &Xn, &Yn, det, w, A, gt, NULL);   /* A is free again */
-        it++;
-        if (fn < f) {
-            double gain = (f - fn) / f;
-            *X = Xn;
-            *Y = Yn;
-            f = fn;
-            memcpy(H, A, sizeof H);
-            memcpy(g, gt, sizeof g);
-            lambda = fmax(lambda * 0.1, 1e-12);
-            if (gain < tol) break;
-        } else {
-            lambda *= 10.0;
-            if (lambda > 1e12) break;
-        }
-    }
-    memcpy(Hout, H, sizeof H);                 /* J^T W J at the returned X, Y */
-    return it;
-}
 
 /* ------------------------------------------------------------ statistics -- */
 
@@ -351,25 +70,16 @@ static double median(const mdq_refine_detail *det, int32_t n, int which,
 }
 
 /* Residual magnitudes of every sample into det (outlier flags untouched). */
-static void all_residuals(const mdq_refine_buffer *b, const rt *X, const rt *Y,
-                          mdq_refine_detail *det)
+void mdq_i_all_residuals(const mdq_refine_buffer *b, const mdq_i_rt *X, const mdq_i_rt *Y,
+                         mdq_refine_detail *det)
 {
     double r[6];
     for (int32_t i = 0; i < b->n; i++) {
-        residual(&b->samples[i], X, Y, r, NULL);
+        mdq_i_residual(&b->samples[i], X, Y, r, NULL);
         det[i].rotation_rad = sqrt(dot3(r, r));
         det[i].translation = sqrt(dot3(r + 3, r + 3));
     }
 }
-
-typedef struct {
-    double ssr, sst;   /* sums over the inliers of |r_rot|^2, |r_trans|^2 */
-    double rvr, rvt;   /* robust per-axis variances, median z / chi2_3 median (NaN: none
-                          testable, or not asked for) */
-    int32_t n_in;
-    double ssr_u, sst_u; /* the same over the inliers without a covariance (raw) */
-    int32_t n_u;
-} fitstat;
 
 /* Statistics at (X, Y) under weights w, L = J^T W J there over the inliers of det
    (factored in place: L L^T). Per sample and family the leverage
@@ -381,8 +91,8 @@ typedef struct {
    residual that is all fitted). Mixed (w.mode = MIXED): z of a sample without a covariance
    in units of its variance (times w.wr, w.wt), so that every z is ~ chi2(3) times one
    common scale. Returns 0 when J^T W J is not positive definite. */
-static int stats(const mdq_refine_buffer *b, const rt *X, const rt *Y, mdq_refine_detail *det,
-                 weights w, int robust, double L[NP * NP], fitstat *fs)
+static int stats(const mdq_refine_buffer *b, const mdq_i_rt *X, const mdq_i_rt *Y, mdq_refine_detail *det,
+                 mdq_i_weights w, int robust, double L[NP * NP], mdq_i_fitstat *fs)
 {
     double r[6], J[6 * NP], u[NP];
     if (!mdq_chol(L, NP)) return 0;
@@ -390,8 +100,8 @@ static int stats(const mdq_refine_buffer *b, const rt *X, const rt *Y, mdq_refin
     for (int32_t i = 0; i < b->n; i++) {
         double h[2] = {0.0, 0.0}, wr, wt;
         const mdq_refine_sample *smp = &b->samples[i];
-        residual(smp, X, Y, r, J);
-        if (w.mode != MDQ_I_UNWEIGHTED && smp->has_cov) whiten(smp, w.kc, w.vr0, w.vt0, r, J);
+        mdq_i_residual(smp, X, Y, r, J);
+        if (w.mode != MDQ_I_UNWEIGHTED && smp->has_cov) mdq_i_whiten(smp, w.kc, w.vr0, w.vt0, r, J);
         sample_w(&w, smp, &wr, &wt);
         for (int k = 0; k < 6; k++) {             /* u = L^-1 j_k, forward substitution */
             const double *j = J + NP * k;
@@ -571,7 +281,7 @@ mdq_status mdq_refine_add_cov(mdq_refine_buffer *buf, const double T_robot_ee[8]
 {
     mdq_refine_sample s;
     mdq_status st;
-    rt e, c;
+    mdq_i_rt e, c;
     if (!buf || !buf->samples || !T_robot_ee || !T_cam_target) return MDQ_E_NULL;
     memset(s.white, 0, sizeof s.white);
     s.has_cov = 0;
@@ -579,8 +289,8 @@ mdq_status mdq_refine_add_cov(mdq_refine_buffer *buf, const double T_robot_ee[8]
         (st = clean_dq(T_cam_target, s.T_cam_target)) != MDQ_OK)
         return st;
     if (buf->n >= buf->capacity) return MDQ_E_FULL;
-    dq_to_rt(s.T_robot_ee, &e);
-    dq_to_rt(s.T_cam_target, &c);
+    mdq_i_dq_to_rt(s.T_robot_ee, &e);
+    mdq_i_dq_to_rt(s.T_cam_target, &c);
     if (buf->setup == MDQ_EYE_TO_HAND) {       /* A = E^-1 = (R^T, -R^T t) */
         double R[9];
         for (int r = 0; r < 3; r++)
@@ -613,7 +323,7 @@ mdq_status mdq_refine_options_default(mdq_refine_options *opt)
 }
 
 /* Y = chordal mean over i of Y_i = A_i X C_i (eye-to-hand E^-1 X C, eye-in-hand E X C). */
-static mdq_status start_y(const mdq_refine_buffer *b, const rt *X, rt *Y)
+static mdq_status start_y(const mdq_refine_buffer *b, const mdq_i_rt *X, mdq_i_rt *Y)
 {
     double M[16] = {0}, l[4], V[16], q[4];
     memset(Y->t, 0, sizeof Y->t);
@@ -668,14 +378,13 @@ static mdq_status start_two_stage(const mdq_he_state *st, double x[8])
     return mdq_dq_canonical(y, x);
 }
 
-
 /* Flag the samples whose z (see stats) exceeds 3 k^2 times the robust variance in either
    family: k in RMS magnitudes of a 3-vector residual. A new set is kept only if at least
    max(3, n/2 + 1) samples stay in (more outliers than inliers is not a fit). Returns 1 when
    the set changed; then vr, vt = mean z / 3 over the new inliers (when any is testable;
    with `u` = the buffer's samples, over those without a covariance only). */
 static int flag(const mdq_refine_buffer *b, mdq_refine_detail *det, double k,
-                const fitstat *fs, double *vr, double *vt, const mdq_refine_sample *u)
+                const mdq_i_fitstat *fs, double *vr, double *vt, const mdq_refine_sample *u)
 {
     double tr = 3.0 * k * k * fs->rvr, tt = 3.0 * k * k * fs->rvt, sr = 0.0, st = 0.0;
     int32_t in = 0, mr = 0, mt = 0;
@@ -696,21 +405,6 @@ static int flag(const mdq_refine_buffer *b, mdq_refine_detail *det, double k,
     return changed;
 }
 
-typedef struct {
-    rt X, Y;
-    double vr, vt;      /* per-axis variances of the fit's weights: the joint ML values over
-                           the final inliers (floored) */
-    fitstat fs;         /* at X, Y */
-    int iterations, reweights;
-    mdq_i_weighting mode; /* WHITENED: weights = the covariances, vr = vt = 1; MIXED: vr, vt
-                           those of the samples without one */
-    int own;            /* MIXED: vr, vt estimated from their residuals (else assigned) */
-    double rv[2];       /* WHITENED: the common ("robot") per-axis variances of the
-                           rotation, translation families (mdq.h, Robot noise); else 0 */
-    double kc;          /* WHITENED: the common factor on the stated covariances (>= 1;
-                           mdq.h, Robot noise); 1 otherwise */
-} fit;
-
 /* The weighting of a buffer: WHITENED when every stored sample has a covariance (the
    weighted solve), MIXED when some do, UNWEIGHTED when none does. */
 static mdq_i_weighting all_cov(const mdq_refine_buffer *b)
@@ -719,8 +413,6 @@ static mdq_i_weighting all_cov(const mdq_refine_buffer *b)
     for (int32_t i = 0; i < b->n; i++) m += b->samples[i].has_cov != 0;
     return m == 0 ? MDQ_I_UNWEIGHTED : m == b->n ? MDQ_I_WHITENED : MDQ_I_MIXED;
 }
-
-static void stated_var(const mdq_refine_sample *s, double *vr, double *vt);
 
 /* theta + d maximising s^T d - d^T I d / 2 over d with theta + d >= lo (the 3 parameters
    of robot_step; I symmetric 3x3, row-major): an active set over at most three solves of
@@ -801,8 +493,8 @@ static int bounded_step(const double I[9], const double sc[3], const double lo[3
    0 when a matrix is not positive definite (theta unchanged). Out of line: its matrices
    are off the stack during the LM. */
 MDQ_NOINLINE
-static int robot_step(const mdq_refine_buffer *b, const rt *X, const rt *Y,
-                      const mdq_refine_detail *det, weights w, double th[3])
+int mdq_i_robot_step(const mdq_refine_buffer *b, const mdq_i_rt *X, const mdq_i_rt *Y,
+                     const mdq_refine_detail *det, mdq_i_weights w, double th[3])
 {
     double L[NP * NP], r[6], J[6 * NP], F[21], S[36], y[NP];
     double sc[2] = {0.0, 0.0}, I[4] = {0.0, 0.0, 0.0, 0.0}, tr[2] = {0.0, 0.0}, ek = 0.0;
@@ -810,14 +502,14 @@ static int robot_step(const mdq_refine_buffer *b, const rt *X, const rt *Y,
     w.mode = MDQ_I_WHITENED;
     w.c2 = 0.0;
     w.wr = w.wt = 1.0;
-    evaluate(b, X, Y, det, w, L, y, NULL);      /* L = J^T S^-1 J over the inliers */
+    mdq_i_evaluate(b, X, Y, det, w, L, y, NULL);      /* L = J^T S^-1 J over the inliers */
     if (!mdq_chol(L, NP)) return 0;
     for (int32_t i = 0; i < b->n; i++) {
         const mdq_refine_sample *smp = &b->samples[i];
         if (det[i].outlier || !smp->has_cov) continue;
-        residual(smp, X, Y, r, J);
-        if (!white_factor(smp, w.kc, w.vr0, w.vt0, F)) return 0;
-        whiten(smp, w.kc, w.vr0, w.vt0, r, J);  /* e, F J */
+        mdq_i_residual(smp, X, Y, r, J);
+        if (!mdq_i_white_factor(smp, w.kc, w.vr0, w.vt0, F)) return 0;
+        mdq_i_whiten(smp, w.kc, w.vr0, w.vt0, r, J);  /* e, F J */
         n++;
         for (int c = 0; c < 6; c++)             /* S^-1 = F^T F */
             for (int d = 0; d < 6; d++) {
@@ -866,16 +558,16 @@ static int robot_step(const mdq_refine_buffer *b, const rt *X, const rt *Y,
 /* Steps 2-3 of mdq_refine_solve from the start x0: LM, then rounds of (M-estimate, robust
    flagging, ML variances) until the inlier set and both variances are stable. det receives
    the inlier set (and z scores, not magnitudes). */
-static mdq_status refine_from(const mdq_refine_buffer *b, const mdq_refine_options *opt,
-                              const double x0[8], double floor_t, mdq_refine_detail *det,
-                              fit *f)
+mdq_status mdq_i_refine_from(const mdq_refine_buffer *b, const mdq_refine_options *opt,
+                             const double x0[8], double floor_t, mdq_refine_detail *det,
+                             mdq_i_fit *f)
 {
     double fr = MDQ_REFINE_NOISE_FLOOR * MDQ_REFINE_NOISE_FLOOR, ft = floor_t * floor_t;
     double L[NP * NP];
     mdq_status s;
     memset(f, 0, sizeof *f);
     f->kc = 1.0;
-    dq_to_rt(x0, &f->X);
+    mdq_i_dq_to_rt(x0, &f->X);
     if ((s = start_y(b, &f->X, &f->Y)) != MDQ_OK) return s;
     for (int32_t i = 0; i < b->n; i++) det[i].outlier = 0;
     f->mode = all_cov(b);
@@ -889,7 +581,7 @@ static mdq_status refine_from(const mdq_refine_buffer *b, const mdq_refine_optio
         f->vr = f->vt = 1.0;
         for (int32_t i = 0; i < b->n; i++) {
             double a, c;
-            stated_var(&b->samples[i], &a, &c);
+            mdq_i_stated_var(&b->samples[i], &a, &c);
             if (i == 0 || a / 3.0 < sv[0]) sv[0] = a / 3.0;
             if (i == 0 || c / 3.0 < sv[1]) sv[1] = c / 3.0;
         }
@@ -897,23 +589,23 @@ static mdq_status refine_from(const mdq_refine_buffer *b, const mdq_refine_optio
         double sr = 0.0, st = 0.0, a, c;       /* per-axis variance of the others */
         for (int32_t i = 0; i < b->n; i++) {
             if (!b->samples[i].has_cov) continue;
-            stated_var(&b->samples[i], &a, &c);
+            mdq_i_stated_var(&b->samples[i], &a, &c);
             sr += a;
             st += c;
         }
         f->vr = fmax(sr / (3.0 * (b->n - n_u)), fr);
         f->vt = fmax(st / (3.0 * (b->n - n_u)), ft);
     } else {
-        all_residuals(b, &f->X, &f->Y, det);   /* start: MAD scale of the raw residuals */
+        mdq_i_all_residuals(b, &f->X, &f->Y, det);   /* start: MAD scale of the raw residuals */
         double mr = median(det, b->n, 0, u), mt = median(det, b->n, 1, u);
         f->vr = fmax(mr * mr / CHI2_3_MEDIAN, fr);
         f->vt = fmax(mt * mt / CHI2_3_MEDIAN, ft);
     }
     int known = f->mode == MDQ_I_WHITENED || (f->mode == MDQ_I_MIXED && !f->own);  /* no variance to estimate */
     for (int round = 0;; round++) {
-        weights w = {1.0 / f->vr, 1.0 / f->vt, 0.0, f->mode, 1.0, 1.0, f->rv[0], f->rv[1], f->kc};
+        mdq_i_weights w = {1.0 / f->vr, 1.0 / f->vt, 0.0, f->mode, 1.0, 1.0, f->rv[0], f->rv[1], f->kc};
         int cauchy = 0;
-        f->iterations += lm(b, &f->X, &f->Y, det, w, opt->max_iterations, opt->tolerance, L);
+        f->iterations += mdq_i_lm(b, &f->X, &f->Y, det, w, opt->max_iterations, opt->tolerance, L);
         int robust = round < opt->max_reweights && opt->outlier_threshold > 0.0;
         if (!stats(b, &f->X, &f->Y, det, w, robust, L, &f->fs)) return MDQ_E_DEGENERATE;
         /* mixed: flag's variances are in units of the current ones */
@@ -926,7 +618,7 @@ static mdq_status refine_from(const mdq_refine_buffer *b, const mdq_refine_optio
             for (int32_t i = 0; i < b->n; i++) det[i].outlier = 0;
             cauchy = 1;
             for (int k = 0; k < CAUCHY_ROUNDS; k++) {
-                weights wc = {1.0 / fmax(f->fs.rvr, fr), 1.0 / fmax(f->fs.rvt, ft), CAUCHY_C2,
+                mdq_i_weights wc = {1.0 / fmax(f->fs.rvr, fr), 1.0 / fmax(f->fs.rvt, ft), CAUCHY_C2,
                               f->mode, 1.0, 1.0, f->rv[0], f->rv[1], f->kc};
                 if (u) {   /* mixed: the robust scale is a factor on every sample's weights */
                     wc = w;
@@ -934,8 +626,8 @@ static mdq_status refine_from(const mdq_refine_buffer *b, const mdq_refine_optio
                     wc.sr = 1.0 / fmax(f->fs.rvr, fr);
                     wc.st = 1.0 / fmax(f->fs.rvt, fr);
                 }
-                f->iterations += lm(b, &f->X, &f->Y, det, wc, opt->max_iterations,
-                                    fmax(opt->tolerance, CAUCHY_TOL), L);
+                f->iterations += mdq_i_lm(b, &f->X, &f->Y, det, wc, opt->max_iterations,
+                                          fmax(opt->tolerance, CAUCHY_TOL), L);
                 if (!stats(b, &f->X, &f->Y, det, wc, 1, L, &f->fs)) return MDQ_E_DEGENERATE;
                 f->reweights++;
             }
@@ -955,10 +647,10 @@ static mdq_status refine_from(const mdq_refine_buffer *b, const mdq_refine_optio
                again while they move (a v_f by more than 1e-3 of v_f plus the family's
                least stated per-axis variance, k by more than 1e-3 of k) */
             double v[3] = {f->rv[0], f->rv[1], f->kc};
-            weights wv = w;
+            mdq_i_weights wv = w;
             for (int k = 0; k < ROBOT_STEPS; k++) {
                 double v0 = v[0], v1 = v[1], v2 = v[2];
-                if (!robot_step(b, &f->X, &f->Y, det, wv, v)) {
+                if (!mdq_i_robot_step(b, &f->X, &f->Y, det, wv, v)) {
                     v[0] = f->rv[0];
                     v[1] = f->rv[1];
                     v[2] = f->kc;
@@ -1013,12 +705,12 @@ static mdq_status refine_from(const mdq_refine_buffer *b, const mdq_refine_optio
    full model, ~ chi-square(6)) on the stated share s_i = mean over the families of
    k tr_f(Sigma_r,i) / (k tr_f(Sigma_r,i) + 3 v_f), T = sum (s_i - s_bar) z_i / sqrt(Var z sum (s_i - s_bar)^2),
    Var z = 12 (z_bar / 6)^2: ~ N(0, 1) when the model holds (z does not depend on s). */
-static void robot_bars(const mdq_refine_buffer *b, const fit *f, const mdq_refine_detail *det,
+static void robot_bars(const mdq_refine_buffer *b, const mdq_i_fit *f, const mdq_refine_detail *det,
                        double m, mdq_refine_result *res)
 {
-    weights w0 = {1.0, 1.0, 0.0, MDQ_I_WHITENED, 1.0, 1.0, 0.0, 0.0, 1.0};
+    mdq_i_weights w0 = {1.0, 1.0, 0.0, MDQ_I_WHITENED, 1.0, 1.0, 0.0, 0.0, 1.0};
     double r[6], sb = 0.0, zb = 0.0, sxz = 0.0, sxx = 0.0, a, c;
-    double chi2s = evaluate(b, &f->X, &f->Y, det, w0, NULL, NULL, NULL);
+    double chi2s = mdq_i_evaluate(b, &f->X, &f->Y, det, w0, NULL, NULL, NULL);
     int32_t n = 0;
     res->cov_scale_model = res->cov_scale;
     res->cov_scale = 2.0 * m > NP ? chi2s / (2.0 * m - NP) : NAN;
@@ -1033,12 +725,12 @@ static void robot_bars(const mdq_refine_buffer *b, const fit *f, const mdq_refin
         for (int32_t i = 0; i < b->n; i++) {
             const mdq_refine_sample *smp = &b->samples[i];
             if (det[i].outlier) continue;
-            stated_var(smp, &a, &c);
+            mdq_i_stated_var(smp, &a, &c);
             a *= f->kc;
             c *= f->kc;
             double s = 0.5 * (a / (a + 3.0 * f->rv[0]) + c / (c + 3.0 * f->rv[1]));
-            residual(smp, &f->X, &f->Y, r, NULL);
-            whiten(smp, f->kc, f->rv[0], f->rv[1], r, NULL);
+            mdq_i_residual(smp, &f->X, &f->Y, r, NULL);
+            mdq_i_whiten(smp, f->kc, f->rv[0], f->rv[1], r, NULL);
             double z = dot3(r, r) + dot3(r + 3, r + 3);
             if (pass == 0) {
                 sb += s;
@@ -1056,7 +748,7 @@ static void robot_bars(const mdq_refine_buffer *b, const fit *f, const mdq_refin
 
 /* Error bars of a weighted fit (mdq.h, Weighted samples): L = the Cholesky factor of J^T W J
    over the inliers, Hr its rotation rows' part, chi2 = sum e^T e there. */
-static mdq_status error_bars_weighted(const mdq_refine_buffer *b, const fit *f,
+static mdq_status error_bars_weighted(const mdq_refine_buffer *b, const mdq_i_fit *f,
                                       const mdq_refine_detail *det, const double *L,
                                       const double *Hr, double chi2, mdq_refine_result *res)
 {
@@ -1069,7 +761,7 @@ static mdq_status error_bars_weighted(const mdq_refine_buffer *b, const fit *f,
     }
     for (int32_t i = 0; i < b->n; i++) {        /* raw residuals: per-axis RMS */
         if (det[i].outlier) continue;
-        residual(&b->samples[i], &f->X, &f->Y, r, NULL);
+        mdq_i_residual(&b->samples[i], &f->X, &f->Y, r, NULL);
         ssr += dot3(r, r);
         sst += dot3(r + 3, r + 3);
     }
@@ -1115,7 +807,7 @@ static mdq_status error_bars_weighted(const mdq_refine_buffer *b, const fit *f,
    (the Student factor of the estimated weights, as error_bars), as A + sum_f (c_f - 1) over
    their rows of w_f (A j)(A j)^T. */
 MDQ_NOINLINE
-static mdq_status error_bars_mixed(const mdq_refine_buffer *b, const fit *f,
+static mdq_status error_bars_mixed(const mdq_refine_buffer *b, const mdq_i_fit *f,
                                    const mdq_refine_detail *det, const double *L,
                                    double floor_t, mdq_refine_result *res)
 {
@@ -1167,7 +859,7 @@ static mdq_status error_bars_mixed(const mdq_refine_buffer *b, const fit *f,
         for (int32_t i = 0; i < b->n; i++) {
             const mdq_refine_sample *smp = &b->samples[i];
             if (det[i].outlier) continue;
-            residual(smp, &f->X, &f->Y, r, J);
+            mdq_i_residual(smp, &f->X, &f->Y, r, J);
             if (pass == 0) {
                 n_in++;
                 n_u += !smp->has_cov;
@@ -1180,7 +872,7 @@ static mdq_status error_bars_mixed(const mdq_refine_buffer *b, const fit *f,
             }
             if (smp->has_cov) {
                 if (pass == 1) continue;
-                whiten(smp, 1.0, 0.0, 0.0, r, J);   /* mixed: no common term */
+                mdq_i_whiten(smp, 1.0, 0.0, 0.0, r, J);   /* mixed: no common term */
                 chi2w += dot3(r, r) + dot3(r + 3, r + 3);
             }
             for (int k = 0; k < 6; k++) {
@@ -1216,14 +908,14 @@ static mdq_status error_bars_mixed(const mdq_refine_buffer *b, const fit *f,
    noise_*, dof_*, sigma_valid, cov_X, sigma_*, stations_needed (rules in mdq.h). Out of
    line: its three 12x12 matrices are off the stack during the LM. */
 MDQ_NOINLINE
-static mdq_status error_bars(const mdq_refine_buffer *b, const fit *f,
-                             const mdq_refine_detail *det, double floor_t,
-                             mdq_refine_result *res)
+mdq_status mdq_i_error_bars(const mdq_refine_buffer *b, const mdq_i_fit *f,
+                            const mdq_refine_detail *det, double floor_t,
+                            mdq_refine_result *res)
 {
     double Hr[NP * NP], L[NP * NP], P[NP * NP], g[NP], v[NP], e[NP];
-    weights w = {1.0 / f->vr, 1.0 / f->vt, 0.0, f->mode, 1.0, 1.0, f->rv[0], f->rv[1], f->kc};
+    mdq_i_weights w = {1.0 / f->vr, 1.0 / f->vt, 0.0, f->mode, 1.0, 1.0, f->rv[0], f->rv[1], f->kc};
     double m = 3.0 * f->fs.n_in, ssr = f->fs.ssr, sst = f->fs.sst;
-    double chi2 = evaluate(b, &f->X, &f->Y, det, w, L, g, Hr); /* L = J^T W J, Hr: rotation rows */
+    double chi2 = mdq_i_evaluate(b, &f->X, &f->Y, det, w, L, g, Hr); /* L = J^T W J, Hr: rotation rows */
     for (int p = 0; p < NP; p++)
         for (int q = 0; q < p; q++) Hr[NP * p + q] = Hr[NP * q + p];
     if (!mdq_chol(L, NP)) return MDQ_E_DEGENERATE;
@@ -1303,7 +995,7 @@ static mdq_status error_bars(const mdq_refine_buffer *b, const fit *f,
 }
 
 /* Rotation angle and translation distance between two poses. */
-static void rt_diff(const rt *a, const rt *b, double *rot, double *trans)
+static void rt_diff(const mdq_i_rt *a, const mdq_i_rt *b, double *rot, double *trans)
 {
     double D[9], w[3], d[3];
     mtm3(a->R, b->R, D);
@@ -1356,8 +1048,6 @@ static mdq_status closed_form(const mdq_refine_buffer *buf, mdq_refine_result *r
     return MDQ_OK;
 }
 
-/* Steps 2, 3 of mdq_refine_solve and the error bars, after the closed-form start. Out of
-   line: its two fits are off the stack during the closed form (docs/embedded.md). */
 MDQ_NOINLINE
 mdq_status mdq_refine_same_pose(const double A[8], const double B[8], double tol, int *same)
 {
@@ -1392,10 +1082,10 @@ static int same_pose(const mdq_refine_buffer *b, int32_t i, int32_t j, double to
    cov_X widened by the factors d_f = 1 + rho_f (sum m_c^2 / n - 1). Streaming: per run only
    its sum and size. Out of line: its 12x12 matrices are off the stack during the fit. */
 MDQ_NOINLINE
-static mdq_status repeat_bars(const mdq_refine_buffer *b, const fit *f,
-                              const mdq_refine_detail *det, mdq_refine_result *res)
+mdq_status mdq_i_repeat_bars(const mdq_refine_buffer *b, const mdq_i_fit *f,
+                             const mdq_refine_detail *det, mdq_refine_result *res)
 {
-    weights w = {1.0 / f->vr, 1.0 / f->vt, 0.0, f->mode, 1.0, 1.0, f->rv[0], f->rv[1], f->kc};
+    mdq_i_weights w = {1.0 / f->vr, 1.0 / f->vt, 0.0, f->mode, 1.0, 1.0, f->rv[0], f->rv[1], f->kc};
     double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0}, ext = 0.0;
     int32_t n = 0, g = 0, first = -1, mc = 0;
     for (int32_t i = 0; i < b->n; i++) {        /* translation extent of the robot poses */
@@ -1425,8 +1115,8 @@ static mdq_status repeat_bars(const mdq_refine_buffer *b, const fit *f,
         if (mc == 0) first = i;
         const mdq_refine_sample *smp = &b->samples[i];
         double wr, wt;
-        residual(smp, &f->X, &f->Y, r, NULL);
-        if (w.mode != MDQ_I_UNWEIGHTED && smp->has_cov) whiten(smp, w.kc, w.vr0, w.vt0, r, NULL);
+        mdq_i_residual(smp, &f->X, &f->Y, r, NULL);
+        if (w.mode != MDQ_I_UNWEIGHTED && smp->has_cov) mdq_i_whiten(smp, w.kc, w.vr0, w.vt0, r, NULL);
         sample_w(&w, smp, &wr, &wt);
         for (int k = 0; k < 6; k++) {
             double u = r[k] * sqrt(k < 3 ? wr : wt);
@@ -1465,7 +1155,7 @@ static mdq_status repeat_bars(const mdq_refine_buffer *b, const fit *f,
        weights, Hr its rotation rows' part, s = tr cov_X / tr A_X (the factors the rules
        above put on A) */
     double H[NP * NP], Hr[NP * NP], g12[NP], a[6][NP], ahra[36], tra = 0.0, trc = 0.0;
-    evaluate(b, &f->X, &f->Y, det, w, H, g12, Hr);
+    mdq_i_evaluate(b, &f->X, &f->Y, det, w, H, g12, Hr);
     for (int p = 0; p < NP; p++)
         for (int q = 0; q < p; q++) Hr[NP * p + q] = Hr[NP * q + p];
     if (!mdq_chol(H, NP)) return MDQ_E_DEGENERATE;
@@ -1513,32 +1203,32 @@ static mdq_status refine_and_bars(const mdq_refine_buffer *buf, const mdq_refine
        ambiguous, also from the runner-up: keep the lower cost, both costs measured over
        the kept fit's inliers with its unbiased variances; ambiguous when the two refined
        X are distinct and the other's cost is less than MDQ_REFINE_AMBIGUOUS_DCOST higher */
-    fit f, alt;
+    mdq_i_fit f, alt;
     int have_alt = 0;
-    if (amb) have_alt = refine_from(buf, opt, x_alt, floor_t, detail, &alt) == MDQ_OK;
-    if ((s = refine_from(buf, opt, res->X_closed_form, floor_t, detail, &f)) != MDQ_OK)
+    if (amb) have_alt = mdq_i_refine_from(buf, opt, x_alt, floor_t, detail, &alt) == MDQ_OK;
+    if ((s = mdq_i_refine_from(buf, opt, res->X_closed_form, floor_t, detail, &f)) != MDQ_OK)
         return s;
-    if ((s = error_bars(buf, &f, detail, floor_t, res)) != MDQ_OK ||
-        (s = repeat_bars(buf, &f, detail, res)) != MDQ_OK)
+    if ((s = mdq_i_error_bars(buf, &f, detail, floor_t, res)) != MDQ_OK ||
+        (s = mdq_i_repeat_bars(buf, &f, detail, res)) != MDQ_OK)
         return s;
     if (have_alt) {
         double dr, dt, cf, ca;
         for (int k = 0;; k++) {
-            weights w = {1.0 / (res->noise_rotation_rad * res->noise_rotation_rad),
+            mdq_i_weights w = {1.0 / (res->noise_rotation_rad * res->noise_rotation_rad),
                          1.0 / (res->noise_translation * res->noise_translation), 0.0,
                          MDQ_I_UNWEIGHTED, 1.0, 1.0, 0.0, 0.0, 1.0};
             /* the costs: the chi-square of the covariances (and the weights) */
             if (f.mode == MDQ_I_WHITENED)
-                w = (weights){1.0, 1.0, 0.0, MDQ_I_WHITENED, 1.0, 1.0, f.rv[0], f.rv[1], f.kc};
+                w = (mdq_i_weights){1.0, 1.0, 0.0, MDQ_I_WHITENED, 1.0, 1.0, f.rv[0], f.rv[1], f.kc};
             if (f.mode == MDQ_I_MIXED)
-                w = (weights){1.0 / f.vr, 1.0 / f.vt, 0.0, MDQ_I_MIXED, 1.0, 1.0, 0.0, 0.0, 1.0};
-            cf = evaluate(buf, &f.X, &f.Y, detail, w, NULL, NULL, NULL);
-            ca = evaluate(buf, &alt.X, &alt.Y, detail, w, NULL, NULL, NULL);
+                w = (mdq_i_weights){1.0 / f.vr, 1.0 / f.vt, 0.0, MDQ_I_MIXED, 1.0, 1.0, 0.0, 0.0, 1.0};
+            cf = mdq_i_evaluate(buf, &f.X, &f.Y, detail, w, NULL, NULL, NULL);
+            ca = mdq_i_evaluate(buf, &alt.X, &alt.Y, detail, w, NULL, NULL, NULL);
             if (ca >= cf || k > 0) break;
             alt = f;                            /* the runner-up wins: redo it for its set */
-            if ((s = refine_from(buf, opt, x_alt, floor_t, detail, &f)) != MDQ_OK ||
-                (s = error_bars(buf, &f, detail, floor_t, res)) != MDQ_OK ||
-                (s = repeat_bars(buf, &f, detail, res)) != MDQ_OK)
+            if ((s = mdq_i_refine_from(buf, opt, x_alt, floor_t, detail, &f)) != MDQ_OK ||
+                (s = mdq_i_error_bars(buf, &f, detail, floor_t, res)) != MDQ_OK ||
+                (s = mdq_i_repeat_bars(buf, &f, detail, res)) != MDQ_OK)
                 return s;
         }
         /* ca < cf still: the two costings disagree, neither is clearly better (gap 0) */
@@ -1547,8 +1237,8 @@ static mdq_status refine_and_bars(const mdq_refine_buffer *buf, const mdq_refine
         res->ambiguous = (dr > MDQ_REFINE_DISTINCT_ROT || dt > MDQ_REFINE_DISTINCT_REL * scale) &&
                          (!res->sigma_valid ||
                           res->alternative_cost_gap < MDQ_REFINE_AMBIGUOUS_DCOST);
-        if ((s = rt_to_dq(&alt.X, res->X_alternative)) != MDQ_OK ||
-            (s = rt_to_dq(&alt.Y, res->Y_alternative)) != MDQ_OK)
+        if ((s = mdq_i_rt_to_dq(&alt.X, res->X_alternative)) != MDQ_OK ||
+            (s = mdq_i_rt_to_dq(&alt.Y, res->Y_alternative)) != MDQ_OK)
             return s;
     } else if (amb) {                           /* the runner-up could not be refined */
         res->ambiguous = 1;
@@ -1558,7 +1248,7 @@ static mdq_status refine_and_bars(const mdq_refine_buffer *buf, const mdq_refine
     res->reweights = f.reweights;
     res->weighted = f.mode != MDQ_I_UNWEIGHTED;
 
-    all_residuals(buf, &f.X, &f.Y, detail);
+    mdq_i_all_residuals(buf, &f.X, &f.Y, detail);
     double sr = 0.0, stt = 0.0;
     for (int32_t i = 0; i < buf->n; i++) {
         if (detail[i].outlier) {
@@ -1571,8 +1261,8 @@ static mdq_status refine_and_bars(const mdq_refine_buffer *buf, const mdq_refine
     }
     res->rms_rotation_rad = sqrt(sr / res->n_inliers);
     res->rms_translation = sqrt(stt / res->n_inliers);
-    if ((s = rt_to_dq(&f.X, res->X)) != MDQ_OK) return s;
-    return rt_to_dq(&f.Y, res->Y);
+    if ((s = mdq_i_rt_to_dq(&f.X, res->X)) != MDQ_OK) return s;
+    return mdq_i_rt_to_dq(&f.Y, res->Y);
 }
 
 mdq_status mdq_refine_solve(const mdq_refine_buffer *buf, const mdq_refine_options *opt,
@@ -1634,7 +1324,7 @@ mdq_status mdq_refine_inc_init(mdq_refine_inc *inc, mdq_setup setup, const doubl
 
 /* tr(Sigma_r) of the rotation and translation blocks of a covariance sample: Sigma_r = L L^T
    with L = (s->white)^-1 (lower triangular), so tr of block f = sum of L_ic^2 over its rows. */
-static void stated_var(const mdq_refine_sample *s, double *vr, double *vt)
+void mdq_i_stated_var(const mdq_refine_sample *s, double *vr, double *vt)
 {
     double L[36] = {0.0};
     for (int c = 0; c < 6; c++)                /* column c of L: W x = e_c, forward */
@@ -1652,11 +1342,11 @@ static void stated_var(const mdq_refine_sample *s, double *vr, double *vt)
 /* One stored sample into inc at (X, Y) = (X0, Y0), gated; det (nullable) receives its
    residual magnitudes (raw, not whitened) and whether it was gated out. A sample with a
    covariance goes into the whitened sums (mdq.h, Covariance samples). */
-static mdq_status inc_accum(mdq_refine_inc *inc, const mdq_refine_sample *smp, const rt *X,
-                            const rt *Y, mdq_refine_detail *det)
+static mdq_status inc_accum(mdq_refine_inc *inc, const mdq_refine_sample *smp, const mdq_i_rt *X,
+                            const mdq_i_rt *Y, mdq_refine_detail *det)
 {
     double r[6], J[6 * NP], vr = 0.0, vt = 0.0;
-    residual(smp, X, Y, r, J);
+    mdq_i_residual(smp, X, Y, r, J);
     double sr = dot3(r, r), st = dot3(r + 3, r + 3);
     if (!isfinite(sr) || !isfinite(st)) return MDQ_E_NONFINITE;
     int white = smp->has_cov != 0, gated;
@@ -1666,10 +1356,10 @@ static mdq_status inc_accum(mdq_refine_inc *inc, const mdq_refine_sample *smp, c
                   !(inc->robot_cov_factor >= 1.0) || !isfinite(inc->robot_cov_factor)))
         return MDQ_E_RANGE;
     if (white) {
-        whiten(smp, inc->robot_cov_factor, inc->robot_var_rotation, inc->robot_var_translation, r, J);
+        mdq_i_whiten(smp, inc->robot_cov_factor, inc->robot_var_rotation, inc->robot_var_translation, r, J);
         er = dot3(r, r);
         et = dot3(r + 3, r + 3);
-        stated_var(smp, &vr, &vt);
+        mdq_i_stated_var(smp, &vr, &vt);
         if (!isfinite(er) || !isfinite(et) || !isfinite(vr) || !isfinite(vt))
             return MDQ_E_NONFINITE;
         gated = inc->gate_white > 0.0 && (er > inc->gate_white || et > inc->gate_white);
@@ -1723,9 +1413,9 @@ mdq_status mdq_refine_inc_add_cov(mdq_refine_inc *inc, const double T_robot_ee[8
     mdq_status s = mdq_refine_init(&one, inc->setup, &smp, 1);
     if (s == MDQ_OK) s = mdq_refine_add_cov(&one, T_robot_ee, T_cam_target, cov);
     if (s != MDQ_OK) return s;
-    rt X, Y;
-    dq_to_rt(inc->X0, &X);
-    dq_to_rt(inc->Y0, &Y);
+    mdq_i_rt X, Y;
+    mdq_i_dq_to_rt(inc->X0, &X);
+    mdq_i_dq_to_rt(inc->Y0, &Y);
     return inc_accum(inc, &smp, &X, &Y, NULL);
 }
 
@@ -1742,9 +1432,9 @@ mdq_status mdq_refine_inc_add_stored(mdq_refine_inc *inc, const mdq_refine_buffe
     if (buf->setup != inc->setup || first < 0 || count < 0 || first > buf->n ||
         count > buf->n - first)
         return MDQ_E_RANGE;
-    rt X, Y;
-    dq_to_rt(inc->X0, &X);
-    dq_to_rt(inc->Y0, &Y);
+    mdq_i_rt X, Y;
+    mdq_i_dq_to_rt(inc->X0, &X);
+    mdq_i_dq_to_rt(inc->Y0, &Y);
     for (int32_t i = 0; i < count; i++) {
         mdq_status s = inc_accum(inc, &buf->samples[first + i], &X, &Y,
                                  detail ? &detail[i] : NULL);
@@ -1888,13 +1578,13 @@ mdq_status mdq_refine_inc_solve(const mdq_refine_inc *inc, mdq_refine_result *re
     }
     if (!inc_step(inc, 1.0 / vr, 1.0 / vt, L, d, &o)) return MDQ_E_DEGENERATE;
     memset(res, 0, sizeof *res);
-    rt X, Y;
-    dq_to_rt(inc->X0, &X);
-    dq_to_rt(inc->Y0, &Y);
-    retract(&X, d, d + 3);
-    retract(&Y, d + 6, d + 9);
-    mdq_status s = rt_to_dq(&X, res->X);
-    if (s == MDQ_OK) s = rt_to_dq(&Y, res->Y);
+    mdq_i_rt X, Y;
+    mdq_i_dq_to_rt(inc->X0, &X);
+    mdq_i_dq_to_rt(inc->Y0, &Y);
+    mdq_i_retract(&X, d, d + 3);
+    mdq_i_retract(&Y, d + 6, d + 9);
+    mdq_status s = mdq_i_rt_to_dq(&X, res->X);
+    if (s == MDQ_OK) s = mdq_i_rt_to_dq(&Y, res->Y);
     if (s != MDQ_OK) return s;
     memcpy(res->X_closed_form, inc->X0, sizeof res->X_closed_form);
     res->noise_rotation_rad = sqrt(vr);
@@ -1967,11 +1657,11 @@ mdq_status mdq_refine_inc_relinearise(mdq_refine_inc *inc, const double X[8],
     if (s == MDQ_OK) s = clean_dq(Y, y);
     if (s != MDQ_OK) return s;
     /* delta with X0 (+) delta = X, Y0 (+) delta = Y (right perturbations) */
-    rt X0, Y0, X1, Y1;
-    dq_to_rt(inc->X0, &X0);
-    dq_to_rt(inc->Y0, &Y0);
-    dq_to_rt(x, &X1);
-    dq_to_rt(y, &Y1);
+    mdq_i_rt X0, Y0, X1, Y1;
+    mdq_i_dq_to_rt(inc->X0, &X0);
+    mdq_i_dq_to_rt(inc->Y0, &Y0);
+    mdq_i_dq_to_rt(x, &X1);
+    mdq_i_dq_to_rt(y, &Y1);
     double d[NP], Rd[9], u[3];
     mtm3(X0.R, X1.R, Rd);
     so3_log(Rd, d);

@@ -143,7 +143,8 @@ def main():
     if not frame:
         sys.exit("stack_usage: no *.ci call graphs in %s" % d)
     memo, path = worst(frame, edges)
-    public = sorted(f for f in frame if ":" not in f)
+    # mdq_i_*: shared between lib/'s files (lib/mdq_internal.h), not part of the API
+    public = sorted(f for f in frame if ":" not in f and not f.startswith("mdq_i_"))
     budgets, default = {}, None
     if budget_file:
         with open(budget_file) as f:
