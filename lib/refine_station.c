@@ -4,6 +4,7 @@
 
 #define NP MDQ_I_NP
 
+/* Out of line: its pose arrays stay off the frame of repeat_bars, its caller per sample. */
 MDQ_NOINLINE
 mdq_status mdq_refine_same_pose(const double A[8], const double B[8], double tol, int *same)
 {
@@ -14,9 +15,7 @@ mdq_status mdq_refine_same_pose(const double A[8], const double B[8], double tol
     if ((s = mdq_dq_rotation(A, qa)) != MDQ_OK || (s = mdq_dq_rotation(B, qb)) != MDQ_OK ||
         (s = mdq_dq_translation(A, ta)) != MDQ_OK || (s = mdq_dq_translation(B, tb)) != MDQ_OK)
         return s;
-    double d = fabs(qa[0] * qb[0] + qa[1] * qb[1] + qa[2] * qb[2] + qa[3] * qb[3]);
-    double nq = sqrt((qa[0] * qa[0] + qa[1] * qa[1] + qa[2] * qa[2] + qa[3] * qa[3]) *
-                     (qb[0] * qb[0] + qb[1] * qb[1] + qb[2] * qb[2] + qb[3] * qb[3]));
+    double d = fabs(dot4(qa, qb)), nq = sqrt(dot4(qa, qa) * dot4(qb, qb));
     if (!isfinite(d) || !(nq > 0.0)) return MDQ_E_NONFINITE;
     *same = 2.0 * acos(fmin(d / nq, 1.0)) <= MDQ_REFINE_SAME_POSE_RAD;
     for (int k = 0; k < 3; k++)

@@ -10,7 +10,10 @@ set(MDQPY_DIR ${CMAKE_SOURCE_DIR}/python)
 set(MDQPY_CORE_SOURCES
   ${CMAKE_SOURCE_DIR}/lib/dq.c ${CMAKE_SOURCE_DIR}/lib/eig.c ${CMAKE_SOURCE_DIR}/lib/handeye.c
   ${CMAKE_SOURCE_DIR}/lib/fs100.c ${CMAKE_SOURCE_DIR}/lib/status.c
-  ${CMAKE_SOURCE_DIR}/lib/refine.c ${CMAKE_SOURCE_DIR}/lib/refine_lm.c ${CMAKE_SOURCE_DIR}/lib/refine_robust.c ${CMAKE_SOURCE_DIR}/lib/refine_noise.c ${CMAKE_SOURCE_DIR}/lib/refine_station.c ${CMAKE_SOURCE_DIR}/lib/diagnose.c
+  ${CMAKE_SOURCE_DIR}/lib/refine.c ${CMAKE_SOURCE_DIR}/lib/refine_lm.c
+  ${CMAKE_SOURCE_DIR}/lib/refine_robust.c ${CMAKE_SOURCE_DIR}/lib/refine_noise.c
+  ${CMAKE_SOURCE_DIR}/lib/refine_station.c ${CMAKE_SOURCE_DIR}/lib/refine_inc.c
+  ${CMAKE_SOURCE_DIR}/lib/diagnose.c
   ${CMAKE_SOURCE_DIR}/lib/pair.c)
 add_library(mdqpy SHARED ${MDQPY_DIR}/mdqpy.c
   ${CMAKE_SOURCE_DIR}/drivers/result/judge.c ${CMAKE_SOURCE_DIR}/drivers/result/json.c
