@@ -29,7 +29,7 @@ MCU      = -mcpu=$(CPU) -mthumb $(FPU) -ffunction-sections -fdata-sections
 O       ?= build-$(CPU)
 endif
 O       ?= .
-SRCS     = dq.c eig.c handeye.c fs100.c status.c refine.c refine_lm.c refine_robust.c \
+SRCS     = dq.c eig.c handeye.c handeye_solve.c fs100.c status.c refine.c refine_lm.c refine_robust.c \
            refine_noise.c refine_station.c refine_inc.c diagnose.c pair.c plan.c
 OBJS     = $(SRCS:%.c=$(O)/%.o)
 

@@ -5,8 +5,8 @@
       factorisation): static functions, one copy of the code, each file compiles its own.
       Matrices row-major; quaternions {w, x, y, z}, Hamilton. No output may alias an input
       unless the comment says so.
-   2. The refinement's internals (refine*.c): the pose type, the weights of a pass and the
-      functions its files share, prefixed mdq_i_ and hidden from the shared library. */
+   2. What the files of one module share (handeye*.c, refine*.c): types, constants and
+      functions prefixed mdq_i_, hidden from the shared library. */
 #ifndef MDQ_INTERNAL_H
 #define MDQ_INTERNAL_H
 
@@ -179,6 +179,22 @@ static MDQ_UNUSED mdq_status clean_dq(const double in[8], double out[8])
     mdq_status s = mdq_dq_check_unit(in);
     return s != MDQ_OK ? s : mdq_dq_normalize(in, out);
 }
+
+/* ------------------------------------------------------- the MDQ solve -- */
+
+/* Degeneracy of the closed form: l1 <= MDQ_I_HE_DEGEN_REL * l3 (handeye.c's provisional
+   rotation, handeye_solve.c's solve and mdq_observability_classify). */
+#define MDQ_I_HE_DEGEN_REL 1e-12
+
+/* handeye.c, shared with handeye_solve.c: add s * the normal matrix of the 8x8 block-lower
+   [[x0, 0], [x1, x0]] to n; the real and dual 4x4 blocks of a sample's matrix M_i and of a
+   motion's Q (paper eqs. 6, 7). */
+MDQ_HIDDEN void mdq_i_he_add_ntn(double n[64], const double x0[16], const double x1[16],
+                                 double s);
+MDQ_HIDDEN void mdq_i_he_sample_blocks(mdq_setup setup, const double e[8], const double c[8],
+                                       double m[16], double md[16]);
+MDQ_HIDDEN void mdq_i_he_motion_blocks(const double a[8], const double b[8], double q11[16],
+                                       double q21[16]);
 
 /* ------------------------------------------------------- the refinement -- */
 

@@ -9,6 +9,7 @@
 set(MDQPY_DIR ${CMAKE_SOURCE_DIR}/python)
 set(MDQPY_CORE_SOURCES
   ${CMAKE_SOURCE_DIR}/lib/dq.c ${CMAKE_SOURCE_DIR}/lib/eig.c ${CMAKE_SOURCE_DIR}/lib/handeye.c
+  ${CMAKE_SOURCE_DIR}/lib/handeye_solve.c
   ${CMAKE_SOURCE_DIR}/lib/fs100.c ${CMAKE_SOURCE_DIR}/lib/status.c
   ${CMAKE_SOURCE_DIR}/lib/refine.c ${CMAKE_SOURCE_DIR}/lib/refine_lm.c
   ${CMAKE_SOURCE_DIR}/lib/refine_robust.c ${CMAKE_SOURCE_DIR}/lib/refine_noise.c
