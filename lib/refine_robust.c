@@ -201,6 +201,119 @@ static mdq_i_weighting all_cov(const mdq_refine_buffer *b)
     return m == 0 ? MDQ_I_UNWEIGHTED : m == b->n ? MDQ_I_WHITENED : MDQ_I_MIXED;
 }
 
+/* The start's per-axis variances f->vr, f->vt (floored at fr, ft): the covariances are the
+   weights (WHITENED: 1, and sv = the least stated per-axis variance per family), the mean
+   stated per-axis variance of the others (MIXED with too few without one), else the MAD
+   scale of the raw residuals (with u: of the samples without a covariance). */
+static void start_variances(const mdq_refine_buffer *b, mdq_refine_detail *det, mdq_i_fit *f,
+                            const mdq_refine_sample *u, int32_t n_u, double fr, double ft,
+                            double sv[2])
+{
+    if (f->mode == MDQ_I_WHITENED) {           /* the covariances are the weights */
+        f->vr = f->vt = 1.0;
+        for (int32_t i = 0; i < b->n; i++) {
+            double a, c;
+            mdq_i_stated_var(&b->samples[i], &a, &c);
+            if (i == 0 || a / 3.0 < sv[0]) sv[0] = a / 3.0;
+            if (i == 0 || c / 3.0 < sv[1]) sv[1] = c / 3.0;
+        }
+    } else if (f->mode == MDQ_I_MIXED && !f->own) {  /* too few without one: the mean */
+        double sr = 0.0, st = 0.0, a, c;             /* stated per-axis variance of the others */
+        for (int32_t i = 0; i < b->n; i++) {
+            if (!b->samples[i].has_cov) continue;
+            mdq_i_stated_var(&b->samples[i], &a, &c);
+            sr += a;
+            st += c;
+        }
+        f->vr = fmax(sr / (3.0 * (b->n - n_u)), fr);
+        f->vt = fmax(st / (3.0 * (b->n - n_u)), ft);
+    } else {
+        mdq_i_all_residuals(b, &f->X, &f->Y, det);   /* start: MAD scale of the raw residuals */
+        double mr = median(det, b->n, 0, u), mt = median(det, b->n, 1, u);
+        f->vr = fmax(mr * mr / CHI2_3_MEDIAN, fr);
+        f->vt = fmax(mt * mt / CHI2_3_MEDIAN, ft);
+    }
+}
+
+/* Few samples (an outlier drags every residual, and the scale, with it) or outliers in the
+   first fit: an M-estimate (Cauchy) over every sample with the robust scale of f->fs,
+   re-scaled at each solution, before flagging. w: the round's weights; L: J^T W J
+   (scratch, as mdq_i_lm and stats use it). */
+static mdq_status cauchy_rounds(const mdq_refine_buffer *b, const mdq_refine_options *opt,
+                                mdq_refine_detail *det, mdq_i_fit *f, mdq_i_weights w,
+                                const mdq_refine_sample *u, double fr, double ft, double *L)
+{
+    for (int32_t i = 0; i < b->n; i++) det[i].outlier = 0;
+    for (int k = 0; k < CAUCHY_ROUNDS; k++) {
+        mdq_i_weights wc = {1.0 / fmax(f->fs.rvr, fr), 1.0 / fmax(f->fs.rvt, ft), CAUCHY_C2,
+                            f->mode, 1.0, 1.0, f->rv[0], f->rv[1], f->kc};
+        if (u) {   /* mixed: the robust scale is a factor on every sample's weights */
+            wc = w;
+            wc.c2 = CAUCHY_C2;
+            wc.sr = 1.0 / fmax(f->fs.rvr, fr);
+            wc.st = 1.0 / fmax(f->fs.rvt, fr);
+        }
+        f->iterations += mdq_i_lm(b, &f->X, &f->Y, det, wc, opt->max_iterations,
+                                  fmax(opt->tolerance, CAUCHY_TOL), L);
+        if (!stats(b, &f->X, &f->Y, det, wc, 1, L, &f->fs)) return MDQ_E_DEGENERATE;
+        f->reweights++;
+    }
+    return MDQ_OK;
+}
+
+/* The common terms (mdq.h, Robot noise): scoring steps at this fit (w its weights). 1 when
+   they moved (a v_f by more than 1e-3 of v_f plus k times the family's least stated
+   per-axis variance sv_f, k by more than 1e-3 of k): f->rv, f->kc then hold the new values
+   and the fit is solved again. */
+static int robot_round(const mdq_refine_buffer *b, const mdq_refine_detail *det, mdq_i_fit *f,
+                       mdq_i_weights w, const double sv[2])
+{
+    double v[3] = {f->rv[0], f->rv[1], f->kc};
+    mdq_i_weights wv = w;
+    for (int k = 0; k < ROBOT_STEPS; k++) {
+        double v0 = v[0], v1 = v[1], v2 = v[2];
+        if (!mdq_i_robot_step(b, &f->X, &f->Y, det, wv, v)) {
+            v[0] = f->rv[0];
+            v[1] = f->rv[1];
+            v[2] = f->kc;
+            break;
+        }
+        wv.vr0 = v[0];
+        wv.vt0 = v[1];
+        wv.kc = v[2];
+        if (fabs(v[0] - v0) <= 1e-3 * (v0 + v2 * sv[0]) &&
+            fabs(v[1] - v1) <= 1e-3 * (v1 + v2 * sv[1]) && fabs(v[2] - v2) <= 1e-3 * v2)
+            break;
+    }
+    if (fabs(v[0] - f->rv[0]) > 1e-3 * (f->rv[0] + f->kc * sv[0]) ||
+        fabs(v[1] - f->rv[1]) > 1e-3 * (f->rv[1] + f->kc * sv[1]) ||
+        fabs(v[2] - f->kc) > 1e-3 * f->kc) {
+        f->rv[0] = v[0];
+        f->rv[1] = v[1];
+        f->kc = v[2];
+        return 1;
+    }
+    return 0;
+}
+
+/* Joint maximum likelihood of X, Y and the two variances: v = sum |r|^2 / (3 n_in) over the
+   inliers (with u: over the inliers without a covariance; every one of them flagged: kept),
+   floored at fr, ft. */
+static void ml_variances(const mdq_i_fit *f, const mdq_refine_sample *u, double fr, double ft,
+                         double *vr, double *vt)
+{
+    if (u && f->fs.n_u == 0) {
+        *vr = f->vr;
+        *vt = f->vt;
+    } else if (u) {
+        *vr = fmax(f->fs.ssr_u / (3.0 * f->fs.n_u), fr);
+        *vt = fmax(f->fs.sst_u / (3.0 * f->fs.n_u), ft);
+    } else {
+        *vr = fmax(f->fs.ssr / (3.0 * f->fs.n_in), fr);
+        *vt = fmax(f->fs.sst / (3.0 * f->fs.n_in), ft);
+    }
+}
+
 /* Steps 2-3 of mdq_refine_solve from the start x0: LM, then rounds of (M-estimate, robust
    flagging, ML variances) until the inlier set and both variances are stable. det receives
    the inlier set (and z scores, not magnitudes). */
@@ -223,61 +336,23 @@ mdq_status mdq_i_refine_from(const mdq_refine_buffer *b, const mdq_refine_option
     for (int32_t i = 0; i < b->n; i++) n_u += !b->samples[i].has_cov;
     f->own = f->mode == MDQ_I_MIXED && n_u >= MDQ_REFINE_MIXED_MIN_OWN;
     double sv[2] = {0.0, 0.0};                 /* least stated per-axis variance per family */
-    if (f->mode == MDQ_I_WHITENED) {                       /* the covariances are the weights */
-        f->vr = f->vt = 1.0;
-        for (int32_t i = 0; i < b->n; i++) {
-            double a, c;
-            mdq_i_stated_var(&b->samples[i], &a, &c);
-            if (i == 0 || a / 3.0 < sv[0]) sv[0] = a / 3.0;
-            if (i == 0 || c / 3.0 < sv[1]) sv[1] = c / 3.0;
-        }
-    } else if (f->mode == MDQ_I_MIXED && !f->own) {     /* too few without one: the mean stated */
-        double sr = 0.0, st = 0.0, a, c;       /* per-axis variance of the others */
-        for (int32_t i = 0; i < b->n; i++) {
-            if (!b->samples[i].has_cov) continue;
-            mdq_i_stated_var(&b->samples[i], &a, &c);
-            sr += a;
-            st += c;
-        }
-        f->vr = fmax(sr / (3.0 * (b->n - n_u)), fr);
-        f->vt = fmax(st / (3.0 * (b->n - n_u)), ft);
-    } else {
-        mdq_i_all_residuals(b, &f->X, &f->Y, det);   /* start: MAD scale of the raw residuals */
-        double mr = median(det, b->n, 0, u), mt = median(det, b->n, 1, u);
-        f->vr = fmax(mr * mr / CHI2_3_MEDIAN, fr);
-        f->vt = fmax(mt * mt / CHI2_3_MEDIAN, ft);
-    }
+    start_variances(b, det, f, u, n_u, fr, ft, sv);
     /* no variance to estimate */
     int known = f->mode == MDQ_I_WHITENED || (f->mode == MDQ_I_MIXED && !f->own);
     for (int round = 0;; round++) {
-        mdq_i_weights w = {1.0 / f->vr, 1.0 / f->vt, 0.0, f->mode, 1.0, 1.0, f->rv[0], f->rv[1], f->kc};
+        mdq_i_weights w = {1.0 / f->vr, 1.0 / f->vt, 0.0, f->mode, 1.0, 1.0, f->rv[0], f->rv[1],
+                           f->kc};
         int cauchy = 0;
-        f->iterations += mdq_i_lm(b, &f->X, &f->Y, det, w, opt->max_iterations, opt->tolerance, L);
+        f->iterations += mdq_i_lm(b, &f->X, &f->Y, det, w, opt->max_iterations, opt->tolerance,
+                                  L);
         int robust = round < opt->max_reweights && opt->outlier_threshold > 0.0;
         if (!stats(b, &f->X, &f->Y, det, w, robust, L, &f->fs)) return MDQ_E_DEGENERATE;
         /* mixed: flag's variances are in units of the current ones */
         double vr = u ? 1.0 : f->vr, vt = u ? 1.0 : f->vt;
         if (robust && round == 0 && !isnan(f->fs.rvr) && !isnan(f->fs.rvt) &&
             (b->n < CAUCHY_N || flag(b, det, opt->outlier_threshold, &f->fs, &vr, &vt, u))) {
-            /* few samples (an outlier drags every residual, and the scale, with it) or
-               outliers in the first fit: an M-estimate (Cauchy) over every sample with the
-               robust scale, re-scaled at each solution, before flagging */
-            for (int32_t i = 0; i < b->n; i++) det[i].outlier = 0;
             cauchy = 1;
-            for (int k = 0; k < CAUCHY_ROUNDS; k++) {
-                mdq_i_weights wc = {1.0 / fmax(f->fs.rvr, fr), 1.0 / fmax(f->fs.rvt, ft), CAUCHY_C2,
-                              f->mode, 1.0, 1.0, f->rv[0], f->rv[1], f->kc};
-                if (u) {   /* mixed: the robust scale is a factor on every sample's weights */
-                    wc = w;
-                    wc.c2 = CAUCHY_C2;
-                    wc.sr = 1.0 / fmax(f->fs.rvr, fr);
-                    wc.st = 1.0 / fmax(f->fs.rvt, fr);
-                }
-                f->iterations += mdq_i_lm(b, &f->X, &f->Y, det, wc, opt->max_iterations,
-                                          fmax(opt->tolerance, CAUCHY_TOL), L);
-                if (!stats(b, &f->X, &f->Y, det, wc, 1, L, &f->fs)) return MDQ_E_DEGENERATE;
-                f->reweights++;
-            }
+            if ((s = cauchy_rounds(b, opt, det, f, w, u, fr, ft, L)) != MDQ_OK) return s;
             if (u) vr = vt = 1.0;
         }
         if (robust && flag(b, det, opt->outlier_threshold, &f->fs, &vr, &vt, u)) {
@@ -289,54 +364,16 @@ mdq_status mdq_i_refine_from(const mdq_refine_buffer *b, const mdq_refine_option
             continue;
         }
         if (f->mode == MDQ_I_WHITENED && f->fs.n_in >= MDQ_REFINE_ROBOT_MIN_SAMPLES &&
-            round < opt->max_reweights) {
-            /* the common terms (mdq.h, Robot noise): scoring steps at this fit, solve
-               again while they move (a v_f by more than 1e-3 of v_f plus the family's
-               least stated per-axis variance, k by more than 1e-3 of k) */
-            double v[3] = {f->rv[0], f->rv[1], f->kc};
-            mdq_i_weights wv = w;
-            for (int k = 0; k < ROBOT_STEPS; k++) {
-                double v0 = v[0], v1 = v[1], v2 = v[2];
-                if (!mdq_i_robot_step(b, &f->X, &f->Y, det, wv, v)) {
-                    v[0] = f->rv[0];
-                    v[1] = f->rv[1];
-                    v[2] = f->kc;
-                    break;
-                }
-                wv.vr0 = v[0];
-                wv.vt0 = v[1];
-                wv.kc = v[2];
-                if (fabs(v[0] - v0) <= 1e-3 * (v0 + v2 * sv[0]) &&
-                    fabs(v[1] - v1) <= 1e-3 * (v1 + v2 * sv[1]) && fabs(v[2] - v2) <= 1e-3 * v2)
-                    break;
-            }
-            if (fabs(v[0] - f->rv[0]) > 1e-3 * (f->rv[0] + f->kc * sv[0]) ||
-                fabs(v[1] - f->rv[1]) > 1e-3 * (f->rv[1] + f->kc * sv[1]) ||
-                fabs(v[2] - f->kc) > 1e-3 * f->kc) {
-                f->rv[0] = v[0];
-                f->rv[1] = v[1];
-                f->kc = v[2];
-                f->reweights++;
-                continue;
-            }
+            round < opt->max_reweights && robot_round(b, det, f, w, sv)) {
+            f->reweights++;
+            continue;
         }
         if (known) {   /* known variances: done when the set is stable after a plain fit */
             if (!cauchy || round >= opt->max_reweights) break;
             f->reweights++;
             continue;
         }
-        /* joint maximum likelihood of X, Y and the two variances: v = sum |r|^2 / (3 n_in)
-           (mixed: over the inliers without a covariance) */
-        if (u && f->fs.n_u == 0) {             /* every one of them flagged: keep */
-            vr = f->vr;
-            vt = f->vt;
-        } else if (u) {
-            vr = fmax(f->fs.ssr_u / (3.0 * f->fs.n_u), fr);
-            vt = fmax(f->fs.sst_u / (3.0 * f->fs.n_u), ft);
-        } else {
-            vr = fmax(f->fs.ssr / (3.0 * f->fs.n_in), fr);
-            vt = fmax(f->fs.sst / (3.0 * f->fs.n_in), ft);
-        }
+        ml_variances(f, u, fr, ft, &vr, &vt);
         int stable = fabs(vr / f->vr - 1.0) < 1e-3 && fabs(vt / f->vt - 1.0) < 1e-3;
         f->vr = vr;
         f->vt = vt;

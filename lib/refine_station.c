@@ -31,6 +31,46 @@ static int same_pose(const mdq_refine_buffer *b, int32_t i, int32_t j, double to
                                 &same) == MDQ_OK && same;
 }
 
+/* cov_X += s ((d_t - 1) A + (d_r - d_t) A Hr A), X block; A = (J^T W J)^-1 at the fit's
+   weights w, Hr its rotation rows' part, s = tr cov_X / tr A_X (the factors the rules of
+   mdq_i_error_bars put on A); then sigma_*. d: the factors d_r, d_t. */
+static mdq_status widen_cov(const mdq_refine_buffer *b, const mdq_i_fit *f,
+                            const mdq_refine_detail *det, mdq_i_weights w, const double d[2],
+                            mdq_refine_result *res)
+{
+    double H[NP * NP], Hr[NP * NP], g12[NP], a[6][NP], ahra[36], tra = 0.0, trc = 0.0;
+    mdq_i_evaluate(b, &f->X, &f->Y, det, w, H, g12, Hr);
+    for (int p = 0; p < NP; p++)
+        for (int q = 0; q < p; q++) Hr[NP * p + q] = Hr[NP * q + p];
+    if (!mdq_chol(H, NP)) return MDQ_E_DEGENERATE;
+    for (int p = 0; p < 6; p++) {
+        for (int q = 0; q < NP; q++) a[p][q] = p == q ? 1.0 : 0.0;
+        mdq_chol_solve(H, NP, a[p]);
+        tra += a[p][p];
+        trc += res->cov_X[7 * p];
+    }
+    for (int p = 0; p < 6; p++)
+        for (int q = 0; q < 6; q++) {
+            double v = 0.0;
+            for (int i = 0; i < NP; i++) {
+                double hv = 0.0;
+                for (int j = 0; j < NP; j++) hv += Hr[NP * i + j] * a[q][j];
+                v += a[p][i] * hv;
+            }
+            ahra[6 * p + q] = v;
+        }
+    double sc = tra > 0.0 ? trc / tra : 1.0;
+    for (int p = 0; p < 6; p++)
+        for (int q = 0; q < 6; q++)
+            res->cov_X[6 * p + q] +=
+                sc * ((d[1] - 1.0) * a[p][q] + (d[0] - d[1]) * ahra[6 * p + q]);
+    res->sigma_rotation_rad = sqrt(res->cov_X[0] + res->cov_X[7] + res->cov_X[14]);
+    res->sigma_translation = sqrt(res->cov_X[21] + res->cov_X[28] + res->cov_X[35]);
+    if (!isfinite(res->sigma_rotation_rad) || !isfinite(res->sigma_translation))
+        return MDQ_E_NONFINITE;
+    return MDQ_OK;
+}
+
 /* Repeated robot poses (mdq.h): the stations (runs of inliers at one robot pose, in buffer
    order), the one-way random-effects split of each family's standardised residuals u (raw
    times sqrt of the fit's weight, or whitened) into a station part and a sample part, and
@@ -40,12 +80,14 @@ MDQ_NOINLINE
 mdq_status mdq_i_repeat_bars(const mdq_refine_buffer *b, const mdq_i_fit *f,
                              const mdq_refine_detail *det, mdq_refine_result *res)
 {
-    mdq_i_weights w = {1.0 / f->vr, 1.0 / f->vt, 0.0, f->mode, 1.0, 1.0, f->rv[0], f->rv[1], f->kc};
+    mdq_i_weights w = {1.0 / f->vr, 1.0 / f->vt, 0.0, f->mode, 1.0, 1.0, f->rv[0], f->rv[1],
+                       f->kc};
     double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0}, ext = 0.0;
     int32_t n = 0, g = 0, first = -1, mc = 0;
     for (int32_t i = 0; i < b->n; i++) {        /* translation extent of the robot poses */
         double t[3];
-        if (det[i].outlier || mdq_dq_translation(b->samples[i].T_robot_ee, t) != MDQ_OK) continue;
+        if (det[i].outlier || mdq_dq_translation(b->samples[i].T_robot_ee, t) != MDQ_OK)
+            continue;
         for (int k = 0; k < 3; k++) {
             lo[k] = n == 0 ? t[k] : fmin(lo[k], t[k]);
             hi[k] = n == 0 ? t[k] : fmax(hi[k], t[k]);
@@ -107,37 +149,5 @@ mdq_status mdq_i_repeat_bars(const mdq_refine_buffer *b, const mdq_i_fit *f,
         return MDQ_OK;
     }
     if (!res->sigma_valid) return MDQ_OK;
-    /* cov_X += s ((d_t - 1) A + (d_r - d_t) A Hr A), X block; A = (J^T W J)^-1 at the fit's
-       weights, Hr its rotation rows' part, s = tr cov_X / tr A_X (the factors the rules
-       above put on A) */
-    double H[NP * NP], Hr[NP * NP], g12[NP], a[6][NP], ahra[36], tra = 0.0, trc = 0.0;
-    mdq_i_evaluate(b, &f->X, &f->Y, det, w, H, g12, Hr);
-    for (int p = 0; p < NP; p++)
-        for (int q = 0; q < p; q++) Hr[NP * p + q] = Hr[NP * q + p];
-    if (!mdq_chol(H, NP)) return MDQ_E_DEGENERATE;
-    for (int p = 0; p < 6; p++) {
-        for (int q = 0; q < NP; q++) a[p][q] = p == q ? 1.0 : 0.0;
-        mdq_chol_solve(H, NP, a[p]);
-        tra += a[p][p];
-        trc += res->cov_X[7 * p];
-    }
-    for (int p = 0; p < 6; p++)
-        for (int q = 0; q < 6; q++) {
-            double v = 0.0;
-            for (int i = 0; i < NP; i++) {
-                double hv = 0.0;
-                for (int j = 0; j < NP; j++) hv += Hr[NP * i + j] * a[q][j];
-                v += a[p][i] * hv;
-            }
-            ahra[6 * p + q] = v;
-        }
-    double sc = tra > 0.0 ? trc / tra : 1.0;
-    for (int p = 0; p < 6; p++)
-        for (int q = 0; q < 6; q++)
-            res->cov_X[6 * p + q] += sc * ((d[1] - 1.0) * a[p][q] + (d[0] - d[1]) * ahra[6 * p + q]);
-    res->sigma_rotation_rad = sqrt(res->cov_X[0] + res->cov_X[7] + res->cov_X[14]);
-    res->sigma_translation = sqrt(res->cov_X[21] + res->cov_X[28] + res->cov_X[35]);
-    if (!isfinite(res->sigma_rotation_rad) || !isfinite(res->sigma_translation))
-        return MDQ_E_NONFINITE;
-    return MDQ_OK;
+    return widen_cov(b, f, det, w, d, res);
 }
