@@ -38,7 +38,8 @@ for m in dq eig handeye refine diagnose pair fs100 status TOTAL; do
         if [ $m = TOTAL ]; then
             v=$(size "$T/$n"/[!s]*.o "$T/$n/status.o" 2>/dev/null | awk 'NR>1 && $6 !~ /sizes/ {t+=$1; d+=$2; b+=$3} END {print t "/" d "/" b}')
         else
-            v=$(size "$T/$n/$m.o" | awk 'NR==2 {print $1 "/" $2 "/" $3}')
+            # a module's files: m.c and m_*.c (refine.c, refine_lm.c, ...)
+            v=$(size "$T/$n/$m.o" "$T/$n/$m"_*.o 2>/dev/null | awk 'NR>1 {t+=$1; d+=$2; b+=$3} END {print t "/" d "/" b}')
         fi
         printf ' %s |' "${v%%/*}"
         [ "${v#*/}" = "0/0" ] || printf '(data/bss %s)' "${v#*/}"
