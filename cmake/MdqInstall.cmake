@@ -77,7 +77,7 @@ install(TARGETS mdq_shared EXPORT mdqTargets
 install(TARGETS mdq mdqlcm EXPORT mdqTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev)
 # The public headers of libmdq: the umbrella mdq.h and the module headers it includes
-# (lib/chol.h is internal to lib/ and not installed).
+# (lib/mdq_internal.h is internal to lib/ and not installed).
 set(MDQ_LIB_PUBLIC_HEADERS mdq.h status.h dq.h eig.h fs100.h handeye.h refine.h diagnose.h
     pair.h plan.h)
 list(TRANSFORM MDQ_LIB_PUBLIC_HEADERS PREPEND ${CMAKE_SOURCE_DIR}/lib/)

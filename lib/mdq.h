@@ -135,7 +135,8 @@
  *   mdq_plan_order             visit order of robot poses
  *   mdq_plan_path_length       cost of a visit order
  *   mdq_plan_vision_noise_scale  detector error factor vs distance
- * (lib/chol.h is internal to lib/: not installed, not part of the API.)
+ * (lib/mdq_internal.h, the small helpers the .c files share, is internal to lib/: not
+ * installed, not part of the API.)
  * ==================================================================================
  */
 #ifndef MDQ_H

@@ -50,7 +50,7 @@ soname=$(readelf -d "$L/libmdq.so" | sed -n 's/.*(SONAME).*\[\(.*\)\]/\1/p')
 nm -D --defined-only "$L/libmdq.so.0" | awk '{print $NF}' | sort -u >"$W/exported.txt"
 other=$(grep -v '^mdq_' "$W/exported.txt" | tr '\n' ' ' || true)
 [ -z "$other" ] || fail "libmdq.so exports non-mdq_ symbols: $other"
-# the public headers: mdq.h and the module headers it includes (lib/chol.h is internal)
+# the public headers: mdq.h and the module headers it includes (lib/mdq_internal.h is internal)
 HEADERS="mdq.h $(sed -n 's/^#include "\([a-z0-9_]*\.h\)"$/\1/p' "$S/lib/mdq.h" | tr '\n' ' ')"
 (cd "$S/lib" && grep -hE '^[A-Za-z_][A-Za-z0-9_ ]*[ *]mdq_[a-z0-9_]+\(' $HEADERS) |
     sed -E 's/^[^(]*[ *](mdq_[a-z0-9_]+)\(.*/\1/' | sort -u >"$W/declared.txt"
@@ -64,7 +64,7 @@ echo "ok   libmdq.so.0: SONAME $soname, exports all $(wc -l <"$W/declared.txt") 
 for h in $HEADERS; do
     cmp -s "$S/lib/$h" "$P/include/mdq/$h" || fail "include/mdq/$h missing or differs from lib/$h"
 done
-[ ! -e "$P/include/mdq/chol.h" ] || fail "include/mdq/chol.h installed (internal to lib/)"
+[ ! -e "$P/include/mdq/mdq_internal.h" ] || fail "include/mdq/mdq_internal.h installed (internal to lib/)"
 [ -f "$P/include/mdq/fs100_msg.h" ] || fail "no include/mdq/fs100_msg.h"
 n=0
 for lcm in "$S"/lcmtypes/*.lcm; do
