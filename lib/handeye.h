@@ -137,7 +137,7 @@ mdq_status mdq_observability_classify(const double s[3], double max_rel, double 
 typedef struct {
     double dq[8];                /* X as a unit dual quaternion (P.w >= 0), caller's unit */
     double residual;             /* RMS of |Q_AB x| over the rows (floor ~1e-8 of scale) */
-    double residual_rotation;    /* deprecated: = residual_rotation_rad, removed after 0.2 */
+    double residual_rotation MDQ_DEPRECATED; /* = residual_rotation_rad: read that one */
     double residual_translation; /* 2 RMS |dual rows|, ~ caller's length unit */
     double condition;            /* sqrt(l3 / l1) of T11'T11: 1 ideal, inf when l1 = 0 */
     double eigenvalues[4];       /* of T11'T11 / blocks, ascending */

@@ -370,8 +370,15 @@ static void fit_to_result(const fit_out *f, mdq_he_result *res)
 {
     memcpy(res->dq, f->dq, sizeof f->dq);
     res->residual = f->residual;
-    res->residual_rotation = f->residual_rotation;
-    res->residual_rotation_rad = f->residual_rotation;   /* residual_rotation: deprecated */
+#if defined(__GNUC__) || defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wdeprecated-declarations"
+#endif
+    res->residual_rotation = f->residual_rotation; /* the deprecated twin, still filled */
+#if defined(__GNUC__) || defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
+    res->residual_rotation_rad = f->residual_rotation;
     res->residual_translation = f->residual_translation;
     res->condition = f->condition;
     memcpy(res->eigenvalues, f->eigenvalues, sizeof f->eigenvalues);

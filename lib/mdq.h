@@ -127,7 +127,6 @@
  *   mdq_pair_clock_scratch_len scratch size of mdq_pair_clock_offset
  *   mdq_pair_clock_offset      clock offset of two orientation streams
  * plan.h      station planning: predicted error bars, selection, order   docs/lib/plan.md
- *   mdq_plan_finite            (internal) 1 when all values are finite
  *   mdq_plan_info_add          add one station's information
  *   mdq_plan_x_sigma           X's marginal error bars from an information
  *   mdq_plan_select_options_default  default selection options

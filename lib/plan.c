@@ -10,7 +10,7 @@ mdq_status mdq_plan_info_add(const double T_cam_target[8], double sigma_rotation
                              double sigma_translation, double info[MDQ_PLAN_NP * MDQ_PLAN_NP])
 {
     if (!T_cam_target || !info) return MDQ_E_NULL;
-    if (!mdq_plan_finite(T_cam_target, 8) || !isfinite(sigma_rotation_rad) ||
+    if (!finite_n(T_cam_target, 8) || !isfinite(sigma_rotation_rad) ||
         !isfinite(sigma_translation))
         return MDQ_E_NONFINITE;
     if (!(sigma_rotation_rad > 0.0) || !(sigma_translation > 0.0)) return MDQ_E_RANGE;
@@ -49,15 +49,10 @@ mdq_status mdq_plan_info_add(const double T_cam_target[8], double sigma_rotation
     return MDQ_OK;
 }
 
-int mdq_plan_finite(const double *v, int n)
-{
-    return finite_n(v, n);
-}
-
 mdq_status mdq_plan_x_sigma(const double info[MDQ_PLAN_NP * MDQ_PLAN_NP], mdq_plan_sigma *out)
 {
     if (!info || !out) return MDQ_E_NULL;
-    if (!mdq_plan_finite(info, NP * NP)) return MDQ_E_NONFINITE;
+    if (!finite_n(info, NP * NP)) return MDQ_E_NONFINITE;
     /* S = A - B D^-1 B^T, A = X block (0..5), D = Y block (6..11), B = A-D coupling */
     double D[36], S[36], col[6];
     for (int i = 0; i < 6; i++)
@@ -90,7 +85,7 @@ mdq_status mdq_plan_x_sigma(const double info[MDQ_PLAN_NP * MDQ_PLAN_NP], mdq_pl
     }
     out->sigma_rotation_rad = sqrt(out->cov_X[0] + out->cov_X[7] + out->cov_X[14]);
     out->sigma_translation = sqrt(out->cov_X[21] + out->cov_X[28] + out->cov_X[35]);
-    return mdq_plan_finite(out->cov_X, 36) ? MDQ_OK : MDQ_E_NONFINITE;
+    return finite_n(out->cov_X, 36) ? MDQ_OK : MDQ_E_NONFINITE;
 }
 
 /* criterion of info0 + station j (larger is better), -HUGE_VAL when X is not observable:

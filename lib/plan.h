@@ -13,10 +13,6 @@ extern "C" {
 
 #define MDQ_PLAN_NP 12   /* parameters: phi_x, rho_x, phi_y, rho_y (3 each) */
 
-/* 1 when v[0..n) are all finite, else 0. Internal to plan.c (returns int, not
-   mdq_status); it leaves this header in a later release. */
-int mdq_plan_finite(const double *v, int n); /* stack: 8 B */
-
 /* info (12x12 row-major, caller-initialised, e.g. zero or a prior) += J_i^T W_i J_i of one
    station with predicted T_cam_target (unit, checked) and per-axis noise sigmas (> 0).
    Errors: MDQ_E_NULL, MDQ_E_NONFINITE, MDQ_E_RANGE, MDQ_E_NOT_UNIT; info unchanged then. */

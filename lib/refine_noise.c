@@ -4,6 +4,23 @@
    mdq_internal.h). */
 #include "mdq_internal.h"
 
+/* tr(Sigma_r) of the rotation and translation blocks of a covariance sample: Sigma_r = L L^T
+   with L = (s->white)^-1 (lower triangular), so tr of block f = sum of L_ic^2 over its rows. */
+void mdq_i_stated_var(const mdq_refine_sample *s, double *vr, double *vt)
+{
+    double L[36] = {0.0};
+    for (int c = 0; c < 6; c++)                /* column c of L: W x = e_c, forward */
+        for (int i = c; i < 6; i++) {
+            const float *w = s->white + i * (i + 1) / 2;
+            double a = i == c ? 1.0 : 0.0;
+            for (int j = c; j < i; j++) a -= (double)w[j] * L[6 * j + c];
+            L[6 * i + c] = a / (double)w[i];
+        }
+    *vr = *vt = 0.0;
+    for (int i = 0; i < 6; i++)
+        for (int c = 0; c <= i; c++) *(i < 3 ? vr : vt) += L[6 * i + c] * L[6 * i + c];
+}
+
 #define NP MDQ_I_NP
 
 /* theta + d maximising s^T d - d^T I d / 2 over d with theta + d >= lo (the 3 parameters

@@ -281,7 +281,10 @@ static void recover(mdq_setup setup, int n, double spread, double max_t, int nea
     assert_true(mdq_dq_check_unit(res.dq) == MDQ_OK);
     assert_true(res.dq[0] >= 0.0);
     assert_true(res.residual_rotation_rad < 1e-6);
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wdeprecated-declarations"
     assert_true(res.residual_rotation == res.residual_rotation_rad);   /* deprecated alias */
+#pragma GCC diagnostic pop
     assert_true(res.condition >= 1.0 && isfinite(res.condition));
     mdq_he_counts c = counts(&st);
     assert_int_equal(c.setup, setup);

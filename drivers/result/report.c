@@ -284,7 +284,7 @@ static void summary(FILE *f, const res_report_input *in)
             j->rr.noise_translation);
         row(f, "outliers", "%d of %d stations", (int)j->rr.n_outliers, (int)j->rr.n_samples);
     } else if (j->he_status == MDQ_OK) {
-        row(f, "residual RMS", "%.4g rad, %.4g mm", j->he.residual_rotation,
+        row(f, "residual RMS", "%.4g rad, %.4g mm", j->he.residual_rotation_rad,
             j->he.residual_translation);
     }
     summary_observability(f, o, j);
