@@ -22,11 +22,26 @@ expect() {
     fi
 }
 csv() { printf '%s\n' "$@" > "$T/in.csv"; }
+# expect_json NAME EXIT PATTERN STATUS CMD...: as expect, but read input that gives no X keeps
+# its reason on stdout: the JSON result with STATUS and no transform
+expect_json() {
+    name=$1 want=$2 pat=$3 status=$4; shift 4
+    set +e; "$@" > "$T/out" 2> "$T/err"; rc=$?; set -e
+    lines=$(wc -l < "$T/err")
+    if [ "$rc" != "$want" ] || [ "$lines" != 1 ] || ! grep -qE "$pat" "$T/err" ||
+       ! python3 -c 'import json, sys; d = json.load(open(sys.argv[1])); sys.exit(0 if d["status"] == sys.argv[2] and d["dual_quaternion"] is None else 1)' "$T/out" "$status" 2>/dev/null; then
+        echo "FAIL $name: exit $rc (want $want), $lines stderr lines, stdout $(head -c 200 "$T/out"):"
+        cat "$T/err"; fails=$((fails + 1))
+    else
+        echo "ok   $name: $(cat "$T/err") (stdout: the $status JSON)"
+    fi
+}
+caljson() { expect_json "$1" 1 "$2" "$3" "$BIN/mdq-calibrate" --input "$T/in.csv"; }
 cal() { expect "$1" 1 "$2" "$BIN/mdq-calibrate" --input "$T/in.csv"; }
 
 : > "$T/in.csv";                     cal csv_empty "empty file"
 printf '\n# only a comment\n\n' > "$T/in.csv"; cal csv_blank_comment "empty file"
-csv "$H";                            cal csv_header_only "too few samples"
+csv "$H";                            caljson csv_header_only "too few samples" too-few
 csv "$H" "$G1" "$G2" "600,0,400,1,0";  cal csv_truncated_row ":4: .*fields"
 printf '%s\n%s\n%s' "$H" "$G1" "610,5,420,0.99" > "$T/in.csv"; cal csv_truncated_no_newline ":3: .*fields"
 csv "$H" "$G1" "$G2" "nan,0,400,1,0,0,0,10,20,500,1,0,0,0"; cal csv_nan ":4: .*not finite"
@@ -44,7 +59,7 @@ if [ "$rc0" = "$rc1" ] && cmp -s "$T/zero.out" "$T/denormal.out"; then
     echo "ok   csv_denormal: parsed as numbers, the same outcome as with 0 (exit $rc1)"
 else echo "FAIL csv_denormal: differs from the same rows with 0"; fails=$((fails + 1)); fi
 csv "$H" "$G1" "600,0,400,1,0,0,0,10,20,500,0.7,0,0,0";     cal csv_cam_not_unit ":3: camera pose: .*unit"
-csv "$H" "$G1" "$G1" "$G1" "$G1" "$G1";                     cal csv_duplicated_rows "degenerate"
+csv "$H" "$G1" "$G1" "$G1" "$G1" "$G1";                     caljson csv_duplicated_rows "degenerate" degenerate
 csv "$H" "$G1" "600,0,400,1,0,0,0,10,20,500,1,0,0,0x";      cal csv_trailing_text ":3: .*not a number"
 head -c 3000 /dev/urandom > "$T/in.csv" 2>/dev/null || true
 printf '\001\002\377' >> "$T/in.csv"

@@ -109,6 +109,28 @@ run_bad() {
     fi
 }
 
+# run_refused NAME STATUS STDERR-PREFIX CAL-ARGS...: the input was read but gives no X: exit
+# 1, one stderr line with that prefix, and on stdout the JSON result with that status, what
+# was read (samples) and no transform (dual_quaternion null), so `> x.json` keeps the reason.
+run_refused() {
+    name=$1 want_status=$2 prefix=$3
+    shift 3
+    "$CAL" "$@" > "$T/out.txt" 2> "$T/err.txt" < /dev/null
+    rc=$?
+    err=$(cat "$T/err.txt")
+    lines=$(wc -l < "$T/err.txt")
+    if [ $rc -ne 1 ]; then fail "$name" "exit $rc, want 1 ($err)"
+    elif [ "$lines" -ne 1 ]; then fail "$name" "stderr has $lines lines: $err"
+    elif ! python3 -c 'import json, sys; d = json.load(open(sys.argv[1])); sys.exit(0 if d["status"] == sys.argv[2] and d["dual_quaternion"] is None and d["translation_mm"] is None and isinstance(d["samples"], int) and d["message"] else 1)' "$T/out.txt" "$want_status"; then
+        fail "$name" "stdout is not the $want_status JSON without X: $(head -c 300 "$T/out.txt")"
+    else
+        case $err in
+        "$prefix"*) pass "$name: $err (JSON on stdout: $want_status)" ;;
+        *) fail "$name" "stderr '$err' does not start with '$prefix'" ;;
+        esac
+    fi
+}
+
 X1="0.3,-0.5,0.7,0.2,120.5,-340.25,987.125"       # gen_pairs' default X
 Y1="-0.1,0.8,0.3,-0.4,-55,210.75,44.5"
 X2="0.05,0.9,-0.2,0.35,-1800.5,1500.25,-20.75"    # a second X, 2 m scale
@@ -236,11 +258,11 @@ run_bad "zero quaternion" 1 "mdq-calibrate: $T/zeroq.csv:9: " --input "$T/zeroq.
 run_bad "non-unit quaternion" 1 "mdq-calibrate: $T/nonunit.csv:10: " --input "$T/nonunit.csv"
 run_bad "missing column" 1 "mdq-calibrate: $T/nocolumn.csv:2: header has no column 'cam_qw'" \
     --input "$T/nocolumn.csv"
-run_bad "fewer than 3 samples" 1 "mdq-calibrate: $T/two.csv: too few samples" --input "$T/two.csv"
-run_bad "header only" 1 "mdq-calibrate: $T/headeronly.csv: too few samples" \
+run_refused "fewer than 3 samples" too-few "mdq-calibrate: $T/two.csv: too few samples" --input "$T/two.csv"
+run_refused "header only" too-few "mdq-calibrate: $T/headeronly.csv: too few samples" \
     --input "$T/headeronly.csv"
 run_bad "empty file" 1 "mdq-calibrate: $T/empty.csv: " --input "$T/empty.csv"
-run_bad "degenerate motion" 1 "mdq-calibrate: $T/degenerate.csv: degenerate motion" \
+run_refused "degenerate motion" degenerate "mdq-calibrate: $T/degenerate.csv: degenerate motion" \
     --input "$T/degenerate.csv"
 run_bad "missing file" 1 "mdq-calibrate: $T/nope.csv: cannot open" --input "$T/nope.csv"
 BAD_IN=$T/short.csv run_bad "stdin, short row" 1 "mdq-calibrate: <stdin>:7: "
@@ -252,7 +274,7 @@ run_bad "missing value" 2 "mdq-calibrate: option --input needs a value" --input
 
 # the same degenerate data must fail in the other setup too
 "$GEN" --n 12 --seed 8 --degenerate --setup eye-in-hand > "$T/degenerate2.csv"
-run_bad "degenerate motion eye-in-hand" 1 "mdq-calibrate: $T/degenerate2.csv: degenerate" \
+run_refused "degenerate motion eye-in-hand" degenerate "mdq-calibrate: $T/degenerate2.csv: degenerate" \
     --setup eye-in-hand --input "$T/degenerate2.csv"
 
 if [ $failures -ne 0 ]; then echo "$failures test(s) failed"; exit 1; fi

@@ -1138,9 +1138,9 @@ static int write_result(const options *o, calib_run *k)
     const res_judgement *j = k->j;
     if (o->format != RES_FMT_JSON && !res_judge_usable(j->status)) {
         /* a format a cell pastes must never carry a transform that must not be used */
-        fprintf(stderr, PROG ": %s: %s: %s (no --format %s output; the JSON result has "
-                "the details)\n", k->file, res_judge_status_name(j->status), j->message,
-                res_fmt_name(o->format));
+        fprintf(stderr, PROG ": %s: %s: %s (no --format %s output; without --format the "
+                "JSON result has the details)\n", k->file, res_judge_status_name(j->status),
+                j->message, res_fmt_name(o->format));
         return -1;
     }
     if (o->format != RES_FMT_JSON &&
@@ -1205,10 +1205,14 @@ static int run(const options *o, calib_run *k)
     if (err) return fail(k->file, err_line, "%s", err);
     int code = judge(o, k);
     if (code < 0) return 1;
-    if (code != 1 && build_json(o, k) != 0) return fail(k->file, 0, "out of memory");
+    if (build_json(o, k) != 0) return fail(k->file, 0, "out of memory");
     fill_fmt_result(o, k);
     if (o->report && write_report(o, k) != 0) return 1;
-    if (code == 1) return fail(k->file, 0, "%s", k->j->message); /* no solution: no JSON */
+    if (code == 1) { /* no solution: the JSON still says what was read and why (no X) */
+        if (o->format == RES_FMT_JSON)
+            (void)res_fmt_save(o->output, k->json, strlen(k->json), k->why, sizeof k->why);
+        return fail(k->file, 0, "%s", k->j->message);
+    }
     int w = write_result(o, k);
     if (w < 0) return code;
     if (w > 0) return w;
