@@ -6,7 +6,7 @@
 
 #define N8 MDQ_EIG_MAX   /* row stride of the local work matrix a */
 
-/* Stack (issue 15): the eigenvectors are rotated in the caller's V (row stride n) and the
+/* Stack: the eigenvectors are rotated in the caller's V (row stride n) and the
    eigenvalues kept in w, so only the 8x8 work copy of A is local (docs/embedded.md). */
 
 /* Sort (val, column of v) by val, ascending (dir > 0) or descending (dir < 0); v is n x n. */

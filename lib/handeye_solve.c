@@ -75,7 +75,7 @@ static void half_cols123(const double a[4], double *out, int ld)
 
 /* One Gauss-Newton step of Algorithm 1 on f(x) = |T11 q|^2 + w2 |T21 q + T11 q'|^2 with
    x <- x * d(delta), d = (exp(omega/2), 1/2 nu exp(omega/2)); first order x + J delta,
-   J = H+8(x) E with E mapping (omega, nu) to (0, omega/2, 0, nu/2). Stack (issue 15): the
+   J = H+8(x) E with E mapping (omega, nu) to (0, omega/2, 0, nu/2). Stack (docs/embedded.md): the
    weighted normal matrix Nw and Nw J are formed one row at a time (same sums, same order).
    Out of line: its arrays are off the stack during the two-stage solve. */
 MDQ_NOINLINE static mdq_status gn_step(const blocks *b, double w2, const double x[8],
