@@ -2,7 +2,7 @@
  * hses.h - Yaskawa High-Speed Ethernet Server (HSES) codec: FS100 / DX200 / YRC1000.
  *
  * Pure C99 over caller-owned bytes: no I/O, no heap, no global state, every function
- * returns an mdq_hses_status. Built to be fuzzed (issue 7): any buffer of any length is a
+ * returns an mdq_hses_status. Built to be fuzzed (fuzz/): any buffer of any length is a
  * valid input to the parse functions; they read only buf[0 .. len-1] and never crash.
  *
  * ============================== THE WIRE FORMAT ==================================
