@@ -6,7 +6,7 @@
 //   plain    AprilTag corners (OpenCV pixel convention) straight into the board PnP with
 //            the distortion coefficients (board.h),
 //   refined  the mdq-detect pipeline: edge-refined, undistorted corners, same PnP,
-//   solvePnP the issue-14 reference: AprilTag corners (half-pixel fix) of every board tag
+//   solvePnP the reference: AprilTag corners (half-pixel fix) of every board tag
 //            found at quad_decimate 1 (a separate detector) straight into cv::solvePnP
 //            (SOLVEPNP_ITERATIVE) with the distortion,
 // and the detection time with quad_decimate 1 and 2. Output: Markdown tables on stdout.

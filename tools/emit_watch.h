@@ -1,6 +1,6 @@
 /*
  * emit_watch.h - mdq-emit's live terminal view (--watch) and its report of mdqd's status
- * counters (status_t on MDQ_STATUS, issue 12.5). mdq-emit.c only parses the options and
+ * counters (status_t on MDQ_STATUS). mdq-emit.c only parses the options and
  * calls these; everything the view and the report know is here.
  *
  * What the view shows and where each value comes from (nothing is invented):
@@ -8,7 +8,7 @@
  *     samples, judged status, the last EMIT_WATCH_SIGMA_HISTORY sigma_rotation values
  *     (one per published sample count, degrees, newest last) and their trend, the
  *     translation of X in mm and sigma_translation_mm;
- *     observability: from mdqd's guidance_t (issue 13, on the guidance channel, default
+ *     observability: from mdqd's guidance_t (on the guidance channel, default
  *     MDQ_GUIDANCE) once one arrived: "sigma R deg T mm", X's predicted sigma now (or "no
  *     estimate yet"), the suggested axis = its rotate_axis (robot base frame; "-" when it
  *     names no next station or no axis), and under the row its next station ("next: plan

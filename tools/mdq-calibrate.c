@@ -12,12 +12,12 @@
  * Exit: 0 ok or weak; 1 bad data or no solution (one line on stderr, nothing on stdout);
  * 2 usage error; 3 a result that must not be used as is (ambiguous, inconsistent: the JSON
  * is still written, and its message on stderr).
- * --format (issue 12.3) writes X as yaml, text, ros2, easy_handeye(2), urdf, fs100 or matrix
+ * --format writes X as yaml, text, ros2, easy_handeye(2), urdf, fs100 or matrix
  * (drivers/result/format.h, shared with mdq-emit) instead of the JSON; those formats print
  * nothing for a status that is not ok / weak (the reason on stderr, the same exit code).
  * --report FILE writes the HTML report (drivers/result/report.h). Every file is written to a
  * temporary beside it and renamed: nothing half-written.
- * --method reprojection (issue 14.3, drivers/vision/reproj.h) needs OpenCV; so that the other
+ * --method reprojection (drivers/vision/reproj.h) needs OpenCV; so that the other
  * methods keep their few-MB footprint without it, this file is built twice: mdq-calibrate
  * (no OpenCV) hands a reprojection run over to mdq-calibrate-reproj beside it (execv, same
  * arguments), which is this file with MDQ_WITH_REPROJ and the vision library.
@@ -383,7 +383,7 @@ static int parse_args(int argc, char **argv, options *o)
 typedef struct {
     int robot_t[3], robot_q[4], robot_euler[3], cam_t[3], cam_q[4], stamp, image;
     int use_euler;
-    int has_cov, cov[MDQ_CSV_COV_N];  /* cov_00..cov_55 of T_cam_target (issue 14) */
+    int has_cov, cov[MDQ_CSV_COV_N];  /* cov_00..cov_55 of T_cam_target */
 } columns;
 
 /* Looks the n names up; returns the first missing one, or NULL when all are present. */
@@ -841,7 +841,7 @@ static const char *pair_offline(const options *o, const stream *rs, const stream
 
 
 #ifdef MDQ_WITH_REPROJ
-/* --method reprojection (issue 14.3, drivers/vision/reproj.h): X, Y of the judged refined
+/* --method reprojection (drivers/vision/reproj.h): X, Y of the judged refined
    result refitted to the corners; j, detail take its X, Y, error bars and flagged stations.
    0, or -1 with the reason. */
 static int reprojection(const options *o, const store *sto, char *const *images,

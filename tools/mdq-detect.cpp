@@ -21,7 +21,7 @@
 // the wall clock at capture). scripts/join-csv pairs these rows with a robot CSV for
 // mdq-calibrate.
 //
-// CORNERS (--corners OUT, issue 14.3): one row per corner that went into a pose:
+// CORNERS (--corners OUT): one row per corner that went into a pose:
 // image,stamp_us,tag_id,corner,u_px,v_px -- the refined corner in distorted pixels as in the
 // image (OpenCV's convention: pixel centres on integers), corner 0-3 in the board model's
 // order (board.h CORNER ORDER); `image` and stamp_us as in the CSV. mdq-calibrate --method

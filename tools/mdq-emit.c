@@ -10,13 +10,13 @@
  * Every entry names its transform (T_robot_cam / T_ee_cam, T_a_b for relations). A
  * calibration whose status is not ok or weak carries no transform: null in JSON / YAML,
  * "no estimate" in text. Exit 1 when no camera has a usable estimate.
- * The newest session_t on MDQ_SESSION (mdqd with --journal, issue 11.4) is printed first in
+ * The newest session_t on MDQ_SESSION (mdqd with --journal) is printed first in
  * text ("session 3 (started 2026-12-12 10:31, 24 samples resumed from the journal)", local
  * time) and as "session" in JSON / YAML (null for logs without one: no journal, older mdqd).
  * --watch (a live view) and the status_t report of --channel MDQ_STATUS: tools/emit_watch.h.
  * --format json|yaml|text is --json / --yaml / the text; --format ros2|easy_handeye|
  * easy_handeye2|urdf|fs100|matrix prints each usable camera's X through
- * drivers/result/format.h (the formatter mdq-calibrate uses; issue 12.3).
+ * drivers/result/format.h (the formatter mdq-calibrate uses).
  */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
@@ -101,7 +101,7 @@ static void print_session(FILE *f, int yaml)
                 (long long)session.archived_samples);
 }
 
-/* guidance_t on MDQ_GUIDANCE (mdqd, issue 13; --guidance-channel): the newest per
+/* guidance_t on MDQ_GUIDANCE (mdqd; --guidance-channel): the newest per
    (camera, group), after the calibrations in text and as "guidance" in JSON / YAML */
 typedef struct {
     char camera[MDQD_STRING_MAX], setup[32], source[32];

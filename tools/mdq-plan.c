@@ -1,5 +1,5 @@
 /*
- * mdq-plan - plan hand-eye calibration stations and write them as an FS100 INFORM job (issue 13).
+ * mdq-plan - plan hand-eye calibration stations and write them as an FS100 INFORM job.
  *
  * From a rough X (and Y), the home pose, a box and a tilt limit: M candidate robot poses are
  * sampled around home, the infeasible ones dropped (board outside the image with the margin,

@@ -48,7 +48,7 @@ typedef struct {
     double stop_s, move_s, pixel_noise, robot_err_mm, robot_err_deg, jitter_us;
     long long clock_offset_us, latency_us;
     double robot_hz, camera_hz;
-    /* issue 13: a planned path for one arm (--stations FILE.csv or --job FILE.JBI) and that
+    /* a planned path for one arm (--stations FILE.csv or --job FILE.JBI) and that
        arm's true X, Y (--x, --y) */
     const char *stations_file, *job;
     double plan_X[8], plan_Y[8];

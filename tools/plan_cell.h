@@ -1,5 +1,5 @@
 /*
- * plan_cell.h - the cell model of mdq-plan (issue 13), shared by tools/mdq-plan.c, mdq-sim's
+ * plan_cell.h - the cell model of mdq-plan, shared by tools/mdq-plan.c, mdq-sim's
  * --stations / --job input and bench/plan_bench.c: candidate stations around a home pose,
  * their feasibility (board projected through the intrinsics), the FS100 INFORM job (.JBI)
  * writer and reader, and the stations CSV writer (its reader: drivers/plan/stations.h).

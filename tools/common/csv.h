@@ -59,7 +59,7 @@ int mdq_csv_double(mdq_csv_reader *r, int col, double *dest);
 /* Field `col` as a decimal integer (strtoll, whole field, within int64). */
 int mdq_csv_int64(mdq_csv_reader *r, int col, int64_t *dest);
 
-/* Pose covariance columns (issue 14): cov_00 cov_01 .. cov_05 cov_11 .. cov_55, the 21
+/* Pose covariance columns: cov_00 cov_01 .. cov_05 cov_11 .. cov_55, the 21
    upper-triangle entries (i <= j, row by row) of a pose's 6x6 covariance (rotation x y z
    rad, then translation x y z; mdq-detect's CSV, libmdq's mdq_refine_add_cov). */
 #define MDQ_CSV_COV_N 21
