@@ -1,9 +1,9 @@
 # `make bench`: included from the top-level Makefile (which defines BUILD and `all`).
 # Runs bench/bench.cpp (mdq vs OpenCV calibrateHandEye vs an Eigen LM maximum-likelihood
 # reference), writes docs/benchmarks.md and draws docs/bench/*.png with gnuplot; then
-# bench/plan_bench.c (issue 13: planned vs random vs moveit-style stations) appends its section,
-# then bench/weighted_bench.c (issue 14.2: weighted vs unweighted refinement, ~2 s),
-# then bench/reproj_bench.cpp (issue 14.3: --method reprojection, and weighted refined on the
+# bench/plan_bench.c (planned vs random vs moveit-style stations) appends its section,
+# then bench/weighted_bench.c (weighted vs unweighted refinement, ~2 s),
+# then bench/reproj_bench.cpp (--method reprojection, and weighted refined on the
 # same rendered stations; 24 cells x 30 rendered images, 3.5-6.5 min at load 6-7) its own.
 # About 7-9 minutes on 2 cores. `make bench BENCH_FLAGS=--quick` for a fast smoke run.
 BENCH_OUT   ?= docs
@@ -29,8 +29,8 @@ bench: all bench-deps
 	else echo "bench: gnuplot not found, no PNGs (scripts/install-bench-deps)"; fi
 
 # mdqd alone (about 20 s): ingest rates, latency, and the 100 000-sample session with its
-# goals (issue 11.5: sigmas always, ingest blocked <= 2 ms, p99 <= 5 ms at 20 000, within
-# 1.05x of a full refine, memory per calibration) into docs/bench-mdqd.txt.
+# goals (long sessions at fixed memory: sigmas always, ingest blocked <= 2 ms, p99 <= 5 ms
+# at 20 000, within 1.05x of a full refine, memory per calibration) into docs/bench-mdqd.txt.
 bench-mdqd: all
 	@mkdir -p $(BENCH_OUT)
 	@{ echo "# mdqd ingest and latency (build/bin/bench_ingest), $$(date -u '+%Y-%m-%d %H:%M UTC'), $$(nproc) CPUs, load average $$(cut -d' ' -f1-3 /proc/loadavg)"; \
@@ -40,7 +40,7 @@ bench-mdqd: all
 
 # the daemon's scale lines and goals, appended to docs/benchmarks.md (written by mdq-bench)
 bench-mdqd-md:
-	@{ echo; echo "## mdqd at scale (issue 11.5; build/bin/bench_ingest, all of it in docs/bench-mdqd.txt)"; \
+	@{ echo; echo "## mdqd at scale (build/bin/bench_ingest, all of it in docs/bench-mdqd.txt)"; \
 	  echo; head -1 $(BENCH_OUT)/bench-mdqd.txt | sed 's/^# /Run: /'; echo; echo '```'; \
 	  grep -E '^(scale|goals|  )' $(BENCH_OUT)/bench-mdqd.txt; echo '```'; } >> $(BENCH_OUT)/benchmarks.md
 

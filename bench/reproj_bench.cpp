@@ -1,10 +1,10 @@
-// reproj_bench.cpp - the reprojection method (issue 14.3, drivers/vision/reproj.h) against
+// reproj_bench.cpp - the reprojection method (drivers/vision/reproj.h) against
 // today's refined (mdq_refine_solve on the PnP poses) and an independent reprojection-level
 // maximum-likelihood reference written here: Eigen's unsupported Levenberg-Marquardt with
 // numeric derivatives over X, Y (rotation vectors + translations, absolute, not the
 // library's right perturbations) and its own pinhole + k1 k2 p1 p2 k3 projection with the
 // TRUE intrinsics, plain least squares over every corner, started at the truth.
-// Also weighted refined (issue 14.2 on images): the same PnP poses through
+// Also weighted refined (the weighted refinement on images): the same PnP poses through
 // mdq_refine_add_cov with the detector's own covariances (board.h POSE COVARIANCE), and
 // those covariances against the poses' true errors by distance (why the weighting gains
 // what it gains).
@@ -466,7 +466,7 @@ int main(int argc, char **argv)
     double sec_rend = std::chrono::duration<double>(c2 - c1).count();
     char jpeg_arg[32] = "";
     if (g_jpeg > 0) std::snprintf(jpeg_arg, sizeof jpeg_arg, " --jpeg %d", g_jpeg);
-    std::fprintf(f, "\n## Reprojection refinement (issue 14.3; build/bin/mdq-reproj-bench)\n\n"
+    std::fprintf(f, "\n## Reprojection refinement (build/bin/mdq-reproj-bench)\n\n"
                     "Run: %s, load average %.2f %.2f %.2f, `mdq-reproj-bench --cells %d "
                     "--rendered-cells %d%s` (projected sweep %.0f s, rendered sweep %.0f s). "
                     "Eye-to-hand cells, 0.45 m board at 0.4-2.0 m, tilts 0-60 deg, N = 8 / 12 / "
@@ -494,8 +494,9 @@ int main(int argc, char **argv)
                     "0.7-1.0 m, tilts 0-40 deg): median %.1f ms, max %.1f ms over %zu cells.\n\n",
                  tags_min, med, mx, ms.size());
     bool wr = true, ws = true, wr2 = true, ws2 = true;
-    std::fprintf(f, "### Weighted refined on the same cells (issue 14.2 goal on rendered "
-                    "stations)\n\nweighted = mdq_refine_solve on the same PnP poses stored with "
+    std::fprintf(f, "### Weighted refined on the same cells (the weighted-refinement goal "
+                    "on rendered stations)\n\n"
+                    "weighted = mdq_refine_solve on the same PnP poses stored with "
                     "their own covariances (mdq_refine_add_cov, board.h POSE COVARIANCE); "
                     "refined = the same poses without (today's estimated common variances). "
                     "Goal: weighted RMS error <= 0.6x refined, RMS err/sigma in 0.7-1.4.\n\n");
@@ -508,7 +509,8 @@ int main(int argc, char **argv)
         ctable(f, "The rendered stations' pose covariances against their errors, by distance "
                   "(camera frame, per axis):", crend);
     ctable(f, "The same for the projected stations:", cproj);
-    std::fprintf(f, "Goals (issue 14): reprojection <= 0.5x refined RMS: projected %s%s; "
+    std::fprintf(f, "Goals (pose covariances and the reprojection method): "
+                    "reprojection <= 0.5x refined RMS: projected %s%s; "
                     "within 1.10x of the reference: projected %s%s; RMS err/sigma in 0.7-1.4: "
                     "projected %s%s; cost <= 50 ms at N = 20: %s; weighted refined <= 0.6x "
                     "refined%s; weighted RMS err/sigma in 0.7-1.4%s.\n",

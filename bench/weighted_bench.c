@@ -1,5 +1,5 @@
 /*
- * weighted_bench - weighted vs unweighted refinement (issue 14.2) on synthetic
+ * weighted_bench - weighted vs unweighted refinement on synthetic
  * mixed-distance stations, and the CSV generator of tests/test_calibrate_weighted.sh.
  *
  * Model (the same as tests/test_refine_weighted.c): boards at 0.4-2.0 m (uniform) within
@@ -435,7 +435,7 @@ static int sweep(int trials, FILE *out)
     long ncpu = sysconf(_SC_NPROCESSORS_ONLN);
     static double E[NMAX][8], C[NMAX][8], S[NMAX][36];
     const int ns[] = {8, 12, 20, 30};
-    fprintf(out, "\n## Weighted refinement (issue 14.2): per-sample covariances, mixed distances\n\n"
+    fprintf(out, "\n## Weighted refinement: per-sample covariances, mixed distances\n\n"
             "Run: %s UTC, %ld CPUs, load average %s.\n\n", stamp, ncpu, load);
     fprintf(out,
             "Synthetic (bench/weighted_bench.c, `make bench`): boards at 0.4-2.0 m, tilts "
@@ -447,7 +447,8 @@ static int sweep(int trials, FILE *out)
             "variances), `weighted` = the same samples through `mdq_refine_add_cov`. RMS over "
             "%d cells per row; err/sigma = RMS(|err| / sigma) of the weighted fit "
             "(goal 0.7-1.4); ratio = weighted / unweighted RMS error (goal <= 0.6). The goal "
-            "on rendered images needs mdq-detect's covariances (issue 14.1). A second pair of "
+            "on rendered images needs mdq-detect's covariances (its `cov_*` columns). "
+            "A second pair of "
             "tables grows the same sigmas with distance^1 instead (a 5x spread of sigma "
             "over the set instead of 25x): the gain then comes mostly from the anisotropy.\n\n",
             trials);

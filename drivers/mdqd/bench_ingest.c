@@ -279,7 +279,7 @@ static void scale(lcm_t *pub)
         printf("scale: one judge of the %d-sample subset: %.3f ms CPU (min of 20)\n",
                d->cal.calib[0].rbuf.n, jmin / 1e6);
         double p99 = lat[(SCALE_P * 99) / 100] / 1e6;
-        printf("goals (issue 11.5), this run:\n");
+        printf("goals (long sessions at fixed memory), this run:\n");
         printf("  sigmas valid on every published estimate once ok, %d samples: %s\n", SCALE_N,
                sr.sigma_missing == 0 ? "met" : "NOT met");
         printf("  ingest blocked <= 2 ms (CPU time of the longest accept, judge or pass "
