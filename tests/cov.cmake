@@ -1,4 +1,4 @@
-# Issue 14.1: the board pose covariance (board.h POSE COVARIANCE) calibrated on rendered
+# The board pose covariance (board.h POSE COVARIANCE) calibrated on rendered
 # images at 0.3-2 m, tilts 0-60 deg (RMS of error / predicted sigma per axis in [0.7, 1.4]).
 add_executable(test_detect_cov ${CMAKE_CURRENT_SOURCE_DIR}/test_detect_cov.cpp)
 target_link_libraries(test_detect_cov PRIVATE mdqvision)

@@ -1,5 +1,5 @@
 #!/bin/sh
-# `make test-cross` for one Linux target (issue 15): lib/ and its CMocka unit tests built
+# `make test-cross` for one Linux target: lib/ and its CMocka unit tests built
 # with the Debian cross compiler and run under qemu-user (tests/cross_unit.sh).
 #   cross_linux.sh aarch64|armhf OUT_DIR
 set -eu

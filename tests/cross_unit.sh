@@ -1,6 +1,6 @@
 #!/bin/sh
 # Build libmdq (make -C lib) and its lib-only CMocka unit tests with one compiler and run
-# them, natively or through an emulator (issue 15, `make test-cross`).
+# them, natively or through an emulator (`make test-cross`).
 #   cross_unit.sh SRC OUT CC [RUNNER...]
 #   e.g. cross_unit.sh . /tmp/x aarch64-linux-gnu-gcc qemu-aarch64 -L /usr/aarch64-linux-gnu
 # Same sources, same tolerances as the x86-64 ctest run; prints one line per test and

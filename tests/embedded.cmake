@@ -1,4 +1,4 @@
-# Embedded checks (issue 15): stack budget, pedantic / freestanding builds, cross builds.
+# Embedded checks (docs/embedded.md): stack budget, pedantic / freestanding builds, cross builds.
 # Stack: every public function's worst case within tests/stack_budget.txt and not above
 # the "stack: N B" mdq.h states for it; and the check itself fails on a too-small budget.
 add_test(NAME lib_stack_budget

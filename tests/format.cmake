@@ -1,4 +1,4 @@
-# Issue 12.3 / 12.5: the output formats (drivers/result/format.c) and the HTML report
+# The output formats (drivers/result/format.c) and the HTML report
 # (drivers/result/report.c) of mdq-calibrate and mdq-emit.
 
 # URDF rpy and ROS quaternion order against Eigen on 1000 random rotations + gimbal lock.

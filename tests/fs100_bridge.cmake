@@ -1,4 +1,4 @@
-# FS100 bridge (issue 6): the HSES codec unit tests, and the bridge against a fake HSES
+# FS100 bridge: the HSES codec unit tests, and the bridge against a fake HSES
 # controller on 127.0.0.1 (ephemeral port; nothing leaves the loopback interface).
 mdq_c_test(test_hses test_hses.c)
 target_link_libraries(test_hses PRIVATE mdqhses)
@@ -15,7 +15,7 @@ add_test(NAME test_fs100_bridge
          COMMAND test_fs100_bridge $<TARGET_FILE:mdq-fs100>
                  ${CMAKE_CURRENT_BINARY_DIR}/fs100_bridge.lcmlog)
 set_tests_properties(test_fs100_bridge PROPERTIES LABELS integration TIMEOUT 60)
-# Issue 11: --groups outside 1..2 refused unless --max-groups; the stats line while the
+# --groups outside 1..2 refused unless --max-groups; the stats line while the
 # controller is lost, and the achieved rate per group in it (same fake controller).
 add_test(NAME test_fs100_groups
          COMMAND test_fs100_bridge $<TARGET_FILE:mdq-fs100>

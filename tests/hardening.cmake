@@ -1,4 +1,4 @@
-# Hardening (issue 7): the bad-input catalogue (docs/bad-inputs.md), fault injection of the
+# Hardening: the bad-input catalogue (docs/bad-inputs.md), fault injection of the
 # daemon, the security model's rules (docs/security.md), fuzzing, lint and valgrind.
 mdq_c_test(test_badinput test_badinput.c)
 target_link_libraries(test_badinput PRIVATE mdqd_core)

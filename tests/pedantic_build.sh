@@ -1,5 +1,5 @@
 #!/bin/sh
-# The core builds under the strictest flags we promise (issue 15):
+# The core builds under the strictest flags we promise (docs/embedded.md):
 #   1. -std=c99 -pedantic -Werror -Wall -Wextra -Wconversion -Wshadow -Wvla, gcc and clang;
 #   2. -ffreestanding (gcc and clang): then every symbol libmdq needs from outside is a C99
 #      <math.h> function or one of the memcpy/memmove/memset/memcmp that freestanding GCC and

@@ -1,4 +1,4 @@
-# Station planning (issue 13): lib/plan.c unit tests, mdq-plan's constraints / determinism /
+# Station planning: lib/plan.c unit tests, mdq-plan's constraints / determinism /
 # JBI round trip / refusals, and the closed loop mdq-plan -> job -> mdq-sim -> mdqd.
 mdq_c_test(test_plan test_plan.c)
 

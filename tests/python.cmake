@@ -1,4 +1,4 @@
-# The Python package (python/mdq, issue 12.6): against mdq-calibrate's JSON on the jhu pairs,
+# The Python package (python/mdq): against mdq-calibrate's JSON on the jhu pairs,
 # random cells with a known X, DQ round trips, bad input, the install component.
 # Debian's python3 (with python3-numpy) first: a python3 earlier in PATH (pyenv, venv) may
 # have no numpy.

@@ -1,7 +1,7 @@
 mdq_c_test(test_refine test_refine.c)
 mdq_c_test(test_sigma test_sigma.c)
 mdq_c_test(test_refine_weighted test_refine_weighted.c)
-# mdq-calibrate with cov_* columns (issue 14.2); the input from bench/weighted_bench.c --csv
+# mdq-calibrate with cov_* columns (weighted); the input from bench/weighted_bench.c --csv
 if(TARGET mdq-weighted-bench)
   add_test(NAME test_calibrate_weighted
            COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_calibrate_weighted.sh

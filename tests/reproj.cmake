@@ -1,4 +1,4 @@
-# Issue 14.3: --method reprojection (drivers/vision/reproj.h).
+# --method reprojection (drivers/vision/reproj.h).
 add_executable(test_reproj ${CMAKE_CURRENT_SOURCE_DIR}/test_reproj.cpp)
 target_link_libraries(test_reproj PRIVATE mdqreproj mdqvision)
 target_compile_options(test_reproj PRIVATE -Wall -Wextra -Werror)
@@ -15,7 +15,7 @@ add_test(NAME test_reproj_cli
                  ${CMAKE_CURRENT_BINARY_DIR}/reproj_cli)
 set_tests_properties(test_reproj_cli PROPERTIES TIMEOUT 120)
 
-# mdqd --method reprojection (issue 14.3, drivers/mdqd/reproj_live.h): rendered stations ->
+# mdqd --method reprojection (drivers/mdqd/reproj_live.h): rendered stations ->
 # mdq-detect (LCM log) + robot poses -> mdqd: X vs truth and vs offline mdq-calibrate on the
 # same images, restart from the journal, an older journal, target_pose_t only.
 add_test(NAME test_reproj_mdqd
@@ -33,7 +33,7 @@ target_link_libraries(test_reproj_live PRIVATE mdqd_core)
 target_compile_definitions(test_reproj_live PRIVATE MDQ_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 set_target_properties(test_reproj_live PROPERTIES C_STANDARD 99 LINKER_LANGUAGE CXX)
 
-# Issue 14.2 on images: weighted vs unweighted refinement on a mixed-distance rendered set
+# On images: weighted vs unweighted refinement on a mixed-distance rendered set
 # with truth, the detector's own pose covariances (4 cells x 10 rendered stations, ~20 s).
 add_executable(test_weighted_render ${CMAKE_CURRENT_SOURCE_DIR}/test_weighted_render.cpp)
 target_link_libraries(test_weighted_render PRIVATE mdqreproj mdqvision)

@@ -1,6 +1,6 @@
 // reproj_sim.h - stations with known X for the reprojection method's test and bench
-// (issue 14.3): eye-to-hand or eye-in-hand cells, boards at a chosen distance and tilt,
-// corners either projected with Gaussian pixel noise or detected on rendered images
+// (drivers/vision/reproj.h): eye-to-hand or eye-in-hand cells, boards at a chosen distance
+// and tilt, corners either projected with Gaussian pixel noise or detected on rendered images
 // (drivers/vision/tagrender + the detector, as mdq-detect runs it). Header-only.
 #ifndef MDQ_REPROJ_SIM_H
 #define MDQ_REPROJ_SIM_H

@@ -1,5 +1,5 @@
 #!/bin/sh
-# Stack budget of libmdq's public functions (issue 15): builds lib/ with
+# Stack budget of libmdq's public functions (docs/embedded.md): builds lib/ with
 # gcc -O2 -fstack-usage -fcallgraph-info=su and sums each public function's deepest call
 # path (tests/stack_usage.py); fails when one exceeds its line in tests/stack_budget.txt.
 # usage: stack_budget.sh [SRC_DIR] [--table | --header lib/mdq.h | --annotate lib/mdq.h]

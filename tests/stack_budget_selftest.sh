@@ -1,5 +1,5 @@
 #!/bin/sh
-# The stack check can fail (issue 15): a public function whose 5000-byte array sits in an
+# The stack check can fail: a public function whose 5000-byte array sits in an
 # out-of-line static callee must be reported over a 4096-byte budget (the callee's frame is
 # summed into the caller's worst case), and recursion must be refused.
 set -eu

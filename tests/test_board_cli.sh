@@ -1,5 +1,5 @@
 #!/bin/sh
-# Issue 12.4 end to end: mdq-board's paper sheets (sizes, notes, refusals that leave nothing
+# End to end: mdq-board's paper sheets (sizes, notes, refusals that leave nothing
 # behind), and Kalibr boards through mdq-detect: images rendered from Kalibr's own drawing
 # (test_board_kalibr DIR) and mdq-board's printed sheet, poses in Kalibr's target frame.
 # usage: test_board_cli.sh MDQ-BOARD MDQ-DETECT TEST_BOARD_KALIBR SRC WORKDIR MDQD

@@ -1,5 +1,5 @@
 #!/bin/sh
-# test_calibrate_weighted.sh - mdq-calibrate with cov_00..cov_55 columns (issue 14.2):
+# test_calibrate_weighted.sh - mdq-calibrate with cov_00..cov_55 columns:
 # weighted refinement on a mixed-distance set (bench/weighted_bench.c --csv: the noise drawn
 # from the stated covariances, the true X in a comment), units, the offline pairing path,
 # rows without covariance, and bad covariance input (one line, non-zero exit, no JSON).

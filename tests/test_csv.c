@@ -205,7 +205,7 @@ static void test_long_lines_and_many_rows(void **state)
     fclose(f);
 }
 
-/* cov_00..cov_55 (issue 14): all or none of the columns, a row's fields all or none, the
+/* cov_00..cov_55: all or none of the columns, a row's fields all or none, the
    translation block scaled by k^2 and the mixed block by k. */
 static void test_cov_columns(void **state)
 {

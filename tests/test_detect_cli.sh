@@ -19,7 +19,7 @@ n=$(($(wc -l < "$W/cam.csv") - 1))
 [ "$n" -eq 8 ] && ok || bad "expected 8 pose rows, got $n"
 head -1 "$W/cam.csv" | grep -qx 'image,stamp_us,cam_x,cam_y,cam_z,cam_qw,cam_qx,cam_qy,cam_qz,reprojection_px,tags,cov_00,cov_01,cov_02,cov_03,cov_04,cov_05,cov_11,cov_12,cov_13,cov_14,cov_15,cov_22,cov_23,cov_24,cov_25,cov_33,cov_34,cov_35,cov_44,cov_45,cov_55' \
     && ok || bad "CSV header: $(head -1 "$W/cam.csv")"
-# issue 14: every row carries its 21 covariance entries, variances positive
+# every row carries its 21 covariance entries, variances positive
 awk -F, 'NR > 1 && (NF != 32 || !($12 > 0) || !($18 > 0) || !($23 > 0) || !($27 > 0) || !($30 > 0) || !($32 > 0)) { bad = 1 } END { exit bad }' "$W/cam.csv" \
     && ok || bad "CSV cov columns: $(sed -n 2p "$W/cam.csv")"
 grep -q MDQ_TARGET_POSE_COV "$W/lcm.log" && ok || bad "LCM log lacks MDQ_TARGET_POSE_COV"

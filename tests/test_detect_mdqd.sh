@@ -1,5 +1,5 @@
 #!/bin/sh
-# End to end through the daemon (issue 5): rendered images of known robot stations and a
+# End to end through the daemon: rendered images of known robot stations and a
 # known X (test_detect_gen: eye-to-hand, camera fixed, board on the flange) -> mdq-detect
 # (tag_detections_t into an LCM log) -> a log with the robot's fs100_pose_t at 100 Hz, still
 # at each station around its images (make_station_log) -> mdqd (settle pairing) -> X within

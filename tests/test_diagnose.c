@@ -1,4 +1,4 @@
-/* test_diagnose.c - convention and unit checks (mdq_he_diagnose, issue 10 item 4): correct
+/* test_diagnose.c - convention and unit checks (mdq_he_diagnose): correct
  * data never raises an alarm; a wrong setup, inverted robot or camera poses, and a unit
  * mismatch between the two sides are caught, on the real jhu pairs, the real ETH streams
  * and synthetic data.

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""test_format.py - mdq-calibrate --format and mdq-emit --format (issue 12.3).
+"""test_format.py - mdq-calibrate --format and mdq-emit --format.
 
 Every format is parsed back by a tiny parser here (python3's yaml and xml modules, shlex, a
 regex) and must give X of the JSON result within 1e-9 (fs100: within its rounding). The

@@ -1,4 +1,4 @@
-// test_format_eigen.cpp - drivers/result/format.c against Eigen (issue 12.3): the URDF rpy
+// test_format_eigen.cpp - drivers/result/format.c against Eigen: the URDF rpy
 // convention and the ROS quaternion order, parsed back from the printed text, on 1000
 // random rotations plus gimbal-lock (pitch = +-90 deg) and near-lock cases; the matrix,
 // yaml-free formats and fs100 (within its rounding) likewise. An independent conversion:

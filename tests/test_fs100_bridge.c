@@ -1,5 +1,5 @@
 /*
- * test_fs100_bridge.c - mdq-fs100 against a fake HSES controller (issue 6).
+ * test_fs100_bridge.c - mdq-fs100 against a fake HSES controller.
  *
  *   test_fs100_bridge BRIDGE_PATH LOG_PATH [faults|groups|lost]
  *
@@ -18,8 +18,8 @@
  *   - "lost" was logged once and "back" once, the counters saw every fault class;
  *   - the bridge exited 0 on SIGTERM;
  *   - the stats lines carry the achieved rate of each group (r1_hz, r2_hz).
- * Mode "groups" (issue 11): --groups 3 is refused (exit 2, one line) unless --max-groups 3
- * or more, and then R3 is read and its rate reported. Mode "lost" (issue 11): no faults,
+ * Mode "groups": --groups 3 is refused (exit 2, one line) unless --max-groups 3
+ * or more, and then R3 is read and its rate reported. Mode "lost": no faults,
  * the controller goes away for 3 s; the stats line keeps coming while it is lost (rates
  * 0), and reports about the requested rate per group while it answers.
  */

@@ -1,5 +1,5 @@
-/* test_halfturn.c - sign resolution when every relative rotation is (about) a half turn
- * (issue 10, item 1). With stations {I, Rx(pi), Ry(pi), Rz(pi)} R0 several sign choices fit
+/* test_halfturn.c - sign resolution when every relative rotation is (about) a half turn.
+ * With stations {I, Rx(pi), Ry(pi), Rz(pi)} R0 several sign choices fit
  * the rotation rows exactly; only the translation rows tell them apart. The solve must pick
  * the right one, or say `ambiguous` when the data cannot tell - never a wrong X as "ok". */
 #include <setjmp.h>
@@ -177,10 +177,9 @@ static void test_exact_halfturn_sets(void **s)
 
 /* Perturbed: rotations 0.02-0.1 rad off the half turns, N = 3 and 4, camera noise
    0.001-0.01 rad (and 100 mm per rad), 250 trials per configuration. Zero grossly wrong
-   answers (5 deg / 50 mm) without ambiguous = 1. Stations +-500 mm apart (the issue's
-   case; before the fix 84 of these 2000 trials were wrong) and +-20 mm apart (little
-   translation to tell the choices apart: truly ambiguous data occur and must be flagged;
-   before: 113 of 2000 wrong). */
+   answers (5 deg / 50 mm) without ambiguous = 1. Stations +-500 mm apart and +-20 mm apart
+   (little translation to tell the choices apart: truly ambiguous data occur and must be
+   flagged). */
 static void test_perturbed_halfturn_sets(void **s)
 {
     (void)s;

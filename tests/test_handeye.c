@@ -189,7 +189,7 @@ static void check_against_explicit(mdq_setup setup)
     for (int r = 0; r < 4; r++)
         for (int c = 0; c < 4; c++)
             assert_true(fabs(ntn[8 * (r + 4) + c + 4] - k11[4 * r + c]) <= 1e-12 * big11);
-    /* the identity: T11'T11 = N^2 I - S^T S */
+    /* the identity T11'T11 = N^2 I - S^T S */
     double S[16] = {0};
     for (int i = 0; i < N; i++)
         for (int r = 0; r < 4; r++)

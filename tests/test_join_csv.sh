@@ -1,5 +1,5 @@
 #!/bin/sh
-# scripts/join-csv (issue 11.2): exit non-zero when under half the camera rows pair, refuse
+# scripts/join-csv: exit non-zero when under half the camera rows pair, refuse
 # --by index when the row counts differ, one summary line instead of one line per row.
 #   usage: test_join_csv.sh SRC_DIR
 SRC=$1

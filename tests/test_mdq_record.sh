@@ -1,5 +1,5 @@
 #!/bin/sh
-# Record now, calibrate later (issue 11.2): fs100_pose_t in an LCM log -> mdq-emit --csv ->
+# Record now, calibrate later: fs100_pose_t in an LCM log -> mdq-emit --csv ->
 # a robot CSV with the same poses (within the message's 1 um / 0.0001 deg-per-angle
 # quantisation: <= 2 um, <= 0.0005 deg),
 # which mdq-calibrate --robot/--camera calibrates like the original.

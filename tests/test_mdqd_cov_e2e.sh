@@ -1,5 +1,5 @@
 #!/bin/sh
-# mdqd weighted by the board poses' covariances, end to end (issue 14): rendered stations at
+# mdqd weighted by the board poses' covariances, end to end: rendered stations at
 # mixed distances (test_detect_gen, 0.45-1.6 m) -> mdq-detect (LCM log: tag_detections_t,
 # target_pose_t + target_pose_cov_t; and its CSV with cov_00..cov_55) -> a log with the
 # robot's fs100_pose_t (make_station_log) -> mdqd, settle pairing, twice:

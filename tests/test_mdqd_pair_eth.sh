@@ -1,5 +1,5 @@
 #!/bin/sh
-# One pairing engine, live and offline (issue 11.2), on the real ETH streams:
+# One pairing engine, live and offline (lib/pair.c), on the real ETH streams:
 #  - an LCM log of the hand stream (fs100_pose_t) and the camera stream as target_pose_t only
 #    (camera pose inverted to T_cam_target, mm) replayed through mdqd in interpolate mode with
 #    --clock-offset auto: the offset is estimated from target_pose_t (no image is left as
@@ -9,7 +9,7 @@
 #    locks and pairs them once it has: none is no_clock, both use the same images; before,
 #    mdqd dropped 149 and was 0.094 deg / 1.9 mm off), and with mdqd's offset within
 #    0.01 deg / 0.1 mm (the same engine; mdqd's published estimate converges to the full
-#    refinement, issue 11.5: before, 0.17 deg / 1.9 mm).
+#    refinement).
 #   usage: test_mdqd_pair_eth.sh MAKE_POSE_LOG MDQD MDQ_CALIBRATE SRC_DIR
 MPL=$1 MDQD=$2 CAL=$3 SRC=$4
 D="$SRC/tests/data/ethz_robot_arm_real"

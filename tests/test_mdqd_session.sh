@@ -1,5 +1,5 @@
 #!/bin/sh
-# Journal sessions (issue 11.4): mdqd says on its first stderr line what it resumes (sample
+# Journal sessions: mdqd says on its first stderr line what it resumes (sample
 # count, date, session), --new-session archives the old journal (kept, renamed, 0600) and
 # starts empty with the next session number, a missing journal directory is created 0700,
 # a journal from before sessions loads as session 1, and mdq-emit prints the session.

@@ -1,5 +1,5 @@
 #!/bin/sh
-# Offline pairing (issue 11.2) on the real ETH streams: mdq-calibrate --robot/--camera
+# Offline pairing (lib/pair.c) on the real ETH streams: mdq-calibrate --robot/--camera
 # estimates the clock offset with lib/pair.c (within 5 ms of the -12..-20 ms that
 # angular-speed correlation finds), pairs by interpolation and calibrates (status ok);
 # join-csv's nearest-stamp pairing of the same files refuses (under half paired).

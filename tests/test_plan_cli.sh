@@ -1,5 +1,5 @@
 #!/bin/sh
-# mdq-plan (issue 13): every planned station in the box, its board inside the image with the
+# mdq-plan: every planned station in the box, its board inside the image with the
 # margin and within the tilt limit (checked here by projecting the board through the
 # intrinsics, independently of plan_cell.c), determinism with a seed, the JBI parsed back to the
 # CSV's positions (a parser of its own below), and the refusals: one line, non-zero exit, no job.

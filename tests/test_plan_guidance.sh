@@ -1,5 +1,5 @@
 #!/bin/sh
-# mdqd's guidance_t (issue 13) on a replayed simulated log, read back with mdq-emit: one line per
+# mdqd's guidance_t on a replayed simulated log, read back with mdq-emit: one line per
 # calibration with the predicted sigma now (close to mdqd's own refined error bars), the next
 # station around the current pose and a smaller sigma after it.
 #   usage: test_plan_guidance.sh BIN_DIR EXAMPLES_DIR

@@ -1,5 +1,5 @@
 #!/bin/sh
-# mdqd's guidance from a plan (issue 13): mdq-plan's stations CSV given to mdqd (--plan or
+# mdqd's guidance from a plan: mdq-plan's stations CSV given to mdqd (--plan or
 # plan: in the config), replayed simulated logs of the arm visiting some or all of its
 # stations, read back with mdq-emit (text, --json, --yaml).
 #  1. 5 of 8 stations visited: guidance names a station not visited (6..8) with its pose

@@ -1,4 +1,4 @@
-"""Tests of the Python package (python/mdq, issue 12.6), run by ctest (tests/python.cmake).
+"""Tests of the Python package (python/mdq), run by ctest (tests/python.cmake).
 
 Environment (set by tests/python.cmake): PYTHONPATH = python/, MDQ_LIBRARY = the built
 libmdqpy.so, MDQ_CALIBRATE = build/bin/mdq-calibrate, MDQ_JHU_CSV, MDQ_BUILD_DIR and

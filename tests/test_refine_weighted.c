@@ -1,4 +1,4 @@
-/* test_refine_weighted.c - the weighted refinement (issue 14.2): per-sample camera
+/* test_refine_weighted.c - the weighted refinement: per-sample camera
  * covariances (mdq_refine_add_cov) in mdq_refine_solve.
  *   - mixed-distance stations (boards at 0.4-2.0 m, tilts 0-60 deg) with anisotropic
  *     covariances (depth 10x worse than lateral, rotation about the viewing ray 5x better

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""test_report.py - mdq-calibrate --report (issue 12.5).
+"""test_report.py - mdq-calibrate --report.
 
 The HTML parses (html.parser, every non-void element closed in order), each inline <svg>
 parses as XML, nothing refers to the network or runs a script, and it carries the numbers:

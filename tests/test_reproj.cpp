@@ -1,4 +1,4 @@
-// test_reproj - the reprojection method (drivers/vision/reproj.h, issue 14.3) on stations
+// test_reproj - the reprojection method (drivers/vision/reproj.h) on stations
 // with known X: boards at 0.4-2.0 m, tilts 0-60 deg, N = 8-12 per cell.
 //   1. projected corners with Gaussian noise (many cells, fast): RMS over cells of
 //      err / sigma in 0.7-1.4 for the rotation and the translation of X, both setups, and
@@ -179,7 +179,7 @@ void test_rendered(int cells)
     // and part of the error is common to an image): the tag + station rule (reproj.h Error
     // bars; the bench's 24 cells: RMS err/sigma 0.96-1.09 rotation, 1.02-1.27 translation;
     // these 6 cells: 0.66 rotation, 0.98 translation, where the iid rule gave ~0.5 and
-    // ~0.7). The upper bound is the issue's; the lower one catches error bars grossly too
+    // ~0.7). The upper bound is the goal's; the lower one catches error bars grossly too
     // wide (6 cells: an RMS over 6 values is itself uncertain by ~30 %).
     CHECK(zr <= 1.4 && zt <= 1.4 && zr >= 0.5 && zt >= 0.5,
           "rendered: RMS err/sigma rot %.2f trans %.2f outside 0.5-1.4", zr, zt);

@@ -1,5 +1,5 @@
 #!/bin/sh
-# mdq-calibrate --method reprojection end to end (issue 14.3): rendered stations with a known
+# mdq-calibrate --method reprojection end to end: rendered stations with a known
 # X (test_detect_gen) -> mdq-detect --csv --corners -> join-csv --by image -> mdq-calibrate
 # --method reprojection: X within its error bars of the truth and closer than --method
 # refined. Then bad corners files, each a one-line error (exit 1, nothing on stdout) or a
@@ -19,8 +19,8 @@ cd "$W"
 python3 "$SRC/scripts/join-csv" gen/robot.csv cam.csv --by image -o pairs.csv
 R="--input pairs.csv --intrinsics $K --board $B"
 "$CAL" --method reprojection $R --corners corners.csv > rep.json
-# the pose-level baseline the method must beat: refined without the pose covariances (the
-# issue's "today's refined"); with them (weighted) it is printed, not compared: on one cell
+# the pose-level baseline the method must beat: refined without the pose covariances
+# (plain refined); with them (weighted) it is printed, not compared: on one cell
 # the two are within each other's error bars (docs/benchmarks.md has the RMS over cells)
 python3 -c 'import csv, sys
 r = csv.reader(open(sys.argv[1])); w = csv.writer(open(sys.argv[2], "w", newline=""))

@@ -1,5 +1,5 @@
 #!/bin/sh
-# mdqd --method reprojection end to end (issue 14.3): rendered images of known stations and a
+# mdqd --method reprojection end to end: rendered images of known stations and a
 # known X (test_detect_gen) -> mdq-detect (tag_detections_t into an LCM log) -> a log with
 # the robot's fs100_pose_t (make_station_log, settle) -> mdqd --method reprojection:
 #   - X within 4 of its sigmas of the truth, status ok, method "reprojection", every

@@ -1,4 +1,4 @@
-/* test_sigma.c - are the refinement's error bars honest? (issue 10, items 2, 3 and 6)
+/* test_sigma.c - are the refinement's error bars honest?
  *   - sigma calibration: RMS over trials of |err| / sigma per N = 3..10, both setups,
  *     camera noise 0.001-0.02 rad with 100 mm of translation noise per rad;
  *   - N = 3 cannot carry an error bar: sigma_valid = 0, NaN sigmas, stations_needed;
@@ -201,7 +201,7 @@ static void mask_trials(int n, int nbad, int trials)
 static void test_outliers_do_not_mask(void **s)
 {
     (void)s;
-    mask_trials(25, 5, 240);    /* the case measured in issue 10 */
+    mask_trials(25, 5, 240);    /* 20 % corrupted, many stations */
     mask_trials(10, 2, 240);    /* few stations: one outlier drags every residual */
 }
 
@@ -328,10 +328,10 @@ static void half_turns(mdq_setup setup, int n, double wobble, double sr, double 
     }
 }
 
-/* Issue 10, item 1 seen from the refinement: on half-turn sets the refined X is right, or
-   the result says ambiguous (and then X or X_alternative is right). Gross = beyond 5 sigma
-   and beyond 1 deg / 10 mm when sigma is valid; without sigma beyond 1 deg / 10 mm on
-   exact sets, 5 deg / 50 mm on noisy ones. */
+/* Half turns (test_halfturn.c) seen from the refinement: on half-turn sets the refined X
+   is right, or the result says ambiguous (and then X or X_alternative is right). Gross =
+   beyond 5 sigma and beyond 1 deg / 10 mm when sigma is valid; without sigma beyond
+   1 deg / 10 mm on exact sets, 5 deg / 50 mm on noisy ones. */
 static void test_half_turns(void **s)
 {
     (void)s;

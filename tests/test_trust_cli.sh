@@ -1,5 +1,5 @@
 #!/bin/sh
-# test_trust_cli.sh - issue 10 end to end: mdq-calibrate's statuses, exit codes, messages and
+# test_trust_cli.sh - end to end: mdq-calibrate's statuses, exit codes, messages and
 # fields on real data (the shipped jhu pairs, the ETH streams) and synthetic data, every
 # convention / unit misuse, --outliers, and mdq-emit / mdqd on a calibration with too few
 # samples. Inputs come from tests/trust_pairs.py (independent maths) and shipped data.
@@ -162,7 +162,7 @@ for setup in eye-to-hand eye-in-hand; do
         --setup $setup --robot-units m --input "$T/s.csv"
 done
 
-# weak motion, closed form (item 5): 3 degree motions with noise
+# weak motion, closed form: 3 degree motions with noise
 $PY synth --n 20 --max-angle 0.05 --noise 0.002 --seed 9 > "$T/small.csv"
 expect "--method mdq, 3-degree motions: weak" 0 weak "rotate" -- --method mdq --input "$T/small.csv"
 ax=$(field "$T/out.json" 'sum(x * x for x in d["suggested_axis"])')
@@ -170,7 +170,7 @@ python3 -c "import sys; sys.exit(0 if abs(float('$ax') - 1) < 1e-6 else 1)" 2>/d
     && pass "--method mdq weak: suggested axis is a unit vector" || fail "suggested axis" "|a|^2 = $ax"
 expect "refined, 3-degree motions: weak" 0 weak "rotate" -- --input "$T/small.csv"
 
-# error bars at N = 3 (item 2)
+# error bars at N = 3
 $PY synth --n 3 --noise 0.005 --seed 11 > "$T/n3.csv"
 expect "N = 3: weak, no error bars" 0 weak "too few stations for error bars: add at least" -- --input "$T/n3.csv"
 [ "$(field "$T/out.json" 'd["sigma_rotation_rad"] is None and d["sigma_translation_mm"] is None')" = True ] \

@@ -1,5 +1,5 @@
 // test_weighted_render - weighted vs unweighted refinement on a mixed-distance RENDERED set
-// with truth (issue 14.2 on images): eye-to-hand cells of 10 stations, the 0.45 m board at
+// with truth (on images): eye-to-hand cells of 10 stations, the 0.45 m board at
 // 0.4-2.0 m and tilts 0-60 deg, each image rendered (blur 0.7 px, noise 1.5 grey levels)
 // and run through the detector as mdq-detect runs it, so every pose carries the detector's
 // OWN covariance (board.h POSE COVARIANCE). Per cell: refined = mdq_refine_solve on the PnP

@@ -25,17 +25,17 @@ add_test(NAME test_jhu_opencv
 add_test(NAME demo_jhu
          COMMAND mdq-calibrate --units m --input ${CMAKE_SOURCE_DIR}/examples/jhu_pairs.csv)
 
-# Issue 10: statuses, exit codes, convention / unit diagnosis, outliers, mdqd / mdq-emit
+# Trust: statuses, exit codes, convention / unit diagnosis, outliers, mdqd / mdq-emit
 # honesty, on the shipped jhu pairs, the real ETH streams and synthetic data.
 add_test(NAME test_trust_cli
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_trust_cli.sh
                  $<TARGET_FILE:mdq-calibrate> $<TARGET_FILE:mdqd> $<TARGET_FILE:mdq-emit>
                  $<TARGET_FILE:mdq-sim> ${CMAKE_SOURCE_DIR})
 
-# scripts/join-csv's refusals (issue 11.2).
+# scripts/join-csv's refusals.
 add_test(NAME test_join_csv COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_join_csv.sh ${CMAKE_SOURCE_DIR})
 
-# Offline pairing with lib/pair.c on the real ETH streams (issue 11.2).
+# Offline pairing with lib/pair.c on the real ETH streams.
 add_test(NAME test_pair_offline_eth
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_pair_offline_eth.sh
                  $<TARGET_FILE:mdq-calibrate> ${CMAKE_SOURCE_DIR})

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""trust_pairs.py - CSV inputs for the issue-10 CLI tests (tests/test_trust_cli.sh).
+"""trust_pairs.py - CSV inputs for the trust CLI tests (tests/test_trust_cli.sh).
 
 Pure Python, its own quaternion maths (independent of libmdq), fixed seeds.
 
