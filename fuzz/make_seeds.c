@@ -166,7 +166,7 @@ int main(int argc, char **argv)
         put("fuzz_mdqd_target", name, buf, (size_t)n);
     }
 
-    /* target_pose_cov_t beside target1 (issue 14): valid, not positive definite */
+    /* target_pose_cov_t beside target1: valid, not positive definite */
     for (int i = 0; i < 2; i++) {
         mdq_target_pose_cov_t m;
         memset(&m, 0, sizeof m);

@@ -1,5 +1,5 @@
 #!/bin/sh
-# make demo-plan (issue 13): plan the stations from rough guesses, write the FS100 job, run the
+# make demo-plan: plan the stations from rough guesses, write the FS100 job, run the
 # simulated cell through the job (mdq-sim --job), calibrate with mdqd, print X vs the truth.
 # The cell is mdq-sim's arm 1 (camera ca_1 eye-to-hand, board on the flange); the guesses are
 # the true X, Y off by ~10 mm and 1.5 / 3 deg, as a first rough calibration would be.

@@ -1,4 +1,4 @@
-/* bare_test.c - libmdq on a bare-metal Cortex-M (issue 15): a few exact and noisy
+/* bare_test.c - libmdq on a bare-metal Cortex-M (docs/embedded.md): a few exact and noisy
  * calibrations with known answers, each printing PASS / FAIL through semihosting, then
  * "RESULT: PASS" (or FAIL) and exit status 0 (1). Runs under qemu-system-arm -M mps2-an500
  * (Cortex-M7) / mps2-an386 (Cortex-M4), see embedded/cortex-m/Makefile. Built natively
