@@ -7,7 +7,7 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE RelWithDebInfo)
 endif()
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
-# Install layout (issue 12.1, cmake/MdqInstall.cmake); install() rules without a COMPONENT
+# Install layout (cmake/MdqInstall.cmake); install() rules without a COMPONENT
 # go into the runtime package (mdq), headers and static libraries into dev (mdq-dev).
 include(GNUInstallDirs)
 set(CMAKE_INSTALL_DEFAULT_COMPONENT_NAME runtime)

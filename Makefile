@@ -2,7 +2,7 @@
 #   make          build everything
 #   make demo     replay the shipped dual-arm log through mdqd, print both cameras' X vs truth
 #   make demo-csv mdq-calibrate on the shipped real example (42 jhu pairs)
-#   make demo-plan mdq-plan -> FS100 job -> mdq-sim --job -> mdqd -> X vs truth (issue 13)
+#   make demo-plan mdq-plan -> FS100 job -> mdq-sim --job -> mdqd -> X vs truth
 #   make test     every test (ctest), then the unit tests again under ASan + UBSan
 #   make test-docs / make docs-examples   check / rewrite the outputs shown in the docs
 #   make bench    benchmarks (bench/); make bench-mdqd: the daemon's alone (~20 s)
@@ -39,7 +39,7 @@ test: all
 	$(MAKE) test-sanitize
 	$(MAKE) test-cross CROSS_ARCHS=aarch64
 
-# Cross builds (issue 15, docs/embedded.md): both arms take ~6 min on 2 busy cores, so
+# Cross builds (docs/embedded.md): both arms take ~6 min on 2 busy cores, so
 # make test keeps aarch64 only; `make test-cross` runs both.
 CROSS_ARCHS ?= aarch64 armhf
 test-cross:

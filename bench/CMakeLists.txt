@@ -6,7 +6,7 @@ find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(OpenCV REQUIRED COMPONENTS core calib3d)
 target_link_libraries(mdq-bench PRIVATE mdq Eigen3::Eigen ${OpenCV_LIBS})
 target_compile_options(mdq-bench PRIVATE -O2)
-# issue 14.2: weighted vs unweighted refinement (libmdq only); also the CSV generator of
+# Weighted vs unweighted refinement (libmdq only); also the CSV generator of
 # tests/test_calibrate_weighted.sh
 add_executable(mdq-weighted-bench weighted_bench.c)
 target_include_directories(mdq-weighted-bench PRIVATE ${CMAKE_SOURCE_DIR}/tests)
@@ -14,7 +14,7 @@ target_link_libraries(mdq-weighted-bench PRIVATE mdq m)
 set_target_properties(mdq-weighted-bench PROPERTIES C_STANDARD 99)
 target_compile_options(mdq-weighted-bench PRIVATE -O2 -Wall -Wextra -Werror)
 
-# Issue 14.3: --method reprojection vs refined vs an independent Eigen LM reference over the
+# --method reprojection vs refined vs an independent Eigen LM reference over the
 # corners (section appended to docs/benchmarks.md by bench/bench.mk).
 add_executable(mdq-reproj-bench reproj_bench.cpp)
 target_link_libraries(mdq-reproj-bench PRIVATE mdqreproj mdqvision Eigen3::Eigen)

@@ -1,4 +1,4 @@
-# FS100 bridge (issue 6): the HSES codec (pure C99, no I/O; fuzzed by issue 7) and the
+# FS100 bridge: the HSES codec (pure C99, no I/O; fuzzed in fuzz/) and the
 # mdq-fs100 program that reads the controller over UDP and publishes fs100_pose_t.
 set(MDQ_FS100_WARNINGS -pedantic -Wall -Wextra -Werror)
 

@@ -1,4 +1,4 @@
-# drivers/plan: the plan's front end shared by mdqd and the tools (issue 13): the stations CSV
+# drivers/plan: the plan's front end shared by mdqd and the tools: the stations CSV
 # reader (stations.c) of mdqd --plan / plan: (drivers/mdqd/guidance.c) and mdq-sim --stations;
 # its writer is mdq-plan's (tools/plan_cell.c). C99 over libmdq. Paths relative to
 # CMAKE_SOURCE_DIR.

@@ -21,7 +21,7 @@ target_link_libraries(mdqtagdetect PUBLIC mdqboard apriltag::apriltag
                       opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d)
 target_compile_options(mdqtagdetect PRIVATE -Wall -Wextra -Werror)
 
-# Issue 14.3: hand-eye refinement on the tag corners (--method reprojection).
+# Hand-eye refinement on the tag corners (--method reprojection).
 # reproj_judge.c: the fit as part of a judged result (drivers/result), mdq-calibrate's and mdqd's.
 add_library(mdqreproj STATIC ${MDQ_VISION_DIR}/reproj.cpp ${MDQ_VISION_DIR}/reproj_judge.c)
 target_include_directories(mdqreproj PUBLIC ${MDQ_VISION_DIR} ${OpenCV_INCLUDE_DIRS})

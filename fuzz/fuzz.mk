@@ -1,4 +1,4 @@
-# fuzz/fuzz.mk - `make fuzz`: the libFuzzer targets for FUZZ_SECONDS (60) each (issue 7).
+# fuzz/fuzz.mk - `make fuzz`: the libFuzzer targets for FUZZ_SECONDS (60) each.
 # Included by the top-level Makefile (-include fuzz/fuzz.mk). `make test` runs the same
 # through ctest (test fuzz_all, label fuzz).
 FUZZ_SECONDS ?= 60

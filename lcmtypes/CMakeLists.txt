@@ -4,10 +4,12 @@ find_program(LCM_GEN lcm-gen REQUIRED)
 find_library(LCM_LIBRARY lcm REQUIRED)
 find_path(LCM_INCLUDE_DIR lcm/lcm.h REQUIRED)
 
+# status_t, sample_t, session_t, guidance_t, sample_corners_t, sample_cov_t: mdqd's (health,
+# journal, guidance); target_pose_cov_t: mdq-detect's board pose covariances.
 set(MDQ_LCM_TYPES fs100_pose_t tag_detection_t tag_detections_t target_pose_t calibration_t
                   status_t sample_t session_t guidance_t
                   target_pose_cov_t
-                  sample_corners_t sample_cov_t)    # status_t, sample_t: mdqd (issue 4); session_t: 11.4; guidance_t: 13; target_pose_cov_t: 14; sample_corners_t: 14.3; sample_cov_t: mdqd journal (14)
+                  sample_corners_t sample_cov_t)
 set(gen_dir ${CMAKE_CURRENT_BINARY_DIR}/gen)
 set(gen_srcs)
 set(gen_hdrs)
@@ -29,7 +31,7 @@ add_library(mdqlcm STATIC ${gen_srcs} ${CMAKE_CURRENT_SOURCE_DIR}/fs100_msg.c)
 target_include_directories(mdqlcm PUBLIC $<BUILD_INTERFACE:${gen_dir}> $<BUILD_INTERFACE:${LCM_INCLUDE_DIR}>
                            $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
                            $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/mdq/lcmtypes>)
-# Installed (issue 12.1) as mdq::lcmtypes: liblcm by name from the consumer's default search
+# Installed as mdq::lcmtypes: liblcm by name from the consumer's default search
 # path, and the shared libmdq (mdq::mdq); in the build tree the static libmdq.a.
 target_link_libraries(mdqlcm PUBLIC $<BUILD_INTERFACE:${LCM_LIBRARY}> $<INSTALL_INTERFACE:lcm>
                       $<BUILD_INTERFACE:mdq> $<INSTALL_INTERFACE:mdq::mdq>)

@@ -7,7 +7,7 @@ set_target_properties(mdq PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTE
 target_compile_options(mdq PRIVATE -pedantic -Wall -Wextra -Werror)
 target_link_libraries(mdq PUBLIC m)
 
-# libmdq.so.0 (issue 12.1): the same sources as a shared library for other languages
+# libmdq.so.0: the same sources as a shared library for other languages
 # (Python's ctypes) and for programs that link it dynamically. SONAME libmdq.so.0: the 0
 # changes when a function or struct in mdq.h changes incompatibly. Every mdq_* symbol is
 # exported, nothing else (cmake/libmdq.map). The tools keep linking the static libmdq.a.

@@ -1,4 +1,4 @@
-# mdq-sim and mdq-emit (issue 4): LCM tools around mdqd. Paths relative to CMAKE_SOURCE_DIR.
+# mdq-sim and mdq-emit: LCM tools around mdqd. Paths relative to CMAKE_SOURCE_DIR.
 # mdqd_core / mdqboard come from drivers/mdqd.cmake (the glob includes tools/ before drivers/,
 # so the targets are linked by name and resolved at generate time).
 foreach(t mdq-sim mdq-emit)
@@ -9,6 +9,6 @@ foreach(t mdq-sim mdq-emit)
   target_include_directories(${t} PRIVATE ${CMAKE_SOURCE_DIR}/tools/common ${CMAKE_SOURCE_DIR}/drivers/mdqd)
 endforeach()
 target_link_libraries(mdq-sim PRIVATE mdqboard mdqlcm mdqtool mdqevlog mdq m)
-# mdq-emit --watch and the status_t report (issue 12.5)
+# mdq-emit --watch and the status_t report
 target_sources(mdq-emit PRIVATE ${CMAKE_SOURCE_DIR}/tools/emit_watch.c)
 target_link_libraries(mdq-emit PRIVATE mdqd_core mdqlcm mdqtool mdq m)

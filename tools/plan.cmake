@@ -1,4 +1,4 @@
-# mdq-plan (issue 13): station planning and the FS100 INFORM job. plan_cell.c (cell model,
+# mdq-plan: station planning and the FS100 INFORM job. plan_cell.c (cell model,
 # feasibility through the board projection, JBI / CSV) is shared with mdq-sim's --stations /
 # --job input and bench/plan_bench.c. Paths relative to CMAKE_SOURCE_DIR.
 add_library(mdqplan STATIC ${CMAKE_SOURCE_DIR}/tools/plan_cell.c)

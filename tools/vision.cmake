@@ -1,4 +1,4 @@
-# Vision tools (issue 5): mdq-detect, mdq-board, bench_detect. The detector, the tag
+# Vision tools: mdq-detect, mdq-board, bench_detect. The detector, the tag
 # renderer (mdqtagdetect) and the board model (mdqboard) are in drivers/vision.cmake.
 # Paths relative to CMAKE_SOURCE_DIR.
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio calib3d)

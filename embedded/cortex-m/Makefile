@@ -1,4 +1,4 @@
-# Bare-metal libmdq test on QEMU's Cortex-M boards (issue 15), arm-none-eabi-gcc + newlib.
+# Bare-metal libmdq test on QEMU's Cortex-M boards (docs/embedded.md), arm-none-eabi-gcc + newlib.
 #   make -C embedded/cortex-m CPU=cortex-m7 run   (mps2-an500, double-precision FPU)
 #   make -C embedded/cortex-m CPU=cortex-m4 run   (mps2-an386, single-precision FPU)
 # builds lib/ with `make -C lib CROSS=arm-none-eabi- CPU=...`, links bare_test.c with the

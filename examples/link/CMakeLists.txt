@@ -1,4 +1,4 @@
-# Two programs built against an INSTALLED mdq with find_package (issue 12.1):
+# Two programs built against an INSTALLED mdq with find_package:
 #   cmake -S examples/link -B /tmp/link -DCMAKE_PREFIX_PATH=/usr/local && cmake --build /tmp/link
 #   /tmp/link/calibrate --units m examples/jhu_pairs.csv | /tmp/link/calibration_msg
 cmake_minimum_required(VERSION 3.16)
