@@ -219,7 +219,7 @@ static int solve(mdq_setup setup, int n, double E[][8], double C[][8], double S[
     return solve_opt(setup, n, E, C, S, weighted, NULL, res, secs);
 }
 
-/* Robot noise (mdq.h "Robot noise"): camera covariances plus a robot's per-station error;
+/* Robot noise (docs/lib/refine.md "Robot noise"): camera covariances plus a robot's per-station error;
    the last row states the covariances 4x too small (in variance). Returns 1 when the goals
    hold (err/sigma 0.7-1.4, error <= unweighted, flagged <= 2 %; 4x too small: flagged >= 90 %
    or err/sigma 0.7-1.4), 0 when not, -1 on a failed solve. */
@@ -294,7 +294,7 @@ static int robot_rows(FILE *out, int trials)
     return ok;
 }
 
-/* Mixed buffers: every other station with its covariance (mdq.h, Mixed buffers) against
+/* Mixed buffers: every other station with its covariance (docs/lib/refine.md, Mixed buffers) against
    the unweighted solve and the all-weighted one, same cells. */
 static int mixed_rows(FILE *out, int trials)
 {
@@ -390,7 +390,7 @@ static int inc_rows(FILE *out, int trials)
                         double t0 = now_s();
                         if (mdq_refine_inc_init(&inc, MDQ_EYE_TO_HAND, x, y, 1e-3, 1.0, 0.0))
                             return -1;
-                        /* the full fit's common variances, fixed (mdq.h, Robot noise) */
+                        /* the full fit's common variances, fixed (docs/lib/refine.md, Robot noise) */
                         inc.robot_var_rotation = rf.robot_noise_rotation_rad * rf.robot_noise_rotation_rad;
                         inc.robot_var_translation = rf.robot_noise_translation * rf.robot_noise_translation;
                         if (mdq_refine_inc_add_stored(&inc, &b, 0, n, NULL)) return -1;
@@ -497,7 +497,7 @@ static int sweep(int trials, FILE *out)
     }
     fprintf(out, "Goals (ratio <= 0.6, err/sigma 0.7-1.4 in every row of the distance^2 "
             "tables): **%s**\n\n", ok ? "met" : "NOT met");
-    fprintf(out, "Robot noise (lib/mdq.h, \"Robot noise\"): the same cells plus a robot's own "
+    fprintf(out, "Robot noise (docs/lib/refine.md, \"Robot noise\"): the same cells plus a robot's own "
             "per-station error (reported T_robot_ee = true * err, 0.02 mm per axis, 0.002 deg "
             "about a random axis: mdq-sim's default), which the camera covariances do not hold; "
             "the fit estimates the common per-axis variances (robot_noise_*: their sqrt, mean "
@@ -516,7 +516,7 @@ static int sweep(int trials, FILE *out)
         return 1;
     }
     fprintf(out, "Robot noise goals: **%s**\n\n", rk ? "met" : "NOT met");
-    fprintf(out, "Mixed buffers (lib/mdq.h, \"Mixed buffers\"): the same cells with a "
+    fprintf(out, "Mixed buffers (docs/lib/refine.md, \"Mixed buffers\"): the same cells with a "
             "covariance on every other station only; the stations without one are weighted "
             "by per-axis variances estimated from their own residuals (>= %d of them), the "
             "others by their covariances. ratio = mixed / unweighted RMS error; err/sigma and "

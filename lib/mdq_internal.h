@@ -210,7 +210,7 @@ typedef enum {
     MDQ_I_UNWEIGHTED = 0, /* no sample has a covariance: per-family weights wr, wt */
     MDQ_I_WHITENED = 1,   /* every sample has one: its residual whitened by it, weight 1 */
     MDQ_I_MIXED = 2       /* some have one: those whitened, the others weighted by wr, wt
-                             (mdq.h, Mixed buffers) */
+                             (docs/lib/refine.md, Mixed buffers) */
 } mdq_i_weighting;
 
 /* The weights of one pass over a buffer. */
@@ -221,8 +221,8 @@ typedef struct {
     double sr, st;      /* MIXED: common factors on every sample's weights (1, or the
                            M-estimate's robust scale) */
     double vr0, vt0;    /* per-axis common ("robot") variances added to every covariance
-                           sample's residual covariance (mdq.h, Robot noise); 0: none */
-    double kc;          /* common factor on every stated covariance (mdq.h, Robot noise);
+                           sample's residual covariance (docs/lib/refine.md, Robot noise); 0: none */
+    double kc;          /* common factor on every stated covariance (docs/lib/refine.md, Robot noise);
                            <= 0 or 1: none */
 } mdq_i_weights;
 
@@ -263,9 +263,9 @@ typedef struct {
                            those of the samples without one */
     int own;            /* MIXED: vr, vt estimated from their residuals (else assigned) */
     double rv[2];       /* WHITENED: the common ("robot") per-axis variances of the
-                           rotation, translation families (mdq.h, Robot noise); else 0 */
+                           rotation, translation families (docs/lib/refine.md, Robot noise); else 0 */
     double kc;          /* WHITENED: the common factor on the stated covariances (>= 1;
-                           mdq.h, Robot noise); 1 otherwise */
+                           docs/lib/refine.md, Robot noise); 1 otherwise */
 } mdq_i_fit;
 
 /* refine_lm.c: poses, the residual r = (Log R_D, t_D) of D = Y^-1 A X C and its Jacobian

@@ -1,4 +1,4 @@
-/* pair.c - the pairing engine (mdq.h "Pairing engine"): robot pose ring, interpolation,
+/* pair.c - the pairing engine (docs/lib/pair.md "Pairing engine"): robot pose ring, interpolation,
  * settle, clock offset. Fixed memory: caller-owned storage and scratch, no heap. */
 #include "mdq_internal.h"
 

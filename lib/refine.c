@@ -100,7 +100,7 @@ mdq_status mdq_refine_init(mdq_refine_buffer *buf, mdq_setup setup,
     return MDQ_OK;
 }
 
-/* The whitening factor of cov (mdq.h, Weighted samples) at the camera rotation R_c. */
+/* The whitening factor of cov (docs/lib/refine.md, Weighted samples) at the camera rotation R_c. */
 static mdq_status cov_white(const double R_c[9], const double cov[21], float out[21])
 {
     double S[36] = {0.0}, T[36], B[9], Q[9]; /* S: every entry set below (cppcheck cannot see it) */

@@ -88,7 +88,7 @@ static int bounded_step(const double I[9], const double sc[3], const double lo[3
     return 1;
 }
 
-/* One scoring step of the common terms theta = (v_r, v_t, k) (mdq.h, Robot noise) at
+/* One scoring step of the common terms theta = (v_r, v_t, k) (docs/lib/refine.md, Robot noise) at
    (X, Y) over the inlier covariance samples of det, w.vr0, w.vt0, w.kc the current values:
    each sample's residual covariance S = k Sigma_r + V. Per sample, F its whitening factor
    (S^-1 = F^T F), e = F r, u = S^-1 r = F^T e and P = S^-1 J = F^T (F J): with A = (sum
@@ -165,7 +165,7 @@ int mdq_i_robot_step(const mdq_refine_buffer *b, const mdq_i_rt *X, const mdq_i_
     return 1;
 }
 
-/* With common terms (mdq.h, Robot noise): robot_noise_*, cov_factor, cov_scale of the
+/* With common terms (docs/lib/refine.md, Robot noise): robot_noise_*, cov_factor, cov_scale of the
    stated covariances alone (chi2 / (2 m - 12) whitened without the common terms),
    cov_scale_model (with them) and cov_trend: the standardised slope of z_i = |e_i|^2 (the
    full model, ~ chi-square(6)) on the stated share s_i = mean over the families of
@@ -212,7 +212,7 @@ static void robot_bars(const mdq_refine_buffer *b, const mdq_i_fit *f, const mdq
     res->cov_trend = sxx > 0.0 && vz > 0.0 ? sxz / sqrt(vz * sxx) : 0.0;
 }
 
-/* Error bars of a weighted fit (mdq.h, Weighted samples): L = the Cholesky factor of J^T W J
+/* Error bars of a weighted fit (docs/lib/refine.md, Weighted samples): L = the Cholesky factor of J^T W J
    over the inliers, Hr its rotation rows' part, chi2 = sum e^T e there. */
 static mdq_status error_bars_weighted(const mdq_refine_buffer *b, const mdq_i_fit *f,
                                       const mdq_refine_detail *det, const double *L,
@@ -265,7 +265,7 @@ static mdq_status error_bars_weighted(const mdq_refine_buffer *b, const mdq_i_fi
     return MDQ_OK;
 }
 
-/* Error bars of a mixed fit (mdq.h, Mixed buffers): L = the Cholesky factor of J^T W J over
+/* Error bars of a mixed fit (docs/lib/refine.md, Mixed buffers): L = the Cholesky factor of J^T W J over
    the inliers at the fit's weights (the covariance samples whitened, the others weighted by
    1/f->vr, 1/f->vt). Leverages per group and family give the shares of the 12 parameters;
    own variances: unbiased v_f = ss_f / nu_f over the samples without a covariance, nu_f =

@@ -261,7 +261,7 @@ static mdq_status cauchy_rounds(const mdq_refine_buffer *b, const mdq_refine_opt
     return MDQ_OK;
 }
 
-/* The common terms (mdq.h, Robot noise): scoring steps at this fit (w its weights). 1 when
+/* The common terms (docs/lib/refine.md, Robot noise): scoring steps at this fit (w its weights). 1 when
    they moved (a v_f by more than 1e-3 of v_f plus k times the family's least stated
    per-axis variance sv_f, k by more than 1e-3 of k): f->rv, f->kc then hold the new values
    and the fit is solved again. */

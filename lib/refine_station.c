@@ -1,5 +1,5 @@
 /* refine_station.c - repeated robot poses: stations, the one-way random-effects split of
-   the residuals and the widened cov_X (contract: mdq.h, Repeated robot poses). */
+   the residuals and the widened cov_X (contract: docs/lib/refine.md, Repeated robot poses). */
 #include "mdq_internal.h"
 
 #define NP MDQ_I_NP

@@ -83,7 +83,7 @@ EOF
     || fail "empty-cov" "$(cat "$T/e.err")"
 
 # 4b. covariances stated 4x too small / large in variance, X unchanged. Too small: the
-# fit's common factor (lib/mdq.h "Robot noise", covariance_factor ~ 4) scales them, the
+# fit's common factor (docs/lib/refine.md "Robot noise", covariance_factor ~ 4) scales them, the
 # sigmas with it: status ok, a note, X within 4 sigma of the truth (before that factor the
 # sigmas were from the stated covariances and the verdict was weak). Too large: a warning,
 # the sigmas conservative, still ok.
@@ -132,7 +132,7 @@ grep -q "note: covariance_factor" "$T/rs.err" && [ "$(fields "$T/rs.json" status
     && pass "robot error and covariances 4x too small: note, ok, X within 4 sigma ($(fields "$T/rs.json" covariance_factor covariance_scale_model covariance_trend); err, sigma: $e)" \
     || fail "robot error and x0.25" "$(fields "$T/rs.json" status covariance_factor covariance_scale_model covariance_trend) $e $(cat "$T/rs.err")"
 
-# 4c. mixed (half the rows without covariance, lib/mdq.h "Mixed buffers"): weighted, X within
+# 4c. mixed (half the rows without covariance, docs/lib/refine.md "Mixed buffers"): weighted, X within
 # 4 sigma of the truth; the covariance check (over the rows with one) still catches 4x too small
 "$GEN" --csv "$T/h.csv" --n 30 --seed 23 --empty-cov 15
 "$CAL" --input "$T/h.csv" > "$T/h.json" 2> "$T/h.err" || fail "half-cov run" "$(cat "$T/h.err")"

@@ -39,7 +39,7 @@ catches_term() { # catches_term PID: PID runs mdq-emit and has its SIGTERM handl
 
 # ---- 1. --channel MDQ_STATUS against mdqd's own summary ----
 # weighted (the default): mdq-sim's per-station robot error (0.02 mm, 0.002 deg) is taken
-# by the fit's common variances (lib/mdq.h "Robot noise"), so the status is ok.
+# by the fit's common variances (docs/lib/refine.md "Robot noise"), so the status is ok.
 "$BIN/mdqd" --lcm-url "file://$T/sim.lcmlog?speed=0" --config "$EX/mdqd.yaml" \
     --publish-url "file://$T/out.lcmlog?mode=w" 2> "$T/mdqd.err"
 "$BIN/mdq-emit" --channel MDQ_STATUS "$T/out.lcmlog" > "$T/status.txt" 2> "$T/status.err"

@@ -226,7 +226,7 @@ static void test_either_order_weighted(void **state)
 }
 
 /* Poses without covariances: still used, unweighted; one station without: a mixed set
-   (the library's rule for mixed buffers decides, mdq.h "Weighted samples"). */
+   (the library's rule for mixed buffers decides, docs/lib/refine.md "Weighted samples"). */
 static void test_pose_without_cov(void **state)
 {
     (void)state;
@@ -244,7 +244,7 @@ static void test_pose_without_cov(void **state)
     assert_int_equal(c->samples, 10);
     assert_int_equal(c->j.rr.n_cov, 9);
     assert_int_equal(f->d->cal.samples_with_cov, 9);
-    /* mixed: the library's rule uses both kinds (lib/mdq.h "Weighted samples") */
+    /* mixed: the library's rule uses both kinds (docs/lib/refine.md "Weighted samples") */
     assert_int_equal(c->j.rr.weighted, 1);
     assert_string_equal(res_judge_status_name(c->j.status), "ok");
     destroy(f);

@@ -8,7 +8,7 @@ HERE=$(cd "$(dirname "$0")" && pwd)
 "$BIN/mdq-sim" --out "$T/sim.lcmlog" --truth "$T/truth.json" --board "$EX/sim_board.yaml" \
     --intrinsics "$EX/sim_camera.yaml" --seed 5 --stations 9 --running --clock-offset-us -35000
 # weighted (the default): mdq-sim's per-station robot error (0.02 mm, 0.002 deg) is taken by
-# the fit's common variances (lib/mdq.h "Robot noise"; covariance_scale > 1 of the camera's
+# the fit's common variances (docs/lib/refine.md "Robot noise"; covariance_scale > 1 of the camera's
 # covariances alone, robot_noise_* > 0), so the status is ok.
 "$BIN/mdqd" --lcm-url "file://$T/sim.lcmlog?speed=0" --config "$EX/mdqd.yaml" \
     --publish-url "file://$T/out.lcmlog?mode=w" --result "$T/result.json"
@@ -27,7 +27,7 @@ ok = len(cams) == 2 and all(c['weighted'] and c['status'] == 'ok' for c in cams)
 ok = ok and any(c['covariance_scale'] > 1.5 and c['robot_noise_translation_mm'] > 0 for c in cams)
 sys.exit(0 if ok else 1)"
 # interpolate pairing on the same log: ~60 samples per stop, each with that stop's robot
-# error, so the samples are not independent; lib/mdq.h "Repeated robot poses" widens the
+# error, so the samples are not independent; docs/lib/refine.md "Repeated robot poses" widens the
 # sigmas for it (weighted: 0.016 / 0.058 mm error at sigma 0.039 / 0.096 mm, before 0.015 /
 # 0.024; unweighted ca_2 still 0.113 mm at sigma 0.049: docs/diagnosis.md says why); settle
 # pairing above is the right mode for a robot that stops at stations

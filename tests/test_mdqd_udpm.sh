@@ -31,7 +31,7 @@ received() { # the received count of mdqd's next MDQ_STATUS (one a second)
 }
 idle() { a=\$(received); b=\$(received); [ -n "\$a" ] && [ "\$a" = "\$b" ]; }  # took every message
 # weighted (the default): mdq-sim's robot error is taken by the common variances
-# (lib/mdq.h "Robot noise"); this test is about transport over udpm.
+# (docs/lib/refine.md "Robot noise"); this test is about transport over udpm.
 "$BIN/mdqd" --lcm-url "\$URL" --config "$EX/mdqd.yaml" --result "$T/result.json" --quiet &
 D=\$!
 # (stopped by SIGTERM once mdqd is done; the --timeout is only a bound)

@@ -1,4 +1,4 @@
-/* test_pair.c - the pairing engine of libmdq (lib/pair.c, mdq.h "Pairing engine"). */
+/* test_pair.c - the pairing engine of libmdq (lib/pair.c, docs/lib/pair.md "Pairing engine"). */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>

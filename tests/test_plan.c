@@ -1,4 +1,4 @@
-/* test_plan.c - station planning in libmdq (lib/plan.c, mdq.h "Station planning"). */
+/* test_plan.c - station planning in libmdq (lib/plan.c, docs/lib/plan.md "Station planning"). */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>

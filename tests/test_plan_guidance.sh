@@ -8,7 +8,7 @@ BIN=$1; EX=$2; T=$(mktemp -d); trap 'rm -rf "$T"' EXIT
 "$BIN/mdq-sim" --out "$T/sim.lcmlog" --truth "$T/truth.json" --board "$EX/sim_board.yaml" \
     --intrinsics "$EX/sim_camera.yaml" --seed 5 --stations 9 2> /dev/null
 # weighted (the default): mdq-sim's per-station robot error is taken by the fit's common
-# variances (lib/mdq.h "Robot noise"), so the status is ok. Guidance's information model is
+# variances (docs/lib/refine.md "Robot noise"), so the status is ok. Guidance's information model is
 # unweighted (it predicts the sigma of an unweighted fit).
 "$BIN/mdqd" --lcm-url "file://$T/sim.lcmlog?speed=0" --config "$EX/mdqd.yaml" \
     --publish-url "file://$T/out.lcmlog?mode=w" --result "$T/result.json" --quiet

@@ -1,4 +1,4 @@
-/* test_refine_repeat.c - samples that share one robot pose (lib/mdq.h "Repeated robot
+/* test_refine_repeat.c - samples that share one robot pose (docs/lib/refine.md "Repeated robot
  * poses"): a robot that stops at a station while the camera keeps streaming gives many
  * samples with the same robot reading, hence the same robot error; they are not independent
  * and error bars that count them as such are too small (mdqd --pairing interpolate on

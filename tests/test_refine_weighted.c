@@ -9,10 +9,10 @@
  *   - outliers flagged on the whitened residuals; a common factor on every covariance
  *     changes the sigmas and cov_scale, not X;
  *   - no covariance: the unweighted solve bit for bit (add_cov(NULL) = add);
- *   - mixed buffers (mdq.h "Mixed buffers"): half the stations with a covariance, or all
+ *   - mixed buffers (docs/lib/refine.md "Mixed buffers"): half the stations with a covariance, or all
  *     but 1-2: error of X well below the unweighted solve's, err / sigma calibrated, the
  *     incremental path on the same rule; outliers of both kinds flagged;
- *   - robot noise (mdq.h "Robot noise"): a robot's own per-station error on top of the
+ *   - robot noise (docs/lib/refine.md "Robot noise"): a robot's own per-station error on top of the
  *     camera covariances (0.02 mm / 0.002 deg, and 5x that, both setups): the common
  *     variances take it, RMS(err / sigma) in 0.7-1.4, X no worse than unweighted, not
  *     flagged; no robot error: as before; covariances stated 4x too small (in variance):
@@ -237,7 +237,7 @@ static void test_cov_scale(void **st)
         assert_int_equal(solve(MDQ_EYE_IN_HAND, N, E, C, cov4, N, storage, &b), MDQ_OK);
         double er, et;
         pose_error(a.X, b.X, &er, &et);
-        /* both stated too large: no common variance (mdq.h, Robot noise), so exact scaling */
+        /* both stated too large: no common variance (docs/lib/refine.md, Robot noise), so exact scaling */
         assert_true(a.robot_noise_rotation_rad == 0.0 && a.robot_noise_translation == 0.0);
         assert_true(b.robot_noise_rotation_rad == 0.0 && b.robot_noise_translation == 0.0);
         assert_true(er < 1e-3 * a.sigma_rotation_rad && et < 1e-3 * a.sigma_translation);
@@ -461,7 +461,7 @@ static void test_bad_cov(void **st)
 /* Gauss-Newton passes of mdq_refine_inc over a buffer (each a fresh inc at the last
    solution, as mdqd's passes; the first two ungated, the start being far): res = the last
    pass's solve. */
-/* Gauss-Newton passes with the common terms vr, vt, kc (mdq.h, Robot noise: fixed per pass,
+/* Gauss-Newton passes with the common terms vr, vt, kc (docs/lib/refine.md, Robot noise: fixed per pass,
    the full solve's robot_noise_*^2 and cov_factor). */
 static void inc_passes_v(const mdq_refine_buffer *buf, const double X0[8], const double Y0[8],
                          int passes, double k, double vr, double vt, double kc,
@@ -661,7 +661,7 @@ static void test_inc_cov_gate_bad(void **st)
 
 /* ------------------------------------------------------------ mixed buffers -- */
 
-/* Mixed-distance cells with a covariance on every other station (mdq.h, Mixed buffers):
+/* Mixed-distance cells with a covariance on every other station (docs/lib/refine.md, Mixed buffers):
    the samples without one weighted by their own estimated variances, the others by their
    covariances. RMS error of X clearly below the unweighted refinement's, err / sigma
    calibrated; the incremental path (Gauss-Newton passes) within a fraction of a sigma. */

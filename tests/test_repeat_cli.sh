@@ -1,6 +1,6 @@
 #!/bin/sh
 # test_repeat_cli.sh CALIBRATE EXAMPLES - mdq-calibrate on samples that repeat robot poses
-# (lib/mdq.h "Repeated robot poses"): every row of the jhu pairs written 5 times (a camera
+# (docs/lib/refine.md "Repeated robot poses"): every row of the jhu pairs written 5 times (a camera
 # streaming at a stopped robot, here with no new information at all) must not shrink the
 # error bars: X as from the 42 rows (within 0.01 sigma), sigmas within 15 % of theirs (before the rule: / sqrt(5),
 # 0.45x), the same "stations" in the JSON and a note on stderr. The jhu set itself repeats

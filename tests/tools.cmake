@@ -39,7 +39,7 @@ add_test(NAME test_join_csv COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_join_csv
 add_test(NAME test_pair_offline_eth
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_pair_offline_eth.sh
                  $<TARGET_FILE:mdq-calibrate> ${CMAKE_SOURCE_DIR})
-# repeated robot poses in a CSV (lib/mdq.h "Repeated robot poses")
+# repeated robot poses in a CSV (docs/lib/refine.md "Repeated robot poses")
 add_test(NAME test_repeat_cli
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_repeat_cli.sh $<TARGET_FILE:mdq-calibrate>
                  ${PROJECT_SOURCE_DIR}/examples)

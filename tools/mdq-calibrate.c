@@ -1164,17 +1164,17 @@ static void print_notes(const calib_run *k)
     if (j->have_refined && j->rr.n_stations > 0 && j->rr.n_stations < j->rr.n_inliers)
         fprintf(stderr, PROG ": %s: note: %d samples at %d distinct robot poses: their error "
                 "bars treat the samples of one pose as dependent (variance x %.3g rotation, "
-                "x %.3g translation; lib/mdq.h, Repeated robot poses)\n", file,
+                "x %.3g translation; docs/lib/refine.md, Repeated robot poses)\n", file,
                 (int)j->rr.n_inliers, (int)j->rr.n_stations, j->rr.repeat_factor_rotation,
                 j->rr.repeat_factor_translation);
     if (j->cov_scaled > 0.0) /* judge.h: the fit scaled the stated covariances */
         fprintf(stderr, PROG ": %s: note: covariance_factor %.3g: the cov_* columns look "
                 "%.2gx too small (in sigma) for these residuals; the fit scaled them by %.3g "
-                "(lib/mdq.h, Robot noise) and the sigmas include it\n", file, j->rr.cov_factor,
+                "(docs/lib/refine.md, Robot noise) and the sigmas include it\n", file, j->rr.cov_factor,
                 j->cov_scaled, j->rr.cov_factor);
     if (j->have_refined && j->rr.n_cov > 0 && j->rr.n_cov < j->rr.n_samples)
         fprintf(stderr, PROG ": %s: note: only %d of %d samples have a covariance (cov_*): "
-                "the others weighted by %s (lib/mdq.h, Mixed buffers)\n", file,
+                "the others weighted by %s (docs/lib/refine.md, Mixed buffers)\n", file,
                 (int)j->rr.n_cov, (int)j->rr.n_samples,
                 j->rr.n_samples - j->rr.n_cov >= MDQ_REFINE_MIXED_MIN_OWN
                     ? "variances estimated from their own residuals"

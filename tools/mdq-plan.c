@@ -5,7 +5,7 @@
  * sampled around home, the infeasible ones dropped (board outside the image with the margin,
  * viewing angle above --max-tilt, distance outside the detector's good range), and N of them
  * chosen to maximise log det of X's marginal Fisher information under the refinement's model
- * (lib/mdq.h "Station planning"), then ordered for a short path. Outputs: a stations CSV, an
+ * (docs/lib/plan.md "Station planning"), then ordered for a short path. Outputs: a stations CSV, an
  * INFORM job (.JBI), a JSON summary. docs/plan.md has the method, the job format and how to
  * load and prove the job on the robot.
  */

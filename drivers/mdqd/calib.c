@@ -210,7 +210,7 @@ static int pass_start(mdqd_calib *c, const double X[8], const double Y[8], doubl
                             fmax(nt, 1e-9), o.outlier_threshold) != MDQ_OK)
         return 0;
     if (cov_scale > 1.0 && isfinite(cov_scale)) c->pass.gate_white *= cov_scale;
-    /* lib/mdq.h "Robot noise": the pass whitens the covariance samples with the common
+    /* docs/lib/refine.md "Robot noise": the pass whitens the covariance samples with the common
        per-station variances and factor of the last judged fit (mdq_refine_solve over the subset),
        fixed for the whole pass */
     const mdq_refine_result *jr = &c->j.rr;
@@ -386,7 +386,7 @@ int mdqd_accept(mdqd_cal *d, int k, int64_t utime, int64_t image_utime, const do
         mdq_refine_init(&c->rbuf, c->setup, d->refine_store[k], MDQD_REFINE_CAP);
         c->stride = 1;
     }
-    /* weighted (mdq.h "Weighted samples") unless --no-pose-covariance */
+    /* weighted (docs/lib/refine.md "Weighted samples") unless --no-pose-covariance */
     const double *cv = cov && d->core->cfg.pose_covariance ? cov->cov : NULL;
     store_sample(d, k, utime, robot, target, cv);
     if (!from_journal) mdqd_reproj_journal(d, k, utime); /* its corners, if stored */
@@ -430,7 +430,7 @@ int mdqd_accept(mdqd_cal *d, int k, int64_t utime, int64_t image_utime, const do
     return 0;
 }
 
-/* The factors d_f of lib/mdq.h "Repeated robot poses" for every sample of c, with the
+/* The factors d_f of docs/lib/refine.md "Repeated robot poses" for every sample of c, with the
    judged fit's rho_f (c->judged_rho, kept at the judge: rr's own repeat fields are
    overwritten here for the published estimate), into rr's repeat fields; returns max(d_r,
    d_t). The judged subset cannot tell rho when its stations are all single samples while

@@ -116,7 +116,7 @@ typedef struct {
        published. usable = status ok or weak; then res.dq is the judged X. */
     int judged, usable;
     res_judgement j;
-    /* repeated robot poses (lib/mdq.h "Repeated robot poses") over every accepted sample:
+    /* repeated robot poses (docs/lib/refine.md "Repeated robot poses") over every accepted sample:
        runs of samples at one robot pose (the run's first, run_robot), within
        MDQ_REFINE_SAME_POSE_REL of the robot translations' extent so far (tmin, tmax) */
     int64_t runs, run_len;

@@ -248,7 +248,7 @@ static void covariance_check(res_judgement *j)
     const mdq_refine_result *rr = &j->rr;
     if (!rr->weighted || rr->n_inliers <= 2) return;
     /* mixed buffers: cov_scale is over the covariance samples only (lib/mdq.h) */
-    /* with the common ("robot") variances of lib/mdq.h "Robot noise": the same test on
+    /* with the common ("robot") variances of docs/lib/refine.md "Robot noise": the same test on
        the fitted model's scale (stated covariances + the common term; = covariance_scale
        when that term is 0, so the rule is today's there), and its trust check cov_trend:
        the common term explains a camera-only scale above 1 unless either fails. The

@@ -145,7 +145,7 @@ static void w_refined(writer *w, const res_judgement *j, const mdq_refine_detail
     k_bool(w, "weighted", wt);
     k_int(w, "samples_with_covariance", rr->n_cov);
     k_num(w, "covariance_scale", rr->cov_scale, wt && res_json_all_finite(&rr->cov_scale, 1));
-    /* lib/mdq.h "Robot noise": the common per-station variances the fit estimated */
+    /* docs/lib/refine.md "Robot noise": the common per-station variances the fit estimated */
     k_num(w, "robot_noise_rotation_rad", rr->robot_noise_rotation_rad,
           wt && res_json_all_finite(&rr->robot_noise_rotation_rad, 1));
     k_num(w, "robot_noise_translation_mm", rr->robot_noise_translation,
@@ -153,13 +153,13 @@ static void w_refined(writer *w, const res_judgement *j, const mdq_refine_detail
     k_num(w, "covariance_scale_model", rr->cov_scale_model,
           wt && res_json_all_finite(&rr->cov_scale_model, 1));
     k_num(w, "covariance_trend", rr->cov_trend, wt && res_json_all_finite(&rr->cov_trend, 1));
-    /* lib/mdq.h "Repeated robot poses": distinct robot poses, the sigmas' widening */
+    /* docs/lib/refine.md "Repeated robot poses": distinct robot poses, the sigmas' widening */
     k_int(w, "stations", rr->n_stations);
     k_num(w, "repeat_factor_rotation", rr->repeat_factor_rotation,
           res_json_all_finite(&rr->repeat_factor_rotation, 1) && rr->n_stations > 0);
     k_num(w, "repeat_factor_translation", rr->repeat_factor_translation,
           res_json_all_finite(&rr->repeat_factor_translation, 1) && rr->n_stations > 0);
-    /* the common factor on the stated covariances (lib/mdq.h "Robot noise", k) */
+    /* the common factor on the stated covariances (docs/lib/refine.md "Robot noise", k) */
     k_num(w, "covariance_factor", rr->cov_factor, wt && res_json_all_finite(&rr->cov_factor, 1));
 }
 
