@@ -13,12 +13,14 @@ target_include_directories(mdqboard PUBLIC ${MDQ_VISION_DIR} ${OpenCV_INCLUDE_DI
 target_link_libraries(mdqboard PUBLIC ${OpenCV_LIBS})
 target_compile_options(mdqboard PRIVATE -Wall -Wextra -Werror)
 
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+# grids.cpp: checkerboard and ChArUco boards (board.h POINT GRIDS; ChArUco through the contrib
+# module aruco, Debian's libopencv-contrib-dev).
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d aruco)
 add_library(mdqtagdetect STATIC ${MDQ_VISION_DIR}/tagdetect.cpp ${MDQ_VISION_DIR}/tagrender.cpp
-            ${MDQ_VISION_DIR}/kalibrgrid.cpp)
+            ${MDQ_VISION_DIR}/kalibrgrid.cpp ${MDQ_VISION_DIR}/grids.cpp)
 target_include_directories(mdqtagdetect PUBLIC ${MDQ_VISION_DIR} ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(mdqtagdetect PUBLIC mdqboard apriltag::apriltag
-                      opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d)
+                      opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d opencv_aruco)
 target_compile_options(mdqtagdetect PRIVATE -Wall -Wextra -Werror)
 
 # Issue 14.3: hand-eye refinement on the tag corners (--method reprojection).

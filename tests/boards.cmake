@@ -11,3 +11,11 @@ add_test(NAME test_board_cli
                  $<TARGET_FILE:mdq-board> $<TARGET_FILE:mdq-detect> $<TARGET_FILE:test_board_kalibr>
                  ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/board_cli $<TARGET_FILE:mdqd>)
 set_tests_properties(test_board_cli PROPERTIES TIMEOUT 120)
+
+# Checkerboard and ChArUco boards (board.h POINT GRIDS, grids.h): the YAML, OpenCV's pattern,
+# rendered views against the truth and against OpenCV's own pipeline, the covariance.
+add_executable(test_grids ${CMAKE_CURRENT_SOURCE_DIR}/test_grids.cpp)
+target_link_libraries(test_grids PRIVATE mdqvision)
+target_compile_definitions(test_grids PRIVATE MDQ_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+add_test(NAME test_grids COMMAND test_grids)
+set_tests_properties(test_grids PROPERTIES TIMEOUT 120)

@@ -420,7 +420,8 @@ void process(Context &cx, const cv::Mat &gray, const std::string &name, int64_t 
                       gray.rows, cx.K.width, cx.K.height);
         why = b;
     } else {
-        obs = mdq::detect_board_tags(cx.det, cx.board, gray, cx.K);  // kalibrgrid.h
+        std::string none_why;   // why nothing usable was found (kalibrgrid.h)
+        obs = mdq::detect_board_tags(cx.det, cx.board, gray, cx.K, &none_why);
         std::vector<int> off_board;  // detected ids the board does not have
         for (mdq::TagObs &o : obs) {
             double c[4][3];
@@ -429,7 +430,7 @@ void process(Context &cx, const cv::Mat &gray, const std::string &name, int64_t 
             if (cx.opt.refine) cx.det.refine(gray, cx.K, &o);
         }
         if (obs.empty()) {
-            why = std::string("no tags detected (looking for ") + cx.board.family + ")";
+            why = none_why;
         } else {
             char err[256];
             mdq_board_status st = mdq::board_pose(cx.board, cx.K, obs, true, true, &cx.popt,
@@ -478,7 +479,7 @@ void process(Context &cx, const cv::Mat &gray, const std::string &name, int64_t 
         if (cx.corners) {
             for (const mdq::TagObs &t : obs) {
                 if (std::find(used.begin(), used.end(), t.id) == used.end()) continue;
-                for (int k = 0; k < 4; k++)
+                for (int k = 0; k < mdq_board_corners_per_id(&cx.board); k++)
                     std::fprintf(cx.corners, "%s,%lld,%d,%d,%.4f,%.4f\n", csv_safe(name).c_str(),
                                  static_cast<long long>(stamp), t.id, k, t.corners[k][0],
                                  t.corners[k][1]);

@@ -231,17 +231,14 @@ bool tag_corner_cov(const cv::Point2d c[4], cv::Mat *S, cv::Mat *Dout = nullptr)
     return true;
 }
 
-// board.h POSE COVARIANCE: cov = sigma_e^2 A W A, A = (J^T J)^-1, W = sum_tags J_t^T S_t J_t,
-// J = d(projection of every used corner) / d(dtheta rad, dt mm), R = Exp(dtheta) R_hat,
-// t = t_hat + dt (camera frame), by central differences through the same projection (and
-// distortion) the fit used; sigma_e^2 = SSR / (tr S - tr(A W)). obj / img: 4 corners per tag.
-bool pose_covariance(const std::vector<cv::Point3d> &obj, const std::vector<cv::Point2d> &img,
-                     const double q[4], const double t[3], const cv::Mat &Km,
-                     const cv::Mat &D, double floor_px, double bias_px,
-                     const double *edge_bias_px, double cov[6][6], double *sigma_px)
+// d(projection of every point) / d(dtheta rad, dt mm) (R = Exp(dtheta) R_hat, t = t_hat +
+// dt, camera frame) by central differences through the projection (and distortion) the fit
+// used, into *J (2N x 6); *ssr the sum of squared residuals against img (px^2).
+void pose_jacobian(const std::vector<cv::Point3d> &obj, const std::vector<cv::Point2d> &img,
+                   const double q[4], const double t[3], const cv::Mat &Km, const cv::Mat &D,
+                   cv::Mat *Jout, double *ssr_out)
 {
     const size_t n = obj.size();
-    if (n < 4 || n % 4 != 0 || img.size() != n) return false;
     // Camera-frame corners P = R X + t, projected with a zero pose: no rotation vector of
     // the (possibly near-identity) pose is ever formed.
     double w = q[0], x = q[1], y = q[2], z = q[3];
@@ -287,6 +284,24 @@ bool pose_covariance(const std::vector<cv::Point3d> &obj, const std::vector<cv::
             J.at<double>(static_cast<int>(2 * i + 1), k) = (pp[i].y - pm[i].y) / (2 * h);
         }
     }
+    *Jout = J;
+    *ssr_out = ssr;
+}
+
+// board.h POSE COVARIANCE: cov = sigma_e^2 A W A, A = (J^T J)^-1, W = sum_tags J_t^T S_t J_t,
+// J = d(projection of every used corner) / d(dtheta rad, dt mm), R = Exp(dtheta) R_hat,
+// t = t_hat + dt (camera frame), by central differences through the same projection (and
+// distortion) the fit used; sigma_e^2 = SSR / (tr S - tr(A W)). obj / img: 4 corners per tag.
+bool pose_covariance(const std::vector<cv::Point3d> &obj, const std::vector<cv::Point2d> &img,
+                     const double q[4], const double t[3], const cv::Mat &Km,
+                     const cv::Mat &D, double floor_px, double bias_px,
+                     const double *edge_bias_px, double cov[6][6], double *sigma_px)
+{
+    const size_t n = obj.size();
+    if (n < 4 || n % 4 != 0 || img.size() != n) return false;
+    cv::Mat J;
+    double ssr;
+    pose_jacobian(obj, img, q, t, Km, D, &J, &ssr);
     cv::Mat A;
     if (cv::invert(J.t() * J, A, cv::DECOMP_SVD) <= 0) return false;
     cv::Mat W = cv::Mat::zeros(6, 6, CV_64F), S, Ju = cv::Mat::zeros(6, 1, CV_64F);
@@ -340,6 +355,102 @@ bool pose_covariance(const std::vector<cv::Point3d> &obj, const std::vector<cv::
         if (!(cov[i][i] > 0)) return false;
     *sigma_px = sc;
     return true;
+}
+
+// board.h POINT COVARIANCE: cov = sigma^2 (J^T J)^-1, sigma^2 = SSR / (2N - 6), sigma
+// floored at floor_px; every point counted once.
+bool point_covariance(const std::vector<cv::Point3d> &obj, const std::vector<cv::Point2d> &img,
+                      const double q[4], const double t[3], const cv::Mat &Km, const cv::Mat &D,
+                      double floor_px, double cov[6][6], double *sigma_px)
+{
+    const size_t n = obj.size();
+    if (n < 4 || img.size() != n) return false;
+    cv::Mat J, A;
+    double ssr;
+    pose_jacobian(obj, img, q, t, Km, D, &J, &ssr);
+    if (cv::invert(J.t() * J, A, cv::DECOMP_SVD) <= 0) return false;
+    double sc = std::sqrt(ssr / (2.0 * static_cast<double>(n) - 6.0));
+    if (!(sc >= floor_px)) sc = floor_px;   // also catches NaN
+    if (!(sc > 0)) return false;
+    for (int i = 0; i < 6; i++)
+        for (int j = 0; j < 6; j++) {
+            cov[i][j] = sc * sc * 0.5 * (A.at<double>(i, j) + A.at<double>(j, i));
+            if (!std::isfinite(cov[i][j])) return false;
+        }
+    for (int i = 0; i < 6; i++)
+        if (!(cov[i][i] > 0)) return false;
+    *sigma_px = sc;
+    return true;
+}
+
+// board.h POINT GRIDS: the pose from corner 0 of every observed point (an id once), all in
+// one IPPE solve, both solutions refined with LM, the better fit kept; POINT COVARIANCE.
+mdq_board_status points_pose(const mdq_board *board, const mdq_intrinsics *K,
+                             const mdq_board_tag_obs *obs, int nobs,
+                             const mdq_board_pose_options &opt, mdq_board_pose *pose, char *err,
+                             size_t errlen)
+{
+    std::vector<cv::Point3d> obj;
+    std::vector<cv::Point2d> img;
+    std::vector<int> used;
+    for (int i = 0; i < nobs; i++) {
+        double c[4][3];
+        if (mdq_board_tag_corners(board, obs[i].id, c) != MDQ_BOARD_OK) continue;
+        if (std::find(used.begin(), used.end(), obs[i].id) != used.end()) continue;
+        if (!std::isfinite(obs[i].corners[0][0]) || !std::isfinite(obs[i].corners[0][1]))
+            continue;
+        used.push_back(obs[i].id);
+        obj.emplace_back(c[0][0], c[0][1], c[0][2]);
+        img.emplace_back(obs[i].corners[0][0], obs[i].corners[0][1]);
+    }
+    const char *what = mdq_board_target_type_name(board->target_type);
+    if (static_cast<int>(used.size()) < MDQ_BOARD_MIN_POINTS)
+        return fail(MDQ_BOARD_E_NO_TAGS, err, errlen,
+                    "%d %s corner(s) of the board's %d seen, a pose needs %d", 
+                    static_cast<int>(used.size()), what, mdq_board_ntags(board),
+                    MDQ_BOARD_MIN_POINTS);
+    cv::Mat Km = camera_matrix(K), D = dist_coeffs(K);
+    std::vector<cv::Mat> rv, tv;
+    int nsol = cv::solvePnPGeneric(obj, img, Km, D, rv, tv, false, cv::SOLVEPNP_IPPE);
+    if (nsol < 1) return fail(MDQ_BOARD_E_PNP, err, errlen, "solvePnP (IPPE) failed");
+    cv::Mat rvec, tvec;
+    double best = HUGE_VAL;
+    for (int k = 0; k < nsol && k < 2; k++) {
+        if (!opt.skip_refine)
+            cv::solvePnPRefineLM(obj, img, Km, D, rv[k], tv[k],
+                                 cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT,
+                                                  200, 1e-12));
+        double e = finite_pose(rv[k], tv[k]) ? rms_of(obj, img, rv[k], tv[k], Km, D) : HUGE_VAL;
+        if (k == 0 || e < best) {
+            best = e;
+            rvec = rv[k];
+            tvec = tv[k];
+        }
+    }
+    if (!finite_pose(rvec, tvec))
+        return fail(MDQ_BOARD_E_PNP, err, errlen, "board pose not finite or behind");
+    mdq_board_pose p{};
+    p.ntags = static_cast<int>(used.size());
+    rvec_to_q(rvec, p.q);
+    for (int i = 0; i < 3; i++) p.t[i] = tvec.at<double>(i);
+    std::memcpy(p.alt_q, p.q, sizeof p.q);
+    std::memcpy(p.alt_t, p.t, sizeof p.t);
+    p.rms_px = rms_of(obj, img, rvec, tvec, Km, D);
+    p.alt_rms_px = p.best_rms_px = p.rms_px;
+    if (!opt.skip_refine) {
+        p.has_cov = point_covariance(obj, img, p.q, p.t, Km, D,
+                                     std::max(0.0, opt.cov_point_sigma_floor_px), p.cov,
+                                     &p.sigma_px) ? 1 : 0;
+        if (!p.has_cov) {
+            std::memset(p.cov, 0, sizeof p.cov);
+            p.sigma_px = 0;
+        }
+    }
+    *pose = p;
+    if (!std::isfinite(p.rms_px) || p.rms_px > opt.max_rms_px)
+        return fail(MDQ_BOARD_E_REPROJ, err, errlen, "reprojection RMS %.3g px > %.3g px",
+                    p.rms_px, opt.max_rms_px);
+    return MDQ_BOARD_OK;
 }
 
 // Rotation angle between two unit quaternions, degrees.
@@ -398,6 +509,168 @@ static const char *const opencv_calib_keys[] = {
     "image_points", "grid_points"};
 static const int n_opencv_calib_keys = sizeof opencv_calib_keys / sizeof opencv_calib_keys[0];
 
+// ------------------------------------------------------------ POINT GRIDS (board.h) ----
+
+// OpenCV 4.6's predefined dictionaries in cv::aruco::PREDEFINED_DICTIONARY_NAME order.
+static const struct {
+    const char *name;
+    int ncodes, bits;
+} kDictionaries[] = {
+    {"DICT_4X4_50", 50, 4},     {"DICT_4X4_100", 100, 4},   {"DICT_4X4_250", 250, 4},
+    {"DICT_4X4_1000", 1000, 4}, {"DICT_5X5_50", 50, 5},     {"DICT_5X5_100", 100, 5},
+    {"DICT_5X5_250", 250, 5},   {"DICT_5X5_1000", 1000, 5}, {"DICT_6X6_50", 50, 6},
+    {"DICT_6X6_100", 100, 6},   {"DICT_6X6_250", 250, 6},   {"DICT_6X6_1000", 1000, 6},
+    {"DICT_7X7_50", 50, 7},     {"DICT_7X7_100", 100, 7},   {"DICT_7X7_250", 250, 7},
+    {"DICT_7X7_1000", 1000, 7}, {"DICT_ARUCO_ORIGINAL", 1024, 5},
+    {"DICT_APRILTAG_16h5", 30, 4}, {"DICT_APRILTAG_25h9", 35, 5},
+    {"DICT_APRILTAG_36h10", 2320, 6}, {"DICT_APRILTAG_36h11", 587, 6},
+};
+
+// The name key of every board type.
+static const char *const checkerboard_keys[] = {"target_type", "targetCols", "targetRows",
+                                                "rowSpacingMeters", "colSpacingMeters", "name"};
+static const char *const charuco_keys[] = {"target_type", "squaresX", "squaresY", "squareSize",
+                                           "markerSize", "dictionary", "firstId", "name"};
+// Kalibr's keys of its other target types: read and ignored in a checkerboard file.
+static const char *const kalibr_not_checkerboard_keys[] = {
+    "tagCols", "tagRows", "tagSize", "tagSpacing", "spacingMeters", "asymmetricGrid",
+    "codeOffset"};
+
+namespace {
+
+// A length key in metres within board.h's plausible range, else the reason in err.
+mdq_board_status read_length(const mdq_yaml_doc *root, const char *path, const char *key,
+                             const char *what, double *v, char *err, size_t errlen)
+{
+    if (!read_real(mdq_yaml_get(root, key), v) || !(*v > 0) || *v > 10)
+        return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: %s missing or not in (0, 10] m", path,
+                    key);
+    if (*v < MDQ_BOARD_MIN_TAG_M || *v > MDQ_BOARD_MAX_TAG_M)
+        return fail(MDQ_BOARD_E_PARSE, err, errlen,
+                    "%s: %s %g is not a plausible %s in metres ([%g, %g] m, e.g. 0.03 for 30 mm)",
+                    path, key, *v, what, MDQ_BOARD_MIN_TAG_M, MDQ_BOARD_MAX_TAG_M);
+    return MDQ_BOARD_OK;
+}
+
+mdq_board_status read_count(const mdq_yaml_doc *root, const char *path, const char *key,
+                            int lo, const char *what, int *v, char *err, size_t errlen)
+{
+    if (!read_int(mdq_yaml_get(root, key), v) || *v < lo || *v > MDQ_BOARD_MAX_SIDE)
+        return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: %s missing or not in %d..%d (%s)",
+                    path, key, lo, MDQ_BOARD_MAX_SIDE, what);
+    return MDQ_BOARD_OK;
+}
+
+mdq_board_status read_name(const mdq_yaml_doc *root, const char *path, mdq_board *b, char *err,
+                           size_t errlen)
+{
+    const mdq_yaml_entry *name = mdq_yaml_get(root, "name");
+    std::string nm;
+    if (name && (!read_string(name, &nm) || nm.size() >= MDQ_BOARD_NAME_LEN))
+        return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: name not a string of < %d bytes",
+                    path, MDQ_BOARD_NAME_LEN);
+    for (char ch : nm)
+        if (static_cast<unsigned char>(ch) < 0x20 || static_cast<unsigned char>(ch) > 0x7e)
+            return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: name must be printable ASCII",
+                        path);
+    std::snprintf(b->name, sizeof b->name, "%s", nm.c_str());
+    return MDQ_BOARD_OK;
+}
+
+#define MDQ_TRY(x)                                                                            \
+    do {                                                                                      \
+        mdq_board_status st_ = (x);                                                           \
+        if (st_ != MDQ_BOARD_OK) return st_;                                                  \
+    } while (0)
+
+// board.h POINT GRIDS: target_type checkerboard (Kalibr's keys).
+mdq_board_status load_checkerboard(const mdq_yaml_doc *root, const char *path, mdq_board *board,
+                                   char *err, size_t errlen)
+{
+    char kerr[512];
+    if (mdq_yaml_check_keys(root, checkerboard_keys,
+                            sizeof checkerboard_keys / sizeof checkerboard_keys[0],
+                            kalibr_not_checkerboard_keys,
+                            sizeof kalibr_not_checkerboard_keys /
+                                sizeof kalibr_not_checkerboard_keys[0],
+                            kerr, sizeof kerr) != 0)
+        return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: %s", path, kerr);
+    mdq_board b{};
+    b.target_type = MDQ_BOARD_CHECKERBOARD;
+    MDQ_TRY(read_count(root, path, "targetCols", 2, "inner corners along a row", &b.cols, err,
+                       errlen));
+    MDQ_TRY(read_count(root, path, "targetRows", 2, "inner corners down the board", &b.rows,
+                       err, errlen));
+    MDQ_TRY(read_length(root, path, "rowSpacingMeters", "square height", &b.row_spacing_m, err,
+                        errlen));
+    MDQ_TRY(read_length(root, path, "colSpacingMeters", "square width", &b.col_spacing_m, err,
+                        errlen));
+    if ((b.cols + b.rows) % 2 == 0)
+        return fail(MDQ_BOARD_E_PARSE, err, errlen,
+                    "%s: a checkerboard of %d x %d inner corners (%d x %d squares) looks the same "
+                    "turned 180 degrees, so its pose is ambiguous: print one with an even x odd "
+                    "square count (e.g. targetCols %d, targetRows %d: %d x %d squares)",
+                    path, b.cols, b.rows, b.cols + 1, b.rows + 1, b.cols,
+                    b.rows > 2 ? b.rows - 1 : b.rows + 1, b.cols + 1,
+                    b.rows > 2 ? b.rows : b.rows + 2);
+    MDQ_TRY(read_name(root, path, &b, err, errlen));
+    std::snprintf(b.family, sizeof b.family, "checkerboard");
+    b.tag_size = b.col_spacing_m;
+    *board = b;
+    return MDQ_BOARD_OK;
+}
+
+// board.h POINT GRIDS: target_type charuco.
+mdq_board_status load_charuco(const mdq_yaml_doc *root, const char *path, mdq_board *board,
+                              char *err, size_t errlen)
+{
+    char kerr[512];
+    if (mdq_yaml_check_keys(root, charuco_keys, sizeof charuco_keys / sizeof charuco_keys[0],
+                            nullptr, 0, kerr, sizeof kerr) != 0)
+        return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: %s", path, kerr);
+    mdq_board b{};
+    b.target_type = MDQ_BOARD_CHARUCO;
+    MDQ_TRY(read_count(root, path, "squaresX", 3, "squares along a row", &b.squares_x, err,
+                       errlen));
+    MDQ_TRY(read_count(root, path, "squaresY", 3, "squares down the board", &b.squares_y, err,
+                       errlen));
+    MDQ_TRY(read_length(root, path, "squareSize", "square edge", &b.col_spacing_m, err,
+                        errlen));
+    if (!read_real(mdq_yaml_get(root, "markerSize"), &b.marker_size_m) ||
+        !(b.marker_size_m > 0) || !(b.marker_size_m < b.col_spacing_m))
+        return fail(MDQ_BOARD_E_PARSE, err, errlen,
+                    "%s: markerSize missing or not in (0, squareSize = %g) m", path,
+                    b.col_spacing_m);
+    std::string dict;
+    int ncodes = 0;
+    if (!read_string(mdq_yaml_get(root, "dictionary"), &dict) ||
+        dict.size() >= sizeof b.dictionary ||
+        mdq_board_dictionary(dict.c_str(), &ncodes, nullptr) < 0)
+        return fail(MDQ_BOARD_E_PARSE, err, errlen,
+                    "%s: dictionary missing or not one of OpenCV's (DICT_4X4_50 .. DICT_7X7_1000, "
+                    "DICT_ARUCO_ORIGINAL, DICT_APRILTAG_16h5 .. DICT_APRILTAG_36h11)", path);
+    const mdq_yaml_entry *first = mdq_yaml_get(root, "firstId");
+    if (first && (!read_int(first, &b.marker_first_id) || b.marker_first_id < 0 ||
+                  b.marker_first_id > 1000000))
+        return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: firstId not an id >= 0", path);
+    int nmarkers = b.squares_x * b.squares_y / 2;
+    if (static_cast<long>(b.marker_first_id) + nmarkers > ncodes)
+        return fail(MDQ_BOARD_E_PARSE, err, errlen,
+                    "%s: the board's %d markers from id %d do not fit %s (%d markers)", path,
+                    nmarkers, b.marker_first_id, dict.c_str(), ncodes);
+    MDQ_TRY(read_name(root, path, &b, err, errlen));
+    std::snprintf(b.dictionary, sizeof b.dictionary, "%s", dict.c_str());
+    std::snprintf(b.family, sizeof b.family, "charuco");
+    b.cols = b.squares_x - 1;
+    b.rows = b.squares_y - 1;
+    b.row_spacing_m = b.col_spacing_m;
+    b.tag_size = b.col_spacing_m;
+    *board = b;
+    return MDQ_BOARD_OK;
+}
+
+} // namespace
+
 mdq_board_status mdq_board_load(const char *path_in, mdq_board *board, char *err, size_t errlen)
 {
     if (!path_in || !board) return fail(MDQ_BOARD_E_ARG, err, errlen, "board: NULL argument");
@@ -410,14 +683,17 @@ mdq_board_status mdq_board_load(const char *path_in, mdq_board *board, char *err
         mdq_board_status st = load_doc(path, "board", doc.get(), err, errlen);
         if (st != MDQ_BOARD_OK) return st;
         const mdq_yaml_doc *root = doc.get();
+        std::string type;
+        bool typed = read_string(mdq_yaml_get(root, "target_type"), &type);
+        if (typed && type == "checkerboard") return load_checkerboard(root, path, board, err, errlen);
+        if (typed && type == "charuco") return load_charuco(root, path, board, err, errlen);
         char kerr[512];
         if (mdq_yaml_check_keys(root, board_keys, n_board_keys, kalibr_other_keys,
                                 n_kalibr_other_keys, kerr, sizeof kerr) != 0)
             return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: %s", path, kerr);
-        std::string type;
-        if (!read_string(mdq_yaml_get(root, "target_type"), &type) || type != "aprilgrid")
+        if (!typed || type != "aprilgrid")
             return fail(MDQ_BOARD_E_PARSE, err, errlen,
-                        "%s: target_type must be aprilgrid", path);
+                        "%s: target_type must be aprilgrid, checkerboard or charuco", path);
         mdq_board b{};   // every field zero
         if (!read_int(mdq_yaml_get(root, "tagCols"), &b.cols) || b.cols < 1 ||
             b.cols > MDQ_BOARD_MAX_SIDE)
@@ -570,6 +846,34 @@ mdq_board_status mdq_board_intrinsics_load(const char *path, mdq_intrinsics *K, 
     }
 }
 
+const char *mdq_board_target_type_name(int t)
+{
+    switch (t) {
+    case MDQ_BOARD_APRILGRID: return "aprilgrid";
+    case MDQ_BOARD_CHECKERBOARD: return "checkerboard";
+    case MDQ_BOARD_CHARUCO: return "charuco";
+    }
+    return nullptr;
+}
+
+int mdq_board_corners_per_id(const mdq_board *board)
+{
+    if (!board) return 0;
+    return board->target_type == MDQ_BOARD_APRILGRID ? 4 : 1;
+}
+
+int mdq_board_dictionary(const char *name, int *ncodes, int *bits)
+{
+    if (!name) return -1;
+    for (size_t i = 0; i < sizeof kDictionaries / sizeof kDictionaries[0]; i++)
+        if (std::strcmp(name, kDictionaries[i].name) == 0) {
+            if (ncodes) *ncodes = kDictionaries[i].ncodes;
+            if (bits) *bits = kDictionaries[i].bits;
+            return static_cast<int>(i);
+        }
+    return -1;
+}
+
 int mdq_board_ntags(const mdq_board *board)
 {
     return board ? board->cols * board->rows : 0;
@@ -581,6 +885,16 @@ mdq_board_status mdq_board_tag_corners(const mdq_board *board, int id, double ob
     long k = static_cast<long>(id) - board->first_id;
     if (k < 0 || k >= static_cast<long>(board->cols) * board->rows) return MDQ_BOARD_E_ARG;
     int row = static_cast<int>(k / board->cols), col = static_cast<int>(k % board->cols);
+    if (board->target_type != MDQ_BOARD_APRILGRID) { // board.h POINT GRIDS: one point, 4 times
+        // charuco: OpenCV's frame, corner (col, row) at ((col + 1) s, (row + 1) s)
+        int off = board->target_type == MDQ_BOARD_CHARUCO ? 1 : 0;
+        for (int i = 0; i < 4; i++) {
+            obj[i][0] = (col + off) * board->col_spacing_m;
+            obj[i][1] = (row + off) * board->row_spacing_m;
+            obj[i][2] = 0.0;
+        }
+        return MDQ_BOARD_OK;
+    }
     double p = board->tag_size * (1.0 + board->tag_spacing), s = board->tag_size;
     double x0 = col * p, y0 = row * p;
     // board.h CORNER ORDER: bottom-left, bottom-right, top-right, top-left as printed.
@@ -635,6 +949,7 @@ void mdq_board_pose_options_default(mdq_board_pose_options *opt)
     opt->cov_radial_bias_px = MDQ_BOARD_COV_RADIAL_BIAS_PX;
     opt->cov_edge_bias_px = nullptr;
     opt->cov_edge_sigma_floor_px = MDQ_BOARD_COV_EDGE_SIGMA_FLOOR_PX;
+    opt->cov_point_sigma_floor_px = MDQ_BOARD_COV_POINT_SIGMA_FLOOR_PX;
 }
 
 mdq_board_status mdq_board_estimate_pose(const mdq_board *board, const mdq_intrinsics *K,
@@ -649,6 +964,8 @@ mdq_board_status mdq_board_estimate_pose(const mdq_board *board, const mdq_intri
     else mdq_board_pose_options_default(&opt);
 
     try {
+        if (board->target_type != MDQ_BOARD_APRILGRID)   // board.h POINT GRIDS
+            return points_pose(board, K, obs, nobs, opt, pose, err, errlen);
         std::vector<cv::Point3d> obj;
         std::vector<cv::Point2d> img;
         std::vector<int> used;

@@ -52,6 +52,42 @@
  * of the tag). In the tag's own frame (x right, y down, centred) this is the order
  * SOLVEPNP_IPPE_SQUARE wants: (-s/2, s/2), (s/2, s/2), (s/2, -s/2), (-s/2, -s/2).
  *
+ * POINT GRIDS (target_type checkerboard, charuco; grids.h finds them in images): boards whose
+ * features are single points, not tags. Each point is an "id" of the board (ids 0 ..
+ * cols*rows - 1, row-major from the origin: id = row*cols + col; first_id 0) and
+ * mdq_board_tag_corners gives the point as all four corners, so the tag-shaped interfaces
+ * (tag_detections_t, mdq_board_tag_obs) carry one point per "tag": its four corners are
+ * that point repeated, and mdq_board_estimate_pose uses corner 0 only (POINT COVARIANCE).
+ * mdq_board_corners_per_id says how many corners of an id are distinct (4 or 1). Board
+ * frame: origin at point 0, x along a row (right as printed), y down the rows, z into the
+ * board (layout mdq's directions). tag_size holds the point pitch along x (m), tag_spacing 0.
+ *     target_type: checkerboard   # Kalibr's checkerboard keys, its files read as they are
+ *     targetCols: 7               # INNER corners along a row, 2..64 (squares: 8)
+ *     targetRows: 6               # inner corners down, 2..64 (squares: 7)
+ *     rowSpacingMeters: 0.03      # square height (y), m, [MIN_TAG_M, MAX_TAG_M]
+ *     colSpacingMeters: 0.03      # square width (x), m, same range
+ *   (cols, rows = targetCols, targetRows). A checkerboard of (cols+1) x (rows+1) squares is
+ *   the same picture turned 180 degrees when cols + rows is even (both square counts odd,
+ *   or both even), so its pose is ambiguous: refused (E_PARSE) with the fix (a board with an
+ *   even x odd square count). Otherwise the square at the top-left of the printed board is
+ *   black and the bottom-right one white: point 0 is the inner corner of the black outer
+ *   corner square whose diagonally opposite corner square is white. Kalibr's own target
+ *   frame for this file differs (it puts x = rowSpacingMeters * row, y = colSpacingMeters
+ *   * col): mdq's T_cam_board is Kalibr's with x and y swapped and z reversed.
+ *     target_type: charuco        # OpenCV's ChArUco board (cv::aruco::CharucoBoard)
+ *     squaresX: 5                 # squares along a row, 3..64
+ *     squaresY: 7                 # squares down, 3..64
+ *     squareSize: 0.04            # m, [MIN_TAG_M, MAX_TAG_M]
+ *     markerSize: 0.03            # m, (0, squareSize): the ArUco marker's black square
+ *     dictionary: DICT_5X5_100    # one of OpenCV's predefined dictionary names
+ *     firstId: 0                  # optional (default 0): id of the first marker
+ *   (cols, rows = squaresX - 1, squaresY - 1: the inner corners, OpenCV's charuco ids).
+ *   Layout as cv::aruco::CharucoBoard::create and draw (OpenCV 4.6): square (x, y), x
+ *   right, y down from the top-left of the printed board, is black when x + y is even;
+ *   the others hold markers firstId, firstId + 1, .. in row-major order; point id = the
+ *   ChArUco corner id; the board frame is OpenCV's with the origin moved to corner 0
+ *   (OpenCV's origin is the board's top-left outer corner: t differs by one square).
+ *
  * INTRINSICS YAML: OpenCV FileStorage as calibrateCamera samples write it:
  *     camera_matrix (3x3), distortion_coefficients (1xN or Nx1, N in {0,4,5,8,12,14}),
  *     image_width, image_height (ints > 0).
@@ -121,7 +157,29 @@ typedef struct {
     int black_border;       /* black border width in cells; 0 = the family's own (1 for the
                                classic families); layout kalibr: blackTagBorder (2) */
     char name[MDQ_BOARD_NAME_LEN]; /* the optional "name" key; "" when absent */
+    int target_type;        /* mdq_board_target_type; 0 (aprilgrid) in a zeroed struct */
+    double row_spacing_m, col_spacing_m; /* POINT GRIDS: point pitch down (y) and along (x) */
+    int squares_x, squares_y;            /* charuco: squares (cols + 1, rows + 1) */
+    double marker_size_m;                /* charuco: marker edge, m */
+    char dictionary[MDQ_BOARD_FAMILY_LEN]; /* charuco: OpenCV dictionary name */
+    int marker_first_id;                 /* charuco: id of the first marker (firstId) */
 } mdq_board;
+
+typedef enum {
+    MDQ_BOARD_APRILGRID = 0,
+    MDQ_BOARD_CHECKERBOARD = 1,
+    MDQ_BOARD_CHARUCO = 2
+} mdq_board_target_type;
+
+/* "aprilgrid", "checkerboard", "charuco"; NULL for any other value. */
+const char *mdq_board_target_type_name(int target_type);
+/* Distinct corners per id: 4 (aprilgrid: a tag) or 1 (POINT GRIDS: a point); 0 for NULL. */
+int mdq_board_corners_per_id(const mdq_board *board);
+/* charuco: OpenCV 4.6's predefined ArUco dictionary called `name` (DICT_4X4_50 ..
+   DICT_7X7_1000, DICT_ARUCO_ORIGINAL, DICT_APRILTAG_16h5 .. DICT_APRILTAG_36h11): returns its
+   cv::aruco::PREDEFINED_DICTIONARY_NAME value, *ncodes its marker count and *bits its bits
+   across (both nullable); -1 when unknown. */
+int mdq_board_dictionary(const char *name, int *ncodes, int *bits);
 
 /* "mdq" or "kalibr"; NULL for any other value. */
 const char *mdq_board_layout_name(int layout);
@@ -213,6 +271,15 @@ typedef struct {
 #define MDQ_BOARD_COV_EDGE_SIGMA_FLOOR_PX 0.02
 #define MDQ_BOARD_COV_EDGE_SPAN 0.75   /* edge points span this part of an edge: tag36h11's
                                           data columns, 6 of its 8 border-to-border cells */
+/* POINT COVARIANCE (board.h POINT GRIDS): a checkerboard or ChArUco corner is a saddle
+ * point, located on its own (no edge line shared with another corner) and, the pattern
+ * being point-symmetric about it, not moved by a symmetric blur: the corners' errors are
+ * taken as independent and isotropic, each point counted once,
+ *     cov = sigma^2 (J^T J)^-1,   sigma^2 = SSR / (2N - 6)   (N points, 6 pose unknowns),
+ * sigma_px = sigma floored at cov_point_sigma_floor_px; no bias term. A pose needs at least
+ * MDQ_BOARD_MIN_POINTS points (E_NO_TAGS otherwise). Measured: docs/vision.md "Point grids". */
+#define MDQ_BOARD_COV_POINT_SIGMA_FLOOR_PX 0.02
+#define MDQ_BOARD_MIN_POINTS 6
 #define MDQ_BOARD_COV_UPPER 21   /* upper-triangle entries, i <= j, row by row */
 
 typedef struct {
@@ -234,6 +301,8 @@ typedef struct {
                                cov_radial_bias_px. Caller-owned, nobs rows. */
     double cov_edge_sigma_floor_px; /* POSE COVARIANCE EDGE BIAS: the sigma floor when
                                cov_edge_bias_px is set, px (0.02) */
+    double cov_point_sigma_floor_px; /* POINT COVARIANCE: the sigma floor, px
+                               (MDQ_BOARD_COV_POINT_SIGMA_FLOOR_PX) */
 } mdq_board_pose_options;
 
 typedef struct {

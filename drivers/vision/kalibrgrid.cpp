@@ -2,6 +2,8 @@
 // in kalibrgrid.h.
 #include "kalibrgrid.h"
 
+#include "grids.h"
+
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -38,8 +40,22 @@ int on_board(const mdq_board &b, const std::vector<TagObs> &obs)
 }  // namespace
 
 std::vector<TagObs> detect_board_tags(const TagDetector &det, const mdq_board &b,
+                                      const cv::Mat &gray, const mdq_intrinsics &K,
+                                      std::string *why)
+{
+    if (b.target_type != MDQ_BOARD_APRILGRID) return detect_grid_points(b, gray, K, why);
+    std::vector<TagObs> obs = detect_board_tags(det, b, gray, K);
+    if (why) {
+        why->clear();
+        if (obs.empty()) *why = std::string("no tags detected (looking for ") + b.family + ")";
+    }
+    return obs;
+}
+
+std::vector<TagObs> detect_board_tags(const TagDetector &det, const mdq_board &b,
                                       const cv::Mat &gray, const mdq_intrinsics &K)
 {
+    if (b.target_type != MDQ_BOARD_APRILGRID) return detect_grid_points(b, gray, K, nullptr);
     std::vector<TagObs> obs = det.detect(gray, K);
     if (b.layout != MDQ_BOARD_LAYOUT_KALIBR || gray.empty()) return obs;
     const int ntags = mdq_board_ntags(&b);

@@ -767,6 +767,11 @@ extern "C" int mdq_reproj_read_corners(const char *path, const mdq_board *board,
                           f[col[2]].c_str());
             return -1;
         }
+        if (corner >= mdq_board_corners_per_id(board)) {   // board.h POINT GRIDS
+            std::snprintf(err, errlen, "%s:%ld: corner %ld: a %s point has corner 0 only",
+                          path, ln, corner, mdq_board_target_type_name(board->target_type));
+            return -1;
+        }
         if (!num(f[col[3]], &u) || !num(f[col[4]], &w)) {
             std::snprintf(err, errlen, "%s:%ld: u_px / v_px '%s', '%s' is not a finite number",
                           path, ln, f[col[3]].c_str(), f[col[4]].c_str());

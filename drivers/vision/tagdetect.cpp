@@ -33,6 +33,11 @@ TagDetector::~TagDetector()
 
 bool TagDetector::init(const std::string &family, const DetectOptions &opt, std::string *err)
 {
+    if (family == "checkerboard" || family == "charuco") {   // board.h POINT GRIDS: no tags
+        family_ = family;
+        opt_ = opt;
+        return true;
+    }
     fam_ = family_create(family, opt.black_border);
     if (!fam_) {
         if (err) *err = "unknown tag family '" + family + "' (known: " + family_names() + ")";

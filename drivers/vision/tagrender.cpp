@@ -2,6 +2,8 @@
 // contract is in tagrender.h.
 #include "tagrender.h"
 
+#include "grids.h"
+
 #include <apriltag/apriltag.h>
 #include <apriltag/tag16h5.h>
 #include <apriltag/tag25h9.h>
@@ -108,6 +110,21 @@ bool tag_cells(const apriltag_family *fam, int id, std::vector<uint8_t> *out)
 
 bool BoardPattern::init(const mdq_board &board, std::string *err)
 {
+    grid_.reset();
+    if (board.target_type != MDQ_BOARD_APRILGRID) {   // board.h POINT GRIDS
+        auto g = std::make_shared<GridPattern>();
+        if (!g->init(board, std::max(board.col_spacing_m, board.row_spacing_m), err))
+            return false;
+        board_ = board;
+        for (int i = 0; i < 2; i++) {
+            paper_min[i] = g->paper_min[i];
+            paper_max[i] = g->paper_max[i];
+            extent_min[i] = g->extent_min[i];
+            extent_max[i] = g->extent_max[i];
+        }
+        grid_ = g;
+        return true;
+    }
     const bool kalibr = board.layout == MDQ_BOARD_LAYOUT_KALIBR;
     if (board.layout != MDQ_BOARD_LAYOUT_MDQ && !kalibr) {
         if (err) *err = "unknown board layout";
@@ -187,6 +204,7 @@ int BoardPattern::cell(int k, int cx, int cy) const
 
 double BoardPattern::sample(double x, double y, double outside) const
 {
+    if (grid_) return grid_->sample(x, y, outside);
     if (!(x >= paper_min[0] && x < paper_max[0] && y >= paper_min[1] && y < paper_max[1]))
         return outside;
     double s = board_.tag_size;
@@ -215,6 +233,10 @@ double BoardPattern::sample(double x, double y, double outside) const
 std::vector<BoardPattern::Rect> BoardPattern::black_rects() const
 {
     std::vector<Rect> r;
+    if (grid_) {
+        for (const GridPattern::Rect &g : grid_->black_rects()) r.push_back({g.x0, g.y0, g.x1, g.y1});
+        return r;
+    }
     const mdq_board &b = board_;
     int T = total_, out = (T - wab_) / 2;
     double s = b.tag_size;

@@ -41,12 +41,15 @@
 #include <opencv2/core.hpp>
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
 struct apriltag_family;
 
 namespace mdq {
+
+class GridPattern;   /* grids.h: board.h's POINT GRIDS, which BoardPattern also draws */
 
 /* Creates the libapriltag family called `name` (tag36h11, tag25h9, tag16h5, tagCircle21h7,
    tagCircle49h12, tagCustom48h12, tagStandard41h12, tagStandard52h13); NULL when unknown.
@@ -65,7 +68,9 @@ const char *family_names();
 class BoardPattern {
 public:
     /* Fails (false, *err) when the family is unknown, an id is past the family's ncodes, or
-       neighbouring tags' cell grids would overlap (tagSpacing too small for the family). */
+       neighbouring tags' cell grids would overlap (tagSpacing too small for the family).
+       A POINT GRID board (board.h) is drawn by grids.h's GridPattern with one square of
+       white paper around its squares (extent = the squares); cell() is then not used. */
     bool init(const mdq_board &board, std::string *err);
 
     /* Reflectance at board point (x, y) m: 0 black, 1 white (paper). Points outside the
@@ -98,6 +103,7 @@ private:
     int total_ = 0, wab_ = 0;
     double cell_ = 0, pitch_ = 0;
     std::vector<uint8_t> cells_;     /* ntags * total * total, 1 = white */
+    std::shared_ptr<const GridPattern> grid_;   /* POINT GRIDS */
 };
 
 /* Printable board: paper_min..paper_max at `dpi`, each pixel the board value at its

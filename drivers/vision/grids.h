@@ -1,0 +1,89 @@
+/*
+ * grids.h - finding board.h's POINT GRIDS (target_type checkerboard, charuco) in an image,
+ *           and their pattern for the renderer. C++17 on OpenCV 4.6 (calib3d; charuco:
+ *           the contrib module aruco).
+ *
+ * OUTPUT: one TagObs per point found, as tagdetect.h's tags are (board.h POINT GRIDS):
+ * id = the point's id, corners[0..3] = the point (distorted pixels, OpenCV's convention),
+ * corners_ud[0..3] = the point undistorted (K, no distortion), center = the point,
+ * refined = false, cell_across_px = 0, hamming 0. Sorted by id. So the callers of
+ * kalibrgrid.h's detect_board_tags and tagdetect.h's board_pose (mdq-detect, the tests)
+ * take any board type the same way.
+ *
+ * CHECKERBOARD: cv::findChessboardCornersSB (the whole board, cols x rows inner corners:
+ * a partial board is refused, *why names it), then the order fixed so that ids follow the
+ * board, not the image: (1) HANDEDNESS: the board faces the camera, so the image of the
+ * board's x (along a row) turned to its y (down the rows) turns clockwise in the image
+ * (u right, v down); OpenCV may return the rows mirrored, then each row is reversed. (2)
+ * COLOUR: the square inside corners (c, r), (c+1, r), (c, r+1), (c+1, r+1) is black when
+ * c + r is even (board.h: top-left square black); the mean grey at the inner squares'
+ * centres of either parity says whether the order is turned 180 degrees, then it is
+ * reversed. The board being even x odd squares (board.h refuses the others), a 180-degree
+ * turn swaps the two parities, so the test always decides (a contrast under
+ * MDQ_GRID_MIN_CONTRAST grey levels is refused as unreadable).
+ *
+ * CHARUCO: cv::aruco::detectMarkers with the board's dictionary (markers not of the board
+ * dropped), cv::aruco::interpolateCornersCharuco (local homographies, no camera model; its
+ * cornerSubPix), corner ids as OpenCV's. A partial board gives the corners next to found
+ * markers; board.h's pose needs MDQ_BOARD_MIN_POINTS of them.
+ *
+ * SADDLE REFINEMENT (both): every point is refined again with cv::cornerSubPix, alone, in a
+ * window of half-size ratio x (the distance to its nearest neighbour point), clamped to
+ * [MDQ_GRID_SUBPIX_MIN_HALF, MDQ_GRID_SUBPIX_MAX_HALF] px; checkerboard ratio
+ * MDQ_GRID_SUBPIX_CHECKER, charuco the white margin between a square's corner and its
+ * marker, (squareSize - markerSize) / (2 squareSize) (the window stays off the marker).
+ * Measured on rendered images (tests/test_grids.cpp, docs/vision.md "Point grids"):
+ * findChessboardCornersSB's own corners gave 5x the translation error of cornerSubPix's,
+ * and OpenCV 4.6's interpolateCornersCharuco returned its corners 0.5 px off in u and v.
+ *
+ * Points closer than MDQ_GRID_BORDER_PX to the image border are dropped (checkerboard: the
+ * board is then refused as partial).
+ */
+#ifndef MDQ_GRIDS_H
+#define MDQ_GRIDS_H
+
+#include "board.h"
+#include "tagdetect.h"
+
+#include <opencv2/core.hpp>
+
+#include <string>
+#include <vector>
+
+#define MDQ_GRID_MIN_CONTRAST 10.0
+#define MDQ_GRID_BORDER_PX 2.0
+#define MDQ_GRID_SUBPIX_CHECKER 0.35
+#define MDQ_GRID_SUBPIX_MIN_HALF 2
+#define MDQ_GRID_SUBPIX_MAX_HALF 8
+
+namespace mdq {
+
+/* The board's points in the 8-bit grey image (OUTPUT above). Empty, with the reason in *why
+   (nullable; one line, e.g. "checkerboard: not found (7 x 6 inner corners, the whole board
+   must be in view)"), when none can be used. */
+std::vector<TagObs> detect_grid_points(const mdq_board &board, const cv::Mat &gray,
+                                       const mdq_intrinsics &K, std::string *why);
+
+/* The printed pattern of a point-grid board at board-frame point (x, y) m (board.h): 0 black,
+   1 white, `outside` beyond the paper (the squares plus `margin_m` of white). */
+class GridPattern {
+public:
+    bool init(const mdq_board &board, double margin_m, std::string *err);
+    double sample(double x, double y, double outside) const;
+    double paper_min[2] = {0, 0}, paper_max[2] = {0, 0};    /* m, board frame */
+    double extent_min[2] = {0, 0}, extent_max[2] = {0, 0};  /* the squares */
+    /* Black squares and marker cells as rectangles (board frame, m), for sheets. */
+    struct Rect { double x0, y0, x1, y1; };
+    std::vector<Rect> black_rects() const;
+
+private:
+    mdq_board board_{};
+    double x0_ = 0, y0_ = 0;        /* board-frame position of the top-left square's corner */
+    int bits_ = 0;                  /* charuco: marker bits across (plus a 1-cell border) */
+    std::vector<uint8_t> markers_;  /* charuco: per marker bits_ * bits_, 1 = white */
+    int marker_at(int sx, int sy) const;   /* marker index of square (sx, sy) or -1 */
+};
+
+}  // namespace mdq
+
+#endif /* MDQ_GRIDS_H */

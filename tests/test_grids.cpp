@@ -1,0 +1,482 @@
+// test_grids - checkerboard and ChArUco boards (board.h POINT GRIDS, grids.h) as mdq-detect
+// reads them: the board YAML (Kalibr's checkerboard file as Kalibr ships it, ranges refused
+// with units, a 180-degree symmetric checkerboard refused naming the fix), the pattern
+// against OpenCV's own (cv::aruco::CharucoBoard geometry and draw()), and on images rendered
+// through examples/camera_1280x720.yaml (blur 0.7 px, noise 1.5 grey levels) at 0.35-1.2 m,
+// tilts 0-50 deg and any roll (the board turned upside down included):
+//   - every point's id is the board's (each detected point within 1 px of the true
+//     projection of its id's board point);
+//   - the pose error against truth, RMS over the images, is no worse than OpenCV's own
+//     pipeline on the same images (checkerboard: findChessboardCorners + cornerSubPix +
+//     solvePnP, given the right one of its two orders; charuco: detectMarkers +
+//     interpolateCornersCharuco + estimatePoseCharucoBoard) in rotation and in translation
+//     (to within 3 % + 0.002 deg / 0.02 mm);
+//   - the covariance (board.h POINT COVARIANCE): RMS(err/sigma) pooled over the six axes in
+//     [0.7, 1.4], each axis in [0.5, 1.7];
+//   - a checkerboard cut by the image border is refused with a reason; a ChArUco board cut
+//     by it still gives a pose (>= 6 corners) close to the truth.
+//
+// usage: test_grids [--n N images per board (default 24)] [--seed S] [--verbose]
+// Prints the numbers (docs/vision.md "Point grids") and "N passed, N failed".
+#include "board.h"
+#include "grids.h"
+#include "kalibrgrid.h"
+#include "tagdetect.h"
+#include "tagrender.h"
+
+#include <opencv2/aruco/charuco.hpp>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <unistd.h>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "check.h"
+
+namespace {
+
+struct Truth {
+    double q[4], t[3];
+};
+
+void r_to_q(const cv::Matx33d &R, double q[4])
+{
+    cv::Vec3d r;
+    cv::Rodrigues(R, r);
+    double a = cv::norm(r);
+    q[0] = std::cos(a / 2);
+    for (int i = 0; i < 3; i++) q[i + 1] = a > 0 ? r[i] / a * std::sin(a / 2) : 0;
+}
+
+// Board centre at depth d near the optical axis, tilted by `tilt` about a random in-plane
+// axis, rolled by `roll` about the board normal.
+Truth make_pose(const mdq::BoardPattern &pat, const mdq_intrinsics &K, double d, double tilt,
+                double roll, std::mt19937_64 &rng)
+{
+    std::uniform_real_distribution<double> U(-1, 1);
+    double az = M_PI * U(rng);
+    cv::Matx33d Rt, Rr;
+    cv::Rodrigues(cv::Vec3d(std::cos(az), std::sin(az), 0) * tilt, Rt);
+    cv::Rodrigues(cv::Vec3d(0, 0, roll), Rr);
+    cv::Matx33d R = Rt * Rr;
+    cv::Vec3d cb((pat.extent_min[0] + pat.extent_max[0]) / 2,
+                 (pat.extent_min[1] + pat.extent_max[1]) / 2, 0);
+    double u = K.K[2] + 0.08 * K.width * U(rng), v = K.K[5] + 0.08 * K.height * U(rng);
+    cv::Vec3d C((u - K.K[2]) / K.K[0] * d, (v - K.K[5]) / K.K[4] * d, d);
+    cv::Vec3d t = C - R * cb;
+    Truth T;
+    r_to_q(R, T.q);
+    for (int i = 0; i < 3; i++) T.t[i] = t[i];
+    return T;
+}
+
+double rot_err_deg(const double qa[4], const double qb[4])
+{
+    double d = std::fabs(qa[0] * qb[0] + qa[1] * qb[1] + qa[2] * qb[2] + qa[3] * qb[3]);
+    return 2 * std::acos(std::min(1.0, d)) * 180 / M_PI;
+}
+
+double trans_err_mm(const double ta[3], const double tb[3])
+{
+    return 1000 * std::sqrt(std::pow(ta[0] - tb[0], 2) + std::pow(ta[1] - tb[1], 2) +
+                            std::pow(ta[2] - tb[2], 2));
+}
+
+void rt_to_qt(const cv::Mat &rvec, const cv::Mat &tvec, double q[4], double t[3])
+{
+    cv::Matx33d R;
+    cv::Rodrigues(rvec, R);
+    r_to_q(R, q);
+    for (int i = 0; i < 3; i++) t[i] = tvec.at<double>(i);
+}
+
+cv::Mat Kmat(const mdq_intrinsics &K)
+{
+    return (cv::Mat_<double>(3, 3) << K.K[0], K.K[1], K.K[2], K.K[3], K.K[4], K.K[5], K.K[6],
+            K.K[7], K.K[8]);
+}
+
+cv::Mat Dmat(const mdq_intrinsics &K)
+{
+    cv::Mat D(1, K.ndist, CV_64F);
+    for (int i = 0; i < K.ndist; i++) D.at<double>(i) = K.dist[i];
+    return D;
+}
+
+// OpenCV's checkerboard pipeline; of its corner order and the order turned 180 degrees, the
+// pose nearer the truth (the benefit of the doubt: OpenCV cannot tell them apart itself).
+bool opencv_checkerboard(const mdq_board &b, const mdq_intrinsics &K, const cv::Mat &img,
+                         const Truth &T, double q[4], double t[3])
+{
+    std::vector<cv::Point2f> c;
+    if (!cv::findChessboardCorners(img, cv::Size(b.cols, b.rows), c,
+                                   cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE))
+        return false;
+    cv::cornerSubPix(img, c, cv::Size(5, 5), cv::Size(-1, -1),
+                     cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 40, 0.001));
+    std::vector<cv::Point3d> obj;
+    for (int r = 0; r < b.rows; r++)
+        for (int col = 0; col < b.cols; col++)
+            obj.emplace_back(col * b.col_spacing_m, r * b.row_spacing_m, 0);
+    double best = HUGE_VAL;
+    for (int turn = 0; turn < 2; turn++) {
+        std::vector<cv::Point2f> cc = c;
+        if (turn) std::reverse(cc.begin(), cc.end());
+        cv::Mat rvec, tvec;
+        cv::solvePnP(obj, cc, Kmat(K), Dmat(K), rvec, tvec);
+        double qq[4], tt[3];
+        rt_to_qt(rvec, tvec, qq, tt);
+        double e = rot_err_deg(qq, T.q);
+        if (e < best) {
+            best = e;
+            std::copy(qq, qq + 4, q);
+            std::copy(tt, tt + 3, t);
+        }
+    }
+    return true;
+}
+
+cv::Ptr<cv::aruco::CharucoBoard> cv_charuco(const mdq_board &b)
+{
+    auto board = cv::aruco::CharucoBoard::create(
+        b.squares_x, b.squares_y, static_cast<float>(b.col_spacing_m),
+        static_cast<float>(b.marker_size_m),
+        cv::aruco::getPredefinedDictionary(mdq_board_dictionary(b.dictionary, nullptr, nullptr)));
+    for (size_t i = 0; i < board->ids.size(); i++)
+        board->ids[i] = b.marker_first_id + static_cast<int>(i);
+    return board;
+}
+
+bool opencv_charuco(const mdq_board &b, const mdq_intrinsics &K, const cv::Mat &img, double q[4],
+                    double t[3])
+{
+    auto board = cv_charuco(b);
+    std::vector<std::vector<cv::Point2f>> mc;
+    std::vector<int> ids;
+    cv::aruco::detectMarkers(img, board->dictionary, mc, ids);
+    if (ids.empty()) return false;
+    std::vector<cv::Point2f> cc;
+    std::vector<int> cid;
+    cv::aruco::interpolateCornersCharuco(mc, ids, img, board, cc, cid, Kmat(K), Dmat(K));
+    if (cid.size() < 6) return false;
+    cv::Mat rvec, tvec;
+    if (!cv::aruco::estimatePoseCharucoBoard(cc, cid, board, Kmat(K), Dmat(K), rvec, tvec))
+        return false;
+    rt_to_qt(rvec, tvec, q, t);
+    return true;
+}
+
+std::string write_file(const std::string &name, const std::string &text)
+{
+    std::string p = "/tmp/test_grids_" + std::to_string(getpid()) + "_" + name;
+    std::ofstream(p) << text;
+    return p;
+}
+
+mdq_board_status load_text(const std::string &text, mdq_board *b, std::string *why)
+{
+    std::string p = write_file("board.yaml", text);
+    char err[400] = "";
+    mdq_board_status st = mdq_board_load(p.c_str(), b, err, sizeof err);
+    std::remove(p.c_str());
+    *why = err;
+    return st;
+}
+
+void test_yaml()
+{
+    mdq_board b;
+    std::string why;
+    // Kalibr's own checkerboard.yaml, as its wiki gives it.
+    CHECK(load_text("target_type: 'checkerboard' #gridtype\n"
+                    "targetCols: 6               #number of internal chessboard corners\n"
+                    "targetRows: 7               #number of internal chessboard corners\n"
+                    "rowSpacingMeters: 0.06      #size of one chessboard square [m]\n"
+                    "colSpacingMeters: 0.06      #size of one chessboard square [m]\n",
+                    &b, &why) == MDQ_BOARD_OK &&
+              b.target_type == MDQ_BOARD_CHECKERBOARD && b.cols == 6 && b.rows == 7 &&
+              mdq_board_ntags(&b) == 42 && mdq_board_corners_per_id(&b) == 1,
+          "Kalibr's checkerboard.yaml: %s", why.c_str());
+    double c[4][3];
+    CHECK(mdq_board_tag_corners(&b, 13, c) == MDQ_BOARD_OK && std::fabs(c[3][0] - 0.06) < 1e-12 &&
+              std::fabs(c[3][1] - 0.12) < 1e-12 && c[0][0] == c[3][0],
+          "checkerboard point 13 = (col 1, row 2) at (0.06, 0.12) m, four times");
+    CHECK(mdq_board_tag_corners(&b, 42, c) == MDQ_BOARD_E_ARG, "point 42 is not on a 6x7 board");
+    struct Bad {
+        const char *text, *says;
+    } bad[] = {
+        {"target_type: checkerboard\ntargetCols: 7\ntargetRows: 7\nrowSpacingMeters: 0.03\n"
+         "colSpacingMeters: 0.03\n", "even x odd"},
+        {"target_type: checkerboard\ntargetCols: 8\ntargetRows: 6\nrowSpacingMeters: 0.03\n"
+         "colSpacingMeters: 0.03\n", "turned 180 degrees"},
+        {"target_type: checkerboard\ntargetCols: 7\ntargetRows: 6\nrowSpacingMeters: 3\n"
+         "colSpacingMeters: 0.03\n", "in metres"},
+        {"target_type: checkerboard\ntargetCols: 7\ntargetRows: 6\nrowSpacingMeters: 0.03\n"
+         "colSpacingMeters: 0.0005\n", "in metres"},
+        {"target_type: checkerboard\ntargetCols: 7\ntargetRows: 6\nrowSpacingMeters: 0.03\n",
+         "colSpacingMeters missing"},
+        {"target_type: checkerboard\ntargetCols: 1\ntargetRows: 6\nrowSpacingMeters: 0.03\n"
+         "colSpacingMeters: 0.03\n", "targetCols"},
+        {"target_type: checkerboard\ntargetCols: 7\ntargetRows: 6\nrowSpacingMeters: 0.03\n"
+         "colSpacingMeters: 0.03\ntargetRow: 6\n", "did you mean"},
+        {"target_type: charuco\nsquaresX: 5\nsquaresY: 7\nsquareSize: 0.035\nmarkerSize: 0.04\n"
+         "dictionary: DICT_5X5_100\n", "markerSize"},
+        {"target_type: charuco\nsquaresX: 5\nsquaresY: 7\nsquareSize: 0.035\nmarkerSize: 0.026\n"
+         "dictionary: DICT_5X5_10\n", "dictionary"},
+        {"target_type: charuco\nsquaresX: 12\nsquaresY: 12\nsquareSize: 0.035\nmarkerSize: 0.026\n"
+         "dictionary: DICT_4X4_50\n", "do not fit"},
+        {"target_type: charuco\nsquaresX: 5\nsquaresY: 7\nsquareSize: 3.5\nmarkerSize: 2.6\n"
+         "dictionary: DICT_5X5_100\n", "in metres"},
+        {"target_type: circlegird\ntagCols: 6\n", "target_type must be"},
+    };
+    for (const Bad &x : bad) {
+        mdq_board_status st = load_text(x.text, &b, &why);
+        CHECK(st == MDQ_BOARD_E_PARSE && why.find(x.says) != std::string::npos,
+              "refused, saying '%s': %s", x.says, why.c_str());
+    }
+    CHECK(load_text("target_type: charuco\nsquaresX: 5\nsquaresY: 7\nsquareSize: 0.035\n"
+                    "markerSize: 0.026\ndictionary: DICT_5X5_100\nfirstId: 40\n", &b, &why) ==
+                  MDQ_BOARD_OK && b.cols == 4 && b.rows == 6 && b.marker_first_id == 40 &&
+              mdq_board_ntags(&b) == 24,
+          "charuco 5x7: 4x6 corners, markers from 40: %s", why.c_str());
+    for (const char *d : {"DICT_4X4_50", "DICT_5X5_100", "DICT_6X6_250", "DICT_7X7_1000",
+                          "DICT_ARUCO_ORIGINAL", "DICT_APRILTAG_36h11"}) {
+        int n = 0, bits = 0, id = mdq_board_dictionary(d, &n, &bits);
+        auto dict = cv::aruco::getPredefinedDictionary(id);
+        CHECK(id >= 0 && dict->bytesList.rows == n && dict->markerSize == bits,
+              "%s: %d markers of %d bits, OpenCV's %d of %d", d, n, bits, dict->bytesList.rows,
+              dict->markerSize);
+    }
+}
+
+// The ChArUco pattern and corners are OpenCV's.
+void test_charuco_geometry(const mdq_board &b)
+{
+    auto board = cv_charuco(b);
+    double worst = 0;
+    for (int id = 0; id < mdq_board_ntags(&b); id++) {
+        double c[4][3];
+        mdq_board_tag_corners(&b, id, c);
+        const cv::Point3f &o = board->chessboardCorners[id];
+        worst = std::max(worst, std::hypot(c[0][0] - o.x, c[0][1] - o.y));
+    }
+    CHECK(worst < 1e-6, "charuco corners = cv::aruco::CharucoBoard's chessboardCorners (%.2g m)",
+          worst);
+    // OpenCV's drawing at 40 px a square against ours sampled at the same pixel centres.
+    const int px = 40;
+    cv::Mat drawn;
+    board->draw(cv::Size(b.squares_x * px, b.squares_y * px), drawn, 0, 1);
+    mdq::BoardPattern pat;
+    std::string err;
+    CHECK(pat.init(b, &err), "BoardPattern of a charuco board: %s", err.c_str());
+    long differ = 0, total = 0;
+    for (int r = 0; r < drawn.rows; r++)
+        for (int c = 0; c < drawn.cols; c++) {
+            double x = (c + 0.5) / px * b.col_spacing_m, y = (r + 0.5) / px * b.col_spacing_m;
+            int ours = pat.sample(x, y, 1.0) > 0.5 ? 255 : 0;
+            differ += std::abs(ours - drawn.at<uint8_t>(r, c)) > 127;
+            total++;
+        }
+    // markers are resized by OpenCV to whole pixels: its cell edges may be off by a pixel
+    CHECK(differ < total / 50, "our charuco pattern = CharucoBoard::draw (%ld of %ld px differ)",
+          differ, total);
+}
+
+struct Stats {
+    double rot2 = 0, tr2 = 0, rot2_cv = 0, tr2_cv = 0, z2[6] = {0, 0, 0, 0, 0, 0};
+    int n = 0, found = 0, cv_found = 0, ids_bad = 0;
+    double sigma_px = 0;
+};
+
+// Render n views of board b, detect as mdq-detect does, compare with truth and OpenCV.
+Stats run_views(const mdq_board &b, const mdq_intrinsics &K, int n, unsigned seed, bool verbose)
+{
+    Stats s;
+    mdq::BoardPattern pat;
+    std::string err;
+    if (!pat.init(b, &err)) {
+        CHECK(false, "BoardPattern: %s", err.c_str());
+        return s;
+    }
+    mdq::TagDetector det;
+    mdq::DetectOptions dopt;
+    CHECK(det.init(b.family, dopt, &err), "TagDetector for %s: %s", b.family, err.c_str());
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> U(0, 1);
+    const double dists[] = {0.35, 0.5, 0.7, 0.9, 1.2};
+    const bool checker = b.target_type == MDQ_BOARD_CHECKERBOARD;
+    for (int i = 0; i < n; i++) {
+        double d = dists[i % 5] * (checker ? 1.0 : 0.9);
+        double tilt = (i % 3) * 25 * M_PI / 180 * (0.8 + 0.2 * U(rng));
+        double roll = 2 * M_PI * U(rng);   // any roll: upside down too
+        Truth T = make_pose(pat, K, d, tilt, roll, rng);
+        mdq::CameraRenderOptions ro;
+        ro.seed = seed * 1000 + i;
+        ro.roi = mdq::paper_roi(pat, K, T.q, T.t);
+        cv::Mat img = mdq::render_camera_image(pat, K, T.q, T.t, ro);
+        s.n++;
+        std::string why;
+        std::vector<mdq::TagObs> obs = mdq::detect_board_tags(det, b, img, K, &why);
+        mdq_board_pose P;
+        std::vector<int> used;
+        char e[256] = "";
+        bool ok = !obs.empty() && mdq::board_pose(b, K, obs, true, true, nullptr, &P, &used, e,
+                                                  sizeof e) == MDQ_BOARD_OK;
+        double qc[4], tc[3];
+        bool cv_ok = checker ? opencv_checkerboard(b, K, img, T, qc, tc)
+                             : opencv_charuco(b, K, img, qc, tc);
+        if (verbose)
+            std::printf("    view %2d: %.2f m, tilt %4.1f, roll %5.1f: %s%s\n", i, d,
+                        tilt * 180 / M_PI, roll * 180 / M_PI, ok ? "ok" : "no pose: ",
+                        ok ? "" : (why + e).c_str());
+        if (!ok || !cv_ok) continue;   // both or neither count
+        s.found++;
+        s.cv_found++;
+        // every id where its board point projects
+        double mx = 0, my = 0, e2 = 0;
+        for (const mdq::TagObs &o : obs) {
+            double c[4][3], px[1][2];
+            mdq_board_tag_corners(&b, o.id, c);
+            mdq_board_project(&K, T.q, T.t, c, 1, px, nullptr);
+            double ex = o.corners[0][0] - px[0][0], ey = o.corners[0][1] - px[0][1];
+            mx += ex;
+            my += ey;
+            e2 += ex * ex + ey * ey;
+            if (std::hypot(ex, ey) > 1.0) s.ids_bad++;
+        }
+        if (verbose)
+            std::printf("      corners - truth: mean (%.3f, %.3f) px, rms %.3f px\n",
+                        mx / obs.size(), my / obs.size(), std::sqrt(e2 / obs.size()));
+        double er = rot_err_deg(P.q, T.q), et = trans_err_mm(P.t, T.t);
+        s.rot2 += er * er;
+        s.tr2 += et * et;
+        double ecr = rot_err_deg(qc, T.q), ect = trans_err_mm(tc, T.t);
+        s.rot2_cv += ecr * ecr;
+        s.tr2_cv += ect * ect;
+        double e6[6];
+        mdq::pose_error6(T.q, T.t, P.q, P.t, e6);
+        for (int k = 0; k < 6; k++) s.z2[k] += e6[k] * e6[k] / (P.has_cov ? P.cov[k][k] : 1e-300);
+        s.sigma_px += P.sigma_px;
+        if (verbose)
+            std::printf("      ours %.4f deg %.3f mm (%d points, rms %.3f px, sigma %.3f px); "
+                        "OpenCV %.4f deg %.3f mm\n", er, et, P.ntags, P.rms_px, P.sigma_px, ecr,
+                        ect);
+    }
+    return s;
+}
+
+void report(const char *name, const Stats &s, int n_expected)
+{
+    int m = s.found;
+    std::printf("%s: %d of %d views with a pose (OpenCV too), ids off their point: %d\n", name, m,
+                s.n, s.ids_bad);
+    CHECK(m >= n_expected, "%s: %d views with a pose, want >= %d", name, m, n_expected);
+    CHECK(s.ids_bad == 0, "%s: %d points with the wrong id", name, s.ids_bad);
+    if (m == 0) return;
+    double r = std::sqrt(s.rot2 / m), t = std::sqrt(s.tr2 / m), rc = std::sqrt(s.rot2_cv / m),
+           tc = std::sqrt(s.tr2_cv / m);
+    std::printf("  pose error RMS: ours %.4f deg %.3f mm, OpenCV %.4f deg %.3f mm\n", r, t, rc, tc);
+    CHECK(r <= 1.03 * rc + 0.002, "%s: rotation error %.4f deg worse than OpenCV's %.4f", name, r,
+          rc);
+    CHECK(t <= 1.03 * tc + 0.02, "%s: translation error %.3f mm worse than OpenCV's %.3f", name, t,
+          tc);
+    double pooled = 0;
+    std::printf("  RMS(err/sigma):");
+    for (int k = 0; k < 6; k++) {
+        double z = std::sqrt(s.z2[k] / m);
+        pooled += s.z2[k];
+        std::printf(" %.2f", z);
+        CHECK(z >= 0.5 && z <= 1.7, "%s: axis %d RMS(err/sigma) %.2f outside [0.5, 1.7]", name, k,
+              z);
+    }
+    pooled = std::sqrt(pooled / (6.0 * m));
+    std::printf("  pooled %.2f, mean sigma %.3f px\n", pooled, s.sigma_px / m);
+    CHECK(pooled >= 0.7 && pooled <= 1.4, "%s: pooled RMS(err/sigma) %.2f outside [0.7, 1.4]",
+          name, pooled);
+}
+
+// A board cut by the image's right border: checkerboard refused with a reason, charuco
+// posed from what it shows.
+void test_partial(const mdq_board &b, const mdq_intrinsics &K)
+{
+    mdq::BoardPattern pat;
+    std::string err;
+    pat.init(b, &err);
+    mdq::TagDetector det;
+    det.init(b.family, mdq::DetectOptions(), &err);
+    std::mt19937_64 rng(7);
+    Truth T = make_pose(pat, K, 0.5, 0.2, 0.1, rng);
+    double cx[1][3] = {{(pat.extent_min[0] + pat.extent_max[0]) / 2,
+                        (pat.extent_min[1] + pat.extent_max[1]) / 2, 0}}, px[1][2];
+    mdq_board_project(&K, T.q, T.t, cx, 1, px, nullptr);
+    // move the camera so the board's centre is 100 px from the right border
+    double dx = (K.width - 100 - px[0][0]) / K.K[0] * T.t[2];
+    T.t[0] += dx;
+    mdq::CameraRenderOptions ro;
+    cv::Mat img = mdq::render_camera_image(pat, K, T.q, T.t, ro);
+    std::string why;
+    std::vector<mdq::TagObs> obs = mdq::detect_board_tags(det, b, img, K, &why);
+    if (b.target_type == MDQ_BOARD_CHECKERBOARD) {
+        CHECK(obs.empty() && why.find("whole") != std::string::npos,
+              "partial checkerboard refused with a reason: '%s'", why.c_str());
+        return;
+    }
+    mdq_board_pose P;
+    char e[256] = "";
+    mdq_board_status st = mdq::board_pose(b, K, obs, true, true, nullptr, &P, nullptr, e, sizeof e);
+    bool ok = st == MDQ_BOARD_OK;
+    CHECK(ok && P.ntags >= MDQ_BOARD_MIN_POINTS && P.ntags < mdq_board_ntags(&b) &&
+              rot_err_deg(P.q, T.q) < 0.5 && trans_err_mm(P.t, T.t) < 3,
+          "partial charuco: pose from %d of %d corners, %.3f deg %.2f mm off (%s%s)",
+          ok ? P.ntags : 0, mdq_board_ntags(&b), ok ? rot_err_deg(P.q, T.q) : -1.0,
+          ok ? trans_err_mm(P.t, T.t) : -1.0, why.c_str(), e);
+}
+
+}  // namespace
+
+int main(int argc, char **argv)
+{
+    int n = 24;
+    unsigned seed = 1;
+    bool verbose = false;
+    for (int i = 1; i < argc; i++) {
+        std::string a = argv[i];
+        if (a == "--n" && i + 1 < argc) n = std::atoi(argv[++i]);
+        else if (a == "--seed" && i + 1 < argc) seed = static_cast<unsigned>(std::atoi(argv[++i]));
+        else if (a == "--verbose") verbose = true;
+        else {
+            std::fprintf(stderr, "usage: test_grids [--n N] [--seed S] [--verbose]\n");
+            return 2;
+        }
+    }
+    cv::setNumThreads(1);
+    char err[400];
+    mdq_intrinsics K;
+    mdq_board cb, ch;
+    if (mdq_board_intrinsics_load(MDQ_SOURCE_DIR "/examples/camera_1280x720.yaml", &K, err,
+                                  sizeof err) != MDQ_BOARD_OK ||
+        mdq_board_load(MDQ_SOURCE_DIR "/examples/board_checkerboard.yaml", &cb, err, sizeof err) !=
+            MDQ_BOARD_OK ||
+        mdq_board_load(MDQ_SOURCE_DIR "/examples/board_charuco.yaml", &ch, err, sizeof err) !=
+            MDQ_BOARD_OK) {
+        std::fprintf(stderr, "test_grids: %s\n", err);
+        return 1;
+    }
+    auto t0 = std::chrono::steady_clock::now();
+    test_yaml();
+    test_charuco_geometry(ch);
+    report("checkerboard 7x6 inner, 30 mm", run_views(cb, K, n, seed, verbose), n * 9 / 10);
+    report("charuco 5x7, 35 mm", run_views(ch, K, n, seed + 100, verbose), n * 9 / 10);
+    test_partial(cb, K);
+    test_partial(ch, K);
+    std::printf("%.1f s\n", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    std::printf("%d passed, %d failed\n", g_pass, g_fail);
+    return g_fail != 0;
+}
