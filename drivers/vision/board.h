@@ -59,8 +59,10 @@
  * (tag_detections_t, mdq_board_tag_obs) carry one point per "tag": its four corners are
  * that point repeated, and mdq_board_estimate_pose uses corner 0 only (POINT COVARIANCE).
  * mdq_board_corners_per_id says how many corners of an id are distinct (4 or 1). Board
- * frame: origin at point 0, x along a row (right as printed), y down the rows, z into the
- * board (layout mdq's directions). tag_size holds the point pitch along x (m), tag_spacing 0.
+ * frame: x along a row (right as printed), y down the rows, z into the board (layout mdq's
+ * directions); origin at point 0 (checkerboard) or at the board's top-left outer corner
+ * (charuco, OpenCV's). tag_size holds the point pitch along x (m), tag_spacing 0; family
+ * is "checkerboard" or "charuco" (tagdetect.h's TagDetector takes it as a tagless family).
  *     target_type: checkerboard   # Kalibr's checkerboard keys, its files read as they are
  *     targetCols: 7               # INNER corners along a row, 2..64 (squares: 8)
  *     targetRows: 6               # inner corners down, 2..64 (squares: 7)
@@ -85,8 +87,9 @@
  *   Layout as cv::aruco::CharucoBoard::create and draw (OpenCV 4.6): square (x, y), x
  *   right, y down from the top-left of the printed board, is black when x + y is even;
  *   the others hold markers firstId, firstId + 1, .. in row-major order; point id = the
- *   ChArUco corner id; the board frame is OpenCV's with the origin moved to corner 0
- *   (OpenCV's origin is the board's top-left outer corner: t differs by one square).
+ *   ChArUco corner id, corner (col, row) at ((col + 1) squareSize, (row + 1) squareSize):
+ *   OpenCV's chessboardCorners, so T_cam_board is estimatePoseCharucoBoard's (tests/
+ *   test_grids.cpp checks the corners and the drawing against OpenCV's).
  *
  * INTRINSICS YAML: OpenCV FileStorage as calibrateCamera samples write it:
  *     camera_matrix (3x3), distortion_coefficients (1xN or Nx1, N in {0,4,5,8,12,14}),
