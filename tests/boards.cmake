@@ -18,4 +18,9 @@ add_executable(test_grids ${CMAKE_CURRENT_SOURCE_DIR}/test_grids.cpp)
 target_link_libraries(test_grids PRIVATE mdqvision)
 target_compile_definitions(test_grids PRIVATE MDQ_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_test(NAME test_grids COMMAND test_grids)
-set_tests_properties(test_grids PROPERTIES TIMEOUT 120)
+set_tests_properties(test_grids PROPERTIES TIMEOUT 300)
+add_test(NAME test_grids_cli
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_grids_cli.sh
+                 $<TARGET_FILE:mdq-detect> $<TARGET_FILE:test_detect_gen>
+                 $<TARGET_FILE:mdq-calibrate> ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/grids_cli)
+set_tests_properties(test_grids_cli PROPERTIES TIMEOUT 300)

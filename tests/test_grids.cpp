@@ -7,8 +7,9 @@
 //   - every point's id is the board's (each detected point within 1 px of the true
 //     projection of its id's board point);
 //   - the pose error against truth, RMS over the images, is no worse than OpenCV's own
-//     pipeline on the same images (checkerboard: findChessboardCorners + cornerSubPix +
-//     solvePnP, given the right one of its two orders; charuco: detectMarkers +
+//     pipeline on the same images (checkerboard: findChessboardCornersSB + cornerSubPix
+//     (11 x 11 window, OpenCV's tutorial's) + solvePnP, given the right one of its two
+//     orders; charuco: detectMarkers +
 //     interpolateCornersCharuco + estimatePoseCharucoBoard) in rotation and in translation
 //     (to within 3 % + 0.002 deg / 0.02 mm);
 //   - the covariance (board.h POINT COVARIANCE): RMS(err/sigma) pooled over the six axes in
@@ -116,8 +117,9 @@ bool opencv_checkerboard(const mdq_board &b, const mdq_intrinsics &K, const cv::
                          const Truth &T, double q[4], double t[3])
 {
     std::vector<cv::Point2f> c;
-    if (!cv::findChessboardCorners(img, cv::Size(b.cols, b.rows), c,
-                                   cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE))
+    // (findChessboardCornersSB: the classic findChessboardCorners gave the same poses after
+    // cornerSubPix, 10x slower)
+    if (!cv::findChessboardCornersSB(img, cv::Size(b.cols, b.rows), c, cv::CALIB_CB_NORMALIZE_IMAGE))
         return false;
     cv::cornerSubPix(img, c, cv::Size(5, 5), cv::Size(-1, -1),
                      cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 40, 0.001));
@@ -293,6 +295,7 @@ struct Stats {
     double rot2 = 0, tr2 = 0, rot2_cv = 0, tr2_cv = 0, z2[6] = {0, 0, 0, 0, 0, 0};
     int n = 0, found = 0, cv_found = 0, ids_bad = 0;
     double sigma_px = 0;
+    double t_render = 0, t_ours = 0, t_cv = 0;   /* s */
 };
 
 // Render n views of board b, detect as mdq-detect does, compare with truth and OpenCV.
@@ -320,7 +323,9 @@ Stats run_views(const mdq_board &b, const mdq_intrinsics &K, int n, unsigned see
         mdq::CameraRenderOptions ro;
         ro.seed = seed * 1000 + i;
         ro.roi = mdq::paper_roi(pat, K, T.q, T.t);
+        auto c0 = std::chrono::steady_clock::now();
         cv::Mat img = mdq::render_camera_image(pat, K, T.q, T.t, ro);
+        auto c1 = std::chrono::steady_clock::now();
         s.n++;
         std::string why;
         std::vector<mdq::TagObs> obs = mdq::detect_board_tags(det, b, img, K, &why);
@@ -329,9 +334,14 @@ Stats run_views(const mdq_board &b, const mdq_intrinsics &K, int n, unsigned see
         char e[256] = "";
         bool ok = !obs.empty() && mdq::board_pose(b, K, obs, true, true, nullptr, &P, &used, e,
                                                   sizeof e) == MDQ_BOARD_OK;
+        auto c2 = std::chrono::steady_clock::now();
         double qc[4], tc[3];
         bool cv_ok = checker ? opencv_checkerboard(b, K, img, T, qc, tc)
                              : opencv_charuco(b, K, img, qc, tc);
+        auto c3 = std::chrono::steady_clock::now();
+        s.t_render += std::chrono::duration<double>(c1 - c0).count();
+        s.t_ours += std::chrono::duration<double>(c2 - c1).count();
+        s.t_cv += std::chrono::duration<double>(c3 - c2).count();
         if (verbose)
             std::printf("    view %2d: %.2f m, tilt %4.1f, roll %5.1f: %s%s\n", i, d,
                         tilt * 180 / M_PI, roll * 180 / M_PI, ok ? "ok" : "no pose: ",
@@ -375,8 +385,9 @@ Stats run_views(const mdq_board &b, const mdq_intrinsics &K, int n, unsigned see
 void report(const char *name, const Stats &s, int n_expected)
 {
     int m = s.found;
-    std::printf("%s: %d of %d views with a pose (OpenCV too), ids off their point: %d\n", name, m,
-                s.n, s.ids_bad);
+    std::printf("%s: %d of %d views with a pose (OpenCV too), ids off their point: %d "
+                "(render %.1f s, mdq %.1f s, OpenCV %.1f s)\n", name, m, s.n, s.ids_bad,
+                s.t_render, s.t_ours, s.t_cv);
     CHECK(m >= n_expected, "%s: %d views with a pose, want >= %d", name, m, n_expected);
     CHECK(s.ids_bad == 0, "%s: %d points with the wrong id", name, s.ids_bad);
     if (m == 0) return;
