@@ -558,6 +558,28 @@ bool make_sheet(const BoardPattern &pat, const std::string &paper, const std::st
     int last = b.first_id + b.cols * b.rows - 1;
     double s_mm = b.tag_size / mm, g_mm = b.tag_spacing * b.tag_size / mm;
     const double ts = 3.2 * mm;
+    if (b.target_type != MDQ_BOARD_APRILGRID) {   // board.h POINT GRIDS
+        const bool ch = b.target_type == MDQ_BOARD_CHARUCO;
+        sh.items.push_back(text(M, fy + 16 * mm, ts,
+                                fmt("%s: %s, %d x %d squares, %d x %d inner corners (ids 0-%d)",
+                                    title.c_str(), ch ? "ChArUco" : "checkerboard", b.cols + 1,
+                                    b.rows + 1, b.cols, b.rows, last), true));
+        sh.items.push_back(text(M, fy + 21 * mm, ts,
+                                ch ? fmt("square %.2f mm, marker %.2f mm, %s, marker ids %d-%d",
+                                         b.col_spacing_m / mm, b.marker_size_m / mm, b.dictionary,
+                                         b.marker_first_id,
+                                         b.marker_first_id + (b.cols + 1) * (b.rows + 1) / 2 - 1)
+                                   : fmt("square %.2f mm wide (colSpacingMeters) x %.2f mm high "
+                                         "(rowSpacingMeters); top-left square black",
+                                         b.col_spacing_m / mm, b.row_spacing_m / mm)));
+        sh.items.push_back(text(M, fy + 26 * mm, ts,
+                                ch ? "origin (OpenCV's): top-left corner of the board's squares; "
+                                     "x right, y down, z into the board"
+                                   : "origin: the inner corner of the top-left black square; x "
+                                     "right, y down, z into the board"));
+        *sheet = sh;
+        return true;
+    }
     sh.items.push_back(text(M, fy + 16 * mm, ts,
                             fmt("%s: layout %s, %s, %d x %d tags, first id %d, last id %d",
                                 title.c_str(), pat.y_up() ? "kalibr" : "mdq", b.family, b.cols,
