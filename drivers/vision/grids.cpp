@@ -201,11 +201,17 @@ std::vector<TagObs> detect_charuco(const mdq_board &b, const cv::Mat &g, const m
     for (size_t i = 0; i < cc.size(); i++)
         if (inside(cc[i], g)) out.push_back(point_obs(cid[i], cc[i], K));
     std::sort(out.begin(), out.end(), [](const TagObs &a, const TagObs &c) { return a.id < c.id; });
-    if (out.empty() && why) {
-        char buf[160];
-        std::snprintf(buf, sizeof buf, "charuco: %d marker(s) found but no corner between them",
-                      static_cast<int>(kept_ids.size()));
-        *why = buf;
+    if (static_cast<int>(out.size()) < MDQ_BOARD_MIN_POINTS) {
+        if (why) {
+            char buf[200];
+            std::snprintf(buf, sizeof buf,
+                          "charuco: %d corner(s) next to %d marker(s) found, a pose needs %d: "
+                          "bring more of the board into view",
+                          static_cast<int>(out.size()), static_cast<int>(kept_ids.size()),
+                          MDQ_BOARD_MIN_POINTS);
+            *why = buf;
+        }
+        out.clear();
     }
     return out;
 }

@@ -25,7 +25,7 @@
  * CHARUCO: cv::aruco::detectMarkers with the board's dictionary (markers not of the board
  * dropped), cv::aruco::interpolateCornersCharuco (local homographies, no camera model; its
  * cornerSubPix), corner ids as OpenCV's. A partial board gives the corners next to found
- * markers; board.h's pose needs MDQ_BOARD_MIN_POINTS of them.
+ * markers; fewer than board.h's MDQ_BOARD_MIN_POINTS are refused here (empty, *why).
  *
  * SADDLE REFINEMENT (both): every point is refined again with cv::cornerSubPix, alone, in a
  * window of half-size ratio x (the distance to its nearest neighbour point), clamped to

@@ -429,6 +429,32 @@ std::string fmt(const char *f, ...)
 
 }  // namespace
 
+// make_sheet's footer lines for a POINT GRID board (board.h), from baseline fy (sheet m).
+static void grid_footer(const mdq_board &b, const std::string &title, double M, double fy,
+                        std::vector<SheetItem> *items)
+{
+    const double mm = 0.001, ts = 3.2 * mm;
+    const bool ch = b.target_type == MDQ_BOARD_CHARUCO;
+    const int last = b.cols * b.rows - 1;
+    items->push_back(text(M, fy + 16 * mm, ts,
+                        fmt("%s: %s, %d x %d squares, %d x %d inner corners (ids 0-%d)",
+                            title.c_str(), ch ? "ChArUco" : "checkerboard", b.cols + 1,
+                            b.rows + 1, b.cols, b.rows, last), true));
+    items->push_back(text(M, fy + 21 * mm, ts,
+                        ch ? fmt("square %.2f mm, marker %.2f mm, %s, marker ids %d-%d",
+                                 b.col_spacing_m / mm, b.marker_size_m / mm, b.dictionary,
+                                 b.marker_first_id,
+                                 b.marker_first_id + (b.cols + 1) * (b.rows + 1) / 2 - 1)
+                           : fmt("square %.2f mm wide (colSpacingMeters) x %.2f mm high "
+                                 "(rowSpacingMeters); top-left square black",
+                                 b.col_spacing_m / mm, b.row_spacing_m / mm)));
+    items->push_back(text(M, fy + 26 * mm, ts,
+                        ch ? "origin (OpenCV's): top-left corner of the board's squares; "
+                             "x right, y down, z into the board"
+                           : "origin: the inner corner of the top-left black square; x "
+                             "right, y down, z into the board"));
+}
+
 const PaperSize *paper_sizes(int *n)
 {
     if (n) *n = static_cast<int>(sizeof kPapers / sizeof kPapers[0]);
@@ -559,24 +585,7 @@ bool make_sheet(const BoardPattern &pat, const std::string &paper, const std::st
     double s_mm = b.tag_size / mm, g_mm = b.tag_spacing * b.tag_size / mm;
     const double ts = 3.2 * mm;
     if (b.target_type != MDQ_BOARD_APRILGRID) {   // board.h POINT GRIDS
-        const bool ch = b.target_type == MDQ_BOARD_CHARUCO;
-        sh.items.push_back(text(M, fy + 16 * mm, ts,
-                                fmt("%s: %s, %d x %d squares, %d x %d inner corners (ids 0-%d)",
-                                    title.c_str(), ch ? "ChArUco" : "checkerboard", b.cols + 1,
-                                    b.rows + 1, b.cols, b.rows, last), true));
-        sh.items.push_back(text(M, fy + 21 * mm, ts,
-                                ch ? fmt("square %.2f mm, marker %.2f mm, %s, marker ids %d-%d",
-                                         b.col_spacing_m / mm, b.marker_size_m / mm, b.dictionary,
-                                         b.marker_first_id,
-                                         b.marker_first_id + (b.cols + 1) * (b.rows + 1) / 2 - 1)
-                                   : fmt("square %.2f mm wide (colSpacingMeters) x %.2f mm high "
-                                         "(rowSpacingMeters); top-left square black",
-                                         b.col_spacing_m / mm, b.row_spacing_m / mm)));
-        sh.items.push_back(text(M, fy + 26 * mm, ts,
-                                ch ? "origin (OpenCV's): top-left corner of the board's squares; "
-                                     "x right, y down, z into the board"
-                                   : "origin: the inner corner of the top-left black square; x "
-                                     "right, y down, z into the board"));
+        grid_footer(b, title, M, fy, &sh.items);
         *sheet = sh;
         return true;
     }
