@@ -24,3 +24,13 @@ add_test(NAME test_grids_cli
                  $<TARGET_FILE:mdq-detect> $<TARGET_FILE:test_detect_gen>
                  $<TARGET_FILE:mdq-calibrate> ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/grids_cli)
 set_tests_properties(test_grids_cli PROPERTIES TIMEOUT 300)
+# Through the daemon: mdq-detect's tag_detections_t of checkerboard / ChArUco points -> mdqd.
+foreach(grid checkerboard charuco)
+  add_test(NAME test_grids_mdqd_${grid}
+           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_grids_mdqd.sh
+                   $<TARGET_FILE:mdq-detect> $<TARGET_FILE:test_detect_gen>
+                   $<TARGET_FILE:make_station_log> $<TARGET_FILE:mdqd> ${CMAKE_SOURCE_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/grids_mdqd_${grid})
+  set_tests_properties(test_grids_mdqd_${grid} PROPERTIES TIMEOUT 300 LABELS integration
+                       ENVIRONMENT GRID_BOARD=board_${grid}.yaml)
+endforeach()

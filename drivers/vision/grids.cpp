@@ -76,6 +76,27 @@ void refine_saddles(const cv::Mat &g, double ratio, std::vector<cv::Point2f> *pt
     }
 }
 
+// grids.h OUTPUT decision_margin: the grey-level range over 8 points on a circle of radius
+// 0.25 x the distance to the nearest other point (a saddle's circle crosses both colours).
+void set_contrast(const cv::Mat &g, std::vector<TagObs> *obs)
+{
+    for (TagObs &o : *obs) {
+        double nd = HUGE_VAL;
+        for (const TagObs &p : *obs)
+            if (&p != &o)
+                nd = std::min(nd, std::hypot(p.center[0] - o.center[0], p.center[1] - o.center[1]));
+        if (!std::isfinite(nd)) nd = 8;
+        double lo = HUGE_VAL, hi = -HUGE_VAL;
+        for (int k = 0; k < 8; k++) {
+            double a = k * M_PI / 4, v = grey_at(g, o.center[0] + 0.25 * nd * std::cos(a),
+                                                  o.center[1] + 0.25 * nd * std::sin(a));
+            lo = std::min(lo, v);
+            hi = std::max(hi, v);
+        }
+        o.decision_margin = static_cast<float>(hi - lo);
+    }
+}
+
 // grids.h CHECKERBOARD: HANDEDNESS and COLOUR on OpenCV's row-major corners c (cols x rows).
 bool order_checkerboard(const mdq_board &b, const cv::Mat &g, std::vector<cv::Point2f> *c,
                         std::string *why)
@@ -147,6 +168,7 @@ std::vector<TagObs> detect_checkerboard(const mdq_board &b, const cv::Mat &g,
     }
     refine_saddles(g, MDQ_GRID_SUBPIX_CHECKER, &c);
     for (int i = 0; i < static_cast<int>(c.size()); i++) out.push_back(point_obs(i, c[i], K));
+    set_contrast(g, &out);
     return out;
 }
 
@@ -201,6 +223,7 @@ std::vector<TagObs> detect_charuco(const mdq_board &b, const cv::Mat &g, const m
     for (size_t i = 0; i < cc.size(); i++)
         if (inside(cc[i], g)) out.push_back(point_obs(cid[i], cc[i], K));
     std::sort(out.begin(), out.end(), [](const TagObs &a, const TagObs &c) { return a.id < c.id; });
+    set_contrast(g, &out);
     if (static_cast<int>(out.size()) < MDQ_BOARD_MIN_POINTS) {
         if (why) {
             char buf[200];

@@ -6,7 +6,11 @@
  * OUTPUT: one TagObs per point found, as tagdetect.h's tags are (board.h POINT GRIDS):
  * id = the point's id, corners[0..3] = the point (distorted pixels, OpenCV's convention),
  * corners_ud[0..3] = the point undistorted (K, no distortion), center = the point,
- * refined = false, cell_across_px = 0, hamming 0. Sorted by id. So the callers of
+ * refined = false, cell_across_px = 0, hamming 0, decision_margin = the grey-level contrast
+ * around the point (the range of 8 samples on a circle of 0.25 x the distance to the
+ * nearest other point: a saddle's circle crosses both colours), so a consumer's margin
+ * threshold (mdqd's min_decision_margin, 20) keeps the points of a readable board. Sorted
+ * by id. So the callers of
  * kalibrgrid.h's detect_board_tags and tagdetect.h's board_pose (mdq-detect, the tests)
  * take any board type the same way.
  *
