@@ -2,15 +2,17 @@
 // reads them: the board YAML (Kalibr's checkerboard file as Kalibr ships it, ranges refused
 // with units, a 180-degree symmetric checkerboard refused naming the fix), the pattern
 // against OpenCV's own (cv::aruco::CharucoBoard geometry and draw()), and on images rendered
-// through examples/camera_1280x720.yaml (blur 0.7 px, noise 1.5 grey levels) at 0.35-1.2 m,
-// tilts 0-50 deg and any roll (the board turned upside down included):
+// through examples/camera_1280x720.yaml (blur 0.7 px, noise 1.5 grey levels) at 0.35-1.2 m
+// (circle grid 0.45-1.05 m), tilts 0-50 deg and any roll (the board turned upside down
+// included), for examples/board_{checkerboard,charuco,circlegrid}.yaml:
 //   - every point's id is the board's (each detected point within 1 px of the true
 //     projection of its id's board point);
 //   - the pose error against truth, RMS over the images, is no worse than OpenCV's own
 //     pipeline on the same images (checkerboard: findChessboardCornersSB + cornerSubPix
 //     (11 x 11 window, OpenCV's tutorial's) + solvePnP, given the right one of its two
 //     orders; charuco: detectMarkers +
-//     interpolateCornersCharuco + estimatePoseCharucoBoard) in rotation and in translation
+//     interpolateCornersCharuco + estimatePoseCharucoBoard; circle grid: findCirclesGrid +
+//     solvePnP, the better of two orders) in rotation and in translation
 //     (to within 3 % + 0.002 deg / 0.02 mm);
 //   - the covariance (board.h POINT COVARIANCE): RMS(err/sigma) pooled over the six axes in
 //     [0.7, 1.4], each axis in [0.5, 1.7];
@@ -145,6 +147,36 @@ bool opencv_checkerboard(const mdq_board &b, const mdq_intrinsics &K, const cv::
     return true;
 }
 
+// OpenCV's circle grid pipeline: findCirclesGrid + solvePnP; of its order and the order
+// turned 180 degrees the pose nearer the truth.
+bool opencv_circlegrid(const mdq_board &b, const mdq_intrinsics &K, const cv::Mat &img,
+                       const Truth &T, double q[4], double t[3])
+{
+    std::vector<cv::Point2f> c;
+    if (!cv::findCirclesGrid(img, cv::Size(b.cols, b.rows), c, cv::CALIB_CB_ASYMMETRIC_GRID))
+        return false;
+    std::vector<cv::Point3d> obj;
+    for (int r = 0; r < b.rows; r++)
+        for (int col = 0; col < b.cols; col++)
+            obj.emplace_back((2 * col + r % 2) * b.col_spacing_m, r * b.row_spacing_m, 0);
+    double best = HUGE_VAL;
+    for (int turn = 0; turn < 2; turn++) {
+        std::vector<cv::Point2f> cc = c;
+        if (turn) std::reverse(cc.begin(), cc.end());
+        cv::Mat rvec, tvec;
+        cv::solvePnP(obj, cc, Kmat(K), Dmat(K), rvec, tvec);
+        double qq[4], tt[3];
+        rt_to_qt(rvec, tvec, qq, tt);
+        double e = rot_err_deg(qq, T.q);
+        if (e < best) {
+            best = e;
+            std::copy(qq, qq + 4, q);
+            std::copy(tt, tt + 3, t);
+        }
+    }
+    return true;
+}
+
 cv::Ptr<cv::aruco::CharucoBoard> cv_charuco(const mdq_board &b)
 {
     auto board = cv::aruco::CharucoBoard::create(
@@ -237,6 +269,12 @@ void test_yaml()
         {"target_type: charuco\nsquaresX: 5\nsquaresY: 7\nsquareSize: 3.5\nmarkerSize: 2.6\n"
          "dictionary: DICT_5X5_100\n", "in metres"},
         {"target_type: circlegird\ntagCols: 6\n", "target_type must be"},
+        {"target_type: 'circlegrid'\ntargetCols: 6\ntargetRows: 7\nspacingMeters: 0.02\n"
+         "asymmetricGrid: False\n", "print an asymmetric one"},
+        {"target_type: circlegrid\ntargetCols: 4\ntargetRows: 10\nspacingMeters: 0.02\n"
+         "asymmetricGrid: true\n", "odd targetRows"},
+        {"target_type: circlegrid\ntargetCols: 4\ntargetRows: 11\nspacingMeters: 20\n"
+         "asymmetricGrid: true\n", "spacingMeters"},
     };
     for (const Bad &x : bad) {
         mdq_board_status st = load_text(x.text, &b, &why);
@@ -316,7 +354,8 @@ Stats run_views(const mdq_board &b, const mdq_intrinsics &K, int n, unsigned see
     const double dists[] = {0.35, 0.5, 0.7, 0.9, 1.2};
     const bool checker = b.target_type == MDQ_BOARD_CHECKERBOARD;
     for (int i = 0; i < n; i++) {
-        double d = dists[i % 5] * (checker ? 1.0 : 0.9);
+        double d = b.target_type == MDQ_BOARD_CIRCLEGRID ? 0.45 + 0.15 * (i % 5)   // 8 mm dots
+                                                         : dists[i % 5] * (checker ? 1.0 : 0.9);
         double tilt = (i % 3) * 25 * M_PI / 180 * (0.8 + 0.2 * U(rng));
         double roll = 2 * M_PI * U(rng);   // any roll: upside down too
         Truth T = make_pose(pat, K, d, tilt, roll, rng);
@@ -337,7 +376,8 @@ Stats run_views(const mdq_board &b, const mdq_intrinsics &K, int n, unsigned see
         auto c2 = std::chrono::steady_clock::now();
         double qc[4], tc[3];
         bool cv_ok = checker ? opencv_checkerboard(b, K, img, T, qc, tc)
-                             : opencv_charuco(b, K, img, qc, tc);
+                     : b.target_type == MDQ_BOARD_CIRCLEGRID ? opencv_circlegrid(b, K, img, T, qc, tc)
+                                                             : opencv_charuco(b, K, img, qc, tc);
         auto c3 = std::chrono::steady_clock::now();
         s.t_render += std::chrono::duration<double>(c1 - c0).count();
         s.t_ours += std::chrono::duration<double>(c2 - c1).count();
@@ -470,12 +510,14 @@ int main(int argc, char **argv)
     cv::setNumThreads(1);
     char err[400];
     mdq_intrinsics K;
-    mdq_board cb, ch;
+    mdq_board cb, ch, cg;
     if (mdq_board_intrinsics_load(MDQ_SOURCE_DIR "/examples/camera_1280x720.yaml", &K, err,
                                   sizeof err) != MDQ_BOARD_OK ||
         mdq_board_load(MDQ_SOURCE_DIR "/examples/board_checkerboard.yaml", &cb, err, sizeof err) !=
             MDQ_BOARD_OK ||
         mdq_board_load(MDQ_SOURCE_DIR "/examples/board_charuco.yaml", &ch, err, sizeof err) !=
+            MDQ_BOARD_OK ||
+        mdq_board_load(MDQ_SOURCE_DIR "/examples/board_circlegrid.yaml", &cg, err, sizeof err) !=
             MDQ_BOARD_OK) {
         std::fprintf(stderr, "test_grids: %s\n", err);
         return 1;
@@ -485,6 +527,8 @@ int main(int argc, char **argv)
     test_charuco_geometry(ch);
     report("checkerboard 7x6 inner, 30 mm", run_views(cb, K, n, seed, verbose), n * 9 / 10);
     report("charuco 5x7, 35 mm", run_views(ch, K, n, seed + 100, verbose), n * 9 / 10);
+    report("circlegrid 4x11 asymmetric, 20 mm", run_views(cg, K, n, seed + 200, verbose),
+           n * 9 / 10);
     test_partial(cb, K);
     test_partial(ch, K);
     std::printf("%.1f s\n", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());

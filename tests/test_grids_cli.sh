@@ -1,5 +1,5 @@
 #!/bin/sh
-# Checkerboard and ChArUco boards as a user runs them (board.h POINT GRIDS): rendered stations
+# Checkerboard, ChArUco and circle-grid boards as a user runs them (board.h POINT GRIDS): rendered stations
 # with a known X (test_detect_gen) -> mdq-detect --csv --corners --debug-dir -> join-csv ->
 # mdq-calibrate (X within 0.5 mm / 0.05 deg of the truth), and --method reprojection on the
 # corners CSV (one row per point, corner 0, ids on the board). Then the refusals: a
@@ -13,7 +13,7 @@ rm -rf "$W" && mkdir -p "$W"
 cd "$W"
 fail=0
 bad() { echo "FAIL: $*"; fail=1; }
-for t in checkerboard charuco; do
+for t in checkerboard charuco circlegrid; do
     B=$SRC/examples/board_$t.yaml
     mkdir -p "$t" && "$GEN" "$B" "$K" "$t" 8 3 0.45 0.7 > /dev/null
     "$DET" --quiet --intrinsics "$K" --board "$B" --csv "$t.csv" --corners "$t.corners.csv" \
@@ -23,7 +23,7 @@ for t in checkerboard charuco; do
 import csv, sys
 rows = list(csv.DictReader(open(sys.argv[1])))
 cor = list(csv.DictReader(open(sys.argv[2])))
-n = 42 if sys.argv[3] == "checkerboard" else 24
+n = {"checkerboard": 42, "charuco": 24, "circlegrid": 44}[sys.argv[3]]
 assert len(rows) == 8, len(rows)
 assert all(r["cov_00"] and r["cov_55"] and float(r["cov_33"]) > 0 for r in rows)
 assert all(c["corner"] == "0" for c in cor), "a point has corner 0 only"
@@ -31,7 +31,7 @@ for r in rows:
     ids = [int(c["tag_id"]) for c in cor if c["image"] == r["image"]]
     assert len(ids) == len(set(ids)) == int(r["tags"]), (r["image"], len(ids), r["tags"])
     assert all(0 <= i < n for i in ids)
-    if sys.argv[3] == "checkerboard":
+    if sys.argv[3] != "charuco":
         assert len(ids) == n
 print("%s: %d poses, %d corner rows" % (sys.argv[3], len(rows), len(cor)))
 PY

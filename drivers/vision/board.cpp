@@ -361,7 +361,8 @@ bool pose_covariance(const std::vector<cv::Point3d> &obj, const std::vector<cv::
 // floored at floor_px; every point counted once.
 bool point_covariance(const std::vector<cv::Point3d> &obj, const std::vector<cv::Point2d> &img,
                       const double q[4], const double t[3], const cv::Mat &Km, const cv::Mat &D,
-                      double floor_px, double cov[6][6], double *sigma_px)
+                      double floor_px, const std::vector<cv::Point2d> *bias_px,
+                      double cov[6][6], double *sigma_px)
 {
     const size_t n = obj.size();
     if (n < 4 || img.size() != n) return false;
@@ -372,15 +373,60 @@ bool point_covariance(const std::vector<cv::Point3d> &obj, const std::vector<cv:
     double sc = std::sqrt(ssr / (2.0 * static_cast<double>(n) - 6.0));
     if (!(sc >= floor_px)) sc = floor_px;   // also catches NaN
     if (!(sc > 0)) return false;
+    cv::Mat gb = cv::Mat::zeros(6, 1, CV_64F);   // POINT COVARIANCE: CIRCLE BIAS
+    if (bias_px && bias_px->size() == n) {
+        cv::Mat u(static_cast<int>(2 * n), 1, CV_64F);
+        for (size_t i = 0; i < n; i++) {
+            u.at<double>(static_cast<int>(2 * i)) = (*bias_px)[i].x;
+            u.at<double>(static_cast<int>(2 * i + 1)) = (*bias_px)[i].y;
+        }
+        gb = A * (J.t() * u);
+    }
     for (int i = 0; i < 6; i++)
         for (int j = 0; j < 6; j++) {
-            cov[i][j] = sc * sc * 0.5 * (A.at<double>(i, j) + A.at<double>(j, i));
+            cov[i][j] = sc * sc * 0.5 * (A.at<double>(i, j) + A.at<double>(j, i)) +
+                        gb.at<double>(i) * gb.at<double>(j);
             if (!std::isfinite(cov[i][j])) return false;
         }
     for (int i = 0; i < 6; i++)
         if (!(cov[i][i] > 0)) return false;
     *sigma_px = sc;
     return true;
+}
+
+// board.h POINT COVARIANCE, CIRCLE BIAS: the centre of each circle's image (the area
+// centroid of its projected outline, 64 points) minus the image of its centre, px.
+void circle_bias(const std::vector<cv::Point3d> &obj, const double q[4], const double t[3],
+                 double r, const cv::Mat &Km, const cv::Mat &D, std::vector<cv::Point2d> *out)
+{
+    const int m = 64;
+    cv::Mat rvec = q_to_rvec(q), tvec = (cv::Mat_<double>(3, 1) << t[0], t[1], t[2]);
+    std::vector<cv::Point3d> pts;
+    for (const cv::Point3d &c : obj) {
+        pts.push_back(c);
+        for (int k = 0; k < m; k++)
+            pts.emplace_back(c.x + r * std::cos(2 * M_PI * k / m), c.y + r * std::sin(2 * M_PI * k / m),
+                             0.0);
+    }
+    std::vector<cv::Point2d> px;
+    cv::projectPoints(pts, rvec, tvec, Km, D, px);
+    out->clear();
+    for (size_t i = 0; i < obj.size(); i++) {
+        const cv::Point2d *o = &px[i * (m + 1) + 1];
+        double A = 0, cx = 0, cy = 0;
+        for (int k = 0; k < m; k++) {   // shoelace centroid
+            const cv::Point2d &a = o[k], &b = o[(k + 1) % m];
+            double w = a.x * b.y - b.x * a.y;
+            A += w;
+            cx += (a.x + b.x) * w;
+            cy += (a.y + b.y) * w;
+        }
+        if (std::fabs(A) < 1e-12) {
+            out->clear();
+            return;
+        }
+        out->emplace_back(cx / (3 * A) - px[i * (m + 1)].x, cy / (3 * A) - px[i * (m + 1)].y);
+    }
 }
 
 // board.h POINT GRIDS: the pose from corner 0 of every observed point (an id once), all in
@@ -438,9 +484,15 @@ mdq_board_status points_pose(const mdq_board *board, const mdq_intrinsics *K,
     p.rms_px = rms_of(obj, img, rvec, tvec, Km, D);
     p.alt_rms_px = p.best_rms_px = p.rms_px;
     if (!opt.skip_refine) {
-        p.has_cov = point_covariance(obj, img, p.q, p.t, Km, D,
-                                     std::max(0.0, opt.cov_point_sigma_floor_px), p.cov,
-                                     &p.sigma_px) ? 1 : 0;
+        std::vector<cv::Point2d> bias;
+        if (board->target_type == MDQ_BOARD_CIRCLEGRID)
+            circle_bias(obj, p.q, p.t, MDQ_BOARD_CIRCLE_DIAMETER * board->col_spacing_m / 2, Km,
+                        D, &bias);
+        const double floor_px = board->target_type == MDQ_BOARD_CIRCLEGRID
+                                    ? opt.cov_circle_sigma_floor_px
+                                    : opt.cov_point_sigma_floor_px;
+        p.has_cov = point_covariance(obj, img, p.q, p.t, Km, D, std::max(0.0, floor_px),
+                                     bias.empty() ? nullptr : &bias, p.cov, &p.sigma_px) ? 1 : 0;
         if (!p.has_cov) {
             std::memset(p.cov, 0, sizeof p.cov);
             p.sigma_px = 0;
@@ -531,6 +583,11 @@ static const char *const checkerboard_keys[] = {"target_type", "targetCols", "ta
                                                 "rowSpacingMeters", "colSpacingMeters", "name"};
 static const char *const charuco_keys[] = {"target_type", "squaresX", "squaresY", "squareSize",
                                            "markerSize", "dictionary", "firstId", "name"};
+static const char *const circlegrid_keys[] = {"target_type", "targetCols", "targetRows",
+                                              "spacingMeters", "asymmetricGrid", "name"};
+static const char *const kalibr_not_circlegrid_keys[] = {
+    "tagCols", "tagRows", "tagSize", "tagSpacing", "rowSpacingMeters", "colSpacingMeters",
+    "codeOffset"};
 // Kalibr's keys of its other target types: read and ignored in a checkerboard file.
 static const char *const kalibr_not_checkerboard_keys[] = {
     "tagCols", "tagRows", "tagSize", "tagSpacing", "spacingMeters", "asymmetricGrid",
@@ -620,6 +677,47 @@ mdq_board_status load_checkerboard(const mdq_yaml_doc *root, const char *path, m
     return MDQ_BOARD_OK;
 }
 
+// board.h POINT GRIDS: target_type circlegrid (Kalibr's keys).
+mdq_board_status load_circlegrid(const mdq_yaml_doc *root, const char *path, mdq_board *board,
+                                 char *err, size_t errlen)
+{
+    char kerr[512];
+    if (mdq_yaml_check_keys(root, circlegrid_keys,
+                            sizeof circlegrid_keys / sizeof circlegrid_keys[0],
+                            kalibr_not_circlegrid_keys,
+                            sizeof kalibr_not_circlegrid_keys / sizeof kalibr_not_circlegrid_keys[0],
+                            kerr, sizeof kerr) != 0)
+        return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: %s", path, kerr);
+    mdq_board b{};
+    b.target_type = MDQ_BOARD_CIRCLEGRID;
+    MDQ_TRY(read_count(root, path, "targetCols", 2, "circles per row", &b.cols, err, errlen));
+    MDQ_TRY(read_count(root, path, "targetRows", 2, "rows of circles", &b.rows, err, errlen));
+    MDQ_TRY(read_length(root, path, "spacingMeters", "circle spacing", &b.col_spacing_m, err,
+                        errlen));
+    std::string a = "false";
+    const mdq_yaml_entry *asym = mdq_yaml_get(root, "asymmetricGrid");
+    if (asym && !read_string(asym, &a)) a = "?";
+    if (a == "true" || a == "True") b.asymmetric_grid = 1;
+    else if (a != "false" && a != "False")
+        return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: asymmetricGrid must be true or false",
+                    path);
+    if (!b.asymmetric_grid)
+        return fail(MDQ_BOARD_E_PARSE, err, errlen,
+                    "%s: a symmetric circle grid looks the same turned 180 degrees, so its pose "
+                    "is ambiguous: print an asymmetric one (asymmetricGrid: true, an odd "
+                    "targetRows, e.g. targetCols 4, targetRows 11)", path);
+    if (b.rows % 2 == 0)
+        return fail(MDQ_BOARD_E_PARSE, err, errlen,
+                    "%s: an asymmetric circle grid of %d rows looks the same turned 180 degrees: "
+                    "print one with an odd targetRows (e.g. %d)", path, b.rows, b.rows + 1);
+    MDQ_TRY(read_name(root, path, &b, err, errlen));
+    std::snprintf(b.family, sizeof b.family, "circlegrid");
+    b.row_spacing_m = b.col_spacing_m;
+    b.tag_size = b.col_spacing_m;
+    *board = b;
+    return MDQ_BOARD_OK;
+}
+
 // board.h POINT GRIDS: target_type charuco.
 mdq_board_status load_charuco(const mdq_yaml_doc *root, const char *path, mdq_board *board,
                               char *err, size_t errlen)
@@ -687,13 +785,14 @@ mdq_board_status mdq_board_load(const char *path_in, mdq_board *board, char *err
         bool typed = read_string(mdq_yaml_get(root, "target_type"), &type);
         if (typed && type == "checkerboard") return load_checkerboard(root, path, board, err, errlen);
         if (typed && type == "charuco") return load_charuco(root, path, board, err, errlen);
+        if (typed && type == "circlegrid") return load_circlegrid(root, path, board, err, errlen);
         char kerr[512];
         if (mdq_yaml_check_keys(root, board_keys, n_board_keys, kalibr_other_keys,
                                 n_kalibr_other_keys, kerr, sizeof kerr) != 0)
             return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: %s", path, kerr);
         if (!typed || type != "aprilgrid")
             return fail(MDQ_BOARD_E_PARSE, err, errlen,
-                        "%s: target_type must be aprilgrid, checkerboard or charuco", path);
+                        "%s: target_type must be aprilgrid, checkerboard, charuco or circlegrid", path);
         mdq_board b{};   // every field zero
         if (!read_int(mdq_yaml_get(root, "tagCols"), &b.cols) || b.cols < 1 ||
             b.cols > MDQ_BOARD_MAX_SIDE)
@@ -852,6 +951,7 @@ const char *mdq_board_target_type_name(int t)
     case MDQ_BOARD_APRILGRID: return "aprilgrid";
     case MDQ_BOARD_CHECKERBOARD: return "checkerboard";
     case MDQ_BOARD_CHARUCO: return "charuco";
+    case MDQ_BOARD_CIRCLEGRID: return "circlegrid";
     }
     return nullptr;
 }
@@ -886,10 +986,12 @@ mdq_board_status mdq_board_tag_corners(const mdq_board *board, int id, double ob
     if (k < 0 || k >= static_cast<long>(board->cols) * board->rows) return MDQ_BOARD_E_ARG;
     int row = static_cast<int>(k / board->cols), col = static_cast<int>(k % board->cols);
     if (board->target_type != MDQ_BOARD_APRILGRID) { // board.h POINT GRIDS: one point, 4 times
-        // charuco: OpenCV's frame, corner (col, row) at ((col + 1) s, (row + 1) s)
+        // charuco: OpenCV's frame, corner (col, row) at ((col + 1) s, (row + 1) s);
+        // circlegrid: ((2 col + row % 2) s, row s)
         int off = board->target_type == MDQ_BOARD_CHARUCO ? 1 : 0;
+        double xc = board->target_type == MDQ_BOARD_CIRCLEGRID ? 2 * col + row % 2 : col + off;
         for (int i = 0; i < 4; i++) {
-            obj[i][0] = (col + off) * board->col_spacing_m;
+            obj[i][0] = xc * board->col_spacing_m;
             obj[i][1] = (row + off) * board->row_spacing_m;
             obj[i][2] = 0.0;
         }
@@ -950,6 +1052,7 @@ void mdq_board_pose_options_default(mdq_board_pose_options *opt)
     opt->cov_edge_bias_px = nullptr;
     opt->cov_edge_sigma_floor_px = MDQ_BOARD_COV_EDGE_SIGMA_FLOOR_PX;
     opt->cov_point_sigma_floor_px = MDQ_BOARD_COV_POINT_SIGMA_FLOOR_PX;
+    opt->cov_circle_sigma_floor_px = MDQ_BOARD_COV_CIRCLE_SIGMA_FLOOR_PX;
 }
 
 mdq_board_status mdq_board_estimate_pose(const mdq_board *board, const mdq_intrinsics *K,

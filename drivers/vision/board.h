@@ -90,6 +90,16 @@
  *   ChArUco corner id, corner (col, row) at ((col + 1) squareSize, (row + 1) squareSize):
  *   OpenCV's chessboardCorners, so T_cam_board is estimatePoseCharucoBoard's (tests/
  *   test_grids.cpp checks the corners and the drawing against OpenCV's).
+ *     target_type: circlegrid     # Kalibr's circlegrid keys, its files read as they are
+ *     targetCols: 4               # circles per row, 2..64
+ *     targetRows: 11              # rows, 2..64
+ *     spacingMeters: 0.02         # m: the rows' pitch (and half the pitch along a row)
+ *     asymmetricGrid: true        # true / false (Kalibr writes True / False)
+ *   OpenCV's and Kalibr's asymmetric grid: point (col, row) at ((2 col + row % 2) s,
+ *   row s), id row*cols + col; black circles of diameter 0.4 s (OpenCV's gen_pattern.py)
+ *   on white. Turned 180 degrees a symmetric grid is itself, and so is an asymmetric one
+ *   with an even targetRows: both refused (E_PARSE), naming the fix (asymmetricGrid: true,
+ *   an odd targetRows). Kalibr's frame for this file is the same.
  *
  * INTRINSICS YAML: OpenCV FileStorage as calibrateCamera samples write it:
  *     camera_matrix (3x3), distortion_coefficients (1xN or Nx1, N in {0,4,5,8,12,14}),
@@ -166,15 +176,17 @@ typedef struct {
     double marker_size_m;                /* charuco: marker edge, m */
     char dictionary[MDQ_BOARD_FAMILY_LEN]; /* charuco: OpenCV dictionary name */
     int marker_first_id;                 /* charuco: id of the first marker (firstId) */
+    int asymmetric_grid;                 /* circlegrid: 1 (asymmetricGrid true) */
 } mdq_board;
 
 typedef enum {
     MDQ_BOARD_APRILGRID = 0,
     MDQ_BOARD_CHECKERBOARD = 1,
-    MDQ_BOARD_CHARUCO = 2
+    MDQ_BOARD_CHARUCO = 2,
+    MDQ_BOARD_CIRCLEGRID = 3
 } mdq_board_target_type;
 
-/* "aprilgrid", "checkerboard", "charuco"; NULL for any other value. */
+/* "aprilgrid", "checkerboard", "charuco", "circlegrid"; NULL for any other value. */
 const char *mdq_board_target_type_name(int target_type);
 /* Distinct corners per id: 4 (aprilgrid: a tag) or 1 (POINT GRIDS: a point); 0 for NULL. */
 int mdq_board_corners_per_id(const mdq_board *board);
@@ -279,10 +291,17 @@ typedef struct {
  * being point-symmetric about it, not moved by a symmetric blur: the corners' errors are
  * taken as independent and isotropic, each point counted once,
  *     cov = sigma^2 (J^T J)^-1,   sigma^2 = SSR / (2N - 6)   (N points, 6 pose unknowns),
- * sigma_px = sigma floored at cov_point_sigma_floor_px; no bias term. A pose needs at least
+ * sigma_px = sigma floored at cov_point_sigma_floor_px (circlegrid: cov_circle_sigma_floor_px:
+ * blob centres are more precise than saddles); no bias term, except CIRCLE BIAS
+ * (circlegrid): under perspective the centre of a circle's image is not the image of its
+ * centre, the same way for neighbouring circles (the residuals do not show it): the offset
+ * u_i of each circle at the estimated pose (diameter MDQ_BOARD_CIRCLE_DIAMETER x
+ * spacingMeters, as mdq-board prints it) adds g g^T, g = (J^T J)^-1 J^T u. A pose needs at least
  * MDQ_BOARD_MIN_POINTS points (E_NO_TAGS otherwise). Measured: docs/vision.md "Point grids". */
 #define MDQ_BOARD_COV_POINT_SIGMA_FLOOR_PX 0.02
+#define MDQ_BOARD_COV_CIRCLE_SIGMA_FLOOR_PX 0.01   /* blob centres: 0.011-0.03 px RMS residual */
 #define MDQ_BOARD_MIN_POINTS 6
+#define MDQ_BOARD_CIRCLE_DIAMETER 0.4   /* circlegrid: x spacingMeters (OpenCV's gen_pattern) */
 #define MDQ_BOARD_COV_UPPER 21   /* upper-triangle entries, i <= j, row by row */
 
 typedef struct {
@@ -306,6 +325,8 @@ typedef struct {
                                cov_edge_bias_px is set, px (0.02) */
     double cov_point_sigma_floor_px; /* POINT COVARIANCE: the sigma floor, px
                                (MDQ_BOARD_COV_POINT_SIGMA_FLOOR_PX) */
+    double cov_circle_sigma_floor_px; /* POINT COVARIANCE, circlegrid: the sigma floor, px
+                               (MDQ_BOARD_COV_CIRCLE_SIGMA_FLOOR_PX) */
 } mdq_board_pose_options;
 
 typedef struct {

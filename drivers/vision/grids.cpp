@@ -172,6 +172,79 @@ std::vector<TagObs> detect_checkerboard(const mdq_board &b, const cv::Mat &g,
     return out;
 }
 
+// grids.h CIRCLEGRID: of OpenCV's order and its turned / mirrored variants, the one whose
+// points fit a homography of the board best among those facing the camera.
+bool order_circlegrid(const mdq_board &b, std::vector<cv::Point2f> *c, std::string *why)
+{
+    const int C = b.cols, R = b.rows;
+    std::vector<cv::Point2f> model;
+    for (int r = 0; r < R; r++)
+        for (int col = 0; col < C; col++) {
+            double o[4][3];
+            mdq_board_tag_corners(&b, r * C + col, o);
+            model.emplace_back(static_cast<float>(o[0][0]), static_cast<float>(o[0][1]));
+        }
+    double best = HUGE_VAL, second = HUGE_VAL;
+    std::vector<cv::Point2f> keep;
+    for (int k = 0; k < 4; k++) {
+        std::vector<cv::Point2f> v(c->size());
+        for (int r = 0; r < R; r++)
+            for (int col = 0; col < C; col++) {
+                int rr = (k & 1) ? R - 1 - r : r, cc = (k & 2) ? C - 1 - col : col;
+                v[r * C + col] = (*c)[rr * C + cc];
+            }
+        cv::Point2f ex = v[C - 1] - v[0], ey = v[(R - 1) * C] - v[0];
+        if (ex.x * ey.y - ex.y * ey.x < 0) continue;   // seen from behind
+        cv::Mat H = cv::findHomography(model, v, 0);
+        if (H.empty()) continue;
+        std::vector<cv::Point2f> p;
+        cv::perspectiveTransform(model, p, H);
+        double e = 0;
+        for (size_t i = 0; i < p.size(); i++) e += std::pow(cv::norm(p[i] - v[i]), 2);
+        e = std::sqrt(e / p.size());
+        if (e < best) {
+            second = best;
+            best = e;
+            keep = v;
+        } else if (e < second) {
+            second = e;
+        }
+    }
+    if (keep.empty() || !(best < MDQ_GRID_CIRCLE_ORDER_RATIO * second)) {
+        if (why) *why = "circlegrid: found, but its orientation cannot be told";
+        return false;
+    }
+    *c = keep;
+    return true;
+}
+
+std::vector<TagObs> detect_circlegrid(const mdq_board &b, const cv::Mat &g,
+                                      const mdq_intrinsics &K, std::string *why)
+{
+    std::vector<TagObs> out;
+    std::vector<cv::Point2f> c;
+    if (!cv::findCirclesGrid(g, cv::Size(b.cols, b.rows), c, cv::CALIB_CB_ASYMMETRIC_GRID) ||
+        static_cast<int>(c.size()) != b.cols * b.rows) {
+        if (why) {
+            char buf[200];
+            std::snprintf(buf, sizeof buf,
+                          "circlegrid: not found (%d x %d asymmetric, the whole grid must be "
+                          "in view)", b.cols, b.rows);
+            *why = buf;
+        }
+        return out;
+    }
+    for (const cv::Point2f &p : c)
+        if (!inside(p, g)) {
+            if (why) *why = "circlegrid: a circle within 2 px of the image border: the whole grid must be in view";
+            return out;
+        }
+    if (!order_circlegrid(b, &c, why)) return out;
+    for (int i = 0; i < static_cast<int>(c.size()); i++) out.push_back(point_obs(i, c[i], K));
+    set_contrast(g, &out);
+    return out;
+}
+
 cv::Ptr<cv::aruco::CharucoBoard> charuco_board(const mdq_board &b)
 {
     int d = mdq_board_dictionary(b.dictionary, nullptr, nullptr);
@@ -252,6 +325,7 @@ std::vector<TagObs> detect_grid_points(const mdq_board &board, const cv::Mat &gr
     try {
         if (board.target_type == MDQ_BOARD_CHECKERBOARD) return detect_checkerboard(board, gray, K, why);
         if (board.target_type == MDQ_BOARD_CHARUCO) return detect_charuco(board, gray, K, why);
+        if (board.target_type == MDQ_BOARD_CIRCLEGRID) return detect_circlegrid(board, gray, K, why);
         if (why) *why = "not a point-grid board";
     } catch (const cv::Exception &e) {
         if (why) *why = std::string("OpenCV: ") + e.msg;
@@ -287,6 +361,16 @@ bool GridPattern::init(const mdq_board &b, double margin_m, std::string *err)
                     m[(y + 1) * bits_ + x + 1] = bits.at<uint8_t>(y, x) ? 1 : 0;
             markers_.insert(markers_.end(), m.begin(), m.end());
         }
+    } else if (b.target_type == MDQ_BOARD_CIRCLEGRID) {
+        const double r = MDQ_GRID_CIRCLE_DIAMETER * b.col_spacing_m / 2;
+        extent_min[0] = extent_min[1] = -r;
+        extent_max[0] = (2 * (b.cols - 1) + (b.rows > 1 ? 1 : 0)) * b.col_spacing_m + r;
+        extent_max[1] = (b.rows - 1) * b.row_spacing_m + r;
+        for (int i = 0; i < 2; i++) {
+            paper_min[i] = extent_min[i] - margin_m;
+            paper_max[i] = extent_max[i] + margin_m;
+        }
+        return true;
     } else {
         if (err) *err = "not a point-grid board";
         return false;
@@ -313,6 +397,15 @@ double GridPattern::sample(double x, double y, double outside) const
 {
     if (!(x >= paper_min[0] && x < paper_max[0] && y >= paper_min[1] && y < paper_max[1]))
         return outside;
+    if (board_.target_type == MDQ_BOARD_CIRCLEGRID) {   // the nearest circle's centre
+        const double s = board_.col_spacing_m, r = MDQ_GRID_CIRCLE_DIAMETER * s / 2;
+        int row = static_cast<int>(std::lround(y / s));
+        row = std::min(std::max(row, 0), board_.rows - 1);
+        int col = static_cast<int>(std::lround((x / s - row % 2) / 2));
+        col = std::min(std::max(col, 0), board_.cols - 1);
+        double dx = x - (2 * col + row % 2) * s, dy = y - row * s;
+        return dx * dx + dy * dy < r * r ? 0.0 : 1.0;
+    }
     double u = (x - x0_) / board_.col_spacing_m, v = (y - y0_) / board_.row_spacing_m;
     if (u < 0 || v < 0 || u >= board_.cols + 1 || v >= board_.rows + 1) return 1.0;
     int sx = static_cast<int>(u), sy = static_cast<int>(v);
@@ -330,6 +423,20 @@ double GridPattern::sample(double x, double y, double outside) const
 std::vector<GridPattern::Rect> GridPattern::black_rects() const
 {
     std::vector<Rect> r;
+    if (board_.target_type == MDQ_BOARD_CIRCLEGRID) {   // each circle as horizontal strips
+        const double s = board_.col_spacing_m, rad = MDQ_GRID_CIRCLE_DIAMETER * s / 2;
+        const int n = MDQ_GRID_CIRCLE_STRIPS;
+        for (int row = 0; row < board_.rows; row++)
+            for (int col = 0; col < board_.cols; col++) {
+                double cx = (2 * col + row % 2) * s, cy = row * s;
+                for (int k = 0; k < n; k++) {
+                    double y0 = -rad + 2 * rad * k / n, y1 = -rad + 2 * rad * (k + 1) / n;
+                    double ym = 0.5 * (y0 + y1), hw = std::sqrt(std::max(0.0, rad * rad - ym * ym));
+                    r.push_back({cx - hw, cy + y0, cx + hw, cy + y1});
+                }
+            }
+        return r;
+    }
     const double cw = board_.col_spacing_m, ch = board_.row_spacing_m;
     for (int sy = 0; sy <= board_.rows; sy++)
         for (int sx = 0; sx <= board_.cols; sx++) {

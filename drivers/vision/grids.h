@@ -1,5 +1,5 @@
 /*
- * grids.h - finding board.h's POINT GRIDS (target_type checkerboard, charuco) in an image,
+ * grids.h - finding board.h's POINT GRIDS (target_type checkerboard, charuco, circlegrid) in an image,
  *           and their pattern for the renderer. C++17 on OpenCV 4.6 (calib3d; charuco:
  *           the contrib module aruco).
  *
@@ -31,7 +31,16 @@
  * cornerSubPix), corner ids as OpenCV's. A partial board gives the corners next to found
  * markers; fewer than board.h's MDQ_BOARD_MIN_POINTS are refused here (empty, *why).
  *
- * SADDLE REFINEMENT (both): every point is refined again with cv::cornerSubPix, alone, in a
+ * CIRCLEGRID (asymmetric only, board.h): cv::findCirclesGrid with CALIB_CB_ASYMMETRIC_GRID
+ * (the whole grid, else refused with *why), then of OpenCV's order, it turned 180 degrees
+ * and either mirrored, the one facing the camera (HANDEDNESS) whose points fit a
+ * homography of the board best, when its RMS is under MDQ_GRID_CIRCLE_ORDER_RATIO x the
+ * next one's (else refused: orientation unknown). The centre is OpenCV's blob centre: the
+ * centre of the circle's image, which is not the image of its centre under perspective
+ * (docs/vision.md "Point grids" has what it costs). Not refined further. The pattern:
+ * black circles of diameter MDQ_GRID_CIRCLE_DIAMETER x spacingMeters.
+ *
+ * SADDLE REFINEMENT (checkerboard, charuco): every point is refined again with cv::cornerSubPix, alone, in a
  * window of half-size ratio x (the distance to its nearest neighbour point), clamped to
  * [MDQ_GRID_SUBPIX_MIN_HALF, MDQ_GRID_SUBPIX_MAX_HALF] px; checkerboard ratio
  * MDQ_GRID_SUBPIX_CHECKER, charuco the white margin between a square's corner and its
@@ -59,6 +68,9 @@
 #define MDQ_GRID_SUBPIX_CHECKER 0.35
 #define MDQ_GRID_SUBPIX_MIN_HALF 2
 #define MDQ_GRID_SUBPIX_MAX_HALF 8
+#define MDQ_GRID_CIRCLE_ORDER_RATIO 0.5
+#define MDQ_GRID_CIRCLE_DIAMETER MDQ_BOARD_CIRCLE_DIAMETER   /* x spacingMeters (board.h) */
+#define MDQ_GRID_CIRCLE_STRIPS 48      /* black_rects: strips per circle */
 
 namespace mdq {
 

@@ -33,7 +33,7 @@ TagDetector::~TagDetector()
 
 bool TagDetector::init(const std::string &family, const DetectOptions &opt, std::string *err)
 {
-    if (family == "checkerboard" || family == "charuco") {   // board.h POINT GRIDS: no tags
+    if (family == "checkerboard" || family == "charuco" || family == "circlegrid") {   // board.h POINT GRIDS: no tags
         family_ = family;
         opt_ = opt;
         return true;

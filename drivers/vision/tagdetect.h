@@ -92,8 +92,9 @@ public:
     TagDetector(const TagDetector &) = delete;
     TagDetector &operator=(const TagDetector &) = delete;
 
-    /* false + *err when the family is unknown. "checkerboard" and "charuco" (board.h
-       POINT GRIDS' family) make a detector that finds no tag (detect empty, refine false). */
+    /* false + *err when the family is unknown. "checkerboard", "charuco" and "circlegrid"
+       (board.h POINT GRIDS' family) make a detector that finds no tag (detect empty,
+       refine false). */
     bool init(const std::string &family, const DetectOptions &opt, std::string *err);
     /* AprilTag detections of an 8-bit grey image (continuous or not), OpenCV pixels,
        corners_ud filled by undistorting the corners (no refinement). Sorted by id.

@@ -434,25 +434,34 @@ static void grid_footer(const mdq_board &b, const std::string &title, double M, 
                         std::vector<SheetItem> *items)
 {
     const double mm = 0.001, ts = 3.2 * mm;
-    const bool ch = b.target_type == MDQ_BOARD_CHARUCO;
     const int last = b.cols * b.rows - 1;
-    items->push_back(text(M, fy + 16 * mm, ts,
-                        fmt("%s: %s, %d x %d squares, %d x %d inner corners (ids 0-%d)",
-                            title.c_str(), ch ? "ChArUco" : "checkerboard", b.cols + 1,
-                            b.rows + 1, b.cols, b.rows, last), true));
-    items->push_back(text(M, fy + 21 * mm, ts,
-                        ch ? fmt("square %.2f mm, marker %.2f mm, %s, marker ids %d-%d",
-                                 b.col_spacing_m / mm, b.marker_size_m / mm, b.dictionary,
-                                 b.marker_first_id,
-                                 b.marker_first_id + (b.cols + 1) * (b.rows + 1) / 2 - 1)
-                           : fmt("square %.2f mm wide (colSpacingMeters) x %.2f mm high "
-                                 "(rowSpacingMeters); top-left square black",
-                                 b.col_spacing_m / mm, b.row_spacing_m / mm)));
-    items->push_back(text(M, fy + 26 * mm, ts,
-                        ch ? "origin (OpenCV's): top-left corner of the board's squares; "
-                             "x right, y down, z into the board"
-                           : "origin: the inner corner of the top-left black square; x "
-                             "right, y down, z into the board"));
+    std::string l1, l2, l3;
+    if (b.target_type == MDQ_BOARD_CIRCLEGRID) {
+        l1 = fmt("%s: asymmetric circle grid, %d x %d circles (ids 0-%d)", title.c_str(), b.cols,
+                 b.rows, last);
+        l2 = fmt("spacing %.2f mm (rows; %.2f mm along a row), circle diameter %.2f mm",
+                 b.col_spacing_m / mm, 2 * b.col_spacing_m / mm,
+                 MDQ_BOARD_CIRCLE_DIAMETER * b.col_spacing_m / mm);
+        l3 = "origin: the centre of the top-left circle; x right, y down, z into the board";
+    } else if (b.target_type == MDQ_BOARD_CHARUCO) {
+        l1 = fmt("%s: ChArUco, %d x %d squares, %d x %d inner corners (ids 0-%d)", title.c_str(),
+                 b.cols + 1, b.rows + 1, b.cols, b.rows, last);
+        l2 = fmt("square %.2f mm, marker %.2f mm, %s, marker ids %d-%d", b.col_spacing_m / mm,
+                 b.marker_size_m / mm, b.dictionary, b.marker_first_id,
+                 b.marker_first_id + (b.cols + 1) * (b.rows + 1) / 2 - 1);
+        l3 = "origin (OpenCV's): top-left corner of the board's squares; x right, y down, z into "
+             "the board";
+    } else {
+        l1 = fmt("%s: checkerboard, %d x %d squares, %d x %d inner corners (ids 0-%d)",
+                 title.c_str(), b.cols + 1, b.rows + 1, b.cols, b.rows, last);
+        l2 = fmt("square %.2f mm wide (colSpacingMeters) x %.2f mm high (rowSpacingMeters); "
+                 "top-left square black", b.col_spacing_m / mm, b.row_spacing_m / mm);
+        l3 = "origin: the inner corner of the top-left black square; x right, y down, z into the "
+             "board";
+    }
+    items->push_back(text(M, fy + 16 * mm, ts, l1, true));
+    items->push_back(text(M, fy + 21 * mm, ts, l2));
+    items->push_back(text(M, fy + 26 * mm, ts, l3));
 }
 
 const PaperSize *paper_sizes(int *n)
