@@ -5,7 +5,7 @@
  * Shared by mdqd (drivers/mdqd), mdq-sim and the image detector (mdq-detect).
  *
  * BOARD YAML (Kalibr aprilgrid keys, OpenCV FileStorage or plain YAML 1.0):
- *     target_type: aprilgrid      # required, the only type
+ *     target_type: aprilgrid      # required (or a POINT GRID type, below)
  *     tagCols: 6                  # 1..64
  *     tagRows: 6                  # 1..64
  *     tagSize: 0.04               # metres, black square edge, (0, 10]
@@ -52,7 +52,7 @@
  * of the tag). In the tag's own frame (x right, y down, centred) this is the order
  * SOLVEPNP_IPPE_SQUARE wants: (-s/2, s/2), (s/2, s/2), (s/2, -s/2), (-s/2, -s/2).
  *
- * POINT GRIDS (target_type checkerboard, charuco; grids.h finds them in images): boards whose
+ * POINT GRIDS (target_type checkerboard, charuco, circlegrid; grids.h finds them in images): boards whose
  * features are single points, not tags. Each point is an "id" of the board (ids 0 ..
  * cols*rows - 1, row-major from the origin: id = row*cols + col; first_id 0) and
  * mdq_board_tag_corners gives the point as all four corners, so the tag-shaped interfaces
@@ -62,7 +62,8 @@
  * frame: x along a row (right as printed), y down the rows, z into the board (layout mdq's
  * directions); origin at point 0 (checkerboard) or at the board's top-left outer corner
  * (charuco, OpenCV's). tag_size holds the point pitch along x (m), tag_spacing 0; family
- * is "checkerboard" or "charuco" (tagdetect.h's TagDetector takes it as a tagless family).
+ * is "checkerboard", "charuco" or "circlegrid" (tagdetect.h's TagDetector takes it as a
+ * tagless family); origin of a circle grid: the top-left circle's centre.
  *     target_type: checkerboard   # Kalibr's checkerboard keys, its files read as they are
  *     targetCols: 7               # INNER corners along a row, 2..64 (squares: 8)
  *     targetRows: 6               # inner corners down, 2..64 (squares: 7)
