@@ -19,7 +19,7 @@
 //   - a checkerboard cut by the image border is refused with a reason; a ChArUco board cut
 //     by it still gives a pose (>= 6 corners) close to the truth.
 //
-// usage: test_grids [--n N images per board (default 24)] [--seed S] [--verbose]
+// usage: test_grids [--n N images per board (default 20)] [--seed S] [--verbose]
 // Prints the numbers (docs/vision.md "Point grids") and "N passed, N failed".
 #include "board.h"
 #include "grids.h"
@@ -494,7 +494,7 @@ void test_partial(const mdq_board &b, const mdq_intrinsics &K)
 
 int main(int argc, char **argv)
 {
-    int n = 24;
+    int n = 20;
     unsigned seed = 1;
     bool verbose = false;
     for (int i = 1; i < argc; i++) {

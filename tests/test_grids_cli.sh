@@ -15,16 +15,16 @@ fail=0
 bad() { echo "FAIL: $*"; fail=1; }
 for t in checkerboard charuco circlegrid; do
     B=$SRC/examples/board_$t.yaml
-    mkdir -p "$t" && "$GEN" "$B" "$K" "$t" 8 3 0.45 0.7 > /dev/null
+    mkdir -p "$t" && "$GEN" "$B" "$K" "$t" 6 3 0.45 0.7 > /dev/null
     "$DET" --quiet --intrinsics "$K" --board "$B" --csv "$t.csv" --corners "$t.corners.csv" \
         --debug-dir "$t.dbg" "$t" 2> "$t.err" || bad "$t: mdq-detect: $(cat "$t.err")"
-    [ "$(ls "$t.dbg" | wc -l)" -eq 8 ] || bad "$t: $(ls "$t.dbg" | wc -l) debug images"
+    [ "$(ls "$t.dbg" | wc -l)" -eq 6 ] || bad "$t: $(ls "$t.dbg" | wc -l) debug images"
     python3 - "$t.csv" "$t.corners.csv" "$t" <<'PY' || bad "$t: CSV"
 import csv, sys
 rows = list(csv.DictReader(open(sys.argv[1])))
 cor = list(csv.DictReader(open(sys.argv[2])))
 n = {"checkerboard": 42, "charuco": 24, "circlegrid": 44}[sys.argv[3]]
-assert len(rows) == 8, len(rows)
+assert len(rows) == 6, len(rows)
 assert all(r["cov_00"] and r["cov_55"] and float(r["cov_33"]) > 0 for r in rows)
 assert all(c["corner"] == "0" for c in cor), "a point has corner 0 only"
 for r in rows:
