@@ -13,7 +13,7 @@ target_include_directories(mdqboard PUBLIC ${MDQ_VISION_DIR} ${OpenCV_INCLUDE_DI
 target_link_libraries(mdqboard PUBLIC ${OpenCV_LIBS})
 target_compile_options(mdqboard PRIVATE -Wall -Wextra -Werror)
 
-# grids.cpp: checkerboard and ChArUco boards (board.h POINT GRIDS; ChArUco through the contrib
+# grids.cpp: checkerboard, ChArUco and circle-grid boards (board.h POINT GRIDS; ChArUco through the contrib
 # module aruco, Debian's libopencv-contrib-dev).
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d aruco)
 add_library(mdqtagdetect STATIC ${MDQ_VISION_DIR}/tagdetect.cpp ${MDQ_VISION_DIR}/tagrender.cpp

@@ -39,9 +39,9 @@ std::vector<TagObs> detect_board_tags(const TagDetector &det, const mdq_board &b
                                       const cv::Mat &gray, const mdq_intrinsics &K);
 /* The same, and when nothing usable is found the reason in *why (nullable; "" otherwise):
    aprilgrid "no tags detected (looking for FAMILY)". POINT GRIDS (board.h target_type
-   checkerboard, charuco): both forms return grids.h's detect_grid_points (det unused, but
-   initialised with the board's family: TagDetector::init takes "checkerboard" and
-   "charuco" as families without tags). */
+   checkerboard, charuco, circlegrid): both forms return grids.h's detect_grid_points (det
+   unused, but initialised with the board's family: TagDetector::init takes those three
+   names as families without tags). */
 std::vector<TagObs> detect_board_tags(const TagDetector &det, const mdq_board &board,
                                       const cv::Mat &gray, const mdq_intrinsics &K,
                                       std::string *why);
