@@ -1,7 +1,7 @@
 /*
  * grids.h - finding board.h's POINT GRIDS (target_type checkerboard, charuco, circlegrid)
- *           in an image, *           and their pattern for the renderer. C++17 on OpenCV 4.6 (calib3d; charuco:
- *           the contrib module aruco).
+ *           in an image, and their pattern for the renderer. C++17 on OpenCV 4.6 (calib3d;
+ *           charuco: the contrib module aruco).
  *
  * OUTPUT: one TagObs per point found, as tagdetect.h's tags are (board.h POINT GRIDS):
  * id = the point's id, corners[0..3] = the point (distorted pixels, OpenCV's convention),
