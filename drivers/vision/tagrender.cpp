@@ -2,6 +2,8 @@
 // contract is in tagrender.h.
 #include "tagrender.h"
 
+#include "grids.h"
+
 #include <apriltag/apriltag.h>
 #include <apriltag/tag16h5.h>
 #include <apriltag/tag25h9.h>
@@ -108,6 +110,21 @@ bool tag_cells(const apriltag_family *fam, int id, std::vector<uint8_t> *out)
 
 bool BoardPattern::init(const mdq_board &board, std::string *err)
 {
+    grid_.reset();
+    if (board.target_type != MDQ_BOARD_APRILGRID) {   // board.h POINT GRIDS
+        auto g = std::make_shared<GridPattern>();
+        if (!g->init(board, std::max(board.col_spacing_m, board.row_spacing_m), err))
+            return false;
+        board_ = board;
+        for (int i = 0; i < 2; i++) {
+            paper_min[i] = g->paper_min[i];
+            paper_max[i] = g->paper_max[i];
+            extent_min[i] = g->extent_min[i];
+            extent_max[i] = g->extent_max[i];
+        }
+        grid_ = g;
+        return true;
+    }
     const bool kalibr = board.layout == MDQ_BOARD_LAYOUT_KALIBR;
     if (board.layout != MDQ_BOARD_LAYOUT_MDQ && !kalibr) {
         if (err) *err = "unknown board layout";
@@ -187,6 +204,7 @@ int BoardPattern::cell(int k, int cx, int cy) const
 
 double BoardPattern::sample(double x, double y, double outside) const
 {
+    if (grid_) return grid_->sample(x, y, outside);
     if (!(x >= paper_min[0] && x < paper_max[0] && y >= paper_min[1] && y < paper_max[1]))
         return outside;
     double s = board_.tag_size;
@@ -215,6 +233,10 @@ double BoardPattern::sample(double x, double y, double outside) const
 std::vector<BoardPattern::Rect> BoardPattern::black_rects() const
 {
     std::vector<Rect> r;
+    if (grid_) {
+        for (const GridPattern::Rect &g : grid_->black_rects()) r.push_back({g.x0, g.y0, g.x1, g.y1});
+        return r;
+    }
     const mdq_board &b = board_;
     int T = total_, out = (T - wab_) / 2;
     double s = b.tag_size;
@@ -407,6 +429,41 @@ std::string fmt(const char *f, ...)
 
 }  // namespace
 
+// make_sheet's footer lines for a POINT GRID board (board.h), from baseline fy (sheet m).
+static void grid_footer(const mdq_board &b, const std::string &title, double M, double fy,
+                        std::vector<SheetItem> *items)
+{
+    const double mm = 0.001, ts = 3.2 * mm;
+    const int last = b.cols * b.rows - 1;
+    std::string l1, l2, l3;
+    if (b.target_type == MDQ_BOARD_CIRCLEGRID) {
+        l1 = fmt("%s: asymmetric circle grid, %d x %d circles (ids 0-%d)", title.c_str(), b.cols,
+                 b.rows, last);
+        l2 = fmt("spacing %.2f mm (rows; %.2f mm along a row), circle diameter %.2f mm",
+                 b.col_spacing_m / mm, 2 * b.col_spacing_m / mm,
+                 MDQ_BOARD_CIRCLE_DIAMETER * b.col_spacing_m / mm);
+        l3 = "origin: the centre of the top-left circle; x right, y down, z into the board";
+    } else if (b.target_type == MDQ_BOARD_CHARUCO) {
+        l1 = fmt("%s: ChArUco, %d x %d squares, %d x %d inner corners (ids 0-%d)", title.c_str(),
+                 b.cols + 1, b.rows + 1, b.cols, b.rows, last);
+        l2 = fmt("square %.2f mm, marker %.2f mm, %s, marker ids %d-%d", b.col_spacing_m / mm,
+                 b.marker_size_m / mm, b.dictionary, b.marker_first_id,
+                 b.marker_first_id + (b.cols + 1) * (b.rows + 1) / 2 - 1);
+        l3 = "origin (OpenCV's): top-left corner of the board's squares; x right, y down, z into "
+             "the board";
+    } else {
+        l1 = fmt("%s: checkerboard, %d x %d squares, %d x %d inner corners (ids 0-%d)",
+                 title.c_str(), b.cols + 1, b.rows + 1, b.cols, b.rows, last);
+        l2 = fmt("square %.2f mm wide (colSpacingMeters) x %.2f mm high (rowSpacingMeters); "
+                 "top-left square black", b.col_spacing_m / mm, b.row_spacing_m / mm);
+        l3 = "origin: the inner corner of the top-left black square; x right, y down, z into the "
+             "board";
+    }
+    items->push_back(text(M, fy + 16 * mm, ts, l1, true));
+    items->push_back(text(M, fy + 21 * mm, ts, l2));
+    items->push_back(text(M, fy + 26 * mm, ts, l3));
+}
+
 const PaperSize *paper_sizes(int *n)
 {
     if (n) *n = static_cast<int>(sizeof kPapers / sizeof kPapers[0]);
@@ -536,6 +593,11 @@ bool make_sheet(const BoardPattern &pat, const std::string &paper, const std::st
     int last = b.first_id + b.cols * b.rows - 1;
     double s_mm = b.tag_size / mm, g_mm = b.tag_spacing * b.tag_size / mm;
     const double ts = 3.2 * mm;
+    if (b.target_type != MDQ_BOARD_APRILGRID) {   // board.h POINT GRIDS
+        grid_footer(b, title, M, fy, &sh.items);
+        *sheet = sh;
+        return true;
+    }
     sh.items.push_back(text(M, fy + 16 * mm, ts,
                             fmt("%s: layout %s, %s, %d x %d tags, first id %d, last id %d",
                                 title.c_str(), pat.y_up() ? "kalibr" : "mdq", b.family, b.cols,
