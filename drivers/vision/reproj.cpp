@@ -106,6 +106,106 @@ void project_fast(const double *kin, const cv::Point3d &P, double px[2], double 
     dp[5] = -fy * (b * x + c * y) * iz;
 }
 
+// The largest parameter vector: X, Y (12), fx fy cx cy (4) and up to 14 coefficients.
+constexpr int kMaxNp = 4 + 12 + 14;
+
+// Station i's pose of the board in the camera (C_i = X^-1 A_i Y: rotation *RC) and the
+// camera-frame points of its corners into pc (the station's corner order); a point at or
+// behind the camera (z <= 1e-6) gets z = 1 and behind[k] = 1.
+void station_points(const Problem &P, const State &S, int i, cv::Matx33d *RC_out,
+                    std::vector<cv::Point3d> *pc_out, std::vector<char> *behind_out)
+{
+    const std::vector<int> &ix = P.idx[i];
+    std::vector<cv::Point3d> &pc = *pc_out;
+    std::vector<char> &behind = *behind_out;
+    cv::Matx33d RXt = S.X.R.t();
+    cv::Matx33d RC = RXt * P.A[i].R * S.Y.R;
+    cv::Vec3d tC = RXt * (P.A[i].R * S.Y.t + P.A[i].t - S.X.t);
+    pc.resize(ix.size());
+    behind.assign(ix.size(), 0);
+    for (size_t k = 0; k < ix.size(); k++) {
+        const double *o = P.obs[ix[k]].obj;
+        cv::Vec3d p = RC * cv::Vec3d(o[0], o[1], o[2]) + tC;
+        if (!(p[2] > 1e-6)) {
+            behind[k] = 1;
+            p[2] = 1;
+        }
+        pc[k] = cv::Point3d(p[0], p[1], p[2]);
+    }
+    *RC_out = RC;
+}
+
+// The pixels of the camera-frame points pc into px, and with want_jac their derivatives:
+// fast (project_fast): d px / d p_cam, 6 doubles per point into dpf; otherwise
+// cv::projectPoints' Jacobian into jac (2 rows per point).
+void project_station(bool fast, bool want_jac, const double *kin, const cv::Matx33d &K,
+                     const cv::Mat &D, const std::vector<cv::Point3d> &pc,
+                     std::vector<cv::Point2d> *px_out, std::vector<double> *dpf_out, cv::Mat *jac)
+{
+    std::vector<cv::Point2d> &px = *px_out;
+    std::vector<double> &dpf = *dpf_out;
+    const cv::Vec3d zero(0, 0, 0);
+    px.resize(pc.size());
+    dpf.resize(6 * pc.size());
+    if (fast) {
+        for (size_t k = 0; k < pc.size(); k++) {
+            double q[2];
+            project_fast(kin, pc[k], q, want_jac ? &dpf[6 * k] : nullptr);
+            px[k] = cv::Point2d(q[0], q[1]);
+        }
+    } else if (want_jac) {
+        cv::projectPoints(pc, zero, zero, K, D, px, *jac);
+    } else {
+        cv::projectPoints(pc, zero, zero, K, D, px);
+    }
+}
+
+// The two rows (u, v) of the Jacobian of corner k (camera-frame point p, board point ob) with
+// respect to the np parameters: X rotation, X translation, Y rotation, Y translation, then
+// the intrinsics (from cv::projectPoints' jac; only when !fast).
+void corner_jacobian(bool fast, int np, const cv::Vec3d &p, const double *ob,
+                     const cv::Matx33d &RC, const std::vector<double> &dpf, const cv::Mat &jac,
+                     size_t k, double Jrow[2][kMaxNp])
+{
+    cv::Matx33d dphx = skew(p), dphy = -(RC * skew(cv::Vec3d(ob[0], ob[1], ob[2])));
+    for (int a = 0; a < 2; a++) {
+        const double *jr = fast ? nullptr : jac.ptr<double>(2 * static_cast<int>(k) + a);
+        // d px / d p_cam (cv: the tvec block)
+        const double *dp = fast ? &dpf[6 * k + 3 * a] : jr + 3;
+        for (int c = 0; c < 3; c++) {
+            double sx = 0, sy = 0, ry = 0;
+            for (int e = 0; e < 3; e++) {
+                sx += dp[e] * dphx(e, c);
+                sy += dp[e] * dphy(e, c);
+                ry += dp[e] * RC(e, c);
+            }
+            Jrow[a][c] = sx;
+            Jrow[a][3 + c] = -dp[c];
+            Jrow[a][6 + c] = sy;
+            Jrow[a][9 + c] = ry;
+        }
+        for (int c = 12; c < np; c++) Jrow[a][c] = jr[6 + (c - 12)];
+    }
+}
+
+// One corner's weighted terms of the normal equations: g += w J^T r, H += w J^T J (upper
+// triangle, np x np row-major); sc (nullable): set to w J^T r; Hs (nullable): += w J^T J.
+void accumulate_corner(int np, double w, const double Jrow[2][kMaxNp], const double r[2],
+                       double *Hp, double *gp, double *sc, double *Hs)
+{
+    if (sc)
+        for (int u = 0; u < np; u++) sc[u] = 0;
+    for (int a = 0; a < 2; a++)
+        for (int u = 0; u < np; u++) {
+            double ju = w * Jrow[a][u];
+            gp[u] += ju * r[a];
+            if (sc) sc[u] += ju * r[a];
+            for (int v = u; v < np; v++) Hp[u * np + v] += ju * Jrow[a][v];
+            if (Hs)
+                for (int v = u; v < np; v++) Hs[u * np + v] += ju * Jrow[a][v];
+        }
+}
+
 // Residuals and (optionally) the normal equations over the stations with use_st and
 // corners with use_c. c2 > 0: Cauchy weights w = 1 / (1 + |r|^2 / c2). Returns the cost
 // (sum |r|^2 or sum c2 log(1 + |r|^2 / c2)). r2 (nullable): |r|^2 per corner (all
@@ -131,39 +231,15 @@ double evaluate(const Problem &P, const State &S, const std::vector<char> &use_s
     std::vector<cv::Point2d> px;
     cv::Mat jac;
     std::vector<double> dpf;
-    const cv::Vec3d zero(0, 0, 0);
-    double Jrow[2][4 + 12 + 14];
+    std::vector<char> behind;
+    double Jrow[2][kMaxNp];
     for (int i = 0; i < P.n_st; i++) {
         if (!use_st[i] || P.idx[i].empty()) continue;
         const std::vector<int> &ix = P.idx[i];
-        cv::Matx33d RXt = S.X.R.t();
-        cv::Matx33d RC = RXt * P.A[i].R * S.Y.R;
-        cv::Vec3d tC = RXt * (P.A[i].R * S.Y.t + P.A[i].t - S.X.t);
-        pc.resize(ix.size());
-        std::vector<char> behind(ix.size(), 0);
-        for (size_t k = 0; k < ix.size(); k++) {
-            const double *o = P.obs[ix[k]].obj;
-            cv::Vec3d p = RC * cv::Vec3d(o[0], o[1], o[2]) + tC;
-            if (!(p[2] > 1e-6)) {
-                behind[k] = 1;
-                p[2] = 1;
-            }
-            pc[k] = cv::Point3d(p[0], p[1], p[2]);
-        }
+        cv::Matx33d RC;
+        station_points(P, S, i, &RC, &pc, &behind);
         const bool fast = np == 12 && P.ndist_real <= 5;
-        px.resize(ix.size());
-        dpf.resize(6 * ix.size());
-        if (fast) {
-            for (size_t k = 0; k < ix.size(); k++) {
-                double q[2];
-                project_fast(S.kin, pc[k], q, H ? &dpf[6 * k] : nullptr);
-                px[k] = cv::Point2d(q[0], q[1]);
-            }
-        } else if (H) {
-            cv::projectPoints(pc, zero, zero, K, D, px, jac);
-        } else {
-            cv::projectPoints(pc, zero, zero, K, D, px);
-        }
+        project_station(fast, H != nullptr, S.kin, K, D, pc, &px, &dpf, &jac);
         for (size_t k = 0; k < ix.size(); k++) {
             const mdq_reproj_obs &o = P.obs[ix[k]];
             double ru = px[k].x - o.px[0], rv = px[k].y - o.px[1];
@@ -181,41 +257,11 @@ double evaluate(const Problem &P, const State &S, const std::vector<char> &use_s
             }
             if (!H || behind[k]) continue;
             cv::Vec3d p(pc[k].x, pc[k].y, pc[k].z);
-            const double *ob = o.obj;
-            cv::Matx33d dphx = skew(p), dphy = -(RC * skew(cv::Vec3d(ob[0], ob[1], ob[2])));
-            for (int a = 0; a < 2; a++) {
-                const double *jr = fast ? nullptr : jac.ptr<double>(2 * static_cast<int>(k) + a);
-                // d px / d p_cam (cv: the tvec block)
-                const double *dp = fast ? &dpf[6 * k + 3 * a] : jr + 3;
-                for (int c = 0; c < 3; c++) {
-                    double sx = 0, sy = 0, ry = 0;
-                    for (int e = 0; e < 3; e++) {
-                        sx += dp[e] * dphx(e, c);
-                        sy += dp[e] * dphy(e, c);
-                        ry += dp[e] * RC(e, c);
-                    }
-                    Jrow[a][c] = sx;
-                    Jrow[a][3 + c] = -dp[c];
-                    Jrow[a][6 + c] = sy;
-                    Jrow[a][9 + c] = ry;
-                }
-                for (int c = 12; c < np; c++) Jrow[a][c] = jr[6 + (c - 12)];
-            }
+            corner_jacobian(fast, np, p, o.obj, RC, dpf, jac, k, Jrow);
             double r[2] = {ru, rv};
-            double *Hp = H->ptr<double>(0), *gp = g->ptr<double>(0);
             double *sc = score ? &(*score)[static_cast<size_t>(np) * ix[k]] : nullptr;
             double *Hs = Hst ? &(*Hst)[static_cast<size_t>(np) * np * i] : nullptr;
-            if (sc)
-                for (int u = 0; u < np; u++) sc[u] = 0;
-            for (int a = 0; a < 2; a++)
-                for (int u = 0; u < np; u++) {
-                    double ju = w * Jrow[a][u];
-                    gp[u] += ju * r[a];
-                    if (sc) sc[u] += ju * r[a];
-                    for (int v = u; v < np; v++) Hp[u * np + v] += ju * Jrow[a][v];
-                    if (Hs)
-                        for (int v = u; v < np; v++) Hs[u * np + v] += ju * Jrow[a][v];
-                }
+            accumulate_corner(np, w, Jrow, r, H->ptr<double>(0), g->ptr<double>(0), sc, Hs);
         }
     }
     if (H) {
