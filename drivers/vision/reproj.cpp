@@ -380,6 +380,357 @@ double robust_scale(const Problem &P, const std::vector<char> &use_st,
     return std::isfinite(s) ? std::max(s, MDQ_REPROJ_SIGMA_FLOOR_PX) : 1.0;
 }
 
+// mdq_reproj_solve's problem: the camera poses A_i (E_i; conjugated for eye-in-hand) and
+// every station's corner indices. -1 (err set) when a corner names no station.
+int build_problem(mdq_setup setup, const double (*E)[8], int n_stations,
+                  const mdq_intrinsics *K, const mdq_reproj_obs *obs, int n_obs, Problem *P_out,
+                  char *err, size_t errlen)
+{
+    Problem &P = *P_out;
+    P.setup = setup;
+    P.n_st = n_stations;
+    P.obs = obs;
+    P.n_obs = n_obs;
+    P.width = K->width;
+    P.height = K->height;
+    P.ndist_real = K->ndist;
+    P.nd = K->ndist >= 4 ? K->ndist : 4;
+    P.A.resize(n_stations);
+    P.idx.resize(n_stations);
+    for (int i = 0; i < n_stations; i++) {
+        double e[8];
+        if (setup == MDQ_EYE_IN_HAND) mdq_dq_conj(E[i], e);
+        else std::memcpy(e, E[i], sizeof e);
+        P.A[i] = rt_of_dq(e);
+    }
+    for (int k = 0; k < n_obs; k++) {
+        if (obs[k].station < 0 || obs[k].station >= n_stations) {
+            std::snprintf(err, errlen, "reprojection: corner %d names no station", k);
+            return -1;
+        }
+        P.idx[obs[k].station].push_back(k);
+    }
+    return 0;
+}
+
+// The stations that can take part (active[i] = 1: corners of >= MDQ_REPROJ_MIN_TAGS tags);
+// st[i] gets its corners and tags, rms_px = NaN, and outlier / reason. Returns how many.
+int mark_active(const Problem &P, const mdq_reproj_obs *obs, mdq_reproj_station *st,
+                std::vector<char> *active_out)
+{
+    const int n_stations = P.n_st;
+    std::vector<char> &active = *active_out;
+    // stations that cannot take part: no corners, fewer than MDQ_REPROJ_MIN_TAGS tags
+    active.assign(n_stations, 0);
+    int n_active = 0;
+    for (int i = 0; i < n_stations; i++) {
+        // distinct tags: ids are not kept in obs, count distinct object points / 4
+        std::set<std::tuple<double, double, double>> pts;
+        for (int k : P.idx[i])
+            if (obs) pts.insert(std::make_tuple(obs[k].obj[0], obs[k].obj[1], obs[k].obj[2]));
+        st[i].corners = static_cast<int>(P.idx[i].size());
+        st[i].tags = static_cast<int>((pts.size() + 3) / 4);
+        st[i].rms_px = NAN;
+        st[i].outlier = 1;
+        if (P.idx[i].empty()) st[i].reason = "no corners";
+        else if (st[i].tags < MDQ_REPROJ_MIN_TAGS) st[i].reason = "fewer than 2 tags";
+        else {
+            st[i].reason = "";
+            st[i].outlier = 0;
+            active[i] = 1;
+            n_active++;
+        }
+    }
+    return n_active;
+}
+
+// The start of the fit: X0, Y0 and K's intrinsics.
+State initial_state(const mdq_intrinsics *K, const double X0[8], const double Y0[8])
+{
+    State S;
+    S.X = rt_of_dq(X0);
+    S.Y = rt_of_dq(Y0);
+    std::memset(S.kin, 0, sizeof S.kin);
+    S.kin[0] = K->K[0];
+    S.kin[1] = K->K[4];
+    S.kin[2] = K->K[2];
+    S.kin[3] = K->K[5];
+    for (int c = 0; c < K->ndist; c++) S.kin[4 + c] = K->dist[c];
+    return S;
+}
+
+// What every fit of mdq_reproj_solve shares: the problem, the stations that can take part,
+// the outlier threshold k (<= 0: no rejection) and the LM iteration cap.
+struct Fit {
+    const Problem &P;
+    const std::vector<char> &active;
+    int n_active;
+    double k;
+    int max_iterations;
+};
+
+// One fit of np parameters from *Sx: rounds of Cauchy-weighted LM that drop the stations
+// whose median normalised |r|^2 is over 1.386 k (k > 0), then plain least squares without
+// the gross corners. *inl: the inlier stations, *use_c: the corners used; *iters += the LM
+// iterations, *rounds = the rounds.
+void fit(const Fit &F, State *Sx, int np, std::vector<char> *inl, std::vector<char> *use_c,
+         int *iters, int *rounds)
+{
+    const Problem &P = F.P;
+    const std::vector<char> &active = F.active;
+    const int n_stations = P.n_st, n_obs = P.n_obs, n_active = F.n_active;
+    const double k = F.k;
+    std::vector<char> cur = active;
+    std::vector<char> allc(n_obs, 1);
+    std::vector<double> r2(n_obs, 0);
+    *rounds = 0;
+    if (k > 0) {
+        for (int round = 0; round < 8; round++) {
+            (*rounds)++;
+            double s = robust_scale(P, cur, allc, r2, *Sx);
+            *iters += lm(P, Sx, cur, allc, 2.385 * 2.385 * s * s, np, F.max_iterations);
+            s = robust_scale(P, cur, allc, r2, *Sx);
+            evaluate(P, *Sx, active, allc, 0, np, nullptr, nullptr, &r2, nullptr);
+            std::vector<char> next = active;
+            int nin = 0;
+            for (int i = 0; i < n_stations; i++) {
+                if (!active[i]) continue;
+                std::vector<double> z;
+                for (int c : P.idx[i]) z.push_back(r2[c] / (s * s));
+                if (median(z) > 1.386 * k) next[i] = 0;
+                nin += next[i];
+            }
+            if (next == cur) break;
+            if (nin < 3 || 2 * nin <= n_active) break;
+            cur = next;
+        }
+    }
+    // final: gross corners out, plain least squares
+    std::vector<double> r2f(n_obs, 0);
+    std::vector<char> uc(n_obs, 1);
+    evaluate(P, *Sx, cur, allc, 0, np, nullptr, nullptr, &r2f, nullptr);
+    if (k > 0) {
+        double s = robust_scale(P, cur, allc, r2f, *Sx);
+        for (int c = 0; c < n_obs; c++)
+            if (r2f[c] > 2 * k * k * s * s) uc[c] = 0;
+    }
+    *iters += lm(P, Sx, cur, uc, 0, np, F.max_iterations);
+    *inl = cur;
+    *use_c = uc;
+}
+
+// --refine-intrinsics: the fit again from S12 with the intrinsics free (np_int parameters);
+// kept (*Sf, *np, *inl, *use_c; res->intrinsics_refined = 1) when the stations constrain
+// them, else res->warning says why not. *iters += its LM iterations.
+void refine_intrinsics(const Fit &F, const State &S12, int np_int, State *Sf, int *np,
+                       std::vector<char> *inl, std::vector<char> *use_c, int *iters,
+                       mdq_reproj_result *res)
+{
+    const Problem &P = F.P;
+    State Si = S12;
+    std::vector<char> inl_i, use_i;
+    int it2 = 0, r2n = 0;
+    fit(F, &Si, np_int, &inl_i, &use_i, &it2, &r2n);
+    *iters += it2;
+    cv::Mat H, g;
+    int m = 0;
+    double cost = evaluate(P, Si, inl_i, use_i, 0, np_int, &H, &g, nullptr, &m);
+    double s2 = cost / std::max(1, 2 * m - np_int);
+    cv::Mat C;
+    bool ok = cv::invert(H, C, cv::DECOMP_CHOLESKY) != 0;
+    double sf = ok ? std::sqrt(s2 * std::max(C.at<double>(12, 12), C.at<double>(13, 13))) : INFINITY;
+    double sc = ok ? std::sqrt(s2 * std::max(C.at<double>(14, 14), C.at<double>(15, 15))) : INFINITY;
+    double f = std::min(Si.kin[0], Si.kin[1]);
+    if (ok && std::isfinite(sf) && sf / f <= MDQ_REPROJ_INTRINSICS_MAX_REL &&
+        sc <= MDQ_REPROJ_INTRINSICS_MAX_C_PX) {
+        *Sf = Si;
+        *np = np_int;
+        *inl = inl_i;
+        *use_c = use_i;
+        res->intrinsics_refined = 1;
+    } else {
+        std::snprintf(res->warning, sizeof res->warning,
+                      "--refine-intrinsics: the stations do not constrain the intrinsics "
+                      "(sigma of f %.3g px, of the principal point %.3g px); the given "
+                      "intrinsics were kept", sf, sc);
+    }
+}
+
+// st[i] at the solution: the active stations the fit dropped are outliers; rms_px over all
+// corners of every active station (r2: |r|^2 per corner). Returns the inlier stations.
+int station_stats(const Problem &P, const std::vector<char> &active,
+                  const std::vector<char> &inl, const std::vector<double> &r2,
+                  mdq_reproj_station *st)
+{
+    int nin = 0;
+    for (int i = 0; i < P.n_st; i++) {
+        if (active[i] && !inl[i]) {
+            st[i].outlier = 1;
+            st[i].reason = "outlier";
+        }
+        nin += inl[i] ? 1 : 0;
+        if (!P.idx[i].empty() && active[i]) {
+            double s = 0;
+            for (int c : P.idx[i]) s += r2[c];
+            st[i].rms_px = std::sqrt(s / P.idx[i].size());
+        }
+    }
+    return nin;
+}
+
+// res: the counts, dof, sigma_px, rms_px, X, Y and the intrinsics of the solution Sf (cost
+// over the m used corners, np parameters). Returns s2 = sigma_px^2.
+double fill_solution(const Problem &P, const mdq_intrinsics *K, const State &Sf,
+                     const std::vector<char> &inl, const std::vector<char> &use_c, double cost,
+                     int m, int np, int nin, int iters, int rounds, mdq_reproj_result *res)
+{
+    const int n_stations = P.n_st;
+    int rej = 0;
+    for (int i = 0; i < n_stations; i++)
+        if (inl[i])
+            for (int c : P.idx[i]) rej += use_c[c] ? 0 : 1;
+    res->dof = 2.0 * m - np;
+    double s2 = res->dof > 0 ? cost / res->dof : 0;
+    s2 = std::max(s2, MDQ_REPROJ_SIGMA_FLOOR_PX * MDQ_REPROJ_SIGMA_FLOOR_PX);
+    res->sigma_px = std::sqrt(s2);
+    res->rms_px = m > 0 ? std::sqrt(cost / m) : NAN;
+    res->n_inliers = nin;
+    res->n_outliers = n_stations - nin;
+    res->n_corners_used = m;
+    res->n_corners_rejected = rej;
+    res->iterations = iters;
+    res->rounds = rounds;
+    dq_of_rt(Sf.X, res->X);
+    dq_of_rt(Sf.Y, res->Y);
+    std::memcpy(res->K, K->K, sizeof res->K);
+    res->K[0] = Sf.kin[0];
+    res->K[4] = Sf.kin[1];
+    res->K[2] = Sf.kin[2];
+    res->K[5] = Sf.kin[3];
+    res->ndist = K->ndist;
+    for (int c = 0; c < K->ndist; c++) res->dist[c] = Sf.kin[4 + c];
+    return s2;
+}
+
+// The iid error bars (reproj.h Error bars): *C = H^-1, res->sigma_valid, cov_X and the
+// sigmas (NaN when not valid), also as the _iid sigmas.
+void iid_error_bars(const cv::Mat &H, double s2, int nin, cv::Mat *C_out,
+                    mdq_reproj_result *res)
+{
+    cv::Mat &C = *C_out;
+    bool inv_ok = cv::invert(H, C, cv::DECOMP_CHOLESKY) != 0;
+    res->sigma_valid = inv_ok && nin >= 4 && res->dof >= 3;
+    // the iid rule (reproj.h Error bars): the sigmas when the station-aware rule cannot run
+    res->sigma_rotation_rad_iid = res->sigma_translation_iid = NAN;
+    if (res->sigma_valid) {
+        double fac = s2 * res->dof / (res->dof - 2);
+        for (int a = 0; a < 6; a++)
+            for (int b = 0; b < 6; b++) res->cov_X[6 * a + b] = fac * C.at<double>(a, b);
+        res->sigma_rotation_rad = std::sqrt(res->cov_X[0] + res->cov_X[7] + res->cov_X[14]);
+        res->sigma_translation = std::sqrt(res->cov_X[21] + res->cov_X[28] + res->cov_X[35]);
+        res->sigma_rotation_rad_iid = res->sigma_rotation_rad;
+        res->sigma_translation_iid = res->sigma_translation;
+    } else {
+        for (int a = 0; a < 36; a++) res->cov_X[a] = NAN;
+        res->sigma_rotation_rad = res->sigma_translation = NAN;
+    }
+}
+
+// The tag clusters of the sandwich: the used corners of one (station, tag) of the inlier
+// stations (tag < 0: the corner alone) -> cluster index in *cl, s_c = the sum of their scores
+// (np doubles each) at sc[np * c]. Returns the number of clusters.
+int tag_clusters(const Problem &P, const std::vector<char> &inl, const std::vector<char> &use_c,
+                 const std::vector<double> &score, int np,
+                 std::map<std::pair<int, long>, int> *cl_out, std::vector<double> *sc_out)
+{
+    const mdq_reproj_obs *obs = P.obs;
+    std::map<std::pair<int, long>, int> &cl = *cl_out;
+    std::vector<double> &sc = *sc_out;
+    for (int i = 0; i < P.n_st; i++) {
+        if (!inl[i]) continue;
+        for (int c : P.idx[i]) {
+            if (!use_c[c]) continue;
+            long key = obs[c].tag >= 0 ? obs[c].tag : -1 - static_cast<long>(c);
+            auto it = cl.emplace(std::make_pair(i, key), static_cast<int>(cl.size())).first;
+            sc.resize(static_cast<size_t>(np) * cl.size(), 0.0);
+            for (int u = 0; u < np; u++)
+                sc[static_cast<size_t>(np) * it->second + u] += score[static_cast<size_t>(np) * c + u];
+        }
+    }
+    return static_cast<int>(cl.size());
+}
+
+// The tag-clustered sandwich (reproj.h Error bars, a diagnostic) from the G cluster scores
+// sc: returns M = CR1 sum_c s_c s_c^T; res->sigma_*_sandwich from B = C M C (m used corners).
+cv::Mat sandwich(const cv::Mat &C, const std::vector<double> &sc, int G, int m, int np,
+                 mdq_reproj_result *res)
+{
+    cv::Mat M = cv::Mat::zeros(np, np, CV_64F);
+    for (int c = 0; c < G; c++) {
+        const double *v = &sc[static_cast<size_t>(np) * c];
+        for (int u = 0; u < np; u++)
+            for (int w = 0; w < np; w++) M.at<double>(u, w) += v[u] * v[w];
+    }
+    double n2 = 2.0 * m;
+    double cr1 = (G / (G - 1.0)) * ((n2 - 1) / (n2 - np));
+    M *= cr1;
+    cv::Mat B = C * M * C;
+    res->sigma_rotation_rad_sandwich =
+        std::sqrt(B.at<double>(0, 0) + B.at<double>(1, 1) + B.at<double>(2, 2));
+    res->sigma_translation_sandwich =
+        std::sqrt(B.at<double>(3, 3) + B.at<double>(4, 4) + B.at<double>(5, 5));
+    return M;
+}
+
+// The station term (reproj.h Error bars): per station, Hxx = its X block of H_i, the
+// score g_i = sum of its corners' scores, its tags' scores s_t (the clusters cl, sc); q =
+// sum_i g_X^T Hxx^-1 g_X / s2 (its pose-level residual) against t = sum_i sum_t s_t,X^T
+// Hxx^-1 s_t,X / s2 (what independent tags give): tau^2 = max(0, q / (1 - 12 / 6 n) - t) /
+// (6 n) over the n stations, and S = sum_i H_i[:, X] Hxx^-1 H_i[X, :]. With >=
+// MDQ_REPROJ_MIN_STATIONS_EFFECT stations: res->station_effect, cov_X = C (M + tau^2 s2 S) C,
+// the sigmas from it and sigma_rule = 1; Hst (each station's upper triangle) is mirrored.
+void station_term(const Problem &P, const std::vector<char> &inl,
+                  const std::vector<char> &use_c, const std::vector<double> &score,
+                  std::vector<double> &Hst, const std::map<std::pair<int, long>, int> &cl,
+                  std::vector<double> &sc, const cv::Mat &C, const cv::Mat &M, double s2,
+                  int np, mdq_reproj_result *res)
+{
+    const int n_stations = P.n_st;
+    cv::Mat Ssum = cv::Mat::zeros(np, np, CV_64F);
+    double q = 0, t = 0;
+    int ns = 0;
+    for (int i = 0; i < n_stations; i++) {
+        if (!inl[i]) continue;
+        cv::Mat Hi(np, np, CV_64F, &Hst[static_cast<size_t>(np) * np * i]);
+        for (int u = 0; u < np; u++)
+            for (int v = 0; v < u; v++) Hi.at<double>(u, v) = Hi.at<double>(v, u);
+        cv::Mat Hxi;
+        if (!cv::invert(Hi(cv::Range(0, 6), cv::Range(0, 6)), Hxi, cv::DECOMP_CHOLESKY)) continue;
+        cv::Mat gx = cv::Mat::zeros(6, 1, CV_64F);
+        for (int c : P.idx[i])
+            if (use_c[c])
+                for (int u = 0; u < 6; u++) gx.at<double>(u) += score[static_cast<size_t>(np) * c + u];
+        q += gx.dot(Hxi * gx) / s2;
+        ns++;
+        cv::Mat Hcx = Hi(cv::Range::all(), cv::Range(0, 6));
+        Ssum += Hcx * Hxi * Hcx.t();
+        for (auto it = cl.lower_bound(std::make_pair(i, std::numeric_limits<long>::min()));
+             it != cl.end() && it->first.first == i; ++it) {
+            cv::Mat v(6, 1, CV_64F, &sc[static_cast<size_t>(np) * it->second]);
+            t += v.dot(Hxi * v) / s2;
+        }
+    }
+    if (ns < MDQ_REPROJ_MIN_STATIONS_EFFECT) return;
+    double d6 = 6.0 * ns;
+    double tau2 = std::max(0.0, (q / (1.0 - 12.0 / d6) - t) / d6);
+    res->station_effect = tau2;
+    cv::Mat V = C * (M + tau2 * s2 * Ssum) * C;
+    for (int a = 0; a < 6; a++)
+        for (int b = 0; b < 6; b++) res->cov_X[6 * a + b] = V.at<double>(a, b);
+    res->sigma_rotation_rad = std::sqrt(res->cov_X[0] + res->cov_X[7] + res->cov_X[14]);
+    res->sigma_translation = std::sqrt(res->cov_X[21] + res->cov_X[28] + res->cov_X[35]);
+    res->sigma_rule = 1;
+}
 
 }  // namespace
 
@@ -406,50 +757,9 @@ extern "C" int mdq_reproj_solve(mdq_setup setup, const double (*E)[8], int n_sta
     else mdq_reproj_options_default(&opt);
     *res = mdq_reproj_result{};
     Problem P;
-    P.setup = setup;
-    P.n_st = n_stations;
-    P.obs = obs;
-    P.n_obs = n_obs;
-    P.width = K->width;
-    P.height = K->height;
-    P.ndist_real = K->ndist;
-    P.nd = K->ndist >= 4 ? K->ndist : 4;
-    P.A.resize(n_stations);
-    P.idx.resize(n_stations);
-    for (int i = 0; i < n_stations; i++) {
-        double e[8];
-        if (setup == MDQ_EYE_IN_HAND) mdq_dq_conj(E[i], e);
-        else std::memcpy(e, E[i], sizeof e);
-        P.A[i] = rt_of_dq(e);
-    }
-    for (int k = 0; k < n_obs; k++) {
-        if (obs[k].station < 0 || obs[k].station >= n_stations) {
-            std::snprintf(err, errlen, "reprojection: corner %d names no station", k);
-            return -1;
-        }
-        P.idx[obs[k].station].push_back(k);
-    }
-    // stations that cannot take part: no corners, fewer than MDQ_REPROJ_MIN_TAGS tags
-    std::vector<char> active(n_stations, 0);
-    int n_active = 0;
-    for (int i = 0; i < n_stations; i++) {
-        // distinct tags: ids are not kept in obs, count distinct object points / 4
-        std::set<std::tuple<double, double, double>> pts;
-        for (int k : P.idx[i])
-            if (obs) pts.insert(std::make_tuple(obs[k].obj[0], obs[k].obj[1], obs[k].obj[2]));
-        st[i].corners = static_cast<int>(P.idx[i].size());
-        st[i].tags = static_cast<int>((pts.size() + 3) / 4);
-        st[i].rms_px = NAN;
-        st[i].outlier = 1;
-        if (P.idx[i].empty()) st[i].reason = "no corners";
-        else if (st[i].tags < MDQ_REPROJ_MIN_TAGS) st[i].reason = "fewer than 2 tags";
-        else {
-            st[i].reason = "";
-            st[i].outlier = 0;
-            active[i] = 1;
-            n_active++;
-        }
-    }
+    if (build_problem(setup, E, n_stations, K, obs, n_obs, &P, err, errlen) != 0) return -1;
+    std::vector<char> active;
+    int n_active = mark_active(P, obs, st, &active);
     res->n_stations = n_stations;
     res->n_corners = n_obs;
     if (n_active < 3) {
@@ -457,95 +767,19 @@ extern "C" int mdq_reproj_solve(mdq_setup setup, const double (*E)[8], int n_sta
                       "need at least 3", n_active, MDQ_REPROJ_MIN_TAGS);
         return -1;
     }
-    State S;
-    S.X = rt_of_dq(X0);
-    S.Y = rt_of_dq(Y0);
-    std::memset(S.kin, 0, sizeof S.kin);
-    S.kin[0] = K->K[0];
-    S.kin[1] = K->K[4];
-    S.kin[2] = K->K[2];
-    S.kin[3] = K->K[5];
-    for (int c = 0; c < K->ndist; c++) S.kin[4 + c] = K->dist[c];
+    State S = initial_state(K, X0, Y0);
     const int np12 = 12;
     const int np_int = 12 + 4 + P.ndist_real;
-    const double k = opt.outlier_threshold;
-
-    auto run = [&](State *Sx, int np, std::vector<char> *inl, std::vector<char> *use_c,
-                   int *iters, int *rounds) {
-        std::vector<char> cur = active;
-        std::vector<char> allc(n_obs, 1);
-        std::vector<double> r2(n_obs, 0);
-        *rounds = 0;
-        if (k > 0) {
-            for (int round = 0; round < 8; round++) {
-                (*rounds)++;
-                double s = robust_scale(P, cur, allc, r2, *Sx);
-                *iters += lm(P, Sx, cur, allc, 2.385 * 2.385 * s * s, np, opt.max_iterations);
-                s = robust_scale(P, cur, allc, r2, *Sx);
-                evaluate(P, *Sx, active, allc, 0, np, nullptr, nullptr, &r2, nullptr);
-                std::vector<char> next = active;
-                int nin = 0;
-                for (int i = 0; i < n_stations; i++) {
-                    if (!active[i]) continue;
-                    std::vector<double> z;
-                    for (int c : P.idx[i]) z.push_back(r2[c] / (s * s));
-                    if (median(z) > 1.386 * k) next[i] = 0;
-                    nin += next[i];
-                }
-                if (next == cur) break;
-                if (nin < 3 || 2 * nin <= n_active) break;
-                cur = next;
-            }
-        }
-        // final: gross corners out, plain least squares
-        std::vector<double> r2f(n_obs, 0);
-        std::vector<char> uc(n_obs, 1);
-        evaluate(P, *Sx, cur, allc, 0, np, nullptr, nullptr, &r2f, nullptr);
-        if (k > 0) {
-            double s = robust_scale(P, cur, allc, r2f, *Sx);
-            for (int c = 0; c < n_obs; c++)
-                if (r2f[c] > 2 * k * k * s * s) uc[c] = 0;
-        }
-        *iters += lm(P, Sx, cur, uc, 0, np, opt.max_iterations);
-        *inl = cur;
-        *use_c = uc;
-    };
+    const Fit F{P, active, n_active, opt.outlier_threshold, opt.max_iterations};
 
     State S12 = S;
     std::vector<char> inl, use_c;
     int iters = 0, rounds = 0;
-    run(&S12, np12, &inl, &use_c, &iters, &rounds);
+    fit(F, &S12, np12, &inl, &use_c, &iters, &rounds);
     State Sf = S12;
     int np = np12;
-    if (opt.refine_intrinsics) {
-        State Si = S12;
-        std::vector<char> inl_i, use_i;
-        int it2 = 0, r2n = 0;
-        run(&Si, np_int, &inl_i, &use_i, &it2, &r2n);
-        iters += it2;
-        cv::Mat H, g;
-        int m = 0;
-        double cost = evaluate(P, Si, inl_i, use_i, 0, np_int, &H, &g, nullptr, &m);
-        double s2 = cost / std::max(1, 2 * m - np_int);
-        cv::Mat C;
-        bool ok = cv::invert(H, C, cv::DECOMP_CHOLESKY) != 0;
-        double sf = ok ? std::sqrt(s2 * std::max(C.at<double>(12, 12), C.at<double>(13, 13))) : INFINITY;
-        double sc = ok ? std::sqrt(s2 * std::max(C.at<double>(14, 14), C.at<double>(15, 15))) : INFINITY;
-        double f = std::min(Si.kin[0], Si.kin[1]);
-        if (ok && std::isfinite(sf) && sf / f <= MDQ_REPROJ_INTRINSICS_MAX_REL &&
-            sc <= MDQ_REPROJ_INTRINSICS_MAX_C_PX) {
-            Sf = Si;
-            np = np_int;
-            inl = inl_i;
-            use_c = use_i;
-            res->intrinsics_refined = 1;
-        } else {
-            std::snprintf(res->warning, sizeof res->warning,
-                          "--refine-intrinsics: the stations do not constrain the intrinsics "
-                          "(sigma of f %.3g px, of the principal point %.3g px); the given "
-                          "intrinsics were kept", sf, sc);
-        }
-    }
+    if (opt.refine_intrinsics)
+        refine_intrinsics(F, S12, np_int, &Sf, &np, &inl, &use_c, &iters, res);
     // error bars at the solution
     cv::Mat H, g;
     int m = 0;
@@ -554,134 +788,22 @@ extern "C" int mdq_reproj_solve(mdq_setup setup, const double (*E)[8], int n_sta
     std::vector<double> Hst(static_cast<size_t>(np) * np * n_stations, 0.0);
     double cost = evaluate(P, Sf, inl, use_c, 0, np, &H, &g, nullptr, &m, &score, &Hst);
     evaluate(P, Sf, active, use_c, 0, np, nullptr, nullptr, &r2, nullptr);
-    int nin = 0;
-    for (int i = 0; i < n_stations; i++) {
-        if (active[i] && !inl[i]) {
-            st[i].outlier = 1;
-            st[i].reason = "outlier";
-        }
-        nin += inl[i] ? 1 : 0;
-        if (!P.idx[i].empty() && active[i]) {
-            double s = 0;
-            for (int c : P.idx[i]) s += r2[c];
-            st[i].rms_px = std::sqrt(s / P.idx[i].size());
-        }
-    }
-    int rej = 0;
-    for (int i = 0; i < n_stations; i++)
-        if (inl[i])
-            for (int c : P.idx[i]) rej += use_c[c] ? 0 : 1;
-    res->dof = 2.0 * m - np;
-    double s2 = res->dof > 0 ? cost / res->dof : 0;
-    s2 = std::max(s2, MDQ_REPROJ_SIGMA_FLOOR_PX * MDQ_REPROJ_SIGMA_FLOOR_PX);
-    res->sigma_px = std::sqrt(s2);
-    res->rms_px = m > 0 ? std::sqrt(cost / m) : NAN;
-    res->n_inliers = nin;
-    res->n_outliers = n_stations - nin;
-    res->n_corners_used = m;
-    res->n_corners_rejected = rej;
-    res->iterations = iters;
-    res->rounds = rounds;
-    dq_of_rt(Sf.X, res->X);
-    dq_of_rt(Sf.Y, res->Y);
-    std::memcpy(res->K, K->K, sizeof res->K);
-    res->K[0] = Sf.kin[0];
-    res->K[4] = Sf.kin[1];
-    res->K[2] = Sf.kin[2];
-    res->K[5] = Sf.kin[3];
-    res->ndist = K->ndist;
-    for (int c = 0; c < K->ndist; c++) res->dist[c] = Sf.kin[4 + c];
+    int nin = station_stats(P, active, inl, r2, st);
+    double s2 = fill_solution(P, K, Sf, inl, use_c, cost, m, np, nin, iters, rounds, res);
     cv::Mat C;
-    bool inv_ok = cv::invert(H, C, cv::DECOMP_CHOLESKY) != 0;
-    res->sigma_valid = inv_ok && nin >= 4 && res->dof >= 3;
-    // the iid rule (reproj.h Error bars): the sigmas when the station-aware rule cannot run
-    res->sigma_rotation_rad_iid = res->sigma_translation_iid = NAN;
-    if (res->sigma_valid) {
-        double fac = s2 * res->dof / (res->dof - 2);
-        for (int a = 0; a < 6; a++)
-            for (int b = 0; b < 6; b++) res->cov_X[6 * a + b] = fac * C.at<double>(a, b);
-        res->sigma_rotation_rad = std::sqrt(res->cov_X[0] + res->cov_X[7] + res->cov_X[14]);
-        res->sigma_translation = std::sqrt(res->cov_X[21] + res->cov_X[28] + res->cov_X[35]);
-        res->sigma_rotation_rad_iid = res->sigma_rotation_rad;
-        res->sigma_translation_iid = res->sigma_translation;
-    } else {
-        for (int a = 0; a < 36; a++) res->cov_X[a] = NAN;
-        res->sigma_rotation_rad = res->sigma_translation = NAN;
-    }
+    iid_error_bars(H, s2, nin, &C, res);
     // the tag-clustered sandwich (reproj.h Error bars, a diagnostic): clusters = the used
     // corners of one (station, tag) (tag < 0: the corner alone), s_c = sum of their scores
     // J^T r, B = CR1 C (sum_c s_c s_c^T) C
     std::map<std::pair<int, long>, int> cl;
     std::vector<double> sc;
-    for (int i = 0; i < n_stations; i++) {
-        if (!inl[i]) continue;
-        for (int c : P.idx[i]) {
-            if (!use_c[c]) continue;
-            long key = obs[c].tag >= 0 ? obs[c].tag : -1 - static_cast<long>(c);
-            auto it = cl.emplace(std::make_pair(i, key), static_cast<int>(cl.size())).first;
-            sc.resize(static_cast<size_t>(np) * cl.size(), 0.0);
-            for (int u = 0; u < np; u++)
-                sc[static_cast<size_t>(np) * it->second + u] += score[static_cast<size_t>(np) * c + u];
-        }
-    }
-    const int G = static_cast<int>(cl.size());
+    const int G = tag_clusters(P, inl, use_c, score, np, &cl, &sc);
     res->n_clusters = G;
     res->sigma_rotation_rad_sandwich = res->sigma_translation_sandwich = NAN;
     res->station_effect = NAN;
     if (!res->sigma_valid || G < MDQ_REPROJ_MIN_CLUSTERS) return 0;
-    cv::Mat M = cv::Mat::zeros(np, np, CV_64F);
-    for (int c = 0; c < G; c++) {
-        const double *v = &sc[static_cast<size_t>(np) * c];
-        for (int u = 0; u < np; u++)
-            for (int w = 0; w < np; w++) M.at<double>(u, w) += v[u] * v[w];
-    }
-    double n2 = 2.0 * m;
-    double cr1 = (G / (G - 1.0)) * ((n2 - 1) / (n2 - np));
-    M *= cr1;
-    cv::Mat B = C * M * C;
-    res->sigma_rotation_rad_sandwich =
-        std::sqrt(B.at<double>(0, 0) + B.at<double>(1, 1) + B.at<double>(2, 2));
-    res->sigma_translation_sandwich =
-        std::sqrt(B.at<double>(3, 3) + B.at<double>(4, 4) + B.at<double>(5, 5));
-    // the station term (reproj.h Error bars): per station, Hxx = its X block of H_i, the
-    // score g_i = sum of its corners' scores, its tags' scores s_t (the clusters above);
-    // q = sum_i g_X^T Hxx^-1 g_X / s2 (its pose-level residual) against t = sum_i sum_t
-    // s_t,X^T Hxx^-1 s_t,X / s2 (what independent tags give): tau^2 = max(0, q / (1 - 12 /
-    // 6 n) - t) / (6 n) over the n stations, and S = sum_i H_i[:, X] Hxx^-1 H_i[X, :]
-    cv::Mat Ssum = cv::Mat::zeros(np, np, CV_64F);
-    double q = 0, t = 0;
-    int ns = 0;
-    for (int i = 0; i < n_stations; i++) {
-        if (!inl[i]) continue;
-        cv::Mat Hi(np, np, CV_64F, &Hst[static_cast<size_t>(np) * np * i]);
-        for (int u = 0; u < np; u++)
-            for (int v = 0; v < u; v++) Hi.at<double>(u, v) = Hi.at<double>(v, u);
-        cv::Mat Hxi;
-        if (!cv::invert(Hi(cv::Range(0, 6), cv::Range(0, 6)), Hxi, cv::DECOMP_CHOLESKY)) continue;
-        cv::Mat gx = cv::Mat::zeros(6, 1, CV_64F);
-        for (int c : P.idx[i])
-            if (use_c[c])
-                for (int u = 0; u < 6; u++) gx.at<double>(u) += score[static_cast<size_t>(np) * c + u];
-        q += gx.dot(Hxi * gx) / s2;
-        ns++;
-        cv::Mat Hcx = Hi(cv::Range::all(), cv::Range(0, 6));
-        Ssum += Hcx * Hxi * Hcx.t();
-        for (auto it = cl.lower_bound(std::make_pair(i, std::numeric_limits<long>::min()));
-             it != cl.end() && it->first.first == i; ++it) {
-            cv::Mat v(6, 1, CV_64F, &sc[static_cast<size_t>(np) * it->second]);
-            t += v.dot(Hxi * v) / s2;
-        }
-    }
-    if (ns < MDQ_REPROJ_MIN_STATIONS_EFFECT) return 0;
-    double d6 = 6.0 * ns;
-    double tau2 = std::max(0.0, (q / (1.0 - 12.0 / d6) - t) / d6);
-    res->station_effect = tau2;
-    cv::Mat V = C * (M + tau2 * s2 * Ssum) * C;
-    for (int a = 0; a < 6; a++)
-        for (int b = 0; b < 6; b++) res->cov_X[6 * a + b] = V.at<double>(a, b);
-    res->sigma_rotation_rad = std::sqrt(res->cov_X[0] + res->cov_X[7] + res->cov_X[14]);
-    res->sigma_translation = std::sqrt(res->cov_X[21] + res->cov_X[28] + res->cov_X[35]);
-    res->sigma_rule = 1;
+    cv::Mat M = sandwich(C, sc, G, m, np, res);
+    station_term(P, inl, use_c, score, Hst, cl, sc, C, M, s2, np, res);
 
     return 0;
 }
