@@ -854,6 +854,135 @@ bool integer(const std::string &s, long *v)
     return *end == 0 && errno == 0;
 }
 
+// The stations by image: the exact path -> station, and the name part alone -> station (-1:
+// not unique). -1 (err set) when two stations name the same image.
+int station_names(const char *const *images, int n_stations, std::map<std::string, int> *exact_out,
+                  std::map<std::string, int> *base_out, char *err, size_t errlen)
+{
+    std::map<std::string, int> &exact = *exact_out, &base = *base_out;
+    for (int i = 0; i < n_stations; i++) {
+        std::string im = images[i] ? images[i] : "";
+        if (im.empty()) continue;
+        if (exact.count(im)) {
+            std::snprintf(err, errlen, "image '%s' names two stations of the pairs file",
+                          im.c_str());
+            return -1;
+        }
+        exact[im] = i;
+        std::string b = base_of(im);
+        base[b] = base.count(b) ? -1 : i;  // -1: the name part alone is not unique
+    }
+    return 0;
+}
+
+// The header (line 1) of the corners CSV in: col = the columns of image, tag_id, corner,
+// u_px, v_px. Returns the fields a row needs (the last of them + 1), or -1 (err set).
+int read_header(std::ifstream &in, const char *path, int col[5], char *err, size_t errlen)
+{
+    std::string line;
+    if (!std::getline(in, line)) {
+        std::snprintf(err, errlen, "%s: empty file (no header)", path);
+        return -1;
+    }
+    std::vector<std::string> h = split(line);
+    const char *need[] = {"image", "tag_id", "corner", "u_px", "v_px"};
+    for (int c = 0; c < 5; c++) {
+        auto it = std::find(h.begin(), h.end(), need[c]);
+        if (it == h.end()) {
+            std::snprintf(err, errlen, "%s:1: header has no column '%s' (mdq-detect --corners "
+                          "writes image,stamp_us,tag_id,corner,u_px,v_px)", path, need[c]);
+            return -1;
+        }
+        col[c] = static_cast<int>(it - h.begin());
+    }
+    return *std::max_element(col, col + 5) + 1;
+}
+
+// What the rows of a corners CSV are read against.
+struct CornerCsv {
+    const char *path;
+    const mdq_board *board;
+    const mdq_intrinsics *K;
+    const std::map<std::string, int> &exact, &base;  // station_names
+    const int *col;                                   // read_header
+    int ncol;
+};
+
+// Row ln (fields f) of the corners CSV: 1 with *o filled, 0 when its image is no station's
+// (skipped), -1 (err set) on a bad row or a (station, tag, corner) already in *seen.
+int parse_row(const CornerCsv &C, const std::vector<std::string> &f, long ln,
+              std::set<std::tuple<int, long, long>> *seen, mdq_reproj_obs *o, char *err,
+              size_t errlen)
+{
+    const char *path = C.path;
+    const mdq_board *board = C.board;
+    const mdq_intrinsics *K = C.K;
+    const std::map<std::string, int> &exact = C.exact, &base = C.base;
+    const int *col = C.col;
+    const int ncol = C.ncol;
+    if (static_cast<int>(f.size()) < ncol) {
+        std::snprintf(err, errlen, "%s:%ld: %d fields, the header needs %d", path, ln,
+                      static_cast<int>(f.size()), ncol);
+        return -1;
+    }
+    const std::string &im = f[col[0]];
+    int station = -1;
+    auto e = exact.find(im);
+    if (e != exact.end()) station = e->second;
+    else {
+        auto b = base.find(base_of(im));
+        if (b != base.end()) station = b->second;
+    }
+    long id, corner;
+    double u, w;
+    if (!integer(f[col[1]], &id)) {
+        std::snprintf(err, errlen, "%s:%ld: tag_id '%s' is not an integer", path, ln,
+                      f[col[1]].c_str());
+        return -1;
+    }
+    if (!integer(f[col[2]], &corner) || corner < 0 || corner > 3) {
+        std::snprintf(err, errlen, "%s:%ld: corner '%s' is not 0..3", path, ln,
+                      f[col[2]].c_str());
+        return -1;
+    }
+    if (!num(f[col[3]], &u) || !num(f[col[4]], &w)) {
+        std::snprintf(err, errlen, "%s:%ld: u_px / v_px '%s', '%s' is not a finite number",
+                      path, ln, f[col[3]].c_str(), f[col[4]].c_str());
+        return -1;
+    }
+    double obj[4][3];
+    if (id < 0 || id > 1000000000 ||
+        mdq_board_tag_corners(board, static_cast<int>(id), obj) != MDQ_BOARD_OK) {
+        std::snprintf(err, errlen, "%s:%ld: tag %ld is not on the board (ids %d-%d): wrong "
+                      "--board?", path, ln, id, board->first_id,
+                      board->first_id + mdq_board_ntags(board) - 1);
+        return -1;
+    }
+    if (u < -0.5 || w < -0.5 || u > K->width - 0.5 || w > K->height - 0.5) {
+        std::snprintf(err, errlen, "%s:%ld: corner (%.2f, %.2f) px is outside the %dx%d "
+                      "image of the intrinsics", path, ln, u, w, K->width, K->height);
+        return -1;
+    }
+    if (station == -1 && base.count(base_of(im)) && base.at(base_of(im)) == -1) {
+        std::snprintf(err, errlen, "%s:%ld: image '%s' matches several stations by its "
+                      "file name; give the same paths as the pairs file", path, ln,
+                      im.c_str());
+        return -1;
+    }
+    if (station < 0) return 0;
+    if (!seen->insert(std::make_tuple(station, id, corner)).second) {
+        std::snprintf(err, errlen, "%s:%ld: tag %ld corner %ld of image '%s' given twice",
+                      path, ln, id, corner, im.c_str());
+        return -1;
+    }
+    o->station = station;
+    o->tag = static_cast<int>(id);
+    for (int a = 0; a < 3; a++) o->obj[a] = obj[corner][a] * 1000.0;
+    o->px[0] = u;
+    o->px[1] = w;
+    return 1;
+}
+
 }  // namespace
 
 extern "C" int mdq_reproj_read_corners(const char *path, const mdq_board *board,
@@ -870,110 +999,25 @@ extern "C" int mdq_reproj_read_corners(const char *path, const mdq_board *board,
         return -1;
     }
     std::map<std::string, int> exact, base;
-    for (int i = 0; i < n_stations; i++) {
-        std::string im = images[i] ? images[i] : "";
-        if (im.empty()) continue;
-        if (exact.count(im)) {
-            std::snprintf(err, errlen, "image '%s' names two stations of the pairs file",
-                          im.c_str());
-            return -1;
-        }
-        exact[im] = i;
-        std::string b = base_of(im);
-        base[b] = base.count(b) ? -1 : i;  // -1: the name part alone is not unique
-    }
-    std::string line;
-    long ln = 0;
-    if (!std::getline(in, line)) {
-        std::snprintf(err, errlen, "%s: empty file (no header)", path);
-        return -1;
-    }
-    ln = 1;
-    std::vector<std::string> h = split(line);
-    const char *need[] = {"image", "tag_id", "corner", "u_px", "v_px"};
+    if (station_names(images, n_stations, &exact, &base, err, errlen) != 0) return -1;
     int col[5];
-    for (int c = 0; c < 5; c++) {
-        auto it = std::find(h.begin(), h.end(), need[c]);
-        if (it == h.end()) {
-            std::snprintf(err, errlen, "%s:1: header has no column '%s' (mdq-detect --corners "
-                          "writes image,stamp_us,tag_id,corner,u_px,v_px)", path, need[c]);
-            return -1;
-        }
-        col[c] = static_cast<int>(it - h.begin());
-    }
-    int ncol = *std::max_element(col, col + 5) + 1;
+    int ncol = read_header(in, path, col, err, errlen);
+    if (ncol < 0) return -1;
+    const CornerCsv C{path, board, K, exact, base, col, ncol};
+    std::string line;
+    long ln = 1;
     std::vector<mdq_reproj_obs> v;
     std::set<std::tuple<int, long, long>> seen;
-    int ntags = mdq_board_ntags(board);
-    (void)ntags;
     while (std::getline(in, line)) {
         ln++;
         if (line.empty() || line == "\r") continue;
-        std::vector<std::string> f = split(line);
-        if (static_cast<int>(f.size()) < ncol) {
-            std::snprintf(err, errlen, "%s:%ld: %d fields, the header needs %d", path, ln,
-                          static_cast<int>(f.size()), ncol);
-            return -1;
-        }
-        const std::string &im = f[col[0]];
-        int station = -1;
-        auto e = exact.find(im);
-        if (e != exact.end()) station = e->second;
-        else {
-            auto b = base.find(base_of(im));
-            if (b != base.end()) station = b->second;
-        }
-        long id, corner;
-        double u, w;
-        if (!integer(f[col[1]], &id)) {
-            std::snprintf(err, errlen, "%s:%ld: tag_id '%s' is not an integer", path, ln,
-                          f[col[1]].c_str());
-            return -1;
-        }
-        if (!integer(f[col[2]], &corner) || corner < 0 || corner > 3) {
-            std::snprintf(err, errlen, "%s:%ld: corner '%s' is not 0..3", path, ln,
-                          f[col[2]].c_str());
-            return -1;
-        }
-        if (!num(f[col[3]], &u) || !num(f[col[4]], &w)) {
-            std::snprintf(err, errlen, "%s:%ld: u_px / v_px '%s', '%s' is not a finite number",
-                          path, ln, f[col[3]].c_str(), f[col[4]].c_str());
-            return -1;
-        }
-        double obj[4][3];
-        if (id < 0 || id > 1000000000 ||
-            mdq_board_tag_corners(board, static_cast<int>(id), obj) != MDQ_BOARD_OK) {
-            std::snprintf(err, errlen, "%s:%ld: tag %ld is not on the board (ids %d-%d): wrong "
-                          "--board?", path, ln, id, board->first_id,
-                          board->first_id + mdq_board_ntags(board) - 1);
-            return -1;
-        }
-        if (u < -0.5 || w < -0.5 || u > K->width - 0.5 || w > K->height - 0.5) {
-            std::snprintf(err, errlen, "%s:%ld: corner (%.2f, %.2f) px is outside the %dx%d "
-                          "image of the intrinsics", path, ln, u, w, K->width, K->height);
-            return -1;
-        }
-        if (station == -1 && base.count(base_of(im)) && base[base_of(im)] == -1) {
-            std::snprintf(err, errlen, "%s:%ld: image '%s' matches several stations by its "
-                          "file name; give the same paths as the pairs file", path, ln,
-                          im.c_str());
-            return -1;
-        }
-        if (station < 0) {
+        mdq_reproj_obs o;
+        int r = parse_row(C, split(line), ln, &seen, &o, err, errlen);
+        if (r < 0) return -1;
+        if (r == 0) {
             (*skipped)++;
             continue;
         }
-        if (!seen.insert(std::make_tuple(station, id, corner)).second) {
-            std::snprintf(err, errlen, "%s:%ld: tag %ld corner %ld of image '%s' given twice",
-                          path, ln, id, corner, im.c_str());
-            return -1;
-        }
-        mdq_reproj_obs o;
-        o.station = station;
-        o.tag = static_cast<int>(id);
-        for (int a = 0; a < 3; a++) o.obj[a] = obj[corner][a] * 1000.0;
-        o.px[0] = u;
-        o.px[1] = w;
         v.push_back(o);
     }
     if (in.bad()) {
