@@ -253,142 +253,189 @@ bool fit_line(const std::vector<cv::Point2d> &pts, const std::vector<double> &w,
     return std::isfinite(L->c);
 }
 
-}  // namespace
+// Edge e of the tag (corner e -> corner e + 1, distorted px): its start a, length L, unit
+// direction (tx, ty), unit normal (nx, ny) pointing to the tag's centre (cx, cy), and
+// hw_cell: the cell depth across it (px), at most cell_px.
+struct Edge {
+    const double *a;
+    double L, tx, ty, nx, ny, hw_cell;
+};
 
-bool refine_corners(const cv::Mat &gray, const mdq_intrinsics &K, int wab, int total,
-                    const uint8_t *cells, const DetectOptions &opt, TagObs *obs)
+// Edge e of the corners c (wab cells wide at the border); false when it is shorter than 4 px.
+bool edge_of(const double (*c)[2], int e, double cx, double cy, int wab, double cell_px,
+             Edge *E)
 {
-    if (gray.empty() || gray.type() != CV_8UC1 || wab < 3) return false;
-    const double(*c)[2] = obs->corners;
-    double cell_px = mdq_board_cell_px(c, wab);
-    if (cell_px < opt.min_cell_px) return false;
-    const double step = 0.25;
-    const int out = (total - wab) / 2;
-    double cx = 0, cy = 0;
-    for (int i = 0; i < 4; i++) {
-        cx += c[i][0] / 4;
-        cy += c[i][1] / 4;
+    const double *a = c[e], *b = c[(e + 1) % 4];
+    double dx = b[0] - a[0], dy = b[1] - a[1], L = std::hypot(dx, dy);
+    if (L < 4) return false;
+    double tx = dx / L, ty = dy / L, nx = -ty, ny = tx;
+    double mx = (a[0] + b[0]) / 2 - cx, my = (a[1] + b[1]) / 2 - cy;
+    if (nx * mx + ny * my < 0) {
+        nx = -nx;
+        ny = -ny;
     }
-    Line lines[4];
-    for (int e = 0; e < 4; e++) {
-        const double *a = c[e], *b = c[(e + 1) % 4];
-        double dx = b[0] - a[0], dy = b[1] - a[1], L = std::hypot(dx, dy);
-        if (L < 4) return false;
-        double tx = dx / L, ty = dy / L, nx = -ty, ny = tx;
-        double mx = (a[0] + b[0]) / 2 - cx, my = (a[1] + b[1]) / 2 - cy;
-        if (nx * mx + ny * my < 0) {
-            nx = -nx;
-            ny = -ny;
-        }
-        // Cell depth across this edge (px): under steep tilt the cells are foreshortened
-        // across some edges, and a window sized by the mean cell reaches the next edge.
-        const double *o1 = c[(e + 2) % 4], *o2 = c[(e + 3) % 4];
-        double across = 0.5 * (std::fabs(nx * (o1[0] - a[0]) + ny * (o1[1] - a[1])) +
-                               std::fabs(nx * (o2[0] - a[0]) + ny * (o2[1] - a[1]))) / wab;
-        double hw_cell = std::min(cell_px, across);
-        // Sample positions s (px from a) and window half-widths along this edge.
-        std::vector<double> ss, hws;
-        if (cells) {
-            // Data column j (1..wab-2) along the edge and the cell just inside the border.
-            for (int j = 1; j <= wab - 2; j++) {
-                int ccx, ccy;
-                switch (e) {
-                case 0: ccx = out + j; ccy = out + wab - 2; break;            // bottom, +x
-                case 1: ccx = out + wab - 2; ccy = out + wab - 1 - j; break;  // right, -y
-                case 2: ccx = out + wab - 1 - j; ccy = out + 1; break;        // top, -x
-                default: ccx = out + 1; ccy = out + j; break;                 // left, +y
-                }
-                bool black = cells[ccy * total + ccx] == 0;
-                // Black inside: the dark region is two cells deep, the window may be wide.
-                // White inside: the next edge is one cell in; only with big cells.
-                if (!black && cell_px < opt.wide_cell_px) continue;
-                double f0 = black ? 0.2 : 0.1, f1 = black ? 0.8 : 0.9;
-                double hw = std::min(4.0, std::max(1.0, (black ? 0.8 : 0.4) * hw_cell));
-                int k = std::max(2, static_cast<int>((f1 - f0) * cell_px / 0.75));
-                for (int i = 0; i < k; i++) {
-                    ss.push_back((j + f0 + (f1 - f0) * (i + 0.5) / k) * L / wab);
-                    hws.push_back(hw);
-                }
+    // Cell depth across this edge (px): under steep tilt the cells are foreshortened
+    // across some edges, and a window sized by the mean cell reaches the next edge.
+    const double *o1 = c[(e + 2) % 4], *o2 = c[(e + 3) % 4];
+    double across = 0.5 * (std::fabs(nx * (o1[0] - a[0]) + ny * (o1[1] - a[1])) +
+                           std::fabs(nx * (o2[0] - a[0]) + ny * (o2[1] - a[1]))) / wab;
+    double hw_cell = std::min(cell_px, across);
+    *E = Edge{a, L, tx, ty, nx, ny, hw_cell};
+    return true;
+}
+
+// Sample positions s (px from the edge's start) and window half-widths along edge e:
+// with the tag's cells (total x total, row-major, 0 = black; nullable), behind the data
+// cells just inside the border; without them the whole edge but its ends.
+void edge_samples(const uint8_t *cells, int e, int wab, int total, double cell_px,
+                  const Edge &E, const DetectOptions &opt, std::vector<double> *ss_out,
+                  std::vector<double> *hws_out)
+{
+    std::vector<double> &ss = *ss_out, &hws = *hws_out;
+    const double L = E.L, hw_cell = E.hw_cell;
+    const int out = (total - wab) / 2;
+    if (cells) {
+        // Data column j (1..wab-2) along the edge and the cell just inside the border.
+        for (int j = 1; j <= wab - 2; j++) {
+            int ccx, ccy;
+            switch (e) {
+            case 0: ccx = out + j; ccy = out + wab - 2; break;            // bottom, +x
+            case 1: ccx = out + wab - 2; ccy = out + wab - 1 - j; break;  // right, -y
+            case 2: ccx = out + wab - 1 - j; ccy = out + 1; break;        // top, -x
+            default: ccx = out + 1; ccy = out + j; break;                 // left, +y
             }
-        } else {
-            // Unknown code: the whole edge but its ends, a narrow window.
-            double hw = std::min(4.0, std::max(1.0, 0.4 * hw_cell));
-            double end = std::max(0.1 * L, hw + 2.0);
-            int ns = std::max(5, static_cast<int>(L - 2 * end));
-            for (int k = 0; k < ns && L - 2 * end >= 3; k++) {
-                ss.push_back(end + (L - 2 * end) * (k + 0.5) / ns);
+            bool black = cells[ccy * total + ccx] == 0;
+            // Black inside: the dark region is two cells deep, the window may be wide.
+            // White inside: the next edge is one cell in; only with big cells.
+            if (!black && cell_px < opt.wide_cell_px) continue;
+            double f0 = black ? 0.2 : 0.1, f1 = black ? 0.8 : 0.9;
+            double hw = std::min(4.0, std::max(1.0, (black ? 0.8 : 0.4) * hw_cell));
+            int k = std::max(2, static_cast<int>((f1 - f0) * cell_px / 0.75));
+            for (int i = 0; i < k; i++) {
+                ss.push_back((j + f0 + (f1 - f0) * (i + 0.5) / k) * L / wab);
                 hws.push_back(hw);
             }
         }
-        std::vector<cv::Point2d> pts;
-        std::vector<double> wts;
-        for (size_t k = 0; k < ss.size(); k++) {
-            const double hw = hws[k];
-            double px = a[0] + tx * ss[k], py = a[1] + ty * ss[k];
-            double off = 0;  // edge offset along n, relative to the AprilTag edge
-            bool ok = true;
-            double wsum = 0;
-            for (int it = 0; it < 2 && ok; it++) {
-                double lo = off - hw, hi = off + hw;
-                // profile samples from lo - step to hi + step
-                int m = static_cast<int>(std::ceil((hi - lo) / step)) + 3;
-                double vals[64];
-                if (m > 64) m = 64;
-                for (int k2 = 0; k2 < m; k2++) {
-                    double o = lo - step + k2 * step;
-                    double qx = px + nx * o, qy = py + ny * o;
-                    if (qx < 0 || qy < 0 || qx >= gray.cols - 1 || qy >= gray.rows - 1) {
-                        ok = false;
-                        break;
-                    }
-                    vals[k2] = bilinear(gray, qx, qy);
-                }
-                // Centroid of the signed derivative over the window: noise averages out
-                // instead of pulling the centroid to the window's middle.
-                double num = 0, den = 0;
-                for (int k2 = 1; ok && k2 + 1 < m; k2++) {
-                    double at = lo - step + k2 * step;
-                    double g = (vals[k2 + 1] - vals[k2 - 1]) / (2 * step);
-                    if (at >= lo && at <= hi) {
-                        num += g * at;
-                        den += g;
-                    }
-                }
-                if (!ok || !(den > 0)) {
-                    ok = false;
-                    break;
-                }
-                off = num / den;
-                wsum = den;
-                if (std::fabs(off) > hw + 1.0) ok = false;
-            }
-            if (!ok) continue;
-            double ex = px + nx * off, ey = py + ny * off, ux, uy;
-            undistort_exact(K, ex, ey, &ux, &uy);
-            pts.emplace_back(ux, uy);
-            wts.push_back(wsum);
+    } else {
+        // Unknown code: the whole edge but its ends, a narrow window.
+        double hw = std::min(4.0, std::max(1.0, 0.4 * hw_cell));
+        double end = std::max(0.1 * L, hw + 2.0);
+        int ns = std::max(5, static_cast<int>(L - 2 * end));
+        for (int k = 0; k < ns && L - 2 * end >= 3; k++) {
+            ss.push_back(end + (L - 2 * end) * (k + 0.5) / ns);
+            hws.push_back(hw);
         }
-        if (pts.size() < 4) return false;
-        if (!fit_line(pts, wts, &lines[e])) return false;
-        // One pass of outlier rejection: drop points off by more than 3 robust sigmas.
-        std::vector<double> res(pts.size());
-        for (size_t i = 0; i < pts.size(); i++)
-            res[i] = std::fabs(lines[e].a * pts[i].x + lines[e].b * pts[i].y - lines[e].c);
-        std::vector<double> sorted = res;
-        std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
-        double thr = 3 * 1.4826 * sorted[sorted.size() / 2] + 1e-9;
-        std::vector<cv::Point2d> p2;
-        std::vector<double> w2;
-        for (size_t i = 0; i < pts.size(); i++)
-            if (res[i] <= thr) {
-                p2.push_back(pts[i]);
-                w2.push_back(wts[i]);
-            }
-        if (p2.size() >= 4 && p2.size() < pts.size() && !fit_line(p2, w2, &lines[e]))
-            return false;
     }
+}
+
+// The edge crossing near (px, py) along the normal (nx, ny): *off (px along n from the
+// point), the centroid of the intensity derivative over a window of half-width hw (sampled
+// every step px), twice, the second window centred on the first result; *wsum = the
+// derivative's sum (the sample's weight). False when the window leaves the image, the
+// derivative is not positive or the crossing is more than hw + 1 px off.
+bool edge_offset(const cv::Mat &gray, double px, double py, double nx, double ny, double hw,
+                 double step, double *off_out, double *wsum_out)
+{
+    double off = 0;  // edge offset along n, relative to the AprilTag edge
+    bool ok = true;
+    double wsum = 0;
+    for (int it = 0; it < 2 && ok; it++) {
+        double lo = off - hw, hi = off + hw;
+        // profile samples from lo - step to hi + step
+        int m = static_cast<int>(std::ceil((hi - lo) / step)) + 3;
+        double vals[64];
+        if (m > 64) m = 64;
+        for (int k2 = 0; k2 < m; k2++) {
+            double o = lo - step + k2 * step;
+            double qx = px + nx * o, qy = py + ny * o;
+            if (qx < 0 || qy < 0 || qx >= gray.cols - 1 || qy >= gray.rows - 1) {
+                ok = false;
+                break;
+            }
+            vals[k2] = bilinear(gray, qx, qy);
+        }
+        // Centroid of the signed derivative over the window: noise averages out
+        // instead of pulling the centroid to the window's middle.
+        double num = 0, den = 0;
+        for (int k2 = 1; ok && k2 + 1 < m; k2++) {
+            double at = lo - step + k2 * step;
+            double g = (vals[k2 + 1] - vals[k2 - 1]) / (2 * step);
+            if (at >= lo && at <= hi) {
+                num += g * at;
+                den += g;
+            }
+        }
+        if (!ok || !(den > 0)) {
+            ok = false;
+            break;
+        }
+        off = num / den;
+        wsum = den;
+        if (std::fabs(off) > hw + 1.0) ok = false;
+    }
+    *off_out = off;
+    *wsum_out = wsum;
+    return ok;
+}
+
+// The line through edge points pts (weights wts) with one pass of outlier rejection: the
+// points off by more than 3 robust sigmas dropped, the line fitted again. False when a fit
+// fails.
+bool fit_edge_line(const std::vector<cv::Point2d> &pts, const std::vector<double> &wts,
+                   Line *line)
+{
+    if (!fit_line(pts, wts, line)) return false;
+    // One pass of outlier rejection: drop points off by more than 3 robust sigmas.
+    std::vector<double> res(pts.size());
+    for (size_t i = 0; i < pts.size(); i++)
+        res[i] = std::fabs(line->a * pts[i].x + line->b * pts[i].y - line->c);
+    std::vector<double> sorted = res;
+    std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+    double thr = 3 * 1.4826 * sorted[sorted.size() / 2] + 1e-9;
+    std::vector<cv::Point2d> p2;
+    std::vector<double> w2;
+    for (size_t i = 0; i < pts.size(); i++)
+        if (res[i] <= thr) {
+            p2.push_back(pts[i]);
+            w2.push_back(wts[i]);
+        }
+    if (p2.size() >= 4 && p2.size() < pts.size() && !fit_line(p2, w2, line))
+        return false;
+    return true;
+}
+
+// The line of edge E (normalised camera coordinates): the edge measured at its sample
+// points ss (window half-widths hws), undistorted, fitted. False when fewer than 4 points
+// are measured or a fit fails.
+bool edge_line(const cv::Mat &gray, const mdq_intrinsics &K, const Edge &E,
+               const std::vector<double> &ss, const std::vector<double> &hws, double step,
+               Line *line)
+{
+    const double *a = E.a;
+    const double tx = E.tx, ty = E.ty, nx = E.nx, ny = E.ny;
+    std::vector<cv::Point2d> pts;
+    std::vector<double> wts;
+    for (size_t k = 0; k < ss.size(); k++) {
+        const double hw = hws[k];
+        double px = a[0] + tx * ss[k], py = a[1] + ty * ss[k];
+        double off, wsum;
+        if (!edge_offset(gray, px, py, nx, ny, hw, step, &off, &wsum)) continue;
+        double ex = px + nx * off, ey = py + ny * off, ux, uy;
+        undistort_exact(K, ex, ey, &ux, &uy);
+        pts.emplace_back(ux, uy);
+        wts.push_back(wsum);
+    }
+    if (pts.size() < 4) return false;
+    return fit_edge_line(pts, wts, line);
+}
+
+// The refined corners: where the lines of neighbouring edges meet, undistorted px into
+// obs->corners_ud and distorted px into obs->corners (obs->refined = true). False (obs
+// untouched) when two lines are parallel or a corner moves more than opt.max_shift_px.
+bool corners_of_lines(const Line lines[4], const mdq_intrinsics &K, const DetectOptions &opt,
+                      TagObs *obs)
+{
     double ud[4][2], dist_px[4][2];
-    const double f = K.K[0];
     for (int i = 0; i < 4; i++) {
         // corner i is shared by edge i-1 (c[i-1] -> c[i]) and edge i (c[i] -> c[i+1])
         const Line &l1 = lines[(i + 3) % 4], &l2 = lines[i];
@@ -402,11 +449,37 @@ bool refine_corners(const cv::Mat &gray, const mdq_intrinsics &K, int wab, int t
         ud[i][1] = v;
         distort_normalized(K, x, y, &dist_px[i][0], &dist_px[i][1]);
     }
-    (void)f;
     std::memcpy(obs->corners_ud, ud, sizeof ud);
     std::memcpy(obs->corners, dist_px, sizeof dist_px);
     obs->refined = true;
     return true;
+}
+
+}  // namespace
+
+bool refine_corners(const cv::Mat &gray, const mdq_intrinsics &K, int wab, int total,
+                    const uint8_t *cells, const DetectOptions &opt, TagObs *obs)
+{
+    if (gray.empty() || gray.type() != CV_8UC1 || wab < 3) return false;
+    const double(*c)[2] = obs->corners;
+    double cell_px = mdq_board_cell_px(c, wab);
+    if (cell_px < opt.min_cell_px) return false;
+    const double step = 0.25;
+    double cx = 0, cy = 0;
+    for (int i = 0; i < 4; i++) {
+        cx += c[i][0] / 4;
+        cy += c[i][1] / 4;
+    }
+    Line lines[4];
+    for (int e = 0; e < 4; e++) {
+        Edge E;
+        if (!edge_of(c, e, cx, cy, wab, cell_px, &E)) return false;
+        // Sample positions s (px from a) and window half-widths along this edge.
+        std::vector<double> ss, hws;
+        edge_samples(cells, e, wab, total, cell_px, E, opt, &ss, &hws);
+        if (!edge_line(gray, K, E, ss, hws, step, &lines[e])) return false;
+    }
+    return corners_of_lines(lines, K, opt, obs);
 }
 
 namespace {
