@@ -13,12 +13,12 @@ channels:
   calibration: MDQ_CALIBRATION
   status: MDQ_STATUS
   guidance: MDQ_GUIDANCE
-# guidance_t (issue 13): with a plan (plan: STATIONS.csv in a camera's entry, mdq-plan's
+# guidance_t: with a plan (plan: STATIONS.csv in a camera's entry, mdq-plan's
 # --out-csv for that camera's arm) a station is visited by an accepted sample this close
 plan_tolerance_mm: 2.0
 plan_tolerance_deg: 0.5
 # refined | reprojection (default refined). reprojection: X, Y are then refitted to the tag
-# corners of the judged stations (issue 14.3, as mdq-calibrate --method reprojection), for
+# corners of the judged stations (as mdq-calibrate --method reprojection), for
 # cameras with intrinsics and board; a camera with target_pose_t input only stays refined
 # (a warning at start, "method_note" in --result)
 method: refined

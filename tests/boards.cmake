@@ -1,4 +1,4 @@
-# Boards as people print them (issue 12.4): Kalibr's aprilgrid (layout kalibr) against
+# Boards as people print them: Kalibr's aprilgrid (layout kalibr) against
 # Kalibr's own definition, and mdq-board's paper sheets and refusals.
 add_executable(test_board_kalibr ${CMAKE_CURRENT_SOURCE_DIR}/test_board_kalibr.cpp)
 target_link_libraries(test_board_kalibr PRIVATE mdqvision)

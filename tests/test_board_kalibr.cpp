@@ -1,4 +1,4 @@
-// test_board_kalibr - Kalibr's aprilgrid (issue 12.4): layout kalibr against Kalibr's own
+// test_board_kalibr - Kalibr's aprilgrid: layout kalibr against Kalibr's own
 // definition, written here again from ethz-asl/kalibr and independent of drivers/vision:
 //   kalibr_create_target_pdf: tag id = nx*y + x at (x, y)*(1 + tagSpacing)*tagSize, PyX's y
 //     up (tag 0 bottom left); a black border of borderBits = 2 cells of tagSize/(6 + 2*2);

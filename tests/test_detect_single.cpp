@@ -1,4 +1,4 @@
-// test_detect_single - single-tag poses on rendered images with known truth (issue 11.1).
+// test_detect_single - single-tag poses on rendered images with known truth.
 //
 // Sweep: tag36h11 and tag25h9, tag sizes 40, 80, 160 mm, tag centre at 0.3, 0.5, 0.75, 1.0,
 // 1.5 m along the optical axis, tilt 0, 5, 10, 15, 25, 35, 45, 55, 70 deg, two images each

@@ -1,4 +1,4 @@
-# Vision front end (issue 5): rendered-image checks of drivers/vision/tagrender + tagdetect,
+# Vision front end: rendered-image checks of drivers/vision/tagrender + tagdetect,
 # and mdq-detect / mdq-board / scripts/join-csv / mdq-calibrate end to end.
 add_executable(test_detect_render ${CMAKE_CURRENT_SOURCE_DIR}/test_detect_render.cpp)
 target_link_libraries(test_detect_render PRIVATE mdqvision)
@@ -30,7 +30,7 @@ add_test(NAME test_detect_mdqd
                  ${CMAKE_CURRENT_BINARY_DIR}/detect_mdqd)
 set_tests_properties(test_detect_mdqd PROPERTIES TIMEOUT 120 LABELS integration)
 
-# Issue 11.1: single-tag poses over family x size x distance x tilt with blur, noise and
+# Single-tag poses over family x size x distance x tilt with blur, noise and
 # JPEG; accuracy scaled with tag size and distance, ambiguous views refused.
 add_executable(test_detect_single ${CMAKE_CURRENT_SOURCE_DIR}/test_detect_single.cpp)
 target_link_libraries(test_detect_single PRIVATE mdqvision)

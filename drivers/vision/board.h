@@ -242,7 +242,7 @@ typedef struct {
 #define MDQ_BOARD_MAX_AMBIGUITY 0.5
 #define MDQ_BOARD_AMBIGUITY_FLOOR_PX 0.12
 
-/* POSE COVARIANCE (issue 14). Every pose that comes out (MDQ_BOARD_OK, E_REPROJ) carries
+/* POSE COVARIANCE. Every pose that comes out (MDQ_BOARD_OK, E_REPROJ) carries
  * the 6x6 covariance of T_cam_board over the parameters
  *     (dtheta_x, dtheta_y, dtheta_z) rad, then (dt_x, dt_y, dt_z) mm,
  *     R = Exp(dtheta) * R_hat,  t = t_hat + dt        (both in the CAMERA frame),
@@ -363,7 +363,7 @@ mdq_board_status mdq_board_estimate_pose(const mdq_board *board, const mdq_intri
                                          const mdq_board_pose_options *opt,
                                          mdq_board_pose *pose, char *err, size_t errlen);
 
-/* EDGE BIAS (issue 14.1; the table tagdetect.h's board_pose and mdqd both use): the outward
+/* EDGE BIAS (the table tagdetect.h's board_pose and mdqd both use): the outward
  * offset of a located edge (px) against the cell size across it (px), measured on rendered
  * images (blur 0.7 px, noise 1.5 grey levels; tag36h11; bench_detect --cov, docs/vision.md
  * "Pose covariance"): blur on small cells pushes both AprilTag's edges and the refined ones

@@ -1,5 +1,5 @@
 /*
- * reproj.h - hand-eye refinement on the tag corners themselves (issue 14.3, --method
+ * reproj.h - hand-eye refinement on the tag corners themselves (--method
  *            reprojection). C-callable; implemented in C++17 on OpenCV in reproj.cpp.
  *
  * Model. Station i: robot pose E_i = T_robot_ee,i (exact, mm), tag corners p_k (board frame,

@@ -1,7 +1,6 @@
 /*
  * reproj_judge.h - a reprojection fit (reproj.h) as part of a judged result (judge.h): the
- * one implementation of --method reprojection's result, shared by mdq-calibrate and mdqd
- * (issue 14.3). C99.
+ * one implementation of --method reprojection's result, shared by mdq-calibrate and mdqd. C99.
  *
  * The stations of the fit are the judge's stored samples, in their order (station i =
  * buf->samples[i] of res_judge_run): the tools pass every stored sample, stations without

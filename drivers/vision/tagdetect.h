@@ -74,7 +74,7 @@ struct DetectOptions {
                                        board.h's black_border (Kalibr boards: 2) */
     double redetect_cell_px = 3.0;  /* REDETECT: with quad_decimate > 1, detect again at 1
                                        when no tag or the median tag's cells are under
-                                       this (px); 0 = never (issue 14, docs/vision.md) */
+                                       this (px); 0 = never (docs/vision.md) */
     int debias_edges = 0;           /* DEBIAS (experimental, off): refine() moves every edge
                                        of a tag left with AprilTag's corners (1), or of every
                                        tag (2), inward by edge_bias_px (board.h EDGE
@@ -152,7 +152,7 @@ mdq_board_status board_pose(const mdq_board &board, const mdq_intrinsics &K,
                             mdq_board_pose *pose, std::vector<int> *used, char *err,
                             size_t errlen);
 
-/* EDGE BIAS (issue 14.1): board.h's mdq_board_edge_bias_px (the table is there, shared with
+/* EDGE BIAS: board.h's mdq_board_edge_bias_px (the table is there, shared with
    mdqd, which does not link libapriltag). */
 double edge_bias_px(double cell_across_px, bool refined);
 
