@@ -226,6 +226,7 @@ static void solve(mdqd_cal *d, int k)
     }
     int32_t ns = c->rbuf.n;
     int nobs = 0, with = 0;
+    const int per_id = mdq_board_corners_per_id(&cam->board); /* 4, or 1 for a point grid */
     for (int32_t i = 0; i < ns; i++) {
         memcpy(r->E[i], c->rbuf.samples[i].T_robot_ee, sizeof r->E[i]);
         const mdqd_corners *s = &r->slot[k][i];
@@ -234,7 +235,7 @@ static void solve(mdqd_cal *d, int k)
             double obj[4][3];
             if (mdq_board_tag_corners(&cam->board, s->tags[t].id, obj) != MDQ_BOARD_OK)
                 continue;
-            for (int j = 0; j < 4; j++) {
+            for (int j = 0; j < per_id; j++) { /* a point grid's 4 "corners" are one point */
                 mdq_reproj_obs *o = &r->obs[nobs++];
                 o->station = i;
                 o->tag = s->tags[t].id;
