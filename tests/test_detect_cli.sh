@@ -53,6 +53,12 @@ python3 -c "import sys; sys.stdout.buffer.write(b'P5 1280 720 255\n' + bytes([12
 rc=$?
 [ $rc -eq 0 ] && ok || bad "mixed folder: exit $rc"
 grep -q 'b.png: cannot read image' "$W/mixed.err" && ok || bad "no reason for the unreadable image"
+# a misspelled folder: the reason first, in our words, and no OpenCV warning line
+"$DET" --intrinsics "$K" --board "$B" --csv "$W/typo.csv" "$W/mixde" 2> "$W/typo.err"
+rc=$?
+[ $rc -eq 1 ] && ok || bad "misspelled folder: exit $rc"
+head -1 "$W/typo.err" | grep -q "mixde: No such file or directory" && ok || bad "misspelled folder: first line $(head -1 "$W/typo.err")"
+grep -q "WARN" "$W/typo.err" && bad "misspelled folder: OpenCV's warning printed: $(cat "$W/typo.err")" || ok
 grep -q 'c.pgm: no tags detected' "$W/mixed.err" && ok || bad "no reason for the blank image"
 [ "$(($(wc -l < "$W/mixed.csv") - 1))" -eq 1 ] && ok || bad "mixed: expected 1 row"
 "$DET" --intrinsics "$K" --board "$B" --quiet "$W/mixed/b.png" "$W/mixed/c.pgm" 2> /dev/null

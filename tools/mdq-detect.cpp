@@ -630,6 +630,12 @@ int run_images(Context &cx)
     std::vector<std::string> files;
     if (!expand_inputs(o.inputs, &files)) return 1;
     for (const std::string &f : files) {
+        struct stat st;
+        if (stat(f.c_str(), &st) != 0) { // before OpenCV, which logs its own warning line
+            cx.failed++;
+            std::fprintf(stderr, PROG ": %s: %s\n", f.c_str(), std::strerror(errno));
+            continue;
+        }
         cv::Mat gray = cv::imread(f, cv::IMREAD_GRAYSCALE);
         if (gray.empty()) {
             cx.failed++;
