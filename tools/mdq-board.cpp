@@ -161,7 +161,6 @@ static int parse_args(int argc, char **argv, Options *o)
         return usage_error(e.why);
     }
     if (o->board_path.empty()) return usage_error("--board FILE is required");
-    if (o->png.empty() && o->pdf.empty()) return usage_error("give --png and/or --pdf");
     if (!o->png.empty() && o->png == o->pdf) return usage_error("--png and --pdf name the same file");
     return 0;
 }
@@ -251,6 +250,10 @@ int main(int argc, char **argv)
     mdq::BoardPattern pat;
     mdq::Sheet sheet;
     if (load(o, &board, &pat, &sheet) != 0) return 1;
+    if (o.png.empty() && o.pdf.empty()) { // the board the detector expects, nothing written
+        print_summary(o, board, sheet, "");
+        return 0;
+    }
 
     // Everything to temporaries first; renamed into place only when all are complete.
     std::vector<std::string> tmp;
