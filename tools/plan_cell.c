@@ -67,6 +67,26 @@ static void predict_c(const mdq_plan_cell *c, const double E[8], double C[8])
     mdq_dq_normalize(C, C);
 }
 
+/* How many tags of the board at T_cam_target (q, tm in metres) have all four corners in
+   front of the camera and at least margin px inside the image. */
+static int tags_in_image(const mdq_plan_cell *c, const double q[4], const double tm[3],
+                         double margin)
+{
+    int ntags = mdq_board_ntags(&c->board), in = 0;
+    for (int i = 0; i < ntags; i++) {
+        double obj[4][3], px[4][2], z[4];
+        if (mdq_board_tag_corners(&c->board, c->board.first_id + i, obj) != MDQ_BOARD_OK ||
+            mdq_board_project(&c->K, q, tm, (const double(*)[3])obj, 4, px, z) != MDQ_BOARD_OK)
+            continue;
+        int ok = 1;
+        for (int k = 0; k < 4; k++)
+            ok = ok && z[k] > 0 && px[k][0] >= margin && px[k][0] <= c->K.width - margin &&
+                 px[k][1] >= margin && px[k][1] <= c->K.height - margin;
+        in += ok;
+    }
+    return in;
+}
+
 int mdq_plan_evaluate(const mdq_plan_cell *c, const double E[8], mdq_plan_station *st,
                       char *why, size_t whylen)
 {
@@ -112,19 +132,8 @@ int mdq_plan_evaluate(const mdq_plan_cell *c, const double E[8], mdq_plan_statio
         return 0;
     }
     double tm[3] = {t[0] / 1000.0, t[1] / 1000.0, t[2] / 1000.0};
-    int ntags = mdq_board_ntags(&c->board), in = 0;
-    double margin = c->margin_px + mdq_plan_guess_margin_px(c, s.distance_mm);
-    for (int i = 0; i < ntags; i++) {
-        double obj[4][3], px[4][2], z[4];
-        if (mdq_board_tag_corners(&c->board, c->board.first_id + i, obj) != MDQ_BOARD_OK ||
-            mdq_board_project(&c->K, q, tm, (const double(*)[3])obj, 4, px, z) != MDQ_BOARD_OK)
-            continue;
-        int ok = 1;
-        for (int k = 0; k < 4; k++)
-            ok = ok && z[k] > 0 && px[k][0] >= margin && px[k][0] <= c->K.width - margin &&
-                 px[k][1] >= margin && px[k][1] <= c->K.height - margin;
-        in += ok;
-    }
+    int ntags = mdq_board_ntags(&c->board);
+    int in = tags_in_image(c, q, tm, c->margin_px + mdq_plan_guess_margin_px(c, s.distance_mm));
     s.tags_in_view = in;
     double sr = 1, stt = 1;
     mdq_plan_vision_noise_scale(s.distance_mm, c->board.tag_size * 1000.0, c->K.K[0], &sr, &stt);
@@ -537,19 +546,7 @@ static int tags_inside(const mdq_plan_cell *c, const double E[8], const double *
     mdq_dq_rotation(C, q);
     mdq_dq_translation(C, t);
     double tm[3] = {t[0] / 1000.0, t[1] / 1000.0, t[2] / 1000.0};
-    int ntags = mdq_board_ntags(&c->board), in = 0;
-    for (int i = 0; i < ntags; i++) {
-        double obj[4][3], px[4][2], z[4];
-        if (mdq_board_tag_corners(&c->board, c->board.first_id + i, obj) != MDQ_BOARD_OK ||
-            mdq_board_project(&c->K, q, tm, (const double(*)[3])obj, 4, px, z) != MDQ_BOARD_OK)
-            continue;
-        int ok = 1;
-        for (int k = 0; k < 4; k++)
-            ok = ok && z[k] > 0 && px[k][0] >= 0 && px[k][0] <= c->K.width && px[k][1] >= 0 &&
-                 px[k][1] <= c->K.height;
-        in += ok;
-    }
-    return in;
+    return tags_in_image(&moved, q, tm, 0.0);
 }
 
 int mdq_plan_tag_loss(const mdq_plan_cell *c, const mdq_plan_station *st, int n, int draws,
