@@ -1055,6 +1055,171 @@ void mdq_board_pose_options_default(mdq_board_pose_options *opt)
     opt->cov_circle_sigma_floor_px = MDQ_BOARD_COV_CIRCLE_SIGMA_FLOOR_PX;
 }
 
+namespace {
+
+// mdq_board_estimate_pose's AprilGrid correspondences: the four corners of every observed tag
+// that is on the board, seen once and finite, in obs order; edge_bias gets 4 values per used
+// tag from opt.cov_edge_bias_px when that is set.
+void collect_tags(const mdq_board *board, const mdq_board_tag_obs *obs, int nobs,
+                  const mdq_board_pose_options &opt, std::vector<cv::Point3d> *obj_out,
+                  std::vector<cv::Point2d> *img_out, std::vector<int> *used_out,
+                  std::vector<double> *edge_bias_out)
+{
+    std::vector<cv::Point3d> &obj = *obj_out;
+    std::vector<cv::Point2d> &img = *img_out;
+    std::vector<int> &used = *used_out;
+    std::vector<double> &edge_bias = *edge_bias_out;
+    for (int i = 0; i < nobs; i++) {
+        double c[4][3];
+        if (mdq_board_tag_corners(board, obs[i].id, c) != MDQ_BOARD_OK) continue;
+        bool dup = false;
+        for (int u : used) dup = dup || u == obs[i].id;
+        if (dup) continue;
+        bool finite = true;
+        for (int j = 0; j < 4; j++)
+            finite = finite && std::isfinite(obs[i].corners[j][0]) &&
+                     std::isfinite(obs[i].corners[j][1]);
+        if (!finite) continue;
+        used.push_back(obs[i].id);
+        if (opt.cov_edge_bias_px)
+            edge_bias.insert(edge_bias.end(), opt.cov_edge_bias_px[i],
+                             opt.cov_edge_bias_px[i] + 4);
+        for (int j = 0; j < 4; j++) {
+            obj.emplace_back(c[j][0], c[j][1], c[j][2]);
+            img.emplace_back(obs[i].corners[j][0], obs[i].corners[j][1]);
+        }
+    }
+}
+
+// MDQ_BOARD_E_NO_TAGS with a message naming the ids seen and the ids the board has.
+mdq_board_status no_tags_error(const mdq_board *board, const mdq_board_tag_obs *obs, int nobs,
+                               char *err, size_t errlen)
+{
+    std::vector<int> seen;
+    seen.reserve(static_cast<size_t>(nobs));
+    for (int i = 0; i < nobs; i++) seen.push_back(obs[i].id);
+    char ids[160];
+    int n = mdq_board_format_ids(seen.data(), static_cast<int>(seen.size()), ids,
+                                 sizeof ids);
+    int last = board->first_id + mdq_board_ntags(board) - 1;
+    char has[48];
+    if (last == board->first_id) std::snprintf(has, sizeof has, "id %d", last);
+    else std::snprintf(has, sizeof has, "ids %d-%d", board->first_id, last);
+    if (n == 0) return fail(MDQ_BOARD_E_NO_TAGS, err, errlen, "no tags observed");
+    return fail(MDQ_BOARD_E_NO_TAGS, err, errlen, "%s %s seen, board has %s",
+                n == 1 ? "tag" : "tags", ids, has);
+}
+
+// The pose from a single tag (board.h SINGLE-TAG AMBIGUITY): IPPE-square, the better closed-form
+// solution refined, both mapped to the board frame. Fills *p_out; on MDQ_BOARD_E_AMBIGUOUS it also
+// stores it in *pose.
+mdq_board_status single_tag_pose(const mdq_board *board, const std::vector<cv::Point3d> &obj,
+                                 const std::vector<cv::Point2d> &img, const cv::Mat &Km,
+                                 const cv::Mat &D, const mdq_board_pose_options &opt,
+                                 const std::vector<int> &used, mdq_board_pose *p_out,
+                                 mdq_board_pose *pose, char *err, size_t errlen)
+{
+    mdq_board_pose &p = *p_out;
+    // IPPE-square wants the square in the tag's own frame (x right, y down as
+    // printed, centred: board.h CORNER ORDER); the board frame is a rigid motion
+    // away: p_board = centre + R_bt p_tag, R_bt's columns the tag's x, y, z axes
+    // in the board frame (the identity for layout mdq, diag(1, -1, -1) for kalibr).
+    double s = board->tag_size;
+    cv::Point3d centre = (obj[0] + obj[1] + obj[2] + obj[3]) * 0.25;
+    cv::Point3d ax = (obj[1] - obj[0]) * (1.0 / s), ay = (obj[0] - obj[3]) * (1.0 / s);
+    cv::Point3d az = ax.cross(ay);
+    cv::Matx33d R_bt(ax.x, ay.x, az.x, ax.y, ay.y, az.y, ax.z, ay.z, az.z);
+    const double h = s / 2;
+    std::vector<cv::Point3d> sq = {{-h, h, 0}, {h, h, 0}, {h, -h, 0}, {-h, -h, 0}};
+    std::vector<cv::Mat> rv, tv;
+    cv::Mat errs;
+    int nsol = cv::solvePnPGeneric(sq, img, Km, D, rv, tv, false,
+                                   cv::SOLVEPNP_IPPE_SQUARE, cv::noArray(),
+                                   cv::noArray(), errs);
+    if (nsol < 1)
+        return fail(MDQ_BOARD_E_PNP, err, errlen, "IPPE-square found no solution");
+    // board.h SINGLE-TAG AMBIGUITY: the closed-form solutions, before refinement.
+    double e[2] = {rms_of(sq, img, rv[0], tv[0], Km, D),
+                   nsol > 1 ? rms_of(sq, img, rv[1], tv[1], Km, D) : HUGE_VAL};
+    int best = (nsol > 1 && e[1] < e[0]) ? 1 : 0, other = nsol > 1 ? 1 - best : best;
+    double num = std::max(e[best], std::max(0.0, opt.ambiguity_floor_px));
+    p.ambiguity = 0.0;
+    if (nsol > 1) p.ambiguity = e[other] > num ? num / e[other] : 1.0;
+    p.best_rms_px = e[best];
+    if (!opt.skip_refine) { // the winner only
+        cv::solvePnPRefineLM(sq, img, Km, D, rv[best], tv[best]);
+        e[best] = rms_of(sq, img, rv[best], tv[best], Km, D);
+    }
+    // Back to the board frame: R_cb = R_ct R_bt^T, t_cb = t_ct - R_cb centre.
+    auto to_board = [&](const cv::Mat &r, const cv::Mat &t, double q[4], double tt[3]) {
+        cv::Mat R_ct;
+        cv::Rodrigues(r, R_ct);
+        cv::Mat R_cb = R_ct * cv::Mat(R_bt.t());
+        cv::Mat c = (cv::Mat_<double>(3, 1) << centre.x, centre.y, centre.z);
+        cv::Mat tb = t - R_cb * c;
+        cv::Mat rb;
+        cv::Rodrigues(R_cb, rb);
+        rvec_to_q(rb, q);
+        for (int i = 0; i < 3; i++) tt[i] = tb.at<double>(i);
+    };
+    if (!finite_pose(rv[best], tv[best]))
+        return fail(MDQ_BOARD_E_PNP, err, errlen, "single-tag pose not finite");
+    to_board(rv[best], tv[best], p.q, p.t);
+    to_board(rv[other], tv[other], p.alt_q, p.alt_t);
+    p.rms_px = e[best];
+    p.alt_rms_px = e[other];
+    if (p.ambiguity > opt.max_ambiguity) {
+        *pose = p;
+        return fail(MDQ_BOARD_E_AMBIGUOUS, err, errlen,
+                    "single tag %d: ambiguous pose (ratio %.2f > %.2f: the two IPPE "
+                    "solutions, %.0f deg apart, fit %.3f and %.3f px RMS): tilt the "
+                    "tag more or bring it closer", used[0], p.ambiguity,
+                    opt.max_ambiguity, angle_deg(p.q, p.alt_q), p.best_rms_px, e[other]);
+    }
+    return MDQ_BOARD_OK;
+}
+
+// The pose from two or more tags into *p_out.
+mdq_board_status grid_pose(const std::vector<cv::Point3d> &obj, const std::vector<cv::Point2d> &img,
+                           const cv::Mat &Km, const cv::Mat &D, const mdq_board_pose_options &opt,
+                           mdq_board_pose *p_out, char *err, size_t errlen)
+{
+    mdq_board_pose &p = *p_out;
+    cv::Mat rvec, tvec;
+    // board.h GRID POSE: both IPPE solutions, each refined, the better fit wins.
+    std::vector<cv::Mat> rv, tv;
+    int nsol = cv::solvePnPGeneric(obj, img, Km, D, rv, tv, false, cv::SOLVEPNP_IPPE);
+    if (nsol < 1) return fail(MDQ_BOARD_E_PNP, err, errlen, "solvePnP (IPPE) failed");
+    double best = HUGE_VAL;
+    for (int k = 0; k < nsol && k < 2; k++) {
+        // board.h GRID POSE: LM to convergence (OpenCV's default 20 iterations at
+        // FLT_EPSILON stop early in the flat valley of a far board's tilt)
+        if (!opt.skip_refine)
+            cv::solvePnPRefineLM(obj, img, Km, D, rv[k], tv[k],
+                                 cv::TermCriteria(cv::TermCriteria::EPS +
+                                                  cv::TermCriteria::COUNT, 200, 1e-12));
+        double e = finite_pose(rv[k], tv[k]) ? rms_of(obj, img, rv[k], tv[k], Km, D)
+                                             : HUGE_VAL;
+        if (k == 0 || e < best) {
+            best = e;
+            rvec = rv[k];
+            tvec = tv[k];
+        }
+    }
+    if (!finite_pose(rvec, tvec))
+        return fail(MDQ_BOARD_E_PNP, err, errlen, "board pose not finite or behind");
+    rvec_to_q(rvec, p.q);
+    for (int i = 0; i < 3; i++) p.t[i] = tvec.at<double>(i);
+    std::memcpy(p.alt_q, p.q, sizeof p.q);
+    std::memcpy(p.alt_t, p.t, sizeof p.t);
+    p.rms_px = rms_of(obj, img, rvec, tvec, Km, D);
+    p.alt_rms_px = p.best_rms_px = p.rms_px;
+    p.ambiguity = 0;
+    return MDQ_BOARD_OK;
+}
+
+} // namespace
+
 mdq_board_status mdq_board_estimate_pose(const mdq_board *board, const mdq_intrinsics *K,
                                          const mdq_board_tag_obs *obs, int nobs,
                                          const mdq_board_pose_options *opt_in,
@@ -1073,135 +1238,18 @@ mdq_board_status mdq_board_estimate_pose(const mdq_board *board, const mdq_intri
         std::vector<cv::Point2d> img;
         std::vector<int> used;
         std::vector<double> edge_bias;   // 4 per used tag, in their order
-        for (int i = 0; i < nobs; i++) {
-            double c[4][3];
-            if (mdq_board_tag_corners(board, obs[i].id, c) != MDQ_BOARD_OK) continue;
-            bool dup = false;
-            for (int u : used) dup = dup || u == obs[i].id;
-            if (dup) continue;
-            bool finite = true;
-            for (int j = 0; j < 4; j++)
-                finite = finite && std::isfinite(obs[i].corners[j][0]) &&
-                         std::isfinite(obs[i].corners[j][1]);
-            if (!finite) continue;
-            used.push_back(obs[i].id);
-            if (opt.cov_edge_bias_px)
-                edge_bias.insert(edge_bias.end(), opt.cov_edge_bias_px[i],
-                                 opt.cov_edge_bias_px[i] + 4);
-            for (int j = 0; j < 4; j++) {
-                obj.emplace_back(c[j][0], c[j][1], c[j][2]);
-                img.emplace_back(obs[i].corners[j][0], obs[i].corners[j][1]);
-            }
-        }
-        if (used.empty()) {
-            std::vector<int> seen;
-            seen.reserve(static_cast<size_t>(nobs));
-            for (int i = 0; i < nobs; i++) seen.push_back(obs[i].id);
-            char ids[160];
-            int n = mdq_board_format_ids(seen.data(), static_cast<int>(seen.size()), ids,
-                                         sizeof ids);
-            int last = board->first_id + mdq_board_ntags(board) - 1;
-            char has[48];
-            if (last == board->first_id) std::snprintf(has, sizeof has, "id %d", last);
-            else std::snprintf(has, sizeof has, "ids %d-%d", board->first_id, last);
-            if (n == 0) return fail(MDQ_BOARD_E_NO_TAGS, err, errlen, "no tags observed");
-            return fail(MDQ_BOARD_E_NO_TAGS, err, errlen, "%s %s seen, board has %s",
-                        n == 1 ? "tag" : "tags", ids, has);
-        }
+        collect_tags(board, obs, nobs, opt, &obj, &img, &used, &edge_bias);
+        if (used.empty()) return no_tags_error(board, obs, nobs, err, errlen);
 
         cv::Mat Km = camera_matrix(K), D = dist_coeffs(K);
-        cv::Mat rvec, tvec;
         mdq_board_pose p{};   // every field zero
         p.ntags = static_cast<int>(used.size());
 
-        if (used.size() == 1) {
-            // IPPE-square wants the square in the tag's own frame (x right, y down as
-            // printed, centred: board.h CORNER ORDER); the board frame is a rigid motion
-            // away: p_board = centre + R_bt p_tag, R_bt's columns the tag's x, y, z axes
-            // in the board frame (the identity for layout mdq, diag(1, -1, -1) for kalibr).
-            double s = board->tag_size;
-            cv::Point3d centre = (obj[0] + obj[1] + obj[2] + obj[3]) * 0.25;
-            cv::Point3d ax = (obj[1] - obj[0]) * (1.0 / s), ay = (obj[0] - obj[3]) * (1.0 / s);
-            cv::Point3d az = ax.cross(ay);
-            cv::Matx33d R_bt(ax.x, ay.x, az.x, ax.y, ay.y, az.y, ax.z, ay.z, az.z);
-            const double h = s / 2;
-            std::vector<cv::Point3d> sq = {{-h, h, 0}, {h, h, 0}, {h, -h, 0}, {-h, -h, 0}};
-            std::vector<cv::Mat> rv, tv;
-            cv::Mat errs;
-            int nsol = cv::solvePnPGeneric(sq, img, Km, D, rv, tv, false,
-                                           cv::SOLVEPNP_IPPE_SQUARE, cv::noArray(),
-                                           cv::noArray(), errs);
-            if (nsol < 1)
-                return fail(MDQ_BOARD_E_PNP, err, errlen, "IPPE-square found no solution");
-            // board.h SINGLE-TAG AMBIGUITY: the closed-form solutions, before refinement.
-            double e[2] = {rms_of(sq, img, rv[0], tv[0], Km, D),
-                           nsol > 1 ? rms_of(sq, img, rv[1], tv[1], Km, D) : HUGE_VAL};
-            int best = (nsol > 1 && e[1] < e[0]) ? 1 : 0, other = nsol > 1 ? 1 - best : best;
-            double num = std::max(e[best], std::max(0.0, opt.ambiguity_floor_px));
-            p.ambiguity = 0.0;
-            if (nsol > 1) p.ambiguity = e[other] > num ? num / e[other] : 1.0;
-            p.best_rms_px = e[best];
-            if (!opt.skip_refine) { // the winner only
-                cv::solvePnPRefineLM(sq, img, Km, D, rv[best], tv[best]);
-                e[best] = rms_of(sq, img, rv[best], tv[best], Km, D);
-            }
-            // Back to the board frame: R_cb = R_ct R_bt^T, t_cb = t_ct - R_cb centre.
-            auto to_board = [&](const cv::Mat &r, const cv::Mat &t, double q[4], double tt[3]) {
-                cv::Mat R_ct;
-                cv::Rodrigues(r, R_ct);
-                cv::Mat R_cb = R_ct * cv::Mat(R_bt.t());
-                cv::Mat c = (cv::Mat_<double>(3, 1) << centre.x, centre.y, centre.z);
-                cv::Mat tb = t - R_cb * c;
-                cv::Mat rb;
-                cv::Rodrigues(R_cb, rb);
-                rvec_to_q(rb, q);
-                for (int i = 0; i < 3; i++) tt[i] = tb.at<double>(i);
-            };
-            if (!finite_pose(rv[best], tv[best]))
-                return fail(MDQ_BOARD_E_PNP, err, errlen, "single-tag pose not finite");
-            to_board(rv[best], tv[best], p.q, p.t);
-            to_board(rv[other], tv[other], p.alt_q, p.alt_t);
-            p.rms_px = e[best];
-            p.alt_rms_px = e[other];
-            if (p.ambiguity > opt.max_ambiguity) {
-                *pose = p;
-                return fail(MDQ_BOARD_E_AMBIGUOUS, err, errlen,
-                            "single tag %d: ambiguous pose (ratio %.2f > %.2f: the two IPPE "
-                            "solutions, %.0f deg apart, fit %.3f and %.3f px RMS): tilt the "
-                            "tag more or bring it closer", used[0], p.ambiguity,
-                            opt.max_ambiguity, angle_deg(p.q, p.alt_q), p.best_rms_px, e[other]);
-            }
-        } else {
-            // board.h GRID POSE: both IPPE solutions, each refined, the better fit wins.
-            std::vector<cv::Mat> rv, tv;
-            int nsol = cv::solvePnPGeneric(obj, img, Km, D, rv, tv, false, cv::SOLVEPNP_IPPE);
-            if (nsol < 1) return fail(MDQ_BOARD_E_PNP, err, errlen, "solvePnP (IPPE) failed");
-            double best = HUGE_VAL;
-            for (int k = 0; k < nsol && k < 2; k++) {
-                // board.h GRID POSE: LM to convergence (OpenCV's default 20 iterations at
-                // FLT_EPSILON stop early in the flat valley of a far board's tilt)
-                if (!opt.skip_refine)
-                    cv::solvePnPRefineLM(obj, img, Km, D, rv[k], tv[k],
-                                         cv::TermCriteria(cv::TermCriteria::EPS +
-                                                          cv::TermCriteria::COUNT, 200, 1e-12));
-                double e = finite_pose(rv[k], tv[k]) ? rms_of(obj, img, rv[k], tv[k], Km, D)
-                                                     : HUGE_VAL;
-                if (k == 0 || e < best) {
-                    best = e;
-                    rvec = rv[k];
-                    tvec = tv[k];
-                }
-            }
-            if (!finite_pose(rvec, tvec))
-                return fail(MDQ_BOARD_E_PNP, err, errlen, "board pose not finite or behind");
-            rvec_to_q(rvec, p.q);
-            for (int i = 0; i < 3; i++) p.t[i] = tvec.at<double>(i);
-            std::memcpy(p.alt_q, p.q, sizeof p.q);
-            std::memcpy(p.alt_t, p.t, sizeof p.t);
-            p.rms_px = rms_of(obj, img, rvec, tvec, Km, D);
-            p.alt_rms_px = p.best_rms_px = p.rms_px;
-            p.ambiguity = 0;
-        }
+        mdq_board_status st = used.size() == 1
+                                  ? single_tag_pose(board, obj, img, Km, D, opt, used, &p, pose,
+                                                    err, errlen)
+                                  : grid_pose(obj, img, Km, D, opt, &p, err, errlen);
+        if (st != MDQ_BOARD_OK) return st;
         if (!opt.skip_refine) { // board.h POSE COVARIANCE (of the refined fit only)
             p.has_cov = pose_covariance(obj, img, p.q, p.t, Km, D,
                                         std::max(0.0, opt.cov_edge_bias_px
