@@ -470,40 +470,39 @@ const PaperSize *paper_sizes(int *n)
     return kPapers;
 }
 
-bool make_sheet(const BoardPattern &pat, const std::string &paper, const std::string &title,
-                Sheet *sheet, std::string *err)
+namespace {
+
+// make_sheet's board drawing: the board frame placed with its [lo, hi] box at (left, top) on the
+// sheet (m); x keeps its direction, y flips when the board's y is up. Sets board_origin and adds
+// the black rectangles.
+void place_board(const BoardPattern &pat, Sheet *out, double left, double top, const double lo[2],
+                 const double hi[2])
 {
-    const mdq_board &b = pat.board();
-    Sheet sh;
-    // Board frame -> sheet: x keeps its direction; y flips when the board's y is up.
-    auto place = [&](double left, double top, const double lo[2], const double hi[2]) {
-        double ox = left - lo[0], oy = pat.y_up() ? top + hi[1] : top - lo[1];
-        sh.board_origin[0] = ox;
-        sh.board_origin[1] = oy;
-        for (const auto &r : pat.black_rects()) {
-            double y0 = pat.y_up() ? oy - r.y1 : oy + r.y0, y1 = pat.y_up() ? oy - r.y0 : oy + r.y1;
-            sh.items.push_back(fill(ox + r.x0, y0, ox + r.x1, y1));
-        }
-    };
-    if (paper.empty()) {
-        sh.width_m = pat.paper_max[0] - pat.paper_min[0];
-        sh.height_m = pat.paper_max[1] - pat.paper_min[1];
-        place(0, 0, pat.paper_min, pat.paper_max);
-        *sheet = sh;
-        return true;
+    Sheet &sh = *out;
+    double ox = left - lo[0], oy = pat.y_up() ? top + hi[1] : top - lo[1];
+    sh.board_origin[0] = ox;
+    sh.board_origin[1] = oy;
+    for (const auto &r : pat.black_rects()) {
+        double y0 = pat.y_up() ? oy - r.y1 : oy + r.y0, y1 = pat.y_up() ? oy - r.y0 : oy + r.y1;
+        sh.items.push_back(fill(ox + r.x0, y0, ox + r.x1, y1));
     }
-    const double mm = 0.001, M = MDQ_SHEET_MARGIN_MM * mm, A = MDQ_SHEET_AXES_MM * mm;
-    const double HEAD = MDQ_SHEET_HEADER_MM * mm, FOOT = MDQ_SHEET_FOOTER_MM * mm;
-    double bw = pat.extent_max[0] - pat.extent_min[0], bh = pat.extent_max[1] - pat.extent_min[1];
-    double need_w = bw + 2 * (M + A), need_h = bh + 2 * (M + A) + HEAD + FOOT;
+}
+
+// make_sheet's paper: the size named by paper (or the smallest that fits, for "auto") and whether
+// it is turned to landscape, for a board of bw x bh that needs need_w x need_h (all m). false,
+// with *err set, when the name is unknown or the board does not fit.
+bool choose_paper(const std::string &paper, double bw, double bh, double need_w, double need_h,
+                  const PaperSize **chosen_out, bool *land_out, std::string *err)
+{
+    const double mm = 0.001;
     int np = 0;
     const PaperSize *ps = paper_sizes(&np);
+    const PaperSize *&chosen = *chosen_out;
+    bool &land = *land_out;
     auto fits = [&](const PaperSize &p, bool land) {
         double W = (land ? p.height_mm : p.width_mm) * mm, H = (land ? p.width_mm : p.height_mm) * mm;
         return need_w <= W + 1e-9 && need_h <= H + 1e-9;
     };
-    const PaperSize *chosen = nullptr;
-    bool land = false;
     std::string known;
     for (int i = 0; i < np; i++) known += std::string(i ? ", " : "") + ps[i].name;
     if (paper != "auto") {
@@ -544,22 +543,17 @@ bool make_sheet(const BoardPattern &pat, const std::string &paper, const std::st
             return false;
         }
     }
-    sh.paper = chosen->name;
-    sh.landscape = land;
-    sh.width_m = (land ? chosen->height_mm : chosen->width_mm) * mm;
-    sh.height_m = (land ? chosen->width_mm : chosen->height_mm) * mm;
-    const double W = sh.width_m, H = sh.height_m;
+    return true;
+}
 
-    // Header.
-    sh.items.push_back(text(M, M + 5 * mm, 3.8 * mm,
-                            "PRINT AT 100 % (actual size: no \"fit to page\", no scaling), then "
-                            "check the 100 mm bar below", true));
-    // The board, centred in the space between header and footer.
-    double top_free = M + HEAD, bottom_free = H - M - FOOT;
-    double left = (W - bw) / 2, top = top_free + A + (bottom_free - top_free - 2 * A - bh) / 2;
-    place(left, top, pat.extent_min, pat.extent_max);
+// make_sheet's axes: x and y arrows beside the origin corner of the board placed at (left, top),
+// bw x bh (sheet m), with a grey leader towards that corner.
+void draw_axes(const BoardPattern &pat, Sheet *out, double left, double top, double bw, double bh)
+{
+    Sheet &sh = *out;
+    const double mm = 0.001;
     // Axes beside the origin corner, 5 mm out: mdq top left (y down), kalibr bottom left (y up).
-    const uint8_t red[3] = {220, 0, 0}, green[3] = {0, 150, 0}, black[3] = {0, 0, 0};
+    const uint8_t red[3] = {220, 0, 0}, green[3] = {0, 150, 0};
     double L = std::min(25 * mm, 0.6 * std::min(bw, bh));
     double sx = left - 5 * mm, sy = pat.y_up() ? top + bh + 5 * mm : top - 5 * mm;
     double ydir = pat.y_up() ? -1 : 1;
@@ -577,9 +571,15 @@ bool make_sheet(const BoardPattern &pat, const std::string &paper, const std::st
                         3.2 * mm, "y", true);
     std::memcpy(ty.rgb, green, 3);
     sh.items.push_back(ty);
+}
 
-    // Footer: 100 mm scale bar with 10 mm ticks, then the board's description.
-    double fy = H - M - FOOT, by = fy + 6 * mm;
+// make_sheet's 100 mm scale bar with 10 mm ticks and the paper's name, from footer baseline fy.
+void scale_bar(const PaperSize *chosen, bool land, double M, double fy, Sheet *out)
+{
+    Sheet &sh = *out;
+    const double mm = 0.001;
+    const uint8_t black[3] = {0, 0, 0};
+    double by = fy + 6 * mm;
     sh.items.push_back(line(M, by, M + 100 * mm, by, 0.4 * mm, black));
     for (int i = 0; i <= 10; i++) {
         double x = M + i * 10 * mm, len = (i % 5 == 0) ? 3 * mm : 1.8 * mm;
@@ -590,14 +590,18 @@ bool make_sheet(const BoardPattern &pat, const std::string &paper, const std::st
     sh.items.push_back(text(M + 97 * mm, by + 4 * mm, 3 * mm, "100 mm"));
     sh.items.push_back(text(M + 115 * mm, by + 1 * mm, 3 * mm,
                             fmt("%s %s", chosen->name, land ? "landscape" : "portrait")));
+}
+
+// make_sheet's footer lines for an AprilGrid board, from footer baseline fy (sheet m).
+void aprilgrid_footer(const BoardPattern &pat, const std::string &title, double M, double fy,
+                      Sheet *out)
+{
+    Sheet &sh = *out;
+    const mdq_board &b = pat.board();
+    const double mm = 0.001;
     int last = b.first_id + b.cols * b.rows - 1;
     double s_mm = b.tag_size / mm, g_mm = b.tag_spacing * b.tag_size / mm;
     const double ts = 3.2 * mm;
-    if (b.target_type != MDQ_BOARD_APRILGRID) {   // board.h POINT GRIDS
-        grid_footer(b, title, M, fy, &sh.items);
-        *sheet = sh;
-        return true;
-    }
     sh.items.push_back(text(M, fy + 16 * mm, ts,
                             fmt("%s: layout %s, %s, %d x %d tags, first id %d, last id %d",
                                 title.c_str(), pat.y_up() ? "kalibr" : "mdq", b.family, b.cols,
@@ -613,6 +617,52 @@ bool make_sheet(const BoardPattern &pat, const std::string &paper, const std::st
                                   "black square; x right, y up, z out of the board"
                                 : fmt("origin: top-left corner of tag %d's black square; x right, "
                                       "y down, z into the board", b.first_id)));
+}
+
+}  // namespace
+
+bool make_sheet(const BoardPattern &pat, const std::string &paper, const std::string &title,
+                Sheet *sheet, std::string *err)
+{
+    const mdq_board &b = pat.board();
+    Sheet sh;
+    if (paper.empty()) {
+        sh.width_m = pat.paper_max[0] - pat.paper_min[0];
+        sh.height_m = pat.paper_max[1] - pat.paper_min[1];
+        place_board(pat, &sh, 0, 0, pat.paper_min, pat.paper_max);
+        *sheet = sh;
+        return true;
+    }
+    const double mm = 0.001, M = MDQ_SHEET_MARGIN_MM * mm, A = MDQ_SHEET_AXES_MM * mm;
+    const double HEAD = MDQ_SHEET_HEADER_MM * mm, FOOT = MDQ_SHEET_FOOTER_MM * mm;
+    double bw = pat.extent_max[0] - pat.extent_min[0], bh = pat.extent_max[1] - pat.extent_min[1];
+    double need_w = bw + 2 * (M + A), need_h = bh + 2 * (M + A) + HEAD + FOOT;
+    const PaperSize *chosen = nullptr;
+    bool land = false;
+    if (!choose_paper(paper, bw, bh, need_w, need_h, &chosen, &land, err)) return false;
+    sh.paper = chosen->name;
+    sh.landscape = land;
+    sh.width_m = (land ? chosen->height_mm : chosen->width_mm) * mm;
+    sh.height_m = (land ? chosen->width_mm : chosen->height_mm) * mm;
+    const double W = sh.width_m, H = sh.height_m;
+
+    // Header.
+    sh.items.push_back(text(M, M + 5 * mm, 3.8 * mm,
+                            "PRINT AT 100 % (actual size: no \"fit to page\", no scaling), then "
+                            "check the 100 mm bar below", true));
+    // The board, centred in the space between header and footer.
+    double top_free = M + HEAD, bottom_free = H - M - FOOT;
+    double left = (W - bw) / 2, top = top_free + A + (bottom_free - top_free - 2 * A - bh) / 2;
+    place_board(pat, &sh, left, top, pat.extent_min, pat.extent_max);
+    draw_axes(pat, &sh, left, top, bw, bh);
+
+    // Footer: 100 mm scale bar with 10 mm ticks, then the board's description.
+    double fy = H - M - FOOT;
+    scale_bar(chosen, land, M, fy, &sh);
+    if (b.target_type != MDQ_BOARD_APRILGRID)   // board.h POINT GRIDS
+        grid_footer(b, title, M, fy, &sh.items);
+    else
+        aprilgrid_footer(pat, title, M, fy, &sh);
     *sheet = sh;
     return true;
 }
