@@ -6,11 +6,11 @@ static const double snap_factors[] = {1000.0, 1e-3, 25.4, 1.0 / 25.4, 100.0, 1e-
 const char *mdq_diag_convention_name(mdq_diag_convention c)
 {
     switch (c) {
-    case MDQ_DIAG_GIVEN:        return "given";
+    case MDQ_DIAG_GIVEN: return "given";
     case MDQ_DIAG_INVERT_ROBOT: return "invert-robot";
-    case MDQ_DIAG_INVERT_CAM:   return "invert-cam";
-    case MDQ_DIAG_INVERT_BOTH:  return "invert-both";
-    default:                    return "unknown";
+    case MDQ_DIAG_INVERT_CAM: return "invert-cam";
+    case MDQ_DIAG_INVERT_BOTH: return "invert-both";
+    default: return "unknown";
     }
 }
 
@@ -19,15 +19,15 @@ const char *mdq_diag_convention_name(mdq_diag_convention c)
 /* One sample under a convention: the chain Y = A' X C' of the buffer's setup with
    A' = A or A^-1 (A = E^-1 eye-to-hand, E eye-in-hand) and C' = C or C^-1. */
 typedef struct {
-    double qa[4], Ra[9], ta[3];  /* A' */
-    double qc[4], tc[3];         /* C' (its rotation as a quaternion only) */
+    double qa[4], Ra[9], ta[3]; /* A' */
+    double qc[4], tc[3];        /* C' (its rotation as a quaternion only) */
 } conv_sample;
 
 static void transform(const mdq_refine_sample *s, mdq_setup setup, int c, conv_sample *o)
 {
     int inv_a = (c & 1) != 0, inv_c = (c & 2) != 0;
     const double *pe = s->T_robot_ee, *pc = s->T_cam_target;
-    int conj_a = (setup == MDQ_EYE_TO_HAND) != inv_a;  /* A' rotation = conj(P(E)) */
+    int conj_a = (setup == MDQ_EYE_TO_HAND) != inv_a; /* A' rotation = conj(P(E)) */
     o->qa[0] = pe[0];
     for (int k = 1; k < 4; k++) o->qa[k] = conj_a ? -pe[k] : pe[k];
     o->qc[0] = pc[0];
@@ -123,19 +123,19 @@ static mdq_status pinv_solve2(const double *H, int n, const double *b1, const do
 /* ---------------------------------------------------- one convention -- */
 
 typedef struct {
-    double misfit_rot, misfit_trans;  /* medians of |r_rot| (rad), |r_trans| (caller's unit) */
-    double scale, snapped;            /* least-squares s and its snap (1: none) */
-    double trans_unit, trans_snap;    /* median |r_trans| at s = 1 and at s = snapped */
+    double misfit_rot, misfit_trans; /* medians of |r_rot| (rad), |r_trans| (caller's unit) */
+    double scale, snapped;           /* least-squares s and its snap (1: none) */
+    double trans_unit, trans_snap;   /* median |r_trans| at s = 1 and at s = snapped */
 } conv_fit;
 
 /* A fitted convention: the chain Y = A' X C' with rotations from the closed form and the
    chordal mean, translations (t_X, t_Y)(s) = p0 + s d linear in the scale s. */
 typedef struct {
-    double qx[4], Rx[9];     /* X rotation */
-    double qyc[4];           /* conj of the Y rotation */
-    double p0[6], d[6];      /* (t_X, t_Y) at s = 0 and per unit of s */
-    double s;                /* least-squares scale */
-    double lim_r, lim_t;     /* inlier limits for the next fit (tan(angle/2), unit at s) */
+    double qx[4], Rx[9]; /* X rotation */
+    double qyc[4];       /* conj of the Y rotation */
+    double p0[6], d[6];  /* (t_X, t_Y) at s = 0 and per unit of s */
+    double s;            /* least-squares scale */
+    double lim_r, lim_t; /* inlier limits for the next fit (tan(angle/2), unit at s) */
 } model;
 
 /* Residuals of one sample: tan(angle / 2) of q_Y^* q_A' q_X q_C' (monotone in the angle, so
@@ -176,8 +176,8 @@ typedef union {
 
 /* Rotation of X from the closed form on the transformed (inlier) samples; when the gap test
    fails (small, noisy rotations), the smallest eigenvector of T11'T11 without that test. */
-static mdq_status rotation_x(const mdq_refine_buffer *b, int c, const model *prev,
-                             workspace *ws, double qx[4])
+static mdq_status rotation_x(const mdq_refine_buffer *b, int c, const model *prev, workspace *ws,
+                             double qx[4])
 {
     mdq_he_result hr;
     mdq_status s = mdq_he_init(&ws->st, b->setup);
@@ -196,7 +196,7 @@ static mdq_status rotation_x(const mdq_refine_buffer *b, int c, const model *pre
         if (inv_c) mdq_dq_conj(p->T_cam_target, cm);
         else memcpy(cm, p->T_cam_target, sizeof cm);
         s = mdq_he_add_sample(&ws->st, e, cm);
-        if (s != MDQ_OK && s != MDQ_E_SIGN_AMBIGUOUS) return s;  /* held out: skipped */
+        if (s != MDQ_OK && s != MDQ_E_SIGN_AMBIGUOUS) return s; /* held out: skipped */
     }
     s = mdq_he_solve(&ws->st, NULL, &hr);
     if (s == MDQ_OK) {
@@ -221,7 +221,7 @@ static int chol_solve(double *H, const double *g, int n, double *x)
 {
     double dsc[10];
     for (int i = 0; i < n; i++) dsc[i] = H[n * i + i] > 0.0 ? 1.0 / sqrt(H[n * i + i]) : 0.0;
-    for (int i = 0; i < n; i++)                 /* L in the lower triangle of H */
+    for (int i = 0; i < n; i++) /* L in the lower triangle of H */
         for (int j = 0; j <= i; j++) {
             double v = H[n * i + j] * dsc[i] * dsc[j] + (i == j ? 1e-10 : 0.0);
             for (int k = 0; k < j; k++) v -= H[n * i + k] * H[n * j + k];
@@ -232,12 +232,12 @@ static int chol_solve(double *H, const double *g, int n, double *x)
                 H[n * i + j] = v / H[n * j + j];
             }
         }
-    for (int i = 0; i < n; i++) {               /* L y = -D g */
+    for (int i = 0; i < n; i++) { /* L y = -D g */
         double v = -g[i] * dsc[i];
         for (int k = 0; k < i; k++) v -= H[n * i + k] * x[k];
         x[i] = v / H[n * i + i];
     }
-    for (int i = n - 1; i >= 0; i--) {          /* L^T z = y, x = D z */
+    for (int i = n - 1; i >= 0; i--) { /* L^T z = y, x = D z */
         double v = x[i];
         for (int k = i + 1; k < n; k++) v -= H[n * k + i] * x[k];
         x[i] = v / H[n * i + i];
@@ -253,8 +253,8 @@ static int chol_solve(double *H, const double *g, int n, double *x)
    does when the rotations are small or noisy. R_X <- R_X Exp(phi); *cost = the model's sum
    of squares after the step, *scale = its s. Returns 1 when it moved, 0 when converged,
    -1 on a singular system. */
-static int gn_step(const mdq_refine_buffer *b, int c, const model *prev, model *m,
-                   double *cost, double *scale)
+static int gn_step(const mdq_refine_buffer *b, int c, const model *prev, model *m, double *cost,
+                   double *scale)
 {
     /* Parameters x = (phi 0-2, t_X 3-5, t_Y 6-8, s 9). With K = R_A' R_X, v = t_C',
        a = t_A', b = K v, the rows of a sample are J = [-K [v]x, R_A', -I, a], and as K is
@@ -290,7 +290,7 @@ static int gn_step(const mdq_refine_buffer *b, int c, const model *prev, model *
             w[1] = v[2] * kq[0] - v[0] * kq[2];
             w[2] = v[0] * kq[1] - v[1] * kq[0];
             for (int r = 0; r < 3; r++) H[NP * r + 6 + p] -= w[r];
-            for (int q = 0; q < 3; q++) H[NP * (3 + p) + 6 + q] -= R[3 * q + p];  /* -R_A'^T */
+            for (int q = 0; q < 3; q++) H[NP * (3 + p) + 6 + q] -= R[3 * q + p]; /* -R_A'^T */
             H[NP * (3 + p) + 9] += ra[p];
             H[NP * (6 + p) + 9] -= ta[p];
             g[6 + p] -= bi[p];
@@ -306,7 +306,7 @@ static int gn_step(const mdq_refine_buffer *b, int c, const model *prev, model *
        (sum v) x (column k of R_X^T)), g_tX = R_X sum v */
     for (int r = 0; r < 3; r++)
         for (int k = 0; k < 3; k++) {
-            const double *col = m->Rx + 3 * k;    /* column k of R_X^T = row k of R_X */
+            const double *col = m->Rx + 3 * k; /* column k of R_X^T = row k of R_X */
             double cr = r == 0 ? sv[1] * col[2] - sv[2] * col[1]
                       : r == 1 ? sv[2] * col[0] - sv[0] * col[2]
                                : sv[0] * col[1] - sv[1] * col[0];
@@ -320,13 +320,13 @@ static int gn_step(const mdq_refine_buffer *b, int c, const model *prev, model *
     for (int p = 0; p < NP; p++)
         for (int q = 0; q < p; q++) H[NP * p + q] = H[NP * q + p];
     if (!chol_solve(H, g, NP, x)) return -1;
-    *cost = bb;                                 /* min of |b + J x|^2 = b'b + g'x */
+    *cost = bb; /* min of |b + J x|^2 = b'b + g'x */
     for (int p = 0; p < NP; p++) *cost += g[p] * x[p];
     *scale = x[9];
     double th = sqrt(dot3(x, x));
     if (!isfinite(th)) return -1;
     if (th < 1e-12) return 0;
-    if (th > 1.0) {                             /* keep the linearisation honest */
+    if (th > 1.0) { /* keep the linearisation honest */
         for (int k = 0; k < 3; k++) x[k] /= th;
         th = 1.0;
     }
@@ -334,12 +334,12 @@ static int gn_step(const mdq_refine_buffer *b, int c, const model *prev, model *
     for (int k = 0; k < 3; k++) dq[1 + k] = sin(0.5 * th) * x[k] / th;
     qmul(m->qx, dq, q);
     if (mdq_q_normalize(q, m->qx) != MDQ_OK || mdq_q_to_matrix(m->qx, m->Rx) != MDQ_OK) return -1;
-    return th > 1e-7;                           /* quadratic: the next step would be tiny */
+    return th > 1e-7; /* quadratic: the next step would be tiny */
 }
 
 /* Gauss-Newton from m->qx (up to MDQ_DIAG_GN_ITERATIONS steps); 0 on a singular system. */
-static int refine_rx(const mdq_refine_buffer *b, int c, const model *prev, model *m,
-                     double *cost, double *scale)
+static int refine_rx(const mdq_refine_buffer *b, int c, const model *prev, model *m, double *cost,
+                     double *scale)
 {
     if (mdq_q_to_matrix(m->qx, m->Rx) != MDQ_OK) return 0;
     *cost = HUGE_VAL;
@@ -377,12 +377,12 @@ static mdq_status procrustes_x(const mdq_refine_buffer *b, int c, const model *p
                 da[k] = cs.ta[k] - ma[k] / used;
                 dc[k] = cs.tc[k] - mc[k] / used;
             }
-            mtv3(cs.Ra, da, p);                 /* p = -R_A'^T (t_A' - mean): R_X dc ~ p */
+            mtv3(cs.Ra, da, p); /* p = -R_A'^T (t_A' - mean): R_X dc ~ p */
             for (int r = 0; r < 3; r++)
                 for (int k = 0; k < 3; k++) S[3 * r + k] -= dc[r] * p[k];
         }
     if (used < 3) return MDQ_E_TOO_FEW;
-    const double *x = S;                        /* Horn: S_ab = sum dc_a p_b */
+    const double *x = S; /* Horn: S_ab = sum dc_a p_b */
     N[0] = x[0] + x[4] + x[8];
     N[1] = x[5] - x[7];
     N[2] = x[6] - x[2];
@@ -409,8 +409,7 @@ static mdq_status procrustes_x(const mdq_refine_buffer *b, int c, const model *p
    mdq.h: R_X from the closed form and Gauss-Newton on the translations, R_Y the chordal
    mean of R_A' R_X R_C', then t_X, t_Y and s by linear least squares with the rotations
    fixed, r_i = R_A' (R_X t_C' + t_X) + s t_A' - t_Y. */
-static mdq_status fit(const mdq_refine_buffer *b, int c, const model *prev, workspace *ws,
-                      model *m)
+static mdq_status fit(const mdq_refine_buffer *b, int c, const model *prev, workspace *ws, model *m)
 {
     mdq_status s = rotation_x(b, c, prev, ws, m->qx);
     if (s != MDQ_OK) return s;
@@ -429,7 +428,7 @@ static mdq_status fit(const mdq_refine_buffer *b, int c, const model *prev, work
     } else if (ok0) {
         memcpy(m->qx, q1, sizeof q1);
     } else {
-        memcpy(m->qx, q0, sizeof q0);           /* the closed form as it is */
+        memcpy(m->qx, q0, sizeof q0); /* the closed form as it is */
     }
     if ((s = mdq_q_to_matrix(m->qx, m->Rx)) != MDQ_OK) return s;
 
@@ -444,13 +443,13 @@ static mdq_status fit(const mdq_refine_buffer *b, int c, const model *prev, work
         if (!inlier(&cs, prev)) continue;
         used++;
         qmul(cs.qa, m->qx, t);
-        qmul(t, cs.qc, q);                       /* q_Yi = q_A' q_X q_C' */
+        qmul(t, cs.qc, q); /* q_Yi = q_A' q_X q_C' */
         for (int r = 0; r < 4; r++)
             for (int k = r; k < 4; k++) M[4 * r + k] += q[r] * q[k];
         mv3(m->Rx, cs.tc, u);
         mv3(cs.Ra, u, bi);
         for (int r = 0; r < 3; r++)
-            for (int k = 0; k < 3; k++) H6[6 * r + k + 3] -= cs.Ra[3 * k + r];  /* -R_A'^T */
+            for (int k = 0; k < 3; k++) H6[6 * r + k + 3] -= cs.Ra[3 * k + r]; /* -R_A'^T */
         mtv3(cs.Ra, cs.ta, rt);
         mtv3(cs.Ra, bi, rb);
         for (int k = 0; k < 3; k++) {
@@ -489,8 +488,8 @@ static mdq_status fit(const mdq_refine_buffer *b, int c, const model *prev, work
 }
 
 typedef struct {
-    double rot;                       /* median |r_rot| (rad) */
-    double t_unit, t_scaled, t_snap;  /* median |r_trans| at s = 1, s, snapped s */
+    double rot;                      /* median |r_rot| (rad) */
+    double t_unit, t_scaled, t_snap; /* median |r_trans| at s = 1, s, snapped s */
 } medians;
 
 /* Medians over all samples (a stride of at most MDQ_DIAG_MEDIAN_MAX of them). */
@@ -500,7 +499,7 @@ static void residual_medians(const mdq_refine_buffer *b, int c, const model *m, 
     const int32_t n = b->n;
     int cnt = n <= MDQ_DIAG_MEDIAN_MAX ? (int)n : MDQ_DIAG_MEDIAN_MAX;
     conv_sample cs;
-    for (int pass = 0; pass < 2; pass++) {   /* pass 0: rot, s = 1, s; pass 1: snapped */
+    for (int pass = 0; pass < 2; pass++) { /* pass 0: rot, s = 1, s; pass 1: snapped */
         if (pass == 1 && snapped == 1.0) {
             md->t_snap = md->t_unit;
             break;
@@ -528,8 +527,8 @@ static void residual_medians(const mdq_refine_buffer *b, int c, const model *m, 
 }
 
 /* Fit, trim to the samples within MDQ_DIAG_INLIER_K medians, refit, and measure. */
-static mdq_status fit_convention(const mdq_refine_buffer *b, int c, double floor_r,
-                                 double floor_t, workspace *ws, conv_fit *f)
+static mdq_status fit_convention(const mdq_refine_buffer *b, int c, double floor_r, double floor_t,
+                                 workspace *ws, conv_fit *f)
 {
     model m1, m2;
     medians md;
@@ -567,7 +566,7 @@ mdq_status mdq_he_diagnose(const mdq_refine_buffer *buf, mdq_diagnosis *out)
     memset(out, 0, sizeof *out);
     const int32_t n = buf->n;
     double sa = 0.0, sc = 0.0;
-    for (int32_t i = 0; i < n; i++) {          /* |t| of E^-1 is |t| of E */
+    for (int32_t i = 0; i < n; i++) { /* |t| of E^-1 is |t| of E */
         sa += dot3(buf->samples[i].t_a, buf->samples[i].t_a);
         sc += dot3(buf->samples[i].t_c, buf->samples[i].t_c);
     }
@@ -615,13 +614,13 @@ mdq_status mdq_he_diagnose(const mdq_refine_buffer *buf, mdq_diagnosis *out)
     const double *m = out->misfit;
     int own = m[MDQ_DIAG_INVERT_BOTH] < m[MDQ_DIAG_GIVEN] ? MDQ_DIAG_INVERT_BOTH : MDQ_DIAG_GIVEN;
     int other = m[MDQ_DIAG_INVERT_CAM] < m[MDQ_DIAG_INVERT_ROBOT] ? MDQ_DIAG_INVERT_CAM
-                                                                    : MDQ_DIAG_INVERT_ROBOT;
+                                                                  : MDQ_DIAG_INVERT_ROBOT;
     out->fit_ratio = m[own] / m[other];
     out->swap_ratio = m[MDQ_DIAG_GIVEN] / m[MDQ_DIAG_INVERT_BOTH];
     int verdict = n >= MDQ_DIAG_MIN_SAMPLES, hint = n >= MDQ_DIAG_HINT_MIN_SAMPLES;
     int wrong = verdict && out->fit_ratio > MDQ_DIAG_RATIO;
     out->best = wrong ? (mdq_diag_convention)other : MDQ_DIAG_GIVEN;
-    out->member_ratio = wrong ? m[other ^ 3] / m[other] : 1.0;  /* invert-robot <-> -cam */
+    out->member_ratio = wrong ? m[other ^ 3] / m[other] : 1.0; /* invert-robot <-> -cam */
     out->best_clear = !wrong || (hint && out->member_ratio > MDQ_DIAG_HINT_RATIO);
     out->swap_suspected = !wrong && hint && out->swap_ratio > MDQ_DIAG_HINT_RATIO;
     const conv_fit *fb = &f[out->best];

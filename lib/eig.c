@@ -4,7 +4,7 @@
 #include <float.h>
 #include <math.h>
 
-#define N8 MDQ_EIG_MAX   /* row stride of the local work matrix a */
+#define N8 MDQ_EIG_MAX /* row stride of the local work matrix a */
 
 /* Stack: the eigenvectors are rotated in the caller's V (row stride n) and the
    eigenvalues kept in w, so only the 8x8 work copy of A is local (docs/embedded.md). */
@@ -18,9 +18,13 @@ static void sort_cols(double *val, double *v, int n, int dir)
         for (j = i + 1; j < n; ++j)
             if (dir > 0 ? val[j] < val[k] : val[j] > val[k]) k = j;
         if (k != i) {
-            double t = val[i]; val[i] = val[k]; val[k] = t;
+            double t = val[i];
+            val[i] = val[k];
+            val[k] = t;
             for (r = 0; r < n; ++r) {
-                t = v[r * n + i]; v[r * n + i] = v[r * n + k]; v[r * n + k] = t;
+                t = v[r * n + i];
+                v[r * n + i] = v[r * n + k];
+                v[r * n + k] = t;
             }
         }
     }
@@ -63,7 +67,7 @@ mdq_status mdq_eig_sym(const double *A, int n, double *w, double *V)
     for (i = 0; i < n; ++i)
         for (j = i; j < n; ++j) {
             if (!isfinite(A[i * n + j])) return MDQ_E_NONFINITE;
-            a[i * N8 + j] = A[i * n + j];            /* upper triangle only */
+            a[i * N8 + j] = A[i * n + j]; /* upper triangle only */
         }
     for (i = 0; i < n; ++i) {
         for (j = 0; j < n; ++j) v[i * n + j] = (i == j);
@@ -86,13 +90,13 @@ mdq_status mdq_eig_sym(const double *A, int n, double *w, double *V)
             for (q = p + 1; q < n; ++q) {
                 double apq = a[p * N8 + q], g = 100.0 * fabs(apq), h, t, c, s;
                 if (sweep > 3 && fabs(d[p]) + g == fabs(d[p]) && fabs(d[q]) + g == fabs(d[q])) {
-                    a[p * N8 + q] = 0;               /* negligible: drop it */
+                    a[p * N8 + q] = 0; /* negligible: drop it */
                     continue;
                 }
                 if (fabs(apq) <= thresh) continue;
                 h = d[q] - d[p];
                 if (fabs(h) + g == fabs(h)) {
-                    t = apq / h;                     /* t ~ 1/(2 theta) for huge theta */
+                    t = apq / h; /* t ~ 1/(2 theta) for huge theta */
                 } else {
                     double theta = 0.5 * h / apq;
                     t = 1.0 / (fabs(theta) + sqrt(1.0 + theta * theta));
@@ -100,16 +104,18 @@ mdq_status mdq_eig_sym(const double *A, int n, double *w, double *V)
                 }
                 c = 1.0 / sqrt(1.0 + t * t);
                 s = t * c;
-                h = t * apq;                         /* d_p -= t a_pq, d_q += t a_pq */
-                z[p] -= h; z[q] += h;
-                d[p] -= h; d[q] += h;
+                h = t * apq; /* d_p -= t a_pq, d_q += t a_pq */
+                z[p] -= h;
+                z[q] += h;
+                d[p] -= h;
+                d[q] += h;
                 a[p * N8 + q] = 0;
                 for (j = 0; j < p; ++j) rot(&a[j * N8 + p], &a[j * N8 + q], c, s);
                 for (j = p + 1; j < q; ++j) rot(&a[p * N8 + j], &a[j * N8 + q], c, s);
                 for (j = q + 1; j < n; ++j) rot(&a[p * N8 + j], &a[q * N8 + j], c, s);
                 for (j = 0; j < n; ++j) rot(&v[j * n + p], &v[j * n + q], c, s);
             }
-        for (i = 0; i < n; ++i) {                    /* refresh d from the sweep's sum */
+        for (i = 0; i < n; ++i) { /* refresh d from the sweep's sum */
             b[i] += z[i];
             d[i] = b[i];
             z[i] = 0;
@@ -136,9 +142,9 @@ mdq_status mdq_svd(const double *A, int m, int n, double *s, double *V, double *
     }
     for (i = 0; i < n; ++i)
         for (j = 0; j < n; ++j) v[i * n + j] = (i == j);
-    if (!isfinite(fro2)) return MDQ_E_NONFINITE;   /* |A|^2 overflows */
+    if (!isfinite(fro2)) return MDQ_E_NONFINITE; /* |A|^2 overflows */
     tol = 2.0 * DBL_EPSILON * sqrt((double)m);
-    tiny = 16.0 * DBL_EPSILON * DBL_EPSILON * fro2;   /* |column|^2 at rounding-noise level */
+    tiny = 16.0 * DBL_EPSILON * DBL_EPSILON * fro2; /* |column|^2 at rounding-noise level */
     for (sweep = 0; sweep < MDQ_EIG_MAX_SWEEPS; ++sweep) {
         int rotated = 0;
         for (p = 0; p < n; ++p)
@@ -146,17 +152,18 @@ mdq_status mdq_svd(const double *A, int m, int n, double *s, double *V, double *
                 double al = 0, be = 0, ga = 0, zeta, t, c, sn;
                 for (i = 0; i < m; ++i) {
                     double x = work[(long)i * n + p], y = work[(long)i * n + q];
-                    al += x * x; be += y * y; ga += x * y;
+                    al += x * x;
+                    be += y * y;
+                    ga += x * y;
                 }
-                if (ga == 0 || al <= tiny || be <= tiny
-                    || fabs(ga) <= tol * sqrt(al) * sqrt(be)) continue;
+                if (ga == 0 || al <= tiny || be <= tiny || fabs(ga) <= tol * sqrt(al) * sqrt(be))
+                    continue;
                 zeta = (be - al) / (2.0 * ga);
                 if (fabs(zeta) > 1e100) t = 0.5 / zeta;
                 else t = (zeta < 0 ? -1.0 : 1.0) / (fabs(zeta) + sqrt(1.0 + zeta * zeta));
                 c = 1.0 / sqrt(1.0 + t * t);
                 sn = c * t;
-                for (i = 0; i < m; ++i)
-                    rot(&work[(long)i * n + p], &work[(long)i * n + q], c, sn);
+                for (i = 0; i < m; ++i) rot(&work[(long)i * n + p], &work[(long)i * n + q], c, sn);
                 for (i = 0; i < n; ++i) rot(&v[i * n + p], &v[i * n + q], c, sn);
                 rotated = 1;
             }

@@ -4,11 +4,11 @@
 #include <math.h>
 
 #define FS_PI 3.14159265358979323846
-#define FS_LOCK 1e-9      /* cos(ry) below this is treated as gimbal lock */
+#define FS_LOCK 1e-9 /* cos(ry) below this is treated as gimbal lock */
 
 /* q = qz(rz) * qy(ry) * qx(rx), q_axis(a) = (cos a/2, sin a/2 * axis). */
-mdq_status mdq_fs100_euler_deg_to_q(const double rx_deg, const double ry_deg,
-                                    const double rz_deg, double q[4])
+mdq_status mdq_fs100_euler_deg_to_q(const double rx_deg, const double ry_deg, const double rz_deg,
+                                    double q[4])
 {
     double qx[4] = {0}, qy[4] = {0}, qz[4] = {0}, r[4];
     mdq_status st;
@@ -48,7 +48,7 @@ mdq_status mdq_fs100_q_to_euler_deg(const double q[4], double rxyz_deg[3])
     if ((st = mdq_q_to_matrix(q, R)) != MDQ_OK) return st;
     cy = sqrt(R[0] * R[0] + R[3] * R[3]);
     if (cy < FS_LOCK) {
-        rx = 0;                       /* gimbal lock: R01 = -sin rz, R11 = cos rz with rx = 0 */
+        rx = 0; /* gimbal lock: R01 = -sin rz, R11 = cos rz with rx = 0 */
         ry = atan2(-R[6], cy);
         rz = atan2(-R[1], R[4]);
     } else {
@@ -75,7 +75,7 @@ mdq_status mdq_fs100_to_dq(const mdq_fs100_pose *p, double dest[8])
     if (!p || !dest) return MDQ_E_NULL;
     st = mdq_fs100_euler_deg_to_q(p->rx_e4deg / 1e4, p->ry_e4deg / 1e4, p->rz_e4deg / 1e4, q);
     if (st != MDQ_OK) return st;
-    t[0] = p->x_um / 1e3;             /* um -> mm */
+    t[0] = p->x_um / 1e3; /* um -> mm */
     t[1] = p->y_um / 1e3;
     t[2] = p->z_um / 1e3;
     return mdq_dq_from_qt(q, t, dest);
@@ -102,12 +102,16 @@ mdq_status mdq_fs100_from_dq(const double x[8], mdq_fs100_pose *dest)
     if ((st = mdq_dq_translation(x, t)) != MDQ_OK) return st;
     if ((st = mdq_fs100_q_to_euler_deg(q, e)) != MDQ_OK) return st;
     for (i = 0; i < 3; ++i)
-        if ((st = to_i32(t[i] * 1e3, &v[i])) != MDQ_OK) return st;   /* mm -> um */
+        if ((st = to_i32(t[i] * 1e3, &v[i])) != MDQ_OK) return st; /* mm -> um */
     for (i = 0; i < 3; ++i)
         if ((st = to_i32(e[i] * 1e4, &v[3 + i])) != MDQ_OK) return st;
-    if (v[3] == -1800000) v[3] = 1800000;   /* keep rx, rz in (-180, 180] after rounding */
+    if (v[3] == -1800000) v[3] = 1800000; /* keep rx, rz in (-180, 180] after rounding */
     if (v[5] == -1800000) v[5] = 1800000;
-    dest->x_um = v[0]; dest->y_um = v[1]; dest->z_um = v[2];
-    dest->rx_e4deg = v[3]; dest->ry_e4deg = v[4]; dest->rz_e4deg = v[5];
+    dest->x_um = v[0];
+    dest->y_um = v[1];
+    dest->z_um = v[2];
+    dest->rx_e4deg = v[3];
+    dest->ry_e4deg = v[4];
+    dest->rz_e4deg = v[5];
     return MDQ_OK;
 }

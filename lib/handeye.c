@@ -34,8 +34,8 @@ static void gram4(const double *a, double *c) /* c = a^T a, symmetric: upper hal
         for (int k = r; k < 4; k++) {
             double v = a[r] * a[k] + a[4 + r] * a[4 + k] + a[8 + r] * a[8 + k] +
                        a[12 + r] * a[12 + k];
-            c[4 * r + k] = v;   /* two statements: for r == k one would write the same */
-            c[4 * k + r] = v;   /* element twice unsequenced (undefined; GCC -O1 drops it) */
+            c[4 * r + k] = v; /* two statements: for r == k one would write the same */
+            c[4 * k + r] = v; /* element twice unsequenced (undefined; GCC -O1 drops it) */
         }
 }
 
@@ -100,20 +100,17 @@ static void lr_blocks(const double a[8], const double b[8], double m[16], double
 }
 
 /* M_i blocks: eye-to-hand M = [e*+][c-], eye-in-hand M = [e+][c-] (mdq.h). */
-void mdq_i_he_sample_blocks(mdq_setup setup, const double e[8], const double c[8],
-                            double m[16], double md[16])
+void mdq_i_he_sample_blocks(mdq_setup setup, const double e[8], const double c[8], double m[16],
+                            double md[16])
 {
     double el[8];
-    if (setup == MDQ_EYE_TO_HAND)
-        mdq_dq_conj(e, el);
-    else
-        memcpy(el, e, sizeof el);
+    if (setup == MDQ_EYE_TO_HAND) mdq_dq_conj(e, el);
+    else memcpy(el, e, sizeof el);
     lr_blocks(el, c, m, md);
 }
 
 /* Q11 = H+(Pa) - H-(Pb), Q21 = H+(Da) - H-(Db) (paper eqs. 6, 7). */
-void mdq_i_he_motion_blocks(const double a[8], const double b[8], double q11[16],
-                            double q21[16])
+void mdq_i_he_motion_blocks(const double a[8], const double b[8], double q11[16], double q21[16])
 {
     double h[16];
     mdq_q_hamiplus4(a, q11);
@@ -131,10 +128,9 @@ static void neg8(const double in[8], double out[8])
 
 /* ------------------------------------------------------- public helpers -- */
 
-mdq_status mdq_he_motion_from_samples(mdq_setup setup,
-                                      const double T_robot_ee_i[8], const double T_cam_target_i[8],
-                                      const double T_robot_ee_j[8], const double T_cam_target_j[8],
-                                      double A[8], double B[8])
+mdq_status mdq_he_motion_from_samples(mdq_setup setup, const double T_robot_ee_i[8],
+                                      const double T_cam_target_i[8], const double T_robot_ee_j[8],
+                                      const double T_cam_target_j[8], double A[8], double B[8])
 {
     double ei[8], ci[8], ej[8], cj[8], inv[8];
     mdq_status s;
@@ -146,14 +142,14 @@ mdq_status mdq_he_motion_from_samples(mdq_setup setup,
         return s;
     if (setup == MDQ_EYE_TO_HAND) {
         mdq_dq_conj(ej, inv);
-        mdq_dq_mul(ei, inv, A);      /* A = E_i E_j^-1 */
+        mdq_dq_mul(ei, inv, A); /* A = E_i E_j^-1 */
         mdq_dq_conj(cj, inv);
-        mdq_dq_mul(ci, inv, B);      /* B = C_i C_j^-1 */
+        mdq_dq_mul(ci, inv, B); /* B = C_i C_j^-1 */
     } else {
         mdq_dq_conj(ej, inv);
-        mdq_dq_mul(inv, ei, A);      /* A = E_j^-1 E_i */
+        mdq_dq_mul(inv, ei, A); /* A = E_j^-1 E_i */
         mdq_dq_conj(ci, inv);
-        mdq_dq_mul(cj, inv, B);      /* B = C_j C_i^-1 */
+        mdq_dq_mul(cj, inv, B); /* B = C_j C_i^-1 */
     }
     return MDQ_OK;
 }
@@ -165,7 +161,7 @@ mdq_status mdq_he_motion_matrix(const double A[8], const double B[8], double Q[6
     if (!finite_n(A, 8) || !finite_n(B, 8)) return MDQ_E_NONFINITE;
     mdq_dq_hamiplus8(A, hp);
     mdq_dq_haminus8(B, hm);
-    for (int i = 0; i < 64; i++) Q[i] = hp[i] - hm[i];   /* Q_AB = [A+] - [B-] */
+    for (int i = 0; i < 64; i++) Q[i] = hp[i] - hm[i]; /* Q_AB = [A+] - [B-] */
     return MDQ_OK;
 }
 
@@ -211,7 +207,7 @@ static void stats_sample(mdq_he_motion_stats *o, const double e[8], const double
     r[1] = f[0] * e[1] - f[1] * e[0] - f[2] * e[3] + f[3] * e[2];
     r[2] = f[0] * e[2] + f[1] * e[3] - f[2] * e[0] - f[3] * e[1];
     r[3] = f[0] * e[3] - f[1] * e[2] + f[2] * e[1] - f[3] * e[0];
-    qq[0] += r[0] * r[0];     /* upper half of sum r r^T */
+    qq[0] += r[0] * r[0]; /* upper half of sum r r^T */
     qq[1] += r[0] * r[1];
     qq[2] += r[0] * r[2];
     qq[3] += r[0] * r[3];
@@ -223,7 +219,7 @@ static void stats_sample(mdq_he_motion_stats *o, const double e[8], const double
     qq[15] += r[3] * r[3];
     if (o->n_samples == 0) {
         memcpy(o->far, r, sizeof o->far);
-    } else {                  /* |r.(1,0,0,0)| = |e.ref|, |r.far| = |e.(ref far)| */
+    } else { /* |r.(1,0,0,0)| = |e.ref|, |r.far| = |e.(ref far)| */
         double d0 = fabs(r[0]), d1 = fabs(dot4(r, o->far)), d = d0 < d1 ? d0 : d1;
         if (d < o->min_dot) o->min_dot = d;
         if (d0 < o->far_dot) {
@@ -232,7 +228,7 @@ static void stats_sample(mdq_he_motion_stats *o, const double e[8], const double
         }
     }
     o->n_samples++;
-    o->t2 += 4.0 * (dot4(e + 4, e + 4) + dot4(c + 4, c + 4));   /* |t|^2 = 4 |D|^2 */
+    o->t2 += 4.0 * (dot4(e + 4, e + 4) + dot4(c + 4, c + 4)); /* |t|^2 = 4 |D|^2 */
 }
 
 /* Motion statistics of an accepted motion: the robot motion a's rotation. */
@@ -248,8 +244,7 @@ static void stats_motion(mdq_he_motion_stats *o, const double a[8], const double
 /* Chan/Welford merge of n2 samples with mean m2 (32) and scatter s2 (64, NULL = 0) into g,
    the second set's sign flipped by sgn: d = sgn m2 - mean, mean += d n2 / n,
    scatter += s2 + (n1 n2 / n) D^T D with D = [[d0, 0], [d1, d0]]. */
-static void merge(mdq_he_group *g, int64_t n2, const double m2[32], const double s2[64],
-                  double sgn)
+static void merge(mdq_he_group *g, int64_t n2, const double m2[32], const double s2[64], double sgn)
 {
     double d[32];
     double n1 = (double)g->n, n = n1 + (double)n2;
@@ -353,7 +348,7 @@ static int place(mdq_he_state *st, const double m[32])
     int dm = fabs(em) >= SIGN_MIN, ds = fabs(es) >= SIGN_MIN;
     if (dm) {
         add_to(&st->main, m, em > 0.0 ? 1.0 : -1.0);
-        if (ds) {     /* the sample ties both groups: their relative sign is known */
+        if (ds) { /* the sample ties both groups: their relative sign is known */
             merge(&st->main, st->side.n, st->side.mean, st->side.scatter,
                   (em > 0.0) == (es > 0.0) ? 1.0 : -1.0);
             memset(&st->side, 0, sizeof st->side);
@@ -361,7 +356,7 @@ static int place(mdq_he_state *st, const double m[32])
         return 1;
     }
     double q[4];
-    if (provisional_q(st, q)) {   /* the decided data already fixes the rotation */
+    if (provisional_q(st, q)) { /* the decided data already fixes the rotation */
         double v = sample_vote(&st->main, m, q);
         if (fabs(v) >= SIGN_PROV) {
             add_to(&st->main, m, v > 0.0 ? 1.0 : -1.0);
@@ -399,7 +394,7 @@ static void retry_pending(mdq_he_state *st)
         }
         if (placed) {
             drop_pending(st, k);
-            k = -1;               /* start over: the evidence changed */
+            k = -1; /* start over: the evidence changed */
         }
     }
 }
@@ -428,9 +423,9 @@ mdq_status mdq_he_add_motion(mdq_he_state *st, const double A[8], const double B
     mdq_status s;
     if (!st || !A || !B) return MDQ_E_NULL;
     if ((s = clean(A, a)) != MDQ_OK || (s = clean(B, b)) != MDQ_OK) return s;
-    double ev = a[0] * b[0];    /* exact data: A.w = +-B.w (same rotation angle) */
+    double ev = a[0] * b[0]; /* exact data: A.w = +-B.w (same rotation angle) */
     double q[4];
-    if (fabs(ev) < SIGN_MIN) {  /* near a half turn: ask the rotation decided so far */
+    if (fabs(ev) < SIGN_MIN) { /* near a half turn: ask the rotation decided so far */
         ev = provisional_q(st, q) ? motion_vote(a, b, q) : 0.0;
         if (fabs(ev) < SIGN_PROV) {
             if (!hold(st, 1, a, b)) return MDQ_E_SIGN_AMBIGUOUS;

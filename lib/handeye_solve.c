@@ -50,7 +50,7 @@ static mdq_status two_stage(const blocks *b, double x[8], double l[4])
     mdq_status s = mdq_eig_sym(b->k11, 4, l, v);
     if (s != MDQ_OK) return s;
     for (int i = 0; i < 4; i++) x[i] = v[4 * i];
-    for (int i = 0; i < 4; i++) {          /* g = C^T q = T11' T21 q */
+    for (int i = 0; i < 4; i++) { /* g = C^T q = T11' T21 q */
         g[i] = 0.0;
         for (int j = 0; j < 4; j++) g[i] += b->c[4 * j + i] * x[j];
     }
@@ -67,8 +67,8 @@ static mdq_status two_stage(const blocks *b, double x[8], double l[4])
 /* 0.5 * columns 1..3 of H+(a) (dq.c's hplus layout) into out[ld * r + k], r, k < 4, 3. */
 static void half_cols123(const double a[4], double *out, int ld)
 {
-    const double c[12] = {-a[1], -a[2], -a[3], a[0], -a[3], a[2],
-                          a[3], a[0], -a[1], -a[2], a[1], a[0]};
+    const double c[12] = {-a[1], -a[2], -a[3], a[0],  -a[3], a[2],
+                          a[3],  a[0],  -a[1], -a[2], a[1],  a[0]};
     for (int r = 0; r < 4; r++)
         for (int k = 0; k < 3; k++) out[ld * r + k] = 0.5 * c[3 * r + k];
 }
@@ -78,11 +78,10 @@ static void half_cols123(const double a[4], double *out, int ld)
    J = H+8(x) E with E mapping (omega, nu) to (0, omega/2, 0, nu/2). Stack (docs/embedded.md): the
    weighted normal matrix Nw and Nw J are formed one row at a time (same sums, same order).
    Out of line: its arrays are off the stack during the two-stage solve. */
-MDQ_NOINLINE static mdq_status gn_step(const blocks *b, double w2, const double x[8],
-                                       double out[8])
+MDQ_NOINLINE static mdq_status gn_step(const blocks *b, double w2, const double x[8], double out[8])
 {
-    double jm[48], nw[8], nj[6], hh[36], g[6], ev[6], *ew = jm, dlt[6];   /* ew reuses jm */
-    for (int i = 0; i < 48; i++) jm[i] = 0.0;      /* J = 0.5 cols {1,2,3,5,6,7} of H+8(x) */
+    double jm[48], nw[8], nj[6], hh[36], g[6], ev[6], *ew = jm, dlt[6]; /* ew reuses jm */
+    for (int i = 0; i < 48; i++) jm[i] = 0.0; /* J = 0.5 cols {1,2,3,5,6,7} of H+8(x) */
     half_cols123(x, jm, 6);
     half_cols123(x + 4, jm + 24, 6);
     half_cols123(x, jm + 27, 6);
@@ -90,7 +89,7 @@ MDQ_NOINLINE static mdq_status gn_step(const blocks *b, double w2, const double 
     for (int i = 0; i < 6; i++) g[i] = 0.0;
     for (int j = 0; j < 8; j++) {
         int r4 = j & 3;
-        for (int k = 0; k < 4; k++) {   /* row j of Nw = [[K11 + w2 K22, w2 C], [w2 C', w2 K11]] */
+        for (int k = 0; k < 4; k++) { /* row j of Nw = [[K11 + w2 K22, w2 C], [w2 C', w2 K11]] */
             if (j < 4) {
                 nw[k] = b->k11[4 * r4 + k] + w2 * b->k22[4 * r4 + k];
                 nw[k + 4] = w2 * b->c[4 * r4 + k];
@@ -99,12 +98,12 @@ MDQ_NOINLINE static mdq_status gn_step(const blocks *b, double w2, const double 
                 nw[k + 4] = w2 * b->k11[4 * r4 + k];
             }
         }
-        for (int k = 0; k < 6; k++) {   /* row j of Nw J */
+        for (int k = 0; k < 6; k++) { /* row j of Nw J */
             double t = 0.0;
             for (int i = 0; i < 8; i++) t += nw[i] * jm[6 * i + k];
             nj[k] = t;
         }
-        for (int r = 0; r < 6; r++) {   /* hh = J' Nw J, g = J' Nw x, summed over j in order */
+        for (int r = 0; r < 6; r++) { /* hh = J' Nw J, g = J' Nw x, summed over j in order */
             g[r] += nj[r] * x[j];
             for (int k = 0; k < 6; k++) hh[6 * r + k] += jm[6 * j + r] * nj[k];
         }
@@ -112,7 +111,7 @@ MDQ_NOINLINE static mdq_status gn_step(const blocks *b, double w2, const double 
     mdq_status s = mdq_eig_sym(hh, 6, ev, ew);
     if (s != MDQ_OK) return s;
     for (int i = 0; i < 6; i++) dlt[i] = 0.0;
-    for (int k = 0; k < 6; k++) {       /* delta = -H^+ g (pseudo-inverse) */
+    for (int k = 0; k < 6; k++) { /* delta = -H^+ g (pseudo-inverse) */
         if (!(ev[k] > 1e-14 * ev[5])) continue;
         double p = 0.0;
         for (int j = 0; j < 6; j++) p += ew[6 * j + k] * g[j];
@@ -122,7 +121,8 @@ MDQ_NOINLINE static mdq_status gn_step(const blocks *b, double w2, const double 
     if (ang > 0.0) {
         if ((s = mdq_q_from_axis_angle(dlt, ang, dq)) != MDQ_OK) return s;
     } else {
-        dq[0] = 1.0; dq[1] = dq[2] = dq[3] = 0.0;
+        dq[0] = 1.0;
+        dq[1] = dq[2] = dq[3] = 0.0;
     }
     if ((s = mdq_dq_from_qt(dq, dlt + 3, d)) != MDQ_OK) return s;
     double y[8];
@@ -194,12 +194,12 @@ static double misfit(const double N[64], int64_t nb, double L2)
     return isfinite(f) ? f : HUGE_VAL;
 }
 
-#define RATIO_CAP 1e12   /* sign_fit_ratio is reported up to this */
+#define RATIO_CAP 1e12 /* sign_fit_ratio is reported up to this */
 
 /* Every combination of the undecided signs, scored by misfit: the best and the runner-up
    masks and runner-up / best. */
-MDQ_NOINLINE static void choose_signs(const mdq_he_state *st, unsigned *best,
-                                      unsigned *second, double *ratio)
+MDQ_NOINLINE static void choose_signs(const mdq_he_state *st, unsigned *best, unsigned *second,
+                                      double *ratio)
 {
     const mdq_he_motion_stats *o = &st->motion;
     int items = st->n_pending + (st->side.n > 0 ? 1 : 0);
@@ -212,7 +212,9 @@ MDQ_NOINLINE static void choose_signs(const mdq_he_state *st, unsigned *best,
     *best = 0u;
     *second = 1u;
     if (f2 < f1) {
-        double t = f1; f1 = f2; f2 = t;
+        double t = f1;
+        f1 = f2;
+        f2 = t;
         *best = 1u;
         *second = 0u;
     }
@@ -228,12 +230,9 @@ MDQ_NOINLINE static void choose_signs(const mdq_he_state *st, unsigned *best,
             *second = mask;
         }
     }
-    if (!(f1 < HUGE_VAL))
-        *ratio = 1.0;
-    else if (!(f1 > 0.0))
-        *ratio = f2 > 0.0 ? RATIO_CAP : 1.0;
-    else
-        *ratio = fmin(f2 / f1, RATIO_CAP);
+    if (!(f1 < HUGE_VAL)) *ratio = 1.0;
+    else if (!(f1 > 0.0)) *ratio = f2 > 0.0 ? RATIO_CAP : 1.0;
+    else *ratio = fmin(f2 / f1, RATIO_CAP);
 }
 
 /* ------------------------------------------------------ observability -- */
@@ -250,13 +249,22 @@ static void eig3_values(const double A[9], double e[3])
         return;
     }
     double r = (a * (b * c - A[5] * A[5]) - A[1] * (A[1] * c - A[5] * A[2]) +
-                A[2] * (A[1] * A[5] - b * A[2])) / (2.0 * p * p * p);
+                A[2] * (A[1] * A[5] - b * A[2])) /
+               (2.0 * p * p * p);
     double phi = acos(r < -1.0 ? -1.0 : (r > 1.0 ? 1.0 : r)) / 3.0;
     e[2] = q + 2.0 * p * cos(phi);
-    e[0] = q + 2.0 * p * cos(phi + 2.0943951023931957);   /* + 2 pi / 3 */
+    e[0] = q + 2.0 * p * cos(phi + 2.0943951023931957); /* + 2 pi / 3 */
     e[1] = 3.0 * q - e[0] - e[2];
-    if (e[1] < e[0]) { double t = e[0]; e[0] = e[1]; e[1] = t; }
-    if (e[2] < e[1]) { double t = e[1]; e[1] = e[2]; e[2] = t; }
+    if (e[1] < e[0]) {
+        double t = e[0];
+        e[0] = e[1];
+        e[1] = t;
+    }
+    if (e[2] < e[1]) {
+        double t = e[1];
+        e[1] = e[2];
+        e[2] = t;
+    }
     if (e[1] < 0.01 * e[2]) {
         /* acos near +-1 leaves the two small ones only ~sqrt(eps) p accurate (both 0 for
            rotations about one axis); with the isolated e2 accurate, take them from
@@ -282,9 +290,8 @@ MDQ_NOINLINE static void observe(const mdq_he_state *st, mdq_he_result *res, dou
     memset(S, 0, 9 * sizeof *S);
     if (o->n_samples > 0) {
         double Q[16], rm[4], P[12], QP[12], u[9];
-        for (int r = 0; r < 4; r++)         /* qq holds the upper triangle */
-            for (int k = 0; k < 4; k++)
-                Q[4 * r + k] = r <= k ? o->qq[4 * r + k] : o->qq[4 * k + r];
+        for (int r = 0; r < 4; r++) /* qq holds the upper triangle */
+            for (int k = 0; k < 4; k++) Q[4 * r + k] = r <= k ? o->qq[4 * r + k] : o->qq[4 * k + r];
         /* chordal mean rm: two power steps from the first sample (r = 1), staying in the
            span of the samples */
         for (int r = 0; r < 4; r++)
@@ -294,7 +301,7 @@ MDQ_NOINLINE static void observe(const mdq_he_state *st, mdq_he_result *res, dou
         for (int r = 0; r < 4; r++) rm[r] *= nn;
         /* robot axis e_k in the first sample's frame: u_k = R_ref^T e_k = row k of R_ref */
         q_to_R(o->ref, u);
-        for (int k = 0; k < 3; k++) {          /* column k of P: u_k * rm (u_k pure) */
+        for (int k = 0; k < 3; k++) { /* column k of P: u_k * rm (u_k pure) */
             const double *v = u + 3 * k;
             P[k] = -v[0] * rm[1] - v[1] * rm[2] - v[2] * rm[3];
             P[3 + k] = v[0] * rm[0] + v[1] * rm[3] - v[2] * rm[2];
@@ -307,9 +314,9 @@ MDQ_NOINLINE static void observe(const mdq_he_state *st, mdq_he_result *res, dou
                                 Q[4 * r + 2] * P[6 + k] + Q[4 * r + 3] * P[9 + k];
         for (int r = 0; r < 3; r++)
             for (int k = r; k < 3; k++) {
-                S[3 * r + k] = 4.0 * (P[r] * QP[k] + P[3 + r] * QP[3 + k] +
-                                      P[6 + r] * QP[6 + k] + P[9 + r] * QP[9 + k]);
-                S[3 * k + r] = S[3 * r + k];   /* separate: r == k is one element */
+                S[3 * r + k] = 4.0 * (P[r] * QP[k] + P[3 + r] * QP[3 + k] + P[6 + r] * QP[6 + k] +
+                                      P[9 + r] * QP[9 + k]);
+                S[3 * k + r] = S[3 * r + k]; /* separate: r == k is one element */
             }
         mx = 2.0 * acos(o->min_dot < 1.0 ? o->min_dot : 1.0);
     }
@@ -335,8 +342,8 @@ mdq_status mdq_observability_classify(const double s[3], double max_rel, double 
     if (!(s[2] > no_rotation) || s[1] <= DEGEN_REL * s[2]) {
         *obs = MDQ_REFINE_DEGENERATE;
         *message = s[2] > no_rotation
-            ? "degenerate: every rotation is about one axis; rotate about suggested_axis"
-            : "degenerate: the robot never rotates; rotate about two different axes";
+                     ? "degenerate: every rotation is about one axis; rotate about suggested_axis"
+                     : "degenerate: the robot never rotates; rotate about two different axes";
     } else if (max_rel < MDQ_REFINE_WEAK_ANGLE) {
         *obs = MDQ_REFINE_WEAK;
         *message = "weak: every relative rotation is under 10 degrees; rotate further, "
@@ -393,10 +400,8 @@ MDQ_NOINLINE static mdq_status normal_blocks(const mdq_he_state *st, int all, un
                                              blocks *b, int64_t *nb)
 {
     double n[64];
-    if (all)
-        mdq_he_normal(st, n, nb);
-    else
-        *nb = choice_normal(st, mask, n);
+    if (all) mdq_he_normal(st, n, nb);
+    else *nb = choice_normal(st, mask, n);
     for (int i = 0; i < 64; i++)
         if (!isfinite(n[i])) return MDQ_E_NONFINITE;
     split(n, b);
@@ -405,8 +410,7 @@ MDQ_NOINLINE static mdq_status normal_blocks(const mdq_he_state *st, int all, un
 
 /* The solve on one normal matrix (as blocks) over nb blocks (fills f; on an error the
    fields already computed stay as they are, the rest zero). */
-static mdq_status solve_normal(const blocks *b, int64_t nb, const mdq_he_options *opt,
-                               fit_out *out)
+static mdq_status solve_normal(const blocks *b, int64_t nb, const mdq_he_options *opt, fit_out *out)
 {
     double x[8], l[4];
     memset(out, 0, sizeof *out);
@@ -473,14 +477,11 @@ MDQ_NOINLINE static void alternative(const mdq_he_state *st, unsigned mask,
     int64_t nb;
     double l[4];
     if (normal_blocks(st, 0, mask, &b, &nb) != MDQ_OK) return;
-    if (solve_normal(&b, nb, opt, &f) == MDQ_OK)
-        memcpy(dq, f.dq, sizeof f.dq);
-    else if (two_stage(&b, f.dq, l) == MDQ_OK)
-        mdq_dq_canonical(f.dq, dq);
+    if (solve_normal(&b, nb, opt, &f) == MDQ_OK) memcpy(dq, f.dq, sizeof f.dq);
+    else if (two_stage(&b, f.dq, l) == MDQ_OK) mdq_dq_canonical(f.dq, dq);
 }
 
-mdq_status mdq_he_solve(const mdq_he_state *st, const mdq_he_options *opt,
-                        mdq_he_result *res)
+mdq_status mdq_he_solve(const mdq_he_state *st, const mdq_he_options *opt, mdq_he_result *res)
 {
     mdq_he_options def;
     double S[9];
@@ -494,10 +495,8 @@ mdq_status mdq_he_solve(const mdq_he_state *st, const mdq_he_options *opt,
     int undecided = (int)st->side.n + st->n_pending;
     int64_t n_abs = st->main.n + st->side.n, n_mot = st->n_motions;
     for (int k = 0; k < st->n_pending; k++) {
-        if (st->pending[k].is_motion)
-            n_mot++;
-        else
-            n_abs++;
+        if (st->pending[k].is_motion) n_mot++;
+        else n_abs++;
     }
     res->n_samples = n_abs;
     res->n_motions = n_mot;
@@ -512,7 +511,7 @@ mdq_status mdq_he_solve(const mdq_he_state *st, const mdq_he_options *opt,
         s = MDQ_E_DEGENERATE;
     } else if (undecided == 0) {
         s = solve_choice(st, 1, 0u, opt, res);
-    } else {                  /* choose the remaining signs by the fit of all 8 rows */
+    } else { /* choose the remaining signs by the fit of all 8 rows */
         unsigned best, second;
         double ratio;
         choose_signs(st, &best, &second, &ratio);
@@ -524,7 +523,7 @@ mdq_status mdq_he_solve(const mdq_he_state *st, const mdq_he_options *opt,
         }
     }
     if (s == MDQ_E_DEGENERATE && res->observability != MDQ_REFINE_DEGENERATE) {
-        res->observability = MDQ_REFINE_DEGENERATE;   /* the solve's own gap test */
+        res->observability = MDQ_REFINE_DEGENERATE; /* the solve's own gap test */
         res->message = "degenerate: rotation axes do not make X observable; rotate about "
                        "suggested_axis";
     }

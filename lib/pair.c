@@ -142,8 +142,8 @@ mdq_status mdq_pair_at(const mdq_pair_ring *r, int64_t t_us, int64_t max_gap_us,
 }
 
 mdq_status mdq_pair_still(const mdq_pair_ring *r, int64_t t_us, int64_t max_gap_us,
-                          int64_t window_us, double settle_mm, double settle_deg,
-                          double dest[8], mdq_pair_result *result)
+                          int64_t window_us, double settle_mm, double settle_deg, double dest[8],
+                          mdq_pair_result *result)
 {
     if (!r || !dest || !result) return MDQ_E_NULL;
     mdq_status s = mdq_pair_at(r, t_us, max_gap_us, dest, result);
@@ -193,8 +193,8 @@ mdq_status mdq_pair_clock_scratch_len(int64_t span_us, int64_t max_offset_us, in
    rotation between each pose and the first one >= MDQ_PAIR_SPEED_BASELINE_US later (a long
    baseline averages out per-frame noise), at the midpoint time, linear between midpoints,
    then a moving average (tmp[ng] scratch). */
-static void speed_grid(const int64_t *t, const double (*q)[4], int n, int64_t t0, int64_t h,
-                       int ng, double *g, double *tmp)
+static void speed_grid(const int64_t *t, const double (*q)[4], int n, int64_t t0, int64_t h, int ng,
+                       double *g, double *tmp)
 {
     for (int k = 0; k < ng; k++) g[k] = NAN;
     double prev_w = NAN;
@@ -266,8 +266,7 @@ mdq_status mdq_pair_clock_offset(const int64_t *t_robot_us, const double (*q_rob
                                  int64_t max_offset_us, int64_t step_us, double *scratch,
                                  long scratch_len, int64_t *offset_us, double *corr)
 {
-    if (!t_robot_us || !q_robot || !t_cam_us || !q_cam || !scratch || !offset_us)
-        return MDQ_E_NULL;
+    if (!t_robot_us || !q_robot || !t_cam_us || !q_cam || !scratch || !offset_us) return MDQ_E_NULL;
     if (nr < 10 || nc < 10) return MDQ_E_RANGE;
     int64_t t0 = t_robot_us[0] < t_cam_us[0] ? t_robot_us[0] : t_cam_us[0];
     int64_t t1 = t_robot_us[nr - 1] > t_cam_us[nc - 1] ? t_robot_us[nr - 1] : t_cam_us[nc - 1];

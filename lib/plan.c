@@ -10,8 +10,7 @@ mdq_status mdq_plan_info_add(const double T_cam_target[8], double sigma_rotation
                              double sigma_translation, double info[MDQ_PLAN_NP * MDQ_PLAN_NP])
 {
     if (!T_cam_target || !info) return MDQ_E_NULL;
-    if (!finite_n(T_cam_target, 8) || !isfinite(sigma_rotation_rad) ||
-        !isfinite(sigma_translation))
+    if (!finite_n(T_cam_target, 8) || !isfinite(sigma_rotation_rad) || !isfinite(sigma_translation))
         return MDQ_E_NONFINITE;
     if (!(sigma_rotation_rad > 0.0) || !(sigma_translation > 0.0)) return MDQ_E_RANGE;
     mdq_status s = mdq_dq_check_unit(T_cam_target);
@@ -24,13 +23,13 @@ mdq_status mdq_plan_info_add(const double T_cam_target[8], double sigma_rotation
     memset(J, 0, sizeof J);
     for (int a = 0; a < 3; a++) {
         double *jr = J + NP * a, *jt = J + NP * (a + 3);
-        const double k[3] = {R[a], R[3 + a], R[6 + a]};   /* row a of R^T */
+        const double k[3] = {R[a], R[3 + a], R[6 + a]}; /* row a of R^T */
         for (int b = 0; b < 3; b++) {
             jr[b] = k[b];
             jt[3 + b] = k[b];
         }
         jr[6 + a] = -1.0;
-        jt[0] = -(k[1] * t[2] - k[2] * t[1]);            /* -(k x t)^T */
+        jt[0] = -(k[1] * t[2] - k[2] * t[1]); /* -(k x t)^T */
         jt[1] = -(k[2] * t[0] - k[0] * t[2]);
         jt[2] = -(k[0] * t[1] - k[1] * t[0]);
         jt[9 + a] = -1.0;
@@ -62,16 +61,17 @@ mdq_status mdq_plan_x_sigma(const double info[MDQ_PLAN_NP * MDQ_PLAN_NP], mdq_pl
         }
     if (!mdq_chol(D, 6)) return MDQ_E_DEGENERATE;
     for (int j = 0; j < 6; j++) {
-        for (int k = 0; k < 6; k++) col[k] = info[NP * (6 + k) + j];   /* column j of B^T */
-        mdq_chol_solve(D, 6, col);                                         /* D^-1 B^T e_j */
+        for (int k = 0; k < 6; k++) col[k] = info[NP * (6 + k) + j]; /* column j of B^T */
+        mdq_chol_solve(D, 6, col);                                   /* D^-1 B^T e_j */
         for (int i = 0; i < 6; i++) {
             double s = 0.0;
             for (int k = 0; k < 6; k++) s += info[NP * i + 6 + k] * col[k];
             S[6 * i + j] -= s;
         }
     }
-    for (int i = 0; i < 6; i++)                                        /* symmetrise */
-        for (int j = 0; j < i; j++) S[6 * i + j] = S[6 * j + i] = 0.5 * (S[6 * i + j] + S[6 * j + i]);
+    for (int i = 0; i < 6; i++) /* symmetrise */
+        for (int j = 0; j < i; j++)
+            S[6 * i + j] = S[6 * j + i] = 0.5 * (S[6 * i + j] + S[6 * j + i]);
     memcpy(out->info_X, S, sizeof S);
     if (!mdq_chol(S, 6)) return MDQ_E_DEGENERATE;
     double ld = 0.0;
@@ -99,7 +99,8 @@ static double score_with(const double *base, const double *T, double sr, double 
     if (T && mdq_plan_info_add(T, sr, st, I) != MDQ_OK) return -HUGE_VAL;
     if (mdq_plan_x_sigma(I, &s) != MDQ_OK) return -HUGE_VAL;
     if (o->criterion == MDQ_PLAN_D_OPTIMAL) return s.logdet_info_X;
-    double a = s.sigma_rotation_rad / o->scale_rotation_rad, b = s.sigma_translation / o->scale_translation;
+    double a = s.sigma_rotation_rad / o->scale_rotation_rad,
+           b = s.sigma_translation / o->scale_translation;
     return -(a * a + b * b);
 }
 
@@ -143,7 +144,8 @@ mdq_status mdq_plan_select(const double (*T_cam_target)[8], const double *sigma_
         int bj = -1;
         for (int j = 0; j < m; j++) {
             if (chosen_has(chosen, k, j, -1)) continue;
-            double v = score_with(I, T_cam_target[j], sigma_rotation_rad[j], sigma_translation[j], &o);
+            double v = score_with(I, T_cam_target[j], sigma_rotation_rad[j], sigma_translation[j],
+                                  &o);
             if (v > best) {
                 best = v;
                 bj = j;
@@ -226,7 +228,8 @@ mdq_status mdq_plan_order(const double start[8], const double (*T_robot_ee)[8], 
             for (int j = i + 1; j < n; j++) {
                 const double *pi = i == 0 ? start : T_robot_ee[order[i - 1]];
                 const double *oi = T_robot_ee[order[i]], *oj = T_robot_ee[order[j]];
-                double before = pose_cost(pi, oi, mm_per_rad), after = pose_cost(pi, oj, mm_per_rad);
+                double before = pose_cost(pi, oi, mm_per_rad),
+                       after = pose_cost(pi, oj, mm_per_rad);
                 if (j + 1 < n) {
                     const double *nj = T_robot_ee[order[j + 1]];
                     before += pose_cost(oj, nj, mm_per_rad);
@@ -247,7 +250,7 @@ mdq_status mdq_plan_order(const double start[8], const double (*T_robot_ee)[8], 
 }
 
 mdq_status mdq_plan_path_length(const double start[8], const double (*T_robot_ee)[8],
-                                 const int *order, int n, double mm_per_rad, double *cost)
+                                const int *order, int n, double mm_per_rad, double *cost)
 {
     if (!start || !T_robot_ee || !cost) return MDQ_E_NULL;
     if (n < 0) return MDQ_E_RANGE;

@@ -23,7 +23,7 @@ static mdq_status observe(const mdq_refine_buffer *b, mdq_refine_result *res, do
 {
     double M[16] = {0}, l[4], V[16], qm[4], Rm[9], S[9] = {0}, wbar[3] = {0};
     int32_t n = b->n;
-    for (int32_t i = 0; i < n; i++) {           /* chordal mean: max eigvec of sum q q^T */
+    for (int32_t i = 0; i < n; i++) { /* chordal mean: max eigvec of sum q q^T */
         double q[4];
         robot_q(b, i, q);
         for (int r = 0; r < 4; r++)
@@ -33,7 +33,7 @@ static mdq_status observe(const mdq_refine_buffer *b, mdq_refine_result *res, do
     if (s != MDQ_OK) return s;
     for (int i = 0; i < 4; i++) qm[i] = V[4 * i + 3];
     q_to_R(qm, Rm);
-    for (int32_t i = 0; i < n; i++) {           /* w_i = Log(R_i R_m^T), scatter about wbar */
+    for (int32_t i = 0; i < n; i++) { /* w_i = Log(R_i R_m^T), scatter about wbar */
         double q[4], R[9], D[9], w[3];
         robot_q(b, i, q);
         q_to_R(q, R);
@@ -52,7 +52,7 @@ static mdq_status observe(const mdq_refine_buffer *b, mdq_refine_result *res, do
     double e[3], U[9];
     if ((s = mdq_eig_sym(S, 3, e, U)) != MDQ_OK) return s;
     for (int k = 0; k < 3; k++) res->rotation_spread_rad[k] = sqrt(fmax(e[k], 0.0));
-    double mn = 1.0, qa[4], qb[4];               /* smallest |q_i . q_j|: largest angle */
+    double mn = 1.0, qa[4], qb[4]; /* smallest |q_i . q_j|: largest angle */
     if (n <= MDQ_REFINE_EXACT_PAIRS) {
         for (int32_t i = 0; i < n; i++) {
             robot_q(b, i, qa);
@@ -61,13 +61,16 @@ static mdq_status observe(const mdq_refine_buffer *b, mdq_refine_result *res, do
                 mn = fmin(mn, qdot(qa, qb));
             }
         }
-    } else {                                    /* two sweeps: a lower bound within 2x */
+    } else { /* two sweeps: a lower bound within 2x */
         int32_t far = 0;
         robot_q(b, 0, qa);
         for (int32_t j = 1; j < n; j++) {
             robot_q(b, j, qb);
             double d = qdot(qa, qb);
-            if (d < mn) { mn = d; far = j; }
+            if (d < mn) {
+                mn = d;
+                far = j;
+            }
         }
         robot_q(b, far, qa);
         for (int32_t j = 0; j < n; j++) {
@@ -75,11 +78,11 @@ static mdq_status observe(const mdq_refine_buffer *b, mdq_refine_result *res, do
             mn = fmin(mn, qdot(qa, qb));
         }
     }
-    double mx = 2.0 * acos(mn > 1.0 ? 1.0 : mn);   /* angle = 2 acos |q_i . q_j| */
+    double mx = 2.0 * acos(mn > 1.0 ? 1.0 : mn); /* angle = 2 acos |q_i . q_j| */
     res->max_relative_rotation_rad = mx;
     memset(res->suggested_axis, 0, sizeof res->suggested_axis);
     mdq_observability_classify(e, mx, 0.0, &res->observability, &res->message);
-    for (int k = 0; k < 3; k++) axis[k] = U[3 * k];    /* least-excited direction */
+    for (int k = 0; k < 3; k++) axis[k] = U[3 * k]; /* least-excited direction */
     if (res->observability != MDQ_REFINE_OBSERVABLE)
         memcpy(res->suggested_axis, axis, 3 * sizeof *axis);
     return MDQ_OK;
@@ -87,8 +90,8 @@ static mdq_status observe(const mdq_refine_buffer *b, mdq_refine_result *res, do
 
 /* ------------------------------------------------------------ public API -- */
 
-mdq_status mdq_refine_init(mdq_refine_buffer *buf, mdq_setup setup,
-                           mdq_refine_sample *storage, int32_t capacity)
+mdq_status mdq_refine_init(mdq_refine_buffer *buf, mdq_setup setup, mdq_refine_sample *storage,
+                           int32_t capacity)
 {
     if (!buf || !storage) return MDQ_E_NULL;
     if (setup != MDQ_EYE_TO_HAND && setup != MDQ_EYE_IN_HAND) return MDQ_E_RANGE;
@@ -110,7 +113,7 @@ static mdq_status cov_white(const double R_c[9], const double cov[21], float out
             S[6 * i + j] = cov[k];
             S[6 * j + i] = cov[k];
         }
-    for (int a = 0; a < 2; a++)                 /* T = G S G^T: block ab = R^T S_ab R */
+    for (int a = 0; a < 2; a++) /* T = G S G^T: block ab = R^T S_ab R */
         for (int bb = 0; bb < 2; bb++) {
             for (int i = 0; i < 3; i++)
                 for (int j = 0; j < 3; j++) B[3 * i + j] = S[6 * (3 * a + i) + 3 * bb + j];
@@ -122,9 +125,9 @@ static mdq_status cov_white(const double R_c[9], const double cov[21], float out
     double dg[6];
     for (int i = 0; i < 6; i++) dg[i] = T[7 * i];
     if (!mdq_chol(T, 6)) return MDQ_E_RANGE;
-    for (int i = 0; i < 6; i++)                 /* numerically singular */
+    for (int i = 0; i < 6; i++) /* numerically singular */
         if (!(T[7 * i] * T[7 * i] > 1e-12 * dg[i])) return MDQ_E_RANGE;
-    for (int c = 0; c < 6; c++) {               /* column c of L^-1 by forward substitution */
+    for (int c = 0; c < 6; c++) { /* column c of L^-1 by forward substitution */
         double x[6] = {0, 0, 0, 0, 0, 0};
         for (int i = c; i < 6; i++) {
             double a = i == c ? 1.0 : 0.0;
@@ -159,14 +162,14 @@ mdq_status mdq_refine_add_cov(mdq_refine_buffer *buf, const double T_robot_ee[8]
     if (buf->n >= buf->capacity) return MDQ_E_FULL;
     mdq_i_dq_to_rt(s.T_robot_ee, &e);
     mdq_i_dq_to_rt(s.T_cam_target, &c);
-    if (buf->setup == MDQ_EYE_TO_HAND) {       /* A = E^-1 = (R^T, -R^T t) */
+    if (buf->setup == MDQ_EYE_TO_HAND) { /* A = E^-1 = (R^T, -R^T t) */
         double R[9];
         for (int r = 0; r < 3; r++)
             for (int k = 0; k < 3; k++) R[3 * r + k] = e.R[3 * k + r];
         memcpy(s.R_a, R, sizeof R);
         mv3(R, e.t, s.t_a);
         for (int k = 0; k < 3; k++) s.t_a[k] = -s.t_a[k];
-    } else {                                   /* A = E */
+    } else { /* A = E */
         memcpy(s.R_a, e.R, sizeof e.R);
         memcpy(s.t_a, e.t, sizeof e.t);
     }
@@ -282,7 +285,7 @@ static mdq_status refine_and_bars(const mdq_refine_buffer *buf, const mdq_refine
                                   const double x_alt[8], int amb)
 {
     mdq_status s;
-    double scale = 0.0;                         /* RMS |t_C| for the translation floor */
+    double scale = 0.0; /* RMS |t_C| for the translation floor */
     for (int32_t i = 0; i < buf->n; i++) scale += dot3(buf->samples[i].t_c, buf->samples[i].t_c);
     scale = sqrt(scale / buf->n);
     if (!(scale > 0.0)) scale = 1.0;
@@ -304,19 +307,25 @@ static mdq_status refine_and_bars(const mdq_refine_buffer *buf, const mdq_refine
         double dr, dt, cf, ca;
         for (int k = 0;; k++) {
             mdq_i_weights w = {1.0 / (res->noise_rotation_rad * res->noise_rotation_rad),
-                         1.0 / (res->noise_translation * res->noise_translation), 0.0,
-                         MDQ_I_UNWEIGHTED, 1.0, 1.0, 0.0, 0.0, 1.0};
+                               1.0 / (res->noise_translation * res->noise_translation),
+                               0.0,
+                               MDQ_I_UNWEIGHTED,
+                               1.0,
+                               1.0,
+                               0.0,
+                               0.0,
+                               1.0};
             /* the costs: the chi-square of the covariances (and the weights) */
             if (f.mode == MDQ_I_WHITENED)
-                w = (mdq_i_weights){1.0, 1.0, 0.0, MDQ_I_WHITENED, 1.0, 1.0, f.rv[0], f.rv[1],
-                                    f.kc};
+                w = (mdq_i_weights){1.0,     1.0,     0.0, MDQ_I_WHITENED, 1.0, 1.0,
+                                    f.rv[0], f.rv[1], f.kc};
             if (f.mode == MDQ_I_MIXED)
-                w = (mdq_i_weights){1.0 / f.vr, 1.0 / f.vt, 0.0, MDQ_I_MIXED, 1.0, 1.0, 0.0, 0.0,
-                                    1.0};
+                w = (mdq_i_weights){1.0 / f.vr, 1.0 / f.vt, 0.0, MDQ_I_MIXED, 1.0,
+                                    1.0,        0.0,        0.0, 1.0};
             cf = mdq_i_evaluate(buf, &f.X, &f.Y, detail, w, NULL, NULL, NULL);
             ca = mdq_i_evaluate(buf, &alt.X, &alt.Y, detail, w, NULL, NULL, NULL);
             if (ca >= cf || k > 0) break;
-            alt = f;                            /* the runner-up wins: redo it for its set */
+            alt = f; /* the runner-up wins: redo it for its set */
             if ((s = mdq_i_refine_from(buf, opt, x_alt, floor_t, detail, &f)) != MDQ_OK ||
                 (s = mdq_i_error_bars(buf, &f, detail, floor_t, res)) != MDQ_OK ||
                 (s = mdq_i_repeat_bars(buf, &f, detail, res)) != MDQ_OK)
@@ -331,7 +340,7 @@ static mdq_status refine_and_bars(const mdq_refine_buffer *buf, const mdq_refine
         if ((s = mdq_i_rt_to_dq(&alt.X, res->X_alternative)) != MDQ_OK ||
             (s = mdq_i_rt_to_dq(&alt.Y, res->Y_alternative)) != MDQ_OK)
             return s;
-    } else if (amb) {                           /* the runner-up could not be refined */
+    } else if (amb) { /* the runner-up could not be refined */
         res->ambiguous = 1;
         memcpy(res->X_alternative, x_alt, sizeof res->X_alternative);
     }

@@ -12,9 +12,9 @@ mdq_status mdq_refine_inc_init(mdq_refine_inc *inc, mdq_setup setup, const doubl
 {
     if (!inc || !X0 || !Y0) return MDQ_E_NULL;
     if (setup != MDQ_EYE_TO_HAND && setup != MDQ_EYE_IN_HAND) return MDQ_E_RANGE;
-    if (!(noise_rotation_rad > 0.0) || !(noise_translation > 0.0) ||
-        !(outlier_threshold >= 0.0) || !isfinite(noise_rotation_rad) ||
-        !isfinite(noise_translation) || !isfinite(outlier_threshold))
+    if (!(noise_rotation_rad > 0.0) || !(noise_translation > 0.0) || !(outlier_threshold >= 0.0) ||
+        !isfinite(noise_rotation_rad) || !isfinite(noise_translation) ||
+        !isfinite(outlier_threshold))
         return MDQ_E_RANGE;
     double x[8], y[8];
     mdq_status s = clean_dq(X0, x);
@@ -27,7 +27,7 @@ mdq_status mdq_refine_inc_init(mdq_refine_inc *inc, mdq_setup setup, const doubl
     double k2 = 3.0 * outlier_threshold * outlier_threshold;
     inc->gate_rotation = k2 * noise_rotation_rad * noise_rotation_rad;
     inc->gate_translation = k2 * noise_translation * noise_translation;
-    inc->gate_white = k2;                      /* the stated covariances are the scale */
+    inc->gate_white = k2; /* the stated covariances are the scale */
     inc->robot_cov_factor = 1.0;
     return MDQ_OK;
 }
@@ -137,8 +137,7 @@ mdq_status mdq_refine_inc_add_stored(mdq_refine_inc *inc, const mdq_refine_buffe
     mdq_i_dq_to_rt(inc->X0, &X);
     mdq_i_dq_to_rt(inc->Y0, &Y);
     for (int32_t i = 0; i < count; i++) {
-        mdq_status s = inc_accum(inc, &buf->samples[first + i], &X, &Y,
-                                 detail ? &detail[i] : NULL);
+        mdq_status s = inc_accum(inc, &buf->samples[first + i], &X, &Y, detail ? &detail[i] : NULL);
         if (s != MDQ_OK) return s;
     }
     return MDQ_OK;
@@ -207,8 +206,8 @@ static double inc_share(const double *L, const double *H, double w)
 }
 
 typedef struct {
-    double ss[4];   /* at X0 (+) delta: rotation, translation, whitened rotation, translation */
-    double h[4];    /* the four families' shares of the 12 parameters */
+    double ss[4]; /* at X0 (+) delta: rotation, translation, whitened rotation, translation */
+    double h[4];  /* the four families' shares of the 12 parameters */
 } incfit;
 
 /* The linear model at X0, Y0 with weights wr, wt on the samples without a covariance (and
@@ -242,7 +241,7 @@ static int inc_step(const mdq_refine_inc *inc, double wr, double wt, double *L, 
     for (int f = 0; f < (white ? 4 : 2); f++) {
         double a, qd;
         inc_move(H[f], g[f], d, &a, &qd);
-        o->ss[f] = fmax(ss[f] + 2.0 * a + qd, 0.0);   /* |r + J d|^2 per family */
+        o->ss[f] = fmax(ss[f] + 2.0 * a + qd, 0.0); /* |r + J d|^2 per family */
         o->h[f] = f == 1 && !white ? NP - o->h[0] : inc_share(L, H[f], w[f]);
     }
     return 1;
@@ -256,7 +255,7 @@ mdq_status mdq_refine_inc_solve(const mdq_refine_inc *inc, mdq_refine_result *re
     incfit o;
     const double fr = MDQ_REFINE_NOISE_FLOOR * MDQ_REFINE_NOISE_FLOOR;
     double m = 3.0 * (double)inc->n, nw = (double)inc->n_white;
-    double mu = 3.0 * (double)(inc->n - inc->n_white);  /* residuals per family, no cov */
+    double mu = 3.0 * (double)(inc->n - inc->n_white); /* residuals per family, no cov */
     double vr = 1.0, vt = 1.0;
     if (inc->n_white == 0 || inc->n - inc->n_white >= MDQ_REFINE_MIXED_MIN_OWN) {
         /* variances at X0, Y0, then the joint ML fixed point (v_f = ss_f / dof_f at the
@@ -349,8 +348,7 @@ static void inc_relin(const double *H, double *g, double *ss, const double *d)
     *ss = fmax(*ss + 2.0 * a + qd, 0.0);
 }
 
-mdq_status mdq_refine_inc_relinearise(mdq_refine_inc *inc, const double X[8],
-                                      const double Y[8])
+mdq_status mdq_refine_inc_relinearise(mdq_refine_inc *inc, const double X[8], const double Y[8])
 {
     if (!inc || !X || !Y) return MDQ_E_NULL;
     double x[8], y[8];

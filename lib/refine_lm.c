@@ -13,15 +13,19 @@ static void jr_inv(const double *w, double *J)
     double W[9] = {0, -w[2], w[1], w[2], 0, -w[0], -w[1], w[0], 0}, W2[9];
     mm3(W, W, W2);
     for (int i = 0; i < 9; i++) J[i] = 0.5 * W[i] + c * W2[i];
-    J[0] += 1.0; J[4] += 1.0; J[8] += 1.0;
+    J[0] += 1.0;
+    J[4] += 1.0;
+    J[8] += 1.0;
 }
 
 void mdq_i_dq_to_rt(const double x[8], mdq_i_rt *p)
 {
     double q[4] = {x[0], x[1], x[2], x[3]}, tq[4], pc[4] = {x[0], -x[1], -x[2], -x[3]};
     q_to_R(q, p->R);
-    mdq_q_mul(x + 4, pc, tq);                              /* t = 2 D P* */
-    p->t[0] = 2.0 * tq[1]; p->t[1] = 2.0 * tq[2]; p->t[2] = 2.0 * tq[3];
+    mdq_q_mul(x + 4, pc, tq); /* t = 2 D P* */
+    p->t[0] = 2.0 * tq[1];
+    p->t[1] = 2.0 * tq[2];
+    p->t[2] = 2.0 * tq[3];
 }
 
 mdq_status mdq_i_rt_to_dq(const mdq_i_rt *p, double x[8])
@@ -70,9 +74,9 @@ void mdq_i_residual(const mdq_refine_sample *s, const mdq_i_rt *X, const mdq_i_r
     for (int a = 0; a < 3; a++)
         for (int b = 0; b < 3; b++) {
             A1[3 * a + b] = Ji[3 * a] * s->R_c[3 * b] + Ji[3 * a + 1] * s->R_c[3 * b + 1] +
-                            Ji[3 * a + 2] * s->R_c[3 * b + 2];           /* Jr^-1 R_C^T */
+                            Ji[3 * a + 2] * s->R_c[3 * b + 2]; /* Jr^-1 R_C^T */
             A2[3 * a + b] = Ji[3 * a] * RD[3 * b] + Ji[3 * a + 1] * RD[3 * b + 1] +
-                            Ji[3 * a + 2] * RD[3 * b + 2];               /* Jr^-1 R_D^T */
+                            Ji[3 * a + 2] * RD[3 * b + 2]; /* Jr^-1 R_D^T */
         }
     memset(J, 0, 6 * NP * sizeof *J);
     for (int a = 0; a < 3; a++) {
@@ -90,9 +94,12 @@ void mdq_i_residual(const mdq_refine_sample *s, const mdq_i_rt *X, const mdq_i_r
         jt[9 + a] = -1.0;
     }
     /* [t_D]x */
-    J[NP * 3 + 7] = -td[2]; J[NP * 3 + 8] = td[1];
-    J[NP * 4 + 6] = td[2];  J[NP * 4 + 8] = -td[0];
-    J[NP * 5 + 6] = -td[1]; J[NP * 5 + 7] = td[0];
+    J[NP * 3 + 7] = -td[2];
+    J[NP * 3 + 8] = td[1];
+    J[NP * 4 + 6] = td[2];
+    J[NP * 4 + 8] = -td[0];
+    J[NP * 5 + 6] = -td[1];
+    J[NP * 5 + 7] = td[0];
 }
 
 /* The whitening factor of sample s under the common factor kc and variances vr0, vt0
@@ -103,8 +110,7 @@ void mdq_i_residual(const mdq_refine_sample *s, const mdq_i_rt *X, const mdq_i_r
    M itself, exactly (the single-precision entries); kc = 1: the arithmetic without the
    factor, exactly. 0 when I + M V M^T is not positive definite (cannot happen for V >= 0
    unless the entries overflow). */
-int mdq_i_white_factor(const mdq_refine_sample *s, double kc, double vr0, double vt0,
-                       double W[21])
+int mdq_i_white_factor(const mdq_refine_sample *s, double kc, double vr0, double vt0, double W[21])
 {
     for (int i = 0; i < 21; i++) W[i] = (double)s->white[i];
     int scaled = kc > 0.0 && kc != 1.0;
@@ -122,7 +128,7 @@ int mdq_i_white_factor(const mdq_refine_sample *s, double kc, double vr0, double
                 B[6 * i + j] = B[6 * j + i] = a;
             }
         if (!mdq_chol(B, 6)) return 0;
-        for (int c = 0; c < 6; c++)             /* column c of N^-1 M, forward */
+        for (int c = 0; c < 6; c++) /* column c of N^-1 M, forward */
             for (int i = c; i < 6; i++) {
                 double a = W[i * (i + 1) / 2 + c];
                 for (int k = c; k < i; k++) a -= B[6 * i + k] * W[k * (k + 1) / 2 + c];
@@ -222,13 +228,13 @@ int mdq_i_lm(const mdq_refine_buffer *b, mdq_i_rt *X, mdq_i_rt *Y, const mdq_ref
         }
         for (int p = 0; p < NP; p++) d[p] = -g[p];
         mdq_chol_solve(A, NP, d);
-        double pred = 0.0;                      /* -g.d: twice the model's decrease at most */
+        double pred = 0.0; /* -g.d: twice the model's decrease at most */
         for (int p = 0; p < NP; p++) pred -= g[p] * d[p];
-        if (!(pred > tol * f)) break;           /* at the minimum: nothing left to gain */
+        if (!(pred > tol * f)) break; /* at the minimum: nothing left to gain */
         mdq_i_rt Xn = *X, Yn = *Y;
         mdq_i_retract(&Xn, d, d + 3);
         mdq_i_retract(&Yn, d + 6, d + 9);
-        double fn = mdq_i_evaluate(b, &Xn, &Yn, det, w, A, gt, NULL);   /* A is free again */
+        double fn = mdq_i_evaluate(b, &Xn, &Yn, det, w, A, gt, NULL); /* A is free again */
         it++;
         if (fn < f) {
             double gain = (f - fn) / f;
@@ -244,6 +250,6 @@ int mdq_i_lm(const mdq_refine_buffer *b, mdq_i_rt *X, mdq_i_rt *Y, const mdq_ref
             if (lambda > 1e12) break;
         }
     }
-    memcpy(Hout, H, sizeof H);                 /* J^T W J at the returned X, Y */
+    memcpy(Hout, H, sizeof H); /* J^T W J at the returned X, Y */
     return it;
 }

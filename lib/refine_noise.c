@@ -9,7 +9,7 @@
 void mdq_i_stated_var(const mdq_refine_sample *s, double *vr, double *vt)
 {
     double L[36] = {0.0};
-    for (int c = 0; c < 6; c++)                /* column c of L: W x = e_c, forward */
+    for (int c = 0; c < 6; c++) /* column c of L: W x = e_c, forward */
         for (int i = c; i < 6; i++) {
             const float *w = s->white + i * (i + 1) / 2;
             double a = i == c ? 1.0 : 0.0;
@@ -39,17 +39,18 @@ static int bounded_step(const double I[9], const double sc[3], const double lo[3
     }
     for (int pass = 0; pass < 3; pass++) {
         double M[9], y[3];
-        for (int j = 0; j < 3; j++) {           /* scaled system of the free ones */
+        for (int j = 0; j < 3; j++) { /* scaled system of the free ones */
             y[j] = 0.0;
             if (fixed[j]) continue;
             y[j] = sc[j];
             for (int l = 0; l < 3; l++)
                 if (fixed[l]) y[j] -= I[3 * j + l] * d[l];
             y[j] /= D[j];
-            for (int l = 0; l < 3; l++) M[3 * j + l] = fixed[l] ? 0.0 : I[3 * j + l] / (D[j] * D[l]);
+            for (int l = 0; l < 3; l++)
+                M[3 * j + l] = fixed[l] ? 0.0 : I[3 * j + l] / (D[j] * D[l]);
         }
         int dropped[3] = {0, 0, 0};
-        for (int j = 0; j < 3; j++) {           /* forward elimination */
+        for (int j = 0; j < 3; j++) { /* forward elimination */
             if (fixed[j]) continue;
             if (!(M[4 * j] > 1e-6)) {
                 dropped[j] = 1;
@@ -63,7 +64,7 @@ static int bounded_step(const double I[9], const double sc[3], const double lo[3
             }
         }
         double x[3] = {0.0, 0.0, 0.0};
-        for (int j = 2; j >= 0; j--) {          /* back substitution */
+        for (int j = 2; j >= 0; j--) { /* back substitution */
             if (fixed[j] || dropped[j]) continue;
             double a = y[j];
             for (int c = j + 1; c < 3; c++)
@@ -76,7 +77,7 @@ static int bounded_step(const double I[9], const double sc[3], const double lo[3
             d[j] = dropped[j] ? 0.0 : x[j] / D[j];
             if (!isfinite(d[j])) return 0;
             if (dropped[j]) fixed[j] = 1;
-            if (th[j] + d[j] < lo[j]) {         /* at its bound from now on */
+            if (th[j] + d[j] < lo[j]) { /* at its bound from now on */
                 d[j] = lo[j] - th[j];
                 fixed[j] = 1;
                 again = 1;
@@ -112,16 +113,16 @@ int mdq_i_robot_step(const mdq_refine_buffer *b, const mdq_i_rt *X, const mdq_i_
     w.mode = MDQ_I_WHITENED;
     w.c2 = 0.0;
     w.wr = w.wt = 1.0;
-    mdq_i_evaluate(b, X, Y, det, w, L, y, NULL);      /* L = J^T S^-1 J over the inliers */
+    mdq_i_evaluate(b, X, Y, det, w, L, y, NULL); /* L = J^T S^-1 J over the inliers */
     if (!mdq_chol(L, NP)) return 0;
     for (int32_t i = 0; i < b->n; i++) {
         const mdq_refine_sample *smp = &b->samples[i];
         if (det[i].outlier || !smp->has_cov) continue;
         mdq_i_residual(smp, X, Y, r, J);
         if (!mdq_i_white_factor(smp, w.kc, w.vr0, w.vt0, F)) return 0;
-        mdq_i_whiten(smp, w.kc, w.vr0, w.vt0, r, J);  /* e, F J */
+        mdq_i_whiten(smp, w.kc, w.vr0, w.vt0, r, J); /* e, F J */
         n++;
-        for (int c = 0; c < 6; c++)             /* S^-1 = F^T F */
+        for (int c = 0; c < 6; c++) /* S^-1 = F^T F */
             for (int d = 0; d < 6; d++) {
                 double a = 0.0;
                 for (int k = c > d ? c : d; k < 6; k++)
@@ -130,15 +131,15 @@ int mdq_i_robot_step(const mdq_refine_buffer *b, const mdq_i_rt *X, const mdq_i_
             }
         for (int c = 0; c < 6; c++) {
             double u = 0.0, lev = 0.0, levw = 0.0;
-            for (int k = c; k < 6; k++) u += F[k * (k + 1) / 2 + c] * r[k];   /* (F^T e)_c */
-            for (int p = 0; p < NP; p++) {      /* row c of P = F^T (F J), then L^-1 of it */
+            for (int k = c; k < 6; k++) u += F[k * (k + 1) / 2 + c] * r[k]; /* (F^T e)_c */
+            for (int p = 0; p < NP; p++) { /* row c of P = F^T (F J), then L^-1 of it */
                 double a = 0.0;
                 for (int k = c; k < 6; k++) a += F[k * (k + 1) / 2 + c] * J[NP * k + p];
                 for (int q = 0; q < p; q++) a -= L[NP * p + q] * y[q];
                 y[p] = a / L[NP * p + p];
                 lev += y[p] * y[p];
             }
-            for (int p = 0; p < NP; p++) {      /* row c of F J, L^-1 of it */
+            for (int p = 0; p < NP; p++) { /* row c of F J, L^-1 of it */
                 double a = J[NP * c + p];
                 for (int q = 0; q < p; q++) a -= L[NP * p + q] * y[q];
                 y[p] = a / L[NP * p + p];
@@ -156,7 +157,8 @@ int mdq_i_robot_step(const mdq_refine_buffer *b, const mdq_i_rt *X, const mdq_i_
     for (int f = 0; f < 2; f++)
         Ik[3 * f + 2] = Ik[6 + f] = (tr[f] - v[0] * I[2 * f] - v[1] * I[2 * f + 1]) / k;
     Ik[8] = (6.0 * n - 2.0 * (v[0] * tr[0] + v[1] * tr[1]) + v[0] * v[0] * I[0] +
-             2.0 * v[0] * v[1] * I[1] + v[1] * v[1] * I[3]) / (k * k);
+             2.0 * v[0] * v[1] * I[1] + v[1] * v[1] * I[3]) /
+            (k * k);
     s3[2] = (ek - v[0] * sc[0] - v[1] * sc[1]) / k;
     if (!(I[0] * I[3] - I[1] * I[2] > 0.0)) return 0;
     double t[3] = {th[0], th[1], th[2]};
@@ -220,12 +222,12 @@ static mdq_status error_bars_weighted(const mdq_refine_buffer *b, const mdq_i_fi
 {
     double v[NP], e[NP], hr = 0.0, ssr = 0.0, sst = 0.0, r[6];
     double m = 3.0 * f->fs.n_in;
-    for (int c = 0; c < NP; c++) {              /* h_r = tr(A Hr) */
+    for (int c = 0; c < NP; c++) { /* h_r = tr(A Hr) */
         for (int k = 0; k < NP; k++) v[k] = Hr[NP * k + c];
         mdq_chol_solve(L, NP, v);
         hr += v[c];
     }
-    for (int32_t i = 0; i < b->n; i++) {        /* raw residuals: per-axis RMS */
+    for (int32_t i = 0; i < b->n; i++) { /* raw residuals: per-axis RMS */
         if (det[i].outlier) continue;
         mdq_i_residual(&b->samples[i], &f->X, &f->Y, r, NULL);
         ssr += dot3(r, r);
@@ -252,7 +254,7 @@ static mdq_status error_bars_weighted(const mdq_refine_buffer *b, const mdq_i_fi
         res->stations_needed = k < 1 ? 1 : k;
         return MDQ_OK;
     }
-    for (int c = 0; c < 6; c++) {               /* cov_X = the X block of A = (J^T W J)^-1 */
+    for (int c = 0; c < 6; c++) { /* cov_X = the X block of A = (J^T W J)^-1 */
         memset(e, 0, sizeof e);
         e[c] = 1.0;
         mdq_chol_solve(L, NP, e);
@@ -274,15 +276,15 @@ static mdq_status error_bars_weighted(const mdq_refine_buffer *b, const mdq_i_fi
    their rows of w_f (A j)(A j)^T. */
 MDQ_NOINLINE
 static mdq_status error_bars_mixed(const mdq_refine_buffer *b, const mdq_i_fit *f,
-                                   const mdq_refine_detail *det, const double *L,
-                                   double floor_t, mdq_refine_result *res)
+                                   const mdq_refine_detail *det, const double *L, double floor_t,
+                                   mdq_refine_result *res)
 {
     double r[6], J[6 * NP], y[NP], h[2][2] = {{0.0, 0.0}, {0.0, 0.0}}, chi2w = 0.0;
     double ssu[2] = {0.0, 0.0}, ssraw[2] = {0.0, 0.0}, w[2] = {1.0 / f->vr, 1.0 / f->vt};
     int32_t n_in = 0, n_u = 0;
     for (int pass = 0; pass < 2; pass++) {
         double c[2] = {1.0, 1.0};
-        if (pass == 1) {                        /* variances, dof, cov_scale, validity */
+        if (pass == 1) { /* variances, dof, cov_scale, validity */
             double m = 3.0 * n_in, nw = n_in - n_u, nu[2], need;
             res->dof_rotation = m - h[0][0] - h[1][0];
             res->dof_translation = m - h[0][1] - h[1][1];
@@ -294,14 +296,14 @@ static mdq_status error_bars_mixed(const mdq_refine_buffer *b, const mdq_i_fit *
             for (int k = 0; k < 2; k++) {
                 double fl = k ? floor_t * floor_t : MDQ_REFINE_NOISE_FLOOR * MDQ_REFINE_NOISE_FLOOR;
                 nu[k] = 3.0 * n_u - h[0][k];
-                if (f->own && n_u > 0) {        /* (all of them flagged: none weighs) */
+                if (f->own && n_u > 0) { /* (all of them flagged: none weighs) */
                     double v = fmax(nu[k] > 0.0 ? ssu[k] / nu[k] : ssu[k], fl);
                     (k ? &res->noise_translation : &res->noise_rotation_rad)[0] = sqrt(v);
                     c[k] = nu[k] > 2.0 ? w[k] * v * nu[k] / (nu[k] - 2.0) : INFINITY;
                     need = fmin(need, nu[k]);
-                } else {                        /* assigned: RMS per axis of the residuals */
-                    (k ? &res->noise_translation : &res->noise_rotation_rad)[0] =
-                        sqrt(ssraw[k] / m);
+                } else { /* assigned: RMS per axis of the residuals */
+                    (k ? &res->noise_translation
+                       : &res->noise_rotation_rad)[0] = sqrt(ssraw[k] / m);
                 }
             }
             res->sigma_valid = n_in >= MDQ_REFINE_SIGMA_MIN_SAMPLES &&
@@ -310,11 +312,12 @@ static mdq_status error_bars_mixed(const mdq_refine_buffer *b, const mdq_i_fit *
                 for (int i = 0; i < 36; i++) res->cov_X[i] = NAN;
                 res->sigma_rotation_rad = res->sigma_translation = NAN;
                 int k = (int)ceil((MDQ_REFINE_SIGMA_MIN_DOF - need) / 3.0 - 1e-9);
-                if (k < MDQ_REFINE_SIGMA_MIN_SAMPLES - n_in) k = MDQ_REFINE_SIGMA_MIN_SAMPLES - n_in;
+                if (k < MDQ_REFINE_SIGMA_MIN_SAMPLES - n_in)
+                    k = MDQ_REFINE_SIGMA_MIN_SAMPLES - n_in;
                 res->stations_needed = k < 1 ? 1 : k;
                 return MDQ_OK;
             }
-            for (int cc = 0; cc < 6; cc++) {     /* A's X block */
+            for (int cc = 0; cc < 6; cc++) { /* A's X block */
                 memset(y, 0, sizeof y);
                 y[cc] = 1.0;
                 mdq_chol_solve(L, NP, y);
@@ -338,13 +341,13 @@ static mdq_status error_bars_mixed(const mdq_refine_buffer *b, const mdq_i_fit *
             }
             if (smp->has_cov) {
                 if (pass == 1) continue;
-                mdq_i_whiten(smp, 1.0, 0.0, 0.0, r, J);   /* mixed: no common term */
+                mdq_i_whiten(smp, 1.0, 0.0, 0.0, r, J); /* mixed: no common term */
                 chi2w += dot3(r, r) + dot3(r + 3, r + 3);
             }
             for (int k = 0; k < 6; k++) {
                 double wk = smp->has_cov ? 1.0 : w[k >= 3];
                 const double *j = J + NP * k;
-                if (pass == 0) {                /* leverage: wk |L^-1 j|^2 */
+                if (pass == 0) { /* leverage: wk |L^-1 j|^2 */
                     double lev = 0.0;
                     for (int p = 0; p < NP; p++) {
                         double a = j[p];
@@ -353,7 +356,7 @@ static mdq_status error_bars_mixed(const mdq_refine_buffer *b, const mdq_i_fit *
                         lev += y[p] * y[p];
                     }
                     h[smp->has_cov != 0][k >= 3] += wk * lev;
-                } else {                        /* (c - 1) wk (A j)(A j)^T, X block */
+                } else { /* (c - 1) wk (A j)(A j)^T, X block */
                     double g = (c[k >= 3] - 1.0) * wk;
                     memcpy(y, j, sizeof y);
                     mdq_chol_solve(L, NP, y);
@@ -375,8 +378,7 @@ static mdq_status error_bars_mixed(const mdq_refine_buffer *b, const mdq_i_fit *
    line: its three 12x12 matrices are off the stack during the LM. */
 MDQ_NOINLINE
 mdq_status mdq_i_error_bars(const mdq_refine_buffer *b, const mdq_i_fit *f,
-                            const mdq_refine_detail *det, double floor_t,
-                            mdq_refine_result *res)
+                            const mdq_refine_detail *det, double floor_t, mdq_refine_result *res)
 {
     double Hr[NP * NP], L[NP * NP], P[NP * NP], g[NP], v[NP], e[NP];
     mdq_i_weights w = {1.0 / f->vr, 1.0 / f->vt, 0.0, f->mode, 1.0, 1.0, f->rv[0], f->rv[1], f->kc};
@@ -418,7 +420,7 @@ mdq_status mdq_i_error_bars(const mdq_refine_buffer *b, const mdq_i_fit *f,
             double h = 0.0;
             for (int k = 0; k <= q; k++) h += L[NP * p + k] * L[NP * q + k];
             P[NP * p + q] = st * h + (sr - st) * Hr[NP * p + q];
-            P[NP * q + p] = P[NP * p + q];   /* separate: p == q is one element */
+            P[NP * q + p] = P[NP * p + q]; /* separate: p == q is one element */
         }
     if (!mdq_chol(P, NP)) return MDQ_E_DEGENERATE;
     for (int c = 0; c < NP; c++) {
@@ -434,7 +436,7 @@ mdq_status mdq_i_error_bars(const mdq_refine_buffer *b, const mdq_i_fit *f,
     if (!res->sigma_valid) {
         for (int i = 0; i < 36; i++) res->cov_X[i] = NAN;
         res->sigma_rotation_rad = res->sigma_translation = NAN;
-        double need = MDQ_REFINE_SIGMA_MIN_DOF - fmin(nur, nut);   /* 3 dof per sample */
+        double need = MDQ_REFINE_SIGMA_MIN_DOF - fmin(nur, nut); /* 3 dof per sample */
         int k = (int)ceil(need / 3.0 - 1e-9);
         if (k < MDQ_REFINE_SIGMA_MIN_SAMPLES - f->fs.n_in)
             k = MDQ_REFINE_SIGMA_MIN_SAMPLES - f->fs.n_in;
@@ -446,12 +448,12 @@ mdq_status mdq_i_error_bars(const mdq_refine_buffer *b, const mdq_i_fit *f,
     for (int c = 0; c < 6; c++) {
         memset(e, 0, sizeof e);
         e[c] = 1.0;
-        mdq_chol_solve(L, NP, e);                   /* column c of A */
+        mdq_chol_solve(L, NP, e); /* column c of A */
         for (int r = 0; r < NP; r++) {
             v[r] = 0.0;
             for (int k = 0; k < NP; k++) v[r] += Hr[NP * r + k] * e[k];
         }
-        mdq_chol_solve(L, NP, v);                   /* column c of A Hr A */
+        mdq_chol_solve(L, NP, v); /* column c of A Hr A */
         for (int r = 0; r < 6; r++) res->cov_X[6 * r + c] = at * e[r] + (ar - at) * v[r];
     }
     res->sigma_rotation_rad = sqrt(res->cov_X[0] + res->cov_X[7] + res->cov_X[14]);

@@ -9,12 +9,12 @@
 
 /* ------------------------------------------------------------ statistics -- */
 
-#define LEV_EPS    0.03   /* 3 - h_i below this: the residual is all fitted, tests nothing */
-#define CAUCHY_C2  17.06  /* 3 c^2, c = 2.385: Cauchy at 95 % efficiency per axis */
-#define CAUCHY_ROUNDS 3   /* re-scaled M-estimate rounds (few samples, or outliers seen) */
-#define CAUCHY_N   40     /* fewer samples: always start with the M-estimate */
-#define ROBOT_STEPS 8    /* scoring steps of the common variances per round (at its fit) */
-#define CAUCHY_TOL 1e-6   /* its LM stops at this relative decrease (a start, not the fit) */
+#define LEV_EPS 0.03    /* 3 - h_i below this: the residual is all fitted, tests nothing */
+#define CAUCHY_C2 17.06 /* 3 c^2, c = 2.385: Cauchy at 95 % efficiency per axis */
+#define CAUCHY_ROUNDS 3 /* re-scaled M-estimate rounds (few samples, or outliers seen) */
+#define CAUCHY_N 40     /* fewer samples: always start with the M-estimate */
+#define ROBOT_STEPS 8   /* scoring steps of the common variances per round (at its fit) */
+#define CAUCHY_TOL 1e-6 /* its LM stops at this relative decrease (a start, not the fit) */
 
 /* The order statistics below read the entries of every sample, or with `u` (the buffer's
    samples) only of those without a covariance. */
@@ -52,9 +52,16 @@ static double kth(const mdq_refine_detail *det, int32_t n, int which, int32_t k,
                 above = u;
             }
         }
-        if (c == k + 1) { lo = below; break; }
-        if (c == k) { lo = above; break; }
-        if (c > k) hi = mid; else lo = mid + 1;
+        if (c == k + 1) {
+            lo = below;
+            break;
+        }
+        if (c == k) {
+            lo = above;
+            break;
+        }
+        if (c > k) hi = mid;
+        else lo = mid + 1;
     }
     double out;
     memcpy(&out, &lo, sizeof out);
@@ -62,8 +69,7 @@ static double kth(const mdq_refine_detail *det, int32_t n, int which, int32_t k,
 }
 
 /* Median of the entries >= 0 of field `which` (mean of the two middle ones), NaN if none. */
-static double median(const mdq_refine_detail *det, int32_t n, int which,
-                     const mdq_refine_sample *u)
+static double median(const mdq_refine_detail *det, int32_t n, int which, const mdq_refine_sample *u)
 {
     int32_t m = n_valid(det, n, which, u);
     if (m == 0) return NAN;
@@ -106,7 +112,7 @@ static int stats(const mdq_refine_buffer *b, const mdq_i_rt *X, const mdq_i_rt *
         mdq_i_residual(smp, X, Y, r, J);
         if (w.mode != MDQ_I_UNWEIGHTED && smp->has_cov) mdq_i_whiten(smp, w.kc, w.vr0, w.vt0, r, J);
         sample_w(&w, smp, &wr, &wt);
-        for (int k = 0; k < 6; k++) {             /* u = L^-1 j_k, forward substitution */
+        for (int k = 0; k < 6; k++) { /* u = L^-1 j_k, forward substitution */
             const double *j = J + NP * k;
             for (int p = 0; p < NP; p++) {
                 double a = j[p];
@@ -128,7 +134,7 @@ static int stats(const mdq_refine_buffer *b, const mdq_i_rt *X, const mdq_i_rt *
                 fs->n_u++;
             }
         }
-        if (w.mode == MDQ_I_MIXED && !smp->has_cov) {   /* in units of the sample's variance */
+        if (w.mode == MDQ_I_MIXED && !smp->has_cov) { /* in units of the sample's variance */
             rr *= w.wr;
             tt *= w.wt;
         }
@@ -149,10 +155,10 @@ static mdq_status start_y(const mdq_refine_buffer *b, const mdq_i_rt *X, mdq_i_r
         const mdq_refine_sample *s = &b->samples[i];
         double P[9], R[9], u[3], v[3];
         mm3(s->R_a, X->R, P);
-        mm3(P, s->R_c, R);                      /* R_Yi = R_A R_X R_C */
+        mm3(P, s->R_c, R); /* R_Yi = R_A R_X R_C */
         mv3(X->R, s->t_c, u);
         for (int k = 0; k < 3; k++) u[k] += X->t[k];
-        mv3(s->R_a, u, v);                      /* t_Yi = R_A (R_X t_C + t_X) + t_A */
+        mv3(s->R_a, u, v); /* t_Yi = R_A (R_X t_C + t_X) + t_A */
         for (int k = 0; k < 3; k++) Y->t[k] += (v[k] + s->t_a[k]) / b->n;
         R_to_q(R, q);
         for (int r = 0; r < 4; r++)
@@ -176,16 +182,21 @@ static int flag(const mdq_refine_buffer *b, mdq_refine_detail *det, double k,
     double tr = 3.0 * k * k * fs->rvr, tt = 3.0 * k * k * fs->rvt, sr = 0.0, st = 0.0;
     int32_t in = 0, mr = 0, mt = 0;
     int changed = 0;
-    for (int32_t i = 0; i < b->n; i++)
-        in += !(det[i].rotation_rad > tr || det[i].translation > tt);
+    for (int32_t i = 0; i < b->n; i++) in += !(det[i].rotation_rad > tr || det[i].translation > tt);
     if (in < 3 || in <= b->n / 2) return 0;
     for (int32_t i = 0; i < b->n; i++) {
         int o = det[i].rotation_rad > tr || det[i].translation > tt;
         changed |= o != det[i].outlier;
         det[i].outlier = o;
         if (o || SKIP(u, i)) continue;
-        if (det[i].rotation_rad >= 0.0) { sr += det[i].rotation_rad; mr++; }
-        if (det[i].translation >= 0.0) { st += det[i].translation; mt++; }
+        if (det[i].rotation_rad >= 0.0) {
+            sr += det[i].rotation_rad;
+            mr++;
+        }
+        if (det[i].translation >= 0.0) {
+            st += det[i].translation;
+            mt++;
+        }
     }
     if (changed && mr) *vr = sr / (3.0 * mr);
     if (changed && mt) *vt = st / (3.0 * mt);
@@ -209,7 +220,7 @@ static void start_variances(const mdq_refine_buffer *b, mdq_refine_detail *det, 
                             const mdq_refine_sample *u, int32_t n_u, double fr, double ft,
                             double sv[2])
 {
-    if (f->mode == MDQ_I_WHITENED) {           /* the covariances are the weights */
+    if (f->mode == MDQ_I_WHITENED) { /* the covariances are the weights */
         f->vr = f->vt = 1.0;
         for (int32_t i = 0; i < b->n; i++) {
             double a, c;
@@ -217,8 +228,8 @@ static void start_variances(const mdq_refine_buffer *b, mdq_refine_detail *det, 
             if (i == 0 || a / 3.0 < sv[0]) sv[0] = a / 3.0;
             if (i == 0 || c / 3.0 < sv[1]) sv[1] = c / 3.0;
         }
-    } else if (f->mode == MDQ_I_MIXED && !f->own) {  /* too few without one: the mean */
-        double sr = 0.0, st = 0.0, a, c;             /* stated per-axis variance of the others */
+    } else if (f->mode == MDQ_I_MIXED && !f->own) { /* too few without one: the mean */
+        double sr = 0.0, st = 0.0, a, c;            /* stated per-axis variance of the others */
         for (int32_t i = 0; i < b->n; i++) {
             if (!b->samples[i].has_cov) continue;
             mdq_i_stated_var(&b->samples[i], &a, &c);
@@ -228,7 +239,7 @@ static void start_variances(const mdq_refine_buffer *b, mdq_refine_detail *det, 
         f->vr = fmax(sr / (3.0 * (b->n - n_u)), fr);
         f->vt = fmax(st / (3.0 * (b->n - n_u)), ft);
     } else {
-        mdq_i_all_residuals(b, &f->X, &f->Y, det);   /* start: MAD scale of the raw residuals */
+        mdq_i_all_residuals(b, &f->X, &f->Y, det); /* start: MAD scale of the raw residuals */
         double mr = median(det, b->n, 0, u), mt = median(det, b->n, 1, u);
         f->vr = fmax(mr * mr / CHI2_3_MEDIAN, fr);
         f->vt = fmax(mt * mt / CHI2_3_MEDIAN, ft);
@@ -245,9 +256,16 @@ static mdq_status cauchy_rounds(const mdq_refine_buffer *b, const mdq_refine_opt
 {
     for (int32_t i = 0; i < b->n; i++) det[i].outlier = 0;
     for (int k = 0; k < CAUCHY_ROUNDS; k++) {
-        mdq_i_weights wc = {1.0 / fmax(f->fs.rvr, fr), 1.0 / fmax(f->fs.rvt, ft), CAUCHY_C2,
-                            f->mode, 1.0, 1.0, f->rv[0], f->rv[1], f->kc};
-        if (u) {   /* mixed: the robust scale is a factor on every sample's weights */
+        mdq_i_weights wc = {1.0 / fmax(f->fs.rvr, fr),
+                            1.0 / fmax(f->fs.rvt, ft),
+                            CAUCHY_C2,
+                            f->mode,
+                            1.0,
+                            1.0,
+                            f->rv[0],
+                            f->rv[1],
+                            f->kc};
+        if (u) { /* mixed: the robust scale is a factor on every sample's weights */
             wc = w;
             wc.c2 = CAUCHY_C2;
             wc.sr = 1.0 / fmax(f->fs.rvr, fr);
@@ -335,16 +353,15 @@ mdq_status mdq_i_refine_from(const mdq_refine_buffer *b, const mdq_refine_option
     int32_t n_u = 0;
     for (int32_t i = 0; i < b->n; i++) n_u += !b->samples[i].has_cov;
     f->own = f->mode == MDQ_I_MIXED && n_u >= MDQ_REFINE_MIXED_MIN_OWN;
-    double sv[2] = {0.0, 0.0};                 /* least stated per-axis variance per family */
+    double sv[2] = {0.0, 0.0}; /* least stated per-axis variance per family */
     start_variances(b, det, f, u, n_u, fr, ft, sv);
     /* no variance to estimate */
     int known = f->mode == MDQ_I_WHITENED || (f->mode == MDQ_I_MIXED && !f->own);
     for (int round = 0;; round++) {
-        mdq_i_weights w = {1.0 / f->vr, 1.0 / f->vt, 0.0, f->mode, 1.0, 1.0, f->rv[0], f->rv[1],
-                           f->kc};
+        mdq_i_weights w = {1.0 / f->vr, 1.0 / f->vt, 0.0,      f->mode, 1.0,
+                           1.0,         f->rv[0],    f->rv[1], f->kc};
         int cauchy = 0;
-        f->iterations += mdq_i_lm(b, &f->X, &f->Y, det, w, opt->max_iterations, opt->tolerance,
-                                  L);
+        f->iterations += mdq_i_lm(b, &f->X, &f->Y, det, w, opt->max_iterations, opt->tolerance, L);
         int robust = round < opt->max_reweights && opt->outlier_threshold > 0.0;
         if (!stats(b, &f->X, &f->Y, det, w, robust, L, &f->fs)) return MDQ_E_DEGENERATE;
         /* mixed: flag's variances are in units of the current ones */
@@ -357,7 +374,7 @@ mdq_status mdq_i_refine_from(const mdq_refine_buffer *b, const mdq_refine_option
         }
         if (robust && flag(b, det, opt->outlier_threshold, &f->fs, &vr, &vt, u)) {
             if (!known) {
-                f->vr = fmax(u ? f->vr * vr : vr, fr);   /* the set changed: solve it again */
+                f->vr = fmax(u ? f->vr * vr : vr, fr); /* the set changed: solve it again */
                 f->vt = fmax(u ? f->vt * vt : vt, ft);
             }
             f->reweights++;
@@ -368,7 +385,7 @@ mdq_status mdq_i_refine_from(const mdq_refine_buffer *b, const mdq_refine_option
             f->reweights++;
             continue;
         }
-        if (known) {   /* known variances: done when the set is stable after a plain fit */
+        if (known) { /* known variances: done when the set is stable after a plain fit */
             if (!cauchy || round >= opt->max_reweights) break;
             f->reweights++;
             continue;

@@ -27,8 +27,9 @@ mdq_status mdq_refine_same_pose(const double A[8], const double B[8], double tol
 static int same_pose(const mdq_refine_buffer *b, int32_t i, int32_t j, double tol_t)
 {
     int same = 0;
-    return mdq_refine_same_pose(b->samples[i].T_robot_ee, b->samples[j].T_robot_ee, tol_t,
-                                &same) == MDQ_OK && same;
+    return mdq_refine_same_pose(b->samples[i].T_robot_ee, b->samples[j].T_robot_ee, tol_t, &same) ==
+               MDQ_OK &&
+           same;
 }
 
 /* cov_X += s ((d_t - 1) A + (d_r - d_t) A Hr A), X block; A = (J^T W J)^-1 at the fit's
@@ -62,8 +63,8 @@ static mdq_status widen_cov(const mdq_refine_buffer *b, const mdq_i_fit *f,
     double sc = tra > 0.0 ? trc / tra : 1.0;
     for (int p = 0; p < 6; p++)
         for (int q = 0; q < 6; q++)
-            res->cov_X[6 * p + q] +=
-                sc * ((d[1] - 1.0) * a[p][q] + (d[0] - d[1]) * ahra[6 * p + q]);
+            res->cov_X[6 * p + q] += sc *
+                                     ((d[1] - 1.0) * a[p][q] + (d[0] - d[1]) * ahra[6 * p + q]);
     res->sigma_rotation_rad = sqrt(res->cov_X[0] + res->cov_X[7] + res->cov_X[14]);
     res->sigma_translation = sqrt(res->cov_X[21] + res->cov_X[28] + res->cov_X[35]);
     if (!isfinite(res->sigma_rotation_rad) || !isfinite(res->sigma_translation))
@@ -80,14 +81,12 @@ MDQ_NOINLINE
 mdq_status mdq_i_repeat_bars(const mdq_refine_buffer *b, const mdq_i_fit *f,
                              const mdq_refine_detail *det, mdq_refine_result *res)
 {
-    mdq_i_weights w = {1.0 / f->vr, 1.0 / f->vt, 0.0, f->mode, 1.0, 1.0, f->rv[0], f->rv[1],
-                       f->kc};
+    mdq_i_weights w = {1.0 / f->vr, 1.0 / f->vt, 0.0, f->mode, 1.0, 1.0, f->rv[0], f->rv[1], f->kc};
     double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0}, ext = 0.0;
     int32_t n = 0, g = 0, first = -1, mc = 0;
-    for (int32_t i = 0; i < b->n; i++) {        /* translation extent of the robot poses */
+    for (int32_t i = 0; i < b->n; i++) { /* translation extent of the robot poses */
         double t[3];
-        if (det[i].outlier || mdq_dq_translation(b->samples[i].T_robot_ee, t) != MDQ_OK)
-            continue;
+        if (det[i].outlier || mdq_dq_translation(b->samples[i].T_robot_ee, t) != MDQ_OK) continue;
         for (int k = 0; k < 3; k++) {
             lo[k] = n == 0 ? t[k] : fmin(lo[k], t[k]);
             hi[k] = n == 0 ? t[k] : fmax(hi[k], t[k]);
@@ -101,7 +100,7 @@ mdq_status mdq_i_repeat_bars(const mdq_refine_buffer *b, const mdq_i_fit *f,
     for (int32_t i = 0; i <= b->n; i++) {
         if (i < b->n && det[i].outlier) continue;
         int end = i == b->n || (first >= 0 && !same_pose(b, first, i, tol_t));
-        if (end && mc > 0) {                    /* close the run */
+        if (end && mc > 0) { /* close the run */
             for (int k = 0; k < 6; k++) sb[k >= 3] += sum[k] * sum[k] / mc;
             m2 += (double)mc * mc;
             g++;
@@ -141,7 +140,7 @@ mdq_status mdq_i_repeat_bars(const mdq_refine_buffer *b, const mdq_i_fit *f,
     }
     res->repeat_factor_rotation = d[0];
     res->repeat_factor_translation = d[1];
-    if (g < MDQ_REFINE_SIGMA_MIN_SAMPLES) {     /* too few stations for error bars */
+    if (g < MDQ_REFINE_SIGMA_MIN_SAMPLES) { /* too few stations for error bars */
         res->sigma_valid = 0;
         res->stations_needed = MDQ_REFINE_SIGMA_MIN_SAMPLES - g;
         for (int i = 0; i < 36; i++) res->cov_X[i] = NAN;

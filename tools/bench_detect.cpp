@@ -39,7 +39,8 @@
 #include <string>
 #include <vector>
 
-namespace {
+namespace
+{
 
 void q_from_R(const cv::Matx33d &R, double q[4])
 {
@@ -168,14 +169,14 @@ int run_cov(const mdq_board &board, const mdq_intrinsics &K, const mdq::BoardPat
             const std::vector<unsigned> &seeds, const std::vector<double> &dists, int n,
             mdq::CameraRenderOptions ro, bool refine, double floor_px, bool verbose)
 {
-    mdq::DetectOptions dopt;   // mdq-detect's defaults
+    mdq::DetectOptions dopt; // mdq-detect's defaults
     mdq::TagDetector det;
     std::string e;
     if (!det.init(board.family, dopt, &e)) {
         std::fprintf(stderr, "bench_detect: %s\n", e.c_str());
         return 1;
     }
-    mdq_intrinsics Kp = K;   // the pinhole camera of the undistorted corners
+    mdq_intrinsics Kp = K; // the pinhole camera of the undistorted corners
     Kp.ndist = 0;
     std::memset(Kp.dist, 0, sizeof Kp.dist);
     std::vector<CovRec> recs;
@@ -203,8 +204,9 @@ int run_cov(const mdq_board &board, const mdq_intrinsics &K, const mdq::BoardPat
                 mdq_board_pose_options po;
                 mdq_board_pose_options_default(&po);
                 if (floor_px >= 0) po.cov_edge_sigma_floor_px = po.cov_sigma_floor_px = floor_px;
-                if (mdq::board_pose(board, K, obs, true, true, &po, &P, &used, err,
-                                    sizeof err) != MDQ_BOARD_OK || !P.has_cov) {
+                if (mdq::board_pose(board, K, obs, true, true, &po, &P, &used, err, sizeof err) !=
+                        MDQ_BOARD_OK ||
+                    !P.has_cov) {
                     fails++;
                     continue;
                 }
@@ -234,7 +236,7 @@ int run_cov(const mdq_board &board, const mdq_intrinsics &K, const mdq::BoardPat
                         mx += px[j][0] / 4;
                         my += px[j][1] / 4;
                     }
-                    for (int eg = 0; eg < 4; eg++) {   // edge eg: corner eg -> eg + 1
+                    for (int eg = 0; eg < 4; eg++) { // edge eg: corner eg -> eg + 1
                         const double *a = px[eg], *b = px[(eg + 1) % 4];
                         double tx = b[0] - a[0], ty = b[1] - a[1], L = std::hypot(tx, ty);
                         double nx = -ty / L, ny = tx / L;
@@ -243,8 +245,9 @@ int run_cov(const mdq_board &board, const mdq_intrinsics &K, const mdq::BoardPat
                             ny = -ny;
                         }
                         const double *o1 = px[(eg + 2) % 4], *o2 = px[(eg + 3) % 4];
-                        double across = 0.5 * (std::fabs(nx * (o1[0] - a[0]) + ny * (o1[1] - a[1])) +
-                                               std::fabs(nx * (o2[0] - a[0]) + ny * (o2[1] - a[1]))) /
+                        double across = 0.5 *
+                                        (std::fabs(nx * (o1[0] - a[0]) + ny * (o1[1] - a[1])) +
+                                         std::fabs(nx * (o2[0] - a[0]) + ny * (o2[1] - a[1]))) /
                                         det.width_at_border();
                         double off = 0;
                         for (int j : {eg, (eg + 1) % 4})
@@ -255,7 +258,8 @@ int run_cov(const mdq_board &board, const mdq_intrinsics &K, const mdq::BoardPat
                         (o.refined ? eb_ref : eb_at)[bi].v.push_back(off);
                     }
                     for (int j = 0; j < 4; j++) {
-                        double ex = o.corners_ud[j][0] - px[j][0], ey = o.corners_ud[j][1] - px[j][1];
+                        double ex = o.corners_ud[j][0] - px[j][0],
+                               ey = o.corners_ud[j][1] - px[j][1];
                         double ux = px[j][0] - mx, uy = px[j][1] - my, l = std::hypot(ux, uy);
                         se += ex * ex + ey * ey;
                         sh[0] += ex;
@@ -271,10 +275,11 @@ int run_cov(const mdq_board &board, const mdq_intrinsics &K, const mdq::BoardPat
                 r.shift_px[1] = nc ? sh[1] / nc : NAN;
                 recs.push_back(r);
                 if (verbose) {
-                    std::fprintf(stderr, "seed %u d %.2f tilt %4.1f tags %2d/%2d sigma %.3f fit %.3f "
-                                 "true %.3f radial %+.3f shift %+.4f %+.4f z", seed, d, r.tilt_deg, r.nref,
-                                 r.ntags, r.sigma_px, r.sigma_raw_px, r.corner_rms_px, r.radial_px,
-                                 r.shift_px[0], r.shift_px[1]);
+                    std::fprintf(stderr,
+                                 "seed %u d %.2f tilt %4.1f tags %2d/%2d sigma %.3f fit %.3f "
+                                 "true %.3f radial %+.3f shift %+.4f %+.4f z",
+                                 seed, d, r.tilt_deg, r.nref, r.ntags, r.sigma_px, r.sigma_raw_px,
+                                 r.corner_rms_px, r.radial_px, r.shift_px[0], r.shift_px[1]);
                     for (int i = 0; i < 6; i++) std::fprintf(stderr, " %6.2f", r.z[i]);
                     std::fprintf(stderr, "\n");
                 }
@@ -310,7 +315,7 @@ int run_cov(const mdq_board &board, const mdq_intrinsics &K, const mdq::BoardPat
     return 0;
 }
 
-}  // namespace
+} // namespace
 
 int main(int argc, char **argv)
 {
@@ -324,8 +329,8 @@ int main(int argc, char **argv)
     double redetect = mdq::DetectOptions().redetect_cell_px;
     std::vector<unsigned> cov_seeds;
     bool refine = true;
-    int debias = 0;   // --debias 0|1|2: tagdetect.h DEBIAS (experimental)
-    double cov_floor = -1;   // --cov-floor: the sigma floor (default board.h's)
+    int debias = 0;        // --debias 0|1|2: tagdetect.h DEBIAS (experimental)
+    double cov_floor = -1; // --cov-floor: the sigma floor (default board.h's)
     for (int i = 1; i < argc; i++) {
         std::string a = argv[i];
         if (a == "--board" && i + 1 < argc) board_path = argv[++i];
@@ -353,8 +358,7 @@ int main(int argc, char **argv)
                 std::fprintf(stderr, "bench_detect: --cov wants seeds, e.g. --cov 14,3,5\n");
                 return 2;
             }
-        }
-        else if (a == "--dists" && i + 1 < argc) {
+        } else if (a == "--dists" && i + 1 < argc) {
             dists.clear();
             for (const char *c = argv[++i]; *c;) {
                 char *end;
@@ -363,13 +367,13 @@ int main(int argc, char **argv)
                 dists.push_back(v);
                 c = *end == ',' ? end + 1 : end;
             }
-        }
-        else {
-            std::fprintf(stderr, "usage: bench_detect [--board FILE] [--n N] [--decimate D] "
-                                 "[--seed S] [--dists D1,D2,..] [--blur PX] [--noise GREY] [--redetect PX]\n"
-                                 "                    [--debias 0|1|2] [--timing-only] [--no-timing]\n"
-                                 "       bench_detect --cov S1,S2,.. [--n N] [--dists ..] [--cov-floor PX] "
-                                 "[--no-refine] [--verbose]\n");
+        } else {
+            std::fprintf(
+                stderr, "usage: bench_detect [--board FILE] [--n N] [--decimate D] "
+                        "[--seed S] [--dists D1,D2,..] [--blur PX] [--noise GREY] [--redetect PX]\n"
+                        "                    [--debias 0|1|2] [--timing-only] [--no-timing]\n"
+                        "       bench_detect --cov S1,S2,.. [--n N] [--dists ..] [--cov-floor PX] "
+                        "[--no-refine] [--verbose]\n");
             return 2;
         }
     }
@@ -415,16 +419,17 @@ int main(int argc, char **argv)
         dopt.debias_edges = debias;
         mdq::TagDetector det, det1;
         if (!det.init(board.family, dopt, &e)) return 1;
-        mdq::DetectOptions d1 = dopt;   // the solvePnP reference's own detection
+        mdq::DetectOptions d1 = dopt; // the solvePnP reference's own detection
         d1.quad_decimate = 1;
         d1.debias_edges = 0;
         d1.redetect_cell_px = 0;
         if (!det1.init(board.family, d1, &e)) return 1;
-        std::printf("| distance m | tags (median) | raw t mm med | raw rot deg med | plain t mm med / p90 | plain rot deg med / "
+        std::printf("| distance m | tags (median) | raw t mm med | raw rot deg med | plain t mm "
+                    "med / p90 | plain rot deg med / "
                     "p90 | refined t mm med / p90 | refined rot deg med / p90 | corner err px "
                     "plain / refined (RMS) | refined tags %% |\n");
         std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
-        std::string vs;   // the solvePnP comparison table, printed after this one
+        std::string vs; // the solvePnP comparison table, printed after this one
         for (double d : dists) {
             Stats pt, pr, rt, rr, ntag, cp, cr, wt, wr, st, sr, ct, cr2;
             double nref = 0, nall = 0;
@@ -474,31 +479,31 @@ int main(int argc, char **argv)
                         o.corners[j][1] += 0.5;
                     }
                 mdq_board_pose P0, P1, P2;
-                if (mdq::board_pose(board, K, raw, false, false, nullptr, &P0, nullptr, err, sizeof err) ==
-                    MDQ_BOARD_OK) {
+                if (mdq::board_pose(board, K, raw, false, false, nullptr, &P0, nullptr, err,
+                                    sizeof err) == MDQ_BOARD_OK) {
                     double a, b;
                     pose_error(T, P0, &a, &b);
                     wt.v.push_back(a);
                     wr.v.push_back(b);
                 }
                 double e_plain = NAN, e_ref = NAN;
-                if (mdq::board_pose(board, K, obs, false, false, nullptr, &P1, nullptr, err, sizeof err) ==
-                    MDQ_BOARD_OK) {
+                if (mdq::board_pose(board, K, obs, false, false, nullptr, &P1, nullptr, err,
+                                    sizeof err) == MDQ_BOARD_OK) {
                     double a, b;
                     pose_error(T, P1, &a, &b);
                     pt.v.push_back(a);
                     pr.v.push_back(b);
                     e_plain = a;
                 }
-                if (mdq::board_pose(board, K, ref, true, true, nullptr, &P2, nullptr, err, sizeof err) ==
-                    MDQ_BOARD_OK) {
+                if (mdq::board_pose(board, K, ref, true, true, nullptr, &P2, nullptr, err,
+                                    sizeof err) == MDQ_BOARD_OK) {
                     double a, b;
                     pose_error(T, P2, &a, &b);
                     rt.v.push_back(a);
                     rr.v.push_back(b);
                     e_ref = a;
                 }
-                {   // AprilTag corners at quad_decimate 1 + cv::solvePnP, the same images
+                { // AprilTag corners at quad_decimate 1 + cv::solvePnP, the same images
                     std::vector<cv::Point3d> O;
                     std::vector<cv::Point2d> I;
                     for (const auto &o : det1.detect(img, K)) {
@@ -537,12 +542,17 @@ int main(int argc, char **argv)
                         if (mdq_board_tag_corners(&board, o.id, obj) != MDQ_BOARD_OK) continue;
                         mdq_board_project(&K, T.q, T.t, obj, 4, px, nullptr);
                         for (int j = 0; j < 4; j++)
-                            if (std::hypot(o.corners[j][0] - px[j][0], o.corners[j][1] - px[j][1]) > 3)
-                                std::fprintf(stderr, "  id %d corner %d det (%.1f %.1f) true (%.1f %.1f) ham %d margin %.0f\n",
-                                             o.id, j, o.corners[j][0], o.corners[j][1], px[j][0], px[j][1], o.hamming, o.decision_margin);
+                            if (std::hypot(o.corners[j][0] - px[j][0], o.corners[j][1] - px[j][1]) >
+                                3)
+                                std::fprintf(stderr,
+                                             "  id %d corner %d det (%.1f %.1f) true (%.1f %.1f) "
+                                             "ham %d margin %.0f\n",
+                                             o.id, j, o.corners[j][0], o.corners[j][1], px[j][0],
+                                             px[j][1], o.hamming, o.decision_margin);
                     }
                 }
-                if (verbose && !std::isnan(e_ref) && ref.size() >= 4) {  // experiment: tag centres only
+                if (verbose && !std::isnan(e_ref) &&
+                    ref.size() >= 4) { // experiment: tag centres only
                     std::vector<cv::Point3d> O;
                     std::vector<cv::Point2d> I;
                     for (const auto &o : ref) {
@@ -574,32 +584,37 @@ int main(int argc, char **argv)
                     std::fprintf(stderr, "centres: %.3f mm %.4f deg\n", a, b);
                 }
                 if (verbose)
-                    std::fprintf(stderr, "d %.2f tilt %.1f tags %zu worst corner %.2f px (id %d)"
+                    std::fprintf(stderr,
+                                 "d %.2f tilt %.1f tags %zu worst corner %.2f px (id %d)"
                                  " plain %.3f mm %.4f deg refined %.3f mm %.4f deg (%d tags)\n",
                                  d, tilt * 180 / M_PI, obs.size(), worst, worst_id, e_plain,
                                  pr.v.empty() ? NAN : pr.v.back(), e_ref,
-                                 rr.v.empty() ? NAN : rr.v.back(), std::isnan(e_ref) ? 0 : P2.ntags);
+                                 rr.v.empty() ? NAN : rr.v.back(),
+                                 std::isnan(e_ref) ? 0 : P2.ntags);
             }
-            std::printf("| %.2f | %.0f | %.3f | %.4f | %.3f / %.3f | %.4f / %.4f | %.3f / %.3f | %.4f / %.4f "
+            std::printf("| %.2f | %.0f | %.3f | %.4f | %.3f / %.3f | %.4f / %.4f | %.3f / %.3f | "
+                        "%.4f / %.4f "
                         "| %.3f / %.3f | %.0f |\n",
-                        d, ntag.median(), wt.median(), wr.median(), pt.median(), pt.p90(), pr.median(), pr.p90(),
-                        rt.median(), rt.p90(), rr.median(), rr.p90(), cp.rms(), cr.rms(),
-                        nall > 0 ? 100 * nref / nall : 0.0);
+                        d, ntag.median(), wt.median(), wr.median(), pt.median(), pt.p90(),
+                        pr.median(), pr.p90(), rt.median(), rt.p90(), rr.median(), rr.p90(),
+                        cp.rms(), cr.rms(), nall > 0 ? 100 * nref / nall : 0.0);
             std::fflush(stdout);
             char row[256];
             std::snprintf(row, sizeof row,
                           "| %.2f | %zu | %.3f / %.3f | %.4f / %.4f | %.3f / %.3f | %.4f / %.4f "
                           "| %.2f |\n",
-                          d, sr.v.size(), st.median(), st.rms(), sr.median(), sr.rms(),
-                          ct.median(), ct.rms(), cr2.median(), cr2.rms(),
-                          cr2.rms() / sr.rms());
+                          d, sr.v.size(), st.median(), st.rms(), sr.median(), sr.rms(), ct.median(),
+                          ct.rms(), cr2.median(), cr2.rms(), cr2.rms() / sr.rms());
             vs += row;
         }
-        std::printf("\nAprilTag corners (quad_decimate 1) + cv::solvePnP vs mdq-detect "
-                    "(refined), the same images (those where both gave a pose): translation mm, rotation deg, median / RMS\n\n"
-                    "| distance m | images | solvePnP t mm | solvePnP rot deg | refined t mm | "
-                    "refined rot deg | rot RMS refined / solvePnP |\n|---|---|---|---|---|---|---|\n"
-                    "%s\n", vs.c_str());
+        std::printf(
+            "\nAprilTag corners (quad_decimate 1) + cv::solvePnP vs mdq-detect "
+            "(refined), the same images (those where both gave a pose): translation mm, rotation "
+            "deg, median / RMS\n\n"
+            "| distance m | images | solvePnP t mm | solvePnP rot deg | refined t mm | "
+            "refined rot deg | rot RMS refined / solvePnP |\n|---|---|---|---|---|---|---|\n"
+            "%s\n",
+            vs.c_str());
     }
 
     if (timing) {
@@ -622,7 +637,8 @@ int main(int argc, char **argv)
                     auto t1 = std::chrono::steady_clock::now();
                     for (auto &o : obs) det.refine(img, K, &o);
                     mdq_board_pose P;
-                    mdq::board_pose(board, K, obs, true, true, nullptr, &P, nullptr, err, sizeof err);
+                    mdq::board_pose(board, K, obs, true, true, nullptr, &P, nullptr, err,
+                                    sizeof err);
                     auto t2 = std::chrono::steady_clock::now();
                     ms.v.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
                     post.v.push_back(std::chrono::duration<double, std::milli>(t2 - t1).count());

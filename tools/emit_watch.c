@@ -25,7 +25,7 @@
 #include "mdqd.h"
 
 #define MAX_ENTRIES 64
-#define MAX_REASONS 128      /* mdqd has 23; a status_t with more is refused */
+#define MAX_REASONS 128 /* mdqd has 23; a status_t with more is refused */
 #define REASON_LEN 40
 #define MAX_LINES 120
 #define LINE_LEN 512
@@ -141,7 +141,10 @@ int emit_status_take(const void *buf, int len)
     return 1;
 }
 
-int emit_status_count(void) { return nstatus; }
+int emit_status_count(void)
+{
+    return nstatus;
+}
 
 static void local_time(int64_t utime, const char *fmt, char *out, size_t n)
 {
@@ -177,20 +180,20 @@ int emit_status_print(FILE *f, int fmt, const char *channel)
     if (fmt == 0) {
         fprintf(f, "mdqd status on %s: the newest of %d message%s (%s)\n", channel, nstatus,
                 nstatus == 1 ? "" : "s", when);
-        fprintf(f, "  received %lld messages: %lld samples accepted into a calibration, %lld "
-                   "rejected, %lld decode errors\n",
+        fprintf(f,
+                "  received %lld messages: %lld samples accepted into a calibration, %lld "
+                "rejected, %lld decode errors\n",
                 (long long)s->received, (long long)s->accepted, (long long)s->rejected,
                 (long long)s->decode_errors);
         if (s->clock_valid)
             fprintf(f, "  clock offset %lld us (robot time = camera time + offset)",
                     (long long)s->clock_offset_us);
-        else
-            fputs("  clock offset: none yet (not estimated, not configured)", f);
+        else fputs("  clock offset: none yet (not estimated, not configured)", f);
         fprintf(f, "; %d calibration%s configured; %lld samples replayed from the journal\n",
-                s->ncalibrations, s->ncalibrations == 1 ? "" : "s",
-                (long long)s->journal_samples);
+                s->ncalibrations, s->ncalibrations == 1 ? "" : "s", (long long)s->journal_samples);
         fputs("  rejected by reason (totals since mdqd started; status_t counts the whole "
-              "daemon, not per camera or group):\n", f);
+              "daemon, not per camera or group):\n",
+              f);
         for (int i = 0; i < n; i++)
             fprintf(f, "    %-16s %lld\n", s->reasons[idx[i]], (long long)s->counts[idx[i]]);
         if (n == 0) fputs("    (none)\n", f);
@@ -203,17 +206,19 @@ int emit_status_print(FILE *f, int fmt, const char *channel)
     } else if (fmt == 1) {
         fputs("{\n  \"channel\": ", f);
         res_json_string(f, channel);
-        fprintf(f, ",\n  \"messages\": %d,\n  \"utime\": %lld,\n  \"time\": \"%s\",\n"
-                   "  \"received\": %lld,\n  \"accepted\": %lld,\n  \"rejected\": %lld,\n"
-                   "  \"decode_errors\": %lld,\n  \"journal_samples\": %lld,\n"
-                   "  \"clock_offset_us\": ",
-                nstatus, (long long)s->utime, when, (long long)s->received,
-                (long long)s->accepted, (long long)s->rejected, (long long)s->decode_errors,
-                (long long)s->journal_samples);
+        fprintf(f,
+                ",\n  \"messages\": %d,\n  \"utime\": %lld,\n  \"time\": \"%s\",\n"
+                "  \"received\": %lld,\n  \"accepted\": %lld,\n  \"rejected\": %lld,\n"
+                "  \"decode_errors\": %lld,\n  \"journal_samples\": %lld,\n"
+                "  \"clock_offset_us\": ",
+                nstatus, (long long)s->utime, when, (long long)s->received, (long long)s->accepted,
+                (long long)s->rejected, (long long)s->decode_errors, (long long)s->journal_samples);
         if (s->clock_valid) fprintf(f, "%lld", (long long)s->clock_offset_us);
         else fputs("null", f);
-        fprintf(f, ",\n  \"calibrations_configured\": %d,\n  \"per_camera\": false,\n"
-                   "  \"reasons\": {", s->ncalibrations);
+        fprintf(f,
+                ",\n  \"calibrations_configured\": %d,\n  \"per_camera\": false,\n"
+                "  \"reasons\": {",
+                s->ncalibrations);
         for (int i = 0; i < s->nreasons; i++) {
             fputs(i ? ", " : "", f);
             res_json_string(f, s->reasons[i]);
@@ -235,15 +240,15 @@ int emit_status_print(FILE *f, int fmt, const char *channel)
         }
         fputs("\n}\n", f);
     } else {
-        fprintf(f, "channel: \"%s\"\nmessages: %d\nutime: %lld\ntime: \"%s\"\nreceived: %lld\n"
-                   "accepted: %lld\nrejected: %lld\ndecode_errors: %lld\njournal_samples: %lld\n",
+        fprintf(f,
+                "channel: \"%s\"\nmessages: %d\nutime: %lld\ntime: \"%s\"\nreceived: %lld\n"
+                "accepted: %lld\nrejected: %lld\ndecode_errors: %lld\njournal_samples: %lld\n",
                 channel, nstatus, (long long)s->utime, when, (long long)s->received,
                 (long long)s->accepted, (long long)s->rejected, (long long)s->decode_errors,
                 (long long)s->journal_samples);
         if (s->clock_valid) fprintf(f, "clock_offset_us: %lld\n", (long long)s->clock_offset_us);
         else fputs("clock_offset_us: null\n", f);
-        fprintf(f, "calibrations_configured: %d\nper_camera: false\nreasons:\n",
-                s->ncalibrations);
+        fprintf(f, "calibrations_configured: %d\nper_camera: false\nreasons:\n", s->ncalibrations);
         for (int i = 0; i < s->nreasons; i++)
             fprintf(f, "  %s: %lld\n", s->reasons[i], (long long)s->counts[i]);
     }
@@ -299,7 +304,10 @@ void emit_watch_set_guidance(const char *camera, int group, const char *observab
     dirty = 1;
 }
 
-static int usable_status(const char *s) { return !strcmp(s, "ok") || !strcmp(s, "weak"); }
+static int usable_status(const char *s)
+{
+    return !strcmp(s, "ok") || !strcmp(s, "weak");
+}
 
 static char guid_channel[MDQD_NAME_LEN] = "MDQ_GUIDANCE";
 
@@ -329,8 +337,7 @@ static int take_guidance(const void *buf, int len)
             isfinite(m.sigma_translation_mm))
             snprintf(obs, sizeof obs, "sigma %.4f deg %.3f mm",
                      m.sigma_rotation_rad * 57.29577951308232, m.sigma_translation_mm);
-        else
-            snprintf(obs, sizeof obs, "no estimate yet");
+        else snprintf(obs, sizeof obs, "no estimate yet");
         emit_watch_set_guidance(m.camera, m.group, obs,
                                 has_next && res_json_all_finite(ax, 3) && n2 > 0.5 ? ax : NULL);
         e->have_guid_msg = 1;
@@ -343,19 +350,25 @@ static int take_guidance(const void *buf, int len)
             snprintf(after, sizeof after, "; sigma after %.4f deg %.3f mm",
                      m.next_sigma_rotation_rad * 57.29577951308232, m.next_sigma_translation_mm);
         if (plan_done) {
-            snprintf(e->guid_next, sizeof e->guid_next, "  plan complete: %d of %d stations "
-                     "visited", m.plan_visited, m.plan_stations);
+            snprintf(e->guid_next, sizeof e->guid_next,
+                     "  plan complete: %d of %d stations "
+                     "visited",
+                     m.plan_visited, m.plan_stations);
         } else if (has_next) {
             double c[8], t[3];
             mdq_dq_canonical(m.next_robot_dq, c);
             mdq_dq_translation(c, t);
             if (!strcmp(m.next_source, "plan"))
-                snprintf(e->guid_next, sizeof e->guid_next, "  next: plan station %d%s -> %.1f "
-                         "%.1f %.1f mm%s", m.next_station, plan, t[0], t[1], t[2], after);
+                snprintf(e->guid_next, sizeof e->guid_next,
+                         "  next: plan station %d%s -> %.1f "
+                         "%.1f %.1f mm%s",
+                         m.next_station, plan, t[0], t[1], t[2], after);
             else
-                snprintf(e->guid_next, sizeof e->guid_next, "  next: %.32s, rotate %.0f deg -> "
-                         "%.1f %.1f %.1f mm%s", m.next_source,
-                         m.rotate_angle_rad * 57.29577951308232, t[0], t[1], t[2], after);
+                snprintf(e->guid_next, sizeof e->guid_next,
+                         "  next: %.32s, rotate %.0f deg -> "
+                         "%.1f %.1f %.1f mm%s",
+                         m.next_source, m.rotate_angle_rad * 57.29577951308232, t[0], t[1], t[2],
+                         after);
         } else {
             snprintf(e->guid_next, sizeof e->guid_next, "  next: none yet%s", plan);
         }
@@ -526,20 +539,20 @@ static void build_frame(const char *cal_channel, int log_ended)
     struct timespec rt;
     clock_gettime(CLOCK_REALTIME, &rt);
     local_time((int64_t)rt.tv_sec * 1000000, "%H:%M:%S", now, sizeof now);
-    addl("mdq-emit --watch  %s + MDQ_STATUS + %s  %s  q or Ctrl-C: quit", cal_channel,
-         guid_channel, now);
+    addl("mdq-emit --watch  %s + MDQ_STATUS + %s  %s  q or Ctrl-C: quit", cal_channel, guid_channel,
+         now);
     if (have_session) {
         local_time(session.started_utime, "%Y-%m-%d %H:%M", buf, sizeof buf);
-        addl("session %d (started %s, %lld samples resumed from the journal)", session.session,
-             buf, (long long)session.journal_samples);
+        addl("session %d (started %s, %lld samples resumed from the journal)", session.session, buf,
+             (long long)session.journal_samples);
     }
     addl("%s", "");
     int ncam = 0;
     for (int i = 0; i < nent; i++) ncam += is_camera(&ent[i]) || !ent[i].have_cal;
     if (ncam == 0) addl("no calibration received yet on %s", cal_channel);
     else
-        addl("%-12s %3s %-12s %-12s %7s  %-26s %s", "CAMERA", "GRP", "SETUP", "STATUS",
-             "SAMPLES", "OBSERVABILITY", "SUGGESTED AXIS (robot)");
+        addl("%-12s %3s %-12s %-12s %7s  %-26s %s", "CAMERA", "GRP", "SETUP", "STATUS", "SAMPLES",
+             "OBSERVABILITY", "SUGGESTED AXIS (robot)");
     for (int i = 0; i < nent; i++) {
         const wentry *e = &ent[i];
         if (e->have_cal && !is_camera(e)) continue;
@@ -588,8 +601,7 @@ static void build_frame(const char *cal_channel, int log_ended)
     frame_status();
     if (ncal_msgs + nstatus + nsession_msgs + nbad_msgs == 0)
         snprintf(buf, sizeof buf, "no message yet");
-    else
-        snprintf(buf, sizeof buf, "last message %.1f s ago", since_s(&last_msg_ts));
+    else snprintf(buf, sizeof buf, "last message %.1f s ago", since_s(&last_msg_ts));
     addl("%s%s | %d calibration, %d status messages%s", log_ended ? "log ended | " : "", buf,
          ncal_msgs, nstatus, nbad_msgs ? "" : "");
     if (nbad_msgs) addl("%d messages not understood (bad or unknown type) dropped", nbad_msgs);
@@ -601,7 +613,10 @@ static volatile sig_atomic_t stop_sig, winch, tstp;
 static struct termios saved_tio;
 static int raw_on, alt_on;
 
-static void on_stop(int s) { stop_sig = s; }
+static void on_stop(int s)
+{
+    stop_sig = s;
+}
 static void on_winch(int s)
 {
     (void)s;
@@ -718,7 +733,7 @@ static int suspend(int tty_in, int tty_out)
     raise(SIGTSTP); /* stopped here until SIGCONT */
     sa.sa_handler = on_tstp;
     sigaction(SIGTSTP, &sa, NULL);
-    winch = 1;      /* a full redraw */
+    winch = 1; /* a full redraw */
     return setup_terminal(tty_in, tty_out);
 }
 
@@ -796,9 +811,7 @@ int emit_watch_run(lcm_t *lcm, const char *cal_channel, int is_file)
         for (int i = 0; i < nlines; i++) printf("%s\n", lines[i]);
     }
     fflush(stdout);
-    if (rc == 1 && !ferror(stdout))
-        fprintf(stderr, "mdq-emit: --watch: LCM stopped receiving\n");
-    else if (rc == 1)
-        fprintf(stderr, "mdq-emit: --watch: cannot write the view\n");
+    if (rc == 1 && !ferror(stdout)) fprintf(stderr, "mdq-emit: --watch: LCM stopped receiving\n");
+    else if (rc == 1) fprintf(stderr, "mdq-emit: --watch: cannot write the view\n");
     return rc;
 }

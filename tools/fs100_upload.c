@@ -81,13 +81,12 @@ static uint8_t *read_job(const char *path, size_t *size)
     int bad = !buf || ferror(f);
     fclose(f);
     if (bad || n == 0 || n > MDQ_HSES_MAX_JOB_BYTES) {
-        if (bad)
-            fprintf(stderr, "mdq-fs100: %s: cannot read\n", path);
-        else if (n == 0)
-            fprintf(stderr, "mdq-fs100: %s: empty file: nothing to upload\n", path);
+        if (bad) fprintf(stderr, "mdq-fs100: %s: cannot read\n", path);
+        else if (n == 0) fprintf(stderr, "mdq-fs100: %s: empty file: nothing to upload\n", path);
         else
-            fprintf(stderr, "mdq-fs100: %s: larger than %u bytes, more than a controller's "
-                            "job memory should take: not uploaded\n",
+            fprintf(stderr,
+                    "mdq-fs100: %s: larger than %u bytes, more than a controller's "
+                    "job memory should take: not uploaded\n",
                     path, MDQ_HSES_MAX_JOB_BYTES);
         free(buf);
         return NULL;
@@ -103,8 +102,9 @@ static const char *job_name(const char *path)
     base = base ? base + 1 : path;
     size_t n = strlen(base);
     if (n < 5 || strcasecmp(base + n - 4, ".JBI") != 0 || n > MDQ_HSES_FILE_NAME_MAX) {
-        fprintf(stderr, "mdq-fs100: %s: the controller takes a job as NAME.JBI with a name of "
-                        "at most %d characters (mdq-plan --job writes one)\n",
+        fprintf(stderr,
+                "mdq-fs100: %s: the controller takes a job as NAME.JBI with a name of "
+                "at most %d characters (mdq-plan --job writes one)\n",
                 path, MDQ_HSES_FILE_NAME_MAX - 4);
         return NULL;
     }
@@ -115,27 +115,29 @@ static void refused(const char *what, const char *name, const char *host, const 
                     mdq_hses_status st, const mdq_hses_file_result *r)
 {
     if (st == MDQ_HSES_E_STATUS && r->added_status == MDQ_HSES_ERR_NO_OVERWRITE)
-        fprintf(stderr, "mdq-fs100: %s is already on the controller (0x%04X: %s): give "
-                        "--replace to delete it first\n", name, r->added_status,
-                mdq_hses_file_error_text(r->added_status));
+        fprintf(stderr,
+                "mdq-fs100: %s is already on the controller (0x%04X: %s): give "
+                "--replace to delete it first\n",
+                name, r->added_status, mdq_hses_file_error_text(r->added_status));
     else if (st == MDQ_HSES_E_STATUS && r->added_status == MDQ_HSES_ERR_REMOTE_OFF)
-        fprintf(stderr, "mdq-fs100: %s: the controller refused the %s (0x%04X: %s): turn the "
-                        "pendant's mode key to REMOTE\n", name, what, r->added_status,
-                mdq_hses_file_error_text(r->added_status));
+        fprintf(stderr,
+                "mdq-fs100: %s: the controller refused the %s (0x%04X: %s): turn the "
+                "pendant's mode key to REMOTE\n",
+                name, what, r->added_status, mdq_hses_file_error_text(r->added_status));
     else if (st == MDQ_HSES_E_STATUS)
-        fprintf(stderr, "mdq-fs100: %s: the controller refused the %s (status 0x%02X, 0x%04X: "
-                        "%s)\n", name, what, r->status, r->added_status,
-                mdq_hses_file_error_text(r->added_status));
+        fprintf(stderr,
+                "mdq-fs100: %s: the controller refused the %s (status 0x%02X, 0x%04X: "
+                "%s)\n",
+                name, what, r->status, r->added_status, mdq_hses_file_error_text(r->added_status));
     else if (st == MDQ_HSES_E_TIMEOUT)
-        fprintf(stderr, "mdq-fs100: %s: no answer to the %s after %d tries (is the "
-                        "controller's HSES file control reachable on UDP %s:%s?)\n", name, what,
-                MDQ_HSES_FILE_RETRIES + 1, host, port);
-    else
-        fprintf(stderr, "mdq-fs100: %s: %s failed: %s\n", name, what, mdq_hses_status_name(st));
+        fprintf(stderr,
+                "mdq-fs100: %s: no answer to the %s after %d tries (is the "
+                "controller's HSES file control reachable on UDP %s:%s?)\n",
+                name, what, MDQ_HSES_FILE_RETRIES + 1, host, port);
+    else fprintf(stderr, "mdq-fs100: %s: %s failed: %s\n", name, what, mdq_hses_status_name(st));
 }
 
-int fs100_upload(const char *host, const char *port, const char *path, int replace,
-                 int timeout_ms)
+int fs100_upload(const char *host, const char *port, const char *path, int replace, int timeout_ms)
 {
     const char *name = job_name(path);
     size_t size = 0;
@@ -152,18 +154,19 @@ int fs100_upload(const char *host, const char *port, const char *path, int repla
     uint8_t id = 1;
     if (replace) {
         st = mdq_hses_file_delete(&t, id++, name, &r);
-        if (st == MDQ_HSES_E_STATUS && (r.added_status == MDQ_HSES_ERR_NOT_FOUND ||
-                                        r.added_status == MDQ_HSES_ERR_NO_FILE))
+        if (st == MDQ_HSES_E_STATUS &&
+            (r.added_status == MDQ_HSES_ERR_NOT_FOUND || r.added_status == MDQ_HSES_ERR_NO_FILE))
             st = MDQ_HSES_OK; /* nothing to replace */
         if (st != MDQ_HSES_OK) refused("delete", name, host, port, st, &r);
     }
     if (st == MDQ_HSES_OK) {
         st = mdq_hses_file_write(&t, id, name, job, size, &r);
-        if (st != MDQ_HSES_OK)
-            refused("write", name, host, port, st, &r);
+        if (st != MDQ_HSES_OK) refused("write", name, host, port, st, &r);
         else
-            fprintf(stderr, "mdq-fs100: %s: %zu bytes written to %s:%s in %u blocks (%u sent "
-                            "again)\n", name, size, host, port, r.blocks, r.resent);
+            fprintf(stderr,
+                    "mdq-fs100: %s: %zu bytes written to %s:%s in %u blocks (%u sent "
+                    "again)\n",
+                    name, size, host, port, r.blocks, r.resent);
     }
     close(u.sock);
     free(job);

@@ -50,9 +50,8 @@ static std::string paper_list()
 // The file's name without directories and extension: the sheet's title by default.
 static std::string stem(const std::string &path)
 {
-    std::string s = path.substr(path.find_last_of('/') == std::string::npos
-                                    ? 0
-                                    : path.find_last_of('/') + 1);
+    std::string s = path.substr(
+        path.find_last_of('/') == std::string::npos ? 0 : path.find_last_of('/') + 1);
     size_t dot = s.find_last_of('.');
     return dot == std::string::npos || dot == 0 ? s : s.substr(0, dot);
 }
@@ -125,43 +124,41 @@ static opt help_entry()
 // 0 run, 1 help printed, 2 usage error printed.
 static int parse_args(int argc, char **argv, Options *o)
 {
-    const opt table[] = {
-        entry("board", OPT_CUSTOM, &o->board_path, opt_text, "FILE",
-              "aprilgrid YAML (drivers/vision/board.h; layout: mdq or kalibr),\n"
-              "or kalibr:FILE for a Kalibr target YAML as Kalibr writes it"),
-        entry("png", OPT_CUSTOM, &o->png, opt_text, "OUT",
-              "PNG at --dpi (default 300), DPI stored in the file"),
-        entry("pdf", OPT_CUSTOM, &o->pdf, opt_text, "OUT",
-              "vector PDF, page = paper size; print at 100 % (actual size)"),
-        dpi_entry(&o->dpi),
-        entry("paper", OPT_CUSTOM, o, opt_paper, "P",
-              "a page of that size with a 100 mm scale bar, the board's name,\n"
-              "family, tag size, spacing, ids and axes; refused when the board\n"
-              "does not fit; auto = the smallest that fits (letter, a4,\n"
-              "tabloid, a3). Without it: the board alone with a white margin"),
-        help_entry(),
-        OPT_END};
-    const opt_table t = {"usage: " PROG " --board FILE [--png OUT.png] [--pdf OUT.pdf] [--dpi DPI]\n"
+    const opt table[] = {entry("board", OPT_CUSTOM, &o->board_path, opt_text, "FILE",
+                               "aprilgrid YAML (drivers/vision/board.h; layout: mdq or kalibr),\n"
+                               "or kalibr:FILE for a Kalibr target YAML as Kalibr writes it"),
+                         entry("png", OPT_CUSTOM, &o->png, opt_text, "OUT",
+                               "PNG at --dpi (default 300), DPI stored in the file"),
+                         entry("pdf", OPT_CUSTOM, &o->pdf, opt_text, "OUT",
+                               "vector PDF, page = paper size; print at 100 % (actual size)"),
+                         dpi_entry(&o->dpi),
+                         entry("paper", OPT_CUSTOM, o, opt_paper, "P",
+                               "a page of that size with a 100 mm scale bar, the board's name,\n"
+                               "family, tag size, spacing, ids and axes; refused when the board\n"
+                               "does not fit; auto = the smallest that fits (letter, a4,\n"
+                               "tabloid, a3). Without it: the board alone with a white margin"),
+                         help_entry(),
+                         OPT_END};
+    const opt_table t = {"usage: " PROG
+                         " --board FILE [--png OUT.png] [--pdf OUT.pdf] [--dpi DPI]\n"
                          "                 [--paper a4|a3|letter|tabloid|auto]\n",
-                         table, 16, nullptr, 0, nullptr};
+                         table,
+                         16,
+                         nullptr,
+                         0,
+                         nullptr};
     opt_error e;
     switch (opt_parse(&t, argc, argv, nullptr, &e)) {
-    case OPT_OK:
-        break;
-    case OPT_HELP_REQUESTED:
-        opt_usage(&t, stdout);
-        return 1;
-    case OPT_E_UNKNOWN:
-        return usage_error(std::string("unknown option '") + e.arg + "'");
-    case OPT_E_POSITIONAL:
-        return usage_error(std::string("unexpected argument '") + e.arg + "'");
-    case OPT_E_NO_VALUE:
-        return usage_error(std::string("option ") + e.arg + " needs a value");
-    case OPT_E_BAD_VALUE:
-        return usage_error(e.why);
+    case OPT_OK: break;
+    case OPT_HELP_REQUESTED: opt_usage(&t, stdout); return 1;
+    case OPT_E_UNKNOWN: return usage_error(std::string("unknown option '") + e.arg + "'");
+    case OPT_E_POSITIONAL: return usage_error(std::string("unexpected argument '") + e.arg + "'");
+    case OPT_E_NO_VALUE: return usage_error(std::string("option ") + e.arg + " needs a value");
+    case OPT_E_BAD_VALUE: return usage_error(e.why);
     }
     if (o->board_path.empty()) return usage_error("--board FILE is required");
-    if (!o->png.empty() && o->png == o->pdf) return usage_error("--png and --pdf name the same file");
+    if (!o->png.empty() && o->png == o->pdf)
+        return usage_error("--png and --pdf name the same file");
     return 0;
 }
 
@@ -190,8 +187,7 @@ static int load(const Options &o, mdq_board *board, mdq::BoardPattern *pat, mdq:
 
 // --png into its temporary (pushed on tmp), the line to print into note; 0 or 1.
 static int render_png(const Options &o, const mdq::BoardPattern &pat, const mdq::Sheet &sheet,
-                      const std::string &png_tmp, std::vector<std::string> *tmp,
-                      std::string *note)
+                      const std::string &png_tmp, std::vector<std::string> *tmp, std::string *note)
 {
     double px = sheet.width_m * o.dpi / 0.0254 * sheet.height_m * o.dpi / 0.0254;
     if (px > 4e8) {
@@ -232,8 +228,8 @@ static void print_summary(const Options &o, const mdq_board &board, const mdq::S
                 o.paper_given ? sheet.paper.c_str() : "paper", o.paper_given ? " (" : " ", W, H,
                 o.paper_given ? (sheet.landscape ? ", landscape)" : ", portrait)") : "",
                 mdq_board_layout_name(board.layout), board.cols, board.rows, board.family,
-                board.first_id, board.first_id + board.cols * board.rows - 1,
-                board.tag_size * 1000, board.tag_size * (1 + board.tag_spacing) * 1000);
+                board.first_id, board.first_id + board.cols * board.rows - 1, board.tag_size * 1000,
+                board.tag_size * (1 + board.tag_spacing) * 1000);
     std::printf("board origin (%s) at %.2f mm from the left and %.2f mm from the top edge\n",
                 board.layout == MDQ_BOARD_LAYOUT_KALIBR
                     ? "bottom-left corner of tag 0, x right, y up"

@@ -71,28 +71,28 @@ static int usage_error(const char *fmt, const char *arg)
 
 typedef struct {
     mdq_setup setup;
-    int refined;                  /* --method refined (default) or mdq */
-    long iterations;              /* --iterations: Algorithm 1 cap for mdq */
-    long max_samples;             /* --max-samples: refined buffer capacity */
-    const char *input, *output;   /* NULL = stdin / stdout */
+    int refined;                         /* --method refined (default) or mdq */
+    long iterations;                     /* --iterations: Algorithm 1 cap for mdq */
+    long max_samples;                    /* --max-samples: refined buffer capacity */
+    const char *input, *output;          /* NULL = stdin / stdout */
     const char *robot_units, *cam_units; /* "mm" or "m" */
-    double robot_scale, cam_scale;/* input length unit -> mm */
-    int invert_robot, invert_cam; /* --invert-robot, --invert-cam */
-    int outliers;                 /* --outliers auto (1) | off (0) */
-    double outlier_threshold;     /* --outlier-threshold */
-    const char *robot, *camera;   /* --robot / --camera: offline pairing (NULL = --input) */
-    int settle;                   /* --pairing settle (1) | interpolate (0) */
-    int clock_auto;               /* --clock-offset auto */
-    int64_t clock_offset_us;      /* --clock-offset US */
+    double robot_scale, cam_scale;       /* input length unit -> mm */
+    int invert_robot, invert_cam;        /* --invert-robot, --invert-cam */
+    int outliers;                        /* --outliers auto (1) | off (0) */
+    double outlier_threshold;            /* --outlier-threshold */
+    const char *robot, *camera;          /* --robot / --camera: offline pairing (NULL = --input) */
+    int settle;                          /* --pairing settle (1) | interpolate (0) */
+    int clock_auto;                      /* --clock-offset auto */
+    int64_t clock_offset_us;             /* --clock-offset US */
     int64_t max_clock_offset_us, max_gap_us;
-    res_fmt format;               /* --format (default json) */
+    res_fmt format;                         /* --format (default json) */
     const char *parent_frame, *child_frame; /* NULL = the setup's defaults */
-    int units_out_m;              /* --units-out m */
+    int units_out_m;                        /* --units-out m */
     int units_out_given;
-    const char *report;           /* --report FILE (NULL = none) */
-    int reprojection;             /* --method reprojection (refined is then 1 too) */
+    const char *report;                       /* --report FILE (NULL = none) */
+    int reprojection;                         /* --method reprojection (refined is then 1 too) */
     const char *corners, *intrinsics, *board; /* its files */
-    int refine_intrinsics;        /* --refine-intrinsics */
+    int refine_intrinsics;                    /* --refine-intrinsics */
 } options;
 
 /* "mm" -> 1, "m" -> 1000; 0 for anything else. */
@@ -152,8 +152,10 @@ static int opt_frame(const opt *e, const char *v, char *why, size_t n)
         *(const char **)e->dest = v;
         return 0;
     }
-    snprintf(why, n, "bad --%s '%.64s': a frame id is 1 to %d characters of A-Z a-z 0-9 _ /, "
-             "starting with a letter or _", e->name, v, RES_FMT_FRAME_MAX);
+    snprintf(why, n,
+             "bad --%s '%.64s': a frame id is 1 to %d characters of A-Z a-z 0-9 _ /, "
+             "starting with a letter or _",
+             e->name, v, RES_FMT_FRAME_MAX);
     return 1;
 }
 
@@ -195,113 +197,196 @@ static int opt_clock_offset(const opt *e, const char *v, char *why, size_t n)
     errno = 0;
     long long us = strtoll(v, &end, 10);
     if (errno || end == v || *end || us < -60000000LL || us > 60000000LL)
-        return snprintf(why, n, "bad --clock-offset '%s' (auto or -60000000 to 60000000 us)",
-                        v), 1;
+        return snprintf(why, n, "bad --clock-offset '%s' (auto or -60000000 to 60000000 us)", v), 1;
     o->clock_auto = 0;
     o->clock_offset_us = us;
     return 0;
 }
 
-static const char *const outliers_names[] = {"off", "auto", NULL};   /* index = o.outliers */
+static const char *const outliers_names[] = {"off", "auto", NULL};          /* index = o.outliers */
 static const char *const pairing_names[] = {"interpolate", "settle", NULL}; /* = o.settle */
 
-#define CAL_OPTIONS(o)                                                                        \
-    {                                                                                         \
-        {.name = "setup", .kind = OPT_CUSTOM, .dest = o, .fn = opt_setup,                     \
-         .usage = "--setup eye-to-hand|eye-in-hand",                                          \
-         .help = "X = T_robot_cam | T_ee_cam (default eye-to-hand)"},                         \
-        {.name = "method", .kind = OPT_CUSTOM, .dest = o, .fn = opt_method,                   \
-         .usage = "--method refined|mdq|reprojection",                                        \
-         .help = "refined: maximum likelihood with sigmas, outliers\n"                        \
-                 "and observability (default); mdq: the paper's\n"                            \
-                 "closed form, O(1) memory; reprojection: refined,\n"                         \
-                 "then X, Y fitted to the tag corners themselves\n"                           \
-                 "(needs --corners, --intrinsics, --board and an\n"                           \
-                 "image column in --input)"},                                                 \
-        {.name = "corners", .kind = OPT_STRING, .dest = &(o)->corners, .metavar = "FILE",     \
-         .help = "reprojection: mdq-detect --corners CSV"},                                   \
-        {.name = "intrinsics", .kind = OPT_STRING, .dest = &(o)->intrinsics,                  \
-         .usage = "--intrinsics FILE --board FILE",                                           \
-         .help = "reprojection: the camera and board mdq-detect used"},                       \
-        {.name = "board", .kind = OPT_STRING, .dest = &(o)->board},                           \
-        {.name = "refine-intrinsics", .kind = OPT_FLAG, .dest = &(o)->refine_intrinsics,      \
-         .help = "reprojection: also fit fx fy cx cy and distortion\n"                        \
-                 "(kept as given, with a warning, when the stations\n"                        \
-                 "do not constrain them)"},                                                   \
-        {.name = "iterations", .kind = OPT_INT, .dest = &(o)->iterations, .lo = 0,            \
-         .hi = 1000, .bad = "bad --iterations '%s' (0 to 1000)", .metavar = "N",              \
-         .help = "mdq: Algorithm 1 iteration cap (default 0)"},                               \
-        {.name = "max-samples", .kind = OPT_INT, .dest = &(o)->max_samples, .lo = 3,          \
-         .hi = 100000000, .bad = "bad --max-samples '%s' (3 to 100000000)", .metavar = "N",   \
-         .help = "refined: sample buffer capacity (default 100000)"},                         \
-        {.name = "input", .kind = OPT_CUSTOM, .dest = &(o)->input, .fn = opt_path,            \
-         .metavar = "FILE", .help = "CSV of paired poses (default stdin)"},                   \
-        {.name = "output", .kind = OPT_CUSTOM, .dest = &(o)->output, .fn = opt_path,          \
-         .metavar = "FILE", .help = "the result (default stdout)"},                           \
-        {.name = "format", .kind = OPT_CUSTOM, .dest = &(o)->format, .fn = opt_format,        \
-         .metavar = "FMT",                                                                    \
-         .help = "json (default: the full result) | yaml | text |\n"                          \
-                 "ros2 | easy_handeye | easy_handeye2 | urdf |\n"                             \
-                 "fs100 | matrix: X ready to paste (only for status\n"                        \
-                 "ok / weak; otherwise the reason on stderr)"},                               \
-        {.name = "parent-frame", .kind = OPT_CUSTOM, .dest = &(o)->parent_frame,              \
-         .fn = opt_frame, .metavar = "NAME",                                                  \
-         .help = "frame X is expressed in (default base_link for\n"                           \
-                 "eye-to-hand, tool0 for eye-in-hand)"},                                      \
-        {.name = "child-frame", .kind = OPT_CUSTOM, .dest = &(o)->child_frame,                \
-         .fn = opt_frame, .metavar = "NAME", .help = "the camera's frame (default camera_link)"}, \
-        {.name = "units-out", .kind = OPT_CUSTOM, .dest = o, .fn = opt_units_out,             \
-         .metavar = "mm|m", .help = "--format matrix translation unit (default mm)"},         \
-        {.name = "report", .kind = OPT_CUSTOM, .dest = &(o)->report, .fn = opt_nonempty,      \
-         .metavar = "FILE", .help = "also write an HTML report (self-contained)"},            \
-        {.name = "units", .kind = OPT_CUSTOM, .dest = o, .fn = opt_units, .metavar = "mm|m",  \
-         .help = "input translations (default mm; output is mm)"},                            \
-        {.name = "robot-units", .kind = OPT_CUSTOM, .dest = o, .fn = opt_units,               \
-         .usage = "--robot-units mm|m, --cam-units mm|m",                                     \
-         .help = "the same for one side only"},                                               \
-        {.name = "cam-units", .kind = OPT_CUSTOM, .dest = o, .fn = opt_units},                \
-        {.name = "invert-robot", .kind = OPT_FLAG, .dest = &(o)->invert_robot,                \
-         .usage = "--invert-robot, --invert-cam",                                             \
-         .help = "that side's columns hold the inverse pose\n"                                \
-                 "(T_ee_robot, T_target_cam)"},                                               \
-        {.name = "invert-cam", .kind = OPT_FLAG, .dest = &(o)->invert_cam},                   \
-        {.name = "outliers", .kind = OPT_ENUM, .dest = &(o)->outliers,                        \
-         .choices = outliers_names, .bad = "unknown --outliers '%s' (auto or off)",           \
-         .metavar = "auto|off", .help = "refined: reject outlier stations (default auto)"},   \
-        {.name = "outlier-threshold", .kind = OPT_DOUBLE, .dest = &(o)->outlier_threshold,    \
-         .lo = 1, .hi = 1000, .bad = "bad --outlier-threshold '%s' (1 to 1000 robust sigmas)", \
-         .metavar = "K", .help = "beyond K robust sigmas (default 4, 1..1000)"},              \
-        {.name = "robot", .kind = OPT_STRING, .dest = &(o)->robot,                            \
-         .usage = "--robot FILE --camera FILE",                                               \
-         .help = "offline pairing of two recorded streams instead of\n"                       \
-                 "--input: robot CSV stamp_us + robot columns (e.g.\n"                        \
-                 "mdq-emit --csv), camera CSV stamp_us + cam columns\n"                       \
-                 "(mdq-detect --csv); paired by lib/pair.c as in mdqd"},                      \
-        {.name = "camera", .kind = OPT_STRING, .dest = &(o)->camera},                         \
-        {.name = "pairing", .kind = OPT_ENUM, .dest = &(o)->settle, .choices = pairing_names, \
-         .bad = "unknown --pairing '%s' (interpolate or settle)",                             \
-         .metavar = "interpolate|settle",                                                     \
-         .help = "interpolate (default): the robot pose at each image\n"                      \
-                 "time; settle: one image per still station"},                                \
-        {.name = "clock-offset", .kind = OPT_CUSTOM, .dest = o, .fn = opt_clock_offset,       \
-         .metavar = "auto|US",                                                                \
-         .help = "robot time = camera time + offset (default auto in\n"                       \
-                 "interpolate: angular-speed correlation; 0 in settle)"},                     \
-        {.name = "max-clock-offset-us", .kind = OPT_INT64, .dest = &(o)->max_clock_offset_us, \
-         .lo = 1, .hi = 60000000, .bad = "bad --max-clock-offset-us '%s' (1 to 60000000 us)", \
-         .metavar = "US", .help = "auto search range +- (default 1000000)"},                  \
-        {.name = "max-gap-us", .kind = OPT_INT64, .dest = &(o)->max_gap_us, .lo = 1,          \
-         .hi = 60000000, .bad = "bad --max-gap-us '%s' (1 to 60000000 us)", .metavar = "US",  \
-         .help = "bracketing robot poses at most this far apart\n"                            \
-                 "(default 50000)"},                                                          \
-        {.name = "help", .short_name = 'h', .kind = OPT_HELP, .help = "this text"},           \
-        OPT_END                                                                               \
+#define CAL_OPTIONS(o)                                                                          \
+    {                                                                                           \
+        {.name = "setup",                                                                       \
+         .kind = OPT_CUSTOM,                                                                    \
+         .dest = o,                                                                             \
+         .fn = opt_setup,                                                                       \
+         .usage = "--setup eye-to-hand|eye-in-hand",                                            \
+         .help = "X = T_robot_cam | T_ee_cam (default eye-to-hand)"},                           \
+            {.name = "method",                                                                  \
+             .kind = OPT_CUSTOM,                                                                \
+             .dest = o,                                                                         \
+             .fn = opt_method,                                                                  \
+             .usage = "--method refined|mdq|reprojection",                                      \
+             .help = "refined: maximum likelihood with sigmas, outliers\n"                      \
+                     "and observability (default); mdq: the paper's\n"                          \
+                     "closed form, O(1) memory; reprojection: refined,\n"                       \
+                     "then X, Y fitted to the tag corners themselves\n"                         \
+                     "(needs --corners, --intrinsics, --board and an\n"                         \
+                     "image column in --input)"},                                               \
+            {.name = "corners",                                                                 \
+             .kind = OPT_STRING,                                                                \
+             .dest = &(o)->corners,                                                             \
+             .metavar = "FILE",                                                                 \
+             .help = "reprojection: mdq-detect --corners CSV"},                                 \
+            {.name = "intrinsics",                                                              \
+             .kind = OPT_STRING,                                                                \
+             .dest = &(o)->intrinsics,                                                          \
+             .usage = "--intrinsics FILE --board FILE",                                         \
+             .help = "reprojection: the camera and board mdq-detect used"},                     \
+            {.name = "board", .kind = OPT_STRING, .dest = &(o)->board},                         \
+            {.name = "refine-intrinsics",                                                       \
+             .kind = OPT_FLAG,                                                                  \
+             .dest = &(o)->refine_intrinsics,                                                   \
+             .help = "reprojection: also fit fx fy cx cy and distortion\n"                      \
+                     "(kept as given, with a warning, when the stations\n"                      \
+                     "do not constrain them)"},                                                 \
+            {.name = "iterations",                                                              \
+             .kind = OPT_INT,                                                                   \
+             .dest = &(o)->iterations,                                                          \
+             .lo = 0,                                                                           \
+             .hi = 1000,                                                                        \
+             .bad = "bad --iterations '%s' (0 to 1000)",                                        \
+             .metavar = "N",                                                                    \
+             .help = "mdq: Algorithm 1 iteration cap (default 0)"},                             \
+            {.name = "max-samples",                                                             \
+             .kind = OPT_INT,                                                                   \
+             .dest = &(o)->max_samples,                                                         \
+             .lo = 3,                                                                           \
+             .hi = 100000000,                                                                   \
+             .bad = "bad --max-samples '%s' (3 to 100000000)",                                  \
+             .metavar = "N",                                                                    \
+             .help = "refined: sample buffer capacity (default 100000)"},                       \
+            {.name = "input",                                                                   \
+             .kind = OPT_CUSTOM,                                                                \
+             .dest = &(o)->input,                                                               \
+             .fn = opt_path,                                                                    \
+             .metavar = "FILE",                                                                 \
+             .help = "CSV of paired poses (default stdin)"},                                    \
+            {.name = "output",                                                                  \
+             .kind = OPT_CUSTOM,                                                                \
+             .dest = &(o)->output,                                                              \
+             .fn = opt_path,                                                                    \
+             .metavar = "FILE",                                                                 \
+             .help = "the result (default stdout)"},                                            \
+            {.name = "format",                                                                  \
+             .kind = OPT_CUSTOM,                                                                \
+             .dest = &(o)->format,                                                              \
+             .fn = opt_format,                                                                  \
+             .metavar = "FMT",                                                                  \
+             .help = "json (default: the full result) | yaml | text |\n"                        \
+                     "ros2 | easy_handeye | easy_handeye2 | urdf |\n"                           \
+                     "fs100 | matrix: X ready to paste (only for status\n"                      \
+                     "ok / weak; otherwise the reason on stderr)"},                             \
+            {.name = "parent-frame",                                                            \
+             .kind = OPT_CUSTOM,                                                                \
+             .dest = &(o)->parent_frame,                                                        \
+             .fn = opt_frame,                                                                   \
+             .metavar = "NAME",                                                                 \
+             .help = "frame X is expressed in (default base_link for\n"                         \
+                     "eye-to-hand, tool0 for eye-in-hand)"},                                    \
+            {.name = "child-frame",                                                             \
+             .kind = OPT_CUSTOM,                                                                \
+             .dest = &(o)->child_frame,                                                         \
+             .fn = opt_frame,                                                                   \
+             .metavar = "NAME",                                                                 \
+             .help = "the camera's frame (default camera_link)"},                               \
+            {.name = "units-out",                                                               \
+             .kind = OPT_CUSTOM,                                                                \
+             .dest = o,                                                                         \
+             .fn = opt_units_out,                                                               \
+             .metavar = "mm|m",                                                                 \
+             .help = "--format matrix translation unit (default mm)"},                          \
+            {.name = "report",                                                                  \
+             .kind = OPT_CUSTOM,                                                                \
+             .dest = &(o)->report,                                                              \
+             .fn = opt_nonempty,                                                                \
+             .metavar = "FILE",                                                                 \
+             .help = "also write an HTML report (self-contained)"},                             \
+            {.name = "units",                                                                   \
+             .kind = OPT_CUSTOM,                                                                \
+             .dest = o,                                                                         \
+             .fn = opt_units,                                                                   \
+             .metavar = "mm|m",                                                                 \
+             .help = "input translations (default mm; output is mm)"},                          \
+            {.name = "robot-units",                                                             \
+             .kind = OPT_CUSTOM,                                                                \
+             .dest = o,                                                                         \
+             .fn = opt_units,                                                                   \
+             .usage = "--robot-units mm|m, --cam-units mm|m",                                   \
+             .help = "the same for one side only"},                                             \
+            {.name = "cam-units", .kind = OPT_CUSTOM, .dest = o, .fn = opt_units},              \
+            {.name = "invert-robot",                                                            \
+             .kind = OPT_FLAG,                                                                  \
+             .dest = &(o)->invert_robot,                                                        \
+             .usage = "--invert-robot, --invert-cam",                                           \
+             .help = "that side's columns hold the inverse pose\n"                              \
+                     "(T_ee_robot, T_target_cam)"},                                             \
+            {.name = "invert-cam", .kind = OPT_FLAG, .dest = &(o)->invert_cam},                 \
+            {.name = "outliers",                                                                \
+             .kind = OPT_ENUM,                                                                  \
+             .dest = &(o)->outliers,                                                            \
+             .choices = outliers_names,                                                         \
+             .bad = "unknown --outliers '%s' (auto or off)",                                    \
+             .metavar = "auto|off",                                                             \
+             .help = "refined: reject outlier stations (default auto)"},                        \
+            {.name = "outlier-threshold",                                                       \
+             .kind = OPT_DOUBLE,                                                                \
+             .dest = &(o)->outlier_threshold,                                                   \
+             .lo = 1,                                                                           \
+             .hi = 1000,                                                                        \
+             .bad = "bad --outlier-threshold '%s' (1 to 1000 robust sigmas)",                   \
+             .metavar = "K",                                                                    \
+             .help = "beyond K robust sigmas (default 4, 1..1000)"},                            \
+            {.name = "robot",                                                                   \
+             .kind = OPT_STRING,                                                                \
+             .dest = &(o)->robot,                                                               \
+             .usage = "--robot FILE --camera FILE",                                             \
+             .help = "offline pairing of two recorded streams instead of\n"                     \
+                     "--input: robot CSV stamp_us + robot columns (e.g.\n"                      \
+                     "mdq-emit --csv), camera CSV stamp_us + cam columns\n"                     \
+                     "(mdq-detect --csv); paired by lib/pair.c as in mdqd"},                    \
+            {.name = "camera", .kind = OPT_STRING, .dest = &(o)->camera},                       \
+            {.name = "pairing",                                                                 \
+             .kind = OPT_ENUM,                                                                  \
+             .dest = &(o)->settle,                                                              \
+             .choices = pairing_names,                                                          \
+             .bad = "unknown --pairing '%s' (interpolate or settle)",                           \
+             .metavar = "interpolate|settle",                                                   \
+             .help = "interpolate (default): the robot pose at each image\n"                    \
+                     "time; settle: one image per still station"},                              \
+            {.name = "clock-offset",                                                            \
+             .kind = OPT_CUSTOM,                                                                \
+             .dest = o,                                                                         \
+             .fn = opt_clock_offset,                                                            \
+             .metavar = "auto|US",                                                              \
+             .help = "robot time = camera time + offset (default auto in\n"                     \
+                     "interpolate: angular-speed correlation; 0 in settle)"},                   \
+            {.name = "max-clock-offset-us",                                                     \
+             .kind = OPT_INT64,                                                                 \
+             .dest = &(o)->max_clock_offset_us,                                                 \
+             .lo = 1,                                                                           \
+             .hi = 60000000,                                                                    \
+             .bad = "bad --max-clock-offset-us '%s' (1 to 60000000 us)",                        \
+             .metavar = "US",                                                                   \
+             .help = "auto search range +- (default 1000000)"},                                 \
+            {.name = "max-gap-us",                                                              \
+             .kind = OPT_INT64,                                                                 \
+             .dest = &(o)->max_gap_us,                                                          \
+             .lo = 1,                                                                           \
+             .hi = 60000000,                                                                    \
+             .bad = "bad --max-gap-us '%s' (1 to 60000000 us)",                                 \
+             .metavar = "US",                                                                   \
+             .help = "bracketing robot poses at most this far apart\n"                          \
+                     "(default 50000)"},                                                        \
+            {.name = "help", .short_name = 'h', .kind = OPT_HELP, .help = "this text"}, OPT_END \
     }
 
 #ifdef MDQ_WITH_REPROJ
-#define CAL_HEAD                                                                              \
-    "usage: mdq-calibrate-reproj [options]\n"                                                 \
-    "  mdq-calibrate with the reprojection method linked in (OpenCV): mdq-calibrate runs\n"   \
+#define CAL_HEAD                                                                            \
+    "usage: mdq-calibrate-reproj [options]\n"                                               \
+    "  mdq-calibrate with the reprojection method linked in (OpenCV): mdq-calibrate runs\n" \
     "  it for --method reprojection with the same arguments; the options are mdq-calibrate's:\n"
 #else
 #define CAL_HEAD ""
@@ -358,24 +443,17 @@ static int parse_args(int argc, char **argv, options *o)
 {
     options_default(o);
     const opt table[] = CAL_OPTIONS(o);
-    const opt_table t = {CAL_HEAD "usage: " PROG " [options]\n", table, 35, cal_tail,
-                         OPT_EQUALS, NULL};
+    const opt_table t = {
+        CAL_HEAD "usage: " PROG " [options]\n", table, 35, cal_tail, OPT_EQUALS, NULL};
     opt_error e;
     const char *bad;
     switch (opt_parse(&t, argc, argv, NULL, &e)) {
-    case OPT_OK:
-        break;
-    case OPT_HELP_REQUESTED:
-        opt_usage(&t, stdout);
-        return 1;
-    case OPT_E_UNKNOWN:
-        return usage_error("unknown option '%s'", e.arg);
-    case OPT_E_POSITIONAL:
-        return usage_error("unexpected argument '%s'", e.arg);
-    case OPT_E_NO_VALUE:
-        return usage_error("option --%s needs a value", e.opt->name);
-    case OPT_E_BAD_VALUE:
-        return usage_error("%s", e.why);
+    case OPT_OK: break;
+    case OPT_HELP_REQUESTED: opt_usage(&t, stdout); return 1;
+    case OPT_E_UNKNOWN: return usage_error("unknown option '%s'", e.arg);
+    case OPT_E_POSITIONAL: return usage_error("unexpected argument '%s'", e.arg);
+    case OPT_E_NO_VALUE: return usage_error("option --%s needs a value", e.opt->name);
+    case OPT_E_BAD_VALUE: return usage_error("%s", e.why);
     }
     return (bad = check_options(o)) ? usage_error("%s", bad) : 0;
 }
@@ -383,7 +461,7 @@ static int parse_args(int argc, char **argv, options *o)
 typedef struct {
     int robot_t[3], robot_q[4], robot_euler[3], cam_t[3], cam_q[4], stamp, image;
     int use_euler;
-    int has_cov, cov[MDQ_CSV_COV_N];  /* cov_00..cov_55 of T_cam_target */
+    int has_cov, cov[MDQ_CSV_COV_N]; /* cov_00..cov_55 of T_cam_target */
 } columns;
 
 /* Looks the n names up; returns the first missing one, or NULL when all are present. */
@@ -420,8 +498,10 @@ static const char *find_columns(const mdq_csv_reader *r, columns *c, char *why, 
     if (miss_q && miss_e) {
         /* name what is missing from the family the header started on */
         int started_e = c->robot_euler[0] >= 0 || c->robot_euler[1] >= 0 || c->robot_euler[2] >= 0;
-        snprintf(why, n, "header has no column '%s' (robot rotation: robot_qw..qz or "
-                 "robot_rx_deg..rz_deg)", started_e ? miss_e : miss_q);
+        snprintf(why, n,
+                 "header has no column '%s' (robot rotation: robot_qw..qz or "
+                 "robot_rx_deg..rz_deg)",
+                 started_e ? miss_e : miss_q);
         return why;
     }
     c->use_euler = miss_q != NULL;
@@ -442,7 +522,8 @@ static const char *read_cov(mdq_csv_reader *r, int has_cov, const int *idx, cons
     int rc = mdq_csv_cov(r, idx, o->cam_scale, cov);
     if (rc < 0) return mdq_csv_error(r);
     if (rc > 0 && o->invert_cam) {
-        snprintf(why, n, "cov_* columns with --invert-cam: the covariance is of T_cam_target "
+        snprintf(why, n,
+                 "cov_* columns with --invert-cam: the covariance is of T_cam_target "
                  "(mdq-detect's), give the poses as T_cam_target");
         return why;
     }
@@ -503,8 +584,10 @@ static int store_add(store *st, const options *o, const double E[8], const doubl
 {
     if (st->buf.n == st->cap) {
         if (st->cap >= o->max_samples) {
-            snprintf(why, n, "more than %ld samples for --method refined (raise --max-samples "
-                     "or use --method mdq, whose memory does not grow)", o->max_samples);
+            snprintf(why, n,
+                     "more than %ld samples for --method refined (raise --max-samples "
+                     "or use --method mdq, whose memory does not grow)",
+                     o->max_samples);
             return -1;
         }
         long cap = st->cap ? 2 * st->cap : 1024;
@@ -524,7 +607,7 @@ static int store_add(store *st, const options *o, const double E[8], const doubl
         mdq_refine_init(&st->buf, o->setup, s, (int32_t)cap);
         st->buf.n = kept;
     }
-    mdq_status ms = mdq_refine_add_cov(&st->buf, E, C, cov);   /* cov NULL: mdq_refine_add */
+    mdq_status ms = mdq_refine_add_cov(&st->buf, E, C, cov); /* cov NULL: mdq_refine_add */
     if (ms != MDQ_OK) {
         snprintf(why, n, "sample rejected: %s%s", mdq_status_str(ms),
                  cov && ms == MDQ_E_RANGE ? " (covariance cov_* not positive definite)" : "");
@@ -533,7 +616,6 @@ static int store_add(store *st, const options *o, const double E[8], const doubl
     st->lines[st->buf.n - 1] = line;
     return 0;
 }
-
 
 
 /* --method mdq keeps its memory flat: the convention diagnosis sees the first DIAG_CAP
@@ -549,8 +631,8 @@ typedef struct {
     double (*x)[8];
     double (*q)[4];
     long *line;
-    double (*cov)[MDQ_CSV_COV_N];  /* camera stream with cov_* columns, else NULL */
-    unsigned char *has_cov;        /* per row: 1 when its cov_* fields were given */
+    double (*cov)[MDQ_CSV_COV_N]; /* camera stream with cov_* columns, else NULL */
+    unsigned char *has_cov;       /* per row: 1 when its cov_* fields were given */
 } stream;
 
 static void stream_free(stream *s)
@@ -634,8 +716,8 @@ static int stream_grow(stream *s, int with_cov)
 
 /* Inserts the row at s->x[s->n] (pose already there) at its place in time order; NULL or
    the reason (a repeated stamp). */
-static const char *stream_insert(stream *s, int64_t st, long line, const double *cov,
-                                 int got_cov, int with_cov, char *why, size_t n)
+static const char *stream_insert(stream *s, int64_t st, long line, const double *cov, int got_cov,
+                                 int with_cov, char *why, size_t n)
 {
     memcpy(s->q[s->n], s->x[s->n], sizeof s->q[0]);
     long i = s->n;
@@ -670,8 +752,8 @@ static const char *stream_insert(stream *s, int64_t st, long line, const double 
 
 /* The current row of r into s; NULL or the reason. */
 static const char *stream_row(mdq_csv_reader *r, const stream_columns *c, int robot,
-                              const char *prefix, const options *o, stream *s, long line,
-                              char *why, size_t n)
+                              const char *prefix, const options *o, stream *s, long line, char *why,
+                              size_t n)
 {
     double t[3], q[4], e[3];
     int64_t st;
@@ -703,8 +785,8 @@ static const char *stream_row(mdq_csv_reader *r, const stream_columns *c, int ro
 /* Reads PATH's stamp_us and PREFIX_x..z + PREFIX_qw..qz (robot: or robot_rx_deg..rz_deg)
    into s, sorted by time (a row with the time of an earlier one is refused). NULL or the
    reason (*line set). */
-static const char *read_stream(const char *path, const char *prefix, const options *o,
-                               stream *s, long *line, char *why, size_t n)
+static const char *read_stream(const char *path, const char *prefix, const options *o, stream *s,
+                               long *line, char *why, size_t n)
 {
     int robot = prefix[0] == 'r';
     FILE *f = fopen(path, "r");
@@ -730,7 +812,7 @@ static const char *read_stream(const char *path, const char *prefix, const optio
         snprintf(why, n, "no rows");
         err = why;
     }
-    if (err && err != why) {   /* the reader's message dies with r: keep a copy */
+    if (err && err != why) { /* the reader's message dies with r: keep a copy */
         snprintf(why, n, "%s", err);
         err = why;
     }
@@ -750,28 +832,30 @@ typedef struct {
 /* Pairs the camera stream with the robot stream through lib/pair.c (the engine mdqd uses)
    and feeds the samples into st / sto (line = the camera CSV line). NULL or the reason. */
 static const char *pair_offline(const options *o, const stream *rs, const stream *cs,
-                                mdq_he_state *st, store *sto, pairing_info *pi,
-                                char *why, size_t n)
+                                mdq_he_state *st, store *sto, pairing_info *pi, char *why, size_t n)
 {
     memset(pi, 0, sizeof *pi);
     pi->camera_rows = cs->n;
     pi->clock_offset_us = o->clock_offset_us;
     if (o->clock_auto) {
         mdq_status ms = MDQ_OK;
-        mdq_clock_status cst = mdq_clock_estimate(
-            rs->t_us, (const double(*)[4])rs->q, (int)rs->n, cs->t_us, (const double(*)[4])cs->q,
-            (int)cs->n, o->max_clock_offset_us, MDQ_CLOCK_STEP_US, &pi->clock_offset_us,
-            &pi->clock_corr, &ms);
+        mdq_clock_status cst = mdq_clock_estimate(rs->t_us, (const double(*)[4])rs->q, (int)rs->n,
+                                                  cs->t_us, (const double(*)[4])cs->q, (int)cs->n,
+                                                  o->max_clock_offset_us, MDQ_CLOCK_STEP_US,
+                                                  &pi->clock_offset_us, &pi->clock_corr, &ms);
         if (cst == MDQ_CLOCK_FEW_ROWS) {
-            snprintf(why, n, "--clock-offset auto needs >= %d rows per stream (robot %ld, "
-                     "camera %ld): give --clock-offset US", MDQ_CLOCK_MIN_ROWS, rs->n, cs->n);
+            snprintf(why, n,
+                     "--clock-offset auto needs >= %d rows per stream (robot %ld, "
+                     "camera %ld): give --clock-offset US",
+                     MDQ_CLOCK_MIN_ROWS, rs->n, cs->n);
             return why;
         }
         if (cst != MDQ_CLOCK_OK) {
-            snprintf(why, n, "no clock offset from the streams (%s, correlation %.2f): the "
+            snprintf(why, n,
+                     "no clock offset from the streams (%s, correlation %.2f): the "
                      "robot must move (rotate) while the camera sees the target, or give "
-                     "--clock-offset US", ms != MDQ_OK ? mdq_status_str(ms) : "weak",
-                     pi->clock_corr);
+                     "--clock-offset US",
+                     ms != MDQ_OK ? mdq_status_str(ms) : "weak", pi->clock_corr);
             return why;
         }
         pi->clock_estimated = 1;
@@ -793,10 +877,8 @@ static const char *pair_offline(const options *o, const stream *rs, const stream
         double E[8];
         mdq_pair_result res;
         int64_t t = cs->t_us[i] + pi->clock_offset_us;
-        if (o->settle)
-            mdq_pair_still(&ring, t, o->max_gap_us, 200000, 0.1, 0.01, E, &res);
-        else
-            mdq_pair_at(&ring, t, o->max_gap_us, E, &res);
+        if (o->settle) mdq_pair_still(&ring, t, o->max_gap_us, 200000, 0.1, 0.01, E, &res);
+        else mdq_pair_at(&ring, t, o->max_gap_us, E, &res);
         if (res == MDQ_PAIR_MOVING) station = 0;
         if (res != MDQ_PAIR_OK) {
             if (res == MDQ_PAIR_GAP) pi->gap++;
@@ -830,10 +912,12 @@ static const char *pair_offline(const options *o, const stream *rs, const stream
     }
     free(store_p);
     if (!err && 2 * pi->paired < pi->camera_rows) {
-        snprintf(why, n, "only %ld of %ld camera rows paired (%ld without bracketing robot "
+        snprintf(why, n,
+                 "only %ld of %ld camera rows paired (%ld without bracketing robot "
                  "poses, %ld across a gap > %lld us, %ld moving): check the streams' times "
-                 "(--clock-offset) and --max-gap-us", pi->paired, pi->camera_rows, pi->no_robot,
-                 pi->gap, (long long)o->max_gap_us, pi->moving);
+                 "(--clock-offset) and --max-gap-us",
+                 pi->paired, pi->camera_rows, pi->no_robot, pi->gap, (long long)o->max_gap_us,
+                 pi->moving);
         if (!o->settle || pi->paired < 3) err = why;
     }
     return err;
@@ -844,8 +928,8 @@ static const char *pair_offline(const options *o, const stream *rs, const stream
 /* --method reprojection (drivers/vision/reproj.h): X, Y of the judged refined
    result refitted to the corners; j, detail take its X, Y, error bars and flagged stations.
    0, or -1 with the reason. */
-static int reprojection(const options *o, const store *sto, char *const *images,
-                        res_judgement *j, mdq_refine_detail *detail, mdq_reproj_result *rr,
+static int reprojection(const options *o, const store *sto, char *const *images, res_judgement *j,
+                        mdq_refine_detail *detail, mdq_reproj_result *rr,
                         mdq_reproj_station **st_out, char *why, size_t n)
 {
     mdq_intrinsics K;
@@ -853,7 +937,7 @@ static int reprojection(const options *o, const store *sto, char *const *images,
     mdq_reproj_obs *obs = NULL;
     int nobs = 0, skipped = 0, rc = -1;
     int32_t ns = sto->buf.n;
-    double (*E)[8] = malloc((size_t)ns * sizeof *E);
+    double(*E)[8] = malloc((size_t)ns * sizeof *E);
     mdq_reproj_station *st = malloc((size_t)ns * sizeof *st);
     char e[256];
     *st_out = st;
@@ -876,20 +960,22 @@ static int reprojection(const options *o, const store *sto, char *const *images,
     mdq_reproj_options_default(&ro);
     ro.outlier_threshold = o->outliers ? o->outlier_threshold : 0.0;
     ro.refine_intrinsics = o->refine_intrinsics;
-    if (mdq_reproj_solve(o->setup, (const double (*)[8])E, ns, &K, obs, nobs, j->rr.X,
-                         j->rr.Y, &ro, rr, st, e, sizeof e) != 0) {
+    if (mdq_reproj_solve(o->setup, (const double(*)[8])E, ns, &K, obs, nobs, j->rr.X, j->rr.Y, &ro,
+                         rr, st, e, sizeof e) != 0) {
         snprintf(why, n, "%s: %s", o->corners, e);
         goto out;
     }
-    mdq_reproj_judge_apply(rr, st, j, detail);   /* reproj_judge.h, shared with mdqd */
+    mdq_reproj_judge_apply(rr, st, j, detail); /* reproj_judge.h, shared with mdqd */
     if (skipped)
         fprintf(stderr, PROG ": %s: %d corner rows of images that are no station were skipped\n",
                 o->corners, skipped);
     for (int32_t i = 0; i < ns; i++)
         if (st[i].outlier)
-            fprintf(stderr, PROG ": %s: line %ld (%s): station not in the reprojection fit: "
-                    "%s\n", o->input ? o->input : "<stdin>", sto->lines[i],
-                    images[i] ? images[i] : "", st[i].reason);
+            fprintf(stderr,
+                    PROG ": %s: line %ld (%s): station not in the reprojection fit: "
+                         "%s\n",
+                    o->input ? o->input : "<stdin>", sto->lines[i], images[i] ? images[i] : "",
+                    st[i].reason);
     if (rr->warning[0]) fprintf(stderr, PROG ": warning: %s\n", rr->warning);
     rc = 0;
 out:
@@ -914,8 +1000,10 @@ static int exec_reproj(char **argv)
     snprintf(path, sizeof path, "%s/mdq-calibrate-reproj", self);
     argv[0] = path;
     execv(path, argv);
-    fprintf(stderr, PROG ": --method reprojection needs %s (built with the vision front end): "
-            "%s\n", path, strerror(errno));
+    fprintf(stderr,
+            PROG ": --method reprojection needs %s (built with the vision front end): "
+                 "%s\n",
+            path, strerror(errno));
     return 1;
 }
 #endif
@@ -924,21 +1012,21 @@ static int exec_reproj(char **argv)
 
 /* Everything one run reads, computes and frees (run_free). */
 typedef struct {
-    const char *file;              /* the input errors name (--camera with --robot) */
-    FILE *in;                      /* --input / stdin; NULL with --robot */
-    stream rstream, cstream;       /* --robot / --camera */
+    const char *file;        /* the input errors name (--camera with --robot) */
+    FILE *in;                /* --input / stdin; NULL with --robot */
+    stream rstream, cstream; /* --robot / --camera */
     pairing_info pinfo;
     mdq_csv_reader r;
     columns c;
     mdq_he_state st;
     store sto;
-    char **images;                 /* --method reprojection: each stored sample's image */
+    char **images; /* --method reprojection: each stored sample's image */
     long n_images;
     res_judge_options jo;
     mdq_refine_detail *detail;
     res_judgement *j;
-    char *json;                    /* the JSON document (also the report's copy) */
-    res_fmt_result fr;             /* X with its frames and verdict, for --format, report */
+    char *json;        /* the JSON document (also the report's copy) */
+    res_fmt_result fr; /* X with its frames and verdict, for --format, report */
 #ifdef MDQ_WITH_REPROJ
     mdq_reproj_result rres;
     mdq_reproj_station *rst;
@@ -981,11 +1069,12 @@ static const char *read_offline(const options *o, calib_run *k, long *err_line)
     }
     if (err) return err;
     const pairing_info *p = &k->pinfo;
-    fprintf(stderr, PROG ": %s: paired %ld of %ld camera rows (%s, robot = camera %+.1f ms%s; "
-            "%ld no robot, %ld gap, %ld moving, %ld same station)\n", o->camera, p->paired,
-            p->camera_rows, o->settle ? "settle" : "interpolate", p->clock_offset_us / 1000.0,
-            p->clock_estimated ? " estimated" : "", p->no_robot, p->gap, p->moving,
-            p->station_done);
+    fprintf(stderr,
+            PROG ": %s: paired %ld of %ld camera rows (%s, robot = camera %+.1f ms%s; "
+                 "%ld no robot, %ld gap, %ld moving, %ld same station)\n",
+            o->camera, p->paired, p->camera_rows, o->settle ? "settle" : "interpolate",
+            p->clock_offset_us / 1000.0, p->clock_estimated ? " estimated" : "", p->no_robot,
+            p->gap, p->moving, p->station_done);
     if (2 * p->paired < p->camera_rows)
         fprintf(stderr, PROG ": %s: warning: %s\n", o->camera, k->why);
     return NULL;
@@ -1021,8 +1110,7 @@ static const char *read_pairs(const options *o, calib_run *k, long *err_line)
         if (got < 0) err = mdq_csv_error(&k->r);
         else err = read_row(&k->r, &k->c, o, T_robot_ee, T_cam_target, k->why, sizeof k->why);
         if (!err)
-            err = read_cov(&k->r, k->c.has_cov, k->c.cov, o, cov, &got_cov, k->why,
-                           sizeof k->why);
+            err = read_cov(&k->r, k->c.has_cov, k->c.cov, o, cov, &got_cov, k->why, sizeof k->why);
         if (err) break;
         mdq_status s = mdq_he_add_sample(&k->st, T_robot_ee, T_cam_target);
         if (s != MDQ_OK) {
@@ -1030,8 +1118,8 @@ static const char *read_pairs(const options *o, calib_run *k, long *err_line)
             return k->why;
         }
         if ((o->refined || samples < DIAG_CAP) &&
-            store_add(&k->sto, o, T_robot_ee, T_cam_target, got_cov ? cov : NULL, *err_line,
-                      k->why, sizeof k->why) != 0)
+            store_add(&k->sto, o, T_robot_ee, T_cam_target, got_cov ? cov : NULL, *err_line, k->why,
+                      sizeof k->why) != 0)
             return k->why;
         if (o->reprojection && (err = keep_image(k))) break;
         samples++;
@@ -1064,7 +1152,7 @@ static int judge(const options *o, calib_run *k)
         memcpy(k->refined_X, k->j->rr.X, sizeof k->refined_X);
         if (reprojection(o, &k->sto, k->images, k->j, k->detail, &k->rres, &k->rst, k->why,
                          sizeof k->why) != 0) {
-            fprintf(stderr, PROG ": %s\n", k->why);   /* why names its file */
+            fprintf(stderr, PROG ": %s\n", k->why); /* why names its file */
             return -1;
         }
     }
@@ -1085,12 +1173,13 @@ static int build_json(const options *o, calib_run *k)
         mdq_reproj_judge_write(m, "  ", &k->rres, k->rst, k->sto.lines, NULL, k->refined_X);
 #endif
     if (o->robot)
-        fprintf(m, ",\n  \"pairing\": \"%s\",\n  \"camera_rows\": %ld,\n"
+        fprintf(m,
+                ",\n  \"pairing\": \"%s\",\n  \"camera_rows\": %ld,\n"
                 "  \"paired\": %ld,\n  \"clock_offset_us\": %lld,\n"
                 "  \"clock_offset_estimated\": %s,\n  \"clock_correlation\": %.4f",
                 o->settle ? "settle" : "interpolate", k->pinfo.camera_rows, k->pinfo.paired,
-                (long long)k->pinfo.clock_offset_us,
-                k->pinfo.clock_estimated ? "true" : "false", k->pinfo.clock_corr);
+                (long long)k->pinfo.clock_offset_us, k->pinfo.clock_estimated ? "true" : "false",
+                k->pinfo.clock_corr);
     fputs("\n}\n", m);
     int bad = ferror(m);
     if (fclose(m) != 0 || !k->json) bad = 1;
@@ -1119,8 +1208,13 @@ static void fill_fmt_result(const options *o, calib_run *k)
 /* --report FILE; 0 or the exit code 1 (line printed). */
 static int write_report(const options *o, calib_run *k)
 {
-    res_report_input ri = {k->file, &k->jo, k->j, k->sto.buf.samples ? &k->sto.buf : NULL,
-                           k->j->have_refined ? k->detail : NULL, k->sto.lines, k->json,
+    res_report_input ri = {k->file,
+                           &k->jo,
+                           k->j,
+                           k->sto.buf.samples ? &k->sto.buf : NULL,
+                           k->j->have_refined ? k->detail : NULL,
+                           k->sto.lines,
+                           k->json,
                            &k->fr};
     char *html = NULL;
     int bad = res_report_html(&ri, &html, k->why, sizeof k->why) != 0 ||
@@ -1138,9 +1232,10 @@ static int write_result(const options *o, calib_run *k)
     const res_judgement *j = k->j;
     if (o->format != RES_FMT_JSON && !res_judge_usable(j->status)) {
         /* a format a cell pastes must never carry a transform that must not be used */
-        fprintf(stderr, PROG ": %s: %s: %s (no --format %s output; without --format the "
-                "JSON result has the details)\n", k->file, res_judge_status_name(j->status),
-                j->message, res_fmt_name(o->format));
+        fprintf(stderr,
+                PROG ": %s: %s: %s (no --format %s output; without --format the "
+                     "JSON result has the details)\n",
+                k->file, res_judge_status_name(j->status), j->message, res_fmt_name(o->format));
         return -1;
     }
     if (o->format != RES_FMT_JSON &&
@@ -1157,39 +1252,42 @@ static void print_notes(const calib_run *k)
     const res_judgement *j = k->j;
     const char *file = k->file;
     if (j->cov_mismatch > 0.0) /* judge.h: the stated covariances disagree with the fit */
-        fprintf(stderr, PROG ": %s: warning: covariance_scale %.3g: the cov_* columns look "
-                "%.2gx too %s for these residuals (the sigmas are from them)\n", file,
-                j->rr.cov_scale, j->cov_mismatch > 1.0 ? j->cov_mismatch : 1.0 / j->cov_mismatch,
+        fprintf(stderr,
+                PROG ": %s: warning: covariance_scale %.3g: the cov_* columns look "
+                     "%.2gx too %s for these residuals (the sigmas are from them)\n",
+                file, j->rr.cov_scale,
+                j->cov_mismatch > 1.0 ? j->cov_mismatch : 1.0 / j->cov_mismatch,
                 j->cov_mismatch > 1.0 ? "small" : "large");
     if (j->have_refined && j->rr.n_stations > 0 && j->rr.n_stations < j->rr.n_inliers)
-        fprintf(stderr, PROG ": %s: note: %d samples at %d distinct robot poses: their error "
-                "bars treat the samples of one pose as dependent (variance x %.3g rotation, "
-                "x %.3g translation; docs/lib/refine.md, Repeated robot poses)\n", file,
-                (int)j->rr.n_inliers, (int)j->rr.n_stations, j->rr.repeat_factor_rotation,
+        fprintf(stderr,
+                PROG ": %s: note: %d samples at %d distinct robot poses: their error "
+                     "bars treat the samples of one pose as dependent (variance x %.3g rotation, "
+                     "x %.3g translation; docs/lib/refine.md, Repeated robot poses)\n",
+                file, (int)j->rr.n_inliers, (int)j->rr.n_stations, j->rr.repeat_factor_rotation,
                 j->rr.repeat_factor_translation);
     if (j->cov_scaled > 0.0) /* judge.h: the fit scaled the stated covariances */
-        fprintf(stderr, PROG ": %s: note: covariance_factor %.3g: the cov_* columns look "
-                "%.2gx too small (in sigma) for these residuals; the fit scaled them by %.3g "
-                "(docs/lib/refine.md, Robot noise) and the sigmas include it\n", file, j->rr.cov_factor,
-                j->cov_scaled, j->rr.cov_factor);
+        fprintf(stderr,
+                PROG ": %s: note: covariance_factor %.3g: the cov_* columns look "
+                     "%.2gx too small (in sigma) for these residuals; the fit scaled them by %.3g "
+                     "(docs/lib/refine.md, Robot noise) and the sigmas include it\n",
+                file, j->rr.cov_factor, j->cov_scaled, j->rr.cov_factor);
     if (j->have_refined && j->rr.n_cov > 0 && j->rr.n_cov < j->rr.n_samples)
-        fprintf(stderr, PROG ": %s: note: only %d of %d samples have a covariance (cov_*): "
-                "the others weighted by %s (docs/lib/refine.md, Mixed buffers)\n", file,
-                (int)j->rr.n_cov, (int)j->rr.n_samples,
+        fprintf(stderr,
+                PROG ": %s: note: only %d of %d samples have a covariance (cov_*): "
+                     "the others weighted by %s (docs/lib/refine.md, Mixed buffers)\n",
+                file, (int)j->rr.n_cov, (int)j->rr.n_samples,
                 j->rr.n_samples - j->rr.n_cov >= MDQ_REFINE_MIXED_MIN_OWN
                     ? "variances estimated from their own residuals"
                     : "the mean stated variance of the rest");
     if (j->have_refined && j->rr.n_outliers > 0) {
-        fprintf(stderr, PROG ": %s: rejected %d of %d stations as outliers (line%s",
-                file, (int)j->rr.n_outliers, (int)j->rr.n_samples,
-                j->rr.n_outliers > 1 ? "s" : "");
+        fprintf(stderr, PROG ": %s: rejected %d of %d stations as outliers (line%s", file,
+                (int)j->rr.n_outliers, (int)j->rr.n_samples, j->rr.n_outliers > 1 ? "s" : "");
         for (int32_t i = 0, n = 0; i < j->rr.n_samples; i++)
             if (k->detail[i].outlier) fprintf(stderr, "%s%ld", n++ ? ", " : " ", k->sto.lines[i]);
         fputs("); --outliers off keeps them\n", stderr);
     }
     if (j->status != RES_JUDGE_OK)
-        fprintf(stderr, PROG ": %s: %s: %s\n", file, res_judge_status_name(j->status),
-                j->message);
+        fprintf(stderr, PROG ": %s: %s: %s\n", file, res_judge_status_name(j->status), j->message);
 }
 
 /* Reads, judges and writes; returns the exit code (module comment). */

@@ -68,10 +68,14 @@
 
 #define PROG "mdq-detect"
 
-namespace {
+namespace
+{
 
 volatile std::sig_atomic_t g_stop = 0;
-void on_signal(int) { g_stop = 1; }
+void on_signal(int)
+{
+    g_stop = 1;
+}
 
 int usage_error(const std::string &msg)
 {
@@ -107,7 +111,7 @@ struct Parsed {
     int no_refine = 0, quiet = 0;
 };
 
-constexpr double V_POS = 5e-324;   // the smallest positive double: [V_POS, hi] is (0, hi]
+constexpr double V_POS = 5e-324; // the smallest positive double: [V_POS, hi] is (0, hi]
 
 // A number (parse_double) in [lo, hi]; the refusal is the entry's bad text.
 int opt_number(const opt *e, const char *v, char *why, size_t n)
@@ -176,9 +180,10 @@ opt help_entry()
     return o;
 }
 
-const char det_head[] =
-    "usage: " PROG " --intrinsics FILE --board FILE [options] (DIR | IMAGE...)\n"
-    "       " PROG " --intrinsics FILE --board FILE [options] --video DEVICE|URL --rate HZ\n";
+const char det_head[] = "usage: " PROG
+                        " --intrinsics FILE --board FILE [options] (DIR | IMAGE...)\n"
+                        "       " PROG
+                        " --intrinsics FILE --board FILE [options] --video DEVICE|URL --rate HZ\n";
 const char det_tail[] =
     "CSV columns: image,stamp_us,cam_x,cam_y,cam_z,cam_qw,cam_qx,cam_qy,cam_qz,"
     "reprojection_px,tags,cov_00..cov_55 (21 upper-triangle entries of the pose\n"
@@ -216,7 +221,8 @@ int parse_args(int argc, char **argv, Options *o)
         text("publish-url", &o->url, "URL",
              "publish tag_detections_t / target_pose_t (+ target_pose_cov_t)\nover LCM"),
         text("camera", &o->camera, "NAME", "camera name in the LCM messages (default 'camera')"),
-        text("debug-dir", &o->debug_dir, "DIR", "write each image with corners and board axes drawn"),
+        text("debug-dir", &o->debug_dir, "DIR",
+             "write each image with corners and board axes drawn"),
         text("video", &o->video, "DEV|URL",
              "read a camera (device index) or stream/URL with VideoCapture"),
         number("rate", &p.rate, V_POS, 1000, false, "--rate must be in (0, 1000] Hz", "HZ",
@@ -249,17 +255,11 @@ int parse_args(int argc, char **argv, Options *o)
     const opt_table t = {det_head, table, 23, det_tail, OPT_DASH_IS_POSITIONAL, &input};
     opt_error e;
     switch (opt_parse(&t, argc, argv, nullptr, &e)) {
-    case OPT_OK:
-        break;
-    case OPT_HELP_REQUESTED:
-        opt_usage(&t, stdout);
-        return 1;
-    case OPT_E_NO_VALUE:
-        return usage_error(std::string("option ") + e.arg + " needs a value");
-    case OPT_E_BAD_VALUE:
-        return usage_error(e.why);
-    default:
-        return usage_error(std::string("unknown option '") + e.arg + "'");
+    case OPT_OK: break;
+    case OPT_HELP_REQUESTED: opt_usage(&t, stdout); return 1;
+    case OPT_E_NO_VALUE: return usage_error(std::string("option ") + e.arg + " needs a value");
+    case OPT_E_BAD_VALUE: return usage_error(e.why);
+    default: return usage_error(std::string("unknown option '") + e.arg + "'");
     }
     o->rate = p.rate;
     o->max_frames = static_cast<long>(p.max_frames);
@@ -276,7 +276,7 @@ int parse_args(int argc, char **argv, Options *o)
 bool has_image_ext(const std::string &name)
 {
     static const char *const exts[] = {".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".pgm",
-                                       ".ppm", ".pbm", ".webp", ".jp2", ".exr", ".hdr", ".pnm"};
+                                       ".ppm", ".pbm", ".webp", ".jp2", ".exr", ".hdr",  ".pnm"};
     std::string l = name;
     for (char &c : l) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
     for (const char *e : exts) {
@@ -357,14 +357,14 @@ struct Context {
     mdq::TagDetector det;
     mdq_board_pose_options popt;
     FILE *csv = nullptr;
-    FILE *corners = nullptr;  // --corners
+    FILE *corners = nullptr; // --corners
     lcm_t *lcm = nullptr;
     long ok = 0, failed = 0;
 };
 
 void draw_debug(const Context &cx, const cv::Mat &gray, const std::vector<mdq::TagObs> &obs,
-                const std::vector<int> &used, const mdq_board_pose *pose,
-                const std::string &status, const std::string &path)
+                const std::vector<int> &used, const mdq_board_pose *pose, const std::string &status,
+                const std::string &path)
 {
     cv::Mat img;
     cv::cvtColor(gray, img, cv::COLOR_GRAY2BGR);
@@ -393,8 +393,8 @@ void draw_debug(const Context &cx, const cv::Mat &gray, const std::vector<mdq::T
         cv::Vec3d tvec(pose->t[0], pose->t[1], pose->t[2]);
         double len = cx.board.tag_size * (1 + cx.board.tag_spacing) *
                      std::max(1, std::min(cx.board.cols, cx.board.rows) / 2);
-        cv::drawFrameAxes(img, Km, cx.K.ndist ? D : cv::Mat(), rvec, tvec,
-                          static_cast<float>(len), 2);
+        cv::drawFrameAxes(img, Km, cx.K.ndist ? D : cv::Mat(), rvec, tvec, static_cast<float>(len),
+                          2);
     }
     cv::putText(img, status, cv::Point(8, 20), cv::FONT_HERSHEY_SIMPLEX, 0.55,
                 cv::Scalar(0, 255, 255), 1, cv::LINE_AA);
@@ -463,9 +463,9 @@ void process(Context &cx, const cv::Mat &gray, const std::string &name, int64_t 
                       gray.rows, cx.K.width, cx.K.height);
         why = b;
     } else {
-        std::string none_why;   // why nothing usable was found (kalibrgrid.h)
+        std::string none_why; // why nothing usable was found (kalibrgrid.h)
         obs = mdq::detect_board_tags(cx.det, cx.board, gray, cx.K, &none_why);
-        std::vector<int> off_board;  // detected ids the board does not have
+        std::vector<int> off_board; // detected ids the board does not have
         for (mdq::TagObs &o : obs) {
             double c[4][3];
             if (mdq_board_tag_corners(&cx.board, o.id, c) != MDQ_BOARD_OK)
@@ -476,8 +476,8 @@ void process(Context &cx, const cv::Mat &gray, const std::string &name, int64_t 
             why = none_why;
         } else {
             char err[256];
-            mdq_board_status st = mdq::board_pose(cx.board, cx.K, obs, true, true, &cx.popt,
-                                                  &pose, &used, err, sizeof err);
+            mdq_board_status st = mdq::board_pose(cx.board, cx.K, obs, true, true, &cx.popt, &pose,
+                                                  &used, err, sizeof err);
             if (st == MDQ_BOARD_OK) {
                 have_pose = true;
             } else {
@@ -486,8 +486,8 @@ void process(Context &cx, const cv::Mat &gray, const std::string &name, int64_t 
                     why += ": wrong --board?";
                 } else if (2 * off_board.size() > obs.size()) { // most seen are not on it
                     char ids[160];
-                    mdq_board_format_ids(off_board.data(), static_cast<int>(off_board.size()),
-                                         ids, sizeof ids);
+                    mdq_board_format_ids(off_board.data(), static_cast<int>(off_board.size()), ids,
+                                         sizeof ids);
                     why += std::string(" (also seen: ") +
                            (off_board.size() == 1 ? "tag " : "tags ") + ids +
                            ", not on the board: wrong --board?)";
@@ -502,14 +502,13 @@ void process(Context &cx, const cv::Mat &gray, const std::string &name, int64_t 
             std::snprintf(status, sizeof status,
                           "1 tag, rms %.3f px, ambiguity %.2f (other solution %.3f px)",
                           pose.rms_px, pose.ambiguity, pose.alt_rms_px);
-        else
-            std::snprintf(status, sizeof status, "%d tags, rms %.3f px", pose.ntags, pose.rms_px);
+        else std::snprintf(status, sizeof status, "%d tags, rms %.3f px", pose.ntags, pose.rms_px);
         if (!cx.opt.quiet) std::fprintf(stderr, PROG ": %s: %s\n", name.c_str(), status);
         if (cx.csv) {
             std::fprintf(cx.csv, "%s,%lld,%.6f,%.6f,%.6f,%.9f,%.9f,%.9f,%.9f,%.4f,%d",
-                         csv_safe(name).c_str(), static_cast<long long>(stamp),
-                         pose.t[0] * 1000, pose.t[1] * 1000, pose.t[2] * 1000, pose.q[0],
-                         pose.q[1], pose.q[2], pose.q[3], pose.rms_px, pose.ntags);
+                         csv_safe(name).c_str(), static_cast<long long>(stamp), pose.t[0] * 1000,
+                         pose.t[1] * 1000, pose.t[2] * 1000, pose.q[0], pose.q[1], pose.q[2],
+                         pose.q[3], pose.rms_px, pose.ntags);
             double up[MDQ_BOARD_COV_UPPER];
             mdq_board_cov_upper(pose.cov, up);
             for (int i = 0; i < MDQ_BOARD_COV_UPPER; i++) {
@@ -557,7 +556,7 @@ int setup(Context &cx)
     dopt.quad_decimate = o.decimate;
     dopt.nthreads = o.threads;
     dopt.refine = o.refine;
-    dopt.black_border = cx.board.black_border;  // Kalibr boards: 2-cell borders (board.h)
+    dopt.black_border = cx.board.black_border; // Kalibr boards: 2-cell borders (board.h)
     std::string e;
     if (!cx.det.init(cx.board.family, dopt, &e)) {
         std::fprintf(stderr, PROG ": %s: %s\n", o.board.c_str(), e.c_str());
@@ -565,7 +564,7 @@ int setup(Context &cx)
     }
     if (o.csv.empty() && o.url.empty() && o.debug_dir.empty() && o.corners.empty() && !o.quiet)
         std::fprintf(stderr, PROG ": note: no --csv, --publish-url or --debug-dir: poses are "
-                             "only counted\n");
+                                  "only counted\n");
     mdq_board_pose_options_default(&cx.popt);
     if (o.max_ambiguity > 0) cx.popt.max_ambiguity = o.max_ambiguity;
     if (o.max_rms > 0) cx.popt.max_rms_px = o.max_rms;
@@ -602,8 +601,9 @@ int open_outputs(Context &cx)
             return 1;
         }
         std::fputs("image,stamp_us,cam_x,cam_y,cam_z,cam_qw,cam_qx,cam_qy,cam_qz,"
-                   "reprojection_px,tags", cx.csv);
-        for (int i = 0; i < 6; i++)   // board.h POSE COVARIANCE, upper triangle
+                   "reprojection_px,tags",
+                   cx.csv);
+        for (int i = 0; i < 6; i++) // board.h POSE COVARIANCE, upper triangle
             for (int j = i; j < 6; j++) std::fprintf(cx.csv, ",cov_%d%d", i, j);
         std::fputc('\n', cx.csv);
     }
@@ -708,7 +708,8 @@ int finish(Context &cx)
     else if (cx.csv) bad = std::fflush(cx.csv) != 0;
     if (bad) std::fprintf(stderr, PROG ": %s: write error\n", o.csv.c_str());
     if (cx.corners) {
-        int cbad = cx.corners != stdout ? std::fclose(cx.corners) != 0 : std::fflush(cx.corners) != 0;
+        int cbad = cx.corners != stdout ? std::fclose(cx.corners) != 0
+                                        : std::fflush(cx.corners) != 0;
         if (cbad) std::fprintf(stderr, PROG ": %s: write error\n", o.corners.c_str());
         bad = bad || cbad;
     }
@@ -718,7 +719,7 @@ int finish(Context &cx)
     return (cx.ok > 0 && !bad) ? 0 : 1;
 }
 
-}  // namespace
+} // namespace
 
 int main(int argc, char **argv)
 {

@@ -47,7 +47,7 @@ typedef struct {
     int group, samples;
     int64_t utime;
     double dq[8], sigma_rot, sigma_trans, res_rot, res_trans;
-    int usable;           /* status ok / weak with a unit dq: the transform may be used */
+    int usable; /* status ok / weak with a unit dq: the transform may be used */
 } entry;
 
 static mdq_session_t session;
@@ -84,21 +84,21 @@ static void print_session(FILE *f, int yaml)
     }
     session_when(when);
     if (yaml)
-        fprintf(f, "session:\n  session: %d\n  started: \"%s\"\n  started_utime: %lld\n"
-                   "  started_from_sample: %s\n  journal_samples: %lld\n"
-                   "  archived_session: %d\n  archived_samples: %lld\n",
+        fprintf(f,
+                "session:\n  session: %d\n  started: \"%s\"\n  started_utime: %lld\n"
+                "  started_from_sample: %s\n  journal_samples: %lld\n"
+                "  archived_session: %d\n  archived_samples: %lld\n",
                 session.session, when, (long long)session.started_utime,
-                session.started_from_sample ? "true" : "false",
-                (long long)session.journal_samples, session.archived_session,
-                (long long)session.archived_samples);
+                session.started_from_sample ? "true" : "false", (long long)session.journal_samples,
+                session.archived_session, (long long)session.archived_samples);
     else
-        fprintf(f, "  \"session\": {\"session\": %d, \"started\": \"%s\", \"started_utime\": "
-                   "%lld, \"started_from_sample\": %s, \"journal_samples\": %lld, "
-                   "\"archived_session\": %d, \"archived_samples\": %lld}\n",
+        fprintf(f,
+                "  \"session\": {\"session\": %d, \"started\": \"%s\", \"started_utime\": "
+                "%lld, \"started_from_sample\": %s, \"journal_samples\": %lld, "
+                "\"archived_session\": %d, \"archived_samples\": %lld}\n",
                 session.session, when, (long long)session.started_utime,
-                session.started_from_sample ? "true" : "false",
-                (long long)session.journal_samples, session.archived_session,
-                (long long)session.archived_samples);
+                session.started_from_sample ? "true" : "false", (long long)session.journal_samples,
+                session.archived_session, (long long)session.archived_samples);
 }
 
 /* guidance_t on MDQ_GUIDANCE (mdqd; --guidance-channel): the newest per
@@ -170,11 +170,12 @@ static void print_guides(void)
 {
     for (int i = 0; i < nguides; i++) {
         const guide *g = &guides[i];
-        printf("guidance %s (group %d): %d samples, predicted sigma of X now ", g->camera,
-               g->group, g->samples);
+        printf("guidance %s (group %d): %d samples, predicted sigma of X now ", g->camera, g->group,
+               g->samples);
         if (g->sig_rot < 0) printf("unknown (no refined estimate yet)");
-        else printf("%.4f deg, %.3f mm (%s noise)", g->sig_rot * 57.29577951308232, g->sig_trans,
-                    g->noise_estimated ? "estimated" : "assumed");
+        else
+            printf("%.4f deg, %.3f mm (%s noise)", g->sig_rot * 57.29577951308232, g->sig_trans,
+                   g->noise_estimated ? "estimated" : "assumed");
         if (g->plan_stations > 0)
             printf("; plan %d of %d stations visited", g->plan_visited, g->plan_stations);
         if (!strcmp(g->source, "plan-complete")) {
@@ -190,15 +191,15 @@ static void print_guides(void)
         mdq_dq_rotation(g->next, q);
         mdq_fs100_q_to_euler_deg(q, e);
         if (strcmp(g->source, "plan")) {
-            printf("\n  next (%s): rotate %.0f deg about base (%.0f %.0f %.0f) through the board "
-                   "centre -> %.1f %.1f %.1f mm %.2f %.2f %.2f deg; sigma after %.4f deg, %.3f mm\n",
-                   g->source, g->angle * 57.29577951308232, g->axis[0], g->axis[1], g->axis[2],
-                   t[0], t[1], t[2], e[0], e[1], e[2], g->next_rot * 57.29577951308232,
-                   g->next_trans);
+            printf(
+                "\n  next (%s): rotate %.0f deg about base (%.0f %.0f %.0f) through the board "
+                "centre -> %.1f %.1f %.1f mm %.2f %.2f %.2f deg; sigma after %.4f deg, %.3f mm\n",
+                g->source, g->angle * 57.29577951308232, g->axis[0], g->axis[1], g->axis[2], t[0],
+                t[1], t[2], e[0], e[1], e[2], g->next_rot * 57.29577951308232, g->next_trans);
             continue;
         }
-        printf("\n  next (plan): station %d -> %.1f %.1f %.1f mm %.2f %.2f %.2f deg", g->next_station,
-               t[0], t[1], t[2], e[0], e[1], e[2]);
+        printf("\n  next (plan): station %d -> %.1f %.1f %.1f mm %.2f %.2f %.2f deg",
+               g->next_station, t[0], t[1], t[2], e[0], e[1], e[2]);
         if (has_axis(g))
             printf(" (rotate %.0f deg about base (%.2f %.2f %.2f) from the current pose)",
                    g->angle * 57.29577951308232, g->axis[0], g->axis[1], g->axis[2]);
@@ -232,34 +233,68 @@ static void print_guides_struct(FILE *f, int yaml)
         if (yaml) fputs("  - camera: ", f);
         else fputs(i ? ",\n    {\"camera\": " : "\n    {\"camera\": ", f);
         res_json_string(f, g->camera);
-        KEY("group"); fprintf(f, "%d", g->group);
-        KEY("setup"); res_json_string(f, g->setup);
-        KEY("utime"); fprintf(f, "%lld", (long long)g->utime);
-        KEY("samples"); fprintf(f, "%d", g->samples);
-        KEY("sigma_rotation_rad"); if (sg) res_json_number(f, g->sig_rot); else fputs("null", f);
-        KEY("sigma_translation_mm"); if (sg) res_json_number(f, g->sig_trans); else fputs("null", f);
-        KEY("noise_estimated"); fputs(g->noise_estimated ? "true" : "false", f);
-        KEY("noise_rotation_rad"); res_json_number(f, g->noise_rot);
-        KEY("noise_translation_mm"); res_json_number(f, g->noise_trans);
-        KEY("next_source"); res_json_string(f, g->source);
-        KEY("plan_stations"); fprintf(f, "%d", g->plan_stations);
-        KEY("plan_visited"); fprintf(f, "%d", g->plan_visited);
-        KEY("plan_complete"); fputs(!strcmp(g->source, "plan-complete") ? "true" : "false", f);
-        KEY("next_station"); if (g->next_station > 0) fprintf(f, "%d", g->next_station); else fputs("null", f);
-        KEY("next_robot_dq"); if (nx) res_json_array(f, c, 8); else fputs("null", f);
-        KEY("next_translation_mm"); if (nx) res_json_array(f, t, 3); else fputs("null", f);
-        KEY("next_pendant_deg"); if (nx) res_json_array(f, e, 3); else fputs("null", f);
-        KEY("rotate_axis"); if (ax) res_json_array(f, g->axis, 3); else fputs("null", f);
-        KEY("rotate_angle_rad"); if (ax) res_json_number(f, g->angle); else fputs("null", f);
-        KEY("next_sigma_rotation_rad"); if (ns) res_json_number(f, g->next_rot); else fputs("null", f);
-        KEY("next_sigma_translation_mm"); if (ns) res_json_number(f, g->next_trans); else fputs("null", f);
+        KEY("group");
+        fprintf(f, "%d", g->group);
+        KEY("setup");
+        res_json_string(f, g->setup);
+        KEY("utime");
+        fprintf(f, "%lld", (long long)g->utime);
+        KEY("samples");
+        fprintf(f, "%d", g->samples);
+        KEY("sigma_rotation_rad");
+        if (sg) res_json_number(f, g->sig_rot);
+        else fputs("null", f);
+        KEY("sigma_translation_mm");
+        if (sg) res_json_number(f, g->sig_trans);
+        else fputs("null", f);
+        KEY("noise_estimated");
+        fputs(g->noise_estimated ? "true" : "false", f);
+        KEY("noise_rotation_rad");
+        res_json_number(f, g->noise_rot);
+        KEY("noise_translation_mm");
+        res_json_number(f, g->noise_trans);
+        KEY("next_source");
+        res_json_string(f, g->source);
+        KEY("plan_stations");
+        fprintf(f, "%d", g->plan_stations);
+        KEY("plan_visited");
+        fprintf(f, "%d", g->plan_visited);
+        KEY("plan_complete");
+        fputs(!strcmp(g->source, "plan-complete") ? "true" : "false", f);
+        KEY("next_station");
+        if (g->next_station > 0) fprintf(f, "%d", g->next_station);
+        else fputs("null", f);
+        KEY("next_robot_dq");
+        if (nx) res_json_array(f, c, 8);
+        else fputs("null", f);
+        KEY("next_translation_mm");
+        if (nx) res_json_array(f, t, 3);
+        else fputs("null", f);
+        KEY("next_pendant_deg");
+        if (nx) res_json_array(f, e, 3);
+        else fputs("null", f);
+        KEY("rotate_axis");
+        if (ax) res_json_array(f, g->axis, 3);
+        else fputs("null", f);
+        KEY("rotate_angle_rad");
+        if (ax) res_json_number(f, g->angle);
+        else fputs("null", f);
+        KEY("next_sigma_rotation_rad");
+        if (ns) res_json_number(f, g->next_rot);
+        else fputs("null", f);
+        KEY("next_sigma_translation_mm");
+        if (ns) res_json_number(f, g->next_trans);
+        else fputs("null", f);
 #undef KEY
         fputs(yaml ? "\n" : "}", f);
     }
     if (!yaml) fputs(nguides ? "\n  ],\n" : "],\n", f);
 }
 
-static int usable_status(const char *s) { return !strcmp(s, "ok") || !strcmp(s, "weak"); }
+static int usable_status(const char *s)
+{
+    return !strcmp(s, "ok") || !strcmp(s, "weak");
+}
 
 static entry entries[MAX_ENTRIES];
 static int nentries, nbad, nmsgs;
@@ -360,7 +395,9 @@ static void print_entry(FILE *f, format fmt, const entry *e, const double dq[8],
                         status);
             return;
         }
-        fprintf(f, "  %s dual quaternion [w x y z | w' x' y' z']: %.9f %.9f %.9f %.9f | %.6f %.6f %.6f %.6f\n",
+        fprintf(f,
+                "  %s dual quaternion [w x y z | w' x' y' z']: %.9f %.9f %.9f %.9f | %.6f %.6f "
+                "%.6f %.6f\n",
                 tr, c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7]);
         fprintf(f, "  translation mm: %.3f %.3f %.3f\n", t[0], t[1], t[2]);
         if (e && e->res_rot >= 0)
@@ -368,8 +405,7 @@ static void print_entry(FILE *f, format fmt, const entry *e, const double dq[8],
         if (e && e->sigma_rot >= 0)
             fprintf(f, "  sigma: %.3g rad (%.3g deg), %.3g mm\n", e->sigma_rot,
                     e->sigma_rot * 57.29577951308232, e->sigma_trans);
-        else if (e)
-            fputs("  sigma: none (no error bars for this estimate)\n", f);
+        else if (e) fputs("  sigma: none (no error bars for this estimate)\n", f);
         return;
     }
     if (fmt == JSON) {
@@ -385,29 +421,37 @@ static void print_entry(FILE *f, format fmt, const entry *e, const double dq[8],
         fputs(", \"status\": ", f);
         res_json_string(f, status);
         fprintf(f, ", \"samples\": %d,\n     \"dual_quaternion\": ", e ? e->samples : 0);
-        if (use) res_json_array(f, c, 8); else fputs("null", f);
+        if (use) res_json_array(f, c, 8);
+        else fputs("null", f);
         fputs(", \"rotation_quaternion\": ", f);
-        if (use) res_json_array(f, c, 4); else fputs("null", f);
+        if (use) res_json_array(f, c, 4);
+        else fputs("null", f);
         fputs(", \"translation_mm\": ", f);
-        if (use) res_json_array(f, t, 3); else fputs("null", f);
+        if (use) res_json_array(f, t, 3);
+        else fputs("null", f);
         if (e) {
             int r = use && e->res_rot >= 0, sg = use && e->sigma_rot >= 0;
             fputs(",\n     \"residual_rotation_rad\": ", f);
-            if (r) res_json_number(f, e->res_rot); else fputs("null", f);
+            if (r) res_json_number(f, e->res_rot);
+            else fputs("null", f);
             fputs(", \"residual_translation_mm\": ", f);
-            if (r) res_json_number(f, e->res_trans); else fputs("null", f);
+            if (r) res_json_number(f, e->res_trans);
+            else fputs("null", f);
             fputs(", \"sigma_rotation_rad\": ", f);
-            if (sg) res_json_number(f, e->sigma_rot); else fputs("null", f);
+            if (sg) res_json_number(f, e->sigma_rot);
+            else fputs("null", f);
             fputs(", \"sigma_translation_mm\": ", f);
-            if (sg) res_json_number(f, e->sigma_trans); else fputs("null", f);
+            if (sg) res_json_number(f, e->sigma_trans);
+            else fputs("null", f);
         }
         fputs(last ? "}\n" : "},\n", f);
         return;
     }
-    fprintf(f, "  - camera: \"%s\"\n    group: %d\n    setup: %s\n    transform: %s\n"
-               "    Y_transform: %s\n    status: %s\n    samples: %d\n",
-            name, e ? e->group : 0, e ? e->setup : "camera-to-camera", tr, yn ? yn : "null",
-            status, e ? e->samples : 0);
+    fprintf(f,
+            "  - camera: \"%s\"\n    group: %d\n    setup: %s\n    transform: %s\n"
+            "    Y_transform: %s\n    status: %s\n    samples: %d\n",
+            name, e ? e->group : 0, e ? e->setup : "camera-to-camera", tr, yn ? yn : "null", status,
+            e ? e->samples : 0);
     if (!use) {
         fputs("    dual_quaternion: null\n    translation_mm: null\n", f);
         if (e) fputs("    sigma_rotation_rad: null\n    sigma_translation_mm: null\n", f);
@@ -420,15 +464,14 @@ static void print_entry(FILE *f, format fmt, const entry *e, const double dq[8],
         fprintf(f, "    residual_rotation_rad: %.17g\n    residual_translation_mm: %.17g\n",
                 e->res_rot, e->res_trans);
     if (e && e->sigma_rot >= 0)
-        fprintf(f, "    sigma_rotation_rad: %.17g\n    sigma_translation_mm: %.17g\n",
-                e->sigma_rot, e->sigma_trans);
-    else if (e)
-        fputs("    sigma_rotation_rad: null\n    sigma_translation_mm: null\n", f);
+        fprintf(f, "    sigma_rotation_rad: %.17g\n    sigma_translation_mm: %.17g\n", e->sigma_rot,
+                e->sigma_trans);
+    else if (e) fputs("    sigma_rotation_rad: null\n    sigma_translation_mm: null\n", f);
 }
 
 /* --csv: fs100_pose_t -> one robot CSV row each (mdq-calibrate --robot's input) */
 static FILE *csv_out;
-static int csv_group;          /* 0 = every group */
+static int csv_group; /* 0 = every group */
 static long csv_rows, csv_bad;
 
 static void pose_handler(const lcm_recv_buf_t *rbuf, const char *chan, void *user)
@@ -462,8 +505,10 @@ static int print_formatted(res_fmt f, const char *parent, const char *child, int
     int ncam = 0, nout = 0;
     for (int i = 0; i < nentries; i++) ncam += is_camera(&entries[i]);
     if (child && ncam > 1) {
-        fprintf(stderr, "mdq-emit: --child-frame names one camera's frame but %d cameras have a "
-                "calibration: leave it out (each camera's name is then its frame)\n", ncam);
+        fprintf(stderr,
+                "mdq-emit: --child-frame names one camera's frame but %d cameras have a "
+                "calibration: leave it out (each camera's name is then its frame)\n",
+                ncam);
         return -1;
     }
     for (int i = 0; i < nentries; i++) {
@@ -494,8 +539,8 @@ static int print_formatted(res_fmt f, const char *parent, const char *child, int
             fprintf(stderr, "mdq-emit: camera %s: %s\n", e->camera, why);
             continue;
         }
-        if (nout++) fputs(f == RES_FMT_EASY_HANDEYE || f == RES_FMT_EASY_HANDEYE2 ? "---\n" : "\n",
-                          stdout);
+        if (nout++)
+            fputs(f == RES_FMT_EASY_HANDEYE || f == RES_FMT_EASY_HANDEYE2 ? "---\n" : "\n", stdout);
         fputs(text, stdout);
         free(text);
     }
@@ -506,10 +551,10 @@ static int print_formatted(res_fmt f, const char *parent, const char *child, int
 
 typedef struct {
     const char *url, *logfile, *channel, *csv_path, *guidance_channel;
-    int fmt;                       /* format: --json / --yaml / --format json|yaml */
-    res_fmt pfmt;                  /* --format */
+    int fmt;      /* format: --json / --yaml / --format json|yaml */
+    res_fmt pfmt; /* --format */
     const char *parent, *child;
-    int units_out_m;               /* -1 not given, 0 mm, 1 m */
+    int units_out_m; /* -1 not given, 0 mm, 1 m */
     double timeout;
     long count;
     int watch;
@@ -527,8 +572,11 @@ static int opt_format(const opt *e, const char *v, char *why, size_t n)
 static int opt_frame(const opt *e, const char *v, char *why, size_t n)
 {
     if (!res_fmt_frame_valid(v))
-        return snprintf(why, n, "bad --%s '%.64s' (1 to %d characters of A-Z a-z 0-9 _ /, "
-                        "starting with a letter or _)", e->name, v, RES_FMT_FRAME_MAX), 1;
+        return snprintf(why, n,
+                        "bad --%s '%.64s' (1 to %d characters of A-Z a-z 0-9 _ /, "
+                        "starting with a letter or _)",
+                        e->name, v, RES_FMT_FRAME_MAX),
+               1;
     *(const char **)e->dest = v;
     return 0;
 }
@@ -606,51 +654,72 @@ static int parse_args(int argc, char **argv, emit_args *a)
     a->units_out_m = -1;
     a->timeout = 10;
     const opt table[] = {
-        {.name = "lcm-url", .kind = OPT_STRING, .dest = &a->url,
+        {.name = "lcm-url",
+         .kind = OPT_STRING,
+         .dest = &a->url,
          .help = "[--lcm-url URL | LOGFILE] "},
         {.name = "channel", .kind = OPT_STRING, .dest = &a->channel, .help = "[--channel NAME] "},
-        {.name = "json", .kind = OPT_FLAG, .dest = &a->fmt, .lo = JSON,
+        {.name = "json",
+         .kind = OPT_FLAG,
+         .dest = &a->fmt,
+         .lo = JSON,
          .help = "[--json | --yaml]" NL},
         {.name = "yaml", .kind = OPT_FLAG, .dest = &a->fmt, .lo = YAML},
-        {.name = "timeout", .kind = OPT_CUSTOM, .dest = &a->timeout, .fn = opt_timeout,
+        {.name = "timeout",
+         .kind = OPT_CUSTOM,
+         .dest = &a->timeout,
+         .fn = opt_timeout,
          .help = "[--timeout S] "},
-        {.name = "count", .kind = OPT_CUSTOM, .dest = &a->count, .fn = opt_count,
+        {.name = "count",
+         .kind = OPT_CUSTOM,
+         .dest = &a->count,
+         .fn = opt_count,
          .help = "[--count N] "},
-        {.name = "csv", .kind = OPT_STRING, .dest = &a->csv_path,
+        {.name = "csv",
+         .kind = OPT_STRING,
+         .dest = &a->csv_path,
          .help = "[--csv FILE [--group N]] "},
         {.name = "group", .kind = OPT_CUSTOM, .fn = opt_group},
         {.name = "watch", .kind = OPT_FLAG, .dest = &a->watch, .help = "[--watch]" NL},
-        {.name = "guidance-channel", .kind = OPT_CUSTOM, .dest = &a->guidance_channel,
-         .fn = opt_guidance_channel, .help = "[--guidance-channel NAME]" NL},
-        {.name = "format", .kind = OPT_CUSTOM, .dest = a, .fn = opt_format,
+        {.name = "guidance-channel",
+         .kind = OPT_CUSTOM,
+         .dest = &a->guidance_channel,
+         .fn = opt_guidance_channel,
+         .help = "[--guidance-channel NAME]" NL},
+        {.name = "format",
+         .kind = OPT_CUSTOM,
+         .dest = a,
+         .fn = opt_format,
          .help = "[--format " RES_FMT_NAMES "]" NL},
-        {.name = "parent-frame", .kind = OPT_CUSTOM, .dest = &a->parent, .fn = opt_frame,
+        {.name = "parent-frame",
+         .kind = OPT_CUSTOM,
+         .dest = &a->parent,
+         .fn = opt_frame,
          .help = "[--parent-frame NAME] "},
-        {.name = "child-frame", .kind = OPT_CUSTOM, .dest = &a->child, .fn = opt_frame,
+        {.name = "child-frame",
+         .kind = OPT_CUSTOM,
+         .dest = &a->child,
+         .fn = opt_frame,
          .help = "[--child-frame NAME] "},
-        {.name = "units-out", .kind = OPT_CUSTOM, .dest = &a->units_out_m, .fn = opt_units_out,
+        {.name = "units-out",
+         .kind = OPT_CUSTOM,
+         .dest = &a->units_out_m,
+         .fn = opt_units_out,
          .help = "[--units-out mm|m]\n"},
         {.name = "help", .short_name = 'h', .kind = OPT_HELP},
         OPT_END};
     const opt logfile = {.name = "LOGFILE", .kind = OPT_STRING, .dest = &a->logfile};
-    const opt_table t = {"usage: mdq-emit ", table, 0, emit_tail, OPT_UNKNOWN_NEEDS_VALUE,
-                         &logfile};
+    const opt_table t = {"usage: mdq-emit ",      table,   0, emit_tail,
+                         OPT_UNKNOWN_NEEDS_VALUE, &logfile};
     opt_error e;
     switch (opt_parse(&t, argc, argv, NULL, &e)) {
-    case OPT_OK:
-        return 0;
-    case OPT_HELP_REQUESTED:
-        opt_usage(&t, stdout);
-        return 1;
+    case OPT_OK: return 0;
+    case OPT_HELP_REQUESTED: opt_usage(&t, stdout); return 1;
     case OPT_E_NO_VALUE:
         fprintf(stderr, "mdq-emit: %s needs a value (see --help)\n", e.arg);
         return 2;
-    case OPT_E_BAD_VALUE:
-        fprintf(stderr, "mdq-emit: %s\n", e.why);
-        return 2;
-    default:
-        fprintf(stderr, "mdq-emit: unknown option %s (see --help)\n", e.arg);
-        return 2;
+    case OPT_E_BAD_VALUE: fprintf(stderr, "mdq-emit: %s\n", e.why); return 2;
+    default: fprintf(stderr, "mdq-emit: unknown option %s (see --help)\n", e.arg); return 2;
     }
 }
 #undef NL
@@ -659,7 +728,9 @@ static int parse_args(int argc, char **argv, emit_args *a)
 static int check_args(emit_args *a)
 {
     if (a->watch && (a->csv_path || a->fmt != TEXT || a->pfmt != RES_FMT_TEXT)) {
-        fprintf(stderr, "mdq-emit: --watch is a terminal view: not with --csv, --json, --yaml or --format\n");
+        fprintf(
+            stderr,
+            "mdq-emit: --watch is a terminal view: not with --csv, --json, --yaml or --format\n");
         return 2;
     }
     if (a->units_out_m >= 0 && a->pfmt != RES_FMT_MATRIX) {
@@ -729,8 +800,10 @@ static int finish_csv(const char *path)
 {
     int bad = ferror(csv_out);
     if ((csv_out == stdout ? fflush(csv_out) : fclose(csv_out)) != 0) bad = 1;
-    fprintf(stderr, "mdq-emit: %ld robot poses -> %s (%ld dropped: bad, other group or "
-            "frame)\n", csv_rows, path, csv_bad);
+    fprintf(stderr,
+            "mdq-emit: %ld robot poses -> %s (%ld dropped: bad, other group or "
+            "frame)\n",
+            csv_rows, path, csv_bad);
     if (bad) {
         fprintf(stderr, "mdq-emit: %s: write error\n", path);
         return 1;
@@ -749,8 +822,7 @@ static void find_cam_to_cam(double c2c[8], char *name, size_t n)
         for (int b = a + 1; b < nentries && !name[0]; b++) {
             const entry *ea = &entries[a], *eb = &entries[b];
             if (!strcmp(ea->setup, "eye-to-hand") && !strcmp(eb->setup, "eye-to-hand") &&
-                ea->usable && eb->usable &&
-                strcmp(ea->camera, eb->camera) &&
+                ea->usable && eb->usable && strcmp(ea->camera, eb->camera) &&
                 mdq_he_cam_to_cam(ea->dq, eb->dq, c2c) == MDQ_OK)
                 snprintf(name, n, "%.*s->%.*s", MDQD_STRING_MAX - 1, ea->camera,
                          MDQD_STRING_MAX - 1, eb->camera);
@@ -784,7 +856,8 @@ static void print_calibrations(format fmt, int ncal)
     if (fmt == YAML) fputs("relations:\n", stdout);
     if (fmt == TEXT) fputs("\n", stdout);
     int nrel = 0, printed = 0;
-    for (int i = 0; i < nentries; i++) nrel += !is_camera(&entries[i]) && strcmp(entries[i].camera, c2c_name);
+    for (int i = 0; i < nentries; i++)
+        nrel += !is_camera(&entries[i]) && strcmp(entries[i].camera, c2c_name);
     if (c2c_name[0]) print_entry(stdout, fmt, NULL, c2c, c2c_name, nrel == 0);
     for (int i = 0; i < nentries; i++)
         if (!is_camera(&entries[i]) && strcmp(entries[i].camera, c2c_name))
@@ -805,7 +878,7 @@ static int print_results(const emit_args *a)
                 a->channel, nmsgs, nbad);
         return 1;
     }
-    if (a->pfmt > RES_FMT_TEXT) {   /* a format a cell pastes: usable cameras only */
+    if (a->pfmt > RES_FMT_TEXT) { /* a format a cell pastes: usable cameras only */
         int nout = print_formatted(a->pfmt, a->parent, a->child, a->units_out_m > 0);
         if (nout < 0) return 2;
         if (nbad) fprintf(stderr, "mdq-emit: %d bad messages dropped\n", nbad);
@@ -828,13 +901,14 @@ static int print_results(const emit_args *a)
     }
     if (nbad) fprintf(stderr, "mdq-emit: %d bad messages dropped\n", nbad);
     if (nbad_guide) fprintf(stderr, "mdq-emit: %d bad guidance messages dropped\n", nbad_guide);
-    if (nbad_session)
-        fprintf(stderr, "mdq-emit: %d bad session messages dropped\n", nbad_session);
+    if (nbad_session) fprintf(stderr, "mdq-emit: %d bad session messages dropped\n", nbad_session);
     int nuse = 0;
     for (int i = 0; i < nentries; i++) nuse += is_camera(&entries[i]) && entries[i].usable;
     if (nuse == 0) {
-        fprintf(stderr, "mdq-emit: no usable estimate for any camera (%d calibration%s, none "
-                        "ok or weak)\n", ncal, ncal == 1 ? "" : "s");
+        fprintf(stderr,
+                "mdq-emit: no usable estimate for any camera (%d calibration%s, none "
+                "ok or weak)\n",
+                ncal, ncal == 1 ? "" : "s");
         return 1;
     }
     return 0;

@@ -56,11 +56,11 @@
 #include "hses_file.h"
 #include "opt.h"
 
-#define LOST_AFTER 3             /* silent requests in a row before "controller lost" */
+#define LOST_AFTER 3 /* silent requests in a row before "controller lost" */
 #define PROBE_MIN_MS 250
 #define PROBE_MAX_MS 2000
 #define TIMEOUT_MAX_MS 2000
-#define UPLOAD_TIMEOUT_MS 1000   /* --upload-job: per packet, unless --timeout-ms is given */
+#define UPLOAD_TIMEOUT_MS 1000 /* --upload-job: per packet, unless --timeout-ms is given */
 
 typedef struct {
     const char *host_port;
@@ -69,15 +69,15 @@ typedef struct {
     double rate_hz;
     int groups[MDQ_HSES_MAX_GROUP];
     int n_groups;
-    int max_groups;             /* groups the controller has (--max-groups, default 2) */
+    int max_groups; /* groups the controller has (--max-groups, default 2) */
     const char *url;
     const char *channel;
     int timeout_ms;
     int retries;
     double stats_s;
-    const char *upload_job;     /* --upload-job FILE: write it to the controller and exit */
-    int replace;                /* --replace: delete the controller's file of that name first */
-    int file_port;              /* --file-port (HSES file control, default 10041) */
+    const char *upload_job; /* --upload-job FILE: write it to the controller and exit */
+    int replace;            /* --replace: delete the controller's file of that name first */
+    int file_port;          /* --file-port (HSES file control, default 10041) */
     int timeout_given;
 } options;
 
@@ -85,7 +85,7 @@ typedef struct {
     unsigned long requests, replies, published, publish_errors;
     unsigned long timeouts, io_errors, bad_request_id, late, bad_status, malformed;
     unsigned long status_ok, lost_events;
-    unsigned long published_group[MDQ_HSES_MAX_GROUP + 1];   /* index = group */
+    unsigned long published_group[MDQ_HSES_MAX_GROUP + 1]; /* index = group */
 } counters;
 
 typedef struct {
@@ -94,21 +94,21 @@ typedef struct {
     lcm_t *lcm;
     uint8_t next_id;
     counters c;
-    int silent;                 /* consecutive requests with no answer at all */
-    int lost;                   /* 1 while the controller is considered lost */
+    int silent; /* consecutive requests with no answer at all */
+    int lost;   /* 1 while the controller is considered lost */
     double lost_since;
     int probe_ms;
     int resolve_logged;
-    uint16_t last_added[2];     /* last logged added status: [0] status, [1] position */
+    uint16_t last_added[2]; /* last logged added status: [0] status, [1] position */
     uint8_t last_status[2];
-    double start, last_stats;   /* monotonic s: start, the previous stats line */
+    double start, last_stats; /* monotonic s: start, the previous stats line */
     unsigned long published_at_stats[MDQ_HSES_MAX_GROUP + 1];
 } bridge;
 
 /* ------------------------------------------------------------ signals ---- */
 
 static volatile sig_atomic_t g_stop = 0;
-static int g_wake[2] = { -1, -1 };  /* self-pipe: the handler wakes any poll() */
+static int g_wake[2] = {-1, -1}; /* self-pipe: the handler wakes any poll() */
 
 static void on_signal(int sig)
 {
@@ -205,7 +205,7 @@ static int parse_controller(const char *s, char *host, size_t hcap, char *port, 
     } else {
         colon = strchr(s, ':');
         if (colon && strchr(colon + 1, ':')) {
-            he = s + strlen(s);             /* bare IPv6 literal */
+            he = s + strlen(s); /* bare IPv6 literal */
         } else if (colon) {
             he = colon;
             if (parse_int(colon + 1, 1, 65535, &p) != 0) return -1;
@@ -274,20 +274,30 @@ static int opt_channel(const opt *e, const char *v, char *why, size_t n)
     return 0;
 }
 
-static const char fs_tail[] =
-    "Reads a Yaskawa FS100 over HSES (UDP, default port " STR(MDQ_HSES_PORT) ") and publishes\n"
-    "mdq.fs100_pose_t (base frame, the TCP of the controller's tool, um / 0.0001 deg)\n"
-    "on LCM. Defaults: rate 10 Hz, groups 1, max groups 2 (--groups must lie in\n"
-    "1..N; give --max-groups N, up to " STR(MDQ_HSES_MAX_GROUP) ", for a controller with "
-    "more), channel\n"
-    "FS100_POSE, LCM default URL, timeout 100 ms, 2 retries, stats every 10 s (one\n"
-    "line of counters and the achieved rate per group, also while the controller\n"
-    "is lost). Runs until SIGINT / SIGTERM, then exits 0.\n"
-    "--upload-job writes FILE (NAME.JBI, e.g. mdq-plan's job) to the controller over\n"
-    "HSES file control (UDP port --file-port, default " STR(MDQ_HSES_FILE_PORT) ") and exits 0 when it is\n"
-    "written, 1 when refused (one line: why, and what to do); an existing job of\n"
-    "that name is only replaced with --replace (deleted first). The controller\n"
-    "must be in remote mode.\n";
+static const char fs_tail[] = "Reads a Yaskawa FS100 over HSES (UDP, default port " STR(
+    MDQ_HSES_PORT) ") and publishes\n"
+                   "mdq.fs100_pose_t (base frame, the TCP of the controller's tool, um / 0.0001 "
+                   "deg)\n"
+                   "on LCM. Defaults: rate 10 Hz, groups 1, max groups 2 (--groups must lie in\n"
+                   "1..N; give --max-groups N, up to " STR(
+                       MDQ_HSES_MAX_GROUP) ", for a controller with "
+                                           "more), channel\n"
+                                           "FS100_POSE, LCM default URL, timeout 100 ms, 2 "
+                                           "retries, stats every 10 s (one\n"
+                                           "line of counters and the achieved rate per group, also "
+                                           "while the controller\n"
+                                           "is lost). Runs until SIGINT / SIGTERM, then exits 0.\n"
+                                           "--upload-job writes FILE (NAME.JBI, e.g. mdq-plan's "
+                                           "job) to the controller over\n"
+                                           "HSES file control (UDP port --file-port, default " STR(
+                                               MDQ_HSES_FILE_PORT) ") and exits 0 when it is\n"
+                                                                   "written, 1 when refused (one "
+                                                                   "line: why, and what to do); an "
+                                                                   "existing job of\n"
+                                                                   "that name is only replaced "
+                                                                   "with --replace (deleted "
+                                                                   "first). The controller\n"
+                                                                   "must be in remote mode.\n";
 
 #define NL "\n                 " /* a new line of the synopsis, under "mdq-fs100" */
 
@@ -296,54 +306,93 @@ static int read_options(int argc, char **argv, options *o, int *max_given)
 {
     int max_groups = -1;
     const opt table[] = {
-        {.name = "controller", .kind = OPT_CUSTOM, .dest = o, .fn = opt_controller,
+        {.name = "controller",
+         .kind = OPT_CUSTOM,
+         .dest = o,
+         .fn = opt_controller,
          .help = "--controller HOST[:PORT] "},
-        {.name = "rate", .kind = OPT_DOUBLE, .dest = &o->rate_hz, .lo = 0.01, .hi = 1000,
-         .bad = "--rate must be in [0.01, 1000] Hz", .help = "[--rate HZ] "},
-        {.name = "groups", .kind = OPT_CUSTOM, .dest = o, .fn = opt_groups,
+        {.name = "rate",
+         .kind = OPT_DOUBLE,
+         .dest = &o->rate_hz,
+         .lo = 0.01,
+         .hi = 1000,
+         .bad = "--rate must be in [0.01, 1000] Hz",
+         .help = "[--rate HZ] "},
+        {.name = "groups",
+         .kind = OPT_CUSTOM,
+         .dest = o,
+         .fn = opt_groups,
          .help = "[--groups 1,2]" NL},
-        {.name = "max-groups", .kind = OPT_CUSTOM, .dest = &max_groups, .lo = 1,
-         .hi = MDQ_HSES_MAX_GROUP, .fn = opt_int,
+        {.name = "max-groups",
+         .kind = OPT_CUSTOM,
+         .dest = &max_groups,
+         .lo = 1,
+         .hi = MDQ_HSES_MAX_GROUP,
+         .fn = opt_int,
          .bad = "--max-groups must be in [1, " STR(MDQ_HSES_MAX_GROUP) "]",
          .help = "[--max-groups N] "},
-        {.name = "publish-url", .kind = OPT_STRING, .dest = &o->url,
+        {.name = "publish-url",
+         .kind = OPT_STRING,
+         .dest = &o->url,
          .help = "[--publish-url URL] "},
-        {.name = "channel", .kind = OPT_CUSTOM, .dest = &o->channel, .fn = opt_channel,
+        {.name = "channel",
+         .kind = OPT_CUSTOM,
+         .dest = &o->channel,
+         .fn = opt_channel,
          .help = "[--channel NAME]" NL},
-        {.name = "timeout-ms", .kind = OPT_CUSTOM, .dest = &o->timeout_ms, .lo = 1,
-         .hi = TIMEOUT_MAX_MS, .fn = opt_int,
+        {.name = "timeout-ms",
+         .kind = OPT_CUSTOM,
+         .dest = &o->timeout_ms,
+         .lo = 1,
+         .hi = TIMEOUT_MAX_MS,
+         .fn = opt_int,
          .bad = "--timeout-ms must be in [1, " STR(TIMEOUT_MAX_MS) "]",
          .help = "[--timeout-ms MS] "},
-        {.name = "retries", .kind = OPT_CUSTOM, .dest = &o->retries, .lo = 0, .hi = 10,
-         .fn = opt_int, .bad = "--retries must be in [0, 10]", .help = "[--retries N] "},
-        {.name = "stats", .kind = OPT_DOUBLE, .dest = &o->stats_s, .lo = 0, .hi = 86400,
-         .bad = "--stats must be in [0, 86400] s", .help = "[--stats SECONDS]\n"},
-        {.name = "upload-job", .kind = OPT_STRING, .dest = &o->upload_job,
+        {.name = "retries",
+         .kind = OPT_CUSTOM,
+         .dest = &o->retries,
+         .lo = 0,
+         .hi = 10,
+         .fn = opt_int,
+         .bad = "--retries must be in [0, 10]",
+         .help = "[--retries N] "},
+        {.name = "stats",
+         .kind = OPT_DOUBLE,
+         .dest = &o->stats_s,
+         .lo = 0,
+         .hi = 86400,
+         .bad = "--stats must be in [0, 86400] s",
+         .help = "[--stats SECONDS]\n"},
+        {.name = "upload-job",
+         .kind = OPT_STRING,
+         .dest = &o->upload_job,
          .help = "       mdq-fs100 --controller HOST --upload-job FILE.JBI [--replace]" NL},
         {.name = "replace", .kind = OPT_FLAG, .dest = &o->replace, .help = NULL},
-        {.name = "file-port", .kind = OPT_CUSTOM, .dest = &o->file_port, .lo = 1, .hi = 65535,
-         .fn = opt_int, .bad = "--file-port must be in [1, 65535]",
+        {.name = "file-port",
+         .kind = OPT_CUSTOM,
+         .dest = &o->file_port,
+         .lo = 1,
+         .hi = 65535,
+         .fn = opt_int,
+         .bad = "--file-port must be in [1, 65535]",
          .help = "[--file-port PORT]\n"},
         {.name = "help", .short_name = 'h', .kind = OPT_HELP},
         OPT_END};
-    const opt_table t = {"usage: mdq-fs100 ", table, 0, fs_tail,
-                         OPT_UNKNOWN_NEEDS_VALUE | OPT_POSITIONAL_IS_OPTION, NULL};
+    const opt_table t = {"usage: mdq-fs100 ",
+                         table,
+                         0,
+                         fs_tail,
+                         OPT_UNKNOWN_NEEDS_VALUE | OPT_POSITIONAL_IS_OPTION,
+                         NULL};
     opt_error e;
     switch (opt_parse(&t, argc, argv, NULL, &e)) {
-    case OPT_OK:
-        break;
-    case OPT_HELP_REQUESTED:
-        opt_usage(&t, stdout);
-        exit(0);
+    case OPT_OK: break;
+    case OPT_HELP_REQUESTED: opt_usage(&t, stdout); exit(0);
     case OPT_E_NO_VALUE:
         fprintf(stderr, "mdq-fs100: %s needs a value or is unknown (see --help)\n", e.arg);
         return -1;
-    case OPT_E_BAD_VALUE:
-        fprintf(stderr, "mdq-fs100: %s\n", e.why);
-        return -1;
-    default:
-        fprintf(stderr, "mdq-fs100: unknown option %s (see --help)\n", e.arg);
-        return -1;
+    case OPT_E_BAD_VALUE: fprintf(stderr, "mdq-fs100: %s\n", e.why); return -1;
+    default: fprintf(stderr, "mdq-fs100: unknown option %s (see --help)\n", e.arg); return -1;
     }
     *max_given = max_groups >= 0;
     o->timeout_given = o->timeout_ms > 0;
@@ -362,7 +411,7 @@ static int parse_args(int argc, char **argv, options *o)
     o->max_groups = 2;
     o->url = NULL;
     o->channel = "FS100_POSE";
-    o->timeout_ms = 0;          /* 100 ms for the bridge, UPLOAD_TIMEOUT_MS for uploads */
+    o->timeout_ms = 0; /* 100 ms for the bridge, UPLOAD_TIMEOUT_MS for uploads */
     o->retries = 2;
     o->stats_s = 10.0;
     o->file_port = MDQ_HSES_FILE_PORT;
@@ -427,8 +476,7 @@ static int open_socket(bridge *b)
     }
     (void)fcntl(fd, F_SETFD, FD_CLOEXEC);
     if (b->resolve_logged)
-        fprintf(stderr, "mdq-fs100: controller address %s:%s resolved\n", b->opt.host,
-                b->opt.port);
+        fprintf(stderr, "mdq-fs100: controller address %s:%s resolved\n", b->opt.host, b->opt.port);
     b->resolve_logged = 0;
     b->sock = fd;
     return 0;
@@ -449,11 +497,9 @@ static int attempt(bridge *b, int kind, int group, int timeout_ms, mdq_hses_posi
     uint8_t id = b->next_id++;
     mdq_hses_status s;
     double deadline;
-    if (kind == KIND_POSITION)
-        s = mdq_hses_encode_position_read(id, group, req, sizeof req, &len);
-    else
-        s = mdq_hses_encode_status_read(id, req, sizeof req, &len);
-    if (s != MDQ_HSES_OK) return TX_BAD;     /* cannot happen: groups are validated */
+    if (kind == KIND_POSITION) s = mdq_hses_encode_position_read(id, group, req, sizeof req, &len);
+    else s = mdq_hses_encode_status_read(id, req, sizeof req, &len);
+    if (s != MDQ_HSES_OK) return TX_BAD; /* cannot happen: groups are validated */
     ++b->c.requests;
     if (send(b->sock, req, len, 0) < 0) {
         ++b->c.io_errors;
@@ -486,20 +532,17 @@ static int attempt(bridge *b, int kind, int group, int timeout_ms, mdq_hses_posi
         t = wall_utime();
         if (n < 0) {
             if (errno == EINTR || errno == EAGAIN) continue;
-            ++b->c.io_errors;                /* e.g. ECONNREFUSED: nobody on the port */
+            ++b->c.io_errors; /* e.g. ECONNREFUSED: nobody on the port */
             return TX_SILENT;
         }
-        if (kind == KIND_POSITION)
-            s = mdq_hses_parse_position(buf, (size_t)n, id, pos, rep);
-        else
-            s = mdq_hses_parse_status(buf, (size_t)n, id, st, rep);
+        if (kind == KIND_POSITION) s = mdq_hses_parse_position(buf, (size_t)n, id, pos, rep);
+        else s = mdq_hses_parse_status(buf, (size_t)n, id, st, rep);
         if (s == MDQ_HSES_E_REQUEST_ID) {
             uint8_t behind = (uint8_t)(id - rep->request_id);
             if (behind >= 1 && behind <= 32)
-                ++b->c.late;                 /* an answer to an earlier, timed-out request */
-            else
-                ++b->c.bad_request_id;
-            b->silent = 0;                   /* something HSES-shaped is there */
+                ++b->c.late; /* an answer to an earlier, timed-out request */
+            else ++b->c.bad_request_id;
+            b->silent = 0; /* something HSES-shaped is there */
             continue;
         }
         if (s == MDQ_HSES_OK) {
@@ -566,18 +609,15 @@ static int transact(bridge *b, int kind, int group, mdq_hses_position *pos,
         if (r == TX_OK || r == TX_STATUS) break;
         timeout = timeout * 2 > TIMEOUT_MAX_MS ? TIMEOUT_MAX_MS : timeout * 2;
     }
-    if (any_answer)
-        answered(b);
-    else
-        went_silent(b);
+    if (any_answer) answered(b);
+    else went_silent(b);
     if (r == TX_STATUS) note_status_error(b, kind, group, &rep);
     return r;
 }
 
 /* -------------------------------------------------------------- cycle ---- */
 
-static void publish(bridge *b, int group, const mdq_hses_position *p, int64_t utime,
-                    int running)
+static void publish(bridge *b, int group, const mdq_hses_position *p, int64_t utime, int running)
 {
     mdq_fs100_pose_t m;
     memset(&m, 0, sizeof m);
@@ -597,8 +637,7 @@ static void publish(bridge *b, int group, const mdq_hses_position *p, int64_t ut
     if (mdq_fs100_pose_t_publish(b->lcm, b->opt.channel, &m) == 0) {
         ++b->c.published;
         ++b->c.published_group[group];
-    } else
-        ++b->c.publish_errors;
+    } else ++b->c.publish_errors;
 }
 
 /* One line of counters, then rN_hz per group: poses published per second since the
@@ -632,8 +671,7 @@ static void print_stats(bridge *b, const char *when, double now)
 static void maybe_stats(bridge *b)
 {
     double now = mono_s();
-    if (b->opt.stats_s > 0 && now - b->last_stats >= b->opt.stats_s)
-        print_stats(b, "stats", now);
+    if (b->opt.stats_s > 0 && now - b->last_stats >= b->opt.stats_s) print_stats(b, "stats", now);
 }
 
 /* Sleep ms (woken early by a signal), printing the stats line whenever it is due, so it
@@ -683,7 +721,7 @@ int main(int argc, char **argv)
     double period, next;
     memset(&b, 0, sizeof b);
     b.sock = -1;
-    if (parse_args(argc, argv, &b.opt) != 0) return 2;  /* the reason is one line */
+    if (parse_args(argc, argv, &b.opt) != 0) return 2; /* the reason is one line */
     if (b.opt.upload_job) {
         char port[16];
         snprintf(port, sizeof port, "%d", b.opt.file_port);
@@ -728,7 +766,7 @@ int main(int argc, char **argv)
         if (cycle(&b) != 0) break;
         now = mono_s();
         next += period;
-        if (next < now) next = now;          /* overrun: do not try to catch up */
+        if (next < now) next = now; /* overrun: do not try to catch up */
         if (rest(&b, (int)((next - now) * 1000.0)) != 0) break;
     }
     print_stats(&b, "exit", mono_s());

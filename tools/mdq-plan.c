@@ -26,7 +26,7 @@
 #define MAX_STATIONS 200
 #define MAX_CANDIDATES 20000
 #define RANDOM_DRAWS 21
-#define MM_PER_RAD 300.0   /* path cost: 1 rad of flange rotation weighs like 300 mm */
+#define MM_PER_RAD 300.0 /* path cost: 1 rad of flange rotation weighs like 300 mm */
 
 static int fail(const char *msg)
 {
@@ -106,8 +106,8 @@ static int opt_num(const opt *e, const char *v, char *why, size_t n)
 {
     double x = 0;
     if (nums(v, &x, 1) != 0 || !(x >= e->lo && x <= e->hi))
-        return snprintf(why, n, "--%s %s: expected a number in [%g, %g]", e->name, v, e->lo,
-                        e->hi), 1;
+        return snprintf(why, n, "--%s %s: expected a number in [%g, %g]", e->name, v, e->lo, e->hi),
+               1;
     *(double *)e->dest = x;
     return 0;
 }
@@ -121,11 +121,15 @@ static int opt_criterion(const opt *e, const char *v, char *why, size_t n)
 }
 
 #define NL "\n                " /* a new line of the synopsis, under "mdq-plan" */
-#define STR(long_name, field, text)                                                          \
-    {.name = long_name, .kind = OPT_STRING, .dest = &a->field, .help = text}
-#define NUM(long_name, field, low, high, text)                                               \
-    {.name = long_name, .kind = OPT_CUSTOM, .dest = &a->field, .lo = low, .hi = high,            \
-     .fn = opt_num, .help = text}
+#define STR(long_name, field, text)                                            \
+    {                                                                          \
+        .name = long_name, .kind = OPT_STRING, .dest = &a->field, .help = text \
+    }
+#define NUM(long_name, field, low, high, text)                                           \
+    {                                                                                    \
+        .name = long_name, .kind = OPT_CUSTOM, .dest = &a->field, .lo = low, .hi = high, \
+        .fn = opt_num, .help = text                                                      \
+    }
 
 /* 0 = run, 1 = help printed, 2 = usage error printed. */
 static int parse_args(int argc, char **argv, plan_args *a)
@@ -149,13 +153,14 @@ static int parse_args(int argc, char **argv, plan_args *a)
         STR("intrinsics", intrinsics, "--intrinsics CAM.yaml" NL),
         STR("guess-x", guess_x, "--guess-x \"x y z qw qx qy qz\" | "),
         STR("guess-x-json", guess_x_json, "--guess-x-json RESULT.json" NL),
-        STR("guess-y", guess_y, "--guess-y \"x y z qw qx qy qz\" (eye-to-hand T_ee_target, "
+        STR("guess-y", guess_y,
+            "--guess-y \"x y z qw qx qy qz\" (eye-to-hand T_ee_target, "
             "eye-in-hand" NL "  T_robot_target; may come from --guess-x-json's "
             "Y_dual_quaternion)" NL),
-        STR("guess-uncertainty", guess_unc, "[--guess-uncertainty \"DEG MM\" (how far each "
+        STR("guess-uncertainty", guess_unc,
+            "[--guess-uncertainty \"DEG MM\" (how far each "
             "guess may be off; 3 sigma of" NL "  --guess-x-json, else 0 0)]" NL),
-        STR("home", home, "--home \"X Y Z Rx Ry Rz\" (mm, deg, FS100 base frame, R = Rz Ry Rx)"
-            NL),
+        STR("home", home, "--home \"X Y Z Rx Ry Rz\" (mm, deg, FS100 base frame, R = Rz Ry Rx)" NL),
         STR("box", box, "--box \"xmin xmax ymin ymax zmin zmax\" (mm, base frame) "),
         NUM("max-tilt", max_tilt, 0, 89, "--max-tilt DEG" NL),
         NUM("stations", stations, 1, 1e9, "--stations N "),
@@ -177,30 +182,33 @@ static int parse_args(int argc, char **argv, plan_args *a)
         NUM("linear-speed", linear_speed, 0, 1500, "[--linear-speed MM_S (0: MOVJ)] "),
         STR("rconf", rconf, "[--rconf \"0,0,0,0,0,0,0,0\"]" NL),
         NUM("passes", passes, 0, 100, "[--passes K (10)] "),
-        {.name = "criterion", .kind = OPT_CUSTOM, .dest = &a->crit_a, .fn = opt_criterion,
+        {.name = "criterion",
+         .kind = OPT_CUSTOM,
+         .dest = &a->crit_a,
+         .fn = opt_criterion,
          .help = "[--criterion d-optimal|a-optimal] "},
-        {.name = "relative-job", .kind = OPT_FLAG, .dest = &a->relative,
+        {.name = "relative-job",
+         .kind = OPT_FLAG,
+         .dest = &a->relative,
          .help = "[--relative-job]\n"},
         {.name = "help", .short_name = 'h', .kind = OPT_HELP},
         OPT_END};
-    const opt_table t = {"usage: mdq-plan ", table, 0, NULL,
-                         OPT_UNKNOWN_NEEDS_VALUE | OPT_POSITIONAL_IS_OPTION, NULL};
+    const opt_table t = {"usage: mdq-plan ",
+                         table,
+                         0,
+                         NULL,
+                         OPT_UNKNOWN_NEEDS_VALUE | OPT_POSITIONAL_IS_OPTION,
+                         NULL};
     opt_error e;
     char msg[1200];
     switch (opt_parse(&t, argc, argv, NULL, &e)) {
-    case OPT_OK:
-        return 0;
-    case OPT_HELP_REQUESTED:
-        opt_usage(&t, stdout);
-        return 1;
+    case OPT_OK: return 0;
+    case OPT_HELP_REQUESTED: opt_usage(&t, stdout); return 1;
     case OPT_E_NO_VALUE:
         snprintf(msg, sizeof msg, "%s needs a value (see --help)", e.arg);
         return fail(msg);
-    case OPT_E_BAD_VALUE:
-        return fail(e.why);
-    default:
-        snprintf(msg, sizeof msg, "%s: unknown option (see --help)", e.arg);
-        return fail(msg);
+    case OPT_E_BAD_VALUE: return fail(e.why);
+    default: snprintf(msg, sizeof msg, "%s: unknown option (see --help)", e.arg); return fail(msg);
     }
 }
 #undef STR
@@ -238,7 +246,7 @@ static int check_required(const plan_args *a, mdq_plan_cell *c)
     return 0;
 }
 
-static const char *g_unc_source = "none";   /* where c->guess_unc_* came from (--json) */
+static const char *g_unc_source = "none"; /* where c->guess_unc_* came from (--json) */
 
 /* --guess-uncertainty, or 3 sigma of --guess-x-json's X, into c; 0 or 2. */
 static int guess_uncertainty(const plan_args *a, mdq_plan_cell *c)
@@ -274,8 +282,7 @@ static int load_cell(const plan_args *a, mdq_plan_cell *c)
     c->min_tag_fraction = a->min_tags;
     if (a->noise) {
         double nv[2];
-        if (nums(a->noise, nv, 2) != 0 || !(nv[0] > 0 && nv[0] < 1) ||
-            !(nv[1] > 0 && nv[1] < 1000))
+        if (nums(a->noise, nv, 2) != 0 || !(nv[0] > 0 && nv[0] < 1) || !(nv[1] > 0 && nv[1] < 1000))
             return fail("--noise \"rot_rad trans_mm\": two positive numbers (rad < 1, mm < 1000)");
         c->noise_rotation_rad = nv[0];
         c->noise_translation_mm = nv[1];
@@ -338,14 +345,15 @@ static int place_home(const plan_args *a, mdq_plan_cell *c)
                  "camera): check --guess-x (%s) and --guess-y (%s) and --setup",
                  t[2] <= 0 ? "behind the camera" : "facing away from the camera", t[2],
                  mdq_setup_name(c->setup) && c->setup == MDQ_EYE_TO_HAND ? "T_robot_cam"
-                                                                        : "T_ee_cam",
+                                                                         : "T_ee_cam",
                  c->setup == MDQ_EYE_TO_HAND ? "T_ee_target" : "T_robot_target");
         return fail(msg);
     }
     if (!home_ok)
-        fprintf(stderr, "mdq-plan: note: home itself is not a feasible station (%s; %.0f mm, "
-                        "%.1f deg, %d tags in view)\n", why, hs.distance_mm, hs.view_deg,
-                hs.tags_in_view);
+        fprintf(stderr,
+                "mdq-plan: note: home itself is not a feasible station (%s; %.0f mm, "
+                "%.1f deg, %d tags in view)\n",
+                why, hs.distance_mm, hs.view_deg, hs.tags_in_view);
     return 0;
 }
 
@@ -356,14 +364,14 @@ typedef struct {
     mdq_plan_station cand[MAX_CANDIDATES];
     double Tc[MAX_CANDIDATES][8], sr[MAX_CANDIDATES], stt[MAX_CANDIDATES];
     int perm[MAX_CANDIDATES];
-    int nf, rej[5];                /* feasible; rejected by reason (rej_reason) */
+    int nf, rej[5]; /* feasible; rejected by reason (rej_reason) */
     int n, chosen[MAX_STATIONS];
     double info0[MDQ_PLAN_NP * MDQ_PLAN_NP];
-    mdq_plan_sigma ps;             /* the plan's predicted sigmas */
-    double rand_rot, rand_tr;      /* median of the random sets' */
-    int nr;                        /* random sets with a sigma */
-    double Eo[MAX_STATIONS][8];    /* the stations in visiting order */
-    double len, len_greedy;        /* path cost, ordered and as chosen */
+    mdq_plan_sigma ps;          /* the plan's predicted sigmas */
+    double rand_rot, rand_tr;   /* median of the random sets' */
+    int nr;                     /* random sets with a sigma */
+    double Eo[MAX_STATIONS][8]; /* the stations in visiting order */
+    double len, len_greedy;     /* path cost, ordered and as chosen */
 } plan_work;
 
 static plan_work W;
@@ -384,9 +392,12 @@ static int sample_candidates(const mdq_plan_cell *c, long candidates, long stati
             w->sr[w->nf] = s->sigma_rotation_rad;
             w->stt[w->nf] = s->sigma_translation_mm;
             w->nf++;
-        } else {   /* outside the image, viewing angle, distance, behind / from behind, other */
-            w->rej[strstr(why, "image") ? 0 : strstr(why, "angle") ? 1 : strstr(why, "distance") ? 2
-                   : strstr(why, "behind") ? 3 : 4]++;
+        } else { /* outside the image, viewing angle, distance, behind / from behind, other */
+            w->rej[strstr(why, "image")      ? 0
+                   : strstr(why, "angle")    ? 1
+                   : strstr(why, "distance") ? 2
+                   : strstr(why, "behind")   ? 3
+                                             : 4]++;
         }
     }
     if (w->nf >= stations) return 0;
@@ -431,7 +442,7 @@ static int choose_stations(const mdq_plan_cell *c, const plan_args *a, mdq_plan_
                            plan_work *w)
 {
     memset(w->info0, 0, sizeof w->info0);
-    for (int p = 0; p < MDQ_PLAN_NP; p++)   /* a tiny prior: 1e-6 of one station's weight */
+    for (int p = 0; p < MDQ_PLAN_NP; p++) /* a tiny prior: 1e-6 of one station's weight */
         w->info0[MDQ_PLAN_NP * p + p] =
             1e-6 / ((p % 6) < 3 ? c->noise_rotation_rad * c->noise_rotation_rad
                                 : c->noise_translation_mm * c->noise_translation_mm);
@@ -473,8 +484,15 @@ static int write_job(const plan_args *a, const mdq_plan_cell *c, const plan_work
     struct tm tmv;
     gmtime_r(&now, &tmv);
     strftime(date, sizeof date, "%Y/%m/%d %H:%M", &tmv);
-    mdq_plan_job job = {a->job_name, (int)(long)a->tool, (int)(long)a->group, a->speed,
-                        a->linear_speed, (int)(long)a->settle_ms, a->rconf, date, a->relative};
+    mdq_plan_job job = {a->job_name,
+                        (int)(long)a->tool,
+                        (int)(long)a->group,
+                        a->speed,
+                        a->linear_speed,
+                        (int)(long)a->settle_ms,
+                        a->rconf,
+                        date,
+                        a->relative};
     FILE *f = open_tmp(a->out_job, tmp, sizeof tmp);
     if (!f) {
         snprintf(msg, sizeof msg, "%s: cannot write", a->out_job);
@@ -509,27 +527,33 @@ static int write_stations(const char *path, const plan_work *w)
 /* The summary and the stations on stderr. */
 static void print_summary(const mdq_plan_cell *c, long candidates, const plan_work *w)
 {
-    fprintf(stderr, "mdq-plan: %s, %d of %ld candidates feasible (rejected: %d outside the "
-                    "image, %d viewing angle, %d distance, %d behind)\n",
+    fprintf(stderr,
+            "mdq-plan: %s, %d of %ld candidates feasible (rejected: %d outside the "
+            "image, %d viewing angle, %d distance, %d behind)\n",
             mdq_setup_name(c->setup), w->nf, candidates, w->rej[0], w->rej[1], w->rej[2],
             w->rej[3]);
-    fprintf(stderr, "mdq-plan: %d planned stations (D-optimal): predicted sigma of X %.5f deg "
-                    "(%.3g rad), %.4f mm\n",
+    fprintf(stderr,
+            "mdq-plan: %d planned stations (D-optimal): predicted sigma of X %.5f deg "
+            "(%.3g rad), %.4f mm\n",
             w->n, w->ps.sigma_rotation_rad / DEG, w->ps.sigma_rotation_rad,
             w->ps.sigma_translation);
-    fprintf(stderr, "mdq-plan: %d random feasible stations (median of %d draws): %.5f deg "
-                    "(%.3g rad), %.4f mm (planned is %.2fx / %.2fx better)\n",
+    fprintf(stderr,
+            "mdq-plan: %d random feasible stations (median of %d draws): %.5f deg "
+            "(%.3g rad), %.4f mm (planned is %.2fx / %.2fx better)\n",
             w->n, w->nr, w->rand_rot / DEG, w->rand_rot, w->rand_tr,
             w->rand_rot / w->ps.sigma_rotation_rad, w->rand_tr / w->ps.sigma_translation);
-    fprintf(stderr, "mdq-plan: path from home %.0f mm-equivalent (%.0f mm per rad), %.0f before "
-                    "ordering\n", w->len, MM_PER_RAD, w->len_greedy);
+    fprintf(stderr,
+            "mdq-plan: path from home %.0f mm-equivalent (%.0f mm per rad), %.0f before "
+            "ordering\n",
+            w->len, MM_PER_RAD, w->len_greedy);
     for (int k = 0; k < w->n; k++) {
         double x[3], r[3];
         mdq_plan_pendant(w->Eo[k], x, r);
         mdq_plan_station s;
         mdq_plan_evaluate(c, w->Eo[k], &s, NULL, 0);
-        fprintf(stderr, "  station %2d: %9.3f %9.3f %9.3f mm %9.4f %9.4f %9.4f deg  board %4.0f mm, "
-                        "view %4.1f deg, %d tags\n",
+        fprintf(stderr,
+                "  station %2d: %9.3f %9.3f %9.3f mm %9.4f %9.4f %9.4f deg  board %4.0f mm, "
+                "view %4.1f deg, %d tags\n",
                 k + 1, x[0], x[1], x[2], r[0], r[1], r[2], s.distance_mm, s.view_deg,
                 s.tags_in_view);
     }
@@ -549,11 +573,14 @@ static void guess_json(FILE *f, const mdq_plan_cell *c, const plan_work *w)
         extra = e > extra ? e : extra;
     }
     mdq_plan_tag_loss(c, st, w->n, GUESS_DRAWS, 1, &losing, &frac);
-    fprintf(f, "  \"guess_uncertainty_deg\": %.6g,\n  \"guess_uncertainty_mm\": %.6g,\n"
-               "  \"guess_uncertainty_source\": \"%s\",\n  \"guess_margin_px_max\": %.4g,\n",
+    fprintf(f,
+            "  \"guess_uncertainty_deg\": %.6g,\n  \"guess_uncertainty_mm\": %.6g,\n"
+            "  \"guess_uncertainty_source\": \"%s\",\n  \"guess_margin_px_max\": %.4g,\n",
             c->guess_unc_rad / DEG, c->guess_unc_mm, g_unc_source, extra);
-    fprintf(f, "  \"guess_draws\": %d,\n  \"stations_losing_tags\": %d,\n"
-               "  \"tag_loss_fraction\": %.4g\n", GUESS_DRAWS, losing, frac);
+    fprintf(f,
+            "  \"guess_draws\": %d,\n  \"stations_losing_tags\": %d,\n"
+            "  \"tag_loss_fraction\": %.4g\n",
+            GUESS_DRAWS, losing, frac);
 }
 
 /* --json: the summary as JSON; 0 or 2. */
@@ -566,17 +593,24 @@ static int write_json(const char *path, const mdq_plan_cell *c, long candidates,
         snprintf(msg, sizeof msg, "%s: cannot write", path);
         return fail(msg);
     }
-    fprintf(f, "{\n  \"generator\": \"mdq-plan %s\",\n  \"setup\": \"%s\",\n  \"criterion\": "
-               "\"D-optimal (log det of X's marginal information)\",\n",
+    fprintf(f,
+            "{\n  \"generator\": \"mdq-plan %s\",\n  \"setup\": \"%s\",\n  \"criterion\": "
+            "\"D-optimal (log det of X's marginal information)\",\n",
             MDQ_VERSION, mdq_setup_name(c->setup));
-    fprintf(f, "  \"stations\": %d,\n  \"candidates\": %ld,\n  \"feasible_candidates\": %d,\n"
-               "  \"seed\": %llu,\n", w->n, candidates, w->nf, seed);
+    fprintf(f,
+            "  \"stations\": %d,\n  \"candidates\": %ld,\n  \"feasible_candidates\": %d,\n"
+            "  \"seed\": %llu,\n",
+            w->n, candidates, w->nf, seed);
     fprintf(f, "  \"noise_rotation_rad\": %.9g,\n  \"noise_translation_mm\": %.9g,\n",
             c->noise_rotation_rad, c->noise_translation_mm);
-    fprintf(f, "  \"predicted_sigma_rotation_rad\": %.9g,\n  \"predicted_sigma_translation_mm\": "
-               "%.9g,\n", w->ps.sigma_rotation_rad, w->ps.sigma_translation);
-    fprintf(f, "  \"random_sigma_rotation_rad\": %.9g,\n  \"random_sigma_translation_mm\": %.9g,\n"
-               "  \"random_draws\": %d,\n", w->rand_rot, w->rand_tr, w->nr);
+    fprintf(f,
+            "  \"predicted_sigma_rotation_rad\": %.9g,\n  \"predicted_sigma_translation_mm\": "
+            "%.9g,\n",
+            w->ps.sigma_rotation_rad, w->ps.sigma_translation);
+    fprintf(f,
+            "  \"random_sigma_rotation_rad\": %.9g,\n  \"random_sigma_translation_mm\": %.9g,\n"
+            "  \"random_draws\": %d,\n",
+            w->rand_rot, w->rand_tr, w->nr);
     fprintf(f, "  \"path_cost_mm\": %.6g,\n  \"path_mm_per_rad\": %g,\n", w->len, MM_PER_RAD);
     guess_json(f, c, w);
     fprintf(f, "}\n");

@@ -57,9 +57,18 @@ typedef struct {
 
 /* ------------------------------------------------------------ random ---- */
 static mdq_plan_rng rng; /* plan_cell.h's splitmix64, seeded with --seed */
-static double urand(void) { return mdq_plan_urand(&rng); }   /* [0, 1) */
-static double nrand(void) { return mdq_plan_nrand(&rng); }   /* N(0, 1) */
-static double srand1(double a) { return (2 * urand() - 1) * a; }
+static double urand(void)
+{
+    return mdq_plan_urand(&rng);
+} /* [0, 1) */
+static double nrand(void)
+{
+    return mdq_plan_nrand(&rng);
+} /* N(0, 1) */
+static double srand1(double a)
+{
+    return (2 * urand() - 1) * a;
+}
 
 /* ---------------------------------------------------------- geometry ---- */
 static void pose(const double axis[3], double angle, double tx, double ty, double tz, double x[8])
@@ -78,10 +87,10 @@ static void small_error(double mm, double deg, double e[8])
 
 /* ---------------------------------------------------------- the scene ---- */
 typedef struct {
-    double X[8];                  /* T_robot_cam */
-    double Y[8];                  /* T_ee_board */
-    double station_ee[MAX_STATIONS][8];   /* true T_robot_ee at each stop */
-    double station_err[MAX_STATIONS][8];  /* reported = true * err */
+    double X[8];                         /* T_robot_cam */
+    double Y[8];                         /* T_ee_board */
+    double station_ee[MAX_STATIONS][8];  /* true T_robot_ee at each stop */
+    double station_err[MAX_STATIONS][8]; /* reported = true * err */
     double home_ee[8];
 } arm;
 
@@ -127,8 +136,8 @@ static void make_arm(int k, const options *o, arm *a)
 }
 
 /* True and reported flange pose of an arm at time t (s since start), and whether moving. */
-static void arm_at(const arm *a, const options *o, double t, double true_ee[8],
-                   double reported[8], int *moving)
+static void arm_at(const arm *a, const options *o, double t, double true_ee[8], double reported[8],
+                   int *moving)
 {
     double period = o->move_s + o->stop_s;
     int i = (int)floor(t / period);
@@ -179,9 +188,10 @@ static void arm_at(const arm *a, const options *o, double t, double true_ee[8],
 }
 
 /* ------------------------------------------------------------- events ---- */
-static mdq_evlist events;   /* by arrival (the log's timestamp), written sorted */
+static mdq_evlist events; /* by arrival (the log's timestamp), written sorted */
 
-static int emit_robot(int64_t t_recv, int group, const double reported[8], int running, int with_running)
+static int emit_robot(int64_t t_recv, int group, const double reported[8], int running,
+                      int with_running)
 {
     mdq_fs100_pose_t m;
     if (mdq_fs100_msg_from_dq(reported, t_recv, group, 16, with_running ? running : -1, &m) !=
@@ -207,8 +217,7 @@ static int emit_detections(int64_t t_arrive, int64_t cam_utime, const char *came
     for (int i = 0; i < ntags; i++) {
         double obj[5][3], px[5][2], z[5];
         mdq_board_tag_corners(&board, board.first_id + i, obj);
-        for (int k = 0; k < 3; k++)
-            obj[4][k] = (obj[0][k] + obj[2][k]) / 2;
+        for (int k = 0; k < 3; k++) obj[4][k] = (obj[0][k] + obj[2][k]) / 2;
         if (mdq_board_project(&K, q, t_m, (const double(*)[3])obj, 5, px, z) != MDQ_BOARD_OK)
             continue;
         int ok = 1;
@@ -310,8 +319,8 @@ static int opt_num(const opt *e, const char *v, char *why, size_t n)
     double x;
     if (num(v, &x) != 0) return snprintf(why, n, "--%s %s: not a number", e->name, v), 1;
     if (!(x >= e->lo && x <= e->hi))
-        return snprintf(why, n, "--%s %s: unknown option or out of range (see --help)", e->name,
-                        v), 1;
+        return snprintf(why, n, "--%s %s: unknown option or out of range (see --help)", e->name, v),
+               1;
     *(double *)e->dest = x;
     return 0;
 }
@@ -343,17 +352,21 @@ static int opt_pose(const opt *e, const char *v, char *why, size_t n)
     return 0;
 }
 
-#define NUM(long_name, field, low, high, text)                                               \
-    {.name = long_name, .kind = OPT_CUSTOM, .dest = &field, .lo = low, .hi = high,          \
-     .fn = opt_num, .help = text}
-#define STR(long_name, field, text)                                                          \
-    {.name = long_name, .kind = OPT_STRING, .dest = &o->field, .help = text}
+#define NUM(long_name, field, low, high, text)                                        \
+    {                                                                                 \
+        .name = long_name, .kind = OPT_CUSTOM, .dest = &field, .lo = low, .hi = high, \
+        .fn = opt_num, .help = text                                                   \
+    }
+#define STR(long_name, field, text)                                            \
+    {                                                                          \
+        .name = long_name, .kind = OPT_STRING, .dest = &o->field, .help = text \
+    }
 
 /* 0 = run, 1 = help printed, 2 = usage error printed. */
 static int parse_args(int argc, char **argv, options *o)
 {
-    const options def = {NULL, NULL, NULL, NULL, 1, 12, 0, 1.2, 0.8, 0.2, 0.02, 0.002, 500,
-                         20000, 30000, 100, 30, NULL, NULL, {0}, {0}, 0, 0};
+    const options def = {NULL, NULL,  NULL,  NULL, 1,  12,   0,    1.2, 0.8, 0.2, 0.02, 0.002,
+                         500,  20000, 30000, 100,  30, NULL, NULL, {0}, {0}, 0,   0};
     sim_numbers v = {1, 12, 20000, 30000};
     *o = def;
     const opt table[] = {
@@ -362,7 +375,10 @@ static int parse_args(int argc, char **argv, options *o)
         STR("board", board, "--board YAML "),
         STR("intrinsics", intrinsics, "--intrinsics YAML [options]\n"),
         NUM("seed", v.seed, 0, DBL_MAX, "  --seed N (1)"),
-        {.name = "stations", .kind = OPT_CUSTOM, .dest = o, .fn = opt_stations,
+        {.name = "stations",
+         .kind = OPT_CUSTOM,
+         .dest = o,
+         .fn = opt_stations,
          .help = "  --stations N (12)"},
         NUM("stop-s", o->stop_s, V_POS, 60, "  --stop-s S (1.2)"),
         NUM("move-s", o->move_s, V_POS, 60, "  --move-s S (0.8)\n"),
@@ -373,34 +389,39 @@ static int parse_args(int argc, char **argv, options *o)
             "  --clock-offset-us US (20000: robot time = camera time + US)"),
         NUM("latency-us", v.latency_us, 0, 1e6, "  --latency-us US (30000)\n"),
         NUM("jitter-us", o->jitter_us, 0, 5000, "  --jitter-us US (500)"),
-        {.name = "running", .kind = OPT_FLAG, .dest = &o->running,
+        {.name = "running",
+         .kind = OPT_FLAG,
+         .dest = &o->running,
          .help = "  --running (fill fs100_pose_t.running; default -1 unknown)\n"},
-        STR("job", job, "  --stations FILE.csv | --job FILE.JBI: arm 1 (or the job's ///GROUP1 "
+        STR("job", job,
+            "  --stations FILE.csv | --job FILE.JBI: arm 1 (or the job's ///GROUP1 "
             "RB2: arm 2) visits\n    mdq-plan's stations in order instead of its own (the other "
             "arm as many of its own)\n"),
-        {.name = "x", .kind = OPT_CUSTOM, .dest = o, .fn = opt_pose,
+        {.name = "x",
+         .kind = OPT_CUSTOM,
+         .dest = o,
+         .fn = opt_pose,
          .help = "  --x \"x y z qw qx qy qz\" / --y \"...\": that arm's true T_robot_cam / "
                  "T_ee_target (mm)\n"},
         {.name = "y", .kind = OPT_CUSTOM, .dest = o, .fn = opt_pose},
         {.name = "help", .short_name = 'h', .kind = OPT_HELP},
         OPT_END};
-    const opt_table t = {"usage: mdq-sim ", table, 0, NULL,
-                         OPT_UNKNOWN_NEEDS_VALUE | OPT_POSITIONAL_IS_OPTION, NULL};
+    const opt_table t = {"usage: mdq-sim ",
+                         table,
+                         0,
+                         NULL,
+                         OPT_UNKNOWN_NEEDS_VALUE | OPT_POSITIONAL_IS_OPTION,
+                         NULL};
     opt_error e;
     double x;
     switch (opt_parse(&t, argc, argv, NULL, &e)) {
-    case OPT_OK:
-        break;
-    case OPT_HELP_REQUESTED:
-        opt_usage(&t, stdout);
-        return 1;
+    case OPT_OK: break;
+    case OPT_HELP_REQUESTED: opt_usage(&t, stdout); return 1;
     case OPT_E_NO_VALUE:
         fprintf(stderr, "mdq-sim: %s needs a value (see --help)\n", e.arg);
         return 2;
-    case OPT_E_BAD_VALUE:
-        fprintf(stderr, "mdq-sim: %s\n", e.why);
-        return 2;
-    default: {   /* an unknown option: its value is judged first, as a number */
+    case OPT_E_BAD_VALUE: fprintf(stderr, "mdq-sim: %s\n", e.why); return 2;
+    default: { /* an unknown option: its value is judged first, as a number */
         const char *s = argv[e.index + 1];
         fprintf(stderr, "mdq-sim: %s %s: %s\n", e.arg, s,
                 num(s, &x) != 0 ? "not a number" : "unknown option or out of range (see --help)");
@@ -419,10 +440,10 @@ static int parse_args(int argc, char **argv, options *o)
 
 /* One arm's planned path (--stations FILE.csv or --job FILE.JBI). */
 typedef struct {
-    int n;                          /* moves read; 0 = no plan */
-    int group;                      /* the arm that follows it (1 or 2) */
+    int n;     /* moves read; 0 = no plan */
+    int group; /* the arm that follows it (1 or 2) */
     double home[8], st[MAX_STATIONS][8];
-    int ns;                         /* stations */
+    int ns; /* stations */
 } sim_plan;
 
 /* Reads --stations FILE / --job FILE into p; 0 or 2 (line printed). */
@@ -442,10 +463,13 @@ static int read_plan(const options *o, sim_plan *p)
         int ln;
         mdq_stations_status st = mdq_stations_read_csv(o->stations_file, plan_ee, NULL,
                                                        MAX_STATIONS, &p->n, &ln, &why);
-        if (st == MDQ_STATIONS_E_OPEN) snprintf(err, sizeof err, "%s: cannot open", o->stations_file);
+        if (st == MDQ_STATIONS_E_OPEN)
+            snprintf(err, sizeof err, "%s: cannot open", o->stations_file);
         else if (st == MDQ_STATIONS_E_FULL)
-            snprintf(err, sizeof err, "%s:%d: more than %d stations", o->stations_file, ln, MAX_STATIONS);
-        else if (st != MDQ_STATIONS_OK && ln) snprintf(err, sizeof err, "%s:%d: %s", o->stations_file, ln, why);
+            snprintf(err, sizeof err, "%s:%d: more than %d stations", o->stations_file, ln,
+                     MAX_STATIONS);
+        else if (st != MDQ_STATIONS_OK && ln)
+            snprintf(err, sizeof err, "%s:%d: %s", o->stations_file, ln, why);
         else if (st != MDQ_STATIONS_OK) snprintf(err, sizeof err, "%s: %s", o->stations_file, why);
         if (st != MDQ_STATIONS_OK) p->n = -1;
         for (int k = 0; k < p->n; k++) plan_stop[k] = 1;
@@ -466,7 +490,8 @@ static int read_plan(const options *o, sim_plan *p)
     int have_home = 0;
     p->ns = 0;
     for (int k = 0; k < p->n; k++) {
-        if (plan_stop[k] && p->ns < MAX_STATIONS) memcpy(p->st[p->ns++], plan_ee[k], sizeof plan_ee[k]);
+        if (plan_stop[k] && p->ns < MAX_STATIONS)
+            memcpy(p->st[p->ns++], plan_ee[k], sizeof plan_ee[k]);
         else if (!plan_stop[k] && !have_home) {
             memcpy(p->home, plan_ee[k], sizeof p->home);
             have_home = 1;

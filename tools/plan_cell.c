@@ -58,10 +58,10 @@ static void predict_c(const mdq_plan_cell *c, const double E[8], double C[8])
     double Xi[8], t[8], Ei[8];
     mdq_dq_conj(c->X, Xi);
     if (c->setup == MDQ_EYE_TO_HAND) {
-        mdq_dq_mul(Xi, E, t);            /* C = X^-1 E Y */
+        mdq_dq_mul(Xi, E, t); /* C = X^-1 E Y */
     } else {
         mdq_dq_conj(E, Ei);
-        mdq_dq_mul(Xi, Ei, t);           /* C = X^-1 E^-1 Y */
+        mdq_dq_mul(Xi, Ei, t); /* C = X^-1 E^-1 Y */
     }
     mdq_dq_mul(t, c->Y, C);
     mdq_dq_normalize(C, C);
@@ -87,8 +87,8 @@ static int tags_in_image(const mdq_plan_cell *c, const double q[4], const double
     return in;
 }
 
-int mdq_plan_evaluate(const mdq_plan_cell *c, const double E[8], mdq_plan_station *st,
-                      char *why, size_t whylen)
+int mdq_plan_evaluate(const mdq_plan_cell *c, const double E[8], mdq_plan_station *st, char *why,
+                      size_t whylen)
 {
     mdq_plan_station s;
     memset(&s, 0, sizeof s);
@@ -108,10 +108,12 @@ int mdq_plan_evaluate(const mdq_plan_cell *c, const double E[8], mdq_plan_statio
     mdq_q_to_matrix(q, R);
     double w, h, cb[3], cc[3];
     board_size_m(&c->board, &w, &h);
-    cb[0] = w * 500.0; cb[1] = h * 500.0; cb[2] = 0.0;   /* board centre, mm */
+    cb[0] = w * 500.0;
+    cb[1] = h * 500.0;
+    cb[2] = 0.0; /* board centre, mm */
     for (int r = 0; r < 3; r++) cc[r] = R[3 * r] * cb[0] + R[3 * r + 1] * cb[1] + t[r];
     s.distance_mm = sqrt(cc[0] * cc[0] + cc[1] * cc[1] + cc[2] * cc[2]);
-    double n[3] = {R[2], R[5], R[8]};   /* board z (into the board) in the camera */
+    double n[3] = {R[2], R[5], R[8]}; /* board z (into the board) in the camera */
     double cosv = (n[0] * cc[0] + n[1] * cc[1] + n[2] * cc[2]) / (s.distance_mm + 1e-300);
     s.view_deg = acos(cosv > 1 ? 1 : cosv < -1 ? -1 : cosv) / DEG;
     if (st) *st = s;
@@ -154,14 +156,17 @@ int mdq_plan_set_sigma(const mdq_plan_station *st, const int *idx, int n, const 
     memcpy(I, info0, sizeof I);
     for (int k = 0; k < n; k++) {
         const mdq_plan_station *s = &st[idx[k]];
-        if (mdq_plan_info_add(s->T_cam_target, s->sigma_rotation_rad, s->sigma_translation_mm,
-                              I) != MDQ_OK)
+        if (mdq_plan_info_add(s->T_cam_target, s->sigma_rotation_rad, s->sigma_translation_mm, I) !=
+            MDQ_OK)
             return -1;
     }
     return mdq_plan_x_sigma(I, out) == MDQ_OK ? 0 : -1;
 }
 
-void mdq_plan_rng_seed(mdq_plan_rng *r, uint64_t seed) { r->s = seed * 0x2545F4914F6CDD1DULL + 1; }
+void mdq_plan_rng_seed(mdq_plan_rng *r, uint64_t seed)
+{
+    r->s = seed * 0x2545F4914F6CDD1DULL + 1;
+}
 
 double mdq_plan_urand(mdq_plan_rng *r)
 {
@@ -188,9 +193,11 @@ static void sight_base(const mdq_plan_cell *c, double u[3])
     mdq_dq_translation(C, t);
     mdq_q_to_matrix(q, R);
     board_size_m(&c->board, &w, &h);
-    cb[0] = w * 500.0; cb[1] = h * 500.0; cb[2] = 0.0;
+    cb[0] = w * 500.0;
+    cb[1] = h * 500.0;
+    cb[2] = 0.0;
     for (int r = 0; r < 3; r++) cc[r] = R[3 * r] * cb[0] + R[3 * r + 1] * cb[1] + t[r];
-    double qc[4];   /* camera rotation in the base */
+    double qc[4]; /* camera rotation in the base */
     if (c->setup == MDQ_EYE_TO_HAND) {
         mdq_dq_rotation(c->X, qc);
     } else {
@@ -200,7 +207,12 @@ static void sight_base(const mdq_plan_cell *c, double u[3])
     }
     mdq_q_rotate(qc, cc, u);
     double n = sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
-    if (!(n > 0)) { u[0] = 0; u[1] = 0; u[2] = 1; return; }
+    if (!(n > 0)) {
+        u[0] = 0;
+        u[1] = 0;
+        u[2] = 1;
+        return;
+    }
     for (int k = 0; k < 3; k++) u[k] /= n;
 }
 
@@ -218,12 +230,12 @@ void mdq_plan_sample(const mdq_plan_cell *c, mdq_plan_rng *r, double E[8])
     double b[3] = {u[1] * a[2] - u[2] * a[1], u[2] * a[0] - u[0] * a[2], u[0] * a[1] - u[1] * a[0]};
     double phi = 2 * PI * mdq_plan_urand(r);
     for (int k = 0; k < 3; k++) v[k] = cos(phi) * a[k] + sin(phi) * b[k];
-    double tilt = sqrt(mdq_plan_urand(r)) * c->max_tilt_deg * DEG;   /* uniform on the disk */
+    double tilt = sqrt(mdq_plan_urand(r)) * c->max_tilt_deg * DEG; /* uniform on the disk */
     double roll = (2 * mdq_plan_urand(r) - 1) * c->max_roll_deg * DEG;
     double qt[4], qr[4], qd[4], qh[4], q[4];
     mdq_q_from_axis_angle(v, tilt, qt);
     mdq_q_from_axis_angle(u, roll, qr);
-    mdq_q_mul(qr, qt, qd);                     /* base-frame rotation applied to home */
+    mdq_q_mul(qr, qt, qd); /* base-frame rotation applied to home */
     mdq_dq_rotation(c->home, qh);
     mdq_q_mul(qd, qh, q);
     mdq_q_normalize(q, q);
@@ -241,11 +253,14 @@ void mdq_plan_look_at(const double C[3], const double P[3], double roll, double 
     for (int i = 0; i < 3; i++) z[i] /= n;
     double up[3] = {0, 0, 1};
     /* x = z cross up (right), y = z cross x (down) */
-    double xv[3] = {z[1] * up[2] - z[2] * up[1], z[2] * up[0] - z[0] * up[2], z[0] * up[1] - z[1] * up[0]};
+    double xv[3] = {z[1] * up[2] - z[2] * up[1], z[2] * up[0] - z[0] * up[2],
+                    z[0] * up[1] - z[1] * up[0]};
     n = sqrt(xv[0] * xv[0] + xv[1] * xv[1] + xv[2] * xv[2]);
     for (int i = 0; i < 3; i++) xv[i] /= n;
-    double yv[3] = {z[1] * xv[2] - z[2] * xv[1], z[2] * xv[0] - z[0] * xv[2], z[0] * xv[1] - z[1] * xv[0]};
-    double R[9] = {xv[0], yv[0], z[0], xv[1], yv[1], z[1], xv[2], yv[2], z[2]}, q[4], qr[4], zz[3] = {0, 0, 1};
+    double yv[3] = {z[1] * xv[2] - z[2] * xv[1], z[2] * xv[0] - z[0] * xv[2],
+                    z[0] * xv[1] - z[1] * xv[0]};
+    double R[9] = {xv[0], yv[0], z[0], xv[1], yv[1], z[1], xv[2], yv[2], z[2]}, q[4], qr[4],
+           zz[3] = {0, 0, 1};
     mdq_q_from_matrix(R, q);
     if (roll != 0) {
         mdq_q_from_axis_angle(zz, roll, qr);
@@ -265,13 +280,14 @@ void mdq_plan_pendant(const double E[8], double xyz[3], double rxyz[3])
 int mdq_plan_write_csv(FILE *f, const double (*E)[8], int n)
 {
     fputs("station,robot_x,robot_y,robot_z,robot_qw,robot_qx,robot_qy,robot_qz,"
-          "robot_rx_deg,robot_ry_deg,robot_rz_deg\n", f);
+          "robot_rx_deg,robot_ry_deg,robot_rz_deg\n",
+          f);
     for (int i = 0; i < n; i++) {
         double x[3], r[3], q[4];
         mdq_plan_pendant(E[i], x, r);
         mdq_dq_rotation(E[i], q);
-        fprintf(f, "%d,%.3f,%.3f,%.3f,%.12f,%.12f,%.12f,%.12f,%.4f,%.4f,%.4f\n", i + 1, x[0],
-                x[1], x[2], q[0], q[1], q[2], q[3], r[0], r[1], r[2]);
+        fprintf(f, "%d,%.3f,%.3f,%.3f,%.12f,%.12f,%.12f,%.12f,%.4f,%.4f,%.4f\n", i + 1, x[0], x[1],
+                x[2], q[0], q[1], q[2], q[3], r[0], r[1], r[2]);
     }
     return ferror(f) ? -1 : 0;
 }
@@ -308,16 +324,16 @@ static void jbi_pos(char *out, size_t n, int idx, const double E[8])
 {
     double x[3], r[3];
     mdq_plan_pendant(E, x, r);
-    for (int k = 0; k < 3; k++) {   /* no "-0.000" */
+    for (int k = 0; k < 3; k++) { /* no "-0.000" */
         if (fabs(x[k]) < 0.0005) x[k] = 0;
         if (fabs(r[k]) < 0.00005) r[k] = 0;
     }
-    snprintf(out, n, "C%05d=%.3f,%.3f,%.3f,%.4f,%.4f,%.4f", idx, x[0], x[1], x[2], r[0], r[1], r[2]);
+    snprintf(out, n, "C%05d=%.3f,%.3f,%.3f,%.4f,%.4f,%.4f", idx, x[0], x[1], x[2], r[0], r[1],
+             r[2]);
 }
 
-int mdq_plan_write_jbi(FILE *f, const mdq_plan_job *j, const double home[8],
-                       const double (*E)[8], int n, const double box[6], char *err,
-                       size_t errlen)
+int mdq_plan_write_jbi(FILE *f, const mdq_plan_job *j, const double home[8], const double (*E)[8],
+                       int n, const double box[6], char *err, size_t errlen)
 {
     if (!in_box(home, box)) {
         set_err(err, errlen, "home is outside the box: no job written");
@@ -329,8 +345,9 @@ int mdq_plan_write_jbi(FILE *f, const mdq_plan_job *j, const double home[8],
             return -1;
         }
     char line[160];
-    fprintf(f, "/JOB\r\n//NAME %s\r\n//POS\r\n///NPOS %d,0,0,0,0,0\r\n///TOOL %d\r\n"
-               "///POSTYPE BASE\r\n///RECTAN\r\n///RCONF %s\r\n",
+    fprintf(f,
+            "/JOB\r\n//NAME %s\r\n//POS\r\n///NPOS %d,0,0,0,0,0\r\n///TOOL %d\r\n"
+            "///POSTYPE BASE\r\n///RECTAN\r\n///RCONF %s\r\n",
             j->name, n + 1, j->tool, j->rconf);
     jbi_pos(line, sizeof line, 0, home);
     fprintf(f, "%s\r\n", line);
@@ -338,17 +355,16 @@ int mdq_plan_write_jbi(FILE *f, const mdq_plan_job *j, const double home[8],
         jbi_pos(line, sizeof line, i + 1, E[i]);
         fprintf(f, "%s\r\n", line);
     }
-    fprintf(f, "//INST\r\n///DATE %s\r\n///COMM MDQ HAND-EYE STATIONS\r\n%s"
-               "///GROUP1 RB%d\r\nNOP\r\n'MDQ-PLAN: STEP IN TEACH FIRST\r\n",
+    fprintf(f,
+            "//INST\r\n///DATE %s\r\n///COMM MDQ HAND-EYE STATIONS\r\n%s"
+            "///GROUP1 RB%d\r\nNOP\r\n'MDQ-PLAN: STEP IN TEACH FIRST\r\n",
             j->date, j->relative ? "///ATTR SC,RW,RJ\r\n////FRAME BASE\r\n" : "///ATTR SC,RW\r\n",
             j->group);
     fprintf(f, "MOVJ C00000 VJ=%.2f\r\n", j->speed_pct);
     for (int i = 0; i < n; i++) {
         fprintf(f, "'STATION %d OF %d\r\n", i + 1, n);
-        if (j->linear_mm_s > 0)
-            fprintf(f, "MOVL C%05d V=%.1f\r\n", i + 1, j->linear_mm_s);
-        else
-            fprintf(f, "MOVJ C%05d VJ=%.2f\r\n", i + 1, j->speed_pct);
+        if (j->linear_mm_s > 0) fprintf(f, "MOVL C%05d V=%.1f\r\n", i + 1, j->linear_mm_s);
+        else fprintf(f, "MOVJ C%05d VJ=%.2f\r\n", i + 1, j->speed_pct);
         fprintf(f, "TIMER T=%.2f\r\n", j->settle_ms / 1000.0);
     }
     fprintf(f, "'BACK TO HOME\r\nMOVJ C00000 VJ=%.2f\r\nEND\r\n", j->speed_pct);
@@ -359,8 +375,8 @@ int mdq_plan_write_jbi(FILE *f, const mdq_plan_job *j, const double home[8],
     return 0;
 }
 
-int mdq_plan_read_jbi(const char *path, double (*E)[8], int *stop, int max, int *group,
-                      char *err, size_t errlen)
+int mdq_plan_read_jbi(const char *path, double (*E)[8], int *stop, int max, int *group, char *err,
+                      size_t errlen)
 {
     enum { MAXC = 1000 };
     char *buf = read_all(path, 1 << 22, err, errlen);
@@ -375,23 +391,40 @@ int mdq_plan_read_jbi(const char *path, double (*E)[8], int *stop, int max, int 
         line++;
         size_t L = strlen(l);
         if (L && l[L - 1] == '\r') l[--L] = 0;
-        if (!strcmp(l, "//POS")) { section = 1; continue; }
-        if (!strcmp(l, "//INST")) { section = 2; continue; }
-        if (!strcmp(l, "///POSTYPE BASE")) { base = 1; continue; }
+        if (!strcmp(l, "//POS")) {
+            section = 1;
+            continue;
+        }
+        if (!strcmp(l, "//INST")) {
+            section = 2;
+            continue;
+        }
+        if (!strcmp(l, "///POSTYPE BASE")) {
+            base = 1;
+            continue;
+        }
         if (!strncmp(l, "///POSTYPE", 10)) {
             if (err) snprintf(err, errlen, "%s:%d: only ///POSTYPE BASE is read", path, line);
             rc = -1;
             goto out;
         }
-        if (!strcmp(l, "///RECTAN")) { rect = 1; continue; }
-        if (!strncmp(l, "///GROUP1 RB", 12)) { *group = atoi(l + 12); continue; }
+        if (!strcmp(l, "///RECTAN")) {
+            rect = 1;
+            continue;
+        }
+        if (!strncmp(l, "///GROUP1 RB", 12)) {
+            *group = atoi(l + 12);
+            continue;
+        }
         if (section == 1 && l[0] == 'C' && isdigit((unsigned char)l[1])) {
             int idx;
             double v[6];
             char tail;
             if (sscanf(l, "C%5d=%lf,%lf,%lf,%lf,%lf,%lf%c", &idx, v, v + 1, v + 2, v + 3, v + 4,
-                       v + 5, &tail) != 7 || idx < 0 || idx >= MAXC || !base || !rect) {
-                if (err) snprintf(err, errlen, "%s:%d: not a rectangular base position", path, line);
+                       v + 5, &tail) != 7 ||
+                idx < 0 || idx >= MAXC || !base || !rect) {
+                if (err)
+                    snprintf(err, errlen, "%s:%d: not a rectangular base position", path, line);
                 rc = -1;
                 goto out;
             }
@@ -485,23 +518,25 @@ int mdq_plan_read_result_sigma(const char *path, double *sigma_rad, double *sigm
     char *buf = read_all(path, 1 << 22, NULL, 0);
     if (!buf) return -1;
     int rc = json_number(buf, "sigma_rotation_rad", sigma_rad) == 0 &&
-                     json_number(buf, "sigma_translation_mm", sigma_mm) == 0 &&
-                     *sigma_rad >= 0 && *sigma_mm >= 0
-                 ? 0
-                 : -1;
+                     json_number(buf, "sigma_translation_mm", sigma_mm) == 0 && *sigma_rad >= 0 &&
+                   *sigma_mm >= 0
+               ? 0
+               : -1;
     free(buf);
     return rc;
 }
 
-int mdq_plan_read_result_json(const char *path, double X[8], double Y[8], int *have_y,
-                              char *err, size_t errlen)
+int mdq_plan_read_result_json(const char *path, double X[8], double Y[8], int *have_y, char *err,
+                              size_t errlen)
 {
     char *buf = read_all(path, 1 << 22, err, errlen);
     if (!buf) return -1;
     double x[8], y[8];
     int rc = json_array8(buf, "dual_quaternion", x);
     if (rc != 0 || mdq_dq_check_unit(x) != MDQ_OK) {
-        if (err) snprintf(err, errlen, "%s: no unit \"dual_quaternion\" (an mdq-calibrate result?)", path);
+        if (err)
+            snprintf(err, errlen, "%s: no unit \"dual_quaternion\" (an mdq-calibrate result?)",
+                     path);
         free(buf);
         return -1;
     }

@@ -3,8 +3,8 @@
 
 #include <string.h>
 
-static const uint8_t HSES_MAGIC[4] = { 'Y', 'E', 'R', 'C' };
-static const uint8_t HSES_RESERVED[8] = { '9', '9', '9', '9', '9', '9', '9', '9' };
+static const uint8_t HSES_MAGIC[4] = {'Y', 'E', 'R', 'C'};
+static const uint8_t HSES_RESERVED[8] = {'9', '9', '9', '9', '9', '9', '9', '9'};
 
 static void put16(uint8_t *p, uint16_t v)
 {
@@ -18,11 +18,13 @@ static void put32(uint8_t *p, uint32_t v)
     p[2] = (uint8_t)((v >> 16) & 0xFFu);
     p[3] = (uint8_t)(v >> 24);
 }
-static uint16_t get16(const uint8_t *p) { return (uint16_t)(p[0] | ((unsigned)p[1] << 8)); }
+static uint16_t get16(const uint8_t *p)
+{
+    return (uint16_t)(p[0] | ((unsigned)p[1] << 8));
+}
 static uint32_t get32(const uint8_t *p)
 {
-    return (uint32_t)p[0] | ((uint32_t)p[1] << 8) | ((uint32_t)p[2] << 16) |
-           ((uint32_t)p[3] << 24);
+    return (uint32_t)p[0] | ((uint32_t)p[1] << 8) | ((uint32_t)p[2] << 16) | ((uint32_t)p[3] << 24);
 }
 /* two's complement s32 without implementation-defined conversion */
 static int32_t gets32(const uint8_t *p)
@@ -89,8 +91,7 @@ static mdq_hses_status check_out(const uint8_t *data, size_t data_len, const uin
 }
 
 mdq_hses_status mdq_hses_encode_request(const mdq_hses_request *req, const uint8_t *data,
-                                        size_t data_len, uint8_t *buf, size_t cap,
-                                        size_t *len)
+                                        size_t data_len, uint8_t *buf, size_t cap, size_t *len)
 {
     mdq_hses_status st;
     if (!req) return MDQ_HSES_E_NULL;
@@ -133,8 +134,7 @@ mdq_hses_status mdq_hses_encode_status_read(uint8_t request_id, uint8_t *buf, si
 }
 
 mdq_hses_status mdq_hses_encode_reply(const mdq_hses_reply *rep, const uint8_t *data,
-                                      size_t data_len, uint8_t *buf, size_t cap,
-                                      size_t *len)
+                                      size_t data_len, uint8_t *buf, size_t cap, size_t *len)
 {
     mdq_hses_status st;
     if (!rep) return MDQ_HSES_E_NULL;
@@ -279,8 +279,8 @@ mdq_hses_status mdq_hses_parse_request(const uint8_t *buf, size_t len, mdq_hses_
     return MDQ_HSES_OK;
 }
 
-mdq_hses_status mdq_hses_encode_frame(const mdq_hses_frame *f, const uint8_t *data,
-                                      size_t data_len, uint8_t *buf, size_t cap, size_t *len)
+mdq_hses_status mdq_hses_encode_frame(const mdq_hses_frame *f, const uint8_t *data, size_t data_len,
+                                      uint8_t *buf, size_t cap, size_t *len)
 {
     mdq_hses_status st;
     if (!f) return MDQ_HSES_E_NULL;

@@ -46,8 +46,7 @@ static int check_reply(const uint8_t *buf, size_t len, uint8_t request_id, uint8
         return -1;
     }
     /* a late answer to an earlier request (another id or service): not ours, skip it */
-    if (f.request_id != request_id || f.sub[0] != (uint8_t)(service | MDQ_HSES_SVC_REPLY))
-        return 1;
+    if (f.request_id != request_id || f.sub[0] != (uint8_t)(service | MDQ_HSES_SVC_REPLY)) return 1;
     res->status = f.sub[1];
     res->added_status = (uint16_t)(f.sub[4] | (f.sub[5] << 8));
     if (f.sub[1] != 0) {
@@ -89,8 +88,8 @@ static mdq_hses_status begin(const mdq_hses_transport *t, uint8_t request_id, co
     uint8_t pkt[MDQ_HSES_MAX_PACKET];
     size_t len;
     mdq_hses_status st;
-    st = encode(MDQ_HSES_ACK_REQUEST, request_id, 0, service, (const uint8_t *)name,
-                strlen(name), pkt, &len);
+    st = encode(MDQ_HSES_ACK_REQUEST, request_id, 0, service, (const uint8_t *)name, strlen(name),
+                pkt, &len);
     if (st != MDQ_HSES_OK) return st;
     return exchange(t, pkt, len, request_id, service, 0, res);
 }
@@ -112,8 +111,8 @@ mdq_hses_status mdq_hses_file_write(const mdq_hses_transport *t, uint8_t request
         uint8_t pkt[MDQ_HSES_MAX_PACKET];
         size_t len, n = size - off < MDQ_HSES_FILE_CHUNK ? size - off : MDQ_HSES_FILE_CHUNK;
         uint32_t block = ++k | (off + n == size ? MDQ_HSES_BLOCK_LAST : 0u);
-        st = encode(MDQ_HSES_ACK_REPLY, request_id, block, MDQ_HSES_SVC_FILE_WRITE,
-                    content + off, n, pkt, &len);
+        st = encode(MDQ_HSES_ACK_REPLY, request_id, block, MDQ_HSES_SVC_FILE_WRITE, content + off,
+                    n, pkt, &len);
         if (st == MDQ_HSES_OK)
             st = exchange(t, pkt, len, request_id, MDQ_HSES_SVC_FILE_WRITE, block, res);
         if (st == MDQ_HSES_OK) {

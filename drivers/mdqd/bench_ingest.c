@@ -46,7 +46,10 @@ static int cmp64(const void *a, const void *b)
     return x < y ? -1 : x > y;
 }
 
-static double secs(int64_t ns) { return ns * 1e-9; }
+static double secs(int64_t ns)
+{
+    return ns * 1e-9;
+}
 
 static int64_t cpu_now(void) /* this thread's CPU time, ns */
 {
@@ -100,7 +103,8 @@ static void latency(const mdqd_config *c0, lcm_t *pub, int fsync_on)
         printf("latency accepted sample -> published estimate (journal %s): %lld samples, "
                "p50 %.1f us, p99 %.1f us, max %.1f us\n",
                fsync_on ? "fsync per record" : "flushed, no fsync", (long long)n,
-               d->cal.lat_ns[n / 2] / 1e3, d->cal.lat_ns[(n * 99) / 100 < n ? (n * 99) / 100 : n - 1] / 1e3,
+               d->cal.lat_ns[n / 2] / 1e3,
+               d->cal.lat_ns[(n * 99) / 100 < n ? (n * 99) / 100 : n - 1] / 1e3,
                d->cal.lat_ns[n - 1] / 1e3);
     mdqd_fini(d);
     free(d);
@@ -125,13 +129,13 @@ enum { NSNAP = 3 };
 typedef struct {
     int64_t sigma_missing, ok_seen, t_all, acc_max, cpu_max;
     int snap_n[NSNAP];
-    double snap_X[NSNAP][8];   /* the published X at snap_n samples */
+    double snap_X[NSNAP][8]; /* the published X at snap_n samples */
 } scale_run;
 
 /* SCALE_N synthetic samples through mdqd_accept (buf: every sample, for the full refine;
    lat[i]: each accept's wall time). */
-static void scale_feed(mdqd *d, lcm_t *pub, mdqd_synth *g, mdq_refine_buffer *buf,
-                       int64_t *lat, scale_run *sr)
+static void scale_feed(mdqd *d, lcm_t *pub, mdqd_synth *g, mdq_refine_buffer *buf, int64_t *lat,
+                       scale_run *sr)
 {
     double robot[8], target[8];
     memset(sr, 0, sizeof *sr);
@@ -144,7 +148,8 @@ static void scale_feed(mdqd *d, lcm_t *pub, mdqd_synth *g, mdq_refine_buffer *bu
         mdqd_synth_next(g, robot, target);
         mdq_refine_add(buf, robot, target);
         int64_t t0 = mdqd_mono_ns(), c0 = cpu_now();
-        mdqd_accept(&d->cal, 0, 1000000 + 33333LL * i, 1000000 + 33333LL * i, robot, target, 1, NULL, 0);
+        mdqd_accept(&d->cal, 0, 1000000 + 33333LL * i, 1000000 + 33333LL * i, robot, target, 1,
+                    NULL, 0);
         int64_t ns = mdqd_mono_ns() - t0, cns = cpu_now() - c0;
         sr->t_all += ns;
         lat[i] = ns;
@@ -181,8 +186,9 @@ static double scale_mid_stream(const mdqd_synth *g, const mdq_refine_buffer *buf
         if (ratio > worst) worst = ratio;
         printf("scale: at %d samples (mid-stream): published - full refine %.3g urad, "
                "%.3g um (%.4f / %.4f sigma); error published / full: rotation %.4f, "
-               "translation %.4f\n", sr->snap_n[q], gr * 1e6, gt * 1e3,
-               gr / rq.sigma_rotation_rad, gt / rq.sigma_translation, wr / qr, wt / qt);
+               "translation %.4f\n",
+               sr->snap_n[q], gr * 1e6, gt * 1e3, gr / rq.sigma_rotation_rad,
+               gt / rq.sigma_translation, wr / qr, wt / qt);
     }
     return worst;
 }
@@ -191,7 +197,7 @@ static double scale_mid_stream(const mdqd_synth *g, const mdq_refine_buffer *buf
 static int64_t scale_judge_ns(mdqd *d)
 {
     d->cal.calib[0].refine_dirty = 1;
-    mdqd_refine(&d->cal, 0);                     /* converges the passes once (flush) */
+    mdqd_refine(&d->cal, 0); /* converges the passes once (flush) */
     int64_t jmin = INT64_MAX;
     for (int r = 0; r < 20; r++) {
         d->cal.calib[0].refine_dirty = 1;
@@ -216,12 +222,15 @@ static void scale_report(const mdqd *d, const int64_t *lat, const scale_run *sr,
            sizeof(mdq_refine_sample) + sizeof(mdq_refine_detail),
            sizeof d->cal.refine_detail + sizeof d->cal.judge_st + sizeof d->cal.median_scratch);
     printf("scale: latency accepted sample -> published estimate over the first %d: p50 %.1f us, "
-           "p99 %.1f us, max %.1f us\n", SCALE_P, lat[SCALE_P / 2] / 1e3,
-           lat[(SCALE_P * 99) / 100] / 1e3, lat[SCALE_P - 1] / 1e3);
-    printf("scale: longest accept over all %d: %.1f us CPU (judge or pass included), %.1f us wall; longest judge (ingest blocked): "
+           "p99 %.1f us, max %.1f us\n",
+           SCALE_P, lat[SCALE_P / 2] / 1e3, lat[(SCALE_P * 99) / 100] / 1e3,
+           lat[SCALE_P - 1] / 1e3);
+    printf("scale: longest accept over all %d: %.1f us CPU (judge or pass included), %.1f us wall; "
+           "longest judge (ingest blocked): "
            "%.1f us CPU, %.1f us wall (wall includes time the core was given to other "
            "processes: load average %s)\n",
-           SCALE_N, sr->cpu_max / 1e3, sr->acc_max / 1e3, d->cal.judge_cpu_ns_max / 1e3, d->cal.judge_ns_max / 1e3, load());
+           SCALE_N, sr->cpu_max / 1e3, sr->acc_max / 1e3, d->cal.judge_cpu_ns_max / 1e3,
+           d->cal.judge_ns_max / 1e3, load());
     printf("scale: published sigmas missing after the first ok: %lld of %d samples; status %s, "
            "stored subset %d (stride %lld), inc %lld samples, %lld gated, %lld passes\n",
            (long long)sr->sigma_missing, SCALE_N, res_judge_status_name(k->j.status), k->rbuf.n,
@@ -270,10 +279,12 @@ static void scale(lcm_t *pub)
         double pr, pt;
         mdqd_synth_error(rr.X, k->j.X, &pr, &pt);
         printf("scale: full mdq_refine_solve over all %d (%.2f s): X error %.3g urad, %.4g um; "
-               "sigma %.3g urad, %.4g um\n", SCALE_N, secs(tf), fr * 1e6, ft * 1e3,
-               rr.sigma_rotation_rad * 1e6, rr.sigma_translation * 1e3);
+               "sigma %.3g urad, %.4g um\n",
+               SCALE_N, secs(tf), fr * 1e6, ft * 1e3, rr.sigma_rotation_rad * 1e6,
+               rr.sigma_translation * 1e3);
         printf("scale: published / full refine error: rotation %.4f, translation %.4f "
-               "(published - full: %.3g urad, %.3g um)\n", er / fr, et / ft, pr * 1e6, pt * 1e3);
+               "(published - full: %.3g urad, %.3g um)\n",
+               er / fr, et / ft, pr * 1e6, pt * 1e3);
         double worst = scale_mid_stream(&g, &buf, det, &sr);
         int64_t jmin = scale_judge_ns(d);
         printf("scale: one judge of the %d-sample subset: %.3f ms CPU (min of 20)\n",
@@ -283,12 +294,14 @@ static void scale(lcm_t *pub)
         printf("  sigmas valid on every published estimate once ok, %d samples: %s\n", SCALE_N,
                sr.sigma_missing == 0 ? "met" : "NOT met");
         printf("  ingest blocked <= 2 ms (CPU time of the longest accept, judge or pass "
-               "included): %.2f ms, %s\n", sr.cpu_max / 1e6, sr.cpu_max <= 2000000 ? "met" : "NOT met");
+               "included): %.2f ms, %s\n",
+               sr.cpu_max / 1e6, sr.cpu_max <= 2000000 ? "met" : "NOT met");
         printf("  p99 accepted -> published <= 5 ms at %d samples: %.3f ms, %s\n", SCALE_P, p99,
                p99 <= 5.0 ? "met" : "NOT met");
         printf("  published error <= 1.05x a full refine's: %.4f / %.4f at %d, worst %.4f at "
-               "2000 / %d / %d mid-stream, %s\n", er / fr, et / ft, SCALE_N, worst, SCALE_P,
-               SCALE_N, (er <= 1.05 * fr && et <= 1.05 * ft && worst <= 1.05) ? "met" : "NOT met");
+               "2000 / %d / %d mid-stream, %s\n",
+               er / fr, et / ft, SCALE_N, worst, SCALE_P, SCALE_N,
+               (er <= 1.05 * fr && et <= 1.05 * ft && worst <= 1.05) ? "met" : "NOT met");
         printf("  memory fixed: %zu bytes per calibration, %s\n", per, "met (no allocation)");
     }
     mdqd_fini(d);
@@ -322,8 +335,10 @@ static int load_log(const char *path, const mdqd_config *c)
             msgs = grown;
         }
         msg *m = &msgs[nmsgs++];
-        m->kind = !strcmp(ev->channel, c->ch_pose) ? 0 : !strcmp(ev->channel, c->ch_detections) ? 1
-                  : !strcmp(ev->channel, c->ch_target) ? 2 : -1;
+        m->kind = !strcmp(ev->channel, c->ch_pose)       ? 0
+                : !strcmp(ev->channel, c->ch_detections) ? 1
+                : !strcmp(ev->channel, c->ch_target)     ? 2
+                                                         : -1;
         m->len = ev->datalen;
         m->data = malloc((size_t)ev->datalen);
         memcpy(m->data, ev->data, (size_t)ev->datalen);

@@ -19,8 +19,8 @@
    unit dual quaternion (no consumer can mistake it for a pose). */
 static const double no_dq[8] = {0, 0, 0, 0, 0, 0, 0, 0};
 
-int mdqd_cal_add(mdqd_cal *d, int cam, int group, mdq_setup setup, const char *plan,
-                 char *err, size_t errlen)
+int mdqd_cal_add(mdqd_cal *d, int cam, int group, mdq_setup setup, const char *plan, char *err,
+                 size_t errlen)
 {
     mdqd_calib *k = &d->calib[d->ncalib++];
     k->camera = cam;
@@ -47,9 +47,8 @@ void mdqd_cal_final(mdqd_cal *d, int k)
 /* ---------------------------------------------------------- publish ---- */
 
 static void publish_one(mdqd_cal *d, int64_t utime, const char *camera, int group,
-                        const char *setup, const char *status, int64_t samples,
-                        const double dq[8], double res_rot, double res_trans,
-                        double sig_rot, double sig_trans)
+                        const char *setup, const char *status, int64_t samples, const double dq[8],
+                        double res_rot, double res_trans, double sig_rot, double sig_trans)
 {
     if (!d->core->pub) return;
     mdq_calibration_t m;
@@ -60,7 +59,7 @@ static void publish_one(mdqd_cal *d, int64_t utime, const char *camera, int grou
     m.status = (char *)status;
     m.samples = samples > INT32_MAX ? INT32_MAX : (int32_t)samples;
     memcpy(m.dq, dq, sizeof m.dq);
-    m.sigma_rotation_rad = sig_rot;     /* -1: unknown (no refined estimate) */
+    m.sigma_rotation_rad = sig_rot; /* -1: unknown (no refined estimate) */
     m.sigma_translation_mm = sig_trans;
     m.residual_rotation_rad = res_rot;
     m.residual_translation_mm = res_trans;
@@ -76,8 +75,12 @@ static void publish_calib(mdqd_cal *d, int k, int64_t utime)
     publish_one(d, utime, d->core->cameras[c->camera].name, c->group, mdq_setup_name(c->setup),
                 c->judged ? res_judge_status_name(j->status) : mdq_status_name(c->last_status),
                 c->samples, u ? j->X : no_dq,
-                !u ? -1 : rf ? j->rr.rms_rotation_rad : j->he.residual_rotation_rad,
-                !u ? -1 : rf ? j->rr.rms_translation : j->he.residual_translation,
+                !u   ? -1
+                : rf ? j->rr.rms_rotation_rad
+                     : j->he.residual_rotation_rad,
+                !u   ? -1
+                : rf ? j->rr.rms_translation
+                     : j->he.residual_translation,
                 sig ? j->rr.sigma_rotation_rad : -1, sig ? j->rr.sigma_translation : -1);
 }
 
@@ -95,15 +98,13 @@ static void publish_derived(mdqd_cal *d, int64_t utime)
         if (!ca->usable || ca->setup != MDQ_EYE_TO_HAND) continue;
         for (int b = a + 1; b < d->ncalib; b++) {
             const mdqd_calib *cb = &d->calib[b];
-            if (!cb->usable || cb->setup != MDQ_EYE_TO_HAND || cb->camera == ca->camera)
-                continue;
+            if (!cb->usable || cb->setup != MDQ_EYE_TO_HAND || cb->camera == ca->camera) continue;
             double q[8];
             if (mdq_he_cam_to_cam(ca->res.dq, cb->res.dq, q) != MDQ_OK) continue;
             snprintf(name, sizeof name, "%s->%s", d->core->cameras[ca->camera].name,
                      d->core->cameras[cb->camera].name);
             publish_one(d, utime, name, 0, "camera-to-camera", "ok",
-                        ca->samples < cb->samples ? ca->samples : cb->samples, q, -1, -1, -1,
-                        -1);
+                        ca->samples < cb->samples ? ca->samples : cb->samples, q, -1, -1, -1, -1);
         }
         for (int g = 1; g <= MDQD_MAX_GROUPS; g++) {
             if (g == ca->group || !d->core->group_used[g] || !d->core->have_latest[g]) continue;
@@ -167,8 +168,9 @@ static double gate_noise(double gate)
 {
     res_judge_options o;
     res_judge_options_default(&o);
-    return o.outlier_threshold > 0.0 ? sqrt(gate / (3.0 * o.outlier_threshold *
-                                                    o.outlier_threshold)) : 1.0;
+    return o.outlier_threshold > 0.0
+             ? sqrt(gate / (3.0 * o.outlier_threshold * o.outlier_threshold))
+             : 1.0;
 }
 
 /* A new sample's robot pose into the runs of calibration c (calib.h; lib/mdq.h "Repeated
@@ -239,7 +241,7 @@ static void pass_finish(mdqd_cal *d, int k)
     c->tail.gate_rotation = c->pass.gate_rotation;
     c->tail.gate_translation = c->pass.gate_translation;
     c->tail.gate_white = c->pass.gate_white;
-    c->tail.robot_var_rotation = c->pass.robot_var_rotation;   /* for the tail's next adds */
+    c->tail.robot_var_rotation = c->pass.robot_var_rotation; /* for the tail's next adds */
     c->tail.robot_var_translation = c->pass.robot_var_translation;
     c->tail.robot_cov_factor = c->pass.robot_cov_factor;
     c->inc = c->pass;
@@ -292,7 +294,7 @@ static void inc_seed(mdqd_cal *d, int k, const mdq_refine_result *rr, int at_onc
                     rr->weighted ? rr->cov_scale : 0.0))
         return;
     if (!c->inc_on) {
-        c->tail = c->pass;                  /* empty, at the same point and gates */
+        c->tail = c->pass; /* empty, at the same point and gates */
         c->inc = c->pass;
     }
     c->inc_on = 1;
@@ -390,8 +392,7 @@ int mdqd_accept(mdqd_cal *d, int k, int64_t utime, int64_t image_utime, const do
     const double *cv = cov && d->core->cfg.pose_covariance ? cov->cov : NULL;
     store_sample(d, k, utime, robot, target, cv);
     if (!from_journal) mdqd_reproj_journal(d, k, utime); /* its corners, if stored */
-    if (c->fbuf.samples == NULL)
-        mdq_refine_init(&c->fbuf, c->setup, d->fstore[k], MDQD_STORE_CAP);
+    if (c->fbuf.samples == NULL) mdq_refine_init(&c->fbuf, c->setup, d->fstore[k], MDQD_STORE_CAP);
     int stored = c->fbuf.n < c->fbuf.capacity &&
                  mdq_refine_add_cov(&c->fbuf, robot, target, cv) == MDQ_OK;
     /* the schedule depends on the sample count only (journal replay included) */
@@ -416,10 +417,8 @@ int mdqd_accept(mdqd_cal *d, int k, int64_t utime, int64_t image_utime, const do
         c->res = res;
         c->have_ok = 1;
     }
-    if (judge_now)
-        judge(d, k, 1);
-    else if (c->inc_on)
-        inc_publish(c);
+    if (judge_now) judge(d, k, 1);
+    else if (c->inc_on) inc_publish(c);
     mdqd_reproj_after_sample(d, k, judge_now, from_journal); /* reproj_live.h schedule */
     if (!from_journal) {
         publish_calib(d, k, utime);
@@ -455,7 +454,7 @@ static double full_repeat(const mdqd_calib *c, mdq_refine_result *rr)
    keep). */
 static void inc_publish(mdqd_calib *c)
 {
-    if (c->reseeding) return;           /* the subset's fit until the new pass is in */
+    if (c->reseeding) return; /* the subset's fit until the new pass is in */
     c->inc_ok = mdq_refine_inc_solve(&c->inc, &c->incr) == MDQ_OK && c->incr.sigma_valid;
     if (!c->inc_ok || !c->usable) return;
     res_judgement *j = &c->j;
@@ -477,7 +476,7 @@ static void inc_publish(mdqd_calib *c)
     rr->dof_translation = c->incr.dof_translation;
     rr->sigma_valid = 1;
     rr->stations_needed = 0;
-    rr->weighted = c->incr.weighted;     /* the covariances as the fit used them */
+    rr->weighted = c->incr.weighted; /* the covariances as the fit used them */
     rr->n_cov = c->incr.n_cov;
     rr->cov_scale = c->incr.cov_scale;
     rr->cov_scale_model = c->incr.cov_scale_model; /* robot_noise_*: the judged fit's, */
@@ -524,7 +523,7 @@ static void judge(mdqd_cal *d, int k, int scheduled)
     }
     res_judge_run(&o, st, c->rbuf.samples ? &c->rbuf : NULL, d->refine_detail, &c->j);
     c->j.samples = c->samples;
-    {   /* its subset's rho (full_repeat), before inc_publish writes the whole set's fields */
+    { /* its subset's rho (full_repeat), before inc_publish writes the whole set's fields */
         const mdq_refine_result *jr = &c->j.rr;
         int known = c->j.have_refined && jr->n_stations > 0 && jr->n_stations < jr->n_inliers;
         c->judged_rho[0] = known ? jr->repeat_rho_rotation : NAN;
@@ -630,12 +629,13 @@ int mdqd_cal_write_result(mdqd_cal *d, FILE *f)
         res_judge_options o;
         res_judge_options_default(&o);
         o.setup = c->setup;
-        c->refine_dirty = 1;              /* re-judge: d->refine_detail holds its samples */
+        c->refine_dirty = 1; /* re-judge: d->refine_detail holds its samples */
         mdqd_refine(d, k);
         fputs("  {\n    \"camera\": ", f);
         res_json_string(f, d->core->cameras[c->camera].name);
-        fprintf(f, ",\n    \"group\": %d,\n    \"tool\": %d,\n    \"pairing\": \"%s\",\n"
-                   "    \"clock_offset_us\": %lld,\n    \"clock_offset_estimated\": %s,\n",
+        fprintf(f,
+                ",\n    \"group\": %d,\n    \"tool\": %d,\n    \"pairing\": \"%s\",\n"
+                "    \"clock_offset_us\": %lld,\n    \"clock_offset_estimated\": %s,\n",
                 c->group, d->core->cfg.tool[c->group], /* X is relative to this tool's TCP */
                 d->core->cfg.pairing == MDQD_PAIR_SETTLE ? "settle" : "interpolate",
                 (long long)d->core->clock_offset_us,

@@ -16,7 +16,8 @@ extern "C" {
 #include <string>
 #include <vector>
 
-namespace {
+namespace
+{
 
 int fail(char *err, size_t n, const char *fmt, ...)
 {
@@ -59,7 +60,7 @@ bool get_real(const cv::FileNode &n, double *v, double lo, double hi)
 
 std::string resolve(const std::string &base_dir, const std::string &p)
 {
-    const std::string kal = MDQ_BOARD_KALIBR_PREFIX;  // "kalibr:FILE" boards (board.h)
+    const std::string kal = MDQ_BOARD_KALIBR_PREFIX; // "kalibr:FILE" boards (board.h)
     if (p.compare(0, kal.size(), kal) == 0) return kal + resolve(base_dir, p.substr(kal.size()));
     if (p.empty() || p[0] == '/') return p;
     return base_dir + p;
@@ -103,14 +104,13 @@ extern "C" void mdqd_config_default(mdqd_config *c)
 }
 
 static int add_camera(mdqd_config *c, const std::string &name, double group,
-                      const std::string &setup, const std::string &intr,
-                      const std::string &board, char *err, size_t n)
+                      const std::string &setup, const std::string &intr, const std::string &board,
+                      char *err, size_t n)
 {
-    if (c->ncameras >= MDQD_MAX_CALIB)
-        return fail(err, n, "more than %d cameras", MDQD_MAX_CALIB);
+    if (c->ncameras >= MDQD_MAX_CALIB) return fail(err, n, "more than %d cameras", MDQD_MAX_CALIB);
     if (!good_name(name))
-        return fail(err, n, "camera name '%s': 1..%d characters of [A-Za-z0-9_.-]",
-                    name.c_str(), MDQD_NAME_LEN - 1);
+        return fail(err, n, "camera name '%s': 1..%d characters of [A-Za-z0-9_.-]", name.c_str(),
+                    MDQD_NAME_LEN - 1);
     if (!(group >= 1 && group <= MDQD_MAX_GROUPS && group == std::floor(group)))
         return fail(err, n, "camera %s: group must be 1..%d", name.c_str(), MDQD_MAX_GROUPS);
     mdqd_camera_cfg *cc = &c->cameras[c->ncameras];
@@ -146,8 +146,10 @@ static int set_tool(mdqd_config *c, double group, double tool, const char *where
     if (!(group >= 1 && group <= MDQD_MAX_GROUPS && group == std::floor(group)))
         return fail(err, n, "%s: group must be 1..%d", where, MDQD_MAX_GROUPS);
     if (!(tool >= 0 && tool <= MDQD_MAX_TOOL && tool == std::floor(tool)))
-        return fail(err, n, "%s: tool must be a tool number 0..%d (0 = tool 0, the flange "
-                            "unless its tool file was set)", where, MDQD_MAX_TOOL);
+        return fail(err, n,
+                    "%s: tool must be a tool number 0..%d (0 = tool 0, the flange "
+                    "unless its tool file was set)",
+                    where, MDQD_MAX_TOOL);
     c->tool[static_cast<int>(group)] = static_cast<int>(tool);
     return 0;
 }
@@ -191,8 +193,10 @@ extern "C" int mdqd_config_set_plan(mdqd_config *c, const char *spec, char *err,
     for (int i = 0; i < c->ncameras; i++) {
         mdqd_camera_cfg *cc = &c->cameras[i];
         if (name.empty() && cc->group != c->cameras[0].group)
-            return fail(err, n, "--plan %s: the calibrations are on more than one group: say "
-                                "which, --plan CAMERA:GROUP=FILE", s.c_str());
+            return fail(err, n,
+                        "--plan %s: the calibrations are on more than one group: say "
+                        "which, --plan CAMERA:GROUP=FILE",
+                        s.c_str());
         if (!name.empty() && (name != cc->name || group != cc->group)) continue;
         std::snprintf(cc->plan, sizeof cc->plan, "%s", file.c_str());
         hit++;
@@ -213,8 +217,8 @@ static bool listed(const std::string &k, const char *const *names, size_t count)
 // Every key of the mapping `node` must be one of known[0..nknown) or more[0..nmore): a typo
 // is an error that names the closest known key, never ignored.
 static int check_keys(const cv::FileNode &node, const char *const *known, size_t nknown,
-               const char *const *more, size_t nmore, const char *where, const char *path,
-               char *err, size_t n)
+                      const char *const *more, size_t nmore, const char *where, const char *path,
+                      char *err, size_t n)
 {
     for (const std::string &k : node.keys()) {
         if (listed(k, known, nknown) || listed(k, more, nmore)) continue;
@@ -222,31 +226,32 @@ static int check_keys(const cv::FileNode &node, const char *const *known, size_t
         all.insert(all.end(), more, more + nmore);
         int c = mdq_yaml_closest(k.c_str(), all.data(), static_cast<int>(all.size()));
         if (c >= 0)
-            return fail(err, n, "%s: %s%s: unknown key; did you mean %s?", path, where,
-                        k.c_str(), all[static_cast<size_t>(c)]);
-        return fail(err, n, "%s: %s%s: unknown key (the keys are listed in docs/mdqd.md, "
-                            "\"The config file\")", path, where, k.c_str());
+            return fail(err, n, "%s: %s%s: unknown key; did you mean %s?", path, where, k.c_str(),
+                        all[static_cast<size_t>(c)]);
+        return fail(err, n,
+                    "%s: %s%s: unknown key (the keys are listed in docs/mdqd.md, "
+                    "\"The config file\")",
+                    path, where, k.c_str());
     }
     return 0;
 }
 
 // The keys of the config (the numeric ones are load_numbers' table).
-static const char *const TOP_KEYS[] = {"lcm_url", "publish_url", "channels", "method", "pairing",
-                                "corner_model", "clock_offset", "journal", "cameras",
-                                "groups"};
-static const char *const CHANNEL_KEYS[] = {"fs100_pose", "tag_detections", "target_pose", "calibration",
-                                    "status", "session", "guidance"};
+static const char *const TOP_KEYS[] = {"lcm_url", "publish_url",  "channels",     "method",
+                                       "pairing", "corner_model", "clock_offset", "journal",
+                                       "cameras", "groups"};
+static const char *const CHANNEL_KEYS[] = {
+    "fs100_pose", "tag_detections", "target_pose", "calibration", "status", "session", "guidance"};
 static const char *const CAMERA_KEYS[] = {"name", "group", "setup", "intrinsics", "board", "plan"};
 static const char *const GROUP_KEYS[] = {"group", "tool"};
 #define COUNT(a) (sizeof(a) / sizeof((a)[0]))
 
-#define STR_KEY(node, key, dest)                                                         \
-    do {                                                                                 \
-        std::string v_;                                                                  \
-        if (!get_string((node)[key], &v_) || v_.size() >= sizeof(dest))                  \
-            return fail(err, n, "%s: %s must be a string (< %zu chars)", path, key,      \
-                        sizeof(dest));                                                   \
-        if (!(node)[key].empty()) std::snprintf(dest, sizeof(dest), "%s", v_.c_str());   \
+#define STR_KEY(node, key, dest)                                                                   \
+    do {                                                                                           \
+        std::string v_;                                                                            \
+        if (!get_string((node)[key], &v_) || v_.size() >= sizeof(dest))                            \
+            return fail(err, n, "%s: %s must be a string (< %zu chars)", path, key, sizeof(dest)); \
+        if (!(node)[key].empty()) std::snprintf(dest, sizeof(dest), "%s", v_.c_str());             \
     } while (0)
 
 // The URLs, channels, method and pairing of a config's root r.
@@ -321,8 +326,7 @@ static int load_numbers(const cv::FileNode &r, const char *path, mdqd_config *c,
         if (r[e.key].empty()) continue;
         v = 0;
         if (!get_real(r[e.key], &v, e.lo, e.hi))
-            return fail(err, n, "%s: %s must be a number in [%g, %g]", path, e.key, e.lo,
-                        e.hi);
+            return fail(err, n, "%s: %s must be a number in [%g, %g]", path, e.key, e.lo, e.hi);
         if (e.i64) *e.i64 = static_cast<int64_t>(std::llround(v * e.scale));
         if (e.dbl) *e.dbl = v;
         if (e.i32) *e.i32 = static_cast<int>(v);
@@ -332,8 +336,8 @@ static int load_numbers(const cv::FileNode &r, const char *path, mdqd_config *c,
     if (!get_string(r["corner_model"], &corner_model) ||
         !(corner_model.empty() || corner_model == "edge" || corner_model == "radial"))
         return fail(err, n, "%s: corner_model must be edge or radial", path);
-    c->corner_model_radial =
-        corner_model == "radial" || (corner_model.empty() && !r["corner_bias_px"].empty());
+    c->corner_model_radial = corner_model == "radial" ||
+                             (corner_model.empty() && !r["corner_bias_px"].empty());
     return 0;
 }
 
@@ -357,8 +361,7 @@ static int load_clock_journal(const cv::FileNode &r, const char *path, const std
     if (!get_string(r["journal"], &journal) || journal.size() >= MDQD_PATH_LEN)
         return fail(err, n, "%s: journal must be a directory path", path);
     if (!journal.empty())
-        std::snprintf(c->journal_dir, sizeof c->journal_dir, "%s",
-                      resolve(base, journal).c_str());
+        std::snprintf(c->journal_dir, sizeof c->journal_dir, "%s", resolve(base, journal).c_str());
     return 0;
 }
 
@@ -376,16 +379,20 @@ static int load_cameras(const cv::FileNode &r, const char *path, const std::stri
                 return -1;
             std::string name, setup = "eye-to-hand", intr, board, plan;
             double group = -1;
-            if (!cn.isMap() || !get_string(cn["name"], &name) ||
-                !get_string(cn["setup"], &setup) || !get_string(cn["intrinsics"], &intr) ||
-                !get_string(cn["board"], &board) || !get_real(cn["group"], &group, 1, 1e9))
-                return fail(err, n, "%s: each camera needs name, group, setup, "
-                                    "intrinsics, board", path);
+            if (!cn.isMap() || !get_string(cn["name"], &name) || !get_string(cn["setup"], &setup) ||
+                !get_string(cn["intrinsics"], &intr) || !get_string(cn["board"], &board) ||
+                !get_real(cn["group"], &group, 1, 1e9))
+                return fail(err, n,
+                            "%s: each camera needs name, group, setup, "
+                            "intrinsics, board",
+                            path);
             if (!get_string(cn["plan"], &plan) || (cn["plan"].isString() && plan.empty()))
-                return fail(err, n, "%s: camera %s: plan must be a stations CSV path "
-                                    "(mdq-plan --out-csv)", path, name.c_str());
-            if (add_camera(c, name, group, setup, resolve(base, intr), resolve(base, board),
-                           err, n) != 0)
+                return fail(err, n,
+                            "%s: camera %s: plan must be a stations CSV path "
+                            "(mdq-plan --out-csv)",
+                            path, name.c_str());
+            if (add_camera(c, name, group, setup, resolve(base, intr), resolve(base, board), err,
+                           n) != 0)
                 return -1;
             std::string pl = resolve(base, plan);
             if (pl.size() >= MDQD_PATH_LEN)
@@ -397,8 +404,7 @@ static int load_cameras(const cv::FileNode &r, const char *path, const std::stri
 }
 
 // groups: the tool of each group.
-static int load_groups(const cv::FileNode &r, const char *path, mdqd_config *c, char *err,
-                       size_t n)
+static int load_groups(const cv::FileNode &r, const char *path, mdqd_config *c, char *err, size_t n)
 {
     cv::FileNode groups = r["groups"];
     if (!groups.empty()) {
@@ -406,15 +412,14 @@ static int load_groups(const cv::FileNode &r, const char *path, mdqd_config *c, 
         bool seen[MDQD_MAX_GROUPS + 1] = {};
         for (cv::FileNodeIterator it = groups.begin(); it != groups.end(); ++it) {
             cv::FileNode gn = *it;
-            if (gn.isMap() && check_keys(gn, GROUP_KEYS, COUNT(GROUP_KEYS), nullptr, 0,
-                                         "groups: ", path, err, n))
+            if (gn.isMap() &&
+                check_keys(gn, GROUP_KEYS, COUNT(GROUP_KEYS), nullptr, 0, "groups: ", path, err, n))
                 return -1;
             double group = -1, tool = 0;
             if (!gn.isMap() || gn["group"].empty() || gn["tool"].empty() ||
                 !get_real(gn["group"], &group, -1e9, 1e9) ||
                 !get_real(gn["tool"], &tool, -1e9, 1e9))
-                return fail(err, n, "%s: each entry of groups needs group: N and tool: T",
-                            path);
+                return fail(err, n, "%s: each entry of groups needs group: N and tool: T", path);
             std::string where = std::string(path) + ": groups";
             if (set_tool(c, group, tool, where.c_str(), err, n) != 0) return -1;
             if (seen[static_cast<int>(group)])
@@ -442,8 +447,8 @@ extern "C" int mdqd_config_load(const char *path, mdqd_config *c, char *err, siz
             load_clock_journal(r, path, base, c, err, n) != 0 ||
             load_cameras(r, path, base, c, err, n) != 0 || load_groups(r, path, c, err, n) != 0)
             return -1;
-        const char *chans[7] = {c->ch_pose, c->ch_detections, c->ch_target, c->ch_calibration,
-                                c->ch_status, c->ch_session, c->ch_guidance};
+        const char *chans[7] = {c->ch_pose,   c->ch_detections, c->ch_target,  c->ch_calibration,
+                                c->ch_status, c->ch_session,    c->ch_guidance};
         for (const char *chn : chans)
             if (!good_name(chn)) return fail(err, n, "%s: bad channel name '%s'", path, chn);
         return 0;

@@ -6,10 +6,13 @@
 #include <time.h>
 
 static const char *const reason_names[MDQD_R_COUNT] = {
-    "decode", "nonfinite", "range", "unknown_camera", "unknown_group", "frame",
-    "not_unit", "family", "no_board", "no_tags", "board_pose", "too_late", "duplicate",
-    "queue_full", "no_robot", "gap", "moving", "station_done", "sample", "journal",
-    "no_clock", "rate", "tool", "cov", "cov_unmatched"};
+    "decode",        "nonfinite",    "range",      "unknown_camera",
+    "unknown_group", "frame",        "not_unit",   "family",
+    "no_board",      "no_tags",      "board_pose", "too_late",
+    "duplicate",     "queue_full",   "no_robot",   "gap",
+    "moving",        "station_done", "sample",     "journal",
+    "no_clock",      "rate",         "tool",       "cov",
+    "cov_unmatched"};
 
 const char *mdqd_reason_name(mdqd_reason r)
 {

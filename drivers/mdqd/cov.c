@@ -55,8 +55,7 @@ void mdqd_on_target_cov(mdqd_ingest *d, const void *data, int len)
     if (cam < 0) why = MDQD_R_UNKNOWN_CAMERA;
     else if (!finite) why = MDQD_R_NONFINITE;
     else if (m.utime <= 1000000 || m.utime >= (int64_t)9000000000000000LL) why = MDQD_R_RANGE;
-    else if (mdqd_cov_check(MDQ_EYE_TO_HAND, identity, identity, m.cov) != 0)
-        why = MDQD_R_COV;
+    else if (mdqd_cov_check(MDQ_EYE_TO_HAND, identity, identity, m.cov) != 0) why = MDQD_R_COV;
     if (why != MDQD_R_COUNT) {
         mdqd_reject(d->core, why);
         return;
@@ -125,4 +124,3 @@ void mdqd_cov_attach_pending(mdqd_ingest *d, mdqd_image *im)
         return;
     }
 }
-

@@ -28,11 +28,12 @@ int mdqd_cov_journal(mdqd_cal *d, int k, int64_t utime, const mdqd_cov *cov)
     unsigned char buf[512];
     int n = mdq_sample_cov_t_encoded_size(&s);
     if (n > (int)sizeof buf || mdq_sample_cov_t_encode(buf, 0, n, &s) < 0) return -1;
-    return mdqd_journal_append(d->journal, MDQD_JOURNAL_COV, buf, n, utime, 0); /* the sample_t syncs both */
+    return mdqd_journal_append(d->journal, MDQD_JOURNAL_COV, buf, n, utime,
+                               0); /* the sample_t syncs both */
 }
 
-int mdqd_cov_decode_record(const void *data, int len, int64_t *utime,
-                           char camera[MDQD_NAME_LEN], int *group, mdqd_cov *cov)
+int mdqd_cov_decode_record(const void *data, int len, int64_t *utime, char camera[MDQD_NAME_LEN],
+                           int *group, mdqd_cov *cov)
 {
     mdq_sample_cov_t s;
     if (mdqd_wire_sample_cov(data, len) != 0 || mdq_sample_cov_t_decode(data, 0, len, &s) < 0)

@@ -76,8 +76,7 @@ int mdqd_init(mdqd *d, const mdqd_config *cfg, lcm_t *pub, char *err, size_t err
         for (int k = 0; k < d->cal.ncalib; k++)
             if (strcmp(d->core.cameras[d->cal.calib[k].camera].name, cc->name) == 0 &&
                 d->cal.calib[k].group == cc->group) {
-                snprintf(err, errlen, "camera %s, group %d configured twice", cc->name,
-                         cc->group);
+                snprintf(err, errlen, "camera %s, group %d configured twice", cc->name, cc->group);
                 return -1;
             }
         int cam;
@@ -163,8 +162,9 @@ int mdqd_write_result(mdqd *d, FILE *f)
 void mdqd_print_summary(const mdqd *d)
 {
     const mdqd_core *c = &d->core;
-    fprintf(stderr, "mdqd: %lld messages, %lld samples accepted (%lld from the journal), "
-                    "%lld rejected, %lld decode errors",
+    fprintf(stderr,
+            "mdqd: %lld messages, %lld samples accepted (%lld from the journal), "
+            "%lld rejected, %lld decode errors",
             (long long)c->received, (long long)c->accepted, (long long)c->journal_samples,
             (long long)c->rejected, (long long)c->decode_errors);
     int any = 0;
@@ -174,8 +174,7 @@ void mdqd_print_summary(const mdqd *d)
                     (long long)c->reasons[i]);
             any = 1;
         }
-    fprintf(stderr, "%s; clock offset %lld us%s\n", any ? ")" : "",
-            (long long)c->clock_offset_us,
+    fprintf(stderr, "%s; clock offset %lld us%s\n", any ? ")" : "", (long long)c->clock_offset_us,
             c->cfg.clock_auto ? (c->clock_valid ? " (estimated)" : " (not estimated)") : "");
     mdqd_reproj_summary(&d->cal); /* --method reprojection: the fit and its cost */
 }

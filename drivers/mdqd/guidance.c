@@ -65,8 +65,9 @@ static int in_view(const mdqd_camera *cam, const double C[8])
     if (mdq_board_project(&cam->K, q, tm, (const double(*)[3])pts, 4, px, z) != MDQ_BOARD_OK)
         return 0;
     for (int k = 0; k < 4; k++)
-        if (!(z[k] > 0) || px[k][0] < GUIDE_MARGIN_PX || px[k][0] > cam->K.width - GUIDE_MARGIN_PX ||
-            px[k][1] < GUIDE_MARGIN_PX || px[k][1] > cam->K.height - GUIDE_MARGIN_PX)
+        if (!(z[k] > 0) || px[k][0] < GUIDE_MARGIN_PX ||
+            px[k][0] > cam->K.width - GUIDE_MARGIN_PX || px[k][1] < GUIDE_MARGIN_PX ||
+            px[k][1] > cam->K.height - GUIDE_MARGIN_PX)
             return 0;
     return 1;
 }
@@ -104,8 +105,7 @@ void mdqd_plan_visit(mdqd_cal *d, int k, const double robot[8])
     double tol_deg = d->core->cfg.plan_tol_deg > 0 ? d->core->cfg.plan_tol_deg : MDQD_PLAN_TOL_DEG;
     for (int i = 0; i < c->plan_n; i++) {
         double dt, dr;
-        if (d->plan_done[k][i] ||
-            mdq_pair_pose_distance(robot, d->plan[k][i], &dt, &dr) != MDQ_OK)
+        if (d->plan_done[k][i] || mdq_pair_pose_distance(robot, d->plan[k][i], &dt, &dr) != MDQ_OK)
             continue;
         if (dt <= tol_mm && dr * 180.0 / GUIDE_PI <= tol_deg) {
             d->plan_done[k][i] = 1;
@@ -188,8 +188,7 @@ static int better(const mdqd_camera *cam, const double C[8], const mdq_guidance_
 }
 
 /* The plan's remaining stations: the most informative one in view, else the first. */
-static void pick_plan(const mdqd_cal *d, int k, int have_now, const double *I,
-                      mdq_guidance_t *m)
+static void pick_plan(const mdqd_cal *d, int k, int have_now, const double *I, mdq_guidance_t *m)
 {
     const mdqd_calib *c = &d->calib[k];
     const mdqd_camera *cam = &d->core->cameras[c->camera];
@@ -230,7 +229,7 @@ static void pick_around(const mdqd_cal *d, int k, const double E[8], const doubl
     const double *X = c->rres.X, *Y = c->rres.Y;
     double cb[3], p[3], EY[8], qb[4], tb[3];
     board_centre(cam, cb);
-    if (c->setup == MDQ_EYE_TO_HAND) mdq_dq_mul(E, Y, EY);   /* board in the base */
+    if (c->setup == MDQ_EYE_TO_HAND) mdq_dq_mul(E, Y, EY); /* board in the base */
     else memcpy(EY, Y, sizeof EY);
     mdq_dq_rotation(EY, qb);
     mdq_dq_translation(EY, tb);
@@ -271,11 +270,9 @@ void mdqd_guidance_publish(mdqd_cal *d, int k, int64_t utime)
     int have_now = sigma_now(c, &m, I);
     m.plan_stations = c->plan_n;
     m.plan_visited = c->plan_visited;
-    if (c->plan_n > 0)
-        pick_plan(d, k, have_now, I, &m);
+    if (c->plan_n > 0) pick_plan(d, k, have_now, I, &m);
     else if (have_now && d->core->have_latest[c->group])
         pick_around(d, k, d->core->latest[c->group], I, &m);
-    mdq_guidance_t_publish(d->core->pub,
-                           d->core->cfg.ch_guidance[0] ? d->core->cfg.ch_guidance
-                                                       : GUIDE_CHANNEL, &m);
+    mdq_guidance_t_publish(
+        d->core->pub, d->core->cfg.ch_guidance[0] ? d->core->cfg.ch_guidance : GUIDE_CHANNEL, &m);
 }

@@ -49,9 +49,10 @@ void mdqd_on_pose(mdqd_ingest *d, const void *data, int len)
     }
     if (m.tool != d->core->cfg.tool[m.group]) { /* another TCP: never mixed into this group's X */
         if (!d->core->quiet && !d->tool_warned[m.group])
-            fprintf(stderr, "mdqd: group %d reports tool %ld, configured tool %d: its poses "
-                            "are rejected (reason tool); if X should be relative to that "
-                            "tool's TCP, set tool: %ld for group %d (or --tool %d:%ld)\n",
+            fprintf(stderr,
+                    "mdqd: group %d reports tool %ld, configured tool %d: its poses "
+                    "are rejected (reason tool); if X should be relative to that "
+                    "tool's TCP, set tool: %ld for group %d (or --tool %d:%ld)\n",
                     m.group, (long)m.tool, d->core->cfg.tool[m.group], (long)m.tool, m.group,
                     m.group, (long)m.tool);
         d->tool_warned[m.group] = 1;
@@ -170,10 +171,11 @@ void mdqd_on_target(mdqd_ingest *d, const void *data, int len)
         for (int i = 0; i < 8 && why == MDQD_R_COUNT; i++)
             if (!isfinite(v[i])) why = MDQD_R_NONFINITE;
     }
-    if (why == MDQD_R_COUNT && (!sane_utime(m.utime) || fabs(v[0]) > 1e5 || fabs(v[1]) > 1e5 ||
-                                fabs(v[2]) > 1e5))
+    if (why == MDQD_R_COUNT &&
+        (!sane_utime(m.utime) || fabs(v[0]) > 1e5 || fabs(v[1]) > 1e5 || fabs(v[2]) > 1e5))
         why = MDQD_R_RANGE;
-    if (why == MDQD_R_COUNT && m.reprojection_px >= 0 && m.reprojection_px > d->core->cfg.max_rms_px)
+    if (why == MDQD_R_COUNT && m.reprojection_px >= 0 &&
+        m.reprojection_px > d->core->cfg.max_rms_px)
         why = MDQD_R_BOARD_POSE;
     mdqd_image *im = scratch(d);
     if (why == MDQD_R_COUNT) {
@@ -229,8 +231,10 @@ int mdqd_rate_take(mdqd_ingest *d, int ch, int64_t now_ns)
 static void h_any(const lcm_recv_buf_t *rb, const char *ch, void *u)
 {
     mdqd_ingest *d = (mdqd_ingest *)u;
-    int k = !strcmp(ch, d->core->cfg.ch_pose) ? 0 : !strcmp(ch, d->core->cfg.ch_detections) ? 1
-            : !strcmp(ch, d->core->cfg.ch_target) ? 2 : 3;
+    int k = !strcmp(ch, d->core->cfg.ch_pose)       ? 0
+          : !strcmp(ch, d->core->cfg.ch_detections) ? 1
+          : !strcmp(ch, d->core->cfg.ch_target)     ? 2
+                                                    : 3;
     if (mdqd_rate_take(d, k, mdqd_mono_ns()) != 0) {
         d->core->received++;
         mdqd_reject(d->core, MDQD_R_RATE);
@@ -270,8 +274,10 @@ int mdqd_ingest_init(mdqd_ingest *d, char *err, size_t errlen)
     /* pose covariances beside target poses (cov.c): "<target channel>_COV" */
     if (snprintf(d->ch_target_cov, sizeof d->ch_target_cov, "%s_COV", cfg->ch_target) >=
         (int)sizeof d->ch_target_cov) {
-        snprintf(err, errlen, "target pose channel %s: too long for its _COV channel (at most "
-                 "%d characters)", cfg->ch_target, MDQD_NAME_LEN - 5);
+        snprintf(err, errlen,
+                 "target pose channel %s: too long for its _COV channel (at most "
+                 "%d characters)",
+                 cfg->ch_target, MDQD_NAME_LEN - 5);
         return -1;
     }
     for (int i = 0; i < MDQD_COV_PENDING; i++) d->cov_pending[i].camera = -1;

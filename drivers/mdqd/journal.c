@@ -31,7 +31,7 @@
 #define SESSION_CHANNEL "MDQ_SESSION"
 #define JOURNAL_NAME "mdqd-journal.lcmlog"
 
-#define JOURNAL_SYNC 0xEDA1DA01u   /* LCM event log sync word */
+#define JOURNAL_SYNC 0xEDA1DA01u /* LCM event log sync word */
 #define JOURNAL_MAX_DATA MDQD_JOURNAL_MAX_DATA
 
 static int read_be(FILE *f, int n, uint64_t *v)
@@ -45,8 +45,8 @@ static int read_be(FILE *f, int n, uint64_t *v)
     return 0;
 }
 
-int mdqd_log_read(FILE *f, char chan[MDQD_NAME_LEN], unsigned char *data, int cap,
-                  int *datalen, int64_t *timestamp)
+int mdqd_log_read(FILE *f, char chan[MDQD_NAME_LEN], unsigned char *data, int cap, int *datalen,
+                  int64_t *timestamp)
 {
     for (;;) {
         uint32_t sync = 0;
@@ -56,8 +56,7 @@ int mdqd_log_read(FILE *f, char chan[MDQD_NAME_LEN], unsigned char *data, int ca
         if (ch == EOF) return 0;
         long after_sync = ftell(f);
         uint64_t num, ts, cl, dl;
-        if (read_be(f, 8, &num) || read_be(f, 8, &ts) || read_be(f, 4, &cl) ||
-            read_be(f, 4, &dl))
+        if (read_be(f, 8, &num) || read_be(f, 8, &ts) || read_be(f, 4, &cl) || read_be(f, 4, &dl))
             return 0;
         if (cl >= 1 && cl < MDQD_NAME_LEN && dl <= (uint64_t)cap) {
             if (fread(chan, 1, (size_t)cl, f) != (size_t)cl) return 0;
@@ -78,16 +77,16 @@ static int decode_session(const unsigned char *data, int len, mdq_session_t *m)
 }
 
 typedef struct {
-    int has_session;        /* the first record is a session record */
+    int has_session; /* the first record is a session record */
     mdq_session_t session;
-    int64_t first_utime;    /* first record's timestamp (journals without a session) */
-    int records, samples;   /* complete records; of them MDQ_SAMPLE */
+    int64_t first_utime;  /* first record's timestamp (journals without a session) */
+    int records, samples; /* complete records; of them MDQ_SAMPLE */
 } journal_head;
 
 /* Read a journal: its head and counts, its good end; every record but the session record
    through fn (nullable: only scan). *skipped counts what fn skipped. */
-static int replay(const char *path, mdqd_journal_fn fn, void *ctx, journal_head *h,
-                  int *skipped, long *good_end, char *err, size_t errlen)
+static int replay(const char *path, mdqd_journal_fn fn, void *ctx, journal_head *h, int *skipped,
+                  long *good_end, char *err, size_t errlen)
 {
     FILE *log = fopen(path, "rb");
     if (!log) {
@@ -223,16 +222,16 @@ static int archive(mdqd_journal *j, const char *dir, int *next, char *err, size_
         char suffix[24] = "";
         if (k > 1) snprintf(suffix, sizeof suffix, ".%d", k);
         if ((size_t)snprintf(j->archived_path, sizeof j->archived_path,
-                             "%s/mdqd-journal.session-%d%s.lcmlog", dir, old, suffix) >=
-            sizeof j->archived_path) {
+                             "%s/mdqd-journal.session-%d%s.lcmlog", dir, old,
+                             suffix) >= sizeof j->archived_path) {
             snprintf(err, errlen, "%s: journal path too long", dir);
             return -1;
         }
         if (link(j->path, j->archived_path) == 0) {
             chmod(j->archived_path, 0600);
             if (unlink(j->path) != 0) {
-                snprintf(err, errlen, "%s: cannot remove after archiving as %s: %s",
-                         j->path, j->archived_path, strerror(errno));
+                snprintf(err, errlen, "%s: cannot remove after archiving as %s: %s", j->path,
+                         j->archived_path, strerror(errno));
                 return -1;
             }
             j->archived_session = old;
@@ -241,8 +240,8 @@ static int archive(mdqd_journal *j, const char *dir, int *next, char *err, size_
             return 0;
         }
         if (errno != EEXIST) {
-            snprintf(err, errlen, "%s: cannot archive as %s: %s", j->path,
-                     j->archived_path, strerror(errno));
+            snprintf(err, errlen, "%s: cannot archive as %s: %s", j->path, j->archived_path,
+                     strerror(errno));
             return -1;
         }
     }
@@ -256,16 +255,14 @@ int mdqd_journal_open(mdqd_journal *j, const char *dir, int new_session, int syn
 {
     struct stat st;
     if (make_dir(dir, err, errlen) != 0) return -1;
-    if ((size_t)snprintf(j->path, sizeof j->path, "%s/%s", dir, JOURNAL_NAME) >=
-        sizeof j->path) {
+    if ((size_t)snprintf(j->path, sizeof j->path, "%s/%s", dir, JOURNAL_NAME) >= sizeof j->path) {
         snprintf(err, errlen, "%s: journal path too long", dir);
         return -1;
     }
     int next_session = 1;
     j->archived_session = 0;
     j->archived_samples = 0;
-    if (new_session && archive(j, dir, &next_session, err, errlen) != 0)
-        return -1;
+    if (new_session && archive(j, dir, &next_session, err, errlen) != 0) return -1;
     int fd = open(j->path, O_RDWR | O_CREAT | O_NOFOLLOW | O_CLOEXEC, 0600);
     if (fd < 0) {
         snprintf(err, errlen, "%s: cannot open journal: %s", j->path, strerror(errno));
@@ -280,8 +277,7 @@ int mdqd_journal_open(mdqd_journal *j, const char *dir, int new_session, int syn
     int skipped = 0;
     journal_head h;
     memset(&h, 0, sizeof h);
-    if (st.st_size > 0 &&
-        replay(j->path, fn, ctx, &h, &skipped, &good_end, err, errlen) != 0) {
+    if (st.st_size > 0 && replay(j->path, fn, ctx, &h, &skipped, &good_end, err, errlen) != 0) {
         close(fd);
         return -1;
     }
@@ -296,8 +292,7 @@ int mdqd_journal_open(mdqd_journal *j, const char *dir, int new_session, int syn
     j->fsync = sync;
     j->log = lcm_eventlog_create(j->path, "a");
     if (!j->log) {
-        snprintf(err, errlen, "%s: cannot append to journal: %s", j->path,
-                 strerror(errno));
+        snprintf(err, errlen, "%s: cannot append to journal: %s", j->path, strerror(errno));
         return -1;
     }
     int fresh = good_end == 0; /* empty (new, or nothing whole in it): a new session */

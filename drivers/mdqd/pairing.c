@@ -107,8 +107,7 @@ static void push_hist(mdqd_qhist *h, int64_t t, const double q[4])
    received (mdq-detect measures AprilTag's before refining: they differ by the refinement's
    shift, a fraction of a pixel). -1 when the family is unknown here or an edge degenerate
    (the radial model then). */
-static int edge_bias(const mdq_board *b, const mdq_board_tag_obs *tags, int n,
-                     double bias[][4])
+static int edge_bias(const mdq_board *b, const mdq_board_tag_obs *tags, int n, double bias[][4])
 {
     int wab = mdq_board_family_width_at_border(b->family, b->black_border);
     if (wab <= 0) return -1;
@@ -341,8 +340,9 @@ static int release_one(mdqd_pair *d, int force)
     double robot[8];
     int rc = mdqd_robot_at(&d->robot[c->group], t, d->core->cfg.max_gap_us, robot);
     if (rc) mdqd_reject(d->core, (mdqd_reason)rc);
-    else mdqd_accept(d->cal, h->calib, t, h->image_utime, robot, h->target, 1,
-                     h->has_cov ? &h->cov : NULL, 0);
+    else
+        mdqd_accept(d->cal, h->calib, t, h->image_utime, robot, h->target, 1,
+                    h->has_cov ? &h->cov : NULL, 0);
     return 1;
 }
 
@@ -363,7 +363,7 @@ static void interpolate_one(mdqd_pair *d, int k, mdqd_image *im)
             mdqd_reject(d->core, MDQD_R_BOARD_POSE);
             return;
         }
-        if (d->nhold == MDQD_HOLD) {       /* full: the oldest goes now */
+        if (d->nhold == MDQD_HOLD) { /* full: the oldest goes now */
             if (d->core->clock_valid) {
                 release_one(d, 1);
             } else {
@@ -442,8 +442,8 @@ void mdqd_pair_flush(mdqd_pair *d)
         d->nqueue--;
         memmove(d->queue, d->queue + 1, (size_t)d->nqueue * sizeof d->queue[0]);
     }
-    release_held(d, MDQD_HOLD, 1);           /* with the offset there is, or none */
-    while (d->nhold > 0) {                   /* never an offset: no_clock */
+    release_held(d, MDQD_HOLD, 1); /* with the offset there is, or none */
+    while (d->nhold > 0) {         /* never an offset: no_clock */
         d->hold_head = (d->hold_head + 1) % MDQD_HOLD;
         d->nhold--;
         mdqd_reject(d->core, MDQD_R_NO_CLOCK);
@@ -483,13 +483,13 @@ static void maybe_estimate_offset(mdqd_pair *d)
         }
         int64_t off;
         double corr;
-        if (ok && mdq_clock_estimate_buf(tr, (const double(*)[4])qr, nr, tc,
-                                         (const double(*)[4])qc, nc,
-                                         d->core->cfg.max_clock_offset_us, MDQ_CLOCK_STEP_US,
-                                         d->clk.corr, MDQD_CLOCK_SCRATCH, &off, &corr,
-                                         NULL) == MDQ_CLOCK_OK) {
+        if (ok &&
+            mdq_clock_estimate_buf(tr, (const double(*)[4])qr, nr, tc, (const double(*)[4])qc, nc,
+                                   d->core->cfg.max_clock_offset_us, MDQ_CLOCK_STEP_US, d->clk.corr,
+                                   MDQD_CLOCK_SCRATCH, &off, &corr, NULL) == MDQ_CLOCK_OK) {
             int64_t delta = off - d->core->clock_offset_us;
-            d->clock_stable = (d->core->clock_valid && llabs(delta) <= 1000) ? d->clock_stable + 1 : 0;
+            d->clock_stable = (d->core->clock_valid && llabs(delta) <= 1000) ? d->clock_stable + 1
+                                                                             : 0;
             d->core->clock_offset_us = off;
             d->core->clock_corr = corr;
             d->core->clock_valid = 1;

@@ -39,8 +39,8 @@ static int on_record(void *ctx, const char *chan, const unsigned char *data, int
         return 0;
     }
     if (strcmp(chan, MDQD_JOURNAL_COV) == 0) {
-        r->have_cov = mdqd_cov_decode_record(data, len, &r->cov_utime, r->cov_camera,
-                                             &r->cov_group, &r->cov) == 0;
+        r->have_cov = mdqd_cov_decode_record(data, len, &r->cov_utime, r->cov_camera, &r->cov_group,
+                                             &r->cov) == 0;
         return !r->have_cov;
     }
     int cov_ok = r->have_cov; /* for this record only */
@@ -66,21 +66,24 @@ static void say_resumed(const mdqd_cal *d, const mdqd_journal_opened *o)
     char when[32];
     mdqd_journal_format_local(j->session_started_us, when);
     if (o->fresh && j->archived_session)
-        fprintf(stderr, "mdqd: new session %d in %s; %lld samples of session %d archived "
-                        "as %s\n", j->session, j->path, (long long)j->archived_samples,
-                j->archived_session, j->archived_path);
-    else if (o->fresh)
-        fprintf(stderr, "mdqd: new session %d in %s\n", j->session, j->path);
+        fprintf(stderr,
+                "mdqd: new session %d in %s; %lld samples of session %d archived "
+                "as %s\n",
+                j->session, j->path, (long long)j->archived_samples, j->archived_session,
+                j->archived_path);
+    else if (o->fresh) fprintf(stderr, "mdqd: new session %d in %s\n", j->session, j->path);
     else
-        fprintf(stderr, "mdqd: resuming %lld samples recorded %s (session %d) from %s%s; "
-                        "--new-session starts empty\n", (long long)d->core->journal_samples, when,
-                j->session, j->path,
+        fprintf(stderr,
+                "mdqd: resuming %lld samples recorded %s (session %d) from %s%s; "
+                "--new-session starts empty\n",
+                (long long)d->core->journal_samples, when, j->session, j->path,
                 j->session_from_sample ? " (no session record: an older journal)" : "");
     if (o->skipped)
-        fprintf(stderr, "mdqd: journal: %d records not for a configured calibration, "
-                        "skipped\n", o->skipped);
-    if (o->torn > 0)
-        fprintf(stderr, "mdqd: journal: cutting a torn tail of %ld bytes\n", o->torn);
+        fprintf(stderr,
+                "mdqd: journal: %d records not for a configured calibration, "
+                "skipped\n",
+                o->skipped);
+    if (o->torn > 0) fprintf(stderr, "mdqd: journal: cutting a torn tail of %ld bytes\n", o->torn);
 }
 
 int mdqd_cal_resume(mdqd_cal *d, const char *dir, char *err, size_t errlen)
@@ -89,8 +92,9 @@ int mdqd_cal_resume(mdqd_cal *d, const char *dir, char *err, size_t errlen)
     memset(&r, 0, sizeof r);
     r.d = d;
     mdqd_journal_opened o;
-    if (mdqd_journal_open(d->journal, dir, d->core->cfg.journal_new_session, d->core->cfg.journal_fsync,
-                          on_record, &r, &d->core->journal_samples, &o, err, errlen) != 0)
+    if (mdqd_journal_open(d->journal, dir, d->core->cfg.journal_new_session,
+                          d->core->cfg.journal_fsync, on_record, &r, &d->core->journal_samples, &o,
+                          err, errlen) != 0)
         return -1;
     if (!d->core->quiet) say_resumed(d, &o);
     for (int k = 0; k < d->ncalib; k++) mdqd_cal_final(d, k); /* the replayed samples, once */
@@ -100,6 +104,6 @@ int mdqd_cal_resume(mdqd_cal *d, const char *dir, char *err, size_t errlen)
 
 void mdqd_cal_publish_session(mdqd_cal *d, int64_t now_us)
 {
-    mdqd_journal_publish_session(d->journal, d->core->pub, d->core->cfg.ch_session, d->core->journal_samples,
-                                 now_us);
+    mdqd_journal_publish_session(d->journal, d->core->pub, d->core->cfg.ch_session,
+                                 d->core->journal_samples, now_us);
 }

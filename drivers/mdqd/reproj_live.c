@@ -33,11 +33,14 @@ void mdqd_reproj_init(mdqd_cal *d)
         rc->why[0] = 0;
         if (!d->core->cfg.method_reprojection) continue;
         if (!d->core->cameras[c->camera].has_board) {
-            snprintf(rc->why, sizeof rc->why, "method reprojection needs tag corners: camera "
+            snprintf(rc->why, sizeof rc->why,
+                     "method reprojection needs tag corners: camera "
                      "%s has no intrinsics and board (target_pose_t input), so this "
-                     "calibration is refined", d->core->cameras[c->camera].name);
+                     "calibration is refined",
+                     d->core->cameras[c->camera].name);
             if (!d->core->quiet)
-                fprintf(stderr, "mdqd: warning: camera %s group %d: method reprojection needs "
+                fprintf(stderr,
+                        "mdqd: warning: camera %s group %d: method reprojection needs "
                         "tag_detections_t (intrinsics and board in the camera's entry); "
                         "without them this calibration stays refined\n",
                         d->core->cameras[c->camera].name, c->group);
@@ -103,7 +106,7 @@ void mdqd_reproj_pending_station(mdqd_cal *d, int k, int64_t utime)
     const mdqd_corner_sum *s = &r->sum[k];
     r->pending.ntags = s->ntags;
     r->pending.images = s->images;
-    for (int i = 0; i < s->ntags; i++) {     /* per (tag, corner): the mean pixel */
+    for (int i = 0; i < s->ntags; i++) { /* per (tag, corner): the mean pixel */
         r->pending.tags[i].id = s->id[i];
         for (int c = 0; c < 4; c++) {
             r->pending.tags[i].corners[c][0] = s->sum[i][c][0] / s->n[i];
@@ -122,7 +125,7 @@ void mdqd_reproj_store(mdqd_cal *d, int k, int32_t i, int64_t utime)
         copy_corners(&r->slot[k][i], &r->pending);
         r->pending_calib = -1;
     } else {
-        r->slot[k][i].ntags = 0;   /* none, or (journal replay) its record follows */
+        r->slot[k][i].ntags = 0; /* none, or (journal replay) its record follows */
         r->slot[k][i].images = 0;
     }
 }
@@ -140,7 +143,7 @@ void mdqd_reproj_journal(mdqd_cal *d, int k, int64_t utime)
     mdqd_reproj_calib *rc = &d->rp.c[k];
     const mdqd_calib *c = &d->calib[k];
     if (!rc->on || !d->journal->log || c->rbuf.n < 1 || d->sample_utime[k][c->rbuf.n - 1] != utime)
-        return;                         /* not stored in the subset: its corners never count */
+        return; /* not stored in the subset: its corners never count */
     const mdqd_corners *s = &d->rp.slot[k][c->rbuf.n - 1];
     if (s->ntags < 1) return;
     int32_t ids[MDQD_REPROJ_TAGS];
@@ -166,7 +169,7 @@ void mdqd_reproj_journal(mdqd_cal *d, int k, int64_t utime)
     int n = mdq_sample_corners_t_encoded_size(&m);
     if (n > (int)sizeof buf || mdq_sample_corners_t_encode(buf, 0, n, &m) < 0 ||
         mdqd_journal_append(d->journal, MDQD_CORNERS_CHANNEL, buf, n, utime, 1) != 0)
-        rc->corners_journal_failed++;   /* the sample stays; after a restart it has none */
+        rc->corners_journal_failed++; /* the sample stays; after a restart it has none */
 }
 
 void mdqd_reproj_replay(mdqd_cal *d, const void *data, int len)
@@ -202,7 +205,7 @@ void mdqd_reproj_replay(mdqd_cal *d, const void *data, int len)
                 s->tags[t].corners[j][1] = m.corners_px[t][2 * j + 1];
             }
         }
-        s->ntags = ok ? m.ntags : 0;    /* a bad record: the station has no corners */
+        s->ntags = ok ? m.ntags : 0; /* a bad record: the station has no corners */
         s->images = ok ? m.images : 0;
     }
     mdq_sample_corners_t_decode_cleanup(&m);
@@ -219,9 +222,10 @@ static void solve(mdqd_cal *d, int k)
     rc->valid = 0;
     rc->solved_at = c->samples;
     if (!c->judged || !c->j.have_refined || !c->rbuf.samples) {
-        snprintf(rc->why, sizeof rc->why, "no refined result to start the reprojection fit "
-                 "from (status %s): refined", c->judged ? res_judge_status_name(c->j.status)
-                                                        : mdq_status_name(c->last_status));
+        snprintf(rc->why, sizeof rc->why,
+                 "no refined result to start the reprojection fit "
+                 "from (status %s): refined",
+                 c->judged ? res_judge_status_name(c->j.status) : mdq_status_name(c->last_status));
         return;
     }
     int32_t ns = c->rbuf.n;
@@ -233,8 +237,7 @@ static void solve(mdqd_cal *d, int k)
         with += s->ntags > 0;
         for (int t = 0; t < s->ntags; t++) {
             double obj[4][3];
-            if (mdq_board_tag_corners(&cam->board, s->tags[t].id, obj) != MDQ_BOARD_OK)
-                continue;
+            if (mdq_board_tag_corners(&cam->board, s->tags[t].id, obj) != MDQ_BOARD_OK) continue;
             for (int j = 0; j < per_id; j++) { /* a point grid's 4 "corners" are one point */
                 mdq_reproj_obs *o = &r->obs[nobs++];
                 o->station = i;
@@ -246,16 +249,17 @@ static void solve(mdqd_cal *d, int k)
         }
     }
     if (with < 3) {
-        snprintf(rc->why, sizeof rc->why, "only %d of the %d judged stations have tag corners "
-                 "(target_pose_t input or images held for the clock offset): refined", with,
-                 (int)ns);
+        snprintf(rc->why, sizeof rc->why,
+                 "only %d of the %d judged stations have tag corners "
+                 "(target_pose_t input or images held for the clock offset): refined",
+                 with, (int)ns);
         return;
     }
     mdq_reproj_options ro;
     mdq_reproj_options_default(&ro);
     char err[192];
     int64_t t0 = mdqd_cpu_ns();
-    int rcode = mdq_reproj_solve(c->setup, (const double (*)[8])r->E, ns, &cam->K, r->obs, nobs,
+    int rcode = mdq_reproj_solve(c->setup, (const double(*)[8])r->E, ns, &cam->K, r->obs, nobs,
                                  c->j.rr.X, c->j.rr.Y, &ro, &rc->res, rc->st, err, sizeof err);
     rc->cpu_ns_last = mdqd_cpu_ns() - t0;
     if (rc->cpu_ns_last > rc->cpu_ns_max) rc->cpu_ns_max = rc->cpu_ns_last;
@@ -317,8 +321,7 @@ const char *mdqd_reproj_for_result(mdqd_cal *d, int k, const res_judgement **j,
     mdqd_reproj_calib *rc = &d->rp.c[k];
     const mdqd_calib *c = &d->calib[k];
     mdqd_reproj_final(d, k);
-    if (!rc->on || !rc->valid || !c->j.have_refined || rc->res.n_stations != c->rbuf.n)
-        return NULL;
+    if (!rc->on || !rc->valid || !c->j.have_refined || rc->res.n_stations != c->rbuf.n) return NULL;
     rc->view = c->j;
     memcpy(d->rp.detail, d->refine_detail, (size_t)c->rbuf.n * sizeof d->rp.detail[0]);
     mdq_reproj_judge_apply(&rc->res, rc->st, &rc->view, d->rp.detail);
@@ -349,10 +352,11 @@ void mdqd_reproj_summary(const mdqd_cal *d)
                     c->group, rc->why);
             continue;
         }
-        fprintf(stderr, "mdqd: camera %s group %d: reprojection fit over %d stations, %d "
+        fprintf(stderr,
+                "mdqd: camera %s group %d: reprojection fit over %d stations, %d "
                 "corners, %.3f px RMS; %lld fits, the last %.1f ms CPU, the longest %.1f ms\n",
-                d->core->cameras[c->camera].name, c->group, rc->res.n_inliers, rc->res.n_corners_used,
-                rc->res.rms_px, (long long)rc->solves, rc->cpu_ns_last * 1e-6,
-                rc->cpu_ns_max * 1e-6);
+                d->core->cameras[c->camera].name, c->group, rc->res.n_inliers,
+                rc->res.n_corners_used, rc->res.rms_px, (long long)rc->solves,
+                rc->cpu_ns_last * 1e-6, rc->cpu_ns_max * 1e-6);
     }
 }

@@ -57,10 +57,13 @@ int mdqd_check_url(const char *url, int allow_network, char *err, size_t errlen)
     if (!allow_network) {
         snprintf(err, errlen,
                  "%s: %s and LCM has no authentication; use ttl=0 or pass --allow-ttl "
-                 "(docs/security.md)", url, why);
+                 "(docs/security.md)",
+                 url, why);
         return -1;
     }
-    fprintf(stderr, "mdqd: WARNING: %s: %s; LCM has no authentication, anyone on that network "
-                    "can feed this daemon (--allow-ttl)\n", url, why);
+    fprintf(stderr,
+            "mdqd: WARNING: %s: %s; LCM has no authentication, anyone on that network "
+            "can feed this daemon (--allow-ttl)\n",
+            url, why);
     return 0;
 }

@@ -62,7 +62,8 @@ static cursor start(const void *buf, int len)
 int mdqd_wire_fs100_pose(const void *buf, int len)
 {
     cursor c = start(buf, len);
-    skip(&c, 8 + 2 + 4 * 10 + 1); /* utime group frame form tool user_frame x y z rx ry rz running */
+    skip(&c,
+         8 + 2 + 4 * 10 + 1); /* utime group frame form tool user_frame x y z rx ry rz running */
     return done(&c);
 }
 
@@ -113,12 +114,12 @@ int mdqd_wire_sample(const void *buf, int len)
 int mdqd_wire_guidance(const void *buf, int len)
 {
     cursor c = start(buf, len);
-    skip(&c, 8); /* utime */
-    str(&c);     /* camera */
-    skip(&c, 2); /* group */
-    str(&c);     /* setup */
+    skip(&c, 8);                     /* utime */
+    str(&c);                         /* camera */
+    skip(&c, 2);                     /* group */
+    str(&c);                         /* setup */
     skip(&c, 4 + 8 + 8 + 1 + 8 + 8); /* samples, sigma_*, noise_estimated, noise_* */
-    str(&c);     /* next_source */
+    str(&c);                         /* next_source */
     skip(&c, 3 * 8 + 8 + 8 * 8 + 8 + 8 + 4 + 4 + 4); /* axis, angle, next dq, next sigmas, plan_* */
     return done(&c);
 }
@@ -149,8 +150,8 @@ int mdqd_wire_target_pose_cov(const void *buf, int len)
 int mdqd_wire_sample_cov(const void *buf, int len)
 {
     cursor c = start(buf, len);
-    skip(&c, 8);                          /* utime */
-    str(&c);                              /* camera */
-    skip(&c, 2 + 21 * 8 + 8 + 4);         /* group, cov, sigma_px, images */
+    skip(&c, 8);                  /* utime */
+    str(&c);                      /* camera */
+    skip(&c, 2 + 21 * 8 + 8 + 4); /* group, cov, sigma_px, images */
     return done(&c);
 }

@@ -33,7 +33,7 @@ static int split(char *l, char *fld[MDQ_STATIONS_COLS])
 mdq_stations_status mdq_stations_read_csv(const char *path, double (*E)[8], int *station, int max,
                                           int *count, int *line_out, const char **why_out)
 {
-    static const char *const want[8] = {"robot_x", "robot_y", "robot_z", "robot_qw",
+    static const char *const want[8] = {"robot_x",  "robot_y",  "robot_z",  "robot_qw",
                                         "robot_qx", "robot_qy", "robot_qz", "station"};
     *count = 0;
     if (line_out) *line_out = 0;

@@ -1,5 +1,5 @@
 /* format.c - the output formats of a hand-eye transform (contract: format.h). */
-#define _XOPEN_SOURCE 700  /* realpath, with POSIX 2008 (open_memstream, mkstemp) */
+#define _XOPEN_SOURCE 700 /* realpath, with POSIX 2008 (open_memstream, mkstemp) */
 #include "format.h"
 
 #include <errno.h>
@@ -85,12 +85,9 @@ static const char *num(char *b, double v)
         if (strtod(m, NULL) == v) break;
     }
     const char *e = strchr(m, 'e');
-    if (strchr(m, '.') || strchr(m, 'n') || strchr(m, 'i'))
-        snprintf(b, 40, "%s", m);
-    else if (e)
-        snprintf(b, 40, "%.*s.0%s", (int)(e - m), m, e);
-    else
-        snprintf(b, 40, "%s.0", m);
+    if (strchr(m, '.') || strchr(m, 'n') || strchr(m, 'i')) snprintf(b, 40, "%s", m);
+    else if (e) snprintf(b, 40, "%.*s.0%s", (int)(e - m), m, e);
+    else snprintf(b, 40, "%s.0", m);
     return b;
 }
 
@@ -121,13 +118,13 @@ static void yaml_str(FILE *f, const char *s)
 }
 
 typedef struct {
-    double X[8];        /* canonical (P.w >= 0) */
-    double q[4];        /* w x y z */
+    double X[8]; /* canonical (P.w >= 0) */
+    double q[4]; /* w x y z */
     double t_mm[3], t_m[3];
-    double T[16];       /* mm */
-    double rpy[3];      /* rad, R = Rz(y) Ry(p) Rx(r) */
-    const char *tname;  /* T_robot_cam / T_ee_cam */
-    char who[400];      /* "mdq-calibrate: status ok, 42 samples, sigma ..." (comment-safe) */
+    double T[16];      /* mm */
+    double rpy[3];     /* rad, R = Rz(y) Ry(p) Rx(r) */
+    const char *tname; /* T_robot_cam / T_ee_cam */
+    char who[400];     /* "mdq-calibrate: status ok, 42 samples, sigma ..." (comment-safe) */
 } pose;
 
 static void say(char *why, size_t n, const char *fmt, ...)
@@ -163,9 +160,10 @@ static int prepare(res_fmt fmt, const res_fmt_result *r, pose *p, char *why, siz
                              r->target_frame ? r->target_frame : "board"};
     for (int k = 0; k < 3; k++)
         if (!res_fmt_frame_valid(frames[k])) {
-            say(why, n, "frame name '%.*s' is not a frame id (1 to %d characters of "
-                "A-Z a-z 0-9 _ /, starting with a letter or _)", 64,
-                frames[k] ? frames[k] : "", RES_FMT_FRAME_MAX);
+            say(why, n,
+                "frame name '%.*s' is not a frame id (1 to %d characters of "
+                "A-Z a-z 0-9 _ /, starting with a letter or _)",
+                64, frames[k] ? frames[k] : "", RES_FMT_FRAME_MAX);
             return -1;
         }
     for (int k = 0; k < 8; k++)
@@ -191,8 +189,7 @@ static int prepare(res_fmt fmt, const res_fmt_result *r, pose *p, char *why, siz
         isfinite(r->sigma_translation_mm) && r->sigma_translation_mm >= 0)
         snprintf(sig, sizeof sig, ", sigma %.3g deg / %.3g mm",
                  r->sigma_rotation_rad * (180.0 / FMT_PI), r->sigma_translation_mm);
-    else
-        snprintf(sig, sizeof sig, ", no error bars");
+    else snprintf(sig, sizeof sig, ", no error bars");
     if (r->samples >= 0) snprintf(smp, sizeof smp, ", %lld samples", r->samples);
     snprintf(line, sizeof line, "%s: status %s%s%s%s%.200s", r->source ? r->source : "mdq",
              r->status, smp, sig, strcmp(r->status, "ok") != 0 && r->message ? ": " : "",
@@ -201,7 +198,10 @@ static int prepare(res_fmt fmt, const res_fmt_result *r, pose *p, char *why, siz
     return 0;
 }
 
-static const char *setup_name(const res_fmt_result *r) { return mdq_setup_name(r->setup); }
+static const char *setup_name(const res_fmt_result *r)
+{
+    return mdq_setup_name(r->setup);
+}
 
 /* ------------------------------------------------------------- formats -- */
 
@@ -219,10 +219,10 @@ static void w_yaml(FILE *f, const res_fmt_result *r, const pose *p)
     if (r->samples >= 0) fprintf(f, "\nsamples: %lld\n", r->samples);
     else fputs("\nsamples: null\n", f);
     fputs("units: {translation: mm, rotation: rad}\n", f);
-    fputs("dual_quaternion: [", f);   /* w x y z | w' x' y' z' */
+    fputs("dual_quaternion: [", f); /* w x y z | w' x' y' z' */
     for (int k = 0; k < 8; k++) fprintf(f, "%s%s", k ? ", " : "", num(a, p->X[k]));
-    fprintf(f, "]\nrotation_quaternion_wxyz: [%s, %s, %s, %s]\n", num(a, p->q[0]),
-            num(b, p->q[1]), num(c, p->q[2]), num(d, p->q[3]));
+    fprintf(f, "]\nrotation_quaternion_wxyz: [%s, %s, %s, %s]\n", num(a, p->q[0]), num(b, p->q[1]),
+            num(c, p->q[2]), num(d, p->q[3]));
     fprintf(f, "translation_mm: [%s, %s, %s]\n", num(a, p->t_mm[0]), num(b, p->t_mm[1]),
             num(c, p->t_mm[2]));
     fprintf(f, "rpy_rad: [%s, %s, %s]  # R = Rz(yaw) Ry(pitch) Rx(roll)\n", num(a, p->rpy[0]),
@@ -236,8 +236,7 @@ static void w_yaml(FILE *f, const res_fmt_result *r, const pose *p)
     if (sg)
         fprintf(f, "sigma_rotation_rad: %s\nsigma_translation_mm: %s\n",
                 num(a, r->sigma_rotation_rad), num(b, r->sigma_translation_mm));
-    else
-        fputs("sigma_rotation_rad: null\nsigma_translation_mm: null\n", f);
+    else fputs("sigma_rotation_rad: null\nsigma_translation_mm: null\n", f);
 }
 
 static void w_text(FILE *f, const res_fmt_result *r, const pose *p)
@@ -261,8 +260,7 @@ static void w_text(FILE *f, const res_fmt_result *r, const pose *p)
         isfinite(r->sigma_translation_mm) && r->sigma_translation_mm >= 0)
         fprintf(f, "sigma: %.3g rad (%.3g deg), %.3g mm\n", r->sigma_rotation_rad,
                 r->sigma_rotation_rad * (180.0 / FMT_PI), r->sigma_translation_mm);
-    else
-        fputs("sigma: none (no error bars for this estimate)\n", f);
+    else fputs("sigma: none (no error bars for this estimate)\n", f);
 }
 
 /* "--x .. --y .. --z .. --qx .. --qy .. --qz .. --qw .. --frame-id P --child-frame-id C" */
@@ -289,17 +287,23 @@ static void w_ros2(FILE *f, const res_fmt_result *r, const pose *p)
 {
     char node[2 * RES_FMT_FRAME_MAX + 16];
     node_name(r, node, sizeof node);
-    fprintf(f, "# %s: pose of %s (child) in %s (parent), %s; metres, quaternion x y z w\n"
-               "# %s\n", p->tname, r->child_frame, r->parent_frame, setup_name(r), p->who);
+    fprintf(f,
+            "# %s: pose of %s (child) in %s (parent), %s; metres, quaternion x y z w\n"
+            "# %s\n",
+            p->tname, r->child_frame, r->parent_frame, setup_name(r), p->who);
     fputs("ros2 run tf2_ros static_transform_publisher ", f);
     ros_args(f, r, p, " ", "");
-    fprintf(f, "\n# launch file (XML), inside <launch>:\n"
-               "# <node pkg=\"tf2_ros\" exec=\"static_transform_publisher\" name=\"%s\" "
-               "args=\"", node);
+    fprintf(f,
+            "\n# launch file (XML), inside <launch>:\n"
+            "# <node pkg=\"tf2_ros\" exec=\"static_transform_publisher\" name=\"%s\" "
+            "args=\"",
+            node);
     ros_args(f, r, p, " ", "");
-    fprintf(f, "\"/>\n# launch file (Python), in LaunchDescription([...]):\n"
-               "# Node(package=\"tf2_ros\", executable=\"static_transform_publisher\", "
-               "name=\"%s\", arguments=[", node);
+    fprintf(f,
+            "\"/>\n# launch file (Python), in LaunchDescription([...]):\n"
+            "# Node(package=\"tf2_ros\", executable=\"static_transform_publisher\", "
+            "name=\"%s\", arguments=[",
+            node);
     ros_args(f, r, p, ", ", "\"");
     fputs("]),\n", f);
 }
@@ -309,14 +313,17 @@ static void w_easy_handeye(FILE *f, const res_fmt_result *r, const pose *p)
     char a[40];
     int eih = r->setup == MDQ_EYE_IN_HAND;
     const char *ns = eih ? "easy_handeye_eye_on_hand" : "easy_handeye_eye_on_base";
-    fprintf(f, "# easy_handeye (ROS 1) calibration: save as ~/.ros/easy_handeye/%s.yaml\n"
-               "# %s: pose of %s (tracking_base_frame) in %s (%s); metres, quaternion "
-               "x y z w\n# %s\n", ns, p->tname, r->child_frame, r->parent_frame,
+    fprintf(f,
+            "# easy_handeye (ROS 1) calibration: save as ~/.ros/easy_handeye/%s.yaml\n"
+            "# %s: pose of %s (tracking_base_frame) in %s (%s); metres, quaternion "
+            "x y z w\n# %s\n",
+            ns, p->tname, r->child_frame, r->parent_frame,
             eih ? "robot_effector_frame" : "robot_base_frame", p->who);
-    fprintf(f, "parameters:\n  eye_on_hand: %s\n  freehand_robot_movement: false\n"
-               "  move_group: manipulator\n  move_group_namespace: /\n  namespace: /%s/\n"
-               "  robot_base_frame: %s\n  robot_effector_frame: %s\n"
-               "  tracking_base_frame: %s\n  tracking_marker_frame: %s\n",
+    fprintf(f,
+            "parameters:\n  eye_on_hand: %s\n  freehand_robot_movement: false\n"
+            "  move_group: manipulator\n  move_group_namespace: /\n  namespace: /%s/\n"
+            "  robot_base_frame: %s\n  robot_effector_frame: %s\n"
+            "  tracking_base_frame: %s\n  tracking_marker_frame: %s\n",
             eih ? "true" : "false", ns, eih ? "base_link" : r->parent_frame,
             eih ? r->parent_frame : "tool0", r->child_frame,
             r->target_frame ? r->target_frame : "board");
@@ -334,14 +341,17 @@ static void w_easy_handeye2(FILE *f, const res_fmt_result *r, const pose *p)
 {
     char a[40];
     int eih = r->setup == MDQ_EYE_IN_HAND;
-    fprintf(f, "# easy_handeye2 calibration: save as ~/.ros2/easy_handeye2/calibrations/"
-               "mdq.calib\n# %s: pose of %s (tracking_base_frame) in %s (%s); metres, "
-               "quaternion x y z w\n# %s\n", p->tname, r->child_frame, r->parent_frame,
+    fprintf(f,
+            "# easy_handeye2 calibration: save as ~/.ros2/easy_handeye2/calibrations/"
+            "mdq.calib\n# %s: pose of %s (tracking_base_frame) in %s (%s); metres, "
+            "quaternion x y z w\n# %s\n",
+            p->tname, r->child_frame, r->parent_frame,
             eih ? "robot_effector_frame" : "robot_base_frame", p->who);
-    fprintf(f, "parameters:\n  name: mdq\n  calibration_type: %s\n  robot_base_frame: %s\n"
-               "  robot_effector_frame: %s\n  tracking_base_frame: %s\n"
-               "  tracking_marker_frame: %s\n  freehand_robot_movement: false\n"
-               "  move_group_namespace: /\n  move_group: manipulator\n",
+    fprintf(f,
+            "parameters:\n  name: mdq\n  calibration_type: %s\n  robot_base_frame: %s\n"
+            "  robot_effector_frame: %s\n  tracking_base_frame: %s\n"
+            "  tracking_marker_frame: %s\n  freehand_robot_movement: false\n"
+            "  move_group_namespace: /\n  move_group: manipulator\n",
             eih ? "eye_in_hand" : "eye_on_base", eih ? "base_link" : r->parent_frame,
             eih ? r->parent_frame : "tool0", r->child_frame,
             r->target_frame ? r->target_frame : "board");
@@ -359,13 +369,15 @@ static void w_easy_handeye2(FILE *f, const res_fmt_result *r, const pose *p)
 static void w_urdf(FILE *f, const res_fmt_result *r, const pose *p)
 {
     char a[40], b[40], c[40];
-    fprintf(f, "<!-- %s: pose of %s (child) in %s (parent), %s; metres, radians, rpy = "
-               "fixed-axis roll about x, pitch about y, yaw about z (R = Rz Ry Rx) -->\n"
-               "<!-- %s -->\n", p->tname, r->child_frame, r->parent_frame, setup_name(r),
-            p->who);
-    fprintf(f, "<joint name=\"%s_to_%s\" type=\"fixed\">\n  <parent link=\"%s\"/>\n"
-               "  <child link=\"%s\"/>\n", r->parent_frame, r->child_frame, r->parent_frame,
-            r->child_frame);
+    fprintf(f,
+            "<!-- %s: pose of %s (child) in %s (parent), %s; metres, radians, rpy = "
+            "fixed-axis roll about x, pitch about y, yaw about z (R = Rz Ry Rx) -->\n"
+            "<!-- %s -->\n",
+            p->tname, r->child_frame, r->parent_frame, setup_name(r), p->who);
+    fprintf(f,
+            "<joint name=\"%s_to_%s\" type=\"fixed\">\n  <parent link=\"%s\"/>\n"
+            "  <child link=\"%s\"/>\n",
+            r->parent_frame, r->child_frame, r->parent_frame, r->child_frame);
     fprintf(f, "  <origin xyz=\"%s %s %s\"", num(a, p->t_m[0]), num(b, p->t_m[1]),
             num(c, p->t_m[2]));
     fprintf(f, " rpy=\"%s %s %s\"/>\n</joint>\n", num(a, p->rpy[0]), num(b, p->rpy[1]),
@@ -380,17 +392,19 @@ static int w_fs100(FILE *f, const res_fmt_result *r, const pose *p, char *why, s
         return -1;
     }
     int eih = r->setup == MDQ_EYE_IN_HAND;
-    fprintf(f, "# %s: pose of %s in %s (%s), for the FS100 pendant as %s\n"
-               "# X Y Z mm, Rx Ry Rz deg, R = Rz*Ry*Rx (fixed axes x, then y, then z; as "
-               "HSES and the pendant use them)\n# %s\n", p->tname, r->child_frame,
-            r->parent_frame, setup_name(r),
+    fprintf(f,
+            "# %s: pose of %s in %s (%s), for the FS100 pendant as %s\n"
+            "# X Y Z mm, Rx Ry Rz deg, R = Rz*Ry*Rx (fixed axes x, then y, then z; as "
+            "HSES and the pendant use them)\n# %s\n",
+            p->tname, r->child_frame, r->parent_frame, setup_name(r),
             eih ? "a tool file (flange -> camera; the poses were of the flange or the active "
                   "tool's TCP: the tool is relative to that)"
-                : "a user frame (the camera's frame in robot base coordinates)", p->who);
+                : "a user frame (the camera's frame in robot base coordinates)",
+            p->who);
     fprintf(f, "X  %12.3f mm\nY  %12.3f mm\nZ  %12.3f mm\n", v.x_um / 1e3, v.y_um / 1e3,
             v.z_um / 1e3);
-    fprintf(f, "Rx %12.4f deg\nRy %12.4f deg\nRz %12.4f deg\n", v.rx_e4deg / 1e4,
-            v.ry_e4deg / 1e4, v.rz_e4deg / 1e4);
+    fprintf(f, "Rx %12.4f deg\nRy %12.4f deg\nRz %12.4f deg\n", v.rx_e4deg / 1e4, v.ry_e4deg / 1e4,
+            v.rz_e4deg / 1e4);
     return 0;
 }
 
@@ -398,16 +412,17 @@ static void w_matrix(FILE *f, const res_fmt_result *r, const pose *p)
 {
     char a[40], b[40], c[40], d[40];
     double s = r->units_out_m ? 1e-3 : 1.0;
-    fprintf(f, "# %s: pose of %s in %s (%s); 4x4 row-major, p_%s = T p_%s, translation in "
-               "%s\n# %s\n", p->tname, r->child_frame, r->parent_frame, setup_name(r),
-            r->parent_frame, r->child_frame, r->units_out_m ? "m" : "mm", p->who);
+    fprintf(f,
+            "# %s: pose of %s in %s (%s); 4x4 row-major, p_%s = T p_%s, translation in "
+            "%s\n# %s\n",
+            p->tname, r->child_frame, r->parent_frame, setup_name(r), r->parent_frame,
+            r->child_frame, r->units_out_m ? "m" : "mm", p->who);
     for (int i = 0; i < 4; i++)
         fprintf(f, "%s %s %s %s\n", num(a, p->T[4 * i]), num(b, p->T[4 * i + 1]),
                 num(c, p->T[4 * i + 2]), num(d, i < 3 ? p->T[4 * i + 3] * s : 1.0));
 }
 
-int res_fmt_string(res_fmt fmt, const res_fmt_result *r, char **out, char *why,
-                   size_t why_len)
+int res_fmt_string(res_fmt fmt, const res_fmt_result *r, char **out, char *why, size_t why_len)
 {
     pose p;
     if (!out) return -1;
@@ -453,11 +468,11 @@ int res_fmt_save(const char *path, const char *data, size_t len, char *why, size
         }
         return 0;
     }
-    char *real = NULL;   /* a symlink: the temporary goes beside the file it points to */
+    char *real = NULL; /* a symlink: the temporary goes beside the file it points to */
     if (lstat(path, &sb) == 0 && S_ISLNK(sb.st_mode) && (real = realpath(path, NULL)) != NULL)
         path = real;
     if (stat(path, &sb) == 0 && !S_ISREG(sb.st_mode)) {
-        FILE *f = fopen(path, "w");    /* a device or a pipe: no temporary beside it */
+        FILE *f = fopen(path, "w"); /* a device or a pipe: no temporary beside it */
         int bad = !f || fwrite(data, 1, len, f) != len;
         int err = errno;
         if (f && fclose(f) != 0) bad = 1, err = errno;

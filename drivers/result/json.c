@@ -26,13 +26,12 @@ int res_json_string(FILE *f, const char *s)
     for (const unsigned char *p = (const unsigned char *)s; *p; p++) {
         int w;
         switch (*p) {
-        case '"':  w = fputs("\\\"", f); break;
+        case '"': w = fputs("\\\"", f); break;
         case '\\': w = fputs("\\\\", f); break;
         case '\n': w = fputs("\\n", f); break;
         case '\r': w = fputs("\\r", f); break;
         case '\t': w = fputs("\\t", f); break;
-        default:
-            w = *p < 0x20 ? fprintf(f, "\\u%04x", *p) : fputc(*p, f);
+        default: w = *p < 0x20 ? fprintf(f, "\\u%04x", *p) : fputc(*p, f);
         }
         if (w < 0) rc = -1;
     }

@@ -13,13 +13,13 @@
 const char *res_judge_status_name(res_judge_status s)
 {
     switch (s) {
-    case RES_JUDGE_OK:           return "ok";
-    case RES_JUDGE_WEAK:         return "weak";
-    case RES_JUDGE_AMBIGUOUS:    return "ambiguous";
+    case RES_JUDGE_OK: return "ok";
+    case RES_JUDGE_WEAK: return "weak";
+    case RES_JUDGE_AMBIGUOUS: return "ambiguous";
     case RES_JUDGE_INCONSISTENT: return "inconsistent";
-    case RES_JUDGE_TOO_FEW:      return "too-few";
-    case RES_JUDGE_DEGENERATE:   return "degenerate";
-    default:                     return "failed";
+    case RES_JUDGE_TOO_FEW: return "too-few";
+    case RES_JUDGE_DEGENERATE: return "degenerate";
+    default: return "failed";
     }
 }
 
@@ -30,7 +30,10 @@ int res_judge_exit_code(res_judge_status s)
     return 1;
 }
 
-int res_judge_usable(res_judge_status s) { return s == RES_JUDGE_OK || s == RES_JUDGE_WEAK; }
+int res_judge_usable(res_judge_status s)
+{
+    return s == RES_JUDGE_OK || s == RES_JUDGE_WEAK;
+}
 
 const char *res_judge_transform_name(mdq_setup setup)
 {
@@ -84,18 +87,19 @@ static int convention_verdict(const res_judge_options *o, res_judgement *j)
            one model with X and Y exchanged: the noise decides which member fits best, and
            when it cannot (best_clear 0) both fixes are named */
         char robot_fix[200], cam_fix[160];
-        snprintf(robot_fix, sizeof robot_fix, "pass --setup %s (or, if the setup is right, "
-                 "the robot poses are inverted: %s --invert-robot)", other,
-                 o->invert_robot ? "drop" : "pass");
-        snprintf(cam_fix, sizeof cam_fix, "the camera poses are inverted (camera-in-target "
+        snprintf(robot_fix, sizeof robot_fix,
+                 "pass --setup %s (or, if the setup is right, "
+                 "the robot poses are inverted: %s --invert-robot)",
+                 other, o->invert_robot ? "drop" : "pass");
+        snprintf(cam_fix, sizeof cam_fix,
+                 "the camera poses are inverted (camera-in-target "
                  "instead of target-in-camera): %s --invert-cam",
                  o->invert_cam ? "drop" : "pass");
         j->status = RES_JUDGE_INCONSISTENT;
         if (d->best == MDQ_DIAG_INVERT_ROBOT) {
             j->convention = other;
-            say(j, "the poses fit --setup %s %.0fx better than %s: %s%s%s", other,
-                d->fit_ratio, given, robot_fix, d->best_clear ? "" : "; or else ",
-                d->best_clear ? "" : cam_fix);
+            say(j, "the poses fit --setup %s %.0fx better than %s: %s%s%s", other, d->fit_ratio,
+                given, robot_fix, d->best_clear ? "" : "; or else ", d->best_clear ? "" : cam_fix);
         } else {
             j->convention = "invert-cam";
             say(j, "the poses fit %.0fx better if %s%s%s", d->fit_ratio, cam_fix,
@@ -108,14 +112,16 @@ static int convention_verdict(const res_judge_options *o, res_judgement *j)
         j->status = RES_JUDGE_INCONSISTENT;
         j->convention = "scale";
         if (s > 1.0)
-            say(j, "robot translations look %gx smaller than the camera's (the fit improves "
-                   "%.0fx with that factor): %s",
+            say(j,
+                "robot translations look %gx smaller than the camera's (the fit improves "
+                "%.0fx with that factor): %s",
                 s, d->scale_fit_ratio,
                 s == 1000.0 ? "pass --robot-units m (or --cam-units mm)"
                             : "check the units of the robot columns");
         else
-            say(j, "camera translations look %gx smaller than the robot's (the fit improves "
-                   "%.0fx with that factor): %s",
+            say(j,
+                "camera translations look %gx smaller than the robot's (the fit improves "
+                "%.0fx with that factor): %s",
                 1.0 / s, d->scale_fit_ratio,
                 s == 0.001 ? "pass --cam-units m (or --robot-units mm)"
                            : "check the units of the camera columns");
@@ -125,16 +131,18 @@ static int convention_verdict(const res_judge_options *o, res_judgement *j)
     if (rr > 0.0 && rc > 0.0 && rr < UNITS_SMALL_MM && rc < UNITS_SMALL_MM) {
         j->status = RES_JUDGE_INCONSISTENT;
         j->convention = "units";
-        say(j, "every translation is under %g mm (RMS robot %.3g mm, camera %.3g mm): they "
-               "look like metres read as millimetres; pass --units m",
+        say(j,
+            "every translation is under %g mm (RMS robot %.3g mm, camera %.3g mm): they "
+            "look like metres read as millimetres; pass --units m",
             UNITS_SMALL_MM, rr, rc);
         return 1;
     }
     if (rr > UNITS_LARGE_MM || rc > UNITS_LARGE_MM) {
         j->status = RES_JUDGE_INCONSISTENT;
         j->convention = "units";
-        say(j, "translations are %.0f m (robot RMS) and %.0f m (camera RMS): they look like "
-               "millimetres read as metres; pass --units mm",
+        say(j,
+            "translations are %.0f m (robot RMS) and %.0f m (camera RMS): they look like "
+            "millimetres read as metres; pass --units mm",
             rr / 1000.0, rc / 1000.0);
         return 1;
     }
@@ -144,10 +152,10 @@ static int convention_verdict(const res_judge_options *o, res_judgement *j)
 /* What the chosen solve says of the motion: the refinement's when it ran, else the closed
    form's. */
 typedef struct {
-    int refined;                   /* the refined method ran (o->refined, buffer complete) */
+    int refined; /* the refined method ran (o->refined, buffer complete) */
     mdq_refine_observability obs;
-    const char *obs_msg;           /* never NULL; without a "weak: " / "degenerate: " prefix */
-    const double *axis;            /* the suggested axis */
+    const char *obs_msg; /* never NULL; without a "weak: " / "degenerate: " prefix */
+    const double *axis;  /* the suggested axis */
 } solve_info;
 
 /* The refined solve when it can run (o->refined and buf holds every sample), else the
@@ -180,7 +188,7 @@ static void solve(const res_judge_options *o, const mdq_refine_buffer *buf,
         }
     }
     if (!s->obs_msg) s->obs_msg = "";
-    if (strncmp(s->obs_msg, "weak: ", 6) == 0) s->obs_msg += 6;   /* the status says it */
+    if (strncmp(s->obs_msg, "weak: ", 6) == 0) s->obs_msg += 6; /* the status says it */
     else if (strncmp(s->obs_msg, "degenerate: ", 12) == 0) s->obs_msg += 12;
 }
 
@@ -209,18 +217,20 @@ static int motion_verdict(const res_judge_options *o, res_judgement *j, const so
     int ambiguous = s->refined ? j->rr.ambiguous : j->he.ambiguous;
     if (ambiguous) {
         j->status = RES_JUDGE_AMBIGUOUS;
-        say(j, "two sign choices near half turns fit the data alike (fit ratio %.2f): X may be "
-               "a half turn off (alternative_dual_quaternion); add stations whose rotations "
-               "from the others are well away from 180 degrees",
+        say(j,
+            "two sign choices near half turns fit the data alike (fit ratio %.2f): X may be "
+            "a half turn off (alternative_dual_quaternion); add stations whose rotations "
+            "from the others are well away from 180 degrees",
             s->refined ? j->rr.sign_fit_ratio : j->he.sign_fit_ratio);
         return 1;
     }
     if (j->have_diag && j->diag.swap_suspected) {
         j->status = RES_JUDGE_WEAK;
         j->convention = "swap-suspected";
-        say(j, "the robot and camera poses may both be inverted (both inverted they fit the "
-               "translations %.1fx better; X and Y would then trade places, X being %s): "
-               "check the direction of both pose columns",
+        say(j,
+            "the robot and camera poses may both be inverted (both inverted they fit the "
+            "translations %.1fx better; X and Y would then trade places, X being %s): "
+            "check the direction of both pose columns",
             j->diag.swap_ratio, res_judge_y_name(o->setup));
         return 1;
     }
@@ -231,10 +241,8 @@ static int motion_verdict(const res_judge_options *o, res_judgement *j, const so
             say(j, "%s; too few stations for error bars: add at least %d more", s->obs_msg,
                 j->rr.stations_needed);
         else if (no_sigma)
-            say(j, "too few stations for error bars: add at least %d more",
-                j->rr.stations_needed);
-        else
-            say(j, "%s", s->obs_msg);
+            say(j, "too few stations for error bars: add at least %d more", j->rr.stations_needed);
+        else say(j, "%s", s->obs_msg);
         return 1;
     }
     return 0;
@@ -275,26 +283,28 @@ static int covariance_verdict(res_judgement *j)
     j->status = RES_JUDGE_WEAK;
     if (j->rr.robot_noise_rotation_rad > 0.0 || j->rr.robot_noise_translation > 0.0 ||
         j->rr.cov_factor > 1.0)
-        say(j, "the pose covariances (cov_*) look %.2gx too small for the residuals "
-               "(covariance_scale %.3g) and a common per-station error (robot_noise_*) or "
-               "factor (covariance_factor) does not explain it (covariance_scale_model %.3g, "
-               "covariance_trend %.2g): the "
-               "error bars come from them and are too small; check the detector's covariances, "
-               "whether many samples share one robot pose's error (interpolate pairing of a "
-               "robot that stops at stations: pair with settle), or drop the covariances "
-               "(cov_* columns; mdqd --no-pose-covariance)",
+        say(j,
+            "the pose covariances (cov_*) look %.2gx too small for the residuals "
+            "(covariance_scale %.3g) and a common per-station error (robot_noise_*) or "
+            "factor (covariance_factor) does not explain it (covariance_scale_model %.3g, "
+            "covariance_trend %.2g): the "
+            "error bars come from them and are too small; check the detector's covariances, "
+            "whether many samples share one robot pose's error (interpolate pairing of a "
+            "robot that stops at stations: pair with settle), or drop the covariances "
+            "(cov_* columns; mdqd --no-pose-covariance)",
             j->cov_mismatch, j->rr.cov_scale, j->rr.cov_scale_model, j->rr.cov_trend);
     else
-        say(j, "the pose covariances (cov_*) look %.2gx too small for the residuals "
-               "(covariance_scale %.3g): the error bars come from them and are too small by "
-               "that factor; check the detector's covariances or drop them (cov_* columns; mdqd "
-               "--no-pose-covariance)",
+        say(j,
+            "the pose covariances (cov_*) look %.2gx too small for the residuals "
+            "(covariance_scale %.3g): the error bars come from them and are too small by "
+            "that factor; check the detector's covariances or drop them (cov_* columns; mdqd "
+            "--no-pose-covariance)",
             j->cov_mismatch, j->rr.cov_scale);
     return 1;
 }
 
-int res_judge_run(const res_judge_options *o, const mdq_he_state *st,
-                  const mdq_refine_buffer *buf, mdq_refine_detail *detail, res_judgement *j)
+int res_judge_run(const res_judge_options *o, const mdq_he_state *st, const mdq_refine_buffer *buf,
+                  mdq_refine_detail *detail, res_judgement *j)
 {
     if (!o || !st || !j || (buf && !detail)) return -1;
     memset(j, 0, sizeof *j);
@@ -313,8 +323,7 @@ int res_judge_run(const res_judge_options *o, const mdq_he_state *st,
     solve_info s;
     solve(o, buf, detail, j, &s);
     /* the first verdict that applies, worst first */
-    if (convention_verdict(o, j) || no_x_verdict(j, &s) || motion_verdict(o, j, &s))
-        return 0;
+    if (convention_verdict(o, j) || no_x_verdict(j, &s) || motion_verdict(o, j, &s)) return 0;
     if (s.refined) covariance_check(j);
     if (covariance_verdict(j)) return 0;
     j->status = RES_JUDGE_OK;

@@ -8,8 +8,8 @@
 typedef struct {
     FILE *f;
     const char *indent;
-    int n;                   /* members written so far */
-    const long *lines;       /* sample labels (nullable) */
+    int n;             /* members written so far */
+    const long *lines; /* sample labels (nullable) */
     const int64_t *utimes;
 } writer;
 
@@ -197,20 +197,23 @@ static void w_diagnosis(writer *w, const res_judgement *j)
     char dmsg[420];
     const mdq_diagnosis *d = &j->diag;
     FILE *f = w->f;
-    if (!j->have_diag)
-        snprintf(dmsg, sizeof dmsg, "not checked (fewer than 3 stored samples)");
+    if (!j->have_diag) snprintf(dmsg, sizeof dmsg, "not checked (fewer than 3 stored samples)");
     else if (j->status == RES_JUDGE_INCONSISTENT || d->swap_suspected)
         snprintf(dmsg, sizeof dmsg, "%s", j->message);
     else
-        snprintf(dmsg, sizeof dmsg, "the given convention fits best (the alternatives "
-                 "fit %.0fx worse)", d->fit_ratio > 0.0 ? 1.0 / d->fit_ratio : 0.0);
+        snprintf(dmsg, sizeof dmsg,
+                 "the given convention fits best (the alternatives "
+                 "fit %.0fx worse)",
+                 d->fit_ratio > 0.0 ? 1.0 / d->fit_ratio : 0.0);
     key(w, "diagnosis");
     fprintf(f, "{\"convention\": ");
     res_json_string(f, j->convention ? j->convention : "given");
     fputs(", \"fit_ratio\": ", f);
-    if (j->have_diag) res_json_number(f, d->fit_ratio); else fputs("null", f);
+    if (j->have_diag) res_json_number(f, d->fit_ratio);
+    else fputs("null", f);
     fputs(", \"scale\": ", f);
-    if (j->have_diag) res_json_number(f, d->scale); else fputs("null", f);
+    if (j->have_diag) res_json_number(f, d->scale);
+    else fputs("null", f);
     fputs(", \"best\": ", f);
     res_json_string(f, j->have_diag ? mdq_diag_convention_name(d->best) : "unknown");
     fputs(", \"message\": ", f);

@@ -15,7 +15,8 @@
 #include <string>
 #include <vector>
 
-namespace {
+namespace
+{
 
 mdq_board_status fail(mdq_board_status s, char *err, size_t errlen, const char *fmt, ...)
 {
@@ -121,27 +122,45 @@ void rvec_to_q(const cv::Mat &rvec, double q[4])
     double w, x, y, z;
     if (tr > 0) {
         double s = std::sqrt(tr + 1.0) * 2;
-        w = 0.25 * s; x = (r[7] - r[5]) / s; y = (r[2] - r[6]) / s; z = (r[3] - r[1]) / s;
+        w = 0.25 * s;
+        x = (r[7] - r[5]) / s;
+        y = (r[2] - r[6]) / s;
+        z = (r[3] - r[1]) / s;
     } else if (r[0] > r[4] && r[0] > r[8]) {
         double s = std::sqrt(1.0 + r[0] - r[4] - r[8]) * 2;
-        w = (r[7] - r[5]) / s; x = 0.25 * s; y = (r[1] + r[3]) / s; z = (r[2] + r[6]) / s;
+        w = (r[7] - r[5]) / s;
+        x = 0.25 * s;
+        y = (r[1] + r[3]) / s;
+        z = (r[2] + r[6]) / s;
     } else if (r[4] > r[8]) {
         double s = std::sqrt(1.0 + r[4] - r[0] - r[8]) * 2;
-        w = (r[2] - r[6]) / s; x = (r[1] + r[3]) / s; y = 0.25 * s; z = (r[5] + r[7]) / s;
+        w = (r[2] - r[6]) / s;
+        x = (r[1] + r[3]) / s;
+        y = 0.25 * s;
+        z = (r[5] + r[7]) / s;
     } else {
         double s = std::sqrt(1.0 + r[8] - r[0] - r[4]) * 2;
-        w = (r[3] - r[1]) / s; x = (r[2] + r[6]) / s; y = (r[5] + r[7]) / s; z = 0.25 * s;
+        w = (r[3] - r[1]) / s;
+        x = (r[2] + r[6]) / s;
+        y = (r[5] + r[7]) / s;
+        z = 0.25 * s;
     }
     double n = std::sqrt(w * w + x * x + y * y + z * z);
     if (w < 0) n = -n;
-    q[0] = w / n; q[1] = x / n; q[2] = y / n; q[3] = z / n;
+    q[0] = w / n;
+    q[1] = x / n;
+    q[2] = y / n;
+    q[3] = z / n;
 }
 
 cv::Mat q_to_rvec(const double q[4])
 {
     double w = q[0], x = q[1], y = q[2], z = q[3];
     double n = std::sqrt(w * w + x * x + y * y + z * z);
-    w /= n; x /= n; y /= n; z /= n;
+    w /= n;
+    x /= n;
+    y /= n;
+    z /= n;
     cv::Mat R = (cv::Mat_<double>(3, 3) << 1 - 2 * (y * y + z * z), 2 * (x * y - w * z),
                  2 * (x * z + w * y), 2 * (x * y + w * z), 1 - 2 * (x * x + z * z),
                  2 * (y * z - w * x), 2 * (x * z - w * y), 2 * (y * z + w * x),
@@ -182,8 +201,7 @@ double rms_of(const std::vector<cv::Point3d> &obj, const std::vector<cv::Point2d
 bool finite_pose(const cv::Mat &rvec, const cv::Mat &tvec)
 {
     for (int i = 0; i < 3; i++)
-        if (!std::isfinite(rvec.at<double>(i)) || !std::isfinite(tvec.at<double>(i)))
-            return false;
+        if (!std::isfinite(rvec.at<double>(i)) || !std::isfinite(tvec.at<double>(i))) return false;
     return tvec.at<double>(2) > 0;
 }
 
@@ -207,7 +225,7 @@ bool tag_corner_cov(const cv::Point2d c[4], cv::Mat *S, cv::Mat *Dout = nullptr)
         nrm[e][0] = -dy / L[e];
         nrm[e][1] = dx / L[e];
     }
-    cv::Mat D = cv::Mat::zeros(8, 8, CV_64F);   // corner coordinates x line parameters
+    cv::Mat D = cv::Mat::zeros(8, 8, CV_64F); // corner coordinates x line parameters
     for (int i = 0; i < 4; i++) {
         int a = (i + 3) % 4, b = i;
         double det = nrm[a][0] * nrm[b][1] - nrm[a][1] * nrm[b][0];
@@ -242,9 +260,9 @@ void pose_jacobian(const std::vector<cv::Point3d> &obj, const std::vector<cv::Po
     // Camera-frame corners P = R X + t, projected with a zero pose: no rotation vector of
     // the (possibly near-identity) pose is ever formed.
     double w = q[0], x = q[1], y = q[2], z = q[3];
-    const double R[9] = {1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y),
-                         2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x),
-                         2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)};
+    const double R[9] = {1 - 2 * (y * y + z * z), 2 * (x * y - w * z),     2 * (x * z + w * y),
+                         2 * (x * y + w * z),     1 - 2 * (x * x + z * z), 2 * (y * z - w * x),
+                         2 * (x * z - w * y),     2 * (y * z + w * x),     1 - 2 * (x * x + y * y)};
     std::vector<cv::Point3d> P(n), Q(n);
     for (size_t i = 0; i < n; i++) {
         const cv::Point3d &X = obj[i];
@@ -270,9 +288,9 @@ void pose_jacobian(const std::vector<cv::Point3d> &obj, const std::vector<cv::Po
                 wv[k] = sgn * h_rad;
                 cv::Rodrigues(wv, dR);
             } else {
-                dt[k - 3] = sgn * h_mm * 1e-3;   // board units are metres
+                dt[k - 3] = sgn * h_mm * 1e-3; // board units are metres
             }
-            for (size_t i = 0; i < n; i++) {     // Exp(dtheta) R X + t + dt
+            for (size_t i = 0; i < n; i++) { // Exp(dtheta) R X + t + dt
                 cv::Vec3d v = dR * cv::Vec3d(P[i].x - t[0], P[i].y - t[1], P[i].z - t[2]);
                 Q[i] = cv::Point3d(v[0] + t[0] + dt[0], v[1] + t[1] + dt[1], v[2] + t[2] + dt[2]);
             }
@@ -293,9 +311,9 @@ void pose_jacobian(const std::vector<cv::Point3d> &obj, const std::vector<cv::Po
 // t = t_hat + dt (camera frame), by central differences through the same projection (and
 // distortion) the fit used; sigma_e^2 = SSR / (tr S - tr(A W)). obj / img: 4 corners per tag.
 bool pose_covariance(const std::vector<cv::Point3d> &obj, const std::vector<cv::Point2d> &img,
-                     const double q[4], const double t[3], const cv::Mat &Km,
-                     const cv::Mat &D, double floor_px, double bias_px,
-                     const double *edge_bias_px, double cov[6][6], double *sigma_px)
+                     const double q[4], const double t[3], const cv::Mat &Km, const cv::Mat &D,
+                     double floor_px, double bias_px, const double *edge_bias_px, double cov[6][6],
+                     double *sigma_px)
 {
     const size_t n = obj.size();
     if (n < 4 || n % 4 != 0 || img.size() != n) return false;
@@ -339,16 +357,16 @@ bool pose_covariance(const std::vector<cv::Point3d> &obj, const std::vector<cv::
         }
         Ju += Jt.t() * u;
     }
-    const double dof = trS - cv::trace(A * W)[0];   // E[SSR] / sigma_e^2
+    const double dof = trS - cv::trace(A * W)[0];          // E[SSR] / sigma_e^2
     const double m = trS / (2.0 * static_cast<double>(n)); // mean corner variance / sigma_e^2
     double sc = dof > 0 && m > 0 ? std::sqrt(ssr / dof * m) : 0.0; // RMS corner sigma, px
-    if (!(sc >= floor_px)) sc = floor_px;                        // also catches NaN
+    if (!(sc >= floor_px)) sc = floor_px;                          // also catches NaN
     if (!(sc > 0) || !(m > 0)) return false;
-    cv::Mat gb = A * Ju;   // the pose change from the corner bias
+    cv::Mat gb = A * Ju; // the pose change from the corner bias
     cv::Mat C = (sc * sc / m) * (A * W * A) + gb * gb.t();
     for (int i = 0; i < 6; i++)
         for (int j = 0; j < 6; j++) {
-            cov[i][j] = 0.5 * (C.at<double>(i, j) + C.at<double>(j, i));   // symmetrised
+            cov[i][j] = 0.5 * (C.at<double>(i, j) + C.at<double>(j, i)); // symmetrised
             if (!std::isfinite(cov[i][j])) return false;
         }
     for (int i = 0; i < 6; i++)
@@ -361,8 +379,8 @@ bool pose_covariance(const std::vector<cv::Point3d> &obj, const std::vector<cv::
 // floored at floor_px; every point counted once.
 bool point_covariance(const std::vector<cv::Point3d> &obj, const std::vector<cv::Point2d> &img,
                       const double q[4], const double t[3], const cv::Mat &Km, const cv::Mat &D,
-                      double floor_px, const std::vector<cv::Point2d> *bias_px,
-                      double cov[6][6], double *sigma_px)
+                      double floor_px, const std::vector<cv::Point2d> *bias_px, double cov[6][6],
+                      double *sigma_px)
 {
     const size_t n = obj.size();
     if (n < 4 || img.size() != n) return false;
@@ -371,9 +389,9 @@ bool point_covariance(const std::vector<cv::Point3d> &obj, const std::vector<cv:
     pose_jacobian(obj, img, q, t, Km, D, &J, &ssr);
     if (cv::invert(J.t() * J, A, cv::DECOMP_SVD) <= 0) return false;
     double sc = std::sqrt(ssr / (2.0 * static_cast<double>(n) - 6.0));
-    if (!(sc >= floor_px)) sc = floor_px;   // also catches NaN
+    if (!(sc >= floor_px)) sc = floor_px; // also catches NaN
     if (!(sc > 0)) return false;
-    cv::Mat gb = cv::Mat::zeros(6, 1, CV_64F);   // POINT COVARIANCE: CIRCLE BIAS
+    cv::Mat gb = cv::Mat::zeros(6, 1, CV_64F); // POINT COVARIANCE: CIRCLE BIAS
     if (bias_px && bias_px->size() == n) {
         cv::Mat u(static_cast<int>(2 * n), 1, CV_64F);
         for (size_t i = 0; i < n; i++) {
@@ -405,8 +423,8 @@ void circle_bias(const std::vector<cv::Point3d> &obj, const double q[4], const d
     for (const cv::Point3d &c : obj) {
         pts.push_back(c);
         for (int k = 0; k < m; k++)
-            pts.emplace_back(c.x + r * std::cos(2 * M_PI * k / m), c.y + r * std::sin(2 * M_PI * k / m),
-                             0.0);
+            pts.emplace_back(c.x + r * std::cos(2 * M_PI * k / m),
+                             c.y + r * std::sin(2 * M_PI * k / m), 0.0);
     }
     std::vector<cv::Point2d> px;
     cv::projectPoints(pts, rvec, tvec, Km, D, px);
@@ -414,7 +432,7 @@ void circle_bias(const std::vector<cv::Point3d> &obj, const double q[4], const d
     for (size_t i = 0; i < obj.size(); i++) {
         const cv::Point2d *o = &px[i * (m + 1) + 1];
         double A = 0, cx = 0, cy = 0;
-        for (int k = 0; k < m; k++) {   // shoelace centroid
+        for (int k = 0; k < m; k++) { // shoelace centroid
             const cv::Point2d &a = o[k], &b = o[(k + 1) % m];
             double w = a.x * b.y - b.x * a.y;
             A += w;
@@ -443,8 +461,7 @@ mdq_board_status points_pose(const mdq_board *board, const mdq_intrinsics *K,
         double c[4][3];
         if (mdq_board_tag_corners(board, obs[i].id, c) != MDQ_BOARD_OK) continue;
         if (std::find(used.begin(), used.end(), obs[i].id) != used.end()) continue;
-        if (!std::isfinite(obs[i].corners[0][0]) || !std::isfinite(obs[i].corners[0][1]))
-            continue;
+        if (!std::isfinite(obs[i].corners[0][0]) || !std::isfinite(obs[i].corners[0][1])) continue;
         used.push_back(obs[i].id);
         obj.emplace_back(c[0][0], c[0][1], c[0][2]);
         img.emplace_back(obs[i].corners[0][0], obs[i].corners[0][1]);
@@ -452,7 +469,7 @@ mdq_board_status points_pose(const mdq_board *board, const mdq_intrinsics *K,
     const char *what = mdq_board_target_type_name(board->target_type);
     if (static_cast<int>(used.size()) < MDQ_BOARD_MIN_POINTS)
         return fail(MDQ_BOARD_E_NO_TAGS, err, errlen,
-                    "%d %s corner(s) of the board's %d seen, a pose needs %d", 
+                    "%d %s corner(s) of the board's %d seen, a pose needs %d",
                     static_cast<int>(used.size()), what, mdq_board_ntags(board),
                     MDQ_BOARD_MIN_POINTS);
     cv::Mat Km = camera_matrix(K), D = dist_coeffs(K);
@@ -463,9 +480,9 @@ mdq_board_status points_pose(const mdq_board *board, const mdq_intrinsics *K,
     double best = HUGE_VAL;
     for (int k = 0; k < nsol && k < 2; k++) {
         if (!opt.skip_refine)
-            cv::solvePnPRefineLM(obj, img, Km, D, rv[k], tv[k],
-                                 cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT,
-                                                  200, 1e-12));
+            cv::solvePnPRefineLM(
+                obj, img, Km, D, rv[k], tv[k],
+                cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 200, 1e-12));
         double e = finite_pose(rv[k], tv[k]) ? rms_of(obj, img, rv[k], tv[k], Km, D) : HUGE_VAL;
         if (k == 0 || e < best) {
             best = e;
@@ -486,13 +503,15 @@ mdq_board_status points_pose(const mdq_board *board, const mdq_intrinsics *K,
     if (!opt.skip_refine) {
         std::vector<cv::Point2d> bias;
         if (board->target_type == MDQ_BOARD_CIRCLEGRID)
-            circle_bias(obj, p.q, p.t, MDQ_BOARD_CIRCLE_DIAMETER * board->col_spacing_m / 2, Km,
-                        D, &bias);
+            circle_bias(obj, p.q, p.t, MDQ_BOARD_CIRCLE_DIAMETER * board->col_spacing_m / 2, Km, D,
+                        &bias);
         const double floor_px = board->target_type == MDQ_BOARD_CIRCLEGRID
-                                    ? opt.cov_circle_sigma_floor_px
-                                    : opt.cov_point_sigma_floor_px;
+                                  ? opt.cov_circle_sigma_floor_px
+                                  : opt.cov_point_sigma_floor_px;
         p.has_cov = point_covariance(obj, img, p.q, p.t, Km, D, std::max(0.0, floor_px),
-                                     bias.empty() ? nullptr : &bias, p.cov, &p.sigma_px) ? 1 : 0;
+                                     bias.empty() ? nullptr : &bias, p.cov, &p.sigma_px)
+                      ? 1
+                      : 0;
         if (!p.has_cov) {
             std::memset(p.cov, 0, sizeof p.cov);
             p.sigma_px = 0;
@@ -500,8 +519,8 @@ mdq_board_status points_pose(const mdq_board *board, const mdq_intrinsics *K,
     }
     *pose = p;
     if (!std::isfinite(p.rms_px) || p.rms_px > opt.max_rms_px)
-        return fail(MDQ_BOARD_E_REPROJ, err, errlen, "reprojection RMS %.3g px > %.3g px",
-                    p.rms_px, opt.max_rms_px);
+        return fail(MDQ_BOARD_E_REPROJ, err, errlen, "reprojection RMS %.3g px > %.3g px", p.rms_px,
+                    opt.max_rms_px);
     return MDQ_BOARD_OK;
 }
 
@@ -542,23 +561,35 @@ const char *mdq_board_layout_name(int layout)
 
 // The keys of an mdq board file, and those of Kalibr's other target types (read and ignored:
 // a Kalibr file keeps its own keys, docs/mdq-board.md lists them).
-static const char *const board_keys[] = {"target_type", "tagCols", "tagRows", "tagSize", "tagSpacing",
-                                  "firstId", "family", "layout", "blackTagBorder", "name"};
+static const char *const board_keys[] = {"target_type",    "tagCols", "tagRows", "tagSize",
+                                         "tagSpacing",     "firstId", "family",  "layout",
+                                         "blackTagBorder", "name"};
 static const int n_board_keys = sizeof board_keys / sizeof board_keys[0];
-static const char *const kalibr_other_keys[] = {"targetCols", "targetRows", "rowSpacingMeters",
-                                         "colSpacingMeters", "spacingMeters", "asymmetricGrid",
-                                         "codeOffset"};
+static const char *const kalibr_other_keys[] = {
+    "targetCols",    "targetRows",     "rowSpacingMeters", "colSpacingMeters",
+    "spacingMeters", "asymmetricGrid", "codeOffset"};
 static const int n_kalibr_other_keys = sizeof kalibr_other_keys / sizeof kalibr_other_keys[0];
 
 static const char *const intrinsics_keys[] = {"camera_matrix", "distortion_coefficients",
                                               "image_width", "image_height"};
 static const int n_intrinsics_keys = sizeof intrinsics_keys / sizeof intrinsics_keys[0];
 // What OpenCV's calibration sample (samples/cpp/calibration.cpp) writes beside them.
-static const char *const opencv_calib_keys[] = {
-    "calibration_time", "nr_of_frames", "nframes", "image_count", "board_width",
-    "board_height", "square_size", "aspectRatio", "fix_aspect_ratio", "flags", "fisheye_model",
-    "avg_reprojection_error", "per_view_reprojection_errors", "extrinsic_parameters",
-    "image_points", "grid_points"};
+static const char *const opencv_calib_keys[] = {"calibration_time",
+                                                "nr_of_frames",
+                                                "nframes",
+                                                "image_count",
+                                                "board_width",
+                                                "board_height",
+                                                "square_size",
+                                                "aspectRatio",
+                                                "fix_aspect_ratio",
+                                                "flags",
+                                                "fisheye_model",
+                                                "avg_reprojection_error",
+                                                "per_view_reprojection_errors",
+                                                "extrinsic_parameters",
+                                                "image_points",
+                                                "grid_points"};
 static const int n_opencv_calib_keys = sizeof opencv_calib_keys / sizeof opencv_calib_keys[0];
 
 // ------------------------------------------------------------ POINT GRIDS (board.h) ----
@@ -568,32 +599,35 @@ static const struct {
     const char *name;
     int ncodes, bits;
 } kDictionaries[] = {
-    {"DICT_4X4_50", 50, 4},     {"DICT_4X4_100", 100, 4},   {"DICT_4X4_250", 250, 4},
-    {"DICT_4X4_1000", 1000, 4}, {"DICT_5X5_50", 50, 5},     {"DICT_5X5_100", 100, 5},
-    {"DICT_5X5_250", 250, 5},   {"DICT_5X5_1000", 1000, 5}, {"DICT_6X6_50", 50, 6},
-    {"DICT_6X6_100", 100, 6},   {"DICT_6X6_250", 250, 6},   {"DICT_6X6_1000", 1000, 6},
-    {"DICT_7X7_50", 50, 7},     {"DICT_7X7_100", 100, 7},   {"DICT_7X7_250", 250, 7},
-    {"DICT_7X7_1000", 1000, 7}, {"DICT_ARUCO_ORIGINAL", 1024, 5},
-    {"DICT_APRILTAG_16h5", 30, 4}, {"DICT_APRILTAG_25h9", 35, 5},
-    {"DICT_APRILTAG_36h10", 2320, 6}, {"DICT_APRILTAG_36h11", 587, 6},
+    {"DICT_4X4_50", 50, 4},           {"DICT_4X4_100", 100, 4},
+    {"DICT_4X4_250", 250, 4},         {"DICT_4X4_1000", 1000, 4},
+    {"DICT_5X5_50", 50, 5},           {"DICT_5X5_100", 100, 5},
+    {"DICT_5X5_250", 250, 5},         {"DICT_5X5_1000", 1000, 5},
+    {"DICT_6X6_50", 50, 6},           {"DICT_6X6_100", 100, 6},
+    {"DICT_6X6_250", 250, 6},         {"DICT_6X6_1000", 1000, 6},
+    {"DICT_7X7_50", 50, 7},           {"DICT_7X7_100", 100, 7},
+    {"DICT_7X7_250", 250, 7},         {"DICT_7X7_1000", 1000, 7},
+    {"DICT_ARUCO_ORIGINAL", 1024, 5}, {"DICT_APRILTAG_16h5", 30, 4},
+    {"DICT_APRILTAG_25h9", 35, 5},    {"DICT_APRILTAG_36h10", 2320, 6},
+    {"DICT_APRILTAG_36h11", 587, 6},
 };
 
 // The name key of every board type.
-static const char *const checkerboard_keys[] = {"target_type", "targetCols", "targetRows",
-                                                "rowSpacingMeters", "colSpacingMeters", "name"};
-static const char *const charuco_keys[] = {"target_type", "squaresX", "squaresY", "squareSize",
-                                           "markerSize", "dictionary", "firstId", "name"};
-static const char *const circlegrid_keys[] = {"target_type", "targetCols", "targetRows",
+static const char *const checkerboard_keys[] = {
+    "target_type", "targetCols", "targetRows", "rowSpacingMeters", "colSpacingMeters", "name"};
+static const char *const charuco_keys[] = {"target_type", "squaresX",   "squaresY", "squareSize",
+                                           "markerSize",  "dictionary", "firstId",  "name"};
+static const char *const circlegrid_keys[] = {"target_type",   "targetCols",     "targetRows",
                                               "spacingMeters", "asymmetricGrid", "name"};
 static const char *const kalibr_not_circlegrid_keys[] = {
-    "tagCols", "tagRows", "tagSize", "tagSpacing", "rowSpacingMeters", "colSpacingMeters",
-    "codeOffset"};
+    "tagCols",          "tagRows",          "tagSize",   "tagSpacing",
+    "rowSpacingMeters", "colSpacingMeters", "codeOffset"};
 // Kalibr's keys of its other target types: read and ignored in a checkerboard file.
 static const char *const kalibr_not_checkerboard_keys[] = {
-    "tagCols", "tagRows", "tagSize", "tagSpacing", "spacingMeters", "asymmetricGrid",
-    "codeOffset"};
+    "tagCols", "tagRows", "tagSize", "tagSpacing", "spacingMeters", "asymmetricGrid", "codeOffset"};
 
-namespace {
+namespace
+{
 
 // A length key in metres within board.h's plausible range, else the reason in err.
 mdq_board_status read_length(const mdq_yaml_doc *root, const char *path, const char *key,
@@ -609,12 +643,12 @@ mdq_board_status read_length(const mdq_yaml_doc *root, const char *path, const c
     return MDQ_BOARD_OK;
 }
 
-mdq_board_status read_count(const mdq_yaml_doc *root, const char *path, const char *key,
-                            int lo, const char *what, int *v, char *err, size_t errlen)
+mdq_board_status read_count(const mdq_yaml_doc *root, const char *path, const char *key, int lo,
+                            const char *what, int *v, char *err, size_t errlen)
 {
     if (!read_int(mdq_yaml_get(root, key), v) || *v < lo || *v > MDQ_BOARD_MAX_SIDE)
-        return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: %s missing or not in %d..%d (%s)",
-                    path, key, lo, MDQ_BOARD_MAX_SIDE, what);
+        return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: %s missing or not in %d..%d (%s)", path,
+                    key, lo, MDQ_BOARD_MAX_SIDE, what);
     return MDQ_BOARD_OK;
 }
 
@@ -624,20 +658,19 @@ mdq_board_status read_name(const mdq_yaml_doc *root, const char *path, mdq_board
     const mdq_yaml_entry *name = mdq_yaml_get(root, "name");
     std::string nm;
     if (name && (!read_string(name, &nm) || nm.size() >= MDQ_BOARD_NAME_LEN))
-        return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: name not a string of < %d bytes",
-                    path, MDQ_BOARD_NAME_LEN);
+        return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: name not a string of < %d bytes", path,
+                    MDQ_BOARD_NAME_LEN);
     for (char ch : nm)
         if (static_cast<unsigned char>(ch) < 0x20 || static_cast<unsigned char>(ch) > 0x7e)
-            return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: name must be printable ASCII",
-                        path);
+            return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: name must be printable ASCII", path);
     std::snprintf(b->name, sizeof b->name, "%s", nm.c_str());
     return MDQ_BOARD_OK;
 }
 
-#define MDQ_TRY(x)                                                                            \
-    do {                                                                                      \
-        mdq_board_status st_ = (x);                                                           \
-        if (st_ != MDQ_BOARD_OK) return st_;                                                  \
+#define MDQ_TRY(x)                           \
+    do {                                     \
+        mdq_board_status st_ = (x);          \
+        if (st_ != MDQ_BOARD_OK) return st_; \
     } while (0)
 
 // board.h POINT GRIDS: target_type checkerboard (Kalibr's keys).
@@ -645,23 +678,22 @@ mdq_board_status load_checkerboard(const mdq_yaml_doc *root, const char *path, m
                                    char *err, size_t errlen)
 {
     char kerr[512];
-    if (mdq_yaml_check_keys(root, checkerboard_keys,
-                            sizeof checkerboard_keys / sizeof checkerboard_keys[0],
-                            kalibr_not_checkerboard_keys,
-                            sizeof kalibr_not_checkerboard_keys /
-                                sizeof kalibr_not_checkerboard_keys[0],
-                            kerr, sizeof kerr) != 0)
+    if (mdq_yaml_check_keys(
+            root, checkerboard_keys, sizeof checkerboard_keys / sizeof checkerboard_keys[0],
+            kalibr_not_checkerboard_keys,
+            sizeof kalibr_not_checkerboard_keys / sizeof kalibr_not_checkerboard_keys[0], kerr,
+            sizeof kerr) != 0)
         return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: %s", path, kerr);
     mdq_board b{};
     b.target_type = MDQ_BOARD_CHECKERBOARD;
-    MDQ_TRY(read_count(root, path, "targetCols", 2, "inner corners along a row", &b.cols, err,
+    MDQ_TRY(
+        read_count(root, path, "targetCols", 2, "inner corners along a row", &b.cols, err, errlen));
+    MDQ_TRY(read_count(root, path, "targetRows", 2, "inner corners down the board", &b.rows, err,
                        errlen));
-    MDQ_TRY(read_count(root, path, "targetRows", 2, "inner corners down the board", &b.rows,
-                       err, errlen));
     MDQ_TRY(read_length(root, path, "rowSpacingMeters", "square height", &b.row_spacing_m, err,
                         errlen));
-    MDQ_TRY(read_length(root, path, "colSpacingMeters", "square width", &b.col_spacing_m, err,
-                        errlen));
+    MDQ_TRY(
+        read_length(root, path, "colSpacingMeters", "square width", &b.col_spacing_m, err, errlen));
     if ((b.cols + b.rows) % 2 == 0)
         return fail(MDQ_BOARD_E_PARSE, err, errlen,
                     "%s: a checkerboard of %d x %d inner corners (%d x %d squares) looks the same "
@@ -682,18 +714,18 @@ mdq_board_status load_circlegrid(const mdq_yaml_doc *root, const char *path, mdq
                                  char *err, size_t errlen)
 {
     char kerr[512];
-    if (mdq_yaml_check_keys(root, circlegrid_keys,
-                            sizeof circlegrid_keys / sizeof circlegrid_keys[0],
-                            kalibr_not_circlegrid_keys,
-                            sizeof kalibr_not_circlegrid_keys / sizeof kalibr_not_circlegrid_keys[0],
-                            kerr, sizeof kerr) != 0)
+    if (mdq_yaml_check_keys(
+            root, circlegrid_keys, sizeof circlegrid_keys / sizeof circlegrid_keys[0],
+            kalibr_not_circlegrid_keys,
+            sizeof kalibr_not_circlegrid_keys / sizeof kalibr_not_circlegrid_keys[0], kerr,
+            sizeof kerr) != 0)
         return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: %s", path, kerr);
     mdq_board b{};
     b.target_type = MDQ_BOARD_CIRCLEGRID;
     MDQ_TRY(read_count(root, path, "targetCols", 2, "circles per row", &b.cols, err, errlen));
     MDQ_TRY(read_count(root, path, "targetRows", 2, "rows of circles", &b.rows, err, errlen));
-    MDQ_TRY(read_length(root, path, "spacingMeters", "circle spacing", &b.col_spacing_m, err,
-                        errlen));
+    MDQ_TRY(
+        read_length(root, path, "spacingMeters", "circle spacing", &b.col_spacing_m, err, errlen));
     std::string a = "false";
     const mdq_yaml_entry *asym = mdq_yaml_get(root, "asymmetricGrid");
     if (asym && !read_string(asym, &a)) a = "?";
@@ -705,11 +737,13 @@ mdq_board_status load_circlegrid(const mdq_yaml_doc *root, const char *path, mdq
         return fail(MDQ_BOARD_E_PARSE, err, errlen,
                     "%s: a symmetric circle grid looks the same turned 180 degrees, so its pose "
                     "is ambiguous: print an asymmetric one (asymmetricGrid: true, an odd "
-                    "targetRows, e.g. targetCols 4, targetRows 11)", path);
+                    "targetRows, e.g. targetCols 4, targetRows 11)",
+                    path);
     if (b.rows % 2 == 0)
         return fail(MDQ_BOARD_E_PARSE, err, errlen,
                     "%s: an asymmetric circle grid of %d rows looks the same turned 180 degrees: "
-                    "print one with an odd targetRows (e.g. %d)", path, b.rows, b.rows + 1);
+                    "print one with an odd targetRows (e.g. %d)",
+                    path, b.rows, b.rows + 1);
     MDQ_TRY(read_name(root, path, &b, err, errlen));
     std::snprintf(b.family, sizeof b.family, "circlegrid");
     b.row_spacing_m = b.col_spacing_m;
@@ -728,14 +762,13 @@ mdq_board_status load_charuco(const mdq_yaml_doc *root, const char *path, mdq_bo
         return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: %s", path, kerr);
     mdq_board b{};
     b.target_type = MDQ_BOARD_CHARUCO;
-    MDQ_TRY(read_count(root, path, "squaresX", 3, "squares along a row", &b.squares_x, err,
-                       errlen));
-    MDQ_TRY(read_count(root, path, "squaresY", 3, "squares down the board", &b.squares_y, err,
-                       errlen));
-    MDQ_TRY(read_length(root, path, "squareSize", "square edge", &b.col_spacing_m, err,
-                        errlen));
-    if (!read_real(mdq_yaml_get(root, "markerSize"), &b.marker_size_m) ||
-        !(b.marker_size_m > 0) || !(b.marker_size_m < b.col_spacing_m))
+    MDQ_TRY(
+        read_count(root, path, "squaresX", 3, "squares along a row", &b.squares_x, err, errlen));
+    MDQ_TRY(
+        read_count(root, path, "squaresY", 3, "squares down the board", &b.squares_y, err, errlen));
+    MDQ_TRY(read_length(root, path, "squareSize", "square edge", &b.col_spacing_m, err, errlen));
+    if (!read_real(mdq_yaml_get(root, "markerSize"), &b.marker_size_m) || !(b.marker_size_m > 0) ||
+        !(b.marker_size_m < b.col_spacing_m))
         return fail(MDQ_BOARD_E_PARSE, err, errlen,
                     "%s: markerSize missing or not in (0, squareSize = %g) m", path,
                     b.col_spacing_m);
@@ -746,7 +779,8 @@ mdq_board_status load_charuco(const mdq_yaml_doc *root, const char *path, mdq_bo
         mdq_board_dictionary(dict.c_str(), &ncodes, nullptr) < 0)
         return fail(MDQ_BOARD_E_PARSE, err, errlen,
                     "%s: dictionary missing or not one of OpenCV's (DICT_4X4_50 .. DICT_7X7_1000, "
-                    "DICT_ARUCO_ORIGINAL, DICT_APRILTAG_16h5 .. DICT_APRILTAG_36h11)", path);
+                    "DICT_ARUCO_ORIGINAL, DICT_APRILTAG_16h5 .. DICT_APRILTAG_36h11)",
+                    path);
     const mdq_yaml_entry *first = mdq_yaml_get(root, "firstId");
     if (first && (!read_int(first, &b.marker_first_id) || b.marker_first_id < 0 ||
                   b.marker_first_id > 1000000))
@@ -783,7 +817,8 @@ mdq_board_status mdq_board_load(const char *path_in, mdq_board *board, char *err
         const mdq_yaml_doc *root = doc.get();
         std::string type;
         bool typed = read_string(mdq_yaml_get(root, "target_type"), &type);
-        if (typed && type == "checkerboard") return load_checkerboard(root, path, board, err, errlen);
+        if (typed && type == "checkerboard")
+            return load_checkerboard(root, path, board, err, errlen);
         if (typed && type == "charuco") return load_charuco(root, path, board, err, errlen);
         if (typed && type == "circlegrid") return load_circlegrid(root, path, board, err, errlen);
         char kerr[512];
@@ -792,35 +827,36 @@ mdq_board_status mdq_board_load(const char *path_in, mdq_board *board, char *err
             return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: %s", path, kerr);
         if (!typed || type != "aprilgrid")
             return fail(MDQ_BOARD_E_PARSE, err, errlen,
-                        "%s: target_type must be aprilgrid, checkerboard, charuco or circlegrid", path);
-        mdq_board b{};   // every field zero
+                        "%s: target_type must be aprilgrid, checkerboard, charuco or circlegrid",
+                        path);
+        mdq_board b{}; // every field zero
         if (!read_int(mdq_yaml_get(root, "tagCols"), &b.cols) || b.cols < 1 ||
             b.cols > MDQ_BOARD_MAX_SIDE)
-            return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: tagCols missing or not in 1..%d",
-                        path, MDQ_BOARD_MAX_SIDE);
+            return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: tagCols missing or not in 1..%d", path,
+                        MDQ_BOARD_MAX_SIDE);
         if (!read_int(mdq_yaml_get(root, "tagRows"), &b.rows) || b.rows < 1 ||
             b.rows > MDQ_BOARD_MAX_SIDE)
-            return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: tagRows missing or not in 1..%d",
-                        path, MDQ_BOARD_MAX_SIDE);
+            return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: tagRows missing or not in 1..%d", path,
+                        MDQ_BOARD_MAX_SIDE);
         if (!read_real(mdq_yaml_get(root, "tagSize"), &b.tag_size) || !(b.tag_size > 0) ||
             b.tag_size > 10)
-            return fail(MDQ_BOARD_E_PARSE, err, errlen,
-                        "%s: tagSize missing or not in (0, 10] m", path);
+            return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: tagSize missing or not in (0, 10] m",
+                        path);
         if (b.tag_size < MDQ_BOARD_MIN_TAG_M || b.tag_size > MDQ_BOARD_MAX_TAG_M)
             return fail(MDQ_BOARD_E_PARSE, err, errlen,
                         "%s: tagSize %g is not a plausible tag edge in metres ([%g, %g] m, "
-                        "e.g. 0.04 for 40 mm)", path, b.tag_size, MDQ_BOARD_MIN_TAG_M,
-                        MDQ_BOARD_MAX_TAG_M);
+                        "e.g. 0.04 for 40 mm)",
+                        path, b.tag_size, MDQ_BOARD_MIN_TAG_M, MDQ_BOARD_MAX_TAG_M);
         if (!read_real(mdq_yaml_get(root, "tagSpacing"), &b.tag_spacing) || b.tag_spacing < 0 ||
             b.tag_spacing > 10)
-            return fail(MDQ_BOARD_E_PARSE, err, errlen,
-                        "%s: tagSpacing missing or not in [0, 10]", path);
-        if (b.tag_spacing != 0 && (b.tag_spacing < MDQ_BOARD_MIN_SPACING ||
-                                   b.tag_spacing > MDQ_BOARD_MAX_SPACING))
+            return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: tagSpacing missing or not in [0, 10]",
+                        path);
+        if (b.tag_spacing != 0 &&
+            (b.tag_spacing < MDQ_BOARD_MIN_SPACING || b.tag_spacing > MDQ_BOARD_MAX_SPACING))
             return fail(MDQ_BOARD_E_PARSE, err, errlen,
                         "%s: tagSpacing %g is not a plausible ratio (the gap divided by tagSize, "
-                        "0 or [%g, %g]; a %g m gap would be tagSpacing %.3g)", path,
-                        b.tag_spacing, MDQ_BOARD_MIN_SPACING, MDQ_BOARD_MAX_SPACING,
+                        "0 or [%g, %g]; a %g m gap would be tagSpacing %.3g)",
+                        path, b.tag_spacing, MDQ_BOARD_MIN_SPACING, MDQ_BOARD_MAX_SPACING,
                         b.tag_spacing, b.tag_spacing / b.tag_size);
         b.first_id = 0;
         const mdq_yaml_entry *first = mdq_yaml_get(root, "firstId");
@@ -843,15 +879,16 @@ mdq_board_status mdq_board_load(const char *path_in, mdq_board *board, char *err
                         "%s: layout must be mdq or kalibr, not '%.40s'", path, layout.c_str());
         const mdq_yaml_entry *border = mdq_yaml_get(root, "blackTagBorder");
         if (b.layout == MDQ_BOARD_LAYOUT_KALIBR) {
-            b.black_border = 2;   // Kalibr's AprilgridOptions::blackTagBorder default
-            if (border && (!read_int(border, &b.black_border) || b.black_border < 1 ||
-                           b.black_border > 2))
+            b.black_border = 2; // Kalibr's AprilgridOptions::blackTagBorder default
+            if (border &&
+                (!read_int(border, &b.black_border) || b.black_border < 1 || b.black_border > 2))
                 return fail(MDQ_BOARD_E_PARSE, err, errlen,
                             "%s: blackTagBorder must be 1 or 2 (cells)", path);
             if (fam != "tag36h11")
                 return fail(MDQ_BOARD_E_PARSE, err, errlen,
                             "%s: layout kalibr needs family tag36h11 (Kalibr's detector reads "
-                            "no other), not %s", path, b.family);
+                            "no other), not %s",
+                            path, b.family);
             if (b.first_id != 0)
                 return fail(MDQ_BOARD_E_PARSE, err, errlen,
                             "%s: layout kalibr numbers tags from 0: firstId must be 0", path);
@@ -859,18 +896,18 @@ mdq_board_status mdq_board_load(const char *path_in, mdq_board *board, char *err
                 return fail(MDQ_BOARD_E_PARSE, err, errlen,
                             "%s: layout kalibr needs tagSpacing > 0 (the corner squares)", path);
         } else if (border) {
-            return fail(MDQ_BOARD_E_PARSE, err, errlen,
-                        "%s: blackTagBorder needs layout: kalibr", path);
+            return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: blackTagBorder needs layout: kalibr",
+                        path);
         }
         const mdq_yaml_entry *name = mdq_yaml_get(root, "name");
         std::string nm;
         if (name && (!read_string(name, &nm) || nm.size() >= MDQ_BOARD_NAME_LEN))
-            return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: name not a string of < %d bytes",
-                        path, MDQ_BOARD_NAME_LEN);
+            return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: name not a string of < %d bytes", path,
+                        MDQ_BOARD_NAME_LEN);
         for (char ch : nm)
             if (static_cast<unsigned char>(ch) < 0x20 || static_cast<unsigned char>(ch) > 0x7e)
-                return fail(MDQ_BOARD_E_PARSE, err, errlen,
-                            "%s: name must be printable ASCII", path);
+                return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: name must be printable ASCII",
+                            path);
         std::snprintf(b.name, sizeof b.name, "%s", nm.c_str());
         *board = b;
         return MDQ_BOARD_OK;
@@ -892,7 +929,7 @@ mdq_board_status mdq_board_intrinsics_load(const char *path, mdq_intrinsics *K, 
         if (mdq_yaml_check_keys(root, intrinsics_keys, n_intrinsics_keys, opencv_calib_keys,
                                 n_opencv_calib_keys, kerr, sizeof kerr) != 0)
             return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: %s", path, kerr);
-        mdq_intrinsics k{};   // every field zero
+        mdq_intrinsics k{}; // every field zero
         const mdq_yaml_entry *M = mdq_yaml_get(root, "camera_matrix");
         if (!M || M->kind != MDQ_YAML_MATRIX || M->rows != 3 || M->cols != 3 || M->count != 9)
             return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: camera_matrix must be 3x3", path);
@@ -911,8 +948,7 @@ mdq_board_status mdq_board_intrinsics_load(const char *path, mdq_intrinsics *K, 
             if (D->kind != MDQ_YAML_MATRIX || D->rows > 14 || D->cols > 14 ||
                 D->rows * D->cols > 14 || D->count != D->rows * D->cols)
                 return fail(MDQ_BOARD_E_PARSE, err, errlen,
-                            "%s: distortion_coefficients must have 4, 5, 8, 12 or 14 values",
-                            path);
+                            "%s: distortion_coefficients must have 4, 5, 8, 12 or 14 values", path);
             int n = D->count;
             if (n > 0) {
                 if (D->rows != 1 && D->cols != 1)
@@ -940,8 +976,7 @@ mdq_board_status mdq_board_intrinsics_load(const char *path, mdq_intrinsics *K, 
         *K = k;
         return MDQ_BOARD_OK;
     } catch (...) { // std::bad_alloc
-        return fail(MDQ_BOARD_E_IO, err, errlen, "%s: out of memory reading the intrinsics",
-                    path);
+        return fail(MDQ_BOARD_E_IO, err, errlen, "%s: out of memory reading the intrinsics", path);
     }
 }
 
@@ -1002,7 +1037,7 @@ mdq_board_status mdq_board_tag_corners(const mdq_board *board, int id, double ob
     // board.h CORNER ORDER: bottom-left, bottom-right, top-right, top-left as printed.
     const double mdq[4][2] = {{x0, y0 + s}, {x0 + s, y0 + s}, {x0 + s, y0}, {x0, y0}};
     const double kal[4][2] = {{x0, y0}, {x0 + s, y0}, {x0 + s, y0 + s}, {x0, y0 + s}};
-    const double (*c)[2] = board->layout == MDQ_BOARD_LAYOUT_KALIBR ? kal : mdq;
+    const double(*c)[2] = board->layout == MDQ_BOARD_LAYOUT_KALIBR ? kal : mdq;
     for (int i = 0; i < 4; i++) {
         obj[i][0] = c[i][0];
         obj[i][1] = c[i][1];
@@ -1055,7 +1090,8 @@ void mdq_board_pose_options_default(mdq_board_pose_options *opt)
     opt->cov_circle_sigma_floor_px = MDQ_BOARD_COV_CIRCLE_SIGMA_FLOOR_PX;
 }
 
-namespace {
+namespace
+{
 
 // mdq_board_estimate_pose's AprilGrid correspondences: the four corners of every observed tag
 // that is on the board, seen once and finite, in obs order; edge_bias gets 4 values per used
@@ -1082,8 +1118,7 @@ void collect_tags(const mdq_board *board, const mdq_board_tag_obs *obs, int nobs
         if (!finite) continue;
         used.push_back(obs[i].id);
         if (opt.cov_edge_bias_px)
-            edge_bias.insert(edge_bias.end(), opt.cov_edge_bias_px[i],
-                             opt.cov_edge_bias_px[i] + 4);
+            edge_bias.insert(edge_bias.end(), opt.cov_edge_bias_px[i], opt.cov_edge_bias_px[i] + 4);
         for (int j = 0; j < 4; j++) {
             obj.emplace_back(c[j][0], c[j][1], c[j][2]);
             img.emplace_back(obs[i].corners[j][0], obs[i].corners[j][1]);
@@ -1099,8 +1134,7 @@ mdq_board_status no_tags_error(const mdq_board *board, const mdq_board_tag_obs *
     seen.reserve(static_cast<size_t>(nobs));
     for (int i = 0; i < nobs; i++) seen.push_back(obs[i].id);
     char ids[160];
-    int n = mdq_board_format_ids(seen.data(), static_cast<int>(seen.size()), ids,
-                                 sizeof ids);
+    int n = mdq_board_format_ids(seen.data(), static_cast<int>(seen.size()), ids, sizeof ids);
     int last = board->first_id + mdq_board_ntags(board) - 1;
     char has[48];
     if (last == board->first_id) std::snprintf(has, sizeof has, "id %d", last);
@@ -1133,11 +1167,9 @@ mdq_board_status single_tag_pose(const mdq_board *board, const std::vector<cv::P
     std::vector<cv::Point3d> sq = {{-h, h, 0}, {h, h, 0}, {h, -h, 0}, {-h, -h, 0}};
     std::vector<cv::Mat> rv, tv;
     cv::Mat errs;
-    int nsol = cv::solvePnPGeneric(sq, img, Km, D, rv, tv, false,
-                                   cv::SOLVEPNP_IPPE_SQUARE, cv::noArray(),
-                                   cv::noArray(), errs);
-    if (nsol < 1)
-        return fail(MDQ_BOARD_E_PNP, err, errlen, "IPPE-square found no solution");
+    int nsol = cv::solvePnPGeneric(sq, img, Km, D, rv, tv, false, cv::SOLVEPNP_IPPE_SQUARE,
+                                   cv::noArray(), cv::noArray(), errs);
+    if (nsol < 1) return fail(MDQ_BOARD_E_PNP, err, errlen, "IPPE-square found no solution");
     // board.h SINGLE-TAG AMBIGUITY: the closed-form solutions, before refinement.
     double e[2] = {rms_of(sq, img, rv[0], tv[0], Km, D),
                    nsol > 1 ? rms_of(sq, img, rv[1], tv[1], Km, D) : HUGE_VAL};
@@ -1173,8 +1205,9 @@ mdq_board_status single_tag_pose(const mdq_board *board, const std::vector<cv::P
         return fail(MDQ_BOARD_E_AMBIGUOUS, err, errlen,
                     "single tag %d: ambiguous pose (ratio %.2f > %.2f: the two IPPE "
                     "solutions, %.0f deg apart, fit %.3f and %.3f px RMS): tilt the "
-                    "tag more or bring it closer", used[0], p.ambiguity,
-                    opt.max_ambiguity, angle_deg(p.q, p.alt_q), p.best_rms_px, e[other]);
+                    "tag more or bring it closer",
+                    used[0], p.ambiguity, opt.max_ambiguity, angle_deg(p.q, p.alt_q), p.best_rms_px,
+                    e[other]);
     }
     return MDQ_BOARD_OK;
 }
@@ -1195,11 +1228,10 @@ mdq_board_status grid_pose(const std::vector<cv::Point3d> &obj, const std::vecto
         // board.h GRID POSE: LM to convergence (OpenCV's default 20 iterations at
         // FLT_EPSILON stop early in the flat valley of a far board's tilt)
         if (!opt.skip_refine)
-            cv::solvePnPRefineLM(obj, img, Km, D, rv[k], tv[k],
-                                 cv::TermCriteria(cv::TermCriteria::EPS +
-                                                  cv::TermCriteria::COUNT, 200, 1e-12));
-        double e = finite_pose(rv[k], tv[k]) ? rms_of(obj, img, rv[k], tv[k], Km, D)
-                                             : HUGE_VAL;
+            cv::solvePnPRefineLM(
+                obj, img, Km, D, rv[k], tv[k],
+                cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 200, 1e-12));
+        double e = finite_pose(rv[k], tv[k]) ? rms_of(obj, img, rv[k], tv[k], Km, D) : HUGE_VAL;
         if (k == 0 || e < best) {
             best = e;
             rvec = rv[k];
@@ -1222,8 +1254,8 @@ mdq_board_status grid_pose(const std::vector<cv::Point3d> &obj, const std::vecto
 
 mdq_board_status mdq_board_estimate_pose(const mdq_board *board, const mdq_intrinsics *K,
                                          const mdq_board_tag_obs *obs, int nobs,
-                                         const mdq_board_pose_options *opt_in,
-                                         mdq_board_pose *pose, char *err, size_t errlen)
+                                         const mdq_board_pose_options *opt_in, mdq_board_pose *pose,
+                                         char *err, size_t errlen)
 {
     if (!board || !K || (!obs && nobs > 0) || nobs < 0 || !pose)
         return fail(MDQ_BOARD_E_ARG, err, errlen, "board pose: bad argument");
@@ -1232,32 +1264,32 @@ mdq_board_status mdq_board_estimate_pose(const mdq_board *board, const mdq_intri
     else mdq_board_pose_options_default(&opt);
 
     try {
-        if (board->target_type != MDQ_BOARD_APRILGRID)   // board.h POINT GRIDS
+        if (board->target_type != MDQ_BOARD_APRILGRID) // board.h POINT GRIDS
             return points_pose(board, K, obs, nobs, opt, pose, err, errlen);
         std::vector<cv::Point3d> obj;
         std::vector<cv::Point2d> img;
         std::vector<int> used;
-        std::vector<double> edge_bias;   // 4 per used tag, in their order
+        std::vector<double> edge_bias; // 4 per used tag, in their order
         collect_tags(board, obs, nobs, opt, &obj, &img, &used, &edge_bias);
         if (used.empty()) return no_tags_error(board, obs, nobs, err, errlen);
 
         cv::Mat Km = camera_matrix(K), D = dist_coeffs(K);
-        mdq_board_pose p{};   // every field zero
+        mdq_board_pose p{}; // every field zero
         p.ntags = static_cast<int>(used.size());
 
-        mdq_board_status st = used.size() == 1
-                                  ? single_tag_pose(board, obj, img, Km, D, opt, used, &p, pose,
-                                                    err, errlen)
-                                  : grid_pose(obj, img, Km, D, opt, &p, err, errlen);
+        mdq_board_status st = used.size() == 1 ? single_tag_pose(board, obj, img, Km, D, opt, used,
+                                                                 &p, pose, err, errlen)
+                                               : grid_pose(obj, img, Km, D, opt, &p, err, errlen);
         if (st != MDQ_BOARD_OK) return st;
         if (!opt.skip_refine) { // board.h POSE COVARIANCE (of the refined fit only)
-            p.has_cov = pose_covariance(obj, img, p.q, p.t, Km, D,
-                                        std::max(0.0, opt.cov_edge_bias_px
-                                                          ? opt.cov_edge_sigma_floor_px
-                                                          : opt.cov_sigma_floor_px),
-                                        std::max(0.0, opt.cov_radial_bias_px),
-                                        opt.cov_edge_bias_px ? edge_bias.data() : nullptr,
-                                        p.cov, &p.sigma_px) ? 1 : 0;
+            p.has_cov = pose_covariance(
+                            obj, img, p.q, p.t, Km, D,
+                            std::max(0.0, opt.cov_edge_bias_px ? opt.cov_edge_sigma_floor_px
+                                                               : opt.cov_sigma_floor_px),
+                            std::max(0.0, opt.cov_radial_bias_px),
+                            opt.cov_edge_bias_px ? edge_bias.data() : nullptr, p.cov, &p.sigma_px)
+                          ? 1
+                          : 0;
             if (!p.has_cov) {
                 std::memset(p.cov, 0, sizeof p.cov);
                 p.sigma_px = 0;
@@ -1319,20 +1351,18 @@ void mdq_board_cov_upper(const double cov[6][6], double out[MDQ_BOARD_COV_UPPER]
 // ------------------------------------------------------------------ EDGE BIAS ----
 
 const double mdq_board_edge_bias_cell_px[MDQ_BOARD_EDGE_BIAS_POINTS] = {1.75, 2.25, 2.75, 3.25,
-                                                                         3.75, 4.5,  5.5};
-const double mdq_board_edge_bias_refined_px[MDQ_BOARD_EDGE_BIAS_POINTS] = {0.110, 0.081, 0.027,
-                                                                           0.007, 0.0,   0.0,
-                                                                           0.0};
-const double mdq_board_edge_bias_apriltag_px[MDQ_BOARD_EDGE_BIAS_POINTS] = {0.160, 0.120, 0.068,
-                                                                            0.039, 0.019, 0.005,
-                                                                            0.0};
+                                                                        3.75, 4.5,  5.5};
+const double mdq_board_edge_bias_refined_px[MDQ_BOARD_EDGE_BIAS_POINTS] = {
+    0.110, 0.081, 0.027, 0.007, 0.0, 0.0, 0.0};
+const double mdq_board_edge_bias_apriltag_px[MDQ_BOARD_EDGE_BIAS_POINTS] = {
+    0.160, 0.120, 0.068, 0.039, 0.019, 0.005, 0.0};
 
 double mdq_board_edge_bias_px(double c, int refined)
 {
     const double *b = refined ? mdq_board_edge_bias_refined_px : mdq_board_edge_bias_apriltag_px;
     const double *x = mdq_board_edge_bias_cell_px;
     const int n = MDQ_BOARD_EDGE_BIAS_POINTS;
-    if (!(c > x[0])) return b[0];   // also NaN
+    if (!(c > x[0])) return b[0]; // also NaN
     for (int i = 0; i + 1 < n; i++)
         if (c < x[i + 1]) return b[i] + (b[i + 1] - b[i]) * (c - x[i]) / (x[i + 1] - x[i]);
     return b[n - 1];
@@ -1348,8 +1378,10 @@ void mdq_board_cell_across(const double c[4][2], int wab, double out[4])
             continue;
         }
         double nx = -dy / L, ny = dx / L;
-        out[e] = 0.5 * (std::fabs(nx * (o1[0] - a[0]) + ny * (o1[1] - a[1])) +
-                        std::fabs(nx * (o2[0] - a[0]) + ny * (o2[1] - a[1]))) / wab;
+        out[e] = 0.5 *
+                 (std::fabs(nx * (o1[0] - a[0]) + ny * (o1[1] - a[1])) +
+                  std::fabs(nx * (o2[0] - a[0]) + ny * (o2[1] - a[1]))) /
+                 wab;
     }
 }
 
@@ -1372,9 +1404,9 @@ int mdq_board_family_width_at_border(const char *family, int black_border)
         int wab;
         bool classic;
     } kFam[] = {
-        {"tag36h11", 8, true},         {"tag25h9", 7, true},
-        {"tag16h5", 6, true},          {"tagCircle21h7", 5, false},
-        {"tagCircle49h12", 5, false},  {"tagCustom48h12", 6, false},
+        {"tag36h11", 8, true},          {"tag25h9", 7, true},
+        {"tag16h5", 6, true},           {"tagCircle21h7", 5, false},
+        {"tagCircle49h12", 5, false},   {"tagCustom48h12", 6, false},
         {"tagStandard41h12", 5, false}, {"tagStandard52h13", 6, false},
     };
     if (!family) return 0;

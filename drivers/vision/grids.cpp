@@ -12,9 +12,11 @@
 #include <cmath>
 #include <cstdio>
 
-namespace mdq {
+namespace mdq
+{
 
-namespace {
+namespace
+{
 
 // A point as grids.h OUTPUT has it.
 TagObs point_obs(int id, cv::Point2f p, const mdq_intrinsics &K)
@@ -69,9 +71,9 @@ void refine_saddles(const cv::Mat &g, double ratio, std::vector<cv::Point2f> *pt
         int w = static_cast<int>(ratio * nd);
         w = std::min(std::max(w, MDQ_GRID_SUBPIX_MIN_HALF), MDQ_GRID_SUBPIX_MAX_HALF);
         std::vector<cv::Point2f> one(1, in[i]);
-        cv::cornerSubPix(g, one, cv::Size(w, w), cv::Size(-1, -1),
-                         cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 40,
-                                          0.001));
+        cv::cornerSubPix(
+            g, one, cv::Size(w, w), cv::Size(-1, -1),
+            cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 40, 0.001));
         if (cv::norm(one[0] - in[i]) <= w) (*pts)[i] = one[0];
     }
 }
@@ -89,7 +91,7 @@ void set_contrast(const cv::Mat &g, std::vector<TagObs> *obs)
         double lo = HUGE_VAL, hi = -HUGE_VAL;
         for (int k = 0; k < 8; k++) {
             double a = k * M_PI / 4, v = grey_at(g, o.center[0] + 0.25 * nd * std::cos(a),
-                                                  o.center[1] + 0.25 * nd * std::sin(a));
+                                                 o.center[1] + 0.25 * nd * std::sin(a));
             lo = std::min(lo, v);
             hi = std::max(hi, v);
         }
@@ -104,19 +106,20 @@ bool order_checkerboard(const mdq_board &b, const cv::Mat &g, std::vector<cv::Po
     const int C = b.cols, R = b.rows;
     auto at = [&](int col, int row) -> cv::Point2f & { return (*c)[row * C + col]; };
     cv::Point2f ex = at(C - 1, 0) - at(0, 0), ey = at(0, R - 1) - at(0, 0);
-    if (ex.x * ey.y - ex.y * ey.x < 0)   // HANDEDNESS: mirrored rows
+    if (ex.x * ey.y - ex.y * ey.x < 0) // HANDEDNESS: mirrored rows
         for (int r = 0; r < R; r++) std::reverse(c->begin() + r * C, c->begin() + (r + 1) * C);
     double sum[2] = {0, 0};
     int n[2] = {0, 0};
     for (int r = 0; r + 1 < R; r++)
         for (int col = 0; col + 1 < C; col++) {
-            cv::Point2f m = (at(col, r) + at(col + 1, r) + at(col, r + 1) + at(col + 1, r + 1)) * 0.25f;
+            cv::Point2f m = (at(col, r) + at(col + 1, r) + at(col, r + 1) + at(col + 1, r + 1)) *
+                            0.25f;
             int k = (col + r) % 2;
             sum[k] += grey_at(g, m.x, m.y);
             n[k]++;
         }
     if (!n[0] || !n[1]) return false;
-    double even = sum[0] / n[0], odd = sum[1] / n[1];   // even: black when in order
+    double even = sum[0] / n[0], odd = sum[1] / n[1]; // even: black when in order
     if (std::fabs(even - odd) < MDQ_GRID_MIN_CONTRAST) {
         if (why)
             *why = "checkerboard: found, but its black and white squares differ by " +
@@ -124,7 +127,7 @@ bool order_checkerboard(const mdq_board &b, const cv::Mat &g, std::vector<cv::Po
                    " grey levels only: cannot tell its orientation";
         return false;
     }
-    if (even > odd) std::reverse(c->begin(), c->end());   // COLOUR: turned 180 degrees
+    if (even > odd) std::reverse(c->begin(), c->end()); // COLOUR: turned 180 degrees
     return true;
 }
 
@@ -150,7 +153,8 @@ std::vector<TagObs> detect_checkerboard(const mdq_board &b, const cv::Mat &g,
             else
                 std::snprintf(buf, sizeof buf,
                               "checkerboard: not found (%d x %d inner corners, the whole board "
-                              "must be in view)", b.cols, b.rows);
+                              "must be in view)",
+                              b.cols, b.rows);
             *why = buf;
         }
         return out;
@@ -194,7 +198,7 @@ bool order_circlegrid(const mdq_board &b, std::vector<cv::Point2f> *c, std::stri
                 v[r * C + col] = (*c)[rr * C + cc];
             }
         cv::Point2f ex = v[C - 1] - v[0], ey = v[(R - 1) * C] - v[0];
-        if (ex.x * ey.y - ex.y * ey.x < 0) continue;   // seen from behind
+        if (ex.x * ey.y - ex.y * ey.x < 0) continue; // seen from behind
         cv::Mat H = cv::findHomography(model, v, 0);
         if (H.empty()) continue;
         std::vector<cv::Point2f> p;
@@ -218,8 +222,8 @@ bool order_circlegrid(const mdq_board &b, std::vector<cv::Point2f> *c, std::stri
     return true;
 }
 
-std::vector<TagObs> detect_circlegrid(const mdq_board &b, const cv::Mat &g,
-                                      const mdq_intrinsics &K, std::string *why)
+std::vector<TagObs> detect_circlegrid(const mdq_board &b, const cv::Mat &g, const mdq_intrinsics &K,
+                                      std::string *why)
 {
     std::vector<TagObs> out;
     std::vector<cv::Point2f> c;
@@ -229,14 +233,17 @@ std::vector<TagObs> detect_circlegrid(const mdq_board &b, const cv::Mat &g,
             char buf[200];
             std::snprintf(buf, sizeof buf,
                           "circlegrid: not found (%d x %d asymmetric, the whole grid must be "
-                          "in view)", b.cols, b.rows);
+                          "in view)",
+                          b.cols, b.rows);
             *why = buf;
         }
         return out;
     }
     for (const cv::Point2f &p : c)
         if (!inside(p, g)) {
-            if (why) *why = "circlegrid: a circle within 2 px of the image border: the whole grid must be in view";
+            if (why)
+                *why = "circlegrid: a circle within 2 px of the image border: the whole grid must "
+                       "be in view";
             return out;
         }
     if (!order_circlegrid(b, &c, why)) return out;
@@ -270,7 +277,7 @@ std::vector<TagObs> detect_charuco(const mdq_board &b, const cv::Mat &g, const m
     std::vector<std::vector<cv::Point2f>> mc, kept_c;
     std::vector<int> ids, kept_ids;
     cv::Ptr<cv::aruco::DetectorParameters> prm = cv::aruco::DetectorParameters::create();
-    prm->cornerRefinementMethod = cv::aruco::CORNER_REFINE_NONE;   // the corners are refined
+    prm->cornerRefinementMethod = cv::aruco::CORNER_REFINE_NONE; // the corners are refined
     cv::aruco::detectMarkers(g, board->dictionary, mc, ids, prm);
     const int nm = static_cast<int>(board->ids.size());
     for (size_t i = 0; i < ids.size(); i++)
@@ -281,9 +288,8 @@ std::vector<TagObs> detect_charuco(const mdq_board &b, const cv::Mat &g, const m
     if (kept_ids.empty()) {
         if (why) {
             char buf[200];
-            std::snprintf(buf, sizeof buf,
-                          "charuco: no marker of the board (%s ids %d-%d) found%s", b.dictionary,
-                          b.marker_first_id, b.marker_first_id + nm - 1,
+            std::snprintf(buf, sizeof buf, "charuco: no marker of the board (%s ids %d-%d) found%s",
+                          b.dictionary, b.marker_first_id, b.marker_first_id + nm - 1,
                           ids.empty() ? "" : " (other markers seen: wrong --board?)");
             *why = buf;
         }
@@ -312,7 +318,7 @@ std::vector<TagObs> detect_charuco(const mdq_board &b, const cv::Mat &g, const m
     return out;
 }
 
-}  // namespace
+} // namespace
 
 std::vector<TagObs> detect_grid_points(const mdq_board &board, const cv::Mat &gray,
                                        const mdq_intrinsics &K, std::string *why)
@@ -323,9 +329,11 @@ std::vector<TagObs> detect_grid_points(const mdq_board &board, const cv::Mat &gr
         return {};
     }
     try {
-        if (board.target_type == MDQ_BOARD_CHECKERBOARD) return detect_checkerboard(board, gray, K, why);
+        if (board.target_type == MDQ_BOARD_CHECKERBOARD)
+            return detect_checkerboard(board, gray, K, why);
         if (board.target_type == MDQ_BOARD_CHARUCO) return detect_charuco(board, gray, K, why);
-        if (board.target_type == MDQ_BOARD_CIRCLEGRID) return detect_circlegrid(board, gray, K, why);
+        if (board.target_type == MDQ_BOARD_CIRCLEGRID)
+            return detect_circlegrid(board, gray, K, why);
         if (why) *why = "not a point-grid board";
     } catch (const cv::Exception &e) {
         if (why) *why = std::string("OpenCV: ") + e.msg;
@@ -341,10 +349,10 @@ bool GridPattern::init(const mdq_board &b, double margin_m, std::string *err)
     markers_.clear();
     bits_ = 0;
     if (b.target_type == MDQ_BOARD_CHECKERBOARD) {
-        x0_ = -b.col_spacing_m;   // point 0 is the top-left square's inner corner
+        x0_ = -b.col_spacing_m; // point 0 is the top-left square's inner corner
         y0_ = -b.row_spacing_m;
     } else if (b.target_type == MDQ_BOARD_CHARUCO) {
-        x0_ = y0_ = 0;            // OpenCV's frame: the board's top-left corner
+        x0_ = y0_ = 0; // OpenCV's frame: the board's top-left corner
         cv::Ptr<cv::aruco::CharucoBoard> board = charuco_board(b);
         if (!board) {
             if (err) *err = std::string("unknown dictionary ") + b.dictionary;
@@ -353,8 +361,8 @@ bool GridPattern::init(const mdq_board &b, double margin_m, std::string *err)
         const cv::aruco::Dictionary &d = *board->dictionary;
         bits_ = d.markerSize + 2;
         for (int id : board->ids) {
-            cv::Mat bits = cv::aruco::Dictionary::getBitsFromByteList(d.bytesList.rowRange(id, id + 1),
-                                                                      d.markerSize);
+            cv::Mat bits = cv::aruco::Dictionary::getBitsFromByteList(
+                d.bytesList.rowRange(id, id + 1), d.markerSize);
             std::vector<uint8_t> m(static_cast<size_t>(bits_ * bits_), 0);
             for (int y = 0; y < d.markerSize; y++)
                 for (int x = 0; x < d.markerSize; x++)
@@ -397,7 +405,7 @@ double GridPattern::sample(double x, double y, double outside) const
 {
     if (!(x >= paper_min[0] && x < paper_max[0] && y >= paper_min[1] && y < paper_max[1]))
         return outside;
-    if (board_.target_type == MDQ_BOARD_CIRCLEGRID) {   // the nearest circle's centre
+    if (board_.target_type == MDQ_BOARD_CIRCLEGRID) { // the nearest circle's centre
         const double s = board_.col_spacing_m, r = MDQ_GRID_CIRCLE_DIAMETER * s / 2;
         int row = static_cast<int>(std::lround(y / s));
         row = std::min(std::max(row, 0), board_.rows - 1);
@@ -423,7 +431,7 @@ double GridPattern::sample(double x, double y, double outside) const
 std::vector<GridPattern::Rect> GridPattern::black_rects() const
 {
     std::vector<Rect> r;
-    if (board_.target_type == MDQ_BOARD_CIRCLEGRID) {   // each circle as horizontal strips
+    if (board_.target_type == MDQ_BOARD_CIRCLEGRID) { // each circle as horizontal strips
         const double s = board_.col_spacing_m, rad = MDQ_GRID_CIRCLE_DIAMETER * s / 2;
         const int n = MDQ_GRID_CIRCLE_STRIPS;
         for (int row = 0; row < board_.rows; row++)
@@ -464,4 +472,4 @@ std::vector<GridPattern::Rect> GridPattern::black_rects() const
     return r;
 }
 
-}  // namespace mdq
+} // namespace mdq

@@ -11,9 +11,11 @@
 #include <cmath>
 #include <map>
 
-namespace mdq {
+namespace mdq
+{
 
-namespace {
+namespace
+{
 
 // Board-plane point -> distorted pixel through the homography H (board -> undistorted px).
 cv::Point2d to_pixel(const cv::Matx33d &H, const mdq_intrinsics &K, double x, double y)
@@ -37,7 +39,7 @@ int on_board(const mdq_board &b, const std::vector<TagObs> &obs)
     return n;
 }
 
-}  // namespace
+} // namespace
 
 std::vector<TagObs> detect_board_tags(const TagDetector &det, const mdq_board &b,
                                       const cv::Mat &gray, const mdq_intrinsics &K,
@@ -121,4 +123,4 @@ std::vector<TagObs> detect_board_tags(const TagDetector &det, const mdq_board &b
     return obs;
 }
 
-}  // namespace mdq
+} // namespace mdq

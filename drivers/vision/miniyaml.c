@@ -18,12 +18,12 @@ typedef struct {
     char *err;
     size_t errlen;
     int state;
-    int doc_started, content;    /* "---" seen; a key seen */
-    mdq_yaml_entry *cur;         /* matrix or list being read */
-    int child_indent, fields;    /* matrix children */
+    int doc_started, content; /* "---" seen; a key seen */
+    mdq_yaml_entry *cur;      /* matrix or list being read */
+    int child_indent, fields; /* matrix children */
     int list_state, list_in_matrix, list_line;
-    int skip;                    /* the current list is checked but not stored */
-    int nd;                      /* the current entry is an !!opencv-nd-matrix */
+    int skip; /* the current list is checked but not stored */
+    int nd;   /* the current entry is an !!opencv-nd-matrix */
 } parser;
 
 static int fail(parser *p, int line, const char *fmt, ...)
@@ -42,7 +42,10 @@ static int fail(parser *p, int line, const char *fmt, ...)
     return -1;
 }
 
-static int is_ws(char c) { return c == ' ' || c == '\t'; }
+static int is_ws(char c)
+{
+    return c == ' ' || c == '\t';
+}
 
 /* The rest of [i, e) is blank or a comment ('#' after whitespace, or at `start`). */
 static int tail_ok(const char *s, size_t i, size_t e, size_t start)
@@ -114,7 +117,8 @@ static int read_key(parser *p, int line, size_t i, size_t e, char *key, size_t *
             return fail(p, line, "block sequences ('- item') are not supported");
         if (c == '&' || c == '*') return fail(p, line, "anchors and aliases are not supported");
         if (c == '?') return fail(p, line, "complex keys ('?') are not supported");
-        if (c == '[' || c == '{') return fail(p, line, "top-level flow collections are not supported");
+        if (c == '[' || c == '{')
+            return fail(p, line, "top-level flow collections are not supported");
         if (c == '\'' || c == '"') return fail(p, line, "quoted keys are not supported");
         if (c == '!') return fail(p, line, "tags are only supported as !!opencv-matrix values");
         return fail(p, line, "expected 'key: value'");
@@ -132,7 +136,8 @@ static int read_key(parser *p, int line, size_t i, size_t e, char *key, size_t *
     i++;
     if (i < e && !is_ws(s[i])) return fail(p, line, "expected a space after '%s:'", key);
     while (i < e && is_ws(s[i])) i++;
-    if (i == e || s[i] == '#') return fail(p, line, "%s: missing value (nested mappings are not supported)", key);
+    if (i == e || s[i] == '#')
+        return fail(p, line, "%s: missing value (nested mappings are not supported)", key);
     *vi = i;
     return 0;
 }
@@ -151,18 +156,26 @@ static int read_scalar(parser *p, int line, size_t i, size_t e, mdq_yaml_entry *
             char c = s[i];
             if (q == '\'' && c == '\'') {
                 if (i + 1 < e && s[i + 1] == '\'') i++;
-                else { closed = 1; i++; break; }
+                else {
+                    closed = 1;
+                    i++;
+                    break;
+                }
             } else if (q == '"' && c == '"') {
-                closed = 1; i++; break;
+                closed = 1;
+                i++;
+                break;
             } else if (q == '"' && c == '\\') {
                 if (i + 1 >= e) break;
                 c = s[i + 1];
                 if (c != '"' && c != '\\' && c != '/')
-                    return fail(p, line, "%s: unsupported escape '\\%c' in a quoted string", x->key, c);
+                    return fail(p, line, "%s: unsupported escape '\\%c' in a quoted string", x->key,
+                                c);
                 i++;
             }
             if (n + 1 >= MDQ_YAML_MAX_TEXT)
-                return fail(p, line, "%s: value longer than %d characters", x->key, MDQ_YAML_MAX_TEXT - 1);
+                return fail(p, line, "%s: value longer than %d characters", x->key,
+                            MDQ_YAML_MAX_TEXT - 1);
             x->text[n++] = s[i++];
         }
         if (!closed) return fail(p, line, "%s: unterminated quoted string", x->key);
@@ -173,9 +186,12 @@ static int read_scalar(parser *p, int line, size_t i, size_t e, mdq_yaml_entry *
         return 0;
     }
     if (strchr("&*!|>@`%{}],?", q) || (q == '-' && (i + 1 == e || is_ws(s[i + 1])))) {
-        if (q == '&' || q == '*') return fail(p, line, "%s: anchors and aliases are not supported", x->key);
-        if (q == '!') return fail(p, line, "%s: tags other than !!opencv-matrix are not supported", x->key);
-        if (q == '|' || q == '>') return fail(p, line, "%s: block scalars are not supported", x->key);
+        if (q == '&' || q == '*')
+            return fail(p, line, "%s: anchors and aliases are not supported", x->key);
+        if (q == '!')
+            return fail(p, line, "%s: tags other than !!opencv-matrix are not supported", x->key);
+        if (q == '|' || q == '>')
+            return fail(p, line, "%s: block scalars are not supported", x->key);
         if (q == '{') return fail(p, line, "%s: flow mappings are not supported", x->key);
         if (q == '-') return fail(p, line, "%s: block sequences are not supported", x->key);
         return fail(p, line, "%s: a value cannot start with '%c'", x->key, q);
@@ -203,7 +219,10 @@ static int read_list(parser *p, int line, size_t i, size_t e, size_t start)
     mdq_yaml_entry *x = p->cur;
     while (i < e) {
         char c = s[i];
-        if (is_ws(c)) { i++; continue; }
+        if (is_ws(c)) {
+            i++;
+            continue;
+        }
         if (c == '#') {
             if (i == start || is_ws(s[i - 1])) return 0; /* comment to the end of the line */
             return fail(p, line, "%s: expected a number in the list", x->key);
@@ -232,12 +251,13 @@ static int read_list(parser *p, int line, size_t i, size_t e, size_t start)
             return fail(p, line, "%s: nested flow collections are not supported", x->key);
         if (p->list_state == L_VALUE) return fail(p, line, "%s: expected ',' or ']'", x->key);
         size_t j = i;
-        while (j < e && !is_ws(s[j]) && s[j] != ',' && s[j] != '[' && s[j] != ']' &&
-               s[j] != '{' && s[j] != '}')
+        while (j < e && !is_ws(s[j]) && s[j] != ',' && s[j] != '[' && s[j] != ']' && s[j] != '{' &&
+               s[j] != '}')
             j++;
         double v = 0;
         int r = parse_number(s + i, j - i, &v);
-        if (r < 0) return fail(p, line, "%s: non-finite or out-of-range number in the list", x->key);
+        if (r < 0)
+            return fail(p, line, "%s: non-finite or out-of-range number in the list", x->key);
         if (r == 0) return fail(p, line, "%s: list elements must be numbers", x->key);
         if (!p->skip) {
             if (x->count >= MDQ_YAML_MAX_LIST)
@@ -361,7 +381,8 @@ static int top_key(parser *p, int line, size_t i, size_t e, size_t start)
     p->skip = p->nd = 0;
     static const char tag[] = "!!opencv-matrix", ndtag[] = "!!opencv-nd-matrix";
     if (s[vi] == '!' && (size_t)(e - vi) >= sizeof ndtag - 1 &&
-        memcmp(s + vi, ndtag, sizeof ndtag - 1) == 0 && tail_ok(s, vi + sizeof ndtag - 1, e, (size_t)-1) &&
+        memcmp(s + vi, ndtag, sizeof ndtag - 1) == 0 &&
+        tail_ok(s, vi + sizeof ndtag - 1, e, (size_t)-1) &&
         !(vi + sizeof ndtag - 1 < e && s[vi + sizeof ndtag - 1] == '#')) {
         x->kind = MDQ_YAML_OTHER; /* checked, not kept: mdq reads no nd-matrix */
         x->first = -1;
@@ -463,8 +484,7 @@ int mdq_yaml_parse(const char *text, size_t len, mdq_yaml_doc *doc, char *err, s
     if (err && errlen) err[0] = 0;
     if (!doc || (!text && len)) return fail(&p, 0, "NULL argument");
     doc->nentries = doc->nvalues = 0;
-    if (len > MDQ_YAML_MAX_BYTES)
-        return fail(&p, 0, "larger than %u bytes", MDQ_YAML_MAX_BYTES);
+    if (len > MDQ_YAML_MAX_BYTES) return fail(&p, 0, "larger than %u bytes", MDQ_YAML_MAX_BYTES);
     size_t pos = 0;
     int line = 0;
     while (pos < len) { /* one line per pass; pos strictly increases */
@@ -480,10 +500,8 @@ int mdq_yaml_parse(const char *text, size_t len, mdq_yaml_doc *doc, char *err, s
         pos = next;
     }
     int r = 0;
-    if (p.state == ST_LIST)
-        r = fail(&p, p.list_line, "%s: unterminated [ list", p.cur->key);
-    else if (p.state == ST_MATRIX)
-        r = finish_matrix(&p);
+    if (p.state == ST_LIST) r = fail(&p, p.list_line, "%s: unterminated [ list", p.cur->key);
+    else if (p.state == ST_MATRIX) r = finish_matrix(&p);
     if (r) doc->nentries = doc->nvalues = 0;
     return r;
 }
@@ -564,8 +582,8 @@ int mdq_yaml_check_keys(const mdq_yaml_doc *doc, const char *const *known, int n
                 snprintf(err, errlen, "line %d: %s: unknown key; did you mean %s?", en->line,
                          en->key, known[c]);
             } else {
-                size_t used = (size_t)snprintf(err, errlen, "line %d: %s: unknown key; known keys:",
-                                               en->line, en->key);
+                size_t used = (size_t)snprintf(
+                    err, errlen, "line %d: %s: unknown key; known keys:", en->line, en->key);
                 for (int i = 0; i < nknown && used < errlen; i++)
                     used += (size_t)snprintf(err + used, errlen - used, "%s %s", i ? "," : "",
                                              known[i]);

@@ -18,7 +18,8 @@
 #include <tuple>
 #include <vector>
 
-namespace {
+namespace
+{
 
 struct Rt {
     cv::Matx33d R;
@@ -68,13 +69,13 @@ struct Problem {
     const mdq_reproj_obs *obs;
     int n_obs;
     int width, height;
-    int ndist_real;                    // the caller's coefficients
-    int nd;                            // coefficients passed to OpenCV (>= 4)
+    int ndist_real; // the caller's coefficients
+    int nd;         // coefficients passed to OpenCV (>= 4)
 };
 
 struct State {
     Rt X, Y;
-    double kin[4 + 14];  // fx fy cx cy dist[nd]
+    double kin[4 + 14]; // fx fy cx cy dist[nd]
 };
 
 // The OpenCV model with k1 k2 p1 p2 [k3] (d[5]) and its derivative with respect to the
@@ -94,9 +95,9 @@ void project_fast(const double *kin, const cv::Point3d &P, double px[2], double 
     px[1] = fy * yd + cy;
     if (!dp) return;
     double drad = k1 + r2 * (2 * k2 + 3 * k3 * r2);
-    double a = rad + 2 * x * x * drad + 2 * p1 * y + 6 * p2 * x;   // dxd/dx
-    double b = 2 * x * y * drad + 2 * p1 * x + 2 * p2 * y;          // dxd/dy = dyd/dx
-    double c = rad + 2 * y * y * drad + 6 * p1 * y + 2 * p2 * x;    // dyd/dy
+    double a = rad + 2 * x * x * drad + 2 * p1 * y + 6 * p2 * x; // dxd/dx
+    double b = 2 * x * y * drad + 2 * p1 * x + 2 * p2 * y;       // dxd/dy = dyd/dx
+    double c = rad + 2 * y * y * drad + 6 * p1 * y + 2 * p2 * x; // dyd/dy
     // dx/dP = (iz, 0, -x iz), dy/dP = (0, iz, -y iz)
     dp[0] = fx * a * iz;
     dp[1] = fx * b * iz;
@@ -163,9 +164,9 @@ void project_station(bool fast, bool want_jac, const double *kin, const cv::Matx
 // The two rows (u, v) of the Jacobian of corner k (camera-frame point p, board point ob) with
 // respect to the np parameters: X rotation, X translation, Y rotation, Y translation, then
 // the intrinsics (from cv::projectPoints' jac; only when !fast).
-void corner_jacobian(bool fast, int np, const cv::Vec3d &p, const double *ob,
-                     const cv::Matx33d &RC, const std::vector<double> &dpf, const cv::Mat &jac,
-                     size_t k, double Jrow[2][kMaxNp])
+void corner_jacobian(bool fast, int np, const cv::Vec3d &p, const double *ob, const cv::Matx33d &RC,
+                     const std::vector<double> &dpf, const cv::Mat &jac, size_t k,
+                     double Jrow[2][kMaxNp])
 {
     cv::Matx33d dphx = skew(p), dphy = -(RC * skew(cv::Vec3d(ob[0], ob[1], ob[2])));
     for (int a = 0; a < 2; a++) {
@@ -306,7 +307,7 @@ int lm(const Problem &P, State *S, const std::vector<char> &use_st, const std::v
                 continue;
             }
             State T = apply(P, *S, d, np);
-            cv::Mat Hn, gn;  // the normal equations at the trial point (kept if accepted)
+            cv::Mat Hn, gn; // the normal equations at the trial point (kept if accepted)
             double c = evaluate(P, T, use_st, use_c, c2, np, &Hn, &gn, nullptr, nullptr);
             if (std::isfinite(c) && c <= cost) {
                 double rel = (cost - c) / std::max(cost, 1e-300);
@@ -336,8 +337,7 @@ double median(std::vector<double> v)
 
 // 1.4826 x median |component| over the used corners; floored.
 double robust_scale(const Problem &P, const std::vector<char> &use_st,
-                    const std::vector<char> &use_c, const std::vector<double> &r2,
-                    const State &S)
+                    const std::vector<char> &use_c, const std::vector<double> &r2, const State &S)
 {
     // components are not kept: recompute them
     (void)r2;
@@ -382,9 +382,8 @@ double robust_scale(const Problem &P, const std::vector<char> &use_st,
 
 // mdq_reproj_solve's problem: the camera poses A_i (E_i; conjugated for eye-in-hand) and
 // every station's corner indices. -1 (err set) when a corner names no station.
-int build_problem(mdq_setup setup, const double (*E)[8], int n_stations,
-                  const mdq_intrinsics *K, const mdq_reproj_obs *obs, int n_obs, Problem *P_out,
-                  char *err, size_t errlen)
+int build_problem(mdq_setup setup, const double (*E)[8], int n_stations, const mdq_intrinsics *K,
+                  const mdq_reproj_obs *obs, int n_obs, Problem *P_out, char *err, size_t errlen)
 {
     Problem &P = *P_out;
     P.setup = setup;
@@ -538,8 +537,10 @@ void refine_intrinsics(const Fit &F, const State &S12, int np_int, State *Sf, in
     double s2 = cost / std::max(1, 2 * m - np_int);
     cv::Mat C;
     bool ok = cv::invert(H, C, cv::DECOMP_CHOLESKY) != 0;
-    double sf = ok ? std::sqrt(s2 * std::max(C.at<double>(12, 12), C.at<double>(13, 13))) : INFINITY;
-    double sc = ok ? std::sqrt(s2 * std::max(C.at<double>(14, 14), C.at<double>(15, 15))) : INFINITY;
+    double sf = ok ? std::sqrt(s2 * std::max(C.at<double>(12, 12), C.at<double>(13, 13)))
+                   : INFINITY;
+    double sc = ok ? std::sqrt(s2 * std::max(C.at<double>(14, 14), C.at<double>(15, 15)))
+                   : INFINITY;
     double f = std::min(Si.kin[0], Si.kin[1]);
     if (ok && std::isfinite(sf) && sf / f <= MDQ_REPROJ_INTRINSICS_MAX_REL &&
         sc <= MDQ_REPROJ_INTRINSICS_MAX_C_PX) {
@@ -552,15 +553,15 @@ void refine_intrinsics(const Fit &F, const State &S12, int np_int, State *Sf, in
         std::snprintf(res->warning, sizeof res->warning,
                       "--refine-intrinsics: the stations do not constrain the intrinsics "
                       "(sigma of f %.3g px, of the principal point %.3g px); the given "
-                      "intrinsics were kept", sf, sc);
+                      "intrinsics were kept",
+                      sf, sc);
     }
 }
 
 // st[i] at the solution: the active stations the fit dropped are outliers; rms_px over all
 // corners of every active station (r2: |r|^2 per corner). Returns the inlier stations.
-int station_stats(const Problem &P, const std::vector<char> &active,
-                  const std::vector<char> &inl, const std::vector<double> &r2,
-                  mdq_reproj_station *st)
+int station_stats(const Problem &P, const std::vector<char> &active, const std::vector<char> &inl,
+                  const std::vector<double> &r2, mdq_reproj_station *st)
 {
     int nin = 0;
     for (int i = 0; i < P.n_st; i++) {
@@ -614,8 +615,7 @@ double fill_solution(const Problem &P, const mdq_intrinsics *K, const State &Sf,
 
 // The iid error bars (reproj.h Error bars): *C = H^-1, res->sigma_valid, cov_X and the
 // sigmas (NaN when not valid), also as the _iid sigmas.
-void iid_error_bars(const cv::Mat &H, double s2, int nin, cv::Mat *C_out,
-                    mdq_reproj_result *res)
+void iid_error_bars(const cv::Mat &H, double s2, int nin, cv::Mat *C_out, mdq_reproj_result *res)
 {
     cv::Mat &C = *C_out;
     bool inv_ok = cv::invert(H, C, cv::DECOMP_CHOLESKY) != 0;
@@ -654,7 +654,8 @@ int tag_clusters(const Problem &P, const std::vector<char> &inl, const std::vect
             auto it = cl.emplace(std::make_pair(i, key), static_cast<int>(cl.size())).first;
             sc.resize(static_cast<size_t>(np) * cl.size(), 0.0);
             for (int u = 0; u < np; u++)
-                sc[static_cast<size_t>(np) * it->second + u] += score[static_cast<size_t>(np) * c + u];
+                sc[static_cast<size_t>(np) * it->second + u] +=
+                    score[static_cast<size_t>(np) * c + u];
         }
     }
     return static_cast<int>(cl.size());
@@ -675,10 +676,10 @@ cv::Mat sandwich(const cv::Mat &C, const std::vector<double> &sc, int G, int m, 
     double cr1 = (G / (G - 1.0)) * ((n2 - 1) / (n2 - np));
     M *= cr1;
     cv::Mat B = C * M * C;
-    res->sigma_rotation_rad_sandwich =
-        std::sqrt(B.at<double>(0, 0) + B.at<double>(1, 1) + B.at<double>(2, 2));
-    res->sigma_translation_sandwich =
-        std::sqrt(B.at<double>(3, 3) + B.at<double>(4, 4) + B.at<double>(5, 5));
+    res->sigma_rotation_rad_sandwich = std::sqrt(B.at<double>(0, 0) + B.at<double>(1, 1) +
+                                                 B.at<double>(2, 2));
+    res->sigma_translation_sandwich = std::sqrt(B.at<double>(3, 3) + B.at<double>(4, 4) +
+                                                B.at<double>(5, 5));
     return M;
 }
 
@@ -689,11 +690,10 @@ cv::Mat sandwich(const cv::Mat &C, const std::vector<double> &sc, int G, int m, 
 // (6 n) over the n stations, and S = sum_i H_i[:, X] Hxx^-1 H_i[X, :]. With >=
 // MDQ_REPROJ_MIN_STATIONS_EFFECT stations: res->station_effect, cov_X = C (M + tau^2 s2 S) C,
 // the sigmas from it and sigma_rule = 1; Hst (each station's upper triangle) is mirrored.
-void station_term(const Problem &P, const std::vector<char> &inl,
-                  const std::vector<char> &use_c, const std::vector<double> &score,
-                  std::vector<double> &Hst, const std::map<std::pair<int, long>, int> &cl,
-                  std::vector<double> &sc, const cv::Mat &C, const cv::Mat &M, double s2,
-                  int np, mdq_reproj_result *res)
+void station_term(const Problem &P, const std::vector<char> &inl, const std::vector<char> &use_c,
+                  const std::vector<double> &score, std::vector<double> &Hst,
+                  const std::map<std::pair<int, long>, int> &cl, std::vector<double> &sc,
+                  const cv::Mat &C, const cv::Mat &M, double s2, int np, mdq_reproj_result *res)
 {
     const int n_stations = P.n_st;
     cv::Mat Ssum = cv::Mat::zeros(np, np, CV_64F);
@@ -709,7 +709,8 @@ void station_term(const Problem &P, const std::vector<char> &inl,
         cv::Mat gx = cv::Mat::zeros(6, 1, CV_64F);
         for (int c : P.idx[i])
             if (use_c[c])
-                for (int u = 0; u < 6; u++) gx.at<double>(u) += score[static_cast<size_t>(np) * c + u];
+                for (int u = 0; u < 6; u++)
+                    gx.at<double>(u) += score[static_cast<size_t>(np) * c + u];
         q += gx.dot(Hxi * gx) / s2;
         ns++;
         cv::Mat Hcx = Hi(cv::Range::all(), cv::Range(0, 6));
@@ -732,7 +733,7 @@ void station_term(const Problem &P, const std::vector<char> &inl,
     res->sigma_rule = 1;
 }
 
-}  // namespace
+} // namespace
 
 extern "C" void mdq_reproj_options_default(mdq_reproj_options *opt)
 {
@@ -747,8 +748,7 @@ extern "C" int mdq_reproj_solve(mdq_setup setup, const double (*E)[8], int n_sta
                                 const mdq_reproj_options *opt_in, mdq_reproj_result *res,
                                 mdq_reproj_station *st, char *err, size_t errlen)
 {
-    if (!E || !K || (!obs && n_obs) || !X0 || !Y0 || !res || !st || n_stations < 1 ||
-        n_obs < 0) {
+    if (!E || !K || (!obs && n_obs) || !X0 || !Y0 || !res || !st || n_stations < 1 || n_obs < 0) {
         if (err && errlen) std::snprintf(err, errlen, "reprojection: bad arguments");
         return -1;
     }
@@ -763,8 +763,10 @@ extern "C" int mdq_reproj_solve(mdq_setup setup, const double (*E)[8], int n_sta
     res->n_stations = n_stations;
     res->n_corners = n_obs;
     if (n_active < 3) {
-        std::snprintf(err, errlen, "reprojection: %d station(s) with corners of >= %d tags, "
-                      "need at least 3", n_active, MDQ_REPROJ_MIN_TAGS);
+        std::snprintf(err, errlen,
+                      "reprojection: %d station(s) with corners of >= %d tags, "
+                      "need at least 3",
+                      n_active, MDQ_REPROJ_MIN_TAGS);
         return -1;
     }
     State S = initial_state(K, X0, Y0);
@@ -810,7 +812,8 @@ extern "C" int mdq_reproj_solve(mdq_setup setup, const double (*E)[8], int n_sta
 
 // ------------------------------------------------------------------ corners CSV ----
 
-namespace {
+namespace
+{
 
 std::vector<std::string> split(const std::string &s)
 {
@@ -870,7 +873,7 @@ int station_names(const char *const *images, int n_stations, std::map<std::strin
         }
         exact[im] = i;
         std::string b = base_of(im);
-        base[b] = base.count(b) ? -1 : i;  // -1: the name part alone is not unique
+        base[b] = base.count(b) ? -1 : i; // -1: the name part alone is not unique
     }
     return 0;
 }
@@ -889,8 +892,10 @@ int read_header(std::ifstream &in, const char *path, int col[5], char *err, size
     for (int c = 0; c < 5; c++) {
         auto it = std::find(h.begin(), h.end(), need[c]);
         if (it == h.end()) {
-            std::snprintf(err, errlen, "%s:1: header has no column '%s' (mdq-detect --corners "
-                          "writes image,stamp_us,tag_id,corner,u_px,v_px)", path, need[c]);
+            std::snprintf(err, errlen,
+                          "%s:1: header has no column '%s' (mdq-detect --corners "
+                          "writes image,stamp_us,tag_id,corner,u_px,v_px)",
+                          path, need[c]);
             return -1;
         }
         col[c] = static_cast<int>(it - h.begin());
@@ -903,8 +908,8 @@ struct CornerCsv {
     const char *path;
     const mdq_board *board;
     const mdq_intrinsics *K;
-    const std::map<std::string, int> &exact, &base;  // station_names
-    const int *col;                                   // read_header
+    const std::map<std::string, int> &exact, &base; // station_names
+    const int *col;                                 // read_header
     int ncol;
 };
 
@@ -941,43 +946,46 @@ int parse_row(const CornerCsv &C, const std::vector<std::string> &f, long ln,
         return -1;
     }
     if (!integer(f[col[2]], &corner) || corner < 0 || corner > 3) {
-        std::snprintf(err, errlen, "%s:%ld: corner '%s' is not 0..3", path, ln,
-                      f[col[2]].c_str());
+        std::snprintf(err, errlen, "%s:%ld: corner '%s' is not 0..3", path, ln, f[col[2]].c_str());
         return -1;
     }
-    if (corner >= mdq_board_corners_per_id(board)) {   // board.h POINT GRIDS
-        std::snprintf(err, errlen, "%s:%ld: corner %ld: a %s point has corner 0 only",
-                      path, ln, corner, mdq_board_target_type_name(board->target_type));
+    if (corner >= mdq_board_corners_per_id(board)) { // board.h POINT GRIDS
+        std::snprintf(err, errlen, "%s:%ld: corner %ld: a %s point has corner 0 only", path, ln,
+                      corner, mdq_board_target_type_name(board->target_type));
         return -1;
     }
     if (!num(f[col[3]], &u) || !num(f[col[4]], &w)) {
-        std::snprintf(err, errlen, "%s:%ld: u_px / v_px '%s', '%s' is not a finite number",
-                      path, ln, f[col[3]].c_str(), f[col[4]].c_str());
+        std::snprintf(err, errlen, "%s:%ld: u_px / v_px '%s', '%s' is not a finite number", path,
+                      ln, f[col[3]].c_str(), f[col[4]].c_str());
         return -1;
     }
     double obj[4][3];
     if (id < 0 || id > 1000000000 ||
         mdq_board_tag_corners(board, static_cast<int>(id), obj) != MDQ_BOARD_OK) {
-        std::snprintf(err, errlen, "%s:%ld: tag %ld is not on the board (ids %d-%d): wrong "
-                      "--board?", path, ln, id, board->first_id,
-                      board->first_id + mdq_board_ntags(board) - 1);
+        std::snprintf(err, errlen,
+                      "%s:%ld: tag %ld is not on the board (ids %d-%d): wrong "
+                      "--board?",
+                      path, ln, id, board->first_id, board->first_id + mdq_board_ntags(board) - 1);
         return -1;
     }
     if (u < -0.5 || w < -0.5 || u > K->width - 0.5 || w > K->height - 0.5) {
-        std::snprintf(err, errlen, "%s:%ld: corner (%.2f, %.2f) px is outside the %dx%d "
-                      "image of the intrinsics", path, ln, u, w, K->width, K->height);
+        std::snprintf(err, errlen,
+                      "%s:%ld: corner (%.2f, %.2f) px is outside the %dx%d "
+                      "image of the intrinsics",
+                      path, ln, u, w, K->width, K->height);
         return -1;
     }
     if (station == -1 && base.count(base_of(im)) && base.at(base_of(im)) == -1) {
-        std::snprintf(err, errlen, "%s:%ld: image '%s' matches several stations by its "
-                      "file name; give the same paths as the pairs file", path, ln,
-                      im.c_str());
+        std::snprintf(err, errlen,
+                      "%s:%ld: image '%s' matches several stations by its "
+                      "file name; give the same paths as the pairs file",
+                      path, ln, im.c_str());
         return -1;
     }
     if (station < 0) return 0;
     if (!seen->insert(std::make_tuple(station, id, corner)).second) {
-        std::snprintf(err, errlen, "%s:%ld: tag %ld corner %ld of image '%s' given twice",
-                      path, ln, id, corner, im.c_str());
+        std::snprintf(err, errlen, "%s:%ld: tag %ld corner %ld of image '%s' given twice", path, ln,
+                      id, corner, im.c_str());
         return -1;
     }
     o->station = station;
@@ -988,7 +996,7 @@ int parse_row(const CornerCsv &C, const std::vector<std::string> &f, long ln,
     return 1;
 }
 
-}  // namespace
+} // namespace
 
 extern "C" int mdq_reproj_read_corners(const char *path, const mdq_board *board,
                                        const mdq_intrinsics *K, const char *const *images,
@@ -1030,9 +1038,10 @@ extern "C" int mdq_reproj_read_corners(const char *path, const mdq_board *board,
         return -1;
     }
     if (v.empty()) {
-        std::snprintf(err, errlen, "%s: no corner row belongs to an image of the pairs file "
-                      "(%d rows skipped): pairs and corners from different runs?", path,
-                      *skipped);
+        std::snprintf(err, errlen,
+                      "%s: no corner row belongs to an image of the pairs file "
+                      "(%d rows skipped): pairs and corners from different runs?",
+                      path, *skipped);
         return -1;
     }
     *obs_out = static_cast<mdq_reproj_obs *>(std::malloc(v.size() * sizeof(mdq_reproj_obs)));

@@ -24,14 +24,16 @@ void mdq_reproj_judge_apply(const mdq_reproj_result *rr, const mdq_reproj_statio
         for (int i = 0; i < rr->n_stations; i++) detail[i].outlier = st[i].outlier;
     if (j->status == RES_JUDGE_OK && !rr->sigma_valid) {
         j->status = RES_JUDGE_WEAK;
-        snprintf(j->message, sizeof j->message, "too few stations with corners for error bars "
-                 "(%d in the fit): add stations", rr->n_inliers);
+        snprintf(j->message, sizeof j->message,
+                 "too few stations with corners for error bars "
+                 "(%d in the fit): add stations",
+                 rr->n_inliers);
     }
 }
 
 int mdq_reproj_judge_write(FILE *m, const char *indent, const mdq_reproj_result *rr,
-                           const mdq_reproj_station *st, const long *lines,
-                           const int64_t *utimes, const double refined_X[8])
+                           const mdq_reproj_station *st, const long *lines, const int64_t *utimes,
+                           const double refined_X[8])
 {
     fprintf(m, ",\n%s\"reprojection\": {\"sigma_px\": ", indent);
     res_json_number(m, rr->sigma_px);
@@ -48,11 +50,12 @@ int mdq_reproj_judge_write(FILE *m, const char *indent, const mdq_reproj_result 
     fputs(", \"sigma_translation_mm_iid\": ", m);
     if (isfinite(rr->sigma_translation_iid)) res_json_number(m, rr->sigma_translation_iid);
     else fputs("null", m);
-    fprintf(m, ", \"corners\": %d, \"corners_used\": %d, \"corners_rejected\": %d, "
+    fprintf(m,
+            ", \"corners\": %d, \"corners_used\": %d, \"corners_rejected\": %d, "
             "\"stations_in_fit\": %d, \"iterations\": %d, \"intrinsics_refined\": %s,\n"
-            "%s  \"camera_matrix\": ", rr->n_corners, rr->n_corners_used,
-            rr->n_corners_rejected, rr->n_inliers, rr->iterations,
-            rr->intrinsics_refined ? "true" : "false", indent);
+            "%s  \"camera_matrix\": ",
+            rr->n_corners, rr->n_corners_used, rr->n_corners_rejected, rr->n_inliers,
+            rr->iterations, rr->intrinsics_refined ? "true" : "false", indent);
     res_json_array(m, rr->K, 9);
     fputs(", \"distortion_coefficients\": ", m);
     if (rr->ndist > 0) res_json_array(m, rr->dist, rr->ndist);

@@ -11,14 +11,16 @@
 #include <cstring>
 #include <memory>
 
-namespace mdq {
+namespace mdq
+{
 
-namespace {
+namespace
+{
 
 // libapriltag pixel centres are at half-integers; OpenCV's at integers.
 constexpr double kApriltagPixelOffset = 0.5;
 
-}  // namespace
+} // namespace
 
 double edge_bias_px(double c, bool refined)
 {
@@ -33,7 +35,8 @@ TagDetector::~TagDetector()
 
 bool TagDetector::init(const std::string &family, const DetectOptions &opt, std::string *err)
 {
-    if (family == "checkerboard" || family == "charuco" || family == "circlegrid") {   // board.h POINT GRIDS: no tags
+    if (family == "checkerboard" || family == "charuco" ||
+        family == "circlegrid") { // board.h POINT GRIDS: no tags
         family_ = family;
         opt_ = opt;
         return true;
@@ -48,8 +51,8 @@ bool TagDetector::init(const std::string &family, const DetectOptions &opt, std:
         static_cast<int>(fam_->width_at_border)) {
         if (err)
             *err = "tag family '" + family + "': board.h's width_at_border " +
-                   std::to_string(mdq_board_family_width_at_border(family.c_str(),
-                                                                   opt.black_border)) +
+                   std::to_string(
+                       mdq_board_family_width_at_border(family.c_str(), opt.black_border)) +
                    " is not libapriltag's " + std::to_string(fam_->width_at_border);
         family_destroy(family, fam_);
         fam_ = nullptr;
@@ -88,7 +91,7 @@ std::vector<TagObs> TagDetector::detect(const cv::Mat &gray_in, const mdq_intrin
         std::sort(cell.begin(), cell.end());
         if (cell.empty() || cell[cell.size() / 2] < opt_.redetect_cell_px) {
             std::vector<TagObs> full = detect_at(gray, K, 1.0f);
-            if (full.size() >= out.size()) out.swap(full);   // full resolution: better corners
+            if (full.size() >= out.size()) out.swap(full); // full resolution: better corners
         }
     }
     return out;
@@ -136,9 +139,7 @@ std::vector<TagObs> TagDetector::detect_at(const cv::Mat &gray, const mdq_intrin
         out.push_back(o);
     }
     apriltag_detections_destroy(dets);
-    std::sort(out.begin(), out.end(), [](const TagObs &a, const TagObs &b) {
-        return a.id < b.id;
-    });
+    std::sort(out.begin(), out.end(), [](const TagObs &a, const TagObs &b) { return a.id < b.id; });
     return out;
 }
 
@@ -151,9 +152,9 @@ bool TagDetector::refine(const cv::Mat &gray, const mdq_intrinsics &K, TagObs *o
 {
     std::vector<uint8_t> c;
     if (!fam_ || !tag_cells(fam_, obs->id, &c)) return false;
-    bool r = refine_corners(gray, K, wab_, total_, fam_->reversed_border ? nullptr : c.data(),
-                            opt_, obs);
-    if (opt_.debias_edges >= (r ? 2 : 1)) {   // tagdetect.h DEBIAS
+    bool r = refine_corners(gray, K, wab_, total_, fam_->reversed_border ? nullptr : c.data(), opt_,
+                            obs);
+    if (opt_.debias_edges >= (r ? 2 : 1)) { // tagdetect.h DEBIAS
         double b[4];
         for (int e = 0; e < 4; e++) b[e] = edge_bias_px(obs->cell_across_px[e], r);
         move_edges_inward(K, b, obs);
@@ -169,7 +170,7 @@ bool move_edges_inward(const mdq_intrinsics &K, const double b[4], TagObs *obs)
         m[0] += c[j][0] / 4;
         m[1] += c[j][1] / 4;
     }
-    for (int e = 0; e < 4; e++) {   // outward unit normal of edge e (c[e] -> c[e+1])
+    for (int e = 0; e < 4; e++) { // outward unit normal of edge e (c[e] -> c[e+1])
         const double *a = c[e], *z = c[(e + 1) % 4];
         double dx = z[0] - a[0], dy = z[1] - a[1], L = std::hypot(dx, dy);
         if (!(L > 1e-9)) return false;
@@ -180,7 +181,7 @@ bool move_edges_inward(const mdq_intrinsics &K, const double b[4], TagObs *obs)
             n[e][1] = -n[e][1];
         }
     }
-    for (int i = 0; i < 4; i++) {   // corner i: edges i-1 and i
+    for (int i = 0; i < 4; i++) { // corner i: edges i-1 and i
         int a = (i + 3) % 4, z = i;
         double det = n[a][0] * n[z][1] - n[a][1] * n[z][0];
         if (!(std::fabs(det) > 1e-9)) return false;
@@ -216,7 +217,8 @@ void distort_normalized(const mdq_intrinsics &K, double x, double y, double *u, 
     *v = K.K[4] * yd + K.K[5];
 }
 
-namespace {
+namespace
+{
 
 double bilinear(const cv::Mat &g, double x, double y)
 {
@@ -227,7 +229,7 @@ double bilinear(const cv::Mat &g, double x, double y)
            fy * ((1 - fx) * r1[x0] + fx * r1[x0 + 1]);
 }
 
-struct Line {  // a x + b y = c, a^2 + b^2 = 1, normalised camera coordinates
+struct Line { // a x + b y = c, a^2 + b^2 = 1, normalised camera coordinates
     double a, b, c;
 };
 
@@ -251,7 +253,7 @@ bool fit_line(const std::vector<cv::Point2d> &pts, const std::vector<double> &w,
         syy += w[i] * dy * dy;
     }
     // Normal = eigenvector of the smaller eigenvalue of the scatter matrix.
-    double th = 0.5 * std::atan2(2 * sxy, sxx - syy);  // direction of the larger one
+    double th = 0.5 * std::atan2(2 * sxy, sxx - syy); // direction of the larger one
     L->a = -std::sin(th);
     L->b = std::cos(th);
     L->c = L->a * mx + L->b * my;
@@ -267,8 +269,7 @@ struct Edge {
 };
 
 // Edge e of the corners c (wab cells wide at the border); false when it is shorter than 4 px.
-bool edge_of(const double (*c)[2], int e, double cx, double cy, int wab, double cell_px,
-             Edge *E)
+bool edge_of(const double (*c)[2], int e, double cx, double cy, int wab, double cell_px, Edge *E)
 {
     const double *a = c[e], *b = c[(e + 1) % 4];
     double dx = b[0] - a[0], dy = b[1] - a[1], L = std::hypot(dx, dy);
@@ -282,8 +283,10 @@ bool edge_of(const double (*c)[2], int e, double cx, double cy, int wab, double 
     // Cell depth across this edge (px): under steep tilt the cells are foreshortened
     // across some edges, and a window sized by the mean cell reaches the next edge.
     const double *o1 = c[(e + 2) % 4], *o2 = c[(e + 3) % 4];
-    double across = 0.5 * (std::fabs(nx * (o1[0] - a[0]) + ny * (o1[1] - a[1])) +
-                           std::fabs(nx * (o2[0] - a[0]) + ny * (o2[1] - a[1]))) / wab;
+    double across = 0.5 *
+                    (std::fabs(nx * (o1[0] - a[0]) + ny * (o1[1] - a[1])) +
+                     std::fabs(nx * (o2[0] - a[0]) + ny * (o2[1] - a[1]))) /
+                    wab;
     double hw_cell = std::min(cell_px, across);
     *E = Edge{a, L, tx, ty, nx, ny, hw_cell};
     return true;
@@ -292,8 +295,8 @@ bool edge_of(const double (*c)[2], int e, double cx, double cy, int wab, double 
 // Sample positions s (px from the edge's start) and window half-widths along edge e:
 // with the tag's cells (total x total, row-major, 0 = black; nullable), behind the data
 // cells just inside the border; without them the whole edge but its ends.
-void edge_samples(const uint8_t *cells, int e, int wab, int total, double cell_px,
-                  const Edge &E, const DetectOptions &opt, std::vector<double> *ss_out,
+void edge_samples(const uint8_t *cells, int e, int wab, int total, double cell_px, const Edge &E,
+                  const DetectOptions &opt, std::vector<double> *ss_out,
                   std::vector<double> *hws_out)
 {
     std::vector<double> &ss = *ss_out, &hws = *hws_out;
@@ -304,10 +307,22 @@ void edge_samples(const uint8_t *cells, int e, int wab, int total, double cell_p
         for (int j = 1; j <= wab - 2; j++) {
             int ccx, ccy;
             switch (e) {
-            case 0: ccx = out + j; ccy = out + wab - 2; break;            // bottom, +x
-            case 1: ccx = out + wab - 2; ccy = out + wab - 1 - j; break;  // right, -y
-            case 2: ccx = out + wab - 1 - j; ccy = out + 1; break;        // top, -x
-            default: ccx = out + 1; ccy = out + j; break;                 // left, +y
+            case 0:
+                ccx = out + j;
+                ccy = out + wab - 2;
+                break; // bottom, +x
+            case 1:
+                ccx = out + wab - 2;
+                ccy = out + wab - 1 - j;
+                break; // right, -y
+            case 2:
+                ccx = out + wab - 1 - j;
+                ccy = out + 1;
+                break; // top, -x
+            default:
+                ccx = out + 1;
+                ccy = out + j;
+                break; // left, +y
             }
             bool black = cells[ccy * total + ccx] == 0;
             // Black inside: the dark region is two cells deep, the window may be wide.
@@ -341,7 +356,7 @@ void edge_samples(const uint8_t *cells, int e, int wab, int total, double cell_p
 bool edge_offset(const cv::Mat &gray, double px, double py, double nx, double ny, double hw,
                  double step, double *off_out, double *wsum_out)
 {
-    double off = 0;  // edge offset along n, relative to the AprilTag edge
+    double off = 0; // edge offset along n, relative to the AprilTag edge
     bool ok = true;
     double wsum = 0;
     for (int it = 0; it < 2 && ok; it++) {
@@ -386,8 +401,7 @@ bool edge_offset(const cv::Mat &gray, double px, double py, double nx, double ny
 // The line through edge points pts (weights wts) with one pass of outlier rejection: the
 // points off by more than 3 robust sigmas dropped, the line fitted again. False when a fit
 // fails.
-bool fit_edge_line(const std::vector<cv::Point2d> &pts, const std::vector<double> &wts,
-                   Line *line)
+bool fit_edge_line(const std::vector<cv::Point2d> &pts, const std::vector<double> &wts, Line *line)
 {
     if (!fit_line(pts, wts, line)) return false;
     // One pass of outlier rejection: drop points off by more than 3 robust sigmas.
@@ -404,8 +418,7 @@ bool fit_edge_line(const std::vector<cv::Point2d> &pts, const std::vector<double
             p2.push_back(pts[i]);
             w2.push_back(wts[i]);
         }
-    if (p2.size() >= 4 && p2.size() < pts.size() && !fit_line(p2, w2, line))
-        return false;
+    if (p2.size() >= 4 && p2.size() < pts.size() && !fit_line(p2, w2, line)) return false;
     return true;
 }
 
@@ -460,7 +473,7 @@ bool corners_of_lines(const Line lines[4], const mdq_intrinsics &K, const Detect
     return true;
 }
 
-}  // namespace
+} // namespace
 
 bool refine_corners(const cv::Mat &gray, const mdq_intrinsics &K, int wab, int total,
                     const uint8_t *cells, const DetectOptions &opt, TagObs *obs)
@@ -487,7 +500,8 @@ bool refine_corners(const cv::Mat &gray, const mdq_intrinsics &K, int wab, int t
     return corners_of_lines(lines, K, opt, obs);
 }
 
-namespace {
+namespace
+{
 
 mdq_board_status pose_once(const mdq_board &board, const mdq_intrinsics &k,
                            const std::vector<TagObs> &obs, bool use_ud,
@@ -497,20 +511,18 @@ mdq_board_status pose_once(const mdq_board &board, const mdq_intrinsics &k,
     std::vector<mdq_board_tag_obs> o(obs.size());
     for (size_t i = 0; i < obs.size(); i++) {
         o[i].id = obs[i].id;
-        std::memcpy(o[i].corners, use_ud ? obs[i].corners_ud : obs[i].corners,
-                    sizeof o[i].corners);
+        std::memcpy(o[i].corners, use_ud ? obs[i].corners_ud : obs[i].corners, sizeof o[i].corners);
     }
-    return mdq_board_estimate_pose(&board, &k, o.data(), static_cast<int>(o.size()), opt, pose,
-                                   err, errlen);
+    return mdq_board_estimate_pose(&board, &k, o.data(), static_cast<int>(o.size()), opt, pose, err,
+                                   errlen);
 }
 
-}  // namespace
+} // namespace
 
 mdq_board_status board_pose(const mdq_board &board, const mdq_intrinsics &K,
                             const std::vector<TagObs> &obs, bool use_undistorted,
                             bool reject_outlier_tags, const mdq_board_pose_options *opt,
-                            mdq_board_pose *pose, std::vector<int> *used, char *err,
-                            size_t errlen)
+                            mdq_board_pose *pose, std::vector<int> *used, char *err, size_t errlen)
 {
     mdq_intrinsics k = K;
     if (use_undistorted) {
@@ -574,4 +586,4 @@ mdq_board_status board_pose(const mdq_board &board, const mdq_intrinsics &K,
     return st;
 }
 
-}  // namespace mdq
+} // namespace mdq

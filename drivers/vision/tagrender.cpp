@@ -23,9 +23,11 @@
 #include <cstdio>
 #include <cstring>
 
-namespace mdq {
+namespace mdq
+{
 
-namespace {
+namespace
+{
 
 struct family_entry {
     const char *name;
@@ -44,7 +46,7 @@ const family_entry kFamilies[] = {
     {"tagStandard52h13", tagStandard52h13_create, tagStandard52h13_destroy},
 };
 
-}  // namespace
+} // namespace
 
 apriltag_family *family_create(const std::string &name, int black_border)
 {
@@ -111,10 +113,9 @@ bool tag_cells(const apriltag_family *fam, int id, std::vector<uint8_t> *out)
 bool BoardPattern::init(const mdq_board &board, std::string *err)
 {
     grid_.reset();
-    if (board.target_type != MDQ_BOARD_APRILGRID) {   // board.h POINT GRIDS
+    if (board.target_type != MDQ_BOARD_APRILGRID) { // board.h POINT GRIDS
         auto g = std::make_shared<GridPattern>();
-        if (!g->init(board, std::max(board.col_spacing_m, board.row_spacing_m), err))
-            return false;
+        if (!g->init(board, std::max(board.col_spacing_m, board.row_spacing_m), err)) return false;
         board_ = board;
         for (int i = 0; i < 2; i++) {
             paper_min[i] = g->paper_min[i];
@@ -134,8 +135,8 @@ bool BoardPattern::init(const mdq_board &board, std::string *err)
     if (!fam) {
         if (err) {
             if (family_create(board.family) == nullptr)
-                *err = std::string("unknown tag family '") + board.family + "' (known: " +
-                       family_names() + ")";
+                *err = std::string("unknown tag family '") + board.family +
+                       "' (known: " + family_names() + ")";
             else
                 *err = std::string("family ") + board.family + " cannot have a black border of " +
                        std::to_string(board.black_border) + " cells";
@@ -146,9 +147,8 @@ bool BoardPattern::init(const mdq_board &board, std::string *err)
     if (board.first_id < 0 || static_cast<long>(board.first_id) + ntags > fam->ncodes) {
         if (err) {
             char b[160];
-            std::snprintf(b, sizeof b, "ids %d..%d are not all in %s (%u codes)",
-                          board.first_id, board.first_id + ntags - 1, board.family,
-                          fam->ncodes);
+            std::snprintf(b, sizeof b, "ids %d..%d are not all in %s (%u codes)", board.first_id,
+                          board.first_id + ntags - 1, board.family, fam->ncodes);
             *err = b;
         }
         family_destroy(board.family, fam);
@@ -168,8 +168,7 @@ bool BoardPattern::init(const mdq_board &board, std::string *err)
             std::snprintf(b, sizeof b,
                           "tagSpacing %.3g too small for %s: tags need a gap of %d cells "
                           "(spacing >= %.3g)",
-                          board.tag_spacing, board.family, 2 * out,
-                          need / board.tag_size);
+                          board.tag_spacing, board.family, 2 * out, need / board.tag_size);
             *err = b;
         }
         family_destroy(board.family, fam);
@@ -226,7 +225,8 @@ double BoardPattern::sample(double x, double y, double outside) const
     // Cell rows count down the printed tag: from its top edge (y0 + s when y is up).
     double v = y_up() ? (row * pitch_ + s - y) / cell_ + out : (y - row * pitch_) / cell_ + out;
     if (u < 0 || v < 0 || u >= total_ || v >= total_) return 1.0;
-    int cx = std::min(static_cast<int>(u), total_ - 1), cy = std::min(static_cast<int>(v), total_ - 1);
+    int cx = std::min(static_cast<int>(u), total_ - 1),
+        cy = std::min(static_cast<int>(v), total_ - 1);
     return cell(row * board_.cols + col, cx, cy);
 }
 
@@ -234,7 +234,8 @@ std::vector<BoardPattern::Rect> BoardPattern::black_rects() const
 {
     std::vector<Rect> r;
     if (grid_) {
-        for (const GridPattern::Rect &g : grid_->black_rects()) r.push_back({g.x0, g.y0, g.x1, g.y1});
+        for (const GridPattern::Rect &g : grid_->black_rects())
+            r.push_back({g.x0, g.y0, g.x1, g.y1});
         return r;
     }
     const mdq_board &b = board_;
@@ -293,7 +294,8 @@ cv::Mat render_board_image(const BoardPattern &pat, double dpi, cv::Point2d *ori
     return img;
 }
 
-namespace {
+namespace
+{
 
 uint32_t crc32_png(const uint8_t *p, size_t n)
 {
@@ -320,7 +322,7 @@ void put_be32(std::vector<uint8_t> *v, uint32_t x)
     v->push_back(static_cast<uint8_t>(x));
 }
 
-}  // namespace
+} // namespace
 
 bool encode_png_with_dpi(const cv::Mat &img, double dpi, std::vector<uint8_t> *png,
                          std::string *err)
@@ -338,7 +340,7 @@ bool encode_png_with_dpi(const cv::Mat &img, double dpi, std::vector<uint8_t> *p
     chunk.insert(chunk.end(), type, type + 4);
     put_be32(&chunk, ppm);
     put_be32(&chunk, ppm);
-    chunk.push_back(1);  // unit: metre
+    chunk.push_back(1); // unit: metre
     put_be32(&chunk, crc32_png(chunk.data() + 4, 13));
     png->assign(raw.begin(), raw.begin() + 33);
     png->insert(png->end(), chunk.begin(), chunk.end());
@@ -355,7 +357,8 @@ bool write_board_pdf(const BoardPattern &pat, const std::string &path, std::stri
 
 // ------------------------------------------------------------------- sheets ----
 
-namespace {
+namespace
+{
 
 const PaperSize kPapers[] = {
     {"letter", 215.9, 279.4},
@@ -411,7 +414,8 @@ void arrow(std::vector<SheetItem> *items, double x0, double y0, double x1, doubl
     items->push_back(line(x0, y0, x1 - dx * head * 0.8, y1 - dy * head * 0.8, w, rgb));
     SheetItem p;
     p.kind = SheetItem::POLY;
-    p.pts = {{x1, y1}, {x1 - dx * head - dy * half, y1 - dy * head + dx * half},
+    p.pts = {{x1, y1},
+             {x1 - dx * head - dy * half, y1 - dy * head + dx * half},
              {x1 - dx * head + dy * half, y1 - dy * head - dx * half}};
     std::memcpy(p.rgb, rgb, 3);
     items->push_back(p);
@@ -427,7 +431,7 @@ std::string fmt(const char *f, ...)
     return b;
 }
 
-}  // namespace
+} // namespace
 
 // make_sheet's footer lines for a POINT GRID board (board.h), from baseline fy (sheet m).
 static void grid_footer(const mdq_board &b, const std::string &title, double M, double fy,
@@ -455,7 +459,8 @@ static void grid_footer(const mdq_board &b, const std::string &title, double M, 
         l1 = fmt("%s: checkerboard, %d x %d squares, %d x %d inner corners (ids 0-%d)",
                  title.c_str(), b.cols + 1, b.rows + 1, b.cols, b.rows, last);
         l2 = fmt("square %.2f mm wide (colSpacingMeters) x %.2f mm high (rowSpacingMeters); "
-                 "top-left square black", b.col_spacing_m / mm, b.row_spacing_m / mm);
+                 "top-left square black",
+                 b.col_spacing_m / mm, b.row_spacing_m / mm);
         l3 = "origin: the inner corner of the top-left black square; x right, y down, z into the "
              "board";
     }
@@ -470,7 +475,8 @@ const PaperSize *paper_sizes(int *n)
     return kPapers;
 }
 
-namespace {
+namespace
+{
 
 // make_sheet's board drawing: the board frame placed with its [lo, hi] box at (left, top) on the
 // sheet (m); x keeps its direction, y flips when the board's y is up. Sets board_origin and adds
@@ -500,7 +506,8 @@ bool choose_paper(const std::string &paper, double bw, double bh, double need_w,
     const PaperSize *&chosen = *chosen_out;
     bool &land = *land_out;
     auto fits = [&](const PaperSize &p, bool land) {
-        double W = (land ? p.height_mm : p.width_mm) * mm, H = (land ? p.width_mm : p.height_mm) * mm;
+        double W = (land ? p.height_mm : p.width_mm) * mm,
+               H = (land ? p.width_mm : p.height_mm) * mm;
         return need_w <= W + 1e-9 && need_h <= H + 1e-9;
     };
     std::string known;
@@ -518,13 +525,12 @@ bool choose_paper(const std::string &paper, double bw, double bh, double need_w,
                 for (int i = 0; i < np && alt.empty(); i++)
                     if (fits(ps[i], false) || fits(ps[i], true)) alt = ps[i].name;
                 if (err)
-                    *err = fmt("the board (%.1f x %.1f mm) needs a %.0f x %.0f mm sheet with margins "
-                               "and notes: it does not fit %s (%.1f x %.1f mm)%s%s",
-                               bw / mm, bh / mm, need_w / mm, need_h / mm, chosen->name,
-                               chosen->width_mm, chosen->height_mm,
-                               alt.empty() ? "; it fits none of " : "; use --paper ",
-                               alt.empty() ? (known + ": make tagSize smaller").c_str()
-                                           : alt.c_str());
+                    *err = fmt(
+                        "the board (%.1f x %.1f mm) needs a %.0f x %.0f mm sheet with margins "
+                        "and notes: it does not fit %s (%.1f x %.1f mm)%s%s",
+                        bw / mm, bh / mm, need_w / mm, need_h / mm, chosen->name, chosen->width_mm,
+                        chosen->height_mm, alt.empty() ? "; it fits none of " : "; use --paper ",
+                        alt.empty() ? (known + ": make tagSize smaller").c_str() : alt.c_str());
                 return false;
             }
             land = true;
@@ -538,8 +544,8 @@ bool choose_paper(const std::string &paper, double bw, double bh, double need_w,
             if (err)
                 *err = fmt("the board (%.1f x %.1f mm) needs a %.0f x %.0f mm sheet with margins "
                            "and notes: it fits none of %s; make tagSize smaller or print "
-                           "without --paper", bw / mm, bh / mm, need_w / mm, need_h / mm,
-                           known.c_str());
+                           "without --paper",
+                           bw / mm, bh / mm, need_w / mm, need_h / mm, known.c_str());
             return false;
         }
     }
@@ -560,8 +566,8 @@ void draw_axes(const BoardPattern &pat, Sheet *out, double left, double top, dou
     const uint8_t grey[3] = {120, 120, 120};
     // A thin grey leader from the arrows' start towards the origin corner, stopping 1.5 mm
     // (in x and y) outside the extent, which stays clear.
-    sh.items.push_back(line(sx, sy, left - 1.5 * mm, (pat.y_up() ? top + bh : top) - ydir * 1.5 * mm,
-                            0.2 * mm, grey));
+    sh.items.push_back(line(sx, sy, left - 1.5 * mm,
+                            (pat.y_up() ? top + bh : top) - ydir * 1.5 * mm, 0.2 * mm, grey));
     arrow(&sh.items, sx, sy, sx + L, sy, red);
     arrow(&sh.items, sx, sy, sx, sy + ydir * L, green);
     SheetItem tx = text(sx + L + 1.5 * mm, sy + 1.2 * mm, 3.2 * mm, "x", true);
@@ -602,24 +608,26 @@ void aprilgrid_footer(const BoardPattern &pat, const std::string &title, double 
     int last = b.first_id + b.cols * b.rows - 1;
     double s_mm = b.tag_size / mm, g_mm = b.tag_spacing * b.tag_size / mm;
     const double ts = 3.2 * mm;
-    sh.items.push_back(text(M, fy + 16 * mm, ts,
-                            fmt("%s: layout %s, %s, %d x %d tags, first id %d, last id %d",
-                                title.c_str(), pat.y_up() ? "kalibr" : "mdq", b.family, b.cols,
-                                b.rows, b.first_id, last), true));
+    sh.items.push_back(
+        text(M, fy + 16 * mm, ts,
+             fmt("%s: layout %s, %s, %d x %d tags, first id %d, last id %d", title.c_str(),
+                 pat.y_up() ? "kalibr" : "mdq", b.family, b.cols, b.rows, b.first_id, last),
+             true));
     std::string border = pat.y_up() ? fmt(", black border %d cells", b.black_border) : "";
     sh.items.push_back(text(M, fy + 21 * mm, ts,
                             fmt("tag size %.2f mm (black square edge), spacing %.3g (gap %.2f mm), "
-                                "pitch %.2f mm%s", s_mm, b.tag_spacing, g_mm, s_mm + g_mm,
-                                border.c_str())));
+                                "pitch %.2f mm%s",
+                                s_mm, b.tag_spacing, g_mm, s_mm + g_mm, border.c_str())));
     sh.items.push_back(text(M, fy + 26 * mm, ts,
                             pat.y_up()
                                 ? "origin (Kalibr's target frame): bottom-left corner of tag 0's "
                                   "black square; x right, y up, z out of the board"
                                 : fmt("origin: top-left corner of tag %d's black square; x right, "
-                                      "y down, z into the board", b.first_id)));
+                                      "y down, z into the board",
+                                      b.first_id)));
 }
 
-}  // namespace
+} // namespace
 
 bool make_sheet(const BoardPattern &pat, const std::string &paper, const std::string &title,
                 Sheet *sheet, std::string *err)
@@ -649,7 +657,8 @@ bool make_sheet(const BoardPattern &pat, const std::string &paper, const std::st
     // Header.
     sh.items.push_back(text(M, M + 5 * mm, 3.8 * mm,
                             "PRINT AT 100 % (actual size: no \"fit to page\", no scaling), then "
-                            "check the 100 mm bar below", true));
+                            "check the 100 mm bar below",
+                            true));
     // The board, centred in the space between header and footer.
     double top_free = M + HEAD, bottom_free = H - M - FOOT;
     double left = (W - bw) / 2, top = top_free + A + (bottom_free - top_free - 2 * A - bh) / 2;
@@ -659,23 +668,22 @@ bool make_sheet(const BoardPattern &pat, const std::string &paper, const std::st
     // Footer: 100 mm scale bar with 10 mm ticks, then the board's description.
     double fy = H - M - FOOT;
     scale_bar(chosen, land, M, fy, &sh);
-    if (b.target_type != MDQ_BOARD_APRILGRID)   // board.h POINT GRIDS
+    if (b.target_type != MDQ_BOARD_APRILGRID) // board.h POINT GRIDS
         grid_footer(b, title, M, fy, &sh.items);
-    else
-        aprilgrid_footer(pat, title, M, fy, &sh);
+    else aprilgrid_footer(pat, title, M, fy, &sh);
     *sheet = sh;
     return true;
 }
 
 cv::Mat render_sheet_image(const Sheet &sheet, double dpi)
 {
-    const double k = dpi / 0.0254;  // px per m
+    const double k = dpi / 0.0254; // px per m
     int w = static_cast<int>(std::lround(sheet.width_m * k));
     int h = static_cast<int>(std::lround(sheet.height_m * k));
     cv::Mat img(h, w, CV_8UC3, cv::Scalar(255, 255, 255));
     const int shift = 4;
     const double one = 1 << shift;
-    auto P = [&](double x, double y) {  // sheet m -> pixel (centre convention), fixed point
+    auto P = [&](double x, double y) { // sheet m -> pixel (centre convention), fixed point
         return cv::Point(static_cast<int>(std::lround((x * k - 0.5) * one)),
                          static_cast<int>(std::lround((y * k - 0.5) * one)));
     };
@@ -713,7 +721,7 @@ cv::Mat render_sheet_image(const Sheet &sheet, double dpi)
 
 bool write_sheet_pdf(const Sheet &sheet, const std::string &path, std::string *err)
 {
-    const double k = 72.0 / 0.0254;  // pt per m
+    const double k = 72.0 / 0.0254; // pt per m
     const double W = sheet.width_m * k, H = sheet.height_m * k;
     std::string content;
     char buf[256];
@@ -732,8 +740,8 @@ bool write_sheet_pdf(const Sheet &sheet, const std::string &path, std::string *e
                    std::memcmp(sheet.items[j].rgb, it.rgb, 3) == 0;
                  j++) {
                 const SheetItem &f = sheet.items[j];
-                std::snprintf(buf, sizeof buf, "%.4f %.4f %.4f %.4f re\n", f.x0 * k,
-                              H - f.y1 * k, (f.x1 - f.x0) * k, (f.y1 - f.y0) * k);
+                std::snprintf(buf, sizeof buf, "%.4f %.4f %.4f %.4f re\n", f.x0 * k, H - f.y1 * k,
+                              (f.x1 - f.x0) * k, (f.y1 - f.y0) * k);
                 content += buf;
             }
             content += "f\n";
@@ -797,7 +805,8 @@ bool write_sheet_pdf(const Sheet &sheet, const std::string &path, std::string *e
         std::snprintf(buf, sizeof buf, "%010zu 00000 n \n", o);
         pdf += buf;
     }
-    std::snprintf(buf, sizeof buf, "trailer\n<< /Size %zu /Root 1 0 R >>\nstartxref\n%zu\n%%%%EOF\n",
+    std::snprintf(buf, sizeof buf,
+                  "trailer\n<< /Size %zu /Root 1 0 R >>\nstartxref\n%zu\n%%%%EOF\n",
                   objs.size() + 1, xref);
     pdf += buf;
     FILE *f = std::fopen(path.c_str(), "wb");
@@ -842,16 +851,18 @@ void undistort_exact(const mdq_intrinsics &K, double u, double v, double *xo, do
     *yo = y;
 }
 
-cv::Mat render_camera_image(const BoardPattern &pat, const mdq_intrinsics &K,
-                            const double q[4], const double t[3],
-                            const CameraRenderOptions &opt)
+cv::Mat render_camera_image(const BoardPattern &pat, const mdq_intrinsics &K, const double q[4],
+                            const double t[3], const CameraRenderOptions &opt)
 {
     double w = q[0], x = q[1], y = q[2], z = q[3];
     double nq = std::sqrt(w * w + x * x + y * y + z * z);
-    w /= nq; x /= nq; y /= nq; z /= nq;
-    const double R[9] = {1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y),
-                         2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x),
-                         2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)};
+    w /= nq;
+    x /= nq;
+    y /= nq;
+    z /= nq;
+    const double R[9] = {1 - 2 * (y * y + z * z), 2 * (x * y - w * z),     2 * (x * z + w * y),
+                         2 * (x * y + w * z),     1 - 2 * (x * x + z * z), 2 * (y * z - w * x),
+                         2 * (x * z - w * y),     2 * (y * z + w * x),     1 - 2 * (x * x + y * y)};
     // Board plane in the camera frame: n . X = dplane, n = R e_z.
     const double n[3] = {R[2], R[5], R[8]};
     const double dplane = n[0] * t[0] + n[1] * t[1] + n[2] * t[2];
@@ -919,7 +930,7 @@ cv::Mat render_camera_image(const BoardPattern &pat, const mdq_intrinsics &K,
         acc += noise;
     }
     cv::Mat out;
-    acc.convertTo(out, CV_8U);  // rounds and saturates
+    acc.convertTo(out, CV_8U); // rounds and saturates
     return out;
 }
 
@@ -955,8 +966,10 @@ cv::Rect paper_roi(const BoardPattern &pat, const mdq_intrinsics &K, const doubl
     const double *a = pat.paper_min, *b = pat.paper_max;
     for (int i = 0; i < n; i++) {
         double f = static_cast<double>(i) / n;
-        const double e[4][2] = {{a[0] + f * (b[0] - a[0]), a[1]}, {b[0], a[1] + f * (b[1] - a[1])},
-                                {b[0] - f * (b[0] - a[0]), b[1]}, {a[0], b[1] - f * (b[1] - a[1])}};
+        const double e[4][2] = {{a[0] + f * (b[0] - a[0]), a[1]},
+                                {b[0], a[1] + f * (b[1] - a[1])},
+                                {b[0] - f * (b[0] - a[0]), b[1]},
+                                {a[0], b[1] - f * (b[1] - a[1])}};
         for (int k = 0; k < 4; k++) {
             pts[k * n + i][0] = e[k][0];
             pts[k * n + i][1] = e[k][1];
@@ -981,4 +994,4 @@ cv::Rect paper_roi(const BoardPattern &pat, const mdq_intrinsics &K, const doubl
     return cv::Rect(x0, y0, static_cast<int>(hi[0]) - x0 + 1, static_cast<int>(hi[1]) - y0 + 1);
 }
 
-}  // namespace mdq
+} // namespace mdq

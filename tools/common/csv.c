@@ -29,11 +29,11 @@ static int read_line(mdq_csv_reader *r)
         if (!fgets(r->buf + len, (int)(r->cap - len), r->fp)) {
             if (ferror(r->fp)) return fail(r, "read error: %s", strerror(errno));
             if (len == 0) return 0;
-            break;                               /* last line without a newline */
+            break; /* last line without a newline */
         }
         len += strlen(r->buf + len);
         if (len > 0 && r->buf[len - 1] == '\n') break;
-        if (len + 1 < r->cap) continue;          /* EOF right after a partial line */
+        if (len + 1 < r->cap) continue; /* EOF right after a partial line */
         char *grown = realloc(r->buf, r->cap * 2);
         if (!grown) return fail(r, "out of memory");
         r->buf = grown;
@@ -139,7 +139,7 @@ int mdq_csv_double(mdq_csv_reader *r, int col, double *dest)
     if (*end != 0) return fail(r, "column '%s': '%s' is not a number", name, s);
     if (errno == ERANGE && isinf(v)) return fail(r, "column '%s': '%s' overflows", name, s);
     if (!isfinite(v)) return fail(r, "column '%s': '%s' is not finite", name, s);
-    *dest = v;                                   /* underflow to ~0 is accepted */
+    *dest = v; /* underflow to ~0 is accepted */
     return 0;
 }
 
@@ -152,7 +152,7 @@ int mdq_csv_int64(mdq_csv_reader *r, int col, int64_t *dest)
     long long v = strtoll(s, &end, 10);
     if (*s == 0) return fail(r, "column '%s' is empty", name);
     if (*end != 0) return fail(r, "column '%s': '%s' is not an integer", name, s);
-    if (errno == ERANGE)   /* long long is 64-bit on every target we build */
+    if (errno == ERANGE) /* long long is 64-bit on every target we build */
         return fail(r, "column '%s': '%s' is out of range", name, s);
     *dest = (int64_t)v;
     return 0;
@@ -171,8 +171,8 @@ int mdq_csv_cov_columns(mdq_csv_reader *r, int idx[MDQ_CSV_COV_N])
         }
     if (found == 0) return 0;
     if (found == MDQ_CSV_COV_N) return 1;
-    return fail(r, "header has %d of the 21 covariance columns cov_00..cov_55 but no '%s'",
-                found, miss);
+    return fail(r, "header has %d of the 21 covariance columns cov_00..cov_55 but no '%s'", found,
+                miss);
 }
 
 int mdq_csv_cov(mdq_csv_reader *r, const int idx[MDQ_CSV_COV_N], double k_len,
@@ -189,8 +189,14 @@ int mdq_csv_cov(mdq_csv_reader *r, const int idx[MDQ_CSV_COV_N], double k_len,
     return 1;
 }
 
-const char *mdq_csv_error(const mdq_csv_reader *r) { return r->err; }
-long mdq_csv_line(const mdq_csv_reader *r) { return r->line; }
+const char *mdq_csv_error(const mdq_csv_reader *r)
+{
+    return r->err;
+}
+long mdq_csv_line(const mdq_csv_reader *r)
+{
+    return r->line;
+}
 
 void mdq_csv_close(mdq_csv_reader *r)
 {

@@ -57,9 +57,7 @@ static int take(const opt *o, const char *value, char *why, size_t n)
         if (!bad) *(double *)o->dest = v;
         break;
     }
-    case OPT_STRING:
-        *(const char **)o->dest = value;
-        break;
+    case OPT_STRING: *(const char **)o->dest = value; break;
     case OPT_ENUM: {
         int k = 0;
         while (o->choices[k] && strcmp(o->choices[k], value) != 0) k++;
@@ -67,11 +65,8 @@ static int take(const opt *o, const char *value, char *why, size_t n)
         if (!bad) *(int *)o->dest = k;
         break;
     }
-    case OPT_CUSTOM:
-        why[0] = 0;
-        return o->fn(o, value, why, n) != 0 ? -1 : 0;
-    default:
-        break;
+    case OPT_CUSTOM: why[0] = 0; return o->fn(o, value, why, n) != 0 ? -1 : 0;
+    default: break;
     }
     if (bad) snprintf(why, n, o->bad ? o->bad : "bad value '%s'", value);
     return bad ? -1 : 0;
