@@ -76,9 +76,9 @@ clean:
 -include fuzz/fuzz.mk
 
 # scripts/layers: the layering and size rules (upward includes, call circles, functions over
-# 110 lines, files naming an issue). `make lint` prints its counts (layers-report, passes);
-# `make layers` fails on any finding. scripts/format-check: clang-format --dry-run (.clang-format).
-lint: layers-report
+# 110 lines, files naming an issue), failing on any finding (layers-report: the counts only).
+# scripts/format-check: the .c/.cpp files of lib/ drivers/ tools/ against .clang-format.
+lint: layers format-check
 layers:
 	@scripts/layers
 layers-report:

@@ -9,9 +9,9 @@ set_tests_properties(test_golden PROPERTIES LABELS integration TIMEOUT 300)
 
 # test_layers: scripts/layers (upward includes, call circles between the files of a folder,
 # functions over 110 lines, files naming an issue) on the tree, then on a temporary tree with
-# one violation of each rule (--self-test). On the tree: the counts only (--report, passes)
-# unless MDQ_LAYERS_STRICT is ON (every finding fails the test).
-option(MDQ_LAYERS_STRICT "test_layers fails on any scripts/layers finding in the tree" OFF)
+# one violation of each rule (--self-test). On the tree every finding fails the test
+# (MDQ_LAYERS_STRICT, default ON; OFF prints the counts only).
+option(MDQ_LAYERS_STRICT "test_layers fails on any scripts/layers finding in the tree" ON)
 if(MDQ_LAYERS_STRICT)
   set(MDQ_LAYERS_MODE "")
 else()
@@ -21,3 +21,8 @@ add_test(NAME test_layers
          COMMAND sh -c "\"$0\" \"$1/scripts/layers\" --root \"$1\" $2 && \"$0\" \"$1/scripts/layers\" --self-test"
                  ${MDQ_PYTHON3} ${CMAKE_SOURCE_DIR} "${MDQ_LAYERS_MODE}")
 set_tests_properties(test_layers PROPERTIES LABELS lint TIMEOUT 120)
+
+# test_format: the .c / .cpp files of lib/ drivers/ tools/ as .clang-format has them
+# (scripts/format-check; clang-format from scripts/install-deps).
+add_test(NAME test_format COMMAND ${CMAKE_SOURCE_DIR}/scripts/format-check)
+set_tests_properties(test_format PROPERTIES LABELS lint TIMEOUT 300)

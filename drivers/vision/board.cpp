@@ -803,6 +803,93 @@ mdq_board_status load_charuco(const mdq_yaml_doc *root, const char *path, mdq_bo
 
 } // namespace
 
+// An aprilgrid board file (root, checked keys) into *board; MDQ_BOARD_OK or E_PARSE.
+static mdq_board_status load_aprilgrid(const mdq_yaml_doc *root, const char *path, bool kalibr_file,
+                                       mdq_board *board, char *err, size_t errlen)
+{
+    mdq_board b{}; // every field zero
+    if (!read_int(mdq_yaml_get(root, "tagCols"), &b.cols) || b.cols < 1 ||
+        b.cols > MDQ_BOARD_MAX_SIDE)
+        return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: tagCols missing or not in 1..%d", path,
+                    MDQ_BOARD_MAX_SIDE);
+    if (!read_int(mdq_yaml_get(root, "tagRows"), &b.rows) || b.rows < 1 ||
+        b.rows > MDQ_BOARD_MAX_SIDE)
+        return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: tagRows missing or not in 1..%d", path,
+                    MDQ_BOARD_MAX_SIDE);
+    if (!read_real(mdq_yaml_get(root, "tagSize"), &b.tag_size) || !(b.tag_size > 0) ||
+        b.tag_size > 10)
+        return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: tagSize missing or not in (0, 10] m",
+                    path);
+    if (b.tag_size < MDQ_BOARD_MIN_TAG_M || b.tag_size > MDQ_BOARD_MAX_TAG_M)
+        return fail(MDQ_BOARD_E_PARSE, err, errlen,
+                    "%s: tagSize %g is not a plausible tag edge in metres ([%g, %g] m, "
+                    "e.g. 0.04 for 40 mm)",
+                    path, b.tag_size, MDQ_BOARD_MIN_TAG_M, MDQ_BOARD_MAX_TAG_M);
+    if (!read_real(mdq_yaml_get(root, "tagSpacing"), &b.tag_spacing) || b.tag_spacing < 0 ||
+        b.tag_spacing > 10)
+        return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: tagSpacing missing or not in [0, 10]",
+                    path);
+    if (b.tag_spacing != 0 &&
+        (b.tag_spacing < MDQ_BOARD_MIN_SPACING || b.tag_spacing > MDQ_BOARD_MAX_SPACING))
+        return fail(MDQ_BOARD_E_PARSE, err, errlen,
+                    "%s: tagSpacing %g is not a plausible ratio (the gap divided by tagSize, "
+                    "0 or [%g, %g]; a %g m gap would be tagSpacing %.3g)",
+                    path, b.tag_spacing, MDQ_BOARD_MIN_SPACING, MDQ_BOARD_MAX_SPACING,
+                    b.tag_spacing, b.tag_spacing / b.tag_size);
+    b.first_id = 0;
+    const mdq_yaml_entry *first = mdq_yaml_get(root, "firstId");
+    if (first && (!read_int(first, &b.first_id) || b.first_id < 0 || b.first_id > 1000000))
+        return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: firstId not an id >= 0", path);
+    std::string fam = "tag36h11";
+    const mdq_yaml_entry *family = mdq_yaml_get(root, "family");
+    if (family && !read_string(family, &fam))
+        return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: family not a string", path);
+    if (fam.empty() || fam.size() >= MDQ_BOARD_FAMILY_LEN)
+        return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: family name length", path);
+    std::snprintf(b.family, sizeof b.family, "%s", fam.c_str());
+    std::string layout = kalibr_file ? "kalibr" : "mdq";
+    const mdq_yaml_entry *lay = mdq_yaml_get(root, "layout");
+    if (lay && !read_string(lay, &layout)) layout = "?";
+    if (layout == "mdq") b.layout = MDQ_BOARD_LAYOUT_MDQ;
+    else if (layout == "kalibr") b.layout = MDQ_BOARD_LAYOUT_KALIBR;
+    else
+        return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: layout must be mdq or kalibr, not '%.40s'",
+                    path, layout.c_str());
+    const mdq_yaml_entry *border = mdq_yaml_get(root, "blackTagBorder");
+    if (b.layout == MDQ_BOARD_LAYOUT_KALIBR) {
+        b.black_border = 2; // Kalibr's AprilgridOptions::blackTagBorder default
+        if (border &&
+            (!read_int(border, &b.black_border) || b.black_border < 1 || b.black_border > 2))
+            return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: blackTagBorder must be 1 or 2 (cells)",
+                        path);
+        if (fam != "tag36h11")
+            return fail(MDQ_BOARD_E_PARSE, err, errlen,
+                        "%s: layout kalibr needs family tag36h11 (Kalibr's detector reads "
+                        "no other), not %s",
+                        path, b.family);
+        if (b.first_id != 0)
+            return fail(MDQ_BOARD_E_PARSE, err, errlen,
+                        "%s: layout kalibr numbers tags from 0: firstId must be 0", path);
+        if (!(b.tag_spacing > 0))
+            return fail(MDQ_BOARD_E_PARSE, err, errlen,
+                        "%s: layout kalibr needs tagSpacing > 0 (the corner squares)", path);
+    } else if (border) {
+        return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: blackTagBorder needs layout: kalibr",
+                    path);
+    }
+    const mdq_yaml_entry *name = mdq_yaml_get(root, "name");
+    std::string nm;
+    if (name && (!read_string(name, &nm) || nm.size() >= MDQ_BOARD_NAME_LEN))
+        return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: name not a string of < %d bytes", path,
+                    MDQ_BOARD_NAME_LEN);
+    for (char ch : nm)
+        if (static_cast<unsigned char>(ch) < 0x20 || static_cast<unsigned char>(ch) > 0x7e)
+            return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: name must be printable ASCII", path);
+    std::snprintf(b.name, sizeof b.name, "%s", nm.c_str());
+    *board = b;
+    return MDQ_BOARD_OK;
+}
+
 mdq_board_status mdq_board_load(const char *path_in, mdq_board *board, char *err, size_t errlen)
 {
     if (!path_in || !board) return fail(MDQ_BOARD_E_ARG, err, errlen, "board: NULL argument");
@@ -829,88 +916,7 @@ mdq_board_status mdq_board_load(const char *path_in, mdq_board *board, char *err
             return fail(MDQ_BOARD_E_PARSE, err, errlen,
                         "%s: target_type must be aprilgrid, checkerboard, charuco or circlegrid",
                         path);
-        mdq_board b{}; // every field zero
-        if (!read_int(mdq_yaml_get(root, "tagCols"), &b.cols) || b.cols < 1 ||
-            b.cols > MDQ_BOARD_MAX_SIDE)
-            return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: tagCols missing or not in 1..%d", path,
-                        MDQ_BOARD_MAX_SIDE);
-        if (!read_int(mdq_yaml_get(root, "tagRows"), &b.rows) || b.rows < 1 ||
-            b.rows > MDQ_BOARD_MAX_SIDE)
-            return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: tagRows missing or not in 1..%d", path,
-                        MDQ_BOARD_MAX_SIDE);
-        if (!read_real(mdq_yaml_get(root, "tagSize"), &b.tag_size) || !(b.tag_size > 0) ||
-            b.tag_size > 10)
-            return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: tagSize missing or not in (0, 10] m",
-                        path);
-        if (b.tag_size < MDQ_BOARD_MIN_TAG_M || b.tag_size > MDQ_BOARD_MAX_TAG_M)
-            return fail(MDQ_BOARD_E_PARSE, err, errlen,
-                        "%s: tagSize %g is not a plausible tag edge in metres ([%g, %g] m, "
-                        "e.g. 0.04 for 40 mm)",
-                        path, b.tag_size, MDQ_BOARD_MIN_TAG_M, MDQ_BOARD_MAX_TAG_M);
-        if (!read_real(mdq_yaml_get(root, "tagSpacing"), &b.tag_spacing) || b.tag_spacing < 0 ||
-            b.tag_spacing > 10)
-            return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: tagSpacing missing or not in [0, 10]",
-                        path);
-        if (b.tag_spacing != 0 &&
-            (b.tag_spacing < MDQ_BOARD_MIN_SPACING || b.tag_spacing > MDQ_BOARD_MAX_SPACING))
-            return fail(MDQ_BOARD_E_PARSE, err, errlen,
-                        "%s: tagSpacing %g is not a plausible ratio (the gap divided by tagSize, "
-                        "0 or [%g, %g]; a %g m gap would be tagSpacing %.3g)",
-                        path, b.tag_spacing, MDQ_BOARD_MIN_SPACING, MDQ_BOARD_MAX_SPACING,
-                        b.tag_spacing, b.tag_spacing / b.tag_size);
-        b.first_id = 0;
-        const mdq_yaml_entry *first = mdq_yaml_get(root, "firstId");
-        if (first && (!read_int(first, &b.first_id) || b.first_id < 0 || b.first_id > 1000000))
-            return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: firstId not an id >= 0", path);
-        std::string fam = "tag36h11";
-        const mdq_yaml_entry *family = mdq_yaml_get(root, "family");
-        if (family && !read_string(family, &fam))
-            return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: family not a string", path);
-        if (fam.empty() || fam.size() >= MDQ_BOARD_FAMILY_LEN)
-            return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: family name length", path);
-        std::snprintf(b.family, sizeof b.family, "%s", fam.c_str());
-        std::string layout = kalibr_file ? "kalibr" : "mdq";
-        const mdq_yaml_entry *lay = mdq_yaml_get(root, "layout");
-        if (lay && !read_string(lay, &layout)) layout = "?";
-        if (layout == "mdq") b.layout = MDQ_BOARD_LAYOUT_MDQ;
-        else if (layout == "kalibr") b.layout = MDQ_BOARD_LAYOUT_KALIBR;
-        else
-            return fail(MDQ_BOARD_E_PARSE, err, errlen,
-                        "%s: layout must be mdq or kalibr, not '%.40s'", path, layout.c_str());
-        const mdq_yaml_entry *border = mdq_yaml_get(root, "blackTagBorder");
-        if (b.layout == MDQ_BOARD_LAYOUT_KALIBR) {
-            b.black_border = 2; // Kalibr's AprilgridOptions::blackTagBorder default
-            if (border &&
-                (!read_int(border, &b.black_border) || b.black_border < 1 || b.black_border > 2))
-                return fail(MDQ_BOARD_E_PARSE, err, errlen,
-                            "%s: blackTagBorder must be 1 or 2 (cells)", path);
-            if (fam != "tag36h11")
-                return fail(MDQ_BOARD_E_PARSE, err, errlen,
-                            "%s: layout kalibr needs family tag36h11 (Kalibr's detector reads "
-                            "no other), not %s",
-                            path, b.family);
-            if (b.first_id != 0)
-                return fail(MDQ_BOARD_E_PARSE, err, errlen,
-                            "%s: layout kalibr numbers tags from 0: firstId must be 0", path);
-            if (!(b.tag_spacing > 0))
-                return fail(MDQ_BOARD_E_PARSE, err, errlen,
-                            "%s: layout kalibr needs tagSpacing > 0 (the corner squares)", path);
-        } else if (border) {
-            return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: blackTagBorder needs layout: kalibr",
-                        path);
-        }
-        const mdq_yaml_entry *name = mdq_yaml_get(root, "name");
-        std::string nm;
-        if (name && (!read_string(name, &nm) || nm.size() >= MDQ_BOARD_NAME_LEN))
-            return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: name not a string of < %d bytes", path,
-                        MDQ_BOARD_NAME_LEN);
-        for (char ch : nm)
-            if (static_cast<unsigned char>(ch) < 0x20 || static_cast<unsigned char>(ch) > 0x7e)
-                return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: name must be printable ASCII",
-                            path);
-        std::snprintf(b.name, sizeof b.name, "%s", nm.c_str());
-        *board = b;
-        return MDQ_BOARD_OK;
+        return load_aprilgrid(root, path, kalibr_file, board, err, errlen);
     } catch (...) { // std::bad_alloc
         return fail(MDQ_BOARD_E_IO, err, errlen, "%s: out of memory reading the board", path);
     }
