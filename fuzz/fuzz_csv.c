@@ -20,7 +20,7 @@ static mdq_refine_sample storage[FUZZ_SAMPLES];
 static mdq_refine_detail detail[FUZZ_SAMPLES];
 static res_judgement judgement;
 
-static void run(const uint8_t *data, size_t size, const options *o)
+static void fuzz_run(const uint8_t *data, size_t size, const options *o)
 {
     FILE *in = fmemopen((void *)data, size, "r");
     if (!in) return;
@@ -82,8 +82,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     o.invert_robot = (data[0] >> 2) & 1;
     o.invert_cam = (data[0] >> 3) & 1;
     o.setup = MDQ_EYE_TO_HAND;
-    run(data, size, &o);
+    fuzz_run(data, size, &o);
     o.setup = MDQ_EYE_IN_HAND;
-    run(data, size, &o);
+    fuzz_run(data, size, &o);
     return 0;
 }

@@ -148,7 +148,9 @@ def check_report(label, args, expect_rc, weak=False):
     ok(len(disc) == 1, f"{label}: one axes disc")
     if disc:
         dots = [e for e in disc[0].iter(SVG + "circle") if e.get("class") == "ax"]
-        ok(len(dots) > 10, f"{label}: {len(dots)} motion axes drawn")
+        # every pair of stations is a motion: many for a real set, one for two stations
+        ok(len(dots) > 10 if d["samples"] > 10 else len(dots) >= 1,
+           f"{label}: {len(dots)} motion axes drawn")
         sugg = [e for e in disc[0].iter(SVG + "circle") if e.get("class") == "sugg"]
         if weak:
             ax = d["suggested_axis"]

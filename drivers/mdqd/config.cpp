@@ -288,7 +288,7 @@ static int load_strings(const cv::FileNode &r, const char *path, mdqd_config *c,
 static int load_numbers(const cv::FileNode &r, const char *path, mdqd_config *c, char *err,
                         size_t n)
 {
-    double v;
+    double v = 0.0;
     struct {
         const char *key;
         double lo, hi, scale;
@@ -345,7 +345,7 @@ static int load_numbers(const cv::FileNode &r, const char *path, mdqd_config *c,
 static int load_clock_journal(const cv::FileNode &r, const char *path, const std::string &base,
                               mdqd_config *c, char *err, size_t n)
 {
-    double v;
+    double v = 0.0;
     cv::FileNode co = r["clock_offset"];
     if (!co.empty()) {
         if (co.isString() && static_cast<std::string>(co) == "auto") {
