@@ -756,7 +756,7 @@ extern "C" int mdq_reproj_solve(mdq_setup setup, const double (*E)[8], int n_sta
     if (opt_in) opt = *opt_in;
     else mdq_reproj_options_default(&opt);
     *res = mdq_reproj_result{};
-    Problem P;
+    Problem P{};
     if (build_problem(setup, E, n_stations, K, obs, n_obs, &P, err, errlen) != 0) return -1;
     std::vector<char> active;
     int n_active = mark_active(P, obs, st, &active);
