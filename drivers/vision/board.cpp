@@ -447,6 +447,36 @@ void circle_bias(const std::vector<cv::Point3d> &obj, const double q[4], const d
     }
 }
 
+// board.h GRID POSE: both IPPE solutions of obj -> img, each refined by LM to convergence
+// (OpenCV's default 20 iterations at FLT_EPSILON stop early in the flat valley of a far
+// board's tilt) unless opt.skip_refine, the better fit wins; E_PNP when there is none or it
+// is not finite / behind the camera.
+mdq_board_status ippe_refined(const std::vector<cv::Point3d> &obj,
+                              const std::vector<cv::Point2d> &img, const cv::Mat &Km,
+                              const cv::Mat &D, const mdq_board_pose_options &opt, cv::Mat *rvec,
+                              cv::Mat *tvec, char *err, size_t errlen)
+{
+    std::vector<cv::Mat> rv, tv;
+    int nsol = cv::solvePnPGeneric(obj, img, Km, D, rv, tv, false, cv::SOLVEPNP_IPPE);
+    if (nsol < 1) return fail(MDQ_BOARD_E_PNP, err, errlen, "solvePnP (IPPE) failed");
+    double best = HUGE_VAL;
+    for (int k = 0; k < nsol && k < 2; k++) {
+        if (!opt.skip_refine)
+            cv::solvePnPRefineLM(
+                obj, img, Km, D, rv[k], tv[k],
+                cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 200, 1e-12));
+        double e = finite_pose(rv[k], tv[k]) ? rms_of(obj, img, rv[k], tv[k], Km, D) : HUGE_VAL;
+        if (k == 0 || e < best) {
+            best = e;
+            *rvec = rv[k];
+            *tvec = tv[k];
+        }
+    }
+    if (!finite_pose(*rvec, *tvec))
+        return fail(MDQ_BOARD_E_PNP, err, errlen, "board pose not finite or behind");
+    return MDQ_BOARD_OK;
+}
+
 // board.h POINT GRIDS: the pose from corner 0 of every observed point (an id once), all in
 // one IPPE solve, both solutions refined with LM, the better fit kept; POINT COVARIANCE.
 mdq_board_status points_pose(const mdq_board *board, const mdq_intrinsics *K,
@@ -473,25 +503,9 @@ mdq_board_status points_pose(const mdq_board *board, const mdq_intrinsics *K,
                     static_cast<int>(used.size()), what, mdq_board_ntags(board),
                     MDQ_BOARD_MIN_POINTS);
     cv::Mat Km = camera_matrix(K), D = dist_coeffs(K);
-    std::vector<cv::Mat> rv, tv;
-    int nsol = cv::solvePnPGeneric(obj, img, Km, D, rv, tv, false, cv::SOLVEPNP_IPPE);
-    if (nsol < 1) return fail(MDQ_BOARD_E_PNP, err, errlen, "solvePnP (IPPE) failed");
     cv::Mat rvec, tvec;
-    double best = HUGE_VAL;
-    for (int k = 0; k < nsol && k < 2; k++) {
-        if (!opt.skip_refine)
-            cv::solvePnPRefineLM(
-                obj, img, Km, D, rv[k], tv[k],
-                cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 200, 1e-12));
-        double e = finite_pose(rv[k], tv[k]) ? rms_of(obj, img, rv[k], tv[k], Km, D) : HUGE_VAL;
-        if (k == 0 || e < best) {
-            best = e;
-            rvec = rv[k];
-            tvec = tv[k];
-        }
-    }
-    if (!finite_pose(rvec, tvec))
-        return fail(MDQ_BOARD_E_PNP, err, errlen, "board pose not finite or behind");
+    mdq_board_status ps = ippe_refined(obj, img, Km, D, opt, &rvec, &tvec, err, errlen);
+    if (ps != MDQ_BOARD_OK) return ps;
     mdq_board_pose p{};
     p.ntags = static_cast<int>(used.size());
     rvec_to_q(rvec, p.q);
@@ -1225,27 +1239,8 @@ mdq_board_status grid_pose(const std::vector<cv::Point3d> &obj, const std::vecto
 {
     mdq_board_pose &p = *p_out;
     cv::Mat rvec, tvec;
-    // board.h GRID POSE: both IPPE solutions, each refined, the better fit wins.
-    std::vector<cv::Mat> rv, tv;
-    int nsol = cv::solvePnPGeneric(obj, img, Km, D, rv, tv, false, cv::SOLVEPNP_IPPE);
-    if (nsol < 1) return fail(MDQ_BOARD_E_PNP, err, errlen, "solvePnP (IPPE) failed");
-    double best = HUGE_VAL;
-    for (int k = 0; k < nsol && k < 2; k++) {
-        // board.h GRID POSE: LM to convergence (OpenCV's default 20 iterations at
-        // FLT_EPSILON stop early in the flat valley of a far board's tilt)
-        if (!opt.skip_refine)
-            cv::solvePnPRefineLM(
-                obj, img, Km, D, rv[k], tv[k],
-                cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 200, 1e-12));
-        double e = finite_pose(rv[k], tv[k]) ? rms_of(obj, img, rv[k], tv[k], Km, D) : HUGE_VAL;
-        if (k == 0 || e < best) {
-            best = e;
-            rvec = rv[k];
-            tvec = tv[k];
-        }
-    }
-    if (!finite_pose(rvec, tvec))
-        return fail(MDQ_BOARD_E_PNP, err, errlen, "board pose not finite or behind");
+    mdq_board_status ps = ippe_refined(obj, img, Km, D, opt, &rvec, &tvec, err, errlen);
+    if (ps != MDQ_BOARD_OK) return ps;
     rvec_to_q(rvec, p.q);
     for (int i = 0; i < 3; i++) p.t[i] = tvec.at<double>(i);
     std::memcpy(p.alt_q, p.q, sizeof p.q);
