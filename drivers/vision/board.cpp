@@ -681,6 +681,19 @@ mdq_board_status read_name(const mdq_yaml_doc *root, const char *path, mdq_board
     return MDQ_BOARD_OK;
 }
 
+// Every key of root is one of known[0..nknown) or one of another program's that is read and
+// ignored (ignored[0..nignored)); else E_PARSE naming the closest known key (miniyaml.h).
+mdq_board_status check_keys(const mdq_yaml_doc *root, const char *path, const char *const *known,
+                            size_t nknown, const char *const *ignored, size_t nignored, char *err,
+                            size_t errlen)
+{
+    char kerr[512];
+    if (mdq_yaml_check_keys(root, known, static_cast<int>(nknown), ignored,
+                            static_cast<int>(nignored), kerr, sizeof kerr) != 0)
+        return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: %s", path, kerr);
+    return MDQ_BOARD_OK;
+}
+
 #define MDQ_TRY(x)                           \
     do {                                     \
         mdq_board_status st_ = (x);          \
@@ -691,13 +704,10 @@ mdq_board_status read_name(const mdq_yaml_doc *root, const char *path, mdq_board
 mdq_board_status load_checkerboard(const mdq_yaml_doc *root, const char *path, mdq_board *board,
                                    char *err, size_t errlen)
 {
-    char kerr[512];
-    if (mdq_yaml_check_keys(
-            root, checkerboard_keys, sizeof checkerboard_keys / sizeof checkerboard_keys[0],
-            kalibr_not_checkerboard_keys,
-            sizeof kalibr_not_checkerboard_keys / sizeof kalibr_not_checkerboard_keys[0], kerr,
-            sizeof kerr) != 0)
-        return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: %s", path, kerr);
+    MDQ_TRY(check_keys(
+        root, path, checkerboard_keys, sizeof checkerboard_keys / sizeof checkerboard_keys[0],
+        kalibr_not_checkerboard_keys,
+        sizeof kalibr_not_checkerboard_keys / sizeof kalibr_not_checkerboard_keys[0], err, errlen));
     mdq_board b{};
     b.target_type = MDQ_BOARD_CHECKERBOARD;
     MDQ_TRY(
@@ -727,13 +737,10 @@ mdq_board_status load_checkerboard(const mdq_yaml_doc *root, const char *path, m
 mdq_board_status load_circlegrid(const mdq_yaml_doc *root, const char *path, mdq_board *board,
                                  char *err, size_t errlen)
 {
-    char kerr[512];
-    if (mdq_yaml_check_keys(
-            root, circlegrid_keys, sizeof circlegrid_keys / sizeof circlegrid_keys[0],
-            kalibr_not_circlegrid_keys,
-            sizeof kalibr_not_circlegrid_keys / sizeof kalibr_not_circlegrid_keys[0], kerr,
-            sizeof kerr) != 0)
-        return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: %s", path, kerr);
+    MDQ_TRY(check_keys(
+        root, path, circlegrid_keys, sizeof circlegrid_keys / sizeof circlegrid_keys[0],
+        kalibr_not_circlegrid_keys,
+        sizeof kalibr_not_circlegrid_keys / sizeof kalibr_not_circlegrid_keys[0], err, errlen));
     mdq_board b{};
     b.target_type = MDQ_BOARD_CIRCLEGRID;
     MDQ_TRY(read_count(root, path, "targetCols", 2, "circles per row", &b.cols, err, errlen));
@@ -770,10 +777,8 @@ mdq_board_status load_circlegrid(const mdq_yaml_doc *root, const char *path, mdq
 mdq_board_status load_charuco(const mdq_yaml_doc *root, const char *path, mdq_board *board,
                               char *err, size_t errlen)
 {
-    char kerr[512];
-    if (mdq_yaml_check_keys(root, charuco_keys, sizeof charuco_keys / sizeof charuco_keys[0],
-                            nullptr, 0, kerr, sizeof kerr) != 0)
-        return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: %s", path, kerr);
+    MDQ_TRY(check_keys(root, path, charuco_keys, sizeof charuco_keys / sizeof charuco_keys[0],
+                       nullptr, 0, err, errlen));
     mdq_board b{};
     b.target_type = MDQ_BOARD_CHARUCO;
     MDQ_TRY(
@@ -922,10 +927,9 @@ mdq_board_status mdq_board_load(const char *path_in, mdq_board *board, char *err
             return load_checkerboard(root, path, board, err, errlen);
         if (typed && type == "charuco") return load_charuco(root, path, board, err, errlen);
         if (typed && type == "circlegrid") return load_circlegrid(root, path, board, err, errlen);
-        char kerr[512];
-        if (mdq_yaml_check_keys(root, board_keys, n_board_keys, kalibr_other_keys,
-                                n_kalibr_other_keys, kerr, sizeof kerr) != 0)
-            return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: %s", path, kerr);
+        st = check_keys(root, path, board_keys, n_board_keys, kalibr_other_keys,
+                        n_kalibr_other_keys, err, errlen);
+        if (st != MDQ_BOARD_OK) return st;
         if (!typed || type != "aprilgrid")
             return fail(MDQ_BOARD_E_PARSE, err, errlen,
                         "%s: target_type must be aprilgrid, checkerboard, charuco or circlegrid",
@@ -945,10 +949,9 @@ mdq_board_status mdq_board_intrinsics_load(const char *path, mdq_intrinsics *K, 
         mdq_board_status st = load_doc(path, "intrinsics", doc.get(), err, errlen);
         if (st != MDQ_BOARD_OK) return st;
         const mdq_yaml_doc *root = doc.get();
-        char kerr[512];
-        if (mdq_yaml_check_keys(root, intrinsics_keys, n_intrinsics_keys, opencv_calib_keys,
-                                n_opencv_calib_keys, kerr, sizeof kerr) != 0)
-            return fail(MDQ_BOARD_E_PARSE, err, errlen, "%s: %s", path, kerr);
+        st = check_keys(root, path, intrinsics_keys, n_intrinsics_keys, opencv_calib_keys,
+                        n_opencv_calib_keys, err, errlen);
+        if (st != MDQ_BOARD_OK) return st;
         mdq_intrinsics k{}; // every field zero
         const mdq_yaml_entry *M = mdq_yaml_get(root, "camera_matrix");
         if (!M || M->kind != MDQ_YAML_MATRIX || M->rows != 3 || M->cols != 3 || M->count != 9)
