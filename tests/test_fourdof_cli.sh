@@ -96,7 +96,8 @@ for setup in eye-to-hand eye-in-hand; do
             if run "$setup seed $seed --fix-axis $fix" 0 --setup $setup --fix-axis "$fix" --input "$T/in.csv" &&
                 json "$T/out" "$X_OK" "$X_RIGHT" "$R_RIGHT" 'r["fixed_by"] == "fix-axis"' 'r["dof"] == 4' \
                     'ang(r["rotation_axis"], t["rotation_axis"]) < max(0.05, 4 * r["rotation_axis_sigma_deg"])' \
-                    'abs(r["x_axis_component_mm"] - t["x_axis_component_mm"]) < 4 * r["sigma_translation_mm"] + 1e-6'; then
+                    'abs(r["x_axis_component_mm"] - t["x_axis_component_mm"]) < 4 * r["sigma_translation_mm"] + 1e-6' \
+                    'r["holdout_stations"] > 0 or all(s["holdout_translation_mm"] is None and s["holdout_rotation_deg"] is None for s in r["samples_detail"])'; then
                 ok "$setup tilted 12 deg seed $seed --fix-axis $fix: ok, X within 4 sigma"
             else bad "$setup seed $seed --fix-axis $fix"; fi
         done

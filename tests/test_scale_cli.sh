@@ -37,6 +37,8 @@ check "jhu estimate: sigma includes the scale's uncertainty" \
     'd["estimate"]["sigma_translation_mm"] > d["fixed"]["sigma_translation_mm"]'
 check "jhu estimate: X moved by scale_shift_mm" \
     'abs(sum((a - b) ** 2 for a, b in zip(d["estimate"]["translation_mm"], d["fixed"]["translation_mm"])) ** 0.5 - d["estimate"]["scale_shift_mm"]) < 1e-6'
+check "jhu estimate: no held-out error per sample where none was computed" \
+    'd["estimate"]["holdout_stations"] > 0 or all(s["holdout_translation_mm"] is None and s["holdout_rotation_deg"] is None and s["holdout_predicted_mm"] is None for s in d["estimate"]["samples_detail"])'
 
 # a 98.5 % print: every camera translation 1/0.985 too large
 awk -F, 'BEGIN { OFS = "," } /^#/ { print; next }

@@ -289,13 +289,15 @@ static void w_samples_detail(writer *w, const res_judgement *j, const mdq_refine
         fputs(", \"translation_mm\": ", f);
         res_json_number(f, detail[i].translation);
         fprintf(f, ", \"outlier\": %s", detail[i].outlier ? "true" : "false");
-        if (w->ho) { /* the held-out error of the sample (its station left out), deg, mm */
+        if (w->ho) { /* the held-out error of the sample (its station left out), deg, mm;
+                        null when no held-out error was computed */
+            int v = j->holdout.valid;
             fputs(", \"holdout_rotation_deg\": ", f);
-            res_json_number(f, w->ho[i].rotation_rad * 57.29577951308232);
+            res_json_number(f, v ? w->ho[i].rotation_rad * 57.29577951308232 : NAN);
             fputs(", \"holdout_translation_mm\": ", f);
-            res_json_number(f, w->ho[i].translation);
+            res_json_number(f, v ? w->ho[i].translation : NAN);
             fputs(", \"holdout_predicted_mm\": ", f);
-            res_json_number(f, w->ho[i].predicted_translation);
+            res_json_number(f, v ? w->ho[i].predicted_translation : NAN);
         }
         fputc('}', f);
     }
