@@ -9,7 +9,9 @@
 # then mdqd's, then bench/verify_bench.sh (mdq-verify's false alarms on 5 x 40 rendered
 # held-out images, ~10 min at load 6-7), and last bench/fourdof_bench.cpp (four-axis SCARA /
 # delta cells vs an Eigen ML reference and OpenCV, 24 cells x 100 trials, about a minute).
-# then bench/holdout_bench.c (held-out error, change point; ~10 s) its own.
+# then bench/holdout_bench.c (held-out error, change point; ~10 s) its own,
+# and bench/twosession.sh on the two-session dataset named by MDQ_TWOSESSION_DATA when it
+# is set (a line says it is skipped otherwise; `make bench-twosession` runs it alone).
 # About 7-9 minutes on 2 cores. `make bench BENCH_FLAGS=--quick` for a fast smoke run.
 BENCH_OUT   ?= docs
 BENCH_WORK  ?= $(BUILD)/bench
@@ -38,6 +40,7 @@ bench: all bench-deps
 	@cat $(BENCH_WORK)/verify.md >> $(BENCH_OUT)/benchmarks.md
 	$(BUILD)/bin/mdq-fourdof-bench $(filter --quick,$(BENCH_FLAGS)) --out $(BENCH_WORK)/fourdof.md
 	@cat $(BENCH_WORK)/fourdof.md >> $(BENCH_OUT)/benchmarks.md
+	@$(MAKE) --no-print-directory bench-twosession
 	@if command -v gnuplot >/dev/null 2>&1; then \
 		for f in $(BENCH_WORK)/*.gp; do gnuplot "$$f" || exit 1; done; \
 		echo "bench: plots in $(BENCH_OUT)/bench/"; \
@@ -62,4 +65,16 @@ bench-mdqd-md:
 bench-deps:
 	@scripts/install-bench-deps
 
-.PHONY: bench bench-mdqd bench-mdqd-md bench-deps
+.PHONY: bench bench-mdqd bench-mdqd-md bench-deps bench-twosession
+
+# A cell calibrated twice (bench/twosession.sh): only when MDQ_TWOSESSION_DATA names a folder
+# with board.yaml, camera.yaml and a folder per session with its photos and robot.csv (the
+# script's header). The dataset stays where it is; its output is appended to
+# docs/benchmarks.md. Without it one line says it is skipped.
+bench-twosession: all
+	@mkdir -p $(BENCH_WORK) $(BENCH_OUT)
+	@set -e; sh bench/twosession.sh $(BUILD)/bin "$$MDQ_TWOSESSION_DATA" $(BENCH_WORK)/twosession \
+		> $(BENCH_WORK)/twosession.txt; cat $(BENCH_WORK)/twosession.txt; \
+	if ! grep -q '^twosession: skipped' $(BENCH_WORK)/twosession.txt; then \
+		{ echo; echo "## Two sessions of one cell (bench/twosession.sh on $$MDQ_TWOSESSION_DATA)"; echo; \
+		  echo '```'; cat $(BENCH_WORK)/twosession.txt; echo '```'; } >> $(BENCH_OUT)/benchmarks.md; fi
