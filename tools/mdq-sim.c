@@ -2,9 +2,10 @@
  * mdq-sim - simulate the paper's dual-arm SDA5F calibration run and write an LCM log.
  *
  * Two arms (FS100 control groups 1 and 2) share one base frame. Camera ca_k is fixed near
- * the base (eye-to-hand) and watches the board on arm k's flange. Each arm visits
- * --stations stations: it moves for --move-s (smooth start and stop) and stands still for
- * --stop-s. FS100_POSE messages at 100 Hz per group (stamped on receipt, with jitter;
+ * the base (eye-to-hand) and watches the board on arm k's flange (four-axis robots, --robot
+ * scara|delta, may also be eye-in-hand: camera ca_k on arm k's flange, its board fixed in the
+ * cell). Each arm visits --stations stations: it moves for --move-s (smooth start and stop)
+ * and stands still for --stop-s. FS100_POSE messages at 100 Hz per group (stamped on receipt, with jitter;
  * quantised to um / 0.0001 deg by mdq_fs100_from_dq); MDQ_TAG_DETECTIONS at 30 Hz per camera:
  * every tag corner of the board rendered through the camera's pinhole + distortion model
  * (mdq_board_project) with Gaussian pixel noise. The robot's reported pose differs from the
@@ -56,6 +57,9 @@ typedef struct {
     /* --robot (ROBOT_SIX: the SDA5F arms) and --axis-tilt-deg (four-axis robots only) */
     int robot;
     double axis_tilt_deg;
+    /* --setup eye-in-hand (four-axis robots only): each arm carries its camera, the boards
+       are fixed in the cell */
+    int eye_in_hand;
     /* --bump "AFTER DEG MM": camera 1 moved in its own frame (X B) from station AFTER on */
     int bump_after; /* -1: no bump */
     double bump[8];
@@ -212,6 +216,51 @@ static void make_arm_4dof(int k, const options *o, arm *a)
     }
 }
 
+/* The eye-in-hand cell of a SCARA or delta robot (--setup eye-in-hand; arm k), level, then
+   tilted as make_arm_4dof's: the camera on the flange looks down along the tool axis
+   (X = T_ee_cam: 90 mm (delta 60 mm) out along it, 25 mm aside, tilted 6-8 deg); the board
+   lies fixed in the cell below, facing up and turned about base z (Y = T_robot_target:
+   SCARA on a fixture 60 mm above the base plane, delta on a conveyor at z = -1550 mm).
+   Stations: the board centre 600..900 mm (delta 700..780 mm) ahead of the camera, +-80 /
+   +-60 mm aside, the tool angle +-90 deg. */
+static void make_arm_4dof_eih(int k, const options *o, arm *a)
+{
+    int delta = o->robot == ROBOT_DELTA;
+    double side = k == 1 ? 1.0 : -1.0;
+    double xa[3] = {1, 0, 0}, za[3] = {0, 0, 1}, ax[3] = {0.2, 1.0, 0.1};
+    double tilt[8], flip[8], turn[8], Yl[8];
+    pose(xa, o->axis_tilt_deg * DEG, 0, 0, 0, tilt);
+    pose(xa, PI, 0, 0, 0, flip);
+    pose(ax, (k == 1 ? 8 : -6) * DEG, 25 * side, -30, delta ? 60 : 90, a->X);
+    double W = board.cols * board.tag_size * (1 + board.tag_spacing) * 1000 -
+               board.tag_spacing * board.tag_size * 1000;
+    double Hh = board.rows * board.tag_size * (1 + board.tag_spacing) * 1000 -
+                board.tag_spacing * board.tag_size * 1000;
+    double cb[3] = {W / 2, Hh / 2, 0}, P[3] = {450, side * 300, delta ? -1550 : 60}, qb[4], rb[3];
+    pose(za, (k == 1 ? 30 : -20) * DEG, 0, 0, 0, turn);
+    mdq_dq_mul(turn, flip, Yl); /* the board's z down, away from the camera */
+    mdq_dq_rotation(Yl, qb);
+    mdq_q_rotate(qb, cb, rb);
+    double org[3] = {P[0] - rb[0], P[1] - rb[1], P[2] - rb[2]}, Yc[8], Xinv[8];
+    mdq_dq_from_qt(qb, org, Yc);
+    mdq_dq_mul(tilt, Yc, a->Y);
+    mdq_dq_conj(a->X, Xinv);
+    double lo = delta ? 700 : 600, span = delta ? 80 : 300, qx[4];
+    mdq_dq_rotation(a->X, qx);
+    for (int s = 0; s <= o->stations; s++) {
+        double pc[3] = {srand1(80), srand1(60), lo + urand() * span}, qz[4], qe[4], qc[4], rc[3];
+        mdq_q_from_axis_angle(za, srand1(90) * DEG, qz);
+        mdq_q_mul(qz, flip, qe);
+        mdq_q_mul(qe, qx, qc); /* the camera's rotation in the (level) base frame */
+        mdq_q_rotate(qc, pc, rc);
+        double p[3] = {P[0] - rc[0], P[1] - rc[1], P[2] - rc[2]}, C0[8], E0[8];
+        mdq_dq_from_qt(qc, p, C0);
+        mdq_dq_mul(C0, Xinv, E0); /* T_robot_ee = T_robot_cam X^-1 */
+        mdq_dq_mul(tilt, E0, s == 0 ? a->home_ee : a->station_ee[s - 1]);
+        small_error_4dof(o->robot_err_mm, o->robot_err_deg, a->station_err[s == 0 ? 0 : s - 1]);
+    }
+}
+
 /* True and reported flange pose of an arm at time t (s since start), and whether moving. */
 static void arm_at(const arm *a, const options *o, double t, double true_ee[8], double reported[8],
                    int *moving)
@@ -347,7 +396,7 @@ static void write_dq(FILE *f, const char *key, const double x[8])
 
 /* Four-axis truth: X's translation along the rotation axis (base frame) and Y's along the
    tool axis R_ee^T a (the same at every station), the one length the data cannot fix. */
-static void write_axis_components(FILE *f, const double axis[3], const arm *a)
+static void write_axis_components(FILE *f, const double axis[3], const arm *a, int eye_in_hand)
 {
     double tx[3], ty[3], q[4], qc[4], b[3];
     mdq_dq_translation(a->X, tx);
@@ -355,9 +404,20 @@ static void write_axis_components(FILE *f, const double axis[3], const arm *a)
     mdq_dq_rotation(a->home_ee, q);
     mdq_q_conj(q, qc);
     mdq_q_rotate(qc, axis, b);
-    fprintf(f, "\"x_along_rotation_axis_mm\": %.6f, \"y_along_tool_axis_mm\": %.6f,\n     ",
-            tx[0] * axis[0] + tx[1] * axis[1] + tx[2] * axis[2],
-            ty[0] * b[0] + ty[1] * b[1] + ty[2] * b[2]);
+    if (!eye_in_hand) {
+        fprintf(f, "\"x_along_rotation_axis_mm\": %.6f, \"y_along_tool_axis_mm\": %.6f,\n     ",
+                tx[0] * axis[0] + tx[1] * axis[1] + tx[2] * axis[2],
+                ty[0] * b[0] + ty[1] * b[1] + ty[2] * b[2]);
+        return;
+    }
+    /* eye-in-hand: X's along the tool axis against Y's along the rotation axis; the board's
+       origin in the base frame is what a touch (--touch, mdqd touch_mm) measures */
+    fprintf(f, "\"x_along_tool_axis_mm\": %.6f, \"y_along_rotation_axis_mm\": %.6f,\n     ",
+            tx[0] * b[0] + tx[1] * b[1] + tx[2] * b[2],
+            ty[0] * axis[0] + ty[1] * axis[1] + ty[2] * axis[2]);
+    fputs("\"target_origin_mm\": ", f);
+    res_json_array(f, ty, 3);
+    fputs(",\n     ", f);
 }
 
 static int write_truth(const options *o, const arm arms[2], int64_t t0)
@@ -385,13 +445,17 @@ static int write_truth(const options *o, const arm arms[2], int64_t t0)
     for (int k = 0; k < 2; k++) {
         double Y[8];
         mdq_dq_canonical(arms[k].Y, Y);
-        fprintf(f, "    {\"camera\": \"ca_%d\", \"group\": %d, \"setup\": \"eye-to-hand\",\n     ",
-                k + 1, k + 1);
-        if (o->robot != ROBOT_SIX) write_axis_components(f, axis, &arms[k]);
-        write_dq(f, "T_robot_cam", X[k]);
+        fprintf(f, "    {\"camera\": \"ca_%d\", \"group\": %d, \"setup\": \"%s\",\n     ", k + 1,
+                k + 1, o->eye_in_hand ? "eye-in-hand" : "eye-to-hand");
+        if (o->robot != ROBOT_SIX) write_axis_components(f, axis, &arms[k], o->eye_in_hand);
+        write_dq(f, o->eye_in_hand ? "T_ee_cam" : "T_robot_cam", X[k]);
         fputs(",\n     ", f);
-        write_dq(f, "T_ee_target", Y);
+        write_dq(f, o->eye_in_hand ? "T_robot_target" : "T_ee_target", Y);
         fputs(k == 0 ? "},\n" : "}\n", f);
+    }
+    if (o->eye_in_hand) { /* the cameras ride on different arms: no fixed camera-to-camera */
+        fputs("  ]\n}\n", f);
+        return fclose(f) == 0 ? 0 : -1;
     }
     fputs("  ],\n  ", f);
     write_dq(f, "T_ca_1_ca_2", c2c);
@@ -467,6 +531,16 @@ static int opt_pose(const opt *e, const char *v, char *why, size_t n)
     return 0;
 }
 
+/* --setup eye-to-hand|eye-in-hand */
+static int opt_setup(const opt *e, const char *v, char *why, size_t n)
+{
+    mdq_setup s;
+    if (mdq_setup_parse(v, &s) != MDQ_OK)
+        return snprintf(why, n, "--setup %s: eye-to-hand or eye-in-hand", v), 1;
+    *(int *)e->dest = s == MDQ_EYE_IN_HAND;
+    return 0;
+}
+
 /* --robot six|scara|delta */
 static int opt_robot(const opt *e, const char *v, char *why, size_t n)
 {
@@ -491,9 +565,9 @@ static int opt_robot(const opt *e, const char *v, char *why, size_t n)
 /* 0 = run, 1 = help printed, 2 = usage error printed. */
 static int parse_args(int argc, char **argv, options *o)
 {
-    const options def = {NULL, NULL, NULL,  NULL, 1,     12,        0,   -1, -1,
-                         0.2,  0.02, 0.002, 500,  20000, 30000,     100, 30, NULL,
-                         NULL, {0},  {0},   0,    0,     ROBOT_SIX, 0,   -1, {0}};
+    const options def = {NULL, NULL,  NULL, NULL,      1,     12,  0,  -1,   -1,   0.2,
+                         0.02, 0.002, 500,  20000,     30000, 100, 30, NULL, NULL, {0},
+                         {0},  0,     0,    ROBOT_SIX, 0,     0,   -1, {0}};
     sim_numbers v = {1, 12, 20000, 30000};
     *o = def;
     const opt table[] = {
@@ -529,7 +603,7 @@ static int parse_args(int argc, char **argv, options *o)
          .dest = o,
          .fn = opt_pose,
          .help = "  --x \"x y z qw qx qy qz\" / --y \"...\": that arm's true T_robot_cam / "
-                 "T_ee_target (mm)\n"},
+                 "T_ee_target (mm;\n    eye-in-hand T_ee_cam / T_robot_target)\n"},
         {.name = "y", .kind = OPT_CUSTOM, .dest = o, .fn = opt_pose},
         {.name = "robot",
          .kind = OPT_CUSTOM,
@@ -540,6 +614,13 @@ static int parse_args(int argc, char **argv, options *o)
         NUM("axis-tilt-deg", o->axis_tilt_deg, 0, 60,
             "  --axis-tilt-deg D (scara, delta: that axis tilted D deg from base z, about base x; "
             "0)\n"),
+        {.name = "setup",
+         .kind = OPT_CUSTOM,
+         .dest = &o->eye_in_hand,
+         .fn = opt_setup,
+         .help = "  --setup eye-to-hand|eye-in-hand (scara, delta: eye-in-hand puts each camera on "
+                 "its arm's\n    flange looking down, the board fixed in the cell; "
+                 "eye-to-hand)\n"},
         {.name = "bump",
          .kind = OPT_CUSTOM,
          .dest = o,
@@ -572,6 +653,11 @@ static int parse_args(int argc, char **argv, options *o)
     }
     if (o->robot == ROBOT_SIX && o->axis_tilt_deg != 0) {
         fprintf(stderr, "mdq-sim: --axis-tilt-deg: only with --robot scara|delta\n");
+        return 2;
+    }
+    if (o->robot == ROBOT_SIX && o->eye_in_hand) {
+        fprintf(stderr, "mdq-sim: --setup eye-in-hand: only with --robot scara|delta (the "
+                        "SDA5F run is eye-to-hand)\n");
         return 2;
     }
     if (o->stop_s < 0) o->stop_s = o->robot == ROBOT_DELTA ? 0.6 : 1.2;
@@ -660,6 +746,7 @@ static void make_arms(options *o, const sim_plan *p, arm arms[2])
     mdq_plan_rng_seed(&rng, o->seed);
     for (int k = 1; k <= 2; k++) {
         if (o->robot == ROBOT_SIX) make_arm(k, o, &arms[k - 1]);
+        else if (o->eye_in_hand) make_arm_4dof_eih(k, o, &arms[k - 1]);
         else make_arm_4dof(k, o, &arms[k - 1]);
     }
     if (p->n > 0 || o->have_plan_x || o->have_plan_y) {
@@ -707,12 +794,14 @@ static int simulate_cameras(const options *o, const arm arms[2], double duration
             double tt = (double)expo / 1e6, te[8], rep[8], Xinv[8], tmp[8], Tcb[8];
             int moving;
             arm_at(&arms[c], o, tt, te, rep, &moving);
-            /* T_cam_board = X^-1 * T_robot_ee(true) * Y (camera 1 bumped: X B) */
+            /* T_cam_board = X^-1 * T_robot_ee(true) * Y, eye-in-hand X^-1 * T_robot_ee^-1 * Y
+               (camera 1 bumped: X B) */
             double Xc[8];
             memcpy(Xc, arms[c].X, sizeof Xc);
             if (c == 0 && o->bump_after >= 0 && tt >= o->bump_after * (o->move_s + o->stop_s))
                 mdq_dq_mul(arms[c].X, o->bump, Xc);
             mdq_dq_conj(Xc, Xinv);
+            if (o->eye_in_hand) mdq_dq_conj(te, te);
             mdq_dq_mul(Xinv, te, tmp);
             mdq_dq_mul(tmp, arms[c].Y, Tcb);
             snprintf(names[c], sizeof names[c], "ca_%d", c + 1);
