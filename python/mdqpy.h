@@ -50,6 +50,29 @@ int mdqpy_calibrate(const char *setup, const char *method, int iterations, const
                     const double *t_cam_target, const long *lines, char **json, char *err,
                     size_t err_len);
 
+/* mdqpy_calibrate with the four-axis options (docs/four-axis.md), checked and judged as
+ * mdq-calibrate's --dof, --fix-axis, --fix-axis-sigma-mm, --touch, --touch-sigma-mm (the
+ * same judge, drivers/result/judge_4dof.h, parses the values and decides the status):
+ *   dof 0 (detected from the data), 4 or 6;
+ *   fix_axis: nullable, "X=MM" or "Y=MM" (X's or Y's translation along its signed axis);
+ *   fix_axis_sigma_mm: 0..1000, NaN = not given (0);
+ *   touch: nullable, "x y z" (eye-in-hand: the TCP in the robot base frame, mm, touching
+ *       the board origin); touch_sigma_mm: 0..1000, NaN = not given (0.5).
+ * Usage errors (-2, err names the option): a malformed value, both fix_axis and touch, a
+ * sigma without its measurement, touch eye-to-hand, a measurement with dof 6, dof 4 or a
+ * measurement with method "mdq". A measurement on data found six-axis (dof 0) is the
+ * judge's: status failed, return 1 (refused, not used as a constraint). Without a
+ * measurement, four-axis data is status partial (return 3). Lengths in mm whatever the
+ * units. mdqpy_calibrate(...) is mdqpy_calibrate_4dof(..., 0, NULL, NAN, NULL, NAN, ...). */
+int mdqpy_calibrate_4dof(const char *setup, const char *method, int iterations,
+                         const char *outliers, double outlier_threshold,
+                         const char *robot_units, const char *cam_units, int invert_robot,
+                         int invert_cam, long n, const double *q_robot_ee,
+                         const double *t_robot_ee, const double *q_cam_target,
+                         const double *t_cam_target, const long *lines, int dof,
+                         const char *fix_axis, double fix_axis_sigma_mm, const char *touch,
+                         double touch_sigma_mm, char **json, char *err, size_t err_len);
+
 /* Frees what mdqpy_calibrate returned (NULL is fine). */
 void mdqpy_free(char *p);
 

@@ -64,10 +64,10 @@ def random_pose(rng, scale_mm=500.0):
     return homog(rot_from_q(random_q(rng)), rng.uniform(-scale_mm, scale_mm, 3))
 
 
-def read_jhu():
+def read_jhu(path=JHU):
     """The CSV's rows as (line number, dict of floats), as mdq-calibrate reads them."""
     rows, header = [], None
-    with open(JHU) as f:
+    with open(path) as f:
         for line_no, raw in enumerate(f, start=1):
             s = raw.strip()
             if not s or s.startswith("#"):
@@ -193,6 +193,156 @@ class TestAgainstCli(unittest.TestCase):
         self.assertEqual(got.status, ref.status)
         np.testing.assert_allclose(got.dual_quaternion, ref.dual_quaternion, rtol=1e-7,
                                    atol=1e-7)
+
+
+GEN_FOUR_AXIS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "scripts",
+                             "gen-four-axis")
+
+
+class TestFourAxis(unittest.TestCase):
+    """Four-axis robots (scripts/gen-four-axis: every rotation about one axis): dof, fix_axis,
+    touch give mdq-calibrate's JSON for --dof, --fix-axis, --touch field by field (the same
+    judge), and are refused where mdq-calibrate refuses them."""
+
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.TemporaryDirectory()
+        cls.data = {}
+        for setup in ("eye-to-hand", "eye-in-hand"):
+            csv = os.path.join(cls.tmp.name, setup + ".csv")
+            truth = os.path.join(cls.tmp.name, setup + ".json")
+            with open(csv, "w") as f:
+                subprocess.run([sys.executable, "-B", GEN_FOUR_AXIS, "--setup", setup, "--n",
+                                "20", "--seed", "3", "--tilt-deg", "12", "--truth", truth],
+                               stdout=f, check=True)
+            rows = read_jhu(csv)
+            E = [([r["robot_q" + c] for c in "wxyz"], [r["robot_" + c] for c in "xyz"])
+                 for _, r in rows]
+            C = [([r["cam_q" + c] for c in "wxyz"], [r["cam_" + c] for c in "xyz"])
+                 for _, r in rows]
+            with open(truth) as f:
+                cls.data[setup] = (csv, [ln for ln, _ in rows], E, C, json.load(f))
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.tmp.cleanup()
+
+    def check(self, setup, cli_args, **kw):
+        """mdq-calibrate with cli_args and mdq.calibrate with kw on the same data: the same
+        JSON, exit code, warning; returns the Result (CalibrationError's for exit 1)."""
+        csv, lines, E, C, _ = self.data[setup]
+        p = subprocess.run([CALIBRATE, "--setup", setup, "--input", csv, *cli_args],
+                           capture_output=True, text=True)
+        self.assertIn(p.returncode, (0, 1, 3), p.stderr)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            try:
+                got = mdq.calibrate(E, C, setup=setup, lines=lines, **kw)
+            except mdq.CalibrationError as e:
+                got = e.result
+                self.assertEqual(p.returncode, 1)
+        assert_same(self, json.loads(p.stdout), dict(got))
+        self.assertEqual(got.exit_code, p.returncode)
+        self.assertEqual(any(issubclass(w.category, mdq.CalibrationWarning) for w in caught),
+                         p.returncode == 3)
+        return got
+
+    def test_partial_without_a_measurement(self):
+        for setup in ("eye-to-hand", "eye-in-hand"):
+            r = self.check(setup, [])
+            self.assertEqual((r.status, r.dof, r.fixed_by), ("partial", 4, None))
+            self.assertFalse(r.usable)
+            self.assertIsInstance(r.rotation_axis, np.ndarray)
+            np.testing.assert_allclose(r.rotation_axis, self.data[setup][4]["rotation_axis"],
+                                       atol=1e-3)
+            self.assertIn("not observable", r.message)
+            self.assertEqual(r.unobservable, "X translation along rotation_axis"
+                             if setup == "eye-to-hand" else "X translation along the tool axis")
+            # dof=4 says so: the same result
+            self.assertEqual(self.check(setup, ["--dof", "4"], dof=4).status, "partial")
+
+    def test_fix_axis(self):
+        truth = self.data["eye-to-hand"][4]
+        y = truth["y_axis_component_mm"]
+        r = self.check("eye-to-hand", ["--fix-axis", f"Y={y!r}", "--fix-axis-sigma-mm", "0.5"],
+                       fix_axis=("Y", y), fix_axis_sigma_mm=0.5)
+        self.assertEqual((r.status, r.fixed_by, r.fixed_value_mm), ("ok", "fix-axis", y))
+        self.assertTrue(r.usable)
+        err = np.linalg.norm(r.X.t - np.array(truth["X_translation_mm"]))
+        self.assertLess(err, 3 * r.sigma_translation_mm)
+        # the "X=MM" spelling is the same measurement
+        x = truth["x_axis_component_mm"]
+        a = self.check("eye-to-hand", ["--fix-axis", f"X={x!r}"], fix_axis=f"X={x!r}")
+        b = mdq.calibrate(*self.data["eye-to-hand"][2:4], lines=self.data["eye-to-hand"][1],
+                          fix_axis=("X", x))
+        assert_same(self, json.loads(a.json), dict(b))
+        self.assertAlmostEqual(a.x_axis_component_mm, x, places=6)
+
+    def test_touch_eye_in_hand(self):
+        truth = self.data["eye-in-hand"][4]
+        o = np.array(truth["Y_translation_mm"]) + [0.3, -0.2, 0.25]
+        r = self.check("eye-in-hand", ["--touch", " ".join(map(repr, o)),
+                                       "--touch-sigma-mm", "0.4"],
+                       touch=o, touch_sigma_mm=0.4)
+        self.assertEqual((r.status, r.fixed_by), ("ok", "touch"))
+        np.testing.assert_allclose(r.touch_mm, o, rtol=0, atol=1e-9)
+        self.assertIsNotNone(r.touch_disagreement_mm)
+        err = np.linalg.norm(r.X.t - np.array(truth["X_translation_mm"]))
+        self.assertLess(err, 3 * r.sigma_translation_mm)
+
+    def test_fix_axis_on_six_axis_data(self):
+        # the judge refuses it (status failed, no X), as mdq-calibrate does (exit 1)
+        rows = read_jhu()
+        E = [([r["robot_q" + c] for c in "wxyz"], [r["robot_" + c] for c in "xyz"])
+             for _, r in rows]
+        C = [([r["cam_q" + c] for c in "wxyz"], [r["cam_" + c] for c in "xyz"])
+             for _, r in rows]
+        with self.assertRaises(mdq.CalibrationError) as cm:
+            mdq.calibrate(E, C, units="m", fix_axis=("X", 3.0))
+        e = cm.exception
+        self.assertEqual((e.status, e.result.dof), ("failed", 6))
+        self.assertIsNone(e.result.dual_quaternion)
+        self.assertIn("more than one axis", str(e))
+        p = subprocess.run([CALIBRATE, "--units", "m", "--input", JHU, "--fix-axis", "X=3"],
+                           capture_output=True, text=True)
+        self.assertEqual(p.returncode, 1)
+        self.assertEqual(json.loads(p.stdout)["message"], e.result.message)
+
+    def test_refused(self):
+        E, C = self.data["eye-in-hand"][2:4]
+        E2, C2 = self.data["eye-to-hand"][2:4]
+        cases = [
+            (dict(touch=(1, 2, 3)), E2, C2, "eye-to-hand", "touch is for eye-in-hand"),
+            (dict(fix_axis=("Z", 3)), E, C, "eye-in-hand", "is not X=MM or Y=MM"),
+            (dict(fix_axis="X="), E, C, "eye-in-hand", "is not X=MM or Y=MM"),
+            (dict(fix_axis=("X", float("nan"))), E, C, "eye-in-hand", "is not X=MM"),
+            (dict(fix_axis=("X", 1e9)), E, C, "eye-in-hand", "is not X=MM"),
+            (dict(fix_axis=("X", "abc")), E, C, "eye-in-hand", "expected a number"),
+            (dict(fix_axis=3.0), E, C, "eye-in-hand", "expected (\"X\" or \"Y\", mm)"),
+            (dict(touch=(1, 2)), E, C, "eye-in-hand", "got 2 numbers"),
+            (dict(touch=5), E, C, "eye-in-hand", "expected (x, y, z)"),
+            (dict(touch=(1, 2, 3), fix_axis=("X", 1)), E, C, "eye-in-hand", "not both"),
+            (dict(dof=5), E, C, "eye-in-hand", "bad dof"),
+            (dict(dof=True), E, C, "eye-in-hand", "dof: expected"),
+            (dict(dof=6, fix_axis=("X", 1)), E, C, "eye-in-hand", "not with dof=6"),
+            (dict(dof=4, method="mdq"), E, C, "eye-in-hand", "need method=\"refined\""),
+            (dict(fix_axis=("X", 1), fix_axis_sigma_mm=-1), E, C, "eye-in-hand",
+             "bad fix_axis_sigma_mm"),
+            (dict(fix_axis_sigma_mm=1), E, C, "eye-in-hand", "goes with fix_axis"),
+            (dict(fix_axis=("X", 1), touch_sigma_mm=1), E, C, "eye-in-hand",
+             "goes with touch"),
+        ]
+        for kw, e, c, setup, want in cases:
+            with self.subTest(kw=kw):
+                with self.assertRaises(mdq.Error) as cm:
+                    mdq.calibrate(e, c, setup=setup, **kw)
+                self.assertNotIsInstance(cm.exception, mdq.CalibrationError)
+                self.assertIn(want, str(cm.exception))
+                self.assertNotIn("\n", str(cm.exception))
+        # mdq-calibrate refuses a touch eye-to-hand too (a usage error, exit 2)
+        p = subprocess.run([CALIBRATE, "--input", self.data["eye-to-hand"][0], "--touch",
+                            "1 2 3"], capture_output=True, text=True)
+        self.assertEqual((p.returncode, p.stdout), (2, ""))
 
 
 class TestReadmeExample(unittest.TestCase):

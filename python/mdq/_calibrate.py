@@ -18,7 +18,7 @@ from ._dq import DQ
 _ARRAY_FIELDS = frozenset([
     "dual_quaternion", "rotation_quaternion", "translation_mm", "matrix",
     "Y_dual_quaternion", "eigenvalues", "suggested_axis", "closed_form_dual_quaternion",
-    "alternative_dual_quaternion"])
+    "alternative_dual_quaternion", "rotation_axis", "tool_axis", "touch_mm"])
 
 
 class CalibrationError(Error):
@@ -160,9 +160,46 @@ def _parse(text):
     return r
 
 
+def _four_axis(dof, fix_axis, fix_axis_sigma_mm, touch, touch_sigma_mm):
+    """The four-axis options as mdqpy_calibrate_4dof takes them (its judge parses and checks
+    the values): dof int, fix_axis "X=MM" / "Y=MM" or None, touch "x y z" or None, sigmas
+    float (NaN: not given)."""
+    if dof is None:
+        dof = 0
+    elif isinstance(dof, bool) or not isinstance(dof, (int, np.integer)):
+        raise Error(f"dof: expected 4, 6 or None, got {dof!r}")
+
+    def num(v, what):
+        try:
+            return float(v)
+        except (TypeError, ValueError):
+            raise Error(f"{what}: expected a number (mm), got {v!r}") from None
+
+    if fix_axis is not None and not isinstance(fix_axis, str):
+        try:
+            which, mm = fix_axis
+        except (TypeError, ValueError):
+            raise Error(f"fix_axis: expected (\"X\" or \"Y\", mm) or \"X=MM\", got "
+                        f"{fix_axis!r}") from None
+        fix_axis = f"{which}={num(mm, 'fix_axis')!r}"
+    if touch is not None and not isinstance(touch, str):
+        try:
+            xyz = [num(v, "touch") for v in touch]
+        except TypeError:
+            raise Error(f"touch: expected (x, y, z) in mm, got {touch!r}") from None
+        if len(xyz) != 3:
+            raise Error(f"touch: expected (x, y, z) in mm, got {len(xyz)} numbers")
+        touch = " ".join(repr(v) for v in xyz)
+    sig = [float("nan") if v is None else num(v, what) for v, what in
+           ((fix_axis_sigma_mm, "fix_axis_sigma_mm"), (touch_sigma_mm, "touch_sigma_mm"))]
+    enc = (lambda v: None if v is None else v.encode())
+    return int(dof), enc(fix_axis), sig[0], enc(touch), sig[1]
+
+
 def calibrate(T_robot_ee, T_cam_target, setup="eye-to-hand", method="refined", units="mm",
               robot_units=None, cam_units=None, outliers="auto", outlier_threshold=4.0,
-              iterations=0, invert_robot=False, invert_cam=False, lines=None):
+              iterations=0, invert_robot=False, invert_cam=False, lines=None, dof=None,
+              fix_axis=None, fix_axis_sigma_mm=None, touch=None, touch_sigma_mm=None):
     """Hand-eye calibration, as `mdq-calibrate` (same options, same fields).
 
     T_robot_ee: N robot poses (flange/TCP in the robot base); T_cam_target: N camera poses
@@ -176,9 +213,20 @@ def calibrate(T_robot_ee, T_cam_target, setup="eye-to-hand", method="refined", u
     outlier_threshold in robust sigmas; iterations: Algorithm 1 cap (mdq);
     invert_robot / invert_cam: the poses are T_ee_robot / T_target_cam; lines: optional
     N integer labels for rejected_lines and samples_detail (default: 0-based "index").
+    Four-axis robots (SCARA, delta: every rotation about one axis; docs/four-axis.md), as
+    mdq-calibrate's --dof, --fix-axis, --touch: dof None (detected from the data), 4 or 6;
+    fix_axis ("X", mm) or ("Y", mm) (or "X=MM"): X's or Y's translation along its signed
+    axis (rotation_axis / tool_axis, as the partial result names them), fix_axis_sigma_mm
+    its uncertainty (0); touch (x, y, z) (eye-in-hand only): the TCP in the robot base
+    frame touching the board origin, touch_sigma_mm its uncertainty (0.5). These are in mm
+    whatever `units` says. Without a measurement four-axis data gives status "partial"
+    (a CalibrationWarning; r.unobservable names the length, r.rotation_axis the axis);
+    with one, status "ok" and r.fixed_by "fix-axis" / "touch", r.fixed_value_mm.
     Returns a Result (lengths in mm). Raises Error on bad input or options,
-    CalibrationError when there is no transform (too-few, degenerate, failed); warns
-    CalibrationWarning for ambiguous / inconsistent (the result is returned, not usable).
+    CalibrationError when there is no transform (too-few, degenerate, failed; also a
+    fix_axis / touch on data found six-axis, refused as mdq-calibrate refuses it); warns
+    CalibrationWarning for ambiguous / inconsistent / partial (the result is returned, not
+    usable).
     """
     qe, te = _poses(T_robot_ee, "T_robot_ee")
     qc, tc = _poses(T_cam_target, "T_cam_target")
@@ -213,12 +261,13 @@ def calibrate(T_robot_ee, T_cam_target, setup="eye-to-hand", method="refined", u
         raise Error(f"iterations: expected an integer, got {iterations!r}")
     out = ctypes.c_void_p()
     err = ctypes.create_string_buffer(512)
-    rc = lib.mdqpy_calibrate(
+    four = _four_axis(dof, fix_axis, fix_axis_sigma_mm, touch, touch_sigma_mm)
+    rc = lib.mdqpy_calibrate_4dof(
         enc(setup, "setup"), enc(method, "method"), its, enc(outliers, "outliers"), thr,
         enc(robot_units or units, "units"), enc(cam_units or units, "units"),
         int(bool(invert_robot)), int(bool(invert_cam)), n, ptr(qe), ptr(te), ptr(qc), ptr(tc),
         None if lines_arr is None else lines_arr.ctypes.data_as(ctypes.POINTER(ctypes.c_long)),
-        ctypes.byref(out), err, len(err))
+        *four, ctypes.byref(out), err, len(err))
     message = err.value.decode(errors="replace")
     if rc < 0:
         raise Error(message)

@@ -73,6 +73,10 @@ lib.mdqpy_calibrate.argtypes = [
     ctypes.c_char_p, ctypes.c_char_p, ctypes.c_int, ctypes.c_int, ctypes.c_long,
     _D, _D, _D, _D, _L, ctypes.POINTER(ctypes.c_void_p), ctypes.c_char_p, ctypes.c_size_t]
 lib.mdqpy_calibrate.restype = ctypes.c_int
+lib.mdqpy_calibrate_4dof.argtypes = lib.mdqpy_calibrate.argtypes[:15] + [
+    ctypes.c_int, ctypes.c_char_p, ctypes.c_double, ctypes.c_char_p, ctypes.c_double] + \
+    lib.mdqpy_calibrate.argtypes[15:]
+lib.mdqpy_calibrate_4dof.restype = ctypes.c_int
 lib.mdqpy_free.argtypes = [ctypes.c_void_p]
 lib.mdqpy_free.restype = None
 lib.mdqpy_version.argtypes = []
