@@ -365,6 +365,24 @@ class TestReadmeExample(unittest.TestCase):
         np.testing.assert_allclose(ros[3:], [q[1], q[2], q[3], q[0]], atol=1e-6)
 
 
+    def test_four_axis_example(self):
+        here = os.path.dirname(os.path.abspath(__file__))
+        example = os.path.join(here, "..", "python", "example_four_axis.py")
+        with tempfile.TemporaryDirectory() as tmp:
+            csv = os.path.join(tmp, "eih.csv")
+            with open(csv, "w") as f:
+                subprocess.run([sys.executable, "-B", GEN_FOUR_AXIS, "--setup", "eye-in-hand",
+                                "--n", "20", "--seed", "3"], stdout=f, check=True)
+            p = subprocess.run([sys.executable, "-B", example, csv], capture_output=True,
+                               text=True)
+        self.assertEqual(p.returncode, 0, p.stderr)
+        lines = p.stdout.splitlines()
+        self.assertTrue(lines[0].startswith("partial dof 4"), lines)
+        self.assertTrue(lines[1].startswith("ok fixed by touch"), lines)
+        self.assertTrue(lines[3].startswith("ok fixed by fix-axis"), lines)
+        self.assertTrue(lines[4].startswith("refused: touch is for eye-in-hand"), lines)
+
+
 class TestSynthetic(unittest.TestCase):
     """Random cells with a known X: the error is within the reported sigma."""
 
