@@ -337,6 +337,7 @@ int res_judge_run(const res_judge_options *o, const mdq_he_state *st, const mdq_
     /* the held-out error reads the buffer at s = 1: not with the scale free */
     if (j->have_refined && o->scale != RES_JUDGE_SCALE_ESTIMATE)
         res_holdout_run(buf, detail, &j->rr, o->holdout_detail, &j->holdout);
+    else res_holdout_none(buf, o->holdout_detail);
     /* the first verdict that applies, worst first */
     if (convention_verdict(o, j) || res_4dof_verdict(o, buf, detail, j) || no_x_verdict(j, &s))
         return 0;

@@ -16,10 +16,17 @@ static double holdout_limit(int32_t n)
     return sqrt(c * c * c) * RES_HOLDOUT_MARGIN;
 }
 
+void res_holdout_none(const mdq_refine_buffer *buf, mdq_refine_holdout_sample *per)
+{
+    const mdq_refine_holdout_sample none = {NAN, NAN, NAN, NAN, -1};
+    for (int32_t i = 0; buf && per && i < buf->n; i++) per[i] = none;
+}
+
 void res_holdout_run(const mdq_refine_buffer *buf, const mdq_refine_detail *detail,
                      const mdq_refine_result *rr, mdq_refine_holdout_sample *per, res_holdout *h)
 {
     memset(h, 0, sizeof *h);
+    res_holdout_none(buf, per); /* what mdq_refine_holdout does not write stays NaN */
     if (!buf || !detail || !rr) return;
     if (mdq_refine_holdout(buf, rr, detail, &h->ho, per) == MDQ_OK && h->ho.n_samples > 0) {
         h->valid = 1;

@@ -36,7 +36,12 @@ typedef struct {
 } res_holdout;
 
 /* Both computations over the refined fit (rr, detail of buf) into h (zeroed first; valid
-   flags 0 when they cannot run). per[buf->n] nullable: the per-sample held-out errors. */
+   flags 0 when they cannot run). per[buf->n] nullable: the per-sample held-out errors
+   (res_holdout_none's NaN where mdq_refine_holdout wrote none, e.g. the four-axis fit's
+   gauge freedom leaves J^T W J singular). */
+/* No held-out error: per[0..buf->n) NaN (JSON null), station -1; nullable buf, per. */
+void res_holdout_none(const mdq_refine_buffer *buf, mdq_refine_holdout_sample *per);
+
 void res_holdout_run(const mdq_refine_buffer *buf, const mdq_refine_detail *detail,
                      const mdq_refine_result *rr, mdq_refine_holdout_sample *per,
                      res_holdout *h);
