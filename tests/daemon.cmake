@@ -66,7 +66,11 @@ add_test(NAME test_sim_robot
 add_test(NAME test_mdqd_4dof
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_mdqd_4dof.sh ${CMAKE_BINARY_DIR}/bin
                  ${CMAKE_SOURCE_DIR}/examples)
-# The same eye-in-hand (mdq-sim --setup eye-in-hand): partial, ok with fix_axis, ok with touch_mm.
+# The same eye-in-hand (mdq-sim --setup eye-in-hand): partial, ok with fix_axis, ok with touch_mm;
+# SCARA and delta.
 add_test(NAME test_mdqd_4dof_eih
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_mdqd_4dof.sh ${CMAKE_BINARY_DIR}/bin
                  ${CMAKE_SOURCE_DIR}/examples eye-in-hand)
+add_test(NAME test_mdqd_4dof_eih_delta
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_mdqd_4dof.sh ${CMAKE_BINARY_DIR}/bin
+                 ${CMAKE_SOURCE_DIR}/examples eye-in-hand delta)

@@ -1,19 +1,19 @@
 #!/bin/sh
-# End to end, four-axis: mdq-sim --robot scara (axis tilted 12 deg) into a file:// log, replayed
-# through mdqd with a camera entry `dof: 4`: without a measurement the published status is
-# partial; with a measurement from the truth it is ok and X is within 3 of its sigmas of the
-# truth. Eye-to-hand (the default): `fix_axis: "X=<truth>"` (X's translation along the rotation
+# End to end, four-axis: mdq-sim --robot scara (or ROBOT; axis tilted 12 deg) into a file://
+# log, replayed through mdqd with a camera entry `dof: 4`: without a measurement the published
+# status is partial; with a measurement from the truth it is ok and X is within 3 of its
+# sigmas of the truth. Eye-to-hand (the default): `fix_axis: "X=<truth>"` (X's translation along the rotation
 # axis). Eye-in-hand (mdq-sim --setup eye-in-hand: the camera on the flange, the board fixed in
 # the cell): `fix_axis: "X=<truth>"` (X's along the tool axis), and `touch_mm` (the board's
 # origin in the base frame from the truth, each coordinate off by N(0, 0.3 mm), seeded, with
 # touch_sigma_mm: 0.3).
-#   test_mdqd_4dof.sh BIN_DIR EXAMPLES_DIR [eye-to-hand|eye-in-hand]
+#   test_mdqd_4dof.sh BIN_DIR EXAMPLES_DIR [eye-to-hand|eye-in-hand [scara|delta]]
 set -eu
-BIN=$1 EX=$2 SETUP=${3:-eye-to-hand}
+BIN=$1 EX=$2 SETUP=${3:-eye-to-hand} ROBOT=${4:-scara}
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
 fail() { echo "FAIL: $*"; exit 1; }
-"$BIN/mdq-sim" --robot scara --axis-tilt-deg 12 --setup "$SETUP" --out "$T/sim.lcmlog" \
+"$BIN/mdq-sim" --robot "$ROBOT" --axis-tilt-deg 12 --setup "$SETUP" --out "$T/sim.lcmlog" \
     --truth "$T/truth.json" --board "$EX/sim_board.yaml" --intrinsics "$EX/sim_camera.yaml" \
     --seed 5 --stations 15
 cp "$EX/sim_board.yaml" "$EX/sim_camera.yaml" "$T/"
@@ -52,7 +52,7 @@ if [ -n "$TOUCH" ]; then
     run "$T/touch.yaml" touch
     CASES="$CASES touch"
 fi
-python3 - "$T" $CASES <<'PY' || fail "$SETUP: statuses / X"
+python3 - "$T" $CASES <<'PY' || fail "$ROBOT, $SETUP: statuses / X"
 import json, math, sys
 T, cases = sys.argv[1], sys.argv[2:]
 truth = json.load(open(T + '/truth.json'))['cameras'][0]
@@ -82,4 +82,4 @@ for name in cases:
     ok = ok and e_mm <= 3 * c['sigma_translation_mm'] and e_rad <= 3 * c['sigma_rotation_rad']
 sys.exit(0 if ok else 1)
 PY
-echo "test_mdqd_4dof ($SETUP): ok"
+echo "test_mdqd_4dof ($ROBOT, $SETUP): ok"
