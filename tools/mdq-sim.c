@@ -5,8 +5,9 @@
  * the base (eye-to-hand) and watches the board on arm k's flange (four-axis robots, --robot
  * scara|delta, may also be eye-in-hand: camera ca_k on arm k's flange, its board fixed in the
  * cell). Each arm visits --stations stations: it moves for --move-s (smooth start and stop)
- * and stands still for --stop-s. FS100_POSE messages at 100 Hz per group (stamped on receipt, with jitter;
- * quantised to um / 0.0001 deg by mdq_fs100_from_dq); MDQ_TAG_DETECTIONS at 30 Hz per camera:
+ * and stands still for --stop-s. FS100_POSE messages at 100 Hz per group (stamped on
+ * receipt, with jitter; quantised to um / 0.0001 deg by mdq_fs100_from_dq);
+ * MDQ_TAG_DETECTIONS at 30 Hz per camera:
  * every tag corner of the board rendered through the camera's pinhole + distortion model
  * (mdq_board_project) with Gaussian pixel noise. The robot's reported pose differs from the
  * true flange pose by a small per-station error (kinematic repeatability). The camera clock
@@ -14,7 +15,8 @@
  * detections arrive --latency-us after exposure, so the log is out of order across streams.
  *
  * Output: the log (events sorted by arrival) and a truth JSON beside it (--truth).
- * Units: mm and the conventions of lib/mdq.h; T_robot_cam is X of each camera.
+ * Units: mm and the conventions of lib/mdq.h; T_robot_cam (eye-in-hand T_ee_cam) is X of
+ * each camera.
  */
 #define _POSIX_C_SOURCE 200809L
 #include <float.h>
