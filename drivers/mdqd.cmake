@@ -10,7 +10,7 @@ add_library(mdqd_core STATIC
   ${MDQD_DIR}/wire.c ${MDQD_DIR}/security.c ${MDQD_DIR}/config.cpp
   ${MDQD_DIR}/guidance.c ${MDQD_DIR}/reproj_live.c ${MDQD_DIR}/cov.c ${MDQD_DIR}/drift.c
   ${MDQD_DIR}/core.c ${MDQD_DIR}/replay.c ${MDQD_DIR}/daemon.c
-  ${MDQD_DIR}/cov_record.c)
+  ${MDQD_DIR}/cov_record.c ${MDQD_DIR}/calib_axis.c)
 target_include_directories(mdqd_core PUBLIC ${MDQD_DIR})
 target_link_libraries(mdqd_core PUBLIC mdqlcm mdqboard mdqresult mdqreproj mdqstations mdqpairing mdq m)
 set_target_properties(mdqd_core PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)

@@ -6,11 +6,11 @@ find_path(LCM_INCLUDE_DIR lcm/lcm.h REQUIRED)
 
 # status_t, sample_t, session_t, guidance_t, sample_corners_t, sample_cov_t: mdqd's (health,
 # journal, guidance); target_pose_cov_t: mdq-detect's board pose covariances; drift_t: mdqd's
-# test against a stored calibration.
+# test against a stored calibration; calibration_axis_t: the four-axis part of a calibration.
 set(MDQ_LCM_TYPES fs100_pose_t tag_detection_t tag_detections_t target_pose_t calibration_t
                   status_t sample_t session_t guidance_t
                   target_pose_cov_t
-                  sample_corners_t sample_cov_t drift_t)
+                  sample_corners_t sample_cov_t drift_t calibration_axis_t)
 set(gen_dir ${CMAKE_CURRENT_BINARY_DIR}/gen)
 set(gen_srcs)
 set(gen_hdrs)

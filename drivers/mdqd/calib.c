@@ -12,6 +12,7 @@
 #include <mdq_sample_t.h>
 #include <mdq_status_t.h>
 
+#include "calib_axis.h"
 #include "json.h"
 #include "judge_json.h"
 
@@ -123,6 +124,9 @@ static void publish_calib(mdqd_cal *d, int k, int64_t utime)
                 : rf ? j->rr.rms_translation
                      : j->he.residual_translation,
                 sig ? j->rr.sigma_rotation_rad : -1, sig ? j->rr.sigma_translation : -1);
+    res_judge_options o; /* four-axis: calibration_axis_t beside it (calib_axis.h) */
+    judge_options(d, c, &o);
+    mdqd_axis_publish(d, k, utime, &o, c->judged ? j : NULL);
 }
 
 /* Dual-arm relations (mdq.h): eq. (1) camera-to-camera for every pair of calibrated

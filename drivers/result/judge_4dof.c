@@ -350,3 +350,34 @@ void res_4dof_summary(const res_judge_options *o, const res_judgement *j, char *
                  "guess: partial)",
                  a[0], a[1], a[2], component_name(o, 1));
 }
+
+void res_4dof_info_get(const res_judge_options *o, const res_judgement *j, res_4dof_info *out)
+{
+    int solved = j && j->four_axis && j->refine_status == MDQ_OK;
+    const mdq_refine_result *rr = solved ? &j->rr : NULL;
+    mdq_refine_fix fix = solved ? rr->fixed_by : MDQ_REFINE_FIX_NONE;
+    int touch = solved && o->gauge.fix == MDQ_REFINE_FIX_TOUCH;
+    memset(out, 0, sizeof *out);
+    out->solved = solved;
+    out->unobservable = out->fixed_by = out->fixed_component = "";
+    out->rotation_axis_sigma_rad = out->fixed_value_mm = out->fixed_sigma_mm = -1;
+    out->x_axis_component_mm = out->y_axis_component_mm = -1;
+    out->touch_disagreement_mm = out->touch_disagreement_sigma_mm = -1;
+    if (!solved) return;
+    memcpy(out->rotation_axis, rr->rotation_axis, sizeof out->rotation_axis);
+    memcpy(out->tool_axis, j->tool_axis, sizeof out->tool_axis);
+    out->rotation_axis_sigma_rad = rr->rotation_axis_sigma_rad;
+    out->unobservable = component_name(o, 1);
+    out->fixed_by = fix == MDQ_REFINE_FIX_TOUCH ? "touch"
+                  : fix == MDQ_REFINE_FIX_NONE  ? ""
+                                                : "fix-axis";
+    out->fixed_component = component_name(o, fix == MDQ_REFINE_FIX_X_AXIS);
+    out->fixed_value_mm = rr->fixed_value;
+    if (fix != MDQ_REFINE_FIX_NONE) out->fixed_sigma_mm = o->gauge.sigma;
+    out->x_axis_component_mm = rr->x_axis_component;
+    out->y_axis_component_mm = rr->y_axis_component;
+    if (touch) {
+        out->touch_disagreement_mm = rr->touch_disagreement;
+        out->touch_disagreement_sigma_mm = rr->touch_disagreement_sigma;
+    }
+}

@@ -83,6 +83,18 @@ void res_4dof_write_json(FILE *f, const char *indent, const res_judge_options *o
    (842.000 mm)" or "... not fixed (partial)"; "" when j is not four-axis. */
 void res_4dof_summary(const res_judge_options *o, const res_judgement *j, char *out, size_t n);
 
+/* The values of res_4dof_write_json's members for a message (mdqd's calibration_axis_t,
+   lcmtypes/calibration_axis_t.lcm): solved 1 when the four-axis solve ran; unknown numbers
+   -1 (vectors 0), unknown strings "" (static, never NULL). j NULL: not judged yet. */
+typedef struct {
+    int solved;
+    double rotation_axis[3], rotation_axis_sigma_rad, tool_axis[3];
+    const char *unobservable, *fixed_by, *fixed_component; /* fixed_by "fix-axis" | "touch" */
+    double fixed_value_mm, fixed_sigma_mm, x_axis_component_mm, y_axis_component_mm;
+    double touch_disagreement_mm, touch_disagreement_sigma_mm;
+} res_4dof_info;
+void res_4dof_info_get(const res_judge_options *o, const res_judgement *j, res_4dof_info *out);
+
 #ifdef __cplusplus
 }
 #endif
