@@ -6,7 +6,8 @@ add_test(NAME test_emit_watch
                  ${CMAKE_SOURCE_DIR}/examples)
 set_tests_properties(test_emit_watch PROPERTIES TIMEOUT 300)
 # What the view and the status report make of the messages (tools/emit_watch.c included).
-mdq_c_test(test_emit_watch_model test_emit_watch_model.c ${CMAKE_SOURCE_DIR}/tools/emit_drift.c)
+mdq_c_test(test_emit_watch_model test_emit_watch_model.c ${CMAKE_SOURCE_DIR}/tools/emit_drift.c
+           ${CMAKE_SOURCE_DIR}/tools/emit_axis.c ${CMAKE_SOURCE_DIR}/tools/emit_table.c)
 target_link_libraries(test_emit_watch_model PRIVATE mdqd_core)
 target_include_directories(test_emit_watch_model PRIVATE ${CMAKE_SOURCE_DIR}/tools
                            ${CMAKE_SOURCE_DIR}/drivers/mdqd)

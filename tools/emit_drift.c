@@ -9,7 +9,8 @@
 #define MAX_DRIFT 16
 
 static emit_drift entries[MAX_DRIFT];
-static int nentries, nbad_drift;
+static emit_table table = {entries, sizeof entries[0], MAX_DRIFT, 0};
+static int nbad_drift;
 
 static void handler(const lcm_recv_buf_t *rb, const char *ch, void *u)
 {
@@ -20,20 +21,10 @@ static void handler(const lcm_recv_buf_t *rb, const char *ch, void *u)
         nbad_drift++;
         return;
     }
-    int i = 0;
-    while (i < nentries && !(entries[i].group == m.group && !strcmp(entries[i].camera, m.camera)))
-        i++;
-    if (i == nentries && nentries < MAX_DRIFT && strlen(m.camera) < sizeof entries[i].camera) {
-        nentries++;
-        entries[i].utime = INT64_MIN;
-    }
-    if (i < nentries && m.utime >= entries[i].utime) {
-        emit_drift *e = &entries[i];
-        snprintf(e->camera, sizeof e->camera, "%s", m.camera);
+    emit_drift *e = emit_table_take(&table, m.camera, m.group, m.utime);
+    if (e) {
         snprintf(e->state, sizeof e->state, "%s", m.state);
         snprintf(e->reference, sizeof e->reference, "%s", m.reference);
-        e->group = m.group;
-        e->utime = m.utime;
         e->samples = m.samples;
         e->change_sample = m.change_sample;
         e->detected_sample = m.detected_sample;
@@ -52,7 +43,7 @@ void emit_drift_subscribe(lcm_t *lcm)
 
 const emit_drift *emit_drift_entries(int *n, int *nbad)
 {
-    *n = nentries;
+    *n = table.n;
     if (nbad) *nbad = nbad_drift;
     return entries;
 }
@@ -63,20 +54,21 @@ void emit_drift_line(const emit_drift *e, char *buf, size_t n)
         snprintf(buf, n,
                  "drift %s (group %d): DRIFT since sample %lld (detected at %lld): X moved "
                  "%.3g deg / %.3g mm (statistic %.3g > %.3g; reference %s)",
-                 e->camera, e->group, (long long)e->change_sample, (long long)e->detected_sample,
-                 e->rotation_deg, e->translation_mm, e->statistic, e->threshold, e->reference);
+                 e->key.camera, e->key.group, (long long)e->change_sample,
+                 (long long)e->detected_sample, e->rotation_deg, e->translation_mm, e->statistic,
+                 e->threshold, e->reference);
     else
         snprintf(buf, n,
                  "drift %s (group %d): consistent with %s over %lld samples (statistic %.3g of "
                  "%.3g)",
-                 e->camera, e->group, e->reference, (long long)e->samples, e->statistic,
+                 e->key.camera, e->key.group, e->reference, (long long)e->samples, e->statistic,
                  e->threshold);
 }
 
 void emit_drift_print_text(FILE *f)
 {
     char line[512];
-    for (int i = 0; i < nentries; i++) {
+    for (int i = 0; i < table.n; i++) {
         emit_drift_line(&entries[i], line, sizeof line);
         fprintf(f, "%s\n", line);
     }
@@ -84,20 +76,20 @@ void emit_drift_print_text(FILE *f)
 
 void emit_drift_print_struct(FILE *f, int yaml)
 {
-    if (!nentries) return;
+    if (!table.n) return;
     fputs(yaml ? "drift:\n" : "  \"drift\": [", f);
-    for (int i = 0; i < nentries; i++) {
+    for (int i = 0; i < table.n; i++) {
         const emit_drift *e = &entries[i];
         int d = !strcmp(e->state, "drift");
         const char *sep = yaml ? "\n    " : ", ", *kq = yaml ? "" : "\"";
         fputs(yaml ? "  - camera: " : i ? ",\n    {\"camera\": " : "\n    {\"camera\": ", f);
-        res_json_string(f, e->camera);
-        fprintf(f, "%s%sgroup%s: %d%s%sstate%s: ", sep, kq, kq, e->group, sep, kq, kq);
+        res_json_string(f, e->key.camera);
+        fprintf(f, "%s%sgroup%s: %d%s%sstate%s: ", sep, kq, kq, e->key.group, sep, kq, kq);
         res_json_string(f, e->state);
         fprintf(f, "%s%sreference%s: ", sep, kq, kq);
         res_json_string(f, e->reference);
-        fprintf(f, "%s%sutime%s: %lld%s%ssamples%s: %lld", sep, kq, kq, (long long)e->utime, sep,
-                kq, kq, (long long)e->samples);
+        fprintf(f, "%s%sutime%s: %lld%s%ssamples%s: %lld", sep, kq, kq, (long long)e->key.utime,
+                sep, kq, kq, (long long)e->samples);
         if (d)
             fprintf(f, "%s%schange_sample%s: %lld%s%sdetected_sample%s: %lld", sep, kq, kq,
                     (long long)e->change_sample, sep, kq, kq, (long long)e->detected_sample);

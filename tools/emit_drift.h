@@ -10,10 +10,12 @@
 
 #include <lcm/lcm.h>
 
+#include "emit_table.h"
+
 typedef struct {
-    char camera[64], state[16], reference[256];
-    int group;
-    int64_t utime, samples, change_sample, detected_sample;
+    emit_key key; /* camera, group, utime (emit_table.h) */
+    char state[16], reference[256];
+    int64_t samples, change_sample, detected_sample;
     double rotation_deg, translation_mm, statistic, threshold;
 } emit_drift;
 

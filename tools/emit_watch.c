@@ -18,6 +18,7 @@
 #include <mdq_calibration_t.h>
 #include <mdq_guidance_t.h>
 
+#include "emit_axis.h"
 #include "emit_drift.h"
 #include <mdq_session_t.h>
 #include <mdq_status_t.h>
@@ -588,6 +589,11 @@ static void build_frame(const char *cal_channel, int log_ended)
         } else {
             addl("  no transform (%s)", e->status);
         }
+        const emit_axis *ax = emit_axis_find(e->camera, e->group); /* four-axis: emit_axis.h */
+        if (ax) {
+            emit_axis_line(ax, buf, sizeof buf);
+            addl("  %s", buf);
+        }
     }
     int nrel = 0;
     size_t k = 0;
@@ -772,6 +778,7 @@ int emit_watch_run(lcm_t *lcm, const char *cal_channel, int is_file)
         strcmp(guid_channel, "MDQ_SESSION"))
         lcm_subscribe(lcm, guid_channel, on_message, NULL);
     emit_drift_subscribe(lcm);
+    emit_axis_subscribe(lcm);
 
     if (setup_terminal(tty_in, tty_out) != 0) return 2;
 

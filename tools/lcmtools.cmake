@@ -10,5 +10,6 @@ foreach(t mdq-sim mdq-emit)
 endforeach()
 target_link_libraries(mdq-sim PRIVATE mdqboard mdqlcm mdqtool mdqevlog mdq m)
 # mdq-emit --watch and the status_t report
-target_sources(mdq-emit PRIVATE ${CMAKE_SOURCE_DIR}/tools/emit_watch.c ${CMAKE_SOURCE_DIR}/tools/emit_drift.c)
+target_sources(mdq-emit PRIVATE ${CMAKE_SOURCE_DIR}/tools/emit_watch.c ${CMAKE_SOURCE_DIR}/tools/emit_drift.c
+                           ${CMAKE_SOURCE_DIR}/tools/emit_axis.c ${CMAKE_SOURCE_DIR}/tools/emit_table.c)
 target_link_libraries(mdq-emit PRIVATE mdqd_core mdqlcm mdqtool mdq m)

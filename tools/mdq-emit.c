@@ -32,7 +32,9 @@
 #include <mdq_session_t.h>
 #include <mdq_guidance_t.h>
 
+#include "emit_axis.h"
 #include "emit_drift.h"
+#include "emit_table.h"
 #include <mdq_fs100_pose_t.h>
 
 #include "emit_watch.h"
@@ -106,14 +108,15 @@ static void print_session(FILE *f, int yaml)
 /* guidance_t on MDQ_GUIDANCE (mdqd; --guidance-channel): the newest per
    (camera, group), after the calibrations in text and as "guidance" in JSON / YAML */
 typedef struct {
-    char camera[MDQD_STRING_MAX], setup[32], source[32];
-    int group, samples, noise_estimated, plan_stations, plan_visited, next_station;
-    int64_t utime;
+    emit_key key; /* camera, group, utime (emit_table.h) */
+    char setup[32], source[32];
+    int samples, noise_estimated, plan_stations, plan_visited, next_station;
     double sig_rot, sig_trans, noise_rot, noise_trans, axis[3], angle, next[8], next_rot,
         next_trans;
 } guide;
 static guide guides[MAX_ENTRIES];
-static int nguides, nbad_guide;
+static emit_table guide_table = {guides, sizeof guides[0], MAX_ENTRIES, 0};
+static int nbad_guide;
 
 static void guidance_handler(const lcm_recv_buf_t *rb, const char *ch, void *u)
 {
@@ -125,23 +128,14 @@ static void guidance_handler(const lcm_recv_buf_t *rb, const char *ch, void *u)
         nbad_guide++;
         return;
     }
-    int i = 0;
-    while (i < nguides && !(guides[i].group == m.group && !strcmp(guides[i].camera, m.camera))) i++;
-    if (i == nguides && nguides < MAX_ENTRIES && strlen(m.camera) < MDQD_STRING_MAX) {
-        nguides++;
-        guides[i].utime = INT64_MIN;
-    }
-    if (i < nguides && m.utime >= guides[i].utime) {
-        guide *g = &guides[i];
-        snprintf(g->camera, sizeof g->camera, "%s", m.camera);
+    guide *g = emit_table_take(&guide_table, m.camera, m.group, m.utime);
+    if (g) {
         snprintf(g->setup, sizeof g->setup, "%s", m.setup);
         snprintf(g->source, sizeof g->source, "%s", m.next_source);
-        g->group = m.group;
         g->samples = m.samples;
         g->noise_estimated = m.noise_estimated;
         g->noise_rot = m.noise_rotation_rad;
         g->noise_trans = m.noise_translation_mm;
-        g->utime = m.utime;
         g->sig_rot = m.sigma_rotation_rad;
         g->sig_trans = m.sigma_translation_mm;
         memcpy(g->axis, m.rotate_axis, sizeof g->axis);
@@ -170,10 +164,10 @@ static int has_axis(const guide *g)
 
 static void print_guides(void)
 {
-    for (int i = 0; i < nguides; i++) {
+    for (int i = 0; i < guide_table.n; i++) {
         const guide *g = &guides[i];
-        printf("guidance %s (group %d): %d samples, predicted sigma of X now ", g->camera, g->group,
-               g->samples);
+        printf("guidance %s (group %d): %d samples, predicted sigma of X now ", g->key.camera,
+               g->key.group, g->samples);
         if (g->sig_rot < 0) printf("unknown (no refined estimate yet)");
         else
             printf("%.4f deg, %.3f mm (%s noise)", g->sig_rot * 57.29577951308232, g->sig_trans,
@@ -192,6 +186,16 @@ static void print_guides(void)
         mdq_dq_translation(g->next, t);
         mdq_dq_rotation(g->next, q);
         mdq_fs100_q_to_euler_deg(q, e);
+        int four = emit_axis_find(g->key.camera, g->key.group) != NULL; /* emit_axis.h */
+        if (strcmp(g->source, "plan") && four) { /* it can only turn the tool about its axis */
+            printf("\n  next (%s): turn the tool %.0f deg about the rotation axis (%.2f %.2f "
+                   "%.2f) through the board centre -> %.1f %.1f %.1f mm %.2f %.2f %.2f deg; "
+                   "sigma after %.4f deg, %.3f mm\n",
+                   g->source, g->angle * 57.29577951308232, g->axis[0], g->axis[1], g->axis[2],
+                   t[0], t[1], t[2], e[0], e[1], e[2], g->next_rot * 57.29577951308232,
+                   g->next_trans);
+            continue;
+        }
         if (strcmp(g->source, "plan")) {
             printf(
                 "\n  next (%s): rotate %.0f deg about base (%.0f %.0f %.0f) through the board "
@@ -203,8 +207,9 @@ static void print_guides(void)
         printf("\n  next (plan): station %d -> %.1f %.1f %.1f mm %.2f %.2f %.2f deg",
                g->next_station, t[0], t[1], t[2], e[0], e[1], e[2]);
         if (has_axis(g))
-            printf(" (rotate %.0f deg about base (%.2f %.2f %.2f) from the current pose)",
-                   g->angle * 57.29577951308232, g->axis[0], g->axis[1], g->axis[2]);
+            printf(" (%s %.0f deg about %s (%.2f %.2f %.2f) from the current pose)",
+                   four ? "turn the tool" : "rotate", g->angle * 57.29577951308232,
+                   four ? "the rotation axis" : "base", g->axis[0], g->axis[1], g->axis[2]);
         if (g->next_rot >= 0)
             printf("; sigma after %.4f deg, %.3f mm\n", g->next_rot * 57.29577951308232,
                    g->next_trans);
@@ -217,9 +222,9 @@ static void print_guides(void)
 /* "guidance" in JSON (yaml 0) or YAML (1): every guidance_t field, -1 and all-zero as null */
 static void print_guides_struct(FILE *f, int yaml)
 {
-    if (yaml) fputs(nguides ? "guidance:\n" : "guidance: []\n", f);
+    if (yaml) fputs(guide_table.n ? "guidance:\n" : "guidance: []\n", f);
     else fputs("  \"guidance\": [", f);
-    for (int i = 0; i < nguides; i++) {
+    for (int i = 0; i < guide_table.n; i++) {
         const guide *g = &guides[i];
         int nx = has_next(g), ax = nx && has_axis(g), sg = g->sig_rot >= 0,
             ns = nx && g->next_rot >= 0;
@@ -234,13 +239,13 @@ static void print_guides_struct(FILE *f, int yaml)
 #define KEY(name) fprintf(f, "%s%s%s%s: ", sep, kq, name, kq)
         if (yaml) fputs("  - camera: ", f);
         else fputs(i ? ",\n    {\"camera\": " : "\n    {\"camera\": ", f);
-        res_json_string(f, g->camera);
+        res_json_string(f, g->key.camera);
         KEY("group");
-        fprintf(f, "%d", g->group);
+        fprintf(f, "%d", g->key.group);
         KEY("setup");
         res_json_string(f, g->setup);
         KEY("utime");
-        fprintf(f, "%lld", (long long)g->utime);
+        fprintf(f, "%lld", (long long)g->key.utime);
         KEY("samples");
         fprintf(f, "%d", g->samples);
         KEY("sigma_rotation_rad");
@@ -290,7 +295,7 @@ static void print_guides_struct(FILE *f, int yaml)
 #undef KEY
         fputs(yaml ? "\n" : "}", f);
     }
-    if (!yaml) fputs(nguides ? "\n  ],\n" : "],\n", f);
+    if (!yaml) fputs(guide_table.n ? "\n  ],\n" : "],\n", f);
 }
 
 static int usable_status(const char *s)
@@ -376,6 +381,22 @@ static const char *y_name(const entry *e)
     return NULL;
 }
 
+/* A four-axis calibration's calibration_axis_t (emit_axis.h), or NULL (six-axis). */
+static const emit_axis *axis_of(const entry *e)
+{
+    return e ? emit_axis_find(e->camera, e->group) : NULL;
+}
+
+/* Text: the "  four-axis: ..." line of a four-axis calibration; nothing for six-axis. */
+static void print_axis_line(FILE *f, const entry *e)
+{
+    char line[512];
+    const emit_axis *ax = axis_of(e);
+    if (!ax) return;
+    emit_axis_line(ax, line, sizeof line);
+    fprintf(f, "  %s\n", line);
+}
+
 static void print_entry(FILE *f, format fmt, const entry *e, const double dq[8], const char *name,
                         int last)
 {
@@ -400,6 +421,7 @@ static void print_entry(FILE *f, format fmt, const entry *e, const double dq[8],
             else
                 fprintf(f, "  no estimate (%s; see mdqd's --result or mdq-calibrate for why)\n",
                         status);
+            print_axis_line(f, e);
             return;
         }
         fprintf(f,
@@ -413,6 +435,7 @@ static void print_entry(FILE *f, format fmt, const entry *e, const double dq[8],
             fprintf(f, "  sigma: %.3g rad (%.3g deg), %.3g mm\n", e->sigma_rot,
                     e->sigma_rot * 57.29577951308232, e->sigma_trans);
         else if (e) fputs("  sigma: none (no error bars for this estimate)\n", f);
+        print_axis_line(f, e);
         return;
     }
     if (fmt == JSON) {
@@ -450,6 +473,7 @@ static void print_entry(FILE *f, format fmt, const entry *e, const double dq[8],
             fputs(", \"sigma_translation_mm\": ", f);
             if (sg) res_json_number(f, e->sigma_trans);
             else fputs("null", f);
+            if (axis_of(e)) emit_axis_write_members(f, axis_of(e), 0, "     ");
         }
         fputs(last ? "}\n" : "},\n", f);
         return;
@@ -462,6 +486,7 @@ static void print_entry(FILE *f, format fmt, const entry *e, const double dq[8],
     if (!use) {
         fputs("    dual_quaternion: null\n    translation_mm: null\n", f);
         if (e) fputs("    sigma_rotation_rad: null\n    sigma_translation_mm: null\n", f);
+        if (axis_of(e)) emit_axis_write_members(f, axis_of(e), 1, "    ");
         return;
     }
     fprintf(f, "    dual_quaternion: [%.17g, %.17g, %.17g, %.17g, %.17g, %.17g, %.17g, %.17g]\n",
@@ -474,6 +499,7 @@ static void print_entry(FILE *f, format fmt, const entry *e, const double dq[8],
         fprintf(f, "    sigma_rotation_rad: %.17g\n    sigma_translation_mm: %.17g\n", e->sigma_rot,
                 e->sigma_trans);
     else if (e) fputs("    sigma_rotation_rad: null\n    sigma_translation_mm: null\n", f);
+    if (axis_of(e)) emit_axis_write_members(f, axis_of(e), 1, "    ");
 }
 
 /* --csv: fs100_pose_t -> one robot CSV row each (mdq-calibrate --robot's input) */
@@ -541,6 +567,11 @@ static int print_formatted(res_fmt f, const char *parent, const char *child, int
         if (e->sigma_rot >= 0) {
             r.sigma_rotation_rad = e->sigma_rot;
             r.sigma_translation_mm = e->sigma_trans;
+        }
+        char four[512]; /* four-axis: the axis and what fixed the height (emit_axis.h) */
+        if (axis_of(e)) {
+            emit_axis_line(axis_of(e), four, sizeof four);
+            r.note = four;
         }
         if (res_fmt_string(f, &r, &text, why, sizeof why) != 0) {
             fprintf(stderr, "mdq-emit: camera %s: %s\n", e->camera, why);
@@ -789,6 +820,7 @@ static void receive(lcm_t *lcm, const emit_args *a, int is_file)
     if (!a->csv_path && strcmp(a->guidance_channel, a->channel))
         lcm_subscribe(lcm, a->guidance_channel, guidance_handler, NULL);
     if (!a->csv_path) emit_drift_subscribe(lcm); /* MDQ_DRIFT (emit_drift.h) */
+    if (!a->csv_path) emit_axis_subscribe(lcm);  /* MDQ_CALIBRATION_AXIS (emit_axis.h) */
     struct sigaction sa;
     memset(&sa, 0, sizeof sa);
     sa.sa_handler = on_signal;
@@ -893,7 +925,7 @@ static int print_results(const emit_args *a)
         return nout > 0 ? 0 : 1;
     }
     print_calibrations(fmt, ncal);
-    if (fmt == TEXT && nguides) {
+    if (fmt == TEXT && guide_table.n) {
         fputs("\n", stdout);
         print_guides();
     }
@@ -913,6 +945,8 @@ static int print_results(const emit_args *a)
     if (nbad) fprintf(stderr, "mdq-emit: %d bad messages dropped\n", nbad);
     if (nbad_guide) fprintf(stderr, "mdq-emit: %d bad guidance messages dropped\n", nbad_guide);
     if (nbad_session) fprintf(stderr, "mdq-emit: %d bad session messages dropped\n", nbad_session);
+    if (emit_axis_nbad())
+        fprintf(stderr, "mdq-emit: %d bad calibration_axis_t messages dropped\n", emit_axis_nbad());
     int nuse = 0;
     for (int i = 0; i < nentries; i++) nuse += is_camera(&entries[i]) && entries[i].usable;
     if (nuse == 0) {
