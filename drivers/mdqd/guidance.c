@@ -3,7 +3,13 @@
    refined estimate, over the stored samples) and the best next station, with the sigma after
    it: among the plan's stations not yet visited when the calibration has a plan (mdqd --plan,
    plan: in the config), else among rotations of the current robot pose about the board
-   centre. */
+   centre.
+   Four-axis calibrations (config dof: 4 or detected: the judge's four-axis solve) can only
+   turn the tool about their one rotation axis: the candidates around the current pose are
+   rotations about that axis through the board centre (x, y, z and the tool angle about that
+   axis change, nothing else), plan stations that need a rotation about another axis are passed
+   over, and the information model holds the unobservable length as measured
+   (GUIDE_4DOF_GAUGE_MM), so the sigmas are those of the observable part. */
 #define _POSIX_C_SOURCE 200809L
 #include "calib.h"
 
@@ -20,6 +26,7 @@
 #define GUIDE_NOISE_MM 0.05
 #define GUIDE_MARGIN_PX 20.0
 #define GUIDE_PI 3.14159265358979323846
+#define GUIDE_4DOF_GAUGE_MM 0.01 /* four-axis: the measured length's sigma in the model */
 
 /* the board centre (mm) in the board frame; the origin for a camera without a board */
 static void board_centre(const mdqd_camera *cam, double c[3])
@@ -70,6 +77,29 @@ static int in_view(const mdqd_camera *cam, const double C[8])
             px[k][1] > cam->K.height - GUIDE_MARGIN_PX)
             return 0;
     return 1;
+}
+
+/* Four-axis: 1 with the rotation axis (robot base frame) in a when calibration c's judge ran
+   the four-axis solve (config dof: 4, or every rotation about one axis), else 0. */
+static int four_axis(const mdqd_calib *c, double a[3])
+{
+    if (!c->judged || !c->j.four_axis || c->j.refine_status != MDQ_OK) return 0;
+    memcpy(a, c->j.rr.rotation_axis, sizeof(double) * 3);
+    return a[0] * a[0] + a[1] * a[1] + a[2] * a[2] > 0.5;
+}
+
+/* Four-axis: the unobservable length as a measurement of sigma GUIDE_4DOF_GAUGE_MM in I's
+   rho_x block (X = X exp(xi): t_X moves by R_X rho_x), along v = R_X^T d; d is the rotation
+   axis (eye-to-hand, base frame) or the tool axis (eye-in-hand, ee frame). */
+static void gauge_4dof(const mdqd_calib *c, const double X[8], double *I)
+{
+    double q[4], qc[4], v[3], w = 1.0 / (GUIDE_4DOF_GAUGE_MM * GUIDE_4DOF_GAUGE_MM);
+    const double *d = c->setup == MDQ_EYE_IN_HAND ? c->j.tool_axis : c->j.rr.rotation_axis;
+    mdq_dq_rotation(X, q);
+    mdq_q_conj(q, qc);
+    mdq_q_rotate(qc, d, v);
+    for (int i = 0; i < 3; i++)
+        for (int k = 0; k < 3; k++) I[MDQ_PLAN_NP * (3 + i) + 3 + k] += w * v[i] * v[k];
 }
 
 /* ------------------------------------------------------------- the plan ---- */
@@ -129,6 +159,21 @@ static void rotation_to(const double E[8], const double S[8], double axis[3], do
     }
 }
 
+/* Four-axis: 1 when the rotation from the current pose E to the station S is about the
+   axis a (its part about any other axis within the plan's visit tolerance in degrees). */
+static int about_axis(const mdqd_cal *d, const double E[8], const double S[8], const double a[3])
+{
+    double axis[3], angle,
+        tol_deg = d->core->cfg.plan_tol_deg > 0 ? d->core->cfg.plan_tol_deg : MDQD_PLAN_TOL_DEG;
+    rotation_to(E, S, axis, &angle);
+    if (angle == 0) return 1;
+    double v[3] = {axis[0] * sin(angle / 2), axis[1] * sin(angle / 2), axis[2] * sin(angle / 2)};
+    double along = v[0] * a[0] + v[1] * a[1] + v[2] * a[2], off2 = 0;
+    for (int i = 0; i < 3; i++) off2 += (v[i] - along * a[i]) * (v[i] - along * a[i]);
+    /* the swing (the rotation left after the twist about a) is 2 asin of |v's part off a| */
+    return 2 * asin(fmin(1.0, sqrt(off2))) * 180.0 / GUIDE_PI <= tol_deg;
+}
+
 /* The message's fields before any station is picked: no sigma, no next station, the
    noise the calibration estimated (else the defaults). */
 static void guidance_init(const mdqd_cal *d, int k, int64_t utime, mdq_guidance_t *m)
@@ -166,6 +211,8 @@ static int sigma_now(const mdqd_calib *c, mdq_guidance_t *m, double I[MDQ_PLAN_N
     for (int32_t i = 0; i < c->rbuf.n; i++)
         mdq_plan_info_add(c->rbuf.samples[i].T_cam_target, m->noise_rotation_rad,
                           m->noise_translation_mm, I);
+    double a[3];
+    if (four_axis(c, a)) gauge_4dof(c, c->rres.X, I);
     if (mdq_plan_x_sigma(I, &now) != MDQ_OK) return 0;
     m->sigma_rotation_rad = now.sigma_rotation_rad;
     m->sigma_translation_mm = now.sigma_translation;
@@ -192,10 +239,15 @@ static void pick_plan(const mdqd_cal *d, int k, int have_now, const double *I, m
 {
     const mdqd_calib *c = &d->calib[k];
     const mdqd_camera *cam = &d->core->cameras[c->camera];
-    double best = -HUGE_VAL;
-    int pick = -1, first = -1;
+    double best = -HUGE_VAL, a[3];
+    int pick = -1, first = -1, four = four_axis(c, a) && d->core->have_latest[c->group];
+    int passed = 0; /* four-axis: stations it cannot reach from the current pose */
     for (int i = 0; i < c->plan_n; i++) {
         if (d->plan_done[k][i]) continue;
+        if (four && !about_axis(d, d->core->latest[c->group], d->plan[k][i], a)) {
+            passed++;
+            continue;
+        }
         if (first < 0) first = i;
         if (!have_now) break;
         double C[8];
@@ -208,7 +260,7 @@ static void pick_plan(const mdqd_cal *d, int k, int have_now, const double *I, m
     }
     if (pick < 0) pick = first;
     if (pick < 0) {
-        m->next_source = (char *)"plan-complete";
+        m->next_source = (char *)(passed ? "none" : "plan-complete");
         return;
     }
     m->next_source = (char *)"plan";
@@ -235,13 +287,15 @@ static void pick_around(const mdqd_cal *d, int k, const double E[8], const doubl
     mdq_dq_translation(EY, tb);
     mdq_q_rotate(qb, cb, p);
     for (int a = 0; a < 3; a++) p[a] += tb[a];
-    double best = -HUGE_VAL;
+    double best = -HUGE_VAL, a4[3];
     static const double angles_deg[4] = {-30, -15, 15, 30};
-    for (int ax = 0; ax < 3; ax++)
+    int four = four_axis(c, a4); /* four-axis: about its rotation axis only */
+    for (int ax = 0; ax < (four ? 1 : 3); ax++)
         for (int s = 0; s < 4; s++) {
             /* E' = T(p) R T(-p) E: rotate the flange about the board centre */
             double axis[3] = {0, 0, 0}, q[4], pr[3], T[8], Ec[8], C[8];
             axis[ax] = 1;
+            if (four) memcpy(axis, a4, sizeof axis);
             double ang = angles_deg[s] * GUIDE_PI / 180.0;
             mdq_q_from_axis_angle(axis, ang, q);
             mdq_q_rotate(q, p, pr);
