@@ -66,3 +66,9 @@ add_test(NAME test_sim_robot
 add_test(NAME test_mdqd_4dof
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_mdqd_4dof.sh ${CMAKE_BINARY_DIR}/bin
                  ${CMAKE_SOURCE_DIR}/examples)
+# Four-axis, beside calibration_t: calibration_axis_t (the axis, what fixed the height) read
+# back by mdq-emit in every format, guidance turning the tool about that axis only; a six-axis
+# log publishes none.
+add_test(NAME test_mdqd_4dof_axis
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_mdqd_4dof_axis.sh ${CMAKE_BINARY_DIR}/bin
+                 ${CMAKE_SOURCE_DIR}/examples)
