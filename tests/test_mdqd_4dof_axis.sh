@@ -53,6 +53,37 @@ grep -q MDQ_CALIBRATION_AXIS "$T/fixed.out.lcmlog" || fail "no MDQ_CALIBRATION_A
 if grep -q MDQ_CALIBRATION_AXIS "$T/six.out.lcmlog"; then fail "six-axis log has calibration_axis_t"; fi
 if grep -q 'four-axis' "$T/six.emit.txt" "$T/six.emit.yaml"; then fail "six-axis: four-axis line"; fi
 
+# A plan on the four-axis cell: from the last robot pose, stations turned 20 deg about base x
+# (unreachable), about the rotation axis (reachable), about base y (unreachable): guidance
+# names the reachable one; a plan of unreachable stations only: no next station ("none").
+"$BIN/mdq-emit" --csv "$T/robot.csv" --group 1 "$T/sim.lcmlog" 2>/dev/null
+python3 - "$T" <<'PY' || fail "plan stations not written"
+import csv, json, math, sys
+T = sys.argv[1]
+a = json.load(open(T + '/truth.json'))['rotation_axis']
+last = list(csv.DictReader(open(T + '/robot.csv')))[-1]
+t = [float(last['robot_' + k]) for k in 'xyz']
+q = [float(last['robot_q' + k]) for k in 'wxyz']
+def qmul(p, r):
+    return [p[0]*r[0]-p[1]*r[1]-p[2]*r[2]-p[3]*r[3], p[0]*r[1]+p[1]*r[0]+p[2]*r[3]-p[3]*r[2],
+            p[0]*r[2]-p[1]*r[3]+p[2]*r[0]+p[3]*r[1], p[0]*r[3]+p[1]*r[2]-p[2]*r[1]+p[3]*r[0]]
+def turned(axis, deg):  # base-frame rotation of the tool about axis at its own position
+    h = math.radians(deg) / 2
+    return qmul([math.cos(h)] + [math.sin(h) * x for x in axis], q)
+def write(name, rows):
+    with open(T + '/' + name, 'w') as f:
+        f.write('station,robot_x,robot_y,robot_z,robot_qw,robot_qx,robot_qy,robot_qz\n')
+        for n, r in rows:
+            f.write('%d,%.3f,%.3f,%.3f,%.12f,%.12f,%.12f,%.12f\n' % tuple([n] + t + r))
+write('plan.csv', [(1, turned([1, 0, 0], 20)), (2, turned(a, 20)), (3, turned([0, 1, 0], 20))])
+write('plan_off.csv', [(1, turned([1, 0, 0], 20)), (3, turned([0, 1, 0], 20))])
+PY
+for p in plan plan_off; do
+    "$BIN/mdqd" --lcm-url "file://$T/sim.lcmlog?speed=0" --config "$T/fixed.yaml" --quiet \
+        --plan "ca_1:1=$T/$p.csv" --publish-url "file://$T/$p.out.lcmlog?mode=w" 2>/dev/null || true
+    "$BIN/mdq-emit" --json "$T/$p.out.lcmlog" >"$T/$p.emit.json" 2>/dev/null || true
+done
+
 python3 - "$T" "$X1" <<'PY' || fail "four-axis members / guidance"
 import json, math, sys
 T, x1 = sys.argv[1], float(sys.argv[2])
@@ -88,6 +119,16 @@ for name in ('partial', 'fixed'):
               g['sigma_translation_mm']),
               g['next_source'] == 'around-current' and ax is not None and deg(ax, axis) < 0.05 and
               0 < g['sigma_translation_mm'] < 2.0)
+for p, want in (('plan', 2), ('plan_off', None)):
+    g = [g for g in json.load(open('%s/%s.emit.json' % (T, p)))['guidance'] if g['camera'] == 'ca_1'][0]
+    ax = g['rotate_axis']
+    if want:
+        check('%s: next station %s (want %d), turn about %s' % (p, g['next_station'], want, ax),
+              g['next_source'] == 'plan' and g['next_station'] == want and ax is not None and
+              deg(ax, axis) < 0.05)
+    else:
+        check('%s: no reachable station left: %s' % (p, g['next_source']),
+              g['next_source'] == 'none' and g['next_station'] is None and ax is None)
 r = json.load(open(T + '/six.emit.json'))
 check('six-axis: no four-axis member', all('dof' not in c and 'rotation_axis' not in c
                                            for c in r['calibrations']) and r['calibrations'])
