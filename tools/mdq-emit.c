@@ -14,6 +14,8 @@
  * text ("session 3 (started 2026-12-12 10:31, 24 samples resumed from the journal)", local
  * time) and as "session" in JSON / YAML (null for logs without one: no journal, older mdqd).
  * --watch (a live view) and the status_t report of --channel MDQ_STATUS: tools/emit_watch.h.
+ * A four-axis calibration's calibration_axis_t (MDQ_CALIBRATION_AXIS) adds its rotation axis
+ * and what fixed its height to every format (tools/emit_axis.h).
  * --format json|yaml|text is --json / --yaml / the text; --format ros2|easy_handeye|
  * easy_handeye2|urdf|fs100|matrix prints each usable camera's X through
  * drivers/result/format.h (the formatter mdq-calibrate uses).
