@@ -4,6 +4,8 @@
  * tested under tmux by test_emit_watch.sh. The .c is included for its static functions. */
 #include "../tools/emit_watch.c"
 
+#include <mdq_calibration_axis_t.h>
+
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -290,6 +292,40 @@ static void test_guidance_message(void **state)
     assert_int_equal(e->have_axis, 0);
 }
 
+/* a four-axis calibration: --watch shows its calibration_axis_t under its row */
+static void test_four_axis_line(void **state)
+{
+    (void)state;
+    unsigned char buf[2048];
+    lcm_recv_buf_t rb;
+    memset(&rb, 0, sizeof rb);
+    rb.data = buf;
+    rb.data_size = (uint32_t)enc_cal(buf, sizeof buf, 10, "cam_4", 1, "ok", 9, 0.001, 1);
+    on_message(&rb, "MDQ_CALIBRATION", NULL);
+    build_frame("MDQ_CALIBRATION", 0);
+    assert_false(frame_has("four-axis"));
+    mdq_calibration_axis_t m;
+    memset(&m, 0, sizeof m);
+    m.utime = 10;
+    m.camera = (char *)"cam_4";
+    m.group = 1;
+    m.setup = (char *)"eye-to-hand";
+    m.dof = 4;
+    m.solved = 1;
+    m.rotation_axis[2] = 1;
+    m.rotation_axis_sigma_rad = -1;
+    m.unobservable = m.fixed_component = (char *)"X translation along rotation_axis";
+    m.fixed_by = (char *)"fix-axis";
+    m.x_axis_component_mm = m.fixed_value_mm = 842;
+    int len = mdq_calibration_axis_t_encoded_size(&m);
+    assert_true(len <= (int)sizeof buf);
+    assert_int_equal(mdq_calibration_axis_t_encode(buf, 0, len, &m), len);
+    assert_int_equal(emit_axis_take(buf, len), 1);
+    build_frame("MDQ_CALIBRATION", 0);
+    assert_true(frame_has("  four-axis: rotation axis [0.0000 0.0000 1.0000] (base frame); X "
+                          "translation along rotation_axis 842.000 mm, fixed by fix-axis"));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -299,6 +335,7 @@ int main(void)
         cmocka_unit_test(test_usable_without_pose_is_bad),
         cmocka_unit_test(test_guidance_hook),
         cmocka_unit_test(test_guidance_message),
+        cmocka_unit_test(test_four_axis_line),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

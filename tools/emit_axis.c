@@ -28,14 +28,12 @@ static int plausible(const mdq_calibration_axis_t *m)
     return res_json_all_finite(a, 3) && fabs(a[0] * a[0] + a[1] * a[1] + a[2] * a[2] - 1) < 1e-6;
 }
 
-static void handler(const lcm_recv_buf_t *rb, const char *ch, void *u)
+int emit_axis_take(const void *buf, int len)
 {
-    (void)ch;
-    (void)u;
     mdq_calibration_axis_t m;
-    if (mdq_calibration_axis_t_decode(rb->data, 0, (int)rb->data_size, &m) != (int)rb->data_size) {
+    if (len <= 0 || mdq_calibration_axis_t_decode(buf, 0, len, &m) != len) {
         nbad_axis++;
-        return;
+        return 0;
     }
     int ok = plausible(&m);
     emit_axis *e = ok ? emit_table_take(&table, m.camera, m.group, m.utime) : NULL;
@@ -57,6 +55,14 @@ static void handler(const lcm_recv_buf_t *rb, const char *ch, void *u)
         e->touch_disagreement_sigma_mm = m.touch_disagreement_sigma_mm;
     }
     mdq_calibration_axis_t_decode_cleanup(&m);
+    return ok;
+}
+
+static void handler(const lcm_recv_buf_t *rb, const char *ch, void *u)
+{
+    (void)ch;
+    (void)u;
+    emit_axis_take(rb->data, (int)rb->data_size);
 }
 
 void emit_axis_subscribe(lcm_t *lcm)

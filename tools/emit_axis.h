@@ -23,8 +23,11 @@ typedef struct {
     double touch_disagreement_mm, touch_disagreement_sigma_mm; /* -1: no touch */
 } emit_axis;
 
-/* Subscribe to MDQ_CALIBRATION_AXIS on lcm. */
+/* Subscribe to MDQ_CALIBRATION_AXIS on lcm (each message through emit_axis_take). */
 void emit_axis_subscribe(lcm_t *lcm);
+/* One encoded calibration_axis_t: 1 taken (or older than its calibration's row: ignored), 0
+   bad (counted in emit_axis_nbad). */
+int emit_axis_take(const void *buf, int len);
 /* The entry of (camera, group), or NULL (six-axis, or none received). */
 const emit_axis *emit_axis_find(const char *camera, int group);
 /* Messages dropped as bad (undecodable, dof not 4, a solved axis not unit). */
