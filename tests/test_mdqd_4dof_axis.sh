@@ -49,6 +49,13 @@ grep -q 'fixed_by: "fix-axis"' "$T/fixed.emit.yaml" && grep -q '^    dof: 4$' "$
     fail "yaml: no four-axis members"
 grep -q '^# mdq-emit camera ca_1 .*four-axis: rotation axis .*fixed by fix-axis' "$T/fixed.emit.ros2" ||
     fail "--format ros2: no four-axis note"
+for f in easy_handeye easy_handeye2 urdf fs100 matrix; do # the note in every other format too
+    "$BIN/mdq-emit" --format $f "$T/fixed.out.lcmlog" 2>/dev/null |
+        grep -q 'four-axis: rotation axis .*fixed by fix-axis' || fail "--format $f: no four-axis note"
+    if "$BIN/mdq-emit" --format $f "$T/six.out.lcmlog" 2>/dev/null | grep -q 'four-axis'; then
+        fail "--format $f: a four-axis note on six-axis data"
+    fi
+done
 grep -q MDQ_CALIBRATION_AXIS "$T/fixed.out.lcmlog" || fail "no MDQ_CALIBRATION_AXIS in the log"
 if grep -q MDQ_CALIBRATION_AXIS "$T/six.out.lcmlog"; then fail "six-axis log has calibration_axis_t"; fi
 if grep -q 'four-axis' "$T/six.emit.txt" "$T/six.emit.yaml"; then fail "six-axis: four-axis line"; fi
