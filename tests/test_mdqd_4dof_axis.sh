@@ -6,7 +6,8 @@
 # component = the fix; --yaml, text and --format ros2 carry the same), and the guidance of a
 # four-axis cell only turns the tool about its rotation axis (never about base x / y) with
 # the observable part's sigma. A six-axis log publishes no calibration_axis_t and prints no
-# four-axis member or line.
+# four-axis member or line. An eye-in-hand cell with touch_mm (scripts/gen-four-axis) publishes
+# fixed_by "touch" and its check.
 #   test_mdqd_4dof_axis.sh BIN_DIR EXAMPLES_DIR
 set -eu
 BIN=$1 EX=$2
@@ -91,6 +92,16 @@ for p in plan plan_off; do
     "$BIN/mdq-emit" --json "$T/$p.out.lcmlog" >"$T/$p.emit.json" 2>/dev/null || true
 done
 
+# Eye-in-hand with a touch (scripts/gen-four-axis streams through tests/make_pose_log): the
+# touch fixes the height, its check is published, the guidance turns about the axis.
+"$EX/../scripts/gen-four-axis" --setup eye-in-hand --n 20 --seed 4 --streams "$T" \
+    --truth "$T/eih_truth.json" >/dev/null
+"$BIN/make_pose_log" "$T/robot.csv" "$T/cam.csv" cam1 1 "$T/eih.lcmlog" >/dev/null
+printf '%%YAML:1.0\n---\npairing: settle\ncameras:\n  - name: cam1\n    group: 1\n    setup: eye-in-hand\n    dof: 4\n    touch_mm: [420.3, 35, -310]\n' >"$T/eih.yaml"
+"$BIN/mdqd" --config "$T/eih.yaml" --lcm-url "file://$T/eih.lcmlog?speed=0" --quiet \
+    --publish-url "file://$T/eih.out.lcmlog?mode=w" 2>/dev/null || true
+"$BIN/mdq-emit" --json "$T/eih.out.lcmlog" >"$T/eih.emit.json" 2>/dev/null || true
+
 python3 - "$T" "$X1" <<'PY' || fail "four-axis members / guidance"
 import json, math, sys
 T, x1 = sys.argv[1], float(sys.argv[2])
@@ -136,6 +147,21 @@ for p, want in (('plan', 2), ('plan_off', None)):
     else:
         check('%s: no reachable station left: %s' % (p, g['next_source']),
               g['next_source'] == 'none' and g['next_station'] is None and ax is None)
+r = json.load(open(T + '/eih.emit.json'))
+c, g = r['calibrations'][0], r['guidance'][0]
+tr = json.load(open(T + '/eih_truth.json'))
+check('eye-in-hand touch: %s, fixed_by %s, Y along the axis %s, check %.3f of sigma %.3f mm, '
+      'X along the tool axis %.3f (truth %.3f)' % (c['status'], c['fixed_by'], c['fixed_value_mm'],
+      c['touch_disagreement_mm'], c['touch_disagreement_sigma_mm'], c['x_axis_component_mm'],
+      tr['x_axis_component_mm']),
+      c['status'] == 'ok' and c['fixed_by'] == 'touch' and
+      c['fixed_component'] == 'Y translation along rotation_axis' and c['fixed_value_mm'] == -310 and
+      c['fixed_sigma_mm'] == 0.5 and 0 <= c['touch_disagreement_mm'] < 3 * c['touch_disagreement_sigma_mm'] and
+      abs(c['x_axis_component_mm'] - tr['x_axis_component_mm']) < 3 * c['sigma_translation_mm'] and
+      deg(c['tool_axis'], tr['tool_axis']) < 0.05)
+check('eye-in-hand guidance: %s about %s' % (g['next_source'], g['rotate_axis']),
+      g['next_source'] == 'around-current' and deg(g['rotate_axis'], tr['rotation_axis']) < 0.05 and
+      0 < g['sigma_translation_mm'] < 2.0)
 r = json.load(open(T + '/six.emit.json'))
 check('six-axis: no four-axis member', all('dof' not in c and 'rotation_axis' not in c
                                            for c in r['calibrations']) and r['calibrations'])
