@@ -159,9 +159,10 @@ check('eye-in-hand touch: %s, fixed_by %s, Y along the axis %s, check %.3f of si
       c['fixed_sigma_mm'] == 0.5 and 0 <= c['touch_disagreement_mm'] < 3 * c['touch_disagreement_sigma_mm'] and
       abs(c['x_axis_component_mm'] - tr['x_axis_component_mm']) < 3 * c['sigma_translation_mm'] and
       deg(c['tool_axis'], tr['tool_axis']) < 0.05)
-check('eye-in-hand guidance: %s about %s' % (g['next_source'], g['rotate_axis']),
+check('eye-in-hand guidance: %s about %s, sigma %.3f mm (the 0.5 mm touch in it; X %.3f)' % (
+      g['next_source'], g['rotate_axis'], g['sigma_translation_mm'], c['sigma_translation_mm']),
       g['next_source'] == 'around-current' and deg(g['rotate_axis'], tr['rotation_axis']) < 0.05 and
-      0 < g['sigma_translation_mm'] < 2.0)
+      0.5 <= g['sigma_translation_mm'] < 0.6)
 r = json.load(open(T + '/six.emit.json'))
 check('six-axis: no four-axis member', all('dof' not in c and 'rotation_axis' not in c
                                            for c in r['calibrations']) and r['calibrations'])

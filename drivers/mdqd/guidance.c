@@ -8,8 +8,9 @@
    turn the tool about their one rotation axis: the candidates around the current pose are
    rotations about that axis through the board centre (x, y, z and the tool angle about that
    axis change, nothing else), plan stations that need a rotation about another axis are passed
-   over, and the information model holds the unobservable length as measured
-   (GUIDE_4DOF_GAUGE_MM), so the sigmas are those of the observable part. */
+   over, and the information model holds the unobservable length as measured (the configured
+   measurement's sigma, at least GUIDE_4DOF_GAUGE_MM; that floor without one), so the sigmas
+   are those of the observable part plus the measurement's. */
 #define _POSIX_C_SOURCE 200809L
 #include "calib.h"
 
@@ -26,7 +27,7 @@
 #define GUIDE_NOISE_MM 0.05
 #define GUIDE_MARGIN_PX 20.0
 #define GUIDE_PI 3.14159265358979323846
-#define GUIDE_4DOF_GAUGE_MM 0.01 /* four-axis: the measured length's sigma in the model */
+#define GUIDE_4DOF_GAUGE_MM 0.01 /* four-axis: the measured length's least sigma in the model */
 
 /* the board centre (mm) in the board frame; the origin for a camera without a board */
 static void board_centre(const mdqd_camera *cam, double c[3])
@@ -88,12 +89,26 @@ static int four_axis(const mdqd_calib *c, double a[3])
     return a[0] * a[0] + a[1] * a[1] + a[2] * a[2] > 0.5;
 }
 
-/* Four-axis: the unobservable length as a measurement of sigma GUIDE_4DOF_GAUGE_MM in I's
+/* Four-axis: the sigma (mm) of the measurement configured for calibration c (fix_axis_sigma_mm,
+   touch_sigma_mm), at least GUIDE_4DOF_GAUGE_MM; that floor when none is configured. */
+static double gauge_sigma_mm(const mdqd_cal *d, const mdqd_calib *c)
+{
+    const mdqd_config *cfg = &d->core->cfg;
+    double s = 0.0;
+    for (int i = 0; i < cfg->ncameras; i++)
+        if (cfg->cameras[i].group == c->group &&
+            strcmp(cfg->cameras[i].name, d->core->cameras[c->camera].name) == 0 &&
+            cfg->cameras[i].gauge.fix != MDQ_REFINE_FIX_NONE)
+            s = cfg->cameras[i].gauge.sigma;
+    return s > GUIDE_4DOF_GAUGE_MM ? s : GUIDE_4DOF_GAUGE_MM;
+}
+
+/* Four-axis: the unobservable length as a measurement of sigma sigma_mm in I's
    rho_x block (X = X exp(xi): t_X moves by R_X rho_x), along v = R_X^T d; d is the rotation
    axis (eye-to-hand, base frame) or the tool axis (eye-in-hand, ee frame). */
-static void gauge_4dof(const mdqd_calib *c, const double X[8], double *I)
+static void gauge_4dof(const mdqd_calib *c, const double X[8], double sigma_mm, double *I)
 {
-    double q[4], qc[4], v[3], w = 1.0 / (GUIDE_4DOF_GAUGE_MM * GUIDE_4DOF_GAUGE_MM);
+    double q[4], qc[4], v[3], w = 1.0 / (sigma_mm * sigma_mm);
     const double *d = c->setup == MDQ_EYE_IN_HAND ? c->j.tool_axis : c->j.rr.rotation_axis;
     mdq_dq_rotation(X, q);
     mdq_q_conj(q, qc);
@@ -203,7 +218,8 @@ static void guidance_init(const mdqd_cal *d, int k, int64_t utime, mdq_guidance_
 }
 
 /* The information of the stored subset (I) and the sigma it gives now: 1 when known. */
-static int sigma_now(const mdqd_calib *c, mdq_guidance_t *m, double I[MDQ_PLAN_NP * MDQ_PLAN_NP])
+static int sigma_now(const mdqd_cal *d, const mdqd_calib *c, mdq_guidance_t *m,
+                     double I[MDQ_PLAN_NP * MDQ_PLAN_NP])
 {
     mdq_plan_sigma now;
     if (!c->have_refined) return 0;
@@ -212,7 +228,7 @@ static int sigma_now(const mdqd_calib *c, mdq_guidance_t *m, double I[MDQ_PLAN_N
         mdq_plan_info_add(c->rbuf.samples[i].T_cam_target, m->noise_rotation_rad,
                           m->noise_translation_mm, I);
     double a[3];
-    if (four_axis(c, a)) gauge_4dof(c, c->rres.X, I);
+    if (four_axis(c, a)) gauge_4dof(c, c->rres.X, gauge_sigma_mm(d, c), I);
     if (mdq_plan_x_sigma(I, &now) != MDQ_OK) return 0;
     m->sigma_rotation_rad = now.sigma_rotation_rad;
     m->sigma_translation_mm = now.sigma_translation;
@@ -321,7 +337,7 @@ void mdqd_guidance_publish(mdqd_cal *d, int k, int64_t utime)
     mdq_guidance_t m;
     guidance_init(d, k, utime, &m);
     double I[MDQ_PLAN_NP * MDQ_PLAN_NP];
-    int have_now = sigma_now(c, &m, I);
+    int have_now = sigma_now(d, c, &m, I);
     m.plan_stations = c->plan_n;
     m.plan_visited = c->plan_visited;
     if (c->plan_n > 0) pick_plan(d, k, have_now, I, &m);
