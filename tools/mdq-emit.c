@@ -49,9 +49,9 @@
 #define MAX_ENTRIES 64
 
 typedef struct {
-    char camera[MDQD_STRING_MAX], setup[MDQD_STRING_MAX], status[MDQD_STRING_MAX];
-    int group, samples;
-    int64_t utime;
+    emit_key key; /* camera, group, utime (emit_table.h) */
+    char setup[MDQD_STRING_MAX], status[MDQD_STRING_MAX];
+    int samples;
     double dq[8], sigma_rot, sigma_trans, res_rot, res_trans;
     int usable; /* status ok / weak with a unit dq: the transform may be used */
 } entry;
@@ -306,7 +306,8 @@ static int usable_status(const char *s)
 }
 
 static entry entries[MAX_ENTRIES];
-static int nentries, nbad, nmsgs;
+static emit_table entry_table = {entries, sizeof entries[0], MAX_ENTRIES, 0};
+static int nbad, nmsgs;
 static volatile sig_atomic_t stop_flag;
 static time_t last_msg;
 
@@ -334,18 +335,11 @@ static void handler(const lcm_recv_buf_t *rb, const char *ch, void *u)
     int has_pose = res_json_all_finite(m.dq, 8) && mdq_dq_check_unit(m.dq) == MDQ_OK;
     int ok = !usable_status(m.status) || has_pose;
     if (ok) {
-        int i;
-        for (i = 0; i < nentries; i++)
-            if (entries[i].group == m.group && !strcmp(entries[i].camera, m.camera)) break;
-        if (i == nentries && nentries < MAX_ENTRIES) nentries++;
-        if (i < nentries && (entries[i].utime <= m.utime || entries[i].camera[0] == 0)) {
-            entry *e = &entries[i];
-            snprintf(e->camera, sizeof e->camera, "%s", m.camera);
+        entry *e = emit_table_take(&entry_table, m.camera, m.group, m.utime);
+        if (e) {
             snprintf(e->setup, sizeof e->setup, "%s", m.setup);
             snprintf(e->status, sizeof e->status, "%s", m.status);
-            e->group = m.group;
             e->samples = m.samples;
-            e->utime = m.utime;
             memcpy(e->dq, m.dq, sizeof e->dq);
             e->usable = usable_status(m.status) && has_pose;
             e->sigma_rot = m.sigma_rotation_rad;
@@ -386,7 +380,7 @@ static const char *y_name(const entry *e)
 /* A four-axis calibration's calibration_axis_t (emit_axis.h), or NULL (six-axis). */
 static const emit_axis *axis_of(const entry *e)
 {
-    return e ? emit_axis_find(e->camera, e->group) : NULL;
+    return e ? emit_axis_find(e->key.camera, e->key.group) : NULL;
 }
 
 /* Text: the "  four-axis: ..." line of a four-axis calibration; nothing for six-axis. */
@@ -410,7 +404,7 @@ static void print_entry(FILE *f, format fmt, const entry *e, const double dq[8],
     mdq_dq_canonical(dq, c);
     mdq_dq_translation(c, t);
     if (fmt == TEXT) {
-        fprintf(f, "%s (group %d, %s): %s, %d samples\n", name, e ? e->group : 0,
+        fprintf(f, "%s (group %d, %s): %s, %d samples\n", name, e ? e->key.group : 0,
                 e ? e->setup : "camera-to-camera", status, e ? e->samples : 0);
         if (!use) {
             if (!strcmp(status, "too-few"))
@@ -443,7 +437,7 @@ static void print_entry(FILE *f, format fmt, const entry *e, const double dq[8],
     if (fmt == JSON) {
         fputs("    {\"camera\": ", f);
         res_json_string(f, name);
-        fprintf(f, ", \"group\": %d, \"setup\": ", e ? e->group : 0);
+        fprintf(f, ", \"group\": %d, \"setup\": ", e ? e->key.group : 0);
         res_json_string(f, e ? e->setup : "camera-to-camera");
         fputs(", \"transform\": ", f);
         res_json_string(f, tr);
@@ -483,8 +477,8 @@ static void print_entry(FILE *f, format fmt, const entry *e, const double dq[8],
     fprintf(f,
             "  - camera: \"%s\"\n    group: %d\n    setup: %s\n    transform: %s\n"
             "    Y_transform: %s\n    status: %s\n    samples: %d\n",
-            name, e ? e->group : 0, e ? e->setup : "camera-to-camera", tr, yn ? yn : "null", status,
-            e ? e->samples : 0);
+            name, e ? e->key.group : 0, e ? e->setup : "camera-to-camera", tr, yn ? yn : "null",
+            status, e ? e->samples : 0);
     if (!use) {
         fputs("    dual_quaternion: null\n    translation_mm: null\n", f);
         if (e) fputs("    sigma_rotation_rad: null\n    sigma_translation_mm: null\n", f);
@@ -538,7 +532,7 @@ static void pose_handler(const lcm_recv_buf_t *rbuf, const char *chan, void *use
 static int print_formatted(res_fmt f, const char *parent, const char *child, int units_out_m)
 {
     int ncam = 0, nout = 0;
-    for (int i = 0; i < nentries; i++) ncam += is_camera(&entries[i]);
+    for (int i = 0; i < entry_table.n; i++) ncam += is_camera(&entries[i]);
     if (child && ncam > 1) {
         fprintf(stderr,
                 "mdq-emit: --child-frame names one camera's frame but %d cameras have a "
@@ -546,25 +540,25 @@ static int print_formatted(res_fmt f, const char *parent, const char *child, int
                 ncam);
         return -1;
     }
-    for (int i = 0; i < nentries; i++) {
+    for (int i = 0; i < entry_table.n; i++) {
         const entry *e = &entries[i];
         mdq_setup setup;
         char why[300], *text = NULL, src[MDQD_STRING_MAX + 32];
         if (!is_camera(e) || mdq_setup_parse(e->setup, &setup) != MDQ_OK) continue;
         if (!e->usable) {
-            fprintf(stderr, "mdq-emit: camera %s: status %s: no --format %s output\n", e->camera,
-                    e->status, res_fmt_name(f));
+            fprintf(stderr, "mdq-emit: camera %s: status %s: no --format %s output\n",
+                    e->key.camera, e->status, res_fmt_name(f));
             continue;
         }
         res_fmt_result r;
         res_fmt_result_init(&r, setup, e->dq);
         if (parent) r.parent_frame = parent;
-        r.child_frame = child ? child : ncam > 1 ? e->camera : r.child_frame;
+        r.child_frame = child ? child : ncam > 1 ? e->key.camera : r.child_frame;
         r.units_out_m = units_out_m;
         r.status = e->status;
         r.samples = e->samples;
-        snprintf(src, sizeof src, "mdq-emit camera %.*s group %d", MDQD_STRING_MAX - 1, e->camera,
-                 e->group);
+        snprintf(src, sizeof src, "mdq-emit camera %.*s group %d", MDQD_STRING_MAX - 1,
+                 e->key.camera, e->key.group);
         r.source = src;
         if (e->sigma_rot >= 0) {
             r.sigma_rotation_rad = e->sigma_rot;
@@ -576,7 +570,7 @@ static int print_formatted(res_fmt f, const char *parent, const char *child, int
             r.note = four;
         }
         if (res_fmt_string(f, &r, &text, why, sizeof why) != 0) {
-            fprintf(stderr, "mdq-emit: camera %s: %s\n", e->camera, why);
+            fprintf(stderr, "mdq-emit: camera %s: %s\n", e->key.camera, why);
             continue;
         }
         if (nout++)
@@ -860,14 +854,14 @@ static int finish_csv(const char *path)
 static void find_cam_to_cam(double c2c[8], char *name, size_t n)
 {
     name[0] = 0;
-    for (int a = 0; a < nentries && !name[0]; a++)
-        for (int b = a + 1; b < nentries && !name[0]; b++) {
+    for (int a = 0; a < entry_table.n && !name[0]; a++)
+        for (int b = a + 1; b < entry_table.n && !name[0]; b++) {
             const entry *ea = &entries[a], *eb = &entries[b];
             if (!strcmp(ea->setup, "eye-to-hand") && !strcmp(eb->setup, "eye-to-hand") &&
-                ea->usable && eb->usable && strcmp(ea->camera, eb->camera) &&
+                ea->usable && eb->usable && strcmp(ea->key.camera, eb->key.camera) &&
                 mdq_he_cam_to_cam(ea->dq, eb->dq, c2c) == MDQ_OK)
-                snprintf(name, n, "%.*s->%.*s", MDQD_STRING_MAX - 1, ea->camera,
-                         MDQD_STRING_MAX - 1, eb->camera);
+                snprintf(name, n, "%.*s->%.*s", MDQD_STRING_MAX - 1, ea->key.camera,
+                         MDQD_STRING_MAX - 1, eb->key.camera);
         }
 }
 
@@ -891,19 +885,20 @@ static void print_calibrations(format fmt, int ncal)
     if (fmt == JSON) fputs("{\n  \"calibrations\": [\n", stdout);
     if (fmt == YAML) fputs("calibrations:\n", stdout);
     int k = 0;
-    for (int i = 0; i < nentries; i++)
+    for (int i = 0; i < entry_table.n; i++)
         if (is_camera(&entries[i]))
-            print_entry(stdout, fmt, &entries[i], entries[i].dq, entries[i].camera, ++k == ncal);
+            print_entry(stdout, fmt, &entries[i], entries[i].dq, entries[i].key.camera,
+                        ++k == ncal);
     if (fmt == JSON) fputs("  ],\n  \"relations\": [\n", stdout);
     if (fmt == YAML) fputs("relations:\n", stdout);
     if (fmt == TEXT) fputs("\n", stdout);
     int nrel = 0, printed = 0;
-    for (int i = 0; i < nentries; i++)
-        nrel += !is_camera(&entries[i]) && strcmp(entries[i].camera, c2c_name);
+    for (int i = 0; i < entry_table.n; i++)
+        nrel += !is_camera(&entries[i]) && strcmp(entries[i].key.camera, c2c_name);
     if (c2c_name[0]) print_entry(stdout, fmt, NULL, c2c, c2c_name, nrel == 0);
-    for (int i = 0; i < nentries; i++)
-        if (!is_camera(&entries[i]) && strcmp(entries[i].camera, c2c_name))
-            print_entry(stdout, fmt, &entries[i], entries[i].dq, entries[i].camera,
+    for (int i = 0; i < entry_table.n; i++)
+        if (!is_camera(&entries[i]) && strcmp(entries[i].key.camera, c2c_name))
+            print_entry(stdout, fmt, &entries[i], entries[i].dq, entries[i].key.camera,
                         ++printed == nrel);
 }
 
@@ -912,7 +907,7 @@ static int print_results(const emit_args *a)
 {
     format fmt = (format)a->fmt;
     int ncal = 0;
-    for (int i = 0; i < nentries; i++) ncal += is_camera(&entries[i]);
+    for (int i = 0; i < entry_table.n; i++) ncal += is_camera(&entries[i]);
     if (ncal == 0 && emit_status_count() > 0) /* --channel MDQ_STATUS: the counters */
         return emit_status_print(stdout, fmt == JSON ? 1 : fmt == YAML ? 2 : 0, a->channel) ? 1 : 0;
     if (ncal == 0) {
@@ -950,7 +945,7 @@ static int print_results(const emit_args *a)
     if (emit_axis_nbad())
         fprintf(stderr, "mdq-emit: %d bad calibration_axis_t messages dropped\n", emit_axis_nbad());
     int nuse = 0;
-    for (int i = 0; i < nentries; i++) nuse += is_camera(&entries[i]) && entries[i].usable;
+    for (int i = 0; i < entry_table.n; i++) nuse += is_camera(&entries[i]) && entries[i].usable;
     if (nuse == 0) {
         fprintf(stderr,
                 "mdq-emit: no usable estimate for any camera (%d calibration%s, none "
