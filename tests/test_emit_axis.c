@@ -39,18 +39,25 @@ static mdq_calibration_axis_t msg(int64_t utime, const char *cam, const char *fi
     return m;
 }
 
-/* encodes m (cut to len - cut bytes) and hands it to the handler */
-static void feed(const mdq_calibration_axis_t *m, int cut)
+/* encodes m (cut to len - cut bytes; poke >= 0: that byte set to 0x7f) and hands it to the
+   handler */
+static void feed_poked(const mdq_calibration_axis_t *m, int cut, int poke)
 {
     unsigned char buf[2048];
     int len = mdq_calibration_axis_t_encoded_size(m);
     assert_true(len <= (int)sizeof buf);
     assert_int_equal(mdq_calibration_axis_t_encode(buf, 0, len, m), len);
+    if (poke >= 0) buf[poke] = 0x7f;
     lcm_recv_buf_t rb;
     memset(&rb, 0, sizeof rb);
     rb.data = buf;
     rb.data_size = (uint32_t)(len - cut);
     handler(&rb, AXIS_CHANNEL, NULL);
+}
+
+static void feed(const mdq_calibration_axis_t *m, int cut)
+{
+    feed_poked(m, cut, -1);
 }
 
 static char *members(const emit_axis *e, int yaml)
@@ -152,8 +159,11 @@ static void test_bad_messages_dropped(void **st)
     m.rotation_axis[0] = NAN;
     feed(&m, 0);
     m = msg(1, "cam_b", "touch");
-    feed(&m, 3); /* truncated */
-    assert_int_equal(emit_axis_nbad() - bad0, 4);
+    feed(&m, 3);              /* truncated */
+    feed(&m, -1);             /* a byte too many */
+    feed_poked(&m, 0, 8 + 8); /* the camera's length (after fingerprint, utime) huge: refused
+                                 before the decode allocates it */
+    assert_int_equal(emit_axis_nbad() - bad0, 6);
     assert_null(emit_axis_find("cam_b", 1));
 }
 

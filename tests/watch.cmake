@@ -14,6 +14,7 @@ target_include_directories(test_emit_watch_model PRIVATE ${CMAKE_SOURCE_DIR}/too
 set_target_properties(test_emit_watch_model PROPERTIES C_STANDARD 99 LINKER_LANGUAGE CXX)
 # mdq-emit's calibration_axis_t view (tools/emit_axis.c included) and its per-calibration table.
 mdq_c_test(test_emit_axis test_emit_axis.c ${CMAKE_SOURCE_DIR}/tools/emit_table.c)
-target_link_libraries(test_emit_axis PRIVATE mdqlcm mdqresult)
-target_include_directories(test_emit_axis PRIVATE ${CMAKE_SOURCE_DIR}/tools)
-set_target_properties(test_emit_axis PROPERTIES C_STANDARD 99)
+target_link_libraries(test_emit_axis PRIVATE mdqd_core) # mdqd_wire_calibration_axis
+target_include_directories(test_emit_axis PRIVATE ${CMAKE_SOURCE_DIR}/tools
+                           ${CMAKE_SOURCE_DIR}/drivers/mdqd)
+set_target_properties(test_emit_axis PROPERTIES C_STANDARD 99 LINKER_LANGUAGE CXX)

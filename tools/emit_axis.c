@@ -6,6 +6,7 @@
 
 #include "json.h"
 #include "mdq_calibration_axis_t.h"
+#include "wire.h"
 
 #define MAX_AXIS 64
 #define RAD_TO_DEG 57.29577951308232
@@ -31,7 +32,10 @@ static int plausible(const mdq_calibration_axis_t *m)
 int emit_axis_take(const void *buf, int len)
 {
     mdq_calibration_axis_t m;
-    if (len <= 0 || mdq_calibration_axis_t_decode(buf, 0, len, &m) != len) {
+    /* the structure first (bounded strings, exact size), so the decode never fails half-way
+       with its strings allocated */
+    if (len <= 0 || mdqd_wire_calibration_axis(buf, len) != 0 ||
+        mdq_calibration_axis_t_decode(buf, 0, len, &m) != len) {
         nbad_axis++;
         return 0;
     }

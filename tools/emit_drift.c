@@ -5,6 +5,7 @@
 
 #include "json.h"
 #include "mdq_drift_t.h"
+#include "wire.h"
 
 #define MAX_DRIFT 16
 
@@ -17,7 +18,8 @@ static void handler(const lcm_recv_buf_t *rb, const char *ch, void *u)
     (void)ch;
     (void)u;
     mdq_drift_t m;
-    if (mdq_drift_t_decode(rb->data, 0, (int)rb->data_size, &m) != (int)rb->data_size) {
+    if (mdqd_wire_drift(rb->data, (int)rb->data_size) != 0 || /* no half-way decode */
+        mdq_drift_t_decode(rb->data, 0, (int)rb->data_size, &m) != (int)rb->data_size) {
         nbad_drift++;
         return;
     }

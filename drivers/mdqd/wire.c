@@ -155,3 +155,30 @@ int mdqd_wire_sample_cov(const void *buf, int len)
     skip(&c, 2 + 21 * 8 + 8 + 4); /* group, cov, sigma_px, images */
     return done(&c);
 }
+
+int mdqd_wire_calibration_axis(const void *buf, int len)
+{
+    cursor c = start(buf, len);
+    skip(&c, 8);                         /* utime */
+    str(&c);                             /* camera */
+    skip(&c, 2);                         /* group */
+    str(&c);                             /* setup */
+    skip(&c, 1 + 1 + 3 * 8 + 8 + 3 * 8); /* dof, solved, rotation_axis, its sigma, tool_axis */
+    str(&c);                             /* unobservable */
+    str(&c);                             /* fixed_by */
+    str(&c);                             /* fixed_component */
+    skip(&c, 6 * 8);                     /* fixed_value_mm .. touch_disagreement_sigma_mm */
+    return done(&c);
+}
+
+int mdqd_wire_drift(const void *buf, int len)
+{
+    cursor c = start(buf, len);
+    skip(&c, 8);             /* utime */
+    str(&c);                 /* camera */
+    skip(&c, 2);             /* group */
+    str(&c);                 /* state */
+    str(&c);                 /* reference */
+    skip(&c, 3 * 8 + 4 * 8); /* samples, change / detected sample, the four doubles */
+    return done(&c);
+}

@@ -11,6 +11,8 @@ int mdqd_wire_calibration(const void *buf, int len);
 int mdqd_wire_sample(const void *buf, int len);
 int mdqd_wire_sample_corners(const void *buf, int len, int max_tags); /* reproj_live.c */
 int mdqd_wire_guidance(const void *buf, int len); /* mdq-emit reads it */
+int mdqd_wire_calibration_axis(const void *buf, int len); /* mdq-emit reads it */
+int mdqd_wire_drift(const void *buf, int len);            /* mdq-emit reads it */
 int mdqd_wire_target_pose_cov(const void *buf, int len);
 int mdqd_wire_sample_cov(const void *buf, int len);
 
