@@ -5,7 +5,8 @@
 # then bench/weighted_bench.c (weighted vs unweighted refinement, ~2 s),
 # then bench/reproj_bench.cpp (--method reprojection, and weighted refined on the
 # same rendered stations; 24 cells x 30 rendered images, 3.5-6.5 min at load 6-7) its own,
-# then bench/scale_bench.cpp (the camera scale on misprinted boards) its own,
+# then bench/scale_bench.cpp (the camera scale on misprinted boards, its Cramer-Rao bound;
+# ~25 s CPU; `--trials 400` for the long sweep) its own,
 # then mdqd's, then bench/verify_bench.sh (mdq-verify's false alarms on 5 x 40 rendered
 # held-out images, ~10 min at load 6-7), and last bench/fourdof_bench.cpp (four-axis SCARA /
 # delta cells vs an Eigen ML reference and OpenCV, 24 cells x 100 trials, about a minute).
@@ -26,7 +27,7 @@ bench: all bench-deps
 	@cat $(BENCH_WORK)/weighted.md >> $(BENCH_OUT)/benchmarks.md
 	$(BUILD)/bin/mdq-reproj-bench --cells 30 --rendered-cells 24 --out $(BENCH_WORK)/reproj.md
 	@cat $(BENCH_WORK)/reproj.md >> $(BENCH_OUT)/benchmarks.md
-	$(BUILD)/bin/mdq-scale-bench --trials 40 --out $(BENCH_WORK)/scale.md
+	$(BUILD)/bin/mdq-scale-bench --trials 40 --recheck 400 --bound-draws 400 --out $(BENCH_WORK)/scale.md
 	@cat $(BENCH_WORK)/scale.md >> $(BENCH_OUT)/benchmarks.md
 	$(BUILD)/bin/mdq-drift-bench --trials 200 --out $(BENCH_WORK)/drift.md
 	@cat $(BENCH_WORK)/drift.md >> $(BENCH_OUT)/benchmarks.md
