@@ -717,8 +717,18 @@ int main(int argc, char **argv)
                      "print meets the goal there. ",
                      nb);
     else std::fprintf(f, "It is under 1.10 in every cell: the goal is reachable. ");
-    std::fprintf(f, "Against the ML with the scale free, mdq's ratio is at most %.3f +- %.3f; ",
-                 F.rf, F.rf_se);
+    // mdq at the bound: z = (est/ML - bound) / se over the grid is N(0, 1)
+    double zm = 0, z2 = 0;
+    for (int i = 0; i < nc; i++) {
+        double z = (sum[i].r - eb[i]) / std::max(sum[i].r_se, 1e-9);
+        zm += z / nc;
+        z2 += z * z / nc;
+    }
+    std::fprintf(f,
+                 "Over the grid, (est/ML - bound) / its standard error has mean %.2f and SD "
+                 "%.2f (0 and 1 when mdq's expected ratio is the bound). Against the ML with the "
+                 "scale free, mdq's ratio is at most %.3f +- %.3f; ",
+                 zm, std::sqrt(std::max(0.0, z2 - zm * zm)), F.rf, F.rf_se);
     if (rc.empty()) std::fprintf(f, "`--recheck T2` re-measures the cells over 1.10. ");
     else
         std::fprintf(f,
