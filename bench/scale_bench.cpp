@@ -514,14 +514,22 @@ struct Opts {
     const char *out = nullptr;
 };
 
+// A whole decimal integer in [lo, 1e7] (else -1).
+long int_arg(const char *v, long lo)
+{
+    char *end = nullptr;
+    long x = std::strtol(v, &end, 10);
+    return end != v && *end == '\0' && x >= lo && x <= 10000000 ? x : -1;
+}
+
 int parse(int argc, char **argv, Opts &o)
 {
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : nullptr;
         if (!v) return -1;
-        if (!std::strcmp(a, "--trials")) o.trials = std::atoi(v);
-        else if (!std::strcmp(a, "--recheck")) o.recheck = std::atoi(v);
-        else if (!std::strcmp(a, "--bound-draws")) o.draws = std::atoi(v);
+        if (!std::strcmp(a, "--trials")) o.trials = (int)int_arg(v, 2);
+        else if (!std::strcmp(a, "--recheck")) o.recheck = (int)int_arg(v, 0);
+        else if (!std::strcmp(a, "--bound-draws")) o.draws = (int)int_arg(v, 1);
         else if (!std::strcmp(a, "--seed")) o.seed = std::strtoull(v, nullptr, 0);
         else if (!std::strcmp(a, "--out")) o.out = v;
         else return -1;
