@@ -55,3 +55,11 @@ add_executable(test_verify_model ${CMAKE_CURRENT_SOURCE_DIR}/test_verify_model.c
 target_link_libraries(test_verify_model PRIVATE mdqverify)
 add_test(NAME test_verify_model COMMAND test_verify_model)
 set_tests_properties(test_verify_model PROPERTIES TIMEOUT 120)
+
+# Tags the decimated quad search loses on a far, steep board (kalibrgrid.h MISSING TAGS).
+add_executable(test_detect_far ${CMAKE_CURRENT_SOURCE_DIR}/test_detect_far.cpp)
+target_link_libraries(test_detect_far PRIVATE mdqvision)
+target_compile_options(test_detect_far PRIVATE -Wall -Wextra -Werror)
+target_compile_definitions(test_detect_far PRIVATE MDQ_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+add_test(NAME test_detect_far COMMAND test_detect_far)
+set_tests_properties(test_detect_far PROPERTIES TIMEOUT 120)

@@ -586,7 +586,8 @@ int main(int argc, char **argv)
                     wt.v.push_back(a);
                     wr.v.push_back(b);
                 }
-                double e_plain = NAN, e_ref = NAN;
+                double e_plain = NAN, e_ref = NAN, s_t = NAN, s_r = NAN;
+                int n_full = 0; // tags of the solvePnP reference's own detection
                 if (mdq::board_pose(board, K, obs, false, false, nullptr, &P1, nullptr, err,
                                     sizeof err) == MDQ_BOARD_OK) {
                     double a, b;
@@ -609,6 +610,7 @@ int main(int argc, char **argv)
                     for (const auto &o : det1.detect(img, K)) {
                         double c[4][3];
                         if (mdq_board_tag_corners(&board, o.id, c) != MDQ_BOARD_OK) continue;
+                        n_full++;
                         for (int j = 0; j < 4; j++) {
                             O.emplace_back(c[j][0], c[j][1], c[j][2]);
                             I.emplace_back(o.corners[j][0], o.corners[j][1]);
@@ -625,6 +627,8 @@ int main(int argc, char **argv)
                         double a, b, a2, b2;
                         pose_error(T, S, &a, &b);
                         pose_error(T, P2, &a2, &b2);
+                        s_t = a;
+                        s_r = b;
                         // both on the images where both gave a pose
                         st.v.push_back(a);
                         sr.v.push_back(b);
@@ -686,11 +690,16 @@ int main(int argc, char **argv)
                 if (verbose)
                     std::fprintf(stderr,
                                  "d %.2f tilt %.1f tags %zu worst corner %.2f px (id %d)"
-                                 " plain %.3f mm %.4f deg refined %.3f mm %.4f deg (%d tags)\n",
+                                 " plain %.3f mm %.4f deg refined %.3f mm %.4f deg (%d tags)"
+                                 " solvePnP %.3f mm %.4f deg (%d tags)\n",
                                  d, tilt * 180 / M_PI, obs.size(), worst, worst_id, e_plain,
                                  pr.v.empty() ? NAN : pr.v.back(), e_ref,
                                  rr.v.empty() ? NAN : rr.v.back(),
-                                 std::isnan(e_ref) ? 0 : P2.ntags);
+                                 std::isnan(e_ref) ? 0 : P2.ntags, s_t, s_r, n_full);
+                if (verbose)
+                    std::fprintf(stderr, "  truth q %.17g %.17g %.17g %.17g t %.17g %.17g %.17g "
+                                 "render seed %llu\n", T.q[0], T.q[1], T.q[2], T.q[3], T.t[0],
+                                 T.t[1], T.t[2], static_cast<unsigned long long>(ro.seed));
             }
             std::printf("| %.2f | %.0f | %.3f | %.4f | %.3f / %.3f | %.4f / %.4f | %.3f / %.3f | "
                         "%.4f / %.4f "
