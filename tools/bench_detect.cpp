@@ -5,7 +5,9 @@
 // 60 deg, then measures against the truth, on the same images:
 //   plain    AprilTag corners (OpenCV pixel convention) straight into the board PnP with
 //            the distortion coefficients (board.h),
-//   refined  the mdq-detect pipeline: edge-refined, undistorted corners, same PnP,
+//   refined  the mdq-detect pipeline: its detection (kalibrgrid.h detect_board_tags, so
+//            MISSING TAGS included; plain and raw use the same tags), edge-refined,
+//            undistorted corners, same PnP,
 //   solvePnP the reference: AprilTag corners (half-pixel fix) of every board tag
 //            found at quad_decimate 1 (a separate detector) straight into cv::solvePnP
 //            (SOLVEPNP_ITERATIVE) with the distortion,
@@ -26,6 +28,7 @@
 //   --pnp-check: mdq-detect's poses against cv::solvePnP on the same corners (pnp_check;
 //   bench/twosession.sh).
 #include "board.h"
+#include "kalibrgrid.h"
 #include "tagdetect.h"
 #include "tagrender.h"
 
@@ -539,7 +542,8 @@ int main(int argc, char **argv)
                 Truth T = random_pose(board, K, d, tilt, rng);
                 ro.seed = rng();
                 cv::Mat img = mdq::render_camera_image(pat, K, T.q, T.t, ro);
-                std::vector<mdq::TagObs> obs = det.detect(img, K);
+                // mdq-detect's detection (kalibrgrid.h, MISSING TAGS included)
+                std::vector<mdq::TagObs> obs = mdq::detect_board_tags(det, board, img, K);
                 if (obs.empty()) continue;
                 std::vector<mdq::TagObs> ref = obs;
                 for (auto &o : ref) {
@@ -694,12 +698,14 @@ int main(int argc, char **argv)
                                  " solvePnP %.3f mm %.4f deg (%d tags)\n",
                                  d, tilt * 180 / M_PI, obs.size(), worst, worst_id, e_plain,
                                  pr.v.empty() ? NAN : pr.v.back(), e_ref,
-                                 rr.v.empty() ? NAN : rr.v.back(),
-                                 std::isnan(e_ref) ? 0 : P2.ntags, s_t, s_r, n_full);
+                                 rr.v.empty() ? NAN : rr.v.back(), std::isnan(e_ref) ? 0 : P2.ntags,
+                                 s_t, s_r, n_full);
                 if (verbose)
-                    std::fprintf(stderr, "  truth q %.17g %.17g %.17g %.17g t %.17g %.17g %.17g "
-                                 "render seed %llu\n", T.q[0], T.q[1], T.q[2], T.q[3], T.t[0],
-                                 T.t[1], T.t[2], static_cast<unsigned long long>(ro.seed));
+                    std::fprintf(stderr,
+                                 "  truth q %.17g %.17g %.17g %.17g t %.17g %.17g %.17g "
+                                 "render seed %llu\n",
+                                 T.q[0], T.q[1], T.q[2], T.q[3], T.t[0], T.t[1], T.t[2],
+                                 static_cast<unsigned long long>(ro.seed));
             }
             std::printf("| %.2f | %.0f | %.3f | %.4f | %.3f / %.3f | %.4f / %.4f | %.3f / %.3f | "
                         "%.4f / %.4f "
@@ -742,7 +748,7 @@ int main(int argc, char **argv)
                     Truth T = random_pose(board, K, d, 30 * M_PI / 180, trng);
                     cv::Mat img = mdq::render_camera_image(pat, K, T.q, T.t, ro);
                     auto t0 = std::chrono::steady_clock::now();
-                    std::vector<mdq::TagObs> obs = det.detect(img, K);
+                    std::vector<mdq::TagObs> obs = mdq::detect_board_tags(det, board, img, K);
                     auto t1 = std::chrono::steady_clock::now();
                     for (auto &o : obs) det.refine(img, K, &o);
                     mdq_board_pose P;

@@ -39,6 +39,76 @@ int on_board(const mdq_board &b, const std::vector<TagObs> &obs)
     return n;
 }
 
+// The homography board plane -> undistorted pixels fitted to every corner of the observed
+// board tags (n_used: how many tags went in); empty when no tag is on the board.
+cv::Mat board_homography(const mdq_board &b, const std::vector<TagObs> &obs, double *side_px,
+                         int *n_used)
+{
+    std::vector<cv::Point2d> bp, ip;
+    double side = 0;
+    int n = 0;
+    for (const auto &o : obs) {
+        double c[4][3];
+        if (mdq_board_tag_corners(&b, o.id, c) != MDQ_BOARD_OK) continue;
+        for (int j = 0; j < 4; j++) {
+            bp.emplace_back(c[j][0], c[j][1]);
+            ip.emplace_back(o.corners_ud[j][0], o.corners_ud[j][1]);
+            side += std::hypot(o.corners_ud[j][0] - o.corners_ud[(j + 1) % 4][0],
+                               o.corners_ud[j][1] - o.corners_ud[(j + 1) % 4][1]);
+        }
+        n++;
+    }
+    if (side_px) *side_px = n ? side / (4.0 * n) : 0;
+    if (n_used) *n_used = n;
+    return n ? cv::findHomography(bp, ip, 0) : cv::Mat();
+}
+
+// kalibrgrid.h MISSING TAGS: the board tags not in obs whose corners, predicted through the
+// homography of the ones found, are all inside the image by the detector's border margin.
+int missing_in_view(const TagDetector &det, const mdq_board &b, const std::vector<TagObs> &obs,
+                    const mdq_intrinsics &K)
+{
+    cv::Mat Hm = board_homography(b, obs, nullptr, nullptr);
+    if (Hm.empty()) return 0;
+    cv::Matx33d H(reinterpret_cast<const double *>(Hm.data));
+    std::vector<char> found(static_cast<size_t>(mdq_board_ntags(&b)), 0);
+    for (const auto &o : obs) {
+        int k = o.id - b.first_id;
+        if (k >= 0 && k < static_cast<int>(found.size())) found[static_cast<size_t>(k)] = 1;
+    }
+    int missing = 0;
+    for (size_t k = 0; k < found.size(); k++) {
+        double c[4][3];
+        if (found[k] ||
+            mdq_board_tag_corners(&b, b.first_id + static_cast<int>(k), c) != MDQ_BOARD_OK)
+            continue;
+        cv::Point2d px[4];
+        double per = 0;
+        for (int j = 0; j < 4; j++) px[j] = to_pixel(H, K, c[j][0], c[j][1]);
+        for (int j = 0; j < 4; j++) per += cv::norm(px[(j + 1) % 4] - px[j]);
+        double margin = std::max(2.0, det.options().border_margin_cells * per / 4 /
+                                          std::max(1, det.width_at_border()));
+        bool inside = std::isfinite(per);
+        for (int j = 0; j < 4; j++)
+            inside = inside && px[j].x >= margin && px[j].y >= margin &&
+                     px[j].x <= K.width - 1 - margin && px[j].y <= K.height - 1 - margin;
+        missing += inside;
+    }
+    return missing;
+}
+
+// Every tag of either pass, sorted by id; a tag both found keeps `later`'s corners.
+std::vector<TagObs> merge_passes(const std::vector<TagObs> &first, const std::vector<TagObs> &later)
+{
+    std::map<int, TagObs> by_id;
+    for (const auto &o : first) by_id[o.id] = o;
+    for (const auto &o : later) by_id[o.id] = o;
+    std::vector<TagObs> merged;
+    merged.reserve(by_id.size());
+    for (const auto &kv : by_id) merged.push_back(kv.second);
+    return merged;
+}
+
 } // namespace
 
 std::vector<TagObs> detect_board_tags(const TagDetector &det, const mdq_board &b,
@@ -58,8 +128,13 @@ std::vector<TagObs> detect_board_tags(const TagDetector &det, const mdq_board &b
                                       const cv::Mat &gray, const mdq_intrinsics &K)
 {
     if (b.target_type != MDQ_BOARD_APRILGRID) return detect_grid_points(b, gray, K, nullptr);
-    std::vector<TagObs> obs = det.detect(gray, K);
-    if (b.layout != MDQ_BOARD_LAYOUT_KALIBR || gray.empty()) return obs;
+    bool full = true;
+    std::vector<TagObs> obs = det.detect(gray, K, &full);
+    if (b.layout != MDQ_BOARD_LAYOUT_KALIBR || gray.empty()) {
+        if (!full && missing_in_view(det, b, obs, K) > 0) // MISSING TAGS
+            obs = merge_passes(obs, det.detect_full(gray, K));
+        return obs;
+    }
     const int ntags = mdq_board_ntags(&b);
     std::vector<TagObs> seed = obs;
     if (on_board(b, seed) == 0) {
@@ -70,26 +145,13 @@ std::vector<TagObs> detect_board_tags(const TagDetector &det, const mdq_board &b
     }
     const double s = b.tag_size, g = b.tag_spacing * s, p = s * (1 + b.tag_spacing);
     for (int pass = 0; pass < MDQ_KALIBR_PASSES; pass++) {
-        std::vector<cv::Point2d> bp, ip;
         double side_px = 0;
         int n = 0;
-        for (const auto &o : seed) {
-            double c[4][3];
-            if (mdq_board_tag_corners(&b, o.id, c) != MDQ_BOARD_OK) continue;
-            for (int j = 0; j < 4; j++) {
-                bp.emplace_back(c[j][0], c[j][1]);
-                ip.emplace_back(o.corners_ud[j][0], o.corners_ud[j][1]);
-                side_px += std::hypot(o.corners_ud[j][0] - o.corners_ud[(j + 1) % 4][0],
-                                      o.corners_ud[j][1] - o.corners_ud[(j + 1) % 4][1]);
-            }
-            n++;
-        }
-        if (n == 0) break;
-        cv::Mat Hm = cv::findHomography(bp, ip, 0);
-        if (Hm.empty()) break;
+        cv::Mat Hm = board_homography(b, seed, &side_px, &n);
+        if (n == 0 || Hm.empty()) break;
         cv::Matx33d H(reinterpret_cast<const double *>(Hm.data));
         // One pixel in board units, from the tags' mean side.
-        double grow = s / std::max(1.0, side_px / (4.0 * n));
+        double grow = s / std::max(1.0, side_px);
         cv::Mat painted = gray.clone();
         for (int j = 0; j <= b.rows; j++)
             for (int i = 0; i <= b.cols; i++) {
@@ -107,14 +169,8 @@ std::vector<TagObs> detect_board_tags(const TagDetector &det, const mdq_board &b
                 }
                 if (finite) cv::fillConvexPoly(painted, poly, cv::Scalar(255), cv::LINE_8, 4);
             }
-        std::vector<TagObs> next = det.detect(painted, K);
         // Keep every tag either pass found (the later pass's corners when both did).
-        std::map<int, TagObs> by_id;
-        for (const auto &o : obs) by_id[o.id] = o;
-        for (const auto &o : next) by_id[o.id] = o;
-        std::vector<TagObs> merged;
-        merged.reserve(by_id.size());
-        for (const auto &kv : by_id) merged.push_back(kv.second);
+        std::vector<TagObs> merged = merge_passes(obs, det.detect(painted, K));
         bool more = on_board(b, merged) > on_board(b, obs);
         obs = merged;
         seed = obs;

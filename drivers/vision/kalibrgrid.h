@@ -15,7 +15,17 @@
  * again; repeat while new tags appear (at most MDQ_KALIBR_PASSES detections after the
  * first). The squares are painted at their own size, so the tags' edges are untouched
  * except for about a pixel at each corner; the corners are still refined on the caller's
- * original image (TagDetector::refine). Layout mdq: one plain detection.
+ * original image (TagDetector::refine). Layout mdq: one plain detection, and MISSING TAGS.
+ *
+ * MISSING TAGS (layout mdq; a detection that was not at quad_decimate 1): when a board tag
+ * was not found although its four corners, predicted through the homography of the tags
+ * found, fall inside the image by the detector's border margin, the image is searched
+ * again at quad_decimate 1 (TagDetector::detect_full) and every tag of either pass kept,
+ * the full-resolution corners where both found it. The decimated quad search loses the
+ * tags of a far, steep board, not only of one with small cells (REDETECT): at 1.2 m, tilt
+ * 51 deg (tests/test_detect_far.cpp) it found 2 of 36, quad_decimate 1 all 36, and the
+ * pose error fell from 0.148 to under 0.03 deg (docs/vision.md "One far AprilTag board").
+ * A tag hidden by something in front of the board costs that second pass on every image.
  */
 #ifndef MDQ_KALIBRGRID_H
 #define MDQ_KALIBRGRID_H

@@ -72,9 +72,17 @@ bool TagDetector::init(const std::string &family, const DetectOptions &opt, std:
     return true;
 }
 
-std::vector<TagObs> TagDetector::detect(const cv::Mat &gray_in, const mdq_intrinsics &K) const
+std::vector<TagObs> TagDetector::detect_full(const cv::Mat &gray_in, const mdq_intrinsics &K) const
+{
+    if (!td_ || gray_in.empty() || gray_in.type() != CV_8UC1) return {};
+    return detect_at(gray_in.isContinuous() ? gray_in : gray_in.clone(), K, 1.0f);
+}
+
+std::vector<TagObs> TagDetector::detect(const cv::Mat &gray_in, const mdq_intrinsics &K,
+                                        bool *full_resolution) const
 {
     std::vector<TagObs> out;
+    if (full_resolution) *full_resolution = !(opt_.quad_decimate > 1);
     if (!td_ || gray_in.empty() || gray_in.type() != CV_8UC1) return out;
     cv::Mat gray = gray_in.isContinuous() ? gray_in : gray_in.clone();
     out = detect_at(gray, K, opt_.quad_decimate);
@@ -91,6 +99,7 @@ std::vector<TagObs> TagDetector::detect(const cv::Mat &gray_in, const mdq_intrin
         std::sort(cell.begin(), cell.end());
         if (cell.empty() || cell[cell.size() / 2] < opt_.redetect_cell_px) {
             std::vector<TagObs> full = detect_at(gray, K, 1.0f);
+            if (full_resolution) *full_resolution = true;
             if (full.size() >= out.size()) out.swap(full); // full resolution: better corners
         }
     }

@@ -102,8 +102,13 @@ public:
        redetect_cell_px, the image is searched again at quad_decimate 1, and that pass is
        returned unless it found fewer tags (the decimated quad search loses far tags: at 2 m the 6x6
        board of 40 mm tags gave 17 of 36 and 3x the rotation error). Not thread-safe (one
-       detector per thread). */
-    std::vector<TagObs> detect(const cv::Mat &gray, const mdq_intrinsics &K) const;
+       detector per thread). full_resolution (nullable): true when the image was searched
+       at quad_decimate 1 (quad_decimate <= 1, or REDETECT's pass ran). */
+    std::vector<TagObs> detect(const cv::Mat &gray, const mdq_intrinsics &K,
+                               bool *full_resolution = nullptr) const;
+    /* The same detections at quad_decimate 1 whatever the options say (no REDETECT): for a
+       caller that knows tags are missing (kalibrgrid.h MISSING TAGS). */
+    std::vector<TagObs> detect_full(const cv::Mat &gray, const mdq_intrinsics &K) const;
     /* The tag's cells (tagrender.h's layout, 1 = white), total_width^2 values; false when
        id is not in the family. */
     bool cells(int id, std::vector<uint8_t> *out) const;
