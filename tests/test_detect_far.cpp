@@ -6,10 +6,10 @@
 //      36 tags, as AprilTag at quad_decimate 1 does (the decimated pass alone: 2), and the
 //      refined pose is within 0.05 deg / 0.2 mm of the truth (AprilTag at quad_decimate 1 +
 //      cv::solvePnP: 0.029 deg / 0.14 mm; from the 2 tags: 0.148 deg / 0.27 mm);
-//   2. a board partly outside the image: every tag the full-resolution search finds is
-//      found, and none outside the image is invented;
-//   3. a near board whose tags the decimated pass finds: the same tags and corners as the
-//      decimated pass (no second pass changes them).
+//   2. a board partly outside the image: no tag is predicted missing (no second pass), every
+//      tag the full-resolution search finds is found, and none outside the image invented;
+//   3. a near board whose tags the decimated pass finds: none predicted missing, the same
+//      tags and corners as the decimated pass.
 // Exit 0 when all pass; prints "N passed, N failed".
 #include "board.h"
 #include "kalibrgrid.h"
@@ -97,6 +97,13 @@ void test_far_steep(const mdq_board &b, const mdq_intrinsics &K, const mdq::Boar
     CHECK(det.init(b.family, mdq::DetectOptions(), &e) && det1.init(b.family, d1, &e), "%s",
           e.c_str());
     int n1 = count_on_board(b, det1.detect(img, K));
+    std::vector<mdq::TagObs> dec = det.detect(img, K);
+    int missing = mdq::missing_board_tags(det, b, dec, K);
+    std::printf("far steep view: the decimated pass found %d tags, %d missing in view\n",
+                count_on_board(b, dec), missing);
+    CHECK(missing == mdq_board_ntags(&b) - count_on_board(b, dec),
+          "%d tags predicted in view and missing, %d not found", missing,
+          mdq_board_ntags(&b) - count_on_board(b, dec));
     std::vector<mdq::TagObs> obs = mdq::detect_board_tags(det, b, img, K);
     int n = count_on_board(b, obs);
     std::printf("far steep view: %d tags found (quad_decimate 1 alone: %d)\n", n, n1);
@@ -138,6 +145,8 @@ void test_partly_outside(const mdq_board &b, const mdq_intrinsics &K, const mdq:
                 count_on_board(b, obs), count_on_board(b, full), mdq_board_ntags(&b));
     CHECK(count_on_board(b, full) > 0 && count_on_board(b, full) < mdq_board_ntags(&b),
           "the view should show part of the board: %d tags", count_on_board(b, full));
+    int pred = mdq::missing_board_tags(det, b, det.detect(img, K), K);
+    CHECK(pred == 0, "%d tags outside the image predicted inside (a second pass per image)", pred);
     int missing = 0, extra = 0;
     for (const auto &o : full) missing += !has_id(obs, o.id);
     for (const auto &o : obs) extra += !has_id(full, o.id);
@@ -168,6 +177,9 @@ void test_near(const mdq_board &b, const mdq_intrinsics &K, const mdq::BoardPatt
         same = obs[i].id == plain[i].id &&
                std::memcmp(obs[i].corners, plain[i].corners, sizeof obs[i].corners) == 0;
     CHECK(same, "near view: detect_board_tags differs from the decimated pass");
+    CHECK(mdq::missing_board_tags(det, b, plain, K) == 0, "near view: tags predicted missing");
+    std::vector<mdq::TagObs> none;
+    CHECK(mdq::missing_board_tags(det, b, none, K) == 0, "no tags: tags predicted missing");
 }
 
 }  // namespace

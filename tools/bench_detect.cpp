@@ -532,10 +532,12 @@ int main(int argc, char **argv)
                     "p90 | refined t mm med / p90 | refined rot deg med / p90 | corner err px "
                     "plain / refined (RMS) | refined tags %% |\n");
         std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
-        std::string vs; // the solvePnP comparison table, printed after this one
+        std::string vs;     // the solvePnP comparison table, printed after this one
+        std::string passes; // the full-resolution searches table, after that
         for (double d : dists) {
             Stats pt, pr, rt, rr, ntag, cp, cr, wt, wr, st, sr, ct, cr2;
             double nref = 0, nall = 0;
+            int n_img = 0, n_redetect = 0, n_missing = 0, n_gained = 0; // passes table
             std::uniform_real_distribution<double> Ut(0, 60 * M_PI / 180);
             for (int k = 0; k < n; k++) {
                 double tilt = Ut(rng);
@@ -544,6 +546,15 @@ int main(int argc, char **argv)
                 cv::Mat img = mdq::render_camera_image(pat, K, T.q, T.t, ro);
                 // mdq-detect's detection (kalibrgrid.h, MISSING TAGS included)
                 std::vector<mdq::TagObs> obs = mdq::detect_board_tags(det, board, img, K);
+                { // which full-resolution search ran (tagdetect.h REDETECT, MISSING TAGS)
+                    bool full = true;
+                    std::vector<mdq::TagObs> dec = det.detect(img, K, &full);
+                    n_img++;
+                    n_redetect += full && decimate > 1;
+                    bool second = !full && mdq::missing_board_tags(det, board, dec, K) > 0;
+                    n_missing += second;
+                    n_gained += second && obs.size() > dec.size();
+                }
                 if (obs.empty()) continue;
                 std::vector<mdq::TagObs> ref = obs;
                 for (auto &o : ref) {
@@ -659,6 +670,36 @@ int main(int argc, char **argv)
                                              px[j][1], o.hamming, o.decision_margin);
                     }
                 }
+                if (verbose && !std::isnan(e_ref)) { // the refined corners' LM started at the truth
+                    std::vector<cv::Point3d> O;
+                    std::vector<cv::Point2d> I;
+                    for (const auto &o : ref) {
+                        double c[4][3];
+                        if (mdq_board_tag_corners(&board, o.id, c) != MDQ_BOARD_OK) continue;
+                        for (int j = 0; j < 4; j++) {
+                            O.emplace_back(c[j][0], c[j][1], c[j][2]);
+                            I.emplace_back(o.corners_ud[j][0], o.corners_ud[j][1]);
+                        }
+                    }
+                    cv::Mat Km(3, 3, CV_64F, K.K), rv, tv;
+                    cv::Rodrigues(R_from_q(T.q), rv);
+                    tv = (cv::Mat_<double>(3, 1) << T.t[0], T.t[1], T.t[2]);
+                    cv::solvePnPRefineLM(O, I, Km, cv::Mat(), rv, tv);
+                    mdq_board_pose S{}; // the minimum reached from the truth
+                    Truth L;
+                    cv::Matx33d R;
+                    cv::Rodrigues(rv, R);
+                    q_from_R(R, S.q);
+                    std::memcpy(L.q, S.q, sizeof L.q);
+                    for (int i = 0; i < 3; i++) S.t[i] = L.t[i] = tv.at<double>(i);
+                    double a, b, a2, b2;
+                    pose_error(T, S, &a, &b);
+                    pose_error(L, P2, &a2, &b2); // mdq's pose against that minimum
+                    std::fprintf(stderr,
+                                 "  LM from the truth: %.3f mm %.4f deg off the truth, %.4f mm "
+                                 "%.5f deg from mdq's pose\n",
+                                 a, b, a2, b2);
+                }
                 if (verbose && !std::isnan(e_ref) &&
                     ref.size() >= 4) { // experiment: tag centres only
                     std::vector<cv::Point3d> O;
@@ -721,6 +762,9 @@ int main(int argc, char **argv)
                           d, sr.v.size(), st.median(), st.rms(), sr.median(), sr.rms(), ct.median(),
                           ct.rms(), cr2.median(), cr2.rms(), cr2.rms() / sr.rms());
             vs += row;
+            std::snprintf(row, sizeof row, "| %.2f | %d | %d | %d | %d |\n", d, n_img, n_redetect,
+                          n_missing, n_gained);
+            passes += row;
         }
         std::printf(
             "\nAprilTag corners (quad_decimate 1) + cv::solvePnP vs mdq-detect "
@@ -730,6 +774,11 @@ int main(int argc, char **argv)
             "refined rot deg | rot RMS refined / solvePnP |\n|---|---|---|---|---|---|---|\n"
             "%s\n",
             vs.c_str());
+        std::printf("Searches at quad_decimate 1 besides the decimated pass (tagdetect.h "
+                    "REDETECT, kalibrgrid.h MISSING TAGS)\n\n| distance m | images | "
+                    "REDETECT | MISSING TAGS | MISSING TAGS found more tags |\n"
+                    "|---|---|---|---|---|\n%s\n",
+                    passes.c_str());
     }
 
     if (timing) {

@@ -63,10 +63,22 @@ cv::Mat board_homography(const mdq_board &b, const std::vector<TagObs> &obs, dou
     return n ? cv::findHomography(bp, ip, 0) : cv::Mat();
 }
 
-// kalibrgrid.h MISSING TAGS: the board tags not in obs whose corners, predicted through the
-// homography of the ones found, are all inside the image by the detector's border margin.
-int missing_in_view(const TagDetector &det, const mdq_board &b, const std::vector<TagObs> &obs,
-                    const mdq_intrinsics &K)
+// Every tag of either pass, sorted by id; a tag both found keeps `later`'s corners.
+std::vector<TagObs> merge_passes(const std::vector<TagObs> &first, const std::vector<TagObs> &later)
+{
+    std::map<int, TagObs> by_id;
+    for (const auto &o : first) by_id[o.id] = o;
+    for (const auto &o : later) by_id[o.id] = o;
+    std::vector<TagObs> merged;
+    merged.reserve(by_id.size());
+    for (const auto &kv : by_id) merged.push_back(kv.second);
+    return merged;
+}
+
+} // namespace
+
+int missing_board_tags(const TagDetector &det, const mdq_board &b, const std::vector<TagObs> &obs,
+                       const mdq_intrinsics &K)
 {
     cv::Mat Hm = board_homography(b, obs, nullptr, nullptr);
     if (Hm.empty()) return 0;
@@ -97,20 +109,6 @@ int missing_in_view(const TagDetector &det, const mdq_board &b, const std::vecto
     return missing;
 }
 
-// Every tag of either pass, sorted by id; a tag both found keeps `later`'s corners.
-std::vector<TagObs> merge_passes(const std::vector<TagObs> &first, const std::vector<TagObs> &later)
-{
-    std::map<int, TagObs> by_id;
-    for (const auto &o : first) by_id[o.id] = o;
-    for (const auto &o : later) by_id[o.id] = o;
-    std::vector<TagObs> merged;
-    merged.reserve(by_id.size());
-    for (const auto &kv : by_id) merged.push_back(kv.second);
-    return merged;
-}
-
-} // namespace
-
 std::vector<TagObs> detect_board_tags(const TagDetector &det, const mdq_board &b,
                                       const cv::Mat &gray, const mdq_intrinsics &K,
                                       std::string *why)
@@ -131,7 +129,7 @@ std::vector<TagObs> detect_board_tags(const TagDetector &det, const mdq_board &b
     bool full = true;
     std::vector<TagObs> obs = det.detect(gray, K, &full);
     if (b.layout != MDQ_BOARD_LAYOUT_KALIBR || gray.empty()) {
-        if (!full && missing_in_view(det, b, obs, K) > 0) // MISSING TAGS
+        if (!full && missing_board_tags(det, b, obs, K) > 0) // MISSING TAGS
             obs = merge_passes(obs, det.detect_full(gray, K));
         return obs;
     }

@@ -56,6 +56,14 @@ std::vector<TagObs> detect_board_tags(const TagDetector &det, const mdq_board &b
                                       const cv::Mat &gray, const mdq_intrinsics &K,
                                       std::string *why);
 
+/* MISSING TAGS: how many of the board's tags are not in obs although their four corners,
+   predicted through the homography (board plane -> undistorted pixels) fitted to every
+   corner of the board tags in obs, lie inside K's image by det's border margin
+   (DetectOptions border_margin_cells cells of the predicted tag, at least 2 px). 0 when obs
+   holds no board tag. */
+int missing_board_tags(const TagDetector &det, const mdq_board &board,
+                       const std::vector<TagObs> &obs, const mdq_intrinsics &K);
+
 }  // namespace mdq
 
 #endif /* MDQ_KALIBRGRID_H */
