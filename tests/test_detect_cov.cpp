@@ -18,6 +18,7 @@
 //        (--floor: the edge-bias path's sigma floor to test, default the header's)
 // Prints the RMS values and "N passed, N failed"; exit 0 when all pass.
 #include "board.h"
+#include "kalibrgrid.h"
 #include "tagdetect.h"
 #include "tagrender.h"
 
@@ -311,7 +312,8 @@ int main(int argc, char **argv)
                 ro.seed = rng();
                 ro.roi = mdq::paper_roi(pat, K, T.q, T.t);
                 cv::Mat img = mdq::render_camera_image(pat, K, T.q, T.t, ro);
-                std::vector<mdq::TagObs> obs = det.detect(img, K);
+                // mdq-detect's detection (kalibrgrid.h, MISSING TAGS included)
+                std::vector<mdq::TagObs> obs = mdq::detect_board_tags(det, board, img, K);
                 for (auto &o : obs) det.refine(img, K, &o);
                 mdq_board_pose P;
                 mdq_board_pose_options po;

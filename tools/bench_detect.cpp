@@ -202,7 +202,8 @@ int run_cov(const mdq_board &board, const mdq_intrinsics &K, const mdq::BoardPat
                 ro.seed = rng();
                 ro.roi = mdq::paper_roi(pat, K, T.q, T.t);
                 cv::Mat img = mdq::render_camera_image(pat, K, T.q, T.t, ro);
-                std::vector<mdq::TagObs> obs = det.detect(img, K);
+                // mdq-detect's detection (kalibrgrid.h, MISSING TAGS included)
+                std::vector<mdq::TagObs> obs = mdq::detect_board_tags(det, board, img, K);
                 if (refine)
                     for (auto &o : obs) det.refine(img, K, &o);
                 mdq_board_pose P, P0;
