@@ -5,7 +5,9 @@
 // 60 deg, then measures against the truth, on the same images:
 //   plain    AprilTag corners (OpenCV pixel convention) straight into the board PnP with
 //            the distortion coefficients (board.h),
-//   refined  the mdq-detect pipeline: edge-refined, undistorted corners, same PnP,
+//   refined  the mdq-detect pipeline: its detection (kalibrgrid.h detect_board_tags, so
+//            MISSING TAGS included; plain and raw use the same tags), edge-refined,
+//            undistorted corners, same PnP,
 //   solvePnP the reference: AprilTag corners (half-pixel fix) of every board tag
 //            found at quad_decimate 1 (a separate detector) straight into cv::solvePnP
 //            (SOLVEPNP_ITERATIVE) with the distortion,
@@ -26,6 +28,7 @@
 //   --pnp-check: mdq-detect's poses against cv::solvePnP on the same corners (pnp_check;
 //   bench/twosession.sh).
 #include "board.h"
+#include "kalibrgrid.h"
 #include "tagdetect.h"
 #include "tagrender.h"
 
@@ -199,7 +202,8 @@ int run_cov(const mdq_board &board, const mdq_intrinsics &K, const mdq::BoardPat
                 ro.seed = rng();
                 ro.roi = mdq::paper_roi(pat, K, T.q, T.t);
                 cv::Mat img = mdq::render_camera_image(pat, K, T.q, T.t, ro);
-                std::vector<mdq::TagObs> obs = det.detect(img, K);
+                // mdq-detect's detection (kalibrgrid.h, MISSING TAGS included)
+                std::vector<mdq::TagObs> obs = mdq::detect_board_tags(det, board, img, K);
                 if (refine)
                     for (auto &o : obs) det.refine(img, K, &o);
                 mdq_board_pose P, P0;
@@ -529,17 +533,29 @@ int main(int argc, char **argv)
                     "p90 | refined t mm med / p90 | refined rot deg med / p90 | corner err px "
                     "plain / refined (RMS) | refined tags %% |\n");
         std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
-        std::string vs; // the solvePnP comparison table, printed after this one
+        std::string vs;     // the solvePnP comparison table, printed after this one
+        std::string passes; // the full-resolution searches table, after that
         for (double d : dists) {
             Stats pt, pr, rt, rr, ntag, cp, cr, wt, wr, st, sr, ct, cr2;
             double nref = 0, nall = 0;
+            int n_img = 0, n_redetect = 0, n_missing = 0, n_gained = 0; // passes table
             std::uniform_real_distribution<double> Ut(0, 60 * M_PI / 180);
             for (int k = 0; k < n; k++) {
                 double tilt = Ut(rng);
                 Truth T = random_pose(board, K, d, tilt, rng);
                 ro.seed = rng();
                 cv::Mat img = mdq::render_camera_image(pat, K, T.q, T.t, ro);
-                std::vector<mdq::TagObs> obs = det.detect(img, K);
+                // mdq-detect's detection (kalibrgrid.h, MISSING TAGS included)
+                std::vector<mdq::TagObs> obs = mdq::detect_board_tags(det, board, img, K);
+                { // which full-resolution search ran (tagdetect.h REDETECT, MISSING TAGS)
+                    bool full = true;
+                    std::vector<mdq::TagObs> dec = det.detect(img, K, &full);
+                    n_img++;
+                    n_redetect += full && decimate > 1;
+                    bool second = !full && mdq::missing_board_tags(det, board, dec, K) > 0;
+                    n_missing += second;
+                    n_gained += second && obs.size() > dec.size();
+                }
                 if (obs.empty()) continue;
                 std::vector<mdq::TagObs> ref = obs;
                 for (auto &o : ref) {
@@ -586,7 +602,8 @@ int main(int argc, char **argv)
                     wt.v.push_back(a);
                     wr.v.push_back(b);
                 }
-                double e_plain = NAN, e_ref = NAN;
+                double e_plain = NAN, e_ref = NAN, s_t = NAN, s_r = NAN;
+                int n_full = 0; // tags of the solvePnP reference's own detection
                 if (mdq::board_pose(board, K, obs, false, false, nullptr, &P1, nullptr, err,
                                     sizeof err) == MDQ_BOARD_OK) {
                     double a, b;
@@ -609,6 +626,7 @@ int main(int argc, char **argv)
                     for (const auto &o : det1.detect(img, K)) {
                         double c[4][3];
                         if (mdq_board_tag_corners(&board, o.id, c) != MDQ_BOARD_OK) continue;
+                        n_full++;
                         for (int j = 0; j < 4; j++) {
                             O.emplace_back(c[j][0], c[j][1], c[j][2]);
                             I.emplace_back(o.corners[j][0], o.corners[j][1]);
@@ -625,6 +643,8 @@ int main(int argc, char **argv)
                         double a, b, a2, b2;
                         pose_error(T, S, &a, &b);
                         pose_error(T, P2, &a2, &b2);
+                        s_t = a;
+                        s_r = b;
                         // both on the images where both gave a pose
                         st.v.push_back(a);
                         sr.v.push_back(b);
@@ -650,6 +670,36 @@ int main(int argc, char **argv)
                                              o.id, j, o.corners[j][0], o.corners[j][1], px[j][0],
                                              px[j][1], o.hamming, o.decision_margin);
                     }
+                }
+                if (verbose && !std::isnan(e_ref)) { // the refined corners' LM started at the truth
+                    std::vector<cv::Point3d> O;
+                    std::vector<cv::Point2d> I;
+                    for (const auto &o : ref) {
+                        double c[4][3];
+                        if (mdq_board_tag_corners(&board, o.id, c) != MDQ_BOARD_OK) continue;
+                        for (int j = 0; j < 4; j++) {
+                            O.emplace_back(c[j][0], c[j][1], c[j][2]);
+                            I.emplace_back(o.corners_ud[j][0], o.corners_ud[j][1]);
+                        }
+                    }
+                    cv::Mat Km(3, 3, CV_64F, K.K), rv, tv;
+                    cv::Rodrigues(R_from_q(T.q), rv);
+                    tv = (cv::Mat_<double>(3, 1) << T.t[0], T.t[1], T.t[2]);
+                    cv::solvePnPRefineLM(O, I, Km, cv::Mat(), rv, tv);
+                    mdq_board_pose S{}; // the minimum reached from the truth
+                    Truth L;
+                    cv::Matx33d R;
+                    cv::Rodrigues(rv, R);
+                    q_from_R(R, S.q);
+                    std::memcpy(L.q, S.q, sizeof L.q);
+                    for (int i = 0; i < 3; i++) S.t[i] = L.t[i] = tv.at<double>(i);
+                    double a, b, a2, b2;
+                    pose_error(T, S, &a, &b);
+                    pose_error(L, P2, &a2, &b2); // mdq's pose against that minimum
+                    std::fprintf(stderr,
+                                 "  LM from the truth: %.3f mm %.4f deg off the truth, %.4f mm "
+                                 "%.5f deg from mdq's pose\n",
+                                 a, b, a2, b2);
                 }
                 if (verbose && !std::isnan(e_ref) &&
                     ref.size() >= 4) { // experiment: tag centres only
@@ -686,11 +736,18 @@ int main(int argc, char **argv)
                 if (verbose)
                     std::fprintf(stderr,
                                  "d %.2f tilt %.1f tags %zu worst corner %.2f px (id %d)"
-                                 " plain %.3f mm %.4f deg refined %.3f mm %.4f deg (%d tags)\n",
+                                 " plain %.3f mm %.4f deg refined %.3f mm %.4f deg (%d tags)"
+                                 " solvePnP %.3f mm %.4f deg (%d tags)\n",
                                  d, tilt * 180 / M_PI, obs.size(), worst, worst_id, e_plain,
                                  pr.v.empty() ? NAN : pr.v.back(), e_ref,
-                                 rr.v.empty() ? NAN : rr.v.back(),
-                                 std::isnan(e_ref) ? 0 : P2.ntags);
+                                 rr.v.empty() ? NAN : rr.v.back(), std::isnan(e_ref) ? 0 : P2.ntags,
+                                 s_t, s_r, n_full);
+                if (verbose)
+                    std::fprintf(stderr,
+                                 "  truth q %.17g %.17g %.17g %.17g t %.17g %.17g %.17g "
+                                 "render seed %llu\n",
+                                 T.q[0], T.q[1], T.q[2], T.q[3], T.t[0], T.t[1], T.t[2],
+                                 static_cast<unsigned long long>(ro.seed));
             }
             std::printf("| %.2f | %.0f | %.3f | %.4f | %.3f / %.3f | %.4f / %.4f | %.3f / %.3f | "
                         "%.4f / %.4f "
@@ -706,6 +763,9 @@ int main(int argc, char **argv)
                           d, sr.v.size(), st.median(), st.rms(), sr.median(), sr.rms(), ct.median(),
                           ct.rms(), cr2.median(), cr2.rms(), cr2.rms() / sr.rms());
             vs += row;
+            std::snprintf(row, sizeof row, "| %.2f | %d | %d | %d | %d |\n", d, n_img, n_redetect,
+                          n_missing, n_gained);
+            passes += row;
         }
         std::printf(
             "\nAprilTag corners (quad_decimate 1) + cv::solvePnP vs mdq-detect "
@@ -715,6 +775,11 @@ int main(int argc, char **argv)
             "refined rot deg | rot RMS refined / solvePnP |\n|---|---|---|---|---|---|---|\n"
             "%s\n",
             vs.c_str());
+        std::printf("Searches at quad_decimate 1 besides the decimated pass (tagdetect.h "
+                    "REDETECT, kalibrgrid.h MISSING TAGS)\n\n| distance m | images | "
+                    "REDETECT | MISSING TAGS | MISSING TAGS found more tags |\n"
+                    "|---|---|---|---|---|\n%s\n",
+                    passes.c_str());
     }
 
     if (timing) {
@@ -733,7 +798,7 @@ int main(int argc, char **argv)
                     Truth T = random_pose(board, K, d, 30 * M_PI / 180, trng);
                     cv::Mat img = mdq::render_camera_image(pat, K, T.q, T.t, ro);
                     auto t0 = std::chrono::steady_clock::now();
-                    std::vector<mdq::TagObs> obs = det.detect(img, K);
+                    std::vector<mdq::TagObs> obs = mdq::detect_board_tags(det, board, img, K);
                     auto t1 = std::chrono::steady_clock::now();
                     for (auto &o : obs) det.refine(img, K, &o);
                     mdq_board_pose P;
