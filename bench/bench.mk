@@ -9,7 +9,9 @@
 # then mdqd's, then bench/verify_bench.sh (mdq-verify's false alarms on 5 x 40 rendered
 # held-out images, ~10 min at load 6-7), and last bench/fourdof_bench.cpp (four-axis SCARA /
 # delta cells vs an Eigen ML reference and OpenCV, 24 cells x 100 trials, about a minute).
-# then bench/holdout_bench.c (held-out error, change point; ~10 s) its own.
+# then bench/holdout_bench.c (held-out error, change point; ~10 s) its own,
+# then test_grids --bench (checkerboard, ChArUco, circle grid vs OpenCV by distance bin,
+# 576 rendered views, ~100 s of one core) its own.
 # About 7-9 minutes on 2 cores. `make bench BENCH_FLAGS=--quick` for a fast smoke run.
 BENCH_OUT   ?= docs
 BENCH_WORK  ?= $(BUILD)/bench
@@ -32,6 +34,9 @@ bench: all bench-deps
 	@cat $(BENCH_WORK)/drift.md >> $(BENCH_OUT)/benchmarks.md
 	$(BUILD)/bin/mdq-holdout-bench --trials 200 --out $(BENCH_WORK)/holdout.md
 	@cat $(BENCH_WORK)/holdout.md >> $(BENCH_OUT)/benchmarks.md
+	nice $(BUILD)/bin/test_grids --bench $(BENCH_WORK)/grids.md \
+		--per-bin $(if $(filter --quick,$(BENCH_FLAGS)),6,48)
+	@cat $(BENCH_WORK)/grids.md >> $(BENCH_OUT)/benchmarks.md
 	@$(MAKE) --no-print-directory bench-mdqd
 	@$(MAKE) --no-print-directory bench-mdqd-md
 	sh bench/verify_bench.sh $(BUILD) $(BENCH_WORK)/verify.md 5 40

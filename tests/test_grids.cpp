@@ -25,6 +25,10 @@
 //
 // usage: test_grids [--n N images per board (default 20)] [--seed S] [--verbose]
 // Prints the numbers (docs/vision.md "Point grids") and "N passed, N failed".
+//        test_grids --bench OUT.md [--per-bin N (default 40)] [--seed S] [--verbose]
+//                   [--only 0|1|2 (checkerboard, charuco, circle grid)]
+// (`make bench`): no checks; per board type and distance bin 0.3-1.5 m, tilt 0-60 deg, mdq
+// against OpenCV and RMS(err/sigma), a markdown section and a goal line per type and bin.
 #include "board.h"
 #include "grids.h"
 #include "kalibrgrid.h"
@@ -349,6 +353,71 @@ struct Stats {
     double t_render = 0, t_ours = 0, t_cv = 0;   /* s */
 };
 
+// One rendered view through mdq (as mdq-detect) and through OpenCV's own pipeline.
+struct View {
+    bool ok = false, cv_ok = false;
+    double er = 0, et = 0, ecr = 0, ect = 0, z2[6] = {0, 0, 0, 0, 0, 0}, sigma_px = 0, rms_px = 0;
+    double mx = 0, my = 0, crms = 0;   /* corners - truth: mean u, v and RMS, px */
+    int ids_bad = 0, npts = 0;
+    double t_render = 0, t_ours = 0, t_cv = 0;
+    std::string why;
+};
+
+View one_view(const mdq_board &b, const mdq_intrinsics &K, const mdq::BoardPattern &pat,
+              const mdq::TagDetector &det, const Truth &T, uint64_t seed)
+{
+    View v;
+    mdq::CameraRenderOptions ro;
+    ro.seed = seed;
+    ro.roi = mdq::paper_roi(pat, K, T.q, T.t);
+    auto c0 = std::chrono::steady_clock::now();
+    cv::Mat img = mdq::render_camera_image(pat, K, T.q, T.t, ro);
+    auto c1 = std::chrono::steady_clock::now();
+    std::vector<mdq::TagObs> obs = mdq::detect_board_tags(det, b, img, K, &v.why);
+    mdq_board_pose P;
+    std::vector<int> used;
+    char e[256] = "";
+    v.ok = !obs.empty() &&
+           mdq::board_pose(b, K, obs, true, true, nullptr, &P, &used, e, sizeof e) == MDQ_BOARD_OK;
+    v.why += e;
+    auto c2 = std::chrono::steady_clock::now();
+    double qc[4], tc[3];
+    v.cv_ok = b.target_type == MDQ_BOARD_CHECKERBOARD ? opencv_checkerboard(b, K, img, T, qc, tc)
+              : b.target_type == MDQ_BOARD_CIRCLEGRID ? opencv_circlegrid(b, K, img, T, qc, tc)
+                                                      : opencv_charuco(b, K, img, qc, tc);
+    auto c3 = std::chrono::steady_clock::now();
+    v.t_render = std::chrono::duration<double>(c1 - c0).count();
+    v.t_ours = std::chrono::duration<double>(c2 - c1).count();
+    v.t_cv = std::chrono::duration<double>(c3 - c2).count();
+    if (v.ok) {
+        double e2 = 0;
+        for (const mdq::TagObs &o : obs) {   // every id where its board point projects
+            double c[4][3], px[1][2];
+            mdq_board_tag_corners(&b, o.id, c);
+            mdq_board_project(&K, T.q, T.t, c, 1, px, nullptr);
+            double ex = o.corners[0][0] - px[0][0], ey = o.corners[0][1] - px[0][1];
+            v.mx += ex / obs.size();
+            v.my += ey / obs.size();
+            e2 += ex * ex + ey * ey;
+            if (std::hypot(ex, ey) > 1.0) v.ids_bad++;
+        }
+        v.crms = std::sqrt(e2 / obs.size());
+        v.er = rot_err_deg(P.q, T.q);
+        v.et = trans_err_mm(P.t, T.t);
+        double e6[6];
+        mdq::pose_error6(T.q, T.t, P.q, P.t, e6);
+        for (int k = 0; k < 6; k++) v.z2[k] = e6[k] * e6[k] / (P.has_cov ? P.cov[k][k] : 1e-300);
+        v.sigma_px = P.sigma_px;
+        v.rms_px = P.rms_px;
+        v.npts = P.ntags;
+    }
+    if (v.cv_ok) {
+        v.ecr = rot_err_deg(qc, T.q);
+        v.ect = trans_err_mm(tc, T.t);
+    }
+    return v;
+}
+
 // Render n views of board b, detect as mdq-detect does, compare with truth and OpenCV.
 // roll_max > 0: the roll uniform in [-roll_max, roll_max] (a symmetric circle grid's rule).
 Stats run_views(const mdq_board &b, const mdq_intrinsics &K, int n, unsigned seed, bool verbose,
@@ -376,65 +445,32 @@ Stats run_views(const mdq_board &b, const mdq_intrinsics &K, int n, unsigned see
         double roll = roll_max > 0 ? roll_max * (2 * u_roll - 1)
                                    : 2 * M_PI * u_roll;   // any roll: upside down too
         Truth T = make_pose(pat, K, d, tilt, roll, rng);
-        mdq::CameraRenderOptions ro;
-        ro.seed = seed * 1000 + i;
-        ro.roi = mdq::paper_roi(pat, K, T.q, T.t);
-        auto c0 = std::chrono::steady_clock::now();
-        cv::Mat img = mdq::render_camera_image(pat, K, T.q, T.t, ro);
-        auto c1 = std::chrono::steady_clock::now();
+        View v = one_view(b, K, pat, det, T, seed * 1000 + i);
         s.n++;
-        std::string why;
-        std::vector<mdq::TagObs> obs = mdq::detect_board_tags(det, b, img, K, &why);
-        mdq_board_pose P;
-        std::vector<int> used;
-        char e[256] = "";
-        bool ok = !obs.empty() && mdq::board_pose(b, K, obs, true, true, nullptr, &P, &used, e,
-                                                  sizeof e) == MDQ_BOARD_OK;
-        auto c2 = std::chrono::steady_clock::now();
-        double qc[4], tc[3];
-        bool cv_ok = checker ? opencv_checkerboard(b, K, img, T, qc, tc)
-                     : b.target_type == MDQ_BOARD_CIRCLEGRID ? opencv_circlegrid(b, K, img, T, qc, tc)
-                                                             : opencv_charuco(b, K, img, qc, tc);
-        auto c3 = std::chrono::steady_clock::now();
-        s.t_render += std::chrono::duration<double>(c1 - c0).count();
-        s.t_ours += std::chrono::duration<double>(c2 - c1).count();
-        s.t_cv += std::chrono::duration<double>(c3 - c2).count();
+        s.t_render += v.t_render;
+        s.t_ours += v.t_ours;
+        s.t_cv += v.t_cv;
         if (verbose)
             std::printf("    view %2d: %.2f m, tilt %4.1f, roll %5.1f: %s%s\n", i, d,
-                        tilt * 180 / M_PI, roll * 180 / M_PI, ok ? "ok" : "no pose: ",
-                        ok ? "" : (why + e).c_str());
-        if (!ok || !cv_ok) continue;   // both or neither count
+                        tilt * 180 / M_PI, roll * 180 / M_PI, v.ok ? "ok" : "no pose: ",
+                        v.ok ? "" : v.why.c_str());
+        if (!v.ok || !v.cv_ok) continue;   // both or neither count
         s.found++;
         s.cv_found++;
-        // every id where its board point projects
-        double mx = 0, my = 0, e2 = 0;
-        for (const mdq::TagObs &o : obs) {
-            double c[4][3], px[1][2];
-            mdq_board_tag_corners(&b, o.id, c);
-            mdq_board_project(&K, T.q, T.t, c, 1, px, nullptr);
-            double ex = o.corners[0][0] - px[0][0], ey = o.corners[0][1] - px[0][1];
-            mx += ex;
-            my += ey;
-            e2 += ex * ex + ey * ey;
-            if (std::hypot(ex, ey) > 1.0) s.ids_bad++;
-        }
+        s.ids_bad += v.ids_bad;
         if (verbose)
-            std::printf("      corners - truth: mean (%.3f, %.3f) px, rms %.3f px\n",
-                        mx / obs.size(), my / obs.size(), std::sqrt(e2 / obs.size()));
-        double er = rot_err_deg(P.q, T.q), et = trans_err_mm(P.t, T.t);
-        s.rot2 += er * er;
-        s.tr2 += et * et;
-        double ecr = rot_err_deg(qc, T.q), ect = trans_err_mm(tc, T.t);
-        s.rot2_cv += ecr * ecr;
-        s.tr2_cv += ect * ect;
-        double e6[6];
-        mdq::pose_error6(T.q, T.t, P.q, P.t, e6);
-        for (int k = 0; k < 6; k++) s.z2[k] += e6[k] * e6[k] / (P.has_cov ? P.cov[k][k] : 1e-300);
-        s.sigma_px += P.sigma_px;
+            std::printf("      corners - truth: mean (%.3f, %.3f) px, rms %.3f px\n", v.mx, v.my,
+                        v.crms);
+        s.rot2 += v.er * v.er;
+        s.tr2 += v.et * v.et;
+        s.rot2_cv += v.ecr * v.ecr;
+        s.tr2_cv += v.ect * v.ect;
+        for (int k = 0; k < 6; k++) s.z2[k] += v.z2[k];
+        s.sigma_px += v.sigma_px;
         if (verbose)
             std::printf("      ours %.4f deg %.3f mm (%d points, rms %.3f px, sigma %.3f px); "
-                        "OpenCV %.4f deg %.3f mm\n", er, et, P.ntags, P.rms_px, P.sigma_px, ecr,
-                        ect);
+                        "OpenCV %.4f deg %.3f mm\n", v.er, v.et, v.npts, v.rms_px, v.sigma_px,
+                        v.ecr, v.ect);
     }
     return s;
 }
@@ -587,6 +623,154 @@ void test_symmetric_roll(const mdq_board &b, const mdq_intrinsics &K)
           got[2]);
 }
 
+// ---- --bench OUT.md (bench/bench.mk, `make bench`): the goal's measurement by distance.
+// Each board type, distance bins 0.3-0.6, 0.6-0.9, 0.9-1.2, 1.2-1.5 m (depth uniform in the
+// bin), tilt uniform 0-60 deg, any roll; per bin the views each pipeline posed, the pose
+// error RMS over the views both posed (mdq, OpenCV), its standard error, and RMS(err/sigma).
+
+struct Bin {
+    int n = 0, ours = 0, cv = 0, both = 0, ids_bad = 0;
+    std::vector<double> er, et, ecr, ect;
+    double z2 = 0;
+};
+
+double rms(const std::vector<double> &x)
+{
+    double s = 0;
+    for (double v : x) s += v * v;
+    return x.empty() ? 0 : std::sqrt(s / x.size());
+}
+
+// The relative standard error of rms(x) (delta method: sd(x^2) / (2 mean(x^2) sqrt(n))).
+double rms_rel_se(const std::vector<double> &x)
+{
+    const size_t n = x.size();
+    if (n < 2) return HUGE_VAL;
+    double m = 0, v = 0;
+    for (double a : x) m += a * a / n;
+    for (double a : x) v += (a * a - m) * (a * a - m) / (n - 1);
+    return m > 0 ? std::sqrt(v) / (2 * m * std::sqrt(static_cast<double>(n))) : 0;
+}
+
+// View i of n of a bench bin (depth d0-d1 m, stratified; tilt 0-60 deg; any roll).
+Truth bench_truth(const mdq::BoardPattern &pat, const mdq_intrinsics &K, double d0, double d1,
+                  int n, unsigned seed, int i, double *d, double *tilt, double *roll)
+{
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> U(0, 1);
+    Truth T{};
+    for (int j = 0; j <= i; j++) {
+        *d = d0 + (d1 - d0) * (j + U(rng)) / n;
+        *tilt = 60 * M_PI / 180 * U(rng);
+        *roll = 2 * M_PI * U(rng);
+        T = make_pose(pat, K, *d, *tilt, *roll, rng);
+    }
+    return T;
+}
+
+Bin bench_bin(const mdq_board &b, const mdq_intrinsics &K, double d0, double d1, int n,
+              unsigned seed, bool verbose)
+{
+    Bin r;
+    mdq::BoardPattern pat;
+    mdq::TagDetector det;
+    std::string err;
+    if (!pat.init(b, &err) || !det.init(b.family, mdq::DetectOptions(), &err)) {
+        std::fprintf(stderr, "test_grids --bench: %s\n", err.c_str());
+        return r;
+    }
+    for (int i = 0; i < n; i++) {
+        double d, tilt, roll;
+        Truth T = bench_truth(pat, K, d0, d1, n, seed, i, &d, &tilt, &roll);
+        View v = one_view(b, K, pat, det, T, seed * 1000 + i);
+        if (verbose)
+            std::printf("    view %2d: %.3f m, tilt %4.1f, roll %5.1f: mdq %s %.4f deg %.3f mm "
+                        "(%d points, corners - truth rms %.3f px, %d off by > 1 px), OpenCV %s "
+                        "%.4f deg %.3f mm%s%s\n",
+                        i, d, tilt * 180 / M_PI, roll * 180 / M_PI, v.ok ? "ok" : "no pose", v.er,
+                        v.et, v.npts, v.crms, v.ids_bad, v.cv_ok ? "ok" : "no pose", v.ecr, v.ect,
+                        v.ok ? "" : ": ", v.ok ? "" : v.why.c_str());
+        r.n++;
+        r.ours += v.ok;
+        r.cv += v.cv_ok;
+        if (!v.ok || !v.cv_ok) continue;
+        r.both++;
+        r.ids_bad += v.ids_bad;
+        r.er.push_back(v.er);
+        r.et.push_back(v.et);
+        r.ecr.push_back(v.ecr);
+        r.ect.push_back(v.ect);
+        for (int k = 0; k < 6; k++) r.z2 += v.z2[k];
+    }
+    return r;
+}
+
+int run_bench(const char *out, int per_bin, unsigned seed, const mdq_intrinsics &K,
+              const mdq_board *boards[3], const char *names[3], int only, bool verbose)
+{
+    const double bins[][2] = {{0.3, 0.6}, {0.6, 0.9}, {0.9, 1.2}, {1.2, 1.5}};
+    std::string md, goals;
+    char buf[600];
+    std::snprintf(buf, sizeof buf,
+                  "\n## Point grids against OpenCV by distance (build/bin/test_grids --bench)\n\n"
+                  "Rendered through examples/camera_1280x720.yaml (blur 0.7 px, noise 1.5 grey "
+                  "levels), %d views per board and distance bin (depth stratified over the bin, "
+                  "tilt uniform 0-60 deg, any roll, seed %u). mdq = mdq-detect's points + "
+                  "board_pose; OpenCV = its own detector + solvePnP (tests/test_grids.cpp). Errors "
+                  "RMS over the views both posed, +- its standard error; goal: mdq no worse than "
+                  "OpenCV (3 %% + 0.002 deg / 0.02 mm) in rotation and translation, pooled "
+                  "RMS(err/sigma) in [0.7, 1.4].\n\n",
+                  per_bin, seed);
+    md += buf;
+    md += "| board | depth m | views | mdq posed | OpenCV posed | both | mdq rotation deg | OpenCV "
+          "rotation deg | mdq translation mm | OpenCV translation mm | RMS(err/sigma) |\n"
+          "|---|---|---|---|---|---|---|---|---|---|---|\n";
+    int fails = 0;
+    for (int t = 0; t < 3; t++)
+        for (int k = 0; k < 4; k++) {
+            if (only >= 0 && only != t) continue;
+            Bin r = bench_bin(*boards[t], K, bins[k][0], bins[k][1], per_bin,
+                              seed * 100 + t * 10 + k, verbose);
+            double z = r.both ? std::sqrt(r.z2 / (6.0 * r.both)) : 0;
+            double mr = rms(r.er), cr = rms(r.ecr), mt = rms(r.et), ct = rms(r.ect);
+            std::snprintf(buf, sizeof buf,
+                          "| %s | %.1f-%.1f | %d | %d | %d | %d | %.4f +- %.0f %% | %.4f +- %.0f %% "
+                          "| %.3f +- %.0f %% | %.3f +- %.0f %% | %.2f |\n",
+                          names[t], bins[k][0], bins[k][1], r.n, r.ours, r.cv, r.both, mr,
+                          100 * rms_rel_se(r.er), cr, 100 * rms_rel_se(r.ecr), mt,
+                          100 * rms_rel_se(r.et), ct, 100 * rms_rel_se(r.ect), z);
+            md += buf;
+            if (r.both < 3) {
+                std::snprintf(buf, sizeof buf,
+                              "goal %s %.1f-%.1f m: not measured (mdq posed %d, OpenCV %d of %d "
+                              "views)\n",
+                              names[t], bins[k][0], bins[k][1], r.ours, r.cv, r.n);
+                goals += buf;
+                continue;
+            }
+            bool rot = mr <= 1.03 * cr + 0.002, tr = mt <= 1.03 * ct + 0.02,
+                 cov = z >= 0.7 && z <= 1.4, ids = r.ids_bad == 0;
+            fails += !rot + !tr + !cov + !ids;
+            std::snprintf(buf, sizeof buf,
+                          "goal %s %.1f-%.1f m: rotation %.4f vs OpenCV %.4f deg %s, translation "
+                          "%.3f vs %.3f mm %s, RMS(err/sigma) %.2f %s%s\n",
+                          names[t], bins[k][0], bins[k][1], mr, cr, rot ? "met" : "NOT MET", mt, ct,
+                          tr ? "met" : "NOT MET", z, cov ? "met" : "NOT MET",
+                          ids ? "" : ", points with a wrong id");
+            goals += buf;
+            std::fputs(goals.c_str() + goals.rfind("goal"), stdout);
+            std::fflush(stdout);
+        }
+    md += "\n```\n" + goals + "```\n";
+    std::FILE *f = std::fopen(out, "w");
+    if (!f || std::fputs(md.c_str(), f) < 0 || std::fclose(f) != 0) {
+        std::fprintf(stderr, "test_grids --bench: cannot write %s\n", out);
+        return 1;
+    }
+    std::printf("test_grids --bench: %d goal(s) not met, %s written\n", fails, out);
+    return 0;
+}
+
 }  // namespace
 
 int main(int argc, char **argv)
@@ -594,13 +778,19 @@ int main(int argc, char **argv)
     int n = 20;
     unsigned seed = 1;
     bool verbose = false;
+    const char *bench_out = nullptr;
+    int per_bin = 40, only = -1;
     for (int i = 1; i < argc; i++) {
         std::string a = argv[i];
         if (a == "--n" && i + 1 < argc) n = std::atoi(argv[++i]);
         else if (a == "--seed" && i + 1 < argc) seed = static_cast<unsigned>(std::atoi(argv[++i]));
         else if (a == "--verbose") verbose = true;
+        else if (a == "--bench" && i + 1 < argc) bench_out = argv[++i];
+        else if (a == "--per-bin" && i + 1 < argc) per_bin = std::atoi(argv[++i]);
+        else if (a == "--only" && i + 1 < argc) only = std::atoi(argv[++i]);
         else {
-            std::fprintf(stderr, "usage: test_grids [--n N] [--seed S] [--verbose]\n");
+            std::fprintf(stderr, "usage: test_grids [--n N] [--seed S] [--verbose] "
+                                 "[--bench OUT.md [--per-bin N] [--only 0|1|2]]\n");
             return 2;
         }
     }
@@ -618,6 +808,12 @@ int main(int argc, char **argv)
             MDQ_BOARD_OK) {
         std::fprintf(stderr, "test_grids: %s\n", err);
         return 1;
+    }
+    if (bench_out) {
+        const mdq_board *boards[3] = {&cb, &ch, &cg};
+        const char *names[3] = {"checkerboard 7x6 inner, 30 mm", "ChArUco 5x7, 35 mm",
+                                "circle grid 4x11 asymmetric, 20 mm"};
+        return run_bench(bench_out, per_bin, seed, K, boards, names, only, verbose);
     }
     auto t0 = std::chrono::steady_clock::now();
     test_yaml();
