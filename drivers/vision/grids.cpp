@@ -78,6 +78,44 @@ void refine_saddles(const cv::Mat &g, double ratio, std::vector<cv::Point2f> *pt
     }
 }
 
+// grids.h SADDLE REFINEMENT, CHARUCO: each corner's window the largest image-axes square
+// whose board-plane image stays inside the white margin m around the corner (|x|, |y| <= m
+// on the board), through the Jacobian J of the board-to-image homography of all corners:
+// half-size m / ||J^-1||_inf, clamped to [MDQ_GRID_SUBPIX_MIN_HALF, MDQ_GRID_SUBPIX_MAX_HALF].
+void refine_charuco(const mdq_board &b, const cv::Mat &g, const std::vector<int> &ids,
+                    std::vector<cv::Point2f> *pts)
+{
+    std::vector<cv::Point2f> model;
+    for (int id : ids) {
+        double o[4][3];
+        mdq_board_tag_corners(&b, id, o);
+        model.emplace_back(static_cast<float>(o[0][0]), static_cast<float>(o[0][1]));
+    }
+    cv::Mat H = model.size() >= 4 ? cv::findHomography(model, *pts, 0) : cv::Mat();
+    if (H.empty()) return; // too few corners for a pose: refused by the caller
+    const double m = (b.col_spacing_m - b.marker_size_m) / 2;
+    const cv::Matx33d h(H);
+    for (size_t i = 0; i < pts->size(); i++) {
+        const double x = model[i].x, y = model[i].y;
+        const double w = h(2, 0) * x + h(2, 1) * y + h(2, 2);
+        const double u = (h(0, 0) * x + h(0, 1) * y + h(0, 2)) / w,
+                     v = (h(1, 0) * x + h(1, 1) * y + h(1, 2)) / w;
+        const cv::Matx22d J((h(0, 0) - u * h(2, 0)) / w, (h(0, 1) - u * h(2, 1)) / w,
+                            (h(1, 0) - v * h(2, 0)) / w, (h(1, 1) - v * h(2, 1)) / w);
+        const cv::Matx22d Ji = J.inv();
+        const double ninf = std::max(std::fabs(Ji(0, 0)) + std::fabs(Ji(0, 1)),
+                                     std::fabs(Ji(1, 0)) + std::fabs(Ji(1, 1)));
+        if (!(ninf > 0) || !std::isfinite(ninf)) continue;
+        int half = static_cast<int>(m / ninf);
+        half = std::min(std::max(half, MDQ_GRID_SUBPIX_MIN_HALF), MDQ_GRID_SUBPIX_MAX_HALF);
+        std::vector<cv::Point2f> one(1, (*pts)[i]);
+        cv::cornerSubPix(
+            g, one, cv::Size(half, half), cv::Size(-1, -1),
+            cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 40, 0.001));
+        if (cv::norm(one[0] - (*pts)[i]) <= half) (*pts)[i] = one[0];
+    }
+}
+
 // grids.h OUTPUT decision_margin: the grey-level range over 8 points on a circle of radius
 // 0.25 x the distance to the nearest other point (a saddle's circle crosses both colours).
 void set_contrast(const cv::Mat &g, std::vector<TagObs> *obs)
@@ -347,7 +385,7 @@ std::vector<TagObs> detect_charuco(const mdq_board &b, const cv::Mat &g, const m
     std::vector<cv::Point2f> cc;
     std::vector<int> cid;
     cv::aruco::interpolateCornersCharuco(kept_c, kept_ids, g, board, cc, cid);
-    refine_saddles(g, (b.col_spacing_m - b.marker_size_m) / (2 * b.col_spacing_m), &cc);
+    refine_charuco(b, g, cid, &cc);
     for (size_t i = 0; i < cc.size(); i++)
         if (inside(cc[i], g)) out.push_back(point_obs(cid[i], cc[i], K));
     std::sort(out.begin(), out.end(), [](const TagObs &a, const TagObs &c) { return a.id < c.id; });

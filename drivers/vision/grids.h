@@ -57,8 +57,12 @@
  * SADDLE REFINEMENT (checkerboard, charuco): every point is refined again with cv::cornerSubPix, alone, in a
  * window of half-size ratio x (the distance to its nearest neighbour point), clamped to
  * [MDQ_GRID_SUBPIX_MIN_HALF, MDQ_GRID_SUBPIX_MAX_HALF] px; checkerboard ratio
- * MDQ_GRID_SUBPIX_CHECKER, charuco the white margin between a square's corner and its
- * marker, (squareSize - markerSize) / (2 squareSize) (the window stays off the marker).
+ * MDQ_GRID_SUBPIX_CHECKER. Charuco: the window stays off the markers: its half-size is the
+ * largest (image-axes) square whose board-plane image stays inside the white margin
+ * m = (squareSize - markerSize) / 2 around the corner, m / ||J^-1||_inf with J the Jacobian
+ * at the corner of the homography fitted to all the view's corners (tilt and roll
+ * included), clamped likewise. Where m is under MDQ_GRID_SUBPIX_MIN_HALF px in the image
+ * (far and steep views) the window still reaches the markers and corners may be 1 px off.
  * Measured on rendered images (tests/test_grids.cpp, docs/vision.md "Point grids"):
  * findChessboardCornersSB's own corners gave 5x the translation error of cornerSubPix's,
  * and OpenCV 4.6's interpolateCornersCharuco returned its corners 0.5 px off in u and v.
