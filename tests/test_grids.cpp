@@ -19,8 +19,8 @@
 //   - a checkerboard cut by the image border is refused with a reason; a ChArUco board cut
 //     by it still gives a pose (>= 6 corners) close to the truth, and slid further out is
 //     refused with the one-line reason naming the 6 corners a pose needs;
-//   - a ChArUco board tilted 46-58 deg at 0.86 and 1.26 m: every corner within 1 px of its
-//     true projection, the pose within 3 sigma and 1.5 x OpenCV's error;
+//   - a ChArUco board tilted 46-58 deg at 0.86-1.26 m (four views): every corner within 1 px
+//     of its true projection, the pose within 3 sigma and 1.5 x OpenCV's error;
 //   - a symmetric circle grid (7 x 5, 30 mm, roll within 45 deg) as the others; rolled 80
 //     deg refused (orientation unknown), 150 deg read the documented way up; likewise a
 //     12 x 10 squares checkerboard of 20.2 mm with orientation: upright (refused without).
@@ -774,11 +774,9 @@ int run_bench(const char *out, int per_bin, unsigned seed, const mdq_intrinsics 
 }
 
 // ChArUco tilted 46-58 deg at 0.86-1.26 m (four views of `test_grids --bench` seed 1, 48 a
-// bin, where the saddle refinement's window reached the markers and moved corners 1-1.7 px
-// off): at 0.86 and 1.26 m every corner within 1 px of its true projection, the pose within
-// 3 x its sigma and no worse than 1.5 x OpenCV's. At 1.05 and 1.18 m (8 corners, the white
-// margin between corner and marker under 2 px in the image: grids.h SADDLE REFINEMENT) the
-// numbers are printed, not checked (docs/vision.md "Point grids").
+// bin, where the saddle refinement's window reached the markers: 1-8 corners 1.0-1.7 px off,
+// up to 11 mm): every corner within 1 px of its true projection, the pose within 3 x its
+// sigma and no worse than 1.5 x OpenCV's.
 void test_charuco_steep(const mdq_board &b, const mdq_intrinsics &K)
 {
     mdq::BoardPattern pat;
@@ -786,22 +784,13 @@ void test_charuco_steep(const mdq_board &b, const mdq_intrinsics &K)
     std::string err;
     pat.init(b, &err);
     det.init(b.family, mdq::DetectOptions(), &err);
-    const struct { double d0, d1; unsigned seed; int i; bool thin; } views[] = {
-        {0.6, 0.9, 111, 41, false}, {0.9, 1.2, 112, 24, true}, {0.9, 1.2, 112, 44, true},
-        {1.2, 1.5, 113, 9, false}};
+    const struct { double d0, d1; unsigned seed; int i; } views[] = {
+        {0.6, 0.9, 111, 41}, {0.9, 1.2, 112, 24}, {0.9, 1.2, 112, 44}, {1.2, 1.5, 113, 9}};
     for (const auto &w : views) {
         double d, tilt, roll;
         Truth T = bench_truth(pat, K, w.d0, w.d1, 48, w.seed, w.i, &d, &tilt, &roll);
         View v = one_view(b, K, pat, det, T, w.seed * 1000 + w.i);
         double z = std::sqrt((v.z2[0] + v.z2[1] + v.z2[2] + v.z2[3] + v.z2[4] + v.z2[5]) / 6);
-        if (w.thin) {
-            std::printf("charuco at %.2f m, tilt %.1f deg (margin under 2 px, not checked): %d of "
-                        "%d corners > 1 px off (rms %.3f px), pose %.4f deg %.3f mm (OpenCV %.4f "
-                        "deg %.3f mm), RMS(err/sigma) %.2f\n",
-                        d, tilt * 180 / M_PI, v.ids_bad, v.npts, v.crms, v.er, v.et, v.ecr, v.ect,
-                        z);
-            continue;
-        }
         CHECK(v.ok && v.ids_bad == 0 && z < 3 && v.er <= 1.5 * v.ecr + 0.01 &&
                   v.et <= 1.5 * v.ect + 0.1,
               "charuco at %.2f m, tilt %.1f deg, roll %.1f: %d of %d corners > 1 px off (corners "

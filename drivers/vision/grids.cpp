@@ -78,10 +78,38 @@ void refine_saddles(const cv::Mat &g, double ratio, std::vector<cv::Point2f> *pt
     }
 }
 
-// grids.h SADDLE REFINEMENT, CHARUCO: each corner's window the largest image-axes square
-// whose board-plane image stays inside the white margin m around the corner (|x|, |y| <= m
-// on the board), through the Jacobian J of the board-to-image homography of all corners:
-// half-size m / ||J^-1||_inf, clamped to [MDQ_GRID_SUBPIX_MIN_HALF, MDQ_GRID_SUBPIX_MAX_HALF].
+// grids.h SADDLE REFINEMENT, CHARUCO: on the image with the markers painted out
+// (paint_markers), each corner's window half-size MDQ_GRID_SUBPIX_CHECKER x squareSize times
+// the smallest singular value of the Jacobian J of the board-to-image homography of all
+// corners at the corner (the board's least scale there, px/m), clamped.
+// grids.h SADDLE REFINEMENT, CHARUCO: a copy of g with each marker's quad, 1 px larger,
+// painted the paper's white (the 90th percentile of grey over the corners' bounding box).
+cv::Mat paint_markers(const cv::Mat &g, const std::vector<std::vector<cv::Point2f>> &quads,
+                      const std::vector<cv::Point2f> &corners)
+{
+    if (corners.empty()) return g;
+    cv::Rect box = cv::boundingRect(corners) & cv::Rect(0, 0, g.cols, g.rows);
+    if (box.area() <= 0) return g;
+    const cv::Mat roi = g(box);
+    std::vector<uint8_t> v(roi.begin<uint8_t>(), roi.end<uint8_t>());
+    std::nth_element(v.begin(), v.begin() + v.size() * 9 / 10, v.end());
+    const int white = v[v.size() * 9 / 10];
+    cv::Mat p = g.clone();
+    for (const std::vector<cv::Point2f> &q : quads) {
+        cv::Point2f c = (q[0] + q[1] + q[2] + q[3]) * 0.25f;
+        std::vector<cv::Point> poly;
+        for (const cv::Point2f &x : q) {
+            cv::Point2f d = x - c;
+            float n = std::sqrt(d.dot(d));
+            cv::Point2f e = n > 0 ? x + d * (1.0f / n) : x;
+            poly.emplace_back(static_cast<int>(std::lround(e.x * 16)),
+                              static_cast<int>(std::lround(e.y * 16)));
+        }
+        cv::fillConvexPoly(p, poly, cv::Scalar(white), cv::LINE_AA, 4);
+    }
+    return p;
+}
+
 void refine_charuco(const mdq_board &b, const cv::Mat &g, const std::vector<int> &ids,
                     std::vector<cv::Point2f> *pts)
 {
@@ -93,7 +121,7 @@ void refine_charuco(const mdq_board &b, const cv::Mat &g, const std::vector<int>
     }
     cv::Mat H = model.size() >= 4 ? cv::findHomography(model, *pts, 0) : cv::Mat();
     if (H.empty()) return; // too few corners for a pose: refused by the caller
-    const double m = (b.col_spacing_m - b.marker_size_m) / 2;
+    const double m = MDQ_GRID_SUBPIX_CHECKER * b.col_spacing_m;
     const cv::Matx33d h(H);
     for (size_t i = 0; i < pts->size(); i++) {
         const double x = model[i].x, y = model[i].y;
@@ -102,11 +130,13 @@ void refine_charuco(const mdq_board &b, const cv::Mat &g, const std::vector<int>
                      v = (h(1, 0) * x + h(1, 1) * y + h(1, 2)) / w;
         const cv::Matx22d J((h(0, 0) - u * h(2, 0)) / w, (h(0, 1) - u * h(2, 1)) / w,
                             (h(1, 0) - v * h(2, 0)) / w, (h(1, 1) - v * h(2, 1)) / w);
-        const cv::Matx22d Ji = J.inv();
-        const double ninf = std::max(std::fabs(Ji(0, 0)) + std::fabs(Ji(0, 1)),
-                                     std::fabs(Ji(1, 0)) + std::fabs(Ji(1, 1)));
-        if (!(ninf > 0) || !std::isfinite(ninf)) continue;
-        int half = static_cast<int>(m / ninf);
+        const cv::Matx22d JtJ = J.t() * J; // its smaller eigenvalue: the board's least scale
+        const double tr = JtJ(0, 0) + JtJ(1, 1),
+                     det = JtJ(0, 0) * JtJ(1, 1) - JtJ(0, 1) * JtJ(1, 0);
+        const double smin = std::sqrt(
+            std::max(0.0, tr / 2 - std::sqrt(std::max(0.0, tr * tr / 4 - det))));
+        if (!std::isfinite(smin)) continue;
+        int half = static_cast<int>(m * smin);
         half = std::min(std::max(half, MDQ_GRID_SUBPIX_MIN_HALF), MDQ_GRID_SUBPIX_MAX_HALF);
         std::vector<cv::Point2f> one(1, (*pts)[i]);
         cv::cornerSubPix(
@@ -385,7 +415,7 @@ std::vector<TagObs> detect_charuco(const mdq_board &b, const cv::Mat &g, const m
     std::vector<cv::Point2f> cc;
     std::vector<int> cid;
     cv::aruco::interpolateCornersCharuco(kept_c, kept_ids, g, board, cc, cid);
-    refine_charuco(b, g, cid, &cc);
+    refine_charuco(b, paint_markers(g, kept_c, cc), cid, &cc);
     for (size_t i = 0; i < cc.size(); i++)
         if (inside(cc[i], g)) out.push_back(point_obs(cid[i], cc[i], K));
     std::sort(out.begin(), out.end(), [](const TagObs &a, const TagObs &c) { return a.id < c.id; });

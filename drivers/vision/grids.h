@@ -57,12 +57,12 @@
  * SADDLE REFINEMENT (checkerboard, charuco): every point is refined again with cv::cornerSubPix, alone, in a
  * window of half-size ratio x (the distance to its nearest neighbour point), clamped to
  * [MDQ_GRID_SUBPIX_MIN_HALF, MDQ_GRID_SUBPIX_MAX_HALF] px; checkerboard ratio
- * MDQ_GRID_SUBPIX_CHECKER. Charuco: the window stays off the markers: its half-size is the
- * largest (image-axes) square whose board-plane image stays inside the white margin
- * m = (squareSize - markerSize) / 2 around the corner, m / ||J^-1||_inf with J the Jacobian
- * at the corner of the homography fitted to all the view's corners (tilt and roll
- * included), clamped likewise. Where m is under MDQ_GRID_SUBPIX_MIN_HALF px in the image
- * (far and steep views) the window still reaches the markers and corners may be 1 px off.
+ * MDQ_GRID_SUBPIX_CHECKER. Charuco: first every detected marker's quad, 1 px larger, is
+ * painted the paper's white (the 90th percentile of grey over the corners' bounding box), so
+ * the window sees only the two black squares meeting at the corner; the window's
+ * half-size is MDQ_GRID_SUBPIX_CHECKER x squareSize times the board's least scale at the
+ * corner (the smaller singular value of the Jacobian of the homography fitted to all the
+ * view's corners, px/m: tilt and roll included), clamped likewise.
  * Measured on rendered images (tests/test_grids.cpp, docs/vision.md "Point grids"):
  * findChessboardCornersSB's own corners gave 5x the translation error of cornerSubPix's,
  * and OpenCV 4.6's interpolateCornersCharuco returned its corners 0.5 px off in u and v.
