@@ -13,6 +13,8 @@
 # then bench/holdout_bench.c (held-out error, change point; ~10 s) its own,
 # and bench/twosession.sh on the two-session dataset named by MDQ_TWOSESSION_DATA when it
 # is set (a line says it is skipped otherwise; `make bench-twosession` runs it alone).
+# then test_grids --bench (checkerboard, ChArUco, circle grid vs OpenCV by distance bin,
+# 576 rendered views, ~100 s of one core) its own.
 # About 7-9 minutes on 2 cores. `make bench BENCH_FLAGS=--quick` for a fast smoke run.
 BENCH_OUT   ?= docs
 BENCH_WORK  ?= $(BUILD)/bench
@@ -35,6 +37,9 @@ bench: all bench-deps
 	@cat $(BENCH_WORK)/drift.md >> $(BENCH_OUT)/benchmarks.md
 	$(BUILD)/bin/mdq-holdout-bench --trials 200 --out $(BENCH_WORK)/holdout.md
 	@cat $(BENCH_WORK)/holdout.md >> $(BENCH_OUT)/benchmarks.md
+	nice $(BUILD)/bin/test_grids --bench $(BENCH_WORK)/grids.md \
+		--per-bin $(if $(filter --quick,$(BENCH_FLAGS)),6,48)
+	@cat $(BENCH_WORK)/grids.md >> $(BENCH_OUT)/benchmarks.md
 	@$(MAKE) --no-print-directory bench-mdqd
 	@$(MAKE) --no-print-directory bench-mdqd-md
 	sh bench/verify_bench.sh $(BUILD) $(BENCH_WORK)/verify.md 5 40
