@@ -12,7 +12,7 @@
 # delta cells vs an Eigen ML reference and OpenCV, 24 cells x 100 trials, about a minute).
 # then bench/holdout_bench.c (held-out error, change point; ~10 s) its own,
 # and bench/twosession.sh on the two-session dataset named by MDQ_TWOSESSION_DATA when it
-# is set (a line says it is skipped otherwise; `make bench-twosession` runs it alone).
+# is set (a line says it is skipped otherwise; `make bench-twosession` runs it alone),
 # then test_grids --bench (checkerboard, ChArUco, circle grid vs OpenCV by distance bin,
 # 576 rendered views, ~100 s of one core) its own.
 # About 7-9 minutes on 2 cores. `make bench BENCH_FLAGS=--quick` for a fast smoke run.
