@@ -117,6 +117,8 @@
  *   mdq_refine_inc_relinearise move the linearisation point
  *   mdq_refine_scale           camera scale s at a solution: s_hat, sigma, X's shift
  *   mdq_refine_solve_scale     refine with the camera scale free
+ *   mdq_refine_scale_4dof      the camera scale at a four-axis solution
+ *   mdq_refine_solve_scale_4dof refine a four-axis robot with the scale free
  *   mdq_refine_holdout         leave-one-station-out prediction error
  *   mdq_refine_change_point    a change of X or Y inside one set
  * diagnose.h  convention and unit checks                                 docs/lib/diagnose.md

@@ -331,6 +331,11 @@ MDQ_HIDDEN mdq_status mdq_i_observe(const mdq_refine_buffer *b, mdq_refine_resul
    axis (docs/lib/refine.md, Four-axis: the detection line); the axis fields of res. */
 MDQ_HIDDEN int mdq_i_one_axis(const double e[3]);
 MDQ_HIDDEN mdq_status mdq_i_axis_fields(const mdq_refine_buffer *b, mdq_refine_result *res);
+/* refine_4dof.c: the gauge row of a four-axis fit about axis (the result's rotation_axis)
+   under gauge (nullable: FIX_NONE) and gv, the variance it adds to the trace of cov_X's
+   translation block. MDQ_E_RANGE: a bad gauge or axis. */
+MDQ_HIDDEN mdq_status mdq_i_4dof_prior(const mdq_refine_buffer *b, const mdq_refine_gauge *gauge,
+                                       const double axis[3], mdq_i_prior *pr, double *gv);
 /* refine_station.c: the stations of the repeated robot poses and their widened cov_X. */
 MDQ_HIDDEN mdq_status mdq_i_repeat_bars(const mdq_refine_buffer *b, const mdq_i_fit *f,
                                         const mdq_refine_detail *det, mdq_refine_result *res);

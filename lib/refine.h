@@ -212,7 +212,7 @@ mdq_status mdq_refine_solve(const mdq_refine_buffer *buf, const mdq_refine_optio
    rotation angles / translations do not determine the observable part). */
 mdq_status mdq_refine_solve_4dof(const mdq_refine_buffer *buf, const mdq_refine_options *opt,
                                  const mdq_refine_gauge *gauge, mdq_refine_result *res,
-                                 mdq_refine_detail *detail); /* stack: 7536 B */
+                                 mdq_refine_detail *detail); /* stack: 7488 B */
 
 /* ---- incremental: one Gauss-Newton step over every sample from a fixed linearisation
  * point (X0, Y0), O(1) memory and time per sample; sums per family, covariance samples
@@ -312,7 +312,22 @@ mdq_status mdq_refine_scale(const mdq_refine_buffer *buf, const mdq_refine_optio
    (s = opt's, sigma 0). Errors: mdq_refine_solve's, mdq_refine_scale's. */
 mdq_status mdq_refine_solve_scale(const mdq_refine_buffer *buf, const mdq_refine_options *opt,
                                   mdq_refine_result *res, mdq_refine_detail *detail,
-                                  mdq_refine_scale_result *sc); /* stack: 8888 B */
+                                  mdq_refine_scale_result *sc); /* stack: 8920 B */
+
+/* The same on a four-axis fit (mdq_refine_solve_4dof, the same gauge; NULL: FIX_NONE): its
+   gauge row in the normal equations. Only the variation of the camera translations across
+   the stations fixes s: perpendicular to the axis the x/y travel, along it the z travel
+   (their mean along the axis trades with the unobservable length). res->dof must be 4
+   (MDQ_E_RANGE). docs/four-axis.md "Camera scale". */
+mdq_status mdq_refine_scale_4dof(const mdq_refine_buffer *buf, const mdq_refine_options *opt,
+                                 const mdq_refine_gauge *gauge, const mdq_refine_result *res,
+                                 const mdq_refine_detail *detail, mdq_refine_scale_result *out);
+    /* stack: 4832 B */
+mdq_status mdq_refine_solve_scale_4dof(const mdq_refine_buffer *buf,
+                                       const mdq_refine_options *opt,
+                                       const mdq_refine_gauge *gauge, mdq_refine_result *res,
+                                       mdq_refine_detail *detail, mdq_refine_scale_result *sc);
+    /* stack: 8920 B */
 
 /* ---- held-out accuracy and the change point inside one set (refine_holdout.c): read the
  * fit of mdq_refine_solve (res, detail on the same buf) and never modify it. A station is a

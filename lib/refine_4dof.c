@@ -310,6 +310,30 @@ static mdq_status fit_4dof(const mdq_refine_buffer *buf, const mdq_refine_option
     return fill_fit(buf, &f, detail, res);
 }
 
+/* The gauge row of gauge (FIX_NONE: Y's component 0) on the frame axes beta, gamma. */
+static void gauge_prior(const mdq_refine_gauge *gauge, const double beta[3], const double gamma[3],
+                        mdq_i_prior *pr)
+{
+    *pr = (mdq_i_prior){gauge->fix != MDQ_REFINE_FIX_X_AXIS, {0, 0, 0}, gauge->value, PRIOR_REL};
+    memcpy(pr->u, pr->on_y ? gamma : beta, sizeof pr->u);
+    if (gauge->fix == MDQ_REFINE_FIX_NONE) pr->value = 0.0;
+    if (gauge->fix == MDQ_REFINE_FIX_TOUCH) pr->value = dot3(gamma, gauge->touch);
+}
+
+mdq_status mdq_i_4dof_prior(const mdq_refine_buffer *b, const mdq_refine_gauge *gauge,
+                            const double axis[3], mdq_i_prior *pr, double *gv)
+{
+    mdq_refine_gauge none = {MDQ_REFINE_FIX_NONE, 0.0, {0.0, 0.0, 0.0}, 0.0};
+    double beta[3], gamma[3];
+    if (!gauge) gauge = &none;
+    if (check_gauge(b, gauge) != MDQ_OK || !finite_n(axis, 3) || !(dot3(axis, axis) > 0.5))
+        return MDQ_E_RANGE;
+    frame_axes(b, axis, beta, gamma);
+    gauge_prior(gauge, beta, gamma, pr);
+    *gv = gauge->fix == MDQ_REFINE_FIX_NONE ? 0.0 : gauge->sigma * gauge->sigma;
+    return MDQ_OK;
+}
+
 mdq_status mdq_refine_solve_4dof(const mdq_refine_buffer *buf, const mdq_refine_options *opt,
                                  const mdq_refine_gauge *gauge, mdq_refine_result *res,
                                  mdq_refine_detail *detail)
@@ -339,10 +363,8 @@ mdq_status mdq_refine_solve_4dof(const mdq_refine_buffer *buf, const mdq_refine_
     }
     res->fixed_by = gauge->fix;
     frame_axes(buf, res->rotation_axis, beta, gamma);
-    mdq_i_prior pr = {gauge->fix != MDQ_REFINE_FIX_X_AXIS, {0, 0, 0}, gauge->value, PRIOR_REL};
-    memcpy(pr.u, pr.on_y ? gamma : beta, sizeof pr.u);
-    if (gauge->fix == MDQ_REFINE_FIX_NONE) pr.value = 0.0;
-    if (gauge->fix == MDQ_REFINE_FIX_TOUCH) pr.value = dot3(gamma, gauge->touch);
+    mdq_i_prior pr;
+    gauge_prior(gauge, beta, gamma, &pr);
     res->fixed_value = pr.value;
     res->observability = MDQ_REFINE_DEGENERATE;
     res->message = "degenerate: the rotation angles and translations do not determine the "

@@ -39,9 +39,14 @@ static void scale_row(const mdq_refine_buffer *b, const mdq_i_rt *X, const mdq_i
     }
 }
 
-mdq_status mdq_refine_scale(const mdq_refine_buffer *buf, const mdq_refine_options *opt,
-                            const mdq_refine_result *res, const mdq_refine_detail *detail,
-                            mdq_refine_scale_result *out)
+/* mdq_refine_scale with the gauge row pr of a four-axis fit in the normal equations (NULL:
+   none) and gv, the variance gauge_outputs (refine_4dof.c) added to the trace of cov_X's
+   translation block (the measurement's sigma^2; not the fit's, so not in the inflation). The
+   gauge row fixes a direction no residual sees, so s's information is the same with it:
+   only the variation of the camera translations across the stations fixes s. */
+static mdq_status scale_step(const mdq_refine_buffer *buf, const mdq_refine_options *opt,
+                             const mdq_refine_result *res, const mdq_refine_detail *detail,
+                             const mdq_i_prior *pr, double gv, mdq_refine_scale_result *out)
 {
     mdq_refine_options def;
     if (!buf || !buf->samples || !res || !detail || !out) return MDQ_E_NULL;
@@ -57,6 +62,7 @@ mdq_status mdq_refine_scale(const mdq_refine_buffer *buf, const mdq_refine_optio
     mdq_i_dq_to_rt(res->Y, &Y);
     X.cs = opt->camera_scale;
     mdq_i_weights w = mdq_i_result_weights(res);
+    w.prior = pr;
     double H[NP * NP], g[NP], hs[NP], hss, gs, bx[NP], gx[NP];
     mdq_i_evaluate(buf, &X, &Y, detail, w, H, g, NULL);
     scale_row(buf, &X, &Y, detail, w, hs, &hss, &gs);
@@ -81,7 +87,7 @@ mdq_status mdq_refine_scale(const mdq_refine_buffer *buf, const mdq_refine_optio
         mdq_chol_solve(H, NP, e);
         tr_a += e[c];
     }
-    double tr_c = res->cov_X[21] + res->cov_X[28] + res->cov_X[35];
+    double tr_c = res->cov_X[21] + res->cov_X[28] + res->cov_X[35] - gv;
     double infl = tr_a > 0.0 && tr_c > 0.0 ? tr_c / tr_a : 1.0, vs = infl / S;
     memset(out, 0, sizeof *out);
     out->camera_scale = opt->camera_scale + ds;
@@ -102,6 +108,25 @@ mdq_status mdq_refine_scale(const mdq_refine_buffer *buf, const mdq_refine_optio
     return MDQ_OK;
 }
 
+mdq_status mdq_refine_scale(const mdq_refine_buffer *buf, const mdq_refine_options *opt,
+                            const mdq_refine_result *res, const mdq_refine_detail *detail,
+                            mdq_refine_scale_result *out)
+{
+    return scale_step(buf, opt, res, detail, NULL, 0.0, out);
+}
+
+mdq_status mdq_refine_scale_4dof(const mdq_refine_buffer *buf, const mdq_refine_options *opt,
+                                 const mdq_refine_gauge *gauge, const mdq_refine_result *res,
+                                 const mdq_refine_detail *detail, mdq_refine_scale_result *out)
+{
+    mdq_i_prior pr;
+    double gv;
+    if (!buf || !buf->samples || !res || !detail || !out) return MDQ_E_NULL;
+    if (res->dof != 4) return MDQ_E_RANGE;
+    mdq_status s = mdq_i_4dof_prior(buf, gauge, res->rotation_axis, &pr, &gv);
+    return s != MDQ_OK ? s : scale_step(buf, opt, res, detail, &pr, gv, out);
+}
+
 /* Rotation angle (rad) and translation distance of two unit dual quaternions' poses. */
 static void pose_diff(const double a[8], const double b[8], double *rot, double *trans)
 {
@@ -116,9 +141,29 @@ static void pose_diff(const double a[8], const double b[8], double *rot, double 
     *trans = sqrt(dot3(d, d));
 }
 
-mdq_status mdq_refine_solve_scale(const mdq_refine_buffer *buf, const mdq_refine_options *opt,
-                                  mdq_refine_result *res, mdq_refine_detail *detail,
-                                  mdq_refine_scale_result *sc)
+/* The solve (six-axis: gauge unused; four: mdq_refine_solve_4dof) and its scale step. */
+static mdq_status solve_at(const mdq_refine_buffer *buf, const mdq_refine_options *o, int four,
+                           const mdq_refine_gauge *gauge, mdq_refine_result *res,
+                           mdq_refine_detail *detail)
+{
+    mdq_status s = four ? mdq_refine_solve_4dof(buf, o, gauge, res, detail)
+                        : mdq_refine_solve(buf, o, res, detail);
+    if (s == MDQ_OK && four) res->camera_scale = o->camera_scale;
+    return s;
+}
+
+static mdq_status step_at(const mdq_refine_buffer *buf, const mdq_refine_options *o, int four,
+                          const mdq_refine_gauge *gauge, const mdq_refine_result *res,
+                          const mdq_refine_detail *detail, mdq_refine_scale_result *step)
+{
+    return four ? mdq_refine_scale_4dof(buf, o, gauge, res, detail, step)
+                : mdq_refine_scale(buf, o, res, detail, step);
+}
+
+/* mdq_refine_solve_scale and its four-axis twin (four: the gauge row, gauge nullable). */
+static mdq_status solve_scale(const mdq_refine_buffer *buf, const mdq_refine_options *opt, int four,
+                              const mdq_refine_gauge *gauge, mdq_refine_result *res,
+                              mdq_refine_detail *detail, mdq_refine_scale_result *sc)
 {
     mdq_refine_options o;
     mdq_refine_scale_result step;
@@ -127,17 +172,17 @@ mdq_status mdq_refine_solve_scale(const mdq_refine_buffer *buf, const mdq_refine
     if (!buf || !res || !detail) return MDQ_E_NULL;
     if (opt) o = *opt;
     else mdq_refine_options_default(&o);
-    if ((s = mdq_refine_solve(buf, &o, res, detail)) != MDQ_OK) return s;
+    if ((s = solve_at(buf, &o, four, gauge, res, detail)) != MDQ_OK) return s;
     if (!res->sigma_valid) return MDQ_OK; /* no error bars: nothing to weigh s against */
     memcpy(X0, res->X, sizeof X0);
     for (int round = 0;; round++) {
-        if ((s = mdq_refine_scale(buf, &o, res, detail, &step)) != MDQ_OK) return s;
+        if ((s = step_at(buf, &o, four, gauge, res, detail, &step)) != MDQ_OK) return s;
         double ds = step.camera_scale - o.camera_scale;
         if (fabs(ds) < MDQ_REFINE_SCALE_CONVERGED * step.camera_scale_sigma ||
             round >= MDQ_REFINE_SCALE_MAX_ROUNDS)
             break;
         o.camera_scale = step.camera_scale;
-        if ((s = mdq_refine_solve(buf, &o, res, detail)) != MDQ_OK) return s;
+        if ((s = solve_at(buf, &o, four, gauge, res, detail)) != MDQ_OK) return s;
         if (!res->sigma_valid) return MDQ_E_DEGENERATE; /* lost its error bars on the way */
     }
     res->camera_scale = o.camera_scale;
@@ -151,4 +196,18 @@ mdq_status mdq_refine_solve_scale(const mdq_refine_buffer *buf, const mdq_refine
         pose_diff(X0, res->X, &sc->shift_rotation_rad, &sc->shift_translation);
     }
     return MDQ_OK;
+}
+
+mdq_status mdq_refine_solve_scale(const mdq_refine_buffer *buf, const mdq_refine_options *opt,
+                                  mdq_refine_result *res, mdq_refine_detail *detail,
+                                  mdq_refine_scale_result *sc)
+{
+    return solve_scale(buf, opt, 0, NULL, res, detail, sc);
+}
+
+mdq_status mdq_refine_solve_scale_4dof(const mdq_refine_buffer *buf, const mdq_refine_options *opt,
+                                       const mdq_refine_gauge *gauge, mdq_refine_result *res,
+                                       mdq_refine_detail *detail, mdq_refine_scale_result *sc)
+{
+    return solve_scale(buf, opt, 1, gauge, res, detail, sc);
 }

@@ -10,6 +10,8 @@ endif()
 mdq_c_test(test_refine_repeat test_refine_repeat.c)
 mdq_c_test(test_refine_4dof test_refine_4dof.c)
 mdq_c_test(test_scale test_scale.c)
+# the camera scale on four-axis robots (mdq_refine_scale_4dof)
+mdq_c_test(test_scale_4dof test_scale_4dof.c)
 mdq_c_test(test_holdout test_holdout.c)
 # mdq-calibrate: held-out error and change point; the input from bench/holdout_bench.c --csv
 if(TARGET mdq-holdout-bench)

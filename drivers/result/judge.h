@@ -129,6 +129,9 @@ typedef struct {
                                     measured one (X stays s = 1's) */
     double camera_scale_sigma;
     double scale_shift_mm;       /* how far X's translation moves from s = 1 to s */
+    double scale_unobservable;   /* four-axis: sigma_s when the stations do not fix s
+                                    (> RES_SCALE_OBSERVABLE_SIGMA; 1: no scale step at all):
+                                    no number, the message or note says so; else 0 */
     int four_axis;               /* 1: mdq_refine_solve_4dof ran (rr is its result) */
     double tool_axis[3];         /* four-axis: R_ee^T rotation_axis (ee frame), else 0 */
     res_holdout holdout;         /* refined: held-out error and change point

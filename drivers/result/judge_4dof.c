@@ -349,4 +349,9 @@ void res_4dof_summary(const res_judge_options *o, const res_judgement *j, char *
                  "four-axis: rotation axis [%.4f %.4f %.4f] (base frame); %s not fixed (a "
                  "guess: partial)",
                  a[0], a[1], a[2], component_name(o, 1));
+    size_t used = strlen(out);
+    if (j->scale_unobservable > 0.0 && used + 1 < n)
+        snprintf(out + used, n - used,
+                 "; the camera scale is not observable from these stations (x/y travel across "
+                 "the axis and z travel along it fix it), not checked");
 }

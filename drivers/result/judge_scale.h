@@ -25,6 +25,12 @@ extern "C" {
 
 #define RES_SCALE_SIGMAS  3.0   /* check: |s - 1| beyond this many sigma_s ... */
 #define RES_SCALE_MIN_REL 0.003 /* ... and beyond 0.3 %: weak */
+/* Four-axis (mdq_refine_scale_4dof, the solve's gauge row): only the variation of the
+   camera translations across the stations fixes s (x/y travel across the axis, z travel
+   along it; a scale error in their mean along the axis is indistinguishable from the
+   unobservable length). sigma_s beyond this: not observable; check gives no number
+   (camera_scale null, the four-axis note says so), estimate keeps s = 1 and is weak. */
+#define RES_SCALE_OBSERVABLE_SIGMA 0.01
 
 /* "check", "estimate", "fixed". */
 const char *res_judge_scale_name(res_judge_scale s);
