@@ -21,3 +21,8 @@ set_tests_properties(test_drift_mdqd PROPERTIES TIMEOUT 300)
 add_test(NAME test_drift_eth
          COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_drift_eth.py
                  $<TARGET_FILE:mdq-calibrate> ${CMAKE_SOURCE_DIR})
+# The camera scale on four-axis data (check, estimate, not observable) and a calibration's
+# stored scale applied by mdq-calibrate --reference (calfile.h).
+add_test(NAME test_scale_4dof_cli
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_scale_4dof_cli.sh $<TARGET_FILE:mdq-calibrate>
+                 ${CMAKE_SOURCE_DIR})

@@ -45,7 +45,9 @@ int cal_reference_verify(cal_reference *r, const mdq_refine_buffer *buf,
     for (int32_t i = 0; i < buf->n; i++) {
         if (det && det[i].outlier) continue;
         memcpy(E[m], buf->samples[i].T_robot_ee, sizeof E[m]);
-        memcpy(C[m], buf->samples[i].T_cam_target, sizeof C[m]);
+        if (res_calfile_camera_pose(r->cal.camera_scale, buf->samples[i].T_cam_target, C[m]) !=
+            MDQ_OK)
+            continue; /* the buffer's poses are unit: not reached */
         m++;
     }
     mdq_status s = mdq_drift_batch(&r->ref, (const double(*)[8])E, (const double(*)[8])C, NULL, m,

@@ -251,7 +251,7 @@ bool detect(Context &cx, const cv::Mat &gray, Check *c, mdq_board_pose *pose)
             mdq::VerifyCorner vc;
             vc.id = t.id;
             vc.corner = k;
-            std::memcpy(vc.board_m, obj[k], sizeof vc.board_m);
+            for (int a = 0; a < 3; a++) vc.board_m[a] = cx.cal.camera_scale * obj[k][a];
             vc.detected_px[0] = t.corners[k][0];
             vc.detected_px[1] = t.corners[k][1];
             vc.det_var_px2 = corner_var(cx, t, k, sigma);
@@ -262,8 +262,9 @@ bool detect(Context &cx, const cv::Mat &gray, Check *c, mdq_board_pose *pose)
     return true;
 }
 
-// Angle (deg) and distance (mm) between the detected and the predicted board poses.
-void pose_difference(const mdq_board_pose &p, const mdq::VerifyResult &r, Check *c)
+// Angle (deg) and distance (mm) between the detected and the predicted board poses (the
+// detected translation times the calibration's camera scale s).
+void pose_difference(const mdq_board_pose &p, const mdq::VerifyResult &r, double s, Check *c)
 {
     cv::Matx33d A = mdq::R_from_q(p.q), B = mdq::R_from_q(r.q_cam_board);
     double cs = std::max(
@@ -271,7 +272,7 @@ void pose_difference(const mdq_board_pose &p, const mdq::VerifyResult &r, Check 
         std::min(1.0, ((A.t() * B).val[0] + (A.t() * B).val[4] + (A.t() * B).val[8] - 1) / 2));
     c->pose_rotation_deg = std::acos(cs) * 180 / M_PI;
     double d = 0;
-    for (int k = 0; k < 3; k++) d += std::pow((p.t[k] - r.t_cam_board_m[k]) * 1000, 2);
+    for (int k = 0; k < 3; k++) d += std::pow((s * p.t[k] - r.t_cam_board_m[k]) * 1000, 2);
     c->pose_translation_mm = std::sqrt(d);
 }
 
@@ -335,7 +336,7 @@ void check_image(Context &cx, const std::string &path, const double E[8], double
     std::string err;
     if (!mdq::verify_evaluate(cx.cal, cx.K, E, false_alarm, &c->corners, &c->res, &err))
         return void(c->why = err);
-    pose_difference(pose, c->res, c);
+    pose_difference(pose, c->res, cx.cal.camera_scale, c);
     if (c->res.outside > 0)
         c->warnings.push_back(std::to_string(c->res.outside) +
                               " predicted corner(s) outside the image: the robot pose may be "

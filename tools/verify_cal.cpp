@@ -67,6 +67,7 @@ bool verify_load_calibration(const std::string &path, const std::string &camera,
     // Y's error bars are not in the file: taken as X's (docs/mdq-verify.md "The rule").
     iso_cov(c.sigma_rotation_rad, c.sigma_translation_mm, cal->cov_Y);
     noise_model(c, cal);
+    cal->camera_scale = c.camera_scale;
     cal->eye_in_hand = s == MDQ_EYE_IN_HAND;
     *setup = s == MDQ_EYE_IN_HAND ? "eye-in-hand" : "eye-to-hand";
     return true;

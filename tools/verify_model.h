@@ -34,6 +34,8 @@ struct VerifyCal {
     double station_rad = 0;  /* per-axis std of a station's C, rad */
     double station_mm = 0;   /* and mm */
     double det_factor = 1;   /* k (>= 1) on the detector's corner variance */
+    double camera_scale = 1; /* s the calibration read camera translations with (calfile.h):
+                                the board's corners are s times the board file's */
 };
 
 /* One detected corner: its board point and where the detector put it. */

@@ -29,6 +29,7 @@ int mdqd_drift_attach(mdqd_cal *d, int k, const char *path, char *err, size_t er
         return -1;
     }
     snprintf(s->path, sizeof s->path, "%s", path);
+    s->camera_scale = cal.camera_scale;
     s->on = 1;
     return 0;
 }
@@ -60,7 +61,10 @@ int mdqd_drift_sample(mdqd_cal *d, int k, int64_t utime, const double robot[8],
     mdqd_drift_slot *s = &d->drift[k];
     if (!s->on || from_journal == MDQD_REFIT) return 0;
     mdqd_drift_kept *kp = &s->keep[s->test.n % MDQD_DRIFT_KEEP];
-    if (mdq_drift_add(&s->test, robot, target, cov) != MDQ_OK) return 0;
+    double scaled[8]; /* as the reference was calibrated: its camera scale (calfile.h) */
+    if (res_calfile_camera_pose(s->camera_scale, target, scaled) != MDQ_OK ||
+        mdq_drift_add(&s->test, robot, scaled, cov) != MDQ_OK)
+        return 0;
     kp->utime = utime;
     memcpy(kp->robot, robot, sizeof kp->robot);
     memcpy(kp->target, target, sizeof kp->target);

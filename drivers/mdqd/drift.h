@@ -34,6 +34,7 @@ typedef struct {
     int on;                             /* a reference is configured */
     char path[MDQD_PATH_LEN];
     mdq_drift test;
+    double camera_scale;                /* the reference's (calfile.h), on every tested pose */
     int announced;                      /* the stderr line of the alarm was printed */
     int64_t fit_from;                   /* the fit's first sample (tested-sample index) */
     mdqd_drift_kept keep[MDQD_DRIFT_KEEP]; /* tested sample i at keep[i % MDQD_DRIFT_KEEP] */

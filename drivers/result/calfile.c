@@ -275,6 +275,11 @@ static void read_noise(span o, res_calfile *out)
     if (!(out->robot_noise_rotation_rad >= 0)) out->robot_noise_rotation_rad = 0;
     if (!(out->robot_noise_translation_mm >= 0)) out->robot_noise_translation_mm = 0;
     if (!(out->covariance_factor >= 1)) out->covariance_factor = 1;
+    /* s of --scale estimate only: check's camera_scale is a measurement beside an X at s = 1 */
+    char mode[16] = "";
+    get_string(o, "scale_mode", mode, sizeof mode);
+    out->camera_scale = strcmp(mode, "estimate") == 0 ? get_opt(o, "camera_scale", 1.0) : 1.0;
+    if (!(out->camera_scale > 0) || !isfinite(out->camera_scale)) out->camera_scale = 1.0;
 }
 
 static int line_of(const char *text, const char *at)
@@ -395,4 +400,17 @@ mdq_status res_calfile_drift_reference(const res_calfile *c, mdq_setup setup,
     r.robot_var_translation = c->robot_noise_translation_mm * c->robot_noise_translation_mm;
     *dest = r;
     return MDQ_OK;
+}
+
+mdq_status res_calfile_camera_pose(double camera_scale, const double T_cam_target[8], double out[8])
+{
+    double q[4], t[3];
+    mdq_status s;
+    if (!T_cam_target || !out) return MDQ_E_NULL;
+    if (!(camera_scale > 0) || !isfinite(camera_scale)) return MDQ_E_RANGE;
+    if ((s = mdq_dq_rotation(T_cam_target, q)) != MDQ_OK ||
+        (s = mdq_dq_translation(T_cam_target, t)) != MDQ_OK)
+        return s;
+    for (int k = 0; k < 3; k++) t[k] *= camera_scale;
+    return mdq_dq_from_qt(q, t, out);
 }

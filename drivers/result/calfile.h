@@ -15,7 +15,12 @@
  *   sigma_rotation_rad, sigma_translation_mm, cov_X (36 numbers, when a writer prints it),
  *   noise_rotation_rad, noise_translation_mm, robot_noise_rotation_rad,
  *   robot_noise_translation_mm, covariance_factor, covariance_scale,
- *   repeat_factor_rotation, repeat_factor_translation, samples.
+ *   repeat_factor_rotation, repeat_factor_translation, samples, scale_mode + camera_scale.
+ *
+ * The camera scale: a calibration made with --scale estimate read its camera translations
+ * as s t_cam; everything that tests new camera poses against it applies the same s through
+ * res_calfile_camera_pose (mdq-calibrate --reference, mdqd's drift test) or, on the board
+ * model, camera_scale itself (mdq-verify: the board's corners s times the nominal ones).
  */
 #ifndef RES_CALFILE_H
 #define RES_CALFILE_H
@@ -55,6 +60,9 @@ typedef struct {
     double covariance_scale;                                     /* 0 when null */
     double repeat_factor_rotation, repeat_factor_translation;    /* 1 when null */
     int samples;                                                 /* -1 when absent */
+    double camera_scale; /* s on the camera translations X was solved with: camera_scale of a
+                            "scale_mode": "estimate" result; 1 otherwise (absent, null,
+                            check's measurement beside an X at s = 1) */
 } res_calfile;
 
 /* Parse text[0..len) (need not be NUL-terminated). camera NULL or "": the object itself, or
@@ -77,6 +85,12 @@ int res_calfile_read(const char *path, const char *camera, res_calfile *out, cha
 int res_calfile_check_reference(const res_calfile *c, const char *name, mdq_setup setup,
                                 const char *robot_units, const char *cam_units, char *err,
                                 size_t errlen);
+
+/* T_cam_target as a calibration with camera_scale (res_calfile.camera_scale) read it: its
+   translation times camera_scale (the one place the stored scale is applied to camera
+   poses). MDQ_OK, MDQ_E_NULL, MDQ_E_RANGE (camera_scale not > 0), or the pose's error. */
+mdq_status res_calfile_camera_pose(double camera_scale, const double T_cam_target[8],
+                                   double out[8]);
 
 /* The drift test's reference (lib/drift.h) of a checked c: X, Y, cov_X (c's, else from
    sigma; cov_Y from sigma), the noise model, covariance_factor and robot_noise_* squared.
