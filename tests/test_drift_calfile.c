@@ -139,6 +139,40 @@ static void test_refusals(void **st)
     assert_non_null(strstr(err, "status \"ambiguous\" is not usable"));
 }
 
+/* The camera scale: camera_scale of a "scale_mode": "estimate" result, else 1 (absent, null,
+   check's measurement, not > 0); res_calfile_camera_pose scales a pose's translation only. */
+static void test_camera_scale(void **st)
+{
+    (void)st;
+    static const struct {
+        const char *members;
+        double want;
+    } cases[] = {
+        {"\"scale_mode\": \"estimate\", \"camera_scale\": 0.985", 0.985},
+        {"\"scale_mode\": \"check\", \"camera_scale\": 0.985", 1.0},
+        {"\"scale_mode\": \"fixed\", \"camera_scale\": null", 1.0},
+        {"\"scale_mode\": \"estimate\", \"camera_scale\": null", 1.0},
+        {"\"scale_mode\": \"estimate\", \"camera_scale\": -2", 1.0},
+        {"\"camera_scale\": 0.985", 1.0},
+    };
+    for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
+        char text[256];
+        snprintf(text, sizeof text, "{" XQ ", %s}", cases[k].members);
+        assert_int_equal(res_calfile_parse(text, strlen(text), "f", NULL, &c, err, sizeof err), 0);
+        assert_true(fabs(c.camera_scale - cases[k].want) < 1e-15);
+    }
+    const double q[4] = {0.5, 0.5, 0.5, 0.5}, t[3] = {100.0, -20.0, 900.0};
+    double T[8], S[8], qs[4], ts[3];
+    assert_int_equal(mdq_dq_from_qt(q, t, T), MDQ_OK);
+    assert_int_equal(res_calfile_camera_pose(0.985, T, S), MDQ_OK);
+    assert_int_equal(mdq_dq_rotation(S, qs), MDQ_OK);
+    assert_int_equal(mdq_dq_translation(S, ts), MDQ_OK);
+    for (int i = 0; i < 3; i++) assert_true(fabs(ts[i] - 0.985 * t[i]) < 1e-9);
+    for (int i = 0; i < 4; i++) assert_true(fabs(qs[i] - q[i]) < 1e-12);
+    assert_int_equal(res_calfile_camera_pose(0.0, T, S), MDQ_E_RANGE);
+    assert_int_equal(res_calfile_camera_pose(1.0, NULL, S), MDQ_E_NULL);
+}
+
 /* every prefix of a real file: refused with a reason or read, never out of bounds */
 static void test_truncations(void **st)
 {
@@ -166,6 +200,7 @@ int main(void)
         cmocka_unit_test(test_mdqd_result),
         cmocka_unit_test(test_refusals),
         cmocka_unit_test(test_truncations),
+        cmocka_unit_test(test_camera_scale),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
