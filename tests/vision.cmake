@@ -48,6 +48,13 @@ add_test(NAME test_verify_cli
                  $<TARGET_FILE:mdq-calibrate> $<TARGET_FILE:test_verify_png> ${CMAKE_SOURCE_DIR}
                  ${CMAKE_CURRENT_BINARY_DIR}/verify_cli)
 set_tests_properties(test_verify_cli PROPERTIES TIMEOUT 600)
+# mdq-verify against a --scale estimate calibration of a 98.5 % print: consistent with its
+# camera_scale, flagged without it (calfile.h).
+add_test(NAME test_verify_scale
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_verify_scale.sh
+                 $<TARGET_FILE:mdq-verify> $<TARGET_FILE:mdq-detect> $<TARGET_FILE:test_detect_gen>
+                 $<TARGET_FILE:mdq-calibrate> ${CMAKE_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/verify_scale)
 
 # The rule without images: chi-square quantiles, both setups' prediction, false-alarm rate
 # of draws from the model in three regimes, a calibration 0.3 deg / 1 mm off.
