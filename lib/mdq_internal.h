@@ -331,6 +331,11 @@ MDQ_HIDDEN mdq_status mdq_i_observe(const mdq_refine_buffer *b, mdq_refine_resul
    axis (docs/lib/refine.md, Four-axis: the detection line); the axis fields of res. */
 MDQ_HIDDEN int mdq_i_one_axis(const double e[3]);
 MDQ_HIDDEN mdq_status mdq_i_axis_fields(const mdq_refine_buffer *b, mdq_refine_result *res);
+/* refine_station.c: the stations (refine.h, before mdq_refine_holdout): the robot-pose
+   tolerance of det's inliers; the end (exclusive) of the station starting at inlier a. */
+MDQ_HIDDEN double mdq_i_station_tol(const mdq_refine_buffer *b, const mdq_refine_detail *det);
+MDQ_HIDDEN int32_t mdq_i_station_end(const mdq_refine_buffer *b, const mdq_refine_detail *det,
+                                     int32_t a, double tol);
 /* refine_station.c: the stations of the repeated robot poses and their widened cov_X. */
 MDQ_HIDDEN mdq_status mdq_i_repeat_bars(const mdq_refine_buffer *b, const mdq_i_fit *f,
                                         const mdq_refine_detail *det, mdq_refine_result *res);

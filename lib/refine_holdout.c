@@ -89,41 +89,6 @@ static double leverage3(const double *L, const double *J, int r0)
     return sum;
 }
 
-/* The robot-pose tolerance of one station: MDQ_REFINE_SAME_POSE_REL of the inliers' extent. */
-static double station_tol(const mdq_refine_buffer *b, const mdq_refine_detail *det)
-{
-    double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0}, ext = 0.0, t[3];
-    int32_t n = 0;
-    for (int32_t i = 0; i < b->n; i++) {
-        if (det[i].outlier || mdq_dq_translation(b->samples[i].T_robot_ee, t) != MDQ_OK) continue;
-        for (int k = 0; k < 3; k++) {
-            lo[k] = n == 0 ? t[k] : fmin(lo[k], t[k]);
-            hi[k] = n == 0 ? t[k] : fmax(hi[k], t[k]);
-        }
-        n++;
-    }
-    for (int k = 0; k < 3; k++) ext = fmax(ext, hi[k] - lo[k]);
-    return MDQ_REFINE_SAME_POSE_REL * ext;
-}
-
-/* The end (exclusive) of the station starting at inlier a: the inliers after it at its robot
-   pose, outliers between them skipped. */
-static int32_t station_end(const mdq_refine_buffer *b, const mdq_refine_detail *det, int32_t a,
-                           double tol)
-{
-    int32_t e = a + 1;
-    for (int32_t i = a + 1; i < b->n; i++) {
-        if (det[i].outlier) continue;
-        int same = 0;
-        if (mdq_refine_same_pose(b->samples[a].T_robot_ee, b->samples[i].T_robot_ee, tol, &same) !=
-                MDQ_OK ||
-            !same)
-            break;
-        e = i + 1;
-    }
-    return e;
-}
-
 /* One sample's prediction error at (X, Y) and its predicted E|r|^2 (L: the Cholesky factor
    of the J^T W J that fitted X, Y without it; J at the full fit). */
 static void predict(const mdq_refine_buffer *b, int32_t i, const mdq_i_rt *X, const mdq_i_rt *Y,
@@ -219,7 +184,7 @@ mdq_status mdq_refine_holdout(const mdq_refine_buffer *buf, const mdq_refine_res
     mdq_i_weights w;
     mdq_status s = setup_fit(buf, res, detail, out, &X, &Y, &w);
     if (s != MDQ_OK) return s;
-    double H[NP * NP], g[NP], L[NP * NP], tol = station_tol(buf, detail);
+    double H[NP * NP], g[NP], L[NP * NP], tol = mdq_i_station_tol(buf, detail);
     mdq_i_evaluate(buf, &X, &Y, detail, w, H, g, NULL);
     memcpy(L, H, sizeof L);
     if (!mdq_chol(L, NP)) return MDQ_E_DEGENERATE;
@@ -230,7 +195,7 @@ mdq_status mdq_refine_holdout(const mdq_refine_buffer *buf, const mdq_refine_res
             a++;
             continue;
         }
-        int32_t e = station_end(buf, detail, a, tol);
+        int32_t e = mdq_i_station_end(buf, detail, a, tol);
         if (!leave_out(buf, detail, a, e, out->n_stations, &X, &Y, w, H, g, out, &sm, per))
             out->n_unpredictable++;
         out->n_stations++;
@@ -365,7 +330,7 @@ mdq_status mdq_refine_change_point(const mdq_refine_buffer *buf, const mdq_refin
     if (s != MDQ_OK) return s;
     memset(out, 0, sizeof *out);
     out->index = -1;
-    double H[NP * NP], g[NP], S[NP * NP] = {0}, sv[NP] = {0}, tol = station_tol(buf, detail);
+    double H[NP * NP], g[NP], S[NP * NP] = {0}, sv[NP] = {0}, tol = mdq_i_station_tol(buf, detail);
     double c0 = mdq_i_evaluate(buf, &X, &Y, detail, w, H, g, NULL), base = 0.0;
     if (!theta_gain(H, g, &base)) return MDQ_E_DEGENERATE;
     int32_t n_in = 0, suffix = 0;

@@ -63,18 +63,39 @@ static int same_pose(const mdq_refine_buffer *b, const pose_ref *ref, int32_t j,
     return same_pose_q(ref->q, ref->t, b->samples[j].T_robot_ee, tol_t, &same) == MDQ_OK && same;
 }
 
-/* 1 when two consecutive inliers of det share a robot pose (some station has two samples). */
-static int any_repeat(const mdq_refine_buffer *b, const mdq_refine_detail *det, double tol_t)
+/* The stations (refine.h, before mdq_refine_holdout): the robot-pose tolerance, MDQ_REFINE_SAME_POSE_REL of
+   the translation extent of the inliers' robot poses. */
+double mdq_i_station_tol(const mdq_refine_buffer *b, const mdq_refine_detail *det)
 {
-    pose_ref prev;
-    int have = 0;
+    double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0}, ext = 0.0, t[3];
+    int32_t n = 0;
     for (int32_t i = 0; i < b->n; i++) {
-        if (det[i].outlier) continue;
-        if (have && same_pose(b, &prev, i, tol_t)) return 1;
-        pose_ref_set(&prev, b->samples[i].T_robot_ee);
-        have = 1;
+        if (det[i].outlier || mdq_dq_translation(b->samples[i].T_robot_ee, t) != MDQ_OK) continue;
+        for (int k = 0; k < 3; k++) {
+            lo[k] = n == 0 ? t[k] : fmin(lo[k], t[k]);
+            hi[k] = n == 0 ? t[k] : fmax(hi[k], t[k]);
+        }
+        n++;
     }
-    return 0;
+    for (int k = 0; k < 3; k++) ext = fmax(ext, hi[k] - lo[k]);
+    return MDQ_REFINE_SAME_POSE_REL * ext;
+}
+
+/* The end (exclusive) of the station starting at inlier a: the inliers after it at its robot
+   pose (tolerance tol), outliers between them skipped. */
+MDQ_NOINLINE
+int32_t mdq_i_station_end(const mdq_refine_buffer *b, const mdq_refine_detail *det, int32_t a,
+                          double tol)
+{
+    pose_ref ref;
+    int32_t e = a + 1;
+    pose_ref_set(&ref, b->samples[a].T_robot_ee);
+    for (int32_t i = a + 1; i < b->n; i++) {
+        if (det[i].outlier) continue;
+        if (!same_pose(b, &ref, i, tol)) break;
+        e = i + 1;
+    }
+    return e;
 }
 
 /* cov_X += s ((d_t - 1) A + (d_r - d_t) A Hr A), X block; A = (J^T W J)^-1 at the fit's
@@ -117,6 +138,34 @@ static mdq_status widen_cov(const mdq_refine_buffer *b, const mdq_i_fit *f,
     return MDQ_OK;
 }
 
+/* The standardised residuals u of the inliers of station [a, e) at the fit f (raw times sqrt of
+   the fit's weight, or whitened): their sums per component into sum, their squares added to
+   ss (rotation, translation). Returns the station's inlier count. */
+MDQ_NOINLINE
+static int32_t station_sums(const mdq_refine_buffer *b, const mdq_i_fit *f,
+                            const mdq_refine_detail *det, const mdq_i_weights *w, int32_t a,
+                            int32_t e, double sum[6], double ss[2])
+{
+    int32_t mc = 0;
+    memset(sum, 0, 6 * sizeof *sum);
+    for (int32_t i = a; i < e; i++) {
+        if (det[i].outlier) continue;
+        const mdq_refine_sample *smp = &b->samples[i];
+        double wr, wt, r[6];
+        mdq_i_residual(smp, &f->X, &f->Y, r, NULL);
+        if (w->mode != MDQ_I_UNWEIGHTED && smp->has_cov)
+            mdq_i_whiten(smp, w->kc, w->vr0, w->vt0, r, NULL);
+        sample_w(w, smp, &wr, &wt);
+        for (int k = 0; k < 6; k++) {
+            double u = r[k] * sqrt(k < 3 ? wr : wt);
+            sum[k] += u;
+            ss[k >= 3] += u * u;
+        }
+        mc++;
+    }
+    return mc;
+}
+
 /* Repeated robot poses (mdq.h): the stations (runs of inliers at one robot pose, in buffer
    order), the one-way random-effects split of each family's standardised residuals u (raw
    times sqrt of the fit's weight, or whitened) into a station part and a sample part, and
@@ -128,62 +177,35 @@ mdq_status mdq_i_repeat_bars(const mdq_refine_buffer *b, const mdq_i_fit *f,
 {
     mdq_i_weights w = {1.0 / f->vr, 1.0 / f->vt, 0.0,      f->mode, 1.0,
                        1.0,         f->rv[0],    f->rv[1], f->kc,   f->prior};
-    double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0}, ext = 0.0;
-    int32_t n = 0, g = 0, first = -1, mc = 0;
-    for (int32_t i = 0; i < b->n; i++) { /* translation extent of the robot poses */
-        double t[3];
-        if (det[i].outlier || mdq_dq_translation(b->samples[i].T_robot_ee, t) != MDQ_OK) continue;
-        for (int k = 0; k < 3; k++) {
-            lo[k] = n == 0 ? t[k] : fmin(lo[k], t[k]);
-            hi[k] = n == 0 ? t[k] : fmax(hi[k], t[k]);
+    double tol_t = mdq_i_station_tol(b, det);
+    int32_t n = 0, g = 0;
+    for (int32_t a = 0; a < b->n;) { /* count the stations and their inliers */
+        if (det[a].outlier) {
+            a++;
+            continue;
         }
-        n++;
-    }
-    for (int k = 0; k < 3; k++) ext = fmax(ext, hi[k] - lo[k]);
-    double tol_t = MDQ_REFINE_SAME_POSE_REL * ext;
-    res->repeat_factor_rotation = res->repeat_factor_translation = 1.0;
-    res->repeat_rho_rotation = res->repeat_rho_translation = 0.0;
-    if (!any_repeat(b, det, tol_t)) { /* every run one sample: a station per inlier */
-        res->n_stations = 0;
-        for (int32_t i = 0; i < b->n; i++) res->n_stations += !det[i].outlier;
-        return MDQ_OK;
-    }
-    double ss[2] = {0, 0}, sb[2] = {0, 0}, sum[6] = {0}, m2 = 0.0, r[6];
-    pose_ref ref;
-    n = 0;
-    for (int32_t i = 0; i <= b->n; i++) {
-        if (i < b->n && det[i].outlier) continue;
-        int end = i == b->n || (first >= 0 && !same_pose(b, &ref, i, tol_t));
-        if (end && mc > 0) { /* close the run */
-            for (int k = 0; k < 6; k++) sb[k >= 3] += sum[k] * sum[k] / mc;
-            m2 += (double)mc * mc;
-            g++;
-            memset(sum, 0, sizeof sum);
-            mc = 0;
-        }
-        if (i == b->n) break;
-        if (mc == 0) {
-            first = i;
-            pose_ref_set(&ref, b->samples[i].T_robot_ee);
-        }
-        const mdq_refine_sample *smp = &b->samples[i];
-        double wr, wt;
-        mdq_i_residual(smp, &f->X, &f->Y, r, NULL);
-        if (w.mode != MDQ_I_UNWEIGHTED && smp->has_cov)
-            mdq_i_whiten(smp, w.kc, w.vr0, w.vt0, r, NULL);
-        sample_w(&w, smp, &wr, &wt);
-        for (int k = 0; k < 6; k++) {
-            double u = r[k] * sqrt(k < 3 ? wr : wt);
-            sum[k] += u;
-            ss[k >= 3] += u * u;
-        }
-        mc++;
-        n++;
+        int32_t e = mdq_i_station_end(b, det, a, tol_t);
+        for (int32_t i = a; i < e; i++) n += !det[i].outlier;
+        g++;
+        a = e;
     }
     res->n_stations = g;
     res->repeat_factor_rotation = res->repeat_factor_translation = 1.0;
     res->repeat_rho_rotation = res->repeat_rho_translation = 0.0;
-    if (g == n || n == 0) return MDQ_OK;
+    if (g == n) return MDQ_OK; /* every station one sample (or none) */
+    double ss[2] = {0, 0}, sb[2] = {0, 0}, m2 = 0.0;
+    for (int32_t a = 0; a < b->n;) {
+        if (det[a].outlier) {
+            a++;
+            continue;
+        }
+        int32_t e = mdq_i_station_end(b, det, a, tol_t);
+        double sum[6];
+        int32_t mc = station_sums(b, f, det, &w, a, e, sum, ss);
+        for (int k = 0; k < 6; k++) sb[k >= 3] += sum[k] * sum[k] / mc;
+        m2 += (double)mc * mc;
+        a = e;
+    }
     double d[2], mt = g > 1 ? (n - m2 / n) / (g - 1.0) : 1.0;
     for (int k = 0; k < 2; k++) {
         double h = 3.0 * n - (k ? res->dof_translation : res->dof_rotation);
