@@ -18,6 +18,7 @@
 // Exit: 0 ok, 1 bad board, board too big for the paper or write error, 2 usage error.
 #include "board.h"
 #include "opt.h"
+#include "opt_std.h"
 #include "tagrender.h"
 
 #include <cerrno>
@@ -72,12 +73,6 @@ struct Options {
     double dpi = 300;
 };
 
-static int opt_text(const opt *e, const char *v, char *, size_t)
-{
-    *static_cast<std::string *>(e->dest) = v;
-    return 0;
-}
-
 static int opt_paper(const opt *e, const char *v, char *why, size_t n)
 {
     Options *o = static_cast<Options *>(e->dest);
@@ -92,22 +87,9 @@ static int opt_paper(const opt *e, const char *v, char *why, size_t n)
     return 1;
 }
 
-static opt entry(const char *name, opt_kind kind, void *dest, opt_fn fn, const char *metavar,
-                 const char *help)
-{
-    opt o = OPT_END;
-    o.name = name;
-    o.kind = kind;
-    o.dest = dest;
-    o.fn = fn;
-    o.metavar = metavar;
-    o.help = help;
-    return o;
-}
-
 static opt dpi_entry(double *dest)
 {
-    opt o = entry("dpi", OPT_DOUBLE, dest, nullptr, "DPI", "PNG resolution, 50..2400");
+    opt o = opt_entry("dpi", OPT_DOUBLE, dest, nullptr, "DPI", "PNG resolution, 50..2400");
     o.lo = 50;
     o.hi = 2400;
     o.bad = "--dpi must be a number in 50..2400";
@@ -116,7 +98,7 @@ static opt dpi_entry(double *dest)
 
 static opt help_entry()
 {
-    opt o = entry("help", OPT_HELP, nullptr, nullptr, nullptr, nullptr);
+    opt o = opt_entry("help", OPT_HELP, nullptr, nullptr, nullptr, nullptr);
     o.short_name = 'h';
     return o;
 }
@@ -124,21 +106,22 @@ static opt help_entry()
 // 0 run, 1 help printed, 2 usage error printed.
 static int parse_args(int argc, char **argv, Options *o)
 {
-    const opt table[] = {entry("board", OPT_CUSTOM, &o->board_path, opt_text, "FILE",
-                               "aprilgrid YAML (drivers/vision/board.h; layout: mdq or kalibr),\n"
-                               "or kalibr:FILE for a Kalibr target YAML as Kalibr writes it"),
-                         entry("png", OPT_CUSTOM, &o->png, opt_text, "OUT",
-                               "PNG at --dpi (default 300), DPI stored in the file"),
-                         entry("pdf", OPT_CUSTOM, &o->pdf, opt_text, "OUT",
-                               "vector PDF, page = paper size; print at 100 % (actual size)"),
-                         dpi_entry(&o->dpi),
-                         entry("paper", OPT_CUSTOM, o, opt_paper, "P",
-                               "a page of that size with a 100 mm scale bar, the board's name,\n"
-                               "family, tag size, spacing, ids and axes; refused when the board\n"
-                               "does not fit; auto = the smallest that fits (letter, a4,\n"
-                               "tabloid, a3). Without it: the board alone with a white margin"),
-                         help_entry(),
-                         OPT_END};
+    const opt table[] = {
+        opt_entry("board", OPT_CUSTOM, &o->board_path, opt_text, "FILE",
+                  "aprilgrid YAML (drivers/vision/board.h; layout: mdq or kalibr),\n"
+                  "or kalibr:FILE for a Kalibr target YAML as Kalibr writes it"),
+        opt_entry("png", OPT_CUSTOM, &o->png, opt_text, "OUT",
+                  "PNG at --dpi (default 300), DPI stored in the file"),
+        opt_entry("pdf", OPT_CUSTOM, &o->pdf, opt_text, "OUT",
+                  "vector PDF, page = paper size; print at 100 % (actual size)"),
+        dpi_entry(&o->dpi),
+        opt_entry("paper", OPT_CUSTOM, o, opt_paper, "P",
+                  "a page of that size with a 100 mm scale bar, the board's name,\n"
+                  "family, tag size, spacing, ids and axes; refused when the board\n"
+                  "does not fit; auto = the smallest that fits (letter, a4,\n"
+                  "tabloid, a3). Without it: the board alone with a white margin"),
+        help_entry(),
+        OPT_END};
     const opt_table t = {"usage: " PROG
                          " --board FILE [--png OUT.png] [--pdf OUT.pdf] [--dpi DPI]\n"
                          "                 [--paper a4|a3|letter|tabloid|auto]\n",

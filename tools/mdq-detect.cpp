@@ -37,6 +37,7 @@
 // was seen (e.g. "no_tags: tags 16-35 seen, board has ids 0-15: wrong --board?").
 #include "board.h"
 #include "opt.h"
+#include "opt_std.h"
 #include "kalibrgrid.h"
 #include "tagdetect.h"
 #include "tagrender.h"
@@ -132,41 +133,15 @@ int opt_whole(const opt *e, const char *v, char *why, size_t n)
     return opt_number(e, v, why, n);
 }
 
-int opt_text(const opt *e, const char *v, char *, size_t)
-{
-    *static_cast<std::string *>(e->dest) = v;
-    return 0;
-}
-
-int opt_input(const opt *e, const char *v, char *, size_t)
-{
-    static_cast<std::vector<std::string> *>(e->dest)->push_back(v);
-    return 0;
-}
-
-opt entry(const char *name, opt_kind kind, void *dest, const char *metavar, const char *help)
-{
-    opt o = OPT_END;
-    o.name = name;
-    o.kind = kind;
-    o.dest = dest;
-    o.metavar = metavar;
-    o.help = help;
-    return o;
-}
-
 opt text(const char *name, std::string *dest, const char *metavar, const char *help)
 {
-    opt o = entry(name, OPT_CUSTOM, dest, metavar, help);
-    o.fn = opt_text;
-    return o;
+    return opt_entry(name, OPT_CUSTOM, dest, opt_text, metavar, help);
 }
 
 opt number(const char *name, double *dest, double lo, double hi, bool whole, const char *bad,
            const char *metavar, const char *help)
 {
-    opt o = entry(name, OPT_CUSTOM, dest, metavar, help);
-    o.fn = whole ? opt_whole : opt_number;
+    opt o = opt_entry(name, OPT_CUSTOM, dest, whole ? opt_whole : opt_number, metavar, help);
     o.lo = lo;
     o.hi = hi;
     o.bad = bad;
@@ -175,7 +150,7 @@ opt number(const char *name, double *dest, double lo, double hi, bool whole, con
 
 opt help_entry()
 {
-    opt o = entry("help", OPT_HELP, nullptr, nullptr, "this text");
+    opt o = opt_entry("help", OPT_HELP, nullptr, nullptr, nullptr, "this text");
     o.short_name = 'h';
     return o;
 }
@@ -234,8 +209,8 @@ int parse_args(int argc, char **argv, Options *o)
                "AprilTag quad_decimate (default 2; docs/vision.md)"),
         number("threads", &p.threads, 1, 64, true, "--threads must be an integer in 1..64", "N",
                "AprilTag threads (default 2)"),
-        entry("no-refine", OPT_FLAG, &p.no_refine, nullptr,
-              "AprilTag's corners as they are (no edge refinement)"),
+        opt_entry("no-refine", OPT_FLAG, &p.no_refine, nullptr, nullptr,
+                  "AprilTag's corners as they are (no edge refinement)"),
         number("max-ambiguity", &p.max_ambiguity, V_POS, 1, false,
                "--max-ambiguity must be in (0, 1]", "R",
                "single tag: refuse when best/second RMS of the two IPPE\n"
@@ -246,12 +221,11 @@ int parse_args(int argc, char **argv, Options *o)
                "ratio (corner noise floor; default 0.12, 0 = plain ratio)"),
         number("max-rms", &p.max_rms, V_POS, HUGE_VAL, false, "--max-rms must be > 0", "PX",
                "refuse a pose whose RMS reprojection error exceeds PX (default 2)"),
-        entry("quiet", OPT_FLAG, &p.quiet, nullptr,
-              "no per-image lines for images with a pose, no summary"),
+        opt_entry("quiet", OPT_FLAG, &p.quiet, nullptr, nullptr,
+                  "no per-image lines for images with a pose, no summary"),
         help_entry(),
         OPT_END};
-    opt input = entry("IMAGE", OPT_CUSTOM, &o->inputs, nullptr, nullptr);
-    input.fn = opt_input;
+    opt input = opt_entry("IMAGE", OPT_CUSTOM, &o->inputs, opt_input, nullptr, nullptr);
     const opt_table t = {det_head, table, 23, det_tail, OPT_DASH_IS_POSITIONAL, &input};
     opt_error e;
     switch (opt_parse(&t, argc, argv, nullptr, &e)) {

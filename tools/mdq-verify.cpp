@@ -14,6 +14,7 @@
 #include "csv.h"
 #include "kalibrgrid.h"
 #include "opt.h"
+#include "opt_std.h"
 #include "plan_cell.h"
 #include "tagdetect.h"
 #include "tagrender.h"
@@ -54,18 +55,6 @@ int usage_error(const std::string &msg)
     return EXIT_USAGE;
 }
 
-int opt_text(const opt *e, const char *v, char *, size_t)
-{
-    *static_cast<std::string *>(e->dest) = v;
-    return 0;
-}
-
-int opt_input(const opt *e, const char *v, char *, size_t)
-{
-    static_cast<std::vector<std::string> *>(e->dest)->push_back(v);
-    return 0;
-}
-
 int opt_rate(const opt *e, const char *v, char *why, size_t n)
 {
     char *end;
@@ -74,18 +63,6 @@ int opt_rate(const opt *e, const char *v, char *why, size_t n)
         return std::snprintf(why, n, "--%s must be in (0, 0.5)", e->name), 1;
     *static_cast<double *>(e->dest) = d;
     return 0;
-}
-
-opt entry(const char *name, opt_fn fn, void *dest, const char *metavar, const char *help)
-{
-    opt o = OPT_END;
-    o.name = name;
-    o.kind = OPT_CUSTOM;
-    o.fn = fn;
-    o.dest = dest;
-    o.metavar = metavar;
-    o.help = help;
-    return o;
 }
 
 const char head[] =
@@ -121,43 +98,45 @@ int check_options(const Options &o)
 // 0 run, 1 help printed, 2 usage error (printed).
 int parse_args(int argc, char **argv, Options *o)
 {
-    opt rate = entry("false-alarm", opt_rate, &o->false_alarm, "P",
-                     "false-alarm rate of the test (default 0.001; --camera-images:\n"
-                     "for the whole set, P / images per image)");
+    opt rate = opt_entry("false-alarm", OPT_CUSTOM, &o->false_alarm, opt_rate, "P",
+                         "false-alarm rate of the test (default 0.001; --camera-images:\n"
+                         "for the whole set, P / images per image)");
     opt help = OPT_END;
     help.name = "help";
     help.short_name = 'h';
     help.kind = OPT_HELP;
     help.help = "this text";
     const opt table[] = {
-        entry("calibration", opt_text, &o->calibration, "X.json",
-              "mdq-calibrate's JSON (or mdqd's --result): X, Y_dual_quaternion,\n"
-              "sigma_rotation_rad, sigma_translation_mm"),
-        entry("intrinsics", opt_text, &o->intrinsics, "FILE",
-              "OpenCV FileStorage YAML of the camera (as mdq-detect)"),
-        entry("board", opt_text, &o->board, "FILE", "board YAML (drivers/vision/board.h)"),
-        entry("robot-pose", opt_text, &o->robot_pose, "POSE",
-              "T_robot_ee of the image: \"x y z qw qx qy qz\" (mm)"),
-        entry("robot", opt_text, &o->robot, "CSV",
-              "many images: image,stamp_us,robot_x..robot_qz (mm; as\n"
-              "mdq-calibrate's --robot), one row per image"),
-        entry("camera-images", opt_text, &o->images, "DIR",
-              "the images of --robot's rows (its image column's file name,\n"
-              "else STAMP_US.png / .jpg)"),
-        entry("out", opt_text, &o->out, "PNG|DIR",
-              "write the overlay (--camera-images: a directory, one PNG each)"),
-        entry("json", opt_text, &o->json, "OUT", "write the result as JSON ('-' = stdout)"),
-        entry("corners", opt_text, &o->corners, "CSV",
-              "write every corner: image,tag_id,corner,predicted_u_px,\n"
-              "predicted_v_px,detected_u_px,detected_v_px,error_px,error_mm"),
-        entry("setup", opt_text, &o->setup, "SETUP",
-              "refuse a calibration of another setup (eye-to-hand, eye-in-hand)"),
-        entry("camera", opt_text, &o->camera, "NAME",
-              "mdqd's --result: the calibration of camera NAME (default: the first)"),
+        opt_entry("calibration", OPT_CUSTOM, &o->calibration, opt_text, "X.json",
+                  "mdq-calibrate's JSON (or mdqd's --result): X, Y_dual_quaternion,\n"
+                  "sigma_rotation_rad, sigma_translation_mm"),
+        opt_entry("intrinsics", OPT_CUSTOM, &o->intrinsics, opt_text, "FILE",
+                  "OpenCV FileStorage YAML of the camera (as mdq-detect)"),
+        opt_entry("board", OPT_CUSTOM, &o->board, opt_text, "FILE",
+                  "board YAML (drivers/vision/board.h)"),
+        opt_entry("robot-pose", OPT_CUSTOM, &o->robot_pose, opt_text, "POSE",
+                  "T_robot_ee of the image: \"x y z qw qx qy qz\" (mm)"),
+        opt_entry("robot", OPT_CUSTOM, &o->robot, opt_text, "CSV",
+                  "many images: image,stamp_us,robot_x..robot_qz (mm; as\n"
+                  "mdq-calibrate's --robot), one row per image"),
+        opt_entry("camera-images", OPT_CUSTOM, &o->images, opt_text, "DIR",
+                  "the images of --robot's rows (its image column's file name,\n"
+                  "else STAMP_US.png / .jpg)"),
+        opt_entry("out", OPT_CUSTOM, &o->out, opt_text, "PNG|DIR",
+                  "write the overlay (--camera-images: a directory, one PNG each)"),
+        opt_entry("json", OPT_CUSTOM, &o->json, opt_text, "OUT",
+                  "write the result as JSON ('-' = stdout)"),
+        opt_entry("corners", OPT_CUSTOM, &o->corners, opt_text, "CSV",
+                  "write every corner: image,tag_id,corner,predicted_u_px,\n"
+                  "predicted_v_px,detected_u_px,detected_v_px,error_px,error_mm"),
+        opt_entry("setup", OPT_CUSTOM, &o->setup, opt_text, "SETUP",
+                  "refuse a calibration of another setup (eye-to-hand, eye-in-hand)"),
+        opt_entry("camera", OPT_CUSTOM, &o->camera, opt_text, "NAME",
+                  "mdqd's --result: the calibration of camera NAME (default: the first)"),
         rate,
         help,
         OPT_END};
-    opt input = entry("IMAGE", opt_input, &o->inputs, nullptr, nullptr);
+    opt input = opt_entry("IMAGE", OPT_CUSTOM, &o->inputs, opt_input, nullptr, nullptr);
     const opt_table t = {head, table, 24, tail, 0, &input};
     opt_error e;
     switch (opt_parse(&t, argc, argv, nullptr, &e)) {

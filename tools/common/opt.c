@@ -143,6 +143,19 @@ static void usage_row(const opt *o, int col, FILE *f)
     if (!*o->help || o->help[strlen(o->help) - 1] != '\n') fputc('\n', f);
 }
 
+opt opt_entry(const char *name, opt_kind kind, void *dest, opt_fn fn, const char *metavar,
+              const char *help)
+{
+    opt o = OPT_END;
+    o.name = name;
+    o.kind = kind;
+    o.dest = dest;
+    o.fn = fn;
+    o.metavar = metavar;
+    o.help = help;
+    return o;
+}
+
 void opt_usage(const opt_table *t, FILE *f)
 {
     if (t->head) fputs(t->head, f);

@@ -115,6 +115,11 @@ typedef struct {
     char why[512];
 } opt_error;
 
+/* One table entry: name, kind, dest, fn (OPT_CUSTOM, else NULL), metavar and help; every
+   other field as in OPT_END (set them on the result). */
+opt opt_entry(const char *name, opt_kind kind, void *dest, opt_fn fn, const char *metavar,
+              const char *help);
+
 /* Reads argv[1..argc-1] into the table's destinations (defaults are the caller's: set them
    before). *first_positional (nullable) = index of the first argument not read (argc when
    all were). err (nullable) says what stopped it. */
