@@ -1,6 +1,6 @@
 # Benchmarks (build targets only, no tests): mdq vs OpenCV calibrateHandEye and an Eigen
 # Levenberg-Marquardt maximum-likelihood reference. Run with `make bench` (bench/bench.mk).
-add_executable(mdq-bench bench.cpp)
+add_executable(mdq-bench bench.cpp ocv_handeye.cpp)
 target_include_directories(mdq-bench PRIVATE ${CMAKE_SOURCE_DIR}/lib)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(OpenCV REQUIRED COMPONENTS core calib3d)
@@ -36,7 +36,7 @@ target_compile_options(mdq-scale-bench PRIVATE -O2 -Wall -Wextra)
 
 # Four-axis robots (SCARA, delta): mdq_refine_solve_4dof vs an independent Eigen Gauss-Newton
 # maximum-likelihood reference with the same component fixed, and OpenCV's five methods.
-add_executable(mdq-fourdof-bench fourdof_bench.cpp)
+add_executable(mdq-fourdof-bench fourdof_bench.cpp ocv_handeye.cpp)
 target_include_directories(mdq-fourdof-bench PRIVATE ${CMAKE_SOURCE_DIR}/lib)
 target_link_libraries(mdq-fourdof-bench PRIVATE mdq Eigen3::Eigen ${OpenCV_LIBS})
 target_compile_options(mdq-fourdof-bench PRIVATE -O2 -Wall -Wextra)

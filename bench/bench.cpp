@@ -34,6 +34,7 @@
 #include <vector>
 
 #include "mdq.h"
+#include "ocv_handeye.h"
 
 extern char **environ;
 
@@ -156,48 +157,13 @@ static const char *mname[M_COUNT] = {"mdq two-stage (paper)", "mdq closed form +
                                      "OpenCV Andreff", "OpenCV Daniilidis", "ML reference (Eigen LM)"};
 static const char *mshort[M_COUNT] = {"paper", "alg1", "refined", "tsai", "park", "horaud",
                                       "andreff", "daniilidis", "mlref"};
-static const cv::HandEyeCalibrationMethod cvm[5] = {cv::CALIB_HAND_EYE_TSAI, cv::CALIB_HAND_EYE_PARK,
-                                                    cv::CALIB_HAND_EYE_HORAUD, cv::CALIB_HAND_EYE_ANDREFF,
-                                                    cv::CALIB_HAND_EYE_DANIILIDIS};
-
-struct CvIn {
-    std::vector<cv::Mat> Rg, tg, Rc, tc;
-};
-static cv::Mat cvmat3(const Matrix3d &R)
+// OpenCV's five methods (bench/ocv_handeye.h); a failed one gives NaN.
+static Isometry3d run_cv(const OcvHandEyeIn &in, int k)
 {
-    cv::Mat m(3, 3, CV_64F);
-    for (int r = 0; r < 3; r++)
-        for (int c = 0; c < 3; c++) m.at<double>(r, c) = R(r, c);
-    return m;
-}
-static cv::Mat cvvec(const Vector3d &t)
-{
-    cv::Mat m(3, 1, CV_64F);
-    for (int r = 0; r < 3; r++) m.at<double>(r, 0) = t[r];
-    return m;
-}
-// Eye-in-hand: gripper2base = E, target2cam = C, result cam2gripper = X.
-// Eye-to-hand: pass E^-1 as gripper2base; the result is then T_robot_cam = X.
-static CvIn cv_inputs(const Data &d)
-{
-    CvIn in;
-    for (size_t i = 0; i < d.E.size(); i++) {
-        Isometry3d G = d.setup == MDQ_EYE_TO_HAND ? d.E[i].inverse() : d.E[i];
-        in.Rg.push_back(cvmat3(G.linear()));
-        in.tg.push_back(cvvec(G.translation()));
-        in.Rc.push_back(cvmat3(d.C[i].linear()));
-        in.tc.push_back(cvvec(d.C[i].translation()));
-    }
-    return in;
-}
-static Isometry3d run_cv(const CvIn &in, int k)
-{
-    cv::Mat R, t;
-    cv::calibrateHandEye(in.Rg, in.tg, in.Rc, in.tc, R, t, cvm[k]);
-    Matrix3d M;
-    for (int r = 0; r < 3; r++)
-        for (int c = 0; c < 3; c++) M(r, c) = R.at<double>(r, c);
-    return make(M, Vector3d(t.at<double>(0), t.at<double>(1), t.at<double>(2)));
+    Isometry3d X;
+    X.matrix().setConstant(NAN);
+    ocv_handeye(in, k, X);
+    return X;
 }
 
 static bool run_closed(const Data &d, int max_it, Isometry3d &X)
@@ -315,7 +281,7 @@ static double ml_from(const Data &d, const Isometry3d &X0, Isometry3d &X)
 
 // Independent starts: OpenCV Park, Daniilidis and Andreff; the lowest finite cost wins
 // (Daniilidis sometimes returns NaN).
-static Isometry3d run_ml(const Data &d, const CvIn &in)
+static Isometry3d run_ml(const Data &d, const OcvHandEyeIn &in)
 {
     Isometry3d best = Isometry3d::Identity(), X;
     double bc = HUGE_VAL;
@@ -339,7 +305,7 @@ static void err(const Isometry3d &T, const Isometry3d &E, double unit_mm, double
 static void all_methods(const Data &d, double er[M_COUNT], double et[M_COUNT])
 {
     Isometry3d X;
-    CvIn in = cv_inputs(d);
+    OcvHandEyeIn in = ocv_handeye_inputs(d.E, d.C, d.setup == MDQ_EYE_TO_HAND);
     for (int m = 0; m < M_COUNT; m++) {
         bool ok = true;
         switch (m) {
@@ -438,7 +404,7 @@ static int speed_only(const std::string &list, int reps, double profile_s)
         Data dn = d;
         dn.E.resize(n);
         dn.C.resize(n);
-        CvIn in = cv_inputs(dn);
+        OcvHandEyeIn in = ocv_handeye_inputs(dn.E, dn.C, dn.setup == MDQ_EYE_TO_HAND);
         mdq_refine_buffer b;
         mdq_refine_result res;
         // wall (as the full bench) and this process's CPU time (clock(): other load slows it less)
@@ -758,7 +724,7 @@ int main(int argc, char **argv)
             s.ref_solve = time_per([&] { mdq_refine_solve(&b, nullptr, &res, g_detail.data()); });
             mdq_diagnosis dg;
             s.diag = time_per([&] { mdq_he_diagnose(&b, &dg); });
-            CvIn in = cv_inputs(dn);
+            OcvHandEyeIn in = ocv_handeye_inputs(dn.E, dn.C, dn.setup == MDQ_EYE_TO_HAND);
             for (int k = 0; k < 5; k++) s.cv[k] = time_per([&] { run_cv(in, k); });
             s.ml = time_per([&] { run_ml(dn, in); }, 0.2, 1);
             speed.push_back(s);
@@ -841,7 +807,7 @@ int main(int argc, char **argv)
         }
         real.n = (int)d.E.size();
         if (real.n >= 3) {
-            CvIn in = cv_inputs(d);
+            OcvHandEyeIn in = ocv_handeye_inputs(d.E, d.C, d.setup == MDQ_EYE_TO_HAND);
             for (int m = 0; m < M_COUNT; m++) {
                 Isometry3d X;
                 bool ok = true;

@@ -29,6 +29,7 @@
 extern "C" {
 #include "mdq.h"
 }
+#include "ocv_handeye.h"
 
 using Eigen::AngleAxisd;
 using Eigen::Isometry3d;
@@ -238,48 +239,6 @@ static mdq_status run_mdq(const Data &d, const mdq_refine_gauge &gauge, mdq_refi
     return mdq_refine_solve_4dof(&b, nullptr, &gauge, &r, g_detail.data());
 }
 
-static const cv::HandEyeCalibrationMethod cvm[5] = {
-    cv::CALIB_HAND_EYE_TSAI, cv::CALIB_HAND_EYE_PARK, cv::CALIB_HAND_EYE_HORAUD,
-    cv::CALIB_HAND_EYE_ANDREFF, cv::CALIB_HAND_EYE_DANIILIDIS};
-static const char *cvname[5] = {"Tsai", "Park", "Horaud", "Andreff", "Daniilidis"};
-
-static cv::Mat cvmat(const Matrix3d &R)
-{
-    cv::Mat m(3, 3, CV_64F);
-    for (int r = 0; r < 3; r++)
-        for (int c = 0; c < 3; c++) m.at<double>(r, c) = R(r, c);
-    return m;
-}
-static cv::Mat cvvec(const Vector3d &t)
-{
-    cv::Mat m(3, 1, CV_64F);
-    for (int r = 0; r < 3; r++) m.at<double>(r, 0) = t[r];
-    return m;
-}
-// Eye-in-hand: gripper2base = E, target2cam = C -> cam2gripper = X. Eye-to-hand: E^-1 -> X.
-static bool run_cv(const Data &d, int k, Isometry3d &X)
-{
-    std::vector<cv::Mat> Rg, tg, Rc, tc;
-    for (size_t i = 0; i < d.E.size(); i++) {
-        Isometry3d G = d.setup == MDQ_EYE_TO_HAND ? d.E[i].inverse() : d.E[i];
-        Rg.push_back(cvmat(G.linear()));
-        tg.push_back(cvvec(G.translation()));
-        Rc.push_back(cvmat(d.C[i].linear()));
-        tc.push_back(cvvec(d.C[i].translation()));
-    }
-    cv::Mat R, t;
-    try {
-        cv::calibrateHandEye(Rg, tg, Rc, tc, R, t, cvm[k]);
-    } catch (const cv::Exception &) {
-        return false;
-    }
-    if (R.empty() || t.empty()) return false;
-    Matrix3d M;
-    for (int r = 0; r < 3; r++)
-        for (int c = 0; c < 3; c++) M(r, c) = R.at<double>(r, c);
-    X = make(M, Vector3d(t.at<double>(0), t.at<double>(1), t.at<double>(2)));
-    return M.allFinite() && X.translation().allFinite();
-}
 
 // ---------------------------------------------------------------- statistics ----
 struct Acc {
@@ -345,9 +304,10 @@ static void trial(Row &w, std::mt19937_64 &g)
             w.touch_fail++;
         }
     }
-    for (int k = 0; k < 5; k++) {
+    OcvHandEyeIn in = ocv_handeye_inputs(d.E, d.C, d.setup == MDQ_EYE_TO_HAND);
+    for (int k = 0; k < OCV_HANDEYE_METHODS; k++) {
         Isometry3d X;
-        if (!run_cv(d, k, X)) {
+        if (!ocv_handeye(in, k, X)) {
             w.cv_r[k].add(NAN);
             w.cv_obs[k].add(NAN);
             w.cv_full[k].add(NAN);
@@ -464,7 +424,7 @@ static void write_md(FILE *f, const std::vector<Row> &rows, int trials, unsigned
 table:
     fprintf(f, "| robot | setup | tilt deg | N | mdq --fix-axis deg / mm | ML reference deg / mm | "
                "ratio | RMS(e/sigma) rot / trans | --touch deg / mm, RMS(e/sigma), along-axis mm |");
-    for (int k = 0; k < 5; k++) fprintf(f, " OpenCV %s deg, obs / full mm |", cvname[k]);
+    for (int k = 0; k < 5; k++) fprintf(f, " OpenCV %s deg, obs / full mm |", ocv_handeye_name[k]);
     fprintf(f, "\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for (const Row &w : rows) row_md(f, w);
 }
