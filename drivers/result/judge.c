@@ -221,9 +221,10 @@ static int no_x_verdict(res_judgement *j, const solve_info *si)
     return 1;
 }
 
-/* X found, but the motion limits it: a half-turn sign ambiguity, both pose sides possibly
-   inverted, weak observability or too few stations for error bars; 1 when set. */
-static int motion_verdict(const res_judge_options *o, res_judgement *j, const solve_info *s)
+/* X found, but the motion limits it: a half-turn sign ambiguity, weak observability or too
+   few stations for error bars; 1 when set. (Both pose sides inverted is not judged:
+   docs/diagnosis.md says why.) */
+static int motion_verdict(res_judgement *j, const solve_info *s)
 {
     int ambiguous = s->refined ? j->rr.ambiguous : j->he.ambiguous;
     if (ambiguous) {
@@ -233,16 +234,6 @@ static int motion_verdict(const res_judge_options *o, res_judgement *j, const so
             "a half turn off (alternative_dual_quaternion); add stations whose rotations "
             "from the others are well away from 180 degrees",
             s->refined ? j->rr.sign_fit_ratio : j->he.sign_fit_ratio);
-        return 1;
-    }
-    if (j->have_diag && j->diag.swap_suspected) {
-        j->status = RES_JUDGE_WEAK;
-        j->convention = "swap-suspected";
-        say(j,
-            "the robot and camera poses may both be inverted (both inverted they fit the "
-            "translations %.1fx better; X and Y would then trade places, X being %s): "
-            "check the direction of both pose columns",
-            j->diag.swap_ratio, res_judge_y_name(o->setup));
         return 1;
     }
     int no_sigma = s->refined && !j->rr.sigma_valid;
@@ -340,13 +331,13 @@ int res_judge_run(const res_judge_options *o, const mdq_he_state *st, const mdq_
     /* the first verdict that applies, worst first */
     if (convention_verdict(o, j) || res_4dof_verdict(o, buf, detail, j) || no_x_verdict(j, &s))
         return 0;
-    /* a change inside the set also misleads the motion and swap checks: before them */
+    /* a change inside the set also misleads the motion checks: before them */
     if (!o->streamed &&
         res_holdout_change_verdict(&j->holdout, o->lines, j->message, sizeof j->message)) {
         j->status = RES_JUDGE_INCONSISTENT;
         return 0;
     }
-    if (motion_verdict(o, j, &s)) return 0;
+    if (motion_verdict(j, &s)) return 0;
     if (s.refined) covariance_check(j);
     if (covariance_verdict(j) || res_scale_verdict(o, j)) return 0;
     if (!o->streamed && res_holdout_weak_verdict(&j->holdout, j->message, sizeof j->message)) {

@@ -251,8 +251,7 @@ static void w_diagnosis(writer *w, const res_judgement *j)
     const mdq_diagnosis *d = &j->diag;
     FILE *f = w->f;
     if (!j->have_diag) snprintf(dmsg, sizeof dmsg, "not checked (fewer than 3 stored samples)");
-    else if (j->status == RES_JUDGE_INCONSISTENT || d->swap_suspected)
-        snprintf(dmsg, sizeof dmsg, "%s", j->message);
+    else if (j->status == RES_JUDGE_INCONSISTENT) snprintf(dmsg, sizeof dmsg, "%s", j->message);
     else
         snprintf(dmsg, sizeof dmsg,
                  "the given convention fits best (the alternatives "

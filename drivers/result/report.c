@@ -328,7 +328,7 @@ static void diagnosis(FILE *f, const res_report_input *in)
     const res_judge_options *o = in->o;
     fputs("<h2>Diagnosis</h2>\n<p id=\"diagnosis\">", f);
     if (!j->have_diag) fputs("Convention not checked (fewer than 3 stored samples).", f);
-    else if (j->status == RES_JUDGE_INCONSISTENT || j->diag.swap_suspected) esc(f, j->message);
+    else if (j->status == RES_JUDGE_INCONSISTENT) esc(f, j->message);
     else
         fprintf(f,
                 "The given convention (%s, robot poses T_robot_ee%s, camera poses "
