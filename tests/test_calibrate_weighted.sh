@@ -7,11 +7,7 @@
 set -u
 CAL=$1
 GEN=$2
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-failures=0
-pass() { echo "ok   $1"; }
-fail() { echo "FAIL $1: $2"; failures=$((failures + 1)); }
+. "$(dirname "$0")/testlib.sh"
 
 # err.py CSV JSON: prints "rot_rad trans_mm sigma_rot sigma_trans" of X against the truth
 cat > "$T/err.py" <<'EOF'

@@ -5,11 +5,7 @@
 set -u
 CAL=$1
 GEN=$2
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-failures=0
-pass() { echo "ok   $1"; }
-fail() { echo "FAIL $1: $2"; failures=$((failures + 1)); }
+. "$(dirname "$0")/testlib.sh"
 
 # check.py JSON QW,QX,QY,QZ,X,Y,Z SETUP UNITS SAMPLES: fields, types, X against the truth.
 cat > "$T/check.py" <<'EOF'

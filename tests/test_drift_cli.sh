@@ -7,11 +7,7 @@
 set -u
 BIN=$1
 SRC=$2
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-failures=0
-pass() { echo "ok   $1"; }
-fail() { echo "FAIL $1: $2"; failures=$((failures + 1)); }
+. "$(dirname "$0")/testlib.sh"
 GEN="python3 $SRC/tests/drift_pairs.py"
 $GEN 40 1 99 0 0 > "$T/a.csv"
 $GEN 30 2 0 0.3 1 > "$T/bumped.csv"

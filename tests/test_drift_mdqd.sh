@@ -11,11 +11,7 @@ set -u
 BIN=$1
 SRC=$2
 EX=$SRC/examples
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-failures=0
-pass() { echo "ok   $1"; }
-fail() { echo "FAIL $1: $2"; failures=$((failures + 1)); }
+. "$(dirname "$0")/testlib.sh"
 sim() { # seed out [bump]
     "$BIN/mdq-sim" --out "$T/$2.lcmlog" --truth "$T/$2.json" --board "$EX/sim_board.yaml" \
         --intrinsics "$EX/sim_camera.yaml" --stations 30 --seed "$1" ${3:+--bump "$3"} 2> /dev/null

@@ -9,11 +9,9 @@ CAL=$1 MDQD=$2 EMIT=$3 SIM=$4 SRC=$5
 PY="python3 $SRC/tests/trust_pairs.py"
 JHU=$SRC/examples/jhu_pairs.csv
 ETH=$SRC/tests/data/ethz_robot_arm_real
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-failures=0 passes=0
+. "$(dirname "$0")/testlib.sh"
+passes=0
 pass() { echo "ok   $1"; passes=$((passes + 1)); }
-fail() { echo "FAIL $1: $2"; failures=$((failures + 1)); }
 
 # field.py JSON EXPR: prints eval(EXPR) with d = the document
 cat > "$T/field.py" <<'EOF'
