@@ -27,7 +27,7 @@ set_tests_properties(test_grids_cli PROPERTIES TIMEOUT 300)
 # Through the daemon: mdq-detect's tag_detections_t of checkerboard / ChArUco points -> mdqd.
 foreach(grid checkerboard charuco)
   add_test(NAME test_grids_mdqd_${grid}
-           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_grids_mdqd.sh
+           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_detect_mdqd.sh
                    $<TARGET_FILE:mdq-detect> $<TARGET_FILE:test_detect_gen>
                    $<TARGET_FILE:make_station_log> $<TARGET_FILE:mdqd> ${CMAKE_SOURCE_DIR}
                    ${CMAKE_CURRENT_BINARY_DIR}/grids_mdqd_${grid})

@@ -4,6 +4,8 @@
 # (tag_detections_t into an LCM log) -> a log with the robot's fs100_pose_t at 100 Hz, still
 # at each station around its images (make_station_log) -> mdqd (settle pairing) -> X within
 # 0.3 mm / 0.03 deg of the generator's truth, status ok, one sample per station.
+# With GRID_BOARD set (an examples/ file, e.g. board_checkerboard.yaml, board_charuco.yaml)
+# the same with that board's points (board.h POINT GRIDS) instead of AprilTags.
 # usage: test_detect_mdqd.sh MDQ_DETECT TEST_DETECT_GEN MAKE_STATION_LOG MDQD SRC_DIR WORK_DIR
 set -eu
 DET=$1 GEN=$2 MSL=$3 MDQD=$4 SRC=$5 W=$6
@@ -11,6 +13,7 @@ N=10      # stations
 IMAGES=5  # images per station (mdqd's default settle_images)
 CAM=ca_e2h
 . "$SRC/tests/render_stations.sh"
+[ -z "${GRID_BOARD:-}" ] || B=$SRC/examples/$GRID_BOARD # after render_stations.sh set its own
 
 render_stations 7
 [ "$(ls "$W/img" | wc -l)" -eq $((N * IMAGES)) ] || { echo "FAIL: staged images"; exit 1; }
@@ -39,4 +42,4 @@ if r["samples"] != n: bad.append("samples %d != %d stations" % (r["samples"], n)
 if not (dt <= 0.3 and ang <= 0.03): bad.append("X not within 0.3 mm / 0.03 deg")
 if bad: sys.exit("FAIL: " + "; ".join(bad))
 PY
-echo "test_detect_mdqd: ok"
+echo "test_detect_mdqd${GRID_BOARD:+ ($GRID_BOARD)}: ok"
