@@ -13,23 +13,9 @@ command -v ss >/dev/null || { echo "FAIL: ss not available"; exit 1; }
     --intrinsics "$EX/sim_camera.yaml" --seed 9 --stations 8 2>/dev/null
 cat > "$T/inner.sh" <<INNER
 set -eu
-ip link set lo up
-ip route add 224.0.0.0/4 dev lo
+BIN="$BIN"
+. "$HERE/udpm_ns.sh" # no fixed waits: wait_for, bound, received, idle
 URL="udpm://239.255.76.67:7667?ttl=0"
-# no fixed waits: poll for what is needed (sockets bound, mdqd idle) for up to 60 s
-wait_for() { # wait_for SECONDS WHAT COMMAND...: poll COMMAND until it succeeds, else fail saying WHAT
-    secs=\$1; end=\$((\$(date +%s) + secs)); what=\$2; shift 2
-    while ! "\$@"; do
-        [ "\$(date +%s)" -lt "\$end" ] || { echo "FAIL: \$what (waited \$secs s)"; ss -Huanp; return 1; }
-        sleep 0.05
-    done
-}
-bound() { ss -Huanp "sport = :\$2" | grep -q "pid=\$1,"; }  # bound PID PORT: subscribed (udpm)
-received() { # the received count of mdqd's next MDQ_STATUS (one a second)
-    "$BIN/mdq-emit" --channel MDQ_STATUS --lcm-url "udpm://239.255.76.67:7667?ttl=0" --count 1 \
-        --json --timeout 10 | sed -n 's/^  "received": \([0-9]*\),\$/\1/p'
-}
-idle() { a=\$(received); b=\$(received); [ -n "\$a" ] && [ "\$a" = "\$b" ]; }  # took every message
 # weighted (the default): mdq-sim's robot error is taken by the common variances
 # (docs/lib/refine.md "Robot noise"); this test is about transport over udpm.
 "$BIN/mdqd" --lcm-url "\$URL" --config "$EX/mdqd.yaml" --result "$T/result.json" --quiet &

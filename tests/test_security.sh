@@ -33,22 +33,8 @@ command -v ss >/dev/null || fail "ss not available (iproute2)"
     --intrinsics "$SRC/examples/sim_camera.yaml" --seed 9 --stations 4 2>/dev/null
 cat > "$T/inner.sh" <<INNER
 set -eu
-ip link set lo up
-ip route add 224.0.0.0/4 dev lo
-# no fixed waits: poll for what is needed (sockets bound, mdqd idle) for up to 60 s
-wait_for() { # wait_for SECONDS WHAT COMMAND...: poll COMMAND until it succeeds, else fail saying WHAT
-    secs=\$1; end=\$((\$(date +%s) + secs)); what=\$2; shift 2
-    while ! "\$@"; do
-        [ "\$(date +%s)" -lt "\$end" ] || { echo "FAIL: \$what (waited \$secs s)"; ss -Huanp; return 1; }
-        sleep 0.05
-    done
-}
-bound() { ss -Huanp "sport = :\$2" | grep -q "pid=\$1,"; }  # bound PID PORT: subscribed (udpm)
-received() { # the received count of mdqd's next MDQ_STATUS (one a second)
-    "$BIN/mdq-emit" --channel MDQ_STATUS --lcm-url "udpm://239.255.76.67:7667?ttl=0" --count 1 \
-        --json --timeout 10 | sed -n 's/^  "received": \([0-9]*\),\$/\1/p'
-}
-idle() { a=\$(received); b=\$(received); [ -n "\$a" ] && [ "\$a" = "\$b" ]; }  # took every message
+BIN="$BIN"
+. "$SRC/tests/udpm_ns.sh" # no fixed waits: wait_for, bound, received, idle
 LCM_DEFAULT_URL="udpm://239.255.76.68:7668?ttl=7" "$BIN/mdqd" --config "$SRC/examples/mdqd.yaml" \
     --result "$T/default.json" --quiet 2> "$T/default.err" &
 D=\$!
