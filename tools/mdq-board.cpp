@@ -134,10 +134,7 @@ static int parse_args(int argc, char **argv, Options *o)
     switch (opt_parse(&t, argc, argv, nullptr, &e)) {
     case OPT_OK: break;
     case OPT_HELP_REQUESTED: opt_usage(&t, stdout); return 1;
-    case OPT_E_UNKNOWN: return usage_error(std::string("unknown option '") + e.arg + "'");
-    case OPT_E_POSITIONAL: return usage_error(std::string("unexpected argument '") + e.arg + "'");
-    case OPT_E_NO_VALUE: return usage_error(std::string("option ") + e.arg + " needs a value");
-    case OPT_E_BAD_VALUE: return usage_error(e.why);
+    default: return usage_error(opt_error_reason(e));
     }
     if (o->board_path.empty()) return usage_error("--board FILE is required");
     if (!o->png.empty() && o->png == o->pdf)

@@ -142,9 +142,7 @@ int parse_args(int argc, char **argv, Options *o)
     switch (opt_parse(&t, argc, argv, nullptr, &e)) {
     case OPT_OK: break;
     case OPT_HELP_REQUESTED: opt_usage(&t, stdout); return 1;
-    case OPT_E_NO_VALUE: return usage_error(std::string("option ") + e.arg + " needs a value");
-    case OPT_E_BAD_VALUE: return usage_error(e.why);
-    default: return usage_error(std::string("unknown option '") + e.arg + "'");
+    default: return usage_error(opt_error_reason(e));
     }
     return check_options(*o);
 }
