@@ -34,6 +34,7 @@
 #include <vector>
 
 #include "mdq.h"
+#include "bench_pose.h"
 #include "ocv_handeye.h"
 
 extern char **environ;
@@ -71,28 +72,6 @@ static Vector3d logso3(const Matrix3d &R)
 {
     Eigen::AngleAxisd aa(R);
     return aa.angle() * aa.axis();
-}
-static Isometry3d make(const Matrix3d &R, const Vector3d &t)
-{
-    Isometry3d T = Isometry3d::Identity();
-    T.linear() = R;
-    T.translation() = t;
-    return T;
-}
-static void to_dq(const Isometry3d &T, double dq[8])
-{
-    Quaterniond q(T.linear());
-    double qa[4] = {q.w(), q.x(), q.y(), q.z()}, t[3] = {T.translation()[0], T.translation()[1], T.translation()[2]};
-    mdq_dq_from_qt(qa, t, dq);
-}
-static Isometry3d from_dq(const double dq[8])
-{
-    double R[9], t[3];
-    mdq_dq_to_rt(dq, R, t);
-    Matrix3d M;
-    for (int r = 0; r < 3; r++)
-        for (int c = 0; c < 3; c++) M(r, c) = R[3 * r + c];
-    return make(M, Vector3d(t[0], t[1], t[2]));
 }
 static double now_s()
 {

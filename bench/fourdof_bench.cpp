@@ -29,6 +29,7 @@
 extern "C" {
 #include "mdq.h"
 }
+#include "bench_pose.h"
 #include "ocv_handeye.h"
 
 using Eigen::AngleAxisd;
@@ -42,29 +43,6 @@ using Eigen::VectorXd;
 static const double PI = 3.14159265358979323846, DEG = PI / 180.0;
 static const double SIG_R = 0.001, SIG_T = 0.2, SIG_TOUCH = 0.3;
 
-static Isometry3d make(const Matrix3d &R, const Vector3d &t)
-{
-    Isometry3d T = Isometry3d::Identity();
-    T.linear() = R;
-    T.translation() = t;
-    return T;
-}
-static void to_dq(const Isometry3d &T, double dq[8])
-{
-    Quaterniond q(T.linear());
-    double qa[4] = {q.w(), q.x(), q.y(), q.z()};
-    double t[3] = {T.translation()[0], T.translation()[1], T.translation()[2]};
-    mdq_dq_from_qt(qa, t, dq);
-}
-static Isometry3d from_dq(const double dq[8])
-{
-    double R[9], t[3];
-    mdq_dq_to_rt(dq, R, t);
-    Matrix3d M;
-    for (int r = 0; r < 3; r++)
-        for (int c = 0; c < 3; c++) M(r, c) = R[3 * r + c];
-    return make(M, Vector3d(t[0], t[1], t[2]));
-}
 static Matrix3d Exp(const Vector3d &w)
 {
     double a = w.norm();
