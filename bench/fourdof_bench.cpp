@@ -29,6 +29,8 @@
 extern "C" {
 #include "mdq.h"
 }
+#include "bench_pose.h"
+#include "ocv_handeye.h"
 
 using Eigen::AngleAxisd;
 using Eigen::Isometry3d;
@@ -41,29 +43,6 @@ using Eigen::VectorXd;
 static const double PI = 3.14159265358979323846, DEG = PI / 180.0;
 static const double SIG_R = 0.001, SIG_T = 0.2, SIG_TOUCH = 0.3;
 
-static Isometry3d make(const Matrix3d &R, const Vector3d &t)
-{
-    Isometry3d T = Isometry3d::Identity();
-    T.linear() = R;
-    T.translation() = t;
-    return T;
-}
-static void to_dq(const Isometry3d &T, double dq[8])
-{
-    Quaterniond q(T.linear());
-    double qa[4] = {q.w(), q.x(), q.y(), q.z()};
-    double t[3] = {T.translation()[0], T.translation()[1], T.translation()[2]};
-    mdq_dq_from_qt(qa, t, dq);
-}
-static Isometry3d from_dq(const double dq[8])
-{
-    double R[9], t[3];
-    mdq_dq_to_rt(dq, R, t);
-    Matrix3d M;
-    for (int r = 0; r < 3; r++)
-        for (int c = 0; c < 3; c++) M(r, c) = R[3 * r + c];
-    return make(M, Vector3d(t[0], t[1], t[2]));
-}
 static Matrix3d Exp(const Vector3d &w)
 {
     double a = w.norm();
@@ -238,48 +217,6 @@ static mdq_status run_mdq(const Data &d, const mdq_refine_gauge &gauge, mdq_refi
     return mdq_refine_solve_4dof(&b, nullptr, &gauge, &r, g_detail.data());
 }
 
-static const cv::HandEyeCalibrationMethod cvm[5] = {
-    cv::CALIB_HAND_EYE_TSAI, cv::CALIB_HAND_EYE_PARK, cv::CALIB_HAND_EYE_HORAUD,
-    cv::CALIB_HAND_EYE_ANDREFF, cv::CALIB_HAND_EYE_DANIILIDIS};
-static const char *cvname[5] = {"Tsai", "Park", "Horaud", "Andreff", "Daniilidis"};
-
-static cv::Mat cvmat(const Matrix3d &R)
-{
-    cv::Mat m(3, 3, CV_64F);
-    for (int r = 0; r < 3; r++)
-        for (int c = 0; c < 3; c++) m.at<double>(r, c) = R(r, c);
-    return m;
-}
-static cv::Mat cvvec(const Vector3d &t)
-{
-    cv::Mat m(3, 1, CV_64F);
-    for (int r = 0; r < 3; r++) m.at<double>(r, 0) = t[r];
-    return m;
-}
-// Eye-in-hand: gripper2base = E, target2cam = C -> cam2gripper = X. Eye-to-hand: E^-1 -> X.
-static bool run_cv(const Data &d, int k, Isometry3d &X)
-{
-    std::vector<cv::Mat> Rg, tg, Rc, tc;
-    for (size_t i = 0; i < d.E.size(); i++) {
-        Isometry3d G = d.setup == MDQ_EYE_TO_HAND ? d.E[i].inverse() : d.E[i];
-        Rg.push_back(cvmat(G.linear()));
-        tg.push_back(cvvec(G.translation()));
-        Rc.push_back(cvmat(d.C[i].linear()));
-        tc.push_back(cvvec(d.C[i].translation()));
-    }
-    cv::Mat R, t;
-    try {
-        cv::calibrateHandEye(Rg, tg, Rc, tc, R, t, cvm[k]);
-    } catch (const cv::Exception &) {
-        return false;
-    }
-    if (R.empty() || t.empty()) return false;
-    Matrix3d M;
-    for (int r = 0; r < 3; r++)
-        for (int c = 0; c < 3; c++) M(r, c) = R.at<double>(r, c);
-    X = make(M, Vector3d(t.at<double>(0), t.at<double>(1), t.at<double>(2)));
-    return M.allFinite() && X.translation().allFinite();
-}
 
 // ---------------------------------------------------------------- statistics ----
 struct Acc {
@@ -345,9 +282,10 @@ static void trial(Row &w, std::mt19937_64 &g)
             w.touch_fail++;
         }
     }
-    for (int k = 0; k < 5; k++) {
+    OcvHandEyeIn in = ocv_handeye_inputs(d.E, d.C, d.setup == MDQ_EYE_TO_HAND);
+    for (int k = 0; k < OCV_HANDEYE_METHODS; k++) {
         Isometry3d X;
-        if (!run_cv(d, k, X)) {
+        if (!ocv_handeye(in, k, X)) {
             w.cv_r[k].add(NAN);
             w.cv_obs[k].add(NAN);
             w.cv_full[k].add(NAN);
@@ -464,7 +402,7 @@ static void write_md(FILE *f, const std::vector<Row> &rows, int trials, unsigned
 table:
     fprintf(f, "| robot | setup | tilt deg | N | mdq --fix-axis deg / mm | ML reference deg / mm | "
                "ratio | RMS(e/sigma) rot / trans | --touch deg / mm, RMS(e/sigma), along-axis mm |");
-    for (int k = 0; k < 5; k++) fprintf(f, " OpenCV %s deg, obs / full mm |", cvname[k]);
+    for (int k = 0; k < 5; k++) fprintf(f, " OpenCV %s deg, obs / full mm |", ocv_handeye_name[k]);
     fprintf(f, "\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for (const Row &w : rows) row_md(f, w);
 }
