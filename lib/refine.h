@@ -365,12 +365,14 @@ typedef struct {
    Gauss-Newton step from the full solution over the inliers minus the station (J^T W J
    and the gradient downdated by its rows; the full fit's weights), then the station's exact
    residual at the stepped X, Y. Exact for a linear model; within 2 % (+ 1 % of the noise)
-   of full re-solves (tests/test_holdout.c). Cost O(n) in all. per[buf->n] nullable. Errors: MDQ_E_NULL,
+   of full re-solves (tests/test_holdout.c). A four-axis fit (res->dof 4) keeps its gauge row
+   (the fixed along-axis length, res->fixed_by / fixed_value; the change point too). Cost O(n)
+   in all. per[buf->n] nullable. Errors: MDQ_E_NULL,
    MDQ_E_RANGE (res not of buf: n_samples, noise not > 0), MDQ_E_DEGENERATE (J^T W J of the
    fit not positive definite), MDQ_E_NONFINITE. */
 mdq_status mdq_refine_holdout(const mdq_refine_buffer *buf, const mdq_refine_result *res,
                               const mdq_refine_detail *detail, mdq_refine_holdout_result *out,
-                              mdq_refine_holdout_sample *per); /* stack: 7648 B */
+                              mdq_refine_holdout_sample *per); /* stack: 7632 B */
 
 /* A change inside the set: at each station boundary k with >= MDQ_REFINE_CHANGE_MIN_SIDE
    inliers on each side, the generalised likelihood ratio of "X (or Y) changed by a
@@ -395,7 +397,7 @@ typedef struct {
    MDQ_OK with n_splits = 0, found = 0. Errors: as mdq_refine_holdout. O(n) time. */
 mdq_status mdq_refine_change_point(const mdq_refine_buffer *buf, const mdq_refine_result *res,
                                    const mdq_refine_detail *detail, mdq_refine_change *out);
-    /* stack: 6544 B */
+    /* stack: 6592 B */
 
 #ifdef __cplusplus
 }

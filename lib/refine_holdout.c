@@ -7,10 +7,11 @@
 #define NP MDQ_I_NP
 #define NC (NP + 6) /* parameters of a split model: X, Y and the change of X or Y */
 
-/* Checks shared by both entry points; X, Y of res; w its weights. */
+/* Checks shared by both entry points; X, Y of res; w its weights (with a four-axis fit's
+   gauge row in *pr). */
 static mdq_status setup_fit(const mdq_refine_buffer *b, const mdq_refine_result *res,
                             const mdq_refine_detail *det, const void *out, mdq_i_rt *X, mdq_i_rt *Y,
-                            mdq_i_weights *w)
+                            mdq_i_weights *w, mdq_i_prior *pr)
 {
     if (!b || !b->samples || !res || !det || !out) return MDQ_E_NULL;
     if (res->n_samples != b->n || b->n < 3) return MDQ_E_RANGE;
@@ -19,6 +20,16 @@ static mdq_status setup_fit(const mdq_refine_buffer *b, const mdq_refine_result 
     mdq_i_dq_to_rt(res->X, X);
     mdq_i_dq_to_rt(res->Y, Y);
     *w = mdq_i_result_weights(res);
+    if (res->dof == 4) { /* the fit's gauge row: its normal equations are singular without */
+        mdq_refine_gauge g = {res->fixed_by == MDQ_REFINE_FIX_X_AXIS ? MDQ_REFINE_FIX_X_AXIS
+                                                                     : MDQ_REFINE_FIX_Y_AXIS,
+                              res->fixed_value,
+                              {0.0, 0.0, 0.0},
+                              0.0};
+        double gv;
+        if (mdq_i_4dof_prior(b, &g, res->rotation_axis, pr, &gv) != MDQ_OK) return MDQ_E_RANGE;
+        w->prior = pr;
+    }
     return MDQ_OK;
 }
 
@@ -182,7 +193,8 @@ mdq_status mdq_refine_holdout(const mdq_refine_buffer *buf, const mdq_refine_res
 {
     mdq_i_rt X, Y;
     mdq_i_weights w;
-    mdq_status s = setup_fit(buf, res, detail, out, &X, &Y, &w);
+    mdq_i_prior pr;
+    mdq_status s = setup_fit(buf, res, detail, out, &X, &Y, &w, &pr);
     if (s != MDQ_OK) return s;
     double H[NP * NP], g[NP], L[NP * NP], tol = mdq_i_station_tol(buf, detail);
     mdq_i_evaluate(buf, &X, &Y, detail, w, H, g, NULL);
@@ -326,7 +338,8 @@ mdq_status mdq_refine_change_point(const mdq_refine_buffer *buf, const mdq_refin
 {
     mdq_i_rt X, Y;
     mdq_i_weights w;
-    mdq_status s = setup_fit(buf, res, detail, out, &X, &Y, &w);
+    mdq_i_prior pr;
+    mdq_status s = setup_fit(buf, res, detail, out, &X, &Y, &w, &pr);
     if (s != MDQ_OK) return s;
     memset(out, 0, sizeof *out);
     out->index = -1;

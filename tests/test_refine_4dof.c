@@ -540,6 +540,52 @@ static void test_six_axis_constraint(void **s)
     assert_true(rw.rms_translation > 5.0 * r6.rms_translation);
 }
 
+/* The held-out error and the change point on four-axis fits: both read the fit's normal
+   equations, singular along the unobservable length without the fit's gauge row (before:
+   MDQ_E_DEGENERATE with the axis exactly along base z, a number only by rounding when
+   tilted). Every station predicted, the held-out RMS at the predicted level over trials, no
+   change point on a cell that did not change. */
+static void test_holdout_4dof(void **s)
+{
+    (void)s;
+    static const mdq_refine_fix fixes[3] = {MDQ_REFINE_FIX_NONE, MDQ_REFINE_FIX_X_AXIS,
+                                            MDQ_REFINE_FIX_Y_AXIS};
+    for (int k = 0; k < 4; k++)
+        for (int f = 0; f < 3; f++) {
+            mdq_setup setup = k & 1 ? MDQ_EYE_IN_HAND : MDQ_EYE_TO_HAND;
+            double tilt = k & 2 ? 12.0 * M_PI / 180.0 : 0.0, ratio = 0.0;
+            int trials = 8, changes = 0;
+            for (int t = 0; t < trials; t++) {
+                cell c;
+                mdq_refine_buffer buf;
+                mdq_refine_result res;
+                mdq_refine_holdout_result ho;
+                mdq_refine_change cp;
+                make_cell(&c, setup, t & 1 ? DELTA : SCARA, 20, tilt, 1e-3, 0.2);
+                fill(&buf, setup, &c, 20);
+                double tx[3], ty[3];
+                mdq_dq_translation(c.X, tx);
+                mdq_dq_translation(c.Y, ty);
+                mdq_refine_gauge g = {fixes[f], 0.0, {0, 0, 0}, 0.0};
+                if (fixes[f] == MDQ_REFINE_FIX_X_AXIS) g.value = dot(x_axis(setup, &c), tx);
+                if (fixes[f] == MDQ_REFINE_FIX_Y_AXIS) g.value = dot(y_axis(setup, &c), ty);
+                assert_int_equal(mdq_refine_solve_4dof(&buf, NULL, &g, &res, detail), MDQ_OK);
+                assert_int_equal(mdq_refine_holdout(&buf, &res, detail, &ho, NULL), MDQ_OK);
+                assert_int_equal(ho.n_stations, 20);
+                assert_int_equal(ho.n_unpredictable, 0);
+                assert_true(ho.predicted_rms_translation > 0.0);
+                ratio += ho.rms_translation / ho.predicted_rms_translation / trials;
+                assert_int_equal(mdq_refine_change_point(&buf, &res, detail, &cp), MDQ_OK);
+                changes += cp.found;
+            }
+            printf("holdout 4dof setup %d tilt %.0f fix %d: held-out / predicted RMS %.3f, "
+                   "change points %d of %d\n",
+                   (int)setup, tilt * 180.0 / M_PI, (int)fixes[f], ratio, changes, trials);
+            assert_true(ratio > 0.8 && ratio < 1.25);
+            assert_true(changes <= 1);
+        }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -549,6 +595,7 @@ int main(void)
         cmocka_unit_test(test_axis_halves),    cmocka_unit_test(test_weighted_outlier),
         cmocka_unit_test(test_fix_sigma),      cmocka_unit_test(test_axis_sigma),
         cmocka_unit_test(test_no_translation), cmocka_unit_test(test_six_axis_constraint),
+        cmocka_unit_test(test_holdout_4dof),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
