@@ -26,50 +26,13 @@ enum { CAP = 64 };
 static mdq_refine_sample storage[CAP];
 static mdq_refine_detail detail[CAP];
 
-typedef enum { SCARA, DELTA } robot_kind;
+#include "fourdof_cell.h"
 
-/* A four-axis cell: R_ee,i = Rot(a, theta_i) R_tilt R_down (tool pointing down, the axis a =
-   R_tilt z tilted by `tilt` rad about x), translations over the robot's work space (SCARA:
-   +-300 mm in x, y, +-150 mm in z, theta +-150 deg; delta: +-250 mm, +-30 mm, +-90 deg);
-   X, Y random; camera noise sr rad, st mm per axis. Also returns a and the tool axis. */
-typedef struct {
-    double X[8], Y[8], E[CAP][8], C[CAP][8], a[3], tool[3];
-} cell;
-
+/* The cell of fourdof_cell.h, a correct print, camera noise sr rad, st mm per axis. */
 static void make_cell(cell *c, mdq_setup setup, robot_kind kind, int n, double tilt, double sr,
                       double st)
 {
-    const double ex[3] = {1, 0, 0}, z[3] = {0, 0, 0};
-    double down[8], tl[8], base[8];
-    double span_xy = kind == SCARA ? 300.0 : 250.0, span_z = kind == SCARA ? 150.0 : 30.0;
-    double span_th = kind == SCARA ? 150.0 * M_PI / 180.0 : 0.5 * M_PI;
-    rand_pose(M_PI, 300.0, c->X);
-    rand_pose(M_PI, 300.0, c->Y);
-    if (setup == MDQ_EYE_TO_HAND) { /* the camera above the cell, the board on the tool */
-        const double tx[3] = {100.0 * srand1(), 100.0 * srand1(), 900.0};
-        double q[4] = {0, 1, 0, 0}; /* looking down */
-        assert_int_equal(mdq_dq_from_qt(q, tx, c->X), MDQ_OK);
-    }
-    pose(ex, M_PI, z, down);
-    pose(ex, tilt, z, tl);
-    mul(tl, down, base);
-    c->a[0] = 0.0;
-    c->a[1] = -sin(tilt);
-    c->a[2] = cos(tilt);
-    double qb[4], Rb[9];
-    mdq_dq_rotation(base, qb);
-    assert_int_equal(mdq_q_to_matrix(qb, Rb), MDQ_OK);
-    for (int k = 0; k < 3; k++) /* R_base^T a */
-        c->tool[k] = Rb[k] * c->a[0] + Rb[3 + k] * c->a[1] + Rb[6 + k] * c->a[2];
-    for (int i = 0; i < n; i++) {
-        double t[3] = {span_xy * srand1(), span_xy * srand1(), 400.0 + span_z * srand1()};
-        double r[8], e[8];
-        pose(c->a, span_th * srand1(), t, r);
-        mul(r, base, e);
-        memcpy(c->E[i], e, sizeof e);
-        camera_of(setup, c->X, c->Y, c->E[i], c->C[i]);
-        add_noise(c->C[i], sr, st);
-    }
+    make_cell_opts(c, setup, kind, n, tilt, (cell_opts){sr, st, 1.0, 1.0, 1.0});
 }
 
 static void fill(mdq_refine_buffer *buf, mdq_setup setup, const cell *c, int n)
