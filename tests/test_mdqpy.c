@@ -196,11 +196,11 @@ static void test_four_axis(void **state)
                      0);
     assert_non_null(strstr(json, "\"fixed_by\": \"fix-axis\""));
     assert_non_null(strstr(json, "\"fixed_value_mm\": 12.5"));
-    /* mdq_refine_holdout gives no held-out error for this fit: null per sample (it read the
-       buffer's unwritten bytes) */
-    assert_non_null(strstr(json, "\"holdout_stations\": 0"));
-    assert_non_null(
-        strstr(json, "\"holdout_rotation_deg\": null, \"holdout_translation_mm\": null"));
+    /* the held-out error of a four-axis fit (its gauge row kept): every station, a number
+       per sample */
+    assert_non_null(strstr(json, "\"holdout_stations\": 12,"));
+    assert_null(strstr(json, "\"holdout_rotation_deg\": null"));
+    assert_null(strstr(json, "\"holdout_rms_mm\": null"));
     mdqpy_free(json);
     /* usage errors: no JSON */
     const struct {
