@@ -138,7 +138,7 @@ void res_scale_solve(const res_judge_options *o, const mdq_refine_buffer *buf,
 static int unobservable_verdict(const res_judge_options *o, res_judgement *j)
 {
     if (o->scale != RES_JUDGE_SCALE_ESTIMATE || !(j->scale_unobservable > 0.0)) return 0;
-    char sig[48] = "";
+    char sig[24] = ""; /* " (sigma 1.3 %)": short enough that the sentence fits message */
     if (j->scale_unobservable < 1.0)
         snprintf(sig, sizeof sig, " (sigma %.2g %%)", 100.0 * j->scale_unobservable);
     j->status = RES_JUDGE_WEAK;
